@@ -1,0 +1,76 @@
+"""vc10's exceptions.
+
+Every error vc10 raises on purpose derives from :class:`Vc10Error` and names the file and the
+problem, so the CLI and the grader can report it without a traceback::
+
+    Vc10Error
+    ├── InputError                 bad input from the user: exit code 2
+    │   ├── AssetError             a mesh, image or cube map that cannot be used
+    │   ├── ShaderError            GLSL that cannot be read or used
+    │   │   ├── ShaderCompileError     the driver rejected it (compile or link)
+    │   │   └── ShaderInterfaceError   it lacks a name of the exercise's interface
+    │   ├── SceneError             a scene description that does not make sense
+    │   └── ReferenceMissingError  a reference image that is not there (yet)
+    └── GLFailure                  the GL stack failed: exit code 3
+        └── ContextError           no EGL context could be created
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+class Vc10Error(Exception):
+    """Base of every error vc10 raises deliberately."""
+
+    exit_code = 1
+
+
+class InputError(Vc10Error):
+    """Something the user gave vc10 is wrong; fixing the input fixes it."""
+
+    exit_code = 2
+
+
+class AssetError(InputError):
+    """A mesh, texture or cube map cannot be loaded or used."""
+
+    def __init__(self, path: str | Path, problem: str) -> None:
+        self.path = Path(path)
+        self.problem = problem
+        super().__init__(f"{path}: {problem}")
+
+
+class ShaderError(InputError):
+    """A shader source cannot be read or used."""
+
+
+class ShaderCompileError(ShaderError):
+    """The driver rejected a shader; ``diagnostics`` are ``file:line: message`` strings."""
+
+    def __init__(self, message: str, diagnostics: list[str] | None = None, log: str = "") -> None:
+        self.diagnostics = diagnostics or []
+        self.log = log
+        super().__init__(message)
+
+
+class ShaderInterfaceError(ShaderError):
+    """A shader lacks (or mistypes) a name of the exercise's interface."""
+
+
+class SceneError(InputError):
+    """A scene description is inconsistent or names an unknown option."""
+
+
+class ReferenceMissingError(InputError):
+    """A reference image does not exist; it names where it would be written."""
+
+
+class GLFailure(Vc10Error):
+    """The GL stack failed underneath vc10 (not the user's input)."""
+
+    exit_code = 3
+
+
+class ContextError(GLFailure):
+    """No usable EGL/OpenGL context could be created."""

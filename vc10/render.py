@@ -1,0 +1,229 @@
+"""Draw the course's passes, in its order and state, into an offscreen framebuffer.
+
+One frame: clear to opaque black, depth test LEQUAL; baubles (indexed triangles), then the
+skybox strip at depth 1, so it fills only where no bauble is. Multisampled targets are resolved
+with ``copy_framebuffer``; the result is read back once into a preallocated buffer and flipped
+once, so callers get an (H, W, 4) array with the origin at the top left.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+from typing import Literal, Sequence
+
+import moderngl
+import numpy as np
+
+from . import transforms as tf
+from .errors import SceneError
+from .gpu import ResourceCache, active_names, strip_vertices
+from .scene import Scene, frame_matrices
+from .shaders import ShaderSource, check_interface, load_shader
+
+AAMode = Literal["none", "msaa2", "msaa4", "ssaa2", "ssaa3"]
+AA_MODES: tuple[str, ...] = ("none", "msaa2", "msaa4", "ssaa2", "ssaa3")
+Format = Literal["rgba8", "rgba32f"]
+FORMATS: tuple[str, ...] = ("rgba8", "rgba32f")
+
+UNITS = {"uSamplerTexture": 0, "uSamplerNormalMap": 1, "uSamplerEnvMap": 2}
+
+
+@dataclass(frozen=True)
+class RenderOptions:
+    """How to rasterise: antialiasing, framebuffer format, 2D texture filtering."""
+
+    aa: AAMode = "none"
+    format: Format = "rgba8"
+    trilinear: bool = False  # the course: LINEAR, no mipmaps; True: mipmapped LINEAR_MIPMAP_LINEAR
+
+    def __post_init__(self) -> None:
+        if self.aa not in AA_MODES:
+            raise SceneError(f"antialiasing must be one of {', '.join(AA_MODES)}, not {self.aa!r}")
+        if self.format not in FORMATS:
+            raise SceneError(f"format must be one of {', '.join(FORMATS)}, not {self.format!r}")
+
+
+class _Target:
+    """Framebuffer(s) for one size, sample count and format, plus the readback buffer."""
+
+    def __init__(self, ctx: moderngl.Context, size: tuple[int, int], samples: int, fmt: str) -> None:
+        dtype = "f1" if fmt == "rgba8" else "f4"
+        self.dtype = dtype
+        self.size = size
+        self._objects: list = []
+        color = ctx.renderbuffer(size, 4, samples=samples, dtype=dtype)
+        depth = ctx.depth_renderbuffer(size, samples=samples)
+        self.draw = ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
+        self._objects += [color, depth, self.draw]
+        if samples > 0:
+            resolved = ctx.renderbuffer(size, 4, dtype=dtype)
+            self.read = ctx.framebuffer(color_attachments=[resolved])
+            self._objects += [resolved, self.read]
+        else:
+            self.read = self.draw
+        w, h = size
+        self.buffer = np.empty((h, w, 4), dtype=np.uint8 if fmt == "rgba8" else np.float32)
+
+    def release(self) -> None:
+        for obj in reversed(self._objects):
+            obj.release()
+
+
+class Renderer:
+    """Renders scenes on one context. Programs, assets and targets are cached across frames."""
+
+    def __init__(self, ctx: moderngl.Context, cache: ResourceCache | None = None) -> None:
+        self.ctx = ctx
+        self.cache = cache or ResourceCache(ctx)
+        self._owns_cache = cache is None
+        self._sources: dict[str, ShaderSource] = {}
+        self.warnings: list[str] = []
+
+    # -- sources -----------------------------------------------------------------------------
+    def _source(self, path, role: str) -> ShaderSource:
+        key = f"{role}:{path}"
+        src = load_shader(path)
+        cached = self._sources.get(key)
+        if cached is None or cached.digest != src.digest:
+            for w in check_interface(src, role):
+                if w not in self.warnings:
+                    self.warnings.append(w)
+            self._sources[key] = src
+        return self._sources[key]
+
+    def bauble_program(self, scene: Scene) -> moderngl.Program:
+        return self.cache.program(self._source(scene.vertex_shader, "bauble.vert"),
+                                  self._source(scene.fragment_shader, "bauble.frag"))
+
+    def skybox_program(self, scene: Scene) -> moderngl.Program:
+        return self.cache.program(self._source(scene.skybox_vertex_shader, "skybox.vert"),
+                                  self._source(scene.skybox_fragment_shader, "skybox.frag"))
+
+    # -- frames ------------------------------------------------------------------------------
+    def samples_for(self, aa: str) -> int:
+        """MSAA sample count for ``aa``, clamped to GL_MAX_SAMPLES with a warning."""
+        if not aa.startswith("msaa"):
+            return 0
+        wanted = int(aa[4:])
+        limit = int(self.ctx.max_samples)
+        if wanted > limit:
+            warnings.warn(f"{aa} asks for {wanted} samples; this driver allows {limit}, using {limit}")
+            return limit
+        return wanted
+
+    def _target(self, size: tuple[int, int], samples: int, fmt: str) -> _Target:
+        key = f"target:{size[0]}x{size[1]}:{samples}:{fmt}"
+        return self.cache.get(key, lambda: _Target(self.ctx, size, samples, fmt), "framebuffer")
+
+    def render(self, scene: Scene, t: float, options: RenderOptions | None = None) -> np.ndarray:
+        """One frame at time ``t`` seconds: (H, W, 4), uint8 or float32, origin top-left."""
+        opts = options or RenderOptions()
+        factor = int(opts.aa[4:]) if opts.aa.startswith("ssaa") else 1
+        w, h = scene.size
+        size = (w * factor, h * factor)
+        # Build (or fetch) everything first: each creation enters the context on its own, and a
+        # `with ctx:` nested inside another leaves no context current on exit (glcontext's EGL
+        # backend), after which GL calls are silently dropped and the readback is stale.
+        target = self._target(size, self.samples_for(opts.aa), opts.format)
+        passes = []
+        if scene.baubles:
+            passes.append(self._prepare_baubles(scene, opts))
+        if scene.skybox:
+            passes.append(self._prepare_skybox(scene))
+        mats = frame_matrices(scene.camera, scene.light, scene.size, t)
+        ctx = self.ctx
+        with ctx:
+            target.draw.use()
+            ctx.viewport = (0, 0, *size)
+            target.draw.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
+            ctx.enable(moderngl.DEPTH_TEST)
+            ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
+            ctx.depth_func = "<="
+            for draw in passes:
+                draw(mats)
+            if target.read is not target.draw:
+                ctx.copy_framebuffer(target.read, target.draw)
+            target.read.read_into(target.buffer, components=4, dtype=target.dtype)
+        frame = target.buffer[::-1].copy()  # the one flip: GL's bottom row first -> top-left origin
+        if factor > 1:
+            frame = box_downsample(frame, factor)
+        return frame
+
+    def render_times(self, scene: Scene, times: Sequence[float],
+                     options: RenderOptions | None = None) -> list[np.ndarray]:
+        return [self.render(scene, t, options) for t in times]
+
+    def _prepare_baubles(self, scene: Scene, opts: RenderOptions) -> Callable[[FrameMatrices], None]:
+        """Fetch what the bauble pass uses (nothing more) and return the draw, run inside ``ctx``."""
+        prog = self.bauble_program(scene)
+        used = active_names(prog)
+        attributes = frozenset(a for a in used if a.startswith("aVertex") or a == "aTextureCoord")
+        mesh = self.cache.mesh(scene.mesh, scene.normals, attributes)
+        vao = self.cache.mesh_vao(mesh, prog, attributes)
+        textures: list[tuple[object, int]] = []
+        if "uSamplerTexture" in used:
+            textures.append((self.cache.texture2d(scene.base_color, mipmaps=opts.trilinear), 0))
+        if "uSamplerNormalMap" in used:
+            textures.append((self.cache.texture2d(scene.normal_map, mipmaps=opts.trilinear), 1))
+        if "uSamplerEnvMap" in used:
+            if scene.cubemap is None:
+                raise SceneError(f"{scene.fragment_shader}: uses uSamplerEnvMap but the scene has "
+                                 "no cube map")
+            textures.append((self.cache.cubemap(scene.cubemap), 2))
+
+        def draw(mats: FrameMatrices) -> None:
+            uniforms = {
+                "uProjectionMatrix": tf.to_gl(mats.projection),
+                "uModelMatrix": tf.to_gl(mats.model),
+                "uModelNormalMatrix": tf.to_gl(mats.model_normal),
+                "uViewMatrix": tf.to_gl(mats.view),
+                "uModelViewMatrix": tf.to_gl(mats.model_view),
+                "uViewSkyboxMatrix": tf.to_gl(mats.skybox_view),
+                "lightPos": mats.light_pos.tobytes(),
+                # uCameraPos is deliberately left unset (0,0,0,0), as the course's framework does.
+            }
+            for name, data in uniforms.items():
+                if name in used:
+                    prog[name].write(data)
+            for name, unit in UNITS.items():
+                if name in used:
+                    prog[name].value = unit
+            for tex, unit in textures:
+                tex.use(unit)  # type: ignore[attr-defined]
+            vao.render(moderngl.TRIANGLES)
+
+        return draw
+
+    def _prepare_skybox(self, scene: Scene) -> Callable[[FrameMatrices], None]:
+        prog = self.skybox_program(scene)
+        used = active_names(prog)
+        assert scene.cubemap is not None
+        cube = self.cache.cubemap(scene.cubemap)
+        vbo = self.cache.get("skybox:strip", lambda: self.ctx.buffer(strip_vertices().tobytes()), "buffer")
+        vao = self.cache.get(f"skybox:vao:{id(prog)}",
+                             lambda: self.ctx.vertex_array(prog, [(vbo, "2f", "aPosition")]), "vao")
+
+        def draw(mats: FrameMatrices) -> None:
+            cube.use(0)
+            if "uSamplerSkybox" in used:
+                prog["uSamplerSkybox"].value = 0
+            if "uProjectionViewInvMatrix" in used:
+                prog["uProjectionViewInvMatrix"].write(tf.to_gl(mats.skybox_projection_view_inv))
+            vao.render(moderngl.TRIANGLE_STRIP)
+
+        return draw
+
+    def release(self) -> None:
+        if self._owns_cache:
+            self.cache.release()
+
+
+def box_downsample(frame: np.ndarray, factor: int) -> np.ndarray:
+    """Average ``factor`` x ``factor`` blocks (supersampling); uint8 rounds to nearest."""
+    h, w, c = frame.shape
+    blocks = frame.reshape(h // factor, factor, w // factor, factor, c).astype(np.float64)
+    mean = blocks.mean(axis=(1, 3))
+    if frame.dtype == np.uint8:
+        return np.clip(np.floor(mean + 0.5), 0, 255).astype(np.uint8)
+    return mean.astype(frame.dtype)

@@ -1,0 +1,217 @@
+"""GLSL sources: reading the course's ``.js`` modules or plain files, compiling, and diagnostics.
+
+The course ships each shader as a JavaScript module, ``export default /*glsl*/`...`;``, with no
+``#version`` line (WebGL 1 compiles it as GLSL ES 1.00). vc10 compiles the same text as
+``#version 100`` followed by a ``#line`` directive, so the driver's line numbers are the lines of
+the student's own file (the ``.js`` wrapper's lines count), and turns driver logs into
+``file:line: message`` diagnostics.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import moderngl
+
+from .errors import ShaderCompileError, ShaderError, ShaderInterfaceError
+
+MAX_SHADER_BYTES = 1024 * 1024
+
+_JS_EXPORT = re.compile(r"export\s+default\s*(?:/\*\s*glsl\s*\*/\s*)?`")
+_VERSION = re.compile(r"\A(?:\s|//[^\n]*\n|/\*.*?\*/)*#\s*version\b", re.S)
+
+
+@dataclass(frozen=True)
+class ShaderSource:
+    """GLSL text and where it came from; ``first_line`` is the file line of its first line."""
+
+    text: str
+    label: str
+    first_line: int = 1
+
+    @property
+    def digest(self) -> str:
+        return hashlib.sha256(self.text.encode("utf-8")).hexdigest()
+
+    def glsl(self) -> str:
+        """The text the driver compiles: ``#version 100`` unless the source has its own."""
+        if _VERSION.match(self.text):
+            # A #version must come first: pad with blank lines so the numbering still matches.
+            return "\n" * (self.first_line - 1) + self.text
+        return f"#version 100\n#line {self.first_line}\n{self.text}"
+
+
+def extract_js_module(text: str, label: str) -> tuple[str, int]:
+    """The GLSL inside ``export default `...`;`` and the line its first character is on."""
+    match = _JS_EXPORT.search(text)
+    if match is None:
+        raise ShaderError(f"{label}: no `export default `...`` template literal found; a course "
+                          "shader module looks like: export default /*glsl*/`...`;")
+    start = match.end()
+    chars: list[str] = []
+    i = start
+    while i < len(text):
+        c = text[i]
+        if c == "\\" and i + 1 < len(text):
+            nxt = text[i + 1]
+            chars.append(nxt if nxt in "`\\$" else c + nxt)
+            i += 2
+            continue
+        if c == "`":
+            break
+        if c == "$" and text.startswith("${", i):
+            line = text.count("\n", 0, i) + 1
+            raise ShaderError(f"{label}:{line}: the template literal uses ${{...}}; vc10 reads "
+                              "shaders as data and does not run JavaScript")
+        chars.append(c)
+        i += 1
+    else:
+        raise ShaderError(f"{label}: the template literal that starts on line "
+                          f"{text.count(chr(10), 0, start) + 1} is never closed")
+    return "".join(chars), text.count("\n", 0, start) + 1
+
+
+def load_shader(path: str | Path) -> ShaderSource:
+    """Read a ``.js`` module or a ``.glsl``/``.vert``/``.frag`` file."""
+    path = Path(path)
+    try:
+        if path.stat().st_size > MAX_SHADER_BYTES:
+            raise ShaderError(f"{path}: larger than {MAX_SHADER_BYTES} bytes; not a shader")
+        raw = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ShaderError(f"{path}: no such shader file") from None
+    except IsADirectoryError:
+        raise ShaderError(f"{path}: is a folder, not a shader file") from None
+    except UnicodeDecodeError as exc:
+        raise ShaderError(f"{path}: not UTF-8 text (byte {exc.start})") from None
+    label = str(path)
+    if path.suffix in (".js", ".mjs"):
+        text, first = extract_js_module(raw, label)
+        return ShaderSource(text=text, label=label, first_line=first)
+    return ShaderSource(text=raw, label=label)
+
+
+# --- diagnostics ------------------------------------------------------------------------------
+
+_MESA = re.compile(r"^\s*(\d+):(\d+)\((\d+)\):\s*(.*)$")  # 0:33(12): error: ...
+_NVIDIA = re.compile(r"^\s*(\d+)\((\d+)\)\s*:\s*(.*)$")  # 0(33) : error C1008: ...
+_SECTION = re.compile(r"^(vertex_shader|fragment_shader)\s*$")
+
+
+def diagnostics(log: str, sources: dict[str, ShaderSource]) -> list[str]:
+    """Turn a moderngl/driver log into ``file:line: message`` lines.
+
+    ``sources`` maps moderngl's section names (``vertex_shader``, ``fragment_shader``) to the
+    source compiled there; lines outside any section are attributed to the only source, if one.
+    """
+    out: list[str] = []
+    current = next(iter(sources.values())) if len(sources) == 1 else None
+    for line in log.splitlines():
+        section = _SECTION.match(line.strip())
+        if section:
+            current = sources.get(section.group(1), current)
+            continue
+        m = _MESA.match(line)
+        n = _NVIDIA.match(line) if m is None else None
+        if m is None and n is None:
+            continue
+        lineno, message = (int(m.group(2)), m.group(4)) if m else (int(n.group(2)), n.group(3))  # type: ignore[union-attr]
+        label = current.label if current else "shader"
+        out.append(f"{label}:{lineno}: {message.strip()}")
+    return out
+
+
+def compile_program(ctx: moderngl.Context, vertex: ShaderSource,
+                    fragment: ShaderSource) -> moderngl.Program:
+    """Compile and link; a failure raises :class:`ShaderCompileError` with file:line diagnostics."""
+    with ctx:
+        try:
+            return ctx.program(vertex_shader=vertex.glsl(), fragment_shader=fragment.glsl())
+        except moderngl.Error as exc:
+            log = str(exc)
+    stage = "link" if "Linker" in log else "compile"
+    diags = diagnostics(log, {"vertex_shader": vertex, "fragment_shader": fragment})
+    where = f"{vertex.label} + {fragment.label}" if stage == "link" else (
+        diags[0].split(":", 1)[0] if diags else f"{vertex.label} or {fragment.label}")
+    detail = "\n".join(diags) if diags else log.strip()
+    raise ShaderCompileError(f"{where}: GLSL {stage} failed\n{detail}", diagnostics=diags, log=log)
+
+
+# --- the exercise's interface -----------------------------------------------------------------
+
+_COMMENTS = re.compile(r"//[^\n]*|/\*.*?\*/", re.S)
+_DECL = re.compile(r"\b(attribute|uniform|varying)\s+(?:(?:highp|mediump|lowp)\s+)?(\w+)\s+"
+                   r"([\w\s,\[\]]+?);")
+
+INTERFACES: dict[str, dict[str, dict[str, str]]] = {
+    "bauble.vert": {
+        "attribute": {"aVertexPosition": "vec4", "aVertexColor": "vec4", "aVertexNormal": "vec3",
+                      "aVertexTangent": "vec3", "aVertexBitangent": "vec3", "aTextureCoord": "vec2"},
+        "uniform": {"lightPos": "vec4", "uModelNormalMatrix": "mat4", "uViewMatrix": "mat4",
+                    "uModelViewMatrix": "mat4", "uProjectionMatrix": "mat4"},
+    },
+    "bauble.frag": {
+        "uniform": {"uCameraPos": "vec4", "uSamplerTexture": "sampler2D",
+                    "uSamplerNormalMap": "sampler2D", "uSamplerEnvMap": "samplerCube",
+                    "uViewSkyboxMatrix": "mat4"},
+        "varying": {"world_normal": "vec4", "world_pos": "vec4", "world_light": "vec4",
+                    "world_tang": "vec4", "world_bitang": "vec4", "color": "vec4",
+                    "texCoord": "vec2"},
+    },
+    "skybox.vert": {"attribute": {"aPosition": "vec4"}},
+    "skybox.frag": {"uniform": {"uProjectionViewInvMatrix": "mat4", "uSamplerSkybox": "samplerCube"}},
+}
+"""Names and types of the exercise's contract (EXERCISE.md, "Shader interface")."""
+
+REQUIRED: dict[str, frozenset[str]] = {
+    # The framework feeds these; without them nothing (or nothing right) is drawn.
+    "bauble.vert": frozenset({"aVertexPosition", "uModelViewMatrix", "uProjectionMatrix"}),
+    "bauble.frag": frozenset(),  # a fragment shader may drop what its tasks do not use
+    "skybox.vert": frozenset({"aPosition"}),
+    "skybox.frag": frozenset({"uProjectionViewInvMatrix", "uSamplerSkybox"}),
+}
+
+
+def declarations(source: ShaderSource) -> dict[str, tuple[str, str]]:
+    """``name -> (qualifier, type)`` for every attribute, uniform and varying declared."""
+    text = _COMMENTS.sub(lambda m: "\n" * m.group(0).count("\n"), source.text)
+    found: dict[str, tuple[str, str]] = {}
+    for qualifier, typ, names in _DECL.findall(text):
+        for name in names.split(","):
+            name = name.split("[")[0].strip()
+            if name:
+                found[name] = (qualifier, typ)
+    return found
+
+
+def check_interface(source: ShaderSource, role: str) -> list[str]:
+    """Raise :class:`ShaderInterfaceError` for a missing or mistyped contract name.
+
+    Returns warnings: uniforms that the exercise's framework never sets (they read as zero).
+    """
+    expected = INTERFACES[role]
+    declared = declarations(source)
+    problems: list[str] = []
+    for qualifier, names in expected.items():
+        for name, typ in names.items():
+            if name not in declared:
+                if name in REQUIRED[role]:
+                    problems.append(f"missing `{qualifier} {typ} {name};`")
+                continue
+            got_q, got_t = declared[name]
+            if (got_q, got_t) != (qualifier, typ):
+                problems.append(f"`{name}` is declared `{got_q} {got_t}`, the exercise "
+                                f"has `{qualifier} {typ}`")
+    if problems:
+        raise ShaderInterfaceError(f"{source.label}: does not match the exercise's {role} "
+                                   "interface: " + "; ".join(problems))
+    known = {n for names in expected.values() for n in names}
+    if role.startswith("bauble"):
+        known |= {"uModelMatrix"}
+    if role.startswith("skybox"):
+        known |= {"uProjectionMatrix", "uModelSkyboxMatrix", "uViewMatrix"}
+    return [f"{source.label}: uniform `{name}` is not set by the exercise's framework (it reads 0)"
+            for name, (q, _) in declared.items() if q == "uniform" and name not in known]
