@@ -177,6 +177,9 @@ class ResourceCache:
     def release(self) -> None:
         """Release every GL object this cache made (the context stays)."""
         with self.ctx:
+            # Bind framebuffer 0 first: moderngl re-binds its current framebuffer later, and
+            # binding a deleted one is GL_INVALID_OPERATION.
+            self.ctx.detect_framebuffer(0).use()
             for mb in self._meshes.values():
                 for vao in mb.vaos.values():
                     vao.release()

@@ -108,8 +108,9 @@ class Renderer:
         wanted = int(aa[4:])
         limit = int(self.ctx.max_samples)
         if wanted > limit:
-            warnings.warn(f"{aa} asks for {wanted} samples; this driver allows {limit}, using {limit}")
-            return limit
+            warnings.warn(f"{aa} asks for {wanted} samples; this driver allows {limit}, using {limit}"
+                          + (" (no antialiasing)" if limit < 2 else ""), stacklevel=3)
+            return limit if limit >= 2 else 0
         return wanted
 
     def _target(self, size: tuple[int, int], samples: int, fmt: str) -> _Target:

@@ -1,0 +1,90 @@
+"""Shared fixtures: one real EGL context for the whole session, GL errors checked per test."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import moderngl
+import numpy as np
+import pytest
+
+import vc10
+from vc10.gpu import ResourceCache
+
+REPO = Path(__file__).resolve().parents[1]
+EXERCISE = Path(os.environ.get("VC10_EXERCISE", REPO.parent / "shared" / "exercise"))
+
+
+def pytest_report_header(config):
+    try:
+        ctx = vc10.create_context()
+    except vc10.ContextError as exc:
+        return [f"vc10: no GL context: {exc}"]
+    info = vc10.context_info(ctx)
+    ctx.release()
+    return [f"vc10: {info.renderer} | {info.version} | exercise assets: "
+            f"{'present' if EXERCISE.is_dir() else 'absent'} ({EXERCISE})"]
+
+
+@pytest.fixture(scope="session")
+def session_ctx():
+    ctx = vc10.create_context()
+    yield ctx
+    ctx.release()
+
+
+@pytest.fixture
+def ctx(session_ctx):
+    """The session context, with the GL error state checked before and after the test."""
+    with session_ctx:
+        assert session_ctx.error == "GL_NO_ERROR", "a GL error was pending before this test"
+    yield session_ctx
+    with session_ctx:
+        assert session_ctx.error == "GL_NO_ERROR", "the test left a GL error behind"
+
+
+@pytest.fixture(scope="session")
+def session_renderer(session_ctx):
+    """A renderer shared across tests, so programs and assets are built once."""
+    renderer = vc10.Renderer(session_ctx)
+    yield renderer
+    renderer.release()
+
+
+@pytest.fixture
+def renderer(ctx, session_renderer):
+    return session_renderer
+
+
+@pytest.fixture
+def fresh_renderer(ctx):
+    """A renderer with its own empty cache (for counting what gets built)."""
+    renderer = vc10.Renderer(ctx, ResourceCache(ctx))
+    yield renderer
+    renderer.cache.release()
+
+
+@pytest.fixture(scope="session")
+def exercise() -> Path:
+    if not (EXERCISE / "decorations.obj").is_file():
+        pytest.skip(f"the course's exercise folder is absent ({EXERCISE})")
+    return EXERCISE
+
+
+def write_obj(path: Path, positions, uvs, faces, normals=None) -> Path:
+    """Write a small OBJ; faces are 0-based (v, vt) index triples per corner."""
+    lines = [f"v {x!r} {y!r} {z!r}" for x, y, z in positions]
+    lines += [f"vt {u!r} {v!r}" for u, v in uvs]
+    if normals:
+        lines += [f"vn {x} {y} {z}" for x, y, z in normals]
+    for face in faces:
+        lines.append("f " + " ".join("/".join(str(i + 1) for i in corner) for corner in face))
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def flat_png(path: Path, rgba, size=(4, 4)) -> Path:
+    from PIL import Image
+    Image.fromarray(np.full((size[1], size[0], 4), rgba, np.uint8), "RGBA").save(path)
+    return path

@@ -1,0 +1,281 @@
+"""Rendering with a real EGL context, checked against expectations derived independently:
+the GL cube-map face table, float64 Phong by hand, the course's browser frames."""
+
+from __future__ import annotations
+
+import math
+
+import moderngl
+import numpy as np
+import pytest
+
+import vc10
+from vc10.compare import pixel_stats
+from vc10.images import load_cubemap, load_rgba
+from vc10.render import RenderOptions, box_downsample
+from vc10.scene import Camera, Light, asset_path, default_scene, shader_path
+
+from .conftest import flat_png, write_obj
+
+# --- texture orientation -------------------------------------------------------------------
+
+_SAMPLE_VS = "#version 100\nattribute vec2 p;\nvoid main(){ gl_Position = vec4(p, 0.0, 1.0); }\n"
+_CUBE_FS = ("#version 100\nprecision highp float;\nuniform samplerCube s;\nuniform vec3 d;\n"
+            "void main(){ gl_FragColor = textureCube(s, d); }\n")
+_TEX_FS = ("#version 100\nprecision highp float;\nuniform sampler2D s;\nuniform vec2 uv;\n"
+           "void main(){ gl_FragColor = texture2D(s, uv); }\n")
+
+
+def _sample(ctx, fs, tex, name, values):
+    """Draw a 1x1 target once per value of uniform ``name``; return the RGBA8 results."""
+    out = []
+    with ctx:  # every GL call inside one `with ctx:` (and no nested one)
+        prog = ctx.program(vertex_shader=_SAMPLE_VS, fragment_shader=fs)
+        vbo = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], np.float32).tobytes())
+        vao = ctx.vertex_array(prog, [(vbo, "2f", "p")])
+        fbo = ctx.simple_framebuffer((1, 1))
+        fbo.use()
+        ctx.disable(moderngl.DEPTH_TEST)
+        tex.use(0)
+        for v in values:
+            prog[name].value = tuple(v)
+            vao.render(moderngl.TRIANGLES)
+            out.append(np.frombuffer(fbo.read(components=4), np.uint8).copy())
+        ctx.detect_framebuffer(0).use()  # never leave a deleted framebuffer bound
+        for obj in (vao, vbo, prog, fbo):
+            obj.release()
+    return np.array(out)
+
+
+def _direction(face: str, s: float, t: float) -> tuple[float, float, float]:
+    """Inverse of the GL/WebGL cube-map face table (OpenGL 4.5, table 8.19); t = 0 is row 0."""
+    sc, tc = 2 * s - 1, 2 * t - 1
+    return {"px": (1, -tc, -sc), "nx": (-1, -tc, sc), "py": (sc, 1, tc),
+            "ny": (sc, -1, -tc), "pz": (sc, -tc, 1), "nz": (-sc, -tc, -1)}[face]
+
+
+def test_cubemap_faces_and_orientation(ctx, fresh_renderer):
+    folder = asset_path("cubemap")
+    cube = fresh_renderer.cache.cubemap(folder)
+    faces = load_cubemap(folder).faces
+    names = ["px", "nx", "py", "ny", "pz", "nz"]
+    # Looking straight along each axis gives that face (its centre carries the white label, so
+    # check a flat spot beside it), and the top-left texel of the PNG is the corner where s, t = 0.
+    spots = [(0.8, 0.3), (0.06, 0.06)]
+    dirs = [_direction(f, s, t) for f in names for s, t in spots]
+    got = _sample(ctx, _CUBE_FS, cube, "d", dirs).reshape(6, len(spots), 4)
+    for k, (face, img) in enumerate(zip(names, faces)):
+        n = img.shape[0]
+        for j, (s, t) in enumerate(spots):
+            expected = img[int(t * n), int(s * n)]
+            assert np.abs(got[k, j].astype(int) - expected.astype(int)).max() <= 2, (face, s, t)
+        assert got[k, 1, :3].tolist() == [255, 255, 255], face  # the marker
+    # Axis directions: the face's own colour band, never another face's.
+    axis = _sample(ctx, _CUBE_FS, cube, "d", [(1, 0, 0.3), (-1, 0, 0.3), (0.3, 1, 0), (0.3, -1, 0),
+                                                (0.3, 0, 1), (0.3, 0, -1)])
+    hue = [np.argmax(img[int(0.45 * img.shape[0]), int(0.85 * img.shape[0]), :3]) for img in faces]
+    assert [int(np.argmax(c[:3])) for c in axis] == hue
+
+
+def test_texture_v0_samples_the_top_row_of_the_png(ctx, fresh_renderer, tmp_path):
+    img = np.zeros((4, 4, 4), np.uint8)
+    img[..., 3] = 255
+    img[0, :, 0] = 255  # top row red
+    img[3, :, 2] = 255  # bottom row blue
+    from PIL import Image
+    Image.fromarray(img, "RGBA").save(tmp_path / "rows.png")
+    tex = fresh_renderer.cache.texture2d(tmp_path / "rows.png")
+    got = _sample(ctx, _TEX_FS, tex, "uv", [(0.5, 0.0), (0.5, 1.0), (0.5, -3.0)])
+    assert got[0].tolist() == [255, 0, 0, 255]  # v = 0: top of the PNG
+    assert got[1].tolist() == [0, 0, 255, 255]  # v = 1: bottom
+    assert got[2].tolist() == [255, 0, 0, 255]  # clamp to edge
+
+
+# --- shading by hand -----------------------------------------------------------------------
+
+W, H = 160, 120
+CAM = Camera(translation=(0.0, 0.0, -10.0), tilt=0.0, yaw=0.0, spin=0.0)
+LIGHT = (1.0, 0.5, 5.0)
+BASE = (200, 100, 50, 255)
+NORMAL = (128, 128, 255, 255)
+ENV = (60, 90, 120, 255)
+
+
+@pytest.fixture
+def quad_scene(tmp_path):
+    mesh = write_obj(tmp_path / "quad.obj", [(-3, -3, 0), (3, -3, 0), (3, 3, 0), (-3, 3, 0)],
+                     [(0, 0), (1, 0), (1, 1), (0, 1)], [[(0, 0), (1, 1), (2, 2)], [(0, 0), (2, 2), (3, 3)]])
+    (tmp_path / "env").mkdir()
+    for face in ("px", "nx", "py", "ny", "pz", "nz"):
+        flat_png(tmp_path / "env" / f"{face}.png", ENV)
+    return default_scene(mesh=mesh, base_color=flat_png(tmp_path / "base.png", BASE),
+                         normal_map=flat_png(tmp_path / "nrm.png", NORMAL), cubemap=tmp_path / "env",
+                         size=(W, H), camera=CAM, light=Light(position=LIGHT), skybox=False)
+
+
+def expected_quad(solution: bool) -> tuple[np.ndarray, np.ndarray]:
+    """float64 colour of every pixel centre and a mask of pixels well inside the quad."""
+    tan = math.tan(math.radians(45) / 2)
+    px, py = np.meshgrid(np.arange(W) + 0.5, np.arange(H) + 0.5)
+    dx = (px / W * 2 - 1) * tan * W / H
+    dy = (1 - py / H * 2) * tan
+    p = np.stack([dx * 10, dy * 10, np.full_like(dx, -10.0)], -1)  # eye space, camera at 0
+    inside = (np.abs(p[..., 0]) < 2.8) & (np.abs(p[..., 1]) < 2.8)
+    if not solution:  # template: vertex colour (green band) * (1 * 0.9 + 0 + 0.3), alpha 1
+        return np.broadcast_to([0.3, 1.2, 0.3, 1.0], p.shape[:2] + (4,)), inside
+    c = 2 * (128 / 255) - 1
+    n = np.array([c, c, 1.0]) / math.sqrt(2 * c * c + 1)  # T = x, B = y, N = z here
+    light = np.array(LIGHT) + np.array([0, 0, -10.0])
+    L = light - p
+    L /= np.linalg.norm(L, axis=-1, keepdims=True)
+    V = -p / np.linalg.norm(p, axis=-1, keepdims=True)
+    ndl = L @ n
+    R = 2 * ndl[..., None] * n - L
+    diffuse = np.clip(ndl, 0, 1)
+    spec = np.clip(np.einsum("...i,...i", R, V), 0, 1) ** 50
+    base = np.array(BASE[:3]) / 255
+    col = base * (diffuse * 0.9 + spec * 0.5 + 0.3)[..., None]
+    k = 1 - np.clip(V @ n, 0, 1)
+    col = col + 0.8 * (np.array(ENV[:3]) / 255) * k[..., None]
+    alpha = 1 + 0.8 * k
+    return np.concatenate([col, alpha[..., None]], -1), inside
+
+
+def test_phong_quad_matches_float64_by_hand(renderer, quad_scene):
+    frame = renderer.render(quad_scene, 0.0, RenderOptions(format="rgba32f"))
+    expected, inside = expected_quad(solution=True)
+    err = np.abs(frame[inside][:, :3] - expected[inside][:, :3])
+    assert err.max() < 1 / 255, err.max()
+    spec_peak = expected[inside][:, :3].max()
+    assert spec_peak > 0.9  # the highlight is in the picture, not just diffuse
+    # The RGBA8 frame is the same picture, clamped and rounded.
+    frame8 = renderer.render(quad_scene, 0.0)
+    exp8 = np.clip(expected[inside][:, :3], 0, 1) * 255
+    assert np.abs(frame8[inside][:, :3] - exp8).max() <= 1.0
+
+
+def test_template_gives_vertex_colour_and_no_highlight(renderer, quad_scene):
+    tpl = quad_scene.with_(fragment_shader=shader_path("template.frag"))
+    frame = renderer.render(tpl, 0.0, RenderOptions(format="rgba32f"))
+    expected, inside = expected_quad(solution=False)
+    # 1.2 x (0.25, 1, 0.25): unclamped in float, so the green channel reads 1.2
+    np.testing.assert_allclose(frame[inside], expected[inside], atol=1e-6)
+    sol = renderer.render(quad_scene, 0.0, RenderOptions(format="rgba32f"))
+    assert np.abs(sol[inside] - frame[inside]).max() > 0.3
+    frame8 = renderer.render(tpl, 0.0)
+    # 0.3 * 255 = 76.5 sits on a rounding tie, which GL leaves to the implementation.
+    rgb = frame8[inside][:, :3]
+    assert set(np.unique(rgb[:, [0, 2]])) <= {76, 77} and (rgb[:, 1] == 255).all()
+
+
+def test_background_is_opaque_black_without_skybox(renderer, quad_scene):
+    frame = renderer.render(quad_scene, 0.0)
+    assert frame[0, 0].tolist() == [0, 0, 0, 255]
+
+
+# --- what gets built -----------------------------------------------------------------------
+
+def test_template_without_skybox_builds_no_texture_no_cubemap_no_tangents(fresh_renderer):
+    scene = default_scene("template", skybox=False, size=(64, 48))
+    fresh_renderer.render(scene, 0.0)
+    c = fresh_renderer.cache.created
+    assert c["program"] == 1 and c["texture2d"] == 0 and c["cubemap"] == 0
+    assert c["tangent_frames"] == 0 and c["mipmaps"] == 0
+    # indices, positions and colours only: the template's Phong ignores the normal, so the
+    # compiler drops aVertexNormal too, and nothing uses tangents or texture coordinates.
+    assert c["buffer"] == 1 + 2
+
+
+def test_solution_builds_what_it_uses_once(fresh_renderer):
+    scene = default_scene("solution", size=(64, 48))
+    fresh_renderer.render(scene, 0.0)
+    first = dict(fresh_renderer.cache.created)
+    assert first["program"] == 2 and first["texture2d"] == 2 and first["cubemap"] == 1
+    assert first["mipmaps"] == 1  # the cube map's only: 2D mipmaps are never sampled
+    assert first["tangent_frames"] == 1
+    for t in (1.0, 2.0, 6.3):
+        fresh_renderer.render(scene, t)
+    assert dict(fresh_renderer.cache.created) == first  # nothing rebuilt across frames
+    fresh_renderer.render(scene, 0.0, RenderOptions(trilinear=True))
+    assert fresh_renderer.cache.created["mipmaps"] == 3  # trilinear asks for 2D mipmaps
+
+
+def test_new_resources_mid_session_do_not_give_a_stale_frame(ctx, fresh_renderer):
+    a = default_scene("solution", size=(64, 48))
+    b = default_scene("template", size=(64, 48))
+    fresh_renderer.render(a, 0.0)
+    got = fresh_renderer.render(b, 0.0)
+    other = vc10.Renderer(ctx)
+    try:
+        np.testing.assert_array_equal(got, other.render(b, 0.0))
+    finally:
+        other.release()
+
+
+# --- antialiasing and formats ---------------------------------------------------------------
+
+def test_antialiasing_modes(renderer):
+    scene = default_scene(size=(240, 180))
+    none = renderer.render(scene, 1.0)
+    results = {aa: renderer.render(scene, 1.0, RenderOptions(aa=aa)) for aa in ("msaa2", "msaa4", "ssaa2", "ssaa3")}
+    for aa, frame in results.items():
+        assert frame.shape == none.shape and frame.dtype == np.uint8
+        diff = np.abs(frame.astype(int) - none.astype(int)).max(axis=2)
+        # AA changes silhouettes and fine texture, not the picture.
+        assert 0.001 < (diff > 8).mean() < 0.1, aa
+    s = pixel_stats(results["msaa4"], results["ssaa3"])
+    assert s.rms < 6, s
+
+
+def test_msaa_is_clamped_to_max_samples_with_a_warning(renderer):
+    wanted = int(renderer.ctx.max_samples) * 2
+    with pytest.warns(UserWarning, match="this driver allows"):
+        assert renderer.samples_for(f"msaa{wanted}") in (0, renderer.ctx.max_samples)
+
+
+def test_box_downsample():
+    f = np.arange(16, dtype=np.uint8).reshape(2, 2, 4).repeat(2, 0).repeat(2, 1)
+    np.testing.assert_array_equal(box_downsample(f, 2), np.arange(16, dtype=np.uint8).reshape(2, 2, 4))
+    g = np.array([[[0, 0, 0, 0], [1, 1, 1, 1]]], np.uint8).repeat(2, 0)
+    assert box_downsample(g, 2).tolist() == [[[1, 1, 1, 1]]]  # 0.5 rounds up
+
+
+def test_float_format_matches_rgba8_where_not_clamped(renderer):
+    scene = default_scene(size=(120, 90))
+    f8 = renderer.render(scene, 6.3)
+    f32 = renderer.render(scene, 6.3, RenderOptions(format="rgba32f"))
+    assert f32.dtype == np.float32 and np.isfinite(f32).all()
+    assert f32.max() > 1.0  # reflection + highlight exceed 1 before the canvas clamps
+    q = np.clip(f32, 0, 1) * 255
+    assert np.abs(q - f8).max() <= 1.0
+
+
+# --- the course's scene and the browser's frames ----------------------------------------------
+
+BROWSER = [(s, aa, t) for s in ("solution", "template") for aa in (0, 1) for t in (0.0, 6.3)]
+
+
+@pytest.mark.parametrize("shaders, aa, t", BROWSER, ids=[f"{s}-aa{a}-t{t:g}" for s, a, t in BROWSER])
+def test_course_scene_reproduces_the_browser(renderer, exercise, shaders, aa, t):
+    scene = vc10.course_scene(exercise, shaders=shaders)
+    frame = renderer.render(scene, t, RenderOptions(aa="msaa4" if aa else "none"))
+    browser = load_rgba(exercise / "browser" / f"{shaders}_aa{aa}_t{t:g}.png")
+    stats = pixel_stats(frame, browser)
+    # The goal of the brief: >= 99.5 % of pixels within 8/255 and RMS <= 1.5 (0-255).
+    # Measured on llvmpipe: 99.60-99.99 %, RMS 0.46-1.42 (docs/accuracy.md).
+    assert stats.within8 >= 0.995 and stats.rms <= 1.5, stats
+
+
+def test_course_scene_baubles_are_where_the_mesh_puts_them(renderer, exercise):
+    scene = vc10.course_scene(exercise)
+    full = renderer.render(scene, 6.3)
+    sky = renderer.render(scene.with_(baubles=False), 6.3)
+    assert full.std() > 20  # not blank
+    covered = np.abs(full.astype(int) - sky.astype(int)).max(axis=2) > 0
+    # Three spheres of radius 7 at ~60 units: each covers roughly pi*(7*f/60*450)^2 pixels;
+    # together with caps and rings about 14 % of the 1200x900 canvas (the browser frame agrees).
+    assert 0.10 < covered.mean() < 0.20
+    browser = load_rgba(exercise / "browser" / "solution_aa0_t6.3.png")
+    sky_only = vc10.course_scene(exercise).with_(baubles=False)
+    browser_cov = np.abs(browser.astype(int) - renderer.render(sky_only, 6.3).astype(int)).max(axis=2) > 8
+    assert (covered == browser_cov).mean() > 0.99

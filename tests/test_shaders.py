@@ -1,0 +1,121 @@
+"""Shader loading (.js modules and GLSL files), diagnostics with true line numbers, interface."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vc10.errors import ShaderCompileError, ShaderError, ShaderInterfaceError
+from vc10.scene import default_scene, shader_path
+from vc10.shaders import (ShaderSource, check_interface, compile_program, diagnostics,
+                          extract_js_module, load_shader)
+
+
+def as_js_module(glsl: str, header: str = "// course shader module\n") -> str:
+    return f"{header}export default /*glsl*/`{glsl}`;\n"
+
+
+def test_js_module_extraction_and_first_line():
+    text, line = extract_js_module("// a\n// b\nexport default /*glsl*/`\nvoid main(){}\n`;\n", "f.js")
+    assert text == "\nvoid main(){}\n" and line == 3
+    text, line = extract_js_module("export default `x\\`y`;", "f.js")
+    assert text == "x`y" and line == 1
+
+
+@pytest.mark.parametrize("js, problem", [
+    ("const x = 1;", "no `export default"),
+    ("export default /*glsl*/`void main(){}", "never closed"),
+    ("export default /*glsl*/`uniform float ${name};`;", "does not run JavaScript"),
+])
+def test_js_module_errors(js, problem):
+    with pytest.raises(ShaderError, match=problem):
+        extract_js_module(js, "student.js")
+
+
+def test_js_and_glsl_give_the_same_program(tmp_path, ctx, fresh_renderer):
+    glsl = shader_path("solution.frag").read_text()
+    js = tmp_path / "fragmentShader.js"
+    js.write_text(as_js_module(glsl))
+    a, b = load_shader(shader_path("solution.frag")), load_shader(js)
+    assert a.text == b.text and a.digest == b.digest
+    vert = load_shader(shader_path("bauble.vert"))
+    pa, pb = compile_program(ctx, vert, a), compile_program(ctx, vert, b)
+    assert sorted(pa) == sorted(pb)
+    pa.release()
+    pb.release()
+    scene = default_scene(size=(160, 120))
+    f_glsl = fresh_renderer.render(scene, 1.0)
+    f_js = fresh_renderer.render(scene.with_(fragment_shader=js), 1.0)
+    np.testing.assert_array_equal(f_glsl, f_js)
+
+
+def test_compile_error_names_the_students_file_and_line(tmp_path, ctx):
+    glsl = shader_path("solution.frag").read_text().splitlines()
+    target = next(i for i, l in enumerate(glsl) if "float diffuse" in l)
+    glsl[target] = "    float diffuse = clamp(dot(N, L), 0.0, 1.0) + undeclared_thing;"
+    js = tmp_path / "fragmentShader.js"
+    js.write_text(as_js_module("\n".join(glsl), header="// line 1\n// line 2\n"))
+    # The literal starts on js line 3, so GLSL line k (1-based) is js line k + 2.
+    expected_line = target + 1 + 2
+    assert "undeclared_thing" in js.read_text().splitlines()[expected_line - 1]
+    with pytest.raises(ShaderCompileError) as err:
+        compile_program(ctx, load_shader(shader_path("bauble.vert")), load_shader(js))
+    assert err.value.diagnostics, err.value.log
+    first = err.value.diagnostics[0]
+    assert first.startswith(f"{js}:{expected_line}: error"), first
+    assert str(err.value).startswith(f"{js}: GLSL compile failed")
+
+
+def test_compile_error_line_in_plain_glsl(tmp_path, ctx):
+    frag = tmp_path / "bad.frag"
+    frag.write_text("precision highp float;\nvoid main() {\n    gl_FragColor = vec4(nope);\n}\n")
+    with pytest.raises(ShaderCompileError) as err:
+        compile_program(ctx, load_shader(shader_path("skybox.vert")), load_shader(frag))
+    assert err.value.diagnostics[0].startswith(f"{frag}:3: error")
+
+
+def test_link_error_is_a_compile_error_naming_both(tmp_path, ctx):
+    frag = tmp_path / "mismatch.frag"
+    frag.write_text("precision highp float;\nvarying vec3 v_position;\nvoid main() { gl_FragColor = vec4(v_position, 1.0); }\n")
+    with pytest.raises(ShaderCompileError, match="link failed"):
+        compile_program(ctx, load_shader(shader_path("skybox.vert")), load_shader(frag))
+
+
+def test_own_version_line_is_kept(ctx):
+    src = ShaderSource("\n#version 100\nprecision highp float;\nvoid main(){ gl_FragColor = vec4(1.0); }\n",
+                       "v.frag", first_line=4)
+    assert src.glsl().startswith("\n\n\n\n#version 100")
+    compile_program(ctx, load_shader(shader_path("skybox.vert")), src).release()
+
+
+def test_nvidia_log_format_is_parsed():
+    src = ShaderSource("x", "student.js", 1)
+    log = "fragment_shader\n=====\n0(33) : error C1008: undefined variable \"foo\"\n"
+    assert diagnostics(log, {"fragment_shader": src}) == ['student.js:33: error C1008: undefined variable "foo"']
+
+
+def test_missing_required_attribute():
+    text = load_shader(shader_path("bauble.vert")).text.replace("attribute vec4 aVertexPosition;", "")
+    with pytest.raises(ShaderInterfaceError, match=r"missing `attribute vec4 aVertexPosition;`"):
+        check_interface(ShaderSource(text, "v.vert"), "bauble.vert")
+
+
+def test_mistyped_uniform_and_unknown_uniform():
+    text = load_shader(shader_path("solution.frag")).text
+    with pytest.raises(ShaderInterfaceError, match="`uCameraPos` is declared `uniform vec3`"):
+        check_interface(ShaderSource(text.replace("uniform vec4 uCameraPos", "uniform vec3 uCameraPos"),
+                                     "f.frag"), "bauble.frag")
+    warnings = check_interface(ShaderSource("uniform float uShininess;\n" + text, "f.frag"), "bauble.frag")
+    assert warnings == ["f.frag: uniform `uShininess` is not set by the exercise's framework (it reads 0)"]
+
+
+def test_declarations_in_comments_do_not_count():
+    text = load_shader(shader_path("bauble.vert")).text.replace(
+        "attribute vec4 aVertexPosition;", "// attribute vec4 aVertexPosition;")
+    with pytest.raises(ShaderInterfaceError):
+        check_interface(ShaderSource(text, "v.vert"), "bauble.vert")
+
+
+def test_missing_shader_file(tmp_path):
+    with pytest.raises(ShaderError, match="no such shader file"):
+        load_shader(tmp_path / "fragmentShader.js")
