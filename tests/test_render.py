@@ -238,6 +238,14 @@ def test_box_downsample():
     np.testing.assert_array_equal(box_downsample(f, 2), np.arange(16, dtype=np.uint8).reshape(2, 2, 4))
     g = np.array([[[0, 0, 0, 0], [1, 1, 1, 1]]], np.uint8).repeat(2, 0)
     assert box_downsample(g, 2).tolist() == [[[1, 1, 1, 1]]]  # 0.5 rounds up
+    rng = np.random.default_rng(1)
+    for k in (2, 3):
+        f = rng.integers(0, 256, (6 * k, 4 * k, 4), dtype=np.uint8)  # alpha varies too
+        exact = (f.reshape(6, k, 4, k, 4).sum(axis=(1, 3)) + k * k // 2) // (k * k)
+        got = box_downsample(f, k).astype(int)
+        assert np.abs(got - exact).max() <= (0 if k == 2 else 1)
+        fl = f.astype(np.float32) / 255
+        np.testing.assert_allclose(box_downsample(fl, k), fl.reshape(6, k, 4, k, 4).mean(axis=(1, 3)), atol=1e-6)
 
 
 def test_float_format_matches_rgba8_where_not_clamped(renderer):

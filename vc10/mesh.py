@@ -14,7 +14,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import trimesh
 
 from .errors import AssetError
 from .scene import NORMAL_MODES, NormalMode
@@ -189,6 +188,7 @@ def vertex_normals(obj: ObjData, mode: NormalMode, stats: dict[str, int]) -> np.
         w[bad] = 0.0  # the browser would spread NaN over the vertex; vc10 drops the triangle
         weighted = n * w[:, None]
     else:  # robust: weight by the true corner angle, trimesh's well-tested implementation
+        import trimesh  # imported here: it costs ~0.7 s, and only robust mode needs it
         angles = trimesh.triangles.angles(obj.positions[obj.faces])
         angles = np.nan_to_num(angles, nan=0.0)
         return _normalize(trimesh.geometry.weighted_vertex_normals(

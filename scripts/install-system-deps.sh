@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Install the system libraries vc10 needs where they are missing (Debian/Ubuntu, as root or with
+# sudo): Mesa's EGL and llvmpipe (a CPU rasterizer; no GPU or display needed).
+# Optional: VC10_WITH_CHROMIUM=1 also installs Chromium for the HTML-report test.
+set -euo pipefail
+
+need=()
+ldconfig -p | grep -q 'libEGL.so.1' || need+=(libegl1)
+compgen -G '/usr/share/glvnd/egl_vendor.d/*mesa*.json' >/dev/null || need+=(libegl-mesa0)
+compgen -G '/usr/lib/*/dri/swrast_dri.so' >/dev/null || compgen -G '/usr/lib/dri/swrast_dri.so' >/dev/null \
+  || need+=(libgl1-mesa-dri)
+ldconfig -p | grep -q 'libGL.so.1' || need+=(libgl1)
+if [ "${VC10_WITH_CHROMIUM:-0}" = 1 ] && ! command -v chromium >/dev/null 2>&1; then
+  need+=(chromium)
+fi
+
+if [ ${#need[@]} -eq 0 ]; then
+  echo "system packages: all present"
+  exit 0
+fi
+echo "system packages: installing ${need[*]}"
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${need[@]}"

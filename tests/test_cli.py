@@ -1,0 +1,95 @@
+"""The command line, run as a user runs it (a new process), and the installed wheel."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import venv
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vc10.cli import main, output_paths
+from vc10.images import load_rgba
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def run(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "vc10.cli", *args], capture_output=True, text=True,
+                          cwd=cwd, timeout=120)
+
+
+def test_render_default_scene(tmp_path):
+    out = tmp_path / "frame.png"
+    r = run("render", "--size", "240x180", "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    frame = load_rgba(out)
+    assert frame.shape == (180, 240, 4) and frame.std() > 10
+
+
+def test_render_several_times_and_float(tmp_path):
+    assert main(["render", "--size", "80x60", "--time", "0", "6.3", "--format", "rgba32f",
+                 "--out", str(tmp_path / "f.png")]) == 0
+    for t in ("0", "6.3"):
+        assert (tmp_path / f"f_t{t}.png").is_file()
+        arr = np.load(tmp_path / f"f_t{t}.npy")
+        assert arr.shape == (60, 80, 4) and arr.dtype == np.float32
+
+
+def test_output_paths():
+    assert output_paths(Path("a/x.png"), [1.0]) == [Path("a/x.png")]
+    assert output_paths(Path("x.png"), [0.0, 6.3]) == [Path("x_t0.png"), Path("x_t6.3.png")]
+
+
+def test_bad_input_exit_2_and_keeps_existing_output(tmp_path):
+    out = tmp_path / "frame.png"
+    out.write_bytes(b"precious")
+    bad = tmp_path / "fragmentShader.js"
+    bad.write_text("export default /*glsl*/`\nprecision highp float;\nvoid main() { oops }\n`;\n")
+    r = run("render", "--fragment", str(bad), "--out", str(out), "--size", "64x48")
+    assert r.returncode == 2
+    assert f"{bad}:3: error" in r.stderr
+    assert out.read_bytes() == b"precious"
+    r = run("render", "--assets", str(tmp_path / "nowhere"))
+    assert r.returncode == 2 and "not an exercise folder" in r.stderr
+    r = run("render", "--size", "12by3")
+    assert r.returncode == 2 and "size must look like" in r.stderr
+
+
+def test_info():
+    r = run("info")
+    assert r.returncode == 0
+    assert "renderer" in r.stdout and "GL_MAX_SAMPLES" in r.stdout and "GLSL ES 1.00  accepted" in r.stdout
+
+
+def test_course_assets_render(tmp_path, exercise):
+    r = run("render", "--assets", str(exercise), "--time", "6.3", "--out", str(tmp_path / "c.png"))
+    assert r.returncode == 0, r.stderr
+    assert load_rgba(tmp_path / "c.png").shape == (900, 1200, 4)
+
+
+@pytest.mark.skipif(os.environ.get("VC10_SKIP_WHEEL") == "1", reason="VC10_SKIP_WHEEL=1")
+def test_wheel_renders_without_the_source_tree(tmp_path):
+    wheels = tmp_path / "wheels"
+    r = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps",
+                        "-q", "-w", str(wheels), str(REPO)], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    env_dir = tmp_path / "venv"
+    venv.EnvBuilder(system_site_packages=True, with_pip=False).create(env_dir)
+    py = env_dir / "bin" / "python"
+    wheel = next(wheels.glob("vc10-*.whl"))
+    # Install with the venv's own site-packages first on the path, from outside the repository.
+    r = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target",
+                        str(tmp_path / "site"), str(wheel)], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    env = {**os.environ, "PYTHONPATH": str(tmp_path / "site")}
+    r = subprocess.run([str(py), "-c", "import vc10, sys; print(vc10.__file__)"], capture_output=True,
+                       text=True, cwd=tmp_path, env=env)
+    assert str(tmp_path / "site") in r.stdout, (r.stdout, r.stderr)
+    r = subprocess.run([str(py), "-m", "vc10.cli", "render", "--size", "120x90", "--out", "w.png"],
+                       capture_output=True, text=True, cwd=tmp_path, env=env, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert load_rgba(tmp_path / "w.png").std() > 10
