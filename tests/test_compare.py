@@ -1,0 +1,127 @@
+"""Metrics against hand-computed values on small arrays."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from vc10.compare import Tolerance, compare, pixel_stats, window_failing
+
+
+def frame(h=4, w=5, value=(100, 100, 100, 255)):
+    return np.full((h, w, 4), value, np.uint8)
+
+
+def test_identical_frames_match():
+    c = compare(frame(), frame())
+    assert c.passed and c.rms == 0 and c.max_abs == (0, 0, 0) and c.window_failing == 0
+
+
+def test_hand_computed_rms_max_and_shift():
+    a, b = frame(), frame()
+    b[0, 0, 0] = 110  # one channel of one pixel off by 10
+    c = compare(a, b, Tolerance(threshold=8, window=0, max_failing=1, max_rms=99, max_mean_shift=99))
+    # RMS over 4*5 pixels * 3 channels = 60 values: sqrt(100 / 60)
+    assert math.isclose(c.rms, math.sqrt(100 / 60))
+    assert c.max_abs == (10, 0, 0)
+    assert math.isclose(c.mean_shift[0], 10 / 20) and c.mean_shift[1] == 0
+    assert math.isclose(c.over_threshold, 1 / 20)
+    assert math.isclose(c.window_failing, 1 / 20)
+
+
+def test_size_mismatch_is_reported_not_raised():
+    c = compare(frame(4, 5), frame(5, 4))
+    assert not c.size_ok and not c.passed
+    assert c.reasons == ("size mismatch: expected 5x4, obtained 4x5",)
+
+
+def test_nan_and_inf_are_mismatches():
+    a = np.zeros((3, 3, 4), np.float32)
+    b = a.copy()
+    b[1, 1, 0] = np.nan
+    b[0, 0, 2] = np.inf
+    # The trap: the naive test lets NaN through.
+    assert not (np.abs(a - b) > 8 / 255).any(axis=-1)[1, 1]
+    c = compare(a, b, Tolerance(max_failing=1, max_rms=1e9, max_mean_shift=1e9))
+    assert c.nonfinite == 2 and not c.passed
+    assert c.max_abs[0] == math.inf
+    assert window_failing(a, b, 8)[1, 1] and window_failing(a, b, 8)[0, 0]
+
+
+def test_alpha_is_reported_separately():
+    a, b = frame(), frame()
+    b[..., 3] = 0
+    c = compare(a, b)
+    assert c.max_abs_alpha == 255 and c.rms == 0 and c.passed
+
+
+def test_float_and_uint8_share_the_255_scale():
+    a = frame(value=(51, 102, 153, 255))
+    f = a.astype(np.float32) / 255
+    c = compare(a, f)
+    assert c.max_abs[0] < 1e-4
+
+
+def test_window_forgives_a_one_pixel_edge_shift():
+    a = np.zeros((20, 20, 4), np.uint8)
+    a[..., 3] = 255
+    b = a.copy()
+    a[:, 10:, :3] = 200  # edge at x = 10
+    b[:, 11:, :3] = 200  # edge at x = 11
+    exact = compare(a, b, Tolerance(window=0, max_failing=0))
+    assert not exact.passed and math.isclose(exact.over_threshold, 1 / 20)
+    fuzzy = compare(a, b, Tolerance(window=1, max_failing=0, max_rms=99))
+    assert fuzzy.window_failing == 0
+
+
+def test_window_does_not_forgive_a_wrong_highlight():
+    a = np.full((20, 20, 4), 60, np.uint8)
+    a[..., 3] = 255
+    b = a.copy()
+    b[8:11, 8:11, :3] = 250  # a 3x3 highlight that is not in the expected frame
+    c = compare(a, b, Tolerance(window=1, max_failing=0, max_rms=99, max_mean_shift=99))
+    assert not c.passed and c.window_failing > 0
+    # Both directions: a missing highlight fails as well.
+    c2 = compare(b, a, Tolerance(window=1, max_failing=0, max_rms=99, max_mean_shift=99))
+    assert not c2.passed
+
+
+def test_mean_shift_catches_a_uniform_small_brightening():
+    a = frame(40, 40)
+    b = a.copy()
+    b[..., :3] += 2  # below any per-pixel threshold
+    c = compare(a, b)
+    assert c.window_failing == 0 and not c.passed and "mean shift" in c.reasons[0]
+
+
+def test_mask_limits_the_comparison():
+    a, b = frame(), frame()
+    b[0, :, :3] = 0
+    mask = np.ones((4, 5), bool)
+    mask[0] = False
+    assert not compare(a, b).passed
+    c = compare(a, b, mask=mask)
+    assert c.passed and c.pixels == 15
+    with pytest.raises(ValueError, match="mask is"):
+        compare(a, b, mask=np.ones((2, 2), bool))
+
+
+def test_flip_metrics():
+    pytest.importorskip("flip_evaluator")
+    rng = np.random.default_rng(0)
+    a = rng.integers(0, 256, (32, 32, 4), dtype=np.uint8)
+    same = compare(a, a, flip=True)
+    assert same.flip_mean == 0
+    b = a.copy()
+    b[:16, :, :3] = 255 - b[:16, :, :3]
+    diff = compare(a, b, flip=True)
+    assert diff.flip_mean > 0.1 and diff.flip_percentiles["p99"] >= diff.flip_percentiles["p50"]
+
+
+def test_pixel_stats():
+    a, b = frame(), frame()
+    b[0, 0, :3] = 109
+    s = pixel_stats(a, b)
+    assert math.isclose(s.within8, 19 / 20) and math.isclose(s.rms, math.sqrt(81 * 3 / 60))
