@@ -19,17 +19,14 @@ import math
 from pathlib import Path
 
 import numpy as np
-from PIL import Image
+from PIL import Image, ImageFilter
 
 # Sphere centres and radius read off the course mesh's per-bauble bounding boxes.
 BAUBLES = [((11.05, -16.04, 21.93), 7.0), ((0.0, 0.0, 11.95), 7.0), ((4.0, 16.57, 22.29), 7.0)]
 SPHERE_V = (0.03, 0.575)  # v range of the sphere in the texture (the course's spans 0.029-0.575)
 METAL_V = (0.70, 0.95)  # cap and ring: a gold strip of the texture
 
-FACE_COLORS = {  # +X red, -X cyan, +Y green, -Y magenta, +Z blue, -Z yellow
-    "px": (220, 40, 40), "nx": (40, 200, 200), "py": (40, 190, 40),
-    "ny": (200, 40, 200), "pz": (40, 60, 220), "nz": (220, 200, 40),
-}
+BLUR = 3  # pixels of Gaussian blur on the cube faces' white marks
 LABELS = {"px": "+X", "nx": "-X", "py": "+Y", "ny": "-Y", "pz": "+Z", "nz": "-Z"}
 GLYPHS = {  # 5x7 bitmap font, enough for the labels
     "+": ["00000", "00100", "00100", "11111", "00100", "00100", "00000"],
@@ -114,7 +111,7 @@ def base_color(n: int) -> np.ndarray:
 def normal_map(n: int, amplitude: float = 0.0012) -> np.ndarray:
     """Height h(u, v) = dimples; tangent-space normal = normalize(-dh/du, -dh/dv, 1)."""
     v, u = np.mgrid[0:n, 0:n].astype(np.float64) / (n - 1)
-    ku, kv = 2 * math.pi * 24, 2 * math.pi * 36
+    ku, kv = 2 * math.pi * 12, 2 * math.pi * 18
     body = v < SPHERE_V[1]
     dhdu = -amplitude * ku * np.sin(ku * u) * np.cos(kv * v) * body
     dhdv = -amplitude * kv * np.cos(ku * u) * np.sin(kv * v) * body
@@ -124,14 +121,30 @@ def normal_map(n: int, amplitude: float = 0.0012) -> np.ndarray:
     return np.concatenate([rgb, np.full((n, n, 1), 255, np.uint8)], -1)
 
 
+def face_directions(name: str, n: int) -> np.ndarray:
+    """Unit direction of every texel centre of face ``name`` (row 0 = top row), by the GL/WebGL
+    cube-map face table, so that colours can be continuous across the faces' edges."""
+    t, s = (np.mgrid[0:n, 0:n] + 0.5) / n
+    sc, tc = 2 * s - 1, 2 * t - 1
+    one = np.ones_like(sc)
+    d = {"px": (one, -tc, -sc), "nx": (-one, -tc, sc), "py": (sc, one, tc),
+         "ny": (sc, -one, -tc), "pz": (sc, -tc, one), "nz": (-sc, -tc, -one)}[name]
+    d = np.stack(d, -1)
+    return d / np.linalg.norm(d, axis=-1, keepdims=True)
+
+
 def cube_face(name: str, n: int) -> np.ndarray:
-    img = np.zeros((n, n, 3), np.float64)
-    y, x = np.mgrid[0:n, 0:n] / (n - 1)
-    img[:] = np.array(FACE_COLORS[name]) / 255.0
-    img *= (0.8 + 0.2 * (1 - y))[..., None]  # brighter at the top row: "up" is visible
-    img = np.round(img * 255).astype(np.uint8)
+    # Colour is a smooth function of direction (0.5 + 0.4 d): each face has its own hue at its
+    # centre (+X red, -X cyan, +Y green, -Y magenta, +Z blue, -Z yellow), colours meet without
+    # seams at the edges (a rotated or swapped face shows as a seam), and the reflections stay
+    # smooth for any rasterizer's choice of mip level.
+    img = 0.5 + 0.4 * face_directions(name, n)
+    # White marks (the top-left marker, the label) drawn into a mask that is then blurred: soft
+    # edges keep reflections of the sky smooth, so rasterizers that choose cube-map LODs a little
+    # differently (softpipe vs llvmpipe) do not disagree by whole glyph edges.
+    mark = np.zeros((n, n), np.float64)
     m = n // 8
-    img[:m, :m] = 255  # the top-left marker
+    mark[:m, :m] = 1.0  # the top-left marker
     label = LABELS[name]
     scale = n // 32
     width = len(label) * 6 * scale
@@ -140,9 +153,13 @@ def cube_face(name: str, n: int) -> np.ndarray:
         glyph = np.array([[c == "1" for c in row] for row in GLYPHS[ch]])
         big = np.kron(glyph, np.ones((scale, scale), bool))
         xs = x0 + k * 6 * scale
-        region = img[y0:y0 + big.shape[0], xs:xs + big.shape[1]]
-        region[big] = (255, 255, 255)
-    return img
+        region = mark[y0:y0 + big.shape[0], xs:xs + big.shape[1]]
+        region[big] = 1.0
+    soft = Image.fromarray(np.round(mark * 255).astype(np.uint8), "L").filter(ImageFilter.GaussianBlur(BLUR))
+    mark = np.asarray(soft, np.float64) / 255.0
+    mark[: m - 2 * BLUR, : m - 2 * BLUR] = 1.0  # the marker's inside stays pure white
+    img = img * (1 - mark[..., None]) + mark[..., None]
+    return np.round(np.clip(img, 0, 1) * 255).astype(np.uint8)
 
 
 def main() -> None:
@@ -158,7 +175,7 @@ def main() -> None:
     (out / "baubles.obj").write_text(obj.text(), encoding="utf-8")
     Image.fromarray(base_color(512), "RGB").save(out / "textures" / "base_color.png", optimize=True)
     Image.fromarray(normal_map(512), "RGBA").save(out / "textures" / "normal.png", optimize=True)
-    for name in FACE_COLORS:
+    for name in LABELS:
         Image.fromarray(cube_face(name, 256), "RGB").save(out / "cubemap" / f"{name}.png", optimize=True)
     print(f"wrote {len(obj.v)} vertices, {len(obj.f)} triangles and 8 images under {out}")
 

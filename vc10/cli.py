@@ -6,7 +6,9 @@ Exit codes: 0 ok, 1 mismatch (compare), 2 bad input, 3 GL failure.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import Sequence
 
@@ -16,7 +18,10 @@ import numpy as np
 from . import __version__
 from .context import context_info, create_context
 from .errors import GLFailure, InputError, Vc10Error
-from .images import save_npy, save_png
+from .artifacts import clear_artifacts, write_artifacts
+from .compare import BROWSER_TOLERANCE, DEFAULT_TOLERANCE, Tolerance, compare
+from .images import load_rgba, save_npy, save_png
+from .report import ReportCase, write_report
 from .render import AA_MODES, FORMATS, RenderOptions, Renderer
 from .scene import SHADER_SETS, Scene, course_scene, default_scene, load_scene
 
@@ -53,6 +58,30 @@ def build_parser() -> argparse.ArgumentParser:
                    help="output PNG; with several times, _t<T> is added to the name")
 
     sub.add_parser("info", help="print the GL renderer, version, GL_MAX_SAMPLES, GLSL ES 1.00 support")
+
+    c = sub.add_parser("compare", help="compare two images: exit 0 match, 1 mismatch, 2 bad input")
+    c.add_argument("expected", type=Path)
+    c.add_argument("obtained", type=Path)
+    c.add_argument("--tolerance", default="default",
+                   help="'default', 'browser', or key=value pairs, e.g. threshold=8,max_failing=0.005,"
+                        "max_rms=1.5,max_mean_shift=1,window=0")
+    c.add_argument("--mask", type=Path, help="PNG: compare only where it is not black")
+    c.add_argument("--flip", action="store_true", help="also compute NVIDIA FLIP (about 2 s per megapixel)")
+    c.add_argument("--report", type=Path, help="write a self-contained HTML report")
+    c.add_argument("--artifacts", type=Path, help="write expected/obtained/diff/heat/side PNGs here")
+    c.add_argument("--json", action="store_true", help="print the comparison record as JSON")
+
+    refs = sub.add_parser("refs", help="the reference store (assets/references)")
+    rsub = refs.add_subparsers(dest="refs_command", required=True)
+    up = rsub.add_parser("update", help="re-render and rewrite references")
+    up.add_argument("names", nargs="*", help="cases (default: all)")
+    ck = rsub.add_parser("check", help="compare every reference with a fresh render")
+    ck.add_argument("names", nargs="*", help="cases (default: all)")
+    ck.add_argument("--artifacts", type=Path, help="write failure artifacts here")
+    ck.add_argument("--report", type=Path, help="write a self-contained HTML report")
+    ck.add_argument("--assets", type=Path, help="also check the course scene against the browser "
+                    "frames in DIR/browser (an exercise folder)")
+    rsub.add_parser("list", help="list the reference cases")
     return ap
 
 
@@ -109,9 +138,95 @@ def cmd_info(args: argparse.Namespace) -> int:
     return 0
 
 
+def parse_tolerance(text: str) -> Tolerance:
+    presets = {"default": DEFAULT_TOLERANCE, "browser": BROWSER_TOLERANCE}
+    if text in presets:
+        return presets[text]
+    values: dict[str, float] = {}
+    fields = set(Tolerance.__dataclass_fields__)
+    for part in text.split(","):
+        key, _, value = part.partition("=")
+        key = key.strip()
+        if key not in fields or not value:
+            raise InputError(f"--tolerance: {part!r} is not key=value with key one of {sorted(fields)}")
+        try:
+            values[key] = int(value) if key == "window" else float(value)
+        except ValueError:
+            raise InputError(f"--tolerance: {value!r} is not a number") from None
+    return replace(DEFAULT_TOLERANCE, **values)
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    expected, obtained = load_rgba(args.expected), load_rgba(args.obtained)
+    mask = None
+    if args.mask:
+        mask = load_rgba(args.mask)[..., :3].max(axis=-1) > 0
+    tol = parse_tolerance(args.tolerance)
+    if mask is not None and mask.shape != expected.shape[:2]:
+        raise InputError(f"{args.mask}: mask is {mask.shape[1]}x{mask.shape[0]}, "
+                         f"{args.expected} is {expected.shape[1]}x{expected.shape[0]}")
+    result = compare(expected, obtained, tol, mask=mask, flip=args.flip)
+    name = args.obtained.stem
+    if args.artifacts:
+        if result.passed:
+            clear_artifacts(args.artifacts, name)
+        else:
+            write_artifacts(args.artifacts, name, expected, obtained)
+    if args.report:
+        write_report(args.report, [ReportCase(name, "pass" if result.passed else "fail", result.summary(),
+                                              result, expected, obtained)])
+    if args.json:
+        print(json.dumps(result.as_dict(), indent=2))
+    else:
+        print(f"{args.obtained} against {args.expected}: {result.summary()}")
+    if not result.size_ok:
+        return 2
+    return 0 if result.passed else 1
+
+
+def cmd_refs(args: argparse.Namespace) -> int:
+    from . import references
+
+    if args.refs_command == "list":
+        for name, case in references.CASES.items():
+            print(f"{name}  t={case.time:g} aa={case.options.aa} format={case.options.format}")
+        return 0
+    ctx = create_context()
+    try:
+        renderer = Renderer(ctx)
+        if args.refs_command == "update":
+            for path in references.update(renderer, context_info(ctx), args.names):
+                print(f"wrote {path}")
+            renderer.release()
+            return 0
+        frames: dict[str, tuple] = {}
+
+        def keep(name, expected, obtained, comp) -> None:
+            frames[name] = (expected, obtained)
+            if args.artifacts:
+                if comp.passed:
+                    clear_artifacts(args.artifacts, name)
+                else:
+                    write_artifacts(args.artifacts, name, expected, obtained)
+
+        results = references.check(renderer, args.names, on_compared=keep)
+        if args.assets:
+            results += references.check_browser(renderer, args.assets, on_compared=keep)
+        renderer.release()
+    finally:
+        ctx.release()
+    print(references.table(results))
+    if args.report:
+        write_report(args.report, [ReportCase(r.name, r.status, r.detail, r.comparison,
+                                              *frames.get(r.name, (None, None))) for r in results],
+                     title="vc10 refs check")
+        print(f"wrote {args.report}")
+    return 0 if all(r.ok for r in results) else 1
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    handlers = {"render": cmd_render, "info": cmd_info}
+    handlers = {"render": cmd_render, "info": cmd_info, "compare": cmd_compare, "refs": cmd_refs}
     try:
         return handlers[args.command](args)
     except InputError as exc:

@@ -24,8 +24,11 @@ class Tolerance:
     A pixel *fails* when even the best pixel of the other frame's 3x3 neighbourhood (in both
     directions, as dEQP's fuzzy compare does) differs by more than ``threshold`` (0-255) in some
     channel. The frames match when at most ``max_failing`` of the pixels fail, the plain RMS is at
-    most ``max_rms``, and the mean signed difference (a systematic brightness shift, which a
-    per-pixel threshold misses) is at most ``max_mean_shift`` in every channel.
+    most ``max_rms``, the mean signed difference over the frame is at most ``max_mean_shift``, and
+    the mean signed difference over any ``local_window`` x ``local_window`` square is at most
+    ``max_local_shift`` in every channel. The last one catches what per-pixel thresholds forgive:
+    a light turned by a degree or a highlight slightly too broad shifts whole regions by 2-4/255,
+    while another rasterizer's differences are thin and of both signs, and average out.
     Defaults come from ``scripts/tolerance_study.py`` (docs/tolerances.md).
     """
 
@@ -34,13 +37,16 @@ class Tolerance:
     max_rms: float = 3.0
     max_mean_shift: float = 0.35
     window: int = 1  # neighbourhood radius: 1 = 3x3, 0 = exact pixel
+    local_window: int = 33
+    max_local_shift: float = 1.75
 
     def as_dict(self) -> dict[str, float]:
         return asdict(self)
 
 
 DEFAULT_TOLERANCE = Tolerance()
-BROWSER_TOLERANCE = Tolerance(threshold=8.0, max_failing=0.005, max_rms=1.5, max_mean_shift=1.0, window=0)
+BROWSER_TOLERANCE = Tolerance(threshold=8.0, max_failing=0.005, max_rms=1.5, max_mean_shift=1.0, window=0,
+                              max_local_shift=float("inf"))
 """The brief's goal for the course's browser frames: 99.5 % of pixels within 8/255, RMS <= 1.5."""
 
 
@@ -56,6 +62,7 @@ class Comparison:
     max_abs_alpha: float = 0.0
     rms: float = 0.0  # sqrt(mean((a - b)^2)) over colour channels, as matplotlib's compare_images
     mean_shift: tuple[float, ...] = ()  # mean(obtained - expected) per colour channel
+    local_shift: float = 0.0  # max |mean signed difference| over local_window squares, any channel
     over_threshold: float = 0.0  # share of pixels whose worst channel differs by > threshold
     window_failing: float = 0.0  # share failing even the best match in the neighbourhood
     nonfinite: int = 0
@@ -72,7 +79,8 @@ class Comparison:
         s = (f"{verdict}: RMS {self.rms:.3f}, {100 * self.over_threshold:.3f} % over "
              f"{self.tolerance.threshold:g}/255, {100 * self.window_failing:.4f} % failing the "
              f"{2 * self.tolerance.window + 1}x{2 * self.tolerance.window + 1} window, mean shift "
-             f"{max((abs(v) for v in self.mean_shift), default=0):.3f}, max |d| "
+             f"{max((abs(v) for v in self.mean_shift), default=0):.3f}, local shift "
+             f"{self.local_shift:.2f}, max |d| "
              f"{max(self.max_abs, default=0):g}")
         if self.nonfinite:
             s += f", {self.nonfinite} NaN/Inf pixels"
@@ -132,6 +140,38 @@ def _one_way(src: np.ndarray, other: np.ndarray, threshold: float, radius: int) 
     return ~matched
 
 
+def box_mean(values: np.ndarray, weights: np.ndarray, size: int) -> np.ndarray:
+    """Weighted mean of ``values`` (H, W, C) over size x size squares clipped to the frame.
+
+    Integral images make it O(pixels) for any size; where a square holds no weight the mean is 0.
+    """
+    h, w = weights.shape
+    r = size // 2
+
+    def window_sum(a: np.ndarray) -> np.ndarray:
+        s = np.zeros((h + 1, w + 1) + a.shape[2:], np.float64)
+        s[1:, 1:] = a.cumsum(0).cumsum(1)
+        y0, y1 = np.clip(np.arange(h) - r, 0, h), np.clip(np.arange(h) + r + 1, 0, h)
+        x0, x1 = np.clip(np.arange(w) - r, 0, w), np.clip(np.arange(w) + r + 1, 0, w)
+        return s[y1][:, x1] - s[y0][:, x1] - s[y1][:, x0] + s[y0][:, x0]
+
+    num = window_sum(values * weights[..., None])
+    den = window_sum(weights.astype(np.float64))[..., None]
+    return np.divide(num, den, out=np.zeros_like(num), where=den > 0)
+
+
+def local_shift(expected: np.ndarray, obtained: np.ndarray, size: int,
+                mask: np.ndarray | None = None) -> float:
+    """Largest |mean signed colour difference| over size x size squares (0-255), NaN taken as 0."""
+    signed = to_255(obtained)[..., :3] - to_255(expected)[..., :3]
+    signed[~np.isfinite(signed)] = 0.0  # counted as mismatches elsewhere
+    weights = np.ones(signed.shape[:2]) if mask is None else mask.astype(np.float64)
+    means = box_mean(signed, weights, size)
+    if mask is not None:
+        means = means[mask]
+    return float(np.abs(means).max()) if means.size else 0.0
+
+
 def compare(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance = DEFAULT_TOLERANCE,
             mask: np.ndarray | None = None, flip: bool = False) -> Comparison:
     """Compare two (H, W, 4) frames; ``mask`` (H, W) bool limits the pixels compared."""
@@ -156,6 +196,8 @@ def compare(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance = D
     over = float((~(worst <= tolerance.threshold)).mean()) if n else 0.0
     wf = float(failing.mean()) if n else 0.0
 
+    ls = local_shift(expected, obtained, tolerance.local_window, mask) if n and np.isfinite(
+        tolerance.max_local_shift) else 0.0
     flip_mean, flip_pct = None, {}
     if flip:
         flip_mean, flip_pct = flip_metrics(expected, obtained, mask)
@@ -169,11 +211,14 @@ def compare(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance = D
         reasons.append(f"RMS {rms:.3f} > {tolerance.max_rms:g}")
     if not all(abs(v) <= tolerance.max_mean_shift for v in shift):
         reasons.append(f"mean shift {max(shift, key=abs):+.3f} beyond {tolerance.max_mean_shift:g}")
+    if not ls <= tolerance.max_local_shift:
+        reasons.append(f"a {tolerance.local_window}x{tolerance.local_window} region is shifted by "
+                       f"{ls:.2f} (allowed {tolerance.max_local_shift:g})")
     return Comparison(
         size_ok=True, expected_size=es, obtained_size=os_, pixels=n,
         max_abs=tuple(float(v) for v in (colour.max(axis=0) if n else np.zeros(3))),
         max_abs_alpha=float(alpha.max()) if n else 0.0, rms=rms, mean_shift=shift,
-        over_threshold=over, window_failing=wf, nonfinite=nonfinite, flip_mean=flip_mean,
+        local_shift=ls, over_threshold=over, window_failing=wf, nonfinite=nonfinite, flip_mean=flip_mean,
         flip_percentiles=flip_pct, tolerance=tolerance, passed=not reasons, reasons=tuple(reasons))
 
 
