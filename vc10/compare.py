@@ -108,6 +108,14 @@ def to_255(frame: np.ndarray) -> np.ndarray:
     return arr.astype(np.float64) * (1.0 if arr.dtype == np.uint8 else 255.0)
 
 
+def signed_difference(expected: np.ndarray, obtained: np.ndarray) -> np.ndarray:
+    """obtained - expected on 0-255: int16 for two uint8 frames, else float64 (NaN stays NaN)."""
+    if expected.dtype == np.uint8 and obtained.dtype == np.uint8:
+        return obtained.astype(np.int16) - expected.astype(np.int16)
+    with np.errstate(over="ignore", invalid="ignore"):
+        return to_255(obtained) - to_255(expected)
+
+
 def channel_diff(expected: np.ndarray, obtained: np.ndarray) -> np.ndarray:
     """(H, W, C) absolute difference on 0-255 with +inf wherever either value is not finite."""
     d = np.abs(to_255(obtained) - to_255(expected))
@@ -120,53 +128,101 @@ def window_failing(expected: np.ndarray, obtained: np.ndarray, threshold: float,
 
     Checked in both directions (each obtained pixel against expected's neighbourhood and each
     expected pixel against obtained's), so a shifted edge is forgiven but a missing or extra
-    highlight is not. Non-finite values never match.
+    highlight is not. Non-finite values never match. uint8 frames use int16 arithmetic.
     """
-    a = to_255(expected)[..., :3]
-    b = to_255(obtained)[..., :3]
-    return _one_way(b, a, threshold, radius) | _one_way(a, b, threshold, radius)
+    if expected.dtype == np.uint8 and obtained.dtype == np.uint8:
+        a = expected[..., :3].astype(np.int16)
+        b = obtained[..., :3].astype(np.int16)
+        limit: float = np.floor(threshold)
+    else:
+        a, b = to_255(expected)[..., :3], to_255(obtained)[..., :3]
+        limit = threshold
+    return _one_way(b, a, limit, radius) | _one_way(a, b, limit, radius)
 
 
-def _one_way(src: np.ndarray, other: np.ndarray, threshold: float, radius: int) -> np.ndarray:
+def _max3(x: np.ndarray) -> np.ndarray:
+    """Max over the last axis of length 3, elementwise (numpy's reduce over it is slow)."""
+    return np.maximum(np.maximum(x[..., 0], x[..., 1]), x[..., 2])
+
+
+def _within(x: np.ndarray, y: np.ndarray, limit: float) -> np.ndarray:
+    """(...) bool: every colour channel of x and y differs by at most ``limit`` (NaN: False)."""
+    with np.errstate(invalid="ignore"):
+        ok = np.abs(x[..., 0] - y[..., 0]) <= limit
+        ok &= np.abs(x[..., 1] - y[..., 1]) <= limit
+        ok &= np.abs(x[..., 2] - y[..., 2]) <= limit
+    return ok
+
+
+def _one_way(src: np.ndarray, other: np.ndarray, limit: float, radius: int) -> np.ndarray:
+    """Pixels of ``src`` with no pixel of ``other`` within ``limit`` in their neighbourhood.
+
+    Most pixels match the pixel at the same place, so only the rest are looked up around.
+    """
     h, w = src.shape[:2]
-    padded = np.pad(other, ((radius, radius), (radius, radius), (0, 0)), constant_values=np.nan)
-    matched = np.zeros((h, w), dtype=bool)
-    for dy in range(2 * radius + 1):
-        for dx in range(2 * radius + 1):
-            d = np.abs(src - padded[dy:dy + h, dx:dx + w])
-            with np.errstate(invalid="ignore"):
-                ok = (d <= threshold).all(axis=-1)  # NaN compares False: never a match
-            matched |= ok
+    matched = _within(src, other, limit)
+    ys, xs = np.nonzero(~matched)
+    if ys.size == 0 or radius == 0:
+        return ~matched
+    values = src[ys, xs]
+    found = np.zeros(ys.size, dtype=bool)
+    for dy in range(-radius, radius + 1):
+        for dx in range(-radius, radius + 1):
+            if dy == 0 and dx == 0:
+                continue
+            yy, xx = ys + dy, xs + dx
+            inside = (yy >= 0) & (yy < h) & (xx >= 0) & (xx < w)
+            near = other[np.clip(yy, 0, h - 1), np.clip(xx, 0, w - 1)]
+            found |= inside & _within(values, near, limit)
+    matched[ys[found], xs[found]] = True
     return ~matched
 
 
-def box_mean(values: np.ndarray, weights: np.ndarray, size: int) -> np.ndarray:
+def box_mean(values: np.ndarray, weights: np.ndarray | None, size: int) -> np.ndarray:
     """Weighted mean of ``values`` (H, W, C) over size x size squares clipped to the frame.
 
-    Integral images make it O(pixels) for any size; where a square holds no weight the mean is 0.
+    Separable running sums make it O(pixels) for any size; integer values (the int16
+    differences of two RGBA8 frames) are summed exactly in int32. Where a square holds no
+    weight the mean is 0.
     """
-    h, w = weights.shape
     r = size // 2
+    h, w = values.shape[:2]
 
-    def window_sum(a: np.ndarray) -> np.ndarray:
-        s = np.zeros((h + 1, w + 1) + a.shape[2:], np.float64)
-        s[1:, 1:] = a.cumsum(0).cumsum(1)
-        y0, y1 = np.clip(np.arange(h) - r, 0, h), np.clip(np.arange(h) + r + 1, 0, h)
-        x0, x1 = np.clip(np.arange(w) - r, 0, w), np.clip(np.arange(w) + r + 1, 0, w)
-        return s[y1][:, x1] - s[y0][:, x1] - s[y1][:, x0] + s[y0][:, x0]
+    def bounds(n: int) -> tuple[np.ndarray, np.ndarray]:
+        return np.maximum(np.arange(n) - r, 0), np.minimum(np.arange(n) + r + 1, n)
 
-    num = window_sum(values * weights[..., None])
-    den = window_sum(weights.astype(np.float64))[..., None]
-    return np.divide(num, den, out=np.zeros_like(num), where=den > 0)
+    def window_sum(a: np.ndarray, axis: int) -> np.ndarray:
+        # E[j] = (sum of the first clip(j - r, 0, n) values); the window of i is E[i + 2r + 1] - E[i].
+        a = np.moveaxis(a, axis, 0)
+        n = a.shape[0]
+        c = np.cumsum(a, axis=0, dtype=np.int32 if a.dtype.kind == "i" else np.float64)
+        e = np.concatenate([np.zeros((r + 1,) + c.shape[1:], c.dtype), c,
+                            np.broadcast_to(c[-1:], (r,) + c.shape[1:])], axis=0)
+        return np.moveaxis(e[2 * r + 1: 2 * r + 1 + n] - e[:n], 0, axis)
+
+    def box(a: np.ndarray) -> np.ndarray:
+        return window_sum(window_sum(a, 0), 1)
+
+    if weights is None:
+        (ly, hy), (lx, hx) = bounds(h), bounds(w)
+        den = np.outer(hy - ly, hx - lx).astype(np.float64)[..., None]
+        return box(values) / den
+    num = box(values * weights[..., None])
+    den = box(weights.astype(np.float64))[..., None]
+    return np.divide(num, den, out=np.zeros_like(num, dtype=np.float64), where=den > 0)
 
 
 def local_shift(expected: np.ndarray, obtained: np.ndarray, size: int,
                 mask: np.ndarray | None = None) -> float:
     """Largest |mean signed colour difference| over size x size squares (0-255), NaN taken as 0."""
-    signed = to_255(obtained)[..., :3] - to_255(expected)[..., :3]
-    signed[~np.isfinite(signed)] = 0.0  # counted as mismatches elsewhere
-    weights = np.ones(signed.shape[:2]) if mask is None else mask.astype(np.float64)
-    means = box_mean(signed, weights, size)
+    return _local_shift(to_255(obtained)[..., :3] - to_255(expected)[..., :3], size, mask)
+
+
+def _local_shift(signed: np.ndarray, size: int, mask: np.ndarray | None) -> float:
+    if signed.dtype.kind == "f":
+        signed = np.where(np.isfinite(signed), signed, 0.0)  # non-finite: counted elsewhere
+    weights = None if mask is None else mask.astype(np.float64)
+    means = box_mean(signed if mask is None else signed.astype(np.float64), weights, size)
     if mask is not None:
         means = means[mask]
     return float(np.abs(means).max()) if means.size else 0.0
@@ -184,20 +240,25 @@ def compare(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance = D
     elif mask.shape != expected.shape[:2]:
         raise ValueError(f"mask is {mask.shape[1]}x{mask.shape[0]}, frames are {es[0]}x{es[1]}")
     n = int(mask.sum())
-    d = channel_diff(expected, obtained)
-    colour, alpha = d[..., :3][mask], d[..., 3][mask] if d.shape[-1] > 3 else np.zeros(n)
-    worst = colour.max(axis=-1) if n else np.zeros(0)
-    nonfinite = int((~np.isfinite(colour)).any(axis=-1).sum())
+    whole = bool(mask.all())
+    signed = signed_difference(expected, obtained)  # int16 for two uint8 frames: exact and fast
+    colour = signed[..., :3] if whole else signed[..., :3][mask]
+    colour = colour.reshape(-1, 3)
+    absd = np.abs(colour)
+    if absd.dtype.kind == "f":
+        absd[~np.isfinite(absd)] = np.inf
+    worst = _max3(absd)
+    nonfinite = int((~np.isfinite(worst)).sum()) if absd.dtype.kind == "f" else 0
+    acc = np.int64 if absd.dtype.kind == "i" else np.float64
     with np.errstate(over="ignore", invalid="ignore"):
-        rms = float(np.sqrt(np.mean(colour ** 2))) if n else 0.0
-        signed = (to_255(obtained)[..., :3] - to_255(expected)[..., :3])[mask]
-        shift = tuple(float(v) for v in signed.mean(axis=0)) if n else (0.0, 0.0, 0.0)
-    failing = window_failing(expected, obtained, tolerance.threshold, tolerance.window)[mask] if n else np.zeros(0, bool)
+        rms = float(np.sqrt(np.sum(absd.astype(acc) ** 2, dtype=acc) / absd.size)) if n else 0.0
+        shift = tuple(float(v) / n for v in colour.sum(axis=0, dtype=acc)) if n else (0.0, 0.0, 0.0)
+    alpha = np.abs(signed[..., 3][mask]) if signed.shape[-1] > 3 and n else np.zeros(1)
+    failing = window_failing(expected, obtained, tolerance.threshold, tolerance.window)
     over = float((~(worst <= tolerance.threshold)).mean()) if n else 0.0
-    wf = float(failing.mean()) if n else 0.0
-
-    ls = local_shift(expected, obtained, tolerance.local_window, mask) if n and np.isfinite(
-        tolerance.max_local_shift) else 0.0
+    wf = float((failing if whole else failing[mask]).mean()) if n else 0.0
+    ls = _local_shift(signed[..., :3], tolerance.local_window, None if whole else mask) \
+        if n and np.isfinite(tolerance.max_local_shift) else 0.0
     flip_mean, flip_pct = None, {}
     if flip:
         flip_mean, flip_pct = flip_metrics(expected, obtained, mask)
@@ -216,8 +277,8 @@ def compare(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance = D
                        f"{ls:.2f} (allowed {tolerance.max_local_shift:g})")
     return Comparison(
         size_ok=True, expected_size=es, obtained_size=os_, pixels=n,
-        max_abs=tuple(float(v) for v in (colour.max(axis=0) if n else np.zeros(3))),
-        max_abs_alpha=float(alpha.max()) if n else 0.0, rms=rms, mean_shift=shift,
+        max_abs=tuple(float(v) for v in (absd.max(axis=0) if n else np.zeros(3))),
+        max_abs_alpha=float(np.nan_to_num(alpha.astype(np.float64), nan=np.inf).max()), rms=rms, mean_shift=shift,
         local_shift=ls, over_threshold=over, window_failing=wf, nonfinite=nonfinite, flip_mean=flip_mean,
         flip_percentiles=flip_pct, tolerance=tolerance, passed=not reasons, reasons=tuple(reasons))
 
