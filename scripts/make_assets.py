@@ -7,7 +7,8 @@
   course's (EXERCISE.md's boxes: centres from its bounding boxes), one per colour band of y.
 - textures/base_color.png: red body with gold bands and dots, gold cap and ring region.
 - textures/normal.png: a tangent-space normal map computed from an analytic height field.
-- cubemap/{px,nx,py,ny,pz,nz}.png: six distinct colours, each labelled with its axis (+X ...)
+- cubemap/{px,nx,py,ny,pz,nz}.png: colour 0.5 + 0.4 * direction (continuous across edges, a distinct hue
+  at each face centre), each face labelled with its axis (+X ...)
   in a built-in bitmap font, with a white marker in its top-left corner, so any flip or swap
   of faces is visible in a render.
 """

@@ -13,6 +13,7 @@ import vc10
 from vc10.gpu import ResourceCache
 
 REPO = Path(__file__).resolve().parents[1]
+pytest_plugins = ["pytester"]
 EXERCISE = Path(os.environ.get("VC10_EXERCISE", REPO.parent / "shared" / "exercise"))
 
 

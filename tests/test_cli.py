@@ -93,3 +93,46 @@ def test_wheel_renders_without_the_source_tree(tmp_path):
                        capture_output=True, text=True, cwd=tmp_path, env=env, timeout=120)
     assert r.returncode == 0, r.stderr
     assert load_rgba(tmp_path / "w.png").std() > 10
+
+
+# --- vc10 compare ---------------------------------------------------------------------------
+
+def _pair(tmp_path, change=None):
+    from vc10.images import save_png
+    a = np.full((30, 40, 4), 255, np.uint8)
+    a[..., :3] = 90
+    b = a.copy()
+    if change is not None:
+        change(b)
+    return save_png(tmp_path / "a.png", a), save_png(tmp_path / "b.png", b)
+
+
+def test_compare_exit_codes(tmp_path, capsys):
+    a, b = _pair(tmp_path)
+    assert main(["compare", str(a), str(b)]) == 0
+    a, b = _pair(tmp_path, lambda f: f.__setitem__((slice(0, 10), slice(0, 10), 0), 250))
+    assert main(["compare", str(a), str(b)]) == 1
+    assert main(["compare", str(a), str(tmp_path / "missing.png")]) == 2
+    assert "no such image file" in capsys.readouterr().err
+    (tmp_path / "broken.png").write_bytes(b"\x89PNG broken")
+    assert main(["compare", str(a), str(tmp_path / "broken.png")]) == 2
+    from vc10.images import save_png
+    small = save_png(tmp_path / "small.png", np.zeros((3, 3, 4), np.uint8))
+    assert main(["compare", str(a), str(small)]) == 2
+    assert "size mismatch: expected 40x30, obtained 3x3" in capsys.readouterr().out
+    assert main(["compare", str(a), str(b), "--tolerance", "threshold=oops"]) == 2
+
+
+def test_compare_json_mask_and_artifacts(tmp_path, capsys):
+    import json
+    from vc10.images import save_png
+    a, b = _pair(tmp_path, lambda f: f.__setitem__((slice(0, 10), slice(0, 10), 0), 250))
+    assert main(["compare", str(a), str(b), "--json", "--artifacts", str(tmp_path / "art")]) == 1
+    record = json.loads(capsys.readouterr().out)
+    assert record["passed"] is False and record["max_abs"][0] == 160
+    assert (tmp_path / "art" / "b-side.png").is_file()
+    mask = np.full((30, 40, 4), 255, np.uint8)
+    mask[:12, :12, :3] = 0  # black: not compared
+    m = save_png(tmp_path / "mask.png", mask)
+    assert main(["compare", str(a), str(b), "--mask", str(m), "--artifacts", str(tmp_path / "art")]) == 0
+    assert not (tmp_path / "art" / "b-side.png").exists()  # the pass removed the stale artifacts

@@ -125,3 +125,30 @@ def test_pixel_stats():
     b[0, 0, :3] = 109
     s = pixel_stats(a, b)
     assert math.isclose(s.within8, 19 / 20) and math.isclose(s.rms, math.sqrt(81 * 3 / 60))
+
+
+def test_box_mean_against_brute_force():
+    from vc10.compare import box_mean
+    rng = np.random.default_rng(3)
+    for h, w, size in ((40, 50, 5), (40, 50, 33), (10, 12, 33), (7, 9, 1)):
+        v = rng.integers(-255, 256, (h, w, 3)).astype(np.int16)
+        r = size // 2
+        brute = np.array([[v[max(0, i - r):i + r + 1, max(0, j - r):j + r + 1].reshape(-1, 3).mean(0)
+                           for j in range(w)] for i in range(h)])
+        np.testing.assert_allclose(box_mean(v, None, size), brute, atol=1e-12)
+        wts = (rng.random((h, w)) > 0.3).astype(float)
+        got = box_mean(v.astype(float), wts, size)
+        for i, j in ((0, 0), (h // 2, w // 2), (h - 1, w - 1)):
+            sl = (slice(max(0, i - r), i + r + 1), slice(max(0, j - r), j + r + 1))
+            ww = wts[sl]
+            if ww.sum():
+                np.testing.assert_allclose(got[i, j], (v[sl] * ww[..., None]).reshape(-1, 3).sum(0) / ww.sum())
+
+
+def test_local_shift_is_the_largest_regional_mean():
+    from vc10.compare import local_shift
+    a = np.full((100, 100, 4), 100, np.uint8)
+    b = a.copy()
+    b[10:43, 50:83, 1] += 3  # a 33x33 square brightened by 3 in green
+    assert math.isclose(local_shift(a, b, 33), 3.0)
+    assert local_shift(a, b, 65) < 1.0  # diluted in a larger window

@@ -70,11 +70,18 @@ def test_cubemap_faces_and_orientation(ctx, fresh_renderer):
             expected = img[int(t * n), int(s * n)]
             assert np.abs(got[k, j].astype(int) - expected.astype(int)).max() <= 2, (face, s, t)
         assert got[k, 1, :3].tolist() == [255, 255, 255], face  # the marker
-    # Axis directions: the face's own colour band, never another face's.
-    axis = _sample(ctx, _CUBE_FS, cube, "d", [(1, 0, 0.3), (-1, 0, 0.3), (0.3, 1, 0), (0.3, -1, 0),
-                                                (0.3, 0, 1), (0.3, 0, -1)])
-    hue = [np.argmax(img[int(0.45 * img.shape[0]), int(0.85 * img.shape[0]), :3]) for img in faces]
-    assert [int(np.argmax(c[:3])) for c in axis] == hue
+    # Seen along each axis (a little off it, beside the label at the face's centre) the colour is
+    # the generator's analytic 0.5 + 0.4 * direction: +X reddish, -X cyan, +Y green, ...
+    dirs = []
+    for axis in range(3):
+        for sign in (1, -1):
+            d = np.zeros(3)
+            d[axis] = sign
+            d[(axis + 1) % 3] = 0.45
+            dirs.append(d / np.linalg.norm(d))
+    got = _sample(ctx, _CUBE_FS, cube, "d", [tuple(d) for d in dirs])
+    expected = np.round((0.5 + 0.4 * np.array(dirs)) * 255)
+    assert np.abs(got[:, :3] - expected).max() <= 2
 
 
 def test_texture_v0_samples_the_top_row_of_the_png(ctx, fresh_renderer, tmp_path):

@@ -8,7 +8,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from dataclasses import replace
 from pathlib import Path
 from typing import Sequence
 
@@ -19,7 +18,7 @@ from . import __version__
 from .context import context_info, create_context
 from .errors import GLFailure, InputError, Vc10Error
 from .artifacts import clear_artifacts, write_artifacts
-from .compare import BROWSER_TOLERANCE, DEFAULT_TOLERANCE, Tolerance, compare
+from .compare import Tolerance, compare
 from .images import load_rgba, save_npy, save_png
 from .report import ReportCase, write_report
 from .render import AA_MODES, FORMATS, RenderOptions, Renderer
@@ -139,21 +138,10 @@ def cmd_info(args: argparse.Namespace) -> int:
 
 
 def parse_tolerance(text: str) -> Tolerance:
-    presets = {"default": DEFAULT_TOLERANCE, "browser": BROWSER_TOLERANCE}
-    if text in presets:
-        return presets[text]
-    values: dict[str, float] = {}
-    fields = set(Tolerance.__dataclass_fields__)
-    for part in text.split(","):
-        key, _, value = part.partition("=")
-        key = key.strip()
-        if key not in fields or not value:
-            raise InputError(f"--tolerance: {part!r} is not key=value with key one of {sorted(fields)}")
-        try:
-            values[key] = int(value) if key == "window" else float(value)
-        except ValueError:
-            raise InputError(f"--tolerance: {value!r} is not a number") from None
-    return replace(DEFAULT_TOLERANCE, **values)
+    try:
+        return Tolerance.parse(text)
+    except ValueError as exc:
+        raise InputError(f"--tolerance: {exc}") from None
 
 
 def cmd_compare(args: argparse.Namespace) -> int:

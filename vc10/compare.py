@@ -11,7 +11,7 @@ Writing artifacts (diff images) is :mod:`vc10.artifacts`' job; nothing here touc
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -42,6 +42,25 @@ class Tolerance:
 
     def as_dict(self) -> dict[str, float]:
         return asdict(self)
+
+    @classmethod
+    def parse(cls, text: str) -> "Tolerance":
+        """``default``, ``browser``, or ``key=value,...`` over the default (CLI and ini files)."""
+        presets = {"default": DEFAULT_TOLERANCE, "browser": BROWSER_TOLERANCE}
+        if text.strip() in presets:
+            return presets[text.strip()]
+        values: dict[str, float] = {}
+        for part in text.split(","):
+            key, _, value = part.partition("=")
+            key = key.strip()
+            if key not in cls.__dataclass_fields__ or not value.strip():
+                raise ValueError(f"tolerance: {part!r} is not key=value with key one of "
+                                 f"{sorted(cls.__dataclass_fields__)}")
+            try:
+                values[key] = int(value) if key in ("window", "local_window") else float(value)
+            except ValueError:
+                raise ValueError(f"tolerance: {value!r} is not a number") from None
+        return replace(DEFAULT_TOLERANCE, **values)
 
 
 DEFAULT_TOLERANCE = Tolerance()
@@ -192,13 +211,14 @@ def box_mean(values: np.ndarray, weights: np.ndarray | None, size: int) -> np.nd
         return np.maximum(np.arange(n) - r, 0), np.minimum(np.arange(n) + r + 1, n)
 
     def window_sum(a: np.ndarray, axis: int) -> np.ndarray:
-        # E[j] = (sum of the first clip(j - r, 0, n) values); the window of i is E[i + 2r + 1] - E[i].
+        # With C[k] the sum of the first k values, the window of i is C[min(i+r+1, n)] - C[max(i-r, 0)].
         a = np.moveaxis(a, axis, 0)
         n = a.shape[0]
-        c = np.cumsum(a, axis=0, dtype=np.int32 if a.dtype.kind == "i" else np.float64)
-        e = np.concatenate([np.zeros((r + 1,) + c.shape[1:], c.dtype), c,
-                            np.broadcast_to(c[-1:], (r,) + c.shape[1:])], axis=0)
-        return np.moveaxis(e[2 * r + 1: 2 * r + 1 + n] - e[:n], 0, axis)
+        c = np.empty((n + 1,) + a.shape[1:], np.int32 if a.dtype.kind == "i" else np.float64)
+        c[0] = 0
+        np.cumsum(a, axis=0, out=c[1:])
+        lo, hi = bounds(n)
+        return np.moveaxis(c[hi] - c[lo], 0, axis)
 
     def box(a: np.ndarray) -> np.ndarray:
         return window_sum(window_sum(a, 0), 1)

@@ -55,6 +55,8 @@ def _metrics(c: Comparison | None) -> str:
             ("failing the window test", f"{100 * c.window_failing:.4f} %", f"&le; {100 * c.tolerance.max_failing:g} %"),
             (f"over {c.tolerance.threshold:g}/255", f"{100 * c.over_threshold:.3f} %", ""),
             ("mean shift (RGB)", ", ".join(f"{v:+.3f}" for v in c.mean_shift), f"&le; {c.tolerance.max_mean_shift:g}"),
+            (f"local shift ({c.tolerance.local_window}x{c.tolerance.local_window})", f"{c.local_shift:.2f}",
+             f"&le; {c.tolerance.max_local_shift:g}"),
             ("max |difference| (RGB)", ", ".join(f"{v:g}" for v in c.max_abs), ""),
             ("NaN/Inf pixels", str(c.nonfinite), "0")]
     if c.flip_mean is not None:

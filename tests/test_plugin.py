@@ -1,0 +1,71 @@
+"""The pytest plugin, exercised inside pytester: missing references, regen, artifacts, ini."""
+
+from __future__ import annotations
+
+import numpy as np
+from PIL import Image
+
+TEST_FILE = """
+import numpy as np
+
+def frame(value):
+    f = np.full((16, 16, 4), 255, np.uint8)
+    f[4:12, 4:12, :3] = value
+    return f
+
+def test_case(frame_regression):
+    frame_regression.check(frame(VALUE), "case")
+"""
+
+
+def _run(pytester, *args, value=100):
+    pytester.makepyfile(test_frames=TEST_FILE.replace("VALUE", str(value)))
+    return pytester.runpytest_inprocess(*args)
+
+
+def test_missing_reference_is_written_and_fails(pytester):
+    result = _run(pytester)
+    result.assert_outcomes(failed=1)
+    ref = pytester.path / "tests" / "references" / "case.png"
+    result.stdout.fnmatch_lines([f"*reference {ref} was missing and has been written*"])
+    assert ref.is_file()
+    _run(pytester).assert_outcomes(passed=1)  # now it is there: the same frame passes
+
+
+def test_failure_writes_artifacts_and_a_pass_removes_them(pytester):
+    _run(pytester)
+    result = _run(pytester, value=200)
+    result.assert_outcomes(failed=1)
+    results = pytester.path / "vc10-results"
+    kinds = sorted(p.name for p in results.iterdir())
+    assert kinds == [f"case-{k}.png" for k in ("diff", "expected", "heat", "obtained", "side")]
+    assert np.asarray(Image.open(results / "case-obtained.png"))[8, 8, 0] == 200
+    _run(pytester).assert_outcomes(passed=1)
+    assert not list(results.iterdir())
+
+
+def test_regen_rewrites_and_still_fails(pytester):
+    _run(pytester)
+    result = _run(pytester, "--vc10-regen", value=200)
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines(["*rewritten (--vc10-regen)*"])
+    _run(pytester, value=200).assert_outcomes(passed=1)
+
+
+def test_ini_options(pytester):
+    pytester.makeini("[pytest]\nvc10_references = refs\nvc10_artifacts = out\n"
+                     "vc10_tolerance = threshold=60,max_rms=99,max_mean_shift=99,max_local_shift=99\n")
+    _run(pytester)
+    assert (pytester.path / "refs" / "case.png").is_file()
+    # 100 -> 150 is within the loosened ini tolerance (threshold 60), so it passes.
+    _run(pytester, value=150).assert_outcomes(passed=1)
+    _run(pytester, "--vc10-artifacts", "elsewhere", value=250).assert_outcomes(failed=1)
+    assert (pytester.path / "elsewhere" / "case-side.png").is_file()
+    assert not (pytester.path / "out").exists()
+
+
+def test_bad_ini_tolerance_is_a_usage_error(pytester):
+    pytester.makeini("[pytest]\nvc10_tolerance = threshold=banana\n")
+    result = _run(pytester)
+    assert result.ret != 0
+    result.stdout.fnmatch_lines(["*vc10_tolerance*not a number*"])
