@@ -147,8 +147,8 @@ def test_box_mean_against_brute_force():
 
 def test_local_shift_is_the_largest_regional_mean():
     from vc10.compare import local_shift
-    a = np.full((100, 100, 4), 100, np.uint8)
+    a = np.full((200, 200, 4), 100, np.uint8)
     b = a.copy()
-    b[10:43, 50:83, 1] += 3  # a 33x33 square brightened by 3 in green
+    b[80:113, 90:123, 1] += 3  # a 33x33 square brightened by 3 in green
     assert math.isclose(local_shift(a, b, 33), 3.0)
-    assert local_shift(a, b, 65) < 1.0  # diluted in a larger window
+    assert math.isclose(local_shift(a, b, 65), 3 * 33 * 33 / 65 ** 2)  # diluted in a larger window
