@@ -86,7 +86,6 @@ def study(tol: Tolerance = DEFAULT_TOLERANCE) -> tuple[list[tuple], list[tuple]]
         for name, case in references.CASES.items():
             for label, make in WRONG.items():
                 work = tmp / f"{name}-{label.replace(' ', '_')}"
-                work.mkdir()
                 try:
                     scene = make(case.scene(), work)
                 except ValueError:

@@ -294,3 +294,14 @@ def test_course_scene_baubles_are_where_the_mesh_puts_them(renderer, exercise):
     sky_only = vc10.course_scene(exercise).with_(baubles=False)
     browser_cov = np.abs(browser.astype(int) - renderer.render(sky_only, 6.3).astype(int)).max(axis=2) > 8
     assert (covered == browser_cov).mean() > 0.99
+
+
+def test_coverage_mask_is_where_baubles_are(renderer):
+    scene = default_scene(size=(240, 180))
+    mask = renderer.coverage(scene, 6.3)
+    full = renderer.render(scene, 6.3)
+    sky = renderer.render(scene.with_(baubles=False), 6.3)
+    differs = np.abs(full.astype(int) - sky.astype(int)).max(-1) > 0
+    assert mask.dtype == bool and 0.05 < mask.mean() < 0.3
+    assert (mask == differs).mean() > 0.999  # only where a bauble happens to match the sky
+    assert not differs[~mask].any()

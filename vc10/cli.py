@@ -55,6 +55,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--format", choices=FORMATS, default="rgba8", help="framebuffer format")
     r.add_argument("--out", type=Path, default=Path("frame.png"),
                    help="output PNG; with several times, _t<T> is added to the name")
+    r.add_argument("--coverage", action="store_true",
+                   help="also write <out>_baubles.png, white where a bauble is (a mask for compare)")
 
     sub.add_parser("info", help="print the GL renderer, version, GL_MAX_SAMPLES, GLSL ES 1.00 support")
 
@@ -64,7 +66,9 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--tolerance", default="default",
                    help="'default', 'browser', or key=value pairs, e.g. threshold=8,max_failing=0.005,"
                         "max_rms=1.5,max_mean_shift=1,window=0")
-    c.add_argument("--mask", type=Path, help="PNG: compare only where it is not black")
+    c.add_argument("--mask", type=Path, help="PNG: compare only where it is not black "
+                   "(e.g. from vc10 render --coverage)")
+    c.add_argument("--invert-mask", action="store_true", help="compare only where the mask is black (the sky)")
     c.add_argument("--flip", action="store_true", help="also compute NVIDIA FLIP (about 2 s per megapixel)")
     c.add_argument("--report", type=Path, help="write a self-contained HTML report")
     c.add_argument("--artifacts", type=Path, help="write expected/obtained/diff/heat/side PNGs here")
@@ -120,6 +124,12 @@ def cmd_render(args: argparse.Namespace) -> int:
                 frame = np.round(np.clip(finite, 0.0, 1.0) * 255.0).astype(np.uint8)
             save_png(path, frame)
             print(f"wrote {path} (t={t:g}, {scene.size[0]}x{scene.size[1]}, aa={args.aa})")
+            if args.coverage:
+                mask = renderer.coverage(scene, t)
+                mask_png = np.where(mask[..., None], np.uint8(255), np.uint8(0)).repeat(4, axis=-1)
+                mask_png[..., 3] = 255
+                mask_path = save_png(path.with_name(f"{path.stem}_baubles.png"), mask_png)
+                print(f"wrote {mask_path} ({100 * mask.mean():.1f} % baubles)")
         for w in renderer.warnings:
             print(f"warning: {w}", file=sys.stderr)
         renderer.release()
@@ -149,6 +159,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
     mask = None
     if args.mask:
         mask = load_rgba(args.mask)[..., :3].max(axis=-1) > 0
+        if args.invert_mask:
+            mask = ~mask
     tol = parse_tolerance(args.tolerance)
     if mask is not None and mask.shape != expected.shape[:2]:
         raise InputError(f"{args.mask}: mask is {mask.shape[1]}x{mask.shape[0]}, "

@@ -152,6 +152,25 @@ class Renderer:
             frame = box_downsample(frame, factor)
         return frame
 
+    def coverage(self, scene: Scene, t: float) -> np.ndarray:
+        """(H, W) bool, origin top-left: pixels a bauble covers (depth < 1) without antialiasing.
+
+        The region mask for comparing only the baubles (or, inverted, only the sky).
+        """
+        target = self._target(scene.size, 0, "rgba8")
+        draw = self._prepare_baubles(scene, RenderOptions())
+        mats = frame_matrices(scene.camera, scene.light, scene.size, t)
+        w, h = scene.size
+        with self.ctx:
+            target.draw.use()
+            self.ctx.viewport = (0, 0, w, h)
+            target.draw.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
+            self.ctx.enable(moderngl.DEPTH_TEST)
+            self.ctx.depth_func = "<="
+            draw(mats)
+            depth = np.frombuffer(target.draw.read(components=1, attachment=-1, dtype="f4"), np.float32)
+        return depth.reshape(h, w)[::-1] < 1.0
+
     def render_times(self, scene: Scene, times: Sequence[float],
                      options: RenderOptions | None = None) -> list[np.ndarray]:
         return [self.render(scene, t, options) for t in times]

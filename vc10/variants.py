@@ -30,6 +30,7 @@ def _copy_cubemap(scene: Scene, work: Path) -> Path:
 
 def texture_flipped_v(scene: Scene, work: Path) -> Scene:
     assert scene.base_color is not None
+    work.mkdir(parents=True, exist_ok=True)
     out = work / "base_flipped.png"
     with Image.open(scene.base_color) as im:
         im.transpose(Image.Transpose.FLIP_TOP_BOTTOM).save(out)
@@ -48,6 +49,7 @@ def _edit_shader(scene: Scene, work: Path, name: str, edit: Callable[[str], str]
     changed = edit(text)
     if changed == text:
         raise ValueError(f"variant {name}: the edit did not apply to {scene.fragment_shader}")
+    work.mkdir(parents=True, exist_ok=True)
     out = work / f"{name}.frag"
     out.write_text(changed, encoding="utf-8")
     return scene.with_(fragment_shader=out)
