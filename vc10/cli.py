@@ -85,6 +85,21 @@ def build_parser() -> argparse.ArgumentParser:
     ck.add_argument("--assets", type=Path, help="also check the course scene against the browser "
                     "frames in DIR/browser (an exercise folder)")
     rsub.add_parser("list", help="list the reference cases")
+
+    g = sub.add_parser("grade", help="grade a student's fragment shader (sandboxed); writes results.json")
+    g.add_argument("submission", type=Path, help="fragmentShader.js, a .glsl/.frag file, a folder or a .zip")
+    g.add_argument("--assets", type=Path, help="the exercise folder (default: vc10's own assets)")
+    g.add_argument("--rubric", type=Path, help="rubric TOML (default: the course's)")
+    g.add_argument("--out", type=Path, default=Path("results.json"))
+    g.add_argument("--report", type=Path, help="also write a self-contained HTML report")
+
+    b = sub.add_parser("grade-batch", help="grade many submissions: one results.json each, a summary")
+    b.add_argument("roots", type=Path, nargs="+", help="submissions, or folders holding them")
+    b.add_argument("--out", type=Path, required=True, help="output folder")
+    b.add_argument("--jobs", type=int, default=2)
+    b.add_argument("--force", action="store_true", help="re-grade submissions already graded")
+    b.add_argument("--assets", type=Path)
+    b.add_argument("--rubric", type=Path)
     return ap
 
 
@@ -224,9 +239,26 @@ def cmd_refs(args: argparse.Namespace) -> int:
     return 0 if all(r.ok for r in results) else 1
 
 
+def cmd_grade(args: argparse.Namespace) -> int:
+    from .autograde import grade_submission
+    code, res = grade_submission(args.submission, args.out, args.report, args.assets, args.rubric)
+    for t in res["tests"]:
+        print(f"{t['name']:<26} {t['score']:g}/{t['max_score']:g}  {t['status']}")
+    print(f"score {res['score']:g}; wrote {args.out}" + (f" and {args.report}" if args.report else ""))
+    return code
+
+
+def cmd_grade_batch(args: argparse.Namespace) -> int:
+    from .autograde import grade_batch
+    rows = grade_batch(args.roots, args.out, args.jobs, args.force, args.assets, args.rubric)
+    print(f"{len(rows)} submissions; summary in {args.out / 'summary.csv'}")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    handlers = {"render": cmd_render, "info": cmd_info, "compare": cmd_compare, "refs": cmd_refs}
+    handlers = {"render": cmd_render, "info": cmd_info, "compare": cmd_compare, "refs": cmd_refs,
+                "grade": cmd_grade, "grade-batch": cmd_grade_batch}
     try:
         return handlers[args.command](args)
     except InputError as exc:

@@ -31,10 +31,21 @@ class ShaderSource:
     text: str
     label: str
     first_line: int = 1
+    strings: tuple[str, ...] = ()  # labels of #line source-string numbers 0, 1, ... (spliced sources)
+
+    def label_of(self, string_number: int) -> str:
+        if 0 <= string_number < len(self.strings):
+            return self.strings[string_number]
+        return self.label
 
     @property
     def digest(self) -> str:
         return hashlib.sha256(self.text.encode("utf-8")).hexdigest()
+
+    def glsl_body(self) -> str:
+        """The text with directives that keep its line numbers, but no #version (a file of it
+        compiles to the same program through :meth:`glsl`)."""
+        return f"#line {self.first_line}\n{self.text}" if self.first_line != 1 else self.text
 
     def glsl(self) -> str:
         """The text the driver compiles: ``#version 100`` unless the source has its own."""
@@ -118,8 +129,9 @@ def diagnostics(log: str, sources: dict[str, ShaderSource]) -> list[str]:
         n = _NVIDIA.match(line) if m is None else None
         if m is None and n is None:
             continue
-        lineno, message = (int(m.group(2)), m.group(4)) if m else (int(n.group(2)), n.group(3))  # type: ignore[union-attr]
-        label = current.label if current else "shader"
+        string, lineno, message = ((int(m.group(1)), int(m.group(2)), m.group(4)) if m else  # type: ignore[union-attr]
+                                   (int(n.group(1)), int(n.group(2)), n.group(3)))  # type: ignore[union-attr]
+        label = current.label_of(string) if current else "shader"
         out.append(f"{label}:{lineno}: {message.strip()}")
     return out
 

@@ -1,0 +1,218 @@
+"""Function-level tests: run a student's ``computeDiffuseSpecIntens`` over a grid of inputs.
+
+The student's whole fragment shader is compiled into a harness (their ``main`` renamed, so their
+helper functions and globals come along), which evaluates the function once per pixel of a
+float framebuffer, reading (position, normal, cameraPos, lightPos) from float textures. The
+result is compared with a float64 numpy implementation of the same contract, for every variant
+the rubric accepts, and the worst disagreement becomes a counterexample a student can read.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import moderngl
+import numpy as np
+
+from .shaders import ShaderSource, compile_program
+
+SIDE = 48  # SIDE x SIDE cases
+
+_VS = """#version 100
+attribute vec2 vc10_p;
+varying vec4 world_normal; varying vec4 world_pos; varying vec4 world_light;
+varying vec4 world_tang; varying vec4 world_bitang; varying vec4 color; varying vec2 texCoord;
+void main() {
+    world_normal = vec4(0.0); world_pos = vec4(0.0); world_light = vec4(0.0);
+    world_tang = vec4(0.0); world_bitang = vec4(0.0); color = vec4(0.0); texCoord = vec2(0.0);
+    gl_Position = vec4(vc10_p, 0.0, 1.0);
+}
+"""
+
+_HARNESS_MAIN = """
+#undef main
+uniform sampler2D vc10_position;
+uniform sampler2D vc10_normal;
+uniform sampler2D vc10_camera;
+uniform sampler2D vc10_light;
+void main() {
+    vec2 uv = gl_FragCoord.xy / %(side).1f;
+    vec2 r = computeDiffuseSpecIntens(texture2D(vc10_position, uv).xyz, texture2D(vc10_normal, uv).xyz,
+                                      texture2D(vc10_camera, uv).xyz, texture2D(vc10_light, uv).xyz);
+    gl_FragColor = vec4(r, 0.0, 1.0);
+}
+"""
+
+
+@dataclass(frozen=True)
+class PhongCases:
+    """float64 inputs, (N, 3) each, and what kind of case each row is."""
+
+    position: np.ndarray
+    normal: np.ndarray
+    camera: np.ndarray
+    light: np.ndarray
+    kind: np.ndarray  # strings: random, back-lit, grazing, highlight, exercise
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def phong_cases(n: int = SIDE * SIDE, seed: int = 10) -> PhongCases:
+    """Random and structured cases: back-lit, grazing light, highlight peaks, the exercise's
+    eye-space set-up (camera at the origin). Normals are unit length (as the exercise's are)."""
+    rng = np.random.default_rng(seed)
+    p = rng.uniform(-10, 10, (n, 3))
+    nrm = _unit(rng.normal(size=(n, 3)))
+    cam = rng.uniform(-20, 20, (n, 3))
+    light = rng.uniform(-40, 40, (n, 3))
+    kind = np.array(["random"] * n, dtype=object)
+    q = n // 5
+    # exercise: camera at the eye-space origin, scene about 60 units in front
+    sl = slice(0, q)
+    cam[sl] = 0.0
+    p[sl] = rng.uniform([-15, -15, -70], [15, 15, -50], (q, 3))
+    kind[sl] = "exercise"
+    # back-lit: light behind the surface
+    sl = slice(q, 2 * q)
+    light[sl] = p[sl] - nrm[sl] * rng.uniform(5, 30, (q, 1)) + rng.normal(size=(q, 3))
+    kind[sl] = "back-lit"
+    # grazing: light nearly in the tangent plane (N.L within +-0.05)
+    sl = slice(2 * q, 3 * q)
+    t = _unit(np.cross(nrm[sl], rng.normal(size=(q, 3))))
+    light[sl] = p[sl] + 20 * _unit(t + nrm[sl] * rng.uniform(-0.05, 0.05, (q, 1)))
+    kind[sl] = "grazing"
+    # highlight: the camera near the mirror direction of the light (R.V close to 1)
+    sl = slice(3 * q, 4 * q)
+    L = _unit(light[sl] - p[sl])
+    R = 2 * np.einsum("ij,ij->i", nrm[sl], L)[:, None] * nrm[sl] - L
+    cam[sl] = p[sl] + 15 * _unit(R + rng.normal(scale=0.08, size=(q, 3)))
+    kind[sl] = "highlight"
+    return PhongCases(position=p, normal=nrm, camera=cam, light=light, kind=kind)
+
+
+def phong_reference(c: PhongCases, exponent: float = 50.0, gated: bool = False) -> np.ndarray:
+    """(N, 2) float64: the course solution's (diffuse, specular); ``gated`` zeroes specular where N.L <= 0."""
+    N = _unit(c.normal)
+    L = _unit(c.light - c.position)
+    V = _unit(c.camera - c.position)
+    ndl = np.einsum("ij,ij->i", N, L)
+    R = 2 * ndl[:, None] * N - L
+    diffuse = np.clip(ndl, 0, 1)
+    spec = np.clip(np.einsum("ij,ij->i", R, V), 0, 1) ** exponent
+    if gated:
+        spec = np.where(ndl > 0, spec, 0.0)
+    return np.stack([diffuse, spec], -1)
+
+
+def harness_source(student: ShaderSource) -> ShaderSource:
+    """The student's shader with its ``main`` renamed and the harness's ``main`` appended.
+
+    ``#define`` acts on the token ``main`` only (the preprocessor never touches substrings),
+    and the ``#line`` keeps the student's line numbers for any compile error.
+    """
+    text = (f"#define main vc10_student_main\n#line {student.first_line}\n{student.text}\n"
+            + _HARNESS_MAIN % {"side": SIDE})
+    return ShaderSource(text=text, label=student.label, first_line=student.first_line - 1)
+
+
+def run_probe(ctx: moderngl.Context, student: ShaderSource, cases: PhongCases) -> np.ndarray:
+    """(N, 2) float32 outputs of the student's function (raises ShaderCompileError)."""
+    n = len(cases.position)
+    side = SIDE
+    if n != side * side:
+        raise ValueError(f"the harness evaluates {side * side} cases, not {n}")
+    prog = compile_program(ctx, ShaderSource(_VS, "vc10-harness.vert"), harness_source(student))
+    objects: list = [prog]
+    try:
+        with ctx:
+            textures = {}
+            for unit, name in enumerate(("position", "normal", "camera", "light")):
+                data = np.zeros((side, side, 4), np.float32)
+                data[..., :3] = getattr(cases, name).reshape(side, side, 3)
+                tex = ctx.texture((side, side), 4, data.tobytes(), dtype="f4")
+                tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+                textures[name] = tex
+                objects.append(tex)
+                tex.use(unit)
+                if f"vc10_{name}" in prog:
+                    prog[f"vc10_{name}"].value = unit
+            vbo = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], np.float32).tobytes())
+            vao = ctx.vertex_array(prog, [(vbo, "2f", "vc10_p")])
+            color = ctx.renderbuffer((side, side), 4, dtype="f4")
+            fbo = ctx.framebuffer(color_attachments=[color])
+            objects += [vbo, vao, color, fbo]
+            fbo.use()
+            ctx.disable(moderngl.DEPTH_TEST)
+            fbo.clear(0.0, 0.0, 0.0, 0.0)
+            vao.render(moderngl.TRIANGLES)
+            out = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32).reshape(side, side, 4)
+            ctx.detect_framebuffer(0).use()
+            for obj in reversed(objects):
+                obj.release()
+        objects = []
+    finally:
+        if objects:
+            with ctx:
+                for obj in reversed(objects):
+                    obj.release()
+    # Row r of the framebuffer is gl_FragCoord.y = r + 0.5, i.e. texture row r: no flip here.
+    return out[..., :2].reshape(n, 2).copy()
+
+
+@dataclass(frozen=True)
+class ProbeVerdict:
+    passed: bool
+    variant: str  # which accepted variant it matches best
+    share_ok: float
+    worst: str  # a counterexample in words, "" when none
+    nonfinite: int
+    exponent_estimate: float | None
+
+
+def judge(out: np.ndarray, cases: PhongCases, variants: dict[str, np.ndarray],
+          tol: float = 3e-3, rel: float = 0.02, min_share: float = 0.995) -> ProbeVerdict:
+    """Compare the student's outputs with each accepted variant; pick the best.
+
+    A case agrees when |d - d'| <= tol and |s - s'| <= tol + rel * s'. The relative part is
+    float32 at work: llvmpipe's normalize and dot carry errors of a few 1e-4, which pow(x, 50)
+    multiplies by up to 50 (the course solution itself is off by 0.004 at s = 0.79).
+    """
+    nonfinite = int((~np.isfinite(out)).any(axis=1).sum())
+    best = None
+    for name, ref in variants.items():
+        diff = np.abs(out.astype(np.float64) - ref)
+        diff[~np.isfinite(diff)] = np.inf
+        allowed = np.stack([np.full(len(ref), tol), tol + rel * ref[:, 1]], -1)
+        err = (diff / allowed).max(axis=1)  # <= 1: agrees
+        ok = err <= 1.0
+        share = float(ok.mean())
+        if best is None or share > best[1]:
+            best = (name, share, err, ref)
+    assert best is not None
+    name, share, err, ref = best
+    worst = ""
+    if share < 1.0:
+        i = int(np.argmax(err))
+        p, nrm, cam, li = (getattr(cases, k)[i] for k in ("position", "normal", "camera", "light"))
+        N, L, V = nrm, _unit(li - p), _unit(cam - p)
+        worst = (f"for N=({_v(N)}), L=({_v(L)}), V=({_v(V)}) [{cases.kind[i]} case: position ({_v(p)}), "
+                 f"light ({_v(li)}), camera ({_v(cam)})] you return ({out[i, 0]:.4g}, {out[i, 1]:.4g}), "
+                 f"expected ({ref[i, 0]:.4g}, {ref[i, 1]:.4g})")
+    return ProbeVerdict(passed=share >= min_share and nonfinite == 0, variant=name, share_ok=share,
+                        worst=worst, nonfinite=nonfinite, exponent_estimate=estimate_exponent(out, cases))
+
+
+def _v(x: np.ndarray) -> str:
+    return ", ".join(f"{float(c):.3g}" for c in x)
+
+
+def estimate_exponent(out: np.ndarray, cases: PhongCases) -> float | None:
+    """The exponent n that best explains the student's specular: s = (R.V)^n on highlight cases."""
+    ref1 = phong_reference(cases, exponent=1.0)[:, 1]  # clamp(R.V, 0, 1)
+    s = out[:, 1].astype(np.float64)
+    use = (ref1 > 0.5) & (ref1 < 0.999) & (s > 1e-4) & (s < 0.999) & np.isfinite(s)
+    if use.sum() < 5:
+        return None
+    return float(np.median(np.log(s[use]) / np.log(ref1[use])))

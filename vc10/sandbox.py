@@ -1,0 +1,133 @@
+"""Grade one submission in a child process with a wall-clock and a memory limit.
+
+The parent never compiles or renders student code itself: a shader that loops for ever, blocks
+llvmpipe inside ``finish()``, exhausts memory or crashes the driver takes the child down, and the
+parent still writes a valid results.json saying what happened. (llvmpipe also stops any shader
+invocation after 65,535 loop iterations, silently; only the time limit catches a heavy draw.)
+
+Child: ``python -m vc10.sandbox REQUEST.json`` writes ``RESULT.json`` beside it.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import resource
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+def _limits(memory_mb: int):
+    def apply() -> None:
+        os.setsid()
+        if memory_mb > 0:
+            limit = memory_mb * 1024 * 1024
+            resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+        resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
+    return apply
+
+
+def run_child(request: dict[str, Any], work: Path, timeout_s: float, memory_mb: int) -> dict[str, Any]:
+    """Run the child on ``request``; always returns a dict with ``status``."""
+    work.mkdir(parents=True, exist_ok=True)
+    req_path = work / "request.json"
+    req_path.write_text(json.dumps(request), encoding="utf-8")
+    res_path = work / "result.json"
+    res_path.unlink(missing_ok=True)
+    start = time.monotonic()
+    proc = subprocess.Popen([sys.executable, "-m", "vc10.sandbox", str(req_path)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_limits(memory_mb))
+    try:
+        out, err = proc.communicate(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
+        return {"status": "timeout", "message": f"grading stopped after the {timeout_s:g} s limit: the shader "
+                "is too slow to render (a very long loop?)", "elapsed": time.monotonic() - start}
+    elapsed = time.monotonic() - start
+    if res_path.is_file():
+        data = json.loads(res_path.read_text(encoding="utf-8"))
+        data["elapsed"] = elapsed
+        return data
+    if proc.returncode < 0:
+        name = signal.Signals(-proc.returncode).name
+        return {"status": "crash", "message": f"the grading process was killed by {name} while compiling or "
+                "rendering this shader", "elapsed": elapsed, "stderr": err[-2000:]}
+    tail = (err or out)[-2000:]
+    if "MemoryError" in tail or "std::bad_alloc" in tail or "Cannot allocate" in tail:
+        return {"status": "memory", "message": f"grading ran out of its {memory_mb} MB memory limit",
+                "elapsed": elapsed, "stderr": tail}
+    return {"status": "crash", "message": f"the grading process exited with code {proc.returncode}",
+            "elapsed": elapsed, "stderr": tail}
+
+
+def _crop(expected: np.ndarray, obtained: np.ndarray, size: tuple[int, int] = (160, 120)):
+    """The size-d window around the largest local difference."""
+    from .compare import box_mean, signed_difference
+    d = np.abs(np.nan_to_num(signed_difference(expected, obtained)[..., :3].astype(np.float64), posinf=255, neginf=255))
+    m = box_mean(d, None, 15).max(axis=-1)
+    y, x = np.unravel_index(int(np.argmax(m)), m.shape)
+    w, h = size
+    x0 = int(np.clip(x - w // 2, 0, max(0, m.shape[1] - w)))
+    y0 = int(np.clip(y - h // 2, 0, max(0, m.shape[0] - h)))
+    return expected[y0:y0 + h, x0:x0 + w], obtained[y0:y0 + h, x0:x0 + w]
+
+
+def child_main(request_path: Path) -> int:
+    from .artifacts import _rgba8
+    from .context import create_context
+    from .errors import GLFailure, InputError
+    from .grade import Grader, load_rubric
+    from .images import save_png
+    from .scene import course_scene, default_scene
+    from .submission import load_submission
+    from .webgl import check_webgl1
+
+    req = json.loads(request_path.read_text(encoding="utf-8"))
+    work = request_path.parent
+    result: dict[str, Any]
+    try:
+        rubric = load_rubric(req.get("rubric"))
+        source = load_submission(req["submission"], work)
+        scene = course_scene(req["assets"]) if req.get("assets") else default_scene()
+        ctx = create_context()
+        try:
+            grader = Grader(ctx, scene, rubric, work)
+            graded = grader.grade(source)
+        finally:
+            ctx.release()
+        web = check_webgl1(source)
+        tasks = []
+        for tr in graded.tasks:
+            ev = []
+            for k, e in enumerate(tr.evidence):
+                exp, got = _crop(e.expected, e.obtained)
+                stem = f"task{tr.task}-{k}"
+                ev.append({"label": e.label,
+                           "expected": str(save_png(work / f"{stem}-expected.png", _rgba8(exp))),
+                           "obtained": str(save_png(work / f"{stem}-obtained.png", _rgba8(got)))})
+            d = {k: v for k, v in asdict(tr).items() if k != "evidence"}
+            d["evidence"] = ev
+            tasks.append(d)
+        result = {"status": "graded", "source": source.label, "tasks": tasks, "notes": graded.notes,
+                  "compile_errors": graded.compile_errors, "webgl": asdict(web)}
+    except InputError as exc:
+        result = {"status": "input", "message": str(exc)}
+    except GLFailure as exc:
+        result = {"status": "infrastructure", "message": str(exc)}
+    tmp = work / ".result.json.tmp"
+    tmp.write_text(json.dumps(result), encoding="utf-8")
+    os.replace(tmp, work / "result.json")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(child_main(Path(sys.argv[1])))

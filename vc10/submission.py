@@ -1,0 +1,104 @@
+"""Reading a submission: a shader module or file, a folder in the course's layout, or a zip.
+
+Submissions are data: vc10 reads the GLSL out of them and never runs them as Python or
+JavaScript. Zips are checked member by member (absolute paths, ``..``, links, sizes, counts)
+before anything is extracted.
+"""
+
+from __future__ import annotations
+
+import stat
+import zipfile
+from pathlib import Path, PurePosixPath
+
+from .errors import InputError
+from .shaders import ShaderSource, load_shader
+
+SHADER_SUFFIXES = (".js", ".mjs", ".glsl", ".frag")
+MAX_MEMBER_BYTES = 8 * 1024 * 1024
+MAX_TOTAL_BYTES = 64 * 1024 * 1024
+MAX_MEMBERS = 2000
+
+
+class SubmissionError(InputError):
+    """The submission cannot be read (its message says why, naming the file)."""
+
+
+def check_zip(path: Path) -> list[zipfile.ZipInfo]:
+    """Every member of a zip that may be extracted; raise on the first that may not."""
+    try:
+        zf = zipfile.ZipFile(path)
+    except (zipfile.BadZipFile, OSError) as exc:
+        raise SubmissionError(f"{path}: not a readable zip file ({exc})") from None
+    with zf:
+        infos = zf.infolist()
+    if len(infos) > MAX_MEMBERS:
+        raise SubmissionError(f"{path}: {len(infos)} members, more than the {MAX_MEMBERS} allowed")
+    total = 0
+    for info in infos:
+        name = info.filename
+        pure = PurePosixPath(name.replace("\\", "/"))
+        if pure.is_absolute() or name.startswith(("/", "\\")) or (len(name) > 1 and name[1] == ":"):
+            raise SubmissionError(f"{path}: member {name!r} has an absolute path")
+        if ".." in pure.parts:
+            raise SubmissionError(f"{path}: member {name!r} climbs out of the archive with '..'")
+        mode = info.external_attr >> 16
+        if stat.S_ISLNK(mode):
+            raise SubmissionError(f"{path}: member {name!r} is a symbolic link")
+        if info.file_size > MAX_MEMBER_BYTES:
+            raise SubmissionError(f"{path}: member {name!r} is {info.file_size} bytes, more than "
+                                  f"{MAX_MEMBER_BYTES}")
+        total += info.file_size
+        if total > MAX_TOTAL_BYTES:
+            raise SubmissionError(f"{path}: more than {MAX_TOTAL_BYTES} bytes once extracted")
+    return infos
+
+
+def extract_zip(path: Path, dest: Path) -> Path:
+    """Extract a checked zip into ``dest`` (which must be empty or new)."""
+    infos = check_zip(path)
+    dest.mkdir(parents=True, exist_ok=True)
+    with zipfile.ZipFile(path) as zf:
+        for info in infos:
+            target = dest.joinpath(*PurePosixPath(info.filename.replace("\\", "/")).parts)
+            if info.is_dir():
+                target.mkdir(parents=True, exist_ok=True)
+                continue
+            target.parent.mkdir(parents=True, exist_ok=True)
+            with zf.open(info) as src, open(target, "wb") as out:
+                remaining = MAX_MEMBER_BYTES + 1
+                while chunk := src.read(1 << 16):  # the header's size could lie: count the bytes
+                    remaining -= len(chunk)
+                    if remaining < 0:
+                        raise SubmissionError(f"{path}: member {info.filename!r} is larger than it claims")
+                    out.write(chunk)
+    return dest
+
+
+def find_fragment_shader(folder: Path) -> Path:
+    """The course's layout first (``shaders/fragmentShader.js``), then a lone shader file."""
+    for candidate in (folder / "shaders" / "fragmentShader.js", folder / "fragmentShader.js"):
+        if candidate.is_file():
+            return candidate
+    named = sorted(p for p in folder.rglob("fragmentShader.js") if p.is_file() and not p.is_symlink())
+    if named:
+        return named[0]
+    shaders = sorted(p for p in folder.rglob("*") if p.suffix in (".frag", ".glsl") and p.is_file()
+                     and not p.is_symlink())
+    if len(shaders) == 1:
+        return shaders[0]
+    raise SubmissionError(f"{folder}: no shaders/fragmentShader.js (nor a single .frag/.glsl file) found")
+
+
+def load_submission(path: str | Path, scratch: Path) -> ShaderSource:
+    """The student's fragment shader from any accepted form (zips are extracted under ``scratch``)."""
+    path = Path(path)
+    if not path.exists():
+        raise SubmissionError(f"{path}: no such file or folder")
+    if path.is_dir():
+        return load_shader(find_fragment_shader(path))
+    if path.suffix.lower() == ".zip":
+        return load_shader(find_fragment_shader(extract_zip(path, scratch / "unzipped")))
+    if path.suffix.lower() in SHADER_SUFFIXES:
+        return load_shader(path)
+    raise SubmissionError(f"{path}: not a shader (.js, .glsl, .frag), a folder or a .zip")
