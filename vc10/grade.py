@@ -50,8 +50,8 @@ class Rubric:
     memory_mb: int = 4096
     exponents: tuple[float, ...] = (50.0,)
     accept_gated: bool = True
-    phong_tolerance: float = 3e-3
-    phong_relative: float = 0.02
+    phong_tolerance: float = 2e-3
+    phong_relative: float = 5e-3
     phong_min_share: float = 0.995
     tolerance: Tolerance = field(default_factory=lambda: Tolerance(max_failing=0.001, max_rms=2.0,
                                                                    max_mean_shift=0.5, max_local_shift=2.0))
@@ -83,8 +83,8 @@ def load_rubric(path: str | Path | None = None) -> Rubric:
         antialiasing=str(merged.get("antialiasing", "none")), webgl=str(merged.get("webgl", "warn")),
         timeout_s=float(merged.get("timeout_s", 60)), memory_mb=int(merged.get("memory_mb", 4096)),
         exponents=tuple(float(e) for e in ph.get("exponents", (50,))),
-        accept_gated=bool(ph.get("accept_gated", True)), phong_tolerance=float(ph.get("tolerance", 3e-3)),
-        phong_relative=float(ph.get("relative", 0.02)), phong_min_share=float(ph.get("min_share", 0.995)),
+        accept_gated=bool(ph.get("accept_gated", True)), phong_tolerance=float(ph.get("tolerance", 2e-3)),
+        phong_relative=float(ph.get("relative", 5e-3)), phong_min_share=float(ph.get("min_share", 0.995)),
         tolerance=replace(Tolerance(), **merged["tolerance"]),
     )
 
@@ -181,9 +181,16 @@ class Grader:
             result.compile_errors = exc.diagnostics or [str(exc)]
         if whole_ok:
             result.notes += self._nan_check(student)
+        outside = [] if whole_ok else errors_outside_tasks(student, result.compile_errors)
         for n, name in TASKS.items():
             weight = self.rubric.weights.get(name, 0.0)
             tr = TaskResult(task=n, name=name, max_score=weight)
+            if outside:  # an error outside every task region blocks them all
+                tr.output.append("Your shader does not compile, and the error is outside the task regions, "
+                                 "so no task could be graded:")
+                tr.output += [f"  {d}" for d in outside]
+                result.tasks.append(tr)
+                continue
             try:
                 if n == 1:
                     self._grade_phong(student, tr, whole_ok)
@@ -216,8 +223,14 @@ class Grader:
             variants[f"exponent {e:g}, specular not gated"] = probe.phong_reference(self.cases, e)
             if rb.accept_gated:
                 variants[f"exponent {e:g}, specular gated by N.L > 0"] = probe.phong_reference(self.cases, e, gated=True)
+        subject = student
+        if not whole_ok:  # an error elsewhere need not block task 1: probe its region alone
+            try:
+                subject = splice(self.reference, student, 1)
+            except SpliceError:
+                pass
         try:
-            out = probe.run_probe(self.ctx, student, self.cases)
+            out = probe.run_probe(self.ctx, subject, self.cases)
         except ShaderCompileError as exc:
             if not whole_ok:
                 raise
@@ -275,8 +288,10 @@ class Grader:
         tr.output.append(f"Differs from the course solution at t = {', '.join(times)} (of {checked}).")
         t, inp, c, exp, got = max(failures, key=lambda f: f[2].rms)
         tr.output.append(f"Worst at t = {t:g}{' with the coded texture' if inp == 'coded' else ''}: {c.summary()}.")
-        if c.nonfinite:
-            tr.output.append(f"Your shader writes NaN or Inf at {c.nonfinite} pixels there.")
+        bad = int((~np.isfinite(self._frame(source, t, inp, self.float_options))).any(axis=-1).sum())
+        if bad:
+            tr.output.append(f"It writes NaN or Inf at {bad} pixels there (the canvas shows them as 0): "
+                             "normalize() of a zero vector, pow() or sqrt() of a negative number, 0/0?")
         tr.evidence.append(Evidence(f"t = {t:g}{' (coded texture)' if inp == 'coded' else ''}", exp, got))
         hint = self._diagnose(task, failures, source is student)
         if hint:
@@ -295,6 +310,27 @@ class Grader:
                    for t, inp, _, _, got in failures):
                 return m.hint
         return None
+
+
+def errors_outside_tasks(student: ShaderSource, diagnostics: list[str]) -> list[str]:
+    """The compile errors that lie in none of the student's task regions (all of them if the
+    student's file has no markers, or the line cannot be read)."""
+    spans = []
+    for r in regions(student).values():
+        last = r.first_line + student.text.count("\n", r.start, r.end)
+        spans.append((r.first_line, last))
+    out = []
+    prefix = student.label + ":"
+    for d in diagnostics:
+        if ": error" not in d:
+            continue
+        try:
+            line = int(d[len(prefix):].split(":", 1)[0]) if d.startswith(prefix) else -1
+        except ValueError:
+            line = -1
+        if not any(a <= line <= b for a, b in spans):
+            out.append(d)
+    return out
 
 
 def phong_hints(out: np.ndarray, cases: probe.PhongCases, v: probe.ProbeVerdict, rb: Rubric) -> list[str]:

@@ -31,10 +31,10 @@ void main() {
 
 _HARNESS_MAIN = """
 #undef main
-uniform sampler2D vc10_position;
-uniform sampler2D vc10_normal;
-uniform sampler2D vc10_camera;
-uniform sampler2D vc10_light;
+uniform highp sampler2D vc10_position;  // highp: the default sampler precision (lowp) rounds the inputs
+uniform highp sampler2D vc10_normal;  // highp: the default sampler precision (lowp) rounds the inputs
+uniform highp sampler2D vc10_camera;  // highp: the default sampler precision (lowp) rounds the inputs
+uniform highp sampler2D vc10_light;  // highp: the default sampler precision (lowp) rounds the inputs
 void main() {
     vec2 uv = gl_FragCoord.xy / %(side).1f;
     vec2 r = computeDiffuseSpecIntens(texture2D(vc10_position, uv).xyz, texture2D(vc10_normal, uv).xyz,
@@ -172,12 +172,13 @@ class ProbeVerdict:
 
 
 def judge(out: np.ndarray, cases: PhongCases, variants: dict[str, np.ndarray],
-          tol: float = 3e-3, rel: float = 0.02, min_share: float = 0.995) -> ProbeVerdict:
+          tol: float = 2e-3, rel: float = 5e-3, min_share: float = 0.995) -> ProbeVerdict:
     """Compare the student's outputs with each accepted variant; pick the best.
 
-    A case agrees when |d - d'| <= tol and |s - s'| <= tol + rel * s'. The relative part is
-    float32 at work: llvmpipe's normalize and dot carry errors of a few 1e-4, which pow(x, 50)
-    multiplies by up to 50 (the course solution itself is off by 0.004 at s = 0.79).
+    A case agrees when |d - d'| <= tol and |s - s'| <= tol + rel * s'. On llvmpipe the course
+    solution is within 2e-7 (diffuse) and 3e-5 (specular) of float64; the limits leave room for
+    other GPUs' float32 (pow(x, 50) multiplies an error in x by up to 50) and still fail an
+    exponent of 45 instead of 50 on the highlight cases.
     """
     nonfinite = int((~np.isfinite(out)).any(axis=1).sum())
     best = None

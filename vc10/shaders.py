@@ -20,6 +20,7 @@ from .errors import ShaderCompileError, ShaderError, ShaderInterfaceError
 
 MAX_SHADER_BYTES = 1024 * 1024
 
+SPLICED_LINE_BASE = 100000
 _JS_EXPORT = re.compile(r"export\s+default\s*(?:/\*\s*glsl\s*\*/\s*)?`")
 _VERSION = re.compile(r"\A(?:\s|//[^\n]*\n|/\*.*?\*/)*#\s*version\b", re.S)
 
@@ -31,12 +32,16 @@ class ShaderSource:
     text: str
     label: str
     first_line: int = 1
-    strings: tuple[str, ...] = ()  # labels of #line source-string numbers 0, 1, ... (spliced sources)
+    strings: tuple[str, ...] = ()  # labels of the parts of a spliced source: (reference, student)
 
-    def label_of(self, string_number: int) -> str:
-        if 0 <= string_number < len(self.strings):
-            return self.strings[string_number]
-        return self.label
+    def locate(self, string_number: int, line: int) -> tuple[str, int]:
+        """Which file and line a driver's (source string, line) is. Spliced sources number the
+        student's lines from SPLICED_LINE_BASE (Mesa ignores #line's source-string number)."""
+        if len(self.strings) > 1 and (line >= SPLICED_LINE_BASE or string_number == 1):
+            return self.strings[1], line - SPLICED_LINE_BASE if line >= SPLICED_LINE_BASE else line
+        if self.strings:
+            return self.strings[0], line
+        return self.label, line
 
     @property
     def digest(self) -> str:
@@ -131,7 +136,7 @@ def diagnostics(log: str, sources: dict[str, ShaderSource]) -> list[str]:
             continue
         string, lineno, message = ((int(m.group(1)), int(m.group(2)), m.group(4)) if m else  # type: ignore[union-attr]
                                    (int(n.group(1)), int(n.group(2)), n.group(3)))  # type: ignore[union-attr]
-        label = current.label_of(string) if current else "shader"
+        label, lineno = current.locate(string, lineno) if current else ("shader", lineno)
         out.append(f"{label}:{lineno}: {message.strip()}")
     return out
 

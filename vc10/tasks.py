@@ -3,7 +3,8 @@
 The exercise marks each task's code with ``// TASK n`` ... ``// END TASK n``. Grading one task
 combines the student's region with the course solution's other regions, so a wrong Phong cannot
 cost the texture task its credit. The spliced source carries ``#line`` directives with source
-string numbers (0: the reference shader, 1: the student's file), so a compile error in the
+string numbers (0: the reference shader, 1: the student's file) and the student's lines offset by
+``SPLICED_LINE_BASE`` (Mesa reports every line as source string 0), so a compile error in the
 student's region is reported at the student's own line.
 """
 
@@ -12,7 +13,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from .shaders import ShaderSource
+from .shaders import SPLICED_LINE_BASE, ShaderSource
 
 TASKS: dict[int, str] = {1: "Task 1: Phong", 2: "Task 2: Texture", 3: "Task 3: Normal mapping",
                          4: "Task 4: Reflection"}
@@ -57,7 +58,7 @@ def splice(reference: ShaderSource, student: ShaderSource, task: int) -> ShaderS
     before = reference.text[:r.start]
     after = reference.text[r.end:]
     after_line = reference.first_line + reference.text.count("\n", 0, r.end)
-    text = (before + f"#line {s.first_line} {STUDENT_STRING}\n" + s.body(student)
+    text = (before + f"#line {SPLICED_LINE_BASE + s.first_line} {STUDENT_STRING}\n" + s.body(student)
             + ("" if s.body(student).endswith("\n") or not s.body(student) else "\n")
             + f"#line {after_line} 0\n" + after)
     return ShaderSource(text=text, label=f"{student.label} (TASK {task} in {reference.label})",
