@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Install the system libraries vc10 needs where they are missing (Debian/Ubuntu, as root or with
 # sudo): Mesa's EGL and llvmpipe (a CPU rasterizer; no GPU or display needed).
-# Optional: VC10_WITH_CHROMIUM=1 also installs Chromium for the HTML-report test.
+# Optional: VC10_WITH_CHROMIUM=1 also installs Chromium (the HTML-report test), VC10_WITH_GLSLANG=1
+# glslang-tools (the grader's WebGL check).
 set -euo pipefail
 
 need=()
@@ -12,6 +13,9 @@ compgen -G '/usr/lib/*/dri/swrast_dri.so' >/dev/null || compgen -G '/usr/lib/dri
 ldconfig -p | grep -q 'libGL.so.1' || need+=(libgl1)
 if [ "${VC10_WITH_CHROMIUM:-0}" = 1 ] && ! command -v chromium >/dev/null 2>&1; then
   need+=(chromium)
+fi
+if [ "${VC10_WITH_GLSLANG:-0}" = 1 ] && ! command -v glslangValidator >/dev/null 2>&1; then
+  need+=(glslang-tools)
 fi
 
 if [ ${#need[@]} -eq 0 ]; then

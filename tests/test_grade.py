@@ -261,3 +261,19 @@ def test_verdicts_hold_under_softpipe(tmp_path, name):
     data = _valid(tmp_path / "results.json")
     got = {t["tags"][0][-1]: t["status"] == "passed" for t in data["tests"]}
     assert got == EXPECTED[name]["tasks"], data["output"]
+
+
+def test_rubric_can_fail_what_a_browser_rejects(tmp_path):
+    src = load_submission(CORPUS / "ok_solution.js", tmp_path).text.replace(
+        "    gl_FragColor = vColor + 0.8 * colReflected;",
+        "    float w = 0.0;\n    while (w < 1.0) { w += 0.5; }\n    gl_FragColor = vColor + 0.8 * colReflected * w;")
+    sub = tmp_path / "while.js"
+    sub.write_text(f"export default /*glsl*/`{src}`;\n")
+    warn = grade_cli(sub, "--out", tmp_path / "warn.json")
+    assert warn.returncode == 0
+    data = _valid(tmp_path / "warn.json")
+    assert data["score"] == 100 and "`while` loops are not allowed" in data["output"]
+    (tmp_path / "strict.toml").write_text('webgl = "fail"\n')
+    grade_cli(sub, "--rubric", tmp_path / "strict.toml", "--out", tmp_path / "fail.json")
+    data = _valid(tmp_path / "fail.json")
+    assert data["score"] == 0 and "WebGL 1 would reject" in data["tests"][0]["output"]

@@ -33,13 +33,19 @@ def _task_output(task: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def to_results(outcome: dict[str, Any], rubric_weights: dict[str, float], elapsed: float) -> tuple[dict, int]:
+def to_results(outcome: dict[str, Any], rubric_weights: dict[str, float], elapsed: float,
+               webgl_policy: str = "warn") -> tuple[dict, int]:
     """Gradescope results and the exit code for a child's outcome."""
     status = outcome.get("status")
     if status == "graded":
-        tests = [gradescope.test_entry(t["name"], t["max_score"] if t["passed"] else 0.0, t["max_score"],
-                                       t["passed"], _task_output(t), tags=[f"task{t['task']}"])
-                 for t in outcome["tasks"]]
+        rejected = webgl_policy == "fail" and bool(outcome.get("webgl", {}).get("findings"))
+        tests = []
+        for t in outcome["tasks"]:
+            passed = t["passed"] and not rejected
+            text = _task_output(t) + ("\nNot credited: the rubric fails shaders a browser's WebGL 1 would "
+                                      "reject (see the findings above)." if rejected and t["passed"] else "")
+            tests.append(gradescope.test_entry(t["name"], t["max_score"] if passed else 0.0, t["max_score"],
+                                               passed, text, tags=[f"task{t['task']}"]))
         out = [f"Graded {outcome['source']}."]
         if outcome.get("compile_errors"):
             out.append("Your shader does not compile:")
@@ -74,7 +80,7 @@ def grade_submission(submission: Path, out: Path, report: Path | None = None, as
         request = {"submission": str(Path(submission).resolve()), "assets": str(assets.resolve()) if assets else None,
                    "rubric": str(rubric_path.resolve()) if rubric_path else None}
         outcome = run_child(request, work, rubric.timeout_s, rubric.memory_mb)
-        res, code = to_results(outcome, rubric.weights, time.monotonic() - start)
+        res, code = to_results(outcome, rubric.weights, time.monotonic() - start, rubric.webgl)
         problems = gradescope.validate(res)
         assert not problems, problems
         gradescope.write_json_atomic(out, res)
