@@ -31,15 +31,18 @@ void main() {
 
 _HARNESS_MAIN = """
 #undef main
-uniform highp sampler2D vc10_position;  // highp: the default sampler precision (lowp) rounds the inputs
-uniform highp sampler2D vc10_normal;  // highp: the default sampler precision (lowp) rounds the inputs
-uniform highp sampler2D vc10_camera;  // highp: the default sampler precision (lowp) rounds the inputs
-uniform highp sampler2D vc10_light;  // highp: the default sampler precision (lowp) rounds the inputs
+// highp samplers: the default sampler precision (lowp) makes Mesa return rounded inputs
+uniform highp sampler2D vc10_a;
+uniform highp sampler2D vc10_b;
+uniform highp sampler2D vc10_c;
+uniform highp sampler2D vc10_d;
 void main() {
     vec2 uv = gl_FragCoord.xy / %(side).1f;
-    vec2 r = computeDiffuseSpecIntens(texture2D(vc10_position, uv).xyz, texture2D(vc10_normal, uv).xyz,
-                                      texture2D(vc10_camera, uv).xyz, texture2D(vc10_light, uv).xyz);
-    gl_FragColor = vec4(r, 0.0, 1.0);
+    vec3 a = texture2D(vc10_a, uv).xyz;
+    vec3 b = texture2D(vc10_b, uv).xyz;
+    vec3 c = texture2D(vc10_c, uv).xyz;
+    vec3 d = texture2D(vc10_d, uv).xyz;
+    gl_FragColor = %(expr)s;
 }
 """
 
@@ -106,38 +109,44 @@ def phong_reference(c: PhongCases, exponent: float = 50.0, gated: bool = False) 
     return np.stack([diffuse, spec], -1)
 
 
-def harness_source(student: ShaderSource) -> ShaderSource:
+def harness_source(student: ShaderSource, expr: str = "vec4(computeDiffuseSpecIntens(a, b, c, d), 0.0, 1.0)") -> ShaderSource:
     """The student's shader with its ``main`` renamed and the harness's ``main`` appended.
 
     ``#define`` acts on the token ``main`` only (the preprocessor never touches substrings),
     and the ``#line`` keeps the student's line numbers for any compile error.
     """
     text = (f"#define main vc10_student_main\n#line {student.first_line}\n{student.text}\n"
-            + _HARNESS_MAIN % {"side": SIDE})
+            + _HARNESS_MAIN % {"side": SIDE, "expr": expr})
     return ShaderSource(text=text, label=student.label, first_line=student.first_line - 1)
 
 
-def run_probe(ctx: moderngl.Context, student: ShaderSource, cases: PhongCases) -> np.ndarray:
-    """(N, 2) float32 outputs of the student's function (raises ShaderCompileError)."""
-    n = len(cases.position)
+def evaluate(ctx: moderngl.Context, source: ShaderSource, inputs: dict[str, np.ndarray],
+             expr: str = "vec4(computeDiffuseSpecIntens(a, b, c, d), 0.0, 1.0)",
+             samplers: dict[str, int] | None = None) -> np.ndarray:
+    """(N, 4) float32: ``expr`` evaluated once per row of the (N, 3) inputs ``a``..``d``
+    (missing ones are zero), with ``source``'s functions and globals in scope; N <= SIDE**2.
+    ``samplers`` points extra sampler uniforms of ``source`` at texture units (4 and up)."""
     side = SIDE
-    if n != side * side:
-        raise ValueError(f"the harness evaluates {side * side} cases, not {n}")
-    prog = compile_program(ctx, ShaderSource(_VS, "vc10-harness.vert"), harness_source(student))
+    n = len(next(iter(inputs.values())))
+    if n > side * side:
+        raise ValueError(f"the harness evaluates at most {side * side} cases, not {n}")
+    prog = compile_program(ctx, ShaderSource(_VS, "vc10-harness.vert"), harness_source(source, expr))
     objects: list = [prog]
-    try:
-        with ctx:
-            textures = {}
-            for unit, name in enumerate(("position", "normal", "camera", "light")):
-                data = np.zeros((side, side, 4), np.float32)
-                data[..., :3] = getattr(cases, name).reshape(side, side, 3)
+    with ctx:
+        try:
+            for unit, name in enumerate("abcd"):
+                data = np.zeros((side * side, 4), np.float32)
+                if name in inputs:
+                    data[:n, :3] = inputs[name]
                 tex = ctx.texture((side, side), 4, data.tobytes(), dtype="f4")
                 tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
-                textures[name] = tex
                 objects.append(tex)
                 tex.use(unit)
                 if f"vc10_{name}" in prog:
                     prog[f"vc10_{name}"].value = unit
+            for name, unit in (samplers or {}).items():
+                if name in prog:
+                    prog[name].value = unit
             vbo = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], np.float32).tobytes())
             vao = ctx.vertex_array(prog, [(vbo, "2f", "vc10_p")])
             color = ctx.renderbuffer((side, side), 4, dtype="f4")
@@ -147,18 +156,19 @@ def run_probe(ctx: moderngl.Context, student: ShaderSource, cases: PhongCases) -
             ctx.disable(moderngl.DEPTH_TEST)
             fbo.clear(0.0, 0.0, 0.0, 0.0)
             vao.render(moderngl.TRIANGLES)
-            out = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32).reshape(side, side, 4)
+            out = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32).reshape(side * side, 4)
+        finally:
             ctx.detect_framebuffer(0).use()
             for obj in reversed(objects):
                 obj.release()
-        objects = []
-    finally:
-        if objects:
-            with ctx:
-                for obj in reversed(objects):
-                    obj.release()
     # Row r of the framebuffer is gl_FragCoord.y = r + 0.5, i.e. texture row r: no flip here.
-    return out[..., :2].reshape(n, 2).copy()
+    return out[:n].copy()
+
+
+def run_probe(ctx: moderngl.Context, student: ShaderSource, cases: PhongCases) -> np.ndarray:
+    """(N, 2) float32 outputs of the student's function (raises ShaderCompileError)."""
+    out = evaluate(ctx, student, {"a": cases.position, "b": cases.normal, "c": cases.camera, "d": cases.light})
+    return out[:, :2].copy()
 
 
 @dataclass(frozen=True)
