@@ -10,21 +10,12 @@ two such frames: all metrics but FLIP, then FLIP alone; each also as a ratio to 
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 
 import vc10
+from _bench import median_ms
 from vc10.compare import compare, flip_metrics
 
 
-def median_ms(fn, repeat: int) -> float:
-    fn()
-    out = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        out.append((time.perf_counter() - t0) * 1000)
-    return statistics.median(out)
 
 
 def main() -> None:

@@ -11,17 +11,16 @@ Every figure is a median; each is also given as a ratio to a baseline measured i
 from __future__ import annotations
 
 import argparse
-import statistics
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import moderngl
 import numpy as np
 
 import vc10
+from _bench import median_ms
 from vc10.render import RenderOptions
 
 REPO = Path(__file__).resolve().parents[1]
@@ -29,14 +28,6 @@ TRIVIAL_VS = "#version 100\nattribute vec2 p;\nvoid main(){ gl_Position = vec4(p
 TRIVIAL_FS = "#version 100\nprecision highp float;\nvoid main(){ gl_FragColor = vec4(0.2, 0.4, 0.6, 1.0); }\n"
 
 
-def median_ms(fn, repeat: int) -> float:
-    fn()  # warm-up
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append((time.perf_counter() - t0) * 1000)
-    return statistics.median(times)
 
 
 def trivial_pass(ctx: moderngl.Context, size: tuple[int, int]):

@@ -4,7 +4,6 @@ converges as tessellation and supersampling rise."""
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest

@@ -66,7 +66,8 @@ def to_results(outcome: dict[str, Any], rubric_weights: dict[str, float], elapse
 
 
 def grade_submission(submission: Path, out: Path, report: Path | None = None, assets: Path | None = None,
-                     rubric_path: Path | None = None, work: Path | None = None) -> tuple[int, dict]:
+                     rubric_path: Path | None = None, work: Path | None = None,
+                     quality: str | None = None) -> tuple[int, dict]:
     start = time.monotonic()
     try:
         rubric = load_rubric(rubric_path)
@@ -78,7 +79,7 @@ def grade_submission(submission: Path, out: Path, report: Path | None = None, as
     work = Path(tempfile.mkdtemp(prefix="vc10-grade-")) if work is None else work
     try:
         request = {"submission": str(Path(submission).resolve()), "assets": str(assets.resolve()) if assets else None,
-                   "rubric": str(rubric_path.resolve()) if rubric_path else None}
+                   "rubric": str(rubric_path.resolve()) if rubric_path else None, "quality": quality}
         outcome = run_child(request, work, rubric.timeout_s, rubric.memory_mb)
         res, code = to_results(outcome, rubric.weights, time.monotonic() - start, rubric.webgl)
         problems = gradescope.validate(res)
@@ -105,7 +106,8 @@ def submission_name(path: Path) -> str:
 
 
 def grade_batch(roots: list[Path], out_dir: Path, jobs: int = 2, force: bool = False,
-                assets: Path | None = None, rubric_path: Path | None = None, progress=sys.stderr) -> list[dict]:
+                assets: Path | None = None, rubric_path: Path | None = None, progress=sys.stderr,
+                quality: str | None = None) -> list[dict]:
     """Grade every submission under ``roots`` (each a submission, or a folder of them)."""
     subs: list[Path] = []
     for root in roots:
@@ -129,7 +131,7 @@ def grade_batch(roots: list[Path], out_dir: Path, jobs: int = 2, force: bool = F
         name = submission_name(s)
         try:
             code, res = grade_submission(s, out_dir / name / "results.json", out_dir / name / "report.html",
-                                         assets, rubric_path)
+                                         assets, rubric_path, quality=quality)
         except Exception as exc:  # one broken submission never stops the batch
             res, code = to_results({"status": "infrastructure", "message": repr(exc)}, {}, 0.0)
             gradescope.write_json_atomic(out_dir / name / "results.json", res)

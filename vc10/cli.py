@@ -21,6 +21,7 @@ from .artifacts import clear_artifacts, write_artifacts
 from .compare import Tolerance, compare
 from .images import load_rgba, save_npy, save_png
 from .report import ReportCase, write_report
+from .presets import QUALITIES, render_options
 from .render import AA_MODES, FORMATS, RenderOptions, Renderer
 from .scene import SHADER_SETS, Scene, course_scene, default_scene, load_scene
 
@@ -51,8 +52,10 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--time", type=float, nargs="+", default=[0.0], metavar="T",
                    help="time(s) in seconds (default 0)")
     r.add_argument("--size", type=_size, help="canvas WxH (default 1200x900)")
-    r.add_argument("--aa", choices=AA_MODES, default="none", help="antialiasing (default none)")
-    r.add_argument("--format", choices=FORMATS, default="rgba8", help="framebuffer format")
+    r.add_argument("--quality", choices=QUALITIES, default="default",
+                   help="fast: no AA; default: msaa4 (the browser's); exact: ssaa3 (docs/tradeoff.md)")
+    r.add_argument("--aa", choices=AA_MODES, help="antialiasing (overrides --quality)")
+    r.add_argument("--format", choices=FORMATS, help="framebuffer format (default rgba8)")
     r.add_argument("--out", type=Path, default=Path("frame.png"),
                    help="output PNG; with several times, _t<T> is added to the name")
     r.add_argument("--coverage", action="store_true",
@@ -78,6 +81,8 @@ def build_parser() -> argparse.ArgumentParser:
     rsub = refs.add_subparsers(dest="refs_command", required=True)
     up = rsub.add_parser("update", help="re-render and rewrite references")
     up.add_argument("names", nargs="*", help="cases (default: all)")
+    up.add_argument("--quality", choices=QUALITIES, help="render with this preset's options instead of "
+                    "each case's own (recorded in the metadata; check renders the same way)")
     ck = rsub.add_parser("check", help="compare every reference with a fresh render")
     ck.add_argument("names", nargs="*", help="cases (default: all)")
     ck.add_argument("--artifacts", type=Path, help="write failure artifacts here")
@@ -92,6 +97,8 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--rubric", type=Path, help="rubric TOML (default: the course's)")
     g.add_argument("--out", type=Path, default=Path("results.json"))
     g.add_argument("--report", type=Path, help="also write a self-contained HTML report")
+    g.add_argument("--quality", choices=QUALITIES, help="grading renders' size, times and AA "
+                   "(fast | default | exact; default: as the rubric says)")
 
     b = sub.add_parser("grade-batch", help="grade many submissions: one results.json each, a summary")
     b.add_argument("roots", type=Path, nargs="+", help="submissions, or folders holding them")
@@ -100,6 +107,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--force", action="store_true", help="re-grade submissions already graded")
     b.add_argument("--assets", type=Path)
     b.add_argument("--rubric", type=Path)
+    b.add_argument("--quality", choices=QUALITIES)
     return ap
 
 
@@ -127,7 +135,9 @@ def output_paths(out: Path, times: Sequence[float]) -> list[Path]:
 
 def cmd_render(args: argparse.Namespace) -> int:
     scene = scene_from_args(args)
-    options = RenderOptions(aa=args.aa, format=args.format)
+    preset = render_options(args.quality)
+    options = RenderOptions(aa=args.aa or preset.aa, format=args.format or preset.format,
+                            trilinear=preset.trilinear)
     ctx = create_context()
     try:
         renderer = Renderer(ctx)
@@ -138,7 +148,7 @@ def cmd_render(args: argparse.Namespace) -> int:
                 finite = np.nan_to_num(frame, nan=0.0, posinf=1.0, neginf=0.0)
                 frame = np.round(np.clip(finite, 0.0, 1.0) * 255.0).astype(np.uint8)
             save_png(path, frame)
-            print(f"wrote {path} (t={t:g}, {scene.size[0]}x{scene.size[1]}, aa={args.aa})")
+            print(f"wrote {path} (t={t:g}, {scene.size[0]}x{scene.size[1]}, aa={options.aa})")
             if args.coverage:
                 mask = renderer.coverage(scene, t)
                 mask_png = np.where(mask[..., None], np.uint8(255), np.uint8(0)).repeat(4, axis=-1)
@@ -210,7 +220,8 @@ def cmd_refs(args: argparse.Namespace) -> int:
     try:
         renderer = Renderer(ctx)
         if args.refs_command == "update":
-            for path in references.update(renderer, context_info(ctx), args.names):
+            override = render_options(args.quality) if args.quality else None
+            for path in references.update(renderer, context_info(ctx), args.names, options=override):
                 print(f"wrote {path}")
             renderer.release()
             return 0
@@ -241,7 +252,8 @@ def cmd_refs(args: argparse.Namespace) -> int:
 
 def cmd_grade(args: argparse.Namespace) -> int:
     from .autograde import grade_submission
-    code, res = grade_submission(args.submission, args.out, args.report, args.assets, args.rubric)
+    code, res = grade_submission(args.submission, args.out, args.report, args.assets, args.rubric,
+                                 quality=args.quality)
     for t in res["tests"]:
         print(f"{t['name']:<26} {t['score']:g}/{t['max_score']:g}  {t['status']}")
     print(f"score {res['score']:g}; wrote {args.out}" + (f" and {args.report}" if args.report else ""))
@@ -250,7 +262,8 @@ def cmd_grade(args: argparse.Namespace) -> int:
 
 def cmd_grade_batch(args: argparse.Namespace) -> int:
     from .autograde import grade_batch
-    rows = grade_batch(args.roots, args.out, args.jobs, args.force, args.assets, args.rubric)
+    rows = grade_batch(args.roots, args.out, args.jobs, args.force, args.assets, args.rubric,
+                       quality=args.quality)
     print(f"{len(rows)} submissions; summary in {args.out / 'summary.csv'}")
     return 0
 

@@ -60,6 +60,7 @@ class ResourceCache:
     def __init__(self, ctx: moderngl.Context) -> None:
         self.ctx = ctx
         self.created: Counter[str] = Counter()
+        self.bytes = 0  # GPU memory asked for: textures (with mip chains), buffers
         self._programs: dict[tuple[str, str], moderngl.Program] = {}
         self._textures: dict[tuple, moderngl.Texture] = {}
         self._cubes: dict[tuple, moderngl.TextureCube] = {}
@@ -96,9 +97,11 @@ class ResourceCache:
         with self.ctx:
             tex = self.ctx.texture((w, h), 4, rgba.tobytes())
             tex.repeat_x = tex.repeat_y = False
+            self.bytes += rgba.nbytes
             if mipmaps:
                 tex.build_mipmaps()
                 self.created["mipmaps"] += 1
+                self.bytes += rgba.nbytes // 3
                 tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
             else:
                 tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
@@ -117,6 +120,7 @@ class ResourceCache:
             cube = self.ctx.texture_cube((faces.size, faces.size), 4, b"".join(f.tobytes() for f in faces.faces))
             cube.build_mipmaps()
             cube.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+        self.bytes += sum(f.nbytes for f in faces.faces) * 4 // 3
         self.created["cubemap"] += 1
         self.created["mipmaps"] += 1
         self._cubes[key] = cube
@@ -143,6 +147,7 @@ class ResourceCache:
             with self.ctx:
                 ibo = self.ctx.buffer(data.indices.tobytes())
             self.created["buffer"] += 1
+            self.bytes += data.indices.nbytes
             mb = self._meshes[key] = MeshBuffers(data=data, buffers={}, index_buffer=ibo)
             missing = sorted(attributes)
         with self.ctx:
@@ -150,6 +155,7 @@ class ResourceCache:
                 field_name, _ = BAUBLE_ATTRIBUTES[name]
                 mb.buffers[name] = self.ctx.buffer(getattr(mb.data, field_name).tobytes())
                 self.created["buffer"] += 1
+                self.bytes += getattr(mb.data, field_name).nbytes
         return mb
 
     def mesh_vao(self, mb: MeshBuffers, prog: moderngl.Program,

@@ -17,7 +17,6 @@ submission, it only compiles it as GLSL.
 
 from __future__ import annotations
 
-import math
 import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path

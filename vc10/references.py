@@ -97,16 +97,18 @@ def mesa_version(version: str) -> str | None:
     return m.group(1) if m else None
 
 
-def metadata(case: Case, png: Path, info: ContextInfo) -> dict:
+def metadata(case: Case, png: Path, info: ContextInfo, options: RenderOptions | None = None) -> dict:
     scene = case.scene()
+    opts = options or case.options
     return {
         "case": case.name,
         "scene": scene.name,
         "shaders": Path(scene.fragment_shader).stem,
         "time": case.time,
         "size": list(scene.size),
-        "antialiasing": case.options.aa,
-        "format": case.options.format,
+        "antialiasing": opts.aa,
+        "format": opts.format,
+        "trilinear": opts.trilinear,
         "normals": scene.normals,
         "inputs": input_hashes(scene),
         "renderer": info.renderer,
@@ -125,20 +127,31 @@ def write_json(path: Path, data: dict) -> None:
     os.replace(tmp, path)
 
 
-def render_case(renderer: Renderer, case: Case) -> np.ndarray:
-    return renderer.render(case.scene(), case.time, case.options)
+def render_case(renderer: Renderer, case: Case, options: RenderOptions | None = None) -> np.ndarray:
+    return renderer.render(case.scene(), case.time, options or case.options)
+
+
+def recorded_options(meta: dict, case: Case) -> RenderOptions:
+    """The options a reference was rendered with (its metadata), so check renders alike."""
+    return RenderOptions(aa=meta.get("antialiasing", case.options.aa), format=meta.get("format", case.options.format),
+                         trilinear=bool(meta.get("trilinear", case.options.trilinear)))
 
 
 def update(renderer: Renderer, info: ContextInfo, names: Iterable[str] | None = None,
-           folder: Path | None = None, cases: dict[str, Case] = CASES) -> list[Path]:
-    """Render and write the references named (all when ``names`` is empty)."""
+           folder: Path | None = None, cases: dict[str, Case] = CASES,
+           options: RenderOptions | None = None) -> list[Path]:
+    """Render and write the references named (all when ``names`` is empty); ``options``
+    (a --quality preset) replaces each case's own render options and is recorded."""
     folder = Path(folder or store_dir())
     folder.mkdir(parents=True, exist_ok=True)
     written = []
     for name in _select(names, cases):
         case = cases[name]
-        png = save_png(folder / f"{name}.png", render_case(renderer, case))
-        write_json(folder / f"{name}.json", metadata(case, png, info))
+        frame = render_case(renderer, case, options)
+        if frame.dtype != np.uint8:
+            frame = np.round(np.clip(frame, 0, 1) * 255).astype(np.uint8)
+        png = save_png(folder / f"{name}.png", frame)
+        write_json(folder / f"{name}.json", metadata(case, png, info, options))
         written.append(png)
     return written
 
@@ -201,7 +214,9 @@ def check(renderer: Renderer, names: Iterable[str] | None = None, folder: Path |
                                        f"{', '.join(changed)}; run `vc10 refs update {name}`"))
             continue
         tol = Tolerance(**meta["tolerance"]) if "tolerance" in meta else case.tolerance
-        obtained = render_case(renderer, case)
+        obtained = render_case(renderer, case, recorded_options(meta, case))
+        if obtained.dtype != np.uint8:
+            obtained = np.round(np.clip(obtained, 0, 1) * 255).astype(np.uint8)
         comp = compare(expected, obtained, tol)
         if on_compared:
             on_compared(name, expected, obtained, comp)

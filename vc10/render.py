@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
-from typing import Literal, Sequence
+from typing import Callable, Literal, Sequence
 
 import moderngl
 import numpy as np
@@ -19,7 +19,7 @@ from PIL import Image
 from . import transforms as tf
 from .errors import SceneError
 from .gpu import ResourceCache, active_names, strip_vertices
-from .scene import Scene, frame_matrices
+from .scene import FrameMatrices, Scene, frame_matrices
 from .shaders import ShaderSource, check_interface, load_shader
 
 AAMode = Literal["none", "msaa2", "msaa4", "ssaa2", "ssaa3"]

@@ -95,7 +95,8 @@ def child_main(request_path: Path) -> int:
     work = request_path.parent
     result: dict[str, Any]
     try:
-        rubric = load_rubric(req.get("rubric"))
+        from .presets import grade_rubric
+        rubric = grade_rubric(load_rubric(req.get("rubric")), req.get("quality"))
         source = load_submission(req["submission"], work)
         scene = course_scene(req["assets"]) if req.get("assets") else default_scene()
         ctx = create_context()

@@ -1,0 +1,45 @@
+#!/usr/bin/env python3
+"""Grade the corpus with each --quality preset: time per submission and verdicts against default.
+
+    python scripts/preset_verdicts.py
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+import vc10
+from vc10 import presets
+from vc10.grade import Grader, load_rubric
+from vc10.submission import load_submission
+
+CORPUS = Path(__file__).resolve().parents[1] / "tests" / "submissions"
+
+
+def main() -> None:
+    expected = json.loads((CORPUS / "expected.json").read_text())
+    ctx = vc10.create_context()
+    print("| preset | size | times | AA | median s per submission (warm) | verdicts equal to the expected (default) |")
+    print("| --- | --- | --- | --- | --- | --- |")
+    for q in presets.QUALITIES:
+        rubric = presets.grade_rubric(load_rubric(), q)
+        with tempfile.TemporaryDirectory() as tmp:
+            g = Grader(ctx, vc10.default_scene(), rubric, Path(tmp))
+            g.grade(load_submission(CORPUS / "ok_solution.js", Path(tmp)))  # warm the reference renders
+            times, same = [], 0
+            for name, e in expected.items():
+                t0 = time.perf_counter()
+                r = g.grade(load_submission(CORPUS / f"{name}.js", Path(tmp)))
+                times.append(time.perf_counter() - t0)
+                same += {str(t.task): t.passed for t in r.tasks} == e["tasks"]
+        print(f"| {q} | {rubric.size[0]}x{rubric.size[1]} | {', '.join(f'{t:g}' for t in rubric.times)} | "
+              f"{rubric.antialiasing} | {statistics.median(times):.2f} | {same}/{len(expected)} |")
+    ctx.release()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,51 @@
+"""--quality presets: what each sets, and that `fast` grading gives `default`'s verdicts."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+import vc10
+from vc10 import presets, references
+from vc10.grade import Grader, load_rubric
+from vc10.submission import load_submission
+
+from .test_grade import CORPUS, EXPECTED
+
+
+def test_render_presets():
+    assert presets.render_options("fast").aa == "none"
+    assert presets.render_options("default").aa == "msaa4"
+    assert presets.render_options("exact").aa == "ssaa3" and presets.render_options("exact").format == "rgba8"
+    with pytest.raises(vc10.SceneError):
+        presets.render_options("best")
+
+
+def test_grade_presets_change_size_and_times():
+    r = load_rubric()
+    fast = presets.grade_rubric(r, "fast")
+    assert fast.size == (320, 240) and fast.times == (0.0, 3.0) and fast.weights == r.weights
+    assert presets.grade_rubric(r, None) is r
+
+
+@pytest.mark.parametrize("quality", ["fast"])
+def test_fast_grading_gives_the_default_verdicts(session_ctx, tmp_path, quality):
+    rubric = presets.grade_rubric(load_rubric(), quality)
+    g = Grader(session_ctx, vc10.default_scene(), rubric, tmp_path)
+    disagreements = []
+    for name, e in EXPECTED.items():
+        got = {str(t.task): t.passed for t in g.grade(load_submission(CORPUS / f"{name}.js", tmp_path)).tasks}
+        if got != e["tasks"]:  # the default rubric's verdicts (tests/test_grade.py asserts those)
+            disagreements.append((name, got))
+    assert not disagreements
+
+
+def test_refs_update_with_a_quality_records_and_checks_alike(renderer, tmp_path):
+    info = vc10.context_info(renderer.ctx)
+    references.update(renderer, info, ["default-template-t0"], folder=tmp_path,
+                      options=presets.render_options("default"))
+    meta = json.loads((tmp_path / "default-template-t0.json").read_text())
+    assert meta["antialiasing"] == "msaa4"
+    result = references.check(renderer, ["default-template-t0"], folder=tmp_path)[0]
+    assert result.ok and result.comparison.rms == 0.0  # rendered the same way (msaa4), not with the case's none
