@@ -136,3 +136,14 @@ def test_compare_json_mask_and_artifacts(tmp_path, capsys):
     m = save_png(tmp_path / "mask.png", mask)
     assert main(["compare", str(a), str(b), "--mask", str(m), "--artifacts", str(tmp_path / "art")]) == 0
     assert not (tmp_path / "art" / "b-side.png").exists()  # the pass removed the stale artifacts
+
+
+def test_missing_egl_driver_exit_3_and_says_what_to_install(tmp_path):
+    # No EGL vendor library: what a machine without Mesa's EGL looks like to glvnd.
+    env = {**os.environ, "__EGL_VENDOR_LIBRARY_FILENAMES": str(tmp_path / "none.json")}
+    for args in (["info"], ["render", "--out", str(tmp_path / "f.png")]):
+        r = subprocess.run([sys.executable, "-m", "vc10.cli", *args], capture_output=True, text=True,
+                           env=env, timeout=120)
+        assert r.returncode == 3, r.stderr
+        assert "apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri" in r.stderr
+    assert not (tmp_path / "f.png").exists()

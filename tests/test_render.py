@@ -305,3 +305,19 @@ def test_coverage_mask_is_where_baubles_are(renderer):
     assert mask.dtype == bool and 0.05 < mask.mean() < 0.3
     assert (mask == differs).mean() > 0.999  # only where a bauble happens to match the sky
     assert not differs[~mask].any()
+
+
+def test_scene_file(tmp_path, renderer):
+    from vc10.scene import load_scene
+    (tmp_path / "scene.toml").write_text(
+        f'name = "mine"\nmesh = "{asset_path("baubles.obj")}"\nshaders = "template"\nskybox = false\n'
+        'size = [160, 120]\n[camera]\nfovy_deg = 60.0\n[light]\nposition = [0.0, 0.0, 50.0]\n')
+    scene = load_scene(tmp_path / "scene.toml")
+    assert scene.name == "mine" and scene.size == (160, 120) and scene.camera.fovy_deg == 60.0
+    assert scene.normals == "template" and scene.light.position == (0.0, 0.0, 50.0)
+    assert renderer.render(scene, 0.0).shape == (120, 160, 4)
+    (tmp_path / "bad.toml").write_text('mesh = "x.obj"\ncolour = "red"\n')
+    with pytest.raises(vc10.SceneError, match="unknown keys"):
+        load_scene(tmp_path / "bad.toml")
+    with pytest.raises(vc10.SceneError, match="no such scene file"):
+        load_scene(tmp_path / "none.toml")
