@@ -35,7 +35,10 @@ BAUBLE_ATTRIBUTES: dict[str, tuple[str, str]] = {
 
 def file_key(path: Path) -> tuple[str, int, int]:
     """Identity of a file's current content: resolved path, size, mtime."""
-    st = path.stat()
+    try:
+        st = path.stat()
+    except FileNotFoundError:
+        return (str(path), -1, -1)  # the loader then says what is missing
     return (str(path.resolve()), st.st_size, st.st_mtime_ns)
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Callable, Literal, Sequence
 
 import moderngl
@@ -18,7 +19,7 @@ from PIL import Image
 
 from . import transforms as tf
 from .errors import SceneError
-from .gpu import ResourceCache, active_names, strip_vertices
+from .gpu import ResourceCache, active_names, file_key, strip_vertices
 from .scene import FrameMatrices, Scene, frame_matrices
 from .shaders import ShaderSource, check_interface, load_shader
 
@@ -78,20 +79,21 @@ class Renderer:
         self.ctx = ctx
         self.cache = cache or ResourceCache(ctx)
         self._owns_cache = cache is None
-        self._sources: dict[str, ShaderSource] = {}
+        self._sources: dict[tuple, ShaderSource] = {}
         self.warnings: list[str] = []
 
     # -- sources -----------------------------------------------------------------------------
     def _source(self, path, role: str) -> ShaderSource:
-        key = f"{role}:{path}"
-        src = load_shader(path)
-        cached = self._sources.get(key)
-        if cached is None or cached.digest != src.digest:
+        """The shader at ``path``, read again only when the file changed (interface checked once)."""
+        key = (role, file_key(Path(path)))
+        src = self._sources.get(key)
+        if src is None:
+            src = load_shader(path)
             for w in check_interface(src, role):
                 if w not in self.warnings:
                     self.warnings.append(w)
             self._sources[key] = src
-        return self._sources[key]
+        return src
 
     def bauble_program(self, scene: Scene) -> moderngl.Program:
         return self.cache.program(self._source(scene.vertex_shader, "bauble.vert"),
