@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+import vc10
 from vc10 import gradescope
 from vc10.grade import Grader, load_rubric
 from vc10.shaders import ShaderSource
@@ -26,7 +27,7 @@ REPO = HERE.parent
 
 @pytest.fixture(scope="module")
 def grader(session_ctx, tmp_path_factory):
-    return Grader(session_ctx, __import__("vc10").default_scene(), load_rubric(), tmp_path_factory.mktemp("grade"))
+    return Grader(session_ctx, vc10.default_scene(), load_rubric(), tmp_path_factory.mktemp("grade"))
 
 
 @pytest.fixture(scope="module")
@@ -80,7 +81,7 @@ def test_two_broken_tasks_leave_the_others_alone(grader, tmp_path):
 def test_rubric_can_accept_another_exponent(session_ctx, tmp_path):
     rubric_file = tmp_path / "r.toml"
     rubric_file.write_text("[phong]\nexponents = [50, 40]\n")
-    g = Grader(session_ctx, __import__("vc10").default_scene(), load_rubric(rubric_file), tmp_path)
+    g = Grader(session_ctx, vc10.default_scene(), load_rubric(rubric_file), tmp_path)
     r = g.grade(load_submission(CORPUS / "bad_exponent_40.js", tmp_path))
     assert r.tasks[0].passed and "exponent 40" in r.tasks[0].output[0]
 

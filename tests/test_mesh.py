@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -90,7 +92,7 @@ def test_template_acos_weight_nan_is_dropped(tmp_path):
 
 
 def test_isolated_vertex_stays_zero():
-    obj = ObjData(path=__import__("pathlib").Path("mem.obj"),
+    obj = ObjData(path=Path("mem.obj"),
                   positions=np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [5, 5, 5]], float),
                   uvs=np.array([[0, 0], [1, 0], [0, 1], [0, 0]], float),
                   faces=np.array([[0, 1, 2]]))

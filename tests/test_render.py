@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import math
 
-import moderngl
 import numpy as np
 import pytest
 
 import vc10
+from vc10 import extremes as X
 from vc10.compare import pixel_stats
 from vc10.images import load_cubemap, load_rgba
 from vc10.render import RenderOptions, box_downsample
@@ -19,32 +19,10 @@ from .conftest import flat_png, write_obj
 
 # --- texture orientation -------------------------------------------------------------------
 
-_SAMPLE_VS = "#version 100\nattribute vec2 p;\nvoid main(){ gl_Position = vec4(p, 0.0, 1.0); }\n"
-_CUBE_FS = ("#version 100\nprecision highp float;\nuniform samplerCube s;\nuniform vec3 d;\n"
-            "void main(){ gl_FragColor = textureCube(s, d); }\n")
-_TEX_FS = ("#version 100\nprecision highp float;\nuniform sampler2D s;\nuniform vec2 uv;\n"
-           "void main(){ gl_FragColor = texture2D(s, uv); }\n")
-
-
-def _sample(ctx, fs, tex, name, values):
-    """Draw a 1x1 target once per value of uniform ``name``; return the RGBA8 results."""
-    out = []
-    with ctx:  # every GL call inside one `with ctx:` (and no nested one)
-        prog = ctx.program(vertex_shader=_SAMPLE_VS, fragment_shader=fs)
-        vbo = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], np.float32).tobytes())
-        vao = ctx.vertex_array(prog, [(vbo, "2f", "p")])
-        fbo = ctx.simple_framebuffer((1, 1))
-        fbo.use()
-        ctx.disable(moderngl.DEPTH_TEST)
-        tex.use(0)
-        for v in values:
-            prog[name].value = tuple(v)
-            vao.render(moderngl.TRIANGLES)
-            out.append(np.frombuffer(fbo.read(components=4), np.uint8).copy())
-        ctx.detect_framebuffer(0).use()  # never leave a deleted framebuffer bound
-        for obj in (vao, vbo, prog, fbo):
-            obj.release()
-    return np.array(out)
+def _sample(ctx, sampler, tex, values):
+    """textureCube / texture2D at each value, as RGBA8 (vc10.extremes' level-0 sampling)."""
+    fn = X.sample_cube if sampler == "cube" else X.sample_2d
+    return np.round(fn(ctx, tex, np.array(values, float)) * 255).astype(np.uint8)
 
 
 def _direction(face: str, s: float, t: float) -> tuple[float, float, float]:
@@ -63,7 +41,7 @@ def test_cubemap_faces_and_orientation(ctx, fresh_renderer):
     # check a flat spot beside it), and the top-left texel of the PNG is the corner where s, t = 0.
     spots = [(0.8, 0.3), (0.06, 0.06)]
     dirs = [_direction(f, s, t) for f in names for s, t in spots]
-    got = _sample(ctx, _CUBE_FS, cube, "d", dirs).reshape(6, len(spots), 4)
+    got = _sample(ctx, "cube", cube, dirs).reshape(6, len(spots), 4)
     for k, (face, img) in enumerate(zip(names, faces)):
         n = img.shape[0]
         for j, (s, t) in enumerate(spots):
@@ -79,7 +57,7 @@ def test_cubemap_faces_and_orientation(ctx, fresh_renderer):
             d[axis] = sign
             d[(axis + 1) % 3] = 0.45
             dirs.append(d / np.linalg.norm(d))
-    got = _sample(ctx, _CUBE_FS, cube, "d", [tuple(d) for d in dirs])
+    got = _sample(ctx, "cube", cube, dirs)
     expected = np.round((0.5 + 0.4 * np.array(dirs)) * 255)
     assert np.abs(got[:, :3] - expected).max() <= 2
 
@@ -92,7 +70,7 @@ def test_texture_v0_samples_the_top_row_of_the_png(ctx, fresh_renderer, tmp_path
     from PIL import Image
     Image.fromarray(img, "RGBA").save(tmp_path / "rows.png")
     tex = fresh_renderer.cache.texture2d(tmp_path / "rows.png")
-    got = _sample(ctx, _TEX_FS, tex, "uv", [(0.5, 0.0), (0.5, 1.0), (0.5, -3.0)])
+    got = _sample(ctx, "2d", tex, [(0.5, 0.0), (0.5, 1.0), (0.5, -3.0)])
     assert got[0].tolist() == [255, 0, 0, 255]  # v = 0: top of the PNG
     assert got[1].tolist() == [0, 0, 255, 255]  # v = 1: bottom
     assert got[2].tolist() == [255, 0, 0, 255]  # clamp to edge

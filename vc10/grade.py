@@ -139,7 +139,7 @@ class Grader:
         # Graded as the canvas shows it (RGBA8, clamped); NaN/Inf are looked for in float frames.
         self.options = RenderOptions(aa=rubric.antialiasing, format="rgba8")  # type: ignore[arg-type]
         self.float_options = RenderOptions(aa=rubric.antialiasing, format="rgba32f")  # type: ignore[arg-type]
-        self._ref_frames: dict[tuple, np.ndarray] = {}
+        self._fixed_frames: dict[tuple, np.ndarray] = {}
         self.cases = probe.phong_cases()
         self.coded = self._coded_texture()
 
@@ -160,11 +160,13 @@ class Grader:
             scene = scene.with_(base_color=self.coded)
         return self.renderer.render(scene, t, options or self.options)
 
-    def _ref_frame(self, t: float, inputs: str) -> np.ndarray:
-        key = (t, inputs)
-        if key not in self._ref_frames:
-            self._ref_frames[key] = self._frame(self.reference, t, inputs)
-        return self._ref_frames[key]
+    def _fixed_frame(self, source: ShaderSource, t: float, inputs: str) -> np.ndarray:
+        """Frames of sources that do not change between submissions (the reference, the known
+        mistakes), rendered once per grader."""
+        key = (source.digest, t, inputs)
+        if key not in self._fixed_frames:
+            self._fixed_frames[key] = self._frame(source, t, inputs)
+        return self._fixed_frames[key]
 
     def grade(self, student: ShaderSource) -> GradeResult:
         result = GradeResult(tasks=[])
@@ -273,7 +275,7 @@ class Grader:
         failures: list[tuple[float, str, Comparison, np.ndarray, np.ndarray]] = []
         for t in self.rubric.times:
             for inp in inputs:
-                exp, got = self._ref_frame(t, inp), self._frame(source, t, inp)
+                exp, got = self._fixed_frame(self.reference, t, inp), self._frame(source, t, inp)
                 c = compare(exp, got, self.rubric.tolerance)
                 if not c.passed:
                     failures.append((t, inp, c, exp, got))
@@ -295,7 +297,7 @@ class Grader:
         hint = self._diagnose(task, failures, source is student)
         if hint:
             tr.output.append(f"Likely cause: {hint}.")
-        elif all(t == 0.0 for t, *_ in failures) is False and task == 4 and "0" not in times:
+        elif task == 4 and "0" not in times:
             tr.output.append("Likely cause: it is right at t = 0 but not once the skybox turns.")
 
     def _diagnose(self, task: int, failures, whole: bool) -> str | None:
@@ -305,7 +307,7 @@ class Grader:
             if m.task != task:
                 continue
             wrong = replace_region(self.reference, task, m.body, f"mistake: {m.name}")
-            if all(compare(self._frame(wrong, t, inp), got, self.rubric.tolerance).passed
+            if all(compare(self._fixed_frame(wrong, t, inp), got, self.rubric.tolerance).passed
                    for t, inp, _, _, got in failures):
                 return m.hint
         return None

@@ -173,7 +173,7 @@ def face_normals(positions: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, 
 
 
 def vertex_normals(obj: ObjData, mode: NormalMode, stats: dict[str, int]) -> np.ndarray:
-    """Unnormalised... then normalised per-vertex normals for ``mode`` (see module docstring)."""
+    """Unit per-vertex normals: face normals summed with ``mode``'s weights, then normalised."""
     a, b, n = face_normals(obj.positions, obj.faces)
     stats["zero_area_triangles"] = int((~np.any(n, axis=1)).sum())
     if mode == "solution":

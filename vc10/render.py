@@ -11,7 +11,7 @@ from __future__ import annotations
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Literal, Sequence
+from typing import Callable, Literal
 
 import moderngl
 import numpy as np
@@ -172,10 +172,6 @@ class Renderer:
             draw(mats)
             depth = np.frombuffer(target.draw.read(components=1, attachment=-1, dtype="f4"), np.float32)
         return depth.reshape(h, w)[::-1] < 1.0
-
-    def render_times(self, scene: Scene, times: Sequence[float],
-                     options: RenderOptions | None = None) -> list[np.ndarray]:
-        return [self.render(scene, t, options) for t in times]
 
     def _prepare_baubles(self, scene: Scene, opts: RenderOptions) -> Callable[[FrameMatrices], None]:
         """Fetch what the bauble pass uses (nothing more) and return the draw, run inside ``ctx``."""
