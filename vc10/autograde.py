@@ -23,13 +23,18 @@ from .grade import load_rubric
 from .images import load_rgba
 from .report import ReportCase, write_report
 from .sandbox import run_child
-from .tasks import TASKS
+from .tasks import TEST_NAMES, TEST_TAGS
 
 
 def _task_output(task: dict[str, Any]) -> str:
-    lines = list(task["output"])
+    """A plain sentence first, then what the student can act on, then how it was graded and
+    the figures for the instructor."""
+    lines = ([task["summary"]] if task.get("summary") else []) + list(task["output"])
+    if task.get("region"):
+        lines.append(f"Region: {task['region']}.")
     if task.get("method"):
-        lines.append(f"(graded by: {task['method']})")
+        lines.append(f"Graded by: {task['method']}.")
+    lines += [f"Details: {d}" for d in task.get("details", [])]
     return "\n".join(lines)
 
 
@@ -45,8 +50,8 @@ def to_results(outcome: dict[str, Any], rubric_weights: dict[str, float], elapse
             text = _task_output(t) + ("\nNot credited: the rubric fails shaders a browser's WebGL 1 would "
                                       "reject (see the findings above)." if rejected and t["passed"] else "")
             tests.append(gradescope.test_entry(t["name"], t["max_score"] if passed else 0.0, t["max_score"],
-                                               passed, text, tags=[f"task{t['task']}"]))
-        out = [f"Graded {outcome['source']}."]
+                                               passed, text, tags=[t["tag"]]))
+        out = [f"Graded {outcome['source']}" + (f" and {outcome['javascript']}." if outcome.get("javascript") else ".")]
         if outcome.get("compile_errors"):
             out.append("Your shader does not compile:")
             out += [f"  {d}" for d in outcome["compile_errors"]]
@@ -60,7 +65,7 @@ def to_results(outcome: dict[str, Any], rubric_weights: dict[str, float], elapse
         return gradescope.results(tests, "\n".join(out), elapsed), 0
     message = outcome.get("message", "grading failed")
     tests = [gradescope.test_entry(name, 0.0, rubric_weights.get(name, 0.0), False,
-                                   f"Not graded: {message}", tags=[f"task{n}"]) for n, name in TASKS.items()]
+                                   f"Not graded: {message}", tags=[TEST_TAGS[name]]) for name in TEST_NAMES]
     code = {"input": 2, "infrastructure": 3}.get(str(status), 0)
     return gradescope.results(tests, f"Not graded: {message}", elapsed), code
 

@@ -1,59 +1,78 @@
-"""Grading: per-task verdicts for a student's fragment shader, independent of the other tasks.
+"""Grading: per-task verdicts for a student's submission, independent of the other tasks.
 
+- Regions are found by the course's markers, or by what they define (``vc10.tasks``); the
+  output says which way each was found.
 - Task 1 (Phong) is a **function-level** test: the student's ``computeDiffuseSpecIntens`` is run
   over a grid of inputs (``vc10.probe``) and compared with float64 numpy for every accepted
-  variant; if it cannot be isolated (signature changed), the spliced render decides.
-- Tasks 2-4 are graded by **region splicing** (``vc10.tasks``): the student's ``TASK n`` region
-  inside the course solution, rendered at several times (back-lit, skybox turned, front-lit) and
-  compared with the solution's render; task 2 also with a **substituted** coded texture (u, v as
-  red and green), so a flip shows even on symmetric art. Without markers, or when the splice does
-  not compile for reasons outside the student's region, the whole shader is graded instead (and
-  the output says so).
+  variant; if it cannot be isolated (signature changed), a render decides.
+- Tasks 2-4 are graded by rendering **the student's own file** with the other tasks' regions
+  replaced by the course solution's, at several times (back-lit, skybox turned, front-lit),
+  against the solution's render; task 2 also with a **substituted** coded texture (u, v as red
+  and green), so a flip shows even on symmetric art. Fallbacks, said in the output: the
+  student's region inside the course's template structure, then the whole shader.
+- Code outside the regions is checked on its own: the student's file with all four regions the
+  solution's must draw the solution's picture; where it does not, every task loses its credit
+  and the lines that differ from the template are named.
+- Task 3's JavaScript half (the tangent frame) runs sandboxed in V8 (``vc10.jstask``).
 - A failing task is matched against known mistakes (``vc10.tasks.MISTAKES``) to name a likely cause.
 
-Everything here runs inside the sandboxed child (``vc10.sandbox``); it never executes a
-submission, it only compiles it as GLSL.
+Everything here runs inside the sandboxed child (``vc10.sandbox``).
 """
 
 from __future__ import annotations
 
-import tomllib
+import sys
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import moderngl
 import numpy as np
 
-from . import probe
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # Python 3.10 (Ubuntu 22.04, Gradescope's base image)
+    import tomli as tomllib
+
+from . import jstask, probe
 from .compare import Comparison, Tolerance, compare
 from .errors import ShaderCompileError, ShaderError
 from .render import RenderOptions, Renderer
 from .scene import Scene, shader_path
 from .shaders import ShaderSource, check_interface, compile_program, load_shader
-from .tasks import MISTAKES, TASKS, SpliceError, regions, replace_region, splice
+from .submission import Submission
+from .tasks import (BY_NUMBER, JS_TASK, MISTAKES, TASKS, TEST_NAMES, TEST_TAGS, RegionMap, find_regions,
+                    format_ranges, outside_differences, outside_only, replace_region, splice_into_reference,
+                    splice_own_file)
 
 DEFAULT_RUBRIC = Path(__file__).with_name("rubric_default.toml")
 
 
 @dataclass(frozen=True)
 class Rubric:
-    """What counts, how much, and how strictly (``rubric_default.toml`` documents each key)."""
+    """What counts, how much, and how strictly (``rubric_default.toml`` documents each key and
+    holds every default)."""
 
     reference: Path
+    template: Path
     weights: dict[str, float]
-    times: tuple[float, ...] = (0.0, 3.0, 6.3)
-    size: tuple[int, int] = (480, 360)
-    antialiasing: str = "none"
-    webgl: str = "warn"
-    timeout_s: float = 60.0
-    memory_mb: int = 4096
-    exponents: tuple[float, ...] = (50.0,)
-    accept_gated: bool = True
-    phong_tolerance: float = 2e-3
-    phong_relative: float = 5e-3
-    phong_min_share: float = 0.995
-    tolerance: Tolerance = field(default_factory=lambda: Tolerance(max_failing=0.001, max_rms=2.0,
-                                                                   max_mean_shift=0.5, max_local_shift=2.0))
+    times: tuple[float, ...]
+    size: tuple[int, int]
+    antialiasing: str
+    webgl: str
+    timeout_s: float
+    memory_mb: int
+    exponents: tuple[float, ...]
+    accept_gated: bool
+    phong_tolerance: float
+    phong_relative: float
+    phong_min_share: float
+    tolerance: Tolerance
+    js_timeout_s: float
+    js_memory_mb: int
+
+
+def _shipped_or_relative(base: Path, name: str) -> Path:
+    return (base.parent / name) if (base.parent / name).is_file() else shader_path(name)
 
 
 def load_rubric(path: str | Path | None = None) -> Rubric:
@@ -63,34 +82,57 @@ def load_rubric(path: str | Path | None = None) -> Rubric:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise ShaderError(f"{path}: no such rubric file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ShaderError(f"{path}: cannot be read ({exc})") from None
     except tomllib.TOMLDecodeError as exc:
         raise ShaderError(f"{path}: not valid TOML ({exc})") from None
-    base = tomllib.loads(DEFAULT_RUBRIC.read_text(encoding="utf-8")) if path != DEFAULT_RUBRIC else {}
+    base = tomllib.loads(DEFAULT_RUBRIC.read_text(encoding="utf-8"))
     merged = {**base, **data}
-    for table in ("weights", "phong", "tolerance"):
+    for table in ("weights", "phong", "tolerance", "javascript"):
         merged[table] = {**base.get(table, {}), **data.get(table, {})}
-    ref = str(merged.get("reference", "solution.frag"))
-    ref_path = (path.parent / ref) if (path.parent / ref).is_file() else shader_path(ref)
-    unknown = set(merged["weights"]) - set(TASKS.values())
+    unknown = set(merged["weights"]) - set(TEST_NAMES)
     if unknown:
-        raise ShaderError(f"{path}: unknown tasks in [weights]: {sorted(unknown)}; use {list(TASKS.values())}")
-    ph = merged["phong"]
+        raise ShaderError(f"{path}: unknown tests in [weights]: {sorted(unknown)}; use {list(TEST_NAMES)}")
+    ph, js = merged["phong"], merged["javascript"]
+    key = ""
+    try:
+        key = "reference"
+        ref_path = _shipped_or_relative(path, str(merged["reference"]))
+        key = "template"
+        tpl_path = _shipped_or_relative(path, str(merged["template"]))
+        key = "weights"
+        weights = {k: float(v) for k, v in merged["weights"].items()}
+        key = "times"
+        times = tuple(float(t) for t in merged["times"])
+        key = "size"
+        w, h = (int(v) for v in merged["size"])
+        key = "timeout_s"
+        timeout_s = float(merged["timeout_s"])
+        key = "memory_mb"
+        memory_mb = int(merged["memory_mb"])
+        key = "phong"
+        exponents = tuple(float(e) for e in ph["exponents"])
+        phong = (float(ph["tolerance"]), float(ph["relative"]), float(ph["min_share"]))
+        key = "tolerance"
+        tolerance = replace(Tolerance(), **merged["tolerance"])
+        key = "javascript"
+        js_limits = (float(js["timeout_s"]), int(js["memory_mb"]))
+    except (TypeError, ValueError) as exc:
+        raise ShaderError(f"{path}: rubric key {key!r} has a value of the wrong type or shape ({exc})") from None
+    except Exception as exc:  # a shader the rubric names that vc10 does not ship, say
+        raise ShaderError(f"{path}: rubric key {key!r}: {exc}") from None
     return Rubric(
-        reference=ref_path, weights={k: float(v) for k, v in merged["weights"].items()},
-        times=tuple(float(t) for t in merged.get("times", (0.0, 3.0, 6.3))),
-        size=tuple(int(v) for v in merged.get("size", (480, 360))),  # type: ignore[arg-type]
-        antialiasing=str(merged.get("antialiasing", "none")), webgl=str(merged.get("webgl", "warn")),
-        timeout_s=float(merged.get("timeout_s", 60)), memory_mb=int(merged.get("memory_mb", 4096)),
-        exponents=tuple(float(e) for e in ph.get("exponents", (50,))),
-        accept_gated=bool(ph.get("accept_gated", True)), phong_tolerance=float(ph.get("tolerance", 2e-3)),
-        phong_relative=float(ph.get("relative", 5e-3)), phong_min_share=float(ph.get("min_share", 0.995)),
-        tolerance=replace(Tolerance(), **merged["tolerance"]),
+        reference=ref_path, template=tpl_path, weights=weights, times=times, size=(w, h),
+        antialiasing=str(merged["antialiasing"]), webgl=str(merged["webgl"]), timeout_s=timeout_s,
+        memory_mb=memory_mb, exponents=exponents, accept_gated=bool(ph["accept_gated"]),
+        phong_tolerance=phong[0], phong_relative=phong[1], phong_min_share=phong[2], tolerance=tolerance,
+        js_timeout_s=js_limits[0], js_memory_mb=js_limits[1],
     )
 
 
 @dataclass
 class Evidence:
-    """An image triple for the report: where the student's frame differs most."""
+    """An image pair for the report: where the student's frame differs most."""
 
     label: str
     expected: np.ndarray
@@ -99,13 +141,23 @@ class Evidence:
 
 @dataclass
 class TaskResult:
+    """One test of results.json: a plain sentence first, then what the student can act on,
+    then how it was graded and the figures for the instructor."""
+
     task: int
     name: str
     max_score: float
     passed: bool = False
-    method: str = ""
+    summary: str = ""
     output: list[str] = field(default_factory=list)
+    region: str = ""
+    method: str = ""
+    details: list[str] = field(default_factory=list)
     evidence: list[Evidence] = field(default_factory=list)
+
+    @property
+    def tag(self) -> str:
+        return TEST_TAGS[self.name]
 
     @property
     def score(self) -> float:
@@ -117,16 +169,27 @@ class GradeResult:
     tasks: list[TaskResult]
     notes: list[str] = field(default_factory=list)
     compile_errors: list[str] = field(default_factory=list)
+    regions: dict[str, str] = field(default_factory=dict)
 
     @property
     def score(self) -> float:
         return sum(t.score for t in self.tasks)
 
 
+@dataclass
+class _Outside:
+    """What the student's code outside the regions does to the picture."""
+
+    lines: str = ""  # line ranges that differ from the template ("" when none)
+    harmful: bool = False
+    comparison: Comparison | None = None
+    checked: bool = False
+
+
 # --- the grader -------------------------------------------------------------------------------
 
 class Grader:
-    """Grades fragment shaders on one context; reference renders are cached across submissions."""
+    """Grades submissions on one context; reference renders are cached across submissions."""
 
     def __init__(self, ctx: moderngl.Context, scene: Scene, rubric: Rubric, work: Path) -> None:
         self.ctx = ctx
@@ -135,6 +198,13 @@ class Grader:
         self.work = work
         self.renderer = Renderer(ctx)
         self.reference = load_shader(rubric.reference)
+        self.ref_regions = find_regions(self.reference)
+        missing = [BY_NUMBER[n].label for n in TASKS if not (n in self.ref_regions.regions
+                                                              and self.ref_regions.regions[n].by_markers)]
+        if missing:
+            raise ShaderError(f"{rubric.reference}: the reference shader needs the course's markers for "
+                              f"every task; missing or damaged: {', '.join(missing)}")
+        self.template = find_regions(load_shader(rubric.template))
         self.vertex = load_shader(self.scene.vertex_shader)
         # Graded as the canvas shows it (RGBA8, clamped); NaN/Inf are looked for in float frames.
         self.options = RenderOptions(aa=rubric.antialiasing, format="rgba8")  # type: ignore[arg-type]
@@ -142,6 +212,7 @@ class Grader:
         self._fixed_frames: dict[tuple, np.ndarray] = {}
         self.cases = probe.phong_cases()
         self.coded = self._coded_texture()
+        self._tangent_inputs: jstask.TangentInputs | None = None
 
     def _coded_texture(self) -> Path:
         """Substituted base colour: red = u, green = v, so any flip or swap changes the picture."""
@@ -168,41 +239,123 @@ class Grader:
             self._fixed_frames[key] = self._frame(source, t, inputs)
         return self._fixed_frames[key]
 
-    def grade(self, student: ShaderSource) -> GradeResult:
-        result = GradeResult(tasks=[])
+    def _compiles(self, source: ShaderSource) -> None:
+        compile_program(self.ctx, self.vertex, source).release()
+
+    def grade(self, submission: Submission | ShaderSource) -> GradeResult:
+        sub = submission if isinstance(submission, Submission) else Submission(submission)
+        student = sub.fragment
+        regions = find_regions(student)
+        result = GradeResult(tasks=[], regions={TASKS[n]: regions.describe(n) for n in TASKS})
         try:
             result.notes += check_interface(student, "bauble.frag")
         except ShaderError as exc:
             result.notes.append(str(exc))
         try:
-            compile_program(self.ctx, self.vertex, student).release()
+            self._compiles(student)
             whole_ok = True
         except ShaderCompileError as exc:
             whole_ok = False
             result.compile_errors = exc.diagnostics or [str(exc)]
         if whole_ok:
             result.notes += self._nan_check(student)
-        outside = [] if whole_ok else errors_outside_tasks(student, result.compile_errors)
-        for n, name in TASKS.items():
+        outside_errors = [] if whole_ok else errors_outside_tasks(regions, result.compile_errors)
+        outside = self._outside(regions, bool(outside_errors))
+        if outside.lines:
+            result.notes.append(f"Your code outside the task regions differs from the course's template at "
+                                f"{_lines(outside.lines)} of {student.label} (comments and spacing ignored)"
+                                + (": it changes the picture, so every task loses its credit." if outside.harmful
+                                   else "; it does not change the picture."))
+        for name in TEST_NAMES:
             weight = self.rubric.weights.get(name, 0.0)
-            tr = TaskResult(task=n, name=name, max_score=weight)
-            if outside:  # an error outside every task region blocks them all
-                tr.output.append("Your shader does not compile, and the error is outside the task regions, "
-                                 "so no task could be graded:")
-                tr.output += [f"  {d}" for d in outside]
+            if name == JS_TASK:
+                result.tasks.append(self._grade_tangents(sub, weight))
+                continue
+            n = next(k for k, v in TASKS.items() if v == name)
+            tr = TaskResult(task=n, name=name, max_score=weight, region=regions.describe(n))
+            if outside_errors:
+                tr.summary = ("Your shader does not compile, and the error is outside the task regions, "
+                              "so no task could be graded.")
+                tr.output += [f"  {d}" for d in outside_errors]
                 result.tasks.append(tr)
                 continue
             try:
                 if n == 1:
-                    self._grade_phong(student, tr, whole_ok)
+                    self._grade_phong(regions, tr)
                 else:
-                    self._grade_render(student, n, tr, whole_ok)
+                    self._grade_render(regions, n, tr)
             except ShaderCompileError as exc:
                 tr.passed = False
-                tr.output.append("Your shader does not compile, so this task could not be graded:")
+                tr.summary = f"Your TASK {BY_NUMBER[n].label}) code does not compile, so this task could not be graded."
                 tr.output += [f"  {d}" for d in (exc.diagnostics or [str(exc)])]
+            if outside.harmful:
+                msg = (f"Your code outside the task regions ({_lines(outside.lines)} of {student.label}) changes "
+                       "the picture, so this task cannot be credited: keep the template's code outside the "
+                       "TASK regions as it is.")
+                tr.output.insert(0, "Your region itself is right." if tr.passed else f"This task's render: {tr.summary}")
+                tr.passed, tr.summary = False, msg
+                if outside.comparison is not None:
+                    tr.details.append(f"outside-code check: {outside.comparison.summary()}")
             result.tasks.append(tr)
         return result
+
+    def _outside(self, regions: RegionMap, broken: bool) -> _Outside:
+        """Render the student's file with all four regions the solution's: it must draw the
+        solution's picture; the lines that differ from the template are named either way."""
+        out = _Outside()
+        if len(regions.regions) == len(TASKS):
+            out.lines = format_ranges(outside_differences(regions, self.template))
+        if broken or not out.lines:
+            return out
+        source = outside_only(regions, self.ref_regions)
+        if source is None:
+            return out
+        try:
+            self._compiles(source)
+        except ShaderCompileError:
+            return out  # the outside code needs the student's own regions: graded per task instead
+        out.checked = True
+        worst = None
+        for t in self.rubric.times:
+            c = compare(self._fixed_frame(self.reference, t, "real"), self._frame(source, t, "real"), self.rubric.tolerance)
+            if not c.passed and (worst is None or c.rms > worst.rms):
+                worst = c
+        out.harmful, out.comparison = worst is not None, worst
+        return out
+
+    def _subject(self, regions: RegionMap, task: int) -> tuple[ShaderSource, str]:
+        """What to render for ``task``: the student's own file with the solution's other regions;
+        else their region in the course's structure; else their whole shader (saying which)."""
+        label = BY_NUMBER[task].label
+        student = regions.source
+        candidates: list[tuple[ShaderSource | None, str]] = [
+            (splice_own_file(regions, self.ref_regions, task),
+             f"your file, with the other tasks' regions replaced by the course solution's"),
+            (splice_into_reference(regions, self.ref_regions, task),
+             f"your TASK {label}) region inside the course's template structure"),
+            (student, "your whole shader, so other tasks' mistakes may show here too"),
+        ]
+        why: list[str] = []
+        region = regions.regions.get(task)
+        span = (region.first_line, region.last_line(student)) if region else (0, -1)
+        last_error: ShaderCompileError | None = None
+        for source, how in candidates:
+            if source is None:
+                continue
+            try:
+                self._compiles(source)
+                return source, how + (f" ({'; '.join(why)})" if why else "")
+            except ShaderCompileError as exc:
+                mine = [d for d in exc.diagnostics if _line_of(d, student.label) is not None
+                        and span[0] <= _line_of(d, student.label) <= span[1]]  # type: ignore[operator]
+                if mine:
+                    raise ShaderCompileError(str(exc), mine) from None
+                why.append(f"{how.split(',')[0]} did not compile: {exc.diagnostics[0] if exc.diagnostics else exc}")
+                last_error = exc
+        if region is None:
+            why.insert(0, f"its region was {regions.describe(task)}")
+        assert last_error is not None
+        raise ShaderCompileError(str(last_error), last_error.diagnostics or ["; ".join(why)])
 
     def _nan_check(self, student: ShaderSource) -> list[str]:
         notes = []
@@ -217,60 +370,44 @@ class Grader:
         return notes
 
     # -- task 1 ----------------------------------------------------------------------------
-    def _grade_phong(self, student: ShaderSource, tr: TaskResult, whole_ok: bool) -> None:
+    def _grade_phong(self, regions: RegionMap, tr: TaskResult) -> None:
         rb = self.rubric
         variants = {}
         for e in rb.exponents:
             variants[f"exponent {e:g}, specular not gated"] = probe.phong_reference(self.cases, e)
             if rb.accept_gated:
                 variants[f"exponent {e:g}, specular gated by N.L > 0"] = probe.phong_reference(self.cases, e, gated=True)
-        subject = student
-        if not whole_ok:  # an error elsewhere need not block task 1: probe its region alone
-            try:
-                subject = splice(self.reference, student, 1)
-            except SpliceError:
-                pass
+        subject, how = self._subject(regions, 1)
         try:
             out = probe.run_probe(self.ctx, subject, self.cases)
         except ShaderCompileError as exc:
-            if not whole_ok:
-                raise
             tr.output.append("computeDiffuseSpecIntens could not be tested on its own "
                              f"({exc.diagnostics[0] if exc.diagnostics else exc}); graded by rendering instead.")
-            self._grade_render(student, 1, tr, whole_ok)
+            self._grade_render(regions, 1, tr)
             return
         v = probe.judge(out, self.cases, variants, rb.phong_tolerance, rb.phong_relative, rb.phong_min_share)
-        tr.method = "function-level test of computeDiffuseSpecIntens"
+        tr.method = f"function-level test of computeDiffuseSpecIntens, from {how}"
         tr.passed = v.passed
         n = len(self.cases.position)
         if v.passed:
-            tr.output.append(f"computeDiffuseSpecIntens agrees with the reference on {100 * v.share_ok:.1f} % "
-                             f"of {n} inputs (matches: {v.variant}).")
+            tr.summary = f"Your computeDiffuseSpecIntens is right (it matches: {v.variant})."
+            tr.details.append(f"agrees with the float64 reference on {100 * v.share_ok:.1f} % of {n} inputs")
             return
-        tr.output.append(f"computeDiffuseSpecIntens agrees on only {100 * v.share_ok:.1f} % of {n} inputs "
-                         f"(closest accepted answer: {v.variant}).")
+        hints = phong_hints(out, self.cases, v, rb)
+        tr.summary = (f"Your Phong is wrong: {hints[0]}." if hints else
+                      "Your computeDiffuseSpecIntens returns other values than the course's Phong model.")
         if v.worst:
             tr.output.append(f"Counterexample: {v.worst}.")
         if v.nonfinite:
             tr.output.append(f"It returns NaN or Inf for {v.nonfinite} inputs.")
-        tr.output += phong_hints(out, self.cases, v, rb)
+        tr.output += [f"Also: {h}." for h in hints[1:]]
+        tr.details.append(f"agrees on only {100 * v.share_ok:.1f} % of {n} inputs (closest accepted answer: {v.variant})")
 
     # -- tasks 2-4 ---------------------------------------------------------------------------
-    def _grade_render(self, student: ShaderSource, task: int, tr: TaskResult, whole_ok: bool) -> None:
-        try:
-            source = splice(self.reference, student, task)
-            compile_program(self.ctx, self.vertex, source).release()
-            how = f"your TASK {task} region inside the course solution"
-        except SpliceError as exc:
-            if not whole_ok:
-                raise ShaderCompileError(str(exc), []) from None
-            source, how = student, f"your whole shader ({exc}; other tasks' mistakes may show here too)"
-        except ShaderCompileError as exc:
-            in_student = [d for d in exc.diagnostics if d.startswith(student.label + ":")]
-            if in_student or not whole_ok:
-                raise
-            source, how = student, "your whole shader (your region did not compile inside the solution)"
+    def _grade_render(self, regions: RegionMap, task: int, tr: TaskResult) -> None:
+        source, how = self._subject(regions, task)
         tr.method = f"rendered {how}"
+        whole = source is regions.source
         inputs = ["real"] + (["coded"] if task == 2 else [])
         failures: list[tuple[float, str, Comparison, np.ndarray, np.ndarray]] = []
         for t in self.rubric.times:
@@ -282,60 +419,131 @@ class Grader:
         tr.passed = not failures
         checked = f"{len(self.rubric.times) * len(inputs)} renders (t = {', '.join(f'{t:g}' for t in self.rubric.times)}"
         checked += ", with the real and a coded texture)" if task == 2 else ")"
+        what = {1: "lighting", 2: "texture", 3: "normal mapping", 4: "reflection"}[task]
         if tr.passed:
-            tr.output.append(f"Matches the course solution in all {checked}.")
+            tr.summary = f"Your {what} matches the course solution in all {checked}."
             return
         times = sorted({f"{t:g}" for t, *_ in failures})
-        tr.output.append(f"Differs from the course solution at t = {', '.join(times)} (of {checked}).")
         t, inp, c, exp, got = max(failures, key=lambda f: f[2].rms)
-        tr.output.append(f"Worst at t = {t:g}{' with the coded texture' if inp == 'coded' else ''}: {c.summary()}.")
-        bad = int((~np.isfinite(self._frame(source, t, inp, self.float_options))).any(axis=-1).sum())
-        if bad:
-            tr.output.append(f"It writes NaN or Inf at {bad} pixels there (the canvas shows them as 0): "
-                             "normalize() of a zero vector, pow() or sqrt() of a negative number, 0/0?")
-        tr.evidence.append(Evidence(f"t = {t:g}{' (coded texture)' if inp == 'coded' else ''}", exp, got))
-        hint = self._diagnose(task, failures, source is student)
+        hint = None if whole else self._diagnose(task, failures)
+        nan = int((~np.isfinite(self._frame(source, t, inp, self.float_options))).any(axis=-1).sum())
         if hint:
-            tr.output.append(f"Likely cause: {hint}.")
+            tr.summary = f"{hint[0].upper()}{hint[1:]}."
+        elif nan:
+            tr.summary = (f"Your {what} writes NaN or Inf at {nan} pixels at t = {t:g} (the canvas shows them "
+                          "as black): normalize() of a zero vector, pow() or sqrt() of a negative number, 0/0?")
         elif task == 4 and "0" not in times:
-            tr.output.append("Likely cause: it is right at t = 0 but not once the skybox turns.")
+            tr.summary = "Your reflection is right at t = 0 but not once the skybox turns: rotate it by uViewSkyboxMatrix."
+        else:
+            tr.summary = (f"Your {what} differs from the course solution at t = {', '.join(times)}, most "
+                          f"{_where(exp, got)} of the frame.")
+        tr.output.append(f"The report shows the course solution's picture beside yours at t = {t:g}"
+                         f"{' with the coded texture (red = u, green = v)' if inp == 'coded' else ''}.")
+        tr.details.append(f"differs in {len(failures)} of {checked}; worst at t = {t:g}"
+                          f"{' (coded texture)' if inp == 'coded' else ''}: {c.summary()}")
+        tr.evidence.append(Evidence(f"{tr.name}, t = {t:g}{' (coded texture)' if inp == 'coded' else ''}", exp, got))
 
-    def _diagnose(self, task: int, failures, whole: bool) -> str | None:
-        if whole:
-            return None
+    def _diagnose(self, task: int, failures) -> str | None:
         for m in MISTAKES:
             if m.task != task:
                 continue
-            wrong = replace_region(self.reference, task, m.body, f"mistake: {m.name}")
+            wrong = replace_region(self.ref_regions, task, m.body, f"mistake: {m.name}")
             if all(compare(self._fixed_frame(wrong, t, inp), got, self.rubric.tolerance).passed
                    for t, inp, _, _, got in failures):
                 return m.hint
         return None
 
-
-def errors_outside_tasks(student: ShaderSource, diagnostics: list[str]) -> list[str]:
-    """The compile errors that lie in none of the student's task regions (all of them if the
-    student's file has no markers, or the line cannot be read)."""
-    spans = []
-    for r in regions(student).values():
-        last = r.first_line + student.text.count("\n", r.start, r.end)
-        spans.append((r.first_line, last))
-    out = []
-    prefix = student.label + ":"
-    for d in diagnostics:
-        if ": error" not in d:
-            continue
+    # -- task 3a, the JavaScript ---------------------------------------------------------------
+    def _grade_tangents(self, sub: Submission, weight: float) -> TaskResult:
+        tr = TaskResult(task=3, name=JS_TASK, max_score=weight)
+        if sub.javascript is None:
+            tr.summary = ("Not submitted: no exercise JavaScript file (ex11.js, ex10.js, ...) was found. Hand in "
+                          "the whole exercise folder (or a zip of it) to have the tangent task graded.")
+            return tr
+        label = sub.javascript_label or str(sub.javascript)
+        gl_matrix = jstask.gl_matrix_path()
+        if gl_matrix is None:
+            tr.summary = "Not graded: the grader has no gl-matrix 2.8.1 (a set-up problem, not yours)."
+            tr.details.append(f"gl-matrix-min.js of gl-matrix 2.8.1 was not found: {jstask.GL_MATRIX_HINT}")
+            return tr
         try:
-            line = int(d[len(prefix):].split(":", 1)[0]) if d.startswith(prefix) else -1
-        except ValueError:
-            line = -1
-        if not any(a <= line <= b for a, b in spans):
+            text = sub.javascript.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            tr.summary = f"{label}: cannot be read as UTF-8 text ({exc})."
+            return tr
+        try:
+            region = jstask.js_region(text, label)
+            tr.region = (f"found by its markers (from line {region.first_line})" if region.how == "markers"
+                         else f"found by {region.how} (from line {region.first_line})")
+            from .mesh import read_obj
+            obj = read_obj(self.scene.mesh)
+            if self._tangent_inputs is None:
+                self._tangent_inputs = jstask.tangent_inputs(obj.positions, obj.uvs, obj.faces)
+            tang, bitang = jstask.run_region(region, obj.positions, obj.uvs, obj.faces, gl_matrix,
+                                             self.rubric.js_timeout_s, self.rubric.js_memory_mb)
+        except jstask.JSTaskError as exc:
+            tr.summary = str(exc) + "."
+            return tr
+        inp = self._tangent_inputs
+        v = jstask.judge(tang, bitang, inp)
+        tr.method = (f"your TASK 3a) region run in V8 with gl-matrix 2.8.1 for each of the mesh's "
+                     f"{len(obj.faces)} triangles, against the float64 formula")
+        tr.passed = v.passed
+        tr.details.append(f"{100 * v.share_ok:.2f} % of triangles within float32 rounding of the formula"
+                          + (f"; {v.nonfinite} tangents or bitangents are NaN or Inf" if v.nonfinite else ""))
+        if v.passed:
+            tr.summary = "Your tangents and bitangents are right."
+            return tr
+        tr.summary = (f"Your tangent frame is wrong: {v.cause}." if v.cause else
+                      "Your tangents or bitangents differ from T = normalize(M_inv[0] a + M_inv[1] b), "
+                      "B = normalize(M_inv[2] a + M_inv[3] b).")
+        if v.worst is not None:
+            tr.output.append(f"Counterexample, {jstask.counterexample(v.worst, tang, bitang, inp)}.")
+        return tr
+
+
+def _line_of(diagnostic: str, label: str) -> int | None:
+    if not diagnostic.startswith(label + ":"):
+        return None
+    try:
+        return int(diagnostic[len(label) + 1:].split(":", 1)[0])
+    except ValueError:
+        return None
+
+
+def _lines(ranges: str) -> str:
+    return ("line " if "," not in ranges and "-" not in ranges else "lines ") + ranges if ranges else ""
+
+
+def _where(expected: np.ndarray, obtained: np.ndarray) -> str:
+    """Which part of the frame differs most, in words (top left, centre, ...)."""
+    d = np.abs(expected[..., :3].astype(np.int16) - obtained[..., :3].astype(np.int16)).max(axis=-1)
+    if not d.any():
+        return "everywhere"
+    ys, xs = np.nonzero(d > 8) if (d > 8).any() else np.nonzero(d)
+    h, w = d.shape
+    row = ("top", "middle", "bottom")[min(2, int(3 * np.median(ys) / h))]
+    col = ("left", "centre", "right")[min(2, int(3 * np.median(xs) / w))]
+    return "in the centre" if (row, col) == ("middle", "centre") else f"in the {row} {col}"
+
+
+def errors_outside_tasks(regions: RegionMap, diagnostics: list[str]) -> list[str]:
+    """The compile and link errors that lie in none of the student's task regions (all of them
+    if the file has no regions, or the line cannot be read: "lacks main", say)."""
+    student = regions.source
+    spans = [(r.first_line, r.last_line(student)) for r in regions.regions.values()]
+    out = []
+    for d in diagnostics:
+        if "error" not in d.lower():
+            continue
+        line = _line_of(d, student.label)
+        if line is None or not any(a <= line <= b for a, b in spans):
             out.append(d)
     return out
 
 
 def phong_hints(out: np.ndarray, cases: probe.PhongCases, v: probe.ProbeVerdict, rb: Rubric) -> list[str]:
-    """Likely causes read off the student's outputs."""
+    """Likely causes read off the student's outputs, most telling first."""
     hints = []
     ref = probe.phong_reference(cases, rb.exponents[0])
     d, s = out[:, 0].astype(np.float64), out[:, 1].astype(np.float64)
@@ -356,4 +564,4 @@ def phong_hints(out: np.ndarray, cases: probe.PhongCases, v: probe.ProbeVerdict,
                      f"the exercise uses {rb.exponents[0]:g}")
     if e is None and np.nanmax(np.abs(s)) < 1e-6 and ref[:, 1].max() > 0.5:
         hints.append("there is no specular highlight at all")
-    return [f"Likely cause: {h}." for h in hints]
+    return hints

@@ -28,8 +28,11 @@ def _limits(memory_mb: int):
     def apply() -> None:
         os.setsid()
         if memory_mb > 0:
+            # RLIMIT_DATA, not RLIMIT_AS: V8 (the JavaScript task) reserves a large address-space
+            # cage up front and aborts under RLIMIT_AS; the data limit counts what is really
+            # written (heap, private writable mappings: llvmpipe's buffers, numpy arrays).
             limit = memory_mb * 1024 * 1024
-            resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+            resource.setrlimit(resource.RLIMIT_DATA, (limit, limit))
         resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
     return apply
 
@@ -69,7 +72,7 @@ def run_child(request: dict[str, Any], work: Path, timeout_s: float, memory_mb: 
             "elapsed": elapsed, "stderr": tail}
 
 
-def _crop(expected: np.ndarray, obtained: np.ndarray, size: tuple[int, int] = (160, 120)):
+def _crop(expected: np.ndarray, obtained: np.ndarray, size: tuple[int, int] = (320, 240)):
     """The size-d window around the largest local difference."""
     from .compare import box_mean, signed_difference
     d = np.abs(np.nan_to_num(signed_difference(expected, obtained)[..., :3].astype(np.float64), posinf=255, neginf=255))
@@ -88,7 +91,7 @@ def child_main(request_path: Path) -> int:
     from .grade import Grader, load_rubric
     from .images import save_png
     from .scene import course_scene, default_scene
-    from .submission import load_submission
+    from .submission import read_submission
     from .webgl import check_webgl1
 
     req = json.loads(request_path.read_text(encoding="utf-8"))
@@ -97,12 +100,13 @@ def child_main(request_path: Path) -> int:
     try:
         from .presets import grade_rubric
         rubric = grade_rubric(load_rubric(req.get("rubric")), req.get("quality"))
-        source = load_submission(req["submission"], work)
+        submission = read_submission(req["submission"], work)
+        source = submission.fragment
         scene = course_scene(req["assets"]) if req.get("assets") else default_scene()
         ctx = create_context()
         try:
             grader = Grader(ctx, scene, rubric, work)
-            graded = grader.grade(source)
+            graded = grader.grade(submission)
         finally:
             ctx.release()
         web = check_webgl1(source)
@@ -116,9 +120,10 @@ def child_main(request_path: Path) -> int:
                            "expected": str(save_png(work / f"{stem}-expected.png", _rgba8(exp))),
                            "obtained": str(save_png(work / f"{stem}-obtained.png", _rgba8(got)))})
             d = {k: v for k, v in asdict(tr).items() if k != "evidence"}
-            d["evidence"] = ev
+            d["evidence"], d["tag"] = ev, tr.tag
             tasks.append(d)
-        result = {"status": "graded", "source": source.label, "tasks": tasks, "notes": graded.notes,
+        result = {"status": "graded", "source": source.label, "javascript": submission.javascript_label,
+                  "tasks": tasks, "notes": graded.notes, "regions": graded.regions,
                   "compile_errors": graded.compile_errors, "webgl": asdict(web)}
     except InputError as exc:
         result = {"status": "input", "message": str(exc)}

@@ -20,7 +20,9 @@ from .errors import ShaderCompileError, ShaderError, ShaderInterfaceError
 
 MAX_SHADER_BYTES = 1024 * 1024
 
-SPLICED_LINE_BASE = 100000
+REFERENCE_LINE_BASE = 2_000_000
+"""Spliced sources number the reference shader's lines from here (a 1 MiB file has fewer lines),
+the student's with their own numbers."""
 _JS_EXPORT = re.compile(r"export\s+default\s*(?:/\*\s*glsl\s*\*/\s*)?`")
 _VERSION = re.compile(r"\A(?:\s|//[^\n]*\n|/\*.*?\*/)*#\s*version\b", re.S)
 
@@ -35,12 +37,12 @@ class ShaderSource:
     strings: tuple[str, ...] = ()  # labels of the parts of a spliced source: (reference, student)
 
     def locate(self, string_number: int, line: int) -> tuple[str, int]:
-        """Which file and line a driver's (source string, line) is. Spliced sources number the
-        student's lines from SPLICED_LINE_BASE (Mesa ignores #line's source-string number)."""
-        if len(self.strings) > 1 and (line >= SPLICED_LINE_BASE or string_number == 1):
-            return self.strings[1], line - SPLICED_LINE_BASE if line >= SPLICED_LINE_BASE else line
-        if self.strings:
-            return self.strings[0], line
+        """Which file and line a driver's (source string, line) is: in a spliced source, lines
+        from REFERENCE_LINE_BASE are the reference's (Mesa ignores #line's source-string number)."""
+        if len(self.strings) > 1:
+            if line >= REFERENCE_LINE_BASE:
+                return self.strings[0], line - REFERENCE_LINE_BASE
+            return self.strings[1], line
         return self.label, line
 
     @property
@@ -159,7 +161,12 @@ def compile_program(ctx: moderngl.Context, vertex: ShaderSource,
 
 # --- the exercise's interface -----------------------------------------------------------------
 
-_COMMENTS = re.compile(r"//[^\n]*|/\*.*?\*/", re.S)
+_COMMENTS = re.compile(r"//[^\n]*|/\*.*?(?:\*/|\Z)", re.S)
+
+
+def blank_comments(text: str) -> str:
+    """``text`` with every comment turned into spaces (newlines kept): same offsets, same lines."""
+    return _COMMENTS.sub(lambda m: re.sub(r"[^\n]", " ", m.group(0)), text)
 _DECL = re.compile(r"\b(attribute|uniform|varying)\s+(?:(?:highp|mediump|lowp)\s+)?(\w+)\s+"
                    r"([\w\s,\[\]]+?);")
 
@@ -194,7 +201,7 @@ REQUIRED: dict[str, frozenset[str]] = {
 
 def declarations(source: ShaderSource) -> dict[str, tuple[str, str]]:
     """``name -> (qualifier, type)`` for every attribute, uniform and varying declared."""
-    text = _COMMENTS.sub(lambda m: "\n" * m.group(0).count("\n"), source.text)
+    text = blank_comments(source.text)
     found: dict[str, tuple[str, str]] = {}
     for qualifier, typ, names in _DECL.findall(text):
         for name in names.split(","):

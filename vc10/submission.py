@@ -1,14 +1,16 @@
 """Reading a submission: a shader module or file, a folder in the course's layout, or a zip.
 
-Submissions are data: vc10 reads the GLSL out of them and never runs them as Python or
-JavaScript. Zips are checked member by member (absolute paths, ``..``, links, sizes, counts)
-before anything is extracted.
+Submissions are data: vc10 reads the GLSL out of them and never runs them as Python; of their
+JavaScript only the tangent task's region is ever run, sandboxed (``vc10.jstask``). Zips are
+checked member by member (absolute paths, ``..``, links, sizes, counts) before anything is
+extracted, and no symbolic link in a folder is followed.
 """
 
 from __future__ import annotations
 
 import stat
 import zipfile
+from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
 from .errors import InputError
@@ -78,6 +80,8 @@ def extract_zip(path: Path, dest: Path) -> Path:
 def find_fragment_shader(folder: Path) -> Path:
     """The course's layout first (``shaders/fragmentShader.js``), then a lone shader file."""
     for candidate in (folder / "shaders" / "fragmentShader.js", folder / "fragmentShader.js"):
+        if candidate.is_symlink():
+            raise SubmissionError(f"{candidate}: is a symbolic link; vc10 reads only the submission's own files")
         if candidate.is_file():
             return candidate
     named = sorted(p for p in folder.rglob("fragmentShader.js") if p.is_file() and not p.is_symlink())
@@ -90,15 +94,40 @@ def find_fragment_shader(folder: Path) -> Path:
     raise SubmissionError(f"{folder}: no shaders/fragmentShader.js (nor a single .frag/.glsl file) found")
 
 
-def load_submission(path: str | Path, scratch: Path) -> ShaderSource:
-    """The student's fragment shader from any accepted form (zips are extracted under ``scratch``)."""
+@dataclass(frozen=True)
+class Submission:
+    """What a student handed in: the fragment shader and, for a folder or zip of the exercise,
+    the main JavaScript file (None when absent)."""
+
+    fragment: ShaderSource
+    javascript: Path | None = None
+    javascript_label: str = ""
+
+
+def _relabel(source: ShaderSource, label: str) -> ShaderSource:
+    return ShaderSource(source.text, label, source.first_line, source.strings)
+
+
+def read_submission(path: str | Path, scratch: Path) -> Submission:
+    """Any accepted form; zips are extracted under ``scratch``, and files inside a zip are named
+    ``name.zip/member/path`` in every message, never by the scratch folder."""
+    from .jstask import find_main_js
+
     path = Path(path)
     if not path.exists():
         raise SubmissionError(f"{path}: no such file or folder")
-    if path.is_dir():
-        return load_shader(find_fragment_shader(path))
-    if path.suffix.lower() == ".zip":
-        return load_shader(find_fragment_shader(extract_zip(path, scratch / "unzipped")))
+    if path.is_dir() or path.suffix.lower() == ".zip":
+        folder = path if path.is_dir() else extract_zip(path, scratch / "unzipped")
+        shown = (lambda p: f"{path}/{p.relative_to(folder).as_posix()}") if path.is_dir() else (
+            lambda p: f"{path.name}/{p.relative_to(folder).as_posix()}")
+        frag = find_fragment_shader(folder)
+        js = find_main_js(folder)
+        return Submission(_relabel(load_shader(frag), shown(frag)), js, shown(js) if js else "")
     if path.suffix.lower() in SHADER_SUFFIXES:
-        return load_shader(path)
+        return Submission(load_shader(path))
     raise SubmissionError(f"{path}: not a shader (.js, .glsl, .frag), a folder or a .zip")
+
+
+def load_submission(path: str | Path, scratch: Path) -> ShaderSource:
+    """The student's fragment shader from any accepted form (see :func:`read_submission`)."""
+    return read_submission(path, scratch).fragment

@@ -16,6 +16,8 @@ from typing import Callable
 from PIL import Image
 
 from .scene import CUBE_FACES, Light, Scene
+from .shaders import ShaderSource
+from .tasks import find_regions, replace_region
 
 
 def _copy_cubemap(scene: Scene, work: Path) -> Path:
@@ -60,9 +62,10 @@ def exponent_40(scene: Scene, work: Path) -> Scene:
 
 
 def normal_map_ignored(scene: Scene, work: Path) -> Scene:
-    task3 = re.compile(r"(// TASK 3[^\n]*\n).*?(\s*// END TASK 3)", re.S)
-    return _edit_shader(scene, work, "no_normal_map", lambda s: task3.sub(
-        lambda m: m.group(1) + "    vec3 normal = normalize(world_normal.xyz);" + m.group(2), s))
+    def edit(text: str) -> str:
+        regions = find_regions(ShaderSource(text, "solution"))
+        return replace_region(regions, 3, "    vec3 normal = normalize(world_normal.xyz);\n", "no normal map").text
+    return _edit_shader(scene, work, "no_normal_map", edit)
 
 
 def cube_face_rotated(scene: Scene, work: Path) -> Scene:

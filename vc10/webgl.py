@@ -15,9 +15,8 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .shaders import ShaderSource
+from .shaders import ShaderSource, blank_comments
 
-_COMMENTS = re.compile(r"//[^\n]*|/\*.*?\*/", re.S)
 _FOR = re.compile(r"\bfor\s*\(([^;]*);([^;]*);([^)]*)\)")
 
 
@@ -32,7 +31,7 @@ def _line(text: str, pos: int, source: ShaderSource) -> int:
 
 
 def check_webgl1(source: ShaderSource, glslang: bool = True) -> WebGLReport:
-    text = _COMMENTS.sub(lambda m: re.sub(r"[^\n]", " ", m.group(0)), source.text)
+    text = blank_comments(source.text)
     rep = WebGLReport(checks=["source rules (#version, texture(), in/out, while, for-loop form)"])
     where = lambda pos: f"{source.label}:{_line(text, pos, source)}"  # noqa: E731
     m = re.search(r"^\s*#\s*version\s+(\d+)(\s+es)?", text, re.M)
