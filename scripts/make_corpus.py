@@ -1,24 +1,114 @@
 #!/usr/bin/env python3
-"""Write the grader's test corpus (tests/submissions/) from the course solution, deterministically.
+"""Write the grader's test corpus (tests/submissions/) in the course's own format, deterministically.
 
     python scripts/make_corpus.py
 
-Each submission is the solution (or the template) with one documented edit, saved as the
-course's ``fragmentShader.js`` module form; ``expected.json`` lists the verdict each task must get.
-Correct alternatives must pass every task; each mistake must fail its own task only.
+Each submission is what a student hands in (EXERCISE.md, "What students hand in"): an exercise
+folder with the main JavaScript file ``ex11.js`` and ``shaders/fragmentShader.js``, the shader a
+JavaScript module ``export default /*glsl*/`...`;`` holding the course's template with its own
+marker lines (``// ======== TASK 2b) ========``, ``// ====== END TASK 1a) ======``, 2 spaces of
+indentation outside ``main``, 4 inside), or, for a few, the fragment shader module alone. The
+shader is vc10's course-format solution or template (``shaders/*.frag``) with one documented
+edit; ``ex11.js`` holds the framework's tangent loop with a TASK 3a) region. ``expected.json``
+lists the verdict every test must get; correct variants must pass everything they hand in, a
+mistake must fail its own test only.
 """
 
 from __future__ import annotations
 
 import json
 import re
+import shutil
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 OUT = REPO / "tests" / "submissions"
 SOLUTION = (REPO / "shaders" / "solution.frag").read_text()
 TEMPLATE = (REPO / "shaders" / "template.frag").read_text()
-ALL = {"1": True, "2": True, "3": True, "4": True}
+TESTS = ("task1", "task2", "task3", "task3-js", "task4")
+
+# --- the JavaScript half (task 3a), laid out as EXERCISE.md describes the framework's loop ----------
+
+JS_SOLUTION = """\
+    tang[0] = M_inv[0] * a[0] + M_inv[1] * b[0];
+    tang[1] = M_inv[0] * a[1] + M_inv[1] * b[1];
+    tang[2] = M_inv[0] * a[2] + M_inv[1] * b[2];
+    bitang[0] = M_inv[2] * a[0] + M_inv[3] * b[0];
+    bitang[1] = M_inv[2] * a[1] + M_inv[3] * b[1];
+    bitang[2] = M_inv[2] * a[2] + M_inv[3] * b[2];
+    vec3.normalize(tang, tang);
+    vec3.normalize(bitang, bitang);
+"""
+JS_TEMPLATE = """\
+    // TODO ...
+"""
+
+
+def main_js(region: str, begin: str = "    // ================ TASK 3a) =======================\n",
+            end: str = "    // ================ END TASK 3a) ===================\n") -> str:
+    """ex11.js, reduced to what vc10 reads of it: the framework's per-triangle loop, whose TASK 3a)
+    region receives v0..v2, a, b, n, t0..t2, ta, tb, M, M_inv and two zero vectors tang, bitang."""
+    return f"""\
+// ex11.js (vc10 test corpus): the exercise's main file, reduced to the per-triangle loop in which
+// the framework computes vertex normals, tangents and bitangents (EXERCISE.md, "The JavaScript
+// tangent task (3a), as the framework runs it").
+
+function vec3FromArray(arr, i) {{ return vec3.fromValues(arr[3*i], arr[3*i+1], arr[3*i+2]); }}
+function vec2FromArray(arr, i) {{ return vec2.fromValues(arr[2*i], arr[2*i+1]); }}
+
+function computeNormalsAndTangents(mesh) {{
+  mesh.vertexNormals = new Array(mesh.vertices.length).fill(0);
+  mesh.tangents = new Array(mesh.vertices.length).fill(0);
+  mesh.bitangents = new Array(mesh.vertices.length).fill(0);
+
+  for (var i = 0; i < mesh.indices.length / 3; i++) {{
+    var v0 = vec3FromArray(mesh.vertices, mesh.indices[3*i+0]);
+    var v1 = vec3FromArray(mesh.vertices, mesh.indices[3*i+1]);
+    var v2 = vec3FromArray(mesh.vertices, mesh.indices[3*i+2]);
+    var a = vec3.create();
+    vec3.subtract(a, v1, v0);
+    var b = vec3.create();
+    vec3.subtract(b, v2, v0);
+    var n = vec3.create();
+    vec3.cross(n, a, b);
+    vec3.normalize(n, n);
+
+    var t0 = vec2FromArray(mesh.textures, mesh.indices[3*i+0]);
+    var t1 = vec2FromArray(mesh.textures, mesh.indices[3*i+1]);
+    var t2 = vec2FromArray(mesh.textures, mesh.indices[3*i+2]);
+    var ta = vec2.create();
+    vec2.subtract(ta, t1, t0);
+    var tb = vec2.create();
+    vec2.subtract(tb, t2, t0);
+    var M = mat2.create();
+    M[0] = ta[0];
+    M[1] = ta[1];
+    M[2] = tb[0];
+    M[3] = tb[1];
+    var M_inv = mat2.create();
+    mat2.invert(M_inv, M);
+
+    var tang = vec3.create();
+    var bitang = vec3.create();
+
+{begin}    // Compute the tangent and bitangent of this triangle from a, b and M_inv, and normalise them.
+{region}{end}
+    for (var j = 0; j < 3; j++) {{
+      var vIndex = mesh.indices[3*i+j];
+      for (var k = 0; k < 3; k++) {{
+        mesh.vertexNormals[3*vIndex+k] += n[k];
+        mesh.tangents[3*vIndex+k] += tang[k];
+        mesh.bitangents[3*vIndex+k] += bitang[k];
+      }}
+    }}
+  }}
+}}
+"""
+
+
+def as_module(glsl: str) -> str:
+    """The course's shader module form: ``export default /*glsl*/`` and the GLSL in a literal."""
+    return f"export default /*glsl*/`\n{glsl}  `;\n"
 
 
 def edit(text: str, *pairs: tuple[str, str]) -> str:
@@ -29,76 +119,145 @@ def edit(text: str, *pairs: tuple[str, str]) -> str:
     return text
 
 
-def only_fails(task: int) -> dict[str, bool]:
-    return {k: k != str(task) for k in ALL}
+def verdicts(fails: tuple[str, ...] = (), js: bool = True) -> dict[str, bool]:
+    return {t: t not in fails and (js or t != "task3-js") for t in TESTS}
 
 
-CORPUS: dict[str, tuple[str, dict[str, bool], str]] = {
-    # --- correct alternatives -------------------------------------------------------------------
-    "ok_solution": (SOLUTION, ALL, "the course solution"),
+def swapped(js: str) -> str:
+    """The region with every ``tang[`` and ``bitang[`` exchanged: T from M_inv[2], M_inv[3]."""
+    return js.replace("bitang[", "\0").replace("tang[", "bitang[").replace("\0", "tang[")
+
+
+SHADER_TASKS = ("task1", "task2", "task3", "task4")
+MARKER = re.compile(r"^[ \t]*// =+ (?:END )?TASK \d[a-z]\) =+\n", re.M)
+
+# name -> (fragment shader GLSL, ex11.js region or None for a shader-only submission, verdicts, what)
+CORPUS: dict[str, tuple[str, str | None, dict[str, bool], str]] = {
+    # --- correct answers: every test they hand in passes ------------------------------------------
+    "ok_solution": (SOLUTION, JS_SOLUTION, verdicts(), "the course solution, whole exercise folder"),
+    "ok_shader_only": (SOLUTION, None, verdicts(js=False),
+                       "the fragment shader alone: the JavaScript test says 'not submitted'"),
     "ok_gated_specular": (edit(SOLUTION, ("    return vec2(diffuse, specular);",
                                           "    if (dot(N, L) <= 0.0) specular = 0.0;\n    return vec2(diffuse, specular);")),
-                          ALL, "specular gated by N.L > 0 (textbook)"),
+                          JS_SOLUTION, verdicts(), "specular gated by N.L > 0 (textbook)"),
     "ok_max_not_clamp": (edit(SOLUTION, ("float diffuse = clamp(dot(N, L), 0.0, 1.0);", "float diffuse = max(dot(N, L), 0.0);"),
                               ("pow(clamp(dot(R, V), 0.0, 1.0), 50.0)", "pow(max(dot(R, V), 0.0), 50.0)")),
-                         ALL, "max() instead of clamp()"),
+                         JS_SOLUTION, verdicts(), "max() instead of clamp()"),
     "ok_written_out_reflect": (edit(SOLUTION, ("vec3 R = reflect(-L, N);", "vec3 R = 2.0 * dot(N, L) * N - L;"),
-                                    ("vec3 r = reflect(normalize(position - cameraPos), normal);",
-                                     "vec3 inc = normalize(position - cameraPos);\n    vec3 r = inc - 2.0 * dot(normal, inc) * normal;")),
-                               ALL, "reflection formulas written out instead of reflect()"),
+                                    ("    vec3 r = reflect(normalize(world_pos.xyz - uCameraPos.xyz), normal);",
+                                     "    vec3 I = normalize(world_pos.xyz - uCameraPos.xyz);\n"
+                                     "    vec3 r = I - 2.0 * dot(normal, I) * normal;")),
+                               JS_SOLUTION, verdicts(), "reflection written out with a local `vec3 I`"),
+    "ok_name_collisions": (edit(SOLUTION, (
+        "    vec3 V = normalize(uCameraPos.xyz - world_pos.xyz);\n"
+        "    float k = 1.0 - clamp(dot(V, normal), 0.0, 1.0);\n"
+        "    vec3 r = reflect(normalize(world_pos.xyz - uCameraPos.xyz), normal);\n"
+        "    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;\n"
+        "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
+        "    vec3 N = normal;\n    vec3 T = normalize(uCameraPos.xyz - world_pos.xyz);\n"
+        "    float nm = 1.0 - clamp(dot(T, N), 0.0, 1.0);\n"
+        "    vec3 dir = reflect(-T, N);\n    vec3 R = (uViewSkyboxMatrix * vec4(dir, 0.0)).xyz;\n"
+        "    vec4 colReflected = textureCube(uSamplerEnvMap, R) * nm;\n")),
+        JS_SOLUTION, verdicts(), "task 4 declares N, T, nm, dir, R: names the solution's other regions use"),
     "ok_mat3_tbn": (edit(SOLUTION, ("vec3 normal = normalize(T * nm.x + B * nm.y + N * nm.z);",
                                     "mat3 TBN = mat3(T, B, N);\n    vec3 normal = normalize(TBN * nm);")),
-                    ALL, "a mat3 TBN instead of the weighted sum"),
+                    JS_SOLUTION, verdicts(), "a mat3 TBN instead of the weighted sum"),
     "ok_no_renormalise": (edit(SOLUTION, ("    vec3 N = normalize(normal);\n    vec3 L", "    vec3 N = normal;\n    vec3 L")),
-                          ALL, "no normalize() of the already unit-length normal"),
-    "ok_helper_function": (edit(SOLUTION, ("// TASK 1: Phong\n", "// TASK 1: Phong\nfloat vc10Spec(vec3 R, vec3 V) { return pow(clamp(dot(R, V), 0.0, 1.0), 50.0); }\n"),
-                                ("float specular = pow(clamp(dot(R, V), 0.0, 1.0), 50.0);", "float specular = vc10Spec(R, V);")),
-                           ALL, "a helper function inside the task region"),
-    "ok_no_markers": (re.sub(r"[ \t]*// (END )?TASK \d[^\n]*\n", "", SOLUTION), ALL,
-                      "the solution with its TASK markers deleted (graded as a whole shader)"),
-    # --- mistakes, one task each ----------------------------------------------------------------
-    "bad_exponent_40": (edit(SOLUTION, ("), 50.0);", "), 40.0);")), only_fails(1), "specular exponent 40"),
+                          JS_SOLUTION, verdicts(), "no normalize() of the already unit-length normal"),
+    "ok_helper_function": (edit(SOLUTION, ("  void main(void) {", "  float fresnelLike(vec3 v, vec3 n) { return 1.0 - clamp(dot(v, n), 0.0, 1.0); }\n\n  void main(void) {"),
+                                ("    float k = 1.0 - clamp(dot(V, normal), 0.0, 1.0);", "    float k = fresnelLike(V, normal);")),
+                           JS_SOLUTION, verdicts(), "a helper function above main, outside the regions, used by task 4"),
+    "ok_helper_in_region": (edit(SOLUTION, ("  vec2 computeDiffuseSpecIntens(", "  float spec(vec3 R, vec3 V) { return pow(clamp(dot(R, V), 0.0, 1.0), 50.0); }\n  vec2 computeDiffuseSpecIntens("),
+                                 ("float specular = pow(clamp(dot(R, V), 0.0, 1.0), 50.0);", "float specular = spec(R, V);")),
+                            JS_SOLUTION, verdicts(), "a helper function inside TASK 1a)"),
+    "ok_reformatted": (edit(SOLUTION, ("    float ambient=0.3;\n    float diffuse=0.9;\n    float specular=0.5;\n",
+                                       "    // my constants\n    float ambient = 0.3;   float diffuse = 0.9;\n    float specular   =   0.5;\n"),
+                            ("    vColor[3] = 1.0;", "    vColor[3]=1.0; /* opaque */"),
+                            ("    // Phong model\n", "    // Phong model; we could #include \"phong.glsl\" here\n")),
+                       JS_SOLUTION, verdicts(), "code outside the regions reformatted, comments changed (one mentions #include)"),
+    "ok_old_attempt_commented": (edit(SOLUTION, ("    vec4 txtColor = texture2D(uSamplerTexture, texCoord);\n",
+                                                 "    // vec4 txtColor = texture2D(uSamplerTexture, vec2(texCoord.x, 1.0 - texCoord.y));\n"
+                                                 "    /* first try:\n    vec4 txtColor = color;\n    */\n"
+                                                 "    vec4 txtColor = texture2D(uSamplerTexture, texCoord);\n")),
+                                 JS_SOLUTION, verdicts(), "old attempts commented out inside TASK 2b)"),
+    "ok_markers_damaged": (edit(SOLUTION, ("  // ======== TASK 1a) ========", "  // ==== Task 1a ===="),
+                                ("    // ======== END TASK 2b) ========", "    // END TASK 2b)"),
+                                ("    // ======== TASK 3a) ========", "    // ======== TASK 3a) normal mapping, done ========"),
+                                ("    // ======== END TASK 4a) ========\n", "")),
+                           JS_SOLUTION, verdicts(), "markers edited (fewer '=', no ')', lower case, extra words) and one deleted"),
+    "ok_markers_deleted": (MARKER.sub("", SOLUTION), JS_SOLUTION, verdicts(),
+                           "every marker line deleted: regions found by what they define"),
+    "ok_vc10_markers": (re.sub(r"// =+ (END )?TASK (\d)[a-z]\) =+", lambda m: f"// {m.group(1) or ''}TASK {m.group(2)}", SOLUTION),
+                        JS_SOLUTION, verdicts(), "vc10's older `// TASK n` ... `// END TASK n` markers"),
+    "ok_js_scale_and_add": (SOLUTION, "    vec3.scale(tang, a, M_inv[0]);\n    vec3.scaleAndAdd(tang, tang, b, M_inv[1]);\n"
+                                      "    vec3.normalize(tang, tang);\n    vec3.scale(bitang, a, M_inv[2]);\n"
+                                      "    vec3.scaleAndAdd(bitang, bitang, b, M_inv[3]);\n    vec3.normalize(bitang, bitang);\n",
+                            verdicts(), "the tangents written with gl-matrix's vec3.scale / scaleAndAdd"),
+    # --- mistakes: each fails its own test only ---------------------------------------------------
+    "bad_exponent_40": (edit(SOLUTION, ("), 50.0);", "), 40.0);")), JS_SOLUTION, verdicts(("task1",)), "specular exponent 40"),
     "bad_diffuse_unclamped": (edit(SOLUTION, ("float diffuse = clamp(dot(N, L), 0.0, 1.0);", "float diffuse = dot(N, L);")),
-                              only_fails(1), "diffuse not clamped (negative when back-lit)"),
+                              JS_SOLUTION, verdicts(("task1",)), "diffuse not clamped (negative when back-lit)"),
     "bad_light_reversed": (edit(SOLUTION, ("vec3 L = normalize(lightPos - position);", "vec3 L = normalize(position - lightPos);")),
-                           only_fails(1), "L points from the light to the surface"),
+                           JS_SOLUTION, verdicts(("task1",)), "L points from the light to the surface"),
     "bad_texture_flipped": (edit(SOLUTION, ("texture2D(uSamplerTexture, texCoord)",
                                             "texture2D(uSamplerTexture, vec2(texCoord.x, 1.0 - texCoord.y))")),
-                            only_fails(2), "texture looked up at 1 - v"),
+                            JS_SOLUTION, verdicts(("task2",)), "texture looked up at 1 - v"),
     "bad_normal_map_ignored": (edit(SOLUTION, ("vec3 normal = normalize(T * nm.x + B * nm.y + N * nm.z);",
-                                               "vec3 normal = N;")), only_fails(3), "normal map computed but not used"),
+                                               "vec3 normal = N;")), JS_SOLUTION, verdicts(("task3",)),
+                               "normal map computed but not used"),
     "bad_normal_not_remapped": (edit(SOLUTION, ("normalize(2.0 * texture2D(uSamplerNormalMap, texCoord).xyz - 1.0)",
                                                 "normalize(texture2D(uSamplerNormalMap, texCoord).xyz)")),
-                                only_fails(3), "normal-map texel not mapped to [-1, 1]"),
-    "bad_reflection_mirrored": (edit(SOLUTION, ("reflect(normalize(position - cameraPos), normal)",
-                                                "reflect(normalize(cameraPos - position), normal)")),
-                                only_fails(4), "incident vector reversed"),
+                                JS_SOLUTION, verdicts(("task3",)), "normal-map texel not mapped to [-1, 1]"),
+    "bad_reflection_mirrored": (edit(SOLUTION, ("reflect(normalize(world_pos.xyz - uCameraPos.xyz), normal)",
+                                                "reflect(normalize(uCameraPos.xyz - world_pos.xyz), normal)")),
+                                JS_SOLUTION, verdicts(("task4",)), "incident vector reversed"),
     "bad_skybox_ignored": (edit(SOLUTION, ("    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;\n", "")),
-                           only_fails(4), "reflection not rotated by uViewSkyboxMatrix (right only at t = 0)"),
-    "bad_template": (TEMPLATE, {k: False for k in ALL}, "the untouched template"),
+                           JS_SOLUTION, verdicts(("task4",)), "reflection not rotated by uViewSkyboxMatrix (right only at t = 0)"),
     "bad_nan_reflection": (edit(SOLUTION, ("vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;",
                                            "vec4 colReflected = textureCube(uSamplerEnvMap, r) * k * sqrt(k - 2.0);")),
-                           only_fails(4), "writes NaN (sqrt of a negative number) into the reflection"),
-    # --- shaders that do not compile ------------------------------------------------------------
+                           JS_SOLUTION, verdicts(("task4",)), "writes NaN (sqrt of a negative number) into the reflection"),
+    "bad_two_tasks": (edit(SOLUTION, ("), 50.0);", "), 40.0);"), ("texture2D(uSamplerTexture, texCoord)",
+                                                                  "texture2D(uSamplerTexture, vec2(texCoord.x, 1.0 - texCoord.y))")),
+                      JS_SOLUTION, verdicts(("task1", "task2")), "two broken tasks: the other two (and the JavaScript) still pass"),
+    "bad_template": (TEMPLATE, JS_TEMPLATE, verdicts(TESTS), "the untouched template, JavaScript region empty"),
+    "bad_outside_nan": (edit(SOLUTION, ("    gl_FragColor = vColor + 0.8 * colReflected;",
+                                        "    gl_FragColor = (vColor + 0.8 * colReflected) * sqrt(-1.0 - world_pos.x * world_pos.x);")),
+                        JS_SOLUTION, verdicts(SHADER_TASKS), "regions right, code outside them writes NaN into gl_FragColor"),
+    "bad_outside_constant": (edit(SOLUTION, ("    float specular=0.5;", "    float specular=1.5;")),
+                             JS_SOLUTION, verdicts(SHADER_TASKS), "regions right, a template constant outside them changed"),
+    "bad_js_not_normalised": (SOLUTION, JS_SOLUTION.replace("    vec3.normalize(tang, tang);\n    vec3.normalize(bitang, bitang);\n", ""),
+                              verdicts(("task3-js",)), "tangents not normalised"),
+    "bad_js_swapped": (SOLUTION, swapped(JS_SOLUTION), verdicts(("task3-js",)), "T and B swapped"),
+    "bad_js_one_component": (SOLUTION, JS_SOLUTION.replace("tang[2] = M_inv[0] * a[2] + M_inv[1] * b[2];",
+                                                           "tang[2] = M_inv[0] * a[2] - M_inv[1] * b[2];"),
+                             verdicts(("task3-js",)), "one component's operator mistyped"),
+    "bad_js_bitangent_from_tangent": (SOLUTION, JS_SOLUTION.split("    bitang[0]")[0] + "    vec3.normalize(tang, tang);\n"
+                                      "    vec3.cross(bitang, n, tang);\n    vec3.normalize(bitang, bitang);\n",
+                                      verdicts(("task3-js",)), "bitangent built from the tangent (n x T)"),
+    "bad_js_empty": (SOLUTION, JS_TEMPLATE, verdicts(("task3-js",)), "the JavaScript region left as the template has it"),
+    # --- shaders that do not compile --------------------------------------------------------------
     "err_typo_in_task2": (edit(SOLUTION, ("vec4 txtColor = texture2D(uSamplerTexture, texCoord);",
                                           "vec4 txtColor = texture2D(uSamplerTextur, texCoord);")),
-                          only_fails(2), "a typo inside TASK 2: the other tasks are still graded"),
+                          JS_SOLUTION, verdicts(("task2",)), "a typo inside TASK 2b): the other tasks are still graded"),
     "err_outside_tasks": (edit(SOLUTION, ("    gl_FragColor = vColor + 0.8 * colReflected;",
                                           "    gl_FragColor = vColor + 0.8 * colReflected\n")),
-                          {k: False for k in ALL}, "a missing semicolon outside the tasks: nothing can be graded"),
+                          JS_SOLUTION, verdicts(SHADER_TASKS), "a missing semicolon outside the tasks: no shader task can be graded"),
 }
 
 
-def as_module(glsl: str) -> str:
-    return f"// fragmentShader.js (vc10 test corpus)\nexport default /*glsl*/`\n{glsl}`;\n"
-
-
 def main() -> None:
-    OUT.mkdir(parents=True, exist_ok=True)
+    if OUT.exists():
+        shutil.rmtree(OUT)
+    OUT.mkdir(parents=True)
     expected = {}
-    for name, (glsl, verdicts, what) in CORPUS.items():
-        (OUT / f"{name}.js").write_text(as_module(glsl), encoding="utf-8")
-        expected[name] = {"tasks": verdicts, "what": what}
+    for name, (glsl, js_region, tests, what) in CORPUS.items():
+        if js_region is None:
+            (OUT / f"{name}.js").write_text(as_module(glsl), encoding="utf-8")
+        else:
+            (OUT / name / "shaders").mkdir(parents=True)
+            (OUT / name / "shaders" / "fragmentShader.js").write_text(as_module(glsl), encoding="utf-8")
+            (OUT / name / "ex11.js").write_text(main_js(js_region), encoding="utf-8")
+        expected[name] = {"tests": tests, "what": what, "form": "shader module" if js_region is None else "folder"}
     (OUT / "expected.json").write_text(json.dumps(expected, indent=2) + "\n", encoding="utf-8")
     print(f"wrote {len(CORPUS)} submissions to {OUT}")
 

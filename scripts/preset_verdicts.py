@@ -15,7 +15,7 @@ from pathlib import Path
 import vc10
 from vc10 import presets
 from vc10.grade import Grader, load_rubric
-from vc10.submission import load_submission
+from vc10.submission import read_submission
 
 CORPUS = Path(__file__).resolve().parents[1] / "tests" / "submissions"
 
@@ -29,13 +29,13 @@ def main() -> None:
         rubric = presets.grade_rubric(load_rubric(), q)
         with tempfile.TemporaryDirectory() as tmp:
             g = Grader(ctx, vc10.default_scene(), rubric, Path(tmp))
-            g.grade(load_submission(CORPUS / "ok_solution.js", Path(tmp)))  # warm the reference renders
+            g.grade(read_submission(CORPUS / "ok_solution", Path(tmp)))  # warm the reference renders
             times, same = [], 0
             for name, e in expected.items():
                 t0 = time.perf_counter()
-                r = g.grade(load_submission(CORPUS / f"{name}.js", Path(tmp)))
+                r = g.grade(read_submission(CORPUS / name if expected[name]["form"] == "folder" else CORPUS / f"{name}.js", Path(tmp)))
                 times.append(time.perf_counter() - t0)
-                same += {str(t.task): t.passed for t in r.tasks} == e["tasks"]
+                same += {t.tag: t.passed for t in r.tasks} == e["tests"]
         print(f"| {q} | {rubric.size[0]}x{rubric.size[1]} | {', '.join(f'{t:g}' for t in rubric.times)} | "
               f"{rubric.antialiasing} | {statistics.median(times):.2f} | {same}/{len(expected)} |")
     ctx.release()

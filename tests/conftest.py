@@ -68,6 +68,8 @@ def fresh_renderer(ctx):
 @pytest.fixture(scope="session")
 def exercise() -> Path:
     if not (EXERCISE / "decorations.obj").is_file():
+        if os.environ.get("VC10_REQUIRE_EXERCISE") == "1":  # .ci/run: these tests may not skip
+            pytest.fail(f"VC10_REQUIRE_EXERCISE=1 but the course's exercise folder is absent ({EXERCISE})")
         pytest.skip(f"the course's exercise folder is absent ({EXERCISE})")
     return EXERCISE
 

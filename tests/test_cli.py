@@ -5,7 +5,6 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
-import venv
 from pathlib import Path
 
 import numpy as np
@@ -77,19 +76,19 @@ def test_wheel_renders_without_the_source_tree(tmp_path):
     r = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps",
                         "-q", "-w", str(wheels), str(REPO)], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
-    env_dir = tmp_path / "venv"
-    venv.EnvBuilder(system_site_packages=True, with_pip=False).create(env_dir)
-    py = env_dir / "bin" / "python"
+    # This interpreter (a virtual environment's or not) has vc10's dependencies; the wheel goes
+    # first on its path, and the source tree is not the working directory.
+    py = sys.executable
     wheel = next(wheels.glob("vc10-*.whl"))
     # Install with the venv's own site-packages first on the path, from outside the repository.
     r = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target",
                         str(tmp_path / "site"), str(wheel)], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     env = {**os.environ, "PYTHONPATH": str(tmp_path / "site")}
-    r = subprocess.run([str(py), "-c", "import vc10, sys; print(vc10.__file__)"], capture_output=True,
+    r = subprocess.run([py, "-c", "import vc10, sys; print(vc10.__file__)"], capture_output=True,
                        text=True, cwd=tmp_path, env=env)
     assert str(tmp_path / "site") in r.stdout, (r.stdout, r.stderr)
-    r = subprocess.run([str(py), "-m", "vc10.cli", "render", "--size", "120x90", "--out", "w.png"],
+    r = subprocess.run([py, "-m", "vc10.cli", "render", "--size", "120x90", "--out", "w.png"],
                        capture_output=True, text=True, cwd=tmp_path, env=env, timeout=120)
     assert r.returncode == 0, r.stderr
     assert load_rgba(tmp_path / "w.png").std() > 10

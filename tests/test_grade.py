@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 import zipfile
@@ -15,8 +16,8 @@ import vc10
 from vc10 import gradescope
 from vc10.grade import Grader, load_rubric
 from vc10.shaders import ShaderSource
-from vc10.submission import SubmissionError, check_zip, load_submission
-from vc10.tasks import TASKS
+from vc10.submission import SubmissionError, check_zip, load_submission, read_submission
+from vc10.tasks import TEST_NAMES
 from vc10.webgl import check_webgl1
 
 HERE = Path(__file__).resolve().parent
@@ -30,40 +31,77 @@ def grader(session_ctx, tmp_path_factory):
     return Grader(session_ctx, vc10.default_scene(), load_rubric(), tmp_path_factory.mktemp("grade"))
 
 
+def corpus_path(name: str) -> Path:
+    return CORPUS / name if EXPECTED[name]["form"] == "folder" else CORPUS / f"{name}.js"
+
+
+SOLUTION_JS = CORPUS / "ok_solution" / "shaders" / "fragmentShader.js"
+
+
 @pytest.fixture(scope="module")
 def graded(grader, tmp_path_factory):
     work = tmp_path_factory.mktemp("subs")
-    return {name: grader.grade(load_submission(CORPUS / f"{name}.js", work)) for name in EXPECTED}
+    return {name: grader.grade(read_submission(corpus_path(name), work)) for name in EXPECTED}
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
 def test_corpus_verdicts(graded, name):
-    got = {str(t.task): t.passed for t in graded[name].tasks}
-    assert got == EXPECTED[name]["tasks"], (EXPECTED[name]["what"], [t.output for t in graded[name].tasks])
+    got = {t.tag: t.passed for t in graded[name].tasks}
+    assert got == EXPECTED[name]["tests"], (EXPECTED[name]["what"],
+                                            [(t.name, t.summary, t.output, t.method) for t in graded[name].tasks])
 
 
-def _out(graded, name, task):
-    t = graded[name].tasks[task - 1]
-    return "\n".join(t.output + [t.method])
+def _out(graded, name, tag):
+    t = next(t for t in graded[name].tasks if t.tag == tag)
+    return "\n".join([t.summary] + t.output + [t.region, t.method] + t.details)
 
 
-@pytest.mark.parametrize("name, task, words", [
-    ("bad_exponent_40", 1, "behaves like (R.V)^40"),
-    ("bad_exponent_40", 1, "Counterexample: for N=("),
-    ("bad_diffuse_unclamped", 1, "diffuse goes negative"),
-    ("bad_texture_flipped", 2, "flipped vertically"),
-    ("bad_normal_not_remapped", 3, "2c - 1"),
-    ("bad_normal_map_ignored", 3, "normal map has no effect"),
-    ("bad_reflection_mirrored", 4, "looks mirrored"),
-    ("bad_skybox_ignored", 4, "does not turn with the skybox"),
-    ("bad_nan_reflection", 4, "NaN or Inf"),
-    ("err_typo_in_task2", 2, "err_typo_in_task2.js:38: error: `uSamplerTextur' undeclared"),
-    ("err_outside_tasks", 3, "err_outside_tasks.js:63: error"),
-    ("ok_no_markers", 2, "your whole shader"),
-    ("ok_gated_specular", 1, "gated by N.L > 0"),
+@pytest.mark.parametrize("name, tag, words", [
+    ("bad_exponent_40", "task1", "behaves like (R.V)^40"),
+    ("bad_exponent_40", "task1", "Counterexample: for N=("),
+    ("bad_diffuse_unclamped", "task1", "diffuse goes negative"),
+    ("bad_texture_flipped", "task2", "flipped vertically"),
+    ("bad_normal_not_remapped", "task3", "2c - 1"),
+    ("bad_normal_map_ignored", "task3", "normal map has no effect"),
+    ("bad_reflection_mirrored", "task4", "looks mirrored"),
+    ("bad_skybox_ignored", "task4", "does not turn with the skybox"),
+    ("bad_nan_reflection", "task4", "NaN or Inf"),
+    ("err_typo_in_task2", "task2", "err_typo_in_task2/shaders/fragmentShader.js:41: error: `uSamplerTextur' undeclared"),
+    ("err_outside_tasks", "task3", "err_outside_tasks/shaders/fragmentShader.js:71: error"),
+    ("ok_gated_specular", "task1", "gated by N.L > 0"),
+    ("ok_markers_deleted", "task2", "found by its declaration of `txtColor`"),
+    ("ok_markers_deleted", "task1", "found by the function computeDiffuseSpecIntens"),
+    ("ok_markers_damaged", "task4", "no END TASK 4a) marker"),
+    ("ok_markers_damaged", "task2", "found by its markers"),
+    ("ok_solution", "task3", "your file, with the other tasks' regions replaced by the course solution's"),
+    ("bad_outside_nan", "task2", "code outside the task regions (line 69 of"),
+    ("bad_outside_constant", "task1", "code outside the task regions (line 37 of"),
+    ("bad_outside_constant", "task1", "Your region itself is right."),
+    ("ok_shader_only", "task3-js", "Not submitted"),
+    ("bad_template", "task3-js", "tang and bitang stay zero"),
+    ("bad_js_not_normalised", "task3-js", "not unit length"),
+    ("bad_js_swapped", "task3-js", "swapped"),
+    ("bad_js_one_component", "task3-js", "tang[2] is wrong"),
+    ("bad_js_bitangent_from_tangent", "task3-js", "built from the tangent"),
+    ("bad_js_one_component", "task3-js", "Counterexample, triangle "),
+    ("ok_solution", "task3-js", "found by its markers (from line 44)"),
 ])
-def test_feedback_names_the_cause(graded, name, task, words):
-    assert words in _out(graded, name, task)
+def test_feedback_names_the_cause(graded, name, tag, words):
+    assert words in _out(graded, name, tag)
+
+
+def test_feedback_leads_with_one_plain_sentence(graded):
+    for name, result in graded.items():
+        for t in result.tasks:
+            assert t.summary and not t.summary.startswith(("MISMATCH", "RMS")), (name, t.name)
+            assert not any("RMS" in line for line in [t.summary] + t.output), (name, t.name)
+
+
+def test_outside_lines_are_named_and_harmless_ones_cost_nothing(graded):
+    helper = " ".join(graded["ok_helper_function"].notes)
+    assert "differs from the course's template at line 34" in helper and "does not change the picture" in helper
+    assert not any("outside the task regions" in n for n in graded["ok_reformatted"].notes)
+    assert any("it changes the picture" in n for n in graded["bad_outside_nan"].notes)
 
 
 def test_nan_is_reported_for_the_whole_shader(graded):
@@ -71,25 +109,25 @@ def test_nan_is_reported_for_the_whole_shader(graded):
 
 
 def test_two_broken_tasks_leave_the_others_alone(grader, tmp_path):
-    text = load_submission(CORPUS / "ok_solution.js", tmp_path).text
+    text = load_submission(SOLUTION_JS, tmp_path).text
     text = text.replace("), 50.0);", "), 40.0);").replace(
         "texture2D(uSamplerTexture, texCoord)", "texture2D(uSamplerTexture, vec2(texCoord.x, 1.0 - texCoord.y))")
     r = grader.grade(ShaderSource(text, "two.js"))
-    assert [t.passed for t in r.tasks] == [False, False, True, True]
+    assert [t.passed for t in r.tasks if t.tag != "task3-js"] == [False, False, True, True]
 
 
 def test_rubric_can_accept_another_exponent(session_ctx, tmp_path):
     rubric_file = tmp_path / "r.toml"
     rubric_file.write_text("[phong]\nexponents = [50, 40]\n")
     g = Grader(session_ctx, vc10.default_scene(), load_rubric(rubric_file), tmp_path)
-    r = g.grade(load_submission(CORPUS / "bad_exponent_40.js", tmp_path))
-    assert r.tasks[0].passed and "exponent 40" in r.tasks[0].output[0]
+    r = g.grade(read_submission(CORPUS / "bad_exponent_40", tmp_path))
+    assert r.tasks[0].passed and "exponent 40" in r.tasks[0].summary
 
 
 def test_rubric_errors(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text("[weights]\n\"Task 9: Magic\" = 3\n")
-    with pytest.raises(Exception, match="unknown tasks"):
+    with pytest.raises(Exception, match="unknown tests"):
         load_rubric(bad)
 
 
@@ -103,12 +141,12 @@ def grade_cli(*args, env=None, timeout=300):
 def _valid(path: Path) -> dict:
     data = json.loads(path.read_text())
     assert gradescope.validate(data) == []
-    assert [t["name"] for t in data["tests"]] == list(TASKS.values())
+    assert [t["name"] for t in data["tests"]] == list(TEST_NAMES)
     return data
 
 
 def test_grade_cli_writes_results_and_report(tmp_path):
-    r = grade_cli(CORPUS / "bad_texture_flipped.js", "--out", tmp_path / "results.json", "--report", tmp_path / "r.html")
+    r = grade_cli(CORPUS / "bad_texture_flipped", "--out", tmp_path / "results.json", "--report", tmp_path / "r.html")
     assert r.returncode == 0, r.stderr
     data = _valid(tmp_path / "results.json")
     assert data["score"] == 75 and data["tests"][1]["status"] == "failed"
@@ -128,7 +166,7 @@ def test_gradescope_validation_catches_mistakes():
 def test_heavy_loop_times_out_with_valid_results(tmp_path):
     # A loop of texture lookups (arithmetic-only loops are cut short by llvmpipe's loop limit and
     # its optimiser) inside TASK 4: every grading render of it takes tens of seconds.
-    src = load_submission(CORPUS / "ok_solution.js", tmp_path).text.replace(
+    src = load_submission(SOLUTION_JS, tmp_path).text.replace(
         "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;",
         "    vec4 acc = vec4(0.0);\n    for (int i = 0; i < 20000; i++) {\n"
         "        acc += textureCube(uSamplerEnvMap, r + vec3(acc.x, float(i) * 0.001, 0.0));\n    }\n"
@@ -161,11 +199,16 @@ def _zip(path: Path, members: dict[str, bytes], link: str | None = None) -> Path
 
 
 def test_zip_in_course_layout(tmp_path):
-    js = (CORPUS / "ok_solution.js").read_bytes()
-    z = _zip(tmp_path / "sub.zip", {"exercise/shaders/fragmentShader.js": js, "exercise/index.html": b"<html>"})
+    folder = CORPUS / "ok_solution"
+    members = {f"exercise/{p.relative_to(folder).as_posix()}": p.read_bytes() for p in folder.rglob("*") if p.is_file()}
+    z = _zip(tmp_path / "sub.zip", {**members, "exercise/index.html": b"<html>"})
     r = grade_cli(z, "--out", tmp_path / "results.json")
     assert r.returncode == 0, r.stderr
-    assert _valid(tmp_path / "results.json")["score"] == 100
+    data = _valid(tmp_path / "results.json")
+    assert data["score"] == 100
+    # messages name the file inside the zip, never the scratch folder it was extracted to
+    assert "sub.zip/exercise/shaders/fragmentShader.js" in data["output"] and "unzipped" not in data["output"]
+    assert "sub.zip/exercise/ex11.js" in data["output"]
 
 
 @pytest.mark.parametrize("members, link, problem", [
@@ -188,7 +231,7 @@ def test_unsafe_zips_are_rejected_before_extracting(tmp_path, members, link, pro
 
 def test_folder_submission(tmp_path):
     (tmp_path / "shaders").mkdir()
-    (tmp_path / "shaders" / "fragmentShader.js").write_bytes((CORPUS / "ok_solution.js").read_bytes())
+    (tmp_path / "shaders" / "fragmentShader.js").write_bytes((SOLUTION_JS).read_bytes())
     assert "computeDiffuseSpecIntens" in load_submission(tmp_path, tmp_path / "s").text
     (tmp_path / "empty").mkdir()
     with pytest.raises(SubmissionError, match="no shaders/fragmentShader.js"):
@@ -199,7 +242,7 @@ def test_grade_batch_resumable_and_isolated(tmp_path):
     subs = tmp_path / "subs"
     subs.mkdir()
     for name in ("ok_solution", "bad_exponent_40", "err_outside_tasks"):
-        (subs / f"{name}.js").write_bytes((CORPUS / f"{name}.js").read_bytes())
+        shutil.copytree(CORPUS / name, subs / name)
     (subs / "broken.zip").write_bytes(b"not a zip")
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "vc10.cli", "grade-batch", str(subs), "--out", str(out), "--jobs", "2"]
@@ -207,7 +250,7 @@ def test_grade_batch_resumable_and_isolated(tmp_path):
     assert r.returncode == 0, r.stderr
     rows = {row["submission"]: row for row in json.loads((out / "summary.json").read_text())["submissions"]}
     assert rows["ok_solution"]["score"] == 100 and rows["bad_exponent_40"]["score"] == 75
-    assert rows["err_outside_tasks"]["score"] == 0 and rows["broken"]["exit"] == 2
+    assert rows["err_outside_tasks"]["score"] == 10 and rows["broken"]["exit"] == 2  # the JavaScript still counts
     for name in rows:
         _valid(out / name / "results.json")
     assert (out / "summary.csv").read_text().startswith("submission,score,exit")
@@ -221,8 +264,8 @@ def test_grade_batch_resumable_and_isolated(tmp_path):
 
 def test_gradescope_run_autograder_locally(tmp_path):
     root = tmp_path / "autograder"
-    (root / "submission" / "shaders").mkdir(parents=True)
-    (root / "submission" / "shaders" / "fragmentShader.js").write_bytes((CORPUS / "bad_skybox_ignored.js").read_bytes())
+    root.mkdir()
+    shutil.copytree(CORPUS / "bad_skybox_ignored", root / "submission")
     vc10_cmd = tmp_path / "vc10"
     vc10_cmd.write_text(f"#!/bin/sh\nexec {sys.executable} -m vc10.cli \"$@\"\n")
     vc10_cmd.chmod(0o755)
@@ -248,7 +291,7 @@ def test_webgl1_findings(snippet, finding):
 
 
 def test_webgl1_clean_solution_and_comments_ignored():
-    text = load_submission(CORPUS / "ok_solution.js", Path("/tmp")).text + "\n// while (true) texture(x)\n"
+    text = load_submission(SOLUTION_JS, Path("/tmp")).text + "\n// while (true) texture(x)\n"
     rep = check_webgl1(ShaderSource(text, "f.js"))
     assert [f for f in rep.findings if "glslang" not in f] == []
 
@@ -257,15 +300,15 @@ def test_webgl1_clean_solution_and_comments_ignored():
 
 @pytest.mark.parametrize("name", ["ok_solution", "bad_exponent_40", "bad_texture_flipped", "bad_skybox_ignored"])
 def test_verdicts_hold_under_softpipe(tmp_path, name):
-    r = grade_cli(CORPUS / f"{name}.js", "--out", tmp_path / "results.json", env={"GALLIUM_DRIVER": "softpipe"})
+    r = grade_cli(corpus_path(name), "--out", tmp_path / "results.json", env={"GALLIUM_DRIVER": "softpipe"})
     assert r.returncode == 0, r.stderr
     data = _valid(tmp_path / "results.json")
-    got = {t["tags"][0][-1]: t["status"] == "passed" for t in data["tests"]}
-    assert got == EXPECTED[name]["tasks"], data["output"]
+    got = {t["tags"][0]: t["status"] == "passed" for t in data["tests"]}
+    assert got == EXPECTED[name]["tests"], data["output"]
 
 
 def test_rubric_can_fail_what_a_browser_rejects(tmp_path):
-    src = load_submission(CORPUS / "ok_solution.js", tmp_path).text.replace(
+    src = load_submission(SOLUTION_JS, tmp_path).text.replace(
         "    gl_FragColor = vColor + 0.8 * colReflected;",
         "    float w = 0.0;\n    while (w < 1.0) { w += 0.5; }\n    gl_FragColor = vColor + 0.8 * colReflected * w;")
     sub = tmp_path / "while.js"
@@ -273,7 +316,7 @@ def test_rubric_can_fail_what_a_browser_rejects(tmp_path):
     warn = grade_cli(sub, "--out", tmp_path / "warn.json")
     assert warn.returncode == 0
     data = _valid(tmp_path / "warn.json")
-    assert data["score"] == 100 and "`while` loops are not allowed" in data["output"]
+    assert data["score"] == 90 and "`while` loops are not allowed" in data["output"]  # no JavaScript handed in
     (tmp_path / "strict.toml").write_text('webgl = "fail"\n')
     grade_cli(sub, "--rubric", tmp_path / "strict.toml", "--out", tmp_path / "fail.json")
     data = _valid(tmp_path / "fail.json")

@@ -9,9 +9,9 @@ import pytest
 import vc10
 from vc10 import presets, references
 from vc10.grade import Grader, load_rubric
-from vc10.submission import load_submission
+from vc10.submission import read_submission
 
-from .test_grade import CORPUS, EXPECTED
+from .test_grade import EXPECTED, corpus_path
 
 
 def test_render_presets():
@@ -35,8 +35,8 @@ def test_fast_grading_gives_the_default_verdicts(session_ctx, tmp_path, quality)
     g = Grader(session_ctx, vc10.default_scene(), rubric, tmp_path)
     disagreements = []
     for name, e in EXPECTED.items():
-        got = {str(t.task): t.passed for t in g.grade(load_submission(CORPUS / f"{name}.js", tmp_path)).tasks}
-        if got != e["tasks"]:  # the default rubric's verdicts (tests/test_grade.py asserts those)
+        got = {t.tag: t.passed for t in g.grade(read_submission(corpus_path(name), tmp_path)).tasks}
+        if got != e["tests"]:  # the default rubric's verdicts (tests/test_grade.py asserts those)
             disagreements.append((name, got))
     assert not disagreements
 

@@ -106,8 +106,19 @@ def grade_submission(submission: Path, out: Path, report: Path | None = None, as
             shutil.rmtree(work, ignore_errors=True)
 
 
+SUBMISSION_SUFFIXES = (".js", ".mjs", ".glsl", ".frag", ".zip")
+
+
 def submission_name(path: Path) -> str:
     return path.stem if path.is_file() else path.name
+
+
+def _names(subs: list[Path]) -> dict[Path, str]:
+    """One results folder per submission: ``alice.js`` and ``alice.zip`` keep their suffixes."""
+    stems: dict[str, int] = {}
+    for s in subs:
+        stems[submission_name(s)] = stems.get(submission_name(s), 0) + 1
+    return {s: submission_name(s) if stems[submission_name(s)] == 1 else s.name for s in subs}
 
 
 def grade_batch(roots: list[Path], out_dir: Path, jobs: int = 2, force: bool = False,
@@ -117,23 +128,32 @@ def grade_batch(roots: list[Path], out_dir: Path, jobs: int = 2, force: bool = F
     subs: list[Path] = []
     for root in roots:
         if root.is_dir() and not (root / "shaders").is_dir() and not (root / "fragmentShader.js").is_file():
-            subs += sorted(p for p in root.iterdir() if not p.name.startswith("."))
+            subs += sorted(p for p in root.iterdir() if not p.name.startswith(".") and not p.is_symlink()
+                           and (p.is_dir() or p.suffix.lower() in SUBMISSION_SUFFIXES))
         else:
             subs.append(root)
+    names = _names(subs)
     out_dir.mkdir(parents=True, exist_ok=True)
     rows: list[dict] = []
     todo = []
     for s in subs:
-        res_path = out_dir / submission_name(s) / "results.json"
+        res_path = out_dir / names[s] / "results.json"
+        data = None
         if res_path.is_file() and not force:
-            data = json.loads(res_path.read_text(encoding="utf-8"))
-            rows.append({"submission": submission_name(s), "score": data["score"], "exit": "skipped (already graded)"})
+            try:
+                data = json.loads(res_path.read_text(encoding="utf-8"))
+                if gradescope.validate(data):
+                    data = None
+            except (OSError, ValueError):
+                data = None  # a truncated results.json from a stopped run: grade again
+        if data is not None:
+            rows.append({"submission": names[s], "score": data["score"], "exit": "skipped (already graded)"})
         else:
             todo.append(s)
     done = 0
 
     def one(s: Path) -> dict:
-        name = submission_name(s)
+        name = names[s]
         try:
             code, res = grade_submission(s, out_dir / name / "results.json", out_dir / name / "report.html",
                                          assets, rubric_path, quality=quality)

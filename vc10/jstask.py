@@ -269,14 +269,17 @@ def likely_cause(tang: np.ndarray, bitang: np.ndarray, inp: TangentInputs, ok_t:
     if most(ok_t) and most(near(bitang, inp.tang) | near(np.abs(bitang), np.abs(_unit(np.cross(inp.n, inp.tang))))):
         return "the bitangent is built from the tangent: compute it from a and b with M_inv[2] and M_inv[3]"
     for got, ref, name in ((tang, inp.tang, "tang"), (bitang, inp.bitang, "bitang")):
-        with np.errstate(invalid="ignore", divide="ignore"):
-            ratio = got / ref  # a wrong component before normalising: the other two keep one ratio
+        failing = ~(ok_t if name == "tang" else ok_b) & np.isfinite(got).all(axis=1)
+        if not failing.any():
+            continue
+        g, r = got[failing], ref[failing]
+        scale = np.linalg.norm(g, axis=1) * np.linalg.norm(r, axis=1) + 1e-30
+        parallel = np.linalg.norm(np.cross(g, r), axis=1) <= 1e-4 * scale
         for k in range(3):
+            # a wrong component before normalising: the other two stay parallel to the formula's
             j1, j2 = (j for j in range(3) if j != k)
-            with np.errstate(invalid="ignore"):
-                same = np.abs(ratio[:, j1] - ratio[:, j2]) < 1e-3 * np.abs(ratio[:, j1])
-                off = np.abs(ratio[:, k] - ratio[:, j1]) > 1e-2 * np.abs(ratio[:, j1])
-            if float(np.mean((same & off)[~(ok_t if name == "tang" else ok_b)])) > 0.9:
+            sub = np.abs(g[:, j1] * r[:, j2] - g[:, j2] * r[:, j1]) <= 1e-4 * scale
+            if float(np.mean(sub & ~parallel)) > 0.9:
                 return f"{name}[{k}] is wrong while its other components are right: a mistyped index or operator there?"
     if most(ok_t) and not most(ok_b):
         return "the tangent is right, the bitangent is not"

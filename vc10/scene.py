@@ -9,13 +9,18 @@ uniforms of one frame at time ``t`` exactly as the course's JavaScript does (EXE
 from __future__ import annotations
 
 import math
-import tomllib
+import sys
 from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
 from typing import Literal
 
 import numpy as np
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # Python 3.10 (Ubuntu 22.04, Gradescope's base image)
+    import tomli as tomllib
 
 from . import transforms as tf
 from .errors import SceneError

@@ -143,12 +143,32 @@ def diagnostics(log: str, sources: dict[str, ShaderSource]) -> list[str]:
     return out
 
 
+_INCLUDE_DIRECTIVE = re.compile(r"^[ \t]*#[ \t]*include\b", re.M)
+
+
+def _reject_include(source: ShaderSource) -> None:
+    """``#include`` is no GLSL ES 1.00 directive (a browser rejects it); say so at its line
+    rather than let moderngl's own include resolver fail on it."""
+    for m in _INCLUDE_DIRECTIVE.finditer(blank_comments(source.text)):
+        label, line = source.locate(0, source.first_line + source.text.count("\n", 0, m.start()))
+        diag = f"{label}:{line}: error: #include is not part of GLSL ES 1.00 (WebGL 1 rejects it)"
+        raise ShaderCompileError(f"{label}: GLSL compile failed\n{diag}", diagnostics=[diag])
+
+
+def _hide_include(text: str) -> str:
+    """moderngl replaces every ``#include "name"`` it sees, even in a comment, and raises for an
+    unknown name; in the comments that are all that is left, a space keeps it from matching."""
+    return re.sub(r"#([ \t]*)include", r"# \1include", text)
+
+
 def compile_program(ctx: moderngl.Context, vertex: ShaderSource,
                     fragment: ShaderSource) -> moderngl.Program:
     """Compile and link; a failure raises :class:`ShaderCompileError` with file:line diagnostics."""
+    for source in (vertex, fragment):
+        _reject_include(source)
     with ctx:
         try:
-            return ctx.program(vertex_shader=vertex.glsl(), fragment_shader=fragment.glsl())
+            return ctx.program(vertex_shader=_hide_include(vertex.glsl()), fragment_shader=_hide_include(fragment.glsl()))
         except moderngl.Error as exc:
             log = str(exc)
     stage = "link" if "Linker" in log else "compile"

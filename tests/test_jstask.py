@@ -1,0 +1,108 @@
+"""The JavaScript tangent task: region extraction, the V8 sandbox, and the float64 formula.
+
+Expected tangents are hand-derived for small triangles (not computed by the code under test).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vc10 import gradescope, jstask
+
+HERE = Path(__file__).resolve().parent
+CORPUS = HERE / "submissions"
+EX11 = (CORPUS / "ok_solution" / "ex11.js").read_text()
+
+# v0 at the origin; a = (1, 0, 0), b = (0, 1, 0)
+POSITIONS = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]] * 4, np.float64)
+FACES = np.arange(12).reshape(4, 3)
+UVS = np.array([[0, 0], [1, 0], [0, 1],  # M = I: T = a, B = b
+                [0, 0], [2, 0], [0, 2],  # M = 2 I: the same directions
+                [0, 0], [0, 1], [-1, 0],  # UVs turned by 90 degrees: T = -b, B = a
+                [0, 0], [1, 1], [2, 2]], np.float64)  # singular M: gl-matrix leaves identity, T = a, B = b
+EXPECTED_T = np.array([[1, 0, 0], [1, 0, 0], [0, -1, 0], [1, 0, 0]], np.float64)
+EXPECTED_B = np.array([[0, 1, 0], [0, 1, 0], [1, 0, 0], [0, 1, 0]], np.float64)
+
+
+@pytest.fixture(scope="module")
+def gl_matrix() -> Path:
+    path = jstask.gl_matrix_path()
+    assert path is not None, f"gl-matrix 2.8.1 is missing: {jstask.GL_MATRIX_HINT}"
+    return path
+
+
+def test_formula_on_hand_derived_triangles():
+    inp = jstask.tangent_inputs(POSITIONS, UVS, FACES)
+    np.testing.assert_allclose(inp.tang, EXPECTED_T, atol=1e-7)
+    np.testing.assert_allclose(inp.bitang, EXPECTED_B, atol=1e-7)
+    np.testing.assert_array_equal(inp.m_inv[3], [1, 0, 0, 1])
+
+
+def test_region_by_markers_and_by_the_framework_around_it():
+    region = jstask.js_region(EX11, "ex11.js")
+    assert region.how == "markers" and region.body.strip().startswith("// Compute")
+    assert EX11.splitlines()[region.first_line - 2].strip() == "// ================ TASK 3a) ======================="
+    damaged = EX11.replace("// ================ END TASK 3a) ===================", "// end of my code")
+    region = jstask.js_region(damaged, "ex11.js")
+    assert "framework's `var bitang`" in region.how and "tang[0] =" in region.body and "for (var j" not in region.body
+    with pytest.raises(jstask.JSTaskError, match="no `// ==== TASK 3a"):
+        jstask.js_region("var x = 1;\n", "ex11.js")
+
+
+def test_the_course_formula_run_in_v8_matches_the_hand_derived_frame(gl_matrix):
+    region = jstask.js_region(EX11, "ex11.js")
+    tang, bitang = jstask.run_region(region, POSITIONS, UVS, FACES, gl_matrix)
+    np.testing.assert_allclose(tang, EXPECTED_T, atol=1e-6)
+    np.testing.assert_allclose(bitang, EXPECTED_B, atol=1e-6)
+    assert jstask.judge(tang, bitang, jstask.tangent_inputs(POSITIONS, UVS, FACES)).passed
+
+
+@pytest.mark.parametrize("body, problem", [
+    ("    while (true) {}\n", "did not finish within 1 s"),
+    ("    var x = []; while (true) { x.push(new Array(100000).fill(i)); }\n", "more than 64 MB"),
+    ("    tang = undefinedThing.x;\n", "ex11.js:7: the TASK 3a) region throws or does not parse: ReferenceError"),
+    ("    }\n  }\n  return 'pass';\n  function f() {\n", None),  # breaking out of the harness
+])
+def test_the_sandbox_stops_what_a_browser_would_not_survive(gl_matrix, body, problem):
+    region = jstask.JSRegion(body, 7, "markers", "ex11.js")
+    if problem is None:
+        with pytest.raises(jstask.JSTaskError):
+            jstask.run_region(region, POSITIONS, UVS, FACES, gl_matrix, timeout_s=1, memory_mb=64)
+        return
+    with pytest.raises(jstask.JSTaskError, match=re.escape(problem)):
+        jstask.run_region(region, POSITIONS, UVS, FACES, gl_matrix, timeout_s=1, memory_mb=64)
+
+
+def test_the_sandbox_has_no_file_system_network_or_modules(gl_matrix):
+    body = ("    var kinds = [typeof require, typeof process, typeof fetch, typeof XMLHttpRequest, typeof Deno];\n"
+            "    tang[0] = kinds.every(function (k) { return k === 'undefined'; }) ? 1 : 2;\n")
+    tang, _ = jstask.run_region(jstask.JSRegion(body, 1, "markers", "ex11.js"), POSITIONS, UVS, FACES, gl_matrix)
+    assert (tang[:, 0] == 1).all()
+
+
+def test_a_region_that_loops_for_ever_still_gets_results_json(tmp_path):
+    sub = tmp_path / "student"
+    shutil.copytree(CORPUS / "ok_solution", sub)
+    js = sub / "ex11.js"
+    js.write_text(js.read_text().replace("    vec3.normalize(tang, tang);\n", "    while (true) {}\n", 1))
+    rubric = tmp_path / "r.toml"
+    rubric.write_text("[javascript]\ntimeout_s = 2\n")
+    r = subprocess.run([sys.executable, "-m", "vc10.cli", "grade", str(sub), "--rubric", str(rubric), "--out",
+                        str(tmp_path / "results.json")], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    data = json.loads((tmp_path / "results.json").read_text())
+    assert gradescope.validate(data) == []
+    tests = {t["name"]: t for t in data["tests"]}
+    js_test = tests["Task 3: Tangents (JavaScript)"]
+    assert js_test["status"] == "failed" and "did not finish within 2 s" in js_test["output"]
+    assert str(sub / "ex11.js") in js_test["output"]
+    assert all(t["status"] == "passed" for name, t in tests.items() if name != "Task 3: Tangents (JavaScript)")
+
