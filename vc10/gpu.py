@@ -130,10 +130,13 @@ class ResourceCache:
         return cube
 
     # -- meshes ----------------------------------------------------------------------------
-    def mesh(self, path: Path, mode: str, attributes: frozenset[str]) -> MeshBuffers:
-        """Vertex buffers for the attributes a program uses; tangents only if it uses them."""
+    def mesh(self, path: Path, mode: str, attributes: frozenset[str],
+             tangent_frames: Path | None = None) -> MeshBuffers:
+        """Vertex buffers for the attributes a program uses; tangents only if it uses them
+        (from ``tangent_frames``' per-triangle vectors where given)."""
         tangents = bool({"aVertexTangent", "aVertexBitangent"} & attributes)
-        key = (file_key(path), mode, tangents)
+        override = tangent_frames if tangents else None
+        key = (file_key(path), mode, tangents, file_key(override) if override else None)
         mb = self._meshes.get(key)
         if mb is not None:
             missing = [a for a in attributes if a not in mb.buffers]
@@ -144,7 +147,11 @@ class ResourceCache:
             obj = self._objs.get(obj_key)
             if obj is None:
                 obj = self._objs[obj_key] = read_obj(path)
-            data = build_mesh(obj, mode=mode, tangents=tangents)  # type: ignore[arg-type]
+            per_triangle = None
+            if override is not None:
+                with np.load(override) as frames:
+                    per_triangle = (frames["tang"], frames["bitang"])
+            data = build_mesh(obj, mode=mode, tangents=tangents, per_triangle=per_triangle)  # type: ignore[arg-type]
             if tangents:
                 self.created["tangent_frames"] += 1
             with self.ctx:

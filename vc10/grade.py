@@ -499,7 +499,31 @@ class Grader:
                       "B = normalize(M_inv[2] a + M_inv[3] b).")
         if v.worst is not None:
             tr.output.append(f"Counterexample, {jstask.counterexample(v.worst, tang, bitang, inp)}.")
+        self._tangent_effect(tr, tang, bitang)
         return tr
+
+    def _tangent_effect(self, tr: TaskResult, tang: np.ndarray, bitang: np.ndarray) -> None:
+        """The course solution's shader on the student's tangents, beside the solution's own
+        picture: what the student's browser shows of this mistake (front-lit, last rubric time)."""
+        from .errors import AssetError
+        path = self.work / "student_tangents.npz"
+        np.savez(path, tang=np.nan_to_num(tang, nan=np.nan), bitang=bitang)
+        t = self.rubric.times[-1]
+        scene = self.scene.with_(fragment_shader=self.rubric.reference, tangent_frames=path)
+        try:
+            got = self.renderer.render(scene, t, self.options)
+        except AssetError:
+            tr.output.append("In the browser, your NaN tangents would leave the normal-mapped normals undefined.")
+            return
+        finally:
+            path.unlink(missing_ok=True)
+        exp = self._fixed_frame(self.reference, t, "real")
+        c = compare(exp, got, self.rubric.tolerance)
+        tr.output.append(("With your tangents the course solution's normal mapping looks different"
+                          if not c.passed else "With your tangents the picture changes little (within the "
+                          "render tolerance), but the vectors are wrong") + f" (the report shows it at t = {t:g}).")
+        tr.details.append(f"the solution's shader on your tangents against its own: {c.summary()}")
+        tr.evidence.append(Evidence(f"{tr.name}: the solution's shader with your tangents, t = {t:g}", exp, got))
 
 
 def _line_of(diagnostic: str, label: str) -> int | None:

@@ -197,12 +197,14 @@ def vertex_normals(obj: ObjData, mode: NormalMode, stats: dict[str, int]) -> np.
 
 
 def tangent_frames(obj: ObjData, normals: np.ndarray, mode: NormalMode,
-                   stats: dict[str, int]) -> tuple[np.ndarray, np.ndarray]:
+                   stats: dict[str, int], per_triangle: tuple[np.ndarray, np.ndarray] | None = None
+                   ) -> tuple[np.ndarray, np.ndarray]:
     """Task 3a: per-vertex T and B, Gram-Schmidt against the normal, as the solution does.
 
     The 2x2 UV matrix is inverted as gl-matrix's ``mat2.invert`` does: from float32 UV edges,
     failing only at an exactly zero determinant, where the course leaves identity (T = a,
-    B = b). ``robust`` mode skips those triangles instead.
+    B = b). ``robust`` mode skips those triangles instead. ``per_triangle`` replaces the
+    formula's (T, B) of each triangle (a student's JavaScript, say); the framework's sums follow.
     """
     f = obj.faces
     p = obj.positions
@@ -225,6 +227,8 @@ def tangent_frames(obj: ObjData, normals: np.ndarray, mode: NormalMode,
     if mode == "robust":
         t[singular] = 0.0
         bt[singular] = 0.0
+    if per_triangle is not None:
+        t, bt = (np.asarray(v, dtype=np.float64).reshape(len(f), 3) for v in per_triangle)
     n_vertices = len(p)
     t_sum = _normalize(_vertex_sum(n_vertices, f, t))
     b_sum = _normalize(_vertex_sum(n_vertices, f, bt))
@@ -233,15 +237,17 @@ def tangent_frames(obj: ObjData, normals: np.ndarray, mode: NormalMode,
     return t_ortho, b_ortho
 
 
-def build_mesh(obj: ObjData, mode: NormalMode = "solution", tangents: bool = True) -> MeshData:
-    """Vertex arrays for the exercise's shaders; ``tangents=False`` skips task 3a's work."""
+def build_mesh(obj: ObjData, mode: NormalMode = "solution", tangents: bool = True,
+               per_triangle: tuple[np.ndarray, np.ndarray] | None = None) -> MeshData:
+    """Vertex arrays for the exercise's shaders; ``tangents=False`` skips task 3a's work,
+    ``per_triangle`` replaces its per-triangle (T, B) (see :func:`tangent_frames`)."""
     if mode not in NORMAL_MODES:
         raise ValueError(f"normal mode must be one of {NORMAL_MODES}, not {mode!r}")
     stats: dict[str, int] = {}
     normals = vertex_normals(obj, mode, stats)
     tang = bitang = None
     if tangents:
-        tang, bitang = tangent_frames(obj, normals, mode, stats)
+        tang, bitang = tangent_frames(obj, normals, mode, stats, per_triangle)
     n_vertices = len(obj.positions)
     used = np.zeros(n_vertices, dtype=bool)
     used[obj.faces.ravel()] = True

@@ -178,7 +178,7 @@ class Renderer:
         prog = self.bauble_program(scene)
         used = active_names(prog)
         attributes = frozenset(a for a in used if a.startswith("aVertex") or a == "aTextureCoord")
-        mesh = self.cache.mesh(scene.mesh, scene.normals, attributes)
+        mesh = self.cache.mesh(scene.mesh, scene.normals, attributes, scene.tangent_frames)
         vao = self.cache.mesh_vao(mesh, prog, attributes)
         textures: list[tuple[object, int]] = []
         if "uSamplerTexture" in used:

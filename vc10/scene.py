@@ -73,6 +73,7 @@ class Scene:
     skybox: bool = True
     size: tuple[int, int] = (1200, 900)
     normals: NormalMode = "solution"
+    tangent_frames: Path | None = None  # .npz of per-triangle "tang", "bitang" replacing task 3a's formula
     camera: Camera = field(default_factory=Camera)
     light: Light = field(default_factory=Light)
     name: str = "scene"
