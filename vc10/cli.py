@@ -251,21 +251,34 @@ def cmd_refs(args: argparse.Namespace) -> int:
 
 
 def cmd_grade(args: argparse.Namespace) -> int:
-    from .autograde import grade_submission
-    code, res = grade_submission(args.submission, args.out, args.report, args.assets, args.rubric,
-                                 quality=args.quality)
+    from . import gradescope
+    from .autograde import grade_submission, to_results
+    from .sandbox import Stopped, stop_on_signals, stopped_outcome
+    res: dict | None = None
+    try:
+        with stop_on_signals():  # a stop kills the child and still writes results.json ("stopped")
+            code, res = grade_submission(args.submission, args.out, args.report, args.assets, args.rubric,
+                                         quality=args.quality)
+    except Stopped as stop:
+        if res is None:  # stopped before grade_submission could write it
+            res, code = to_results({**stopped_outcome(stop.signum), "signal": stop.signum}, {}, 0.0)
+            gradescope.write_json_atomic(args.out, res)
+        print(f"vc10: stopped ({stop}); wrote {args.out}", file=sys.stderr)
+        return 128 + stop.signum
+    if res.get("extra_data", {}).get("status") != "graded":
+        print(f"vc10: {res['output']}", file=sys.stderr)
     for t in res["tests"]:
-        print(f"{t['name']:<26} {t['score']:g}/{t['max_score']:g}  {t['status']}")
+        print(f"{t['name']:<30} {t['score']:g}/{t['max_score']:g}  {t['status']}")
     print(f"score {res['score']:g}; wrote {args.out}" + (f" and {args.report}" if args.report else ""))
     return code
 
 
 def cmd_grade_batch(args: argparse.Namespace) -> int:
     from .autograde import grade_batch
-    rows = grade_batch(args.roots, args.out, args.jobs, args.force, args.assets, args.rubric,
-                       quality=args.quality)
+    rows, code = grade_batch(args.roots, args.out, args.jobs, args.force, args.assets, args.rubric,
+                             quality=args.quality)
     print(f"{len(rows)} submissions; summary in {args.out / 'summary.csv'}")
-    return 0
+    return code
 
 
 def main(argv: Sequence[str] | None = None) -> int:

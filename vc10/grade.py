@@ -33,13 +33,14 @@ if sys.version_info >= (3, 11):
 else:  # Python 3.10 (Ubuntu 22.04, Gradescope's base image)
     import tomli as tomllib
 
-from . import jstask, probe
+from . import gradescope, jstask, probe
 from .compare import Comparison, Tolerance, compare
 from .errors import ShaderCompileError, ShaderError
 from .render import RenderOptions, Renderer
 from .scene import Scene, shader_path
 from .shaders import ShaderSource, check_interface, compile_program, load_shader
 from .submission import Submission
+from .webgl import ENDLESS, WebGLReport, check_webgl1
 from .tasks import (BY_NUMBER, JS_TASK, MISTAKES, TASKS, TEST_NAMES, TEST_TAGS, RegionMap, find_regions,
                     format_ranges, outside_differences, outside_only, replace_region, splice_into_reference,
                     splice_own_file)
@@ -69,6 +70,7 @@ class Rubric:
     tolerance: Tolerance
     js_timeout_s: float
     js_memory_mb: int
+    visibility: dict[str, str]
 
 
 def _shipped_or_relative(base: Path, name: str) -> Path:
@@ -88,7 +90,7 @@ def load_rubric(path: str | Path | None = None) -> Rubric:
         raise ShaderError(f"{path}: not valid TOML ({exc})") from None
     base = tomllib.loads(DEFAULT_RUBRIC.read_text(encoding="utf-8"))
     merged = {**base, **data}
-    for table in ("weights", "phong", "tolerance", "javascript"):
+    for table in ("weights", "phong", "tolerance", "javascript", "visibility"):
         merged[table] = {**base.get(table, {}), **data.get(table, {})}
     unknown = set(merged["weights"]) - set(TEST_NAMES)
     if unknown:
@@ -117,6 +119,12 @@ def load_rubric(path: str | Path | None = None) -> Rubric:
         tolerance = replace(Tolerance(), **merged["tolerance"])
         key = "javascript"
         js_limits = (float(js["timeout_s"]), int(js["memory_mb"]))
+        key = "visibility"
+        visibility = {str(k): str(v) for k, v in merged["visibility"].items()}
+        bad = {k: v for k, v in visibility.items() if v not in gradescope.VISIBILITIES
+               or (k != "overall" and k not in TEST_NAMES)}
+        if bad:
+            raise ValueError(f"{bad}: keys are 'overall' or a test's name, values one of {gradescope.VISIBILITIES}")
     except (TypeError, ValueError) as exc:
         raise ShaderError(f"{path}: rubric key {key!r} has a value of the wrong type or shape ({exc})") from None
     except Exception as exc:  # a shader the rubric names that vc10 does not ship, say
@@ -126,7 +134,7 @@ def load_rubric(path: str | Path | None = None) -> Rubric:
         antialiasing=str(merged["antialiasing"]), webgl=str(merged["webgl"]), timeout_s=timeout_s,
         memory_mb=memory_mb, exponents=exponents, accept_gated=bool(ph["accept_gated"]),
         phong_tolerance=phong[0], phong_relative=phong[1], phong_min_share=phong[2], tolerance=tolerance,
-        js_timeout_s=js_limits[0], js_memory_mb=js_limits[1],
+        js_timeout_s=js_limits[0], js_memory_mb=js_limits[1], visibility=visibility,
     )
 
 
@@ -170,6 +178,7 @@ class GradeResult:
     notes: list[str] = field(default_factory=list)
     compile_errors: list[str] = field(default_factory=list)
     regions: dict[str, str] = field(default_factory=dict)
+    webgl: WebGLReport = field(default_factory=WebGLReport)
 
     @property
     def score(self) -> float:
@@ -297,7 +306,31 @@ class Grader:
                 if outside.comparison is not None:
                     tr.details.append(f"outside-code check: {outside.comparison.summary()}")
             result.tasks.append(tr)
+        result.webgl = check_webgl1(student)
+        self._endless_loops(regions, result)
         return result
+
+    def _endless_loops(self, regions: RegionMap, result: GradeResult) -> None:
+        """A loop that never ends hangs the student's browser (llvmpipe cuts it short and draws
+        on): the task whose region holds it gets no credit, every shader task if it is outside."""
+        student = regions.source
+        for finding in result.webgl.findings:
+            if ENDLESS not in finding:
+                continue
+            line = _line_of(finding, student.label)
+            inside = [n for n, r in regions.regions.items()
+                      if line is not None and r.first_line <= line <= r.last_line(student)]
+            for tr in result.tasks:
+                if tr.name == JS_TASK or (inside and tr.task not in inside):
+                    continue
+                where = f"your TASK {BY_NUMBER[tr.task].label}) code" if inside else "your code outside the task regions"
+                if tr.passed:
+                    tr.output.insert(0, "Its picture is right on vc10's renderer, which silently stops such loops.")
+                else:
+                    tr.output.insert(0, f"This task's render: {tr.summary}")
+                tr.passed = False
+                tr.summary = (f"{where[0].upper()}{where[1:]} has a loop that never ends ({finding.split(': ', 1)[0]}): "
+                              "a browser would hang or lose the WebGL context.")
 
     def _outside(self, regions: RegionMap, broken: bool) -> _Outside:
         """Render the student's file with all four regions the solution's: it must draw the

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import threading
 from pathlib import Path
 from typing import Any
 
@@ -46,26 +47,36 @@ def validate(results: dict[str, Any]) -> list[str]:
             problems.append(f"tests[{i}].output_format {test.get('output_format')!r}")
         if not all(isinstance(t, str) for t in test.get("tags", [])):
             problems.append(f"tests[{i}].tags must be strings")
+        if test.get("visibility") not in VISIBILITIES:
+            problems.append(f"tests[{i}].visibility {test.get('visibility')!r} not in {VISIBILITIES}")
+        if "extra_data" in test and not isinstance(test["extra_data"], dict):
+            problems.append(f"tests[{i}].extra_data must be an object")
+    if "extra_data" in results and not isinstance(results["extra_data"], dict):
+        problems.append("top-level 'extra_data' must be an object")
     return problems
 
 
 def test_entry(name: str, score: float, max_score: float, passed: bool, output: str,
-               tags: list[str] | None = None) -> dict[str, Any]:
+               tags: list[str] | None = None, visibility: str = "visible") -> dict[str, Any]:
     return {"name": name, "score": float(score), "max_score": float(max_score),
             "status": "passed" if passed else "failed", "output": output, "output_format": "text",
-            "visibility": "visible", "tags": list(tags or [])}
+            "visibility": visibility, "tags": list(tags or [])}
 
 
-def results(tests: list[dict[str, Any]], output: str, execution_time: float) -> dict[str, Any]:
+def results(tests: list[dict[str, Any]], output: str, execution_time: float,
+            visibility: str = "visible") -> dict[str, Any]:
     return {"score": float(sum(t["score"] for t in tests)), "execution_time": float(round(execution_time, 3)),
-            "output": output, "output_format": "text", "visibility": "visible", "tests": tests}
+            "output": output, "output_format": "text", "visibility": visibility, "tests": tests}
 
 
 def write_json_atomic(path: Path, data: dict[str, Any]) -> Path:
     """Write via a temporary file and rename: a reader never sees half a file."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
-    os.replace(tmp, path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{threading.get_ident()}.tmp")
+    try:
+        tmp.write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
     return path

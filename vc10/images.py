@@ -34,8 +34,7 @@ def load_rgba(path: str | Path, max_pixels: int = MAX_PIXELS) -> np.ndarray:
                     raise AssetError(path, f"{w}x{h} pixels is more than the {max_pixels} vc10 "
                                            "accepts (a decompression bomb?)")
                 im.load()
-                rgba = im.convert("RGBA") if im.mode != "RGBA" else im
-                arr = np.asarray(rgba, dtype=np.uint8)
+                arr = _to_rgba8(im)
     except FileNotFoundError:
         raise AssetError(path, "no such image file") from None
     except IsADirectoryError:
@@ -49,6 +48,21 @@ def load_rgba(path: str | Path, max_pixels: int = MAX_PIXELS) -> np.ndarray:
     if arr.ndim != 3 or arr.shape[2] != 4:
         raise AssetError(path, f"decoded to an unexpected shape {arr.shape}")
     return np.ascontiguousarray(arr)
+
+
+def _to_rgba8(im: Image.Image) -> np.ndarray:
+    """RGBA8 as a browser decodes it. Pillow's ``convert("RGBA")`` clips 16-bit and 32-bit
+    greyscale ("I;16", "I") to 255 (all white); those are scaled to 8 bits here instead, as a
+    browser's decoder does (v / 257, rounded), and float images ("F") from [0, 1]."""
+    if im.mode in ("I;16", "I;16B", "I;16L", "I;16N", "I", "F"):
+        v = np.asarray(im, dtype=np.float64)
+        if im.mode == "F":
+            v = np.nan_to_num(v, nan=0.0) * 255.0
+        else:
+            v = v / (257.0 if im.mode.startswith("I;16") or v.max(initial=0) > 255 else 1.0)
+        g = np.clip(np.rint(v), 0, 255).astype(np.uint8)
+        return np.dstack([g, g, g, np.full_like(g, 255)])
+    return np.asarray(im.convert("RGBA") if im.mode != "RGBA" else im, dtype=np.uint8)
 
 
 def save_png(path: str | Path, frame: np.ndarray) -> Path:

@@ -16,10 +16,12 @@ import resource
 import signal
 import subprocess
 import sys
+import threading
 import time
+from contextlib import contextmanager
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterator
 
 import numpy as np
 
@@ -37,8 +39,76 @@ def _limits(memory_mb: int):
     return apply
 
 
-def run_child(request: dict[str, Any], work: Path, timeout_s: float, memory_mb: int) -> dict[str, Any]:
-    """Run the child on ``request``; always returns a dict with ``status``."""
+STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT, signal.SIGHUP)
+
+
+class Stopped(Exception):
+    """The grader was asked to stop (SIGTERM, SIGINT or SIGHUP)."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+@contextmanager
+def stop_on_signals() -> Iterator[None]:
+    """Inside, SIGTERM, SIGINT and SIGHUP raise :class:`Stopped` in the main thread, so the
+    caller can kill its children and write what it owes (a results.json saying "stopped")."""
+    def handler(signum: int, _frame: object) -> None:
+        for s in STOP_SIGNALS:  # once: the clean-up itself is not interrupted again
+            signal.signal(s, signal.SIG_IGN)
+        raise Stopped(signum)
+
+    old = {s: signal.signal(s, handler) for s in STOP_SIGNALS}
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+
+class Children:
+    """The sandboxed children running now, so that a stop can kill every one (their groups)."""
+
+    def __init__(self) -> None:
+        self._procs: set[subprocess.Popen] = set()
+        self._lock = threading.Lock()
+        self.stopped: int | None = None  # the signal that stopped the run
+
+    def add(self, proc: subprocess.Popen) -> None:
+        with self._lock:
+            if self.stopped is not None:
+                _kill(proc)
+            self._procs.add(proc)
+
+    def discard(self, proc: subprocess.Popen) -> None:
+        with self._lock:
+            self._procs.discard(proc)
+
+    def stop(self, signum: int) -> None:
+        with self._lock:
+            self.stopped = signum
+            for proc in self._procs:
+                _kill(proc)
+
+
+def _kill(proc: subprocess.Popen) -> None:
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)  # the child leads its own session: this takes all of it
+    except ProcessLookupError:
+        pass
+
+
+def stopped_outcome(signum: int, elapsed: float = 0.0) -> dict[str, Any]:
+    name = signal.Signals(signum).name
+    return {"status": "stopped", "message": f"grading was stopped ({name}) before it finished; run it again "
+            "to grade this submission", "elapsed": elapsed}
+
+
+def run_child(request: dict[str, Any], work: Path, timeout_s: float, memory_mb: int,
+              children: Children | None = None) -> dict[str, Any]:
+    """Run the child on ``request``; always returns a dict with ``status`` (or raises
+    :class:`Stopped`, with the child already killed)."""
     work.mkdir(parents=True, exist_ok=True)
     req_path = work / "request.json"
     req_path.write_text(json.dumps(request), encoding="utf-8")
@@ -48,14 +118,24 @@ def run_child(request: dict[str, Any], work: Path, timeout_s: float, memory_mb: 
     proc = subprocess.Popen([sys.executable, "-m", "vc10.sandbox", str(req_path)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             preexec_fn=_limits(memory_mb))
+    if children is not None:
+        children.add(proc)
     try:
         out, err = proc.communicate(timeout=timeout_s)
     except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
+        _kill(proc)
         proc.communicate()
         return {"status": "timeout", "message": f"grading stopped after the {timeout_s:g} s limit: the shader "
                 "is too slow to render (a very long loop?)", "elapsed": time.monotonic() - start}
+    finally:
+        if proc.poll() is None:  # Stopped (or anything else) raised while waiting: leave no orphan
+            _kill(proc)
+            proc.wait()
+        if children is not None:
+            children.discard(proc)
     elapsed = time.monotonic() - start
+    if children is not None and children.stopped is not None:
+        return stopped_outcome(children.stopped, elapsed)
     if res_path.is_file():
         data = json.loads(res_path.read_text(encoding="utf-8"))
         data["elapsed"] = elapsed
@@ -92,7 +172,6 @@ def child_main(request_path: Path) -> int:
     from .images import save_png
     from .scene import course_scene, default_scene
     from .submission import read_submission
-    from .webgl import check_webgl1
 
     req = json.loads(request_path.read_text(encoding="utf-8"))
     work = request_path.parent
@@ -105,11 +184,13 @@ def child_main(request_path: Path) -> int:
         scene = course_scene(req["assets"]) if req.get("assets") else default_scene()
         ctx = create_context()
         try:
+            from .context import context_info
+            info = context_info(ctx)
             grader = Grader(ctx, scene, rubric, work)
             graded = grader.grade(submission)
         finally:
             ctx.release()
-        web = check_webgl1(source)
+        web = graded.webgl
         tasks = []
         for tr in graded.tasks:
             ev = []
@@ -122,13 +203,20 @@ def child_main(request_path: Path) -> int:
             d = {k: v for k, v in asdict(tr).items() if k != "evidence"}
             d["evidence"], d["tag"] = ev, tr.tag
             tasks.append(d)
-        result = {"status": "graded", "source": source.label, "javascript": submission.javascript_label,
+        result = {"status": "graded", "renderer": info.renderer, "gl_version": info.version, "source": source.label, "javascript": submission.javascript_label,
                   "tasks": tasks, "notes": graded.notes, "regions": graded.regions,
                   "compile_errors": graded.compile_errors, "webgl": asdict(web)}
     except InputError as exc:
         result = {"status": "input", "message": str(exc)}
     except GLFailure as exc:
         result = {"status": "infrastructure", "message": str(exc)}
+    except MemoryError:
+        result = {"status": "memory", "message": "grading ran out of its memory limit"}
+    except Exception as exc:  # vc10's own bug: say what, keep the traceback for the instructor
+        import traceback
+        traceback.print_exc()
+        result = {"status": "error", "message": f"vc10 failed on this submission ({type(exc).__name__}: {exc}); "
+                  "this is vc10's fault, not the student's: please report it"}
     tmp = work / ".result.json.tmp"
     tmp.write_text(json.dumps(result), encoding="utf-8")
     os.replace(tmp, work / "result.json")

@@ -89,6 +89,12 @@ def extract_js_module(text: str, label: str) -> tuple[str, int]:
     else:
         raise ShaderError(f"{label}: the template literal that starts on line "
                           f"{text.count(chr(10), 0, start) + 1} is never closed")
+    rest = re.sub(r"//[^\n]*|/\*.*?\*/", "", text[i + 1:], flags=re.S).strip()
+    if rest not in ("", ";"):
+        line = text.count("\n", 0, i) + 1
+        raise ShaderError(f"{label}:{line}: the shader's template literal ends at a backtick (`) on this line, "
+                          "and the rest of the file is not JavaScript; the browser would not load this module. "
+                          "A backtick inside the GLSL (in a comment, say) must be removed or escaped as \\`")
     return "".join(chars), text.count("\n", 0, start) + 1
 
 
@@ -105,6 +111,12 @@ def load_shader(path: str | Path) -> ShaderSource:
         raise ShaderError(f"{path}: is a folder, not a shader file") from None
     except UnicodeDecodeError as exc:
         raise ShaderError(f"{path}: not UTF-8 text (byte {exc.start})") from None
+    except OSError as exc:
+        raise ShaderError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    if "\0" in raw:
+        line = raw.count("\n", 0, raw.index("\0")) + 1
+        raise ShaderError(f"{path}:{line}: contains a NUL byte; the driver would stop reading the shader "
+                          "there (and a browser rejects it): remove it")
     label = str(path)
     if path.suffix in (".js", ".mjs"):
         text, first = extract_js_module(raw, label)
@@ -161,11 +173,53 @@ def _hide_include(text: str) -> str:
     return re.sub(r"#([ \t]*)include", r"# \1include", text)
 
 
+MAX_LINE_CHARS = 100_000
+MAX_MACRO_TOKENS = 1_000_000
+_DEFINE = re.compile(r"^[ \t]*#[ \t]*define[ \t]+(\w+)(\([^)]*\))?(.*)$", re.M)
+_WORD = re.compile(r"[A-Za-z_]\w*|\S")
+
+
+def hazards(source: ShaderSource) -> list[str]:
+    """``file:line`` diagnostics for input that crashes shader compilers (Mesa's among them, by
+    SIGSEGV) and that a browser's compiler rejects too: a huge line, a macro that expands to a
+    huge number of tokens."""
+    out = []
+    for i, line in enumerate(source.text.split("\n")):
+        if len(line) > MAX_LINE_CHARS:
+            label, n = source.locate(0, source.first_line + i)
+            out.append(f"{label}:{n}: error: this line is {len(line):,} characters long (vc10 accepts "
+                       f"{MAX_LINE_CHARS:,}); a browser's shader compiler rejects an expression this large too")
+            break
+    code = blank_comments(source.text)
+    bodies = {m.group(1): (_WORD.findall(m.group(3)), m.start()) for m in _DEFINE.finditer(code)}
+    sizes: dict[str, float] = {}
+
+    def size(name: str, depth: int = 0) -> float:
+        if name in sizes:
+            return sizes[name]
+        sizes[name] = 1.0  # a macro that names itself is not expanded again
+        total = sum(size(t, depth + 1) if t in bodies and depth < 64 else 1.0 for t in bodies[name][0])
+        sizes[name] = max(1.0, total)
+        return sizes[name]
+
+    for name, (_, at) in bodies.items():
+        if size(name) > MAX_MACRO_TOKENS:
+            label, n = source.locate(0, source.first_line + code.count("\n", 0, at))
+            out.append(f"{label}:{n}: error: the macro `{name}` expands to about {size(name):.3g} tokens; "
+                       "a browser's shader compiler rejects such an expansion too")
+            break
+    return out
+
+
 def compile_program(ctx: moderngl.Context, vertex: ShaderSource,
                     fragment: ShaderSource) -> moderngl.Program:
     """Compile and link; a failure raises :class:`ShaderCompileError` with file:line diagnostics."""
     for source in (vertex, fragment):
         _reject_include(source)
+        found = hazards(source)
+        if found:
+            raise ShaderCompileError(f"{found[0].split(':', 1)[0]}: GLSL compile refused\n" + "\n".join(found),
+                                     diagnostics=found)
     with ctx:
         try:
             return ctx.program(vertex_shader=_hide_include(vertex.glsl()), fragment_shader=_hide_include(fragment.glsl()))

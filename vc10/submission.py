@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import stat
 import zipfile
+import zlib
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
@@ -60,6 +61,24 @@ def extract_zip(path: Path, dest: Path) -> Path:
     """Extract a checked zip into ``dest`` (which must be empty or new)."""
     infos = check_zip(path)
     dest.mkdir(parents=True, exist_ok=True)
+    try:
+        _extract(path, infos, dest)
+    except SubmissionError:
+        raise
+    except RuntimeError as exc:  # zipfile: "File ... is encrypted, password required"
+        raise SubmissionError(f"{path}: cannot be extracted ({exc}); hand in an unencrypted zip") from None
+    except (zipfile.BadZipFile, EOFError, zlib.error) as exc:
+        raise SubmissionError(f"{path}: damaged or truncated zip ({exc})") from None
+    except NotImplementedError as exc:
+        raise SubmissionError(f"{path}: uses a compression method vc10 cannot read ({exc})") from None
+    except (IsADirectoryError, NotADirectoryError, FileExistsError) as exc:
+        raise SubmissionError(f"{path}: a member is both a file and a folder ({Path(exc.filename or '?').name})") from None
+    except OSError as exc:
+        raise SubmissionError(f"{path}: cannot be extracted ({exc.strerror or exc})") from None
+    return dest
+
+
+def _extract(path: Path, infos: list[zipfile.ZipInfo], dest: Path) -> None:
     with zipfile.ZipFile(path) as zf:
         for info in infos:
             target = dest.joinpath(*PurePosixPath(info.filename.replace("\\", "/")).parts)
@@ -74,14 +93,14 @@ def extract_zip(path: Path, dest: Path) -> Path:
                     if remaining < 0:
                         raise SubmissionError(f"{path}: member {info.filename!r} is larger than it claims")
                     out.write(chunk)
-    return dest
 
 
 def find_fragment_shader(folder: Path) -> Path:
     """The course's layout first (``shaders/fragmentShader.js``), then a lone shader file."""
     for candidate in (folder / "shaders" / "fragmentShader.js", folder / "fragmentShader.js"):
-        if candidate.is_symlink():
-            raise SubmissionError(f"{candidate}: is a symbolic link; vc10 reads only the submission's own files")
+        if candidate.is_symlink() or (candidate.exists() and not candidate.resolve().is_relative_to(folder.resolve())):
+            raise SubmissionError(f"{candidate}: is (or lies behind) a symbolic link; vc10 reads only the "
+                                  "submission's own files")
         if candidate.is_file():
             return candidate
     named = sorted(p for p in folder.rglob("fragmentShader.js") if p.is_file() and not p.is_symlink())

@@ -20,6 +20,17 @@ from .shaders import ShaderSource, blank_comments
 _FOR = re.compile(r"\bfor\s*\(([^;]*);([^;]*);([^)]*)\)")
 
 
+ENDLESS = "endless loop"
+"""The word every finding of a loop that never ends carries: the grader credits no such task."""
+
+
+def _never_ends(op: str, step: str) -> bool:
+    """A for loop whose index moves away from its bound (or cannot step past ``!=``/``==``)."""
+    up = "++" in step or re.search(r"\+=\s*[\d.]*[1-9]", step) is not None
+    down = "--" in step or re.search(r"-=\s*[\d.]*[1-9]", step) is not None
+    return (up and op in (">", ">=")) or (down and op in ("<", "<="))
+
+
 @dataclass
 class WebGLReport:
     findings: list[str] = field(default_factory=list)
@@ -59,6 +70,13 @@ def check_webgl1(source: ShaderSource, glslang: bool = True) -> WebGLReport:
         if not re.match(rf"^({idx}\s*(\+\+|--|[+-]=\s*[\d.]+)|(\+\+|--)\s*{idx})$", step):
             rep.findings.append(f"{where(m.start())}: WebGL 1 needs `{idx}++`, `{idx}--` or `{idx} += constant` "
                                 f"as the loop step, not `{step}`")
+        elif cm and _never_ends(cm.group(1), step):
+            rep.findings.append(f"{where(m.start())}: {ENDLESS}: `for ({init}; {cond}; {step})` never reaches its "
+                                "bound; a browser would hang or lose the WebGL context (llvmpipe silently stops "
+                                "such loops, so the picture vc10 renders is not what a student sees)")
+    for m in re.finditer(r"\bwhile\s*\(\s*(true|1)\s*\)", text):
+        rep.findings.append(f"{where(m.start())}: {ENDLESS}: `while ({m.group(1)})` never ends; a browser would "
+                            "hang or lose the WebGL context")
     exe = shutil.which("glslangValidator") if glslang else None
     if exe:
         rep.checks.append("glslangValidator (GLSL ES 1.00)")
