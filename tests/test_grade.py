@@ -163,18 +163,15 @@ def test_gradescope_validation_catches_mistakes():
     assert len(gradescope.validate(bad)) == 2
 
 
-def test_heavy_loop_times_out_with_valid_results(tmp_path):
-    # A loop of texture lookups (arithmetic-only loops are cut short by llvmpipe's loop limit and
-    # its optimiser) inside TASK 4: every grading render of it takes tens of seconds.
-    src = load_submission(SOLUTION_JS, tmp_path).text.replace(
-        "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;",
-        "    vec4 acc = vec4(0.0);\n    for (int i = 0; i < 20000; i++) {\n"
-        "        acc += textureCube(uSamplerEnvMap, r + vec3(acc.x, float(i) * 0.001, 0.0));\n    }\n"
-        "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k + acc * 1e-9;")
-    sub = tmp_path / "heavy.js"
-    sub.write_text(f"export default /*glsl*/`{src}`;\n")
+def test_grading_that_outlasts_its_limit_still_gets_valid_results(tmp_path):
+    # Independent of the CPU's speed: the JavaScript region never ends and V8's own limit is
+    # larger than the child's wall-clock limit, so the sandbox's timeout is what stops it.
+    sub = tmp_path / "student"
+    shutil.copytree(CORPUS / "ok_solution", sub)
+    js = sub / "ex11.js"
+    js.write_text(js.read_text().replace("    vec3.normalize(tang, tang);\n", "    while (true) {}\n", 1))
     rubric = tmp_path / "fast.toml"
-    rubric.write_text("timeout_s = 6\n")
+    rubric.write_text("timeout_s = 6\n[javascript]\ntimeout_s = 600\n")
     r = grade_cli(sub, "--rubric", rubric, "--out", tmp_path / "results.json", timeout=120)
     assert r.returncode == 0
     data = _valid(tmp_path / "results.json")

@@ -97,14 +97,12 @@ def _check_out(out: Path) -> str | None:
     """Why results.json cannot be written at ``out`` (None when it can)."""
     if out.is_dir():
         return f"{out}: is a folder; --out names the results.json file to write"
-    parent = out.parent if str(out.parent) else Path(".")
-    probe = parent
-    while not probe.exists():
-        probe = probe.parent
-    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
-        return f"{out}: cannot be written ({probe} is not a writable folder)"
-    if out.exists() and not os.access(out, os.W_OK):
-        return f"{out}: cannot be written (not writable)"
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        return f"{out}: cannot be written (its folder cannot be made: {exc.strerror or exc})"
+    if not os.access(out.parent, os.W_OK | os.X_OK) or (out.exists() and not os.access(out, os.W_OK)):
+        return f"{out}: cannot be written (permission denied)"
     return None
 
 

@@ -19,7 +19,7 @@ from .context import context_info, create_context
 from .errors import GLFailure, InputError, Vc10Error
 from .artifacts import clear_artifacts, write_artifacts
 from .compare import Tolerance, compare
-from .images import load_rgba, save_npy, save_png
+from .images import load_frame, load_rgba, save_npy, save_png
 from .report import ReportCase, write_report
 from .presets import QUALITIES, render_options
 from .render import AA_MODES, FORMATS, RenderOptions, Renderer
@@ -180,7 +180,7 @@ def parse_tolerance(text: str) -> Tolerance:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    expected, obtained = load_rgba(args.expected), load_rgba(args.obtained)
+    expected, obtained = load_frame(args.expected), load_frame(args.obtained)
     mask = None
     if args.mask:
         mask = load_rgba(args.mask)[..., :3].max(axis=-1) > 0

@@ -75,6 +75,34 @@ def save_png(path: str | Path, frame: np.ndarray) -> Path:
     return path
 
 
+def load_frame(path: str | Path) -> np.ndarray:
+    """A frame to compare: ``.npy`` float frames (what ``render --format rgba32f`` writes) and
+    float TIFFs as float32 (1.0 = 255, NaN and Inf kept, so a comparison sees them); any other
+    image as RGBA8 (:func:`load_rgba`)."""
+    path = Path(path)
+    if path.suffix.lower() == ".npy":
+        try:
+            arr = np.load(path, allow_pickle=False)
+        except FileNotFoundError:
+            raise AssetError(path, "no such frame file") from None
+        except (OSError, ValueError) as exc:
+            raise AssetError(path, f"not a readable .npy array ({exc})") from None
+        if arr.ndim != 3 or arr.shape[2] not in (3, 4) or arr.dtype.kind not in "fu":
+            raise AssetError(path, f"a frame is (H, W, 3 or 4) float or uint8, not {arr.shape} {arr.dtype}")
+        if arr.shape[2] == 3:
+            alpha = np.full(arr.shape[:2] + (1,), 1.0 if arr.dtype.kind == "f" else 255, arr.dtype)
+            arr = np.concatenate([arr, alpha], axis=2)
+        return np.ascontiguousarray(arr.astype(np.float32) if arr.dtype.kind == "f" else arr)
+    try:
+        with Image.open(path) as im:
+            if im.mode == "F":
+                g = np.asarray(im, dtype=np.float32)
+                return np.dstack([g, g, g, np.ones_like(g)])
+    except (OSError, UnidentifiedImageError, ValueError):
+        pass  # load_rgba says what is wrong
+    return load_rgba(path)
+
+
 def save_npy(path: str | Path, array: np.ndarray) -> Path:
     """Write a float frame as .npy, atomically."""
     path = Path(path)

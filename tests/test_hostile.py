@@ -1,0 +1,261 @@
+"""Hostile and broken input against `vc10 grade`, `grade-batch`, `render` and `compare`.
+
+The submissions are written by scripts/make_hostile.py (tests/hostile/, with the outcome each must
+get); what needs the file system or a process at run time (links, signals) is made here. Every
+case must end with exit 0 or 2, a valid results.json where grading was asked for, a message that
+names the student's file and the problem, no traceback, and nothing left behind.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vc10 import gradescope
+
+HERE = Path(__file__).resolve().parent
+HOSTILE = HERE / "hostile"
+CASES = json.loads((HOSTILE / "expected.json").read_text())
+CORPUS = HERE / "submissions"
+SHADER_TAGS = ("task1", "task2", "task3", "task4")
+
+
+def vc10(*args, timeout=300, **kw) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "vc10.cli", *map(str, args)], capture_output=True, text=True,
+                          timeout=timeout, **kw)
+
+
+def private_tmp(folder: Path) -> dict[str, str]:
+    """An environment whose temporary folder is ``folder``: what vc10 leaves there is its own."""
+    folder.mkdir(parents=True, exist_ok=True)
+    return {**os.environ, "TMPDIR": str(folder)}
+
+
+def _scratch(folder: Path) -> set[str]:
+    return {p.name for p in folder.glob("vc10-grade-*")}
+
+
+@pytest.fixture(scope="module")
+def batch(tmp_path_factory):
+    """Every hostile submission graded by one `grade-batch` (which is itself under test)."""
+    root = tmp_path_factory.mktemp("hostile")
+    out = root / "graded"
+    r = vc10("grade-batch", HOSTILE, "--out", out, "--jobs", "2", timeout=900, env=private_tmp(root / "tmp"))
+    rows = {row["submission"]: row for row in json.loads((out / "summary.json").read_text())["submissions"]}
+    return r, out, rows, _scratch(root / "tmp")
+
+
+def test_batch_grades_every_hostile_submission_without_a_traceback(batch):
+    r, _, rows, leftover = batch
+    assert r.returncode == 0, r.stderr
+    assert "Traceback" not in r.stderr
+    assert sorted(rows) == sorted(CASES)
+    assert not leftover  # no scratch folder left behind
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_hostile_outcome(batch, name):
+    _, out, rows, _ = batch
+    case = CASES[name]
+    assert rows[name]["exit"] == case["exit"], rows[name]
+    data = json.loads((out / name / "results.json").read_text())
+    assert gradescope.validate(data) == []
+    status = {t["tags"][0]: t["status"] == "passed" for t in data["tests"]}
+    text = data["output"] + "\n" + "\n".join(t["output"] for t in data["tests"])
+    if "score" in case:
+        assert data["score"] == case["score"], text
+    if case.get("shader_tasks_pass") is False:
+        assert not any(status[t] for t in SHADER_TAGS), text
+    for tag in case.get("fails", []):
+        assert not status[tag], (tag, text)
+    for tag in case.get("passes", []):
+        assert status[tag], (tag, text)
+    for words in case.get("words", []):
+        assert words in text, (words, text)
+    assert "Traceback" not in text and "vc10-grade-" not in text and "unzipped" not in text
+
+
+def test_symlinked_shader_is_not_followed(tmp_path):
+    sub = tmp_path / "student"
+    shutil.copytree(CORPUS / "ok_solution", sub)
+    secret = tmp_path / "outside.js"
+    shutil.copy(sub / "shaders" / "fragmentShader.js", secret)
+    (sub / "shaders" / "fragmentShader.js").unlink()
+    (sub / "shaders" / "fragmentShader.js").symlink_to(secret)
+    r = vc10("grade", sub, "--out", tmp_path / "r.json")
+    assert r.returncode == 2 and "symbolic link" in r.stderr and "Traceback" not in r.stderr
+    assert gradescope.validate(json.loads((tmp_path / "r.json").read_text())) == []
+    shutil.rmtree(sub / "shaders")
+    (sub / "shaders").symlink_to(tmp_path / "elsewhere", target_is_directory=True)
+    (tmp_path / "elsewhere").mkdir()
+    shutil.copy(secret, tmp_path / "elsewhere" / "fragmentShader.js")
+    r = vc10("grade", sub, "--out", tmp_path / "r.json")
+    assert r.returncode == 2 and "symbolic link" in r.stderr
+
+
+@pytest.mark.parametrize("out, words", [("folder", "is a folder"), ("/proc/vc10/results.json", "cannot be written")])
+def test_out_that_cannot_be_written(tmp_path, out, words):
+    target = tmp_path if out == "folder" else Path(out)
+    r = vc10("grade", CORPUS / "ok_solution", "--out", target)
+    assert r.returncode == 2 and words in r.stderr and "Traceback" not in r.stderr
+    assert not list(tmp_path.glob(".*.tmp"))
+
+
+def test_rubric_value_of_the_wrong_type_names_file_and_key(tmp_path):
+    rubric = tmp_path / "rubric.toml"
+    rubric.write_text('times = "soon"\n')
+    r = vc10("grade", CORPUS / "ok_solution", "--rubric", rubric, "--out", tmp_path / "r.json")
+    assert r.returncode == 2
+    text = json.loads((tmp_path / "r.json").read_text())["output"]
+    assert str(rubric) in text and "'times'" in text
+
+
+def test_missing_submission_says_so(tmp_path):
+    r = vc10("grade", tmp_path / "missing.js", "--out", tmp_path / "r.json")
+    assert r.returncode == 2 and "no such file" in r.stderr
+
+
+def test_batch_keeps_same_named_submissions_apart_and_regrades_truncated_results(tmp_path):
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    shader = CORPUS / "ok_solution" / "shaders" / "fragmentShader.js"
+    shutil.copy(shader, subs / "alice.js")
+    shutil.copy(shader, subs / "alice.frag")
+    shutil.make_archive(str(subs / "alice"), "zip", CORPUS / "ok_solution")
+    out = tmp_path / "out"
+    r = vc10("grade-batch", subs, "--out", out)
+    assert r.returncode == 0, r.stderr
+    names = sorted(p.name for p in out.iterdir() if p.is_dir())
+    assert names == ["alice.frag", "alice.js", "alice.zip"]
+    (out / "alice.zip" / "results.json").write_text('{"score": 10')  # a run stopped mid-write
+    r = vc10("grade-batch", subs, "--out", out)
+    rows = {row["submission"]: row for row in json.loads((out / "summary.json").read_text())["submissions"]}
+    assert rows["alice.zip"]["exit"] == 0 and str(rows["alice.js"]["exit"]).startswith("skipped")
+    assert json.loads((out / "alice.zip" / "results.json").read_text())["score"] == 100
+    assert vc10("grade-batch", tmp_path / "nothing", "--out", out).returncode == 2
+
+
+def _sandboxes(under: Path) -> list[int]:
+    """Live sandboxed children whose request lies under ``under`` (this test's own)."""
+    found = []
+    for proc in Path("/proc").glob("[0-9]*"):
+        try:
+            cmd = (proc / "cmdline").read_bytes().decode(errors="replace")
+        except OSError:
+            continue
+        if "vc10.sandbox" in cmd and str(under) in cmd:
+            found.append(int(proc.name))
+    return found
+
+
+SLOW_RUBRIC = "timeout_s = 600\n[javascript]\ntimeout_s = 600\n"
+
+
+def _slow_submission(tmp_path: Path) -> tuple[Path, Path]:
+    """A folder whose grading outlasts any test, on any CPU: its JavaScript region never ends
+    (and the rubric lets V8 run for 10 minutes). Returns the folder and that rubric."""
+    sub = tmp_path / "slow"
+    shutil.copytree(CORPUS / "ok_solution", sub)
+    js = sub / "ex11.js"
+    js.write_text(js.read_text().replace("    vec3.normalize(tang, tang);\n", "    while (true) {}\n", 1))
+    rubric = tmp_path / "slow.toml"
+    rubric.write_text(SLOW_RUBRIC)
+    return sub, rubric
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT, signal.SIGHUP])
+def test_a_stopped_grade_writes_results_and_leaves_no_process(tmp_path, sig):
+    sub, rubric = _slow_submission(tmp_path)
+    proc = subprocess.Popen([sys.executable, "-m", "vc10.cli", "grade", str(sub), "--rubric", str(rubric), "--out",
+                             str(tmp_path / "r.json")],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=private_tmp(tmp_path / "tmp"))
+    deadline = time.monotonic() + 60
+    while not _sandboxes(tmp_path) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    time.sleep(1.0)  # the child is compiling or rendering now
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 128 + sig, err
+    data = json.loads((tmp_path / "r.json").read_text())
+    assert gradescope.validate(data) == [] and data["extra_data"]["status"] == "stopped"
+    assert "stopped" in data["output"] and "Traceback" not in err
+    time.sleep(0.5)
+    assert _sandboxes(tmp_path) == []
+    assert _scratch(tmp_path / "tmp") == set()
+
+
+def test_a_stopped_batch_leaves_results_for_every_started_submission_and_a_rerun_finishes(tmp_path):
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    _, rubric = _slow_submission(subs)
+    rubric = rubric.rename(tmp_path / "slow.toml")
+    for name in ("a_ok", "b_ok"):
+        shutil.copytree(CORPUS / "ok_solution", subs / name)
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "vc10.cli", "grade-batch", str(subs), "--out", str(out), "--jobs", "2",
+                             "--rubric", str(rubric)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=private_tmp(tmp_path / "tmp"))
+    deadline = time.monotonic() + 120
+    while not ((out / "a_ok" / "results.json").exists() and (out / "b_ok" / "results.json").exists()) \
+            and time.monotonic() < deadline:  # the two quick ones are done, the slow one runs on
+        time.sleep(0.2)
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 128 + signal.SIGINT, err
+    assert "Traceback" not in err
+    time.sleep(0.5)
+    assert _sandboxes(tmp_path) == [] and _scratch(tmp_path / "tmp") == set()
+    for name in ("a_ok", "b_ok", "slow"):
+        path = out / name / "results.json"
+        if path.exists():  # started: graded or "stopped"
+            assert gradescope.validate(json.loads(path.read_text())) == []
+    assert json.loads((out / "slow" / "results.json").read_text())["extra_data"]["status"] == "stopped"
+    js = subs / "slow" / "ex11.js"  # fixed by the student: a re-run grades what is left
+    js.write_text((CORPUS / "ok_solution" / "ex11.js").read_text())
+    r = vc10("grade-batch", subs, "--out", out)
+    assert r.returncode == 0
+    rows = {row["submission"]: row for row in json.loads((out / "summary.json").read_text())["submissions"]}
+    assert str(rows["a_ok"]["exit"]).startswith("skipped") and rows["slow"]["exit"] == 0
+    assert json.loads((out / "slow" / "results.json").read_text())["score"] == 100
+
+
+# --- render and compare ---------------------------------------------------------------------------
+
+def test_sixteen_bit_grey_texture_is_not_white(tmp_path):
+    from PIL import Image
+
+    from vc10.images import load_rgba
+    grey = np.full((16, 16), 0x8000, np.uint16)
+    Image.fromarray(grey).save(tmp_path / "g16.png")
+    assert Image.open(tmp_path / "g16.png").mode.startswith("I;16")
+    assert tuple(load_rgba(tmp_path / "g16.png")[0, 0]) == (128, 128, 128, 255)  # 32768 / 257 = 127.5
+
+
+def test_compare_reads_float_frames_and_sees_their_nan(tmp_path):
+    r = vc10("render", "--size", "64x48", "--format", "rgba32f", "--out", tmp_path / "f.png")
+    assert r.returncode == 0, r.stderr
+    frame = np.load(tmp_path / "f.npy")
+    assert vc10("compare", tmp_path / "f.npy", tmp_path / "f.npy").returncode == 0
+    frame[10, 10, 0] = np.nan
+    np.save(tmp_path / "nan.npy", frame)
+    r = vc10("compare", tmp_path / "f.npy", tmp_path / "nan.npy")
+    assert r.returncode == 1 and "NaN" in r.stdout
+    from PIL import Image
+    a = np.full((8, 8), 0.5, np.float32)
+    b = a.copy()
+    b[2, 3] = np.nan
+    Image.fromarray(a).save(tmp_path / "a.tif")
+    Image.fromarray(b).save(tmp_path / "b.tif")
+    r = vc10("compare", tmp_path / "a.tif", tmp_path / "b.tif")
+    assert r.returncode == 1 and "NaN" in r.stdout
+    assert vc10("compare", tmp_path / "a.tif", tmp_path / "a.tif").returncode == 0
