@@ -152,3 +152,31 @@ def test_local_shift_is_the_largest_regional_mean():
     b[80:113, 90:123, 1] += 3  # a 33x33 square brightened by 3 in green
     assert math.isclose(local_shift(a, b, 33), 3.0)
     assert math.isclose(local_shift(a, b, 65), 3 * 33 * 33 / 65 ** 2)  # diluted in a larger window
+
+
+def test_the_window_test_looks_both_ways():
+    # A one-pixel white line on black: from black to the line's frame every black pixel finds a
+    # black neighbour (a one-way test passes it); from the line to black no white is found.
+    from vc10.compare import window_failing
+    black = np.zeros((20, 20, 4), np.uint8)
+    black[..., 3] = 255
+    line = black.copy()
+    line[:, 10, :3] = 255
+    for expected, obtained in ((black, line), (line, black)):
+        failing = window_failing(expected, obtained, 24)
+        assert failing[:, 10].all() and failing.sum() == 20
+        assert not compare(expected, obtained).passed
+
+
+def test_the_default_per_pixel_threshold_is_24():
+    # Isolated pixels off by 30/255 on 0.2 % of the frame fail only through the window test (RMS,
+    # mean and local shifts stay within their limits); 20/255 passes: the threshold lies between.
+    rng = np.random.default_rng(1)
+    base = np.full((360, 480, 4), 128, np.uint8)
+    where = rng.choice(base.shape[0] * base.shape[1], size=int(0.002 * 360 * 480), replace=False)
+    for delta, passes in ((20, True), (30, False)):
+        other = base.copy().reshape(-1, 4)
+        other[where, :3] += delta
+        c = compare(base, other.reshape(base.shape))
+        assert c.passed is passes, c.summary()
+        assert c.rms < Tolerance().max_rms and c.local_shift < Tolerance().max_local_shift

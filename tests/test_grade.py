@@ -210,6 +210,7 @@ def test_zip_in_course_layout(tmp_path):
 
 @pytest.mark.parametrize("members, link, problem", [
     ({"../evil.js": b"x"}, None, "climbs out"),
+    ({"a/../../evil.js": b"x"}, None, "climbs out"),  # a '..' after the first component
     ({"/abs/fragmentShader.js": b"x"}, None, "absolute path"),
     ({"shaders/fragmentShader.js": b"x"}, "shaders/link", "symbolic link"),
     ({"big.bin": b"0" * (9 * 1024 * 1024)}, None, "more than"),
@@ -263,14 +264,21 @@ def test_gradescope_run_autograder_locally(tmp_path):
     root = tmp_path / "autograder"
     root.mkdir()
     shutil.copytree(CORPUS / "bad_skybox_ignored", root / "submission")
+    # The wrapper records its arguments and drops `--user`: this test's interpreter may live where
+    # `nobody` cannot read it (the --user path itself is checked by hand: docs/grading.md).
+    log = tmp_path / "args.txt"
     vc10_cmd = tmp_path / "vc10"
-    vc10_cmd.write_text(f"#!/bin/sh\nexec {sys.executable} -m vc10.cli \"$@\"\n")
+    vc10_cmd.write_text(f"#!/bin/bash\necho \"$@\" > {log}\nargs=()\nwhile [ $# -gt 0 ]; do\n"
+                        f"  if [ \"$1\" = --user ]; then shift 2; continue; fi\n  args+=(\"$1\"); shift\ndone\n"
+                        f"exec {sys.executable} -m vc10.cli \"${{args[@]}}\"\n")
     vc10_cmd.chmod(0o755)
     r = subprocess.run(["bash", str(REPO / "scripts" / "gradescope" / "run_autograder")], capture_output=True,
                        text=True, timeout=300, env={**os.environ, "AUTOGRADER_ROOT": str(root), "VC10": str(vc10_cmd)})
     assert r.returncode == 0, r.stderr
     data = _valid(root / "results" / "results.json")
-    assert data["score"] == 75 and (root / "results" / "report.html").is_file()
+    assert data["score"] == 75 and not (root / "results" / "report.html").exists()  # Gradescope shows no HTML
+    if os.geteuid() == 0:
+        assert "--user nobody" in log.read_text()
 
 
 # --- WebGL 1 validity ---------------------------------------------------------------------------

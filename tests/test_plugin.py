@@ -26,7 +26,7 @@ def _run(pytester, *args, value=100):
 def test_missing_reference_is_written_and_fails(pytester):
     result = _run(pytester)
     result.assert_outcomes(failed=1)
-    ref = pytester.path / "tests" / "references" / "case.png"
+    ref = pytester.path / "tests" / "references" / "test_frames" / "case.png"
     result.stdout.fnmatch_lines([f"*reference {ref} was missing and has been written*"])
     assert ref.is_file()
     _run(pytester).assert_outcomes(passed=1)  # now it is there: the same frame passes
@@ -56,7 +56,7 @@ def test_ini_options(pytester):
     pytester.makeini("[pytest]\nvc10_references = refs\nvc10_artifacts = out\n"
                      "vc10_tolerance = threshold=60,max_rms=99,max_mean_shift=99,max_local_shift=99\n")
     _run(pytester)
-    assert (pytester.path / "refs" / "case.png").is_file()
+    assert (pytester.path / "refs" / "test_frames" / "case.png").is_file()
     # 100 -> 150 is within the loosened ini tolerance (threshold 60), so it passes.
     _run(pytester, value=150).assert_outcomes(passed=1)
     _run(pytester, "--vc10-artifacts", "elsewhere", value=250).assert_outcomes(failed=1)
@@ -69,3 +69,40 @@ def test_bad_ini_tolerance_is_a_usage_error(pytester):
     result = _run(pytester)
     assert result.ret != 0
     result.stdout.fnmatch_lines(["*vc10_tolerance*not a number*"])
+
+
+def test_references_are_kept_per_module_and_basename_overrides(pytester):
+    pytester.makepyfile(test_a=TEST_FILE.replace("VALUE", "100").replace('"case"', "basename='shared'"),
+                        test_b=TEST_FILE.replace("VALUE", "200").replace('"case"', "basename='shared'"))
+    pytester.runpytest_inprocess().assert_outcomes(failed=2)  # both written, in their own folders
+    refs = pytester.path / "tests" / "references"
+    a, b = (np.asarray(Image.open(refs / m / "shared.png"))[8, 8, 0] for m in ("test_a", "test_b"))
+    assert (a, b) == (100, 200)
+    pytester.runpytest_inprocess().assert_outcomes(passed=2)  # no collision between the modules
+
+
+def test_flat_references_of_the_older_layout_are_still_read(pytester):
+    _run(pytester)
+    ref = pytester.path / "tests" / "references"
+    (ref / "test_frames" / "case.png").rename(ref / "case.png")
+    _run(pytester).assert_outcomes(passed=1)
+
+
+def test_regen_all_rewrites_and_passes(pytester):
+    _run(pytester)
+    _run(pytester, "--vc10-regen-all", value=200).assert_outcomes(passed=1)
+    _run(pytester, value=200).assert_outcomes(passed=1)
+
+
+def test_terminal_summary_names_the_renderer(pytester):
+    _run(pytester)
+    result = _run(pytester)
+    result.stdout.fnmatch_lines(["vc10 * frame_regression: *"])
+
+
+def test_importing_the_plugin_loads_no_numpy():
+    import subprocess
+    import sys
+    code = "import sys, vc10.pytest_plugin; print('numpy' in sys.modules, 'moderngl' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["False", "False"]

@@ -1,14 +1,40 @@
-"""vc10: a headless renderer and test harness for the lighting-and-shading exercise."""
+"""vc10: a headless renderer and test harness for the lighting-and-shading exercise.
+
+The public names below are imported on first use (PEP 562), so that ``import vc10.<module>``
+(the pytest plugin in every pytest run of an environment with vc10, say) loads only what that
+module needs, not numpy and moderngl.
+"""
 
 from __future__ import annotations
 
-from .context import ContextInfo, context_info, create_context
+from importlib import import_module
+from typing import TYPE_CHECKING, Any
+
 from .errors import (AssetError, ContextError, GLFailure, InputError, ReferenceMissingError,
                      SceneError, ShaderCompileError, ShaderError, ShaderInterfaceError, Vc10Error)
-from .render import RenderOptions, Renderer
-from .scene import Camera, Light, Scene, course_scene, default_scene, load_scene
+
+if TYPE_CHECKING:
+    from .context import ContextInfo, context_info, create_context
+    from .render import RenderOptions, Renderer
+    from .scene import Camera, Light, Scene, course_scene, default_scene, load_scene
 
 __version__ = "0.1.0"
+
+_LAZY = {
+    "ContextInfo": "context", "context_info": "context", "create_context": "context",
+    "RenderOptions": "render", "Renderer": "render",
+    "Camera": "scene", "Light": "scene", "Scene": "scene", "course_scene": "scene",
+    "default_scene": "scene", "load_scene": "scene",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        value = getattr(import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'vc10' has no attribute {name!r}")
+
 
 __all__ = [
     "AssetError",

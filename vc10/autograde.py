@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from . import gradescope
+from .diskcache import default_root
 from .grade import load_rubric
 from .images import load_rgba
 from .report import ReportCase, write_report
@@ -108,7 +109,8 @@ def _check_out(out: Path) -> str | None:
 
 def grade_submission(submission: Path, out: Path, report: Path | None = None, assets: Path | None = None,
                      rubric_path: Path | None = None, work: Path | None = None,
-                     quality: str | None = None, children: Children | None = None) -> tuple[int, dict]:
+                     quality: str | None = None, children: Children | None = None,
+                     user: str | None = None, cache: bool = True) -> tuple[int, dict]:
     """Grade one submission in a sandboxed child and write its results.json, whatever happens.
 
     A stop (SIGTERM, SIGINT, SIGHUP, or ``children.stop``) kills the child and writes a
@@ -126,10 +128,12 @@ def grade_submission(submission: Path, out: Path, report: Path | None = None, as
     own = work is None
     work = Path(tempfile.mkdtemp(prefix="vc10-grade-")) if work is None else work
     try:
+        root = default_root() if cache else None
         request = {"submission": str(Path(submission).resolve()), "assets": str(assets.resolve()) if assets else None,
-                   "rubric": str(rubric_path.resolve()) if rubric_path else None, "quality": quality}
+                   "rubric": str(rubric_path.resolve()) if rubric_path else None, "quality": quality,
+                   "cache": str(root) if root else None}
         try:
-            outcome = run_child(request, work, rubric.timeout_s, rubric.memory_mb, children)
+            outcome = run_child(request, work, rubric.timeout_s, rubric.memory_mb, children, user)
         except Stopped as stop:
             outcome = {**stopped_outcome(stop.signum, time.monotonic() - start), "signal": stop.signum}
         if outcome.get("status") == "stopped" and "signal" not in outcome and children and children.stopped:
@@ -213,7 +217,7 @@ def _already_graded(path: Path) -> dict | None:
 
 def grade_batch(roots: list[Path], out_dir: Path, jobs: int = 2, force: bool = False,
                 assets: Path | None = None, rubric_path: Path | None = None, progress: Any = sys.stderr,
-                quality: str | None = None) -> tuple[list[dict], int]:
+                quality: str | None = None, user: str | None = None, cache: bool = True) -> tuple[list[dict], int]:
     """Grade every submission under ``roots`` (each a submission, or a folder of them).
 
     Returns the summary rows and the exit code: 0 when every submission was graded (whatever
@@ -249,7 +253,7 @@ def grade_batch(roots: list[Path], out_dir: Path, jobs: int = 2, force: bool = F
             return {"submission": name, "score": 0.0, "exit": "not started (stopped)"}
         try:
             code, res = grade_submission(s, out_dir / name / "results.json", out_dir / name / "report.html",
-                                         assets, rubric_path, quality=quality, children=children)
+                                         assets, rubric_path, quality=quality, children=children, user=user, cache=cache)
         except Exception as exc:  # one broken submission never stops the batch
             res, code = to_results({"status": "infrastructure", "message": f"{type(exc).__name__}: {exc}"}, {}, 0.0)
             gradescope.write_json_atomic(out_dir / name / "results.json", res)

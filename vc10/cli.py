@@ -6,6 +6,7 @@ Exit codes: 0 ok, 1 mismatch (compare), 2 bad input, 3 GL failure.
 from __future__ import annotations
 
 import argparse
+import os
 import json
 import sys
 from pathlib import Path
@@ -41,6 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = ap.add_subparsers(dest="command", required=True)
 
     r = sub.add_parser("render", help="render the scene to PNG (and .npy for float output)")
+    r.add_argument("--no-cache", action="store_true", help="decode every asset again (no disk cache)")
     src = r.add_mutually_exclusive_group()
     src.add_argument("--assets", type=Path, help="an exercise folder in the course's layout "
                      "(decorations.obj, textures/, cubemaps/christmas_polyhaven/)")
@@ -99,6 +101,8 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--report", type=Path, help="also write a self-contained HTML report")
     g.add_argument("--quality", choices=QUALITIES, help="grading renders' size, times and AA "
                    "(fast | default | exact; default: as the rubric says)")
+    g.add_argument("--user", help="run the sandboxed child as this account (when vc10 runs as root)")
+    g.add_argument("--no-cache", action="store_true", help="decode every asset again (no disk cache)")
 
     b = sub.add_parser("grade-batch", help="grade many submissions: one results.json each, a summary")
     b.add_argument("roots", type=Path, nargs="+", help="submissions, or folders holding them")
@@ -108,6 +112,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--assets", type=Path)
     b.add_argument("--rubric", type=Path)
     b.add_argument("--quality", choices=QUALITIES)
+    b.add_argument("--user", help="run the sandboxed children as this account (when vc10 runs as root)")
+    b.add_argument("--no-cache", action="store_true", help="decode every asset again (no disk cache)")
     return ap
 
 
@@ -138,9 +144,12 @@ def cmd_render(args: argparse.Namespace) -> int:
     preset = render_options(args.quality)
     options = RenderOptions(aa=args.aa or preset.aa, format=args.format or preset.format,
                             trilinear=preset.trilinear)
+    from .diskcache import AssetCache, default_root, mesa_shader_cache_env
+    root = None if args.no_cache else default_root()
+    os.environ.update(mesa_shader_cache_env(root))  # before the context is made
     ctx = create_context()
     try:
-        renderer = Renderer(ctx)
+        renderer = Renderer(ctx, disk=AssetCache(root) if root else None)
         for t, path in zip(args.time, output_paths(args.out, args.time)):
             frame = renderer.render(scene, t, options)
             if frame.dtype != np.uint8:
@@ -258,7 +267,7 @@ def cmd_grade(args: argparse.Namespace) -> int:
     try:
         with stop_on_signals():  # a stop kills the child and still writes results.json ("stopped")
             code, res = grade_submission(args.submission, args.out, args.report, args.assets, args.rubric,
-                                         quality=args.quality)
+                                         quality=args.quality, user=args.user, cache=not args.no_cache)
     except Stopped as stop:
         if res is None:  # stopped before grade_submission could write it
             res, code = to_results({**stopped_outcome(stop.signum), "signal": stop.signum}, {}, 0.0)
@@ -276,7 +285,7 @@ def cmd_grade(args: argparse.Namespace) -> int:
 def cmd_grade_batch(args: argparse.Namespace) -> int:
     from .autograde import grade_batch
     rows, code = grade_batch(args.roots, args.out, args.jobs, args.force, args.assets, args.rubric,
-                             quality=args.quality)
+                             quality=args.quality, user=args.user, cache=not args.no_cache)
     print(f"{len(rows)} submissions; summary in {args.out / 'summary.csv'}")
     return code
 

@@ -3,7 +3,9 @@
 The cache uploads only what a scene's passes and its linked programs actually use (a sampler or
 attribute the compiler optimised away builds nothing). Every creation is counted in
 :attr:`ResourceCache.created`, which is how the tests prove that unused resources are never built.
-CPU-side decoding (OBJ, PNG) is cached too, keyed by file identity, so edits are picked up.
+CPU-side decoding (OBJ, PNG) is cached too, keyed by file identity, so edits are picked up; with
+an :class:`~vc10.diskcache.AssetCache` the decoded arrays (and the cube map's mip chain, as this
+driver built it) also survive the process, so a fresh grading child skips the decoding.
 """
 
 from __future__ import annotations
@@ -16,8 +18,9 @@ from typing import Any, Callable
 import moderngl
 import numpy as np
 
-from .images import BLUE_TEXEL, CubeMap, load_cubemap, load_rgba
-from .mesh import MeshData, read_obj, build_mesh
+from .diskcache import AssetCache
+from .images import BLUE_TEXEL, CUBE_FACES, CubeMap, load_cubemap, load_rgba
+from .mesh import MeshData, ObjData, build_mesh, read_obj
 from .shaders import ShaderSource, compile_program
 
 GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
@@ -57,11 +60,37 @@ class MeshBuffers:
     vaos: dict[int, moderngl.VertexArray] = field(default_factory=dict)
 
 
+class _GL:
+    """The few GL entry points moderngl does not wrap (a cube map's mip levels), from EGL."""
+
+    def __init__(self) -> None:
+        import ctypes
+        egl = ctypes.CDLL("libEGL.so.1")
+        egl.eglGetProcAddress.restype = ctypes.c_void_p
+        egl.eglGetProcAddress.argtypes = [ctypes.c_char_p]
+        u, i, p = ctypes.c_uint, ctypes.c_int, ctypes.c_void_p
+
+        def fn(name: str, *args: Any) -> Any:
+            addr = egl.eglGetProcAddress(name.encode())
+            if not addr:
+                raise OSError(f"{name} not found")
+            return ctypes.CFUNCTYPE(None, *args)(addr)
+        self.bind_texture = fn("glBindTexture", u, u)
+        self.get_tex_image = fn("glGetTexImage", u, i, u, u, p)
+        self.tex_image_2d = fn("glTexImage2D", u, i, i, i, i, i, u, u, p)
+        self.tex_parameteri = fn("glTexParameteri", u, u, i)
+
+
+GL_TEXTURE_CUBE_MAP, GL_TEXTURE_CUBE_MAP_POSITIVE_X, GL_TEXTURE_MAX_LEVEL = 0x8513, 0x8515, 0x813D
+GL_RGBA, GL_RGBA8, GL_UNSIGNED_BYTE = 0x1908, 0x8058, 0x1401
+
+
 class ResourceCache:
     """Owns every GL object vc10 makes on ``ctx``; ``release()`` frees them all."""
 
-    def __init__(self, ctx: moderngl.Context) -> None:
+    def __init__(self, ctx: moderngl.Context, disk: AssetCache | None = None) -> None:
         self.ctx = ctx
+        self.disk = disk
         self.created: Counter[str] = Counter()
         self.bytes = 0  # GPU memory asked for: textures (with mip chains), buffers
         self._programs: dict[tuple[str, str], moderngl.Program] = {}
@@ -95,7 +124,7 @@ class ResourceCache:
         tex = self._textures.get(key)
         if tex is not None:
             return tex
-        rgba = BLUE_TEXEL if path is None else load_rgba(path)
+        rgba = BLUE_TEXEL if path is None else self._decoded(path)
         h, w = rgba.shape[:2]
         with self.ctx:
             tex = self.ctx.texture((w, h), 4, rgba.tobytes())
@@ -118,18 +147,100 @@ class ResourceCache:
         cube = self._cubes.get(key)
         if cube is not None:
             return cube
-        faces: CubeMap = load_cubemap(folder)
+        levels = self._cube_levels(folder)
+        size = levels[0][0].shape[0]
         with self.ctx:
-            cube = self.ctx.texture_cube((faces.size, faces.size), 4, b"".join(f.tobytes() for f in faces.faces))
-            cube.build_mipmaps()
+            cube = self.ctx.texture_cube((size, size), 4, b"".join(f.tobytes() for f in levels[0]))
+            if len(levels) > 1:
+                self._upload_levels(cube, levels)
+            else:
+                cube.build_mipmaps()
+                if self.disk is not None:
+                    self._store_levels(folder, cube, size)
             cube.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
-        self.bytes += sum(f.nbytes for f in faces.faces) * 4 // 3
+        self.bytes += sum(f.nbytes for f in levels[0]) * 4 // 3
         self.created["cubemap"] += 1
         self.created["mipmaps"] += 1
         self._cubes[key] = cube
         return cube
 
+    def _decoded(self, path: Path) -> np.ndarray:
+        if self.disk is None:
+            return load_rgba(path)
+        return self.disk.arrays("rgba8", [path], "", lambda: {"rgba": load_rgba(path)})["rgba"]
+
+    def _renderer_id(self) -> str:
+        return f"{self.ctx.info.get('GL_RENDERER', '?')} | {self.ctx.info.get('GL_VERSION', '?')}"
+
+    def _cube_inputs(self, folder: Path) -> list[Path]:
+        return [p for name in CUBE_FACES for p in sorted(folder.glob(f"{name}.*")) if p.is_file()]
+
+    def _cube_levels(self, folder: Path) -> list[list[np.ndarray]]:
+        """The faces, and, where the disk cache holds them for this driver, every mip level.
+
+        The levels are the ones this driver's ``build_mipmaps`` made (read back once), so an
+        upload of them is pixel-identical to building them again."""
+        if self.disk is not None:
+            inputs = self._cube_inputs(folder)
+            try:
+                key = self.disk.key("cube-mips", inputs, self._renderer_id())
+            except OSError:
+                key = None
+            found = self.disk._read(self.disk.path("cube-mips", key)) if key else None
+            if found is not None:
+                self.disk.hits += 1
+                n = len(found) // 6
+                return [[found[f"l{lvl}f{f}"] for f in range(6)] for lvl in range(n)]
+            faces = self.disk.arrays("cube-faces", inputs, "",
+                                     lambda: {f"f{i}": a for i, a in enumerate(load_cubemap(folder).faces)})
+            return [[faces[f"f{i}"] for i in range(6)]]
+        return [list(load_cubemap(folder).faces)]
+
+    def _store_levels(self, folder: Path, cube: moderngl.TextureCube, size: int) -> None:
+        try:
+            gl = _GL()
+        except OSError:
+            return
+        arrays = {}
+        gl.bind_texture(GL_TEXTURE_CUBE_MAP, cube.glo)
+        for lvl in range(size.bit_length()):
+            n = max(1, size >> lvl)
+            for f in range(6):
+                buf = np.empty((n, n, 4), np.uint8)
+                gl.get_tex_image(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f, lvl, GL_RGBA, GL_UNSIGNED_BYTE, buf.ctypes.data)
+                arrays[f"l{lvl}f{f}"] = buf
+        assert self.disk is not None
+        self.disk._write(self.disk.path("cube-mips", self.disk.key("cube-mips", self._cube_inputs(folder),
+                                                                   self._renderer_id())), arrays)
+
+    def _upload_levels(self, cube: moderngl.TextureCube, levels: list[list[np.ndarray]]) -> None:
+        gl = _GL()
+        gl.bind_texture(GL_TEXTURE_CUBE_MAP, cube.glo)
+        for lvl in range(1, len(levels)):
+            for f, face in enumerate(levels[lvl]):
+                n = face.shape[0]
+                gl.tex_image_2d(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f, lvl, GL_RGBA8, n, n, 0, GL_RGBA,
+                                GL_UNSIGNED_BYTE, np.ascontiguousarray(face).ctypes.data)
+        gl.tex_parameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MAX_LEVEL, len(levels) - 1)
+        self.created["mip levels uploaded"] += 1
+
     # -- meshes ----------------------------------------------------------------------------
+    def obj(self, path: Path) -> ObjData:
+        """The parsed OBJ (course loader's vertex rule), once per file content."""
+        key = file_key(path)
+        obj = self._objs.get(key)
+        if obj is None:
+            if self.disk is None:
+                obj = read_obj(path)
+            else:
+                def parse() -> dict[str, np.ndarray]:
+                    o = read_obj(path)
+                    return {"positions": o.positions, "uvs": o.uvs, "faces": o.faces}
+                a = self.disk.arrays("obj", [path], "", parse)
+                obj = ObjData(path=path, positions=a["positions"], uvs=a["uvs"], faces=a["faces"])
+            self._objs[key] = obj
+        return obj
+
     def mesh(self, path: Path, mode: str, attributes: frozenset[str],
              tangent_frames: Path | None = None) -> MeshBuffers:
         """Vertex buffers for the attributes a program uses; tangents only if it uses them
@@ -143,10 +254,7 @@ class ResourceCache:
             if not missing:
                 return mb
         else:
-            obj_key = file_key(path)
-            obj = self._objs.get(obj_key)
-            if obj is None:
-                obj = self._objs[obj_key] = read_obj(path)
+            obj = self.obj(path)
             per_triangle = None
             if override is not None:
                 with np.load(override) as frames:

@@ -35,6 +35,7 @@ else:  # Python 3.10 (Ubuntu 22.04, Gradescope's base image)
 
 from . import gradescope, jstask, probe
 from .compare import Comparison, Tolerance, compare
+from .diskcache import AssetCache
 from .errors import ShaderCompileError, ShaderError
 from .render import RenderOptions, Renderer
 from .scene import Scene, shader_path
@@ -200,12 +201,13 @@ class _Outside:
 class Grader:
     """Grades submissions on one context; reference renders are cached across submissions."""
 
-    def __init__(self, ctx: moderngl.Context, scene: Scene, rubric: Rubric, work: Path) -> None:
+    def __init__(self, ctx: moderngl.Context, scene: Scene, rubric: Rubric, work: Path,
+                 disk: AssetCache | None = None) -> None:
         self.ctx = ctx
         self.rubric = rubric
         self.scene = scene.with_(size=rubric.size, skybox=True)
         self.work = work
-        self.renderer = Renderer(ctx)
+        self.renderer = Renderer(ctx, disk=disk)
         self.reference = load_shader(rubric.reference)
         self.ref_regions = find_regions(self.reference)
         missing = [BY_NUMBER[n].label for n in TASKS if not (n in self.ref_regions.regions
@@ -278,8 +280,7 @@ class Grader:
         for name in TEST_NAMES:
             weight = self.rubric.weights.get(name, 0.0)
             if name == JS_TASK:
-                result.tasks.append(self._grade_tangents(sub, weight))
-                continue
+                continue  # last, below: V8 keeps a large reservation for the rest of the process
             n = next(k for k, v in TASKS.items() if v == name)
             tr = TaskResult(task=n, name=name, max_score=weight, region=regions.describe(n))
             if outside_errors:
@@ -308,6 +309,8 @@ class Grader:
             result.tasks.append(tr)
         result.webgl = check_webgl1(student)
         self._endless_loops(regions, result)
+        js = self._grade_tangents(sub, self.rubric.weights.get(JS_TASK, 0.0))
+        result.tasks.insert(TEST_NAMES.index(JS_TASK), js)
         return result
 
     def _endless_loops(self, regions: RegionMap, result: GradeResult) -> None:
@@ -508,8 +511,7 @@ class Grader:
             region = jstask.js_region(text, label)
             tr.region = (f"found by its markers (from line {region.first_line})" if region.how == "markers"
                          else f"found by {region.how} (from line {region.first_line})")
-            from .mesh import read_obj
-            obj = read_obj(self.scene.mesh)
+            obj = self.renderer.cache.obj(self.scene.mesh)
             if self._tangent_inputs is None:
                 self._tangent_inputs = jstask.tangent_inputs(obj.positions, obj.uvs, obj.faces)
             tang, bitang = jstask.run_region(region, obj.positions, obj.uvs, obj.faces, gl_matrix,

@@ -16,6 +16,7 @@ import hashlib
 import json
 import os
 import re
+import resource
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -133,11 +134,27 @@ def _literal(values: np.ndarray) -> str:
 def run_region(region: JSRegion, positions: np.ndarray, uvs: np.ndarray, faces: np.ndarray,
                gl_matrix: Path, timeout_s: float = 10.0, memory_mb: int = 256) -> tuple[np.ndarray, np.ndarray]:
     """(tangents, bitangents), (M, 3) float64 with NaN where the region wrote no number."""
-    from py_mini_racer import JSEvalException, JSOOMException, JSTimeoutException, MiniRacer
-
     code = _HARNESS % {"P": _literal(positions), "UV": _literal(uvs), "F": _literal(faces), "body": region.body}
     where = f"{region.label}:{region.first_line}"
     body_line = code[:code.index("function vc10_region")].count("\n") + 2
+    _v8_headroom()
+    return _run(code, where, body_line, region, gl_matrix, len(faces), timeout_s, memory_mb)
+
+
+def _v8_headroom() -> None:
+    """V8 reserves far more address space than it touches, aborts where RLIMIT_DATA is tight,
+    and keeps its reservation for the life of the process: inside the grading child, lift the
+    soft limit to the hard one (which the sandbox set with room for exactly this) before V8
+    starts. The student's code is held by V8's own heap limit; the grader runs this test last."""
+    soft, hard = resource.getrlimit(resource.RLIMIT_DATA)
+    if soft != hard:
+        resource.setrlimit(resource.RLIMIT_DATA, (hard, hard))
+
+
+def _run(code: str, where: str, body_line: int, region: JSRegion, gl_matrix: Path, n_faces: int,
+         timeout_s: float, memory_mb: int) -> tuple[np.ndarray, np.ndarray]:
+    from py_mini_racer import JSEvalException, JSOOMException, JSTimeoutException, MiniRacer
+
     ctx = MiniRacer()
     try:
         ctx.eval(gl_matrix.read_text(encoding="utf-8"))
@@ -167,7 +184,7 @@ def run_region(region: JSRegion, positions: np.ndarray, uvs: np.ndarray, faces: 
     except (TypeError, ValueError):
         raise JSTaskError(f"{where}: the TASK {JS_LABEL}) region broke out of its function "
                           "(unbalanced braces?)") from None
-    if tang.shape != (len(faces), 3) or bitang.shape != (len(faces), 3):
+    if tang.shape != (n_faces, 3) or bitang.shape != (n_faces, 3):
         raise JSTaskError(f"{where}: the TASK {JS_LABEL}) region broke out of its function (unbalanced braces?)")
     return tang, bitang
 

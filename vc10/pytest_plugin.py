@@ -6,8 +6,16 @@ Registered through the ``pytest11`` entry point, so any project that installs vc
         frame = renderer.render(scene, 6.3)
         frame_regression.check(frame, "my-shader-t6.3")
 
+- References are kept per test module, as pytest-regressions' ``datadir`` does:
+  ``<vc10_references>/<module>/<name>.png`` (``name`` defaults to the test's name, ``basename=``
+  of :meth:`FrameRegression.check` overrides it); a reference of the older flat layout
+  (``<vc10_references>/<name>.png``) is still read where the per-module one is absent.
 - A missing reference is written and the test **fails**, naming the path (check it, commit it).
-- ``--vc10-regen`` rewrites missing or failing references, and the test still fails.
+- ``--vc10-regen`` rewrites missing or failing references, and the test still fails;
+  ``--vc10-regen-all`` rewrites every reference a test checks, and the test passes (for a
+  deliberate change of every picture: review the diff of the reference folder).
+- The terminal summary names the GL renderer and its version when a frame was checked (as
+  pytest-mpl prints its versions). Importing the plugin loads neither numpy nor moderngl.
 - On failure, expected/obtained/diff/heat/side-by-side PNGs go to ``--vc10-artifacts DIR``
   (default ``vc10-results/``); a pass removes the stale artifacts of the same case.
 - ini options (``[tool.pytest.ini_options]`` or ``pytest.ini``): ``vc10_references`` (folder,
@@ -19,19 +27,24 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
-import numpy as np
 import pytest
 
-from .artifacts import clear_artifacts, write_artifacts
-from .compare import Comparison, Tolerance, compare
-from .images import load_rgba, save_npy, save_png
+if TYPE_CHECKING:  # imported when a frame is checked: a pytest run that uses no frame loads none of it
+    import numpy as np
+
+    from .compare import Comparison, Tolerance
+
+_USED = pytest.StashKey[bool]()
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:
     group = parser.getgroup("vc10", "vc10 frame regression")
     group.addoption("--vc10-regen", action="store_true", default=None,
                     help="rewrite missing or failing reference frames (the tests still fail)")
+    group.addoption("--vc10-regen-all", action="store_true", default=False,
+                    help="rewrite every reference frame a test checks, and pass")
     group.addoption("--vc10-artifacts", default=None, metavar="DIR",
                     help="folder for failure artifacts (default: vc10-results)")
     parser.addini("vc10_references", "folder of reference frames, relative to the rootdir",
@@ -47,24 +60,39 @@ class FrameRegression:
     """Compares frames of one test with references in the configured folder."""
 
     def __init__(self, references: Path, artifacts: Path, regen: bool, tolerance: Tolerance,
-                 default_name: str) -> None:
+                 default_name: str, module: str = "", regen_all: bool = False) -> None:
         self.references = references
         self.artifacts = artifacts
         self.regen = regen
+        self.regen_all = regen_all
         self.tolerance = tolerance
         self.default_name = default_name
+        self.module = module
         self.last: Comparison | None = None
 
     def path(self, name: str, frame: np.ndarray) -> Path:
-        return self.references / (f"{name}.png" if frame.dtype == np.uint8 else f"{name}.npy")
+        """Where ``name``'s reference is: per module, or the older flat layout if only that exists."""
+        file = f"{name}.png" if frame.dtype.kind == "u" else f"{name}.npy"
+        keyed = self.references / self.module / file if self.module else self.references / file
+        flat = self.references / file
+        return flat if self.module and not keyed.exists() and flat.exists() else keyed
 
     def _write(self, path: Path, frame: np.ndarray) -> None:
+        from .images import save_npy, save_png
         (save_png if path.suffix == ".png" else save_npy)(path, frame)
 
     def check(self, frame: np.ndarray, name: str | None = None, tolerance: Tolerance | None = None,
-              mask: np.ndarray | None = None) -> Comparison | None:
-        name = name or self.default_name
+              mask: np.ndarray | None = None, basename: str | None = None) -> Comparison | None:
+        import numpy as np
+
+        from .artifacts import clear_artifacts, write_artifacts
+        from .compare import compare
+        from .images import load_rgba
+        name = basename or name or self.default_name
         path = self.path(name, frame)
+        if self.regen_all:
+            self._write(path, frame)
+            return None
         if not path.exists():
             self._write(path, frame)
             pytest.fail(f"reference {path} was missing and has been written: check it and commit it",
@@ -83,7 +111,7 @@ class FrameRegression:
         return None
 
 
-def _option(config: pytest.Config, flag: str, ini: str):
+def _option(config: pytest.Config, flag: str, ini: str) -> Any:
     value = config.getoption(flag)
     return config.getini(ini) if value is None else value
 
@@ -95,9 +123,31 @@ def frame_regression(request: pytest.FixtureRequest) -> FrameRegression:
     references = root / config.getini("vc10_references")
     artifacts = root / _option(config, "--vc10-artifacts", "vc10_artifacts")
     regen = bool(_option(config, "--vc10-regen", "vc10_regen"))
+    from .compare import Tolerance
     try:
         tolerance = Tolerance.parse(config.getini("vc10_tolerance"))
     except ValueError as exc:
         raise pytest.UsageError(f"vc10_tolerance: {exc}") from None
     name = re.sub(r"[^A-Za-z0-9_.-]+", "-", request.node.name).strip("-")
-    return FrameRegression(references, artifacts, regen, tolerance, name)
+    module = Path(str(request.node.path)).stem if getattr(request.node, "path", None) else ""
+    config.stash[_USED] = True
+    return FrameRegression(references, artifacts, regen, tolerance, name, module,
+                           regen_all=bool(config.getoption("--vc10-regen-all")))
+
+
+def pytest_terminal_summary(terminalreporter: Any, exitstatus: int, config: pytest.Config) -> None:
+    """The renderer that drew the checked frames, as pytest-mpl reports its versions."""
+    if not config.stash.get(_USED, False):
+        return
+    from . import __version__
+    try:
+        from .context import context_info, create_context
+        ctx = create_context()
+        try:
+            info = context_info(ctx)
+        finally:
+            ctx.release()
+        where = f"{info.renderer}, {info.version}"
+    except Exception as exc:  # no EGL here: say so rather than fail the run at its end
+        where = f"no GL context ({exc})"
+    terminalreporter.write_line(f"vc10 {__version__} frame_regression: {where}")

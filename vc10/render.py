@@ -19,6 +19,7 @@ from PIL import Image
 
 from . import transforms as tf
 from .errors import SceneError
+from .diskcache import AssetCache
 from .gpu import ResourceCache, active_names, file_key, strip_vertices
 from .scene import FrameMatrices, Scene, frame_matrices
 from .shaders import ShaderSource, check_interface, load_shader
@@ -75,9 +76,10 @@ class _Target:
 class Renderer:
     """Renders scenes on one context. Programs, assets and targets are cached across frames."""
 
-    def __init__(self, ctx: moderngl.Context, cache: ResourceCache | None = None) -> None:
+    def __init__(self, ctx: moderngl.Context, cache: ResourceCache | None = None,
+                 disk: AssetCache | None = None) -> None:
         self.ctx = ctx
-        self.cache = cache or ResourceCache(ctx)
+        self.cache = cache or ResourceCache(ctx, disk)
         self._owns_cache = cache is None
         self._sources: dict[tuple, ShaderSource] = {}
         self.warnings: list[str] = []

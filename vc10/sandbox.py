@@ -26,18 +26,28 @@ from typing import Any, Iterator
 import numpy as np
 
 
-def _limits(memory_mb: int):
+def _limits(memory_mb: int, user: tuple[int, int] | None = None):
     def apply() -> None:
         os.setsid()
+        if user is not None:  # drop root before anything of the student's is read
+            os.setgroups([])
+            os.setgid(user[1])
+            os.setuid(user[0])
         if memory_mb > 0:
             # RLIMIT_DATA, not RLIMIT_AS: V8 (the JavaScript task) reserves a large address-space
             # cage up front and aborts under RLIMIT_AS; the data limit counts what is really
             # written (heap, private writable mappings: llvmpipe's buffers, numpy arrays).
+            # The hard limit leaves V8 the address space it reserves (not uses) at start-up;
+            # vc10.jstask raises the soft limit to it around the JavaScript run alone.
             limit = memory_mb * 1024 * 1024
-            resource.setrlimit(resource.RLIMIT_DATA, (limit, limit))
+            resource.setrlimit(resource.RLIMIT_DATA, (limit, limit + V8_RESERVE_MB * 1024 * 1024))
         resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
     return apply
 
+
+V8_RESERVE_MB = 1024
+"""Extra data-segment room for V8's start-up reservations (it aborts under 768 MB, touching a
+fraction of it); what the student's JavaScript may use is V8's own heap limit (rubric)."""
 
 STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT, signal.SIGHUP)
 
@@ -105,19 +115,46 @@ def stopped_outcome(signum: int, elapsed: float = 0.0) -> dict[str, Any]:
             "to grade this submission", "elapsed": elapsed}
 
 
+def sandbox_user(name: str) -> tuple[int, int]:
+    """(uid, gid) of the account the child runs as (``--user``; Gradescope advises running
+    student code as a non-root user)."""
+    import pwd
+    try:
+        entry = pwd.getpwnam(name)
+    except KeyError:
+        from .errors import InputError
+        raise InputError(f"--user {name}: no such user on this machine") from None
+    return entry.pw_uid, entry.pw_gid
+
+
 def run_child(request: dict[str, Any], work: Path, timeout_s: float, memory_mb: int,
-              children: Children | None = None) -> dict[str, Any]:
+              children: Children | None = None, user: str | None = None) -> dict[str, Any]:
     """Run the child on ``request``; always returns a dict with ``status`` (or raises
-    :class:`Stopped`, with the child already killed)."""
+    :class:`Stopped`, with the child already killed). ``user`` runs it as that account (the
+    grader must be root): the scratch folder becomes theirs, nothing else does."""
     work.mkdir(parents=True, exist_ok=True)
+    ids = sandbox_user(user) if user else None
+    env = dict(os.environ)
+    if request.get("cache"):
+        from .diskcache import mesa_shader_cache_env
+        env.update(mesa_shader_cache_env(Path(request["cache"])))
+    if ids is not None:
+        os.chown(work, *ids)
+        env["HOME"] = str(work)  # the account's own home may not exist (nobody's does not)
     req_path = work / "request.json"
     req_path.write_text(json.dumps(request), encoding="utf-8")
     res_path = work / "result.json"
     res_path.unlink(missing_ok=True)
+    if ids is not None:
+        os.chown(req_path, *ids)
     start = time.monotonic()
-    proc = subprocess.Popen([sys.executable, "-m", "vc10.sandbox", str(req_path)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            preexec_fn=_limits(memory_mb))
+    try:
+        proc = subprocess.Popen([sys.executable, "-m", "vc10.sandbox", str(req_path)],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                                preexec_fn=_limits(memory_mb, ids))
+    except (PermissionError, subprocess.SubprocessError) as exc:
+        return {"status": "infrastructure", "message": f"the sandboxed child could not start{f' as {user}' if user else ''} "
+                f"({exc}); install vc10 where that account can read and run it", "elapsed": 0.0}
     if children is not None:
         children.add(proc)
     try:
@@ -140,11 +177,15 @@ def run_child(request: dict[str, Any], work: Path, timeout_s: float, memory_mb: 
         data = json.loads(res_path.read_text(encoding="utf-8"))
         data["elapsed"] = elapsed
         return data
+    tail = (err or out)[-2000:]
+    if proc.returncode < 0 and ("Fatal JavaScript" in tail or "OOM" in tail or "Cannot allocate" in tail
+                                or "std::bad_alloc" in tail or "out of memory" in tail.lower()):
+        return {"status": "memory", "message": f"grading ran out of its {memory_mb} MB memory limit",
+                "elapsed": elapsed, "stderr": tail}
     if proc.returncode < 0:
         name = signal.Signals(-proc.returncode).name
         return {"status": "crash", "message": f"the grading process was killed by {name} while compiling or "
                 "rendering this shader", "elapsed": elapsed, "stderr": err[-2000:]}
-    tail = (err or out)[-2000:]
     if "MemoryError" in tail or "std::bad_alloc" in tail or "Cannot allocate" in tail:
         return {"status": "memory", "message": f"grading ran out of its {memory_mb} MB memory limit",
                 "elapsed": elapsed, "stderr": tail}
@@ -186,7 +227,9 @@ def child_main(request_path: Path) -> int:
         try:
             from .context import context_info
             info = context_info(ctx)
-            grader = Grader(ctx, scene, rubric, work)
+            from .diskcache import AssetCache
+            disk = AssetCache(Path(req["cache"])) if req.get("cache") else None
+            grader = Grader(ctx, scene, rubric, work, disk)
             graded = grader.grade(submission)
         finally:
             ctx.release()
