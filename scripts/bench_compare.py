@@ -4,16 +4,22 @@
     python scripts/bench_compare.py [--repeat 9]
 
 Times (medians) one warm render of the default scene at 1200x900 (the baseline), and comparing
-two such frames: all metrics but FLIP, then FLIP alone; each also as a ratio to the render.
+two such frames: identical, slightly different (the scene 0.05 s later), very different (the
+template against the solution), each with all metrics but FLIP, through `compare` (the RGBA8
+path) and through the general whole-frame path it must agree with; then FLIP alone. Each also as
+a ratio to the render of the same run.
 """
 
 from __future__ import annotations
 
 import argparse
+import tempfile
+from pathlib import Path
 
 import vc10
 from _bench import median_ms
-from vc10.compare import compare, flip_metrics
+from vc10.compare import _compare_general, compare, flip_metrics
+from vc10.scene import shader_path
 
 
 
@@ -26,15 +32,26 @@ def main() -> None:
     r = vc10.Renderer(ctx)
     scene = vc10.default_scene()
     a = r.render(scene, 0.0)
+    a2 = a.copy()
     b = r.render(scene, 0.05)  # a slightly different frame: the window search has work to do
+    c = r.render(vc10.default_scene("template"), 0.0)
+    with tempfile.TemporaryDirectory() as tmp:  # a typical grading mismatch: one wrong highlight
+        e40 = Path(tmp) / "e40.frag"
+        e40.write_text(shader_path("solution.frag").read_text().replace("), 50.0);", "), 40.0);"))
+        m = r.render(scene.with_(fragment_shader=e40), 0.0)
     render = median_ms(lambda: r.render(scene, 0.0), args.repeat)
-    comp = median_ms(lambda: compare(a, b), args.repeat)
-    ident = median_ms(lambda: compare(a, a), args.repeat)
-    flip = median_ms(lambda: flip_metrics(a, b), max(3, args.repeat // 3))
-    print(f"{'case (1200x900)':<36}{'ms':>9}{'x render':>10}")
-    for label, ms in (("warm render, default scene", render), ("compare, all metrics but FLIP", comp),
-                      ("compare, identical frames", ident), ("FLIP (flip-evaluator)", flip)):
-        print(f"{label:<36}{ms:9.1f}{ms / render:10.2f}")
+    rows = [("warm render, default scene", render)]
+    for label, other in (("identical frames", a2), ("typical mismatch (exponent 40)", m),
+                         ("the sky turned (t + 0.05 s)", b), ("very different (template)", c)):
+        assert compare(a, other) == _compare_general(a, other), label
+        rows.append((f"compare, {label}", median_ms(lambda: compare(a, other), args.repeat)))
+        rows.append((f"  general path, {label}", median_ms(lambda: _compare_general(a, other), args.repeat)))
+    rows.append(("FLIP (flip-evaluator)", median_ms(lambda: flip_metrics(a, b), max(3, args.repeat // 3))))
+    for label, other in (("exponent 40", m), ("t + 0.05 s", b), ("template", c)):
+        print(f"{label}: {100 * (a != other).any(axis=-1).mean():.2f} % of pixels differ")
+    print(f"{'case (1200x900)':<44}{'ms':>9}{'x render':>10}")
+    for label, ms in rows:
+        print(f"{label:<44}{ms:9.1f}{ms / render:10.2f}")
     r.release()
     ctx.release()
 

@@ -180,3 +180,34 @@ def test_the_default_per_pixel_threshold_is_24():
         c = compare(base, other.reshape(base.shape))
         assert c.passed is passes, c.summary()
         assert c.rms < Tolerance().max_rms and c.local_shift < Tolerance().max_local_shift
+
+
+@pytest.mark.parametrize("case", ["identical", "few pixels", "a region", "everything", "alpha only", "masked",
+                                  "masked identical inside"])
+def test_the_rgba8_path_gives_the_general_paths_figures(case):
+    # compare() takes a path for two RGBA8 frames that works on the differing pixels alone;
+    # its every figure must be the general (whole-frame) path's.
+    from vc10.compare import _compare_general
+    rng = np.random.default_rng(7)
+    a = rng.integers(0, 256, (90, 120, 4), dtype=np.uint8)
+    b = a.copy()
+    mask = None
+    if case == "few pixels":
+        idx = rng.choice(a.shape[0] * a.shape[1], 40, replace=False)
+        b.reshape(-1, 4)[idx, :3] = rng.integers(0, 256, (40, 3))
+    elif case == "a region":
+        b[30:60, 50:90, :3] = np.clip(b[30:60, 50:90, :3].astype(int) + 30, 0, 255)
+    elif case == "everything":
+        b = rng.integers(0, 256, a.shape, dtype=np.uint8)
+    elif case == "alpha only":
+        b[10, 10, 3] = 0
+    elif case.startswith("masked"):
+        b[20:70, 0:40, :3] = 255 - b[20:70, 0:40, :3]
+        mask = np.zeros(a.shape[:2], bool)
+        mask[10:80, 20:100] = True
+        if case == "masked identical inside":
+            mask[:] = False
+            mask[75:, 100:] = True
+    for tol in (Tolerance(), Tolerance(threshold=8.0, window=0), Tolerance(window=2, local_window=9)):
+        fast, slow = compare(a, b, tol, mask=mask), _compare_general(a, b, tol, mask=mask)
+        assert fast == slow, (case, fast, slow)
