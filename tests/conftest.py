@@ -15,6 +15,16 @@ REPO = Path(__file__).resolve().parents[1]
 pytest_plugins = ["pytester"]
 EXERCISE = Path(os.environ.get("VC10_EXERCISE", REPO.parent / "shared" / "exercise"))
 
+# The suite's own disk cache (one per pytest process, so per xdist worker): tests see the cold
+# and warm paths they ask for, never a user's ~/.cache/vc10, and every command they start inherits it.
+if "VC10_CACHE_DIR" not in os.environ:
+    import atexit
+    import shutil
+    import tempfile
+    _cache = tempfile.mkdtemp(prefix="vc10-test-cache-")
+    os.environ["VC10_CACHE_DIR"] = _cache
+    atexit.register(shutil.rmtree, _cache, True)
+
 
 def pytest_report_header(config):
     try:

@@ -145,16 +145,31 @@ def test_batch_keeps_same_named_submissions_apart_and_regrades_truncated_results
 
 
 def _sandboxes(under: Path) -> list[int]:
-    """Live sandboxed children whose request lies under ``under`` (this test's own)."""
+    """Live sandboxed children of this test: a spawned one names its request (under ``under``)
+    on its command line, a forked one (grade-batch's warm children) holds its stderr.txt there
+    open; and any fork server left running."""
     found = []
     for proc in Path("/proc").glob("[0-9]*"):
         try:
             cmd = (proc / "cmdline").read_bytes().decode(errors="replace")
+            fds = [os.readlink(fd) for fd in (proc / "fd").iterdir()]
         except OSError:
             continue
-        if "vc10.sandbox" in cmd and str(under) in cmd:
+        if ("vc10.sandbox" in cmd and str(under) in cmd) or any(f.startswith(str(under)) for f in fds):
             found.append(int(proc.name))
     return found
+
+
+def _fork_servers() -> set[int]:
+    return {int(p.parent.name) for p in Path("/proc").glob("[0-9]*/cmdline")
+            if b"multiprocessing.forkserver" in _read(p)}
+
+
+def _read(path: Path) -> bytes:
+    try:
+        return path.read_bytes()
+    except OSError:
+        return b""
 
 
 SLOW_RUBRIC = "timeout_s = 600\n[javascript]\ntimeout_s = 600\n"
@@ -201,6 +216,7 @@ def test_a_stopped_batch_leaves_results_for_every_started_submission_and_a_rerun
     for name in ("a_ok", "b_ok"):
         shutil.copytree(CORPUS / "ok_solution", subs / name)
     out = tmp_path / "out"
+    servers = _fork_servers()
     proc = subprocess.Popen([sys.executable, "-m", "vc10.cli", "grade-batch", str(subs), "--out", str(out), "--jobs", "2",
                              "--rubric", str(rubric)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             env=private_tmp(tmp_path / "tmp"))
@@ -215,6 +231,7 @@ def test_a_stopped_batch_leaves_results_for_every_started_submission_and_a_rerun
     assert "Traceback" not in err
     time.sleep(0.5)
     assert _sandboxes(tmp_path) == [] and _scratch(tmp_path / "tmp") == set()
+    assert _fork_servers() - servers == set()  # the warm children's fork server went with the batch
     for name in ("a_ok", "b_ok", "slow"):
         path = out / name / "results.json"
         if path.exists():  # started: graded or "stopped"

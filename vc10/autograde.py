@@ -19,12 +19,11 @@ from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
+from .atomic import write_atomic
 from . import gradescope
 from .diskcache import default_root
-from .grade import load_rubric
-from .images import load_rgba
-from .report import ReportCase, write_report
-from .sandbox import Children, Stopped, run_child, stop_on_signals, stopped_outcome
+from .rubric import load_rubric
+from .sandbox import Children, Forker, Stopped, run_child, stop_on_signals, stopped_outcome
 from .submission import SubmissionError
 from .tasks import TEST_NAMES, TEST_TAGS
 
@@ -110,7 +109,7 @@ def _check_out(out: Path) -> str | None:
 def grade_submission(submission: Path, out: Path, report: Path | None = None, assets: Path | None = None,
                      rubric_path: Path | None = None, work: Path | None = None,
                      quality: str | None = None, children: Children | None = None,
-                     user: str | None = None, cache: bool = True) -> tuple[int, dict]:
+                     user: str | None = None, cache: bool = True, forker: Forker | None = None) -> tuple[int, dict]:
     """Grade one submission in a sandboxed child and write its results.json, whatever happens.
 
     A stop (SIGTERM, SIGINT, SIGHUP, or ``children.stop``) kills the child and writes a
@@ -133,7 +132,7 @@ def grade_submission(submission: Path, out: Path, report: Path | None = None, as
                    "rubric": str(rubric_path.resolve()) if rubric_path else None, "quality": quality,
                    "cache": str(root) if root else None}
         try:
-            outcome = run_child(request, work, rubric.timeout_s, rubric.memory_mb, children, user)
+            outcome = run_child(request, work, rubric.timeout_s, rubric.memory_mb, children, user, forker)
         except Stopped as stop:
             outcome = {**stopped_outcome(stop.signum, time.monotonic() - start), "signal": stop.signum}
         if outcome.get("status") == "stopped" and "signal" not in outcome and children and children.stopped:
@@ -143,6 +142,8 @@ def grade_submission(submission: Path, out: Path, report: Path | None = None, as
         assert not problems, problems
         gradescope.write_json_atomic(out, res)
         if report and outcome.get("status") != "stopped":
+            from .images import load_rgba
+            from .report import ReportCase, write_report
             cases = []
             for t in outcome.get("tasks", []):
                 evidence = t.get("evidence") or [None]
@@ -217,7 +218,8 @@ def _already_graded(path: Path) -> dict | None:
 
 def grade_batch(roots: list[Path], out_dir: Path, jobs: int = 2, force: bool = False,
                 assets: Path | None = None, rubric_path: Path | None = None, progress: Any = sys.stderr,
-                quality: str | None = None, user: str | None = None, cache: bool = True) -> tuple[list[dict], int]:
+                quality: str | None = None, user: str | None = None, cache: bool = True,
+                warm: bool = True) -> tuple[list[dict], int]:
     """Grade every submission under ``roots`` (each a submission, or a folder of them).
 
     Returns the summary rows and the exit code: 0 when every submission was graded (whatever
@@ -245,6 +247,7 @@ def grade_batch(roots: list[Path], out_dir: Path, jobs: int = 2, force: bool = F
         else:
             todo.append(s)
     children = Children()
+    forker = Forker() if warm and len(todo) > 1 else None
     bar = Progress(progress, len(todo))
 
     def one(s: Path) -> dict:
@@ -253,7 +256,8 @@ def grade_batch(roots: list[Path], out_dir: Path, jobs: int = 2, force: bool = F
             return {"submission": name, "score": 0.0, "exit": "not started (stopped)"}
         try:
             code, res = grade_submission(s, out_dir / name / "results.json", out_dir / name / "report.html",
-                                         assets, rubric_path, quality=quality, children=children, user=user, cache=cache)
+                                         assets, rubric_path, quality=quality, children=children, user=user, cache=cache,
+                                         forker=forker)
         except Exception as exc:  # one broken submission never stops the batch
             res, code = to_results({"status": "infrastructure", "message": f"{type(exc).__name__}: {exc}"}, {}, 0.0)
             gradescope.write_json_atomic(out_dir / name / "results.json", res)
@@ -278,9 +282,7 @@ def grade_batch(roots: list[Path], out_dir: Path, jobs: int = 2, force: bool = F
     w = csv.DictWriter(buf, fieldnames=["submission", "score", "exit"])
     w.writeheader()
     w.writerows(rows)
-    tmp = out_dir / ".summary.csv.tmp"
-    tmp.write_text(buf.getvalue(), encoding="utf-8")
-    tmp.replace(out_dir / "summary.csv")
+    write_atomic(out_dir / "summary.csv", buf.getvalue())
     gradescope.write_json_atomic(out_dir / "summary.json", {"submissions": rows})
     if children.stopped is not None:
         return rows, 128 + children.stopped

@@ -12,19 +12,19 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-import moderngl
-import numpy as np
+from typing import TYPE_CHECKING
 
 from . import __version__
-from .context import context_info, create_context
 from .errors import GLFailure, InputError, Vc10Error
-from .artifacts import clear_artifacts, write_artifacts
-from .compare import Tolerance, compare
-from .images import load_frame, load_rgba, save_npy, save_png
-from .report import ReportCase, write_report
-from .presets import QUALITIES, render_options
-from .render import AA_MODES, FORMATS, RenderOptions, Renderer
-from .scene import SHADER_SETS, Scene, course_scene, default_scene, load_scene
+from .options import AA_MODES, FORMATS, QUALITIES
+from .resources import SHADER_SETS
+from .tolerance import Tolerance
+
+if TYPE_CHECKING:
+    from .scene import Scene
+
+# Each command imports what it uses: `vc10 grade` (a parent that only starts the sandboxed child)
+# loads neither numpy nor moderngl.
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -114,10 +114,13 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--quality", choices=QUALITIES)
     b.add_argument("--user", help="run the sandboxed children as this account (when vc10 runs as root)")
     b.add_argument("--no-cache", action="store_true", help="decode every asset again (no disk cache)")
+    b.add_argument("--cold", action="store_true", help="start a new interpreter per submission "
+                   "(default: fork each sandboxed child from a warm server that has imported vc10)")
     return ap
 
 
 def scene_from_args(args: argparse.Namespace) -> Scene:
+    from .scene import course_scene, default_scene, load_scene
     overrides: dict = {}
     if args.size:
         overrides["size"] = args.size
@@ -140,6 +143,12 @@ def output_paths(out: Path, times: Sequence[float]) -> list[Path]:
 
 
 def cmd_render(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from .context import create_context
+    from .images import save_npy, save_png
+    from .presets import render_options
+    from .render import RenderOptions, Renderer
     scene = scene_from_args(args)
     preset = render_options(args.quality)
     options = RenderOptions(aa=args.aa or preset.aa, format=args.format or preset.format,
@@ -173,6 +182,7 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 
 def cmd_info(args: argparse.Namespace) -> int:
+    from .context import context_info, create_context
     ctx = create_context()
     try:
         print("\n".join(context_info(ctx).lines()))
@@ -189,6 +199,10 @@ def parse_tolerance(text: str) -> Tolerance:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
+    from .artifacts import clear_artifacts, write_artifacts
+    from .compare import compare
+    from .images import load_frame, load_rgba
+    from .report import ReportCase, write_report
     expected, obtained = load_frame(args.expected), load_frame(args.obtained)
     mask = None
     if args.mask:
@@ -219,6 +233,11 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 
 def cmd_refs(args: argparse.Namespace) -> int:
+    from .artifacts import clear_artifacts, write_artifacts
+    from .context import context_info, create_context
+    from .presets import render_options
+    from .render import Renderer
+    from .report import ReportCase, write_report
     from . import references
 
     if args.refs_command == "list":
@@ -285,7 +304,7 @@ def cmd_grade(args: argparse.Namespace) -> int:
 def cmd_grade_batch(args: argparse.Namespace) -> int:
     from .autograde import grade_batch
     rows, code = grade_batch(args.roots, args.out, args.jobs, args.force, args.assets, args.rubric,
-                             quality=args.quality, user=args.user, cache=not args.no_cache)
+                             quality=args.quality, user=args.user, cache=not args.no_cache, warm=not args.cold)
     print(f"{len(rows)} submissions; summary in {args.out / 'summary.csv'}")
     return code
 
@@ -299,12 +318,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     except InputError as exc:
         print(f"vc10: error: {exc}", file=sys.stderr)
         return 2
-    except (GLFailure, moderngl.Error) as exc:
+    except GLFailure as exc:
         print(f"vc10: GL failure: {exc}", file=sys.stderr)
         return 3
     except Vc10Error as exc:
         print(f"vc10: {exc}", file=sys.stderr)
         return exc.exit_code
+    except Exception as exc:
+        mgl = sys.modules.get("moderngl")  # imported by the command that failed, if any
+        if mgl is not None and isinstance(exc, mgl.Error):
+            print(f"vc10: GL failure: {exc}", file=sys.stderr)
+            return 3
+        raise
 
 
 if __name__ == "__main__":

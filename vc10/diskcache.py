@@ -18,12 +18,14 @@ from __future__ import annotations
 
 import hashlib
 import os
-import tempfile
 import zipfile
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import TYPE_CHECKING, Callable, Sequence
 
-import numpy as np
+from .atomic import write_atomic
+
+if TYPE_CHECKING:  # the parent of `vc10 grade` asks only for default_root: no numpy there
+    import numpy as np
 
 DIGEST_KEY = "__digest__"
 
@@ -47,6 +49,7 @@ def mesa_shader_cache_env(root: Path | None) -> dict[str, str]:
 
 
 def _digest(arrays: dict[str, np.ndarray]) -> np.ndarray:
+    import numpy as np
     h = hashlib.blake2b(digest_size=32)
     for name in sorted(arrays):
         a = np.ascontiguousarray(arrays[name])
@@ -100,6 +103,7 @@ class AssetCache:
         return arrays
 
     def _read(self, path: Path) -> dict[str, np.ndarray] | None:
+        import numpy as np
         if not path.is_file():
             return None
         try:
@@ -115,14 +119,8 @@ class AssetCache:
         return None
 
     def _write(self, path: Path, arrays: dict[str, np.ndarray]) -> None:
+        import numpy as np
         try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=".tmp")
-            try:
-                with os.fdopen(fd, "wb") as fh:
-                    np.savez(fh, **arrays, **{DIGEST_KEY: _digest(arrays)})
-                os.replace(tmp, path)
-            finally:
-                Path(tmp).unlink(missing_ok=True)
+            write_atomic(path, lambda fh: np.savez(fh, **arrays, **{DIGEST_KEY: _digest(arrays)}))
         except OSError:
             pass  # a read-only or full disk: the cache is an optimisation, never a failure

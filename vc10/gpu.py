@@ -19,7 +19,7 @@ import moderngl
 import numpy as np
 
 from .diskcache import AssetCache
-from .images import BLUE_TEXEL, CUBE_FACES, CubeMap, load_cubemap, load_rgba
+from .images import BLUE_TEXEL, CUBE_FACES, load_cubemap, load_rgba
 from .mesh import MeshData, ObjData, build_mesh, read_obj
 from .shaders import ShaderSource, compile_program
 

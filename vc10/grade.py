@@ -21,24 +21,19 @@ Everything here runs inside the sandboxed child (``vc10.sandbox``).
 
 from __future__ import annotations
 
-import sys
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import moderngl
 import numpy as np
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # Python 3.10 (Ubuntu 22.04, Gradescope's base image)
-    import tomli as tomllib
-
-from . import gradescope, jstask, probe
-from .compare import Comparison, Tolerance, compare
+from . import jstask, probe
+from .compare import Comparison, compare
 from .diskcache import AssetCache
 from .errors import ShaderCompileError, ShaderError
 from .render import RenderOptions, Renderer
-from .scene import Scene, shader_path
+from .rubric import DEFAULT_RUBRIC, Rubric, load_rubric  # noqa: F401  (vc10.grade's names stay)
+from .scene import Scene
 from .shaders import ShaderSource, check_interface, compile_program, load_shader
 from .submission import Submission
 from .webgl import ENDLESS, WebGLReport, check_webgl1
@@ -46,97 +41,6 @@ from .tasks import (BY_NUMBER, JS_TASK, MISTAKES, TASKS, TEST_NAMES, TEST_TAGS, 
                     format_ranges, outside_differences, outside_only, replace_region, splice_into_reference,
                     splice_own_file)
 
-DEFAULT_RUBRIC = Path(__file__).with_name("rubric_default.toml")
-
-
-@dataclass(frozen=True)
-class Rubric:
-    """What counts, how much, and how strictly (``rubric_default.toml`` documents each key and
-    holds every default)."""
-
-    reference: Path
-    template: Path
-    weights: dict[str, float]
-    times: tuple[float, ...]
-    size: tuple[int, int]
-    antialiasing: str
-    webgl: str
-    timeout_s: float
-    memory_mb: int
-    exponents: tuple[float, ...]
-    accept_gated: bool
-    phong_tolerance: float
-    phong_relative: float
-    phong_min_share: float
-    tolerance: Tolerance
-    js_timeout_s: float
-    js_memory_mb: int
-    visibility: dict[str, str]
-
-
-def _shipped_or_relative(base: Path, name: str) -> Path:
-    return (base.parent / name) if (base.parent / name).is_file() else shader_path(name)
-
-
-def load_rubric(path: str | Path | None = None) -> Rubric:
-    """Read a rubric TOML (the default when ``path`` is None), merged over the defaults."""
-    path = Path(path) if path else DEFAULT_RUBRIC
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ShaderError(f"{path}: no such rubric file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ShaderError(f"{path}: cannot be read ({exc})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ShaderError(f"{path}: not valid TOML ({exc})") from None
-    base = tomllib.loads(DEFAULT_RUBRIC.read_text(encoding="utf-8"))
-    merged = {**base, **data}
-    for table in ("weights", "phong", "tolerance", "javascript", "visibility"):
-        merged[table] = {**base.get(table, {}), **data.get(table, {})}
-    unknown = set(merged["weights"]) - set(TEST_NAMES)
-    if unknown:
-        raise ShaderError(f"{path}: unknown tests in [weights]: {sorted(unknown)}; use {list(TEST_NAMES)}")
-    ph, js = merged["phong"], merged["javascript"]
-    key = ""
-    try:
-        key = "reference"
-        ref_path = _shipped_or_relative(path, str(merged["reference"]))
-        key = "template"
-        tpl_path = _shipped_or_relative(path, str(merged["template"]))
-        key = "weights"
-        weights = {k: float(v) for k, v in merged["weights"].items()}
-        key = "times"
-        times = tuple(float(t) for t in merged["times"])
-        key = "size"
-        w, h = (int(v) for v in merged["size"])
-        key = "timeout_s"
-        timeout_s = float(merged["timeout_s"])
-        key = "memory_mb"
-        memory_mb = int(merged["memory_mb"])
-        key = "phong"
-        exponents = tuple(float(e) for e in ph["exponents"])
-        phong = (float(ph["tolerance"]), float(ph["relative"]), float(ph["min_share"]))
-        key = "tolerance"
-        tolerance = replace(Tolerance(), **merged["tolerance"])
-        key = "javascript"
-        js_limits = (float(js["timeout_s"]), int(js["memory_mb"]))
-        key = "visibility"
-        visibility = {str(k): str(v) for k, v in merged["visibility"].items()}
-        bad = {k: v for k, v in visibility.items() if v not in gradescope.VISIBILITIES
-               or (k != "overall" and k not in TEST_NAMES)}
-        if bad:
-            raise ValueError(f"{bad}: keys are 'overall' or a test's name, values one of {gradescope.VISIBILITIES}")
-    except (TypeError, ValueError) as exc:
-        raise ShaderError(f"{path}: rubric key {key!r} has a value of the wrong type or shape ({exc})") from None
-    except Exception as exc:  # a shader the rubric names that vc10 does not ship, say
-        raise ShaderError(f"{path}: rubric key {key!r}: {exc}") from None
-    return Rubric(
-        reference=ref_path, template=tpl_path, weights=weights, times=times, size=(w, h),
-        antialiasing=str(merged["antialiasing"]), webgl=str(merged["webgl"]), timeout_s=timeout_s,
-        memory_mb=memory_mb, exponents=exponents, accept_gated=bool(ph["accept_gated"]),
-        phong_tolerance=phong[0], phong_relative=phong[1], phong_min_share=phong[2], tolerance=tolerance,
-        js_timeout_s=js_limits[0], js_memory_mb=js_limits[1], visibility=visibility,
-    )
 
 
 @dataclass
@@ -205,7 +109,10 @@ class Grader:
                  disk: AssetCache | None = None) -> None:
         self.ctx = ctx
         self.rubric = rubric
-        self.scene = scene.with_(size=rubric.size, skybox=True)
+        # The sky is the same for the student and the reference (no student writes the skybox
+        # shader), and without antialiasing no bauble pixel blends with it: skipping the pass
+        # leaves every compared difference as it was (the corpus' verdicts are the proof).
+        self.scene = scene.with_(size=rubric.size, skybox=rubric.antialiasing != "none")
         self.work = work
         self.renderer = Renderer(ctx, disk=disk)
         self.reference = load_shader(rubric.reference)
@@ -366,7 +273,7 @@ class Grader:
         student = regions.source
         candidates: list[tuple[ShaderSource | None, str]] = [
             (splice_own_file(regions, self.ref_regions, task),
-             f"your file, with the other tasks' regions replaced by the course solution's"),
+             "your file, with the other tasks' regions replaced by the course solution's"),
             (splice_into_reference(regions, self.ref_regions, task),
              f"your TASK {label}) region inside the course's template structure"),
             (student, "your whole shader, so other tasks' mistakes may show here too"),
@@ -394,8 +301,10 @@ class Grader:
         raise ShaderCompileError(str(last_error), last_error.diagnostics or ["; ".join(why)])
 
     def _nan_check(self, student: ShaderSource) -> list[str]:
+        """NaN or Inf anywhere in the whole shader's float render, at the front-lit time (a
+        failing task's render is looked at for NaN at its own worst time too)."""
         notes = []
-        for t in self.rubric.times:
+        for t in self.rubric.times[-1:]:
             frame = self._frame(student, t, "real", self.float_options)
             bad = int((~np.isfinite(frame)).any(axis=-1).sum())
             if bad:

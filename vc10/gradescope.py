@@ -9,10 +9,10 @@ Field names and types follow Gradescope's autograder specification: top level ``
 from __future__ import annotations
 
 import json
-import os
-import threading
 from pathlib import Path
 from typing import Any
+
+from .atomic import write_atomic
 
 OUTPUT_FORMATS = ("text", "html", "simple_format", "md", "ansi")
 VISIBILITIES = ("hidden", "after_due_date", "after_published", "visible")
@@ -71,12 +71,4 @@ def results(tests: list[dict[str, Any]], output: str, execution_time: float,
 
 def write_json_atomic(path: Path, data: dict[str, Any]) -> Path:
     """Write via a temporary file and rename: a reader never sees half a file."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.{threading.get_ident()}.tmp")
-    try:
-        tmp.write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
-    return path
+    return write_atomic(path, json.dumps(data, indent=2) + "\n")

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
+from .atomic import write_atomic
 from .errors import AssetError
 from .scene import CUBE_FACES
 
@@ -67,12 +68,8 @@ def _to_rgba8(im: Image.Image) -> np.ndarray:
 
 def save_png(path: str | Path, frame: np.ndarray) -> Path:
     """Write an (H, W, 4) uint8 frame (top row first) atomically: a crash leaves no half file."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    Image.fromarray(np.ascontiguousarray(frame, dtype=np.uint8), "RGBA").save(tmp, format="PNG")
-    tmp.replace(path)
-    return path
+    image = Image.fromarray(np.ascontiguousarray(frame, dtype=np.uint8), "RGBA")
+    return write_atomic(path, lambda fh: image.save(fh, format="PNG"))
 
 
 def load_frame(path: str | Path) -> np.ndarray:
@@ -105,13 +102,7 @@ def load_frame(path: str | Path) -> np.ndarray:
 
 def save_npy(path: str | Path, array: np.ndarray) -> Path:
     """Write a float frame as .npy, atomically."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    with open(tmp, "wb") as fh:
-        np.save(fh, array)
-    tmp.replace(path)
-    return path
+    return write_atomic(path, lambda fh: np.save(fh, array))
 
 
 @dataclass(frozen=True)

@@ -20,12 +20,12 @@ from dataclasses import replace
 from typing import TYPE_CHECKING
 
 from .errors import SceneError
+from .options import QUALITIES
 from .render import RenderOptions
 
 if TYPE_CHECKING:
     from .grade import Rubric
 
-QUALITIES = ("fast", "default", "exact")
 
 RENDER: dict[str, RenderOptions] = {
     "fast": RenderOptions(aa="none"),

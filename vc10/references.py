@@ -13,7 +13,6 @@ from __future__ import annotations
 import datetime as _dt
 import hashlib
 import json
-import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,6 +20,7 @@ from typing import Callable, Iterable
 
 import numpy as np
 
+from .atomic import write_atomic
 from . import __version__
 from .compare import DEFAULT_TOLERANCE, Comparison, Tolerance, compare
 from .context import ContextInfo
@@ -122,9 +122,7 @@ def metadata(case: Case, png: Path, info: ContextInfo, options: RenderOptions | 
 
 
 def write_json(path: Path, data: dict) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n", encoding="utf-8")
-    os.replace(tmp, path)
+    write_atomic(path, json.dumps(data, indent=2, sort_keys=True) + "\n")
 
 
 def render_case(renderer: Renderer, case: Case, options: RenderOptions | None = None) -> np.ndarray:

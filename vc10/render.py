@@ -19,15 +19,13 @@ from PIL import Image
 
 from . import transforms as tf
 from .errors import SceneError
+from .options import AA_MODES, FORMATS, Format  # noqa: F401  (vc10.render's names stay)
 from .diskcache import AssetCache
 from .gpu import ResourceCache, active_names, file_key, strip_vertices
 from .scene import FrameMatrices, Scene, frame_matrices
 from .shaders import ShaderSource, check_interface, load_shader
 
 AAMode = Literal["none", "msaa2", "msaa4", "ssaa2", "ssaa3"]
-AA_MODES: tuple[str, ...] = ("none", "msaa2", "msaa4", "ssaa2", "ssaa3")
-Format = Literal["rgba8", "rgba32f"]
-FORMATS: tuple[str, ...] = ("rgba8", "rgba32f")
 
 UNITS = {"uSamplerTexture": 0, "uSamplerNormalMap": 1, "uSamplerEnvMap": 2}
 

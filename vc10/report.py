@@ -5,13 +5,13 @@ from __future__ import annotations
 import base64
 import html
 import io
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from PIL import Image
 
+from .atomic import write_atomic
 from .artifacts import _rgba8, diff_image, heat_image
 from .compare import Comparison
 
@@ -95,9 +95,4 @@ figure {{ margin: 0; }} figcaption {{ font-size: .85em; color: #555; }}
 
 
 def write_report(path: Path, cases: list[ReportCase], title: str = "vc10 comparison report") -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(render_html(cases, title), encoding="utf-8")
-    os.replace(tmp, path)
-    return path
+    return write_atomic(path, render_html(cases, title))

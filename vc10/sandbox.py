@@ -21,9 +21,10 @@ import time
 from contextlib import contextmanager
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any, Iterator
+from typing import TYPE_CHECKING, Any, Iterator
 
-import numpy as np
+if TYPE_CHECKING:  # the child needs it; the parent that runs the child does not
+    import numpy as np
 
 
 def _limits(memory_mb: int, user: tuple[int, int] | None = None):
@@ -81,17 +82,17 @@ class Children:
     """The sandboxed children running now, so that a stop can kill every one (their groups)."""
 
     def __init__(self) -> None:
-        self._procs: set[subprocess.Popen] = set()
+        self._procs: set[Any] = set()
         self._lock = threading.Lock()
         self.stopped: int | None = None  # the signal that stopped the run
 
-    def add(self, proc: subprocess.Popen) -> None:
+    def add(self, proc: Any) -> None:
         with self._lock:
             if self.stopped is not None:
                 _kill(proc)
             self._procs.add(proc)
 
-    def discard(self, proc: subprocess.Popen) -> None:
+    def discard(self, proc: Any) -> None:
         with self._lock:
             self._procs.discard(proc)
 
@@ -102,11 +103,15 @@ class Children:
                 _kill(proc)
 
 
-def _kill(proc: subprocess.Popen) -> None:
+def _kill(child: Any) -> None:
+    """SIGKILL to the child's whole group (it leads its own session: glslang with it)."""
     try:
-        os.killpg(proc.pid, signal.SIGKILL)  # the child leads its own session: this takes all of it
-    except ProcessLookupError:
-        pass
+        os.killpg(child.pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        try:
+            os.kill(child.pid, signal.SIGKILL)  # a forked child killed before its setsid
+        except (ProcessLookupError, PermissionError):
+            pass
 
 
 def stopped_outcome(signum: int, elapsed: float = 0.0) -> dict[str, Any]:
@@ -127,14 +132,121 @@ def sandbox_user(name: str) -> tuple[int, int]:
     return entry.pw_uid, entry.pw_gid
 
 
+class _Spawned:
+    """A child started as a new interpreter (``python -m vc10.sandbox``): a single ``grade``."""
+
+    def __init__(self, req_path: Path, env: dict[str, str], memory_mb: int, ids: tuple[int, int] | None) -> None:
+        self.proc = subprocess.Popen([sys.executable, "-m", "vc10.sandbox", str(req_path)],
+                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                                     preexec_fn=_limits(memory_mb, ids))
+        self.pid = self.proc.pid
+        self.err = ""
+
+    def wait(self, timeout: float | None) -> bool:
+        """True when it ended within ``timeout``."""
+        try:
+            out, err = self.proc.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            return False
+        self.err = err or out
+        return True
+
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def reap(self) -> None:
+        self.proc.communicate()
+
+    @property
+    def returncode(self) -> int:
+        return int(self.proc.returncode)
+
+
+class Forker:
+    """Warm children for a batch: a fork server that has imported the grader (numpy, moderngl,
+    vc10) once forks each sandboxed child, so a submission pays no interpreter start and no
+    imports. The GL context is made after the fork, in the child; the child sets up its own
+    session and limits before it reads anything of the student's (:func:`_forked_main`)."""
+
+    def __init__(self) -> None:
+        import multiprocessing
+        import multiprocessing.forkserver
+        self.mp = multiprocessing.get_context("forkserver")
+        self.mp.set_forkserver_preload(["vc10.sandbox", "vc10.grade", "vc10.webgl", "vc10.artifacts"])
+        self.lock = threading.Lock()
+        # One BLAS thread in the server: a fork copies only the forking thread, and a thread
+        # pool started at numpy's import would be left half there in every child.
+        saved = os.environ.get("OPENBLAS_NUM_THREADS")
+        os.environ["OPENBLAS_NUM_THREADS"] = "1"
+        try:
+            multiprocessing.forkserver.ensure_running()
+        finally:
+            if saved is None:
+                del os.environ["OPENBLAS_NUM_THREADS"]
+            else:
+                os.environ["OPENBLAS_NUM_THREADS"] = saved
+
+
+class _Forked:
+    def __init__(self, forker: Forker, req_path: Path, env: dict[str, str], memory_mb: int,
+                 ids: tuple[int, int] | None) -> None:
+        self.err_path = req_path.with_name("stderr.txt")
+        with forker.lock:  # one start at a time through the fork server
+            self.proc = forker.mp.Process(target=_forked_main, args=(str(req_path), env, memory_mb, ids),
+                                          daemon=False)
+            self.proc.start()
+        self.pid = int(self.proc.pid or 0)
+        self.err = ""
+
+    def wait(self, timeout: float | None) -> bool:
+        self.proc.join(timeout)
+        if self.proc.exitcode is None:
+            return False
+        try:
+            self.err = self.err_path.read_text(encoding="utf-8", errors="replace")[-4000:]
+        except OSError:
+            self.err = ""
+        return True
+
+    def alive(self) -> bool:
+        return self.proc.exitcode is None
+
+    def reap(self) -> None:
+        self.proc.join()
+
+    @property
+    def returncode(self) -> int:
+        return int(self.proc.exitcode if self.proc.exitcode is not None else -signal.SIGKILL)
+
+
+def _forked_main(req_path: str, env: dict[str, str], memory_mb: int, ids: tuple[int, int] | None) -> None:
+    """A forked child: its own session and limits first, then the same work as a spawned one."""
+    _limits(memory_mb, ids)()
+    os.environ.update(env)
+    fd = os.open(str(Path(req_path).with_name("stderr.txt")), os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+    os.dup2(fd, 2)
+    os.dup2(fd, 1)
+    try:
+        code = child_main(Path(req_path))
+    except BaseException:
+        import traceback
+        traceback.print_exc()
+        code = 1
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 def run_child(request: dict[str, Any], work: Path, timeout_s: float, memory_mb: int,
-              children: Children | None = None, user: str | None = None) -> dict[str, Any]:
+              children: Children | None = None, user: str | None = None,
+              forker: Forker | None = None) -> dict[str, Any]:
     """Run the child on ``request``; always returns a dict with ``status`` (or raises
     :class:`Stopped`, with the child already killed). ``user`` runs it as that account (the
-    grader must be root): the scratch folder becomes theirs, nothing else does."""
+    grader must be root): the scratch folder becomes theirs, nothing else does. ``forker``
+    forks it from a warm server instead of starting an interpreter."""
     work.mkdir(parents=True, exist_ok=True)
     ids = sandbox_user(user) if user else None
-    env = dict(os.environ)
+    env: dict[str, str] = {}
     if request.get("cache"):
         from .diskcache import mesa_shader_cache_env
         env.update(mesa_shader_cache_env(Path(request["cache"])))
@@ -148,28 +260,27 @@ def run_child(request: dict[str, Any], work: Path, timeout_s: float, memory_mb: 
     if ids is not None:
         os.chown(req_path, *ids)
     start = time.monotonic()
+    child: _Spawned | _Forked
     try:
-        proc = subprocess.Popen([sys.executable, "-m", "vc10.sandbox", str(req_path)],
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
-                                preexec_fn=_limits(memory_mb, ids))
-    except (PermissionError, subprocess.SubprocessError) as exc:
+        child = (_Forked(forker, req_path, env, memory_mb, ids) if forker is not None
+                 else _Spawned(req_path, {**os.environ, **env}, memory_mb, ids))
+    except (PermissionError, subprocess.SubprocessError, OSError) as exc:
         return {"status": "infrastructure", "message": f"the sandboxed child could not start{f' as {user}' if user else ''} "
                 f"({exc}); install vc10 where that account can read and run it", "elapsed": 0.0}
     if children is not None:
-        children.add(proc)
+        children.add(child)
     try:
-        out, err = proc.communicate(timeout=timeout_s)
-    except subprocess.TimeoutExpired:
-        _kill(proc)
-        proc.communicate()
-        return {"status": "timeout", "message": f"grading stopped after the {timeout_s:g} s limit: the shader "
-                "is too slow to render (a very long loop?)", "elapsed": time.monotonic() - start}
+        if not child.wait(timeout_s):
+            _kill(child)
+            child.reap()
+            return {"status": "timeout", "message": f"grading stopped after the {timeout_s:g} s limit: the shader "
+                    "is too slow to render (a very long loop?)", "elapsed": time.monotonic() - start}
     finally:
-        if proc.poll() is None:  # Stopped (or anything else) raised while waiting: leave no orphan
-            _kill(proc)
-            proc.wait()
+        if child.alive():  # Stopped (or anything else) raised while waiting: leave no orphan
+            _kill(child)
+            child.reap()
         if children is not None:
-            children.discard(proc)
+            children.discard(child)
     elapsed = time.monotonic() - start
     if children is not None and children.stopped is not None:
         return stopped_outcome(children.stopped, elapsed)
@@ -177,24 +288,22 @@ def run_child(request: dict[str, Any], work: Path, timeout_s: float, memory_mb: 
         data = json.loads(res_path.read_text(encoding="utf-8"))
         data["elapsed"] = elapsed
         return data
-    tail = (err or out)[-2000:]
-    if proc.returncode < 0 and ("Fatal JavaScript" in tail or "OOM" in tail or "Cannot allocate" in tail
-                                or "std::bad_alloc" in tail or "out of memory" in tail.lower()):
+    tail, code = child.err[-2000:], child.returncode
+    if code != 0 and ("Fatal JavaScript" in tail or "OOM" in tail or "Cannot allocate" in tail or "MemoryError" in tail
+                      or "std::bad_alloc" in tail or "out of memory" in tail.lower()):
         return {"status": "memory", "message": f"grading ran out of its {memory_mb} MB memory limit",
                 "elapsed": elapsed, "stderr": tail}
-    if proc.returncode < 0:
-        name = signal.Signals(-proc.returncode).name
+    if code < 0:
+        name = signal.Signals(-code).name
         return {"status": "crash", "message": f"the grading process was killed by {name} while compiling or "
-                "rendering this shader", "elapsed": elapsed, "stderr": err[-2000:]}
-    if "MemoryError" in tail or "std::bad_alloc" in tail or "Cannot allocate" in tail:
-        return {"status": "memory", "message": f"grading ran out of its {memory_mb} MB memory limit",
-                "elapsed": elapsed, "stderr": tail}
-    return {"status": "crash", "message": f"the grading process exited with code {proc.returncode}",
+                "rendering this shader", "elapsed": elapsed, "stderr": tail}
+    return {"status": "crash", "message": f"the grading process exited with code {code}",
             "elapsed": elapsed, "stderr": tail}
 
 
 def _crop(expected: np.ndarray, obtained: np.ndarray, size: tuple[int, int] = (320, 240)):
     """The size-d window around the largest local difference."""
+    import numpy as np
     from .compare import box_mean, signed_difference
     d = np.abs(np.nan_to_num(signed_difference(expected, obtained)[..., :3].astype(np.float64), posinf=255, neginf=255))
     m = box_mean(d, None, 15).max(axis=-1)
@@ -206,6 +315,7 @@ def _crop(expected: np.ndarray, obtained: np.ndarray, size: tuple[int, int] = (3
 
 
 def child_main(request_path: Path) -> int:
+    from .atomic import write_atomic
     from .artifacts import _rgba8
     from .context import create_context
     from .errors import GLFailure, InputError
@@ -260,9 +370,7 @@ def child_main(request_path: Path) -> int:
         traceback.print_exc()
         result = {"status": "error", "message": f"vc10 failed on this submission ({type(exc).__name__}: {exc}); "
                   "this is vc10's fault, not the student's: please report it"}
-    tmp = work / ".result.json.tmp"
-    tmp.write_text(json.dumps(result), encoding="utf-8")
-    os.replace(tmp, work / "result.json")
+    write_atomic(work / "result.json", json.dumps(result))
     return 0
 
 

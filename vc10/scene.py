@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 import sys
 from dataclasses import dataclass, field, replace
-from importlib import resources
 from pathlib import Path
 from typing import Literal
 
@@ -24,6 +23,7 @@ else:  # Python 3.10 (Ubuntu 22.04, Gradescope's base image)
 
 from . import transforms as tf
 from .errors import SceneError
+from .resources import SHADER_SETS, asset_path, shader_path  # noqa: F401  (vc10.scene's names stay)
 
 NormalMode = Literal["solution", "template", "robust"]
 NORMAL_MODES: tuple[str, ...] = ("solution", "template", "robust")
@@ -96,24 +96,6 @@ class Scene:
 
 
 # --- where scenes come from -------------------------------------------------------------------
-
-def shader_path(name: str) -> Path:
-    """A shader shipped with vc10 (``shaders/`` in the repository, ``vc10/_shaders`` installed)."""
-    path = Path(str(resources.files("vc10._shaders") / name))
-    if not path.is_file():
-        raise SceneError(f"vc10 ships no shader named {name!r} (looked in {path.parent})")
-    return path
-
-
-def asset_path(name: str) -> Path:
-    """An asset shipped with vc10 (``assets/`` in the repository)."""
-    return Path(str(resources.files("vc10._assets") / name))
-
-
-SHADER_SETS: dict[str, tuple[str, str]] = {
-    "solution": ("bauble.vert", "solution.frag"),
-    "template": ("bauble.vert", "template.frag"),
-}
 
 
 def _with_shaders(scene_kwargs: dict, shaders: str) -> dict:

@@ -13,10 +13,12 @@ import hashlib
 import re
 from dataclasses import dataclass
 from pathlib import Path
-
-import moderngl
+from typing import TYPE_CHECKING
 
 from .errors import ShaderCompileError, ShaderError, ShaderInterfaceError
+
+if TYPE_CHECKING:  # compiling needs it; reading and splicing sources does not
+    import moderngl
 
 MAX_SHADER_BYTES = 1024 * 1024
 
@@ -214,6 +216,7 @@ def hazards(source: ShaderSource) -> list[str]:
 def compile_program(ctx: moderngl.Context, vertex: ShaderSource,
                     fragment: ShaderSource) -> moderngl.Program:
     """Compile and link; a failure raises :class:`ShaderCompileError` with file:line diagnostics."""
+    import moderngl
     for source in (vertex, fragment):
         _reject_include(source)
         found = hazards(source)

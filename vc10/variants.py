@@ -8,7 +8,6 @@ that the default tolerance fails every one of them while passing other rasterize
 from __future__ import annotations
 
 import math
-import re
 import shutil
 from pathlib import Path
 from typing import Callable

@@ -1,0 +1,114 @@
+"""The disk cache of decoded assets: hits, invalidation, damage, and frames identical to a cold render."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import vc10
+from vc10.diskcache import AssetCache, default_root, mesa_shader_cache_env
+from vc10.gpu import ResourceCache
+
+
+def _arrays(calls: list[int]):
+    def build():
+        calls.append(1)
+        return {"a": np.arange(12, dtype=np.int32).reshape(3, 4)}
+    return build
+
+
+def test_a_hit_needs_no_build_and_an_edited_input_is_a_miss(tmp_path):
+    src = tmp_path / "in.txt"
+    src.write_text("one")
+    cache, calls = AssetCache(tmp_path / "cache"), []
+    first = cache.arrays("k", [src], "p", _arrays(calls))
+    again = AssetCache(tmp_path / "cache").arrays("k", [src], "p", _arrays(calls))  # a new process, say
+    assert len(calls) == 1 and np.array_equal(first["a"], again["a"])
+    src.write_text("two")
+    AssetCache(tmp_path / "cache").arrays("k", [src], "p", _arrays(calls))
+    assert len(calls) == 2  # content changed: another key
+    AssetCache(tmp_path / "cache").arrays("k", [src], "other params", _arrays(calls))
+    assert len(calls) == 3
+
+
+@pytest.mark.parametrize("damage", ["truncate", "flip a byte", "garbage"])
+def test_a_damaged_entry_is_rebuilt_never_used(tmp_path, damage):
+    src = tmp_path / "in.txt"
+    src.write_text("x")
+    cache, calls = AssetCache(tmp_path / "cache"), []
+    cache.arrays("k", [src], "", _arrays(calls))
+    entry = next((tmp_path / "cache" / "assets").glob("*.npz"))
+    data = bytearray(entry.read_bytes())
+    if damage == "truncate":
+        data = data[: len(data) // 2]
+    elif damage == "flip a byte":
+        i = data.find(np.arange(12, dtype=np.int32).tobytes())
+        data[i + 5] ^= 0xFF  # inside the array's payload: still a valid zip
+    else:
+        data = bytearray(b"not a zip at all")
+    entry.write_bytes(bytes(data))
+    fresh = AssetCache(tmp_path / "cache")
+    out = fresh.arrays("k", [src], "", _arrays(calls))
+    assert len(calls) == 2 and fresh.rebuilt == 1
+    assert np.array_equal(out["a"], np.arange(12).reshape(3, 4))
+
+
+def test_the_cached_course_assets_render_the_same_pixels(ctx, tmp_path, exercise):
+    scene = vc10.course_scene(exercise, size=(240, 180))
+    cold = vc10.Renderer(ctx, ResourceCache(ctx))
+    reference = cold.render(scene, 3.0)
+    cold.cache.release()
+    for run in ("fills the cache", "reads it: mip levels uploaded, no build"):
+        cache = ResourceCache(ctx, AssetCache(tmp_path / "cache"))
+        frame = vc10.Renderer(ctx, cache).render(scene, 3.0)
+        np.testing.assert_array_equal(frame, reference, err_msg=run)
+        if run.startswith("reads"):
+            assert cache.created["mip levels uploaded"] == 1 and cache.disk.misses == 0, cache.created
+        cache.release()
+    kinds = sorted(p.name.rsplit("-", 1)[0] for p in (tmp_path / "cache" / "assets").glob("*.npz"))
+    assert kinds == ["cube-faces", "cube-mips", "obj", "rgba8", "rgba8"]
+
+
+def test_concurrent_writers_leave_one_valid_entry(tmp_path):
+    src = tmp_path / "in.txt"
+    src.write_text("x")
+    code = ("import sys, numpy as np; from pathlib import Path; from vc10.diskcache import AssetCache\n"
+            f"c = AssetCache(Path({str(tmp_path / 'cache')!r}))\n"
+            f"[c._write(c.path('k', c.key('k', [Path({str(src)!r})], '')), {{'a': np.full((512, 512), 7)}}) for _ in range(20)]\n")
+    procs = [subprocess.Popen([sys.executable, "-c", code]) for _ in range(3)]
+    assert all(p.wait(timeout=120) == 0 for p in procs)
+    files = list((tmp_path / "cache" / "assets").iterdir())
+    assert len(files) == 1 and files[0].suffix == ".npz"  # no temporary file left
+    calls: list[int] = []
+    out = AssetCache(tmp_path / "cache").arrays("k", [src], "", _arrays(calls))
+    assert calls == [] and (out["a"] == 7).all()
+
+
+def test_where_the_cache_lives(monkeypatch, tmp_path):
+    monkeypatch.delenv("VC10_CACHE_DIR", raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    assert default_root() == tmp_path / "vc10"
+    monkeypatch.setenv("VC10_CACHE_DIR", str(tmp_path / "mine"))
+    assert default_root() == tmp_path / "mine"
+    monkeypatch.setenv("VC10_NO_CACHE", "1")
+    assert default_root() is None and mesa_shader_cache_env(None) == {}
+    assert mesa_shader_cache_env(tmp_path)["MESA_SHADER_CACHE_DIR"] == str(tmp_path / "mesa")
+
+
+def test_grade_no_cache_writes_nothing(tmp_path):
+    env = {**os.environ, "VC10_CACHE_DIR": str(tmp_path / "cache")}
+    sub = Path(__file__).parent / "submissions" / "ok_shader_only.js"
+    r = subprocess.run([sys.executable, "-m", "vc10.cli", "grade", str(sub), "--no-cache", "--out",
+                        str(tmp_path / "r.json")], capture_output=True, text=True, env=env, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert not (tmp_path / "cache").exists()
+    r = subprocess.run([sys.executable, "-m", "vc10.cli", "grade", str(sub), "--out", str(tmp_path / "r.json")],
+                       capture_output=True, text=True, env=env, timeout=300)
+    assert r.returncode == 0 and list((tmp_path / "cache" / "assets").glob("obj-*.npz"))
+    shutil.rmtree(tmp_path / "cache")

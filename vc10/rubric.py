@@ -1,0 +1,112 @@
+"""The grading rubric: what counts, how much, how strictly (``rubric_default.toml`` holds every
+default). Plain data and TOML, no GL and no numpy: the parent process of ``vc10 grade`` reads
+it before the sandboxed child starts."""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # Python 3.10 (Ubuntu 22.04, Gradescope's base image)
+    import tomli as tomllib
+
+from . import gradescope
+from .errors import ShaderError
+from .resources import shader_path
+from .tasks import TEST_NAMES
+from .tolerance import Tolerance
+
+DEFAULT_RUBRIC = Path(__file__).with_name("rubric_default.toml")
+
+
+@dataclass(frozen=True)
+class Rubric:
+    """What counts, how much, and how strictly (``rubric_default.toml`` documents each key and
+    holds every default)."""
+
+    reference: Path
+    template: Path
+    weights: dict[str, float]
+    times: tuple[float, ...]
+    size: tuple[int, int]
+    antialiasing: str
+    webgl: str
+    timeout_s: float
+    memory_mb: int
+    exponents: tuple[float, ...]
+    accept_gated: bool
+    phong_tolerance: float
+    phong_relative: float
+    phong_min_share: float
+    tolerance: Tolerance
+    js_timeout_s: float
+    js_memory_mb: int
+    visibility: dict[str, str]
+
+
+def _shipped_or_relative(base: Path, name: str) -> Path:
+    return (base.parent / name) if (base.parent / name).is_file() else shader_path(name)
+
+
+def load_rubric(path: str | Path | None = None) -> Rubric:
+    """Read a rubric TOML (the default when ``path`` is None), merged over the defaults."""
+    path = Path(path) if path else DEFAULT_RUBRIC
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ShaderError(f"{path}: no such rubric file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ShaderError(f"{path}: cannot be read ({exc})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ShaderError(f"{path}: not valid TOML ({exc})") from None
+    base = tomllib.loads(DEFAULT_RUBRIC.read_text(encoding="utf-8"))
+    merged = {**base, **data}
+    for table in ("weights", "phong", "tolerance", "javascript", "visibility"):
+        merged[table] = {**base.get(table, {}), **data.get(table, {})}
+    unknown = set(merged["weights"]) - set(TEST_NAMES)
+    if unknown:
+        raise ShaderError(f"{path}: unknown tests in [weights]: {sorted(unknown)}; use {list(TEST_NAMES)}")
+    ph, js = merged["phong"], merged["javascript"]
+    key = ""
+    try:
+        key = "reference"
+        ref_path = _shipped_or_relative(path, str(merged["reference"]))
+        key = "template"
+        tpl_path = _shipped_or_relative(path, str(merged["template"]))
+        key = "weights"
+        weights = {k: float(v) for k, v in merged["weights"].items()}
+        key = "times"
+        times = tuple(float(t) for t in merged["times"])
+        key = "size"
+        w, h = (int(v) for v in merged["size"])
+        key = "timeout_s"
+        timeout_s = float(merged["timeout_s"])
+        key = "memory_mb"
+        memory_mb = int(merged["memory_mb"])
+        key = "phong"
+        exponents = tuple(float(e) for e in ph["exponents"])
+        phong = (float(ph["tolerance"]), float(ph["relative"]), float(ph["min_share"]))
+        key = "tolerance"
+        tolerance = replace(Tolerance(), **merged["tolerance"])
+        key = "javascript"
+        js_limits = (float(js["timeout_s"]), int(js["memory_mb"]))
+        key = "visibility"
+        visibility = {str(k): str(v) for k, v in merged["visibility"].items()}
+        bad = {k: v for k, v in visibility.items() if v not in gradescope.VISIBILITIES
+               or (k != "overall" and k not in TEST_NAMES)}
+        if bad:
+            raise ValueError(f"{bad}: keys are 'overall' or a test's name, values one of {gradescope.VISIBILITIES}")
+    except (TypeError, ValueError) as exc:
+        raise ShaderError(f"{path}: rubric key {key!r} has a value of the wrong type or shape ({exc})") from None
+    except Exception as exc:  # a shader the rubric names that vc10 does not ship, say
+        raise ShaderError(f"{path}: rubric key {key!r}: {exc}") from None
+    return Rubric(
+        reference=ref_path, template=tpl_path, weights=weights, times=times, size=(w, h),
+        antialiasing=str(merged["antialiasing"]), webgl=str(merged["webgl"]), timeout_s=timeout_s,
+        memory_mb=memory_mb, exponents=exponents, accept_gated=bool(ph["accept_gated"]),
+        phong_tolerance=phong[0], phong_relative=phong[1], phong_min_share=phong[2], tolerance=tolerance,
+        js_timeout_s=js_limits[0], js_memory_mb=js_limits[1], visibility=visibility,
+    )
