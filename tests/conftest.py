@@ -100,3 +100,16 @@ def flat_png(path: Path, rgba, size=(4, 4)) -> Path:
     from PIL import Image
     Image.fromarray(np.full((size[1], size[0], 4), rgba, np.uint8), "RGBA").save(path)
     return path
+
+
+def looping_javascript(tmp_path: Path, rubric_text: str) -> tuple[Path, Path]:
+    """The corpus' ok_solution folder with a TASK 3a) region that never ends, and a rubric: a
+    grading that outlasts a limit on any CPU (the JavaScript runs last, in V8)."""
+    import shutil
+    sub = tmp_path / "student"
+    shutil.copytree(Path(__file__).parent / "submissions" / "ok_solution", sub)
+    js = sub / "ex11.js"
+    js.write_text(js.read_text().replace("    vec3.normalize(tang, tang);\n", "    while (true) {}\n", 1))
+    rubric = tmp_path / "rubric.toml"
+    rubric.write_text(rubric_text)
+    return sub, rubric

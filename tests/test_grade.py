@@ -20,6 +20,8 @@ from vc10.submission import SubmissionError, check_zip, load_submission, read_su
 from vc10.tasks import TEST_NAMES
 from vc10.webgl import check_webgl1
 
+from .conftest import looping_javascript
+
 HERE = Path(__file__).resolve().parent
 CORPUS = HERE / "submissions"
 EXPECTED = json.loads((CORPUS / "expected.json").read_text())
@@ -166,12 +168,7 @@ def test_gradescope_validation_catches_mistakes():
 def test_grading_that_outlasts_its_limit_still_gets_valid_results(tmp_path):
     # Independent of the CPU's speed: the JavaScript region never ends and V8's own limit is
     # larger than the child's wall-clock limit, so the sandbox's timeout is what stops it.
-    sub = tmp_path / "student"
-    shutil.copytree(CORPUS / "ok_solution", sub)
-    js = sub / "ex11.js"
-    js.write_text(js.read_text().replace("    vec3.normalize(tang, tang);\n", "    while (true) {}\n", 1))
-    rubric = tmp_path / "fast.toml"
-    rubric.write_text("timeout_s = 6\n[javascript]\ntimeout_s = 600\n")
+    sub, rubric = looping_javascript(tmp_path, "timeout_s = 6\n[javascript]\ntimeout_s = 600\n")
     r = grade_cli(sub, "--rubric", rubric, "--out", tmp_path / "results.json", timeout=120)
     assert r.returncode == 0
     data = _valid(tmp_path / "results.json")

@@ -22,6 +22,8 @@ import pytest
 
 from vc10 import gradescope
 
+from .conftest import looping_javascript
+
 HERE = Path(__file__).resolve().parent
 HOSTILE = HERE / "hostile"
 CASES = json.loads((HOSTILE / "expected.json").read_text())
@@ -172,19 +174,10 @@ def _read(path: Path) -> bytes:
         return b""
 
 
-SLOW_RUBRIC = "timeout_s = 600\n[javascript]\ntimeout_s = 600\n"
-
-
 def _slow_submission(tmp_path: Path) -> tuple[Path, Path]:
-    """A folder whose grading outlasts any test, on any CPU: its JavaScript region never ends
-    (and the rubric lets V8 run for 10 minutes). Returns the folder and that rubric."""
-    sub = tmp_path / "slow"
-    shutil.copytree(CORPUS / "ok_solution", sub)
-    js = sub / "ex11.js"
-    js.write_text(js.read_text().replace("    vec3.normalize(tang, tang);\n", "    while (true) {}\n", 1))
-    rubric = tmp_path / "slow.toml"
-    rubric.write_text(SLOW_RUBRIC)
-    return sub, rubric
+    """A grading that outlasts any test on any CPU: its JavaScript never ends, V8 may run 10 min."""
+    sub, rubric = looping_javascript(tmp_path, "timeout_s = 600\n[javascript]\ntimeout_s = 600\n")
+    return sub.rename(tmp_path / "slow"), rubric
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT, signal.SIGHUP])
@@ -212,7 +205,7 @@ def test_a_stopped_batch_leaves_results_for_every_started_submission_and_a_rerun
     subs = tmp_path / "subs"
     subs.mkdir()
     _, rubric = _slow_submission(subs)
-    rubric = rubric.rename(tmp_path / "slow.toml")
+    rubric = rubric.rename(tmp_path / "slow.toml")  # not a submission of the batch
     for name in ("a_ok", "b_ok"):
         shutil.copytree(CORPUS / "ok_solution", subs / name)
     out = tmp_path / "out"

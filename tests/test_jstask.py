@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import json
 import re
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -16,6 +15,8 @@ import numpy as np
 import pytest
 
 from vc10 import gradescope, jstask
+
+from .conftest import looping_javascript
 
 HERE = Path(__file__).resolve().parent
 CORPUS = HERE / "submissions"
@@ -89,12 +90,7 @@ def test_the_sandbox_has_no_file_system_network_or_modules(gl_matrix):
 
 
 def test_a_region_that_loops_for_ever_still_gets_results_json(tmp_path):
-    sub = tmp_path / "student"
-    shutil.copytree(CORPUS / "ok_solution", sub)
-    js = sub / "ex11.js"
-    js.write_text(js.read_text().replace("    vec3.normalize(tang, tang);\n", "    while (true) {}\n", 1))
-    rubric = tmp_path / "r.toml"
-    rubric.write_text("[javascript]\ntimeout_s = 2\n")
+    sub, rubric = looping_javascript(tmp_path, "[javascript]\ntimeout_s = 2\n")
     r = subprocess.run([sys.executable, "-m", "vc10.cli", "grade", str(sub), "--rubric", str(rubric), "--out",
                         str(tmp_path / "results.json")], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr

@@ -106,3 +106,17 @@ def test_importing_the_plugin_loads_no_numpy():
     code = "import sys, vc10.pytest_plugin; print('numpy' in sys.modules, 'moderngl' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.split() == ["False", "False"]
+
+
+def test_frame_regression_under_xdist_workers(pytester):
+    # Two workers write references at once (one each, and the same name from two modules), then
+    # a second run passes on all of them: the writes are atomic and keyed apart.
+    body = TEST_FILE.replace("VALUE", "100").replace('"case"', "basename='same'")
+    pytester.makepyfile(test_x=body, test_y=body, test_z=TEST_FILE.replace("VALUE", "50"))
+    first = pytester.runpytest_subprocess("-n", "2", "-p", "no:cacheprovider")
+    first.assert_outcomes(failed=3)
+    refs = pytester.path / "tests" / "references"
+    assert sorted(p.relative_to(refs).as_posix() for p in refs.rglob("*.png")) == [
+        "test_x/same.png", "test_y/same.png", "test_z/case.png"]
+    assert not list(refs.rglob(".*.tmp"))
+    pytester.runpytest_subprocess("-n", "2", "-p", "no:cacheprovider").assert_outcomes(passed=3)

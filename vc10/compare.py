@@ -128,23 +128,14 @@ def _one_way(src: np.ndarray, other: np.ndarray, limit: float, radius: int) -> n
 
     Most pixels match the pixel at the same place, so only the rest are looked up around.
     """
-    h, w = src.shape[:2]
     matched = _within(src, other, limit)
     ys, xs = np.nonzero(~matched)
     if ys.size == 0 or radius == 0:
         return ~matched
-    values = src[ys, xs]
-    found = np.zeros(ys.size, dtype=bool)
-    for dy in range(-radius, radius + 1):
-        for dx in range(-radius, radius + 1):
-            if dy == 0 and dx == 0:
-                continue
-            yy, xx = ys + dy, xs + dx
-            inside = (yy >= 0) & (yy < h) & (xx >= 0) & (xx < w)
-            near = other[np.clip(yy, 0, h - 1), np.clip(xx, 0, w - 1)]
-            found |= inside & _within(values, near, limit)
-    matched[ys[found], xs[found]] = True
-    return ~matched
+    failing = np.zeros(matched.shape, dtype=bool)
+    lost = _search(src, other, ys, xs, limit, radius)
+    failing[ys[lost], xs[lost]] = True
+    return failing
 
 
 def box_mean(values: np.ndarray, weights: np.ndarray | None, size: int) -> np.ndarray:
@@ -296,7 +287,8 @@ def _search(src: np.ndarray, other: np.ndarray, ys: np.ndarray, xs: np.ndarray, 
     """For the candidate pixels (ys, xs) of ``src``: True where no pixel of ``other`` within
     ``radius`` matches within ``limit`` (the same place is already known not to)."""
     h, w = src.shape[:2]
-    values = src[ys, xs].astype(np.int16)
+    signed = (lambda x: x.astype(np.int16)) if src.dtype == np.uint8 else (lambda x: x)  # noqa: E731
+    values = signed(src[ys, xs])
     found = np.zeros(ys.size, dtype=bool)
     for dy in range(-radius, radius + 1):
         for dx in range(-radius, radius + 1):
@@ -304,7 +296,7 @@ def _search(src: np.ndarray, other: np.ndarray, ys: np.ndarray, xs: np.ndarray, 
                 continue
             yy, xx = ys + dy, xs + dx
             inside = (yy >= 0) & (yy < h) & (xx >= 0) & (xx < w)
-            near = other[np.clip(yy, 0, h - 1), np.clip(xx, 0, w - 1)].astype(np.int16)
+            near = signed(other[np.clip(yy, 0, h - 1), np.clip(xx, 0, w - 1)])
             found |= inside & _within(values, near, limit)
     return ~found
 
