@@ -122,3 +122,31 @@ def test_reference_sky_matches_a_float64_cube_lookup(name):
         rest = ref[inner & ~sky][:, :3]
         lo, hi = np.sort(rest, axis=1)[:, 0], np.sort(rest, axis=1)[:, 2]
         assert np.isin(hi, [255]).all() and np.isin(lo, [76, 77]).all()
+
+
+@pytest.mark.parametrize("name", sorted(n for n in references.CASES if n.startswith("default-solution")))
+def test_reference_baubles_match_the_float64_ray_caster(name):
+    # The default scene's baubles are the analytic spheres of vc10.analytic (plus a cap and a ring
+    # each, which the ray caster leaves out): on the spheres' inner pixels (3 px in from their
+    # silhouettes) the shipped solution reference must agree with vc10.reference's float64 render
+    # of the course solution's shading. Measured: median 1/255, 92-97 % within 8/255, 98.4-99.5 %
+    # within 24/255, mean signed difference under 0.4; a texture flipped in v gives 16-27 %,
+    # median 30-79. (A specular exponent of 40 is too small a change here: the probe catches it.)
+    from vc10 import reference
+    from vc10.images import load_cubemap
+    from vc10.resources import asset_path
+
+    case = references.CASES[name]
+    base, nrm = load_rgba(asset_path("textures/base_color.png")), load_rgba(asset_path("textures/normal.png"))
+    cube = load_cubemap(asset_path("cubemap")).faces
+    spheres = reference.render(reference.AnalyticScene(base, nrm, cube), case.time)
+    sky = reference.render(reference.AnalyticScene(base, nrm, cube, spheres=()), case.time)
+    inner = np.abs(spheres[..., :3] - sky[..., :3]).max(-1) > 1e-9
+    for _ in range(3):
+        inner &= np.roll(inner, 1, 0) & np.roll(inner, -1, 0) & np.roll(inner, 1, 1) & np.roll(inner, -1, 1)
+    expected = np.round(np.clip(spheres[..., :3], 0, 1) * 255)
+    signed = (load_rgba(STORE / f"{name}.png")[..., :3].astype(np.float64) - expected)[inner]
+    worst = np.abs(signed).max(-1)
+    assert inner.sum() > 100_000
+    assert np.median(worst) <= 2 and (worst <= 8).mean() >= 0.90 and (worst <= 24).mean() >= 0.98
+    assert np.abs(signed.mean(axis=0)).max() <= 1.0
