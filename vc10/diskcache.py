@@ -45,6 +45,10 @@ def mesa_shader_cache_env(root: Path | None) -> dict[str, str]:
     folder vc10 owns (set before the context is made; Mesa reads it once)."""
     if root is None:
         return {}
+    try:
+        (root / "mesa").mkdir(parents=True, exist_ok=True)  # Mesa makes the last folder only
+    except OSError:
+        return {}  # an unwritable cache: Mesa keeps its own default
     return {"MESA_SHADER_CACHE_DIR": str(root / "mesa"), "MESA_SHADER_CACHE_DISABLE": "false"}
 
 
