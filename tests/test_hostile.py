@@ -269,3 +269,19 @@ def test_compare_reads_float_frames_and_sees_their_nan(tmp_path):
     r = vc10("compare", tmp_path / "a.tif", tmp_path / "b.tif")
     assert r.returncode == 1 and "NaN" in r.stdout
     assert vc10("compare", tmp_path / "a.tif", tmp_path / "a.tif").returncode == 0
+
+
+def test_batch_without_a_fork_server_runs_cold(tmp_path):
+    # A TMPDIR too long for the fork server's Unix socket (108 bytes): the batch says so and
+    # starts an interpreter per submission instead (found as a non-root user, whose pytest
+    # temporary folders are longer).
+    long_tmp = tmp_path / ("t" * 120)
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    for name in ("ok_solution", "bad_exponent_40"):
+        shutil.copytree(CORPUS / name, subs / name)
+    r = vc10("grade-batch", subs, "--out", tmp_path / "out", env=private_tmp(long_tmp))
+    assert r.returncode == 0, r.stderr
+    assert "no warm children" in r.stderr and "Traceback" not in r.stderr
+    rows = {row["submission"]: row for row in json.loads((tmp_path / "out" / "summary.json").read_text())["submissions"]}
+    assert rows["ok_solution"]["score"] == 100 and rows["bad_exponent_40"]["score"] == 75

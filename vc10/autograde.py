@@ -247,7 +247,13 @@ def grade_batch(roots: list[Path], out_dir: Path, jobs: int = 2, force: bool = F
         else:
             todo.append(s)
     children = Children()
-    forker = Forker() if warm and len(todo) > 1 else None
+    forker = None
+    if warm and len(todo) > 1:
+        try:
+            forker = Forker()
+        except OSError as exc:  # e.g. a TMPDIR too long for the fork server's socket: run cold
+            if progress is not None:
+                print(f"vc10: no warm children ({exc}); starting an interpreter per submission", file=progress)
     bar = Progress(progress, len(todo))
 
     def one(s: Path) -> dict:
