@@ -112,3 +112,16 @@ def test_grade_no_cache_writes_nothing(tmp_path):
                        capture_output=True, text=True, env=env, timeout=300)
     assert r.returncode == 0 and list((tmp_path / "cache" / "assets").glob("obj-*.npz"))
     shutil.rmtree(tmp_path / "cache")
+
+
+def test_a_cache_this_account_cannot_read_is_a_miss(tmp_path, monkeypatch):
+    src = tmp_path / "in.txt"
+    src.write_text("x")
+    cache, calls = AssetCache(tmp_path / "cache"), []
+    cache.arrays("k", [src], "", _arrays(calls))
+
+    def denied(self, *a, **k):
+        raise PermissionError(13, "Permission denied", str(self))
+    monkeypatch.setattr(Path, "is_file", denied)
+    out = AssetCache(tmp_path / "cache").arrays("k", [src], "", _arrays(calls))
+    assert len(calls) == 2 and (out["a"] == np.arange(12).reshape(3, 4)).all()

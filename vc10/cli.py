@@ -43,6 +43,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     r = sub.add_parser("render", help="render the scene to PNG (and .npy for float output)")
     r.add_argument("--no-cache", action="store_true", help="decode every asset again (no disk cache)")
+    r.add_argument("--backend", choices=("gl", "chromium"), default="gl",
+                   help="gl: vc10's EGL renderer (default); chromium: WebGL 1 in headless Chromium (the oracle)")
     src = r.add_mutually_exclusive_group()
     src.add_argument("--assets", type=Path, help="an exercise folder in the course's layout "
                      "(decorations.obj, textures/, cubemaps/christmas_polyhaven/)")
@@ -116,6 +118,20 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--no-cache", action="store_true", help="decode every asset again (no disk cache)")
     b.add_argument("--cold", action="store_true", help="start a new interpreter per submission "
                    "(default: fork each sandboxed child from a warm server that has imported vc10)")
+
+    p = sub.add_parser("parity", help="render a scene with vc10 and with Chromium's WebGL; how far apart")
+    psrc = p.add_mutually_exclusive_group()
+    psrc.add_argument("--assets", type=Path, help="an exercise folder in the course's layout")
+    psrc.add_argument("--scene", type=Path, help="a scene TOML file")
+    p.add_argument("--shaders", choices=sorted(SHADER_SETS), default="solution")
+    p.add_argument("--fragment", type=Path, help="a fragment shader (.js module or GLSL)")
+    p.add_argument("--vertex", type=Path, help="a bauble vertex shader")
+    p.add_argument("--time", type=float, nargs="+", default=[0.0, 3.0, 6.3])
+    p.add_argument("--aa", nargs="+", choices=("none", "msaa4"), default=["none", "msaa4"],
+                   help="none: the browser's antialias off; msaa4: against the browser's own antialiasing")
+    p.add_argument("--size", type=_size)
+    p.add_argument("--json", action="store_true", help="print the rows as JSON")
+    p.add_argument("--markdown", type=Path, help="also write the table as a Markdown file")
     return ap
 
 
@@ -143,6 +159,8 @@ def output_paths(out: Path, times: Sequence[float]) -> list[Path]:
 
 
 def cmd_render(args: argparse.Namespace) -> int:
+    if args.backend == "chromium":
+        return _render_chromium(args)
     import numpy as np
 
     from .context import create_context
@@ -178,6 +196,48 @@ def cmd_render(args: argparse.Namespace) -> int:
         renderer.release()
     finally:
         ctx.release()
+    return 0
+
+
+def _render_chromium(args: argparse.Namespace) -> int:
+    from .browser import BrowserRenderer
+    from .images import save_png
+    from .presets import render_options
+    scene = scene_from_args(args)
+    aa = args.aa or render_options(args.quality).aa
+    if (args.format or "rgba8") != "rgba8" or args.coverage:
+        raise InputError("--backend chromium draws RGBA8 frames only (no --format rgba32f, no --coverage)")
+    with BrowserRenderer() as browser:
+        for t, path in zip(args.time, output_paths(args.out, args.time)):
+            save_png(path, browser.render(scene, t, antialias=aa != "none"))
+            print(f"wrote {path} (t={t:g}, {scene.size[0]}x{scene.size[1]}, chromium, "
+                  f"antialias {'on' if aa != 'none' else 'off'}; {browser.info.renderer if browser.info else ''})")
+    return 0
+
+
+def cmd_parity(args: argparse.Namespace) -> int:
+    from . import parity
+    from .browser import BrowserRenderer
+    from .context import create_context
+    from .render import Renderer
+    scene = scene_from_args(args)
+    ctx = create_context()
+    try:
+        renderer = Renderer(ctx)
+        with BrowserRenderer() as browser:
+            rows = parity.parity(scene, args.time, args.aa, browser, renderer)
+            engine = browser.info.renderer if browser.info else "?"
+        renderer.release()
+    finally:
+        ctx.release()
+    if args.json:
+        print(parity.as_json(rows))
+    else:
+        print(f"vc10 (EGL) against Chromium ({engine})")
+        print(parity.text_table(rows))
+    if args.markdown:
+        from .atomic import write_atomic
+        write_atomic(args.markdown, parity.markdown_table(rows) + "\n")
     return 0
 
 
@@ -312,7 +372,7 @@ def cmd_grade_batch(args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     handlers = {"render": cmd_render, "info": cmd_info, "compare": cmd_compare, "refs": cmd_refs,
-                "grade": cmd_grade, "grade-batch": cmd_grade_batch}
+                "grade": cmd_grade, "grade-batch": cmd_grade_batch, "parity": cmd_parity}
     try:
         return handlers[args.command](args)
     except InputError as exc:

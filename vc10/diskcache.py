@@ -108,18 +108,26 @@ class AssetCache:
 
     def _read(self, path: Path) -> dict[str, np.ndarray] | None:
         import numpy as np
-        if not path.is_file():
-            return None
+        try:
+            if not path.is_file():
+                return None
+        except OSError:
+            return None  # a cache this account may not read (another user's): a miss, not a failure
         try:
             with np.load(path, allow_pickle=False) as npz:
                 arrays = {name: npz[name] for name in npz.files}
             digest = arrays.pop(DIGEST_KEY)
             if np.array_equal(digest, _digest(arrays)):
                 return arrays
+        except PermissionError:
+            return None
         except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
             pass
         self.rebuilt += 1
-        path.unlink(missing_ok=True)
+        try:
+            path.unlink(missing_ok=True)
+        except OSError:
+            pass
         return None
 
     def _write(self, path: Path, arrays: dict[str, np.ndarray]) -> None:

@@ -19,6 +19,13 @@ if [ ! -x "$ROOT/usr/bin/apt-get" ]; then
   debootstrap --variant=minbase bookworm "$ROOT" http://deb.debian.org/debian
 fi
 cp /etc/resolv.conf "$ROOT/etc/resolv.conf"
+# This machine reaches the registries through an egress proxy with its own certificate authority:
+# carry the authority into the root (ca-certificates, which setup.sh's apt-get brings, adds it to
+# the bundle) and point pip and npm at the bundle, as the host does.
+mkdir -p "$ROOT/usr/local/share/ca-certificates"
+cp /usr/local/share/ca-certificates/*.crt "$ROOT/usr/local/share/ca-certificates/" 2>/dev/null || true
+NET_ENV=(PIP_CERT=/etc/ssl/certs/ca-certificates.crt NODE_EXTRA_CA_CERTS=/etc/ssl/certs/ca-certificates.crt
+         REQUESTS_CA_BUNDLE=/etc/ssl/certs/ca-certificates.crt SSL_CERT_FILE=/etc/ssl/certs/ca-certificates.crt)
 rm -rf "$ROOT/autograder"
 mkdir -p "$ROOT/autograder/source/vc10" "$ROOT/autograder/submission" "$ROOT/autograder/results"
 cp "$REPO/scripts/gradescope/setup.sh" "$REPO/scripts/gradescope/run_autograder" "$ROOT/autograder/source/"
@@ -37,7 +44,9 @@ done
 cleanup() { for m in "${mounted[@]}"; do umount -l "$m" 2>/dev/null || true; done; }
 trap cleanup EXIT
 
-chroot "$ROOT" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/root bash -c \
+chroot "$ROOT" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin sh -c \
+  'command -v update-ca-certificates >/dev/null && update-ca-certificates >/dev/null || true'
+chroot "$ROOT" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/root "${NET_ENV[@]}" bash -c \
   'cd /autograder/source && bash setup.sh'
 chroot "$ROOT" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/root bash -c \
   'cd /autograder/source && bash run_autograder'

@@ -1,0 +1,84 @@
+"""The browser as an oracle: vc10's WebGL 1 page in headless Chromium (SwiftShader).
+
+Skips, with the install hint, where Chromium or Playwright is missing; .ci/run installs both.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import vc10
+from vc10.compare import pixel_stats
+from vc10.images import load_rgba
+
+browser_mod = pytest.importorskip("vc10.browser")
+
+
+@pytest.fixture(scope="module")
+def browser():
+    try:
+        b = browser_mod.BrowserRenderer()
+    except browser_mod.BrowserUnavailable as exc:
+        pytest.skip(str(exc))
+    yield b
+    b.close()
+
+
+@pytest.mark.parametrize("frame, t, aa", [("solution_aa0_t0", 0.0, False), ("solution_aa0_t6.3", 6.3, False),
+                                          ("template_aa1_t0", 0.0, True)])
+def test_the_page_reproduces_the_course_pages_frames(browser, renderer, exercise, frame, t, aa):
+    # The provided frames were made by the course's own page in Chromium 156 on SwiftShader; vc10's
+    # page draws the same within 1/255 (measured: 100 % within 8/255, RMS 0.002, max 1), closer than
+    # llvmpipe gets (99.6-99.7 %, RMS 1.1-1.4).
+    scene = vc10.course_scene(exercise, shaders=frame.split("_")[0])
+    expected = load_rgba(exercise / "browser" / f"{frame}.png")
+    web = pixel_stats(expected, browser.render(scene, t, antialias=aa))
+    gl = pixel_stats(expected, renderer.render(scene, t, vc10.RenderOptions(aa="msaa4" if aa else "none")))
+    assert web.within8 >= gl.within8 and web.rms <= gl.rms, (web, gl)
+    assert web.within8 >= 0.999 and web.rms <= 0.5, web
+    assert "SwiftShader" in browser.info.renderer
+
+
+@pytest.mark.parametrize("assets", ["course", "default"])
+def test_parity_floor(browser, renderer, exercise, assets):
+    # Today's figures as the floor: the course scene without antialiasing at every time at least
+    # 99.5 % of pixels within 8/255 and RMS at most 1.5 (docs/accuracy.md has the rest).
+    from vc10 import parity
+    scene = vc10.course_scene(exercise) if assets == "course" else vc10.default_scene()
+    rows = parity.parity(scene, [0.0, 3.0, 6.3], ["none"], browser, renderer)
+    for row in rows:
+        assert row.within8 >= 0.995 and row.rms <= 1.5, row
+        assert row.sky <= 0.001, row  # the sky is the same cube lookup: differences sit on the baubles
+
+
+def test_parity_cli_prints_a_table_and_json(tmp_path):
+    if browser_mod.chromium_path() is None:
+        pytest.skip(browser_mod.INSTALL_HINT)
+    r = subprocess.run([sys.executable, "-m", "vc10.cli", "parity", "--time", "0", "--aa", "none", "--size",
+                        "320x240", "--json", "--markdown", str(tmp_path / "p.md")], capture_output=True, text=True,
+                       timeout=300)
+    assert r.returncode == 0, r.stderr
+    rows = __import__("json").loads(r.stdout)
+    assert rows[0]["scene"] == "default" and rows[0]["within8"] > 0.99
+    assert (tmp_path / "p.md").read_text().startswith("| scene | t | AA | within 8/255")
+
+
+def test_without_chromium_the_backend_says_how_to_install_it(tmp_path):
+    env = {**os.environ, "PATH": str(tmp_path)}  # no chromium on this PATH
+    r = subprocess.run([sys.executable, "-m", "vc10.cli", "render", "--backend", "chromium", "--out",
+                        str(tmp_path / "f.png")], capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 3 and "apt-get install chromium" in r.stderr
+
+
+def test_payload_passes_vc10s_own_arrays():
+    scene = vc10.default_scene(size=(64, 48))
+    spec, files = browser_mod.payload(scene, 1.0, False)
+    from vc10.mesh import build_mesh, read_obj
+    mesh = build_mesh(read_obj(scene.mesh), mode=scene.normals)
+    np.testing.assert_array_equal(np.frombuffer(files["tangents.bin"], np.float32).reshape(-1, 3), mesh.tangents)
+    assert spec["camera"]["tilt"] == -3.14 / 2 and spec["antialias"] is False and len(spec["cube"]["files"]) == 6
