@@ -60,12 +60,13 @@ def test_parity_cli_prints_a_table_and_json(tmp_path):
     if browser_mod.chromium_path() is None:
         pytest.skip(browser_mod.INSTALL_HINT)
     r = subprocess.run([sys.executable, "-m", "vc10.cli", "parity", "--time", "0", "--aa", "none", "--size",
-                        "320x240", "--json", "--markdown", str(tmp_path / "p.md")], capture_output=True, text=True,
-                       timeout=300)
+                        "320x240", "--json", "--markdown", str(tmp_path / "p.md"), "--report", str(tmp_path / "p.html")],
+                       capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     rows = __import__("json").loads(r.stdout)
     assert rows[0]["scene"] == "default" and rows[0]["within8"] > 0.99
     assert (tmp_path / "p.md").read_text().startswith("| scene | t | AA | within 8/255")
+    assert "data:image/png;base64," in (tmp_path / "p.html").read_text()
 
 
 def test_without_chromium_the_backend_says_how_to_install_it(tmp_path):
@@ -82,3 +83,17 @@ def test_payload_passes_vc10s_own_arrays():
     mesh = build_mesh(read_obj(scene.mesh), mode=scene.normals)
     np.testing.assert_array_equal(np.frombuffer(files["tangents.bin"], np.float32).reshape(-1, 3), mesh.tangents)
     assert spec["camera"]["tilt"] == -3.14 / 2 and spec["antialias"] is False and len(spec["cube"]["files"]) == 6
+
+
+def test_refs_update_with_the_browser_records_its_build(tmp_path, browser, renderer):
+    from vc10 import references
+    info = vc10.context_info(renderer.ctx)
+    references.update(renderer, info, ["default-template-t0"], folder=tmp_path, browser=browser)
+    meta = __import__("json").loads((tmp_path / "default-template-t0.json").read_text())
+    assert meta["backend"] == "chromium" and "SwiftShader" in meta["renderer"] and "Chrome" in meta["browser"]
+    # Against vc10's own render it meets the brief's browser goal (99.5 % within 8/255, RMS 1.5);
+    # vc10's default tolerance does not hold it (its local-shift limit, 1.75, was measured between
+    # rasterizers vc10 drives; SwiftShader's sky filtering shifts a 33x33 region by about 3.3).
+    ref = load_rgba(tmp_path / "default-template-t0.png")
+    stats = pixel_stats(ref, references.render_case(renderer, references.CASES["default-template-t0"]))
+    assert stats.within8 >= 0.995 and stats.rms <= 1.5, stats

@@ -87,6 +87,8 @@ def build_parser() -> argparse.ArgumentParser:
     up.add_argument("names", nargs="*", help="cases (default: all)")
     up.add_argument("--quality", choices=QUALITIES, help="render with this preset's options instead of "
                     "each case's own (recorded in the metadata; check renders the same way)")
+    up.add_argument("--backend", choices=("gl", "chromium"), default="gl",
+                    help="chromium: the browser's frames (the metadata records its build)")
     ck = rsub.add_parser("check", help="compare every reference with a fresh render")
     ck.add_argument("names", nargs="*", help="cases (default: all)")
     ck.add_argument("--artifacts", type=Path, help="write failure artifacts here")
@@ -132,6 +134,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--size", type=_size)
     p.add_argument("--json", action="store_true", help="print the rows as JSON")
     p.add_argument("--markdown", type=Path, help="also write the table as a Markdown file")
+    p.add_argument("--report", type=Path, help="also write an HTML report (the two frames side by side)")
     return ap
 
 
@@ -224,9 +227,12 @@ def cmd_parity(args: argparse.Namespace) -> int:
     ctx = create_context()
     try:
         renderer = Renderer(ctx)
+        frames: list | None = [] if args.report else None
         with BrowserRenderer() as browser:
-            rows = parity.parity(scene, args.time, args.aa, browser, renderer)
+            rows = parity.parity(scene, args.time, args.aa, browser, renderer, frames)
             engine = browser.info.renderer if browser.info else "?"
+        if args.report:
+            parity.write_html(args.report, frames or [], f"vc10 parity: {scene.name} against Chromium ({engine})")
         renderer.release()
     finally:
         ctx.release()
@@ -309,7 +315,14 @@ def cmd_refs(args: argparse.Namespace) -> int:
         renderer = Renderer(ctx)
         if args.refs_command == "update":
             override = render_options(args.quality) if args.quality else None
-            for path in references.update(renderer, context_info(ctx), args.names, options=override):
+            if args.backend == "chromium":
+                from .browser import BrowserRenderer
+                with BrowserRenderer() as browser:
+                    written = references.update(renderer, context_info(ctx), args.names, options=override,
+                                                browser=browser)
+            else:
+                written = references.update(renderer, context_info(ctx), args.names, options=override)
+            for path in written:
                 print(f"wrote {path}")
             renderer.release()
             return 0

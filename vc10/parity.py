@@ -57,7 +57,8 @@ def where_they_differ(a: np.ndarray, b: np.ndarray, baubles: np.ndarray) -> tupl
 
 
 def parity(scene: Scene, times: list[float], aas: list[str], browser: BrowserRenderer,
-           renderer: Renderer) -> list[ParityRow]:
+           renderer: Renderer, frames: list | None = None) -> list[ParityRow]:
+    """One row per (AA mode, time); ``frames`` (a list) also receives (row, browser frame, vc10 frame)."""
     rows = []
     for aa in aas:
         for t in times:
@@ -70,7 +71,24 @@ def parity(scene: Scene, times: list[float], aas: list[str], browser: BrowserRen
             sil, inner, sky = where_they_differ(web, gl, renderer.coverage(scene, t))
             rows.append(ParityRow(scene.name, t, aa, stats.within8, stats.rms, max(stats.max_abs), sil, inner, sky,
                                   1000 * (t1 - t0), 1000 * (t2 - t1)))
+            if frames is not None:
+                frames.append((rows[-1], web, gl))
     return rows
+
+
+def write_html(path, frames: list, title: str) -> None:
+    """The rows as vc10's self-contained HTML report: the browser's frame (expected) beside vc10's."""
+    from .compare import BROWSER_TOLERANCE, compare
+    from .report import ReportCase, write_report
+    cases = []
+    for row, web, gl in frames:
+        comp = compare(web, gl, BROWSER_TOLERANCE)
+        text = (f"{100 * row.within8:.3f} % within 8/255, RMS {row.rms:.3f}, max {row.max_abs:g}; off by more "
+                f"than 8/255: {100 * row.silhouette:.3f} % on silhouettes, {100 * row.interior:.3f} % inside, "
+                f"{100 * row.sky:.3f} % sky")
+        cases.append(ReportCase(f"{row.scene} t={row.t:g} {row.aa}", "pass" if comp.passed else "fail", text, comp,
+                                web, gl))
+    write_report(path, cases, title=title)
 
 
 HEADER = ("scene", "t", "AA", "within 8/255", "RMS", "max", "off: silhouettes", "inside", "sky",

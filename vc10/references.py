@@ -16,7 +16,7 @@ import json
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Iterable
+from typing import Any, Callable, Iterable
 
 import numpy as np
 
@@ -137,19 +137,28 @@ def recorded_options(meta: dict, case: Case) -> RenderOptions:
 
 def update(renderer: Renderer, info: ContextInfo, names: Iterable[str] | None = None,
            folder: Path | None = None, cases: dict[str, Case] = CASES,
-           options: RenderOptions | None = None) -> list[Path]:
+           options: RenderOptions | None = None, browser: Any = None) -> list[Path]:
     """Render and write the references named (all when ``names`` is empty); ``options``
-    (a --quality preset) replaces each case's own render options and is recorded."""
+    (a --quality preset) replaces each case's own render options and is recorded. With
+    ``browser`` (a :class:`vc10.browser.BrowserRenderer`) the frames are the browser's (RGBA8,
+    its antialiasing on where the case's options antialias), and the metadata records its build."""
     folder = Path(folder or store_dir())
     folder.mkdir(parents=True, exist_ok=True)
     written = []
     for name in _select(names, cases):
         case = cases[name]
-        frame = render_case(renderer, case, options)
+        opts = options or case.options
+        if browser is not None:
+            frame = browser.render(case.scene(), case.time, antialias=opts.aa != "none")
+        else:
+            frame = render_case(renderer, case, options)
         if frame.dtype != np.uint8:
             frame = np.round(np.clip(frame, 0, 1) * 255).astype(np.uint8)
         png = save_png(folder / f"{name}.png", frame)
-        write_json(folder / f"{name}.json", metadata(case, png, info, options))
+        meta = metadata(case, png, info, options)
+        if browser is not None and browser.info is not None:
+            meta.update(backend="chromium", renderer=browser.info.renderer, browser=browser.info.user_agent)
+        write_json(folder / f"{name}.json", meta)
         written.append(png)
     return written
 
