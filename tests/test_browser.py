@@ -97,3 +97,27 @@ def test_refs_update_with_the_browser_records_its_build(tmp_path, browser, rende
     ref = load_rgba(tmp_path / "default-template-t0.png")
     stats = pixel_stats(ref, references.render_case(renderer, references.CASES["default-template-t0"]))
     assert stats.within8 >= 0.995 and stats.rms <= 1.5, stats
+
+
+def test_verify_in_browser_re_renders_close_verdicts(tmp_path):
+    # A margin so wide that every render task is "close": each is drawn again in Chromium, inside
+    # the sandboxed child, and the output says so; the verdicts stay those of the corpus.
+    if browser_mod.chromium_path() is None:
+        pytest.skip(browser_mod.INSTALL_HINT)
+    import json
+    from pathlib import Path
+    rubric = tmp_path / "r.toml"
+    rubric.write_text("verify_in_browser = true\nverify_margin = 1e9\n")
+    corpus = Path(__file__).parent / "submissions"
+    for name, expected in (("ok_solution", 100), ("bad_texture_flipped", 75)):
+        r = subprocess.run([sys.executable, "-m", "vc10.cli", "grade", str(corpus / name), "--rubric", str(rubric),
+                            "--out", str(tmp_path / f"{name}.json")], capture_output=True, text=True, timeout=600)
+        assert r.returncode == 0, r.stderr
+        data = json.loads((tmp_path / f"{name}.json").read_text())
+        assert data["score"] == expected, data["output"]
+        texture = next(t for t in data["tests"] if t["name"] == "Task 2: Texture")["output"]
+        if name == "ok_solution":  # identical renders: nothing is close, nothing is re-rendered
+            assert "re-rendered" not in texture
+            continue
+        assert "re-rendered in the browser" in texture and "SwiftShader" in texture
+        assert "agrees with vc10's renderer" in texture

@@ -131,6 +131,7 @@ class Grader:
         self.cases = probe.phong_cases()
         self.coded = self._coded_texture()
         self._tangent_inputs: jstask.TangentInputs | None = None
+        self._browser_renderer = None
 
     def _coded_texture(self) -> Path:
         """Substituted base colour: red = u, green = v, so any flip or swap changes the picture."""
@@ -141,10 +142,7 @@ class Grader:
         return save_png(self.work / "coded_uv.png", np.round(img * 255).astype(np.uint8))
 
     def _frame(self, source: ShaderSource, t: float, inputs: str, options: RenderOptions | None = None) -> np.ndarray:
-        path = self.work / f"src-{source.digest[:16]}.frag"
-        if not path.exists():
-            path.write_text(source.glsl_body(), encoding="utf-8")
-        scene = self.scene.with_(fragment_shader=path)
+        scene = self.scene.with_(fragment_shader=self._source_file(source))
         if inputs == "coded":
             scene = scene.with_(base_color=self.coded)
         return self.renderer.render(scene, t, options or self.options)
@@ -156,6 +154,12 @@ class Grader:
         if key not in self._fixed_frames:
             self._fixed_frames[key] = self._frame(source, t, inputs)
         return self._fixed_frames[key]
+
+    def close(self) -> None:
+        """The browser, if a verification started one (the GL objects go with the context)."""
+        if self._browser_renderer is not None:
+            self._browser_renderer.close()
+            self._browser_renderer = None
 
     def _compiles(self, source: ShaderSource) -> None:
         compile_program(self.ctx, self.vertex, source).release()
@@ -216,6 +220,7 @@ class Grader:
             result.tasks.append(tr)
         result.webgl = check_webgl1(student)
         self._endless_loops(regions, result)
+        self.close()  # a verification's browser: V8 refuses to run beside its event loop
         js = self._grade_tangents(sub, self.rubric.weights.get(JS_TASK, 0.0))
         result.tasks.insert(TEST_NAMES.index(JS_TASK), js)
         return result
@@ -362,6 +367,8 @@ class Grader:
                 if not c.passed:
                     failures.append((t, inp, c, exp, got))
         tr.passed = not failures
+        if self.rubric.verify_in_browser:
+            self._verify_in_browser(source, inputs, tr, failures)
         checked = f"{len(self.rubric.times) * len(inputs)} renders (t = {', '.join(f'{t:g}' for t in self.rubric.times)}"
         checked += ", with the real and a coded texture)" if task == 2 else ")"
         what = {1: "lighting", 2: "texture", 3: "normal mapping", 4: "reflection"}[task]
@@ -387,6 +394,55 @@ class Grader:
         tr.details.append(f"differs in {len(failures)} of {checked}; worst at t = {t:g}"
                           f"{' (coded texture)' if inp == 'coded' else ''}: {c.summary()}")
         tr.evidence.append(Evidence(f"{tr.name}, t = {t:g}{' (coded texture)' if inp == 'coded' else ''}", exp, got))
+
+    def _verify_in_browser(self, source: ShaderSource, inputs: list[str], tr: TaskResult, failures: list) -> None:
+        """Where the comparison that decides this task lies within the rubric's margin of the
+        tolerance, draw it again in Chromium (reference and student) and let the browser decide."""
+        tol, margin = self.rubric.tolerance, self.rubric.verify_margin
+        cases = [(t, inp) for t in self.rubric.times for inp in inputs]
+        closeness = {}
+        for t, inp in cases:
+            c = compare(self._fixed_frame(self.reference, t, inp), self._frame(source, t, inp), tol)
+            closeness[(t, inp)] = _closeness(c, tol)
+        (t, inp), near = max(closeness.items(), key=lambda kv: kv[1])
+        if not (1 / margin <= near <= margin):
+            return
+        try:
+            browser = self._browser()
+            scene = self.scene.with_(fragment_shader=self._source_file(source))
+            ref_scene = self.scene.with_(fragment_shader=self._source_file(self.reference))
+            if inp == "coded":
+                scene, ref_scene = scene.with_(base_color=self.coded), ref_scene.with_(base_color=self.coded)
+            aa = self.rubric.antialiasing != "none"
+            c = compare(browser.render(ref_scene, t, aa), browser.render(scene, t, aa), tol)
+        except Exception as exc:  # no browser here: say so, keep vc10's verdict
+            tr.details.append(f"verify_in_browser: the browser could not re-render it ({exc}); vc10's verdict stands")
+            return
+        agrees = c.passed == (not any((ft, fi) == (t, inp) for ft, fi, *_ in failures))
+        if c.passed and len(failures) <= 1:
+            tr.passed = True
+            failures.clear()
+        elif not c.passed:
+            tr.passed = False
+        where = f"t = {t:g}{' (coded texture)' if inp == 'coded' else ''}"
+        tr.output.append(f"Close to the tolerance at {where} ({near:.2f} of its limit): re-rendered in the browser "
+                         f"({browser.info.renderer if browser.info else 'Chromium'}), which "
+                         f"{'agrees with' if agrees else 'overrules'} vc10's renderer.")
+        tr.details.append(f"browser re-render at {where}: {c.summary()}")
+
+    def _browser(self):
+        if self._browser_renderer is None:
+            from .browser import BrowserRenderer
+            from .jstask import _v8_headroom
+            _v8_headroom()  # Chromium, like V8, reserves more address space than the tight soft limit
+            self._browser_renderer = BrowserRenderer()
+        return self._browser_renderer
+
+    def _source_file(self, source: ShaderSource) -> Path:
+        path = self.work / f"src-{source.digest[:16]}.frag"
+        if not path.exists():
+            path.write_text(source.glsl_body(), encoding="utf-8")
+        return path
 
     def _diagnose(self, task: int, failures) -> str | None:
         for m in MISTAKES:
@@ -468,6 +524,17 @@ class Grader:
                           "render tolerance), but the vectors are wrong") + f" (the report shows it at t = {t:g}).")
         tr.details.append(f"the solution's shader on your tangents against its own: {c.summary()}")
         tr.evidence.append(Evidence(f"{tr.name}: the solution's shader with your tangents, t = {t:g}", exp, got))
+
+
+def _closeness(c: Comparison, tol) -> float:
+    """How far a comparison is toward failing: its largest metric over that metric's limit (1 = at it)."""
+    if c.nonfinite:
+        return float("inf")
+    ratios = [c.window_failing / tol.max_failing if tol.max_failing else (0.0 if not c.window_failing else float("inf")),
+              c.rms / tol.max_rms, max(abs(v) for v in c.mean_shift) / tol.max_mean_shift]
+    if np.isfinite(tol.max_local_shift):
+        ratios.append(c.local_shift / tol.max_local_shift)
+    return float(max(ratios))
 
 
 def _line_of(diagnostic: str, label: str) -> int | None:

@@ -44,6 +44,8 @@ class Rubric:
     tolerance: Tolerance
     js_timeout_s: float
     js_memory_mb: int
+    verify_in_browser: bool
+    verify_margin: float
     visibility: dict[str, str]
 
 
@@ -93,6 +95,12 @@ def load_rubric(path: str | Path | None = None) -> Rubric:
         tolerance = replace(Tolerance(), **merged["tolerance"])
         key = "javascript"
         js_limits = (float(js["timeout_s"]), int(js["memory_mb"]))
+        key = "verify_in_browser"
+        verify = bool(merged["verify_in_browser"])
+        key = "verify_margin"
+        margin = float(merged["verify_margin"])
+        if margin < 1:
+            raise ValueError("must be at least 1")
         key = "visibility"
         visibility = {str(k): str(v) for k, v in merged["visibility"].items()}
         bad = {k: v for k, v in visibility.items() if v not in gradescope.VISIBILITIES
@@ -109,4 +117,5 @@ def load_rubric(path: str | Path | None = None) -> Rubric:
         memory_mb=memory_mb, exponents=exponents, accept_gated=bool(ph["accept_gated"]),
         phong_tolerance=phong[0], phong_relative=phong[1], phong_min_share=phong[2], tolerance=tolerance,
         js_timeout_s=js_limits[0], js_memory_mb=js_limits[1], visibility=visibility,
+        verify_in_browser=verify, verify_margin=margin,
     )

@@ -334,14 +334,17 @@ def child_main(request_path: Path) -> int:
         source = submission.fragment
         scene = course_scene(req["assets"]) if req.get("assets") else default_scene()
         ctx = create_context()
+        grader = None
         try:
             from .context import context_info
-            info = context_info(ctx)
             from .diskcache import AssetCache
+            info = context_info(ctx)
             disk = AssetCache(Path(req["cache"])) if req.get("cache") else None
             grader = Grader(ctx, scene, rubric, work, disk)
             graded = grader.grade(submission)
         finally:
+            if grader is not None:
+                grader.close()  # a browser that verify_in_browser started
             ctx.release()
         web = graded.webgl
         tasks = []
