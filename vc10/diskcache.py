@@ -90,20 +90,33 @@ class AssetCache:
     def path(self, kind: str, key: str) -> Path:
         return self.root / "assets" / f"{kind}-{key}.npz"
 
-    def arrays(self, kind: str, inputs: Sequence[Path], params: str,
-               build: Callable[[], dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
-        """The cached arrays for (kind, inputs, params), built and stored on a miss."""
+    def get(self, kind: str, inputs: Sequence[Path], params: str) -> dict[str, np.ndarray] | None:
+        """The stored arrays for (kind, inputs, params), or None (missing, damaged, unreadable)."""
+        try:
+            found = self._read(self.path(kind, self.key(kind, inputs, params)))
+        except OSError:
+            found = None  # an input is unreadable: the loader says what is wrong
+        if found is None:
+            self.misses += 1
+        else:
+            self.hits += 1
+        return found
+
+    def put(self, kind: str, inputs: Sequence[Path], params: str, arrays: dict[str, np.ndarray]) -> None:
         try:
             path = self.path(kind, self.key(kind, inputs, params))
         except OSError:
-            return build()  # an input is unreadable: the loader says what is wrong
-        found = self._read(path)
-        if found is not None:
-            self.hits += 1
-            return found
-        self.misses += 1
-        arrays = build()
+            return
         self._write(path, arrays)
+
+    def arrays(self, kind: str, inputs: Sequence[Path], params: str,
+               build: Callable[[], dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+        """The cached arrays for (kind, inputs, params), built and stored on a miss."""
+        found = self.get(kind, inputs, params)
+        if found is not None:
+            return found
+        arrays = build()
+        self.put(kind, inputs, params, arrays)
         return arrays
 
     def _read(self, path: Path) -> dict[str, np.ndarray] | None:

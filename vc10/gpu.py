@@ -182,13 +182,8 @@ class ResourceCache:
         upload of them is pixel-identical to building them again."""
         if self.disk is not None:
             inputs = self._cube_inputs(folder)
-            try:
-                key = self.disk.key("cube-mips", inputs, self._renderer_id())
-            except OSError:
-                key = None
-            found = self.disk._read(self.disk.path("cube-mips", key)) if key else None
+            found = self.disk.get("cube-mips", inputs, self._renderer_id())
             if found is not None:
-                self.disk.hits += 1
                 n = len(found) // 6
                 return [[found[f"l{lvl}f{f}"] for f in range(6)] for lvl in range(n)]
             faces = self.disk.arrays("cube-faces", inputs, "",
@@ -210,8 +205,7 @@ class ResourceCache:
                 gl.get_tex_image(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f, lvl, GL_RGBA, GL_UNSIGNED_BYTE, buf.ctypes.data)
                 arrays[f"l{lvl}f{f}"] = buf
         assert self.disk is not None
-        self.disk._write(self.disk.path("cube-mips", self.disk.key("cube-mips", self._cube_inputs(folder),
-                                                                   self._renderer_id())), arrays)
+        self.disk.put("cube-mips", self._cube_inputs(folder), self._renderer_id(), arrays)
 
     def _upload_levels(self, cube: moderngl.TextureCube, levels: list[list[np.ndarray]]) -> None:
         gl = _GL()

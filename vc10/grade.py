@@ -360,15 +360,17 @@ class Grader:
         whole = source is regions.source
         inputs = ["real"] + (["coded"] if task == 2 else [])
         failures: list[tuple[float, str, Comparison, np.ndarray, np.ndarray]] = []
+        closeness: dict[tuple[float, str], float] = {}
         for t in self.rubric.times:
             for inp in inputs:
                 exp, got = self._fixed_frame(self.reference, t, inp), self._frame(source, t, inp)
                 c = compare(exp, got, self.rubric.tolerance)
+                closeness[(t, inp)] = _closeness(c, self.rubric.tolerance)
                 if not c.passed:
                     failures.append((t, inp, c, exp, got))
         tr.passed = not failures
         if self.rubric.verify_in_browser:
-            self._verify_in_browser(source, inputs, tr, failures)
+            self._verify_in_browser(source, closeness, tr, failures)
         checked = f"{len(self.rubric.times) * len(inputs)} renders (t = {', '.join(f'{t:g}' for t in self.rubric.times)}"
         checked += ", with the real and a coded texture)" if task == 2 else ")"
         what = {1: "lighting", 2: "texture", 3: "normal mapping", 4: "reflection"}[task]
@@ -395,15 +397,11 @@ class Grader:
                           f"{' (coded texture)' if inp == 'coded' else ''}: {c.summary()}")
         tr.evidence.append(Evidence(f"{tr.name}, t = {t:g}{' (coded texture)' if inp == 'coded' else ''}", exp, got))
 
-    def _verify_in_browser(self, source: ShaderSource, inputs: list[str], tr: TaskResult, failures: list) -> None:
+    def _verify_in_browser(self, source: ShaderSource, closeness: dict[tuple[float, str], float],
+                           tr: TaskResult, failures: list) -> None:
         """Where the comparison that decides this task lies within the rubric's margin of the
         tolerance, draw it again in Chromium (reference and student) and let the browser decide."""
         tol, margin = self.rubric.tolerance, self.rubric.verify_margin
-        cases = [(t, inp) for t in self.rubric.times for inp in inputs]
-        closeness = {}
-        for t, inp in cases:
-            c = compare(self._fixed_frame(self.reference, t, inp), self._frame(source, t, inp), tol)
-            closeness[(t, inp)] = _closeness(c, tol)
         (t, inp), near = max(closeness.items(), key=lambda kv: kv[1])
         if not (1 / margin <= near <= margin):
             return
