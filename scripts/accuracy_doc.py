@@ -32,13 +32,13 @@ def main() -> None:
     ap.add_argument("--assets", type=Path)
     args = ap.parse_args()
     import vc10
-    from vc10.browser import BrowserRenderer
-    from vc10.compare import pixel_stats
-    from vc10.images import load_rgba
+    from vc10.browser.chromium import BrowserRenderer
+    from vc10.compare.metrics import pixel_stats
+    from vc10.core.images import load_rgba
     parts = ["# Accuracy: vc10 against the browser\n",
              "Written by `python scripts/accuracy_doc.py --assets ../shared/exercise`, from `vc10 parity`'s "
              "tables (vc10's EGL renderer, llvmpipe, against vc10's WebGL 1 page in headless Chromium on "
-             "SwiftShader, `vc10/browser.py`). Columns: the share of pixels within 8/255 and the RMS "
+             "SwiftShader, `vc10/browser/chromium.py`). Columns: the share of pixels within 8/255 and the RMS "
              "(0-255), the largest difference, and where the pixels more than 8/255 apart lie, as shares "
              "of all pixels; the time each backend took for that frame. Rasterizers and mesh modes: "
              "docs/rasterizers.md.\n"]

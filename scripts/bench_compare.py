@@ -18,8 +18,8 @@ from pathlib import Path
 
 import vc10
 from _bench import median_ms
-from vc10.compare import _compare_general, compare, flip_metrics
-from vc10.scene import shader_path
+from vc10.compare.metrics import _compare_general, compare, flip_metrics
+from vc10.core.scene import shader_path
 
 
 

@@ -24,8 +24,8 @@ import time
 from pathlib import Path
 
 import vc10
-from vc10.grade import Grader, load_rubric
-from vc10.submission import read_submission
+from vc10.grading.grader import Grader, load_rubric
+from vc10.grading.submission import read_submission
 
 REPO = Path(__file__).resolve().parents[1]
 CORPUS = REPO / "tests" / "submissions"

@@ -21,7 +21,7 @@ import numpy as np
 
 import vc10
 from _bench import median_ms
-from vc10.render import RenderOptions
+from vc10.core.render import RenderOptions
 
 REPO = Path(__file__).resolve().parents[1]
 TRIVIAL_VS = "#version 100\nattribute vec2 p;\nvoid main(){ gl_Position = vec4(p, 0.0, 1.0); }\n"

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Print the extremes table of docs/extremes.md (what this driver's GLSL and float64 give).
 
-    python scripts/extremes_table.py > docs/extremes-table.md
+    python scripts/extremes_table.py   # paste the table into docs/extremes.md
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 import vc10
-from vc10 import analytic, extremes as X
+from vc10.study import analytic, extremes as X
 
 
 def fmt(v) -> str:

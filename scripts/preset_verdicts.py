@@ -13,9 +13,10 @@ import time
 from pathlib import Path
 
 import vc10
-from vc10 import presets
-from vc10.grade import Grader, load_rubric
-from vc10.submission import read_submission
+from vc10.core import presets
+from vc10.grading import presets as grading_presets
+from vc10.grading.grader import Grader, load_rubric
+from vc10.grading.submission import read_submission
 
 CORPUS = Path(__file__).resolve().parents[1] / "tests" / "submissions"
 
@@ -26,7 +27,7 @@ def main() -> None:
     print("| preset | size | times | AA | median s per submission (warm) | verdicts equal to the expected (default) |")
     print("| --- | --- | --- | --- | --- | --- |")
     for q in presets.QUALITIES:
-        rubric = presets.grade_rubric(load_rubric(), q)
+        rubric = grading_presets.grade_rubric(load_rubric(), q)
         with tempfile.TemporaryDirectory() as tmp:
             g = Grader(ctx, vc10.default_scene(), rubric, Path(tmp))
             g.grade(read_submission(CORPUS / "ok_solution", Path(tmp)))  # warm the reference renders

@@ -5,7 +5,7 @@
 
 For every reference case it renders the case under llvmpipe (as the references were made), under
 llvmpipe with one thread (LP_NUM_THREADS=1) and under softpipe (GALLIUM_DRIVER=softpipe), each in
-its own process, and the deliberately wrong variants of vc10.variants under llvmpipe; it compares
+its own process, and the deliberately wrong variants of vc10.study.variants under llvmpipe; it compares
 each with the stored reference and prints the metrics, the verdict and the margin to the nearest
 limit (>1 means inside the tolerance for a pass; for a wrong render, how far past a limit it is).
 """
@@ -25,9 +25,9 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 import vc10  # noqa: E402
-from vc10 import references  # noqa: E402
-from vc10.compare import DEFAULT_TOLERANCE, Comparison, Tolerance, compare  # noqa: E402
-from vc10.variants import WRONG  # noqa: E402
+from vc10.compare import references  # noqa: E402
+from vc10.compare.metrics import DEFAULT_TOLERANCE, Comparison, Tolerance, compare  # noqa: E402
+from vc10.study.variants import WRONG  # noqa: E402
 
 RASTERIZERS = {
     "llvmpipe": {},

@@ -7,8 +7,8 @@ Writes ``tradeoff.md`` (tables and the front), ``tradeoff.csv`` and ``tradeoff.p
 against milliseconds, the Pareto front highlighted) into --out. Needs matplotlib
 (``pip install 'vc10[study]'``).
 
-- Analytic scene (vc10.analytic spheres with the default textures and cube map): error against
-  the float64 reference (vc10.reference, 4x4 supersampled) at the same resolution, for every
+- Analytic scene (vc10.study.analytic spheres with the default textures and cube map): error against
+  the float64 reference (vc10.study.raycast, 4x4 supersampled) at the same resolution, for every
   resolution scale x antialiasing x format x 2D filtering x tessellation.
 - Course scene (when --assets exists): error against the best GL render available (ssaa3, float,
   trilinear), for every resolution scale x antialiasing x format x filtering.
@@ -36,10 +36,10 @@ import numpy as np
 
 import vc10
 from _bench import median_ms
-from vc10 import analytic, reference
-from vc10.images import load_cubemap, load_rgba
-from vc10.render import RenderOptions
-from vc10.scene import asset_path
+from vc10.study import analytic, raycast as reference
+from vc10.core.images import load_cubemap, load_rgba
+from vc10.core.render import RenderOptions
+from vc10.core.scene import asset_path
 
 REPO = Path(__file__).resolve().parents[1]
 T = 6.3
@@ -95,7 +95,7 @@ def study_analytic(renderer, tmp: Path, repeat: int) -> list[dict]:
 def study_course(renderer, assets: Path, repeat: int) -> list[dict]:
     """The course mesh has no closed form: its reference is GL at twice the size with ssaa3
     (36 samples per output pixel, each clamped as the canvas clamps), box-filtered down."""
-    from vc10.render import box_downsample
+    from vc10.core.render import box_downsample
     scene = vc10.course_scene(assets)
     w, h = scene.size
     big = renderer.render(scene.with_(size=(2 * w, 2 * h)), T, RenderOptions(aa="ssaa3"))
@@ -116,12 +116,12 @@ BROWSER_SECTION = "\n## The browser (Chromium's WebGL on SwiftShader): the most 
 
 
 def browser_section(assets: Path, repeat: int) -> str:
-    """vc10's WebGL page in headless Chromium (vc10.browser) beside vc10's own renderer on the
+    """vc10's WebGL page in headless Chromium (vc10.browser.chromium) beside vc10's own renderer on the
     course scene at t = T: cold (a new browser and its first frame) and warm (later frames, each a
     new page), and its error against the course page's own frame and vc10's `exact` reference."""
-    from vc10.browser import BrowserRenderer, BrowserUnavailable
-    from vc10.compare import pixel_stats
-    from vc10.render import box_downsample
+    from vc10.browser.chromium import BrowserRenderer, BrowserUnavailable
+    from vc10.compare.metrics import pixel_stats
+    from vc10.core.render import box_downsample
     scene = vc10.course_scene(assets)
     frame_png = assets / "browser" / f"solution_aa0_t{T:g}.png"
     try:
@@ -159,7 +159,7 @@ def browser_section(assets: Path, repeat: int) -> str:
 
 def needs_study(repeat: int) -> dict:
     """Template frame without skybox: what vc10 builds, against everything forced on."""
-    code = ("import json, sys, time, vc10\nfrom vc10.render import RenderOptions\nt0 = time.perf_counter()\n"
+    code = ("import json, sys, time, vc10\nfrom vc10.core.render import RenderOptions\nt0 = time.perf_counter()\n"
             "ctx = vc10.create_context(); r = vc10.Renderer(ctx)\n"
             "lean = sys.argv[1] == 'lean'\n"
             "s = vc10.default_scene('template' if lean else 'solution', skybox=not lean)\n"

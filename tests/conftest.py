@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import vc10
-from vc10.gpu import ResourceCache
+from vc10.core.gpu import ResourceCache
 
 REPO = Path(__file__).resolve().parents[1]
 pytest_plugins = ["pytester"]

@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 import vc10
-from vc10.compare import pixel_stats
-from vc10.images import load_rgba
+from vc10.compare.metrics import pixel_stats
+from vc10.core.images import load_rgba
 
-browser_mod = pytest.importorskip("vc10.browser")
+browser_mod = pytest.importorskip("vc10.browser.chromium")
 
 
 @pytest.fixture(scope="module")
@@ -48,7 +48,7 @@ def test_the_page_reproduces_the_course_pages_frames(browser, renderer, exercise
 def test_parity_floor(browser, renderer, exercise, assets):
     # Today's figures as the floor: the course scene without antialiasing at every time at least
     # 99.5 % of pixels within 8/255 and RMS at most 1.5 (docs/accuracy.md has the rest).
-    from vc10 import parity
+    from vc10.study import parity
     scene = vc10.course_scene(exercise) if assets == "course" else vc10.default_scene()
     rows = parity.parity(scene, [0.0, 3.0, 6.3], ["none"], browser, renderer)
     for row in rows:
@@ -79,14 +79,14 @@ def test_without_chromium_the_backend_says_how_to_install_it(tmp_path):
 def test_payload_passes_vc10s_own_arrays():
     scene = vc10.default_scene(size=(64, 48))
     spec, files = browser_mod.payload(scene, 1.0, False)
-    from vc10.mesh import build_mesh, read_obj
+    from vc10.core.mesh import build_mesh, read_obj
     mesh = build_mesh(read_obj(scene.mesh), mode=scene.normals)
     np.testing.assert_array_equal(np.frombuffer(files["tangents.bin"], np.float32).reshape(-1, 3), mesh.tangents)
     assert spec["camera"]["tilt"] == -3.14 / 2 and spec["antialias"] is False and len(spec["cube"]["files"]) == 6
 
 
 def test_refs_update_with_the_browser_records_its_build(tmp_path, browser, renderer):
-    from vc10 import references
+    from vc10.compare import references
     info = vc10.context_info(renderer.ctx)
     references.update(renderer, info, ["default-template-t0"], folder=tmp_path, browser=browser)
     meta = __import__("json").loads((tmp_path / "default-template-t0.json").read_text())

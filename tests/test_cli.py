@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from vc10.cli import main, output_paths
-from vc10.images import load_rgba
+from vc10.core.images import load_rgba
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -97,7 +97,7 @@ def test_wheel_renders_without_the_source_tree(tmp_path):
 # --- vc10 compare ---------------------------------------------------------------------------
 
 def _pair(tmp_path, change=None):
-    from vc10.images import save_png
+    from vc10.core.images import save_png
     a = np.full((30, 40, 4), 255, np.uint8)
     a[..., :3] = 90
     b = a.copy()
@@ -115,7 +115,7 @@ def test_compare_exit_codes(tmp_path, capsys):
     assert "no such image file" in capsys.readouterr().err
     (tmp_path / "broken.png").write_bytes(b"\x89PNG broken")
     assert main(["compare", str(a), str(tmp_path / "broken.png")]) == 2
-    from vc10.images import save_png
+    from vc10.core.images import save_png
     small = save_png(tmp_path / "small.png", np.zeros((3, 3, 4), np.uint8))
     assert main(["compare", str(a), str(small)]) == 2
     assert "size mismatch: expected 40x30, obtained 3x3" in capsys.readouterr().out
@@ -124,7 +124,7 @@ def test_compare_exit_codes(tmp_path, capsys):
 
 def test_compare_json_mask_and_artifacts(tmp_path, capsys):
     import json
-    from vc10.images import save_png
+    from vc10.core.images import save_png
     a, b = _pair(tmp_path, lambda f: f.__setitem__((slice(0, 10), slice(0, 10), 0), 250))
     assert main(["compare", str(a), str(b), "--json", "--artifacts", str(tmp_path / "art")]) == 1
     record = json.loads(capsys.readouterr().out)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from vc10.compare import Tolerance, compare, pixel_stats, window_failing
+from vc10.compare.metrics import Tolerance, compare, pixel_stats, window_failing
 
 
 def frame(h=4, w=5, value=(100, 100, 100, 255)):
@@ -128,7 +128,7 @@ def test_pixel_stats():
 
 
 def test_box_mean_against_brute_force():
-    from vc10.compare import box_mean
+    from vc10.compare.metrics import box_mean
     rng = np.random.default_rng(3)
     for h, w, size in ((40, 50, 5), (40, 50, 33), (10, 12, 33), (7, 9, 1)):
         v = rng.integers(-255, 256, (h, w, 3)).astype(np.int16)
@@ -146,7 +146,7 @@ def test_box_mean_against_brute_force():
 
 
 def test_local_shift_is_the_largest_regional_mean():
-    from vc10.compare import local_shift
+    from vc10.compare.metrics import local_shift
     a = np.full((200, 200, 4), 100, np.uint8)
     b = a.copy()
     b[80:113, 90:123, 1] += 3  # a 33x33 square brightened by 3 in green
@@ -157,7 +157,7 @@ def test_local_shift_is_the_largest_regional_mean():
 def test_the_window_test_looks_both_ways():
     # A one-pixel white line on black: from black to the line's frame every black pixel finds a
     # black neighbour (a one-way test passes it); from the line to black no white is found.
-    from vc10.compare import window_failing
+    from vc10.compare.metrics import window_failing
     black = np.zeros((20, 20, 4), np.uint8)
     black[..., 3] = 255
     line = black.copy()
@@ -187,7 +187,7 @@ def test_the_default_per_pixel_threshold_is_24():
 def test_the_rgba8_path_gives_the_general_paths_figures(case):
     # compare() takes a path for two RGBA8 frames that works on the differing pixels alone;
     # its every figure must be the general (whole-frame) path's.
-    from vc10.compare import _compare_general
+    from vc10.compare.metrics import _compare_general
     rng = np.random.default_rng(7)
     a = rng.integers(0, 256, (90, 120, 4), dtype=np.uint8)
     b = a.copy()

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 import vc10
-from vc10.diskcache import AssetCache, default_root, mesa_shader_cache_env
-from vc10.gpu import ResourceCache
+from vc10.core.diskcache import AssetCache, default_root, mesa_shader_cache_env
+from vc10.core.gpu import ResourceCache
 
 
 def _arrays(calls: list[int]):
@@ -78,7 +78,7 @@ def test_the_cached_course_assets_render_the_same_pixels(ctx, tmp_path, exercise
 def test_concurrent_writers_leave_one_valid_entry(tmp_path):
     src = tmp_path / "in.txt"
     src.write_text("x")
-    code = ("import sys, numpy as np; from pathlib import Path; from vc10.diskcache import AssetCache\n"
+    code = ("import sys, numpy as np; from pathlib import Path; from vc10.core.diskcache import AssetCache\n"
             f"c = AssetCache(Path({str(tmp_path / 'cache')!r}))\n"
             f"[c._write(c.path('k', c.key('k', [Path({str(src)!r})], '')), {{'a': np.full((512, 512), 7)}}) for _ in range(20)]\n")
     procs = [subprocess.Popen([sys.executable, "-c", code]) for _ in range(3)]

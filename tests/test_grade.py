@@ -13,12 +13,12 @@ from pathlib import Path
 import pytest
 
 import vc10
-from vc10 import gradescope
-from vc10.grade import Grader, load_rubric
-from vc10.shaders import ShaderSource
-from vc10.submission import SubmissionError, check_zip, load_submission, read_submission
-from vc10.tasks import TEST_NAMES
-from vc10.webgl import check_webgl1
+from vc10.grading import gradescope
+from vc10.grading.grader import Grader, load_rubric
+from vc10.core.shaders import ShaderSource
+from vc10.grading.submission import SubmissionError, check_zip, load_submission, read_submission
+from vc10.grading.tasks import TEST_NAMES
+from vc10.grading.webgl import check_webgl1
 
 from .conftest import looping_javascript
 

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vc10 import gradescope
+from vc10.grading import gradescope
 
 from .conftest import looping_javascript
 
@@ -157,7 +157,7 @@ def _sandboxes(under: Path) -> list[int]:
             fds = [os.readlink(fd) for fd in (proc / "fd").iterdir()]
         except OSError:
             continue
-        if ("vc10.sandbox" in cmd and str(under) in cmd) or any(f.startswith(str(under)) for f in fds):
+        if ("vc10.grading.sandbox" in cmd and str(under) in cmd) or any(f.startswith(str(under)) for f in fds):
             found.append(int(proc.name))
     return found
 
@@ -244,7 +244,7 @@ def test_a_stopped_batch_leaves_results_for_every_started_submission_and_a_rerun
 def test_sixteen_bit_grey_texture_is_not_white(tmp_path):
     from PIL import Image
 
-    from vc10.images import load_rgba
+    from vc10.core.images import load_rgba
     grey = np.full((16, 16), 0x8000, np.uint16)
     Image.fromarray(grey).save(tmp_path / "g16.png")
     assert Image.open(tmp_path / "g16.png").mode.startswith("I;16")

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vc10 import gradescope, jstask
+from vc10.grading import gradescope, jstask
 
 from .conftest import looping_javascript
 

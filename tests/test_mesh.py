@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from vc10.errors import AssetError
-from vc10.mesh import ObjData, angle_between_deg, build_mesh, load_mesh, read_obj
+from vc10.core.mesh import ObjData, angle_between_deg, build_mesh, load_mesh, read_obj
 
 from .conftest import write_obj
 

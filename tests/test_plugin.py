@@ -103,7 +103,7 @@ def test_terminal_summary_names_the_renderer(pytester):
 def test_importing_the_plugin_loads_no_numpy():
     import subprocess
     import sys
-    code = "import sys, vc10.pytest_plugin; print('numpy' in sys.modules, 'moderngl' in sys.modules)"
+    code = "import sys, vc10.compare.pytest_plugin; print('numpy' in sys.modules, 'moderngl' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.split() == ["False", "False"]
 

@@ -7,9 +7,11 @@ import json
 import pytest
 
 import vc10
-from vc10 import presets, references
-from vc10.grade import Grader, load_rubric
-from vc10.submission import read_submission
+from vc10.core import presets
+from vc10.grading import presets as grading_presets
+from vc10.compare import references
+from vc10.grading.grader import Grader, load_rubric
+from vc10.grading.submission import read_submission
 
 from .test_grade import EXPECTED, corpus_path
 
@@ -24,14 +26,14 @@ def test_render_presets():
 
 def test_grade_presets_change_size_and_times():
     r = load_rubric()
-    fast = presets.grade_rubric(r, "fast")
+    fast = grading_presets.grade_rubric(r, "fast")
     assert fast.size == (320, 240) and fast.times == (0.0, 3.0) and fast.weights == r.weights
-    assert presets.grade_rubric(r, None) is r
+    assert grading_presets.grade_rubric(r, None) is r
 
 
 @pytest.mark.parametrize("quality", ["fast"])
 def test_fast_grading_gives_the_default_verdicts(session_ctx, tmp_path, quality):
-    rubric = presets.grade_rubric(load_rubric(), quality)
+    rubric = grading_presets.grade_rubric(load_rubric(), quality)
     g = Grader(session_ctx, vc10.default_scene(), rubric, tmp_path)
     disagreements = []
     for name, e in EXPECTED.items():

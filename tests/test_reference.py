@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 import vc10
-from vc10 import analytic, reference
-from vc10.images import load_cubemap, load_rgba
-from vc10.scene import Camera, Light, asset_path
+from vc10.study import analytic, raycast as reference
+from vc10.core.images import load_cubemap, load_rgba
+from vc10.core.scene import Camera, Light, asset_path
 
 FLAT = np.array([[[200, 100, 50, 255]]], np.uint8)
 UP = np.array([[[128, 128, 255, 255]]], np.uint8)  # (2c - 1) = (0.0039, 0.0039, 1): nearly unperturbed

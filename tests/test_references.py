@@ -8,9 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from vc10 import references
+from vc10.compare import references
 from vc10.cli import main
-from vc10.images import load_rgba
+from vc10.core.images import load_rgba
 
 STORE = references.store_dir()
 
@@ -106,7 +106,7 @@ def _cube_lookup(faces: list[np.ndarray], d: np.ndarray) -> tuple[np.ndarray, np
 
 @pytest.mark.parametrize("name", sorted(references.CASES))
 def test_reference_sky_matches_a_float64_cube_lookup(name):
-    from vc10.images import load_cubemap
+    from vc10.core.images import load_cubemap
 
     case = references.CASES[name]
     ref = load_rgba(STORE / f"{name}.png").astype(np.float64)
@@ -126,15 +126,15 @@ def test_reference_sky_matches_a_float64_cube_lookup(name):
 
 @pytest.mark.parametrize("name", sorted(n for n in references.CASES if n.startswith("default-solution")))
 def test_reference_baubles_match_the_float64_ray_caster(name):
-    # The default scene's baubles are the analytic spheres of vc10.analytic (plus a cap and a ring
+    # The default scene's baubles are the analytic spheres of vc10.study.analytic (plus a cap and a ring
     # each, which the ray caster leaves out): on the spheres' inner pixels (3 px in from their
-    # silhouettes) the shipped solution reference must agree with vc10.reference's float64 render
+    # silhouettes) the shipped solution reference must agree with vc10.study.raycast's float64 render
     # of the course solution's shading. Measured: median 1/255, 92-97 % within 8/255, 98.4-99.5 %
     # within 24/255, mean signed difference under 0.4; a texture flipped in v gives 16-27 %,
     # median 30-79. (A specular exponent of 40 is too small a change here: the probe catches it.)
-    from vc10 import reference
-    from vc10.images import load_cubemap
-    from vc10.resources import asset_path
+    from vc10.study import raycast as reference
+    from vc10.core.images import load_cubemap
+    from vc10.core.resources import asset_path
 
     case = references.CASES[name]
     base, nrm = load_rgba(asset_path("textures/base_color.png")), load_rgba(asset_path("textures/normal.png"))

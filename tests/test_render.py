@@ -9,18 +9,18 @@ import numpy as np
 import pytest
 
 import vc10
-from vc10 import extremes as X
-from vc10.compare import pixel_stats
-from vc10.images import load_cubemap, load_rgba
-from vc10.render import RenderOptions, box_downsample
-from vc10.scene import Camera, Light, asset_path, default_scene, shader_path
+from vc10.study import extremes as X
+from vc10.compare.metrics import pixel_stats
+from vc10.core.images import load_cubemap, load_rgba
+from vc10.core.render import RenderOptions, box_downsample
+from vc10.core.scene import Camera, Light, asset_path, default_scene, shader_path
 
 from .conftest import flat_png, write_obj
 
 # --- texture orientation -------------------------------------------------------------------
 
 def _sample(ctx, sampler, tex, values):
-    """textureCube / texture2D at each value, as RGBA8 (vc10.extremes' level-0 sampling)."""
+    """textureCube / texture2D at each value, as RGBA8 (vc10.study.extremes' level-0 sampling)."""
     fn = X.sample_cube if sampler == "cube" else X.sample_2d
     return np.round(fn(ctx, tex, np.array(values, float)) * 255).astype(np.uint8)
 
@@ -286,7 +286,7 @@ def test_coverage_mask_is_where_baubles_are(renderer):
 
 
 def test_scene_file(tmp_path, renderer):
-    from vc10.scene import load_scene
+    from vc10.core.scene import load_scene
     (tmp_path / "scene.toml").write_text(
         f'name = "mine"\nmesh = "{asset_path("baubles.obj")}"\nshaders = "template"\nskybox = false\n'
         'size = [160, 120]\n[camera]\nfovy_deg = 60.0\n[light]\nposition = [0.0, 0.0, 50.0]\n')

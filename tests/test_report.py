@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from vc10.cli import main
-from vc10.images import load_rgba, save_png
+from vc10.core.images import load_rgba, save_png
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from vc10.errors import ShaderCompileError, ShaderError, ShaderInterfaceError
-from vc10.scene import default_scene, shader_path
-from vc10.shaders import (ShaderSource, check_interface, compile_program, diagnostics,
+from vc10.core.scene import default_scene, shader_path
+from vc10.core.shaders import (ShaderSource, check_interface, compile_program, diagnostics,
                           extract_js_module, load_shader)
 
 

@@ -11,9 +11,9 @@ import re
 import pytest
 
 from vc10.errors import ShaderCompileError
-from vc10.scene import shader_path
-from vc10.shaders import REFERENCE_LINE_BASE, ShaderSource, compile_program, load_shader
-from vc10.tasks import (REF_PREFIX, TASKS, collision_proof, find_regions, format_ranges, markers,
+from vc10.core.scene import shader_path
+from vc10.core.shaders import REFERENCE_LINE_BASE, ShaderSource, compile_program, load_shader
+from vc10.grading.tasks import (REF_PREFIX, TASKS, collision_proof, find_regions, format_ranges, markers,
                         outside_differences, outside_only, splice_into_reference, splice_own_file)
 
 SOLUTION = load_shader(shader_path("solution.frag"))

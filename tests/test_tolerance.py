@@ -13,13 +13,13 @@ import sys
 import numpy as np
 import pytest
 
-from vc10 import references
-from vc10.compare import DEFAULT_TOLERANCE, compare
-from vc10.variants import WRONG
+from vc10.compare import references
+from vc10.compare.metrics import DEFAULT_TOLERANCE, compare
+from vc10.study.variants import WRONG
 
 STORE = references.store_dir()
 WORKER = ("import sys, numpy as np, vc10\n"
-          "from vc10 import references\n"
+          "from vc10.compare import references\n"
           "ctx = vc10.create_context(); r = vc10.Renderer(ctx)\n"
           "frames = {n: references.render_case(r, c) for n, c in references.CASES.items()}\n"
           "frames['_renderer'] = np.array(vc10.context_info(ctx).renderer)\n"

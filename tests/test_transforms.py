@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pyrr
 
-from vc10 import transforms as tf
-from vc10.scene import Camera, Light, frame_matrices
+from vc10.core import transforms as tf
+from vc10.core.scene import Camera, Light, frame_matrices
 
 
 def test_perspective_matches_gl_matrix_formula():

@@ -10,21 +10,21 @@ from __future__ import annotations
 from importlib import import_module
 from typing import TYPE_CHECKING, Any
 
-from .errors import (AssetError, ContextError, GLFailure, InputError, ReferenceMissingError,
-                     SceneError, ShaderCompileError, ShaderError, ShaderInterfaceError, Vc10Error)
+from vc10.errors import (AssetError, ContextError, GLFailure, InputError, ReferenceMissingError,
+                         SceneError, ShaderCompileError, ShaderError, ShaderInterfaceError, Vc10Error)
 
 if TYPE_CHECKING:
-    from .context import ContextInfo, context_info, create_context
-    from .render import RenderOptions, Renderer
-    from .scene import Camera, Light, Scene, course_scene, default_scene, load_scene
+    from vc10.core.context import ContextInfo, context_info, create_context
+    from vc10.core.render import RenderOptions, Renderer
+    from vc10.core.scene import Camera, Light, Scene, course_scene, default_scene, load_scene
 
 __version__ = "0.1.0"
 
 _LAZY = {
-    "ContextInfo": "context", "context_info": "context", "create_context": "context",
-    "RenderOptions": "render", "Renderer": "render",
-    "Camera": "scene", "Light": "scene", "Scene": "scene", "course_scene": "scene",
-    "default_scene": "scene", "load_scene": "scene",
+    "ContextInfo": "core.context", "context_info": "core.context", "create_context": "core.context",
+    "RenderOptions": "core.render", "Renderer": "core.render",
+    "Camera": "core.scene", "Light": "core.scene", "Scene": "core.scene", "course_scene": "core.scene",
+    "default_scene": "core.scene", "load_scene": "core.scene",
 }
 
 

@@ -14,14 +14,14 @@ from typing import Sequence
 
 from typing import TYPE_CHECKING
 
-from . import __version__
-from .errors import GLFailure, InputError, Vc10Error
-from .options import AA_MODES, FORMATS, QUALITIES
-from .resources import SHADER_SETS
-from .tolerance import Tolerance
+from vc10 import __version__
+from vc10.errors import GLFailure, InputError, Vc10Error
+from vc10.core.options import AA_MODES, FORMATS, QUALITIES
+from vc10.core.resources import SHADER_SETS
+from vc10.compare.tolerance import Tolerance
 
 if TYPE_CHECKING:
-    from .scene import Scene
+    from vc10.core.scene import Scene
 
 # Each command imports what it uses: `vc10 grade` (a parent that only starts the sandboxed child)
 # loads neither numpy nor moderngl.
@@ -139,7 +139,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def scene_from_args(args: argparse.Namespace) -> Scene:
-    from .scene import course_scene, default_scene, load_scene
+    from vc10.core.scene import course_scene, default_scene, load_scene
     overrides: dict = {}
     if args.size:
         overrides["size"] = args.size
@@ -166,15 +166,15 @@ def cmd_render(args: argparse.Namespace) -> int:
         return _render_chromium(args)
     import numpy as np
 
-    from .context import create_context
-    from .images import save_npy, save_png
-    from .presets import render_options
-    from .render import RenderOptions, Renderer
+    from vc10.core.context import create_context
+    from vc10.core.images import save_npy, save_png
+    from vc10.core.presets import render_options
+    from vc10.core.render import RenderOptions, Renderer
     scene = scene_from_args(args)
     preset = render_options(args.quality)
     options = RenderOptions(aa=args.aa or preset.aa, format=args.format or preset.format,
                             trilinear=preset.trilinear)
-    from .diskcache import AssetCache, default_root, mesa_shader_cache_env
+    from vc10.core.diskcache import AssetCache, default_root, mesa_shader_cache_env
     root = None if args.no_cache else default_root()
     os.environ.update(mesa_shader_cache_env(root))  # before the context is made
     ctx = create_context()
@@ -203,9 +203,9 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 
 def _render_chromium(args: argparse.Namespace) -> int:
-    from .browser import BrowserRenderer
-    from .images import save_png
-    from .presets import render_options
+    from vc10.browser.chromium import BrowserRenderer
+    from vc10.core.images import save_png
+    from vc10.core.presets import render_options
     scene = scene_from_args(args)
     aa = args.aa or render_options(args.quality).aa
     if (args.format or "rgba8") != "rgba8" or args.coverage:
@@ -219,10 +219,10 @@ def _render_chromium(args: argparse.Namespace) -> int:
 
 
 def cmd_parity(args: argparse.Namespace) -> int:
-    from . import parity
-    from .browser import BrowserRenderer
-    from .context import create_context
-    from .render import Renderer
+    from vc10.study import parity
+    from vc10.browser.chromium import BrowserRenderer
+    from vc10.core.context import create_context
+    from vc10.core.render import Renderer
     scene = scene_from_args(args)
     ctx = create_context()
     try:
@@ -242,13 +242,13 @@ def cmd_parity(args: argparse.Namespace) -> int:
         print(f"vc10 (EGL) against Chromium ({engine})")
         print(parity.text_table(rows))
     if args.markdown:
-        from .atomic import write_atomic
+        from vc10.core.atomic import write_atomic
         write_atomic(args.markdown, parity.markdown_table(rows) + "\n")
     return 0
 
 
 def cmd_info(args: argparse.Namespace) -> int:
-    from .context import context_info, create_context
+    from vc10.core.context import context_info, create_context
     ctx = create_context()
     try:
         print("\n".join(context_info(ctx).lines()))
@@ -265,10 +265,10 @@ def parse_tolerance(text: str) -> Tolerance:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    from .artifacts import clear_artifacts, write_artifacts
-    from .compare import compare
-    from .images import load_frame, load_rgba
-    from .report import ReportCase, write_report
+    from vc10.compare.artifacts import clear_artifacts, write_artifacts
+    from vc10.compare.metrics import compare
+    from vc10.core.images import load_frame, load_rgba
+    from vc10.compare.report import ReportCase, write_report
     expected, obtained = load_frame(args.expected), load_frame(args.obtained)
     mask = None
     if args.mask:
@@ -299,12 +299,12 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 
 def cmd_refs(args: argparse.Namespace) -> int:
-    from .artifacts import clear_artifacts, write_artifacts
-    from .context import context_info, create_context
-    from .presets import render_options
-    from .render import Renderer
-    from .report import ReportCase, write_report
-    from . import references
+    from vc10.compare.artifacts import clear_artifacts, write_artifacts
+    from vc10.core.context import context_info, create_context
+    from vc10.core.presets import render_options
+    from vc10.core.render import Renderer
+    from vc10.compare.report import ReportCase, write_report
+    from vc10.compare import references
 
     if args.refs_command == "list":
         for name, case in references.CASES.items():
@@ -316,7 +316,7 @@ def cmd_refs(args: argparse.Namespace) -> int:
         if args.refs_command == "update":
             override = render_options(args.quality) if args.quality else None
             if args.backend == "chromium":
-                from .browser import BrowserRenderer
+                from vc10.browser.chromium import BrowserRenderer
                 with BrowserRenderer() as browser:
                     written = references.update(renderer, context_info(ctx), args.names, options=override,
                                                 browser=browser)
@@ -352,9 +352,9 @@ def cmd_refs(args: argparse.Namespace) -> int:
 
 
 def cmd_grade(args: argparse.Namespace) -> int:
-    from . import gradescope
-    from .autograde import grade_submission, to_results
-    from .sandbox import Stopped, stop_on_signals, stopped_outcome
+    from vc10.grading import gradescope
+    from vc10.grading.autograde import grade_submission, to_results
+    from vc10.grading.sandbox import Stopped, stop_on_signals, stopped_outcome
     res: dict | None = None
     try:
         with stop_on_signals():  # a stop kills the child and still writes results.json ("stopped")
@@ -375,7 +375,7 @@ def cmd_grade(args: argparse.Namespace) -> int:
 
 
 def cmd_grade_batch(args: argparse.Namespace) -> int:
-    from .autograde import grade_batch
+    from vc10.grading.autograde import grade_batch
     rows, code = grade_batch(args.roots, args.out, args.jobs, args.force, args.assets, args.rubric,
                              quality=args.quality, user=args.user, cache=not args.no_cache, warm=not args.cold)
     print(f"{len(rows)} submissions; summary in {args.out / 'summary.csv'}")

@@ -52,7 +52,7 @@ chroot "$ROOT" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/root bas
   'cd /autograder/source && bash run_autograder'
 chroot "$ROOT" /opt/vc10/bin/python - <<'PY'
 import json
-from vc10 import gradescope
+from vc10.grading import gradescope
 data = json.load(open("/autograder/results/results.json"))
 problems = gradescope.validate(data)
 assert not problems, problems

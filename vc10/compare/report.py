@@ -1,0 +1,98 @@
+"""A self-contained HTML report (images inline as data URIs) of one or more comparisons."""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from vc10.core.atomic import write_atomic
+from vc10.compare.artifacts import _rgba8, diff_image, heat_image
+from vc10.compare.metrics import Comparison
+
+THUMB_WIDTH = 360
+
+
+@dataclass(frozen=True)
+class ReportCase:
+    name: str
+    status: str  # pass, fail, stale, missing
+    detail: str
+    comparison: Comparison | None = None
+    expected: np.ndarray | None = None
+    obtained: np.ndarray | None = None
+
+
+def _data_uri(frame: np.ndarray, width: int = THUMB_WIDTH) -> str:
+    img = Image.fromarray(frame, "RGBA")
+    if img.width > width:
+        img = img.resize((width, max(1, round(img.height * width / img.width))), Image.Resampling.BOX)
+    buf = io.BytesIO()
+    img.save(buf, format="PNG", optimize=True)
+    return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
+
+
+def _images(case: ReportCase) -> str:
+    if case.expected is None or case.obtained is None:
+        return ""
+    items = [("expected", _rgba8(case.expected)), ("obtained", _rgba8(case.obtained))]
+    if case.expected.shape[:2] == case.obtained.shape[:2]:
+        items += [("difference x8", diff_image(case.expected, case.obtained)),
+                  ("heat (worst channel)", heat_image(case.expected, case.obtained))]
+    return "".join(f'<figure><img alt="{html.escape(label)}" src="{_data_uri(img)}">'
+                   f"<figcaption>{html.escape(label)}</figcaption></figure>" for label, img in items)
+
+
+def _metrics(c: Comparison | None) -> str:
+    if c is None or not c.size_ok:
+        return ""
+    rows = [("RMS (0-255)", f"{c.rms:.3f}", f"&le; {c.tolerance.max_rms:g}"),
+            ("failing the window test", f"{100 * c.window_failing:.4f} %", f"&le; {100 * c.tolerance.max_failing:g} %"),
+            (f"over {c.tolerance.threshold:g}/255", f"{100 * c.over_threshold:.3f} %", ""),
+            ("mean shift (RGB)", ", ".join(f"{v:+.3f}" for v in c.mean_shift), f"&le; {c.tolerance.max_mean_shift:g}"),
+            (f"local shift ({c.tolerance.local_window}x{c.tolerance.local_window})", f"{c.local_shift:.2f}",
+             f"&le; {c.tolerance.max_local_shift:g}"),
+            ("max |difference| (RGB)", ", ".join(f"{v:g}" for v in c.max_abs), ""),
+            ("NaN/Inf pixels", str(c.nonfinite), "0")]
+    if c.flip_mean is not None:
+        rows.append(("FLIP mean", f"{c.flip_mean:.4f}", ""))
+    body = "".join(f"<tr><td>{a}</td><td>{b}</td><td>{t}</td></tr>" for a, b, t in rows)
+    return f'<table class="metrics"><tr><th>metric</th><th>value</th><th>allowed</th></tr>{body}</table>'
+
+
+def render_html(cases: list[ReportCase], title: str = "vc10 comparison report") -> str:
+    passed = sum(c.status == "pass" for c in cases)
+    summary = "".join(
+        f'<tr class="{html.escape(c.status)}"><td><a href="#{html.escape(c.name)}">{html.escape(c.name)}</a>'
+        f"</td><td>{html.escape(c.status)}</td><td>{html.escape(c.detail)}</td></tr>" for c in cases)
+    sections = "".join(
+        f'<section id="{html.escape(c.name)}" class="{html.escape(c.status)}"><h2>{html.escape(c.name)} '
+        f"&mdash; {html.escape(c.status)}</h2><p>{html.escape(c.detail)}</p>{_metrics(c.comparison)}"
+        f'<div class="images">{_images(c)}</div></section>' for c in cases)
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title>
+<style>
+body {{ font-family: sans-serif; margin: 1.5em; color: #222; }}
+table {{ border-collapse: collapse; margin: .5em 0; }}
+td, th {{ border: 1px solid #ccc; padding: .25em .6em; text-align: left; }}
+tr.pass td:nth-child(2), section.pass h2 {{ color: #186a1e; }}
+tr.fail td:nth-child(2), tr.stale td:nth-child(2), tr.missing td:nth-child(2),
+section.fail h2, section.stale h2, section.missing h2 {{ color: #b00020; }}
+.images {{ display: flex; flex-wrap: wrap; gap: .6em; }}
+figure {{ margin: 0; }} figcaption {{ font-size: .85em; color: #555; }}
+</style></head><body>
+<h1>{html.escape(title)}</h1>
+<p id="totals">{passed} passed, {len(cases) - passed} failed</p>
+<table id="summary"><tr><th>case</th><th>status</th><th>detail</th></tr>{summary}</table>
+{sections}
+</body></html>
+"""
+
+
+def write_report(path: Path, cases: list[ReportCase], title: str = "vc10 comparison report") -> Path:
+    return write_atomic(path, render_html(cases, title))

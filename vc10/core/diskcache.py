@@ -1,0 +1,151 @@
+"""A content-addressed cache of decoded assets on disk: parsed meshes, decoded textures, mip chains.
+
+Grading starts a fresh child per submission, and the course's assets cost about a second to decode
+each time (the OBJ parse, eight 1024x1024 PNGs, the cube map's mipmaps). Entries are keyed by
+what produced them: vc10's version, the kind and parameters of the entry, and the sha256 of every
+input file's bytes, so an edited input (or a new vc10) never finds a stale entry. Each entry is
+one ``.npz`` written to a temporary name and renamed (atomic: concurrent ``grade-batch``
+children race harmlessly, the last rename wins with identical content) and carries a BLAKE2
+digest of its arrays, checked on every read: a truncated or corrupted entry is rebuilt, never used.
+
+Where: ``$VC10_CACHE_DIR``, else ``$XDG_CACHE_HOME/vc10``, else ``~/.cache/vc10``; the CLI's
+``--no-cache`` (or ``VC10_NO_CACHE=1``) turns it off. Mesa's own shader cache is pointed at
+``<cache>/mesa`` (:func:`mesa_shader_cache_env`), so the reference and known-mistake programs
+compile once across children too.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import zipfile
+from pathlib import Path
+from typing import TYPE_CHECKING, Callable, Sequence
+
+from vc10.core.atomic import write_atomic
+
+if TYPE_CHECKING:  # the parent of `vc10 grade` asks only for default_root: no numpy there
+    import numpy as np
+
+DIGEST_KEY = "__digest__"
+
+
+def default_root() -> Path | None:
+    """The cache folder users expect, or None when caching is turned off."""
+    if os.environ.get("VC10_NO_CACHE") == "1":
+        return None
+    if os.environ.get("VC10_CACHE_DIR"):
+        return Path(os.environ["VC10_CACHE_DIR"])
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "vc10"
+
+
+def mesa_shader_cache_env(root: Path | None) -> dict[str, str]:
+    """Environment for a process about to make a GL context: Mesa's on-disk shader cache in a
+    folder vc10 owns (set before the context is made; Mesa reads it once)."""
+    if root is None:
+        return {}
+    try:
+        (root / "mesa").mkdir(parents=True, exist_ok=True)  # Mesa makes the last folder only
+    except OSError:
+        return {}  # an unwritable cache: Mesa keeps its own default
+    return {"MESA_SHADER_CACHE_DIR": str(root / "mesa"), "MESA_SHADER_CACHE_DISABLE": "false"}
+
+
+def _digest(arrays: dict[str, np.ndarray]) -> np.ndarray:
+    import numpy as np
+    h = hashlib.blake2b(digest_size=32)
+    for name in sorted(arrays):
+        a = np.ascontiguousarray(arrays[name])
+        h.update(name.encode() + str(a.dtype).encode() + str(a.shape).encode())
+        h.update(a.data)
+    return np.frombuffer(h.digest(), np.uint8).copy()
+
+
+class AssetCache:
+    """Arrays built from input files, stored under ``root/assets`` by content."""
+
+    def __init__(self, root: Path) -> None:
+        self.root = Path(root)
+        self._file_digests: dict[tuple[str, int, int], str] = {}
+        self.hits = 0
+        self.misses = 0
+        self.rebuilt = 0  # entries found damaged and built again
+
+    def file_digest(self, path: Path) -> str:
+        """sha256 of a file's bytes (remembered per path, size and mtime within this process)."""
+        st = path.stat()
+        key = (str(path.resolve()), st.st_size, st.st_mtime_ns)
+        if key not in self._file_digests:
+            self._file_digests[key] = hashlib.sha256(path.read_bytes()).hexdigest()
+        return self._file_digests[key]
+
+    def key(self, kind: str, inputs: Sequence[Path], params: str = "") -> str:
+        from vc10 import __version__
+        h = hashlib.sha256(f"vc10 {__version__}\0{kind}\0{params}".encode())
+        for path in inputs:
+            h.update(b"\0" + self.file_digest(path).encode())
+        return h.hexdigest()[:40]
+
+    def path(self, kind: str, key: str) -> Path:
+        return self.root / "assets" / f"{kind}-{key}.npz"
+
+    def get(self, kind: str, inputs: Sequence[Path], params: str) -> dict[str, np.ndarray] | None:
+        """The stored arrays for (kind, inputs, params), or None (missing, damaged, unreadable)."""
+        try:
+            found = self._read(self.path(kind, self.key(kind, inputs, params)))
+        except OSError:
+            found = None  # an input is unreadable: the loader says what is wrong
+        if found is None:
+            self.misses += 1
+        else:
+            self.hits += 1
+        return found
+
+    def put(self, kind: str, inputs: Sequence[Path], params: str, arrays: dict[str, np.ndarray]) -> None:
+        try:
+            path = self.path(kind, self.key(kind, inputs, params))
+        except OSError:
+            return
+        self._write(path, arrays)
+
+    def arrays(self, kind: str, inputs: Sequence[Path], params: str,
+               build: Callable[[], dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+        """The cached arrays for (kind, inputs, params), built and stored on a miss."""
+        found = self.get(kind, inputs, params)
+        if found is not None:
+            return found
+        arrays = build()
+        self.put(kind, inputs, params, arrays)
+        return arrays
+
+    def _read(self, path: Path) -> dict[str, np.ndarray] | None:
+        import numpy as np
+        try:
+            if not path.is_file():
+                return None
+        except OSError:
+            return None  # a cache this account may not read (another user's): a miss, not a failure
+        try:
+            with np.load(path, allow_pickle=False) as npz:
+                arrays = {name: npz[name] for name in npz.files}
+            digest = arrays.pop(DIGEST_KEY)
+            if np.array_equal(digest, _digest(arrays)):
+                return arrays
+        except PermissionError:
+            return None
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
+            pass
+        self.rebuilt += 1
+        try:
+            path.unlink(missing_ok=True)
+        except OSError:
+            pass
+        return None
+
+    def _write(self, path: Path, arrays: dict[str, np.ndarray]) -> None:
+        import numpy as np
+        try:
+            write_atomic(path, lambda fh: np.savez(fh, **arrays, **{DIGEST_KEY: _digest(arrays)}))
+        except OSError:
+            pass  # a read-only or full disk: the cache is an optimisation, never a failure

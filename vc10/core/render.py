@@ -1,0 +1,276 @@
+"""Draw the course's passes, in its order and state, into an offscreen framebuffer.
+
+One frame: clear to opaque black, depth test LEQUAL; baubles (indexed triangles), then the
+skybox strip at depth 1, so it fills only where no bauble is. Multisampled targets are resolved
+with ``copy_framebuffer``; the result is read back once into a preallocated buffer and flipped
+once, so callers get an (H, W, 4) array with the origin at the top left.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Literal
+
+import moderngl
+import numpy as np
+from PIL import Image
+
+from vc10.core import transforms as tf
+from vc10.errors import SceneError
+from vc10.core.options import AA_MODES, FORMATS, Format  # noqa: F401  (vc10.core.render's names stay)
+from vc10.core.diskcache import AssetCache
+from vc10.core.gpu import ResourceCache, active_names, file_key, strip_vertices
+from vc10.core.scene import FrameMatrices, Scene, frame_matrices
+from vc10.core.shaders import ShaderSource, check_interface, load_shader
+from vc10.exercise.model import Exercise, Sampler, Uniform
+
+AAMode = Literal["none", "msaa2", "msaa4", "ssaa2", "ssaa3"]
+
+
+@dataclass(frozen=True)
+class RenderOptions:
+    """How to rasterise: antialiasing, framebuffer format, 2D texture filtering."""
+
+    aa: AAMode = "none"
+    format: Format = "rgba8"
+    trilinear: bool = False  # the course: LINEAR, no mipmaps; True: mipmapped LINEAR_MIPMAP_LINEAR
+
+    def __post_init__(self) -> None:
+        if self.aa not in AA_MODES:
+            raise SceneError(f"antialiasing must be one of {', '.join(AA_MODES)}, not {self.aa!r}")
+        if self.format not in FORMATS:
+            raise SceneError(f"format must be one of {', '.join(FORMATS)}, not {self.format!r}")
+
+
+class _Target:
+    """Framebuffer(s) for one size, sample count and format, plus the readback buffer."""
+
+    def __init__(self, ctx: moderngl.Context, size: tuple[int, int], samples: int, fmt: str) -> None:
+        dtype = "f1" if fmt == "rgba8" else "f4"
+        self.dtype = dtype
+        self.size = size
+        self._objects: list = []
+        color = ctx.renderbuffer(size, 4, samples=samples, dtype=dtype)
+        depth = ctx.depth_renderbuffer(size, samples=samples)
+        self.draw = ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
+        self._objects += [color, depth, self.draw]
+        if samples > 0:
+            resolved = ctx.renderbuffer(size, 4, dtype=dtype)
+            self.read = ctx.framebuffer(color_attachments=[resolved])
+            self._objects += [resolved, self.read]
+        else:
+            self.read = self.draw
+        w, h = size
+        self.buffer = np.empty((h, w, 4), dtype=np.uint8 if fmt == "rgba8" else np.float32)
+
+    def release(self) -> None:
+        for obj in reversed(self._objects):
+            obj.release()
+
+
+class Renderer:
+    """Renders scenes on one context. Programs, assets and targets are cached across frames."""
+
+    def __init__(self, ctx: moderngl.Context, cache: ResourceCache | None = None,
+                 disk: AssetCache | None = None) -> None:
+        self.ctx = ctx
+        self.cache = cache or ResourceCache(ctx, disk)
+        self._owns_cache = cache is None
+        self._sources: dict[tuple, ShaderSource] = {}
+        self.warnings: list[str] = []
+
+    # -- sources -----------------------------------------------------------------------------
+    def _source(self, path: Path | str | None, role: str, exercise: Exercise) -> ShaderSource:
+        """The shader at ``path``, read again only when the file changed (interface checked once)."""
+        if path is None:
+            raise SceneError(f"the scene names no {role} shader")
+        key = (role, file_key(Path(path)), id(exercise))
+        src = self._sources.get(key)
+        if src is None:
+            src = load_shader(path)
+            for w in check_interface(src, role, exercise):
+                if w not in self.warnings:
+                    self.warnings.append(w)
+            self._sources[key] = src
+        return src
+
+    def bauble_program(self, scene: Scene) -> moderngl.Program:
+        return self.cache.program(self._source(scene.vertex_shader, "bauble.vert", scene.exercise),
+                                  self._source(scene.fragment_shader, "bauble.frag", scene.exercise))
+
+    def skybox_program(self, scene: Scene) -> moderngl.Program:
+        return self.cache.program(self._source(scene.skybox_vertex_shader, "skybox.vert", scene.exercise),
+                                  self._source(scene.skybox_fragment_shader, "skybox.frag", scene.exercise))
+
+    # -- frames ------------------------------------------------------------------------------
+    def samples_for(self, aa: str) -> int:
+        """MSAA sample count for ``aa``, clamped to GL_MAX_SAMPLES with a warning."""
+        if not aa.startswith("msaa"):
+            return 0
+        wanted = int(aa[4:])
+        limit = int(self.ctx.max_samples)
+        if wanted > limit:
+            warnings.warn(f"{aa} asks for {wanted} samples; this driver allows {limit}, using {limit}"
+                          + (" (no antialiasing)" if limit < 2 else ""), stacklevel=3)
+            return limit if limit >= 2 else 0
+        return wanted
+
+    def _target(self, size: tuple[int, int], samples: int, fmt: str) -> _Target:
+        key = f"target:{size[0]}x{size[1]}:{samples}:{fmt}"
+        return self.cache.get(key, lambda: _Target(self.ctx, size, samples, fmt), "framebuffer")
+
+    def render(self, scene: Scene, t: float, options: RenderOptions | None = None) -> np.ndarray:
+        """One frame at time ``t`` seconds: (H, W, 4), uint8 or float32, origin top-left."""
+        opts = options or RenderOptions()
+        factor = int(opts.aa[4:]) if opts.aa.startswith("ssaa") else 1
+        w, h = scene.size
+        size = (w * factor, h * factor)
+        # Build (or fetch) everything first: each creation enters the context on its own, and a
+        # `with ctx:` nested inside another leaves no context current on exit (glcontext's EGL
+        # backend), after which GL calls are silently dropped and the readback is stale.
+        target = self._target(size, self.samples_for(opts.aa), opts.format)
+        passes = []
+        if scene.baubles:
+            passes.append(self._prepare_baubles(scene, opts))
+        if scene.skybox:
+            passes.append(self._prepare_skybox(scene))
+        mats = frame_matrices(scene.camera, scene.light, scene.size, t)
+        with self.ctx:
+            self._begin(target, size)
+            for draw in passes:
+                draw(mats)
+            if target.read is not target.draw:
+                self.ctx.copy_framebuffer(target.read, target.draw)
+            target.read.read_into(target.buffer, components=4, dtype=target.dtype)
+        frame = target.buffer[::-1].copy()  # the one flip: GL's bottom row first -> top-left origin
+        if factor > 1:
+            frame = box_downsample(frame, factor)
+        return frame
+
+    def coverage(self, scene: Scene, t: float) -> np.ndarray:
+        """(H, W) bool, origin top-left: pixels a bauble covers (depth < 1) without antialiasing.
+
+        The region mask for comparing only the baubles (or, inverted, only the sky).
+        """
+        target = self._target(scene.size, 0, "rgba8")
+        draw = self._prepare_baubles(scene, RenderOptions())
+        mats = frame_matrices(scene.camera, scene.light, scene.size, t)
+        w, h = scene.size
+        with self.ctx:
+            self._begin(target, scene.size)
+            draw(mats)
+            depth = np.frombuffer(target.draw.read(components=1, attachment=-1, dtype="f4"), np.float32)
+        return depth.reshape(h, w)[::-1] < 1.0
+
+    def _begin(self, target: _Target, size: tuple[int, int]) -> None:
+        """The course's frame state, inside ``ctx`` (both ``render`` and ``coverage``): cleared to
+        opaque black, depth test LEQUAL, no culling, no blending."""
+        ctx = self.ctx
+        target.draw.use()
+        ctx.viewport = (0, 0, *size)
+        target.draw.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
+        ctx.depth_func = "<="
+
+    def _prepare_baubles(self, scene: Scene, opts: RenderOptions) -> Callable[[FrameMatrices], None]:
+        """Fetch what the bauble pass uses (nothing more) and return the draw, run inside ``ctx``."""
+        prog = self.bauble_program(scene)
+        used = active_names(prog)
+        exercise = scene.exercise
+        attributes = {n: a for n, a in exercise.attributes().items() if n in used}
+        mesh = self.cache.mesh(scene.mesh, scene.normals, attributes, scene.tangent_frames)
+        vao = self.cache.mesh_vao(mesh, prog, attributes)
+        bind = self._textures(scene, "bauble", used, opts)
+        write = _uniform_writer(prog, exercise.uniforms("bauble"), exercise.samplers("bauble"), used)
+
+        def draw(mats: FrameMatrices) -> None:
+            write(mats)
+            bind()
+            vao.render(moderngl.TRIANGLES)
+
+        return draw
+
+    def _prepare_skybox(self, scene: Scene) -> Callable[[FrameMatrices], None]:
+        prog = self.skybox_program(scene)
+        used = active_names(prog)
+        exercise = scene.exercise
+        bind = self._textures(scene, "skybox", used, RenderOptions(), always=True)
+        write = _uniform_writer(prog, exercise.uniforms("skybox"), exercise.samplers("skybox"), used)
+        vbo = self.cache.get("skybox:strip", lambda: self.ctx.buffer(strip_vertices().tobytes()), "buffer")
+        (position, attribute), = exercise.interfaces["skybox.vert"].attributes.items()
+        vao = self.cache.get(f"skybox:vao:{id(prog)}",
+                             lambda: self.ctx.vertex_array(prog, [(vbo, attribute.format, position)]), "vao")
+
+        def draw(mats: FrameMatrices) -> None:
+            write(mats)
+            bind()
+            vao.render(moderngl.TRIANGLE_STRIP)
+
+        return draw
+
+    def _textures(self, scene: Scene, pass_: str, used: frozenset[str], opts: RenderOptions,
+                  always: bool = False) -> Callable[[], None]:
+        """Fetch the textures a pass's linked program samples (nothing more) and return the
+        binding, run inside ``ctx``. ``always`` binds a sampler's texture even where the compiler
+        dropped the sampler (the skybox pass: the course binds its cube map regardless)."""
+        bound: list[tuple[int, moderngl.Texture | moderngl.TextureCube]] = []
+        for name, sampler in scene.exercise.samplers(pass_).items():
+            if name not in used and not always:
+                continue
+            if sampler.texture == "cubemap":
+                if scene.cubemap is None:
+                    raise SceneError(f"{scene.fragment_shader}: uses {name} but the scene has no cube map")
+                bound.append((sampler.unit, self.cache.cubemap(scene.cubemap)))
+            else:
+                bound.append((sampler.unit, self.cache.texture2d(getattr(scene, sampler.texture),
+                                                                 mipmaps=opts.trilinear)))
+
+        def bind() -> None:
+            for unit, tex in bound:
+                tex.use(unit)
+
+        return bind
+
+    def release(self) -> None:
+        if self._owns_cache:
+            self.cache.release()
+
+
+def _uniform_writer(prog: moderngl.Program, uniforms: dict[str, Uniform], samplers: dict[str, Sampler],
+                    used: frozenset[str]) -> Callable[[FrameMatrices], None]:
+    """Set, inside ``ctx``, every uniform of the exercise that the linked program uses, computed
+    from the frame as the exercise says (a matrix column-major, as gl-matrix stores it), and
+    every sampler to its texture unit. A uniform with no value is left unset (it reads 0), as
+    the course's framework leaves ``uCameraPos``."""
+    computed = [(prog[n], u.type, u.value) for n, u in uniforms.items() if n in used and u.value is not None]
+    units = [(prog[n], s.unit) for n, s in samplers.items() if n in used]
+
+    def write(frame: FrameMatrices) -> None:
+        for member, typ, value in computed:
+            data = np.asarray(value(frame), dtype=np.float32)  # type: ignore[misc]
+            member.write(tf.to_gl(data) if typ.startswith("mat") else data.tobytes())  # type: ignore[union-attr]
+        for member, unit in units:
+            member.value = unit  # type: ignore[union-attr]
+
+    return write
+
+
+def box_downsample(frame: np.ndarray, factor: int) -> np.ndarray:
+    """Average ``factor`` x ``factor`` blocks (supersampling).
+
+    uint8 goes through Pillow's ``reduce`` one channel at a time (RGBA at once would weight
+    colour by alpha), about 4x faster than numpy's small-axis sums: the exact rounded mean for
+    factor 2, within 1 of it for 3 (Pillow's fixed-point arithmetic), as tested.
+    """
+    h, w, c = frame.shape
+    if frame.dtype == np.uint8:
+        image = Image.fromarray(np.ascontiguousarray(frame), "RGBA")
+        return np.dstack([np.asarray(ch.reduce(factor)) for ch in image.split()])
+    total = np.zeros((h // factor, w // factor, c), np.float64)
+    for dy in range(factor):
+        for dx in range(factor):
+            total += frame[dy::factor, dx::factor]
+    return (total / (factor * factor)).astype(frame.dtype)

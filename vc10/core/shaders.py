@@ -1,0 +1,292 @@
+"""GLSL sources: reading the course's ``.js`` modules or plain files, compiling, and diagnostics.
+
+The course ships each shader as a JavaScript module, ``export default /*glsl*/`...`;``, with no
+``#version`` line (WebGL 1 compiles it as GLSL ES 1.00). vc10 compiles the same text as
+``#version 100`` followed by a ``#line`` directive, so the driver's line numbers are the lines of
+the student's own file (the ``.js`` wrapper's lines count), and turns driver logs into
+``file:line: message`` diagnostics.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from vc10.errors import ShaderCompileError, ShaderError, ShaderInterfaceError
+from vc10.exercise.lighting import LIGHTING
+from vc10.exercise.model import Exercise
+
+if TYPE_CHECKING:  # compiling needs it; reading and splicing sources does not
+    import moderngl
+
+MAX_SHADER_BYTES = 1024 * 1024
+
+REFERENCE_LINE_BASE = 2_000_000
+"""Spliced sources number the reference shader's lines from here (a 1 MiB file has fewer lines),
+the student's with their own numbers."""
+_JS_EXPORT = re.compile(r"export\s+default\s*(?:/\*\s*glsl\s*\*/\s*)?`")
+_VERSION = re.compile(r"\A(?:\s|//[^\n]*\n|/\*.*?\*/)*#\s*version\b", re.S)
+
+
+@dataclass(frozen=True)
+class ShaderSource:
+    """GLSL text and where it came from; ``first_line`` is the file line of its first line."""
+
+    text: str
+    label: str
+    first_line: int = 1
+    strings: tuple[str, ...] = ()  # labels of the parts of a spliced source: (reference, student)
+
+    def locate(self, string_number: int, line: int) -> tuple[str, int]:
+        """Which file and line a driver's (source string, line) is: in a spliced source, lines
+        from REFERENCE_LINE_BASE are the reference's (Mesa ignores #line's source-string number)."""
+        if len(self.strings) > 1:
+            if line >= REFERENCE_LINE_BASE:
+                return self.strings[0], line - REFERENCE_LINE_BASE
+            return self.strings[1], line
+        return self.label, line
+
+    @property
+    def digest(self) -> str:
+        return hashlib.sha256(self.text.encode("utf-8")).hexdigest()
+
+    def glsl_body(self) -> str:
+        """The text with directives that keep its line numbers, but no #version (a file of it
+        compiles to the same program through :meth:`glsl`)."""
+        return f"#line {self.first_line}\n{self.text}" if self.first_line != 1 else self.text
+
+    def glsl(self) -> str:
+        """The text the driver compiles: ``#version 100`` unless the source has its own."""
+        if _VERSION.match(self.text):
+            # A #version must come first: pad with blank lines so the numbering still matches.
+            return "\n" * (self.first_line - 1) + self.text
+        return f"#version 100\n#line {self.first_line}\n{self.text}"
+
+
+def extract_js_module(text: str, label: str) -> tuple[str, int]:
+    """The GLSL inside ``export default `...`;`` and the line its first character is on."""
+    match = _JS_EXPORT.search(text)
+    if match is None:
+        raise ShaderError(f"{label}: no `export default `...`` template literal found; a course "
+                          "shader module looks like: export default /*glsl*/`...`;")
+    start = match.end()
+    chars: list[str] = []
+    i = start
+    while i < len(text):
+        c = text[i]
+        if c == "\\" and i + 1 < len(text):
+            nxt = text[i + 1]
+            chars.append(nxt if nxt in "`\\$" else c + nxt)
+            i += 2
+            continue
+        if c == "`":
+            break
+        if c == "$" and text.startswith("${", i):
+            line = text.count("\n", 0, i) + 1
+            raise ShaderError(f"{label}:{line}: the template literal uses ${{...}}; vc10 reads "
+                              "shaders as data and does not run JavaScript")
+        chars.append(c)
+        i += 1
+    else:
+        raise ShaderError(f"{label}: the template literal that starts on line "
+                          f"{text.count(chr(10), 0, start) + 1} is never closed")
+    rest = re.sub(r"//[^\n]*|/\*.*?\*/", "", text[i + 1:], flags=re.S).strip()
+    if rest not in ("", ";"):
+        line = text.count("\n", 0, i) + 1
+        raise ShaderError(f"{label}:{line}: the shader's template literal ends at a backtick (`) on this line, "
+                          "and the rest of the file is not JavaScript; the browser would not load this module. "
+                          "A backtick inside the GLSL (in a comment, say) must be removed or escaped as \\`")
+    return "".join(chars), text.count("\n", 0, start) + 1
+
+
+def load_shader(path: str | Path) -> ShaderSource:
+    """Read a ``.js`` module or a ``.glsl``/``.vert``/``.frag`` file."""
+    path = Path(path)
+    try:
+        if path.stat().st_size > MAX_SHADER_BYTES:
+            raise ShaderError(f"{path}: larger than {MAX_SHADER_BYTES} bytes; not a shader")
+        raw = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ShaderError(f"{path}: no such shader file") from None
+    except IsADirectoryError:
+        raise ShaderError(f"{path}: is a folder, not a shader file") from None
+    except UnicodeDecodeError as exc:
+        raise ShaderError(f"{path}: not UTF-8 text (byte {exc.start})") from None
+    except OSError as exc:
+        raise ShaderError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    if "\0" in raw:
+        line = raw.count("\n", 0, raw.index("\0")) + 1
+        raise ShaderError(f"{path}:{line}: contains a NUL byte; the driver would stop reading the shader "
+                          "there (and a browser rejects it): remove it")
+    label = str(path)
+    if path.suffix in (".js", ".mjs"):
+        text, first = extract_js_module(raw, label)
+        return ShaderSource(text=text, label=label, first_line=first)
+    return ShaderSource(text=raw, label=label)
+
+
+# --- diagnostics ------------------------------------------------------------------------------
+
+_MESA = re.compile(r"^\s*(\d+):(\d+)\((\d+)\):\s*(.*)$")  # 0:33(12): error: ...
+_NVIDIA = re.compile(r"^\s*(\d+)\((\d+)\)\s*:\s*(.*)$")  # 0(33) : error C1008: ...
+_SECTION = re.compile(r"^(vertex_shader|fragment_shader)\s*$")
+
+
+def diagnostics(log: str, sources: dict[str, ShaderSource]) -> list[str]:
+    """Turn a moderngl/driver log into ``file:line: message`` lines.
+
+    ``sources`` maps moderngl's section names (``vertex_shader``, ``fragment_shader``) to the
+    source compiled there; lines outside any section are attributed to the only source, if one.
+    """
+    out: list[str] = []
+    current = next(iter(sources.values())) if len(sources) == 1 else None
+    for line in log.splitlines():
+        section = _SECTION.match(line.strip())
+        if section:
+            current = sources.get(section.group(1), current)
+            continue
+        m = _MESA.match(line)
+        n = _NVIDIA.match(line) if m is None else None
+        if m is None and n is None:
+            continue
+        string, lineno, message = ((int(m.group(1)), int(m.group(2)), m.group(4)) if m else  # type: ignore[union-attr]
+                                   (int(n.group(1)), int(n.group(2)), n.group(3)))  # type: ignore[union-attr]
+        label, lineno = current.locate(string, lineno) if current else ("shader", lineno)
+        out.append(f"{label}:{lineno}: {message.strip()}")
+    return out
+
+
+_INCLUDE_DIRECTIVE = re.compile(r"^[ \t]*#[ \t]*include\b", re.M)
+
+
+def _reject_include(source: ShaderSource) -> None:
+    """``#include`` is no GLSL ES 1.00 directive (a browser rejects it); say so at its line
+    rather than let moderngl's own include resolver fail on it."""
+    for m in _INCLUDE_DIRECTIVE.finditer(blank_comments(source.text)):
+        label, line = source.locate(0, source.first_line + source.text.count("\n", 0, m.start()))
+        diag = f"{label}:{line}: error: #include is not part of GLSL ES 1.00 (WebGL 1 rejects it)"
+        raise ShaderCompileError(f"{label}: GLSL compile failed\n{diag}", diagnostics=[diag])
+
+
+def _hide_include(text: str) -> str:
+    """moderngl replaces every ``#include "name"`` it sees, even in a comment, and raises for an
+    unknown name; in the comments that are all that is left, a space keeps it from matching."""
+    return re.sub(r"#([ \t]*)include", r"# \1include", text)
+
+
+MAX_LINE_CHARS = 100_000
+MAX_MACRO_TOKENS = 1_000_000
+_DEFINE = re.compile(r"^[ \t]*#[ \t]*define[ \t]+(\w+)(\([^)]*\))?(.*)$", re.M)
+_WORD = re.compile(r"[A-Za-z_]\w*|\S")
+
+
+def hazards(source: ShaderSource) -> list[str]:
+    """``file:line`` diagnostics for input that crashes shader compilers (Mesa's among them, by
+    SIGSEGV) and that a browser's compiler rejects too: a huge line, a macro that expands to a
+    huge number of tokens."""
+    out = []
+    for i, line in enumerate(source.text.split("\n")):
+        if len(line) > MAX_LINE_CHARS:
+            label, n = source.locate(0, source.first_line + i)
+            out.append(f"{label}:{n}: error: this line is {len(line):,} characters long (vc10 accepts "
+                       f"{MAX_LINE_CHARS:,}); a browser's shader compiler rejects an expression this large too")
+            break
+    code = blank_comments(source.text)
+    bodies = {m.group(1): (_WORD.findall(m.group(3)), m.start()) for m in _DEFINE.finditer(code)}
+    sizes: dict[str, float] = {}
+
+    def size(name: str, depth: int = 0) -> float:
+        if name in sizes:
+            return sizes[name]
+        sizes[name] = 1.0  # a macro that names itself is not expanded again
+        total = sum(size(t, depth + 1) if t in bodies and depth < 64 else 1.0 for t in bodies[name][0])
+        sizes[name] = max(1.0, total)
+        return sizes[name]
+
+    for name, (_, at) in bodies.items():
+        if size(name) > MAX_MACRO_TOKENS:
+            label, n = source.locate(0, source.first_line + code.count("\n", 0, at))
+            out.append(f"{label}:{n}: error: the macro `{name}` expands to about {size(name):.3g} tokens; "
+                       "a browser's shader compiler rejects such an expansion too")
+            break
+    return out
+
+
+def compile_program(ctx: moderngl.Context, vertex: ShaderSource,
+                    fragment: ShaderSource) -> moderngl.Program:
+    """Compile and link; a failure raises :class:`ShaderCompileError` with file:line diagnostics."""
+    import moderngl
+    for source in (vertex, fragment):
+        _reject_include(source)
+        found = hazards(source)
+        if found:
+            raise ShaderCompileError(f"{found[0].split(':', 1)[0]}: GLSL compile refused\n" + "\n".join(found),
+                                     diagnostics=found)
+    with ctx:
+        try:
+            return ctx.program(vertex_shader=_hide_include(vertex.glsl()), fragment_shader=_hide_include(fragment.glsl()))
+        except moderngl.Error as exc:
+            log = str(exc)
+    stage = "link" if "Linker" in log else "compile"
+    diags = diagnostics(log, {"vertex_shader": vertex, "fragment_shader": fragment})
+    where = f"{vertex.label} + {fragment.label}" if stage == "link" else (
+        diags[0].split(":", 1)[0] if diags else f"{vertex.label} or {fragment.label}")
+    detail = "\n".join(diags) if diags else log.strip()
+    raise ShaderCompileError(f"{where}: GLSL {stage} failed\n{detail}", diagnostics=diags, log=log)
+
+
+# --- the exercise's interface -----------------------------------------------------------------
+
+_COMMENTS = re.compile(r"//[^\n]*|/\*.*?(?:\*/|\Z)", re.S)
+
+
+def blank_comments(text: str) -> str:
+    """``text`` with every comment turned into spaces (newlines kept): same offsets, same lines."""
+    return _COMMENTS.sub(lambda m: re.sub(r"[^\n]", " ", m.group(0)), text)
+_DECL = re.compile(r"\b(attribute|uniform|varying)\s+(?:(?:highp|mediump|lowp)\s+)?(\w+)\s+"
+                   r"([\w\s,\[\]]+?);")
+
+def declarations(source: ShaderSource) -> dict[str, tuple[str, str]]:
+    """``name -> (qualifier, type)`` for every attribute, uniform and varying declared."""
+    text = blank_comments(source.text)
+    found: dict[str, tuple[str, str]] = {}
+    for qualifier, typ, names in _DECL.findall(text):
+        for name in names.split(","):
+            name = name.split("[")[0].strip()
+            if name:
+                found[name] = (qualifier, typ)
+    return found
+
+
+def check_interface(source: ShaderSource, role: str, exercise: Exercise = LIGHTING) -> list[str]:
+    """Raise :class:`ShaderInterfaceError` for a missing or mistyped contract name of ``role``
+    (``bauble.vert``, ``bauble.frag``, ``skybox.vert``, ``skybox.frag``) in ``exercise``.
+
+    Returns warnings: uniforms that the exercise's framework never sets (they read as zero).
+    """
+    contract = exercise.interfaces[role]
+    expected = contract.declared()
+    declared = declarations(source)
+    problems: list[str] = []
+    for qualifier, names in expected.items():
+        for name, typ in names.items():
+            if name not in declared:
+                if name in contract.required:
+                    problems.append(f"missing `{qualifier} {typ} {name};`")
+                continue
+            got_q, got_t = declared[name]
+            if (got_q, got_t) != (qualifier, typ):
+                problems.append(f"`{name}` is declared `{got_q} {got_t}`, the exercise "
+                                f"has `{qualifier} {typ}`")
+    if problems:
+        raise ShaderInterfaceError(f"{source.label}: does not match the exercise's {role} "
+                                   "interface: " + "; ".join(problems))
+    # Uniforms belong to the program: what the framework sets for the other stage counts too.
+    stage_pass = role.split(".")[0]
+    known = {n for names in expected.values() for n in names} | contract.also_set
+    known |= {n for n, u in exercise.uniforms(stage_pass).items() if u.value is not None} | set(exercise.samplers(stage_pass))
+    return [f"{source.label}: uniform `{name}` is not set by the exercise's framework (it reads 0)"
+            for name, (q, _) in declared.items() if q == "uniform" and name not in known]

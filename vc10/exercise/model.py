@@ -1,0 +1,203 @@
+"""What an exercise is, as plain frozen data: no GL, no numpy, no file reading.
+
+An :class:`Exercise` says everything the renderer and the grader need to know about one week of
+the course: the shader interface of each program (attributes and where their data comes from,
+uniforms and how each is computed, samplers and the texture they are bound to, varyings), the
+shaders vc10 ships for it, the folder layout of its assets and of a student's hand-in, its tasks
+(labels, markers, the one name that crosses each region's border, how each is graded), the
+JavaScript task, and the known mistakes with the hint each one earns. ``vc10.exercise.lighting``
+is the course's lighting-and-shading exercise; a test defines a second one from these classes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Literal
+
+UniformValue = Callable[[Any], Any]
+"""``frame -> value``: ``frame`` is a :class:`vc10.core.scene.FrameMatrices` (its matrices, the
+light and the time ``t``); a matrix is returned as a 4x4 array (uploaded column-major), a vector or
+float as numbers."""
+
+
+@dataclass(frozen=True)
+class Uniform:
+    """A uniform the framework sets every frame; ``value=None``: declared, but left unset (it reads 0)."""
+
+    type: str
+    value: UniformValue | None = None
+
+
+@dataclass(frozen=True)
+class Sampler:
+    """A sampler, the texture unit the framework binds, and which of the scene's textures it is."""
+
+    type: Literal["sampler2D", "samplerCube"]
+    unit: int
+    texture: Literal["base_color", "normal_map", "cubemap"]
+
+
+@dataclass(frozen=True)
+class Attribute:
+    """A vertex attribute and the array of :class:`vc10.core.mesh.MeshData` that feeds it."""
+
+    type: str
+    source: str  # MeshData field: positions, colors, normals, tangents, bitangents, uvs
+    format: str  # moderngl buffer format
+
+
+@dataclass(frozen=True)
+class Interface:
+    """One shader's contract: names and types, and which of them a shader must declare.
+
+    ``also_set`` are uniforms the framework sets although they are not part of the interface
+    table (a shader may declare them without a warning)."""
+
+    attributes: dict[str, Attribute] = field(default_factory=dict)
+    uniforms: dict[str, Uniform] = field(default_factory=dict)
+    samplers: dict[str, Sampler] = field(default_factory=dict)
+    varyings: dict[str, str] = field(default_factory=dict)
+    required: frozenset[str] = frozenset()
+    also_set: frozenset[str] = frozenset()
+
+    def declared(self) -> dict[str, dict[str, str]]:
+        """``qualifier -> {name: type}``, as a shader declares them."""
+        out: dict[str, dict[str, str]] = {}
+        if self.attributes:
+            out["attribute"] = {n: a.type for n, a in self.attributes.items()}
+        uniforms = {n: u.type for n, u in self.uniforms.items()} | {n: s.type for n, s in self.samplers.items()}
+        if uniforms:
+            out["uniform"] = uniforms
+        if self.varyings:
+            out["varying"] = dict(self.varyings)
+        return out
+
+
+@dataclass(frozen=True)
+class ShaderSet:
+    """Shaders vc10 ships (file names under ``shaders/``) and the vertex-normal rule that goes with them."""
+
+    vertex: str
+    fragment: str
+    normals: Literal["solution", "template", "robust"] = "solution"
+
+
+@dataclass(frozen=True)
+class Fallback:
+    """Where a task's region sits in the template when its markers are damaged.
+
+    A ``function`` region is the definition of ``Task.defines`` before ``main``. A ``variable``
+    region lies inside ``main``, after the last statement matching ``after`` and before the first
+    matching ``before`` (regular expressions over the code, comments blanked), and must declare
+    ``Task.defines``. Two tasks with the same bounds share the slot: the first ends with its last
+    use of its name before the second's declaration."""
+
+    after: str = ""
+    before: str = ""
+    after_required: bool = False  # without a statement matching ``after`` the region is not found
+                                  # (otherwise it starts at the top of main)
+
+
+@dataclass(frozen=True)
+class Task:
+    """One task of the fragment shader, as the course's template lays it out."""
+
+    number: int
+    name: str  # the test's name in results.json
+    label: str  # the course's marker label (TASK 2b)
+    defines: str  # the one name that crosses the region's border
+    kind: Literal["function", "variable"]
+    check: Literal["probe", "render"] = "render"  # function-level test, or renders against the solution's
+    topic: str = ""  # "Your {topic} matches the course solution"
+    tag: str = ""  # results.json tag
+    coded_texture: bool = False  # also graded with a texture coded by (u, v)
+    later_only_hint: str = ""  # the summary when it is right at t = 0 only
+    fallback: Fallback | None = None
+
+
+@dataclass(frozen=True)
+class JSTask:
+    """A task in the exercise's JavaScript, run in V8 (``vc10.grading.jstask`` is its harness)."""
+
+    name: str
+    number: int  # the task it is half of
+    label: str  # the marker label in the JavaScript file
+    tag: str
+    main_files: tuple[str, ...]  # the exercise's main JavaScript file, by the names it goes by
+    after: str  # the test comes after this one in results.json
+
+
+@dataclass(frozen=True)
+class Mistake:
+    """A typical wrong answer: the region that produces it and what to tell the student."""
+
+    task: int
+    name: str
+    body: str
+    hint: str
+
+
+@dataclass(frozen=True)
+class Layout:
+    """File names: the course's asset folder, and a student's hand-in."""
+
+    mesh: str
+    base_color: str
+    normal_map: str
+    cubemap: str
+    fragment_shader: str  # inside a submission folder
+
+
+@dataclass(frozen=True)
+class Exercise:
+    """One week of the course, as data (see the module docstring)."""
+
+    name: str
+    interfaces: dict[str, Interface]  # role -> contract: bauble.vert, bauble.frag, skybox.vert, skybox.frag
+    shader_sets: dict[str, ShaderSet]  # "solution", "template", ...
+    skybox: tuple[str, str]  # the skybox pass's vertex and fragment shader files
+    tasks: tuple[Task, ...]
+    rubric: Path  # the default rubric (TOML): weights, times, tolerances
+    layout: Layout | None = None
+    javascript: JSTask | None = None
+    mistakes: tuple[Mistake, ...] = ()
+    shader_dirs: tuple[Path, ...] = ()  # where shader_sets' files live, before vc10's own shaders/
+
+    def task(self, number: int) -> Task:
+        for t in self.tasks:
+            if t.number == number:
+                return t
+        raise KeyError(f"{self.name} has no task {number}")
+
+    @property
+    def test_names(self) -> tuple[str, ...]:
+        """Every test of results.json, in the order a student reads them."""
+        names = [t.name for t in self.tasks]
+        if self.javascript is not None:
+            names.insert(names.index(self.javascript.after) + 1, self.javascript.name)
+        return tuple(names)
+
+    @property
+    def test_tags(self) -> dict[str, str]:
+        tags = {t.name: t.tag or f"task{t.number}" for t in self.tasks}
+        if self.javascript is not None:
+            tags[self.javascript.name] = self.javascript.tag
+        return tags
+
+    def attributes(self) -> dict[str, Attribute]:
+        """Every vertex attribute of the mesh pass."""
+        return dict(self.interfaces["bauble.vert"].attributes)
+
+    def uniforms(self, pass_: str) -> dict[str, Uniform]:
+        """The uniforms of a pass (``bauble`` or ``skybox``: vertex and fragment shader together)."""
+        out: dict[str, Uniform] = {}
+        for stage in ("vert", "frag"):
+            out.update(self.interfaces[f"{pass_}.{stage}"].uniforms)
+        return out
+
+    def samplers(self, pass_: str) -> dict[str, Sampler]:
+        out: dict[str, Sampler] = {}
+        for stage in ("vert", "frag"):
+            out.update(self.interfaces[f"{pass_}.{stage}"].samplers)
+        return out

@@ -1,0 +1,296 @@
+"""``vc10 grade`` and ``vc10 grade-batch``: sandboxed grading, results.json, report, batches.
+
+Whatever happens (bad input, a timeout, a crash, a GL failure), a valid Gradescope results.json
+is written, atomically; the exit code says what happened: 0 graded (whatever the score), 2 bad
+input, 3 infrastructure failure.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import shutil
+import sys
+import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from pathlib import Path, PurePosixPath
+from typing import Any
+
+from vc10.core.atomic import write_atomic
+from vc10.grading import gradescope
+from vc10.core.diskcache import default_root
+from vc10.grading.rubric import load_rubric
+from vc10.grading.sandbox import Children, Forker, Stopped, run_child, stop_on_signals, stopped_outcome
+from vc10.grading.submission import SubmissionError
+from vc10.exercise.lighting import LIGHTING
+
+
+def _task_output(task: dict[str, Any]) -> str:
+    """A plain sentence first, then what the student can act on, then how it was graded and
+    the figures for the instructor."""
+    lines = ([task["summary"]] if task.get("summary") else []) + list(task["output"])
+    if task.get("region"):
+        lines.append(f"Region: {task['region']}.")
+    if task.get("method"):
+        lines.append(f"Graded by: {task['method']}.")
+    lines += [f"Details: {d}" for d in task.get("details", [])]
+    return "\n".join(lines)
+
+
+EXIT_CODES = {"graded": 0, "timeout": 0, "crash": 0, "memory": 0, "input": 2, "infrastructure": 3, "error": 3}
+"""A stop by signal exits 128 + the signal's number (130 for Ctrl-C, 143 for SIGTERM)."""
+
+
+def _extra(outcome: dict[str, Any], tests: dict[str, Any] | None = None) -> dict[str, Any]:
+    from vc10 import __version__
+    extra = {"vc10_version": __version__, "status": outcome.get("status", "?"),
+             "renderer": outcome.get("renderer"), "gl_version": outcome.get("gl_version")}
+    if tests:
+        extra["tests"] = tests
+    return {k: v for k, v in extra.items() if v is not None}
+
+
+def to_results(outcome: dict[str, Any], rubric_weights: dict[str, float], elapsed: float,
+               webgl_policy: str = "warn", visibility: dict[str, str] | None = None) -> tuple[dict, int]:
+    """Gradescope results and the exit code for a child's outcome."""
+    status = str(outcome.get("status"))
+    vis = visibility or {}
+    if status == "graded":
+        rejected = webgl_policy == "fail" and bool(outcome.get("webgl", {}).get("findings"))
+        tests = []
+        for t in outcome["tasks"]:
+            passed = t["passed"] and not rejected
+            text = _task_output(t) + ("\nNot credited: the rubric fails shaders a browser's WebGL 1 would "
+                                      "reject (see the findings above)." if rejected and t["passed"] else "")
+            entry = gradescope.test_entry(t["name"], t["max_score"] if passed else 0.0, t["max_score"],
+                                          passed, text, tags=[t["tag"]], visibility=vis.get(t["name"], "visible"))
+            entry["extra_data"] = {k: t.get(k) for k in ("region", "method", "details")}
+            tests.append(entry)
+        out = [f"Graded {outcome['source']}" + (f" and {outcome['javascript']}." if outcome.get("javascript") else ".")]
+        if outcome.get("compile_errors"):
+            out.append("Your shader does not compile:")
+            out += [f"  {d}" for d in outcome["compile_errors"]]
+        out += outcome.get("notes", [])
+        web = outcome.get("webgl", {})
+        if web.get("findings"):
+            out.append("A browser (WebGL 1) would reject or treat differently:")
+            out += [f"  {f}" for f in web["findings"]]
+        if web.get("checks"):
+            out.append("WebGL checks run: " + "; ".join(web["checks"]))
+        res = gradescope.results(tests, "\n".join(out), elapsed, visibility=vis.get("overall", "visible"))
+        res["extra_data"] = _extra(outcome, {t["name"]: t.get("details", []) for t in outcome["tasks"]})
+        return res, 0
+    message = outcome.get("message", "grading failed")
+    tests = [gradescope.test_entry(name, 0.0, rubric_weights.get(name, 0.0), False, f"Not graded: {message}",
+                                   tags=[LIGHTING.test_tags[name]], visibility=vis.get(name, "visible")) for name in LIGHTING.test_names]
+    res = gradescope.results(tests, f"Not graded: {message}", elapsed, visibility=vis.get("overall", "visible"))
+    res["extra_data"] = _extra(outcome)
+    if status == "stopped":
+        return res, 128 + int(outcome.get("signal", 15))
+    return res, EXIT_CODES.get(status, 3)
+
+
+def _check_out(out: Path) -> str | None:
+    """Why results.json cannot be written at ``out`` (None when it can)."""
+    if out.is_dir():
+        return f"{out}: is a folder; --out names the results.json file to write"
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        return f"{out}: cannot be written (its folder cannot be made: {exc.strerror or exc})"
+    if not os.access(out.parent, os.W_OK | os.X_OK) or (out.exists() and not os.access(out, os.W_OK)):
+        return f"{out}: cannot be written (permission denied)"
+    return None
+
+
+def grade_submission(submission: Path, out: Path, report: Path | None = None, assets: Path | None = None,
+                     rubric_path: Path | None = None, work: Path | None = None,
+                     quality: str | None = None, children: Children | None = None,
+                     user: str | None = None, cache: bool = True, forker: Forker | None = None) -> tuple[int, dict]:
+    """Grade one submission in a sandboxed child and write its results.json, whatever happens.
+
+    A stop (SIGTERM, SIGINT, SIGHUP, or ``children.stop``) kills the child and writes a
+    results.json saying "stopped"; a later run grades it again."""
+    start = time.monotonic()
+    problem = _check_out(Path(out))
+    if problem:
+        raise SubmissionError(problem)
+    try:
+        rubric = load_rubric(rubric_path)
+    except Exception as exc:  # a broken rubric is bad input, and still gets a results.json
+        res, _ = to_results({"status": "input", "message": str(exc)}, {}, 0.0)
+        gradescope.write_json_atomic(out, res)
+        return 2, res
+    own = work is None
+    work = Path(tempfile.mkdtemp(prefix="vc10-grade-")) if work is None else work
+    try:
+        root = default_root() if cache else None
+        request = {"submission": str(Path(submission).resolve()), "assets": str(assets.resolve()) if assets else None,
+                   "rubric": str(rubric_path.resolve()) if rubric_path else None, "quality": quality,
+                   "cache": str(root) if root else None}
+        try:
+            outcome = run_child(request, work, rubric.timeout_s, rubric.memory_mb, children, user, forker)
+        except Stopped as stop:
+            outcome = {**stopped_outcome(stop.signum, time.monotonic() - start), "signal": stop.signum}
+        if outcome.get("status") == "stopped" and "signal" not in outcome and children and children.stopped:
+            outcome["signal"] = children.stopped
+        res, code = to_results(outcome, rubric.weights, time.monotonic() - start, rubric.webgl, rubric.visibility)
+        problems = gradescope.validate(res)
+        assert not problems, problems
+        gradescope.write_json_atomic(out, res)
+        if report and outcome.get("status") != "stopped":
+            from vc10.core.images import load_rgba
+            from vc10.compare.report import ReportCase, write_report
+            cases = []
+            for t in outcome.get("tasks", []):
+                evidence = t.get("evidence") or [None]
+                for ev in evidence:
+                    exp = load_rgba(ev["expected"]) if ev else None
+                    got = load_rgba(ev["obtained"]) if ev else None
+                    name = ev["label"] if ev else t["name"]
+                    cases.append(ReportCase(name, "pass" if t["passed"] else "fail", _task_output(t), None, exp, got))
+            if not cases:
+                cases = [ReportCase("submission", "fail", res["output"])]
+            write_report(report, cases, title=f"vc10 grade: {Path(submission).name} ({res['score']:g} points)")
+        return code, res
+    finally:
+        if own:
+            shutil.rmtree(work, ignore_errors=True)
+
+
+SUBMISSION_SUFFIXES = (".js", ".mjs", ".glsl", ".frag", ".zip")
+
+
+def submission_name(path: Path) -> str:
+    return path.stem if path.is_file() else path.name
+
+
+def _names(subs: list[Path]) -> dict[Path, str]:
+    """One results folder per submission: ``alice.js`` and ``alice.zip`` keep their suffixes."""
+    stems: dict[str, int] = {}
+    for s in subs:
+        stems[submission_name(s)] = stems.get(submission_name(s), 0) + 1
+    return {s: submission_name(s) if stems[submission_name(s)] == 1 else s.name for s in subs}
+
+
+class Progress:
+    """A progress line with an ETA on a terminal; on a pipe or a file, one plain line per
+    submission (no carriage returns in logs)."""
+
+    def __init__(self, stream: Any, total: int) -> None:
+        self.stream, self.total, self.done = stream, total, 0
+        self.tty = bool(getattr(stream, "isatty", lambda: False)())
+        self.start = time.monotonic()
+
+    def step(self, row: dict) -> None:
+        self.done += 1
+        if self.stream is None:
+            return
+        if not self.tty:
+            print(f"{self.done}/{self.total} {row['submission']}: {row['score']:g} (exit {row['exit']})",
+                  file=self.stream, flush=True)
+            return
+        elapsed = time.monotonic() - self.start
+        eta = elapsed / self.done * (self.total - self.done)
+        width = 30
+        filled = int(width * self.done / max(1, self.total))
+        print(f"\r[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} ETA {eta:4.0f} s "
+              f"{row['submission'][:30]:<30}", end="", file=self.stream, flush=True)
+
+    def close(self) -> None:
+        if self.tty and self.done:
+            print(file=self.stream)
+
+
+def _already_graded(path: Path) -> dict | None:
+    """A results.json worth keeping: valid, and not one that says grading was stopped."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None  # missing, or truncated by a stopped run: grade again
+    if not isinstance(data, dict) or gradescope.validate(data):
+        return None
+    return None if data.get("extra_data", {}).get("status") == "stopped" else data
+
+
+def grade_batch(roots: list[Path], out_dir: Path, jobs: int = 2, force: bool = False,
+                assets: Path | None = None, rubric_path: Path | None = None, progress: Any = sys.stderr,
+                quality: str | None = None, user: str | None = None, cache: bool = True,
+                warm: bool = True) -> tuple[list[dict], int]:
+    """Grade every submission under ``roots`` (each a submission, or a folder of them).
+
+    Returns the summary rows and the exit code: 0 when every submission was graded (whatever
+    its score), 2 when a root does not exist, 3 when one could not be graded for an
+    infrastructure reason, 128 + the signal when stopped (SIGTERM, SIGINT, SIGHUP: the queue
+    is cancelled, running children are killed, and their results.json say "stopped")."""
+    missing = [r for r in roots if not r.exists()]
+    if missing:
+        raise SubmissionError(f"{missing[0]}: no such file or folder")
+    subs: list[Path] = []
+    for root in roots:
+        shader = PurePosixPath(LIGHTING.layout.fragment_shader if LIGHTING.layout else "fragmentShader.js")
+        if root.is_dir() and not (root / shader.parts[0]).is_dir() and not (root / shader.name).is_file():
+            subs += sorted(p for p in root.iterdir() if not p.name.startswith(".") and not p.is_symlink()
+                           and (p.is_dir() or p.suffix.lower() in SUBMISSION_SUFFIXES))
+        else:
+            subs.append(root)
+    names = _names(subs)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rows: list[dict] = []
+    todo = []
+    for s in subs:
+        data = None if force else _already_graded(out_dir / names[s] / "results.json")
+        if data is not None:
+            rows.append({"submission": names[s], "score": data["score"], "exit": "skipped (already graded)"})
+        else:
+            todo.append(s)
+    children = Children()
+    forker = None
+    if warm and len(todo) > 1:
+        try:
+            forker = Forker()
+        except OSError as exc:  # e.g. a TMPDIR too long for the fork server's socket: run cold
+            if progress is not None:
+                print(f"vc10: no warm children ({exc}); starting an interpreter per submission", file=progress)
+    bar = Progress(progress, len(todo))
+
+    def one(s: Path) -> dict:
+        name = names[s]
+        if children.stopped is not None:
+            return {"submission": name, "score": 0.0, "exit": "not started (stopped)"}
+        try:
+            code, res = grade_submission(s, out_dir / name / "results.json", out_dir / name / "report.html",
+                                         assets, rubric_path, quality=quality, children=children, user=user, cache=cache,
+                                         forker=forker)
+        except Exception as exc:  # one broken submission never stops the batch
+            res, code = to_results({"status": "infrastructure", "message": f"{type(exc).__name__}: {exc}"}, {}, 0.0)
+            gradescope.write_json_atomic(out_dir / name / "results.json", res)
+        return {"submission": name, "score": res["score"], "exit": code}
+
+    pool = ThreadPoolExecutor(max_workers=max(1, jobs))  # each job is its own child process
+    try:
+        with stop_on_signals():
+            futures = [pool.submit(one, s) for s in todo]
+            for fut in as_completed(futures):
+                rows.append(fut.result())
+                bar.step(rows[-1])
+    except Stopped as stop:
+        children.stop(stop.signum)
+        pool.shutdown(wait=True, cancel_futures=True)
+        rows += [f.result() for f in futures if f.done() and not f.cancelled() and f.result() not in rows]
+    finally:
+        pool.shutdown(wait=True)
+        bar.close()
+    rows.sort(key=lambda r: r["submission"])
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=["submission", "score", "exit"])
+    w.writeheader()
+    w.writerows(rows)
+    write_atomic(out_dir / "summary.csv", buf.getvalue())
+    gradescope.write_json_atomic(out_dir / "summary.json", {"submissions": rows})
+    if children.stopped is not None:
+        return rows, 128 + children.stopped
+    return rows, 3 if any(r["exit"] == 3 for r in rows) else 0

@@ -1,0 +1,604 @@
+"""Grading: per-task verdicts for a student's submission, independent of the other tasks.
+
+- Regions are found by the course's markers, or by what they define (``vc10.grading.tasks``); the
+  output says which way each was found.
+- The exercise (``vc10.exercise``, the scene's) names the tasks, their markers, how each is
+  graded and the known mistakes; nothing here spells a name of its own.
+- Task 1 (Phong) is a **function-level** test: the student's ``computeDiffuseSpecIntens`` is run
+  over a grid of inputs (``vc10.grading.probe``) and compared with float64 numpy for every accepted
+  variant; if it cannot be isolated (signature changed), a render decides.
+- Tasks 2-4 are graded by rendering **the student's own file** with the other tasks' regions
+  replaced by the course solution's, at several times (back-lit, skybox turned, front-lit),
+  against the solution's render; task 2 also with a **substituted** coded texture (u, v as red
+  and green), so a flip shows even on symmetric art. Fallbacks, said in the output: the
+  student's region inside the course's template structure, then the whole shader.
+- Code outside the regions is checked on its own: the student's file with all four regions the
+  solution's must draw the solution's picture; where it does not, every task loses its credit
+  and the lines that differ from the template are named.
+- Task 3's JavaScript half (the tangent frame) runs sandboxed in V8 (``vc10.grading.jstask``).
+- A failing task is matched against known mistakes (the exercise's ``mistakes``) to name a likely cause.
+
+Everything here runs inside the sandboxed child (``vc10.grading.sandbox``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import moderngl
+import numpy as np
+
+from vc10.grading import jstask, probe
+from vc10.compare.metrics import Comparison, compare
+from vc10.core.diskcache import AssetCache
+from vc10.errors import ShaderCompileError, ShaderError
+from vc10.core.render import RenderOptions, Renderer
+from vc10.grading.rubric import DEFAULT_RUBRIC, Rubric, load_rubric  # noqa: F401  (vc10.grading.grader's names stay)
+from vc10.core.scene import Scene
+from vc10.core.shaders import ShaderSource, check_interface, compile_program, load_shader
+from vc10.grading.submission import Submission
+from vc10.grading.webgl import ENDLESS, WebGLReport, check_webgl1
+from vc10.grading.tasks import (RegionMap, find_regions, format_ranges, outside_differences, outside_only,
+                                replace_region, splice_into_reference, splice_own_file)
+
+
+
+@dataclass
+class Evidence:
+    """An image pair for the report: where the student's frame differs most."""
+
+    label: str
+    expected: np.ndarray
+    obtained: np.ndarray
+
+
+@dataclass
+class TaskResult:
+    """One test of results.json: a plain sentence first, then what the student can act on,
+    then how it was graded and the figures for the instructor."""
+
+    task: int
+    name: str
+    max_score: float
+    tag: str = ""  # results.json's tag (the exercise's)
+    passed: bool = False
+    summary: str = ""
+    output: list[str] = field(default_factory=list)
+    region: str = ""
+    method: str = ""
+    details: list[str] = field(default_factory=list)
+    evidence: list[Evidence] = field(default_factory=list)
+
+    @property
+    def score(self) -> float:
+        return self.max_score if self.passed else 0.0
+
+
+@dataclass
+class GradeResult:
+    tasks: list[TaskResult]
+    notes: list[str] = field(default_factory=list)
+    compile_errors: list[str] = field(default_factory=list)
+    regions: dict[str, str] = field(default_factory=dict)
+    webgl: WebGLReport = field(default_factory=WebGLReport)
+
+    @property
+    def score(self) -> float:
+        return sum(t.score for t in self.tasks)
+
+
+@dataclass
+class _Outside:
+    """What the student's code outside the regions does to the picture."""
+
+    lines: str = ""  # line ranges that differ from the template ("" when none)
+    harmful: bool = False
+    comparison: Comparison | None = None
+    checked: bool = False
+
+
+# --- the grader -------------------------------------------------------------------------------
+
+class Grader:
+    """Grades submissions on one context; reference renders are cached across submissions."""
+
+    def __init__(self, ctx: moderngl.Context, scene: Scene, rubric: Rubric, work: Path,
+                 disk: AssetCache | None = None) -> None:
+        self.ctx = ctx
+        self.rubric = rubric
+        # The sky is the same for the student and the reference (no student writes the skybox
+        # shader), and without antialiasing no bauble pixel blends with it: skipping the pass
+        # leaves every compared difference as it was (the corpus' verdicts are the proof).
+        self.scene = scene.with_(size=rubric.size, skybox=rubric.antialiasing != "none")
+        self.exercise = scene.exercise
+        self.work = work
+        self.renderer = Renderer(ctx, disk=disk)
+        self.reference = load_shader(rubric.reference)
+        self.ref_regions = find_regions(self.reference, self.exercise)
+        missing = [t.label for t in self.exercise.tasks if not (t.number in self.ref_regions.regions
+                                                                and self.ref_regions.regions[t.number].by_markers)]
+        if missing:
+            raise ShaderError(f"{rubric.reference}: the reference shader needs the course's markers for "
+                              f"every task; missing or damaged: {', '.join(missing)}")
+        self.template = find_regions(load_shader(rubric.template), self.exercise)
+        self.vertex = load_shader(self.scene.vertex_shader)
+        # Graded as the canvas shows it (RGBA8, clamped); NaN/Inf are looked for in float frames.
+        self.options = RenderOptions(aa=rubric.antialiasing, format="rgba8")  # type: ignore[arg-type]
+        self.float_options = RenderOptions(aa=rubric.antialiasing, format="rgba32f")  # type: ignore[arg-type]
+        self._fixed_frames: dict[tuple, np.ndarray] = {}
+        self.cases = probe.phong_cases()
+        self.coded = self._coded_texture()
+        self._tangent_inputs: jstask.TangentInputs | None = None
+        self._browser_renderer = None
+
+    def _coded_texture(self) -> Path:
+        """Substituted base colour: red = u, green = v, so any flip or swap changes the picture."""
+        from vc10.core.images import save_png
+        n = 256
+        v, u = np.mgrid[0:n, 0:n] / (n - 1)
+        img = np.stack([u, v, 0.5 + 0 * u, 1 + 0 * u], -1)
+        return save_png(self.work / "coded_uv.png", np.round(img * 255).astype(np.uint8))
+
+    def _frame(self, source: ShaderSource, t: float, inputs: str, options: RenderOptions | None = None) -> np.ndarray:
+        scene = self.scene.with_(fragment_shader=self._source_file(source))
+        if inputs == "coded":
+            scene = scene.with_(base_color=self.coded)
+        return self.renderer.render(scene, t, options or self.options)
+
+    def _fixed_frame(self, source: ShaderSource, t: float, inputs: str) -> np.ndarray:
+        """Frames of sources that do not change between submissions (the reference, the known
+        mistakes), rendered once per grader."""
+        key = (source.digest, t, inputs)
+        if key not in self._fixed_frames:
+            self._fixed_frames[key] = self._frame(source, t, inputs)
+        return self._fixed_frames[key]
+
+    def close(self) -> None:
+        """The browser, if a verification started one (the GL objects go with the context)."""
+        if self._browser_renderer is not None:
+            self._browser_renderer.close()
+            self._browser_renderer = None
+
+    def _compiles(self, source: ShaderSource) -> None:
+        compile_program(self.ctx, self.vertex, source).release()
+
+    def grade(self, submission: Submission | ShaderSource) -> GradeResult:
+        sub = submission if isinstance(submission, Submission) else Submission(submission)
+        student = sub.fragment
+        exercise = self.exercise
+        regions = find_regions(student, exercise)
+        result = GradeResult(tasks=[], regions={t.name: regions.describe(t.number) for t in exercise.tasks})
+        try:
+            result.notes += check_interface(student, "bauble.frag", exercise)
+        except ShaderError as exc:
+            result.notes.append(str(exc))
+        try:
+            self._compiles(student)
+            whole_ok = True
+        except ShaderCompileError as exc:
+            whole_ok = False
+            result.compile_errors = exc.diagnostics or [str(exc)]
+        if whole_ok:
+            result.notes += self._nan_check(student)
+        outside_errors = [] if whole_ok else errors_outside_tasks(regions, result.compile_errors)
+        outside = self._outside(regions, bool(outside_errors))
+        if outside.lines:
+            result.notes.append(f"Your code outside the task regions differs from the course's template at "
+                                f"{_lines(outside.lines)} of {student.label} (comments and spacing ignored)"
+                                + (": it changes the picture, so every task loses its credit." if outside.harmful
+                                   else "; it does not change the picture."))
+        for task in exercise.tasks:  # the JavaScript task last, below: V8 keeps a large reservation
+            n, name = task.number, task.name
+            tr = TaskResult(task=n, name=name, max_score=self.rubric.weights.get(name, 0.0),
+                            tag=exercise.test_tags[name], region=regions.describe(n))
+            if outside_errors:
+                tr.summary = ("Your shader does not compile, and the error is outside the task regions, "
+                              "so no task could be graded.")
+                tr.output += [f"  {d}" for d in outside_errors]
+                result.tasks.append(tr)
+                continue
+            try:
+                if task.check == "probe":
+                    self._grade_phong(regions, tr)
+                else:
+                    self._grade_render(regions, n, tr)
+            except ShaderCompileError as exc:
+                tr.passed = False
+                tr.summary = f"Your TASK {task.label}) code does not compile, so this task could not be graded."
+                tr.output += [f"  {d}" for d in (exc.diagnostics or [str(exc)])]
+            if outside.harmful:
+                msg = (f"Your code outside the task regions ({_lines(outside.lines)} of {student.label}) changes "
+                       "the picture, so this task cannot be credited: keep the template's code outside the "
+                       "TASK regions as it is.")
+                tr.output.insert(0, "Your region itself is right." if tr.passed else f"This task's render: {tr.summary}")
+                tr.passed, tr.summary = False, msg
+                if outside.comparison is not None:
+                    tr.details.append(f"outside-code check: {outside.comparison.summary()}")
+            result.tasks.append(tr)
+        result.webgl = check_webgl1(student)
+        self._endless_loops(regions, result)
+        self.close()  # a verification's browser: V8 refuses to run beside its event loop
+        if exercise.javascript is not None:
+            js = self._grade_tangents(sub, self.rubric.weights.get(exercise.javascript.name, 0.0))
+            result.tasks.insert(exercise.test_names.index(exercise.javascript.name), js)
+        return result
+
+    def _endless_loops(self, regions: RegionMap, result: GradeResult) -> None:
+        """A loop that never ends hangs the student's browser (llvmpipe cuts it short and draws
+        on): the task whose region holds it gets no credit, every shader task if it is outside."""
+        student = regions.source
+        for finding in result.webgl.findings:
+            if ENDLESS not in finding:
+                continue
+            line = _line_of(finding, student.label)
+            inside = [n for n, r in regions.regions.items()
+                      if line is not None and r.first_line <= line <= r.last_line(student)]
+            js = self.exercise.javascript
+            for tr in result.tasks:
+                if (js is not None and tr.name == js.name) or (inside and tr.task not in inside):
+                    continue
+                where = f"your TASK {self.exercise.task(tr.task).label}) code" if inside else "your code outside the task regions"
+                if tr.passed:
+                    tr.output.insert(0, "Its picture is right on vc10's renderer, which silently stops such loops.")
+                else:
+                    tr.output.insert(0, f"This task's render: {tr.summary}")
+                tr.passed = False
+                tr.summary = (f"{where[0].upper()}{where[1:]} has a loop that never ends ({finding.split(': ', 1)[0]}): "
+                              "a browser would hang or lose the WebGL context.")
+
+    def _outside(self, regions: RegionMap, broken: bool) -> _Outside:
+        """Render the student's file with all four regions the solution's: it must draw the
+        solution's picture; the lines that differ from the template are named either way."""
+        out = _Outside()
+        if len(regions.regions) == len(self.exercise.tasks):
+            out.lines = format_ranges(outside_differences(regions, self.template))
+        if broken or not out.lines:
+            return out
+        source = outside_only(regions, self.ref_regions)
+        if source is None:
+            return out
+        try:
+            self._compiles(source)
+        except ShaderCompileError:
+            return out  # the outside code needs the student's own regions: graded per task instead
+        out.checked = True
+        worst = None
+        for t in self.rubric.times:
+            c = compare(self._fixed_frame(self.reference, t, "real"), self._frame(source, t, "real"), self.rubric.tolerance)
+            if not c.passed and (worst is None or c.rms > worst.rms):
+                worst = c
+        out.harmful, out.comparison = worst is not None, worst
+        return out
+
+    def _subject(self, regions: RegionMap, task: int) -> tuple[ShaderSource, str]:
+        """What to render for ``task``: the student's own file with the solution's other regions;
+        else their region in the course's structure; else their whole shader (saying which)."""
+        label = self.exercise.task(task).label
+        student = regions.source
+        candidates: list[tuple[ShaderSource | None, str]] = [
+            (splice_own_file(regions, self.ref_regions, task),
+             "your file, with the other tasks' regions replaced by the course solution's"),
+            (splice_into_reference(regions, self.ref_regions, task),
+             f"your TASK {label}) region inside the course's template structure"),
+            (student, "your whole shader, so other tasks' mistakes may show here too"),
+        ]
+        why: list[str] = []
+        region = regions.regions.get(task)
+        span = (region.first_line, region.last_line(student)) if region else (0, -1)
+        last_error: ShaderCompileError | None = None
+        for source, how in candidates:
+            if source is None:
+                continue
+            try:
+                self._compiles(source)
+                return source, how + (f" ({'; '.join(why)})" if why else "")
+            except ShaderCompileError as exc:
+                mine = [d for d in exc.diagnostics if _line_of(d, student.label) is not None
+                        and span[0] <= _line_of(d, student.label) <= span[1]]  # type: ignore[operator]
+                if mine:
+                    raise ShaderCompileError(str(exc), mine) from None
+                why.append(f"{how.split(',')[0]} did not compile: {exc.diagnostics[0] if exc.diagnostics else exc}")
+                last_error = exc
+        if region is None:
+            why.insert(0, f"its region was {regions.describe(task)}")
+        assert last_error is not None
+        raise ShaderCompileError(str(last_error), last_error.diagnostics or ["; ".join(why)])
+
+    def _nan_check(self, student: ShaderSource) -> list[str]:
+        """NaN or Inf anywhere in the whole shader's float render, at the front-lit time (a
+        failing task's render is looked at for NaN at its own worst time too)."""
+        notes = []
+        for t in self.rubric.times[-1:]:
+            frame = self._frame(student, t, "real", self.float_options)
+            bad = int((~np.isfinite(frame)).any(axis=-1).sum())
+            if bad:
+                notes.append(f"at t = {t:g} your shader writes NaN or Inf at {bad} pixels "
+                             f"({100 * bad / frame[..., 0].size:.2f} % of the frame); a browser shows them as "
+                             "black or undefined colours. Typical causes: normalize() of a zero vector, "
+                             "pow() of a negative base, division by zero.")
+        return notes
+
+    # -- task 1 ----------------------------------------------------------------------------
+    def _grade_phong(self, regions: RegionMap, tr: TaskResult) -> None:
+        rb = self.rubric
+        variants = {}
+        for e in rb.exponents:
+            variants[f"exponent {e:g}, specular not gated"] = probe.phong_reference(self.cases, e)
+            if rb.accept_gated:
+                variants[f"exponent {e:g}, specular gated by N.L > 0"] = probe.phong_reference(self.cases, e, gated=True)
+        function = self.exercise.task(tr.task).defines
+        subject, how = self._subject(regions, tr.task)
+        try:
+            out = probe.run_probe(self.ctx, subject, self.cases, function)
+        except ShaderCompileError as exc:
+            tr.output.append(f"{function} could not be tested on its own "
+                             f"({exc.diagnostics[0] if exc.diagnostics else exc}); graded by rendering instead.")
+            self._grade_render(regions, tr.task, tr)
+            return
+        v = probe.judge(out, self.cases, variants, rb.phong_tolerance, rb.phong_relative, rb.phong_min_share)
+        tr.method = f"function-level test of {function}, from {how}"
+        tr.passed = v.passed
+        n = len(self.cases.position)
+        if v.passed:
+            tr.summary = f"Your {function} is right (it matches: {v.variant})."
+            tr.details.append(f"agrees with the float64 reference on {100 * v.share_ok:.1f} % of {n} inputs")
+            return
+        hints = phong_hints(out, self.cases, v, rb)
+        tr.summary = (f"Your Phong is wrong: {hints[0]}." if hints else
+                      f"Your {function} returns other values than the course's Phong model.")
+        if v.worst:
+            tr.output.append(f"Counterexample: {v.worst}.")
+        if v.nonfinite:
+            tr.output.append(f"It returns NaN or Inf for {v.nonfinite} inputs.")
+        tr.output += [f"Also: {h}." for h in hints[1:]]
+        tr.details.append(f"agrees on only {100 * v.share_ok:.1f} % of {n} inputs (closest accepted answer: {v.variant})")
+
+    # -- tasks 2-4 ---------------------------------------------------------------------------
+    def _grade_render(self, regions: RegionMap, task: int, tr: TaskResult) -> None:
+        source, how = self._subject(regions, task)
+        tr.method = f"rendered {how}"
+        whole = source is regions.source
+        spec = self.exercise.task(task)
+        inputs = ["real"] + (["coded"] if spec.coded_texture else [])
+        failures: list[tuple[float, str, Comparison, np.ndarray, np.ndarray]] = []
+        closeness: dict[tuple[float, str], float] = {}
+        for t in self.rubric.times:
+            for inp in inputs:
+                exp, got = self._fixed_frame(self.reference, t, inp), self._frame(source, t, inp)
+                c = compare(exp, got, self.rubric.tolerance)
+                closeness[(t, inp)] = _closeness(c, self.rubric.tolerance)
+                if not c.passed:
+                    failures.append((t, inp, c, exp, got))
+        tr.passed = not failures
+        if self.rubric.verify_in_browser:
+            self._verify_in_browser(source, closeness, tr, failures)
+        checked = f"{len(self.rubric.times) * len(inputs)} renders (t = {', '.join(f'{t:g}' for t in self.rubric.times)}"
+        checked += ", with the real and a coded texture)" if spec.coded_texture else ")"
+        what = spec.topic or spec.name
+        if tr.passed:
+            tr.summary = f"Your {what} matches the course solution in all {checked}."
+            return
+        times = sorted({f"{t:g}" for t, *_ in failures})
+        t, inp, c, exp, got = max(failures, key=lambda f: f[2].rms)
+        hint = None if whole else self._diagnose(task, failures)
+        nan = int((~np.isfinite(self._frame(source, t, inp, self.float_options))).any(axis=-1).sum())
+        if hint:
+            tr.summary = f"{hint[0].upper()}{hint[1:]}."
+        elif nan:
+            tr.summary = (f"Your {what} writes NaN or Inf at {nan} pixels at t = {t:g} (the canvas shows them "
+                          "as black): normalize() of a zero vector, pow() or sqrt() of a negative number, 0/0?")
+        elif spec.later_only_hint and "0" not in times:
+            tr.summary = spec.later_only_hint
+        else:
+            tr.summary = (f"Your {what} differs from the course solution at t = {', '.join(times)}, most "
+                          f"{_where(exp, got)} of the frame.")
+        tr.output.append(f"The report shows the course solution's picture beside yours at t = {t:g}"
+                         f"{' with the coded texture (red = u, green = v)' if inp == 'coded' else ''}.")
+        tr.details.append(f"differs in {len(failures)} of {checked}; worst at t = {t:g}"
+                          f"{' (coded texture)' if inp == 'coded' else ''}: {c.summary()}")
+        tr.evidence.append(Evidence(f"{tr.name}, t = {t:g}{' (coded texture)' if inp == 'coded' else ''}", exp, got))
+
+    def _verify_in_browser(self, source: ShaderSource, closeness: dict[tuple[float, str], float],
+                           tr: TaskResult, failures: list) -> None:
+        """Where the comparison that decides this task lies within the rubric's margin of the
+        tolerance, draw it again in Chromium (reference and student) and let the browser decide."""
+        tol, margin = self.rubric.tolerance, self.rubric.verify_margin
+        (t, inp), near = max(closeness.items(), key=lambda kv: kv[1])
+        if not (1 / margin <= near <= margin):
+            return
+        try:
+            browser = self._browser()
+            scene = self.scene.with_(fragment_shader=self._source_file(source))
+            ref_scene = self.scene.with_(fragment_shader=self._source_file(self.reference))
+            if inp == "coded":
+                scene, ref_scene = scene.with_(base_color=self.coded), ref_scene.with_(base_color=self.coded)
+            aa = self.rubric.antialiasing != "none"
+            c = compare(browser.render(ref_scene, t, aa), browser.render(scene, t, aa), tol)
+        except Exception as exc:  # no browser here: say so, keep vc10's verdict
+            tr.details.append(f"verify_in_browser: the browser could not re-render it ({exc}); vc10's verdict stands")
+            return
+        agrees = c.passed == (not any((ft, fi) == (t, inp) for ft, fi, *_ in failures))
+        if c.passed and len(failures) <= 1:
+            tr.passed = True
+            failures.clear()
+        elif not c.passed:
+            tr.passed = False
+        where = f"t = {t:g}{' (coded texture)' if inp == 'coded' else ''}"
+        tr.output.append(f"Close to the tolerance at {where} ({near:.2f} of its limit): re-rendered in the browser "
+                         f"({browser.info.renderer if browser.info else 'Chromium'}), which "
+                         f"{'agrees with' if agrees else 'overrules'} vc10's renderer.")
+        tr.details.append(f"browser re-render at {where}: {c.summary()}")
+
+    def _browser(self):
+        if self._browser_renderer is None:
+            from vc10.browser.chromium import BrowserRenderer
+            from vc10.grading.jstask import _v8_headroom
+            _v8_headroom()  # Chromium, like V8, reserves more address space than the tight soft limit
+            self._browser_renderer = BrowserRenderer()
+        return self._browser_renderer
+
+    def _source_file(self, source: ShaderSource) -> Path:
+        path = self.work / f"src-{source.digest[:16]}.frag"
+        if not path.exists():
+            path.write_text(source.glsl_body(), encoding="utf-8")
+        return path
+
+    def _diagnose(self, task: int, failures) -> str | None:
+        for m in self.exercise.mistakes:
+            if m.task != task:
+                continue
+            wrong = replace_region(self.ref_regions, task, m.body, f"mistake: {m.name}")
+            if all(compare(self._fixed_frame(wrong, t, inp), got, self.rubric.tolerance).passed
+                   for t, inp, _, _, got in failures):
+                return m.hint
+        return None
+
+    # -- task 3a, the JavaScript ---------------------------------------------------------------
+    def _grade_tangents(self, sub: Submission, weight: float) -> TaskResult:
+        js = self.exercise.javascript
+        assert js is not None
+        tr = TaskResult(task=js.number, name=js.name, max_score=weight, tag=js.tag)
+        if sub.javascript is None:
+            tr.summary = (f"Not submitted: no exercise JavaScript file ({', '.join(js.main_files[:2])}, ...) was found. Hand in "
+                          "the whole exercise folder (or a zip of it) to have the tangent task graded.")
+            return tr
+        label = sub.javascript_label or str(sub.javascript)
+        gl_matrix = jstask.gl_matrix_path()
+        if gl_matrix is None:
+            tr.summary = "Not graded: the grader has no gl-matrix 2.8.1 (a set-up problem, not yours)."
+            tr.details.append(f"gl-matrix-min.js of gl-matrix 2.8.1 was not found: {jstask.GL_MATRIX_HINT}")
+            return tr
+        try:
+            text = sub.javascript.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            tr.summary = f"{label}: cannot be read as UTF-8 text ({exc})."
+            return tr
+        try:
+            region = jstask.js_region(text, label)
+            tr.region = (f"found by its markers (from line {region.first_line})" if region.how == "markers"
+                         else f"found by {region.how} (from line {region.first_line})")
+            obj = self.renderer.cache.obj(self.scene.mesh)
+            if self._tangent_inputs is None:
+                self._tangent_inputs = jstask.tangent_inputs(obj.positions, obj.uvs, obj.faces)
+            tang, bitang = jstask.run_region(region, obj.positions, obj.uvs, obj.faces, gl_matrix,
+                                             self.rubric.js_timeout_s, self.rubric.js_memory_mb)
+        except jstask.JSTaskError as exc:
+            tr.summary = str(exc) + "."
+            return tr
+        inp = self._tangent_inputs
+        v = jstask.judge(tang, bitang, inp)
+        tr.method = (f"your TASK 3a) region run in V8 with gl-matrix 2.8.1 for each of the mesh's "
+                     f"{len(obj.faces)} triangles, against the float64 formula")
+        tr.passed = v.passed
+        tr.details.append(f"{100 * v.share_ok:.2f} % of triangles within float32 rounding of the formula"
+                          + (f"; {v.nonfinite} tangents or bitangents are NaN or Inf" if v.nonfinite else ""))
+        if v.passed:
+            tr.summary = "Your tangents and bitangents are right."
+            return tr
+        tr.summary = (f"Your tangent frame is wrong: {v.cause}." if v.cause else
+                      "Your tangents or bitangents differ from T = normalize(M_inv[0] a + M_inv[1] b), "
+                      "B = normalize(M_inv[2] a + M_inv[3] b).")
+        if v.worst is not None:
+            tr.output.append(f"Counterexample, {jstask.counterexample(v.worst, tang, bitang, inp)}.")
+        self._tangent_effect(tr, tang, bitang)
+        return tr
+
+    def _tangent_effect(self, tr: TaskResult, tang: np.ndarray, bitang: np.ndarray) -> None:
+        """The course solution's shader on the student's tangents, beside the solution's own
+        picture: what the student's browser shows of this mistake (front-lit, last rubric time)."""
+        from vc10.errors import AssetError
+        path = self.work / "student_tangents.npz"
+        np.savez(path, tang=np.nan_to_num(tang, nan=np.nan), bitang=bitang)
+        t = self.rubric.times[-1]
+        scene = self.scene.with_(fragment_shader=self.rubric.reference, tangent_frames=path)
+        try:
+            got = self.renderer.render(scene, t, self.options)
+        except AssetError:
+            tr.output.append("In the browser, your NaN tangents would leave the normal-mapped normals undefined.")
+            return
+        finally:
+            path.unlink(missing_ok=True)
+        exp = self._fixed_frame(self.reference, t, "real")
+        c = compare(exp, got, self.rubric.tolerance)
+        tr.output.append(("With your tangents the course solution's normal mapping looks different"
+                          if not c.passed else "With your tangents the picture changes little (within the "
+                          "render tolerance), but the vectors are wrong") + f" (the report shows it at t = {t:g}).")
+        tr.details.append(f"the solution's shader on your tangents against its own: {c.summary()}")
+        tr.evidence.append(Evidence(f"{tr.name}: the solution's shader with your tangents, t = {t:g}", exp, got))
+
+
+def _closeness(c: Comparison, tol) -> float:
+    """How far a comparison is toward failing: its largest metric over that metric's limit (1 = at it)."""
+    if c.nonfinite:
+        return float("inf")
+    ratios = [c.window_failing / tol.max_failing if tol.max_failing else (0.0 if not c.window_failing else float("inf")),
+              c.rms / tol.max_rms, max(abs(v) for v in c.mean_shift) / tol.max_mean_shift]
+    if np.isfinite(tol.max_local_shift):
+        ratios.append(c.local_shift / tol.max_local_shift)
+    return float(max(ratios))
+
+
+def _line_of(diagnostic: str, label: str) -> int | None:
+    if not diagnostic.startswith(label + ":"):
+        return None
+    try:
+        return int(diagnostic[len(label) + 1:].split(":", 1)[0])
+    except ValueError:
+        return None
+
+
+def _lines(ranges: str) -> str:
+    return ("line " if "," not in ranges and "-" not in ranges else "lines ") + ranges if ranges else ""
+
+
+def _where(expected: np.ndarray, obtained: np.ndarray) -> str:
+    """Which part of the frame differs most, in words (top left, centre, ...)."""
+    d = np.abs(expected[..., :3].astype(np.int16) - obtained[..., :3].astype(np.int16)).max(axis=-1)
+    if not d.any():
+        return "everywhere"
+    ys, xs = np.nonzero(d > 8) if (d > 8).any() else np.nonzero(d)
+    h, w = d.shape
+    row = ("top", "middle", "bottom")[min(2, int(3 * np.median(ys) / h))]
+    col = ("left", "centre", "right")[min(2, int(3 * np.median(xs) / w))]
+    return "in the centre" if (row, col) == ("middle", "centre") else f"in the {row} {col}"
+
+
+def errors_outside_tasks(regions: RegionMap, diagnostics: list[str]) -> list[str]:
+    """The compile and link errors that lie in none of the student's task regions (all of them
+    if the file has no regions, or the line cannot be read: "lacks main", say)."""
+    student = regions.source
+    spans = [(r.first_line, r.last_line(student)) for r in regions.regions.values()]
+    out = []
+    for d in diagnostics:
+        if "error" not in d.lower():
+            continue
+        line = _line_of(d, student.label)
+        if line is None or not any(a <= line <= b for a, b in spans):
+            out.append(d)
+    return out
+
+
+def phong_hints(out: np.ndarray, cases: probe.PhongCases, v: probe.ProbeVerdict, rb: Rubric) -> list[str]:
+    """Likely causes read off the student's outputs, most telling first."""
+    hints = []
+    ref = probe.phong_reference(cases, rb.exponents[0])
+    d, s = out[:, 0].astype(np.float64), out[:, 1].astype(np.float64)
+    if np.nanmin(d) < -1e-3:
+        hints.append("diffuse goes negative for surfaces facing away from the light: clamp N.L to [0, 1]")
+    if np.nanmax(d) > 1 + 1e-3 or np.nanmax(s) > 1 + 1e-3:
+        hints.append("values above 1: are L, V and N normalised?")
+    if np.allclose(d, ref[:, 1], atol=1e-2) and np.allclose(s, ref[:, 0], atol=1e-2):
+        hints.append("diffuse and specular are swapped: return vec2(diffuse, specular)")
+    corr = np.corrcoef(np.nan_to_num(d), ref[:, 0])[0, 1] if np.std(d) > 0 else 0.0
+    if corr < -0.5:
+        hints.append("diffuse is high where it should be low: is L pointing from the light to the surface? "
+                     "It should be normalize(lightPos - position)")
+    e = v.exponent_estimate
+    if e is not None and all(abs(e - x) > 2 for x in rb.exponents) and np.abs(d - ref[:, 0]).max() < 1e-2:
+        broad = "broader" if e < rb.exponents[0] else "narrower"
+        hints.append(f"the highlight is {broad} than expected: your specular behaves like (R.V)^{e:.0f}, "
+                     f"the exercise uses {rb.exponents[0]:g}")
+    if e is None and np.nanmax(np.abs(s)) < 1e-6 and ref[:, 1].max() > 0.5:
+        hints.append("there is no specular highlight at all")
+    return hints

@@ -1,0 +1,294 @@
+"""Task 3a's JavaScript half: the student's tangent and bitangent, run per triangle in V8.
+
+The course's main JavaScript file (``ex11.js``, ``ex10.js``, ...) computes the per-triangle
+tangent frame between ``// ==== TASK 3a) ====`` markers (EXERCISE.md, "The JavaScript tangent
+task"). vc10 runs that region, and nothing else of the student's JavaScript, in an embedded V8
+isolate (``mini-racer``: no file system, no network, no module loader; a time and a heap limit)
+inside the grading child, with gl-matrix 2.8.1's globals loaded from its npm package and the
+framework's own preamble (``v0``..``M_inv``, zero ``tang``/``bitang``) rebuilt with gl-matrix,
+so every value is the Float32Array the page would have. What it writes is compared with the
+float64 formula ``T = normalize(M_inv[0] a + M_inv[1] b)``, ``B = normalize(M_inv[2] a + M_inv[3] b)``.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import resource
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from vc10.errors import InputError
+from vc10.exercise.lighting import JAVASCRIPT
+from vc10.browser.glmatrix import GL_MATRIX_HINT, GL_MATRIX_SHA256, gl_matrix_path  # noqa: F401  (jstask's names stay)
+from vc10.grading.tasks import markers
+
+MAIN_JS_NAMES = JAVASCRIPT.main_files
+JS_LABEL = JAVASCRIPT.label
+class JSTaskError(InputError):
+    """The JavaScript region cannot be found or run (the message says why, naming the file)."""
+
+
+def find_main_js(folder: Path) -> Path | None:
+    """The exercise's main JavaScript file in a submission folder (never through a link)."""
+    files = [p for p in sorted(folder.rglob("*.js")) if p.is_file() and not p.is_symlink()
+             and "node_modules" not in p.parts]
+    for name in MAIN_JS_NAMES:
+        named = [p for p in files if p.name == name]
+        if named:
+            return min(named, key=lambda p: len(p.parts))
+    tagged = [p for p in files if "shaders" not in p.relative_to(folder).parts[:-1]
+              and p.stat().st_size < 4 * 1024 * 1024 and _has_region(p.read_text(encoding="utf-8", errors="replace"))]
+    return tagged[0] if len(tagged) == 1 else None
+
+
+def _has_region(text: str) -> bool:
+    return any(m.task == JAVASCRIPT.number for m in markers(text)) and re.search(r"\bbitang\b", text) is not None
+
+
+@dataclass(frozen=True)
+class JSRegion:
+    body: str
+    first_line: int
+    how: str  # "markers" or what located it
+    label: str
+
+
+_DECL_BITANG = re.compile(r"^[^\n]*\b(?:var|let|const)\s+bitang\b[^\n]*\n", re.M)
+_FOR = re.compile(r"^[ \t]*for\s*\(", re.M)
+
+
+def js_region(text: str, label: str) -> JSRegion:
+    """Task 3a's region of the main JavaScript file: by its markers, else between the
+    framework's ``var bitang = vec3.create();`` and its next ``for`` loop (the vertex sums)."""
+    found = [m for m in markers(text) if m.task == JAVASCRIPT.number]
+    begins, ends = [m for m in found if not m.end], [m for m in found if m.end]
+    if len(begins) == 1 and len(ends) == 1 and begins[0].line_end <= ends[0].line_start:
+        return JSRegion(text[begins[0].line_end:ends[0].line_start], begins[0].line + 1, "markers", label)
+    decl = _DECL_BITANG.search(text)
+    loop = _FOR.search(text, decl.end()) if decl else None
+    if decl and loop:
+        start = begins[0].line_end if len(begins) == 1 and decl.end() <= begins[0].line_start < loop.start() else decl.end()
+        return JSRegion(text[start:loop.start()], text.count("\n", 0, start) + 1,
+                        "the framework's `var bitang` and the vertex loop after it (the markers are damaged)", label)
+    raise JSTaskError(f"{label}: no `// ==== TASK {JS_LABEL}) ====` ... `// ==== END TASK {JS_LABEL}) ====` "
+                      "region, and the framework's `var bitang = vec3.create();` and the loop after it were not found")
+
+
+_HARNESS = """
+var vc10_out = (function (P, UV, F) {
+  var mesh = {vertices: P, textures: UV, indices: F};
+  function vec3FromArray(arr, i) { return vec3.fromValues(arr[3*i], arr[3*i+1], arr[3*i+2]); }
+  function vec2FromArray(arr, i) { return vec2.fromValues(arr[2*i], arr[2*i+1]); }
+  var nt = F.length / 3, T = new Array(3 * nt), B = new Array(3 * nt);
+  for (var i = 0; i < nt; i++) {
+    var v0 = vec3FromArray(P, F[3*i]), v1 = vec3FromArray(P, F[3*i+1]), v2 = vec3FromArray(P, F[3*i+2]);
+    var a = vec3.create(); vec3.subtract(a, v1, v0);
+    var b = vec3.create(); vec3.subtract(b, v2, v0);
+    var n = vec3.create(); vec3.cross(n, a, b); vec3.normalize(n, n);
+    var t0 = vec2FromArray(UV, F[3*i]), t1 = vec2FromArray(UV, F[3*i+1]), t2 = vec2FromArray(UV, F[3*i+2]);
+    var ta = vec2.create(); vec2.subtract(ta, t1, t0);
+    var tb = vec2.create(); vec2.subtract(tb, t2, t0);
+    var M = mat2.create(); M[0] = ta[0]; M[1] = ta[1]; M[2] = tb[0]; M[3] = tb[1];
+    var M_inv = mat2.create(); mat2.invert(M_inv, M);
+    var tang = vec3.create();
+    var bitang = vec3.create();
+    vc10_region(i, mesh, v0, v1, v2, a, b, n, t0, t1, t2, ta, tb, M, M_inv, tang, bitang);
+    for (var k = 0; k < 3; k++) { T[3*i+k] = tang[k]; B[3*i+k] = bitang[k]; }
+  }
+  return JSON.stringify([T, B]);
+})(%(P)s, %(UV)s, %(F)s);
+function vc10_region(i, mesh, v0, v1, v2, a, b, n, t0, t1, t2, ta, tb, M, M_inv, tang, bitang) {
+%(body)s
+}
+vc10_out;
+"""
+
+
+def _literal(values: np.ndarray) -> str:
+    if values.dtype.kind in "iu":
+        return "[" + ",".join(map(str, values.ravel().tolist())) + "]"
+    return "[" + ",".join(format(float(v), ".9g") for v in values.astype(np.float32).ravel()) + "]"
+
+
+def run_region(region: JSRegion, positions: np.ndarray, uvs: np.ndarray, faces: np.ndarray,
+               gl_matrix: Path, timeout_s: float = 10.0, memory_mb: int = 256) -> tuple[np.ndarray, np.ndarray]:
+    """(tangents, bitangents), (M, 3) float64 with NaN where the region wrote no number."""
+    code = _HARNESS % {"P": _literal(positions), "UV": _literal(uvs), "F": _literal(faces), "body": region.body}
+    where = f"{region.label}:{region.first_line}"
+    body_line = code[:code.index("function vc10_region")].count("\n") + 2
+    _v8_headroom()
+    return _run(code, where, body_line, region, gl_matrix, len(faces), timeout_s, memory_mb)
+
+
+def _v8_headroom() -> None:
+    """V8 reserves far more address space than it touches, aborts where RLIMIT_DATA is tight,
+    and keeps its reservation for the life of the process: inside the grading child, lift the
+    soft limit to the hard one (which the sandbox set with room for exactly this) before V8
+    starts. The student's code is held by V8's own heap limit; the grader runs this test last."""
+    soft, hard = resource.getrlimit(resource.RLIMIT_DATA)
+    if soft != hard:
+        resource.setrlimit(resource.RLIMIT_DATA, (hard, hard))
+
+
+def _run(code: str, where: str, body_line: int, region: JSRegion, gl_matrix: Path, n_faces: int,
+         timeout_s: float, memory_mb: int) -> tuple[np.ndarray, np.ndarray]:
+    from py_mini_racer import JSEvalException, JSOOMException, JSTimeoutException, MiniRacer
+
+    ctx = MiniRacer()
+    try:
+        ctx.eval(gl_matrix.read_text(encoding="utf-8"))
+        try:
+            raw = ctx.eval(code, timeout_sec=timeout_s, max_memory=memory_mb * 1024 * 1024)
+        except JSTimeoutException:
+            raise JSTaskError(f"{where}: the TASK {JS_LABEL}) region did not finish within {timeout_s:g} s "
+                              "over the mesh's triangles (an endless loop?); a browser tab would hang too") from None
+        except JSOOMException:
+            raise JSTaskError(f"{where}: the TASK {JS_LABEL}) region used more than {memory_mb} MB of "
+                              "JavaScript memory (allocating without bound?)") from None
+        except JSEvalException as exc:
+            message = str(exc).strip().splitlines()
+            first = next((m for m in message if "Error" in m), message[0] if message else "error").strip()
+            at = re.match(r"<anonymous>:(\d+):\s*", first)
+            if at:  # a line of the harness: say the student's line
+                line = int(at.group(1)) - body_line + region.first_line
+                where = f"{region.label}:{line}" if line >= region.first_line else where
+                first = first[at.end():]
+            raise JSTaskError(f"{where}: the TASK {JS_LABEL}) region throws or does not parse: {first}") from None
+    finally:
+        ctx.close()
+    try:
+        t, b = json.loads(raw) if isinstance(raw, str) else (None, None)
+        tang = np.array([np.nan if v is None else v for v in t], dtype=np.float64).reshape(-1, 3)
+        bitang = np.array([np.nan if v is None else v for v in b], dtype=np.float64).reshape(-1, 3)
+    except (TypeError, ValueError):
+        raise JSTaskError(f"{where}: the TASK {JS_LABEL}) region broke out of its function "
+                          "(unbalanced braces?)") from None
+    if tang.shape != (n_faces, 3) or bitang.shape != (n_faces, 3):
+        raise JSTaskError(f"{where}: the TASK {JS_LABEL}) region broke out of its function (unbalanced braces?)")
+    return tang, bitang
+
+
+# --- the formula, in float64 ------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class TangentInputs:
+    """What the framework hands region 3a, per triangle, as the page's Float32Arrays hold it."""
+
+    a: np.ndarray
+    b: np.ndarray
+    n: np.ndarray
+    m_inv: np.ndarray  # (M, 4) column-major mat2, identity where M is singular
+    tang: np.ndarray  # the course's formula, float64
+    bitang: np.ndarray
+    scale_t: np.ndarray  # (|m0| |a| + |m1| |b|) / |T|: how much float32 rounding can grow
+    scale_b: np.ndarray
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    length = np.linalg.norm(v, axis=1, keepdims=True)
+    return np.divide(v, length, out=np.zeros_like(v), where=length > 0)
+
+
+def tangent_inputs(positions: np.ndarray, uvs: np.ndarray, faces: np.ndarray) -> TangentInputs:
+    p, uv = positions.astype(np.float32), uvs.astype(np.float32)
+    a = (p[faces[:, 1]] - p[faces[:, 0]]).astype(np.float64)  # float32 differences, as vec3.subtract
+    b = (p[faces[:, 2]] - p[faces[:, 0]]).astype(np.float64)
+    ta = uv[faces[:, 1]] - uv[faces[:, 0]]
+    tb = uv[faces[:, 2]] - uv[faces[:, 0]]
+    # gl-matrix's mat2.invert in float32: det = a0 a3 - a2 a1; null (identity stays) when det == 0
+    det = ta[:, 0] * tb[:, 1] - tb[:, 0] * ta[:, 1]
+    singular = det == 0
+    inv = np.divide(np.float32(1), det, out=np.zeros_like(det), where=~singular)
+    m_inv = np.stack([tb[:, 1] * inv, -ta[:, 1] * inv, -tb[:, 0] * inv, ta[:, 0] * inv], 1).astype(np.float64)
+    m_inv[singular] = (1.0, 0.0, 0.0, 1.0)
+    raw_t = m_inv[:, :1] * a + m_inv[:, 1:2] * b
+    raw_b = m_inv[:, 2:3] * a + m_inv[:, 3:4] * b
+    la, lb = np.linalg.norm(a, axis=1), np.linalg.norm(b, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scale_t = (np.abs(m_inv[:, 0]) * la + np.abs(m_inv[:, 1]) * lb) / np.linalg.norm(raw_t, axis=1)
+        scale_b = (np.abs(m_inv[:, 2]) * la + np.abs(m_inv[:, 3]) * lb) / np.linalg.norm(raw_b, axis=1)
+    return TangentInputs(a, b, _unit(np.cross(a, b)), m_inv, _unit(raw_t), _unit(raw_b),
+                         np.nan_to_num(scale_t, nan=1.0, posinf=1e9), np.nan_to_num(scale_b, nan=1.0, posinf=1e9))
+
+
+@dataclass(frozen=True)
+class TangentVerdict:
+    passed: bool
+    share_ok: float
+    nonfinite: int
+    worst: int | None  # triangle index of the clearest counterexample
+    cause: str | None
+
+
+TOLERANCE = 1e-5
+"""Per component, times :attr:`TangentInputs.scale_t`: float32 rounding of the course formula
+(each gl-matrix store rounds; cancellation in ``m0 a + m1 b`` grows it by that factor)."""
+MIN_SHARE = 0.999
+
+
+def judge(tang: np.ndarray, bitang: np.ndarray, inp: TangentInputs) -> TangentVerdict:
+    tol_t = TOLERANCE * (1.0 + inp.scale_t)[:, None]
+    tol_b = TOLERANCE * (1.0 + inp.scale_b)[:, None]
+    with np.errstate(invalid="ignore"):
+        ok_t = (np.abs(tang - inp.tang) <= tol_t).all(axis=1)
+        ok_b = (np.abs(bitang - inp.bitang) <= tol_b).all(axis=1)
+    ok = ok_t & ok_b
+    nonfinite = int((~np.isfinite(tang)).any(axis=1).sum() + (~np.isfinite(bitang)).any(axis=1).sum())
+    share = float(ok.mean()) if len(ok) else 1.0
+    passed = share >= MIN_SHARE and nonfinite == 0
+    worst = None
+    if not ok.all():
+        err = np.nan_to_num(np.abs(tang - inp.tang).max(axis=1) + np.abs(bitang - inp.bitang).max(axis=1), nan=9.0)
+        # the clearest counterexample: a failing triangle whose UV matrix is well conditioned
+        failing = np.where(~ok)[0]
+        conditioning = np.abs(inp.m_inv[failing]).max(axis=1) * (1 + inp.scale_t[failing] + inp.scale_b[failing])
+        worst = int(failing[np.argmin(conditioning - 1e-9 * err[failing])])
+    return TangentVerdict(passed, share, nonfinite, worst, None if passed else likely_cause(tang, bitang, inp, ok_t, ok_b))
+
+
+def likely_cause(tang: np.ndarray, bitang: np.ndarray, inp: TangentInputs, ok_t: np.ndarray, ok_b: np.ndarray) -> str | None:
+    """A mistake EXERCISE.md lists, read off what the region wrote on most triangles."""
+    near = lambda x, y: np.nan_to_num(np.abs(x - y), nan=9.0).max(axis=1) < 1e-3  # noqa: E731
+    most = lambda m: float(np.mean(m)) > 0.9  # noqa: E731
+    if most((np.abs(np.nan_to_num(tang)).max(axis=1) == 0) & (np.abs(np.nan_to_num(bitang)).max(axis=1) == 0)):
+        return "tang and bitang stay zero: the region does not write them (is it empty, or does it assign new vectors to the names instead of writing into them?)"
+    if most(~np.isfinite(tang).all(axis=1) | ~np.isfinite(bitang).all(axis=1)):
+        return "the tangents are NaN: a division by a zero length, or an index past the end of a vector?"
+    if most(near(tang, inp.bitang) & near(bitang, inp.tang)):
+        return "tangent and bitangent are swapped: T uses M_inv[0] and M_inv[1], B uses M_inv[2] and M_inv[3]"
+    for got, ref, name in ((tang, inp.tang, "tang"), (bitang, inp.bitang, "bitang")):
+        with np.errstate(invalid="ignore", divide="ignore"):
+            length = np.linalg.norm(got, axis=1)
+            direction = np.einsum("ij,ij->i", got, ref) / length
+        if most((np.abs(length - 1) > 1e-3) & (direction > 1 - 1e-6)):
+            return f"{name} points the right way but is not unit length: normalise it (vec3.normalize({name}, {name}))"
+    if most(ok_t) and most(near(bitang, inp.tang) | near(np.abs(bitang), np.abs(_unit(np.cross(inp.n, inp.tang))))):
+        return "the bitangent is built from the tangent: compute it from a and b with M_inv[2] and M_inv[3]"
+    for got, ref, name in ((tang, inp.tang, "tang"), (bitang, inp.bitang, "bitang")):
+        failing = ~(ok_t if name == "tang" else ok_b) & np.isfinite(got).all(axis=1)
+        if not failing.any():
+            continue
+        g, r = got[failing], ref[failing]
+        scale = np.linalg.norm(g, axis=1) * np.linalg.norm(r, axis=1) + 1e-30
+        parallel = np.linalg.norm(np.cross(g, r), axis=1) <= 1e-4 * scale
+        for k in range(3):
+            # a wrong component before normalising: the other two stay parallel to the formula's
+            j1, j2 = (j for j in range(3) if j != k)
+            sub = np.abs(g[:, j1] * r[:, j2] - g[:, j2] * r[:, j1]) <= 1e-4 * scale
+            if float(np.mean(sub & ~parallel)) > 0.9:
+                return f"{name}[{k}] is wrong while its other components are right: a mistyped index or operator there?"
+    if most(ok_t) and not most(ok_b):
+        return "the tangent is right, the bitangent is not"
+    if most(ok_b) and not most(ok_t):
+        return "the bitangent is right, the tangent is not"
+    return None
+
+
+def counterexample(i: int, tang: np.ndarray, bitang: np.ndarray, inp: TangentInputs) -> str:
+    v = lambda x: "(" + ", ".join(f"{float(c):.4g}" for c in x) + ")"  # noqa: E731
+    return (f"triangle {i}: a = {v(inp.a[i])}, b = {v(inp.b[i])}, M_inv = {v(inp.m_inv[i])}; "
+            f"you wrote tang = {v(tang[i])}, bitang = {v(bitang[i])}; "
+            f"expected tang = {v(inp.tang[i])}, bitang = {v(inp.bitang[i])}")

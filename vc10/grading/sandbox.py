@@ -1,0 +1,381 @@
+"""Grade one submission in a child process with a wall-clock and a memory limit.
+
+The parent never compiles or renders student code itself: a shader that loops for ever, blocks
+llvmpipe inside ``finish()``, exhausts memory or crashes the driver takes the child down, and the
+parent still writes a valid results.json saying what happened. (llvmpipe also stops any shader
+invocation after 65,535 loop iterations, silently; only the time limit catches a heavy draw.)
+
+Child: ``python -m vc10.grading.sandbox REQUEST.json`` writes ``RESULT.json`` beside it.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import resource
+import signal
+import subprocess
+import sys
+import threading
+import time
+from contextlib import contextmanager
+from dataclasses import asdict
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Iterator
+
+if TYPE_CHECKING:  # the child needs it; the parent that runs the child does not
+    import numpy as np
+
+
+def _limits(memory_mb: int, user: tuple[int, int] | None = None):
+    def apply() -> None:
+        os.setsid()
+        if user is not None:  # drop root before anything of the student's is read
+            os.setgroups([])
+            os.setgid(user[1])
+            os.setuid(user[0])
+        if memory_mb > 0:
+            # RLIMIT_DATA, not RLIMIT_AS: V8 (the JavaScript task) reserves a large address-space
+            # cage up front and aborts under RLIMIT_AS; the data limit counts what is really
+            # written (heap, private writable mappings: llvmpipe's buffers, numpy arrays).
+            # The hard limit leaves V8 the address space it reserves (not uses) at start-up;
+            # vc10.grading.jstask raises the soft limit to it around the JavaScript run alone.
+            limit = memory_mb * 1024 * 1024
+            resource.setrlimit(resource.RLIMIT_DATA, (limit, limit + V8_RESERVE_MB * 1024 * 1024))
+        resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
+    return apply
+
+
+V8_RESERVE_MB = 1024
+"""Extra data-segment room for V8's start-up reservations (it aborts under 768 MB, touching a
+fraction of it); what the student's JavaScript may use is V8's own heap limit (rubric)."""
+
+STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT, signal.SIGHUP)
+
+
+class Stopped(Exception):
+    """The grader was asked to stop (SIGTERM, SIGINT or SIGHUP)."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+@contextmanager
+def stop_on_signals() -> Iterator[None]:
+    """Inside, SIGTERM, SIGINT and SIGHUP raise :class:`Stopped` in the main thread, so the
+    caller can kill its children and write what it owes (a results.json saying "stopped")."""
+    def handler(signum: int, _frame: object) -> None:
+        for s in STOP_SIGNALS:  # once: the clean-up itself is not interrupted again
+            signal.signal(s, signal.SIG_IGN)
+        raise Stopped(signum)
+
+    old = {s: signal.signal(s, handler) for s in STOP_SIGNALS}
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+
+class Children:
+    """The sandboxed children running now, so that a stop can kill every one (their groups)."""
+
+    def __init__(self) -> None:
+        self._procs: set[Any] = set()
+        self._lock = threading.Lock()
+        self.stopped: int | None = None  # the signal that stopped the run
+
+    def add(self, proc: Any) -> None:
+        with self._lock:
+            if self.stopped is not None:
+                _kill(proc)
+            self._procs.add(proc)
+
+    def discard(self, proc: Any) -> None:
+        with self._lock:
+            self._procs.discard(proc)
+
+    def stop(self, signum: int) -> None:
+        with self._lock:
+            self.stopped = signum
+            for proc in self._procs:
+                _kill(proc)
+
+
+def _kill(child: Any) -> None:
+    """SIGKILL to the child's whole group (it leads its own session: glslang with it)."""
+    try:
+        os.killpg(child.pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        try:
+            os.kill(child.pid, signal.SIGKILL)  # a forked child killed before its setsid
+        except (ProcessLookupError, PermissionError):
+            pass
+
+
+def stopped_outcome(signum: int, elapsed: float = 0.0) -> dict[str, Any]:
+    name = signal.Signals(signum).name
+    return {"status": "stopped", "message": f"grading was stopped ({name}) before it finished; run it again "
+            "to grade this submission", "elapsed": elapsed}
+
+
+def sandbox_user(name: str) -> tuple[int, int]:
+    """(uid, gid) of the account the child runs as (``--user``; Gradescope advises running
+    student code as a non-root user)."""
+    import pwd
+    try:
+        entry = pwd.getpwnam(name)
+    except KeyError:
+        from vc10.errors import InputError
+        raise InputError(f"--user {name}: no such user on this machine") from None
+    return entry.pw_uid, entry.pw_gid
+
+
+class _Spawned:
+    """A child started as a new interpreter (``python -m vc10.grading.sandbox``): a single ``grade``."""
+
+    def __init__(self, req_path: Path, env: dict[str, str], memory_mb: int, ids: tuple[int, int] | None) -> None:
+        self.proc = subprocess.Popen([sys.executable, "-m", "vc10.grading.sandbox", str(req_path)],
+                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                                     preexec_fn=_limits(memory_mb, ids))
+        self.pid = self.proc.pid
+        self.err = ""
+
+    def wait(self, timeout: float | None) -> bool:
+        """True when it ended within ``timeout``."""
+        try:
+            out, err = self.proc.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            return False
+        self.err = err or out
+        return True
+
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def reap(self) -> None:
+        self.proc.communicate()
+
+    @property
+    def returncode(self) -> int:
+        return int(self.proc.returncode)
+
+
+class Forker:
+    """Warm children for a batch: a fork server that has imported the grader (numpy, moderngl,
+    vc10) once forks each sandboxed child, so a submission pays no interpreter start and no
+    imports. The GL context is made after the fork, in the child; the child sets up its own
+    session and limits before it reads anything of the student's (:func:`_forked_main`)."""
+
+    def __init__(self) -> None:
+        import multiprocessing
+        import multiprocessing.forkserver
+        self.mp = multiprocessing.get_context("forkserver")
+        self.mp.set_forkserver_preload(["vc10.grading.sandbox", "vc10.grading.grader", "vc10.grading.webgl", "vc10.compare.artifacts"])
+        self.lock = threading.Lock()
+        # One BLAS thread in the server: a fork copies only the forking thread, and a thread
+        # pool started at numpy's import would be left half there in every child.
+        saved = os.environ.get("OPENBLAS_NUM_THREADS")
+        os.environ["OPENBLAS_NUM_THREADS"] = "1"
+        try:
+            multiprocessing.forkserver.ensure_running()
+        finally:
+            if saved is None:
+                del os.environ["OPENBLAS_NUM_THREADS"]
+            else:
+                os.environ["OPENBLAS_NUM_THREADS"] = saved
+
+
+class _Forked:
+    def __init__(self, forker: Forker, req_path: Path, env: dict[str, str], memory_mb: int,
+                 ids: tuple[int, int] | None) -> None:
+        self.err_path = req_path.with_name("stderr.txt")
+        with forker.lock:  # one start at a time through the fork server
+            self.proc = forker.mp.Process(target=_forked_main, args=(str(req_path), env, memory_mb, ids),
+                                          daemon=False)
+            self.proc.start()
+        self.pid = int(self.proc.pid or 0)
+        self.err = ""
+
+    def wait(self, timeout: float | None) -> bool:
+        self.proc.join(timeout)
+        if self.proc.exitcode is None:
+            return False
+        try:
+            self.err = self.err_path.read_text(encoding="utf-8", errors="replace")[-4000:]
+        except OSError:
+            self.err = ""
+        return True
+
+    def alive(self) -> bool:
+        return self.proc.exitcode is None
+
+    def reap(self) -> None:
+        self.proc.join()
+
+    @property
+    def returncode(self) -> int:
+        return int(self.proc.exitcode if self.proc.exitcode is not None else -signal.SIGKILL)
+
+
+def _forked_main(req_path: str, env: dict[str, str], memory_mb: int, ids: tuple[int, int] | None) -> None:
+    """A forked child: its own session and limits first, then the same work as a spawned one."""
+    _limits(memory_mb, ids)()
+    os.environ.update(env)
+    fd = os.open(str(Path(req_path).with_name("stderr.txt")), os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+    os.dup2(fd, 2)
+    os.dup2(fd, 1)
+    try:
+        code = child_main(Path(req_path))
+    except BaseException:
+        import traceback
+        traceback.print_exc()
+        code = 1
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
+def run_child(request: dict[str, Any], work: Path, timeout_s: float, memory_mb: int,
+              children: Children | None = None, user: str | None = None,
+              forker: Forker | None = None) -> dict[str, Any]:
+    """Run the child on ``request``; always returns a dict with ``status`` (or raises
+    :class:`Stopped`, with the child already killed). ``user`` runs it as that account (the
+    grader must be root): the scratch folder becomes theirs, nothing else does. ``forker``
+    forks it from a warm server instead of starting an interpreter."""
+    work.mkdir(parents=True, exist_ok=True)
+    ids = sandbox_user(user) if user else None
+    env: dict[str, str] = {}
+    if request.get("cache"):
+        from vc10.core.diskcache import mesa_shader_cache_env
+        env.update(mesa_shader_cache_env(Path(request["cache"])))
+    if ids is not None:
+        os.chown(work, *ids)
+        env["HOME"] = str(work)  # the account's own home may not exist (nobody's does not)
+    req_path = work / "request.json"
+    req_path.write_text(json.dumps(request), encoding="utf-8")
+    res_path = work / "result.json"
+    res_path.unlink(missing_ok=True)
+    if ids is not None:
+        os.chown(req_path, *ids)
+    start = time.monotonic()
+    child: _Spawned | _Forked
+    try:
+        child = (_Forked(forker, req_path, env, memory_mb, ids) if forker is not None
+                 else _Spawned(req_path, {**os.environ, **env}, memory_mb, ids))
+    except (PermissionError, subprocess.SubprocessError, OSError) as exc:
+        return {"status": "infrastructure", "message": f"the sandboxed child could not start{f' as {user}' if user else ''} "
+                f"({exc}); install vc10 where that account can read and run it", "elapsed": 0.0}
+    if children is not None:
+        children.add(child)
+    try:
+        if not child.wait(timeout_s):
+            _kill(child)
+            child.reap()
+            return {"status": "timeout", "message": f"grading stopped after the {timeout_s:g} s limit: the shader "
+                    "is too slow to render (a very long loop?)", "elapsed": time.monotonic() - start}
+    finally:
+        if child.alive():  # Stopped (or anything else) raised while waiting: leave no orphan
+            _kill(child)
+            child.reap()
+        if children is not None:
+            children.discard(child)
+    elapsed = time.monotonic() - start
+    if children is not None and children.stopped is not None:
+        return stopped_outcome(children.stopped, elapsed)
+    if res_path.is_file():
+        data = json.loads(res_path.read_text(encoding="utf-8"))
+        data["elapsed"] = elapsed
+        return data
+    tail, code = child.err[-2000:], child.returncode
+    if code != 0 and ("Fatal JavaScript" in tail or "OOM" in tail or "Cannot allocate" in tail or "MemoryError" in tail
+                      or "std::bad_alloc" in tail or "out of memory" in tail.lower()):
+        return {"status": "memory", "message": f"grading ran out of its {memory_mb} MB memory limit",
+                "elapsed": elapsed, "stderr": tail}
+    if code < 0:
+        name = signal.Signals(-code).name
+        return {"status": "crash", "message": f"the grading process was killed by {name} while compiling or "
+                "rendering this shader", "elapsed": elapsed, "stderr": tail}
+    return {"status": "crash", "message": f"the grading process exited with code {code}",
+            "elapsed": elapsed, "stderr": tail}
+
+
+def _crop(expected: np.ndarray, obtained: np.ndarray, size: tuple[int, int] = (320, 240)):
+    """The size-d window around the largest local difference."""
+    import numpy as np
+    from vc10.compare.metrics import box_mean, signed_difference
+    d = np.abs(np.nan_to_num(signed_difference(expected, obtained)[..., :3].astype(np.float64), posinf=255, neginf=255))
+    m = box_mean(d, None, 15).max(axis=-1)
+    y, x = np.unravel_index(int(np.argmax(m)), m.shape)
+    w, h = size
+    x0 = int(np.clip(x - w // 2, 0, max(0, m.shape[1] - w)))
+    y0 = int(np.clip(y - h // 2, 0, max(0, m.shape[0] - h)))
+    return expected[y0:y0 + h, x0:x0 + w], obtained[y0:y0 + h, x0:x0 + w]
+
+
+def child_main(request_path: Path) -> int:
+    from vc10.core.atomic import write_atomic
+    from vc10.compare.artifacts import _rgba8
+    from vc10.core.context import create_context
+    from vc10.errors import GLFailure, InputError
+    from vc10.grading.grader import Grader, load_rubric
+    from vc10.core.images import save_png
+    from vc10.core.scene import course_scene, default_scene
+    from vc10.grading.submission import read_submission
+
+    req = json.loads(request_path.read_text(encoding="utf-8"))
+    work = request_path.parent
+    result: dict[str, Any]
+    try:
+        from vc10.grading.presets import grade_rubric
+        rubric = grade_rubric(load_rubric(req.get("rubric")), req.get("quality"))
+        submission = read_submission(req["submission"], work)
+        source = submission.fragment
+        scene = course_scene(req["assets"]) if req.get("assets") else default_scene()
+        ctx = create_context()
+        grader = None
+        try:
+            from vc10.core.context import context_info
+            from vc10.core.diskcache import AssetCache
+            info = context_info(ctx)
+            disk = AssetCache(Path(req["cache"])) if req.get("cache") else None
+            grader = Grader(ctx, scene, rubric, work, disk)
+            graded = grader.grade(submission)
+        finally:
+            if grader is not None:
+                grader.close()  # a browser that verify_in_browser started
+            ctx.release()
+        web = graded.webgl
+        tasks = []
+        for tr in graded.tasks:
+            ev = []
+            for k, e in enumerate(tr.evidence):
+                exp, got = _crop(e.expected, e.obtained)
+                stem = f"task{tr.task}-{k}"
+                ev.append({"label": e.label,
+                           "expected": str(save_png(work / f"{stem}-expected.png", _rgba8(exp))),
+                           "obtained": str(save_png(work / f"{stem}-obtained.png", _rgba8(got)))})
+            d = {k: v for k, v in asdict(tr).items() if k != "evidence"}
+            d["evidence"], d["tag"] = ev, tr.tag
+            tasks.append(d)
+        result = {"status": "graded", "renderer": info.renderer, "gl_version": info.version, "source": source.label, "javascript": submission.javascript_label,
+                  "tasks": tasks, "notes": graded.notes, "regions": graded.regions,
+                  "compile_errors": graded.compile_errors, "webgl": asdict(web)}
+    except InputError as exc:
+        result = {"status": "input", "message": str(exc)}
+    except GLFailure as exc:
+        result = {"status": "infrastructure", "message": str(exc)}
+    except MemoryError:
+        result = {"status": "memory", "message": "grading ran out of its memory limit"}
+    except Exception as exc:  # vc10's own bug: say what, keep the traceback for the instructor
+        import traceback
+        traceback.print_exc()
+        result = {"status": "error", "message": f"vc10 failed on this submission ({type(exc).__name__}: {exc}); "
+                  "this is vc10's fault, not the student's: please report it"}
+    write_atomic(work / "result.json", json.dumps(result))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(child_main(Path(sys.argv[1])))

@@ -1,0 +1,156 @@
+"""Reading a submission: a shader module or file, a folder in the course's layout, or a zip.
+
+Submissions are data: vc10 reads the GLSL out of them and never runs them as Python; of their
+JavaScript only the tangent task's region is ever run, sandboxed (``vc10.grading.jstask``). Zips are
+checked member by member (absolute paths, ``..``, links, sizes, counts) before anything is
+extracted, and no symbolic link in a folder is followed.
+"""
+
+from __future__ import annotations
+
+import stat
+import zipfile
+import zlib
+from dataclasses import dataclass
+from pathlib import Path, PurePosixPath
+
+from vc10.errors import InputError
+from vc10.core.shaders import ShaderSource, load_shader
+from vc10.exercise.lighting import LIGHTING
+from vc10.exercise.model import Exercise
+
+SHADER_SUFFIXES = (".js", ".mjs", ".glsl", ".frag")
+MAX_MEMBER_BYTES = 8 * 1024 * 1024
+MAX_TOTAL_BYTES = 64 * 1024 * 1024
+MAX_MEMBERS = 2000
+
+
+class SubmissionError(InputError):
+    """The submission cannot be read (its message says why, naming the file)."""
+
+
+def check_zip(path: Path) -> list[zipfile.ZipInfo]:
+    """Every member of a zip that may be extracted; raise on the first that may not."""
+    try:
+        zf = zipfile.ZipFile(path)
+    except (zipfile.BadZipFile, OSError) as exc:
+        raise SubmissionError(f"{path}: not a readable zip file ({exc})") from None
+    with zf:
+        infos = zf.infolist()
+    if len(infos) > MAX_MEMBERS:
+        raise SubmissionError(f"{path}: {len(infos)} members, more than the {MAX_MEMBERS} allowed")
+    total = 0
+    for info in infos:
+        name = info.filename
+        pure = PurePosixPath(name.replace("\\", "/"))
+        if pure.is_absolute() or name.startswith(("/", "\\")) or (len(name) > 1 and name[1] == ":"):
+            raise SubmissionError(f"{path}: member {name!r} has an absolute path")
+        if ".." in pure.parts:
+            raise SubmissionError(f"{path}: member {name!r} climbs out of the archive with '..'")
+        mode = info.external_attr >> 16
+        if stat.S_ISLNK(mode):
+            raise SubmissionError(f"{path}: member {name!r} is a symbolic link")
+        if info.file_size > MAX_MEMBER_BYTES:
+            raise SubmissionError(f"{path}: member {name!r} is {info.file_size} bytes, more than "
+                                  f"{MAX_MEMBER_BYTES}")
+        total += info.file_size
+        if total > MAX_TOTAL_BYTES:
+            raise SubmissionError(f"{path}: more than {MAX_TOTAL_BYTES} bytes once extracted")
+    return infos
+
+
+def extract_zip(path: Path, dest: Path) -> Path:
+    """Extract a checked zip into ``dest`` (which must be empty or new)."""
+    infos = check_zip(path)
+    dest.mkdir(parents=True, exist_ok=True)
+    try:
+        _extract(path, infos, dest)
+    except SubmissionError:
+        raise
+    except RuntimeError as exc:  # zipfile: "File ... is encrypted, password required"
+        raise SubmissionError(f"{path}: cannot be extracted ({exc}); hand in an unencrypted zip") from None
+    except (zipfile.BadZipFile, EOFError, zlib.error) as exc:
+        raise SubmissionError(f"{path}: damaged or truncated zip ({exc})") from None
+    except NotImplementedError as exc:
+        raise SubmissionError(f"{path}: uses a compression method vc10 cannot read ({exc})") from None
+    except (IsADirectoryError, NotADirectoryError, FileExistsError) as exc:
+        raise SubmissionError(f"{path}: a member is both a file and a folder ({Path(exc.filename or '?').name})") from None
+    except OSError as exc:
+        raise SubmissionError(f"{path}: cannot be extracted ({exc.strerror or exc})") from None
+    return dest
+
+
+def _extract(path: Path, infos: list[zipfile.ZipInfo], dest: Path) -> None:
+    with zipfile.ZipFile(path) as zf:
+        for info in infos:
+            target = dest.joinpath(*PurePosixPath(info.filename.replace("\\", "/")).parts)
+            if info.is_dir():
+                target.mkdir(parents=True, exist_ok=True)
+                continue
+            target.parent.mkdir(parents=True, exist_ok=True)
+            with zf.open(info) as src, open(target, "wb") as out:
+                remaining = MAX_MEMBER_BYTES + 1
+                while chunk := src.read(1 << 16):  # the header's size could lie: count the bytes
+                    remaining -= len(chunk)
+                    if remaining < 0:
+                        raise SubmissionError(f"{path}: member {info.filename!r} is larger than it claims")
+                    out.write(chunk)
+
+
+def find_fragment_shader(folder: Path, exercise: Exercise = LIGHTING) -> Path:
+    """The exercise's layout first (the course's ``shaders/fragmentShader.js``), then the same
+    file name anywhere, then a lone shader file."""
+    wanted = PurePosixPath(exercise.layout.fragment_shader if exercise.layout else "fragmentShader.js")
+    for candidate in (folder / wanted, folder / wanted.name):
+        if candidate.is_symlink() or (candidate.exists() and not candidate.resolve().is_relative_to(folder.resolve())):
+            raise SubmissionError(f"{candidate}: is (or lies behind) a symbolic link; vc10 reads only the "
+                                  "submission's own files")
+        if candidate.is_file():
+            return candidate
+    named = sorted(p for p in folder.rglob(wanted.name) if p.is_file() and not p.is_symlink())
+    if named:
+        return named[0]
+    shaders = sorted(p for p in folder.rglob("*") if p.suffix in (".frag", ".glsl") and p.is_file()
+                     and not p.is_symlink())
+    if len(shaders) == 1:
+        return shaders[0]
+    raise SubmissionError(f"{folder}: no {wanted} (nor a single .frag/.glsl file) found")
+
+
+@dataclass(frozen=True)
+class Submission:
+    """What a student handed in: the fragment shader and, for a folder or zip of the exercise,
+    the main JavaScript file (None when absent)."""
+
+    fragment: ShaderSource
+    javascript: Path | None = None
+    javascript_label: str = ""
+
+
+def _relabel(source: ShaderSource, label: str) -> ShaderSource:
+    return ShaderSource(source.text, label, source.first_line, source.strings)
+
+
+def read_submission(path: str | Path, scratch: Path) -> Submission:
+    """Any accepted form; zips are extracted under ``scratch``, and files inside a zip are named
+    ``name.zip/member/path`` in every message, never by the scratch folder."""
+    from vc10.grading.jstask import find_main_js
+
+    path = Path(path)
+    if not path.exists():
+        raise SubmissionError(f"{path}: no such file or folder")
+    if path.is_dir() or path.suffix.lower() == ".zip":
+        folder = path if path.is_dir() else extract_zip(path, scratch / "unzipped")
+        shown = (lambda p: f"{path}/{p.relative_to(folder).as_posix()}") if path.is_dir() else (
+            lambda p: f"{path.name}/{p.relative_to(folder).as_posix()}")
+        frag = find_fragment_shader(folder)
+        js = find_main_js(folder)
+        return Submission(_relabel(load_shader(frag), shown(frag)), js, shown(js) if js else "")
+    if path.suffix.lower() in SHADER_SUFFIXES:
+        return Submission(load_shader(path))
+    raise SubmissionError(f"{path}: not a shader (.js, .glsl, .frag), a folder or a .zip")
+
+
+def load_submission(path: str | Path, scratch: Path) -> ShaderSource:
+    """The student's fragment shader from any accepted form (see :func:`read_submission`)."""
+    return read_submission(path, scratch).fragment
