@@ -26,6 +26,17 @@ if "VC10_CACHE_DIR" not in os.environ:
     atexit.register(shutil.rmtree, _cache, True)
 
 
+GL_FIXTURES = frozenset({"session_ctx", "ctx", "session_renderer", "renderer", "fresh_renderer"})
+
+
+def pytest_collection_modifyitems(config, items):
+    """A test that takes a GL fixture is a GL test (``-m "not gl"`` leaves it out); tests that
+    render in a vc10 command they start carry the marker themselves."""
+    for item in items:
+        if GL_FIXTURES & set(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.gl)
+
+
 def pytest_report_header(config):
     try:
         ctx = vc10.create_context()

@@ -17,6 +17,7 @@ from vc10.compare.metrics import pixel_stats
 from vc10.core.images import load_rgba
 
 browser_mod = pytest.importorskip("vc10.browser.chromium")
+pytestmark = pytest.mark.gl  # every test here renders, in Chromium or with vc10
 
 
 @pytest.fixture(scope="module")
@@ -56,6 +57,7 @@ def test_parity_floor(browser, renderer, exercise, assets):
         assert row.sky <= 0.001, row  # the sky is the same cube lookup: differences sit on the baubles
 
 
+@pytest.mark.gl
 def test_parity_cli_prints_a_table_and_json(tmp_path):
     if browser_mod.chromium_path() is None:
         pytest.skip(browser_mod.INSTALL_HINT)
@@ -99,6 +101,7 @@ def test_refs_update_with_the_browser_records_its_build(tmp_path, browser, rende
     assert stats.within8 >= 0.995 and stats.rms <= 1.5, stats
 
 
+@pytest.mark.gl
 def test_verify_in_browser_re_renders_close_verdicts(tmp_path):
     # A margin so wide that every render task is "close": each is drawn again in Chromium, inside
     # the sandboxed child, and the output says so; the verdicts stay those of the corpus.

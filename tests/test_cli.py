@@ -21,6 +21,7 @@ def run(*args, cwd=None):
                           cwd=cwd, timeout=120)
 
 
+@pytest.mark.gl
 def test_render_default_scene(tmp_path):
     out = tmp_path / "frame.png"
     r = run("render", "--size", "240x180", "--out", str(out))
@@ -29,6 +30,7 @@ def test_render_default_scene(tmp_path):
     assert frame.shape == (180, 240, 4) and frame.std() > 10
 
 
+@pytest.mark.gl
 def test_render_several_times_and_float(tmp_path):
     assert main(["render", "--size", "80x60", "--time", "0", "6.3", "--format", "rgba32f",
                  "--out", str(tmp_path / "f.png")]) == 0
@@ -43,6 +45,7 @@ def test_output_paths():
     assert output_paths(Path("x.png"), [0.0, 6.3]) == [Path("x_t0.png"), Path("x_t6.3.png")]
 
 
+@pytest.mark.gl
 def test_bad_input_exit_2_and_keeps_existing_output(tmp_path):
     out = tmp_path / "frame.png"
     out.write_bytes(b"precious")
@@ -58,18 +61,21 @@ def test_bad_input_exit_2_and_keeps_existing_output(tmp_path):
     assert r.returncode == 2 and "size must look like" in r.stderr
 
 
+@pytest.mark.gl
 def test_info():
     r = run("info")
     assert r.returncode == 0
     assert "renderer" in r.stdout and "GL_MAX_SAMPLES" in r.stdout and "GLSL ES 1.00  accepted" in r.stdout
 
 
+@pytest.mark.gl
 def test_course_assets_render(tmp_path, exercise):
     r = run("render", "--assets", str(exercise), "--time", "6.3", "--out", str(tmp_path / "c.png"))
     assert r.returncode == 0, r.stderr
     assert load_rgba(tmp_path / "c.png").shape == (900, 1200, 4)
 
 
+@pytest.mark.gl
 @pytest.mark.skipif(os.environ.get("VC10_SKIP_WHEEL") == "1", reason="VC10_SKIP_WHEEL=1")
 def test_wheel_renders_without_the_source_tree(tmp_path):
     wheels = tmp_path / "wheels"

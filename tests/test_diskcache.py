@@ -101,6 +101,7 @@ def test_where_the_cache_lives(monkeypatch, tmp_path):
     assert mesa_shader_cache_env(tmp_path)["MESA_SHADER_CACHE_DIR"] == str(tmp_path / "mesa")
 
 
+@pytest.mark.gl
 def test_grade_no_cache_writes_nothing(tmp_path):
     env = {**os.environ, "VC10_CACHE_DIR": str(tmp_path / "cache")}
     sub = Path(__file__).parent / "submissions" / "ok_shader_only.js"

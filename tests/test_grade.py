@@ -147,6 +147,7 @@ def _valid(path: Path) -> dict:
     return data
 
 
+@pytest.mark.gl
 def test_grade_cli_writes_results_and_report(tmp_path):
     r = grade_cli(CORPUS / "bad_texture_flipped", "--out", tmp_path / "results.json", "--report", tmp_path / "r.html")
     assert r.returncode == 0, r.stderr
@@ -165,6 +166,7 @@ def test_gradescope_validation_catches_mistakes():
     assert len(gradescope.validate(bad)) == 2
 
 
+@pytest.mark.gl
 def test_grading_that_outlasts_its_limit_still_gets_valid_results(tmp_path):
     # Independent of the CPU's speed: the JavaScript region never ends and V8's own limit is
     # larger than the child's wall-clock limit, so the sandbox's timeout is what stops it.
@@ -192,6 +194,7 @@ def _zip(path: Path, members: dict[str, bytes], link: str | None = None) -> Path
     return path
 
 
+@pytest.mark.gl
 def test_zip_in_course_layout(tmp_path):
     folder = CORPUS / "ok_solution"
     members = {f"exercise/{p.relative_to(folder).as_posix()}": p.read_bytes() for p in folder.rglob("*") if p.is_file()}
@@ -233,6 +236,7 @@ def test_folder_submission(tmp_path):
         load_submission(tmp_path / "empty", tmp_path / "s")
 
 
+@pytest.mark.gl
 def test_grade_batch_resumable_and_isolated(tmp_path):
     subs = tmp_path / "subs"
     subs.mkdir()
@@ -257,6 +261,7 @@ def test_grade_batch_resumable_and_isolated(tmp_path):
                for row in json.loads((out / "summary.json").read_text())["submissions"])
 
 
+@pytest.mark.gl
 def test_gradescope_run_autograder_locally(tmp_path):
     root = tmp_path / "autograder"
     root.mkdir()
@@ -300,6 +305,7 @@ def test_webgl1_clean_solution_and_comments_ignored():
 
 # --- another rasterizer ---------------------------------------------------------------------
 
+@pytest.mark.gl
 @pytest.mark.parametrize("name", ["ok_solution", "bad_exponent_40", "bad_texture_flipped", "bad_skybox_ignored"])
 def test_verdicts_hold_under_softpipe(tmp_path, name):
     r = grade_cli(corpus_path(name), "--out", tmp_path / "results.json", env={"GALLIUM_DRIVER": "softpipe"})
@@ -309,6 +315,7 @@ def test_verdicts_hold_under_softpipe(tmp_path, name):
     assert got == EXPECTED[name]["tests"], data["output"]
 
 
+@pytest.mark.gl
 def test_rubric_can_fail_what_a_browser_rejects(tmp_path):
     src = load_submission(SOLUTION_JS, tmp_path).text.replace(
         "    gl_FragColor = vColor + 0.8 * colReflected;",

@@ -56,6 +56,7 @@ def batch(tmp_path_factory):
     return r, out, rows, _scratch(root / "tmp")
 
 
+@pytest.mark.gl
 def test_batch_grades_every_hostile_submission_without_a_traceback(batch):
     r, _, rows, leftover = batch
     assert r.returncode == 0, r.stderr
@@ -64,6 +65,7 @@ def test_batch_grades_every_hostile_submission_without_a_traceback(batch):
     assert not leftover  # no scratch folder left behind
 
 
+@pytest.mark.gl
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_hostile_outcome(batch, name):
     _, out, rows, _ = batch
@@ -126,6 +128,7 @@ def test_missing_submission_says_so(tmp_path):
     assert r.returncode == 2 and "no such file" in r.stderr
 
 
+@pytest.mark.gl
 def test_batch_keeps_same_named_submissions_apart_and_regrades_truncated_results(tmp_path):
     subs = tmp_path / "subs"
     subs.mkdir()
@@ -180,6 +183,7 @@ def _slow_submission(tmp_path: Path) -> tuple[Path, Path]:
     return sub.rename(tmp_path / "slow"), rubric
 
 
+@pytest.mark.gl
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT, signal.SIGHUP])
 def test_a_stopped_grade_writes_results_and_leaves_no_process(tmp_path, sig):
     sub, rubric = _slow_submission(tmp_path)
@@ -201,6 +205,7 @@ def test_a_stopped_grade_writes_results_and_leaves_no_process(tmp_path, sig):
     assert _scratch(tmp_path / "tmp") == set()
 
 
+@pytest.mark.gl
 def test_a_stopped_batch_leaves_results_for_every_started_submission_and_a_rerun_finishes(tmp_path):
     subs = tmp_path / "subs"
     subs.mkdir()
@@ -251,6 +256,7 @@ def test_sixteen_bit_grey_texture_is_not_white(tmp_path):
     assert tuple(load_rgba(tmp_path / "g16.png")[0, 0]) == (128, 128, 128, 255)  # 32768 / 257 = 127.5
 
 
+@pytest.mark.gl
 def test_compare_reads_float_frames_and_sees_their_nan(tmp_path):
     r = vc10("render", "--size", "64x48", "--format", "rgba32f", "--out", tmp_path / "f.png")
     assert r.returncode == 0, r.stderr
@@ -271,6 +277,7 @@ def test_compare_reads_float_frames_and_sees_their_nan(tmp_path):
     assert vc10("compare", tmp_path / "a.tif", tmp_path / "a.tif").returncode == 0
 
 
+@pytest.mark.gl
 def test_batch_without_a_fork_server_runs_cold(tmp_path):
     # A TMPDIR too long for the fork server's Unix socket (108 bytes): the batch says so and
     # starts an interpreter per submission instead (found as a non-root user, whose pytest

@@ -89,6 +89,7 @@ def test_the_sandbox_has_no_file_system_network_or_modules(gl_matrix):
     assert (tang[:, 0] == 1).all()
 
 
+@pytest.mark.gl
 def test_a_region_that_loops_for_ever_still_gets_results_json(tmp_path):
     sub, rubric = looping_javascript(tmp_path, "[javascript]\ntimeout_s = 2\n")
     r = subprocess.run([sys.executable, "-m", "vc10.cli", "grade", str(sub), "--rubric", str(rubric), "--out",

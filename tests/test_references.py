@@ -52,6 +52,7 @@ def test_stale_and_missing_are_reported_not_compared(renderer, tmp_path):
     assert "vc10 refs update default-solution-t0" in results["default-solution-t0"].detail
 
 
+@pytest.mark.gl
 def test_refs_cli_exit_codes(capsys):
     assert main(["refs", "check", "default-template-t0"]) == 0
     assert "1 passed, 0 failed" in capsys.readouterr().out

@@ -28,6 +28,7 @@ WORKER = ("import sys, numpy as np, vc10\n"
 
 @pytest.mark.parametrize("env", [{"GALLIUM_DRIVER": "softpipe"}, {"LP_NUM_THREADS": "1"}],
                          ids=["softpipe", "llvmpipe-1-thread"])
+@pytest.mark.gl
 def test_other_rasterizers_pass(tmp_path, env):
     out = tmp_path / "frames.npz"
     r = subprocess.run([sys.executable, "-c", WORKER, str(out)], env={**os.environ, **env},

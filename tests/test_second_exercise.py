@@ -1,0 +1,136 @@
+"""A second exercise, defined here and nowhere in vc10: another uniform, another task.
+
+It proves that the exercise's contract lives in data (``vc10.exercise``): the renderer sets the
+new uniform from the exercise's own rule, and the grader finds, splices and grades the new task,
+with no change to vc10's modules.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vc10.core.scene import default_scene
+from vc10.core.shaders import load_shader
+from vc10.exercise.lighting import LIGHTING
+from vc10.exercise.model import Exercise, Fallback, ShaderSet, Task, Uniform
+from vc10.grading.grader import Grader
+from vc10.grading.rubric import load_rubric
+
+pytestmark = pytest.mark.gl
+
+
+def _tint(frame) -> tuple[float, float, float, float]:
+    """The new uniform: a colour that changes with time."""
+    return (0.25, 0.5, frame.t / 10.0, 1.0)
+
+
+FRAGMENT = """precision mediump float;
+uniform vec4 uTint;
+varying vec4 color;
+void main() {
+    vec4 base = vec4(0.0, 0.0, 0.0, 1.0);
+    // ======== TASK 1a) ========
+%s
+    // ======== END TASK 1a) ========
+    gl_FragColor = vec4(base.rgb + tinted.rgb, 1.0);
+}
+"""
+SOLUTION = "    vec4 tinted = uTint;"
+TEMPLATE = "    vec4 tinted = vec4(1.0);"
+
+
+def _exercise(folder: Path) -> Exercise:
+    frag = LIGHTING.interfaces["bauble.frag"]
+    interfaces = dict(LIGHTING.interfaces)
+    interfaces["bauble.frag"] = replace(frag, uniforms={**frag.uniforms, "uTint": Uniform("vec4", _tint)})
+    return Exercise(
+        name="tint",
+        interfaces=interfaces,
+        shader_sets={"solution": ShaderSet("bauble.vert", "tint_solution.frag"),
+                     "template": ShaderSet("bauble.vert", "tint_template.frag")},
+        skybox=LIGHTING.skybox,
+        tasks=(Task(1, "Task 1: Tint", "1a", "tinted", "variable", topic="tint",
+                    fallback=Fallback(after=r"\bvec4\s+base\s*=[^;]*;", before=r"\bgl_FragColor\s*=")),),
+        rubric=folder / "tint_rubric.toml",
+        shader_dirs=(folder,),
+    )
+
+
+@pytest.fixture
+def tint(tmp_path: Path) -> Exercise:
+    (tmp_path / "tint_solution.frag").write_text(FRAGMENT % SOLUTION, encoding="utf-8")
+    (tmp_path / "tint_template.frag").write_text(FRAGMENT % TEMPLATE, encoding="utf-8")
+    (tmp_path / "tint_rubric.toml").write_text(
+        'reference = "tint_solution.frag"\ntemplate = "tint_template.frag"\ntimes = [0.0, 5.0]\n'
+        'size = [160, 120]\n[weights]\n"Task 1: Tint" = 100\n', encoding="utf-8")
+    return _exercise(tmp_path)
+
+
+def test_the_new_uniform_is_set_by_the_exercise_rule(renderer, fresh_renderer, tint):
+    scene = default_scene(exercise=tint, size=(160, 120), skybox=False)
+    for t in (0.0, 5.0):
+        frame = renderer.render(scene, t)
+        mask = renderer.coverage(scene, t)
+        assert mask.mean() > 0.05  # the baubles are there
+        expected = np.round(np.array([0.25, 0.5, t / 10.0]) * 255)  # hand-derived: the uniform's value
+        got = frame[mask][:, :3].astype(float)
+        assert np.abs(got - expected).max() <= 1, (t, np.unique(got, axis=0)[:4])
+        assert (frame[~mask][:, :3] == 0).all()  # the clear colour where no bauble is
+    # The course's exercise has no uTint: the same shader reads 0 there (in a program of its own:
+    # a uniform keeps the value it was last given), and vc10 says so.
+    plain = fresh_renderer.render(scene.with_(exercise=LIGHTING), 0.0)
+    assert (plain[mask][:, :3] == 0).all()
+    assert any("uTint" in w and "not set" in w for w in fresh_renderer.warnings)
+
+
+def _student(tmp_path: Path, region: str, outside: str = "") -> Path:
+    text = (FRAGMENT % region).replace("    gl_FragColor", outside + "    gl_FragColor")
+    path = tmp_path / "student" / "shaders" / "fragmentShader.js"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("export default /*glsl*/`\n" + text + "`;\n", encoding="utf-8")
+    return path
+
+
+def _grade(ctx, tint: Exercise, tmp_path: Path, path: Path):
+    rubric = load_rubric(exercise=tint)
+    assert rubric.weights == {"Task 1: Tint": 100.0}
+    assert rubric.tolerance == load_rubric().tolerance  # the general settings come from the course's TOML
+    work = tmp_path / "work"
+    work.mkdir(exist_ok=True)
+    grader = Grader(ctx, default_scene(exercise=tint), rubric, work)
+    try:
+        return grader.grade(load_shader(path))
+    finally:
+        grader.renderer.release()
+
+
+def test_the_new_task_is_graded(ctx, tint, tmp_path):
+    right = _grade(ctx, tint, tmp_path, _student(tmp_path, "    vec4 tinted = vec4(uTint.rgb, 1.0); // mine"))
+    assert [t.name for t in right.tasks] == ["Task 1: Tint"]
+    (task,) = right.tasks
+    assert task.passed and task.score == 100.0, task.summary
+    assert "found by its markers" in task.region and "your file" in task.method
+
+    wrong = _grade(ctx, tint, tmp_path, _student(tmp_path, "    vec4 tinted = uTint.gbra;"))
+    (task,) = wrong.tasks
+    assert not task.passed and task.summary.startswith("Your tint differs from the course solution"), task.summary
+
+
+def test_the_new_task_is_found_without_its_markers(ctx, tint, tmp_path):
+    path = _student(tmp_path, "    vec4 tinted = uTint;")
+    path.write_text(path.read_text(encoding="utf-8").replace("// ======== END TASK 1a) ========", ""),
+                    encoding="utf-8")
+    result = _grade(ctx, tint, tmp_path, path)
+    (task,) = result.tasks
+    assert task.passed, task.summary
+    assert "declaration of `tinted`" in task.region, task.region
+
+
+def test_code_outside_the_new_task_costs_it(ctx, tint, tmp_path):
+    result = _grade(ctx, tint, tmp_path, _student(tmp_path, SOLUTION, outside="    base = vec4(0.5);\n"))
+    (task,) = result.tasks
+    assert not task.passed and "outside the task regions" in task.summary, task.summary
