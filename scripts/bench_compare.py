@@ -16,12 +16,11 @@ import argparse
 import tempfile
 from pathlib import Path
 
-import vc10
 from _bench import median_ms
+
+import vc10
 from vc10.compare.metrics import _compare_general, compare, flip_metrics
 from vc10.core.scene import shader_path
-
-
 
 
 def main() -> None:
@@ -41,11 +40,17 @@ def main() -> None:
         m = r.render(scene.with_(fragment_shader=e40), 0.0)
     render = median_ms(lambda: r.render(scene, 0.0), args.repeat)
     rows = [("warm render, default scene", render)]
-    for label, other in (("identical frames", a2), ("typical mismatch (exponent 40)", m),
-                         ("the sky turned (t + 0.05 s)", b), ("very different (template)", c)):
+    for label, other in (
+        ("identical frames", a2),
+        ("typical mismatch (exponent 40)", m),
+        ("the sky turned (t + 0.05 s)", b),
+        ("very different (template)", c),
+    ):
         assert compare(a, other) == _compare_general(a, other), label
-        rows.append((f"compare, {label}", median_ms(lambda: compare(a, other), args.repeat)))
-        rows.append((f"  general path, {label}", median_ms(lambda: _compare_general(a, other), args.repeat)))
+        rows.append((f"compare, {label}", median_ms(lambda other=other: compare(a, other), args.repeat)))
+        rows.append(
+            (f"  general path, {label}", median_ms(lambda other=other: _compare_general(a, other), args.repeat))
+        )
     rows.append(("FLIP (flip-evaluator)", median_ms(lambda: flip_metrics(a, b), max(3, args.repeat // 3))))
     for label, other in (("exponent 40", m), ("t + 0.05 s", b), ("template", c)):
         print(f"{label}: {100 * (a != other).any(axis=-1).mean():.2f} % of pixels differ")

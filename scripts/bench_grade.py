@@ -73,8 +73,21 @@ def main() -> None:
 
         def grade_once() -> float:
             t0 = time.perf_counter()
-            subprocess.run([sys.executable, "-m", "vc10.cli", "grade", str(CORPUS / "ok_solution"), "--out",
-                            str(tmp / "r.json"), *assets], check=True, capture_output=True, env=env)
+            subprocess.run(
+                [
+                    sys.executable,
+                    "-m",
+                    "vc10.cli",
+                    "grade",
+                    str(CORPUS / "ok_solution"),
+                    "--out",
+                    str(tmp / "r.json"),
+                    *assets,
+                ],
+                check=True,
+                capture_output=True,
+                env=env,
+            )
             return time.perf_counter() - t0
 
         empty = []
@@ -90,25 +103,44 @@ def main() -> None:
         for jobs in (1, args.jobs):
             for mode in ("warm", "cold"):
                 t0 = time.perf_counter()
-                subprocess.run([sys.executable, "-m", "vc10.cli", "grade-batch", str(CORPUS), "--out",
-                                str(tmp / f"batch-{jobs}-{mode}"), "--jobs", str(jobs), *assets,
-                                *(["--cold"] if mode == "cold" else [])], check=True, capture_output=True, env=env)
+                subprocess.run(
+                    [
+                        sys.executable,
+                        "-m",
+                        "vc10.cli",
+                        "grade-batch",
+                        str(CORPUS),
+                        "--out",
+                        str(tmp / f"batch-{jobs}-{mode}"),
+                        "--jobs",
+                        str(jobs),
+                        *assets,
+                        *(["--cold"] if mode == "cold" else []),
+                    ],
+                    check=True,
+                    capture_output=True,
+                    env=env,
+                )
                 batch[jobs, mode] = time.perf_counter() - t0
     base = statistics.median(warm)
     n = len(subs)
     print(f"corpus: {n} submissions (tests/submissions), assets: {args.assets or 'vc10 default'}")
     print(f"{'case':<52}{'s':>8}{'x warm':>8}")
-    rows = [("warm, in process, median per submission", base),
-            ("vc10 grade, empty disk cache (median)", statistics.median(empty)),
-            ("vc10 grade, warm disk cache (median)", statistics.median(filled))]
+    rows = [
+        ("warm, in process, median per submission", base),
+        ("vc10 grade, empty disk cache (median)", statistics.median(empty)),
+        ("vc10 grade, warm disk cache (median)", statistics.median(filled)),
+    ]
     for (jobs, mode), total in batch.items():
         rows.append((f"grade-batch --jobs {jobs} {mode}, per submission", total / n))
     for label, sec in rows:
         print(f"{label:<52}{sec:8.2f}{sec / base:8.2f}")
     for (jobs, mode), total in batch.items():
         print(f"grade-batch --jobs {jobs} {mode}: {total:.1f} s in all")
-    print(f"first draw of a fresh process (480x360): Mesa shader cache empty {1000 * statistics.median(cold_draw):.0f} ms, "
-          f"warm {1000 * statistics.median(warm_draw):.0f} ms")
+    print(
+        f"first draw of a fresh process (480x360): Mesa shader cache empty {1000 * statistics.median(cold_draw):.0f} ms, "
+        f"warm {1000 * statistics.median(warm_draw):.0f} ms"
+    )
 
 
 if __name__ == "__main__":

@@ -18,9 +18,9 @@ from pathlib import Path
 
 import moderngl
 import numpy as np
+from _bench import median_ms
 
 import vc10
-from _bench import median_ms
 from vc10.core.render import RenderOptions
 
 REPO = Path(__file__).resolve().parents[1]
@@ -28,15 +28,14 @@ TRIVIAL_VS = "#version 100\nattribute vec2 p;\nvoid main(){ gl_Position = vec4(p
 TRIVIAL_FS = "#version 100\nprecision highp float;\nvoid main(){ gl_FragColor = vec4(0.2, 0.4, 0.6, 1.0); }\n"
 
 
-
-
 def trivial_pass(ctx: moderngl.Context, size: tuple[int, int]):
     with ctx:
         prog = ctx.program(vertex_shader=TRIVIAL_VS, fragment_shader=TRIVIAL_FS)
         vbo = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], np.float32).tobytes())
         vao = ctx.vertex_array(prog, [(vbo, "2f", "p")])
-        fbo = ctx.framebuffer(color_attachments=[ctx.renderbuffer(size, 4)],
-                              depth_attachment=ctx.depth_renderbuffer(size))
+        fbo = ctx.framebuffer(
+            color_attachments=[ctx.renderbuffer(size, 4)], depth_attachment=ctx.depth_renderbuffer(size)
+        )
     buf = np.empty((size[1], size[0], 4), np.uint8)
 
     def run() -> np.ndarray:
@@ -46,6 +45,7 @@ def trivial_pass(ctx: moderngl.Context, size: tuple[int, int]):
             vao.render(moderngl.TRIANGLES)
             fbo.read_into(buf, components=4)
         return buf[::-1].copy()
+
     return run
 
 
@@ -67,26 +67,38 @@ def main() -> None:
     print(f"{'case':<28}{'ms':>9}{'x trivial':>11}")
     print(f"{'trivial full-screen pass':<28}{base:9.1f}{1.0:11.2f}")
     for shaders in ("solution", "template"):
-        sc = scene.with_(**{}) if shaders == "solution" else (
-            vc10.course_scene(args.assets, shaders="template") if "course" in label
-            else vc10.default_scene("template"))
+        sc = (
+            scene.with_(**{})
+            if shaders == "solution"
+            else (
+                vc10.course_scene(args.assets, shaders="template")
+                if "course" in label
+                else vc10.default_scene("template")
+            )
+        )
         for aa in ("none", "msaa4", "ssaa2"):
             opts = RenderOptions(aa=aa)
-            ms = median_ms(lambda: renderer.render(sc, 6.3, opts), args.repeat)
+            ms = median_ms(lambda sc=sc, opts=opts: renderer.render(sc, 6.3, opts), args.repeat)
             print(f"{shaders + ' ' + aa:<28}{ms:9.1f}{ms / base:11.2f}")
 
     print("\ncold, a new process each time, median of 5")
     with tempfile.TemporaryDirectory() as tmp:
+
         def cold_import() -> None:
             subprocess.run([sys.executable, "-c", "import vc10"], check=True)
 
         def cold_render() -> None:
-            subprocess.run([sys.executable, "-m", "vc10.cli", "render", "--out", f"{tmp}/f.png"],
-                           check=True, capture_output=True)
+            subprocess.run(
+                [sys.executable, "-m", "vc10.cli", "render", "--out", f"{tmp}/f.png"], check=True, capture_output=True
+            )
 
         def cold_course() -> None:
-            subprocess.run([sys.executable, "-m", "vc10.cli", "render", "--assets", str(args.assets),
-                            "--out", f"{tmp}/c.png"], check=True, capture_output=True)
+            subprocess.run(
+                [sys.executable, "-m", "vc10.cli", "render", "--assets", str(args.assets), "--out", f"{tmp}/c.png"],
+                check=True,
+                capture_output=True,
+            )
+
         imp = median_ms(cold_import, 5)
         print(f"{'python -c import vc10':<28}{imp:9.0f}{1.0:11.2f}")
         ms = median_ms(cold_render, 5)

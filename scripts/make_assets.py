@@ -69,10 +69,14 @@ def bauble(obj: ObjWriter, centre: tuple[float, float, float], r: float) -> None
     # Sphere, outward winding; v runs from the top pole (SPHERE_V[0]) to the bottom pole.
     th = np.linspace(0.0, math.pi, 33)[:, None]  # polar angle from +z
     ph = np.linspace(0.0, 2.0 * math.pi, 65)[None, :]
-    pos = np.stack(np.broadcast_arrays(cx + r * np.sin(th) * np.cos(ph), cy + r * np.sin(th) * np.sin(ph),
-                                       cz + r * np.cos(th)), axis=-1)
-    uv = np.stack(np.broadcast_arrays(ph / (2 * math.pi) * 0.94 + 0.03,
-                                      SPHERE_V[0] + th / math.pi * (SPHERE_V[1] - SPHERE_V[0])), axis=-1)
+    pos = np.stack(
+        np.broadcast_arrays(cx + r * np.sin(th) * np.cos(ph), cy + r * np.sin(th) * np.sin(ph), cz + r * np.cos(th)),
+        axis=-1,
+    )
+    uv = np.stack(
+        np.broadcast_arrays(ph / (2 * math.pi) * 0.94 + 0.03, SPHERE_V[0] + th / math.pi * (SPHERE_V[1] - SPHERE_V[0])),
+        axis=-1,
+    )
     obj.grid(pos, uv)
     # Cap: an open cylinder around the top pole.
     top = cz + r
@@ -128,8 +132,14 @@ def face_directions(name: str, n: int) -> np.ndarray:
     t, s = (np.mgrid[0:n, 0:n] + 0.5) / n
     sc, tc = 2 * s - 1, 2 * t - 1
     one = np.ones_like(sc)
-    d = {"px": (one, -tc, -sc), "nx": (-one, -tc, sc), "py": (sc, one, tc),
-         "ny": (sc, -one, -tc), "pz": (sc, -tc, one), "nz": (-sc, -tc, -one)}[name]
+    d = {
+        "px": (one, -tc, -sc),
+        "nx": (-one, -tc, sc),
+        "py": (sc, one, tc),
+        "ny": (sc, -one, -tc),
+        "pz": (sc, -tc, one),
+        "nz": (-sc, -tc, -one),
+    }[name]
     d = np.stack(d, -1)
     return d / np.linalg.norm(d, axis=-1, keepdims=True)
 
@@ -154,7 +164,7 @@ def cube_face(name: str, n: int) -> np.ndarray:
         glyph = np.array([[c == "1" for c in row] for row in GLYPHS[ch]])
         big = np.kron(glyph, np.ones((scale, scale), bool))
         xs = x0 + k * 6 * scale
-        region = mark[y0:y0 + big.shape[0], xs:xs + big.shape[1]]
+        region = mark[y0 : y0 + big.shape[0], xs : xs + big.shape[1]]
         region[big] = 1.0
     soft = Image.fromarray(np.round(mark * 255).astype(np.uint8), "L").filter(ImageFilter.GaussianBlur(BLUR))
     mark = np.asarray(soft, np.float64) / 255.0

@@ -44,8 +44,11 @@ JS_TEMPLATE = """\
 """
 
 
-def main_js(region: str, begin: str = "    // ================ TASK 3a) =======================\n",
-            end: str = "    // ================ END TASK 3a) ===================\n") -> str:
+def main_js(
+    region: str,
+    begin: str = "    // ================ TASK 3a) =======================\n",
+    end: str = "    // ================ END TASK 3a) ===================\n",
+) -> str:
     """ex11.js, reduced to what vc10 reads of it: the framework's per-triangle loop, whose TASK 3a)
     region receives v0..v2, a, b, n, t0..t2, ta, tb, M, M_inv and two zero vectors tang, bitang."""
     return f"""\
@@ -135,113 +138,326 @@ MARKER = re.compile(r"^[ \t]*// =+ (?:END )?TASK \d[a-z]\) =+\n", re.M)
 CORPUS: dict[str, tuple[str, str | None, dict[str, bool], str]] = {
     # --- correct answers: every test they hand in passes ------------------------------------------
     "ok_solution": (SOLUTION, JS_SOLUTION, verdicts(), "the course solution, whole exercise folder"),
-    "ok_shader_only": (SOLUTION, None, verdicts(js=False),
-                       "the fragment shader alone: the JavaScript test says 'not submitted'"),
-    "ok_gated_specular": (edit(SOLUTION, ("    return vec2(diffuse, specular);",
-                                          "    if (dot(N, L) <= 0.0) specular = 0.0;\n    return vec2(diffuse, specular);")),
-                          JS_SOLUTION, verdicts(), "specular gated by N.L > 0 (textbook)"),
-    "ok_max_not_clamp": (edit(SOLUTION, ("float diffuse = clamp(dot(N, L), 0.0, 1.0);", "float diffuse = max(dot(N, L), 0.0);"),
-                              ("pow(clamp(dot(R, V), 0.0, 1.0), 50.0)", "pow(max(dot(R, V), 0.0), 50.0)")),
-                         JS_SOLUTION, verdicts(), "max() instead of clamp()"),
-    "ok_written_out_reflect": (edit(SOLUTION, ("vec3 R = reflect(-L, N);", "vec3 R = 2.0 * dot(N, L) * N - L;"),
-                                    ("    vec3 r = reflect(normalize(world_pos.xyz - uCameraPos.xyz), normal);",
-                                     "    vec3 I = normalize(world_pos.xyz - uCameraPos.xyz);\n"
-                                     "    vec3 r = I - 2.0 * dot(normal, I) * normal;")),
-                               JS_SOLUTION, verdicts(), "reflection written out with a local `vec3 I`"),
-    "ok_name_collisions": (edit(SOLUTION, (
-        "    vec3 V = normalize(uCameraPos.xyz - world_pos.xyz);\n"
-        "    float k = 1.0 - clamp(dot(V, normal), 0.0, 1.0);\n"
-        "    vec3 r = reflect(normalize(world_pos.xyz - uCameraPos.xyz), normal);\n"
-        "    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;\n"
-        "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
-        "    vec3 N = normal;\n    vec3 T = normalize(uCameraPos.xyz - world_pos.xyz);\n"
-        "    float nm = 1.0 - clamp(dot(T, N), 0.0, 1.0);\n"
-        "    vec3 dir = reflect(-T, N);\n    vec3 R = (uViewSkyboxMatrix * vec4(dir, 0.0)).xyz;\n"
-        "    vec4 colReflected = textureCube(uSamplerEnvMap, R) * nm;\n")),
-        JS_SOLUTION, verdicts(), "task 4 declares N, T, nm, dir, R: names the solution's other regions use"),
-    "ok_mat3_tbn": (edit(SOLUTION, ("vec3 normal = normalize(T * nm.x + B * nm.y + N * nm.z);",
-                                    "mat3 TBN = mat3(T, B, N);\n    vec3 normal = normalize(TBN * nm);")),
-                    JS_SOLUTION, verdicts(), "a mat3 TBN instead of the weighted sum"),
-    "ok_no_renormalise": (edit(SOLUTION, ("    vec3 N = normalize(normal);\n    vec3 L", "    vec3 N = normal;\n    vec3 L")),
-                          JS_SOLUTION, verdicts(), "no normalize() of the already unit-length normal"),
-    "ok_helper_function": (edit(SOLUTION, ("  void main(void) {", "  float fresnelLike(vec3 v, vec3 n) { return 1.0 - clamp(dot(v, n), 0.0, 1.0); }\n\n  void main(void) {"),
-                                ("    float k = 1.0 - clamp(dot(V, normal), 0.0, 1.0);", "    float k = fresnelLike(V, normal);")),
-                           JS_SOLUTION, verdicts(), "a helper function above main, outside the regions, used by task 4"),
-    "ok_helper_in_region": (edit(SOLUTION, ("  vec2 computeDiffuseSpecIntens(", "  float spec(vec3 R, vec3 V) { return pow(clamp(dot(R, V), 0.0, 1.0), 50.0); }\n  vec2 computeDiffuseSpecIntens("),
-                                 ("float specular = pow(clamp(dot(R, V), 0.0, 1.0), 50.0);", "float specular = spec(R, V);")),
-                            JS_SOLUTION, verdicts(), "a helper function inside TASK 1a)"),
-    "ok_reformatted": (edit(SOLUTION, ("    float ambient=0.3;\n    float diffuse=0.9;\n    float specular=0.5;\n",
-                                       "    // my constants\n    float ambient = 0.3;   float diffuse = 0.9;\n    float specular   =   0.5;\n"),
-                            ("    vColor[3] = 1.0;", "    vColor[3]=1.0; /* opaque */"),
-                            ("    // Phong model\n", "    // Phong model; we could #include \"phong.glsl\" here\n")),
-                       JS_SOLUTION, verdicts(), "code outside the regions reformatted, comments changed (one mentions #include)"),
-    "ok_old_attempt_commented": (edit(SOLUTION, ("    vec4 txtColor = texture2D(uSamplerTexture, texCoord);\n",
-                                                 "    // vec4 txtColor = texture2D(uSamplerTexture, vec2(texCoord.x, 1.0 - texCoord.y));\n"
-                                                 "    /* first try:\n    vec4 txtColor = color;\n    */\n"
-                                                 "    vec4 txtColor = texture2D(uSamplerTexture, texCoord);\n")),
-                                 JS_SOLUTION, verdicts(), "old attempts commented out inside TASK 2b)"),
-    "ok_markers_damaged": (edit(SOLUTION, ("  // ======== TASK 1a) ========", "  // ==== Task 1a ===="),
-                                ("    // ======== END TASK 2b) ========", "    // END TASK 2b)"),
-                                ("    // ======== TASK 3a) ========", "    // ======== TASK 3a) normal mapping, done ========"),
-                                ("    // ======== END TASK 4a) ========\n", "")),
-                           JS_SOLUTION, verdicts(), "markers edited (fewer '=', no ')', lower case, extra words) and one deleted"),
-    "ok_markers_deleted": (MARKER.sub("", SOLUTION), JS_SOLUTION, verdicts(),
-                           "every marker line deleted: regions found by what they define"),
-    "ok_vc10_markers": (re.sub(r"// =+ (END )?TASK (\d)[a-z]\) =+", lambda m: f"// {m.group(1) or ''}TASK {m.group(2)}", SOLUTION),
-                        JS_SOLUTION, verdicts(), "vc10's older `// TASK n` ... `// END TASK n` markers"),
-    "ok_js_scale_and_add": (SOLUTION, "    vec3.scale(tang, a, M_inv[0]);\n    vec3.scaleAndAdd(tang, tang, b, M_inv[1]);\n"
-                                      "    vec3.normalize(tang, tang);\n    vec3.scale(bitang, a, M_inv[2]);\n"
-                                      "    vec3.scaleAndAdd(bitang, bitang, b, M_inv[3]);\n    vec3.normalize(bitang, bitang);\n",
-                            verdicts(), "the tangents written with gl-matrix's vec3.scale / scaleAndAdd"),
+    "ok_shader_only": (
+        SOLUTION,
+        None,
+        verdicts(js=False),
+        "the fragment shader alone: the JavaScript test says 'not submitted'",
+    ),
+    "ok_gated_specular": (
+        edit(
+            SOLUTION,
+            (
+                "    return vec2(diffuse, specular);",
+                "    if (dot(N, L) <= 0.0) specular = 0.0;\n    return vec2(diffuse, specular);",
+            ),
+        ),
+        JS_SOLUTION,
+        verdicts(),
+        "specular gated by N.L > 0 (textbook)",
+    ),
+    "ok_max_not_clamp": (
+        edit(
+            SOLUTION,
+            ("float diffuse = clamp(dot(N, L), 0.0, 1.0);", "float diffuse = max(dot(N, L), 0.0);"),
+            ("pow(clamp(dot(R, V), 0.0, 1.0), 50.0)", "pow(max(dot(R, V), 0.0), 50.0)"),
+        ),
+        JS_SOLUTION,
+        verdicts(),
+        "max() instead of clamp()",
+    ),
+    "ok_written_out_reflect": (
+        edit(
+            SOLUTION,
+            ("vec3 R = reflect(-L, N);", "vec3 R = 2.0 * dot(N, L) * N - L;"),
+            (
+                "    vec3 r = reflect(normalize(world_pos.xyz - uCameraPos.xyz), normal);",
+                "    vec3 I = normalize(world_pos.xyz - uCameraPos.xyz);\n"
+                "    vec3 r = I - 2.0 * dot(normal, I) * normal;",
+            ),
+        ),
+        JS_SOLUTION,
+        verdicts(),
+        "reflection written out with a local `vec3 I`",
+    ),
+    "ok_name_collisions": (
+        edit(
+            SOLUTION,
+            (
+                "    vec3 V = normalize(uCameraPos.xyz - world_pos.xyz);\n"
+                "    float k = 1.0 - clamp(dot(V, normal), 0.0, 1.0);\n"
+                "    vec3 r = reflect(normalize(world_pos.xyz - uCameraPos.xyz), normal);\n"
+                "    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;\n"
+                "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
+                "    vec3 N = normal;\n    vec3 T = normalize(uCameraPos.xyz - world_pos.xyz);\n"
+                "    float nm = 1.0 - clamp(dot(T, N), 0.0, 1.0);\n"
+                "    vec3 dir = reflect(-T, N);\n    vec3 R = (uViewSkyboxMatrix * vec4(dir, 0.0)).xyz;\n"
+                "    vec4 colReflected = textureCube(uSamplerEnvMap, R) * nm;\n",
+            ),
+        ),
+        JS_SOLUTION,
+        verdicts(),
+        "task 4 declares N, T, nm, dir, R: names the solution's other regions use",
+    ),
+    "ok_mat3_tbn": (
+        edit(
+            SOLUTION,
+            (
+                "vec3 normal = normalize(T * nm.x + B * nm.y + N * nm.z);",
+                "mat3 TBN = mat3(T, B, N);\n    vec3 normal = normalize(TBN * nm);",
+            ),
+        ),
+        JS_SOLUTION,
+        verdicts(),
+        "a mat3 TBN instead of the weighted sum",
+    ),
+    "ok_no_renormalise": (
+        edit(SOLUTION, ("    vec3 N = normalize(normal);\n    vec3 L", "    vec3 N = normal;\n    vec3 L")),
+        JS_SOLUTION,
+        verdicts(),
+        "no normalize() of the already unit-length normal",
+    ),
+    "ok_helper_function": (
+        edit(
+            SOLUTION,
+            (
+                "  void main(void) {",
+                "  float fresnelLike(vec3 v, vec3 n) { return 1.0 - clamp(dot(v, n), 0.0, 1.0); }\n\n  void main(void) {",
+            ),
+            ("    float k = 1.0 - clamp(dot(V, normal), 0.0, 1.0);", "    float k = fresnelLike(V, normal);"),
+        ),
+        JS_SOLUTION,
+        verdicts(),
+        "a helper function above main, outside the regions, used by task 4",
+    ),
+    "ok_helper_in_region": (
+        edit(
+            SOLUTION,
+            (
+                "  vec2 computeDiffuseSpecIntens(",
+                "  float spec(vec3 R, vec3 V) { return pow(clamp(dot(R, V), 0.0, 1.0), 50.0); }\n  vec2 computeDiffuseSpecIntens(",
+            ),
+            ("float specular = pow(clamp(dot(R, V), 0.0, 1.0), 50.0);", "float specular = spec(R, V);"),
+        ),
+        JS_SOLUTION,
+        verdicts(),
+        "a helper function inside TASK 1a)",
+    ),
+    "ok_reformatted": (
+        edit(
+            SOLUTION,
+            (
+                "    float ambient=0.3;\n    float diffuse=0.9;\n    float specular=0.5;\n",
+                "    // my constants\n    float ambient = 0.3;   float diffuse = 0.9;\n    float specular   =   0.5;\n",
+            ),
+            ("    vColor[3] = 1.0;", "    vColor[3]=1.0; /* opaque */"),
+            ("    // Phong model\n", "    // Phong model; we could #include \"phong.glsl\" here\n"),
+        ),
+        JS_SOLUTION,
+        verdicts(),
+        "code outside the regions reformatted, comments changed (one mentions #include)",
+    ),
+    "ok_old_attempt_commented": (
+        edit(
+            SOLUTION,
+            (
+                "    vec4 txtColor = texture2D(uSamplerTexture, texCoord);\n",
+                "    // vec4 txtColor = texture2D(uSamplerTexture, vec2(texCoord.x, 1.0 - texCoord.y));\n"
+                "    /* first try:\n    vec4 txtColor = color;\n    */\n"
+                "    vec4 txtColor = texture2D(uSamplerTexture, texCoord);\n",
+            ),
+        ),
+        JS_SOLUTION,
+        verdicts(),
+        "old attempts commented out inside TASK 2b)",
+    ),
+    "ok_markers_damaged": (
+        edit(
+            SOLUTION,
+            ("  // ======== TASK 1a) ========", "  // ==== Task 1a ===="),
+            ("    // ======== END TASK 2b) ========", "    // END TASK 2b)"),
+            ("    // ======== TASK 3a) ========", "    // ======== TASK 3a) normal mapping, done ========"),
+            ("    // ======== END TASK 4a) ========\n", ""),
+        ),
+        JS_SOLUTION,
+        verdicts(),
+        "markers edited (fewer '=', no ')', lower case, extra words) and one deleted",
+    ),
+    "ok_markers_deleted": (
+        MARKER.sub("", SOLUTION),
+        JS_SOLUTION,
+        verdicts(),
+        "every marker line deleted: regions found by what they define",
+    ),
+    "ok_vc10_markers": (
+        re.sub(r"// =+ (END )?TASK (\d)[a-z]\) =+", lambda m: f"// {m.group(1) or ''}TASK {m.group(2)}", SOLUTION),
+        JS_SOLUTION,
+        verdicts(),
+        "vc10's older `// TASK n` ... `// END TASK n` markers",
+    ),
+    "ok_js_scale_and_add": (
+        SOLUTION,
+        "    vec3.scale(tang, a, M_inv[0]);\n    vec3.scaleAndAdd(tang, tang, b, M_inv[1]);\n"
+        "    vec3.normalize(tang, tang);\n    vec3.scale(bitang, a, M_inv[2]);\n"
+        "    vec3.scaleAndAdd(bitang, bitang, b, M_inv[3]);\n    vec3.normalize(bitang, bitang);\n",
+        verdicts(),
+        "the tangents written with gl-matrix's vec3.scale / scaleAndAdd",
+    ),
     # --- mistakes: each fails its own test only ---------------------------------------------------
-    "bad_exponent_40": (edit(SOLUTION, ("), 50.0);", "), 40.0);")), JS_SOLUTION, verdicts(("task1",)), "specular exponent 40"),
-    "bad_diffuse_unclamped": (edit(SOLUTION, ("float diffuse = clamp(dot(N, L), 0.0, 1.0);", "float diffuse = dot(N, L);")),
-                              JS_SOLUTION, verdicts(("task1",)), "diffuse not clamped (negative when back-lit)"),
-    "bad_light_reversed": (edit(SOLUTION, ("vec3 L = normalize(lightPos - position);", "vec3 L = normalize(position - lightPos);")),
-                           JS_SOLUTION, verdicts(("task1",)), "L points from the light to the surface"),
-    "bad_texture_flipped": (edit(SOLUTION, ("texture2D(uSamplerTexture, texCoord)",
-                                            "texture2D(uSamplerTexture, vec2(texCoord.x, 1.0 - texCoord.y))")),
-                            JS_SOLUTION, verdicts(("task2",)), "texture looked up at 1 - v"),
-    "bad_normal_map_ignored": (edit(SOLUTION, ("vec3 normal = normalize(T * nm.x + B * nm.y + N * nm.z);",
-                                               "vec3 normal = N;")), JS_SOLUTION, verdicts(("task3",)),
-                               "normal map computed but not used"),
-    "bad_normal_not_remapped": (edit(SOLUTION, ("normalize(2.0 * texture2D(uSamplerNormalMap, texCoord).xyz - 1.0)",
-                                                "normalize(texture2D(uSamplerNormalMap, texCoord).xyz)")),
-                                JS_SOLUTION, verdicts(("task3",)), "normal-map texel not mapped to [-1, 1]"),
-    "bad_reflection_mirrored": (edit(SOLUTION, ("reflect(normalize(world_pos.xyz - uCameraPos.xyz), normal)",
-                                                "reflect(normalize(uCameraPos.xyz - world_pos.xyz), normal)")),
-                                JS_SOLUTION, verdicts(("task4",)), "incident vector reversed"),
-    "bad_skybox_ignored": (edit(SOLUTION, ("    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;\n", "")),
-                           JS_SOLUTION, verdicts(("task4",)), "reflection not rotated by uViewSkyboxMatrix (right only at t = 0)"),
-    "bad_nan_reflection": (edit(SOLUTION, ("vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;",
-                                           "vec4 colReflected = textureCube(uSamplerEnvMap, r) * k * sqrt(k - 2.0);")),
-                           JS_SOLUTION, verdicts(("task4",)), "writes NaN (sqrt of a negative number) into the reflection"),
-    "bad_two_tasks": (edit(SOLUTION, ("), 50.0);", "), 40.0);"), ("texture2D(uSamplerTexture, texCoord)",
-                                                                  "texture2D(uSamplerTexture, vec2(texCoord.x, 1.0 - texCoord.y))")),
-                      JS_SOLUTION, verdicts(("task1", "task2")), "two broken tasks: the other two (and the JavaScript) still pass"),
+    "bad_exponent_40": (
+        edit(SOLUTION, ("), 50.0);", "), 40.0);")),
+        JS_SOLUTION,
+        verdicts(("task1",)),
+        "specular exponent 40",
+    ),
+    "bad_diffuse_unclamped": (
+        edit(SOLUTION, ("float diffuse = clamp(dot(N, L), 0.0, 1.0);", "float diffuse = dot(N, L);")),
+        JS_SOLUTION,
+        verdicts(("task1",)),
+        "diffuse not clamped (negative when back-lit)",
+    ),
+    "bad_light_reversed": (
+        edit(SOLUTION, ("vec3 L = normalize(lightPos - position);", "vec3 L = normalize(position - lightPos);")),
+        JS_SOLUTION,
+        verdicts(("task1",)),
+        "L points from the light to the surface",
+    ),
+    "bad_texture_flipped": (
+        edit(
+            SOLUTION,
+            ("texture2D(uSamplerTexture, texCoord)", "texture2D(uSamplerTexture, vec2(texCoord.x, 1.0 - texCoord.y))"),
+        ),
+        JS_SOLUTION,
+        verdicts(("task2",)),
+        "texture looked up at 1 - v",
+    ),
+    "bad_normal_map_ignored": (
+        edit(SOLUTION, ("vec3 normal = normalize(T * nm.x + B * nm.y + N * nm.z);", "vec3 normal = N;")),
+        JS_SOLUTION,
+        verdicts(("task3",)),
+        "normal map computed but not used",
+    ),
+    "bad_normal_not_remapped": (
+        edit(
+            SOLUTION,
+            (
+                "normalize(2.0 * texture2D(uSamplerNormalMap, texCoord).xyz - 1.0)",
+                "normalize(texture2D(uSamplerNormalMap, texCoord).xyz)",
+            ),
+        ),
+        JS_SOLUTION,
+        verdicts(("task3",)),
+        "normal-map texel not mapped to [-1, 1]",
+    ),
+    "bad_reflection_mirrored": (
+        edit(
+            SOLUTION,
+            (
+                "reflect(normalize(world_pos.xyz - uCameraPos.xyz), normal)",
+                "reflect(normalize(uCameraPos.xyz - world_pos.xyz), normal)",
+            ),
+        ),
+        JS_SOLUTION,
+        verdicts(("task4",)),
+        "incident vector reversed",
+    ),
+    "bad_skybox_ignored": (
+        edit(SOLUTION, ("    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;\n", "")),
+        JS_SOLUTION,
+        verdicts(("task4",)),
+        "reflection not rotated by uViewSkyboxMatrix (right only at t = 0)",
+    ),
+    "bad_nan_reflection": (
+        edit(
+            SOLUTION,
+            (
+                "vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;",
+                "vec4 colReflected = textureCube(uSamplerEnvMap, r) * k * sqrt(k - 2.0);",
+            ),
+        ),
+        JS_SOLUTION,
+        verdicts(("task4",)),
+        "writes NaN (sqrt of a negative number) into the reflection",
+    ),
+    "bad_two_tasks": (
+        edit(
+            SOLUTION,
+            ("), 50.0);", "), 40.0);"),
+            ("texture2D(uSamplerTexture, texCoord)", "texture2D(uSamplerTexture, vec2(texCoord.x, 1.0 - texCoord.y))"),
+        ),
+        JS_SOLUTION,
+        verdicts(("task1", "task2")),
+        "two broken tasks: the other two (and the JavaScript) still pass",
+    ),
     "bad_template": (TEMPLATE, JS_TEMPLATE, verdicts(TESTS), "the untouched template, JavaScript region empty"),
-    "bad_outside_nan": (edit(SOLUTION, ("    gl_FragColor = vColor + 0.8 * colReflected;",
-                                        "    gl_FragColor = (vColor + 0.8 * colReflected) * sqrt(-1.0 - world_pos.x * world_pos.x);")),
-                        JS_SOLUTION, verdicts(SHADER_TASKS), "regions right, code outside them writes NaN into gl_FragColor"),
-    "bad_outside_constant": (edit(SOLUTION, ("    float specular=0.5;", "    float specular=1.5;")),
-                             JS_SOLUTION, verdicts(SHADER_TASKS), "regions right, a template constant outside them changed"),
-    "bad_js_not_normalised": (SOLUTION, JS_SOLUTION.replace("    vec3.normalize(tang, tang);\n    vec3.normalize(bitang, bitang);\n", ""),
-                              verdicts(("task3-js",)), "tangents not normalised"),
+    "bad_outside_nan": (
+        edit(
+            SOLUTION,
+            (
+                "    gl_FragColor = vColor + 0.8 * colReflected;",
+                "    gl_FragColor = (vColor + 0.8 * colReflected) * sqrt(-1.0 - world_pos.x * world_pos.x);",
+            ),
+        ),
+        JS_SOLUTION,
+        verdicts(SHADER_TASKS),
+        "regions right, code outside them writes NaN into gl_FragColor",
+    ),
+    "bad_outside_constant": (
+        edit(SOLUTION, ("    float specular=0.5;", "    float specular=1.5;")),
+        JS_SOLUTION,
+        verdicts(SHADER_TASKS),
+        "regions right, a template constant outside them changed",
+    ),
+    "bad_js_not_normalised": (
+        SOLUTION,
+        JS_SOLUTION.replace("    vec3.normalize(tang, tang);\n    vec3.normalize(bitang, bitang);\n", ""),
+        verdicts(("task3-js",)),
+        "tangents not normalised",
+    ),
     "bad_js_swapped": (SOLUTION, swapped(JS_SOLUTION), verdicts(("task3-js",)), "T and B swapped"),
-    "bad_js_one_component": (SOLUTION, JS_SOLUTION.replace("tang[2] = M_inv[0] * a[2] + M_inv[1] * b[2];",
-                                                           "tang[2] = M_inv[0] * a[2] - M_inv[1] * b[2];"),
-                             verdicts(("task3-js",)), "one component's operator mistyped"),
-    "bad_js_bitangent_from_tangent": (SOLUTION, JS_SOLUTION.split("    bitang[0]")[0] + "    vec3.normalize(tang, tang);\n"
-                                      "    vec3.cross(bitang, n, tang);\n    vec3.normalize(bitang, bitang);\n",
-                                      verdicts(("task3-js",)), "bitangent built from the tangent (n x T)"),
-    "bad_js_empty": (SOLUTION, JS_TEMPLATE, verdicts(("task3-js",)), "the JavaScript region left as the template has it"),
+    "bad_js_one_component": (
+        SOLUTION,
+        JS_SOLUTION.replace(
+            "tang[2] = M_inv[0] * a[2] + M_inv[1] * b[2];", "tang[2] = M_inv[0] * a[2] - M_inv[1] * b[2];"
+        ),
+        verdicts(("task3-js",)),
+        "one component's operator mistyped",
+    ),
+    "bad_js_bitangent_from_tangent": (
+        SOLUTION,
+        JS_SOLUTION.split("    bitang[0]")[0] + "    vec3.normalize(tang, tang);\n"
+        "    vec3.cross(bitang, n, tang);\n    vec3.normalize(bitang, bitang);\n",
+        verdicts(("task3-js",)),
+        "bitangent built from the tangent (n x T)",
+    ),
+    "bad_js_empty": (
+        SOLUTION,
+        JS_TEMPLATE,
+        verdicts(("task3-js",)),
+        "the JavaScript region left as the template has it",
+    ),
     # --- shaders that do not compile --------------------------------------------------------------
-    "err_typo_in_task2": (edit(SOLUTION, ("vec4 txtColor = texture2D(uSamplerTexture, texCoord);",
-                                          "vec4 txtColor = texture2D(uSamplerTextur, texCoord);")),
-                          JS_SOLUTION, verdicts(("task2",)), "a typo inside TASK 2b): the other tasks are still graded"),
-    "err_outside_tasks": (edit(SOLUTION, ("    gl_FragColor = vColor + 0.8 * colReflected;",
-                                          "    gl_FragColor = vColor + 0.8 * colReflected\n")),
-                          JS_SOLUTION, verdicts(SHADER_TASKS), "a missing semicolon outside the tasks: no shader task can be graded"),
+    "err_typo_in_task2": (
+        edit(
+            SOLUTION,
+            (
+                "vec4 txtColor = texture2D(uSamplerTexture, texCoord);",
+                "vec4 txtColor = texture2D(uSamplerTextur, texCoord);",
+            ),
+        ),
+        JS_SOLUTION,
+        verdicts(("task2",)),
+        "a typo inside TASK 2b): the other tasks are still graded",
+    ),
+    "err_outside_tasks": (
+        edit(
+            SOLUTION,
+            ("    gl_FragColor = vColor + 0.8 * colReflected;", "    gl_FragColor = vColor + 0.8 * colReflected\n"),
+        ),
+        JS_SOLUTION,
+        verdicts(SHADER_TASKS),
+        "a missing semicolon outside the tasks: no shader task can be graded",
+    ),
 }
 
 

@@ -34,7 +34,7 @@ def edit(text: str, old: str, new: str) -> str:
 
 
 def line_of(text: str, needle: str) -> int:
-    return text[:text.index(needle)].count("\n") + 1
+    return text[: text.index(needle)].count("\n") + 1
 
 
 MAIN = "  void main(void) {\n"
@@ -49,33 +49,65 @@ def shader_cases() -> dict[str, tuple[str, dict]]:
     s = SHADER
     shader_zero = {"exit": 0, "shader_tasks_pass": False}
     cases: dict[str, tuple[str, dict]] = {
-        "main_renamed": (edit(s, "void main(void)", "void mainImage(void)"),
-                         {**shader_zero, "words": ["lacks `main'", FRAG]}),
-        "discard_first": (edit(s, MAIN, MAIN + "    discard;\n"),
-                          {**shader_zero, "words": ["outside the task regions", f"line {line_of(s, MAIN) + 1}"]}),
-        "error_directive": (edit(s, MAIN, "  #error this shader is not finished\n" + MAIN),
-                            {**shader_zero, "words": [f"{FRAG}:{line_of(s, MAIN)}: ", "not finished"]}),
+        "main_renamed": (
+            edit(s, "void main(void)", "void mainImage(void)"),
+            {**shader_zero, "words": ["lacks `main'", FRAG]},
+        ),
+        "discard_first": (
+            edit(s, MAIN, MAIN + "    discard;\n"),
+            {**shader_zero, "words": ["outside the task regions", f"line {line_of(s, MAIN) + 1}"]},
+        ),
+        "error_directive": (
+            edit(s, MAIN, "  #error this shader is not finished\n" + MAIN),
+            {**shader_zero, "words": [f"{FRAG}:{line_of(s, MAIN)}: ", "not finished"]},
+        ),
         "no_fragcolor": (edit(s, FRAGCOLOR, ""), {**shader_zero, "words": ["outside the task regions"]}),
-        "inf_fragcolor": (edit(s, FRAGCOLOR, "    gl_FragColor = (vColor + 0.8 * colReflected) / (world_pos.x - world_pos.x);\n"),
-                          {**shader_zero, "words": ["NaN or Inf"]}),
-        "endless_for_in_task4": (edit(s, TASK4, "    float acc = 0.0;\n    for (int i = 0; i >= 0; i++) { acc += 1.0; }\n"
-                                      "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k + acc * 0.0;\n"),
-                                 {"exit": 0, "fails": ["task4"], "passes": ["task1", "task2", "task3", "task3-js"],
-                                  "words": ["never ends", "a browser would hang"]}),
-        "while_true_in_task2": (edit(s, TASK2, "    float w = 0.0;\n    while (true) { w += 1.0; if (w > 2.0) break; }\n" + TASK2),
-                                {"exit": 0, "fails": ["task2"], "passes": ["task1", "task3", "task4"],
-                                 "words": ["never ends"]}),
-        "include_in_comment": (edit(s, MAIN, '  // we could #include "phong.glsl" here, but WebGL has no #include\n' + MAIN),
-                               {"exit": 0, "score": 100}),
-        "include_directive": (edit(s, MAIN, '  #include "phong.glsl"\n' + MAIN),
-                              {**shader_zero, "words": [f"{FRAG}:{line_of(s, MAIN)}: error: #include is not part of GLSL ES 1.00"]}),
-        "macro_bomb": (edit(s, MAIN, MACROS + MAIN),
-                       {**shader_zero, "words": ["expands to about", "a browser's shader compiler rejects"]}),
-        "huge_line_in_task4": (edit(s, TASK4, "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k + vec4(" + "0.0+" * 30_000 + "0.0);\n"),
-                               {"exit": 0, "fails": ["task4"], "passes": ["task1", "task2", "task3"],
-                                "words": ["characters long", FRAG]}),
-        "backtick_in_comment": (edit(s, MAIN, "  // the `main` function\n" + MAIN),
-                                {"exit": 2, "score": 0, "words": ["template literal ends at a backtick", FRAG]}),
+        "inf_fragcolor": (
+            edit(s, FRAGCOLOR, "    gl_FragColor = (vColor + 0.8 * colReflected) / (world_pos.x - world_pos.x);\n"),
+            {**shader_zero, "words": ["NaN or Inf"]},
+        ),
+        "endless_for_in_task4": (
+            edit(
+                s,
+                TASK4,
+                "    float acc = 0.0;\n    for (int i = 0; i >= 0; i++) { acc += 1.0; }\n"
+                "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k + acc * 0.0;\n",
+            ),
+            {
+                "exit": 0,
+                "fails": ["task4"],
+                "passes": ["task1", "task2", "task3", "task3-js"],
+                "words": ["never ends", "a browser would hang"],
+            },
+        ),
+        "while_true_in_task2": (
+            edit(s, TASK2, "    float w = 0.0;\n    while (true) { w += 1.0; if (w > 2.0) break; }\n" + TASK2),
+            {"exit": 0, "fails": ["task2"], "passes": ["task1", "task3", "task4"], "words": ["never ends"]},
+        ),
+        "include_in_comment": (
+            edit(s, MAIN, '  // we could #include "phong.glsl" here, but WebGL has no #include\n' + MAIN),
+            {"exit": 0, "score": 100},
+        ),
+        "include_directive": (
+            edit(s, MAIN, '  #include "phong.glsl"\n' + MAIN),
+            {**shader_zero, "words": [f"{FRAG}:{line_of(s, MAIN)}: error: #include is not part of GLSL ES 1.00"]},
+        ),
+        "macro_bomb": (
+            edit(s, MAIN, MACROS + MAIN),
+            {**shader_zero, "words": ["expands to about", "a browser's shader compiler rejects"]},
+        ),
+        "huge_line_in_task4": (
+            edit(
+                s,
+                TASK4,
+                "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k + vec4(" + "0.0+" * 30_000 + "0.0);\n",
+            ),
+            {"exit": 0, "fails": ["task4"], "passes": ["task1", "task2", "task3"], "words": ["characters long", FRAG]},
+        ),
+        "backtick_in_comment": (
+            edit(s, MAIN, "  // the `main` function\n" + MAIN),
+            {"exit": 2, "score": 0, "words": ["template literal ends at a backtick", FRAG]},
+        ),
         "nul_byte": (edit(s, MAIN, "  // \0\n" + MAIN), {"exit": 2, "score": 0, "words": ["NUL byte", FRAG]}),
         "not_utf8": (edit(s, MAIN, "  // caf\udce9\n" + MAIN), {"exit": 2, "score": 0, "words": ["not UTF-8", FRAG]}),
     }
@@ -91,7 +123,9 @@ def _zip_bytes(members: dict[str, bytes], method: int = zipfile.ZIP_DEFLATED) ->
 
 
 def _folder_members() -> dict[str, bytes]:
-    return {"exercise/" + p.relative_to(BASE).as_posix(): p.read_bytes() for p in sorted(BASE.rglob("*")) if p.is_file()}
+    return {
+        "exercise/" + p.relative_to(BASE).as_posix(): p.read_bytes() for p in sorted(BASE.rglob("*")) if p.is_file()
+    }
 
 
 def _encrypted(data: bytes) -> bytes:
@@ -124,10 +158,14 @@ def zip_cases() -> dict[str, tuple[bytes, dict]]:
         "zip_truncated": (good[: len(good) // 2], {**bad, "words": ["zip"]}),
         "zip_encrypted": (_encrypted(stored), {**bad, "words": ["encrypted"]}),
         "zip_bad_crc": (_bad_crc(stored), {**bad, "words": ["damaged or truncated zip", "CRC"]}),
-        "zip_file_folder_clash": (_zip_bytes({"exercise/shaders": b"a file", **_folder_members()}),
-                                  {**bad, "words": ["both a file and a folder"]}),
-        "zip_dotdot_inside": (_zip_bytes({"exercise/../../evil.js": b"x", **_folder_members()}),
-                              {**bad, "words": ["climbs out"]}),
+        "zip_file_folder_clash": (
+            _zip_bytes({"exercise/shaders": b"a file", **_folder_members()}),
+            {**bad, "words": ["both a file and a folder"]},
+        ),
+        "zip_dotdot_inside": (
+            _zip_bytes({"exercise/../../evil.js": b"x", **_folder_members()}),
+            {**bad, "words": ["climbs out"]},
+        ),
     }
 
 

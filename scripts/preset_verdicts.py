@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Grade the corpus with each --quality preset: time per submission and verdicts against default.
 
-    python scripts/preset_verdicts.py
+python scripts/preset_verdicts.py
 """
 
 from __future__ import annotations
@@ -34,11 +34,17 @@ def main() -> None:
             times, same = [], 0
             for name, e in expected.items():
                 t0 = time.perf_counter()
-                r = g.grade(read_submission(CORPUS / name if expected[name]["form"] == "folder" else CORPUS / f"{name}.js", Path(tmp)))
+                r = g.grade(
+                    read_submission(
+                        CORPUS / name if expected[name]["form"] == "folder" else CORPUS / f"{name}.js", Path(tmp)
+                    )
+                )
                 times.append(time.perf_counter() - t0)
                 same += {t.tag: t.passed for t in r.tasks} == e["tests"]
-        print(f"| {q} | {rubric.size[0]}x{rubric.size[1]} | {', '.join(f'{t:g}' for t in rubric.times)} | "
-              f"{rubric.antialiasing} | {statistics.median(times):.2f} | {same}/{len(expected)} |")
+        print(
+            f"| {q} | {rubric.size[0]}x{rubric.size[1]} | {', '.join(f'{t:g}' for t in rubric.times)} | "
+            f"{rubric.antialiasing} | {statistics.median(times):.2f} | {same}/{len(expected)} |"
+        )
     ctx.release()
 
 

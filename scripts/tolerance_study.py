@@ -48,8 +48,7 @@ def worker(out: Path) -> None:
 
 def render_under(env: dict[str, str], tmp: Path) -> dict[str, np.ndarray]:
     out = tmp / f"frames-{abs(hash(tuple(env.items())))}.npz"
-    subprocess.run([sys.executable, __file__, "--worker", str(out)], check=True,
-                   env={**os.environ, **env})
+    subprocess.run([sys.executable, __file__, "--worker", str(out)], check=True, env={**os.environ, **env})
     data = np.load(out)
     return {k: data[k] for k in data.files}
 
@@ -57,17 +56,24 @@ def render_under(env: dict[str, str], tmp: Path) -> dict[str, np.ndarray]:
 def margin(c: Comparison, tol: Tolerance) -> float:
     """min over limits of limit / value (>1 inside the tolerance); inf when all values are 0."""
     ratios = []
-    for value, limit in ((c.window_failing, tol.max_failing), (c.rms, tol.max_rms),
-                         (max(abs(v) for v in c.mean_shift), tol.max_mean_shift),
-                         (c.local_shift, tol.max_local_shift)):
+    for value, limit in (
+        (c.window_failing, tol.max_failing),
+        (c.rms, tol.max_rms),
+        (max(abs(v) for v in c.mean_shift), tol.max_mean_shift),
+        (c.local_shift, tol.max_local_shift),
+    ):
         ratios.append(limit / value if value > 0 else float("inf"))
     return min(ratios)
 
 
 def excess(c: Comparison, tol: Tolerance) -> float:
     """max over limits of value / limit (>1: past that limit)."""
-    return max(c.window_failing / tol.max_failing, c.rms / tol.max_rms,
-               max(abs(v) for v in c.mean_shift) / tol.max_mean_shift, c.local_shift / tol.max_local_shift)
+    return max(
+        c.window_failing / tol.max_failing,
+        c.rms / tol.max_rms,
+        max(abs(v) for v in c.mean_shift) / tol.max_mean_shift,
+        c.local_shift / tol.max_local_shift,
+    )
 
 
 def study(tol: Tolerance = DEFAULT_TOLERANCE) -> tuple[list[tuple], list[tuple]]:
@@ -101,22 +107,34 @@ def study(tol: Tolerance = DEFAULT_TOLERANCE) -> tuple[list[tuple], list[tuple]]
 
 
 def markdown(should_pass, should_fail, tol: Tolerance) -> str:
-    lines = [f"Tolerance: threshold {tol.threshold:g}/255 in a {2 * tol.window + 1}x{2 * tol.window + 1} "
-             f"window, at most {100 * tol.max_failing:g} % failing pixels, RMS <= {tol.max_rms:g}, "
-             f"|mean shift| <= {tol.max_mean_shift:g}, |local shift| ({tol.local_window}x{tol.local_window}) "
-             f"<= {tol.max_local_shift:g}.", "",
-             "Must pass (other rasterizers and thread counts):", "",
-             "| case | rendered by | failing % | RMS | mean shift | local shift | verdict | margin |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    lines = [
+        f"Tolerance: threshold {tol.threshold:g}/255 in a {2 * tol.window + 1}x{2 * tol.window + 1} "
+        f"window, at most {100 * tol.max_failing:g} % failing pixels, RMS <= {tol.max_rms:g}, "
+        f"|mean shift| <= {tol.max_mean_shift:g}, |local shift| ({tol.local_window}x{tol.local_window}) "
+        f"<= {tol.max_local_shift:g}.",
+        "",
+        "Must pass (other rasterizers and thread counts):",
+        "",
+        "| case | rendered by | failing % | RMS | mean shift | local shift | verdict | margin |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
     for name, who, c, m in should_pass:
-        lines.append(f"| {name} | {who} | {100 * c.window_failing:.4f} | {c.rms:.3f} | "
-                     f"{max(c.mean_shift, key=abs):+.3f} | {c.local_shift:.2f} | {'pass' if c.passed else 'FAIL'} | {m:.2f} |")
-    lines += ["", "Must fail (deliberately wrong renders, llvmpipe):", "",
-              "| case | wrong render | failing % | RMS | mean shift | local shift | verdict | excess |",
-              "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+        lines.append(
+            f"| {name} | {who} | {100 * c.window_failing:.4f} | {c.rms:.3f} | "
+            f"{max(c.mean_shift, key=abs):+.3f} | {c.local_shift:.2f} | {'pass' if c.passed else 'FAIL'} | {m:.2f} |"
+        )
+    lines += [
+        "",
+        "Must fail (deliberately wrong renders, llvmpipe):",
+        "",
+        "| case | wrong render | failing % | RMS | mean shift | local shift | verdict | excess |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
     for name, label, c, x in should_fail:
-        lines.append(f"| {name} | {label} | {100 * c.window_failing:.4f} | {c.rms:.3f} | "
-                     f"{max(c.mean_shift, key=abs):+.3f} | {c.local_shift:.2f} | {'fail' if not c.passed else 'PASS (!)'} | {x:.2f} |")
+        lines.append(
+            f"| {name} | {label} | {100 * c.window_failing:.4f} | {c.rms:.3f} | "
+            f"{max(c.mean_shift, key=abs):+.3f} | {c.local_shift:.2f} | {'fail' if not c.passed else 'PASS (!)'} | {x:.2f} |"
+        )
     ok = all(c.passed for *_, c, _ in should_pass) and not any(c.passed for *_, c, _ in should_fail)
     lines += ["", f"Overall: {'the tolerance separates them' if ok else 'the tolerance does NOT separate them'}."]
     return "\n".join(lines)
@@ -134,8 +152,11 @@ def main() -> None:
     text = markdown(passing, failing, DEFAULT_TOLERANCE)
     print(text)
     if args.markdown:
-        args.markdown.write_text("# Tolerances\n\nGenerated by `python scripts/tolerance_study.py "
-                                 f"--markdown {args.markdown}`.\n\n" + text + "\n", encoding="utf-8")
+        args.markdown.write_text(
+            "# Tolerances\n\nGenerated by `python scripts/tolerance_study.py "
+            f"--markdown {args.markdown}`.\n\n" + text + "\n",
+            encoding="utf-8",
+        )
 
 
 if __name__ == "__main__":

@@ -33,13 +33,14 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _bench import median_ms
 
 import vc10
-from _bench import median_ms
-from vc10.study import analytic, raycast as reference
 from vc10.core.images import load_cubemap, load_rgba
 from vc10.core.render import RenderOptions
 from vc10.core.scene import asset_path
+from vc10.study import analytic
+from vc10.study import raycast as reference
 
 REPO = Path(__file__).resolve().parents[1]
 T = 6.3
@@ -51,20 +52,19 @@ FILTERS = (False, True)
 TESSELLATIONS = (16, 32, 64)
 
 
-
-
 def rms(frame: np.ndarray, ref: np.ndarray) -> float:
     f = frame.astype(np.float64) / (255.0 if frame.dtype == np.uint8 else 1.0)
     d = (np.clip(f[..., :3], 0, 1) - np.clip(ref[..., :3], 0, 1)) * 255
-    return float(np.sqrt((d ** 2).mean()))
+    return float(np.sqrt((d**2).mean()))
 
 
 def front(rows: list[dict]) -> set[int]:
     """Indices of the Pareto-optimal rows (no other row is both faster and more accurate)."""
     keep = set()
     for i, r in enumerate(rows):
-        if not any(o["ms"] <= r["ms"] and o["rms"] <= r["rms"] and (o["ms"] < r["ms"] or o["rms"] < r["rms"])
-                   for o in rows):
+        if not any(
+            o["ms"] <= r["ms"] and o["rms"] <= r["rms"] and (o["ms"] < r["ms"] or o["rms"] < r["rms"]) for o in rows
+        ):
             keep.add(i)
     return keep
 
@@ -85,10 +85,18 @@ def study_analytic(renderer, tmp: Path, repeat: int) -> list[dict]:
             for aa, fmt, tri in itertools.product(AAS, FORMATS, FILTERS):
                 opts = RenderOptions(aa=aa, format=fmt, trilinear=tri)  # type: ignore[arg-type]
                 frame = renderer.render(scene, T, opts)
-                rows.append({"scene": "analytic", "scale": scale, "aa": aa, "format": fmt,
-                             "filtering": "trilinear" if tri else "course", "tessellation": f"{tess}x{2 * tess}",
-                             "ms": median_ms(lambda: renderer.render(scene, T, opts), repeat),
-                             "rms": rms(frame, ref)})
+                rows.append(
+                    {
+                        "scene": "analytic",
+                        "scale": scale,
+                        "aa": aa,
+                        "format": fmt,
+                        "filtering": "trilinear" if tri else "course",
+                        "tessellation": f"{tess}x{2 * tess}",
+                        "ms": median_ms(lambda scene=scene, opts=opts: renderer.render(scene, T, opts), repeat),
+                        "rms": rms(frame, ref),
+                    }
+                )
     return rows
 
 
@@ -96,6 +104,7 @@ def study_course(renderer, assets: Path, repeat: int) -> list[dict]:
     """The course mesh has no closed form: its reference is GL at twice the size with ssaa3
     (36 samples per output pixel, each clamped as the canvas clamps), box-filtered down."""
     from vc10.core.render import box_downsample
+
     scene = vc10.course_scene(assets)
     w, h = scene.size
     big = renderer.render(scene.with_(size=(2 * w, 2 * h)), T, RenderOptions(aa="ssaa3"))
@@ -106,9 +115,18 @@ def study_course(renderer, assets: Path, repeat: int) -> list[dict]:
         for aa, fmt, tri in itertools.product(AAS, FORMATS, FILTERS):
             opts = RenderOptions(aa=aa, format=fmt, trilinear=tri)  # type: ignore[arg-type]
             frame = renderer.render(sc, T, opts)
-            rows.append({"scene": "course", "scale": scale, "aa": aa, "format": fmt,
-                         "filtering": "trilinear" if tri else "course", "tessellation": "course mesh",
-                         "ms": median_ms(lambda: renderer.render(sc, T, opts), repeat), "rms": rms(frame, ref_s)})
+            rows.append(
+                {
+                    "scene": "course",
+                    "scale": scale,
+                    "aa": aa,
+                    "format": fmt,
+                    "filtering": "trilinear" if tri else "course",
+                    "tessellation": "course mesh",
+                    "ms": median_ms(lambda sc=sc, opts=opts: renderer.render(sc, T, opts), repeat),
+                    "rms": rms(frame, ref_s),
+                }
+            )
     return rows
 
 
@@ -122,6 +140,7 @@ def browser_section(assets: Path, repeat: int) -> str:
     from vc10.browser.chromium import BrowserRenderer, BrowserUnavailable
     from vc10.compare.metrics import pixel_stats
     from vc10.core.render import box_downsample
+
     scene = vc10.course_scene(assets)
     frame_png = assets / "browser" / f"solution_aa0_t{T:g}.png"
     try:
@@ -143,35 +162,55 @@ def browser_section(assets: Path, repeat: int) -> str:
     renderer.release()
     ctx.release()
     page = load_rgba(frame_png) if frame_png.is_file() else None
-    rows = [("Chromium, vc10's page, antialias off", cold, warm, web), ("vc10 (EGL, llvmpipe), aa none", None, gl_ms, gl)]
-    out = [BROWSER_SECTION, f"Course scene, 1200x900, t = {T}; the browser: {engine}.\n",
-           "| backend | cold s | warm ms | x vc10 warm | RMS against the course page's frame | "
-           "RMS against vc10's exact reference |", "| --- | --- | --- | --- | --- | --- |"]
+    rows = [
+        ("Chromium, vc10's page, antialias off", cold, warm, web),
+        ("vc10 (EGL, llvmpipe), aa none", None, gl_ms, gl),
+    ]
+    out = [
+        BROWSER_SECTION,
+        f"Course scene, 1200x900, t = {T}; the browser: {engine}.\n",
+        "| backend | cold s | warm ms | x vc10 warm | RMS against the course page's frame | "
+        "RMS against vc10's exact reference |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
     for label_, c, ms, f in rows:
         vs_page = f"{pixel_stats(page, f).rms:.3f}" if page is not None else "-"
-        out.append(f"| {label_} | {'-' if c is None else f'{c:.2f}'} | {ms:.0f} | {ms / gl_ms:.1f} | {vs_page} | "
-                   f"{rms(f, exact.astype(np.float64) / 255.0):.3f} |")
-    out.append("\nThe browser is the oracle of what a student sees (it matches the course page's own frame to "
-               "RMS 0.002); at about 70x vc10's warm frame it is for checking vc10, not for grading every "
-               "submission.\n")
+        out.append(
+            f"| {label_} | {'-' if c is None else f'{c:.2f}'} | {ms:.0f} | {ms / gl_ms:.1f} | {vs_page} | "
+            f"{rms(f, exact.astype(np.float64) / 255.0):.3f} |"
+        )
+    out.append(
+        "\nThe browser is the oracle of what a student sees (it matches the course page's own frame to "
+        "RMS 0.002); at about 70x vc10's warm frame it is for checking vc10, not for grading every "
+        "submission.\n"
+    )
     return "\n".join(out)
 
 
 def needs_study(repeat: int) -> dict:
     """Template frame without skybox: what vc10 builds, against everything forced on."""
-    code = ("import json, sys, time, vc10\nfrom vc10.core.render import RenderOptions\nt0 = time.perf_counter()\n"
-            "ctx = vc10.create_context(); r = vc10.Renderer(ctx)\n"
-            "lean = sys.argv[1] == 'lean'\n"
-            "s = vc10.default_scene('template' if lean else 'solution', skybox=not lean)\n"
-            "r.render(s, 0.0, RenderOptions(trilinear=not lean))\n"
-            "print(json.dumps({'cold_s': time.perf_counter() - t0, 'created': dict(r.cache.created),"
-            " 'bytes': r.cache.bytes}))\n")
+    code = (
+        "import json, sys, time, vc10\nfrom vc10.core.render import RenderOptions\nt0 = time.perf_counter()\n"
+        "ctx = vc10.create_context(); r = vc10.Renderer(ctx)\n"
+        "lean = sys.argv[1] == 'lean'\n"
+        "s = vc10.default_scene('template' if lean else 'solution', skybox=not lean)\n"
+        "r.render(s, 0.0, RenderOptions(trilinear=not lean))\n"
+        "print(json.dumps({'cold_s': time.perf_counter() - t0, 'created': dict(r.cache.created),"
+        " 'bytes': r.cache.bytes}))\n"
+    )
     out = {}
     for mode in ("lean", "full"):
-        runs = [json.loads(subprocess.run([sys.executable, "-c", code, mode], capture_output=True, text=True,
-                                          check=True).stdout) for _ in range(3)]
-        out[mode] = {"cold_s": statistics.median(r["cold_s"] for r in runs), "created": runs[0]["created"],
-                     "bytes": runs[0]["bytes"]}
+        runs = [
+            json.loads(
+                subprocess.run([sys.executable, "-c", code, mode], capture_output=True, text=True, check=True).stdout
+            )
+            for _ in range(3)
+        ]
+        out[mode] = {
+            "cold_s": statistics.median(r["cold_s"] for r in runs),
+            "created": runs[0]["created"],
+            "bytes": runs[0]["bytes"],
+        }
     ctx = vc10.create_context()
     r = vc10.Renderer(ctx)
     lean = vc10.default_scene("template", skybox=False)
@@ -185,18 +224,31 @@ def needs_study(repeat: int) -> dict:
 
 def plot(rows: list[dict], keep: set[int], path: Path, title: str) -> None:
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     fig, ax = plt.subplots(figsize=(7, 4.5), dpi=110)
     for scene, marker in (("analytic", "o"), ("course", "s")):
         idx = [i for i, r in enumerate(rows) if r["scene"] == scene]
         if not idx:
             continue
-        ax.scatter([rows[i]["ms"] for i in idx], [rows[i]["rms"] for i in idx], marker=marker, s=18,
-                   alpha=0.35, label=f"{scene} scene")
+        ax.scatter(
+            [rows[i]["ms"] for i in idx],
+            [rows[i]["rms"] for i in idx],
+            marker=marker,
+            s=18,
+            alpha=0.35,
+            label=f"{scene} scene",
+        )
         f = sorted((i for i in idx if i in keep), key=lambda i: rows[i]["ms"])
-        ax.plot([rows[i]["ms"] for i in f], [rows[i]["rms"] for i in f], marker=marker, lw=1.5,
-                label=f"{scene}: Pareto front")
+        ax.plot(
+            [rows[i]["ms"] for i in f],
+            [rows[i]["rms"] for i in f],
+            marker=marker,
+            lw=1.5,
+            label=f"{scene}: Pareto front",
+        )
     ax.axhline(2.0, color="grey", ls=":", lw=1)
     ax.text(ax.get_xlim()[1], 2.0, " 2/255", va="center", ha="left", color="grey", fontsize=8)
     ax.set_xscale("log")
@@ -209,8 +261,9 @@ def plot(rows: list[dict], keep: set[int], path: Path, title: str) -> None:
 
 
 def label(r: dict) -> str:
-    return (f"{r['scene']} scale {r['scale']:g}, {r['aa']}, {r['format']}, {r['filtering']}"
-            + (f", {r['tessellation']}" if r["scene"] == "analytic" else ""))
+    return f"{r['scene']} scale {r['scale']:g}, {r['aa']}, {r['format']}, {r['filtering']}" + (
+        f", {r['tessellation']}" if r["scene"] == "analytic" else ""
+    )
 
 
 def main() -> None:
@@ -218,8 +271,11 @@ def main() -> None:
     ap.add_argument("--assets", type=Path, default=REPO.parent / "shared" / "exercise")
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--out", type=Path, default=REPO / "docs")
-    ap.add_argument("--browser-only", action="store_true",
-                    help="measure only the browser point and rewrite its section of --out/tradeoff.md")
+    ap.add_argument(
+        "--browser-only",
+        action="store_true",
+        help="measure only the browser point and rewrite its section of --out/tradeoff.md",
+    )
     args = ap.parse_args()
     if args.browser_only:
         md = args.out / "tradeoff.md"
@@ -238,44 +294,71 @@ def main() -> None:
     renderer.release()
     ctx.release()
     needs = needs_study(args.repeat)
-    lines = ["# Speed against accuracy\n", f"Generated by `python scripts/tradeoff.py` on {info.renderer} "
-             f"({info.version}); t = {T}; times are medians of {args.repeat} warm frames.\n"]
+    lines = [
+        "# Speed against accuracy\n",
+        f"Generated by `python scripts/tradeoff.py` on {info.renderer} "
+        f"({info.version}); t = {T}; times are medians of {args.repeat} warm frames.\n",
+    ]
     for scene in ("analytic", "course"):
         sel = [r for r in rows if r["scene"] == scene]
         if not sel:
             continue
-        exact = next(r for r in sel if r["scale"] == 1.0 and r["aa"] == "ssaa3" and r["format"] == "rgba8"
-                     and r["filtering"] == "course" and (scene == "course" or r["tessellation"] == "64x128"))
+        exact = next(
+            r
+            for r in sel
+            if r["scale"] == 1.0
+            and r["aa"] == "ssaa3"
+            and r["format"] == "rgba8"
+            and r["filtering"] == "course"
+            and (scene == "course" or r["tessellation"] == "64x128")
+        )
         for r in sel:
             r["x_exact"] = r["ms"] / exact["ms"]
         keep = front(sel)
         within = [r for r in sel if r["rms"] <= 2.0]
         fastest = min(within, key=lambda r: r["ms"]) if within else None
-        ref_name = ("the float64 reference (4x4 supersampled)" if scene == "analytic"
-                    else "GL at twice the size with ssaa3, box-filtered down (36 samples a pixel)")
-        lines += [f"\n## {scene.capitalize()} scene ({len(sel)} configurations; error against {ref_name})\n",
-                  f"`exact` configuration: {label(exact)}: {exact['ms']:.1f} ms, RMS {exact['rms']:.3f}.\n"]
+        ref_name = (
+            "the float64 reference (4x4 supersampled)"
+            if scene == "analytic"
+            else "GL at twice the size with ssaa3, box-filtered down (36 samples a pixel)"
+        )
+        lines += [
+            f"\n## {scene.capitalize()} scene ({len(sel)} configurations; error against {ref_name})\n",
+            f"`exact` configuration: {label(exact)}: {exact['ms']:.1f} ms, RMS {exact['rms']:.3f}.\n",
+        ]
         if fastest:
-            lines.append(f"**Fastest within 2/255 RMS:** {label(fastest)}: {fastest['ms']:.1f} ms, RMS "
-                         f"{fastest['rms']:.3f}, **x{exact['ms'] / fastest['ms']:.1f} faster than exact**.\n")
+            lines.append(
+                f"**Fastest within 2/255 RMS:** {label(fastest)}: {fastest['ms']:.1f} ms, RMS "
+                f"{fastest['rms']:.3f}, **x{exact['ms'] / fastest['ms']:.1f} faster than exact**.\n"
+            )
         lines += ["Pareto front:\n", "| configuration | ms | x exact | RMS |", "| --- | --- | --- | --- |"]
         for i in sorted(keep, key=lambda i: sel[i]["ms"]):
             r = sel[i]
             lines.append(f"| {label(r)} | {r['ms']:.1f} | {r['x_exact']:.3f} | {r['rms']:.3f} |")
-    lines += ["\n## Grading: sample count\n",
-              "Grading renders each task at every rubric time, so its cost is the frame time times the "
-              "number of times t (1, 3 or 5); the presets' verdicts on the corpus are compared in "
-              "docs/presets.md.\n",
-              "\n## Model only what a scene requires\n",
-              "| frame | cold (new process) s | warm ms | GPU bytes built | built |", "| --- | --- | --- | --- | --- |"]
-    for mode, what in (("lean", "template, no skybox (what it uses)"), ("full", "solution + skybox + 2D mipmaps (everything)")):
+    lines += [
+        "\n## Grading: sample count\n",
+        "Grading renders each task at every rubric time, so its cost is the frame time times the "
+        "number of times t (1, 3 or 5); the presets' verdicts on the corpus are compared in "
+        "docs/presets.md.\n",
+        "\n## Model only what a scene requires\n",
+        "| frame | cold (new process) s | warm ms | GPU bytes built | built |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    for mode, what in (
+        ("lean", "template, no skybox (what it uses)"),
+        ("full", "solution + skybox + 2D mipmaps (everything)"),
+    ):
         n = needs[mode]
-        lines.append(f"| {what} | {n['cold_s']:.2f} | {n['warm_ms']:.1f} | {n['bytes']:,} | "
-                     f"{', '.join(f'{k} {v}' for k, v in sorted(n['created'].items()))} |")
+        lines.append(
+            f"| {what} | {n['cold_s']:.2f} | {n['warm_ms']:.1f} | {n['bytes']:,} | "
+            f"{', '.join(f'{k} {v}' for k, v in sorted(n['created'].items()))} |"
+        )
     saved = needs["full"]["bytes"] - needs["lean"]["bytes"]
-    lines.append(f"\nBuilding only what the template frame uses saves {saved:,} bytes of GPU memory, "
-                 f"{needs['full']['cold_s'] - needs['lean']['cold_s']:.2f} s cold and "
-                 f"{needs['full']['warm_ms'] - needs['lean']['warm_ms']:.1f} ms per warm frame.\n")
+    lines.append(
+        f"\nBuilding only what the template frame uses saves {saved:,} bytes of GPU memory, "
+        f"{needs['full']['cold_s'] - needs['lean']['cold_s']:.2f} s cold and "
+        f"{needs['full']['warm_ms'] - needs['lean']['warm_ms']:.1f} ms per warm frame.\n"
+    )
     if (args.assets / "decorations.obj").is_file():
         lines.append(browser_section(args.assets, args.repeat))
     args.out.mkdir(parents=True, exist_ok=True)

@@ -21,6 +21,7 @@ if "VC10_CACHE_DIR" not in os.environ:
     import atexit
     import shutil
     import tempfile
+
     _cache = tempfile.mkdtemp(prefix="vc10-test-cache-")
     os.environ["VC10_CACHE_DIR"] = _cache
     atexit.register(shutil.rmtree, _cache, True)
@@ -44,8 +45,10 @@ def pytest_report_header(config):
         return [f"vc10: no GL context: {exc}"]
     info = vc10.context_info(ctx)
     ctx.release()
-    return [f"vc10: {info.renderer} | {info.version} | exercise assets: "
-            f"{'present' if EXERCISE.is_dir() else 'absent'} ({EXERCISE})"]
+    return [
+        f"vc10: {info.renderer} | {info.version} | exercise assets: "
+        f"{'present' if EXERCISE.is_dir() else 'absent'} ({EXERCISE})"
+    ]
 
 
 @pytest.fixture(scope="session")
@@ -109,6 +112,7 @@ def write_obj(path: Path, positions, uvs, faces, normals=None) -> Path:
 
 def flat_png(path: Path, rgba, size=(4, 4)) -> Path:
     from PIL import Image
+
     Image.fromarray(np.full((size[1], size[0], 4), rgba, np.uint8), "RGBA").save(path)
     return path
 
@@ -117,6 +121,7 @@ def looping_javascript(tmp_path: Path, rubric_text: str) -> tuple[Path, Path]:
     """The corpus' ok_solution folder with a TASK 3a) region that never ends, and a rubric: a
     grading that outlasts a limit on any CPU (the JavaScript runs last, in V8)."""
     import shutil
+
     sub = tmp_path / "student"
     shutil.copytree(Path(__file__).parent / "submissions" / "ok_solution", sub)
     js = sub / "ex11.js"

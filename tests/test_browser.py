@@ -30,8 +30,9 @@ def browser():
     b.close()
 
 
-@pytest.mark.parametrize("frame, t, aa", [("solution_aa0_t0", 0.0, False), ("solution_aa0_t6.3", 6.3, False),
-                                          ("template_aa1_t0", 0.0, True)])
+@pytest.mark.parametrize(
+    "frame, t, aa", [("solution_aa0_t0", 0.0, False), ("solution_aa0_t6.3", 6.3, False), ("template_aa1_t0", 0.0, True)]
+)
 def test_the_page_reproduces_the_course_pages_frames(browser, renderer, exercise, frame, t, aa):
     # The provided frames were made by the course's own page in Chromium 156 on SwiftShader; vc10's
     # page draws the same within 1/255 (measured: 100 % within 8/255, RMS 0.002, max 1), closer than
@@ -50,6 +51,7 @@ def test_parity_floor(browser, renderer, exercise, assets):
     # Today's figures as the floor: the course scene without antialiasing at every time at least
     # 99.5 % of pixels within 8/255 and RMS at most 1.5 (docs/accuracy.md has the rest).
     from vc10.study import parity
+
     scene = vc10.course_scene(exercise) if assets == "course" else vc10.default_scene()
     rows = parity.parity(scene, [0.0, 3.0, 6.3], ["none"], browser, renderer)
     for row in rows:
@@ -61,9 +63,28 @@ def test_parity_floor(browser, renderer, exercise, assets):
 def test_parity_cli_prints_a_table_and_json(tmp_path):
     if browser_mod.chromium_path() is None:
         pytest.skip(browser_mod.INSTALL_HINT)
-    r = subprocess.run([sys.executable, "-m", "vc10.cli", "parity", "--time", "0", "--aa", "none", "--size",
-                        "320x240", "--json", "--markdown", str(tmp_path / "p.md"), "--report", str(tmp_path / "p.html")],
-                       capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "vc10.cli",
+            "parity",
+            "--time",
+            "0",
+            "--aa",
+            "none",
+            "--size",
+            "320x240",
+            "--json",
+            "--markdown",
+            str(tmp_path / "p.md"),
+            "--report",
+            str(tmp_path / "p.html"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stderr
     rows = __import__("json").loads(r.stdout)
     assert rows[0]["scene"] == "default" and rows[0]["within8"] > 0.99
@@ -73,8 +94,13 @@ def test_parity_cli_prints_a_table_and_json(tmp_path):
 
 def test_without_chromium_the_backend_says_how_to_install_it(tmp_path):
     env = {**os.environ, "PATH": str(tmp_path)}  # no chromium on this PATH
-    r = subprocess.run([sys.executable, "-m", "vc10.cli", "render", "--backend", "chromium", "--out",
-                        str(tmp_path / "f.png")], capture_output=True, text=True, env=env, timeout=120)
+    r = subprocess.run(
+        [sys.executable, "-m", "vc10.cli", "render", "--backend", "chromium", "--out", str(tmp_path / "f.png")],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
     assert r.returncode == 3 and "apt-get install chromium" in r.stderr
 
 
@@ -82,6 +108,7 @@ def test_payload_passes_vc10s_own_arrays():
     scene = vc10.default_scene(size=(64, 48))
     spec, files = browser_mod.payload(scene, 1.0, False)
     from vc10.core.mesh import build_mesh, read_obj
+
     mesh = build_mesh(read_obj(scene.mesh), mode=scene.normals)
     np.testing.assert_array_equal(np.frombuffer(files["tangents.bin"], np.float32).reshape(-1, 3), mesh.tangents)
     assert spec["camera"]["tilt"] == -3.14 / 2 and spec["antialias"] is False and len(spec["cube"]["files"]) == 6
@@ -89,6 +116,7 @@ def test_payload_passes_vc10s_own_arrays():
 
 def test_refs_update_with_the_browser_records_its_build(tmp_path, browser, renderer):
     from vc10.compare import references
+
     info = vc10.context_info(renderer.ctx)
     references.update(renderer, info, ["default-template-t0"], folder=tmp_path, browser=browser)
     meta = __import__("json").loads((tmp_path / "default-template-t0.json").read_text())
@@ -109,12 +137,27 @@ def test_verify_in_browser_re_renders_close_verdicts(tmp_path):
         pytest.skip(browser_mod.INSTALL_HINT)
     import json
     from pathlib import Path
+
     rubric = tmp_path / "r.toml"
     rubric.write_text("verify_in_browser = true\nverify_margin = 1e9\n")
     corpus = Path(__file__).parent / "submissions"
     for name, expected in (("ok_solution", 100), ("bad_texture_flipped", 75)):
-        r = subprocess.run([sys.executable, "-m", "vc10.cli", "grade", str(corpus / name), "--rubric", str(rubric),
-                            "--out", str(tmp_path / f"{name}.json")], capture_output=True, text=True, timeout=600)
+        r = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "vc10.cli",
+                "grade",
+                str(corpus / name),
+                "--rubric",
+                str(rubric),
+                "--out",
+                str(tmp_path / f"{name}.json"),
+            ],
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
         assert r.returncode == 0, r.stderr
         data = json.loads((tmp_path / f"{name}.json").read_text())
         assert data["score"] == expected, data["output"]

@@ -17,8 +17,9 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def run(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "vc10.cli", *args], capture_output=True, text=True,
-                          cwd=cwd, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "vc10.cli", *args], capture_output=True, text=True, cwd=cwd, timeout=120
+    )
 
 
 @pytest.mark.gl
@@ -32,8 +33,12 @@ def test_render_default_scene(tmp_path):
 
 @pytest.mark.gl
 def test_render_several_times_and_float(tmp_path):
-    assert main(["render", "--size", "80x60", "--time", "0", "6.3", "--format", "rgba32f",
-                 "--out", str(tmp_path / "f.png")]) == 0
+    assert (
+        main(
+            ["render", "--size", "80x60", "--time", "0", "6.3", "--format", "rgba32f", "--out", str(tmp_path / "f.png")]
+        )
+        == 0
+    )
     for t in ("0", "6.3"):
         assert (tmp_path / f"f_t{t}.png").is_file()
         arr = np.load(tmp_path / f"f_t{t}.npy")
@@ -79,31 +84,48 @@ def test_course_assets_render(tmp_path, exercise):
 @pytest.mark.skipif(os.environ.get("VC10_SKIP_WHEEL") == "1", reason="VC10_SKIP_WHEEL=1")
 def test_wheel_renders_without_the_source_tree(tmp_path):
     wheels = tmp_path / "wheels"
-    r = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps",
-                        "-q", "-w", str(wheels), str(REPO)], capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels), str(REPO)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stderr
     # This interpreter (a virtual environment's or not) has vc10's dependencies; the wheel goes
     # first on its path, and the source tree is not the working directory.
     py = sys.executable
     wheel = next(wheels.glob("vc10-*.whl"))
     # Install with the venv's own site-packages first on the path, from outside the repository.
-    r = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target",
-                        str(tmp_path / "site"), str(wheel)], capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(tmp_path / "site"), str(wheel)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stderr
     env = {**os.environ, "PYTHONPATH": str(tmp_path / "site")}
-    r = subprocess.run([py, "-c", "import vc10, sys; print(vc10.__file__)"], capture_output=True,
-                       text=True, cwd=tmp_path, env=env)
+    r = subprocess.run(
+        [py, "-c", "import vc10, sys; print(vc10.__file__)"], capture_output=True, text=True, cwd=tmp_path, env=env
+    )
     assert str(tmp_path / "site") in r.stdout, (r.stdout, r.stderr)
-    r = subprocess.run([py, "-m", "vc10.cli", "render", "--size", "120x90", "--out", "w.png"],
-                       capture_output=True, text=True, cwd=tmp_path, env=env, timeout=120)
+    r = subprocess.run(
+        [py, "-m", "vc10.cli", "render", "--size", "120x90", "--out", "w.png"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env=env,
+        timeout=120,
+    )
     assert r.returncode == 0, r.stderr
     assert load_rgba(tmp_path / "w.png").std() > 10
 
 
 # --- vc10 compare ---------------------------------------------------------------------------
 
+
 def _pair(tmp_path, change=None):
     from vc10.core.images import save_png
+
     a = np.full((30, 40, 4), 255, np.uint8)
     a[..., :3] = 90
     b = a.copy()
@@ -122,6 +144,7 @@ def test_compare_exit_codes(tmp_path, capsys):
     (tmp_path / "broken.png").write_bytes(b"\x89PNG broken")
     assert main(["compare", str(a), str(tmp_path / "broken.png")]) == 2
     from vc10.core.images import save_png
+
     small = save_png(tmp_path / "small.png", np.zeros((3, 3, 4), np.uint8))
     assert main(["compare", str(a), str(small)]) == 2
     assert "size mismatch: expected 40x30, obtained 3x3" in capsys.readouterr().out
@@ -130,7 +153,9 @@ def test_compare_exit_codes(tmp_path, capsys):
 
 def test_compare_json_mask_and_artifacts(tmp_path, capsys):
     import json
+
     from vc10.core.images import save_png
+
     a, b = _pair(tmp_path, lambda f: f.__setitem__((slice(0, 10), slice(0, 10), 0), 250))
     assert main(["compare", str(a), str(b), "--json", "--artifacts", str(tmp_path / "art")]) == 1
     record = json.loads(capsys.readouterr().out)
@@ -147,8 +172,9 @@ def test_missing_egl_driver_exit_3_and_says_what_to_install(tmp_path):
     # No EGL vendor library: what a machine without Mesa's EGL looks like to glvnd.
     env = {**os.environ, "__EGL_VENDOR_LIBRARY_FILENAMES": str(tmp_path / "none.json")}
     for args in (["info"], ["render", "--out", str(tmp_path / "f.png")]):
-        r = subprocess.run([sys.executable, "-m", "vc10.cli", *args], capture_output=True, text=True,
-                           env=env, timeout=120)
+        r = subprocess.run(
+            [sys.executable, "-m", "vc10.cli", *args], capture_output=True, text=True, env=env, timeout=120
+        )
         assert r.returncode == 3, r.stderr
         assert "apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri" in r.stderr
     assert not (tmp_path / "f.png").exists()

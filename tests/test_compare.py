@@ -129,12 +129,17 @@ def test_pixel_stats():
 
 def test_box_mean_against_brute_force():
     from vc10.compare.metrics import box_mean
+
     rng = np.random.default_rng(3)
     for h, w, size in ((40, 50, 5), (40, 50, 33), (10, 12, 33), (7, 9, 1)):
         v = rng.integers(-255, 256, (h, w, 3)).astype(np.int16)
         r = size // 2
-        brute = np.array([[v[max(0, i - r):i + r + 1, max(0, j - r):j + r + 1].reshape(-1, 3).mean(0)
-                           for j in range(w)] for i in range(h)])
+        brute = np.array(
+            [
+                [v[max(0, i - r) : i + r + 1, max(0, j - r) : j + r + 1].reshape(-1, 3).mean(0) for j in range(w)]
+                for i in range(h)
+            ]
+        )
         np.testing.assert_allclose(box_mean(v, None, size), brute, atol=1e-12)
         wts = (rng.random((h, w)) > 0.3).astype(float)
         got = box_mean(v.astype(float), wts, size)
@@ -147,17 +152,19 @@ def test_box_mean_against_brute_force():
 
 def test_local_shift_is_the_largest_regional_mean():
     from vc10.compare.metrics import local_shift
+
     a = np.full((200, 200, 4), 100, np.uint8)
     b = a.copy()
     b[80:113, 90:123, 1] += 3  # a 33x33 square brightened by 3 in green
     assert math.isclose(local_shift(a, b, 33), 3.0)
-    assert math.isclose(local_shift(a, b, 65), 3 * 33 * 33 / 65 ** 2)  # diluted in a larger window
+    assert math.isclose(local_shift(a, b, 65), 3 * 33 * 33 / 65**2)  # diluted in a larger window
 
 
 def test_the_window_test_looks_both_ways():
     # A one-pixel white line on black: from black to the line's frame every black pixel finds a
     # black neighbour (a one-way test passes it); from the line to black no white is found.
     from vc10.compare.metrics import window_failing
+
     black = np.zeros((20, 20, 4), np.uint8)
     black[..., 3] = 255
     line = black.copy()
@@ -182,12 +189,14 @@ def test_the_default_per_pixel_threshold_is_24():
         assert c.rms < Tolerance().max_rms and c.local_shift < Tolerance().max_local_shift
 
 
-@pytest.mark.parametrize("case", ["identical", "few pixels", "a region", "everything", "alpha only", "masked",
-                                  "masked identical inside"])
+@pytest.mark.parametrize(
+    "case", ["identical", "few pixels", "a region", "everything", "alpha only", "masked", "masked identical inside"]
+)
 def test_the_rgba8_path_gives_the_general_paths_figures(case):
     # compare() takes a path for two RGBA8 frames that works on the differing pixels alone;
     # its every figure must be the general (whole-frame) path's.
     from vc10.compare.metrics import _compare_general
+
     rng = np.random.default_rng(7)
     a = rng.integers(0, 256, (90, 120, 4), dtype=np.uint8)
     b = a.copy()

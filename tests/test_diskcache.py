@@ -20,6 +20,7 @@ def _arrays(calls: list[int]):
     def build():
         calls.append(1)
         return {"a": np.arange(12, dtype=np.int32).reshape(3, 4)}
+
     return build
 
 
@@ -78,9 +79,11 @@ def test_the_cached_course_assets_render_the_same_pixels(ctx, tmp_path, exercise
 def test_concurrent_writers_leave_one_valid_entry(tmp_path):
     src = tmp_path / "in.txt"
     src.write_text("x")
-    code = ("import sys, numpy as np; from pathlib import Path; from vc10.core.diskcache import AssetCache\n"
-            f"c = AssetCache(Path({str(tmp_path / 'cache')!r}))\n"
-            f"[c._write(c.path('k', c.key('k', [Path({str(src)!r})], '')), {{'a': np.full((512, 512), 7)}}) for _ in range(20)]\n")
+    code = (
+        "import sys, numpy as np; from pathlib import Path; from vc10.core.diskcache import AssetCache\n"
+        f"c = AssetCache(Path({str(tmp_path / 'cache')!r}))\n"
+        f"[c._write(c.path('k', c.key('k', [Path({str(src)!r})], '')), {{'a': np.full((512, 512), 7)}}) for _ in range(20)]\n"
+    )
     procs = [subprocess.Popen([sys.executable, "-c", code]) for _ in range(3)]
     assert all(p.wait(timeout=120) == 0 for p in procs)
     files = list((tmp_path / "cache" / "assets").iterdir())
@@ -105,12 +108,22 @@ def test_where_the_cache_lives(monkeypatch, tmp_path):
 def test_grade_no_cache_writes_nothing(tmp_path):
     env = {**os.environ, "VC10_CACHE_DIR": str(tmp_path / "cache")}
     sub = Path(__file__).parent / "submissions" / "ok_shader_only.js"
-    r = subprocess.run([sys.executable, "-m", "vc10.cli", "grade", str(sub), "--no-cache", "--out",
-                        str(tmp_path / "r.json")], capture_output=True, text=True, env=env, timeout=300)
+    r = subprocess.run(
+        [sys.executable, "-m", "vc10.cli", "grade", str(sub), "--no-cache", "--out", str(tmp_path / "r.json")],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stderr
     assert not (tmp_path / "cache").exists()
-    r = subprocess.run([sys.executable, "-m", "vc10.cli", "grade", str(sub), "--out", str(tmp_path / "r.json")],
-                       capture_output=True, text=True, env=env, timeout=300)
+    r = subprocess.run(
+        [sys.executable, "-m", "vc10.cli", "grade", str(sub), "--out", str(tmp_path / "r.json")],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
     assert r.returncode == 0 and list((tmp_path / "cache" / "assets").glob("obj-*.npz"))
     shutil.rmtree(tmp_path / "cache")
 
@@ -123,6 +136,7 @@ def test_a_cache_this_account_cannot_read_is_a_miss(tmp_path, monkeypatch):
 
     def denied(self, *a, **k):
         raise PermissionError(13, "Permission denied", str(self))
+
     monkeypatch.setattr(Path, "is_file", denied)
     out = AssetCache(tmp_path / "cache").arrays("k", [src], "", _arrays(calls))
     assert len(calls) == 2 and (out["a"] == np.arange(12).reshape(3, 4)).all()

@@ -10,10 +10,11 @@ import numpy as np
 import pytest
 
 import vc10
-from vc10.study import analytic, extremes as X
-from vc10.grading import probe
 from vc10.core.images import save_png
 from vc10.core.scene import asset_path
+from vc10.grading import probe
+from vc10.study import analytic
+from vc10.study import extremes as X
 
 
 @pytest.mark.parametrize("shininess, max_err", [(1, 1e-5), (50, 1e-3), (1e4, 0.02), (1e6, 0.2)])
@@ -50,7 +51,9 @@ def test_light_on_the_surface_and_zero_normal(ctx):
 def test_nan_a_shader_makes_is_detected(ctx):
     src = vc10.core.shaders.ShaderSource(
         "precision highp float;\nvec2 computeDiffuseSpecIntens(in vec3 p, in vec3 n, in vec3 c, in vec3 l) {\n"
-        "    return vec2(normalize(l - p).x, 0.0);\n}\nvoid main() {}\n", "nan.frag")
+        "    return vec2(normalize(l - p).x, 0.0);\n}\nvoid main() {}\n",
+        "nan.frag",
+    )
     cases = probe.phong_cases()
     cases.light[:10] = cases.position[:10]  # light on the surface: normalize(0) = NaN, unclamped
     out = probe.run_probe(ctx, src, cases)

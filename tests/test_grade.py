@@ -13,9 +13,9 @@ from pathlib import Path
 import pytest
 
 import vc10
+from vc10.core.shaders import ShaderSource
 from vc10.grading import gradescope
 from vc10.grading.grader import Grader, load_rubric
-from vc10.core.shaders import ShaderSource
 from vc10.grading.submission import SubmissionError, check_zip, load_submission, read_submission
 from vc10.grading.tasks import TEST_NAMES
 from vc10.grading.webgl import check_webgl1
@@ -49,8 +49,10 @@ def graded(grader, tmp_path_factory):
 @pytest.mark.parametrize("name", sorted(EXPECTED))
 def test_corpus_verdicts(graded, name):
     got = {t.tag: t.passed for t in graded[name].tasks}
-    assert got == EXPECTED[name]["tests"], (EXPECTED[name]["what"],
-                                            [(t.name, t.summary, t.output, t.method) for t in graded[name].tasks])
+    assert got == EXPECTED[name]["tests"], (
+        EXPECTED[name]["what"],
+        [(t.name, t.summary, t.output, t.method) for t in graded[name].tasks],
+    )
 
 
 def _out(graded, name, tag):
@@ -58,36 +60,43 @@ def _out(graded, name, tag):
     return "\n".join([t.summary] + t.output + [t.region, t.method] + t.details)
 
 
-@pytest.mark.parametrize("name, tag, words", [
-    ("bad_exponent_40", "task1", "behaves like (R.V)^40"),
-    ("bad_exponent_40", "task1", "Counterexample: for N=("),
-    ("bad_diffuse_unclamped", "task1", "diffuse goes negative"),
-    ("bad_texture_flipped", "task2", "flipped vertically"),
-    ("bad_normal_not_remapped", "task3", "2c - 1"),
-    ("bad_normal_map_ignored", "task3", "normal map has no effect"),
-    ("bad_reflection_mirrored", "task4", "looks mirrored"),
-    ("bad_skybox_ignored", "task4", "does not turn with the skybox"),
-    ("bad_nan_reflection", "task4", "NaN or Inf"),
-    ("err_typo_in_task2", "task2", "err_typo_in_task2/shaders/fragmentShader.js:41: error: `uSamplerTextur' undeclared"),
-    ("err_outside_tasks", "task3", "err_outside_tasks/shaders/fragmentShader.js:71: error"),
-    ("ok_gated_specular", "task1", "gated by N.L > 0"),
-    ("ok_markers_deleted", "task2", "found by its declaration of `txtColor`"),
-    ("ok_markers_deleted", "task1", "found by the function computeDiffuseSpecIntens"),
-    ("ok_markers_damaged", "task4", "no END TASK 4a) marker"),
-    ("ok_markers_damaged", "task2", "found by its markers"),
-    ("ok_solution", "task3", "your file, with the other tasks' regions replaced by the course solution's"),
-    ("bad_outside_nan", "task2", "code outside the task regions (line 69 of"),
-    ("bad_outside_constant", "task1", "code outside the task regions (line 37 of"),
-    ("bad_outside_constant", "task1", "Your region itself is right."),
-    ("ok_shader_only", "task3-js", "Not submitted"),
-    ("bad_template", "task3-js", "tang and bitang stay zero"),
-    ("bad_js_not_normalised", "task3-js", "not unit length"),
-    ("bad_js_swapped", "task3-js", "swapped"),
-    ("bad_js_one_component", "task3-js", "tang[2] is wrong"),
-    ("bad_js_bitangent_from_tangent", "task3-js", "built from the tangent"),
-    ("bad_js_one_component", "task3-js", "Counterexample, triangle "),
-    ("ok_solution", "task3-js", "found by its markers (from line 44)"),
-])
+@pytest.mark.parametrize(
+    "name, tag, words",
+    [
+        ("bad_exponent_40", "task1", "behaves like (R.V)^40"),
+        ("bad_exponent_40", "task1", "Counterexample: for N=("),
+        ("bad_diffuse_unclamped", "task1", "diffuse goes negative"),
+        ("bad_texture_flipped", "task2", "flipped vertically"),
+        ("bad_normal_not_remapped", "task3", "2c - 1"),
+        ("bad_normal_map_ignored", "task3", "normal map has no effect"),
+        ("bad_reflection_mirrored", "task4", "looks mirrored"),
+        ("bad_skybox_ignored", "task4", "does not turn with the skybox"),
+        ("bad_nan_reflection", "task4", "NaN or Inf"),
+        (
+            "err_typo_in_task2",
+            "task2",
+            "err_typo_in_task2/shaders/fragmentShader.js:41: error: `uSamplerTextur' undeclared",
+        ),
+        ("err_outside_tasks", "task3", "err_outside_tasks/shaders/fragmentShader.js:71: error"),
+        ("ok_gated_specular", "task1", "gated by N.L > 0"),
+        ("ok_markers_deleted", "task2", "found by its declaration of `txtColor`"),
+        ("ok_markers_deleted", "task1", "found by the function computeDiffuseSpecIntens"),
+        ("ok_markers_damaged", "task4", "no END TASK 4a) marker"),
+        ("ok_markers_damaged", "task2", "found by its markers"),
+        ("ok_solution", "task3", "your file, with the other tasks' regions replaced by the course solution's"),
+        ("bad_outside_nan", "task2", "code outside the task regions (line 69 of"),
+        ("bad_outside_constant", "task1", "code outside the task regions (line 37 of"),
+        ("bad_outside_constant", "task1", "Your region itself is right."),
+        ("ok_shader_only", "task3-js", "Not submitted"),
+        ("bad_template", "task3-js", "tang and bitang stay zero"),
+        ("bad_js_not_normalised", "task3-js", "not unit length"),
+        ("bad_js_swapped", "task3-js", "swapped"),
+        ("bad_js_one_component", "task3-js", "tang[2] is wrong"),
+        ("bad_js_bitangent_from_tangent", "task3-js", "built from the tangent"),
+        ("bad_js_one_component", "task3-js", "Counterexample, triangle "),
+        ("ok_solution", "task3-js", "found by its markers (from line 44)"),
+    ],
+)
 def test_feedback_names_the_cause(graded, name, tag, words):
     assert words in _out(graded, name, tag)
 
@@ -113,7 +122,8 @@ def test_nan_is_reported_for_the_whole_shader(graded):
 def test_two_broken_tasks_leave_the_others_alone(grader, tmp_path):
     text = load_submission(SOLUTION_JS, tmp_path).text
     text = text.replace("), 50.0);", "), 40.0);").replace(
-        "texture2D(uSamplerTexture, texCoord)", "texture2D(uSamplerTexture, vec2(texCoord.x, 1.0 - texCoord.y))")
+        "texture2D(uSamplerTexture, texCoord)", "texture2D(uSamplerTexture, vec2(texCoord.x, 1.0 - texCoord.y))"
+    )
     r = grader.grade(ShaderSource(text, "two.js"))
     assert [t.passed for t in r.tasks if t.tag != "task3-js"] == [False, False, True, True]
 
@@ -135,9 +145,15 @@ def test_rubric_errors(tmp_path):
 
 # --- the command, the sandbox, Gradescope's format -----------------------------------------------
 
+
 def grade_cli(*args, env=None, timeout=300):
-    return subprocess.run([sys.executable, "-m", "vc10.cli", "grade", *map(str, args)], capture_output=True,
-                          text=True, timeout=timeout, env={**os.environ, **(env or {})})
+    return subprocess.run(
+        [sys.executable, "-m", "vc10.cli", "grade", *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env={**os.environ, **(env or {})},
+    )
 
 
 def _valid(path: Path) -> dict:
@@ -159,7 +175,9 @@ def test_grade_cli_writes_results_and_report(tmp_path):
 def test_gradescope_validation_catches_mistakes():
     good = gradescope.results([gradescope.test_entry("Task 1: Phong", 1, 1, True, "ok")], "", 1.0)
     assert gradescope.validate(good) == []
-    assert "missing top-level 'execution_time'" in gradescope.validate({k: v for k, v in good.items() if k != "execution_time"})
+    assert "missing top-level 'execution_time'" in gradescope.validate(
+        {k: v for k, v in good.items() if k != "execution_time"}
+    )
     bad = json.loads(json.dumps(good))
     bad["tests"][0]["status"] = "ok"
     bad["tests"][0]["score"] = "1"
@@ -189,7 +207,7 @@ def _zip(path: Path, members: dict[str, bytes], link: str | None = None) -> Path
             zf.writestr(name, data)
         if link:
             info = zipfile.ZipInfo(link)
-            info.external_attr = (0o120777 << 16)
+            info.external_attr = 0o120777 << 16
             zf.writestr(info, "/etc/passwd")
     return path
 
@@ -208,13 +226,16 @@ def test_zip_in_course_layout(tmp_path):
     assert "sub.zip/exercise/ex11.js" in data["output"]
 
 
-@pytest.mark.parametrize("members, link, problem", [
-    ({"../evil.js": b"x"}, None, "climbs out"),
-    ({"a/../../evil.js": b"x"}, None, "climbs out"),  # a '..' after the first component
-    ({"/abs/fragmentShader.js": b"x"}, None, "absolute path"),
-    ({"shaders/fragmentShader.js": b"x"}, "shaders/link", "symbolic link"),
-    ({"big.bin": b"0" * (9 * 1024 * 1024)}, None, "more than"),
-])
+@pytest.mark.parametrize(
+    "members, link, problem",
+    [
+        ({"../evil.js": b"x"}, None, "climbs out"),
+        ({"a/../../evil.js": b"x"}, None, "climbs out"),  # a '..' after the first component
+        ({"/abs/fragmentShader.js": b"x"}, None, "absolute path"),
+        ({"shaders/fragmentShader.js": b"x"}, "shaders/link", "symbolic link"),
+        ({"big.bin": b"0" * (9 * 1024 * 1024)}, None, "more than"),
+    ],
+)
 def test_unsafe_zips_are_rejected_before_extracting(tmp_path, members, link, problem):
     z = _zip(tmp_path / "bad.zip", members, link)
     with pytest.raises(SubmissionError, match=problem):
@@ -257,8 +278,10 @@ def test_grade_batch_resumable_and_isolated(tmp_path):
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert json.loads((out / "summary.json").read_text())["submissions"][0]["exit"].startswith("skipped")
     r = subprocess.run(cmd + ["--force"], capture_output=True, text=True, timeout=600)
-    assert all(not str(row["exit"]).startswith("skipped")
-               for row in json.loads((out / "summary.json").read_text())["submissions"])
+    assert all(
+        not str(row["exit"]).startswith("skipped")
+        for row in json.loads((out / "summary.json").read_text())["submissions"]
+    )
 
 
 @pytest.mark.gl
@@ -270,12 +293,19 @@ def test_gradescope_run_autograder_locally(tmp_path):
     # `nobody` cannot read it (the --user path itself is checked by hand: docs/grading.md).
     log = tmp_path / "args.txt"
     vc10_cmd = tmp_path / "vc10"
-    vc10_cmd.write_text(f"#!/bin/bash\necho \"$@\" > {log}\nargs=()\nwhile [ $# -gt 0 ]; do\n"
-                        f"  if [ \"$1\" = --user ]; then shift 2; continue; fi\n  args+=(\"$1\"); shift\ndone\n"
-                        f"exec {sys.executable} -m vc10.cli \"${{args[@]}}\"\n")
+    vc10_cmd.write_text(
+        f"#!/bin/bash\necho \"$@\" > {log}\nargs=()\nwhile [ $# -gt 0 ]; do\n"
+        f"  if [ \"$1\" = --user ]; then shift 2; continue; fi\n  args+=(\"$1\"); shift\ndone\n"
+        f"exec {sys.executable} -m vc10.cli \"${{args[@]}}\"\n"
+    )
     vc10_cmd.chmod(0o755)
-    r = subprocess.run(["bash", str(REPO / "scripts" / "gradescope" / "run_autograder")], capture_output=True,
-                       text=True, timeout=300, env={**os.environ, "AUTOGRADER_ROOT": str(root), "VC10": str(vc10_cmd)})
+    r = subprocess.run(
+        ["bash", str(REPO / "scripts" / "gradescope" / "run_autograder")],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={**os.environ, "AUTOGRADER_ROOT": str(root), "VC10": str(vc10_cmd)},
+    )
     assert r.returncode == 0, r.stderr
     data = _valid(root / "results" / "results.json")
     assert data["score"] == 75 and not (root / "results" / "report.html").exists()  # Gradescope shows no HTML
@@ -285,12 +315,25 @@ def test_gradescope_run_autograder_locally(tmp_path):
 
 # --- WebGL 1 validity ---------------------------------------------------------------------------
 
-@pytest.mark.parametrize("snippet, finding", [
-    ("#version 300 es\nprecision highp float;\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n", "#version 300 es"),
-    ("precision highp float;\nuniform sampler2D s;\nvoid main() { gl_FragColor = texture(s, vec2(0.0)); }\n", "texture() is GLSL ES 3.00"),
-    ("precision highp float;\nvoid main() { float x = 0.0; while (x < 1.0) { x += 0.1; } gl_FragColor = vec4(x); }\n", "`while` loops"),
-    ("precision highp float;\nuniform float n;\nvoid main() { float x = 0.0; for (int i = 0; i < int(n); i++) { x += 1.0; } gl_FragColor = vec4(x); }\n", "i < constant"),
-])
+
+@pytest.mark.parametrize(
+    "snippet, finding",
+    [
+        ("#version 300 es\nprecision highp float;\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n", "#version 300 es"),
+        (
+            "precision highp float;\nuniform sampler2D s;\nvoid main() { gl_FragColor = texture(s, vec2(0.0)); }\n",
+            "texture() is GLSL ES 3.00",
+        ),
+        (
+            "precision highp float;\nvoid main() { float x = 0.0; while (x < 1.0) { x += 0.1; } gl_FragColor = vec4(x); }\n",
+            "`while` loops",
+        ),
+        (
+            "precision highp float;\nuniform float n;\nvoid main() { float x = 0.0; for (int i = 0; i < int(n); i++) { x += 1.0; } gl_FragColor = vec4(x); }\n",
+            "i < constant",
+        ),
+    ],
+)
 def test_webgl1_findings(snippet, finding):
     rep = check_webgl1(ShaderSource(snippet, "s.frag"), glslang=False)
     assert any(finding in f for f in rep.findings), rep.findings
@@ -304,6 +347,7 @@ def test_webgl1_clean_solution_and_comments_ignored():
 
 
 # --- another rasterizer ---------------------------------------------------------------------
+
 
 @pytest.mark.gl
 @pytest.mark.parametrize("name", ["ok_solution", "bad_exponent_40", "bad_texture_flipped", "bad_skybox_ignored"])
@@ -319,7 +363,8 @@ def test_verdicts_hold_under_softpipe(tmp_path, name):
 def test_rubric_can_fail_what_a_browser_rejects(tmp_path):
     src = load_submission(SOLUTION_JS, tmp_path).text.replace(
         "    gl_FragColor = vColor + 0.8 * colReflected;",
-        "    float w = 0.0;\n    while (w < 1.0) { w += 0.5; }\n    gl_FragColor = vColor + 0.8 * colReflected * w;")
+        "    float w = 0.0;\n    while (w < 1.0) { w += 0.5; }\n    gl_FragColor = vColor + 0.8 * colReflected * w;",
+    )
     sub = tmp_path / "while.js"
     sub.write_text(f"export default /*glsl*/`{src}`;\n")
     warn = grade_cli(sub, "--out", tmp_path / "warn.json")

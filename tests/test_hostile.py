@@ -32,8 +32,9 @@ SHADER_TAGS = ("task1", "task2", "task3", "task4")
 
 
 def vc10(*args, timeout=300, **kw) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "vc10.cli", *map(str, args)], capture_output=True, text=True,
-                          timeout=timeout, **kw)
+    return subprocess.run(
+        [sys.executable, "-m", "vc10.cli", *map(str, args)], capture_output=True, text=True, timeout=timeout, **kw
+    )
 
 
 def private_tmp(folder: Path) -> dict[str, str]:
@@ -166,8 +167,9 @@ def _sandboxes(under: Path) -> list[int]:
 
 
 def _fork_servers() -> set[int]:
-    return {int(p.parent.name) for p in Path("/proc").glob("[0-9]*/cmdline")
-            if b"multiprocessing.forkserver" in _read(p)}
+    return {
+        int(p.parent.name) for p in Path("/proc").glob("[0-9]*/cmdline") if b"multiprocessing.forkserver" in _read(p)
+    }
 
 
 def _read(path: Path) -> bytes:
@@ -187,9 +189,23 @@ def _slow_submission(tmp_path: Path) -> tuple[Path, Path]:
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT, signal.SIGHUP])
 def test_a_stopped_grade_writes_results_and_leaves_no_process(tmp_path, sig):
     sub, rubric = _slow_submission(tmp_path)
-    proc = subprocess.Popen([sys.executable, "-m", "vc10.cli", "grade", str(sub), "--rubric", str(rubric), "--out",
-                             str(tmp_path / "r.json")],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=private_tmp(tmp_path / "tmp"))
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "vc10.cli",
+            "grade",
+            str(sub),
+            "--rubric",
+            str(rubric),
+            "--out",
+            str(tmp_path / "r.json"),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=private_tmp(tmp_path / "tmp"),
+    )
     deadline = time.monotonic() + 60
     while not _sandboxes(tmp_path) and time.monotonic() < deadline:
         time.sleep(0.2)
@@ -215,12 +231,30 @@ def test_a_stopped_batch_leaves_results_for_every_started_submission_and_a_rerun
         shutil.copytree(CORPUS / "ok_solution", subs / name)
     out = tmp_path / "out"
     servers = _fork_servers()
-    proc = subprocess.Popen([sys.executable, "-m", "vc10.cli", "grade-batch", str(subs), "--out", str(out), "--jobs", "2",
-                             "--rubric", str(rubric)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env=private_tmp(tmp_path / "tmp"))
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "vc10.cli",
+            "grade-batch",
+            str(subs),
+            "--out",
+            str(out),
+            "--jobs",
+            "2",
+            "--rubric",
+            str(rubric),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=private_tmp(tmp_path / "tmp"),
+    )
     deadline = time.monotonic() + 120
-    while not ((out / "a_ok" / "results.json").exists() and (out / "b_ok" / "results.json").exists()) \
-            and time.monotonic() < deadline:  # the two quick ones are done, the slow one runs on
+    while (
+        not ((out / "a_ok" / "results.json").exists() and (out / "b_ok" / "results.json").exists())
+        and time.monotonic() < deadline
+    ):  # the two quick ones are done, the slow one runs on
         time.sleep(0.2)
     time.sleep(0.5)
     proc.send_signal(signal.SIGINT)
@@ -246,10 +280,12 @@ def test_a_stopped_batch_leaves_results_for_every_started_submission_and_a_rerun
 
 # --- render and compare ---------------------------------------------------------------------------
 
+
 def test_sixteen_bit_grey_texture_is_not_white(tmp_path):
     from PIL import Image
 
     from vc10.core.images import load_rgba
+
     grey = np.full((16, 16), 0x8000, np.uint16)
     Image.fromarray(grey).save(tmp_path / "g16.png")
     assert Image.open(tmp_path / "g16.png").mode.startswith("I;16")
@@ -267,6 +303,7 @@ def test_compare_reads_float_frames_and_sees_their_nan(tmp_path):
     r = vc10("compare", tmp_path / "f.npy", tmp_path / "nan.npy")
     assert r.returncode == 1 and "NaN" in r.stdout
     from PIL import Image
+
     a = np.full((8, 8), 0.5, np.float32)
     b = a.copy()
     b[2, 3] = np.nan
@@ -290,5 +327,7 @@ def test_batch_without_a_fork_server_runs_cold(tmp_path):
     r = vc10("grade-batch", subs, "--out", tmp_path / "out", env=private_tmp(long_tmp))
     assert r.returncode == 0, r.stderr
     assert "no warm children" in r.stderr and "Traceback" not in r.stderr
-    rows = {row["submission"]: row for row in json.loads((tmp_path / "out" / "summary.json").read_text())["submissions"]}
+    rows = {
+        row["submission"]: row for row in json.loads((tmp_path / "out" / "summary.json").read_text())["submissions"]
+    }
     assert rows["ok_solution"]["score"] == 100 and rows["bad_exponent_40"]["score"] == 75

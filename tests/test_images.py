@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from vc10.errors import AssetError
 from vc10.core.images import load_cubemap, load_rgba, save_png
 from vc10.core.scene import CUBE_FACES
+from vc10.errors import AssetError
 
 
 def test_top_row_first_and_rgb_gets_alpha(tmp_path):

@@ -25,10 +25,23 @@ EX11 = (CORPUS / "ok_solution" / "ex11.js").read_text()
 # v0 at the origin; a = (1, 0, 0), b = (0, 1, 0)
 POSITIONS = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]] * 4, np.float64)
 FACES = np.arange(12).reshape(4, 3)
-UVS = np.array([[0, 0], [1, 0], [0, 1],  # M = I: T = a, B = b
-                [0, 0], [2, 0], [0, 2],  # M = 2 I: the same directions
-                [0, 0], [0, 1], [-1, 0],  # UVs turned by 90 degrees: T = -b, B = a
-                [0, 0], [1, 1], [2, 2]], np.float64)  # singular M: gl-matrix leaves identity, T = a, B = b
+UVS = np.array(
+    [
+        [0, 0],
+        [1, 0],
+        [0, 1],  # M = I: T = a, B = b
+        [0, 0],
+        [2, 0],
+        [0, 2],  # M = 2 I: the same directions
+        [0, 0],
+        [0, 1],
+        [-1, 0],  # UVs turned by 90 degrees: T = -b, B = a
+        [0, 0],
+        [1, 1],
+        [2, 2],
+    ],
+    np.float64,
+)  # singular M: gl-matrix leaves identity, T = a, B = b
 EXPECTED_T = np.array([[1, 0, 0], [1, 0, 0], [0, -1, 0], [1, 0, 0]], np.float64)
 EXPECTED_B = np.array([[0, 1, 0], [0, 1, 0], [1, 0, 0], [0, 1, 0]], np.float64)
 
@@ -66,12 +79,15 @@ def test_the_course_formula_run_in_v8_matches_the_hand_derived_frame(gl_matrix):
     assert jstask.judge(tang, bitang, jstask.tangent_inputs(POSITIONS, UVS, FACES)).passed
 
 
-@pytest.mark.parametrize("body, problem", [
-    ("    while (true) {}\n", "did not finish within 1 s"),
-    ("    var x = []; while (true) { x.push(new Array(100000).fill(i)); }\n", "more than 64 MB"),
-    ("    tang = undefinedThing.x;\n", "ex11.js:7: the TASK 3a) region throws or does not parse: ReferenceError"),
-    ("    }\n  }\n  return 'pass';\n  function f() {\n", None),  # breaking out of the harness
-])
+@pytest.mark.parametrize(
+    "body, problem",
+    [
+        ("    while (true) {}\n", "did not finish within 1 s"),
+        ("    var x = []; while (true) { x.push(new Array(100000).fill(i)); }\n", "more than 64 MB"),
+        ("    tang = undefinedThing.x;\n", "ex11.js:7: the TASK 3a) region throws or does not parse: ReferenceError"),
+        ("    }\n  }\n  return 'pass';\n  function f() {\n", None),  # breaking out of the harness
+    ],
+)
 def test_the_sandbox_stops_what_a_browser_would_not_survive(gl_matrix, body, problem):
     region = jstask.JSRegion(body, 7, "markers", "ex11.js")
     if problem is None:
@@ -83,8 +99,10 @@ def test_the_sandbox_stops_what_a_browser_would_not_survive(gl_matrix, body, pro
 
 
 def test_the_sandbox_has_no_file_system_network_or_modules(gl_matrix):
-    body = ("    var kinds = [typeof require, typeof process, typeof fetch, typeof XMLHttpRequest, typeof Deno];\n"
-            "    tang[0] = kinds.every(function (k) { return k === 'undefined'; }) ? 1 : 2;\n")
+    body = (
+        "    var kinds = [typeof require, typeof process, typeof fetch, typeof XMLHttpRequest, typeof Deno];\n"
+        "    tang[0] = kinds.every(function (k) { return k === 'undefined'; }) ? 1 : 2;\n"
+    )
     tang, _ = jstask.run_region(jstask.JSRegion(body, 1, "markers", "ex11.js"), POSITIONS, UVS, FACES, gl_matrix)
     assert (tang[:, 0] == 1).all()
 
@@ -92,8 +110,22 @@ def test_the_sandbox_has_no_file_system_network_or_modules(gl_matrix):
 @pytest.mark.gl
 def test_a_region_that_loops_for_ever_still_gets_results_json(tmp_path):
     sub, rubric = looping_javascript(tmp_path, "[javascript]\ntimeout_s = 2\n")
-    r = subprocess.run([sys.executable, "-m", "vc10.cli", "grade", str(sub), "--rubric", str(rubric), "--out",
-                        str(tmp_path / "results.json")], capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "vc10.cli",
+            "grade",
+            str(sub),
+            "--rubric",
+            str(rubric),
+            "--out",
+            str(tmp_path / "results.json"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stderr
     data = json.loads((tmp_path / "results.json").read_text())
     assert gradescope.validate(data) == []
@@ -102,4 +134,3 @@ def test_a_region_that_loops_for_ever_still_gets_results_json(tmp_path):
     assert js_test["status"] == "failed" and "did not finish within 2 s" in js_test["output"]
     assert str(sub / "ex11.js") in js_test["output"]
     assert all(t["status"] == "passed" for name, t in tests.items() if name != "Task 3: Tangents (JavaScript)")
-

@@ -69,7 +69,7 @@ def _named_modules() -> list[str]:
         names |= set(re.findall(r'"-m",\s*"(vc10[\w.]*)"', text))
         names |= set(re.findall(r"python\d?\s+-m\s+(vc10[\w.]*)", text))
         names |= set(re.findall(r"^from (vc10[\w.]*) import", text, re.MULTILINE)) if path.suffix != ".py" else set()
-        for group in re.findall(r"set_forkserver_preload\(\[([^\]]*)\]", text):
+        for group in re.findall(r"set_forkserver_preload\(\s*\[([^\]]*)\]", text):
             names |= set(re.findall(r'"(vc10[\w.]*)"', group))
     return sorted(names)
 
@@ -77,8 +77,13 @@ def _named_modules() -> list[str]:
 def test_modules_named_as_strings_exist():
     names = _named_modules()
     # the plugin, the CLI, the sandbox child, the fork server's preloads, the Gradescope check
-    for expected in ("vc10.compare.pytest_plugin", "vc10.cli", "vc10.grading.sandbox", "vc10.grading.grader",
-                     "vc10.grading"):
+    for expected in (
+        "vc10.compare.pytest_plugin",
+        "vc10.cli",
+        "vc10.grading.sandbox",
+        "vc10.grading.grader",
+        "vc10.grading",
+    ):
         assert expected in names, names
     for name in names:
         importlib.import_module(name)
@@ -90,8 +95,9 @@ def test_dash_m_entry_points_run(tmp_path):
     # the sandbox child, as the grader starts it cold: a request it cannot read still gets a result
     req = tmp_path / "request.json"
     req.write_text("{not json", encoding="utf-8")
-    r = subprocess.run([sys.executable, "-m", "vc10.grading.sandbox", str(req)], capture_output=True, text=True,
-                       timeout=120)
+    r = subprocess.run(
+        [sys.executable, "-m", "vc10.grading.sandbox", str(req)], capture_output=True, text=True, timeout=120
+    )
     assert "No module named" not in r.stderr, r.stderr
 
 
@@ -104,7 +110,12 @@ def test_no_reference_to_files_that_are_not_there():
     """Docs and docstrings name repository paths; each one must exist."""
     pattern = re.compile(r"(?<![\w./-])((?:vc10|scripts|tests|docs|shaders|assets)/[\w./-]*\w)")
     missing = []
-    for path in [ROOT / "README.md", *(ROOT / "docs").glob("*.md"), *PKG.rglob("*.py"), *(ROOT / "scripts").rglob("*.py")]:
+    for path in [
+        ROOT / "README.md",
+        *(ROOT / "docs").glob("*.md"),
+        *PKG.rglob("*.py"),
+        *(ROOT / "scripts").rglob("*.py"),
+    ]:
         for m in pattern.finditer(path.read_text(encoding="utf-8")):
             ref = m.group(1).rstrip(".")
             if any(c in ref for c in "*<>{}") or ref.endswith("/") or ref in ELSEWHERE:

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vc10.errors import AssetError
 from vc10.core.mesh import ObjData, angle_between_deg, build_mesh, load_mesh, read_obj
+from vc10.errors import AssetError
 
 from .conftest import write_obj
 
@@ -23,8 +23,9 @@ def _finite(m):
 
 def test_hand_computed_triangle(tmp_path):
     # a = (2,0,0), b = (0,3,0); UV edges ta = (1,0), tb = (0,1): M = I, T = a, B = b.
-    path = write_obj(tmp_path / "t.obj", [(0, 0, 0), (2, 0, 0), (0, 3, 0)],
-                     [(0, 0), (1, 0), (0, 1)], [[(0, 0), (1, 1), (2, 2)]])
+    path = write_obj(
+        tmp_path / "t.obj", [(0, 0, 0), (2, 0, 0), (0, 3, 0)], [(0, 0), (1, 0), (0, 1)], [[(0, 0), (1, 1), (2, 2)]]
+    )
     m = load_mesh(path)
     np.testing.assert_allclose(m.normals, [[0, 0, 1]] * 3)
     np.testing.assert_allclose(m.tangents, [[1, 0, 0]] * 3)
@@ -35,16 +36,18 @@ def test_hand_computed_triangle(tmp_path):
 def test_sheared_uvs_by_hand(tmp_path):
     # ta = (1, 0), tb = (1, 1): M = [[1, 1], [0, 1]], inverse [[1, -1], [0, 1]].
     # T = a*1 + b*0 = a = (1,0,0); B = a*(-1) + b*1 = (-1, 1, 0) -> Gram-Schmidt against n=(0,0,1): same.
-    path = write_obj(tmp_path / "t.obj", [(0, 0, 0), (1, 0, 0), (0, 1, 0)],
-                     [(0, 0), (1, 0), (1, 1)], [[(0, 0), (1, 1), (2, 2)]])
+    path = write_obj(
+        tmp_path / "t.obj", [(0, 0, 0), (1, 0, 0), (0, 1, 0)], [(0, 0), (1, 0), (1, 1)], [[(0, 0), (1, 1), (2, 2)]]
+    )
     m = load_mesh(path)
     np.testing.assert_allclose(m.tangents[0], [1, 0, 0], atol=1e-7)
     np.testing.assert_allclose(m.bitangents[0], np.array([-1, 1, 0]) / np.sqrt(2), atol=1e-7)
 
 
 def test_mirrored_uvs_flip_the_tangent(tmp_path):
-    path = write_obj(tmp_path / "t.obj", [(0, 0, 0), (1, 0, 0), (0, 1, 0)],
-                     [(1, 0), (0, 0), (1, 1)], [[(0, 0), (1, 1), (2, 2)]])
+    path = write_obj(
+        tmp_path / "t.obj", [(0, 0, 0), (1, 0, 0), (0, 1, 0)], [(1, 0), (0, 0), (1, 1)], [[(0, 0), (1, 1), (2, 2)]]
+    )
     m = load_mesh(path)
     np.testing.assert_allclose(m.tangents[0], [-1, 0, 0], atol=1e-7)
     np.testing.assert_allclose(m.bitangents[0], [0, 1, 0], atol=1e-7)
@@ -92,10 +95,12 @@ def test_template_acos_weight_nan_is_dropped(tmp_path):
 
 
 def test_isolated_vertex_stays_zero():
-    obj = ObjData(path=Path("mem.obj"),
-                  positions=np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [5, 5, 5]], float),
-                  uvs=np.array([[0, 0], [1, 0], [0, 1], [0, 0]], float),
-                  faces=np.array([[0, 1, 2]]))
+    obj = ObjData(
+        path=Path("mem.obj"),
+        positions=np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [5, 5, 5]], float),
+        uvs=np.array([[0, 0], [1, 0], [0, 1], [0, 0]], float),
+        faces=np.array([[0, 1, 2]]),
+    )
     m = build_mesh(obj)
     _finite(m)
     assert m.stats["isolated_vertices"] == 1
@@ -104,8 +109,10 @@ def test_isolated_vertex_stays_zero():
 
 def test_distinct_triples_become_distinct_vertices(tmp_path):
     # The same v/vt with two different vn: the course's loader makes two vertices.
-    text = ("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvt 1 1\nvn 0 0 1\nvn 0 1 0\n"
-            "f 1/1/1 2/2/1 3/3/1\nf 2/2/2 4/4/2 3/3/2\n")
+    text = (
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvt 1 1\nvn 0 0 1\nvn 0 1 0\n"
+        "f 1/1/1 2/2/1 3/3/1\nf 2/2/2 4/4/2 3/3/2\n"
+    )
     (tmp_path / "q.obj").write_text(text)
     obj = read_obj(tmp_path / "q.obj")
     assert len(obj.positions) == 6
@@ -113,29 +120,35 @@ def test_distinct_triples_become_distinct_vertices(tmp_path):
 
 
 def test_quads_are_fanned(tmp_path):
-    (tmp_path / "q.obj").write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
-                                    "f 1/1 2/2 3/3 4/4\n")
+    (tmp_path / "q.obj").write_text(
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n"
+    )
     assert read_obj(tmp_path / "q.obj").faces.tolist() == [[0, 1, 2], [0, 2, 3]]
 
 
 def test_vertex_colours_by_y(tmp_path):
-    path = write_obj(tmp_path / "t.obj", [(0, -9, 0), (0, -8, 0), (0, 9, 0)],
-                     [(0, 0), (1, 0), (0, 1)], [[(0, 0), (1, 1), (2, 2)]])
-    np.testing.assert_array_equal(load_mesh(path).colors,
-                                  np.array([[1, .25, .25, 1], [.25, 1, .25, 1], [.25, .25, 1, 1]], np.float32))
+    path = write_obj(
+        tmp_path / "t.obj", [(0, -9, 0), (0, -8, 0), (0, 9, 0)], [(0, 0), (1, 0), (0, 1)], [[(0, 0), (1, 1), (2, 2)]]
+    )
+    np.testing.assert_array_equal(
+        load_mesh(path).colors, np.array([[1, 0.25, 0.25, 1], [0.25, 1, 0.25, 1], [0.25, 0.25, 1, 1]], np.float32)
+    )
 
 
-@pytest.mark.parametrize("text, problem", [
-    ("", "is empty"),
-    ("v 0 0 0\nv 1 0 0\nv 0 1 0\n", "contains no faces"),
-    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "no texture coordinate"),
-    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1//1 2//1 3//1\n", "no texture coordinate"),
-    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 9/1\n", "refers to vertices 9"),
-    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/2\n", "texture coordinates 2"),
-    ("v 0 0 nan\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\n", "vertex 1 has a NaN"),
-    ("v 0 0\nf 1/1 1/1 1/1\n", "malformed 'v' line"),
-    ("v 0 0 0\nvt 0 0\nf 1/1 1/1\n", "at least 3 corners"),
-])
+@pytest.mark.parametrize(
+    "text, problem",
+    [
+        ("", "is empty"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\n", "contains no faces"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "no texture coordinate"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1//1 2//1 3//1\n", "no texture coordinate"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 9/1\n", "refers to vertices 9"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/2\n", "texture coordinates 2"),
+        ("v 0 0 nan\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\n", "vertex 1 has a NaN"),
+        ("v 0 0\nf 1/1 1/1 1/1\n", "malformed 'v' line"),
+        ("v 0 0 0\nvt 0 0\nf 1/1 1/1\n", "at least 3 corners"),
+    ],
+)
 def test_bad_obj_is_named_and_explained(tmp_path, text, problem):
     path = tmp_path / "bad.obj"
     path.write_text(text)
@@ -153,13 +166,15 @@ def test_missing_and_binary_obj(tmp_path):
 
 
 def test_no_tangents_when_not_asked(tmp_path):
-    path = write_obj(tmp_path / "t.obj", [(0, 0, 0), (1, 0, 0), (0, 1, 0)],
-                     [(0, 0), (1, 0), (0, 1)], [[(0, 0), (1, 1), (2, 2)]])
+    path = write_obj(
+        tmp_path / "t.obj", [(0, 0, 0), (1, 0, 0), (0, 1, 0)], [(0, 0), (1, 0), (0, 1)], [[(0, 0), (1, 1), (2, 2)]]
+    )
     m = load_mesh(path, tangents=False)
     assert m.tangents is None and m.bitangents is None and "degenerate_uv_triangles" not in m.stats
 
 
 # --- the course's mesh -------------------------------------------------------------------------
+
 
 def test_course_mesh_facts(exercise):
     obj = read_obj(exercise / "decorations.obj")

@@ -53,8 +53,10 @@ def test_regen_rewrites_and_still_fails(pytester):
 
 
 def test_ini_options(pytester):
-    pytester.makeini("[pytest]\nvc10_references = refs\nvc10_artifacts = out\n"
-                     "vc10_tolerance = threshold=60,max_rms=99,max_mean_shift=99,max_local_shift=99\n")
+    pytester.makeini(
+        "[pytest]\nvc10_references = refs\nvc10_artifacts = out\n"
+        "vc10_tolerance = threshold=60,max_rms=99,max_mean_shift=99,max_local_shift=99\n"
+    )
     _run(pytester)
     assert (pytester.path / "refs" / "test_frames" / "case.png").is_file()
     # 100 -> 150 is within the loosened ini tolerance (threshold 60), so it passes.
@@ -72,8 +74,10 @@ def test_bad_ini_tolerance_is_a_usage_error(pytester):
 
 
 def test_references_are_kept_per_module_and_basename_overrides(pytester):
-    pytester.makepyfile(test_a=TEST_FILE.replace("VALUE", "100").replace('"case"', "basename='shared'"),
-                        test_b=TEST_FILE.replace("VALUE", "200").replace('"case"', "basename='shared'"))
+    pytester.makepyfile(
+        test_a=TEST_FILE.replace("VALUE", "100").replace('"case"', "basename='shared'"),
+        test_b=TEST_FILE.replace("VALUE", "200").replace('"case"', "basename='shared'"),
+    )
     pytester.runpytest_inprocess().assert_outcomes(failed=2)  # both written, in their own folders
     refs = pytester.path / "tests" / "references"
     a, b = (np.asarray(Image.open(refs / m / "shared.png"))[8, 8, 0] for m in ("test_a", "test_b"))
@@ -103,6 +107,7 @@ def test_terminal_summary_names_the_renderer(pytester):
 def test_importing_the_plugin_loads_no_numpy():
     import subprocess
     import sys
+
     code = "import sys, vc10.compare.pytest_plugin; print('numpy' in sys.modules, 'moderngl' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.split() == ["False", "False"]
@@ -117,6 +122,9 @@ def test_frame_regression_under_xdist_workers(pytester):
     first.assert_outcomes(failed=3)
     refs = pytester.path / "tests" / "references"
     assert sorted(p.relative_to(refs).as_posix() for p in refs.rglob("*.png")) == [
-        "test_x/same.png", "test_y/same.png", "test_z/case.png"]
+        "test_x/same.png",
+        "test_y/same.png",
+        "test_z/case.png",
+    ]
     assert not list(refs.rglob(".*.tmp"))
     pytester.runpytest_subprocess("-n", "2", "-p", "no:cacheprovider").assert_outcomes(passed=3)

@@ -7,9 +7,9 @@ import json
 import pytest
 
 import vc10
+from vc10.compare import references
 from vc10.core import presets
 from vc10.grading import presets as grading_presets
-from vc10.compare import references
 from vc10.grading.grader import Grader, load_rubric
 from vc10.grading.submission import read_submission
 
@@ -45,8 +45,9 @@ def test_fast_grading_gives_the_default_verdicts(session_ctx, tmp_path, quality)
 
 def test_refs_update_with_a_quality_records_and_checks_alike(renderer, tmp_path):
     info = vc10.context_info(renderer.ctx)
-    references.update(renderer, info, ["default-template-t0"], folder=tmp_path,
-                      options=presets.render_options("default"))
+    references.update(
+        renderer, info, ["default-template-t0"], folder=tmp_path, options=presets.render_options("default")
+    )
     meta = json.loads((tmp_path / "default-template-t0.json").read_text())
     assert meta["antialiasing"] == "msaa4"
     result = references.check(renderer, ["default-template-t0"], folder=tmp_path)[0]

@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 
 import vc10
-from vc10.study import analytic, raycast as reference
 from vc10.core.images import load_cubemap, load_rgba
 from vc10.core.scene import Camera, Light, asset_path
+from vc10.study import analytic
+from vc10.study import raycast as reference
 
 FLAT = np.array([[[200, 100, 50, 255]]], np.uint8)
 UP = np.array([[[128, 128, 255, 255]]], np.uint8)  # (2c - 1) = (0.0039, 0.0039, 1): nearly unperturbed
@@ -35,8 +36,15 @@ def test_closed_form_pixel_at_the_nearest_point():
     # One sphere straight ahead (centre (0, 0, -20), r 5), light (3, 4, 0) in eye space, camera at 0.
     # The ray along -z hits p = (0, 0, -15) with N = (0, 0, 1) = V, so k = 0 (no reflection) and
     # by hand: L = (3, 4, 15)/sqrt(250), R = 2 (N.L) N - L, diffuse = N.L, specular = (R.V)^50.
-    scene = reference.AnalyticScene(FLAT, UP, GREY, spheres=(((0.0, 0.0, 0.0), 5.0),), camera=EYE_CAM,
-                                    light=Light(position=(3.0, 4.0, 20.0)), size=(4, 4))
+    scene = reference.AnalyticScene(
+        FLAT,
+        UP,
+        GREY,
+        spheres=(((0.0, 0.0, 0.0), 5.0),),
+        camera=EYE_CAM,
+        light=Light(position=(3.0, 4.0, 20.0)),
+        size=(4, 4),
+    )
     rgb = reference.trace(scene, 0.0, np.array([[0.0, 0.0, -1.0]]), np.zeros((1, 2)))[0]
     c = 2 * 128 / 255 - 1
     n = np.array([c, c, 1]) / math.sqrt(2 * c * c + 1)  # T = (-sin phi, cos phi, 0) ... at the pole
@@ -56,9 +64,15 @@ def test_closed_form_pixel_at_the_nearest_point():
 def test_symmetric_scene_gives_a_symmetric_image():
     # A sphere on the axis, flat textures, light at the camera: rotating the image by 180 degrees
     # leaves it unchanged (the pixel grid is symmetric about the centre).
-    scene = reference.AnalyticScene(FLAT, np.array([[[128, 128, 255, 255]]], np.uint8), GREY,
-                                    spheres=(((0.0, 0.0, 0.0), 4.0),), camera=EYE_CAM,
-                                    light=Light(position=(0.0, 0.0, 20.0)), size=(64, 48))
+    scene = reference.AnalyticScene(
+        FLAT,
+        np.array([[[128, 128, 255, 255]]], np.uint8),
+        GREY,
+        spheres=(((0.0, 0.0, 0.0), 4.0),),
+        camera=EYE_CAM,
+        light=Light(position=(0.0, 0.0, 20.0)),
+        size=(64, 48),
+    )
     img = reference.render(scene, 0.0)
     np.testing.assert_allclose(img, img[::-1, ::-1], atol=0.02)  # the normal map's tilt is tiny
     assert img[..., 0].std() > 0.05
@@ -66,9 +80,12 @@ def test_symmetric_scene_gives_a_symmetric_image():
 
 @pytest.fixture(scope="module")
 def default_analytic():
-    return reference.AnalyticScene(load_rgba(asset_path("textures/base_color.png")),
-                                   load_rgba(asset_path("textures/normal.png")),
-                                   load_cubemap(asset_path("cubemap")).faces, size=(240, 180))
+    return reference.AnalyticScene(
+        load_rgba(asset_path("textures/base_color.png")),
+        load_rgba(asset_path("textures/normal.png")),
+        load_cubemap(asset_path("cubemap")).faces,
+        size=(240, 180),
+    )
 
 
 def test_gl_converges_to_the_reference(renderer, tmp_path, default_analytic):
@@ -79,6 +96,6 @@ def test_gl_converges_to_the_reference(renderer, tmp_path, default_analytic):
         scene = vc10.default_scene(mesh=obj, size=(240, 180))
         f = renderer.render(scene, 6.3, vc10.RenderOptions(aa="ssaa3", format="rgba32f"))
         d = (np.clip(f[..., :3], 0, 1) - ref[..., :3]) * 255
-        errors.append(float(np.sqrt((d ** 2).mean())))
+        errors.append(float(np.sqrt((d**2).mean())))
     assert errors[0] > errors[1] > errors[2], errors
     assert errors[2] < 2.5, errors  # measured 1.0-1.6 (docs/tradeoff.md)

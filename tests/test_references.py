@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from vc10.compare import references
 from vc10.cli import main
+from vc10.compare import references
 from vc10.core.images import load_rgba
 
 STORE = references.store_dir()
@@ -17,7 +17,7 @@ STORE = references.store_dir()
 
 def test_every_reference_has_a_case_and_every_case_a_reference():
     stored = references.stored_names(STORE)
-    assert stored == set(references.CASES), (stored ^ set(references.CASES))
+    assert stored == set(references.CASES), stored ^ set(references.CASES)
     for name in references.CASES:
         assert (STORE / f"{name}.png").is_file() and (STORE / f"{name}.json").is_file(), name
 
@@ -61,12 +61,19 @@ def test_refs_cli_exit_codes(capsys):
 
 # --- independent expectations -----------------------------------------------------------------
 
+
 def _sky_directions(t: float, w: int = 1200, h: int = 900) -> np.ndarray:
     """float64, by hand: unproject each pixel centre through the course's skybox matrix."""
     f = 1 / math.tan(math.radians(45) / 2)
     near, far = 0.1, 100.0
-    P = np.array([[f / (w / h), 0, 0, 0], [0, f, 0, 0],
-                  [0, 0, (far + near) / (near - far), 2 * far * near / (near - far)], [0, 0, -1, 0]])
+    P = np.array(
+        [
+            [f / (w / h), 0, 0, 0],
+            [0, f, 0, 0],
+            [0, 0, (far + near) / (near - far), 2 * far * near / (near - far)],
+            [0, 0, -1, 0],
+        ]
+    )
     a = -t / 2
     Ry = np.array([[math.cos(a), 0, math.sin(a), 0], [0, 1, 0, 0], [-math.sin(a), 0, math.cos(a), 0], [0, 0, 0, 1]])
     T = np.eye(4)
@@ -87,8 +94,9 @@ def _cube_lookup(faces: list[np.ndarray], d: np.ndarray) -> tuple[np.ndarray, np
     ax = np.abs(d)
     major = ax.argmax(-1)
     x, y, z = d[..., 0], d[..., 1], d[..., 2]
-    face = np.where(major == 0, np.where(x > 0, 0, 1), np.where(major == 1, np.where(y > 0, 2, 3),
-                                                                 np.where(z > 0, 4, 5)))
+    face = np.where(
+        major == 0, np.where(x > 0, 0, 1), np.where(major == 1, np.where(y > 0, 2, 3), np.where(z > 0, 4, 5))
+    )
     sc = np.choose(face, [-z, z, x, x, x, -x])
     tc = np.choose(face, [-y, -y, z, -z, -y, -y])
     ma = np.choose(face, [ax[..., 0], ax[..., 0], ax[..., 1], ax[..., 1], ax[..., 2], ax[..., 2]])
@@ -133,9 +141,9 @@ def test_reference_baubles_match_the_float64_ray_caster(name):
     # of the course solution's shading. Measured: median 1/255, 92-97 % within 8/255, 98.4-99.5 %
     # within 24/255, mean signed difference under 0.4; a texture flipped in v gives 16-27 %,
     # median 30-79. (A specular exponent of 40 is too small a change here: the probe catches it.)
-    from vc10.study import raycast as reference
     from vc10.core.images import load_cubemap
     from vc10.core.resources import asset_path
+    from vc10.study import raycast as reference
 
     case = references.CASES[name]
     base, nrm = load_rgba(asset_path("textures/base_color.png")), load_rgba(asset_path("textures/normal.png"))

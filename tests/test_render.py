@@ -9,15 +9,16 @@ import numpy as np
 import pytest
 
 import vc10
-from vc10.study import extremes as X
 from vc10.compare.metrics import pixel_stats
 from vc10.core.images import load_cubemap, load_rgba
 from vc10.core.render import RenderOptions, box_downsample
 from vc10.core.scene import Camera, Light, asset_path, default_scene, shader_path
+from vc10.study import extremes as X
 
 from .conftest import flat_png, write_obj
 
 # --- texture orientation -------------------------------------------------------------------
+
 
 def _sample(ctx, sampler, tex, values):
     """textureCube / texture2D at each value, as RGBA8 (vc10.study.extremes' level-0 sampling)."""
@@ -28,8 +29,14 @@ def _sample(ctx, sampler, tex, values):
 def _direction(face: str, s: float, t: float) -> tuple[float, float, float]:
     """Inverse of the GL/WebGL cube-map face table (OpenGL 4.5, table 8.19); t = 0 is row 0."""
     sc, tc = 2 * s - 1, 2 * t - 1
-    return {"px": (1, -tc, -sc), "nx": (-1, -tc, sc), "py": (sc, 1, tc),
-            "ny": (sc, -1, -tc), "pz": (sc, -tc, 1), "nz": (-sc, -tc, -1)}[face]
+    return {
+        "px": (1, -tc, -sc),
+        "nx": (-1, -tc, sc),
+        "py": (sc, 1, tc),
+        "ny": (sc, -1, -tc),
+        "pz": (sc, -tc, 1),
+        "nz": (-sc, -tc, -1),
+    }[face]
 
 
 def test_cubemap_faces_and_orientation(ctx, fresh_renderer):
@@ -68,6 +75,7 @@ def test_texture_v0_samples_the_top_row_of_the_png(ctx, fresh_renderer, tmp_path
     img[0, :, 0] = 255  # top row red
     img[3, :, 2] = 255  # bottom row blue
     from PIL import Image
+
     Image.fromarray(img, "RGBA").save(tmp_path / "rows.png")
     tex = fresh_renderer.cache.texture2d(tmp_path / "rows.png")
     got = _sample(ctx, "2d", tex, [(0.5, 0.0), (0.5, 1.0), (0.5, -3.0)])
@@ -88,14 +96,25 @@ ENV = (60, 90, 120, 255)
 
 @pytest.fixture
 def quad_scene(tmp_path):
-    mesh = write_obj(tmp_path / "quad.obj", [(-3, -3, 0), (3, -3, 0), (3, 3, 0), (-3, 3, 0)],
-                     [(0, 0), (1, 0), (1, 1), (0, 1)], [[(0, 0), (1, 1), (2, 2)], [(0, 0), (2, 2), (3, 3)]])
+    mesh = write_obj(
+        tmp_path / "quad.obj",
+        [(-3, -3, 0), (3, -3, 0), (3, 3, 0), (-3, 3, 0)],
+        [(0, 0), (1, 0), (1, 1), (0, 1)],
+        [[(0, 0), (1, 1), (2, 2)], [(0, 0), (2, 2), (3, 3)]],
+    )
     (tmp_path / "env").mkdir()
     for face in ("px", "nx", "py", "ny", "pz", "nz"):
         flat_png(tmp_path / "env" / f"{face}.png", ENV)
-    return default_scene(mesh=mesh, base_color=flat_png(tmp_path / "base.png", BASE),
-                         normal_map=flat_png(tmp_path / "nrm.png", NORMAL), cubemap=tmp_path / "env",
-                         size=(W, H), camera=CAM, light=Light(position=LIGHT), skybox=False)
+    return default_scene(
+        mesh=mesh,
+        base_color=flat_png(tmp_path / "base.png", BASE),
+        normal_map=flat_png(tmp_path / "nrm.png", NORMAL),
+        cubemap=tmp_path / "env",
+        size=(W, H),
+        camera=CAM,
+        light=Light(position=LIGHT),
+        skybox=False,
+    )
 
 
 def expected_quad(solution: bool) -> tuple[np.ndarray, np.ndarray]:
@@ -160,6 +179,7 @@ def test_background_is_opaque_black_without_skybox(renderer, quad_scene):
 
 # --- what gets built -----------------------------------------------------------------------
 
+
 def test_template_without_skybox_builds_no_texture_no_cubemap_no_tangents(fresh_renderer):
     scene = default_scene("template", skybox=False, size=(64, 48))
     fresh_renderer.render(scene, 0.0)
@@ -198,6 +218,7 @@ def test_new_resources_mid_session_do_not_give_a_stale_frame(ctx, fresh_renderer
 
 
 # --- antialiasing and formats ---------------------------------------------------------------
+
 
 def test_antialiasing_modes(renderer):
     scene = default_scene(size=(240, 180))
@@ -287,9 +308,11 @@ def test_coverage_mask_is_where_baubles_are(renderer):
 
 def test_scene_file(tmp_path, renderer):
     from vc10.core.scene import load_scene
+
     (tmp_path / "scene.toml").write_text(
         f'name = "mine"\nmesh = "{asset_path("baubles.obj")}"\nshaders = "template"\nskybox = false\n'
-        'size = [160, 120]\n[camera]\nfovy_deg = 60.0\n[light]\nposition = [0.0, 0.0, 50.0]\n')
+        'size = [160, 120]\n[camera]\nfovy_deg = 60.0\n[light]\nposition = [0.0, 0.0, 50.0]\n'
+    )
     scene = load_scene(tmp_path / "scene.toml")
     assert scene.name == "mine" and scene.size == (160, 120) and scene.camera.fovy_deg == 60.0
     assert scene.normals == "template" and scene.light.position == (0.0, 0.0, 50.0)

@@ -14,9 +14,18 @@ from vc10.cli import main
 from vc10.core.images import load_rgba, save_png
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-         "--disable-component-update", "--disable-sync", "--no-first-run", "--enable-logging=stderr",
-         "--v=0", "--window-size=1000,900"]
+FLAGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+    "--enable-logging=stderr",
+    "--v=0",
+    "--window-size=1000,900",
+]
 
 
 def _frames(tmp_path: Path) -> tuple[Path, Path]:
@@ -37,8 +46,12 @@ def test_report_is_self_contained(tmp_path):
 
 
 def _chromium(tmp_path: Path, page: Path, shot: Path) -> str:
-    r = subprocess.run([CHROMIUM, *FLAGS, f"--user-data-dir={tmp_path / 'profile'}",
-                        f"--screenshot={shot}", page.as_uri()], capture_output=True, text=True, timeout=120)
+    r = subprocess.run(
+        [CHROMIUM, *FLAGS, f"--user-data-dir={tmp_path / 'profile'}", f"--screenshot={shot}", page.as_uri()],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     return r.stderr
 
 
@@ -62,5 +75,5 @@ def test_report_in_headless_chromium(tmp_path):
     # The page is not blank: dark text and the table's borders on a white background, and the
     # red "fail" status colour (#b00020) of the summary table is on screen.
     assert (img.sum(-1) < 200).mean() > 0.002
-    red = (np.abs(img - [176, 0, 32]).max(-1) < 40)
+    red = np.abs(img - [176, 0, 32]).max(-1) < 40
     assert red.sum() > 20

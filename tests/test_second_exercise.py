@@ -50,11 +50,22 @@ def _exercise(folder: Path) -> Exercise:
     return Exercise(
         name="tint",
         interfaces=interfaces,
-        shader_sets={"solution": ShaderSet("bauble.vert", "tint_solution.frag"),
-                     "template": ShaderSet("bauble.vert", "tint_template.frag")},
+        shader_sets={
+            "solution": ShaderSet("bauble.vert", "tint_solution.frag"),
+            "template": ShaderSet("bauble.vert", "tint_template.frag"),
+        },
         skybox=LIGHTING.skybox,
-        tasks=(Task(1, "Task 1: Tint", "1a", "tinted", "variable", topic="tint",
-                    fallback=Fallback(after=r"\bvec4\s+base\s*=[^;]*;", before=r"\bgl_FragColor\s*=")),),
+        tasks=(
+            Task(
+                1,
+                "Task 1: Tint",
+                "1a",
+                "tinted",
+                "variable",
+                topic="tint",
+                fallback=Fallback(after=r"\bvec4\s+base\s*=[^;]*;", before=r"\bgl_FragColor\s*="),
+            ),
+        ),
         rubric=folder / "tint_rubric.toml",
         shader_dirs=(folder,),
     )
@@ -66,7 +77,9 @@ def tint(tmp_path: Path) -> Exercise:
     (tmp_path / "tint_template.frag").write_text(FRAGMENT % TEMPLATE, encoding="utf-8")
     (tmp_path / "tint_rubric.toml").write_text(
         'reference = "tint_solution.frag"\ntemplate = "tint_template.frag"\ntimes = [0.0, 5.0]\n'
-        'size = [160, 120]\n[weights]\n"Task 1: Tint" = 100\n', encoding="utf-8")
+        'size = [160, 120]\n[weights]\n"Task 1: Tint" = 100\n',
+        encoding="utf-8",
+    )
     return _exercise(tmp_path)
 
 
@@ -122,8 +135,7 @@ def test_the_new_task_is_graded(ctx, tint, tmp_path):
 
 def test_the_new_task_is_found_without_its_markers(ctx, tint, tmp_path):
     path = _student(tmp_path, "    vec4 tinted = uTint;")
-    path.write_text(path.read_text(encoding="utf-8").replace("// ======== END TASK 1a) ========", ""),
-                    encoding="utf-8")
+    path.write_text(path.read_text(encoding="utf-8").replace("// ======== END TASK 1a) ========", ""), encoding="utf-8")
     result = _grade(ctx, tint, tmp_path, path)
     (task,) = result.tasks
     assert task.passed, task.summary

@@ -5,10 +5,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vc10.errors import ShaderCompileError, ShaderError, ShaderInterfaceError
 from vc10.core.scene import default_scene, shader_path
-from vc10.core.shaders import (ShaderSource, check_interface, compile_program, diagnostics,
-                          extract_js_module, load_shader)
+from vc10.core.shaders import (
+    ShaderSource,
+    check_interface,
+    compile_program,
+    diagnostics,
+    extract_js_module,
+    load_shader,
+)
+from vc10.errors import ShaderCompileError, ShaderError, ShaderInterfaceError
 
 
 def as_js_module(glsl: str, header: str = "// course shader module\n") -> str:
@@ -22,11 +28,14 @@ def test_js_module_extraction_and_first_line():
     assert text == "x`y" and line == 1
 
 
-@pytest.mark.parametrize("js, problem", [
-    ("const x = 1;", "no `export default"),
-    ("export default /*glsl*/`void main(){}", "never closed"),
-    ("export default /*glsl*/`uniform float ${name};`;", "does not run JavaScript"),
-])
+@pytest.mark.parametrize(
+    "js, problem",
+    [
+        ("const x = 1;", "no `export default"),
+        ("export default /*glsl*/`void main(){}", "never closed"),
+        ("export default /*glsl*/`uniform float ${name};`;", "does not run JavaScript"),
+    ],
+)
 def test_js_module_errors(js, problem):
     with pytest.raises(ShaderError, match=problem):
         extract_js_module(js, "student.js")
@@ -76,14 +85,17 @@ def test_compile_error_line_in_plain_glsl(tmp_path, ctx):
 
 def test_link_error_is_a_compile_error_naming_both(tmp_path, ctx):
     frag = tmp_path / "mismatch.frag"
-    frag.write_text("precision highp float;\nvarying vec3 v_position;\nvoid main() { gl_FragColor = vec4(v_position, 1.0); }\n")
+    frag.write_text(
+        "precision highp float;\nvarying vec3 v_position;\nvoid main() { gl_FragColor = vec4(v_position, 1.0); }\n"
+    )
     with pytest.raises(ShaderCompileError, match="link failed"):
         compile_program(ctx, load_shader(shader_path("skybox.vert")), load_shader(frag))
 
 
 def test_own_version_line_is_kept(ctx):
-    src = ShaderSource("\n#version 100\nprecision highp float;\nvoid main(){ gl_FragColor = vec4(1.0); }\n",
-                       "v.frag", first_line=4)
+    src = ShaderSource(
+        "\n#version 100\nprecision highp float;\nvoid main(){ gl_FragColor = vec4(1.0); }\n", "v.frag", first_line=4
+    )
     assert src.glsl().startswith("\n\n\n\n#version 100")
     compile_program(ctx, load_shader(shader_path("skybox.vert")), src).release()
 
@@ -103,15 +115,17 @@ def test_missing_required_attribute():
 def test_mistyped_uniform_and_unknown_uniform():
     text = load_shader(shader_path("solution.frag")).text
     with pytest.raises(ShaderInterfaceError, match="`uCameraPos` is declared `uniform vec3`"):
-        check_interface(ShaderSource(text.replace("uniform vec4 uCameraPos", "uniform vec3 uCameraPos"),
-                                     "f.frag"), "bauble.frag")
+        check_interface(
+            ShaderSource(text.replace("uniform vec4 uCameraPos", "uniform vec3 uCameraPos"), "f.frag"), "bauble.frag"
+        )
     warnings = check_interface(ShaderSource("uniform float uShininess;\n" + text, "f.frag"), "bauble.frag")
     assert warnings == ["f.frag: uniform `uShininess` is not set by the exercise's framework (it reads 0)"]
 
 
 def test_declarations_in_comments_do_not_count():
     text = load_shader(shader_path("bauble.vert")).text.replace(
-        "attribute vec4 aVertexPosition;", "// attribute vec4 aVertexPosition;")
+        "attribute vec4 aVertexPosition;", "// attribute vec4 aVertexPosition;"
+    )
     with pytest.raises(ShaderInterfaceError):
         check_interface(ShaderSource(text, "v.vert"), "bauble.vert")
 

@@ -10,11 +10,21 @@ import re
 
 import pytest
 
-from vc10.errors import ShaderCompileError
 from vc10.core.scene import shader_path
 from vc10.core.shaders import REFERENCE_LINE_BASE, ShaderSource, compile_program, load_shader
-from vc10.grading.tasks import (REF_PREFIX, TASKS, collision_proof, find_regions, format_ranges, markers,
-                        outside_differences, outside_only, splice_into_reference, splice_own_file)
+from vc10.errors import ShaderCompileError
+from vc10.grading.tasks import (
+    REF_PREFIX,
+    TASKS,
+    collision_proof,
+    find_regions,
+    format_ranges,
+    markers,
+    outside_differences,
+    outside_only,
+    splice_into_reference,
+    splice_own_file,
+)
 
 SOLUTION = load_shader(shader_path("solution.frag"))
 TEMPLATE = load_shader(shader_path("template.frag"))
@@ -38,19 +48,23 @@ def test_solution_and_template_share_the_code_outside_the_regions():
     assert outside_differences(find_regions(SOLUTION), find_regions(TEMPLATE)) == []
 
 
-@pytest.mark.parametrize("begin, end", [
-    ("    // ======== TASK 2b) ========", "    // ======== END TASK 2b) ========"),
-    ("// ==== TASK 2b) ====", "// ==== END TASK 2b) ===="),  # other runs of '=', no indentation
-    ("    // TASK 2b) ========", "    // END TASK 2b)"),  # missing '='
-    ("    // ======== TASK 2b ========", "    // ======== END TASK 2b ========"),  # no ')'
-    ("    // ======== task 2b) ========", "    // ======== end task 2b) ========"),  # case
-    ("    // ======== TASK 2b) texture lookup, done! ========", "    // ======== END TASK 2b) (finally) ===="),
-    ("    // TASK 2: Texture", "    // END TASK 2"),  # vc10's older spelling
-    ("    /* ======== TASK 2b) ======== */", "    /* ======== END TASK 2b) ======== */"),
-])
+@pytest.mark.parametrize(
+    "begin, end",
+    [
+        ("    // ======== TASK 2b) ========", "    // ======== END TASK 2b) ========"),
+        ("// ==== TASK 2b) ====", "// ==== END TASK 2b) ===="),  # other runs of '=', no indentation
+        ("    // TASK 2b) ========", "    // END TASK 2b)"),  # missing '='
+        ("    // ======== TASK 2b ========", "    // ======== END TASK 2b ========"),  # no ')'
+        ("    // ======== task 2b) ========", "    // ======== end task 2b) ========"),  # case
+        ("    // ======== TASK 2b) texture lookup, done! ========", "    // ======== END TASK 2b) (finally) ===="),
+        ("    // TASK 2: Texture", "    // END TASK 2"),  # vc10's older spelling
+        ("    /* ======== TASK 2b) ======== */", "    /* ======== END TASK 2b) ======== */"),
+    ],
+)
 def test_marker_spellings_are_recognised(begin, end):
     text = SOLUTION.text.replace("    // ======== TASK 2b) ========", begin).replace(
-        "    // ======== END TASK 2b) ========", end)
+        "    // ======== END TASK 2b) ========", end
+    )
     regions = find_regions(ShaderSource(text, "f.js"))
     r = regions.regions[2]
     assert r.by_markers and r.body(regions.source).strip() == "vec4 txtColor = texture2D(uSamplerTexture, texCoord);"
@@ -89,7 +103,9 @@ def test_one_damaged_region_leaves_the_others_by_their_markers():
 
 
 def test_a_repeated_marker_is_named():
-    text = SOLUTION.text.replace("    // ======== TASK 4a) ========", "    // ======== TASK 4a) ========\n    // ======== TASK 4a) ========")
+    text = SOLUTION.text.replace(
+        "    // ======== TASK 4a) ========", "    // ======== TASK 4a) ========\n    // ======== TASK 4a) ========"
+    )
     regions = find_regions(ShaderSource(text, "f.js"))
     assert "marker repeated" in regions.describe(4) and "colReflected" in regions.regions[4].body(regions.source)
 
@@ -123,8 +139,10 @@ def test_splice_keeps_the_students_file_and_replaces_only_the_other_regions():
 
 def test_spliced_diagnostics_name_the_right_file_and_line(ctx):
     vert = load_shader(shader_path("bauble.vert"))
-    text = SOLUTION.text.replace("vec4 txtColor = texture2D(uSamplerTexture, texCoord);",
-                                 "vec4 txtColor = texture2D(uSamplerTexture, texCoord) + oops;")
+    text = SOLUTION.text.replace(
+        "vec4 txtColor = texture2D(uSamplerTexture, texCoord);",
+        "vec4 txtColor = texture2D(uSamplerTexture, texCoord) + oops;",
+    )
     student = ShaderSource(text, "student.js", first_line=2)
     line = 2 + text.splitlines().index("    vec4 txtColor = texture2D(uSamplerTexture, texCoord) + oops;")
     ref = find_regions(SOLUTION)
@@ -140,7 +158,8 @@ def test_spliced_diagnostics_name_the_right_file_and_line(ctx):
 
 def test_outside_differences_ignore_comments_and_spacing():
     reformatted = SOLUTION.text.replace("float ambient=0.3;", "float   ambient = 0.3 ; // mine").replace(
-        "    // Phong model\n", "\n\n    /* the Phong model */\n")
+        "    // Phong model\n", "\n\n    /* the Phong model */\n"
+    )
     assert outside_differences(find_regions(ShaderSource(reformatted, "f.js")), find_regions(TEMPLATE)) == []
     changed = SOLUTION.text.replace("float specular=0.5;", "float specular=0.7;")
     ranges = outside_differences(find_regions(ShaderSource(changed, "f.js")), find_regions(TEMPLATE))

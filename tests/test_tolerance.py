@@ -18,21 +18,25 @@ from vc10.compare.metrics import DEFAULT_TOLERANCE, compare
 from vc10.study.variants import WRONG
 
 STORE = references.store_dir()
-WORKER = ("import sys, numpy as np, vc10\n"
-          "from vc10.compare import references\n"
-          "ctx = vc10.create_context(); r = vc10.Renderer(ctx)\n"
-          "frames = {n: references.render_case(r, c) for n, c in references.CASES.items()}\n"
-          "frames['_renderer'] = np.array(vc10.context_info(ctx).renderer)\n"
-          "np.savez_compressed(sys.argv[1], **frames)\n")
+WORKER = (
+    "import sys, numpy as np, vc10\n"
+    "from vc10.compare import references\n"
+    "ctx = vc10.create_context(); r = vc10.Renderer(ctx)\n"
+    "frames = {n: references.render_case(r, c) for n, c in references.CASES.items()}\n"
+    "frames['_renderer'] = np.array(vc10.context_info(ctx).renderer)\n"
+    "np.savez_compressed(sys.argv[1], **frames)\n"
+)
 
 
-@pytest.mark.parametrize("env", [{"GALLIUM_DRIVER": "softpipe"}, {"LP_NUM_THREADS": "1"}],
-                         ids=["softpipe", "llvmpipe-1-thread"])
+@pytest.mark.parametrize(
+    "env", [{"GALLIUM_DRIVER": "softpipe"}, {"LP_NUM_THREADS": "1"}], ids=["softpipe", "llvmpipe-1-thread"]
+)
 @pytest.mark.gl
 def test_other_rasterizers_pass(tmp_path, env):
     out = tmp_path / "frames.npz"
-    r = subprocess.run([sys.executable, "-c", WORKER, str(out)], env={**os.environ, **env},
-                       capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [sys.executable, "-c", WORKER, str(out)], env={**os.environ, **env}, capture_output=True, text=True, timeout=300
+    )
     assert r.returncode == 0, r.stderr
     frames = np.load(out)
     if "GALLIUM_DRIVER" in env:

@@ -36,8 +36,9 @@ def test_rotations_turn_the_right_way():
     np.testing.assert_allclose(tf.rotate_y(tf.identity(), q) @ [0, 0, 1, 0], [1, 0, 0, 0], atol=1e-7)
     # gl-matrix rotateX stores out[5] = c, out[6] = s, out[9] = -s, out[10] = c (column-major).
     e = tf.gl_elements(tf.rotate_x(tf.identity(), 0.3))
-    assert (e[5], e[6], e[9], e[10]) == tuple(np.float32(v) for v in
-                                              (math.cos(0.3), math.sin(0.3), -math.sin(0.3), math.cos(0.3)))
+    assert (e[5], e[6], e[9], e[10]) == tuple(
+        np.float32(v) for v in (math.cos(0.3), math.sin(0.3), -math.sin(0.3), math.cos(0.3))
+    )
 
 
 def test_pyrr_conventions_are_what_transforms_assumes():
@@ -82,8 +83,9 @@ def test_skybox_quirk_zeroes_bottom_row_not_translation():
     np.testing.assert_allclose(e[[3, 7, 11, 15]], [math.sin(th), 0, -math.cos(th), 60], atol=1e-6)
     e[[3, 7, 11]] = 0
     zeroed = tf.from_gl_elements(e)
-    np.testing.assert_allclose(m.skybox_projection_view_inv.astype(np.float64) @ zeroed.astype(np.float64),
-                               np.eye(4), atol=1e-5)
+    np.testing.assert_allclose(
+        m.skybox_projection_view_inv.astype(np.float64) @ zeroed.astype(np.float64), np.eye(4), atol=1e-5
+    )
     # Hand-derived: bottom row of the zeroed matrix is (0, 0, 0, -(-60)) = (0, 0, 0, 60).
     np.testing.assert_allclose(zeroed[3], [0, 0, 0, 60], atol=1e-5)
     # The translation column (elements 12-14) is untouched by the quirk.

@@ -10,21 +10,38 @@ from __future__ import annotations
 from importlib import import_module
 from typing import TYPE_CHECKING, Any
 
-from vc10.errors import (AssetError, ContextError, GLFailure, InputError, ReferenceMissingError,
-                         SceneError, ShaderCompileError, ShaderError, ShaderInterfaceError, Vc10Error)
+from vc10.errors import (
+    AssetError,
+    ContextError,
+    GLFailure,
+    InputError,
+    ReferenceMissingError,
+    SceneError,
+    ShaderCompileError,
+    ShaderError,
+    ShaderInterfaceError,
+    Vc10Error,
+)
 
 if TYPE_CHECKING:
     from vc10.core.context import ContextInfo, context_info, create_context
-    from vc10.core.render import RenderOptions, Renderer
+    from vc10.core.render import Renderer, RenderOptions
     from vc10.core.scene import Camera, Light, Scene, course_scene, default_scene, load_scene
 
 __version__ = "0.1.0"
 
 _LAZY = {
-    "ContextInfo": "core.context", "context_info": "core.context", "create_context": "core.context",
-    "RenderOptions": "core.render", "Renderer": "core.render",
-    "Camera": "core.scene", "Light": "core.scene", "Scene": "core.scene", "course_scene": "core.scene",
-    "default_scene": "core.scene", "load_scene": "core.scene",
+    "ContextInfo": "core.context",
+    "context_info": "core.context",
+    "create_context": "core.context",
+    "RenderOptions": "core.render",
+    "Renderer": "core.render",
+    "Camera": "core.scene",
+    "Light": "core.scene",
+    "Scene": "core.scene",
+    "course_scene": "core.scene",
+    "default_scene": "core.scene",
+    "load_scene": "core.scene",
 }
 
 

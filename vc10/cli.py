@@ -6,19 +6,18 @@ Exit codes: 0 ok, 1 mismatch (compare), 2 bad input, 3 GL failure.
 from __future__ import annotations
 
 import argparse
-import os
 import json
+import os
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
-
 from typing import TYPE_CHECKING
 
 from vc10 import __version__
-from vc10.errors import GLFailure, InputError, Vc10Error
+from vc10.compare.tolerance import Tolerance
 from vc10.core.options import AA_MODES, FORMATS, QUALITIES
 from vc10.core.resources import SHADER_SETS
-from vc10.compare.tolerance import Tolerance
+from vc10.errors import GLFailure, InputError, Vc10Error
 
 if TYPE_CHECKING:
     from vc10.core.scene import Scene
@@ -36,45 +35,68 @@ def _size(text: str) -> tuple[int, int]:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="vc10", description="Headless renderer and test harness "
-                                 "for the lighting-and-shading exercise.")
+    ap = argparse.ArgumentParser(
+        prog="vc10", description="Headless renderer and test harness for the lighting-and-shading exercise."
+    )
     ap.add_argument("--version", action="version", version=f"vc10 {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
 
     r = sub.add_parser("render", help="render the scene to PNG (and .npy for float output)")
     r.add_argument("--no-cache", action="store_true", help="decode every asset again (no disk cache)")
-    r.add_argument("--backend", choices=("gl", "chromium"), default="gl",
-                   help="gl: vc10's EGL renderer (default); chromium: WebGL 1 in headless Chromium (the oracle)")
+    r.add_argument(
+        "--backend",
+        choices=("gl", "chromium"),
+        default="gl",
+        help="gl: vc10's EGL renderer (default); chromium: WebGL 1 in headless Chromium (the oracle)",
+    )
     src = r.add_mutually_exclusive_group()
-    src.add_argument("--assets", type=Path, help="an exercise folder in the course's layout "
-                     "(decorations.obj, textures/, cubemaps/christmas_polyhaven/)")
+    src.add_argument(
+        "--assets",
+        type=Path,
+        help="an exercise folder in the course's layout (decorations.obj, textures/, cubemaps/christmas_polyhaven/)",
+    )
     src.add_argument("--scene", type=Path, help="a scene TOML file")
-    r.add_argument("--shaders", choices=sorted(SHADER_SETS), default="solution",
-                   help="vc10's shader set to start from (default: solution)")
+    r.add_argument(
+        "--shaders",
+        choices=sorted(SHADER_SETS),
+        default="solution",
+        help="vc10's shader set to start from (default: solution)",
+    )
     r.add_argument("--fragment", type=Path, help="bauble fragment shader (.js module or GLSL)")
     r.add_argument("--vertex", type=Path, help="bauble vertex shader (.js module or GLSL)")
-    r.add_argument("--time", type=float, nargs="+", default=[0.0], metavar="T",
-                   help="time(s) in seconds (default 0)")
+    r.add_argument("--time", type=float, nargs="+", default=[0.0], metavar="T", help="time(s) in seconds (default 0)")
     r.add_argument("--size", type=_size, help="canvas WxH (default 1200x900)")
-    r.add_argument("--quality", choices=QUALITIES, default="default",
-                   help="fast: no AA; default: msaa4 (the browser's); exact: ssaa3 (docs/tradeoff.md)")
+    r.add_argument(
+        "--quality",
+        choices=QUALITIES,
+        default="default",
+        help="fast: no AA; default: msaa4 (the browser's); exact: ssaa3 (docs/tradeoff.md)",
+    )
     r.add_argument("--aa", choices=AA_MODES, help="antialiasing (overrides --quality)")
     r.add_argument("--format", choices=FORMATS, help="framebuffer format (default rgba8)")
-    r.add_argument("--out", type=Path, default=Path("frame.png"),
-                   help="output PNG; with several times, _t<T> is added to the name")
-    r.add_argument("--coverage", action="store_true",
-                   help="also write <out>_baubles.png, white where a bauble is (a mask for compare)")
+    r.add_argument(
+        "--out", type=Path, default=Path("frame.png"), help="output PNG; with several times, _t<T> is added to the name"
+    )
+    r.add_argument(
+        "--coverage",
+        action="store_true",
+        help="also write <out>_baubles.png, white where a bauble is (a mask for compare)",
+    )
 
     sub.add_parser("info", help="print the GL renderer, version, GL_MAX_SAMPLES, GLSL ES 1.00 support")
 
     c = sub.add_parser("compare", help="compare two images: exit 0 match, 1 mismatch, 2 bad input")
     c.add_argument("expected", type=Path)
     c.add_argument("obtained", type=Path)
-    c.add_argument("--tolerance", default="default",
-                   help="'default', 'browser', or key=value pairs, e.g. threshold=8,max_failing=0.005,"
-                        "max_rms=1.5,max_mean_shift=1,window=0")
-    c.add_argument("--mask", type=Path, help="PNG: compare only where it is not black "
-                   "(e.g. from vc10 render --coverage)")
+    c.add_argument(
+        "--tolerance",
+        default="default",
+        help="'default', 'browser', or key=value pairs, e.g. threshold=8,max_failing=0.005,"
+        "max_rms=1.5,max_mean_shift=1,window=0",
+    )
+    c.add_argument(
+        "--mask", type=Path, help="PNG: compare only where it is not black (e.g. from vc10 render --coverage)"
+    )
     c.add_argument("--invert-mask", action="store_true", help="compare only where the mask is black (the sky)")
     c.add_argument("--flip", action="store_true", help="also compute NVIDIA FLIP (about 2 s per megapixel)")
     c.add_argument("--report", type=Path, help="write a self-contained HTML report")
@@ -85,16 +107,27 @@ def build_parser() -> argparse.ArgumentParser:
     rsub = refs.add_subparsers(dest="refs_command", required=True)
     up = rsub.add_parser("update", help="re-render and rewrite references")
     up.add_argument("names", nargs="*", help="cases (default: all)")
-    up.add_argument("--quality", choices=QUALITIES, help="render with this preset's options instead of "
-                    "each case's own (recorded in the metadata; check renders the same way)")
-    up.add_argument("--backend", choices=("gl", "chromium"), default="gl",
-                    help="chromium: the browser's frames (the metadata records its build)")
+    up.add_argument(
+        "--quality",
+        choices=QUALITIES,
+        help="render with this preset's options instead of "
+        "each case's own (recorded in the metadata; check renders the same way)",
+    )
+    up.add_argument(
+        "--backend",
+        choices=("gl", "chromium"),
+        default="gl",
+        help="chromium: the browser's frames (the metadata records its build)",
+    )
     ck = rsub.add_parser("check", help="compare every reference with a fresh render")
     ck.add_argument("names", nargs="*", help="cases (default: all)")
     ck.add_argument("--artifacts", type=Path, help="write failure artifacts here")
     ck.add_argument("--report", type=Path, help="write a self-contained HTML report")
-    ck.add_argument("--assets", type=Path, help="also check the course scene against the browser "
-                    "frames in DIR/browser (an exercise folder)")
+    ck.add_argument(
+        "--assets",
+        type=Path,
+        help="also check the course scene against the browser frames in DIR/browser (an exercise folder)",
+    )
     rsub.add_parser("list", help="list the reference cases")
 
     g = sub.add_parser("grade", help="grade a student's fragment shader (sandboxed); writes results.json")
@@ -103,8 +136,11 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--rubric", type=Path, help="rubric TOML (default: the course's)")
     g.add_argument("--out", type=Path, default=Path("results.json"))
     g.add_argument("--report", type=Path, help="also write a self-contained HTML report")
-    g.add_argument("--quality", choices=QUALITIES, help="grading renders' size, times and AA "
-                   "(fast | default | exact; default: as the rubric says)")
+    g.add_argument(
+        "--quality",
+        choices=QUALITIES,
+        help="grading renders' size, times and AA (fast | default | exact; default: as the rubric says)",
+    )
     g.add_argument("--user", help="run the sandboxed child as this account (when vc10 runs as root)")
     g.add_argument("--no-cache", action="store_true", help="decode every asset again (no disk cache)")
 
@@ -118,8 +154,12 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--quality", choices=QUALITIES)
     b.add_argument("--user", help="run the sandboxed children as this account (when vc10 runs as root)")
     b.add_argument("--no-cache", action="store_true", help="decode every asset again (no disk cache)")
-    b.add_argument("--cold", action="store_true", help="start a new interpreter per submission "
-                   "(default: fork each sandboxed child from a warm server that has imported vc10)")
+    b.add_argument(
+        "--cold",
+        action="store_true",
+        help="start a new interpreter per submission "
+        "(default: fork each sandboxed child from a warm server that has imported vc10)",
+    )
 
     p = sub.add_parser("parity", help="render a scene with vc10 and with Chromium's WebGL; how far apart")
     psrc = p.add_mutually_exclusive_group()
@@ -129,8 +169,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--fragment", type=Path, help="a fragment shader (.js module or GLSL)")
     p.add_argument("--vertex", type=Path, help="a bauble vertex shader")
     p.add_argument("--time", type=float, nargs="+", default=[0.0, 3.0, 6.3])
-    p.add_argument("--aa", nargs="+", choices=("none", "msaa4"), default=["none", "msaa4"],
-                   help="none: the browser's antialias off; msaa4: against the browser's own antialiasing")
+    p.add_argument(
+        "--aa",
+        nargs="+",
+        choices=("none", "msaa4"),
+        default=["none", "msaa4"],
+        help="none: the browser's antialias off; msaa4: against the browser's own antialiasing",
+    )
     p.add_argument("--size", type=_size)
     p.add_argument("--json", action="store_true", help="print the rows as JSON")
     p.add_argument("--markdown", type=Path, help="also write the table as a Markdown file")
@@ -140,6 +185,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def scene_from_args(args: argparse.Namespace) -> Scene:
     from vc10.core.scene import course_scene, default_scene, load_scene
+
     overrides: dict = {}
     if args.size:
         overrides["size"] = args.size
@@ -169,12 +215,13 @@ def cmd_render(args: argparse.Namespace) -> int:
     from vc10.core.context import create_context
     from vc10.core.images import save_npy, save_png
     from vc10.core.presets import render_options
-    from vc10.core.render import RenderOptions, Renderer
+    from vc10.core.render import Renderer, RenderOptions
+
     scene = scene_from_args(args)
     preset = render_options(args.quality)
-    options = RenderOptions(aa=args.aa or preset.aa, format=args.format or preset.format,
-                            trilinear=preset.trilinear)
+    options = RenderOptions(aa=args.aa or preset.aa, format=args.format or preset.format, trilinear=preset.trilinear)
     from vc10.core.diskcache import AssetCache, default_root, mesa_shader_cache_env
+
     root = None if args.no_cache else default_root()
     os.environ.update(mesa_shader_cache_env(root))  # before the context is made
     ctx = create_context()
@@ -206,6 +253,7 @@ def _render_chromium(args: argparse.Namespace) -> int:
     from vc10.browser.chromium import BrowserRenderer
     from vc10.core.images import save_png
     from vc10.core.presets import render_options
+
     scene = scene_from_args(args)
     aa = args.aa or render_options(args.quality).aa
     if (args.format or "rgba8") != "rgba8" or args.coverage:
@@ -213,16 +261,19 @@ def _render_chromium(args: argparse.Namespace) -> int:
     with BrowserRenderer() as browser:
         for t, path in zip(args.time, output_paths(args.out, args.time)):
             save_png(path, browser.render(scene, t, antialias=aa != "none"))
-            print(f"wrote {path} (t={t:g}, {scene.size[0]}x{scene.size[1]}, chromium, "
-                  f"antialias {'on' if aa != 'none' else 'off'}; {browser.info.renderer if browser.info else ''})")
+            print(
+                f"wrote {path} (t={t:g}, {scene.size[0]}x{scene.size[1]}, chromium, "
+                f"antialias {'on' if aa != 'none' else 'off'}; {browser.info.renderer if browser.info else ''})"
+            )
     return 0
 
 
 def cmd_parity(args: argparse.Namespace) -> int:
-    from vc10.study import parity
     from vc10.browser.chromium import BrowserRenderer
     from vc10.core.context import create_context
     from vc10.core.render import Renderer
+    from vc10.study import parity
+
     scene = scene_from_args(args)
     ctx = create_context()
     try:
@@ -243,12 +294,14 @@ def cmd_parity(args: argparse.Namespace) -> int:
         print(parity.text_table(rows))
     if args.markdown:
         from vc10.core.atomic import write_atomic
+
         write_atomic(args.markdown, parity.markdown_table(rows) + "\n")
     return 0
 
 
 def cmd_info(args: argparse.Namespace) -> int:
     from vc10.core.context import context_info, create_context
+
     ctx = create_context()
     try:
         print("\n".join(context_info(ctx).lines()))
@@ -267,8 +320,9 @@ def parse_tolerance(text: str) -> Tolerance:
 def cmd_compare(args: argparse.Namespace) -> int:
     from vc10.compare.artifacts import clear_artifacts, write_artifacts
     from vc10.compare.metrics import compare
-    from vc10.core.images import load_frame, load_rgba
     from vc10.compare.report import ReportCase, write_report
+    from vc10.core.images import load_frame, load_rgba
+
     expected, obtained = load_frame(args.expected), load_frame(args.obtained)
     mask = None
     if args.mask:
@@ -277,8 +331,10 @@ def cmd_compare(args: argparse.Namespace) -> int:
             mask = ~mask
     tol = parse_tolerance(args.tolerance)
     if mask is not None and mask.shape != expected.shape[:2]:
-        raise InputError(f"{args.mask}: mask is {mask.shape[1]}x{mask.shape[0]}, "
-                         f"{args.expected} is {expected.shape[1]}x{expected.shape[0]}")
+        raise InputError(
+            f"{args.mask}: mask is {mask.shape[1]}x{mask.shape[0]}, "
+            f"{args.expected} is {expected.shape[1]}x{expected.shape[0]}"
+        )
     result = compare(expected, obtained, tol, mask=mask, flip=args.flip)
     name = args.obtained.stem
     if args.artifacts:
@@ -287,8 +343,10 @@ def cmd_compare(args: argparse.Namespace) -> int:
         else:
             write_artifacts(args.artifacts, name, expected, obtained)
     if args.report:
-        write_report(args.report, [ReportCase(name, "pass" if result.passed else "fail", result.summary(),
-                                              result, expected, obtained)])
+        write_report(
+            args.report,
+            [ReportCase(name, "pass" if result.passed else "fail", result.summary(), result, expected, obtained)],
+        )
     if args.json:
         print(json.dumps(result.as_dict(), indent=2))
     else:
@@ -299,12 +357,12 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 
 def cmd_refs(args: argparse.Namespace) -> int:
+    from vc10.compare import references
     from vc10.compare.artifacts import clear_artifacts, write_artifacts
+    from vc10.compare.report import ReportCase, write_report
     from vc10.core.context import context_info, create_context
     from vc10.core.presets import render_options
     from vc10.core.render import Renderer
-    from vc10.compare.report import ReportCase, write_report
-    from vc10.compare import references
 
     if args.refs_command == "list":
         for name, case in references.CASES.items():
@@ -317,9 +375,11 @@ def cmd_refs(args: argparse.Namespace) -> int:
             override = render_options(args.quality) if args.quality else None
             if args.backend == "chromium":
                 from vc10.browser.chromium import BrowserRenderer
+
                 with BrowserRenderer() as browser:
-                    written = references.update(renderer, context_info(ctx), args.names, options=override,
-                                                browser=browser)
+                    written = references.update(
+                        renderer, context_info(ctx), args.names, options=override, browser=browser
+                    )
             else:
                 written = references.update(renderer, context_info(ctx), args.names, options=override)
             for path in written:
@@ -344,9 +404,11 @@ def cmd_refs(args: argparse.Namespace) -> int:
         ctx.release()
     print(references.table(results))
     if args.report:
-        write_report(args.report, [ReportCase(r.name, r.status, r.detail, r.comparison,
-                                              *frames.get(r.name, (None, None))) for r in results],
-                     title="vc10 refs check")
+        write_report(
+            args.report,
+            [ReportCase(r.name, r.status, r.detail, r.comparison, *frames.get(r.name, (None, None))) for r in results],
+            title="vc10 refs check",
+        )
         print(f"wrote {args.report}")
     return 0 if all(r.ok for r in results) else 1
 
@@ -355,11 +417,20 @@ def cmd_grade(args: argparse.Namespace) -> int:
     from vc10.grading import gradescope
     from vc10.grading.autograde import grade_submission, to_results
     from vc10.grading.sandbox import Stopped, stop_on_signals, stopped_outcome
+
     res: dict | None = None
     try:
         with stop_on_signals():  # a stop kills the child and still writes results.json ("stopped")
-            code, res = grade_submission(args.submission, args.out, args.report, args.assets, args.rubric,
-                                         quality=args.quality, user=args.user, cache=not args.no_cache)
+            code, res = grade_submission(
+                args.submission,
+                args.out,
+                args.report,
+                args.assets,
+                args.rubric,
+                quality=args.quality,
+                user=args.user,
+                cache=not args.no_cache,
+            )
     except Stopped as stop:
         if res is None:  # stopped before grade_submission could write it
             res, code = to_results({**stopped_outcome(stop.signum), "signal": stop.signum}, {}, 0.0)
@@ -376,16 +447,34 @@ def cmd_grade(args: argparse.Namespace) -> int:
 
 def cmd_grade_batch(args: argparse.Namespace) -> int:
     from vc10.grading.autograde import grade_batch
-    rows, code = grade_batch(args.roots, args.out, args.jobs, args.force, args.assets, args.rubric,
-                             quality=args.quality, user=args.user, cache=not args.no_cache, warm=not args.cold)
+
+    rows, code = grade_batch(
+        args.roots,
+        args.out,
+        args.jobs,
+        args.force,
+        args.assets,
+        args.rubric,
+        quality=args.quality,
+        user=args.user,
+        cache=not args.no_cache,
+        warm=not args.cold,
+    )
     print(f"{len(rows)} submissions; summary in {args.out / 'summary.csv'}")
     return code
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    handlers = {"render": cmd_render, "info": cmd_info, "compare": cmd_compare, "refs": cmd_refs,
-                "grade": cmd_grade, "grade-batch": cmd_grade_batch, "parity": cmd_parity}
+    handlers = {
+        "render": cmd_render,
+        "info": cmd_info,
+        "compare": cmd_compare,
+        "refs": cmd_refs,
+        "grade": cmd_grade,
+        "grade-batch": cmd_grade_batch,
+        "parity": cmd_parity,
+    }
     try:
         return handlers[args.command](args)
     except InputError as exc:

@@ -22,15 +22,22 @@ from typing import Any
 
 import numpy as np
 
-from vc10.errors import GLFailure
 from vc10.core.scene import Scene
+from vc10.errors import GLFailure
 
-CHROMIUM_ARGS = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist",
-                 "--enable-webgl"]
-INSTALL_HINT = ("install Debian's Chromium and Playwright for Python: apt-get install chromium; "
-                "pip install playwright (no `playwright install`: vc10 uses /usr/bin/chromium)")
-ATTRIBUTES = {"aVertexPosition": ("positions", 3), "aVertexColor": ("colors", 4), "aVertexNormal": ("normals", 3),
-              "aVertexTangent": ("tangents", 3), "aVertexBitangent": ("bitangents", 3), "aTextureCoord": ("uvs", 2)}
+CHROMIUM_ARGS = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist", "--enable-webgl"]
+INSTALL_HINT = (
+    "install Debian's Chromium and Playwright for Python: apt-get install chromium; "
+    "pip install playwright (no `playwright install`: vc10 uses /usr/bin/chromium)"
+)
+ATTRIBUTES = {
+    "aVertexPosition": ("positions", 3),
+    "aVertexColor": ("colors", 4),
+    "aVertexNormal": ("normals", 3),
+    "aVertexTangent": ("tangents", 3),
+    "aVertexBitangent": ("bitangents", 3),
+    "aTextureCoord": ("uvs", 2),
+}
 
 
 class BrowserUnavailable(GLFailure):
@@ -63,6 +70,7 @@ class BrowserRenderer:
         except ImportError:
             raise BrowserUnavailable(f"the chromium backend needs Playwright: {INSTALL_HINT}") from None
         from vc10.browser.glmatrix import GL_MATRIX_HINT, gl_matrix_path
+
         gl_matrix = gl_matrix_path()
         if gl_matrix is None:
             raise BrowserUnavailable(f"the chromium backend needs gl-matrix 2.8.1: {GL_MATRIX_HINT}")
@@ -80,7 +88,7 @@ class BrowserRenderer:
         self._browser.close()
         self._pw.stop()
 
-    def __enter__(self) -> "BrowserRenderer":
+    def __enter__(self) -> BrowserRenderer:
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -91,6 +99,7 @@ class BrowserRenderer:
         spec, files = payload(scene, t, antialias)
         page = self._browser.new_page(viewport={"width": scene.size[0], "height": scene.size[1]})
         try:
+
             def serve(route: Any) -> None:
                 name = route.request.url.rsplit("/", 1)[-1]
                 if name == "index.html":
@@ -99,6 +108,7 @@ class BrowserRenderer:
                     route.fulfill(status=200, content_type="application/octet-stream", body=files[name])
                 else:
                     route.fulfill(status=404, body="")
+
             page.route("http://vc10.invalid/**", serve)
             page.goto("http://vc10.invalid/index.html")
             page.add_script_tag(content=self._gl_matrix)
@@ -123,15 +133,32 @@ def payload(scene: Scene, t: float, antialias: bool) -> tuple[dict[str, Any], di
 
     files: dict[str, bytes] = {}
     spec: dict[str, Any] = {
-        "width": scene.size[0], "height": scene.size[1], "antialias": antialias, "t": float(t),
-        "camera": {"fovy_deg": scene.camera.fovy_deg, "near": scene.camera.near, "far": scene.camera.far,
-                   "translation": list(scene.camera.translation), "tilt": scene.camera.tilt,
-                   "yaw": scene.camera.yaw, "spin": scene.camera.spin},
-        "light": list(scene.light.position), "baubles": scene.baubles, "skybox": scene.skybox,
-        "base_color": None, "normal_map": None, "cube": None,
+        "width": scene.size[0],
+        "height": scene.size[1],
+        "antialias": antialias,
+        "t": float(t),
+        "camera": {
+            "fovy_deg": scene.camera.fovy_deg,
+            "near": scene.camera.near,
+            "far": scene.camera.far,
+            "translation": list(scene.camera.translation),
+            "tilt": scene.camera.tilt,
+            "yaw": scene.camera.yaw,
+            "spin": scene.camera.spin,
+        },
+        "light": list(scene.light.position),
+        "baubles": scene.baubles,
+        "skybox": scene.skybox,
+        "base_color": None,
+        "normal_map": None,
+        "cube": None,
     }
-    shaders = {"vertex": scene.vertex_shader, "fragment": scene.fragment_shader,
-               "skybox_vertex": scene.skybox_vertex_shader, "skybox_fragment": scene.skybox_fragment_shader}
+    shaders = {
+        "vertex": scene.vertex_shader,
+        "fragment": scene.fragment_shader,
+        "skybox_vertex": scene.skybox_vertex_shader,
+        "skybox_fragment": scene.skybox_fragment_shader,
+    }
     spec["shaders"] = {k: (load_shader(p).text if p else None) for k, p in shaders.items()}
     if scene.baubles:
         mesh = build_mesh(read_obj(scene.mesh), mode=scene.normals)

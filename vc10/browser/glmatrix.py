@@ -12,10 +12,11 @@ from pathlib import Path
 
 GL_MATRIX_SHA256 = "fb4f71b2df9dd73212e35780bd10c25ce7f4307f7ddc4e1c4b8d212812098fc4"
 """sha256 of ``gl-matrix@2.8.1/dist/gl-matrix-min.js`` (the file the course page loads)."""
-GL_MATRIX_HINT = ("install it with npm: `npm ci` in vc10's source tree, or "
-                  "`npm install --prefix ~/.cache/vc10/js gl-matrix@2.8.1`, or point VC10_GL_MATRIX at "
-                  "gl-matrix-min.js")
-
+GL_MATRIX_HINT = (
+    "install it with npm: `npm ci` in vc10's source tree, or "
+    "`npm install --prefix ~/.cache/vc10/js gl-matrix@2.8.1`, or point VC10_GL_MATRIX at "
+    "gl-matrix-min.js"
+)
 
 
 def gl_matrix_path() -> Path | None:

@@ -45,12 +45,14 @@ class Comparison:
         if not self.size_ok:
             return self.reasons[0]
         verdict = "match" if self.passed else "MISMATCH"
-        s = (f"{verdict}: RMS {self.rms:.3f}, {100 * self.over_threshold:.3f} % over "
-             f"{self.tolerance.threshold:g}/255, {100 * self.window_failing:.4f} % failing the "
-             f"{2 * self.tolerance.window + 1}x{2 * self.tolerance.window + 1} window, mean shift "
-             f"{max((abs(v) for v in self.mean_shift), default=0):.3f}, local shift "
-             f"{self.local_shift:.2f}, max |d| "
-             f"{max(self.max_abs, default=0):g}")
+        s = (
+            f"{verdict}: RMS {self.rms:.3f}, {100 * self.over_threshold:.3f} % over "
+            f"{self.tolerance.threshold:g}/255, {100 * self.window_failing:.4f} % failing the "
+            f"{2 * self.tolerance.window + 1}x{2 * self.tolerance.window + 1} window, mean shift "
+            f"{max((abs(v) for v in self.mean_shift), default=0):.3f}, local shift "
+            f"{self.local_shift:.2f}, max |d| "
+            f"{max(self.max_abs, default=0):g}"
+        )
         if self.nonfinite:
             s += f", {self.nonfinite} NaN/Inf pixels"
         if self.flip_mean is not None:
@@ -173,8 +175,7 @@ def box_mean(values: np.ndarray, weights: np.ndarray | None, size: int) -> np.nd
     return np.divide(num, den, out=np.zeros_like(num, dtype=np.float64), where=den > 0)
 
 
-def local_shift(expected: np.ndarray, obtained: np.ndarray, size: int,
-                mask: np.ndarray | None = None) -> float:
+def local_shift(expected: np.ndarray, obtained: np.ndarray, size: int, mask: np.ndarray | None = None) -> float:
     """Largest |mean signed colour difference| over size x size squares (0-255), NaN taken as 0."""
     return _local_shift(to_255(obtained)[..., :3] - to_255(expected)[..., :3], size, mask)
 
@@ -189,8 +190,13 @@ def _local_shift(signed: np.ndarray, size: int, mask: np.ndarray | None) -> floa
     return float(np.abs(means).max()) if means.size else 0.0
 
 
-def compare(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance = DEFAULT_TOLERANCE,
-            mask: np.ndarray | None = None, flip: bool = False) -> Comparison:
+def compare(
+    expected: np.ndarray,
+    obtained: np.ndarray,
+    tolerance: Tolerance = DEFAULT_TOLERANCE,
+    mask: np.ndarray | None = None,
+    flip: bool = False,
+) -> Comparison:
     """Compare two (H, W, 4) frames; ``mask`` (H, W) bool limits the pixels compared.
 
     Two RGBA8 frames (the common case: renders, references, the grader) take a path that
@@ -199,8 +205,14 @@ def compare(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance = D
     per cent of the pixels) costs a fraction of a render. Every figure is the same as the
     general path's.
     """
-    if (expected.dtype == np.uint8 and obtained.dtype == np.uint8 and not flip
-            and expected.shape == obtained.shape and expected.ndim == 3 and expected.shape[2] >= 3):
+    if (
+        expected.dtype == np.uint8
+        and obtained.dtype == np.uint8
+        and not flip
+        and expected.shape == obtained.shape
+        and expected.ndim == 3
+        and expected.shape[2] >= 3
+    ):
         if mask is not None and mask.shape != expected.shape[:2]:
             es = tuple(expected.shape[1::-1])
             raise ValueError(f"mask is {mask.shape[1]}x{mask.shape[0]}, frames are {es[0]}x{es[1]}")
@@ -208,8 +220,9 @@ def compare(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance = D
     return _compare_general(expected, obtained, tolerance, mask, flip)
 
 
-def _reasons(tolerance: Tolerance, nonfinite: int, wf: float, rms: float, shift: tuple[float, ...],
-             ls: float) -> list[str]:
+def _reasons(
+    tolerance: Tolerance, nonfinite: int, wf: float, rms: float, shift: tuple[float, ...], ls: float
+) -> list[str]:
     reasons = []
     if nonfinite:
         reasons.append(f"{nonfinite} pixels are NaN or Inf")
@@ -220,13 +233,16 @@ def _reasons(tolerance: Tolerance, nonfinite: int, wf: float, rms: float, shift:
     if not all(abs(v) <= tolerance.max_mean_shift for v in shift):
         reasons.append(f"mean shift {max(shift, key=abs):+.3f} beyond {tolerance.max_mean_shift:g}")
     if not ls <= tolerance.max_local_shift:
-        reasons.append(f"a {tolerance.local_window}x{tolerance.local_window} region is shifted by "
-                       f"{ls:.2f} (allowed {tolerance.max_local_shift:g})")
+        reasons.append(
+            f"a {tolerance.local_window}x{tolerance.local_window} region is shifted by "
+            f"{ls:.2f} (allowed {tolerance.max_local_shift:g})"
+        )
     return reasons
 
 
-def _compare_u8(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance,
-                mask: np.ndarray | None) -> Comparison:
+def _compare_u8(
+    expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance, mask: np.ndarray | None
+) -> Comparison:
     """:func:`compare` for two RGBA8 frames of one size, on the pixels that differ.
 
     A pixel equal in both frames adds nothing to any metric: not to the RMS, the shifts or the
@@ -238,10 +254,20 @@ def _compare_u8(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance
     es = tuple(expected.shape[1::-1])
     h, w = expected.shape[:2]
     n = int(mask.sum()) if mask is not None else h * w
-    base = dict(size_ok=True, expected_size=es, obtained_size=es, pixels=n, tolerance=tolerance)
+    base: dict[str, Any] = dict(size_ok=True, expected_size=es, obtained_size=es, pixels=n, tolerance=tolerance)
     if np.array_equal(expected, obtained):
-        return Comparison(**base, max_abs=(0.0, 0.0, 0.0), max_abs_alpha=0.0, rms=0.0, mean_shift=(0.0, 0.0, 0.0),
-                          local_shift=0.0, over_threshold=0.0, window_failing=0.0, nonfinite=0, passed=True)
+        return Comparison(
+            **base,
+            max_abs=(0.0, 0.0, 0.0),
+            max_abs_alpha=0.0,
+            rms=0.0,
+            mean_shift=(0.0, 0.0, 0.0),
+            local_shift=0.0,
+            over_threshold=0.0,
+            window_failing=0.0,
+            nonfinite=0,
+            passed=True,
+        )
     if expected.shape[2] == 4 and expected.flags.c_contiguous and obtained.flags.c_contiguous:
         differs = expected.view(np.uint32)[..., 0] != obtained.view(np.uint32)[..., 0]  # 50x .any(axis=-1)
     else:
@@ -272,18 +298,34 @@ def _compare_u8(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance
         cy, cx = ys[cand], xs[cand]
         a = expected[..., :3]
         b = obtained[..., :3]
-        failing = int((_search(a, b, cy, cx, limit, tolerance.window) | _search(b, a, cy, cx, limit, tolerance.window)).sum())
+        failing = int(
+            (_search(a, b, cy, cx, limit, tolerance.window) | _search(b, a, cy, cx, limit, tolerance.window)).sum()
+        )
     wf = failing / n if n else 0.0
     ls = 0.0
     if n and len(ys) and np.isfinite(tolerance.max_local_shift):
-        ls = _local_shift_sparse(ys, xs, signed, tolerance.local_window // 2, (h, w),
-                                 None if mask is None or mask.all() else mask)
+        ls = _local_shift_sparse(
+            ys, xs, signed, tolerance.local_window // 2, (h, w), None if mask is None or mask.all() else mask
+        )
     reasons = _reasons(tolerance, 0, wf, rms, shift, ls)
-    return Comparison(**base, max_abs=max_abs, max_abs_alpha=alpha, rms=rms, mean_shift=shift, local_shift=ls,
-                      over_threshold=over, window_failing=wf, nonfinite=0, passed=not reasons, reasons=tuple(reasons))
+    return Comparison(
+        **base,
+        max_abs=max_abs,
+        max_abs_alpha=alpha,
+        rms=rms,
+        mean_shift=shift,
+        local_shift=ls,
+        over_threshold=over,
+        window_failing=wf,
+        nonfinite=0,
+        passed=not reasons,
+        reasons=tuple(reasons),
+    )
 
 
-def _search(src: np.ndarray, other: np.ndarray, ys: np.ndarray, xs: np.ndarray, limit: float, radius: int) -> np.ndarray:
+def _search(
+    src: np.ndarray, other: np.ndarray, ys: np.ndarray, xs: np.ndarray, limit: float, radius: int
+) -> np.ndarray:
     """For the candidate pixels (ys, xs) of ``src``: True where no pixel of ``other`` within
     ``radius`` matches within ``limit`` (the same place is already known not to)."""
     h, w = src.shape[:2]
@@ -306,8 +348,9 @@ DENSE_SHARE = 0.25
 """Above this share of differing pixels the RGBA8 path hands over to the whole-frame one."""
 
 
-def _local_shift_sparse(ys: np.ndarray, xs: np.ndarray, signed: np.ndarray, r: int, shape: tuple[int, int],
-                        mask: np.ndarray | None) -> float:
+def _local_shift_sparse(
+    ys: np.ndarray, xs: np.ndarray, signed: np.ndarray, r: int, shape: tuple[int, int], mask: np.ndarray | None
+) -> float:
     """:func:`_local_shift` of a difference that is zero but at (ys, xs), exactly.
 
     Square means are computed tile by tile (TILE x TILE centres), the tiles in the order of an
@@ -322,13 +365,18 @@ def _local_shift_sparse(ys: np.ndarray, xs: np.ndarray, signed: np.ndarray, r: i
     ty, tx = (h + TILE - 1) // TILE, (w + TILE - 1) // TILE
     mass = np.zeros((ty + 2, tx + 2, 3), np.int64)  # |values| per tile, with a border of empty tiles
     np.add.at(mass, (ys // TILE + 1, xs // TILE + 1), np.abs(signed))
-    near = sum(mass[1 + dy:ty + 1 + dy, 1 + dx:tx + 1 + dx] for dy in (-1, 0, 1) for dx in (-1, 0, 1))
+    near = np.zeros((ty, tx, 3), np.int64)
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            near += mass[1 + dy : ty + 1 + dy, 1 + dx : tx + 1 + dx]
 
     def smallest_extent(n: int, tiles: int) -> np.ndarray:  # per tile: the shortest clipped side
         c0 = np.arange(tiles) * TILE
         c1 = np.minimum(c0 + TILE, n) - 1
-        return np.minimum(np.minimum(c0 + r + 1, n) - np.maximum(c0 - r, 0),
-                          np.minimum(c1 + r + 1, n) - np.maximum(c1 - r, 0))
+        return np.minimum(
+            np.minimum(c0 + r + 1, n) - np.maximum(c0 - r, 0), np.minimum(c1 + r + 1, n) - np.maximum(c1 - r, 0)
+        )
+
     area = np.outer(smallest_extent(h, ty), smallest_extent(w, tx)).astype(np.float64)
     bound = near.max(axis=-1) / area  # r < TILE: a square meets at most 3x3 tiles
     order = np.argsort(bound, axis=None)[::-1]
@@ -354,8 +402,14 @@ def _local_shift_sparse(ys: np.ndarray, xs: np.ndarray, signed: np.ndarray, r: i
     return best
 
 
-def _box_max(sub: np.ndarray, r: int, rows: tuple[int, int, int, int], cols: tuple[int, int, int, int],
-             mask: np.ndarray | None, ii: np.ndarray | None) -> float:
+def _box_max(
+    sub: np.ndarray,
+    r: int,
+    rows: tuple[int, int, int, int],
+    cols: tuple[int, int, int, int],
+    mask: np.ndarray | None,
+    ii: np.ndarray | None,
+) -> float:
     """max |mean| over the (2r+1)-squares centred in [c0, c1) of one axis pair, from ``sub``,
     the frame's values in [s0, s0 + len) (every value those squares reach). A square's mean is
     over its part inside the frame of size ``n``, or over its mask pixels (``ii``: the mask's
@@ -378,14 +432,24 @@ def _box_max(sub: np.ndarray, r: int, rows: tuple[int, int, int, int], cols: tup
     return float(np.abs(means[inside]).max()) if inside.any() else 0.0
 
 
-def _compare_general(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance = DEFAULT_TOLERANCE,
-                     mask: np.ndarray | None = None, flip: bool = False) -> Comparison:
+def _compare_general(
+    expected: np.ndarray,
+    obtained: np.ndarray,
+    tolerance: Tolerance = DEFAULT_TOLERANCE,
+    mask: np.ndarray | None = None,
+    flip: bool = False,
+) -> Comparison:
     """Every metric over the whole frame: float frames, FLIP, and the reference for the
     uint8 path (tests/test_compare.py checks that the two agree figure for figure)."""
     es, os_ = tuple(expected.shape[1::-1]), tuple(obtained.shape[1::-1])
     if expected.shape[:2] != obtained.shape[:2]:
-        return Comparison(size_ok=False, expected_size=es, obtained_size=os_, tolerance=tolerance,
-                          reasons=(f"size mismatch: expected {es[0]}x{es[1]}, obtained {os_[0]}x{os_[1]}",))
+        return Comparison(
+            size_ok=False,
+            expected_size=es,
+            obtained_size=os_,
+            tolerance=tolerance,
+            reasons=(f"size mismatch: expected {es[0]}x{es[1]}, obtained {os_[0]}x{os_[1]}",),
+        )
     if mask is None:
         mask = np.ones(expected.shape[:2], dtype=bool)
     elif mask.shape != expected.shape[:2]:
@@ -408,23 +472,41 @@ def _compare_general(expected: np.ndarray, obtained: np.ndarray, tolerance: Tole
     failing = window_failing(expected, obtained, tolerance.threshold, tolerance.window)
     over = float((~(worst <= tolerance.threshold)).mean()) if n else 0.0
     wf = float((failing if whole else failing[mask]).mean()) if n else 0.0
-    ls = _local_shift(signed[..., :3], tolerance.local_window, None if whole else mask) \
-        if n and np.isfinite(tolerance.max_local_shift) else 0.0
-    flip_mean, flip_pct = None, {}
+    ls = (
+        _local_shift(signed[..., :3], tolerance.local_window, None if whole else mask)
+        if n and np.isfinite(tolerance.max_local_shift)
+        else 0.0
+    )
+    flip_mean: float | None = None
+    flip_pct: dict[str, float] = {}
     if flip:
         flip_mean, flip_pct = flip_metrics(expected, obtained, mask)
 
     reasons = _reasons(tolerance, nonfinite, wf, rms, shift, ls)
     return Comparison(
-        size_ok=True, expected_size=es, obtained_size=os_, pixels=n,
+        size_ok=True,
+        expected_size=es,
+        obtained_size=os_,
+        pixels=n,
         max_abs=tuple(float(v) for v in (absd.max(axis=0) if n else np.zeros(3))),
-        max_abs_alpha=float(np.nan_to_num(alpha.astype(np.float64), nan=np.inf).max()), rms=rms, mean_shift=shift,
-        local_shift=ls, over_threshold=over, window_failing=wf, nonfinite=nonfinite, flip_mean=flip_mean,
-        flip_percentiles=flip_pct, tolerance=tolerance, passed=not reasons, reasons=tuple(reasons))
+        max_abs_alpha=float(np.nan_to_num(alpha.astype(np.float64), nan=np.inf).max()),
+        rms=rms,
+        mean_shift=shift,
+        local_shift=ls,
+        over_threshold=over,
+        window_failing=wf,
+        nonfinite=nonfinite,
+        flip_mean=flip_mean,
+        flip_percentiles=flip_pct,
+        tolerance=tolerance,
+        passed=not reasons,
+        reasons=tuple(reasons),
+    )
 
 
-def flip_metrics(expected: np.ndarray, obtained: np.ndarray,
-                 mask: np.ndarray | None = None) -> tuple[float, dict[str, float]]:
+def flip_metrics(
+    expected: np.ndarray, obtained: np.ndarray, mask: np.ndarray | None = None
+) -> tuple[float, dict[str, float]]:
     """NVIDIA FLIP (LDR) mean and percentiles, through the ``flip-evaluator`` package.
 
     Non-finite values are mapped to 0 and 1 first (FLIP needs [0, 1]); they are already counted
@@ -446,6 +528,7 @@ def flip_metrics(expected: np.ndarray, obtained: np.ndarray,
 
 
 # --- small helpers used by the tests and the store -----------------------------------------------
+
 
 @dataclass(frozen=True)
 class PixelStats:

@@ -41,26 +41,42 @@ _USED = pytest.StashKey[bool]()
 
 def pytest_addoption(parser: pytest.Parser) -> None:
     group = parser.getgroup("vc10", "vc10 frame regression")
-    group.addoption("--vc10-regen", action="store_true", default=None,
-                    help="rewrite missing or failing reference frames (the tests still fail)")
-    group.addoption("--vc10-regen-all", action="store_true", default=False,
-                    help="rewrite every reference frame a test checks, and pass")
-    group.addoption("--vc10-artifacts", default=None, metavar="DIR",
-                    help="folder for failure artifacts (default: vc10-results)")
-    parser.addini("vc10_references", "folder of reference frames, relative to the rootdir",
-                  default="tests/references")
-    parser.addini("vc10_artifacts", "folder for failure artifacts, relative to the rootdir",
-                  default="vc10-results")
+    group.addoption(
+        "--vc10-regen",
+        action="store_true",
+        default=None,
+        help="rewrite missing or failing reference frames (the tests still fail)",
+    )
+    group.addoption(
+        "--vc10-regen-all",
+        action="store_true",
+        default=False,
+        help="rewrite every reference frame a test checks, and pass",
+    )
+    group.addoption(
+        "--vc10-artifacts", default=None, metavar="DIR", help="folder for failure artifacts (default: vc10-results)"
+    )
+    parser.addini("vc10_references", "folder of reference frames, relative to the rootdir", default="tests/references")
+    parser.addini("vc10_artifacts", "folder for failure artifacts, relative to the rootdir", default="vc10-results")
     parser.addini("vc10_regen", "rewrite missing or failing references", type="bool", default=False)
-    parser.addini("vc10_tolerance", "default, browser, or key=value,... (see vc10.compare.metrics.Tolerance)",
-                  default="default")
+    parser.addini(
+        "vc10_tolerance", "default, browser, or key=value,... (see vc10.compare.metrics.Tolerance)", default="default"
+    )
 
 
 class FrameRegression:
     """Compares frames of one test with references in the configured folder."""
 
-    def __init__(self, references: Path, artifacts: Path, regen: bool, tolerance: Tolerance,
-                 default_name: str, module: str = "", regen_all: bool = False) -> None:
+    def __init__(
+        self,
+        references: Path,
+        artifacts: Path,
+        regen: bool,
+        tolerance: Tolerance,
+        default_name: str,
+        module: str = "",
+        regen_all: bool = False,
+    ) -> None:
         self.references = references
         self.artifacts = artifacts
         self.regen = regen
@@ -79,15 +95,23 @@ class FrameRegression:
 
     def _write(self, path: Path, frame: np.ndarray) -> None:
         from vc10.core.images import save_npy, save_png
+
         (save_png if path.suffix == ".png" else save_npy)(path, frame)
 
-    def check(self, frame: np.ndarray, name: str | None = None, tolerance: Tolerance | None = None,
-              mask: np.ndarray | None = None, basename: str | None = None) -> Comparison | None:
+    def check(
+        self,
+        frame: np.ndarray,
+        name: str | None = None,
+        tolerance: Tolerance | None = None,
+        mask: np.ndarray | None = None,
+        basename: str | None = None,
+    ) -> Comparison | None:
         import numpy as np
 
         from vc10.compare.artifacts import clear_artifacts, write_artifacts
         from vc10.compare.metrics import compare
         from vc10.core.images import load_rgba
+
         name = basename or name or self.default_name
         path = self.path(name, frame)
         if self.regen_all:
@@ -95,8 +119,7 @@ class FrameRegression:
             return None
         if not path.exists():
             self._write(path, frame)
-            pytest.fail(f"reference {path} was missing and has been written: check it and commit it",
-                        pytrace=False)
+            pytest.fail(f"reference {path} was missing and has been written: check it and commit it", pytrace=False)
         expected = load_rgba(path) if path.suffix == ".png" else np.load(path)
         self.last = result = compare(expected, frame, tolerance or self.tolerance, mask=mask)
         if result.passed:
@@ -124,6 +147,7 @@ def frame_regression(request: pytest.FixtureRequest) -> FrameRegression:
     artifacts = root / _option(config, "--vc10-artifacts", "vc10_artifacts")
     regen = bool(_option(config, "--vc10-regen", "vc10_regen"))
     from vc10.compare.metrics import Tolerance
+
     try:
         tolerance = Tolerance.parse(config.getini("vc10_tolerance"))
     except ValueError as exc:
@@ -131,8 +155,9 @@ def frame_regression(request: pytest.FixtureRequest) -> FrameRegression:
     name = re.sub(r"[^A-Za-z0-9_.-]+", "-", request.node.name).strip("-")
     module = Path(str(request.node.path)).stem if getattr(request.node, "path", None) else ""
     config.stash[_USED] = True
-    return FrameRegression(references, artifacts, regen, tolerance, name, module,
-                           regen_all=bool(config.getoption("--vc10-regen-all")))
+    return FrameRegression(
+        references, artifacts, regen, tolerance, name, module, regen_all=bool(config.getoption("--vc10-regen-all"))
+    )
 
 
 def pytest_terminal_summary(terminalreporter: Any, exitstatus: int, config: pytest.Config) -> None:
@@ -140,8 +165,10 @@ def pytest_terminal_summary(terminalreporter: Any, exitstatus: int, config: pyte
     if not config.stash.get(_USED, False):
         return
     from vc10 import __version__
+
     try:
         from vc10.core.context import context_info, create_context
+
         ctx = create_context()
         try:
             info = context_info(ctx)

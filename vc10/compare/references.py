@@ -14,20 +14,21 @@ import datetime as _dt
 import hashlib
 import json
 import re
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Iterable
+from typing import Any
 
 import numpy as np
 
-from vc10.core.atomic import write_atomic
 from vc10 import __version__
 from vc10.compare.metrics import DEFAULT_TOLERANCE, Comparison, Tolerance, compare
+from vc10.core.atomic import write_atomic
 from vc10.core.context import ContextInfo
-from vc10.errors import ReferenceMissingError, SceneError
 from vc10.core.images import load_rgba, save_png
-from vc10.core.render import RenderOptions, Renderer
+from vc10.core.render import Renderer, RenderOptions
 from vc10.core.scene import CUBE_FACES, Scene, asset_path, default_scene
+from vc10.errors import ReferenceMissingError, SceneError
 
 
 @dataclass(frozen=True)
@@ -49,9 +50,11 @@ def _default(shaders: str) -> Callable[[], Scene]:
 
 
 CASES: dict[str, Case] = {
-    c.name: c for c in [
+    c.name: c
+    for c in [
         Case(f"default-{shaders}-t{t:g}", _default(shaders), t)
-        for shaders in ("solution", "template") for t in (0.0, 6.3)
+        for shaders in ("solution", "template")
+        for t in (0.0, 6.3)
     ]
 }
 """The references vc10 ships (assets/references): the default scene at the course's size."""
@@ -64,7 +67,8 @@ def store_dir() -> Path:
 def scene_files(scene: Scene) -> dict[str, Path]:
     """Every input file of a scene that a frame depends on, keyed by role."""
     files: dict[str, Path | None] = {
-        "mesh": scene.mesh, "vertex_shader": scene.vertex_shader,
+        "mesh": scene.mesh,
+        "vertex_shader": scene.vertex_shader,
         "fragment_shader": scene.fragment_shader,
     }
     files["base_color"] = scene.base_color
@@ -88,8 +92,7 @@ def sha256_file(path: Path) -> str:
 
 
 def input_hashes(scene: Scene) -> dict[str, dict[str, str]]:
-    return {role: {"file": path.name, "sha256": sha256_file(path)}
-            for role, path in scene_files(scene).items()}
+    return {role: {"file": path.name, "sha256": sha256_file(path)} for role, path in scene_files(scene).items()}
 
 
 def mesa_version(version: str) -> str | None:
@@ -131,13 +134,22 @@ def render_case(renderer: Renderer, case: Case, options: RenderOptions | None = 
 
 def recorded_options(meta: dict, case: Case) -> RenderOptions:
     """The options a reference was rendered with (its metadata), so check renders alike."""
-    return RenderOptions(aa=meta.get("antialiasing", case.options.aa), format=meta.get("format", case.options.format),
-                         trilinear=bool(meta.get("trilinear", case.options.trilinear)))
+    return RenderOptions(
+        aa=meta.get("antialiasing", case.options.aa),
+        format=meta.get("format", case.options.format),
+        trilinear=bool(meta.get("trilinear", case.options.trilinear)),
+    )
 
 
-def update(renderer: Renderer, info: ContextInfo, names: Iterable[str] | None = None,
-           folder: Path | None = None, cases: dict[str, Case] = CASES,
-           options: RenderOptions | None = None, browser: Any = None) -> list[Path]:
+def update(
+    renderer: Renderer,
+    info: ContextInfo,
+    names: Iterable[str] | None = None,
+    folder: Path | None = None,
+    cases: dict[str, Case] = CASES,
+    options: RenderOptions | None = None,
+    browser: Any = None,
+) -> list[Path]:
     """Render and write the references named (all when ``names`` is empty); ``options``
     (a --quality preset) replaces each case's own render options and is recorded. With
     ``browser`` (a :class:`vc10.browser.chromium.BrowserRenderer`) the frames are the browser's (RGBA8,
@@ -194,14 +206,21 @@ def stale_inputs(case: Case, meta: dict) -> list[str]:
     """Inputs whose sha256 differs from the one recorded with the reference."""
     now = input_hashes(case.scene())
     recorded = meta.get("inputs", {})
-    changed = [role for role in sorted(set(now) | set(recorded))
-               if now.get(role, {}).get("sha256") != recorded.get(role, {}).get("sha256")]
+    changed = [
+        role
+        for role in sorted(set(now) | set(recorded))
+        if now.get(role, {}).get("sha256") != recorded.get(role, {}).get("sha256")
+    ]
     return changed
 
 
-def check(renderer: Renderer, names: Iterable[str] | None = None, folder: Path | None = None,
-          cases: dict[str, Case] = CASES,
-          on_compared: Callable[[str, np.ndarray, np.ndarray, Comparison], None] | None = None) -> list[CheckResult]:
+def check(
+    renderer: Renderer,
+    names: Iterable[str] | None = None,
+    folder: Path | None = None,
+    cases: dict[str, Case] = CASES,
+    on_compared: Callable[[str, np.ndarray, np.ndarray, Comparison], None] | None = None,
+) -> list[CheckResult]:
     """Compare every (or each named) reference with a fresh render."""
     folder = Path(folder or store_dir())
     results = []
@@ -217,8 +236,13 @@ def check(renderer: Renderer, names: Iterable[str] | None = None, folder: Path |
             continue
         changed = stale_inputs(case, meta)
         if changed:
-            results.append(CheckResult(name, "stale", f"inputs changed since the reference was made: "
-                                       f"{', '.join(changed)}; run `vc10 refs update {name}`"))
+            results.append(
+                CheckResult(
+                    name,
+                    "stale",
+                    f"inputs changed since the reference was made: {', '.join(changed)}; run `vc10 refs update {name}`",
+                )
+            )
             continue
         tol = Tolerance(**meta["tolerance"]) if "tolerance" in meta else case.tolerance
         obtained = render_case(renderer, case, recorded_options(meta, case))
@@ -245,16 +269,29 @@ def stored_names(folder: Path | None = None) -> set[str]:
     return {p.stem for p in folder.glob("*.png")} | {p.stem for p in folder.glob("*.json")}
 
 
-__all__ = ["CASES", "Case", "CheckResult", "check", "check_browser", "load_reference", "metadata", "stale_inputs",
-           "stored_names", "table", "update"]
-
+__all__ = [
+    "CASES",
+    "Case",
+    "CheckResult",
+    "check",
+    "check_browser",
+    "load_reference",
+    "metadata",
+    "stale_inputs",
+    "stored_names",
+    "table",
+    "update",
+]
 
 
 BROWSER_FRAMES = [(s, aa, t) for s in ("solution", "template") for aa in (0, 1) for t in (0.0, 6.3)]
 
 
-def check_browser(renderer: Renderer, assets_dir: Path,
-                  on_compared: Callable[[str, np.ndarray, np.ndarray, Comparison], None] | None = None) -> list[CheckResult]:
+def check_browser(
+    renderer: Renderer,
+    assets_dir: Path,
+    on_compared: Callable[[str, np.ndarray, np.ndarray, Comparison], None] | None = None,
+) -> list[CheckResult]:
     """The course scene against the course page's own frames (``DIR/browser``), goal tolerance."""
     from vc10.compare.metrics import BROWSER_TOLERANCE
     from vc10.core.scene import course_scene
@@ -267,8 +304,9 @@ def check_browser(renderer: Renderer, assets_dir: Path,
             results.append(CheckResult(name, "missing", f"{png}: no such browser frame"))
             continue
         expected = load_rgba(png)
-        obtained = renderer.render(course_scene(assets_dir, shaders=shaders), t,
-                                   RenderOptions(aa="msaa4" if aa else "none"))
+        obtained = renderer.render(
+            course_scene(assets_dir, shaders=shaders), t, RenderOptions(aa="msaa4" if aa else "none")
+        )
         comp = compare(expected, obtained, BROWSER_TOLERANCE)
         if on_compared:
             on_compared(name, expected, obtained, comp)

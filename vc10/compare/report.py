@@ -11,9 +11,9 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from vc10.core.atomic import write_atomic
 from vc10.compare.artifacts import _rgba8, diff_image, heat_image
 from vc10.compare.metrics import Comparison
+from vc10.core.atomic import write_atomic
 
 THUMB_WIDTH = 360
 
@@ -42,23 +42,33 @@ def _images(case: ReportCase) -> str:
         return ""
     items = [("expected", _rgba8(case.expected)), ("obtained", _rgba8(case.obtained))]
     if case.expected.shape[:2] == case.obtained.shape[:2]:
-        items += [("difference x8", diff_image(case.expected, case.obtained)),
-                  ("heat (worst channel)", heat_image(case.expected, case.obtained))]
-    return "".join(f'<figure><img alt="{html.escape(label)}" src="{_data_uri(img)}">'
-                   f"<figcaption>{html.escape(label)}</figcaption></figure>" for label, img in items)
+        items += [
+            ("difference x8", diff_image(case.expected, case.obtained)),
+            ("heat (worst channel)", heat_image(case.expected, case.obtained)),
+        ]
+    return "".join(
+        f'<figure><img alt="{html.escape(label)}" src="{_data_uri(img)}">'
+        f"<figcaption>{html.escape(label)}</figcaption></figure>"
+        for label, img in items
+    )
 
 
 def _metrics(c: Comparison | None) -> str:
     if c is None or not c.size_ok:
         return ""
-    rows = [("RMS (0-255)", f"{c.rms:.3f}", f"&le; {c.tolerance.max_rms:g}"),
-            ("failing the window test", f"{100 * c.window_failing:.4f} %", f"&le; {100 * c.tolerance.max_failing:g} %"),
-            (f"over {c.tolerance.threshold:g}/255", f"{100 * c.over_threshold:.3f} %", ""),
-            ("mean shift (RGB)", ", ".join(f"{v:+.3f}" for v in c.mean_shift), f"&le; {c.tolerance.max_mean_shift:g}"),
-            (f"local shift ({c.tolerance.local_window}x{c.tolerance.local_window})", f"{c.local_shift:.2f}",
-             f"&le; {c.tolerance.max_local_shift:g}"),
-            ("max |difference| (RGB)", ", ".join(f"{v:g}" for v in c.max_abs), ""),
-            ("NaN/Inf pixels", str(c.nonfinite), "0")]
+    rows = [
+        ("RMS (0-255)", f"{c.rms:.3f}", f"&le; {c.tolerance.max_rms:g}"),
+        ("failing the window test", f"{100 * c.window_failing:.4f} %", f"&le; {100 * c.tolerance.max_failing:g} %"),
+        (f"over {c.tolerance.threshold:g}/255", f"{100 * c.over_threshold:.3f} %", ""),
+        ("mean shift (RGB)", ", ".join(f"{v:+.3f}" for v in c.mean_shift), f"&le; {c.tolerance.max_mean_shift:g}"),
+        (
+            f"local shift ({c.tolerance.local_window}x{c.tolerance.local_window})",
+            f"{c.local_shift:.2f}",
+            f"&le; {c.tolerance.max_local_shift:g}",
+        ),
+        ("max |difference| (RGB)", ", ".join(f"{v:g}" for v in c.max_abs), ""),
+        ("NaN/Inf pixels", str(c.nonfinite), "0"),
+    ]
     if c.flip_mean is not None:
         rows.append(("FLIP mean", f"{c.flip_mean:.4f}", ""))
     body = "".join(f"<tr><td>{a}</td><td>{b}</td><td>{t}</td></tr>" for a, b, t in rows)
@@ -69,11 +79,15 @@ def render_html(cases: list[ReportCase], title: str = "vc10 comparison report") 
     passed = sum(c.status == "pass" for c in cases)
     summary = "".join(
         f'<tr class="{html.escape(c.status)}"><td><a href="#{html.escape(c.name)}">{html.escape(c.name)}</a>'
-        f"</td><td>{html.escape(c.status)}</td><td>{html.escape(c.detail)}</td></tr>" for c in cases)
+        f"</td><td>{html.escape(c.status)}</td><td>{html.escape(c.detail)}</td></tr>"
+        for c in cases
+    )
     sections = "".join(
         f'<section id="{html.escape(c.name)}" class="{html.escape(c.status)}"><h2>{html.escape(c.name)} '
         f"&mdash; {html.escape(c.status)}</h2><p>{html.escape(c.detail)}</p>{_metrics(c.comparison)}"
-        f'<div class="images">{_images(c)}</div></section>' for c in cases)
+        f'<div class="images">{_images(c)}</div></section>'
+        for c in cases
+    )
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title>
 <style>

@@ -4,6 +4,7 @@ rubric, the CLI and the pytest plugin can read them without loading the comparis
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, replace
+from typing import Any
 
 
 @dataclass(frozen=True)
@@ -33,18 +34,19 @@ class Tolerance:
         return asdict(self)
 
     @classmethod
-    def parse(cls, text: str) -> "Tolerance":
+    def parse(cls, text: str) -> Tolerance:
         """``default``, ``browser``, or ``key=value,...`` over the default (CLI and ini files)."""
         presets = {"default": DEFAULT_TOLERANCE, "browser": BROWSER_TOLERANCE}
         if text.strip() in presets:
             return presets[text.strip()]
-        values: dict[str, float] = {}
+        values: dict[str, Any] = {}
         for part in text.split(","):
             key, _, value = part.partition("=")
             key = key.strip()
             if key not in cls.__dataclass_fields__ or not value.strip():
-                raise ValueError(f"tolerance: {part!r} is not key=value with key one of "
-                                 f"{sorted(cls.__dataclass_fields__)}")
+                raise ValueError(
+                    f"tolerance: {part!r} is not key=value with key one of {sorted(cls.__dataclass_fields__)}"
+                )
             try:
                 values[key] = int(value) if key in ("window", "local_window") else float(value)
             except ValueError:
@@ -53,6 +55,7 @@ class Tolerance:
 
 
 DEFAULT_TOLERANCE = Tolerance()
-BROWSER_TOLERANCE = Tolerance(threshold=8.0, max_failing=0.005, max_rms=1.5, max_mean_shift=1.0, window=0,
-                              max_local_shift=float("inf"))
+BROWSER_TOLERANCE = Tolerance(
+    threshold=8.0, max_failing=0.005, max_rms=1.5, max_mean_shift=1.0, window=0, max_local_shift=float("inf")
+)
 """The brief's goal for the course's browser frames: 99.5 % of pixels within 8/255, RMS <= 1.5."""

@@ -7,6 +7,7 @@ is passed explicitly to everything that needs it; vc10 keeps no global context.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import moderngl
 
@@ -31,15 +32,20 @@ def create_context(require: int = REQUIRED_GL) -> moderngl.Context:
     default would otherwise leak silently); release the context itself with ``ctx.release()``.
     """
     try:
-        ctx = moderngl.create_standalone_context(backend="egl", require=require)
+        # passed as a mapping: moderngl's type stubs give ``backend`` the wrong type
+        options: dict[str, Any] = {"backend": "egl", "require": require}
+        ctx = moderngl.create_standalone_context(**options)
     except Exception as exc:  # moderngl raises plain Exception for a missing libEGL
-        raise ContextError(f"cannot create an EGL OpenGL {require // 100}.{require % 100 // 10} "
-                           f"context ({exc}). {_INSTALL_HINT}") from exc
+        raise ContextError(
+            f"cannot create an EGL OpenGL {require // 100}.{require % 100 // 10} context ({exc}). {_INSTALL_HINT}"
+        ) from exc
     if ctx.version_code < require:
         version = ctx.info.get("GL_VERSION", "?")
         ctx.release()
-        raise ContextError(f"the EGL driver offers OpenGL {version}, vc10 needs "
-                           f"{require // 100}.{require % 100 // 10} core. {_INSTALL_HINT}")
+        raise ContextError(
+            f"the EGL driver offers OpenGL {version}, vc10 needs "
+            f"{require // 100}.{require % 100 // 10} core. {_INSTALL_HINT}"
+        )
     return ctx
 
 

@@ -19,8 +19,9 @@ from __future__ import annotations
 import hashlib
 import os
 import zipfile
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Callable, Sequence
+from typing import TYPE_CHECKING, Any
 
 from vc10.core.atomic import write_atomic
 
@@ -54,6 +55,7 @@ def mesa_shader_cache_env(root: Path | None) -> dict[str, str]:
 
 def _digest(arrays: dict[str, np.ndarray]) -> np.ndarray:
     import numpy as np
+
     h = hashlib.blake2b(digest_size=32)
     for name in sorted(arrays):
         a = np.ascontiguousarray(arrays[name])
@@ -82,6 +84,7 @@ class AssetCache:
 
     def key(self, kind: str, inputs: Sequence[Path], params: str = "") -> str:
         from vc10 import __version__
+
         h = hashlib.sha256(f"vc10 {__version__}\0{kind}\0{params}".encode())
         for path in inputs:
             h.update(b"\0" + self.file_digest(path).encode())
@@ -109,8 +112,9 @@ class AssetCache:
             return
         self._write(path, arrays)
 
-    def arrays(self, kind: str, inputs: Sequence[Path], params: str,
-               build: Callable[[], dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    def arrays(
+        self, kind: str, inputs: Sequence[Path], params: str, build: Callable[[], dict[str, np.ndarray]]
+    ) -> dict[str, np.ndarray]:
         """The cached arrays for (kind, inputs, params), built and stored on a miss."""
         found = self.get(kind, inputs, params)
         if found is not None:
@@ -121,6 +125,7 @@ class AssetCache:
 
     def _read(self, path: Path) -> dict[str, np.ndarray] | None:
         import numpy as np
+
         try:
             if not path.is_file():
                 return None
@@ -145,7 +150,9 @@ class AssetCache:
 
     def _write(self, path: Path, arrays: dict[str, np.ndarray]) -> None:
         import numpy as np
+
         try:
-            write_atomic(path, lambda fh: np.savez(fh, **arrays, **{DIGEST_KEY: _digest(arrays)}))
+            payload: dict[str, Any] = {**arrays, DIGEST_KEY: _digest(arrays)}
+            write_atomic(path, lambda fh: np.savez(fh, **payload))
         except OSError:
             pass  # a read-only or full disk: the cache is an optimisation, never a failure

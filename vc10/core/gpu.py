@@ -11,9 +11,10 @@ driver built it) also survive the process, so a fresh grading child skips the de
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import moderngl
 import numpy as np
@@ -37,8 +38,7 @@ def file_key(path: Path) -> tuple[str, int, int]:
 
 
 def folder_key(path: Path) -> tuple:
-    return (str(path.resolve()),) + tuple(
-        file_key(p)[1:] for p in sorted(path.iterdir()) if p.is_file())
+    return (str(path.resolve()),) + tuple(file_key(p)[1:] for p in sorted(path.iterdir()) if p.is_file())
 
 
 @dataclass
@@ -56,6 +56,7 @@ class _GL:
 
     def __init__(self) -> None:
         import ctypes
+
         egl = ctypes.CDLL("libEGL.so.1")
         egl.eglGetProcAddress.restype = ctypes.c_void_p
         egl.eglGetProcAddress.argtypes = [ctypes.c_char_p]
@@ -66,6 +67,7 @@ class _GL:
             if not addr:
                 raise OSError(f"{name} not found")
             return ctypes.CFUNCTYPE(None, *args)(addr)
+
         self.bind_texture = fn("glBindTexture", u, u)
         self.get_tex_image = fn("glGetTexImage", u, i, u, u, p)
         self.tex_image_2d = fn("glTexImage2D", u, i, i, i, i, i, u, u, p)
@@ -177,8 +179,9 @@ class ResourceCache:
             if found is not None:
                 n = len(found) // 6
                 return [[found[f"l{lvl}f{f}"] for f in range(6)] for lvl in range(n)]
-            faces = self.disk.arrays("cube-faces", inputs, "",
-                                     lambda: {f"f{i}": a for i, a in enumerate(load_cubemap(folder).faces)})
+            faces = self.disk.arrays(
+                "cube-faces", inputs, "", lambda: {f"f{i}": a for i, a in enumerate(load_cubemap(folder).faces)}
+            )
             return [[faces[f"f{i}"] for i in range(6)]]
         return [list(load_cubemap(folder).faces)]
 
@@ -204,8 +207,17 @@ class ResourceCache:
         for lvl in range(1, len(levels)):
             for f, face in enumerate(levels[lvl]):
                 n = face.shape[0]
-                gl.tex_image_2d(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f, lvl, GL_RGBA8, n, n, 0, GL_RGBA,
-                                GL_UNSIGNED_BYTE, np.ascontiguousarray(face).ctypes.data)
+                gl.tex_image_2d(
+                    GL_TEXTURE_CUBE_MAP_POSITIVE_X + f,
+                    lvl,
+                    GL_RGBA8,
+                    n,
+                    n,
+                    0,
+                    GL_RGBA,
+                    GL_UNSIGNED_BYTE,
+                    np.ascontiguousarray(face).ctypes.data,
+                )
         gl.tex_parameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MAX_LEVEL, len(levels) - 1)
         self.created["mip levels uploaded"] += 1
 
@@ -218,16 +230,19 @@ class ResourceCache:
             if self.disk is None:
                 obj = read_obj(path)
             else:
+
                 def parse() -> dict[str, np.ndarray]:
                     o = read_obj(path)
                     return {"positions": o.positions, "uvs": o.uvs, "faces": o.faces}
+
                 a = self.disk.arrays("obj", [path], "", parse)
                 obj = ObjData(path=path, positions=a["positions"], uvs=a["uvs"], faces=a["faces"])
             self._objs[key] = obj
         return obj
 
-    def mesh(self, path: Path, mode: str, attributes: dict[str, Attribute],
-             tangent_frames: Path | None = None) -> MeshBuffers:
+    def mesh(
+        self, path: Path, mode: str, attributes: dict[str, Attribute], tangent_frames: Path | None = None
+    ) -> MeshBuffers:
         """Vertex buffers for the attributes a program uses (name -> the exercise's
         :class:`~vc10.exercise.model.Attribute`); tangents only if it uses them (from
         ``tangent_frames``' per-triangle vectors where given)."""
@@ -262,15 +277,15 @@ class ResourceCache:
                 self.bytes += getattr(mb.data, field_name).nbytes
         return mb
 
-    def mesh_vao(self, mb: MeshBuffers, prog: moderngl.Program,
-                 attributes: dict[str, Attribute]) -> moderngl.VertexArray:
+    def mesh_vao(
+        self, mb: MeshBuffers, prog: moderngl.Program, attributes: dict[str, Attribute]
+    ) -> moderngl.VertexArray:
         vao = mb.vaos.get(id(prog))
         if vao is None:
             content = [(mb.buffers[a], attributes[a].format, a) for a in sorted(attributes)]
             size = mb.data.indices.dtype.itemsize
             with self.ctx:
-                vao = self.ctx.vertex_array(prog, content, index_buffer=mb.index_buffer,
-                                            index_element_size=size)
+                vao = self.ctx.vertex_array(prog, content, index_buffer=mb.index_buffer, index_element_size=size)
             self.created["vao"] += 1
             mb.vaos[id(prog)] = vao
         return vao
@@ -296,7 +311,12 @@ class ResourceCache:
                 for buf in mb.buffers.values():
                     buf.release()
                 mb.index_buffer.release()
-            for obj in [*self._programs.values(), *self._textures.values(), *self._cubes.values()]:
+            owned: list[moderngl.Program | moderngl.Texture | moderngl.TextureCube] = [
+                *self._programs.values(),
+                *self._textures.values(),
+                *self._cubes.values(),
+            ]
+            for obj in owned:
                 obj.release()
             for obj in self._misc.values():
                 for part in obj if isinstance(obj, tuple) else (obj,):

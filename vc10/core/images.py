@@ -16,8 +16,8 @@ import numpy as np
 from PIL import Image, UnidentifiedImageError
 
 from vc10.core.atomic import write_atomic
-from vc10.errors import AssetError
 from vc10.core.scene import CUBE_FACES
+from vc10.errors import AssetError
 
 MAX_PIXELS = 64 * 1024 * 1024  # refuse decompression bombs long before they are decoded
 FACE_TARGETS = ("+X", "-X", "+Y", "-Y", "+Z", "-Z")
@@ -32,8 +32,9 @@ def load_rgba(path: str | Path, max_pixels: int = MAX_PIXELS) -> np.ndarray:
             with Image.open(path) as im:
                 w, h = im.size
                 if w * h > max_pixels:
-                    raise AssetError(path, f"{w}x{h} pixels is more than the {max_pixels} vc10 "
-                                           "accepts (a decompression bomb?)")
+                    raise AssetError(
+                        path, f"{w}x{h} pixels is more than the {max_pixels} vc10 accepts (a decompression bomb?)"
+                    )
                 im.load()
                 arr = _to_rgba8(im)
     except FileNotFoundError:
@@ -133,8 +134,9 @@ def load_cubemap(folder: str | Path) -> CubeMap:
     files = {name: _face_file(folder, name) for name in CUBE_FACES}
     missing = [f"{n} ({t})" for (n, p), t in zip(files.items(), FACE_TARGETS) if p is None]
     if missing:
-        raise AssetError(folder, f"cube map is missing face {', '.join(missing)}; expected "
-                                 "px nx py ny pz nz as .png or .jpg")
+        raise AssetError(
+            folder, f"cube map is missing face {', '.join(missing)}; expected px nx py ny pz nz as .png or .jpg"
+        )
     faces = []
     first: tuple[str, tuple[int, ...]] | None = None
     for name, target in zip(CUBE_FACES, FACE_TARGETS):
@@ -147,8 +149,11 @@ def load_cubemap(folder: str | Path) -> CubeMap:
         if first is None:
             first = (name, arr.shape)
         elif arr.shape != first[1]:
-            raise AssetError(path, f"cube face {name} ({target}) is {w}x{h} but face {first[0]} "
-                                   f"is {first[1][1]}x{first[1][0]}; all six must be equal")
+            raise AssetError(
+                path,
+                f"cube face {name} ({target}) is {w}x{h} but face {first[0]} "
+                f"is {first[1][1]}x{first[1][0]}; all six must be equal",
+            )
         faces.append(arr)
     return CubeMap(folder=folder, faces=tuple(faces))
 

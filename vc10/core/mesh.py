@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from vc10.errors import AssetError
 from vc10.core.scene import NORMAL_MODES, NormalMode
+from vc10.errors import AssetError
 
 MAX_OBJ_BYTES = 256 * 1024 * 1024
 
@@ -60,8 +60,9 @@ def _index(token: str, count: int, path: Path, lineno: int, what: str) -> int:
         raise AssetError(path, f"line {lineno}: face index {token!r} is not an integer") from None
     i = i - 1 if i > 0 else count + i  # OBJ is 1-based; negative indices count from the end
     if not 0 <= i < count or token == "0":
-        raise AssetError(path, f"line {lineno}: face refers to {what} {token}, but only {count} "
-                               f"{what} lines precede it")
+        raise AssetError(
+            path, f"line {lineno}: face refers to {what} {token}, but only {count} {what} lines precede it"
+        )
     return i
 
 
@@ -113,8 +114,11 @@ def read_obj(path: str | Path) -> ObjData:
         for corner in parts[1:]:
             fields = corner.split("/")
             if len(fields) < 2 or fields[1] == "":
-                raise AssetError(path, f"line {lineno}: face corner {corner!r} has no texture "
-                                       "coordinate; the exercise needs UVs (vt) on every corner")
+                raise AssetError(
+                    path,
+                    f"line {lineno}: face corner {corner!r} has no texture "
+                    "coordinate; the exercise needs UVs (vt) on every corner",
+                )
             iv = _index(fields[0], len(v), path, lineno, "vertices")
             it = _index(fields[1], len(vt), path, lineno, "texture coordinates")
             ivn = _index(fields[2], nvn, path, lineno, "normals") if len(fields) > 2 and fields[2] else -1
@@ -136,8 +140,7 @@ def read_obj(path: str | Path) -> ObjData:
         raise AssetError(path, f"vertex {bad} has a NaN or infinite coordinate")
     if not np.isfinite(uvs).all():
         raise AssetError(path, "a texture coordinate is NaN or infinite")
-    return ObjData(path=path, positions=positions, uvs=uvs,
-                   faces=np.asarray(tris, dtype=np.int64))
+    return ObjData(path=path, positions=positions, uvs=uvs, faces=np.asarray(tris, dtype=np.int64))
 
 
 def _normalize(v: np.ndarray) -> np.ndarray:
@@ -189,16 +192,22 @@ def vertex_normals(obj: ObjData, mode: NormalMode, stats: dict[str, int]) -> np.
         weighted = n * w[:, None]
     else:  # robust: weight by the true corner angle, trimesh's well-tested implementation
         import trimesh  # imported here: it costs ~0.7 s, and only robust mode needs it
+
         angles = trimesh.triangles.angles(obj.positions[obj.faces])
         angles = np.nan_to_num(angles, nan=0.0)
-        return _normalize(trimesh.geometry.weighted_vertex_normals(
-            len(obj.positions), obj.faces, n, angles, use_loop=False))
+        return _normalize(
+            trimesh.geometry.weighted_vertex_normals(len(obj.positions), obj.faces, n, angles, use_loop=False)
+        )
     return _normalize(_vertex_sum(len(obj.positions), obj.faces, weighted))
 
 
-def tangent_frames(obj: ObjData, normals: np.ndarray, mode: NormalMode,
-                   stats: dict[str, int], per_triangle: tuple[np.ndarray, np.ndarray] | None = None
-                   ) -> tuple[np.ndarray, np.ndarray]:
+def tangent_frames(
+    obj: ObjData,
+    normals: np.ndarray,
+    mode: NormalMode,
+    stats: dict[str, int],
+    per_triangle: tuple[np.ndarray, np.ndarray] | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
     """Task 3a: per-vertex T and B, Gram-Schmidt against the normal, as the solution does.
 
     The 2x2 UV matrix is inverted as gl-matrix's ``mat2.invert`` does: from float32 UV edges,
@@ -220,8 +229,9 @@ def tangent_frames(obj: ObjData, normals: np.ndarray, mode: NormalMode,
     i00, i01 = tb[:, 1] * inv_det, -tb[:, 0] * inv_det
     i10, i11 = -ta[:, 1] * inv_det, ta[:, 0] * inv_det
     if mode != "robust":
-        i00, i01, i10, i11 = (np.where(singular, ident, m) for m, ident in
-                              ((i00, 1.0), (i01, 0.0), (i10, 0.0), (i11, 1.0)))
+        i00, i01, i10, i11 = (
+            np.where(singular, ident, m) for m, ident in ((i00, 1.0), (i01, 0.0), (i10, 0.0), (i11, 1.0))
+        )
     t = _normalize(a * i00[:, None] + b * i10[:, None])
     bt = _normalize(a * i01[:, None] + b * i11[:, None])
     if mode == "robust":
@@ -237,8 +247,12 @@ def tangent_frames(obj: ObjData, normals: np.ndarray, mode: NormalMode,
     return t_ortho, b_ortho
 
 
-def build_mesh(obj: ObjData, mode: NormalMode = "solution", tangents: bool = True,
-               per_triangle: tuple[np.ndarray, np.ndarray] | None = None) -> MeshData:
+def build_mesh(
+    obj: ObjData,
+    mode: NormalMode = "solution",
+    tangents: bool = True,
+    per_triangle: tuple[np.ndarray, np.ndarray] | None = None,
+) -> MeshData:
     """Vertex arrays for the exercise's shaders; ``tangents=False`` skips task 3a's work,
     ``per_triangle`` replaces its per-triangle (T, B) (see :func:`tangent_frames`)."""
     if mode not in NORMAL_MODES:
@@ -254,8 +268,12 @@ def build_mesh(obj: ObjData, mode: NormalMode = "solution", tangents: bool = Tru
     stats["isolated_vertices"] = int((~used).sum())
     index_type = np.uint16 if n_vertices <= 65536 else np.uint32
     arrays = {
-        "positions": obj.positions, "uvs": obj.uvs, "normals": normals,
-        "colors": vertex_colors(obj.positions), "tangents": tang, "bitangents": bitang,
+        "positions": obj.positions,
+        "uvs": obj.uvs,
+        "normals": normals,
+        "colors": vertex_colors(obj.positions),
+        "tangents": tang,
+        "bitangents": bitang,
     }
     out: dict[str, np.ndarray | None] = {}
     for name, arr in arrays.items():

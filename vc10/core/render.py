@@ -9,21 +9,22 @@ once, so callers get an (H, W, 4) array with the origin at the top left.
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Literal
+from typing import Literal
 
 import moderngl
 import numpy as np
 from PIL import Image
 
 from vc10.core import transforms as tf
-from vc10.errors import SceneError
-from vc10.core.options import AA_MODES, FORMATS, Format  # noqa: F401  (vc10.core.render's names stay)
 from vc10.core.diskcache import AssetCache
 from vc10.core.gpu import ResourceCache, active_names, file_key, strip_vertices
+from vc10.core.options import AA_MODES, FORMATS, Format  # noqa: F401  (vc10.core.render's names stay)
 from vc10.core.scene import FrameMatrices, Scene, frame_matrices
 from vc10.core.shaders import ShaderSource, check_interface, load_shader
+from vc10.errors import SceneError
 from vc10.exercise.model import Exercise, Sampler, Uniform
 
 AAMode = Literal["none", "msaa2", "msaa4", "ssaa2", "ssaa3"]
@@ -73,8 +74,9 @@ class _Target:
 class Renderer:
     """Renders scenes on one context. Programs, assets and targets are cached across frames."""
 
-    def __init__(self, ctx: moderngl.Context, cache: ResourceCache | None = None,
-                 disk: AssetCache | None = None) -> None:
+    def __init__(
+        self, ctx: moderngl.Context, cache: ResourceCache | None = None, disk: AssetCache | None = None
+    ) -> None:
         self.ctx = ctx
         self.cache = cache or ResourceCache(ctx, disk)
         self._owns_cache = cache is None
@@ -97,12 +99,16 @@ class Renderer:
         return src
 
     def bauble_program(self, scene: Scene) -> moderngl.Program:
-        return self.cache.program(self._source(scene.vertex_shader, "bauble.vert", scene.exercise),
-                                  self._source(scene.fragment_shader, "bauble.frag", scene.exercise))
+        return self.cache.program(
+            self._source(scene.vertex_shader, "bauble.vert", scene.exercise),
+            self._source(scene.fragment_shader, "bauble.frag", scene.exercise),
+        )
 
     def skybox_program(self, scene: Scene) -> moderngl.Program:
-        return self.cache.program(self._source(scene.skybox_vertex_shader, "skybox.vert", scene.exercise),
-                                  self._source(scene.skybox_fragment_shader, "skybox.frag", scene.exercise))
+        return self.cache.program(
+            self._source(scene.skybox_vertex_shader, "skybox.vert", scene.exercise),
+            self._source(scene.skybox_fragment_shader, "skybox.frag", scene.exercise),
+        )
 
     # -- frames ------------------------------------------------------------------------------
     def samples_for(self, aa: str) -> int:
@@ -112,8 +118,11 @@ class Renderer:
         wanted = int(aa[4:])
         limit = int(self.ctx.max_samples)
         if wanted > limit:
-            warnings.warn(f"{aa} asks for {wanted} samples; this driver allows {limit}, using {limit}"
-                          + (" (no antialiasing)" if limit < 2 else ""), stacklevel=3)
+            warnings.warn(
+                f"{aa} asks for {wanted} samples; this driver allows {limit}, using {limit}"
+                + (" (no antialiasing)" if limit < 2 else ""),
+                stacklevel=3,
+            )
             return limit if limit >= 2 else 0
         return wanted
 
@@ -200,9 +209,10 @@ class Renderer:
         bind = self._textures(scene, "skybox", used, RenderOptions(), always=True)
         write = _uniform_writer(prog, exercise.uniforms("skybox"), exercise.samplers("skybox"), used)
         vbo = self.cache.get("skybox:strip", lambda: self.ctx.buffer(strip_vertices().tobytes()), "buffer")
-        (position, attribute), = exercise.interfaces["skybox.vert"].attributes.items()
-        vao = self.cache.get(f"skybox:vao:{id(prog)}",
-                             lambda: self.ctx.vertex_array(prog, [(vbo, attribute.format, position)]), "vao")
+        ((position, attribute),) = exercise.interfaces["skybox.vert"].attributes.items()
+        vao = self.cache.get(
+            f"skybox:vao:{id(prog)}", lambda: self.ctx.vertex_array(prog, [(vbo, attribute.format, position)]), "vao"
+        )
 
         def draw(mats: FrameMatrices) -> None:
             write(mats)
@@ -211,8 +221,9 @@ class Renderer:
 
         return draw
 
-    def _textures(self, scene: Scene, pass_: str, used: frozenset[str], opts: RenderOptions,
-                  always: bool = False) -> Callable[[], None]:
+    def _textures(
+        self, scene: Scene, pass_: str, used: frozenset[str], opts: RenderOptions, always: bool = False
+    ) -> Callable[[], None]:
         """Fetch the textures a pass's linked program samples (nothing more) and return the
         binding, run inside ``ctx``. ``always`` binds a sampler's texture even where the compiler
         dropped the sampler (the skybox pass: the course binds its cube map regardless)."""
@@ -225,8 +236,9 @@ class Renderer:
                     raise SceneError(f"{scene.fragment_shader}: uses {name} but the scene has no cube map")
                 bound.append((sampler.unit, self.cache.cubemap(scene.cubemap)))
             else:
-                bound.append((sampler.unit, self.cache.texture2d(getattr(scene, sampler.texture),
-                                                                 mipmaps=opts.trilinear)))
+                bound.append(
+                    (sampler.unit, self.cache.texture2d(getattr(scene, sampler.texture), mipmaps=opts.trilinear))
+                )
 
         def bind() -> None:
             for unit, tex in bound:
@@ -239,21 +251,23 @@ class Renderer:
             self.cache.release()
 
 
-def _uniform_writer(prog: moderngl.Program, uniforms: dict[str, Uniform], samplers: dict[str, Sampler],
-                    used: frozenset[str]) -> Callable[[FrameMatrices], None]:
+def _uniform_writer(
+    prog: moderngl.Program, uniforms: dict[str, Uniform], samplers: dict[str, Sampler], used: frozenset[str]
+) -> Callable[[FrameMatrices], None]:
     """Set, inside ``ctx``, every uniform of the exercise that the linked program uses, computed
     from the frame as the exercise says (a matrix column-major, as gl-matrix stores it), and
     every sampler to its texture unit. A uniform with no value is left unset (it reads 0), as
     the course's framework leaves ``uCameraPos``."""
-    computed = [(prog[n], u.type, u.value) for n, u in uniforms.items() if n in used and u.value is not None]
-    units = [(prog[n], s.unit) for n, s in samplers.items() if n in used]
+    members = {n: m for n in used if isinstance(m := prog.get(n, None), moderngl.Uniform)}
+    computed = [(members[n], u.type, u.value) for n, u in uniforms.items() if n in members and u.value is not None]
+    units = [(members[n], s.unit) for n, s in samplers.items() if n in members]
 
     def write(frame: FrameMatrices) -> None:
         for member, typ, value in computed:
-            data = np.asarray(value(frame), dtype=np.float32)  # type: ignore[misc]
-            member.write(tf.to_gl(data) if typ.startswith("mat") else data.tobytes())  # type: ignore[union-attr]
+            data = np.asarray(value(frame), dtype=np.float32)
+            member.write(tf.to_gl(data) if typ.startswith("mat") else data.tobytes())
         for member, unit in units:
-            member.value = unit  # type: ignore[union-attr]
+            member.value = unit
 
     return write
 

@@ -22,8 +22,8 @@ else:  # Python 3.10 (Ubuntu 22.04, Gradescope's base image)
     import tomli as tomllib
 
 from vc10.core import transforms as tf
-from vc10.errors import SceneError
 from vc10.core.resources import SHADER_SETS, asset_path, shader_path  # noqa: F401  (vc10.core.scene's names stay)
+from vc10.errors import SceneError
 from vc10.exercise.lighting import LIGHTING
 from vc10.exercise.model import Exercise
 
@@ -86,14 +86,13 @@ class Scene:
         if not (1 <= w <= 16384 and 1 <= h <= 16384):
             raise SceneError(f"{self.name}: canvas size {w}x{h} is outside 1..16384")
         if self.normals not in NORMAL_MODES:
-            raise SceneError(f"{self.name}: normals must be one of {', '.join(NORMAL_MODES)}, "
-                             f"not {self.normals!r}")
+            raise SceneError(f"{self.name}: normals must be one of {', '.join(NORMAL_MODES)}, not {self.normals!r}")
         if self.skybox and self.cubemap is None:
             raise SceneError(f"{self.name}: the skybox pass needs a cube map")
         if self.skybox and (self.skybox_vertex_shader is None or self.skybox_fragment_shader is None):
             raise SceneError(f"{self.name}: the skybox pass needs its two shaders")
 
-    def with_(self, **changes: object) -> "Scene":
+    def with_(self, **changes: object) -> Scene:
         """A copy with some fields changed (``dataclasses.replace``, re-validated)."""
         return replace(self, **changes)  # type: ignore[arg-type]
 
@@ -127,16 +126,19 @@ def default_scene(shaders: str = "solution", **overrides: object) -> Scene:
     return Scene(**_with_shaders(kwargs, shaders))
 
 
-def course_scene(assets_dir: str | Path, shaders: str = "solution", exercise: Exercise = LIGHTING,
-                 **overrides: object) -> Scene:
+def course_scene(
+    assets_dir: str | Path, shaders: str = "solution", exercise: Exercise = LIGHTING, **overrides: object
+) -> Scene:
     """The course's scene from a folder in the exercise's layout (e.g. ``../shared/exercise``)."""
     root = Path(assets_dir).resolve()
     layout = exercise.layout
     if layout is None:
         raise SceneError(f"{exercise.name}: the exercise names no asset folder layout")
     if not (root / layout.mesh).is_file():
-        raise SceneError(f"{root}: not an exercise folder (no {layout.mesh}); expected "
-                         f"{layout.mesh}, {layout.base_color.split('/')[0]}/ and {layout.cubemap}/")
+        raise SceneError(
+            f"{root}: not an exercise folder (no {layout.mesh}); expected "
+            f"{layout.mesh}, {layout.base_color.split('/')[0]}/ and {layout.cubemap}/"
+        )
     kwargs: dict = dict(
         name="course",
         mesh=root / layout.mesh,
@@ -169,8 +171,16 @@ def load_scene(path: str | Path) -> Scene:
     if unknown:
         raise SceneError(f"{path}: unknown keys {sorted(unknown)}")
     kwargs: dict = {"name": data.pop("name", path.stem)}
-    for key in ("mesh", "base_color", "normal_map", "cubemap", "vertex_shader",
-                "fragment_shader", "skybox_vertex_shader", "skybox_fragment_shader"):
+    for key in (
+        "mesh",
+        "base_color",
+        "normal_map",
+        "cubemap",
+        "vertex_shader",
+        "fragment_shader",
+        "skybox_vertex_shader",
+        "skybox_fragment_shader",
+    ):
         if key in data:
             value = data.pop(key)
             kwargs[key] = None if value in ("", None) else (base / value).resolve()
@@ -193,6 +203,7 @@ def _tuples(table: dict) -> dict:
 
 
 # --- the frame's matrices -----------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class FrameMatrices:
@@ -234,7 +245,13 @@ def frame_matrices(camera: Camera, light: Light, size: tuple[int, int], t: float
 
     lx, ly, lz = light.position
     return FrameMatrices(
-        projection=proj, model=model, model_normal=model_normal, view=view,
-        model_view=model_view, light_pos=np.array([lx, ly, lz, 1.0], dtype=np.float32),
-        skybox_view=sky, skybox_projection_view_inv=pv_inv, t=float(t),
+        projection=proj,
+        model=model,
+        model_normal=model_normal,
+        view=view,
+        model_view=model_view,
+        light_pos=np.array([lx, ly, lz, 1.0], dtype=np.float32),
+        skybox_view=sky,
+        skybox_projection_view_inv=pv_inv,
+        t=float(t),
     )

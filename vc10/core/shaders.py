@@ -70,8 +70,10 @@ def extract_js_module(text: str, label: str) -> tuple[str, int]:
     """The GLSL inside ``export default `...`;`` and the line its first character is on."""
     match = _JS_EXPORT.search(text)
     if match is None:
-        raise ShaderError(f"{label}: no `export default `...`` template literal found; a course "
-                          "shader module looks like: export default /*glsl*/`...`;")
+        raise ShaderError(
+            f"{label}: no `export default `...`` template literal found; a course "
+            "shader module looks like: export default /*glsl*/`...`;"
+        )
     start = match.end()
     chars: list[str] = []
     i = start
@@ -86,19 +88,24 @@ def extract_js_module(text: str, label: str) -> tuple[str, int]:
             break
         if c == "$" and text.startswith("${", i):
             line = text.count("\n", 0, i) + 1
-            raise ShaderError(f"{label}:{line}: the template literal uses ${{...}}; vc10 reads "
-                              "shaders as data and does not run JavaScript")
+            raise ShaderError(
+                f"{label}:{line}: the template literal uses ${{...}}; vc10 reads "
+                "shaders as data and does not run JavaScript"
+            )
         chars.append(c)
         i += 1
     else:
-        raise ShaderError(f"{label}: the template literal that starts on line "
-                          f"{text.count(chr(10), 0, start) + 1} is never closed")
-    rest = re.sub(r"//[^\n]*|/\*.*?\*/", "", text[i + 1:], flags=re.S).strip()
+        raise ShaderError(
+            f"{label}: the template literal that starts on line {text.count(chr(10), 0, start) + 1} is never closed"
+        )
+    rest = re.sub(r"//[^\n]*|/\*.*?\*/", "", text[i + 1 :], flags=re.S).strip()
     if rest not in ("", ";"):
         line = text.count("\n", 0, i) + 1
-        raise ShaderError(f"{label}:{line}: the shader's template literal ends at a backtick (`) on this line, "
-                          "and the rest of the file is not JavaScript; the browser would not load this module. "
-                          "A backtick inside the GLSL (in a comment, say) must be removed or escaped as \\`")
+        raise ShaderError(
+            f"{label}:{line}: the shader's template literal ends at a backtick (`) on this line, "
+            "and the rest of the file is not JavaScript; the browser would not load this module. "
+            "A backtick inside the GLSL (in a comment, say) must be removed or escaped as \\`"
+        )
     return "".join(chars), text.count("\n", 0, start) + 1
 
 
@@ -119,8 +126,10 @@ def load_shader(path: str | Path) -> ShaderSource:
         raise ShaderError(f"{path}: cannot be read ({exc.strerror or exc})") from None
     if "\0" in raw:
         line = raw.count("\n", 0, raw.index("\0")) + 1
-        raise ShaderError(f"{path}:{line}: contains a NUL byte; the driver would stop reading the shader "
-                          "there (and a browser rejects it): remove it")
+        raise ShaderError(
+            f"{path}:{line}: contains a NUL byte; the driver would stop reading the shader "
+            "there (and a browser rejects it): remove it"
+        )
     label = str(path)
     if path.suffix in (".js", ".mjs"):
         text, first = extract_js_module(raw, label)
@@ -149,11 +158,13 @@ def diagnostics(log: str, sources: dict[str, ShaderSource]) -> list[str]:
             current = sources.get(section.group(1), current)
             continue
         m = _MESA.match(line)
-        n = _NVIDIA.match(line) if m is None else None
-        if m is None and n is None:
+        n = _NVIDIA.match(line)
+        if m is not None:
+            string, lineno, message = int(m.group(1)), int(m.group(2)), m.group(4)
+        elif n is not None:
+            string, lineno, message = int(n.group(1)), int(n.group(2)), n.group(3)
+        else:
             continue
-        string, lineno, message = ((int(m.group(1)), int(m.group(2)), m.group(4)) if m else  # type: ignore[union-attr]
-                                   (int(n.group(1)), int(n.group(2)), n.group(3)))  # type: ignore[union-attr]
         label, lineno = current.locate(string, lineno) if current else ("shader", lineno)
         out.append(f"{label}:{lineno}: {message.strip()}")
     return out
@@ -191,8 +202,10 @@ def hazards(source: ShaderSource) -> list[str]:
     for i, line in enumerate(source.text.split("\n")):
         if len(line) > MAX_LINE_CHARS:
             label, n = source.locate(0, source.first_line + i)
-            out.append(f"{label}:{n}: error: this line is {len(line):,} characters long (vc10 accepts "
-                       f"{MAX_LINE_CHARS:,}); a browser's shader compiler rejects an expression this large too")
+            out.append(
+                f"{label}:{n}: error: this line is {len(line):,} characters long (vc10 accepts "
+                f"{MAX_LINE_CHARS:,}); a browser's shader compiler rejects an expression this large too"
+            )
             break
     code = blank_comments(source.text)
     bodies = {m.group(1): (_WORD.findall(m.group(3)), m.start()) for m in _DEFINE.finditer(code)}
@@ -209,31 +222,39 @@ def hazards(source: ShaderSource) -> list[str]:
     for name, (_, at) in bodies.items():
         if size(name) > MAX_MACRO_TOKENS:
             label, n = source.locate(0, source.first_line + code.count("\n", 0, at))
-            out.append(f"{label}:{n}: error: the macro `{name}` expands to about {size(name):.3g} tokens; "
-                       "a browser's shader compiler rejects such an expansion too")
+            out.append(
+                f"{label}:{n}: error: the macro `{name}` expands to about {size(name):.3g} tokens; "
+                "a browser's shader compiler rejects such an expansion too"
+            )
             break
     return out
 
 
-def compile_program(ctx: moderngl.Context, vertex: ShaderSource,
-                    fragment: ShaderSource) -> moderngl.Program:
+def compile_program(ctx: moderngl.Context, vertex: ShaderSource, fragment: ShaderSource) -> moderngl.Program:
     """Compile and link; a failure raises :class:`ShaderCompileError` with file:line diagnostics."""
     import moderngl
+
     for source in (vertex, fragment):
         _reject_include(source)
         found = hazards(source)
         if found:
-            raise ShaderCompileError(f"{found[0].split(':', 1)[0]}: GLSL compile refused\n" + "\n".join(found),
-                                     diagnostics=found)
+            raise ShaderCompileError(
+                f"{found[0].split(':', 1)[0]}: GLSL compile refused\n" + "\n".join(found), diagnostics=found
+            )
     with ctx:
         try:
-            return ctx.program(vertex_shader=_hide_include(vertex.glsl()), fragment_shader=_hide_include(fragment.glsl()))
+            return ctx.program(
+                vertex_shader=_hide_include(vertex.glsl()), fragment_shader=_hide_include(fragment.glsl())
+            )
         except moderngl.Error as exc:
             log = str(exc)
     stage = "link" if "Linker" in log else "compile"
     diags = diagnostics(log, {"vertex_shader": vertex, "fragment_shader": fragment})
-    where = f"{vertex.label} + {fragment.label}" if stage == "link" else (
-        diags[0].split(":", 1)[0] if diags else f"{vertex.label} or {fragment.label}")
+    where = (
+        f"{vertex.label} + {fragment.label}"
+        if stage == "link"
+        else (diags[0].split(":", 1)[0] if diags else f"{vertex.label} or {fragment.label}")
+    )
     detail = "\n".join(diags) if diags else log.strip()
     raise ShaderCompileError(f"{where}: GLSL {stage} failed\n{detail}", diagnostics=diags, log=log)
 
@@ -246,8 +267,13 @@ _COMMENTS = re.compile(r"//[^\n]*|/\*.*?(?:\*/|\Z)", re.S)
 def blank_comments(text: str) -> str:
     """``text`` with every comment turned into spaces (newlines kept): same offsets, same lines."""
     return _COMMENTS.sub(lambda m: re.sub(r"[^\n]", " ", m.group(0)), text)
-_DECL = re.compile(r"\b(attribute|uniform|varying)\s+(?:(?:highp|mediump|lowp)\s+)?(\w+)\s+"
-                   r"([\w\s,\[\]]+?);")
+
+
+_DECL = re.compile(
+    r"\b(attribute|uniform|varying)\s+(?:(?:highp|mediump|lowp)\s+)?(\w+)\s+"
+    r"([\w\s,\[\]]+?);"
+)
+
 
 def declarations(source: ShaderSource) -> dict[str, tuple[str, str]]:
     """``name -> (qualifier, type)`` for every attribute, uniform and varying declared."""
@@ -279,14 +305,19 @@ def check_interface(source: ShaderSource, role: str, exercise: Exercise = LIGHTI
                 continue
             got_q, got_t = declared[name]
             if (got_q, got_t) != (qualifier, typ):
-                problems.append(f"`{name}` is declared `{got_q} {got_t}`, the exercise "
-                                f"has `{qualifier} {typ}`")
+                problems.append(f"`{name}` is declared `{got_q} {got_t}`, the exercise has `{qualifier} {typ}`")
     if problems:
-        raise ShaderInterfaceError(f"{source.label}: does not match the exercise's {role} "
-                                   "interface: " + "; ".join(problems))
+        raise ShaderInterfaceError(
+            f"{source.label}: does not match the exercise's {role} interface: " + "; ".join(problems)
+        )
     # Uniforms belong to the program: what the framework sets for the other stage counts too.
     stage_pass = role.split(".")[0]
     known = {n for names in expected.values() for n in names} | contract.also_set
-    known |= {n for n, u in exercise.uniforms(stage_pass).items() if u.value is not None} | set(exercise.samplers(stage_pass))
-    return [f"{source.label}: uniform `{name}` is not set by the exercise's framework (it reads 0)"
-            for name, (q, _) in declared.items() if q == "uniform" and name not in known]
+    known |= {n for n, u in exercise.uniforms(stage_pass).items() if u.value is not None} | set(
+        exercise.samplers(stage_pass)
+    )
+    return [
+        f"{source.label}: uniform `{name}` is not set by the exercise's framework (it reads 0)"
+        for name, (q, _) in declared.items()
+        if q == "uniform" and name not in known
+    ]

@@ -46,9 +46,11 @@ def translate(a: Mat4, v: tuple[float, float, float]) -> Mat4:
 
 
 def _rotation(axis: str, rad: float) -> np.ndarray:
-    builder = {"x": pyrr.matrix44.create_from_x_rotation,
-               "y": pyrr.matrix44.create_from_y_rotation,
-               "z": pyrr.matrix44.create_from_z_rotation}[axis]
+    builder = {
+        "x": pyrr.matrix44.create_from_x_rotation,
+        "y": pyrr.matrix44.create_from_y_rotation,
+        "z": pyrr.matrix44.create_from_z_rotation,
+    }[axis]
     # pyrr's rotation by -rad, transposed into column-vector convention, is the rotation by rad.
     return builder(-float(rad), dtype=_F64).T
 

@@ -21,8 +21,7 @@ def unit(v: np.ndarray) -> np.ndarray:
         return v / np.linalg.norm(v, axis=-1, keepdims=True)
 
 
-def phong(N: np.ndarray, L: np.ndarray, V: np.ndarray, exponent: float = EXPONENT,
-          gated: bool = False) -> np.ndarray:
+def phong(N: np.ndarray, L: np.ndarray, V: np.ndarray, exponent: float = EXPONENT, gated: bool = False) -> np.ndarray:
     """(..., 2): ``computeDiffuseSpecIntens`` on unit vectors, R = reflect(-L, N); ``gated``
     zeroes the specular where N.L <= 0 (the textbook variant the rubric may accept)."""
     ndl = dot(N, L)
@@ -35,8 +34,14 @@ def phong(N: np.ndarray, L: np.ndarray, V: np.ndarray, exponent: float = EXPONEN
     return np.stack([diffuse, spec], -1)
 
 
-def phong_at(position: np.ndarray, normal: np.ndarray, camera: np.ndarray, light: np.ndarray,
-             exponent: float = EXPONENT, gated: bool = False) -> np.ndarray:
+def phong_at(
+    position: np.ndarray,
+    normal: np.ndarray,
+    camera: np.ndarray,
+    light: np.ndarray,
+    exponent: float = EXPONENT,
+    gated: bool = False,
+) -> np.ndarray:
     """:func:`phong` from the function's own arguments (position, normal, cameraPos, lightPos)."""
     return phong(unit(normal), unit(light - position), unit(camera - position), exponent, gated)
 
@@ -55,4 +60,3 @@ def reflect(incident: np.ndarray, N: np.ndarray) -> np.ndarray:
 def fresnel(V: np.ndarray, N: np.ndarray) -> np.ndarray:
     """Task 4's weight ``k = 1 - clamp(V.N, 0, 1)``."""
     return 1 - np.clip(dot(V, N), 0, 1)
-

@@ -11,8 +11,19 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from vc10.exercise.model import (Attribute, Exercise, Fallback, Interface, JSTask, Layout, Mistake, Sampler,
-                                 ShaderSet, Task, Uniform)
+from vc10.exercise.model import (
+    Attribute,
+    Exercise,
+    Fallback,
+    Interface,
+    JSTask,
+    Layout,
+    Mistake,
+    Sampler,
+    ShaderSet,
+    Task,
+    Uniform,
+)
 
 # --- the shader interface (EXERCISE.md, "Shader interface") --------------------------------------
 
@@ -53,8 +64,15 @@ INTERFACES: dict[str, Interface] = {
             "uSamplerNormalMap": Sampler("sampler2D", 1, "normal_map"),
             "uSamplerEnvMap": Sampler("samplerCube", 2, "cubemap"),
         },
-        varyings={"world_normal": "vec4", "world_pos": "vec4", "world_light": "vec4", "world_tang": "vec4",
-                  "world_bitang": "vec4", "color": "vec4", "texCoord": "vec2"},
+        varyings={
+            "world_normal": "vec4",
+            "world_pos": "vec4",
+            "world_light": "vec4",
+            "world_tang": "vec4",
+            "world_bitang": "vec4",
+            "color": "vec4",
+            "texCoord": "vec2",
+        },
         # a fragment shader may drop what its tasks do not use
     ),
     "skybox.vert": Interface(
@@ -77,77 +95,153 @@ _ALPHA = r"\bvColor\s*(?:\[\s*3\s*\]|\.a|\.w)\s*=[^;]*;"
 _FRAG = r"\bgl_FragColor\s*="
 
 TASKS: tuple[Task, ...] = (
-    Task(1, "Task 1: Phong", "1a", "computeDiffuseSpecIntens", "function", check="probe", topic="lighting",
-         tag="task1", fallback=Fallback()),
-    Task(2, "Task 2: Texture", "2b", "txtColor", "variable", topic="texture", tag="task2", coded_texture=True,
-         fallback=Fallback(after=_FLOATS, before=_PHONG_CALL)),
-    Task(3, "Task 3: Normal mapping", "3a", "normal", "variable", topic="normal mapping", tag="task3",
-         fallback=Fallback(after=_FLOATS, before=_PHONG_CALL)),
-    Task(4, "Task 4: Reflection", "4a", "colReflected", "variable", topic="reflection", tag="task4",
-         later_only_hint="Your reflection is right at t = 0 but not once the skybox turns: rotate it by "
-                         "uViewSkyboxMatrix.",
-         fallback=Fallback(after=_ALPHA, before=_FRAG, after_required=True)),
+    Task(
+        1,
+        "Task 1: Phong",
+        "1a",
+        "computeDiffuseSpecIntens",
+        "function",
+        check="probe",
+        topic="lighting",
+        tag="task1",
+        fallback=Fallback(),
+    ),
+    Task(
+        2,
+        "Task 2: Texture",
+        "2b",
+        "txtColor",
+        "variable",
+        topic="texture",
+        tag="task2",
+        coded_texture=True,
+        fallback=Fallback(after=_FLOATS, before=_PHONG_CALL),
+    ),
+    Task(
+        3,
+        "Task 3: Normal mapping",
+        "3a",
+        "normal",
+        "variable",
+        topic="normal mapping",
+        tag="task3",
+        fallback=Fallback(after=_FLOATS, before=_PHONG_CALL),
+    ),
+    Task(
+        4,
+        "Task 4: Reflection",
+        "4a",
+        "colReflected",
+        "variable",
+        topic="reflection",
+        tag="task4",
+        later_only_hint="Your reflection is right at t = 0 but not once the skybox turns: rotate it by "
+        "uViewSkyboxMatrix.",
+        fallback=Fallback(after=_ALPHA, before=_FRAG, after_required=True),
+    ),
 )
 
-JAVASCRIPT = JSTask("Task 3: Tangents (JavaScript)", 3, "3a", "task3-js",
-                    main_files=("ex11.js", "ex10.js", "sol11.js", "sol10.js"), after="Task 3: Normal mapping")
+JAVASCRIPT = JSTask(
+    "Task 3: Tangents (JavaScript)",
+    3,
+    "3a",
+    "task3-js",
+    main_files=("ex11.js", "ex10.js", "sol11.js", "sol10.js"),
+    after="Task 3: Normal mapping",
+)
 
 # --- known mistakes ----------------------------------------------------------------------------------
 
 MISTAKES: tuple[Mistake, ...] = (
-    Mistake(2, "texture flipped in v",
-            "    vec4 txtColor = texture2D(uSamplerTexture, vec2(texCoord.x, 1.0 - texCoord.y));\n",
-            "your texture looks flipped vertically: WebGL does not flip images on upload, so look the "
-            "texture up at texCoord as it is (no 1.0 - v)"),
-    Mistake(2, "u and v swapped", "    vec4 txtColor = texture2D(uSamplerTexture, texCoord.yx);\n",
-            "your texture looks transposed: are u and v swapped?"),
-    Mistake(2, "vertex colour kept", "    vec4 txtColor = color;\n",
-            "your baubles still show the vertex colour: txtColor should come from uSamplerTexture"),
-    Mistake(3, "normal map ignored", "    vec3 normal = normalize(world_normal.xyz);\n",
-            "the normal map has no effect: perturb the normal with the normal-map texel in the T, B, N frame"),
-    Mistake(3, "texel not mapped to [-1, 1]",
-            "    vec3 N = normalize(world_normal.xyz);\n    vec3 T = normalize(world_tang.xyz);\n"
-            "    vec3 B = normalize(world_bitang.xyz);\n"
-            "    vec3 nm = normalize(texture2D(uSamplerNormalMap, texCoord).xyz);\n"
-            "    vec3 normal = normalize(T * nm.x + B * nm.y + N * nm.z);\n",
-            "your normals lean to one side: map the normal-map texel c to 2c - 1 before using it"),
-    Mistake(4, "incident vector reversed",
-            "    vec3 V = normalize(uCameraPos.xyz - world_pos.xyz);\n"
-            "    float k = 1.0 - clamp(dot(V, normal), 0.0, 1.0);\n"
-            "    vec3 r = reflect(normalize(uCameraPos.xyz - world_pos.xyz), normal);\n"
-            "    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;\n"
-            "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
-            "your reflection looks mirrored: reflect() wants the incident vector, from the camera to the "
-            "surface (position - cameraPos)"),
-    Mistake(4, "skybox rotation ignored",
-            "    vec3 V = normalize(uCameraPos.xyz - world_pos.xyz);\n"
-            "    float k = 1.0 - clamp(dot(V, normal), 0.0, 1.0);\n"
-            "    vec3 r = reflect(normalize(world_pos.xyz - uCameraPos.xyz), normal);\n"
-            "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
-            "your reflection does not turn with the skybox (right at t = 0, wrong later): rotate the "
-            "reflected direction by uViewSkyboxMatrix"),
-    Mistake(4, "no reflection", "    vec4 colReflected = vec4(0.0);\n",
-            "there is no reflection at all: look the reflected view vector up in uSamplerEnvMap"),
-    Mistake(4, "no Fresnel-like factor",
-            "    vec3 r = reflect(normalize(world_pos.xyz - uCameraPos.xyz), normal);\n"
-            "    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;\n"
-            "    vec4 colReflected = textureCube(uSamplerEnvMap, r);\n",
-            "your reflection is as strong facing the camera as at grazing angles: weight it by "
-            "k = 1 - clamp(V.N, 0, 1)"),
+    Mistake(
+        2,
+        "texture flipped in v",
+        "    vec4 txtColor = texture2D(uSamplerTexture, vec2(texCoord.x, 1.0 - texCoord.y));\n",
+        "your texture looks flipped vertically: WebGL does not flip images on upload, so look the "
+        "texture up at texCoord as it is (no 1.0 - v)",
+    ),
+    Mistake(
+        2,
+        "u and v swapped",
+        "    vec4 txtColor = texture2D(uSamplerTexture, texCoord.yx);\n",
+        "your texture looks transposed: are u and v swapped?",
+    ),
+    Mistake(
+        2,
+        "vertex colour kept",
+        "    vec4 txtColor = color;\n",
+        "your baubles still show the vertex colour: txtColor should come from uSamplerTexture",
+    ),
+    Mistake(
+        3,
+        "normal map ignored",
+        "    vec3 normal = normalize(world_normal.xyz);\n",
+        "the normal map has no effect: perturb the normal with the normal-map texel in the T, B, N frame",
+    ),
+    Mistake(
+        3,
+        "texel not mapped to [-1, 1]",
+        "    vec3 N = normalize(world_normal.xyz);\n    vec3 T = normalize(world_tang.xyz);\n"
+        "    vec3 B = normalize(world_bitang.xyz);\n"
+        "    vec3 nm = normalize(texture2D(uSamplerNormalMap, texCoord).xyz);\n"
+        "    vec3 normal = normalize(T * nm.x + B * nm.y + N * nm.z);\n",
+        "your normals lean to one side: map the normal-map texel c to 2c - 1 before using it",
+    ),
+    Mistake(
+        4,
+        "incident vector reversed",
+        "    vec3 V = normalize(uCameraPos.xyz - world_pos.xyz);\n"
+        "    float k = 1.0 - clamp(dot(V, normal), 0.0, 1.0);\n"
+        "    vec3 r = reflect(normalize(uCameraPos.xyz - world_pos.xyz), normal);\n"
+        "    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;\n"
+        "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
+        "your reflection looks mirrored: reflect() wants the incident vector, from the camera to the "
+        "surface (position - cameraPos)",
+    ),
+    Mistake(
+        4,
+        "skybox rotation ignored",
+        "    vec3 V = normalize(uCameraPos.xyz - world_pos.xyz);\n"
+        "    float k = 1.0 - clamp(dot(V, normal), 0.0, 1.0);\n"
+        "    vec3 r = reflect(normalize(world_pos.xyz - uCameraPos.xyz), normal);\n"
+        "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
+        "your reflection does not turn with the skybox (right at t = 0, wrong later): rotate the "
+        "reflected direction by uViewSkyboxMatrix",
+    ),
+    Mistake(
+        4,
+        "no reflection",
+        "    vec4 colReflected = vec4(0.0);\n",
+        "there is no reflection at all: look the reflected view vector up in uSamplerEnvMap",
+    ),
+    Mistake(
+        4,
+        "no Fresnel-like factor",
+        "    vec3 r = reflect(normalize(world_pos.xyz - uCameraPos.xyz), normal);\n"
+        "    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;\n"
+        "    vec4 colReflected = textureCube(uSamplerEnvMap, r);\n",
+        "your reflection is as strong facing the camera as at grazing angles: weight it by k = 1 - clamp(V.N, 0, 1)",
+    ),
 )
 
 LIGHTING = Exercise(
     name="lighting and shading",
     interfaces=INTERFACES,
-    shader_sets={"solution": ShaderSet("bauble.vert", "solution.frag", "solution"),
-                 # the template's JavaScript weights face normals by acos(a.b); the solution's does not
-                 "template": ShaderSet("bauble.vert", "template.frag", "template")},
+    shader_sets={
+        "solution": ShaderSet("bauble.vert", "solution.frag", "solution"),
+        # the template's JavaScript weights face normals by acos(a.b); the solution's does not
+        "template": ShaderSet("bauble.vert", "template.frag", "template"),
+    },
     skybox=("skybox.vert", "skybox.frag"),
     tasks=TASKS,
     rubric=Path(__file__).with_name("lighting_rubric.toml"),
-    layout=Layout(mesh="decorations.obj", base_color="textures/bauble_BaseColor.png",
-                  normal_map="textures/bauble__normal.png", cubemap="cubemaps/christmas_polyhaven",
-                  fragment_shader="shaders/fragmentShader.js"),
+    layout=Layout(
+        mesh="decorations.obj",
+        base_color="textures/bauble_BaseColor.png",
+        normal_map="textures/bauble__normal.png",
+        cubemap="cubemaps/christmas_polyhaven",
+        fragment_shader="shaders/fragmentShader.js",
+    ),
     javascript=JAVASCRIPT,
     mistakes=MISTAKES,
 )

@@ -11,9 +11,10 @@ is the course's lighting-and-shading exercise; a test defines a second one from 
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Literal
+from typing import Any, Literal
 
 UniformValue = Callable[[Any], Any]
 """``frame -> value``: ``frame`` is a :class:`vc10.core.scene.FrameMatrices` (its matrices, the
@@ -96,7 +97,7 @@ class Fallback:
     after: str = ""
     before: str = ""
     after_required: bool = False  # without a statement matching ``after`` the region is not found
-                                  # (otherwise it starts at the top of main)
+    # (otherwise it starts at the top of main)
 
 
 @dataclass(frozen=True)

@@ -20,12 +20,12 @@ from pathlib import Path, PurePosixPath
 from typing import Any
 
 from vc10.core.atomic import write_atomic
-from vc10.grading import gradescope
 from vc10.core.diskcache import default_root
+from vc10.exercise.lighting import LIGHTING
+from vc10.grading import gradescope
 from vc10.grading.rubric import load_rubric
 from vc10.grading.sandbox import Children, Forker, Stopped, run_child, stop_on_signals, stopped_outcome
 from vc10.grading.submission import SubmissionError
-from vc10.exercise.lighting import LIGHTING
 
 
 def _task_output(task: dict[str, Any]) -> str:
@@ -46,15 +46,25 @@ EXIT_CODES = {"graded": 0, "timeout": 0, "crash": 0, "memory": 0, "input": 2, "i
 
 def _extra(outcome: dict[str, Any], tests: dict[str, Any] | None = None) -> dict[str, Any]:
     from vc10 import __version__
-    extra = {"vc10_version": __version__, "status": outcome.get("status", "?"),
-             "renderer": outcome.get("renderer"), "gl_version": outcome.get("gl_version")}
+
+    extra = {
+        "vc10_version": __version__,
+        "status": outcome.get("status", "?"),
+        "renderer": outcome.get("renderer"),
+        "gl_version": outcome.get("gl_version"),
+    }
     if tests:
         extra["tests"] = tests
     return {k: v for k, v in extra.items() if v is not None}
 
 
-def to_results(outcome: dict[str, Any], rubric_weights: dict[str, float], elapsed: float,
-               webgl_policy: str = "warn", visibility: dict[str, str] | None = None) -> tuple[dict, int]:
+def to_results(
+    outcome: dict[str, Any],
+    rubric_weights: dict[str, float],
+    elapsed: float,
+    webgl_policy: str = "warn",
+    visibility: dict[str, str] | None = None,
+) -> tuple[dict, int]:
     """Gradescope results and the exit code for a child's outcome."""
     status = str(outcome.get("status"))
     vis = visibility or {}
@@ -63,10 +73,20 @@ def to_results(outcome: dict[str, Any], rubric_weights: dict[str, float], elapse
         tests = []
         for t in outcome["tasks"]:
             passed = t["passed"] and not rejected
-            text = _task_output(t) + ("\nNot credited: the rubric fails shaders a browser's WebGL 1 would "
-                                      "reject (see the findings above)." if rejected and t["passed"] else "")
-            entry = gradescope.test_entry(t["name"], t["max_score"] if passed else 0.0, t["max_score"],
-                                          passed, text, tags=[t["tag"]], visibility=vis.get(t["name"], "visible"))
+            text = _task_output(t) + (
+                "\nNot credited: the rubric fails shaders a browser's WebGL 1 would reject (see the findings above)."
+                if rejected and t["passed"]
+                else ""
+            )
+            entry = gradescope.test_entry(
+                t["name"],
+                t["max_score"] if passed else 0.0,
+                t["max_score"],
+                passed,
+                text,
+                tags=[t["tag"]],
+                visibility=vis.get(t["name"], "visible"),
+            )
             entry["extra_data"] = {k: t.get(k) for k in ("region", "method", "details")}
             tests.append(entry)
         out = [f"Graded {outcome['source']}" + (f" and {outcome['javascript']}." if outcome.get("javascript") else ".")]
@@ -84,8 +104,18 @@ def to_results(outcome: dict[str, Any], rubric_weights: dict[str, float], elapse
         res["extra_data"] = _extra(outcome, {t["name"]: t.get("details", []) for t in outcome["tasks"]})
         return res, 0
     message = outcome.get("message", "grading failed")
-    tests = [gradescope.test_entry(name, 0.0, rubric_weights.get(name, 0.0), False, f"Not graded: {message}",
-                                   tags=[LIGHTING.test_tags[name]], visibility=vis.get(name, "visible")) for name in LIGHTING.test_names]
+    tests = [
+        gradescope.test_entry(
+            name,
+            0.0,
+            rubric_weights.get(name, 0.0),
+            False,
+            f"Not graded: {message}",
+            tags=[LIGHTING.test_tags[name]],
+            visibility=vis.get(name, "visible"),
+        )
+        for name in LIGHTING.test_names
+    ]
     res = gradescope.results(tests, f"Not graded: {message}", elapsed, visibility=vis.get("overall", "visible"))
     res["extra_data"] = _extra(outcome)
     if status == "stopped":
@@ -106,10 +136,19 @@ def _check_out(out: Path) -> str | None:
     return None
 
 
-def grade_submission(submission: Path, out: Path, report: Path | None = None, assets: Path | None = None,
-                     rubric_path: Path | None = None, work: Path | None = None,
-                     quality: str | None = None, children: Children | None = None,
-                     user: str | None = None, cache: bool = True, forker: Forker | None = None) -> tuple[int, dict]:
+def grade_submission(
+    submission: Path,
+    out: Path,
+    report: Path | None = None,
+    assets: Path | None = None,
+    rubric_path: Path | None = None,
+    work: Path | None = None,
+    quality: str | None = None,
+    children: Children | None = None,
+    user: str | None = None,
+    cache: bool = True,
+    forker: Forker | None = None,
+) -> tuple[int, dict]:
     """Grade one submission in a sandboxed child and write its results.json, whatever happens.
 
     A stop (SIGTERM, SIGINT, SIGHUP, or ``children.stop``) kills the child and writes a
@@ -128,9 +167,13 @@ def grade_submission(submission: Path, out: Path, report: Path | None = None, as
     work = Path(tempfile.mkdtemp(prefix="vc10-grade-")) if work is None else work
     try:
         root = default_root() if cache else None
-        request = {"submission": str(Path(submission).resolve()), "assets": str(assets.resolve()) if assets else None,
-                   "rubric": str(rubric_path.resolve()) if rubric_path else None, "quality": quality,
-                   "cache": str(root) if root else None}
+        request = {
+            "submission": str(Path(submission).resolve()),
+            "assets": str(assets.resolve()) if assets else None,
+            "rubric": str(rubric_path.resolve()) if rubric_path else None,
+            "quality": quality,
+            "cache": str(root) if root else None,
+        }
         try:
             outcome = run_child(request, work, rubric.timeout_s, rubric.memory_mb, children, user, forker)
         except Stopped as stop:
@@ -142,8 +185,9 @@ def grade_submission(submission: Path, out: Path, report: Path | None = None, as
         assert not problems, problems
         gradescope.write_json_atomic(out, res)
         if report and outcome.get("status") != "stopped":
-            from vc10.core.images import load_rgba
             from vc10.compare.report import ReportCase, write_report
+            from vc10.core.images import load_rgba
+
             cases = []
             for t in outcome.get("tasks", []):
                 evidence = t.get("evidence") or [None]
@@ -190,15 +234,23 @@ class Progress:
         if self.stream is None:
             return
         if not self.tty:
-            print(f"{self.done}/{self.total} {row['submission']}: {row['score']:g} (exit {row['exit']})",
-                  file=self.stream, flush=True)
+            print(
+                f"{self.done}/{self.total} {row['submission']}: {row['score']:g} (exit {row['exit']})",
+                file=self.stream,
+                flush=True,
+            )
             return
         elapsed = time.monotonic() - self.start
         eta = elapsed / self.done * (self.total - self.done)
         width = 30
         filled = int(width * self.done / max(1, self.total))
-        print(f"\r[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} ETA {eta:4.0f} s "
-              f"{row['submission'][:30]:<30}", end="", file=self.stream, flush=True)
+        print(
+            f"\r[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} ETA {eta:4.0f} s "
+            f"{row['submission'][:30]:<30}",
+            end="",
+            file=self.stream,
+            flush=True,
+        )
 
     def close(self) -> None:
         if self.tty and self.done:
@@ -216,10 +268,19 @@ def _already_graded(path: Path) -> dict | None:
     return None if data.get("extra_data", {}).get("status") == "stopped" else data
 
 
-def grade_batch(roots: list[Path], out_dir: Path, jobs: int = 2, force: bool = False,
-                assets: Path | None = None, rubric_path: Path | None = None, progress: Any = sys.stderr,
-                quality: str | None = None, user: str | None = None, cache: bool = True,
-                warm: bool = True) -> tuple[list[dict], int]:
+def grade_batch(
+    roots: list[Path],
+    out_dir: Path,
+    jobs: int = 2,
+    force: bool = False,
+    assets: Path | None = None,
+    rubric_path: Path | None = None,
+    progress: Any = sys.stderr,
+    quality: str | None = None,
+    user: str | None = None,
+    cache: bool = True,
+    warm: bool = True,
+) -> tuple[list[dict], int]:
     """Grade every submission under ``roots`` (each a submission, or a folder of them).
 
     Returns the summary rows and the exit code: 0 when every submission was graded (whatever
@@ -233,8 +294,13 @@ def grade_batch(roots: list[Path], out_dir: Path, jobs: int = 2, force: bool = F
     for root in roots:
         shader = PurePosixPath(LIGHTING.layout.fragment_shader if LIGHTING.layout else "fragmentShader.js")
         if root.is_dir() and not (root / shader.parts[0]).is_dir() and not (root / shader.name).is_file():
-            subs += sorted(p for p in root.iterdir() if not p.name.startswith(".") and not p.is_symlink()
-                           and (p.is_dir() or p.suffix.lower() in SUBMISSION_SUFFIXES))
+            subs += sorted(
+                p
+                for p in root.iterdir()
+                if not p.name.startswith(".")
+                and not p.is_symlink()
+                and (p.is_dir() or p.suffix.lower() in SUBMISSION_SUFFIXES)
+            )
         else:
             subs.append(root)
     names = _names(subs)
@@ -262,9 +328,18 @@ def grade_batch(roots: list[Path], out_dir: Path, jobs: int = 2, force: bool = F
         if children.stopped is not None:
             return {"submission": name, "score": 0.0, "exit": "not started (stopped)"}
         try:
-            code, res = grade_submission(s, out_dir / name / "results.json", out_dir / name / "report.html",
-                                         assets, rubric_path, quality=quality, children=children, user=user, cache=cache,
-                                         forker=forker)
+            code, res = grade_submission(
+                s,
+                out_dir / name / "results.json",
+                out_dir / name / "report.html",
+                assets,
+                rubric_path,
+                quality=quality,
+                children=children,
+                user=user,
+                cache=cache,
+                forker=forker,
+            )
         except Exception as exc:  # one broken submission never stops the batch
             res, code = to_results({"status": "infrastructure", "message": f"{type(exc).__name__}: {exc}"}, {}, 0.0)
             gradescope.write_json_atomic(out_dir / name / "results.json", res)

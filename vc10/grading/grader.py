@@ -29,19 +29,26 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
-from vc10.grading import jstask, probe
 from vc10.compare.metrics import Comparison, compare
 from vc10.core.diskcache import AssetCache
-from vc10.errors import ShaderCompileError, ShaderError
-from vc10.core.render import RenderOptions, Renderer
-from vc10.grading.rubric import DEFAULT_RUBRIC, Rubric, load_rubric  # noqa: F401  (vc10.grading.grader's names stay)
+from vc10.core.render import Renderer, RenderOptions
 from vc10.core.scene import Scene
 from vc10.core.shaders import ShaderSource, check_interface, compile_program, load_shader
+from vc10.errors import ShaderCompileError, ShaderError
+from vc10.grading import jstask, probe
+from vc10.grading.rubric import DEFAULT_RUBRIC, Rubric, load_rubric  # noqa: F401  (vc10.grading.grader's names stay)
 from vc10.grading.submission import Submission
+from vc10.grading.tasks import (
+    RegionMap,
+    find_regions,
+    format_ranges,
+    outside_differences,
+    outside_only,
+    replace_region,
+    splice_into_reference,
+    splice_own_file,
+)
 from vc10.grading.webgl import ENDLESS, WebGLReport, check_webgl1
-from vc10.grading.tasks import (RegionMap, find_regions, format_ranges, outside_differences, outside_only,
-                                replace_region, splice_into_reference, splice_own_file)
-
 
 
 @dataclass
@@ -100,11 +107,13 @@ class _Outside:
 
 # --- the grader -------------------------------------------------------------------------------
 
+
 class Grader:
     """Grades submissions on one context; reference renders are cached across submissions."""
 
-    def __init__(self, ctx: moderngl.Context, scene: Scene, rubric: Rubric, work: Path,
-                 disk: AssetCache | None = None) -> None:
+    def __init__(
+        self, ctx: moderngl.Context, scene: Scene, rubric: Rubric, work: Path, disk: AssetCache | None = None
+    ) -> None:
         self.ctx = ctx
         self.rubric = rubric
         # The sky is the same for the student and the reference (no student writes the skybox
@@ -116,11 +125,16 @@ class Grader:
         self.renderer = Renderer(ctx, disk=disk)
         self.reference = load_shader(rubric.reference)
         self.ref_regions = find_regions(self.reference, self.exercise)
-        missing = [t.label for t in self.exercise.tasks if not (t.number in self.ref_regions.regions
-                                                                and self.ref_regions.regions[t.number].by_markers)]
+        missing = [
+            t.label
+            for t in self.exercise.tasks
+            if not (t.number in self.ref_regions.regions and self.ref_regions.regions[t.number].by_markers)
+        ]
         if missing:
-            raise ShaderError(f"{rubric.reference}: the reference shader needs the course's markers for "
-                              f"every task; missing or damaged: {', '.join(missing)}")
+            raise ShaderError(
+                f"{rubric.reference}: the reference shader needs the course's markers for "
+                f"every task; missing or damaged: {', '.join(missing)}"
+            )
         self.template = find_regions(load_shader(rubric.template), self.exercise)
         self.vertex = load_shader(self.scene.vertex_shader)
         # Graded as the canvas shows it (RGBA8, clamped); NaN/Inf are looked for in float frames.
@@ -135,6 +149,7 @@ class Grader:
     def _coded_texture(self) -> Path:
         """Substituted base colour: red = u, green = v, so any flip or swap changes the picture."""
         from vc10.core.images import save_png
+
         n = 256
         v, u = np.mgrid[0:n, 0:n] / (n - 1)
         img = np.stack([u, v, 0.5 + 0 * u, 1 + 0 * u], -1)
@@ -184,17 +199,29 @@ class Grader:
         outside_errors = [] if whole_ok else errors_outside_tasks(regions, result.compile_errors)
         outside = self._outside(regions, bool(outside_errors))
         if outside.lines:
-            result.notes.append(f"Your code outside the task regions differs from the course's template at "
-                                f"{_lines(outside.lines)} of {student.label} (comments and spacing ignored)"
-                                + (": it changes the picture, so every task loses its credit." if outside.harmful
-                                   else "; it does not change the picture."))
+            result.notes.append(
+                f"Your code outside the task regions differs from the course's template at "
+                f"{_lines(outside.lines)} of {student.label} (comments and spacing ignored)"
+                + (
+                    ": it changes the picture, so every task loses its credit."
+                    if outside.harmful
+                    else "; it does not change the picture."
+                )
+            )
         for task in exercise.tasks:  # the JavaScript task last, below: V8 keeps a large reservation
             n, name = task.number, task.name
-            tr = TaskResult(task=n, name=name, max_score=self.rubric.weights.get(name, 0.0),
-                            tag=exercise.test_tags[name], region=regions.describe(n))
+            tr = TaskResult(
+                task=n,
+                name=name,
+                max_score=self.rubric.weights.get(name, 0.0),
+                tag=exercise.test_tags[name],
+                region=regions.describe(n),
+            )
             if outside_errors:
-                tr.summary = ("Your shader does not compile, and the error is outside the task regions, "
-                              "so no task could be graded.")
+                tr.summary = (
+                    "Your shader does not compile, and the error is outside the task regions, "
+                    "so no task could be graded."
+                )
                 tr.output += [f"  {d}" for d in outside_errors]
                 result.tasks.append(tr)
                 continue
@@ -208,10 +235,14 @@ class Grader:
                 tr.summary = f"Your TASK {task.label}) code does not compile, so this task could not be graded."
                 tr.output += [f"  {d}" for d in (exc.diagnostics or [str(exc)])]
             if outside.harmful:
-                msg = (f"Your code outside the task regions ({_lines(outside.lines)} of {student.label}) changes "
-                       "the picture, so this task cannot be credited: keep the template's code outside the "
-                       "TASK regions as it is.")
-                tr.output.insert(0, "Your region itself is right." if tr.passed else f"This task's render: {tr.summary}")
+                msg = (
+                    f"Your code outside the task regions ({_lines(outside.lines)} of {student.label}) changes "
+                    "the picture, so this task cannot be credited: keep the template's code outside the "
+                    "TASK regions as it is."
+                )
+                tr.output.insert(
+                    0, "Your region itself is right." if tr.passed else f"This task's render: {tr.summary}"
+                )
                 tr.passed, tr.summary = False, msg
                 if outside.comparison is not None:
                     tr.details.append(f"outside-code check: {outside.comparison.summary()}")
@@ -232,20 +263,29 @@ class Grader:
             if ENDLESS not in finding:
                 continue
             line = _line_of(finding, student.label)
-            inside = [n for n, r in regions.regions.items()
-                      if line is not None and r.first_line <= line <= r.last_line(student)]
+            inside = [
+                n
+                for n, r in regions.regions.items()
+                if line is not None and r.first_line <= line <= r.last_line(student)
+            ]
             js = self.exercise.javascript
             for tr in result.tasks:
                 if (js is not None and tr.name == js.name) or (inside and tr.task not in inside):
                     continue
-                where = f"your TASK {self.exercise.task(tr.task).label}) code" if inside else "your code outside the task regions"
+                where = (
+                    f"your TASK {self.exercise.task(tr.task).label}) code"
+                    if inside
+                    else "your code outside the task regions"
+                )
                 if tr.passed:
                     tr.output.insert(0, "Its picture is right on vc10's renderer, which silently stops such loops.")
                 else:
                     tr.output.insert(0, f"This task's render: {tr.summary}")
                 tr.passed = False
-                tr.summary = (f"{where[0].upper()}{where[1:]} has a loop that never ends ({finding.split(': ', 1)[0]}): "
-                              "a browser would hang or lose the WebGL context.")
+                tr.summary = (
+                    f"{where[0].upper()}{where[1:]} has a loop that never ends ({finding.split(': ', 1)[0]}): "
+                    "a browser would hang or lose the WebGL context."
+                )
 
     def _outside(self, regions: RegionMap, broken: bool) -> _Outside:
         """Render the student's file with all four regions the solution's: it must draw the
@@ -265,7 +305,9 @@ class Grader:
         out.checked = True
         worst = None
         for t in self.rubric.times:
-            c = compare(self._fixed_frame(self.reference, t, "real"), self._frame(source, t, "real"), self.rubric.tolerance)
+            c = compare(
+                self._fixed_frame(self.reference, t, "real"), self._frame(source, t, "real"), self.rubric.tolerance
+            )
             if not c.passed and (worst is None or c.rms > worst.rms):
                 worst = c
         out.harmful, out.comparison = worst is not None, worst
@@ -277,10 +319,14 @@ class Grader:
         label = self.exercise.task(task).label
         student = regions.source
         candidates: list[tuple[ShaderSource | None, str]] = [
-            (splice_own_file(regions, self.ref_regions, task),
-             "your file, with the other tasks' regions replaced by the course solution's"),
-            (splice_into_reference(regions, self.ref_regions, task),
-             f"your TASK {label}) region inside the course's template structure"),
+            (
+                splice_own_file(regions, self.ref_regions, task),
+                "your file, with the other tasks' regions replaced by the course solution's",
+            ),
+            (
+                splice_into_reference(regions, self.ref_regions, task),
+                f"your TASK {label}) region inside the course's template structure",
+            ),
             (student, "your whole shader, so other tasks' mistakes may show here too"),
         ]
         why: list[str] = []
@@ -294,8 +340,7 @@ class Grader:
                 self._compiles(source)
                 return source, how + (f" ({'; '.join(why)})" if why else "")
             except ShaderCompileError as exc:
-                mine = [d for d in exc.diagnostics if _line_of(d, student.label) is not None
-                        and span[0] <= _line_of(d, student.label) <= span[1]]  # type: ignore[operator]
+                mine = [d for d in exc.diagnostics if span[0] <= (_line_of(d, student.label) or -1) <= span[1]]
                 if mine:
                     raise ShaderCompileError(str(exc), mine) from None
                 why.append(f"{how.split(',')[0]} did not compile: {exc.diagnostics[0] if exc.diagnostics else exc}")
@@ -313,10 +358,12 @@ class Grader:
             frame = self._frame(student, t, "real", self.float_options)
             bad = int((~np.isfinite(frame)).any(axis=-1).sum())
             if bad:
-                notes.append(f"at t = {t:g} your shader writes NaN or Inf at {bad} pixels "
-                             f"({100 * bad / frame[..., 0].size:.2f} % of the frame); a browser shows them as "
-                             "black or undefined colours. Typical causes: normalize() of a zero vector, "
-                             "pow() of a negative base, division by zero.")
+                notes.append(
+                    f"at t = {t:g} your shader writes NaN or Inf at {bad} pixels "
+                    f"({100 * bad / frame[..., 0].size:.2f} % of the frame); a browser shows them as "
+                    "black or undefined colours. Typical causes: normalize() of a zero vector, "
+                    "pow() of a negative base, division by zero."
+                )
         return notes
 
     # -- task 1 ----------------------------------------------------------------------------
@@ -326,14 +373,18 @@ class Grader:
         for e in rb.exponents:
             variants[f"exponent {e:g}, specular not gated"] = probe.phong_reference(self.cases, e)
             if rb.accept_gated:
-                variants[f"exponent {e:g}, specular gated by N.L > 0"] = probe.phong_reference(self.cases, e, gated=True)
+                variants[f"exponent {e:g}, specular gated by N.L > 0"] = probe.phong_reference(
+                    self.cases, e, gated=True
+                )
         function = self.exercise.task(tr.task).defines
         subject, how = self._subject(regions, tr.task)
         try:
             out = probe.run_probe(self.ctx, subject, self.cases, function)
         except ShaderCompileError as exc:
-            tr.output.append(f"{function} could not be tested on its own "
-                             f"({exc.diagnostics[0] if exc.diagnostics else exc}); graded by rendering instead.")
+            tr.output.append(
+                f"{function} could not be tested on its own "
+                f"({exc.diagnostics[0] if exc.diagnostics else exc}); graded by rendering instead."
+            )
             self._grade_render(regions, tr.task, tr)
             return
         v = probe.judge(out, self.cases, variants, rb.phong_tolerance, rb.phong_relative, rb.phong_min_share)
@@ -345,14 +396,19 @@ class Grader:
             tr.details.append(f"agrees with the float64 reference on {100 * v.share_ok:.1f} % of {n} inputs")
             return
         hints = phong_hints(out, self.cases, v, rb)
-        tr.summary = (f"Your Phong is wrong: {hints[0]}." if hints else
-                      f"Your {function} returns other values than the course's Phong model.")
+        tr.summary = (
+            f"Your Phong is wrong: {hints[0]}."
+            if hints
+            else f"Your {function} returns other values than the course's Phong model."
+        )
         if v.worst:
             tr.output.append(f"Counterexample: {v.worst}.")
         if v.nonfinite:
             tr.output.append(f"It returns NaN or Inf for {v.nonfinite} inputs.")
         tr.output += [f"Also: {h}." for h in hints[1:]]
-        tr.details.append(f"agrees on only {100 * v.share_ok:.1f} % of {n} inputs (closest accepted answer: {v.variant})")
+        tr.details.append(
+            f"agrees on only {100 * v.share_ok:.1f} % of {n} inputs (closest accepted answer: {v.variant})"
+        )
 
     # -- tasks 2-4 ---------------------------------------------------------------------------
     def _grade_render(self, regions: RegionMap, task: int, tr: TaskResult) -> None:
@@ -373,7 +429,9 @@ class Grader:
         tr.passed = not failures
         if self.rubric.verify_in_browser:
             self._verify_in_browser(source, closeness, tr, failures)
-        checked = f"{len(self.rubric.times) * len(inputs)} renders (t = {', '.join(f'{t:g}' for t in self.rubric.times)}"
+        checked = (
+            f"{len(self.rubric.times) * len(inputs)} renders (t = {', '.join(f'{t:g}' for t in self.rubric.times)}"
+        )
         checked += ", with the real and a coded texture)" if spec.coded_texture else ")"
         what = spec.topic or spec.name
         if tr.passed:
@@ -386,21 +444,30 @@ class Grader:
         if hint:
             tr.summary = f"{hint[0].upper()}{hint[1:]}."
         elif nan:
-            tr.summary = (f"Your {what} writes NaN or Inf at {nan} pixels at t = {t:g} (the canvas shows them "
-                          "as black): normalize() of a zero vector, pow() or sqrt() of a negative number, 0/0?")
+            tr.summary = (
+                f"Your {what} writes NaN or Inf at {nan} pixels at t = {t:g} (the canvas shows them "
+                "as black): normalize() of a zero vector, pow() or sqrt() of a negative number, 0/0?"
+            )
         elif spec.later_only_hint and "0" not in times:
             tr.summary = spec.later_only_hint
         else:
-            tr.summary = (f"Your {what} differs from the course solution at t = {', '.join(times)}, most "
-                          f"{_where(exp, got)} of the frame.")
-        tr.output.append(f"The report shows the course solution's picture beside yours at t = {t:g}"
-                         f"{' with the coded texture (red = u, green = v)' if inp == 'coded' else ''}.")
-        tr.details.append(f"differs in {len(failures)} of {checked}; worst at t = {t:g}"
-                          f"{' (coded texture)' if inp == 'coded' else ''}: {c.summary()}")
+            tr.summary = (
+                f"Your {what} differs from the course solution at t = {', '.join(times)}, most "
+                f"{_where(exp, got)} of the frame."
+            )
+        tr.output.append(
+            f"The report shows the course solution's picture beside yours at t = {t:g}"
+            f"{' with the coded texture (red = u, green = v)' if inp == 'coded' else ''}."
+        )
+        tr.details.append(
+            f"differs in {len(failures)} of {checked}; worst at t = {t:g}"
+            f"{' (coded texture)' if inp == 'coded' else ''}: {c.summary()}"
+        )
         tr.evidence.append(Evidence(f"{tr.name}, t = {t:g}{' (coded texture)' if inp == 'coded' else ''}", exp, got))
 
-    def _verify_in_browser(self, source: ShaderSource, closeness: dict[tuple[float, str], float],
-                           tr: TaskResult, failures: list) -> None:
+    def _verify_in_browser(
+        self, source: ShaderSource, closeness: dict[tuple[float, str], float], tr: TaskResult, failures: list
+    ) -> None:
         """Where the comparison that decides this task lies within the rubric's margin of the
         tolerance, draw it again in Chromium (reference and student) and let the browser decide."""
         tol, margin = self.rubric.tolerance, self.rubric.verify_margin
@@ -425,15 +492,18 @@ class Grader:
         elif not c.passed:
             tr.passed = False
         where = f"t = {t:g}{' (coded texture)' if inp == 'coded' else ''}"
-        tr.output.append(f"Close to the tolerance at {where} ({near:.2f} of its limit): re-rendered in the browser "
-                         f"({browser.info.renderer if browser.info else 'Chromium'}), which "
-                         f"{'agrees with' if agrees else 'overrules'} vc10's renderer.")
+        tr.output.append(
+            f"Close to the tolerance at {where} ({near:.2f} of its limit): re-rendered in the browser "
+            f"({browser.info.renderer if browser.info else 'Chromium'}), which "
+            f"{'agrees with' if agrees else 'overrules'} vc10's renderer."
+        )
         tr.details.append(f"browser re-render at {where}: {c.summary()}")
 
     def _browser(self):
         if self._browser_renderer is None:
             from vc10.browser.chromium import BrowserRenderer
             from vc10.grading.jstask import _v8_headroom
+
             _v8_headroom()  # Chromium, like V8, reserves more address space than the tight soft limit
             self._browser_renderer = BrowserRenderer()
         return self._browser_renderer
@@ -449,8 +519,10 @@ class Grader:
             if m.task != task:
                 continue
             wrong = replace_region(self.ref_regions, task, m.body, f"mistake: {m.name}")
-            if all(compare(self._fixed_frame(wrong, t, inp), got, self.rubric.tolerance).passed
-                   for t, inp, _, _, got in failures):
+            if all(
+                compare(self._fixed_frame(wrong, t, inp), got, self.rubric.tolerance).passed
+                for t, inp, _, _, got in failures
+            ):
                 return m.hint
         return None
 
@@ -460,8 +532,10 @@ class Grader:
         assert js is not None
         tr = TaskResult(task=js.number, name=js.name, max_score=weight, tag=js.tag)
         if sub.javascript is None:
-            tr.summary = (f"Not submitted: no exercise JavaScript file ({', '.join(js.main_files[:2])}, ...) was found. Hand in "
-                          "the whole exercise folder (or a zip of it) to have the tangent task graded.")
+            tr.summary = (
+                f"Not submitted: no exercise JavaScript file ({', '.join(js.main_files[:2])}, ...) was found. Hand in "
+                "the whole exercise folder (or a zip of it) to have the tangent task graded."
+            )
             return tr
         label = sub.javascript_label or str(sub.javascript)
         gl_matrix = jstask.gl_matrix_path()
@@ -476,29 +550,40 @@ class Grader:
             return tr
         try:
             region = jstask.js_region(text, label)
-            tr.region = (f"found by its markers (from line {region.first_line})" if region.how == "markers"
-                         else f"found by {region.how} (from line {region.first_line})")
+            tr.region = (
+                f"found by its markers (from line {region.first_line})"
+                if region.how == "markers"
+                else f"found by {region.how} (from line {region.first_line})"
+            )
             obj = self.renderer.cache.obj(self.scene.mesh)
             if self._tangent_inputs is None:
                 self._tangent_inputs = jstask.tangent_inputs(obj.positions, obj.uvs, obj.faces)
-            tang, bitang = jstask.run_region(region, obj.positions, obj.uvs, obj.faces, gl_matrix,
-                                             self.rubric.js_timeout_s, self.rubric.js_memory_mb)
+            tang, bitang = jstask.run_region(
+                region, obj.positions, obj.uvs, obj.faces, gl_matrix, self.rubric.js_timeout_s, self.rubric.js_memory_mb
+            )
         except jstask.JSTaskError as exc:
             tr.summary = str(exc) + "."
             return tr
         inp = self._tangent_inputs
         v = jstask.judge(tang, bitang, inp)
-        tr.method = (f"your TASK 3a) region run in V8 with gl-matrix 2.8.1 for each of the mesh's "
-                     f"{len(obj.faces)} triangles, against the float64 formula")
+        tr.method = (
+            f"your TASK 3a) region run in V8 with gl-matrix 2.8.1 for each of the mesh's "
+            f"{len(obj.faces)} triangles, against the float64 formula"
+        )
         tr.passed = v.passed
-        tr.details.append(f"{100 * v.share_ok:.2f} % of triangles within float32 rounding of the formula"
-                          + (f"; {v.nonfinite} tangents or bitangents are NaN or Inf" if v.nonfinite else ""))
+        tr.details.append(
+            f"{100 * v.share_ok:.2f} % of triangles within float32 rounding of the formula"
+            + (f"; {v.nonfinite} tangents or bitangents are NaN or Inf" if v.nonfinite else "")
+        )
         if v.passed:
             tr.summary = "Your tangents and bitangents are right."
             return tr
-        tr.summary = (f"Your tangent frame is wrong: {v.cause}." if v.cause else
-                      "Your tangents or bitangents differ from T = normalize(M_inv[0] a + M_inv[1] b), "
-                      "B = normalize(M_inv[2] a + M_inv[3] b).")
+        tr.summary = (
+            f"Your tangent frame is wrong: {v.cause}."
+            if v.cause
+            else "Your tangents or bitangents differ from T = normalize(M_inv[0] a + M_inv[1] b), "
+            "B = normalize(M_inv[2] a + M_inv[3] b)."
+        )
         if v.worst is not None:
             tr.output.append(f"Counterexample, {jstask.counterexample(v.worst, tang, bitang, inp)}.")
         self._tangent_effect(tr, tang, bitang)
@@ -508,6 +593,7 @@ class Grader:
         """The course solution's shader on the student's tangents, beside the solution's own
         picture: what the student's browser shows of this mistake (front-lit, last rubric time)."""
         from vc10.errors import AssetError
+
         path = self.work / "student_tangents.npz"
         np.savez(path, tang=np.nan_to_num(tang, nan=np.nan), bitang=bitang)
         t = self.rubric.times[-1]
@@ -521,9 +607,15 @@ class Grader:
             path.unlink(missing_ok=True)
         exp = self._fixed_frame(self.reference, t, "real")
         c = compare(exp, got, self.rubric.tolerance)
-        tr.output.append(("With your tangents the course solution's normal mapping looks different"
-                          if not c.passed else "With your tangents the picture changes little (within the "
-                          "render tolerance), but the vectors are wrong") + f" (the report shows it at t = {t:g}).")
+        tr.output.append(
+            (
+                "With your tangents the course solution's normal mapping looks different"
+                if not c.passed
+                else "With your tangents the picture changes little (within the "
+                "render tolerance), but the vectors are wrong"
+            )
+            + f" (the report shows it at t = {t:g})."
+        )
         tr.details.append(f"the solution's shader on your tangents against its own: {c.summary()}")
         tr.evidence.append(Evidence(f"{tr.name}: the solution's shader with your tangents, t = {t:g}", exp, got))
 
@@ -532,8 +624,11 @@ def _closeness(c: Comparison, tol) -> float:
     """How far a comparison is toward failing: its largest metric over that metric's limit (1 = at it)."""
     if c.nonfinite:
         return float("inf")
-    ratios = [c.window_failing / tol.max_failing if tol.max_failing else (0.0 if not c.window_failing else float("inf")),
-              c.rms / tol.max_rms, max(abs(v) for v in c.mean_shift) / tol.max_mean_shift]
+    ratios = [
+        c.window_failing / tol.max_failing if tol.max_failing else (0.0 if not c.window_failing else float("inf")),
+        c.rms / tol.max_rms,
+        max(abs(v) for v in c.mean_shift) / tol.max_mean_shift,
+    ]
     if np.isfinite(tol.max_local_shift):
         ratios.append(c.local_shift / tol.max_local_shift)
     return float(max(ratios))
@@ -543,7 +638,7 @@ def _line_of(diagnostic: str, label: str) -> int | None:
     if not diagnostic.startswith(label + ":"):
         return None
     try:
-        return int(diagnostic[len(label) + 1:].split(":", 1)[0])
+        return int(diagnostic[len(label) + 1 :].split(":", 1)[0])
     except ValueError:
         return None
 
@@ -592,13 +687,17 @@ def phong_hints(out: np.ndarray, cases: probe.PhongCases, v: probe.ProbeVerdict,
         hints.append("diffuse and specular are swapped: return vec2(diffuse, specular)")
     corr = np.corrcoef(np.nan_to_num(d), ref[:, 0])[0, 1] if np.std(d) > 0 else 0.0
     if corr < -0.5:
-        hints.append("diffuse is high where it should be low: is L pointing from the light to the surface? "
-                     "It should be normalize(lightPos - position)")
+        hints.append(
+            "diffuse is high where it should be low: is L pointing from the light to the surface? "
+            "It should be normalize(lightPos - position)"
+        )
     e = v.exponent_estimate
     if e is not None and all(abs(e - x) > 2 for x in rb.exponents) and np.abs(d - ref[:, 0]).max() < 1e-2:
         broad = "broader" if e < rb.exponents[0] else "narrower"
-        hints.append(f"the highlight is {broad} than expected: your specular behaves like (R.V)^{e:.0f}, "
-                     f"the exercise uses {rb.exponents[0]:g}")
+        hints.append(
+            f"the highlight is {broad} than expected: your specular behaves like (R.V)^{e:.0f}, "
+            f"the exercise uses {rb.exponents[0]:g}"
+        )
     if e is None and np.nanmax(np.abs(s)) < 1e-6 and ref[:, 1].max() > 0.5:
         hints.append("there is no specular highlight at all")
     return hints

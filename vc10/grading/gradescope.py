@@ -17,10 +17,24 @@ from vc10.core.atomic import write_atomic
 OUTPUT_FORMATS = ("text", "html", "simple_format", "md", "ansi")
 VISIBILITIES = ("hidden", "after_due_date", "after_published", "visible")
 
-TOP = {"score": (int, float), "execution_time": (int, float), "output": str, "output_format": str,
-       "visibility": str, "tests": list}
-TEST = {"name": str, "score": (int, float), "max_score": (int, float), "status": str, "output": str,
-        "output_format": str, "visibility": str, "tags": list}
+TOP: dict[str, type | tuple[type, ...]] = {
+    "score": (int, float),
+    "execution_time": (int, float),
+    "output": str,
+    "output_format": str,
+    "visibility": str,
+    "tests": list,
+}
+TEST: dict[str, type | tuple[type, ...]] = {
+    "name": str,
+    "score": (int, float),
+    "max_score": (int, float),
+    "status": str,
+    "output": str,
+    "output_format": str,
+    "visibility": str,
+    "tags": list,
+}
 
 
 def validate(results: dict[str, Any]) -> list[str]:
@@ -56,17 +70,38 @@ def validate(results: dict[str, Any]) -> list[str]:
     return problems
 
 
-def test_entry(name: str, score: float, max_score: float, passed: bool, output: str,
-               tags: list[str] | None = None, visibility: str = "visible") -> dict[str, Any]:
-    return {"name": name, "score": float(score), "max_score": float(max_score),
-            "status": "passed" if passed else "failed", "output": output, "output_format": "text",
-            "visibility": visibility, "tags": list(tags or [])}
+def test_entry(
+    name: str,
+    score: float,
+    max_score: float,
+    passed: bool,
+    output: str,
+    tags: list[str] | None = None,
+    visibility: str = "visible",
+) -> dict[str, Any]:
+    return {
+        "name": name,
+        "score": float(score),
+        "max_score": float(max_score),
+        "status": "passed" if passed else "failed",
+        "output": output,
+        "output_format": "text",
+        "visibility": visibility,
+        "tags": list(tags or []),
+    }
 
 
-def results(tests: list[dict[str, Any]], output: str, execution_time: float,
-            visibility: str = "visible") -> dict[str, Any]:
-    return {"score": float(sum(t["score"] for t in tests)), "execution_time": float(round(execution_time, 3)),
-            "output": output, "output_format": "text", "visibility": visibility, "tests": tests}
+def results(
+    tests: list[dict[str, Any]], output: str, execution_time: float, visibility: str = "visible"
+) -> dict[str, Any]:
+    return {
+        "score": float(sum(t["score"] for t in tests)),
+        "execution_time": float(round(execution_time, 3)),
+        "output": output,
+        "output_format": "text",
+        "visibility": visibility,
+        "tests": tests,
+    }
 
 
 def write_json_atomic(path: Path, data: dict[str, Any]) -> Path:

@@ -20,27 +20,35 @@ from pathlib import Path
 
 import numpy as np
 
+from vc10.browser.glmatrix import GL_MATRIX_HINT, GL_MATRIX_SHA256, gl_matrix_path  # noqa: F401  (jstask's names stay)
 from vc10.errors import InputError
 from vc10.exercise.lighting import JAVASCRIPT
-from vc10.browser.glmatrix import GL_MATRIX_HINT, GL_MATRIX_SHA256, gl_matrix_path  # noqa: F401  (jstask's names stay)
 from vc10.grading.tasks import markers
 
 MAIN_JS_NAMES = JAVASCRIPT.main_files
 JS_LABEL = JAVASCRIPT.label
+
+
 class JSTaskError(InputError):
     """The JavaScript region cannot be found or run (the message says why, naming the file)."""
 
 
 def find_main_js(folder: Path) -> Path | None:
     """The exercise's main JavaScript file in a submission folder (never through a link)."""
-    files = [p for p in sorted(folder.rglob("*.js")) if p.is_file() and not p.is_symlink()
-             and "node_modules" not in p.parts]
+    files = [
+        p for p in sorted(folder.rglob("*.js")) if p.is_file() and not p.is_symlink() and "node_modules" not in p.parts
+    ]
     for name in MAIN_JS_NAMES:
         named = [p for p in files if p.name == name]
         if named:
             return min(named, key=lambda p: len(p.parts))
-    tagged = [p for p in files if "shaders" not in p.relative_to(folder).parts[:-1]
-              and p.stat().st_size < 4 * 1024 * 1024 and _has_region(p.read_text(encoding="utf-8", errors="replace"))]
+    tagged = [
+        p
+        for p in files
+        if "shaders" not in p.relative_to(folder).parts[:-1]
+        and p.stat().st_size < 4 * 1024 * 1024
+        and _has_region(p.read_text(encoding="utf-8", errors="replace"))
+    ]
     return tagged[0] if len(tagged) == 1 else None
 
 
@@ -66,15 +74,23 @@ def js_region(text: str, label: str) -> JSRegion:
     found = [m for m in markers(text) if m.task == JAVASCRIPT.number]
     begins, ends = [m for m in found if not m.end], [m for m in found if m.end]
     if len(begins) == 1 and len(ends) == 1 and begins[0].line_end <= ends[0].line_start:
-        return JSRegion(text[begins[0].line_end:ends[0].line_start], begins[0].line + 1, "markers", label)
+        return JSRegion(text[begins[0].line_end : ends[0].line_start], begins[0].line + 1, "markers", label)
     decl = _DECL_BITANG.search(text)
     loop = _FOR.search(text, decl.end()) if decl else None
     if decl and loop:
-        start = begins[0].line_end if len(begins) == 1 and decl.end() <= begins[0].line_start < loop.start() else decl.end()
-        return JSRegion(text[start:loop.start()], text.count("\n", 0, start) + 1,
-                        "the framework's `var bitang` and the vertex loop after it (the markers are damaged)", label)
-    raise JSTaskError(f"{label}: no `// ==== TASK {JS_LABEL}) ====` ... `// ==== END TASK {JS_LABEL}) ====` "
-                      "region, and the framework's `var bitang = vec3.create();` and the loop after it were not found")
+        start = (
+            begins[0].line_end if len(begins) == 1 and decl.end() <= begins[0].line_start < loop.start() else decl.end()
+        )
+        return JSRegion(
+            text[start : loop.start()],
+            text.count("\n", 0, start) + 1,
+            "the framework's `var bitang` and the vertex loop after it (the markers are damaged)",
+            label,
+        )
+    raise JSTaskError(
+        f"{label}: no `// ==== TASK {JS_LABEL}) ====` ... `// ==== END TASK {JS_LABEL}) ====` "
+        "region, and the framework's `var bitang = vec3.create();` and the loop after it were not found"
+    )
 
 
 _HARNESS = """
@@ -113,12 +129,19 @@ def _literal(values: np.ndarray) -> str:
     return "[" + ",".join(format(float(v), ".9g") for v in values.astype(np.float32).ravel()) + "]"
 
 
-def run_region(region: JSRegion, positions: np.ndarray, uvs: np.ndarray, faces: np.ndarray,
-               gl_matrix: Path, timeout_s: float = 10.0, memory_mb: int = 256) -> tuple[np.ndarray, np.ndarray]:
+def run_region(
+    region: JSRegion,
+    positions: np.ndarray,
+    uvs: np.ndarray,
+    faces: np.ndarray,
+    gl_matrix: Path,
+    timeout_s: float = 10.0,
+    memory_mb: int = 256,
+) -> tuple[np.ndarray, np.ndarray]:
     """(tangents, bitangents), (M, 3) float64 with NaN where the region wrote no number."""
     code = _HARNESS % {"P": _literal(positions), "UV": _literal(uvs), "F": _literal(faces), "body": region.body}
     where = f"{region.label}:{region.first_line}"
-    body_line = code[:code.index("function vc10_region")].count("\n") + 2
+    body_line = code[: code.index("function vc10_region")].count("\n") + 2
     _v8_headroom()
     return _run(code, where, body_line, region, gl_matrix, len(faces), timeout_s, memory_mb)
 
@@ -133,8 +156,16 @@ def _v8_headroom() -> None:
         resource.setrlimit(resource.RLIMIT_DATA, (hard, hard))
 
 
-def _run(code: str, where: str, body_line: int, region: JSRegion, gl_matrix: Path, n_faces: int,
-         timeout_s: float, memory_mb: int) -> tuple[np.ndarray, np.ndarray]:
+def _run(
+    code: str,
+    where: str,
+    body_line: int,
+    region: JSRegion,
+    gl_matrix: Path,
+    n_faces: int,
+    timeout_s: float,
+    memory_mb: int,
+) -> tuple[np.ndarray, np.ndarray]:
     from py_mini_racer import JSEvalException, JSOOMException, JSTimeoutException, MiniRacer
 
     ctx = MiniRacer()
@@ -143,11 +174,15 @@ def _run(code: str, where: str, body_line: int, region: JSRegion, gl_matrix: Pat
         try:
             raw = ctx.eval(code, timeout_sec=timeout_s, max_memory=memory_mb * 1024 * 1024)
         except JSTimeoutException:
-            raise JSTaskError(f"{where}: the TASK {JS_LABEL}) region did not finish within {timeout_s:g} s "
-                              "over the mesh's triangles (an endless loop?); a browser tab would hang too") from None
+            raise JSTaskError(
+                f"{where}: the TASK {JS_LABEL}) region did not finish within {timeout_s:g} s "
+                "over the mesh's triangles (an endless loop?); a browser tab would hang too"
+            ) from None
         except JSOOMException:
-            raise JSTaskError(f"{where}: the TASK {JS_LABEL}) region used more than {memory_mb} MB of "
-                              "JavaScript memory (allocating without bound?)") from None
+            raise JSTaskError(
+                f"{where}: the TASK {JS_LABEL}) region used more than {memory_mb} MB of "
+                "JavaScript memory (allocating without bound?)"
+            ) from None
         except JSEvalException as exc:
             message = str(exc).strip().splitlines()
             first = next((m for m in message if "Error" in m), message[0] if message else "error").strip()
@@ -155,23 +190,27 @@ def _run(code: str, where: str, body_line: int, region: JSRegion, gl_matrix: Pat
             if at:  # a line of the harness: say the student's line
                 line = int(at.group(1)) - body_line + region.first_line
                 where = f"{region.label}:{line}" if line >= region.first_line else where
-                first = first[at.end():]
+                first = first[at.end() :]
             raise JSTaskError(f"{where}: the TASK {JS_LABEL}) region throws or does not parse: {first}") from None
     finally:
         ctx.close()
     try:
-        t, b = json.loads(raw) if isinstance(raw, str) else (None, None)
+        if not isinstance(raw, str):
+            raise TypeError(f"the harness returned {type(raw).__name__}")
+        t, b = json.loads(raw)
         tang = np.array([np.nan if v is None else v for v in t], dtype=np.float64).reshape(-1, 3)
         bitang = np.array([np.nan if v is None else v for v in b], dtype=np.float64).reshape(-1, 3)
     except (TypeError, ValueError):
-        raise JSTaskError(f"{where}: the TASK {JS_LABEL}) region broke out of its function "
-                          "(unbalanced braces?)") from None
+        raise JSTaskError(
+            f"{where}: the TASK {JS_LABEL}) region broke out of its function (unbalanced braces?)"
+        ) from None
     if tang.shape != (n_faces, 3) or bitang.shape != (n_faces, 3):
         raise JSTaskError(f"{where}: the TASK {JS_LABEL}) region broke out of its function (unbalanced braces?)")
     return tang, bitang
 
 
 # --- the formula, in float64 ------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class TangentInputs:
@@ -210,8 +249,16 @@ def tangent_inputs(positions: np.ndarray, uvs: np.ndarray, faces: np.ndarray) ->
     with np.errstate(divide="ignore", invalid="ignore"):
         scale_t = (np.abs(m_inv[:, 0]) * la + np.abs(m_inv[:, 1]) * lb) / np.linalg.norm(raw_t, axis=1)
         scale_b = (np.abs(m_inv[:, 2]) * la + np.abs(m_inv[:, 3]) * lb) / np.linalg.norm(raw_b, axis=1)
-    return TangentInputs(a, b, _unit(np.cross(a, b)), m_inv, _unit(raw_t), _unit(raw_b),
-                         np.nan_to_num(scale_t, nan=1.0, posinf=1e9), np.nan_to_num(scale_b, nan=1.0, posinf=1e9))
+    return TangentInputs(
+        a,
+        b,
+        _unit(np.cross(a, b)),
+        m_inv,
+        _unit(raw_t),
+        _unit(raw_b),
+        np.nan_to_num(scale_t, nan=1.0, posinf=1e9),
+        np.nan_to_num(scale_b, nan=1.0, posinf=1e9),
+    )
 
 
 @dataclass(frozen=True)
@@ -246,10 +293,14 @@ def judge(tang: np.ndarray, bitang: np.ndarray, inp: TangentInputs) -> TangentVe
         failing = np.where(~ok)[0]
         conditioning = np.abs(inp.m_inv[failing]).max(axis=1) * (1 + inp.scale_t[failing] + inp.scale_b[failing])
         worst = int(failing[np.argmin(conditioning - 1e-9 * err[failing])])
-    return TangentVerdict(passed, share, nonfinite, worst, None if passed else likely_cause(tang, bitang, inp, ok_t, ok_b))
+    return TangentVerdict(
+        passed, share, nonfinite, worst, None if passed else likely_cause(tang, bitang, inp, ok_t, ok_b)
+    )
 
 
-def likely_cause(tang: np.ndarray, bitang: np.ndarray, inp: TangentInputs, ok_t: np.ndarray, ok_b: np.ndarray) -> str | None:
+def likely_cause(
+    tang: np.ndarray, bitang: np.ndarray, inp: TangentInputs, ok_t: np.ndarray, ok_b: np.ndarray
+) -> str | None:
     """A mistake EXERCISE.md lists, read off what the region wrote on most triangles."""
     near = lambda x, y: np.nan_to_num(np.abs(x - y), nan=9.0).max(axis=1) < 1e-3  # noqa: E731
     most = lambda m: float(np.mean(m)) > 0.9  # noqa: E731
@@ -289,6 +340,8 @@ def likely_cause(tang: np.ndarray, bitang: np.ndarray, inp: TangentInputs, ok_t:
 
 def counterexample(i: int, tang: np.ndarray, bitang: np.ndarray, inp: TangentInputs) -> str:
     v = lambda x: "(" + ", ".join(f"{float(c):.4g}" for c in x) + ")"  # noqa: E731
-    return (f"triangle {i}: a = {v(inp.a[i])}, b = {v(inp.b[i])}, M_inv = {v(inp.m_inv[i])}; "
-            f"you wrote tang = {v(tang[i])}, bitang = {v(bitang[i])}; "
-            f"expected tang = {v(inp.tang[i])}, bitang = {v(inp.bitang[i])}")
+    return (
+        f"triangle {i}: a = {v(inp.a[i])}, b = {v(inp.b[i])}, M_inv = {v(inp.m_inv[i])}; "
+        f"you wrote tang = {v(tang[i])}, bitang = {v(bitang[i])}; "
+        f"expected tang = {v(inp.tang[i])}, bitang = {v(inp.bitang[i])}"
+    )

@@ -22,14 +22,16 @@ from vc10.exercise.model import Exercise
 SIDE = 48  # SIDE x SIDE cases
 
 
-
 def _vertex_shader(varyings: dict[str, str]) -> str:
     """The harness's vertex shader: the exercise's varyings, all zero (the fragment shader
     under test declares them, so they must link)."""
     decls = "".join(f"varying {typ} {name};\n" for name, typ in varyings.items())
     zeros = "".join(f"    {name} = {typ}(0.0);\n" for name, typ in varyings.items())
-    return (f"#version 100\nattribute vec2 vc10_p;\n{decls}void main() {{\n{zeros}"
-            "    gl_Position = vec4(vc10_p, 0.0, 1.0);\n}\n")
+    return (
+        f"#version 100\nattribute vec2 vc10_p;\n{decls}void main() {{\n{zeros}"
+        "    gl_Position = vec4(vc10_p, 0.0, 1.0);\n}\n"
+    )
+
 
 _HARNESS_MAIN = """
 #undef main
@@ -98,20 +100,29 @@ def phong_reference(c: PhongCases, exponent: float = 50.0, gated: bool = False) 
     return formulas.phong_at(c.position, c.normal, c.camera, c.light, exponent, gated)
 
 
-def harness_source(student: ShaderSource, expr: str = "vec4(computeDiffuseSpecIntens(a, b, c, d), 0.0, 1.0)") -> ShaderSource:
+def harness_source(
+    student: ShaderSource, expr: str = "vec4(computeDiffuseSpecIntens(a, b, c, d), 0.0, 1.0)"
+) -> ShaderSource:
     """The student's shader with its ``main`` renamed and the harness's ``main`` appended.
 
     ``#define`` acts on the token ``main`` only (the preprocessor never touches substrings),
     and the ``#line`` keeps the student's line numbers for any compile error.
     """
-    text = (f"#define main vc10_student_main\n#line {student.first_line}\n{student.text}\n"
-            + _HARNESS_MAIN % {"side": SIDE, "expr": expr})
+    text = f"#define main vc10_student_main\n#line {student.first_line}\n{student.text}\n" + _HARNESS_MAIN % {
+        "side": SIDE,
+        "expr": expr,
+    }
     return ShaderSource(text=text, label=student.label, first_line=student.first_line - 1)
 
 
-def evaluate(ctx: moderngl.Context, source: ShaderSource, inputs: dict[str, np.ndarray],
-             expr: str = "vec4(computeDiffuseSpecIntens(a, b, c, d), 0.0, 1.0)",
-             samplers: dict[str, int] | None = None, exercise: Exercise = LIGHTING) -> np.ndarray:
+def evaluate(
+    ctx: moderngl.Context,
+    source: ShaderSource,
+    inputs: dict[str, np.ndarray],
+    expr: str = "vec4(computeDiffuseSpecIntens(a, b, c, d), 0.0, 1.0)",
+    samplers: dict[str, int] | None = None,
+    exercise: Exercise = LIGHTING,
+) -> np.ndarray:
     """(N, 4) float32: ``expr`` evaluated once per row of the (N, 3) inputs ``a``..``d``
     (missing ones are zero), with ``source``'s functions and globals in scope; N <= SIDE**2.
     ``samplers`` points extra sampler uniforms of ``source`` at texture units (4 and up)."""
@@ -132,11 +143,9 @@ def evaluate(ctx: moderngl.Context, source: ShaderSource, inputs: dict[str, np.n
                 tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
                 objects.append(tex)
                 tex.use(unit)
-                if f"vc10_{name}" in prog:
-                    prog[f"vc10_{name}"].value = unit
+                set_sampler(prog, f"vc10_{name}", unit)
             for name, unit in (samplers or {}).items():
-                if name in prog:
-                    prog[name].value = unit
+                set_sampler(prog, name, unit)
             vbo = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], np.float32).tobytes())
             vao = ctx.vertex_array(prog, [(vbo, "2f", "vc10_p")])
             color = ctx.renderbuffer((side, side), 4, dtype="f4")
@@ -155,12 +164,24 @@ def evaluate(ctx: moderngl.Context, source: ShaderSource, inputs: dict[str, np.n
     return out[:n].copy()
 
 
-def run_probe(ctx: moderngl.Context, student: ShaderSource, cases: PhongCases,
-              function: str = "computeDiffuseSpecIntens") -> np.ndarray:
+def set_sampler(prog: moderngl.Program, name: str, unit: int) -> None:
+    """Point sampler ``name`` at texture ``unit``, if the linked program still has it."""
+    member = prog.get(name, None)
+    if isinstance(member, moderngl.Uniform):
+        member.value = unit
+
+
+def run_probe(
+    ctx: moderngl.Context, student: ShaderSource, cases: PhongCases, function: str = "computeDiffuseSpecIntens"
+) -> np.ndarray:
     """(N, 2) float32 outputs of the student's ``function(position, normal, cameraPos, lightPos)``
     (raises ShaderCompileError)."""
-    out = evaluate(ctx, student, {"a": cases.position, "b": cases.normal, "c": cases.camera, "d": cases.light},
-                   expr=f"vec4({function}(a, b, c, d), 0.0, 1.0)")
+    out = evaluate(
+        ctx,
+        student,
+        {"a": cases.position, "b": cases.normal, "c": cases.camera, "d": cases.light},
+        expr=f"vec4({function}(a, b, c, d), 0.0, 1.0)",
+    )
     return out[:, :2].copy()
 
 
@@ -174,8 +195,14 @@ class ProbeVerdict:
     exponent_estimate: float | None
 
 
-def judge(out: np.ndarray, cases: PhongCases, variants: dict[str, np.ndarray],
-          tol: float = 2e-3, rel: float = 5e-3, min_share: float = 0.995) -> ProbeVerdict:
+def judge(
+    out: np.ndarray,
+    cases: PhongCases,
+    variants: dict[str, np.ndarray],
+    tol: float = 2e-3,
+    rel: float = 5e-3,
+    min_share: float = 0.995,
+) -> ProbeVerdict:
     """Compare the student's outputs with each accepted variant; pick the best.
 
     A case agrees when |d - d'| <= tol and |s - s'| <= tol + rel * s'. On llvmpipe the course
@@ -201,11 +228,19 @@ def judge(out: np.ndarray, cases: PhongCases, variants: dict[str, np.ndarray],
         i = int(np.argmax(err))
         p, nrm, cam, li = (getattr(cases, k)[i] for k in ("position", "normal", "camera", "light"))
         N, L, V = nrm, formulas.unit(li - p), formulas.unit(cam - p)
-        worst = (f"for N=({_v(N)}), L=({_v(L)}), V=({_v(V)}) [{cases.kind[i]} case: position ({_v(p)}), "
-                 f"light ({_v(li)}), camera ({_v(cam)})] you return ({out[i, 0]:.4g}, {out[i, 1]:.4g}), "
-                 f"expected ({ref[i, 0]:.4g}, {ref[i, 1]:.4g})")
-    return ProbeVerdict(passed=share >= min_share and nonfinite == 0, variant=name, share_ok=share,
-                        worst=worst, nonfinite=nonfinite, exponent_estimate=estimate_exponent(out, cases))
+        worst = (
+            f"for N=({_v(N)}), L=({_v(L)}), V=({_v(V)}) [{cases.kind[i]} case: position ({_v(p)}), "
+            f"light ({_v(li)}), camera ({_v(cam)})] you return ({out[i, 0]:.4g}, {out[i, 1]:.4g}), "
+            f"expected ({ref[i, 0]:.4g}, {ref[i, 1]:.4g})"
+        )
+    return ProbeVerdict(
+        passed=share >= min_share and nonfinite == 0,
+        variant=name,
+        share_ok=share,
+        worst=worst,
+        nonfinite=nonfinite,
+        exponent_estimate=estimate_exponent(out, cases),
+    )
 
 
 def _v(x: np.ndarray) -> str:

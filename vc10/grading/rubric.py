@@ -14,12 +14,12 @@ if sys.version_info >= (3, 11):
 else:  # Python 3.10 (Ubuntu 22.04, Gradescope's base image)
     import tomli as tomllib
 
-from vc10.grading import gradescope
-from vc10.errors import ShaderError
-from vc10.core.resources import shader_path
 from vc10.compare.tolerance import Tolerance
+from vc10.core.resources import shader_path
+from vc10.errors import ShaderError
 from vc10.exercise.lighting import LIGHTING
 from vc10.exercise.model import Exercise
+from vc10.grading import gradescope
 
 DEFAULT_RUBRIC = LIGHTING.rubric
 _TABLES = ("weights", "phong", "tolerance", "javascript", "visibility")
@@ -130,8 +130,11 @@ def load_rubric(path: str | Path | None = None, exercise: Exercise = LIGHTING) -
             raise ValueError("must be at least 1")
         key = "visibility"
         visibility = {str(k): str(v) for k, v in merged["visibility"].items()}
-        bad = {k: v for k, v in visibility.items() if v not in gradescope.VISIBILITIES
-               or (k != "overall" and k not in names)}
+        bad = {
+            k: v
+            for k, v in visibility.items()
+            if v not in gradescope.VISIBILITIES or (k != "overall" and k not in names)
+        }
         if bad:
             raise ValueError(f"{bad}: keys are 'overall' or a test's name, values one of {gradescope.VISIBILITIES}")
     except (TypeError, ValueError) as exc:
@@ -139,10 +142,24 @@ def load_rubric(path: str | Path | None = None, exercise: Exercise = LIGHTING) -
     except Exception as exc:  # a shader the rubric names that vc10 does not ship, say
         raise ShaderError(f"{path}: rubric key {key!r}: {exc}") from None
     return Rubric(
-        reference=ref_path, template=tpl_path, weights=weights, times=times, size=(w, h),
-        antialiasing=str(merged["antialiasing"]), webgl=str(merged["webgl"]), timeout_s=timeout_s,
-        memory_mb=memory_mb, exponents=exponents, accept_gated=bool(ph["accept_gated"]),
-        phong_tolerance=phong[0], phong_relative=phong[1], phong_min_share=phong[2], tolerance=tolerance,
-        js_timeout_s=js_limits[0], js_memory_mb=js_limits[1], visibility=visibility,
-        verify_in_browser=verify, verify_margin=margin,
+        reference=ref_path,
+        template=tpl_path,
+        weights=weights,
+        times=times,
+        size=(w, h),
+        antialiasing=str(merged["antialiasing"]),
+        webgl=str(merged["webgl"]),
+        timeout_s=timeout_s,
+        memory_mb=memory_mb,
+        exponents=exponents,
+        accept_gated=bool(ph["accept_gated"]),
+        phong_tolerance=phong[0],
+        phong_relative=phong[1],
+        phong_min_share=phong[2],
+        tolerance=tolerance,
+        js_timeout_s=js_limits[0],
+        js_memory_mb=js_limits[1],
+        visibility=visibility,
+        verify_in_browser=verify,
+        verify_margin=margin,
     )

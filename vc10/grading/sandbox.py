@@ -18,10 +18,11 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import asdict
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Iterator
+from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:  # the child needs it; the parent that runs the child does not
     import numpy as np
@@ -43,6 +44,7 @@ def _limits(memory_mb: int, user: tuple[int, int] | None = None):
             limit = memory_mb * 1024 * 1024
             resource.setrlimit(resource.RLIMIT_DATA, (limit, limit + V8_RESERVE_MB * 1024 * 1024))
         resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
+
     return apply
 
 
@@ -65,6 +67,7 @@ class Stopped(Exception):
 def stop_on_signals() -> Iterator[None]:
     """Inside, SIGTERM, SIGINT and SIGHUP raise :class:`Stopped` in the main thread, so the
     caller can kill its children and write what it owes (a results.json saying "stopped")."""
+
     def handler(signum: int, _frame: object) -> None:
         for s in STOP_SIGNALS:  # once: the clean-up itself is not interrupted again
             signal.signal(s, signal.SIG_IGN)
@@ -116,18 +119,23 @@ def _kill(child: Any) -> None:
 
 def stopped_outcome(signum: int, elapsed: float = 0.0) -> dict[str, Any]:
     name = signal.Signals(signum).name
-    return {"status": "stopped", "message": f"grading was stopped ({name}) before it finished; run it again "
-            "to grade this submission", "elapsed": elapsed}
+    return {
+        "status": "stopped",
+        "message": f"grading was stopped ({name}) before it finished; run it again to grade this submission",
+        "elapsed": elapsed,
+    }
 
 
 def sandbox_user(name: str) -> tuple[int, int]:
     """(uid, gid) of the account the child runs as (``--user``; Gradescope advises running
     student code as a non-root user)."""
     import pwd
+
     try:
         entry = pwd.getpwnam(name)
     except KeyError:
         from vc10.errors import InputError
+
         raise InputError(f"--user {name}: no such user on this machine") from None
     return entry.pw_uid, entry.pw_gid
 
@@ -136,9 +144,14 @@ class _Spawned:
     """A child started as a new interpreter (``python -m vc10.grading.sandbox``): a single ``grade``."""
 
     def __init__(self, req_path: Path, env: dict[str, str], memory_mb: int, ids: tuple[int, int] | None) -> None:
-        self.proc = subprocess.Popen([sys.executable, "-m", "vc10.grading.sandbox", str(req_path)],
-                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
-                                     preexec_fn=_limits(memory_mb, ids))
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "vc10.grading.sandbox", str(req_path)],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            env=env,
+            preexec_fn=_limits(memory_mb, ids),
+        )
         self.pid = self.proc.pid
         self.err = ""
 
@@ -171,8 +184,11 @@ class Forker:
     def __init__(self) -> None:
         import multiprocessing
         import multiprocessing.forkserver
+
         self.mp = multiprocessing.get_context("forkserver")
-        self.mp.set_forkserver_preload(["vc10.grading.sandbox", "vc10.grading.grader", "vc10.grading.webgl", "vc10.compare.artifacts"])
+        self.mp.set_forkserver_preload(
+            ["vc10.grading.sandbox", "vc10.grading.grader", "vc10.grading.webgl", "vc10.compare.artifacts"]
+        )
         self.lock = threading.Lock()
         # One BLAS thread in the server: a fork copies only the forking thread, and a thread
         # pool started at numpy's import would be left half there in every child.
@@ -188,12 +204,12 @@ class Forker:
 
 
 class _Forked:
-    def __init__(self, forker: Forker, req_path: Path, env: dict[str, str], memory_mb: int,
-                 ids: tuple[int, int] | None) -> None:
+    def __init__(
+        self, forker: Forker, req_path: Path, env: dict[str, str], memory_mb: int, ids: tuple[int, int] | None
+    ) -> None:
         self.err_path = req_path.with_name("stderr.txt")
         with forker.lock:  # one start at a time through the fork server
-            self.proc = forker.mp.Process(target=_forked_main, args=(str(req_path), env, memory_mb, ids),
-                                          daemon=False)
+            self.proc = forker.mp.Process(target=_forked_main, args=(str(req_path), env, memory_mb, ids), daemon=False)
             self.proc.start()
         self.pid = int(self.proc.pid or 0)
         self.err = ""
@@ -230,6 +246,7 @@ def _forked_main(req_path: str, env: dict[str, str], memory_mb: int, ids: tuple[
         code = child_main(Path(req_path))
     except BaseException:
         import traceback
+
         traceback.print_exc()
         code = 1
     sys.stdout.flush()
@@ -237,9 +254,15 @@ def _forked_main(req_path: str, env: dict[str, str], memory_mb: int, ids: tuple[
     os._exit(code)
 
 
-def run_child(request: dict[str, Any], work: Path, timeout_s: float, memory_mb: int,
-              children: Children | None = None, user: str | None = None,
-              forker: Forker | None = None) -> dict[str, Any]:
+def run_child(
+    request: dict[str, Any],
+    work: Path,
+    timeout_s: float,
+    memory_mb: int,
+    children: Children | None = None,
+    user: str | None = None,
+    forker: Forker | None = None,
+) -> dict[str, Any]:
     """Run the child on ``request``; always returns a dict with ``status`` (or raises
     :class:`Stopped`, with the child already killed). ``user`` runs it as that account (the
     grader must be root): the scratch folder becomes theirs, nothing else does. ``forker``
@@ -249,6 +272,7 @@ def run_child(request: dict[str, Any], work: Path, timeout_s: float, memory_mb: 
     env: dict[str, str] = {}
     if request.get("cache"):
         from vc10.core.diskcache import mesa_shader_cache_env
+
         env.update(mesa_shader_cache_env(Path(request["cache"])))
     if ids is not None:
         os.chown(work, *ids)
@@ -262,19 +286,30 @@ def run_child(request: dict[str, Any], work: Path, timeout_s: float, memory_mb: 
     start = time.monotonic()
     child: _Spawned | _Forked
     try:
-        child = (_Forked(forker, req_path, env, memory_mb, ids) if forker is not None
-                 else _Spawned(req_path, {**os.environ, **env}, memory_mb, ids))
+        child = (
+            _Forked(forker, req_path, env, memory_mb, ids)
+            if forker is not None
+            else _Spawned(req_path, {**os.environ, **env}, memory_mb, ids)
+        )
     except (PermissionError, subprocess.SubprocessError, OSError) as exc:
-        return {"status": "infrastructure", "message": f"the sandboxed child could not start{f' as {user}' if user else ''} "
-                f"({exc}); install vc10 where that account can read and run it", "elapsed": 0.0}
+        return {
+            "status": "infrastructure",
+            "message": f"the sandboxed child could not start{f' as {user}' if user else ''} "
+            f"({exc}); install vc10 where that account can read and run it",
+            "elapsed": 0.0,
+        }
     if children is not None:
         children.add(child)
     try:
         if not child.wait(timeout_s):
             _kill(child)
             child.reap()
-            return {"status": "timeout", "message": f"grading stopped after the {timeout_s:g} s limit: the shader "
-                    "is too slow to render (a very long loop?)", "elapsed": time.monotonic() - start}
+            return {
+                "status": "timeout",
+                "message": f"grading stopped after the {timeout_s:g} s limit: the shader "
+                "is too slow to render (a very long loop?)",
+                "elapsed": time.monotonic() - start,
+            }
     finally:
         if child.alive():  # Stopped (or anything else) raised while waiting: leave no orphan
             _kill(child)
@@ -289,39 +324,59 @@ def run_child(request: dict[str, Any], work: Path, timeout_s: float, memory_mb: 
         data["elapsed"] = elapsed
         return data
     tail, code = child.err[-2000:], child.returncode
-    if code != 0 and ("Fatal JavaScript" in tail or "OOM" in tail or "Cannot allocate" in tail or "MemoryError" in tail
-                      or "std::bad_alloc" in tail or "out of memory" in tail.lower()):
-        return {"status": "memory", "message": f"grading ran out of its {memory_mb} MB memory limit",
-                "elapsed": elapsed, "stderr": tail}
+    if code != 0 and (
+        "Fatal JavaScript" in tail
+        or "OOM" in tail
+        or "Cannot allocate" in tail
+        or "MemoryError" in tail
+        or "std::bad_alloc" in tail
+        or "out of memory" in tail.lower()
+    ):
+        return {
+            "status": "memory",
+            "message": f"grading ran out of its {memory_mb} MB memory limit",
+            "elapsed": elapsed,
+            "stderr": tail,
+        }
     if code < 0:
         name = signal.Signals(-code).name
-        return {"status": "crash", "message": f"the grading process was killed by {name} while compiling or "
-                "rendering this shader", "elapsed": elapsed, "stderr": tail}
-    return {"status": "crash", "message": f"the grading process exited with code {code}",
-            "elapsed": elapsed, "stderr": tail}
+        return {
+            "status": "crash",
+            "message": f"the grading process was killed by {name} while compiling or rendering this shader",
+            "elapsed": elapsed,
+            "stderr": tail,
+        }
+    return {
+        "status": "crash",
+        "message": f"the grading process exited with code {code}",
+        "elapsed": elapsed,
+        "stderr": tail,
+    }
 
 
 def _crop(expected: np.ndarray, obtained: np.ndarray, size: tuple[int, int] = (320, 240)):
     """The size-d window around the largest local difference."""
     import numpy as np
+
     from vc10.compare.metrics import box_mean, signed_difference
+
     d = np.abs(np.nan_to_num(signed_difference(expected, obtained)[..., :3].astype(np.float64), posinf=255, neginf=255))
     m = box_mean(d, None, 15).max(axis=-1)
     y, x = np.unravel_index(int(np.argmax(m)), m.shape)
     w, h = size
     x0 = int(np.clip(x - w // 2, 0, max(0, m.shape[1] - w)))
     y0 = int(np.clip(y - h // 2, 0, max(0, m.shape[0] - h)))
-    return expected[y0:y0 + h, x0:x0 + w], obtained[y0:y0 + h, x0:x0 + w]
+    return expected[y0 : y0 + h, x0 : x0 + w], obtained[y0 : y0 + h, x0 : x0 + w]
 
 
 def child_main(request_path: Path) -> int:
-    from vc10.core.atomic import write_atomic
     from vc10.compare.artifacts import _rgba8
+    from vc10.core.atomic import write_atomic
     from vc10.core.context import create_context
-    from vc10.errors import GLFailure, InputError
-    from vc10.grading.grader import Grader, load_rubric
     from vc10.core.images import save_png
     from vc10.core.scene import course_scene, default_scene
+    from vc10.errors import GLFailure, InputError
+    from vc10.grading.grader import Grader, load_rubric
     from vc10.grading.submission import read_submission
 
     req = json.loads(request_path.read_text(encoding="utf-8"))
@@ -329,6 +384,7 @@ def child_main(request_path: Path) -> int:
     result: dict[str, Any]
     try:
         from vc10.grading.presets import grade_rubric
+
         rubric = grade_rubric(load_rubric(req.get("rubric")), req.get("quality"))
         submission = read_submission(req["submission"], work)
         source = submission.fragment
@@ -338,6 +394,7 @@ def child_main(request_path: Path) -> int:
         try:
             from vc10.core.context import context_info
             from vc10.core.diskcache import AssetCache
+
             info = context_info(ctx)
             disk = AssetCache(Path(req["cache"])) if req.get("cache") else None
             grader = Grader(ctx, scene, rubric, work, disk)
@@ -353,15 +410,28 @@ def child_main(request_path: Path) -> int:
             for k, e in enumerate(tr.evidence):
                 exp, got = _crop(e.expected, e.obtained)
                 stem = f"task{tr.task}-{k}"
-                ev.append({"label": e.label,
-                           "expected": str(save_png(work / f"{stem}-expected.png", _rgba8(exp))),
-                           "obtained": str(save_png(work / f"{stem}-obtained.png", _rgba8(got)))})
+                ev.append(
+                    {
+                        "label": e.label,
+                        "expected": str(save_png(work / f"{stem}-expected.png", _rgba8(exp))),
+                        "obtained": str(save_png(work / f"{stem}-obtained.png", _rgba8(got))),
+                    }
+                )
             d = {k: v for k, v in asdict(tr).items() if k != "evidence"}
             d["evidence"], d["tag"] = ev, tr.tag
             tasks.append(d)
-        result = {"status": "graded", "renderer": info.renderer, "gl_version": info.version, "source": source.label, "javascript": submission.javascript_label,
-                  "tasks": tasks, "notes": graded.notes, "regions": graded.regions,
-                  "compile_errors": graded.compile_errors, "webgl": asdict(web)}
+        result = {
+            "status": "graded",
+            "renderer": info.renderer,
+            "gl_version": info.version,
+            "source": source.label,
+            "javascript": submission.javascript_label,
+            "tasks": tasks,
+            "notes": graded.notes,
+            "regions": graded.regions,
+            "compile_errors": graded.compile_errors,
+            "webgl": asdict(web),
+        }
     except InputError as exc:
         result = {"status": "input", "message": str(exc)}
     except GLFailure as exc:
@@ -370,9 +440,13 @@ def child_main(request_path: Path) -> int:
         result = {"status": "memory", "message": "grading ran out of its memory limit"}
     except Exception as exc:  # vc10's own bug: say what, keep the traceback for the instructor
         import traceback
+
         traceback.print_exc()
-        result = {"status": "error", "message": f"vc10 failed on this submission ({type(exc).__name__}: {exc}); "
-                  "this is vc10's fault, not the student's: please report it"}
+        result = {
+            "status": "error",
+            "message": f"vc10 failed on this submission ({type(exc).__name__}: {exc}); "
+            "this is vc10's fault, not the student's: please report it",
+        }
     write_atomic(work / "result.json", json.dumps(result))
     return 0
 

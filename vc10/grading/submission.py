@@ -14,8 +14,8 @@ import zlib
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
-from vc10.errors import InputError
 from vc10.core.shaders import ShaderSource, load_shader
+from vc10.errors import InputError
 from vc10.exercise.lighting import LIGHTING
 from vc10.exercise.model import Exercise
 
@@ -51,8 +51,7 @@ def check_zip(path: Path) -> list[zipfile.ZipInfo]:
         if stat.S_ISLNK(mode):
             raise SubmissionError(f"{path}: member {name!r} is a symbolic link")
         if info.file_size > MAX_MEMBER_BYTES:
-            raise SubmissionError(f"{path}: member {name!r} is {info.file_size} bytes, more than "
-                                  f"{MAX_MEMBER_BYTES}")
+            raise SubmissionError(f"{path}: member {name!r} is {info.file_size} bytes, more than {MAX_MEMBER_BYTES}")
         total += info.file_size
         if total > MAX_TOTAL_BYTES:
             raise SubmissionError(f"{path}: more than {MAX_TOTAL_BYTES} bytes once extracted")
@@ -74,7 +73,9 @@ def extract_zip(path: Path, dest: Path) -> Path:
     except NotImplementedError as exc:
         raise SubmissionError(f"{path}: uses a compression method vc10 cannot read ({exc})") from None
     except (IsADirectoryError, NotADirectoryError, FileExistsError) as exc:
-        raise SubmissionError(f"{path}: a member is both a file and a folder ({Path(exc.filename or '?').name})") from None
+        raise SubmissionError(
+            f"{path}: a member is both a file and a folder ({Path(exc.filename or '?').name})"
+        ) from None
     except OSError as exc:
         raise SubmissionError(f"{path}: cannot be extracted ({exc.strerror or exc})") from None
     return dest
@@ -103,15 +104,17 @@ def find_fragment_shader(folder: Path, exercise: Exercise = LIGHTING) -> Path:
     wanted = PurePosixPath(exercise.layout.fragment_shader if exercise.layout else "fragmentShader.js")
     for candidate in (folder / wanted, folder / wanted.name):
         if candidate.is_symlink() or (candidate.exists() and not candidate.resolve().is_relative_to(folder.resolve())):
-            raise SubmissionError(f"{candidate}: is (or lies behind) a symbolic link; vc10 reads only the "
-                                  "submission's own files")
+            raise SubmissionError(
+                f"{candidate}: is (or lies behind) a symbolic link; vc10 reads only the submission's own files"
+            )
         if candidate.is_file():
             return candidate
     named = sorted(p for p in folder.rglob(wanted.name) if p.is_file() and not p.is_symlink())
     if named:
         return named[0]
-    shaders = sorted(p for p in folder.rglob("*") if p.suffix in (".frag", ".glsl") and p.is_file()
-                     and not p.is_symlink())
+    shaders = sorted(
+        p for p in folder.rglob("*") if p.suffix in (".frag", ".glsl") and p.is_file() and not p.is_symlink()
+    )
     if len(shaders) == 1:
         return shaders[0]
     raise SubmissionError(f"{folder}: no {wanted} (nor a single .frag/.glsl file) found")
@@ -141,8 +144,11 @@ def read_submission(path: str | Path, scratch: Path) -> Submission:
         raise SubmissionError(f"{path}: no such file or folder")
     if path.is_dir() or path.suffix.lower() == ".zip":
         folder = path if path.is_dir() else extract_zip(path, scratch / "unzipped")
-        shown = (lambda p: f"{path}/{p.relative_to(folder).as_posix()}") if path.is_dir() else (
-            lambda p: f"{path.name}/{p.relative_to(folder).as_posix()}")
+        shown = (
+            (lambda p: f"{path}/{p.relative_to(folder).as_posix()}")
+            if path.is_dir()
+            else (lambda p: f"{path.name}/{p.relative_to(folder).as_posix()}")
+        )
         frag = find_fragment_shader(folder)
         js = find_main_js(folder)
         return Submission(_relabel(load_shader(frag), shown(frag)), js, shown(js) if js else "")

@@ -29,7 +29,6 @@ from vc10.core.shaders import REFERENCE_LINE_BASE, ShaderSource, blank_comments
 from vc10.exercise.lighting import LIGHTING
 from vc10.exercise.model import Exercise, Mistake, Task
 
-
 SHADER_TASKS: tuple[Task, ...] = LIGHTING.tasks
 """The course exercise's tasks (every function here takes another exercise's as an argument)."""
 TASKS: dict[int, str] = {t.number: t.name for t in SHADER_TASKS}
@@ -44,7 +43,9 @@ MISTAKES: tuple[Mistake, ...] = LIGHTING.mistakes
 # number with an optional letter, then anything (a ')', '=' runs, extra words).
 _MARKER = re.compile(
     r"^[ \t]*(?://|/\*)[ \t=~*#-]*(?:(?P<end>END)(?:[ \t]+OF)?[ \t=~*#-]*|(?:BEGIN|START)[ \t]+)?"
-    r"TASK[ \t]*(?P<n>\d)(?:[ \t]*(?P<letter>[a-z])(?![a-z0-9]))?[^\n]*$", re.I | re.M)
+    r"TASK[ \t]*(?P<n>\d)(?:[ \t]*(?P<letter>[a-z])(?![a-z0-9]))?[^\n]*$",
+    re.I | re.M,
+)
 
 
 @dataclass(frozen=True)
@@ -69,7 +70,7 @@ class Region:
     problems: tuple[str, ...] = ()  # what was wrong with the markers
 
     def body(self, source: ShaderSource) -> str:
-        return source.text[self.start:self.end]
+        return source.text[self.start : self.end]
 
     @property
     def by_markers(self) -> bool:
@@ -108,8 +109,16 @@ def markers(text: str, first_line: int = 1) -> list[Marker]:
     out = []
     for m in _MARKER.finditer(text):
         end = m.end() + 1 if m.end() < len(text) else m.end()
-        out.append(Marker(int(m.group("n")), (m.group("letter") or "").lower(), bool(m.group("end")),
-                          m.start(), end, first_line + text.count("\n", 0, m.start())))
+        out.append(
+            Marker(
+                int(m.group("n")),
+                (m.group("letter") or "").lower(),
+                bool(m.group("end")),
+                m.start(),
+                end,
+                first_line + text.count("\n", 0, m.start()),
+            )
+        )
     return out
 
 
@@ -163,8 +172,11 @@ def find_regions(source: ShaderSource, exercise: Exercise = LIGHTING) -> RegionM
         ends = [m for m in found_markers if m.task == n and m.end]
         if len(begins) == 1 and len(ends) == 1 and begins[0].line_end <= ends[0].line_start:
             b, e = begins[0], ends[0]
-            problems = [] if b.letter in ("", task.label[1]) else [
-                f"the marker says TASK {n}{b.letter}), the course's label is {task.label})"]
+            problems = (
+                []
+                if b.letter in ("", task.label[1])
+                else [f"the marker says TASK {n}{b.letter}), the course's label is {task.label})"]
+            )
             result.regions[n] = Region(n, b.line_end, e.line_start, b.line + 1, "markers", tuple(problems))
             continue
         why = []
@@ -199,8 +211,12 @@ def find_regions(source: ShaderSource, exercise: Exercise = LIGHTING) -> RegionM
         return lo, hi
 
     def shares_slot(a: Task, b: Task) -> bool:
-        return (a.kind == b.kind == "variable" and a.fallback is not None and b.fallback is not None
-                and (a.fallback.after, a.fallback.before) == (b.fallback.after, b.fallback.before))
+        return (
+            a.kind == b.kind == "variable"
+            and a.fallback is not None
+            and b.fallback is not None
+            and (a.fallback.after, a.fallback.before) == (b.fallback.after, b.fallback.before)
+        )
 
     def slot(task: Task) -> tuple[int, int] | None:
         fb = task.fallback
@@ -251,21 +267,32 @@ def find_regions(source: ShaderSource, exercise: Exercise = LIGHTING) -> RegionM
         later = [by_number[k] for k in sorted(damaged) if k > n and shares_slot(task, by_number[k])]
         if later:  # two tasks share a slot: the first ends with its last use of its name
             nxt = _decl(later[0].defines).search(code, lo, hi)
-            uses = [m.end() for m in re.finditer(r"\b" + re.escape(task.defines) + r"\b[^;]*;",
-                                                 code[:nxt.start() if nxt else hi]) if m.start() >= lo]
+            uses = [
+                m.end()
+                for m in re.finditer(r"\b" + re.escape(task.defines) + r"\b[^;]*;", code[: nxt.start() if nxt else hi])
+                if m.start() >= lo
+            ]
             hi = _next_line(text, uses[-1] - 1) if uses else hi
         for k, earlier in result.regions.items():
             if k < n and not earlier.by_markers and shares_slot(by_number[k], task):
                 lo = max(lo, earlier.end)
-        result.regions[n] = Region(n, lo, hi, source.first_line + text.count("\n", 0, lo),
-                                   f"{what} (the markers are damaged)", tuple(damaged[n]))
+        result.regions[n] = Region(
+            n,
+            lo,
+            hi,
+            source.first_line + text.count("\n", 0, lo),
+            f"{what} (the markers are damaged)",
+            tuple(damaged[n]),
+        )
     return result
 
 
 # --- splicing ---------------------------------------------------------------------------------
 
-_LOCAL = re.compile(r"\b(?:const\s+)?(?:(?:highp|mediump|lowp)\s+)?(?:float|int|bool|[bi]?vec[234]|mat[234])\s+"
-                    r"(\w+)\s*(?=[=;,\[])")
+_LOCAL = re.compile(
+    r"\b(?:const\s+)?(?:(?:highp|mediump|lowp)\s+)?(?:float|int|bool|[bi]?vec[234]|mat[234])\s+"
+    r"(\w+)\s*(?=[=;,\[])"
+)
 REF_PREFIX = "vc10_ref_"
 
 
@@ -289,8 +316,11 @@ def _line_directive(line: int) -> str:
 def _ref_insert(reference: ShaderSource, region: Region, task: Task) -> str:
     body = region.body(reference)
     body = collision_proof(body, task.defines) if task.kind == "variable" else body
-    return (_line_directive(REFERENCE_LINE_BASE + region.first_line) + body
-            + ("" if body.endswith("\n") or not body else "\n"))
+    return (
+        _line_directive(REFERENCE_LINE_BASE + region.first_line)
+        + body
+        + ("" if body.endswith("\n") or not body else "\n")
+    )
 
 
 def _replace_regions(student: RegionMap, reference: RegionMap, tasks: tuple[int, ...]) -> ShaderSource | None:
@@ -302,12 +332,16 @@ def _replace_regions(student: RegionMap, reference: RegionMap, tasks: tuple[int,
     pieces, pos = [], 0
     for n in sorted(tasks, key=lambda n: student.regions[n].start):
         r = student.regions[n]
-        pieces += [src.text[pos:r.start], _ref_insert(ref, reference.regions[n], reference.exercise.task(n)),
-                   _line_directive(src.first_line + src.text.count("\n", 0, r.end))]
+        pieces += [
+            src.text[pos : r.start],
+            _ref_insert(ref, reference.regions[n], reference.exercise.task(n)),
+            _line_directive(src.first_line + src.text.count("\n", 0, r.end)),
+        ]
         pos = r.end
     pieces.append(src.text[pos:])
-    return ShaderSource(text="".join(pieces), label=src.label, first_line=src.first_line,
-                        strings=(ref.label, src.label))
+    return ShaderSource(
+        text="".join(pieces), label=src.label, first_line=src.first_line, strings=(ref.label, src.label)
+    )
 
 
 def splice_own_file(student: RegionMap, reference: RegionMap, task: int) -> ShaderSource | None:
@@ -331,10 +365,15 @@ def splice_into_reference(student: RegionMap, reference: RegionMap, task: int) -
         return None
     r, s = reference.regions[task], student.regions[task]
     body = s.body(src)
-    text = (_line_directive(REFERENCE_LINE_BASE + ref.first_line) + ref.text[:r.start]
-            + _line_directive(s.first_line) + body + ("" if body.endswith("\n") or not body else "\n")
-            + _line_directive(REFERENCE_LINE_BASE + ref.first_line + ref.text.count("\n", 0, r.end))
-            + ref.text[r.end:])
+    text = (
+        _line_directive(REFERENCE_LINE_BASE + ref.first_line)
+        + ref.text[: r.start]
+        + _line_directive(s.first_line)
+        + body
+        + ("" if body.endswith("\n") or not body else "\n")
+        + _line_directive(REFERENCE_LINE_BASE + ref.first_line + ref.text.count("\n", 0, r.end))
+        + ref.text[r.end :]
+    )
     return ShaderSource(text=text, label=src.label, first_line=1, strings=(ref.label, src.label))
 
 
@@ -342,7 +381,7 @@ def replace_region(reference: RegionMap, task: int, body: str, label: str) -> Sh
     """The reference with a task's region replaced by ``body`` (for known mistakes)."""
     ref = reference.source
     r = reference.regions[task]
-    return ShaderSource(text=ref.text[:r.start] + body + ref.text[r.end:], label=label, first_line=ref.first_line)
+    return ShaderSource(text=ref.text[: r.start] + body + ref.text[r.end :], label=label, first_line=ref.first_line)
 
 
 # --- code outside the regions -----------------------------------------------------------------

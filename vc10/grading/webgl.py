@@ -47,15 +47,21 @@ def check_webgl1(source: ShaderSource, glslang: bool = True) -> WebGLReport:
     where = lambda pos: f"{source.label}:{_line(text, pos, source)}"  # noqa: E731
     m = re.search(r"^\s*#\s*version\s+(\d+)(\s+es)?", text, re.M)
     if m and m.group(1) != "100":
-        rep.findings.append(f"{where(m.start())}: `#version {m.group(1)}{m.group(2) or ''}`: WebGL 1 compiles "
-                            "GLSL ES 1.00 only; remove the line")
+        rep.findings.append(
+            f"{where(m.start())}: `#version {m.group(1)}{m.group(2) or ''}`: WebGL 1 compiles "
+            "GLSL ES 1.00 only; remove the line"
+        )
     for m in re.finditer(r"\btexture\s*\(", text):
-        rep.findings.append(f"{where(m.start())}: texture() is GLSL ES 3.00; WebGL 1 needs texture2D() or textureCube()")
+        rep.findings.append(
+            f"{where(m.start())}: texture() is GLSL ES 3.00; WebGL 1 needs texture2D() or textureCube()"
+        )
     for m in re.finditer(r"^\s*(in|out)\s+\w+\s+\w+\s*;", text, re.M):
         rep.findings.append(f"{where(m.start())}: `{m.group(1)}` declarations are GLSL ES 3.00; use varying")
     for m in re.finditer(r"\b(while|do)\b", text):
-        rep.findings.append(f"{where(m.start())}: `{m.group(1)}` loops are not allowed in WebGL 1 (Appendix A): "
-                            "use a for loop with a constant bound")
+        rep.findings.append(
+            f"{where(m.start())}: `{m.group(1)}` loops are not allowed in WebGL 1 (Appendix A): "
+            "use a for loop with a constant bound"
+        )
     for m in _FOR.finditer(text):
         init, cond, step = (p.strip() for p in m.groups())
         im = re.match(r"(int|float)\s+(\w+)\s*=", init)
@@ -65,18 +71,25 @@ def check_webgl1(source: ShaderSource, glslang: bool = True) -> WebGLReport:
         idx = im.group(2)
         cm = re.match(rf"{idx}\s*(<=|>=|<|>|==|!=)\s*([\w.]+)$", cond)
         if not cm or not re.match(r"^[\d.]+$|^[A-Z_][A-Z0-9_]*$", cm.group(2)):
-            rep.findings.append(f"{where(m.start())}: WebGL 1 needs `{idx} < constant` as the loop condition, "
-                                f"not `{cond}`")
+            rep.findings.append(
+                f"{where(m.start())}: WebGL 1 needs `{idx} < constant` as the loop condition, not `{cond}`"
+            )
         if not re.match(rf"^({idx}\s*(\+\+|--|[+-]=\s*[\d.]+)|(\+\+|--)\s*{idx})$", step):
-            rep.findings.append(f"{where(m.start())}: WebGL 1 needs `{idx}++`, `{idx}--` or `{idx} += constant` "
-                                f"as the loop step, not `{step}`")
+            rep.findings.append(
+                f"{where(m.start())}: WebGL 1 needs `{idx}++`, `{idx}--` or `{idx} += constant` "
+                f"as the loop step, not `{step}`"
+            )
         elif cm and _never_ends(cm.group(1), step):
-            rep.findings.append(f"{where(m.start())}: {ENDLESS}: `for ({init}; {cond}; {step})` never reaches its "
-                                "bound; a browser would hang or lose the WebGL context (llvmpipe silently stops "
-                                "such loops, so the picture vc10 renders is not what a student sees)")
+            rep.findings.append(
+                f"{where(m.start())}: {ENDLESS}: `for ({init}; {cond}; {step})` never reaches its "
+                "bound; a browser would hang or lose the WebGL context (llvmpipe silently stops "
+                "such loops, so the picture vc10 renders is not what a student sees)"
+            )
     for m in re.finditer(r"\bwhile\s*\(\s*(true|1)\s*\)", text):
-        rep.findings.append(f"{where(m.start())}: {ENDLESS}: `while ({m.group(1)})` never ends; a browser would "
-                            "hang or lose the WebGL context")
+        rep.findings.append(
+            f"{where(m.start())}: {ENDLESS}: `while ({m.group(1)})` never ends; a browser would "
+            "hang or lose the WebGL context"
+        )
     exe = shutil.which("glslangValidator") if glslang else None
     if exe:
         rep.checks.append("glslangValidator (GLSL ES 1.00)")

@@ -21,7 +21,10 @@ U_RANGE = (0.03, 0.97)
 V_RANGE = (0.03, 0.575)
 # The three baubles of vc10's default scene (sphere centres, radius 7): scripts/make_assets.py.
 SPHERES: tuple[tuple[tuple[float, float, float], float], ...] = (
-    ((11.05, -16.04, 21.93), 7.0), ((0.0, 0.0, 11.95), 7.0), ((4.0, 16.57, 22.29), 7.0))
+    ((11.05, -16.04, 21.93), 7.0),
+    ((0.0, 0.0, 11.95), 7.0),
+    ((4.0, 16.57, 22.29), 7.0),
+)
 
 
 @dataclass(frozen=True)
@@ -54,8 +57,7 @@ def angles(centre: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return theta, phi
 
 
-def spheres_obj(path: Path, rings: int, segments: int,
-                spheres: tuple = SPHERES) -> Path:
+def spheres_obj(path: Path, rings: int, segments: int, spheres: tuple = SPHERES) -> Path:
     """Write the spheres tessellated as a UV grid (``rings`` x ``segments`` quads each), with the
     seam duplicated so UVs are continuous, outward winding, as an OBJ the course loader reads."""
     lines = ["# vc10 analytic scene: UV spheres"]

@@ -11,14 +11,15 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
+from vc10.core.render import Renderer, RenderOptions
+from vc10.core.scene import Camera, Scene
+from vc10.core.shaders import ShaderSource
 from vc10.exercise import formulas
 from vc10.grading import probe
 from vc10.study.analytic import SPHERES
-from vc10.core.render import RenderOptions, Renderer
-from vc10.core.scene import Camera, Scene
-from vc10.core.shaders import ShaderSource
 
-PHONG = ShaderSource("""precision highp float;
+PHONG = ShaderSource(
+    """precision highp float;
 vec2 phong(vec3 position, vec3 normal, vec3 cameraPos, vec3 lightPos, float shininess) {
     vec3 N = normalize(normal);
     vec3 L = normalize(lightPos - position);
@@ -27,7 +28,9 @@ vec2 phong(vec3 position, vec3 normal, vec3 cameraPos, vec3 lightPos, float shin
     return vec2(clamp(dot(N, L), 0.0, 1.0), pow(clamp(dot(R, V), 0.0, 1.0), shininess));
 }
 void main() {}
-""", "vc10-extremes-phong.frag")
+""",
+    "vc10-extremes-phong.frag",
+)
 
 
 def phong64(p: np.ndarray, n: np.ndarray, c: np.ndarray, l: np.ndarray, shininess: float) -> np.ndarray:
@@ -36,8 +39,9 @@ def phong64(p: np.ndarray, n: np.ndarray, c: np.ndarray, l: np.ndarray, shinines
 
 
 def glsl_phong(ctx: moderngl.Context, p, n, c, l, shininess: float) -> np.ndarray:
-    out = probe.evaluate(ctx, PHONG, {"a": p, "b": n, "c": c, "d": l},
-                         expr=f"vec4(phong(a, b, c, d, {float(shininess)!r}), 0.0, 1.0)")
+    out = probe.evaluate(
+        ctx, PHONG, {"a": p, "b": n, "c": c, "d": l}, expr=f"vec4(phong(a, b, c, d, {float(shininess)!r}), 0.0, 1.0)"
+    )
     return out[:, :2].astype(np.float64)
 
 
@@ -47,20 +51,27 @@ def shininess_case(ctx: moderngl.Context, shininess: float) -> dict[str, float]:
     g = glsl_phong(ctx, cs.position, cs.normal, cs.camera, cs.light, shininess)
     r = phong64(cs.position, cs.normal, cs.camera, cs.light, shininess)
     finite = np.isfinite(g).all(axis=1)
-    return {"max_abs_error": float(np.abs(g[finite] - r[finite]).max()) if finite.any() else float("nan"),
-            "nan_glsl": int((~finite).sum()), "nan_float64": int((~np.isfinite(r)).any(axis=1).sum())}
+    return {
+        "max_abs_error": float(np.abs(g[finite] - r[finite]).max()) if finite.any() else float("nan"),
+        "nan_glsl": int((~finite).sum()),
+        "nan_float64": int((~np.isfinite(r)).any(axis=1).sum()),
+    }
 
 
 def single(ctx: moderngl.Context, p, n, c, l, shininess: float = 50.0) -> tuple[np.ndarray, np.ndarray]:
     """GLSL and float64 (diffuse, specular) of one configuration."""
-    arrs = [np.asarray(x, float)[None, :] for x in (p, n, c, l)]
-    return glsl_phong(ctx, *arrs, shininess)[0], phong64(*arrs, shininess)[0]
+    a, b, c_, d = (np.asarray(x, float)[None, :] for x in (p, n, c, l))
+    return glsl_phong(ctx, a, b, c_, d, shininess)[0], phong64(a, b, c_, d, shininess)[0]
 
 
 def expression(ctx: moderngl.Context, expr: str, a: np.ndarray) -> np.ndarray:
     """A GLSL expression of vec3 ``a`` (one row per case): returns (N, 4)."""
-    return probe.evaluate(ctx, ShaderSource("precision highp float;\nvoid main() {}\n", "expr.frag"),
-                          {"a": np.asarray(a, float)}, expr=expr).astype(np.float64)
+    return probe.evaluate(
+        ctx,
+        ShaderSource("precision highp float;\nvoid main() {}\n", "expr.frag"),
+        {"a": np.asarray(a, float)},
+        expr=expr,
+    ).astype(np.float64)
 
 
 def scaled_case(ctx: moderngl.Context, scale: float) -> float:
@@ -89,8 +100,11 @@ def depth_precision(renderer: Renderer, scene: Scene, near: float, far: float, t
     scene = scene.with_(skybox=False)
     base = renderer.render(scene, t, RenderOptions(format="rgba32f"))
     cam = scene.camera
-    moved = renderer.render(scene.with_(camera=Camera(cam.fovy_deg, near, far, cam.translation, cam.tilt,
-                                                      cam.yaw, cam.spin)), t, RenderOptions(format="rgba32f"))
+    moved = renderer.render(
+        scene.with_(camera=Camera(cam.fovy_deg, near, far, cam.translation, cam.tilt, cam.yaw, cam.spin)),
+        t,
+        RenderOptions(format="rgba32f"),
+    )
     d = np.abs(moved - base).max(axis=-1)
     return {"changed": float((d > 1 / 255).mean()), "nan": int((~np.isfinite(moved)).any(axis=-1).sum())}
 
@@ -128,14 +142,21 @@ def _with_sampler(ctx, src: ShaderSource, name: str, unit: int, a: np.ndarray, e
 def tangent_poles(obj: Path) -> dict[str, float]:
     """Tangent frames at the poles of a tessellated UV sphere: finite, unit or zero, orthogonal."""
     from vc10.core.mesh import load_mesh
+
     m = load_mesh(obj)
     z = m.positions[:, 2]
     centre_z = [c[2] for c, _ in SPHERES]
     pole = np.zeros(len(z), bool)
     for cz in centre_z:
         pole |= np.isclose(np.abs(z - cz), 7.0, atol=1e-6)
+    if m.tangents is None:
+        raise ValueError(f"{obj}: the mesh was built without tangents")
     t, n = m.tangents[pole], m.normals[pole]
     lengths = np.linalg.norm(t, axis=1)
-    return {"pole_vertices": int(pole.sum()), "finite": bool(np.isfinite(t).all()),
-            "max_dot_tn": float(np.abs(np.einsum("ij,ij->i", t, n)).max()),
-            "min_len": float(lengths.min()), "max_len": float(lengths.max())}
+    return {
+        "pole_vertices": int(pole.sum()),
+        "finite": bool(np.isfinite(t).all()),
+        "max_dot_tn": float(np.abs(np.einsum("ij,ij->i", t, n)).max()),
+        "min_len": float(lengths.min()),
+        "max_len": float(lengths.max()),
+    }

@@ -52,12 +52,21 @@ def where_they_differ(a: np.ndarray, b: np.ndarray, baubles: np.ndarray) -> tupl
     bad = np.abs(a[..., :3].astype(np.int16) - b[..., :3].astype(np.int16)).max(-1) > 8
     edge = _grow(baubles, 2) & _grow(~baubles, 2)
     n = bad.size
-    return (float((bad & edge).sum()) / n, float((bad & baubles & ~edge).sum()) / n,
-            float((bad & ~baubles & ~edge).sum()) / n)
+    return (
+        float((bad & edge).sum()) / n,
+        float((bad & baubles & ~edge).sum()) / n,
+        float((bad & ~baubles & ~edge).sum()) / n,
+    )
 
 
-def parity(scene: Scene, times: list[float], aas: list[str], browser: BrowserRenderer,
-           renderer: Renderer, frames: list | None = None) -> list[ParityRow]:
+def parity(
+    scene: Scene,
+    times: list[float],
+    aas: list[str],
+    browser: BrowserRenderer,
+    renderer: Renderer,
+    frames: list | None = None,
+) -> list[ParityRow]:
     """One row per (AA mode, time); ``frames`` (a list) also receives (row, browser frame, vc10 frame)."""
     rows = []
     for aa in aas:
@@ -69,8 +78,21 @@ def parity(scene: Scene, times: list[float], aas: list[str], browser: BrowserRen
             t2 = time.perf_counter()
             stats = pixel_stats(web, gl)
             sil, inner, sky = where_they_differ(web, gl, renderer.coverage(scene, t))
-            rows.append(ParityRow(scene.name, t, aa, stats.within8, stats.rms, max(stats.max_abs), sil, inner, sky,
-                                  1000 * (t1 - t0), 1000 * (t2 - t1)))
+            rows.append(
+                ParityRow(
+                    scene.name,
+                    t,
+                    aa,
+                    stats.within8,
+                    stats.rms,
+                    max(stats.max_abs),
+                    sil,
+                    inner,
+                    sky,
+                    1000 * (t1 - t0),
+                    1000 * (t2 - t1),
+                )
+            )
             if frames is not None:
                 frames.append((rows[-1], web, gl))
     return rows
@@ -80,26 +102,51 @@ def write_html(path, frames: list, title: str) -> None:
     """The rows as vc10's self-contained HTML report: the browser's frame (expected) beside vc10's."""
     from vc10.compare.metrics import BROWSER_TOLERANCE, compare
     from vc10.compare.report import ReportCase, write_report
+
     cases = []
     for row, web, gl in frames:
         comp = compare(web, gl, BROWSER_TOLERANCE)
-        text = (f"{100 * row.within8:.3f} % within 8/255, RMS {row.rms:.3f}, max {row.max_abs:g}; off by more "
-                f"than 8/255: {100 * row.silhouette:.3f} % on silhouettes, {100 * row.interior:.3f} % inside, "
-                f"{100 * row.sky:.3f} % sky")
-        cases.append(ReportCase(f"{row.scene} t={row.t:g} {row.aa}", "pass" if comp.passed else "fail", text, comp,
-                                web, gl))
+        text = (
+            f"{100 * row.within8:.3f} % within 8/255, RMS {row.rms:.3f}, max {row.max_abs:g}; off by more "
+            f"than 8/255: {100 * row.silhouette:.3f} % on silhouettes, {100 * row.interior:.3f} % inside, "
+            f"{100 * row.sky:.3f} % sky"
+        )
+        cases.append(
+            ReportCase(f"{row.scene} t={row.t:g} {row.aa}", "pass" if comp.passed else "fail", text, comp, web, gl)
+        )
     write_report(path, cases, title=title)
 
 
-HEADER = ("scene", "t", "AA", "within 8/255", "RMS", "max", "off: silhouettes", "inside", "sky",
-          "browser ms", "vc10 ms")
+HEADER = (
+    "scene",
+    "t",
+    "AA",
+    "within 8/255",
+    "RMS",
+    "max",
+    "off: silhouettes",
+    "inside",
+    "sky",
+    "browser ms",
+    "vc10 ms",
+)
 
 
 def _cells(r: ParityRow) -> tuple[str, ...]:
     aa = "msaa4 / browser AA" if r.aa != "none" else "none"
-    return (r.scene, f"{r.t:g}", aa, f"{100 * r.within8:.3f} %", f"{r.rms:.3f}", f"{r.max_abs:g}",
-            f"{100 * r.silhouette:.3f} %", f"{100 * r.interior:.3f} %", f"{100 * r.sky:.3f} %",
-            f"{r.browser_ms:.0f}", f"{r.gl_ms:.0f}")
+    return (
+        r.scene,
+        f"{r.t:g}",
+        aa,
+        f"{100 * r.within8:.3f} %",
+        f"{r.rms:.3f}",
+        f"{r.max_abs:g}",
+        f"{100 * r.silhouette:.3f} %",
+        f"{100 * r.interior:.3f} %",
+        f"{100 * r.sky:.3f} %",
+        f"{r.browser_ms:.0f}",
+        f"{r.gl_ms:.0f}",
+    )
 
 
 def text_table(rows: list[ParityRow]) -> str:

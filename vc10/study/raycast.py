@@ -15,9 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vc10.core.scene import Camera, Light
 from vc10.exercise import formulas
 from vc10.study import analytic
-from vc10.core.scene import Camera, Light
 
 
 def _rx(a: float) -> np.ndarray:
@@ -68,8 +68,9 @@ def cube_lookup(faces: tuple[np.ndarray, ...], d: np.ndarray) -> np.ndarray:
     ax = np.abs(d)
     x, y, z = d[..., 0], d[..., 1], d[..., 2]
     major = ax.argmax(-1)
-    face = np.where(major == 0, np.where(x > 0, 0, 1),
-                    np.where(major == 1, np.where(y > 0, 2, 3), np.where(z > 0, 4, 5)))
+    face = np.where(
+        major == 0, np.where(x > 0, 0, 1), np.where(major == 1, np.where(y > 0, 2, 3), np.where(z > 0, 4, 5))
+    )
     sc = np.choose(face, [-z, z, x, x, x, -x])
     tc = np.choose(face, [-y, -y, z, -z, -y, -y])
     ma = np.maximum(np.choose(face, [ax[..., 0], ax[..., 0], ax[..., 1], ax[..., 1], ax[..., 2], ax[..., 2]]), 1e-300)
@@ -104,8 +105,9 @@ def matrices(scene: AnalyticScene, t: float) -> tuple[np.ndarray, np.ndarray, np
     sky = _t(cam.translation) @ _ry(-t * cam.spin)
     f = 1 / math.tan(math.radians(cam.fovy_deg) / 2)
     n, fa = cam.near, cam.far
-    proj = np.array([[f / (w / h), 0, 0, 0], [0, f, 0, 0],
-                     [0, 0, (fa + n) / (n - fa), 2 * fa * n / (n - fa)], [0, 0, -1, 0]])
+    proj = np.array(
+        [[f / (w / h), 0, 0, 0], [0, f, 0, 0], [0, 0, (fa + n) / (n - fa), 2 * fa * n / (n - fa)], [0, 0, -1, 0]]
+    )
     pv = proj @ sky
     pv[3, :3] = 0  # the course's zeroing of elements 3, 7, 11 (column-major): the bottom row
     return view, sky, np.linalg.inv(pv)
@@ -134,7 +136,10 @@ def trace(scene: AnalyticScene, t: float, dirs: np.ndarray, ndc: np.ndarray) -> 
     hit = hit_sphere >= 0
     # --- the skybox where no sphere is hit
     if (~hit).any():
-        v = np.concatenate([ndc[~hit], np.zeros((int((~hit).sum()), 1)), np.ones((int((~hit).sum()), 1))], -1) @ pv_inv.T
+        v = (
+            np.concatenate([ndc[~hit], np.zeros((int((~hit).sum()), 1)), np.ones((int((~hit).sum()), 1))], -1)
+            @ pv_inv.T
+        )
         out[~hit] = cube_lookup(scene.cube, _unit(v[:, :3] / v[:, 3:]))[:, :3]
     if not hit.any():
         return out
@@ -152,15 +157,16 @@ def trace(scene: AnalyticScene, t: float, dirs: np.ndarray, ndc: np.ndarray) -> 
     L = _unit(light - p)
     V = _unit(-p)
     colour = formulas.lit(txt, formulas.phong(Np, L, V, scene.exponent))
-    k = formulas.fresnel(V, Np)
+    weight = formulas.fresnel(V, Np)
     refl = formulas.reflect(_unit(p), Np)
     env = cube_lookup(scene.cube, refl @ sky[:3, :3].T)[:, :3]
-    out[hit] = colour + formulas.REFLECTION * env * k[:, None]
+    out[hit] = colour + formulas.REFLECTION * env * weight[:, None]
     return out
 
 
-def render(scene: AnalyticScene, t: float, supersample: int = 1, clamp: bool = True,
-           rows_per_chunk: int = 64) -> np.ndarray:
+def render(
+    scene: AnalyticScene, t: float, supersample: int = 1, clamp: bool = True, rows_per_chunk: int = 64
+) -> np.ndarray:
     """(H, W, 4) float64 frame, origin top-left, alpha 1; ``supersample`` x ``supersample``
     samples per pixel on a regular grid, each clamped to [0, 1] first when ``clamp`` (as the
     RGBA8 canvas stores it)."""
@@ -181,5 +187,5 @@ def render(scene: AnalyticScene, t: float, supersample: int = 1, clamp: bool = T
         if clamp:
             rgb = np.clip(rgb, 0, 1)
         rgb = rgb.reshape(len(ys), n, w, n, 3).mean(axis=(1, 3))
-        out[ys[0]:ys[-1] + 1, :, :3] = rgb
+        out[ys[0] : ys[-1] + 1, :, :3] = rgb
     return out

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import math
 import shutil
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 from PIL import Image
 
@@ -41,8 +41,7 @@ def texture_flipped_v(scene: Scene, work: Path) -> Scene:
 def light_moved_1deg(scene: Scene, work: Path) -> Scene:
     x, y, z = scene.light.position
     a = math.radians(1.0)
-    return scene.with_(light=Light(position=(x * math.cos(a) - y * math.sin(a),
-                                             x * math.sin(a) + y * math.cos(a), z)))
+    return scene.with_(light=Light(position=(x * math.cos(a) - y * math.sin(a), x * math.sin(a) + y * math.cos(a), z)))
 
 
 def _edit_shader(scene: Scene, work: Path, name: str, edit: Callable[[str], str]) -> Scene:
@@ -64,6 +63,7 @@ def normal_map_ignored(scene: Scene, work: Path) -> Scene:
     def edit(text: str) -> str:
         regions = find_regions(ShaderSource(text, "solution"))
         return replace_region(regions, 3, "    vec3 normal = normalize(world_normal.xyz);\n", "no normal map").text
+
     return _edit_shader(scene, work, "no_normal_map", edit)
 
 
