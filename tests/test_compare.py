@@ -220,3 +220,21 @@ def test_the_rgba8_path_gives_the_general_paths_figures(case):
     for tol in (Tolerance(), Tolerance(threshold=8.0, window=0), Tolerance(window=2, local_window=9)):
         fast, slow = compare(a, b, tol, mask=mask), _compare_general(a, b, tol, mask=mask)
         assert fast == slow, (case, fast, slow)
+
+
+def test_one_table_holds_every_limited_metric():
+    """Every `max_*` limit of a Tolerance has its row in LIMITS, naming a Comparison field; the
+    verdict, the reasons and the grader's closeness all read that row."""
+    from dataclasses import fields
+
+    from vc10.compare.metrics import Comparison
+    from vc10.compare.tolerance import LIMITS, Tolerance
+
+    limits = {f.name for f in fields(Tolerance) if f.name.startswith("max_")}
+    assert {lim.limit for lim in LIMITS} == limits
+    assert {lim.metric for lim in LIMITS} <= {f.name for f in fields(Comparison)}
+    tol = Tolerance()
+    for lim in LIMITS:
+        assert lim.passes((0.0, 0.0, 0.0) if lim.metric == "mean_shift" else 0.0, tol)
+    shift = next(lim for lim in LIMITS if lim.metric == "mean_shift")
+    assert not shift.passes((0.0, float("nan"), 0.0), tol) and not shift.passes((float("nan"), 0.0, 0.0), tol)

@@ -213,7 +213,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     import numpy as np
 
     from vc10.core.context import create_context
-    from vc10.core.images import save_npy, save_png
+    from vc10.core.images import save_npy, save_png, to_rgba8
     from vc10.core.presets import render_options
     from vc10.core.render import Renderer, RenderOptions
 
@@ -231,8 +231,7 @@ def cmd_render(args: argparse.Namespace) -> int:
             frame = renderer.render(scene, t, options)
             if frame.dtype != np.uint8:
                 save_npy(path.with_suffix(".npy"), frame)
-                finite = np.nan_to_num(frame, nan=0.0, posinf=1.0, neginf=0.0)
-                frame = np.round(np.clip(finite, 0.0, 1.0) * 255.0).astype(np.uint8)
+                frame = to_rgba8(frame)
             save_png(path, frame)
             print(f"wrote {path} (t={t:g}, {scene.size[0]}x{scene.size[1]}, aa={options.aa})")
             if args.coverage:

@@ -10,16 +10,15 @@ from pathlib import Path
 
 import numpy as np
 
-from vc10.compare.metrics import channel_diff, to_255
-from vc10.core.images import save_png
+from vc10.compare.metrics import channel_diff
+from vc10.core.images import save_png, to_rgba8
 
 KINDS = ("expected", "obtained", "diff", "heat", "side")
 AMPLIFY = 8.0
 
 
 def _rgba8(frame: np.ndarray) -> np.ndarray:
-    f = np.nan_to_num(to_255(frame), nan=0.0, posinf=255.0, neginf=0.0)
-    out = np.clip(np.rint(f), 0, 255).astype(np.uint8)
+    out = to_rgba8(frame)
     if out.shape[-1] == 3:
         out = np.concatenate([out, np.full(out.shape[:2] + (1,), 255, np.uint8)], -1)
     return out

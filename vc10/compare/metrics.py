@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from vc10.compare.tolerance import BROWSER_TOLERANCE, DEFAULT_TOLERANCE, Tolerance  # noqa: F401  (vc10.compare.metrics names stay)
+from vc10.compare.tolerance import BROWSER_TOLERANCE, DEFAULT_TOLERANCE, LIMITS, Tolerance  # noqa: F401  (vc10.compare.metrics names stay)
 
 
 @dataclass(frozen=True)
@@ -223,20 +223,14 @@ def compare(
 def _reasons(
     tolerance: Tolerance, nonfinite: int, wf: float, rms: float, shift: tuple[float, ...], ls: float
 ) -> list[str]:
-    reasons = []
-    if nonfinite:
-        reasons.append(f"{nonfinite} pixels are NaN or Inf")
-    if not wf <= tolerance.max_failing:
-        reasons.append(f"{100 * wf:.4f} % of pixels fail the window test (allowed {100 * tolerance.max_failing:g} %)")
-    if not rms <= tolerance.max_rms:
-        reasons.append(f"RMS {rms:.3f} > {tolerance.max_rms:g}")
-    if not all(abs(v) <= tolerance.max_mean_shift for v in shift):
-        reasons.append(f"mean shift {max(shift, key=abs):+.3f} beyond {tolerance.max_mean_shift:g}")
-    if not ls <= tolerance.max_local_shift:
-        reasons.append(
-            f"a {tolerance.local_window}x{tolerance.local_window} region is shifted by "
-            f"{ls:.2f} (allowed {tolerance.max_local_shift:g})"
-        )
+    reasons = [f"{nonfinite} pixels are NaN or Inf"] if nonfinite else []
+    values = {"window_failing": wf, "rms": rms, "mean_shift": shift, "local_shift": ls}
+    order = ("window_failing", "rms", "mean_shift", "local_shift")  # as the messages always came
+    by_metric = {lim.metric: lim for lim in LIMITS}
+    for name in order + tuple(m for m in by_metric if m not in order):
+        lim = by_metric[name]
+        if not lim.passes(values[name], tolerance):
+            reasons.append(lim.reason(values[name], tolerance))
     return reasons
 
 

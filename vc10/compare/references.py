@@ -25,7 +25,7 @@ from vc10 import __version__
 from vc10.compare.metrics import DEFAULT_TOLERANCE, Comparison, Tolerance, compare
 from vc10.core.atomic import write_atomic
 from vc10.core.context import ContextInfo
-from vc10.core.images import load_rgba, save_png
+from vc10.core.images import load_rgba, save_png, to_rgba8
 from vc10.core.render import Renderer, RenderOptions
 from vc10.core.scene import CUBE_FACES, Scene, asset_path, default_scene
 from vc10.errors import ReferenceMissingError, SceneError
@@ -164,8 +164,7 @@ def update(
             frame = browser.render(case.scene(), case.time, antialias=opts.aa != "none")
         else:
             frame = render_case(renderer, case, options)
-        if frame.dtype != np.uint8:
-            frame = np.round(np.clip(frame, 0, 1) * 255).astype(np.uint8)
+        frame = to_rgba8(frame)
         png = save_png(folder / f"{name}.png", frame)
         meta = metadata(case, png, info, options)
         if browser is not None and browser.info is not None:
@@ -246,8 +245,7 @@ def check(
             continue
         tol = Tolerance(**meta["tolerance"]) if "tolerance" in meta else case.tolerance
         obtained = render_case(renderer, case, recorded_options(meta, case))
-        if obtained.dtype != np.uint8:
-            obtained = np.round(np.clip(obtained, 0, 1) * 255).astype(np.uint8)
+        obtained = to_rgba8(obtained)
         comp = compare(expected, obtained, tol)
         if on_compared:
             on_compared(name, expected, obtained, comp)

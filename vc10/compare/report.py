@@ -13,6 +13,7 @@ from PIL import Image
 
 from vc10.compare.artifacts import _rgba8, diff_image, heat_image
 from vc10.compare.metrics import Comparison
+from vc10.compare.tolerance import LIMITS
 from vc10.core.atomic import write_atomic
 
 THUMB_WIDTH = 360
@@ -56,16 +57,12 @@ def _images(case: ReportCase) -> str:
 def _metrics(c: Comparison | None) -> str:
     if c is None or not c.size_ok:
         return ""
+    tol = c.tolerance
     rows = [
-        ("RMS (0-255)", f"{c.rms:.3f}", f"&le; {c.tolerance.max_rms:g}"),
-        ("failing the window test", f"{100 * c.window_failing:.4f} %", f"&le; {100 * c.tolerance.max_failing:g} %"),
-        (f"over {c.tolerance.threshold:g}/255", f"{100 * c.over_threshold:.3f} %", ""),
-        ("mean shift (RGB)", ", ".join(f"{v:+.3f}" for v in c.mean_shift), f"&le; {c.tolerance.max_mean_shift:g}"),
-        (
-            f"local shift ({c.tolerance.local_window}x{c.tolerance.local_window})",
-            f"{c.local_shift:.2f}",
-            f"&le; {c.tolerance.max_local_shift:g}",
-        ),
+        (lim.label(tol), lim.shown(getattr(c, lim.metric)), f"&le; {lim.allowed(lim.bound(tol))}") for lim in LIMITS
+    ]
+    rows += [
+        (f"over {tol.threshold:g}/255", f"{100 * c.over_threshold:.3f} %", ""),
         ("max |difference| (RGB)", ", ".join(f"{v:g}" for v in c.max_abs), ""),
         ("NaN/Inf pixels", str(c.nonfinite), "0"),
     ]

@@ -3,6 +3,7 @@ rubric, the CLI and the pytest plugin can read them without loading the comparis
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
 from typing import Any
 
@@ -59,3 +60,77 @@ BROWSER_TOLERANCE = Tolerance(
     threshold=8.0, max_failing=0.005, max_rms=1.5, max_mean_shift=1.0, window=0, max_local_shift=float("inf")
 )
 """The brief's goal for the course's browser frames: 99.5 % of pixels within 8/255, RMS <= 1.5."""
+
+
+def _worst(value: Any) -> float:
+    """A metric as one number: the largest magnitude of a per-channel tuple."""
+    if not isinstance(value, tuple):
+        return float(value)
+    magnitudes = [abs(float(v)) for v in value]
+    return float("nan") if any(m != m for m in magnitudes) else max(magnitudes)  # NaN must fail
+
+
+@dataclass(frozen=True)
+class Limit:
+    """One metric of a comparison and the tolerance field that bounds it: the one table
+    (:data:`LIMITS`) that the verdict, its reasons, the report and the grader's closeness read."""
+
+    metric: str  # the Comparison attribute
+    limit: str  # the Tolerance attribute
+    label: Callable[[Tolerance], str]  # its name in the report
+    shown: Callable[[Any], str]  # its value in the report
+    allowed: Callable[[float], str]  # the limit in the report
+    reason: Callable[[Any, Tolerance], str]  # why a comparison failed it
+
+    def bound(self, tol: Tolerance) -> float:
+        return float(getattr(tol, self.limit))
+
+    def passes(self, value: Any, tol: Tolerance) -> bool:
+        return _worst(value) <= self.bound(tol)  # NaN fails
+
+    def ratio(self, value: Any, tol: Tolerance) -> float:
+        """How far toward failing: 1 is at the limit (0 when the limit is off, inf past a zero limit)."""
+        bound, v = self.bound(tol), _worst(value)
+        if bound == float("inf"):
+            return 0.0
+        return v / bound if bound else (0.0 if not v else float("inf"))
+
+
+LIMITS: tuple[Limit, ...] = (
+    Limit(
+        "rms",
+        "max_rms",
+        lambda t: "RMS (0-255)",
+        lambda v: f"{v:.3f}",
+        lambda b: f"{b:g}",
+        lambda v, t: f"RMS {v:.3f} > {t.max_rms:g}",
+    ),
+    Limit(
+        "window_failing",
+        "max_failing",
+        lambda t: "failing the window test",
+        lambda v: f"{100 * v:.4f} %",
+        lambda b: f"{100 * b:g} %",
+        lambda v, t: f"{100 * v:.4f} % of pixels fail the window test (allowed {100 * t.max_failing:g} %)",
+    ),
+    Limit(
+        "mean_shift",
+        "max_mean_shift",
+        lambda t: "mean shift (RGB)",
+        lambda v: ", ".join(f"{x:+.3f}" for x in v),
+        lambda b: f"{b:g}",
+        lambda v, t: f"mean shift {max(v, key=abs):+.3f} beyond {t.max_mean_shift:g}",
+    ),
+    Limit(
+        "local_shift",
+        "max_local_shift",
+        lambda t: f"local shift ({t.local_window}x{t.local_window})",
+        lambda v: f"{v:.2f}",
+        lambda b: f"{b:g}",
+        lambda v, t: (
+            f"a {t.local_window}x{t.local_window} region is shifted by {v:.2f} (allowed {t.max_local_shift:g})"
+        ),
+    ),
+)
+"""Every limited metric, in the order the reasons list them: adding a metric adds a row here
+(and the field that computes it in :mod:`vc10.compare.metrics`)."""

@@ -67,6 +67,15 @@ def _to_rgba8(im: Image.Image) -> np.ndarray:
     return np.asarray(im.convert("RGBA") if im.mode != "RGBA" else im, dtype=np.uint8)
 
 
+def to_rgba8(frame: np.ndarray) -> np.ndarray:
+    """A float frame (0..1) as the RGBA8 canvas stores it: clamped and rounded; NaN and -Inf
+    become 0, +Inf 255 (uint8 frames are returned as they are). The one float-to-8-bit rule."""
+    if frame.dtype == np.uint8:
+        return frame
+    finite = np.nan_to_num(frame.astype(np.float64), nan=0.0, posinf=1.0, neginf=0.0)
+    return np.round(np.clip(finite, 0.0, 1.0) * 255.0).astype(np.uint8)
+
+
 def save_png(path: str | Path, frame: np.ndarray) -> Path:
     """Write an (H, W, 4) uint8 frame (top row first) atomically: a crash leaves no half file."""
     image = Image.fromarray(np.ascontiguousarray(frame, dtype=np.uint8), "RGBA")

@@ -30,6 +30,7 @@ import moderngl
 import numpy as np
 
 from vc10.compare.metrics import Comparison, compare
+from vc10.compare.tolerance import LIMITS
 from vc10.core.diskcache import AssetCache
 from vc10.core.render import Renderer, RenderOptions
 from vc10.core.scene import Scene
@@ -624,14 +625,7 @@ def _closeness(c: Comparison, tol) -> float:
     """How far a comparison is toward failing: its largest metric over that metric's limit (1 = at it)."""
     if c.nonfinite:
         return float("inf")
-    ratios = [
-        c.window_failing / tol.max_failing if tol.max_failing else (0.0 if not c.window_failing else float("inf")),
-        c.rms / tol.max_rms,
-        max(abs(v) for v in c.mean_shift) / tol.max_mean_shift,
-    ]
-    if np.isfinite(tol.max_local_shift):
-        ratios.append(c.local_shift / tol.max_local_shift)
-    return float(max(ratios))
+    return float(max(lim.ratio(getattr(c, lim.metric), tol) for lim in LIMITS))
 
 
 def _line_of(diagnostic: str, label: str) -> int | None:
