@@ -60,9 +60,13 @@ def exponent_40(scene: Scene, work: Path) -> Scene:
 
 
 def normal_map_ignored(scene: Scene, work: Path) -> Scene:
+    """The exercise's own known mistake of that name, in the scene's fragment shader."""
+    exercise = scene.exercise
+    mistake = next(m for m in exercise.mistakes if m.name == "normal map ignored")
+
     def edit(text: str) -> str:
-        regions = find_regions(ShaderSource(text, "solution"))
-        return replace_region(regions, 3, "    vec3 normal = normalize(world_normal.xyz);\n", "no normal map").text
+        regions = find_regions(ShaderSource(text, "solution"), exercise)
+        return replace_region(regions, mistake.task, mistake.body, "no normal map").text
 
     return _edit_shader(scene, work, "no_normal_map", edit)
 
