@@ -83,7 +83,7 @@ def tint(tmp_path: Path) -> Exercise:
     return _exercise(tmp_path)
 
 
-def test_the_new_uniform_is_set_by_the_exercise_rule(renderer, fresh_renderer, tint):
+def test_the_new_uniform_is_set_by_the_exercise_rule(renderer, tint):
     scene = default_scene(exercise=tint, size=(160, 120), skybox=False)
     for t in (0.0, 5.0):
         frame = renderer.render(scene, t)
@@ -93,11 +93,11 @@ def test_the_new_uniform_is_set_by_the_exercise_rule(renderer, fresh_renderer, t
         got = frame[mask][:, :3].astype(float)
         assert np.abs(got - expected).max() <= 1, (t, np.unique(got, axis=0)[:4])
         assert (frame[~mask][:, :3] == 0).all()  # the clear colour where no bauble is
-    # The course's exercise has no uTint: the same shader reads 0 there (in a program of its own:
-    # a uniform keeps the value it was last given), and vc10 says so.
-    plain = fresh_renderer.render(scene.with_(exercise=LIGHTING), 0.0)
+    # The course's exercise has no uTint: on the same renderer the same shader reads 0 there (a
+    # program of its own: a uniform would keep the value it was last given), and vc10 says so.
+    plain = renderer.render(scene.with_(exercise=LIGHTING), 0.0)
     assert (plain[mask][:, :3] == 0).all()
-    assert any("uTint" in w and "not set" in w for w in fresh_renderer.warnings)
+    assert any("uTint" in w and "not set" in w for w in renderer.warnings)
 
 
 def _student(tmp_path: Path, region: str, outside: str = "") -> Path:

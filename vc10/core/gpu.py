@@ -86,7 +86,7 @@ class ResourceCache:
         self.disk = disk
         self.created: Counter[str] = Counter()
         self.bytes = 0  # GPU memory asked for: textures (with mip chains), buffers
-        self._programs: dict[tuple[str, str], moderngl.Program] = {}
+        self._programs: dict[tuple[str, str, str], moderngl.Program] = {}
         self._textures: dict[tuple, moderngl.Texture] = {}
         self._cubes: dict[tuple, moderngl.TextureCube] = {}
         self._meshes: dict[tuple, MeshBuffers] = {}
@@ -96,9 +96,10 @@ class ResourceCache:
             ctx.enable_direct(GL_TEXTURE_CUBE_MAP_SEAMLESS)  # WebGL (ES 3 / Vulkan) is seamless
 
     # -- programs --------------------------------------------------------------------------
-    def program(self, vertex: ShaderSource, fragment: ShaderSource) -> moderngl.Program:
-        """Compile once per (vertex, fragment) text; later calls reuse the program."""
-        key = (vertex.digest + vertex.label, fragment.digest + fragment.label)
+    def program(self, vertex: ShaderSource, fragment: ShaderSource, owner: str = "") -> moderngl.Program:
+        """Compile once per (vertex, fragment) text and ``owner`` (the exercise: a uniform keeps
+        the value it was last given, so two exercises never share a program); later calls reuse it."""
+        key = (vertex.digest + vertex.label, fragment.digest + fragment.label, owner)
         prog = self._programs.get(key)
         if prog is None:
             prog = self._programs[key] = compile_program(self.ctx, vertex, fragment)

@@ -102,12 +102,14 @@ class Renderer:
         return self.cache.program(
             self._source(scene.vertex_shader, "bauble.vert", scene.exercise),
             self._source(scene.fragment_shader, "bauble.frag", scene.exercise),
+            scene.exercise.name,
         )
 
     def skybox_program(self, scene: Scene) -> moderngl.Program:
         return self.cache.program(
             self._source(scene.skybox_vertex_shader, "skybox.vert", scene.exercise),
             self._source(scene.skybox_fragment_shader, "skybox.frag", scene.exercise),
+            scene.exercise.name,
         )
 
     # -- frames ------------------------------------------------------------------------------

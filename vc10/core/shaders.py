@@ -312,7 +312,7 @@ def check_interface(source: ShaderSource, role: str, exercise: Exercise = LIGHTI
         )
     # Uniforms belong to the program: what the framework sets for the other stage counts too.
     stage_pass = role.split(".")[0]
-    known = {n for names in expected.values() for n in names} | contract.also_set
+    known = {n for names in expected.values() for n in names} | contract.declared_unused
     known |= {n for n, u in exercise.uniforms(stage_pass).items() if u.value is not None} | set(
         exercise.samplers(stage_pass)
     )

@@ -83,7 +83,7 @@ INTERFACES: dict[str, Interface] = {
         uniforms={"uProjectionViewInvMatrix": Uniform("mat4", _m("skybox_projection_view_inv"))},
         samplers={"uSamplerSkybox": Sampler("samplerCube", 0, "cubemap")},
         required=frozenset({"uProjectionViewInvMatrix", "uSamplerSkybox"}),
-        also_set=frozenset({"uProjectionMatrix", "uModelSkyboxMatrix", "uViewMatrix"}),
+        declared_unused=frozenset({"uProjectionMatrix", "uModelSkyboxMatrix", "uViewMatrix"}),
     ),
 }
 

@@ -52,15 +52,15 @@ class Attribute:
 class Interface:
     """One shader's contract: names and types, and which of them a shader must declare.
 
-    ``also_set`` are uniforms the framework sets although they are not part of the interface
-    table (a shader may declare them without a warning)."""
+    ``declared_unused`` are uniforms the course's own shader declares and never uses, and the
+    framework never sets: declaring them earns no warning."""
 
     attributes: dict[str, Attribute] = field(default_factory=dict)
     uniforms: dict[str, Uniform] = field(default_factory=dict)
     samplers: dict[str, Sampler] = field(default_factory=dict)
     varyings: dict[str, str] = field(default_factory=dict)
     required: frozenset[str] = frozenset()
-    also_set: frozenset[str] = frozenset()
+    declared_unused: frozenset[str] = frozenset()
 
     def declared(self) -> dict[str, dict[str, str]]:
         """``qualifier -> {name: type}``, as a shader declares them."""
