@@ -27,6 +27,7 @@ sys.path.insert(0, str(REPO))
 import vc10  # noqa: E402
 from vc10.compare import references  # noqa: E402
 from vc10.compare.metrics import DEFAULT_TOLERANCE, Comparison, Tolerance, compare  # noqa: E402
+from vc10.compare.tolerance import closeness  # noqa: E402
 from vc10.study.variants import WRONG  # noqa: E402
 
 RASTERIZERS = {
@@ -55,25 +56,13 @@ def render_under(env: dict[str, str], tmp: Path) -> dict[str, np.ndarray]:
 
 def margin(c: Comparison, tol: Tolerance) -> float:
     """min over limits of limit / value (>1 inside the tolerance); inf when all values are 0."""
-    ratios = []
-    for value, limit in (
-        (c.window_failing, tol.max_failing),
-        (c.rms, tol.max_rms),
-        (max(abs(v) for v in c.mean_shift), tol.max_mean_shift),
-        (c.local_shift, tol.max_local_shift),
-    ):
-        ratios.append(limit / value if value > 0 else float("inf"))
-    return min(ratios)
+    worst = closeness(c, tol)
+    return 1.0 / worst if worst > 0 else float("inf")
 
 
 def excess(c: Comparison, tol: Tolerance) -> float:
     """max over limits of value / limit (>1: past that limit)."""
-    return max(
-        c.window_failing / tol.max_failing,
-        c.rms / tol.max_rms,
-        max(abs(v) for v in c.mean_shift) / tol.max_mean_shift,
-        c.local_shift / tol.max_local_shift,
-    )
+    return closeness(c, tol)
 
 
 def study(tol: Tolerance = DEFAULT_TOLERANCE) -> tuple[list[tuple], list[tuple]]:

@@ -134,3 +134,11 @@ LIMITS: tuple[Limit, ...] = (
 )
 """Every limited metric, in the order the reasons list them: adding a metric adds a row here
 (and the field that computes it in :mod:`vc10.compare.metrics`)."""
+
+
+def closeness(comparison: Any, tol: Tolerance) -> float:
+    """How far a comparison is toward failing: its largest limited metric over that metric's
+    limit (1 = at it, inf with NaN or Inf pixels). Read off :data:`LIMITS`."""
+    if getattr(comparison, "nonfinite", 0):
+        return float("inf")
+    return float(max(lim.ratio(getattr(comparison, lim.metric), tol) for lim in LIMITS))

@@ -30,7 +30,7 @@ import moderngl
 import numpy as np
 
 from vc10.compare.metrics import Comparison, compare
-from vc10.compare.tolerance import LIMITS
+from vc10.compare.tolerance import closeness
 from vc10.core.diskcache import AssetCache
 from vc10.core.render import Renderer, RenderOptions
 from vc10.core.scene import Scene
@@ -419,17 +419,17 @@ class Grader:
         spec = self.exercise.task(task)
         inputs = ["real"] + (["coded"] if spec.coded_texture else [])
         failures: list[tuple[float, str, Comparison, np.ndarray, np.ndarray]] = []
-        closeness: dict[tuple[float, str], float] = {}
+        nearness: dict[tuple[float, str], float] = {}
         for t in self.rubric.times:
             for inp in inputs:
                 exp, got = self._fixed_frame(self.reference, t, inp), self._frame(source, t, inp)
                 c = compare(exp, got, self.rubric.tolerance)
-                closeness[(t, inp)] = _closeness(c, self.rubric.tolerance)
+                nearness[(t, inp)] = closeness(c, self.rubric.tolerance)
                 if not c.passed:
                     failures.append((t, inp, c, exp, got))
         tr.passed = not failures
         if self.rubric.verify_in_browser:
-            self._verify_in_browser(source, closeness, tr, failures)
+            self._verify_in_browser(source, nearness, tr, failures)
         checked = (
             f"{len(self.rubric.times) * len(inputs)} renders (t = {', '.join(f'{t:g}' for t in self.rubric.times)}"
         )
@@ -467,12 +467,12 @@ class Grader:
         tr.evidence.append(Evidence(f"{tr.name}, t = {t:g}{' (coded texture)' if inp == 'coded' else ''}", exp, got))
 
     def _verify_in_browser(
-        self, source: ShaderSource, closeness: dict[tuple[float, str], float], tr: TaskResult, failures: list
+        self, source: ShaderSource, nearness: dict[tuple[float, str], float], tr: TaskResult, failures: list
     ) -> None:
         """Where the comparison that decides this task lies within the rubric's margin of the
         tolerance, draw it again in Chromium (reference and student) and let the browser decide."""
         tol, margin = self.rubric.tolerance, self.rubric.verify_margin
-        (t, inp), near = max(closeness.items(), key=lambda kv: kv[1])
+        (t, inp), near = max(nearness.items(), key=lambda kv: kv[1])
         if not (1 / margin <= near <= margin):
             return
         try:
@@ -619,13 +619,6 @@ class Grader:
         )
         tr.details.append(f"the solution's shader on your tangents against its own: {c.summary()}")
         tr.evidence.append(Evidence(f"{tr.name}: the solution's shader with your tangents, t = {t:g}", exp, got))
-
-
-def _closeness(c: Comparison, tol) -> float:
-    """How far a comparison is toward failing: its largest metric over that metric's limit (1 = at it)."""
-    if c.nonfinite:
-        return float("inf")
-    return float(max(lim.ratio(getattr(c, lim.metric), tol) for lim in LIMITS))
 
 
 def _line_of(diagnostic: str, label: str) -> int | None:
