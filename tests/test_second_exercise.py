@@ -7,7 +7,9 @@ with no change to vc10's modules.
 
 from __future__ import annotations
 
-from dataclasses import replace
+import json
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -15,17 +17,44 @@ import pytest
 
 from vc10.core.scene import default_scene
 from vc10.core.shaders import load_shader
+from vc10.errors import InputError
 from vc10.exercise.lighting import LIGHTING
-from vc10.exercise.model import Exercise, Fallback, ShaderSet, Task, Uniform
+from vc10.exercise.load import load_exercise
+from vc10.exercise.model import Exercise
 from vc10.grading.grader import Grader
 from vc10.grading.rubric import load_rubric
 
 pytestmark = pytest.mark.gl
 
 
-def _tint(frame) -> tuple[float, float, float, float]:
-    """The new uniform: a colour that changes with time."""
+MODULE = '''"""A second exercise: another uniform (uTint, from the time), another task (TASK 1a)."""
+from dataclasses import replace
+from pathlib import Path
+
+from vc10.exercise.lighting import LIGHTING
+from vc10.exercise.model import Exercise, Fallback, ShaderSet, Task, Uniform
+
+HERE = Path(__file__).parent
+
+
+def tint(frame):
     return (0.25, 0.5, frame.t / 10.0, 1.0)
+
+
+_frag = LIGHTING.interfaces["bauble.frag"]
+TINT = Exercise(
+    name="tint",
+    interfaces={**LIGHTING.interfaces,
+                "bauble.frag": replace(_frag, uniforms={**_frag.uniforms, "uTint": Uniform("vec4", tint)})},
+    shader_sets={"solution": ShaderSet("bauble.vert", "tint_solution.frag"),
+                 "template": ShaderSet("bauble.vert", "tint_template.frag")},
+    skybox=LIGHTING.skybox,
+    tasks=(Task(1, "Task 1: Tint", "1a", "tinted", "variable", topic="tint",
+                fallback=Fallback(after=r"\\bvec4\\s+base\\s*=[^;]*;", before=r"\\bgl_FragColor\\s*=")),),
+    rubric=HERE / "tint_rubric.toml",
+    shader_dirs=(HERE,),
+)
+'''
 
 
 FRAGMENT = """precision mediump float;
@@ -43,44 +72,21 @@ SOLUTION = "    vec4 tinted = uTint;"
 TEMPLATE = "    vec4 tinted = vec4(1.0);"
 
 
-def _exercise(folder: Path) -> Exercise:
-    frag = LIGHTING.interfaces["bauble.frag"]
-    interfaces = dict(LIGHTING.interfaces)
-    interfaces["bauble.frag"] = replace(frag, uniforms={**frag.uniforms, "uTint": Uniform("vec4", _tint)})
-    return Exercise(
-        name="tint",
-        interfaces=interfaces,
-        shader_sets={
-            "solution": ShaderSet("bauble.vert", "tint_solution.frag"),
-            "template": ShaderSet("bauble.vert", "tint_template.frag"),
-        },
-        skybox=LIGHTING.skybox,
-        tasks=(
-            Task(
-                1,
-                "Task 1: Tint",
-                "1a",
-                "tinted",
-                "variable",
-                topic="tint",
-                fallback=Fallback(after=r"\bvec4\s+base\s*=[^;]*;", before=r"\bgl_FragColor\s*="),
-            ),
-        ),
-        rubric=folder / "tint_rubric.toml",
-        shader_dirs=(folder,),
-    )
-
-
 @pytest.fixture
 def tint(tmp_path: Path) -> Exercise:
-    (tmp_path / "tint_solution.frag").write_text(FRAGMENT % SOLUTION, encoding="utf-8")
-    (tmp_path / "tint_template.frag").write_text(FRAGMENT % TEMPLATE, encoding="utf-8")
-    (tmp_path / "tint_rubric.toml").write_text(
+    """The exercise, written as course staff would: a module of their own, with its shaders and
+    rubric beside it, loaded as ``--exercise tint.py:TINT`` loads it."""
+    folder = tmp_path / "week12"
+    folder.mkdir()
+    (folder / "tint.py").write_text(MODULE, encoding="utf-8")
+    (folder / "tint_solution.frag").write_text(FRAGMENT % SOLUTION, encoding="utf-8")
+    (folder / "tint_template.frag").write_text(FRAGMENT % TEMPLATE, encoding="utf-8")
+    (folder / "tint_rubric.toml").write_text(
         'reference = "tint_solution.frag"\ntemplate = "tint_template.frag"\ntimes = [0.0, 5.0]\n'
         'size = [160, 120]\n[weights]\n"Task 1: Tint" = 100\n',
         encoding="utf-8",
     )
-    return _exercise(tmp_path)
+    return load_exercise(f"{folder / 'tint.py'}:TINT")
 
 
 def test_the_new_uniform_is_set_by_the_exercise_rule(renderer, tint):
@@ -146,3 +152,67 @@ def test_code_outside_the_new_task_costs_it(ctx, tint, tmp_path):
     result = _grade(ctx, tint, tmp_path, _student(tmp_path, SOLUTION, outside="    base = vec4(0.5);\n"))
     (task,) = result.tasks
     assert not task.passed and "outside the task regions" in task.summary, task.summary
+
+
+def _vc10(*args: object, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "vc10.cli", *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=cwd,
+        check=False,
+    )
+
+
+def test_the_commands_take_the_exercise_by_name(tint, tmp_path):
+    spec = f"{tint.rubric.parent / 'tint.py'}:TINT"
+    r = _vc10(
+        "render",
+        "--exercise",
+        spec,
+        "--size",
+        "160x120",
+        "--time",
+        "5",
+        "--aa",
+        "none",
+        "--coverage",
+        "--out",
+        "f.png",
+        cwd=tmp_path,
+    )
+    assert r.returncode == 0, r.stderr
+    from vc10.core.images import load_rgba
+
+    frame, mask = load_rgba(tmp_path / "f.png"), load_rgba(tmp_path / "f_baubles.png")[..., 0] > 0
+    assert mask.mean() > 0.05
+    assert (np.abs(frame[mask][:, :3].astype(int) - [64, 128, 128]) <= 1).all()  # uTint at t = 5
+
+    right = _student(tmp_path / "a", SOLUTION)
+    r = _vc10("grade", right.parents[1], "--exercise", spec, "--out", "a.json", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    res = json.loads((tmp_path / "a.json").read_text())
+    assert [(t["name"], t["score"], t["tags"]) for t in res["tests"]] == [("Task 1: Tint", 100.0, ["task1"])]
+
+    wrong = _student(tmp_path / "subs" / "b", "    vec4 tinted = uTint.gbra;")
+    r = _vc10("grade-batch", tmp_path / "subs", "--exercise", spec, "--out", "batch", "--jobs", "1", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    res = json.loads((tmp_path / "batch" / "b" / "results.json").read_text())
+    assert res["score"] == 0 and res["tests"][0]["status"] == "failed", res["output"]
+    assert wrong.is_file()
+
+
+def test_a_broken_exercise_name_is_bad_input_with_results(tmp_path):
+    for spec, said in (
+        ("nosuch", "module:NAME"),
+        ("vc10.exercise.lighting:NOPE", "no Exercise named NOPE"),
+        (f"{tmp_path / 'missing.py'}:X", "does not exist"),
+    ):
+        with pytest.raises(InputError, match=said):
+            load_exercise(spec)
+    sub = _student(tmp_path, SOLUTION)
+    r = _vc10("grade", sub.parents[1], "--exercise", "vc10.exercise.lighting:NOPE", "--out", "r.json", cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    res = json.loads((tmp_path / "r.json").read_text())
+    assert "no Exercise named NOPE" in res["output"] and res["tests"] == []

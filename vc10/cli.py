@@ -58,9 +58,12 @@ def build_parser() -> argparse.ArgumentParser:
     src.add_argument("--scene", type=Path, help="a scene TOML file")
     r.add_argument(
         "--shaders",
-        choices=sorted(SHADER_SETS),
         default="solution",
-        help="vc10's shader set to start from (default: solution)",
+        help=f"the exercise's shader set to start from ({', '.join(SHADER_SETS)} for the course's; default: solution)",
+    )
+    r.add_argument(
+        "--exercise",
+        help="the exercise: lighting (the course's, default), package.module:NAME or file.py:NAME (an Exercise)",
     )
     r.add_argument("--fragment", type=Path, help="bauble fragment shader (.js module or GLSL)")
     r.add_argument("--vertex", type=Path, help="bauble vertex shader (.js module or GLSL)")
@@ -143,6 +146,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     g.add_argument("--user", help="run the sandboxed child as this account (when vc10 runs as root)")
     g.add_argument("--no-cache", action="store_true", help="decode every asset again (no disk cache)")
+    g.add_argument(
+        "--exercise",
+        help="the exercise: lighting (the course's, default), package.module:NAME or file.py:NAME (an Exercise)",
+    )
 
     b = sub.add_parser("grade-batch", help="grade many submissions: one results.json each, a summary")
     b.add_argument("roots", type=Path, nargs="+", help="submissions, or folders holding them")
@@ -154,6 +161,10 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--quality", choices=QUALITIES)
     b.add_argument("--user", help="run the sandboxed children as this account (when vc10 runs as root)")
     b.add_argument("--no-cache", action="store_true", help="decode every asset again (no disk cache)")
+    b.add_argument(
+        "--exercise",
+        help="the exercise: lighting (the course's, default), package.module:NAME or file.py:NAME (an Exercise)",
+    )
     b.add_argument(
         "--cold",
         action="store_true",
@@ -185,7 +196,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def scene_from_args(args: argparse.Namespace) -> Scene:
     from vc10.core.scene import course_scene, default_scene, load_scene
+    from vc10.exercise.load import load_exercise
 
+    exercise = load_exercise(getattr(args, "exercise", None))
     overrides: dict = {}
     if args.size:
         overrides["size"] = args.size
@@ -194,10 +207,11 @@ def scene_from_args(args: argparse.Namespace) -> Scene:
     if args.vertex:
         overrides["vertex_shader"] = args.vertex.resolve()
     if args.scene:
-        return load_scene(args.scene).with_(**overrides) if overrides else load_scene(args.scene)
+        scene = load_scene(args.scene)
+        return scene.with_(exercise=exercise, **overrides) if overrides or getattr(args, "exercise", None) else scene
     if args.assets:
-        return course_scene(args.assets, shaders=args.shaders, **overrides)
-    return default_scene(shaders=args.shaders, **overrides)
+        return course_scene(args.assets, shaders=args.shaders, exercise=exercise, **overrides)
+    return default_scene(shaders=args.shaders, exercise=exercise, **overrides)
 
 
 def output_paths(out: Path, times: Sequence[float]) -> list[Path]:
@@ -429,6 +443,7 @@ def cmd_grade(args: argparse.Namespace) -> int:
                 quality=args.quality,
                 user=args.user,
                 cache=not args.no_cache,
+                exercise=args.exercise,
             )
     except Stopped as stop:
         if res is None:  # stopped before grade_submission could write it
@@ -458,6 +473,7 @@ def cmd_grade_batch(args: argparse.Namespace) -> int:
         user=args.user,
         cache=not args.no_cache,
         warm=not args.cold,
+        exercise=args.exercise,
     )
     print(f"{len(rows)} submissions; summary in {args.out / 'summary.csv'}")
     return code

@@ -21,7 +21,10 @@ from typing import Any
 
 from vc10.core.atomic import write_atomic
 from vc10.core.diskcache import default_root
+from vc10.errors import InputError
 from vc10.exercise.lighting import LIGHTING
+from vc10.exercise.load import load_exercise
+from vc10.exercise.model import Exercise
 from vc10.grading import gradescope
 from vc10.grading.rubric import load_rubric
 from vc10.grading.sandbox import Children, Forker, Stopped, run_child, stop_on_signals, stopped_outcome
@@ -64,8 +67,10 @@ def to_results(
     elapsed: float,
     webgl_policy: str = "warn",
     visibility: dict[str, str] | None = None,
+    exercise: Exercise = LIGHTING,
 ) -> tuple[dict, int]:
-    """Gradescope results and the exit code for a child's outcome."""
+    """Gradescope results and the exit code for a child's outcome (``exercise`` names the tests
+    of an outcome that has none)."""
     status = str(outcome.get("status"))
     vis = visibility or {}
     if status == "graded":
@@ -111,10 +116,10 @@ def to_results(
             rubric_weights.get(name, 0.0),
             False,
             f"Not graded: {message}",
-            tags=[LIGHTING.test_tags[name]],
+            tags=[exercise.test_tags[name]],
             visibility=vis.get(name, "visible"),
         )
-        for name in LIGHTING.test_names
+        for name in exercise.test_names
     ]
     res = gradescope.results(tests, f"Not graded: {message}", elapsed, visibility=vis.get("overall", "visible"))
     res["extra_data"] = _extra(outcome)
@@ -148,6 +153,7 @@ def grade_submission(
     user: str | None = None,
     cache: bool = True,
     forker: Forker | None = None,
+    exercise: str | None = None,
 ) -> tuple[int, dict]:
     """Grade one submission in a sandboxed child and write its results.json, whatever happens.
 
@@ -158,9 +164,16 @@ def grade_submission(
     if problem:
         raise SubmissionError(problem)
     try:
-        rubric = load_rubric(rubric_path)
+        defined = load_exercise(exercise)  # the staff's own module
+    except InputError as exc:  # a broken one is bad input too: results.json says so (no tests to name)
+        res = gradescope.results([], f"Not graded: {exc}", 0.0)
+        res["extra_data"] = _extra({"status": "input", "message": str(exc)})
+        gradescope.write_json_atomic(out, res)
+        return 2, res
+    try:
+        rubric = load_rubric(rubric_path, defined)
     except Exception as exc:  # a broken rubric is bad input, and still gets a results.json
-        res, _ = to_results({"status": "input", "message": str(exc)}, {}, 0.0)
+        res, _ = to_results({"status": "input", "message": str(exc)}, {}, 0.0, exercise=defined)
         gradescope.write_json_atomic(out, res)
         return 2, res
     own = work is None
@@ -173,6 +186,7 @@ def grade_submission(
             "rubric": str(rubric_path.resolve()) if rubric_path else None,
             "quality": quality,
             "cache": str(root) if root else None,
+            "exercise": exercise,
         }
         try:
             outcome = run_child(request, work, rubric.timeout_s, rubric.memory_mb, children, user, forker)
@@ -180,7 +194,9 @@ def grade_submission(
             outcome = {**stopped_outcome(stop.signum, time.monotonic() - start), "signal": stop.signum}
         if outcome.get("status") == "stopped" and "signal" not in outcome and children and children.stopped:
             outcome["signal"] = children.stopped
-        res, code = to_results(outcome, rubric.weights, time.monotonic() - start, rubric.webgl, rubric.visibility)
+        res, code = to_results(
+            outcome, rubric.weights, time.monotonic() - start, rubric.webgl, rubric.visibility, defined
+        )
         problems = gradescope.validate(res)
         assert not problems, problems
         gradescope.write_json_atomic(out, res)
@@ -280,6 +296,7 @@ def grade_batch(
     user: str | None = None,
     cache: bool = True,
     warm: bool = True,
+    exercise: str | None = None,
 ) -> tuple[list[dict], int]:
     """Grade every submission under ``roots`` (each a submission, or a folder of them).
 
@@ -291,8 +308,9 @@ def grade_batch(
     if missing:
         raise SubmissionError(f"{missing[0]}: no such file or folder")
     subs: list[Path] = []
+    defined = load_exercise(exercise)
     for root in roots:
-        shader = PurePosixPath(LIGHTING.layout.fragment_shader if LIGHTING.layout else "fragmentShader.js")
+        shader = PurePosixPath(defined.layout.fragment_shader if defined.layout else "fragmentShader.js")
         if root.is_dir() and not (root / shader.parts[0]).is_dir() and not (root / shader.name).is_file():
             subs += sorted(
                 p
@@ -339,9 +357,12 @@ def grade_batch(
                 user=user,
                 cache=cache,
                 forker=forker,
+                exercise=exercise,
             )
         except Exception as exc:  # one broken submission never stops the batch
-            res, code = to_results({"status": "infrastructure", "message": f"{type(exc).__name__}: {exc}"}, {}, 0.0)
+            res, code = to_results(
+                {"status": "infrastructure", "message": f"{type(exc).__name__}: {exc}"}, {}, 0.0, exercise=defined
+            )
             gradescope.write_json_atomic(out_dir / name / "results.json", res)
         return {"submission": name, "score": res["score"], "exit": code}
 

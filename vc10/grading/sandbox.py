@@ -383,12 +383,16 @@ def child_main(request_path: Path) -> int:
     work = request_path.parent
     result: dict[str, Any]
     try:
+        from vc10.exercise.load import load_exercise
         from vc10.grading.presets import grade_rubric
 
-        rubric = grade_rubric(load_rubric(req.get("rubric")), req.get("quality"))
-        submission = read_submission(req["submission"], work)
+        exercise = load_exercise(req.get("exercise"))
+        rubric = grade_rubric(load_rubric(req.get("rubric"), exercise), req.get("quality"))
+        submission = read_submission(req["submission"], work, exercise)
         source = submission.fragment
-        scene = course_scene(req["assets"]) if req.get("assets") else default_scene()
+        scene = (
+            course_scene(req["assets"], exercise=exercise) if req.get("assets") else default_scene(exercise=exercise)
+        )
         ctx = create_context()
         grader = None
         try:

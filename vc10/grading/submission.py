@@ -134,7 +134,7 @@ def _relabel(source: ShaderSource, label: str) -> ShaderSource:
     return ShaderSource(source.text, label, source.first_line, source.strings)
 
 
-def read_submission(path: str | Path, scratch: Path) -> Submission:
+def read_submission(path: str | Path, scratch: Path, exercise: Exercise = LIGHTING) -> Submission:
     """Any accepted form; zips are extracted under ``scratch``, and files inside a zip are named
     ``name.zip/member/path`` in every message, never by the scratch folder."""
     from vc10.grading.jstask import find_main_js
@@ -149,8 +149,8 @@ def read_submission(path: str | Path, scratch: Path) -> Submission:
             if path.is_dir()
             else (lambda p: f"{path.name}/{p.relative_to(folder).as_posix()}")
         )
-        frag = find_fragment_shader(folder)
-        js = find_main_js(folder)
+        frag = find_fragment_shader(folder, exercise)
+        js = find_main_js(folder) if exercise.javascript is not None else None
         return Submission(_relabel(load_shader(frag), shown(frag)), js, shown(js) if js else "")
     if path.suffix.lower() in SHADER_SUFFIXES:
         return Submission(load_shader(path))
