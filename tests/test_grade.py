@@ -14,10 +14,10 @@ import pytest
 
 import vc10
 from vc10.core.shaders import ShaderSource
+from vc10.exercise.lighting import LIGHTING
 from vc10.grading import gradescope
 from vc10.grading.grader import Grader, load_rubric
 from vc10.grading.submission import SubmissionError, check_zip, load_submission, read_submission
-from vc10.grading.tasks import TEST_NAMES
 from vc10.grading.webgl import check_webgl1
 
 from .conftest import looping_javascript
@@ -159,7 +159,7 @@ def grade_cli(*args, env=None, timeout=300):
 def _valid(path: Path) -> dict:
     data = json.loads(path.read_text())
     assert gradescope.validate(data) == []
-    assert [t["name"] for t in data["tests"]] == list(TEST_NAMES)
+    assert [t["name"] for t in data["tests"]] == list(LIGHTING.test_names)
     return data
 
 

@@ -13,9 +13,9 @@ import pytest
 from vc10.core.scene import shader_path
 from vc10.core.shaders import REFERENCE_LINE_BASE, ShaderSource, compile_program, load_shader
 from vc10.errors import ShaderCompileError
+from vc10.exercise.lighting import LIGHTING
 from vc10.grading.tasks import (
     REF_PREFIX,
-    TASKS,
     collision_proof,
     find_regions,
     format_ranges,
@@ -29,6 +29,8 @@ from vc10.grading.tasks import (
 SOLUTION = load_shader(shader_path("solution.frag"))
 TEMPLATE = load_shader(shader_path("template.frag"))
 DEFINES = {1: "vec2 computeDiffuseSpecIntens(", 2: "vec4 txtColor", 3: "vec3 normal", 4: "vec4 colReflected"}
+
+NUMBERS = tuple(t.number for t in LIGHTING.tasks)
 
 
 def test_shipped_shaders_use_the_course_markers_exactly():
@@ -84,20 +86,20 @@ def _without_markers(text: str, labels: str = "1a 2b 3a 4a") -> str:
 def test_regions_without_markers_are_found_by_what_they_define():
     src = ShaderSource(_without_markers(SOLUTION.text), "f.js")
     regions = find_regions(src)
-    bodies = {n: regions.regions[n].body(src) for n in TASKS}
+    bodies = {n: regions.regions[n].body(src) for n in NUMBERS}
     assert "computeDiffuseSpecIntens" in bodies[1] and bodies[1].rstrip().endswith("}")
     assert "txtColor" in bodies[2] and "normal" not in bodies[2]
     assert "vec3 nm" in bodies[3] and "vec3 normal" in bodies[3] and "txtColor" not in bodies[3]
     assert "diffuseIntensitySpec" not in bodies[3]
     assert "vec3 r = reflect" in bodies[4] and "gl_FragColor" not in bodies[4] and "vColor" not in bodies[4]
-    for n in TASKS:
+    for n in NUMBERS:
         assert "no TASK" in regions.describe(n) and "found by" in regions.describe(n)
 
 
 def test_one_damaged_region_leaves_the_others_by_their_markers():
     text = SOLUTION.text.replace("    // ======== END TASK 3a) ========\n", "")
     regions = find_regions(ShaderSource(text, "f.js"))
-    assert [regions.regions[n].by_markers for n in TASKS] == [True, True, False, True]
+    assert [regions.regions[n].by_markers for n in NUMBERS] == [True, True, False, True]
     assert "no END TASK 3a) marker" in regions.describe(3)
     assert regions.regions[3].body(regions.source).count("vec3 normal") == 1
 

@@ -27,17 +27,7 @@ from dataclasses import dataclass, field
 
 from vc10.core.shaders import REFERENCE_LINE_BASE, ShaderSource, blank_comments
 from vc10.exercise.lighting import LIGHTING
-from vc10.exercise.model import Exercise, Mistake, Task
-
-SHADER_TASKS: tuple[Task, ...] = LIGHTING.tasks
-"""The course exercise's tasks (every function here takes another exercise's as an argument)."""
-TASKS: dict[int, str] = {t.number: t.name for t in SHADER_TASKS}
-BY_NUMBER: dict[int, Task] = {t.number: t for t in SHADER_TASKS}
-JS_TASK = LIGHTING.javascript.name if LIGHTING.javascript else ""
-JS_LABEL = LIGHTING.javascript.label if LIGHTING.javascript else ""
-TEST_NAMES: tuple[str, ...] = LIGHTING.test_names
-TEST_TAGS: dict[str, str] = LIGHTING.test_tags
-MISTAKES: tuple[Mistake, ...] = LIGHTING.mistakes
+from vc10.exercise.model import Exercise, Task
 
 # A marker line: a comment holding only '=' (or '-', '*', '~', '#') runs, an optional END, TASK, a
 # number with an optional letter, then anything (a ')', '=' runs, extra words).
