@@ -322,3 +322,11 @@ def test_scene_file(tmp_path, renderer):
         load_scene(tmp_path / "bad.toml")
     with pytest.raises(vc10.SceneError, match="no such scene file"):
         load_scene(tmp_path / "none.toml")
+
+
+def test_scenes_with_their_exercise_stay_hashable_and_comparable():
+    from vc10.exercise.lighting import LIGHTING
+
+    a, b = default_scene(), default_scene()
+    assert a == b and hash(a) == hash(b) and a.exercise is LIGHTING
+    assert {a: 1}[b] == 1

@@ -150,9 +150,10 @@ class Layout:
     fragment_shader: str  # inside a submission folder
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Exercise:
-    """One week of the course, as data (see the module docstring)."""
+    """One week of the course, as data (see the module docstring). Compared and hashed by
+    identity, so a :class:`~vc10.core.scene.Scene` that holds one stays hashable."""
 
     name: str
     interfaces: dict[str, Interface]  # role -> contract: bauble.vert, bauble.frag, skybox.vert, skybox.frag
