@@ -188,6 +188,24 @@ def test_the_commands_take_the_exercise_by_name(tint, tmp_path):
     frame, mask = load_rgba(tmp_path / "f.png"), load_rgba(tmp_path / "f_baubles.png")[..., 0] > 0
     assert mask.mean() > 0.05
     assert (np.abs(frame[mask][:, :3].astype(int) - [64, 128, 128]) <= 1).all()  # uTint at t = 5
+    # A scene file names it too (a file relative to the TOML), and the command line overrides it.
+    from vc10.core.resources import asset_path
+
+    assets = "".join(
+        f'{k} = "{asset_path(v).as_posix()}"\n'
+        for k, v in (
+            ("mesh", "baubles.obj"),
+            ("base_color", "textures/base_color.png"),
+            ("normal_map", "textures/normal.png"),
+            ("cubemap", "cubemap"),
+        )
+    )
+    (tmp_path / "tint.toml").write_text(f'exercise = "week12/tint.py:TINT"\nsize = [160, 120]\n{assets}', "utf-8")
+    r = _vc10("render", "--scene", "tint.toml", "--time", "5", "--aa", "none", "--out", "s.png", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert (np.abs(load_rgba(tmp_path / "s.png")[mask][:, :3].astype(int) - [64, 128, 128]) <= 1).all()
+    r = _vc10("render", "--scene", "tint.toml", "--exercise", "lighting", "--out", "l.png", cwd=tmp_path)
+    assert r.returncode == 0 and "uTint" in r.stderr + r.stdout, r.stderr  # the course's: uTint is not set
 
     right = _student(tmp_path / "a", SOLUTION)
     r = _vc10("grade", right.parents[1], "--exercise", spec, "--out", "a.json", cwd=tmp_path)

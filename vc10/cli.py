@@ -208,7 +208,9 @@ def scene_from_args(args: argparse.Namespace) -> Scene:
         overrides["vertex_shader"] = args.vertex.resolve()
     if args.scene:
         scene = load_scene(args.scene)
-        return scene.with_(exercise=exercise, **overrides) if overrides or getattr(args, "exercise", None) else scene
+        if getattr(args, "exercise", None):  # the command line's over the scene file's
+            overrides["exercise"] = exercise
+        return scene.with_(**overrides) if overrides else scene
     if args.assets:
         return course_scene(args.assets, shaders=args.shaders, exercise=exercise, **overrides)
     return default_scene(shaders=args.shaders, exercise=exercise, **overrides)

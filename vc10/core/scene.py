@@ -23,7 +23,7 @@ else:  # Python 3.10 (Ubuntu 22.04, Gradescope's base image)
 
 from vc10.core import transforms as tf
 from vc10.core.resources import SHADER_SETS, asset_path, shader_path  # noqa: F401  (vc10.core.scene's names stay)
-from vc10.errors import SceneError
+from vc10.errors import InputError, SceneError
 from vc10.exercise.lighting import LIGHTING
 from vc10.exercise.model import Exercise
 
@@ -156,7 +156,8 @@ def load_scene(path: str | Path) -> Scene:
 
     Keys: ``mesh``, ``base_color``, ``normal_map``, ``cubemap``, ``vertex_shader``,
     ``fragment_shader`` (or ``shaders = "solution" | "template"``), ``baubles``, ``skybox``,
-    ``size = [w, h]``, ``normals``, and tables ``[camera]`` and ``[light]``.
+    ``size = [w, h]``, ``normals``, ``exercise`` (``"lighting"``, ``"package.module:NAME"`` or
+    ``"week12.py:NAME"``, a file relative to the TOML), and tables ``[camera]`` and ``[light]``.
     """
     path = Path(path)
     try:
@@ -166,11 +167,20 @@ def load_scene(path: str | Path) -> Scene:
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise SceneError(f"{path}: not valid TOML ({exc})") from None
     base = path.parent.resolve()
-    known = ({f for f in Scene.__dataclass_fields__} - {"exercise"}) | {"shaders"}
+    known = {f for f in Scene.__dataclass_fields__} | {"shaders"}
     unknown = set(data) - known
     if unknown:
         raise SceneError(f"{path}: unknown keys {sorted(unknown)}")
     kwargs: dict = {"name": data.pop("name", path.stem)}
+    if "exercise" in data:
+        from vc10.exercise.load import load_exercise
+
+        where, sep, attr = str(data.pop("exercise")).rpartition(":")
+        spec = f"{(base / where).resolve()}:{attr}" if sep and where.endswith(".py") else f"{where}{sep}{attr}"
+        try:
+            kwargs["exercise"] = load_exercise(spec)
+        except InputError as exc:
+            raise SceneError(f"{path}: {exc}") from None
     for key in (
         "mesh",
         "base_color",
