@@ -11,7 +11,7 @@ Writing artifacts (diff images) is :mod:`vc10.compare.artifacts`' job; nothing h
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -220,18 +220,15 @@ def compare(
     return _compare_general(expected, obtained, tolerance, mask, flip)
 
 
-def _reasons(
-    tolerance: Tolerance, nonfinite: int, wf: float, rms: float, shift: tuple[float, ...], ls: float
-) -> list[str]:
-    reasons = [f"{nonfinite} pixels are NaN or Inf"] if nonfinite else []
-    values = {"window_failing": wf, "rms": rms, "mean_shift": shift, "local_shift": ls}
-    order = ("window_failing", "rms", "mean_shift", "local_shift")  # as the messages always came
-    by_metric = {lim.metric: lim for lim in LIMITS}
-    for name in order + tuple(m for m in by_metric if m not in order):
-        lim = by_metric[name]
-        if not lim.passes(values[name], tolerance):
-            reasons.append(lim.reason(values[name], tolerance))
-    return reasons
+def _judged(c: Comparison) -> Comparison:
+    """``c`` with its verdict: a reason for NaN pixels and one for every limit of
+    :data:`~vc10.compare.tolerance.LIMITS` it does not keep."""
+    reasons = [f"{c.nonfinite} pixels are NaN or Inf"] if c.nonfinite else []
+    for lim in LIMITS:
+        value = getattr(c, lim.metric)
+        if not lim.passes(value, c.tolerance):
+            reasons.append(lim.reason(value, c.tolerance))
+    return replace(c, passed=not reasons, reasons=tuple(reasons))
 
 
 def _compare_u8(
@@ -301,19 +298,18 @@ def _compare_u8(
         ls = _local_shift_sparse(
             ys, xs, signed, tolerance.local_window // 2, (h, w), None if mask is None or mask.all() else mask
         )
-    reasons = _reasons(tolerance, 0, wf, rms, shift, ls)
-    return Comparison(
-        **base,
-        max_abs=max_abs,
-        max_abs_alpha=alpha,
-        rms=rms,
-        mean_shift=shift,
-        local_shift=ls,
-        over_threshold=over,
-        window_failing=wf,
-        nonfinite=0,
-        passed=not reasons,
-        reasons=tuple(reasons),
+    return _judged(
+        Comparison(
+            **base,
+            max_abs=max_abs,
+            max_abs_alpha=alpha,
+            rms=rms,
+            mean_shift=shift,
+            local_shift=ls,
+            over_threshold=over,
+            window_failing=wf,
+            nonfinite=0,
+        )
     )
 
 
@@ -476,25 +472,24 @@ def _compare_general(
     if flip:
         flip_mean, flip_pct = flip_metrics(expected, obtained, mask)
 
-    reasons = _reasons(tolerance, nonfinite, wf, rms, shift, ls)
-    return Comparison(
-        size_ok=True,
-        expected_size=es,
-        obtained_size=os_,
-        pixels=n,
-        max_abs=tuple(float(v) for v in (absd.max(axis=0) if n else np.zeros(3))),
-        max_abs_alpha=float(np.nan_to_num(alpha.astype(np.float64), nan=np.inf).max()),
-        rms=rms,
-        mean_shift=shift,
-        local_shift=ls,
-        over_threshold=over,
-        window_failing=wf,
-        nonfinite=nonfinite,
-        flip_mean=flip_mean,
-        flip_percentiles=flip_pct,
-        tolerance=tolerance,
-        passed=not reasons,
-        reasons=tuple(reasons),
+    return _judged(
+        Comparison(
+            size_ok=True,
+            expected_size=es,
+            obtained_size=os_,
+            pixels=n,
+            max_abs=tuple(float(v) for v in (absd.max(axis=0) if n else np.zeros(3))),
+            max_abs_alpha=float(np.nan_to_num(alpha.astype(np.float64), nan=np.inf).max()),
+            rms=rms,
+            mean_shift=shift,
+            local_shift=ls,
+            over_threshold=over,
+            window_failing=wf,
+            nonfinite=nonfinite,
+            flip_mean=flip_mean,
+            flip_percentiles=flip_pct,
+            tolerance=tolerance,
+        )
     )
 
 

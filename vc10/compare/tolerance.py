@@ -98,20 +98,20 @@ class Limit:
 
 LIMITS: tuple[Limit, ...] = (
     Limit(
-        "rms",
-        "max_rms",
-        lambda t: "RMS (0-255)",
-        lambda v: f"{v:.3f}",
-        lambda b: f"{b:g}",
-        lambda v, t: f"RMS {v:.3f} > {t.max_rms:g}",
-    ),
-    Limit(
         "window_failing",
         "max_failing",
         lambda t: "failing the window test",
         lambda v: f"{100 * v:.4f} %",
         lambda b: f"{100 * b:g} %",
         lambda v, t: f"{100 * v:.4f} % of pixels fail the window test (allowed {100 * t.max_failing:g} %)",
+    ),
+    Limit(
+        "rms",
+        "max_rms",
+        lambda t: "RMS (0-255)",
+        lambda v: f"{v:.3f}",
+        lambda b: f"{b:g}",
+        lambda v, t: f"RMS {v:.3f} > {t.max_rms:g}",
     ),
     Limit(
         "mean_shift",
@@ -132,7 +132,7 @@ LIMITS: tuple[Limit, ...] = (
         ),
     ),
 )
-"""Every limited metric, in the order the reasons list them: adding a metric adds a row here
+"""Every limited metric, in the order a failed comparison gives its reasons: adding a metric adds a row here
 (and the field that computes it in :mod:`vc10.compare.metrics`)."""
 
 

@@ -11,7 +11,7 @@ driver built it) also survive the process, so a fresh grading child skips the de
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Callable
+from collections.abc import Callable, Hashable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -86,7 +86,7 @@ class ResourceCache:
         self.disk = disk
         self.created: Counter[str] = Counter()
         self.bytes = 0  # GPU memory asked for: textures (with mip chains), buffers
-        self._programs: dict[tuple[str, str, str], moderngl.Program] = {}
+        self._programs: dict[tuple[str, str, Hashable], moderngl.Program] = {}
         self._textures: dict[tuple, moderngl.Texture] = {}
         self._cubes: dict[tuple, moderngl.TextureCube] = {}
         self._meshes: dict[tuple, MeshBuffers] = {}
@@ -96,7 +96,7 @@ class ResourceCache:
             ctx.enable_direct(GL_TEXTURE_CUBE_MAP_SEAMLESS)  # WebGL (ES 3 / Vulkan) is seamless
 
     # -- programs --------------------------------------------------------------------------
-    def program(self, vertex: ShaderSource, fragment: ShaderSource, owner: str = "") -> moderngl.Program:
+    def program(self, vertex: ShaderSource, fragment: ShaderSource, owner: Hashable = None) -> moderngl.Program:
         """Compile once per (vertex, fragment) text and ``owner`` (the exercise: a uniform keeps
         the value it was last given, so two exercises never share a program); later calls reuse it."""
         key = (vertex.digest + vertex.label, fragment.digest + fragment.label, owner)

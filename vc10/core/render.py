@@ -88,7 +88,7 @@ class Renderer:
         """The shader at ``path``, read again only when the file changed (interface checked once)."""
         if path is None:
             raise SceneError(f"the scene names no {role} shader")
-        key = (role, file_key(Path(path)), id(exercise))
+        key = (role, file_key(Path(path)), exercise)
         src = self._sources.get(key)
         if src is None:
             src = load_shader(path)
@@ -102,14 +102,14 @@ class Renderer:
         return self.cache.program(
             self._source(scene.vertex_shader, "bauble.vert", scene.exercise),
             self._source(scene.fragment_shader, "bauble.frag", scene.exercise),
-            scene.exercise.name,
+            scene.exercise,
         )
 
     def skybox_program(self, scene: Scene) -> moderngl.Program:
         return self.cache.program(
             self._source(scene.skybox_vertex_shader, "skybox.vert", scene.exercise),
             self._source(scene.skybox_fragment_shader, "skybox.frag", scene.exercise),
-            scene.exercise.name,
+            scene.exercise,
         )
 
     # -- frames ------------------------------------------------------------------------------

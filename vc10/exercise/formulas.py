@@ -21,6 +21,12 @@ def unit(v: np.ndarray) -> np.ndarray:
         return v / np.linalg.norm(v, axis=-1, keepdims=True)
 
 
+def unit_or_zero(v: np.ndarray) -> np.ndarray:
+    """Unit vectors where the length is not zero, zero vectors where it is (no NaN)."""
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
+
+
 def phong(N: np.ndarray, L: np.ndarray, V: np.ndarray, exponent: float = EXPONENT, gated: bool = False) -> np.ndarray:
     """(..., 2): ``computeDiffuseSpecIntens`` on unit vectors, R = reflect(-L, N); ``gated``
     zeroes the specular where N.L <= 0 (the textbook variant the rubric may accept)."""

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 from typing import Any, Literal
 
 UniformValue = Callable[[Any], Any]
@@ -165,6 +165,11 @@ class Exercise:
     javascript: JSTask | None = None
     mistakes: tuple[Mistake, ...] = ()
     shader_dirs: tuple[Path, ...] = ()  # where shader_sets' files live, before vc10's own shaders/
+
+    @property
+    def fragment_shader_file(self) -> PurePosixPath:
+        """Where a hand-in keeps the fragment shader (the course's ``shaders/fragmentShader.js``)."""
+        return PurePosixPath(self.layout.fragment_shader if self.layout else "fragmentShader.js")
 
     def task(self, number: int) -> Task:
         for t in self.tasks:

@@ -16,7 +16,7 @@ import sys
 import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
-from pathlib import Path, PurePosixPath
+from pathlib import Path
 from typing import Any
 
 from vc10.core.atomic import write_atomic
@@ -309,8 +309,8 @@ def grade_batch(
         raise SubmissionError(f"{missing[0]}: no such file or folder")
     subs: list[Path] = []
     defined = load_exercise(exercise)
+    shader = defined.fragment_shader_file
     for root in roots:
-        shader = PurePosixPath(defined.layout.fragment_shader if defined.layout else "fragmentShader.js")
         if root.is_dir() and not (root / shader.parts[0]).is_dir() and not (root / shader.name).is_file():
             subs += sorted(
                 p

@@ -156,11 +156,13 @@ class Grader:
         img = np.stack([u, v, 0.5 + 0 * u, 1 + 0 * u], -1)
         return save_png(self.work / "coded_uv.png", np.round(img * 255).astype(np.uint8))
 
-    def _frame(self, source: ShaderSource, t: float, inputs: str, options: RenderOptions | None = None) -> np.ndarray:
+    def _scene(self, source: ShaderSource, inputs: str) -> Scene:
+        """The grading scene drawn with ``source``, on the real or the coded texture."""
         scene = self.scene.with_(fragment_shader=self._source_file(source))
-        if inputs == "coded":
-            scene = scene.with_(base_color=self.coded)
-        return self.renderer.render(scene, t, options or self.options)
+        return scene.with_(base_color=self.coded) if inputs == "coded" else scene
+
+    def _frame(self, source: ShaderSource, t: float, inputs: str, options: RenderOptions | None = None) -> np.ndarray:
+        return self.renderer.render(self._scene(source, inputs), t, options or self.options)
 
     def _fixed_frame(self, source: ShaderSource, t: float, inputs: str) -> np.ndarray:
         """Frames of sources that do not change between submissions (the reference, the known
@@ -477,10 +479,7 @@ class Grader:
             return
         try:
             browser = self._browser()
-            scene = self.scene.with_(fragment_shader=self._source_file(source))
-            ref_scene = self.scene.with_(fragment_shader=self._source_file(self.reference))
-            if inp == "coded":
-                scene, ref_scene = scene.with_(base_color=self.coded), ref_scene.with_(base_color=self.coded)
+            scene, ref_scene = self._scene(source, inp), self._scene(self.reference, inp)
             aa = self.rubric.antialiasing != "none"
             c = compare(browser.render(ref_scene, t, aa), browser.render(scene, t, aa), tol)
         except Exception as exc:  # no browser here: say so, keep vc10's verdict

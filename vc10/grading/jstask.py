@@ -22,6 +22,7 @@ import numpy as np
 
 from vc10.browser.glmatrix import GL_MATRIX_HINT, GL_MATRIX_SHA256, gl_matrix_path  # noqa: F401  (jstask's names stay)
 from vc10.errors import InputError
+from vc10.exercise import formulas
 from vc10.exercise.lighting import JAVASCRIPT
 from vc10.grading.tasks import markers
 
@@ -226,11 +227,6 @@ class TangentInputs:
     scale_b: np.ndarray
 
 
-def _unit(v: np.ndarray) -> np.ndarray:
-    length = np.linalg.norm(v, axis=1, keepdims=True)
-    return np.divide(v, length, out=np.zeros_like(v), where=length > 0)
-
-
 def tangent_inputs(positions: np.ndarray, uvs: np.ndarray, faces: np.ndarray) -> TangentInputs:
     p, uv = positions.astype(np.float32), uvs.astype(np.float32)
     a = (p[faces[:, 1]] - p[faces[:, 0]]).astype(np.float64)  # float32 differences, as vec3.subtract
@@ -252,10 +248,10 @@ def tangent_inputs(positions: np.ndarray, uvs: np.ndarray, faces: np.ndarray) ->
     return TangentInputs(
         a,
         b,
-        _unit(np.cross(a, b)),
+        formulas.unit_or_zero(np.cross(a, b)),
         m_inv,
-        _unit(raw_t),
-        _unit(raw_b),
+        formulas.unit_or_zero(raw_t),
+        formulas.unit_or_zero(raw_b),
         np.nan_to_num(scale_t, nan=1.0, posinf=1e9),
         np.nan_to_num(scale_b, nan=1.0, posinf=1e9),
     )
@@ -316,7 +312,9 @@ def likely_cause(
             direction = np.einsum("ij,ij->i", got, ref) / length
         if most((np.abs(length - 1) > 1e-3) & (direction > 1 - 1e-6)):
             return f"{name} points the right way but is not unit length: normalise it (vec3.normalize({name}, {name}))"
-    if most(ok_t) and most(near(bitang, inp.tang) | near(np.abs(bitang), np.abs(_unit(np.cross(inp.n, inp.tang))))):
+    if most(ok_t) and most(
+        near(bitang, inp.tang) | near(np.abs(bitang), np.abs(formulas.unit_or_zero(np.cross(inp.n, inp.tang))))
+    ):
         return "the bitangent is built from the tangent: compute it from a and b with M_inv[2] and M_inv[3]"
     for got, ref, name in ((tang, inp.tang, "tang"), (bitang, inp.bitang, "bitang")):
         failing = ~(ok_t if name == "tang" else ok_b) & np.isfinite(got).all(axis=1)

@@ -101,7 +101,7 @@ def _extract(path: Path, infos: list[zipfile.ZipInfo], dest: Path) -> None:
 def find_fragment_shader(folder: Path, exercise: Exercise = LIGHTING) -> Path:
     """The exercise's layout first (the course's ``shaders/fragmentShader.js``), then the same
     file name anywhere, then a lone shader file."""
-    wanted = PurePosixPath(exercise.layout.fragment_shader if exercise.layout else "fragmentShader.js")
+    wanted = exercise.fragment_shader_file
     for candidate in (folder / wanted, folder / wanted.name):
         if candidate.is_symlink() or (candidate.exists() and not candidate.resolve().is_relative_to(folder.resolve())):
             raise SubmissionError(

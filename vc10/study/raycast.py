@@ -41,11 +41,6 @@ def _t(v) -> np.ndarray:
     return m
 
 
-def _unit(v: np.ndarray) -> np.ndarray:
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
-
-
 def bilinear(img: np.ndarray, uv: np.ndarray) -> np.ndarray:
     """GL LINEAR sampling with CLAMP_TO_EDGE: uv (..., 2) -> (..., C) float64 in [0, 1]."""
     h, w = img.shape[:2]
@@ -140,7 +135,7 @@ def trace(scene: AnalyticScene, t: float, dirs: np.ndarray, ndc: np.ndarray) -> 
             np.concatenate([ndc[~hit], np.zeros((int((~hit).sum()), 1)), np.ones((int((~hit).sum()), 1))], -1)
             @ pv_inv.T
         )
-        out[~hit] = cube_lookup(scene.cube, _unit(v[:, :3] / v[:, 3:]))[:, :3]
+        out[~hit] = cube_lookup(scene.cube, formulas.unit_or_zero(v[:, :3] / v[:, 3:]))[:, :3]
     if not hit.any():
         return out
     p = dirs[hit] * best[hit][:, None]  # eye space
@@ -151,14 +146,14 @@ def trace(scene: AnalyticScene, t: float, dirs: np.ndarray, ndc: np.ndarray) -> 
     N, T, B = sp.normal @ rot.T, sp.tangent @ rot.T, sp.bitangent @ rot.T
     txt = bilinear(scene.base_color, sp.uv)[:, :3]
     c = bilinear(scene.normal_map, sp.uv)[:, :3]
-    nm = _unit(2 * c - 1)
-    Np = _unit(T * nm[:, :1] + B * nm[:, 1:2] + N * nm[:, 2:3])
+    nm = formulas.unit_or_zero(2 * c - 1)
+    Np = formulas.unit_or_zero(T * nm[:, :1] + B * nm[:, 1:2] + N * nm[:, 2:3])
     light = (view @ np.array([*scene.light.position, 1.0]))[:3]
-    L = _unit(light - p)
-    V = _unit(-p)
+    L = formulas.unit_or_zero(light - p)
+    V = formulas.unit_or_zero(-p)
     colour = formulas.lit(txt, formulas.phong(Np, L, V, scene.exponent))
     weight = formulas.fresnel(V, Np)
-    refl = formulas.reflect(_unit(p), Np)
+    refl = formulas.reflect(formulas.unit_or_zero(p), Np)
     env = cube_lookup(scene.cube, refl @ sky[:3, :3].T)[:, :3]
     out[hit] = colour + formulas.REFLECTION * env * weight[:, None]
     return out
