@@ -477,7 +477,14 @@ def cmd_grade_batch(args: argparse.Namespace) -> int:
         warm=not args.cold,
         exercise=args.exercise,
     )
+    faulty = [r["submission"] for r in rows if r.get("graders_fault")]
     print(f"{len(rows)} submissions; summary in {args.out / 'summary.csv'}")
+    if faulty:
+        print(
+            f"vc10: {len(faulty)} not graded for the grader's own reasons (set-up, vc10 error, stop; "
+            f"no student score, listed first in summary.csv): {', '.join(faulty)}",
+            file=sys.stderr,
+        )
     return code
 
 

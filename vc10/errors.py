@@ -11,8 +11,9 @@ problem, so the CLI and the grader can report it without a traceback::
     │   │   └── ShaderInterfaceError   it lacks a name of the exercise's interface
     │   ├── SceneError             a scene description that does not make sense
     │   └── ReferenceMissingError  a reference image that is not there (yet)
-    └── GLFailure                  the GL stack failed: exit code 3
-        └── ContextError           no EGL context could be created
+    ├── GLFailure                  the GL stack failed: exit code 3
+    │   └── ContextError           no EGL context could be created
+    └── SetupError                 the grader lacks a part its rubric needs: exit code 3
 """
 
 from __future__ import annotations
@@ -74,3 +75,10 @@ class GLFailure(Vc10Error):
 
 class ContextError(GLFailure):
     """No usable EGL/OpenGL context could be created."""
+
+
+class SetupError(Vc10Error):
+    """The grader lacks a part its rubric needs (gl-matrix, Chromium, glslang, a GL context):
+    the course staff's problem, never a student's score."""
+
+    exit_code = 3

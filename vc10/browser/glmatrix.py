@@ -1,4 +1,5 @@
-"""gl-matrix 2.8.1, the course page's matrix library: found where npm put it, checked by its hash.
+"""gl-matrix 2.8.1, the course page's matrix library: found where npm put it, checked by its hash,
+and fetched with npm into vc10's cache where it is missing.
 
 The browser page and the JavaScript task (``vc10.grading.jstask``) both load this one file, so
 that every matrix and vector is the Float32Array the course's page would have.
@@ -8,7 +9,11 @@ from __future__ import annotations
 
 import hashlib
 import os
+import shutil
+import subprocess
+import sys
 from pathlib import Path
+from typing import TextIO
 
 GL_MATRIX_SHA256 = "fb4f71b2df9dd73212e35780bd10c25ce7f4307f7ddc4e1c4b8d212812098fc4"
 """sha256 of ``gl-matrix@2.8.1/dist/gl-matrix-min.js`` (the file the course page loads)."""
@@ -17,15 +22,66 @@ GL_MATRIX_HINT = (
     "`npm install --prefix ~/.cache/vc10/js gl-matrix@2.8.1`, or point VC10_GL_MATRIX at "
     "gl-matrix-min.js"
 )
+NO_NPM_HINT = (
+    "vc10 installs it by itself on first use where npm is on the PATH; npm is not: install npm "
+    "(`apt-get install npm`, or `bash scripts/install-system-deps.sh` in vc10's source tree) and run "
+    "again, or point VC10_GL_MATRIX at gl-matrix 2.8.1's dist/gl-matrix-min.js"
+)
+_REL = Path("node_modules/gl-matrix/dist/gl-matrix-min.js")
+
+
+def cache_prefix() -> Path:
+    """Where vc10's own npm install of gl-matrix lives (``npm install --prefix`` this)."""
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "vc10" / "js"
+
+
+def _verified(path: Path) -> bool:
+    try:
+        return path.is_file() and hashlib.sha256(path.read_bytes()).hexdigest() == GL_MATRIX_SHA256
+    except OSError:
+        return False
 
 
 def gl_matrix_path() -> Path | None:
     """gl-matrix 2.8.1's ``gl-matrix-min.js`` from its npm package, wherever npm put it."""
-    rel = Path("node_modules/gl-matrix/dist/gl-matrix-min.js")
-    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "vc10" / "js"
     candidates = [Path(os.environ["VC10_GL_MATRIX"])] if os.environ.get("VC10_GL_MATRIX") else []
-    candidates += [Path(__file__).resolve().parents[2] / rel, cache / rel, Path.cwd() / rel]
+    candidates += [Path(__file__).resolve().parents[2] / _REL, cache_prefix() / _REL, Path.cwd() / _REL]
     for path in candidates:
-        if path.is_file() and hashlib.sha256(path.read_bytes()).hexdigest() == GL_MATRIX_SHA256:
+        if _verified(path):
             return path
     return None
+
+
+def ensure_gl_matrix(log: TextIO | None = sys.stderr, timeout_s: float = 300.0) -> tuple[Path | None, str]:
+    """gl-matrix 2.8.1, installed with npm into vc10's cache where it is not found.
+
+    Returns the path, or None and the reason with its fix. The install says so on ``log``; it
+    happens once (later runs find the cached copy), and the file is checked by its sha256 like
+    any other copy."""
+    found = gl_matrix_path()
+    if found is not None:
+        return found, ""
+    npm = shutil.which("npm")
+    if npm is None:
+        return None, f"gl-matrix 2.8.1 was not found and cannot be fetched: {NO_NPM_HINT}"
+    prefix = cache_prefix()
+    if log is not None:
+        print(f"vc10: gl-matrix 2.8.1 not found; installing it with npm into {prefix} (once)", file=log, flush=True)
+    cmd = [npm, "install", "--prefix", str(prefix), "--no-audit", "--no-fund", "--no-save", "--loglevel=error"]
+    try:
+        prefix.mkdir(parents=True, exist_ok=True)
+        done = subprocess.run(
+            [*cmd, "gl-matrix@2.8.1"], capture_output=True, text=True, timeout=timeout_s, stdin=subprocess.DEVNULL
+        )
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        return None, f"gl-matrix 2.8.1: `npm install --prefix {prefix} gl-matrix@2.8.1` failed ({exc}); {GL_MATRIX_HINT}"
+    path = prefix / _REL
+    if done.returncode != 0:
+        tail = (done.stderr or done.stdout).strip().splitlines()[-3:]
+        return None, (
+            f"gl-matrix 2.8.1: `npm install --prefix {prefix} gl-matrix@2.8.1` failed "
+            f"(exit {done.returncode}: {' '.join(tail)}); {GL_MATRIX_HINT}"
+        )
+    if not _verified(path):
+        return None, f"gl-matrix 2.8.1: npm installed {path}, but its sha256 is not gl-matrix 2.8.1's; {GL_MATRIX_HINT}"
+    return path, ""

@@ -21,11 +21,13 @@ from typing import Any
 
 from vc10.core.atomic import write_atomic
 from vc10.core.diskcache import default_root
-from vc10.errors import InputError
+from vc10.errors import InputError, SetupError
 from vc10.exercise.lighting import LIGHTING
 from vc10.exercise.load import load_exercise
 from vc10.exercise.model import Exercise
 from vc10.grading import gradescope
+from vc10.grading import preflight
+from vc10.grading.preflight import GRADERS_FAULT_STATUSES, Setup
 from vc10.grading.rubric import load_rubric
 from vc10.grading.sandbox import Children, Forker, Stopped, run_child, stop_on_signals, stopped_outcome
 from vc10.grading.submission import SubmissionError
@@ -43,7 +45,16 @@ def _task_output(task: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-EXIT_CODES = {"graded": 0, "timeout": 0, "crash": 0, "memory": 0, "input": 2, "infrastructure": 3, "error": 3}
+EXIT_CODES = {
+    "graded": 0,
+    "timeout": 0,
+    "crash": 0,
+    "memory": 0,
+    "input": 2,
+    "infrastructure": 3,
+    "error": 3,
+    "setup": 3,
+}
 """A stop by signal exits 128 + the signal's number (130 for Ctrl-C, 143 for SIGTERM)."""
 
 
@@ -58,6 +69,13 @@ def _extra(outcome: dict[str, Any], tests: dict[str, Any] | None = None) -> dict
     }
     if tests:
         extra["tests"] = tests
+    # The grader's own failures are never the student's score: a field an instructor filters on.
+    faulty = [t["name"] for t in outcome.get("tasks", []) if t.get("graders_fault")]
+    if outcome.get("status") in GRADERS_FAULT_STATUSES or faulty:
+        extra["graders_fault"] = True
+        extra["graders_fault_reason"] = outcome.get("message") or f"not graded by the grader's fault: {', '.join(faulty)}"
+    if outcome.get("setup_problems"):
+        extra["setup_problems"] = outcome["setup_problems"]
     return {k: v for k, v in extra.items() if v is not None}
 
 
@@ -93,6 +111,8 @@ def to_results(
                 visibility=vis.get(t["name"], "visible"),
             )
             entry["extra_data"] = {k: t.get(k) for k in ("region", "method", "details")}
+            if t.get("graders_fault"):
+                entry["extra_data"]["graders_fault"] = True
             tests.append(entry)
         out = [f"Graded {outcome['source']}" + (f" and {outcome['javascript']}." if outcome.get("javascript") else ".")]
         if outcome.get("compile_errors"):
@@ -154,9 +174,13 @@ def grade_submission(
     cache: bool = True,
     forker: Forker | None = None,
     exercise: str | None = None,
+    setup: Setup | None = None,
 ) -> tuple[int, dict]:
     """Grade one submission in a sandboxed child and write its results.json, whatever happens.
 
+    ``setup`` is the preflight's finding (``grade-batch`` makes it once); without it, this
+    checks the rubric's parts itself. A missing part grades nobody: results.json says so, every
+    test 0 and ``extra_data.graders_fault``, exit 3.
     A stop (SIGTERM, SIGINT, SIGHUP, or ``children.stop``) kills the child and writes a
     results.json saying "stopped"; a later run grades it again."""
     start = time.monotonic()
@@ -176,10 +200,24 @@ def grade_submission(
         res, _ = to_results({"status": "input", "message": str(exc)}, {}, 0.0, exercise=defined)
         gradescope.write_json_atomic(out, res)
         return 2, res
+    setup = setup or preflight.check(rubric, defined)
+    if setup.problems:
+        outcome = {
+            "status": "setup",
+            "message": preflight.summary(setup.problems).removeprefix("Not graded: "),
+            "setup_problems": [str(p) for p in setup.problems],
+        }
+        res, code = to_results(outcome, rubric.weights, time.monotonic() - start, visibility=rubric.visibility, exercise=defined)
+        gradescope.write_json_atomic(out, res)
+        return code, res
     own = work is None
     work = Path(tempfile.mkdtemp(prefix="vc10-grade-")) if work is None else work
     try:
         root = default_root() if cache else None
+        gl_matrix = None
+        if setup.gl_matrix is not None:  # a copy in the scratch folder: readable by the sandbox's account
+            work.mkdir(parents=True, exist_ok=True)
+            gl_matrix = shutil.copyfile(setup.gl_matrix, work / "gl-matrix-min.js")
         request = {
             "submission": str(Path(submission).resolve()),
             "assets": str(assets.resolve()) if assets else None,
@@ -187,6 +225,7 @@ def grade_submission(
             "quality": quality,
             "cache": str(root) if root else None,
             "exercise": exercise,
+            "gl_matrix": str(gl_matrix) if gl_matrix else None,
         }
         try:
             outcome = run_child(request, work, rubric.timeout_s, rubric.memory_mb, children, user, forker)
@@ -274,14 +313,17 @@ class Progress:
 
 
 def _already_graded(path: Path) -> dict | None:
-    """A results.json worth keeping: valid, and not one that says grading was stopped."""
+    """A results.json worth keeping: valid, and not the grader's own failure (a stop, a set-up
+    problem, vc10's error)."""
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None  # missing, or truncated by a stopped run: grade again
     if not isinstance(data, dict) or gradescope.validate(data):
         return None
-    return None if data.get("extra_data", {}).get("status") == "stopped" else data
+    extra = data.get("extra_data", {})
+    # a stop, a set-up problem or vc10's own error is no grade: a re-run grades them again
+    return None if extra.get("status") == "stopped" or extra.get("graders_fault") else data
 
 
 def grade_batch(
@@ -322,13 +364,28 @@ def grade_batch(
         else:
             subs.append(root)
     names = _names(subs)
+    # Before anyone is graded: a part the rubric needs that is missing would be every student's zero.
+    try:
+        rubric = load_rubric(rubric_path, defined)
+    except Exception:  # a broken rubric: every submission's results.json says so, as for one grade
+        rubric = None
+    setup = preflight.check(rubric, defined, gl=True, log=progress) if rubric else Setup([])
+    if setup.problems:
+        raise SetupError(preflight.summary(setup.problems).removeprefix("Not graded: ") + "; no submission was graded")
     out_dir.mkdir(parents=True, exist_ok=True)
     rows: list[dict] = []
     todo = []
     for s in subs:
         data = None if force else _already_graded(out_dir / names[s] / "results.json")
         if data is not None:
-            rows.append({"submission": names[s], "score": data["score"], "exit": "skipped (already graded)"})
+            rows.append(
+                {
+                    "submission": names[s],
+                    "score": data["score"],
+                    "exit": "skipped (already graded)",
+                    "graders_fault": "yes" if data.get("extra_data", {}).get("graders_fault") else "",
+                }
+            )
         else:
             todo.append(s)
     children = Children()
@@ -344,7 +401,7 @@ def grade_batch(
     def one(s: Path) -> dict:
         name = names[s]
         if children.stopped is not None:
-            return {"submission": name, "score": 0.0, "exit": "not started (stopped)"}
+            return {"submission": name, "score": 0.0, "exit": "not started (stopped)", "graders_fault": "yes"}
         try:
             code, res = grade_submission(
                 s,
@@ -358,13 +415,15 @@ def grade_batch(
                 cache=cache,
                 forker=forker,
                 exercise=exercise,
+                setup=setup,
             )
         except Exception as exc:  # one broken submission never stops the batch
             res, code = to_results(
                 {"status": "infrastructure", "message": f"{type(exc).__name__}: {exc}"}, {}, 0.0, exercise=defined
             )
             gradescope.write_json_atomic(out_dir / name / "results.json", res)
-        return {"submission": name, "score": res["score"], "exit": code}
+        fault = "yes" if res.get("extra_data", {}).get("graders_fault") else ""
+        return {"submission": name, "score": res["score"], "exit": code, "graders_fault": fault}
 
     pool = ThreadPoolExecutor(max_workers=max(1, jobs))  # each job is its own child process
     try:
@@ -380,13 +439,14 @@ def grade_batch(
     finally:
         pool.shutdown(wait=True)
         bar.close()
-    rows.sort(key=lambda r: r["submission"])
+    # The grader's failures first: those students have no score yet, and someone must look.
+    rows.sort(key=lambda r: (not r["graders_fault"], r["submission"]))
     buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=["submission", "score", "exit"])
+    w = csv.DictWriter(buf, fieldnames=["submission", "score", "exit", "graders_fault"])
     w.writeheader()
     w.writerows(rows)
     write_atomic(out_dir / "summary.csv", buf.getvalue())
     gradescope.write_json_atomic(out_dir / "summary.json", {"submissions": rows})
     if children.stopped is not None:
         return rows, 128 + children.stopped
-    return rows, 3 if any(r["exit"] == 3 for r in rows) else 0
+    return rows, 3 if any(r["exit"] == 3 or r["graders_fault"] for r in rows) else 0

@@ -77,6 +77,7 @@ class TaskResult:
     method: str = ""
     details: list[str] = field(default_factory=list)
     evidence: list[Evidence] = field(default_factory=list)
+    graders_fault: bool = False  # not run for the grader's reason (set-up): never the student's score
 
     @property
     def score(self) -> float:
@@ -113,9 +114,16 @@ class Grader:
     """Grades submissions on one context; reference renders are cached across submissions."""
 
     def __init__(
-        self, ctx: moderngl.Context, scene: Scene, rubric: Rubric, work: Path, disk: AssetCache | None = None
+        self,
+        ctx: moderngl.Context,
+        scene: Scene,
+        rubric: Rubric,
+        work: Path,
+        disk: AssetCache | None = None,
+        gl_matrix: Path | None = None,
     ) -> None:
         self.ctx = ctx
+        self.gl_matrix = gl_matrix  # the preflight's copy; else looked for where npm puts it
         self.rubric = rubric
         # The sky is the same for the student and the reference (no student writes the skybox
         # shader), and without antialiasing no bauble pixel blends with it: skipping the pass
@@ -538,8 +546,9 @@ class Grader:
             )
             return tr
         label = sub.javascript_label or str(sub.javascript)
-        gl_matrix = jstask.gl_matrix_path()
+        gl_matrix = self.gl_matrix or jstask.gl_matrix_path()
         if gl_matrix is None:
+            tr.graders_fault = True
             tr.summary = "Not graded: the grader has no gl-matrix 2.8.1 (a set-up problem, not yours)."
             tr.details.append(f"gl-matrix-min.js of gl-matrix 2.8.1 was not found: {jstask.GL_MATRIX_HINT}")
             return tr

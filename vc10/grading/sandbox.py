@@ -401,7 +401,8 @@ def child_main(request_path: Path) -> int:
 
             info = context_info(ctx)
             disk = AssetCache(Path(req["cache"])) if req.get("cache") else None
-            grader = Grader(ctx, scene, rubric, work, disk)
+            gl_matrix = Path(req["gl_matrix"]) if req.get("gl_matrix") else None
+            grader = Grader(ctx, scene, rubric, work, disk, gl_matrix=gl_matrix)
             graded = grader.grade(submission)
         finally:
             if grader is not None:

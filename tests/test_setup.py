@@ -1,0 +1,222 @@
+"""A set-up problem is never a student's zero: gl-matrix found or fetched, and a preflight.
+
+The fresh-install test is the README's first command as a user meets it: the wheel in a new
+virtual environment, no source tree, no npm packages; then a whole exercise folder graded with
+npm on the PATH (vc10 fetches gl-matrix itself) and with npm hidden (exit 3, the fix, no score).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import sysconfig
+from pathlib import Path
+
+import pytest
+
+from vc10.exercise.lighting import LIGHTING
+from vc10.grading import preflight
+from vc10.grading.rubric import load_rubric
+
+REPO = Path(__file__).resolve().parents[1]
+SOLUTION = REPO / "tests" / "submissions" / "ok_solution"
+
+
+def _bin_with(tmp: Path, *tools: str) -> str:
+    """A PATH holding only ``tools`` (links to the real ones): a machine without the rest."""
+    d = tmp / "bin"
+    d.mkdir(exist_ok=True)
+    for tool in tools:
+        real = subprocess.run(["which", tool], capture_output=True, text=True).stdout.strip()
+        assert real, f"{tool} is not on this machine's PATH"
+        (d / tool).symlink_to(real)
+    return str(d)
+
+
+def test_the_preflight_names_each_missing_part_with_its_fix(tmp_path, monkeypatch):
+    rubric_file = tmp_path / "rubric.toml"
+    rubric_file.write_text('webgl = "fail"\nverify_in_browser = true\n')
+    rubric = load_rubric(rubric_file)
+    monkeypatch.setenv("PATH", _bin_with(tmp_path))  # no npm, chromium or glslang here
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    monkeypatch.setenv("VC10_GL_MATRIX", str(tmp_path / "nowhere.js"))
+    monkeypatch.chdir(tmp_path)
+    found = preflight.check(rubric, LIGHTING, log=None)
+    parts = {p.part: p.message for p in found.problems}
+    assert set(parts) == {"Chromium", "glslang"} | ({"gl-matrix 2.8.1"} if found.gl_matrix is None else set())
+    assert "apt-get install glslang-tools" in parts["glslang"]
+    assert "apt-get install chromium" in parts["Chromium"]
+    # the source tree's node_modules (npm ci) still serves gl-matrix; the rest is missing either way
+    assert found.gl_matrix is not None or "install npm" in parts["gl-matrix 2.8.1"]
+
+
+def test_a_rubric_that_needs_nothing_optional_passes_the_preflight_without_npm(tmp_path, monkeypatch):
+    rubric_file = tmp_path / "rubric.toml"
+    rubric_file.write_text('[weights]\n"Task 3: Tangents (JavaScript)" = 0\n')
+    monkeypatch.setenv("PATH", _bin_with(tmp_path))
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    assert preflight.check(load_rubric(rubric_file), LIGHTING, log=None).problems == []
+
+
+@pytest.fixture(scope="module")
+def fresh_venv(tmp_path_factory):
+    """vc10's wheel in a new virtual environment, outside the source tree. Its dependencies
+    come from this interpreter's site-packages (a .pth line, after the venv's own), so no
+    download is needed; the wheel's vc10 is the one imported (checked)."""
+    if os.environ.get("VC10_SKIP_WHEEL") == "1":
+        pytest.skip("VC10_SKIP_WHEEL=1")
+    root = tmp_path_factory.mktemp("fresh")
+    wheels = root / "wheels"
+    r = subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels), str(REPO)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert r.returncode == 0, r.stderr
+    venv = root / "venv"
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True, timeout=120)
+    py = venv / "bin" / "python"
+    site = Path(
+        subprocess.run([py, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], capture_output=True, text=True).stdout.strip()
+    )
+    r = subprocess.run(
+        [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(site), str(next(wheels.glob("*.whl")))],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert r.returncode == 0, r.stderr
+    (site / "zz_deps.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+    r = subprocess.run([py, "-c", "import vc10; print(vc10.__file__)"], capture_output=True, text=True, cwd=root)
+    assert str(site) in r.stdout, (r.stdout, r.stderr)
+    return root, py
+
+
+def _env(root: Path, path: str, cache: str) -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if k not in ("VC10_GL_MATRIX", "PYTHONPATH", "VIRTUAL_ENV")}
+    return {**env, "PATH": path, "XDG_CACHE_HOME": str(root / cache), "HOME": str(root)}
+
+
+@pytest.mark.gl
+def test_a_fresh_install_fetches_gl_matrix_with_npm_and_grades_all_five_tests(fresh_venv):
+    root, py = fresh_venv
+    env = _env(root, _bin_with(root, "node", "npm"), "cache-npm")
+    r = subprocess.run(
+        [py, "-m", "vc10.cli", "grade", str(SOLUTION), "--out", "res.json"],
+        capture_output=True,
+        text=True,
+        cwd=root,
+        env=env,
+        timeout=600,
+    )
+    assert r.returncode == 0, (r.stdout, r.stderr)
+    assert "installing it with npm" in r.stderr
+    res = json.loads((root / "res.json").read_text())
+    assert [t["status"] for t in res["tests"]] == ["passed"] * 5, res["tests"]
+    assert "graders_fault" not in res["extra_data"]
+    assert (root / "cache-npm" / "vc10" / "js" / "node_modules" / "gl-matrix" / "dist" / "gl-matrix-min.js").is_file()
+
+
+@pytest.mark.gl
+def test_a_fresh_install_without_npm_exits_3_with_the_fix_and_scores_nobody(fresh_venv):
+    root, py = fresh_venv
+    env = _env(root, str(root / "empty-bin"), "cache-none")
+    (root / "empty-bin").mkdir(exist_ok=True)
+    r = subprocess.run(
+        [py, "-m", "vc10.cli", "grade", str(SOLUTION), "--out", "none.json"],
+        capture_output=True,
+        text=True,
+        cwd=root,
+        env=env,
+        timeout=300,
+    )
+    assert r.returncode == 3, (r.stdout, r.stderr)
+    res = json.loads((root / "none.json").read_text())
+    assert res["score"] == 0 and all(t["score"] == 0 for t in res["tests"]) and len(res["tests"]) == 5
+    assert res["extra_data"]["graders_fault"] is True and res["extra_data"]["status"] == "setup"
+    assert "install npm" in res["output"] and "not yours" in res["output"]
+    # A batch grades nobody: no results folder, exit 3, the fix on stderr.
+    out = root / "batch"
+    r = subprocess.run(
+        [py, "-m", "vc10.cli", "grade-batch", str(REPO / "tests" / "submissions" / "ok_solution"), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        cwd=root,
+        env=env,
+        timeout=300,
+    )
+    assert r.returncode == 3, (r.stdout, r.stderr)
+    assert "install npm" in r.stderr and "no submission was graded" in r.stderr
+    assert not out.exists() or not any(out.rglob("results.json"))
+
+
+def test_no_gl_context_is_the_graders_fault_in_grade_and_refused_before_anyone_in_a_batch(tmp_path):
+    env = {**os.environ, "__EGL_VENDOR_LIBRARY_FILENAMES": "/nonexistent.json"}
+    r = subprocess.run(
+        [sys.executable, "-m", "vc10.cli", "grade", str(SOLUTION), "--out", str(tmp_path / "r.json")],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
+    assert r.returncode == 3, (r.stdout, r.stderr)
+    res = json.loads((tmp_path / "r.json").read_text())
+    assert res["score"] == 0 and res["extra_data"]["graders_fault"] is True
+    assert res["extra_data"]["status"] == "infrastructure"
+    r = subprocess.run(
+        [sys.executable, "-m", "vc10.cli", "grade-batch", str(SOLUTION), "--out", str(tmp_path / "batch")],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
+    assert r.returncode == 3, (r.stdout, r.stderr)
+    assert "GL context" in r.stderr and "no submission was graded" in r.stderr
+    assert not (tmp_path / "batch").exists()
+
+
+def test_the_graders_own_failures_are_flagged_and_the_students_are_not():
+    from vc10.grading.autograde import to_results
+
+    for status in ("setup", "infrastructure", "error", "stopped"):
+        res, code = to_results({"status": status, "message": "x", "signal": 15}, {}, 0.0)
+        assert res["extra_data"]["graders_fault"] is True and code != 0
+    for status in ("input", "timeout", "crash", "memory"):  # the student's file: no flag
+        res, _ = to_results({"status": status, "message": "x"}, {}, 0.0)
+        assert "graders_fault" not in res["extra_data"]
+
+
+@pytest.mark.gl
+def test_a_batch_grades_again_what_failed_by_the_graders_fault(tmp_path):
+    """A results.json left by a set-up problem is no grade: the next batch grades it again."""
+    from vc10.grading.autograde import grade_batch, to_results
+    from vc10.grading.gradescope import write_json_atomic
+
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    for name in ("alice.js", "bob.js"):
+        (subs / name).write_bytes((SOLUTION / "shaders" / "fragmentShader.js").read_bytes())
+    out = tmp_path / "out"
+    res, _ = to_results({"status": "setup", "message": "no gl-matrix"}, {}, 0.0)
+    write_json_atomic(out / "bob" / "results.json", res)
+    graded, _ = to_results({"status": "error", "message": "vc10 bug"}, {}, 0.0)
+    graded["extra_data"].pop("graders_fault")  # an ordinary earlier grade: kept
+    graded["extra_data"]["status"] = "graded"
+    write_json_atomic(out / "alice" / "results.json", graded)
+    rows, code = grade_batch([subs], out, jobs=1, progress=None)
+    by = {r["submission"]: r for r in rows}
+    assert by["alice"]["exit"] == "skipped (already graded)"
+    assert by["bob"]["exit"] == 0 and by["bob"]["score"] > 0 and by["bob"]["graders_fault"] == ""
+    assert code == 0
+    # graded again, now right: nothing left flagged
+    write_json_atomic(out / "alice" / "results.json", res)
+    (out / "bob" / "results.json").unlink()
+    import csv
+
+    rows, code = grade_batch([subs], out, jobs=1, progress=None)
+    assert code == 0 and all(not r["graders_fault"] for r in rows)
+    header = next(csv.reader((out / "summary.csv").open()))
+    assert header == ["submission", "score", "exit", "graders_fault"]

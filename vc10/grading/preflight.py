@@ -1,0 +1,97 @@
+"""Before anyone is graded: does this grader have every part its rubric needs?
+
+A missing part (gl-matrix for the JavaScript test, Chromium for ``verify_in_browser``, glslang
+for ``webgl = "fail"``, a GL context) would otherwise show up as a student's zero. The preflight
+names each one with its fix; ``vc10 grade`` then writes a results.json that gives no student a
+score (every test 0, ``extra_data.graders_fault``) and exits 3, and ``grade-batch`` grades nobody.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import shutil
+import subprocess
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TextIO
+
+from vc10.exercise.model import Exercise
+from vc10.grading.rubric import Rubric
+
+GRADERS_FAULT_STATUSES = frozenset({"setup", "infrastructure", "error", "stopped"})
+"""Outcomes that are the grader's, never the student's: results.json says so in
+``extra_data.graders_fault``, and ``grade-batch`` counts them apart."""
+
+
+@dataclass(frozen=True)
+class SetupProblem:
+    part: str  # what is missing: "gl-matrix 2.8.1", "Chromium", ...
+    message: str  # why it is needed and the fix
+
+    def __str__(self) -> str:
+        return f"{self.part}: {self.message}"
+
+
+@dataclass(frozen=True)
+class Setup:
+    """What the preflight found: the problems, and the parts it located for the child."""
+
+    problems: list[SetupProblem]
+    gl_matrix: Path | None = None
+
+
+def check(rubric: Rubric, exercise: Exercise, gl: bool = False, log: TextIO | None = sys.stderr) -> Setup:
+    """Every part ``rubric`` needs; ``gl`` also tries a GL context (in a child process, so the
+    caller stays free of GL; ``vc10 grade``'s sandboxed child makes that check itself)."""
+    problems: list[SetupProblem] = []
+    gl_matrix = None
+    js = exercise.javascript
+    needs_js = js is not None and rubric.weights.get(js.name, 0.0) > 0
+    if needs_js or rubric.verify_in_browser:
+        from vc10.browser.glmatrix import ensure_gl_matrix
+
+        gl_matrix, why = ensure_gl_matrix(log)
+        if gl_matrix is None:
+            users = [js.name if needs_js and js else "", "verify_in_browser" if rubric.verify_in_browser else ""]
+            problems.append(SetupProblem("gl-matrix 2.8.1", f"needed by {' and '.join(u for u in users if u)}; {why}"))
+    if rubric.verify_in_browser:
+        from vc10.browser.chromium import INSTALL_HINT, chromium_path
+
+        if chromium_path() is None or importlib.util.find_spec("playwright") is None:
+            problems.append(
+                SetupProblem("Chromium", f"the rubric sets verify_in_browser, which needs Chromium and Playwright: {INSTALL_HINT}")
+            )
+    if rubric.webgl == "fail" and shutil.which("glslangValidator") is None:
+        problems.append(
+            SetupProblem(
+                "glslang",
+                'the rubric sets webgl = "fail", whose verdict needs glslangValidator: apt-get install glslang-tools',
+            )
+        )
+    if gl:
+        problem = gl_problem()
+        if problem:
+            problems.append(SetupProblem("GL context", problem))
+    return Setup(problems, gl_matrix)
+
+
+def gl_problem() -> str:
+    """Why no EGL context can be made here ("" when one can), asked of a fresh interpreter."""
+    code = "from vc10.core.context import create_context\ncreate_context().release()\n"
+    try:
+        done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        return f"the GL check could not run ({exc})"
+    if done.returncode == 0:
+        return ""
+    lines = [ln for ln in done.stderr.strip().splitlines() if ln.strip()]
+    return lines[-1] if lines else f"the GL check exited with {done.returncode}"
+
+
+def summary(problems: list[SetupProblem]) -> str:
+    """The sentence the course staff read (and the student, where Gradescope shows it)."""
+    return (
+        "Not graded: the grader is not set up (the course staff's problem, not yours; nothing was "
+        "scored): " + "; ".join(str(p) for p in problems)
+    )
