@@ -74,7 +74,10 @@ def ensure_gl_matrix(log: TextIO | None = sys.stderr, timeout_s: float = 300.0) 
             [*cmd, "gl-matrix@2.8.1"], capture_output=True, text=True, timeout=timeout_s, stdin=subprocess.DEVNULL
         )
     except (OSError, subprocess.TimeoutExpired) as exc:
-        return None, f"gl-matrix 2.8.1: `npm install --prefix {prefix} gl-matrix@2.8.1` failed ({exc}); {GL_MATRIX_HINT}"
+        return (
+            None,
+            f"gl-matrix 2.8.1: `npm install --prefix {prefix} gl-matrix@2.8.1` failed ({exc}); {GL_MATRIX_HINT}",
+        )
     path = prefix / _REL
     if done.returncode != 0:
         tail = (done.stderr or done.stdout).strip().splitlines()[-3:]

@@ -25,8 +25,7 @@ from vc10.errors import InputError, SetupError
 from vc10.exercise.lighting import LIGHTING
 from vc10.exercise.load import load_exercise
 from vc10.exercise.model import Exercise
-from vc10.grading import gradescope
-from vc10.grading import preflight
+from vc10.grading import gradescope, preflight
 from vc10.grading.preflight import GRADERS_FAULT_STATUSES, Setup
 from vc10.grading.rubric import load_rubric
 from vc10.grading.sandbox import Children, Forker, Stopped, run_child, stop_on_signals, stopped_outcome
@@ -73,7 +72,9 @@ def _extra(outcome: dict[str, Any], tests: dict[str, Any] | None = None) -> dict
     faulty = [t["name"] for t in outcome.get("tasks", []) if t.get("graders_fault")]
     if outcome.get("status") in GRADERS_FAULT_STATUSES or faulty:
         extra["graders_fault"] = True
-        extra["graders_fault_reason"] = outcome.get("message") or f"not graded by the grader's fault: {', '.join(faulty)}"
+        extra["graders_fault_reason"] = (
+            outcome.get("message") or f"not graded by the grader's fault: {', '.join(faulty)}"
+        )
     if outcome.get("setup_problems"):
         extra["setup_problems"] = outcome["setup_problems"]
     return {k: v for k, v in extra.items() if v is not None}
@@ -202,12 +203,14 @@ def grade_submission(
         return 2, res
     setup = setup or preflight.check(rubric, defined)
     if setup.problems:
-        outcome = {
+        outcome: dict[str, Any] = {
             "status": "setup",
             "message": preflight.summary(setup.problems).removeprefix("Not graded: "),
             "setup_problems": [str(p) for p in setup.problems],
         }
-        res, code = to_results(outcome, rubric.weights, time.monotonic() - start, visibility=rubric.visibility, exercise=defined)
+        res, code = to_results(
+            outcome, rubric.weights, time.monotonic() - start, visibility=rubric.visibility, exercise=defined
+        )
         gradescope.write_json_atomic(out, res)
         return code, res
     own = work is None

@@ -60,7 +60,10 @@ def check(rubric: Rubric, exercise: Exercise, gl: bool = False, log: TextIO | No
 
         if chromium_path() is None or importlib.util.find_spec("playwright") is None:
             problems.append(
-                SetupProblem("Chromium", f"the rubric sets verify_in_browser, which needs Chromium and Playwright: {INSTALL_HINT}")
+                SetupProblem(
+                    "Chromium",
+                    f"the rubric sets verify_in_browser, which needs Chromium and Playwright: {INSTALL_HINT}",
+                )
             )
     if rubric.webgl == "fail" and shutil.which("glslangValidator") is None:
         problems.append(
