@@ -389,6 +389,167 @@ CORPUS: dict[str, tuple[str, str | None, dict[str, bool], str]] = {
         verdicts(("task1", "task2")),
         "two broken tasks: the other two (and the JavaScript) still pass",
     ),
+    # --- mistakes the function-level probes name (issue "Feedback that teaches") -------------------
+    "bad_r_sign": (
+        edit(SOLUTION, ("reflect(-L, N)", "reflect(L, N)")),
+        JS_SOLUTION,
+        verdicts(("task1",)),
+        "reflected light vector with the wrong sign",
+    ),
+    "bad_view_reversed": (
+        edit(SOLUTION, ("vec3 V = normalize(cameraPos - position);", "vec3 V = normalize(position - cameraPos);")),
+        JS_SOLUTION,
+        verdicts(("task1",)),
+        "view vector reversed in the Phong function",
+    ),
+    "bad_light_not_normalised": (
+        edit(SOLUTION, ("vec3 L = normalize(lightPos - position);", "vec3 L = lightPos - position;")),
+        JS_SOLUTION,
+        verdicts(("task1",)),
+        "light vector not normalised",
+    ),
+    "bad_pow_negative_base": (
+        edit(SOLUTION, ("pow(clamp(dot(R, V), 0.0, 1.0), 50.0)", "pow(dot(R, V), 50.0)")),
+        JS_SOLUTION,
+        verdicts(("task1",)),
+        "pow() of R.V unclamped: a negative base where R.V < 0",
+    ),
+    "bad_normal_map_as_colour": (
+        edit(SOLUTION, ("texture2D(uSamplerTexture, texCoord)", "texture2D(uSamplerNormalMap, texCoord)")),
+        JS_SOLUTION,
+        verdicts(("task2",)),
+        "the normal map's sampler used for the colour",
+    ),
+    "bad_texture_flipped_u": (
+        edit(
+            SOLUTION,
+            ("texture2D(uSamplerTexture, texCoord)", "texture2D(uSamplerTexture, vec2(1.0 - texCoord.x, texCoord.y))"),
+        ),
+        JS_SOLUTION,
+        verdicts(("task2",)),
+        "texture looked up at 1 - u",
+    ),
+    "bad_uv_swapped": (
+        edit(SOLUTION, ("texture2D(uSamplerTexture, texCoord)", "texture2D(uSamplerTexture, texCoord.yx)")),
+        JS_SOLUTION,
+        verdicts(("task2",)),
+        "u and v swapped",
+    ),
+    "bad_tb_swapped": (
+        edit(SOLUTION, ("normalize(T * nm.x + B * nm.y + N * nm.z)", "normalize(B * nm.x + T * nm.y + N * nm.z)")),
+        JS_SOLUTION,
+        verdicts(("task3",)),
+        "T and B swapped in the normal map's frame",
+    ),
+    "bad_green_flipped": (
+        edit(SOLUTION, ("vec3 normal = normalize(T * nm.x", "nm.y = -nm.y;\n    vec3 normal = normalize(T * nm.x")),
+        JS_SOLUTION,
+        verdicts(("task3",)),
+        "the normal map's green channel negated",
+    ),
+    "bad_own_tbn": (
+        edit(
+            SOLUTION,
+            (
+                "vec3 normal = normalize(T * nm.x + B * nm.y + N * nm.z);",
+                "mat3 TBN = mat3(T, N, B);\n    vec3 normal = normalize(TBN * nm);",
+            ),
+        ),
+        JS_SOLUTION,
+        verdicts(("task3",)),
+        "a TBN matrix of the student's own with its columns in the wrong order",
+    ),
+    "bad_normal_from_base_colour": (
+        edit(SOLUTION, ("texture2D(uSamplerNormalMap, texCoord)", "texture2D(uSamplerTexture, texCoord)")),
+        JS_SOLUTION,
+        verdicts(("task3",)),
+        "the normal read from the base-colour texture",
+    ),
+    "bad_normal_as_lookup": (
+        edit(SOLUTION, ("    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;", "    r = (uViewSkyboxMatrix * vec4(normal, 0.0)).xyz;")),
+        JS_SOLUTION,
+        verdicts(("task4",)),
+        "the normal looked up in the cube map instead of the reflected view vector",
+    ),
+    "bad_view_as_lookup": (
+        edit(SOLUTION, ("    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;", "    r = (uViewSkyboxMatrix * vec4(-V, 0.0)).xyz;")),
+        JS_SOLUTION,
+        verdicts(("task4",)),
+        "the view vector looked up in the cube map (not reflected)",
+    ),
+    "bad_skybox_twice": (
+        edit(
+            SOLUTION,
+            ("(uViewSkyboxMatrix * vec4(r, 0.0)).xyz", "(uViewSkyboxMatrix * (uViewSkyboxMatrix * vec4(r, 0.0))).xyz"),
+        ),
+        JS_SOLUTION,
+        verdicts(("task4",)),
+        "the skybox rotation applied twice",
+    ),
+    "bad_skybox_inverted": (
+        edit(SOLUTION, ("(uViewSkyboxMatrix * vec4(r, 0.0)).xyz", "(vec4(r, 0.0) * uViewSkyboxMatrix).xyz")),
+        JS_SOLUTION,
+        verdicts(("task4",)),
+        "the skybox rotation inverted (vector times matrix)",
+    ),
+    "bad_weight_inverted": (
+        edit(SOLUTION, ("float k = 1.0 - clamp(dot(V, normal), 0.0, 1.0);", "float k = clamp(dot(V, normal), 0.0, 1.0);")),
+        JS_SOLUTION,
+        verdicts(("task4",)),
+        "the reflection's weight inverted (strongest facing the camera)",
+    ),
+    "bad_no_fresnel": (
+        edit(SOLUTION, ("textureCube(uSamplerEnvMap, r) * k;", "textureCube(uSamplerEnvMap, r);")),
+        JS_SOLUTION,
+        verdicts(("task4",)),
+        "the reflection not weighted by k",
+    ),
+    "bad_tb_swapped_and_no_fresnel": (
+        edit(
+            SOLUTION,
+            ("normalize(T * nm.x + B * nm.y + N * nm.z)", "normalize(B * nm.x + T * nm.y + N * nm.z)"),
+            ("textureCube(uSamplerEnvMap, r) * k;", "textureCube(uSamplerEnvMap, r);"),
+        ),
+        JS_SOLUTION,
+        verdicts(("task3", "task4")),
+        "two mistakes: T and B swapped (task 3) and no reflection weight (task 4)",
+    ),
+    "bad_r_sign_and_normal_map_as_colour": (
+        edit(
+            SOLUTION,
+            ("reflect(-L, N)", "reflect(L, N)"),
+            ("texture2D(uSamplerTexture, texCoord)", "texture2D(uSamplerNormalMap, texCoord)"),
+        ),
+        JS_SOLUTION,
+        verdicts(("task1", "task2")),
+        "two mistakes: R's sign (task 1) and the wrong sampler for the colour (task 2)",
+    ),
+    "bad_three_tasks": (
+        edit(
+            SOLUTION,
+            ("pow(clamp(dot(R, V), 0.0, 1.0), 50.0)", "pow(dot(R, V), 50.0)"),
+            ("vec3 normal = normalize(T * nm.x", "nm.y = -nm.y;\n    vec3 normal = normalize(T * nm.x"),
+            ("(uViewSkyboxMatrix * vec4(r, 0.0)).xyz", "(vec4(r, 0.0) * uViewSkyboxMatrix).xyz"),
+        ),
+        JS_SOLUTION,
+        verdicts(("task1", "task3", "task4")),
+        "three mistakes: pow of a negative base, green flipped, skybox inverted; the texture still passes",
+    ),
+    "probe_normal_not_normalised": (
+        edit(SOLUTION, ("vec3 normal = normalize(T * nm.x + B * nm.y + N * nm.z);", "vec3 normal = T * nm.x + B * nm.y + N * nm.z;")),
+        JS_SOLUTION,
+        verdicts(),
+        "the perturbed normal not normalised: on the mesh's nearly orthonormal frames the picture is the solution's",
+    ),
+    "probe_frame_not_normalised": (
+        edit(
+            SOLUTION,
+            ("vec3 normal = normalize(T * nm.x + B * nm.y + N * nm.z);", "vec3 normal = normalize(world_tang.xyz * nm.x + world_bitang.xyz * nm.y + world_normal.xyz * nm.z);"),
+        ),
+        JS_SOLUTION,
+        verdicts(),
+        "T, B, N used without normalize()",
+    ),
     "bad_template": (TEMPLATE, JS_TEMPLATE, verdicts(TESTS), "the untouched template, JavaScript region empty"),
     "bad_outside_nan": (
         edit(

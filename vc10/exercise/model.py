@@ -115,6 +115,7 @@ class Task:
     coded_texture: bool = False  # also graded with a texture coded by (u, v)
     later_only_hint: str = ""  # the summary when it is right at t = 0 only
     fallback: Fallback | None = None
+    explained_by: str = ""  # the probe (``vc10.grading.probes.<name>``) that explains a render verdict
 
 
 @dataclass(frozen=True)

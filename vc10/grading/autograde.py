@@ -114,6 +114,8 @@ def to_results(
             entry["extra_data"] = {k: t.get(k) for k in ("region", "method", "details")}
             if t.get("graders_fault"):
                 entry["extra_data"]["graders_fault"] = True
+            if t.get("human_look"):  # the probe and the render disagree: for the course staff
+                entry["extra_data"]["human_look"] = t["human_look"]
             tests.append(entry)
         out = [f"Graded {outcome['source']}" + (f" and {outcome['javascript']}." if outcome.get("javascript") else ".")]
         if outcome.get("compile_errors"):
@@ -128,6 +130,9 @@ def to_results(
             out.append("WebGL checks run: " + "; ".join(web["checks"]))
         res = gradescope.results(tests, "\n".join(out), elapsed, visibility=vis.get("overall", "visible"))
         res["extra_data"] = _extra(outcome, {t["name"]: t.get("details", []) for t in outcome["tasks"]})
+        look = {t["name"]: t["human_look"] for t in outcome["tasks"] if t.get("human_look")}
+        if look:
+            res["extra_data"]["human_look"] = look
         return res, 0
     message = outcome.get("message", "grading failed")
     tests = [

@@ -36,7 +36,10 @@ from vc10.core.render import Renderer, RenderOptions
 from vc10.core.scene import Scene
 from vc10.core.shaders import ShaderSource, check_interface, compile_program, load_shader
 from vc10.errors import ShaderCompileError, ShaderError
-from vc10.grading import jstask, probe
+from vc10.grading import feedback, jstask, probe
+from vc10.grading.probes import harness
+from vc10.grading.probes import phong as phong_causes
+from vc10.grading.probes.harness import Finding
 from vc10.grading.rubric import DEFAULT_RUBRIC, Rubric, load_rubric  # noqa: F401  (vc10.grading.grader's names stay)
 from vc10.grading.submission import Submission
 from vc10.grading.tasks import (
@@ -59,6 +62,7 @@ class Evidence:
     label: str
     expected: np.ndarray
     obtained: np.ndarray
+    counterexample: str = ""  # what the probe found, shown beside the pictures
 
 
 @dataclass
@@ -78,6 +82,7 @@ class TaskResult:
     details: list[str] = field(default_factory=list)
     evidence: list[Evidence] = field(default_factory=list)
     graders_fault: bool = False  # not run for the grader's reason (set-up): never the student's score
+    human_look: str = ""  # why the course staff should look (the probe and the render disagree)
 
     @property
     def score(self) -> float:
@@ -251,6 +256,9 @@ class Grader:
                     "the picture, so this task cannot be credited: keep the template's code outside the "
                     "TASK regions as it is."
                 )
+                if tr.human_look == feedback.HUMAN_LOOK_RENDER_STRICTER:  # the outside code explains the render
+                    tr.human_look, tr.passed = "", True
+                    tr.output = [o for o in tr.output if not o.startswith("Your region computes the course's")]
                 tr.output.insert(
                     0, "Your region itself is right." if tr.passed else f"This task's render: {tr.summary}"
                 )
@@ -403,26 +411,33 @@ class Grader:
         tr.passed = v.passed
         n = len(self.cases.position)
         if v.passed:
-            tr.summary = f"Your {function} is right (it matches: {v.variant})."
+            tr.summary = feedback.phong_passed(function, v.variant)
             tr.details.append(f"agrees with the float64 reference on {100 * v.share_ok:.1f} % of {n} inputs")
             return
-        hints = phong_hints(out, self.cases, v, rb)
-        tr.summary = (
-            f"Your Phong is wrong: {hints[0]}."
-            if hints
-            else f"Your {function} returns other values than the course's Phong model."
+        hints = []
+        known = phong_causes.cause(
+            out, self.cases, probe.phong_reference(self.cases, rb.exponents[0]), rb.exponents[0], rb.phong_tolerance, rb.phong_relative
         )
-        if v.worst:
-            tr.output.append(f"Counterexample: {v.worst}.")
+        by_name = {m.name: m.hint for m in self.exercise.mistakes if m.task == tr.task}
+        if known in by_name:
+            hints.append(by_name[known])
+        hints += [h for h in phong_causes.read_off(out, self.cases, v, rb, by_name) if h not in hints]
+        if hints:
+            tr.summary = feedback.phong_cause(hints[0])
+            if v.worst:
+                tr.output.append(feedback.counterexample(v.worst))
+        else:  # no known cause fits: the counterexample itself leads
+            tr.summary = feedback.phong_counterexample(function, v.worst or "it returns other values than the course's Phong model")
         if v.nonfinite:
             tr.output.append(f"It returns NaN or Inf for {v.nonfinite} inputs.")
-        tr.output += [f"Also: {h}." for h in hints[1:]]
+        tr.output += [feedback.also(h) for h in hints[1:]]
         tr.details.append(
             f"agrees on only {100 * v.share_ok:.1f} % of {n} inputs (closest accepted answer: {v.variant})"
         )
 
     # -- tasks 2-4 ---------------------------------------------------------------------------
     def _grade_render(self, regions: RegionMap, task: int, tr: TaskResult) -> None:
+        """The verdict is the renders'; the task's probe (if it has one) explains it."""
         source, how = self._subject(regions, task)
         tr.method = f"rendered {how}"
         whole = source is regions.source
@@ -440,41 +455,89 @@ class Grader:
         tr.passed = not failures
         if self.rubric.verify_in_browser:
             self._verify_in_browser(source, nearness, tr, failures)
+        finding = None if whole else self._explain(regions, task, tr)
         checked = (
             f"{len(self.rubric.times) * len(inputs)} renders (t = {', '.join(f'{t:g}' for t in self.rubric.times)}"
         )
         checked += ", with the real and a coded texture)" if spec.coded_texture else ")"
         what = spec.topic or spec.name
         if tr.passed:
-            tr.summary = f"Your {what} matches the course solution in all {checked}."
+            tr.summary = feedback.render_passed(what, checked)
+            if finding is not None and not finding.passed:
+                tr.output.append(feedback.probe_wrong_render_right(finding.counterexample))
+                tr.human_look = feedback.HUMAN_LOOK_PROBE_STRICTER
             return
         times = sorted({f"{t:g}" for t, *_ in failures})
         t, inp, c, exp, got = max(failures, key=lambda f: f[2].rms)
-        hint = None if whole else self._diagnose(task, failures)
+        hints = self._hints(task, finding) if finding is not None else []
+        if finding is None and not whole:  # no probe for this task: the known mistakes, rendered
+            hint = self._diagnose(task, failures)
+            hints = [hint] if hint else []
         nan = int((~np.isfinite(self._frame(source, t, inp, self.float_options))).any(axis=-1).sum())
-        if hint:
-            tr.summary = f"{hint[0].upper()}{hint[1:]}."
+        example_led = False
+        if hints:
+            tr.summary = feedback.sentence(hints[0])
         elif nan:
-            tr.summary = (
-                f"Your {what} writes NaN or Inf at {nan} pixels at t = {t:g} (the canvas shows them "
-                "as black): normalize() of a zero vector, pow() or sqrt() of a negative number, 0/0?"
-            )
+            tr.summary = feedback.render_nan(what, nan, t)
+        elif finding is not None and not finding.passed and finding.counterexample:
+            tr.summary, example_led = feedback.sentence(finding.counterexample), True
         elif spec.later_only_hint and "0" not in times:
             tr.summary = spec.later_only_hint
         else:
-            tr.summary = (
-                f"Your {what} differs from the course solution at t = {', '.join(times)}, most "
-                f"{_where(exp, got)} of the frame."
-            )
-        tr.output.append(
-            f"The report shows the course solution's picture beside yours at t = {t:g}"
-            f"{' with the coded texture (red = u, green = v)' if inp == 'coded' else ''}."
-        )
+            tr.summary = feedback.render_differs(what, times, _where(exp, got))
+            if finding is not None and finding.passed:
+                tr.output.append(feedback.probe_right_render_wrong(what, spec.defines))
+                tr.human_look = feedback.HUMAN_LOOK_RENDER_STRICTER
+        if finding is not None and finding.counterexample and not example_led:
+            tr.output.append(feedback.counterexample(finding.counterexample))
+        tr.output += [feedback.also(h) for h in hints[1:]]
+        tr.output.append(feedback.picture_pointer(t, inp == "coded"))
         tr.details.append(
             f"differs in {len(failures)} of {checked}; worst at t = {t:g}"
             f"{' (coded texture)' if inp == 'coded' else ''}: {c.summary()}"
         )
-        tr.evidence.append(Evidence(f"{tr.name}, t = {t:g}{' (coded texture)' if inp == 'coded' else ''}", exp, got))
+        label = f"{tr.name}, t = {t:g}{' (coded texture)' if inp == 'coded' else ''}"
+        tr.evidence.append(Evidence(label, exp, got, finding.counterexample if finding else ""))
+
+    def _explain(self, regions: RegionMap, task: int, tr: TaskResult) -> Finding | None:
+        """The task's probe run on the student's region (their own file with the solution's
+        other regions, else their region in the course's structure); None where it has none or
+        it cannot run (said in the details)."""
+        name = self.exercise.task(task).explained_by
+        if not name:
+            return None
+        import importlib
+
+        module = importlib.import_module(f"vc10.grading.probes.{name}")
+        capture = harness.capture_line(module.CAPTURE)
+        sources = [
+            splice_own_file(regions, self.ref_regions, task, capture),
+            splice_into_reference(regions, self.ref_regions, task, capture),
+        ]
+        for source in sources:
+            if source is None:
+                continue
+            try:
+                finding = module.probe(self.ctx, source, self.exercise)
+            except ShaderCompileError:
+                continue
+            tr.details.append(
+                "function-level probe: "
+                + (
+                    "agrees with the course formula on every case"
+                    if finding.passed
+                    else f"agrees on {100 * finding.share_ok:.1f} % of its cases"
+                    + (f"; matches the known mistake '{finding.cause}'" if finding.cause else "")
+                )
+            )
+            return finding
+        tr.details.append("function-level probe: could not run on this region (it needs code from elsewhere)")
+        return None
+
+    def _hints(self, task: int, finding: Finding) -> list[str]:
+        """The known mistakes' hints for what the probe recognised, in its order."""
+        by_name = {m.name: m.hint for m in self.exercise.mistakes if m.task == task}
+        return [by_name[c] for c in (finding.cause, *finding.also) if c and c in by_name]
 
     def _verify_in_browser(
         self, source: ShaderSource, nearness: dict[tuple[float, str], float], tr: TaskResult, failures: list
@@ -667,32 +730,3 @@ def errors_outside_tasks(regions: RegionMap, diagnostics: list[str]) -> list[str
         if line is None or not any(a <= line <= b for a, b in spans):
             out.append(d)
     return out
-
-
-def phong_hints(out: np.ndarray, cases: probe.PhongCases, v: probe.ProbeVerdict, rb: Rubric) -> list[str]:
-    """Likely causes read off the student's outputs, most telling first."""
-    hints = []
-    ref = probe.phong_reference(cases, rb.exponents[0])
-    d, s = out[:, 0].astype(np.float64), out[:, 1].astype(np.float64)
-    if np.nanmin(d) < -1e-3:
-        hints.append("diffuse goes negative for surfaces facing away from the light: clamp N.L to [0, 1]")
-    if np.nanmax(d) > 1 + 1e-3 or np.nanmax(s) > 1 + 1e-3:
-        hints.append("values above 1: are L, V and N normalised?")
-    if np.allclose(d, ref[:, 1], atol=1e-2) and np.allclose(s, ref[:, 0], atol=1e-2):
-        hints.append("diffuse and specular are swapped: return vec2(diffuse, specular)")
-    corr = np.corrcoef(np.nan_to_num(d), ref[:, 0])[0, 1] if np.std(d) > 0 else 0.0
-    if corr < -0.5:
-        hints.append(
-            "diffuse is high where it should be low: is L pointing from the light to the surface? "
-            "It should be normalize(lightPos - position)"
-        )
-    e = v.exponent_estimate
-    if e is not None and all(abs(e - x) > 2 for x in rb.exponents) and np.abs(d - ref[:, 0]).max() < 1e-2:
-        broad = "broader" if e < rb.exponents[0] else "narrower"
-        hints.append(
-            f"the highlight is {broad} than expected: your specular behaves like (R.V)^{e:.0f}, "
-            f"the exercise uses {rb.exponents[0]:g}"
-        )
-    if e is None and np.nanmax(np.abs(s)) < 1e-6 and ref[:, 1].max() > 0.5:
-        hints.append("there is no specular highlight at all")
-    return hints

@@ -312,6 +312,20 @@ def likely_cause(
             direction = np.einsum("ij,ij->i", got, ref) / length
         if most((np.abs(length - 1) > 1e-3) & (direction > 1 - 1e-6)):
             return f"{name} points the right way but is not unit length: normalise it (vec3.normalize({name}, {name}))"
+    if most(ok_t) and most(near(bitang, inp.tang)):
+        return (
+            "bitang holds the tangent: normalised into the wrong vector? vec3.normalize(out, v) writes "
+            "v's direction into out, so normalise each into itself (vec3.normalize(bitang, bitang))"
+        )
+    unit = formulas.unit_or_zero
+    m0, m1, m2, m3 = (inp.m_inv[:, k : k + 1] for k in range(4))
+    plus = {
+        "tang": [unit(m0 + inp.a + m1 * inp.b), unit(m0 * inp.a + m1 + inp.b), unit(m0 + inp.a + m1 + inp.b)],
+        "bitang": [unit(m2 + inp.a + m3 * inp.b), unit(m2 * inp.a + m3 + inp.b), unit(m2 + inp.a + m3 + inp.b)],
+    }
+    for got, name in ((tang, "tang"), (bitang, "bitang")):
+        if any(most(near(got, p)) for p in plus[name]):
+            return f"{name} adds where it should multiply: `+` for `*` (M_inv[k] * a[i] + M_inv[k + 1] * b[i])"
     if most(ok_t) and most(
         near(bitang, inp.tang) | near(np.abs(bitang), np.abs(formulas.unit_or_zero(np.cross(inp.n, inp.tang))))
     ):

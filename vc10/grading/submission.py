@@ -144,16 +144,14 @@ def read_submission(path: str | Path, scratch: Path, exercise: Exercise = LIGHTI
         raise SubmissionError(f"{path}: no such file or folder")
     if path.is_dir() or path.suffix.lower() == ".zip":
         folder = path if path.is_dir() else extract_zip(path, scratch / "unzipped")
-        shown = (
-            (lambda p: f"{path}/{p.relative_to(folder).as_posix()}")
-            if path.is_dir()
-            else (lambda p: f"{path.name}/{p.relative_to(folder).as_posix()}")
-        )
+        # named from the submission itself (alice/shaders/fragmentShader.js), never by where the
+        # grader keeps it: the student reads these names
+        shown = lambda p: f"{path.resolve().name}/{p.relative_to(folder).as_posix()}"  # noqa: E731
         frag = find_fragment_shader(folder, exercise)
         js = find_main_js(folder) if exercise.javascript is not None else None
         return Submission(_relabel(load_shader(frag), shown(frag)), js, shown(js) if js else "")
     if path.suffix.lower() in SHADER_SUFFIXES:
-        return Submission(load_shader(path))
+        return Submission(_relabel(load_shader(path), path.name))
     raise SubmissionError(f"{path}: not a shader (.js, .glsl, .frag), a folder or a .zip")
 
 

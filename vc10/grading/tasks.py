@@ -313,33 +313,44 @@ def _ref_insert(reference: ShaderSource, region: Region, task: Task) -> str:
     )
 
 
-def _replace_regions(student: RegionMap, reference: RegionMap, tasks: tuple[int, ...]) -> ShaderSource | None:
+def _replace_regions(
+    student: RegionMap, reference: RegionMap, tasks: tuple[int, ...], capture: tuple[int, str] | None = None
+) -> ShaderSource | None:
     """The student's file with the regions ``tasks`` replaced by the reference's (None when one
-    of them is missing from either file)."""
+    of them is missing from either file). ``capture`` = (task, code): ``code`` goes right after
+    that task's own (kept) region, on a line of its own (a probe's read-out)."""
     src, ref = student.source, reference.source
     if any(n not in student.regions or n not in reference.regions for n in tasks):
         return None
+    cuts = [(student.regions[n].start, student.regions[n].end, n) for n in tasks]
+    if capture is not None:
+        end = student.regions[capture[0]].end
+        cuts.append((end, end, -1))
     pieces, pos = [], 0
-    for n in sorted(tasks, key=lambda n: student.regions[n].start):
-        r = student.regions[n]
-        pieces += [
-            src.text[pos : r.start],
-            _ref_insert(ref, reference.regions[n], reference.exercise.task(n)),
-            _line_directive(src.first_line + src.text.count("\n", 0, r.end)),
-        ]
-        pos = r.end
+    for start, end, n in sorted(cuts):
+        insert = (
+            _ref_insert(ref, reference.regions[n], reference.exercise.task(n))
+            if n >= 0
+            else ("" if src.text[:start].endswith("\n") or not start else "\n") + capture[1] + "\n"  # type: ignore[index]
+        )
+        pieces += [src.text[pos:start], insert, _line_directive(src.first_line + src.text.count("\n", 0, end))]
+        pos = end
     pieces.append(src.text[pos:])
     return ShaderSource(
         text="".join(pieces), label=src.label, first_line=src.first_line, strings=(ref.label, src.label)
     )
 
 
-def splice_own_file(student: RegionMap, reference: RegionMap, task: int) -> ShaderSource | None:
+def splice_own_file(
+    student: RegionMap, reference: RegionMap, task: int, capture: str | None = None
+) -> ShaderSource | None:
     """The student's file with every region but ``task``'s replaced by the reference's
-    (None when ``task``'s region or one to replace is missing: the caller falls back)."""
+    (None when ``task``'s region or one to replace is missing: the caller falls back);
+    ``capture`` is code run right after the student's region (a probe's read-out)."""
     if task not in student.regions:
         return None
-    return _replace_regions(student, reference, tuple(n for n in student.numbers if n != task))
+    others = tuple(n for n in student.numbers if n != task)
+    return _replace_regions(student, reference, others, (task, capture) if capture is not None else None)
 
 
 def outside_only(student: RegionMap, reference: RegionMap) -> ShaderSource | None:
@@ -348,8 +359,11 @@ def outside_only(student: RegionMap, reference: RegionMap) -> ShaderSource | Non
     return _replace_regions(student, reference, student.numbers)
 
 
-def splice_into_reference(student: RegionMap, reference: RegionMap, task: int) -> ShaderSource | None:
-    """The reference shader (the course's structure) with ``task``'s region the student's."""
+def splice_into_reference(
+    student: RegionMap, reference: RegionMap, task: int, capture: str | None = None
+) -> ShaderSource | None:
+    """The reference shader (the course's structure) with ``task``'s region the student's
+    (and ``capture`` right after it, as in :func:`splice_own_file`)."""
     src, ref = student.source, reference.source
     if task not in student.regions or task not in reference.regions:
         return None
@@ -361,6 +375,7 @@ def splice_into_reference(student: RegionMap, reference: RegionMap, task: int) -
         + _line_directive(s.first_line)
         + body
         + ("" if body.endswith("\n") or not body else "\n")
+        + (capture + "\n" if capture is not None else "")
         + _line_directive(REFERENCE_LINE_BASE + ref.first_line + ref.text.count("\n", 0, r.end))
         + ref.text[r.end :]
     )

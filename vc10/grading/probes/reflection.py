@@ -1,0 +1,206 @@
+"""Task 4's probe: the direction the region looks up in ``uSamplerEnvMap`` and the weight it
+gives the reflection.
+
+``uSamplerEnvMap`` is a float cube map whose every texel holds its own direction (unit, alpha
+1), so ``textureCube(uSamplerEnvMap, r) * k`` comes back as k times the direction of r: the
+student's ``colReflected`` says both the lookup direction (its direction) and the weight (its
+length). Region 3 is the course solution's on a flat normal-map texel, so ``normal`` is the
+normalised ``world_normal``; ``uCameraPos`` is (0, 0, 0, 0), as the course page leaves it; each
+case is drawn under three skybox matrices: the course's at t = 3 and t = 6.3 and a rotation about
+a tilted axis. Expected, in float64: I = normalize(position - camera), r = reflect(I, N) rotated
+as a direction by ``uViewSkyboxMatrix``, k = 1 - clamp(V.N, 0, 1) with V = -I.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache
+
+import moderngl
+import numpy as np
+
+from vc10.core import transforms as tf
+from vc10.core.shaders import ShaderSource
+from vc10.exercise import formulas
+from vc10.exercise.model import Exercise
+from vc10.grading.probes import harness
+from vc10.grading.probes.harness import Finding, Inputs, TextureSpec, best_cause, fmt
+
+CUBE = 128
+ANGLE = 0.02  # rad: a texel is 0.016 rad; the mistakes move the direction by far more
+WEIGHT = 0.01
+CAPTURE = "vec4(colReflected)"
+
+
+def skybox_matrices() -> dict[str, np.ndarray]:
+    """uViewSkyboxMatrix (row-major float32) for each run of the probe."""
+    out = {}
+    for t in (3.0, 6.3):
+        out[f"the skybox at t = {t:g}"] = tf.rotate_y(tf.translate(tf.identity(), (0.0, -25.0, -60.0)), -t / 2)
+    axis = formulas.unit(np.array([0.3, 1.0, 0.5]))
+    c, s = np.cos(0.9), np.sin(0.9)
+    x, y, z = axis
+    rot = np.array(
+        [
+            [c + x * x * (1 - c), x * y * (1 - c) - z * s, x * z * (1 - c) + y * s],
+            [y * x * (1 - c) + z * s, c + y * y * (1 - c), y * z * (1 - c) - x * s],
+            [z * x * (1 - c) - y * s, z * y * (1 - c) + x * s, c + z * z * (1 - c)],
+        ]
+    )
+    m = np.eye(4)
+    m[:3, :3] = rot
+    out["a skybox turned 0.9 rad about (0.3, 1, 0.5)"] = m.astype(np.float32)
+    return out
+
+
+@cache
+def direction_cube(n: int = CUBE) -> np.ndarray:
+    """(6, n, n, 4): each texel's own unit direction (OpenGL's cube-map face table), alpha 1."""
+    s = 2 * (np.arange(n) + 0.5) / n - 1
+    tc, sc = np.meshgrid(s, s, indexing="ij")  # row j is t, column i is s
+    one = np.ones_like(sc)
+    faces = [
+        (one, -tc, -sc),  # +X
+        (-one, -tc, sc),  # -X
+        (sc, one, tc),  # +Y
+        (sc, -one, -tc),  # -Y
+        (sc, -tc, one),  # +Z
+        (-sc, -tc, -one),  # -Z
+    ]
+    dirs = np.stack([formulas.unit(np.stack(f, -1)) for f in faces])
+    return np.concatenate([dirs, np.ones((6, n, n, 1))], -1)
+
+
+@dataclass(frozen=True)
+class Cases:
+    position: np.ndarray  # (N, 3) world_pos.xyz (eye space)
+    normal: np.ndarray  # (N, 3) unit world_normal.xyz
+    camera: np.ndarray  # (3,) uCameraPos.xyz
+
+
+def cases(n: int = 384, seed: int = 4) -> Cases:
+    rng = np.random.default_rng(seed)
+    p = rng.uniform([-15, -15, -75], [15, 15, -45], (n, 3))
+    V = formulas.unit(-p)
+    nrm = formulas.unit(rng.normal(size=(n, 3)))
+    facing = np.arange(n) % 8 != 0  # most face the camera, as visible surfaces do
+    flip = facing & (formulas.dot(nrm, V) < 0)
+    nrm[flip] *= -1
+    return Cases(p, nrm, np.zeros(3))
+
+
+def inputs(c: Cases, skybox: np.ndarray) -> Inputs:
+    n = len(c.position)
+    w = lambda v, last: np.concatenate([v, np.full((n, 1), last)], 1)  # noqa: E731
+    T = formulas.unit(np.cross(c.normal, [0.3, 0.5, 0.8]))
+    return Inputs(
+        varyings={
+            "world_pos": w(c.position, 1.0),
+            "world_normal": w(c.normal, 0.0),
+            "world_tang": w(T, 0.0),
+            "world_bitang": w(np.cross(c.normal, T), 0.0),
+            "texCoord": np.full((n, 2), 0.5),
+        },
+        uniforms={"uViewSkyboxMatrix": tuple(float(x) for x in tf.gl_elements(skybox)), "uCameraPos": (0.0,) * 4},
+        textures={
+            "uSamplerEnvMap": TextureSpec(direction_cube()),
+            "uSamplerNormalMap": TextureSpec(np.tile([0.5, 0.5, 1.0, 1.0], (2, 2, 1)), linear=False),
+            "uSamplerTexture": TextureSpec(np.tile([0.5, 0.5, 0.5, 1.0], (2, 2, 1)), linear=False),
+        },
+    )
+
+
+def _rot(m: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return v @ m[:3, :3].astype(np.float64).T
+
+
+def directions(c: Cases, m: np.ndarray) -> dict[str, list[np.ndarray]]:
+    """The right lookup direction ("") and each known mistake's (several spellings each)."""
+    I = formulas.unit(c.position - c.camera)
+    r = formulas.reflect(I, c.normal)
+    mt = m.T
+    return {
+        "": [_rot(m, r)],
+        "incident vector reversed": [_rot(m, -r)],
+        "skybox rotation ignored": [r],
+        "skybox rotation applied twice": [_rot(m, _rot(m, r))],
+        "skybox rotation inverted": [_rot(mt, r)],
+        "normal used as the lookup direction": [_rot(m, c.normal), c.normal],
+        "view vector used as the lookup direction": [_rot(m, I), _rot(m, -I), I, -I],
+    }
+
+
+def weights(c: Cases) -> dict[str, np.ndarray]:
+    V = formulas.unit(c.camera - c.position)
+    vn = np.clip(formulas.dot(V, c.normal), 0.0, 1.0)
+    return {"": 1 - vn, "no Fresnel-like factor": np.ones_like(vn), "reflection weight inverted": vn}
+
+
+def _angle(got: np.ndarray, want: np.ndarray) -> np.ndarray:
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos = formulas.dot(formulas.unit(got), formulas.unit(want))
+    return np.nan_to_num(np.arccos(np.clip(cos, -1, 1)), nan=np.pi)
+
+
+def judge(runs: dict[str, np.ndarray], c: Cases) -> Finding:
+    """``runs``: skybox label -> (N, 4) outputs. Direction and weight are judged apart."""
+    mats = skybox_matrices()
+    w_right = weights(c)[""]
+    measurable = w_right > 0.05  # a direction is only seen where the reflection has weight
+    dir_err: dict[str, list[np.ndarray]] = {}
+    w_err: dict[str, list[np.ndarray]] = {}
+    nonfinite = 0
+    failing: dict[str, int] = {}
+    for label, out in runs.items():
+        rgb = out[:, :3].astype(np.float64)
+        nonfinite += int((~np.isfinite(rgb)).any(axis=1).sum())
+        length = np.nan_to_num(np.linalg.norm(rgb, axis=1), nan=np.inf)
+        for name, preds in directions(c, mats[label]).items():
+            e = np.min([_angle(rgb, p) for p in preds], axis=0) / ANGLE
+            dir_err.setdefault(name, []).append(np.where(measurable, e, 0.0))
+        for name, want in weights(c).items():
+            w_err.setdefault(name, []).append(np.abs(length - want) / WEIGHT)
+        failing[label] = int(np.sum((dir_err[""][-1] > 1) | (w_err[""][-1] > 1)))
+    d = {k: np.max(v, axis=0) for k, v in dir_err.items()}
+    w = {k: np.max(v, axis=0) for k, v in w_err.items()}
+    d_right, w_right_err = d.pop(""), w.pop("")
+    ok = (d_right <= 1) & (w_right_err <= 1)
+    if ok.all() and nonfinite == 0:
+        return Finding(True, 1.0)
+    zero = all(np.nan_to_num(np.abs(o[:, :3]), nan=1.0).max() < 1e-4 for o in runs.values())
+    causes: list[str] = []
+    if zero:
+        causes.append("no reflection")
+    else:
+        dc = best_cause(d, measurable, float(np.mean(d_right[measurable] <= 1)))
+        wc = best_cause(w, np.ones(len(ok), bool), float(np.mean(w_right_err <= 1)))
+        causes += [x for x in (dc, wc) if x]
+    label = max(failing, key=lambda k: failing[k])
+    out, m = runs[label], mats[label]
+    bad = np.flatnonzero(~ok & measurable) if (~ok & measurable).any() else np.flatnonzero(~ok)
+    i = int(bad[np.argmax(np.maximum(d_right, w_right_err)[bad])])
+    rgb = out[i, :3].astype(np.float64)
+    length = float(np.linalg.norm(rgb)) if np.isfinite(rgb).all() else float("nan")
+    want = formulas.unit(directions(c, m)[""][0][i])
+    if not np.isfinite(length):
+        got = f"your colReflected is {fmt(out[i])} (not a number)"
+    elif length <= 1e-4:
+        got = "your colReflected is 0 (nothing is looked up)"
+    else:
+        got = f"your reflection looks up {fmt(rgb / length)} with weight {length:.3g}"
+    example = (
+        f"at world_pos = {fmt(c.position[i])} with normal = {fmt(c.normal[i])}, uCameraPos = (0, 0, 0) and "
+        f"{label}, {got}; expected: direction {fmt(want)} with weight {weights(c)[''][i]:.3g}"
+    )
+    share = float(ok.mean())
+    return Finding(
+        False, share, causes[0] if causes else None, tuple(causes[1:]), counterexample=example, nonfinite=nonfinite
+    )
+
+
+def probe(ctx: moderngl.Context, source: ShaderSource, exercise: Exercise) -> Finding:
+    """Run ``source`` (the student's region with its capture line) on the cases and judge it."""
+    c = cases()
+    mats = skybox_matrices()
+    outs = harness.run(ctx, source, [inputs(c, m) for m in mats.values()], exercise)
+    return judge(dict(zip(mats, outs)), c)
