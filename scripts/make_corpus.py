@@ -466,13 +466,19 @@ CORPUS: dict[str, tuple[str, str | None, dict[str, bool], str]] = {
         "the normal read from the base-colour texture",
     ),
     "bad_normal_as_lookup": (
-        edit(SOLUTION, ("    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;", "    r = (uViewSkyboxMatrix * vec4(normal, 0.0)).xyz;")),
+        edit(
+            SOLUTION,
+            ("    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;", "    r = (uViewSkyboxMatrix * vec4(normal, 0.0)).xyz;"),
+        ),
         JS_SOLUTION,
         verdicts(("task4",)),
         "the normal looked up in the cube map instead of the reflected view vector",
     ),
     "bad_view_as_lookup": (
-        edit(SOLUTION, ("    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;", "    r = (uViewSkyboxMatrix * vec4(-V, 0.0)).xyz;")),
+        edit(
+            SOLUTION,
+            ("    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;", "    r = (uViewSkyboxMatrix * vec4(-V, 0.0)).xyz;"),
+        ),
         JS_SOLUTION,
         verdicts(("task4",)),
         "the view vector looked up in the cube map (not reflected)",
@@ -493,7 +499,9 @@ CORPUS: dict[str, tuple[str, str | None, dict[str, bool], str]] = {
         "the skybox rotation inverted (vector times matrix)",
     ),
     "bad_weight_inverted": (
-        edit(SOLUTION, ("float k = 1.0 - clamp(dot(V, normal), 0.0, 1.0);", "float k = clamp(dot(V, normal), 0.0, 1.0);")),
+        edit(
+            SOLUTION, ("float k = 1.0 - clamp(dot(V, normal), 0.0, 1.0);", "float k = clamp(dot(V, normal), 0.0, 1.0);")
+        ),
         JS_SOLUTION,
         verdicts(("task4",)),
         "the reflection's weight inverted (strongest facing the camera)",
@@ -536,7 +544,13 @@ CORPUS: dict[str, tuple[str, str | None, dict[str, bool], str]] = {
         "three mistakes: pow of a negative base, green flipped, skybox inverted; the texture still passes",
     ),
     "probe_normal_not_normalised": (
-        edit(SOLUTION, ("vec3 normal = normalize(T * nm.x + B * nm.y + N * nm.z);", "vec3 normal = T * nm.x + B * nm.y + N * nm.z;")),
+        edit(
+            SOLUTION,
+            (
+                "vec3 normal = normalize(T * nm.x + B * nm.y + N * nm.z);",
+                "vec3 normal = T * nm.x + B * nm.y + N * nm.z;",
+            ),
+        ),
         JS_SOLUTION,
         verdicts(),
         "the perturbed normal not normalised: on the mesh's nearly orthonormal frames the picture is the solution's",
@@ -544,7 +558,10 @@ CORPUS: dict[str, tuple[str, str | None, dict[str, bool], str]] = {
     "probe_frame_not_normalised": (
         edit(
             SOLUTION,
-            ("vec3 normal = normalize(T * nm.x + B * nm.y + N * nm.z);", "vec3 normal = normalize(world_tang.xyz * nm.x + world_bitang.xyz * nm.y + world_normal.xyz * nm.z);"),
+            (
+                "vec3 normal = normalize(T * nm.x + B * nm.y + N * nm.z);",
+                "vec3 normal = normalize(world_tang.xyz * nm.x + world_bitang.xyz * nm.y + world_normal.xyz * nm.z);",
+            ),
         ),
         JS_SOLUTION,
         verdicts(),
@@ -590,6 +607,18 @@ CORPUS: dict[str, tuple[str, str | None, dict[str, bool], str]] = {
         "    vec3.cross(bitang, n, tang);\n    vec3.normalize(bitang, bitang);\n",
         verdicts(("task3-js",)),
         "bitangent built from the tangent (n x T)",
+    ),
+    "bad_js_plus_for_times": (
+        SOLUTION,
+        JS_SOLUTION.replace("M_inv[0] * a[", "M_inv[0] + a[").replace("M_inv[1] * b[", "M_inv[1] + b["),
+        verdicts(("task3-js",)),
+        "`+` typed for `*` in the tangent's three components",
+    ),
+    "bad_js_normalised_into_wrong": (
+        SOLUTION,
+        JS_SOLUTION.replace("vec3.normalize(bitang, bitang);", "vec3.normalize(bitang, tang);"),
+        verdicts(("task3-js",)),
+        "the bitangent normalised from the tangent (vec3.normalize(bitang, tang))",
     ),
     "bad_js_empty": (
         SOLUTION,

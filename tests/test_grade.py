@@ -95,10 +95,93 @@ def _out(graded, name, tag):
         ("bad_js_bitangent_from_tangent", "task3-js", "built from the tangent"),
         ("bad_js_one_component", "task3-js", "Counterexample, triangle "),
         ("ok_solution", "task3-js", "found by its markers (from line 44)"),
+        # the function-level probes of tasks 1-4 name these (issue "Feedback that teaches")
+        ("bad_r_sign", "task1", "R or V has the wrong sign"),
+        ("bad_view_reversed", "task1", "R or V has the wrong sign"),
+        ("bad_light_not_normalised", "task1", "light vector is not unit length"),
+        ("bad_pow_negative_base", "task1", "pow() of a negative base"),
+        ("bad_normal_map_as_colour", "task2", "comes from the normal map"),
+        ("bad_normal_map_as_colour", "task2", "txtColor comes from uSamplerNormalMap at ("),
+        ("bad_texture_flipped_u", "task2", "mirrored left to right"),
+        ("bad_uv_swapped", "task2", "are u and v swapped?"),
+        ("bad_tb_swapped", "task3", "T and B are swapped"),
+        ("bad_green_flipped", "task3", "green channel has the wrong sign"),
+        ("bad_own_tbn", "task3", "puts the vectors in the wrong places"),
+        ("bad_normal_from_base_colour", "task3", "comes from the base-colour texture"),
+        ("bad_tb_swapped", "task3", "Counterexample: with T = ("),
+        ("bad_normal_as_lookup", "task4", "look the normal up in the cube map"),
+        ("bad_view_as_lookup", "task4", "look the view vector up in the cube map"),
+        ("bad_skybox_twice", "task4", "turns twice as fast as the skybox"),
+        ("bad_skybox_inverted", "task4", "turns against the skybox"),
+        ("bad_weight_inverted", "task4", "strongest facing the camera"),
+        ("bad_no_fresnel", "task4", "as strong facing the camera as at grazing angles"),
+        ("bad_no_fresnel", "task4", "Counterexample: at world_pos = ("),
+        ("bad_tb_swapped_and_no_fresnel", "task3", "T and B are swapped"),
+        ("bad_tb_swapped_and_no_fresnel", "task4", "as strong facing the camera"),
+        ("bad_three_tasks", "task1", "pow() of a negative base"),
+        ("bad_three_tasks", "task3", "green channel has the wrong sign"),
+        ("bad_three_tasks", "task4", "turns against the skybox"),
+        ("bad_r_sign_and_normal_map_as_colour", "task2", "comes from the normal map"),
+        ("probe_normal_not_normalised", "task3", "The pictures match, so this test is credited"),
+        ("probe_normal_not_normalised", "task3", "(your normal is not unit length"),
+        ("bad_js_plus_for_times", "task3-js", "`+` for `*`"),
+        ("bad_js_normalised_into_wrong", "task3-js", "normalised into the wrong vector"),
     ],
 )
 def test_feedback_names_the_cause(graded, name, tag, words):
     assert words in _out(graded, name, tag)
+
+
+def test_every_failing_verdict_leads_with_a_cause_or_a_counterexample(graded):
+    """Issue "Feedback that teaches": no failing test leaves the student with only "the
+    picture differs"; where the probe and the render disagree, the course staff are told."""
+    hints = {m.hint for m in LIGHTING.mistakes}
+    generic = "differs from the course solution at t ="
+    for name, result in graded.items():
+        for t in result.tasks:
+            if t.passed or t.tag == "task3-js" or t.summary.startswith(("Your shader does not compile", "Your TASK")):
+                continue
+            lead = t.summary
+            if "code outside the task regions (line" in lead:
+                continue  # the cause is named: those lines
+            named = any(h[:40].lower() in lead.lower() for h in hints)
+            quoted = any(w in lead for w in ("for N=(", "at texCoord =", "with T = (", "at world_pos =", "NaN or Inf"))
+            heuristic = lead.startswith("Your Phong is wrong:")
+            assert named or quoted or heuristic or (generic in lead and t.human_look), (name, t.tag, lead)
+
+
+def test_probe_and_render_disagreements_are_flagged_for_a_human_look(graded):
+    flagged = {(n, t.tag) for n, r in graded.items() for t in r.tasks if t.human_look}
+    assert ("probe_normal_not_normalised", "task3") in flagged
+    assert ("probe_frame_not_normalised", "task3") in flagged
+    assert not any(n.startswith(("ok_", "bad_")) for n, _ in flagged), flagged
+
+
+# Known mistakes the course's renders cannot see: the mesh's interpolated frames are nearly
+# orthonormal, so these normals come out within the render tolerance; the probe names them and
+# flags the submission for a human look, and the test is credited.
+UNSEEN_BY_RENDERS = {"normal not normalised", "frame not normalised"}
+
+
+@pytest.mark.parametrize("mistake", [m for m in LIGHTING.mistakes], ids=lambda m: f"task{m.task}-{m.name}")
+def test_every_known_mistake_earns_its_own_sentence(grader, mistake):
+    """Each known mistake of the exercise, grafted into the solution, fails its task (and no
+    other), and the task's first sentence is the mistake's own hint."""
+    ref = grader.ref_regions
+    r = ref.regions[mistake.task]
+    text = ref.source.text[: r.start] + mistake.body + ref.source.text[r.end :]
+    result = grader.grade(ShaderSource(text, "mistake.frag"))
+    tasks = {t.task: t for t in result.tasks if t.tag != "task3-js"}
+    if mistake.name in UNSEEN_BY_RENDERS:
+        t = tasks[mistake.task]
+        assert t.passed and t.human_look and any(mistake.hint in o for o in t.output), (t.summary, t.output)
+        return
+    assert not tasks[mistake.task].passed
+    assert [n for n, t in tasks.items() if not t.passed] == [mistake.task]
+    assert (
+        tasks[mistake.task].summary.lower().startswith(mistake.hint[:30].lower())
+        or mistake.hint[:40] in tasks[mistake.task].summary
+    ), (tasks[mistake.task].summary, tasks[mistake.task].output)
 
 
 def test_feedback_leads_with_one_plain_sentence(graded):

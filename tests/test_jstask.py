@@ -132,5 +132,5 @@ def test_a_region_that_loops_for_ever_still_gets_results_json(tmp_path):
     tests = {t["name"]: t for t in data["tests"]}
     js_test = tests["Task 3: Tangents (JavaScript)"]
     assert js_test["status"] == "failed" and "did not finish within 2 s" in js_test["output"]
-    assert str(sub / "ex11.js") in js_test["output"]
+    assert f"{sub.name}/ex11.js:44" in js_test["output"] and str(tmp_path) not in js_test["output"]
     assert all(t["status"] == "passed" for name, t in tests.items() if name != "Task 3: Tangents (JavaScript)")

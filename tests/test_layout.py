@@ -123,3 +123,15 @@ def test_no_reference_to_files_that_are_not_there():
             if not (ROOT / ref).exists():
                 missing.append(f"{path.relative_to(ROOT)}: {ref}")
     assert not missing, "\n".join(sorted(set(missing)))
+
+
+def test_every_package_ships_in_the_wheel():
+    """A sub-package missing from pyproject's ``packages`` imports from the source tree and is
+    absent from the wheel (the fresh-install test would then fail every grade)."""
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python 3.10
+        import tomli as tomllib
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["tool"]["setuptools"]["packages"])
+    found = {".".join(p.parent.relative_to(ROOT).parts) for p in (ROOT / "vc10").rglob("__init__.py")}
+    assert found <= listed, sorted(found - listed)

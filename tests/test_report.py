@@ -77,3 +77,39 @@ def test_report_in_headless_chromium(tmp_path):
     assert (img.sum(-1) < 200).mean() > 0.002
     red = np.abs(img - [176, 0, 32]).max(-1) < 40
     assert red.sum() > 20
+
+
+@pytest.mark.gl
+def test_a_grade_report_shows_the_whole_frames_with_the_crop_and_the_counterexample(tmp_path):
+    """Issue "Feedback that teaches": each failing task's whole frame beside the solution's, the
+    crop marked, the probe's counterexample beside the pictures; the student's paths relative."""
+    import base64
+    import io
+    import json
+    import re
+    import subprocess
+    import sys
+
+    from PIL import Image
+
+    sub = Path(__file__).resolve().parent / "submissions" / "bad_tb_swapped"
+    out, report = tmp_path / "r.json", tmp_path / "r.html"
+    r = subprocess.run(
+        [sys.executable, "-m", "vc10.cli", "grade", str(sub), "--out", str(out), "--report", str(report)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert r.returncode == 0, r.stderr
+    page = report.read_text()
+    assert page.count("<figcaption>course solution, whole frame (the crop marked)") == 1
+    assert page.count("<figcaption>yours, whole frame (the crop marked)") == 1
+    assert "what your code computes (function-level test)" in page and "with T = (" in page
+    # the marked whole frame carries the magenta rectangle
+    uri = re.search(r'alt="course solution, whole frame \(the crop marked\)" src="data:image/png;base64,([^"]+)"', page)
+    img = np.asarray(Image.open(io.BytesIO(base64.b64decode(uri.group(1)))).convert("RGB")).astype(int)
+    magenta = (img[..., 0] > 200) & (img[..., 1] < 60) & (img[..., 2] > 200)
+    assert magenta.sum() > 100
+    res = json.loads(out.read_text())
+    assert str(tmp_path) not in json.dumps(res) and str(sub.parent) not in res["output"]
+    assert "bad_tb_swapped/shaders/fragmentShader.js" in res["output"]

@@ -27,6 +27,9 @@ class ReportCase:
     comparison: Comparison | None = None
     expected: np.ndarray | None = None
     obtained: np.ndarray | None = None
+    # the whole frames the crops come from, and the crop (x, y, w, h): drawn on both
+    whole: tuple[np.ndarray, np.ndarray, tuple[int, int, int, int]] | None = None
+    counterexample: str = ""  # what a function-level test found, beside the pictures
 
 
 def _data_uri(frame: np.ndarray, width: int = THUMB_WIDTH) -> str:
@@ -38,20 +41,45 @@ def _data_uri(frame: np.ndarray, width: int = THUMB_WIDTH) -> str:
     return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
 
 
+def _marked(frame: np.ndarray, box: tuple[int, int, int, int]) -> np.ndarray:
+    """The frame with the crop's rectangle drawn on it (3 px, magenta, visible on any scene)."""
+    from PIL import ImageDraw
+
+    img = Image.fromarray(_rgba8(frame), "RGBA")
+    x, y, w, h = box
+    width = max(3, img.width // 240)
+    ImageDraw.Draw(img).rectangle([x, y, x + w - 1, y + h - 1], outline=(255, 0, 255, 255), width=width)
+    return np.asarray(img)
+
+
 def _images(case: ReportCase) -> str:
     if case.expected is None or case.obtained is None:
         return ""
-    items = [("expected", _rgba8(case.expected)), ("obtained", _rgba8(case.obtained))]
+    items = []
+    if case.whole is not None:
+        full_exp, full_got, box = case.whole
+        items += [
+            ("course solution, whole frame (the crop marked)", _marked(full_exp, box)),
+            ("yours, whole frame (the crop marked)", _marked(full_got, box)),
+        ]
+    items += [("expected (crop)" if case.whole else "expected", _rgba8(case.expected))]
+    items += [("obtained (crop)" if case.whole else "obtained", _rgba8(case.obtained))]
     if case.expected.shape[:2] == case.obtained.shape[:2]:
         items += [
             ("difference x8", diff_image(case.expected, case.obtained)),
             ("heat (worst channel)", heat_image(case.expected, case.obtained)),
         ]
-    return "".join(
+    figures = "".join(
         f'<figure><img alt="{html.escape(label)}" src="{_data_uri(img)}">'
         f"<figcaption>{html.escape(label)}</figcaption></figure>"
         for label, img in items
     )
+    if case.counterexample:
+        figures += (
+            '<figure class="counterexample"><figcaption>what your code computes (function-level test)</figcaption>'
+            f"<p>{html.escape(case.counterexample)}</p></figure>"
+        )
+    return figures
 
 
 def _metrics(c: Comparison | None) -> str:
@@ -96,6 +124,7 @@ tr.fail td:nth-child(2), tr.stale td:nth-child(2), tr.missing td:nth-child(2),
 section.fail h2, section.stale h2, section.missing h2 {{ color: #b00020; }}
 .images {{ display: flex; flex-wrap: wrap; gap: .6em; }}
 figure {{ margin: 0; }} figcaption {{ font-size: .85em; color: #555; }}
+figure.counterexample {{ max-width: 22em; border-left: 3px solid #b00020; padding-left: .6em; }}
 </style></head><body>
 <h1>{html.escape(title)}</h1>
 <p id="totals">{passed} passed, {len(cases) - passed} failed</p>

@@ -184,7 +184,9 @@ def _normal_map(last: str, nm: str = "normalize(2.0 * texture2D(uSamplerNormalMa
     )
 
 
-def _reflection(r: str = "(uViewSkyboxMatrix * vec4(r, 0.0)).xyz", k: str = "1.0 - clamp(dot(V, normal), 0.0, 1.0)") -> str:
+def _reflection(
+    r: str = "(uViewSkyboxMatrix * vec4(r, 0.0)).xyz", k: str = "1.0 - clamp(dot(V, normal), 0.0, 1.0)"
+) -> str:
     """Region 4a with another rotated direction and weight: a known reflection mistake's body."""
     return (
         "    vec3 V = normalize(uCameraPos.xyz - world_pos.xyz);\n"

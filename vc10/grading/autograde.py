@@ -234,6 +234,7 @@ def grade_submission(
             "cache": str(root) if root else None,
             "exercise": exercise,
             "gl_matrix": str(gl_matrix) if gl_matrix else None,
+            "report": report is not None,
         }
         try:
             outcome = run_child(request, work, rubric.timeout_s, rubric.memory_mb, children, user, forker)
@@ -258,7 +259,23 @@ def grade_submission(
                     exp = load_rgba(ev["expected"]) if ev else None
                     got = load_rgba(ev["obtained"]) if ev else None
                     name = ev["label"] if ev else t["name"]
-                    cases.append(ReportCase(name, "pass" if t["passed"] else "fail", _task_output(t), None, exp, got))
+                    whole = (
+                        (load_rgba(ev["full_expected"]), load_rgba(ev["full_obtained"]), tuple(ev["box"]))
+                        if ev and ev.get("full_expected")
+                        else None
+                    )
+                    cases.append(
+                        ReportCase(
+                            name,
+                            "pass" if t["passed"] else "fail",
+                            _task_output(t),
+                            None,
+                            exp,
+                            got,
+                            whole=whole,
+                            counterexample=ev.get("counterexample", "") if ev else "",
+                        )
+                    )
             if not cases:
                 cases = [ReportCase("submission", "fail", res["output"])]
             write_report(report, cases, title=f"vc10 grade: {Path(submission).name} ({res['score']:g} points)")

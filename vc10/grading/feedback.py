@@ -48,10 +48,10 @@ def probe_right_render_wrong(what: str, defines: str) -> str:
     )
 
 
-def probe_wrong_render_right(example: str) -> str:
+def probe_wrong_render_right(example: str, hint: str = "") -> str:
     return (
         f"The pictures match, so this test is credited; on inputs the function-level test chose, your region "
-        f"differs: {example}. The course staff will take a look."
+        f"differs{f' ({hint})' if hint else ''}: {example}. The course staff will take a look."
     )
 
 

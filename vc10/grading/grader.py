@@ -416,7 +416,12 @@ class Grader:
             return
         hints = []
         known = phong_causes.cause(
-            out, self.cases, probe.phong_reference(self.cases, rb.exponents[0]), rb.exponents[0], rb.phong_tolerance, rb.phong_relative
+            out,
+            self.cases,
+            probe.phong_reference(self.cases, rb.exponents[0]),
+            rb.exponents[0],
+            rb.phong_tolerance,
+            rb.phong_relative,
         )
         by_name = {m.name: m.hint for m in self.exercise.mistakes if m.task == tr.task}
         if known in by_name:
@@ -427,7 +432,9 @@ class Grader:
             if v.worst:
                 tr.output.append(feedback.counterexample(v.worst))
         else:  # no known cause fits: the counterexample itself leads
-            tr.summary = feedback.phong_counterexample(function, v.worst or "it returns other values than the course's Phong model")
+            tr.summary = feedback.phong_counterexample(
+                function, v.worst or "it returns other values than the course's Phong model"
+            )
         if v.nonfinite:
             tr.output.append(f"It returns NaN or Inf for {v.nonfinite} inputs.")
         tr.output += [feedback.also(h) for h in hints[1:]]
@@ -464,7 +471,8 @@ class Grader:
         if tr.passed:
             tr.summary = feedback.render_passed(what, checked)
             if finding is not None and not finding.passed:
-                tr.output.append(feedback.probe_wrong_render_right(finding.counterexample))
+                hints = self._hints(task, finding)
+                tr.output.append(feedback.probe_wrong_render_right(finding.counterexample, hints[0] if hints else ""))
                 tr.human_look = feedback.HUMAN_LOOK_PROBE_STRICTER
             return
         times = sorted({f"{t:g}" for t, *_ in failures})

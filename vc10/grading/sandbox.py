@@ -355,7 +355,7 @@ def run_child(
 
 
 def _crop(expected: np.ndarray, obtained: np.ndarray, size: tuple[int, int] = (320, 240)):
-    """The size-d window around the largest local difference."""
+    """The size-d window around the largest local difference, and the window (x, y, w, h)."""
     import numpy as np
 
     from vc10.compare.metrics import box_mean, signed_difference
@@ -366,7 +366,8 @@ def _crop(expected: np.ndarray, obtained: np.ndarray, size: tuple[int, int] = (3
     w, h = size
     x0 = int(np.clip(x - w // 2, 0, max(0, m.shape[1] - w)))
     y0 = int(np.clip(y - h // 2, 0, max(0, m.shape[0] - h)))
-    return expected[y0 : y0 + h, x0 : x0 + w], obtained[y0 : y0 + h, x0 : x0 + w]
+    box = (x0, y0, min(w, m.shape[1]), min(h, m.shape[0]))
+    return expected[y0 : y0 + h, x0 : x0 + w], obtained[y0 : y0 + h, x0 : x0 + w], box
 
 
 def child_main(request_path: Path) -> int:
@@ -413,15 +414,19 @@ def child_main(request_path: Path) -> int:
         for tr in graded.tasks:
             ev = []
             for k, e in enumerate(tr.evidence):
-                exp, got = _crop(e.expected, e.obtained)
+                exp, got, box = _crop(e.expected, e.obtained)
                 stem = f"task{tr.task}-{k}"
-                ev.append(
-                    {
-                        "label": e.label,
-                        "expected": str(save_png(work / f"{stem}-expected.png", _rgba8(exp))),
-                        "obtained": str(save_png(work / f"{stem}-obtained.png", _rgba8(got))),
-                    }
-                )
+                item = {
+                    "label": e.label,
+                    "expected": str(save_png(work / f"{stem}-expected.png", _rgba8(exp))),
+                    "obtained": str(save_png(work / f"{stem}-obtained.png", _rgba8(got))),
+                    "box": list(box),
+                    "counterexample": e.counterexample,
+                }
+                if req.get("report"):  # the whole frames, for the report only (PNG encoding costs)
+                    item["full_expected"] = str(save_png(work / f"{stem}-full-expected.png", _rgba8(e.expected)))
+                    item["full_obtained"] = str(save_png(work / f"{stem}-full-obtained.png", _rgba8(e.obtained)))
+                ev.append(item)
             d = {k: v for k, v in asdict(tr).items() if k != "evidence"}
             d["evidence"], d["tag"] = ev, tr.tag
             tasks.append(d)

@@ -59,9 +59,7 @@ def cause(
     return best
 
 
-def read_off(
-    out: np.ndarray, cases: PhongCases, v: ProbeVerdict, rb: Rubric, hint_of: dict[str, str]
-) -> list[str]:
+def read_off(out: np.ndarray, cases: PhongCases, v: ProbeVerdict, rb: Rubric, hint_of: dict[str, str]) -> list[str]:
     """Likely causes read off the student's outputs where no single known mistake explains
     them all (mistakes combined, an exponent of their own), most telling first; ``hint_of``: the
     exercise's Phong mistakes by name."""
