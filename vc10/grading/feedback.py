@@ -43,7 +43,7 @@ def also(hint: str) -> str:
 
 def probe_right_render_wrong(what: str, defines: str) -> str:
     return (
-        f"Your region computes the course's {defines} on every input the function-level test tried, yet "
+        f"{PROBE_RIGHT_PREFIX} {defines} on every input the function-level test tried, yet "
         f"the picture of your {what} differs from the solution's: the course staff will take a look."
     )
 
@@ -81,3 +81,92 @@ def phong_counterexample(function: str, example: str) -> str:
 
 HUMAN_LOOK_PROBE_STRICTER = "the render passed, the function-level probe found a difference"
 HUMAN_LOOK_RENDER_STRICTER = "the render failed, the function-level probe found the region right"
+
+
+# --- the whole shader: compile errors, code outside the regions, endless loops -----------------
+
+
+def outside_note(lines: str, label: str, harmful: bool) -> str:
+    return f"Your code outside the task regions differs from the course's template at {lines} of {label} " + (
+        "(comments and spacing ignored): it changes the picture, so every task loses its credit."
+        if harmful
+        else "(comments and spacing ignored); it does not change the picture."
+    )
+
+
+COMPILE_OUTSIDE = "Your shader does not compile, and the error is outside the task regions, so no task could be graded."
+
+
+def compile_in_region(label: str) -> str:
+    return f"Your TASK {label}) code does not compile, so this task could not be graded."
+
+
+def outside_harmful(lines: str, label: str) -> str:
+    return (
+        f"Your code outside the task regions ({lines} of {label}) changes the picture, so this task cannot be "
+        "credited: keep the template's code outside the TASK regions as it is."
+    )
+
+
+REGION_RIGHT = "Your region itself is right."
+LOOP_MASKED = "Its picture is right on vc10's renderer, which silently stops such loops."
+PROBE_RIGHT_PREFIX = "Your region computes the course's"
+
+
+def render_said(summary: str) -> str:
+    return f"This task's render: {summary}"
+
+
+def endless_loop(where: str, at: str) -> str:
+    return sentence(f"{where} has a loop that never ends ({at}): a browser would hang or lose the WebGL context")
+
+
+def phong_nonfinite(count: int) -> str:
+    return f"It returns NaN or Inf for {count} inputs."
+
+
+def browser_verified(where: str, near: float, renderer: str, agrees: bool) -> str:
+    return (
+        f"Close to the tolerance at {where} ({near:.2f} of its limit): re-rendered in the browser ({renderer}), "
+        f"which {'agrees with' if agrees else 'overrules'} vc10's renderer."
+    )
+
+
+# --- the JavaScript tangent task ----------------------------------------------------------------
+
+
+def js_not_submitted(files: list[str]) -> str:
+    return (
+        f"Not submitted: no exercise JavaScript file ({', '.join(files)}, ...) was found. Hand in the whole "
+        "exercise folder (or a zip of it) to have the tangent task graded."
+    )
+
+
+JS_NO_GL_MATRIX = "Not graded: the grader has no gl-matrix 2.8.1 (a set-up problem, not yours)."
+JS_RIGHT = "Your tangents and bitangents are right."
+JS_NAN_TANGENTS = "In the browser, your NaN tangents would leave the normal-mapped normals undefined."
+
+
+def js_unreadable(label: str, exc: Exception) -> str:
+    return f"{label}: cannot be read as UTF-8 text ({exc})."
+
+
+def js_wrong(cause: str | None) -> str:
+    if cause:
+        return sentence(f"Your tangent frame is wrong: {cause}")
+    return (
+        "Your tangents or bitangents differ from T = normalize(M_inv[0] a + M_inv[1] b), "
+        "B = normalize(M_inv[2] a + M_inv[3] b)."
+    )
+
+
+def js_counterexample(text: str) -> str:
+    return f"Counterexample, {text}."
+
+
+def js_effect(visible: bool, t: float) -> str:
+    return (
+        "With your tangents the course solution's normal mapping looks different"
+        if visible
+        else "With your tangents the picture changes little (within the render tolerance), but the vectors are wrong"
+    ) + f" (the report shows it at t = {t:g})."

@@ -215,15 +215,7 @@ class Grader:
         outside_errors = [] if whole_ok else errors_outside_tasks(regions, result.compile_errors)
         outside = self._outside(regions, bool(outside_errors))
         if outside.lines:
-            result.notes.append(
-                f"Your code outside the task regions differs from the course's template at "
-                f"{_lines(outside.lines)} of {student.label} (comments and spacing ignored)"
-                + (
-                    ": it changes the picture, so every task loses its credit."
-                    if outside.harmful
-                    else "; it does not change the picture."
-                )
-            )
+            result.notes.append(feedback.outside_note(_lines(outside.lines), student.label, outside.harmful))
         for task in exercise.tasks:  # the JavaScript task last, below: V8 keeps a large reservation
             n, name = task.number, task.name
             tr = TaskResult(
@@ -234,10 +226,7 @@ class Grader:
                 region=regions.describe(n),
             )
             if outside_errors:
-                tr.summary = (
-                    "Your shader does not compile, and the error is outside the task regions, "
-                    "so no task could be graded."
-                )
+                tr.summary = feedback.COMPILE_OUTSIDE
                 tr.output += [f"  {d}" for d in outside_errors]
                 result.tasks.append(tr)
                 continue
@@ -248,20 +237,14 @@ class Grader:
                     self._grade_render(regions, n, tr)
             except ShaderCompileError as exc:
                 tr.passed = False
-                tr.summary = f"Your TASK {task.label}) code does not compile, so this task could not be graded."
+                tr.summary = feedback.compile_in_region(task.label)
                 tr.output += [f"  {d}" for d in (exc.diagnostics or [str(exc)])]
             if outside.harmful:
-                msg = (
-                    f"Your code outside the task regions ({_lines(outside.lines)} of {student.label}) changes "
-                    "the picture, so this task cannot be credited: keep the template's code outside the "
-                    "TASK regions as it is."
-                )
+                msg = feedback.outside_harmful(_lines(outside.lines), student.label)
                 if tr.human_look == feedback.HUMAN_LOOK_RENDER_STRICTER:  # the outside code explains the render
                     tr.human_look, tr.passed = "", True
-                    tr.output = [o for o in tr.output if not o.startswith("Your region computes the course's")]
-                tr.output.insert(
-                    0, "Your region itself is right." if tr.passed else f"This task's render: {tr.summary}"
-                )
+                    tr.output = [o for o in tr.output if not o.startswith(feedback.PROBE_RIGHT_PREFIX)]
+                tr.output.insert(0, feedback.REGION_RIGHT if tr.passed else feedback.render_said(tr.summary))
                 tr.passed, tr.summary = False, msg
                 if outside.comparison is not None:
                     tr.details.append(f"outside-code check: {outside.comparison.summary()}")
@@ -296,15 +279,9 @@ class Grader:
                     if inside
                     else "your code outside the task regions"
                 )
-                if tr.passed:
-                    tr.output.insert(0, "Its picture is right on vc10's renderer, which silently stops such loops.")
-                else:
-                    tr.output.insert(0, f"This task's render: {tr.summary}")
+                tr.output.insert(0, feedback.LOOP_MASKED if tr.passed else feedback.render_said(tr.summary))
                 tr.passed = False
-                tr.summary = (
-                    f"{where[0].upper()}{where[1:]} has a loop that never ends ({finding.split(': ', 1)[0]}): "
-                    "a browser would hang or lose the WebGL context."
-                )
+                tr.summary = feedback.endless_loop(where, finding.split(": ", 1)[0])
 
     def _outside(self, regions: RegionMap, broken: bool) -> _Outside:
         """Render the student's file with all four regions the solution's: it must draw the
@@ -436,7 +413,7 @@ class Grader:
                 function, v.worst or "it returns other values than the course's Phong model"
             )
         if v.nonfinite:
-            tr.output.append(f"It returns NaN or Inf for {v.nonfinite} inputs.")
+            tr.output.append(feedback.phong_nonfinite(v.nonfinite))
         tr.output += [feedback.also(h) for h in hints[1:]]
         tr.details.append(
             f"agrees on only {100 * v.share_ok:.1f} % of {n} inputs (closest accepted answer: {v.variant})"
@@ -572,9 +549,7 @@ class Grader:
             tr.passed = False
         where = f"t = {t:g}{' (coded texture)' if inp == 'coded' else ''}"
         tr.output.append(
-            f"Close to the tolerance at {where} ({near:.2f} of its limit): re-rendered in the browser "
-            f"({browser.info.renderer if browser.info else 'Chromium'}), which "
-            f"{'agrees with' if agrees else 'overrules'} vc10's renderer."
+            feedback.browser_verified(where, near, browser.info.renderer if browser.info else "Chromium", agrees)
         )
         tr.details.append(f"browser re-render at {where}: {c.summary()}")
 
@@ -611,22 +586,19 @@ class Grader:
         assert js is not None
         tr = TaskResult(task=js.number, name=js.name, max_score=weight, tag=js.tag)
         if sub.javascript is None:
-            tr.summary = (
-                f"Not submitted: no exercise JavaScript file ({', '.join(js.main_files[:2])}, ...) was found. Hand in "
-                "the whole exercise folder (or a zip of it) to have the tangent task graded."
-            )
+            tr.summary = feedback.js_not_submitted(list(js.main_files[:2]))
             return tr
         label = sub.javascript_label or str(sub.javascript)
         gl_matrix = self.gl_matrix or jstask.gl_matrix_path()
         if gl_matrix is None:
             tr.graders_fault = True
-            tr.summary = "Not graded: the grader has no gl-matrix 2.8.1 (a set-up problem, not yours)."
+            tr.summary = feedback.JS_NO_GL_MATRIX
             tr.details.append(f"gl-matrix-min.js of gl-matrix 2.8.1 was not found: {jstask.GL_MATRIX_HINT}")
             return tr
         try:
             text = sub.javascript.read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as exc:
-            tr.summary = f"{label}: cannot be read as UTF-8 text ({exc})."
+            tr.summary = feedback.js_unreadable(label, exc)
             return tr
         try:
             region = jstask.js_region(text, label)
@@ -656,16 +628,11 @@ class Grader:
             + (f"; {v.nonfinite} tangents or bitangents are NaN or Inf" if v.nonfinite else "")
         )
         if v.passed:
-            tr.summary = "Your tangents and bitangents are right."
+            tr.summary = feedback.JS_RIGHT
             return tr
-        tr.summary = (
-            f"Your tangent frame is wrong: {v.cause}."
-            if v.cause
-            else "Your tangents or bitangents differ from T = normalize(M_inv[0] a + M_inv[1] b), "
-            "B = normalize(M_inv[2] a + M_inv[3] b)."
-        )
+        tr.summary = feedback.js_wrong(v.cause)
         if v.worst is not None:
-            tr.output.append(f"Counterexample, {jstask.counterexample(v.worst, tang, bitang, inp)}.")
+            tr.output.append(feedback.js_counterexample(jstask.counterexample(v.worst, tang, bitang, inp)))
         self._tangent_effect(tr, tang, bitang)
         return tr
 
@@ -681,21 +648,13 @@ class Grader:
         try:
             got = self.renderer.render(scene, t, self.options)
         except AssetError:
-            tr.output.append("In the browser, your NaN tangents would leave the normal-mapped normals undefined.")
+            tr.output.append(feedback.JS_NAN_TANGENTS)
             return
         finally:
             path.unlink(missing_ok=True)
         exp = self._fixed_frame(self.reference, t, "real")
         c = compare(exp, got, self.rubric.tolerance)
-        tr.output.append(
-            (
-                "With your tangents the course solution's normal mapping looks different"
-                if not c.passed
-                else "With your tangents the picture changes little (within the "
-                "render tolerance), but the vectors are wrong"
-            )
-            + f" (the report shows it at t = {t:g})."
-        )
+        tr.output.append(feedback.js_effect(not c.passed, t))
         tr.details.append(f"the solution's shader on your tangents against its own: {c.summary()}")
         tr.evidence.append(Evidence(f"{tr.name}: the solution's shader with your tangents, t = {t:g}", exp, got))
 
