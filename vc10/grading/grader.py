@@ -15,16 +15,20 @@
 - Code outside the regions is checked on its own: the student's file with all four regions the
   solution's must draw the solution's picture; where it does not, every task loses its credit
   and the lines that differ from the template are named.
-- Task 3's JavaScript half (the tangent frame) runs sandboxed in V8 (``vc10.grading.jstask``).
-- A failing task is matched against known mistakes (the exercise's ``mistakes``) to name a likely cause.
+- Task 3's JavaScript half (the tangent frame) runs sandboxed in V8 (``vc10.grading.tangent_test``,
+  ``vc10.grading.jstask``).
+- Why a task failed is said by its function-level probe (``vc10.grading.probes``): the student's
+  region on controlled inputs, matched against the exercise's known mistakes; where probe and
+  render disagree, the test is flagged for a human look. The words are ``vc10.grading.feedback``'s.
 
 Everything here runs inside the sandboxed child (``vc10.grading.sandbox``).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import moderngl
 import numpy as np
@@ -40,6 +44,7 @@ from vc10.grading import feedback, jstask, probe
 from vc10.grading.probes import harness
 from vc10.grading.probes import phong as phong_causes
 from vc10.grading.probes.harness import Finding
+from vc10.grading.results import Evidence, GradeResult, TaskResult  # noqa: F401  (vc10.grading.grader's names stay)
 from vc10.grading.rubric import DEFAULT_RUBRIC, Rubric, load_rubric  # noqa: F401  (vc10.grading.grader's names stay)
 from vc10.grading.submission import Submission
 from vc10.grading.tasks import (
@@ -52,54 +57,7 @@ from vc10.grading.tasks import (
     splice_into_reference,
     splice_own_file,
 )
-from vc10.grading.webgl import ENDLESS, WebGLReport, check_webgl1
-
-
-@dataclass
-class Evidence:
-    """An image pair for the report: where the student's frame differs most."""
-
-    label: str
-    expected: np.ndarray
-    obtained: np.ndarray
-    counterexample: str = ""  # what the probe found, shown beside the pictures
-
-
-@dataclass
-class TaskResult:
-    """One test of results.json: a plain sentence first, then what the student can act on,
-    then how it was graded and the figures for the instructor."""
-
-    task: int
-    name: str
-    max_score: float
-    tag: str = ""  # results.json's tag (the exercise's)
-    passed: bool = False
-    summary: str = ""
-    output: list[str] = field(default_factory=list)
-    region: str = ""
-    method: str = ""
-    details: list[str] = field(default_factory=list)
-    evidence: list[Evidence] = field(default_factory=list)
-    graders_fault: bool = False  # not run for the grader's reason (set-up): never the student's score
-    human_look: str = ""  # why the course staff should look (the probe and the render disagree)
-
-    @property
-    def score(self) -> float:
-        return self.max_score if self.passed else 0.0
-
-
-@dataclass
-class GradeResult:
-    tasks: list[TaskResult]
-    notes: list[str] = field(default_factory=list)
-    compile_errors: list[str] = field(default_factory=list)
-    regions: dict[str, str] = field(default_factory=dict)
-    webgl: WebGLReport = field(default_factory=WebGLReport)
-
-    @property
-    def score(self) -> float:
-        return sum(t.score for t in self.tasks)
+from vc10.grading.webgl import ENDLESS, check_webgl1
 
 
 @dataclass
@@ -158,7 +116,7 @@ class Grader:
         self.cases = probe.phong_cases()
         self.coded = self._coded_texture()
         self._tangent_inputs: jstask.TangentInputs | None = None
-        self._browser_renderer = None
+        self._browser_renderer: Any = None  # vc10.browser.chromium.BrowserRenderer, started on demand
 
     def _coded_texture(self) -> Path:
         """Substituted base colour: red = u, green = v, so any flip or swap changes the picture."""
@@ -527,40 +485,9 @@ class Grader:
     def _verify_in_browser(
         self, source: ShaderSource, nearness: dict[tuple[float, str], float], tr: TaskResult, failures: list
     ) -> None:
-        """Where the comparison that decides this task lies within the rubric's margin of the
-        tolerance, draw it again in Chromium (reference and student) and let the browser decide."""
-        tol, margin = self.rubric.tolerance, self.rubric.verify_margin
-        (t, inp), near = max(nearness.items(), key=lambda kv: kv[1])
-        if not (1 / margin <= near <= margin):
-            return
-        try:
-            browser = self._browser()
-            scene, ref_scene = self._scene(source, inp), self._scene(self.reference, inp)
-            aa = self.rubric.antialiasing != "none"
-            c = compare(browser.render(ref_scene, t, aa), browser.render(scene, t, aa), tol)
-        except Exception as exc:  # no browser here: say so, keep vc10's verdict
-            tr.details.append(f"verify_in_browser: the browser could not re-render it ({exc}); vc10's verdict stands")
-            return
-        agrees = c.passed == (not any((ft, fi) == (t, inp) for ft, fi, *_ in failures))
-        if c.passed and len(failures) <= 1:
-            tr.passed = True
-            failures.clear()
-        elif not c.passed:
-            tr.passed = False
-        where = f"t = {t:g}{' (coded texture)' if inp == 'coded' else ''}"
-        tr.output.append(
-            feedback.browser_verified(where, near, browser.info.renderer if browser.info else "Chromium", agrees)
-        )
-        tr.details.append(f"browser re-render at {where}: {c.summary()}")
+        from vc10.grading.verify import verify_in_browser
 
-    def _browser(self):
-        if self._browser_renderer is None:
-            from vc10.browser.chromium import BrowserRenderer
-            from vc10.grading.jstask import _v8_headroom
-
-            _v8_headroom()  # Chromium, like V8, reserves more address space than the tight soft limit
-            self._browser_renderer = BrowserRenderer()
-        return self._browser_renderer
+        verify_in_browser(self, source, nearness, tr, failures)
 
     def _source_file(self, source: ShaderSource) -> Path:
         path = self.work / f"src-{source.digest[:16]}.frag"
@@ -580,83 +507,11 @@ class Grader:
                 return m.hint
         return None
 
-    # -- task 3a, the JavaScript ---------------------------------------------------------------
+    # -- task 3a, the JavaScript (vc10.grading.tangent_test) ----------------------------------
     def _grade_tangents(self, sub: Submission, weight: float) -> TaskResult:
-        js = self.exercise.javascript
-        assert js is not None
-        tr = TaskResult(task=js.number, name=js.name, max_score=weight, tag=js.tag)
-        if sub.javascript is None:
-            tr.summary = feedback.js_not_submitted(list(js.main_files[:2]))
-            return tr
-        label = sub.javascript_label or str(sub.javascript)
-        gl_matrix = self.gl_matrix or jstask.gl_matrix_path()
-        if gl_matrix is None:
-            tr.graders_fault = True
-            tr.summary = feedback.JS_NO_GL_MATRIX
-            tr.details.append(f"gl-matrix-min.js of gl-matrix 2.8.1 was not found: {jstask.GL_MATRIX_HINT}")
-            return tr
-        try:
-            text = sub.javascript.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
-            tr.summary = feedback.js_unreadable(label, exc)
-            return tr
-        try:
-            region = jstask.js_region(text, label)
-            tr.region = (
-                f"found by its markers (from line {region.first_line})"
-                if region.how == "markers"
-                else f"found by {region.how} (from line {region.first_line})"
-            )
-            obj = self.renderer.cache.obj(self.scene.mesh)
-            if self._tangent_inputs is None:
-                self._tangent_inputs = jstask.tangent_inputs(obj.positions, obj.uvs, obj.faces)
-            tang, bitang = jstask.run_region(
-                region, obj.positions, obj.uvs, obj.faces, gl_matrix, self.rubric.js_timeout_s, self.rubric.js_memory_mb
-            )
-        except jstask.JSTaskError as exc:
-            tr.summary = str(exc) + "."
-            return tr
-        inp = self._tangent_inputs
-        v = jstask.judge(tang, bitang, inp)
-        tr.method = (
-            f"your TASK 3a) region run in V8 with gl-matrix 2.8.1 for each of the mesh's "
-            f"{len(obj.faces)} triangles, against the float64 formula"
-        )
-        tr.passed = v.passed
-        tr.details.append(
-            f"{100 * v.share_ok:.2f} % of triangles within float32 rounding of the formula"
-            + (f"; {v.nonfinite} tangents or bitangents are NaN or Inf" if v.nonfinite else "")
-        )
-        if v.passed:
-            tr.summary = feedback.JS_RIGHT
-            return tr
-        tr.summary = feedback.js_wrong(v.cause)
-        if v.worst is not None:
-            tr.output.append(feedback.js_counterexample(jstask.counterexample(v.worst, tang, bitang, inp)))
-        self._tangent_effect(tr, tang, bitang)
-        return tr
+        from vc10.grading.tangent_test import grade_tangents
 
-    def _tangent_effect(self, tr: TaskResult, tang: np.ndarray, bitang: np.ndarray) -> None:
-        """The course solution's shader on the student's tangents, beside the solution's own
-        picture: what the student's browser shows of this mistake (front-lit, last rubric time)."""
-        from vc10.errors import AssetError
-
-        path = self.work / "student_tangents.npz"
-        np.savez(path, tang=np.nan_to_num(tang, nan=np.nan), bitang=bitang)
-        t = self.rubric.times[-1]
-        scene = self.scene.with_(fragment_shader=self.rubric.reference, tangent_frames=path)
-        try:
-            got = self.renderer.render(scene, t, self.options)
-        except AssetError:
-            tr.output.append(feedback.JS_NAN_TANGENTS)
-            return
-        finally:
-            path.unlink(missing_ok=True)
-        exp = self._fixed_frame(self.reference, t, "real")
-        c = compare(exp, got, self.rubric.tolerance)
-        tr.output.append(feedback.js_effect(not c.passed, t))
-        tr.details.append(f"the solution's shader on your tangents against its own: {c.summary()}")
-        tr.evidence.append(Evidence(f"{tr.name}: the solution's shader with your tangents, t = {t:g}", exp, got))
+        return grade_tangents(self, sub, weight)
 
 
 def _line_of(diagnostic: str, label: str) -> int | None:

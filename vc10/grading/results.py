@@ -1,0 +1,57 @@
+"""What a grade is made of: one test's result (a plain sentence first, then what the student can
+act on, then how it was graded and the figures for the instructor), and the whole submission's."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vc10.grading.webgl import WebGLReport
+
+
+@dataclass
+class Evidence:
+    """An image pair for the report: where the student's frame differs most."""
+
+    label: str
+    expected: np.ndarray
+    obtained: np.ndarray
+    counterexample: str = ""  # what the probe found, shown beside the pictures
+
+
+@dataclass
+class TaskResult:
+    """One test of results.json: a plain sentence first, then what the student can act on,
+    then how it was graded and the figures for the instructor."""
+
+    task: int
+    name: str
+    max_score: float
+    tag: str = ""  # results.json's tag (the exercise's)
+    passed: bool = False
+    summary: str = ""
+    output: list[str] = field(default_factory=list)
+    region: str = ""
+    method: str = ""
+    details: list[str] = field(default_factory=list)
+    evidence: list[Evidence] = field(default_factory=list)
+    graders_fault: bool = False  # not run for the grader's reason (set-up): never the student's score
+    human_look: str = ""  # why the course staff should look (the probe and the render disagree)
+
+    @property
+    def score(self) -> float:
+        return self.max_score if self.passed else 0.0
+
+
+@dataclass
+class GradeResult:
+    tasks: list[TaskResult]
+    notes: list[str] = field(default_factory=list)
+    compile_errors: list[str] = field(default_factory=list)
+    regions: dict[str, str] = field(default_factory=dict)
+    webgl: WebGLReport = field(default_factory=WebGLReport)
+
+    @property
+    def score(self) -> float:
+        return sum(t.score for t in self.tasks)

@@ -1,0 +1,98 @@
+"""The JavaScript tangent test (task 3a): the student's TASK 3a) region of the main JavaScript
+file, run in V8 (``vc10.grading.jstask``) for every triangle of the grader's mesh, judged against
+the float64 formula; then the course solution's shader drawn on the student's tangents, so the
+student sees what their mistake does in the browser."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from vc10.compare.metrics import compare
+from vc10.grading import feedback, jstask
+from vc10.grading.results import Evidence, TaskResult
+from vc10.grading.submission import Submission
+
+if TYPE_CHECKING:
+    from vc10.grading.grader import Grader
+
+
+def grade_tangents(self: Grader, sub: Submission, weight: float) -> TaskResult:
+    """The JavaScript tangent test: the student's region run in V8 over the mesh's triangles."""
+    js = self.exercise.javascript
+    assert js is not None
+    tr = TaskResult(task=js.number, name=js.name, max_score=weight, tag=js.tag)
+    if sub.javascript is None:
+        tr.summary = feedback.js_not_submitted(list(js.main_files[:2]))
+        return tr
+    label = sub.javascript_label or str(sub.javascript)
+    gl_matrix = self.gl_matrix or jstask.gl_matrix_path()
+    if gl_matrix is None:
+        tr.graders_fault = True
+        tr.summary = feedback.JS_NO_GL_MATRIX
+        tr.details.append(f"gl-matrix-min.js of gl-matrix 2.8.1 was not found: {jstask.GL_MATRIX_HINT}")
+        return tr
+    try:
+        text = sub.javascript.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        tr.summary = feedback.js_unreadable(label, exc)
+        return tr
+    try:
+        region = jstask.js_region(text, label)
+        tr.region = (
+            f"found by its markers (from line {region.first_line})"
+            if region.how == "markers"
+            else f"found by {region.how} (from line {region.first_line})"
+        )
+        obj = self.renderer.cache.obj(self.scene.mesh)
+        if self._tangent_inputs is None:
+            self._tangent_inputs = jstask.tangent_inputs(obj.positions, obj.uvs, obj.faces)
+        tang, bitang = jstask.run_region(
+            region, obj.positions, obj.uvs, obj.faces, gl_matrix, self.rubric.js_timeout_s, self.rubric.js_memory_mb
+        )
+    except jstask.JSTaskError as exc:
+        tr.summary = str(exc) + "."
+        return tr
+    inp = self._tangent_inputs
+    v = jstask.judge(tang, bitang, inp)
+    tr.method = (
+        f"your TASK 3a) region run in V8 with gl-matrix 2.8.1 for each of the mesh's "
+        f"{len(obj.faces)} triangles, against the float64 formula"
+    )
+    tr.passed = v.passed
+    tr.details.append(
+        f"{100 * v.share_ok:.2f} % of triangles within float32 rounding of the formula"
+        + (f"; {v.nonfinite} tangents or bitangents are NaN or Inf" if v.nonfinite else "")
+    )
+    if v.passed:
+        tr.summary = feedback.JS_RIGHT
+        return tr
+    tr.summary = feedback.js_wrong(v.cause)
+    if v.worst is not None:
+        tr.output.append(feedback.js_counterexample(jstask.counterexample(v.worst, tang, bitang, inp)))
+    tangent_effect(self, tr, tang, bitang)
+    return tr
+
+
+def tangent_effect(self: Grader, tr: TaskResult, tang: np.ndarray, bitang: np.ndarray) -> None:
+    """The course solution's shader on the student's tangents, beside the solution's own
+    picture: what the student's browser shows of this mistake (front-lit, last rubric time)."""
+    from vc10.errors import AssetError
+
+    path = self.work / "student_tangents.npz"
+    np.savez(path, tang=np.nan_to_num(tang, nan=np.nan), bitang=bitang)
+    t = self.rubric.times[-1]
+    scene = self.scene.with_(fragment_shader=self.rubric.reference, tangent_frames=path)
+    try:
+        got = self.renderer.render(scene, t, self.options)
+    except AssetError:
+        tr.output.append(feedback.JS_NAN_TANGENTS)
+        return
+    finally:
+        path.unlink(missing_ok=True)
+    exp = self._fixed_frame(self.reference, t, "real")
+    c = compare(exp, got, self.rubric.tolerance)
+    tr.output.append(feedback.js_effect(not c.passed, t))
+    tr.details.append(f"the solution's shader on your tangents against its own: {c.summary()}")
+    tr.evidence.append(Evidence(f"{tr.name}: the solution's shader with your tangents, t = {t:g}", exp, got))
