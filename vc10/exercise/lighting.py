@@ -221,6 +221,13 @@ MISTAKES: tuple[Mistake, ...] = (
     ),
     Mistake(
         1,
+        "camera position ignored",
+        _phong(("vec3 V = normalize(cameraPos - position);", "vec3 V = normalize(-position);")),
+        "your view vector ignores cameraPos: V = normalize(cameraPos - position). The course page's camera sits "
+        "at the eye-space origin, so the picture looks right there, but the function must use its argument",
+    ),
+    Mistake(
+        1,
         "diffuse not clamped",
         _phong(("float diffuse = clamp(dot(N, L), 0.0, 1.0);", "float diffuse = dot(N, L);")),
         "diffuse goes negative for surfaces facing away from the light: clamp N.L to [0, 1]",

@@ -81,6 +81,15 @@ def phong_counterexample(function: str, example: str) -> str:
 
 HUMAN_LOOK_PROBE_STRICTER = "the render passed, the function-level probe found a difference"
 HUMAN_LOOK_RENDER_STRICTER = "the render failed, the function-level probe found the region right"
+HUMAN_LOOK_PROBE_FAILED = "vc10's function-level harness could not run on this file; the render decided alone"
+
+
+def probe_could_not_run(function: str) -> str:
+    return (
+        f"vc10's function-level test of {function} could not run on your file (a limit of vc10's harness, "
+        "not a mistake of yours), so the renders decided, whose camera is always at the origin; the course "
+        "staff will take a look."
+    )
 
 
 # --- the whole shader: compile errors, code outside the regions, endless loops -----------------

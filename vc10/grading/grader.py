@@ -335,11 +335,11 @@ class Grader:
         try:
             out = probe.run_probe(self.ctx, subject, self.cases, function)
         except ShaderCompileError as exc:
-            tr.output.append(
-                f"{function} could not be tested on its own "
-                f"({exc.diagnostics[0] if exc.diagnostics else exc}); graded by rendering instead."
-            )
+            # ``subject`` compiles as the render draws it: the harness is what failed, not the student
+            tr.details.append(f"function-level harness: {exc.diagnostics[0] if exc.diagnostics else exc}")
             self._grade_render(regions, tr.task, tr)
+            tr.output.insert(0, feedback.probe_could_not_run(function))
+            tr.human_look = feedback.HUMAN_LOOK_PROBE_FAILED
             return
         v = probe.judge(out, self.cases, variants, rb.phong_tolerance, rb.phong_relative, rb.phong_min_share)
         tr.method = f"function-level test of {function}, from {how}"

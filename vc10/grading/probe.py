@@ -9,6 +9,7 @@ the rubric accepts, and the worst disagreement becomes a counterexample a studen
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 import moderngl
@@ -20,6 +21,7 @@ from vc10.exercise.lighting import LIGHTING
 from vc10.exercise.model import Exercise
 
 SIDE = 48  # SIDE x SIDE cases
+_VERSION_LINE = re.compile(r"\A(?:\s|//[^\n]*\n|/\*.*?\*/)*#\s*version\b[^\n]*\n", re.S)
 
 
 def _vertex_shader(varyings: dict[str, str]) -> str:
@@ -33,19 +35,26 @@ def _vertex_shader(varyings: dict[str, str]) -> str:
     )
 
 
+# The harness's own names begin with ``webgl_``, which WebGL reserves: a shader the browser
+# accepts cannot declare one, so no student's name can clash with them.
+PREFIX = "webgl_vc10_"
 _HARNESS_MAIN = """
 #undef main
+#undef a
+#undef b
+#undef c
+#undef d
 // highp samplers: the default sampler precision (lowp) makes Mesa return rounded inputs
-uniform highp sampler2D vc10_a;
-uniform highp sampler2D vc10_b;
-uniform highp sampler2D vc10_c;
-uniform highp sampler2D vc10_d;
+uniform highp sampler2D webgl_vc10_a;
+uniform highp sampler2D webgl_vc10_b;
+uniform highp sampler2D webgl_vc10_c;
+uniform highp sampler2D webgl_vc10_d;
 void main() {
-    vec2 uv = gl_FragCoord.xy / %(side).1f;
-    vec3 a = texture2D(vc10_a, uv).xyz;
-    vec3 b = texture2D(vc10_b, uv).xyz;
-    vec3 c = texture2D(vc10_c, uv).xyz;
-    vec3 d = texture2D(vc10_d, uv).xyz;
+    vec2 webgl_vc10_uv = gl_FragCoord.xy / %(side).1f;
+    vec3 a = texture2D(webgl_vc10_a, webgl_vc10_uv).xyz;
+    vec3 b = texture2D(webgl_vc10_b, webgl_vc10_uv).xyz;
+    vec3 c = texture2D(webgl_vc10_c, webgl_vc10_uv).xyz;
+    vec3 d = texture2D(webgl_vc10_d, webgl_vc10_uv).xyz;
     gl_FragColor = %(expr)s;
 }
 """
@@ -106,13 +115,21 @@ def harness_source(
     """The student's shader with its ``main`` renamed and the harness's ``main`` appended.
 
     ``#define`` acts on the token ``main`` only (the preprocessor never touches substrings),
-    and the ``#line`` keeps the student's line numbers for any compile error.
+    and the ``#line`` keeps the student's line numbers for any compile error. A ``#version``
+    line of the student's stays first, where GLSL requires it: the harness goes after it.
     """
-    text = f"#define main vc10_student_main\n#line {student.first_line}\n{student.text}\n" + _HARNESS_MAIN % {
+    head, body, first = "", student.text, student.first_line
+    version = _VERSION_LINE.match(body)
+    if version:
+        head, body = body[: version.end()], body[version.end() :]
+        first += head.count("\n")
+    text = f"{head}#define main {PREFIX}student_main\n#line {first}\n{body}\n" + _HARNESS_MAIN % {
         "side": SIDE,
         "expr": expr,
     }
-    return ShaderSource(text=text, label=student.label, first_line=student.first_line - 1)
+    if version:  # the #version line must be the text's first: number it as the student's own
+        return ShaderSource(text=text, label=student.label, first_line=student.first_line, strings=student.strings)
+    return ShaderSource(text=text, label=student.label, first_line=student.first_line - 1, strings=student.strings)
 
 
 def evaluate(
@@ -143,7 +160,7 @@ def evaluate(
                 tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
                 objects.append(tex)
                 tex.use(unit)
-                set_sampler(prog, f"vc10_{name}", unit)
+                set_sampler(prog, f"{PREFIX}{name}", unit)
             for name, unit in (samplers or {}).items():
                 set_sampler(prog, name, unit)
             vbo = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], np.float32).tobytes())

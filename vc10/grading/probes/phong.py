@@ -32,6 +32,7 @@ def predictions(c: PhongCases, exponent: float) -> dict[str, np.ndarray]:
             "specular mirrored (R or V reversed)": np.stack([clip(ndl, 0, 1), spec(-dot(R, V))], -1),
             "light vector not normalised": np.stack([clip(dot(N, raw_L), 0, 1), spec(dot(R_raw, V))], -1),
             "light vector reversed": formulas.phong(N, -L, V, exponent),
+            "camera position ignored": formulas.phong(N, L, unit(-c.position), exponent),
             "diffuse not clamped": np.stack([ndl, spec(dot(R, V))], -1),
         }
 
