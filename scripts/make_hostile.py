@@ -109,7 +109,13 @@ def shader_cases() -> dict[str, tuple[str, dict]]:
             {"exit": 2, "score": 0, "words": ["template literal ends at a backtick", FRAG]},
         ),
         "nul_byte": (edit(s, MAIN, "  // \0\n" + MAIN), {"exit": 2, "score": 0, "words": ["NUL byte", FRAG]}),
-        "not_utf8": (edit(s, MAIN, "  // caf\udce9\n" + MAIN), {"exit": 2, "score": 0, "words": ["not UTF-8", FRAG]}),
+        # the browser decodes a module as UTF-8 with bad bytes replaced, and WebGL accepts any
+        # character in a comment: graded as it is; outside a comment it is a compile error there
+        "not_utf8": (edit(s, MAIN, "  // caf\udce9\n" + MAIN), {"exit": 0, "score": 100}),
+        "not_utf8_in_code": (
+            edit(s, MAIN, "  float caf\udce9 = 1.0;\n" + MAIN),
+            {**shader_zero, "words": [f"{FRAG}:{line_of(s, MAIN)}: error: U+FFFD, a byte that is not UTF-8"]},
+        ),
     }
     return cases
 

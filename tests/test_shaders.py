@@ -33,7 +33,7 @@ def test_js_module_extraction_and_first_line():
     [
         ("const x = 1;", "no `export default"),
         ("export default /*glsl*/`void main(){}", "never closed"),
-        ("export default /*glsl*/`uniform float ${name};`;", "does not run JavaScript"),
+        ("export default /*glsl*/`uniform float ${name};`;", "name is not defined"),
     ],
 )
 def test_js_module_errors(js, problem):

@@ -27,7 +27,6 @@ MAX_SHADER_BYTES = 1024 * 1024
 REFERENCE_LINE_BASE = 2_000_000
 """Spliced sources number the reference shader's lines from here (a 1 MiB file has fewer lines),
 the student's with their own numbers."""
-_JS_EXPORT = re.compile(r"export\s+default\s*(?:/\*\s*glsl\s*\*/\s*)?`")
 _VERSION = re.compile(r"\A(?:\s|//[^\n]*\n|/\*.*?\*/)*#\s*version\b", re.S)
 
 
@@ -39,6 +38,14 @@ class ShaderSource:
     label: str
     first_line: int = 1
     strings: tuple[str, ...] = ()  # labels of the parts of a spliced source: (reference, student)
+    # the file line of each GLSL line (0-based from first_line) where they are not first_line + k:
+    # a module whose `\n` escapes make two GLSL lines of one file line (vc10.core.jsmodule)
+    line_map: tuple[int, ...] = ()
+
+    def file_line(self, line: int) -> int:
+        """The student's file line of GLSL line ``line`` (numbered from ``first_line``)."""
+        k = line - self.first_line
+        return self.line_map[k] if self.line_map and 0 <= k < len(self.line_map) else line
 
     def locate(self, string_number: int, line: int) -> tuple[str, int]:
         """Which file and line a driver's (source string, line) is: in a spliced source, lines
@@ -46,8 +53,8 @@ class ShaderSource:
         if len(self.strings) > 1:
             if line >= REFERENCE_LINE_BASE:
                 return self.strings[0], line - REFERENCE_LINE_BASE
-            return self.strings[1], line
-        return self.label, line
+            return self.strings[1], self.file_line(line)
+        return self.label, self.file_line(line)
 
     @property
     def digest(self) -> str:
@@ -66,62 +73,21 @@ class ShaderSource:
         return f"#version 100\n#line {self.first_line}\n{self.text}"
 
 
-def extract_js_module(text: str, label: str) -> tuple[str, int]:
-    """The GLSL inside ``export default `...`;`` and the line its first character is on."""
-    match = _JS_EXPORT.search(text)
-    if match is None:
-        raise ShaderError(
-            f"{label}: no `export default `...`` template literal found; a course "
-            "shader module looks like: export default /*glsl*/`...`;"
-        )
-    start = match.end()
-    chars: list[str] = []
-    i = start
-    while i < len(text):
-        c = text[i]
-        if c == "\\" and i + 1 < len(text):
-            nxt = text[i + 1]
-            chars.append(nxt if nxt in "`\\$" else c + nxt)
-            i += 2
-            continue
-        if c == "`":
-            break
-        if c == "$" and text.startswith("${", i):
-            line = text.count("\n", 0, i) + 1
-            raise ShaderError(
-                f"{label}:{line}: the template literal uses ${{...}}; vc10 reads "
-                "shaders as data and does not run JavaScript"
-            )
-        chars.append(c)
-        i += 1
-    else:
-        raise ShaderError(
-            f"{label}: the template literal that starts on line {text.count(chr(10), 0, start) + 1} is never closed"
-        )
-    rest = re.sub(r"//[^\n]*|/\*.*?\*/", "", text[i + 1 :], flags=re.S).strip()
-    if rest not in ("", ";"):
-        line = text.count("\n", 0, i) + 1
-        raise ShaderError(
-            f"{label}:{line}: the shader's template literal ends at a backtick (`) on this line, "
-            "and the rest of the file is not JavaScript; the browser would not load this module. "
-            "A backtick inside the GLSL (in a comment, say) must be removed or escaped as \\`"
-        )
-    return "".join(chars), text.count("\n", 0, start) + 1
-
-
 def load_shader(path: str | Path) -> ShaderSource:
-    """Read a ``.js`` module or a ``.glsl``/``.vert``/``.frag`` file."""
+    """Read a ``.js`` module or a ``.glsl``/``.vert``/``.frag`` file, as the browser reads it: UTF-8
+    with bad bytes replaced, and a module's default export evaluated by JavaScript's rules
+    (``vc10.core.jsmodule``)."""
+    from vc10.core.jsmodule import decode, module_string
+
     path = Path(path)
     try:
         if path.stat().st_size > MAX_SHADER_BYTES:
             raise ShaderError(f"{path}: larger than {MAX_SHADER_BYTES} bytes; not a shader")
-        raw = path.read_text(encoding="utf-8")
+        raw = decode(path.read_bytes())
     except FileNotFoundError:
         raise ShaderError(f"{path}: no such shader file") from None
     except IsADirectoryError:
         raise ShaderError(f"{path}: is a folder, not a shader file") from None
-    except UnicodeDecodeError as exc:
-        raise ShaderError(f"{path}: not UTF-8 text (byte {exc.start})") from None
     except OSError as exc:
         raise ShaderError(f"{path}: cannot be read ({exc.strerror or exc})") from None
     if "\0" in raw:
@@ -132,9 +98,17 @@ def load_shader(path: str | Path) -> ShaderSource:
         )
     label = str(path)
     if path.suffix in (".js", ".mjs"):
-        text, first = extract_js_module(raw, label)
-        return ShaderSource(text=text, label=label, first_line=first)
+        m = module_string(raw, label)
+        return ShaderSource(text=m.text, label=label, first_line=m.first_line, line_map=m.line_map)
     return ShaderSource(text=raw, label=label)
+
+
+def extract_js_module(text: str, label: str) -> tuple[str, int]:
+    """The GLSL a course shader module exports and the line its first character is on."""
+    from vc10.core.jsmodule import module_string
+
+    m = module_string(text, label)
+    return m.text, m.first_line
 
 
 # --- diagnostics ------------------------------------------------------------------------------
@@ -194,11 +168,44 @@ _DEFINE = re.compile(r"^[ \t]*#[ \t]*define[ \t]+(\w+)(\([^)]*\))?(.*)$", re.M)
 _WORD = re.compile(r"[A-Za-z_]\w*|\S")
 
 
+# GLSL ES 1.00's source character set (section 3.1), which WebGL enforces after comments are
+# stripped (WebGL 1.0, section 6.18: any character may stand in a comment).
+GLSL_CHARACTERS = frozenset(
+    "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.+-/*%<>[](){}^|&~=!:;,?# \t\v\f\r\n"
+)
+
+
+def outside_character_set(source: ShaderSource) -> list[str]:
+    """``file:line`` errors for characters WebGL refuses: outside GLSL ES's set, not in a comment."""
+    code = blank_comments(source.text)
+    for k, c in enumerate(code):
+        if c not in GLSL_CHARACTERS:
+            label, n = source.locate(0, source.first_line + code.count("\n", 0, k))
+            shown = "U+FFFD, a byte that is not UTF-8" if c == "\ufffd" else f"`{c}` (U+{ord(c):04X})"
+            return [
+                f"{label}:{n}: error: {shown} is outside GLSL ES's character set; WebGL accepts such "
+                "characters only inside comments"
+            ]
+    return []
+
+
+def comment_characters_blanked(text: str) -> str:
+    """``text`` with the characters outside GLSL ES's set that stand in comments made spaces: WebGL
+    ignores them, and so must the driver (a backslash ending a `//` comment would otherwise
+    continue it onto the next line in a C preprocessor)."""
+    if all(c in GLSL_CHARACTERS for c in text):
+        return text
+    code = blank_comments(text)
+    return "".join(c if c in GLSL_CHARACTERS or code[k] != " " else " " for k, c in enumerate(text))
+
+
 def hazards(source: ShaderSource) -> list[str]:
     """``file:line`` diagnostics for input that crashes shader compilers (Mesa's among them, by
     SIGSEGV) and that a browser's compiler rejects too: a huge line, a macro that expands to a
-    huge number of tokens."""
-    out = []
+    huge number of tokens; and characters WebGL refuses outside comments."""
+    out = outside_character_set(source)
+    if out:
+        return out
     for i, line in enumerate(source.text.split("\n")):
         if len(line) > MAX_LINE_CHARS:
             label, n = source.locate(0, source.first_line + i)
@@ -244,7 +251,8 @@ def compile_program(ctx: moderngl.Context, vertex: ShaderSource, fragment: Shade
     with ctx:
         try:
             return ctx.program(
-                vertex_shader=_hide_include(vertex.glsl()), fragment_shader=_hide_include(fragment.glsl())
+                vertex_shader=_hide_include(comment_characters_blanked(vertex.glsl())),
+                fragment_shader=_hide_include(comment_characters_blanked(fragment.glsl())),
             )
         except moderngl.Error as exc:
             log = str(exc)

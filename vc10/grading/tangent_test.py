@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from vc10.compare.metrics import compare
+from vc10.core.jsmodule import decode
 from vc10.grading import feedback, jstask
 from vc10.grading.results import Evidence, TaskResult
 from vc10.grading.submission import Submission
@@ -34,7 +35,7 @@ def grade_tangents(self: Grader, sub: Submission, weight: float) -> TaskResult:
         tr.details.append(f"gl-matrix-min.js of gl-matrix 2.8.1 was not found: {jstask.GL_MATRIX_HINT}")
         return tr
     try:
-        text = sub.javascript.read_text(encoding="utf-8")
+        text = decode(sub.javascript.read_bytes())  # as the browser decodes a module: bad bytes replaced
     except (OSError, UnicodeDecodeError) as exc:
         tr.summary = feedback.js_unreadable(label, exc)
         return tr

@@ -15,7 +15,7 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from vc10.core.shaders import ShaderSource, blank_comments
+from vc10.core.shaders import ShaderSource, blank_comments, comment_characters_blanked
 
 _FOR = re.compile(r"\bfor\s*\(([^;]*);([^;]*);([^)]*)\)")
 
@@ -38,7 +38,7 @@ class WebGLReport:
 
 
 def _line(text: str, pos: int, source: ShaderSource) -> int:
-    return source.first_line + text.count("\n", 0, pos)
+    return source.file_line(source.first_line + text.count("\n", 0, pos))
 
 
 def check_webgl1(source: ShaderSource, glslang: bool = True) -> WebGLReport:
@@ -96,12 +96,12 @@ def check_webgl1(source: ShaderSource, glslang: bool = True) -> WebGLReport:
         with tempfile.TemporaryDirectory() as tmp:
             path = Path(tmp) / "student.frag"
             body = source.text if re.search(r"^\s*#\s*version", source.text, re.M) else source.glsl()
-            path.write_text(body, encoding="utf-8")
-            r = subprocess.run([exe, str(path)], capture_output=True, text=True, timeout=30)
+            path.write_text(comment_characters_blanked(body), encoding="utf-8")
+            r = subprocess.run([exe, str(path)], capture_output=True, text=True, errors="replace", timeout=30)
             for line in r.stdout.splitlines():
                 mm = re.match(r"ERROR: \d+:(\d+): (.*)", line)
                 if mm:
-                    rep.findings.append(f"{source.label}:{mm.group(1)}: glslang: {mm.group(2)}")
+                    rep.findings.append(f"{source.label}:{source.file_line(int(mm.group(1)))}: glslang: {mm.group(2)}")
     else:
         rep.checks.append("glslangValidator not installed (apt-get install glslang-tools): skipped")
     return rep
