@@ -84,7 +84,10 @@ def test_the_course_formula_run_in_v8_matches_the_hand_derived_frame(gl_matrix):
     [
         ("    while (true) {}\n", "did not finish within 1 s"),
         ("    var x = []; while (true) { x.push(new Array(100000).fill(i)); }\n", "more than 64 MB"),
-        ("    tang = undefinedThing.x;\n", "ex11.js:7: the TASK 3a) region throws or does not parse: ReferenceError"),
+        (
+            "    tang = undefinedThing.x;\n",
+            "ex11.js:7: the TASK 3a) region throws or does not parse as the page's strict module code: ReferenceError",
+        ),
         ("    }\n  }\n  return 'pass';\n  function f() {\n", None),  # breaking out of the harness
     ],
 )

@@ -149,7 +149,9 @@ def cook(body: str, first_line: int, label: str) -> tuple[str, tuple[int, ...]]:
             out.append("\0")
             i += 2
         elif e.isdigit():
-            raise ShaderError(f"{label}:{line}: `\\{e}` is not allowed in a template literal (a SyntaxError in the browser)")
+            raise ShaderError(
+                f"{label}:{line}: `\\{e}` is not allowed in a template literal (a SyntaxError in the browser)"
+            )
         elif e == "x":
             hx = body[i + 2 : i + 4]
             if not re.fullmatch(r"[0-9A-Fa-f]{2}", hx):
@@ -188,11 +190,15 @@ def module_string(raw: str, label: str) -> ModuleString:
             f"{label}: no `export default`; a course shader module looks like: export default /*glsl*/`...`;"
         )
     if len(exports) > 1:
-        raise ShaderError(f"{label}:{_line(raw, exports[1][0])}: a second `export default` (a SyntaxError in the browser)")
+        raise ShaderError(
+            f"{label}:{_line(raw, exports[1][0])}: a second `export default` (a SyntaxError in the browser)"
+        )
     start, end = exports[0]
     unclosed = [t for t in templates if t.end > len(raw) or raw[t.end - 1] != "`"]
     if unclosed:
-        raise ShaderError(f"{label}: the template literal that starts on line {_line(raw, unclosed[0].start)} is never closed")
+        raise ShaderError(
+            f"{label}: the template literal that starts on line {_line(raw, unclosed[0].start)} is never closed"
+        )
     after = [t for t in templates if t.start >= end]
     t = after[0] if after else None
     course_form = (
@@ -285,7 +291,9 @@ def evaluate(raw: str, label: str) -> str:
         raise ShaderError(f"{label}: the shader module could not be evaluated ({done.stderr.strip()[-300:]})") from None
     if "error" in out:
         if "Timeout" in out.get("kind", ""):
-            raise ShaderError(f"{label}: evaluating the shader module took longer than {EVAL_TIMEOUT_S:g} s (an endless loop?)")
+            raise ShaderError(
+                f"{label}: evaluating the shader module took longer than {EVAL_TIMEOUT_S:g} s (an endless loop?)"
+            )
         msg = re.sub(r"^<anonymous>:\d+:\s*", "", out["error"])
         raise ShaderError(f"{label}: the browser would not load this module: {msg}")
     if out["ok"] is None:
@@ -320,3 +328,17 @@ def _as_function(raw: str) -> str:
         pos = b
     out.append(raw[pos:])
     return '(function () {"use strict";\n' + "".join(out) + "\n})()"
+
+
+def blank_js(text: str) -> str:
+    """``text`` with JavaScript's strings, templates and comments made spaces (newlines kept):
+    same offsets, same lines, so braces and keywords can be found in the code alone."""
+    _, code = _scan(text)
+    out = []
+    pos = 0
+    for a, b in code:
+        out.append(re.sub(r"[^\n]", " ", text[pos:a]))
+        out.append(text[a:b])
+        pos = b
+    out.append(re.sub(r"[^\n]", " ", text[pos:]))
+    return "".join(out)

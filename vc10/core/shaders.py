@@ -41,10 +41,11 @@ class ShaderSource:
     # the file line of each GLSL line (0-based from first_line) where they are not first_line + k:
     # a module whose `\n` escapes make two GLSL lines of one file line (vc10.core.jsmodule)
     line_map: tuple[int, ...] = ()
+    map_first: int = 0  # the GLSL line that line_map[0] is (a splice keeps the student's numbering)
 
     def file_line(self, line: int) -> int:
         """The student's file line of GLSL line ``line`` (numbered from ``first_line``)."""
-        k = line - self.first_line
+        k = line - (self.map_first or self.first_line)
         return self.line_map[k] if self.line_map and 0 <= k < len(self.line_map) else line
 
     def locate(self, string_number: int, line: int) -> tuple[str, int]:

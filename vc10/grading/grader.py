@@ -40,7 +40,7 @@ from vc10.core.render import Renderer, RenderOptions
 from vc10.core.scene import Scene
 from vc10.core.shaders import ShaderSource, check_interface, compile_program, load_shader
 from vc10.errors import ShaderCompileError, ShaderError
-from vc10.grading import feedback, jstask, probe
+from vc10.grading import feedback, jstask, pageloop, probe
 from vc10.grading.probes import harness
 from vc10.grading.probes import phong as phong_causes
 from vc10.grading.probes.harness import Finding
@@ -117,6 +117,7 @@ class Grader:
         self.coded = self._coded_texture()
         self._tangent_inputs: jstask.TangentInputs | None = None
         self._browser_renderer: Any = None  # vc10.browser.chromium.BrowserRenderer, started on demand
+        self._js_child: Any = None  # the tangent test's V8 child (vc10.grading.pageloop.start)
 
     def _coded_texture(self) -> Path:
         """Substituted base colour: red = u, green = v, so any flip or swap changes the picture."""
@@ -154,6 +155,23 @@ class Grader:
 
     def grade(self, submission: Submission | ShaderSource) -> GradeResult:
         sub = submission if isinstance(submission, Submission) else Submission(submission)
+        # The tangent test's V8 child starts now, so its start-up overlaps the shader tasks' renders.
+        gl_matrix = self.gl_matrix or jstask.gl_matrix_path()
+        self._js_child = (
+            pageloop.start(gl_matrix)
+            if self.exercise.javascript is not None and sub.javascript is not None and gl_matrix is not None
+            else None
+        )
+        try:
+            return self._grade(sub)
+        finally:
+            if self._js_child is not None and self._js_child.poll() is None:
+                self._js_child.kill()
+            if self._js_child is not None:
+                self._js_child.wait()
+            self._js_child = None
+
+    def _grade(self, sub: Submission) -> GradeResult:
         student = sub.fragment
         exercise = self.exercise
         regions = find_regions(student, exercise)
@@ -226,7 +244,8 @@ class Grader:
             inside = [
                 n
                 for n, r in regions.regions.items()
-                if line is not None and r.first_line <= line <= r.last_line(student)
+                if line is not None
+                and student.file_line(r.first_line) <= line <= student.file_line(r.last_line(student))
             ]
             js = self.exercise.javascript
             for tr in result.tasks:
@@ -285,7 +304,9 @@ class Grader:
         ]
         why: list[str] = []
         region = regions.regions.get(task)
-        span = (region.first_line, region.last_line(student)) if region else (0, -1)
+        span = (
+            (student.file_line(region.first_line), student.file_line(region.last_line(student))) if region else (0, -1)
+        )
         last_error: ShaderCompileError | None = None
         for source, how in candidates:
             if source is None:
@@ -543,7 +564,9 @@ def errors_outside_tasks(regions: RegionMap, diagnostics: list[str]) -> list[str
     """The compile and link errors that lie in none of the student's task regions (all of them
     if the file has no regions, or the line cannot be read: "lacks main", say)."""
     student = regions.source
-    spans = [(r.first_line, r.last_line(student)) for r in regions.regions.values()]
+    spans = [
+        (student.file_line(r.first_line), student.file_line(r.last_line(student))) for r in regions.regions.values()
+    ]
     out = []
     for d in diagnostics:
         if "error" not in d.lower():

@@ -12,11 +12,11 @@ float64 formula ``T = normalize(M_inv[0] a + M_inv[1] b)``, ``B = normalize(M_in
 
 from __future__ import annotations
 
-import json
 import re
 import resource
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -63,71 +63,46 @@ class JSRegion:
     first_line: int
     how: str  # "markers" or what located it
     label: str
+    text: str = ""  # the whole file it was found in ("" for a region handed in alone)
+    start: int = 0  # the body's offsets in ``text``
+    end: int = 0
 
 
 _DECL_BITANG = re.compile(r"^[^\n]*\b(?:var|let|const)\s+bitang\b[^\n]*\n", re.M)
-_FOR = re.compile(r"^[ \t]*for\s*\(", re.M)
+# The template's statement right after the region: the loop adding the triangle's vectors to
+# its three vertices (EXERCISE.md); where the END marker is gone, the region ends there.
+_VERTEX_SUMS = re.compile(r"^[^\n]*\bfor\s*\(\s*(?:var|let)\s+j\s*=\s*0\s*;\s*j\s*<\s*3\s*;", re.M)
 
 
 def js_region(text: str, label: str) -> JSRegion:
-    """Task 3a's region of the main JavaScript file: by its markers, else between the
-    framework's ``var bitang = vec3.create();`` and its next ``for`` loop (the vertex sums)."""
+    """Task 3a's region of the main JavaScript file: by its markers, else from the framework's
+    ``var bitang = vec3.create();`` (or the TASK marker) to the template's own statement after
+    the region, the loop that adds the vectors to the vertices (or the END marker)."""
     found = [m for m in markers(text) if m.task == JAVASCRIPT.number]
     begins, ends = [m for m in found if not m.end], [m for m in found if m.end]
     if len(begins) == 1 and len(ends) == 1 and begins[0].line_end <= ends[0].line_start:
-        return JSRegion(text[begins[0].line_end : ends[0].line_start], begins[0].line + 1, "markers", label)
+        a, b = begins[0].line_end, ends[0].line_start
+        return JSRegion(text[a:b], begins[0].line + 1, "markers", label, text, a, b)
     decl = _DECL_BITANG.search(text)
-    loop = _FOR.search(text, decl.end()) if decl else None
-    if decl and loop:
-        start = (
-            begins[0].line_end if len(begins) == 1 and decl.end() <= begins[0].line_start < loop.start() else decl.end()
-        )
+    after = decl.end() if decl else (begins[0].line_end if len(begins) == 1 else -1)
+    if len(begins) == 1 and after <= begins[0].line_start:
+        after = begins[0].line_end
+    sums = _VERTEX_SUMS.search(text, after) if after >= 0 else None
+    if sums is not None:
+        end = next((m.line_start for m in ends if after <= m.line_start < sums.start()), sums.start())
         return JSRegion(
-            text[start : loop.start()],
-            text.count("\n", 0, start) + 1,
-            "the framework's `var bitang` and the vertex loop after it (the markers are damaged)",
+            text[after:end],
+            text.count("\n", 0, after) + 1,
+            "the framework's `var bitang` and its loop over the triangle's vertices (the markers are damaged)",
             label,
+            text,
+            after,
+            end,
         )
     raise JSTaskError(
         f"{label}: no `// ==== TASK {JS_LABEL}) ====` ... `// ==== END TASK {JS_LABEL}) ====` "
         "region, and the framework's `var bitang = vec3.create();` and the loop after it were not found"
     )
-
-
-_HARNESS = """
-var vc10_out = (function (P, UV, F) {
-  var mesh = {vertices: P, textures: UV, indices: F};
-  function vec3FromArray(arr, i) { return vec3.fromValues(arr[3*i], arr[3*i+1], arr[3*i+2]); }
-  function vec2FromArray(arr, i) { return vec2.fromValues(arr[2*i], arr[2*i+1]); }
-  var nt = F.length / 3, T = new Array(3 * nt), B = new Array(3 * nt);
-  for (var i = 0; i < nt; i++) {
-    var v0 = vec3FromArray(P, F[3*i]), v1 = vec3FromArray(P, F[3*i+1]), v2 = vec3FromArray(P, F[3*i+2]);
-    var a = vec3.create(); vec3.subtract(a, v1, v0);
-    var b = vec3.create(); vec3.subtract(b, v2, v0);
-    var n = vec3.create(); vec3.cross(n, a, b); vec3.normalize(n, n);
-    var t0 = vec2FromArray(UV, F[3*i]), t1 = vec2FromArray(UV, F[3*i+1]), t2 = vec2FromArray(UV, F[3*i+2]);
-    var ta = vec2.create(); vec2.subtract(ta, t1, t0);
-    var tb = vec2.create(); vec2.subtract(tb, t2, t0);
-    var M = mat2.create(); M[0] = ta[0]; M[1] = ta[1]; M[2] = tb[0]; M[3] = tb[1];
-    var M_inv = mat2.create(); mat2.invert(M_inv, M);
-    var tang = vec3.create();
-    var bitang = vec3.create();
-    vc10_region(i, mesh, v0, v1, v2, a, b, n, t0, t1, t2, ta, tb, M, M_inv, tang, bitang);
-    for (var k = 0; k < 3; k++) { T[3*i+k] = tang[k]; B[3*i+k] = bitang[k]; }
-  }
-  return JSON.stringify([T, B]);
-})(%(P)s, %(UV)s, %(F)s);
-function vc10_region(i, mesh, v0, v1, v2, a, b, n, t0, t1, t2, ta, tb, M, M_inv, tang, bitang) {
-%(body)s
-}
-vc10_out;
-"""
-
-
-def _literal(values: np.ndarray) -> str:
-    if values.dtype.kind in "iu":
-        return "[" + ",".join(map(str, values.ravel().tolist())) + "]"
-    return "[" + ",".join(format(float(v), ".9g") for v in values.astype(np.float32).ravel()) + "]"
 
 
 def run_region(
@@ -137,77 +112,79 @@ def run_region(
     faces: np.ndarray,
     gl_matrix: Path,
     timeout_s: float = 10.0,
-    memory_mb: int = 256,
+    memory_mb: int = 128,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(tangents, bitangents), (M, 3) float64 with NaN where the region wrote no number."""
-    code = _HARNESS % {"P": _literal(positions), "UV": _literal(uvs), "F": _literal(faces), "body": region.body}
+    """(tangents, bitangents), (F, 3) float64, NaN where the page added nothing for a triangle;
+    run as the page runs it (``vc10.grading.pageloop``): the student's own loop over the
+    triangles when ``region`` comes from a file, else the course's loop around it."""
+    return run_loop(region, positions, uvs, faces, gl_matrix, timeout_s, memory_mb).pair
+
+
+@dataclass(frozen=True)
+class RegionRun:
+    pair: tuple[np.ndarray, np.ndarray]
+    recorded: np.ndarray
+
+
+def run_loop(
+    region: JSRegion,
+    positions: np.ndarray,
+    uvs: np.ndarray,
+    faces: np.ndarray,
+    gl_matrix: Path,
+    timeout_s: float = 10.0,
+    memory_mb: int = 128,
+    child: Any = None,
+) -> RegionRun:
+    """Run the page's loop (in ``child``, a started ``vc10.grading.pageloop`` child, if given)."""
+    from vc10.grading import pageloop
+
     where = f"{region.label}:{region.first_line}"
-    body_line = code[: code.index("function vc10_region")].count("\n") + 2
-    _v8_headroom()
-    return _run(code, where, body_line, region, gl_matrix, len(faces), timeout_s, memory_mb)
+    try:
+        loop = (
+            pageloop.enclosing_loop(region.text, region.start, region.end)
+            if region.text
+            else pageloop.template_loop(region.body, region.first_line)
+        )
+    except pageloop.PageLoopError as exc:
+        raise JSTaskError(f"{where}: {exc}") from None
+    try:
+        ran = pageloop.run(loop, positions, uvs, faces, gl_matrix, timeout_s, memory_mb, child)
+    except pageloop.LoopFailure as exc:
+        if exc.kind == "timeout":
+            raise JSTaskError(
+                f"{where}: the TASK {JS_LABEL}) region did not finish within {timeout_s:g} s over the mesh's "
+                "triangles (an endless loop? a `for (var i ...)` inside the page's loop reuses its counter i); "
+                "a browser tab would hang too"
+            ) from None
+        if exc.kind == "memory":
+            raise JSTaskError(
+                f"{where}: the TASK {JS_LABEL}) region used more than {memory_mb} MB of JavaScript memory "
+                "(allocating without bound?)"
+            ) from None
+        at = f"{region.label}:{exc.line}" if exc.line else where
+        if exc.kind == "throws":
+            raise JSTaskError(
+                f"{at}: the TASK {JS_LABEL}) region throws or does not parse as the page's strict module code: "
+                f"{exc.message}"
+            ) from None
+        raise JSTaskError(f"{where}: the TASK {JS_LABEL}) region could not be run ({exc.message})") from None
+    if not ran.finished:
+        raise JSTaskError(
+            f"{where}: the page's loop over the triangles stops early (a `return` or `throw` out of it): the "
+            "page never uploads the tangents, and draws nothing"
+        )
+    return RegionRun((ran.tang, ran.bitang), ran.recorded)
 
 
 def _v8_headroom() -> None:
     """V8 reserves far more address space than it touches, aborts where RLIMIT_DATA is tight,
     and keeps its reservation for the life of the process: inside the grading child, lift the
     soft limit to the hard one (which the sandbox set with room for exactly this) before V8
-    starts. The student's code is held by V8's own heap limit; the grader runs this test last."""
+    starts (the browser check; the tangent task runs V8 in a child of its own)."""
     soft, hard = resource.getrlimit(resource.RLIMIT_DATA)
     if soft != hard:
         resource.setrlimit(resource.RLIMIT_DATA, (hard, hard))
-
-
-def _run(
-    code: str,
-    where: str,
-    body_line: int,
-    region: JSRegion,
-    gl_matrix: Path,
-    n_faces: int,
-    timeout_s: float,
-    memory_mb: int,
-) -> tuple[np.ndarray, np.ndarray]:
-    from py_mini_racer import JSEvalException, JSOOMException, JSTimeoutException, MiniRacer
-
-    ctx = MiniRacer()
-    try:
-        ctx.eval(gl_matrix.read_text(encoding="utf-8"))
-        try:
-            raw = ctx.eval(code, timeout_sec=timeout_s, max_memory=memory_mb * 1024 * 1024)
-        except JSTimeoutException:
-            raise JSTaskError(
-                f"{where}: the TASK {JS_LABEL}) region did not finish within {timeout_s:g} s "
-                "over the mesh's triangles (an endless loop?); a browser tab would hang too"
-            ) from None
-        except JSOOMException:
-            raise JSTaskError(
-                f"{where}: the TASK {JS_LABEL}) region used more than {memory_mb} MB of "
-                "JavaScript memory (allocating without bound?)"
-            ) from None
-        except JSEvalException as exc:
-            message = str(exc).strip().splitlines()
-            first = next((m for m in message if "Error" in m), message[0] if message else "error").strip()
-            at = re.match(r"<anonymous>:(\d+):\s*", first)
-            if at:  # a line of the harness: say the student's line
-                line = int(at.group(1)) - body_line + region.first_line
-                where = f"{region.label}:{line}" if line >= region.first_line else where
-                first = first[at.end() :]
-            raise JSTaskError(f"{where}: the TASK {JS_LABEL}) region throws or does not parse: {first}") from None
-    finally:
-        ctx.close()
-    try:
-        if not isinstance(raw, str):
-            raise TypeError(f"the harness returned {type(raw).__name__}")
-        t, b = json.loads(raw)
-        tang = np.array([np.nan if v is None else v for v in t], dtype=np.float64).reshape(-1, 3)
-        bitang = np.array([np.nan if v is None else v for v in b], dtype=np.float64).reshape(-1, 3)
-    except (TypeError, ValueError):
-        raise JSTaskError(
-            f"{where}: the TASK {JS_LABEL}) region broke out of its function (unbalanced braces?)"
-        ) from None
-    if tang.shape != (n_faces, 3) or bitang.shape != (n_faces, 3):
-        raise JSTaskError(f"{where}: the TASK {JS_LABEL}) region broke out of its function (unbalanced braces?)")
-    return tang, bitang
 
 
 # --- the formula, in float64 ------------------------------------------------------------------
@@ -225,6 +202,7 @@ class TangentInputs:
     bitang: np.ndarray
     scale_t: np.ndarray  # (|m0| |a| + |m1| |b|) / |T|: how much float32 rounding can grow
     scale_b: np.ndarray
+    singular: np.ndarray  # (M,) bool: degenerate UVs, where gl-matrix's invert leaves identity
 
 
 def tangent_inputs(positions: np.ndarray, uvs: np.ndarray, faces: np.ndarray) -> TangentInputs:
@@ -254,6 +232,7 @@ def tangent_inputs(positions: np.ndarray, uvs: np.ndarray, faces: np.ndarray) ->
         formulas.unit_or_zero(raw_b),
         np.nan_to_num(scale_t, nan=1.0, posinf=1e9),
         np.nan_to_num(scale_b, nan=1.0, posinf=1e9),
+        singular,
     )
 
 
@@ -272,14 +251,19 @@ TOLERANCE = 1e-5
 MIN_SHARE = 0.999
 
 
-def judge(tang: np.ndarray, bitang: np.ndarray, inp: TangentInputs) -> TangentVerdict:
+def judge(
+    tang: np.ndarray, bitang: np.ndarray, inp: TangentInputs, recorded: np.ndarray | None = None
+) -> TangentVerdict:
+    """``recorded``: the triangles for which the page reached the end of the region (a ``continue``
+    skips the others: fine where the UVs are degenerate and no tangent exists, wrong elsewhere)."""
     tol_t = TOLERANCE * (1.0 + inp.scale_t)[:, None]
     tol_b = TOLERANCE * (1.0 + inp.scale_b)[:, None]
+    seen = np.ones(len(tang), bool) if recorded is None else recorded
     with np.errstate(invalid="ignore"):
-        ok_t = (np.abs(tang - inp.tang) <= tol_t).all(axis=1)
-        ok_b = (np.abs(bitang - inp.bitang) <= tol_b).all(axis=1)
+        ok_t = (np.abs(tang - inp.tang) <= tol_t).all(axis=1) | (~seen & inp.singular)
+        ok_b = (np.abs(bitang - inp.bitang) <= tol_b).all(axis=1) | (~seen & inp.singular)
     ok = ok_t & ok_b
-    nonfinite = int((~np.isfinite(tang)).any(axis=1).sum() + (~np.isfinite(bitang)).any(axis=1).sum())
+    nonfinite = int((~np.isfinite(tang[seen])).any(axis=1).sum() + (~np.isfinite(bitang[seen])).any(axis=1).sum())
     share = float(ok.mean()) if len(ok) else 1.0
     passed = share >= MIN_SHARE and nonfinite == 0
     worst = None
@@ -298,10 +282,16 @@ def likely_cause(
     tang: np.ndarray, bitang: np.ndarray, inp: TangentInputs, ok_t: np.ndarray, ok_b: np.ndarray
 ) -> str | None:
     """A mistake EXERCISE.md lists, read off what the region wrote on most triangles."""
+    skipped = ~np.isfinite(tang).all(axis=1) & ~np.isfinite(bitang).all(axis=1) & ~inp.singular
+    if skipped.sum() and float(np.mean(skipped | (ok_t & ok_b))) > 0.99:
+        return (
+            f"the page adds nothing for {int(skipped.sum())} triangles whose UVs are not degenerate (a `continue` "
+            "or `break` before the end of the region?)"
+        )
     near = lambda x, y: np.nan_to_num(np.abs(x - y), nan=9.0).max(axis=1) < 1e-3  # noqa: E731
     most = lambda m: float(np.mean(m)) > 0.9  # noqa: E731
     if most((np.abs(np.nan_to_num(tang)).max(axis=1) == 0) & (np.abs(np.nan_to_num(bitang)).max(axis=1) == 0)):
-        return "tang and bitang stay zero: the region does not write them (is it empty, or does it assign new vectors to the names instead of writing into them?)"
+        return "tang and bitang stay zero: the region does not write them (is it empty?)"
     if most(~np.isfinite(tang).all(axis=1) | ~np.isfinite(bitang).all(axis=1)):
         return "the tangents are NaN: a division by a zero length, or an index past the end of a vector?"
     if most(near(tang, inp.bitang) & near(bitang, inp.tang)):

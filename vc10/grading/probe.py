@@ -10,7 +10,7 @@ the rubric accepts, and the worst disagreement becomes a counterexample a studen
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import moderngl
 import numpy as np
@@ -128,8 +128,10 @@ def harness_source(
         "expr": expr,
     }
     if version:  # the #version line must be the text's first: number it as the student's own
-        return ShaderSource(text=text, label=student.label, first_line=student.first_line, strings=student.strings)
-    return ShaderSource(text=text, label=student.label, first_line=student.first_line - 1, strings=student.strings)
+        return replace(student, text=text, map_first=student.map_first or student.first_line)
+    return replace(
+        student, text=text, first_line=student.first_line - 1, map_first=student.map_first or student.first_line
+    )
 
 
 def evaluate(

@@ -11,7 +11,7 @@ from __future__ import annotations
 import stat
 import zipfile
 import zlib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path, PurePosixPath
 
 from vc10.core.shaders import ShaderSource, load_shader
@@ -131,7 +131,7 @@ class Submission:
 
 
 def _relabel(source: ShaderSource, label: str) -> ShaderSource:
-    return ShaderSource(source.text, label, source.first_line, source.strings)
+    return replace(source, label=label)
 
 
 def read_submission(path: str | Path, scratch: Path, exercise: Exercise = LIGHTING) -> Submission:

@@ -49,17 +49,25 @@ def grade_tangents(self: Grader, sub: Submission, weight: float) -> TaskResult:
         obj = self.renderer.cache.obj(self.scene.mesh)
         if self._tangent_inputs is None:
             self._tangent_inputs = jstask.tangent_inputs(obj.positions, obj.uvs, obj.faces)
-        tang, bitang = jstask.run_region(
-            region, obj.positions, obj.uvs, obj.faces, gl_matrix, self.rubric.js_timeout_s, self.rubric.js_memory_mb
+        ran = jstask.run_loop(
+            region,
+            obj.positions,
+            obj.uvs,
+            obj.faces,
+            gl_matrix,
+            self.rubric.js_timeout_s,
+            self.rubric.js_memory_mb,
+            self._js_child,
         )
+        tang, bitang = ran.pair
     except jstask.JSTaskError as exc:
         tr.summary = str(exc) + "."
         return tr
     inp = self._tangent_inputs
-    v = jstask.judge(tang, bitang, inp)
+    v = jstask.judge(tang, bitang, inp, ran.recorded)
     tr.method = (
-        f"your TASK 3a) region run in V8 with gl-matrix 2.8.1 for each of the mesh's "
-        f"{len(obj.faces)} triangles, against the float64 formula"
+        f"your loop over the mesh's {len(obj.faces)} triangles, with your TASK 3a) region, run as the page runs "
+        "it (strict module code, the page's helpers, gl-matrix 2.8.1) in V8, against the float64 formula"
     )
     tr.passed = v.passed
     tr.details.append(

@@ -70,7 +70,7 @@ class Region:
         return self.first_line + max(0, source.text.count("\n", self.start, self.end) - 1)
 
     def describe(self, source: ShaderSource) -> str:
-        lines = f"lines {self.first_line}-{self.last_line(source)}"
+        lines = f"lines {source.file_line(self.first_line)}-{source.file_line(self.last_line(source))}"
         text = f"found by its markers ({lines})" if self.by_markers else f"found by {self.how} ({lines})"
         return text + ("; " + "; ".join(self.problems) if self.problems else "")
 
@@ -337,7 +337,12 @@ def _replace_regions(
         pos = end
     pieces.append(src.text[pos:])
     return ShaderSource(
-        text="".join(pieces), label=src.label, first_line=src.first_line, strings=(ref.label, src.label)
+        text="".join(pieces),
+        label=src.label,
+        first_line=src.first_line,
+        strings=(ref.label, src.label),
+        line_map=src.line_map,
+        map_first=src.map_first or src.first_line,
     )
 
 
@@ -379,7 +384,14 @@ def splice_into_reference(
         + _line_directive(REFERENCE_LINE_BASE + ref.first_line + ref.text.count("\n", 0, r.end))
         + ref.text[r.end :]
     )
-    return ShaderSource(text=text, label=src.label, first_line=1, strings=(ref.label, src.label))
+    return ShaderSource(
+        text=text,
+        label=src.label,
+        first_line=1,
+        strings=(ref.label, src.label),
+        line_map=src.line_map,
+        map_first=src.map_first or src.first_line,
+    )
 
 
 def replace_region(reference: RegionMap, task: int, body: str, label: str) -> ShaderSource:

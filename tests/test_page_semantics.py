@@ -1,0 +1,194 @@
+"""vc10 reads a student's files as the course page does: checked against the page itself.
+
+The course's own page (``../shared/exercise/page``) runs in headless Chromium with each case's
+files in place of its own (``vc10.browser.coursepage``); vc10's readings of the same files must
+agree: the string ``gl.shaderSource`` receives equals ``vc10.core.jsmodule``'s (byte for byte),
+and the tangent test passes exactly where the page uploads the course solution's tangents
+(``vc10.grading.pageloop``). Cases are written in the course's format: the page's real
+``ex11.js`` and ``fragmentShader.js`` with one edit each.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vc10.browser.chromium import chromium_path
+from vc10.core.jsmodule import decode, module_string
+from vc10.core.mesh import read_obj
+from vc10.errors import ShaderError
+from vc10.grading import jstask
+
+pytestmark = pytest.mark.skipif(chromium_path() is None, reason="Chromium is not installed (apt-get install chromium)")
+
+SOL = """    tang[0] = M_inv[0] * a[0] + M_inv[1] * b[0];
+    tang[1] = M_inv[0] * a[1] + M_inv[1] * b[1];
+    tang[2] = M_inv[0] * a[2] + M_inv[1] * b[2];
+    bitang[0] = M_inv[2] * a[0] + M_inv[3] * b[0];
+    bitang[1] = M_inv[2] * a[1] + M_inv[3] * b[1];
+    bitang[2] = M_inv[2] * a[2] + M_inv[3] * b[2];
+    vec3.normalize(tang, tang);
+    vec3.normalize(bitang, bitang);
+"""
+REASSIGN = """    var T = vec3.fromValues(M_inv[0] * a[0] + M_inv[1] * b[0], M_inv[0] * a[1] + M_inv[1] * b[1],
+                            M_inv[0] * a[2] + M_inv[1] * b[2]);
+    var B = vec3.fromValues(M_inv[2] * a[0] + M_inv[3] * b[0], M_inv[2] * a[1] + M_inv[3] * b[1],
+                            M_inv[2] * a[2] + M_inv[3] * b[2]);
+    tang = vec3.normalize(T, T);
+    bitang = vec3.normalize(B, B);
+"""
+HELPER = (
+    "    var p0 = vec3FromArray(mesh.vertices, mesh.indices[3*i+0]);\n    vec3.subtract(a, vec3FromArray(mesh.vertices, mesh.indices[3*i+1]), p0);\n"
+    + SOL
+)
+# name -> (how the TASK 3a) region reads, or a function of the whole file; what the page does)
+JS_CASES = {
+    "solution": (SOL, "right"),
+    "inner loop reuses the page's i": (SOL + "    for (var i = 0; i < 3; i++) { tang[i] = tang[i]; }\n", "hangs"),
+    "undeclared variable (strict mode)": (SOL + "    len = vec3.length(tang);\n", "throws"),
+    "typeof document checked": ('    if (typeof document === "undefined") {\n' + SOL + "    }\n", "wrong"),
+    "new vectors assigned to tang and bitang": (REASSIGN, "right"),
+    "the page's own helper vec3FromArray": (HELPER, "right"),
+    "continue for degenerate UVs": (
+        "    if (M[0] * M[3] - M[2] * M[1] === 0) { continue; }\n" + SOL,
+        "right",
+    ),
+    "JSON.stringify replaced": (SOL + "    JSON.stringify = function () { return '[]'; };\n", "right"),
+    "T and B swapped": (SOL.replace("bitang[", "\0").replace("tang[", "bitang[").replace("\0", "tang["), "wrong"),
+    "END marker deleted": (
+        lambda text: text.replace("    // ================ END TASK 3a) ===================\n", ""),
+        "right",
+    ),
+    "Latin-1 byte in a comment": (SOL + "    // caf\udce9 au lait\n", "right"),
+}
+
+
+@pytest.fixture(scope="module")
+def page(exercise):
+    from vc10.browser.coursepage import CoursePage
+
+    with CoursePage(exercise / "page", exercise) as cp:
+        yield cp
+
+
+@pytest.fixture(scope="module")
+def course(exercise):
+    page_dir = exercise / "page"
+    ex11 = (page_dir / "ex11.js").read_text(encoding="utf-8")
+    obj = read_obj(exercise / "decorations.obj")
+    return page_dir, ex11, obj, jstask.tangent_inputs(obj.positions, obj.uvs, obj.faces)
+
+
+def _ex11(ex11: str, how) -> bytes:
+    text = (
+        how(ex11.replace("    // TODO ...\n", SOL, 1)) if callable(how) else ex11.replace("    // TODO ...\n", how, 1)
+    )
+    return text.encode("utf-8", "surrogateescape")
+
+
+@pytest.fixture(scope="module")
+def reference(page, course):
+    _, ex11, _, _ = course
+    run = page.run({"ex11.js": _ex11(ex11, SOL)})
+    assert run.tangents and run.bitangents and not run.errors, run.errors
+    return np.array(run.tangents).reshape(-1, 3), np.array(run.bitangents).reshape(-1, 3)
+
+
+def _browser_right(run, reference, course) -> bool:
+    """The page uploads the solution's tangents: finite everywhere, equal (1e-4) at every vertex
+    that no triangle with degenerate UVs touches (those have no tangent; the solution adds a, b)."""
+    if run.hung or run.errors or run.tangents is None or run.bitangents is None:
+        return False
+    _, _, obj, inp = course
+    t, b = np.array(run.tangents).reshape(-1, 3), np.array(run.bitangents).reshape(-1, 3)
+    if not (np.isfinite(t).all() and np.isfinite(b).all()) or t.shape != reference[0].shape:
+        return False
+    touched = np.zeros(len(t), bool)
+    touched[obj.faces[inp.singular].ravel()] = True
+    return bool(
+        (np.abs(t - reference[0])[~touched] <= 1e-4).all() and (np.abs(b - reference[1])[~touched] <= 1e-4).all()
+    )
+
+
+@pytest.mark.parametrize("name", sorted(JS_CASES))
+def test_the_tangent_task_passes_exactly_where_the_course_page_computes_right_tangents(
+    name, page, course, reference, gl_matrix_file
+):
+    how, what = JS_CASES[name]
+    page_dir, ex11, obj, inp = course
+    data = _ex11(ex11, how)
+    run = page.run({"ex11.js": data}, timeout_s=8 if what == "hangs" else 20)
+    browser = _browser_right(run, reference, course)
+    assert browser == (what == "right"), (name, run.hung, run.errors)
+    if what == "hangs":
+        assert run.hung
+    if what == "throws":
+        assert run.errors
+    try:
+        region = jstask.js_region(decode(data), "ex11.js")
+        ran = jstask.run_loop(region, obj.positions, obj.uvs, obj.faces, gl_matrix_file, timeout_s=3)
+        vc10 = jstask.judge(*ran.pair, inp, ran.recorded).passed
+        said = ""
+    except jstask.JSTaskError as exc:
+        vc10, said = False, str(exc)
+    assert vc10 == browser, (name, said)
+    if what == "hangs":
+        assert "did not finish" in said and "reuses its counter i" in said
+    if what == "throws":
+        assert "ReferenceError: len is not defined" in said and said.startswith("ex11.js:")
+
+
+FRAG_CASES = {
+    "the course's template": lambda t: t,
+    "a \\n escape in a comment": lambda t: t.replace(
+        "    // ======== END TASK 4a) ========",
+        "    // keep it simple\\n colReflected = vec4(1.0);\n    // ======== END TASK 4a) ========",
+    ),
+    "escapes \\t \\u0041 \\x41 \\\\ \\` \\$ and a line continuation": lambda t: t.replace(
+        "  precision highp float;",
+        "  // tab\\t u\\u0041 x\\x41 back\\\\ tick\\` dollar\\$ cont\\\n  // (continued)\n  precision highp float;",
+    ),
+    "CRLF line ends": lambda t: t.replace("\n", "\r\n"),
+    "String.raw in a constant": lambda t: (
+        t.replace("export default /*glsl*/`", "const src = String.raw`", 1).rstrip().removesuffix(";")
+        + ";\nexport default src;\n"
+    ),
+    "two literals joined by +": lambda t: t.replace("  void main(void) {", "`\n  + `  void main(void) {", 1),
+    "a constant interpolated": lambda t: (
+        "const E = '0.3';\n"
+        + t.replace("float ambient = 0.3;", "float ambient = ${E};", 1).replace(
+            "float ambient=0.3;", "float ambient=${E};", 1
+        )
+    ),
+    "a Latin-1 byte in a comment": lambda t: t.replace(
+        "  precision highp float;", "  // caf\udce9\n  precision highp float;"
+    ),
+}
+
+
+@pytest.mark.parametrize("name", sorted(FRAG_CASES))
+def test_the_shader_string_is_the_one_the_course_page_hands_webgl(name, page, course):
+    page_dir, ex11, _, _ = course
+    text = FRAG_CASES[name]((page_dir / "shaders" / "fragmentShader.js").read_text(encoding="utf-8"))
+    data = text.encode("utf-8", "surrogateescape")
+    run = page.run({"shaders/fragmentShader.js": data, "ex11.js": _ex11(ex11, SOL)})
+    assert not run.errors and len(run.fragment_sources) == 2, (run.errors, run.hung)
+    ours = module_string(decode(data), "fragmentShader.js")
+    assert ours.text == run.fragment_sources[1]
+
+
+def test_a_module_the_page_refuses_is_refused(page, course):
+    page_dir, ex11, _, _ = course
+    text = (page_dir / "shaders" / "fragmentShader.js").read_text(encoding="utf-8")
+    broken = text.replace("  precision highp float;", "  // the `main` function\n  precision highp float;")
+    run = page.run({"shaders/fragmentShader.js": broken.encode(), "ex11.js": _ex11(ex11, SOL)})
+    assert run.errors and not run.fragment_sources  # the module never loads: a SyntaxError
+    with pytest.raises(ShaderError, match="ends at a backtick"):
+        module_string(broken, "fragmentShader.js")
+
+
+@pytest.fixture(scope="module")
+def gl_matrix_file():
+    path = jstask.gl_matrix_path()
+    assert path is not None, jstask.GL_MATRIX_HINT
+    return path

@@ -1,0 +1,162 @@
+"""The course's own page as the oracle: what it hands WebGL, and the tangents it uploads.
+
+The course page (``index.html``, ``ex11.js`` and the shader modules, EXERCISE.md) is loaded in
+headless Chromium with a student's files in place of the page's own (their main JavaScript file
+and ``shaders/fragmentShader.js``), gl-matrix 2.8.1 served for the CDN address the page names
+(byte-identical to the npm file, so the page's integrity check passes), and the course's textures
+and cube map where an exercise folder is given. A script that runs before the page's records
+every string passed to ``gl.shaderSource`` and the data uploaded for ``aVertexTangent`` and
+``aVertexBitangent``; the page's own errors are collected. vc10's readings of the same files
+(``vc10.core.jsmodule``, ``vc10.grading.pageloop``) are tested against this.
+"""
+
+from __future__ import annotations
+
+import json
+import mimetypes
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from vc10.browser.chromium import CHROMIUM_ARGS, INSTALL_HINT, BrowserUnavailable, chromium_path
+from vc10.browser.glmatrix import GL_MATRIX_HINT, gl_matrix_path
+
+ORIGIN = "http://course.invalid"
+GL_MATRIX_URL = "https://cdnjs.cloudflare.com/ajax/libs/gl-matrix/2.8.1/gl-matrix-min.js"
+
+# Runs before the page's scripts. The results leave by a POST whose functions are captured here,
+# before any script of the student's could replace them; a page that hangs posts nothing.
+_RECORDER = """
+(() => {
+  const stringify = JSON.stringify, post = window.fetch.bind(window);
+  const rec = {shaders: [], tangents: null, bitangents: null, errors: []};
+  const send = () => post("/__vc10/result", {method: "POST", body: stringify(rec)});
+  window.addEventListener("error", (e) => { rec.errors.push(String(e.message)); send(); });
+  window.addEventListener("unhandledrejection", (e) => { rec.errors.push(String(e.reason)); send(); });
+  const P = WebGLRenderingContext.prototype;
+  const types = new WeakMap(), data = new WeakMap(), names = {};
+  let bound = null;
+  const wrap = (name, f) => { const orig = P[name]; P[name] = function (...args) { return f.call(this, orig, ...args); }; };
+  wrap("createShader", function (orig, type) { const s = orig.call(this, type); types.set(s, type); return s; });
+  wrap("shaderSource", function (orig, s, src) {
+    rec.shaders.push({type: types.get(s) === this.FRAGMENT_SHADER ? "fragment" : "vertex", source: String(src)});
+    return orig.call(this, s, src);
+  });
+  wrap("bindBuffer", function (orig, target, b) { if (target === this.ARRAY_BUFFER) bound = b; return orig.call(this, target, b); });
+  wrap("bufferData", function (orig, target, d, usage) {
+    if (target === this.ARRAY_BUFFER && bound && d && typeof d.length === "number") data.set(bound, Array.from(d));
+    return orig.call(this, target, d, usage);
+  });
+  wrap("getAttribLocation", function (orig, p, name) { const l = orig.call(this, p, name); names[l] = name; return l; });
+  wrap("vertexAttribPointer", function (orig, loc, ...rest) {
+    const name = names[loc];
+    if (name === "aVertexTangent") rec.tangents = data.get(bound) || null;
+    if (name === "aVertexBitangent") { rec.bitangents = data.get(bound) || null; send(); }
+    return orig.call(this, loc, ...rest);
+  });
+})();
+"""
+
+
+@dataclass
+class PageRun:
+    """What the course page did with a student's files."""
+
+    fragment_sources: list[str] = field(default_factory=list)  # what gl.shaderSource received
+    tangents: list[float] | None = None  # the per-vertex data uploaded for aVertexTangent
+    bitangents: list[float] | None = None
+    errors: list[str] = field(default_factory=list)  # uncaught exceptions of the page
+    hung: bool = False  # the page's script did not reach its uploads in time
+
+
+class CoursePage:
+    """One headless Chromium for many runs of the course page."""
+
+    def __init__(self, page_dir: Path, assets: Path | None = None, executable: str | None = None) -> None:
+        exe = executable or chromium_path()
+        if exe is None:
+            raise BrowserUnavailable(f"the course page needs Chromium: {INSTALL_HINT}")
+        try:
+            from playwright.sync_api import sync_playwright
+        except ImportError:
+            raise BrowserUnavailable(f"the course page needs Playwright: {INSTALL_HINT}") from None
+        gl_matrix = gl_matrix_path()
+        if gl_matrix is None:
+            raise BrowserUnavailable(f"the course page needs gl-matrix 2.8.1: {GL_MATRIX_HINT}")
+        self.page_dir, self.assets, self._gl_matrix = page_dir, assets, gl_matrix.read_bytes()
+        self._pw = sync_playwright().start()
+        try:
+            self._browser = self._pw.chromium.launch(executable_path=exe, headless=True, args=CHROMIUM_ARGS)
+        except Exception as exc:
+            self._pw.stop()
+            raise BrowserUnavailable(f"Chromium ({exe}) did not start: {exc}") from None
+
+    def close(self) -> None:
+        self._browser.close()
+        self._pw.stop()
+
+    def __enter__(self) -> CoursePage:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def _file(self, rel: str, overrides: dict[str, bytes]) -> bytes | None:
+        if rel in overrides:
+            return overrides[rel]
+        for root in (self.page_dir, self.assets):
+            if root is not None and (root / rel).is_file() and (root / rel).resolve().is_relative_to(root.resolve()):
+                return (root / rel).read_bytes()
+        return None
+
+    def run(self, overrides: dict[str, bytes], timeout_s: float = 20.0) -> PageRun:
+        """The page with ``overrides`` (path in the page folder -> bytes) in place of its files."""
+        out = PageRun()
+        got: dict[str, str] = {}
+        context = self._browser.new_context(viewport={"width": 1200, "height": 900})
+        page = context.new_page()
+        try:
+
+            def serve(route: Any) -> None:
+                url = route.request.url
+                if url == f"{ORIGIN}/__vc10/result":
+                    got["result"] = route.request.post_data
+                    route.fulfill(status=204, body="")
+                    return
+                if url == GL_MATRIX_URL:
+                    route.fulfill(
+                        status=200,
+                        body=self._gl_matrix,
+                        headers={"Content-Type": "text/javascript", "Access-Control-Allow-Origin": "*"},
+                    )
+                    return
+                if not url.startswith(ORIGIN + "/"):
+                    route.fulfill(status=404, body="")
+                    return
+                rel = url[len(ORIGIN) + 1 :].split("?")[0]
+                body = self._file(rel, overrides)
+                if body is None:
+                    route.fulfill(status=404, body="")
+                    return
+                kind = "text/javascript" if rel.endswith((".js", ".mjs")) else mimetypes.guess_type(rel)[0]
+                route.fulfill(status=200, body=body, headers={"Content-Type": kind or "application/octet-stream"})
+
+            page.route("**/*", serve)
+            page.add_init_script(_RECORDER)
+            page.goto(f"{ORIGIN}/index.html", wait_until="commit")
+            waited = 0.0
+            while "result" not in got and waited < timeout_s:
+                page.wait_for_timeout(50)  # client-side: returns even while the page's script hangs
+                waited += 0.05
+            if "result" not in got:
+                out.hung = True
+            else:
+                rec = json.loads(got["result"])
+                out.fragment_sources = [s["source"] for s in rec["shaders"] if s["type"] == "fragment"]
+                out.tangents, out.bitangents, out.errors = rec["tangents"], rec["bitangents"], rec["errors"]
+        finally:
+            try:
+                context.close()
+            except Exception:
+                pass
+        return out
