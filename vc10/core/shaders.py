@@ -141,7 +141,10 @@ def diagnostics(log: str, sources: dict[str, ShaderSource]) -> list[str]:
         else:
             continue
         label, lineno = current.locate(string, lineno) if current else ("shader", lineno)
-        out.append(f"{label}:{lineno}: {message.strip()}")
+        note = ""
+        if current is not None and current.line_map.count(lineno) > 1 and label == current.label:
+            note = " (a `\\n` escape on this line of your file starts a new GLSL line: the browser compiles it as two)"
+        out.append(f"{label}:{lineno}: {message.strip()}{note}")
     return out
 
 
