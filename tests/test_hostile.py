@@ -172,6 +172,13 @@ def _fork_servers() -> set[int]:
     }
 
 
+def _ppid(pid: int) -> int:
+    try:
+        return int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
+    except (OSError, ValueError, IndexError):
+        return -1
+
+
 def _read(path: Path) -> bytes:
     try:
         return path.read_bytes()
@@ -257,13 +264,14 @@ def test_a_stopped_batch_leaves_results_for_every_started_submission_and_a_rerun
     ):  # the two quick ones are done, the slow one runs on
         time.sleep(0.2)
     time.sleep(0.5)
+    ours = {pid for pid in _fork_servers() - servers if _ppid(pid) == proc.pid}  # not another test's batch
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 128 + signal.SIGINT, err
     assert "Traceback" not in err
     time.sleep(0.5)
     assert _sandboxes(tmp_path) == [] and _scratch(tmp_path / "tmp") == set()
-    assert _fork_servers() - servers == set()  # the warm children's fork server went with the batch
+    assert ours and not (ours & _fork_servers())  # the warm children's fork server went with the batch
     for name in ("a_ok", "b_ok", "slow"):
         path = out / name / "results.json"
         if path.exists():  # started: graded or "stopped"

@@ -231,4 +231,13 @@ def test_a_batch_grades_again_what_failed_by_the_graders_fault(tmp_path):
     rows, code = grade_batch([subs], out, jobs=1, progress=None)
     assert code == 0 and all(not r["graders_fault"] for r in rows)
     header = next(csv.reader((out / "summary.csv").open()))
-    assert header == ["submission", "score", "exit", "graders_fault"]
+    assert header[:8] == [
+        "submission",
+        "student",
+        "identifier",
+        "score",
+        "max_score",
+        "exit",
+        "graders_fault",
+        "human_look",
+    ]

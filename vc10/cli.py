@@ -166,6 +166,15 @@ def build_parser() -> argparse.ArgumentParser:
         help="the exercise: lighting (the course's, default), package.module:NAME or file.py:NAME (an Exercise)",
     )
     b.add_argument(
+        "--moodle-worksheet",
+        type=Path,
+        help="Moodle's grading worksheet (CSV): writes OUT/moodle_worksheet.csv with Grade and Feedback comments filled",
+    )
+    b.add_argument(
+        "--compare-with", type=Path, metavar="OLD_OUT", help="an earlier run's --out: list whose score changed, and why"
+    )
+    b.add_argument("--no-overview", action="store_true", help="skip overview.html (and the renders it shows)")
+    b.add_argument(
         "--cold",
         action="store_true",
         help="start a new interpreter per submission "
@@ -462,7 +471,9 @@ def cmd_grade(args: argparse.Namespace) -> int:
 
 
 def cmd_grade_batch(args: argparse.Namespace) -> int:
-    from vc10.grading.autograde import grade_batch
+    import json
+
+    from vc10.grading.batch import grade_batch
 
     rows, code = grade_batch(
         args.roots,
@@ -476,7 +487,20 @@ def cmd_grade_batch(args: argparse.Namespace) -> int:
         cache=not args.no_cache,
         warm=not args.cold,
         exercise=args.exercise,
+        moodle_worksheet=args.moodle_worksheet,
+        compare_with=args.compare_with,
+        overview=not args.no_overview,
     )
+    if args.compare_with is not None:
+        from vc10.grading.batch import shown
+
+        changes = json.loads((args.out / "summary.json").read_text()).get("changes", [])
+        for c in changes:
+            who = shown(c["student"] or c["submission"])
+            print(f"{who}: {c['old']:g} -> {c['new']:g} ({c['delta']:+g}) {c['tests']}")
+        print(f"{len(changes)} changed scores; listed in {args.out / 'changes.csv'}")
+    if (args.out / "overview.html").is_file():
+        print(f"class overview: {args.out / 'overview.html'}")
     faulty = [r["submission"] for r in rows if r.get("graders_fault")]
     print(f"{len(rows)} submissions; summary in {args.out / 'summary.csv'}")
     if faulty:

@@ -7,28 +7,22 @@ input, 3 infrastructure failure.
 
 from __future__ import annotations
 
-import csv
-import io
-import json
 import os
 import shutil
-import sys
 import tempfile
 import time
-from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
-from vc10.core.atomic import write_atomic
 from vc10.core.diskcache import default_root
-from vc10.errors import InputError, SetupError
+from vc10.errors import InputError
 from vc10.exercise.lighting import LIGHTING
 from vc10.exercise.load import load_exercise
 from vc10.exercise.model import Exercise
 from vc10.grading import gradescope, preflight
 from vc10.grading.preflight import GRADERS_FAULT_STATUSES, Setup
 from vc10.grading.rubric import load_rubric
-from vc10.grading.sandbox import Children, Forker, Stopped, run_child, stop_on_signals, stopped_outcome
+from vc10.grading.sandbox import Children, Forker, Stopped, run_child, stopped_outcome
 from vc10.grading.submission import SubmissionError
 
 
@@ -181,6 +175,8 @@ def grade_submission(
     forker: Forker | None = None,
     exercise: str | None = None,
     setup: Setup | None = None,
+    thumbnails: Path | None = None,
+    student: str = "",
 ) -> tuple[int, dict]:
     """Grade one submission in a sandboxed child and write its results.json, whatever happens.
 
@@ -235,6 +231,7 @@ def grade_submission(
             "exercise": exercise,
             "gl_matrix": str(gl_matrix) if gl_matrix else None,
             "report": report is not None,
+            "thumbnail": thumbnails is not None,
         }
         try:
             outcome = run_child(request, work, rubric.timeout_s, rubric.memory_mb, children, user, forker)
@@ -245,6 +242,14 @@ def grade_submission(
         res, code = to_results(
             outcome, rubric.weights, time.monotonic() - start, rubric.webgl, rubric.visibility, defined
         )
+        if student:  # the name the platform gives (an export, Gradescope's submission_metadata.json)
+            res["output"] = f"Graded for {student}.\n" + res["output"]
+            res.setdefault("extra_data", {})["student"] = student
+        if thumbnails is not None:  # the class overview's pictures, at the first rubric time
+            for name in ("student_t0.png", "solution_t0.png"):
+                if outcome.get(name) and Path(outcome[name]).is_file():
+                    thumbnails.mkdir(parents=True, exist_ok=True)
+                    shutil.copyfile(outcome[name], thumbnails / name)
         problems = gradescope.validate(res)
         assert not problems, problems
         gradescope.write_json_atomic(out, res)
@@ -285,193 +290,8 @@ def grade_submission(
             shutil.rmtree(work, ignore_errors=True)
 
 
-SUBMISSION_SUFFIXES = (".js", ".mjs", ".glsl", ".frag", ".zip")
+def grade_batch(*args: Any, **kwargs: Any) -> tuple[list[dict], int]:
+    """``vc10.grading.batch.grade_batch`` (kept here for callers of the older name)."""
+    from vc10.grading.batch import grade_batch as batch
 
-
-def submission_name(path: Path) -> str:
-    return path.stem if path.is_file() else path.name
-
-
-def _names(subs: list[Path]) -> dict[Path, str]:
-    """One results folder per submission: ``alice.js`` and ``alice.zip`` keep their suffixes."""
-    stems: dict[str, int] = {}
-    for s in subs:
-        stems[submission_name(s)] = stems.get(submission_name(s), 0) + 1
-    return {s: submission_name(s) if stems[submission_name(s)] == 1 else s.name for s in subs}
-
-
-class Progress:
-    """A progress line with an ETA on a terminal; on a pipe or a file, one plain line per
-    submission (no carriage returns in logs)."""
-
-    def __init__(self, stream: Any, total: int) -> None:
-        self.stream, self.total, self.done = stream, total, 0
-        self.tty = bool(getattr(stream, "isatty", lambda: False)())
-        self.start = time.monotonic()
-
-    def step(self, row: dict) -> None:
-        self.done += 1
-        if self.stream is None:
-            return
-        if not self.tty:
-            print(
-                f"{self.done}/{self.total} {row['submission']}: {row['score']:g} (exit {row['exit']})",
-                file=self.stream,
-                flush=True,
-            )
-            return
-        elapsed = time.monotonic() - self.start
-        eta = elapsed / self.done * (self.total - self.done)
-        width = 30
-        filled = int(width * self.done / max(1, self.total))
-        print(
-            f"\r[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} ETA {eta:4.0f} s "
-            f"{row['submission'][:30]:<30}",
-            end="",
-            file=self.stream,
-            flush=True,
-        )
-
-    def close(self) -> None:
-        if self.tty and self.done:
-            print(file=self.stream)
-
-
-def _already_graded(path: Path) -> dict | None:
-    """A results.json worth keeping: valid, and not the grader's own failure (a stop, a set-up
-    problem, vc10's error)."""
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None  # missing, or truncated by a stopped run: grade again
-    if not isinstance(data, dict) or gradescope.validate(data):
-        return None
-    extra = data.get("extra_data", {})
-    # a stop, a set-up problem or vc10's own error is no grade: a re-run grades them again
-    return None if extra.get("status") == "stopped" or extra.get("graders_fault") else data
-
-
-def grade_batch(
-    roots: list[Path],
-    out_dir: Path,
-    jobs: int = 2,
-    force: bool = False,
-    assets: Path | None = None,
-    rubric_path: Path | None = None,
-    progress: Any = sys.stderr,
-    quality: str | None = None,
-    user: str | None = None,
-    cache: bool = True,
-    warm: bool = True,
-    exercise: str | None = None,
-) -> tuple[list[dict], int]:
-    """Grade every submission under ``roots`` (each a submission, or a folder of them).
-
-    Returns the summary rows and the exit code: 0 when every submission was graded (whatever
-    its score), 2 when a root does not exist, 3 when one could not be graded for an
-    infrastructure reason, 128 + the signal when stopped (SIGTERM, SIGINT, SIGHUP: the queue
-    is cancelled, running children are killed, and their results.json say "stopped")."""
-    missing = [r for r in roots if not r.exists()]
-    if missing:
-        raise SubmissionError(f"{missing[0]}: no such file or folder")
-    subs: list[Path] = []
-    defined = load_exercise(exercise)
-    shader = defined.fragment_shader_file
-    for root in roots:
-        if root.is_dir() and not (root / shader.parts[0]).is_dir() and not (root / shader.name).is_file():
-            subs += sorted(
-                p
-                for p in root.iterdir()
-                if not p.name.startswith(".")
-                and not p.is_symlink()
-                and (p.is_dir() or p.suffix.lower() in SUBMISSION_SUFFIXES)
-            )
-        else:
-            subs.append(root)
-    names = _names(subs)
-    # Before anyone is graded: a part the rubric needs that is missing would be every student's zero.
-    try:
-        rubric = load_rubric(rubric_path, defined)
-    except Exception:  # a broken rubric: every submission's results.json says so, as for one grade
-        rubric = None
-    setup = preflight.check(rubric, defined, gl=True, log=progress) if rubric else Setup([])
-    if setup.problems:
-        raise SetupError(preflight.summary(setup.problems).removeprefix("Not graded: ") + "; no submission was graded")
-    out_dir.mkdir(parents=True, exist_ok=True)
-    rows: list[dict] = []
-    todo = []
-    for s in subs:
-        data = None if force else _already_graded(out_dir / names[s] / "results.json")
-        if data is not None:
-            rows.append(
-                {
-                    "submission": names[s],
-                    "score": data["score"],
-                    "exit": "skipped (already graded)",
-                    "graders_fault": "yes" if data.get("extra_data", {}).get("graders_fault") else "",
-                }
-            )
-        else:
-            todo.append(s)
-    children = Children()
-    forker = None
-    if warm and len(todo) > 1:
-        try:
-            forker = Forker()
-        except OSError as exc:  # e.g. a TMPDIR too long for the fork server's socket: run cold
-            if progress is not None:
-                print(f"vc10: no warm children ({exc}); starting an interpreter per submission", file=progress)
-    bar = Progress(progress, len(todo))
-
-    def one(s: Path) -> dict:
-        name = names[s]
-        if children.stopped is not None:
-            return {"submission": name, "score": 0.0, "exit": "not started (stopped)", "graders_fault": "yes"}
-        try:
-            code, res = grade_submission(
-                s,
-                out_dir / name / "results.json",
-                out_dir / name / "report.html",
-                assets,
-                rubric_path,
-                quality=quality,
-                children=children,
-                user=user,
-                cache=cache,
-                forker=forker,
-                exercise=exercise,
-                setup=setup,
-            )
-        except Exception as exc:  # one broken submission never stops the batch
-            res, code = to_results(
-                {"status": "infrastructure", "message": f"{type(exc).__name__}: {exc}"}, {}, 0.0, exercise=defined
-            )
-            gradescope.write_json_atomic(out_dir / name / "results.json", res)
-        fault = "yes" if res.get("extra_data", {}).get("graders_fault") else ""
-        return {"submission": name, "score": res["score"], "exit": code, "graders_fault": fault}
-
-    pool = ThreadPoolExecutor(max_workers=max(1, jobs))  # each job is its own child process
-    try:
-        with stop_on_signals():
-            futures = [pool.submit(one, s) for s in todo]
-            for fut in as_completed(futures):
-                rows.append(fut.result())
-                bar.step(rows[-1])
-    except Stopped as stop:
-        children.stop(stop.signum)
-        pool.shutdown(wait=True, cancel_futures=True)
-        rows += [f.result() for f in futures if f.done() and not f.cancelled() and f.result() not in rows]
-    finally:
-        pool.shutdown(wait=True)
-        bar.close()
-    # The grader's failures first: those students have no score yet, and someone must look.
-    rows.sort(key=lambda r: (not r["graders_fault"], r["submission"]))
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=["submission", "score", "exit", "graders_fault"])
-    w.writeheader()
-    w.writerows(rows)
-    write_atomic(out_dir / "summary.csv", buf.getvalue())
-    gradescope.write_json_atomic(out_dir / "summary.json", {"submissions": rows})
-    if children.stopped is not None:
-        return rows, 128 + children.stopped
-    return rows, 3 if any(r["exit"] == 3 or r["graders_fault"] for r in rows) else 0
+    return batch(*args, **kwargs)

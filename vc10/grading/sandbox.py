@@ -370,6 +370,28 @@ def _crop(expected: np.ndarray, obtained: np.ndarray, size: tuple[int, int] = (3
     return expected[y0 : y0 + h, x0 : x0 + w], obtained[y0 : y0 + h, x0 : x0 + w], box
 
 
+def _thumbnails(grader: Any, source: Any, work: Path, width: int = 240) -> dict[str, str]:
+    """The student's whole shader and the solution's at the first rubric time, small, for the
+    class overview ({} where the student's shader cannot be drawn)."""
+    from PIL import Image
+
+    from vc10.compare.artifacts import _rgba8
+    from vc10.errors import Vc10Error
+
+    out = {}
+    t = grader.rubric.times[0]
+    for name, src in (("student_t0.png", source), ("solution_t0.png", grader.reference)):
+        try:
+            frame = _rgba8(grader._frame(src, t, "real"))
+        except Vc10Error:
+            continue
+        img = Image.fromarray(frame, "RGBA")
+        img = img.resize((width, max(1, round(img.height * width / img.width))), Image.Resampling.BOX)
+        img.save(work / name)
+        out[name] = str(work / name)
+    return out
+
+
 def child_main(request_path: Path) -> int:
     from vc10.compare.artifacts import _rgba8
     from vc10.core.atomic import write_atomic
@@ -405,6 +427,7 @@ def child_main(request_path: Path) -> int:
             gl_matrix = Path(req["gl_matrix"]) if req.get("gl_matrix") else None
             grader = Grader(ctx, scene, rubric, work, disk, gl_matrix=gl_matrix)
             graded = grader.grade(submission)
+            pictures = _thumbnails(grader, submission.fragment, work) if req.get("thumbnail") else {}
         finally:
             if grader is not None:
                 grader.close()  # a browser that verify_in_browser started
@@ -441,6 +464,7 @@ def child_main(request_path: Path) -> int:
             "regions": graded.regions,
             "compile_errors": graded.compile_errors,
             "webgl": asdict(web),
+            **pictures,
         }
     except InputError as exc:
         result = {"status": "input", "message": str(exc)}

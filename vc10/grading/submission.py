@@ -29,8 +29,12 @@ class SubmissionError(InputError):
     """The submission cannot be read (its message says why, naming the file)."""
 
 
-def check_zip(path: Path) -> list[zipfile.ZipInfo]:
-    """Every member of a zip that may be extracted; raise on the first that may not."""
+def check_zip(
+    path: Path, max_members: int = MAX_MEMBERS, max_member: int = MAX_MEMBER_BYTES, max_total: int = MAX_TOTAL_BYTES
+) -> list[zipfile.ZipInfo]:
+    """Every member of a zip that may be extracted; raise on the first that may not (the limits
+    are a submission's; a class's export has larger ones)."""
+    MAX_MEMBERS, MAX_MEMBER_BYTES, MAX_TOTAL_BYTES = max_members, max_member, max_total  # noqa: N806
     try:
         zf = zipfile.ZipFile(path)
     except (zipfile.BadZipFile, OSError) as exc:
@@ -58,9 +62,9 @@ def check_zip(path: Path) -> list[zipfile.ZipInfo]:
     return infos
 
 
-def extract_zip(path: Path, dest: Path) -> Path:
-    """Extract a checked zip into ``dest`` (which must be empty or new)."""
-    infos = check_zip(path)
+def extract_zip(path: Path, dest: Path, **limits: int) -> Path:
+    """Extract a checked zip into ``dest`` (which must be empty or new); ``limits`` as :func:`check_zip`'s."""
+    infos = check_zip(path, **limits)
     dest.mkdir(parents=True, exist_ok=True)
     try:
         _extract(path, infos, dest)

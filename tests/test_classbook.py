@@ -1,0 +1,230 @@
+"""The instructor's side: a Moodle export and a Gradescope export in, summary.csv, a filled
+Moodle worksheet, the changes after a rubric change and overview.html out.
+
+The fixtures follow the platforms' documented layouts byte for byte: Moodle's "Download all
+submissions" (one folder per student, ``Full Name_<participant>_assignsubmission_file_``, the
+upload inside) and its offline grading worksheet (quoted CSV, UTF-8 with a BOM, ``Identifier``
+reading ``Participant <number>``); Gradescope's "Export submissions" (``submission_metadata.yml``
+with Ruby-symbol keys beside ``submission_<id>`` folders).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import shutil
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from vc10.browser.chromium import chromium_path
+from vc10.grading.batch import grade_batch
+from vc10.grading.exports import discover
+
+HERE = Path(__file__).resolve().parent
+CORPUS = HERE / "submissions"
+SHADER = Path("shaders/fragmentShader.js")
+
+WORKSHEET_HEADER = (
+    '"Identifier","Full name","Email address","Status","Grade","Maximum Grade","Grade can be changed",'
+    '"Last modified (submission)","Last modified (grade)","Feedback comments"\r\n'
+)
+
+
+def _zip_folder(folder: Path, dest: Path, prefix: str) -> Path:
+    with zipfile.ZipFile(dest, "w") as zf:
+        for p in sorted(folder.rglob("*")):
+            rel = p.relative_to(folder).as_posix()
+            name = rel if prefix == "." else f"{prefix}/{rel}"
+            if p.is_file():
+                zf.write(p, name)
+            elif not any(p.iterdir()):
+                zf.writestr(name + "/", b"")  # an empty folder: a student who handed in nothing
+    return dest
+
+
+def moodle_export(root: Path) -> Path:
+    """A Moodle "Download all submissions" folder: five students, each upload as students make it."""
+    ex = root / "moodle"
+    ada = ex / "Ada Lovelace_100001_assignsubmission_file_"
+    ada.mkdir(parents=True)
+    _zip_folder(CORPUS / "ok_solution", ada / "exercise11.zip", "exercise11")  # a zip of the folder
+    bob = ex / "Bob Brown_100002_assignsubmission_file_"  # loose files, no shaders/ folder
+    bob.mkdir()
+    shutil.copy(CORPUS / "bad_texture_flipped" / "ex11.js", bob / "ex11.js")
+    shutil.copy(CORPUS / "bad_texture_flipped" / SHADER, bob / "fragmentShader.js")
+    (ex / "Cleo Empty_100003_assignsubmission_file_").mkdir()  # handed in nothing
+    dan = ex / "Dan Deep_100004_assignsubmission_file_" / "W11" / "code"  # the folder, nested
+    shutil.copytree(CORPUS / "bad_exponent_40", dan)
+    eve = ex / "=HYPERLINK(1)<i>Eve_100005_assignsubmission_file_"  # a name that must stay text
+    shutil.copytree(CORPUS / "ok_solution", eve / "ex")
+    return ex
+
+
+def gradescope_export(root: Path) -> Path:
+    ex = root / "gradescope"
+    for sid, name in ((201, "ok_solution"), (202, "bad_skybox_ignored")):
+        shutil.copytree(CORPUS / name, ex / f"submission_{sid}")
+    (ex / "submission_metadata.yml").write_text(
+        "submission_201:\n"
+        "  :submitters:\n"
+        "  - :name: Grace Hopper\n"
+        "    :sid: '20-111-222'\n"
+        "    :email: grace@example.edu\n"
+        "  :created_at: 2024-12-12 10:00:00.000000000 +01:00\n"
+        "  :score: \n"
+        "submission_202:\n"
+        "  :submitters:\n"
+        "  - :name: Alan Turing\n"
+        "    :sid: '20-333-444'\n"
+        "    :email: alan@example.edu\n"
+        "  :created_at: 2024-12-12 11:00:00.000000000 +01:00\n"
+        "  :score: \n",
+        encoding="utf-8",
+    )
+    return ex
+
+
+def worksheet(root: Path) -> Path:
+    rows = [
+        '"Participant 100001","Ada Lovelace","ada@example.edu","Submitted for grading","","100.00","Yes","1 December 2024, 10:00","-",""\r\n',
+        '"Participant 100002","Bob Brown","bob@example.edu","Submitted for grading","","100.00","Yes","1 December 2024, 10:05","-",""\r\n',
+        '"Participant 100003","Cleo Empty","cleo@example.edu","No submission","","100.00","Yes","-","-",""\r\n',
+        '"Participant 100004","Dan Deep","dan@example.edu","Submitted for grading","","100.00","Yes","1 December 2024, 11:00","-",""\r\n',
+        '"Participant 100005","=HYPERLINK(1)<i>Eve","eve@example.edu","Submitted for grading","","100.00","Yes","-","-",""\r\n',
+        '"Participant 100009","Zoë Zürcher","zoe@example.edu","No submission","","100.00","Yes","-","-","kept, as it was"\r\n',
+    ]
+    path = root / "grades.csv"
+    path.write_bytes(b"\xef\xbb\xbf" + (WORKSHEET_HEADER + "".join(rows)).encode("utf-8"))
+    return path
+
+
+def test_exports_are_read_as_the_platforms_lay_them_out(tmp_path):
+    entries = {e.identifier: e for e in discover([moodle_export(tmp_path)], tmp_path / "x", SHADER)}
+    assert set(entries) == {"100001", "100002", "100003", "100004", "100005"}
+    assert entries["100001"].student == "Ada Lovelace" and entries["100001"].path.suffix == ".zip"
+    assert entries["100003"].path is None and "holds no files" in entries["100003"].problem
+    assert all("/" not in e.key and ".." not in e.key for e in entries.values())
+    gs = {e.identifier: e for e in discover([gradescope_export(tmp_path)], tmp_path / "y", SHADER)}
+    assert {e.student for e in gs.values()} == {"Grace Hopper", "Alan Turing"} and "20-111-222" in gs
+
+
+def test_a_moodle_zip_that_climbs_out_is_refused_before_anything_is_extracted(tmp_path):
+    from vc10.grading.submission import SubmissionError
+
+    bad = tmp_path / "export.zip"
+    with zipfile.ZipFile(bad, "w") as zf:
+        zf.writestr("Ada_100001_assignsubmission_file_/ex11.js", "x")
+        zf.writestr("Ada_100001_assignsubmission_file_/../../evil.js", "x")
+    with pytest.raises(SubmissionError, match="climbs out"):
+        discover([bad], tmp_path / "x", SHADER)
+    assert not (tmp_path / "evil.js").exists()
+
+
+@pytest.fixture(scope="module")
+def graded(tmp_path_factory):
+    root = tmp_path_factory.mktemp("class")
+    ex = moodle_export(root)
+    export_zip = _zip_folder(ex, root / "moodle.zip", ".")  # as Moodle hands it out
+    sheet = worksheet(root)
+    out = root / "out"
+    rows, code = grade_batch([export_zip], out, jobs=2, progress=None, moodle_worksheet=sheet)
+    return root, out, rows, code, sheet
+
+
+@pytest.mark.gl
+def test_the_rows_are_keyed_by_student_with_a_column_per_test_and_its_cause(graded):
+    root, out, rows, code, _ = graded
+    assert code == 0
+    by = {r["identifier"]: r for r in rows}
+    assert by["100001"]["score"] == 100 and by["100002"]["score"] == 75 and by["100004"]["score"] == 75
+    assert by["100003"]["exit"] == "no submission" and by["100003"]["score"] == 0
+    with (out / "summary.csv").open(newline="", encoding="utf-8") as f:
+        table = list(csv.DictReader(f))
+    bob = next(r for r in table if r["identifier"] == "100002")
+    assert bob["student"] == "Bob Brown" and bob["Task 2: Texture"] == "0" and bob["Task 1: Phong"] == "25"
+    assert "flipped vertically" in bob["Task 2: Texture: cause"]
+    eve = next(r for r in table if r["identifier"] == "100005")
+    assert eve["student"].startswith("'=")  # text in a spreadsheet, never a formula
+
+
+@pytest.mark.gl
+def test_the_worksheet_is_filled_for_the_graded_and_byte_for_byte_the_same_elsewhere(graded):
+    root, out, rows, code, sheet = graded
+    before, after = sheet.read_bytes(), (out / "moodle_worksheet.csv").read_bytes()
+    assert after.startswith(b"\xef\xbb\xbf")
+    old_lines, new_lines = before.split(b"\r\n"), after.split(b"\r\n")
+    assert old_lines[0] == new_lines[0]  # the header, its order and quoting
+    filled = list(csv.reader(io.StringIO(after.decode("utf-8-sig"))))
+    head = filled[0]
+    by = {r[0]: dict(zip(head, r)) for r in filled[1:]}
+    assert by["Participant 100001"]["Grade"] == "100.00" and by["Participant 100002"]["Grade"] == "75.00"
+    assert (
+        "Task 2: Texture: 0/25. Your texture looks flipped vertically" in by["Participant 100002"]["Feedback comments"]
+    )
+    for ident in ("Participant 100003", "Participant 100009"):  # not graded: the raw record is kept
+        raw = next(line for line in old_lines if line.startswith(f'"{ident}"'.encode()))
+        assert raw in new_lines
+    assert "Zoë Zürcher" in after.decode("utf-8-sig")
+    eve = by["Participant 100005"]
+    assert eve["Full name"] == "=HYPERLINK(1)<i>Eve" and not eve["Feedback comments"].startswith("=")
+
+
+@pytest.mark.gl
+def test_a_rubric_change_lists_who_changed_by_how_much_and_in_which_test(graded, tmp_path):
+    root, out, rows, code, sheet = graded
+    rubric = tmp_path / "r.toml"
+    rubric.write_text("[phong]\nexponents = [50, 40]\n")  # accept the exponent-40 answer
+    new = tmp_path / "again"
+    rows2, _ = grade_batch([root / "moodle.zip"], new, jobs=2, progress=None, rubric_path=rubric, compare_with=out)
+    changes = json.loads((new / "summary.json").read_text())["changes"]
+    assert [(c["student"], c["delta"]) for c in changes] == [("Dan Deep", 25.0)]
+    assert "Task 1: Phong: 0.0 -> 25.0" in changes[0]["tests"]
+    assert (new / "changes.csv").read_text().splitlines()[1].startswith("Dan_Deep_100004,Dan Deep,75,100,25")
+
+
+@pytest.mark.gl
+def test_a_gradescope_export_is_graded_by_student(tmp_path):
+    out = tmp_path / "out"
+    rows, code = grade_batch([gradescope_export(tmp_path)], out, jobs=2, progress=None, overview=False)
+    by = {r["student"]: r for r in rows}
+    assert by["Grace Hopper"]["score"] == 100 and by["Alan Turing"]["score"] == 75
+    assert by["Alan Turing"]["identifier"] == "20-333-444"
+    assert "Graded for Alan Turing." in json.loads((out / "submission_202" / "results.json").read_text())["output"]
+
+
+@pytest.mark.gl
+@pytest.mark.skipif(chromium_path() is None, reason="Chromium is not installed (apt-get install chromium)")
+def test_the_overview_loads_in_a_browser_its_links_resolve_and_its_numbers_are_the_summarys(graded):
+    from playwright.sync_api import sync_playwright
+
+    from vc10.browser.chromium import CHROMIUM_ARGS
+
+    root, out, rows, code, _ = graded
+    page_path = out / "overview.html"
+    with (out / "summary.csv").open(newline="", encoding="utf-8") as f:
+        table = list(csv.DictReader(f))
+    errors: list[str] = []
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=chromium_path(), headless=True, args=CHROMIUM_ARGS)
+        page = browser.new_page()
+        page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        page.goto(page_path.as_uri())
+        links = page.eval_on_selector_all("a", "as => as.map(a => a.getAttribute('href'))")
+        n = int(page.inner_text("#n-submissions"))
+        scores = page.eval_on_selector_all(".card", "cs => cs.map(c => Number(c.dataset.score))")
+        texture = page.get_attribute('#tests tr[data-test="Task 2: Texture"]', "data-passed")
+        names = page.inner_text("#gallery")
+        broken_images = page.evaluate(
+            "() => [...document.images].filter(i => !i.complete || i.naturalWidth === 0).length"
+        )
+        browser.close()
+    assert errors == []
+    assert links and all((out / href).is_file() for href in links), links
+    assert n == len(table) and sorted(scores, reverse=True) == scores
+    assert sorted(scores) == sorted(float(r["score"]) for r in table)
+    assert int(texture) == sum(r["Task 2: Texture"] == "25" for r in table)
+    assert "=HYPERLINK(1)<i>Eve" in names and broken_images == 0  # escaped: shown, not markup

@@ -1,0 +1,235 @@
+"""``vc10 grade-batch``: a class's submissions (an export of the course's platform, or folders)
+graded one sandboxed child each, and what the course staff read of them: summary.csv and
+summary.json (a row per student, a column per test and the cause each failing test named), a
+filled copy of Moodle's grading worksheet, the changes against an earlier run, and overview.html.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import sys
+import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from pathlib import Path
+from typing import Any
+
+from vc10.errors import SetupError
+from vc10.exercise.load import load_exercise
+from vc10.grading import classbook, gradescope, preflight
+from vc10.grading.autograde import grade_submission, to_results
+from vc10.grading.exports import Entry, discover
+from vc10.grading.preflight import Setup
+from vc10.grading.rubric import load_rubric
+from vc10.grading.sandbox import Children, Forker, Stopped, stop_on_signals
+from vc10.grading.submission import SubmissionError
+
+
+def shown(name: str) -> str:
+    """A name for a terminal line: control characters (newlines, ANSI escapes) made visible."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in name)
+
+
+class Progress:
+    """A progress line with an ETA on a terminal; on a pipe or a file, one plain line per
+    submission (no carriage returns in logs)."""
+
+    def __init__(self, stream: Any, total: int) -> None:
+        self.stream, self.total, self.done = stream, total, 0
+        self.tty = bool(getattr(stream, "isatty", lambda: False)())
+        self.start = time.monotonic()
+
+    def step(self, row: dict) -> None:
+        self.done += 1
+        if self.stream is None:
+            return
+        name = shown(row["submission"])
+        if not self.tty:
+            print(
+                f"{self.done}/{self.total} {name}: {row['score']:g} (exit {row['exit']})", file=self.stream, flush=True
+            )
+            return
+        elapsed = time.monotonic() - self.start
+        eta = elapsed / self.done * (self.total - self.done)
+        width = 30
+        filled = int(width * self.done / max(1, self.total))
+        print(
+            f"\r[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} ETA {eta:4.0f} s {name[:30]:<30}",
+            end="",
+            file=self.stream,
+            flush=True,
+        )
+
+    def close(self) -> None:
+        if self.tty and self.done:
+            print(file=self.stream)
+
+
+def _already_graded(path: Path) -> dict | None:
+    """A results.json worth keeping: valid, and not the grader's own failure (a stop, a set-up
+    problem, vc10's error)."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None  # missing, or truncated by a stopped run: grade again
+    if not isinstance(data, dict) or gradescope.validate(data):
+        return None
+    extra = data.get("extra_data", {})
+    # a stop, a set-up problem or vc10's own error is no grade: a re-run grades them again
+    return None if extra.get("status") == "stopped" or extra.get("graders_fault") else data
+
+
+def grade_batch(
+    roots: list[Path],
+    out_dir: Path,
+    jobs: int = 2,
+    force: bool = False,
+    assets: Path | None = None,
+    rubric_path: Path | None = None,
+    progress: Any = sys.stderr,
+    quality: str | None = None,
+    user: str | None = None,
+    cache: bool = True,
+    warm: bool = True,
+    exercise: str | None = None,
+    moodle_worksheet: Path | None = None,
+    compare_with: Path | None = None,
+    overview: bool = True,
+) -> tuple[list[dict], int]:
+    """Grade every submission under ``roots`` (an export, a submission, or a folder of them).
+
+    Returns the summary rows and the exit code: 0 when every submission was graded (whatever
+    its score), 2 when a root does not exist, 3 when one could not be graded for the grader's
+    own reason, 128 + the signal when stopped (SIGTERM, SIGINT, SIGHUP: the queue is cancelled,
+    running children are killed, and their results.json say "stopped")."""
+    missing = [r for r in roots if not r.exists()]
+    if missing:
+        raise SubmissionError(f"{missing[0]}: no such file or folder")
+    defined = load_exercise(exercise)
+    scratch = Path(tempfile.mkdtemp(prefix="vc10-batch-"))
+    try:
+        entries = discover(roots, scratch, defined.fragment_shader_file)
+        return _grade_entries(
+            entries, out_dir, jobs, force, assets, rubric_path, progress, quality, user, cache, warm, exercise,
+            moodle_worksheet, compare_with, overview,
+        )  # fmt: skip
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _grade_entries(
+    entries: list[Entry],
+    out_dir: Path,
+    jobs: int,
+    force: bool,
+    assets: Path | None,
+    rubric_path: Path | None,
+    progress: Any,
+    quality: str | None,
+    user: str | None,
+    cache: bool,
+    warm: bool,
+    exercise: str | None,
+    moodle_worksheet: Path | None,
+    compare_with: Path | None,
+    overview: bool,
+) -> tuple[list[dict], int]:
+    defined = load_exercise(exercise)
+    try:
+        rubric = load_rubric(rubric_path, defined)
+    except Exception:  # a broken rubric: every submission's results.json says so, as for one grade
+        rubric = None
+    # Before anyone is graded: a part the rubric needs that is missing would be every student's zero.
+    setup = preflight.check(rubric, defined, gl=True, log=progress) if rubric else Setup([])
+    if setup.problems:
+        raise SetupError(preflight.summary(setup.problems).removeprefix("Not graded: ") + "; no submission was graded")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rows: list[dict] = []
+    todo = []
+    for e in entries:
+        data = None if force else _already_graded(out_dir / e.key / "results.json")
+        if e.path is None:
+            res, _ = to_results({"status": "input", "message": e.problem}, {}, 0.0, exercise=defined)
+            gradescope.write_json_atomic(out_dir / e.key / "results.json", res)
+            rows.append(classbook.row(e, res, "no submission"))
+        elif data is not None:
+            rows.append(classbook.row(e, data, "skipped (already graded)"))
+        else:
+            todo.append(e)
+    children = Children()
+    forker = None
+    if warm and len(todo) > 1:
+        try:
+            forker = Forker()
+        except OSError as exc:  # e.g. a TMPDIR too long for the fork server's socket: run cold
+            if progress is not None:
+                print(f"vc10: no warm children ({exc}); starting an interpreter per submission", file=progress)
+    bar = Progress(progress, len(todo))
+
+    def one(e: Entry) -> dict:
+        if children.stopped is not None:
+            return {**classbook.row(e, None, "not started (stopped)"), "graders_fault": "yes"}
+        try:
+            code, res = grade_submission(
+                e.path,  # type: ignore[arg-type]
+                out_dir / e.key / "results.json",
+                out_dir / e.key / "report.html",
+                assets,
+                rubric_path,
+                quality=quality,
+                children=children,
+                user=user,
+                cache=cache,
+                forker=forker,
+                exercise=exercise,
+                setup=setup,
+                thumbnails=out_dir / e.key if overview else None,
+                student=e.student,
+            )
+        except Exception as exc:  # one broken submission never stops the batch
+            res, code = to_results(
+                {"status": "infrastructure", "message": f"{type(exc).__name__}: {exc}"}, {}, 0.0, exercise=defined
+            )
+            gradescope.write_json_atomic(out_dir / e.key / "results.json", res)
+        return classbook.row(e, res, code)
+
+    pool = ThreadPoolExecutor(max_workers=max(1, jobs))  # each job is its own child process
+    started: dict = {}
+    try:
+        with stop_on_signals():
+            started = {pool.submit(one, e): e for e in todo}
+            for fut in as_completed(started):
+                rows.append(fut.result())
+                bar.step(rows[-1])
+    except Stopped as stop:
+        children.stop(stop.signum)
+        pool.shutdown(wait=True, cancel_futures=True)
+        done = {id(r) for r in rows}
+        rows += [f.result() for f in started if f.done() and not f.cancelled() and id(f.result()) not in done]
+        graded = {r["submission"] for r in rows}
+        # every submission the stop kept from starting is a row too: not graded
+        rows += [
+            {**classbook.row(e, None, "not started (stopped)"), "graders_fault": "yes"}
+            for e in todo
+            if e.key not in graded
+        ]
+    finally:
+        pool.shutdown(wait=True)
+        bar.close()
+    # The grader's failures first: those students have no score yet, and someone must look.
+    rows.sort(key=lambda r: (not r["graders_fault"], r["submission"]))
+    names = list(defined.test_names)
+    changes = classbook.compare(compare_with, rows, names) if compare_with is not None else None
+    classbook.write_summary(out_dir, rows, names, changes)
+    if moodle_worksheet is not None:
+        classbook.fill_moodle_worksheet(moodle_worksheet, out_dir / "moodle_worksheet.csv", rows)
+    if changes is not None:
+        classbook.write_changes(out_dir / "changes.csv", changes)
+    if overview:
+        from vc10.grading.overview import write_overview
+
+        write_overview(out_dir, rows, names)
+    if children.stopped is not None:
+        return rows, 128 + children.stopped
+    return rows, 3 if any(r["exit"] == 3 or r["graders_fault"] for r in rows) else 0
