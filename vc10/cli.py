@@ -150,7 +150,24 @@ def build_parser() -> argparse.ArgumentParser:
         "--exercise",
         help="the exercise: lighting (the course's, default), package.module:NAME or file.py:NAME (an Exercise)",
     )
+    g.add_argument(
+        "--metadata",
+        type=Path,
+        help="Gradescope's submission_metadata.json: the student's name goes into the output (nothing breaks without it)",
+    )
 
+    gs = sub.add_parser("gradescope", help="Gradescope: build the autograder zip")
+    gsub = gs.add_subparsers(dest="gradescope_command", required=True)
+    gb = gsub.add_parser(
+        "build",
+        help="write the zip Gradescope accepts as an autograder (setup.sh, run_autograder, a vc10 wheel, the assets)",
+    )
+    gb.add_argument(
+        "--assets", type=Path, required=True, help="the exercise folder (decorations.obj, textures/, cubemaps/)"
+    )
+    gb.add_argument("--rubric", type=Path)
+    gb.add_argument("--exercise", help="another week of the course: file.py:NAME (its folder travels in the zip)")
+    gb.add_argument("--out", type=Path, default=Path("autograder.zip"))
     b = sub.add_parser("grade-batch", help="grade many submissions: one results.json each, a summary")
     b.add_argument("roots", type=Path, nargs="+", help="submissions, or folders holding them")
     b.add_argument("--out", type=Path, required=True, help="output folder")
@@ -455,6 +472,7 @@ def cmd_grade(args: argparse.Namespace) -> int:
                 user=args.user,
                 cache=not args.no_cache,
                 exercise=args.exercise,
+                student=_student(args.metadata),
             )
     except Stopped as stop:
         if res is None:  # stopped before grade_submission could write it
@@ -468,6 +486,27 @@ def cmd_grade(args: argparse.Namespace) -> int:
         print(f"{t['name']:<30} {t['score']:g}/{t['max_score']:g}  {t['status']}")
     print(f"score {res['score']:g}; wrote {args.out}" + (f" and {args.report}" if args.report else ""))
     return code
+
+
+def _student(metadata: Path | None) -> str:
+    """The names in Gradescope's submission_metadata.json ("users": [{"name": ...}]), or ""."""
+    if metadata is None:
+        return ""
+    import json
+
+    try:
+        users = json.loads(metadata.read_text(encoding="utf-8")).get("users") or []
+        return ", ".join(str(u.get("name")) for u in users if isinstance(u, dict) and u.get("name"))
+    except (OSError, ValueError, AttributeError):
+        return ""
+
+
+def cmd_gradescope(args: argparse.Namespace) -> int:
+    from vc10.grading.autograder_zip import build
+
+    out = build(args.out, args.assets, args.rubric, args.exercise)
+    print(f"wrote {out}: upload it as the assignment's autograder (Gradescope: Configure Autograder, Zip file upload)")
+    return 0
 
 
 def cmd_grade_batch(args: argparse.Namespace) -> int:
@@ -521,6 +560,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "refs": cmd_refs,
         "grade": cmd_grade,
         "grade-batch": cmd_grade_batch,
+        "gradescope": cmd_gradescope,
         "parity": cmd_parity,
     }
     try:

@@ -1,14 +1,41 @@
 #!/usr/bin/env bash
 # Gradescope autograder image set-up: runs once when the autograder is built (Ubuntu, as root).
-# Upload a zip holding this file, run_autograder, and a vc10 source tree (or a wheel) in vc10/.
+# `vc10 gradescope build --assets DIR --out autograder.zip` writes the zip this file comes in:
+# setup.sh, run_autograder, wheels/vc10-*.whl, exercise/ (the course's assets), and rubric.toml
+# and exercise.py where given. Upload that zip as it is.
+#
+# VC10_PREFIX (default /opt/vc10) and VC10_SKIP_APT=1 let a test lay it out in a scratch root.
 set -euo pipefail
 HERE="$(cd "$(dirname "$0")" && pwd)"
-apt-get update -qq
-DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
-  python3 python3-pip python3-venv libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 glslang-tools npm
-python3 -m venv /opt/vc10
-/opt/vc10/bin/pip install -q "${VC10_SOURCE:-$HERE/vc10}"
+PREFIX="${VC10_PREFIX:-/opt/vc10}"
+if [ "${VC10_SKIP_APT:-0}" != 1 ]; then
+  apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+    python3 python3-pip python3-venv libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 glslang-tools npm
+fi
+python3 -m venv "$PREFIX"
+WHEEL="$(ls "$HERE"/wheels/vc10-*.whl 2>/dev/null | head -n 1 || true)"
+"$PREFIX/bin/pip" install -q --disable-pip-version-check "${WHEEL:-${VC10_SOURCE:-$HERE/vc10}}"
 # gl-matrix 2.8.1, the version the course page loads, for the JavaScript tangent task (run_autograder
 # points VC10_GL_MATRIX at it).
-npm install --no-audit --no-fund --prefix /opt/vc10/js gl-matrix@2.8.1
-/opt/vc10/bin/vc10 info
+npm install --no-audit --no-fund --loglevel=error --prefix "$PREFIX/js" gl-matrix@2.8.1
+"$PREFIX/bin/vc10" info
+# Fill vc10's disk cache (the decoded mesh, textures, cube map and its mip chain) and Mesa's shader
+# cache now, while the image is built, so that the first student's grade is as fast as the
+# hundredth: grade the course solution's shader once, as the account the students' grades run as.
+CACHE="$PREFIX/cache"
+mkdir -p "$CACHE"
+SANDBOX_USER="${VC10_SANDBOX_USER-nobody}"
+ARGS=()
+[ -d "$HERE/exercise" ] && ARGS+=(--assets "$HERE/exercise")
+[ -f "$HERE/rubric.toml" ] && ARGS+=(--rubric "$HERE/rubric.toml")
+[ -f "$HERE/vc10.env" ] && . "$HERE/vc10.env"
+[ -n "${VC10_EXERCISE:-}" ] && ARGS+=(--exercise "$VC10_EXERCISE")
+if [ -n "$SANDBOX_USER" ] && [ "$(id -u)" -eq 0 ] && id "$SANDBOX_USER" >/dev/null 2>&1; then
+  chown -R "$SANDBOX_USER" "$CACHE"
+  ARGS+=(--user "$SANDBOX_USER")
+fi
+SOLUTION="$("$PREFIX/bin/python" -c 'from importlib.resources import files; print(files("vc10._shaders") / "solution.frag")')"
+VC10_CACHE_DIR="$CACHE" VC10_GL_MATRIX="$PREFIX/js/node_modules/gl-matrix/dist/gl-matrix-min.js" \
+  "$PREFIX/bin/vc10" grade "$SOLUTION" "${ARGS[@]}" --out "$CACHE/warm-up.json" >/dev/null
+echo "setup.sh: vc10 installed in $PREFIX; caches filled in $CACHE"

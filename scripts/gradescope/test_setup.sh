@@ -6,10 +6,10 @@
 #
 #     bash scripts/gradescope/test_setup.sh [ROOT]        (default ROOT: /var/tmp/vc10root)
 #
-# Lays out /autograder as Gradescope does (source/ = the autograder zip: setup.sh, run_autograder,
-# vc10/ = this source tree, exercise/ = the course's folder when ../shared/exercise exists;
-# submission/ = a student's exercise folder), runs setup.sh, then run_autograder, and checks that
-# results.json is valid and scores the corpus submission as expected.
+# Lays out /autograder as Gradescope does (source/ = the zip `vc10 gradescope build` writes:
+# setup.sh, run_autograder, a vc10 wheel, the course's assets; submission/ = a student's exercise
+# folder; submission_metadata.json), runs setup.sh, then run_autograder twice (the first grade and
+# the second, timed), and checks that results.json is valid and scores the submission as expected.
 set -euo pipefail
 ROOT="${1:-/var/tmp/vc10root}"
 REPO="$(cd "$(dirname "$0")/../.." && pwd)"
@@ -27,14 +27,16 @@ cp /usr/local/share/ca-certificates/*.crt "$ROOT/usr/local/share/ca-certificates
 NET_ENV=(PIP_CERT=/etc/ssl/certs/ca-certificates.crt NODE_EXTRA_CA_CERTS=/etc/ssl/certs/ca-certificates.crt
          REQUESTS_CA_BUNDLE=/etc/ssl/certs/ca-certificates.crt SSL_CERT_FILE=/etc/ssl/certs/ca-certificates.crt)
 rm -rf "$ROOT/autograder"
-mkdir -p "$ROOT/autograder/source/vc10" "$ROOT/autograder/submission" "$ROOT/autograder/results"
-cp "$REPO/scripts/gradescope/setup.sh" "$REPO/scripts/gradescope/run_autograder" "$ROOT/autograder/source/"
-git -C "$REPO" archive HEAD | tar -x -C "$ROOT/autograder/source/vc10"
-if [ -d "$REPO/../shared/exercise" ]; then
-  cp -r "$REPO/../shared/exercise" "$ROOT/autograder/source/exercise"
-  rm -rf "$ROOT/autograder/source/exercise/browser"
-fi
+mkdir -p "$ROOT/autograder/source" "$ROOT/autograder/submission" "$ROOT/autograder/results"
+# The zip a course uploads, built by the one command (`vc10 gradescope build`), unpacked where
+# Gradescope unpacks it.
+VC10_BIN="${VC10_BIN:-$REPO/.venv/bin/vc10}"
+"$VC10_BIN" gradescope build --assets "$REPO/../shared/exercise" --out "$ROOT/autograder.zip"
+python3 -c "import sys, zipfile; zipfile.ZipFile(sys.argv[1]).extractall(sys.argv[2])" \
+  "$ROOT/autograder.zip" "$ROOT/autograder/source"
+chmod +x "$ROOT/autograder/source/setup.sh" "$ROOT/autograder/source/run_autograder"
 cp -r "$REPO/tests/submissions/bad_skybox_ignored/." "$ROOT/autograder/submission/"
+echo '{"id": 1, "users": [{"name": "Ada Lovelace", "id": 7}]}' > "$ROOT/autograder/submission_metadata.json"
 
 mounted=()
 for fs in proc sys dev; do
@@ -48,8 +50,12 @@ chroot "$ROOT" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin sh -c \
   'command -v update-ca-certificates >/dev/null && update-ca-certificates >/dev/null || true'
 chroot "$ROOT" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/root "${NET_ENV[@]}" bash -c \
   'cd /autograder/source && bash setup.sh'
-chroot "$ROOT" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/root bash -c \
-  'cd /autograder/source && bash run_autograder'
+for run in first second; do
+  start=$(date +%s.%N)
+  chroot "$ROOT" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/root bash -c \
+    'cd /autograder/source && bash run_autograder' >/dev/null
+  echo "test_setup.sh: $run grade $(python3 -c "import sys; print(f'{float(sys.argv[2]) - float(sys.argv[1]):.2f}')" "$start" "$(date +%s.%N)") s"
+done
 chroot "$ROOT" /opt/vc10/bin/python - <<'PY'
 import json
 from vc10.grading import gradescope
@@ -59,6 +65,7 @@ assert not problems, problems
 status = {t["name"]: t["status"] for t in data["tests"]}
 print("score", data["score"], status)
 assert data["score"] == 75 and status["Task 4: Reflection"] == "failed", data["output"]
+assert data["output"].startswith("Graded for Ada Lovelace."), data["output"]
 assert status["Task 3: Tangents (JavaScript)"] == "passed", "gl-matrix from setup.sh's npm install"
 print("test_setup.sh: setup.sh and run_autograder work in a clean root")
 PY

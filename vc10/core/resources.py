@@ -30,3 +30,8 @@ def asset_path(name: str) -> Path:
 
 SHADER_SETS: tuple[str, ...] = tuple(LIGHTING.shader_sets)
 """The course exercise's shader sets (``--shaders``)."""
+
+
+def gradescope_file(name: str) -> Path:
+    """Gradescope's ``setup.sh`` or ``run_autograder`` (``scripts/gradescope`` in the repository)."""
+    return Path(str(resources.files("vc10._gradescope") / name))

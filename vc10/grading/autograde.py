@@ -228,7 +228,7 @@ def grade_submission(
             "rubric": str(rubric_path.resolve()) if rubric_path else None,
             "quality": quality,
             "cache": str(root) if root else None,
-            "exercise": exercise,
+            "exercise": _absolute_spec(exercise),
             "gl_matrix": str(gl_matrix) if gl_matrix else None,
             "report": report is not None,
             "thumbnail": thumbnails is not None,
@@ -295,3 +295,11 @@ def grade_batch(*args: Any, **kwargs: Any) -> tuple[list[dict], int]:
     from vc10.grading.batch import grade_batch as batch
 
     return batch(*args, **kwargs)
+
+
+def _absolute_spec(spec: str | None) -> str | None:
+    """``file.py:NAME`` with the file made absolute: the child runs in its scratch folder."""
+    if spec and ".py:" in spec:
+        file, _, name = spec.rpartition(":")
+        return f"{Path(file).resolve()}:{name}"
+    return spec

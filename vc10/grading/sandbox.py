@@ -150,6 +150,9 @@ class _Spawned:
             stderr=subprocess.PIPE,
             text=True,
             env=env,
+            # in its scratch folder: `-m` puts the working folder first on sys.path, and a vc10
+            # source tree (or a student's `vc10/`) there would be imported instead of the installed one
+            cwd=str(req_path.parent),
             preexec_fn=_limits(memory_mb, ids),
         )
         self.pid = self.proc.pid
