@@ -164,6 +164,11 @@ def test_the_worksheet_is_filled_for_the_graded_and_byte_for_byte_the_same_elsew
     assert (
         "Task 2: Texture: 0/25. Your texture looks flipped vertically" in by["Participant 100002"]["Feedback comments"]
     )
+    for ident in ("Participant 100001", "Participant 100002"):  # filled: the columns before Grade as they were
+        old = next(line for line in old_lines if line.startswith(f'"{ident}"'.encode()))
+        new = next(line for line in new_lines if line.startswith(f'"{ident}"'.encode()))
+        prefix, rest = old.split(b',"",', 1)  # the empty Grade, then the rest of the record
+        assert new.startswith(prefix + b',"') and rest.split(b',"-",')[0] in new
     for ident in ("Participant 100003", "Participant 100009"):  # not graded: the raw record is kept
         raw = next(line for line in old_lines if line.startswith(f'"{ident}"'.encode()))
         assert raw in new_lines

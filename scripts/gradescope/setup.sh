@@ -24,7 +24,7 @@ npm install --no-audit --no-fund --loglevel=error --prefix "$PREFIX/js" gl-matri
 # cache now, while the image is built, so that the first student's grade is as fast as the
 # hundredth: grade the course solution's shader once, as the account the students' grades run as.
 CACHE="$PREFIX/cache"
-mkdir -p "$CACHE"
+mkdir -p "$CACHE/mesa"  # Mesa's shader cache: made now, so that the grading account owns it too
 SANDBOX_USER="${VC10_SANDBOX_USER-nobody}"
 ARGS=()
 [ -d "$HERE/exercise" ] && ARGS+=(--assets "$HERE/exercise")
