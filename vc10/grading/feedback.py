@@ -95,12 +95,16 @@ def probe_could_not_run(function: str) -> str:
 # --- the whole shader: compile errors, code outside the regions, endless loops -----------------
 
 
-def outside_note(lines: str, label: str, harmful: bool) -> str:
-    return f"Your code outside the task regions differs from the course's template at {lines} of {label} " + (
-        "(comments and spacing ignored): it changes the picture, so every task loses its credit."
-        if harmful
-        else "(comments and spacing ignored); it does not change the picture."
-    )
+def outside_note(lines: str, label: str, harmful: bool, checked: bool = True) -> str:
+    head = f"Your code outside the task regions differs from the course's template at {lines} of {label} "
+    if harmful:
+        return head + "(comments and spacing ignored): it changes the picture, so every task loses its credit."
+    if not checked:  # it does not compile with the solution's regions: no picture to tell by
+        return (
+            head
+            + "(comments and spacing ignored); whether it changes the picture could not be checked, as it does not compile."
+        )
+    return head + "(comments and spacing ignored); it does not change the picture."
 
 
 COMPILE_OUTSIDE = "Your shader does not compile, and the error is outside the task regions, so no task could be graded."
@@ -154,6 +158,13 @@ def js_not_submitted(files: list[str]) -> str:
 JS_NO_GL_MATRIX = "Not graded: the grader has no gl-matrix 2.8.1 (a set-up problem, not yours)."
 JS_RIGHT = "Your tangents and bitangents are right."
 JS_NAN_TANGENTS = "In the browser, your NaN tangents would leave the normal-mapped normals undefined."
+
+
+def js_too_large(label: str, size: int, limit: int) -> str:
+    return (
+        f"{label}: {size / 2**20:.1f} MiB, more than the {limit // 2**20} MiB vc10 reads of the main JavaScript "
+        "file (the course's is about 25 kB): hand in the exercise's own file."
+    )
 
 
 def js_unreadable(label: str, exc: Exception) -> str:

@@ -191,7 +191,9 @@ class Grader:
         outside_errors = [] if whole_ok else errors_outside_tasks(regions, result.compile_errors)
         outside = self._outside(regions, bool(outside_errors))
         if outside.lines:
-            result.notes.append(feedback.outside_note(_lines(outside.lines), student.label, outside.harmful))
+            result.notes.append(
+                feedback.outside_note(_lines(outside.lines), student.label, outside.harmful, outside.checked)
+            )
         for task in exercise.tasks:  # the JavaScript task last, below: V8 keeps a large reservation
             n, name = task.number, task.name
             tr = TaskResult(

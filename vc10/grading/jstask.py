@@ -27,6 +27,7 @@ from vc10.exercise.lighting import JAVASCRIPT
 from vc10.grading.tasks import markers
 
 MAIN_JS_NAMES = JAVASCRIPT.main_files
+MAX_JS_BYTES = 4 * 1024 * 1024  # the course's ex11.js is 25 kB; a shader has its own 1 MiB cap
 JS_LABEL = JAVASCRIPT.label
 
 
@@ -274,15 +275,20 @@ def judge(
         conditioning = np.abs(inp.m_inv[failing]).max(axis=1) * (1 + inp.scale_t[failing] + inp.scale_b[failing])
         worst = int(failing[np.argmin(conditioning - 1e-9 * err[failing])])
     return TangentVerdict(
-        passed, share, nonfinite, worst, None if passed else likely_cause(tang, bitang, inp, ok_t, ok_b)
+        passed, share, nonfinite, worst, None if passed else likely_cause(tang, bitang, inp, ok_t, ok_b, seen)
     )
 
 
 def likely_cause(
-    tang: np.ndarray, bitang: np.ndarray, inp: TangentInputs, ok_t: np.ndarray, ok_b: np.ndarray
+    tang: np.ndarray,
+    bitang: np.ndarray,
+    inp: TangentInputs,
+    ok_t: np.ndarray,
+    ok_b: np.ndarray,
+    seen: np.ndarray | None = None,
 ) -> str | None:
     """A mistake EXERCISE.md lists, read off what the region wrote on most triangles."""
-    skipped = ~np.isfinite(tang).all(axis=1) & ~np.isfinite(bitang).all(axis=1) & ~inp.singular
+    skipped = (np.zeros(len(tang), bool) if seen is None else ~seen) & ~inp.singular
     if skipped.sum() and float(np.mean(skipped | (ok_t & ok_b))) > 0.99:
         return (
             f"the page adds nothing for {int(skipped.sum())} triangles whose UVs are not degenerate (a `continue` "
@@ -290,7 +296,9 @@ def likely_cause(
         )
     near = lambda x, y: np.nan_to_num(np.abs(x - y), nan=9.0).max(axis=1) < 1e-3  # noqa: E731
     most = lambda m: float(np.mean(m)) > 0.9  # noqa: E731
-    if most((np.abs(np.nan_to_num(tang)).max(axis=1) == 0) & (np.abs(np.nan_to_num(bitang)).max(axis=1) == 0)):
+    with np.errstate(invalid="ignore"):  # NaN is not zero: a region that writes NaN wrote something
+        zero = (np.abs(tang).max(axis=1) == 0) & (np.abs(bitang).max(axis=1) == 0)
+    if most(zero):
         return "tang and bitang stay zero: the region does not write them (is it empty?)"
     if most(~np.isfinite(tang).all(axis=1) | ~np.isfinite(bitang).all(axis=1)):
         return "the tangents are NaN: a division by a zero length, or an index past the end of a vector?"

@@ -15,7 +15,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path, PurePosixPath
 
 from vc10.core.shaders import ShaderSource, load_shader
-from vc10.errors import InputError
+from vc10.errors import InputError, ShaderError
 from vc10.exercise.lighting import LIGHTING
 from vc10.exercise.model import Exercise
 
@@ -151,12 +151,24 @@ def read_submission(path: str | Path, scratch: Path, exercise: Exercise = LIGHTI
         # named from the submission itself (alice/shaders/fragmentShader.js), never by where the
         # grader keeps it: the student reads these names
         shown = lambda p: f"{path.resolve().name}/{p.relative_to(folder).as_posix()}"  # noqa: E731
-        frag = find_fragment_shader(folder, exercise)
-        js = find_main_js(folder) if exercise.javascript is not None else None
-        return Submission(_relabel(load_shader(frag), shown(frag)), js, shown(js) if js else "")
+        try:
+            frag = find_fragment_shader(folder, exercise)
+            js = find_main_js(folder) if exercise.javascript is not None else None
+            shader = load_shader(frag)
+        except (SubmissionError, ShaderError) as exc:  # named from the submission, never the scratch folder
+            raise type(exc)(_submission_names(str(exc), folder, path)) from None
+        return Submission(_relabel(shader, shown(frag)), js, shown(js) if js else "")
     if path.suffix.lower() in SHADER_SUFFIXES:
         return Submission(_relabel(load_shader(path), path.name))
     raise SubmissionError(f"{path}: not a shader (.js, .glsl, .frag), a folder or a .zip")
+
+
+def _submission_names(message: str, folder: Path, path: Path) -> str:
+    """``message`` with the grader's own paths (the scratch folder a zip was extracted to, the
+    absolute path of a folder) made the submission's: ``student.zip/...``, ``alice/...``."""
+    for where in {str(folder.resolve()), str(folder)}:
+        message = message.replace(where + "/", path.resolve().name + "/").replace(where, path.resolve().name)
+    return message
 
 
 def load_submission(path: str | Path, scratch: Path) -> ShaderSource:

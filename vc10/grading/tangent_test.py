@@ -35,6 +35,10 @@ def grade_tangents(self: Grader, sub: Submission, weight: float) -> TaskResult:
         tr.details.append(f"gl-matrix-min.js of gl-matrix 2.8.1 was not found: {jstask.GL_MATRIX_HINT}")
         return tr
     try:
+        size = sub.javascript.stat().st_size
+        if size > jstask.MAX_JS_BYTES:  # read nothing of it: its size alone would exhaust the child
+            tr.summary = feedback.js_too_large(label, size, jstask.MAX_JS_BYTES)
+            return tr
         text = decode(sub.javascript.read_bytes())  # as the browser decodes a module: bad bytes replaced
     except (OSError, UnicodeDecodeError) as exc:
         tr.summary = feedback.js_unreadable(label, exc)

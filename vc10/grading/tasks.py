@@ -181,7 +181,11 @@ def find_regions(source: ShaderSource, exercise: Exercise = LIGHTING) -> RegionM
         if len(begins) == 1 and len(ends) == 1:
             why.append("the END marker comes before the TASK marker")
         damaged[n] = why
-        own[n] = (begins[0] if len(begins) == 1 else None, ends[0] if len(ends) == 1 else None)
+        swapped = len(begins) == 1 and len(ends) == 1  # END before TASK: neither bounds anything
+        own[n] = (
+            begins[0] if len(begins) == 1 and not swapped else None,
+            ends[0] if len(ends) == 1 and not swapped else None,
+        )
     if not damaged:
         return result
 

@@ -1,0 +1,107 @@
+"""Hostile or unusual hand-ins that used to get through (issue "the hostile inputs that still
+get through"): each case here failed on the code before its fix."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from vc10.core.shaders import ShaderSource, load_shader
+from vc10.grading.submission import read_submission
+
+HERE = Path(__file__).resolve().parent
+CORPUS = HERE / "submissions"
+SOLUTION_JS = CORPUS / "ok_solution" / "shaders" / "fragmentShader.js"
+
+
+@pytest.fixture(scope="module")
+def grader(session_ctx, tmp_path_factory):
+    import vc10
+    from vc10.grading.grader import Grader, load_rubric
+
+    return Grader(session_ctx, vc10.default_scene(), load_rubric(), tmp_path_factory.mktemp("g"))
+
+
+def _folder(tmp_path: Path, name: str = "ok_solution") -> Path:
+    folder = tmp_path / "student"
+    shutil.copytree(CORPUS / name, folder)
+    return folder
+
+
+def test_a_huge_main_javascript_file_costs_only_the_tangent_test(grader, tmp_path):
+    folder = _folder(tmp_path)
+    with (folder / "ex11.js").open("a") as f:
+        f.write(("// padding " * 100 + "\n") * 5000)  # 5.5 MB of comments after a correct file
+    result = grader.grade(read_submission(folder, tmp_path))
+    js = next(t for t in result.tasks if t.tag == "task3-js")
+    assert not js.passed and "more than the 4 MiB" in js.summary and js.summary.startswith("student/ex11.js:")
+    assert all(t.passed for t in result.tasks if t.tag != "task3-js")
+
+
+def test_no_scratch_path_reaches_the_student(tmp_path):
+    bad = tmp_path / "student.zip"
+    with zipfile.ZipFile(bad, "w") as zf:
+        zf.writestr("exercise/ex11.js", "// no shader here\n")
+    out = tmp_path / "r.json"
+    r = subprocess.run(
+        [sys.executable, "-m", "vc10.cli", "grade", str(bad), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert r.returncode == 2, r.stderr
+    text = json.loads(out.read_text())["output"]
+    assert "student.zip" in text and "vc10-grade-" not in text and "/tmp" not in text, text
+
+
+@pytest.mark.gl
+def test_an_outside_line_is_named_relative_to_the_submission(tmp_path):
+    folder = _folder(tmp_path, "bad_outside_constant")
+    out = tmp_path / "r.json"
+    r = subprocess.run(
+        [sys.executable, "-m", "vc10.cli", "grade", str(folder.resolve()), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert r.returncode == 0, r.stderr
+    text = json.dumps(json.loads(out.read_text()))
+    assert "student/shaders/fragmentShader.js" in text and str(tmp_path) not in text
+
+
+def test_a_region_that_writes_nan_is_told_so_not_that_it_writes_nothing(grader, tmp_path):
+    folder = _folder(tmp_path)
+    js = folder / "ex11.js"
+    js.write_text(
+        js.read_text().replace(
+            "    vec3.normalize(tang, tang);\n",
+            "    tang[0] = NaN; tang[1] = NaN; tang[2] = NaN; bitang[0] = NaN; bitang[1] = NaN; bitang[2] = NaN;\n",
+            1,
+        )
+    )
+    t = next(t for t in grader.grade(read_submission(folder, tmp_path)).tasks if t.tag == "task3-js")
+    assert not t.passed and "stay zero" not in t.summary and "NaN" in t.summary, t.summary
+
+
+def test_an_outside_line_that_does_not_compile_is_not_said_to_change_nothing(grader):
+    text = load_shader(SOLUTION_JS).text.replace("    float ambient=0.3;", "    float ambient=0.3 + undeclaredThing;")
+    notes = " ".join(grader.grade(ShaderSource(text, "f.js")).notes)
+    assert "does not change the picture" not in notes and "could not be checked" in notes, notes
+
+
+def test_swapped_markers_are_read_by_the_templates_statements(grader):
+    sol = load_shader(SOLUTION_JS)
+    begin, end = "    // ======== TASK 2b) ========", "    // ======== END TASK 2b) ========"
+    text = sol.text.replace(begin, "@@").replace(end, begin).replace("@@", end)
+    text = text.replace("), 50.0);", "), 40.0);")  # another task's mistake must not fail task 2
+    result = grader.grade(ShaderSource(text, "f.js", sol.first_line))
+    by = {t.tag: t for t in result.tasks}
+    assert by["task2"].region.startswith("found by its declaration of `txtColor`"), by["task2"].region
+    assert by["task2"].passed and "the other tasks' regions replaced" in by["task2"].method, by["task2"].method
+    assert not by["task1"].passed
