@@ -105,3 +105,55 @@ def test_swapped_markers_are_read_by_the_templates_statements(grader):
     assert by["task2"].region.startswith("found by its declaration of `txtColor`"), by["task2"].region
     assert by["task2"].passed and "the other tasks' regions replaced" in by["task2"].method, by["task2"].method
     assert not by["task1"].passed
+
+
+def test_a_large_valid_shader_is_refused_quickly_and_the_same_whatever_the_caches(tmp_path):
+    """16,000 one-line helpers (under the 1 MiB shader cap): the outside-code comparison was
+    quadratic (about 50 s) and the verdict depended on Mesa's cache (a compile that died under the
+    memory limit when cold). Now: a clear limit, before the driver, the same with and without caches."""
+
+    sol = SOLUTION_JS.read_text()
+    helpers = "".join(f"  float h{i}(float x) {{ return x * {i}.0; }}\n" for i in range(16_000))
+    big = tmp_path / "fragmentShader.js"
+    big.write_text(sol.replace("  void main(void) {", helpers + "  void main(void) {", 1))
+    assert big.stat().st_size < 1024 * 1024  # under the shader cap: a valid hand-in
+    results = []
+    for cache in ("--no-cache", None):
+        out = tmp_path / f"r{len(results)}.json"
+        cmd = [sys.executable, "-m", "vc10.cli", "grade", str(big), "--out", str(out)] + ([cache] if cache else [])
+        r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, r.stderr
+        res = json.loads(out.read_text())
+        results.append([t["score"] for t in res["tests"]])
+        assert "more than 100,000 tokens" in res["output"] + json.dumps(res["tests"]), res["output"][:500]
+    assert results[0] == results[1]
+
+
+def test_two_copies_in_one_hand_in_are_chosen_by_the_rule_and_named(tmp_path):
+    import os
+
+    hand_in = tmp_path / "hand-in"
+    shutil.copytree(CORPUS / "bad_texture_flipped", hand_in / "v1")
+    shutil.copytree(CORPUS / "ok_solution", hand_in / "v2")
+    old = 1_700_000_000
+    for p in (hand_in / "v1").rglob("*"):
+        os.utime(p, (old, old))  # v1 is the older attempt
+    sub = read_submission(hand_in, tmp_path)
+    assert sub.fragment.label == "hand-in/v2/shaders/fragmentShader.js" and sub.javascript_label == "hand-in/v2/ex11.js"
+    assert sub.notes and "graded v2/" in sub.notes[0] and "ignored: v1/" in sub.notes[0]
+    # zipped, the members' own times decide the same way
+    z = tmp_path / "hand-in.zip"
+    with zipfile.ZipFile(z, "w") as zf:
+        for p in sorted(hand_in.rglob("*")):
+            if p.is_file():
+                zf.write(p, p.relative_to(hand_in).as_posix())
+    sub = read_submission(z, tmp_path / "z")
+    assert sub.fragment.label == "hand-in.zip/v2/shaders/fragmentShader.js" and "ignored: v1/" in sub.notes[0]
+
+
+def test_an_old_main_javascript_file_beside_the_final_folder_is_not_the_one_graded(tmp_path):
+    hand_in = tmp_path / "hand-in"
+    shutil.copytree(CORPUS / "ok_solution", hand_in / "final")
+    shutil.copy(CORPUS / "bad_js_swapped" / "ex11.js", hand_in / "ex11.js")  # an old attempt at the top
+    sub = read_submission(hand_in, tmp_path)
+    assert sub.javascript_label == "hand-in/final/ex11.js"

@@ -167,6 +167,7 @@ def _hide_include(text: str) -> str:
 
 
 MAX_LINE_CHARS = 100_000
+MAX_SHADER_TOKENS = 100_000
 MAX_MACRO_TOKENS = 1_000_000
 _DEFINE = re.compile(r"^[ \t]*#[ \t]*define[ \t]+(\w+)(\([^)]*\))?(.*)$", re.M)
 _WORD = re.compile(r"[A-Za-z_]\w*|\S")
@@ -210,6 +211,7 @@ def hazards(source: ShaderSource) -> list[str]:
     out = outside_character_set(source)
     if out:
         return out
+
     for i, line in enumerate(source.text.split("\n")):
         if len(line) > MAX_LINE_CHARS:
             label, n = source.locate(0, source.first_line + i)
@@ -218,7 +220,17 @@ def hazards(source: ShaderSource) -> list[str]:
                 f"{MAX_LINE_CHARS:,}); a browser's shader compiler rejects an expression this large too"
             )
             break
+    if out:
+        return out
     code = blank_comments(source.text)
+    tokens = _WORD.finditer(code)
+    for k, m in enumerate(tokens):
+        if k == MAX_SHADER_TOKENS:  # Mesa needs more than the grader's memory for such a program
+            label, n = source.locate(0, source.first_line + code.count("\n", 0, m.start()))
+            return [
+                f"{label}:{n}: error: the shader has more than {MAX_SHADER_TOKENS:,} tokens here (the course's has "
+                "about 1,500); vc10 grades shaders up to that size, whatever its caches hold"
+            ]
     bodies = {m.group(1): (_WORD.findall(m.group(3)), m.start()) for m in _DEFINE.finditer(code)}
     sizes: dict[str, float] = {}
 

@@ -176,6 +176,7 @@ class Grader:
         exercise = self.exercise
         regions = find_regions(student, exercise)
         result = GradeResult(tasks=[], regions={t.name: regions.describe(t.number) for t in exercise.tasks})
+        result.notes += list(sub.notes)
         try:
             result.notes += check_interface(student, "bauble.frag", exercise)
         except ShaderError as exc:

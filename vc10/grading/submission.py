@@ -67,7 +67,7 @@ def extract_zip(path: Path, dest: Path, **limits: int) -> Path:
     infos = check_zip(path, **limits)
     dest.mkdir(parents=True, exist_ok=True)
     try:
-        _extract(path, infos, dest)
+        _extract(path, infos, dest, limits.get("max_member", MAX_MEMBER_BYTES))
     except SubmissionError:
         raise
     except RuntimeError as exc:  # zipfile: "File ... is encrypted, password required"
@@ -85,7 +85,10 @@ def extract_zip(path: Path, dest: Path, **limits: int) -> Path:
     return dest
 
 
-def _extract(path: Path, infos: list[zipfile.ZipInfo], dest: Path) -> None:
+def _extract(path: Path, infos: list[zipfile.ZipInfo], dest: Path, max_member: int = MAX_MEMBER_BYTES) -> None:
+    import os
+    import time as _time
+
     with zipfile.ZipFile(path) as zf:
         for info in infos:
             target = dest.joinpath(*PurePosixPath(info.filename.replace("\\", "/")).parts)
@@ -94,12 +97,17 @@ def _extract(path: Path, infos: list[zipfile.ZipInfo], dest: Path) -> None:
                 continue
             target.parent.mkdir(parents=True, exist_ok=True)
             with zf.open(info) as src, open(target, "wb") as out:
-                remaining = MAX_MEMBER_BYTES + 1
+                remaining = max_member + 1
                 while chunk := src.read(1 << 16):  # the header's size could lie: count the bytes
                     remaining -= len(chunk)
                     if remaining < 0:
                         raise SubmissionError(f"{path}: member {info.filename!r} is larger than it claims")
                     out.write(chunk)
+            try:  # the member's own time: which of two copies holds the newest changes
+                stamp = _time.mktime((*info.date_time, 0, 0, -1))
+                os.utime(target, (stamp, stamp))
+            except (OverflowError, ValueError, OSError):
+                pass
 
 
 def find_fragment_shader(folder: Path, exercise: Exercise = LIGHTING) -> Path:
@@ -115,13 +123,44 @@ def find_fragment_shader(folder: Path, exercise: Exercise = LIGHTING) -> Path:
             return candidate
     named = sorted(p for p in folder.rglob(wanted.name) if p.is_file() and not p.is_symlink())
     if named:
-        return named[0]
+        return choose_copy(folder, named, exercise)[0]
     shaders = sorted(
         p for p in folder.rglob("*") if p.suffix in (".frag", ".glsl") and p.is_file() and not p.is_symlink()
     )
     if len(shaders) == 1:
         return shaders[0]
     raise SubmissionError(f"{folder}: no {wanted} (nor a single .frag/.glsl file) found")
+
+
+def _exercise_root(shader: Path, exercise: Exercise) -> Path:
+    """The exercise folder a shader belongs to (``x/shaders/fragmentShader.js`` -> ``x``)."""
+    depth = len(exercise.fragment_shader_file.parts)
+    return shader.parents[depth - 1] if len(shader.parents) >= depth else shader.parent
+
+
+def choose_copy(folder: Path, shaders: list[Path], exercise: Exercise = LIGHTING) -> tuple[Path, str]:
+    """One of several copies of the exercise in a hand-in, by a documented rule: the copies that
+    hold both files (the shader and the main JavaScript file) first, then the newest changes (the
+    latest modification time of the two), then the shorter path. Returns the shader and a note
+    naming the copy graded and the ones ignored ("" when there was one)."""
+    from vc10.grading.jstask import find_main_js
+
+    if len(shaders) == 1:
+        return shaders[0], ""
+
+    def rank(p: Path) -> tuple:
+        root = _exercise_root(p, exercise)
+        js = find_main_js(root) if exercise.javascript is not None else None
+        newest = max([p.stat().st_mtime] + ([js.stat().st_mtime] if js else []))
+        return (js is not None, newest, -len(p.parts), str(p))
+
+    ordered = sorted(shaders, key=rank, reverse=True)
+    rel = lambda p: _exercise_root(p, exercise).relative_to(folder).as_posix() or "."  # noqa: E731
+    note = (
+        f"This hand-in holds {len(shaders)} copies of the exercise: graded {rel(ordered[0])}/ (by vc10's rule: "
+        f"the copy with both files, then the newest changes); ignored: {', '.join(rel(p) + '/' for p in ordered[1:])}"
+    )
+    return ordered[0], note
 
 
 @dataclass(frozen=True)
@@ -132,6 +171,7 @@ class Submission:
     fragment: ShaderSource
     javascript: Path | None = None
     javascript_label: str = ""
+    notes: tuple[str, ...] = ()  # what the student should know about how the hand-in was read
 
 
 def _relabel(source: ShaderSource, label: str) -> ShaderSource:
@@ -153,11 +193,19 @@ def read_submission(path: str | Path, scratch: Path, exercise: Exercise = LIGHTI
         shown = lambda p: f"{path.resolve().name}/{p.relative_to(folder).as_posix()}"  # noqa: E731
         try:
             frag = find_fragment_shader(folder, exercise)
-            js = find_main_js(folder) if exercise.javascript is not None else None
+            named = sorted(
+                p for p in folder.rglob(exercise.fragment_shader_file.name) if p.is_file() and not p.is_symlink()
+            )
+            frag, note = choose_copy(folder, named, exercise) if len(named) > 1 else (frag, "")
+            # the main JavaScript file of the copy graded, before any other in the hand-in
+            root = _exercise_root(frag, exercise) if frag.name == exercise.fragment_shader_file.name else folder
+            js = (find_main_js(root) or find_main_js(folder)) if exercise.javascript is not None else None
+            if js is not None and not js.is_relative_to(root):
+                note = (note + "; " if note else "") + f"the main JavaScript file was taken from {shown(js)}"
             shader = load_shader(frag)
         except (SubmissionError, ShaderError) as exc:  # named from the submission, never the scratch folder
             raise type(exc)(_submission_names(str(exc), folder, path)) from None
-        return Submission(_relabel(shader, shown(frag)), js, shown(js) if js else "")
+        return Submission(_relabel(shader, shown(frag)), js, shown(js) if js else "", (note,) if note else ())
     if path.suffix.lower() in SHADER_SUFFIXES:
         return Submission(_relabel(load_shader(path), path.name))
     raise SubmissionError(f"{path}: not a shader (.js, .glsl, .frag), a folder or a .zip")

@@ -21,6 +21,7 @@ diagnostic names the right file and line either way.
 
 from __future__ import annotations
 
+import bisect
 import difflib
 import re
 from dataclasses import dataclass, field
@@ -415,27 +416,46 @@ def outside_tokens(regions: RegionMap) -> list[tuple[str, int]]:
     src = regions.source
     code = blank_comments(src.text)
     spans = sorted((r.start, r.end) for r in regions.regions.values())
+    newlines = [m.start() for m in re.finditer("\n", code)]  # a line number is a bisection, not a count
     out, pos = [], 0
     for lo, hi in spans + [(len(code), len(code))]:
         for m in _TOKEN.finditer(code, pos, lo):
-            out.append((m.group(0), src.first_line + code.count("\n", 0, m.start())))
+            out.append((m.group(0), src.first_line + bisect.bisect_left(newlines, m.start())))
         pos = hi
     return out
+
+
+MAX_DIFF_CELLS = 4_000_000  # tokens x tokens that a fine diff may compare; beyond, the changed stretch is named whole
 
 
 def outside_differences(student: RegionMap, template: RegionMap) -> list[tuple[int, int]]:
     """Line ranges of the student's file, outside the regions, that differ from the template's
     code outside its regions (comments and whitespace ignored)."""
     a, b = outside_tokens(template), outside_tokens(student)
-    sm = difflib.SequenceMatcher(None, [t for t, _ in a], [t for t, _ in b], autojunk=False)
+    # the common head and tail first (linear): the diff proper runs on what is left between them
+    head = 0
+    while head < min(len(a), len(b)) and a[head][0] == b[head][0]:
+        head += 1
+    tail = 0
+    while tail < min(len(a), len(b)) - head and a[-1 - tail][0] == b[-1 - tail][0]:
+        tail += 1
+    mid_a, mid_b = a[head : len(a) - tail], b[head : len(b) - tail]
     lines: set[int] = set()
-    for op, _i1, _i2, j1, j2 in sm.get_opcodes():
+    if len(mid_a) * len(mid_b) > MAX_DIFF_CELLS:  # a file far from the template: its stretch, whole
+        lines.update(line for _, line in mid_b)
+        if not mid_b and b:
+            lines.add(b[min(head, len(b) - 1)][1])
+        opcodes: list = []
+    else:
+        sm = difflib.SequenceMatcher(None, [t for t, _ in mid_a], [t for t, _ in mid_b], autojunk=False)
+        opcodes = sm.get_opcodes()
+    for op, _i1, _i2, j1, j2 in opcodes:
         if op == "equal":
             continue
         if j2 > j1:
-            lines.update(b[j][1] for j in range(j1, j2))
+            lines.update(mid_b[j][1] for j in range(j1, j2))
         elif b:
-            lines.add(b[min(j1, len(b) - 1)][1])
+            lines.add(b[min(head + j1, len(b) - 1)][1])
     ranges: list[tuple[int, int]] = []
     for line in sorted(lines):
         if ranges and line == ranges[-1][1] + 1:
