@@ -52,6 +52,30 @@ def chromium_path() -> str | None:
     return None
 
 
+def launch(what: str, executable: str | None = None) -> tuple[Any, Any, bytes]:
+    """Playwright, a headless Chromium on SwiftShader, and gl-matrix 2.8.1's bytes, or
+    :class:`BrowserUnavailable` saying which is missing for ``what``."""
+    exe = executable or chromium_path()
+    if exe is None:
+        raise BrowserUnavailable(f"{what} needs Chromium: {INSTALL_HINT}")
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        raise BrowserUnavailable(f"{what} needs Playwright: {INSTALL_HINT}") from None
+    from vc10.browser.glmatrix import GL_MATRIX_HINT, gl_matrix_path
+
+    gl_matrix = gl_matrix_path()
+    if gl_matrix is None:
+        raise BrowserUnavailable(f"{what} needs gl-matrix 2.8.1: {GL_MATRIX_HINT}")
+    pw = sync_playwright().start()
+    try:
+        browser = pw.chromium.launch(executable_path=exe, headless=True, args=CHROMIUM_ARGS)
+    except Exception as exc:
+        pw.stop()
+        raise BrowserUnavailable(f"Chromium ({exe}) did not start: {exc}") from None
+    return pw, browser, gl_matrix.read_bytes()
+
+
 @dataclass(frozen=True)
 class BrowserInfo:
     renderer: str
@@ -62,26 +86,9 @@ class BrowserRenderer:
     """One headless Chromium, one page per frame (a fresh WebGL context each time)."""
 
     def __init__(self, executable: str | None = None) -> None:
-        exe = executable or chromium_path()
-        if exe is None:
-            raise BrowserUnavailable(f"the chromium backend needs Chromium: {INSTALL_HINT}")
-        try:
-            from playwright.sync_api import sync_playwright
-        except ImportError:
-            raise BrowserUnavailable(f"the chromium backend needs Playwright: {INSTALL_HINT}") from None
-        from vc10.browser.glmatrix import GL_MATRIX_HINT, gl_matrix_path
-
-        gl_matrix = gl_matrix_path()
-        if gl_matrix is None:
-            raise BrowserUnavailable(f"the chromium backend needs gl-matrix 2.8.1: {GL_MATRIX_HINT}")
-        self._gl_matrix = gl_matrix.read_text(encoding="utf-8")
+        self._pw, self._browser, gl_matrix = launch("the chromium backend", executable)
+        self._gl_matrix = gl_matrix.decode("utf-8")
         self._page_js = (Path(__file__).with_name("render.js")).read_text(encoding="utf-8")
-        self._pw = sync_playwright().start()
-        try:
-            self._browser = self._pw.chromium.launch(executable_path=exe, headless=True, args=CHROMIUM_ARGS)
-        except Exception as exc:
-            self._pw.stop()
-            raise BrowserUnavailable(f"Chromium ({exe}) did not start: {exc}") from None
         self.info: BrowserInfo | None = None
 
     def close(self) -> None:

@@ -18,8 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from vc10.browser.chromium import CHROMIUM_ARGS, INSTALL_HINT, BrowserUnavailable, chromium_path
-from vc10.browser.glmatrix import GL_MATRIX_HINT, gl_matrix_path
+from vc10.browser.chromium import launch
 
 ORIGIN = "http://course.invalid"
 GL_MATRIX_URL = "https://cdnjs.cloudflare.com/ajax/libs/gl-matrix/2.8.1/gl-matrix-min.js"
@@ -73,23 +72,8 @@ class CoursePage:
     """One headless Chromium for many runs of the course page."""
 
     def __init__(self, page_dir: Path, assets: Path | None = None, executable: str | None = None) -> None:
-        exe = executable or chromium_path()
-        if exe is None:
-            raise BrowserUnavailable(f"the course page needs Chromium: {INSTALL_HINT}")
-        try:
-            from playwright.sync_api import sync_playwright
-        except ImportError:
-            raise BrowserUnavailable(f"the course page needs Playwright: {INSTALL_HINT}") from None
-        gl_matrix = gl_matrix_path()
-        if gl_matrix is None:
-            raise BrowserUnavailable(f"the course page needs gl-matrix 2.8.1: {GL_MATRIX_HINT}")
-        self.page_dir, self.assets, self._gl_matrix = page_dir, assets, gl_matrix.read_bytes()
-        self._pw = sync_playwright().start()
-        try:
-            self._browser = self._pw.chromium.launch(executable_path=exe, headless=True, args=CHROMIUM_ARGS)
-        except Exception as exc:
-            self._pw.stop()
-            raise BrowserUnavailable(f"Chromium ({exe}) did not start: {exc}") from None
+        self.page_dir, self.assets = page_dir, assets
+        self._pw, self._browser, self._gl_matrix = launch("the course page", executable)
 
     def close(self) -> None:
         self._browser.close()
