@@ -44,6 +44,7 @@ def test_a_huge_main_javascript_file_costs_only_the_tangent_test(grader, tmp_pat
     assert all(t.passed for t in result.tasks if t.tag != "task3-js")
 
 
+@pytest.mark.gl
 def test_no_scratch_path_reaches_the_student(tmp_path):
     bad = tmp_path / "student.zip"
     with zipfile.ZipFile(bad, "w") as zf:
@@ -107,6 +108,7 @@ def test_swapped_markers_are_read_by_the_templates_statements(grader):
     assert not by["task1"].passed
 
 
+@pytest.mark.gl
 def test_a_large_valid_shader_is_refused_quickly_and_the_same_whatever_the_caches(tmp_path):
     """16,000 one-line helpers (under the 1 MiB shader cap): the outside-code comparison was
     quadratic (about 50 s) and the verdict depended on Mesa's cache (a compile that died under the
