@@ -42,13 +42,13 @@ def write_overview(out_dir: Path, rows: list[dict], test_names: list[str]) -> Pa
     for r in graded:
         counts[min(BINS - 1, int(BINS * r["score"] / top))] += 1
     peak = max(counts + [1])
-    bars = "".join(
-        f'<g><rect x="{k * 44 + 4}" y="{130 - 120 * c / peak:.1f}" width="40" height="{120 * c / peak:.1f}" fill="#4a78b5"/>'
-        f'<text x="{k * 44 + 24}" y="148" text-anchor="middle">{round(k * top / BINS):g}</text>'
-        f'<text x="{k * 44 + 24}" y="{126 - 120 * c / peak:.1f}" text-anchor="middle" class="count">{c}</text></g>'
+    bars = "".join(  # 16 px above the tallest bar for its count
+        f'<g><rect x="{k * 44 + 4}" y="{146 - 120 * c / peak:.1f}" width="40" height="{120 * c / peak:.1f}" fill="#4a78b5"/>'
+        f'<text x="{k * 44 + 24}" y="164" text-anchor="middle">{round(k * top / BINS):g}</text>'
+        f'<text x="{k * 44 + 24}" y="{142 - 120 * c / peak:.1f}" text-anchor="middle" class="count">{c}</text></g>'
         for k, c in enumerate(counts)
     )
-    histogram = f'<svg id="histogram" width="{BINS * 44 + 8}" height="156" role="img" aria-label="totals">{bars}</svg>'
+    histogram = f'<svg id="histogram" width="{BINS * 44 + 8}" height="172" role="img" aria-label="totals">{bars}</svg>'
     rates = []
     for name in test_names:
         done = [r for r in graded if name in r["tests"]]
