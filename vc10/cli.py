@@ -455,100 +455,21 @@ def cmd_refs(args: argparse.Namespace) -> int:
 
 
 def cmd_grade(args: argparse.Namespace) -> int:
-    from vc10.grading import gradescope
-    from vc10.grading.autograde import grade_submission, to_results
-    from vc10.grading.sandbox import Stopped, stop_on_signals, stopped_outcome
+    from vc10.grading.commands import grade
 
-    res: dict | None = None
-    try:
-        with stop_on_signals():  # a stop kills the child and still writes results.json ("stopped")
-            code, res = grade_submission(
-                args.submission,
-                args.out,
-                args.report,
-                args.assets,
-                args.rubric,
-                quality=args.quality,
-                user=args.user,
-                cache=not args.no_cache,
-                exercise=args.exercise,
-                student=_student(args.metadata),
-            )
-    except Stopped as stop:
-        if res is None:  # stopped before grade_submission could write it
-            res, code = to_results({**stopped_outcome(stop.signum), "signal": stop.signum}, {}, 0.0)
-            gradescope.write_json_atomic(args.out, res)
-        print(f"vc10: stopped ({stop}); wrote {args.out}", file=sys.stderr)
-        return 128 + stop.signum
-    if res.get("extra_data", {}).get("status") != "graded":
-        print(f"vc10: {res['output']}", file=sys.stderr)
-    for t in res["tests"]:
-        print(f"{t['name']:<30} {t['score']:g}/{t['max_score']:g}  {t['status']}")
-    print(f"score {res['score']:g}; wrote {args.out}" + (f" and {args.report}" if args.report else ""))
-    return code
-
-
-def _student(metadata: Path | None) -> str:
-    """The names in Gradescope's submission_metadata.json ("users": [{"name": ...}]), or ""."""
-    if metadata is None:
-        return ""
-    import json
-
-    try:
-        users = json.loads(metadata.read_text(encoding="utf-8")).get("users") or []
-        return ", ".join(str(u.get("name")) for u in users if isinstance(u, dict) and u.get("name"))
-    except (OSError, ValueError, AttributeError):
-        return ""
-
-
-def cmd_gradescope(args: argparse.Namespace) -> int:
-    from vc10.grading.autograder_zip import build
-
-    out = build(args.out, args.assets, args.rubric, args.exercise)
-    print(f"wrote {out}: upload it as the assignment's autograder (Gradescope: Configure Autograder, Zip file upload)")
-    return 0
+    return grade(args)
 
 
 def cmd_grade_batch(args: argparse.Namespace) -> int:
-    import json
+    from vc10.grading.commands import grade_batch
 
-    from vc10.grading.batch import grade_batch
+    return grade_batch(args)
 
-    rows, code = grade_batch(
-        args.roots,
-        args.out,
-        args.jobs,
-        args.force,
-        args.assets,
-        args.rubric,
-        quality=args.quality,
-        user=args.user,
-        cache=not args.no_cache,
-        warm=not args.cold,
-        exercise=args.exercise,
-        moodle_worksheet=args.moodle_worksheet,
-        compare_with=args.compare_with,
-        overview=not args.no_overview,
-    )
-    if args.compare_with is not None:
-        from vc10.grading.batch import shown
 
-        changes = json.loads((args.out / "summary.json").read_text()).get("changes", [])
-        for c in changes:
-            who = shown(c["student"] or c["submission"])
-            print(f"{who}: {c['old']:g} -> {c['new']:g} ({c['delta']:+g}) {c['tests']}")
-        print(f"{len(changes)} changed scores; listed in {args.out / 'changes.csv'}")
-    if (args.out / "overview.html").is_file():
-        print(f"class overview: {args.out / 'overview.html'}")
-    faulty = [r["submission"] for r in rows if r.get("graders_fault")]
-    print(f"{len(rows)} submissions; summary in {args.out / 'summary.csv'}")
-    if faulty:
-        print(
-            f"vc10: {len(faulty)} not graded for the grader's own reasons (set-up, vc10 error, stop; "
-            f"no student score, listed first in summary.csv): {', '.join(faulty)}",
-            file=sys.stderr,
-        )
-    return code
+def cmd_gradescope(args: argparse.Namespace) -> int:
+    from vc10.grading.commands import gradescope_build
+
+    return gradescope_build(args)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

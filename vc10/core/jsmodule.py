@@ -277,7 +277,7 @@ def evaluate(raw: str, label: str) -> str:
     try:
         done = subprocess.run(
             [sys.executable, "-c", _CHILD],
-            preexec_fn=_v8_room,
+            preexec_fn=v8_room,
             input=json.dumps([code, EVAL_TIMEOUT_S, EVAL_MEMORY_MB * 1024 * 1024]),
             capture_output=True,
             text=True,
@@ -303,10 +303,11 @@ def evaluate(raw: str, label: str) -> str:
     return out["ok"]
 
 
-def _v8_room() -> None:
-    """V8 reserves far more address space than it uses and aborts under a tight RLIMIT_DATA (the
-    grading sandbox's): its child gets the hard limit, which the sandbox leaves room for; the
-    module is held by V8's own heap and time limits."""
+def v8_room() -> None:
+    """V8 (and Chromium) reserve far more address space than they use and abort under a tight
+    RLIMIT_DATA (the grading sandbox's): lift the soft limit to the hard one, which the sandbox
+    leaves room for. Run in V8's child process (``preexec_fn``), or before Chromium starts; the
+    code is held by V8's own heap and time limits."""
     import resource
 
     soft, hard = resource.getrlimit(resource.RLIMIT_DATA)

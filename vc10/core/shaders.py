@@ -180,9 +180,10 @@ GLSL_CHARACTERS = frozenset(
 )
 
 
-def outside_character_set(source: ShaderSource) -> list[str]:
-    """``file:line`` errors for characters WebGL refuses: outside GLSL ES's set, not in a comment."""
-    code = blank_comments(source.text)
+def outside_character_set(source: ShaderSource, code: str | None = None) -> list[str]:
+    """``file:line`` errors for characters WebGL refuses: outside GLSL ES's set, not in a comment
+    (``code``: the text with its comments blanked, where the caller has it)."""
+    code = blank_comments(source.text) if code is None else code
     for k, c in enumerate(code):
         if c not in GLSL_CHARACTERS:
             label, n = source.locate(0, source.first_line + code.count("\n", 0, k))
@@ -208,7 +209,8 @@ def hazards(source: ShaderSource) -> list[str]:
     """``file:line`` diagnostics for input that crashes shader compilers (Mesa's among them, by
     SIGSEGV) and that a browser's compiler rejects too: a huge line, a macro that expands to a
     huge number of tokens; and characters WebGL refuses outside comments."""
-    out = outside_character_set(source)
+    code = blank_comments(source.text)
+    out = outside_character_set(source, code)
     if out:
         return out
 
@@ -222,7 +224,6 @@ def hazards(source: ShaderSource) -> list[str]:
             break
     if out:
         return out
-    code = blank_comments(source.text)
     tokens = _WORD.finditer(code)
     for k, m in enumerate(tokens):
         if k == MAX_SHADER_TOKENS:  # Mesa needs more than the grader's memory for such a program

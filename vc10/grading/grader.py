@@ -41,8 +41,6 @@ from vc10.core.scene import Scene
 from vc10.core.shaders import ShaderSource, check_interface, compile_program, load_shader
 from vc10.errors import ShaderCompileError, ShaderError
 from vc10.grading import feedback, jstask, pageloop, probe
-from vc10.grading.probes import harness
-from vc10.grading.probes import phong as phong_causes
 from vc10.grading.probes.harness import Finding
 from vc10.grading.results import Evidence, GradeResult, TaskResult  # noqa: F401  (vc10.grading.grader's names stay)
 from vc10.grading.rubric import DEFAULT_RUBRIC, Rubric, load_rubric  # noqa: F401  (vc10.grading.grader's names stay)
@@ -346,60 +344,9 @@ class Grader:
 
     # -- task 1 ----------------------------------------------------------------------------
     def _grade_phong(self, regions: RegionMap, tr: TaskResult) -> None:
-        rb = self.rubric
-        variants = {}
-        for e in rb.exponents:
-            variants[f"exponent {e:g}, specular not gated"] = probe.phong_reference(self.cases, e)
-            if rb.accept_gated:
-                variants[f"exponent {e:g}, specular gated by N.L > 0"] = probe.phong_reference(
-                    self.cases, e, gated=True
-                )
-        function = self.exercise.task(tr.task).defines
-        subject, how = self._subject(regions, tr.task)
-        try:
-            out = probe.run_probe(self.ctx, subject, self.cases, function)
-        except ShaderCompileError as exc:
-            # ``subject`` compiles as the render draws it: the harness is what failed, not the student
-            tr.details.append(f"function-level harness: {exc.diagnostics[0] if exc.diagnostics else exc}")
-            self._grade_render(regions, tr.task, tr)
-            tr.output.insert(0, feedback.probe_could_not_run(function))
-            tr.human_look = feedback.HUMAN_LOOK_PROBE_FAILED
-            return
-        v = probe.judge(out, self.cases, variants, rb.phong_tolerance, rb.phong_relative, rb.phong_min_share)
-        tr.method = f"function-level test of {function}, from {how}"
-        tr.passed = v.passed
-        n = len(self.cases.position)
-        if v.passed:
-            tr.summary = feedback.phong_passed(function, v.variant)
-            tr.details.append(f"agrees with the float64 reference on {100 * v.share_ok:.1f} % of {n} inputs")
-            return
-        hints = []
-        known = phong_causes.cause(
-            out,
-            self.cases,
-            probe.phong_reference(self.cases, rb.exponents[0]),
-            rb.exponents[0],
-            rb.phong_tolerance,
-            rb.phong_relative,
-        )
-        by_name = {m.name: m.hint for m in self.exercise.mistakes if m.task == tr.task}
-        if known in by_name:
-            hints.append(by_name[known])
-        hints += [h for h in phong_causes.read_off(out, self.cases, v, rb, by_name) if h not in hints]
-        if hints:
-            tr.summary = feedback.phong_cause(hints[0])
-            if v.worst:
-                tr.output.append(feedback.counterexample(v.worst))
-        else:  # no known cause fits: the counterexample itself leads
-            tr.summary = feedback.phong_counterexample(
-                function, v.worst or "it returns other values than the course's Phong model"
-            )
-        if v.nonfinite:
-            tr.output.append(feedback.phong_nonfinite(v.nonfinite))
-        tr.output += [feedback.also(h) for h in hints[1:]]
-        tr.details.append(
-            f"agrees on only {100 * v.share_ok:.1f} % of {n} inputs (closest accepted answer: {v.variant})"
-        )
+        from vc10.grading.phong_test import grade_phong
+
+        grade_phong(self, regions, tr)
 
     # -- tasks 2-4 ---------------------------------------------------------------------------
     def _grade_render(self, regions: RegionMap, task: int, tr: TaskResult) -> None:
@@ -467,44 +414,14 @@ class Grader:
         tr.evidence.append(Evidence(label, exp, got, finding.counterexample if finding else ""))
 
     def _explain(self, regions: RegionMap, task: int, tr: TaskResult) -> Finding | None:
-        """The task's probe run on the student's region (their own file with the solution's
-        other regions, else their region in the course's structure); None where it has none or
-        it cannot run (said in the details)."""
-        name = self.exercise.task(task).explained_by
-        if not name:
-            return None
-        import importlib
+        from vc10.grading.probes.explain import explain
 
-        module = importlib.import_module(f"vc10.grading.probes.{name}")
-        capture = harness.capture_line(module.CAPTURE)
-        sources = [
-            splice_own_file(regions, self.ref_regions, task, capture),
-            splice_into_reference(regions, self.ref_regions, task, capture),
-        ]
-        for source in sources:
-            if source is None:
-                continue
-            try:
-                finding = module.probe(self.ctx, source, self.exercise)
-            except ShaderCompileError:
-                continue
-            tr.details.append(
-                "function-level probe: "
-                + (
-                    "agrees with the course formula on every case"
-                    if finding.passed
-                    else f"agrees on {100 * finding.share_ok:.1f} % of its cases"
-                    + (f"; matches the known mistake '{finding.cause}'" if finding.cause else "")
-                )
-            )
-            return finding
-        tr.details.append("function-level probe: could not run on this region (it needs code from elsewhere)")
-        return None
+        return explain(self, regions, task, tr)
 
     def _hints(self, task: int, finding: Finding) -> list[str]:
-        """The known mistakes' hints for what the probe recognised, in its order."""
-        by_name = {m.name: m.hint for m in self.exercise.mistakes if m.task == task}
-        return [by_name[c] for c in (finding.cause, *finding.also) if c and c in by_name]
+        from vc10.grading.probes.explain import hints
+
+        return hints(self.exercise, task, finding)
 
     def _verify_in_browser(
         self, source: ShaderSource, nearness: dict[tuple[float, str], float], tr: TaskResult, failures: list

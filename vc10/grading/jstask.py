@@ -13,7 +13,6 @@ float64 formula ``T = normalize(M_inv[0] a + M_inv[1] b)``, ``B = normalize(M_in
 from __future__ import annotations
 
 import re
-import resource
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -176,16 +175,6 @@ def run_loop(
             "page never uploads the tangents, and draws nothing"
         )
     return RegionRun((ran.tang, ran.bitang), ran.recorded)
-
-
-def _v8_headroom() -> None:
-    """V8 reserves far more address space than it touches, aborts where RLIMIT_DATA is tight,
-    and keeps its reservation for the life of the process: inside the grading child, lift the
-    soft limit to the hard one (which the sandbox set with room for exactly this) before V8
-    starts (the browser check; the tangent task runs V8 in a child of its own)."""
-    soft, hard = resource.getrlimit(resource.RLIMIT_DATA)
-    if soft != hard:
-        resource.setrlimit(resource.RLIMIT_DATA, (hard, hard))
 
 
 # --- the formula, in float64 ------------------------------------------------------------------

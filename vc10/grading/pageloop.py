@@ -212,14 +212,14 @@ os._exit(0)
 def start(gl_matrix: Path) -> subprocess.Popen:
     """A V8 child with gl-matrix loaded, waiting for its program (start it early: it costs an
     interpreter's start-up, which then overlaps other work)."""
-    from vc10.core.jsmodule import _v8_room
+    from vc10.core.jsmodule import v8_room
 
     return subprocess.Popen(
         [sys.executable, "-c", _CHILD, str(gl_matrix)],
         stdin=subprocess.PIPE,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
-        preexec_fn=_v8_room,
+        preexec_fn=v8_room,
     )
 
 

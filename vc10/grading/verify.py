@@ -50,8 +50,8 @@ def verify_in_browser(
 def _browser_of(self: Grader):
     if self._browser_renderer is None:
         from vc10.browser.chromium import BrowserRenderer
-        from vc10.grading.jstask import _v8_headroom
+        from vc10.core.jsmodule import v8_room
 
-        _v8_headroom()  # Chromium, like V8, reserves more address space than the tight soft limit
+        v8_room()  # Chromium, like V8, reserves more address space than the tight soft limit
         self._browser_renderer = BrowserRenderer()
     return self._browser_renderer
