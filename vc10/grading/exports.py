@@ -88,7 +88,7 @@ def moodle_entries(folder: Path) -> list[Entry]:
         path, problem = _upload(sub)
         name, ident = m.group("name").strip(), m.group("id")
         entries.append(Entry(safe_key(f"{name}_{ident}"), path, name, ident, "moodle", problem))
-    return _unique(entries)
+    return entries
 
 
 def gradescope_entries(folder: Path) -> list[Entry]:
@@ -112,7 +112,7 @@ def gradescope_entries(folder: Path) -> list[Entry]:
         files = [p for p in sub.rglob("*") if p.is_file() and not p.is_symlink()]
         problem = "" if files else "the submission folder in the export holds no files"
         entries.append(Entry(safe_key(sub.name), sub if files else None, names, ident, "gradescope", problem))
-    return _unique(entries)
+    return entries
 
 
 def plain_entries(root: Path, shader: PurePath) -> list[Entry]:

@@ -84,7 +84,7 @@ class Grader:
         gl_matrix: Path | None = None,
     ) -> None:
         self.ctx = ctx
-        self.gl_matrix = gl_matrix  # the preflight's copy; else looked for where npm puts it
+        self.gl_matrix = gl_matrix or jstask.gl_matrix_path()  # the preflight's copy; else where npm put it
         self.rubric = rubric
         # The sky is the same for the student and the reference (no student writes the skybox
         # shader), and without antialiasing no bauble pixel blends with it: skipping the pass
@@ -154,10 +154,9 @@ class Grader:
     def grade(self, submission: Submission | ShaderSource) -> GradeResult:
         sub = submission if isinstance(submission, Submission) else Submission(submission)
         # The tangent test's V8 child starts now, so its start-up overlaps the shader tasks' renders.
-        gl_matrix = self.gl_matrix or jstask.gl_matrix_path()
         self._js_child = (
-            pageloop.start(gl_matrix)
-            if self.exercise.javascript is not None and sub.javascript is not None and gl_matrix is not None
+            pageloop.start(self.gl_matrix)
+            if self.exercise.javascript is not None and sub.javascript is not None and self.gl_matrix is not None
             else None
         )
         try:

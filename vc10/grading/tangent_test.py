@@ -28,7 +28,7 @@ def grade_tangents(self: Grader, sub: Submission, weight: float) -> TaskResult:
         tr.summary = feedback.js_not_submitted(list(js.main_files[:2]))
         return tr
     label = sub.javascript_label or str(sub.javascript)
-    gl_matrix = self.gl_matrix or jstask.gl_matrix_path()
+    gl_matrix = self.gl_matrix
     if gl_matrix is None:
         tr.graders_fault = True
         tr.summary = feedback.JS_NO_GL_MATRIX
