@@ -44,7 +44,7 @@ def test_a_damaged_entry_is_rebuilt_never_used(tmp_path, damage):
     src.write_text("x")
     cache, calls = AssetCache(tmp_path / "cache"), []
     cache.arrays("k", [src], "", _arrays(calls))
-    entry = next((tmp_path / "cache" / "assets").glob("*.npz"))
+    entry = next((tmp_path / "cache" / "assets").glob("*.arr"))
     data = bytearray(entry.read_bytes())
     if damage == "truncate":
         data = data[: len(data) // 2]
@@ -72,7 +72,7 @@ def test_the_cached_course_assets_render_the_same_pixels(ctx, tmp_path, exercise
         if run.startswith("reads"):
             assert cache.created["mip levels uploaded"] == 1 and cache.disk.misses == 0, cache.created
         cache.release()
-    kinds = sorted(p.name.rsplit("-", 1)[0] for p in (tmp_path / "cache" / "assets").glob("*.npz"))
+    kinds = sorted(p.name.rsplit("-", 1)[0] for p in (tmp_path / "cache" / "assets").glob("*.arr"))
     assert kinds == ["cube-faces", "cube-mips", "obj", "rgba8", "rgba8"]
 
 
@@ -87,7 +87,7 @@ def test_concurrent_writers_leave_one_valid_entry(tmp_path):
     procs = [subprocess.Popen([sys.executable, "-c", code]) for _ in range(3)]
     assert all(p.wait(timeout=120) == 0 for p in procs)
     files = list((tmp_path / "cache" / "assets").iterdir())
-    assert len(files) == 1 and files[0].suffix == ".npz"  # no temporary file left
+    assert len(files) == 1 and files[0].suffix == ".arr"  # no temporary file left
     calls: list[int] = []
     out = AssetCache(tmp_path / "cache").arrays("k", [src], "", _arrays(calls))
     assert calls == [] and (out["a"] == 7).all()
@@ -124,7 +124,7 @@ def test_grade_no_cache_writes_nothing(tmp_path):
         env=env,
         timeout=300,
     )
-    assert r.returncode == 0 and list((tmp_path / "cache" / "assets").glob("obj-*.npz"))
+    assert r.returncode == 0 and list((tmp_path / "cache" / "assets").glob("obj-*.arr"))
     shutil.rmtree(tmp_path / "cache")
 
 

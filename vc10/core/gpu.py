@@ -121,7 +121,7 @@ class ResourceCache:
         rgba = BLUE_TEXEL if path is None else self._decoded(path)
         h, w = rgba.shape[:2]
         with self.ctx:
-            tex = self.ctx.texture((w, h), 4, rgba.tobytes())
+            tex = self.ctx.texture((w, h), 4, np.ascontiguousarray(rgba))  # a mapped cache entry: no copy
             tex.repeat_x = tex.repeat_y = False
             self.bytes += rgba.nbytes
             if mipmaps:
@@ -144,10 +144,11 @@ class ResourceCache:
         levels = self._cube_levels(folder)
         size = levels[0][0].shape[0]
         with self.ctx:
-            cube = self.ctx.texture_cube((size, size), 4, b"".join(f.tobytes() for f in levels[0]))
-            if len(levels) > 1:
+            if len(levels) > 1:  # from the disk cache: every level straight from the mapped entry
+                cube = self.ctx.texture_cube((size, size), 4, None)
                 self._upload_levels(cube, levels)
             else:
+                cube = self.ctx.texture_cube((size, size), 4, b"".join(f.tobytes() for f in levels[0]))
                 cube.build_mipmaps()
                 if self.disk is not None:
                     self._store_levels(folder, cube, size)
@@ -205,7 +206,7 @@ class ResourceCache:
     def _upload_levels(self, cube: moderngl.TextureCube, levels: list[list[np.ndarray]]) -> None:
         gl = _GL()
         gl.bind_texture(GL_TEXTURE_CUBE_MAP, cube.glo)
-        for lvl in range(1, len(levels)):
+        for lvl in range(len(levels)):
             for f, face in enumerate(levels[lvl]):
                 n = face.shape[0]
                 gl.tex_image_2d(

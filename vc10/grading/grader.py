@@ -36,11 +36,12 @@ import numpy as np
 from vc10.compare.metrics import Comparison, compare
 from vc10.compare.tolerance import closeness
 from vc10.core.diskcache import AssetCache
+from vc10.core.framecache import cached_render
 from vc10.core.render import Renderer, RenderOptions
 from vc10.core.scene import Scene
 from vc10.core.shaders import ShaderSource, check_interface, compile_program, load_shader
 from vc10.errors import ShaderCompileError, ShaderError
-from vc10.grading import feedback, jstask, pageloop, probe
+from vc10.grading import feedback, jstask, probe, tangent_test
 from vc10.grading.probes.harness import Finding
 from vc10.grading.results import Evidence, GradeResult, TaskResult  # noqa: F401  (vc10.grading.grader's names stay)
 from vc10.grading.rubric import DEFAULT_RUBRIC, Rubric, load_rubric  # noqa: F401  (vc10.grading.grader's names stay)
@@ -115,7 +116,7 @@ class Grader:
         self.coded = self._coded_texture()
         self._tangent_inputs: jstask.TangentInputs | None = None
         self._browser_renderer: Any = None  # vc10.browser.chromium.BrowserRenderer, started on demand
-        self._js_child: Any = None  # the tangent test's V8 child (vc10.grading.pageloop.start)
+        self._tangents: Any = None  # the tangent test under way (vc10.grading.tangent_test.Pending)
 
     def _coded_texture(self) -> Path:
         """Substituted base colour: red = u, green = v, so any flip or swap changes the picture."""
@@ -136,10 +137,12 @@ class Grader:
 
     def _fixed_frame(self, source: ShaderSource, t: float, inputs: str) -> np.ndarray:
         """Frames of sources that do not change between submissions (the reference, the known
-        mistakes), rendered once per grader."""
+        mistakes), rendered once per grader and kept on disk (``vc10.core.framecache``)."""
         key = (source.digest, t, inputs)
-        if key not in self._fixed_frames:
-            self._fixed_frames[key] = self._frame(source, t, inputs)
+        if key not in self._fixed_frames:  # and across processes, in the disk cache
+            self._fixed_frames[key] = cached_render(
+                self.renderer, self.renderer.cache.disk, self._scene(source, inputs), t, self.options
+            )
         return self._fixed_frames[key]
 
     def close(self) -> None:
@@ -153,20 +156,17 @@ class Grader:
 
     def grade(self, submission: Submission | ShaderSource) -> GradeResult:
         sub = submission if isinstance(submission, Submission) else Submission(submission)
-        # The tangent test's V8 child starts now, so its start-up overlaps the shader tasks' renders.
-        self._js_child = (
-            pageloop.start(self.gl_matrix)
-            if self.exercise.javascript is not None and sub.javascript is not None and self.gl_matrix is not None
-            else None
+        # The tangent test's loop starts now in V8, so it runs beside the shader tasks' renders.
+        js = self.exercise.javascript
+        self._tangents = (
+            tangent_test.begin_tangents(self, sub, self.rubric.weights.get(js.name, 0.0)) if js is not None else None
         )
         try:
             return self._grade(sub)
         finally:
-            if self._js_child is not None and self._js_child.poll() is None:
-                self._js_child.kill()
-            if self._js_child is not None:
-                self._js_child.wait()
-            self._js_child = None
+            if self._tangents is not None:
+                self._tangents.close()
+            self._tangents = None
 
     def _grade(self, sub: Submission) -> GradeResult:
         student = sub.fragment
@@ -229,7 +229,7 @@ class Grader:
         self._endless_loops(regions, result)
         self.close()  # a verification's browser: V8 refuses to run beside its event loop
         if exercise.javascript is not None:
-            js = self._grade_tangents(sub, self.rubric.weights.get(exercise.javascript.name, 0.0))
+            js = tangent_test.grade_tangents(self, self._tangents)
             result.tasks.insert(exercise.test_names.index(exercise.javascript.name), js)
         return result
 
@@ -446,12 +446,6 @@ class Grader:
             ):
                 return m.hint
         return None
-
-    # -- task 3a, the JavaScript (vc10.grading.tangent_test) ----------------------------------
-    def _grade_tangents(self, sub: Submission, weight: float) -> TaskResult:
-        from vc10.grading.tangent_test import grade_tangents
-
-        return grade_tangents(self, sub, weight)
 
 
 def _line_of(diagnostic: str, label: str) -> int | None:

@@ -134,45 +134,60 @@ def run_loop(
     gl_matrix: Path,
     timeout_s: float = 10.0,
     memory_mb: int = 128,
-    child: Any = None,
 ) -> RegionRun:
-    """Run the page's loop (in ``child``, a started ``vc10.grading.pageloop`` child, if given)."""
+    """Run the page's loop around ``region`` in a V8 child of its own."""
     from vc10.grading import pageloop
 
-    where = f"{region.label}:{region.first_line}"
+    loop = page_loop(region)
     try:
-        loop = (
-            pageloop.enclosing_loop(region.text, region.start, region.end)
-            if region.text
-            else pageloop.template_loop(region.body, region.first_line)
-        )
-    except pageloop.PageLoopError as exc:
-        raise JSTaskError(f"{where}: {exc}") from None
-    try:
-        ran = pageloop.run(loop, positions, uvs, faces, gl_matrix, timeout_s, memory_mb, child)
+        ran = pageloop.run(loop, positions, uvs, faces, gl_matrix, timeout_s, memory_mb)
     except pageloop.LoopFailure as exc:
-        if exc.kind == "timeout":
-            raise JSTaskError(
-                f"{where}: the TASK {JS_LABEL}) region did not finish within {timeout_s:g} s over the mesh's "
-                "triangles (an endless loop? a `for (var i ...)` inside the page's loop reuses its counter i); "
-                "a browser tab would hang too"
-            ) from None
-        if exc.kind == "memory":
-            raise JSTaskError(
-                f"{where}: the TASK {JS_LABEL}) region used more than {memory_mb} MB of JavaScript memory "
-                "(allocating without bound?)"
-            ) from None
-        at = f"{region.label}:{exc.line}" if exc.line else where
-        if exc.kind == "throws":
-            raise JSTaskError(
-                f"{at}: the TASK {JS_LABEL}) region throws or does not parse as the page's strict module code: "
-                f"{exc.message}"
-            ) from None
-        raise JSTaskError(f"{where}: the TASK {JS_LABEL}) region could not be run ({exc.message})") from None
+        raise loop_error(region, exc, timeout_s, memory_mb) from None
+    return region_run(region, ran)
+
+
+def page_loop(region: JSRegion) -> Any:
+    """The ``vc10.grading.pageloop.PageLoop`` the page runs ``region`` in: the student's own loop
+    when the region comes from a file, else the course's loop around it."""
+    from vc10.grading import pageloop
+
+    try:
+        if region.text:
+            return pageloop.enclosing_loop(region.text, region.start, region.end)
+        return pageloop.template_loop(region.body, region.first_line)
+    except pageloop.PageLoopError as exc:
+        raise JSTaskError(f"{region.label}:{region.first_line}: {exc}") from None
+
+
+def loop_error(region: JSRegion, exc: Any, timeout_s: float, memory_mb: int) -> JSTaskError:
+    """The student's words for a ``vc10.grading.pageloop.LoopFailure``."""
+    where = f"{region.label}:{region.first_line}"
+    if exc.kind == "timeout":
+        return JSTaskError(
+            f"{where}: the TASK {JS_LABEL}) region did not finish within {timeout_s:g} s over the mesh's "
+            "triangles (an endless loop? a `for (var i ...)` inside the page's loop reuses its counter i); "
+            "a browser tab would hang too"
+        )
+    if exc.kind == "memory":
+        return JSTaskError(
+            f"{where}: the TASK {JS_LABEL}) region used more than {memory_mb} MB of JavaScript memory "
+            "(allocating without bound?)"
+        )
+    at = f"{region.label}:{exc.line}" if exc.line else where
+    if exc.kind == "throws":
+        return JSTaskError(
+            f"{at}: the TASK {JS_LABEL}) region throws or does not parse as the page's strict module code: "
+            f"{exc.message}"
+        )
+    return JSTaskError(f"{where}: the TASK {JS_LABEL}) region could not be run ({exc.message})")
+
+
+def region_run(region: JSRegion, ran: Any) -> RegionRun:
+    """The tangents of a finished ``vc10.grading.pageloop.LoopRun`` (a loop left early is an error)."""
     if not ran.finished:
         raise JSTaskError(
-            f"{where}: the page's loop over the triangles stops early (a `return` or `throw` out of it): the "
-            "page never uploads the tangents, and draws nothing"
+            f"{region.label}:{region.first_line}: the page's loop over the triangles stops early (a `return` "
+            "or `throw` out of it): the page never uploads the tangents, and draws nothing"
         )
     return RegionRun((ran.tang, ran.bitang), ran.recorded)
 

@@ -158,15 +158,19 @@ def _literal(values: np.ndarray) -> str:
     return "[" + ",".join(format(float(v), ".9g") for v in values.astype(np.float32).ravel()) + "]"
 
 
-def harness(loop: PageLoop, positions: np.ndarray, uvs: np.ndarray, faces: np.ndarray) -> tuple[str, int]:
-    """The program V8 runs, and the line of the harness on which the student's loop begins."""
+def mesh_literal(positions: np.ndarray, uvs: np.ndarray, faces: np.ndarray) -> str:
+    """The page's ``mesh`` data as a JavaScript object literal (float32 values, as uploaded)."""
+    return f"{{vertices: {_literal(positions)}, textures: {_literal(uvs)}, indices: {_literal(faces)}}}"
+
+
+def harness(loop: PageLoop, n: int, mesh_name: str) -> tuple[str, int]:
+    """The program V8 runs over ``n`` triangles of the mesh the child holds as ``mesh_name``, and
+    the line of the harness on which the student's loop begins."""
     token = secrets.token_hex(8)
     rec, done = f"webgl_vc10_rec_{token}", f"webgl_vc10_done_{token}"
-    n = len(faces)
     student = loop.code[: loop.region_end] + f"{rec}(i, tang, bitang);" + loop.code[loop.region_end :]
     head = (
-        _BROWSER_GLOBALS
-        + f"(function () {{\n  const out = new Float64Array({7 * n + 1});\n"
+        f"(function () {{\n  const out = new Float64Array({7 * n + 1});\n"
         + f"  const {rec} = function (i, t, b) {{\n"
         + f"    if (typeof i !== 'number' || !(i >= 0 && i < {n}) || (i | 0) !== i) return;\n"
         + "    for (let k = 0; k < 3; k++) { out[3*i+k] = t[k]; out["
@@ -174,7 +178,8 @@ def harness(loop: PageLoop, positions: np.ndarray, uvs: np.ndarray, faces: np.nd
         + "+3*i+k] = b[k]; }\n"
         + f"    out[{6 * n}+i] = 1;\n  }};\n"
         + f"  const {done} = function () {{ out[{7 * n}] = 1; }};\n"
-        + f"  const mesh = {{vertices: {_literal(positions)}, textures: {_literal(uvs)}, indices: {_literal(faces)}}};\n"
+        + f"  const mesh = {{vertices: {mesh_name}.vertices, textures: {mesh_name}.textures, "
+        + f"indices: {mesh_name}.indices}};\n"
         + "  mesh.vertexNormals = new Array(mesh.vertices.length).fill(0);\n"
         + "  mesh.tangents = new Array(mesh.vertices.length).fill(0);\n"
         + "  mesh.bitangents = new Array(mesh.vertices.length).fill(0);\n"
@@ -186,13 +191,17 @@ def harness(loop: PageLoop, positions: np.ndarray, uvs: np.ndarray, faces: np.nd
     return head + student + tail, body_line
 
 
-# The child: V8 and gl-matrix first (started early, while the shader tasks render), then the
-# program from stdin; the Float64Array's bytes or one error line on stdout.
+# The child: V8, gl-matrix, the browser globals and the mesh first (started early, while the
+# shader tasks render; the mesh under a name drawn at random, as a global lexical binding: no
+# property of the global object), then the program from stdin; the Float64Array's bytes or one
+# error line on stdout.
 _CHILD = r"""
 import json, os, sys
 from py_mini_racer import MiniRacer
 ctx = MiniRacer()
 ctx.eval(open(sys.argv[1], encoding="utf-8").read())
+ctx.eval(sys.argv[4])
+ctx.eval("const " + sys.argv[3] + " = " + open(sys.argv[2], encoding="utf-8").read() + ";")
 req = json.loads(sys.stdin.read())
 try:
     out = ctx.eval(req["code"], timeout_sec=req["timeout_s"], max_memory=req["memory"])
@@ -209,18 +218,74 @@ os._exit(0)
 """
 
 
-def start(gl_matrix: Path) -> subprocess.Popen:
-    """A V8 child with gl-matrix loaded, waiting for its program (start it early: it costs an
-    interpreter's start-up, which then overlaps other work)."""
-    from vc10.core.jsmodule import v8_room
+class V8Child:
+    """One run of the page's loop in a V8 child: started with gl-matrix and the mesh (``mesh_js``,
+    :func:`mesh_literal`'s text) already loaded, the loop handed over by :meth:`submit` as soon
+    as it is known (it then runs beside the shader tasks' renders), its outcome collected by
+    :meth:`result`. From the submission on, a watchdog thread holds the child to its time and
+    resident-memory limits."""
 
-    return subprocess.Popen(
-        [sys.executable, "-c", _CHILD, str(gl_matrix)],
-        stdin=subprocess.PIPE,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        preexec_fn=v8_room,
-    )
+    def __init__(self, gl_matrix: Path, mesh_js: Path) -> None:
+        from vc10.core.jsmodule import v8_room
+
+        self.mesh_name = f"webgl_vc10_mesh_{secrets.token_hex(8)}"
+        self.proc = subprocess.Popen(
+            [sys.executable, "-c", _CHILD, str(gl_matrix), str(mesh_js), self.mesh_name, _BROWSER_GLOBALS],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            preexec_fn=v8_room,
+        )
+        self._watch: threading.Thread | None = None
+        self._out: dict = {}
+        self._killed = ""
+        self._loop: PageLoop | None = None
+        self._body_line = 0
+        self._n = 0
+
+    def submit(self, loop: PageLoop, n: int, timeout_s: float = 10.0, memory_mb: int = 128) -> None:
+        """Start ``loop`` over ``n`` triangles (once per child)."""
+        code, self._body_line = harness(loop, n, self.mesh_name)
+        self._loop, self._n = loop, n
+        req = json.dumps({"code": code, "timeout_s": timeout_s, "memory": memory_mb * 1024 * 1024}).encode()
+        limit_kb = (memory_mb + BASE_RSS_MB) * 1024
+        deadline = time.monotonic() + timeout_s + 15
+        proc, out = self.proc, self._out
+
+        def talk() -> None:
+            out["out"], out["err"] = proc.communicate(req)
+
+        def watch() -> None:
+            thread = threading.Thread(target=talk, daemon=True)
+            thread.start()
+            while thread.is_alive():
+                thread.join(0.02)
+                if _rss_kb(proc.pid) > limit_kb:
+                    self._killed = "memory"
+                elif time.monotonic() > deadline:
+                    self._killed = "timeout"
+                if self._killed:
+                    proc.kill()
+                    thread.join()
+                    return
+
+        self._watch = threading.Thread(target=watch, daemon=True)
+        self._watch.start()
+
+    def result(self) -> LoopRun:
+        """Wait for the submitted loop; :class:`LoopFailure` where it hung, threw or ran out of memory."""
+        assert self._watch is not None and self._loop is not None, "submit() first"
+        self._watch.join()
+        if self._killed:
+            raise LoopFailure(self._killed)
+        return _outcome(self._out.get("out") or b"", self._out.get("err") or b"", self._loop, self._body_line, self._n)
+
+    def close(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.kill()
+        self.proc.wait()
+        if self._watch is not None:
+            self._watch.join()
 
 
 @dataclass(frozen=True)
@@ -247,35 +312,23 @@ def run(
     gl_matrix: Path,
     timeout_s: float = 10.0,
     memory_mb: int = 128,
-    child: subprocess.Popen | None = None,
 ) -> LoopRun:
-    """Run the loop in ``child`` (from :func:`start`; one is started here if None)."""
-    code, body_line = harness(loop, positions, uvs, faces)
-    req = {"code": code, "timeout_s": timeout_s, "memory": memory_mb * 1024 * 1024}
-    proc = child if child is not None and child.poll() is None else start(gl_matrix)
-    result: dict = {}
+    """Run the loop in a child of its own (the grader starts one early: :class:`V8Child`)."""
+    import tempfile
 
-    def talk() -> None:
-        result["out"], result["err"] = proc.communicate(json.dumps(req).encode())
+    with tempfile.TemporaryDirectory(prefix="vc10-v8-") as tmp:
+        mesh_js = Path(tmp) / "mesh.js"
+        mesh_js.write_text(mesh_literal(positions, uvs, faces), encoding="utf-8")
+        child = V8Child(gl_matrix, mesh_js)
+        try:
+            child.submit(loop, len(faces), timeout_s, memory_mb)
+            return child.result()
+        finally:
+            child.close()
 
-    thread = threading.Thread(target=talk, daemon=True)
-    thread.start()
-    limit_kb = (memory_mb + BASE_RSS_MB) * 1024
-    deadline = time.monotonic() + timeout_s + 15
-    killed = ""
-    while thread.is_alive():
-        thread.join(0.02)
-        if _rss_kb(proc.pid) > limit_kb:
-            killed = "memory"
-        elif time.monotonic() > deadline:
-            killed = "timeout"
-        if killed:
-            proc.kill()
-            thread.join()
-            break
-    if killed:
-        raise LoopFailure(killed)
-    out: bytes = result.get("out") or b""
+
+def _outcome(out: bytes, err: bytes, loop: PageLoop, body_line: int, n: int) -> LoopRun:
+    """What the child wrote: the Float64Array's bytes, or the error V8 reported."""
     if out.startswith(b"ER"):
         info = json.loads(out[2:].decode("utf-8", errors="replace"))
         kind = info.get("kind", "")
@@ -292,9 +345,8 @@ def run(
             msg = msg[at.end() :]
         raise LoopFailure("throws", msg, line)
     if not out.startswith(b"OK"):
-        raise LoopFailure("crash", (result.get("err") or b"").decode("utf-8", errors="replace")[-300:])
+        raise LoopFailure("crash", err.decode("utf-8", errors="replace")[-300:])
     data = np.frombuffer(out[2:], np.float64).copy()
-    n = len(faces)
     if data.size != 7 * n + 1:
         raise LoopFailure("crash", f"the harness returned {data.size} numbers, not {7 * n + 1}")
     recorded = data[6 * n : 7 * n] == 1

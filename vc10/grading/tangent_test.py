@@ -5,6 +5,8 @@ student sees what their mistake does in the browser."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -12,6 +14,7 @@ import numpy as np
 from vc10.compare.metrics import compare
 from vc10.core.jsmodule import decode
 from vc10.grading import feedback, jstask
+from vc10.grading.pageloop import LoopFailure, V8Child, mesh_literal
 from vc10.grading.results import Evidence, TaskResult
 from vc10.grading.submission import Submission
 
@@ -19,30 +22,47 @@ if TYPE_CHECKING:
     from vc10.grading.grader import Grader
 
 
-def grade_tangents(self: Grader, sub: Submission, weight: float) -> TaskResult:
-    """The JavaScript tangent test: the student's region run in V8 over the mesh's triangles."""
+@dataclass
+class Pending:
+    """The tangent test between its start, at the beginning of a grade (the student's loop then
+    runs in V8 beside the shader tasks' renders), and its verdict."""
+
+    tr: TaskResult
+    decided: bool = False  # the verdict came before V8 (nothing handed in, too large, no region...)
+    region: jstask.JSRegion | None = None
+    child: V8Child | None = None
+
+    def close(self) -> None:
+        if self.child is not None:
+            self.child.close()
+
+
+def begin_tangents(self: Grader, sub: Submission, weight: float) -> Pending:
+    """Read the student's main JavaScript file and hand their loop to a V8 child, or decide now."""
     js = self.exercise.javascript
     assert js is not None
-    tr = TaskResult(task=js.number, name=js.name, max_score=weight, tag=js.tag)
+    pending = Pending(TaskResult(task=js.number, name=js.name, max_score=weight, tag=js.tag))
+    tr = pending.tr
+    pending.decided = True
     if sub.javascript is None:
         tr.summary = feedback.js_not_submitted(list(js.main_files[:2]))
-        return tr
+        return pending
     label = sub.javascript_label or str(sub.javascript)
     gl_matrix = self.gl_matrix
     if gl_matrix is None:
         tr.graders_fault = True
         tr.summary = feedback.JS_NO_GL_MATRIX
         tr.details.append(f"gl-matrix-min.js of gl-matrix 2.8.1 was not found: {jstask.GL_MATRIX_HINT}")
-        return tr
+        return pending
     try:
         size = sub.javascript.stat().st_size
         if size > jstask.MAX_JS_BYTES:  # read nothing of it: its size alone would exhaust the child
             tr.summary = feedback.js_too_large(label, size, jstask.MAX_JS_BYTES)
-            return tr
+            return pending
         text = decode(sub.javascript.read_bytes())  # as the browser decodes a module: bad bytes replaced
     except (OSError, UnicodeDecodeError) as exc:
         tr.summary = feedback.js_unreadable(label, exc)
-        return tr
+        return pending
     try:
         region = jstask.js_region(text, label)
         tr.region = (
@@ -50,23 +70,56 @@ def grade_tangents(self: Grader, sub: Submission, weight: float) -> TaskResult:
             if region.how == "markers"
             else f"found by {region.how} (from line {region.first_line})"
         )
-        obj = self.renderer.cache.obj(self.scene.mesh)
-        if self._tangent_inputs is None:
-            self._tangent_inputs = jstask.tangent_inputs(obj.positions, obj.uvs, obj.faces)
-        ran = jstask.run_loop(
-            region,
-            obj.positions,
-            obj.uvs,
-            obj.faces,
-            gl_matrix,
-            self.rubric.js_timeout_s,
-            self.rubric.js_memory_mb,
-            self._js_child,
-        )
+        loop = jstask.page_loop(region)
+    except jstask.JSTaskError as exc:
+        tr.summary = str(exc) + "."
+        return pending
+    obj = self.renderer.cache.obj(self.scene.mesh)
+    pending.child = V8Child(gl_matrix, mesh_script(self))
+    pending.child.submit(loop, len(obj.faces), self.rubric.js_timeout_s, self.rubric.js_memory_mb)
+    pending.region, pending.decided = region, False
+    return pending
+
+
+def mesh_script(self: Grader) -> Path:
+    """The mesh as the V8 child loads it (``pageloop.mesh_literal``), written once per grader; the
+    text comes from the disk cache, where formatting its numbers is paid once per mesh."""
+    path = self.work / "mesh.js"
+    if path.exists():
+        return path
+    obj = self.renderer.cache.obj(self.scene.mesh)
+
+    def build() -> dict[str, np.ndarray]:
+        text = mesh_literal(obj.positions, obj.uvs, obj.faces)
+        return {"js": np.frombuffer(text.encode("ascii"), np.uint8)}
+
+    disk = self.renderer.cache.disk
+    data = disk.arrays("js-mesh", [self.scene.mesh], "", build)["js"] if disk is not None else build()["js"]
+    path.write_bytes(data.tobytes())
+    return path
+
+
+def grade_tangents(self: Grader, pending: Pending) -> TaskResult:
+    """The verdict on the student's tangents, once their loop has run (:func:`begin_tangents`)."""
+    tr = pending.tr
+    if pending.decided:
+        return tr
+    assert pending.child is not None and pending.region is not None
+    region = pending.region
+    try:
+        try:
+            ran = jstask.region_run(region, pending.child.result())
+        except LoopFailure as exc:
+            raise jstask.loop_error(region, exc, self.rubric.js_timeout_s, self.rubric.js_memory_mb) from None
         tang, bitang = ran.pair
     except jstask.JSTaskError as exc:
         tr.summary = str(exc) + "."
         return tr
+    finally:
+        pending.close()
+    obj = self.renderer.cache.obj(self.scene.mesh)
+    if self._tangent_inputs is None:
+        self._tangent_inputs = jstask.tangent_inputs(obj.positions, obj.uvs, obj.faces)
     inp = self._tangent_inputs
     v = jstask.judge(tang, bitang, inp, ran.recorded)
     tr.method = (
