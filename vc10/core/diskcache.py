@@ -156,12 +156,12 @@ def write_entry(fh: BinaryIO, arrays: dict[str, np.ndarray]) -> None:
     array's C-order bytes at a 64-byte aligned offset of the payload."""
     import numpy as np
 
-    chunks = []  # each array's bytes, then its padding
+    chunks: list[memoryview] = []  # each array's bytes, then its padding
     table, offset = [], 0
     for name in arrays:
         a = np.require(arrays[name], requirements="C")
         table.append([name, a.dtype.str, list(a.shape), offset])
-        chunks += [a.reshape(-1).view(np.uint8), b"\0" * (_aligned(a.nbytes) - a.nbytes)]
+        chunks += [memoryview(a.reshape(-1).view(np.uint8)), memoryview(b"\0" * (_aligned(a.nbytes) - a.nbytes))]
         offset += _aligned(a.nbytes)
     crc = 0
     for chunk in chunks:
