@@ -161,7 +161,7 @@ def write_entry(fh: BinaryIO, arrays: dict[str, np.ndarray]) -> None:
     for name in arrays:
         a = np.require(arrays[name], requirements="C")
         table.append([name, a.dtype.str, list(a.shape), offset])
-        chunks += [memoryview(a.reshape(-1).view(np.uint8)), memoryview(b"\0" * (_aligned(a.nbytes) - a.nbytes))]
+        chunks += [a.reshape(-1).view(np.uint8).data, memoryview(b"\0" * (_aligned(a.nbytes) - a.nbytes))]
         offset += _aligned(a.nbytes)
     crc = 0
     for chunk in chunks:
