@@ -264,6 +264,50 @@ def test_float_format_matches_rgba8_where_not_clamped(renderer):
     assert np.abs(q - f8).max() <= 1.0
 
 
+def test_to_rgba8_is_the_drivers_own_conversion(ctx, renderer):
+    """The grader renders in float and converts (one render: pixels and NaN count). The driver's
+    RGBA8 framebuffer is the independent check: the same values drawn into both formats, a
+    gradient through every 1/2^20 step of [0, 1] (where a float64 rule misses 23 of 4M), NaN
+    and +-Inf, and the default scene at the grading size, with and without its sky."""
+    import moderngl
+
+    from vc10.core.images import nonfinite_pixels, to_rgba8
+
+    vs = "#version 150\nin vec2 p; void main() { gl_Position = vec4(p, 0.0, 1.0); }"
+    fs = (
+        "#version 150\nout vec4 o; uniform float z;\n"
+        "void main() { float x = (gl_FragCoord.x - 0.5 + (gl_FragCoord.y - 0.5) * 1024.0) / 1048576.0;\n"
+        "  o = gl_FragCoord.y < 1.0 && gl_FragCoord.x < 4.0 ? vec4(z / z, 1.0 / z, -1.0 / z, -z / z)"
+        " : vec4(x, x * 0.37, 1.0 - x, 1.7 * x - 0.3); }"
+    )
+    frames = {}
+    with ctx:
+        prog = ctx.program(vertex_shader=vs, fragment_shader=fs)
+        prog["z"].value = 0.0
+        vbo = ctx.buffer(np.array([-1, -1, 1, -1, -1, 1, 1, 1], dtype="f4").tobytes())
+        vao = ctx.vertex_array(prog, [(vbo, "2f", "p")])
+        for dtype in ("f1", "f4"):
+            rb = ctx.renderbuffer((1024, 1024), 4, dtype=dtype)
+            fb = ctx.framebuffer(color_attachments=[rb])
+            fb.use()
+            fb.clear()
+            vao.render(moderngl.TRIANGLE_STRIP)
+            frames[dtype] = np.frombuffer(
+                fb.read(components=4, dtype=dtype), np.uint8 if dtype == "f1" else np.float32
+            ).reshape(1024, 1024, 4)
+            ctx.detect_framebuffer(0).use()  # not the one released next (moderngl binds it again)
+            for obj in (fb, rb):
+                obj.release()
+        for obj in (vao, vbo, prog):
+            obj.release()
+    assert np.isnan(frames["f4"][0, 0, 0]) and np.isinf(frames["f4"][0, 0, 1])
+    assert nonfinite_pixels(frames["f4"]) == 4
+    np.testing.assert_array_equal(to_rgba8(frames["f4"]), frames["f1"])
+    for scene, t in ((default_scene(size=(480, 360), skybox=False), 0.0), (default_scene(size=(480, 360)), 6.3)):
+        f32 = renderer.render(scene, t, RenderOptions(format="rgba32f"))
+        np.testing.assert_array_equal(to_rgba8(f32), renderer.render(scene, t))
+
+
 # --- the course's scene and the browser's frames ----------------------------------------------
 
 BROWSER = [(s, aa, t) for s in ("solution", "template") for aa in (0, 1) for t in (0.0, 6.3)]

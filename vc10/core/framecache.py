@@ -16,6 +16,7 @@ import hashlib
 import inspect
 import json
 import re
+from collections.abc import Callable
 from dataclasses import asdict, fields, is_dataclass
 from functools import cache
 from pathlib import Path
@@ -94,13 +95,19 @@ def scene_inputs(scene: Scene) -> list[Path]:
     return out
 
 
-def cached_render(
-    renderer: Renderer, disk: AssetCache | None, scene: Scene, t: float, options: RenderOptions
-) -> np.ndarray:
-    """``renderer.render(scene, t, options)``, read from ``disk`` where an earlier run made it."""
+def cached_arrays(
+    renderer: Renderer,
+    disk: AssetCache | None,
+    scene: Scene,
+    t: float,
+    options: RenderOptions,
+    build: Callable[[], dict[str, np.ndarray]],
+) -> dict[str, np.ndarray]:
+    """``build()`` (what a render of ``scene`` at ``t`` with ``options`` gives: the frame, as its
+    caller stores it), read from ``disk`` where an earlier run built it."""
     fingerprint = exercise_fingerprint(scene.exercise) if disk is not None else None
     if disk is None or fingerprint is None:
-        return renderer.render(scene, t, options)
+        return build()
     fields = {
         "size": scene.size,
         "baubles": scene.baubles,
@@ -122,6 +129,4 @@ def cached_render(
         sort_keys=True,
         default=str,
     )
-    return disk.arrays("frame", scene_inputs(scene), params, lambda: {"frame": renderer.render(scene, t, options)})[
-        "frame"
-    ]
+    return disk.arrays("frame", scene_inputs(scene), params, build)

@@ -68,12 +68,28 @@ def _to_rgba8(im: Image.Image) -> np.ndarray:
 
 
 def to_rgba8(frame: np.ndarray) -> np.ndarray:
-    """A float frame (0..1) as the RGBA8 canvas stores it: clamped and rounded; NaN and -Inf
-    become 0, +Inf 255 (uint8 frames are returned as they are). The one float-to-8-bit rule."""
+    """A float frame (0..1) as the RGBA8 canvas stores it: clamped, times 255 and rounded half to
+    even in float32, NaN and -Inf 0, +Inf 255 (uint8 frames are returned as they are). The one
+    float-to-8-bit rule, and llvmpipe's own: ``tests/test_render.py`` checks that a float render
+    converted here equals the RGBA8 render of the same frame byte for byte."""
     if frame.dtype == np.uint8:
         return frame
-    finite = np.nan_to_num(frame.astype(np.float64), nan=0.0, posinf=1.0, neginf=0.0)
-    return np.round(np.clip(finite, 0.0, 1.0) * 255.0).astype(np.uint8)
+    f = np.array(frame, dtype=np.float32)  # a copy: the caller's frame stays as it was
+    np.clip(f, 0.0, 1.0, out=f)  # +-Inf clamp; NaN stays NaN
+    nan = np.isnan(f)
+    if nan.any():
+        f[nan] = 0.0
+    f *= np.float32(255.0)
+    np.rint(f, out=f)
+    return f.astype(np.uint8)
+
+
+def nonfinite_pixels(frame: np.ndarray) -> int:
+    """How many pixels of a float frame hold NaN or Inf in any channel (0 for uint8 frames)."""
+    if frame.dtype == np.uint8:
+        return 0
+    bad = ~np.isfinite(frame)
+    return int(bad.any(axis=-1).sum()) if bad.any() else 0
 
 
 def save_png(path: str | Path, frame: np.ndarray) -> Path:

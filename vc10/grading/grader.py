@@ -36,7 +36,8 @@ import numpy as np
 from vc10.compare.metrics import Comparison, compare
 from vc10.compare.tolerance import closeness
 from vc10.core.diskcache import AssetCache
-from vc10.core.framecache import cached_render
+from vc10.core.framecache import cached_arrays
+from vc10.core.images import nonfinite_pixels, to_rgba8
 from vc10.core.render import Renderer, RenderOptions
 from vc10.core.scene import Scene
 from vc10.core.shaders import ShaderSource, check_interface, compile_program, load_shader
@@ -108,10 +109,12 @@ class Grader:
             )
         self.template = find_regions(load_shader(rubric.template), self.exercise)
         self.vertex = load_shader(self.scene.vertex_shader)
-        # Graded as the canvas shows it (RGBA8, clamped); NaN/Inf are looked for in float frames.
-        self.options = RenderOptions(aa=rubric.antialiasing, format="rgba8")  # type: ignore[arg-type]
-        self.float_options = RenderOptions(aa=rubric.antialiasing, format="rgba32f")  # type: ignore[arg-type]
+        # Rendered in float and stored as the canvas stores it (RGBA8: vc10.core.images.to_rgba8),
+        # so one render of each subject gives its pixels and its NaN/Inf count, and every program
+        # is compiled for one framebuffer format only.
+        self.options = RenderOptions(aa=rubric.antialiasing, format="rgba32f")  # type: ignore[arg-type]
         self._fixed_frames: dict[tuple, np.ndarray] = {}
+        self._nonfinite: dict[tuple, int] = {}  # (source digest, t, inputs) -> NaN/Inf pixels of its render
         self.cases = probe.phong_cases()
         self.coded = self._coded_texture()
         self._tangent_inputs: jstask.TangentInputs | None = None
@@ -132,17 +135,25 @@ class Grader:
         scene = self.scene.with_(fragment_shader=self._source_file(source))
         return scene.with_(base_color=self.coded) if inputs == "coded" else scene
 
-    def _frame(self, source: ShaderSource, t: float, inputs: str, options: RenderOptions | None = None) -> np.ndarray:
-        return self.renderer.render(self._scene(source, inputs), t, options or self.options)
+    def _frame(self, source: ShaderSource, t: float, inputs: str) -> np.ndarray:
+        """The RGBA8 frame of ``source``; its NaN/Inf pixels are counted in ``_nonfinite``."""
+        frame = self.renderer.render(self._scene(source, inputs), t, self.options)
+        self._nonfinite[(source.digest, t, inputs)] = nonfinite_pixels(frame)
+        return to_rgba8(frame)
 
     def _fixed_frame(self, source: ShaderSource, t: float, inputs: str) -> np.ndarray:
         """Frames of sources that do not change between submissions (the reference, the known
         mistakes), rendered once per grader and kept on disk (``vc10.core.framecache``)."""
         key = (source.digest, t, inputs)
         if key not in self._fixed_frames:  # and across processes, in the disk cache
-            self._fixed_frames[key] = cached_render(
-                self.renderer, self.renderer.cache.disk, self._scene(source, inputs), t, self.options
-            )
+            self._fixed_frames[key] = cached_arrays(
+                self.renderer,
+                self.renderer.cache.disk,
+                self._scene(source, inputs),
+                t,
+                self.options,
+                lambda: {"rgba8": self._frame(source, t, inputs)},
+            )["rgba8"]
         return self._fixed_frames[key]
 
     def close(self) -> None:
@@ -172,6 +183,7 @@ class Grader:
         student = sub.fragment
         exercise = self.exercise
         regions = find_regions(student, exercise)
+        self._subjects: dict[int, ShaderSource] = {}  # what each render task's verdict was drawn from
         result = GradeResult(tasks=[], regions={t.name: regions.describe(t.number) for t in exercise.tasks})
         result.notes += list(sub.notes)
         try:
@@ -184,8 +196,6 @@ class Grader:
         except ShaderCompileError as exc:
             whole_ok = False
             result.compile_errors = exc.diagnostics or [str(exc)]
-        if whole_ok:
-            result.notes += self._nan_check(student)
         outside_errors = [] if whole_ok else errors_outside_tasks(regions, result.compile_errors)
         outside = self._outside(regions, bool(outside_errors))
         if outside.lines:
@@ -225,6 +235,7 @@ class Grader:
                 if outside.comparison is not None:
                     tr.details.append(f"outside-code check: {outside.comparison.summary()}")
             result.tasks.append(tr)
+        result.notes += self._nan_note(self._subjects)
         result.webgl = check_webgl1(student)
         self._endless_loops(regions, result)
         self.close()  # a verification's browser: V8 refuses to run beside its event loop
@@ -325,21 +336,27 @@ class Grader:
         assert last_error is not None
         raise ShaderCompileError(str(last_error), last_error.diagnostics or ["; ".join(why)])
 
-    def _nan_check(self, student: ShaderSource) -> list[str]:
-        """NaN or Inf anywhere in the whole shader's float render, at the front-lit time (a
-        failing task's render is looked at for NaN at its own worst time too)."""
-        notes = []
-        for t in self.rubric.times[-1:]:
-            frame = self._frame(student, t, "real", self.float_options)
-            bad = int((~np.isfinite(frame)).any(axis=-1).sum())
-            if bad:
-                notes.append(
-                    f"at t = {t:g} your shader writes NaN or Inf at {bad} pixels "
-                    f"({100 * bad / frame[..., 0].size:.2f} % of the frame); a browser shows them as "
-                    "black or undefined colours. Typical causes: normalize() of a zero vector, "
-                    "pow() of a negative base, division by zero."
-                )
-        return notes
+    def _nan_note(self, subjects: dict[int, ShaderSource]) -> list[str]:
+        """NaN or Inf in the renders of the student's code (each task's subject) at the front-lit
+        time: the render each task's verdict is made from, counted as it was drawn."""
+        t = self.rubric.times[-1]
+        counts = {n: self._nonfinite.get((src.digest, t, "real"), 0) for n, src in subjects.items()}
+        bad = {n: c for n, c in counts.items() if c}
+        if not bad:
+            return []
+        size = self.rubric.size[0] * self.rubric.size[1]
+        worst = max(bad.values())
+        where = (
+            ""
+            if len(bad) == len(counts) and len(counts) > 1
+            else f" (in the render of your TASK {', '.join(self.exercise.task(n).label + ')' for n in sorted(bad))} code)"
+        )
+        return [
+            f"at t = {t:g} your shader writes NaN or Inf at {worst} pixels "
+            f"({100 * worst / size:.2f} % of the frame){where}; a browser shows them as "
+            "black or undefined colours. Typical causes: normalize() of a zero vector, "
+            "pow() of a negative base, division by zero."
+        ]
 
     # -- task 1 ----------------------------------------------------------------------------
     def _grade_phong(self, regions: RegionMap, tr: TaskResult) -> None:
@@ -351,6 +368,7 @@ class Grader:
     def _grade_render(self, regions: RegionMap, task: int, tr: TaskResult) -> None:
         """The verdict is the renders'; the task's probe (if it has one) explains it."""
         source, how = self._subject(regions, task)
+        self._subjects[task] = source
         tr.method = f"rendered {how}"
         whole = source is regions.source
         spec = self.exercise.task(task)
@@ -386,7 +404,7 @@ class Grader:
         if finding is None and not whole:  # no probe for this task: the known mistakes, rendered
             hint = self._diagnose(task, failures)
             hints = [hint] if hint else []
-        nan = int((~np.isfinite(self._frame(source, t, inp, self.float_options))).any(axis=-1).sum())
+        nan = self._nonfinite.get((source.digest, t, inp), 0)
         example_led = False
         if hints:
             tr.summary = feedback.sentence(hints[0])

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from vc10.compare.metrics import compare
+from vc10.core.images import to_rgba8
 from vc10.core.jsmodule import decode
 from vc10.grading import feedback, jstask
 from vc10.grading.pageloop import LoopFailure, V8Child, mesh_literal
@@ -151,7 +152,7 @@ def tangent_effect(self: Grader, tr: TaskResult, tang: np.ndarray, bitang: np.nd
     t = self.rubric.times[-1]
     scene = self.scene.with_(fragment_shader=self.rubric.reference, tangent_frames=path)
     try:
-        got = self.renderer.render(scene, t, self.options)
+        got = to_rgba8(self.renderer.render(scene, t, self.options))
     except AssetError:
         tr.output.append(feedback.JS_NAN_TANGENTS)
         return
