@@ -1,146 +1,176 @@
 #!/usr/bin/env python3
-"""Benchmark grading as users wait for it, in one run.
+"""Benchmark grading as users wait for it: this tree against a baseline commit, in one run.
 
-    python scripts/bench_grade.py [--assets ../shared/exercise] [--jobs 2] [--cold-runs 5]
+    python scripts/bench_grade.py --assets ../shared/exercise [--baseline REF] [--runs 5] [--jobs 2]
 
-- warm, in process: a Grader that already holds its context and the reference renders;
-- `vc10 grade` (whole process: parent + sandboxed child) with an empty disk cache and with a warm
-  one (a cache folder of this run's own, so nothing of a user's is touched);
-- `vc10 grade-batch` over the corpus (tests/submissions) with --jobs 1 and --jobs N, warm children
-  (forked from a server that has imported vc10) and --cold (a new interpreter per submission).
-Each figure also as a ratio to the warm in-process median of the same run.
+Whole processes, as users start them, each case interleaved (baseline, this tree, baseline, ...)
+so that a noisy machine weighs on both alike; medians, and this tree's time as a ratio to the
+baseline's:
+
+- `vc10 grade` of a whole exercise folder (the course solution, shader and ex11.js), warm caches;
+- the same with a shader Mesa has never seen (one comment line differs each run): a new student's
+  hand-in, where every program of theirs is compiled, as on Gradescope;
+- the same with an empty cache (vc10's and Mesa's);
+- `grade-batch --jobs N` over the corpus (tests/submissions), warm, per submission;
+- the peak resident memory of any process of a warm grade (the grading child's limit is 512 MB).
+
+The baseline (``--baseline``, e.g. the previous commit) is checked out in a git worktree and run
+by an interpreter that sees this venv's packages but not its editable vc10. Bytecode is compiled
+first for both (a pip install does; ``PYTHONDONTWRITEBYTECODE`` would otherwise make every run
+compile the modules it imports). Each side has its own cache folder.
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import os
 import shutil
 import statistics
 import subprocess
 import sys
+import sysconfig
 import tempfile
 import time
 from pathlib import Path
 
-import vc10
-from vc10.grading.grader import Grader, load_rubric
-from vc10.grading.submission import read_submission
-
 REPO = Path(__file__).resolve().parents[1]
 CORPUS = REPO / "tests" / "submissions"
+SOLUTION = CORPUS / "ok_solution"
 
 
-FIRST_DRAW = """
-import time, vc10
-ctx = vc10.create_context()
-r = vc10.Renderer(ctx)
-t0 = time.perf_counter()
-r.render(vc10.default_scene(size=(480, 360)), 3.0)
-print(time.perf_counter() - t0)
-"""
+class Side:
+    """One version of vc10: how to start its CLI, and its own cache folder."""
+
+    def __init__(self, name: str, python: str, env: dict[str, str], cache: Path) -> None:
+        self.name, self.python, self.cache = name, python, cache
+        self.cwd = cache.parent  # not the source tree: `-m` would import its vc10 from there
+        self.env = {**env, "VC10_CACHE_DIR": str(cache)}
+        self.env.pop("PYTHONDONTWRITEBYTECODE", None)
+
+    def run(self, *args: str) -> float:
+        t0 = time.perf_counter()
+        done = subprocess.run(
+            [self.python, "-m", "vc10.cli", *args], capture_output=True, text=True, env=self.env, cwd=self.cwd
+        )
+        sec = time.perf_counter() - t0
+        if done.returncode not in (0, 1):  # 1: a batch where some submission fails, as the corpus' do
+            raise SystemExit(f"{self.name}: vc10 {' '.join(args)} exited {done.returncode}:\n{done.stderr[-2000:]}")
+        return sec
+
+    def peak_rss_mb(self, *args: str) -> float:
+        """The largest resident set of any process the command starts (parent, child, V8)."""
+        code = (
+            "import resource, subprocess, sys; subprocess.run(sys.argv[1:], check=True, capture_output=True); "
+            "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)"
+        )
+        out = subprocess.run(
+            [self.python, "-c", code, self.python, "-m", "vc10.cli", *args],
+            check=True,
+            capture_output=True,
+            text=True,
+            env=self.env,
+            cwd=self.cwd,
+        )
+        return int(out.stdout.split()[-1]) / 1024
 
 
-def first_draw(mesa_dir: Path) -> float:
-    """Seconds of a fresh process's first render (compiling the programs at their first draw)."""
-    env = {**os.environ, "MESA_SHADER_CACHE_DIR": str(mesa_dir), "MESA_SHADER_CACHE_DISABLE": "false"}
-    out = subprocess.run([sys.executable, "-c", FIRST_DRAW], check=True, capture_output=True, text=True, env=env)
-    return float(out.stdout.split()[-1])
+def baseline_side(ref: str, tmp: Path) -> Side:
+    """``ref`` checked out in a worktree and installed (not editable, as users install it) in a
+    venv that reaches this one's packages through a .pth line: numpy and the rest are the same
+    files, and this venv's editable vc10 is not on its path."""
+    tree = tmp / "baseline"
+    subprocess.run(
+        ["git", "-C", str(REPO), "worktree", "add", "--detach", str(tree), ref], check=True, capture_output=True
+    )
+    venv = tmp / "baseline-venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    python = venv / "bin" / "python"
+    site = subprocess.run(
+        [str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout.strip()
+    Path(site, "vc10-bench-packages.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+    subprocess.run(
+        [str(python), "-m", "pip", "install", "-q", "--no-deps", str(tree)],
+        check=True,
+        capture_output=True,
+    )
+    return Side(f"baseline {ref}", str(python), dict(os.environ), tmp / "cache-baseline")
+
+
+def fresh_shader_copy(tmp: Path, k: int) -> Path:
+    """The course solution with one comment line of its own: compiled by Mesa for the first time."""
+    dest = tmp / f"new-{k}" / "ok_solution"
+    shutil.copytree(SOLUTION, dest)
+    frag = dest / "shaders" / "fragmentShader.js"
+    frag.write_text(frag.read_text().replace("void main", f"// hand-in {k} {time.time_ns()}\nvoid main", 1))
+    return dest
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--assets", type=Path, help="an exercise folder (e.g. ../shared/exercise); default: vc10's own")
-    ap.add_argument("--cold-runs", type=int, default=5)
+    ap.add_argument("--baseline", help="a commit to compare with (e.g. HEAD~3); default: this tree alone")
+    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--batch-runs", type=int, default=2)
     args = ap.parse_args()
-    subs = sorted(p for p in CORPUS.iterdir() if p.is_dir() or p.suffix == ".js")
-    scene = vc10.course_scene(args.assets) if args.assets else vc10.default_scene()
-    assets = ["--assets", str(args.assets)] if args.assets else []
-    with tempfile.TemporaryDirectory() as tmp_str:
+    assets = ["--assets", str(args.assets.resolve())] if args.assets else []
+    with tempfile.TemporaryDirectory(prefix="vc10-bench-") as tmp_str:
         tmp = Path(tmp_str)
-        cache = tmp / "cache"
-        env = {**os.environ, "VC10_CACHE_DIR": str(cache)}
-        ctx = vc10.create_context()
-        grader = Grader(ctx, scene, load_rubric(), tmp)
-        grader.grade(read_submission(CORPUS / "ok_solution", tmp))  # warm-up: reference renders
-        warm = []
-        for s in subs:
-            t0 = time.perf_counter()
-            grader.grade(read_submission(s, tmp))
-            warm.append(time.perf_counter() - t0)
-        ctx.release()
+        subprocess.run([sys.executable, "-m", "compileall", "-q", str(REPO / "vc10")], check=True)
+        sides = [Side("this tree", sys.executable, dict(os.environ), tmp / "cache-this")]
+        if args.baseline:
+            sides.insert(0, baseline_side(args.baseline, tmp))
+        try:
+            out = str(tmp / "results.json")
+            times: dict[tuple[str, str], list[float]] = {}
 
-        def grade_once() -> float:
-            t0 = time.perf_counter()
-            subprocess.run(
-                [
-                    sys.executable,
-                    "-m",
-                    "vc10.cli",
-                    "grade",
-                    str(CORPUS / "ok_solution"),
-                    "--out",
-                    str(tmp / "r.json"),
-                    *assets,
-                ],
-                check=True,
-                capture_output=True,
-                env=env,
-            )
-            return time.perf_counter() - t0
+            def record(case: str, side: Side, sec: float) -> None:
+                times.setdefault((case, side.name), []).append(sec)
 
-        empty = []
-        for _ in range(args.cold_runs):
-            shutil.rmtree(cache, ignore_errors=True)
-            empty.append(grade_once())
-        filled = [grade_once() for _ in range(args.cold_runs)]
-        cold_draw = []
-        for k in range(args.cold_runs):
-            cold_draw.append(first_draw(tmp / f"mesa-empty-{k}"))
-        warm_draw = [first_draw(tmp / "mesa-empty-0") for _ in range(args.cold_runs)]
-        batch = {}
-        for jobs in (1, args.jobs):
-            for mode in ("warm", "cold"):
-                t0 = time.perf_counter()
+            hand_ins = itertools.count()
+            for side in sides:  # fill each side's caches once
+                side.run("grade", str(SOLUTION), "--out", out, *assets)
+            for _ in range(args.runs):
+                for side in sides:
+                    record("vc10 grade, warm caches", side, side.run("grade", str(SOLUTION), "--out", out, *assets))
+                    new = fresh_shader_copy(tmp, next(hand_ins))
+                    record("vc10 grade, a shader new to Mesa", side, side.run("grade", str(new), "--out", out, *assets))
+                    shutil.rmtree(side.cache, ignore_errors=True)
+                    record("vc10 grade, empty cache", side, side.run("grade", str(SOLUTION), "--out", out, *assets))
+            n = len([p for p in CORPUS.iterdir() if p.is_dir() or p.suffix == ".js"])
+            batches = itertools.count()  # a new --out each time: a batch skips what its folder holds
+
+            def batch(side: Side) -> float:
+                dest = str(tmp / f"batch-{next(batches)}")
+                return side.run("grade-batch", str(CORPUS), "--out", dest, "--jobs", str(args.jobs), *assets)
+
+            for side in sides:  # warm the batch's caches (the corpus' programs included)
+                batch(side)
+            for _ in range(args.batch_runs):
+                for side in sides:
+                    sec = batch(side)
+                    record(f"grade-batch --jobs {args.jobs}, per submission ({n})", side, sec / n)
+            peaks = {side.name: side.peak_rss_mb("grade", str(SOLUTION), "--out", out, *assets) for side in sides}
+        finally:
+            if args.baseline:
                 subprocess.run(
-                    [
-                        sys.executable,
-                        "-m",
-                        "vc10.cli",
-                        "grade-batch",
-                        str(CORPUS),
-                        "--out",
-                        str(tmp / f"batch-{jobs}-{mode}"),
-                        "--jobs",
-                        str(jobs),
-                        *assets,
-                        *(["--cold"] if mode == "cold" else []),
-                    ],
-                    check=True,
+                    ["git", "-C", str(REPO), "worktree", "remove", "--force", str(tmp / "baseline")],
                     capture_output=True,
-                    env=env,
                 )
-                batch[jobs, mode] = time.perf_counter() - t0
-    base = statistics.median(warm)
-    n = len(subs)
-    print(f"corpus: {n} submissions (tests/submissions), assets: {args.assets or 'vc10 default'}")
-    print(f"{'case':<52}{'s':>8}{'x warm':>8}")
-    rows = [
-        ("warm, in process, median per submission", base),
-        ("vc10 grade, empty disk cache (median)", statistics.median(empty)),
-        ("vc10 grade, warm disk cache (median)", statistics.median(filled)),
-    ]
-    for (jobs, mode), total in batch.items():
-        rows.append((f"grade-batch --jobs {jobs} {mode}, per submission", total / n))
-    for label, sec in rows:
-        print(f"{label:<52}{sec:8.2f}{sec / base:8.2f}")
-    for (jobs, mode), total in batch.items():
-        print(f"grade-batch --jobs {jobs} {mode}: {total:.1f} s in all")
-    print(
-        f"first draw of a fresh process (480x360): Mesa shader cache empty {1000 * statistics.median(cold_draw):.0f} ms, "
-        f"warm {1000 * statistics.median(warm_draw):.0f} ms"
-    )
+    cases = list(dict.fromkeys(case for case, _ in times))
+    head = f"{'case':<48}" + "".join(f"{s.name:>22}" for s in sides) + ("   ratio" if len(sides) > 1 else "")
+    print(f"assets: {args.assets or 'vc10 default'}; medians of {args.runs} runs ({args.batch_runs} for the batch), s")
+    print(head)
+    for case in cases:
+        med = [statistics.median(times[case, s.name]) for s in sides]
+        ratio = f"{med[-1] / med[0]:8.2f}" if len(sides) > 1 else ""
+        print(f"{case:<48}" + "".join(f"{m:22.3f}" for m in med) + ratio)
+    print(f"{'peak resident memory of a grade, MB':<48}" + "".join(f"{peaks[s.name]:22.0f}" for s in sides))
 
 
 if __name__ == "__main__":

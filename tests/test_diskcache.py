@@ -73,7 +73,7 @@ def test_the_cached_course_assets_render_the_same_pixels(ctx, tmp_path, exercise
             assert cache.created["mip levels uploaded"] == 1 and cache.disk.misses == 0, cache.created
         cache.release()
     kinds = sorted(p.name.rsplit("-", 1)[0] for p in (tmp_path / "cache" / "assets").glob("*.arr"))
-    assert kinds == ["cube-faces", "cube-mips", "obj", "rgba8", "rgba8"]
+    assert kinds == ["cube-faces", "cube-mips", "mesh", "obj", "rgba8", "rgba8"]
 
 
 def test_concurrent_writers_leave_one_valid_entry(tmp_path):

@@ -60,28 +60,29 @@ def test_top_level_holds_only_the_package_face():
 
 
 def _named_modules() -> list[str]:
-    """Modules named as strings: entry points, `-m` commands, the fork server's preload list."""
+    """Modules named as strings: entry points, `-m` commands, what warm children import first."""
     names = set()
     pyproject = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
     names |= set(re.findall(r'^vc10 = "([\w.]+)(?::\w+)?"', pyproject, re.MULTILINE))
-    for path in [*PKG.rglob("*.py"), *(ROOT / "scripts" / "gradescope").iterdir()]:
+    for path in [*PKG.rglob("*.py"), *(p for p in (ROOT / "scripts" / "gradescope").iterdir() if p.is_file())]:
         text = path.read_text(encoding="utf-8")
         names |= set(re.findall(r'"-m",\s*"(vc10[\w.]*)"', text))
         names |= set(re.findall(r"python\d?\s+-m\s+(vc10[\w.]*)", text))
         names |= set(re.findall(r"^from (vc10[\w.]*) import", text, re.MULTILINE)) if path.suffix != ".py" else set()
-        for group in re.findall(r"set_forkserver_preload\(\s*\[([^\]]*)\]", text):
+        for group in re.findall(r"^GRADER_MODULES = \(([^)]*)\)", text, re.MULTILINE):
             names |= set(re.findall(r'"(vc10[\w.]*)"', group))
     return sorted(names)
 
 
 def test_modules_named_as_strings_exist():
     names = _named_modules()
-    # the plugin, the CLI, the sandbox child, the fork server's preloads, the Gradescope check
+    # the plugin, the CLI, the sandbox child, what warm children import first, the Gradescope check
     for expected in (
         "vc10.compare.pytest_plugin",
         "vc10.cli",
         "vc10.grading.sandbox",
         "vc10.grading.grader",
+        "vc10.grading.probes.explain",
         "vc10.grading",
     ):
         assert expected in names, names

@@ -6,6 +6,7 @@ is passed explicitly to everything that needs it; vc10 keeps no global context.
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 from typing import Any
 
@@ -34,6 +35,11 @@ def create_context(require: int = REQUIRED_GL) -> moderngl.Context:
     try:
         # passed as a mapping: moderngl's type stubs give ``backend`` the wrong type
         options: dict[str, Any] = {"backend": "egl", "require": require}
+        if sys.platform.startswith("linux"):
+            # the sonames glvnd and Mesa install; glcontext would otherwise run `ldconfig -p`
+            # twice to find them (about 30 ms of a grading child's start). Its own environment
+            # variables (GLCONTEXT_LINUX_LIBEGL, ...) still override them.
+            options.update(libgl="libGL.so.1", libegl="libEGL.so.1")
         ctx = moderngl.create_standalone_context(**options)
     except Exception as exc:  # moderngl raises plain Exception for a missing libEGL
         raise ContextError(

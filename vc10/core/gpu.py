@@ -10,6 +10,7 @@ driver built it) also survive the process, so a fresh grading child skips the de
 
 from __future__ import annotations
 
+import json
 from collections import Counter
 from collections.abc import Callable, Hashable
 from dataclasses import dataclass, field
@@ -26,6 +27,7 @@ from vc10.core.shaders import ShaderSource, compile_program
 from vc10.exercise.model import Attribute
 
 GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
+MESH_ARRAYS = ("positions", "uvs", "normals", "colors", "indices", "tangents", "bitangents")
 
 
 def file_key(path: Path) -> tuple[str, int, int]:
@@ -118,7 +120,7 @@ class ResourceCache:
         tex = self._textures.get(key)
         if tex is not None:
             return tex
-        rgba = BLUE_TEXEL if path is None else self._decoded(path)
+        rgba = BLUE_TEXEL if path is None else self.decoded(path)
         h, w = rgba.shape[:2]
         with self.ctx:
             tex = self.ctx.texture((w, h), 4, np.ascontiguousarray(rgba))  # a mapped cache entry: no copy
@@ -159,7 +161,8 @@ class ResourceCache:
         self._cubes[key] = cube
         return cube
 
-    def _decoded(self, path: Path) -> np.ndarray:
+    def decoded(self, path: Path) -> np.ndarray:
+        """The image at ``path`` as (H, W, 4) uint8, from the disk cache where it holds it."""
         if self.disk is None:
             return load_rgba(path)
         return self.disk.arrays("rgba8", [path], "", lambda: {"rgba": load_rgba(path)})["rgba"]
@@ -257,12 +260,7 @@ class ResourceCache:
             if not missing:
                 return mb
         else:
-            obj = self.obj(path)
-            per_triangle = None
-            if override is not None:
-                with np.load(override) as frames:
-                    per_triangle = (frames["tang"], frames["bitang"])
-            data = build_mesh(obj, mode=mode, tangents=tangents, per_triangle=per_triangle)  # type: ignore[arg-type]
+            data = self._built(path, mode, tangents, override)
             if tangents:
                 self.created["tangent_frames"] += 1
             with self.ctx:
@@ -278,6 +276,32 @@ class ResourceCache:
                 self.created["buffer"] += 1
                 self.bytes += getattr(mb.data, field_name).nbytes
         return mb
+
+    def _built(self, path: Path, mode: str, tangents: bool, override: Path | None) -> MeshData:
+        """The vertex arrays of ``path`` (normals, tangent frames), from the disk cache where it
+        holds them for this mode; a student's own tangent frames (``override``) are built fresh."""
+
+        def build() -> MeshData:
+            per_triangle = None
+            if override is not None:
+                with np.load(override) as frames:
+                    per_triangle = (frames["tang"], frames["bitang"])
+            return build_mesh(self.obj(path), mode=mode, tangents=tangents, per_triangle=per_triangle)  # type: ignore[arg-type]
+
+        if self.disk is None or override is not None:
+            return build()
+
+        def arrays() -> dict[str, np.ndarray]:
+            data = build()
+            out = {f: getattr(data, f) for f in MESH_ARRAYS if getattr(data, f) is not None}
+            out["stats"] = np.frombuffer(json.dumps(data.stats).encode(), np.uint8)
+            return out
+
+        found = self.disk.arrays("mesh", [path], f"{mode}:{tangents}", arrays)
+        return MeshData(
+            **{f: found[f] for f in MESH_ARRAYS if f in found},
+            stats=json.loads(found["stats"].tobytes()),
+        )
 
     def mesh_vao(
         self, mb: MeshBuffers, prog: moderngl.Program, attributes: dict[str, Attribute]

@@ -22,7 +22,7 @@ from vc10.exercise.model import Exercise
 from vc10.grading import gradescope, preflight
 from vc10.grading.preflight import GRADERS_FAULT_STATUSES, Setup
 from vc10.grading.rubric import load_rubric
-from vc10.grading.sandbox import Children, Forker, Stopped, run_child, stopped_outcome
+from vc10.grading.sandbox import Children, Forker, Prestart, Stopped, run_child, stopped_outcome
 from vc10.grading.submission import SubmissionError
 
 
@@ -177,6 +177,7 @@ def grade_submission(
     setup: Setup | None = None,
     thumbnails: Path | None = None,
     student: str = "",
+    prestart: Prestart | None = None,
 ) -> tuple[int, dict]:
     """Grade one submission in a sandboxed child and write its results.json, whatever happens.
 
@@ -184,7 +185,8 @@ def grade_submission(
     checks the rubric's parts itself. A missing part grades nobody: results.json says so, every
     test 0 and ``extra_data.graders_fault``, exit 3.
     A stop (SIGTERM, SIGINT, SIGHUP, or ``children.stop``) kills the child and writes a
-    results.json saying "stopped"; a later run grades it again."""
+    results.json saying "stopped"; a later run grades it again. ``prestart`` is a child already
+    importing the grader (``vc10 grade`` starts it first): it grades in its scratch folder."""
     start = time.monotonic()
     problem = _check_out(Path(out))
     if problem:
@@ -215,7 +217,8 @@ def grade_submission(
         gradescope.write_json_atomic(out, res)
         return code, res
     own = work is None
-    work = Path(tempfile.mkdtemp(prefix="vc10-grade-")) if work is None else work
+    if work is None:
+        work = prestart.work if prestart is not None else Path(tempfile.mkdtemp(prefix="vc10-grade-"))
     try:
         root = default_root() if cache else None
         gl_matrix = None
@@ -234,7 +237,7 @@ def grade_submission(
             "thumbnail": thumbnails is not None,
         }
         try:
-            outcome = run_child(request, work, rubric.timeout_s, rubric.memory_mb, children, user, forker)
+            outcome = run_child(request, work, rubric.timeout_s, rubric.memory_mb, children, user, forker, prestart)
         except Stopped as stop:
             outcome = {**stopped_outcome(stop.signum, time.monotonic() - start), "signal": stop.signum}
         if outcome.get("status") == "stopped" and "signal" not in outcome and children and children.stopped:

@@ -5,19 +5,24 @@ so `vc10 grade` (a parent that only starts the sandboxed child) stays light."""
 from __future__ import annotations
 
 import argparse
+import shutil
 import sys
 from pathlib import Path
 
 
 def grade(args: argparse.Namespace) -> int:
     """``vc10 grade``: one submission, sandboxed; results.json whatever happens."""
-    from vc10.grading import gradescope
-    from vc10.grading.autograde import grade_submission, to_results
-    from vc10.grading.sandbox import Stopped, stop_on_signals, stopped_outcome
+    from vc10.grading.sandbox import Prestart, Stopped, stop_on_signals, stopped_outcome
 
     res: dict | None = None
+    prestart = None
     try:
         with stop_on_signals():  # a stop kills the child and still writes results.json ("stopped")
+            # The child first: it imports the grader while this process reads the rubric and
+            # checks the set-up (and a grade that ends before any child runs just closes it).
+            prestart = Prestart()
+            from vc10.grading.autograde import grade_submission
+
             code, res = grade_submission(
                 args.submission,
                 args.out,
@@ -29,13 +34,21 @@ def grade(args: argparse.Namespace) -> int:
                 cache=not args.no_cache,
                 exercise=args.exercise,
                 student=_student(args.metadata),
+                prestart=prestart,
             )
     except Stopped as stop:
+        from vc10.grading import gradescope
+        from vc10.grading.autograde import to_results
+
         if res is None:  # stopped before grade_submission could write it
             res, code = to_results({**stopped_outcome(stop.signum), "signal": stop.signum}, {}, 0.0)
             gradescope.write_json_atomic(args.out, res)
         print(f"vc10: stopped ({stop}); wrote {args.out}", file=sys.stderr)
         return 128 + stop.signum
+    finally:
+        if prestart is not None:  # a child no run took; its scratch folder, if no run removed it
+            prestart.close()
+            shutil.rmtree(prestart.work, ignore_errors=True)
     if res.get("extra_data", {}).get("status") != "graded":
         print(f"vc10: {res['output']}", file=sys.stderr)
     for t in res["tests"]:

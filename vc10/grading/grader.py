@@ -41,7 +41,7 @@ from vc10.core.images import nonfinite_pixels, to_rgba8
 from vc10.core.render import Renderer, RenderOptions
 from vc10.core.scene import Scene
 from vc10.core.shaders import ShaderSource, check_interface, compile_program, load_shader
-from vc10.errors import ShaderCompileError, ShaderError
+from vc10.errors import ShaderCompileError, ShaderError, Vc10Error
 from vc10.grading import feedback, jstask, probe, tangent_test
 from vc10.grading.probes.harness import Finding
 from vc10.grading.results import Evidence, GradeResult, TaskResult  # noqa: F401  (vc10.grading.grader's names stay)
@@ -122,13 +122,26 @@ class Grader:
         self._tangents: Any = None  # the tangent test under way (vc10.grading.tangent_test.Pending)
 
     def _coded_texture(self) -> Path:
-        """Substituted base colour: red = u, green = v, so any flip or swap changes the picture."""
-        from vc10.core.images import save_png
+        """Substituted base colour: red = u, green = v, so any flip or swap changes the picture.
 
+        Kept in the disk cache's folder and used again while it decodes to exactly this array
+        (a PNG encode is most of a Grader's set-up); written again where it does not."""
         n = 256
         v, u = np.mgrid[0:n, 0:n] / (n - 1)
-        img = np.stack([u, v, 0.5 + 0 * u, 1 + 0 * u], -1)
-        return save_png(self.work / "coded_uv.png", np.round(img * 255).astype(np.uint8))
+        img = np.round(np.stack([u, v, 0.5 + 0 * u, 1 + 0 * u], -1) * 255).astype(np.uint8)
+        disk = self.renderer.cache.disk
+        path = (disk.root if disk is not None else self.work) / f"coded_uv_{n}.png"
+        try:
+            if path.is_file() and np.array_equal(self.renderer.cache.decoded(path), img):
+                return path
+        except Vc10Error:
+            pass  # damaged: written again below
+        from vc10.core.images import save_png
+
+        try:
+            return save_png(path, img)
+        except OSError:  # a read-only cache folder
+            return save_png(self.work / path.name, img)
 
     def _scene(self, source: ShaderSource, inputs: str) -> Scene:
         """The grading scene drawn with ``source``, on the real or the coded texture."""
@@ -486,8 +499,8 @@ def _where(expected: np.ndarray, obtained: np.ndarray) -> str:
         return "everywhere"
     ys, xs = np.nonzero(d > 8) if (d > 8).any() else np.nonzero(d)
     h, w = d.shape
-    row = ("top", "middle", "bottom")[min(2, int(3 * np.median(ys) / h))]
-    col = ("left", "centre", "right")[min(2, int(3 * np.median(xs) / w))]
+    row = ("top", "middle", "bottom")[min(2, int(3 * probe.median(ys) / h))]
+    col = ("left", "centre", "right")[min(2, int(3 * probe.median(xs) / w))]
     return "in the centre" if (row, col) == ("middle", "centre") else f"in the {row} {col}"
 
 

@@ -273,4 +273,11 @@ def estimate_exponent(out: np.ndarray, cases: PhongCases) -> float | None:
     use = (ref1 > 0.5) & (ref1 < 0.999) & (s > 1e-4) & (s < 0.999) & np.isfinite(s)
     if use.sum() < 5:
         return None
-    return float(np.median(np.log(s[use]) / np.log(ref1[use])))
+    return median(np.log(s[use]) / np.log(ref1[use]))
+
+
+def median(x: np.ndarray) -> float:
+    """The median of a non-empty 1-D array (``np.median`` imports ``numpy.ma``: 10 ms of a child's start)."""
+    x = np.sort(x)
+    n = len(x)
+    return float((x[(n - 1) // 2] + x[n // 2]) / 2)

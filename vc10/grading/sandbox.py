@@ -28,9 +28,10 @@ if TYPE_CHECKING:  # the child needs it; the parent that runs the child does not
     import numpy as np
 
 
-def _limits(memory_mb: int, user: tuple[int, int] | None = None):
+def _limits(memory_mb: int, user: tuple[int, int] | None = None, session: bool = True):
     def apply() -> None:
-        os.setsid()
+        if session:  # a prestarted child leads its session from its start
+            os.setsid()
         if user is not None:  # drop root before anything of the student's is read
             os.setgroups([])
             os.setgid(user[1])
@@ -178,6 +179,91 @@ class _Spawned:
         return int(self.proc.returncode)
 
 
+GRADER_MODULES = (
+    "vc10.grading.sandbox",
+    "vc10.grading.grader",
+    "vc10.grading.webgl",
+    "vc10.compare.artifacts",
+    "vc10.grading.phong_test",
+    "vc10.grading.probes.explain",
+    "vc10.grading.presets",
+    "vc10.exercise.load",
+)
+"""What a warm child imports before its request: the grader and what it imports on the way."""
+
+
+class Prestart:
+    """A grading child started before its request exists: ``vc10 grade`` starts it first thing,
+    and it imports the grader (numpy, moderngl, vc10: most of a child's start-up) while the
+    parent reads the rubric and checks the set-up. It leads its own session from the start and
+    reads nothing but one line from the parent until the request comes; then, like a forked
+    child, it applies its limits and account itself before it reads anything of the student's
+    (:func:`_prestarted_main`). ``work`` is its scratch folder, made here and empty."""
+
+    def __init__(self) -> None:
+        import tempfile
+
+        self.work = Path(tempfile.mkdtemp(prefix="vc10-grade-"))
+        self.proc: subprocess.Popen | None = subprocess.Popen(
+            [sys.executable, "-m", "vc10.grading.sandbox", "--wait"],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            cwd=str(self.work),  # as a spawned child's: nothing of vc10's or a student's on sys.path
+            start_new_session=True,
+        )
+
+    def take(self) -> subprocess.Popen | None:
+        """The waiting process, handed to the one run that uses it (None if taken or ended)."""
+        proc, self.proc = self.proc, None
+        return proc if proc is not None and proc.poll() is None else None
+
+    def close(self) -> None:
+        """End a child no run took (its stdin closed: it exits without reading anything)."""
+        proc, self.proc = self.proc, None
+        if proc is None:
+            return
+        try:
+            proc.communicate(timeout=5)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.communicate()
+
+
+class _Prestarted(_Spawned):
+    """A :class:`Prestart`'s child, given its request: from here on it is a spawned child."""
+
+    def __init__(
+        self, proc: subprocess.Popen, req_path: Path, env: dict[str, str], memory_mb: int, ids: tuple[int, int] | None
+    ) -> None:
+        assert proc.stdin is not None
+        order = {"request": str(req_path), "env": env, "memory_mb": memory_mb, "ids": list(ids) if ids else None}
+        proc.stdin.write(json.dumps(order) + "\n")
+        proc.stdin.close()
+        proc.stdin = None  # communicate() would flush the closed pipe
+        self.proc = proc
+        self.pid = proc.pid
+        self.err = ""
+
+
+def _prestarted_main() -> int:
+    """A prestarted child: the grader's imports, then its order (one JSON line; end of input:
+    nothing to do), its limits and account, then the same work as a spawned child."""
+    import importlib
+
+    for name in GRADER_MODULES:
+        importlib.import_module(name)
+    line = sys.stdin.readline()
+    if not line.strip():
+        return 0
+    order = json.loads(line)
+    ids = tuple(order["ids"]) if order.get("ids") else None
+    _limits(int(order["memory_mb"]), ids, session=False)()
+    os.environ.update(order["env"])
+    return child_main(Path(order["request"]))
+
+
 class Forker:
     """Warm children for a batch: a fork server that has imported the grader (numpy, moderngl,
     vc10) once forks each sandboxed child, so a submission pays no interpreter start and no
@@ -189,9 +275,7 @@ class Forker:
         import multiprocessing.forkserver
 
         self.mp = multiprocessing.get_context("forkserver")
-        self.mp.set_forkserver_preload(
-            ["vc10.grading.sandbox", "vc10.grading.grader", "vc10.grading.webgl", "vc10.compare.artifacts"]
-        )
+        self.mp.set_forkserver_preload(list(GRADER_MODULES))
         self.lock = threading.Lock()
         # One BLAS thread in the server: a fork copies only the forking thread, and a thread
         # pool started at numpy's import would be left half there in every child.
@@ -265,11 +349,13 @@ def run_child(
     children: Children | None = None,
     user: str | None = None,
     forker: Forker | None = None,
+    prestart: Prestart | None = None,
 ) -> dict[str, Any]:
     """Run the child on ``request``; always returns a dict with ``status`` (or raises
     :class:`Stopped`, with the child already killed). ``user`` runs it as that account (the
     grader must be root): the scratch folder becomes theirs, nothing else does. ``forker``
-    forks it from a warm server instead of starting an interpreter."""
+    forks it from a warm server instead of starting an interpreter; ``prestart`` hands the
+    request to a child started (and importing) already."""
     work.mkdir(parents=True, exist_ok=True)
     ids = sandbox_user(user) if user else None
     env: dict[str, str] = {}
@@ -288,12 +374,14 @@ def run_child(
         os.chown(req_path, *ids)
     start = time.monotonic()
     child: _Spawned | _Forked
+    waiting = prestart.take() if prestart is not None and forker is None else None
     try:
-        child = (
-            _Forked(forker, req_path, env, memory_mb, ids)
-            if forker is not None
-            else _Spawned(req_path, {**os.environ, **env}, memory_mb, ids)
-        )
+        if forker is not None:
+            child = _Forked(forker, req_path, env, memory_mb, ids)
+        elif waiting is not None:
+            child = _Prestarted(waiting, req_path, env, memory_mb, ids)
+        else:
+            child = _Spawned(req_path, {**os.environ, **env}, memory_mb, ids)
     except (PermissionError, subprocess.SubprocessError, OSError) as exc:
         return {
             "status": "infrastructure",
@@ -489,4 +577,4 @@ def child_main(request_path: Path) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(child_main(Path(sys.argv[1])))
+    sys.exit(_prestarted_main() if sys.argv[1:] == ["--wait"] else child_main(Path(sys.argv[1])))

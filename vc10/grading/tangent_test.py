@@ -46,6 +46,8 @@ def begin_tangents(self: Grader, sub: Submission, weight: float) -> Pending:
     tr = pending.tr
     pending.decided = True
     if sub.javascript is None:
+        if self.renderer.cache.disk is not None:  # the entry, for the next hand-in that has one
+            mesh_text(self)  # (the autograder's set-up warms the caches with a shader alone)
         tr.summary = feedback.js_not_submitted(list(js.main_files[:2]))
         return pending
     label = sub.javascript_label or str(sub.javascript)
@@ -82,12 +84,9 @@ def begin_tangents(self: Grader, sub: Submission, weight: float) -> Pending:
     return pending
 
 
-def mesh_script(self: Grader) -> Path:
-    """The mesh as the V8 child loads it (``pageloop.mesh_literal``), written once per grader; the
-    text comes from the disk cache, where formatting its numbers is paid once per mesh."""
-    path = self.work / "mesh.js"
-    if path.exists():
-        return path
+def mesh_text(self: Grader) -> np.ndarray:
+    """The mesh as the V8 child loads it (``pageloop.mesh_literal``, ASCII bytes), from the disk
+    cache, where formatting its numbers (about 30 ms) is paid once per mesh."""
     obj = self.renderer.cache.obj(self.scene.mesh)
 
     def build() -> dict[str, np.ndarray]:
@@ -95,8 +94,14 @@ def mesh_script(self: Grader) -> Path:
         return {"js": np.frombuffer(text.encode("ascii"), np.uint8)}
 
     disk = self.renderer.cache.disk
-    data = disk.arrays("js-mesh", [self.scene.mesh], "", build)["js"] if disk is not None else build()["js"]
-    path.write_bytes(data.tobytes())
+    return disk.arrays("js-mesh", [self.scene.mesh], "", build)["js"] if disk is not None else build()["js"]
+
+
+def mesh_script(self: Grader) -> Path:
+    """:func:`mesh_text` as a file for the V8 child, written once per grader."""
+    path = self.work / "mesh.js"
+    if not path.exists():
+        path.write_bytes(mesh_text(self).tobytes())
     return path
 
 
