@@ -119,7 +119,7 @@ def flat_png(path: Path, rgba, size=(4, 4)) -> Path:
 
 def looping_javascript(tmp_path: Path, rubric_text: str) -> tuple[Path, Path]:
     """The corpus' ok_solution folder with a TASK 3a) region that never ends, and a rubric: a
-    grading that outlasts a limit on any CPU (the JavaScript runs last, in V8)."""
+    grading that outlasts a limit on any CPU (the grade waits for its loop, in V8)."""
     import shutil
 
     sub = tmp_path / "student"

@@ -115,6 +115,20 @@ def test_out_that_cannot_be_written(tmp_path, out, words):
     assert not list(tmp_path.glob(".*.tmp"))
 
 
+@pytest.mark.parametrize("how", ["rubric", "out", "submission"])
+def test_a_grade_that_ends_before_its_child_runs_leaves_no_child_and_no_scratch(tmp_path, how):
+    """`vc10 grade` starts its child first; where the grade ends early (a broken rubric, an --out
+    it cannot write, no submission) that child is ended and its scratch folder removed."""
+    rubric = tmp_path / "rubric.toml"
+    rubric.write_text('times = "soon"\n' if how == "rubric" else "")
+    out = tmp_path if how == "out" else tmp_path / "r.json"
+    sub = tmp_path / "missing.js" if how == "submission" else CORPUS / "ok_solution"
+    r = vc10("grade", sub, "--rubric", rubric, "--out", out, env=private_tmp(tmp_path / "tmp"))
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+    time.sleep(0.3)
+    assert _sandboxes(tmp_path / "tmp") == [] and _scratch(tmp_path / "tmp") == set()
+
+
 def test_rubric_value_of_the_wrong_type_names_file_and_key(tmp_path):
     rubric = tmp_path / "rubric.toml"
     rubric.write_text('times = "soon"\n')
@@ -152,16 +166,19 @@ def test_batch_keeps_same_named_submissions_apart_and_regrades_truncated_results
 
 def _sandboxes(under: Path) -> list[int]:
     """Live sandboxed children of this test: a spawned one names its request (under ``under``)
-    on its command line, a forked one (grade-batch's warm children) holds its stderr.txt there
-    open; and any fork server left running."""
+    on its command line, a prestarted one (`vc10 grade`'s) runs in its scratch folder there, a
+    forked one (grade-batch's warm children) holds its stderr.txt there open; and any fork
+    server left running."""
     found = []
     for proc in Path("/proc").glob("[0-9]*"):
         try:
             cmd = (proc / "cmdline").read_bytes().decode(errors="replace")
             fds = [os.readlink(fd) for fd in (proc / "fd").iterdir()]
+            cwd = os.readlink(proc / "cwd")
         except OSError:
             continue
-        if ("vc10.grading.sandbox" in cmd and str(under) in cmd) or any(f.startswith(str(under)) for f in fds):
+        mine = str(under) in cmd or cwd.startswith(str(under))
+        if ("vc10.grading.sandbox" in cmd and mine) or any(f.startswith(str(under)) for f in fds):
             found.append(int(proc.name))
     return found
 
@@ -226,6 +243,48 @@ def test_a_stopped_grade_writes_results_and_leaves_no_process(tmp_path, sig):
     time.sleep(0.5)
     assert _sandboxes(tmp_path) == []
     assert _scratch(tmp_path / "tmp") == set()
+
+
+def _data_limit(pid: int) -> int | None:
+    """The soft RLIMIT_DATA of a process, in bytes (None: unlimited or gone)."""
+    try:
+        for line in Path(f"/proc/{pid}/limits").read_text().splitlines():
+            if line.startswith("Max data size"):
+                soft = line.split()[3]
+                return None if soft == "unlimited" else int(soft)
+    except OSError:
+        pass
+    return None
+
+
+@pytest.mark.gl
+def test_the_prestarted_child_grades_under_its_limit_in_its_own_session(tmp_path):
+    """`vc10 grade`'s child starts before the rubric is read and applies the rubric's memory
+    limit itself, before the student's files; it leads its own session (a stop kills its group)."""
+    sub, rubric = looping_javascript(tmp_path, "memory_mb = 700\ntimeout_s = 600\n[javascript]\ntimeout_s = 600\n")
+    cmd = [
+        sys.executable,
+        "-m",
+        "vc10.cli",
+        "grade",
+        str(sub),
+        "--rubric",
+        str(rubric),
+        "--out",
+        str(tmp_path / "r.json"),
+    ]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=private_tmp(tmp_path / "tmp"))
+    try:
+        found = None
+        deadline = time.monotonic() + 60
+        while found is None and time.monotonic() < deadline:
+            found = next((p for p in _sandboxes(tmp_path / "tmp") if _data_limit(p) == 700 * 2**20), None)
+            time.sleep(0.1)
+        assert found is not None, "no sandboxed child under the rubric's 700 MB limit"
+        assert os.getsid(found) == found
+    finally:
+        proc.send_signal(signal.SIGTERM)
+        proc.communicate(timeout=60)
 
 
 @pytest.mark.gl
