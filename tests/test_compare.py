@@ -190,7 +190,20 @@ def test_the_default_per_pixel_threshold_is_24():
 
 
 @pytest.mark.parametrize(
-    "case", ["identical", "few pixels", "a region", "everything", "alpha only", "masked", "masked identical inside"]
+    "case",
+    [
+        "identical",
+        "few pixels",
+        "a region",
+        "everything",
+        "alpha only",
+        "masked",
+        "masked identical inside",
+        "shifted a pixel",
+        "brightened a little",
+        "smaller than the window",
+        "three channels",
+    ],
 )
 def test_the_rgba8_path_gives_the_general_paths_figures(case):
     # compare() takes a path for two RGBA8 frames that works on the differing pixels alone;
@@ -210,6 +223,17 @@ def test_the_rgba8_path_gives_the_general_paths_figures(case):
         b = rng.integers(0, 256, a.shape, dtype=np.uint8)
     elif case == "alpha only":
         b[10, 10, 3] = 0
+    elif case == "shifted a pixel":  # dense, most within the threshold: the sky turned a little
+        a = np.repeat(np.repeat(a[:45, :60], 2, axis=0), 2, axis=1)
+        b = np.roll(a, 1, axis=1)
+        b[..., 3] = a[..., 3]
+    elif case == "brightened a little":  # every pixel differs, none by much: the local shift's case
+        b[..., :3] = np.clip(a[..., :3].astype(int) + rng.integers(-3, 6, a[..., :3].shape), 0, 255)
+    elif case == "smaller than the window":
+        a, b = a[:10, :12], rng.integers(0, 256, (10, 12, 4), dtype=np.uint8)
+    elif case == "three channels":
+        a, b = a[..., :3], np.clip(a[..., :3].astype(int) + rng.integers(-40, 40, a[..., :3].shape), 0, 255)
+        b = b.astype(np.uint8)
     elif case.startswith("masked"):
         b[20:70, 0:40, :3] = 255 - b[20:70, 0:40, :3]
         mask = np.zeros(a.shape[:2], bool)

@@ -38,6 +38,25 @@ def test_a_hit_needs_no_build_and_an_edited_input_is_a_miss(tmp_path):
     assert len(calls) == 3
 
 
+def test_a_large_inputs_digest_is_kept_and_an_edit_that_keeps_size_and_mtime_is_still_seen(tmp_path, monkeypatch):
+    src = tmp_path / "texture.bin"
+    src.write_bytes(b"a" * 300_000)  # above INDEXED_BYTES: its digest goes to digests.json
+    calls: list[int] = []
+    AssetCache(tmp_path / "cache").arrays("k", [src], "", _arrays(calls))
+    import hashlib
+
+    real = hashlib.sha256
+    hashed: list[int] = []
+    monkeypatch.setattr(hashlib, "sha256", lambda *a: hashed.append(1) or real(*a))
+    AssetCache(tmp_path / "cache").arrays("k", [src], "", _arrays(calls))  # a new process, say
+    assert calls == [1] and hashed == [1]  # the key's own hash only: the file was not read again
+    st = src.stat()
+    src.write_bytes(b"b" * 300_000)  # same size, and the old mtime put back
+    os.utime(src, ns=(st.st_atime_ns, st.st_mtime_ns))
+    AssetCache(tmp_path / "cache").arrays("k", [src], "", _arrays(calls))
+    assert calls == [1, 1]  # the ctime moved: hashed again, a new key, built again
+
+
 @pytest.mark.parametrize("damage", ["truncate", "flip a byte", "garbage"])
 def test_a_damaged_entry_is_rebuilt_never_used(tmp_path, damage):
     src = tmp_path / "in.txt"

@@ -117,12 +117,22 @@ def _max3(x: np.ndarray) -> np.ndarray:
 
 
 def _within(x: np.ndarray, y: np.ndarray, limit: float) -> np.ndarray:
-    """(...) bool: every colour channel of x and y differs by at most ``limit`` (NaN: False)."""
+    """(...) bool: every colour channel of x and y differs by at most ``limit`` (NaN: False).
+    Two uint8 arrays are compared as max - min (no wrap-around, no int16 copy)."""
     with np.errstate(invalid="ignore"):
+        if x.dtype == np.uint8 and y.dtype == np.uint8:
+            ok = _absdiff_u8(x[..., 0], y[..., 0]) <= limit
+            ok &= _absdiff_u8(x[..., 1], y[..., 1]) <= limit
+            ok &= _absdiff_u8(x[..., 2], y[..., 2]) <= limit
+            return ok
         ok = np.abs(x[..., 0] - y[..., 0]) <= limit
         ok &= np.abs(x[..., 1] - y[..., 1]) <= limit
         ok &= np.abs(x[..., 2] - y[..., 2]) <= limit
     return ok
+
+
+def _absdiff_u8(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    return np.maximum(x, y) - np.minimum(x, y)
 
 
 def _one_way(src: np.ndarray, other: np.ndarray, limit: float, radius: int) -> np.ndarray:
@@ -199,10 +209,11 @@ def compare(
 ) -> Comparison:
     """Compare two (H, W, 4) frames; ``mask`` (H, W) bool limits the pixels compared.
 
-    Two RGBA8 frames (the common case: renders, references, the grader) take a path that
-    touches the whole frame only to find the pixels that differ, then works on those alone:
-    identical frames are decided by one memory comparison, and a typical mismatch (a few
-    per cent of the pixels) costs a fraction of a render. Every figure is the same as the
+    Two RGBA8 frames (the common case: renders, references, the grader) take a path
+    (:mod:`vc10.compare.rgba8`) that touches the whole frame only to find the pixels that
+    differ, then works on those alone: identical frames are decided by one memory comparison,
+    and a typical mismatch (a few per cent of the pixels) costs a fraction of a render; frames
+    that differ everywhere take a few whole-frame passes. Every figure is the same as the
     general path's.
     """
     if (
@@ -216,7 +227,9 @@ def compare(
         if mask is not None and mask.shape != expected.shape[:2]:
             es = tuple(expected.shape[1::-1])
             raise ValueError(f"mask is {mask.shape[1]}x{mask.shape[0]}, frames are {es[0]}x{es[1]}")
-        return _compare_u8(expected, obtained, tolerance, mask)
+        from vc10.compare.rgba8 import compare_u8
+
+        return compare_u8(expected, obtained, tolerance, mask)
     return _compare_general(expected, obtained, tolerance, mask, flip)
 
 
@@ -231,195 +244,77 @@ def _judged(c: Comparison) -> Comparison:
     return replace(c, passed=not reasons, reasons=tuple(reasons))
 
 
-def _compare_u8(
-    expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance, mask: np.ndarray | None
-) -> Comparison:
-    """:func:`compare` for two RGBA8 frames of one size, on the pixels that differ.
-
-    A pixel equal in both frames adds nothing to any metric: not to the RMS, the shifts or the
-    maxima, and it matches itself in the window test. So the whole frame is read once (which
-    pixels differ, in the compared colour channels or alpha), and everything else is computed
-    on those pixels; the local shift on the smallest box that holds them, widened by half a
-    window.
-    """
-    es = tuple(expected.shape[1::-1])
-    h, w = expected.shape[:2]
-    n = int(mask.sum()) if mask is not None else h * w
-    base: dict[str, Any] = dict(size_ok=True, expected_size=es, obtained_size=es, pixels=n, tolerance=tolerance)
-    if np.array_equal(expected, obtained):
-        return Comparison(
-            **base,
-            max_abs=(0.0, 0.0, 0.0),
-            max_abs_alpha=0.0,
-            rms=0.0,
-            mean_shift=(0.0, 0.0, 0.0),
-            local_shift=0.0,
-            over_threshold=0.0,
-            window_failing=0.0,
-            nonfinite=0,
-            passed=True,
-        )
-    if expected.shape[2] == 4 and expected.flags.c_contiguous and obtained.flags.c_contiguous:
-        differs = expected.view(np.uint32)[..., 0] != obtained.view(np.uint32)[..., 0]  # 50x .any(axis=-1)
-    else:
-        differs = (expected != obtained).any(axis=-1)
-    if mask is not None:
-        differs &= mask
-    if np.count_nonzero(differs) > DENSE_SHARE * h * w:  # most pixels differ: whole-frame arrays are cheaper
-        return _compare_general(expected, obtained, tolerance, mask)
-    ys, xs = np.nonzero(differs)
-    e = expected[ys, xs].astype(np.int16)
-    o = obtained[ys, xs].astype(np.int16)
-    signed = o[:, :3] - e[:, :3]
-    absd = np.abs(signed)
-    worst = _max3(absd)
-    if n:
-        rms = float(np.sqrt(np.sum(absd.astype(np.int64) ** 2) / (3 * n)))
-        shift = tuple(float(v) / n for v in signed.sum(axis=0, dtype=np.int64))
-        over = float((worst > tolerance.threshold).sum()) / n
-        max_abs = tuple(float(v) for v in absd.max(axis=0)) if len(absd) else (0.0, 0.0, 0.0)
-        alpha = float(np.abs(o[:, 3] - e[:, 3]).max()) if expected.shape[2] > 3 and len(o) else 0.0
-    else:
-        rms, shift, over, max_abs, alpha = 0.0, (0.0, 0.0, 0.0), 0.0, (0.0, 0.0, 0.0), 0.0
-    # window test: only pixels beyond the threshold at their own place can fail it
-    limit = np.floor(tolerance.threshold)
-    cand = worst > limit
-    failing = 0
-    if cand.any() and n:
-        cy, cx = ys[cand], xs[cand]
-        a = expected[..., :3]
-        b = obtained[..., :3]
-        failing = int(
-            (_search(a, b, cy, cx, limit, tolerance.window) | _search(b, a, cy, cx, limit, tolerance.window)).sum()
-        )
-    wf = failing / n if n else 0.0
-    ls = 0.0
-    if n and len(ys) and np.isfinite(tolerance.max_local_shift):
-        ls = _local_shift_sparse(
-            ys, xs, signed, tolerance.local_window // 2, (h, w), None if mask is None or mask.all() else mask
-        )
-    return _judged(
-        Comparison(
-            **base,
-            max_abs=max_abs,
-            max_abs_alpha=alpha,
-            rms=rms,
-            mean_shift=shift,
-            local_shift=ls,
-            over_threshold=over,
-            window_failing=wf,
-            nonfinite=0,
-        )
-    )
-
-
 def _search(
     src: np.ndarray, other: np.ndarray, ys: np.ndarray, xs: np.ndarray, limit: float, radius: int
 ) -> np.ndarray:
     """For the candidate pixels (ys, xs) of ``src``: True where no pixel of ``other`` within
-    ``radius`` matches within ``limit`` (the same place is already known not to)."""
+    ``radius`` matches within ``limit`` in the first three channels (the same place is already
+    known not to). All the neighbours of a block of candidates are gathered at once, by flat
+    index from one contiguous array (whole RGBA8 pixels as uint32 where the frame is one, with
+    no copy; a 2-D gather from a strided view costs about 15x as much per pixel); candidates at
+    the frame's border, whose windows it clips, are looked at on their own."""
     h, w = src.shape[:2]
-    signed = (lambda x: x.astype(np.int16)) if src.dtype == np.uint8 else (lambda x: x)  # noqa: E731
-    values = signed(src[ys, xs])
-    found = np.zeros(ys.size, dtype=bool)
-    for dy in range(-radius, radius + 1):
-        for dx in range(-radius, radius + 1):
-            if dy == 0 and dx == 0:
-                continue
-            yy, xx = ys + dy, xs + dx
-            inside = (yy >= 0) & (yy < h) & (xx >= 0) & (xx < w)
-            near = signed(other[np.clip(yy, 0, h - 1), np.clip(xx, 0, w - 1)])
-            found |= inside & _within(values, near, limit)
-    return ~found
+    offsets = np.array(_neighbours(radius), dtype=np.int64).reshape(-1, 2)
+    lost = np.ones(ys.size, dtype=bool)
+    if offsets.size == 0 or ys.size == 0:
+        return lost
+    r = radius
+    inner = (ys >= r) & (ys < h - r) & (xs >= r) & (xs < w - r)
+    if (~inner).any():
+        lost[~inner] = _search_clipped(src, other, ys[~inner], xs[~inner], limit, offsets)
+    if not inner.any():
+        return lost
+    iy, ix = ys[inner], xs[inner]
+    packed = other.dtype == np.uint8 and other.ndim == 3 and other.shape[2] == 4 and other.flags.c_contiguous
+    flat: np.ndarray = (
+        other.view(np.uint32).reshape(-1) if packed else np.ascontiguousarray(other[..., :3]).reshape(h * w, 3)
+    )
+    step = offsets[:, 0] * w + offsets[:, 1]
+    out = np.ones(iy.size, dtype=bool)
+    block = max(1, SEARCH_BLOCK // len(offsets))
+    for start in range(0, iy.size, block):
+        by, bx = iy[start : start + block], ix[start : start + block]
+        idx = (by * w + bx)[:, None] + step  # (k, neighbours)
+        near = np.take(flat, idx, axis=0)
+        if packed:
+            near = near.view(np.uint8).reshape(*idx.shape, 4)
+        values = src[by, bx, :3][:, None, :]
+        out[start : start + block] = ~_within(values, near[..., :3], limit).any(axis=1)
+    lost[inner] = out
+    return lost
 
 
-TILE = 32
-DENSE_SHARE = 0.25
-"""Above this share of differing pixels the RGBA8 path hands over to the whole-frame one."""
+def _search_clipped(
+    src: np.ndarray, other: np.ndarray, ys: np.ndarray, xs: np.ndarray, limit: float, offsets: np.ndarray
+) -> np.ndarray:
+    """:func:`_search` for candidates whose window the frame's border clips."""
+    h, w = src.shape[:2]
+    yy, xx = ys[:, None] + offsets[:, 0], xs[:, None] + offsets[:, 1]
+    inside = (yy >= 0) & (yy < h) & (xx >= 0) & (xx < w)
+    near = other[np.clip(yy, 0, h - 1), np.clip(xx, 0, w - 1), :3]
+    return ~(inside & _within(src[ys, xs, :3][:, None, :], near, limit)).any(axis=1)
 
 
-def _local_shift_sparse(
-    ys: np.ndarray, xs: np.ndarray, signed: np.ndarray, r: int, shape: tuple[int, int], mask: np.ndarray | None
-) -> float:
-    """:func:`_local_shift` of a difference that is zero but at (ys, xs), exactly.
-
-    Square means are computed tile by tile (TILE x TILE centres), the tiles in the order of an
-    upper bound of their means (the |values| in the tile and its neighbours over the smallest
-    square area, (r + 1)^2); a tile whose bound cannot beat the best mean so far is skipped.
-    """
-    h, w = shape
-    dense = np.zeros((h, w, 3), np.int16)
-    dense[ys, xs] = signed
-    if len(ys) > 0.05 * h * w or r >= TILE:  # dense: the whole-frame running sums are cheaper
-        return _local_shift(dense, 2 * r + 1, mask)
-    ty, tx = (h + TILE - 1) // TILE, (w + TILE - 1) // TILE
-    mass = np.zeros((ty + 2, tx + 2, 3), np.int64)  # |values| per tile, with a border of empty tiles
-    np.add.at(mass, (ys // TILE + 1, xs // TILE + 1), np.abs(signed))
-    near = np.zeros((ty, tx, 3), np.int64)
-    for dy in (-1, 0, 1):
-        for dx in (-1, 0, 1):
-            near += mass[1 + dy : ty + 1 + dy, 1 + dx : tx + 1 + dx]
-
-    def smallest_extent(n: int, tiles: int) -> np.ndarray:  # per tile: the shortest clipped side
-        c0 = np.arange(tiles) * TILE
-        c1 = np.minimum(c0 + TILE, n) - 1
-        return np.minimum(
-            np.minimum(c0 + r + 1, n) - np.maximum(c0 - r, 0), np.minimum(c1 + r + 1, n) - np.maximum(c1 - r, 0)
-        )
-
-    area = np.outer(smallest_extent(h, ty), smallest_extent(w, tx)).astype(np.float64)
-    bound = near.max(axis=-1) / area  # r < TILE: a square meets at most 3x3 tiles
-    order = np.argsort(bound, axis=None)[::-1]
-    ii = None
-    if mask is not None:
-        ii = np.zeros((h + 1, w + 1), np.int32)
-        np.cumsum(np.cumsum(mask, axis=0, dtype=np.int32), axis=1, out=ii[1:, 1:])
-        bound = np.full_like(bound, np.inf)  # a masked square's area can be 1 pixel: no bound
-    best = 0.0
-    for flat in order:
-        a, b = divmod(int(flat), tx)
-        if not near[a, b].any():
-            if mask is None:
-                break  # in bound order: every tile left is empty too
-            continue
-        if bound[a, b] <= best:
-            break  # no tile left can beat it
-        cy0, cy1 = a * TILE, min(a * TILE + TILE, h)  # the centres of this tile
-        cx0, cx1 = b * TILE, min(b * TILE + TILE, w)
-        sy0, sy1 = max(cy0 - r, 0), min(cy1 + r, h)  # the values their squares reach
-        sx0, sx1 = max(cx0 - r, 0), min(cx1 + r, w)
-        best = max(best, _box_max(dense[sy0:sy1, sx0:sx1], r, (sy0, cy0, cy1, h), (sx0, cx0, cx1, w), mask, ii))
-    return best
+SEARCH_BLOCK = 1 << 19
+"""Candidate-neighbour pairs gathered at once by :func:`_search` (a few MB of int16)."""
 
 
-def _box_max(
-    sub: np.ndarray,
-    r: int,
-    rows: tuple[int, int, int, int],
-    cols: tuple[int, int, int, int],
-    mask: np.ndarray | None,
-    ii: np.ndarray | None,
-) -> float:
-    """max |mean| over the (2r+1)-squares centred in [c0, c1) of one axis pair, from ``sub``,
-    the frame's values in [s0, s0 + len) (every value those squares reach). A square's mean is
-    over its part inside the frame of size ``n``, or over its mask pixels (``ii``: the mask's
-    integral image), as :func:`_local_shift` has it; with a mask only centres on it count."""
-    (s0y, c0y, c1y, h), (s0x, c0x, c1x, w) = rows, cols
-    c = np.zeros((sub.shape[0] + 1, sub.shape[1] + 1, 3), np.int32)
-    np.cumsum(np.cumsum(sub, axis=0, dtype=np.int32), axis=1, out=c[1:, 1:])
-    gy, gx = np.arange(c0y, c1y), np.arange(c0x, c1x)
-    ly, hy = np.maximum(gy - r, 0), np.minimum(gy + r + 1, h)
-    lx, hx = np.maximum(gx - r, 0), np.minimum(gx + r + 1, w)
-    py, qy, px, qx = ly - s0y, hy - s0y, lx - s0x, hx - s0x  # in sub's integral image
-    total = c[qy][:, qx] - c[py][:, qx] - c[qy][:, px] + c[py][:, px]
-    if mask is None:
-        den = np.outer(hy - ly, hx - lx).astype(np.float64)[..., None]
-        return float(np.abs(total / den).max())
-    assert ii is not None
-    den = (ii[hy][:, hx] - ii[ly][:, hx] - ii[hy][:, lx] + ii[ly][:, lx]).astype(np.float64)[..., None]
-    means = np.divide(total, den, out=np.zeros(total.shape, np.float64), where=den > 0)
-    inside = mask[c0y:c1y, c0x:c1x]
-    return float(np.abs(means[inside]).max()) if inside.any() else 0.0
+def _window_failures(a: np.ndarray, b: np.ndarray, ys: np.ndarray, xs: np.ndarray, limit: float, radius: int) -> int:
+    """How many of the candidates (ys, xs) fail the window test: no match around them in the
+    other frame, looked for one way (obtained around expected) and, for those it matched, the
+    other way."""
+    lost = _search(a, b, ys, xs, limit, radius)
+    keep = ~lost
+    if keep.any():
+        lost[keep] = _search(b, a, ys[keep], xs[keep], limit, radius)
+    return int(lost.sum())
+
+
+def _neighbours(radius: int) -> list[tuple[int, int]]:
+    """The offsets of a (2r+1)^2 window but the centre, nearest first (the likeliest match of
+    a shifted edge is next to it)."""
+    out = [(dy, dx) for dy in range(-radius, radius + 1) for dx in range(-radius, radius + 1) if dy or dx]
+    return sorted(out, key=lambda d: (d[0] * d[0] + d[1] * d[1], d))
 
 
 def _compare_general(

@@ -30,13 +30,16 @@ import struct
 import zlib
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, BinaryIO
+from typing import TYPE_CHECKING, Any, BinaryIO
 
 from vc10.core.atomic import write_atomic
 
 if TYPE_CHECKING:  # the parent of `vc10 grade` asks only for default_root: no numpy there
     import numpy as np
 
+INDEXED_BYTES = 256 * 1024
+"""Inputs this large have their digest kept across processes (a shader or a hand-in is hashed
+each time: small, and written to a new scratch path by every grade)."""
 MAGIC = b"VC10ARR\x01"
 SUFFIX = ".arr"
 ALIGN = 64
@@ -70,17 +73,45 @@ class AssetCache:
     def __init__(self, root: Path) -> None:
         self.root = Path(root)
         self._file_digests: dict[tuple[str, int, int], str] = {}
+        self._index: dict[str, Any] | None = None  # digests.json: large inputs' digests by stat
         self.hits = 0
         self.misses = 0
         self.rebuilt = 0  # entries found damaged and built again
 
     def file_digest(self, path: Path) -> str:
-        """sha256 of a file's bytes (remembered per path, size and mtime within this process)."""
+        """sha256 of a file's bytes, remembered per path, size and times within this process; a
+        large one (an asset: a texture, the mesh) also across processes, in ``digests.json``,
+        while its path, size, mtime, ctime and inode are unchanged (as git's index trusts a
+        file's stat; ctime cannot be set back by hand)."""
         st = path.stat()
-        key = (str(path.resolve()), st.st_size, st.st_mtime_ns)
-        if key not in self._file_digests:
-            self._file_digests[key] = hashlib.sha256(path.read_bytes()).hexdigest()
-        return self._file_digests[key]
+        resolved = str(path.resolve())
+        key = (resolved, st.st_size, st.st_mtime_ns)
+        if key in self._file_digests:
+            return self._file_digests[key]
+        stamp = [st.st_size, st.st_mtime_ns, st.st_ctime_ns, st.st_ino]
+        index = self._digest_index()
+        known = index.get(resolved)
+        if isinstance(known, list) and known[:4] == stamp and isinstance(known[4], str):
+            digest = known[4]
+        else:
+            digest = hashlib.sha256(path.read_bytes()).hexdigest()
+            if st.st_size >= INDEXED_BYTES:
+                index[resolved] = [*stamp, digest]
+                try:
+                    write_atomic(self.root / "digests.json", json.dumps(index))
+                except OSError:
+                    pass  # a read-only cache: hashed again next time
+        self._file_digests[key] = digest
+        return digest
+
+    def _digest_index(self) -> dict[str, Any]:
+        if self._index is None:
+            try:
+                loaded = json.loads((self.root / "digests.json").read_text(encoding="utf-8"))
+                self._index = loaded if isinstance(loaded, dict) else {}
+            except (OSError, ValueError):
+                self._index = {}
+        return self._index
 
     def key(self, kind: str, inputs: Sequence[Path], params: str = "") -> str:
         from vc10 import __version__

@@ -11,13 +11,16 @@ from __future__ import annotations
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-from PIL import Image, UnidentifiedImageError
 
 from vc10.core.atomic import write_atomic
 from vc10.core.scene import CUBE_FACES
 from vc10.errors import AssetError
+
+if TYPE_CHECKING:  # Pillow is imported where an image is read or written (15 ms of a grading child's start)
+    from PIL import Image
 
 MAX_PIXELS = 64 * 1024 * 1024  # refuse decompression bombs long before they are decoded
 FACE_TARGETS = ("+X", "-X", "+Y", "-Y", "+Z", "-Z")
@@ -25,6 +28,8 @@ FACE_TARGETS = ("+X", "-X", "+Y", "-Y", "+Z", "-Z")
 
 def load_rgba(path: str | Path, max_pixels: int = MAX_PIXELS) -> np.ndarray:
     """Decode a PNG/JPEG to (H, W, 4) uint8, top row first; raise :class:`AssetError` if unusable."""
+    from PIL import Image, UnidentifiedImageError
+
     path = Path(path)
     try:
         with warnings.catch_warnings():
@@ -94,6 +99,8 @@ def nonfinite_pixels(frame: np.ndarray) -> int:
 
 def save_png(path: str | Path, frame: np.ndarray) -> Path:
     """Write an (H, W, 4) uint8 frame (top row first) atomically: a crash leaves no half file."""
+    from PIL import Image
+
     image = Image.fromarray(np.ascontiguousarray(frame, dtype=np.uint8), "RGBA")
     return write_atomic(path, lambda fh: image.save(fh, format="PNG"))
 
@@ -116,6 +123,8 @@ def load_frame(path: str | Path) -> np.ndarray:
             alpha = np.full(arr.shape[:2] + (1,), 1.0 if arr.dtype.kind == "f" else 255, arr.dtype)
             arr = np.concatenate([arr, alpha], axis=2)
         return np.ascontiguousarray(arr.astype(np.float32) if arr.dtype.kind == "f" else arr)
+    from PIL import Image, UnidentifiedImageError
+
     try:
         with Image.open(path) as im:
             if im.mode == "F":

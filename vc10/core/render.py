@@ -16,7 +16,6 @@ from typing import Literal
 
 import moderngl
 import numpy as np
-from PIL import Image
 
 from vc10.core import transforms as tf
 from vc10.core.diskcache import AssetCache
@@ -283,6 +282,8 @@ def box_downsample(frame: np.ndarray, factor: int) -> np.ndarray:
     """
     h, w, c = frame.shape
     if frame.dtype == np.uint8:
+        from PIL import Image  # imported where used: a grading child's renders need none of it
+
         image = Image.fromarray(np.ascontiguousarray(frame), "RGBA")
         return np.dstack([np.asarray(ch.reduce(factor)) for ch in image.split()])
     total = np.zeros((h // factor, w // factor, c), np.float64)

@@ -12,9 +12,9 @@
   against the solution's render; task 2 also with a **substituted** coded texture (u, v as red
   and green), so a flip shows even on symmetric art. Fallbacks, said in the output: the
   student's region inside the course's template structure, then the whole shader.
-- Code outside the regions is checked on its own: the student's file with all four regions the
-  solution's must draw the solution's picture; where it does not, every task loses its credit
-  and the lines that differ from the template are named.
+- Code outside the regions is checked on its own (``vc10.grading.outside_test``): the student's
+  file with all four regions the solution's must draw the solution's picture; where it does not,
+  every task loses its credit and the lines that differ from the template are named.
 - Task 3's JavaScript half (the tangent frame) runs sandboxed in V8 (``vc10.grading.tangent_test``,
   ``vc10.grading.jstask``).
 - Why a task failed is said by its function-level probe (``vc10.grading.probes``): the student's
@@ -26,7 +26,6 @@ Everything here runs inside the sandboxed child (``vc10.grading.sandbox``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -43,6 +42,7 @@ from vc10.core.scene import Scene
 from vc10.core.shaders import ShaderSource, check_interface, compile_program, load_shader
 from vc10.errors import ShaderCompileError, ShaderError, Vc10Error
 from vc10.grading import feedback, jstask, probe, tangent_test
+from vc10.grading.outside_test import check_outside, errors_outside_tasks, line_of
 from vc10.grading.probes.harness import Finding
 from vc10.grading.results import Evidence, GradeResult, TaskResult  # noqa: F401  (vc10.grading.grader's names stay)
 from vc10.grading.rubric import DEFAULT_RUBRIC, Rubric, load_rubric  # noqa: F401  (vc10.grading.grader's names stay)
@@ -50,25 +50,11 @@ from vc10.grading.submission import Submission
 from vc10.grading.tasks import (
     RegionMap,
     find_regions,
-    format_ranges,
-    outside_differences,
-    outside_only,
     replace_region,
     splice_into_reference,
     splice_own_file,
 )
-from vc10.grading.webgl import ENDLESS, check_webgl1
-
-
-@dataclass
-class _Outside:
-    """What the student's code outside the regions does to the picture."""
-
-    lines: str = ""  # line ranges that differ from the template ("" when none)
-    harmful: bool = False
-    comparison: Comparison | None = None
-    checked: bool = False
-
+from vc10.grading.webgl import ENDLESS, GlslangRun, check_webgl1, start_glslang
 
 # --- the grader -------------------------------------------------------------------------------
 
@@ -115,6 +101,7 @@ class Grader:
         self.options = RenderOptions(aa=rubric.antialiasing, format="rgba32f")  # type: ignore[arg-type]
         self._fixed_frames: dict[tuple, np.ndarray] = {}
         self._nonfinite: dict[tuple, int] = {}  # (source digest, t, inputs) -> NaN/Inf pixels of its render
+        self._frames: dict[tuple, np.ndarray] = {}  # this grade's frames of the student's sources
         self.cases = probe.phong_cases()
         self.coded = self._coded_texture()
         self._tangent_inputs: jstask.TangentInputs | None = None
@@ -149,24 +136,34 @@ class Grader:
         return scene.with_(base_color=self.coded) if inputs == "coded" else scene
 
     def _frame(self, source: ShaderSource, t: float, inputs: str) -> np.ndarray:
-        """The RGBA8 frame of ``source``; its NaN/Inf pixels are counted in ``_nonfinite``."""
-        frame = self.renderer.render(self._scene(source, inputs), t, self.options)
-        self._nonfinite[(source.digest, t, inputs)] = nonfinite_pixels(frame)
-        return to_rgba8(frame)
+        """The RGBA8 frame of ``source``; its NaN/Inf pixels are counted in ``_nonfinite``. One
+        text draws one picture: a source drawn already in this grade (two tasks' subjects are
+        one file where the student's regions are the solution's), or the reference's own, is
+        not drawn again."""
+        key = (source.digest, t, inputs)
+        if source.digest == self.reference.digest:
+            return self._fixed_frame(source, t, inputs)
+        if key not in self._frames:
+            frame = self.renderer.render(self._scene(source, inputs), t, self.options)
+            self._nonfinite[key] = nonfinite_pixels(frame)
+            self._frames[key] = to_rgba8(frame)
+        return self._frames[key]
 
     def _fixed_frame(self, source: ShaderSource, t: float, inputs: str) -> np.ndarray:
         """Frames of sources that do not change between submissions (the reference, the known
         mistakes), rendered once per grader and kept on disk (``vc10.core.framecache``)."""
         key = (source.digest, t, inputs)
         if key not in self._fixed_frames:  # and across processes, in the disk cache
-            self._fixed_frames[key] = cached_arrays(
-                self.renderer,
-                self.renderer.cache.disk,
-                self._scene(source, inputs),
-                t,
-                self.options,
-                lambda: {"rgba8": self._frame(source, t, inputs)},
-            )["rgba8"]
+
+            def draw() -> dict[str, np.ndarray]:
+                frame = self.renderer.render(self._scene(source, inputs), t, self.options)
+                return {"rgba8": to_rgba8(frame), "nonfinite": np.array(nonfinite_pixels(frame))}
+
+            found = cached_arrays(
+                self.renderer, self.renderer.cache.disk, self._scene(source, inputs), t, self.options, draw
+            )
+            self._fixed_frames[key] = found["rgba8"]
+            self._nonfinite[key] = int(found["nonfinite"])
         return self._fixed_frames[key]
 
     def close(self) -> None:
@@ -185,18 +182,23 @@ class Grader:
         self._tangents = (
             tangent_test.begin_tangents(self, sub, self.rubric.weights.get(js.name, 0.0)) if js is not None else None
         )
+        self._glslang: GlslangRun | None = None
         try:
             return self._grade(sub)
         finally:
             if self._tangents is not None:
                 self._tangents.close()
-            self._tangents = None
+            if self._glslang is not None:  # waited for, its folder removed, whatever happened
+                self._glslang.output()
+            self._tangents = self._glslang = None
 
     def _grade(self, sub: Submission) -> GradeResult:
         student = sub.fragment
         exercise = self.exercise
         regions = find_regions(student, exercise)
         self._subjects: dict[int, ShaderSource] = {}  # what each render task's verdict was drawn from
+        self._frames = {}
+        self._glslang = glslang = start_glslang(student)  # beside the renders: read at the end
         result = GradeResult(tasks=[], regions={t.name: regions.describe(t.number) for t in exercise.tasks})
         result.notes += list(sub.notes)
         try:
@@ -210,7 +212,7 @@ class Grader:
             whole_ok = False
             result.compile_errors = exc.diagnostics or [str(exc)]
         outside_errors = [] if whole_ok else errors_outside_tasks(regions, result.compile_errors)
-        outside = self._outside(regions, bool(outside_errors))
+        outside = check_outside(self, regions, bool(outside_errors))
         if outside.lines:
             result.notes.append(
                 feedback.outside_note(_lines(outside.lines), student.label, outside.harmful, outside.checked)
@@ -249,7 +251,7 @@ class Grader:
                     tr.details.append(f"outside-code check: {outside.comparison.summary()}")
             result.tasks.append(tr)
         result.notes += self._nan_note(self._subjects)
-        result.webgl = check_webgl1(student)
+        result.webgl = check_webgl1(student, run=glslang)
         self._endless_loops(regions, result)
         self.close()  # a verification's browser: V8 refuses to run beside its event loop
         if exercise.javascript is not None:
@@ -264,7 +266,7 @@ class Grader:
         for finding in result.webgl.findings:
             if ENDLESS not in finding:
                 continue
-            line = _line_of(finding, student.label)
+            line = line_of(finding, student.label)
             inside = [
                 n
                 for n, r in regions.regions.items()
@@ -283,32 +285,6 @@ class Grader:
                 tr.output.insert(0, feedback.LOOP_MASKED if tr.passed else feedback.render_said(tr.summary))
                 tr.passed = False
                 tr.summary = feedback.endless_loop(where, finding.split(": ", 1)[0])
-
-    def _outside(self, regions: RegionMap, broken: bool) -> _Outside:
-        """Render the student's file with all four regions the solution's: it must draw the
-        solution's picture; the lines that differ from the template are named either way."""
-        out = _Outside()
-        if len(regions.regions) == len(self.exercise.tasks):
-            out.lines = format_ranges(outside_differences(regions, self.template))
-        if broken or not out.lines:
-            return out
-        source = outside_only(regions, self.ref_regions)
-        if source is None:
-            return out
-        try:
-            self._compiles(source)
-        except ShaderCompileError:
-            return out  # the outside code needs the student's own regions: graded per task instead
-        out.checked = True
-        worst = None
-        for t in self.rubric.times:
-            c = compare(
-                self._fixed_frame(self.reference, t, "real"), self._frame(source, t, "real"), self.rubric.tolerance
-            )
-            if not c.passed and (worst is None or c.rms > worst.rms):
-                worst = c
-        out.harmful, out.comparison = worst is not None, worst
-        return out
 
     def _subject(self, regions: RegionMap, task: int) -> tuple[ShaderSource, str]:
         """What to render for ``task``: the student's own file with the solution's other regions;
@@ -339,7 +315,7 @@ class Grader:
                 self._compiles(source)
                 return source, how + (f" ({'; '.join(why)})" if why else "")
             except ShaderCompileError as exc:
-                mine = [d for d in exc.diagnostics if span[0] <= (_line_of(d, student.label) or -1) <= span[1]]
+                mine = [d for d in exc.diagnostics if span[0] <= (line_of(d, student.label) or -1) <= span[1]]
                 if mine:
                     raise ShaderCompileError(str(exc), mine) from None
                 why.append(f"{how.split(',')[0]} did not compile: {exc.diagnostics[0] if exc.diagnostics else exc}")
@@ -479,15 +455,6 @@ class Grader:
         return None
 
 
-def _line_of(diagnostic: str, label: str) -> int | None:
-    if not diagnostic.startswith(label + ":"):
-        return None
-    try:
-        return int(diagnostic[len(label) + 1 :].split(":", 1)[0])
-    except ValueError:
-        return None
-
-
 def _lines(ranges: str) -> str:
     return ("line " if "," not in ranges and "-" not in ranges else "lines ") + ranges if ranges else ""
 
@@ -502,20 +469,3 @@ def _where(expected: np.ndarray, obtained: np.ndarray) -> str:
     row = ("top", "middle", "bottom")[min(2, int(3 * probe.median(ys) / h))]
     col = ("left", "centre", "right")[min(2, int(3 * probe.median(xs) / w))]
     return "in the centre" if (row, col) == ("middle", "centre") else f"in the {row} {col}"
-
-
-def errors_outside_tasks(regions: RegionMap, diagnostics: list[str]) -> list[str]:
-    """The compile and link errors that lie in none of the student's task regions (all of them
-    if the file has no regions, or the line cannot be read: "lacks main", say)."""
-    student = regions.source
-    spans = [
-        (student.file_line(r.first_line), student.file_line(r.last_line(student))) for r in regions.regions.values()
-    ]
-    out = []
-    for d in diagnostics:
-        if "error" not in d.lower():
-            continue
-        line = _line_of(d, student.label)
-        if line is None or not any(a <= line <= b for a, b in spans):
-            out.append(d)
-    return out

@@ -41,7 +41,42 @@ def _line(text: str, pos: int, source: ShaderSource) -> int:
     return source.file_line(source.first_line + text.count("\n", 0, pos))
 
 
-def check_webgl1(source: ShaderSource, glslang: bool = True) -> WebGLReport:
+class GlslangRun:
+    """``glslangValidator`` started on a shader (GLSL ES 1.00), to be read by :func:`check_webgl1`:
+    the grader starts it first, so that it runs beside the renders."""
+
+    def __init__(self, exe: str, source: ShaderSource) -> None:
+        self.tmp = tempfile.mkdtemp(prefix="vc10-glslang-")
+        path = Path(self.tmp) / "student.frag"
+        body = source.text if re.search(r"^\s*#\s*version", source.text, re.M) else source.glsl()
+        path.write_text(comment_characters_blanked(body), encoding="utf-8")
+        self.proc = subprocess.Popen(
+            [exe, str(path)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, errors="replace"
+        )
+        self._out: str | None = None
+
+    def output(self, timeout: float = 30) -> str:
+        """What it printed (waited for once; its folder removed)."""
+        if self._out is not None:
+            return self._out
+        try:
+            out, _ = self.proc.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            out, _ = self.proc.communicate()
+        finally:
+            shutil.rmtree(self.tmp, ignore_errors=True)
+        self._out = out or ""
+        return self._out
+
+
+def start_glslang(source: ShaderSource) -> GlslangRun | None:
+    """``glslangValidator`` running on ``source`` (None where it is not installed)."""
+    exe = shutil.which("glslangValidator")
+    return GlslangRun(exe, source) if exe else None
+
+
+def check_webgl1(source: ShaderSource, glslang: bool = True, run: GlslangRun | None = None) -> WebGLReport:
     text = blank_comments(source.text)
     rep = WebGLReport(checks=["source rules (#version, texture(), in/out, while, for-loop form)"])
     where = lambda pos: f"{source.label}:{_line(text, pos, source)}"  # noqa: E731
@@ -90,18 +125,14 @@ def check_webgl1(source: ShaderSource, glslang: bool = True) -> WebGLReport:
             f"{where(m.start())}: {ENDLESS}: `while ({m.group(1)})` never ends; a browser would "
             "hang or lose the WebGL context"
         )
-    exe = shutil.which("glslangValidator") if glslang else None
-    if exe:
+    if run is None and glslang:
+        run = start_glslang(source)
+    if run is not None:
         rep.checks.append("glslangValidator (GLSL ES 1.00)")
-        with tempfile.TemporaryDirectory() as tmp:
-            path = Path(tmp) / "student.frag"
-            body = source.text if re.search(r"^\s*#\s*version", source.text, re.M) else source.glsl()
-            path.write_text(comment_characters_blanked(body), encoding="utf-8")
-            r = subprocess.run([exe, str(path)], capture_output=True, text=True, errors="replace", timeout=30)
-            for line in r.stdout.splitlines():
-                mm = re.match(r"ERROR: \d+:(\d+): (.*)", line)
-                if mm:
-                    rep.findings.append(f"{source.label}:{source.file_line(int(mm.group(1)))}: glslang: {mm.group(2)}")
+        for line in run.output().splitlines():
+            mm = re.match(r"ERROR: \d+:(\d+): (.*)", line)
+            if mm:
+                rep.findings.append(f"{source.label}:{source.file_line(int(mm.group(1)))}: glslang: {mm.group(2)}")
     else:
         rep.checks.append("glslangValidator not installed (apt-get install glslang-tools): skipped")
     return rep

@@ -1,0 +1,144 @@
+"""The sandboxed child's work: read the request, grade on a GL context of its own, write
+``result.json`` (evidence crops, whole frames for the report, the class overview's thumbnails).
+Started by :mod:`vc10.grading.sandbox`, which holds it to its limits; nothing here is the parent's.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+def _crop(expected: np.ndarray, obtained: np.ndarray, size: tuple[int, int] = (320, 240)):
+    """The size-d window around the largest local difference, and the window (x, y, w, h)."""
+    import numpy as np
+
+    from vc10.compare.metrics import box_mean, signed_difference
+
+    d = np.abs(np.nan_to_num(signed_difference(expected, obtained)[..., :3].astype(np.float64), posinf=255, neginf=255))
+    m = box_mean(d, None, 15).max(axis=-1)
+    y, x = np.unravel_index(int(np.argmax(m)), m.shape)
+    w, h = size
+    x0 = int(np.clip(x - w // 2, 0, max(0, m.shape[1] - w)))
+    y0 = int(np.clip(y - h // 2, 0, max(0, m.shape[0] - h)))
+    box = (x0, y0, min(w, m.shape[1]), min(h, m.shape[0]))
+    return expected[y0 : y0 + h, x0 : x0 + w], obtained[y0 : y0 + h, x0 : x0 + w], box
+
+
+def _thumbnails(grader: Any, source: Any, work: Path, width: int = 240) -> dict[str, str]:
+    """The student's whole shader and the solution's at the first rubric time, small, for the
+    class overview ({} where the student's shader cannot be drawn)."""
+    from PIL import Image
+
+    from vc10.compare.artifacts import _rgba8
+    from vc10.errors import Vc10Error
+
+    out = {}
+    t = grader.rubric.times[0]
+    for name, src in (("student_t0.png", source), ("solution_t0.png", grader.reference)):
+        try:
+            frame = _rgba8(grader._frame(src, t, "real"))
+        except Vc10Error:
+            continue
+        img = Image.fromarray(frame, "RGBA")
+        img = img.resize((width, max(1, round(img.height * width / img.width))), Image.Resampling.BOX)
+        img.save(work / name)
+        out[name] = str(work / name)
+    return out
+
+
+def child_main(request_path: Path) -> int:
+    from vc10.compare.artifacts import _rgba8
+    from vc10.core.atomic import write_atomic
+    from vc10.core.context import create_context
+    from vc10.core.images import save_png
+    from vc10.core.scene import course_scene, default_scene
+    from vc10.errors import GLFailure, InputError
+    from vc10.grading.grader import Grader, load_rubric
+    from vc10.grading.submission import read_submission
+
+    req = json.loads(request_path.read_text(encoding="utf-8"))
+    work = request_path.parent
+    result: dict[str, Any]
+    try:
+        from vc10.exercise.load import load_exercise
+        from vc10.grading.presets import grade_rubric
+
+        exercise = load_exercise(req.get("exercise"))
+        rubric = grade_rubric(load_rubric(req.get("rubric"), exercise), req.get("quality"))
+        submission = read_submission(req["submission"], work, exercise)
+        source = submission.fragment
+        scene = (
+            course_scene(req["assets"], exercise=exercise) if req.get("assets") else default_scene(exercise=exercise)
+        )
+        ctx = create_context()
+        grader = None
+        try:
+            from vc10.core.context import context_info
+            from vc10.core.diskcache import AssetCache
+
+            info = context_info(ctx)
+            disk = AssetCache(Path(req["cache"])) if req.get("cache") else None
+            gl_matrix = Path(req["gl_matrix"]) if req.get("gl_matrix") else None
+            grader = Grader(ctx, scene, rubric, work, disk, gl_matrix=gl_matrix)
+            graded = grader.grade(submission)
+            pictures = _thumbnails(grader, submission.fragment, work) if req.get("thumbnail") else {}
+        finally:
+            if grader is not None:
+                grader.close()  # a browser that verify_in_browser started
+            ctx.release()
+        web = graded.webgl
+        tasks = []
+        for tr in graded.tasks:
+            ev = []
+            for k, e in enumerate(tr.evidence):
+                exp, got, box = _crop(e.expected, e.obtained)
+                stem = f"task{tr.task}-{k}"
+                item = {
+                    "label": e.label,
+                    "expected": str(save_png(work / f"{stem}-expected.png", _rgba8(exp))),
+                    "obtained": str(save_png(work / f"{stem}-obtained.png", _rgba8(got))),
+                    "box": list(box),
+                    "counterexample": e.counterexample,
+                }
+                if req.get("report"):  # the whole frames, for the report only (PNG encoding costs)
+                    item["full_expected"] = str(save_png(work / f"{stem}-full-expected.png", _rgba8(e.expected)))
+                    item["full_obtained"] = str(save_png(work / f"{stem}-full-obtained.png", _rgba8(e.obtained)))
+                ev.append(item)
+            d = {k: v for k, v in asdict(tr).items() if k != "evidence"}
+            d["evidence"], d["tag"] = ev, tr.tag
+            tasks.append(d)
+        result = {
+            "status": "graded",
+            "renderer": info.renderer,
+            "gl_version": info.version,
+            "source": source.label,
+            "javascript": submission.javascript_label,
+            "tasks": tasks,
+            "notes": graded.notes,
+            "regions": graded.regions,
+            "compile_errors": graded.compile_errors,
+            "webgl": asdict(web),
+            **pictures,
+        }
+    except InputError as exc:
+        result = {"status": "input", "message": str(exc)}
+    except GLFailure as exc:
+        result = {"status": "infrastructure", "message": str(exc)}
+    except MemoryError:
+        result = {"status": "memory", "message": "grading ran out of its memory limit"}
+    except Exception as exc:  # vc10's own bug: say what, keep the traceback for the instructor
+        import traceback
+
+        traceback.print_exc()
+        result = {
+            "status": "error",
+            "message": f"vc10 failed on this submission ({type(exc).__name__}: {exc}); "
+            "this is vc10's fault, not the student's: please report it",
+        }
+    write_atomic(work / "result.json", json.dumps(result))
+    return 0
