@@ -7,10 +7,12 @@ Whole processes, as users start them, each case interleaved (baseline, this tree
 so that a noisy machine weighs on both alike; medians, and this tree's time as a ratio to the
 baseline's:
 
-- `vc10 grade` of a whole exercise folder (the course solution, shader and ex11.js), warm caches;
-- the same with a shader Mesa has never seen (one comment line differs each run): a new student's
-  hand-in, where every program of theirs is compiled, as on Gradescope;
-- the same with an empty cache (vc10's and Mesa's);
+- `vc10 grade` of a whole exercise folder (shader and ex11.js): a correct hand-in written a little
+  differently in every task region (:func:`hand_in`), warm caches;
+- the same hand-in new to Mesa (the comments differ each run): a new student's hand-in, where
+  every program of theirs is compiled, as on Gradescope;
+- the course solution itself, warm (its tasks share one program: the best case);
+- the hand-in with an empty cache (vc10's and Mesa's);
 - `grade-batch --jobs N` over the corpus (tests/submissions), warm, per submission;
 - the peak resident memory of any process of a warm grade (the grading child's limit is 512 MB).
 
@@ -101,12 +103,22 @@ def baseline_side(ref: str, tmp: Path) -> Side:
     return Side(f"baseline {ref}", str(python), dict(os.environ), tmp / "cache-baseline")
 
 
-def fresh_shader_copy(tmp: Path, k: int) -> Path:
-    """The course solution with one comment line of its own: compiled by Mesa for the first time."""
-    dest = tmp / f"new-{k}" / "ok_solution"
+def hand_in(tmp: Path, tag: str) -> Path:
+    """The course solution written a little differently in every task region (a comment line in
+    each, tagged ``tag``), as a student's correct hand-in is: each task's subject is then a
+    program of its own, as on Gradescope, not one file shared by every task. A new ``tag`` is a
+    shader Mesa has never compiled."""
+    dest = tmp / f"hand-in-{tag}" / "ok_solution"
+    if dest.exists():
+        return dest
     shutil.copytree(SOLUTION, dest)
     frag = dest / "shaders" / "fragmentShader.js"
-    frag.write_text(frag.read_text().replace("void main", f"// hand-in {k} {time.time_ns()}\nvoid main", 1))
+    lines = []
+    for line in frag.read_text().splitlines(keepends=True):
+        lines.append(line)
+        if "====" in line and " TASK " in line and "END" not in line:
+            lines.append(f"  // {tag}: written my way\n")
+    frag.write_text("".join(lines))
     return dest
 
 
@@ -133,15 +145,22 @@ def main() -> None:
                 times.setdefault((case, side.name), []).append(sec)
 
             hand_ins = itertools.count()
+            mine = str(hand_in(tmp, "warm"))
             for side in sides:  # fill each side's caches once
+                side.run("grade", mine, "--out", out, *assets)
                 side.run("grade", str(SOLUTION), "--out", out, *assets)
             for _ in range(args.runs):
                 for side in sides:
-                    record("vc10 grade, warm caches", side, side.run("grade", str(SOLUTION), "--out", out, *assets))
-                    new = fresh_shader_copy(tmp, next(hand_ins))
-                    record("vc10 grade, a shader new to Mesa", side, side.run("grade", str(new), "--out", out, *assets))
+                    record("vc10 grade, a hand-in, warm caches", side, side.run("grade", mine, "--out", out, *assets))
+                    new = str(hand_in(tmp, f"new-{next(hand_ins)}-{time.time_ns()}"))
+                    record("vc10 grade, a hand-in new to Mesa", side, side.run("grade", new, "--out", out, *assets))
+                    record(
+                        "vc10 grade, the course solution, warm caches",
+                        side,
+                        side.run("grade", str(SOLUTION), "--out", out, *assets),
+                    )
                     shutil.rmtree(side.cache, ignore_errors=True)
-                    record("vc10 grade, empty cache", side, side.run("grade", str(SOLUTION), "--out", out, *assets))
+                    record("vc10 grade, a hand-in, empty cache", side, side.run("grade", mine, "--out", out, *assets))
             n = len([p for p in CORPUS.iterdir() if p.is_dir() or p.suffix == ".js"])
             batches = itertools.count()  # a new --out each time: a batch skips what its folder holds
 
@@ -155,7 +174,7 @@ def main() -> None:
                 for side in sides:
                     sec = batch(side)
                     record(f"grade-batch --jobs {args.jobs}, per submission ({n})", side, sec / n)
-            peaks = {side.name: side.peak_rss_mb("grade", str(SOLUTION), "--out", out, *assets) for side in sides}
+            peaks = {side.name: side.peak_rss_mb("grade", mine, "--out", out, *assets) for side in sides}
         finally:
             if args.baseline:
                 subprocess.run(
