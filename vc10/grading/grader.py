@@ -361,24 +361,26 @@ class Grader:
         tr.method = f"rendered {how}"
         whole = source is regions.source
         spec = self.exercise.task(task)
-        inputs = ["real"] + (["coded"] if spec.coded_texture else [])
+        # The real texture at every time; the coded one at the front-lit time only: a texture
+        # lookup does not change with time, and that frame shows the most of every bauble (on
+        # the corpus every task-2 failure fails all six renders of both textures; two renders of
+        # the twelve a grade made are saved).
+        renders = [(t, "real") for t in self.rubric.times]
+        renders += [(self.rubric.times[-1], "coded")] if spec.coded_texture else []
         failures: list[tuple[float, str, Comparison, np.ndarray, np.ndarray]] = []
         nearness: dict[tuple[float, str], float] = {}
-        for t in self.rubric.times:
-            for inp in inputs:
-                exp, got = self._fixed_frame(self.reference, t, inp), self._frame(source, t, inp)
-                c = compare(exp, got, self.rubric.tolerance)
-                nearness[(t, inp)] = closeness(c, self.rubric.tolerance)
-                if not c.passed:
-                    failures.append((t, inp, c, exp, got))
+        for t, inp in renders:
+            exp, got = self._fixed_frame(self.reference, t, inp), self._frame(source, t, inp)
+            c = compare(exp, got, self.rubric.tolerance)
+            nearness[(t, inp)] = closeness(c, self.rubric.tolerance)
+            if not c.passed:
+                failures.append((t, inp, c, exp, got))
         tr.passed = not failures
         if self.rubric.verify_in_browser:
             self._verify_in_browser(source, nearness, tr, failures)
         finding = None if whole else self._explain(regions, task, tr)
-        checked = (
-            f"{len(self.rubric.times) * len(inputs)} renders (t = {', '.join(f'{t:g}' for t in self.rubric.times)}"
-        )
-        checked += ", with the real and a coded texture)" if spec.coded_texture else ")"
+        checked = f"{len(renders)} renders (t = {', '.join(f'{t:g}' for t in self.rubric.times)}"
+        checked += f"; a coded texture at t = {self.rubric.times[-1]:g})" if spec.coded_texture else ")"
         what = spec.topic or spec.name
         if tr.passed:
             tr.summary = feedback.render_passed(what, checked)
