@@ -8,7 +8,9 @@ conversion; images without alpha get 255.
 
 from __future__ import annotations
 
+import os
 import warnings
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -173,23 +175,30 @@ def load_cubemap(folder: str | Path) -> CubeMap:
         )
     faces = []
     first: tuple[str, tuple[int, ...]] | None = None
-    for name, target in zip(CUBE_FACES, FACE_TARGETS):
-        path = files[name]
-        assert path is not None
-        arr = load_rgba(path)
-        h, w = arr.shape[:2]
-        if h != w:
-            raise AssetError(path, f"cube face {name} ({target}) is {w}x{h}; faces must be square")
-        if first is None:
-            first = (name, arr.shape)
-        elif arr.shape != first[1]:
-            raise AssetError(
-                path,
-                f"cube face {name} ({target}) is {w}x{h} but face {first[0]} "
-                f"is {first[1][1]}x{first[1][0]}; all six must be equal",
-            )
-        faces.append(arr)
+    paths = [files[name] for name in CUBE_FACES]
+    with ThreadPoolExecutor(max_workers=min(6, os.cpu_count() or 1)) as pool:  # Pillow decodes without the GIL
+        decoded = pool.map(load_rgba, paths)  # in face order: the first bad face is the one named
+        for (name, target), path, arr in zip(zip(CUBE_FACES, FACE_TARGETS), paths, decoded):
+            assert path is not None
+            faces.append(_checked_face(name, target, path, arr, first))
+            first = first or (name, arr.shape)
     return CubeMap(folder=folder, faces=tuple(faces))
+
+
+def _checked_face(
+    name: str, target: str, path: Path, arr: np.ndarray, first: tuple[str, tuple[int, ...]] | None
+) -> np.ndarray:
+    """A decoded face, square and the size of the ``first`` one (else the error naming both)."""
+    h, w = arr.shape[:2]
+    if h != w:
+        raise AssetError(path, f"cube face {name} ({target}) is {w}x{h}; faces must be square")
+    if first is not None and arr.shape != first[1]:
+        raise AssetError(
+            path,
+            f"cube face {name} ({target}) is {w}x{h} but face {first[0]} "
+            f"is {first[1][1]}x{first[1][0]}; all six must be equal",
+        )
+    return arr
 
 
 BLUE_TEXEL = np.array([[[0, 0, 255, 255]]], dtype=np.uint8)
