@@ -11,7 +11,7 @@ baseline's:
   differently in every task region (:func:`hand_in`), warm caches;
 - the same hand-in new to Mesa (the comments differ each run): a new student's hand-in, where
   every program of theirs is compiled, as on Gradescope;
-- the course solution itself, warm (its tasks share one program: the best case);
+- the course solution itself, warm;
 - the hand-in with an empty cache (vc10's and Mesa's);
 - `grade-batch --jobs N` over the corpus (tests/submissions), warm, per submission;
 - the peak resident memory of any process of a warm grade (the grading child's limit is 512 MB).
@@ -159,6 +159,8 @@ def main() -> None:
                         side,
                         side.run("grade", str(SOLUTION), "--out", out, *assets),
                     )
+            for _ in range(args.runs):  # last: an empty cache empties Mesa's too (the warm cases' programs)
+                for side in sides:
                     shutil.rmtree(side.cache, ignore_errors=True)
                     record("vc10 grade, a hand-in, empty cache", side, side.run("grade", mine, "--out", out, *assets))
             n = len([p for p in CORPUS.iterdir() if p.is_dir() or p.suffix == ".js"])
