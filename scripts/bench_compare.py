@@ -1,18 +1,21 @@
 #!/usr/bin/env python3
 """Benchmark comparison against rendering, in one run.
 
-    python scripts/bench_compare.py [--repeat 9]
+    python scripts/bench_compare.py [--repeat 9] [--baseline REF]
 
 Times (medians) one warm render of the default scene at 1200x900 (the baseline), and comparing
-two such frames: identical, slightly different (the scene 0.05 s later), very different (the
-template against the solution), each with all metrics but FLIP, through `compare` (the RGBA8
-path) and through the general whole-frame path it must agree with; then FLIP alone. Each also as
-a ratio to the render of the same run.
+two such frames: identical, a typical mismatch (a specular exponent of 40), the sky turned (the
+scene 0.05 s later: 99 % of pixels differ), very different (the template against the solution),
+each with all metrics but FLIP, through `compare` (the RGBA8 path), through the general
+whole-frame path it must agree with, and with ``--baseline`` through that commit's `compare`
+(its ``vc10/compare/metrics.py``, loaded beside this one: the figures must be the same); then
+FLIP alone. Each also as a ratio to the render of the same run.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 import tempfile
 from pathlib import Path
 
@@ -23,10 +26,33 @@ from vc10.compare.metrics import _compare_general, compare, flip_metrics
 from vc10.core.scene import shader_path
 
 
+def baseline_compare(ref: str):
+    """``compare`` of ``ref``'s ``vc10/compare/metrics.py`` (its own imports: this tree's)."""
+    import importlib.util
+    import subprocess
+
+    text = subprocess.run(
+        ["git", "-C", str(Path(__file__).resolve().parents[1]), "show", f"{ref}:vc10/compare/metrics.py"],
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
+    path = Path(tempfile.mkdtemp()) / "baseline_metrics.py"
+    path.write_text(text)
+    spec = importlib.util.spec_from_file_location("baseline_metrics", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["baseline_metrics"] = module  # dataclasses look their module up there
+    spec.loader.exec_module(module)
+    return module.compare
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=9)
+    ap.add_argument("--baseline", help="a commit whose compare() to time beside this one's (e.g. HEAD~3)")
     args = ap.parse_args()
+    old = baseline_compare(args.baseline) if args.baseline else None
     ctx = vc10.create_context()
     r = vc10.Renderer(ctx)
     scene = vc10.default_scene()
@@ -51,6 +77,9 @@ def main() -> None:
         rows.append(
             (f"  general path, {label}", median_ms(lambda other=other: _compare_general(a, other), args.repeat))
         )
+        if old is not None:
+            assert old(a, other).as_dict() == compare(a, other).as_dict(), label
+            rows.append((f"  {args.baseline}'s compare, {label}", median_ms(lambda o=other: old(a, o), args.repeat)))
     rows.append(("FLIP (flip-evaluator)", median_ms(lambda: flip_metrics(a, b), max(3, args.repeat // 3))))
     for label, other in (("exponent 40", m), ("t + 0.05 s", b), ("template", c)):
         print(f"{label}: {100 * (a != other).any(axis=-1).mean():.2f} % of pixels differ")
