@@ -203,6 +203,7 @@ def test_the_default_per_pixel_threshold_is_24():
         "brightened a little",
         "smaller than the window",
         "three channels",
+        "a spot in the middle",
     ],
 )
 def test_the_rgba8_path_gives_the_general_paths_figures(case):
@@ -229,6 +230,10 @@ def test_the_rgba8_path_gives_the_general_paths_figures(case):
         b[..., 3] = a[..., 3]
     elif case == "brightened a little":  # every pixel differs, none by much: the local shift's case
         b[..., :3] = np.clip(a[..., :3].astype(int) + rng.integers(-3, 6, a[..., :3].shape), 0, 255)
+    elif case == "a spot in the middle":  # sparse, its best squares whole inside the frame
+        a = rng.integers(0, 256, (200, 240, 4), dtype=np.uint8)
+        b = a.copy()
+        b[90:100, 110:125, :3] = np.clip(a[90:100, 110:125, :3].astype(int) + 40, 0, 255)
     elif case == "smaller than the window":
         a, b = a[:10, :12], rng.integers(0, 256, (10, 12, 4), dtype=np.uint8)
     elif case == "three channels":

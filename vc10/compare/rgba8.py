@@ -256,11 +256,19 @@ def _box_max(
     (s0y, c0y, c1y, h), (s0x, c0x, c1x, w) = rows, cols
     c = np.zeros((sub.shape[0] + 1, sub.shape[1] + 1, 3), np.int32)
     np.cumsum(np.cumsum(sub, axis=0, dtype=np.int32), axis=1, out=c[1:, 1:])
+    k = 2 * r + 1
+    if mask is None and c0y - r >= 0 and c1y + r <= h and c0x - r >= 0 and c1x + r <= w:
+        # every square whole inside: slices of the integral image, one division (of the largest |sum|)
+        ny, nx = c1y - c0y, c1x - c0x
+        total = c[k : k + ny, k : k + nx] - c[:ny, k : k + nx]
+        total -= c[k : k + ny, :nx]
+        total += c[:ny, :nx]
+        return float(max(int(total.max()), -int(total.min())) / np.float64(k * k))
     gy, gx = np.arange(c0y, c1y), np.arange(c0x, c1x)
     ly, hy = np.maximum(gy - r, 0), np.minimum(gy + r + 1, h)
     lx, hx = np.maximum(gx - r, 0), np.minimum(gx + r + 1, w)
     py, qy, px, qx = ly - s0y, hy - s0y, lx - s0x, hx - s0x  # in sub's integral image
-    total = c[qy][:, qx] - c[py][:, qx] - c[qy][:, px] + c[py][:, px]
+    total = c[np.ix_(qy, qx)] - c[np.ix_(py, qx)] - c[np.ix_(qy, px)] + c[np.ix_(py, px)]
     if mask is None:
         den = np.outer(hy - ly, hx - lx).astype(np.float64)[..., None]
         return float(np.abs(total / den).max())

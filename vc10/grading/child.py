@@ -51,7 +51,8 @@ def _thumbnails(grader: Any, source: Any, work: Path, width: int = 240) -> dict[
     return out
 
 
-def child_main(request_path: Path) -> int:
+def child_main(request_path: Path, ctx: Any = None) -> int:
+    """Grade the request's submission (on ``ctx``, a GL context made already, or a new one)."""
     from vc10.compare.artifacts import _rgba8
     from vc10.core.atomic import write_atomic
     from vc10.core.context import create_context
@@ -75,7 +76,7 @@ def child_main(request_path: Path) -> int:
         scene = (
             course_scene(req["assets"], exercise=exercise) if req.get("assets") else default_scene(exercise=exercise)
         )
-        ctx = create_context()
+        ctx = ctx if ctx is not None else create_context()
         grader = None
         try:
             from vc10.core.context import context_info

@@ -20,7 +20,7 @@ def grade(args: argparse.Namespace) -> int:
         with stop_on_signals():  # a stop kills the child and still writes results.json ("stopped")
             # The child first: it imports the grader while this process reads the rubric and
             # checks the set-up (and a grade that ends before any child runs just closes it).
-            prestart = Prestart()
+            prestart = Prestart(_context_env(args))
             from vc10.grading.autograde import grade_submission
 
             code, res = grade_submission(
@@ -55,6 +55,16 @@ def grade(args: argparse.Namespace) -> int:
         print(f"{t['name']:<30} {t['score']:g}/{t['max_score']:g}  {t['status']}")
     print(f"score {res['score']:g}; wrote {args.out}" + (f" and {args.report}" if args.report else ""))
     return code
+
+
+def _context_env(args: argparse.Namespace) -> dict[str, str] | None:
+    """The environment the prestarted child may make its GL context in (Mesa's cache folder, as
+    the request will name it), or None where the child will change account (``--user``)."""
+    if args.user:
+        return None
+    from vc10.core.diskcache import default_root, mesa_shader_cache_env
+
+    return mesa_shader_cache_env(None if args.no_cache else default_root())
 
 
 def _student(metadata: Path | None) -> str:

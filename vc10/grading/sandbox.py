@@ -199,16 +199,21 @@ class Prestart:
     child, it applies its limits and account itself before it reads anything of the student's
     (:func:`_prestarted_main`). ``work`` is its scratch folder, made here and empty."""
 
-    def __init__(self) -> None:
+    def __init__(self, context_env: dict[str, str] | None = None) -> None:
+        """``context_env``: the child makes its GL context while it waits too, in this
+        environment (Mesa's cache folder: the one the request will name). Only where the child
+        keeps the parent's account: Mesa would make its cache files as root before the drop."""
         import tempfile
 
         self.work = Path(tempfile.mkdtemp(prefix="vc10-grade-"))
+        early = context_env is not None
         self.proc: subprocess.Popen | None = subprocess.Popen(
-            [sys.executable, "-m", "vc10.grading.sandbox", "--wait"],
+            [sys.executable, "-m", "vc10.grading.sandbox", "--wait", *(["--context"] if early else [])],
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
+            env={**os.environ, **(context_env or {})},
             cwd=str(self.work),  # as a spawned child's: nothing of vc10's or a student's on sys.path
             start_new_session=True,
         )
@@ -246,13 +251,23 @@ class _Prestarted(_Spawned):
         self.err = ""
 
 
-def _prestarted_main() -> int:
-    """A prestarted child: the grader's imports, then its order (one JSON line; end of input:
-    nothing to do), its limits and account, then the same work as a spawned child."""
+def _prestarted_main(early_context: bool) -> int:
+    """A prestarted child: the grader's imports (and its GL context, where asked), then its
+    order (one JSON line; end of input: nothing to do), its limits and account, then the same
+    work as a spawned child."""
     import importlib
 
     for name in GRADER_MODULES:
         importlib.import_module(name)
+    ctx = None
+    if early_context:
+        from vc10.core.context import create_context
+        from vc10.errors import GLFailure
+
+        try:
+            ctx = create_context()
+        except GLFailure:
+            ctx = None  # made again with the request, which then says what is wrong
     line = sys.stdin.readline()
     if not line.strip():
         return 0
@@ -260,7 +275,7 @@ def _prestarted_main() -> int:
     ids = tuple(order["ids"]) if order.get("ids") else None
     _limits(int(order["memory_mb"]), ids, session=False)()
     os.environ.update(order["env"])
-    return child_main(Path(order["request"]))
+    return child_main(Path(order["request"]), ctx)
 
 
 class Forker:
@@ -444,12 +459,14 @@ def run_child(
     }
 
 
-def child_main(request_path: Path) -> int:
+def child_main(request_path: Path, ctx: Any = None) -> int:
     """The child's work (``vc10.grading.child``): imported here, on the child's side only."""
     from vc10.grading.child import child_main as work
 
-    return work(request_path)
+    return work(request_path, ctx)
 
 
 if __name__ == "__main__":
-    sys.exit(_prestarted_main() if sys.argv[1:] == ["--wait"] else child_main(Path(sys.argv[1])))
+    if sys.argv[1:2] == ["--wait"]:
+        sys.exit(_prestarted_main(early_context="--context" in sys.argv[2:]))
+    sys.exit(child_main(Path(sys.argv[1])))
