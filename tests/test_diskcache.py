@@ -159,3 +159,44 @@ def test_a_cache_this_account_cannot_read_is_a_miss(tmp_path, monkeypatch):
     monkeypatch.setattr(Path, "is_file", denied)
     out = AssetCache(tmp_path / "cache").arrays("k", [src], "", _arrays(calls))
     assert len(calls) == 2 and (out["a"] == np.arange(12).reshape(3, 4)).all()
+
+
+def test_the_exercise_fingerprint_is_the_same_in_every_process():
+    # sets inside the exercise (required names, ...) iterate in a per-process order: a key
+    # built from their repr would miss in every new grading child
+    code = "from vc10.core.framecache import exercise_fingerprint as f; from vc10.exercise.lighting import LIGHTING as L; print(f(L))"
+    prints = {
+        subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, env={**os.environ, "PYTHONHASHSEED": seed}
+        ).stdout.strip()
+        for seed in ("1", "2", "3")
+    }
+    assert len(prints) == 1 and len(next(iter(prints))) == 64, prints
+
+
+def test_a_cached_frame_is_found_again_and_missed_when_any_input_changes(renderer, tmp_path):
+    from vc10.core.framecache import cached_arrays
+    from vc10.core.render import RenderOptions
+    from vc10.core.scene import shader_path
+
+    frag = tmp_path / "solution.frag"
+    frag.write_text(shader_path("solution.frag").read_text())
+    scene = vc10.default_scene(size=(64, 48), fragment_shader=frag)
+    disk, built = AssetCache(tmp_path / "cache"), []
+
+    def get(sc, t, stored="rgba8"):
+        def build():
+            built.append((t, stored))
+            return {"rgba8": np.asarray(renderer.render(sc, t))}
+
+        return cached_arrays(renderer, disk, sc, t, RenderOptions(), build, stored)["rgba8"]
+
+    first = get(scene, 3.0)
+    again = get(scene, 3.0)
+    assert len(built) == 1 and np.array_equal(first, again)
+    get(scene, 6.3)  # another time
+    get(scene.with_(size=(32, 24)), 3.0)  # another field of the scene
+    get(scene, 3.0, "rgba8, another form")  # what the caller stores
+    frag.write_text(frag.read_text() + "\n// edited\n")
+    get(scene, 3.0)  # an input's bytes
+    assert len(built) == 5, built

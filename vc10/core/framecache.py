@@ -102,9 +102,12 @@ def cached_arrays(
     t: float,
     options: RenderOptions,
     build: Callable[[], dict[str, np.ndarray]],
+    stored: str,
 ) -> dict[str, np.ndarray]:
     """``build()`` (what a render of ``scene`` at ``t`` with ``options`` gives: the frame, as its
-    caller stores it), read from ``disk`` where an earlier run built it."""
+    caller stores it, ``stored`` naming the arrays and their form: part of the key, so a caller
+    that stores something else never reads an entry of another form), read from ``disk`` where
+    an earlier run built it."""
     fingerprint = exercise_fingerprint(scene.exercise) if disk is not None else None
     if disk is None or fingerprint is None:
         return build()
@@ -125,6 +128,7 @@ def cached_arrays(
             "driver": f"{info.get('GL_RENDERER', '?')} | {info.get('GL_VERSION', '?')}",
             "exercise": fingerprint,
             "vc10": _vc10_code(),
+            "stored": stored,
         },
         sort_keys=True,
         default=str,

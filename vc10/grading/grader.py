@@ -159,9 +159,8 @@ class Grader:
                 frame = self.renderer.render(self._scene(source, inputs), t, self.options)
                 return {"rgba8": to_rgba8(frame), "nonfinite": np.array(nonfinite_pixels(frame))}
 
-            found = cached_arrays(
-                self.renderer, self.renderer.cache.disk, self._scene(source, inputs), t, self.options, draw
-            )
+            disk, scene = self.renderer.cache.disk, self._scene(source, inputs)
+            found = cached_arrays(self.renderer, disk, scene, t, self.options, draw, "rgba8 (to_rgba8), nonfinite")
             self._fixed_frames[key] = found["rgba8"]
             self._nonfinite[key] = int(found["nonfinite"])
         return self._fixed_frames[key]
