@@ -61,6 +61,7 @@ def _canonical(obj: Any) -> Any:
     return re.sub(r" at 0x[0-9a-fA-F]+>", ">", repr(obj))
 
 
+@cache  # an Exercise is hashed by identity: once per exercise and process
 def exercise_fingerprint(exercise: Exercise) -> str | None:
     """The exercise as data, with the source of its uniforms' functions; None if one has none."""
     text = json.dumps(_canonical(exercise), sort_keys=True)

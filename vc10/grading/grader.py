@@ -36,7 +36,7 @@ from vc10.compare.metrics import Comparison, compare
 from vc10.compare.tolerance import closeness
 from vc10.core.diskcache import AssetCache
 from vc10.core.framecache import cached_arrays
-from vc10.core.images import nonfinite_pixels, to_rgba8
+from vc10.core.images import nonfinite_pixels, save_png, to_rgba8
 from vc10.core.render import Renderer, RenderOptions
 from vc10.core.scene import Scene
 from vc10.core.shaders import ShaderSource, check_interface, compile_program, load_shader
@@ -123,8 +123,6 @@ class Grader:
                 return path
         except Vc10Error:
             pass  # damaged: written again below
-        from vc10.core.images import save_png
-
         try:
             return save_png(path, img)
         except OSError:  # a read-only cache folder
@@ -144,23 +142,24 @@ class Grader:
         if source.digest == self.reference.digest:
             return self._fixed_frame(source, t, inputs)
         if key not in self._frames:
-            frame = self.renderer.render(self._scene(source, inputs), t, self.options)
-            self._nonfinite[key] = nonfinite_pixels(frame)
-            self._frames[key] = to_rgba8(frame)
+            drawn = self._draw(self._scene(source, inputs), t)
+            self._frames[key], self._nonfinite[key] = drawn["rgba8"], int(drawn["nonfinite"])
         return self._frames[key]
+
+    def _draw(self, scene: Scene, t: float) -> dict[str, np.ndarray]:
+        """One float render: the canvas' RGBA8 pixels and how many pixels are NaN or Inf."""
+        frame = self.renderer.render(scene, t, self.options)
+        return {"rgba8": to_rgba8(frame), "nonfinite": np.array(nonfinite_pixels(frame))}
 
     def _fixed_frame(self, source: ShaderSource, t: float, inputs: str) -> np.ndarray:
         """Frames of sources that do not change between submissions (the reference, the known
         mistakes), rendered once per grader and kept on disk (``vc10.core.framecache``)."""
         key = (source.digest, t, inputs)
         if key not in self._fixed_frames:  # and across processes, in the disk cache
-
-            def draw() -> dict[str, np.ndarray]:
-                frame = self.renderer.render(self._scene(source, inputs), t, self.options)
-                return {"rgba8": to_rgba8(frame), "nonfinite": np.array(nonfinite_pixels(frame))}
-
             disk, scene = self.renderer.cache.disk, self._scene(source, inputs)
-            found = cached_arrays(self.renderer, disk, scene, t, self.options, draw, "rgba8 (to_rgba8), nonfinite")
+            found = cached_arrays(
+                self.renderer, disk, scene, t, self.options, lambda: self._draw(scene, t), "rgba8 (to_rgba8), nonfinite"
+            )
             self._fixed_frames[key] = found["rgba8"]
             self._nonfinite[key] = int(found["nonfinite"])
         return self._fixed_frames[key]
