@@ -14,6 +14,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -296,6 +297,10 @@ def test_a_stopped_batch_leaves_results_for_every_started_submission_and_a_rerun
     for name in ("a_ok", "b_ok"):
         shutil.copytree(CORPUS / "ok_solution", subs / name)
     out = tmp_path / "out"
+    # a short temporary folder: under a deep one (pytest's, numbered past 99, in an xdist worker)
+    # the fork server's socket path passes AF_UNIX's 108 bytes and the batch runs cold
+    # (test_batch_without_a_fork_server_runs_cold), with no fork server to look for here
+    scratch = Path(tempfile.mkdtemp(prefix="vc10-t-", dir="/tmp"))
     servers = _fork_servers()
     proc = subprocess.Popen(
         [
@@ -314,7 +319,7 @@ def test_a_stopped_batch_leaves_results_for_every_started_submission_and_a_rerun
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
-        env=private_tmp(tmp_path / "tmp"),
+        env=private_tmp(scratch),
     )
     deadline = time.monotonic() + 120
     while (
@@ -329,7 +334,7 @@ def test_a_stopped_batch_leaves_results_for_every_started_submission_and_a_rerun
     assert proc.returncode == 128 + signal.SIGINT, err
     assert "Traceback" not in err
     time.sleep(0.5)
-    assert _sandboxes(tmp_path) == [] and _scratch(tmp_path / "tmp") == set()
+    assert _sandboxes(scratch) == [] and _scratch(scratch) == set()
     assert ours and not (ours & _fork_servers())  # the warm children's fork server went with the batch
     for name in ("a_ok", "b_ok", "slow"):
         path = out / name / "results.json"
@@ -343,6 +348,7 @@ def test_a_stopped_batch_leaves_results_for_every_started_submission_and_a_rerun
     rows = {row["submission"]: row for row in json.loads((out / "summary.json").read_text())["submissions"]}
     assert str(rows["a_ok"]["exit"]).startswith("skipped") and rows["slow"]["exit"] == 0
     assert json.loads((out / "slow" / "results.json").read_text())["score"] == 100
+    shutil.rmtree(scratch, ignore_errors=True)
 
 
 # --- render and compare ---------------------------------------------------------------------------
