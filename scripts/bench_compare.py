@@ -27,24 +27,29 @@ from vc10.core.scene import shader_path
 
 
 def baseline_compare(ref: str):
-    """``compare`` of ``ref``'s ``vc10/compare/metrics.py`` (its own imports: this tree's)."""
-    import importlib.util
+    """``compare`` of ``ref``'s ``vc10/compare`` package, loaded beside this one as
+    ``vc10_baseline_compare`` (its modules' imports of one another redirected there; the other
+    stages' imports are this tree's), so that ``metrics.py`` reaches ``ref``'s own ``rgba8.py``."""
+    import importlib
     import subprocess
 
-    text = subprocess.run(
-        ["git", "-C", str(Path(__file__).resolve().parents[1]), "show", f"{ref}:vc10/compare/metrics.py"],
+    root = Path(__file__).resolve().parents[1]
+    names = subprocess.run(
+        ["git", "-C", str(root), "ls-tree", "--name-only", f"{ref}:vc10/compare"],
         check=True,
         capture_output=True,
         text=True,
-    ).stdout
-    path = Path(tempfile.mkdtemp()) / "baseline_metrics.py"
-    path.write_text(text)
-    spec = importlib.util.spec_from_file_location("baseline_metrics", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["baseline_metrics"] = module  # dataclasses look their module up there
-    spec.loader.exec_module(module)
-    return module.compare
+    ).stdout.split()
+    pkg = Path(tempfile.mkdtemp()) / "vc10_baseline_compare"
+    pkg.mkdir()
+    for name in (n for n in names if n.endswith(".py")):
+        text = subprocess.run(
+            ["git", "-C", str(root), "show", f"{ref}:vc10/compare/{name}"], check=True, capture_output=True, text=True
+        ).stdout
+        text = text.replace("from vc10.compare import", "from vc10_baseline_compare import")
+        (pkg / name).write_text(text.replace("vc10.compare.", "vc10_baseline_compare."))
+    sys.path.insert(0, str(pkg.parent))
+    return importlib.import_module("vc10_baseline_compare.metrics").compare
 
 
 def main() -> None:

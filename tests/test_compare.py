@@ -251,6 +251,25 @@ def test_the_rgba8_path_gives_the_general_paths_figures(case):
         assert fast == slow, (case, fast, slow)
 
 
+@pytest.mark.parametrize("dense", [True, False])
+def test_the_local_shifts_thread_hands_back_its_error(monkeypatch, dense):
+    # The local shift runs in a thread beside the other figures: a failure there must reach
+    # the caller as itself, not as a figure of 0 (which would pass a frame unseen).
+    from vc10.compare import rgba8
+
+    def broken(*args):
+        raise FloatingPointError("the local shift's own failure")
+
+    monkeypatch.setattr(rgba8, "_local_shift_integral" if dense else "_local_shift_sparse", broken)
+    rng = np.random.default_rng(3)
+    a = rng.integers(0, 256, (60, 80, 4), dtype=np.uint8)
+    b = rng.integers(0, 256, a.shape, dtype=np.uint8) if dense else a.copy()
+    b[5, 5, 0] ^= 1
+    with pytest.raises(FloatingPointError, match="own failure"):
+        compare(a, b)
+    assert compare(a, b, Tolerance(max_local_shift=float("inf"))).local_shift == 0.0  # not asked: not run
+
+
 def test_one_table_holds_every_limited_metric():
     """Every `max_*` limit of a Tolerance has its row in LIMITS, naming a Comparison field; the
     verdict, the reasons and the grader's closeness all read that row."""

@@ -10,6 +10,7 @@ path, figure for figure.
 
 from __future__ import annotations
 
+import threading
 from typing import Any
 
 import numpy as np
@@ -67,12 +68,21 @@ def compare_u8(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance,
         if mask is None:
             return _judged(Comparison(**base, **_dense_u8(expected, obtained, tolerance)))
         return _compare_general(expected, obtained, tolerance, mask)
-    rows = np.flatnonzero(differs.any(axis=1))  # the rows that hold them: nonzero() on those alone
-    yy, xs = np.nonzero(differs[rows])
-    ys = rows[yy]
+    ys, xs = _where(differs)
     e = expected[ys, xs].astype(np.int16)
     o = obtained[ys, xs].astype(np.int16)
     signed = o[:, :3] - e[:, :3]
+    local = _Beside(  # in a thread of its own, beside everything below
+        _local_shift_sparse,
+        ys,
+        xs,
+        signed,
+        tolerance.local_window // 2,
+        (h, w),
+        None if mask is None or mask.all() else mask,
+    )
+    if n and len(ys) and np.isfinite(tolerance.max_local_shift):
+        local.start()
     absd = np.abs(signed)
     worst = _max3(absd)
     if n:
@@ -90,11 +100,7 @@ def compare_u8(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance,
     if cand.any() and n:
         failing = _window_failures(expected, obtained, ys[cand], xs[cand], limit, tolerance.window)
     wf = failing / n if n else 0.0
-    ls = 0.0
-    if n and len(ys) and np.isfinite(tolerance.max_local_shift):
-        ls = _local_shift_sparse(
-            ys, xs, signed, tolerance.local_window // 2, (h, w), None if mask is None or mask.all() else mask
-        )
+    ls = local.result() if local.ident is not None else 0.0
     return _judged(
         Comparison(
             **base,
@@ -112,36 +118,71 @@ def compare_u8(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance,
 
 def _dense_u8(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance) -> dict[str, Any]:
     """The figures of two RGBA8 frames of one size most of whose pixels differ, over the whole
-    frame (no mask), in the fewest passes: one int16 difference; sums of squares and of signed
-    values exact in integers; the window test on the pixels over the threshold alone; the local
-    shift from one integral image (:func:`_local_shift_integral`). Equal, figure for figure, to
+    frame (no mask), in the fewest passes: one int16 difference and its absolute value (both
+    contiguous: numpy's abs of a 3-of-4-channel view takes 15x as long); sums of squares and of
+    signed values exact in integers; the window test on the pixels over the threshold alone,
+    beside the local shift from one integral image (:func:`_local_shift_integral`) in a second
+    thread (numpy releases the GIL in both). Equal, figure for figure, to
     :func:`_compare_general` (tests/test_compare.py)."""
     h, w = expected.shape[:2]
     n = h * w
     d = obtained.astype(np.int16)
     d -= expected
     colour = d[..., :3]
+    local = _Beside(_local_shift_integral, colour, tolerance.local_window // 2)
+    if np.isfinite(tolerance.max_local_shift):
+        local.start()  # in a thread of its own, beside everything below
     # per channel on strided views: numpy reduces those at memory speed, an (N, 3) axis-0
     # reduction about 8x slower
     sums = [int(colour[..., c].sum(dtype=np.int64)) for c in range(3)]
-    absd = np.abs(colour)
+    absd = np.abs(d)
     maxima = [float(absd[..., c].max()) for c in range(3)]
     sq = sum(int(np.square(colour[..., c], dtype=np.int32).sum(dtype=np.int64)) for c in range(3))
     worst = np.maximum(np.maximum(absd[..., 0], absd[..., 1]), absd[..., 2])
     limit = np.floor(tolerance.threshold)
-    cy, cx = np.nonzero(worst > limit)
+    cy, cx = _where(worst > limit)
     failing = _window_failures(expected, obtained, cy, cx, limit, tolerance.window) if cy.size else 0
-    ls = _local_shift_integral(colour, tolerance.local_window // 2) if np.isfinite(tolerance.max_local_shift) else 0.0
     return dict(
         max_abs=tuple(maxima),
-        max_abs_alpha=float(np.abs(d[..., 3]).max()) if d.shape[-1] > 3 else 0.0,
+        max_abs_alpha=float(absd[..., 3].max()) if d.shape[-1] > 3 else 0.0,
         rms=float(np.sqrt(sq / (3 * n))),
         mean_shift=tuple(v / n for v in sums),
-        local_shift=ls,
+        local_shift=local.result() if local.ident is not None else 0.0,
         over_threshold=float(np.count_nonzero(worst > tolerance.threshold)) / n,
         window_failing=failing / n,
         nonfinite=0,
     )
+
+
+def _where(flags: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``np.nonzero`` of an (H, W) bool array, from the flat indices (on a 1200x900 frame about
+    15x as fast as the 2-D ``nonzero``)."""
+    ys, xs = np.divmod(np.flatnonzero(flags), flags.shape[1])
+    return ys, xs
+
+
+class _Beside(threading.Thread):
+    """A function run in a thread of its own, its result (or its exception) taken by
+    :meth:`result`. A thread per call, not a pool: a pool's threads would not survive the fork
+    of a grading child, and starting one costs about 0.1 ms."""
+
+    def __init__(self, fn: Any, *args: Any) -> None:
+        super().__init__(daemon=True, name="vc10-compare")
+        self.fn, self.args = fn, args
+        self.value: Any = None
+        self.error: BaseException | None = None
+
+    def run(self) -> None:
+        try:
+            self.value = self.fn(*self.args)
+        except BaseException as exc:  # raised again in the caller's thread
+            self.error = exc
+
+    def result(self) -> Any:
+        self.join()
+        if self.error is not None:
+            raise self.error
+        return self.value
 
 
 def _local_shift_integral(signed: np.ndarray, r: int) -> float:
@@ -150,38 +191,43 @@ def _local_shift_integral(signed: np.ndarray, r: int) -> float:
     interior) the largest |sum| gives the largest |mean|, so one division is made there, and
     the means are divided out only for the squares a border clips."""
     h, w = signed.shape[:2]
-    ii = _integral(signed)
+    ii = _integral(signed)  # (3, h + 1, w + 1)
     k = 2 * r + 1
     best = 0.0
     if h >= k and w >= k:  # centres r .. n-r-1 of each axis: squares whole inside
-        inner = ii[k:, k:] - ii[:-k, k:]
-        inner -= ii[k:, :-k]
-        inner += ii[:-k, :-k]
+        rows = ii[:, k:] - ii[:, :-k]  # the squares' column sums, then their rows' differences
+        inner = rows[:, :, k:] - rows[:, :, :-k]
         best = float(max(int(inner.max()), -int(inner.min())) / np.float64(k * k))
     ly, hy = np.maximum(np.arange(h) - r, 0), np.minimum(np.arange(h) + r + 1, h)
     lx, hx = np.maximum(np.arange(w) - r, 0), np.minimum(np.arange(w) + r + 1, w)
     clipped_y = (hy - ly) < k
     clipped_x = (hx - lx) < k
-    for rows, cols in ((clipped_y, np.ones(w, bool)), (~clipped_y, clipped_x)):  # the clipped squares
-        ys, xs = np.nonzero(rows)[0], np.nonzero(cols)[0]
+    for rows_, cols in ((clipped_y, np.ones(w, bool)), (~clipped_y, clipped_x)):  # the clipped squares
+        ys, xs = np.nonzero(rows_)[0], np.nonzero(cols)[0]
         if ys.size and xs.size:
-            total = ii[hy[ys]][:, hx[xs]] - ii[ly[ys]][:, hx[xs]] - ii[hy[ys]][:, lx[xs]] + ii[ly[ys]][:, lx[xs]]
-            den = np.outer(hy[ys] - ly[ys], hx[xs] - lx[xs]).astype(np.float64)[..., None]
+            if ys.size <= xs.size:  # gather the few rows first, then their columns; else the other way
+                top, bottom = ii[:, ly[ys]], ii[:, hy[ys]]
+                total = bottom[:, :, hx[xs]] - top[:, :, hx[xs]] - bottom[:, :, lx[xs]] + top[:, :, lx[xs]]
+            else:
+                left, right = ii[:, :, lx[xs]], ii[:, :, hx[xs]]
+                total = right[:, hy[ys]] - right[:, ly[ys]] - left[:, hy[ys]] + left[:, ly[ys]]
+            den = np.outer(hy[ys] - ly[ys], hx[xs] - lx[xs]).astype(np.float64)
             best = max(best, float(np.abs(total / den).max()))
     return best
 
 
 def _integral(values: np.ndarray) -> np.ndarray:
-    """(H+1, W+1, C) int32 integral image of integer values, a zero row and column first. The
-    running sum down the rows is one vector add per row: numpy's ``cumsum(axis=0)`` walks the
-    columns and takes 2.5x as long on a 1200x900 frame."""
+    """(C, H+1, W+1) int32 integral image of integer (H, W, C) values, a zero row and column
+    first, one plane per channel: the running sum along each row is a contiguous cumsum, and
+    the one down the rows a vector add per row (numpy's ``cumsum(axis=0)`` walks the columns;
+    on interleaved channels both take about 2.5x as long on a 1200x900 frame)."""
     h, w, c = values.shape
-    ii = np.zeros((h + 1, w + 1, c), np.int32)
-    rows = ii[1:, 1:]
-    np.copyto(rows[0], values[0])
+    ii = np.zeros((c, h + 1, w + 1), np.int32)
+    planes = ii[:, 1:, 1:]
+    planes[...] = values.transpose(2, 0, 1)  # planar first: a cumsum over a strided view is slow
+    np.cumsum(planes, axis=2, out=planes)
     for y in range(1, h):
-        np.add(rows[y - 1], values[y], out=rows[y])
-    np.cumsum(rows, axis=1, out=rows)
+        np.add(planes[:, y - 1], planes[:, y], out=planes[:, y])
     return ii
 
 
