@@ -116,16 +116,19 @@ def test_out_that_cannot_be_written(tmp_path, out, words):
     assert not list(tmp_path.glob(".*.tmp"))
 
 
-@pytest.mark.parametrize("how", ["rubric", "out", "submission"])
+@pytest.mark.parametrize("how", ["rubric", "out", "submission", "--help", "a bad argument"])
 def test_a_grade_that_ends_before_its_child_runs_leaves_no_child_and_no_scratch(tmp_path, how):
-    """`vc10 grade` starts its child first; where the grade ends early (a broken rubric, an --out
-    it cannot write, no submission) that child is ended and its scratch folder removed."""
+    """`vc10 grade` starts its child first, before it parses its arguments; where the grade ends
+    early (a broken rubric, an --out it cannot write, no submission, --help, an argument it does
+    not know) that child is ended and its scratch folder removed."""
     rubric = tmp_path / "rubric.toml"
     rubric.write_text('times = "soon"\n' if how == "rubric" else "")
     out = tmp_path if how == "out" else tmp_path / "r.json"
     sub = tmp_path / "missing.js" if how == "submission" else CORPUS / "ok_solution"
-    r = vc10("grade", sub, "--rubric", rubric, "--out", out, env=private_tmp(tmp_path / "tmp"))
-    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+    extra = {"--help": ["--help"], "a bad argument": ["--colour", "red"]}.get(how, [])
+    r = vc10("grade", sub, "--rubric", rubric, "--out", out, *extra, env=private_tmp(tmp_path / "tmp"))
+    assert r.returncode == (0 if how == "--help" else 2) and "Traceback" not in r.stderr, r.stderr
+    assert ("usage: vc10 grade" in r.stdout) == (how == "--help")
     time.sleep(0.3)
     assert _sandboxes(tmp_path / "tmp") == [] and _scratch(tmp_path / "tmp") == set()
 

@@ -133,3 +133,25 @@ def test_declarations_in_comments_do_not_count():
 def test_missing_shader_file(tmp_path):
     with pytest.raises(ShaderError, match="no such shader file"):
         load_shader(tmp_path / "fragmentShader.js")
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "float x; // it's the author's café \\\nvec3 y;\n",
+        "/* über\n   naïve “quotes” */ void main() {}\n",
+        "void main() { float a = 1.0; } /* unterminated ñ",
+        "float b = 2.0 @ 3.0; // outside the set outside a comment stays: the compiler says so\r\n",
+        "plain();\n",
+        "// a\n// b `c` $d\n/**/x/*é*/y\n",
+    ],
+)
+def test_comment_characters_blanked_is_the_character_rule(text):
+    # The rule, character by character: a character outside GLSL ES's set becomes a space where
+    # it stands in a comment (blank_comments blanks it there), and stays where it does not.
+    from vc10.core.shaders import GLSL_CHARACTERS, blank_comments, comment_characters_blanked
+
+    code = blank_comments(text)
+    expected = "".join(" " if c not in GLSL_CHARACTERS and code[k] == " " else c for k, c in enumerate(text))
+    assert comment_characters_blanked(text) == expected
+    assert len(comment_characters_blanked(text)) == len(text)  # offsets and lines kept

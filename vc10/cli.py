@@ -15,7 +15,6 @@ from typing import TYPE_CHECKING
 
 from vc10 import __version__
 from vc10.core.options import AA_MODES, FORMATS, QUALITIES
-from vc10.core.resources import SHADER_SETS
 from vc10.errors import GLFailure, InputError, Vc10Error
 
 if TYPE_CHECKING:
@@ -34,6 +33,8 @@ def _size(text: str) -> tuple[int, int]:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from vc10.core.resources import SHADER_SETS  # the exercise's data: after `vc10 grade` has started its child
+
     ap = argparse.ArgumentParser(
         prog="vc10", description="Headless renderer and test harness for the lighting-and-shading exercise."
     )
@@ -386,7 +387,19 @@ def cmd_gradescope(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    words = list(sys.argv[1:] if argv is None else argv)
+    if words[:1] == ["grade"]:
+        # The sandboxed child first, before the parsing: it imports the grader meanwhile.
+        from vc10.grading.commands import early_child
+
+        with early_child() as prestart:
+            args = build_parser().parse_args(words)
+            args.prestart = prestart
+            return _dispatch(args)
+    return _dispatch(build_parser().parse_args(words))
+
+
+def _dispatch(args: argparse.Namespace) -> int:
     handlers = {
         "render": cmd_render,
         "info": cmd_info,

@@ -11,6 +11,7 @@ driver built it) also survive the process, so a fresh grading child skips the de
 from __future__ import annotations
 
 import json
+import os
 from collections import Counter
 from collections.abc import Callable, Hashable
 from dataclasses import dataclass, field
@@ -30,17 +31,21 @@ GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
 MESH_ARRAYS = ("positions", "uvs", "normals", "colors", "indices", "tangents", "bitangents")
 
 
-def file_key(path: Path) -> tuple[str, int, int]:
-    """Identity of a file's current content: resolved path, size, mtime."""
+def file_key(path: Path) -> tuple[int, ...]:
+    """Identity of a file's current content, from one stat (which follows links): the file
+    itself (device, inode) and its size, mtime and ctime. No ``resolve()``: that walks every
+    component of the path (a dozen lstat calls), for each texture of every render."""
     try:
-        st = path.stat()
+        st = os.stat(path)
     except FileNotFoundError:
-        return (str(path), -1, -1)  # the loader then says what is missing
-    return (str(path.resolve()), st.st_size, st.st_mtime_ns)
+        return (-1, -1, -1, -1, -1)  # the loader then says what is missing
+    return (st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns, st.st_ctime_ns)
 
 
 def folder_key(path: Path) -> tuple:
-    return (str(path.resolve()),) + tuple(file_key(p)[1:] for p in sorted(path.iterdir()) if p.is_file())
+    """Identity of a folder's files (a cube map's faces): each one's :func:`file_key`, by name."""
+    with os.scandir(path) as entries:
+        return tuple(sorted((e.name, file_key(Path(e.path))) for e in entries if e.is_file()))
 
 
 @dataclass

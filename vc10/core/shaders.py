@@ -184,6 +184,8 @@ def outside_character_set(source: ShaderSource, code: str | None = None) -> list
     """``file:line`` errors for characters WebGL refuses: outside GLSL ES's set, not in a comment
     (``code``: the text with its comments blanked, where the caller has it)."""
     code = blank_comments(source.text) if code is None else code
+    if GLSL_CHARACTERS.issuperset(code):  # the common case, decided in C
+        return []
     for k, c in enumerate(code):
         if c not in GLSL_CHARACTERS:
             label, n = source.locate(0, source.first_line + code.count("\n", 0, k))
@@ -199,10 +201,9 @@ def comment_characters_blanked(text: str) -> str:
     """``text`` with the characters outside GLSL ES's set that stand in comments made spaces: WebGL
     ignores them, and so must the driver (a backslash ending a `//` comment would otherwise
     continue it onto the next line in a C preprocessor)."""
-    if all(c in GLSL_CHARACTERS for c in text):
+    if GLSL_CHARACTERS.issuperset(text):
         return text
-    code = blank_comments(text)
-    return "".join(c if c in GLSL_CHARACTERS or code[k] != " " else " " for k, c in enumerate(text))
+    return _COMMENTS.sub(lambda m: _NOT_GLSL.sub(" ", m.group(0)), text)
 
 
 def hazards(source: ShaderSource) -> list[str]:
@@ -287,6 +288,7 @@ def compile_program(ctx: moderngl.Context, vertex: ShaderSource, fragment: Shade
 # --- the exercise's interface -----------------------------------------------------------------
 
 _COMMENTS = re.compile(r"//[^\n]*|/\*.*?(?:\*/|\Z)", re.S)
+_NOT_GLSL = re.compile("[^" + re.escape("".join(sorted(GLSL_CHARACTERS))) + "]")
 
 
 def blank_comments(text: str) -> str:

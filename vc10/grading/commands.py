@@ -7,20 +7,39 @@ from __future__ import annotations
 import argparse
 import shutil
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
+
+from vc10.grading.sandbox import Prestart
+
+
+@contextmanager
+def early_child() -> Iterator[Prestart]:
+    """``vc10 grade``'s sandboxed child, started before the arguments are parsed (it imports
+    the grader meanwhile); closed, and its scratch folder removed, where no run took it (a
+    parse error, ``--help``, a grade that ends before its child runs)."""
+    prestart = Prestart()
+    try:
+        yield prestart
+    finally:
+        prestart.close()
+        shutil.rmtree(prestart.work, ignore_errors=True)
 
 
 def grade(args: argparse.Namespace) -> int:
     """``vc10 grade``: one submission, sandboxed; results.json whatever happens."""
-    from vc10.grading.sandbox import Prestart, Stopped, stop_on_signals, stopped_outcome
+    from vc10.grading.sandbox import Stopped, stop_on_signals, stopped_outcome
 
     res: dict | None = None
-    prestart = None
+    prestart: Prestart | None = getattr(args, "prestart", None)
     try:
         with stop_on_signals():  # a stop kills the child and still writes results.json ("stopped")
             # The child first: it imports the grader while this process reads the rubric and
             # checks the set-up (and a grade that ends before any child runs just closes it).
-            prestart = Prestart(_context_env(args))
+            if prestart is None:
+                prestart = Prestart()
+            prestart.context(_context_env(args))
             from vc10.grading.autograde import grade_submission
 
             code, res = grade_submission(

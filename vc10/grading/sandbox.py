@@ -23,7 +23,7 @@ import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 
 def _limits(memory_mb: int, user: tuple[int, int] | None = None, session: bool = True):
@@ -192,34 +192,46 @@ GRADER_MODULES = (
 
 
 class Prestart:
-    """A grading child started before its request exists: ``vc10 grade`` starts it first thing,
-    and it imports the grader (numpy, moderngl, vc10: most of a child's start-up) while the
-    parent reads the rubric and checks the set-up. It leads its own session from the start and
-    reads nothing but one line from the parent until the request comes; then, like a forked
-    child, it applies its limits and account itself before it reads anything of the student's
+    """A grading child started before its request exists: ``vc10 grade`` starts it first thing
+    (before it parses its arguments), and it imports the grader (numpy, moderngl, vc10: most of
+    a child's start-up) while the parent parses, reads the rubric and checks the set-up. It
+    leads its own session from the start and reads nothing but two lines from the parent: where
+    to make its GL context (:meth:`context`), then its request; like a forked child, it applies
+    its limits and account itself before it reads anything of the student's
     (:func:`_prestarted_main`). ``work`` is its scratch folder, made here and empty."""
 
-    def __init__(self, context_env: dict[str, str] | None = None) -> None:
-        """``context_env``: the child makes its GL context while it waits too, in this
-        environment (Mesa's cache folder: the one the request will name). Only where the child
-        keeps the parent's account: Mesa would make its cache files as root before the drop."""
+    def __init__(self) -> None:
         import tempfile
 
         self.work = Path(tempfile.mkdtemp(prefix="vc10-grade-"))
-        early = context_env is not None
+        self._told = False
         self.proc: subprocess.Popen | None = subprocess.Popen(
-            [sys.executable, "-m", "vc10.grading.sandbox", "--wait", *(["--context"] if early else [])],
+            [sys.executable, "-m", "vc10.grading.sandbox", "--wait"],
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
-            env={**os.environ, **(context_env or {})},
             cwd=str(self.work),  # as a spawned child's: nothing of vc10's or a student's on sys.path
             start_new_session=True,
         )
 
+    def context(self, env: dict[str, str] | None) -> None:
+        """The child makes its GL context while it waits, in ``env`` (Mesa's cache folder: the
+        one the request will name); ``None``: it makes none before its request. Only where the
+        child keeps the parent's account: Mesa would make its cache files as root before the
+        drop. Said once; unsaid, the request says None."""
+        if self._told or self.proc is None or self.proc.stdin is None:
+            return
+        self._told = True
+        try:
+            self.proc.stdin.write(json.dumps({"context_env": env}) + "\n")
+            self.proc.stdin.flush()
+        except OSError:  # it ended already: the run that takes it finds out
+            pass
+
     def take(self) -> subprocess.Popen | None:
         """The waiting process, handed to the one run that uses it (None if taken or ended)."""
+        self.context(None)
         proc, self.proc = self.proc, None
         return proc if proc is not None and proc.poll() is None else None
 
@@ -251,19 +263,24 @@ class _Prestarted(_Spawned):
         self.err = ""
 
 
-def _prestarted_main(early_context: bool) -> int:
-    """A prestarted child: the grader's imports (and its GL context, where asked), then its
-    order (one JSON line; end of input: nothing to do), its limits and account, then the same
-    work as a spawned child."""
+def _prestarted_main() -> int:
+    """A prestarted child: the grader's imports; its GL context where the first line names an
+    environment for it; then its order (one JSON line; end of input at either: nothing to do),
+    its limits and account, then the same work as a spawned child."""
     import importlib
 
     for name in GRADER_MODULES:
         importlib.import_module(name)
+    first = sys.stdin.readline()
+    if not first.strip():
+        return 0
+    context_env = json.loads(first).get("context_env")
     ctx = None
-    if early_context:
+    if context_env is not None:
         from vc10.core.context import create_context
         from vc10.errors import GLFailure
 
+        os.environ.update(context_env)
         try:
             ctx = create_context()
         except GLFailure:
@@ -275,7 +292,7 @@ def _prestarted_main(early_context: bool) -> int:
     ids = tuple(order["ids"]) if order.get("ids") else None
     _limits(int(order["memory_mb"]), ids, session=False)()
     os.environ.update(order["env"])
-    return child_main(Path(order["request"]), ctx)
+    work_and_exit(Path(order["request"]), ctx)
 
 
 class Forker:
@@ -343,8 +360,19 @@ def _forked_main(req_path: str, env: dict[str, str], memory_mb: int, ids: tuple[
     fd = os.open(str(Path(req_path).with_name("stderr.txt")), os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
     os.dup2(fd, 2)
     os.dup2(fd, 1)
+    work_and_exit(Path(req_path))
+
+
+def work_and_exit(request_path: Path, ctx: Any = None) -> NoReturn:
+    """:func:`child_main`, then the process ends at once, with its code (1 and the traceback on
+    stderr where the work raised). ``result.json`` is written and closed by then, the V8 child
+    and glslang waited for and the GL context released; what is skipped is the interpreter's and
+    the drivers' teardown (about 0.1 s of a grade's child: module clean-up, thread pools' joins,
+    LLVM's destructors), which the parent, waiting for the exit, would otherwise wait for too.
+    Mesa's shader cache entries are written by then (tested: a program compiled just before
+    such an exit is found in the cache by the next process)."""
     try:
-        code = child_main(Path(req_path))
+        code = child_main(request_path, ctx)
     except BaseException:
         import traceback
 
@@ -468,5 +496,5 @@ def child_main(request_path: Path, ctx: Any = None) -> int:
 
 if __name__ == "__main__":
     if sys.argv[1:2] == ["--wait"]:
-        sys.exit(_prestarted_main(early_context="--context" in sys.argv[2:]))
-    sys.exit(child_main(Path(sys.argv[1])))
+        sys.exit(_prestarted_main())
+    work_and_exit(Path(sys.argv[1]))
