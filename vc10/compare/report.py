@@ -33,11 +33,15 @@ class ReportCase:
 
 
 def _data_uri(frame: np.ndarray, width: int = THUMB_WIDTH) -> str:
+    """The frame (shrunk to ``width``) as a PNG data URI. zlib level 3: a 360x270 frame in about
+    11 ms and 68 KB, where Pillow's ``optimize=True`` took 140 ms for 54 KB; a report is opened
+    once in a browser, and grade-batch writes one per submission (12 pictures where two tasks
+    fail), so its encoding was most of a batch's own CPU time."""
     img = Image.fromarray(frame, "RGBA")
     if img.width > width:
         img = img.resize((width, max(1, round(img.height * width / img.width))), Image.Resampling.BOX)
     buf = io.BytesIO()
-    img.save(buf, format="PNG", optimize=True)
+    img.save(buf, format="PNG", compress_level=3)
     return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
 
 

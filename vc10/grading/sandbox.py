@@ -139,6 +139,14 @@ def sandbox_user(name: str) -> tuple[int, int]:
     return entry.pw_uid, entry.pw_gid
 
 
+def _interpreter_env(env: dict[str, str]) -> dict[str, str]:
+    """A new grading interpreter's environment: ``env`` over this one's, with one OpenBLAS
+    thread unless the caller chose a number (numpy's import starts a pool of them that spins
+    for about 0.1 s of CPU beside the import, taken from the parent and the V8 child; the grader
+    multiplies nothing larger than 4x4 matrices). The fork server sets the same for its own."""
+    return {"OPENBLAS_NUM_THREADS": "1", **os.environ, **env}
+
+
 class _Spawned:
     """A child started as a new interpreter (``python -m vc10.grading.sandbox``): a single ``grade``."""
 
@@ -148,7 +156,7 @@ class _Spawned:
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
-            env=env,
+            env=_interpreter_env(env),
             # in its scratch folder: `-m` puts the working folder first on sys.path, and a vc10
             # source tree (or a student's `vc10/`) there would be imported instead of the installed one
             cwd=str(req_path.parent),
@@ -211,6 +219,7 @@ class Prestart:
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
+            env=_interpreter_env({}),
             cwd=str(self.work),  # as a spawned child's: nothing of vc10's or a student's on sys.path
             start_new_session=True,
         )
@@ -423,7 +432,7 @@ def run_child(
         elif waiting is not None:
             child = _Prestarted(waiting, req_path, env, memory_mb, ids)
         else:
-            child = _Spawned(req_path, {**os.environ, **env}, memory_mb, ids)
+            child = _Spawned(req_path, env, memory_mb, ids)
     except (PermissionError, subprocess.SubprocessError, OSError) as exc:
         return {
             "status": "infrastructure",
