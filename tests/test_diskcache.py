@@ -57,6 +57,41 @@ def test_a_large_inputs_digest_is_kept_and_an_edit_that_keeps_size_and_mtime_is_
     assert calls == [1, 1]  # the ctime moved: hashed again, a new key, built again
 
 
+def test_a_large_entry_is_checked_once_while_its_file_is_unchanged(tmp_path, monkeypatch):
+    # The CRC of a large entry (a mip chain: 33 MB) is computed on its first read, and again
+    # only when the file has changed since: a byte flipped in place with the old mtime put back
+    # still changes the ctime, and the entry is rebuilt, never used.
+    import zlib
+
+    src = tmp_path / "in.txt"
+    src.write_text("x")
+    big = np.arange(300_000, dtype=np.int32)  # 1.2 MB: above INDEXED_BYTES
+
+    def build():
+        calls.append(1)
+        return {"a": big}
+
+    calls: list[int] = []
+    AssetCache(tmp_path / "cache").arrays("k", [src], "", build)
+    real = zlib.crc32
+    checked: list[int] = []
+    monkeypatch.setattr(zlib, "crc32", lambda data, *a: checked.append(len(data)) or real(data, *a))
+    AssetCache(tmp_path / "cache").arrays("k", [src], "", build)  # first read: checked, recorded
+    assert calls == [1] and checked == [big.nbytes]
+    again = AssetCache(tmp_path / "cache").arrays("k", [src], "", build)  # unchanged: trusted
+    assert calls == [1] and checked == [big.nbytes] and np.array_equal(again["a"], big)
+    entry = next((tmp_path / "cache" / "assets").glob("*.arr"))
+    st = entry.stat()
+    data = bytearray(entry.read_bytes())
+    data[-1000] ^= 0xFF  # inside the payload, same size
+    with open(entry, "r+b") as fh:  # in place: the same inode
+        fh.write(data)
+    os.utime(entry, ns=(st.st_atime_ns, st.st_mtime_ns))
+    fresh = AssetCache(tmp_path / "cache")
+    out = fresh.arrays("k", [src], "", build)
+    assert calls == [1, 1] and fresh.rebuilt == 1 and np.array_equal(out["a"], big)
+
+
 @pytest.mark.parametrize("damage", ["truncate", "flip a byte", "garbage"])
 def test_a_damaged_entry_is_rebuilt_never_used(tmp_path, damage):
     src = tmp_path / "in.txt"
@@ -153,10 +188,14 @@ def test_a_cache_this_account_cannot_read_is_a_miss(tmp_path, monkeypatch):
     cache, calls = AssetCache(tmp_path / "cache"), []
     cache.arrays("k", [src], "", _arrays(calls))
 
-    def denied(self, *a, **k):
-        raise PermissionError(13, "Permission denied", str(self))
+    real_stat = os.stat
 
-    monkeypatch.setattr(Path, "is_file", denied)
+    def denied(path, *a, **k):  # another account's 0700 folder: its entries cannot even be looked at
+        if "assets" in Path(path).parts:
+            raise PermissionError(13, "Permission denied", str(path))
+        return real_stat(path, *a, **k)
+
+    monkeypatch.setattr(os, "stat", denied)
     out = AssetCache(tmp_path / "cache").arrays("k", [src], "", _arrays(calls))
     assert len(calls) == 2 and (out["a"] == np.arange(12).reshape(3, 4)).all()
 

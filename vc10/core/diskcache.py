@@ -8,9 +8,14 @@ input file's bytes, so an edited input (or a new vc10) never finds a stale entry
 An entry is one ``.arr`` file: a small JSON header (names, dtypes, shapes, offsets, the payload's
 size and CRC-32) and the arrays' raw bytes, 64-byte aligned. A read maps the file and hands out
 read-only views of it: no decompression, no copy (the GL upload reads the page cache directly,
-and concurrent children share the pages). The CRC-32 (zlib's, about 3 GB/s here: 11 ms for the
-course's 33 MB mip chain, where BLAKE2 took 47 ms) is checked on every read, and the size against
-the header: a truncated or corrupted entry is rebuilt, never used. Entries are written to a
+and concurrent children share the pages). The size is checked against the header on every read,
+and the CRC-32 (zlib's: 11-30 ms for the course's 33 MB mip chain on this machine, where BLAKE2
+took 47 ms) on the first read of each version of the file: a large entry (``INDEXED_BYTES``) whose
+CRC matched is recorded in ``verified.json`` with its size, mtime, ctime and inode, and while
+those are unchanged (a write changes the ctime, which cannot be set back by hand) it is not
+checked again, as ``digests.json`` trusts a large input's stat (a warm grade read 55 MB of
+entries, 30-70 ms of CRC, every time). A truncated or corrupted entry is rebuilt, never used.
+Entries are written to a
 temporary name and renamed (atomic: concurrent ``grade-batch`` children race harmlessly, the last
 rename wins with identical content).
 
@@ -30,6 +35,7 @@ import struct
 import zlib
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from stat import S_ISREG
 from typing import TYPE_CHECKING, Any, BinaryIO
 
 from vc10.core.atomic import write_atomic
@@ -74,6 +80,7 @@ class AssetCache:
         self.root = Path(root)
         self._file_digests: dict[tuple[str, int, int], str] = {}
         self._index: dict[str, Any] | None = None  # digests.json: large inputs' digests by stat
+        self._verified: dict[str, Any] | None = None  # verified.json: large entries' CRCs by stat
         self.hits = 0
         self.misses = 0
         self.rebuilt = 0  # entries found damaged and built again
@@ -106,12 +113,20 @@ class AssetCache:
 
     def _digest_index(self) -> dict[str, Any]:
         if self._index is None:
-            try:
-                loaded = json.loads((self.root / "digests.json").read_text(encoding="utf-8"))
-                self._index = loaded if isinstance(loaded, dict) else {}
-            except (OSError, ValueError):
-                self._index = {}
+            self._index = self._load_index("digests.json")
         return self._index
+
+    def _verified_index(self) -> dict[str, Any]:
+        if self._verified is None:
+            self._verified = self._load_index("verified.json")
+        return self._verified
+
+    def _load_index(self, name: str) -> dict[str, Any]:
+        try:
+            loaded = json.loads((self.root / name).read_text(encoding="utf-8"))
+            return loaded if isinstance(loaded, dict) else {}
+        except (OSError, ValueError):
+            return {}
 
     def key(self, kind: str, inputs: Sequence[Path], params: str = "") -> str:
         from vc10 import __version__
@@ -156,13 +171,24 @@ class AssetCache:
 
     def _read(self, path: Path) -> dict[str, np.ndarray] | None:
         try:
-            if not path.is_file():
-                return None
+            st = os.stat(path)
         except OSError:
-            return None  # a cache this account may not read (another user's): a miss, not a failure
+            return None  # missing, or a cache this account may not read (another user's): a miss
+        if not S_ISREG(st.st_mode):
+            return None
+        stamp = [st.st_size, st.st_mtime_ns, st.st_ctime_ns, st.st_ino]
+        known = self._verified_index().get(path.name)
+        trusted = known[4] if isinstance(known, list) and len(known) == 5 and known[:4] == stamp else None
         try:
-            arrays = read_entry(path)
-            if arrays is not None:
+            found = read_entry(path, trusted if isinstance(trusted, int) else None)
+            if found is not None:
+                arrays, crc = found
+                if crc != trusted and st.st_size >= INDEXED_BYTES:  # checked now: not again while unchanged
+                    self._verified_index()[path.name] = [*stamp, crc]
+                    try:
+                        write_atomic(self.root / "verified.json", json.dumps(self._verified_index()))
+                    except OSError:
+                        pass  # a read-only cache: checked again next time
                 return arrays
         except PermissionError:
             return None
@@ -208,9 +234,11 @@ def _aligned(n: int) -> int:
     return -(-n // ALIGN) * ALIGN
 
 
-def read_entry(path: Path) -> dict[str, np.ndarray] | None:
-    """The arrays of an entry, as read-only views of the mapped file; None if it is not a whole,
-    intact entry (wrong magic, header, size or CRC)."""
+def read_entry(path: Path, trusted_crc: int | None = None) -> tuple[dict[str, np.ndarray], int] | None:
+    """The arrays of an entry, as read-only views of the mapped file, and its CRC-32; None if it
+    is not a whole, intact entry (wrong magic, header, size or CRC). ``trusted_crc``: the CRC
+    this file had when it was last checked, unchanged since (its stat says so): where the
+    header still names it, the payload is not read to check it again."""
     import numpy as np
 
     with open(path, "rb") as fh:
@@ -224,13 +252,16 @@ def read_entry(path: Path) -> dict[str, np.ndarray] | None:
         (n,) = struct.unpack("<I", mm[len(MAGIC) : len(MAGIC) + 4])
         head = json.loads(bytes(mm[len(MAGIC) + 4 : len(MAGIC) + 4 + n]))
         start = _aligned(len(MAGIC) + 4 + n)
-        if len(mm) != start + head["size"] or zlib.crc32(memoryview(mm)[start:]) != head["crc32"]:
-            raise ValueError("truncated or damaged")
+        if len(mm) != start + head["size"]:
+            raise ValueError("truncated")
+        crc = head["crc32"]
+        if (trusted_crc is None or crc != trusted_crc) and zlib.crc32(memoryview(mm)[start:]) != crc:
+            raise ValueError("damaged")
         out = {}
         for name, dtype, shape, offset in head["arrays"]:
             count = int(np.prod(shape, dtype=np.int64))
             out[name] = np.frombuffer(mm, np.dtype(dtype), count, start + offset).reshape(shape)
-        return out  # the views keep the mapping alive; it is unmapped when the last one goes
+        return out, int(crc)  # the views keep the mapping alive; it is unmapped when the last one goes
     except (ValueError, KeyError, TypeError, UnicodeDecodeError):
         mm.close()
         return None
