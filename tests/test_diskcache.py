@@ -58,9 +58,9 @@ def test_a_large_inputs_digest_is_kept_and_an_edit_that_keeps_size_and_mtime_is_
 
 
 def test_a_large_entry_is_checked_once_while_its_file_is_unchanged(tmp_path, monkeypatch):
-    # The CRC of a large entry (a mip chain: 33 MB) is computed on its first read, and again
-    # only when the file has changed since: a byte flipped in place with the old mtime put back
-    # still changes the ctime, and the entry is rebuilt, never used.
+    # The CRC of a large entry (a mip chain: 33 MB) is known as it is written, or computed on
+    # its first read, and computed again only when the file has changed since: a byte flipped in
+    # place with the old mtime put back still changes the ctime, and the entry is rebuilt.
     import zlib
 
     src = tmp_path / "in.txt"
@@ -76,7 +76,10 @@ def test_a_large_entry_is_checked_once_while_its_file_is_unchanged(tmp_path, mon
     real = zlib.crc32
     checked: list[int] = []
     monkeypatch.setattr(zlib, "crc32", lambda data, *a: checked.append(len(data)) or real(data, *a))
-    AssetCache(tmp_path / "cache").arrays("k", [src], "", build)  # first read: checked, recorded
+    AssetCache(tmp_path / "cache").arrays("k", [src], "", build)  # as written: known good
+    assert calls == [1] and checked == []
+    (tmp_path / "cache" / "verified.json").unlink()  # unknown: checked on its read, and recorded
+    AssetCache(tmp_path / "cache").arrays("k", [src], "", build)
     assert calls == [1] and checked == [big.nbytes]
     again = AssetCache(tmp_path / "cache").arrays("k", [src], "", build)  # unchanged: trusted
     assert calls == [1] and checked == [big.nbytes] and np.array_equal(again["a"], big)

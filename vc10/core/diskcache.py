@@ -10,8 +10,8 @@ size and CRC-32) and the arrays' raw bytes, 64-byte aligned. A read maps the fil
 read-only views of it: no decompression, no copy (the GL upload reads the page cache directly,
 and concurrent children share the pages). The size is checked against the header on every read,
 and the CRC-32 (zlib's: 11-30 ms for the course's 33 MB mip chain on this machine, where BLAKE2
-took 47 ms) on the first read of each version of the file: a large entry (``INDEXED_BYTES``) whose
-CRC matched is recorded in ``verified.json`` with its size, mtime, ctime and inode, and while
+took 47 ms) once for each version of the file: a large entry (``INDEXED_BYTES``) as written, or
+whose CRC matched on a read, is recorded in ``verified.json`` with its size, mtime, ctime and inode, and while
 those are unchanged (a write changes the ctime, which cannot be set back by hand) it is not
 checked again, as ``digests.json`` trusts a large input's stat (a warm grade read 55 MB of
 entries, 30-70 ms of CRC, every time). A truncated or corrupted entry is rebuilt, never used.
@@ -184,11 +184,7 @@ class AssetCache:
             if found is not None:
                 arrays, crc = found
                 if crc != trusted and st.st_size >= INDEXED_BYTES:  # checked now: not again while unchanged
-                    self._verified_index()[path.name] = [*stamp, crc]
-                    try:
-                        write_atomic(self.root / "verified.json", json.dumps(self._verified_index()))
-                    except OSError:
-                        pass  # a read-only cache: checked again next time
+                    self._verify(path, st, crc)
                 return arrays
         except PermissionError:
             return None
@@ -202,15 +198,27 @@ class AssetCache:
         return None
 
     def _write(self, path: Path, arrays: dict[str, np.ndarray]) -> None:
+        crcs: list[int] = []
         try:
-            write_atomic(path, lambda fh: write_entry(fh, arrays))
+            write_atomic(path, lambda fh: crcs.append(write_entry(fh, arrays)))
+            st = os.stat(path)
         except OSError:
-            pass  # a read-only or full disk: the cache is an optimisation, never a failure
+            return  # a read-only or full disk: the cache is an optimisation, never a failure
+        if st.st_size >= INDEXED_BYTES:  # known good as written: its first read need not check it
+            self._verify(path, st, crcs[0])
+
+    def _verify(self, path: Path, st: os.stat_result, crc: int) -> None:
+        """Record that ``path`` had CRC ``crc`` at this stat (``verified.json``)."""
+        self._verified_index()[path.name] = [st.st_size, st.st_mtime_ns, st.st_ctime_ns, st.st_ino, crc]
+        try:
+            write_atomic(self.root / "verified.json", json.dumps(self._verified_index()))
+        except OSError:
+            pass  # a read-only cache: checked again next time
 
 
-def write_entry(fh: BinaryIO, arrays: dict[str, np.ndarray]) -> None:
+def write_entry(fh: BinaryIO, arrays: dict[str, np.ndarray]) -> int:
     """One entry: MAGIC, the header's length (uint32, little-endian), the JSON header, then each
-    array's C-order bytes at a 64-byte aligned offset of the payload."""
+    array's C-order bytes at a 64-byte aligned offset of the payload. Returns the payload's CRC-32."""
     import numpy as np
 
     chunks: list[memoryview] = []  # each array's bytes, then its padding
@@ -228,6 +236,7 @@ def write_entry(fh: BinaryIO, arrays: dict[str, np.ndarray]) -> None:
     fh.write(lead + b" " * (_aligned(len(lead)) - len(lead)))
     for chunk in chunks:
         fh.write(chunk)
+    return crc
 
 
 def _aligned(n: int) -> int:
