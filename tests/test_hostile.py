@@ -133,6 +133,35 @@ def test_a_grade_that_ends_before_its_child_runs_leaves_no_child_and_no_scratch(
     assert _sandboxes(tmp_path / "tmp") == [] and _scratch(tmp_path / "tmp") == set()
 
 
+@pytest.mark.gl
+@pytest.mark.parametrize("broken", ["a zip without a shader", "a shader that does not compile"])
+def test_the_early_v8_child_ends_with_its_grade(tmp_path, broken):
+    """`vc10 grade`'s child starts the tangent test's V8 child as soon as its order comes, before
+    it has read the hand-in; where the hand-in is unreadable (no test takes the V8 child) or the
+    grade goes on without it, no V8 process outlives the grade."""
+    import zipfile
+
+    if broken == "a zip without a shader":
+        sub = tmp_path / "student.zip"
+        with zipfile.ZipFile(sub, "w") as z:
+            z.writestr("ex11.js", (CORPUS / "ok_solution" / "ex11.js").read_text())
+    else:
+        sub = tmp_path / "student"
+        shutil.copytree(CORPUS / "ok_solution", sub)
+        frag = sub / "shaders" / "fragmentShader.js"
+        frag.write_text(frag.read_text().replace("void main()", "void main() { undeclared_name; }", 1))
+    tmp = tmp_path / "tmp"
+    r = vc10("grade", sub, "--out", tmp_path / "r.json", env=private_tmp(tmp))
+    assert r.returncode in (0, 2) and "Traceback" not in r.stderr, r.stderr
+    time.sleep(0.3)
+    v8 = [
+        p
+        for p in Path("/proc").glob("[0-9]*/cmdline")
+        if b"py_mini_racer" in _read(p) and str(tmp).encode() in _read(p)
+    ]
+    assert v8 == [] and _scratch(tmp) == set()
+
+
 def test_rubric_value_of_the_wrong_type_names_file_and_key(tmp_path):
     rubric = tmp_path / "rubric.toml"
     rubric.write_text('times = "soon"\n')

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import os
 import warnings
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -176,6 +175,8 @@ def load_cubemap(folder: str | Path) -> CubeMap:
     faces = []
     first: tuple[str, tuple[int, ...]] | None = None
     paths = [files[name] for name in CUBE_FACES]
+    from concurrent.futures import ThreadPoolExecutor  # here: a warm grade decodes nothing (and logging comes with it)
+
     with ThreadPoolExecutor(max_workers=min(6, os.cpu_count() or 1)) as pool:  # Pillow decodes without the GIL
         decoded = pool.map(load_rgba, paths)  # in face order: the first bad face is the one named
         for (name, target), path, arr in zip(zip(CUBE_FACES, FACE_TARGETS), paths, decoded):

@@ -51,8 +51,9 @@ def _thumbnails(grader: Any, source: Any, work: Path, width: int = 240) -> dict[
     return out
 
 
-def child_main(request_path: Path, ctx: Any = None) -> int:
-    """Grade the request's submission (on ``ctx``, a GL context made already, or a new one)."""
+def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
+    """Grade the request's submission (on ``ctx``, a GL context made already, or a new one;
+    ``v8``: the tangent test's V8 child, started already)."""
     from vc10.compare.artifacts import _rgba8
     from vc10.core.atomic import write_atomic
     from vc10.core.context import create_context
@@ -85,7 +86,8 @@ def child_main(request_path: Path, ctx: Any = None) -> int:
             info = context_info(ctx)
             disk = AssetCache(Path(req["cache"])) if req.get("cache") else None
             gl_matrix = Path(req["gl_matrix"]) if req.get("gl_matrix") else None
-            grader = Grader(ctx, scene, rubric, work, disk, gl_matrix=gl_matrix)
+            grader = Grader(ctx, scene, rubric, work, disk, gl_matrix=gl_matrix, v8=v8)
+            v8 = None  # the grader's now: it closes it
             graded = grader.grade(submission)
             pictures = _thumbnails(grader, submission.fragment, work) if req.get("thumbnail") else {}
         finally:
@@ -141,5 +143,7 @@ def child_main(request_path: Path, ctx: Any = None) -> int:
             "message": f"vc10 failed on this submission ({type(exc).__name__}: {exc}); "
             "this is vc10's fault, not the student's: please report it",
         }
+    if v8 is not None:  # the grade ended before a grader took it
+        v8.close()
     write_atomic(work / "result.json", json.dumps(result))
     return 0

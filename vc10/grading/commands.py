@@ -35,7 +35,7 @@ def grade(args: argparse.Namespace) -> int:
     prestart: Prestart | None = getattr(args, "prestart", None)
     try:
         with stop_on_signals():  # a stop kills the child and still writes results.json ("stopped")
-            # The child first: it imports the grader while this process reads the rubric and
+            # The child first: its interpreter starts while this process reads the rubric and
             # checks the set-up (and a grade that ends before any child runs just closes it).
             if prestart is None:
                 prestart = Prestart()

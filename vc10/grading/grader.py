@@ -70,7 +70,10 @@ class Grader:
         work: Path,
         disk: AssetCache | None = None,
         gl_matrix: Path | None = None,
+        v8: Any = None,
     ) -> None:
+        """``v8``: a :class:`vc10.grading.pageloop.V8Child` started already (the prestarted
+        child starts one before its imports), for the tangent test to take."""
         self.ctx = ctx
         self.gl_matrix = gl_matrix or jstask.gl_matrix_path()  # the preflight's copy; else where npm put it
         self.rubric = rubric
@@ -107,6 +110,7 @@ class Grader:
         self._tangent_inputs: jstask.TangentInputs | None = None
         self._browser_renderer: Any = None  # vc10.browser.chromium.BrowserRenderer, started on demand
         self._tangents: Any = None  # the tangent test under way (vc10.grading.tangent_test.Pending)
+        self._v8 = v8
 
     def _coded_texture(self) -> Path:
         """Substituted base colour: red = u, green = v, so any flip or swap changes the picture.
@@ -165,10 +169,22 @@ class Grader:
         return self._fixed_frames[key]
 
     def close(self) -> None:
-        """The browser, if a verification started one (the GL objects go with the context)."""
+        """The browser, if a verification started one, and a V8 child no test took (the GL
+        objects go with the context)."""
         if self._browser_renderer is not None:
             self._browser_renderer.close()
             self._browser_renderer = None
+        if self._v8 is not None:
+            self._v8.close()
+            self._v8 = None
+
+    def take_v8(self) -> Any:
+        """The V8 child started for this grade, if any, with this grader's gl-matrix and alive."""
+        v8, self._v8 = self._v8, None
+        if v8 is not None and (v8.gl_matrix != self.gl_matrix or v8.proc.poll() is not None):
+            v8.close()
+            return None
+        return v8
 
     def _compiles(self, source: ShaderSource) -> None:
         compile_program(self.ctx, self.vertex, source).release()

@@ -27,10 +27,12 @@ import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from vc10.core.jsmodule import blank_js
+
+if TYPE_CHECKING:  # numpy on use: the prestarted child starts V8 from here before its imports
+    import numpy as np
 
 BASE_RSS_MB = 192  # the child's own interpreter, V8 and the mesh literals, above the JS heap limit
 
@@ -153,6 +155,8 @@ def _match(code: str, at: int, open_: str, close: str) -> int | None:
 
 
 def _literal(values: np.ndarray) -> str:
+    import numpy as np
+
     if values.dtype.kind in "iu":
         return "[" + ",".join(map(str, values.ravel().tolist())) + "]"
     return "[" + ",".join(format(float(v), ".9g") for v in values.astype(np.float32).ravel()) + "]"
@@ -191,18 +195,21 @@ def harness(loop: PageLoop, n: int, mesh_name: str) -> tuple[str, int]:
     return head + student + tail, body_line
 
 
-# The child: V8, gl-matrix, the browser globals and the mesh first (started early, while the
-# shader tasks render; the mesh under a name drawn at random, as a global lexical binding: no
-# property of the global object), then the program from stdin; the Float64Array's bytes or one
-# error line on stdout.
+# The child: V8, gl-matrix and the browser globals first (started early: before the grading
+# child's own imports where it can, else while the shader tasks render), then from stdin the
+# mesh's file (loaded under a name drawn at random, as a global lexical binding: no property of
+# the global object) and the program; the Float64Array's bytes or one error line on stdout.
 _CHILD = r"""
 import json, os, sys
 from py_mini_racer import MiniRacer
 ctx = MiniRacer()
 ctx.eval(open(sys.argv[1], encoding="utf-8").read())
-ctx.eval(sys.argv[4])
-ctx.eval("const " + sys.argv[3] + " = " + open(sys.argv[2], encoding="utf-8").read() + ";")
-req = json.loads(sys.stdin.read())
+ctx.eval(sys.argv[3])
+text = sys.stdin.read()
+if not text:
+    os._exit(0)  # closed unused
+req = json.loads(text)
+ctx.eval("const " + sys.argv[2] + " = " + open(req["mesh"], encoding="utf-8").read() + ";")
 try:
     out = ctx.eval(req["code"], timeout_sec=req["timeout_s"], max_memory=req["memory"])
     data = bytes(memoryview(out)) if isinstance(out, memoryview) else None
@@ -219,18 +226,20 @@ os._exit(0)
 
 
 class V8Child:
-    """One run of the page's loop in a V8 child: started with gl-matrix and the mesh (``mesh_js``,
-    :func:`mesh_literal`'s text) already loaded, the loop handed over by :meth:`submit` as soon
-    as it is known (it then runs beside the shader tasks' renders), its outcome collected by
+    """One run of the page's loop in a V8 child: started with gl-matrix already loaded (as early
+    as the grading child can: it needs nothing of the student's), the mesh (``mesh_js``,
+    :func:`mesh_literal`'s text) and the loop handed over by :meth:`submit` as soon as they are
+    known (it then runs beside the shader tasks' renders), its outcome collected by
     :meth:`result`. From the submission on, a watchdog thread holds the child to its time and
-    resident-memory limits."""
+    resident-memory limits; one never submitted is ended by :meth:`close`."""
 
-    def __init__(self, gl_matrix: Path, mesh_js: Path) -> None:
+    def __init__(self, gl_matrix: Path) -> None:
         from vc10.core.jsmodule import v8_room
 
+        self.gl_matrix = gl_matrix
         self.mesh_name = f"webgl_vc10_mesh_{secrets.token_hex(8)}"
         self.proc = subprocess.Popen(
-            [sys.executable, "-c", _CHILD, str(gl_matrix), str(mesh_js), self.mesh_name, _BROWSER_GLOBALS],
+            [sys.executable, "-c", _CHILD, str(gl_matrix), self.mesh_name, _BROWSER_GLOBALS],
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
@@ -243,17 +252,18 @@ class V8Child:
         self._body_line = 0
         self._n = 0
 
-    def submit(self, loop: PageLoop, n: int, timeout_s: float = 10.0, memory_mb: int = 128) -> None:
-        """Start ``loop`` over ``n`` triangles (once per child)."""
+    def submit(self, loop: PageLoop, n: int, mesh_js: Path, timeout_s: float = 10.0, memory_mb: int = 128) -> None:
+        """Start ``loop`` over the ``n`` triangles of ``mesh_js`` (once per child)."""
         code, self._body_line = harness(loop, n, self.mesh_name)
         self._loop, self._n = loop, n
-        req = json.dumps({"code": code, "timeout_s": timeout_s, "memory": memory_mb * 1024 * 1024}).encode()
+        req = {"mesh": str(mesh_js), "code": code, "timeout_s": timeout_s, "memory": memory_mb * 1024 * 1024}
+        data = json.dumps(req).encode()
         limit_kb = (memory_mb + BASE_RSS_MB) * 1024
         deadline = time.monotonic() + timeout_s + 15
         proc, out = self.proc, self._out
 
         def talk() -> None:
-            out["out"], out["err"] = proc.communicate(req)
+            out["out"], out["err"] = proc.communicate(data)
 
         def watch() -> None:
             thread = threading.Thread(target=talk, daemon=True)
@@ -286,6 +296,9 @@ class V8Child:
         self.proc.wait()
         if self._watch is not None:
             self._watch.join()
+        for pipe in (self.proc.stdin, self.proc.stdout, self.proc.stderr):
+            if pipe is not None and not pipe.closed:
+                pipe.close()
 
 
 @dataclass(frozen=True)
@@ -319,9 +332,9 @@ def run(
     with tempfile.TemporaryDirectory(prefix="vc10-v8-") as tmp:
         mesh_js = Path(tmp) / "mesh.js"
         mesh_js.write_text(mesh_literal(positions, uvs, faces), encoding="utf-8")
-        child = V8Child(gl_matrix, mesh_js)
+        child = V8Child(gl_matrix)
         try:
-            child.submit(loop, len(faces), timeout_s, memory_mb)
+            child.submit(loop, len(faces), mesh_js, timeout_s, memory_mb)
             return child.result()
         finally:
             child.close()
@@ -329,6 +342,8 @@ def run(
 
 def _outcome(out: bytes, err: bytes, loop: PageLoop, body_line: int, n: int) -> LoopRun:
     """What the child wrote: the Float64Array's bytes, or the error V8 reported."""
+    import numpy as np
+
     if out.startswith(b"ER"):
         info = json.loads(out[2:].decode("utf-8", errors="replace"))
         kind = info.get("kind", "")

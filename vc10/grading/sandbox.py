@@ -196,17 +196,18 @@ GRADER_MODULES = (
     "vc10.grading.presets",
     "vc10.exercise.load",
 )
-"""What a warm child imports before its request: the grader and what it imports on the way."""
+"""What a warm child imports (the fork server before it forks; a prestarted child once its V8
+child is on its way): the grader and what it imports on the way."""
 
 
 class Prestart:
     """A grading child started before its request exists: ``vc10 grade`` starts it first thing
-    (before it parses its arguments), and it imports the grader (numpy, moderngl, vc10: most of
-    a child's start-up) while the parent parses, reads the rubric and checks the set-up. It
-    leads its own session from the start and reads nothing but two lines from the parent: where
-    to make its GL context (:meth:`context`), then its request; like a forked child, it applies
-    its limits and account itself before it reads anything of the student's
-    (:func:`_prestarted_main`). ``work`` is its scratch folder, made here and empty."""
+    (before it parses its arguments), so its interpreter starts while the parent parses, reads
+    the rubric and checks the set-up. It leads its own session from the start and reads nothing
+    but two lines from the parent: where to make its GL context (:meth:`context`), then its
+    request; like a forked child, it applies its limits and account itself before it starts
+    anything else or reads anything of the student's (:func:`_prestarted_main`). ``work`` is
+    its scratch folder, made here and empty."""
 
     def __init__(self) -> None:
         import tempfile
@@ -273,35 +274,51 @@ class _Prestarted(_Spawned):
 
 
 def _prestarted_main() -> int:
-    """A prestarted child: the grader's imports; its GL context where the first line names an
-    environment for it; then its order (one JSON line; end of input at either: nothing to do),
-    its limits and account, then the same work as a spawned child."""
-    import importlib
-
-    for name in GRADER_MODULES:
-        importlib.import_module(name)
+    """A prestarted child: its two lines (where to make its GL context, then its order; end of
+    input at either: nothing to do), its limits and account, the tangent test's V8 child (it
+    loads on a core the grade leaves idle while this one imports), then the grader's imports,
+    the GL context and the same work as a spawned child. The parent sends both lines within
+    about 0.1 s of starting it, about when this interpreter is up."""
     first = sys.stdin.readline()
     if not first.strip():
         return 0
     context_env = json.loads(first).get("context_env")
-    ctx = None
-    if context_env is not None:
-        from vc10.core.context import create_context
-        from vc10.errors import GLFailure
-
-        os.environ.update(context_env)
-        try:
-            ctx = create_context()
-        except GLFailure:
-            ctx = None  # made again with the request, which then says what is wrong
     line = sys.stdin.readline()
     if not line.strip():
         return 0
     order = json.loads(line)
     ids = tuple(order["ids"]) if order.get("ids") else None
     _limits(int(order["memory_mb"]), ids, session=False)()
-    os.environ.update(order["env"])
-    work_and_exit(Path(order["request"]), ctx)
+    os.environ.update({**(context_env or {}), **order["env"]})
+    v8 = _early_v8(Path(order["request"]))
+    import importlib
+
+    for name in GRADER_MODULES:
+        importlib.import_module(name)
+    ctx = None
+    if context_env is not None:
+        from vc10.core.context import create_context
+        from vc10.errors import GLFailure
+
+        try:
+            ctx = create_context()
+        except GLFailure:
+            ctx = None  # made again with the request, which then says what is wrong
+    work_and_exit(Path(order["request"]), ctx, v8)
+
+
+def _early_v8(request_path: Path) -> Any:
+    """The tangent test's V8 child, started as soon as the request names gl-matrix (V8 and
+    gl-matrix load on a core this grade leaves idle until then), or None."""
+    try:
+        gl_matrix = json.loads(request_path.read_text(encoding="utf-8")).get("gl_matrix")
+        if not gl_matrix:
+            return None
+        from vc10.grading.pageloop import V8Child
+
+        return V8Child(Path(gl_matrix))
+    except (OSError, ValueError, subprocess.SubprocessError):
+        return None  # the tangent test starts its own, and says what is wrong
 
 
 class Forker:
@@ -372,7 +389,7 @@ def _forked_main(req_path: str, env: dict[str, str], memory_mb: int, ids: tuple[
     work_and_exit(Path(req_path))
 
 
-def work_and_exit(request_path: Path, ctx: Any = None) -> NoReturn:
+def work_and_exit(request_path: Path, ctx: Any = None, v8: Any = None) -> NoReturn:
     """:func:`child_main`, then the process ends at once, with its code (1 and the traceback on
     stderr where the work raised). ``result.json`` is written and closed by then, the V8 child
     and glslang waited for and the GL context released; what is skipped is the interpreter's and
@@ -381,7 +398,7 @@ def work_and_exit(request_path: Path, ctx: Any = None) -> NoReturn:
     Mesa's shader cache entries are written by then (tested: a program compiled just before
     such an exit is found in the cache by the next process)."""
     try:
-        code = child_main(request_path, ctx)
+        code = child_main(request_path, ctx, v8)
     except BaseException:
         import traceback
 
@@ -496,11 +513,11 @@ def run_child(
     }
 
 
-def child_main(request_path: Path, ctx: Any = None) -> int:
+def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
     """The child's work (``vc10.grading.child``): imported here, on the child's side only."""
     from vc10.grading.child import child_main as work
 
-    return work(request_path, ctx)
+    return work(request_path, ctx, v8)
 
 
 if __name__ == "__main__":

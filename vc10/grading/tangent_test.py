@@ -78,8 +78,8 @@ def begin_tangents(self: Grader, sub: Submission, weight: float) -> Pending:
         tr.summary = str(exc) + "."
         return pending
     obj = self.renderer.cache.obj(self.scene.mesh)
-    pending.child = V8Child(gl_matrix, mesh_script(self))
-    pending.child.submit(loop, len(obj.faces), self.rubric.js_timeout_s, self.rubric.js_memory_mb)
+    pending.child = self.take_v8() or V8Child(gl_matrix)
+    pending.child.submit(loop, len(obj.faces), mesh_script(self), self.rubric.js_timeout_s, self.rubric.js_memory_mb)
     pending.region, pending.decided = region, False
     return pending
 
