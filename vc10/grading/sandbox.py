@@ -20,10 +20,17 @@ import subprocess
 import sys
 import threading
 import time
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, NoReturn
+
+from vc10.grading.stopping import (  # noqa: F401  (vc10.grading.sandbox's names stay)
+    STOP_SIGNALS,
+    Children,
+    Stopped,
+    _kill,
+    stop_on_signals,
+    stopped_outcome,
+)
 
 
 def _limits(memory_mb: int, user: tuple[int, int] | None = None, session: bool = True):
@@ -50,79 +57,6 @@ def _limits(memory_mb: int, user: tuple[int, int] | None = None, session: bool =
 V8_RESERVE_MB = 1024
 """Extra data-segment room for V8's start-up reservations (it aborts under 768 MB, touching a
 fraction of it); what the student's JavaScript may use is V8's own heap limit (rubric)."""
-
-STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT, signal.SIGHUP)
-
-
-class Stopped(Exception):
-    """The grader was asked to stop (SIGTERM, SIGINT or SIGHUP)."""
-
-    def __init__(self, signum: int) -> None:
-        super().__init__(signal.Signals(signum).name)
-        self.signum = signum
-
-
-@contextmanager
-def stop_on_signals() -> Iterator[None]:
-    """Inside, SIGTERM, SIGINT and SIGHUP raise :class:`Stopped` in the main thread, so the
-    caller can kill its children and write what it owes (a results.json saying "stopped")."""
-
-    def handler(signum: int, _frame: object) -> None:
-        for s in STOP_SIGNALS:  # once: the clean-up itself is not interrupted again
-            signal.signal(s, signal.SIG_IGN)
-        raise Stopped(signum)
-
-    old = {s: signal.signal(s, handler) for s in STOP_SIGNALS}
-    try:
-        yield
-    finally:
-        for s, h in old.items():
-            signal.signal(s, h)
-
-
-class Children:
-    """The sandboxed children running now, so that a stop can kill every one (their groups)."""
-
-    def __init__(self) -> None:
-        self._procs: set[Any] = set()
-        self._lock = threading.Lock()
-        self.stopped: int | None = None  # the signal that stopped the run
-
-    def add(self, proc: Any) -> None:
-        with self._lock:
-            if self.stopped is not None:
-                _kill(proc)
-            self._procs.add(proc)
-
-    def discard(self, proc: Any) -> None:
-        with self._lock:
-            self._procs.discard(proc)
-
-    def stop(self, signum: int) -> None:
-        with self._lock:
-            self.stopped = signum
-            for proc in self._procs:
-                _kill(proc)
-
-
-def _kill(child: Any) -> None:
-    """SIGKILL to the child's whole group (it leads its own session: glslang with it)."""
-    try:
-        os.killpg(child.pid, signal.SIGKILL)
-    except (ProcessLookupError, PermissionError):
-        try:
-            os.kill(child.pid, signal.SIGKILL)  # a forked child killed before its setsid
-        except (ProcessLookupError, PermissionError):
-            pass
-
-
-def stopped_outcome(signum: int, elapsed: float = 0.0) -> dict[str, Any]:
-    name = signal.Signals(signum).name
-    return {
-        "status": "stopped",
-        "message": f"grading was stopped ({name}) before it finished; run it again to grade this submission",
-        "elapsed": elapsed,
-    }
 
 
 def sandbox_user(name: str) -> tuple[int, int]:
