@@ -72,17 +72,10 @@ def compare_u8(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance,
     e = expected[ys, xs].astype(np.int16)
     o = obtained[ys, xs].astype(np.int16)
     signed = o[:, :3] - e[:, :3]
-    local = _Beside(  # in a thread of its own, beside everything below
-        _local_shift_sparse,
-        ys,
-        xs,
-        signed,
-        tolerance.local_window // 2,
-        (h, w),
-        None if mask is None or mask.all() else mask,
-    )
-    if n and len(ys) and np.isfinite(tolerance.max_local_shift):
-        local.start()
+    local = None
+    if n and len(ys) and np.isfinite(tolerance.max_local_shift):  # in a thread of its own, beside all below
+        part = None if mask is None or mask.all() else mask
+        local = _Beside(_local_shift_sparse, ys, xs, signed, tolerance.local_window // 2, (h, w), part)
     absd = np.abs(signed)
     worst = _max3(absd)
     if n:
@@ -100,7 +93,7 @@ def compare_u8(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance,
     if cand.any() and n:
         failing = _window_failures(expected, obtained, ys[cand], xs[cand], limit, tolerance.window)
     wf = failing / n if n else 0.0
-    ls = local.result() if local.ident is not None else 0.0
+    ls = local.result() if local is not None else 0.0
     return _judged(
         Comparison(
             **base,
@@ -129,9 +122,9 @@ def _dense_u8(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance) 
     d = obtained.astype(np.int16)
     d -= expected
     colour = d[..., :3]
-    local = _Beside(_local_shift_integral, colour, tolerance.local_window // 2)
-    if np.isfinite(tolerance.max_local_shift):
-        local.start()  # in a thread of its own, beside everything below
+    local = None
+    if np.isfinite(tolerance.max_local_shift):  # in a thread of its own, beside everything below
+        local = _Beside(_local_shift_integral, colour, tolerance.local_window // 2)
     # per channel on strided views: numpy reduces those at memory speed, an (N, 3) axis-0
     # reduction about 8x slower
     sums = [int(colour[..., c].sum(dtype=np.int64)) for c in range(3)]
@@ -147,7 +140,7 @@ def _dense_u8(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance) 
         max_abs_alpha=float(absd[..., 3].max()) if d.shape[-1] > 3 else 0.0,
         rms=float(np.sqrt(sq / (3 * n))),
         mean_shift=tuple(v / n for v in sums),
-        local_shift=local.result() if local.ident is not None else 0.0,
+        local_shift=local.result() if local is not None else 0.0,
         over_threshold=float(np.count_nonzero(worst > tolerance.threshold)) / n,
         window_failing=failing / n,
         nonfinite=0,
@@ -167,10 +160,12 @@ class _Beside(threading.Thread):
     of a grading child, and starting one costs about 0.1 ms."""
 
     def __init__(self, fn: Any, *args: Any) -> None:
+        """Starts ``fn(*args)`` at once."""
         super().__init__(daemon=True, name="vc10-compare")
         self.fn, self.args = fn, args
         self.value: Any = None
         self.error: BaseException | None = None
+        self.start()
 
     def run(self) -> None:
         try:

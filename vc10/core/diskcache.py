@@ -179,8 +179,9 @@ class AssetCache:
         stamp = [st.st_size, st.st_mtime_ns, st.st_ctime_ns, st.st_ino]
         known = self._verified_index().get(path.name)
         trusted = known[4] if isinstance(known, list) and len(known) == 5 and known[:4] == stamp else None
+        trusted = trusted if isinstance(trusted, int) else None  # a damaged index: checked again
         try:
-            found = read_entry(path, trusted if isinstance(trusted, int) else None)
+            found = read_entry(path, trusted)
             if found is not None:
                 arrays, crc = found
                 if crc != trusted and st.st_size >= INDEXED_BYTES:  # checked now: not again while unchanged

@@ -39,7 +39,6 @@ def grade(args: argparse.Namespace) -> int:
             # checks the set-up (and a grade that ends before any child runs just closes it).
             if prestart is None:
                 prestart = Prestart()
-            prestart.context(_context_env(args))
             from vc10.grading.autograde import grade_submission
 
             code, res = grade_submission(
@@ -74,16 +73,6 @@ def grade(args: argparse.Namespace) -> int:
         print(f"{t['name']:<30} {t['score']:g}/{t['max_score']:g}  {t['status']}")
     print(f"score {res['score']:g}; wrote {args.out}" + (f" and {args.report}" if args.report else ""))
     return code
-
-
-def _context_env(args: argparse.Namespace) -> dict[str, str] | None:
-    """The environment the prestarted child may make its GL context in (Mesa's cache folder, as
-    the request will name it), or None where the child will change account (``--user``)."""
-    if args.user:
-        return None
-    from vc10.core.diskcache import default_root, mesa_shader_cache_env
-
-    return mesa_shader_cache_env(None if args.no_cache else default_root())
 
 
 def _student(metadata: Path | None) -> str:

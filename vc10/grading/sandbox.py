@@ -138,16 +138,14 @@ class Prestart:
     """A grading child started before its request exists: ``vc10 grade`` starts it first thing
     (before it parses its arguments), so its interpreter starts while the parent parses, reads
     the rubric and checks the set-up. It leads its own session from the start and reads nothing
-    but two lines from the parent: where to make its GL context (:meth:`context`), then its
-    request; like a forked child, it applies its limits and account itself before it starts
-    anything else or reads anything of the student's (:func:`_prestarted_main`). ``work`` is
-    its scratch folder, made here and empty."""
+    but one line from the parent, its request; like a forked child, it applies its limits and
+    account itself before it starts anything else or reads anything of the student's
+    (:func:`_prestarted_main`). ``work`` is its scratch folder, made here and empty."""
 
     def __init__(self) -> None:
         import tempfile
 
         self.work = Path(tempfile.mkdtemp(prefix="vc10-grade-"))
-        self._told = False
         self.proc: subprocess.Popen | None = subprocess.Popen(
             [sys.executable, "-m", "vc10.grading.sandbox", "--wait"],
             stdin=subprocess.PIPE,
@@ -159,23 +157,8 @@ class Prestart:
             start_new_session=True,
         )
 
-    def context(self, env: dict[str, str] | None) -> None:
-        """The child makes its GL context while it waits, in ``env`` (Mesa's cache folder: the
-        one the request will name); ``None``: it makes none before its request. Only where the
-        child keeps the parent's account: Mesa would make its cache files as root before the
-        drop. Said once; unsaid, the request says None."""
-        if self._told or self.proc is None or self.proc.stdin is None:
-            return
-        self._told = True
-        try:
-            self.proc.stdin.write(json.dumps({"context_env": env}) + "\n")
-            self.proc.stdin.flush()
-        except OSError:  # it ended already: the run that takes it finds out
-            pass
-
     def take(self) -> subprocess.Popen | None:
         """The waiting process, handed to the one run that uses it (None if taken or ended)."""
-        self.context(None)
         proc, self.proc = self.proc, None
         return proc if proc is not None and proc.poll() is None else None
 
@@ -208,36 +191,30 @@ class _Prestarted(_Spawned):
 
 
 def _prestarted_main() -> int:
-    """A prestarted child: its two lines (where to make its GL context, then its order; end of
-    input at either: nothing to do), its limits and account, the tangent test's V8 child (it
+    """A prestarted child: its order (one JSON line; end of input: nothing to do), its limits,
+    account and environment (Mesa's cache folder among it), the tangent test's V8 child (it
     loads on a core the grade leaves idle while this one imports), then the grader's imports,
-    the GL context and the same work as a spawned child. The parent sends both lines within
+    the GL context and the same work as a spawned child. The parent sends the order within
     about 0.1 s of starting it, about when this interpreter is up."""
-    first = sys.stdin.readline()
-    if not first.strip():
-        return 0
-    context_env = json.loads(first).get("context_env")
     line = sys.stdin.readline()
     if not line.strip():
         return 0
     order = json.loads(line)
     ids = tuple(order["ids"]) if order.get("ids") else None
     _limits(int(order["memory_mb"]), ids, session=False)()
-    os.environ.update({**(context_env or {}), **order["env"]})
+    os.environ.update(order["env"])
     v8 = _early_v8(Path(order["request"]))
     import importlib
 
     for name in GRADER_MODULES:
         importlib.import_module(name)
-    ctx = None
-    if context_env is not None:
-        from vc10.core.context import create_context
-        from vc10.errors import GLFailure
+    from vc10.core.context import create_context
+    from vc10.errors import GLFailure
 
-        try:
-            ctx = create_context()
-        except GLFailure:
-            ctx = None  # made again with the request, which then says what is wrong
+    try:
+        ctx = create_context()
+    except GLFailure:
+        ctx = None  # made again with the request, which then says what is wrong
     work_and_exit(Path(order["request"]), ctx, v8)
 
 
