@@ -5,7 +5,9 @@ Expected tangents are hand-derived for small triangles (not computed by the code
 
 from __future__ import annotations
 
+import array
 import json
+import os
 import re
 import subprocess
 import sys
@@ -137,3 +139,63 @@ def test_a_region_that_loops_for_ever_still_gets_results_json(tmp_path):
     assert js_test["status"] == "failed" and "did not finish within 2 s" in js_test["output"]
     assert f"{sub.name}/ex11.js:44" in js_test["output"] and str(tmp_path) not in js_test["output"]
     assert all(t["status"] == "passed" for name, t in tests.items() if name != "Task 3: Tangents (JavaScript)")
+
+
+def _stop_and_continue_once_full(proc: subprocess.Popen) -> None:
+    """Wait until the child's answer fills its pipe (its write blocks), then stop and continue it,
+    as Ctrl-Z and `fg`, a debugger or a sampling profiler do: the blocked write returns short."""
+    import fcntl
+    import signal
+    import termios
+    import time
+
+    fd = proc.stdout.fileno()
+    size = fcntl.fcntl(fd, fcntl.F_GETPIPE_SZ)
+    deadline = time.monotonic() + 60
+    while True:
+        queued = array.array("i", [0])
+        fcntl.ioctl(fd, termios.FIONREAD, queued)
+        if queued[0] >= size:
+            break
+        assert proc.poll() is None and time.monotonic() < deadline, "the child never filled its pipe"
+        time.sleep(0.01)
+    time.sleep(0.1)
+    os.kill(proc.pid, signal.SIGSTOP)
+    time.sleep(0.1)
+    os.kill(proc.pid, signal.SIGCONT)
+
+
+def test_the_loops_answer_arrives_whole_when_the_v8_child_is_stopped_and_continued(gl_matrix, tmp_path):
+    from vc10.grading import pageloop
+
+    mesh = tmp_path / "mesh.js"
+    mesh.write_text("{}", encoding="utf-8")
+    child = pageloop.V8Child(gl_matrix)
+    try:
+        code = "(() => { const a = new Float64Array(200001); a.fill(0.5); return a; })()"
+        req = {"mesh": str(mesh), "code": code, "timeout_s": 10, "memory": 128 << 20}
+        child.proc.stdin.write(json.dumps(req).encode())
+        child.proc.stdin.close()
+        _stop_and_continue_once_full(child.proc)
+        out = child.proc.stdout.read()
+    finally:
+        child.close()
+    assert len(out) == 2 + 8 * 200001 and out.startswith(b"OK")  # was 64 KiB, exit code 0
+
+
+def test_a_module_string_arrives_whole_when_the_v8_child_is_stopped_and_continued():
+    from vc10.core import jsmodule
+
+    code = jsmodule._as_function('export default "x".repeat(300000);')
+    proc = subprocess.Popen(
+        [sys.executable, "-c", jsmodule._CHILD], stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
+    try:
+        proc.stdin.write(json.dumps([code, 10, 64 << 20]).encode())
+        proc.stdin.close()
+        _stop_and_continue_once_full(proc)
+        out = json.loads(proc.stdout.read())
+    finally:
+        proc.kill()
+        proc.wait()
+    assert out["ok"] == "x" * 300000  # was cut at 64 KiB: "could not be evaluated", the student's error

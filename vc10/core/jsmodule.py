@@ -250,11 +250,25 @@ def _located(value: str, raw: str, templates: list[_Template], label: str) -> Mo
 
 # --- V8, for every other module ---------------------------------------------------------------------
 
+# How a V8 child writes its answer to its pipe: all of it. A write blocked on a full pipe returns
+# short when a stop signal interrupts it (Ctrl-Z and `fg`, a debugger, a sampling profiler), and
+# Python's buffered stdout then drops the rest (measured: 64 KiB of 1.1 MB arrived, exit code 0).
+CHILD_WRITE_ALL = r"""
+def write_all(data):
+    view = memoryview(data)
+    while view:
+        view = view[os.write(1, view):]
+"""
+
 # The child prints one JSON line and leaves at once (os._exit): an isolate stopped by its time limit
 # can keep the interpreter's shutdown waiting.
-_CHILD = r"""
+_CHILD = (
+    r"""
 import json, os, sys
 from py_mini_racer import MiniRacer
+"""
+    + CHILD_WRITE_ALL
+    + r"""
 src, timeout_s, memory = json.loads(sys.stdin.read())
 ctx = MiniRacer()
 try:
@@ -264,10 +278,10 @@ except Exception as exc:
     lines = [l for l in str(exc).strip().splitlines() if l.strip()]
     first = next((l for l in lines if "Error" in l), lines[0] if lines else type(exc).__name__)
     out = {"error": first.strip(), "kind": type(exc).__name__}
-sys.stdout.write(json.dumps(out) + "\n")
-sys.stdout.flush()
+write_all((json.dumps(out) + "\n").encode())
 os._exit(0)
 """
+)
 
 
 def evaluate(raw: str, label: str) -> str:

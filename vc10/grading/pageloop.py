@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from vc10.core.jsmodule import blank_js
+from vc10.core.jsmodule import CHILD_WRITE_ALL, blank_js
 
 if TYPE_CHECKING:  # numpy on use: the prestarted child starts V8 from here before its imports
     import numpy as np
@@ -199,9 +199,13 @@ def harness(loop: PageLoop, n: int, mesh_name: str) -> tuple[str, int]:
 # child's own imports where it can, else while the shader tasks render), then from stdin the
 # mesh's file (loaded under a name drawn at random, as a global lexical binding: no property of
 # the global object) and the program; the Float64Array's bytes or one error line on stdout.
-_CHILD = r"""
+_CHILD = (
+    r"""
 import json, os, sys
 from py_mini_racer import MiniRacer
+"""
+    + CHILD_WRITE_ALL
+    + r"""
 ctx = MiniRacer()
 ctx.eval(open(sys.argv[1], encoding="utf-8").read())
 ctx.eval(sys.argv[3])
@@ -215,14 +219,14 @@ try:
     data = bytes(memoryview(out)) if isinstance(out, memoryview) else None
     if data is None:
         raise TypeError("the harness returned " + type(out).__name__)
-    sys.stdout.buffer.write(b"OK" + data)
+    write_all(b"OK" + data)
 except Exception as exc:
     lines = [l for l in str(exc).strip().splitlines() if l.strip()]
     first = next((l for l in lines if "Error" in l), lines[0] if lines else type(exc).__name__)
-    sys.stdout.buffer.write(b"ER" + json.dumps({"error": first.strip(), "kind": type(exc).__name__}).encode())
-sys.stdout.flush()
+    write_all(b"ER" + json.dumps({"error": first.strip(), "kind": type(exc).__name__}).encode())
 os._exit(0)
 """
+)
 
 
 class V8Child:
@@ -361,9 +365,9 @@ def _outcome(out: bytes, err: bytes, loop: PageLoop, body_line: int, n: int) -> 
         raise LoopFailure("throws", msg, line)
     if not out.startswith(b"OK"):
         raise LoopFailure("crash", err.decode("utf-8", errors="replace")[-300:])
+    if len(out) != 2 + 8 * (7 * n + 1):  # the harness always returns 7n+1 numbers: a fault of vc10's
+        raise RuntimeError(f"the V8 child's answer has {len(out) - 2} bytes, not {8 * (7 * n + 1)}")
     data = np.frombuffer(out[2:], np.float64).copy()
-    if data.size != 7 * n + 1:
-        raise LoopFailure("crash", f"the harness returned {data.size} numbers, not {7 * n + 1}")
     recorded = data[6 * n : 7 * n] == 1
     tang = data[: 3 * n].reshape(n, 3).copy()
     bitang = data[3 * n : 6 * n].reshape(n, 3).copy()
