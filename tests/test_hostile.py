@@ -383,6 +383,75 @@ def test_a_stopped_batch_leaves_results_for_every_started_submission_and_a_rerun
     shutil.rmtree(scratch, ignore_errors=True)
 
 
+@pytest.fixture(scope="module")
+def warm_solution(tmp_path_factory):
+    """The course solution graded once (this worker's Mesa cache warm: a grade then takes about
+    a second), and a rubric whose time limit is a few such grades."""
+    tmp = tmp_path_factory.mktemp("warm")
+    assert vc10("grade", CORPUS / "ok_solution", "--out", tmp / "r.json").returncode == 0
+    rubric = tmp / "short.toml"
+    rubric.write_text("timeout_s = 6\n")
+    return rubric
+
+
+def _signal_groups(pids: list[int], sig: int) -> None:
+    for pid in pids:
+        try:
+            os.killpg(pid, sig)  # a sandboxed child leads its session: V8 and glslang with it
+        except (ProcessLookupError, PermissionError):
+            pass
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize(
+    "command, paused", [("grade", "grader"), ("grade", "everything"), ("grade-batch", "everything")]
+)
+def test_a_grade_paused_past_the_time_limit_gives_no_timeout(tmp_path, warm_solution, command, paused):
+    """Paused for longer than the child's time limit: the grader alone (Ctrl-Z and `fg`; its
+    child, in a session of its own, runs on and finishes meanwhile) or everything (a frozen
+    container). Either way the child's time is what it ran, not how long it was away: it was
+    "the shader is too slow to render", a student's 0."""
+    scratch = Path(tempfile.mkdtemp(prefix="vc10-t-", dir="/tmp"))  # short: the fork server's socket
+    out = tmp_path / ("r.json" if command == "grade" else "out")
+    args = [CORPUS / "ok_solution", "--out", out, "--rubric", warm_solution]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "vc10.cli", command, *map(str, args)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=private_tmp(scratch),
+    )
+    deadline = time.monotonic() + 60
+    while not list(scratch.rglob("request.json")) and time.monotonic() < deadline:
+        time.sleep(0.05)  # the child has its request: the grader waits for it now
+    children = _sandboxes(scratch) if paused == "everything" else []
+    proc.send_signal(signal.SIGSTOP)
+    _signal_groups(children, signal.SIGSTOP)
+    time.sleep(8)
+    _signal_groups(children, signal.SIGCONT)
+    proc.send_signal(signal.SIGCONT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
+    data = json.loads((out if command == "grade" else out / "ok_solution" / "results.json").read_text())
+    assert data["extra_data"]["status"] == "graded" and data["score"] == 100, data.get("output")
+    shutil.rmtree(scratch, ignore_errors=True)
+
+
+def test_a_step_the_watcher_was_stopped_for_counts_one_step(monkeypatch):
+    from vc10.grading import stopping
+
+    clock = [100.0]
+    monkeypatch.setattr(stopping.time, "monotonic", lambda: clock[0])
+    budget = stopping.RunningTime(3.0, step=1.0)
+    clock[0] += 1.0
+    assert not budget.spent() and budget.left == 2.0  # a step as asked counts in full
+    clock[0] += 500.0  # stopped for minutes
+    assert not budget.spent() and budget.left == 2.0 - 1.0 - stopping.RunningTime.SLACK_S
+    clock[0] += 1.0
+    assert budget.spent()  # and the limit still ends it
+    assert budget.next_wait() == 0.0
+
+
 # --- render and compare ---------------------------------------------------------------------------
 
 

@@ -24,12 +24,12 @@ import secrets
 import subprocess
 import sys
 import threading
-import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from vc10.core.jsmodule import CHILD_WRITE_ALL, blank_js
+from vc10.grading.stopping import RunningTime
 
 if TYPE_CHECKING:  # numpy on use: the prestarted child starts V8 from here before its imports
     import numpy as np
@@ -263,7 +263,7 @@ class V8Child:
         req = {"mesh": str(mesh_js), "code": code, "timeout_s": timeout_s, "memory": memory_mb * 1024 * 1024}
         data = json.dumps(req).encode()
         limit_kb = (memory_mb + BASE_RSS_MB) * 1024
-        deadline = time.monotonic() + timeout_s + 15
+        budget = RunningTime(timeout_s + 15, step=0.02)  # V8's own limit first; this one if V8 hangs
         proc, out = self.proc, self._out
 
         def talk() -> None:
@@ -273,10 +273,10 @@ class V8Child:
             thread = threading.Thread(target=talk, daemon=True)
             thread.start()
             while thread.is_alive():
-                thread.join(0.02)
+                thread.join(budget.next_wait())
                 if _rss_kb(proc.pid) > limit_kb:
                     self._killed = "memory"
-                elif time.monotonic() > deadline:
+                elif budget.spent():
                     self._killed = "timeout"
                 if self._killed:
                     proc.kill()

@@ -26,6 +26,7 @@ from typing import Any, NoReturn
 from vc10.grading.stopping import (  # noqa: F401  (vc10.grading.sandbox's names stay)
     STOP_SIGNALS,
     Children,
+    RunningTime,
     Stopped,
     _kill,
     stop_on_signals,
@@ -100,11 +101,16 @@ class _Spawned:
         self.err = ""
 
     def wait(self, timeout: float | None) -> bool:
-        """True when it ended within ``timeout``."""
-        try:
-            out, err = self.proc.communicate(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            return False
+        """True when it ended within ``timeout`` (:class:`RunningTime`: a stop of this process
+        does not count)."""
+        budget = RunningTime(timeout) if timeout is not None else None
+        while True:
+            try:
+                out, err = self.proc.communicate(timeout=budget.next_wait() if budget else None)
+                break
+            except subprocess.TimeoutExpired:
+                if budget is not None and budget.spent():
+                    return False
         self.err = err or out
         return True
 
@@ -270,9 +276,13 @@ class _Forked:
         self.err = ""
 
     def wait(self, timeout: float | None) -> bool:
-        self.proc.join(timeout)
-        if self.proc.exitcode is None:
-            return False
+        budget = RunningTime(timeout) if timeout is not None else None
+        while True:
+            self.proc.join(budget.next_wait() if budget else None)
+            if self.proc.exitcode is not None:
+                break
+            if budget is not None and budget.spent():
+                return False
         try:
             self.err = self.err_path.read_text(encoding="utf-8", errors="replace")[-4000:]
         except OSError:

@@ -1,12 +1,15 @@
 """Stopping a grading run: SIGTERM, SIGINT and SIGHUP raised as :class:`Stopped` in the main
 thread, the sandboxed children running now (:class:`Children`, so that a stop kills every one,
-their whole groups), and the outcome a stopped submission gets (it is graded again next time)."""
+their whole groups), and the outcome a stopped submission gets (it is graded again next time).
+And the other way round, a run that is paused: a child's time limit counts only the time its
+watcher was running (:class:`RunningTime`), so Ctrl-Z and `fg` cost no student a timeout."""
 
 from __future__ import annotations
 
 import os
 import signal
 import threading
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
@@ -83,3 +86,27 @@ def stopped_outcome(signum: int, elapsed: float = 0.0) -> dict[str, Any]:
         "message": f"grading was stopped ({name}) before it finished; run it again to grade this submission",
         "elapsed": elapsed,
     }
+
+
+class RunningTime:
+    """A child's wall-clock limit, counted while its watcher runs. The watcher waits in steps
+    of at most ``step`` seconds; a step that took much longer (the watcher was stopped: Ctrl-Z
+    and `fg`, a debugger, a frozen container) counts as ``step`` plus a little, so a child that
+    finished, or ran on, while its watcher was stopped is not then killed for lost time."""
+
+    SLACK_S = 0.5  # what a step may overrun by on a busy machine and still count in full
+
+    def __init__(self, limit_s: float, step: float = 1.0) -> None:
+        self.left, self.step = limit_s, step
+        self._last = time.monotonic()
+
+    def next_wait(self) -> float:
+        """How long the next step may wait."""
+        return max(0.0, min(self.step, self.left))
+
+    def spent(self) -> bool:
+        """Count the time since the last call (or the start); True once the limit is used up."""
+        now = time.monotonic()
+        self.left -= min(now - self._last, self.step + self.SLACK_S)
+        self._last = now
+        return self.left <= 0
