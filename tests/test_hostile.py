@@ -452,6 +452,33 @@ def test_a_step_the_watcher_was_stopped_for_counts_one_step(monkeypatch):
     assert budget.next_wait() == 0.0
 
 
+@pytest.mark.gl
+def test_a_batch_whose_console_goes_away_still_writes_every_result_and_the_summary(tmp_path):
+    subs = tmp_path / "subs"
+    for name in ("a_ok", "b_ok"):
+        shutil.copytree(CORPUS / "ok_solution", subs / name)
+    out = tmp_path / "out"
+    scratch = Path(tempfile.mkdtemp(prefix="vc10-t-", dir="/tmp"))  # short: the fork server's socket
+    cmd = [sys.executable, "-m", "vc10.cli", "grade-batch", str(subs), "--out", str(out), "--jobs", "1"]
+    # `vc10 grade-batch ... 2>&1 | head -1`: the reader leaves after the first progress line
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=private_tmp(scratch))
+    first = proc.stdout.readline()
+    proc.stdout.close()
+    assert proc.wait(timeout=300) == 141  # as a shell reports a writer whose reader left (128 + SIGPIPE)
+    assert first.startswith("1/2 ")
+
+    def graded() -> dict:
+        rows = json.loads((out / "summary.json").read_text())["submissions"]
+        return {row["submission"]: row["score"] for row in rows}
+
+    assert graded() == {"a_ok": 100, "b_ok": 100} and (out / "overview.html").is_file()  # it was: no summary
+    # a log on a full disk (its progress lines fail with ENOSPC): the same batch, graded again
+    with open("/dev/full", "w") as full:
+        r = subprocess.run([*cmd, "--force"], stdout=subprocess.PIPE, stderr=full, text=True, env=private_tmp(scratch))
+    assert r.returncode == 0 and "2 submissions" in r.stdout and graded() == {"a_ok": 100, "b_ok": 100}
+    shutil.rmtree(scratch, ignore_errors=True)
+
+
 # --- render and compare ---------------------------------------------------------------------------
 
 

@@ -388,15 +388,22 @@ def cmd_gradescope(args: argparse.Namespace) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     words = list(sys.argv[1:] if argv is None else argv)
-    if words[:1] == ["grade"]:
-        # The sandboxed child first, before the parsing: it imports the grader meanwhile.
-        from vc10.grading.commands import early_child
+    try:
+        if words[:1] == ["grade"]:
+            # The sandboxed child first, before the parsing: it imports the grader meanwhile.
+            from vc10.grading.commands import early_child
 
-        with early_child() as prestart:
-            args = build_parser().parse_args(words)
-            args.prestart = prestart
-            return _dispatch(args)
-    return _dispatch(build_parser().parse_args(words))
+            with early_child() as prestart:
+                args = build_parser().parse_args(words)
+                args.prestart = prestart
+                return _dispatch(args)
+        return _dispatch(build_parser().parse_args(words))
+    except BrokenPipeError:  # the output's reader left (`| head`): the files are written by then
+        from vc10.core.console import SIGPIPE_EXIT, discard
+
+        discard(sys.stdout)
+        discard(sys.stderr)
+        return SIGPIPE_EXIT
 
 
 def _dispatch(args: argparse.Namespace) -> int:

@@ -15,6 +15,7 @@ from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
+from vc10.core.console import say
 from vc10.errors import SetupError
 from vc10.exercise.load import load_exercise
 from vc10.grading import classbook, gradescope, preflight
@@ -45,25 +46,22 @@ class Progress:
         if self.stream is None:
             return
         name = shown(row["submission"])
-        if not self.tty:
-            print(
-                f"{self.done}/{self.total} {name}: {row['score']:g} (exit {row['exit']})", file=self.stream, flush=True
-            )
+        if not self.tty:  # a stream that has gone stops the lines, never the batch
+            self.stream = say(self.stream, f"{self.done}/{self.total} {name}: {row['score']:g} (exit {row['exit']})")
             return
         elapsed = time.monotonic() - self.start
         eta = elapsed / self.done * (self.total - self.done)
         width = 30
         filled = int(width * self.done / max(1, self.total))
-        print(
+        self.stream = say(
+            self.stream,
             f"\r[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} ETA {eta:4.0f} s {name[:30]:<30}",
             end="",
-            file=self.stream,
-            flush=True,
         )
 
     def close(self) -> None:
         if self.tty and self.done:
-            print(file=self.stream)
+            self.stream = say(self.stream)
 
 
 def _already_graded(path: Path) -> dict | None:

@@ -11,6 +11,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from vc10.core.console import say
 from vc10.grading.sandbox import Prestart
 
 
@@ -132,9 +133,9 @@ def grade_batch(args: argparse.Namespace) -> int:
     faulty = [r["submission"] for r in rows if r.get("graders_fault")]
     print(f"{len(rows)} submissions; summary in {args.out / 'summary.csv'}")
     if faulty:
-        print(
+        say(
+            sys.stderr,
             f"vc10: {len(faulty)} not graded for the grader's own reasons (set-up, vc10 error, stop; "
             f"no student score, listed first in summary.csv): {', '.join(faulty)}",
-            file=sys.stderr,
         )
     return code
