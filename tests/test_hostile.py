@@ -479,6 +479,23 @@ def test_a_batch_whose_console_goes_away_still_writes_every_result_and_the_summa
     shutil.rmtree(scratch, ignore_errors=True)
 
 
+@pytest.mark.gl
+def test_a_submission_named_in_latin_1_is_graded_and_named_readably(tmp_path):
+    """A folder name that is not UTF-8 (``müller`` in Latin-1, as an old zip tool extracts it):
+    the batch said "Not graded: UnicodeEncodeError" (its report could not be written)."""
+    subs = tmp_path / "subs"
+    shutil.copytree(CORPUS / "ok_solution", subs / os.fsdecode(b"m\xfcller"))
+    out = tmp_path / "out"
+    scratch = Path(tempfile.mkdtemp(prefix="vc10-t-", dir="/tmp"))  # short: the fork server's socket
+    r = vc10("grade-batch", subs, "--out", out, env=private_tmp(scratch))
+    assert r.returncode == 0, r.stderr
+    (row,) = json.loads((out / "summary.json").read_text())["submissions"]
+    data = json.loads((out / row["submission"] / "results.json").read_text())
+    assert data["score"] == 100 and "m\ufffdller/shaders/fragmentShader.js" in data["output"]
+    assert "m\ufffdller (100 points)" in (out / row["submission"] / "report.html").read_text(encoding="utf-8")
+    shutil.rmtree(scratch, ignore_errors=True)
+
+
 # --- render and compare ---------------------------------------------------------------------------
 
 

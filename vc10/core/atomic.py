@@ -21,8 +21,8 @@ def write_atomic(path: str | Path, content: bytes | str | Callable[[BinaryIO], o
     tmp = path.with_name(f".{path.name}.{os.getpid()}.{threading.get_ident()}.tmp")
     try:
         with open(tmp, "wb") as fh:
-            if isinstance(content, str):
-                fh.write(content.encode("utf-8"))
+            if isinstance(content, str):  # a file-system name that is not UTF-8 written as its bytes
+                fh.write(content.encode("utf-8", errors="surrogateescape"))
             elif isinstance(content, bytes):
                 fh.write(content)
             else:

@@ -1,6 +1,7 @@
-"""Writing to a console that may have gone: a pipe whose reader ended (``vc10 grade-batch | head``),
-a closed terminal, a log on a full disk. What vc10 prints there is a report of work whose
-results are files; losing the report must not lose the work."""
+"""Text for people: names from the file system made readable, and writing to a console that
+may have gone (a pipe whose reader ended, ``vc10 grade-batch | head``; a closed terminal; a log
+on a full disk). What vc10 prints there is a report of work whose results are files; losing the
+report must not lose the work."""
 
 from __future__ import annotations
 
@@ -10,6 +11,17 @@ from typing import Any, TextIO
 SIGPIPE_EXIT = 141
 """The exit code of a command whose output's reader left (128 + SIGPIPE, as a shell reports a
 writer that SIGPIPE ended: ``yes | head``)."""
+
+
+def readable(name: str) -> str:
+    """A file-system name as a reader sees it: bytes that are not UTF-8 (a Latin-1 ``müller``
+    from an old zip tool) as U+FFFD. Python keeps them as lone surrogates, which no UTF-8 file
+    (a report, a CSV, a results.json read by Gradescope) can hold."""
+    return os.fsencode(name).decode("utf-8", errors="replace") if _has_surrogate(name) else name
+
+
+def _has_surrogate(text: str) -> bool:
+    return any("\udc80" <= c <= "\udcff" for c in text)
 
 
 def discard(stream: TextIO) -> None:

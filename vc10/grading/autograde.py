@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from vc10.core.console import readable
 from vc10.core.diskcache import default_root
 from vc10.errors import InputError
 from vc10.exercise.lighting import LIGHTING
@@ -286,7 +287,9 @@ def grade_submission(
                     )
             if not cases:
                 cases = [ReportCase("submission", "fail", res["output"])]
-            write_report(report, cases, title=f"vc10 grade: {Path(submission).name} ({res['score']:g} points)")
+            write_report(
+                report, cases, title=f"vc10 grade: {readable(Path(submission).name)} ({res['score']:g} points)"
+            )
         return code, res
     finally:
         if own:

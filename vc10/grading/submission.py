@@ -14,6 +14,7 @@ import zlib
 from dataclasses import dataclass, replace
 from pathlib import Path, PurePosixPath
 
+from vc10.core.console import readable
 from vc10.core.shaders import ShaderSource, load_shader
 from vc10.errors import InputError, ShaderError
 from vc10.exercise.lighting import LIGHTING
@@ -190,7 +191,7 @@ def read_submission(path: str | Path, scratch: Path, exercise: Exercise = LIGHTI
         folder = path if path.is_dir() else extract_zip(path, scratch / "unzipped")
         # named from the submission itself (alice/shaders/fragmentShader.js), never by where the
         # grader keeps it: the student reads these names
-        shown = lambda p: f"{path.resolve().name}/{p.relative_to(folder).as_posix()}"  # noqa: E731
+        shown = lambda p: readable(f"{path.resolve().name}/{p.relative_to(folder).as_posix()}")  # noqa: E731
         try:
             frag = find_fragment_shader(folder, exercise)
             named = sorted(
@@ -207,7 +208,7 @@ def read_submission(path: str | Path, scratch: Path, exercise: Exercise = LIGHTI
             raise type(exc)(_submission_names(str(exc), folder, path)) from None
         return Submission(_relabel(shader, shown(frag)), js, shown(js) if js else "", (note,) if note else ())
     if path.suffix.lower() in SHADER_SUFFIXES:
-        return Submission(_relabel(load_shader(path), path.name))
+        return Submission(_relabel(load_shader(path), readable(path.name)))
     raise SubmissionError(f"{path}: not a shader (.js, .glsl, .frag), a folder or a .zip")
 
 
@@ -216,7 +217,7 @@ def _submission_names(message: str, folder: Path, path: Path) -> str:
     absolute path of a folder) made the submission's: ``student.zip/...``, ``alice/...``."""
     for where in {str(folder.resolve()), str(folder)}:
         message = message.replace(where + "/", path.resolve().name + "/").replace(where, path.resolve().name)
-    return message
+    return readable(message)
 
 
 def load_submission(path: str | Path, scratch: Path) -> ShaderSource:
