@@ -159,6 +159,44 @@ def test_a_latin1_byte_in_a_comment_of_the_main_javascript_costs_nothing(grader,
     assert all(t.passed for t in result.tasks), [t.summary for t in result.tasks]
 
 
+UTF16_FORMS = {
+    "UTF-16 LE with its BOM (Notepad's Unicode)": lambda t: b"\xff\xfe" + t.encode("utf-16-le"),
+    "UTF-16 BE with its BOM": lambda t: b"\xfe\xff" + t.encode("utf-16-be"),
+    "UTF-16 LE without a BOM": lambda t: t.encode("utf-16-le"),
+}
+
+
+@pytest.mark.parametrize("form", sorted(UTF16_FORMS))
+def test_a_utf16_file_is_refused_saying_how_it_is_saved(grader, tmp_path, form):
+    """The browser reads a module as UTF-8 whatever its BOM (a SyntaxError: checked in Chromium
+    by tests/test_page_semantics.py); the message was "contains a NUL byte: remove it"."""
+    import shutil
+
+    from vc10.grading.submission import read_submission
+
+    folder = tmp_path / "student"
+    shutil.copytree(HERE / "submissions" / "ok_solution", folder)
+    frag = folder / "shaders" / "fragmentShader.js"
+    good = frag.read_text(encoding="utf-8")
+    frag.write_bytes(UTF16_FORMS[form](good))
+    with pytest.raises(ShaderError, match=r"student/shaders/fragmentShader\.js: is saved as UTF-16.*Save it as UTF-8"):
+        read_submission(folder, tmp_path)
+    frag.write_text(good, encoding="utf-8")  # the shader fixed, the main JavaScript file in UTF-16
+    js = folder / "ex11.js"
+    js.write_bytes(UTF16_FORMS[form](js.read_text(encoding="utf-8")))
+    tasks = {t.tag: t for t in grader.grade(read_submission(folder, tmp_path)).tasks}
+    assert tasks["task3-js"].summary.startswith("student/ex11.js: is saved as UTF-16") and not tasks["task3-js"].passed
+    assert all(t.passed for tag, t in tasks.items() if tag != "task3-js")
+
+
+def test_utf8_with_or_without_a_bom_and_latin_1_are_not_taken_for_utf16():
+    from vc10.core.jsmodule import utf16_reason
+
+    text = SOLUTION_JS.read_text(encoding="utf-8")
+    for data in (text.encode(), b"\xef\xbb\xbf" + text.encode(), text.encode("latin-1", "replace"), b"", b"\x00"):
+        assert utf16_reason(data) is None, data[:8]
+
+
 # --- the probes never change the student's program -----------------------------------------------
 
 

@@ -187,6 +187,34 @@ def test_a_module_the_page_refuses_is_refused(page, course):
         module_string(broken, "fragmentShader.js")
 
 
+ENCODINGS = {
+    "UTF-8": lambda t: t.encode("utf-8"),
+    "UTF-8 with a BOM": lambda t: b"\xef\xbb\xbf" + t.encode("utf-8"),
+    "UTF-16 LE with its BOM": lambda t: b"\xff\xfe" + t.encode("utf-16-le"),
+    "UTF-16 BE with its BOM": lambda t: b"\xfe\xff" + t.encode("utf-16-be"),
+    "UTF-16 LE without a BOM": lambda t: t.encode("utf-16-le"),
+}
+
+
+@pytest.mark.parametrize("encoding", sorted(ENCODINGS))
+def test_the_module_loads_in_vc10_exactly_where_it_loads_in_the_page(encoding, page, course, tmp_path):
+    """A module script is UTF-8 whatever its BOM: the page loads the UTF-8 forms and stops at a
+    SyntaxError on every UTF-16 one; vc10 takes the first and refuses the others, saying why."""
+    from vc10.core.shaders import load_shader
+
+    page_dir, ex11, _, _ = course
+    data = ENCODINGS[encoding]((page_dir / "shaders" / "fragmentShader.js").read_text(encoding="utf-8"))
+    run = page.run({"shaders/fragmentShader.js": data, "ex11.js": _ex11(ex11, SOL)})
+    path = tmp_path / "fragmentShader.js"
+    path.write_bytes(data)
+    if run.errors:
+        assert not run.fragment_sources and any("SyntaxError" in e for e in run.errors), run.errors
+        with pytest.raises(ShaderError, match="is saved as UTF-16"):
+            load_shader(path)
+    else:
+        assert load_shader(path).text == run.fragment_sources[1]
+
+
 @pytest.fixture(scope="module")
 def gl_matrix_file():
     path = jstask.gl_matrix_path()

@@ -38,6 +38,23 @@ def decode(data: bytes) -> str:
     return data.decode("utf-8", errors="replace").removeprefix("\ufeff")
 
 
+def utf16_reason(data: bytes) -> str | None:
+    """Why a browser cannot load ``data`` as a module where it is UTF-16 text (a UTF-16 BOM, or
+    a NUL at nearly every other byte: Notepad's "Unicode"), else None. A module script is
+    decoded as UTF-8 whatever its BOM says: Chromium stops at a SyntaxError and never loads it
+    (tests/test_page_semantics.py), so the page draws nothing."""
+    head = data[:4096]
+    halves = (head[0::2], head[1::2])
+    if head[:2] not in (b"\xff\xfe", b"\xfe\xff") and not any(
+        len(h) >= 4 and h.count(0) >= 0.8 * len(h) for h in halves
+    ):
+        return None
+    return (
+        'is saved as UTF-16 (Notepad\'s "Unicode"), but a browser reads a JavaScript module as UTF-8: '
+        "the page stops at a SyntaxError and draws nothing. Save it as UTF-8"
+    )
+
+
 @dataclass(frozen=True)
 class ModuleString:
     text: str  # the GLSL WebGL receives

@@ -78,13 +78,17 @@ def load_shader(path: str | Path) -> ShaderSource:
     """Read a ``.js`` module or a ``.glsl``/``.vert``/``.frag`` file, as the browser reads it: UTF-8
     with bad bytes replaced, and a module's default export evaluated by JavaScript's rules
     (``vc10.core.jsmodule``)."""
-    from vc10.core.jsmodule import decode, module_string
+    from vc10.core.jsmodule import decode, module_string, utf16_reason
 
     path = Path(path)
     try:
         if path.stat().st_size > MAX_SHADER_BYTES:
             raise ShaderError(f"{path}: larger than {MAX_SHADER_BYTES} bytes; not a shader")
-        raw = decode(path.read_bytes())
+        data = path.read_bytes()
+        why = utf16_reason(data) if path.suffix in (".js", ".mjs") else None
+        if why:
+            raise ShaderError(f"{path}: {why}")
+        raw = decode(data)
     except FileNotFoundError:
         raise ShaderError(f"{path}: no such shader file") from None
     except IsADirectoryError:

@@ -13,7 +13,7 @@ import numpy as np
 
 from vc10.compare.metrics import compare
 from vc10.core.images import to_rgba8
-from vc10.core.jsmodule import decode
+from vc10.core.jsmodule import decode, utf16_reason
 from vc10.grading import feedback, jstask
 from vc10.grading.pageloop import LoopFailure, V8Child, mesh_literal
 from vc10.grading.results import Evidence, TaskResult
@@ -62,7 +62,11 @@ def begin_tangents(self: Grader, sub: Submission, weight: float) -> Pending:
         if size > jstask.MAX_JS_BYTES:  # read nothing of it: its size alone would exhaust the child
             tr.summary = feedback.js_too_large(label, size, jstask.MAX_JS_BYTES)
             return pending
-        text = decode(sub.javascript.read_bytes())  # as the browser decodes a module: bad bytes replaced
+        data = sub.javascript.read_bytes()
+        if utf16_reason(data):
+            tr.summary = f"{label}: {utf16_reason(data)}."
+            return pending
+        text = decode(data)  # as the browser decodes a module: bad bytes replaced
     except (OSError, UnicodeDecodeError) as exc:
         tr.summary = feedback.js_unreadable(label, exc)
         return pending
