@@ -241,3 +241,88 @@ def test_a_batch_grades_again_what_failed_by_the_graders_fault(tmp_path):
         "graders_fault",
         "human_look",
     ]
+
+
+# --- a full disk is the grader's, never a student's zero ------------------------------------------
+
+NO_SPACE = (
+    "Traceback (most recent call last):\n"
+    '  File "/venv/lib/vc10/core/atomic.py", line 25, in write_atomic\n'
+    "    fh.write(content.encode(\"utf-8\"))\n"
+    "OSError: [Errno 28] No space left on device\n"
+)
+
+
+@pytest.mark.parametrize(
+    "tail, code, status",
+    [
+        (NO_SPACE, 1, "infrastructure"),  # result.json could not be written: it was "crash", the student's 0
+        (NO_SPACE.replace("No space left on device", "Disk quota exceeded").replace("28", "122"), 1, "infrastructure"),
+        (NO_SPACE.replace("OSError: [Errno 28] No space left on device", "KeyError: 'tasks'"), 1, "error"),
+        ("", -11, "crash"),  # SIGSEGV in the driver, on this shader
+        ("LLVM ERROR: something\n", 1, "crash"),  # a driver's own exit: no Python traceback
+        ("MemoryError\n", 1, "memory"),
+    ],
+)
+def test_a_child_without_result_json_is_classed_by_what_it_said(tail, code, status, tmp_path):
+    from vc10.grading.autograde import to_results
+    from vc10.grading.sandbox import failed_outcome
+
+    work = tmp_path / "vc10-grade-x"
+    out = failed_outcome(tail, code, 512, work, 1.0)
+    assert out["status"] == status, out
+    res, _ = to_results(out, {}, 0.0)
+    assert ("graders_fault" in res["extra_data"]) == (status in preflight.GRADERS_FAULT_STATUSES)
+    if status == "infrastructure":  # the folder the staff can free: the scratch folders', not this one's
+        assert f"at {tmp_path} " in out["message"] and "TMPDIR" in out["message"]
+
+
+@pytest.mark.gl
+def test_a_full_scratch_disk_before_the_child_starts_is_the_graders(tmp_path, monkeypatch):
+    import errno
+
+    from vc10.grading import autograde
+
+    def full(*_a, **_k):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(autograde.shutil, "copyfile", full)  # gl-matrix's copy into the scratch folder
+    code, res = autograde.grade_submission(SOLUTION, tmp_path / "results.json")
+    assert code == 3 and res["extra_data"]["status"] == "infrastructure" and res["extra_data"]["graders_fault"]
+    assert "no space left on the grader's disk" in res["output"]
+    assert json.loads((tmp_path / "results.json").read_text())["extra_data"]["graders_fault"] is True
+
+
+def _small_tmpfs(where: Path, kb: int) -> bool:
+    where.mkdir()
+    done = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={kb}k", "tmpfs", str(where)], capture_output=True)
+    return done.returncode == 0
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("free_kb", [100, 300, 600])
+def test_a_full_scratch_disk_is_the_graders_not_the_students(tmp_path, free_kb):
+    """TMPDIR on a disk with too little room (a small tmpfs, filled but ``free_kb``): whichever
+    write fails first (the request, an evidence picture, result.json), results.json says the
+    grader's disk is full and scores nobody (it was status "crash", the student's 0)."""
+    disk = tmp_path / "disk"
+    if not _small_tmpfs(disk, 2048):
+        pytest.skip("mounting a small tmpfs needs root (CAP_SYS_ADMIN); the classing is tested above")
+    try:
+        (disk / "fill").write_bytes(bytes((2048 - free_kb) * 1024))
+        env = {**os.environ, "TMPDIR": str(disk)}
+        sub = REPO / "tests" / "submissions" / "bad_r_sign"
+        r = subprocess.run(
+            [sys.executable, "-m", "vc10.cli", "grade", str(sub), "--out", str(tmp_path / "r.json")],
+            capture_output=True,
+            text=True,
+            env=env,
+            timeout=300,
+        )
+        data = json.loads((tmp_path / "r.json").read_text())
+        assert r.returncode == 3, (r.stdout, r.stderr)
+        assert data["extra_data"]["status"] == "infrastructure" and data["extra_data"]["graders_fault"] is True
+        assert f"no space left on the grader's disk at {disk} " in data["output"]
+        assert sorted(p.name for p in disk.iterdir()) == ["fill"]  # no scratch folder left behind
+    finally:
+        subprocess.run(["umount", str(disk)], capture_output=True)

@@ -222,10 +222,7 @@ def grade_submission(
         work = prestart.work if prestart is not None else Path(tempfile.mkdtemp(prefix="vc10-grade-"))
     try:
         root = default_root() if cache else None
-        gl_matrix = None
-        if setup.gl_matrix is not None:  # a copy in the scratch folder: readable by the sandbox's account
-            work.mkdir(parents=True, exist_ok=True)
-            gl_matrix = shutil.copyfile(setup.gl_matrix, work / "gl-matrix-min.js")
+        gl_matrix = work / "gl-matrix-min.js" if setup.gl_matrix is not None else None
         request = {
             "submission": str(Path(submission).resolve()),
             "assets": str(assets.resolve()) if assets else None,
@@ -238,9 +235,16 @@ def grade_submission(
             "thumbnail": thumbnails is not None,
         }
         try:
+            if setup.gl_matrix is not None and gl_matrix is not None:  # readable by the sandbox's account
+                work.mkdir(parents=True, exist_ok=True)
+                shutil.copyfile(setup.gl_matrix, gl_matrix)
             outcome = run_child(request, work, rubric.timeout_s, rubric.memory_mb, children, user, forker, prestart)
         except Stopped as stop:
             outcome = {**stopped_outcome(stop.signum, time.monotonic() - start), "signal": stop.signum}
+        except OSError as exc:  # gl-matrix's copy or the request could not be written: the grader's disk
+            if exc.errno not in preflight.DISK_FULL_ERRNOS:
+                raise
+            outcome = {"status": "infrastructure", "message": preflight.disk_full(work.parent)}
         if outcome.get("status") == "stopped" and "signal" not in outcome and children and children.stopped:
             outcome["signal"] = children.stopped
         res, code = to_results(

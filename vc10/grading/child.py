@@ -51,6 +51,13 @@ def _thumbnails(grader: Any, source: Any, work: Path, width: int = 240) -> dict[
     return out
 
 
+def _full_folder(filename: Any, work: Path) -> Path:
+    """The folder of a disk that is full, as the staff fix it: the scratch folders' (TMPDIR)
+    rather than this grade's own scratch folder, which is gone by the time anyone reads it."""
+    where = Path(filename).parent if filename else work
+    return work.parent if where == work or work in where.parents else where
+
+
 def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
     """Grade the request's submission (on ``ctx``, a GL context made already, or a new one;
     ``v8``: the tangent test's V8 child, started already)."""
@@ -137,12 +144,17 @@ def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
     except Exception as exc:  # vc10's own bug: say what, keep the traceback for the instructor
         import traceback
 
-        traceback.print_exc()
-        result = {
-            "status": "error",
-            "message": f"vc10 failed on this submission ({type(exc).__name__}: {exc}); "
-            "this is vc10's fault, not the student's: please report it",
-        }
+        from vc10.grading.preflight import DISK_FULL_ERRNOS, disk_full
+
+        if isinstance(exc, OSError) and exc.errno in DISK_FULL_ERRNOS:  # the grader's disk, not vc10
+            result = {"status": "infrastructure", "message": disk_full(_full_folder(exc.filename, work))}
+        else:
+            traceback.print_exc()
+            result = {
+                "status": "error",
+                "message": f"vc10 failed on this submission ({type(exc).__name__}: {exc}); "
+                "this is vc10's fault, not the student's: please report it",
+            }
     if v8 is not None:  # the grade ended before a grader took it
         v8.close()
     write_atomic(work / "result.json", json.dumps(result))

@@ -8,6 +8,7 @@ score (every test 0, ``extra_data.graders_fault``) and exits 3, and ``grade-batc
 
 from __future__ import annotations
 
+import errno
 import importlib.util
 import shutil
 import subprocess
@@ -90,6 +91,19 @@ def gl_problem() -> str:
         return ""
     lines = [ln for ln in done.stderr.strip().splitlines() if ln.strip()]
     return lines[-1] if lines else f"the GL check exited with {done.returncode}"
+
+
+DISK_FULL_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT})
+DISK_FULL_WORDS = ("No space left on device", "Disk quota exceeded")  # strerror of the two, in a child's traceback
+
+
+def disk_full(where: str | Path) -> str:
+    """What the course staff read when the grader's disk is full: a grade writes about 1 MB in its
+    scratch folder (the request, the frames of the evidence, result.json)."""
+    return (
+        f"no space left on the grader's disk at {where} (a grade needs about 1 MB of scratch space): "
+        "free some there, or point TMPDIR at a folder with room, and grade this submission again"
+    )
 
 
 def summary(problems: list[SetupProblem]) -> str:

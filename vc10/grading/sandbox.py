@@ -403,7 +403,13 @@ def run_child(
         data = json.loads(res_path.read_text(encoding="utf-8"))
         data["elapsed"] = elapsed
         return data
-    tail, code = child.err[-2000:], child.returncode
+    return failed_outcome(child.err[-2000:], child.returncode, memory_mb, work, elapsed)
+
+
+def failed_outcome(tail: str, code: int, memory_mb: int, work: Path, elapsed: float) -> dict[str, Any]:
+    """What a child that wrote no result.json ran into, from its exit code and the end of its
+    stderr: its memory limit, a full disk, a signal (a driver's crash on this shader), Python's
+    own failure (vc10's), or an exit code of its own."""
     if code != 0 and (
         "Fatal JavaScript" in tail
         or "OOM" in tail
@@ -418,11 +424,23 @@ def run_child(
             "elapsed": elapsed,
             "stderr": tail,
         }
+    from vc10.grading.preflight import DISK_FULL_WORDS, disk_full
+
+    if code != 0 and any(w in tail for w in DISK_FULL_WORDS):  # result.json itself could not be written
+        return {"status": "infrastructure", "message": disk_full(work.parent), "elapsed": elapsed, "stderr": tail}
     if code < 0:
         name = signal.Signals(-code).name
         return {
             "status": "crash",
             "message": f"the grading process was killed by {name} while compiling or rendering this shader",
+            "elapsed": elapsed,
+            "stderr": tail,
+        }
+    if "Traceback (most recent call last)" in tail:  # Python's own failure, outside the grading's try
+        last = [ln for ln in tail.strip().splitlines() if ln.strip()][-1].strip()
+        return {
+            "status": "error",
+            "message": f"the grading process failed ({last}); this is vc10's fault, not the student's",
             "elapsed": elapsed,
             "stderr": tail,
         }
