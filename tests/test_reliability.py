@@ -59,6 +59,17 @@ def test_no_scratch_path_reaches_the_student(tmp_path):
     assert r.returncode == 2, r.stderr
     text = json.loads(out.read_text())["output"]
     assert "student.zip" in text and "vc10-grade-" not in text and "/tmp" not in text, text
+    with zipfile.ZipFile(bad, "w") as zf:  # one that cannot be extracted: named so too
+        zf.writestr("x" * 300 + "/shaders/fragmentShader.js", "export default `void main() {}`;\n")
+    r = subprocess.run(
+        [sys.executable, "-m", "vc10.cli", "grade", str(bad), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    text = json.loads(out.read_text())["output"]
+    assert r.returncode == 2 and "student.zip: cannot be extracted (File name too long)" in text, text
+    assert str(tmp_path) not in text
 
 
 @pytest.mark.gl

@@ -188,7 +188,10 @@ def read_submission(path: str | Path, scratch: Path, exercise: Exercise = LIGHTI
     if not path.exists():
         raise SubmissionError(f"{path}: no such file or folder")
     if path.is_dir() or path.suffix.lower() == ".zip":
-        folder = path if path.is_dir() else extract_zip(path, scratch / "unzipped")
+        try:
+            folder = path if path.is_dir() else extract_zip(path, scratch / "unzipped")
+        except SubmissionError as exc:  # the zip named as the student knows it, not where the grader keeps it
+            raise SubmissionError(readable(str(exc).replace(str(path), path.name, 1))) from None
         # named from the submission itself (alice/shaders/fragmentShader.js), never by where the
         # grader keeps it: the student reads these names
         shown = lambda p: readable(f"{path.resolve().name}/{p.relative_to(folder).as_posix()}")  # noqa: E731
