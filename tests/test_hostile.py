@@ -437,6 +437,35 @@ def test_a_grade_paused_past_the_time_limit_gives_no_timeout(tmp_path, warm_solu
     shutil.rmtree(scratch, ignore_errors=True)
 
 
+@pytest.mark.gl
+def test_a_child_killed_from_outside_is_the_graders_not_the_students(tmp_path, warm_solution):
+    """SIGKILL to the grading child alone, as the out-of-memory killer sends it when too many
+    jobs share a machine's memory: it was "killed by SIGKILL while compiling or rendering this
+    shader", the student's 0."""
+    scratch = Path(tempfile.mkdtemp(prefix="vc10-t-", dir="/tmp"))
+    out = tmp_path / "r.json"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "vc10.cli", "grade", str(CORPUS / "ok_solution"), "--out", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=private_tmp(scratch),
+    )
+    deadline = time.monotonic() + 60
+    while not list(scratch.rglob("request.json")) and time.monotonic() < deadline:
+        time.sleep(0.02)
+    children = _sandboxes(scratch)
+    assert children
+    for pid in children:
+        os.kill(pid, signal.SIGKILL)
+    _, err = proc.communicate(timeout=120)
+    data = json.loads(out.read_text())
+    assert proc.returncode == 3, err
+    assert data["extra_data"]["status"] == "infrastructure" and data["extra_data"]["graders_fault"] is True
+    assert "killed by SIGKILL from outside vc10" in data["output"]
+    shutil.rmtree(scratch, ignore_errors=True)
+
+
 def test_a_step_the_watcher_was_stopped_for_counts_one_step(monkeypatch):
     from vc10.grading import stopping
 

@@ -254,27 +254,33 @@ NO_SPACE = (
 
 
 @pytest.mark.parametrize(
-    "tail, code, status",
+    "tail, code, status, words",
     [
-        (NO_SPACE, 1, "infrastructure"),  # result.json could not be written: it was "crash", the student's 0
-        (NO_SPACE.replace("No space left on device", "Disk quota exceeded").replace("28", "122"), 1, "infrastructure"),
-        (NO_SPACE.replace("OSError: [Errno 28] No space left on device", "KeyError: 'tasks'"), 1, "error"),
-        ("", -11, "crash"),  # SIGSEGV in the driver, on this shader
-        ("LLVM ERROR: something\n", 1, "crash"),  # a driver's own exit: no Python traceback
-        ("MemoryError\n", 1, "memory"),
+        # result.json could not be written: it was "crash", the student's 0
+        (
+            NO_SPACE,
+            1,
+            "infrastructure",
+            "no space left on the grader's disk at {tmp} (a grade needs",
+        ),
+        (NO_SPACE.replace("No space left on device", "Disk quota exceeded"), 1, "infrastructure", "at {tmp} "),
+        (NO_SPACE.replace("OSError: [Errno 28] No space left on device", "KeyError: 'tasks'"), 1, "error", "KeyError"),
+        ("", -11, "crash", "killed by SIGSEGV while compiling or rendering"),  # the driver, on this shader
+        ("", -9, "infrastructure", "SIGKILL from outside vc10"),  # the out-of-memory killer: too many --jobs
+        ("", -15, "infrastructure", "SIGTERM from outside vc10"),  # a SIGTERM to the child alone
+        ("LLVM ERROR: something\n", 1, "crash", "exited with code 1"),  # a driver's own exit: no Python traceback
+        ("MemoryError\n", 1, "memory", "512 MB memory limit"),
     ],
 )
-def test_a_child_without_result_json_is_classed_by_what_it_said(tail, code, status, tmp_path):
+def test_a_child_without_result_json_is_classed_by_what_it_said(tail, code, status, words, tmp_path):
     from vc10.grading.autograde import to_results
     from vc10.grading.sandbox import failed_outcome
 
     work = tmp_path / "vc10-grade-x"
     out = failed_outcome(tail, code, 512, work, 1.0)
-    assert out["status"] == status, out
+    assert out["status"] == status and words.format(tmp=tmp_path) in out["message"], out
     res, _ = to_results(out, {}, 0.0)
     assert ("graders_fault" in res["extra_data"]) == (status in preflight.GRADERS_FAULT_STATUSES)
-    if status == "infrastructure":  # the folder the staff can free: the scratch folders', not this one's
-        assert f"at {tmp_path} " in out["message"] and "TMPDIR" in out["message"]
 
 
 @pytest.mark.gl

@@ -406,6 +406,11 @@ def run_child(
     return failed_outcome(child.err[-2000:], child.returncode, memory_mb, work, elapsed)
 
 
+OUTSIDE_SIGNALS = frozenset({signal.SIGKILL, signal.SIGTERM, signal.SIGINT, signal.SIGHUP, signal.SIGQUIT})
+"""Signals no shader sends: a child ended by one was ended from outside (a shader's crash in the
+driver is SIGSEGV, SIGABRT, SIGBUS, SIGFPE or SIGILL; too much memory is refused by its limit)."""
+
+
 def failed_outcome(tail: str, code: int, memory_mb: int, work: Path, elapsed: float) -> dict[str, Any]:
     """What a child that wrote no result.json ran into, from its exit code and the end of its
     stderr: its memory limit, a full disk, a signal (a driver's crash on this shader), Python's
@@ -428,6 +433,15 @@ def failed_outcome(tail: str, code: int, memory_mb: int, work: Path, elapsed: fl
 
     if code != 0 and any(w in tail for w in DISK_FULL_WORDS):  # result.json itself could not be written
         return {"status": "infrastructure", "message": disk_full(work.parent), "elapsed": elapsed, "stderr": tail}
+    if -code in OUTSIDE_SIGNALS:  # vc10's own kills (a timeout, a stop) are told apart before this
+        return {
+            "status": "infrastructure",
+            "message": f"the grading process was killed by {signal.Signals(-code).name} from outside vc10 "
+            "(the system's out-of-memory killer, with too many --jobs for this machine's memory? an "
+            "administrator?); grade this submission again",
+            "elapsed": elapsed,
+            "stderr": tail,
+        }
     if code < 0:
         name = signal.Signals(-code).name
         return {
