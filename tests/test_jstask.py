@@ -199,3 +199,27 @@ def test_a_module_string_arrives_whole_when_the_v8_child_is_stopped_and_continue
         proc.kill()
         proc.wait()
     assert out["ok"] == "x" * 300000  # was cut at 64 KiB: "could not be evaluated", the student's error
+
+
+def test_a_v8_child_killed_from_outside_is_the_machines_not_the_students_loop(gl_matrix, tmp_path):
+    """SIGKILL to the tangent test's V8 child (the out-of-memory killer's signal) while the
+    student's loop runs: a MachineError (status infrastructure), not "the region could not be
+    run" (the student's 0)."""
+    import signal
+    import time
+
+    from vc10.errors import MachineError
+    from vc10.grading import pageloop
+
+    mesh = tmp_path / "mesh.js"
+    mesh.write_text(pageloop.mesh_literal(POSITIONS, UVS, FACES), encoding="utf-8")
+    loop = pageloop.template_loop("    while (true) {}\n", 1)
+    child = pageloop.V8Child(gl_matrix)
+    try:
+        child.submit(loop, len(FACES), mesh, timeout_s=600)
+        time.sleep(1.0)  # V8 is in the loop now
+        os.kill(child.proc.pid, signal.SIGKILL)
+        with pytest.raises(MachineError, match="killed by SIGKILL from outside vc10"):
+            child.result()
+    finally:
+        child.close()

@@ -13,6 +13,7 @@ problem, so the CLI and the grader can report it without a traceback::
     │   └── ReferenceMissingError  a reference image that is not there (yet)
     ├── GLFailure                  the GL stack failed: exit code 3
     │   └── ContextError           no EGL context could be created
+    ├── MachineError               the machine failed a grade (a helper killed from outside): exit code 3
     └── SetupError                 the grader lacks a part its rubric needs: exit code 3
 """
 
@@ -75,6 +76,13 @@ class GLFailure(Vc10Error):
 
 class ContextError(GLFailure):
     """No usable EGL/OpenGL context could be created."""
+
+
+class MachineError(Vc10Error):
+    """The machine ended a grade's helper process from outside (the out-of-memory killer, an
+    administrator): the grader's problem, never a student's score; grading again may succeed."""
+
+    exit_code = 3
 
 
 class SetupError(Vc10Error):

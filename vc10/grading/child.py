@@ -66,7 +66,7 @@ def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
     from vc10.core.context import create_context
     from vc10.core.images import save_png
     from vc10.core.scene import course_scene, default_scene
-    from vc10.errors import GLFailure, InputError
+    from vc10.errors import GLFailure, InputError, MachineError
     from vc10.grading.grader import Grader, load_rubric
     from vc10.grading.submission import read_submission
 
@@ -137,7 +137,7 @@ def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
         }
     except InputError as exc:
         result = {"status": "input", "message": str(exc)}
-    except GLFailure as exc:
+    except (GLFailure, MachineError) as exc:
         result = {"status": "infrastructure", "message": str(exc)}
     except MemoryError:
         result = {"status": "memory", "message": "grading ran out of its memory limit"}

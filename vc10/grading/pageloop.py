@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 import re
 import secrets
+import signal
 import subprocess
 import sys
 import threading
@@ -29,7 +30,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from vc10.core.jsmodule import CHILD_WRITE_ALL, blank_js
-from vc10.grading.stopping import RunningTime
+from vc10.errors import MachineError
+from vc10.grading.stopping import OUTSIDE_SIGNALS, RunningTime
 
 if TYPE_CHECKING:  # numpy on use: the prestarted child starts V8 from here before its imports
     import numpy as np
@@ -292,6 +294,13 @@ class V8Child:
         self._watch.join()
         if self._killed:
             raise LoopFailure(self._killed)
+        code = self.proc.returncode
+        if code is not None and -code in OUTSIDE_SIGNALS:  # not the student's loop: the machine's
+            raise MachineError(
+                f"the tangent test's V8 process was killed by {signal.Signals(-code).name} from outside vc10 "
+                "(the system's out-of-memory killer, with too many --jobs for this machine's memory?); "
+                "grade this submission again"
+            )
         return _outcome(self._out.get("out") or b"", self._out.get("err") or b"", self._loop, self._body_line, self._n)
 
     def close(self) -> None:

@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from vc10.grading.stopping import (  # noqa: F401  (vc10.grading.sandbox's names stay)
+    OUTSIDE_SIGNALS,
     STOP_SIGNALS,
     Children,
     RunningTime,
@@ -406,11 +407,6 @@ def run_child(
     return failed_outcome(child.err[-2000:], child.returncode, memory_mb, work, elapsed)
 
 
-OUTSIDE_SIGNALS = frozenset({signal.SIGKILL, signal.SIGTERM, signal.SIGINT, signal.SIGHUP, signal.SIGQUIT})
-"""Signals no shader sends: a child ended by one was ended from outside (a shader's crash in the
-driver is SIGSEGV, SIGABRT, SIGBUS, SIGFPE or SIGILL; too much memory is refused by its limit)."""
-
-
 def failed_outcome(tail: str, code: int, memory_mb: int, work: Path, elapsed: float) -> dict[str, Any]:
     """What a child that wrote no result.json ran into, from its exit code and the end of its
     stderr: its memory limit, a full disk, a signal (a driver's crash on this shader), Python's
@@ -433,7 +429,7 @@ def failed_outcome(tail: str, code: int, memory_mb: int, work: Path, elapsed: fl
 
     if code != 0 and any(w in tail for w in DISK_FULL_WORDS):  # result.json itself could not be written
         return {"status": "infrastructure", "message": disk_full(work.parent), "elapsed": elapsed, "stderr": tail}
-    if -code in OUTSIDE_SIGNALS:  # vc10's own kills (a timeout, a stop) are told apart before this
+    if -code in OUTSIDE_SIGNALS:
         return {
             "status": "infrastructure",
             "message": f"the grading process was killed by {signal.Signals(-code).name} from outside vc10 "
