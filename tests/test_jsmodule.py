@@ -281,3 +281,37 @@ def test_array_buffers_count_against_the_javascript_limit_and_the_shader_tests_k
     js_test = tests["Task 3: Tangents (JavaScript)"]
     assert js_test["score"] == 0 and "MB of JavaScript memory" in js_test["output"], js_test["output"]
     assert sum(t["score"] for n, t in tests.items() if n != "Task 3: Tangents (JavaScript)") == 90
+
+
+def test_a_module_evaluation_killed_from_outside_is_the_machines_not_the_students():
+    """The V8 child evaluating a module (a String.raw one, say) SIGKILLed from outside, as the
+    out-of-memory killer does: a MachineError, not "could not be evaluated" (the student's 0)."""
+    import signal
+    import threading
+    import time
+
+    from vc10.core.jsmodule import evaluate
+    from vc10.errors import MachineError
+
+    def kill_the_v8_child() -> None:
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:
+            for stat in Path("/proc").glob("[0-9]*/stat"):
+                try:
+                    ppid = int(stat.read_text().rsplit(")", 1)[1].split()[1])
+                    cmd = (stat.parent / "cmdline").read_bytes()
+                except (OSError, ValueError, IndexError):
+                    continue
+                if ppid == os.getpid() and b"MiniRacer" in cmd:
+                    time.sleep(0.3)  # in the module's loop by now
+                    os.kill(int(stat.parent.name), signal.SIGKILL)
+                    return
+            time.sleep(0.01)
+
+    killer = threading.Thread(target=kill_the_v8_child)
+    killer.start()
+    try:
+        with pytest.raises(MachineError, match="killed by SIGKILL from outside vc10"):
+            evaluate("let s = ''; while (true) {}\nexport default String.raw`void main() {}`;", "fragmentShader.js")
+    finally:
+        killer.join()

@@ -19,6 +19,7 @@ problem, so the CLI and the grader can report it without a traceback::
 
 from __future__ import annotations
 
+import signal
 from pathlib import Path
 
 
@@ -83,6 +84,12 @@ class MachineError(Vc10Error):
     administrator): the grader's problem, never a student's score; grading again may succeed."""
 
     exit_code = 3
+
+
+OUTSIDE_SIGNALS = frozenset({signal.SIGKILL, signal.SIGTERM, signal.SIGINT, signal.SIGHUP, signal.SIGQUIT})
+"""Signals no shader or script sends: a child that one ended was ended from outside (a driver's
+crash on a shader is SIGSEGV, SIGABRT, SIGBUS, SIGFPE or SIGILL; too much memory is refused by
+its limit); vc10's own kills (a timeout, a stop) are told apart before this is asked."""
 
 
 class SetupError(Vc10Error):

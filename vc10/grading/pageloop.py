@@ -30,8 +30,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from vc10.core.jsmodule import CHILD_WRITE_ALL, blank_js
-from vc10.errors import MachineError
-from vc10.grading.stopping import OUTSIDE_SIGNALS, RunningTime
+from vc10.errors import OUTSIDE_SIGNALS, MachineError
+from vc10.grading.stopping import RunningTime
 
 if TYPE_CHECKING:  # numpy on use: the prestarted child starts V8 from here before its imports
     import numpy as np

@@ -23,8 +23,8 @@ import time
 from pathlib import Path
 from typing import Any, NoReturn
 
+from vc10.errors import OUTSIDE_SIGNALS
 from vc10.grading.stopping import (  # noqa: F401  (vc10.grading.sandbox's names stay)
-    OUTSIDE_SIGNALS,
     STOP_SIGNALS,
     Children,
     RunningTime,

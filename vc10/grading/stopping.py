@@ -15,10 +15,6 @@ from contextlib import contextmanager
 from typing import Any
 
 STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT, signal.SIGHUP)
-OUTSIDE_SIGNALS = frozenset({signal.SIGKILL, signal.SIGTERM, signal.SIGINT, signal.SIGHUP, signal.SIGQUIT})
-"""Signals no shader or script sends: a child that one ended was ended from outside (a driver's
-crash on a shader is SIGSEGV, SIGABRT, SIGBUS, SIGFPE or SIGILL; too much memory is refused by
-its limit); vc10's own kills (a timeout, a stop) are told apart before this is asked."""
 
 
 class Stopped(Exception):
