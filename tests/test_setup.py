@@ -332,3 +332,54 @@ def test_a_full_scratch_disk_is_the_graders_not_the_students(tmp_path, free_kb):
         assert sorted(p.name for p in disk.iterdir()) == ["fill"]  # no scratch folder left behind
     finally:
         subprocess.run(["umount", str(disk)], capture_output=True)
+
+
+# --- the sandbox's account must be able to run the grading child -----------------------------------
+
+
+def test_the_first_folder_an_account_cannot_enter_is_found_by_its_bits():
+    import shutil
+    import tempfile
+
+    other = os.getuid() + 12345  # an account that owns nothing here and is in none of its groups
+    top = Path(tempfile.mkdtemp(dir="/tmp"))  # pytest's own folders are open to their owner only
+    inner = top / "a" / "b"
+    inner.mkdir(parents=True)
+    for p in (top, top / "a", inner):
+        p.chmod(0o755)
+    assert preflight.first_closed(inner, other, other) is None
+    (top / "a").chmod(0o750)  # the group may, others may not
+    assert preflight.first_closed(inner, other, other) == top / "a"
+    assert preflight.first_closed(inner, other, (top / "a").stat().st_gid) is None
+    (top / "a").chmod(0o700)
+    assert preflight.first_closed(inner, (top / "a").stat().st_uid, other) is None  # the owner may
+    (top / "a").chmod(0o755)
+    shutil.rmtree(top)
+
+
+@pytest.mark.gl
+@pytest.mark.skipif(os.geteuid() != 0, reason="--user needs root (it is how Gradescope's run_autograder runs)")
+def test_a_sandbox_account_that_cannot_read_vc10_is_a_setup_problem_not_a_crash(tmp_path):
+    """`vc10 grade --user nobody` where nobody cannot read this interpreter or vc10 (a Python
+    under /root, as this machine's pyenv): it was "the grading process failed
+    (ModuleNotFoundError ...)" after starting the child; now the preflight says which folder is
+    closed and how to fix it. Where nobody can run it, the grade is graded."""
+    probe = subprocess.run(
+        ["runuser", "-u", "nobody", "--", sys.executable, "-c", "import vc10.grading.child"],
+        capture_output=True,
+        text=True,
+        cwd="/",
+    )
+    out = tmp_path / "r.json"
+    r = subprocess.run(
+        [sys.executable, "-m", "vc10.cli", "grade", str(SOLUTION), "--user", "nobody", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    data = json.loads(out.read_text())
+    if probe.returncode != 0:  # this machine: nobody cannot import vc10
+        assert r.returncode == 3 and data["extra_data"]["status"] == "setup", data["output"]
+        assert "the sandbox account nobody: cannot read " in data["output"] and "without --user" in data["output"]
+    else:
+        assert r.returncode == 0 and data["score"] == 100, data["output"]

@@ -205,7 +205,12 @@ def grade_submission(
         res, _ = to_results({"status": "input", "message": str(exc)}, {}, 0.0, exercise=defined)
         gradescope.write_json_atomic(out, res)
         return 2, res
-    setup = setup or preflight.check(rubric, defined)
+    try:
+        setup = setup or preflight.check(rubric, defined, user=user)
+    except InputError as exc:  # --user names no account here
+        res, code = to_results({"status": "setup", "message": str(exc)}, rubric.weights, 0.0, exercise=defined)
+        gradescope.write_json_atomic(out, res)
+        return code, res
     if setup.problems:
         outcome: dict[str, Any] = {
             "status": "setup",

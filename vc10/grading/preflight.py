@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import errno
 import importlib.util
+import os
 import shutil
 import subprocess
 import sys
@@ -42,10 +43,17 @@ class Setup:
     gl_matrix: Path | None = None
 
 
-def check(rubric: Rubric, exercise: Exercise, gl: bool = False, log: TextIO | None = sys.stderr) -> Setup:
+def check(
+    rubric: Rubric, exercise: Exercise, gl: bool = False, log: TextIO | None = sys.stderr, user: str | None = None
+) -> Setup:
     """Every part ``rubric`` needs; ``gl`` also tries a GL context (in a child process, so the
-    caller stays free of GL; ``vc10 grade``'s sandboxed child makes that check itself)."""
+    caller stays free of GL; ``vc10 grade``'s sandboxed child makes that check itself); ``user``,
+    the sandbox's account (``--user``), must be able to read this Python and vc10."""
     problems: list[SetupProblem] = []
+    if user is not None:
+        problem = sandbox_problem(user)
+        if problem:
+            problems.append(SetupProblem(f"the sandbox account {user}", problem))
     gl_matrix = None
     js = exercise.javascript
     needs_js = js is not None and rubric.weights.get(js.name, 0.0) > 0
@@ -78,6 +86,47 @@ def check(rubric: Rubric, exercise: Exercise, gl: bool = False, log: TextIO | No
         if problem:
             problems.append(SetupProblem("GL context", problem))
     return Setup(problems, gl_matrix)
+
+
+def sandbox_problem(user: str) -> str:
+    """Why ``user`` could not run the grading child ("" when it can): the first folder of this
+    interpreter, its standard library, its site-packages or vc10 that the account cannot enter
+    and list, by the permission bits (a Python under /root, a ``pip install --user`` as root).
+    The child, started as that account, would fail at its first import."""
+    import sysconfig
+
+    from vc10.grading.sandbox import sandbox_user
+
+    uid, gid = sandbox_user(user)
+    if uid == 0:
+        return ""
+    get = sysconfig.get_paths()
+    wanted = [Path(os.path.realpath(sys.executable)).parent, Path(get["stdlib"]), Path(get["purelib"])]
+    wanted += [Path(get["platlib"]), Path(__file__).resolve().parents[1]]
+    for folder in wanted:
+        step = first_closed(folder, uid, gid)
+        if step is not None:
+            st = step.stat()
+            return (
+                f"cannot read {step} (mode {st.st_mode & 0o777:o}, owned by uid {st.st_uid}), which holds "
+                f"{folder}: install vc10 and its Python where {user} can read them (Gradescope: setup.sh "
+                "installs them under /opt/vc10), or grade without --user"
+            )
+    return ""
+
+
+def first_closed(folder: Path, uid: int, gid: int) -> Path | None:
+    """The first folder on the way to ``folder`` (itself included) that the account ``uid``:``gid``
+    cannot read and search, by its permission bits; None where every one is open to it."""
+    for step in [*reversed(folder.parents), folder]:
+        try:
+            st = step.stat()
+        except OSError:
+            return None  # not there: nothing to read
+        bits = st.st_mode >> 6 if st.st_uid == uid else st.st_mode >> 3 if st.st_gid == gid else st.st_mode
+        if bits & 0o5 != 0o5:
+            return step
+    return None
 
 
 def gl_problem() -> str:
