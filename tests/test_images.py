@@ -47,6 +47,16 @@ def test_decompression_bomb_is_refused_before_decoding(tmp_path):
         load_rgba(tmp_path / "big.png", max_pixels=5000)
 
 
+@pytest.mark.parametrize("side", [10000, 20000])  # Pillow's warning (over 89 M pixels), its error (over 179 M)
+def test_a_frame_to_compare_that_is_a_decompression_bomb_is_refused(tmp_path, side):
+    """A 1-bit PNG of 20000x20000 is 48 KB: `vc10 compare` died with Pillow's traceback (exit 1)."""
+    from vc10.core.images import load_frame
+
+    Image.new("1", (side, side)).save(tmp_path / "bomb.png")
+    with pytest.raises(AssetError, match="bomb.png: refused as a decompression bomb"):
+        load_frame(tmp_path / "bomb.png")
+
+
 def test_missing_image(tmp_path):
     with pytest.raises(AssetError, match="no such image file"):
         load_rgba(tmp_path / "nothing.png")

@@ -127,11 +127,13 @@ def load_frame(path: str | Path) -> np.ndarray:
     from PIL import Image, UnidentifiedImageError
 
     try:
-        with Image.open(path) as im:
-            if im.mode == "F":
-                g = np.asarray(im, dtype=np.float32)
-                return np.dstack([g, g, g, np.ones_like(g)])
-    except (OSError, UnidentifiedImageError, ValueError):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", Image.DecompressionBombWarning)
+            with Image.open(path) as im:
+                if im.mode == "F" and im.width * im.height <= MAX_PIXELS:
+                    g = np.asarray(im, dtype=np.float32)
+                    return np.dstack([g, g, g, np.ones_like(g)])
+    except (OSError, UnidentifiedImageError, ValueError, Image.DecompressionBombError, Image.DecompressionBombWarning):
         pass  # load_rgba says what is wrong
     return load_rgba(path)
 
