@@ -233,3 +233,29 @@ def test_the_overview_loads_in_a_browser_its_links_resolve_and_its_numbers_are_t
     assert sorted(scores) == sorted(float(r["score"]) for r in table)
     assert int(texture) == sum(r["Task 2: Texture"] == "25" for r in table)
     assert "=HYPERLINK(1)<i>Eve" in names and broken_images == 0  # escaped: shown, not markup
+
+
+@pytest.mark.parametrize("wrong", ["compare-with a folder without summary.json", "a worksheet without Identifier"])
+def test_a_wrong_optional_input_is_refused_before_anyone_is_graded(tmp_path, wrong):
+    """It was read after the batch: a ValueError's traceback (exit 1), and no summary.csv for
+    the submissions just graded."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "out"
+    if wrong.startswith("compare-with"):
+        (tmp_path / "old").mkdir()
+        extra, words = ["--compare-with", str(tmp_path / "old")], "no summary of an earlier grade-batch there"
+    else:
+        sheet = tmp_path / "sheet.csv"
+        sheet.write_text("Full name,Grade,Feedback comments\nAda,,\n", encoding="utf-8")
+        extra, words = ["--moodle-worksheet", str(sheet)], "no `Identifier` column"
+    r = subprocess.run(
+        [sys.executable, "-m", "vc10.cli", "grade-batch", str(HERE / "submissions" / "ok_solution"), "--out", str(out)]
+        + extra,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert r.returncode == 2 and words in r.stderr and "Traceback" not in r.stderr, r.stderr
+    assert not out.exists()  # nobody graded

@@ -105,12 +105,16 @@ def grade_batch(
     if missing:
         raise SubmissionError(f"{missing[0]}: no such file or folder")
     defined = load_exercise(exercise)
+    # the optional inputs read before anyone is graded: a wrong one is said at once
+    earlier = classbook.earlier_run(compare_with) if compare_with is not None else None
+    if moodle_worksheet is not None:
+        classbook.read_worksheet(moodle_worksheet)
     scratch = Path(tempfile.mkdtemp(prefix="vc10-batch-"))
     try:
         entries = discover(roots, scratch, defined.fragment_shader_file)
         return _grade_entries(
             entries, out_dir, jobs, force, assets, rubric_path, progress, quality, user, cache, warm, exercise,
-            moodle_worksheet, compare_with, overview,
+            moodle_worksheet, earlier, overview,
         )  # fmt: skip
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
@@ -130,7 +134,7 @@ def _grade_entries(
     warm: bool,
     exercise: str | None,
     moodle_worksheet: Path | None,
-    compare_with: Path | None,
+    earlier: list[dict] | None,
     overview: bool,
 ) -> tuple[list[dict], int]:
     defined = load_exercise(exercise)
@@ -218,7 +222,7 @@ def _grade_entries(
     # The grader's failures first: those students have no score yet, and someone must look.
     rows.sort(key=lambda r: (not r["graders_fault"], r["submission"]))
     names = list(defined.test_names)
-    changes = classbook.compare(compare_with, rows, names) if compare_with is not None else None
+    changes = classbook.compare(earlier, rows, names) if earlier is not None else None
     classbook.write_summary(out_dir, rows, names, changes)
     if moodle_worksheet is not None:
         classbook.fill_moodle_worksheet(moodle_worksheet, out_dir / "moodle_worksheet.csv", rows)

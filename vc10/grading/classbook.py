@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from vc10.core.atomic import write_atomic
+from vc10.errors import InputError
 from vc10.grading import gradescope
 from vc10.grading.exports import Entry
 
@@ -108,12 +109,14 @@ def feedback(r: dict) -> str:
     return cell("\n".join(lines))
 
 
-def fill_moodle_worksheet(src: Path, dst: Path, rows: list[dict]) -> int:
-    """A copy of Moodle's grading worksheet with ``Grade`` and ``Feedback comments`` filled for
-    every student graded (matched by ``Identifier`` = ``Participant <number of the export's
-    folder>``), in the worksheet's own encoding, line ends, quoting and column order; every other
-    row byte for byte as it was. Returns how many rows were filled."""
-    data = src.read_bytes()
+def read_worksheet(src: Path) -> tuple[bool, str, list[str], dict[str, int]]:
+    """Moodle's grading worksheet as :func:`fill_moodle_worksheet` rewrites it: whether it has a
+    BOM, its encoding, its raw records and its columns. Read before anyone is graded, so that a
+    wrong file is said at once (:class:`InputError`), not after the batch."""
+    try:
+        data = src.read_bytes()
+    except OSError as exc:
+        raise InputError(f"{src}: the Moodle worksheet cannot be read ({exc.strerror or exc})") from None
     bom = data.startswith(b"\xef\xbb\xbf")
     for encoding in ("utf-8-sig", "cp1252", "latin-1"):
         try:
@@ -123,12 +126,21 @@ def fill_moodle_worksheet(src: Path, dst: Path, rows: list[dict]) -> int:
             continue
     records = _records(text)
     if not records:
-        raise ValueError(f"{src}: an empty worksheet")
+        raise InputError(f"{src}: an empty worksheet")
     header = next(csv.reader([records[0]]))
     index = {h.strip(): k for k, h in enumerate(header)}
     for need in ("Identifier", "Grade", "Feedback comments"):
         if need not in index:
-            raise ValueError(f"{src}: no `{need}` column; is this Moodle's grading worksheet?")
+            raise InputError(f"{src}: no `{need}` column; is this Moodle's grading worksheet?")
+    return bom, encoding, records, index
+
+
+def fill_moodle_worksheet(src: Path, dst: Path, rows: list[dict]) -> int:
+    """A copy of Moodle's grading worksheet with ``Grade`` and ``Feedback comments`` filled for
+    every student graded (matched by ``Identifier`` = ``Participant <number of the export's
+    folder>``), in the worksheet's own encoding, line ends, quoting and column order; every other
+    row byte for byte as it was. Returns how many rows were filled."""
+    bom, encoding, records, index = read_worksheet(src)
     all_quoted = records[0].lstrip().startswith('"') and records[0].rstrip("\r\n").endswith('"')
     graded = {
         r["identifier"]: r
@@ -167,12 +179,24 @@ def fill_moodle_worksheet(src: Path, dst: Path, rows: list[dict]) -> int:
 # --- against an earlier run ------------------------------------------------------------------------
 
 
-def compare(old_out: Path, rows: list[dict], test_names: list[str]) -> list[dict]:
-    """The students whose score changed since ``old_out``'s run, by how much and in which test."""
+def earlier_run(old_out: Path) -> list[dict]:
+    """The rows of an earlier run's summary.json (``--compare-with``), read before anyone is
+    graded: a folder that holds none is said at once (:class:`InputError`), not after the batch."""
     try:
         old = json.loads((old_out / "summary.json").read_text(encoding="utf-8"))["submissions"]
+        if not isinstance(old, list):
+            raise TypeError("its submissions are not a list")
     except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise ValueError(f"{old_out / 'summary.json'}: not the summary of an earlier grade-batch ({exc})") from None
+        raise InputError(
+            f"--compare-with {old_out}: no summary of an earlier grade-batch there ({exc}); "
+            "name an earlier run's --out folder"
+        ) from None
+    return old
+
+
+def compare(old: list[dict], rows: list[dict], test_names: list[str]) -> list[dict]:
+    """The students whose score changed since the run whose rows are ``old`` (:func:`earlier_run`),
+    by how much and in which test."""
     before = {r["submission"]: r for r in old if isinstance(r, dict) and "submission" in r}
     changes = []
     for r in rows:
