@@ -383,3 +383,60 @@ def test_a_sandbox_account_that_cannot_read_vc10_is_a_setup_problem_not_a_crash(
         assert "the sandbox account nobody: cannot read " in data["output"] and "without --user" in data["output"]
     else:
         assert r.returncode == 0 and data["score"] == 100, data["output"]
+
+
+# --- the exercise's own files are the grader's ----------------------------------------------------
+
+
+def _own_exercise_folder(folder: Path) -> Path:
+    """vc10's generated assets in the course's layout (a folder `--assets` accepts)."""
+    import shutil
+
+    assets = REPO / "assets"
+    (folder / "textures").mkdir(parents=True)
+    shutil.copyfile(assets / "baubles.obj", folder / "decorations.obj")
+    shutil.copyfile(assets / "textures" / "base_color.png", folder / "textures" / "bauble_BaseColor.png")
+    shutil.copyfile(assets / "textures" / "normal.png", folder / "textures" / "bauble__normal.png")
+    shutil.copytree(assets / "cubemap", folder / "cubemaps" / "christmas_polyhaven")
+    return folder
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("broken", ["no such folder", "no normal map", "a truncated base colour"])
+def test_an_unusable_exercise_folder_is_the_graders_not_the_students(tmp_path, broken):
+    """`--assets` wrong or damaged (a set-up of the course staff's): it was status "input", the
+    student's 0 with "Not graded: ..." above it."""
+    folder = tmp_path / "exercise"
+    if broken != "no such folder":
+        _own_exercise_folder(folder)
+    if broken == "no normal map":
+        (folder / "textures" / "bauble__normal.png").unlink()
+    if broken == "a truncated base colour":
+        png = folder / "textures" / "bauble_BaseColor.png"
+        png.write_bytes(png.read_bytes()[:200])
+    out = tmp_path / "r.json"
+    r = subprocess.run(
+        [sys.executable, "-m", "vc10.cli", "grade", str(SOLUTION), "--assets", str(folder), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    data = json.loads(out.read_text())
+    assert r.returncode == 3 and data["extra_data"]["status"] == "setup", data["output"]
+    assert data["extra_data"]["graders_fault"] is True and "the exercise's assets" in data["output"]
+    words = {"no such folder": "missing decorations.obj", "no normal map": "missing textures/bauble__normal.png"}
+    assert words.get(broken, "bauble_BaseColor.png: damaged or truncated") in data["output"]
+
+
+@pytest.mark.gl
+def test_vc10s_own_assets_in_the_course_layout_grade_the_solution(tmp_path):
+    """The folder the test above breaks is a working one: the course solution scores 100 on it."""
+    folder = _own_exercise_folder(tmp_path / "exercise")
+    out = tmp_path / "r.json"
+    r = subprocess.run(
+        [sys.executable, "-m", "vc10.cli", "grade", str(SOLUTION), "--assets", str(folder), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert r.returncode == 0 and json.loads(out.read_text())["score"] == 100, r.stderr

@@ -150,6 +150,11 @@ class Layout:
     cubemap: str
     fragment_shader: str  # inside a submission folder
 
+    def missing(self, folder: Path) -> list[str]:
+        """What an asset folder in this layout lacks (the mesh, the two textures, the cube map's folder)."""
+        files = [n for n in (self.mesh, self.base_color, self.normal_map) if not (folder / n).is_file()]
+        return files + ([self.cubemap] if not (folder / self.cubemap).is_dir() else [])
+
 
 @dataclass(frozen=True, eq=False)
 class Exercise:

@@ -206,7 +206,7 @@ def grade_submission(
         gradescope.write_json_atomic(out, res)
         return 2, res
     try:
-        setup = setup or preflight.check(rubric, defined, user=user)
+        setup = setup or preflight.check(rubric, defined, user=user, assets=assets)
     except InputError as exc:  # --user names no account here
         res, code = to_results({"status": "setup", "message": str(exc)}, rubric.weights, 0.0, exercise=defined)
         gradescope.write_json_atomic(out, res)

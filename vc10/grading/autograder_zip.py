@@ -67,10 +67,7 @@ def build(
     layout = defined.layout
     if layout is None:
         raise InputError(f"the exercise {defined.name!r} names no asset layout to pack")
-    needed = [layout.mesh, layout.base_color, layout.normal_map]
-    missing = [n for n in needed if not (assets / n).is_file()] + (
-        [layout.cubemap] if not (assets / layout.cubemap).is_dir() else []
-    )
+    missing = layout.missing(assets)
     if missing:
         raise InputError(f"{assets}: not the exercise's asset folder (missing {', '.join(missing)})")
     if rubric is not None and not rubric.is_file():
@@ -95,7 +92,7 @@ def build(
                 info.compress_type = zipfile.ZIP_DEFLATED
                 zf.writestr(info, gradescope_file(name).read_bytes())
             zf.write(wheel, f"wheels/{wheel.name}")
-            for name in needed:
+            for name in (layout.mesh, layout.base_color, layout.normal_map):
                 zf.write(assets / name, f"exercise/{name}")
             for face in sorted((assets / layout.cubemap).iterdir()):
                 if face.is_file() and not face.is_symlink():

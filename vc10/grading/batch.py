@@ -143,7 +143,7 @@ def _grade_entries(
     except Exception:  # a broken rubric: every submission's results.json says so, as for one grade
         rubric = None
     # Before anyone is graded: a part the rubric needs that is missing would be every student's zero.
-    setup = preflight.check(rubric, defined, gl=True, log=progress, user=user) if rubric else Setup([])
+    setup = preflight.check(rubric, defined, gl=True, log=progress, user=user, assets=assets) if rubric else Setup([])
     if setup.problems:
         raise SetupError(preflight.summary(setup.problems).removeprefix("Not graded: ") + "; no submission was graded")
     out_dir.mkdir(parents=True, exist_ok=True)

@@ -66,7 +66,7 @@ def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
     from vc10.core.context import create_context
     from vc10.core.images import save_png
     from vc10.core.scene import course_scene, default_scene
-    from vc10.errors import GLFailure, InputError, MachineError
+    from vc10.errors import AssetError, GLFailure, InputError, MachineError, SceneError
     from vc10.grading.grader import Grader, load_rubric
     from vc10.grading.submission import read_submission
 
@@ -135,6 +135,11 @@ def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
             "webgl": asdict(web),
             **pictures,
         }
+    except (AssetError, SceneError) as exc:  # the exercise's files, never the student's: the grader's set-up
+        from vc10.grading.preflight import SetupProblem, summary
+
+        problem = SetupProblem("the exercise's assets", str(exc))
+        result = {"status": "setup", "message": summary([problem]).removeprefix("Not graded: ")}
     except InputError as exc:
         result = {"status": "input", "message": str(exc)}
     except (GLFailure, MachineError) as exc:

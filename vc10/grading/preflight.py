@@ -44,12 +44,26 @@ class Setup:
 
 
 def check(
-    rubric: Rubric, exercise: Exercise, gl: bool = False, log: TextIO | None = sys.stderr, user: str | None = None
+    rubric: Rubric,
+    exercise: Exercise,
+    gl: bool = False,
+    log: TextIO | None = sys.stderr,
+    user: str | None = None,
+    assets: Path | None = None,
 ) -> Setup:
     """Every part ``rubric`` needs; ``gl`` also tries a GL context (in a child process, so the
     caller stays free of GL; ``vc10 grade``'s sandboxed child makes that check itself); ``user``,
-    the sandbox's account (``--user``), must be able to read this Python and vc10."""
+    the sandbox's account (``--user``), must be able to read this Python and vc10; ``assets``
+    (``--assets``) must hold the exercise's files."""
     problems: list[SetupProblem] = []
+    if assets is not None and exercise.layout is not None:
+        missing = exercise.layout.missing(assets)
+        if missing:
+            problems.append(
+                SetupProblem(
+                    "the exercise's assets", f"{assets} is not the exercise's folder (missing {', '.join(missing)})"
+                )
+            )
     if user is not None:
         problem = sandbox_problem(user)
         if problem:
