@@ -166,9 +166,11 @@ def test_rubric_value_of_the_wrong_type_names_file_and_key(tmp_path):
     rubric = tmp_path / "rubric.toml"
     rubric.write_text('times = "soon"\n')
     r = vc10("grade", CORPUS / "ok_solution", "--rubric", rubric, "--out", tmp_path / "r.json")
-    assert r.returncode == 2
-    text = json.loads((tmp_path / "r.json").read_text())["output"]
-    assert str(rubric) in text and "'times'" in text
+    assert r.returncode == 2  # the staff's bad input
+    data = json.loads((tmp_path / "r.json").read_text())
+    assert str(rubric) in data["output"] and "'times'" in data["output"]
+    # and for the student, not their zero: it was status "input" with no flag
+    assert data["extra_data"]["status"] == "setup" and data["extra_data"]["graders_fault"] is True
 
 
 def test_missing_submission_says_so(tmp_path):

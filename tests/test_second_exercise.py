@@ -234,3 +234,4 @@ def test_a_broken_exercise_name_is_bad_input_with_results(tmp_path):
     assert r.returncode == 2, r.stderr
     res = json.loads((tmp_path / "r.json").read_text())
     assert "no Exercise named NOPE" in res["output"] and res["tests"] == []
+    assert res["extra_data"]["status"] == "setup" and res["extra_data"]["graders_fault"] is True  # not the student's

@@ -194,15 +194,17 @@ def grade_submission(
         raise SubmissionError(problem)
     try:
         defined = load_exercise(exercise)  # the staff's own module
-    except InputError as exc:  # a broken one is bad input too: results.json says so (no tests to name)
-        res = gradescope.results([], f"Not graded: {exc}", 0.0)
-        res["extra_data"] = _extra({"status": "input", "message": str(exc)})
+    except InputError as exc:  # the staff's bad input (exit 2); the student's results.json: not set up
+        problem = preflight.summary([preflight.SetupProblem("the exercise", str(exc))])
+        res = gradescope.results([], problem, 0.0)
+        res["extra_data"] = _extra({"status": "setup", "message": problem.removeprefix("Not graded: ")})
         gradescope.write_json_atomic(out, res)
         return 2, res
     try:
         rubric = load_rubric(rubric_path, defined)
-    except Exception as exc:  # a broken rubric is bad input, and still gets a results.json
-        res, _ = to_results({"status": "input", "message": str(exc)}, {}, 0.0, exercise=defined)
+    except Exception as exc:  # the staff's bad input (exit 2); the student's results.json: not set up
+        problem = preflight.summary([preflight.SetupProblem("the rubric", str(exc))]).removeprefix("Not graded: ")
+        res, _ = to_results({"status": "setup", "message": problem}, {}, 0.0, exercise=defined)
         gradescope.write_json_atomic(out, res)
         return 2, res
     try:
