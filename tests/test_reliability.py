@@ -170,3 +170,37 @@ def test_an_old_main_javascript_file_beside_the_final_folder_is_not_the_one_grad
     shutil.copy(CORPUS / "bad_js_swapped" / "ex11.js", hand_in / "ex11.js")  # an old attempt at the top
     sub = read_submission(hand_in, tmp_path)
     assert sub.javascript_label == "hand-in/final/ex11.js"
+
+
+def _v8_children() -> list[int]:
+    """Live V8 children of this process (the tangent test's, a module's evaluation)."""
+    import os
+
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+            cmd = (stat.parent / "cmdline").read_bytes()
+        except (OSError, IndexError):
+            continue
+        if int(fields[1]) == os.getpid() and fields[0] != "Z" and b"MiniRacer" in cmd:
+            found.append(int(stat.parent.name))
+    return found
+
+
+def test_the_v8_child_ends_when_the_mesh_cannot_be_written(grader, tmp_path, monkeypatch):
+    """A full disk where the tangent test writes the mesh for V8: the grade fails (the grader's
+    disk, said by the child), and the V8 child it had started ends with it; it was left waiting
+    on its input (an orphan once the grading child exits, holding its scratch folder busy)."""
+    import errno
+
+    from vc10.grading import tangent_test
+
+    def full(_grader):
+        raise OSError(errno.ENOSPC, "No space left on device", str(tmp_path / "mesh.js"))
+
+    monkeypatch.setattr(tangent_test, "mesh_script", full)
+    before = set(_v8_children())
+    with pytest.raises(OSError, match="No space left"):
+        grader.grade(read_submission(CORPUS / "ok_solution", tmp_path))
+    assert set(_v8_children()) - before == set()

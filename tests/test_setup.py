@@ -331,7 +331,7 @@ def test_a_full_scratch_disk_is_the_graders_not_the_students(tmp_path, free_kb):
         assert f"no space left on the grader's disk at {disk} " in data["output"]
         assert sorted(p.name for p in disk.iterdir()) == ["fill"]  # no scratch folder left behind
     finally:
-        subprocess.run(["umount", str(disk)], capture_output=True)
+        subprocess.run(["umount", "--lazy", str(disk)], capture_output=True)  # detached now, freed once idle
 
 
 # --- the sandbox's account must be able to run the grading child -----------------------------------

@@ -83,7 +83,12 @@ def begin_tangents(self: Grader, sub: Submission, weight: float) -> Pending:
         return pending
     obj = self.renderer.cache.obj(self.scene.mesh)
     pending.child = self.take_v8() or V8Child(gl_matrix)
-    pending.child.submit(loop, len(obj.faces), mesh_script(self), self.rubric.js_timeout_s, self.rubric.js_memory_mb)
+    try:
+        mesh = mesh_script(self)
+        pending.child.submit(loop, len(obj.faces), mesh, self.rubric.js_timeout_s, self.rubric.js_memory_mb)
+    except BaseException:  # the mesh's file not written (a full disk): the V8 child ends with the grade
+        pending.close()
+        raise
     pending.region, pending.decided = region, False
     return pending
 
