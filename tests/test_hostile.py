@@ -396,6 +396,22 @@ def warm_solution(tmp_path_factory):
     return rubric
 
 
+def _waiting_for_its_child(scratch: Path, *args: object) -> subprocess.Popen:
+    """``vc10 *args`` started with ``scratch`` as its temporary folder, returned once its child
+    has its request (the grader waits for the child from then on)."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "vc10.cli", *map(str, args)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=private_tmp(scratch),
+    )
+    deadline = time.monotonic() + 60
+    while not list(scratch.rglob("request.json")) and time.monotonic() < deadline:
+        time.sleep(0.02)
+    return proc
+
+
 def _signal_groups(pids: list[int], sig: int) -> None:
     for pid in pids:
         try:
@@ -416,16 +432,7 @@ def test_a_grade_paused_past_the_time_limit_gives_no_timeout(tmp_path, warm_solu
     scratch = Path(tempfile.mkdtemp(prefix="vc10-t-", dir="/tmp"))  # short: the fork server's socket
     out = tmp_path / ("r.json" if command == "grade" else "out")
     args = [CORPUS / "ok_solution", "--out", out, "--rubric", warm_solution]
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "vc10.cli", command, *map(str, args)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        env=private_tmp(scratch),
-    )
-    deadline = time.monotonic() + 60
-    while not list(scratch.rglob("request.json")) and time.monotonic() < deadline:
-        time.sleep(0.05)  # the child has its request: the grader waits for it now
+    proc = _waiting_for_its_child(scratch, command, *args)
     children = _sandboxes(scratch) if paused == "everything" else []
     proc.send_signal(signal.SIGSTOP)
     _signal_groups(children, signal.SIGSTOP)
@@ -446,16 +453,7 @@ def test_a_child_killed_from_outside_is_the_graders_not_the_students(tmp_path, w
     shader", the student's 0."""
     scratch = Path(tempfile.mkdtemp(prefix="vc10-t-", dir="/tmp"))
     out = tmp_path / "r.json"
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "vc10.cli", "grade", str(CORPUS / "ok_solution"), "--out", str(out)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        env=private_tmp(scratch),
-    )
-    deadline = time.monotonic() + 60
-    while not list(scratch.rglob("request.json")) and time.monotonic() < deadline:
-        time.sleep(0.02)
+    proc = _waiting_for_its_child(scratch, "grade", CORPUS / "ok_solution", "--out", out)
     children = _sandboxes(scratch)
     assert children
     for pid in children:

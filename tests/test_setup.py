@@ -24,6 +24,13 @@ REPO = Path(__file__).resolve().parents[1]
 SOLUTION = REPO / "tests" / "submissions" / "ok_solution"
 
 
+def _vc10(*args: object, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
+    """The command line as a user runs it, in a new process of this interpreter."""
+    return subprocess.run(
+        [sys.executable, "-m", "vc10.cli", *map(str, args)], capture_output=True, text=True, env=env, timeout=300
+    )
+
+
 def _bin_with(tmp: Path, *tools: str) -> str:
     """A PATH holding only ``tools`` (links to the real ones): a machine without the rest."""
     d = tmp / "bin"
@@ -167,24 +174,12 @@ def test_a_fresh_install_without_npm_exits_3_with_the_fix_and_scores_nobody(fres
 
 def test_no_gl_context_is_the_graders_fault_in_grade_and_refused_before_anyone_in_a_batch(tmp_path):
     env = {**os.environ, "__EGL_VENDOR_LIBRARY_FILENAMES": "/nonexistent.json"}
-    r = subprocess.run(
-        [sys.executable, "-m", "vc10.cli", "grade", str(SOLUTION), "--out", str(tmp_path / "r.json")],
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=300,
-    )
+    r = _vc10("grade", SOLUTION, "--out", tmp_path / "r.json", env=env)
     assert r.returncode == 3, (r.stdout, r.stderr)
     res = json.loads((tmp_path / "r.json").read_text())
     assert res["score"] == 0 and res["extra_data"]["graders_fault"] is True
     assert res["extra_data"]["status"] == "infrastructure"
-    r = subprocess.run(
-        [sys.executable, "-m", "vc10.cli", "grade-batch", str(SOLUTION), "--out", str(tmp_path / "batch")],
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=300,
-    )
+    r = _vc10("grade-batch", SOLUTION, "--out", tmp_path / "batch", env=env)
     assert r.returncode == 3, (r.stdout, r.stderr)
     assert "GL context" in r.stderr and "no submission was graded" in r.stderr
     assert not (tmp_path / "batch").exists()
@@ -318,13 +313,7 @@ def test_a_full_scratch_disk_is_the_graders_not_the_students(tmp_path, free_kb):
         (disk / "fill").write_bytes(bytes((2048 - free_kb) * 1024))
         env = {**os.environ, "TMPDIR": str(disk)}
         sub = REPO / "tests" / "submissions" / "bad_r_sign"
-        r = subprocess.run(
-            [sys.executable, "-m", "vc10.cli", "grade", str(sub), "--out", str(tmp_path / "r.json")],
-            capture_output=True,
-            text=True,
-            env=env,
-            timeout=300,
-        )
+        r = _vc10("grade", sub, "--out", tmp_path / "r.json", env=env)
         data = json.loads((tmp_path / "r.json").read_text())
         assert r.returncode == 3, (r.stdout, r.stderr)
         assert data["extra_data"]["status"] == "infrastructure" and data["extra_data"]["graders_fault"] is True
@@ -371,12 +360,7 @@ def test_a_sandbox_account_that_cannot_read_vc10_is_a_setup_problem_not_a_crash(
         cwd="/",
     )
     out = tmp_path / "r.json"
-    r = subprocess.run(
-        [sys.executable, "-m", "vc10.cli", "grade", str(SOLUTION), "--user", "nobody", "--out", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    r = _vc10("grade", SOLUTION, "--user", "nobody", "--out", out)
     data = json.loads(out.read_text())
     if probe.returncode != 0:  # this machine: nobody cannot import vc10
         assert r.returncode == 3 and data["extra_data"]["status"] == "setup", data["output"]
@@ -415,12 +399,7 @@ def test_an_unusable_exercise_folder_is_the_graders_not_the_students(tmp_path, b
         png = folder / "textures" / "bauble_BaseColor.png"
         png.write_bytes(png.read_bytes()[:200])
     out = tmp_path / "r.json"
-    r = subprocess.run(
-        [sys.executable, "-m", "vc10.cli", "grade", str(SOLUTION), "--assets", str(folder), "--out", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    r = _vc10("grade", SOLUTION, "--assets", folder, "--out", out)
     data = json.loads(out.read_text())
     assert r.returncode == 3 and data["extra_data"]["status"] == "setup", data["output"]
     assert data["extra_data"]["graders_fault"] is True and "the exercise's assets" in data["output"]
@@ -433,10 +412,5 @@ def test_vc10s_own_assets_in_the_course_layout_grade_the_solution(tmp_path):
     """The folder the test above breaks is a working one: the course solution scores 100 on it."""
     folder = _own_exercise_folder(tmp_path / "exercise")
     out = tmp_path / "r.json"
-    r = subprocess.run(
-        [sys.executable, "-m", "vc10.cli", "grade", str(SOLUTION), "--assets", str(folder), "--out", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    r = _vc10("grade", SOLUTION, "--assets", folder, "--out", out)
     assert r.returncode == 0 and json.loads(out.read_text())["score"] == 100, r.stderr

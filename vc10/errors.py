@@ -92,6 +92,14 @@ crash on a shader is SIGSEGV, SIGABRT, SIGBUS, SIGFPE or SIGILL; too much memory
 its limit); vc10's own kills (a timeout, a stop) are told apart before this is asked."""
 
 
+def killed_from_outside(returncode: int | None) -> str:
+    """The words for a child that one of :data:`OUTSIDE_SIGNALS` ended ("killed by SIGKILL from
+    outside vc10"; ``returncode`` as subprocess gives it), else ""."""
+    if returncode is None or -returncode not in OUTSIDE_SIGNALS:
+        return ""
+    return f"killed by {signal.Signals(-returncode).name} from outside vc10"
+
+
 class SetupError(Vc10Error):
     """The grader lacks a part its rubric needs (gl-matrix, Chromium, glslang, a GL context):
     the course staff's problem, never a student's score."""

@@ -21,12 +21,11 @@ from __future__ import annotations
 
 import json
 import re
-import signal
 import subprocess
 import sys
 from dataclasses import dataclass
 
-from vc10.errors import OUTSIDE_SIGNALS, MachineError, ShaderError
+from vc10.errors import MachineError, ShaderError, killed_from_outside
 
 EVAL_TIMEOUT_S = 2.0
 EVAL_MEMORY_MB = 64
@@ -317,10 +316,10 @@ def evaluate(raw: str, label: str) -> str:
         )
     except subprocess.TimeoutExpired:
         raise ShaderError(f"{label}: evaluating the shader module did not finish (an endless loop?)") from None
-    if -done.returncode in OUTSIDE_SIGNALS:  # the machine's, not the module's
+    killed = killed_from_outside(done.returncode)
+    if killed:  # the machine's, not the module's
         raise MachineError(
-            f"{label}: the V8 process evaluating the shader module was killed by "
-            f"{signal.Signals(-done.returncode).name} from outside vc10 (the system's out-of-memory killer?)"
+            f"{label}: the V8 process evaluating the shader module was {killed} (the system's out-of-memory killer?)"
         )
     try:
         out = json.loads(done.stdout.strip().splitlines()[-1])

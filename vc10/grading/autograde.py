@@ -229,7 +229,7 @@ def grade_submission(
         work = prestart.work if prestart is not None else Path(tempfile.mkdtemp(prefix="vc10-grade-"))
     try:
         root = default_root() if cache else None
-        gl_matrix = work / "gl-matrix-min.js" if setup.gl_matrix is not None else None
+        gl_matrix = work / "gl-matrix-min.js"  # a copy in the scratch folder: readable by the sandbox's account
         request = {
             "submission": str(Path(submission).resolve()),
             "assets": str(assets.resolve()) if assets else None,
@@ -237,12 +237,12 @@ def grade_submission(
             "quality": quality,
             "cache": str(root) if root else None,
             "exercise": _absolute_spec(exercise),
-            "gl_matrix": str(gl_matrix) if gl_matrix else None,
+            "gl_matrix": str(gl_matrix) if setup.gl_matrix is not None else None,
             "report": report is not None,
             "thumbnail": thumbnails is not None,
         }
         try:
-            if setup.gl_matrix is not None and gl_matrix is not None:  # readable by the sandbox's account
+            if setup.gl_matrix is not None:
                 work.mkdir(parents=True, exist_ok=True)
                 shutil.copyfile(setup.gl_matrix, gl_matrix)
             outcome = run_child(request, work, rubric.timeout_s, rubric.memory_mb, children, user, forker, prestart)

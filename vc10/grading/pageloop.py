@@ -21,7 +21,6 @@ from __future__ import annotations
 import json
 import re
 import secrets
-import signal
 import subprocess
 import sys
 import threading
@@ -30,7 +29,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from vc10.core.jsmodule import CHILD_WRITE_ALL, blank_js
-from vc10.errors import OUTSIDE_SIGNALS, MachineError
+from vc10.errors import MachineError, killed_from_outside
 from vc10.grading.stopping import RunningTime
 
 if TYPE_CHECKING:  # numpy on use: the prestarted child starts V8 from here before its imports
@@ -294,12 +293,11 @@ class V8Child:
         self._watch.join()
         if self._killed:
             raise LoopFailure(self._killed)
-        code = self.proc.returncode
-        if code is not None and -code in OUTSIDE_SIGNALS:  # not the student's loop: the machine's
+        killed = killed_from_outside(self.proc.returncode)
+        if killed:  # not the student's loop: the machine's
             raise MachineError(
-                f"the tangent test's V8 process was killed by {signal.Signals(-code).name} from outside vc10 "
-                "(the system's out-of-memory killer, with too many --jobs for this machine's memory?); "
-                "grade this submission again"
+                f"the tangent test's V8 process was {killed} (the system's out-of-memory killer, with too many "
+                "--jobs for this machine's memory?); grade this submission again"
             )
         return _outcome(self._out.get("out") or b"", self._out.get("err") or b"", self._loop, self._body_line, self._n)
 

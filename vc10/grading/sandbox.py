@@ -23,7 +23,7 @@ import time
 from pathlib import Path
 from typing import Any, NoReturn
 
-from vc10.errors import OUTSIDE_SIGNALS
+from vc10.errors import killed_from_outside
 from vc10.grading.stopping import (  # noqa: F401  (vc10.grading.sandbox's names stay)
     STOP_SIGNALS,
     Children,
@@ -429,12 +429,12 @@ def failed_outcome(tail: str, code: int, memory_mb: int, work: Path, elapsed: fl
 
     if code != 0 and any(w in tail for w in DISK_FULL_WORDS):  # result.json itself could not be written
         return {"status": "infrastructure", "message": disk_full(work.parent), "elapsed": elapsed, "stderr": tail}
-    if -code in OUTSIDE_SIGNALS:
+    killed = killed_from_outside(code)
+    if killed:
         return {
             "status": "infrastructure",
-            "message": f"the grading process was killed by {signal.Signals(-code).name} from outside vc10 "
-            "(the system's out-of-memory killer, with too many --jobs for this machine's memory? an "
-            "administrator?); grade this submission again",
+            "message": f"the grading process was {killed} (the system's out-of-memory killer, with too many "
+            "--jobs for this machine's memory? an administrator?); grade this submission again",
             "elapsed": elapsed,
             "stderr": tail,
         }

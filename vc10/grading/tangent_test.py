@@ -63,8 +63,9 @@ def begin_tangents(self: Grader, sub: Submission, weight: float) -> Pending:
             tr.summary = feedback.js_too_large(label, size, jstask.MAX_JS_BYTES)
             return pending
         data = sub.javascript.read_bytes()
-        if utf16_reason(data):
-            tr.summary = f"{label}: {utf16_reason(data)}."
+        why = utf16_reason(data)
+        if why:
+            tr.summary = f"{label}: {why}."
             return pending
         text = decode(data)  # as the browser decodes a module: bad bytes replaced
     except (OSError, UnicodeDecodeError) as exc:
