@@ -231,6 +231,14 @@ def _ppid(pid: int) -> int:
         return -1
 
 
+def _request_of(request: Path) -> str:
+    """The submission a child's request.json names ("" while it is being written)."""
+    try:
+        return str(json.loads(_read(request)).get("submission", ""))
+    except ValueError:
+        return ""
+
+
 def _read(path: Path) -> bytes:
     try:
         return path.read_bytes()
@@ -355,9 +363,13 @@ def test_a_stopped_batch_leaves_results_for_every_started_submission_and_a_rerun
         text=True,
         env=private_tmp(scratch),
     )
+
+    def slow_started() -> bool:  # its child has its request (a fixed sleep after the quick ones raced a busy CI)
+        return any(_request_of(r).endswith("/slow") for r in scratch.rglob("request.json"))
+
     deadline = time.monotonic() + 120
     while (
-        not ((out / "a_ok" / "results.json").exists() and (out / "b_ok" / "results.json").exists())
+        not ((out / "a_ok" / "results.json").exists() and (out / "b_ok" / "results.json").exists() and slow_started())
         and time.monotonic() < deadline
     ):  # the two quick ones are done, the slow one runs on
         time.sleep(0.2)
