@@ -22,7 +22,7 @@ from pathlib import Path
 from _bench import median_ms
 
 import vc10
-from vc10.compare.metrics import _compare_general, compare, flip_metrics
+from vc10.compare.metrics import compare, compare_general, flip_metrics
 from vc10.core.scene import shader_path
 
 
@@ -77,11 +77,9 @@ def main() -> None:
         ("the sky turned (t + 0.05 s)", b),
         ("very different (template)", c),
     ):
-        assert compare(a, other) == _compare_general(a, other), label
+        assert compare(a, other) == compare_general(a, other), label
         rows.append((f"compare, {label}", median_ms(lambda other=other: compare(a, other), args.repeat)))
-        rows.append(
-            (f"  general path, {label}", median_ms(lambda other=other: _compare_general(a, other), args.repeat))
-        )
+        rows.append((f"  general path, {label}", median_ms(lambda other=other: compare_general(a, other), args.repeat)))
         if old is not None:
             assert old(a, other).as_dict() == compare(a, other).as_dict(), label
             rows.append((f"  {args.baseline}'s compare, {label}", median_ms(lambda o=other: old(a, o), args.repeat)))

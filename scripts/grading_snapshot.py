@@ -16,7 +16,9 @@ This grades, with whole ``vc10`` processes as users start them:
 
 Each case keeps its exit code, stdout, stderr, results.json and report. What is not the grader's
 answer is blanked before the bytes are compared: the time a grade took (``execution_time``, the
-report's and overview's seconds) and the temporary folder's path. ``--baseline REF`` checks REF out
+report's and overview's seconds), the temporary folder's path, and the order in which a batch's
+parallel grades finish (its progress lines are sorted). Two hand-ins draw what GL leaves
+undefined (:data:`UNDEFINED`): their numbers are blanked, their words still compared. ``--baseline REF`` checks REF out
 in a git worktree and installs it in a venv of its own (as ``scripts/bench_grade.py`` does), and
 prints the files that differ; exit 1 if any does.
 """
@@ -62,11 +64,24 @@ _TIMES = [
 ]
 
 
-def normalised(data: bytes, tmp: Path) -> bytes:
-    """The bytes without what differs between two runs of one version: times and the scratch path."""
+UNDEFINED = {"hostile-no_fragcolor", "hostile-inf_fragcolor"}
+"""Hand-ins whose pixels GL leaves undefined: a shader that never writes ``gl_FragColor``, and one
+that divides by zero. llvmpipe draws them differently from run to run (measured on one commit,
+three runs each: 849-1988 NaN/Inf pixels for the first, 4120-5401 and RMS 66.703-66.737 for the
+second), so their figures are not the grader's answer; the sentences around them are."""
+
+_PROGRESS = re.compile(rb"^\d+/\d+ ", re.M)
+
+
+def normalised(data: bytes, tmp: Path, name: Path) -> bytes:
+    """The bytes without what differs between two runs of one version (see the module docstring)."""
     data = data.replace(str(tmp).encode(), b"<tmp>")
     for pattern, repl in _TIMES:
         data = pattern.sub(repl, data)
+    if name.parts[0] in UNDEFINED:
+        data = re.sub(rb"\d+(\.\d+)?", b"<n>", data)
+    if name.parts[0] == "batch" and name.name == "stderr":
+        data = b"".join(sorted(_PROGRESS.sub(b"", data).splitlines(keepends=True)))
     return data
 
 
@@ -107,14 +122,17 @@ def snapshot(side: Side, dest: Path, assets: Path | None, jobs: int) -> None:
             if f.is_file():
                 out = dest / f.relative_to(tmp)
                 out.parent.mkdir(parents=True, exist_ok=True)
-                out.write_bytes(normalised(f.read_bytes(), tmp))
+                out.write_bytes(normalised(f.read_bytes(), tmp, f.relative_to(tmp)))
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 
 
 def compare(a: Path, b: Path) -> list[str]:
     """The files that differ between two snapshots (or stand in one only), with a short diff each."""
-    names = sorted({p.relative_to(a) for p in a.rglob("*") if p.is_file()} | {p.relative_to(b) for p in b.rglob("*") if p.is_file()})
+    names = sorted(
+        {p.relative_to(a) for p in a.rglob("*") if p.is_file()}
+        | {p.relative_to(b) for p in b.rglob("*") if p.is_file()}
+    )
     problems = []
     for name in names:
         x, y = a / name, b / name

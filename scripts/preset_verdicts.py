@@ -16,7 +16,7 @@ import vc10
 from vc10.core import presets
 from vc10.grading import presets as grading_presets
 from vc10.grading.grader import Grader, load_rubric
-from vc10.grading.submission import read_submission
+from vc10.grading.handin.submission import read_submission
 
 CORPUS = Path(__file__).resolve().parents[1] / "tests" / "submissions"
 

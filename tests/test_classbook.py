@@ -20,8 +20,8 @@ from pathlib import Path
 import pytest
 
 from vc10.browser.chromium import chromium_path
-from vc10.grading.batch import grade_batch
-from vc10.grading.exports import discover
+from vc10.grading.classroom.batch import grade_batch
+from vc10.grading.handin.exports import discover
 
 HERE = Path(__file__).resolve().parent
 CORPUS = HERE / "submissions"
@@ -112,7 +112,7 @@ def test_exports_are_read_as_the_platforms_lay_them_out(tmp_path):
 
 
 def test_a_moodle_zip_that_climbs_out_is_refused_before_anything_is_extracted(tmp_path):
-    from vc10.grading.submission import SubmissionError
+    from vc10.grading.handin.submission import SubmissionError
 
     bad = tmp_path / "export.zip"
     with zipfile.ZipFile(bad, "w") as zf:

@@ -209,7 +209,7 @@ def test_the_default_per_pixel_threshold_is_24():
 def test_the_rgba8_path_gives_the_general_paths_figures(case):
     # compare() takes a path for two RGBA8 frames that works on the differing pixels alone;
     # its every figure must be the general (whole-frame) path's.
-    from vc10.compare.metrics import _compare_general
+    from vc10.compare.metrics import compare_general
 
     rng = np.random.default_rng(7)
     a = rng.integers(0, 256, (90, 120, 4), dtype=np.uint8)
@@ -247,7 +247,7 @@ def test_the_rgba8_path_gives_the_general_paths_figures(case):
             mask[:] = False
             mask[75:, 100:] = True
     for tol in (Tolerance(), Tolerance(threshold=8.0, window=0), Tolerance(window=2, local_window=9)):
-        fast, slow = compare(a, b, tol, mask=mask), _compare_general(a, b, tol, mask=mask)
+        fast, slow = compare(a, b, tol, mask=mask), compare_general(a, b, tol, mask=mask)
         assert fast == slow, (case, fast, slow)
 
 

@@ -15,9 +15,9 @@ import pytest
 import vc10
 from vc10.core.shaders import ShaderSource
 from vc10.exercise.lighting import LIGHTING
-from vc10.grading import gradescope
 from vc10.grading.grader import Grader, load_rubric
-from vc10.grading.submission import SubmissionError, check_zip, load_submission, read_submission
+from vc10.grading.handin.submission import SubmissionError, check_zip, load_submission, read_submission
+from vc10.grading.platforms import gradescope
 from vc10.grading.webgl import check_webgl1
 
 from .conftest import looping_javascript
@@ -167,7 +167,7 @@ UNSEEN_BY_RENDERS = {"normal not normalised", "frame not normalised"}
 def test_every_known_mistake_earns_its_own_sentence(grader, mistake):
     """Each known mistake of the exercise, grafted into the solution, fails its task (and no
     other), and the task's first sentence is the mistake's own hint."""
-    ref = grader.ref_regions
+    ref = grader.bench.ref_regions
     r = ref.regions[mistake.task]
     text = ref.source.text[: r.start] + mistake.body + ref.source.text[r.end :]
     result = grader.grade(ShaderSource(text, "mistake.frag"))

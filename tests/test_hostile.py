@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vc10.grading import gradescope
+from vc10.grading.platforms import gradescope
 
 from .conftest import looping_javascript
 
@@ -213,7 +213,7 @@ def _sandboxes(under: Path) -> list[int]:
         except OSError:
             continue
         mine = str(under) in cmd or cwd.startswith(str(under))
-        if ("vc10.grading.sandbox" in cmd and mine) or any(f.startswith(str(under)) for f in fds):
+        if ("vc10.grading.child" in cmd and mine) or any(f.startswith(str(under)) for f in fds):
             found.append(int(proc.name))
     return found
 
@@ -479,7 +479,7 @@ def test_a_child_killed_from_outside_is_the_graders_not_the_students(tmp_path, w
 
 
 def test_a_step_the_watcher_was_stopped_for_counts_one_step(monkeypatch):
-    from vc10.grading import stopping
+    from vc10.grading.sandbox import stopping
 
     clock = [100.0]
     monkeypatch.setattr(stopping.time, "monotonic", lambda: clock[0])

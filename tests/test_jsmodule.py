@@ -149,7 +149,7 @@ def test_a_compile_error_after_a_newline_escape_is_reported_at_its_file_line(gra
 def test_a_latin1_byte_in_a_comment_of_the_main_javascript_costs_nothing(grader, tmp_path):
     import shutil
 
-    from vc10.grading.submission import read_submission
+    from vc10.grading.handin.submission import read_submission
 
     folder = tmp_path / "student"
     shutil.copytree(HERE / "submissions" / "ok_solution", folder)
@@ -172,7 +172,7 @@ def test_a_utf16_file_is_refused_saying_how_it_is_saved(grader, tmp_path, form):
     by tests/test_page_semantics.py); the message was "contains a NUL byte: remove it"."""
     import shutil
 
-    from vc10.grading.submission import read_submission
+    from vc10.grading.handin.submission import read_submission
 
     folder = tmp_path / "student"
     shutil.copytree(HERE / "submissions" / "ok_solution", folder)
@@ -221,7 +221,7 @@ def test_the_phong_probe_leaves_the_students_program_alone(grader, edit, passes)
 
 
 def _js_region(body: str):
-    from vc10.grading import jstask
+    from vc10.grading.checks import jstask
 
     return jstask.JSRegion(body, 1, "markers", "ex11.js")
 
@@ -236,8 +236,8 @@ def _js_region(body: str):
     ],
 )
 def test_the_region_cannot_reach_the_harness(extra):
-    from vc10.grading import jstask
-    from vc10.grading.tasks import markers  # noqa: F401  (the corpus' region)
+    from vc10.grading.checks import jstask
+    from vc10.grading.handin.regions import markers  # noqa: F401  (the corpus' region)
 
     from .test_jstask import FACES, POSITIONS, UVS
 

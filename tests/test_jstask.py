@@ -16,7 +16,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vc10.grading import gradescope, jstask
+from vc10.grading.checks import jstask
+from vc10.grading.platforms import gradescope
 
 from .conftest import looping_javascript
 
@@ -166,7 +167,7 @@ def _stop_and_continue_once_full(proc: subprocess.Popen) -> None:
 
 
 def test_the_loops_answer_arrives_whole_when_the_v8_child_is_stopped_and_continued(gl_matrix, tmp_path):
-    from vc10.grading import pageloop
+    from vc10.grading.sandbox import pageloop
 
     mesh = tmp_path / "mesh.js"
     mesh.write_text("{}", encoding="utf-8")
@@ -209,7 +210,7 @@ def test_a_v8_child_killed_from_outside_is_the_machines_not_the_students_loop(gl
     import time
 
     from vc10.errors import MachineError
-    from vc10.grading import pageloop
+    from vc10.grading.sandbox import pageloop
 
     mesh = tmp_path / "mesh.js"
     mesh.write_text(pageloop.mesh_literal(POSITIONS, UVS, FACES), encoding="utf-8")

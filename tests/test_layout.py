@@ -23,6 +23,11 @@ ALLOWED: dict[str, set[str]] = {
 }
 
 
+def _is_module(name: str) -> bool:
+    path = ROOT.joinpath(*name.split("."))
+    return path.with_suffix(".py").is_file() or (path / "__init__.py").is_file()
+
+
 def _vc10_imports(path: Path) -> list[tuple[str, int]]:
     """Every vc10 module ``path`` imports, at any depth (lazy imports inside functions too)."""
     out = []
@@ -31,7 +36,10 @@ def _vc10_imports(path: Path) -> list[tuple[str, int]]:
             if node.module == "vc10":
                 out += [(f"vc10.{a.name}", node.lineno) for a in node.names]
             elif node.module.startswith("vc10."):
-                out.append((node.module, node.lineno))
+                # `from vc10.pkg import module` imports that module; `from vc10.mod import name` the module
+                subs = [f"{node.module}.{a.name}" for a in node.names]
+                subs = [s for s in subs if _is_module(s)]
+                out += [(s, node.lineno) for s in subs] or [(node.module, node.lineno)]
         elif isinstance(node, ast.Import):
             out += [(a.name, node.lineno) for a in node.names if a.name.startswith("vc10.")]
         elif isinstance(node, ast.ImportFrom) and node.level:
@@ -54,6 +62,137 @@ def test_stages_are_folders_and_imports_run_down():
     assert not problems, "\n".join(problems)
 
 
+# Inside vc10/grading, the roles from the bottom up: a module imports its own layer and those
+# below it. Named by the part after ``vc10.grading.`` (a sub-package, a module, or one module of a
+# sub-package where it belongs lower than its package: Gradescope's results.json format is plain
+# data that the rubric's visibilities name).
+GRADING_LAYERS: list[set[str]] = [
+    {"feedback", "results", "rubric", "presets", "webgl", "platforms.gradescope"},  # the record, words, what counts
+    {"handin"},  # reading hand-ins: submissions, exports, the regions of a shader and of ex11.js
+    {"sandbox"},  # running untrusted code: limits, stopping, the V8 child, the preflight
+    {"probes"},  # function-level harnesses
+    {"workbench"},  # what the tests share
+    {"checks"},  # the tests, one module each
+    {"grader"},  # the tests combined into a grade
+    {"child"},  # the sandboxed child that runs the grader
+    {"platforms"},  # one submission to results.json, the Gradescope autograder zip
+    {"classroom"},  # a class: batch, summary and worksheet, overview
+    {"commands"},  # the command line
+]
+
+
+def _grading_layer(module: str) -> int | None:
+    """The layer of ``vc10.grading.X...`` (None for the package itself)."""
+    rest = module.split(".")[2:]
+    for n in (2, 1):
+        name = ".".join(rest[:n])
+        for i, layer in enumerate(GRADING_LAYERS):
+            if len(rest) >= n and name in layer:
+                return i
+    return None
+
+
+def test_grading_roles_are_layers_and_imports_run_down():
+    found = {p.relative_to(PKG / "grading").parts[0].removesuffix(".py") for p in (PKG / "grading").glob("*")}
+    found -= {"__init__", "__pycache__"}
+    named = {n.split(".")[0] for layer in GRADING_LAYERS for n in layer}
+    assert found == named, (sorted(found - named), sorted(named - found))
+    problems = []
+    for path in sorted((PKG / "grading").rglob("*.py")):
+        me = _grading_layer(".".join(path.with_suffix("").relative_to(ROOT).parts))
+        for module, line in _vc10_imports(path):
+            if module.startswith("vc10.grading."):
+                other = _grading_layer(module)
+                if me is not None and other is not None and other > me:
+                    problems.append(f"{path.relative_to(ROOT)}:{line}: imports {module}, a role above its own")
+    assert not problems, "\n".join(problems)
+
+
+def _import_graph() -> dict[str, set[str]]:
+    """vc10's modules and the vc10 modules each imports (at any depth: lazy imports count, and so
+    do TYPE_CHECKING ones, which couple the modules all the same)."""
+    mods = {".".join(p.with_suffix("").relative_to(ROOT).parts).removesuffix(".__init__"): p for p in PKG.rglob("*.py")}
+    graph: dict[str, set[str]] = {}
+    for name, path in mods.items():
+        targets = set()
+        for module, _ in _vc10_imports(path):
+            for candidate in (module, module.rsplit(".", 1)[0]):  # `from pkg import module` names a module too
+                if candidate in mods and candidate != name and not name.startswith(candidate + "."):
+                    targets.add(candidate)
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("vc10"):
+                targets |= {f"{node.module}.{a.name}" for a in node.names if f"{node.module}.{a.name}" in mods}
+        graph[name] = targets - {name}
+    return graph
+
+
+def _cycle(graph: dict[str, set[str]]) -> list[str]:
+    """One import cycle of ``graph`` (empty where there is none): depth-first, three colours."""
+    state: dict[str, int] = {}
+    stack: list[str] = []
+
+    def visit(n: str) -> list[str]:
+        state[n] = 1
+        stack.append(n)
+        for m in sorted(graph[n]):
+            if state.get(m) == 1:
+                return stack[stack.index(m) :] + [m]
+            if m not in state:
+                found = visit(m)
+                if found:
+                    return found
+        state[n] = 2
+        stack.pop()
+        return []
+
+    for n in sorted(graph):
+        if n not in state:
+            found = visit(n)
+            if found:
+                return found
+    return []
+
+
+def test_no_import_cycles_anywhere_in_vc10():
+    assert _cycle(_import_graph()) == []
+
+
+def test_the_cycle_finder_finds_a_cycle():
+    """The check above can fail: a loop of three, and a module that imports itself through a package."""
+    assert _cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": set()}) == ["a", "b", "c", "a"]
+    assert _cycle({"a": {"b"}, "b": set()}) == []
+    graph = _import_graph()
+    graph["vc10.grading.workbench"] = graph["vc10.grading.workbench"] | {"vc10.grading.grader"}
+    assert _cycle(graph), "a workbench that imports the grader closes a loop"
+
+
+def test_each_test_imports_the_workbench_and_never_the_grader():
+    """A test (``vc10.grading.checks``) is graded through the workbench's public interface alone."""
+    from vc10.exercise.lighting import LIGHTING
+
+    graph = _import_graph()
+    named = {f"vc10.grading.checks.{t.test}" for t in LIGHTING.tasks} | {"vc10.grading.checks.tangents"}
+    checks = {n for n in graph if n.startswith("vc10.grading.checks.")}
+    assert named <= checks, named - checks
+
+    def reaches(a: str, b: str) -> bool:
+        seen, todo = set(), [a]
+        while todo:
+            n = todo.pop()
+            if n == b:
+                return True
+            if n not in seen:
+                seen.add(n)
+                todo += graph[n]
+        return False
+
+    for name in sorted(checks):
+        assert not reaches(name, "vc10.grading.grader"), f"{name} reaches the grader"
+        assert "vc10.grading.workbench" not in graph or not reaches("vc10.grading.workbench", name), name
+    for name in sorted(named):
+        assert "vc10.grading.workbench" in graph[name], f"{name} does not take the workbench"
+
+
 def test_top_level_holds_only_the_package_face():
     flat = sorted(p.name for p in PKG.glob("*.py"))
     assert flat == ["__init__.py", "cli.py", "errors.py"], flat
@@ -67,6 +206,7 @@ def _named_modules() -> list[str]:
     for path in [*PKG.rglob("*.py"), *(p for p in (ROOT / "scripts" / "gradescope").iterdir() if p.is_file())]:
         text = path.read_text(encoding="utf-8")
         names |= set(re.findall(r'"-m",\s*"(vc10[\w.]*)"', text))
+        names |= set(re.findall(r'^CHILD = "(vc10[\w.]*)"', text, re.MULTILINE))
         names |= set(re.findall(r"python\d?\s+-m\s+(vc10[\w.]*)", text))
         names |= set(re.findall(r"^from (vc10[\w.]*) import", text, re.MULTILINE)) if path.suffix != ".py" else set()
         for group in re.findall(r"^GRADER_MODULES = \(([^)]*)\)", text, re.MULTILINE):
@@ -80,9 +220,9 @@ def test_modules_named_as_strings_exist():
     for expected in (
         "vc10.compare.pytest_plugin",
         "vc10.cli",
-        "vc10.grading.sandbox",
+        "vc10.grading.child",
         "vc10.grading.grader",
-        "vc10.grading.probes.explain",
+        "vc10.grading.checks.phong",
         "vc10.grading",
     ):
         assert expected in names, names
@@ -97,7 +237,7 @@ def test_dash_m_entry_points_run(tmp_path):
     req = tmp_path / "request.json"
     req.write_text("{not json", encoding="utf-8")
     r = subprocess.run(
-        [sys.executable, "-m", "vc10.grading.sandbox", str(req)], capture_output=True, text=True, timeout=120
+        [sys.executable, "-m", "vc10.grading.child", str(req)], capture_output=True, text=True, timeout=120
     )
     assert "No module named" not in r.stderr, r.stderr
 

@@ -4,7 +4,7 @@ The course's own page (``../shared/exercise/page``) runs in headless Chromium wi
 files in place of its own (``vc10.browser.coursepage``); vc10's readings of the same files must
 agree: the string ``gl.shaderSource`` receives equals ``vc10.core.jsmodule``'s (byte for byte),
 and the tangent test passes exactly where the page uploads the course solution's tangents
-(``vc10.grading.pageloop``). Cases are written in the course's format: the page's real
+(``vc10.grading.sandbox.pageloop``). Cases are written in the course's format: the page's real
 ``ex11.js`` and ``fragmentShader.js`` with one edit each.
 """
 
@@ -17,7 +17,7 @@ from vc10.browser.chromium import chromium_path
 from vc10.core.jsmodule import decode, module_string
 from vc10.core.mesh import read_obj
 from vc10.errors import ShaderError
-from vc10.grading import jstask
+from vc10.grading.checks import jstask
 
 pytestmark = pytest.mark.skipif(chromium_path() is None, reason="Chromium is not installed (apt-get install chromium)")
 

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from vc10.core.shaders import ShaderSource, load_shader
-from vc10.grading.submission import read_submission
+from vc10.grading.handin.submission import read_submission
 
 HERE = Path(__file__).resolve().parent
 CORPUS = HERE / "submissions"
@@ -194,7 +194,7 @@ def test_the_v8_child_ends_when_the_mesh_cannot_be_written(grader, tmp_path, mon
     on its input (an orphan once the grading child exits, holding its scratch folder busy)."""
     import errno
 
-    from vc10.grading import tangent_test
+    from vc10.grading.checks import tangents as tangent_test
 
     def full(_grader):
         raise OSError(errno.ENOSPC, "No space left on device", str(tmp_path / "mesh.js"))

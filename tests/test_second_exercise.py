@@ -124,7 +124,7 @@ def _grade(ctx, tint: Exercise, tmp_path: Path, path: Path):
     try:
         return grader.grade(load_shader(path))
     finally:
-        grader.renderer.release()
+        grader.bench.renderer.release()
 
 
 def test_the_new_task_is_graded(ctx, tint, tmp_path):
@@ -146,6 +146,44 @@ def test_the_new_task_is_found_without_its_markers(ctx, tint, tmp_path):
     (task,) = result.tasks
     assert task.passed, task.summary
     assert "declaration of `tinted`" in task.region, task.region
+
+
+OWN_TEST = '''"""The tint exercise's own test: the baubles' colour at t = 5, read off the student's render."""
+import numpy as np
+
+from vc10.grading.workbench import Workbench
+
+EXPECTED = np.round(np.array([0.25, 0.5, 0.5]) * 255)  # uTint at t = 5, derived by hand
+
+
+def grade(bench: Workbench, regions, task):
+    tr = bench.task_result(task, regions)
+    with bench.compile_errors_in(tr, task):
+        source, how = bench.subject(regions, task.number)
+        tr.method = "the tint at t = 5, " + how
+        lit = np.abs(bench.reference_frame(5.0)[..., :3].astype(int) - EXPECTED).max(axis=-1) <= 1
+        got = bench.frame(source, 5.0, "real")[lit][:, :3].astype(int)
+        tr.passed = bool(lit.any()) and bool((np.abs(got - EXPECTED) <= 1).all())
+        tr.summary = "own test: the tint is right" if tr.passed else f"own test: the tint is {got.mean(axis=0).round()}"
+    return tr
+'''
+
+
+def test_an_exercise_brings_a_test_of_its_own(ctx, tint, tmp_path, monkeypatch):
+    """``Task.test`` names any module by its dotted path: the grader calls its ``grade`` on the
+    workbench, and vc10's own render test is not run for that task."""
+    from dataclasses import replace
+
+    (tmp_path / "tint_checks").mkdir()
+    (tmp_path / "tint_checks" / "__init__.py").write_text("", encoding="utf-8")
+    (tmp_path / "tint_checks" / "own.py").write_text(OWN_TEST, encoding="utf-8")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    own = replace(tint, tasks=(replace(tint.tasks[0], test="tint_checks.own"),))
+    (task,) = _grade(ctx, own, tmp_path, _student(tmp_path, "    vec4 tinted = vec4(uTint.rgb, 1.0);")).tasks
+    assert task.passed and task.summary == "own test: the tint is right", task.summary
+    assert task.method.startswith("the tint at t = 5, your file")
+    (task,) = _grade(ctx, own, tmp_path, _student(tmp_path, "    vec4 tinted = uTint.gbra;")).tasks
+    assert not task.passed and task.summary.startswith("own test: the tint is"), task.summary
 
 
 def test_code_outside_the_new_task_costs_it(ctx, tint, tmp_path):

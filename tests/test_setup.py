@@ -17,8 +17,8 @@ from pathlib import Path
 import pytest
 
 from vc10.exercise.lighting import LIGHTING
-from vc10.grading import preflight
 from vc10.grading.rubric import load_rubric
+from vc10.grading.sandbox import preflight
 
 REPO = Path(__file__).resolve().parents[1]
 SOLUTION = REPO / "tests" / "submissions" / "ok_solution"
@@ -186,7 +186,7 @@ def test_no_gl_context_is_the_graders_fault_in_grade_and_refused_before_anyone_i
 
 
 def test_the_graders_own_failures_are_flagged_and_the_students_are_not():
-    from vc10.grading.autograde import to_results
+    from vc10.grading.platforms.autograde import to_results
 
     for status in ("setup", "infrastructure", "error", "stopped"):
         res, code = to_results({"status": status, "message": "x", "signal": 15}, {}, 0.0)
@@ -199,8 +199,9 @@ def test_the_graders_own_failures_are_flagged_and_the_students_are_not():
 @pytest.mark.gl
 def test_a_batch_grades_again_what_failed_by_the_graders_fault(tmp_path):
     """A results.json left by a set-up problem is no grade: the next batch grades it again."""
-    from vc10.grading.autograde import grade_batch, to_results
-    from vc10.grading.gradescope import write_json_atomic
+    from vc10.grading.classroom.batch import grade_batch
+    from vc10.grading.platforms.autograde import to_results
+    from vc10.grading.platforms.gradescope import write_json_atomic
 
     subs = tmp_path / "subs"
     subs.mkdir()
@@ -268,8 +269,8 @@ NO_SPACE = (
     ],
 )
 def test_a_child_without_result_json_is_classed_by_what_it_said(tail, code, status, words, tmp_path):
-    from vc10.grading.autograde import to_results
-    from vc10.grading.sandbox import failed_outcome
+    from vc10.grading.platforms.autograde import to_results
+    from vc10.grading.sandbox.process import failed_outcome
 
     work = tmp_path / "vc10-grade-x"
     out = failed_outcome(tail, code, 512, work, 1.0)
@@ -282,7 +283,7 @@ def test_a_child_without_result_json_is_classed_by_what_it_said(tail, code, stat
 def test_a_full_scratch_disk_before_the_child_starts_is_the_graders(tmp_path, monkeypatch):
     import errno
 
-    from vc10.grading import autograde
+    from vc10.grading.platforms import autograde
 
     def full(*_a, **_k):
         raise OSError(errno.ENOSPC, "No space left on device")

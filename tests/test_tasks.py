@@ -14,7 +14,7 @@ from vc10.core.scene import shader_path
 from vc10.core.shaders import REFERENCE_LINE_BASE, ShaderSource, compile_program, load_shader
 from vc10.errors import ShaderCompileError
 from vc10.exercise.lighting import LIGHTING
-from vc10.grading.tasks import (
+from vc10.grading.handin.regions import (
     REF_PREFIX,
     collision_proof,
     find_regions,

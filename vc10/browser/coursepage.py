@@ -7,7 +7,7 @@ and ``shaders/fragmentShader.js``), gl-matrix 2.8.1 served for the CDN address t
 and cube map where an exercise folder is given. A script that runs before the page's records
 every string passed to ``gl.shaderSource`` and the data uploaded for ``aVertexTangent`` and
 ``aVertexBitangent``; the page's own errors are collected. vc10's readings of the same files
-(``vc10.core.jsmodule``, ``vc10.grading.pageloop``) are tested against this.
+(``vc10.core.jsmodule``, ``vc10.grading.sandbox.pageloop``) are tested against this.
 """
 
 from __future__ import annotations

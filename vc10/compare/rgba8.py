@@ -15,14 +15,14 @@ from typing import Any
 
 import numpy as np
 
-from vc10.compare.metrics import (
+from vc10.compare.general import (
     Comparison,
     Tolerance,
-    _compare_general,
-    _judged,
-    _local_shift,
-    _max3,
-    _window_failures,
+    compare_general,
+    judged,
+    max3,
+    signed_local_shift,
+    window_failures,
 )
 
 TILE = 32
@@ -66,8 +66,8 @@ def compare_u8(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance,
         )
     if count > DENSE_SHARE * h * w:  # most pixels differ: whole-frame arrays are cheaper
         if mask is None:
-            return _judged(Comparison(**base, **_dense_u8(expected, obtained, tolerance)))
-        return _compare_general(expected, obtained, tolerance, mask)
+            return judged(Comparison(**base, **_dense_u8(expected, obtained, tolerance)))
+        return compare_general(expected, obtained, tolerance, mask)
     ys, xs = _where(differs)
     e = expected[ys, xs].astype(np.int16)
     o = obtained[ys, xs].astype(np.int16)
@@ -77,7 +77,7 @@ def compare_u8(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance,
         part = None if mask is None or mask.all() else mask
         local = _Beside(_local_shift_sparse, ys, xs, signed, tolerance.local_window // 2, (h, w), part)
     absd = np.abs(signed)
-    worst = _max3(absd)
+    worst = max3(absd)
     if n:
         rms = float(np.sqrt(np.sum(absd.astype(np.int64) ** 2) / (3 * n)))
         shift = tuple(float(v) / n for v in signed.sum(axis=0, dtype=np.int64))
@@ -91,10 +91,10 @@ def compare_u8(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance,
     cand = worst > limit
     failing = 0
     if cand.any() and n:
-        failing = _window_failures(expected, obtained, ys[cand], xs[cand], limit, tolerance.window)
+        failing = window_failures(expected, obtained, ys[cand], xs[cand], limit, tolerance.window)
     wf = failing / n if n else 0.0
     ls = local.result() if local is not None else 0.0
-    return _judged(
+    return judged(
         Comparison(
             **base,
             max_abs=max_abs,
@@ -116,7 +116,7 @@ def _dense_u8(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance) 
     signed values exact in integers; the window test on the pixels over the threshold alone,
     beside the local shift from one integral image (:func:`_local_shift_integral`) in a second
     thread (numpy releases the GIL in both). Equal, figure for figure, to
-    :func:`_compare_general` (tests/test_compare.py)."""
+    :func:`compare_general` (tests/test_compare.py)."""
     h, w = expected.shape[:2]
     n = h * w
     d = obtained.astype(np.int16)
@@ -134,7 +134,7 @@ def _dense_u8(expected: np.ndarray, obtained: np.ndarray, tolerance: Tolerance) 
     worst = np.maximum(np.maximum(absd[..., 0], absd[..., 1]), absd[..., 2])
     limit = np.floor(tolerance.threshold)
     cy, cx = _where(worst > limit)
-    failing = _window_failures(expected, obtained, cy, cx, limit, tolerance.window) if cy.size else 0
+    failing = window_failures(expected, obtained, cy, cx, limit, tolerance.window) if cy.size else 0
     return dict(
         max_abs=tuple(maxima),
         max_abs_alpha=float(absd[..., 3].max()) if d.shape[-1] > 3 else 0.0,
@@ -181,7 +181,7 @@ class _Beside(threading.Thread):
 
 
 def _local_shift_integral(signed: np.ndarray, r: int) -> float:
-    """:func:`_local_shift` of an integer (H, W, 3) difference without a mask, exactly: every
+    """:func:`signed_local_shift` of an integer (H, W, 3) difference without a mask, exactly: every
     square sum from one integral image; where a square lies whole inside the frame (the
     interior) the largest |sum| gives the largest |mean|, so one division is made there, and
     the means are divided out only for the squares a border clips."""
@@ -229,7 +229,7 @@ def _integral(values: np.ndarray) -> np.ndarray:
 def _local_shift_sparse(
     ys: np.ndarray, xs: np.ndarray, signed: np.ndarray, r: int, shape: tuple[int, int], mask: np.ndarray | None
 ) -> float:
-    """:func:`_local_shift` of a difference that is zero but at (ys, xs), exactly.
+    """:func:`signed_local_shift` of a difference that is zero but at (ys, xs), exactly.
 
     Square means are computed tile by tile (TILE x TILE centres), the tiles in the order of an
     upper bound of their means (the |values| in the tile and its neighbours over the smallest
@@ -239,7 +239,7 @@ def _local_shift_sparse(
     dense = np.zeros((h, w, 3), np.int16)
     dense[ys, xs] = signed
     if len(ys) > 0.05 * h * w or r >= TILE:  # dense: the whole-frame running sums are cheaper
-        return _local_shift_integral(dense, r) if mask is None else _local_shift(dense, 2 * r + 1, mask)
+        return _local_shift_integral(dense, r) if mask is None else signed_local_shift(dense, 2 * r + 1, mask)
     ty, tx = (h + TILE - 1) // TILE, (w + TILE - 1) // TILE
     mass = np.zeros((ty + 2, tx + 2, 3), np.int64)  # |values| per tile, with a border of empty tiles
     tile = (ys // TILE + 1) * (tx + 2) + xs // TILE + 1
@@ -293,7 +293,7 @@ def _box_max(
     """max |mean| over the (2r+1)-squares centred in [c0, c1) of one axis pair, from ``sub``,
     the frame's values in [s0, s0 + len) (every value those squares reach). A square's mean is
     over its part inside the frame of size ``n``, or over its mask pixels (``ii``: the mask's
-    integral image), as :func:`_local_shift` has it; with a mask only centres on it count."""
+    integral image), as :func:`signed_local_shift` has it; with a mask only centres on it count."""
     (s0y, c0y, c1y, h), (s0x, c0x, c1x, w) = rows, cols
     c = np.zeros((sub.shape[0] + 1, sub.shape[1] + 1, 3), np.int32)
     np.cumsum(np.cumsum(sub, axis=0, dtype=np.int32), axis=1, out=c[1:, 1:])

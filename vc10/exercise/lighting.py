@@ -101,7 +101,7 @@ TASKS: tuple[Task, ...] = (
         "1a",
         "computeDiffuseSpecIntens",
         "function",
-        check="probe",
+        test="phong",
         topic="lighting",
         tag="task1",
         fallback=Fallback(),
@@ -116,7 +116,7 @@ TASKS: tuple[Task, ...] = (
         tag="task2",
         coded_texture=True,
         fallback=Fallback(after=_FLOATS, before=_PHONG_CALL),
-        explained_by="texture",
+        test="texture",
     ),
     Task(
         3,
@@ -127,7 +127,7 @@ TASKS: tuple[Task, ...] = (
         topic="normal mapping",
         tag="task3",
         fallback=Fallback(after=_FLOATS, before=_PHONG_CALL),
-        explained_by="normalmap",
+        test="normalmap",
     ),
     Task(
         4,
@@ -140,7 +140,7 @@ TASKS: tuple[Task, ...] = (
         later_only_hint="Your reflection is right at t = 0 but not once the skybox turns: rotate it by "
         "uViewSkyboxMatrix.",
         fallback=Fallback(after=_ALPHA, before=_FRAG, after_required=True),
-        explained_by="reflection",
+        test="reflection",
     ),
 )
 

@@ -109,18 +109,20 @@ class Task:
     label: str  # the course's marker label (TASK 2b)
     defines: str  # the one name that crosses the region's border
     kind: Literal["function", "variable"]
-    check: Literal["probe", "render"] = "render"  # function-level test, or renders against the solution's
+    # The test that grades it: a module of ``vc10.grading.checks`` by its short name ("phong",
+    # "texture", ...; "rendered": renders against the solution's, explained by the known mistakes),
+    # or an exercise's own test module by its dotted path (``grade(bench, regions, task)``).
+    test: str = "rendered"
     topic: str = ""  # "Your {topic} matches the course solution"
     tag: str = ""  # results.json tag
     coded_texture: bool = False  # also graded with a texture coded by (u, v)
     later_only_hint: str = ""  # the summary when it is right at t = 0 only
     fallback: Fallback | None = None
-    explained_by: str = ""  # the probe (``vc10.grading.probes.<name>``) that explains a render verdict
 
 
 @dataclass(frozen=True)
 class JSTask:
-    """A task in the exercise's JavaScript, run in V8 (``vc10.grading.jstask`` is its harness)."""
+    """A task in the exercise's JavaScript, run in V8 (``vc10.grading.checks.jstask`` is its harness)."""
 
     name: str
     number: int  # the task it is half of
@@ -128,6 +130,7 @@ class JSTask:
     tag: str
     main_files: tuple[str, ...]  # the exercise's main JavaScript file, by the names it goes by
     after: str  # the test comes after this one in results.json
+    test: str = "tangents"  # its test module, as ``Task.test`` (``begin(bench, sub, js)``, ``grade(bench, pending)``)
 
 
 @dataclass(frozen=True)

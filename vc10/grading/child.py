@@ -1,16 +1,24 @@
 """The sandboxed child's work: read the request, grade on a GL context of its own, write
 ``result.json`` (evidence crops, whole frames for the report, the class overview's thumbnails).
-Started by :mod:`vc10.grading.sandbox`, which holds it to its limits; nothing here is the parent's.
+Started by :mod:`vc10.grading.sandbox.process` (``python -m vc10.grading.child``, prestarted with
+``--wait``, or forked: :func:`forked_main`), which holds it to its limits; nothing here is the
+parent's.
 """
 
 from __future__ import annotations
 
 import json
+import os
+import subprocess
+import sys
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, NoReturn
 
-import numpy as np
+from vc10.grading.sandbox.process import GRADER_MODULES, limits
+
+if TYPE_CHECKING:
+    import numpy as np
 
 
 def _crop(expected: np.ndarray, obtained: np.ndarray, size: tuple[int, int] = (320, 240)):
@@ -38,10 +46,10 @@ def _thumbnails(grader: Any, source: Any, work: Path, width: int = 240) -> dict[
     from vc10.errors import Vc10Error
 
     out = {}
-    t = grader.rubric.times[0]
-    for name, src in (("student_t0.png", source), ("solution_t0.png", grader.reference)):
+    t = grader.bench.rubric.times[0]
+    for name, src in (("student_t0.png", source), ("solution_t0.png", grader.bench.reference)):
         try:
-            frame = _rgba8(grader._frame(src, t, "real"))
+            frame = _rgba8(grader.bench.frame(src, t, "real"))
         except Vc10Error:
             continue
         img = Image.fromarray(frame, "RGBA")
@@ -68,7 +76,7 @@ def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
     from vc10.core.scene import course_scene, default_scene
     from vc10.errors import AssetError, GLFailure, InputError, MachineError, SceneError
     from vc10.grading.grader import Grader, load_rubric
-    from vc10.grading.submission import read_submission
+    from vc10.grading.handin.submission import read_submission
 
     req = json.loads(request_path.read_text(encoding="utf-8"))
     work = request_path.parent
@@ -136,7 +144,7 @@ def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
             **pictures,
         }
     except (AssetError, SceneError) as exc:  # the exercise's files, never the student's: the grader's set-up
-        from vc10.grading.preflight import SetupProblem, summary
+        from vc10.grading.sandbox.preflight import SetupProblem, summary
 
         problem = SetupProblem("the exercise's assets", str(exc))
         result = {"status": "setup", "message": summary([problem]).removeprefix("Not graded: ")}
@@ -149,7 +157,7 @@ def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
     except Exception as exc:  # vc10's own bug: say what, keep the traceback for the instructor
         import traceback
 
-        from vc10.grading.preflight import DISK_FULL_ERRNOS, disk_full
+        from vc10.grading.sandbox.preflight import DISK_FULL_ERRNOS, disk_full
 
         if isinstance(exc, OSError) and exc.errno in DISK_FULL_ERRNOS:  # the grader's disk, not vc10
             result = {"status": "infrastructure", "message": disk_full(_full_folder(exc.filename, work))}
@@ -164,3 +172,81 @@ def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
         v8.close()
     write_atomic(work / "result.json", json.dumps(result))
     return 0
+
+
+def _prestarted_main() -> int:
+    """A prestarted child: its order (one JSON line; end of input: nothing to do), its limits,
+    account and environment (Mesa's cache folder among it), the tangent test's V8 child (it
+    loads on a core the grade leaves idle while this one imports), then the grader's imports,
+    the GL context and the same work as a spawned child. The parent sends the order within
+    about 0.1 s of starting it, about when this interpreter is up."""
+    line = sys.stdin.readline()
+    if not line.strip():
+        return 0
+    order = json.loads(line)
+    ids = tuple(order["ids"]) if order.get("ids") else None
+    limits(int(order["memory_mb"]), ids, session=False)()
+    os.environ.update(order["env"])
+    v8 = _early_v8(Path(order["request"]))
+    import importlib
+
+    for name in GRADER_MODULES:
+        importlib.import_module(name)
+    from vc10.core.context import create_context
+    from vc10.errors import GLFailure
+
+    try:
+        ctx = create_context()
+    except GLFailure:
+        ctx = None  # made again with the request, which then says what is wrong
+    work_and_exit(Path(order["request"]), ctx, v8)
+
+
+def _early_v8(request_path: Path) -> Any:
+    """The tangent test's V8 child, started as soon as the request names gl-matrix (V8 and
+    gl-matrix load on a core this grade leaves idle until then), or None."""
+    try:
+        gl_matrix = json.loads(request_path.read_text(encoding="utf-8")).get("gl_matrix")
+        if not gl_matrix:
+            return None
+        from vc10.grading.sandbox.pageloop import V8Child
+
+        return V8Child(Path(gl_matrix))
+    except (OSError, ValueError, subprocess.SubprocessError):
+        return None  # the tangent test starts its own, and says what is wrong
+
+
+def forked_main(req_path: str, env: dict[str, str], memory_mb: int, ids: tuple[int, int] | None) -> None:
+    """A forked child: its own session and limits first, then the same work as a spawned one."""
+    limits(memory_mb, ids)()
+    os.environ.update(env)
+    fd = os.open(str(Path(req_path).with_name("stderr.txt")), os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+    os.dup2(fd, 2)
+    os.dup2(fd, 1)
+    work_and_exit(Path(req_path))
+
+
+def work_and_exit(request_path: Path, ctx: Any = None, v8: Any = None) -> NoReturn:
+    """:func:`child_main`, then the process ends at once, with its code (1 and the traceback on
+    stderr where the work raised). ``result.json`` is written and closed by then, the V8 child
+    and glslang waited for and the GL context released; what is skipped is the interpreter's and
+    the drivers' teardown (about 0.1 s of a grade's child: module clean-up, thread pools' joins,
+    LLVM's destructors), which the parent, waiting for the exit, would otherwise wait for too.
+    Mesa's shader cache entries are written by then (tested: a program compiled just before
+    such an exit is found in the cache by the next process)."""
+    try:
+        code = child_main(request_path, ctx, v8)
+    except BaseException:
+        import traceback
+
+        traceback.print_exc()
+        code = 1
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
+if __name__ == "__main__":
+    if sys.argv[1:2] == ["--wait"]:
+        sys.exit(_prestarted_main())
+    work_and_exit(Path(sys.argv[1]))

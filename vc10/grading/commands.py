@@ -12,7 +12,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from vc10.core.console import say
-from vc10.grading.sandbox import Prestart
+from vc10.grading.sandbox.process import Prestart
 
 
 @contextmanager
@@ -30,7 +30,7 @@ def early_child() -> Iterator[Prestart]:
 
 def grade(args: argparse.Namespace) -> int:
     """``vc10 grade``: one submission, sandboxed; results.json whatever happens."""
-    from vc10.grading.sandbox import Stopped, stop_on_signals, stopped_outcome
+    from vc10.grading.sandbox.process import Stopped, stop_on_signals, stopped_outcome
 
     res: dict | None = None
     prestart: Prestart | None = getattr(args, "prestart", None)
@@ -40,7 +40,7 @@ def grade(args: argparse.Namespace) -> int:
             # checks the set-up (and a grade that ends before any child runs just closes it).
             if prestart is None:
                 prestart = Prestart()
-            from vc10.grading.autograde import grade_submission
+            from vc10.grading.platforms.autograde import grade_submission
 
             code, res = grade_submission(
                 args.submission,
@@ -56,8 +56,8 @@ def grade(args: argparse.Namespace) -> int:
                 prestart=prestart,
             )
     except Stopped as stop:
-        from vc10.grading import gradescope
-        from vc10.grading.autograde import to_results
+        from vc10.grading.platforms import gradescope
+        from vc10.grading.platforms.autograde import to_results
 
         if res is None:  # stopped before grade_submission could write it
             res, code = to_results({**stopped_outcome(stop.signum), "signal": stop.signum}, {}, 0.0)
@@ -91,7 +91,7 @@ def _student(metadata: Path | None) -> str:
 
 def gradescope_build(args: argparse.Namespace) -> int:
     """``vc10 gradescope build``: the autograder zip."""
-    from vc10.grading.autograder_zip import build
+    from vc10.grading.platforms.autograder_zip import build
 
     out = build(args.out, args.assets, args.rubric, args.exercise)
     print(f"wrote {out}: upload it as the assignment's autograder (Gradescope: Configure Autograder, Zip file upload)")
@@ -102,7 +102,7 @@ def grade_batch(args: argparse.Namespace) -> int:
     """``vc10 grade-batch``: a class's export or folders; the summary, worksheet, changes, overview."""
     import json
 
-    from vc10.grading.batch import grade_batch as run_batch
+    from vc10.grading.classroom.batch import grade_batch as run_batch
 
     rows, code = run_batch(
         args.roots,
@@ -121,7 +121,7 @@ def grade_batch(args: argparse.Namespace) -> int:
         overview=not args.no_overview,
     )
     if args.compare_with is not None:
-        from vc10.grading.batch import shown
+        from vc10.grading.classroom.batch import shown
 
         changes = json.loads((args.out / "summary.json").read_text()).get("changes", [])
         for c in changes:

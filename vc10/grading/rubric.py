@@ -19,7 +19,7 @@ from vc10.core.resources import shader_path
 from vc10.errors import ShaderError
 from vc10.exercise.lighting import LIGHTING
 from vc10.exercise.model import Exercise
-from vc10.grading import gradescope
+from vc10.grading.platforms import gradescope
 
 DEFAULT_RUBRIC = LIGHTING.rubric
 _TABLES = ("weights", "phong", "tolerance", "javascript", "visibility")

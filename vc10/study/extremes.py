@@ -15,7 +15,7 @@ from vc10.core.render import Renderer, RenderOptions
 from vc10.core.scene import Camera, Scene
 from vc10.core.shaders import ShaderSource
 from vc10.exercise import formulas
-from vc10.grading import probe
+from vc10.grading.probes import function as probe
 from vc10.study.analytic import SPHERES
 
 PHONG = ShaderSource(

@@ -1,6 +1,7 @@
-"""Function-level probes of the shader tasks' regions: what a student's region computes on
-controlled inputs, against the course formula in float64, and which known mistake explains a
-difference. Task 1's probe is ``vc10.grading.probe`` (a function); tasks 2-4 are regions inside
-``main``, run by ``harness`` with one point per case. Each task's probe is a module of its own:
-``texture`` (2), ``normalmap`` (3), ``reflection`` (4), ``phong`` (task 1's causes).
+"""Function-level harnesses: a student's region run on controlled inputs, one point per case.
+
+``function`` runs a function the region defines (task 1's ``computeDiffuseSpecIntens``) over a
+grid of inputs; ``harness`` runs a region inside ``main`` with its varyings and textures set per
+case. What each task's probe asks and which known mistake explains a difference is the test's
+own (``vc10.grading.checks``: ``phong``, ``texture``, ``normalmap``, ``reflection``).
 """

@@ -15,8 +15,8 @@ from typing import Any
 
 from vc10.core.atomic import write_atomic
 from vc10.errors import InputError
-from vc10.grading import gradescope
-from vc10.grading.exports import Entry
+from vc10.grading.handin.exports import Entry
+from vc10.grading.platforms import gradescope
 
 FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
 

@@ -1,4 +1,5 @@
-"""Task 2's probe: which texture the region samples for ``txtColor``, and at which coordinates.
+"""Task 2's test: the renders decide (``vc10.grading.checks.rendered``); its probe says which
+texture the region samples for ``txtColor``, and at which coordinates.
 
 Both 2D samplers are bound to coded float textures whose texels hold their own coordinates,
 (s, t, 0.25) in ``uSamplerTexture`` and (s, t, 0.75) in ``uSamplerNormalMap`` (linear filtering
@@ -15,9 +16,13 @@ import moderngl
 import numpy as np
 
 from vc10.core.shaders import ShaderSource
-from vc10.exercise.model import Exercise
+from vc10.exercise.model import Exercise, Task
+from vc10.grading.checks import rendered
+from vc10.grading.handin.regions import RegionMap
 from vc10.grading.probes import harness
 from vc10.grading.probes.harness import Finding, Inputs, TextureSpec, best_cause, fmt
+from vc10.grading.results import TaskResult
+from vc10.grading.workbench import Workbench
 
 SIZE = 128
 BASE_ID, NORMAL_ID = 0.25, 0.75
@@ -104,3 +109,8 @@ def probe(ctx: moderngl.Context, source: ShaderSource, exercise: Exercise) -> Fi
     c = cases()
     runs = harness.run(ctx, source, [inputs(c)], exercise)
     return judge(runs[0], c)
+
+
+def grade(bench: Workbench, regions: RegionMap, task: Task) -> TaskResult:
+    """The test's entry point: the renders decide, :func:`probe` explains them."""
+    return rendered.grade(bench, regions, task, rendered.Probe(CAPTURE, probe))

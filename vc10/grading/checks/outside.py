@@ -5,14 +5,11 @@ the solution's), and the compile errors that lie in no region."""
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 from vc10.compare.metrics import Comparison, compare
 from vc10.errors import ShaderCompileError
-from vc10.grading.tasks import RegionMap, format_ranges, outside_differences, outside_only
-
-if TYPE_CHECKING:
-    from vc10.grading.grader import Grader
+from vc10.grading.handin.regions import RegionMap, format_ranges, outside_differences, outside_only
+from vc10.grading.workbench import Workbench, line_of
 
 
 @dataclass
@@ -25,39 +22,29 @@ class Outside:
     checked: bool = False
 
 
-def check_outside(self: Grader, regions: RegionMap, broken: bool) -> Outside:
+def check(bench: Workbench, regions: RegionMap, broken: bool) -> Outside:
     """Render the student's file with all four regions the solution's: it must draw the
     solution's picture; the lines that differ from the template are named either way."""
     out = Outside()
-    if len(regions.regions) == len(self.exercise.tasks):
-        out.lines = format_ranges(outside_differences(regions, self.template))
+    if len(regions.regions) == len(bench.exercise.tasks):
+        out.lines = format_ranges(outside_differences(regions, bench.template))
     if broken or not out.lines:
         return out
-    source = outside_only(regions, self.ref_regions)
+    source = outside_only(regions, bench.ref_regions)
     if source is None:
         return out
     try:
-        self._compiles(source)
+        bench.compiles(source)
     except ShaderCompileError:
         return out  # the outside code needs the student's own regions: graded per task instead
     out.checked = True
     worst = None
-    for t in self.rubric.times:
-        c = compare(self._fixed_frame(self.reference, t, "real"), self._frame(source, t, "real"), self.rubric.tolerance)
+    for t in bench.rubric.times:
+        c = compare(bench.reference_frame(t), bench.frame(source, t, "real"), bench.rubric.tolerance)
         if not c.passed and (worst is None or c.rms > worst.rms):
             worst = c
     out.harmful, out.comparison = worst is not None, worst
     return out
-
-
-def line_of(diagnostic: str, label: str) -> int | None:
-    """The file line a diagnostic ``label:LINE: ...`` names (None for another file's, or none)."""
-    if not diagnostic.startswith(label + ":"):
-        return None
-    try:
-        return int(diagnostic[len(label) + 1 :].split(":", 1)[0])
-    except ValueError:
-        return None
 
 
 def errors_outside_tasks(regions: RegionMap, diagnostics: list[str]) -> list[str]:

@@ -1,26 +1,28 @@
 """The JavaScript tangent test (task 3a): the student's TASK 3a) region of the main JavaScript
-file, run in V8 (``vc10.grading.jstask``) for every triangle of the grader's mesh, judged against
-the float64 formula; then the course solution's shader drawn on the student's tangents, so the
-student sees what their mistake does in the browser."""
+file, run in V8 (``vc10.grading.checks.jstask``) for every triangle of the grader's mesh, judged
+against the float64 formula; then the course solution's shader drawn on the student's tangents,
+so the student sees what their mistake does in the browser.
+
+Two entry points, since the student's loop runs in V8 beside the shader tests' renders:
+:func:`begin` at the start of a grade, :func:`grade` at its end."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from vc10.compare.metrics import compare
 from vc10.core.images import to_rgba8
 from vc10.core.jsmodule import decode, utf16_reason
-from vc10.grading import feedback, jstask
-from vc10.grading.pageloop import LoopFailure, V8Child, mesh_literal
+from vc10.exercise.model import JSTask
+from vc10.grading import feedback
+from vc10.grading.checks import jstask
+from vc10.grading.handin.submission import Submission
 from vc10.grading.results import Evidence, TaskResult
-from vc10.grading.submission import Submission
-
-if TYPE_CHECKING:
-    from vc10.grading.grader import Grader
+from vc10.grading.sandbox.pageloop import LoopFailure, V8Child, mesh_literal
+from vc10.grading.workbench import Workbench
 
 
 @dataclass
@@ -38,20 +40,19 @@ class Pending:
             self.child.close()
 
 
-def begin_tangents(self: Grader, sub: Submission, weight: float) -> Pending:
+def begin(bench: Workbench, sub: Submission, js: JSTask) -> Pending:
     """Read the student's main JavaScript file and hand their loop to a V8 child, or decide now."""
-    js = self.exercise.javascript
-    assert js is not None
+    weight = bench.rubric.weights.get(js.name, 0.0)
     pending = Pending(TaskResult(task=js.number, name=js.name, max_score=weight, tag=js.tag))
     tr = pending.tr
     pending.decided = True
     if sub.javascript is None:
-        if self.renderer.cache.disk is not None:  # the entry, for the next hand-in that has one
-            mesh_text(self)  # (the autograder's set-up warms the caches with a shader alone)
+        if bench.renderer.cache.disk is not None:  # the entry, for the next hand-in that has one
+            mesh_text(bench)  # (the autograder's set-up warms the caches with a shader alone)
         tr.summary = feedback.js_not_submitted(list(js.main_files[:2]))
         return pending
     label = sub.javascript_label or str(sub.javascript)
-    gl_matrix = self.gl_matrix
+    gl_matrix = bench.gl_matrix
     if gl_matrix is None:
         tr.graders_fault = True
         tr.summary = feedback.JS_NO_GL_MATRIX
@@ -72,7 +73,7 @@ def begin_tangents(self: Grader, sub: Submission, weight: float) -> Pending:
         tr.summary = feedback.js_unreadable(label, exc)
         return pending
     try:
-        region = jstask.js_region(text, label)
+        region = jstask.js_region(text, label, js)
         tr.region = (
             f"found by its markers (from line {region.first_line})"
             if region.how == "markers"
@@ -82,11 +83,11 @@ def begin_tangents(self: Grader, sub: Submission, weight: float) -> Pending:
     except jstask.JSTaskError as exc:
         tr.summary = str(exc) + "."
         return pending
-    obj = self.renderer.cache.obj(self.scene.mesh)
-    pending.child = self.take_v8() or V8Child(gl_matrix)
+    obj = bench.renderer.cache.obj(bench.scene.mesh)
+    pending.child = bench.take_v8() or V8Child(gl_matrix)
     try:
-        mesh = mesh_script(self)
-        pending.child.submit(loop, len(obj.faces), mesh, self.rubric.js_timeout_s, self.rubric.js_memory_mb)
+        mesh = mesh_script(bench)
+        pending.child.submit(loop, len(obj.faces), mesh, bench.rubric.js_timeout_s, bench.rubric.js_memory_mb)
     except BaseException:  # the mesh's file not written (a full disk): the V8 child ends with the grade
         pending.close()
         raise
@@ -94,29 +95,29 @@ def begin_tangents(self: Grader, sub: Submission, weight: float) -> Pending:
     return pending
 
 
-def mesh_text(self: Grader) -> np.ndarray:
+def mesh_text(bench: Workbench) -> np.ndarray:
     """The mesh as the V8 child loads it (``pageloop.mesh_literal``, ASCII bytes), from the disk
     cache, where formatting its numbers (about 30 ms) is paid once per mesh."""
-    obj = self.renderer.cache.obj(self.scene.mesh)
+    obj = bench.renderer.cache.obj(bench.scene.mesh)
 
     def build() -> dict[str, np.ndarray]:
         text = mesh_literal(obj.positions, obj.uvs, obj.faces)
         return {"js": np.frombuffer(text.encode("ascii"), np.uint8)}
 
-    disk = self.renderer.cache.disk
-    return disk.arrays("js-mesh", [self.scene.mesh], "", build)["js"] if disk is not None else build()["js"]
+    disk = bench.renderer.cache.disk
+    return disk.arrays("js-mesh", [bench.scene.mesh], "", build)["js"] if disk is not None else build()["js"]
 
 
-def mesh_script(self: Grader) -> Path:
+def mesh_script(bench: Workbench) -> Path:
     """:func:`mesh_text` as a file for the V8 child, written once per grader."""
-    path = self.work / "mesh.js"
+    path = bench.work / "mesh.js"
     if not path.exists():
-        path.write_bytes(mesh_text(self).tobytes())
+        path.write_bytes(mesh_text(bench).tobytes())
     return path
 
 
-def grade_tangents(self: Grader, pending: Pending) -> TaskResult:
-    """The verdict on the student's tangents, once their loop has run (:func:`begin_tangents`)."""
+def grade(bench: Workbench, pending: Pending) -> TaskResult:
+    """The verdict on the student's tangents, once their loop has run (:func:`begin`)."""
     tr = pending.tr
     if pending.decided:
         return tr
@@ -126,17 +127,15 @@ def grade_tangents(self: Grader, pending: Pending) -> TaskResult:
         try:
             ran = jstask.region_run(region, pending.child.result())
         except LoopFailure as exc:
-            raise jstask.loop_error(region, exc, self.rubric.js_timeout_s, self.rubric.js_memory_mb) from None
+            raise jstask.loop_error(region, exc, bench.rubric.js_timeout_s, bench.rubric.js_memory_mb) from None
         tang, bitang = ran.pair
     except jstask.JSTaskError as exc:
         tr.summary = str(exc) + "."
         return tr
     finally:
         pending.close()
-    obj = self.renderer.cache.obj(self.scene.mesh)
-    if self._tangent_inputs is None:
-        self._tangent_inputs = jstask.tangent_inputs(obj.positions, obj.uvs, obj.faces)
-    inp = self._tangent_inputs
+    obj = bench.renderer.cache.obj(bench.scene.mesh)
+    inp = bench.kept("tangent inputs", lambda: jstask.tangent_inputs(obj.positions, obj.uvs, obj.faces))
     v = jstask.judge(tang, bitang, inp, ran.recorded)
     tr.method = (
         f"your loop over the mesh's {len(obj.faces)} triangles, with your TASK 3a) region, run as the page runs "
@@ -153,28 +152,28 @@ def grade_tangents(self: Grader, pending: Pending) -> TaskResult:
     tr.summary = feedback.js_wrong(v.cause)
     if v.worst is not None:
         tr.output.append(feedback.js_counterexample(jstask.counterexample(v.worst, tang, bitang, inp)))
-    tangent_effect(self, tr, tang, bitang)
+    tangent_effect(bench, tr, tang, bitang)
     return tr
 
 
-def tangent_effect(self: Grader, tr: TaskResult, tang: np.ndarray, bitang: np.ndarray) -> None:
+def tangent_effect(bench: Workbench, tr: TaskResult, tang: np.ndarray, bitang: np.ndarray) -> None:
     """The course solution's shader on the student's tangents, beside the solution's own
     picture: what the student's browser shows of this mistake (front-lit, last rubric time)."""
     from vc10.errors import AssetError
 
-    path = self.work / "student_tangents.npz"
+    path = bench.work / "student_tangents.npz"
     np.savez(path, tang=np.nan_to_num(tang, nan=np.nan), bitang=bitang)
-    t = self.rubric.times[-1]
-    scene = self.scene.with_(fragment_shader=self.rubric.reference, tangent_frames=path)
+    t = bench.rubric.times[-1]
+    scene = bench.scene.with_(fragment_shader=bench.rubric.reference, tangent_frames=path)
     try:
-        got = to_rgba8(self.renderer.render(scene, t, self.options))
+        got = to_rgba8(bench.renderer.render(scene, t, bench.options))
     except AssetError:
         tr.output.append(feedback.JS_NAN_TANGENTS)
         return
     finally:
         path.unlink(missing_ok=True)
-    exp = self._fixed_frame(self.reference, t, "real")
-    c = compare(exp, got, self.rubric.tolerance)
+    exp = bench.reference_frame(t)
+    c = compare(exp, got, bench.rubric.tolerance)
     tr.output.append(feedback.js_effect(not c.passed, t))
     tr.details.append(f"the solution's shader on your tangents against its own: {c.summary()}")
     tr.evidence.append(Evidence(f"{tr.name}: the solution's shader with your tangents, t = {t:g}", exp, got))

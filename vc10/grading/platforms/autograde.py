@@ -20,11 +20,12 @@ from vc10.errors import InputError
 from vc10.exercise.lighting import LIGHTING
 from vc10.exercise.load import load_exercise
 from vc10.exercise.model import Exercise
-from vc10.grading import gradescope, preflight
-from vc10.grading.preflight import GRADERS_FAULT_STATUSES, Setup
+from vc10.grading.handin.submission import SubmissionError
+from vc10.grading.platforms import gradescope
 from vc10.grading.rubric import load_rubric
-from vc10.grading.sandbox import Children, Forker, Prestart, Stopped, run_child, stopped_outcome
-from vc10.grading.submission import SubmissionError
+from vc10.grading.sandbox import preflight
+from vc10.grading.sandbox.preflight import GRADERS_FAULT_STATUSES, Setup
+from vc10.grading.sandbox.process import Children, Forker, Prestart, Stopped, run_child, stopped_outcome
 
 
 def _task_output(task: dict[str, Any]) -> str:
@@ -305,13 +306,6 @@ def grade_submission(
     finally:
         if own:
             shutil.rmtree(work, ignore_errors=True)
-
-
-def grade_batch(*args: Any, **kwargs: Any) -> tuple[list[dict], int]:
-    """``vc10.grading.batch.grade_batch`` (kept here for callers of the older name)."""
-    from vc10.grading.batch import grade_batch as batch
-
-    return batch(*args, **kwargs)
 
 
 def _absolute_spec(spec: str | None) -> str | None:

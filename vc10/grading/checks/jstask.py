@@ -12,7 +12,6 @@ float64 formula ``T = normalize(M_inv[0] a + M_inv[1] b)``, ``B = normalize(M_in
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -20,89 +19,16 @@ from typing import Any
 import numpy as np
 
 from vc10.browser.glmatrix import GL_MATRIX_HINT, GL_MATRIX_SHA256, gl_matrix_path  # noqa: F401  (jstask's names stay)
-from vc10.errors import InputError
 from vc10.exercise import formulas
-from vc10.exercise.lighting import JAVASCRIPT
-from vc10.grading.tasks import markers
-
-MAIN_JS_NAMES = JAVASCRIPT.main_files
-MAX_JS_BYTES = 4 * 1024 * 1024  # the course's ex11.js is 25 kB; a shader has its own 1 MiB cap
-JS_LABEL = JAVASCRIPT.label
-
-
-class JSTaskError(InputError):
-    """The JavaScript region cannot be found or run (the message says why, naming the file)."""
-
-
-def find_main_js(folder: Path) -> Path | None:
-    """The exercise's main JavaScript file in a submission folder (never through a link)."""
-    files = [
-        p for p in sorted(folder.rglob("*.js")) if p.is_file() and not p.is_symlink() and "node_modules" not in p.parts
-    ]
-    for name in MAIN_JS_NAMES:
-        named = [p for p in files if p.name == name]
-        if named:
-            return min(named, key=lambda p: len(p.parts))
-    tagged = [
-        p
-        for p in files
-        if "shaders" not in p.relative_to(folder).parts[:-1]
-        and p.stat().st_size < 4 * 1024 * 1024
-        and _has_region(p.read_text(encoding="utf-8", errors="replace"))
-    ]
-    return tagged[0] if len(tagged) == 1 else None
-
-
-def _has_region(text: str) -> bool:
-    return any(m.task == JAVASCRIPT.number for m in markers(text)) and re.search(r"\bbitang\b", text) is not None
-
-
-@dataclass(frozen=True)
-class JSRegion:
-    body: str
-    first_line: int
-    how: str  # "markers" or what located it
-    label: str
-    text: str = ""  # the whole file it was found in ("" for a region handed in alone)
-    start: int = 0  # the body's offsets in ``text``
-    end: int = 0
-
-
-_DECL_BITANG = re.compile(r"^[^\n]*\b(?:var|let|const)\s+bitang\b[^\n]*\n", re.M)
-# The template's statement right after the region: the loop adding the triangle's vectors to
-# its three vertices (EXERCISE.md); where the END marker is gone, the region ends there.
-_VERTEX_SUMS = re.compile(r"^[^\n]*\bfor\s*\(\s*(?:var|let)\s+j\s*=\s*0\s*;\s*j\s*<\s*3\s*;", re.M)
-
-
-def js_region(text: str, label: str) -> JSRegion:
-    """Task 3a's region of the main JavaScript file: by its markers, else from the framework's
-    ``var bitang = vec3.create();`` (or the TASK marker) to the template's own statement after
-    the region, the loop that adds the vectors to the vertices (or the END marker)."""
-    found = [m for m in markers(text) if m.task == JAVASCRIPT.number]
-    begins, ends = [m for m in found if not m.end], [m for m in found if m.end]
-    if len(begins) == 1 and len(ends) == 1 and begins[0].line_end <= ends[0].line_start:
-        a, b = begins[0].line_end, ends[0].line_start
-        return JSRegion(text[a:b], begins[0].line + 1, "markers", label, text, a, b)
-    decl = _DECL_BITANG.search(text)
-    after = decl.end() if decl else (begins[0].line_end if len(begins) == 1 else -1)
-    if len(begins) == 1 and after <= begins[0].line_start:
-        after = begins[0].line_end
-    sums = _VERTEX_SUMS.search(text, after) if after >= 0 else None
-    if sums is not None:
-        end = next((m.line_start for m in ends if after <= m.line_start < sums.start()), sums.start())
-        return JSRegion(
-            text[after:end],
-            text.count("\n", 0, after) + 1,
-            "the framework's `var bitang` and its loop over the triangle's vertices (the markers are damaged)",
-            label,
-            text,
-            after,
-            end,
-        )
-    raise JSTaskError(
-        f"{label}: no `// ==== TASK {JS_LABEL}) ====` ... `// ==== END TASK {JS_LABEL}) ====` "
-        "region, and the framework's `var bitang = vec3.create();` and the loop after it were not found"
-    )
+from vc10.grading.handin.javascript import (  # noqa: F401  (jstask's names stay)
+    JS_LABEL,
+    MAIN_JS_NAMES,
+    MAX_JS_BYTES,
+    JSRegion,
+    JSTaskError,
+    find_main_js,
+    js_region,
+)
 
 
 def run_region(
@@ -115,7 +41,7 @@ def run_region(
     memory_mb: int = 128,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(tangents, bitangents), (F, 3) float64, NaN where the page added nothing for a triangle;
-    run as the page runs it (``vc10.grading.pageloop``): the student's own loop over the
+    run as the page runs it (``vc10.grading.sandbox.pageloop``): the student's own loop over the
     triangles when ``region`` comes from a file, else the course's loop around it."""
     return run_loop(region, positions, uvs, faces, gl_matrix, timeout_s, memory_mb).pair
 
@@ -136,7 +62,7 @@ def run_loop(
     memory_mb: int = 128,
 ) -> RegionRun:
     """Run the page's loop around ``region`` in a V8 child of its own."""
-    from vc10.grading import pageloop
+    from vc10.grading.sandbox import pageloop
 
     loop = page_loop(region)
     try:
@@ -147,9 +73,9 @@ def run_loop(
 
 
 def page_loop(region: JSRegion) -> Any:
-    """The ``vc10.grading.pageloop.PageLoop`` the page runs ``region`` in: the student's own loop
+    """The ``vc10.grading.sandbox.pageloop.PageLoop`` the page runs ``region`` in: the student's own loop
     when the region comes from a file, else the course's loop around it."""
-    from vc10.grading import pageloop
+    from vc10.grading.sandbox import pageloop
 
     try:
         if region.text:
@@ -160,7 +86,7 @@ def page_loop(region: JSRegion) -> Any:
 
 
 def loop_error(region: JSRegion, exc: Any, timeout_s: float, memory_mb: int) -> JSTaskError:
-    """The student's words for a ``vc10.grading.pageloop.LoopFailure``."""
+    """The student's words for a ``vc10.grading.sandbox.pageloop.LoopFailure``."""
     where = f"{region.label}:{region.first_line}"
     if exc.kind == "timeout":
         return JSTaskError(
@@ -183,7 +109,7 @@ def loop_error(region: JSRegion, exc: Any, timeout_s: float, memory_mb: int) -> 
 
 
 def region_run(region: JSRegion, ran: Any) -> RegionRun:
-    """The tangents of a finished ``vc10.grading.pageloop.LoopRun`` (a loop left early is an error)."""
+    """The tangents of a finished ``vc10.grading.sandbox.pageloop.LoopRun`` (a loop left early is an error)."""
     if not ran.finished:
         raise JSTaskError(
             f"{region.label}:{region.first_line}: the page's loop over the triangles stops early (a `return` "

@@ -1,7 +1,7 @@
 """Reading a submission: a shader module or file, a folder in the course's layout, or a zip.
 
 Submissions are data: vc10 reads the GLSL out of them and never runs them as Python; of their
-JavaScript only the tangent task's region is ever run, sandboxed (``vc10.grading.jstask``). Zips are
+JavaScript only the tangent task's region is ever run, sandboxed (``vc10.grading.checks.jstask``). Zips are
 checked member by member (absolute paths, ``..``, links, sizes, counts) before anything is
 extracted, and no symbolic link in a folder is followed.
 """
@@ -19,6 +19,7 @@ from vc10.core.shaders import ShaderSource, load_shader
 from vc10.errors import InputError, ShaderError
 from vc10.exercise.lighting import LIGHTING
 from vc10.exercise.model import Exercise
+from vc10.grading.handin.javascript import find_main_js
 
 SHADER_SUFFIXES = (".js", ".mjs", ".glsl", ".frag")
 MAX_MEMBER_BYTES = 8 * 1024 * 1024
@@ -144,14 +145,12 @@ def choose_copy(folder: Path, shaders: list[Path], exercise: Exercise = LIGHTING
     hold both files (the shader and the main JavaScript file) first, then the newest changes (the
     latest modification time of the two), then the shorter path. Returns the shader and a note
     naming the copy graded and the ones ignored ("" when there was one)."""
-    from vc10.grading.jstask import find_main_js
-
     if len(shaders) == 1:
         return shaders[0], ""
 
     def rank(p: Path) -> tuple:
         root = _exercise_root(p, exercise)
-        js = find_main_js(root) if exercise.javascript is not None else None
+        js = find_main_js(root, exercise.javascript) if exercise.javascript is not None else None
         newest = max([p.stat().st_mtime] + ([js.stat().st_mtime] if js else []))
         return (js is not None, newest, -len(p.parts), str(p))
 
@@ -182,8 +181,6 @@ def _relabel(source: ShaderSource, label: str) -> ShaderSource:
 def read_submission(path: str | Path, scratch: Path, exercise: Exercise = LIGHTING) -> Submission:
     """Any accepted form; zips are extracted under ``scratch``, and files inside a zip are named
     ``name.zip/member/path`` in every message, never by the scratch folder."""
-    from vc10.grading.jstask import find_main_js
-
     path = Path(path)
     if not path.exists():
         raise SubmissionError(f"{path}: no such file or folder")
@@ -203,7 +200,11 @@ def read_submission(path: str | Path, scratch: Path, exercise: Exercise = LIGHTI
             frag, note = choose_copy(folder, named, exercise) if len(named) > 1 else (frag, "")
             # the main JavaScript file of the copy graded, before any other in the hand-in
             root = _exercise_root(frag, exercise) if frag.name == exercise.fragment_shader_file.name else folder
-            js = (find_main_js(root) or find_main_js(folder)) if exercise.javascript is not None else None
+            js = (
+                (find_main_js(root, exercise.javascript) or find_main_js(folder, exercise.javascript))
+                if exercise.javascript is not None
+                else None
+            )
             if js is not None and not js.is_relative_to(root):
                 note = (note + "; " if note else "") + f"the main JavaScript file was taken from {shown(js)}"
             shader = load_shader(frag)

@@ -1,4 +1,5 @@
-"""Task 3's probe: the ``normal`` the region defines for chosen frames and normal-map texels.
+"""Task 3's shader test: the renders decide (``vc10.grading.checks.rendered``); its probe finds
+the ``normal`` the region defines for chosen frames and normal-map texels.
 
 Each case is one tangent frame (``world_tang``, ``world_bitang``, ``world_normal``) and one texel
 of the normal map, which is a float texture holding one texel per case (nearest filtering,
@@ -21,9 +22,13 @@ import numpy as np
 
 from vc10.core.shaders import ShaderSource
 from vc10.exercise import formulas
-from vc10.exercise.model import Exercise
+from vc10.exercise.model import Exercise, Task
+from vc10.grading.checks import rendered
+from vc10.grading.handin.regions import RegionMap
 from vc10.grading.probes import harness
 from vc10.grading.probes.harness import WIDTH, Finding, Inputs, TextureSpec, best_cause, fmt
+from vc10.grading.results import TaskResult
+from vc10.grading.workbench import Workbench
 
 TOLERANCE = 5e-3  # per component: fp16 texels (lowp samplers) move it by about 1e-3
 BASE_TEXEL = np.array([0.2, 0.9, 0.4])
@@ -154,3 +159,8 @@ def probe(ctx: moderngl.Context, source: ShaderSource, exercise: Exercise) -> Fi
     c = cases()
     runs = harness.run(ctx, source, [inputs(c)], exercise)
     return judge(runs[0], c)
+
+
+def grade(bench: Workbench, regions: RegionMap, task: Task) -> TaskResult:
+    """The test's entry point: the renders decide, :func:`probe` explains them."""
+    return rendered.grade(bench, regions, task, rendered.Probe(CAPTURE, probe))

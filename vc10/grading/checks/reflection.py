@@ -1,4 +1,5 @@
-"""Task 4's probe: the direction the region looks up in ``uSamplerEnvMap`` and the weight it
+"""Task 4's test: the renders decide (``vc10.grading.checks.rendered``); its probe finds the
+direction the region looks up in ``uSamplerEnvMap`` and the weight it
 gives the reflection.
 
 ``uSamplerEnvMap`` is a float cube map whose every texel holds its own direction (unit, alpha
@@ -22,9 +23,13 @@ import numpy as np
 from vc10.core import transforms as tf
 from vc10.core.shaders import ShaderSource
 from vc10.exercise import formulas
-from vc10.exercise.model import Exercise
+from vc10.exercise.model import Exercise, Task
+from vc10.grading.checks import rendered
+from vc10.grading.handin.regions import RegionMap
 from vc10.grading.probes import harness
 from vc10.grading.probes.harness import Finding, Inputs, TextureSpec, best_cause, fmt
+from vc10.grading.results import TaskResult
+from vc10.grading.workbench import Workbench
 
 CUBE = 128
 ANGLE = 0.02  # rad: a texel is 0.016 rad; the mistakes move the direction by far more
@@ -204,3 +209,8 @@ def probe(ctx: moderngl.Context, source: ShaderSource, exercise: Exercise) -> Fi
     mats = skybox_matrices()
     outs = harness.run(ctx, source, [inputs(c, m) for m in mats.values()], exercise)
     return judge(dict(zip(mats, outs)), c)
+
+
+def grade(bench: Workbench, regions: RegionMap, task: Task) -> TaskResult:
+    """The test's entry point: the renders decide, :func:`probe` explains them."""
+    return rendered.grade(bench, regions, task, rendered.Probe(CAPTURE, probe))

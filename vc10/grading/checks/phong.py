@@ -1,5 +1,8 @@
-"""Task 1's causes: which known Phong mistake explains the outputs of the student's
-``computeDiffuseSpecIntens`` on the probe's cases (``vc10.grading.probe`` runs it).
+"""Task 1's test: the student's ``computeDiffuseSpecIntens`` run over the probe's inputs
+(``vc10.grading.probes.function``) against float64 for every variant the rubric accepts, and
+which known Phong mistake explains the outputs where it fails; the words are
+``vc10.grading.feedback``'s. Where the function cannot be run on its own, its renders decide
+(``vc10.grading.checks.rendered``).
 
 Each known mistake (the exercise's, by name) is predicted in float64 on the same cases and
 judged with the probe's own agreement rule; ``pow`` of a negative base has no single prediction
@@ -10,9 +13,17 @@ from __future__ import annotations
 
 import numpy as np
 
+from vc10.errors import ShaderCompileError
 from vc10.exercise import formulas
-from vc10.grading.probe import PhongCases, ProbeVerdict, phong_reference
+from vc10.exercise.model import Task
+from vc10.grading import feedback
+from vc10.grading.checks import rendered
+from vc10.grading.handin.regions import RegionMap
+from vc10.grading.probes import function as probe
+from vc10.grading.probes.function import PhongCases, ProbeVerdict, phong_reference
+from vc10.grading.results import TaskResult
 from vc10.grading.rubric import Rubric
+from vc10.grading.workbench import Workbench
 
 NEGATIVE_BASE = "pow of a negative base"
 
@@ -86,3 +97,66 @@ def read_off(out: np.ndarray, cases: PhongCases, v: ProbeVerdict, rb: Rubric, hi
     if e is None and np.nanmax(np.abs(s)) < 1e-6 and ref[:, 1].max() > 0.5:
         hints.append("there is no specular highlight at all")
     return hints
+
+
+def grade(bench: Workbench, regions: RegionMap, task: Task) -> TaskResult:
+    """The test's entry point: the student's Phong function on the probe's cases."""
+    tr = bench.task_result(task, regions)
+    with bench.compile_errors_in(tr, task):
+        _grade(bench, regions, tr)
+    return tr
+
+
+def _grade(bench: Workbench, regions: RegionMap, tr: TaskResult) -> None:
+    """Task 1: the student's Phong function on the probe's cases, against every accepted variant."""
+    cases = bench.kept("phong cases", probe.phong_cases)
+    rb = bench.rubric
+    variants = {}
+    for e in rb.exponents:
+        variants[f"exponent {e:g}, specular not gated"] = probe.phong_reference(cases, e)
+        if rb.accept_gated:
+            variants[f"exponent {e:g}, specular gated by N.L > 0"] = probe.phong_reference(cases, e, gated=True)
+    function = bench.exercise.task(tr.task).defines
+    subject, how = bench.subject(regions, tr.task)
+    try:
+        out = probe.run_probe(bench.ctx, subject, cases, function)
+    except ShaderCompileError as exc:
+        # ``subject`` compiles as the render draws it: the harness is what failed, not the student
+        tr.details.append(f"function-level harness: {exc.diagnostics[0] if exc.diagnostics else exc}")
+        rendered.fill(bench, regions, tr)
+        tr.output.insert(0, feedback.probe_could_not_run(function))
+        tr.human_look = feedback.HUMAN_LOOK_PROBE_FAILED
+        return
+    v = probe.judge(out, cases, variants, rb.phong_tolerance, rb.phong_relative, rb.phong_min_share)
+    tr.method = f"function-level test of {function}, from {how}"
+    tr.passed = v.passed
+    n = len(cases.position)
+    if v.passed:
+        tr.summary = feedback.phong_passed(function, v.variant)
+        tr.details.append(f"agrees with the float64 reference on {100 * v.share_ok:.1f} % of {n} inputs")
+        return
+    hints = []
+    known = cause(
+        out,
+        cases,
+        probe.phong_reference(cases, rb.exponents[0]),
+        rb.exponents[0],
+        rb.phong_tolerance,
+        rb.phong_relative,
+    )
+    by_name = {m.name: m.hint for m in bench.exercise.mistakes if m.task == tr.task}
+    if known in by_name:
+        hints.append(by_name[known])
+    hints += [h for h in read_off(out, cases, v, rb, by_name) if h not in hints]
+    if hints:
+        tr.summary = feedback.phong_cause(hints[0])
+        if v.worst:
+            tr.output.append(feedback.counterexample(v.worst))
+    else:  # no known cause fits: the counterexample itself leads
+        tr.summary = feedback.phong_counterexample(
+            function, v.worst or "it returns other values than the course's Phong model"
+        )
+    if v.nonfinite:
+        tr.output.append(feedback.phong_nonfinite(v.nonfinite))
+    tr.output += [feedback.also(h) for h in hints[1:]]
+    tr.details.append(f"agrees on only {100 * v.share_ok:.1f} % of {n} inputs (closest accepted answer: {v.variant})")

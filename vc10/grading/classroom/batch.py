@@ -18,13 +18,16 @@ from typing import Any
 from vc10.core.console import say
 from vc10.errors import SetupError
 from vc10.exercise.load import load_exercise
-from vc10.grading import classbook, gradescope, preflight
-from vc10.grading.autograde import grade_submission, to_results
-from vc10.grading.exports import Entry, discover
-from vc10.grading.preflight import Setup
+from vc10.grading.child import forked_main
+from vc10.grading.classroom import classbook
+from vc10.grading.handin.exports import Entry, discover
+from vc10.grading.handin.submission import SubmissionError
+from vc10.grading.platforms import gradescope
+from vc10.grading.platforms.autograde import grade_submission, to_results
 from vc10.grading.rubric import load_rubric
-from vc10.grading.sandbox import Children, Forker, Stopped, stop_on_signals
-from vc10.grading.submission import SubmissionError
+from vc10.grading.sandbox import preflight
+from vc10.grading.sandbox.preflight import Setup
+from vc10.grading.sandbox.process import Children, Forker, Stopped, stop_on_signals
 
 
 def shown(name: str) -> str:
@@ -163,7 +166,7 @@ def _grade_entries(
     forker = None
     if warm and len(todo) > 1:
         try:
-            forker = Forker()
+            forker = Forker(forked_main)
         except OSError as exc:  # e.g. a TMPDIR too long for the fork server's socket: run cold
             if progress is not None:
                 print(f"vc10: no warm children ({exc}); starting an interpreter per submission", file=progress)
@@ -229,7 +232,7 @@ def _grade_entries(
     if changes is not None:
         classbook.write_changes(out_dir / "changes.csv", changes)
     if overview:
-        from vc10.grading.overview import write_overview
+        from vc10.grading.classroom.overview import write_overview
 
         write_overview(out_dir, rows, names)
     if children.stopped is not None:

@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING
 
 from vc10.core.jsmodule import CHILD_WRITE_ALL, blank_js
 from vc10.errors import MachineError, killed_from_outside
-from vc10.grading.stopping import RunningTime
+from vc10.grading.sandbox.stopping import RunningTime
 
 if TYPE_CHECKING:  # numpy on use: the prestarted child starts V8 from here before its imports
     import numpy as np

@@ -6,30 +6,26 @@ the sandboxed child, and the browser's comparison decides; the output says so.""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 from vc10.compare.metrics import compare
 from vc10.core.shaders import ShaderSource
 from vc10.grading import feedback
 from vc10.grading.results import TaskResult
-
-if TYPE_CHECKING:
-    from vc10.grading.grader import Grader
+from vc10.grading.workbench import Workbench
 
 
 def verify_in_browser(
-    self: Grader, source: ShaderSource, nearness: dict[tuple[float, str], float], tr: TaskResult, failures: list
+    bench: Workbench, source: ShaderSource, nearness: dict[tuple[float, str], float], tr: TaskResult, failures: list
 ) -> None:
     """Where the comparison that decides this task lies within the rubric's margin of the
     tolerance, draw it again in Chromium (reference and student) and let the browser decide."""
-    tol, margin = self.rubric.tolerance, self.rubric.verify_margin
+    tol, margin = bench.rubric.tolerance, bench.rubric.verify_margin
     (t, inp), near = max(nearness.items(), key=lambda kv: kv[1])
     if not (1 / margin <= near <= margin):
         return
     try:
-        browser = _browser_of(self)
-        scene, ref_scene = self._scene(source, inp), self._scene(self.reference, inp)
-        aa = self.rubric.antialiasing != "none"
+        browser = bench.browser()
+        scene, ref_scene = bench.scene_for(source, inp), bench.scene_for(bench.reference, inp)
+        aa = bench.rubric.antialiasing != "none"
         c = compare(browser.render(ref_scene, t, aa), browser.render(scene, t, aa), tol)
     except Exception as exc:  # no browser here: say so, keep vc10's verdict
         tr.details.append(f"verify_in_browser: the browser could not re-render it ({exc}); vc10's verdict stands")
@@ -45,13 +41,3 @@ def verify_in_browser(
         feedback.browser_verified(where, near, browser.info.renderer if browser.info else "Chromium", agrees)
     )
     tr.details.append(f"browser re-render at {where}: {c.summary()}")
-
-
-def _browser_of(self: Grader):
-    if self._browser_renderer is None:
-        from vc10.browser.chromium import BrowserRenderer
-        from vc10.core.jsmodule import v8_room
-
-        v8_room()  # Chromium, like V8, reserves more address space than the tight soft limit
-        self._browser_renderer = BrowserRenderer()
-    return self._browser_renderer

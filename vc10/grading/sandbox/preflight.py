@@ -109,7 +109,7 @@ def sandbox_problem(user: str) -> str:
     The child, started as that account, would fail at its first import."""
     import sysconfig
 
-    from vc10.grading.sandbox import sandbox_user
+    from vc10.grading.sandbox.accounts import sandbox_user
 
     uid, gid = sandbox_user(user)
     if uid == 0:

@@ -5,9 +5,11 @@ llvmpipe inside ``finish()``, exhausts memory or crashes the driver takes the ch
 parent still writes a valid results.json saying what happened. (llvmpipe also stops any shader
 invocation after 65,535 loop iterations, silently; only the time limit catches a heavy draw.)
 
-Child: ``python -m vc10.grading.sandbox REQUEST.json`` writes ``RESULT.json`` beside it (the work
-itself is :mod:`vc10.grading.child`'s); ``vc10 grade`` starts ``... sandbox --wait`` first and hands
-it the request when it has one (:class:`Prestart`).
+Child: ``python -m vc10.grading.child REQUEST.json`` writes ``RESULT.json`` beside it; ``vc10
+grade`` starts ``... child --wait`` first and hands it the request when it has one
+(:class:`Prestart`); a batch forks it from a warm server (:class:`Forker`). This module knows how
+to start, limit, wait for and class a child; what the child does is ``CHILD``'s (named, as a
+process names the module it runs, never imported here).
 """
 
 from __future__ import annotations
@@ -20,11 +22,13 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import Any
 
 from vc10.errors import killed_from_outside
-from vc10.grading.stopping import (  # noqa: F401  (vc10.grading.sandbox's names stay)
+from vc10.grading.sandbox.accounts import sandbox_user
+from vc10.grading.sandbox.stopping import (  # noqa: F401  (vc10.grading.sandbox.process's names stay)
     STOP_SIGNALS,
     Children,
     RunningTime,
@@ -35,7 +39,7 @@ from vc10.grading.stopping import (  # noqa: F401  (vc10.grading.sandbox's names
 )
 
 
-def _limits(memory_mb: int, user: tuple[int, int] | None = None, session: bool = True):
+def limits(memory_mb: int, user: tuple[int, int] | None = None, session: bool = True):
     def apply() -> None:
         if session:  # a prestarted child leads its session from its start
             os.setsid()
@@ -48,7 +52,7 @@ def _limits(memory_mb: int, user: tuple[int, int] | None = None, session: bool =
             # cage up front and aborts under RLIMIT_AS; the data limit counts what is really
             # written (heap, private writable mappings: llvmpipe's buffers, numpy arrays).
             # The hard limit leaves V8 the address space it reserves (not uses) at start-up;
-            # vc10.grading.jstask raises the soft limit to it around the JavaScript run alone.
+            # vc10.grading.checks.jstask raises the soft limit to it around the JavaScript run alone.
             limit = memory_mb * 1024 * 1024
             resource.setrlimit(resource.RLIMIT_DATA, (limit, limit + V8_RESERVE_MB * 1024 * 1024))
         resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
@@ -61,20 +65,6 @@ V8_RESERVE_MB = 1024
 fraction of it); what the student's JavaScript may use is V8's own heap limit (rubric)."""
 
 
-def sandbox_user(name: str) -> tuple[int, int]:
-    """(uid, gid) of the account the child runs as (``--user``; Gradescope advises running
-    student code as a non-root user)."""
-    import pwd
-
-    try:
-        entry = pwd.getpwnam(name)
-    except KeyError:
-        from vc10.errors import InputError
-
-        raise InputError(f"--user {name}: no such user on this machine") from None
-    return entry.pw_uid, entry.pw_gid
-
-
 def _interpreter_env(env: dict[str, str]) -> dict[str, str]:
     """A new grading interpreter's environment: ``env`` over this one's, with one OpenBLAS
     thread unless the caller chose a number (numpy's import starts a pool of them that spins
@@ -83,12 +73,16 @@ def _interpreter_env(env: dict[str, str]) -> dict[str, str]:
     return {"OPENBLAS_NUM_THREADS": "1", **os.environ, **env}
 
 
+CHILD = "vc10.grading.child"
+"""The module a sandboxed child runs (``python -m``)."""
+
+
 class _Spawned:
-    """A child started as a new interpreter (``python -m vc10.grading.sandbox``): a single ``grade``."""
+    """A child started as a new interpreter (``python -m vc10.grading.child``): a single ``grade``."""
 
     def __init__(self, req_path: Path, env: dict[str, str], memory_mb: int, ids: tuple[int, int] | None) -> None:
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "vc10.grading.sandbox", str(req_path)],
+            [sys.executable, "-m", CHILD, str(req_path)],
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
@@ -96,7 +90,7 @@ class _Spawned:
             # in its scratch folder: `-m` puts the working folder first on sys.path, and a vc10
             # source tree (or a student's `vc10/`) there would be imported instead of the installed one
             cwd=str(req_path.parent),
-            preexec_fn=_limits(memory_mb, ids),
+            preexec_fn=limits(memory_mb, ids),
         )
         self.pid = self.proc.pid
         self.err = ""
@@ -127,13 +121,16 @@ class _Spawned:
 
 
 GRADER_MODULES = (
-    "vc10.grading.sandbox",
+    "vc10.grading.sandbox.process",
     "vc10.grading.child",
     "vc10.grading.grader",
     "vc10.grading.webgl",
     "vc10.compare.artifacts",
-    "vc10.grading.phong_test",
-    "vc10.grading.probes.explain",
+    "vc10.grading.checks.phong",
+    "vc10.grading.checks.texture",
+    "vc10.grading.checks.normalmap",
+    "vc10.grading.checks.reflection",
+    "vc10.grading.checks.tangents",
     "vc10.grading.presets",
     "vc10.exercise.load",
 )
@@ -154,7 +151,7 @@ class Prestart:
 
         self.work = Path(tempfile.mkdtemp(prefix="vc10-grade-"))
         self.proc: subprocess.Popen | None = subprocess.Popen(
-            [sys.executable, "-m", "vc10.grading.sandbox", "--wait"],
+            [sys.executable, "-m", CHILD, "--wait"],
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
@@ -197,55 +194,15 @@ class _Prestarted(_Spawned):
         self.err = ""
 
 
-def _prestarted_main() -> int:
-    """A prestarted child: its order (one JSON line; end of input: nothing to do), its limits,
-    account and environment (Mesa's cache folder among it), the tangent test's V8 child (it
-    loads on a core the grade leaves idle while this one imports), then the grader's imports,
-    the GL context and the same work as a spawned child. The parent sends the order within
-    about 0.1 s of starting it, about when this interpreter is up."""
-    line = sys.stdin.readline()
-    if not line.strip():
-        return 0
-    order = json.loads(line)
-    ids = tuple(order["ids"]) if order.get("ids") else None
-    _limits(int(order["memory_mb"]), ids, session=False)()
-    os.environ.update(order["env"])
-    v8 = _early_v8(Path(order["request"]))
-    import importlib
-
-    for name in GRADER_MODULES:
-        importlib.import_module(name)
-    from vc10.core.context import create_context
-    from vc10.errors import GLFailure
-
-    try:
-        ctx = create_context()
-    except GLFailure:
-        ctx = None  # made again with the request, which then says what is wrong
-    work_and_exit(Path(order["request"]), ctx, v8)
-
-
-def _early_v8(request_path: Path) -> Any:
-    """The tangent test's V8 child, started as soon as the request names gl-matrix (V8 and
-    gl-matrix load on a core this grade leaves idle until then), or None."""
-    try:
-        gl_matrix = json.loads(request_path.read_text(encoding="utf-8")).get("gl_matrix")
-        if not gl_matrix:
-            return None
-        from vc10.grading.pageloop import V8Child
-
-        return V8Child(Path(gl_matrix))
-    except (OSError, ValueError, subprocess.SubprocessError):
-        return None  # the tangent test starts its own, and says what is wrong
-
-
 class Forker:
     """Warm children for a batch: a fork server that has imported the grader (numpy, moderngl,
     vc10) once forks each sandboxed child, so a submission pays no interpreter start and no
     imports. The GL context is made after the fork, in the child; the child sets up its own
-    session and limits before it reads anything of the student's (:func:`_forked_main`)."""
+    session and limits before it reads anything of the student's. ``target(request_path, env,
+    memory_mb, ids)`` is the forked child's work (``vc10.grading.child.forked_main``)."""
 
-    def __init__(self) -> None:
+    def __init__(self, target: Callable[[str, dict[str, str], int, tuple[int, int] | None], None]) -> None:
+        self.target = target
         import multiprocessing
         import multiprocessing.forkserver
 
@@ -271,7 +228,7 @@ class _Forked:
     ) -> None:
         self.err_path = req_path.with_name("stderr.txt")
         with forker.lock:  # one start at a time through the fork server
-            self.proc = forker.mp.Process(target=_forked_main, args=(str(req_path), env, memory_mb, ids), daemon=False)
+            self.proc = forker.mp.Process(target=forker.target, args=(str(req_path), env, memory_mb, ids), daemon=False)
             self.proc.start()
         self.pid = int(self.proc.pid or 0)
         self.err = ""
@@ -299,36 +256,6 @@ class _Forked:
     @property
     def returncode(self) -> int:
         return int(self.proc.exitcode if self.proc.exitcode is not None else -signal.SIGKILL)
-
-
-def _forked_main(req_path: str, env: dict[str, str], memory_mb: int, ids: tuple[int, int] | None) -> None:
-    """A forked child: its own session and limits first, then the same work as a spawned one."""
-    _limits(memory_mb, ids)()
-    os.environ.update(env)
-    fd = os.open(str(Path(req_path).with_name("stderr.txt")), os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
-    os.dup2(fd, 2)
-    os.dup2(fd, 1)
-    work_and_exit(Path(req_path))
-
-
-def work_and_exit(request_path: Path, ctx: Any = None, v8: Any = None) -> NoReturn:
-    """:func:`child_main`, then the process ends at once, with its code (1 and the traceback on
-    stderr where the work raised). ``result.json`` is written and closed by then, the V8 child
-    and glslang waited for and the GL context released; what is skipped is the interpreter's and
-    the drivers' teardown (about 0.1 s of a grade's child: module clean-up, thread pools' joins,
-    LLVM's destructors), which the parent, waiting for the exit, would otherwise wait for too.
-    Mesa's shader cache entries are written by then (tested: a program compiled just before
-    such an exit is found in the cache by the next process)."""
-    try:
-        code = child_main(request_path, ctx, v8)
-    except BaseException:
-        import traceback
-
-        traceback.print_exc()
-        code = 1
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(code)
 
 
 def run_child(
@@ -425,7 +352,7 @@ def failed_outcome(tail: str, code: int, memory_mb: int, work: Path, elapsed: fl
             "elapsed": elapsed,
             "stderr": tail,
         }
-    from vc10.grading.preflight import DISK_FULL_WORDS, disk_full
+    from vc10.grading.sandbox.preflight import DISK_FULL_WORDS, disk_full
 
     if code != 0 and any(w in tail for w in DISK_FULL_WORDS):  # result.json itself could not be written
         return {"status": "infrastructure", "message": disk_full(work.parent), "elapsed": elapsed, "stderr": tail}
@@ -460,16 +387,3 @@ def failed_outcome(tail: str, code: int, memory_mb: int, work: Path, elapsed: fl
         "elapsed": elapsed,
         "stderr": tail,
     }
-
-
-def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
-    """The child's work (``vc10.grading.child``): imported here, on the child's side only."""
-    from vc10.grading.child import child_main as work
-
-    return work(request_path, ctx, v8)
-
-
-if __name__ == "__main__":
-    if sys.argv[1:2] == ["--wait"]:
-        sys.exit(_prestarted_main())
-    work_and_exit(Path(sys.argv[1]))

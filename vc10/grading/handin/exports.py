@@ -21,7 +21,7 @@ from collections import Counter
 from dataclasses import dataclass, replace
 from pathlib import Path, PurePath
 
-from vc10.grading.submission import SubmissionError, extract_zip
+from vc10.grading.handin.submission import SubmissionError, extract_zip
 
 MOODLE_FOLDER = re.compile(r"^(?P<name>.+)_(?P<id>\d+)_assign(?:submission|feedback)_\w+?_?$")
 GRADESCOPE_METADATA = "submission_metadata.yml"
