@@ -16,9 +16,11 @@ This grades, with whole ``vc10`` processes as users start them:
 
 Each case keeps its exit code, stdout, stderr, results.json and report. What is not the grader's
 answer is blanked before the bytes are compared: the time a grade took (``execution_time``, the
-report's and overview's seconds), the temporary folder's path, and the order in which a batch's
-parallel grades finish (its progress lines are sorted). Two hand-ins draw what GL leaves
-undefined (:data:`UNDEFINED`): their numbers are blanked, their words still compared. ``--baseline REF`` checks REF out
+report's and overview's seconds), the temporary folder's path, where vc10's own shaders are
+installed (a link error names the vertex shader's file: the baseline's venv, or this source
+tree), and the order in which a batch's parallel grades finish (its progress lines are sorted).
+Two hand-ins draw what GL leaves undefined (:data:`UNDEFINED`): their numbers and pictures are
+blanked, their words still compared. ``--baseline REF`` checks REF out
 in a git worktree and installs it in a venv of its own (as ``scripts/bench_grade.py`` does), and
 prints the files that differ; exit 1 if any does.
 """
@@ -71,6 +73,8 @@ three runs each: 849-1988 NaN/Inf pixels for the first, 4120-5401 and RMS 66.703
 second), so their figures are not the grader's answer; the sentences around them are."""
 
 _PROGRESS = re.compile(rb"^\d+/\d+ ", re.M)
+_OWN_SHADERS = re.compile(rb"[^\s\"'<>]*/(?:vc10/_shaders|shaders)/(?=[\w.-]+\.(?:vert|frag|glsl)\b)")
+_PICTURE = re.compile(rb"data:image/png;base64,[A-Za-z0-9+/=]+")
 
 
 def normalised(data: bytes, tmp: Path, name: Path) -> bytes:
@@ -78,8 +82,9 @@ def normalised(data: bytes, tmp: Path, name: Path) -> bytes:
     data = data.replace(str(tmp).encode(), b"<tmp>")
     for pattern, repl in _TIMES:
         data = pattern.sub(repl, data)
+    data = _OWN_SHADERS.sub(b"<vc10's shaders>/", data)
     if name.parts[0] in UNDEFINED:
-        data = re.sub(rb"\d+(\.\d+)?", b"<n>", data)
+        data = re.sub(rb"\d+(\.\d+)?", b"<n>", _PICTURE.sub(b"<picture>", data))
     if name.parts[0] == "batch" and name.name == "stderr":
         data = b"".join(sorted(_PROGRESS.sub(b"", data).splitlines(keepends=True)))
     return data
