@@ -443,18 +443,61 @@ def test_verdicts_hold_under_softpipe(tmp_path, name):
 
 
 @pytest.mark.gl
-def test_rubric_can_fail_what_a_browser_rejects(tmp_path):
-    src = load_submission(SOLUTION_JS, tmp_path).text.replace(
-        "    gl_FragColor = vColor + 0.8 * colReflected;",
-        "    float w = 0.0;\n    while (w < 1.0) { w += 0.5; }\n    gl_FragColor = vColor + 0.8 * colReflected * w;",
-    )
-    sub = tmp_path / "while.js"
-    sub.write_text(f"export default /*glsl*/`{src}`;\n")
-    warn = grade_cli(sub, "--out", tmp_path / "warn.json")
-    assert warn.returncode == 0
-    data = _valid(tmp_path / "warn.json")
-    assert data["score"] == 90 and "`while` loops are not allowed" in data["output"]  # no JavaScript handed in
-    (tmp_path / "strict.toml").write_text('webgl = "fail"\n')
-    grade_cli(sub, "--rubric", tmp_path / "strict.toml", "--out", tmp_path / "fail.json")
-    data = _valid(tmp_path / "fail.json")
-    assert data["score"] == 0 and "WebGL 1 would reject" in data["tests"][0]["output"]
+@pytest.mark.parametrize("judge", ["page", "rules"])
+def test_a_shader_the_page_cannot_compile_earns_no_shader_task(tmp_path, judge):
+    """A `while` loop: the course page alerts and draws nothing. Whoever judges (Chromium's WebGL
+    where installed, else vc10's rules; ``rules`` always vc10's), no shader task earns a point,
+    results.json says who judged, and the same file with a for loop of a const bound earns all."""
+    from vc10.browser.chromium import chromium_path
+
+    src = load_submission(SOLUTION_JS, tmp_path).text
+    rubric = tmp_path / f"{judge}.toml"
+    rubric.write_text(f'webgl = "{judge}"\n')
+    for name, loop, score in [
+        ("while", "    float w = 0.0;\n    while (w < 1.0) { w += 0.5; }\n", 0),
+        (
+            "const",
+            "    const int count = 2;\n    float w = 0.0;\n    for (int k = 0; k < count; k++) { w += 0.5; }\n",
+            90,
+        ),
+    ]:
+        sub = tmp_path / f"{name}.js"
+        body = src.replace(
+            "    gl_FragColor = vColor + 0.8 * colReflected;",
+            loop + "    gl_FragColor = vColor + 0.8 * colReflected * w;",
+        )
+        sub.write_text(f"export default /*glsl*/`{body}`;\n")
+        r = grade_cli(sub, "--rubric", rubric, "--out", tmp_path / f"{name}.json")
+        data = _valid(tmp_path / f"{name}.json")
+        assert data["score"] == score, (name, data["output"])  # no JavaScript handed in: 90 at most
+        browser = judge == "page" and chromium_path() is not None
+        assert data["extra_data"]["webgl_judge"].startswith("Chromium") == browser, data["extra_data"]
+        if score == 0:
+            assert r.returncode == 0
+            assert "The course page cannot compile your shader" in data["output"]
+            assert "while" in data["output"]
+            shader = [t for t in data["tests"] if "JavaScript" not in t["name"]]
+            assert all(t["output"].startswith("No points: the course page cannot compile") for t in shader)
+
+
+def test_a_rubric_that_credits_what_the_page_cannot_compile_is_refused(tmp_path):
+    (tmp_path / "warn.toml").write_text('webgl = "warn"\n')
+    with pytest.raises(Exception, match="the course page cannot compile"):
+        load_rubric(tmp_path / "warn.toml")
+    (tmp_path / "fail.toml").write_text('webgl = "fail"\n')
+    assert load_rubric(tmp_path / "fail.toml").webgl == "page"  # the older name of the same verdict
+
+
+@pytest.mark.gl
+def test_mediump_is_computed_as_a_desktop_browser_does(tmp_path):
+    """`precision mediump float;` (most WebGL tutorials' line): a desktop browser computes it in
+    32 bits, so the course solution with it is the course solution. Mesa's llvmpipe would compute
+    it in 16 (1.0001 is 1 there), and Task 1's probe agreed on 82 % of its inputs."""
+    sub = tmp_path / "medium"
+    shutil.copytree(CORPUS / "ok_solution", sub)
+    frag = sub / "shaders" / "fragmentShader.js"
+    frag.write_text(frag.read_text().replace("precision highp float;", "precision mediump float;"))
+    assert "mediump" in frag.read_text()
+    grade_cli(sub, "--out", tmp_path / "r.json")
+    data = _valid(tmp_path / "r.json")
+    assert data["score"] == 100, data["output"]

@@ -67,7 +67,16 @@ def test_stages_are_folders_and_imports_run_down():
 # sub-package where it belongs lower than its package: Gradescope's results.json format is plain
 # data that the rubric's visibilities name).
 GRADING_LAYERS: list[set[str]] = [
-    {"feedback", "results", "rubric", "presets", "webgl", "platforms.gradescope"},  # the record, words, what counts
+    {
+        "feedback",
+        "results",
+        "rubric",
+        "presets",
+        "webgl",
+        "webglrules",
+        "pagejudge",
+        "platforms.gradescope",
+    },  # the record, words, what counts
     {"handin"},  # reading hand-ins: submissions, exports, the regions of a shader and of ex11.js
     {"sandbox"},  # running untrusted code: limits, stopping, the V8 child, the preflight
     {"probes"},  # function-level harnesses

@@ -220,3 +220,116 @@ def gl_matrix_file():
     path = jstask.gl_matrix_path()
     assert path is not None, jstask.GL_MATRIX_HINT
     return path
+
+
+# --- what the page compiles: the browser's WebGL, and vc10's own rules where it is absent ---------
+
+LONG = "a" * 257
+
+
+def _fn(body: str, head: str = "") -> object:
+    """The course's template with ``head`` above its uniforms and a function of ``body`` above
+    ``main`` (ANGLE compiles a function nobody calls too)."""
+    return lambda t: t.replace("  precision highp float;", head + "  precision highp float;", 1).replace(
+        "  void main(void) {", "  float vc10Case(float n) {\n" + body + "\n  }\n  void main(void) {", 1
+    )
+
+
+# name -> (the edit, whether the course page compiles it)
+SHADER_CASES = {
+    "a while loop": (_fn("    float x = 0.0; while (x < n) { x += 0.5; } return x;"), False),
+    "a do-while loop": (_fn("    float x = 0.0; do { x += 0.5; } while (x < n); return x;"), False),
+    "a loop bound that is a variable": (
+        _fn("    float x = 0.0; for (int i = 0; i < int(n); i++) { x += 1.0; } return x;"),
+        False,
+    ),
+    "a loop index assigned in the body": (
+        _fn("    float x = 0.0; for (int i = 0; i < 4; i++) { x += 1.0; i = i + 1; } return x;"),
+        False,
+    ),
+    "a loop index passed to an out parameter": (
+        lambda t: _fn("    float x = 0.0; for (int i = 0; i < 4; i++) { vc10Out(i); x += 1.0; } return x;")(t).replace(
+            "  float vc10Case(", "  void vc10Out(out int j) { j = 0; }\n  float vc10Case(", 1
+        ),
+        False,
+    ),
+    "a float suffix 1.0f": (_fn("    return n * 1.0f;"), False),
+    "a name with __": (_fn("    float a__b = n; return a__b;"), False),
+    "a name starting webgl_": (_fn("    float webgl_x = n; return webgl_x;"), False),
+    "a name of 257 characters": (_fn(f"    float {LONG} = n; return {LONG};"), False),
+    "a variable index into a local array": (
+        _fn("    float a[3]; a[0] = 1.0; a[1] = 2.0; a[2] = n; int k = int(n); return a[k];"),
+        False,
+    ),
+    "dFdx with #extension enable (the page enables none)": (
+        _fn("    return dFdx(n);", "  #extension GL_OES_standard_derivatives : enable\n"),
+        False,
+    ),
+    "texture() of GLSL ES 3.00": (_fn("    return texture(uSamplerTexture, vec2(n)).r;"), False),
+    "a const int loop bound": (
+        _fn("    const int count = 2; float x = 0.0; for (int k = 0; k < count; k++) { x += n; } return x;"),
+        True,
+    ),
+    "a loop bound of 1 + 1": (_fn("    float x = 0.0; for (int k = 0; k < 1 + 1; k++) { x += n; } return x;"), True),
+    "a loop bound of abs(-3.0)": (
+        _fn("    float x = 0.0; for (float k = 0.0; k < abs(-3.0); k++) { x += n; } return x;"),
+        True,
+    ),
+    "a macro named SPEC__POWER (a warning)": (
+        _fn("    return pow(n, SPEC__POWER);", "  #define SPEC__POWER 50.0\n"),
+        True,
+    ),
+    "a name of 256 characters": (_fn(f"    float {LONG[:256]} = n; return {LONG[:256]};"), True),
+    "a loop index and a constant in an index": (
+        _fn("    float a[4]; for (int i = 0; i < 4; i++) { a[i] = n; } const int c = 1; return a[c] + a[3];"),
+        True,
+    ),
+    "a step of i += 2 and a condition i != 4": (
+        _fn("    float x = 0.0; for (int i = 0; i != 4; i += 2) { x += n; } return x;"),
+        True,
+    ),
+    "an int past 32 bits (a warning)": (_fn("    int big = 4294967296; return n + float(big);"), True),
+}
+
+
+@pytest.fixture(scope="module")
+def compiler():
+    """The browser's compiler as the grade calls it: on a thread of its own (the page's
+    Playwright holds this one)."""
+    from vc10.grading.pagejudge import BrowserJudge
+
+    judge = BrowserJudge()
+    yield judge
+    judge.close()
+
+
+@pytest.mark.parametrize("name", sorted(SHADER_CASES))
+def test_a_shader_is_refused_exactly_where_the_course_page_cannot_compile_it(name, page, course, compiler, ctx):
+    """Three judges of one hand-in, each against the page: the page's own alert in Chromium, the
+    browser's compiler as vc10 calls it (the judge where Chromium is installed), and vc10's own
+    rules with Mesa's compile (the judge where it is not)."""
+    from vc10.core.shaders import ShaderSource, compile_program, load_shader
+    from vc10.grading.webgl import check_webgl1
+
+    edit, compiles = SHADER_CASES[name]
+    page_dir, ex11, _, _ = course
+    text = edit((page_dir / "shaders" / "fragmentShader.js").read_text(encoding="utf-8"))
+    run = page.run({"shaders/fragmentShader.js": text.encode(), "ex11.js": _ex11(ex11, SOL)})
+    refused_by_page = any(a.startswith("An error occurred compiling the shaders") for a in run.alerts)
+    assert refused_by_page == (not compiles), (name, run.alerts, run.errors)
+    m = module_string(text, "fragmentShader.js")
+    fragment = ShaderSource(m.text, "fragmentShader.js", m.first_line, line_map=m.line_map)
+    vertex = load_shader(page_dir / "shaders" / "vertexShader.js").text
+    verdict = compiler.compile(vertex, fragment.text)
+    assert verdict.runs == compiles, (name, verdict.errors)
+    if not compiles:  # the page's alert is the browser's own log
+        assert verdict.alert in run.alerts
+    rules = check_webgl1(fragment)
+    try:
+        compile_program(ctx, ShaderSource(vertex, "vertexShader.js"), fragment).release()
+        mesa = True
+    except Exception:
+        mesa = False
+    assert (mesa and not rules.refusals) == compiles, (name, mesa, rules.refusals)
+    if "warning" in name:  # compiled, and the grade says what the browser warns of
+        assert rules.notes or verdict.warnings

@@ -172,6 +172,21 @@ def test_template_gives_vertex_colour_and_no_highlight(renderer, quad_scene):
     assert set(np.unique(rgb[:, [0, 2]])) <= {76, 77} and (rgb[:, 1] == 255).all()
 
 
+def test_a_shader_reads_the_uniforms_the_course_page_sets(renderer, quad_scene, tmp_path):
+    """ex11.js sets `cameraPos` to (viewMatrix[3], viewMatrix[7], viewMatrix[11], 1) on the bauble
+    program (the column-major array's last row: 0, 0, 0 for a view without projection), and
+    leaves the template's `uCameraPos` unset (0): a fragment shader that declares either reads that."""
+    frag = tmp_path / "uniforms.frag"
+    frag.write_text(
+        "precision highp float;\nuniform vec4 cameraPos;\nuniform vec4 uCameraPos;\n"
+        "void main() { gl_FragColor = vec4(cameraPos.w, abs(cameraPos.x) + abs(cameraPos.y) + abs(cameraPos.z),"
+        " uCameraPos.w + 0.5, 1.0); }\n"
+    )
+    frame = renderer.render(quad_scene.with_(fragment_shader=frag), 0.0, RenderOptions(format="rgba32f"))
+    _, inside = expected_quad(solution=True)
+    np.testing.assert_array_equal(frame[inside][:, :3], np.tile([1.0, 0.0, 0.5], (int(inside.sum()), 1)))
+
+
 def test_background_is_opaque_black_without_skybox(renderer, quad_scene):
     frame = renderer.render(quad_scene, 0.0)
     assert frame[0, 0].tolist() == [0, 0, 0, 255]

@@ -52,8 +52,9 @@ def test_the_preflight_names_each_missing_part_with_its_fix(tmp_path, monkeypatc
     monkeypatch.chdir(tmp_path)
     found = preflight.check(rubric, LIGHTING, log=None)
     parts = {p.part: p.message for p in found.problems}
-    assert set(parts) == {"Chromium", "glslang"} | ({"gl-matrix 2.8.1"} if found.gl_matrix is None else set())
-    assert "apt-get install glslang-tools" in parts["glslang"]
+    # webgl = "page" needs no part: without Chromium vc10's own rules judge (and say so)
+    assert set(parts) == {"Chromium"} | ({"gl-matrix 2.8.1"} if found.gl_matrix is None else set())
+    assert not found.browser
     assert "apt-get install chromium" in parts["Chromium"]
     # the source tree's node_modules (npm ci) still serves gl-matrix; the rest is missing either way
     assert found.gl_matrix is not None or "install npm" in parts["gl-matrix 2.8.1"]

@@ -155,3 +155,32 @@ def test_comment_characters_blanked_is_the_character_rule(text):
     expected = "".join(" " if c not in GLSL_CHARACTERS and code[k] == " " else c for k, c in enumerate(text))
     assert comment_characters_blanked(text) == expected
     assert len(comment_characters_blanked(text)) == len(text)  # offsets and lines kept
+
+
+@pytest.mark.gl
+def test_mediump_computes_in_32_bits_as_a_desktop_browser(ctx):
+    """pow(1.0001, 5000) - 1 = 0.6488 in float32; in float16 1.0001 is 1 and the result 0."""
+    import numpy as np
+
+    from vc10.core.shaders import ShaderSource, compile_program
+
+    vs = ShaderSource("attribute vec2 p; void main() { gl_Position = vec4(p, 0.0, 1.0); }", "q.vert")
+    for head in ("", "// a comment first\n#version 100\n"):
+        fs = ShaderSource(
+            head + "precision mediump float;\nvoid main() { float x = 1.0001; "
+            "gl_FragColor = vec4(pow(x, 5000.0) - 1.0, 0.0, 0.0, 1.0); }",
+            "m.frag",
+        )
+        prog = compile_program(ctx, vs, fs)
+        with ctx:
+            tex = ctx.renderbuffer((2, 2), 4, dtype="f4")
+            fbo = ctx.framebuffer(color_attachments=[tex])
+            vbo = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], "f4").tobytes())
+            vao = ctx.vertex_array(prog, [(vbo, "2f", "p")])
+            fbo.use()
+            vao.render()
+            got = np.frombuffer(fbo.read(components=4, dtype="f4"), "f4")[0]
+            ctx.detect_framebuffer(0).use()  # not the one released next (moderngl binds it again)
+            for obj in (vao, vbo, fbo, tex, prog):
+                obj.release()
+        assert abs(got - (np.float32(1.0001) ** 5000 - 1)) < 1e-3, (head, got)

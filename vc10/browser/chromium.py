@@ -52,7 +52,7 @@ def chromium_path() -> str | None:
     return None
 
 
-def launch(what: str, executable: str | None = None) -> tuple[Any, Any, bytes]:
+def launch(what: str, executable: str | None = None, env: dict[str, Any] | None = None) -> tuple[Any, Any, bytes]:
     """Playwright, a headless Chromium on SwiftShader, and gl-matrix 2.8.1's bytes, or
     :class:`BrowserUnavailable` saying which is missing for ``what``."""
     exe = executable or chromium_path()
@@ -69,7 +69,7 @@ def launch(what: str, executable: str | None = None) -> tuple[Any, Any, bytes]:
         raise BrowserUnavailable(f"{what} needs gl-matrix 2.8.1: {GL_MATRIX_HINT}")
     pw = sync_playwright().start()
     try:
-        browser = pw.chromium.launch(executable_path=exe, headless=True, args=CHROMIUM_ARGS)
+        browser = pw.chromium.launch(executable_path=exe, headless=True, args=CHROMIUM_ARGS, env=env)
     except Exception as exc:
         pw.stop()
         raise BrowserUnavailable(f"Chromium ({exe}) did not start: {exc}") from None

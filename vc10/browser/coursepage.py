@@ -6,7 +6,8 @@ and ``shaders/fragmentShader.js``), gl-matrix 2.8.1 served for the CDN address t
 (byte-identical to the npm file, so the page's integrity check passes), and the course's textures
 and cube map where an exercise folder is given. A script that runs before the page's records
 every string passed to ``gl.shaderSource`` and the data uploaded for ``aVertexTangent`` and
-``aVertexBitangent``; the page's own errors are collected. vc10's readings of the same files
+``aVertexBitangent``; the page's own errors and its alerts (a shader that does not compile) are
+collected. vc10's readings of the same files
 (``vc10.core.jsmodule``, ``vc10.grading.sandbox.pageloop``) are tested against this.
 """
 
@@ -65,6 +66,7 @@ class PageRun:
     tangents: list[float] | None = None  # the per-vertex data uploaded for aVertexTangent
     bitangents: list[float] | None = None
     errors: list[str] = field(default_factory=list)  # uncaught exceptions of the page
+    alerts: list[str] = field(default_factory=list)  # what the page's alert() showed (a shader that fails)
     hung: bool = False  # the page's script did not reach its uploads in time
 
 
@@ -125,6 +127,11 @@ class CoursePage:
                 kind = "text/javascript" if rel.endswith((".js", ".mjs")) else mimetypes.guess_type(rel)[0]
                 route.fulfill(status=200, body=body, headers={"Content-Type": kind or "application/octet-stream"})
 
+            def alert(dialog: Any) -> None:
+                out.alerts.append(dialog.message)
+                dialog.dismiss()
+
+            page.on("dialog", alert)
             page.route("**/*", serve)
             page.add_init_script(_RECORDER)
             page.goto(f"{ORIGIN}/index.html", wait_until="commit")

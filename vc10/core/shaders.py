@@ -27,6 +27,11 @@ MAX_SHADER_BYTES = 1024 * 1024
 REFERENCE_LINE_BASE = 2_000_000
 """Spliced sources number the reference shader's lines from here (a 1 MiB file has fewer lines),
 the student's with their own numbers."""
+# A desktop browser's WebGL computes every float precision in 32 bits (ANGLE on a desktop GL or
+# D3D drops the qualifiers); Mesa's llvmpipe computes mediump in 16, so `precision mediump float`
+# would make vc10's picture, and its probes, what no desktop student sees. A phone's GPU does
+# compute mediump in 16 bits (docs/grading.md).
+DESKTOP_PRECISION = "#define mediump highp\n#define lowp highp\n"
 _VERSION = re.compile(r"\A(?:\s|//[^\n]*\n|/\*.*?\*/)*#\s*version\b", re.S)
 
 
@@ -67,11 +72,18 @@ class ShaderSource:
         return f"#line {self.first_line}\n{self.text}" if self.first_line != 1 else self.text
 
     def glsl(self) -> str:
-        """The text the driver compiles: ``#version 100`` unless the source has its own."""
-        if _VERSION.match(self.text):
+        """The text the driver compiles: ``#version 100`` unless the source has its own, and
+        mediump and lowp made highp (:data:`DESKTOP_PRECISION`)."""
+        m = _VERSION.match(self.text)
+        if m:
             # A #version must come first: pad with blank lines so the numbering still matches.
-            return "\n" * (self.first_line - 1) + self.text
-        return f"#version 100\n#line {self.first_line}\n{self.text}"
+            padded = "\n" * (self.first_line - 1) + self.text
+            end = padded.find("\n", len("\n" * (self.first_line - 1)) + m.end())
+            if end < 0:
+                return padded
+            line = padded.count("\n", 0, end) + 2  # the number of the line after #version
+            return f"{padded[: end + 1]}{DESKTOP_PRECISION}#line {line}\n{padded[end + 1 :]}"
+        return f"#version 100\n{DESKTOP_PRECISION}#line {self.first_line}\n{self.text}"
 
 
 def load_shader(path: str | Path) -> ShaderSource:

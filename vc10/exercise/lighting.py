@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from vc10.exercise.model import (
     Attribute,
     Exercise,
@@ -31,6 +33,13 @@ from vc10.exercise.model import (
 def _m(name: str):
     """A uniform read off the frame's matrices (by field name)."""
     return lambda frame: getattr(frame, name)
+
+
+def _page_camera_pos(frame) -> np.ndarray:
+    """ex11.js's ``vec4.fromValues(viewMatrix[3], viewMatrix[7], viewMatrix[11], 1.0)``: entries of
+    the column-major array's last row, (0, 0, 0, 1) for the course's view matrix."""
+    flat = np.asarray(frame.view, np.float32).T.ravel()  # as gl-matrix stores it
+    return np.array([flat[3], flat[7], flat[11], 1.0], np.float32)
 
 
 INTERFACES: dict[str, Interface] = {
@@ -57,6 +66,8 @@ INTERFACES: dict[str, Interface] = {
     "bauble.frag": Interface(
         uniforms={
             "uCameraPos": Uniform("vec4"),  # declared, never set by the course's framework: (0, 0, 0, 0)
+            # ex11.js sets `cameraPos` on the bauble program: a shader that declares it reads this.
+            "cameraPos": Uniform("vec4", _page_camera_pos),
             "uViewSkyboxMatrix": Uniform("mat4", _m("skybox_view")),
         },
         samplers={

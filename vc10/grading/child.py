@@ -66,6 +66,13 @@ def _full_folder(filename: Any, work: Path) -> Path:
     return work.parent if where == work or work in where.parents else where
 
 
+def _page_vertex(scene: Any) -> str:
+    """The course's vertex shader as the page compiles it (the scene's, which is the course's)."""
+    from vc10.core.shaders import load_shader
+
+    return load_shader(scene.vertex_shader).text
+
+
 def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
     """Grade the request's submission (on ``ctx``, a GL context made already, or a new one;
     ``v8``: the tangent test's V8 child, started already)."""
@@ -141,6 +148,8 @@ def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
             "regions": graded.regions,
             "compile_errors": graded.compile_errors,
             "webgl": asdict(web),
+            # the strings the course page hands gl.shaderSource, for the browser's compiler (vc10.grading.pagejudge)
+            "page_shaders": {"vertex": _page_vertex(scene), "fragment": asdict(source)},
             **pictures,
         }
     except (AssetError, SceneError) as exc:  # the exercise's files, never the student's: the grader's set-up

@@ -190,3 +190,31 @@ def js_effect(visible: bool, t: float) -> str:
         if visible
         else "With your tangents the picture changes little (within the render tolerance), but the vectors are wrong"
     ) + f" (the report shows it at t = {t:g})."
+
+
+# --- what the course page cannot compile (vc10.grading.pagejudge) ---------------------------------
+
+
+def page_refused(judge: str, alert: str) -> str:
+    """The overall output's line above the refusals: what the student sees in their browser."""
+    what = "link" if alert.startswith("Unable to initialize") else "compile"
+    shown = f' ("{alert.split(":")[0]}")' if alert else ""
+    return (
+        f"The course page cannot {what} your shader: in the browser it shows an alert{shown} and draws "
+        f"nothing, so no shader task earns points. {judge or 'The judge'} says:"
+    )
+
+
+def page_refused_task(judge: str, passed: bool) -> str:
+    """A shader task's first line where the page cannot compile the shader."""
+    region = " (your region itself computes the right thing)" if passed else ""
+    return (
+        f"No points: the course page cannot compile your shader, so it draws nothing{region}; "
+        f"see the errors at the top ({judge or 'the judge'})."
+    )
+
+
+RENDERER_STRICTER = (
+    "The browser's WebGL compiles your shader, but vc10's renderer (Mesa) cannot: the failing tasks "
+    "are marked for the course staff to grade by hand, and no points are taken for it."
+)

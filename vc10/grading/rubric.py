@@ -22,6 +22,15 @@ from vc10.exercise.model import Exercise
 from vc10.grading.platforms import gradescope
 
 DEFAULT_RUBRIC = LIGHTING.rubric
+# Who decides what the course page compiles: "page" (Chromium's WebGL where installed, else
+# vc10's own rules), "rules" (vc10's own rules only). Either way a shader the page cannot compile
+# earns no shader task.
+WEBGL_JUDGES = ("page", "rules")
+WEBGL_NAMES = {"fail": "page"}  # the older name of the same verdict
+WEBGL_WHY = {
+    "warn": '"warn" credited shaders the course page cannot compile, which it shows as an alert and '
+    'no picture; they now earn no shader task: use "page" (the browser decides where installed) or "rules"'
+}
 _TABLES = ("weights", "phong", "tolerance", "javascript", "visibility")
 
 
@@ -128,6 +137,10 @@ def load_rubric(path: str | Path | None = None, exercise: Exercise = LIGHTING) -
         margin = float(merged["verify_margin"])
         if margin < 1:
             raise ValueError("must be at least 1")
+        key = "webgl"
+        webgl = WEBGL_NAMES.get(str(merged["webgl"]), str(merged["webgl"]))
+        if webgl not in WEBGL_JUDGES:
+            raise ValueError(WEBGL_WHY.get(webgl, f"one of {sorted(WEBGL_JUDGES)}"))
         key = "visibility"
         visibility = {str(k): str(v) for k, v in merged["visibility"].items()}
         bad = {
@@ -148,7 +161,7 @@ def load_rubric(path: str | Path | None = None, exercise: Exercise = LIGHTING) -
         times=times,
         size=(w, h),
         antialiasing=str(merged["antialiasing"]),
-        webgl=str(merged["webgl"]),
+        webgl=webgl,
         timeout_s=timeout_s,
         memory_mb=memory_mb,
         exponents=exponents,

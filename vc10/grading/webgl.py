@@ -1,9 +1,11 @@
-"""Where a browser's WebGL 1 would reject GLSL that Mesa accepts.
+"""What a browser's WebGL 1 would refuse of GLSL that Mesa accepts: vc10's own judge.
 
-vc10 compiles with Mesa, which is more permissive than WebGL 1 (GLSL ES 1.00 plus Appendix A's
-restrictions). These checks read the source (comments stripped) and, where Debian's
-``glslang-tools`` is installed, also run ``glslangValidator`` on it as GLSL ES 1.00. The result
-says which checks ran, so "no findings" is never mistaken for "checked everything".
+vc10 renders with Mesa, which is more permissive than WebGL 1 (GLSL ES 1.00 plus Appendix A's
+restrictions). Where Chromium is installed, the browser's own compiler judges a hand-in
+(:mod:`vc10.browser.webglcheck`, in the parent process); elsewhere these checks do: the rules of
+:mod:`vc10.grading.webglrules` on the source (comments stripped) and, where Debian's
+``glslang-tools`` is installed, ``glslangValidator`` on it as GLSL ES 1.00. The result says which
+judge and which checks ran, so "no findings" is never mistaken for "checked everything".
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from vc10.core.shaders import ShaderSource, blank_comments, comment_characters_blanked
+from vc10.grading import webglrules
 
 _FOR = re.compile(r"\bfor\s*\(([^;]*);([^;]*);([^)]*)\)")
 
@@ -31,10 +34,30 @@ def _never_ends(op: str, step: str) -> bool:
     return (up and op in (">", ">=")) or (down and op in ("<", "<="))
 
 
+OWN_JUDGE = "vc10's own WebGL 1 rules"
+
+# glslangValidator's errors that ANGLE, the browser's compiler, does not make (it warns).
+GLSLANG_NOT_ANGLE = (
+    r"consecutive underscores are reserved",  # a macro's name: ANGLE warns
+    r"literal too big",  # an int past 32 bits: ANGLE warns (a note, webglrules.int_literal_notes)
+    r"compilation terminated",
+)
+
+
 @dataclass
 class WebGLReport:
+    """What a browser's WebGL 1 makes of a shader, by one judge: ``findings`` are what it
+    refuses (and loops that never end), ``notes`` what it compiles but may read otherwise."""
+
     findings: list[str] = field(default_factory=list)
     checks: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+    judge: str = ""
+
+    @property
+    def refusals(self) -> list[str]:
+        """The findings that stop the page's compile (an endless loop compiles, then hangs)."""
+        return [f for f in self.findings if ENDLESS not in f]
 
 
 def _line(text: str, pos: int, source: ShaderSource) -> int:
@@ -77,44 +100,22 @@ def start_glslang(source: ShaderSource) -> GlslangRun | None:
 
 
 def check_webgl1(source: ShaderSource, glslang: bool = True, run: GlslangRun | None = None) -> WebGLReport:
+    """vc10's own judge of what a browser's WebGL 1 compiles: :mod:`vc10.grading.webglrules`
+    and, where installed, glslangValidator (less its disagreements with ANGLE)."""
     text = blank_comments(source.text)
-    rep = WebGLReport(checks=["source rules (#version, texture(), in/out, while, for-loop form)"])
+    rep = WebGLReport(
+        checks=["vc10's WebGL 1 rules (loops, indices, reserved names, GLSL ES 3.00 spellings, extensions)"],
+        judge=OWN_JUDGE,
+    )
     where = lambda pos: f"{source.label}:{_line(text, pos, source)}"  # noqa: E731
-    m = re.search(r"^\s*#\s*version\s+(\d+)(\s+es)?", text, re.M)
-    if m and m.group(1) != "100":
-        rep.findings.append(
-            f"{where(m.start())}: `#version {m.group(1)}{m.group(2) or ''}`: WebGL 1 compiles "
-            "GLSL ES 1.00 only; remove the line"
-        )
-    for m in re.finditer(r"\btexture\s*\(", text):
-        rep.findings.append(
-            f"{where(m.start())}: texture() is GLSL ES 3.00; WebGL 1 needs texture2D() or textureCube()"
-        )
-    for m in re.finditer(r"^\s*(in|out)\s+\w+\s+\w+\s*;", text, re.M):
-        rep.findings.append(f"{where(m.start())}: `{m.group(1)}` declarations are GLSL ES 3.00; use varying")
-    for m in re.finditer(r"\b(while|do)\b", text):
-        rep.findings.append(
-            f"{where(m.start())}: `{m.group(1)}` loops are not allowed in WebGL 1 (Appendix A): "
-            "use a for loop with a constant bound"
-        )
+    found: list[tuple[int, str]] = [f for rule in webglrules.RULES for f in rule(text)]
+    for pos, message in sorted(found):
+        rep.findings.append(f"{where(pos)}: {message}")
     for m in _FOR.finditer(text):
         init, cond, step = (p.strip() for p in m.groups())
-        im = re.match(r"(int|float)\s+(\w+)\s*=", init)
-        if not im:
-            rep.findings.append(f"{where(m.start())}: the for loop must declare its index (`for (int i = 0; ...`)")
-            continue
-        idx = im.group(2)
-        cm = re.match(rf"{idx}\s*(<=|>=|<|>|==|!=)\s*([\w.]+)$", cond)
-        if not cm or not re.match(r"^[\d.]+$|^[A-Z_][A-Z0-9_]*$", cm.group(2)):
-            rep.findings.append(
-                f"{where(m.start())}: WebGL 1 needs `{idx} < constant` as the loop condition, not `{cond}`"
-            )
-        if not re.match(rf"^({idx}\s*(\+\+|--|[+-]=\s*[\d.]+)|(\+\+|--)\s*{idx})$", step):
-            rep.findings.append(
-                f"{where(m.start())}: WebGL 1 needs `{idx}++`, `{idx}--` or `{idx} += constant` "
-                f"as the loop step, not `{step}`"
-            )
-        elif cm and _never_ends(cm.group(1), step):
+        im = re.match(r"(?:int|float)\s+(\w+)\s*=", init)
+        cm = re.match(rf"{im.group(1)}\s*(<=|>=|<|>|==|!=)", cond) if im else None
+        if cm and _never_ends(cm.group(1), step):
             rep.findings.append(
                 f"{where(m.start())}: {ENDLESS}: `for ({init}; {cond}; {step})` never reaches its "
                 "bound; a browser would hang or lose the WebGL context (llvmpipe silently stops "
@@ -125,13 +126,14 @@ def check_webgl1(source: ShaderSource, glslang: bool = True, run: GlslangRun | N
             f"{where(m.start())}: {ENDLESS}: `while ({m.group(1)})` never ends; a browser would "
             "hang or lose the WebGL context"
         )
+    rep.notes += [f"{where(pos)}: {message}" for pos, message in webglrules.int_literal_notes(text)]
     if run is None and glslang:
         run = start_glslang(source)
     if run is not None:
         rep.checks.append("glslangValidator (GLSL ES 1.00)")
         for line in run.output().splitlines():
             mm = re.match(r"ERROR: \d+:(\d+): (.*)", line)
-            if mm:
+            if mm and not any(re.search(p, mm.group(2)) for p in GLSLANG_NOT_ANGLE):
                 rep.findings.append(f"{source.label}:{source.file_line(int(mm.group(1)))}: glslang: {mm.group(2)}")
     else:
         rep.checks.append("glslangValidator not installed (apt-get install glslang-tools): skipped")

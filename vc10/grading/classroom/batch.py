@@ -18,6 +18,7 @@ from typing import Any
 from vc10.core.console import say
 from vc10.errors import SetupError
 from vc10.exercise.load import load_exercise
+from vc10.grading import pagejudge
 from vc10.grading.child import forked_main
 from vc10.grading.classroom import classbook
 from vc10.grading.handin.exports import Entry, discover
@@ -171,6 +172,7 @@ def _grade_entries(
             if progress is not None:
                 print(f"vc10: no warm children ({exc}); starting an interpreter per submission", file=progress)
     bar = Progress(progress, len(todo))
+    page = pagejudge.BrowserJudge() if setup.browser and todo else None  # one browser for the class
 
     def one(e: Entry) -> dict:
         if children.stopped is not None:
@@ -191,6 +193,7 @@ def _grade_entries(
                 setup=setup,
                 thumbnails=out_dir / e.key if overview else None,
                 student=e.student,
+                page=page,
             )
         except Exception as exc:  # one broken submission never stops the batch
             res, code = to_results(
@@ -222,6 +225,8 @@ def _grade_entries(
     finally:
         pool.shutdown(wait=True)
         bar.close()
+        if page is not None:
+            page.close()
     # The grader's failures first: those students have no score yet, and someone must look.
     rows.sort(key=lambda r: (not r["graders_fault"], r["submission"]))
     names = list(defined.test_names)

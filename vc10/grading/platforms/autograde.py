@@ -20,6 +20,7 @@ from vc10.errors import InputError
 from vc10.exercise.lighting import LIGHTING
 from vc10.exercise.load import load_exercise
 from vc10.exercise.model import Exercise
+from vc10.grading import feedback, pagejudge
 from vc10.grading.handin.submission import SubmissionError
 from vc10.grading.platforms import gradescope
 from vc10.grading.rubric import load_rubric
@@ -61,7 +62,10 @@ def _extra(outcome: dict[str, Any], tests: dict[str, Any] | None = None) -> dict
         "status": outcome.get("status", "?"),
         "renderer": outcome.get("renderer"),
         "gl_version": outcome.get("gl_version"),
+        "webgl_judge": outcome.get("webgl", {}).get("judge") or None,  # who decided what the page compiles
     }
+    if outcome.get("webgl", {}).get("own_findings") is not None:  # the browser judged: vc10's rules, beside
+        extra["webgl_rules_findings"] = outcome["webgl"]["own_findings"]
     if tests:
         extra["tests"] = tests
     # The grader's own failures are never the student's score: a field an instructor filters on.
@@ -80,7 +84,6 @@ def to_results(
     outcome: dict[str, Any],
     rubric_weights: dict[str, float],
     elapsed: float,
-    webgl_policy: str = "warn",
     visibility: dict[str, str] | None = None,
     exercise: Exercise = LIGHTING,
 ) -> tuple[dict, int]:
@@ -89,15 +92,16 @@ def to_results(
     status = str(outcome.get("status"))
     vis = visibility or {}
     if status == "graded":
-        rejected = webgl_policy == "fail" and bool(outcome.get("webgl", {}).get("findings"))
+        refusals = pagejudge.refused(outcome)
+        web = outcome.get("webgl", {})
+        js = exercise.javascript.name if exercise.javascript is not None else None
         tests = []
         for t in outcome["tasks"]:
-            passed = t["passed"] and not rejected
-            text = _task_output(t) + (
-                "\nNot credited: the rubric fails shaders a browser's WebGL 1 would reject (see the findings above)."
-                if rejected and t["passed"]
-                else ""
-            )
+            shut = bool(refusals) and t["name"] != js  # the page draws nothing: no shader task counts
+            passed = t["passed"] and not shut
+            text = _task_output(t)
+            if shut:
+                text = feedback.page_refused_task(web.get("judge", ""), t["passed"]) + "\n" + text
             entry = gradescope.test_entry(
                 t["name"],
                 t["max_score"] if passed else 0.0,
@@ -114,16 +118,24 @@ def to_results(
                 entry["extra_data"]["human_look"] = t["human_look"]
             tests.append(entry)
         out = [f"Graded {outcome['source']}" + (f" and {outcome['javascript']}." if outcome.get("javascript") else ".")]
+        if refusals:
+            out.append(feedback.page_refused(web.get("judge", ""), web.get("alert", "")))
+            out += [f"  {f}" for f in refusals]
         if outcome.get("compile_errors"):
             out.append("Your shader does not compile:")
             out += [f"  {d}" for d in outcome["compile_errors"]]
         out += outcome.get("notes", [])
-        web = outcome.get("webgl", {})
-        if web.get("findings"):
-            out.append("A browser (WebGL 1) would reject or treat differently:")
-            out += [f"  {f}" for f in web["findings"]]
+        loops = [f for f in web.get("findings", []) if f not in refusals]
+        if loops:
+            out.append("A browser would hang on:")
+            out += [f"  {f}" for f in loops]
+        if web.get("notes"):
+            out.append("The browser compiles, but may not read as vc10's renderer does:")
+            out += [f"  {f}" for f in web["notes"]]
         if web.get("checks"):
-            out.append("WebGL checks run: " + "; ".join(web["checks"]))
+            out.append(
+                f"What the course page compiles was judged by {web.get('judge') or 'vc10'}: " + "; ".join(web["checks"])
+            )
         res = gradescope.results(tests, "\n".join(out), elapsed, visibility=vis.get("overall", "visible"))
         res["extra_data"] = _extra(outcome, {t["name"]: t.get("details", []) for t in outcome["tasks"]})
         look = {t["name"]: t["human_look"] for t in outcome["tasks"] if t.get("human_look")}
@@ -180,6 +192,7 @@ def grade_submission(
     thumbnails: Path | None = None,
     student: str = "",
     prestart: Prestart | None = None,
+    page: pagejudge.BrowserJudge | None = None,
 ) -> tuple[int, dict]:
     """Grade one submission in a sandboxed child and write its results.json, whatever happens.
 
@@ -188,7 +201,9 @@ def grade_submission(
     test 0 and ``extra_data.graders_fault``, exit 3.
     A stop (SIGTERM, SIGINT, SIGHUP, or ``children.stop``) kills the child and writes a
     results.json saying "stopped"; a later run grades it again. ``prestart`` is a child already
-    importing the grader (``vc10 grade`` starts it first): it grades in its scratch folder."""
+    importing the grader (``vc10 grade`` starts it first): it grades in its scratch folder.
+    ``page``: the browser that judges what the course page compiles (``grade-batch`` keeps one);
+    without it, one is started beside the child where the preflight found Chromium."""
     start = time.monotonic()
     problem = _check_out(Path(out))
     if problem:
@@ -225,6 +240,9 @@ def grade_submission(
         )
         gradescope.write_json_atomic(out, res)
         return code, res
+    own_page = page is None and setup.browser
+    if own_page:
+        page = pagejudge.BrowserJudge()  # starts beside the child
     own = work is None
     if work is None:
         work = prestart.work if prestart is not None else Path(tempfile.mkdtemp(prefix="vc10-grade-"))
@@ -255,9 +273,12 @@ def grade_submission(
             outcome = {"status": "infrastructure", "message": preflight.disk_full(work.parent)}
         if outcome.get("status") == "stopped" and "signal" not in outcome and children and children.stopped:
             outcome["signal"] = children.stopped
-        res, code = to_results(
-            outcome, rubric.weights, time.monotonic() - start, rubric.webgl, rubric.visibility, defined
-        )
+        if page is not None:
+            js = defined.javascript.name if defined.javascript is not None else None
+            pagejudge.judge_in_browser(outcome, page, js)
+        elif rubric.webgl == "page" and outcome.get("status") == "graded":
+            outcome.setdefault("webgl", {}).setdefault("checks", []).append(pagejudge.NO_BROWSER)
+        res, code = to_results(outcome, rubric.weights, time.monotonic() - start, rubric.visibility, defined)
         if student:  # the name the platform gives (an export, Gradescope's submission_metadata.json)
             res["output"] = f"Graded for {student}.\n" + res["output"]
             res.setdefault("extra_data", {})["student"] = student
@@ -304,6 +325,8 @@ def grade_submission(
             )
         return code, res
     finally:
+        if own_page and page is not None:
+            page.close()
         if own:
             shutil.rmtree(work, ignore_errors=True)
 

@@ -1,7 +1,8 @@
 """Before anyone is graded: does this grader have every part its rubric needs?
 
-A missing part (gl-matrix for the JavaScript test, Chromium for ``verify_in_browser``, glslang
-for ``webgl = "fail"``, a GL context) would otherwise show up as a student's zero. The preflight
+A missing part (gl-matrix for the JavaScript test, Chromium for ``verify_in_browser``, a GL
+context) would otherwise show up as a student's zero. It also finds whether Chromium's WebGL can
+judge what the course page compiles (``Setup.browser``; else vc10's own rules do). The preflight
 names each one with its fix; ``vc10 grade`` then writes a results.json that gives no student a
 score (every test 0, ``extra_data.graders_fault``) and exits 3, and ``grade-batch`` grades nobody.
 """
@@ -11,7 +12,6 @@ from __future__ import annotations
 import errno
 import importlib.util
 import os
-import shutil
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -41,6 +41,7 @@ class Setup:
 
     problems: list[SetupProblem]
     gl_matrix: Path | None = None
+    browser: bool = False  # Chromium's WebGL judges what the page compiles (rubric webgl = "page")
 
 
 def check(
@@ -88,18 +89,13 @@ def check(
                     f"the rubric sets verify_in_browser, which needs Chromium and Playwright: {INSTALL_HINT}",
                 )
             )
-    if rubric.webgl == "fail" and shutil.which("glslangValidator") is None:
-        problems.append(
-            SetupProblem(
-                "glslang",
-                'the rubric sets webgl = "fail", whose verdict needs glslangValidator: apt-get install glslang-tools',
-            )
-        )
     if gl:
         problem = gl_problem()
         if problem:
             problems.append(SetupProblem("GL context", problem))
-    return Setup(problems, gl_matrix)
+    from vc10.grading.pagejudge import browser_available
+
+    return Setup(problems, gl_matrix, browser=rubric.webgl == "page" and browser_available())
 
 
 def sandbox_problem(user: str) -> str:

@@ -1,0 +1,111 @@
+"""The page decides: a shader the course page cannot compile or link earns no shader task.
+
+The grading child judges with vc10's own rules (:mod:`vc10.grading.webgl`) and sends the GLSL
+strings the page would hand WebGL (``outcome["page_shaders"]``); where Chromium is installed,
+the parent compiles them with the browser's own WebGL (:mod:`vc10.browser.webglcheck`), whose
+verdict replaces the rules' (``outcome["webgl"]["judge"]`` says which judged). A batch keeps one
+browser for every hand-in; a single grade starts it beside its child. Playwright's sync API stays
+on the thread that started it, so the browser lives on one worker thread of its own.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from concurrent.futures import Future, ThreadPoolExecutor
+from typing import Any
+
+from vc10.core.shaders import ShaderSource
+from vc10.grading import feedback
+from vc10.grading.webgl import ENDLESS
+
+NO_BROWSER = "no Chromium or Playwright here, so vc10's rules judged (apt-get install chromium; pip install playwright)"
+COMPILE_TIMEOUT_S = 60.0  # a compile, or the browser's start before the first one
+
+
+def browser_available() -> bool:
+    """Chromium and Playwright are both here (the autograder zip installs them)."""
+    from vc10.browser.chromium import chromium_path
+
+    return chromium_path() is not None and importlib.util.find_spec("playwright") is not None
+
+
+class BrowserJudge:
+    """The browser's WebGL compiler on a worker thread of its own, started at once."""
+
+    def __init__(self, executable: str | None = None) -> None:
+        from vc10.browser.webglcheck import PageCompiler
+
+        self._pool = ThreadPoolExecutor(1, thread_name_prefix="vc10-webgl")
+        self._compiler: Future[Any] = self._pool.submit(PageCompiler, executable)
+
+    def compile(self, vertex: str, fragment: str) -> Any:
+        """A :class:`vc10.browser.webglcheck.PageCompile` (raises what the browser raised)."""
+        return self._pool.submit(lambda: self._compiler.result().compile(vertex, fragment)).result(COMPILE_TIMEOUT_S)
+
+    def close(self) -> None:
+        def stop() -> None:
+            try:
+                self._compiler.result(COMPILE_TIMEOUT_S).close()
+            except Exception:  # it never started: nothing to close
+                pass
+
+        try:
+            self._pool.submit(stop).result(COMPILE_TIMEOUT_S)
+        finally:
+            self._pool.shutdown(wait=False)
+
+
+def _source(data: dict[str, Any]) -> ShaderSource:
+    return ShaderSource(
+        data["text"],
+        data["label"],
+        int(data.get("first_line", 1)),
+        tuple(data.get("strings", ())),
+        tuple(data.get("line_map", ())),
+        int(data.get("map_first", 0)),
+    )
+
+
+def judge_in_browser(outcome: dict[str, Any], judge: BrowserJudge, javascript: str | None = None) -> None:
+    """The browser's verdict on the child's ``page_shaders`` in place of vc10's own rules'; where
+    the browser cannot run, the rules' verdict stands and the checks say why. ``javascript``:
+    the name of the exercise's JavaScript test, which no shader verdict touches."""
+    shaders = outcome.get("page_shaders")
+    web = outcome.setdefault("webgl", {"findings": [], "checks": [], "notes": [], "judge": ""})
+    if outcome.get("status") != "graded" or not shaders:
+        return
+    src = _source(shaders["fragment"])
+    try:
+        verdict = judge.compile(shaders["vertex"], src.text)
+    except Exception as exc:
+        web["checks"].append(
+            f"the browser's compiler could not run ({exc or type(exc).__name__}): vc10's rules decided"
+        )
+        return
+
+    def where(line: int | None) -> str:
+        return f"{src.label}:{src.file_line(src.first_line + line - 1)}" if line else src.label
+
+    label = src.label if verdict.vertex_ok else "the course's vertex shader"
+    findings = [f"{where(n) if verdict.vertex_ok else label}: {m}" for n, m in verdict.errors]
+    if verdict.vertex_ok and verdict.fragment_ok and not verdict.linked:
+        findings = [f"{src.label} with the course's vertex shader: {m}" for _, m in verdict.errors]
+    own = web.get("findings", [])
+    web["own_findings"] = [f for f in own if ENDLESS not in f]  # the rules' verdict, for the staff
+    web["findings"] = findings + [f for f in own if ENDLESS in f]
+    web["notes"] = web.get("notes", []) + [f"{where(n)}: {m} (a warning of the browser's)" for n, m in verdict.warnings]
+    web["judge"] = verdict.judge
+    web["checks"] = ["compileShader and linkProgram with the course's vertex shader, as the page calls them"]
+    web["alert"] = verdict.alert.split("\n")[0]
+    if verdict.runs and outcome.get("compile_errors"):
+        # The page runs what vc10's renderer cannot compile: the grader's shortfall, never a 0.
+        outcome.setdefault("notes", []).append(feedback.RENDERER_STRICTER)
+        for t in outcome.get("tasks", []):
+            if not t.get("passed") and t.get("name") != javascript:
+                t["graders_fault"] = True
+
+
+def refused(outcome: dict[str, Any]) -> list[str]:
+    """What the judge found that stops the page from compiling the shader (an endless loop
+    compiles; it is graded where it hangs)."""
+    return [f for f in outcome.get("webgl", {}).get("findings", []) if ENDLESS not in f]
