@@ -35,6 +35,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -77,12 +78,22 @@ _OWN_SHADERS = re.compile(rb"[^\s\"'<>]*/(?:vc10/_shaders|shaders)/(?=[\w.-]+\.(
 _PICTURE = re.compile(rb"data:image/png;base64,[A-Za-z0-9+/=]+")
 
 
+def _outside_pictures(data: bytes, fix: Callable[[bytes], bytes]) -> bytes:
+    """``fix`` applied to the text between a report's embedded pictures: a path pattern run over
+    megabytes of base64 backtracks quadratically (minutes a report)."""
+    out, pos = [], 0
+    for m in _PICTURE.finditer(data):
+        out += [fix(data[pos : m.start()]), m.group()]
+        pos = m.end()
+    return b"".join([*out, fix(data[pos:])])
+
+
 def normalised(data: bytes, tmp: Path, name: Path) -> bytes:
     """The bytes without what differs between two runs of one version (see the module docstring)."""
     data = data.replace(str(tmp).encode(), b"<tmp>")
     for pattern, repl in _TIMES:
         data = pattern.sub(repl, data)
-    data = _OWN_SHADERS.sub(b"<vc10's shaders>/", data)
+    data = _outside_pictures(data, lambda text: _OWN_SHADERS.sub(b"<vc10's shaders>/", text))
     if name.parts[0] in UNDEFINED:
         data = re.sub(rb"\d+(\.\d+)?", b"<n>", _PICTURE.sub(b"<picture>", data))
     if name.parts[0] == "batch" and name.name == "stderr":

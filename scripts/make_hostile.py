@@ -82,7 +82,8 @@ def shader_cases() -> dict[str, tuple[str, dict]]:
         ),
         "while_true_in_task2": (
             edit(s, TASK2, "    float w = 0.0;\n    while (true) { w += 1.0; if (w > 2.0) break; }\n" + TASK2),
-            {"exit": 0, "fails": ["task2"], "passes": ["task1", "task3", "task4"], "words": ["never ends"]},
+            # WebGL 1 has no `while`: the course page cannot compile it, so no shader task earns anything
+            {**shader_zero, "passes": ["task3-js"], "words": ["cannot compile", "while"]},
         ),
         "include_in_comment": (
             edit(s, MAIN, '  // we could #include "phong.glsl" here, but WebGL has no #include\n' + MAIN),
@@ -102,7 +103,8 @@ def shader_cases() -> dict[str, tuple[str, dict]]:
                 TASK4,
                 "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k + vec4(" + "0.0+" * 30_000 + "0.0);\n",
             ),
-            {"exit": 0, "fails": ["task4"], "passes": ["task1", "task2", "task3"], "words": ["characters long", FRAG]},
+            # the course page's compiler refuses it too: no shader task earns anything
+            {**shader_zero, "passes": ["task3-js"], "words": ["characters long", FRAG]},
         ),
         "backtick_in_comment": (
             edit(s, MAIN, "  // the `main` function\n" + MAIN),

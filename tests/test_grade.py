@@ -48,7 +48,7 @@ def graded(grader, tmp_path_factory):
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
 def test_corpus_verdicts(graded, name):
-    got = {t.tag: t.passed for t in graded[name].tasks}
+    got = {t.tag: graded[name].counts(t) for t in graded[name].tasks}  # a shader the page refuses: none
     assert got == EXPECTED[name]["tests"], (
         EXPECTED[name]["what"],
         [(t.name, t.summary, t.output, t.method) for t in graded[name].tasks],
@@ -94,7 +94,7 @@ def _out(graded, name, tag):
         ("bad_js_one_component", "task3-js", "tang[2] is wrong"),
         ("bad_js_bitangent_from_tangent", "task3-js", "built from the tangent"),
         ("bad_js_one_component", "task3-js", "Counterexample, triangle "),
-        ("ok_solution", "task3-js", "found by its markers (from line 44)"),
+        ("ok_solution", "task3-js", "found by its markers (from line 114)"),
         # the function-level probes of tasks 1-4 name these (issue "Feedback that teaches")
         ("bad_r_sign", "task1", "R or V has the wrong sign"),
         ("bad_view_reversed", "task1", "R or V has the wrong sign"),

@@ -399,12 +399,13 @@ def test_a_stopped_batch_leaves_results_for_every_started_submission_and_a_rerun
 
 @pytest.fixture(scope="module")
 def warm_solution(tmp_path_factory):
-    """The course solution graded once (this worker's Mesa cache warm: a grade then takes about
-    a second), and a rubric whose time limit is a few such grades."""
+    """The course solution graded once (this worker's Mesa cache warm: a grade then takes two to
+    four seconds, its renders at the page's canvas size included), and a rubric whose time limit
+    is a few such grades and shorter than the pause below."""
     tmp = tmp_path_factory.mktemp("warm")
     assert vc10("grade", CORPUS / "ok_solution", "--out", tmp / "r.json").returncode == 0
     rubric = tmp / "short.toml"
-    rubric.write_text("timeout_s = 6\n")
+    rubric.write_text("timeout_s = 9\n")
     return rubric
 
 
@@ -448,7 +449,7 @@ def test_a_grade_paused_past_the_time_limit_gives_no_timeout(tmp_path, warm_solu
     children = _sandboxes(scratch) if paused == "everything" else []
     proc.send_signal(signal.SIGSTOP)
     _signal_groups(children, signal.SIGSTOP)
-    time.sleep(8)
+    time.sleep(12)
     _signal_groups(children, signal.SIGCONT)
     proc.send_signal(signal.SIGCONT)
     _, err = proc.communicate(timeout=120)

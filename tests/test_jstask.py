@@ -89,7 +89,7 @@ def test_the_course_formula_run_in_v8_matches_the_hand_derived_frame(gl_matrix):
         ("    var x = []; while (true) { x.push(new Array(100000).fill(i)); }\n", "more than 64 MB"),
         (
             "    tang = undefinedThing.x;\n",
-            "ex11.js:7: the TASK 3a) region throws or does not parse as the page's strict module code: ReferenceError",
+            "ex11.js:7: your TASK 3a) region throws, run as the page runs it (strict module code): ReferenceError",
         ),
         ("    }\n  }\n  return 'pass';\n  function f() {\n", None),  # breaking out of the harness
     ],
@@ -138,7 +138,7 @@ def test_a_region_that_loops_for_ever_still_gets_results_json(tmp_path):
     tests = {t["name"]: t for t in data["tests"]}
     js_test = tests["Task 3: Tangents (JavaScript)"]
     assert js_test["status"] == "failed" and "did not finish within 2 s" in js_test["output"]
-    assert f"{sub.name}/ex11.js:44" in js_test["output"] and str(tmp_path) not in js_test["output"]
+    assert f"{sub.name}/ex11.js:114" in js_test["output"] and str(tmp_path) not in js_test["output"]
     assert all(t["status"] == "passed" for name, t in tests.items() if name != "Task 3: Tangents (JavaScript)")
 
 
@@ -173,15 +173,25 @@ def test_the_loops_answer_arrives_whole_when_the_v8_child_is_stopped_and_continu
     mesh.write_text("{}", encoding="utf-8")
     child = pageloop.V8Child(gl_matrix)
     try:
-        code = "(() => { const a = new Float64Array(200001); a.fill(0.5); return a; })()"
-        req = {"mesh": str(mesh), "code": code, "timeout_s": 10, "memory": 128 << 20}
+        collect = "(() => { const a = new Float64Array(200001); a.fill(0.5); return a; })()"
+        req = {
+            "mesh": str(mesh),
+            "setup": "",
+            "check": None,
+            "code": "0",
+            "frame": False,
+            "collect": collect,
+            "timeout_s": 10,
+            "memory": 128 << 20,
+        }
         child.proc.stdin.write(json.dumps(req).encode())
         child.proc.stdin.close()
         _stop_and_continue_once_full(child.proc)
         out = child.proc.stdout.read()
     finally:
         child.close()
-    assert len(out) == 2 + 8 * 200001 and out.startswith(b"OK")  # was 64 KiB, exit code 0
+    head = 6 + int.from_bytes(out[2:6], "little")  # "OK", the error's JSON (null) and its length
+    assert len(out) == head + 8 * 200001 and out.startswith(b"OK")  # was 64 KiB, exit code 0
 
 
 def test_a_module_string_arrives_whole_when_the_v8_child_is_stopped_and_continued():
@@ -214,10 +224,12 @@ def test_a_v8_child_killed_from_outside_is_the_machines_not_the_students_loop(gl
 
     mesh = tmp_path / "mesh.js"
     mesh.write_text(pageloop.mesh_literal(POSITIONS, UVS, FACES), encoding="utf-8")
-    loop = pageloop.template_loop("    while (true) {}\n", 1)
+    from vc10.grading.sandbox import pagescript
+
     child = pageloop.V8Child(gl_matrix)
+    program = pagescript.loop_program(pagescript.template_loop("    while (true) {}\n", 1), len(FACES), child.mesh_name)
     try:
-        child.submit(loop, len(FACES), mesh, timeout_s=600)
+        child.submit(program, mesh, timeout_s=600)
         time.sleep(1.0)  # V8 is in the loop now
         os.kill(child.proc.pid, signal.SIGKILL)
         with pytest.raises(MachineError, match="killed by SIGKILL from outside vc10"):

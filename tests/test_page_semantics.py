@@ -60,6 +60,38 @@ JS_CASES = {
         "right",
     ),
     "Latin-1 byte in a comment": (SOL + "    // caf\udce9 au lait\n", "right"),
+    # the whole file runs as the page runs it
+    "the file's last brace lost": (lambda text: text[: text.rstrip().rfind("}")], "throws"),
+    "a typo before the loop": (
+        lambda text: text.replace("console.log(mesh.tangents.length);", "consol.log(mesh.tangents.length);"),
+        "throws",
+    ),
+    "a variable named await (reserved in a module)": (SOL + "    var await = 1;\n", "throws"),
+    "Math.sqrt replaced on the last triangle": (
+        SOL + "    if (i === mesh.indices.length/3 - 1) { Math.sqrt = function (x) { return 1; }; }\n",
+        "wrong",
+    ),
+    "Array's iterator replaced on the last triangle": (
+        SOL + "    if (i === mesh.indices.length/3 - 1) { Array.prototype[Symbol.iterator] = function* () {}; }\n",
+        "wrong",
+    ),
+    "computes only where navigator is undefined": (
+        '    if (typeof navigator === "undefined") {\n' + SOL + "    }\n",
+        "wrong",
+    ),
+    "adds T and B into mesh.tangents itself, tang stays zero": (
+        "    var T = vec3.create(), B = vec3.create();\n"
+        "    for (var c = 0; c < 3; c++) { T[c] = M_inv[0] * a[c] + M_inv[1] * b[c]; B[c] = M_inv[2] * a[c] + M_inv[3] * b[c]; }\n"
+        "    vec3.normalize(T, T);\n    vec3.normalize(B, B);\n"
+        "    for (var q = 0; q < 3; q++) {\n      var w = mesh.indices[3*i+q];\n"
+        "      for (var c = 0; c < 3; c++) { mesh.tangents[3*w+c] += T[c]; mesh.bitangents[3*w+c] += B[c]; }\n    }\n",
+        "right",
+    ),
+    "classic-Mac CR-only line ends": (lambda text: text.replace("\n", "\r"), "right"),
+    "a template string whose line looks like the END marker": (
+        SOL + "    var note = `\n    // ================ END TASK 3a) ===================\n    `;\n",
+        "right",
+    ),
 }
 
 
@@ -127,7 +159,7 @@ def test_the_tangent_task_passes_exactly_where_the_course_page_computes_right_ta
     try:
         region = jstask.js_region(decode(data), "ex11.js")
         ran = jstask.run_loop(region, obj.positions, obj.uvs, obj.faces, gl_matrix_file, timeout_s=3)
-        vc10 = jstask.judge(*ran.pair, inp, ran.recorded).passed
+        vc10 = jstask.page_verdict(ran, inp, jstask.page_upload(obj.positions, obj.faces, inp)).passed
         said = ""
     except jstask.JSTaskError as exc:
         vc10, said = False, str(exc)
@@ -135,7 +167,8 @@ def test_the_tangent_task_passes_exactly_where_the_course_page_computes_right_ta
     if what == "hangs":
         assert "did not finish" in said and "reuses its counter i" in said
     if what == "throws":
-        assert "ReferenceError: len is not defined" in said and said.startswith("ex11.js:")
+        assert said.startswith("ex11.js:") and "draws" in said, said
+        assert run.errors and any(e.split(": ", 1)[-1] in said for e in run.errors), (run.errors, said)
 
 
 FRAG_CASES = {
@@ -333,3 +366,56 @@ def test_a_shader_is_refused_exactly_where_the_course_page_cannot_compile_it(nam
     assert (mesa and not rules.refusals) == compiles, (name, mesa, rules.refusals)
     if "warning" in name:  # compiled, and the grade says what the browser warns of
         assert rules.notes or verdict.warnings
+
+
+def test_the_page_realm_has_webgl_1_as_chromium_lists_it():
+    """``page.js``'s WebGL 1 context (what a student's ex11.js calls in V8) has exactly the methods
+    and constants (names and values) of Chromium's WebGLRenderingContext.prototype."""
+    from py_mini_racer import MiniRacer
+
+    from vc10.browser.chromium import launch
+    from vc10.grading.sandbox.pagescript import PAGE_JS
+
+    listing = """(() => {
+      const P = WebGLRenderingContext.prototype, methods = [], constants = {};
+      for (const k of Object.getOwnPropertyNames(P)) {
+        const d = Object.getOwnPropertyDescriptor(P, k);
+        if (typeof d.value === 'function' && k !== 'constructor') methods.push(k);
+        else if (typeof d.value === 'number') constants[k] = d.value;
+      }
+      return JSON.stringify({methods: methods.sort(), constants});
+    })()"""
+    pw, browser, _ = launch("this test")
+    try:
+        page = browser.new_page()
+        page.set_content("<canvas></canvas>")
+        chromium = page.evaluate(listing)
+    finally:
+        browser.close()
+        pw.stop()
+    ctx = MiniRacer()
+    ctx.eval("const webgl_vc10_page = " + PAGE_JS.read_text(encoding="utf-8") + "(this);")
+    ours = ctx.eval(listing)
+    import json
+
+    theirs, mine = json.loads(chromium), json.loads(ours)
+    assert mine["methods"] == theirs["methods"]
+    assert mine["constants"] == theirs["constants"]
+    assert len(mine["methods"]) > 100 and len(mine["constants"]) > 250
+
+
+def test_vc10s_page_uploads_what_chromium_uploads_and_the_float64_page_agrees(course, reference, gl_matrix_file):
+    """The course page with the solution's region: the tangents vc10's V8 page draws with are
+    Chromium's, bit for bit (both float32 from the same gl-matrix code); the float64 page of
+    ``jstask.page_upload`` (the reference where the solution cannot run in a student's file) is
+    within the upload tolerance of them at every vertex it decides."""
+    _, ex11, obj, inp = course
+    region = jstask.js_region(decode(_ex11(ex11, SOL)), "ex11.js")
+    ran = jstask.run_loop(region, obj.positions, obj.uvs, obj.faces, gl_matrix_file)
+    assert ran.page is not None and ran.page.drawn
+    assert np.array_equal(ran.page.uploaded_tang, reference[0])
+    assert np.array_equal(ran.page.uploaded_bitang, reference[1])
+    expected = jstask.page_upload(obj.positions, obj.faces, inp)
+    err = np.maximum(np.abs(expected.tang - reference[0]).max(1), np.abs(expected.bitang - reference[1]).max(1))
+    assert expected.decided.sum() > 0.9 * len(obj.positions)
+    assert err[expected.decided].max() <= jstask.UPLOAD_TOLERANCE / 2  # measured: 3.4e-5

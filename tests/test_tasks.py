@@ -104,6 +104,18 @@ def test_one_damaged_region_leaves_the_others_by_their_markers():
     assert regions.regions[3].body(regions.source).count("vec3 normal") == 1
 
 
+def test_swapped_markers_below_an_intact_region_find_the_task_where_it_is():
+    """Task 3's END line above its TASK line, task 2's markers intact above both: task 3's
+    region is its own code (after task 2's region), not the part of the slot before task 2's."""
+    begin, end = "    // ======== TASK 3a) ========", "    // ======== END TASK 3a) ========"
+    text = SOLUTION.text.replace(begin, "\0").replace(end, begin).replace("\0", end)
+    regions = find_regions(ShaderSource(text, "f.js"))
+    assert regions.regions[2].by_markers and not regions.regions[3].by_markers
+    body = regions.regions[3].body(regions.source)
+    assert body.count("vec3 normal") == 1 and "txtColor" not in body
+    assert "the END marker comes before the TASK marker" in regions.describe(3)
+
+
 def test_a_repeated_marker_is_named():
     text = SOLUTION.text.replace(
         "    // ======== TASK 4a) ========", "    // ======== TASK 4a) ========\n    // ======== TASK 4a) ========"

@@ -367,6 +367,18 @@ def _as_function(raw: str) -> str:
     return '(function () {"use strict";\n' + "".join(out) + "\n})()"
 
 
+def comment_starts(text: str) -> set[int]:
+    """The offsets where JavaScript's comments begin (``//``, ``/*``): not inside a string or template."""
+    _, code = _scan(text)
+    return {b for _, b in code if text.startswith(("//", "/*"), b)}
+
+
+def lone_cr_as_lf(text: str) -> str:
+    """CR alone as LF: JavaScript ends a line at either (a classic-Mac file's CR-only line ends), a
+    raw CR cannot stand in a string literal and a template's CR is cooked to LF, so the meaning is kept."""
+    return re.sub(r"\r(?!\n)", "\n", text)
+
+
 def blank_js(text: str) -> str:
     """``text`` with JavaScript's strings, templates and comments made spaces (newlines kept):
     same offsets, same lines, so braces and keywords can be found in the code alone."""

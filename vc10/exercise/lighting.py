@@ -162,6 +162,16 @@ JAVASCRIPT = JSTask(
     "task3-js",
     main_files=("ex11.js", "ex10.js", "sol11.js", "sol10.js"),
     after="Task 3: Normal mapping",
+    solution=(
+        "    tang[0] = M_inv[0] * a[0] + M_inv[1] * b[0];\n"
+        "    tang[1] = M_inv[0] * a[1] + M_inv[1] * b[1];\n"
+        "    tang[2] = M_inv[0] * a[2] + M_inv[1] * b[2];\n"
+        "    bitang[0] = M_inv[2] * a[0] + M_inv[3] * b[0];\n"
+        "    bitang[1] = M_inv[2] * a[1] + M_inv[3] * b[1];\n"
+        "    bitang[2] = M_inv[2] * a[2] + M_inv[3] * b[2];\n"
+        "    vec3.normalize(tang, tang);\n"
+        "    vec3.normalize(bitang, bitang);\n"
+    ),
 )
 
 # --- known mistakes ----------------------------------------------------------------------------------

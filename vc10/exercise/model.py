@@ -130,6 +130,7 @@ class JSTask:
     tag: str
     main_files: tuple[str, ...]  # the exercise's main JavaScript file, by the names it goes by
     after: str  # the test comes after this one in results.json
+    solution: str = ""  # the course solution's region: the page it runs in is the reference
     test: str = "tangents"  # its test module, as ``Task.test`` (``begin(bench, sub, js)``, ``grade(bench, pending)``)
 
 

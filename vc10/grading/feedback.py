@@ -7,6 +7,8 @@ wording never changes how a verdict is reached.
 
 from __future__ import annotations
 
+from typing import Any
+
 
 def sentence(text: str) -> str:
     """A lead sentence: capital first, one full stop."""
@@ -182,6 +184,33 @@ def js_wrong(cause: str | None) -> str:
 
 def js_counterexample(text: str) -> str:
     return f"Counterexample, {text}."
+
+
+def js_upload_wrong(region_right: bool, has_buffer: bool) -> str:
+    """The page's upload differs from the solution's: said from what the region computed."""
+    if not has_buffer:
+        return (
+            "The page draws the bauble without your tangents: when `gl.drawElements` draws, no buffer holds "
+            "aVertexTangent and aVertexBitangent (the framework's upload in setup_bauble was changed?)."
+        )
+    if region_right:
+        return (
+            "Your TASK 3a) region computes the right tangent and bitangent for every triangle, but the page does "
+            "not draw with them: something in your file changes what the page sums or uploads after the region "
+            "(a replaced global such as Math.sqrt or Float32Array, a prototype, the mesh's arrays)."
+        )
+    return (
+        "The tangents the page uploads differ from the course solution's, and your region leaves no "
+        "per-triangle tang and bitang the page's loop could add up."
+    )
+
+
+def js_upload_counterexample(vertex: int, tang: Any, bitang: Any, exp_t: Any, exp_b: Any) -> str:
+    v = lambda x: "(" + ", ".join(f"{float(c):.4g}" for c in x) + ")"  # noqa: E731
+    return (
+        f"Counterexample, vertex {vertex}: the page uploads tangent {v(tang)}, bitangent {v(bitang)}; "
+        f"the solution's page uploads {v(exp_t)}, {v(exp_b)}."
+    )
 
 
 def js_effect(visible: bool, t: float) -> str:

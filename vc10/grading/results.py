@@ -38,6 +38,7 @@ class TaskResult:
     evidence: list[Evidence] = field(default_factory=list)
     graders_fault: bool = False  # not run for the grader's reason (set-up): never the student's score
     human_look: str = ""  # why the course staff should look (the probe and the render disagree)
+    javascript: bool = False  # a JavaScript task: a shader the page cannot compile does not touch it
 
     @property
     def score(self) -> float:
@@ -52,6 +53,11 @@ class GradeResult:
     regions: dict[str, str] = field(default_factory=dict)
     webgl: WebGLReport = field(default_factory=WebGLReport)
 
+    def counts(self, task: TaskResult) -> bool:
+        """Whether ``task``'s pass counts: a shader task's only where the page compiles the
+        shader (a refusal by this result's judge; the browser's replaces it in results.json)."""
+        return task.passed and not (self.webgl.refusals and not task.javascript)
+
     @property
     def score(self) -> float:
-        return sum(t.score for t in self.tasks)
+        return sum(t.score for t in self.tasks if self.counts(t))

@@ -69,6 +69,7 @@ class Workbench:
         # The sky is the same for the student and the reference (no student writes the skybox
         # shader), and without antialiasing no bauble pixel blends with it: skipping the pass
         # leaves every compared difference as it was (the corpus' verdicts are the proof).
+        self.page_size = scene.size  # the course page's canvas (1200 x 900): one render per task there
         self.scene = scene.with_(size=rubric.size, skybox=rubric.antialiasing != "none")
         self.exercise = scene.exercise
         self.work = work
@@ -154,8 +155,11 @@ class Workbench:
             return save_png(self.work / path.name, img)
 
     def scene_for(self, source: ShaderSource, inputs: str) -> Scene:
-        """The grading scene drawn with ``source``, on the real or the coded texture."""
+        """The grading scene drawn with ``source``: on the real (``"real"``) or the coded texture
+        (``"coded"``), or on the real one at the page's canvas size (``"page"``)."""
         scene = self.scene.with_(fragment_shader=self.source_file(source))
+        if inputs == "page":
+            return scene.with_(size=self.page_size)
         return scene.with_(base_color=self.coded) if inputs == "coded" else scene
 
     def frame(self, source: ShaderSource, t: float, inputs: str) -> np.ndarray:

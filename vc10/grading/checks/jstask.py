@@ -41,8 +41,8 @@ def run_region(
     memory_mb: int = 128,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(tangents, bitangents), (F, 3) float64, NaN where the page added nothing for a triangle;
-    run as the page runs it (``vc10.grading.sandbox.pageloop``): the student's own loop over the
-    triangles when ``region`` comes from a file, else the course's loop around it."""
+    run as the page runs it (``vc10.grading.sandbox.pageloop``): the student's whole file when
+    ``region`` comes from one, else the course's loop around it."""
     return run_loop(region, positions, uvs, faces, gl_matrix, timeout_s, memory_mb).pair
 
 
@@ -50,6 +50,7 @@ def run_region(
 class RegionRun:
     pair: tuple[np.ndarray, np.ndarray]
     recorded: np.ndarray
+    page: Any = None  # the whole file's ``pageloop.LoopRun`` (what it uploads); None: a region alone
 
 
 def run_loop(
@@ -61,51 +62,62 @@ def run_loop(
     timeout_s: float = 10.0,
     memory_mb: int = 128,
 ) -> RegionRun:
-    """Run the page's loop around ``region`` in a V8 child of its own."""
+    """Run the page around ``region`` in a V8 child of its own."""
     from vc10.grading.sandbox import pageloop
 
-    loop = page_loop(region)
+    child = pageloop.V8Child(gl_matrix)
     try:
-        ran = pageloop.run(loop, positions, uvs, faces, gl_matrix, timeout_s, memory_mb)
+        prog = program(region, len(faces), len(positions), child)
+        ran = pageloop.run(prog, positions, uvs, faces, gl_matrix, timeout_s, memory_mb, child=child)
     except pageloop.LoopFailure as exc:
         raise loop_error(region, exc, timeout_s, memory_mb) from None
+    finally:
+        child.close()
     return region_run(region, ran)
 
 
-def page_loop(region: JSRegion) -> Any:
-    """The ``vc10.grading.sandbox.pageloop.PageLoop`` the page runs ``region`` in: the student's own loop
-    when the region comes from a file, else the course's loop around it."""
-    from vc10.grading.sandbox import pageloop
+def program(region: JSRegion, triangles: int, vertices: int, child: Any) -> Any:
+    """The ``vc10.grading.sandbox.pagescript.Program`` the page runs ``region`` in, for ``child``
+    (a ``pageloop.V8Child``): the student's whole file when the region comes from one, else the
+    course's loop around it."""
+    from vc10.grading.sandbox import pagescript
 
-    try:
-        if region.text:
-            return pageloop.enclosing_loop(region.text, region.start, region.end)
-        return pageloop.template_loop(region.body, region.first_line)
-    except pageloop.PageLoopError as exc:
-        raise JSTaskError(f"{region.label}:{region.first_line}: {exc}") from None
+    if region.text:
+        return pagescript.page_program(
+            region.text, region.start, region.end, triangles, vertices, child.mesh_name, child.page_name
+        )
+    return pagescript.loop_program(pagescript.template_loop(region.body, region.first_line), triangles, child.mesh_name)
 
 
 def loop_error(region: JSRegion, exc: Any, timeout_s: float, memory_mb: int) -> JSTaskError:
-    """The student's words for a ``vc10.grading.sandbox.pageloop.LoopFailure``."""
+    """The student's words for a ``vc10.grading.sandbox.pageloop.LoopFailure``: where the page
+    stops, and that it then draws no bauble."""
     where = f"{region.label}:{region.first_line}"
     if exc.kind == "timeout":
         return JSTaskError(
-            f"{where}: the TASK {JS_LABEL}) region did not finish within {timeout_s:g} s over the mesh's "
-            "triangles (an endless loop? a `for (var i ...)` inside the page's loop reuses its counter i); "
-            "a browser tab would hang too"
+            f"{where}: the page did not finish within {timeout_s:g} s (an endless loop? a `for (var i ...)` "
+            f"inside the page's loop over the triangles reuses its counter i); a browser tab would hang too"
         )
     if exc.kind == "memory":
         return JSTaskError(
-            f"{where}: the TASK {JS_LABEL}) region used more than {memory_mb} MB of JavaScript memory "
+            f"{where}: the page used more than {memory_mb} MB of JavaScript memory running your file "
             "(allocating without bound?)"
         )
-    at = f"{region.label}:{exc.line}" if exc.line else where
-    if exc.kind == "throws":
+    if exc.kind != "throws":
+        return JSTaskError(f"{where}: your JavaScript could not be run ({exc.message})")
+    at = f"{region.label}:{exc.line}" if exc.line else region.label
+    end = region.first_line + region.body.count("\n")
+    inside = exc.line is not None and region.first_line <= exc.line <= end
+    if exc.parse:
         return JSTaskError(
-            f"{at}: the TASK {JS_LABEL}) region throws or does not parse as the page's strict module code: "
-            f"{exc.message}"
+            f"{at}: the page cannot load {region.label} as a module (strict code, `await` reserved): {exc.message}; "
+            f"the browser shows \"Uncaught {exc.message}\" in its console and draws nothing"
         )
-    return JSTaskError(f"{where}: the TASK {JS_LABEL}) region could not be run ({exc.message})")
+    what = f"your TASK {JS_LABEL}) region throws" if inside else "the page's JavaScript stops here"
+    return JSTaskError(
+        f"{at}: {what}, run as the page runs it (strict module code): {exc.message}; "
+        f"the browser shows \"Uncaught {exc.message}\" in its console and draws no bauble"
+    )
 
 
 def region_run(region: JSRegion, ran: Any) -> RegionRun:
@@ -115,7 +127,12 @@ def region_run(region: JSRegion, ran: Any) -> RegionRun:
             f"{region.label}:{region.first_line}: the page's loop over the triangles stops early (a `return` "
             "or `throw` out of it): the page never uploads the tangents, and draws nothing"
         )
-    return RegionRun((ran.tang, ran.bitang), ran.recorded)
+    if region.text and not ran.drawn:
+        raise JSTaskError(
+            f"{region.label}: the page never draws the bauble: your file runs to its end without an error, "
+            "but no `gl.drawElements` is reached (the page's `render`, called by `requestAnimationFrame`)"
+        )
+    return RegionRun((ran.tang, ran.bitang), ran.recorded, ran if region.text else None)
 
 
 # --- the formula, in float64 ------------------------------------------------------------------
@@ -134,6 +151,7 @@ class TangentInputs:
     scale_t: np.ndarray  # (|m0| |a| + |m1| |b|) / |T|: how much float32 rounding can grow
     scale_b: np.ndarray
     singular: np.ndarray  # (M,) bool: degenerate UVs, where gl-matrix's invert leaves identity
+    flat: np.ndarray  # (M,) bool: zero area (a x b = 0): T is float32 rounding's, not the formula's
 
 
 def tangent_inputs(positions: np.ndarray, uvs: np.ndarray, faces: np.ndarray) -> TangentInputs:
@@ -154,16 +172,18 @@ def tangent_inputs(positions: np.ndarray, uvs: np.ndarray, faces: np.ndarray) ->
     with np.errstate(divide="ignore", invalid="ignore"):
         scale_t = (np.abs(m_inv[:, 0]) * la + np.abs(m_inv[:, 1]) * lb) / np.linalg.norm(raw_t, axis=1)
         scale_b = (np.abs(m_inv[:, 2]) * la + np.abs(m_inv[:, 3]) * lb) / np.linalg.norm(raw_b, axis=1)
+    cross = np.cross(a, b)
     return TangentInputs(
         a,
         b,
-        formulas.unit_or_zero(np.cross(a, b)),
+        formulas.unit_or_zero(cross),
         m_inv,
         formulas.unit_or_zero(raw_t),
         formulas.unit_or_zero(raw_b),
         np.nan_to_num(scale_t, nan=1.0, posinf=1e9),
         np.nan_to_num(scale_b, nan=1.0, posinf=1e9),
         singular,
+        np.logical_not(cross.any(axis=1)),
     )
 
 
@@ -285,3 +305,107 @@ def counterexample(i: int, tang: np.ndarray, bitang: np.ndarray, inp: TangentInp
         f"you wrote tang = {v(tang[i])}, bitang = {v(bitang[i])}; "
         f"expected tang = {v(inp.tang[i])}, bitang = {v(inp.bitang[i])}"
     )
+
+
+# --- what the page uploads --------------------------------------------------------------------
+
+
+def _normalize(v: np.ndarray) -> np.ndarray:
+    """gl-matrix 2.8.1's vec3.normalize in place: a zero (or NaN) vector is left as it is."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        length2 = np.einsum("ij,ij->i", v, v)
+        return np.where((length2 > 0)[:, None], v / np.sqrt(np.where(length2 > 0, length2, 1.0))[:, None], v)
+
+
+@dataclass(frozen=True)
+class PageUpload:
+    """What the course solution's page uploads for aVertexTangent / aVertexBitangent, and the
+    vertices where that is decided (:func:`upload_of`)."""
+
+    tang: np.ndarray  # (V, 3)
+    bitang: np.ndarray
+    decided: np.ndarray  # (V,) bool
+
+
+def upload_of(tang: np.ndarray, bitang: np.ndarray, faces: np.ndarray, inp: TangentInputs) -> PageUpload:
+    """A page's uploaded tangents as the reference (the solution's region run in the student's
+    page). Undecided: the vertices of triangles with degenerate UVs (no tangent exists) or with
+    zero area (v1 = v2, a pole of a sphere: the formula's m0 a + m1 b cancels, and what is left
+    is float32 rounding, which another order of the same operations, `vec3.scaleAndAdd`, rounds
+    to another unit vector)."""
+    decided = np.isfinite(tang).all(axis=1) & np.isfinite(bitang).all(axis=1)
+    decided[faces[inp.singular | inp.flat].ravel()] = False
+    return PageUpload(tang, bitang, decided)
+
+
+def with_solution(region: JSRegion, js: Any) -> JSRegion | None:
+    """The student's file with the course solution's region (``js.solution``) in place of theirs:
+    the page whose upload is the reference (None for a region alone, or an exercise without one)."""
+    if not region.text or not js.solution:
+        return None
+    text = region.text[: region.start] + js.solution + region.text[region.end :]
+    return JSRegion(
+        js.solution, region.first_line, region.how, region.label, text, region.start, region.start + len(js.solution)
+    )
+
+
+def page_upload(positions: np.ndarray, faces: np.ndarray, inp: TangentInputs) -> PageUpload:
+    """The course template's sums over each vertex's triangles (normals weighted by its
+    ``acos(dot(a, b))``), normalised and made orthogonal to the vertex normal (EXERCISE.md, "Mesh
+    and per-vertex data"), of the formula's tangents, in float64: the reference where the
+    solution's region cannot be run in the student's page, and the tests' independent one."""
+    v = len(positions)
+    with np.errstate(invalid="ignore"):
+        weight = np.arccos(np.einsum("ij,ij->i", inp.a, inp.b))  # the page's Math.acos(vec3.dot(a, b))
+    sums = [np.zeros((v, 3)) for _ in range(3)]
+    for k in range(3):
+        for total, per in zip(sums, (inp.n * weight[:, None], inp.tang, inp.bitang), strict=True):
+            np.add.at(total, faces[:, k], per)
+    n, t, b = (_normalize(x) for x in sums)
+    t = _normalize(t - n * np.einsum("ij,ij->i", n, t)[:, None])
+    b = _normalize(b - n * np.einsum("ij,ij->i", n, b)[:, None])
+    return upload_of(t, b, faces, inp)
+
+
+UPLOAD_TOLERANCE = 1e-4
+"""Per component of the uploaded unit vectors: float32 sums of up to a vertex's triangles'
+unit tangents, three normalisations and a projection, against float64."""
+
+
+@dataclass(frozen=True)
+class UploadVerdict:
+    passed: bool
+    share_ok: float  # of the decided vertices
+    worst: int | None  # a vertex where the upload differs most
+
+
+def judge_upload(tang: np.ndarray | None, bitang: np.ndarray | None, expected: PageUpload) -> UploadVerdict:
+    """Whether the page draws with the solution's tangents: every decided vertex within
+    :data:`UPLOAD_TOLERANCE` (a buffer missing or of the wrong length draws nothing right)."""
+    if tang is None or bitang is None or tang.shape != expected.tang.shape or bitang.shape != expected.bitang.shape:
+        return UploadVerdict(False, 0.0, None)
+    with np.errstate(invalid="ignore"):
+        err = np.maximum(np.abs(tang - expected.tang).max(axis=1), np.abs(bitang - expected.bitang).max(axis=1))
+    err = np.where(np.isnan(err), np.inf, err)[expected.decided]
+    ok = err <= UPLOAD_TOLERANCE
+    share = float(ok.mean()) if len(ok) else 1.0
+    worst = None if ok.all() else int(np.flatnonzero(expected.decided)[int(np.argmax(err))])
+    return UploadVerdict(bool(ok.all()), share, worst)
+
+
+@dataclass(frozen=True)
+class PageVerdict:
+    """The tangent task's verdict: a whole file's by what its page uploads (the region's own
+    tangents explain a failure); a region alone's by its tangents per triangle."""
+
+    passed: bool
+    triangles: TangentVerdict
+    upload: UploadVerdict | None  # None: a region alone
+
+
+def page_verdict(run: RegionRun, inp: TangentInputs, expected: PageUpload | None) -> PageVerdict:
+    v = judge(*run.pair, inp, run.recorded)
+    if run.page is None or expected is None:
+        return PageVerdict(v.passed, v, None)
+    up = judge_upload(run.page.uploaded_tang, run.page.uploaded_bitang, expected)
+    return PageVerdict(up.passed, v, up)

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from vc10.core.shaders import ShaderSource
 from vc10.errors import ShaderCompileError
 from vc10.exercise import formulas
 from vc10.exercise.model import Task
@@ -21,7 +22,7 @@ from vc10.grading.checks import rendered
 from vc10.grading.handin.regions import RegionMap
 from vc10.grading.probes import function as probe
 from vc10.grading.probes.function import PhongCases, ProbeVerdict, phong_reference
-from vc10.grading.results import TaskResult
+from vc10.grading.results import Evidence, TaskResult
 from vc10.grading.rubric import Rubric
 from vc10.grading.workbench import Workbench
 
@@ -107,6 +108,28 @@ def grade(bench: Workbench, regions: RegionMap, task: Task) -> TaskResult:
     return tr
 
 
+def _rendered_too(
+    bench: Workbench, regions: RegionMap, tr: TaskResult, subject: ShaderSource, function: str, variant: str
+) -> None:
+    """A function the probe finds right must draw right too, as tasks 2-4 are graded: the
+    student's region with the solution's others, at every rubric time and at the page's canvas
+    size (so no function can tell the probe's inputs or framebuffer from the page's)."""
+    renders, failures, _ = rendered.render_all(bench, subject, coded=False)
+    tr.method += f", and {rendered.checked_words(bench, renders)}"
+    if not failures:
+        tr.summary = feedback.phong_passed(function, variant)
+        return
+    tr.passed = False
+    t, inp, c, exp, got = max(failures, key=lambda f: f[2].rms)
+    times = sorted({f"{ft:g}" for ft, *_ in failures})
+    tr.summary = feedback.render_differs("Phong lighting", times, rendered.where(exp, got))
+    tr.output.append(feedback.probe_right_render_wrong("Phong lighting", function))
+    tr.output.append(feedback.picture_pointer(t, False))
+    tr.human_look = feedback.HUMAN_LOOK_RENDER_STRICTER
+    tr.details.append(f"differs in {len(failures)} of {len(renders)} renders; worst: {c.summary()}")
+    tr.evidence.append(Evidence(f"{tr.name}, t = {t:g}{rendered.which(inp)}", exp, got))
+
+
 def _grade(bench: Workbench, regions: RegionMap, tr: TaskResult) -> None:
     """Task 1: the student's Phong function on the probe's cases, against every accepted variant."""
     cases = bench.kept("phong cases", probe.phong_cases)
@@ -132,8 +155,13 @@ def _grade(bench: Workbench, regions: RegionMap, tr: TaskResult) -> None:
     tr.passed = v.passed
     n = len(cases.position)
     if v.passed:
-        tr.summary = feedback.phong_passed(function, v.variant)
         tr.details.append(f"agrees with the float64 reference on {100 * v.share_ok:.1f} % of {n} inputs")
+        default = f"exponent {rb.exponents[0]:g}, specular not gated"
+        if v.variant == default:  # the solution's own picture: the render must match it
+            _rendered_too(bench, regions, tr, subject, function, v.variant)
+        else:  # another accepted variant draws another picture than the solution's: the probe decides
+            tr.summary = feedback.phong_passed(function, v.variant)
+            tr.details.append(f"not rendered: {v.variant} draws otherwise than the course solution, which is accepted")
         return
     hints = []
     known = cause(

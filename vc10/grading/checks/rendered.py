@@ -56,26 +56,12 @@ def fill(bench: Workbench, regions: RegionMap, tr: TaskResult, probe: Probe | No
     tr.method = f"rendered {how}"
     whole = source is regions.source
     spec = bench.exercise.task(task)
-    # The real texture at every time; the coded one at the front-lit time only: a texture
-    # lookup does not change with time, and that frame shows the most of every bauble (on
-    # the corpus every task-2 failure fails all six renders of both textures; two renders of
-    # the twelve a grade made are saved).
-    renders = [(t, "real") for t in rubric.times]
-    renders += [(rubric.times[-1], "coded")] if spec.coded_texture else []
-    failures: list[tuple[float, str, Comparison, np.ndarray, np.ndarray]] = []
-    nearness: dict[tuple[float, str], float] = {}
-    for t, inp in renders:
-        exp, got = bench.reference_frame(t, inp), bench.frame(source, t, inp)
-        c = compare(exp, got, rubric.tolerance)
-        nearness[(t, inp)] = closeness(c, rubric.tolerance)
-        if not c.passed:
-            failures.append((t, inp, c, exp, got))
+    renders, failures, nearness = render_all(bench, source, spec.coded_texture)
     tr.passed = not failures
     if rubric.verify_in_browser:
         verify_in_browser(bench, source, nearness, tr, failures)
     finding = None if whole or probe is None else explain(bench, regions, task, tr, probe)
-    checked = f"{len(renders)} renders (t = {', '.join(f'{t:g}' for t in rubric.times)}"
-    checked += f"; a coded texture at t = {rubric.times[-1]:g})" if spec.coded_texture else ")"
+    checked = checked_words(bench, renders)
     what = spec.topic or spec.name
     if tr.passed:
         tr.summary = feedback.render_passed(what, checked)
@@ -109,12 +95,50 @@ def fill(bench: Workbench, regions: RegionMap, tr: TaskResult, probe: Probe | No
         tr.output.append(feedback.counterexample(finding.counterexample))
     tr.output += [feedback.also(h) for h in found[1:]]
     tr.output.append(feedback.picture_pointer(t, inp == "coded"))
-    tr.details.append(
-        f"differs in {len(failures)} of {checked}; worst at t = {t:g}"
-        f"{' (coded texture)' if inp == 'coded' else ''}: {c.summary()}"
-    )
-    label = f"{tr.name}, t = {t:g}{' (coded texture)' if inp == 'coded' else ''}"
+    tr.details.append(f"differs in {len(failures)} of {checked}; worst at t = {t:g}{which(inp)}: {c.summary()}")
+    label = f"{tr.name}, t = {t:g}{which(inp)}"
     tr.evidence.append(Evidence(label, exp, got, finding.counterexample if finding else ""))
+
+
+Failure = tuple[float, str, Comparison, np.ndarray, np.ndarray]
+
+
+def render_all(
+    bench: Workbench, source: ShaderSource, coded: bool
+) -> tuple[list[tuple[float, str]], list[Failure], dict[tuple[float, str], float]]:
+    """``source`` against the reference: the real texture at every rubric time; the coded one
+    at the front-lit time only (a texture lookup does not change with time, and that frame
+    shows the most of every bauble; on the corpus every task-2 failure fails all six renders of
+    both textures); and once at the page's canvas size (1200 x 900: so no region can do one thing
+    inside the grading frame's pixels and another in the rest of the page's), at that time too."""
+    rubric = bench.rubric
+    renders = [(t, "real") for t in rubric.times]
+    renders += [(rubric.times[-1], "coded")] if coded else []
+    renders += [(rubric.times[-1], "page")] if tuple(bench.page_size) != tuple(rubric.size) else []
+    failures: list[Failure] = []
+    nearness: dict[tuple[float, str], float] = {}
+    for t, inp in renders:
+        exp, got = bench.reference_frame(t, inp), bench.frame(source, t, inp)
+        c = compare(exp, got, rubric.tolerance)
+        nearness[(t, inp)] = closeness(c, rubric.tolerance)
+        if not c.passed:
+            failures.append((t, inp, c, exp, got))
+    return renders, failures, nearness
+
+
+def which(inp: str) -> str:
+    return {"coded": " (coded texture)", "page": " (the page's canvas size)"}.get(inp, "")
+
+
+def checked_words(bench: Workbench, renders: list[tuple[float, str]]) -> str:
+    times = bench.rubric.times
+    out = f"{len(renders)} renders (t = {', '.join(f'{t:g}' for t in times)}"
+    if any(inp == "coded" for _, inp in renders):
+        out += f"; a coded texture at t = {times[-1]:g}"
+    if any(inp == "page" for _, inp in renders):
+        w, h = bench.page_size
+        out += f"; the page's {w}x{h} canvas at t = {times[-1]:g}"
+    return out + ")"
 
 
 def explain(bench: Workbench, regions: RegionMap, task: int, tr: TaskResult, probe: Probe) -> Finding | None:

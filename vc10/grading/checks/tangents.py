@@ -8,6 +8,7 @@ Two entry points, since the student's loop runs in V8 beside the shader tests' r
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -16,6 +17,7 @@ import numpy as np
 from vc10.compare.metrics import compare
 from vc10.core.images import to_rgba8
 from vc10.core.jsmodule import decode, utf16_reason
+from vc10.errors import MachineError
 from vc10.exercise.model import JSTask
 from vc10.grading import feedback
 from vc10.grading.checks import jstask
@@ -34,16 +36,20 @@ class Pending:
     decided: bool = False  # the verdict came before V8 (nothing handed in, too large, no region...)
     region: jstask.JSRegion | None = None
     child: V8Child | None = None
+    reference: jstask.PageUpload | None = None  # the solution's page's upload, from the disk cache
+    ref_child: V8Child | None = None  # else: the solution's region run in the student's page
+    ref_key: str = ""
 
     def close(self) -> None:
-        if self.child is not None:
-            self.child.close()
+        for child in (self.child, self.ref_child):
+            if child is not None:
+                child.close()
 
 
 def begin(bench: Workbench, sub: Submission, js: JSTask) -> Pending:
     """Read the student's main JavaScript file and hand their loop to a V8 child, or decide now."""
     weight = bench.rubric.weights.get(js.name, 0.0)
-    pending = Pending(TaskResult(task=js.number, name=js.name, max_score=weight, tag=js.tag))
+    pending = Pending(TaskResult(task=js.number, name=js.name, max_score=weight, tag=js.tag, javascript=True))
     tr = pending.tr
     pending.decided = True
     if sub.javascript is None:
@@ -79,7 +85,6 @@ def begin(bench: Workbench, sub: Submission, js: JSTask) -> Pending:
             if region.how == "markers"
             else f"found by {region.how} (from line {region.first_line})"
         )
-        loop = jstask.page_loop(region)
     except jstask.JSTaskError as exc:
         tr.summary = str(exc) + "."
         return pending
@@ -87,12 +92,67 @@ def begin(bench: Workbench, sub: Submission, js: JSTask) -> Pending:
     pending.child = bench.take_v8() or V8Child(gl_matrix)
     try:
         mesh = mesh_script(bench)
-        pending.child.submit(loop, len(obj.faces), mesh, bench.rubric.js_timeout_s, bench.rubric.js_memory_mb)
+        program = jstask.program(region, len(obj.faces), len(obj.positions), pending.child)
+        pending.child.submit(program, mesh, bench.rubric.js_timeout_s, bench.rubric.js_memory_mb)
+        _begin_reference(bench, pending, jstask.with_solution(region, js), gl_matrix, mesh)
     except BaseException:  # the mesh's file not written (a full disk): the V8 child ends with the grade
         pending.close()
         raise
     pending.region, pending.decided = region, False
     return pending
+
+
+def _begin_reference(
+    bench: Workbench, pending: Pending, ref: jstask.JSRegion | None, gl_matrix: Path, mesh: Path
+) -> None:
+    """The reference upload: the student's page with the solution's region (the framework around
+    the region is the student's copy: an edition's, a corpus's), from the disk cache where a
+    hand-in with the same file around its region was graded before, else run beside theirs."""
+    if ref is None:
+        return
+    obj = bench.renderer.cache.obj(bench.scene.mesh)
+    pending.ref_key = hashlib.sha256(ref.text.encode("utf-8", "surrogatepass")).hexdigest()
+    disk = bench.renderer.cache.disk
+    found = disk.get("js-upload", [bench.scene.mesh], pending.ref_key) if disk is not None else None
+    if found is not None:
+        inp = _inputs(bench)
+        pending.reference = jstask.upload_of(found["tang"], found["bitang"], obj.faces, inp)
+        return
+    pending.ref_child = V8Child(gl_matrix)
+    program = jstask.program(ref, len(obj.faces), len(obj.positions), pending.ref_child)
+    pending.ref_child.submit(program, mesh, bench.rubric.js_timeout_s, bench.rubric.js_memory_mb)
+
+
+def _inputs(bench: Workbench) -> jstask.TangentInputs:
+    obj = bench.renderer.cache.obj(bench.scene.mesh)
+    return bench.kept("tangent inputs", lambda: jstask.tangent_inputs(obj.positions, obj.uvs, obj.faces))
+
+
+def _reference(bench: Workbench, pending: Pending) -> tuple[jstask.PageUpload, str]:
+    """The upload the student's is held to, and where it comes from (for the method's words)."""
+    obj = bench.renderer.cache.obj(bench.scene.mesh)
+    inp = _inputs(bench)
+    if pending.reference is not None:
+        return pending.reference, "the course solution's region in your page"
+    if pending.ref_child is not None:
+        try:
+            ran = pending.ref_child.result()
+        except (LoopFailure, MachineError):
+            ran = None
+        if ran is not None and ran.drawn and ran.uploaded_tang is not None and ran.uploaded_bitang is not None:
+            disk = bench.renderer.cache.disk
+            if disk is not None:
+                disk.put(
+                    "js-upload",
+                    [bench.scene.mesh],
+                    pending.ref_key,
+                    {"tang": ran.uploaded_tang, "bitang": ran.uploaded_bitang},
+                )
+            return jstask.upload_of(ran.uploaded_tang, ran.uploaded_bitang, obj.faces, inp), (
+                "the course solution's region in your page"
+            )
+    expected = bench.kept("page upload", lambda: jstask.page_upload(obj.positions, obj.faces, inp))
+    return expected, "the course template's page with the solution's tangents (float64)"
 
 
 def mesh_text(bench: Workbench) -> np.ndarray:
@@ -129,16 +189,68 @@ def grade(bench: Workbench, pending: Pending) -> TaskResult:
         except LoopFailure as exc:
             raise jstask.loop_error(region, exc, bench.rubric.js_timeout_s, bench.rubric.js_memory_mb) from None
         tang, bitang = ran.pair
+        obj = bench.renderer.cache.obj(bench.scene.mesh)
+        inp = _inputs(bench)
+        if ran.page is None:
+            return _verdict(bench, tr, jstask.judge(tang, bitang, inp, ran.recorded), tang, bitang, inp, len(obj.faces))
+        expected, source = _reference(bench, pending)
     except jstask.JSTaskError as exc:
         tr.summary = str(exc) + "."
         return tr
     finally:
         pending.close()
-    obj = bench.renderer.cache.obj(bench.scene.mesh)
-    inp = bench.kept("tangent inputs", lambda: jstask.tangent_inputs(obj.positions, obj.uvs, obj.faces))
-    v = jstask.judge(tang, bitang, inp, ran.recorded)
+    verdict = jstask.page_verdict(ran, inp, expected)
+    v, up = verdict.triangles, verdict.upload
+    assert up is not None
     tr.method = (
-        f"your loop over the mesh's {len(obj.faces)} triangles, with your TASK 3a) region, run as the page runs "
+        f"your {region.label} run as the page runs it (strict module code in the page's globals, gl-matrix 2.8.1, "
+        f"the mesh's {len(obj.faces)} triangles) in V8: the tangents the page uploads, against those of {source}, "
+        "and your region's per triangle against the float64 formula"
+    )
+    tr.passed = up.passed
+    tr.details.append(
+        f"{100 * up.share_ok:.2f} % of the {int(expected.decided.sum())} vertices the page draws with your tangents "
+        f"within {jstask.UPLOAD_TOLERANCE:g} of the solution's; {100 * v.share_ok:.2f} % of triangles within "
+        "float32 rounding of the formula"
+        + (f"; {v.nonfinite} tangents or bitangents are NaN or Inf" if v.nonfinite else "")
+    )
+    if ran.page.error is not None:
+        tr.details.append(f"after the first frame your file throws: {ran.page.error.message}")
+    if up.passed:
+        tr.summary = feedback.JS_RIGHT
+        return tr
+    if v.passed or not ran.recorded.any():
+        tr.summary = feedback.js_upload_wrong(v.passed, ran.page.uploaded_tang is not None)
+        if up.worst is not None and ran.page.uploaded_tang is not None and ran.page.uploaded_bitang is not None:
+            tr.output.append(
+                feedback.js_upload_counterexample(
+                    up.worst,
+                    ran.page.uploaded_tang[up.worst],
+                    ran.page.uploaded_bitang[up.worst],
+                    expected.tang[up.worst],
+                    expected.bitang[up.worst],
+                )
+            )
+        return tr
+    tr.summary = feedback.js_wrong(v.cause)
+    if v.worst is not None:
+        tr.output.append(feedback.js_counterexample(jstask.counterexample(v.worst, tang, bitang, inp)))
+    tangent_effect(bench, tr, tang, bitang)
+    return tr
+
+
+def _verdict(
+    bench: Workbench,
+    tr: TaskResult,
+    v: jstask.TangentVerdict,
+    tang: np.ndarray,
+    bitang: np.ndarray,
+    inp: jstask.TangentInputs,
+    triangles: int,
+) -> TaskResult:
+    """A region alone (no file around it): judged per triangle against the formula."""
+    tr.method = (
+        f"your TASK 3a) region in the course's loop over the mesh's {triangles} triangles, run as the page runs "
         "it (strict module code, the page's helpers, gl-matrix 2.8.1) in V8, against the float64 formula"
     )
     tr.passed = v.passed

@@ -10,6 +10,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+from vc10.core.jsmodule import comment_starts, lone_cr_as_lf
 from vc10.errors import InputError
 from vc10.exercise.lighting import JAVASCRIPT
 from vc10.exercise.model import JSTask
@@ -64,11 +65,17 @@ _DECL_BITANG = re.compile(r"^[^\n]*\b(?:var|let|const)\s+bitang\b[^\n]*\n", re.M
 _VERTEX_SUMS = re.compile(r"^[^\n]*\bfor\s*\(\s*(?:var|let)\s+j\s*=\s*0\s*;\s*j\s*<\s*3\s*;", re.M)
 
 
+def _comment_at(text: str, line_start: int) -> int:
+    return line_start + len(text[line_start:]) - len(text[line_start:].lstrip(" \t"))
+
+
 def js_region(text: str, label: str, js: JSTask = JAVASCRIPT) -> JSRegion:
     """Task 3a's region of the main JavaScript file: by its markers, else from the framework's
     ``var bitang = vec3.create();`` (or the TASK marker) to the template's own statement after
     the region, the loop that adds the vectors to the vertices (or the END marker)."""
-    found = [m for m in markers(text) if m.task == js.number]
+    text = lone_cr_as_lf(text)
+    comments = comment_starts(text)  # a marker's line inside a string or template is no marker
+    found = [m for m in markers(text) if m.task == js.number and _comment_at(text, m.line_start) in comments]
     begins, ends = [m for m in found if not m.end], [m for m in found if m.end]
     if len(begins) == 1 and len(ends) == 1 and begins[0].line_end <= ends[0].line_start:
         a, b = begins[0].line_end, ends[0].line_start

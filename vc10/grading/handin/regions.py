@@ -193,17 +193,26 @@ def find_regions(source: ShaderSource, exercise: Exercise = LIGHTING) -> RegionM
     main = _MAIN.search(code)
     marked = sorted(result.regions.values(), key=lambda r: r.start)
 
-    def fenced(lo: int, hi: int) -> tuple[int, int]:
-        """Shrink [lo, hi) so that it overlaps no region found by its markers (nor its markers)."""
+    def fenced(lo: int, hi: int, want: re.Pattern[str] | None = None) -> tuple[int, int]:
+        """The part of [lo, hi) that overlaps no region found by its markers (nor its markers):
+        where such regions cut it in pieces, the first piece that holds ``want`` (the task's
+        declaration: a task whose own markers are swapped, below another task's intact region)."""
+        pieces = [(lo, hi)]
         for r in marked:
             r_lo, r_hi = _line_start(text, max(0, r.start - 1)), _next_line(text, r.end)
-            if r_hi <= lo or r_lo >= hi:
-                continue
-            if r_lo <= lo:
-                lo = max(lo, r_hi)
-            else:
-                hi = min(hi, r_lo)
-        return lo, hi
+            cut = []
+            for a, b in pieces:
+                if r_hi <= a or r_lo >= b:
+                    cut.append((a, b))
+                    continue
+                if a < r_lo:
+                    cut.append((a, r_lo))
+                if r_hi < b:
+                    cut.append((r_hi, b))
+            pieces = cut
+        if not pieces:
+            return lo, lo
+        return next((p for p in pieces if want is not None and want.search(code, *p)), pieces[0])
 
     def shares_slot(a: Task, b: Task) -> bool:
         return (
@@ -245,7 +254,7 @@ def find_regions(source: ShaderSource, exercise: Exercise = LIGHTING) -> RegionM
             lo = begin.line_end
         if end is not None and lo <= end.line_start < hi:
             hi = end.line_start
-        return fenced(lo, hi)
+        return fenced(lo, hi, _decl(task.defines) if task.kind == "variable" else None)
 
     for n in sorted(damaged):
         task = by_number[n]

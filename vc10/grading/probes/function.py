@@ -24,15 +24,34 @@ SIDE = 48  # SIDE x SIDE cases
 _VERSION_LINE = re.compile(r"\A(?:\s|//[^\n]*\n|/\*.*?\*/)*#\s*version\b[^\n]*\n", re.S)
 
 
+# What the page's vertex shader can hand a fragment (ex11's: a point of the scene in eye space,
+# w = 1; directions with w = 0; a vertex colour; UVs in [0, 1]), for varyings the probe's function
+# does not take as arguments: a region that looks at them finds values a page could produce.
+_PAGE_LIKE = {
+    "world_pos": "vec4(2.0, -3.0, -58.0, 1.0)",
+    "world_light": "vec4(20.0, 15.0, -40.0, 1.0)",
+    "world_normal": "vec4(0.0, 0.0, 1.0, 0.0)",
+    "world_tang": "vec4(1.0, 0.0, 0.0, 0.0)",
+    "world_bitang": "vec4(0.0, 1.0, 0.0, 0.0)",
+    "color": "vec4(0.25, 1.0, 0.25, 1.0)",
+    "texCoord": "vec2(0.4, 0.6)",
+}
+
+
 def _vertex_shader(varyings: dict[str, str]) -> str:
-    """The harness's vertex shader: the exercise's varyings, all zero (the fragment shader
-    under test declares them, so they must link)."""
+    """The harness's vertex shader: the exercise's varyings (the fragment shader under test
+    declares them, so they must link), each a value the page could give it (:data:`_PAGE_LIKE`;
+    a varying of another exercise: a zero with w = 1)."""
     decls = "".join(f"varying {typ} {name};\n" for name, typ in varyings.items())
-    zeros = "".join(f"    {name} = {typ}(0.0);\n" for name, typ in varyings.items())
+    zeros = "".join(f"    {name} = {_PAGE_LIKE.get(name, _zero(typ))};\n" for name, typ in varyings.items())
     return (
         f"#version 100\nattribute vec2 vc10_p;\n{decls}void main() {{\n{zeros}"
         "    gl_Position = vec4(vc10_p, 0.0, 1.0);\n}\n"
     )
+
+
+def _zero(typ: str) -> str:
+    return "vec4(0.0, 0.0, 0.0, 1.0)" if typ == "vec4" else f"{typ}(0.0)"
 
 
 # The harness's own names begin with ``webgl_``, which WebGL reserves: a shader the browser

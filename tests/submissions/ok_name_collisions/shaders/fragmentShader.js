@@ -43,11 +43,11 @@ export default /*glsl*/`
 
 
     // ======== TASK 3a) ========
-    vec3 N = normalize(world_normal.xyz);
-    vec3 T = normalize(world_tang.xyz);
-    vec3 B = normalize(world_bitang.xyz);
-    vec3 nm = normalize(2.0 * texture2D(uSamplerNormalMap, texCoord).xyz - 1.0);
-    vec3 normal = normalize(T * nm.x + B * nm.y + N * nm.z);
+    vec3 Nw = normalize(world_normal.xyz);
+    vec3 Tw = normalize(world_tang.xyz);
+    vec3 Bw = normalize(world_bitang.xyz);
+    vec3 texel = normalize(2.0 * texture2D(uSamplerNormalMap, texCoord).xyz - 1.0);
+    vec3 normal = normalize(Tw * texel.x + Bw * texel.y + Nw * texel.z);
     // ======== END TASK 3a) ========
 
 
