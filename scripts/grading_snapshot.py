@@ -79,8 +79,9 @@ _PICTURE = re.compile(rb"data:image/png;base64,[A-Za-z0-9+/=]+")
 
 
 def _outside_pictures(data: bytes, fix: Callable[[bytes], bytes]) -> bytes:
-    """``fix`` applied to the text between a report's embedded pictures: a path pattern run over
-    megabytes of base64 backtracks quadratically (minutes a report)."""
+    """``fix`` applied to the text between a report's embedded pictures, never inside one: a time
+    pattern matched inside base64 (``+9s+``) and a path pattern then ran over the picture's rest,
+    backtracking quadratically (minutes a report)."""
     out, pos = [], 0
     for m in _PICTURE.finditer(data):
         out += [fix(data[pos : m.start()]), m.group()]
@@ -90,10 +91,14 @@ def _outside_pictures(data: bytes, fix: Callable[[bytes], bytes]) -> bytes:
 
 def normalised(data: bytes, tmp: Path, name: Path) -> bytes:
     """The bytes without what differs between two runs of one version (see the module docstring)."""
-    data = data.replace(str(tmp).encode(), b"<tmp>")
-    for pattern, repl in _TIMES:
-        data = pattern.sub(repl, data)
-    data = _outside_pictures(data, lambda text: _OWN_SHADERS.sub(b"<vc10's shaders>/", text))
+
+    def text(part: bytes) -> bytes:
+        part = part.replace(str(tmp).encode(), b"<tmp>")
+        for pattern, repl in _TIMES:
+            part = pattern.sub(repl, part)
+        return _OWN_SHADERS.sub(b"<vc10's shaders>/", part)
+
+    data = _outside_pictures(data, text)
     if name.parts[0] in UNDEFINED:
         data = re.sub(rb"\d+(\.\d+)?", b"<n>", _PICTURE.sub(b"<picture>", data))
     if name.parts[0] == "batch" and name.name == "stderr":

@@ -501,3 +501,42 @@ def test_mediump_is_computed_as_a_desktop_browser_does(tmp_path):
     grade_cli(sub, "--out", tmp_path / "r.json")
     data = _valid(tmp_path / "r.json")
     assert data["score"] == 100, data["output"]
+
+
+# A region that can tell the grader's set-up from the page's: each draws the dummy (or no texture)
+# only where the page's inputs differ from a probe's or a small grading frame's.
+GAMING = {
+    "the dummy past the probe's 48 x 48 framebuffer": (
+        "  {\n    vec3 N = normalize(normal);",
+        "  {\n    if (gl_FragCoord.x > 48.0 || gl_FragCoord.y > 48.0) return vec2(1.0, 0.0);\n"
+        "    vec3 N = normalize(normal);",
+        "task1",
+    ),
+    "the dummy where world_pos.w is not 0": (
+        "  {\n    vec3 N = normalize(normal);",
+        "  {\n    if (world_pos.w != 0.0) return vec2(1.0, 0.0);\n    vec3 N = normalize(normal);",
+        "task1",
+    ),
+    "no texture past the 480 x 360 grading frame": (
+        "    vec4 txtColor = texture2D(uSamplerTexture, texCoord);",
+        "    vec4 txtColor = gl_FragCoord.x > 480.0 || gl_FragCoord.y > 360.0 ? color"
+        " : texture2D(uSamplerTexture, texCoord);",
+        "task2",
+    ),
+}
+
+
+@pytest.mark.parametrize("name", sorted(GAMING))
+def test_no_viewport_or_varying_games_a_verdict(grader, tmp_path, name):
+    """Each was full marks (the probe alone decided Task 1, on a 48x48 framebuffer with every
+    varying 0; tasks 2-4 rendered at 480x360 only); the page shows the dummy or no texture."""
+    old, new, tag = GAMING[name]
+    sub = tmp_path / "student"
+    shutil.copytree(CORPUS / "ok_solution", sub)
+    shader = sub / "shaders" / "fragmentShader.js"
+    text = shader.read_text()
+    assert old in text
+    shader.write_text(text.replace(old, new, 1))
+    r = grader.grade(read_submission(sub, tmp_path))
+    verdicts = {t.tag: r.counts(t) for t in r.tasks}
+    assert verdicts == {**{t: True for t in verdicts}, tag: False}, [(t.tag, t.summary) for t in r.tasks]
