@@ -167,3 +167,27 @@ def test_verify_in_browser_re_renders_close_verdicts(tmp_path):
             continue
         assert "re-rendered in the browser" in texture and "SwiftShader" in texture
         assert "agrees with vc10's renderer" in texture
+
+
+def test_what_vc10_calls_gaming_differs_in_the_browser_at_the_page_size(browser, tmp_path):
+    """The regions of tests/test_grade.py's GAMING, drawn by Chromium at the page's 1200x900: each
+    frame differs from the solution's there (vc10 fails each; it gave full marks)."""
+    from vc10.compare.metrics import compare
+    from vc10.core.images import to_rgba8
+    from vc10.core.jsmodule import decode
+    from vc10.grading.rubric import load_rubric
+
+    from .test_grade import CORPUS, GAMING
+
+    solution = (CORPUS / "ok_solution" / "shaders" / "fragmentShader.js").read_text()
+    glsl = decode(solution.encode()).split("`")[1]
+    scene = vc10.default_scene()
+    tol = load_rubric().tolerance
+    ref_file = tmp_path / "solution.frag"
+    ref_file.write_text(glsl)
+    expected = to_rgba8(browser.render(scene.with_(fragment_shader=ref_file), 6.3))
+    for k, (name, (old, new, _)) in enumerate(GAMING.items()):
+        path = tmp_path / f"gaming{k}.frag"
+        path.write_text(glsl.replace(old, new, 1))
+        got = to_rgba8(browser.render(scene.with_(fragment_shader=path), 6.3))
+        assert not compare(expected, got, tol).passed, name

@@ -18,9 +18,13 @@ HERE = Path(__file__).resolve().parent
 
 
 def _cache_entries(cache: Path) -> set[str]:
-    """vc10's own disk-cache entries (Mesa's folder keeps an index it may touch on reads)."""
+    """vc10's own disk-cache entries (Mesa's folder keeps an index it may touch on reads; a
+    ``js-upload`` entry is the tangent test's reference for one main JavaScript file around its
+    region, added by the first hand-in with that file: no asset)."""
     return {
-        str(p.relative_to(cache)) for p in cache.rglob("*") if p.is_file() and "mesa" not in p.relative_to(cache).parts
+        str(p.relative_to(cache))
+        for p in cache.rglob("*")
+        if p.is_file() and "mesa" not in p.relative_to(cache).parts and "js-upload-" not in p.name
     }
 
 

@@ -368,12 +368,11 @@ def test_a_shader_is_refused_exactly_where_the_course_page_cannot_compile_it(nam
         assert rules.notes or verdict.warnings
 
 
-def test_the_page_realm_has_webgl_1_as_chromium_lists_it():
+def test_the_page_realm_has_webgl_1_as_chromium_lists_it(page):
     """``page.js``'s WebGL 1 context (what a student's ex11.js calls in V8) has exactly the methods
     and constants (names and values) of Chromium's WebGLRenderingContext.prototype."""
     from py_mini_racer import MiniRacer
 
-    from vc10.browser.chromium import launch
     from vc10.grading.sandbox.pagescript import PAGE_JS
 
     listing = """(() => {
@@ -385,14 +384,12 @@ def test_the_page_realm_has_webgl_1_as_chromium_lists_it():
       }
       return JSON.stringify({methods: methods.sort(), constants});
     })()"""
-    pw, browser, _ = launch("this test")
+    tab = page._browser.new_page()  # the course page's Chromium (one Playwright per worker)
     try:
-        page = browser.new_page()
-        page.set_content("<canvas></canvas>")
-        chromium = page.evaluate(listing)
+        tab.set_content("<canvas></canvas>")
+        chromium = tab.evaluate(listing)
     finally:
-        browser.close()
-        pw.stop()
+        tab.close()
     ctx = MiniRacer()
     ctx.eval("const webgl_vc10_page = " + PAGE_JS.read_text(encoding="utf-8") + "(this);")
     ours = ctx.eval(listing)
@@ -419,29 +416,3 @@ def test_vc10s_page_uploads_what_chromium_uploads_and_the_float64_page_agrees(co
     err = np.maximum(np.abs(expected.tang - reference[0]).max(1), np.abs(expected.bitang - reference[1]).max(1))
     assert expected.decided.sum() > 0.9 * len(obj.positions)
     assert err[expected.decided].max() <= jstask.UPLOAD_TOLERANCE / 2  # measured: 3.4e-5
-
-
-def test_what_vc10_calls_gaming_differs_in_the_browser_at_the_page_size(tmp_path):
-    """The regions of tests/test_grade.py's GAMING, drawn by Chromium at the page's 1200x900: each
-    frame differs from the solution's there (vc10 fails each; it gave full marks)."""
-    import vc10
-    from vc10.browser.chromium import BrowserRenderer
-    from vc10.compare.metrics import compare
-    from vc10.core.images import to_rgba8
-    from vc10.grading.rubric import load_rubric
-
-    from .test_grade import CORPUS, GAMING
-
-    solution = (CORPUS / "ok_solution" / "shaders" / "fragmentShader.js").read_text()
-    glsl = decode(solution.encode()).split("`")[1]
-    scene = vc10.default_scene()
-    tol = load_rubric().tolerance
-    with BrowserRenderer() as browser:
-        ref_file = tmp_path / "solution.frag"
-        ref_file.write_text(glsl)
-        expected = to_rgba8(browser.render(scene.with_(fragment_shader=ref_file), 6.3))
-        for name, (old, new, _) in GAMING.items():
-            path = tmp_path / f"{len(name)}.frag"
-            path.write_text(glsl.replace(old, new, 1))
-            got = to_rgba8(browser.render(scene.with_(fragment_shader=path), 6.3))
-            assert not compare(expected, got, tol).passed, name

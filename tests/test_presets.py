@@ -37,7 +37,8 @@ def test_fast_grading_gives_the_default_verdicts(session_ctx, tmp_path, quality)
     g = Grader(session_ctx, vc10.default_scene(), rubric, tmp_path)
     disagreements = []
     for name, e in EXPECTED.items():
-        got = {t.tag: t.passed for t in g.grade(read_submission(corpus_path(name), tmp_path)).tasks}
+        r = g.grade(read_submission(corpus_path(name), tmp_path))
+        got = {t.tag: r.counts(t) for t in r.tasks}  # a shader the page refuses earns no shader task
         if got != e["tests"]:  # the default rubric's verdicts (tests/test_grade.py asserts those)
             disagreements.append((name, got))
     assert not disagreements

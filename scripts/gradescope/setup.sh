@@ -16,6 +16,18 @@ fi
 python3 -m venv "$PREFIX"
 WHEEL="$(ls "$HERE"/wheels/vc10-*.whl 2>/dev/null | head -n 1 || true)"
 "$PREFIX/bin/pip" install -q --disable-pip-version-check "${WHEEL:-${VC10_SOURCE:-$HERE/vc10}}"
+# Chromium, whose WebGL decides what the course page compiles (rubric webgl = "page"): Playwright's
+# own build on Gradescope's Ubuntu (its apt chromium is a snap); run_autograder points
+# VC10_CHROMIUM at it. Where it cannot be installed, vc10's own WebGL rules judge, and say so.
+if [ "${VC10_SKIP_APT:-0}" != 1 ]; then
+  if "$PREFIX/bin/pip" install -q --disable-pip-version-check "playwright>=1.40" \
+      && "$PREFIX/bin/python" -m playwright install --with-deps chromium; then
+    "$PREFIX/bin/python" -c 'from playwright.sync_api import sync_playwright
+p = sync_playwright().start(); print(p.chromium.executable_path); p.stop()' > "$PREFIX/chromium.path" || true
+  else
+    echo "setup.sh: warning: Chromium could not be installed; vc10's own WebGL rules will judge" >&2
+  fi
+fi
 # gl-matrix 2.8.1, the version the course page loads, for the JavaScript tangent task (run_autograder
 # points VC10_GL_MATRIX at it).
 npm install --no-audit --no-fund --loglevel=error --prefix "$PREFIX/js" gl-matrix@2.8.1

@@ -45,6 +45,12 @@ class BrowserUnavailable(GLFailure):
 
 
 def chromium_path() -> str | None:
+    """``VC10_CHROMIUM`` (the autograder's Playwright-installed build), else Chromium on the PATH."""
+    import os
+
+    named = os.environ.get("VC10_CHROMIUM", "")
+    if named and os.access(named, os.X_OK):
+        return named
     for name in ("chromium", "chromium-browser", "google-chrome"):
         found = shutil.which(name)
         if found:

@@ -232,11 +232,7 @@ def grade(bench: Workbench, pending: Pending) -> TaskResult:
                 )
             )
         return tr
-    tr.summary = feedback.js_wrong(v.cause)
-    if v.worst is not None:
-        tr.output.append(feedback.js_counterexample(jstask.counterexample(v.worst, tang, bitang, inp)))
-    tangent_effect(bench, tr, tang, bitang)
-    return tr
+    return _wrong_per_triangle(bench, tr, v, tang, bitang, inp)
 
 
 def _verdict(
@@ -261,6 +257,19 @@ def _verdict(
     if v.passed:
         tr.summary = feedback.JS_RIGHT
         return tr
+    return _wrong_per_triangle(bench, tr, v, tang, bitang, inp)
+
+
+def _wrong_per_triangle(
+    bench: Workbench,
+    tr: TaskResult,
+    v: jstask.TangentVerdict,
+    tang: np.ndarray,
+    bitang: np.ndarray,
+    inp: jstask.TangentInputs,
+) -> TaskResult:
+    """A failure the region's own vectors explain: the likely cause, a counterexample, and the
+    solution's shader drawn on them."""
     tr.summary = feedback.js_wrong(v.cause)
     if v.worst is not None:
         tr.output.append(feedback.js_counterexample(jstask.counterexample(v.worst, tang, bitang, inp)))

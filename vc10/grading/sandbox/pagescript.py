@@ -113,9 +113,10 @@ def template_loop(body: str, first_line: int) -> PageLoop:
     return PageLoop(code, first_line - before.count("\n"), len(before) + len(body.rstrip("\n")))
 
 
-def enclosing_loop(text: str, start: int, end: int) -> tuple[int, int] | None:
-    """The offsets of the innermost ``for`` statement of ``text`` whose block holds [start, end)."""
-    code = blank_js(text)
+def enclosing_loop(text: str, start: int, end: int, code: str | None = None) -> tuple[int, int] | None:
+    """The offsets of the innermost ``for`` statement of ``text`` whose block holds [start, end)
+    (``code``: ``blank_js(text)``, where the caller has it)."""
+    code = blank_js(text) if code is None else code
     best = None
     for m in re.finditer(r"(?<![\w$.])for\s*\(", code[:start]):
         close_paren = _match(code, m.end() - 1, "(", ")")
@@ -252,7 +253,7 @@ def page_program(text: str, region_start: int, region_end: int, n: int, v: int, 
     names = _names(page)
     imports = _imports(text, code)
     edits = [*imports, (region_end, region_end, _record(names))]
-    loop = enclosing_loop(text, region_start, region_end)
+    loop = enclosing_loop(text, region_start, region_end, code)
     if loop is not None:
         edits.append((loop[1], loop[1], f"{names.done}();"))
     body = _spliced(text, edits)
