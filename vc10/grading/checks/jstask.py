@@ -222,6 +222,8 @@ def judge(
         err = np.nan_to_num(np.abs(tang - inp.tang).max(axis=1) + np.abs(bitang - inp.bitang).max(axis=1), nan=9.0)
         # the clearest counterexample: a failing triangle whose UV matrix is well conditioned
         failing = np.where(~ok)[0]
+        decided = failing[~(inp.singular | inp.flat)[failing]]  # a triangle with a tangent to show
+        failing = decided if len(decided) else failing
         conditioning = np.abs(inp.m_inv[failing]).max(axis=1) * (1 + inp.scale_t[failing] + inp.scale_b[failing])
         worst = int(failing[np.argmin(conditioning - 1e-9 * err[failing])])
     return TangentVerdict(
