@@ -155,7 +155,7 @@ class Grader:
         result.notes += self._nan_note(bench.subjects)
         result.webgl = check_webgl1(student, run=glslang)
         if not whole_ok:  # without the browser, Mesa's compile of the whole file stands for the page's
-            result.webgl.findings += [f"{d}" for d in result.compile_errors if ": error" in d] or result.compile_errors
+            result.webgl.findings += [d for d in result.compile_errors if ": error" in d] or result.compile_errors
         self._endless_loops(regions, result)
         bench.close()  # a verification's browser: V8 refuses to run beside its event loop
         if exercise.javascript is not None:

@@ -56,7 +56,6 @@ class Program:
     lines: int  # the file's (or loop's) lines: V8 lines past them are the harness's
     triangles: int
     vertices: int  # 0 where the program draws nothing (a region alone)
-    whole_file: bool
 
 
 def layout(n: int, v: int) -> int:
@@ -200,7 +199,6 @@ def loop_program(loop: PageLoop, n: int, mesh_name: str) -> Program:
         loop.code.count("\n") + 1,
         n,
         0,
-        False,
     )
 
 
@@ -270,5 +268,4 @@ def page_program(text: str, region_start: int, region_end: int, n: int, v: int, 
         text.count("\n") + 1,
         n,
         v,
-        True,
     )
