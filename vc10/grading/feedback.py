@@ -36,7 +36,8 @@ def render_nan(what: str, pixels: int, t: float) -> str:
 
 
 def counterexample(example: str) -> str:
-    return f"Counterexample: {example}."
+    """One counterexample, on lines of its own where it is :func:`example`'s."""
+    return f"Counterexample:\n{example}" if "\nyours: " in example else f"Counterexample: {example}."
 
 
 def also(hint: str) -> str:
@@ -50,10 +51,11 @@ def probe_right_render_wrong(what: str, defines: str) -> str:
     )
 
 
-def probe_wrong_render_right(example: str, hint: str = "") -> str:
+def probe_wrong_render_right(hint: str = "") -> str:
+    hint = hint.rstrip(".")
     return (
         f"The pictures match, so this test is credited; on inputs the function-level test chose, your region "
-        f"differs{f' ({hint})' if hint else ''}: {example}. The course staff will take a look."
+        f"differs{f' ({hint[:1].lower() + hint[1:]})' if hint else ''}. The course staff will take a look."
     )
 
 
@@ -246,4 +248,237 @@ def page_refused_task(judge: str, passed: bool) -> str:
 RENDERER_STRICTER = (
     "The browser's WebGL compiles your shader, but vc10's renderer (Mesa) cannot: the failing tasks "
     "are marked for the course staff to grade by hand, and no points are taken for it."
+)
+
+
+# --- what a region computes (vc10.grading.behaviour): said where no known mistake explains it ----
+
+
+def example(inputs: str, yours: str, expected: str) -> str:
+    """A counterexample as a student reads it: the inputs, their value, the expected value."""
+    return f"inputs: {inputs}\nyours: {yours}\nexpected: {expected}"
+
+
+def change(text: str) -> str:
+    """What to change, after the sentence that says what the code does."""
+    return sentence(text)
+
+
+_PHONG_QUANTITY = {
+    "R.V": "(R.V)^{n}",
+    "N.H": "(N.H)^{n}, with the half vector H = normalize(L + V) (Blinn-Phong's)",
+    "reflect(L, N).V": "(reflect(L, N).V)^{n}: R or V points the other way",
+    "N.V": "(N.V)^{n}, with no reflected vector",
+    "N.L": "(N.L)^{n}, with no view vector",
+    "L.V": "(L.V)^{n}, with no normal",
+    "R.V with L not normalised": "(R.V)^{n} with R reflected from lightPos - position not normalised",
+}
+
+
+def _specular_words(quantity: str, n: float, factor: str) -> str:
+    power = f"{n:g}"
+    words = _PHONG_QUANTITY[quantity].format(n=power)
+    if n == 1:
+        words = "clamp" + words.replace("^1", "").replace(")", ", 0, 1)", 1) + " with no power"
+    return f"{factor} times {words}" if factor else words
+
+
+def phong_behaviour(
+    diffuse: str | None, diffuse_right: bool, specular: tuple[str, float, str] | None, specular_right: bool
+) -> str:
+    """What a Phong function computes: the wrong part(s) by their formula, the right part said right."""
+    d = f"your diffuse is {diffuse}" if diffuse else None
+    s = f"your specular is {_specular_words(*specular)}" if specular else None
+    if d and s:
+        return sentence(f"{d}, and {s}")
+    if d:
+        rest = " (your specular term is right)" if specular_right else "; your specular is wrong too"
+        return sentence(d + rest)
+    lead = "your diffuse term is right, but " if diffuse_right else "your diffuse is wrong, and "
+    return sentence(lead + (s or "so is your specular"))
+
+
+def phong_change(diffuse_wrong: bool, specular_wrong: bool, e: float) -> str:
+    parts = []
+    if diffuse_wrong:
+        parts.append("diffuse is clamp(dot(N, L), 0.0, 1.0) with L = normalize(lightPos - position)")
+    if specular_wrong:
+        parts.append(
+            f"specular is pow(clamp(dot(R, V), 0.0, 1.0), {e:.1f}) with R = reflect(-L, N) and "
+            "V = normalize(cameraPos - position)"
+        )
+    return sentence("The exercise's " + " and ".join(parts))
+
+
+_PHONG_ARGUMENT = {
+    "cameraPos": "V = normalize(cameraPos - position)",
+    "lightPos": "L = normalize(lightPos - position)",
+}
+
+
+def phong_ignores(function: str, names: list[str]) -> str:
+    which = " or ".join(f"`{n}`" for n in names)
+    args = "arguments" if len(names) > 1 else "argument"
+    return f"Your {function} returns the same values whatever {which} is: it never uses its {which} {args}."
+
+
+def phong_ignores_change(names: list[str]) -> str:
+    return sentence("Compute from the function's own arguments: " + " and ".join(_PHONG_ARGUMENT[n] for n in names))
+
+
+PHONG_SWAPPED = "Your function returns (specular, diffuse): the two values are the wrong way round."
+PHONG_SWAPPED_CHANGE = "Return vec2(diffuse, specular)."
+
+
+def phong_wrong_where_negative() -> str:
+    return (
+        "Your diffuse term is right, and so is your specular wherever R.V >= 0; where R.V < 0 it is NaN or "
+        "another value than 0."
+    )
+
+
+PHONG_NEGATIVE_CHANGE = (
+    "Clamp R.V to [0, 1] before pow(): GLSL leaves pow() of a negative base undefined (NaN or garbage on many GPUs)."
+)
+
+
+def phong_fact_negative(count: int) -> str:
+    return f"your diffuse goes below 0 (at {count} inputs): a light term is never negative"
+
+
+PHONG_FACT_ABOVE_ONE = "your function returns values above 1: are L, V and N unit length?"
+PHONG_FACT_NO_HIGHLIGHT = "your specular is 0 on every input: there is no highlight at all"
+
+
+def phong_unexplained(function: str) -> str:
+    return f"Your {function} returns other values than the course's Phong model, and no simple formula explains them."
+
+
+def texture_behaviour(
+    sampler: str, coordinates: str, at_texcoord: bool, how: str, order: str, lost: tuple[str, float] | None
+) -> str:
+    """What a txtColor is: which texture, where, and what was done to the texel."""
+    where = "at texCoord" if at_texcoord else f"at {coordinates}, where texCoord = (u, v)"
+    text = f"Your txtColor is {sampler} looked up {where}"
+    if how:
+        text += f", {how} the vertex colour `color`"
+    if order != "rgb":
+        text += f", with its channels in the order .{order}"
+    if lost:
+        text += f", with its {dict(r='red', g='green', b='blue')[lost[0]]} channel always {lost[1]:g}"
+    return sentence(text)
+
+
+TEXTURE_VERTEX_COLOUR = "Your txtColor is the vertex colour `color` on every input: no texture is looked up."
+TEXTURE_GREY = "Your txtColor has equal red, green and blue on every input: a grey, not the texture's colour."
+TEXTURE_CHANGE = "The exercise's txtColor is texture2D(uSamplerTexture, texCoord), as it is."
+
+
+_NPRIME = "n' = normalize(2c - 1) from the normal-map texel c"
+_FRAME_WORDS = {"T": "world_tang", "B": "world_bitang", "N": "world_normal"}
+
+
+def normal_behaviour(formula: str) -> str:
+    """What a task-3 normal is, from the formula that explains it (vc10.grading.behaviour.normalmap)."""
+    x = "n'" if "n'" in formula else "c"
+    with_x = _NPRIME if x == "n'" else "c the normal-map texel as it is (not mapped to 2c - 1)"
+    if formula.endswith(" alone"):
+        k = formula[0]
+        return (
+            f"Your normal is {_FRAME_WORDS[k]} normalised, whatever the normal-map texel is: the normal map "
+            "has no effect."
+        )
+    if formula.endswith("in the world's axes"):
+        texel = "n' = normalize(2c - 1), the remapped normal-map texel c," if x == "n'" else "the normal-map texel c"
+        return (
+            f"Your normal is {texel} as it is: its x, y and z are used as the world's, never turned into the "
+            "surface's T, B, N frame."
+        )
+    if formula.startswith("transpose("):
+        return (
+            f"Your normal is {formula}, with {with_x}: the frame is transposed ({x} * mat3(T, B, N) multiplies by "
+            "the transpose, which turns the other way)."
+        )
+    if formula.startswith("normalize(N + "):
+        return f"Your normal is {formula}, with {with_x}: the texel is added to N, not turned into the T, B, N frame."
+    if "uSamplerTexture" in formula:
+        return "Your normal is built from a texel of uSamplerTexture (the base colour), not of the normal map."
+    return sentence(f"Your normal is {formula}, with {with_x}")
+
+
+def normal_depends(used: list[str], unused: list[str]) -> str:
+    on = ", ".join(used) if used else "none of its inputs"
+    return sentence(f"Your normal depends on {on} but not on {' or '.join(unused)}; the exercise's uses all four")
+
+
+NORMAL_CHANGE = (
+    "The exercise's normal is normalize(T * n'.x + B * n'.y + N * n'.z), with T, B, N the normalised world_tang, "
+    f"world_bitang and world_normal and {_NPRIME}."
+)
+
+
+_LOOKUP = {
+    "mirror": "the mirror direction reflect(I, normal)",
+    "mirror reversed": "the mirror direction reversed, -reflect(I, normal) (the vector from the surface to the camera "
+    "went into reflect())",
+    "mirror about world_normal": "the mirror direction about world_normal, not about the normal-mapped `normal`",
+    "normal": "the normal itself, not a reflected direction",
+    "world_normal": "world_normal itself, not a reflected direction",
+    "view": "the view direction I = normalize(world_pos - uCameraPos) itself, not reflected",
+    "to camera": "the direction to the camera, -I, not reflected",
+}
+_TURN = {
+    "once": "turned by uViewSkyboxMatrix",
+    "none": "not turned by uViewSkyboxMatrix",
+    "twice": "turned by uViewSkyboxMatrix twice",
+    "inverted": "turned by the inverse (the transpose) of uViewSkyboxMatrix",
+    "incident only": "with uViewSkyboxMatrix turning the incident vector before reflect() instead of the result",
+}
+
+
+def _weight_words(weight: str) -> str:
+    return "1 (no weight)" if weight.startswith("1, ") else weight
+
+
+def reflection_behaviour(direction: tuple[str, str], right_d: bool, weight: str | None, right_w: bool) -> str:
+    """What a colReflected is: the lookup direction and the weight, the wrong one(s) by formula."""
+    looks = f"{_LOOKUP[direction[0]]}, {_TURN[direction[1]]}"
+    if right_d:
+        w = f"weights it by {_weight_words(weight)}" if weight else "its weight is not 1 - clamp(V.normal, 0, 1)"
+        return sentence(f"Your reflection looks up the right direction, but {w}")
+    if right_w:
+        return sentence(f"Your reflection's weight is right, but it looks up {looks}")
+    w = f"weighted by {_weight_words(weight)}" if weight else "and its weight is wrong too"
+    return sentence(f"Your reflection looks up {looks}, {w}")
+
+
+def reflection_law(law: tuple[bool, bool, bool] | None, weight: str | None, right_w: bool) -> str:
+    """A lookup direction no formula explains, by the parts of the mirror law it keeps."""
+    if law is None:
+        return sentence(f"Your reflection is weighted by {_weight_words(weight or '')}")
+    angle, plane, away = law
+    parts = [
+        "makes the same angle with the normal as the view vector"
+        if angle
+        else "makes another angle with the normal than the view vector does",
+        "lies in the plane of the view vector and the normal"
+        if plane
+        else "leaves the plane of the view vector and the normal",
+        "points away from the surface" if away else "points into the surface",
+    ]
+    text = f"Your lookup direction (turned back by uViewSkyboxMatrix) {parts[0]}, {parts[1]} and {parts[2]}"
+    if all(law):
+        text = "Your lookup direction keeps the mirror law only after some other turn than uViewSkyboxMatrix's"
+    tail = (
+        "; its weight is right"
+        if right_w
+        else (f"; it is weighted by {_weight_words(weight)}" if weight else "; its weight is wrong too")
+    )
+    return sentence(text + tail + " (the mirror law asks for the same angle, in that plane, away from the surface)")
+
+
+REFLECTION_ZERO = "Your colReflected is 0 on every input: nothing is looked up in uSamplerEnvMap."
+REFLECTION_CHANGE = (
+    "The exercise's colReflected is textureCube(uSamplerEnvMap, r) * k, with r = uViewSkyboxMatrix * "
+    "reflect(I, normal), I = normalize(world_pos - uCameraPos), and k = 1 - clamp(dot(V, normal), 0, 1) with V = -I."
 )

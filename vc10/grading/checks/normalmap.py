@@ -14,7 +14,7 @@ ones (what the course's mesh produces); the others tell the causes apart.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import permutations
 
 import moderngl
@@ -23,6 +23,8 @@ import numpy as np
 from vc10.core.shaders import ShaderSource
 from vc10.exercise import formulas
 from vc10.exercise.model import Exercise, Task
+from vc10.grading import feedback
+from vc10.grading.behaviour import normalmap as behaviour
 from vc10.grading.checks import rendered
 from vc10.grading.handin.regions import RegionMap
 from vc10.grading.probes import harness
@@ -70,15 +72,9 @@ def cases(n: int = 768, seed: int = 3) -> Cases:
     return Cases(T, B, N, texel, mesh_like)
 
 
-def _texel_uv(n: int) -> tuple[np.ndarray, int]:
-    h = -(-n // WIDTH)
-    i = np.arange(n)
-    return np.stack([(i % WIDTH + 0.5) / WIDTH, (i // WIDTH + 0.5) / h], -1), h
-
-
 def inputs(c: Cases) -> Inputs:
     n = len(c.T)
-    uv, h = _texel_uv(n)
+    uv, h = harness.texel_uv(n)
     nmap = np.zeros((h * WIDTH, 4))
     nmap[:n, :3], nmap[:, 3] = c.texel, 1.0
     w4 = lambda v: np.concatenate([v, np.zeros((n, 1))], 1)  # noqa: E731
@@ -129,7 +125,19 @@ def _error(out: np.ndarray, preds: list[np.ndarray]) -> np.ndarray:
     return np.min(errs, axis=0) / TOLERANCE
 
 
-def judge(out: np.ndarray, c: Cases) -> Finding:
+def moved(c: Cases, seed: int = 33) -> list[Cases]:
+    """``c`` with world_tang, world_bitang, world_normal and the texel moved one at a time (as
+    :data:`vc10.grading.behaviour.normalmap.INPUTS`), to tell which inputs a normal depends on."""
+    rng = np.random.default_rng(seed)
+    n = len(c.T)
+    turn = lambda v: formulas.unit(v + rng.normal(scale=0.6, size=(n, 3))) * np.linalg.norm(v, axis=1, keepdims=True)  # noqa: E731
+    texel = (formulas.unit(2 * c.texel - 1 + rng.normal(scale=0.4, size=(n, 3))) + 1) / 2
+    return [replace(c, T=turn(c.T)), replace(c, B=turn(c.B)), replace(c, N=turn(c.N)), replace(c, texel=texel)]
+
+
+def judge(out: np.ndarray, c: Cases, known: set[str], moved_out: list[np.ndarray] | None = None) -> Finding:
+    """``known``: the catalogue's mistakes' names (the only ones named); ``moved_out``: the
+    region's normals on :func:`moved`'s cases."""
     preds = predictions(c)
     errors = {k: _error(out, p) for k, p in preds.items()}
     right = errors.pop("")
@@ -144,21 +152,23 @@ def judge(out: np.ndarray, c: Cases) -> Finding:
     i = int(pool[np.argmax(np.nan_to_num(right[pool], nan=np.inf))])
     got, exp = out[i, :3].astype(np.float64), preds[""][0][i]
     length = float(np.linalg.norm(got)) if np.isfinite(got).all() else float("nan")
-    example = (
-        f"with T = {fmt(c.T[i])}, B = {fmt(c.B[i])}, N = {fmt(c.N[i])} (world_tang, world_bitang, "
-        f"world_normal) and the normal-map texel {fmt(c.texel[i])}, your normal is {fmt(got)}"
-        f"{f' (length {length:.3g})' if abs(length - 1) > 1e-2 else ''}, the expected one is {fmt(exp)}"
+    example = feedback.example(
+        f"world_tang = {fmt(c.T[i])}, world_bitang = {fmt(c.B[i])}, world_normal = {fmt(c.N[i])}, "
+        f"normal-map texel c = {fmt(c.texel[i])}",
+        f"normal = {fmt(got)}{f' (length {length:.3g})' if abs(length - 1) > 1e-2 else ''}",
+        f"normal = {fmt(exp)}",
     )
-    cause = best_cause(errors, np.ones(len(right), bool), float(ok.mean()))
+    cause = best_cause(errors, np.ones(len(right), bool), float(ok.mean()), known)
+    said = None if cause else behaviour.describe(out, c.T, c.B, c.N, c.texel, BASE_TEXEL, TOLERANCE, moved_out)
     note = "" if passed else f"agrees on {100 * share:.1f} % of the {int(decide.sum())} mesh-like cases"
-    return Finding(passed, share, cause, counterexample=example, nonfinite=nonfinite, details=note)
+    return Finding(passed, share, cause, counterexample=example, nonfinite=nonfinite, details=note, behaviour=said)
 
 
 def probe(ctx: moderngl.Context, source: ShaderSource, exercise: Exercise) -> Finding:
     """Run ``source`` (the student's region with its capture line) on the cases and judge it."""
     c = cases()
-    runs = harness.run(ctx, source, [inputs(c)], exercise)
-    return judge(runs[0], c)
+    runs = harness.run(ctx, source, [inputs(x) for x in (c, *moved(c))], exercise)
+    return judge(runs[0], c, harness.known_names(exercise), runs[1:])
 
 
 def grade(bench: Workbench, regions: RegionMap, task: Task) -> TaskResult:

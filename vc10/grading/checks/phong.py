@@ -11,6 +11,8 @@ judged with the probe's own agreement rule; ``pow`` of a negative base has no si
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from vc10.core.shaders import ShaderSource
@@ -18,10 +20,12 @@ from vc10.errors import ShaderCompileError
 from vc10.exercise import formulas
 from vc10.exercise.model import Task
 from vc10.grading import feedback
+from vc10.grading.behaviour import phong as behaviour
+from vc10.grading.behaviour.phong import agree
 from vc10.grading.checks import rendered
 from vc10.grading.handin.regions import RegionMap
 from vc10.grading.probes import function as probe
-from vc10.grading.probes.function import PhongCases, ProbeVerdict, phong_reference
+from vc10.grading.probes.function import PhongCases
 from vc10.grading.results import Evidence, TaskResult
 from vc10.grading.rubric import Rubric
 from vc10.grading.workbench import Workbench
@@ -49,55 +53,44 @@ def predictions(c: PhongCases, exponent: float) -> dict[str, np.ndarray]:
         }
 
 
-def _agree(out: np.ndarray, ref: np.ndarray, tol: float, rel: float) -> np.ndarray:
-    diff = np.nan_to_num(np.abs(out.astype(np.float64) - ref), nan=np.inf)
-    return (diff[:, 0] <= tol) & (diff[:, 1] <= tol + rel * np.abs(ref[:, 1]))
-
-
 def cause(
-    out: np.ndarray, c: PhongCases, right: np.ndarray, exponent: float, tol: float, rel: float, min_share: float = 0.95
-) -> str | None:
-    """The known mistake that explains the student's outputs, or None."""
-    ok = _agree(out, right, tol, rel)
+    out: np.ndarray,
+    c: PhongCases,
+    right: np.ndarray,
+    exponent: float,
+    tol: float,
+    rel: float,
+    known: set[str],
+    min_share: float = 0.95,
+) -> tuple[str | None, float]:
+    """The mistake of the catalogue (``known``: its names) that explains the student's outputs,
+    and the share of cases it explains; (None, 0) where none explains ``min_share``."""
+    ok = agree(out, right, tol, rel)
     N, L, V = formulas.unit(c.normal), formulas.unit(c.light - c.position), formulas.unit(c.camera - c.position)
     R = 2 * formulas.dot(N, L)[:, None] * N - L
     negative = formulas.dot(R, V) < 0
-    if negative.any() and ok[~negative].mean() >= 0.995 and (~ok[negative]).mean() > 0.5:
-        return NEGATIVE_BASE
+    if NEGATIVE_BASE in known and negative.any() and ok[~negative].mean() >= 0.995 and (~ok[negative]).mean() > 0.5:
+        return NEGATIVE_BASE, 1.0
     best, share = None, float(ok.mean())
     for name, pred in predictions(c, exponent).items():
-        s = float(_agree(out, pred, tol, rel).mean())
-        if s >= min_share and s > share:
+        s = float(agree(out, pred, tol, rel).mean())
+        if name in known and s >= min_share and s > share:
             best, share = name, s
-    return best
+    return best, (share if best else 0.0)
 
 
-def read_off(out: np.ndarray, cases: PhongCases, v: ProbeVerdict, rb: Rubric, hint_of: dict[str, str]) -> list[str]:
-    """Likely causes read off the student's outputs where no single known mistake explains
-    them all (mistakes combined, an exponent of their own), most telling first; ``hint_of``: the
-    exercise's Phong mistakes by name."""
-    hints = []
-    ref = phong_reference(cases, rb.exponents[0])
+def read_off(out: np.ndarray, rb: Rubric) -> list[str]:
+    """Facts read off the student's outputs where no description explains them (values out of
+    range, no highlight): never a cause the outputs do not show."""
+    facts = []
     d, s = out[:, 0].astype(np.float64), out[:, 1].astype(np.float64)
     if np.nanmin(d) < -1e-3:
-        hints.append(hint_of.get("diffuse not clamped", "diffuse goes negative: clamp N.L to [0, 1]"))
+        facts.append(feedback.phong_fact_negative(int(np.sum(d < -1e-3))))
     if np.nanmax(d) > 1 + 1e-3 or np.nanmax(s) > 1 + 1e-3:
-        hints.append("values above 1: are L, V and N normalised?")
-    if np.allclose(d, ref[:, 1], atol=1e-2) and np.allclose(s, ref[:, 0], atol=1e-2):
-        hints.append("diffuse and specular are swapped: return vec2(diffuse, specular)")
-    corr = np.corrcoef(np.nan_to_num(d), ref[:, 0])[0, 1] if np.std(d) > 0 else 0.0
-    if corr < -0.5:
-        hints.append(hint_of.get("light vector reversed", "diffuse is high where it should be low: is L reversed?"))
-    e = v.exponent_estimate
-    if e is not None and all(abs(e - x) > 2 for x in rb.exponents) and np.abs(d - ref[:, 0]).max() < 1e-2:
-        broad = "broader" if e < rb.exponents[0] else "narrower"
-        hints.append(
-            f"the highlight is {broad} than expected: your specular behaves like (R.V)^{e:.0f}, "
-            f"the exercise uses {rb.exponents[0]:g}"
-        )
-    if e is None and np.nanmax(np.abs(s)) < 1e-6 and ref[:, 1].max() > 0.5:
-        hints.append("there is no specular highlight at all")
-    return hints
+        facts.append(feedback.PHONG_FACT_ABOVE_ONE)
+    if np.nanmax(np.abs(s)) < 1e-6:
+        facts.append(feedback.PHONG_FACT_NO_HIGHLIGHT)
+    return facts
 
 
 def grade(bench: Workbench, regions: RegionMap, task: Task) -> TaskResult:
@@ -163,28 +156,38 @@ def _grade(bench: Workbench, regions: RegionMap, tr: TaskResult) -> None:
             tr.summary = feedback.phong_passed(function, v.variant)
             tr.details.append(f"not rendered: {v.variant} draws otherwise than the course solution, which is accepted")
         return
-    hints = []
-    known = cause(
-        out,
-        cases,
-        probe.phong_reference(cases, rb.exponents[0]),
-        rb.exponents[0],
-        rb.phong_tolerance,
-        rb.phong_relative,
-    )
+    ref = probe.phong_reference(cases, rb.exponents[0])
     by_name = {m.name: m.hint for m in bench.exercise.mistakes if m.task == tr.task}
-    if known in by_name:
-        hints.append(by_name[known])
-    hints += [h for h in read_off(out, cases, v, rb, by_name) if h not in hints]
-    if hints:
-        tr.summary = feedback.phong_cause(hints[0])
-        if v.worst:
-            tr.output.append(feedback.counterexample(v.worst))
-    else:  # no known cause fits: the counterexample itself leads
-        tr.summary = feedback.phong_counterexample(
-            function, v.worst or "it returns other values than the course's Phong model"
-        )
+    known, known_share = cause(out, cases, ref, rb.exponents[0], rb.phong_tolerance, rb.phong_relative, set(by_name))
+    moved = behaviour.Moved(
+        camera=_moved(bench, subject, cases, function, "camera"), light=_moved(bench, subject, cases, function, "light")
+    )
+    said = behaviour.describe(out, cases, rb.exponents[0], rb.phong_tolerance, rb.phong_relative, function, moved)
+    facts = read_off(out, rb)
+    if known in by_name and not (said and said.share > known_share + 0.02):
+        tr.summary = feedback.phong_cause(by_name[known])
+    elif said is not None:
+        tr.summary = said.does
+        tr.output.append(said.change)
+        tr.details.append(f"described: {100 * said.share:.1f} % of the inputs")
+    elif facts:
+        tr.summary = feedback.phong_cause(facts.pop(0))
+    else:  # nothing describes it: the counterexample itself speaks
+        tr.summary = feedback.phong_unexplained(function)
+    if v.worst:
+        tr.output.append(feedback.counterexample(v.worst))
     if v.nonfinite:
         tr.output.append(feedback.phong_nonfinite(v.nonfinite))
-    tr.output += [feedback.also(h) for h in hints[1:]]
+    tr.output += [feedback.also(h) for h in facts]
     tr.details.append(f"agrees on only {100 * v.share_ok:.1f} % of {n} inputs (closest accepted answer: {v.variant})")
+
+
+def _moved(bench: Workbench, subject: ShaderSource, cases: PhongCases, function: str, which: str) -> np.ndarray | None:
+    """The function's outputs with ``which`` argument ("camera" or "light") moved alone, to
+    tell an ignored argument; None where the harness cannot run it."""
+    rng = np.random.default_rng(11)
+    moved = replace(cases, **{which: getattr(cases, which) + rng.uniform(-15, 15, cases.position.shape)})
+    try:
+        return probe.run_probe(bench.ctx, subject, moved, function)
+    except ShaderCompileError:
+        return None

@@ -24,10 +24,12 @@ from vc10.core import transforms as tf
 from vc10.core.shaders import ShaderSource
 from vc10.exercise import formulas
 from vc10.exercise.model import Exercise, Task
+from vc10.grading import feedback
+from vc10.grading.behaviour import reflection as behaviour
 from vc10.grading.checks import rendered
 from vc10.grading.handin.regions import RegionMap
 from vc10.grading.probes import harness
-from vc10.grading.probes.harness import Finding, Inputs, TextureSpec, best_cause, fmt
+from vc10.grading.probes.harness import WIDTH, Finding, Inputs, TextureSpec, best_cause, fmt
 from vc10.grading.results import TaskResult
 from vc10.grading.workbench import Workbench
 
@@ -79,8 +81,20 @@ def direction_cube(n: int = CUBE) -> np.ndarray:
 @dataclass(frozen=True)
 class Cases:
     position: np.ndarray  # (N, 3) world_pos.xyz (eye space)
-    normal: np.ndarray  # (N, 3) unit world_normal.xyz
+    world_normal: np.ndarray  # (N, 3) unit world_normal.xyz
     camera: np.ndarray  # (3,) uCameraPos.xyz
+    texel: np.ndarray  # (N, 3) the normal map's texel: flat on half the cases, tilted on the others
+
+    @property
+    def tangent(self) -> np.ndarray:
+        return formulas.unit(np.cross(self.world_normal, [0.3, 0.5, 0.8]))
+
+    @property
+    def normal(self) -> np.ndarray:
+        """Region 3's ``normal`` (the solution's): the texel turned into the T, B, N frame."""
+        N, T = self.world_normal, self.tangent
+        nprime = formulas.unit(2 * self.texel - 1)
+        return formulas.unit(T * nprime[:, :1] + np.cross(N, T) * nprime[:, 1:2] + N * nprime[:, 2:])
 
 
 def cases(n: int = 384, seed: int = 4) -> Cases:
@@ -91,25 +105,37 @@ def cases(n: int = 384, seed: int = 4) -> Cases:
     facing = np.arange(n) % 8 != 0  # most face the camera, as visible surfaces do
     flip = facing & (formulas.dot(nrm, V) < 0)
     nrm[flip] *= -1
-    return Cases(p, nrm, np.zeros(3))
+    # tilted texels on every other case, so a reflection about world_normal differs from one about
+    # `normal`; multiples of 1/1024 are exact in the fp16 a lowp sampler may return
+    tilt = np.tile([0.0, 0.0, 1.0], (n, 1))
+    odd = np.arange(n) % 2 == 1
+    tilt[odd, :2] = rng.uniform(-0.5, 0.5, (int(odd.sum()), 2))
+    texel = np.round((formulas.unit(tilt) + 1) / 2 * 1024) / 1024
+    c = Cases(p, nrm, np.zeros(3), texel)
+    keep = facing & (formulas.dot(c.normal, V) < 0)  # a tilt that turns a facing normal away: untilt it
+    texel[keep] = 0.5, 0.5, 1.0
+    return Cases(p, nrm, np.zeros(3), texel)
 
 
 def inputs(c: Cases, skybox: np.ndarray) -> Inputs:
     n = len(c.position)
     w = lambda v, last: np.concatenate([v, np.full((n, 1), last)], 1)  # noqa: E731
-    T = formulas.unit(np.cross(c.normal, [0.3, 0.5, 0.8]))
+    T = c.tangent
+    uv, h = harness.texel_uv(n)
+    nmap = np.zeros((h * WIDTH, 4))
+    nmap[:n, :3], nmap[:, 3] = c.texel, 1.0
     return Inputs(
         varyings={
             "world_pos": w(c.position, 1.0),
-            "world_normal": w(c.normal, 0.0),
+            "world_normal": w(c.world_normal, 0.0),
             "world_tang": w(T, 0.0),
-            "world_bitang": w(np.cross(c.normal, T), 0.0),
-            "texCoord": np.full((n, 2), 0.5),
+            "world_bitang": w(np.cross(c.world_normal, T), 0.0),
+            "texCoord": uv,
         },
         uniforms={"uViewSkyboxMatrix": tuple(float(x) for x in tf.gl_elements(skybox)), "uCameraPos": (0.0,) * 4},
         textures={
             "uSamplerEnvMap": TextureSpec(direction_cube()),
-            "uSamplerNormalMap": TextureSpec(np.tile([0.5, 0.5, 1.0, 1.0], (2, 2, 1)), linear=False),
+            "uSamplerNormalMap": TextureSpec(nmap.reshape(h, WIDTH, 4), linear=False),
             "uSamplerTexture": TextureSpec(np.tile([0.5, 0.5, 0.5, 1.0], (2, 2, 1)), linear=False),
         },
     )
@@ -147,8 +173,9 @@ def _angle(got: np.ndarray, want: np.ndarray) -> np.ndarray:
     return np.nan_to_num(np.arccos(np.clip(cos, -1, 1)), nan=np.pi)
 
 
-def judge(runs: dict[str, np.ndarray], c: Cases) -> Finding:
-    """``runs``: skybox label -> (N, 4) outputs. Direction and weight are judged apart."""
+def judge(runs: dict[str, np.ndarray], c: Cases, known: set[str]) -> Finding:
+    """``runs``: skybox label -> (N, 4) outputs. Direction and weight are judged apart;
+    ``known``: the catalogue's mistakes' names (the only ones named)."""
     mats = skybox_matrices()
     w_right = weights(c)[""]
     measurable = w_right > 0.05  # a direction is only seen where the reflection has weight
@@ -175,10 +202,10 @@ def judge(runs: dict[str, np.ndarray], c: Cases) -> Finding:
     zero = all(np.nan_to_num(np.abs(o[:, :3]), nan=1.0).max() < 1e-4 for o in runs.values())
     causes: list[str] = []
     if zero:
-        causes.append("no reflection")
+        causes += ["no reflection"] if "no reflection" in known else []
     else:
-        dc = best_cause(d, measurable, float(np.mean(d_right[measurable] <= 1)))
-        wc = best_cause(w, np.ones(len(ok), bool), float(np.mean(w_right_err <= 1)))
+        dc = best_cause(d, measurable, float(np.mean(d_right[measurable] <= 1)), known)
+        wc = best_cause(w, np.ones(len(ok), bool), float(np.mean(w_right_err <= 1)), known)
         causes += [x for x in (dc, wc) if x]
     label = max(failing, key=lambda k: failing[k])
     out, m = runs[label], mats[label]
@@ -188,18 +215,30 @@ def judge(runs: dict[str, np.ndarray], c: Cases) -> Finding:
     length = float(np.linalg.norm(rgb)) if np.isfinite(rgb).all() else float("nan")
     want = formulas.unit(directions(c, m)[""][0][i])
     if not np.isfinite(length):
-        got = f"your colReflected is {fmt(out[i])} (not a number)"
+        got = f"colReflected = {fmt(out[i])} (not a number)"
     elif length <= 1e-4:
-        got = "your colReflected is 0 (nothing is looked up)"
+        got = "colReflected = 0 (nothing is looked up)"
     else:
-        got = f"your reflection looks up {fmt(rgb / length)} with weight {length:.3g}"
-    example = (
-        f"at world_pos = {fmt(c.position[i])} with normal = {fmt(c.normal[i])}, uCameraPos = (0, 0, 0) and "
-        f"{label}, {got}; expected: direction {fmt(want)} with weight {weights(c)[''][i]:.3g}"
+        got = f"looks up {fmt(rgb / length)} with weight {length:.3g}"
+    example = feedback.example(
+        f"world_pos = {fmt(c.position[i])}, normal = {fmt(c.normal[i])} (world_normal {fmt(c.world_normal[i])}), "
+        f"uCameraPos = (0, 0, 0), {label}",
+        got,
+        f"looks up {fmt(want)} with weight {weights(c)[''][i]:.3g}",
     )
     share = float(ok.mean())
+    said = None
+    if not causes:
+        I = formulas.unit(c.position - c.camera)
+        said = behaviour.describe(runs, mats, I, c.normal, c.world_normal, WEIGHT)
     return Finding(
-        False, share, causes[0] if causes else None, tuple(causes[1:]), counterexample=example, nonfinite=nonfinite
+        False,
+        share,
+        causes[0] if causes else None,
+        tuple(causes[1:]),
+        counterexample=example,
+        nonfinite=nonfinite,
+        behaviour=said,
     )
 
 
@@ -208,7 +247,7 @@ def probe(ctx: moderngl.Context, source: ShaderSource, exercise: Exercise) -> Fi
     c = cases()
     mats = skybox_matrices()
     outs = harness.run(ctx, source, [inputs(c, m) for m in mats.values()], exercise)
-    return judge(dict(zip(mats, outs)), c)
+    return judge(dict(zip(mats, outs)), c, harness.known_names(exercise))
 
 
 def grade(bench: Workbench, regions: RegionMap, task: Task) -> TaskResult:

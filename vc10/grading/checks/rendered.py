@@ -67,7 +67,9 @@ def fill(bench: Workbench, regions: RegionMap, tr: TaskResult, probe: Probe | No
         tr.summary = feedback.render_passed(what, checked)
         if finding is not None and not finding.passed:
             found = hints(bench.exercise, task, finding)
-            tr.output.append(feedback.probe_wrong_render_right(finding.counterexample, found[0] if found else ""))
+            hint = found[0] if found else (finding.behaviour.does if finding.behaviour else "")
+            tr.output.append(feedback.probe_wrong_render_right(hint))
+            tr.output.append(feedback.counterexample(finding.counterexample))
             tr.human_look = feedback.HUMAN_LOOK_PROBE_STRICTER
         return
     times = sorted({f"{t:g}" for t, *_ in failures})
@@ -77,13 +79,15 @@ def fill(bench: Workbench, regions: RegionMap, tr: TaskResult, probe: Probe | No
         hint = diagnose(bench, task, failures)
         found = [hint] if hint else []
     nan = bench.nonfinite(source, t, inp)
-    example_led = False
+    said = finding.behaviour if finding is not None and not finding.passed else None
     if found:
         tr.summary = feedback.sentence(found[0])
+    elif said is not None:
+        tr.summary = said.does
+        tr.output.append(said.change)
+        tr.details.append(f"described: {100 * said.share:.1f} % of the function-level cases")
     elif nan:
         tr.summary = feedback.render_nan(what, nan, t)
-    elif finding is not None and not finding.passed and finding.counterexample:
-        tr.summary, example_led = feedback.sentence(finding.counterexample), True
     elif spec.later_only_hint and "0" not in times:
         tr.summary = spec.later_only_hint
     else:
@@ -91,7 +95,7 @@ def fill(bench: Workbench, regions: RegionMap, tr: TaskResult, probe: Probe | No
         if finding is not None and finding.passed:
             tr.output.append(feedback.probe_right_render_wrong(what, spec.defines))
             tr.human_look = feedback.HUMAN_LOOK_RENDER_STRICTER
-    if finding is not None and finding.counterexample and not example_led:
+    if finding is not None and finding.counterexample:
         tr.output.append(feedback.counterexample(finding.counterexample))
     tr.output += [feedback.also(h) for h in found[1:]]
     tr.output.append(feedback.picture_pointer(t, inp == "coded"))

@@ -17,6 +17,8 @@ import numpy as np
 
 from vc10.core.shaders import ShaderSource
 from vc10.exercise.model import Exercise, Task
+from vc10.grading import feedback
+from vc10.grading.behaviour import texture as behaviour
 from vc10.grading.checks import rendered
 from vc10.grading.handin.regions import RegionMap
 from vc10.grading.probes import harness
@@ -26,6 +28,7 @@ from vc10.grading.workbench import Workbench
 
 SIZE = 128
 BASE_ID, NORMAL_ID = 0.25, 0.75
+IDS = {"uSamplerTexture": BASE_ID, "uSamplerNormalMap": NORMAL_ID}
 VERTEX_COLOUR = np.array([0.9, 0.15, 0.6, 1.0])
 TOLERANCE = 4e-3  # per channel: lowp samplers return fp16 (2.4e-4 here); a flip moves by > 0.06
 CAPTURE = "vec4(txtColor)"
@@ -40,17 +43,19 @@ def _coded(ident: float) -> TextureSpec:
 @dataclass(frozen=True)
 class Cases:
     uv: np.ndarray  # (N, 2) texCoord
+    colour: np.ndarray  # (N, 4) the vertex colour: red and green vary, blue is no texture's
 
 
 def cases(n: int = 512, seed: int = 2) -> Cases:
     rng = np.random.default_rng(seed)
-    return Cases(uv=rng.uniform(0.06, 0.94, (n, 2)))
+    colour = np.tile(VERTEX_COLOUR, (n, 1))
+    colour[:, :2] = rng.uniform(0.1, 0.95, (n, 2))  # so `* color` and `+ color` can be told apart
+    return Cases(uv=rng.uniform(0.06, 0.94, (n, 2)), colour=colour)
 
 
 def inputs(c: Cases) -> Inputs:
-    n = len(c.uv)
     return Inputs(
-        varyings={"texCoord": c.uv, "color": np.tile(VERTEX_COLOUR, (n, 1))},
+        varyings={"texCoord": c.uv, "color": c.colour},
         textures={"uSamplerTexture": _coded(BASE_ID), "uSamplerNormalMap": _coded(NORMAL_ID)},
     )
 
@@ -65,7 +70,7 @@ def predictions(c: Cases) -> dict[str, np.ndarray]:
         "texture flipped in u": np.stack([1 - u, v, base], -1),
         "u and v swapped": np.stack([v, u, base], -1),
         "normal map sampled for the colour": np.stack([u, v, nmap], -1),
-        "vertex colour kept": np.tile(VERTEX_COLOUR[:3], (len(u), 1)),
+        "vertex colour kept": c.colour[:, :3],
     }
 
 
@@ -74,11 +79,11 @@ def _error(out: np.ndarray, pred: np.ndarray) -> np.ndarray:
     return np.nan_to_num(d, nan=np.inf).max(axis=1) / TOLERANCE
 
 
-def describe(rgb: np.ndarray) -> str:
+def describe(rgb: np.ndarray, colour: np.ndarray) -> str:
     """A txtColor read off the coded textures, in the student's terms."""
     if not np.isfinite(rgb).all():
         return f"txtColor = {fmt(rgb)} (not a number)"
-    if np.abs(rgb - VERTEX_COLOUR[:3]).max() < TOLERANCE:
+    if np.abs(rgb - colour[:3]).max() < TOLERANCE:
         return "txtColor is the vertex colour `color`"
     for ident, name in ((BASE_ID, "uSamplerTexture"), (NORMAL_ID, "uSamplerNormalMap")):
         if abs(rgb[2] - ident) < TOLERANCE:
@@ -86,7 +91,8 @@ def describe(rgb: np.ndarray) -> str:
     return f"txtColor = {fmt(rgb)}, which is no texel of either texture at any coordinates"
 
 
-def judge(out: np.ndarray, c: Cases) -> Finding:
+def judge(out: np.ndarray, c: Cases, known: set[str]) -> Finding:
+    """``known``: the names of the catalogue's mistakes (the only ones named)."""
     preds = predictions(c)
     errors = {k: _error(out, p) for k, p in preds.items()}
     right = errors.pop("")
@@ -96,19 +102,21 @@ def judge(out: np.ndarray, c: Cases) -> Finding:
     if ok.all():
         return Finding(True, share)
     i = int(np.argmax(np.nan_to_num(right, nan=np.inf)))
-    example = (
-        f"at texCoord = ({c.uv[i, 0]:.3f}, {c.uv[i, 1]:.3f}) {describe(out[i, :3].astype(np.float64))}; "
-        f"expected: txtColor from uSamplerTexture at ({c.uv[i, 0]:.3f}, {c.uv[i, 1]:.3f})"
+    example = feedback.example(
+        f"texCoord = ({c.uv[i, 0]:.3f}, {c.uv[i, 1]:.3f}), color = {fmt(c.colour[i, :3])}",
+        describe(out[i, :3].astype(np.float64), c.colour[i]),
+        f"txtColor from uSamplerTexture at ({c.uv[i, 0]:.3f}, {c.uv[i, 1]:.3f})",
     )
-    cause = best_cause(errors, np.ones(len(right), bool), share)
-    return Finding(False, share, cause, counterexample=example, nonfinite=nonfinite)
+    cause = best_cause(errors, np.ones(len(right), bool), share, known)
+    said = None if cause else behaviour.describe(out, c.uv, c.colour[:, :3], IDS, TOLERANCE)
+    return Finding(False, share, cause, counterexample=example, nonfinite=nonfinite, behaviour=said)
 
 
 def probe(ctx: moderngl.Context, source: ShaderSource, exercise: Exercise) -> Finding:
     """Run ``source`` (the student's region with its capture line) on the cases and judge it."""
     c = cases()
     runs = harness.run(ctx, source, [inputs(c)], exercise)
-    return judge(runs[0], c)
+    return judge(runs[0], c, harness.known_names(exercise))
 
 
 def grade(bench: Workbench, regions: RegionMap, task: Task) -> TaskResult:

@@ -19,6 +19,7 @@ from vc10.core.shaders import ShaderSource, compile_program
 from vc10.exercise import formulas
 from vc10.exercise.lighting import LIGHTING
 from vc10.exercise.model import Exercise
+from vc10.grading import feedback
 
 SIDE = 48  # SIDE x SIDE cases
 _VERSION_LINE = re.compile(r"\A(?:\s|//[^\n]*\n|/\*.*?\*/)*#\s*version\b[^\n]*\n", re.S)
@@ -266,10 +267,11 @@ def judge(
         i = int(np.argmax(err))
         p, nrm, cam, li = (getattr(cases, k)[i] for k in ("position", "normal", "camera", "light"))
         N, L, V = nrm, formulas.unit(li - p), formulas.unit(cam - p)
-        worst = (
-            f"for N=({_v(N)}), L=({_v(L)}), V=({_v(V)}) [{cases.kind[i]} case: position ({_v(p)}), "
-            f"light ({_v(li)}), camera ({_v(cam)})] you return ({out[i, 0]:.4g}, {out[i, 1]:.4g}), "
-            f"expected ({ref[i, 0]:.4g}, {ref[i, 1]:.4g})"
+        worst = feedback.example(
+            f"N = ({_v(N)}), L = ({_v(L)}), V = ({_v(V)}), from position ({_v(p)}), lightPos ({_v(li)}), "
+            f"cameraPos ({_v(cam)}) ({cases.kind[i]} case)",
+            f"(diffuse, specular) = ({out[i, 0]:.4g}, {out[i, 1]:.4g})",
+            f"({ref[i, 0]:.4g}, {ref[i, 1]:.4g})",
         )
     return ProbeVerdict(
         passed=share >= min_share and nonfinite == 0,

@@ -17,6 +17,7 @@ import numpy as np
 
 from vc10.core.shaders import ShaderSource, compile_program
 from vc10.exercise.model import Exercise
+from vc10.grading.behaviour import Behaviour
 
 WIDTH = 64  # framebuffer width; one pixel per case
 GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
@@ -55,6 +56,14 @@ class TextureSpec:
             tex.repeat_x = tex.repeat_y = False
         tex.filter = filt
         return tex
+
+
+def texel_uv(n: int) -> tuple[np.ndarray, int]:
+    """(n, 2) texCoord at the centres of a WIDTH-wide texture's first ``n`` texels (one per case,
+    nearest filtering), and that texture's height."""
+    h = -(-n // WIDTH)
+    i = np.arange(n)
+    return np.stack([(i % WIDTH + 0.5) / WIDTH, (i // WIDTH + 0.5) / h], -1), h
 
 
 def vertex_shader(varyings: dict[str, str]) -> str:
@@ -147,14 +156,19 @@ class Finding:
     counterexample: str = ""
     nonfinite: int = 0
     details: str = ""
+    behaviour: Behaviour | None = None  # what the region computes, where no known mistake says it
 
 
-def best_cause(errors: dict[str, np.ndarray], use: np.ndarray, right: float, min_share: float = 0.95) -> str | None:
-    """The known mistake whose prediction agrees with the student's outputs on the most cases of
-    ``use`` (``errors``: name -> per-case error, <= 1 agrees), if it explains at least
-    ``min_share`` of them and more than the right answer does."""
+def best_cause(
+    errors: dict[str, np.ndarray], use: np.ndarray, right: float, known: set[str], min_share: float = 0.95
+) -> str | None:
+    """The mistake of the catalogue (``known``: its names) whose prediction agrees with the
+    student's outputs on the most cases of ``use`` (``errors``: name -> per-case error, <= 1
+    agrees), if it explains at least ``min_share`` of them and more than the right answer does."""
     best, share = None, 0.0
     for name, err in errors.items():
+        if name not in known:
+            continue
         s = float(np.mean(err[use] <= 1.0)) if use.any() else 0.0
         if s > share:
             best, share = name, s
@@ -163,3 +177,8 @@ def best_cause(errors: dict[str, np.ndarray], use: np.ndarray, right: float, min
 
 def fmt(x: np.ndarray, digits: int = 3) -> str:
     return "(" + ", ".join(f"{float(c):.{digits}g}" for c in np.ravel(x)) + ")"
+
+
+def known_names(exercise: Exercise) -> set[str]:
+    """The names of the mistakes in ``exercise``'s catalogue: the only ones a probe names."""
+    return {m.name for m in exercise.mistakes}

@@ -1,0 +1,131 @@
+"""What a student's ``colReflected`` is (task 4), from the probe's direction cube.
+
+Every texel of the probe's cube map holds its own direction, so ``colReflected`` gives the
+lookup direction (its direction) and the weight (its length). The direction is matched against
+the vectors a region can look up (the mirror direction about ``normal`` or about the unperturbed
+``world_normal``, reversed, the normal, the view direction) under each way of applying
+``uViewSkyboxMatrix`` (once, not at all, twice, inverted, to the incident vector only); the
+weight against functions of V.normal (a power of 1 - V.N fitted). Where no direction fits, the
+mirror law is checked part by part: the angle to the normal, the plane, the side of the surface.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from vc10.exercise import formulas
+from vc10.grading import feedback
+from vc10.grading.behaviour import MIN_SHARE, Behaviour
+
+ANGLE = 0.02  # rad, as the probe's
+
+
+def _rot(m: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return v @ m[:3, :3].astype(np.float64).T
+
+
+def _angle(got: np.ndarray, want: np.ndarray) -> np.ndarray:
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos = formulas.dot(formulas.unit(got), formulas.unit(want))
+    return np.nan_to_num(np.arccos(np.clip(cos, -1, 1)), nan=np.pi)
+
+
+def lookups(I: np.ndarray, n: np.ndarray, n0: np.ndarray, m: np.ndarray) -> dict[tuple[str, str], np.ndarray]:
+    """(vector, rotation) -> the direction looked up: I the incident vector, n the region's
+    ``normal``, n0 the unperturbed world_normal, m the skybox matrix."""
+    vectors = {
+        "mirror": formulas.reflect(I, n),
+        "mirror reversed": -formulas.reflect(I, n),
+        "mirror about world_normal": formulas.reflect(I, n0),
+        "normal": n,
+        "world_normal": n0,
+        "view": I,
+        "to camera": -I,
+    }
+    rotations = {"once": lambda v: _rot(m, v), "none": lambda v: v, "twice": lambda v: _rot(m, _rot(m, v))}
+    rotations["inverted"] = lambda v: _rot(m.T, v)
+    out = {(k, r): f(v) for k, v in vectors.items() for r, f in rotations.items()}
+    out[("mirror", "incident only")] = formulas.reflect(_rot(m, I), n)
+    return out
+
+
+def weights(vn: np.ndarray, vn0: np.ndarray) -> dict[str, np.ndarray]:
+    """Weight name -> k: vn = clamp(V.normal, 0, 1), vn0 the same with world_normal."""
+    return {
+        "1 - clamp(V.normal, 0, 1)": 1 - vn,
+        "1, no weight": np.ones_like(vn),
+        "clamp(V.normal, 0, 1)": vn,
+        "1 - clamp(V.N, 0, 1) with the unperturbed world_normal": 1 - vn0,
+    }
+
+
+def describe(runs: dict[str, np.ndarray], mats: dict[str, np.ndarray], I, n, n0, weight_tol: float) -> Behaviour | None:
+    """``runs``: skybox label -> (N, 4) colReflected; ``mats``: label -> uViewSkyboxMatrix."""
+    rgbs = {k: np.nan_to_num(o[:, :3].astype(np.float64), nan=np.inf) for k, o in runs.items()}
+    if not all(np.isfinite(r).all() for r in rgbs.values()):
+        return None
+    if all(np.abs(r).max() < 1e-4 for r in rgbs.values()):
+        return Behaviour(feedback.REFLECTION_ZERO, feedback.REFLECTION_CHANGE, 1.0)
+    V = -I
+    vn = np.clip(formulas.dot(V, n), 0, 1)
+    vn0 = np.clip(formulas.dot(V, n0), 0, 1)
+    lengths = np.stack([np.linalg.norm(r, axis=1) for r in rgbs.values()])
+    length = lengths.max(axis=0)
+    # the weight: a function of V.normal the same under every skybox
+    w_shares = {k: float(np.mean(np.abs(lengths - w).max(axis=0) <= weight_tol)) for k, w in weights(vn, vn0).items()}
+    grazing = (vn < 0.999) & (length > 1e-4) & (length < 0.999)
+    if grazing.sum() > 10:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            p = np.sort(np.log(length[grazing]) / np.log(1 - vn[grazing]))[grazing.sum() // 2]
+        p = float(round(p)) if abs(p - round(p)) < 0.1 else round(float(p), 1)
+        if p not in (0.0, 1.0):
+            with np.errstate(invalid="ignore"):
+                w = np.power(1 - vn, p)
+            w_shares[f"(1 - clamp(V.normal, 0, 1))^{p:g}"] = float(
+                np.mean(np.abs(lengths - w).max(axis=0) <= weight_tol)
+            )
+    w_name = max(w_shares, key=lambda k: w_shares[k])
+    weight = w_name if w_shares[w_name] >= MIN_SHARE else None
+    # the direction, where it is seen (the lookup has weight)
+    seen = length > 0.05
+    d_shares: dict[tuple[str, str], float] = {}
+    for label, rgb in rgbs.items():
+        for key, want in lookups(I, n, n0, mats[label]).items():
+            ok = (_angle(rgb, want) <= ANGLE) | ~seen
+            d_shares[key] = min(d_shares.get(key, 1.0), float(ok.mean()))
+    key = max(d_shares, key=lambda k: d_shares[k])
+    direction = key if d_shares[key] >= MIN_SHARE else None
+    right_w, right_d = weight == "1 - clamp(V.normal, 0, 1)", direction == ("mirror", "once")
+    if right_w and right_d:
+        return None  # right where it is seen: the verdict's cases differ elsewhere
+    if direction is None:
+        law = _mirror_law(rgbs, mats, I, n, seen)
+        if law is None and weight is None:
+            return None
+        does = feedback.reflection_law(law, weight, right_w)
+    else:
+        does = feedback.reflection_behaviour(direction, right_d, weight, right_w)
+    return Behaviour(does, feedback.REFLECTION_CHANGE, min(d_shares[key], w_shares[w_name]))
+
+
+def _mirror_law(rgbs, mats, I, n, seen) -> tuple[bool, bool, bool] | None:
+    """(same angle to the normal as the view vector, in the plane of the view vector and the
+    normal, away from the surface) for the direction un-turned by the skybox matrix, each where
+    it holds on :data:`MIN_SHARE` of the seen cases; None where nothing is seen."""
+    if seen.sum() < 10:
+        return None
+    V = -I
+    plane = formulas.unit_or_zero(np.cross(V, n))
+    held = []
+    for label, rgb in rgbs.items():
+        d = formulas.unit(_rot(mats[label].T, rgb))[seen]
+        nn, vv, pp = n[seen], V[seen], plane[seen]
+        held.append(
+            (
+                np.mean(np.abs(formulas.dot(d, nn) - formulas.dot(vv, nn)) <= ANGLE),
+                np.mean(np.abs(formulas.dot(d, pp)) <= ANGLE),
+                np.mean(formulas.dot(d, nn) > -1e-3),
+            )
+        )
+    worst = np.min(np.array(held), axis=0)
+    return tuple(bool(x >= MIN_SHARE) for x in worst)  # type: ignore[return-value]

@@ -1,0 +1,91 @@
+"""What a student's ``txtColor`` is (task 2), from the probe's coded textures.
+
+Each texel of the coded textures holds its own coordinates and which texture it is
+(``vc10.grading.checks.texture``), and each case's vertex colour differs: so an output is
+explained as a texel of one texture at coordinates that are an affine function of ``texCoord``
+(fitted by least squares: a scale, an offset, a swap, a flip), possibly times or plus the vertex
+colour, with its channels in another order, one channel lost, or grey (equal channels).
+"""
+
+from __future__ import annotations
+
+from itertools import permutations
+
+import numpy as np
+
+from vc10.grading import feedback
+from vc10.grading.behaviour import MIN_SHARE, Behaviour, linear
+
+_CHANNELS = "rgb"
+
+
+def _fit(uv: np.ndarray, st: np.ndarray, use: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """(2, 3) coefficients of (s, t) = A (u, v, 1) on ``use``, and the prediction on every case."""
+    if use.sum() < 10:
+        return None
+    X = np.concatenate([uv, np.ones((len(uv), 1))], 1)
+    A, *_ = np.linalg.lstsq(X[use], st[use], rcond=None)
+    A = np.round(A.T, 2)  # as a student writes them: 2.0, 0.5, 1.0 - v
+    return A, X @ A.T
+
+
+def coordinates(A: np.ndarray) -> str:
+    """The fitted lookup coordinates in the student's terms: ``(u, 1 - v)``, ``(2u, 2v)``."""
+    return f"({linear(list(A[0, :2]), ['u', 'v'], A[0, 2])}, {linear(list(A[1, :2]), ['u', 'v'], A[1, 2])})"
+
+
+def describe(
+    out: np.ndarray, uv: np.ndarray, colour: np.ndarray, ids: dict[str, float], tol: float
+) -> Behaviour | None:
+    """``out``: (N, >=3) txtColor on cases at ``uv`` with vertex colours ``colour`` (N, 3);
+    ``ids``: sampler name -> the blue value its coded texels hold."""
+    rgb = np.nan_to_num(out[:, :3].astype(np.float64), nan=np.inf)
+    if not np.isfinite(rgb).all():
+        return None
+    n = len(rgb)
+    kept = np.abs(rgb - colour).max(axis=1) <= tol
+    if kept.mean() >= MIN_SHARE:
+        return Behaviour(feedback.TEXTURE_VERTEX_COLOUR, feedback.TEXTURE_CHANGE, float(kept.mean()))
+    grey = np.abs(rgb - rgb[:, :1]).max(axis=1) <= tol
+    if grey.mean() >= MIN_SHARE and rgb[:, 0].std() > 10 * tol:
+        return Behaviour(feedback.TEXTURE_GREY, feedback.TEXTURE_CHANGE, float(grey.mean()))
+    combos: list[tuple[str, str, np.ndarray]] = []
+    for perm in permutations(range(3)):
+        order = "".join(_CHANNELS[k] for k in perm)
+        est = np.empty_like(rgb)
+        est[:, list(perm)] = rgb  # out's channel i holds the texel's channel perm[i]
+        combos.append(("", order, est))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        combos.append(("times", "rgb", rgb / colour))
+    combos.append(("plus", "rgb", rgb - colour))
+    best: tuple[tuple[float, int], str] | None = None  # ((share, -changes), words): the simplest of the best
+    for how, order, est in combos:
+        for name, ident in ids.items():
+            for lost in (None, 0, 1, 2) if (how, order) == ("", "rgb") else (None,):
+                keep = [k for k in range(3) if k != lost]
+                which = np.abs(est[:, 2] - ident) <= tol if lost != 2 else np.ones(n, bool)
+                inside = which & (est[:, 0] > 0.01) & (est[:, 0] < 0.99) & (est[:, 1] > 0.01) & (est[:, 1] < 0.99)
+                fit = _fit(uv, est[:, :2], inside)
+                if fit is None:
+                    continue
+                A, st = fit
+                want = np.concatenate([np.clip(st, 0.5 / 128, 1 - 0.5 / 128), np.full((n, 1), ident)], 1)
+                ok = (np.abs(est[:, keep] - want[:, keep]) <= tol * (1 + (how == "times") * 4)).all(axis=1)
+                const = None
+                if lost is not None:
+                    vals = rgb[:, lost]
+                    const = float(np.round(vals.mean(), 2))
+                    ok &= np.abs(vals - const) <= tol
+                share = float(ok.mean())
+                at_uv = bool(np.allclose(A, [[1, 0, 0], [0, 1, 0]]))
+                changes = (
+                    (not at_uv) + (name != "uSamplerTexture") + (how != "") + (order != "rgb") + 2 * (lost is not None)
+                )
+                key = (round(share, 3), -changes)
+                if share < MIN_SHARE or changes == 0 or (best and key <= best[0]):
+                    continue
+                lost_words = None if lost is None else (_CHANNELS[lost], const)
+                best = (key, feedback.texture_behaviour(name, coordinates(A), at_uv, how, order, lost_words))
+    if best is None:
+        return None
+    return Behaviour(best[1], feedback.TEXTURE_CHANGE, best[0][0])
