@@ -19,6 +19,7 @@ from __future__ import annotations
 import json
 import re
 import shutil
+import sys
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
@@ -785,7 +786,17 @@ CORPUS: dict[str, tuple[str, str | None, dict[str, bool], str]] = {
 }
 
 
+def _unlisted() -> None:
+    """The mistakes the catalogue does not list (scripts/corpus_unlisted.py), added to CORPUS."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from corpus_unlisted import entries
+
+    for name, (glsl, fails, what) in entries(SOLUTION, edit).items():
+        CORPUS[name] = (glsl, JS_SOLUTION, verdicts(fails), f"{what} (not in the catalogue)")
+
+
 def main() -> None:
+    _unlisted()
     if OUT.exists():
         shutil.rmtree(OUT)
     OUT.mkdir(parents=True)

@@ -5,6 +5,8 @@ sentence may name a mistake the student did not make."""
 from __future__ import annotations
 
 import dataclasses
+import json
+from pathlib import Path
 
 import pytest
 
@@ -12,6 +14,7 @@ import vc10
 from vc10.core.shaders import ShaderSource
 from vc10.exercise.lighting import LIGHTING
 from vc10.grading.grader import Grader, load_rubric
+from vc10.grading.handin.submission import read_submission
 
 # A few words per mistake that its description must hold once the catalogue no longer knows it.
 DESCRIBED = {
@@ -105,3 +108,82 @@ def test_leave_one_out_never_names_another_mistake(left_out):
 def test_leave_one_out_keeps_the_verdict(left_out):
     for name, t in left_out.items():
         assert t.passed == (name in UNSEEN_BY_RENDERS), (name, t.summary)
+
+
+# The corpus' mistakes the catalogue does not list (scripts/corpus_unlisted.py): the words their
+# first sentence must hold, per failing test.
+CORPUS = Path(__file__).resolve().parent / "submissions"
+UNLISTED = {
+    "bad_blinn_phong": {"task1": "your specular is (N.H)^50, with the half vector"},
+    "bad_diffuse_from_view": {"task1": "your diffuse is clamp(N.V, 0, 1)"},
+    "bad_specular_times_diffuse": {"task1": "your specular is your diffuse times (R.V)^50"},
+    "bad_light_from_varying": {"task1": "never uses its `lightPos` argument"},
+    "bad_specular_no_pow": {"task1": "clamp(R.V, 0, 1) with no power"},
+    "bad_texture_times_colour": {"task2": "at texCoord, times the vertex colour `color`"},
+    "bad_texture_bgr": {"task2": "at texCoord, with its channels in the order .bgr"},
+    "bad_texture_tiled": {"task2": "looked up at (2u, 2v)"},
+    "bad_texel_as_normal": {"task3": "never turned into the surface's T, B, N frame"},
+    "bad_frame_transposed": {"task3": "transpose(mat3(T, B, N)) * n'"},
+    "bad_normal_plus_texel": {"task3": "normalize(N + n')"},
+    "bad_tbn_missing_z": {"task3": "normalize(T * n'.x + B * n'.y), with"},
+    "bad_reflect_world_normal": {"task4": "the mirror direction about world_normal"},
+    "bad_weight_schlick": {"task4": "weights it by (1 - clamp(V.normal, 0, 1))^5"},
+    "bad_rotate_incident": {"task4": "uViewSkyboxMatrix turning the incident vector"},
+    "bad_refract": {"task4": "makes another angle with the normal than the view vector"},
+    "bad_blinn_and_texture_times_colour": {"task1": "(N.H)^50", "task2": "times the vertex colour"},
+    "bad_transposed_and_schlick": {"task3": "transpose(mat3(T, B, N))", "task4": "(1 - clamp(V.normal, 0, 1))^5"},
+    "bad_blinn_and_green_flipped": {"task1": "(N.H)^50", "task3": "green channel has the wrong sign"},
+}
+
+
+@pytest.fixture(scope="module")
+def unlisted(grader, tmp_path_factory):
+    work = tmp_path_factory.mktemp("unlisted")
+    return {name: grader.grade(read_submission(CORPUS / name, work)) for name in UNLISTED}
+
+
+def test_at_least_15_unlisted_mistakes_in_the_corpus():
+    expected = json.loads((CORPUS / "expected.json").read_text())
+    assert set(UNLISTED) <= set(expected) and len(UNLISTED) >= 15
+    for name, words in UNLISTED.items():
+        failing = {t for t, ok in expected[name]["tests"].items() if not ok}
+        assert failing == set(words), name
+
+
+@pytest.mark.parametrize("name", sorted(UNLISTED))
+def test_unlisted_mistakes_are_described(unlisted, name):
+    for t in unlisted[name].tasks:
+        if t.tag in UNLISTED[name]:
+            assert not t.passed and UNLISTED[name][t.tag].lower() in t.summary.lower(), (t.tag, t.summary)
+
+
+@pytest.mark.parametrize("name", sorted(UNLISTED))
+def test_unlisted_mistakes_are_never_named_as_listed_ones(unlisted, name):
+    listed = {"bad_blinn_and_green_flipped": "task3"}  # that one is the catalogue's
+    for t in unlisted[name].tasks:
+        if t.tag in UNLISTED[name] and listed.get(name) != t.tag:
+            for m in LIGHTING.mistakes:
+                assert m.hint[:30].lower() not in t.summary.lower(), (t.tag, m.name, t.summary)
+
+
+def test_tangents_the_catalogue_does_not_know_are_described_by_their_entries():
+    """The JavaScript task: a tangent built from other entries of M_inv is said by its formula."""
+    import numpy as np
+
+    from vc10.exercise import formulas
+    from vc10.grading.checks import jstask
+
+    rng = np.random.default_rng(5)
+    positions, uvs = rng.normal(size=(60, 3)), rng.uniform(size=(60, 2))
+    faces = rng.choice(60, size=(40, 3), replace=True)
+    faces = faces[(faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 0] != faces[:, 2])]
+    inp = jstask.tangent_inputs(positions, uvs, faces)
+    m = inp.m_inv
+    tang = formulas.unit_or_zero(m[:, 1:2] * inp.a + m[:, 0:1] * inp.b)  # the two entries exchanged
+    v = jstask.judge(tang, inp.bitang.copy(), inp)
+    assert not v.passed
+    assert v.cause == (
+        "your tang is normalize(M_inv[1] * a + M_inv[0] * b); the course's is normalize(M_inv[0] * a + M_inv[1] * b)"
+    )
+    right = jstask.judge(inp.tang.copy(), inp.bitang.copy(), inp)
+    assert right.passed and right.cause is None

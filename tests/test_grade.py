@@ -63,8 +63,8 @@ def _out(graded, name, tag):
 @pytest.mark.parametrize(
     "name, tag, words",
     [
-        ("bad_exponent_40", "task1", "behaves like (R.V)^40"),
-        ("bad_exponent_40", "task1", "Counterexample: for N=("),
+        ("bad_exponent_40", "task1", "your specular is (R.V)^40"),
+        ("bad_exponent_40", "task1", "Counterexample:\ninputs: N = ("),
         ("bad_diffuse_unclamped", "task1", "diffuse goes negative"),
         ("bad_texture_flipped", "task2", "flipped vertically"),
         ("bad_normal_not_remapped", "task3", "2c - 1"),
@@ -108,14 +108,14 @@ def _out(graded, name, tag):
         ("bad_green_flipped", "task3", "green channel has the wrong sign"),
         ("bad_own_tbn", "task3", "puts the vectors in the wrong places"),
         ("bad_normal_from_base_colour", "task3", "comes from the base-colour texture"),
-        ("bad_tb_swapped", "task3", "Counterexample: with T = ("),
+        ("bad_tb_swapped", "task3", "Counterexample:\ninputs: world_tang = ("),
         ("bad_normal_as_lookup", "task4", "look the normal up in the cube map"),
         ("bad_view_as_lookup", "task4", "look the view vector up in the cube map"),
         ("bad_skybox_twice", "task4", "turns twice as fast as the skybox"),
         ("bad_skybox_inverted", "task4", "turns against the skybox"),
         ("bad_weight_inverted", "task4", "strongest facing the camera"),
         ("bad_no_fresnel", "task4", "as strong facing the camera as at grazing angles"),
-        ("bad_no_fresnel", "task4", "Counterexample: at world_pos = ("),
+        ("bad_no_fresnel", "task4", "Counterexample:\ninputs: world_pos = ("),
         ("bad_tb_swapped_and_no_fresnel", "task3", "T and B are swapped"),
         ("bad_tb_swapped_and_no_fresnel", "task4", "as strong facing the camera"),
         ("bad_three_tasks", "task1", "pow() of a negative base"),
@@ -133,21 +133,24 @@ def test_feedback_names_the_cause(graded, name, tag, words):
 
 
 def test_every_failing_verdict_leads_with_a_cause_or_a_counterexample(graded):
-    """Issue "Feedback that teaches": no failing test leaves the student with only "the
-    picture differs"; where the probe and the render disagree, the course staff are told."""
+    """Issue "Feedback that teaches" and issue 28: no failing test leaves the student with only
+    "the picture differs": its first sentence names the known mistake or says what the region
+    computes; where neither, a counterexample follows (or the course staff are told)."""
     hints = {m.hint for m in LIGHTING.mistakes}
     generic = "differs from the course solution at t ="
+    behaviour = ("Your diffuse", "Your specular", "Your txtColor", "Your normal", "Your reflection", "Your lookup")
+    behaviour += ("Your colReflected", "Your computeDiffuseSpecIntens returns the same", "Your function returns")
     for name, result in graded.items():
         for t in result.tasks:
             if t.passed or t.tag == "task3-js" or t.summary.startswith(("Your shader does not compile", "Your TASK")):
                 continue
             lead = t.summary
-            if "code outside the task regions (line" in lead:
-                continue  # the cause is named: those lines
+            if "code outside the task regions (line" in lead or "NaN or Inf" in lead:
+                continue  # the cause is named: those lines, or the NaN pixels
             named = any(h[:40].lower() in lead.lower() for h in hints)
-            quoted = any(w in lead for w in ("for N=(", "at texCoord =", "with T = (", "at world_pos =", "NaN or Inf"))
-            heuristic = lead.startswith("Your Phong is wrong:")
-            assert named or quoted or heuristic or (generic in lead and t.human_look), (name, t.tag, lead)
+            described = lead.startswith(behaviour)
+            example = any(o.startswith("Counterexample:\ninputs: ") for o in t.output)
+            assert named or described or (generic in lead and (example or t.human_look)), (name, t.tag, lead)
 
 
 def test_probe_and_render_disagreements_are_flagged_for_a_human_look(graded):

@@ -104,7 +104,7 @@ def test_a_grade_report_shows_the_whole_frames_with_the_crop_and_the_counterexam
     page = report.read_text()
     assert page.count("<figcaption>course solution, whole frame (the crop marked)") == 1
     assert page.count("<figcaption>yours, whole frame (the crop marked)") == 1
-    assert "what your code computes (function-level test)" in page and "with T = (" in page
+    assert "what your code computes (function-level test)" in page and "inputs: world_tang = (" in page
     # the marked whole frame carries the magenta rectangle
     uri = re.search(r'alt="course solution, whole frame \(the crop marked\)" src="data:image/png;base64,([^"]+)"', page)
     img = np.asarray(Image.open(io.BytesIO(base64.b64decode(uri.group(1)))).convert("RGB")).astype(int)

@@ -293,11 +293,38 @@ def likely_cause(
             sub = np.abs(g[:, j1] * r[:, j2] - g[:, j2] * r[:, j1]) <= 1e-4 * scale
             if float(np.mean(sub & ~parallel)) > 0.9:
                 return f"{name}[{k}] is wrong while its other components are right: a mistyped index or operator there?"
+    said = [w for w in (_combination(tang, inp, "tang", 0), _combination(bitang, inp, "bitang", 2)) if w]
+    if said:
+        return "; ".join(said)
     if most(ok_t) and not most(ok_b):
         return "the tangent is right, the bitangent is not"
     if most(ok_b) and not most(ok_t):
         return "the bitangent is right, the tangent is not"
     return None
+
+
+def _combination(got: np.ndarray, inp: TangentInputs, name: str, first: int) -> str | None:
+    """Which of M_inv's entries (or 1, or none) ``got`` takes a and b with, where that explains
+    95 % of the triangles and is not the course's (M_inv[first] a + M_inv[first + 1] b)."""
+    coef = {f"M_inv[{k}]": inp.m_inv[:, k : k + 1] for k in range(4)}
+    coef |= {f"-M_inv[{k}]": -inp.m_inv[:, k : k + 1] for k in range(4)}
+    coef |= {"1": np.ones((len(got), 1)), "0": np.zeros((len(got), 1))}
+    use = ~(inp.singular | inp.flat) & np.isfinite(got).all(axis=1)
+    if use.sum() < 10:
+        return None
+    best, share = None, 0.0
+    for x, cx in coef.items():
+        for y, cy in coef.items():
+            pred = formulas.unit_or_zero(cx * inp.a + cy * inp.b)
+            s = float(np.mean(np.abs(got - pred).max(axis=1)[use] < 1e-3))
+            if s > share:
+                best, share = (x, y), s
+    if best is None or share < 0.95 or best == (f"M_inv[{first}]", f"M_inv[{first + 1}]"):
+        return None
+    terms = [f"{c} * a" if c != "1" else "a" for c in best[:1] if c != "0"]
+    terms += [f"{c} * b" if c != "1" else "b" for c in best[1:] if c != "0"]
+    expr = " + ".join(terms).replace("+ -", "- ") if terms else "0"
+    return f"your {name} is normalize({expr}); the course's is normalize(M_inv[{first}] * a + M_inv[{first + 1}] * b)"
 
 
 def counterexample(i: int, tang: np.ndarray, bitang: np.ndarray, inp: TangentInputs) -> str:
