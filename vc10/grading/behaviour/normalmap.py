@@ -75,8 +75,8 @@ def candidates(T, B, N, texel, base_texel) -> dict[str, np.ndarray]:
     out["normalize(T * b'.x + B * b'.y + N * b'.z) with b' from uSamplerTexture"] = unit(
         np.einsum("nk,nkj->nj", base, frame)
     )
-    for k, v in zip(FRAME, (Th, Bh, Nh)):
-        out[f"{k} alone"] = v
+    for letter, v in zip(FRAME, (Th, Bh, Nh)):
+        out[f"{letter} alone"] = v
     return out
 
 

@@ -71,7 +71,7 @@ def describe(
                 A, st = fit
                 want = np.concatenate([np.clip(st, 0.5 / 128, 1 - 0.5 / 128), np.full((n, 1), ident)], 1)
                 ok = (np.abs(est[:, keep] - want[:, keep]) <= tol * (1 + (how == "times") * 4)).all(axis=1)
-                const = None
+                const = 0.0
                 if lost is not None:
                     vals = rgb[:, lost]
                     const = float(np.round(vals.mean(), 2))

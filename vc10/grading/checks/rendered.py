@@ -76,8 +76,8 @@ def fill(bench: Workbench, regions: RegionMap, tr: TaskResult, probe: Probe | No
     t, inp, c, exp, got = max(failures, key=lambda f: f[2].rms)
     found = hints(bench.exercise, task, finding) if finding is not None else []
     if finding is None and not whole:  # no probe for this task: the known mistakes, rendered
-        hint = diagnose(bench, task, failures)
-        found = [hint] if hint else []
+        diagnosed = diagnose(bench, task, failures)
+        found = [diagnosed] if diagnosed else []
     nan = bench.nonfinite(source, t, inp)
     said = finding.behaviour if finding is not None and not finding.passed else None
     if found:
