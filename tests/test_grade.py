@@ -93,7 +93,7 @@ def _out(graded, name, tag):
         ("bad_js_swapped", "task3-js", "swapped"),
         ("bad_js_one_component", "task3-js", "tang[2] is wrong"),
         ("bad_js_bitangent_from_tangent", "task3-js", "built from the tangent"),
-        ("bad_js_one_component", "task3-js", "Counterexample, triangle "),
+        ("bad_js_one_component", "task3-js", "Counterexample:\ninputs: triangle "),
         ("ok_solution", "task3-js", "found by its markers (from line 114)"),
         # the function-level probes of tasks 1-4 name these (issue "Feedback that teaches")
         ("bad_r_sign", "task1", "R or V has the wrong sign"),

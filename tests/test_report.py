@@ -104,9 +104,12 @@ def test_a_grade_report_shows_the_whole_frames_with_the_crop_and_the_counterexam
     page = report.read_text()
     assert page.count("<figcaption>course solution, whole frame (the crop marked)") == 1
     assert page.count("<figcaption>yours, whole frame (the crop marked)") == 1
-    assert "what your code computes (function-level test)" in page and "inputs: world_tang = (" in page
+    assert "<h3>Counterexample</h3>" in page and "<tr><td>inputs</td><td>world_tang = (" in page
     # the marked whole frame carries the magenta rectangle
-    uri = re.search(r'alt="course solution, whole frame \(the crop marked\)" src="data:image/png;base64,([^"]+)"', page)
+    uri = re.search(
+        r'alt="[^"]*the course solution&#39;s whole frame, the crop marked[^"]*" src="data:image/png;base64,([^"]+)"',
+        page,
+    )
     img = np.asarray(Image.open(io.BytesIO(base64.b64decode(uri.group(1)))).convert("RGB")).astype(int)
     magenta = (img[..., 0] > 200) & (img[..., 1] < 60) & (img[..., 2] > 200)
     assert magenta.sum() > 100

@@ -32,7 +32,7 @@ class ReportCase:
     counterexample: str = ""  # what a function-level test found, beside the pictures
 
 
-def _data_uri(frame: np.ndarray, width: int = THUMB_WIDTH) -> str:
+def data_uri(frame: np.ndarray, width: int = THUMB_WIDTH) -> str:
     """The frame (shrunk to ``width``) as a PNG data URI. zlib level 3: a 360x270 frame in about
     11 ms and 68 KB, where Pillow's ``optimize=True`` took 140 ms for 54 KB; a report is opened
     once in a browser, and grade-batch writes one per submission (12 pictures where two tasks
@@ -45,7 +45,7 @@ def _data_uri(frame: np.ndarray, width: int = THUMB_WIDTH) -> str:
     return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
 
 
-def _marked(frame: np.ndarray, box: tuple[int, int, int, int]) -> np.ndarray:
+def marked(frame: np.ndarray, box: tuple[int, int, int, int]) -> np.ndarray:
     """The frame with the crop's rectangle drawn on it (3 px, magenta, visible on any scene)."""
     from PIL import ImageDraw
 
@@ -63,8 +63,8 @@ def _images(case: ReportCase) -> str:
     if case.whole is not None:
         full_exp, full_got, box = case.whole
         items += [
-            ("course solution, whole frame (the crop marked)", _marked(full_exp, box)),
-            ("yours, whole frame (the crop marked)", _marked(full_got, box)),
+            ("course solution, whole frame (the crop marked)", marked(full_exp, box)),
+            ("yours, whole frame (the crop marked)", marked(full_got, box)),
         ]
     items += [("expected (crop)" if case.whole else "expected", _rgba8(case.expected))]
     items += [("obtained (crop)" if case.whole else "obtained", _rgba8(case.obtained))]
@@ -74,7 +74,7 @@ def _images(case: ReportCase) -> str:
             ("heat (worst channel)", heat_image(case.expected, case.obtained)),
         ]
     figures = "".join(
-        f'<figure><img alt="{html.escape(label)}" src="{_data_uri(img)}">'
+        f'<figure><img alt="{html.escape(label)}" src="{data_uri(img)}">'
         f"<figcaption>{html.escape(label)}</figcaption></figure>"
         for label, img in items
     )

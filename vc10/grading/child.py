@@ -121,16 +121,23 @@ def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
         for tr in graded.tasks:
             ev = []
             for k, e in enumerate(tr.evidence):
-                exp, got, box = _crop(e.expected, e.obtained)
-                stem = f"task{tr.task}-{k}"
+                # named by the test (its tag), never by the task number: two tests of one task
+                # (task 3's shader and its tangents) each keep their own pictures
+                stem = f"{tr.tag or f'task{tr.task}'}-{k}"
+                if e.kind == "sphere":  # task 1's pictures: shown whole, nothing to crop
+                    exp, got, box = e.expected, e.obtained, (0, 0, e.expected.shape[1], e.expected.shape[0])
+                else:
+                    exp, got, box = _crop(e.expected, e.obtained)
                 item = {
                     "label": e.label,
+                    "kind": e.kind,
                     "expected": str(save_png(work / f"{stem}-expected.png", _rgba8(exp))),
                     "obtained": str(save_png(work / f"{stem}-obtained.png", _rgba8(got))),
                     "box": list(box),
                     "counterexample": e.counterexample,
+                    "curve": [list(p) for p in e.curve],
                 }
-                if req.get("report"):  # the whole frames, for the report only (PNG encoding costs)
+                if req.get("report") and e.kind != "sphere":  # the whole frames, for the report only
                     item["full_expected"] = str(save_png(work / f"{stem}-full-expected.png", _rgba8(e.expected)))
                     item["full_obtained"] = str(save_png(work / f"{stem}-full-obtained.png", _rgba8(e.obtained)))
                 ev.append(item)

@@ -59,11 +59,11 @@ def probe_wrong_render_right(hint: str = "") -> str:
     )
 
 
+PICTURE_POINTER = "The report shows the course solution's picture beside yours"
+
+
 def picture_pointer(t: float, coded: bool) -> str:
-    return (
-        f"The report shows the course solution's picture beside yours at t = {t:g}"
-        f"{' with the coded texture (red = u, green = v)' if coded else ''}."
-    )
+    return f"{PICTURE_POINTER} at t = {t:g}{' with the coded texture (red = u, green = v)' if coded else ''}."
 
 
 # --- task 1 (Phong) -----------------------------------------------------------------------------
@@ -185,7 +185,7 @@ def js_wrong(cause: str | None) -> str:
 
 
 def js_counterexample(text: str) -> str:
-    return f"Counterexample, {text}."
+    return counterexample(text)
 
 
 def js_upload_wrong(region_right: bool, has_buffer: bool) -> str:
@@ -209,9 +209,12 @@ def js_upload_wrong(region_right: bool, has_buffer: bool) -> str:
 
 def js_upload_counterexample(vertex: int, tang: Any, bitang: Any, exp_t: Any, exp_b: Any) -> str:
     v = lambda x: "(" + ", ".join(f"{float(c):.4g}" for c in x) + ")"  # noqa: E731
-    return (
-        f"Counterexample, vertex {vertex}: the page uploads tangent {v(tang)}, bitangent {v(bitang)}; "
-        f"the solution's page uploads {v(exp_t)}, {v(exp_b)}."
+    return counterexample(
+        example(
+            f"vertex {vertex} of the mesh, as the page uploads it",
+            f"tangent {v(tang)}, bitangent {v(bitang)}",
+            f"tangent {v(exp_t)}, bitangent {v(exp_b)} (the solution's page)",
+        )
     )
 
 
@@ -482,3 +485,15 @@ REFLECTION_CHANGE = (
     "The exercise's colReflected is textureCube(uSamplerEnvMap, r) * k, with r = uViewSkyboxMatrix * "
     "reflect(I, normal), I = normalize(world_pos - uCameraPos), and k = 1 - clamp(dot(V, normal), 0, 1) with V = -I."
 )
+
+
+def example_parts(line: str) -> list[tuple[str, str]] | None:
+    """The rows of a :func:`counterexample` of :func:`example`'s lines (None for any other line)."""
+    head, _, rest = line.partition("\n")
+    if head != "Counterexample:" or not rest.startswith("inputs: "):
+        return None
+    rows = []
+    for row in rest.split("\n"):
+        key, _, value = row.partition(": ")
+        rows.append((key, value))
+    return rows

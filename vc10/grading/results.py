@@ -18,6 +18,8 @@ class Evidence:
     expected: np.ndarray
     obtained: np.ndarray
     counterexample: str = ""  # what the probe found, shown beside the pictures
+    kind: str = "render"  # "render": frames to crop; "sphere": task 1's pictures, shown whole
+    curve: list[tuple[float, float, float]] = field(default_factory=list)  # (angle, yours, expected)
 
 
 @dataclass
@@ -31,6 +33,7 @@ class TaskResult:
     tag: str = ""  # results.json's tag (the exercise's)
     passed: bool = False
     summary: str = ""
+    change: str = ""  # what to change, where the summary says what the code does (also in output)
     output: list[str] = field(default_factory=list)
     region: str = ""
     method: str = ""

@@ -20,6 +20,7 @@ import numpy as np
 
 from vc10.browser.glmatrix import GL_MATRIX_HINT, GL_MATRIX_SHA256, gl_matrix_path  # noqa: F401  (jstask's names stay)
 from vc10.exercise import formulas
+from vc10.grading import feedback
 from vc10.grading.handin.javascript import (  # noqa: F401  (jstask's names stay)
     JS_LABEL,
     MAIN_JS_NAMES,
@@ -329,10 +330,10 @@ def _combination(got: np.ndarray, inp: TangentInputs, name: str, first: int) -> 
 
 def counterexample(i: int, tang: np.ndarray, bitang: np.ndarray, inp: TangentInputs) -> str:
     v = lambda x: "(" + ", ".join(f"{float(c):.4g}" for c in x) + ")"  # noqa: E731
-    return (
-        f"triangle {i}: a = {v(inp.a[i])}, b = {v(inp.b[i])}, M_inv = {v(inp.m_inv[i])}; "
-        f"you wrote tang = {v(tang[i])}, bitang = {v(bitang[i])}; "
-        f"expected tang = {v(inp.tang[i])}, bitang = {v(inp.bitang[i])}"
+    return feedback.example(
+        f"triangle {i}: a = {v(inp.a[i])}, b = {v(inp.b[i])}, M_inv = {v(inp.m_inv[i])}",
+        f"tang = {v(tang[i])}, bitang = {v(bitang[i])}",
+        f"tang = {v(inp.tang[i])}, bitang = {v(inp.bitang[i])}",
     )
 
 

@@ -25,6 +25,7 @@ from vc10.grading.behaviour.phong import agree
 from vc10.grading.checks import rendered
 from vc10.grading.handin.regions import RegionMap
 from vc10.grading.probes import function as probe
+from vc10.grading.probes import sphere
 from vc10.grading.probes.function import PhongCases
 from vc10.grading.results import Evidence, TaskResult
 from vc10.grading.rubric import Rubric
@@ -167,7 +168,7 @@ def _grade(bench: Workbench, regions: RegionMap, tr: TaskResult) -> None:
     if known in by_name and not (said and said.share > known_share + 0.02):
         tr.summary = feedback.phong_cause(by_name[known])
     elif said is not None:
-        tr.summary = said.does
+        tr.summary, tr.change = said.does, said.change
         tr.output.append(said.change)
         tr.details.append(f"described: {100 * said.share:.1f} % of the inputs")
     elif facts:
@@ -180,6 +181,28 @@ def _grade(bench: Workbench, regions: RegionMap, tr: TaskResult) -> None:
         tr.output.append(feedback.phong_nonfinite(v.nonfinite))
     tr.output += [feedback.also(h) for h in facts]
     tr.details.append(f"agrees on only {100 * v.share_ok:.1f} % of {n} inputs (closest accepted answer: {v.variant})")
+    _picture(bench, tr, subject, function, out, cases)
+
+
+def _picture(
+    bench: Workbench, tr: TaskResult, subject: ShaderSource, function: str, out: np.ndarray, cases: PhongCases
+) -> None:
+    """The report's picture of a failing Phong function: a sphere shaded by theirs and by the
+    solution's, and the specular against the angle between R and V."""
+    e = bench.rubric.exponents[0]
+    try:
+        expected, obtained = sphere.pictures(bench.ctx, subject, function, e)
+    except ShaderCompileError:
+        return
+    tr.evidence.append(
+        Evidence(
+            f"{tr.name}: a sphere lit by your {function} and by the course solution's",
+            expected,
+            obtained,
+            kind="sphere",
+            curve=sphere.specular_curve(out, cases, e),
+        )
+    )
 
 
 def _moved(bench: Workbench, subject: ShaderSource, cases: PhongCases, function: str, which: str) -> np.ndarray | None:

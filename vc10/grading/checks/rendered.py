@@ -83,7 +83,7 @@ def fill(bench: Workbench, regions: RegionMap, tr: TaskResult, probe: Probe | No
     if found:
         tr.summary = feedback.sentence(found[0])
     elif said is not None:
-        tr.summary = said.does
+        tr.summary, tr.change = said.does, said.change
         tr.output.append(said.change)
         tr.details.append(f"described: {100 * said.share:.1f} % of the function-level cases")
     elif nan:

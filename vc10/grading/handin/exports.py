@@ -21,9 +21,8 @@ from collections import Counter
 from dataclasses import dataclass, replace
 from pathlib import Path, PurePath
 
-from vc10.grading.handin.submission import SubmissionError, extract_zip
+from vc10.grading.handin.submission import MOODLE_FOLDER, SubmissionError, extract_zip
 
-MOODLE_FOLDER = re.compile(r"^(?P<name>.+)_(?P<id>\d+)_assign(?:submission|feedback)_\w+?_?$")
 GRADESCOPE_METADATA = "submission_metadata.yml"
 SUBMISSION_SUFFIXES = (".js", ".mjs", ".glsl", ".frag", ".zip")
 EXPORT_LIMITS = {"max_members": 200_000, "max_member": 64 * 1024 * 1024, "max_total": 4 * 1024**3}

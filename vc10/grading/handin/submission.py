@@ -8,6 +8,7 @@ extracted, and no symbolic link in a folder is followed.
 
 from __future__ import annotations
 
+import re
 import stat
 import zipfile
 import zlib
@@ -178,6 +179,18 @@ def _relabel(source: ShaderSource, label: str) -> ShaderSource:
     return replace(source, label=label)
 
 
+MOODLE_FOLDER = re.compile(r"^(?P<name>.+)_(?P<id>\d+)_assign(?:submission|feedback)_\w+?_?$")
+"""A student's folder in Moodle's "Download all submissions": Moodle's name, not the student's."""
+
+
+def shown_root(path: Path) -> str:
+    """How a hand-in's own files are named to the student: under the folder or zip they handed in
+    (``alice/shaders/...``, ``exercise.zip/...``); a Moodle upload folder is Moodle's, so its loose
+    files are named as the student uploaded them (``shaders/...``)."""
+    name = path.resolve().name
+    return "" if path.is_dir() and MOODLE_FOLDER.match(name) else f"{name}/"
+
+
 def read_submission(path: str | Path, scratch: Path, exercise: Exercise = LIGHTING) -> Submission:
     """Any accepted form; zips are extracted under ``scratch``, and files inside a zip are named
     ``name.zip/member/path`` in every message, never by the scratch folder."""
@@ -191,7 +204,8 @@ def read_submission(path: str | Path, scratch: Path, exercise: Exercise = LIGHTI
             raise SubmissionError(readable(str(exc).replace(str(path), path.name, 1))) from None
         # named from the submission itself (alice/shaders/fragmentShader.js), never by where the
         # grader keeps it: the student reads these names
-        shown = lambda p: readable(f"{path.resolve().name}/{p.relative_to(folder).as_posix()}")  # noqa: E731
+        root_name = shown_root(path)
+        shown = lambda p: readable(f"{root_name}{p.relative_to(folder).as_posix()}")  # noqa: E731
         try:
             frag = find_fragment_shader(folder, exercise)
             named = sorted(
@@ -219,8 +233,9 @@ def read_submission(path: str | Path, scratch: Path, exercise: Exercise = LIGHTI
 def _submission_names(message: str, folder: Path, path: Path) -> str:
     """``message`` with the grader's own paths (the scratch folder a zip was extracted to, the
     absolute path of a folder) made the submission's: ``student.zip/...``, ``alice/...``."""
+    root = shown_root(path)
     for where in {str(folder.resolve()), str(folder)}:
-        message = message.replace(where + "/", path.resolve().name + "/").replace(where, path.resolve().name)
+        message = message.replace(where + "/", root).replace(where, root.rstrip("/") or "your upload")
     return readable(message)
 
 

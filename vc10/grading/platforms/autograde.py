@@ -291,38 +291,10 @@ def grade_submission(
         assert not problems, problems
         gradescope.write_json_atomic(out, res)
         if report and outcome.get("status") != "stopped":
-            from vc10.compare.report import ReportCase, write_report
-            from vc10.core.images import load_rgba
+            from vc10.grading.report import student as student_report
 
-            cases = []
-            for t in outcome.get("tasks", []):
-                evidence = t.get("evidence") or [None]
-                for ev in evidence:
-                    exp = load_rgba(ev["expected"]) if ev else None
-                    got = load_rgba(ev["obtained"]) if ev else None
-                    name = ev["label"] if ev else t["name"]
-                    whole = (
-                        (load_rgba(ev["full_expected"]), load_rgba(ev["full_obtained"]), tuple(ev["box"]))
-                        if ev and ev.get("full_expected")
-                        else None
-                    )
-                    cases.append(
-                        ReportCase(
-                            name,
-                            "pass" if t["passed"] else "fail",
-                            _task_output(t),
-                            None,
-                            exp,
-                            got,
-                            whole=whole,
-                            counterexample=ev.get("counterexample", "") if ev else "",
-                        )
-                    )
-            if not cases:
-                cases = [ReportCase("submission", "fail", res["output"])]
-            write_report(
-                report, cases, title=f"vc10 grade: {readable(Path(submission).name)} ({res['score']:g} points)"
-            )
+            who = student or readable(Path(submission).name)
+            student_report.write(report, outcome, res, who)
         return code, res
     finally:
         if own_page and page is not None:

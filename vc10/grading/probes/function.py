@@ -130,7 +130,7 @@ def phong_reference(c: PhongCases, exponent: float = 50.0, gated: bool = False) 
 
 
 def harness_source(
-    student: ShaderSource, expr: str = "vec4(computeDiffuseSpecIntens(a, b, c, d), 0.0, 1.0)"
+    student: ShaderSource, expr: str = "vec4(computeDiffuseSpecIntens(a, b, c, d), 0.0, 1.0)", side: int = SIDE
 ) -> ShaderSource:
     """The student's shader with its ``main`` renamed and the harness's ``main`` appended.
 
@@ -144,7 +144,7 @@ def harness_source(
         head, body = body[: version.end()], body[version.end() :]
         first += head.count("\n")
     text = f"{head}#define main {PREFIX}student_main\n#line {first}\n{body}\n" + _HARNESS_MAIN % {
-        "side": SIDE,
+        "side": side,
         "expr": expr,
     }
     if version:  # the #version line must be the text's first: number it as the student's own
@@ -161,16 +161,16 @@ def evaluate(
     expr: str = "vec4(computeDiffuseSpecIntens(a, b, c, d), 0.0, 1.0)",
     samplers: dict[str, int] | None = None,
     exercise: Exercise = LIGHTING,
+    side: int = SIDE,
 ) -> np.ndarray:
     """(N, 4) float32: ``expr`` evaluated once per row of the (N, 3) inputs ``a``..``d``
-    (missing ones are zero), with ``source``'s functions and globals in scope; N <= SIDE**2.
+    (missing ones are zero), with ``source``'s functions and globals in scope; N <= side**2.
     ``samplers`` points extra sampler uniforms of ``source`` at texture units (4 and up)."""
-    side = SIDE
     n = len(next(iter(inputs.values())))
     if n > side * side:
         raise ValueError(f"the harness evaluates at most {side * side} cases, not {n}")
     vertex = _vertex_shader(exercise.interfaces["bauble.frag"].varyings)
-    prog = compile_program(ctx, ShaderSource(vertex, "vc10-harness.vert"), harness_source(source, expr))
+    prog = compile_program(ctx, ShaderSource(vertex, "vc10-harness.vert"), harness_source(source, expr, side))
     objects: list = [prog]
     with ctx:
         try:
@@ -211,7 +211,11 @@ def set_sampler(prog: moderngl.Program, name: str, unit: int) -> None:
 
 
 def run_probe(
-    ctx: moderngl.Context, student: ShaderSource, cases: PhongCases, function: str = "computeDiffuseSpecIntens"
+    ctx: moderngl.Context,
+    student: ShaderSource,
+    cases: PhongCases,
+    function: str = "computeDiffuseSpecIntens",
+    side: int = SIDE,
 ) -> np.ndarray:
     """(N, 2) float32 outputs of the student's ``function(position, normal, cameraPos, lightPos)``
     (raises ShaderCompileError)."""
@@ -220,6 +224,7 @@ def run_probe(
         student,
         {"a": cases.position, "b": cases.normal, "c": cases.camera, "d": cases.light},
         expr=f"vec4({function}(a, b, c, d), 0.0, 1.0)",
+        side=side,
     )
     return out[:, :2].copy()
 

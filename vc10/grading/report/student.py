@@ -1,0 +1,182 @@
+"""What the student's report shows, test by test, from the grading child's outcome and the
+results.json written from it: a headline, what to change, the counterexample as a table, the
+test's own pictures, and how it was graded folded away. The page is the template's
+(``templates/report.html.j2``, autoescaped); this module only decides what goes on it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import jinja2
+
+from vc10.compare.artifacts import diff_image
+from vc10.compare.report import data_uri, marked
+from vc10.core.atomic import write_atomic
+from vc10.core.images import load_rgba
+from vc10.grading import feedback
+
+TEMPLATES = Path(__file__).resolve().parent / "templates"
+
+
+@dataclass(frozen=True)
+class Picture:
+    alt: str  # what the picture shows, for a reader who cannot see it
+    caption: str
+    uri: str
+
+
+@dataclass(frozen=True)
+class Curve:
+    """Task 1's plot: the specular against the angle between R and V, in SVG coordinates."""
+
+    yours: list[tuple[float, float]]
+    expected: list[tuple[float, float]]
+    width: int = 360
+    height: int = 200
+    x_ticks: list[tuple[float, str]] = field(default_factory=list)
+    y_ticks: list[tuple[float, str]] = field(default_factory=list)
+
+
+@dataclass
+class Section:
+    anchor: str
+    name: str
+    passed: bool
+    points: str
+    headline: str
+    change: str = ""
+    example: list[tuple[str, str]] = field(default_factory=list)  # (row, value): inputs, yours, expected
+    notes: list[str] = field(default_factory=list)
+    pictures: list[tuple[str, list[Picture]]] = field(default_factory=list)  # (what they show, pictures)
+    wholes: list[Picture] = field(default_factory=list)
+    curve: Curve | None = None
+    graded: list[str] = field(default_factory=list)  # region and method
+    metrics: list[str] = field(default_factory=list)  # the instructor's figures
+
+
+def _points(test: dict[str, Any] | None) -> str:
+    if not test:
+        return ""
+    return f"{test.get('score', 0):g} / {test.get('max_score', 0):g}"
+
+
+def _curve(points: list[list[float]]) -> Curve | None:
+    if len(points) < 5:
+        return None
+    w, h, left, bottom, top, right = 360, 200, 44, 34, 10, 10
+    xmax = max(40.0, max(p[0] for p in points))
+    x = lambda a: left + (w - left - right) * a / xmax  # noqa: E731
+    y = lambda s: top + (h - top - bottom) * (1 - max(0.0, min(1.0, s)))  # noqa: E731
+    step = max(1, len(points) // 300)  # a few hundred marks at most
+    yours = [(round(x(a), 1), round(y(s), 1)) for a, s, _ in points[::step]]
+    expected = [(round(x(a), 1), round(y(e), 1)) for a, _, e in points[::step]]
+    x_ticks = [(round(x(a), 1), f"{a:g}") for a in range(0, int(xmax) + 1, 10)]
+    y_ticks = [(round(y(s), 1), f"{s:g}") for s in (0, 0.5, 1)]
+    return Curve(yours, expected, w, h, x_ticks, y_ticks)
+
+
+def _pictures(section: Section, evidence: list[dict[str, Any]]) -> None:
+    for ev in evidence:
+        exp, got = load_rgba(ev["expected"]), load_rgba(ev["obtained"])
+        label = ev["label"]
+        if ev.get("kind") == "sphere":
+            section.pictures.append(
+                (
+                    label,
+                    [
+                        Picture(f"{label}: the course solution's shading", "course solution", data_uri(exp, 256)),
+                        Picture(f"{label}: your shading", "yours", data_uri(got, 256)),
+                        Picture(
+                            f"{label}: the difference, 8 times brighter",
+                            "difference x8",
+                            data_uri(diff_image(exp, got), 256),
+                        ),
+                    ],
+                )
+            )
+            section.curve = _curve(ev.get("curve") or [])
+            continue
+        section.pictures.append(
+            (
+                label,
+                [
+                    Picture(
+                        f"{label}: the course solution's picture, cropped", "course solution (crop)", data_uri(exp)
+                    ),
+                    Picture(f"{label}: your picture, cropped", "yours (crop)", data_uri(got)),
+                    Picture(
+                        f"{label}: the difference, 8 times brighter", "difference x8", data_uri(diff_image(exp, got))
+                    ),
+                ],
+            )
+        )
+        if ev.get("full_expected"):
+            box = tuple(ev["box"])
+            full_exp, full_got = load_rgba(ev["full_expected"]), load_rgba(ev["full_obtained"])
+            section.wholes += [
+                Picture(
+                    f"{label}: the course solution's whole frame, the crop marked by a magenta box",
+                    "course solution, whole frame (the crop marked)",
+                    data_uri(marked(full_exp, box)),
+                ),
+                Picture(
+                    f"{label}: your whole frame, the crop marked by a magenta box",
+                    "yours, whole frame (the crop marked)",
+                    data_uri(marked(full_got, box)),
+                ),
+            ]
+
+
+def section(task: dict[str, Any], test: dict[str, Any] | None) -> Section:
+    """One test's section from the child's task record and its results.json test."""
+    tag = task.get("tag") or f"task{task.get('task', '')}"
+    s = Section(
+        anchor=f"test-{tag}",
+        name=task["name"],
+        passed=bool(test["score"] >= test["max_score"]) if test else bool(task.get("passed")),
+        points=_points(test),
+        headline=task.get("summary") or "",
+        change=task.get("change") or "",
+    )
+    for line in task.get("output", []):
+        parts = feedback.example_parts(line)
+        if parts is not None and not s.example:
+            s.example = parts
+        elif line != s.change and not line.startswith(feedback.PICTURE_POINTER):
+            s.notes.append(line)  # the pointer to the pictures is for results.json: here they are
+    _pictures(s, task.get("evidence") or [])
+    if task.get("region"):
+        s.graded.append(f"Region: {task['region']}")
+    if task.get("method"):
+        s.graded.append(f"Graded by: {task['method']}")
+    s.metrics = list(task.get("details", []))
+    return s
+
+
+def sections(outcome: dict[str, Any], res: dict[str, Any]) -> list[Section]:
+    tests = {t.get("name"): t for t in res.get("tests", [])}
+    return [section(t, tests.get(t["name"])) for t in outcome.get("tasks", [])]
+
+
+def render(outcome: dict[str, Any], res: dict[str, Any], who: str) -> str:
+    """The whole page (one self-contained HTML file: pictures inline, no script, no fetch)."""
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(TEMPLATES), autoescape=True, trim_blocks=True, lstrip_blocks=True
+    )
+    graded = outcome.get("status") == "graded"
+    return env.get_template("report.html.j2").render(
+        who=who,
+        score=f"{res.get('score', 0):g}",
+        max_score=f"{sum(t.get('max_score', 0) for t in res.get('tests', [])):g}",
+        graded=graded,
+        sections=sections(outcome, res) if graded else [],
+        notes=list(outcome.get("notes", [])) if graded else [],
+        output=res.get("output", ""),
+    )
+
+
+def write(path: Path, outcome: dict[str, Any], res: dict[str, Any], who: str) -> Path:
+    return write_atomic(path, render(outcome, res, who))
