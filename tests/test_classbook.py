@@ -188,6 +188,7 @@ def test_a_rubric_change_lists_who_changed_by_how_much_and_in_which_test(graded,
     assert [(c["student"], c["delta"]) for c in changes] == [("Dan Deep", 25.0)]
     assert "Task 1: Phong: 0.0 -> 25.0" in changes[0]["tests"]
     assert (new / "changes.csv").read_text().splitlines()[1].startswith("Dan_Deep_100004,Dan Deep,75,100,25")
+    assert rows2 and all(r["folder"] for r in rows2)
 
 
 @pytest.mark.gl
@@ -219,6 +220,7 @@ def test_the_overview_loads_in_a_browser_its_links_resolve_and_its_numbers_are_t
         page.on("pageerror", lambda e: errors.append(str(e)))
         page.goto(page_path.as_uri())
         links = page.eval_on_selector_all("a", "as => as.map(a => a.getAttribute('href'))")
+        page_ids = page.eval_on_selector_all("[id]", "es => es.map(e => e.id)")
         n = int(page.inner_text("#n-submissions"))
         scores = page.eval_on_selector_all(".card", "cs => cs.map(c => Number(c.dataset.score))")
         texture = page.get_attribute('#tests tr[data-test="Task 2: Texture"]', "data-passed")
@@ -228,9 +230,10 @@ def test_the_overview_loads_in_a_browser_its_links_resolve_and_its_numbers_are_t
         )
         browser.close()
     assert errors == []
-    assert links and all((out / href).is_file() for href in links), links
+    ids = set(page_ids)
+    assert links and all((out / h).is_file() if not h.startswith("#") else h[1:] in ids for h in links), links
     assert n == len(table) and sorted(scores, reverse=True) == scores
-    assert sorted(scores) == sorted(float(r["score"]) for r in table)
+    assert sorted(scores) == sorted(float(r["score"]) for r in table if r["exit"] != "no submission")
     assert int(texture) == sum(r["Task 2: Texture"] == "25" for r in table)
     assert "=HYPERLINK(1)<i>Eve" in names and broken_images == 0  # escaped: shown, not markup
 

@@ -405,7 +405,7 @@ def test_an_unusable_exercise_folder_is_the_graders_not_the_students(tmp_path, b
     data = json.loads(out.read_text())
     assert r.returncode == 3 and data["extra_data"]["status"] == "setup", data["output"]
     assert data["extra_data"]["graders_fault"] is True and "the exercise's assets" in data["output"]
-    words = {"no such folder": "missing decorations.obj", "no normal map": "missing textures/bauble__normal.png"}
+    words = {"no such folder": "exercise: no such folder", "no normal map": "missing textures/bauble__normal.png"}
     assert words.get(broken, "bauble_BaseColor.png: damaged or truncated") in data["output"]
 
 

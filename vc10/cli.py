@@ -133,70 +133,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     rsub.add_parser("list", help="list the reference cases")
 
-    g = sub.add_parser("grade", help="grade a student's fragment shader (sandboxed); writes results.json")
-    g.add_argument("submission", type=Path, help="fragmentShader.js, a .glsl/.frag file, a folder or a .zip")
-    g.add_argument("--assets", type=Path, help="the exercise folder (default: vc10's own assets)")
-    g.add_argument("--rubric", type=Path, help="rubric TOML (default: the course's)")
-    g.add_argument("--out", type=Path, default=Path("results.json"))
-    g.add_argument("--report", type=Path, help="also write a self-contained HTML report")
-    g.add_argument(
-        "--quality",
-        choices=QUALITIES,
-        help="grading renders' size, times and AA (fast | default | exact; default: as the rubric says)",
-    )
-    g.add_argument("--user", help="run the sandboxed child as this account (when vc10 runs as root)")
-    g.add_argument("--no-cache", action="store_true", help="decode every asset again (no disk cache)")
-    g.add_argument(
-        "--exercise",
-        help="the exercise: lighting (the course's, default), package.module:NAME or file.py:NAME (an Exercise)",
-    )
-    g.add_argument(
-        "--metadata",
-        type=Path,
-        help="Gradescope's submission_metadata.json: the student's name goes into the output (nothing breaks without it)",
-    )
-
-    gs = sub.add_parser("gradescope", help="Gradescope: build the autograder zip")
-    gsub = gs.add_subparsers(dest="gradescope_command", required=True)
-    gb = gsub.add_parser(
-        "build",
-        help="write the zip Gradescope accepts as an autograder (setup.sh, run_autograder, a vc10 wheel, the assets)",
-    )
-    gb.add_argument(
-        "--assets", type=Path, required=True, help="the exercise folder (decorations.obj, textures/, cubemaps/)"
-    )
-    gb.add_argument("--rubric", type=Path)
-    gb.add_argument("--exercise", help="another week of the course: file.py:NAME (its folder travels in the zip)")
-    gb.add_argument("--out", type=Path, default=Path("autograder.zip"))
-    b = sub.add_parser("grade-batch", help="grade many submissions: one results.json each, a summary")
-    b.add_argument("roots", type=Path, nargs="+", help="submissions, or folders holding them")
-    b.add_argument("--out", type=Path, required=True, help="output folder")
-    b.add_argument("--jobs", type=int, default=2)
-    b.add_argument("--force", action="store_true", help="re-grade submissions already graded")
-    b.add_argument("--assets", type=Path)
-    b.add_argument("--rubric", type=Path)
-    b.add_argument("--quality", choices=QUALITIES)
-    b.add_argument("--user", help="run the sandboxed children as this account (when vc10 runs as root)")
-    b.add_argument("--no-cache", action="store_true", help="decode every asset again (no disk cache)")
-    b.add_argument(
-        "--exercise",
-        help="the exercise: lighting (the course's, default), package.module:NAME or file.py:NAME (an Exercise)",
-    )
-    b.add_argument(
-        "--moodle-worksheet",
-        type=Path,
-        help="Moodle's grading worksheet (CSV): writes OUT/moodle_worksheet.csv with Grade and Feedback comments filled",
-    )
-    b.add_argument(
-        "--compare-with", type=Path, metavar="OLD_OUT", help="an earlier run's --out: list whose score changed, and why"
-    )
-    b.add_argument("--no-overview", action="store_true", help="skip overview.html (and the renders it shows)")
-    b.add_argument(
-        "--cold",
-        action="store_true",
-        help="start a new interpreter per submission "
-        "(default: fork each sandboxed child from a warm server that has imported vc10)",
-    )
+    add_grading_parsers(sub)
 
     p = sub.add_parser("parity", help="render a scene with vc10 and with Chromium's WebGL; how far apart")
     psrc = p.add_mutually_exclusive_group()
@@ -218,6 +155,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--markdown", type=Path, help="also write the table as a Markdown file")
     p.add_argument("--report", type=Path, help="also write an HTML report (the two frames side by side)")
     return ap
+
+
+def add_grading_parsers(sub: argparse._SubParsersAction) -> None:
+    from vc10.grading.commands import add_parsers
+
+    add_parsers(sub, QUALITIES)
 
 
 def scene_from_args(args: argparse.Namespace) -> Scene:

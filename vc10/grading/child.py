@@ -37,17 +37,18 @@ def _crop(expected: np.ndarray, obtained: np.ndarray, size: tuple[int, int] = (3
     return expected[y0 : y0 + h, x0 : x0 + w], obtained[y0 : y0 + h, x0 : x0 + w], box
 
 
-def _thumbnails(grader: Any, source: Any, work: Path, width: int = 240) -> dict[str, str]:
-    """The student's whole shader and the solution's at the first rubric time, small, for the
-    class overview ({} where the student's shader cannot be drawn)."""
+def _thumbnails(grader: Any, source: Any, work: Path, width: int = 480) -> dict[str, str]:
+    """The student's whole shader and the solution's at the last rubric time (the skybox turned,
+    where a reflection's mistakes show), for the class overview ({} where the student's shader
+    cannot be drawn); shown small there, this size on a click."""
     from PIL import Image
 
     from vc10.compare.artifacts import _rgba8
     from vc10.errors import Vc10Error
 
     out = {}
-    t = grader.bench.rubric.times[0]
-    for name, src in (("student_t0.png", source), ("solution_t0.png", grader.bench.reference)):
+    t = grader.bench.rubric.times[-1]
+    for name, src in (("student.png", source), ("solution.png", grader.bench.reference)):
         try:
             frame = _rgba8(grader.bench.frame(src, t, "real"))
         except Vc10Error:

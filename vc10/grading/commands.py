@@ -15,6 +15,125 @@ from vc10.core.console import say
 from vc10.grading.sandbox.process import Prestart
 
 
+def existing_folder(text: str) -> Path:
+    """An ``--assets`` folder: one that does not exist is said as such, before anything runs."""
+    path = Path(text)
+    if not path.exists():
+        raise argparse.ArgumentTypeError(f"{text}: no such folder")
+    if not path.is_dir():
+        raise argparse.ArgumentTypeError(
+            f"{text}: not a folder (the exercise folder holds decorations.obj, textures/, cubemaps/)"
+        )
+    return path
+
+
+def existing_file(text: str) -> Path:
+    path = Path(text)
+    if not path.is_file():
+        raise argparse.ArgumentTypeError(f"{text}: no such file")
+    return path
+
+
+ASSETS_HELP = (
+    "the course's exercise folder (decorations.obj, textures/, cubemaps/), e.g. ../shared/exercise; "
+    "without it, vc10's own generated scene, which is not the course's (said loudly)"
+)
+RUBRIC_HELP = "a rubric TOML: weights, times, tolerances, accepted variants (default: the exercise's own)"
+EXERCISE_HELP = "the exercise: lighting (the course's, default), package.module:NAME or file.py:NAME (an Exercise)"
+USER_HELP = "run the sandboxed child(ren) as this account (when vc10 runs as root, as on Gradescope)"
+NO_CACHE_HELP = "decode every asset again (no disk cache)"
+EXPORTS = """submissions it reads (each ROOT):
+  a Moodle "Download all submissions" zip, or its extracted folder
+      (one folder per student: "Full Name_123456_assignsubmission_file_", holding a zip of the
+      exercise folder, the folder itself or its loose files)
+  a Gradescope "Export submissions" folder (submission_metadata.yml beside submission_<id>/ folders)
+  a folder of hand-ins (each a folder, a .zip or a fragmentShader.js), or one hand-in
+
+Moodle's grading worksheet is not a submission: pass it with --moodle-worksheet.
+"""
+
+
+def add_parsers(sub: argparse._SubParsersAction, qualities: tuple[str, ...]) -> None:
+    """``grade``, ``gradescope build`` and ``grade-batch``: every option explained."""
+    quality_help = "grading renders' size, times and AA (fast | default | exact; default: as the rubric says)"
+    g = sub.add_parser(
+        "grade",
+        help="grade a student's fragment shader (sandboxed); writes results.json",
+        description="Grade one hand-in in a sandboxed child, as Gradescope runs it: results.json whatever happens.",
+    )
+    g.add_argument("submission", type=Path, help="fragmentShader.js, a .glsl/.frag file, a folder or a .zip")
+    g.add_argument("--assets", type=Path, help=ASSETS_HELP)
+    g.add_argument("--rubric", type=Path, help=RUBRIC_HELP)
+    g.add_argument(
+        "--out", type=Path, default=Path("results.json"), help="where results.json goes (default: ./results.json)"
+    )
+    g.add_argument("--report", type=Path, help="also write the student's report, a self-contained HTML page")
+    g.add_argument("--quality", choices=qualities, help=quality_help)
+    g.add_argument("--user", help=USER_HELP)
+    g.add_argument("--no-cache", action="store_true", help=NO_CACHE_HELP)
+    g.add_argument("--exercise", help=EXERCISE_HELP)
+    g.add_argument(
+        "--metadata",
+        type=Path,
+        help="Gradescope's submission_metadata.json: the student's name goes into the output (nothing breaks without it)",
+    )
+
+    gs = sub.add_parser("gradescope", help="Gradescope: build the autograder zip")
+    gsub = gs.add_subparsers(dest="gradescope_command", required=True)
+    gb = gsub.add_parser(
+        "build",
+        help="write the zip Gradescope accepts as an autograder (setup.sh, run_autograder, a vc10 wheel, the assets)",
+        description="Write the autograder zip: upload it under Configure Autograder, Zip file upload.",
+    )
+    gb.add_argument(
+        "--assets",
+        type=existing_folder,
+        required=True,
+        help="the course's exercise folder (decorations.obj, textures/, cubemaps/)",
+    )
+    gb.add_argument("--rubric", type=existing_file, help=RUBRIC_HELP + "; travels in the zip")
+    gb.add_argument("--exercise", help="another week of the course: file.py:NAME (its folder travels in the zip)")
+    gb.add_argument(
+        "--out", type=Path, default=Path("autograder.zip"), help="the zip to write (default: ./autograder.zip)"
+    )
+
+    b = sub.add_parser(
+        "grade-batch",
+        help="grade many submissions: one results.json each, a summary",
+        description="Grade a class: one sandboxed child per hand-in; OUT gets a folder per student (results.json, "
+        "report.html), summary.csv and summary.json, overview.html, and a filled Moodle worksheet where one is given.",
+        epilog=EXPORTS,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    b.add_argument("roots", type=Path, nargs="+", metavar="ROOT", help="an export, a folder of hand-ins, or a hand-in")
+    b.add_argument("--out", type=Path, required=True, help="output folder (a re-run keeps what is graded already)")
+    b.add_argument("--jobs", type=int, default=2, help="hand-ins graded at once, each its own child (default 2)")
+    b.add_argument("--force", action="store_true", help="re-grade submissions already graded")
+    b.add_argument("--assets", type=Path, help=ASSETS_HELP)
+    b.add_argument("--rubric", type=Path, help=RUBRIC_HELP)
+    b.add_argument("--quality", choices=qualities, help=quality_help)
+    b.add_argument("--user", help=USER_HELP)
+    b.add_argument("--no-cache", action="store_true", help=NO_CACHE_HELP)
+    b.add_argument("--exercise", help=EXERCISE_HELP)
+    b.add_argument(
+        "--moodle-worksheet",
+        type=existing_file,
+        help="Moodle's grading worksheet (CSV, as Moodle or Excel writes it): writes OUT/moodle_worksheet.csv with "
+        "Grade (scaled to its Maximum Grade) and Feedback comments filled; a student with no submission keeps an "
+        "empty grade",
+    )
+    b.add_argument(
+        "--compare-with", type=Path, metavar="OLD_OUT", help="an earlier run's --out: list whose score changed, and why"
+    )
+    b.add_argument("--no-overview", action="store_true", help="skip overview.html (and the renders it shows)")
+    b.add_argument(
+        "--cold",
+        action="store_true",
+        help="start a new interpreter per submission "
+        "(default: fork each sandboxed child from a warm server that has imported vc10)",
+    )
+
+
 @contextmanager
 def early_child() -> Iterator[Prestart]:
     """``vc10 grade``'s sandboxed child, started before the arguments are parsed (it imports
@@ -68,8 +187,12 @@ def grade(args: argparse.Namespace) -> int:
         if prestart is not None:  # a child no run took; its scratch folder, if no run removed it
             prestart.close()
             shutil.rmtree(prestart.work, ignore_errors=True)
-    if res.get("extra_data", {}).get("status") != "graded":
+    status = res.get("extra_data", {}).get("status")
+    if status != "graded":
         print(f"vc10: {res['output']}", file=sys.stderr)
+    if res.get("extra_data", {}).get("graders_fault"):  # no score to print: the grader's set-up or error
+        print(f"not graded ({status}); wrote {args.out}")
+        return code
     for t in res["tests"]:
         print(f"{t['name']:<30} {t['score']:g}/{t['max_score']:g}  {t['status']}")
     print(f"score {res['score']:g}; wrote {args.out}" + (f" and {args.report}" if args.report else ""))
@@ -104,6 +227,12 @@ def grade_batch(args: argparse.Namespace) -> int:
 
     from vc10.grading.classroom.batch import grade_batch as run_batch
 
+    if args.assets is None:
+        say(
+            sys.stderr,
+            "vc10: WARNING: no --assets: the class is graded against vc10's own generated scene, not the course's "
+            "assets, and its scores are not the course page's (pass --assets with the exercise folder)",
+        )
     rows, code = run_batch(
         args.roots,
         args.out,

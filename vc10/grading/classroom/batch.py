@@ -20,7 +20,7 @@ from vc10.errors import SetupError
 from vc10.exercise.load import load_exercise
 from vc10.grading import pagejudge
 from vc10.grading.child import forked_main
-from vc10.grading.classroom import classbook
+from vc10.grading.classroom import classbook, worksheet
 from vc10.grading.handin.exports import Entry, discover
 from vc10.grading.handin.submission import SubmissionError
 from vc10.grading.platforms import gradescope
@@ -29,6 +29,8 @@ from vc10.grading.rubric import load_rubric
 from vc10.grading.sandbox import preflight
 from vc10.grading.sandbox.preflight import Setup
 from vc10.grading.sandbox.process import Children, Forker, Stopped, stop_on_signals
+
+OWN_SCENE = "vc10's own generated scene (no --assets): not the course's assets"
 
 
 def shown(name: str) -> str:
@@ -49,7 +51,7 @@ class Progress:
         self.done += 1
         if self.stream is None:
             return
-        name = shown(row["submission"])
+        name = shown(row["student"] or row["submission"])
         if not self.tty:  # a stream that has gone stops the lines, never the batch
             self.stream = say(self.stream, f"{self.done}/{self.total} {name}: {row['score']:g} (exit {row['exit']})")
             return
@@ -112,7 +114,7 @@ def grade_batch(
     # the optional inputs read before anyone is graded: a wrong one is said at once
     earlier = classbook.earlier_run(compare_with) if compare_with is not None else None
     if moodle_worksheet is not None:
-        classbook.read_worksheet(moodle_worksheet)
+        worksheet.read(moodle_worksheet)
     scratch = Path(tempfile.mkdtemp(prefix="vc10-batch-"))
     try:
         entries = discover(roots, scratch, defined.fragment_shader_file)
@@ -215,7 +217,7 @@ def _grade_entries(
         pool.shutdown(wait=True, cancel_futures=True)
         done = {id(r) for r in rows}
         rows += [f.result() for f in started if f.done() and not f.cancelled() and id(f.result()) not in done]
-        graded = {r["submission"] for r in rows}
+        graded = {r["folder"] for r in rows}
         # every submission the stop kept from starting is a row too: not graded
         rows += [
             {**classbook.row(e, None, "not started (stopped)"), "graders_fault": "yes"}
@@ -231,15 +233,32 @@ def _grade_entries(
     rows.sort(key=lambda r: (not r["graders_fault"], r["submission"]))
     names = list(defined.test_names)
     changes = classbook.compare(earlier, rows, names) if earlier is not None else None
-    classbook.write_summary(out_dir, rows, names, changes)
+    extra: dict[str, Any] = {"scene": str(assets) if assets is not None else OWN_SCENE}
+    absent: list[dict] = []  # in the worksheet, not in the export: no submission either
     if moodle_worksheet is not None:
-        classbook.fill_moodle_worksheet(moodle_worksheet, out_dir / "moodle_worksheet.csv", rows)
+        ws = worksheet.read(moodle_worksheet)
+        _, unmatched = worksheet.fill(moodle_worksheet, out_dir / "moodle_worksheet.csv", rows)
+        seen = {r["identifier"] for r in rows}
+        absent = [{"identifier": i, "student": n} for i, n in ws.participants.items() if i not in seen]
+        extra["worksheet"] = {
+            "graded_without_a_row": [{"student": r["student"], "identifier": r["identifier"]} for r in unmatched],
+            "participants_without_a_submission": absent,
+        }
+        if unmatched and progress is not None:
+            say(
+                progress,
+                f"vc10: {len(unmatched)} graded student(s) have no row in {moodle_worksheet.name}, so their grade is not "
+                "in moodle_worksheet.csv: "
+                + ", ".join(shown(f"{r['student']} ({r['identifier']})") for r in unmatched),
+            )
+    classbook.write_summary(out_dir, rows, names, changes, **extra)
     if changes is not None:
         classbook.write_changes(out_dir / "changes.csv", changes)
     if overview:
         from vc10.grading.classroom.overview import write_overview
 
-        write_overview(out_dir, rows, names)
+        time = rubric.times[-1] if rubric is not None else None
+        write_overview(out_dir, rows, names, scene=extra["scene"], absent=absent, time=time)
     if children.stopped is not None:
         return rows, 128 + children.stopped
     return rows, 3 if any(r["exit"] == 3 or r["graders_fault"] for r in rows) else 0

@@ -1,5 +1,5 @@
-"""What a class's grades become: rows per student, summary.csv/.json, Moodle's grading worksheet
-filled in, and the changes against an earlier run. Everything here is read by people in a
+"""What a class's grades become: rows per student, summary.csv/.json, and the changes against an
+earlier run (Moodle's grading worksheet: ``vc10.grading.classroom.worksheet``). Everything here is read by people in a
 spreadsheet: a text that starts with ``=``, ``+``, ``-`` or ``@`` is written with a leading ``'``
 so that it stays text (no formula), and untouched worksheet rows keep every byte.
 """
@@ -9,7 +9,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import re
 from pathlib import Path
 from typing import Any
 
@@ -48,8 +47,12 @@ def row(e: Entry, res: dict | None, exit: Any) -> dict:
             "passed": passed,
             "cause": "" if passed else first,
         }
+    output = (res or {}).get("output", "")
+    if output.startswith("Graded for "):  # the name line that leads the output: not the reason
+        output = output.split("\n", 1)[1] if "\n" in output else ""
     return {
-        "submission": e.key,
+        "submission": e.name or e.key,  # as written
+        "folder": e.key,  # its results folder: file-safe
         "student": e.student,
         "identifier": e.identifier,
         "source": e.source,
@@ -58,23 +61,26 @@ def row(e: Entry, res: dict | None, exit: Any) -> dict:
         "exit": exit,
         "graders_fault": "yes" if extra.get("graders_fault") else "",
         "human_look": "; ".join(f"{n}: {why}" for n, why in (extra.get("human_look") or {}).items()),
-        "problem": e.problem
-        or ((res or {}).get("output", "").split("\n", 1)[0] if exit not in (0, "skipped (already graded)") else ""),
+        "problem": e.problem or (output.split("\n", 1)[0] if exit not in (0, "skipped (already graded)") else ""),
         "tests": tests,
     }
 
 
-def write_summary(out_dir: Path, rows: list[dict], test_names: list[str], changes: list[dict] | None = None) -> None:
-    fields = ["submission", "student", "identifier", "score", "max_score", "exit", "graders_fault", "human_look"]
-    fields += [f for n in test_names for f in (n, f"{n}: cause")] + ["problem"]
+def write_summary(
+    out_dir: Path, rows: list[dict], test_names: list[str], changes: list[dict] | None = None, **extra: Any
+) -> None:
+    """summary.csv and summary.json (``extra``: more of the run for summary.json: the scene, the
+    worksheet's unmatched students)."""
+    fields = ["submission", "folder", "student", "identifier", "score", "max_score", "exit", "graders_fault"]
+    fields += ["human_look"] + [f for n in test_names for f in (n, f"{n}: cause")] + ["problem"]
     buf = io.StringIO()
     w = csv.writer(buf)
     w.writerow(fields)
     for r in rows:
         per = [x for n in test_names for x in _test_cells(r, n)]
-        w.writerow([cell(r[f]) for f in fields[:8]] + per + [cell(r.get("problem", ""))])
+        w.writerow([cell(r[f]) for f in fields[:9]] + per + [cell(r.get("problem", ""))])
     write_atomic(out_dir / "summary.csv", buf.getvalue())
-    summary: dict[str, Any] = {"tests": test_names, "submissions": rows}
+    summary: dict[str, Any] = {"tests": test_names, "submissions": rows, **extra}
     if changes is not None:
         summary["changes"] = changes
     gradescope.write_json_atomic(out_dir / "summary.json", summary)
@@ -83,97 +89,6 @@ def write_summary(out_dir: Path, rows: list[dict], test_names: list[str], change
 def _test_cells(r: dict, name: str) -> list[str]:
     t = r["tests"].get(name)
     return ["", ""] if t is None else [cell(t["score"]), cell(t["cause"])]
-
-
-# --- Moodle's offline grading worksheet ------------------------------------------------------------
-
-
-def _records(text: str) -> list[str]:
-    """The worksheet's raw records, each with its line end (a quoted field may hold newlines)."""
-    out, start, quoted = [], 0, False
-    for k, c in enumerate(text):
-        if c == '"':
-            quoted = not quoted
-        elif c == "\n" and not quoted:
-            out.append(text[start : k + 1])
-            start = k + 1
-    if start < len(text):
-        out.append(text[start:])
-    return out
-
-
-def feedback(r: dict) -> str:
-    lines = [f"vc10: {r['score']:g} of {r['max_score']:g} points."]
-    for name, t in r["tests"].items():
-        lines.append(f"{name}: {t['score']:g}/{t['max_score']:g}" + (f". {t['cause']}" if t["cause"] else ""))
-    return cell("\n".join(lines))
-
-
-def read_worksheet(src: Path) -> tuple[bool, str, list[str], dict[str, int]]:
-    """Moodle's grading worksheet as :func:`fill_moodle_worksheet` rewrites it: whether it has a
-    BOM, its encoding, its raw records and its columns. Read before anyone is graded, so that a
-    wrong file is said at once (:class:`InputError`), not after the batch."""
-    try:
-        data = src.read_bytes()
-    except OSError as exc:
-        raise InputError(f"{src}: the Moodle worksheet cannot be read ({exc.strerror or exc})") from None
-    bom = data.startswith(b"\xef\xbb\xbf")
-    for encoding in ("utf-8-sig", "cp1252", "latin-1"):
-        try:
-            text = data.decode(encoding)
-            break
-        except UnicodeDecodeError:
-            continue
-    records = _records(text)
-    if not records:
-        raise InputError(f"{src}: an empty worksheet")
-    header = next(csv.reader([records[0]]))
-    index = {h.strip(): k for k, h in enumerate(header)}
-    for need in ("Identifier", "Grade", "Feedback comments"):
-        if need not in index:
-            raise InputError(f"{src}: no `{need}` column; is this Moodle's grading worksheet?")
-    return bom, encoding, records, index
-
-
-def fill_moodle_worksheet(src: Path, dst: Path, rows: list[dict]) -> int:
-    """A copy of Moodle's grading worksheet with ``Grade`` and ``Feedback comments`` filled for
-    every student graded (matched by ``Identifier`` = ``Participant <number of the export's
-    folder>``), in the worksheet's own encoding, line ends, quoting and column order; every other
-    row byte for byte as it was. Returns how many rows were filled."""
-    bom, encoding, records, index = read_worksheet(src)
-    all_quoted = records[0].lstrip().startswith('"') and records[0].rstrip("\r\n").endswith('"')
-    graded = {
-        r["identifier"]: r
-        for r in rows
-        if r["identifier"] and not r["graders_fault"] and r["exit"] not in ("no submission", "not started (stopped)")
-    }
-    filled = 0
-    out = [records[0]]
-    for rec in records[1:]:
-        fields = next(csv.reader([rec]), [])
-        m = (
-            re.fullmatch(r"\s*Participant\s+(\d+)\s*", fields[index["Identifier"]])
-            if len(fields) > index["Identifier"]
-            else None
-        )
-        r = graded.get(m.group(1)) if m else None
-        if r is None:
-            out.append(rec)
-            continue
-        grade = r["score"]
-        k_max = index.get("Maximum Grade")
-        if k_max is not None and k_max < len(fields) and _number(fields[k_max]) and r["max_score"]:
-            grade = r["score"] / r["max_score"] * float(fields[k_max])
-        fields[index["Grade"]] = f"{grade:.2f}"
-        fields[index["Feedback comments"]] = feedback(r)
-        end = "\r\n" if rec.endswith("\r\n") else "\n" if rec.endswith("\n") else ""
-        buf = io.StringIO()
-        csv.writer(buf, quoting=csv.QUOTE_ALL if all_quoted else csv.QUOTE_MINIMAL, lineterminator=end).writerow(fields)
-        out.append(buf.getvalue())
-        filled += 1
-    body = "".join(out)
-    write_atomic(dst, (b"\xef\xbb\xbf" if bom else b"") + body.encode("utf-8" if encoding == "utf-8-sig" else encoding))
-    return filled
 
 
 # --- against an earlier run ------------------------------------------------------------------------
@@ -197,10 +112,10 @@ def earlier_run(old_out: Path) -> list[dict]:
 def compare(old: list[dict], rows: list[dict], test_names: list[str]) -> list[dict]:
     """The students whose score changed since the run whose rows are ``old`` (:func:`earlier_run`),
     by how much and in which test."""
-    before = {r["submission"]: r for r in old if isinstance(r, dict) and "submission" in r}
+    before = {r.get("folder", r.get("submission")): r for r in old if isinstance(r, dict) and "submission" in r}
     changes = []
     for r in rows:
-        o = before.get(r["submission"])
+        o = before.get(r["folder"])
         if o is None or float(o.get("score", 0)) == r["score"]:
             continue
         tests = []
@@ -211,7 +126,7 @@ def compare(old: list[dict], rows: list[dict], test_names: list[str]) -> list[di
                 tests.append(f"{name}: {a if a is not None else '-'} -> {b if b is not None else '-'}")
         changes.append(
             {
-                "submission": r["submission"],
+                "submission": r["folder"],
                 "student": r["student"],
                 "old": float(o.get("score", 0)),
                 "new": r["score"],

@@ -1,120 +1,182 @@
-"""overview.html: a class at a glance, self-contained (pictures inline, like the report).
+"""overview.html: a class at a glance, self-contained (pictures inline, like the report), for the
+teaching assistant: a Jinja2 template with autoescaping (``templates/overview.html.j2``).
 
-The distribution of totals, each test's pass rate, the causes named most often with the students
-behind each, the submissions to look at (the grader's own failures first, then the ones whose
-probe and render disagree), and a gallery of every student's render at the first rubric time
-beside the solution's, sorted by score, each linking to that student's report. Every name and text
-is escaped; the numbers are summary.csv's.
+The distribution of totals (axes labelled, full marks in a bar of their own); per test, as
+Gradescope's question statistics: mean points, pass rate, the distribution of points, and the
+causes its feedback named with the students behind each (failures only a counterexample explains
+together as "other"); the hand-ins to look at, and why (left out where there are none); the
+students with no submission, apart from the graded and out of every number; and a gallery of every
+graded student's render beside the solution's, labelled, larger on a click. Every number is
+summary.csv's.
 """
 
 from __future__ import annotations
 
 import base64
-import html
-from collections import defaultdict
+from collections import Counter, defaultdict
+from dataclasses import dataclass, field
 from pathlib import Path
+
+import jinja2
 
 from vc10.core.atomic import write_atomic
 
 BINS = 10
+TEMPLATES = Path(__file__).resolve().parent / "templates"
+# the lead sentences that say only that a test differs (the counterexample speaks): "other"
+GENERIC = (
+    "differs from the course solution at t =",
+    "returns other values than the course's Phong model",
+    "Your tangents or bitangents differ from",
+)
+NO_SUBMISSION = "no submission"
 
 
 def _uri(path: Path) -> str:
     return "data:image/png;base64," + base64.b64encode(path.read_bytes()).decode("ascii") if path.is_file() else ""
 
 
+def _folder(r: dict) -> str:
+    return r.get("folder") or r["submission"]
+
+
 def _link(out_dir: Path, r: dict) -> str:
     for name in ("report.html", "results.json"):
-        if (out_dir / r["submission"] / name).is_file():
-            return f"{r['submission']}/{name}"
+        if (out_dir / _folder(r) / name).is_file():
+            return f"{_folder(r)}/{name}"
     return ""
 
 
-def _who(r: dict) -> str:
+def who(r: dict) -> str:
     return r["student"] or r["submission"]
 
 
-def write_overview(out_dir: Path, rows: list[dict], test_names: list[str]) -> Path:
-    e = html.escape
-    graded = [r for r in rows if not r["graders_fault"]]
-    top = max([r["max_score"] for r in rows] + [1.0])
-    counts = [0] * BINS
-    for r in graded:
-        counts[min(BINS - 1, int(BINS * r["score"] / top))] += 1
+def submitted(r: dict) -> bool:
+    """A row with a grade: handed in, and graded (not the grader's own failure)."""
+    return r["exit"] != NO_SUBMISSION and not r["graders_fault"]
+
+
+@dataclass
+class Bar:
+    label: str
+    count: int
+    x: float
+    height: float
+
+
+@dataclass
+class Cause:
+    text: str
+    students: list[tuple[str, str]]  # (name, link)
+
+
+@dataclass
+class TestStats:
+    name: str
+    max_points: float
+    mean: float
+    passed: int
+    of: int
+    points: list[tuple[str, int]]  # (points, students)
+    causes: list[Cause] = field(default_factory=list)
+
+    @property
+    def rate(self) -> float:
+        return 100 * self.passed / self.of if self.of else 0.0
+
+
+def histogram(scores: list[float], top: float) -> list[Bar]:
+    """Bins of a tenth of the maximum, and full marks in a bar of their own."""
+    counts = [0] * (BINS + 1)
+    for s in scores:
+        counts[BINS if s >= top else min(BINS - 1, int(BINS * s / top))] += 1
     peak = max(counts + [1])
-    bars = "".join(  # 16 px above the tallest bar for its count
-        f'<g><rect x="{k * 44 + 4}" y="{146 - 120 * c / peak:.1f}" width="40" height="{120 * c / peak:.1f}" fill="#4a78b5"/>'
-        f'<text x="{k * 44 + 24}" y="164" text-anchor="middle">{round(k * top / BINS):g}</text>'
-        f'<text x="{k * 44 + 24}" y="{142 - 120 * c / peak:.1f}" text-anchor="middle" class="count">{c}</text></g>'
-        for k, c in enumerate(counts)
-    )
-    histogram = f'<svg id="histogram" width="{BINS * 44 + 8}" height="172" role="img" aria-label="totals">{bars}</svg>'
-    rates = []
-    for name in test_names:
-        done = [r for r in graded if name in r["tests"]]
-        ok = sum(r["tests"][name]["passed"] for r in done)
-        share = 100 * ok / len(done) if done else 0.0
-        rates.append(
-            f'<tr data-test="{e(name)}" data-passed="{ok}" data-of="{len(done)}"><td>{e(name)}</td>'
-            f"<td>{ok} of {len(done)}</td><td>{share:.0f} %</td></tr>"
-        )
-    causes: dict[tuple[str, str], list[dict]] = defaultdict(list)
-    for r in graded:
-        for name, t in r["tests"].items():
-            if not t["passed"] and t["cause"]:
-                causes[(name, t["cause"])].append(r)
-    cause_rows = "".join(
-        f'<tr data-count="{len(who)}"><td>{len(who)}</td><td>{e(name)}</td><td>{e(text)}</td><td>'
-        + ", ".join(f'<a href="{e(_link(out_dir, r))}">{e(_who(r))}</a>' for r in who)
-        + "</td></tr>"
-        for (name, text), who in sorted(causes.items(), key=lambda kv: (-len(kv[1]), kv[0]))[:40]
-    )
-    look = [r for r in rows if r["graders_fault"]] + [r for r in rows if r["human_look"] and not r["graders_fault"]]
-    look_rows = "".join(
-        f'<tr class="{"fault" if r["graders_fault"] else "look"}"><td><a href="{e(_link(out_dir, r))}">{e(_who(r))}</a></td>'
-        f"<td>{'the grader could not grade it: ' + e(r['problem'] or str(r['exit'])) if r['graders_fault'] else e(r['human_look'])}</td></tr>"
-        for r in look
-    )
+    step = top / BINS
+    labels = [f"{k * step:g}-{(k + 1) * step - (1 if step >= 2 else 0):g}" for k in range(BINS)] + [f"{top:g}"]
+    return [Bar(label, c, 50 + k * 46, 120 * c / peak) for k, (label, c) in enumerate(zip(labels, counts))]
+
+
+def test_stats(out_dir: Path, rows: list[dict], name: str) -> TestStats:
+    done = [r for r in rows if name in r["tests"]]
+    top = max((r["tests"][name]["max_score"] for r in done), default=0.0)
+    passed = sum(r["tests"][name]["passed"] for r in done)
+    mean = sum(r["tests"][name]["score"] for r in done) / len(done) if done else 0.0
+    points = sorted(Counter(f"{r['tests'][name]['score']:g}" for r in done).items(), key=lambda kv: -float(kv[0]))
+    by: dict[str, list[dict]] = defaultdict(list)
+    for r in done:
+        t = r["tests"][name]
+        if t["passed"]:
+            continue
+        cause = t["cause"] or "other"
+        by["other" if any(g in cause for g in GENERIC) else cause].append(r)
+    causes = [
+        Cause(text, [(who(r), _link(out_dir, r)) for r in sorted(rs, key=who)])
+        for text, rs in sorted(by.items(), key=lambda kv: (kv[0] == "other", -len(kv[1]), kv[0]))
+    ]
+    return TestStats(name, top, mean, passed, len(done), points, causes)
+
+
+def write_overview(
+    out_dir: Path,
+    rows: list[dict],
+    test_names: list[str],
+    scene: str = "",
+    absent: list[dict] | None = None,
+    time: float | None = None,
+) -> Path:
+    """``absent``: worksheet participants with no row in the export (no submission either);
+    ``time``: the rubric time the gallery's renders show."""
+    graded = [r for r in rows if submitted(r)]
+    top = max([r["max_score"] for r in graded] + [1.0])
+    missing = [
+        (who(r), "handed in nothing" + (f": {r['problem']}" if r.get("problem") else ""))
+        for r in rows
+        if r["exit"] == NO_SUBMISSION
+    ]
+    missing += [
+        (a["student"] or f"Participant {a['identifier']}", "in the worksheet, not in the export") for a in absent or []
+    ]
+    look = [
+        (who(r), _link(out_dir, r), "the grader could not grade it: " + (r["problem"] or str(r["exit"])))
+        for r in rows
+        if r["graders_fault"]
+    ]
+    look += [(who(r), _link(out_dir, r), r["human_look"]) for r in graded if r["human_look"]]
     solution = next(
         (
-            _uri(out_dir / r["submission"] / "solution_t0.png")
+            _uri(out_dir / _folder(r) / "solution.png")
             for r in rows
-            if (out_dir / r["submission"] / "solution_t0.png").is_file()
+            if (out_dir / _folder(r) / "solution.png").is_file()
         ),
         "",
     )
-    cards = []
-    for r in sorted(rows, key=lambda r: (-r["score"], _who(r))):
-        pic = _uri(out_dir / r["submission"] / "student_t0.png")
-        img = f'<img alt="{e(_who(r))}, t = 0" src="{pic}">' if pic else '<div class="none">no picture</div>'
-        sol = f'<img alt="the course solution, t = 0" src="{solution}">' if solution else ""
-        cards.append(
-            f'<figure class="card" data-score="{r["score"]:g}"><a href="{e(_link(out_dir, r))}">{img}{sol}</a>'
-            f"<figcaption>{e(_who(r))}: {r['score']:g}/{r['max_score']:g}</figcaption></figure>"
-        )
-    mean = sum(r["score"] for r in graded) / len(graded) if graded else 0.0
-    page = f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>vc10: class overview</title>
-<style>
-body {{ font-family: sans-serif; margin: 1.5em; color: #222; }}
-table {{ border-collapse: collapse; margin: .5em 0 1.5em; }}
-td, th {{ border: 1px solid #ccc; padding: .25em .6em; text-align: left; vertical-align: top; }}
-svg text {{ font-size: 11px; }} svg text.count {{ fill: #333; }}
-.gallery {{ display: flex; flex-wrap: wrap; gap: .8em; }}
-.card {{ margin: 0; }} .card img {{ width: 160px; display: inline-block; margin-right: 2px; }}
-.none {{ width: 160px; height: 120px; background: #eee; display: inline-block; }}
-tr.fault td:first-child {{ color: #b00020; }}
-</style></head><body>
-<h1>Class overview</h1>
-<p id="totals"><span id="n-submissions">{len(rows)}</span> submissions; <span id="n-graded">{len(graded)}</span> graded,
-<span id="n-faults">{len(rows) - len(graded)}</span> not graded for the grader's own reasons; mean score
-<span id="mean">{mean:.1f}</span> of {top:g}.</p>
-<h2>Totals</h2>{histogram}
-<h2>Tests</h2><table id="tests"><tr><th>test</th><th>passed</th><th>rate</th></tr>{"".join(rates)}</table>
-<h2>Causes named most often</h2><table id="causes"><tr><th>students</th><th>test</th><th>cause</th><th>who</th></tr>{cause_rows}</table>
-<h2>To look at</h2><table id="look"><tr><th>submission</th><th>why</th></tr>{look_rows}</table>
-<h2>Renders at the first rubric time (each beside the course solution's), by score</h2>
-<div class="gallery" id="gallery">{"".join(cards)}</div>
-</body></html>
-"""
+    cards = [
+        {
+            "who": who(r),
+            "score": f"{r['score']:g}",
+            "max": f"{r['max_score']:g}",
+            "link": _link(out_dir, r),
+            "picture": _uri(out_dir / _folder(r) / "student.png"),
+        }
+        for r in sorted(graded, key=lambda r: (-r["score"], who(r)))
+    ]
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(TEMPLATES), autoescape=True, trim_blocks=True, lstrip_blocks=True
+    )
+    page = env.get_template("overview.html.j2").render(
+        n_rows=len(rows),
+        n_graded=len(graded),
+        n_missing=len(missing),
+        n_faults=sum(1 for r in rows if r["graders_fault"]),
+        mean=f"{sum(r['score'] for r in graded) / len(graded):.1f}" if graded else "-",
+        top=f"{top:g}",
+        scene=scene,
+        bars=histogram([r["score"] for r in graded], top),
+        tests=[test_stats(out_dir, graded, n) for n in test_names],
+        look=look,
+        missing=missing,
+        cards=cards,
+        solution=solution,
+        time="" if time is None else f"{time:g}",
+    )
     return write_atomic(out_dir / "overview.html", page)

@@ -38,6 +38,12 @@ class Entry:
     identifier: str = ""  # Moodle's participant number, Gradescope's sid (else its submission id)
     source: str = "folder"  # moodle, gradescope, folder
     problem: str = ""  # why there is nothing to grade
+    name: str = ""  # the hand-in as written (the key is its file-safe form)
+
+    @property
+    def shown(self) -> str:
+        """What the course staff call it: the student's name, else the hand-in's own name."""
+        return self.student or self.name or self.key
 
 
 def safe_key(name: str) -> str:
@@ -86,7 +92,7 @@ def moodle_entries(folder: Path) -> list[Entry]:
             continue
         path, problem = _upload(sub)
         name, ident = m.group("name").strip(), m.group("id")
-        entries.append(Entry(safe_key(f"{name}_{ident}"), path, name, ident, "moodle", problem))
+        entries.append(Entry(safe_key(f"{name}_{ident}"), path, name, ident, "moodle", problem, name=sub.name))
     return entries
 
 
@@ -110,7 +116,9 @@ def gradescope_entries(folder: Path) -> list[Entry]:
         ident = sids or sub.name.removeprefix("submission_")
         files = [p for p in sub.rglob("*") if p.is_file() and not p.is_symlink()]
         problem = "" if files else "the submission folder in the export holds no files"
-        entries.append(Entry(safe_key(sub.name), sub if files else None, names, ident, "gradescope", problem))
+        entries.append(
+            Entry(safe_key(sub.name), sub if files else None, names, ident, "gradescope", problem, name=sub.name)
+        )
     return entries
 
 
@@ -125,13 +133,38 @@ def plain_entries(root: Path, shader: PurePath) -> list[Entry]:
         )
     else:
         subs = [root]
-    return [Entry(p.stem if p.is_file() else p.name, p) for p in subs]
+    return [Entry(p.stem if p.is_file() else p.name, p, name=p.name) for p in subs]
+
+
+def looks_like_worksheet(path: Path) -> bool:
+    """Moodle's grading worksheet (a CSV whose header names Identifier and Grade), not a hand-in."""
+    if not path.is_file() or path.suffix.lower() not in (".csv", ".tsv", ".txt"):
+        return False
+    try:
+        head = path.read_bytes()[:4096]
+    except OSError:
+        return False
+    for enc in ("utf-8-sig", "utf-16", "cp1252"):
+        try:
+            text = head.decode(enc)
+        except UnicodeDecodeError:
+            continue
+        if "Identifier" in text and "Grade" in text:
+            return True
+    return False
 
 
 def discover(roots: list[Path], scratch: Path, shader: PurePath) -> list[Entry]:
     """Every submission under ``roots``: Moodle exports (zip or folder), Gradescope exports, or
-    plain folders of submissions; a Moodle zip is checked, then extracted under ``scratch``."""
+    plain folders of submissions; a Moodle zip is checked, then extracted under ``scratch``.
+    Moodle's grading worksheet given as a root is refused (it goes to ``--moodle-worksheet``)."""
     entries: list[Entry] = []
+    for root in roots:
+        if looks_like_worksheet(root):
+            raise SubmissionError(
+                f"{root}: this is Moodle's grading worksheet, not a submission; pass it with --moodle-worksheet "
+                "and the export (Moodle's \"Download all submissions\" zip or folder) as the submission"
+            )
     for k, root in enumerate(roots):
         folder = root
         if root.is_file() and root.suffix.lower() == ".zip" and _looks_like_moodle_zip(root):

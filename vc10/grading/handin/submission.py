@@ -88,13 +88,25 @@ def extract_zip(path: Path, dest: Path, **limits: int) -> Path:
     return dest
 
 
+def member_name(info: zipfile.ZipInfo) -> str:
+    """A member's name as its maker meant it: a zip without the UTF-8 flag (Info-ZIP's, Windows')
+    has its names read as cp437 by zipfile; where those bytes are valid UTF-8, they are UTF-8
+    (as Info-ZIP's unzip reads them), so ``Chloé`` is not ``Chlo├⌐``."""
+    if info.flag_bits & 0x800:
+        return info.filename
+    try:
+        return info.filename.encode("cp437").decode("utf-8")
+    except (UnicodeEncodeError, UnicodeDecodeError):
+        return info.filename
+
+
 def _extract(path: Path, infos: list[zipfile.ZipInfo], dest: Path, max_member: int = MAX_MEMBER_BYTES) -> None:
     import os
     import time as _time
 
     with zipfile.ZipFile(path) as zf:
         for info in infos:
-            target = dest.joinpath(*PurePosixPath(info.filename.replace("\\", "/")).parts)
+            target = dest.joinpath(*PurePosixPath(member_name(info).replace("\\", "/")).parts)
             if info.is_dir():
                 target.mkdir(parents=True, exist_ok=True)
                 continue
@@ -205,6 +217,13 @@ def read_submission(path: str | Path, scratch: Path, exercise: Exercise = LIGHTI
         # named from the submission itself (alice/shaders/fragmentShader.js), never by where the
         # grader keeps it: the student reads these names
         root_name = shown_root(path)
+        inner = _inner_zip(folder, exercise)
+        if inner is not None:  # a zip inside the zip handed in: opened once, with the same limits
+            root_name += f"{inner.relative_to(folder).as_posix()}/"
+            try:
+                folder = extract_zip(inner, scratch / "unzipped-inner")
+            except SubmissionError as exc:
+                raise SubmissionError(readable(str(exc).replace(str(inner), root_name.rstrip("/"), 1))) from None
         shown = lambda p: readable(f"{root_name}{p.relative_to(folder).as_posix()}")  # noqa: E731
         try:
             frag = find_fragment_shader(folder, exercise)
@@ -228,6 +247,15 @@ def read_submission(path: str | Path, scratch: Path, exercise: Exercise = LIGHTI
     if path.suffix.lower() in SHADER_SUFFIXES:
         return Submission(_relabel(load_shader(path), readable(path.name)))
     raise SubmissionError(f"{path}: not a shader (.js, .glsl, .frag), a folder or a .zip")
+
+
+def _inner_zip(folder: Path, exercise: Exercise) -> Path | None:
+    """The one zip of a hand-in that holds no shader of its own (a zip of the exercise folder,
+    zipped again): the hand-in is that zip's contents."""
+    files = [p for p in folder.rglob("*") if p.is_file() and not p.is_symlink()]
+    zips = [p for p in files if p.suffix.lower() == ".zip"]
+    shaders = [p for p in files if p.suffix.lower() in SHADER_SUFFIXES or p.name == exercise.fragment_shader_file.name]
+    return zips[0] if len(zips) == 1 and not shaders else None
 
 
 def _submission_names(message: str, folder: Path, path: Path) -> str:

@@ -282,8 +282,8 @@ def grade_submission(
         if student:  # the name the platform gives (an export, Gradescope's submission_metadata.json)
             res["output"] = f"Graded for {student}.\n" + res["output"]
             res.setdefault("extra_data", {})["student"] = student
-        if thumbnails is not None:  # the class overview's pictures, at the first rubric time
-            for name in ("student_t0.png", "solution_t0.png"):
+        if thumbnails is not None:  # the class overview's pictures, at the last rubric time
+            for name in ("student.png", "solution.png"):
                 if outcome.get(name) and Path(outcome[name]).is_file():
                     thumbnails.mkdir(parents=True, exist_ok=True)
                     shutil.copyfile(outcome[name], thumbnails / name)

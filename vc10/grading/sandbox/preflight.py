@@ -57,7 +57,9 @@ def check(
     the sandbox's account (``--user``), must be able to read this Python and vc10; ``assets``
     (``--assets``) must hold the exercise's files."""
     problems: list[SetupProblem] = []
-    if assets is not None and exercise.layout is not None:
+    if assets is not None and not Path(assets).exists():
+        problems.append(SetupProblem("the exercise's assets", f"--assets {assets}: no such folder"))
+    elif assets is not None and exercise.layout is not None:
         missing = exercise.layout.missing(assets)
         if missing:
             problems.append(

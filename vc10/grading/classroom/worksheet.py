@@ -1,0 +1,174 @@
+"""Moodle's offline grading worksheet, as Moodle and a spreadsheet write it, filled with a class's
+grades.
+
+Moodle writes it as UTF-8 CSV (with a BOM or not); a German-locale Moodle writes decimal commas
+(``Maximum Grade`` = ``10,00``); Excel saving it back writes semicolons (German Excel), cp1252,
+or UTF-16 with tabs ("Unicode text"). The worksheet is read before anyone is graded, so a file
+vc10 cannot fill right (no ``Identifier``, ``Grade``, ``Feedback comments`` or ``Maximum Grade``
+column, a maximum that is no number) is refused at once: never a raw score into a scaled grade.
+Filled rows keep the worksheet's own encoding, delimiter, decimal separator, quoting and line
+ends; every other row keeps every byte. A student with no submission keeps an empty grade
+(Moodle reads an empty grade as "not graded", not as 0).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+from vc10.core.atomic import write_atomic
+from vc10.errors import InputError
+from vc10.grading.classroom.classbook import cell
+
+NEED = ("Identifier", "Grade", "Feedback comments", "Maximum Grade")
+PARTICIPANT = re.compile(r"\s*Participant\s+(\d+)\s*")
+NOT_GRADED = ("no submission", "not started (stopped)")
+
+
+@dataclass(frozen=True)
+class Worksheet:
+    bom: bytes
+    encoding: str
+    delimiter: str
+    records: list[str]  # raw, each with its line end (a quoted field may hold newlines)
+    index: dict[str, int]  # column -> position
+    decimal_comma: bool
+    participants: dict[str, str]  # participant number -> full name
+    maxima: dict[str, float]  # participant number -> Maximum Grade
+
+
+def _records(text: str) -> list[str]:
+    out, start, quoted = [], 0, False
+    for k, c in enumerate(text):
+        if c == '"':
+            quoted = not quoted
+        elif c == "\n" and not quoted:
+            out.append(text[start : k + 1])
+            start = k + 1
+    if start < len(text):
+        out.append(text[start:])
+    return out
+
+
+def _decode(data: bytes) -> tuple[bytes, str, str]:
+    """(the BOM, the encoding to write back with, the text)."""
+    for bom, enc in ((b"\xef\xbb\xbf", "utf-8"), (b"\xff\xfe", "utf-16-le"), (b"\xfe\xff", "utf-16-be")):
+        if data.startswith(bom):
+            return bom, enc, data[len(bom) :].decode(enc)
+    for enc in ("utf-8", "cp1252", "latin-1"):
+        try:
+            return b"", enc, data.decode(enc)
+        except UnicodeDecodeError:
+            continue
+    raise AssertionError("latin-1 decodes every byte")
+
+
+def number(text: str) -> float | None:
+    """A grade as Moodle or a spreadsheet writes it: ``10``, ``10.00``, ``10,00`` (None if none)."""
+    t = text.strip().replace("\u00a0", "").replace(" ", "")
+    if re.fullmatch(r"[+-]?\d+(?:[.,]\d+)?", t):
+        return float(t.replace(",", "."))
+    if re.fullmatch(r"[+-]?\d{1,3}(?:\.\d{3})+,\d+", t):  # 1.000,00
+        return float(t.replace(".", "").replace(",", "."))
+    if re.fullmatch(r"[+-]?\d{1,3}(?:,\d{3})+\.\d+", t):  # 1,000.00
+        return float(t.replace(",", ""))
+    return None
+
+
+def read(src: Path) -> Worksheet:
+    """The worksheet, checked as :func:`fill` needs it (:class:`InputError` naming the problem)."""
+    try:
+        data = src.read_bytes()
+    except OSError as exc:
+        raise InputError(f"{src}: the Moodle worksheet cannot be read ({exc.strerror or exc})") from None
+    bom, encoding, text = _decode(data)
+    records = _records(text)
+    if not records:
+        raise InputError(f"{src}: an empty worksheet")
+    header, delimiter = [], ","
+    for d in (",", ";", "\t"):
+        header = next(csv.reader([records[0]], delimiter=d))
+        if "Identifier" in {h.strip() for h in header}:
+            delimiter = d
+            break
+    index = {h.strip(): k for k, h in enumerate(header)}
+    for need in NEED:
+        if need not in index:
+            raise InputError(
+                f"{src}: no `{need}` column (read as {encoding}, separated by {delimiter!r}); "
+                "is this Moodle's grading worksheet?"
+            )
+    participants, maxima, comma = {}, {}, False
+    for line, rec in enumerate(records[1:], start=2):
+        fields = next(csv.reader([rec], delimiter=delimiter), [])
+        if not fields or not "".join(fields).strip():
+            continue
+        m = PARTICIPANT.fullmatch(fields[index["Identifier"]]) if len(fields) > index["Identifier"] else None
+        if not m:
+            continue
+        k = index["Maximum Grade"]
+        raw = fields[k] if k < len(fields) else ""
+        top = number(raw)
+        if top is None or top <= 0:
+            raise InputError(
+                f"{src}, line {line}: Maximum Grade {raw!r} is no number; vc10 scales each score to it, so it grades "
+                "nobody into this worksheet"
+            )
+        comma = comma or ("," in raw and "." not in raw)
+        maxima[m.group(1)] = top
+        name = fields[index["Full name"]] if "Full name" in index and index["Full name"] < len(fields) else ""
+        participants[m.group(1)] = name
+    return Worksheet(bom, encoding, delimiter, records, index, comma, participants, maxima)
+
+
+def feedback(r: dict) -> str:
+    lines = [f"vc10: {r['score']:g} of {r['max_score']:g} points."]
+    for name, t in r["tests"].items():
+        lines.append(f"{name}: {t['score']:g}/{t['max_score']:g}" + (f". {t['cause']}" if t["cause"] else ""))
+    return cell("\n".join(lines))
+
+
+def graded_rows(rows: list[dict]) -> dict[str, dict]:
+    """The rows whose score goes into a worksheet, by participant number."""
+    return {
+        r["identifier"]: r for r in rows if r["identifier"] and not r["graders_fault"] and r["exit"] not in NOT_GRADED
+    }
+
+
+def fill(src: Path, dst: Path, rows: list[dict]) -> tuple[int, list[dict]]:
+    """A copy of the worksheet with ``Grade`` (the score scaled to the row's Maximum Grade, in the
+    worksheet's decimal separator) and ``Feedback comments`` filled for every student graded,
+    matched by ``Identifier`` = ``Participant <the export folder's number>``. Returns how many
+    rows were filled and the graded rows that no worksheet row matched."""
+    ws = read(src)
+    all_quoted = ws.records[0].lstrip().startswith('"') and ws.records[0].rstrip("\r\n").endswith('"')
+    graded = graded_rows(rows)
+    filled, matched = 0, set()
+    out = [ws.records[0]]
+    for rec in ws.records[1:]:
+        fields = next(csv.reader([rec], delimiter=ws.delimiter), [])
+        k_id = ws.index["Identifier"]
+        m = PARTICIPANT.fullmatch(fields[k_id]) if len(fields) > k_id else None
+        r = graded.get(m.group(1)) if m else None
+        if r is None or not r["max_score"]:
+            out.append(rec)
+            continue
+        matched.add(r["identifier"])
+        grade = f"{r['score'] / r['max_score'] * ws.maxima[r['identifier']]:.2f}"
+        fields[ws.index["Grade"]] = grade.replace(".", ",") if ws.decimal_comma else grade
+        fields[ws.index["Feedback comments"]] = feedback(r)
+        end = "\r\n" if rec.endswith("\r\n") else "\n" if rec.endswith("\n") else ""
+        buf = io.StringIO()
+        csv.writer(
+            buf,
+            delimiter=ws.delimiter,
+            quoting=csv.QUOTE_ALL if all_quoted else csv.QUOTE_MINIMAL,
+            lineterminator=end,
+        ).writerow(fields)
+        out.append(buf.getvalue())
+        filled += 1
+    write_atomic(dst, ws.bom + "".join(out).encode(ws.encoding))
+    return filled, [r for i, r in graded.items() if i not in matched]
