@@ -262,3 +262,36 @@ def test_a_wrong_optional_input_is_refused_before_anyone_is_graded(tmp_path, wro
     )
     assert r.returncode == 2 and words in r.stderr and "Traceback" not in r.stderr, r.stderr
     assert not out.exists()  # nobody graded
+
+
+@pytest.mark.gl
+def test_the_overview_keeps_no_submission_apart_from_a_zero_and_speaks_per_test(graded):
+    """Issue 30: the empty hand-in (Cleo) and the worksheet's participant with no export row (Zoë)
+    are listed apart and counted nowhere; each test has its mean points and pass rate; full marks
+    have a bar of their own; the axes are labelled; "To look at" appears only with a reason."""
+    import re
+
+    root, out, rows, code, _ = graded
+    page = (out / "overview.html").read_text()
+    graded_rows = [r for r in rows if r["exit"] != "no submission"]
+    assert re.search(r'id="n-graded">(\d+)<', page).group(1) == str(len(graded_rows))
+    mean = sum(r["score"] for r in graded_rows) / len(graded_rows)
+    assert f'id="mean">{mean:.1f}<' in page
+    missing = page[page.index('<table id="missing">') : page.index("</table>", page.index('<table id="missing">'))]
+    assert "Cleo Empty" in missing and "Zoë Zürcher" in missing and "in the worksheet, not in the export" in missing
+    assert "Cleo Empty" not in page[page.index('id="gallery"') :]
+    bars = dict(re.findall(r'data-label="([^"]+)" data-count="(\d+)"', page))
+    assert bars["100"] == str(sum(r["score"] == 100 for r in graded_rows)) and bars["90-99"] == "0"
+    assert sum(int(c) for c in bars.values()) == len(graded_rows)
+    assert ">total points<" in page and ">students<" in page
+    texture = re.search(r'data-test="Task 2: Texture" data-passed="(\d+)" data-of="(\d+)" data-mean="([\d.]+)"', page)
+    done = [r["tests"]["Task 2: Texture"] for r in graded_rows if "Task 2: Texture" in r["tests"]]
+    assert int(texture.group(2)) == len(done) and float(texture.group(3)) == pytest.approx(
+        sum(t["score"] for t in done) / len(done), abs=0.005
+    )
+    assert ("To look at" in page) == any(r["human_look"] or r["graders_fault"] for r in rows)
+    assert "course solution</span>" in page and "click a pair to see it larger" in page
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["worksheet"]["participants_without_a_submission"] == [
+        {"identifier": "100009", "student": "Zoë Zürcher"}
+    ]

@@ -233,7 +233,7 @@ def _grade_entries(
     rows.sort(key=lambda r: (not r["graders_fault"], r["submission"]))
     names = list(defined.test_names)
     changes = classbook.compare(earlier, rows, names) if earlier is not None else None
-    extra: dict[str, Any] = {"scene": str(assets) if assets is not None else OWN_SCENE}
+    extra: dict[str, Any] = {"scene": f"the exercise folder {assets}" if assets is not None else OWN_SCENE}
     absent: list[dict] = []  # in the worksheet, not in the export: no submission either
     if moodle_worksheet is not None:
         ws = worksheet.read(moodle_worksheet)

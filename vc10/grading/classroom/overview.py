@@ -167,6 +167,8 @@ def write_overview(
         n_rows=len(rows),
         n_graded=len(graded),
         n_missing=len(missing),
+        n_empty=sum(1 for r in rows if r["exit"] == NO_SUBMISSION),
+        n_absent=len(absent or []),
         n_faults=sum(1 for r in rows if r["graders_fault"]),
         mean=f"{sum(r['score'] for r in graded) / len(graded):.1f}" if graded else "-",
         top=f"{top:g}",

@@ -24,7 +24,9 @@ from vc10.errors import InputError
 from vc10.grading.classroom.classbook import cell
 
 NEED = ("Identifier", "Grade", "Feedback comments", "Maximum Grade")
-PARTICIPANT = re.compile(r"\s*Participant\s+(\d+)\s*")
+# "Participant 123456"; a Moodle in another language writes its own word ("Teilnehmer/in 123456")
+PARTICIPANT = re.compile(r"\s*[^\W\d][^\d]*?\s*(\d+)\s*")
+ALIASES = {"ID": "Identifier"}  # the German language pack's name of Identifier (assign's 'recordid')
 NOT_GRADED = ("no submission", "not started (stopped)")
 
 
@@ -91,10 +93,10 @@ def read(src: Path) -> Worksheet:
     header, delimiter = [], ","
     for d in (",", ";", "\t"):
         header = next(csv.reader([records[0]], delimiter=d))
-        if "Identifier" in {h.strip() for h in header}:
+        if {"Identifier", "ID"} & {h.strip() for h in header}:
             delimiter = d
             break
-    index = {h.strip(): k for k, h in enumerate(header)}
+    index = {ALIASES.get(h.strip(), h.strip()): k for k, h in enumerate(header)}
     for need in NEED:
         if need not in index:
             raise InputError(

@@ -249,8 +249,16 @@ def grade_submission(
     try:
         root = default_root() if cache else None
         gl_matrix = work / "gl-matrix-min.js"  # a copy in the scratch folder: readable by the sandbox's account
+        handed_in = Path(submission).resolve()
+        if user is not None and handed_in.exists():  # the sandbox's account reads a copy it can read
+            from vc10.grading.sandbox.accounts import readable_copy
+
+            try:
+                handed_in = readable_copy(handed_in, work / "handed-in")
+            except OSError:  # unreadable even here: the child says which file, as without --user
+                pass
         request = {
-            "submission": str(Path(submission).resolve()),
+            "submission": str(handed_in),
             "assets": str(assets.resolve()) if assets else None,
             "rubric": str(rubric_path.resolve()) if rubric_path else None,
             "quality": quality,
