@@ -17,6 +17,9 @@ import sys
 import tempfile
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _screenshot import chromium, screenshot  # noqa: E402
+
 REPO = Path(__file__).resolve().parents[1]
 CORPUS = REPO / "tests" / "submissions"
 CLASS = {
@@ -43,9 +46,7 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=REPO / "docs" / "overview.png")
     ap.add_argument("--height", type=int, default=1500)
     args = ap.parse_args()
-    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
-    if chromium is None:
-        raise SystemExit("needs Chromium (Debian: apt-get install chromium)")
+    chromium()  # before the grading, not after it
     with tempfile.TemporaryDirectory() as tmp:
         export = Path(tmp) / "moodle"
         rows = []
@@ -62,23 +63,7 @@ def main() -> None:
         cmd = [sys.executable, "-m", "vc10.cli", "grade-batch", str(export), "--out", str(out)]
         cmd += ["--moodle-worksheet", str(sheet)] + (["--assets", args.assets] if args.assets else [])
         subprocess.run(cmd, check=True, capture_output=True)
-        subprocess.run(
-            [
-                chromium,
-                "--headless",
-                "--no-sandbox",
-                "--disable-gpu",
-                "--no-first-run",
-                "--hide-scrollbars",
-                f"--user-data-dir={Path(tmp) / 'profile'}",
-                f"--window-size=1200,{args.height}",
-                f"--screenshot={args.out.resolve()}",
-                (out / "overview.html").as_uri(),
-            ],
-            check=True,
-            capture_output=True,
-            timeout=120,
-        )
+        screenshot((out / "overview.html"), args.out, 1200, args.height, Path(tmp) / "profile")
     print(f"wrote {args.out}")
 
 

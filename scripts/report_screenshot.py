@@ -18,6 +18,9 @@ import sys
 import tempfile
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _screenshot import chromium, screenshot  # noqa: E402
+
 REPO = Path(__file__).resolve().parents[1]
 CORPUS = REPO / "tests" / "submissions"
 
@@ -28,9 +31,7 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=REPO / "docs" / "report.png")
     ap.add_argument("--height", type=int, default=1900)
     args = ap.parse_args()
-    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
-    if chromium is None:
-        raise SystemExit("needs Chromium (Debian: apt-get install chromium)")
+    chromium()  # before the grading, not after it
     with tempfile.TemporaryDirectory() as tmp:
         sub = Path(tmp) / "carla"
         shutil.copytree(CORPUS / "bad_blinn_and_green_flipped", sub)
@@ -39,23 +40,7 @@ def main() -> None:
         cmd = [sys.executable, "-m", "vc10.cli", "grade", str(sub), "--out", str(Path(tmp) / "r.json")]
         cmd += ["--report", str(report)] + (["--assets", args.assets] if args.assets else [])
         subprocess.run(cmd, check=True, capture_output=True)
-        subprocess.run(
-            [
-                chromium,
-                "--headless",
-                "--no-sandbox",
-                "--disable-gpu",
-                "--no-first-run",
-                "--hide-scrollbars",
-                f"--user-data-dir={Path(tmp) / 'profile'}",
-                f"--window-size=1100,{args.height}",
-                f"--screenshot={args.out.resolve()}",
-                report.as_uri(),
-            ],
-            check=True,
-            capture_output=True,
-            timeout=120,
-        )
+        screenshot(report, args.out, 1100, args.height, Path(tmp) / "profile")
     print(f"wrote {args.out}")
 
 

@@ -79,11 +79,13 @@ GRADING_LAYERS: list[set[str]] = [
     },  # the record, words, what counts
     {"handin"},  # reading hand-ins: submissions, exports, the regions of a shader and of ex11.js
     {"sandbox"},  # running untrusted code: limits, stopping, the V8 child, the preflight
+    {"behaviour"},  # what a region computes, read off a probe's cases
     {"probes"},  # function-level harnesses
     {"workbench"},  # what the tests share
     {"checks"},  # the tests, one module each
     {"grader"},  # the tests combined into a grade
     {"child"},  # the sandboxed child that runs the grader
+    {"report"},  # the student's report, from the child's outcome
     {"platforms"},  # one submission to results.json, the Gradescope autograder zip
     {"classroom"},  # a class: batch, summary and worksheet, overview
     {"commands"},  # the command line

@@ -36,7 +36,7 @@ def existing_file(text: str) -> Path:
 
 ASSETS_HELP = (
     "the course's exercise folder (decorations.obj, textures/, cubemaps/), e.g. ../shared/exercise; "
-    "without it, vc10's own generated scene, which is not the course's (said loudly)"
+    "without it, vc10's own generated scene, which is not the course's"
 )
 RUBRIC_HELP = "a rubric TOML: weights, times, tolerances, accepted variants (default: the exercise's own)"
 EXERCISE_HELP = "the exercise: lighting (the course's, default), package.module:NAME or file.py:NAME (an Exercise)"
@@ -53,25 +53,33 @@ Moodle's grading worksheet is not a submission: pass it with --moodle-worksheet.
 """
 
 
+def _grading_options(p: argparse.ArgumentParser, qualities: tuple[str, ...]) -> None:
+    """The options ``grade`` and ``grade-batch`` share: what is graded against, and how."""
+    p.add_argument("--assets", type=Path, help=ASSETS_HELP)
+    p.add_argument("--rubric", type=Path, help=RUBRIC_HELP)
+    p.add_argument(
+        "--quality",
+        choices=qualities,
+        help="grading renders' size, times and AA (fast | default | exact; default: as the rubric says)",
+    )
+    p.add_argument("--user", help=USER_HELP)
+    p.add_argument("--no-cache", action="store_true", help=NO_CACHE_HELP)
+    p.add_argument("--exercise", help=EXERCISE_HELP)
+
+
 def add_parsers(sub: argparse._SubParsersAction, qualities: tuple[str, ...]) -> None:
     """``grade``, ``gradescope build`` and ``grade-batch``: every option explained."""
-    quality_help = "grading renders' size, times and AA (fast | default | exact; default: as the rubric says)"
     g = sub.add_parser(
         "grade",
         help="grade a student's fragment shader (sandboxed); writes results.json",
         description="Grade one hand-in in a sandboxed child, as Gradescope runs it: results.json whatever happens.",
     )
     g.add_argument("submission", type=Path, help="fragmentShader.js, a .glsl/.frag file, a folder or a .zip")
-    g.add_argument("--assets", type=Path, help=ASSETS_HELP)
-    g.add_argument("--rubric", type=Path, help=RUBRIC_HELP)
+    _grading_options(g, qualities)
     g.add_argument(
         "--out", type=Path, default=Path("results.json"), help="where results.json goes (default: ./results.json)"
     )
     g.add_argument("--report", type=Path, help="also write the student's report, a self-contained HTML page")
-    g.add_argument("--quality", choices=qualities, help=quality_help)
-    g.add_argument("--user", help=USER_HELP)
-    g.add_argument("--no-cache", action="store_true", help=NO_CACHE_HELP)
-    g.add_argument("--exercise", help=EXERCISE_HELP)
     g.add_argument(
         "--metadata",
         type=Path,
@@ -109,12 +117,7 @@ def add_parsers(sub: argparse._SubParsersAction, qualities: tuple[str, ...]) -> 
     b.add_argument("--out", type=Path, required=True, help="output folder (a re-run keeps what is graded already)")
     b.add_argument("--jobs", type=int, default=2, help="hand-ins graded at once, each its own child (default 2)")
     b.add_argument("--force", action="store_true", help="re-grade submissions already graded")
-    b.add_argument("--assets", type=Path, help=ASSETS_HELP)
-    b.add_argument("--rubric", type=Path, help=RUBRIC_HELP)
-    b.add_argument("--quality", choices=qualities, help=quality_help)
-    b.add_argument("--user", help=USER_HELP)
-    b.add_argument("--no-cache", action="store_true", help=NO_CACHE_HELP)
-    b.add_argument("--exercise", help=EXERCISE_HELP)
+    _grading_options(b, qualities)
     b.add_argument(
         "--moodle-worksheet",
         type=existing_file,
