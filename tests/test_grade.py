@@ -359,7 +359,7 @@ def test_grade_batch_resumable_and_isolated(tmp_path):
     assert rows["err_outside_tasks"]["score"] == 10 and rows["broken"]["exit"] == 2  # the JavaScript still counts
     for name in rows:
         _valid(out / name / "results.json")
-    assert (out / "summary.csv").read_text().startswith("submission,student,identifier,score,max_score,exit")
+    assert (out / "summary.csv").read_text().startswith("submission,folder,student,identifier,score,max_score,exit")
     assert not list(out.rglob(".*.tmp"))
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert json.loads((out / "summary.json").read_text())["submissions"][0]["exit"].startswith("skipped")

@@ -507,7 +507,7 @@ def test_a_batch_whose_console_goes_away_still_writes_every_result_and_the_summa
     first = proc.stdout.readline()
     proc.stdout.close()
     assert proc.wait(timeout=300) == 141  # as a shell reports a writer whose reader left (128 + SIGPIPE)
-    assert first.startswith("1/2 ")
+    assert first.startswith(("1/2 ", "vc10: WARNING: no --assets"))  # the first line the batch writes
 
     def graded() -> dict:
         rows = json.loads((out / "summary.json").read_text())["submissions"]
@@ -532,9 +532,11 @@ def test_a_submission_named_in_latin_1_is_graded_and_named_readably(tmp_path):
     r = vc10("grade-batch", subs, "--out", out, env=private_tmp(scratch))
     assert r.returncode == 0, r.stderr
     (row,) = json.loads((out / "summary.json").read_text())["submissions"]
-    data = json.loads((out / row["submission"] / "results.json").read_text())
+    data = json.loads((out / row["folder"] / "results.json").read_text())
     assert data["score"] == 100 and "m\ufffdller/shaders/fragmentShader.js" in data["output"]
-    assert "m\ufffdller (100 points)" in (out / row["submission"] / "report.html").read_text(encoding="utf-8")
+    assert row["submission"] == "m\ufffdller"  # as written, readably
+    report = (out / row["folder"] / "report.html").read_text(encoding="utf-8")
+    assert "Your grade: 100 / 100" in report and "<strong>m\ufffdller</strong>" in report
     shutil.rmtree(scratch, ignore_errors=True)
 
 

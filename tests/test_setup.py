@@ -228,8 +228,9 @@ def test_a_batch_grades_again_what_failed_by_the_graders_fault(tmp_path):
     rows, code = grade_batch([subs], out, jobs=1, progress=None)
     assert code == 0 and all(not r["graders_fault"] for r in rows)
     header = next(csv.reader((out / "summary.csv").open()))
-    assert header[:8] == [
+    assert header[:9] == [
         "submission",
+        "folder",
         "student",
         "identifier",
         "score",

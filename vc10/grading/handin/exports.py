@@ -21,6 +21,7 @@ from collections import Counter
 from dataclasses import dataclass, replace
 from pathlib import Path, PurePath
 
+from vc10.core.console import readable
 from vc10.grading.handin.submission import MOODLE_FOLDER, SubmissionError, extract_zip
 
 GRADESCOPE_METADATA = "submission_metadata.yml"
@@ -92,7 +93,9 @@ def moodle_entries(folder: Path) -> list[Entry]:
             continue
         path, problem = _upload(sub)
         name, ident = m.group("name").strip(), m.group("id")
-        entries.append(Entry(safe_key(f"{name}_{ident}"), path, name, ident, "moodle", problem, name=sub.name))
+        entries.append(
+            Entry(safe_key(f"{name}_{ident}"), path, name, ident, "moodle", problem, name=readable(sub.name))
+        )
     return entries
 
 
@@ -117,7 +120,9 @@ def gradescope_entries(folder: Path) -> list[Entry]:
         files = [p for p in sub.rglob("*") if p.is_file() and not p.is_symlink()]
         problem = "" if files else "the submission folder in the export holds no files"
         entries.append(
-            Entry(safe_key(sub.name), sub if files else None, names, ident, "gradescope", problem, name=sub.name)
+            Entry(
+                safe_key(sub.name), sub if files else None, names, ident, "gradescope", problem, name=readable(sub.name)
+            )
         )
     return entries
 
@@ -133,7 +138,7 @@ def plain_entries(root: Path, shader: PurePath) -> list[Entry]:
         )
     else:
         subs = [root]
-    return [Entry(p.stem if p.is_file() else p.name, p, name=p.name) for p in subs]
+    return [Entry(p.stem if p.is_file() else p.name, p, name=readable(p.stem if p.is_file() else p.name)) for p in subs]
 
 
 def looks_like_worksheet(path: Path) -> bool:
@@ -185,10 +190,11 @@ def _names(entries: list[Entry]) -> list[Entry]:
         [
             replace(
                 e,
-                key=safe_key(
-                    e.path.name if stems[e.key] > 1 and e.path is not None and e.source == "folder" else e.key
-                ),
+                key=safe_key(e.path.name),
+                name=readable(e.path.name),  # alice.js and alice.zip: each by its whole name
             )
+            if stems[e.key] > 1 and e.path is not None and e.source == "folder"
+            else replace(e, key=safe_key(e.key))
             for e in entries
         ]
     )
