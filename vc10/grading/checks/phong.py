@@ -136,7 +136,7 @@ def _grade(bench: Workbench, regions: RegionMap, tr: TaskResult) -> None:
     function = bench.exercise.task(tr.task).defines
     subject, how = bench.subject(regions, tr.task)
     try:
-        out = probe.run_probe(bench.ctx, subject, cases, function)
+        runs = _run_all(bench, subject, function)
     except ShaderCompileError as exc:
         # ``subject`` compiles as the render draws it: the harness is what failed, not the student
         tr.details.append(f"function-level harness: {exc.diagnostics[0] if exc.diagnostics else exc}")
@@ -144,6 +144,7 @@ def _grade(bench: Workbench, regions: RegionMap, tr: TaskResult) -> None:
         tr.output.insert(0, feedback.probe_could_not_run(function))
         tr.human_look = feedback.HUMAN_LOOK_PROBE_FAILED
         return
+    out, moved, sphere_out = runs
     v = probe.judge(out, cases, variants, rb.phong_tolerance, rb.phong_relative, rb.phong_min_share)
     tr.method = f"function-level test of {function}, from {how}"
     tr.passed = v.passed
@@ -160,9 +161,6 @@ def _grade(bench: Workbench, regions: RegionMap, tr: TaskResult) -> None:
     ref = probe.phong_reference(cases, rb.exponents[0])
     by_name = {m.name: m.hint for m in bench.exercise.mistakes if m.task == tr.task}
     known, known_share = cause(out, cases, ref, rb.exponents[0], rb.phong_tolerance, rb.phong_relative, set(by_name))
-    moved = behaviour.Moved(
-        camera=_moved(bench, subject, cases, function, "camera"), light=_moved(bench, subject, cases, function, "light")
-    )
     said = behaviour.describe(out, cases, rb.exponents[0], rb.phong_tolerance, rb.phong_relative, function, moved)
     facts = read_off(out, rb)
     if known in by_name and not (said and said.share > known_share + 0.02):
@@ -181,19 +179,16 @@ def _grade(bench: Workbench, regions: RegionMap, tr: TaskResult) -> None:
         tr.output.append(feedback.phong_nonfinite(v.nonfinite))
     tr.output += [feedback.also(h) for h in facts]
     tr.details.append(f"agrees on only {100 * v.share_ok:.1f} % of {n} inputs (closest accepted answer: {v.variant})")
-    _picture(bench, tr, subject, function, out, cases)
+    _picture(bench, tr, function, out, cases, sphere_out)
 
 
 def _picture(
-    bench: Workbench, tr: TaskResult, subject: ShaderSource, function: str, out: np.ndarray, cases: PhongCases
+    bench: Workbench, tr: TaskResult, function: str, out: np.ndarray, cases: PhongCases, sphere_out: np.ndarray
 ) -> None:
     """The report's picture of a failing Phong function: a sphere shaded by theirs and by the
     solution's, and the specular against the angle between R and V."""
     e = bench.rubric.exponents[0]
-    try:
-        expected, obtained = sphere.pictures(bench.ctx, subject, function, e)
-    except ShaderCompileError:
-        return
+    expected, obtained = sphere.pictures(sphere_out, e)
     tr.evidence.append(
         Evidence(
             f"{tr.name}: a sphere lit by your {function} and by the course solution's",
@@ -205,12 +200,30 @@ def _picture(
     )
 
 
-def _moved(bench: Workbench, subject: ShaderSource, cases: PhongCases, function: str, which: str) -> np.ndarray | None:
-    """The function's outputs with ``which`` argument ("camera" or "light") moved alone, to
-    tell an ignored argument; None where the harness cannot run it."""
-    rng = np.random.default_rng(11)
-    moved = replace(cases, **{which: getattr(cases, which) + rng.uniform(-15, 15, cases.position.shape)})
-    try:
-        return probe.run_probe(bench.ctx, subject, moved, function)
-    except ShaderCompileError:
-        return None
+def _all_cases(bench: Workbench) -> tuple[PhongCases, int]:
+    """The probe's cases, then the same with cameraPos moved, with lightPos moved (to tell an
+    ignored argument), then the sphere's pixels: one program, one draw for all (compiling is most
+    of a probe's time)."""
+
+    def make() -> tuple[PhongCases, int]:
+        c = bench.kept("phong cases", probe.phong_cases)
+        rng = np.random.default_rng(11)
+        cam = replace(c, camera=c.camera + rng.uniform(-15, 15, c.position.shape))
+        light = replace(c, light=c.light + rng.uniform(-15, 15, c.position.shape))
+        sph, _ = sphere.sphere_cases()
+        parts = (c, cam, light, sph)
+        joined = PhongCases(
+            *(np.concatenate([getattr(x, f) for x in parts]) for f in ("position", "normal", "camera", "light", "kind"))
+        )
+        return joined, len(c.position)
+
+    return bench.kept("phong cases, moved and sphere", make)
+
+
+def _run_all(bench: Workbench, subject: ShaderSource, function: str) -> tuple[np.ndarray, behaviour.Moved, np.ndarray]:
+    """(the probe's outputs, the outputs with an argument moved, the sphere's); raises ShaderCompileError."""
+    joined, n = _all_cases(bench)
+    side = int(np.ceil(np.sqrt(len(joined.position))))
+    out = probe.run_probe(bench.ctx, subject, joined, function, side=side)
+    moved = behaviour.Moved(camera=out[n : 2 * n], light=out[2 * n : 3 * n])
+    return out[:n], moved, out[3 * n :]

@@ -1,7 +1,7 @@
 """Task 1's picture: a Phong function shading a sphere under the exercise's light and camera.
 
-The student's ``computeDiffuseSpecIntens`` runs in the probe's harness once per pixel of a
-sphere seen from the eye-space origin, as the course page sees the baubles; the solution's is the
+The student's ``computeDiffuseSpecIntens`` runs in the probe's harness (beside the probe's own
+cases, ``vc10.grading.checks.phong``) once per pixel of a sphere seen from the eye-space origin, as the course page sees the baubles; the solution's is the
 float64 formula. Both are lit as the solution's ``main`` lights a grey texel (ambient 0.3, diffuse
 0.9, specular 0.5), so a highlight too broad, or a lit back, shows as it would on the page. The
 specular against the angle between R and V, theirs and the solution's, comes from the probe's
@@ -10,12 +10,10 @@ own cases.
 
 from __future__ import annotations
 
-import moderngl
 import numpy as np
 
-from vc10.core.shaders import ShaderSource
 from vc10.exercise import formulas
-from vc10.grading.probes.function import PhongCases, run_probe
+from vc10.grading.probes.function import PhongCases
 
 SIDE = 128  # pixels
 CENTRE = np.array([0.0, 0.0, -60.0])  # a bauble in front of the page's camera
@@ -54,14 +52,12 @@ def shade(ds: np.ndarray, inside: np.ndarray, side: int = SIDE) -> np.ndarray:
     return np.concatenate([rgb, np.full((len(v), 1), 255, np.uint8)], 1).reshape(side, side, 4)
 
 
-def pictures(
-    ctx: moderngl.Context, subject: ShaderSource, function: str, exponent: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """(the solution's sphere, the student's sphere); raises ShaderCompileError."""
+def pictures(theirs: np.ndarray, exponent: float) -> tuple[np.ndarray, np.ndarray]:
+    """(the solution's sphere, the student's) from the student's (diffuse, specular) on
+    :func:`sphere_cases` (the probe runs them beside its own cases: one program for all)."""
     cases, inside = sphere_cases()
-    theirs = run_probe(ctx, subject, cases, function, side=SIDE).astype(np.float64)
     ours = formulas.phong_at(cases.position, cases.normal, cases.camera, cases.light, exponent)
-    return shade(ours, inside), shade(theirs, inside)
+    return shade(ours, inside), shade(theirs.astype(np.float64), inside)
 
 
 def specular_curve(
