@@ -77,10 +77,6 @@ def phong_cause(hint: str) -> str:
     return sentence(f"Your Phong is wrong: {hint}")
 
 
-def phong_counterexample(function: str, example: str) -> str:
-    return sentence(f"Your {function} is wrong: {example}")
-
-
 # --- human look ---------------------------------------------------------------------------------
 
 HUMAN_LOOK_PROBE_STRICTER = "the render passed, the function-level probe found a difference"

@@ -28,7 +28,6 @@ from vc10.grading.probes import function as probe
 from vc10.grading.probes import sphere
 from vc10.grading.probes.function import PhongCases
 from vc10.grading.results import Evidence, TaskResult
-from vc10.grading.rubric import Rubric
 from vc10.grading.workbench import Workbench
 
 NEGATIVE_BASE = "pow of a negative base"
@@ -80,7 +79,7 @@ def cause(
     return best, (share if best else 0.0)
 
 
-def read_off(out: np.ndarray, rb: Rubric) -> list[str]:
+def read_off(out: np.ndarray) -> list[str]:
     """Facts read off the student's outputs where no description explains them (values out of
     range, no highlight): never a cause the outputs do not show."""
     facts = []
@@ -162,7 +161,7 @@ def _grade(bench: Workbench, regions: RegionMap, tr: TaskResult) -> None:
     by_name = {m.name: m.hint for m in bench.exercise.mistakes if m.task == tr.task}
     known, known_share = cause(out, cases, ref, rb.exponents[0], rb.phong_tolerance, rb.phong_relative, set(by_name))
     said = behaviour.describe(out, cases, rb.exponents[0], rb.phong_tolerance, rb.phong_relative, function, moved)
-    facts = read_off(out, rb)
+    facts = read_off(out)
     if known in by_name and not (said and said.share > known_share + 0.02):
         tr.summary = feedback.phong_cause(by_name[known])
     elif said is not None:
