@@ -140,7 +140,8 @@ def describe(
     s = out[:, 1].astype(np.float64)
     d_ok = np.abs(np.nan_to_num(d, nan=np.inf) - ref[:, 0]) <= tol
     s_ok = np.abs(np.nan_to_num(s, nan=np.inf) - ref[:, 1]) <= tol + rel * ref[:, 1]
-    negative = formulas.dot(_vectors(c)["R"], _vectors(c)["V"]) < 0
+    v = _vectors(c)
+    negative = formulas.dot(v["R"], v["V"]) < 0
     wrong_s = ~s_ok
     if (
         d_ok.mean() >= MIN_SHARE

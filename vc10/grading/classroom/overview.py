@@ -17,8 +17,7 @@ from collections import Counter, defaultdict
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import jinja2
-
+from vc10.core import pages
 from vc10.core.atomic import write_atomic
 
 BINS = 10
@@ -160,10 +159,9 @@ def write_overview(
         }
         for r in sorted(graded, key=lambda r: (-r["score"], who(r)))
     ]
-    env = jinja2.Environment(
-        loader=jinja2.FileSystemLoader(TEMPLATES), autoescape=True, trim_blocks=True, lstrip_blocks=True
-    )
-    page = env.get_template("overview.html.j2").render(
+    page = pages.render(
+        TEMPLATES,
+        "overview.html.j2",
         n_rows=len(rows),
         n_graded=len(graded),
         n_missing=len(missing),

@@ -236,7 +236,6 @@ class ProbeVerdict:
     share_ok: float
     worst: str  # a counterexample in words, "" when none
     nonfinite: int
-    exponent_estimate: float | None
 
 
 def judge(
@@ -284,22 +283,11 @@ def judge(
         share_ok=share,
         worst=worst,
         nonfinite=nonfinite,
-        exponent_estimate=estimate_exponent(out, cases),
     )
 
 
 def _v(x: np.ndarray) -> str:
     return ", ".join(f"{float(c):.3g}" for c in x)
-
-
-def estimate_exponent(out: np.ndarray, cases: PhongCases) -> float | None:
-    """The exponent n that best explains the student's specular: s = (R.V)^n on highlight cases."""
-    ref1 = phong_reference(cases, exponent=1.0)[:, 1]  # clamp(R.V, 0, 1)
-    s = out[:, 1].astype(np.float64)
-    use = (ref1 > 0.5) & (ref1 < 0.999) & (s > 1e-4) & (s < 0.999) & np.isfinite(s)
-    if use.sum() < 5:
-        return None
-    return median(np.log(s[use]) / np.log(ref1[use]))
 
 
 def median(x: np.ndarray) -> float:

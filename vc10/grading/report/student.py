@@ -10,10 +10,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import jinja2
-
 from vc10.compare.artifacts import diff_image
 from vc10.compare.report import data_uri, marked
+from vc10.core import pages
 from vc10.core.atomic import write_atomic
 from vc10.core.images import load_rgba
 from vc10.grading import feedback
@@ -163,11 +162,10 @@ def sections(outcome: dict[str, Any], res: dict[str, Any]) -> list[Section]:
 
 def render(outcome: dict[str, Any], res: dict[str, Any], who: str) -> str:
     """The whole page (one self-contained HTML file: pictures inline, no script, no fetch)."""
-    env = jinja2.Environment(
-        loader=jinja2.FileSystemLoader(TEMPLATES), autoescape=True, trim_blocks=True, lstrip_blocks=True
-    )
     graded = outcome.get("status") == "graded"
-    return env.get_template("report.html.j2").render(
+    return pages.render(
+        TEMPLATES,
+        "report.html.j2",
         who=who,
         score=f"{res.get('score', 0):g}",
         max_score=f"{sum(t.get('max_score', 0) for t in res.get('tests', [])):g}",
