@@ -303,7 +303,8 @@ def _data_limit(pid: int) -> int | None:
 @pytest.mark.gl
 def test_the_prestarted_child_grades_under_its_limit_in_its_own_session(tmp_path):
     """`vc10 grade`'s child starts before the rubric is read and applies the rubric's memory
-    limit itself, before the student's files; it leads its own session (a stop kills its group)."""
+    backstop itself (RLIMIT_DATA at 4x the watched limit), before the student's files; it leads
+    its own session (a stop kills its group)."""
     sub, rubric = looping_javascript(tmp_path, "memory_mb = 700\ntimeout_s = 600\n[javascript]\ntimeout_s = 600\n")
     cmd = [
         sys.executable,
@@ -321,9 +322,9 @@ def test_the_prestarted_child_grades_under_its_limit_in_its_own_session(tmp_path
         found = None
         deadline = time.monotonic() + 60
         while found is None and time.monotonic() < deadline:
-            found = next((p for p in _sandboxes(tmp_path / "tmp") if _data_limit(p) == 700 * 2**20), None)
+            found = next((p for p in _sandboxes(tmp_path / "tmp") if _data_limit(p) == 4 * 700 * 2**20), None)
             time.sleep(0.1)
-        assert found is not None, "no sandboxed child under the rubric's 700 MB limit"
+        assert found is not None, "no sandboxed child under the backstop of the rubric's 700 MB limit"
         assert os.getsid(found) == found
     finally:
         proc.send_signal(signal.SIGTERM)

@@ -267,7 +267,8 @@ NO_SPACE = (
         ("", -9, "infrastructure", "SIGKILL from outside vc10"),  # the out-of-memory killer: too many --jobs
         ("", -15, "infrastructure", "SIGTERM from outside vc10"),  # a SIGTERM to the child alone
         ("LLVM ERROR: something\n", 1, "crash", "exited with code 1"),  # a driver's own exit: no Python traceback
-        ("MemoryError\n", 1, "memory", "512 MB memory limit"),
+        # the backstop (RLIMIT_DATA) outside a phase of the student's code: vc10's, never a student's 0
+        ("MemoryError\n", 1, "infrastructure", "its 512 MB memory backstop while starting: vc10's own work"),
     ],
 )
 def test_a_child_without_result_json_is_classed_by_what_it_said(tail, code, status, words, tmp_path):

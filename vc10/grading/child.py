@@ -15,7 +15,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
-from vc10.grading.sandbox.process import GRADER_MODULES, limits
+from vc10.grading.sandbox.process import GRADER_MODULES, PHASE_FILE, limits, memory_error
 
 if TYPE_CHECKING:
     import numpy as np
@@ -85,9 +85,11 @@ def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
     from vc10.errors import AssetError, GLFailure, InputError, MachineError, SceneError
     from vc10.grading.grader import Grader, load_rubric
     from vc10.grading.handin.submission import read_submission
+    from vc10.grading.sandbox.memory import PhaseMark
 
     req = json.loads(request_path.read_text(encoding="utf-8"))
     work = request_path.parent
+    phase = PhaseMark(work / PHASE_FILE)
     result: dict[str, Any]
     try:
         from vc10.exercise.load import load_exercise
@@ -100,7 +102,9 @@ def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
         scene = (
             course_scene(req["assets"], exercise=exercise) if req.get("assets") else default_scene(exercise=exercise)
         )
+        phase.set("making the GL context")
         ctx = ctx if ctx is not None else create_context()
+        phase.set("grading (vc10's harness and reference renders)")
         grader = None
         try:
             from vc10.core.context import context_info
@@ -109,7 +113,7 @@ def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
             info = context_info(ctx)
             disk = AssetCache(Path(req["cache"])) if req.get("cache") else None
             gl_matrix = Path(req["gl_matrix"]) if req.get("gl_matrix") else None
-            grader = Grader(ctx, scene, rubric, work, disk, gl_matrix=gl_matrix, v8=v8)
+            grader = Grader(ctx, scene, rubric, work, disk, gl_matrix=gl_matrix, v8=v8, phase=phase)
             v8 = None  # the grader's now: it closes it
             graded = grader.grade(submission)
             pictures = _thumbnails(grader, submission.fragment, work) if req.get("thumbnail") else {}
@@ -169,8 +173,8 @@ def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
         result = {"status": "input", "message": str(exc)}
     except (GLFailure, MachineError) as exc:
         result = {"status": "infrastructure", "message": str(exc)}
-    except MemoryError:
-        result = {"status": "memory", "message": "grading ran out of its memory limit"}
+    except MemoryError:  # the backstop (RLIMIT_DATA), far above the limit the parent watches
+        result = memory_error(phase.now)
     except Exception as exc:  # vc10's own bug: say what, keep the traceback for the instructor
         import traceback
 
@@ -187,6 +191,7 @@ def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
             }
     if v8 is not None:  # the grade ended before a grader took it
         v8.close()
+    phase.close()
     write_atomic(work / "result.json", json.dumps(result))
     return 0
 
@@ -202,7 +207,7 @@ def _prestarted_main() -> int:
         return 0
     order = json.loads(line)
     ids = tuple(order["ids"]) if order.get("ids") else None
-    limits(int(order["memory_mb"]), ids, session=False)()
+    limits(int(order["data_mb"]), ids, session=False)()
     os.environ.update(order["env"])
     v8 = _early_v8(Path(order["request"]))
     import importlib
@@ -233,9 +238,9 @@ def _early_v8(request_path: Path) -> Any:
         return None  # the tangent test starts its own, and says what is wrong
 
 
-def forked_main(req_path: str, env: dict[str, str], memory_mb: int, ids: tuple[int, int] | None) -> None:
+def forked_main(req_path: str, env: dict[str, str], data_mb: int, ids: tuple[int, int] | None) -> None:
     """A forked child: its own session and limits first, then the same work as a spawned one."""
-    limits(memory_mb, ids)()
+    limits(data_mb, ids)()
     os.environ.update(env)
     fd = os.open(str(Path(req_path).with_name("stderr.txt")), os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
     os.dup2(fd, 2)

@@ -49,6 +49,7 @@ from vc10.grading.handin.regions import RegionMap, find_regions
 from vc10.grading.handin.submission import Submission
 from vc10.grading.results import Evidence, GradeResult, TaskResult  # noqa: F401  (vc10.grading.grader's names stay)
 from vc10.grading.rubric import DEFAULT_RUBRIC, Rubric, load_rubric  # noqa: F401  (vc10.grading.grader's names stay)
+from vc10.grading.sandbox.memory import PhaseMark
 from vc10.grading.webgl import ENDLESS, GlslangRun, check_webgl1, start_glslang
 from vc10.grading.workbench import Workbench, line_of
 
@@ -81,10 +82,12 @@ class Grader:
         disk: AssetCache | None = None,
         gl_matrix: Path | None = None,
         v8: Any = None,
+        phase: PhaseMark | None = None,
     ) -> None:
         """``v8``: a :class:`vc10.grading.sandbox.pageloop.V8Child` started already (the
-        prestarted child starts one before its imports), for the tangent test to take."""
-        self.bench = Workbench(ctx, scene, rubric, work, disk, gl_matrix=gl_matrix, v8=v8)
+        prestarted child starts one before its imports), for the tangent test to take;
+        ``phase``: where the child says when the student's code runs (the workbench's)."""
+        self.bench = Workbench(ctx, scene, rubric, work, disk, gl_matrix=gl_matrix, v8=v8, phase=phase)
         self.rubric = rubric
         self.exercise = self.bench.exercise
         self.tests = tests_of(self.exercise)

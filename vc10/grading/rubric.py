@@ -48,6 +48,8 @@ class Rubric:
     webgl: str
     timeout_s: float
     memory_mb: int
+    student_memory_mb: int
+    llvmpipe_threads: int
     exponents: tuple[float, ...]
     accept_gated: bool
     phong_tolerance: float
@@ -124,6 +126,14 @@ def load_rubric(path: str | Path | None = None, exercise: Exercise = LIGHTING) -
         timeout_s = float(merged["timeout_s"])
         key = "memory_mb"
         memory_mb = int(merged["memory_mb"])
+        key = "student_memory_mb"
+        student_memory_mb = int(merged["student_memory_mb"])
+        if not 0 <= student_memory_mb <= memory_mb:
+            raise ValueError(f"must lie between 0 and memory_mb ({memory_mb})")
+        key = "llvmpipe_threads"
+        llvmpipe_threads = int(merged["llvmpipe_threads"])
+        if not 0 <= llvmpipe_threads <= 32:
+            raise ValueError("must lie between 0 (llvmpipe draws on the calling thread) and 32")
         key = "phong"
         exponents = tuple(float(e) for e in ph["exponents"])
         phong = (float(ph["tolerance"]), float(ph["relative"]), float(ph["min_share"]))
@@ -164,6 +174,8 @@ def load_rubric(path: str | Path | None = None, exercise: Exercise = LIGHTING) -
         webgl=webgl,
         timeout_s=timeout_s,
         memory_mb=memory_mb,
+        student_memory_mb=student_memory_mb,
+        llvmpipe_threads=llvmpipe_threads,
         exponents=exponents,
         accept_gated=bool(ph["accept_gated"]),
         phong_tolerance=phong[0],

@@ -13,7 +13,7 @@ before the grade are here too. This module imports no test and no grader: the te
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import AbstractContextManager, contextmanager
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -33,6 +33,7 @@ from vc10.grading import feedback
 from vc10.grading.handin.regions import RegionMap, find_regions, splice_into_reference, splice_own_file
 from vc10.grading.results import TaskResult
 from vc10.grading.rubric import Rubric
+from vc10.grading.sandbox.memory import PhaseMark
 
 T = TypeVar("T")
 
@@ -60,10 +61,14 @@ class Workbench:
         disk: AssetCache | None = None,
         gl_matrix: Path | None = None,
         v8: Any = None,
+        phase: PhaseMark | None = None,
     ) -> None:
         """``v8``: a :class:`vc10.grading.sandbox.pageloop.V8Child` started already (the
-        prestarted child starts one before its imports), for the tangent test to take."""
+        prestarted child starts one before its imports), for the tangent test to take.
+        ``phase``: where the sandboxed child says when the student's code runs (whose a memory
+        stop is: :mod:`vc10.grading.sandbox.memory`)."""
         self.ctx = ctx
+        self.phase = phase or PhaseMark(None)
         self.gl_matrix = gl_matrix or gl_matrix_path()  # the preflight's copy; else where npm put it
         self.rubric = rubric
         # The sky is the same for the student and the reference (no student writes the skybox
@@ -116,6 +121,11 @@ class Workbench:
             tag=self.exercise.test_tags[task.name],
             region=regions.describe(task.number),
         )
+
+    def student_code(self, what: str) -> AbstractContextManager[None]:
+        """Inside, the GL driver compiles or draws the student's code (``what``, as "drawing your
+        shader"): memory it then makes the driver use beyond its share is the student's."""
+        return self.phase.student(what)
 
     @contextmanager
     def compile_errors_in(self, tr: TaskResult, task: Task) -> Iterator[None]:
@@ -171,7 +181,8 @@ class Workbench:
         if source.digest == self.reference.digest:
             return self.fixed_frame(source, t, inputs)
         if key not in self._frames:
-            drawn = self._draw(self.scene_for(source, inputs), t)
+            with self.student_code(f"drawing your shader at t = {t:g}"):
+                drawn = self._draw(self.scene_for(source, inputs), t)
             self._frames[key], self._nonfinite[key] = drawn["rgba8"], int(drawn["nonfinite"])
         return self._frames[key]
 
@@ -211,7 +222,8 @@ class Workbench:
     # -- programs ------------------------------------------------------------------------------
     def compiles(self, source: ShaderSource) -> None:
         """Raises :class:`ShaderCompileError` where ``source`` does not compile and link with the scene's vertex shader."""
-        compile_program(self.ctx, self.vertex, source).release()
+        with self.student_code("compiling your shader"):
+            compile_program(self.ctx, self.vertex, source).release()
 
     def subject(self, regions: RegionMap, task: int) -> tuple[ShaderSource, str]:
         """What to render for ``task``: the student's own file with the solution's other regions;

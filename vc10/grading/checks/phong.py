@@ -223,6 +223,7 @@ def _run_all(bench: Workbench, subject: ShaderSource, function: str) -> tuple[np
     """(the probe's outputs, the outputs with an argument moved, the sphere's); raises ShaderCompileError."""
     joined, n = _all_cases(bench)
     side = int(np.ceil(np.sqrt(len(joined.position))))
-    out = probe.run_probe(bench.ctx, subject, joined, function, side=side)
+    with bench.student_code(f"running your {function} on the probe's inputs"):
+        out = probe.run_probe(bench.ctx, subject, joined, function, side=side)
     moved = behaviour.Moved(camera=out[n : 2 * n], light=out[2 * n : 3 * n])
     return out[:n], moved, out[3 * n :]

@@ -157,7 +157,8 @@ def explain(bench: Workbench, regions: RegionMap, task: int, tr: TaskResult, pro
         if source is None:
             continue
         try:
-            finding = probe.run(bench.ctx, source, bench.exercise)
+            with bench.student_code(f"running your TASK {bench.exercise.task(task).label}) code on the probe's inputs"):
+                finding = probe.run(bench.ctx, source, bench.exercise)
         except ShaderCompileError:
             continue
         tr.details.append(

@@ -26,7 +26,15 @@ from vc10.grading.platforms import gradescope
 from vc10.grading.rubric import load_rubric
 from vc10.grading.sandbox import preflight
 from vc10.grading.sandbox.preflight import GRADERS_FAULT_STATUSES, Setup
-from vc10.grading.sandbox.process import Children, Forker, Prestart, Stopped, run_child, stopped_outcome
+from vc10.grading.sandbox.process import (
+    ChildLimits,
+    Children,
+    Forker,
+    Prestart,
+    Stopped,
+    run_child,
+    stopped_outcome,
+)
 
 
 def _task_output(task: dict[str, Any]) -> str:
@@ -77,6 +85,8 @@ def _extra(outcome: dict[str, Any], tests: dict[str, Any] | None = None) -> dict
         )
     if outcome.get("setup_problems"):
         extra["setup_problems"] = outcome["setup_problems"]
+    if outcome.get("memory"):  # the grade's peak resident memory, by process, and llvmpipe's threads
+        extra["memory"] = outcome["memory"]
     return {k: v for k, v in extra.items() if v is not None}
 
 
@@ -272,7 +282,8 @@ def grade_submission(
             if setup.gl_matrix is not None:
                 work.mkdir(parents=True, exist_ok=True)
                 shutil.copyfile(setup.gl_matrix, gl_matrix)
-            outcome = run_child(request, work, rubric.timeout_s, rubric.memory_mb, children, user, forker, prestart)
+            limit = ChildLimits(rubric.timeout_s, rubric.memory_mb, rubric.student_memory_mb, rubric.llvmpipe_threads)
+            outcome = run_child(request, work, limit, children, user, forker, prestart)
         except Stopped as stop:
             outcome = {**stopped_outcome(stop.signum, time.monotonic() - start), "signal": stop.signum}
         except OSError as exc:  # gl-matrix's copy or the request could not be written: the grader's disk

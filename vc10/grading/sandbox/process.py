@@ -23,11 +23,13 @@ import sys
 import threading
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from vc10.errors import killed_from_outside
 from vc10.grading.sandbox.accounts import sandbox_user
+from vc10.grading.sandbox.memory import STUDENT, MemoryWatch, Usage, read_phase
 from vc10.grading.sandbox.stopping import (  # noqa: F401  (vc10.grading.sandbox.process's names stay)
     STOP_SIGNALS,
     Children,
@@ -39,7 +41,11 @@ from vc10.grading.sandbox.stopping import (  # noqa: F401  (vc10.grading.sandbox
 )
 
 
-def limits(memory_mb: int, user: tuple[int, int] | None = None, session: bool = True):
+def limits(data_mb: int, user: tuple[int, int] | None = None, session: bool = True):
+    """The child's own start: its session, its account, and RLIMIT_DATA at ``data_mb`` as a
+    backstop only (:func:`backstop_mb`: far above what the parent watches, for a burst faster
+    than its samples); the measure of a grade's memory is :mod:`vc10.grading.sandbox.memory`'s."""
+
     def apply() -> None:
         if session:  # a prestarted child leads its session from its start
             os.setsid()
@@ -47,13 +53,11 @@ def limits(memory_mb: int, user: tuple[int, int] | None = None, session: bool = 
             os.setgroups([])
             os.setgid(user[1])
             os.setuid(user[0])
-        if memory_mb > 0:
+        if data_mb > 0:
             # RLIMIT_DATA, not RLIMIT_AS: V8 (the JavaScript task) reserves a large address-space
-            # cage up front and aborts under RLIMIT_AS; the data limit counts what is really
-            # written (heap, private writable mappings: llvmpipe's buffers, numpy arrays).
-            # The hard limit leaves V8 the address space it reserves (not uses) at start-up;
-            # vc10.grading.checks.jstask raises the soft limit to it around the JavaScript run alone.
-            limit = memory_mb * 1024 * 1024
+            # cage up front and aborts under RLIMIT_AS. The hard limit leaves V8 the address space
+            # it reserves (not uses) at start-up; V8's child raises its soft limit to it.
+            limit = data_mb * 1024 * 1024
             resource.setrlimit(resource.RLIMIT_DATA, (limit, limit + V8_RESERVE_MB * 1024 * 1024))
         resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
 
@@ -63,6 +67,47 @@ def limits(memory_mb: int, user: tuple[int, int] | None = None, session: bool = 
 V8_RESERVE_MB = 1024
 """Extra data-segment room for V8's start-up reservations (it aborts under 768 MB, touching a
 fraction of it); what the student's JavaScript may use is V8's own heap limit (rubric)."""
+
+BACKSTOP_FACTOR = 4
+"""RLIMIT_DATA at this many times the watched limit: the data segment counts address space that
+llvmpipe reserves per thread and never touches (660 MB at 2 threads for a grade resident at
+under 400 MB), so it stands only against a burst the parent's samples would miss."""
+
+
+def backstop_mb(memory_mb: int) -> int:
+    return BACKSTOP_FACTOR * memory_mb if memory_mb > 0 else 0
+
+
+PHASE_FILE = "phase"
+"""The file in the child's scratch folder where it says what it is doing (whose a memory stop is)."""
+
+
+@dataclass(frozen=True)
+class ChildLimits:
+    """What a grading child may use: ``timeout_s`` of wall-clock time, ``memory_mb`` of private
+    resident memory over all its processes (0: unlimited), of which the student's own code is
+    owed ``student_mb`` (a stop in its phase with less left to it is the grader's), and
+    ``llvmpipe_threads`` rasterizer threads, whatever the machine's cores (Mesa starts one per
+    core it sees, up to 32, and a container with a CPU quota sees the host's): the rubric's."""
+
+    timeout_s: float
+    memory_mb: int
+    student_mb: int
+    llvmpipe_threads: int
+
+
+def memory_error(phase: str, limit: str = "its memory backstop") -> dict[str, Any]:
+    """The outcome of a child that raised MemoryError (or died of its allocator) in ``phase``."""
+    if phase.startswith(STUDENT):
+        return {
+            "status": "memory",
+            "message": f"your shader made the graphics driver run out of {limit} while {phase.removeprefix(STUDENT)}",
+        }
+    return {
+        "status": "infrastructure",
+        "message": f"grading ran out of {limit} while {phase or 'starting'}: vc10's own work, not the "
+        "student's; raise memory_mb in the rubric, or grade with fewer --jobs, and grade this submission again",
+    }
 
 
 def _interpreter_env(env: dict[str, str]) -> dict[str, str]:
@@ -80,7 +125,7 @@ CHILD = "vc10.grading.child"
 class _Spawned:
     """A child started as a new interpreter (``python -m vc10.grading.child``): a single ``grade``."""
 
-    def __init__(self, req_path: Path, env: dict[str, str], memory_mb: int, ids: tuple[int, int] | None) -> None:
+    def __init__(self, req_path: Path, env: dict[str, str], data_mb: int, ids: tuple[int, int] | None) -> None:
         self.proc = subprocess.Popen(
             [sys.executable, "-m", CHILD, str(req_path)],
             stdout=subprocess.PIPE,
@@ -90,7 +135,7 @@ class _Spawned:
             # in its scratch folder: `-m` puts the working folder first on sys.path, and a vc10
             # source tree (or a student's `vc10/`) there would be imported instead of the installed one
             cwd=str(req_path.parent),
-            preexec_fn=limits(memory_mb, ids),
+            preexec_fn=limits(data_mb, ids),
         )
         self.pid = self.proc.pid
         self.err = ""
@@ -182,10 +227,10 @@ class _Prestarted(_Spawned):
     """A :class:`Prestart`'s child, given its request: from here on it is a spawned child."""
 
     def __init__(
-        self, proc: subprocess.Popen, req_path: Path, env: dict[str, str], memory_mb: int, ids: tuple[int, int] | None
+        self, proc: subprocess.Popen, req_path: Path, env: dict[str, str], data_mb: int, ids: tuple[int, int] | None
     ) -> None:
         assert proc.stdin is not None
-        order = {"request": str(req_path), "env": env, "memory_mb": memory_mb, "ids": list(ids) if ids else None}
+        order = {"request": str(req_path), "env": env, "data_mb": data_mb, "ids": list(ids) if ids else None}
         proc.stdin.write(json.dumps(order) + "\n")
         proc.stdin.close()
         proc.stdin = None  # communicate() would flush the closed pipe
@@ -199,7 +244,7 @@ class Forker:
     vc10) once forks each sandboxed child, so a submission pays no interpreter start and no
     imports. The GL context is made after the fork, in the child; the child sets up its own
     session and limits before it reads anything of the student's. ``target(request_path, env,
-    memory_mb, ids)`` is the forked child's work (``vc10.grading.child.forked_main``)."""
+    data_mb, ids)`` is the forked child's work (``vc10.grading.child.forked_main``)."""
 
     def __init__(self, target: Callable[[str, dict[str, str], int, tuple[int, int] | None], None]) -> None:
         self.target = target
@@ -224,11 +269,11 @@ class Forker:
 
 class _Forked:
     def __init__(
-        self, forker: Forker, req_path: Path, env: dict[str, str], memory_mb: int, ids: tuple[int, int] | None
+        self, forker: Forker, req_path: Path, env: dict[str, str], data_mb: int, ids: tuple[int, int] | None
     ) -> None:
         self.err_path = req_path.with_name("stderr.txt")
         with forker.lock:  # one start at a time through the fork server
-            self.proc = forker.mp.Process(target=forker.target, args=(str(req_path), env, memory_mb, ids), daemon=False)
+            self.proc = forker.mp.Process(target=forker.target, args=(str(req_path), env, data_mb, ids), daemon=False)
             self.proc.start()
         self.pid = int(self.proc.pid or 0)
         self.err = ""
@@ -261,8 +306,7 @@ class _Forked:
 def run_child(
     request: dict[str, Any],
     work: Path,
-    timeout_s: float,
-    memory_mb: int,
+    limit: ChildLimits,
     children: Children | None = None,
     user: str | None = None,
     forker: Forker | None = None,
@@ -272,10 +316,11 @@ def run_child(
     :class:`Stopped`, with the child already killed). ``user`` runs it as that account (the
     grader must be root): the scratch folder becomes theirs, nothing else does. ``forker``
     forks it from a warm server instead of starting an interpreter; ``prestart`` hands the
-    request to a child started (and importing) already."""
+    request to a child started (and importing) already. Its memory is watched from here
+    (:class:`MemoryWatch`) and its peak is in the outcome's ``memory``."""
     work.mkdir(parents=True, exist_ok=True)
     ids = sandbox_user(user) if user else None
-    env: dict[str, str] = {}
+    env: dict[str, str] = {"LP_NUM_THREADS": str(limit.llvmpipe_threads)}
     if request.get("cache"):
         from vc10.core.diskcache import mesa_shader_cache_env
 
@@ -287,18 +332,20 @@ def run_child(
     req_path.write_text(json.dumps(request), encoding="utf-8")
     res_path = work / "result.json"
     res_path.unlink(missing_ok=True)
+    (work / PHASE_FILE).unlink(missing_ok=True)
     if ids is not None:
         os.chown(req_path, *ids)
     start = time.monotonic()
     child: _Spawned | _Forked
     waiting = prestart.take() if prestart is not None and forker is None else None
+    data_mb = backstop_mb(limit.memory_mb)
     try:
         if forker is not None:
-            child = _Forked(forker, req_path, env, memory_mb, ids)
+            child = _Forked(forker, req_path, env, data_mb, ids)
         elif waiting is not None:
-            child = _Prestarted(waiting, req_path, env, memory_mb, ids)
+            child = _Prestarted(waiting, req_path, env, data_mb, ids)
         else:
-            child = _Spawned(req_path, env, memory_mb, ids)
+            child = _Spawned(req_path, env, data_mb, ids)
     except (PermissionError, subprocess.SubprocessError, OSError) as exc:
         return {
             "status": "infrastructure",
@@ -308,15 +355,19 @@ def run_child(
         }
     if children is not None:
         children.add(child)
+    watch = MemoryWatch(child.pid, limit.memory_mb, limit.student_mb, work / PHASE_FILE, lambda: _kill(child))
     try:
-        if not child.wait(timeout_s):
+        with watch:
+            finished = child.wait(limit.timeout_s)
+        if not finished:
             _kill(child)
             child.reap()
             return {
                 "status": "timeout",
-                "message": f"grading stopped after the {timeout_s:g} s limit: the shader "
+                "message": f"grading stopped after the {limit.timeout_s:g} s limit: the shader "
                 "is too slow to render (a very long loop?)",
                 "elapsed": time.monotonic() - start,
+                "memory": _peak(watch, limit),
             }
     finally:
         if child.alive():  # Stopped (or anything else) raised while waiting: leave no orphan
@@ -327,17 +378,42 @@ def run_child(
     elapsed = time.monotonic() - start
     if children is not None and children.stopped is not None:
         return stopped_outcome(children.stopped, elapsed)
+    if watch.exceeded is not None:
+        over = watch.exceeded
+        status = "memory" if over.students() else "infrastructure"
+        return {
+            "status": status,
+            "message": over.message(),
+            "elapsed": elapsed,
+            "memory": _peak(watch, limit, over.usage),
+        }
     if res_path.is_file():
         data = json.loads(res_path.read_text(encoding="utf-8"))
         data["elapsed"] = elapsed
+        data["memory"] = _peak(watch, limit)
         return data
-    return failed_outcome(child.err[-2000:], child.returncode, memory_mb, work, elapsed)
+    failed = failed_outcome(child.err[-2000:], child.returncode, data_mb, work, elapsed)
+    return {**failed, "memory": _peak(watch, limit)}
 
 
-def failed_outcome(tail: str, code: int, memory_mb: int, work: Path, elapsed: float) -> dict[str, Any]:
+def _peak(watch: MemoryWatch, limit: ChildLimits, usage: Usage | None = None) -> dict[str, Any]:
+    """What the grade used at its peak (or at ``usage``, its stop), for results.json's
+    ``extra_data`` (the staff's): private resident MB by process, the grading process's data
+    segment, the limit and llvmpipe's threads."""
+    usage = usage or watch.peak
+    return {
+        "peak_mb": round(usage.total_mb, 1),
+        "by_process": {k: round(v, 1) for k, v in sorted(usage.by_process.items()) if v >= 0.05},
+        "data_segment_peak_mb": round(watch.data_peak_mb, 1),
+        "limit_mb": limit.memory_mb,
+        "llvmpipe_threads": limit.llvmpipe_threads,
+    }
+
+
+def failed_outcome(tail: str, code: int, data_mb: int, work: Path, elapsed: float) -> dict[str, Any]:
     """What a child that wrote no result.json ran into, from its exit code and the end of its
-    stderr: its memory limit, a full disk, a signal (a driver's crash on this shader), Python's
-    own failure (vc10's), or an exit code of its own."""
+    stderr: its memory backstop (``data_mb``, whose by the phase it was in), a full disk, a
+    signal (a driver's crash on this shader), Python's own failure (vc10's), or an exit code of its own."""
     if code != 0 and (
         "Fatal JavaScript" in tail
         or "OOM" in tail
@@ -346,12 +422,8 @@ def failed_outcome(tail: str, code: int, memory_mb: int, work: Path, elapsed: fl
         or "std::bad_alloc" in tail
         or "out of memory" in tail.lower()
     ):
-        return {
-            "status": "memory",
-            "message": f"grading ran out of its {memory_mb} MB memory limit",
-            "elapsed": elapsed,
-            "stderr": tail,
-        }
+        phase, _ = read_phase(work / PHASE_FILE)
+        return {**memory_error(phase, f"its {data_mb} MB memory backstop"), "elapsed": elapsed, "stderr": tail}
     from vc10.grading.sandbox.preflight import DISK_FULL_WORDS, disk_full
 
     if code != 0 and any(w in tail for w in DISK_FULL_WORDS):  # result.json itself could not be written
