@@ -5,7 +5,10 @@ set to 16 as a 16-core host's would be) and with softpipe, every verdict and sco
 with the 2-thread llvmpipe grade, and each setting's peak memory (the grade's private resident
 memory and the grading process's data segment, which is what RLIMIT_DATA counted before).
 
-python scripts/grade_matrix.py --assets ../shared/exercise [--only NAME ...] [--settings llvmpipe:8,softpipe:2]
+python scripts/grade_matrix.py --assets ../shared/exercise [--only NAME ...] [--settings llvmpipe:8,softpipe:2] [--work DIR]
+
+Each setting's time limit is 600 s (softpipe draws about 5x slower: the time limit is not what is
+compared). With --work, the grades are kept there and a second run goes on where one stopped.
 
 Prints a Markdown table per setting and exits 1 where any verdict differs or a grade stopped for memory.
 """
@@ -28,7 +31,7 @@ BASELINE = "llvmpipe:2"
 SETTINGS = ("llvmpipe:1", BASELINE, "llvmpipe:8", "llvmpipe:16", "softpipe:2")
 
 
-def _hand_ins(only: list[str], into: Path) -> Path:
+def _hand_ins(only: list[str], into: Path) -> None:
     """A folder of the corpus' hand-ins (or the ``only`` ones), for one grade-batch."""
     expected = json.loads((CORPUS / "expected.json").read_text(encoding="utf-8"))
     for name, e in expected.items():
@@ -36,17 +39,16 @@ def _hand_ins(only: list[str], into: Path) -> Path:
             continue
         src = CORPUS / name if e["form"] == "folder" else CORPUS / f"{name}.js"
         (shutil.copytree if src.is_dir() else shutil.copyfile)(src, into / src.name)
-    return into
 
 
 def grade(setting: str, hand_ins: Path, out: Path, assets: Path | None, jobs: int) -> tuple[dict[str, dict], float]:
     """Every hand-in's (score, verdict per test, status, memory) under ``setting``, and the wall time."""
     driver, threads = setting.split(":")
     rubric = out.with_suffix(".toml")
-    rubric.write_text(f"llvmpipe_threads = {int(threads)}\n", encoding="utf-8")
+    rubric.write_text(f"llvmpipe_threads = {int(threads)}\ntimeout_s = 600\n", encoding="utf-8")
     env = {**os.environ, "LP_NUM_THREADS": "16", "GALLIUM_DRIVER": driver}  # a 16-core host's environment
     cmd = [sys.executable, "-m", "vc10.cli", "grade-batch", str(hand_ins), "--out", str(out), "--rubric", str(rubric)]
-    cmd += ["--jobs", str(jobs), "--no-overview", "--force"] + (["--assets", str(assets)] if assets else [])
+    cmd += ["--jobs", str(jobs), "--no-overview"] + (["--assets", str(assets)] if assets else [])
     start = time.monotonic()
     subprocess.run(cmd, env=env, check=False, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     elapsed = time.monotonic() - start
@@ -70,13 +72,18 @@ def main() -> int:
     ap.add_argument("--only", nargs="*", default=[], help="corpus hand-ins to grade (default: all)")
     ap.add_argument("--settings", default=",".join(SETTINGS), help="DRIVER:THREADS,... (the baseline is llvmpipe:2)")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--work", type=Path, help="keep the hand-ins and grades here (a second run resumes)")
     args = ap.parse_args()
     settings = args.settings.split(",")
     if BASELINE not in settings:
         settings.insert(0, BASELINE)
     with tempfile.TemporaryDirectory(prefix="vc10-matrix-") as tmp:
-        hand_ins = _hand_ins(args.only, Path(tmp) / "hand-ins")
-        runs = {s: grade(s, hand_ins, Path(tmp) / s.replace(":", "-"), args.assets, args.jobs) for s in settings}
+        work = args.work or Path(tmp)
+        hand_ins = work / "hand-ins"
+        if not hand_ins.is_dir():
+            hand_ins.mkdir(parents=True)
+            _hand_ins(args.only, hand_ins)
+        runs = {s: grade(s, hand_ins, work / s.replace(":", "-"), args.assets, args.jobs) for s in settings}
     base, base_s = runs[BASELINE]
     print(
         "| setting | renderer | hand-ins | verdicts and scores as at llvmpipe:2 | memory stops | "

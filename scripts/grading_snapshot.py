@@ -18,7 +18,8 @@ Each case keeps its exit code, stdout, stderr, results.json and report. What is 
 answer is blanked before the bytes are compared: the time a grade took (``execution_time``, the
 report's and overview's seconds), the temporary folder's path, where vc10's own shaders are
 installed (a link error names the vertex shader's file: the baseline's venv, or this source
-tree), and the order in which a batch's parallel grades finish (its progress lines are sorted).
+tree), the order in which a batch's parallel grades finish (its progress lines are sorted), and
+results.json's `extra_data.memory` (a measured peak: it differs from run to run).
 Two hand-ins draw what GL leaves undefined (:data:`UNDEFINED`): their numbers and pictures are
 blanked, their words still compared. ``--baseline REF`` checks REF out
 in a git worktree and installs it in a venv of its own (as ``scripts/bench_grade.py`` does), and
@@ -29,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import difflib
+import json
 import os
 import re
 import shutil
@@ -89,8 +91,23 @@ def _outside_pictures(data: bytes, fix: Callable[[bytes], bytes]) -> bytes:
     return b"".join([*out, fix(data[pos:])])
 
 
+def _without_memory(data: bytes) -> bytes:
+    """results.json without ``extra_data.memory`` (a grade's peak memory: measured, it differs from
+    run to run, and commits before 34 wrote none), written back as vc10 writes it."""
+    try:
+        doc = json.loads(data)
+    except ValueError:
+        return data
+    if not isinstance(doc, dict) or "memory" not in doc.get("extra_data", {}):
+        return data
+    del doc["extra_data"]["memory"]
+    return (json.dumps(doc, indent=2) + "\n").encode()
+
+
 def normalised(data: bytes, tmp: Path, name: Path) -> bytes:
     """The bytes without what differs between two runs of one version (see the module docstring)."""
+    if name.name == "results.json":
+        data = _without_memory(data)
 
     def text(part: bytes) -> bytes:
         part = part.replace(str(tmp).encode(), b"<tmp>")

@@ -135,6 +135,8 @@ def _role(pid: int, leader: int, name: str) -> str:
         argv = []
     if any(b"webgl_vc10_page_" in a for a in argv):
         return "the tangent test's V8 process"
+    if any(b"MiniRacer" in a for a in argv):
+        return "the shader module's V8 process"
     return os.path.basename(argv[0].decode("utf-8", "replace")) if argv and argv[0] else name or f"process {pid}"
 
 
@@ -208,6 +210,7 @@ class MemoryWatch:
         self.phase_file, self.stop_child, self.interval = phase_file, stop, interval
         self.peak = Usage()
         self.data_peak_mb = 0.0  # the grading process's data segment (what RLIMIT_DATA counts), for comparison
+        self.process_peaks: dict[str, float] = {}  # each process's own peak, whenever it came
         self.exceeded: Exceeded | None = None
         self._done = threading.Event()
         self._thread = threading.Thread(target=self._watch, name="vc10-memory-watch", daemon=True)
@@ -244,6 +247,8 @@ class MemoryWatch:
             usage = self.sample(pids)
             if usage.total_mb > self.peak.total_mb:
                 self.peak = usage
+            for who, mb in usage.by_process.items():
+                self.process_peaks[who] = max(mb, self.process_peaks.get(who, 0.0))
             if self.limit_mb > 0 and usage.total_mb > self.limit_mb:
                 phase, own_start = read_phase(self.phase_file)
                 others = usage.total_mb - usage.by_process.get(LEADER, 0.0)

@@ -404,6 +404,7 @@ def _peak(watch: MemoryWatch, limit: ChildLimits, usage: Usage | None = None) ->
     return {
         "peak_mb": round(usage.total_mb, 1),
         "by_process": {k: round(v, 1) for k, v in sorted(usage.by_process.items()) if v >= 0.05},
+        "process_peaks_mb": {k: round(v, 1) for k, v in sorted(watch.process_peaks.items()) if v >= 0.05},
         "data_segment_peak_mb": round(watch.data_peak_mb, 1),
         "limit_mb": limit.memory_mb,
         "llvmpipe_threads": limit.llvmpipe_threads,

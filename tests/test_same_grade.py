@@ -1,0 +1,153 @@
+"""The same grade on any machine (issue 34): llvmpipe's thread count and softpipe change no
+verdict, a grade's memory is what it uses, and a memory stop is the student's only where their
+own code made the driver (or V8) allocate past its share: nothing vc10 allocates makes a 0.
+
+The whole matrix (the corpus at 1, 2, 8, 16 threads and on softpipe) is scripts/grade_matrix.py;
+here a subset, against the corpus' hand-written verdicts (tests/submissions/expected.json)."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+HERE = Path(__file__).resolve().parent
+CORPUS = HERE / "submissions"
+EXPECTED = json.loads((CORPUS / "expected.json").read_text())
+# The course solution and hand-ins failing one rendered task each, as in the issue's report.
+SUBSET = ("ok_solution", "bad_green_flipped", "bad_texture_flipped", "bad_reflection_mirrored")
+TAGS = {
+    "Task 1: Phong": "task1",
+    "Task 2: Texture": "task2",
+    "Task 3: Normal mapping": "task3",
+    "Task 3: Tangents (JavaScript)": "task3-js",
+    "Task 4: Reflection": "task4",
+}
+
+
+def _vc10(args: list[str], env: dict[str, str] | None = None, timeout: float = 600) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "vc10.cli", *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env={**os.environ, **(env or {})},
+    )
+
+
+def _batch(tmp_path: Path, names: tuple[str, ...], threads: int, env: dict[str, str], assets: Path) -> dict:
+    subs = tmp_path / "subs"
+    if not subs.is_dir():
+        subs.mkdir()
+        for n in names:
+            shutil.copytree(CORPUS / n, subs / n)
+    out = tmp_path / f"out-{threads}-{env.get('GALLIUM_DRIVER', 'llvmpipe')}"
+    rubric = tmp_path / f"threads-{threads}.toml"
+    # softpipe draws about 5x slower than llvmpipe: its time limit is not what is tested here
+    rubric.write_text(f'llvmpipe_threads = {threads}\nwebgl = "rules"\ntimeout_s = 600\n')
+    done = _vc10(["grade-batch", str(subs), "--out", str(out), "--rubric", str(rubric), "--assets", str(assets)], env)
+    assert done.returncode == 0, done.stderr
+    return {n: json.loads((out / n / "results.json").read_text()) for n in names}
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize(
+    "threads, env",
+    [
+        (8, {"LP_NUM_THREADS": "8"}),  # an 8-core machine, and llvmpipe really at 8 threads
+        (16, {"LP_NUM_THREADS": "16"}),
+        (2, {"LP_NUM_THREADS": "16", "GALLIUM_DRIVER": "softpipe"}),
+    ],
+    ids=["llvmpipe-8", "llvmpipe-16", "softpipe"],
+)
+def test_verdicts_are_the_corpus_own_at_any_thread_count_and_on_softpipe(tmp_path, exercise, threads, env):
+    names = SUBSET if env.get("GALLIUM_DRIVER") != "softpipe" else SUBSET[:2]  # softpipe draws 5x slower
+    results = _batch(tmp_path, names, threads, env, exercise)
+    for name, res in results.items():
+        extra = res["extra_data"]
+        assert extra["status"] == "graded", (name, res["output"][:300])
+        got = {TAGS[t["name"]]: t["status"] == "passed" for t in res["tests"]}
+        assert got == EXPECTED[name]["tests"], (name, EXPECTED[name]["what"], res["output"][:400])
+        mem = extra["memory"]
+        assert mem["llvmpipe_threads"] == threads and mem["peak_mb"] < 0.6 * mem["limit_mb"], mem
+        assert extra["renderer"].startswith(env.get("GALLIUM_DRIVER", "llvmpipe")), extra["renderer"]
+
+
+BOMB = """    float big[200000];
+    for (int i = 0; i < 200000; i++) big[i] = float(i) * texCoord.x;
+    float acc = 0.0;
+    for (int i = 0; i < 200000; i++) acc += big[i];
+    vec4 txtColor = texture2D(uSamplerTexture, texCoord);
+    if (acc < -1.0) txtColor = vec4(1.0, 0.0, 0.0, 1.0);"""
+"""A Task 2 region whose array llvmpipe allocates and LLVM chews on: hundreds of MB, growing for
+seconds, in the draw of the student's own shader (measured: 226 MB more in 20 s)."""
+
+
+@pytest.mark.gl
+def test_a_shader_that_makes_the_driver_allocate_past_its_share_is_the_students(tmp_path):
+    folder = tmp_path / "bomb"
+    shutil.copytree(CORPUS / "ok_solution", folder)
+    frag = folder / "shaders" / "fragmentShader.js"
+    text = frag.read_text()
+    assert "    vec4 txtColor = texture2D(uSamplerTexture, texCoord);" in text
+    frag.write_text(text.replace("    vec4 txtColor = texture2D(uSamplerTexture, texCoord);", BOMB, 1))
+    rubric = tmp_path / "small.toml"
+    rubric.write_text('webgl = "rules"\nmemory_mb = 320\nstudent_memory_mb = 64\n')
+    out = tmp_path / "r.json"
+    done = _vc10(["grade", str(folder), "--rubric", str(rubric), "--out", str(out)])
+    res = json.loads(out.read_text())
+    extra = res["extra_data"]
+    assert done.returncode == 0 and extra["status"] == "memory", res["output"][:500]
+    assert "graders_fault" not in extra and res["score"] == 0
+    assert res["output"].startswith("Not graded: your shader made the graphics driver use "), res["output"]
+    assert "while drawing your shader at t = " in res["output"] or "while compiling your shader" in res["output"]
+    assert "past the 64 MB a student's shader is given" in res["output"] and "of their 320 MB limit" in res["output"]
+    assert extra["memory"]["peak_mb"] >= 320
+
+
+@pytest.mark.gl
+def test_javascript_past_its_heap_limit_is_the_students_and_the_shader_tests_keep_their_points(tmp_path):
+    """V8's own heap limit (objects, not ArrayBuffers: tests/test_jsmodule.py has those), under
+    the default limits: the page run stops, the tangent test is 0 and says why, the grade goes on."""
+    folder = tmp_path / "student"
+    shutil.copytree(CORPUS / "ok_solution", folder)
+    js = folder / "ex11.js"
+    js.write_text(
+        js.read_text().replace(
+            "    vec3.normalize(tang, tang);\n",
+            "    vec3.normalize(tang, tang);\n    if (i === 0) { var keep = []; "
+            "while (true) { keep.push({a: keep.length, b: [keep.length, 1, 2, 3]}); } }\n",
+            1,
+        )
+    )
+    out = tmp_path / "r.json"
+    done = _vc10(["grade", str(folder), "--out", str(out)])
+    assert done.returncode == 0, done.stderr
+    res = json.loads(out.read_text())
+    assert res["extra_data"]["status"] == "graded" and "graders_fault" not in res["extra_data"]
+    tests = {t["name"]: t for t in res["tests"]}
+    js_test = tests["Task 3: Tangents (JavaScript)"]
+    assert js_test["score"] == 0 and "MB of JavaScript memory" in js_test["output"], js_test["output"]
+    assert sum(t["score"] for n, t in tests.items() if n != "Task 3: Tangents (JavaScript)") == 90
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("name", ["ok_solution", "bad_green_flipped"])
+def test_memory_vc10_itself_holds_never_makes_a_students_0(tmp_path, name):
+    """A limit below what vc10's own harness holds (its imports, context, scene and reference
+    renders need more than 120 MB): correct work and a mistake alike are not graded, the grader's
+    fault (exit 3, graded again by the next batch), never a 0 of the student's."""
+    rubric = tmp_path / "tiny.toml"
+    rubric.write_text('webgl = "rules"\nmemory_mb = 120\nstudent_memory_mb = 60\n')
+    out = tmp_path / "r.json"
+    done = _vc10(["grade", str(CORPUS / name), "--rubric", str(rubric), "--out", str(out)])
+    res = json.loads(out.read_text())
+    extra = res["extra_data"]
+    assert done.returncode == 3 and extra["status"] == "infrastructure" and extra["graders_fault"], res["output"]
+    assert "vc10's own work, not the student's" in res["output"] and "raise memory_mb" in res["output"]
+    assert "of their 120 MB limit" in res["output"] and "the grading process" in res["output"]
