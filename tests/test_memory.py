@@ -23,9 +23,11 @@ CHILD = textwrap.dedent(
     from vc10.grading.sandbox.memory import PhaseMark
     hold, total, step, phase = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
     grandchild = subprocess.Popen([sys.executable, "-c",
-        f"b = bytearray({hold} * 2**20)\\nfor i in range(0, len(b), 4096): b[i] = 1\\nimport time; time.sleep(60)"])
+        f"b = bytearray({hold} * 2**20)\\nfor i in range(0, len(b), 4096): b[i] = 1\\n"
+        "print('ready', flush=True)\\nimport time; time.sleep(60)"], stdout=subprocess.PIPE)
+    grandchild.stdout.readline()  # it holds its memory now
     mark = PhaseMark(Path(sys.argv[5]))
-    time.sleep(0.5)
+    time.sleep(0.1)
     with mark.phase(phase):
         blocks = []
         while len(blocks) * step < total:

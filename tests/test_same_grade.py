@@ -90,12 +90,7 @@ seconds, in the draw of the student's own shader (measured: 226 MB more in 20 s)
 
 @pytest.mark.gl
 def test_a_shader_that_makes_the_driver_allocate_past_its_share_is_the_students(tmp_path):
-    folder = tmp_path / "bomb"
-    shutil.copytree(CORPUS / "ok_solution", folder)
-    frag = folder / "shaders" / "fragmentShader.js"
-    text = frag.read_text()
-    assert "    vec4 txtColor = texture2D(uSamplerTexture, texCoord);" in text
-    frag.write_text(text.replace("    vec4 txtColor = texture2D(uSamplerTexture, texCoord);", BOMB, 1))
+    folder = _bomb(tmp_path)
     rubric = tmp_path / "small.toml"
     rubric.write_text('webgl = "rules"\nmemory_mb = 320\nstudent_memory_mb = 64\n')
     out = tmp_path / "r.json"
@@ -121,7 +116,7 @@ def test_javascript_past_its_heap_limit_is_the_students_and_the_shader_tests_kee
         js.read_text().replace(
             "    vec3.normalize(tang, tang);\n",
             "    vec3.normalize(tang, tang);\n    if (i === 0) { var keep = []; "
-            "while (true) { keep.push({a: keep.length, b: [keep.length, 1, 2, 3]}); } }\n",
+            "while (true) { keep.push(new Array(100000).fill(keep.length + 0.5)); } }\n",
             1,
         )
     )
@@ -151,3 +146,34 @@ def test_memory_vc10_itself_holds_never_makes_a_students_0(tmp_path, name):
     assert done.returncode == 3 and extra["status"] == "infrastructure" and extra["graders_fault"], res["output"]
     assert "vc10's own work, not the student's" in res["output"] and "raise memory_mb" in res["output"]
     assert "of their 120 MB limit" in res["output"] and "the grading process" in res["output"]
+
+
+def _bomb(tmp_path: Path) -> Path:
+    folder = tmp_path / "bomb"
+    shutil.copytree(CORPUS / "ok_solution", folder)
+    frag = folder / "shaders" / "fragmentShader.js"
+    text = frag.read_text()
+    assert "    vec4 txtColor = texture2D(uSamplerTexture, texCoord);" in text
+    frag.write_text(text.replace("    vec4 txtColor = texture2D(uSamplerTexture, texCoord);", BOMB, 1))
+    return folder
+
+
+@pytest.mark.gl
+def test_a_shader_too_slow_to_draw_is_the_students_and_a_machine_too_slow_for_vc10_is_not(tmp_path):
+    """The time limit, by the same phases: spent drawing the student's shader, their 0; spent
+    before any code of theirs ran (a limit shorter than vc10's start), the grader's fault."""
+    slow = tmp_path / "slow.toml"
+    slow.write_text('webgl = "rules"\ntimeout_s = 8\nmemory_mb = 4000\nstudent_memory_mb = 2000\n')
+    done = _vc10(["grade", str(_bomb(tmp_path)), "--rubric", str(slow), "--out", str(tmp_path / "r.json")])
+    res = json.loads((tmp_path / "r.json").read_text())
+    assert done.returncode == 0 and res["extra_data"]["status"] == "timeout", res["output"]
+    assert "graders_fault" not in res["extra_data"]
+    assert "after the 8 s limit while drawing your shader at t = " in res["output"], res["output"]
+
+    short = tmp_path / "short.toml"
+    short.write_text('webgl = "rules"\ntimeout_s = 0.3\n')
+    done = _vc10(["grade", str(CORPUS / "ok_solution"), "--rubric", str(short), "--out", str(tmp_path / "s.json")])
+    res = json.loads((tmp_path / "s.json").read_text())
+    assert done.returncode == 3 and res["extra_data"]["status"] == "infrastructure", res["output"]
+    assert res["extra_data"]["graders_fault"] and "vc10's own work, not the student's" in res["output"]
+    assert "raise timeout_s" in res["output"]

@@ -185,7 +185,9 @@ def grade(bench: Workbench, pending: Pending) -> TaskResult:
     region = pending.region
     try:
         try:
-            ran = jstask.region_run(region, pending.child.result())
+            with bench.student_code("running your JavaScript file in V8 (the tangent test)"):
+                loop = pending.child.result()
+            ran = jstask.region_run(region, loop)
         except LoopFailure as exc:
             raise jstask.loop_error(region, exc, bench.rubric.js_timeout_s, bench.rubric.js_memory_mb) from None
         tang, bitang = ran.pair

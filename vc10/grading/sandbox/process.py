@@ -96,6 +96,24 @@ class ChildLimits:
     llvmpipe_threads: int
 
 
+def timed_out(phase: str, timeout_s: float) -> dict[str, Any]:
+    """A child past its time limit in ``phase``: the student's where their code was running (a
+    shader too slow to draw, a JavaScript file that never ends), else the grader's (a machine
+    too slow for the limit: softpipe, too many ``--jobs``), never a correct hand-in's 0."""
+    if phase.startswith(STUDENT):
+        return {
+            "status": "timeout",
+            "message": f"grading stopped after the {timeout_s:g} s limit while {phase.removeprefix(STUDENT)}: "
+            "your code is too slow to run (a very long loop?)",
+        }
+    return {
+        "status": "infrastructure",
+        "message": f"grading stopped after the {timeout_s:g} s limit while {phase or 'starting'}: vc10's own "
+        "work, not the student's (a machine too slow or too busy for the limit: softpipe, too many --jobs?); "
+        "raise timeout_s in the rubric and grade this submission again",
+    }
+
+
 def memory_error(phase: str, limit: str = "its memory backstop") -> dict[str, Any]:
     """The outcome of a child that raised MemoryError (or died of its allocator) in ``phase``."""
     if phase.startswith(STUDENT):
@@ -362,10 +380,9 @@ def run_child(
         if not finished:
             _kill(child)
             child.reap()
+            phase, _ = read_phase(work / PHASE_FILE)
             return {
-                "status": "timeout",
-                "message": f"grading stopped after the {limit.timeout_s:g} s limit: the shader "
-                "is too slow to render (a very long loop?)",
+                **timed_out(phase, limit.timeout_s),
                 "elapsed": time.monotonic() - start,
                 "memory": _peak(watch, limit),
             }
