@@ -152,3 +152,34 @@ def test_a_backstop_memory_error_outside_the_students_code_is_the_graders(phase)
     out = memory_error(phase)
     assert out["status"] == "infrastructure" and "not the student's" in out["message"]
     assert memory_error(STUDENT + "compiling your shader")["status"] == "memory"
+
+
+@pytest.mark.parametrize(
+    "text, key",
+    [
+        ("memory_mb = 300\nstudent_memory_mb = 400\n", "student_memory_mb"),  # more than the whole grade's
+        ("llvmpipe_threads = 64\n", "llvmpipe_threads"),  # Mesa's maximum is 32
+        ("llvmpipe_threads = -1\n", "llvmpipe_threads"),
+    ],
+)
+def test_the_rubrics_memory_and_thread_keys_are_checked(tmp_path, text, key):
+    from vc10.errors import ShaderError
+    from vc10.grading.rubric import load_rubric
+
+    path = tmp_path / "r.toml"
+    path.write_text(text)
+    with pytest.raises(ShaderError, match=f"rubric key '{key}'"):
+        load_rubric(path)
+
+
+def test_the_default_rubric_leaves_the_javascript_child_its_own_limit_beside_the_grade():
+    """The V8 child's own resident limit ([javascript] memory_mb + 192 MB) must be reached before
+    the whole grade's, beside what the grading process holds at its peak (370 MB at 16 threads on
+    the course's assets, measured): else a student's JavaScript that allocates without bound
+    would stop the grade as vc10's fault instead of costing the tangent test alone."""
+    from vc10.grading.rubric import load_rubric
+    from vc10.grading.sandbox.pageloop import BASE_RSS_MB
+
+    r = load_rubric()
+    assert r.js_memory_mb + BASE_RSS_MB + 370 < r.memory_mb
+    assert r.student_memory_mb <= r.memory_mb - 370  # a shader bomb's stop, at the grade's peak, is still the student's
