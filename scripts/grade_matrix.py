@@ -10,7 +10,8 @@ python scripts/grade_matrix.py --assets ../shared/exercise [--only NAME ...] [--
 Each setting's time limit is 600 s (softpipe draws about 5x slower: the time limit is not what is
 compared). With --work, the grades are kept there and a second run goes on where one stopped.
 
-Prints a Markdown table per setting and exits 1 where any verdict differs or a grade stopped for memory.
+Prints a Markdown table per setting and exits 1 where any verdict differs or a grade was stopped
+(for memory or time, the student's or vc10's): every hand-in of the corpus grades in full.
 """
 
 from __future__ import annotations
@@ -89,7 +90,7 @@ def main() -> int:
         "| setting | renderer | hand-ins | verdicts and scores as at llvmpipe:2 | memory stops | "
         "peak private resident MB (max / median) | peak data segment MB (max) | time vs llvmpipe:2 |"
     )
-    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     bad = False
     for s, (found, elapsed) in runs.items():
         same = [
@@ -97,14 +98,15 @@ def main() -> int:
             for n in base
             if n in found and (found[n]["score"], found[n]["tests"]) == (base[n]["score"], base[n]["tests"])
         ]
-        stops = [n for n, f in found.items() if f["status"] == "memory" or "memory" in str(f["memory"].get("stop", ""))]
+        stops = [n for n, f in found.items() if f["status"] != "graded"]  # a memory stop, vc10's or a student's
         peaks = sorted(f["memory"].get("peak_mb", 0.0) for f in found.values())
         data = max((f["memory"].get("data_segment_peak_mb", 0.0) for f in found.values()), default=0.0)
         renderer = next((f["renderer"] for f in found.values() if f["renderer"]), "?").split(" (")[0]
         median = peaks[len(peaks) // 2] if peaks else 0.0
+        seen = sorted({f["memory"].get("llvmpipe_threads_seen", "?") for f in found.values()}, key=str)
         print(
             f"| {s} | {renderer} | {len(found)} | {len(same)}/{len(base)} | {len(stops)} | "
-            f"{max(peaks, default=0.0):.0f} / {median:.0f} | {data:.0f} | {elapsed / base_s:.2f} |"
+            f"{max(peaks, default=0.0):.0f} / {median:.0f} | {data:.0f} | {', '.join(map(str, seen))} | {elapsed / base_s:.2f} |"
         )
         for n in sorted(set(base) - set(same)):
             bad = True
@@ -112,6 +114,8 @@ def main() -> int:
             print(
                 f"    {n}: {got.get('score')} {got.get('status')} (llvmpipe:2: {base[n]['score']} {base[n]['status']})"
             )
+        for n in stops:
+            print(f"    {n}: {found[n]['status']}")
         bad |= bool(stops)
     return 1 if bad else 0
 

@@ -12,7 +12,8 @@ from pathlib import Path
 
 import pytest
 
-from vc10.grading.sandbox.memory import STUDENT, Exceeded, MemoryWatch, PhaseMark, Usage, read_phase, session_pids
+from vc10.grading.sandbox.memory import Exceeded, MemoryWatch, Usage, grade_processes
+from vc10.grading.sandbox.phase import STUDENT, Phase, PhaseMark, read_phase
 
 # A child that leads its own session, starts a grandchild holding HOLD_MB, writes its phase and
 # then allocates STEP_MB at a time (touched, so resident) up to TOTAL_MB, waiting between steps.
@@ -20,7 +21,7 @@ CHILD = textwrap.dedent(
     """
     import os, subprocess, sys, time
     from pathlib import Path
-    from vc10.grading.sandbox.memory import PhaseMark
+    from vc10.grading.sandbox.phase import PhaseMark
     hold, total, step, phase = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
     grandchild = subprocess.Popen([sys.executable, "-c",
         f"b = bytearray({hold} * 2**20)\\nfor i in range(0, len(b), 4096): b[i] = 1\\n"
@@ -79,11 +80,11 @@ def test_a_student_phase_over_the_limit_is_the_students(tmp_path):
     over = watch.exceeded
     assert over is not None and proc.returncode == -9  # killed at the limit, long before 400 MB
     assert 150 < over.usage.total_mb < 250
-    assert over.phase.startswith(STUDENT) and over.phase_start_mb < 50
+    assert over.phase.students and over.phase.own_start_mb < 50 and over.grew_mb >= 100
     assert over.students()
     msg = over.message()
-    assert msg.startswith("your shader made the graphics driver use") and "while drawing your shader at t = 0" in msg
-    assert "past the 100 MB a student's shader is given" in msg and "of their 150 MB limit" in msg
+    assert msg.startswith("your code made the grade use") and "while drawing your shader at t = 0" in msg
+    assert "past the 100 MB a student's code is given" in msg and "of their 150 MB limit" in msg
 
 
 def test_vc10s_own_phase_over_the_limit_is_never_the_students(tmp_path):
@@ -93,61 +94,101 @@ def test_vc10s_own_phase_over_the_limit_is_never_the_students(tmp_path):
     assert "vc10's own work, not the student's" in over.message() and "raise memory_mb" in over.message()
 
 
-def test_a_student_phase_that_began_with_too_little_left_is_the_graders(tmp_path):
-    """The student's code is owed its share: 100 MB held by vc10 before the phase began, 150 MB
-    limit, 100 MB owed: the student's code had only 50 MB, so the stop is vc10's."""
+def test_a_student_phase_that_grew_by_less_than_its_share_is_the_graders(tmp_path):
+    """The student's code is owed its share: 100 MB held elsewhere in the grade, a 150 MB limit,
+    100 MB owed: the student's code had made its process grow by only some 40 MB, so the stop is vc10's."""
     proc = _start(tmp_path, hold=100, total=400, phase=STUDENT + "compiling your shader")
     over = _watch(proc, tmp_path, limit=150, student=100).exceeded
-    assert over is not None and over.phase_start_mb >= 100
+    assert over is not None and over.phase.students and over.grew_mb < 100
     assert not over.students(), over
 
 
-def test_the_phase_file_says_the_phase_and_the_memory_it_began_with(tmp_path):
+def test_the_phase_file_says_the_phase_when_it_began_and_the_memory_it_began_with(tmp_path):
     mark = PhaseMark(tmp_path / "phase")
-    assert read_phase(tmp_path / "phase")[0] == "starting the grader"
+    assert read_phase(tmp_path / "phase").text == "starting the grader"
+    before = time.monotonic()
     with mark.student("compiling your shader"):
-        text, mb = read_phase(tmp_path / "phase")
-        assert text == STUDENT + "compiling your shader" and 1 < mb < 500
+        ph = read_phase(tmp_path / "phase")
+        assert ph.text == STUDENT + "compiling your shader" and ph.students and ph.what == "compiling your shader"
+        assert 1 < ph.own_start_mb < 500 and before <= ph.started <= time.monotonic()
         with mark.phase("reading a frame"):
-            assert read_phase(tmp_path / "phase")[0] == "reading a frame"
-        assert read_phase(tmp_path / "phase")[0] == STUDENT + "compiling your shader"
-    assert read_phase(tmp_path / "phase")[0] == "starting the grader"
+            assert read_phase(tmp_path / "phase").text == "reading a frame"
+        assert read_phase(tmp_path / "phase").text == STUDENT + "compiling your shader"
+    assert read_phase(tmp_path / "phase").text == "starting the grader"
+    assert (tmp_path / "phase").stat().st_size == 512  # one record, written whole, never truncated
     mark.close()
-    assert read_phase(tmp_path / "nothing") == ("", 0.0)
+    assert read_phase(tmp_path / "nothing") == Phase()
 
 
-def test_session_pids_finds_what_the_leader_started_and_nothing_else(tmp_path):
-    proc = subprocess.Popen(
-        [sys.executable, "-c", "import subprocess, sys, time; subprocess.Popen(['sleep', '30']); time.sleep(30)"],
-        start_new_session=True,
+def test_an_exception_keeps_the_phase_it_was_raised_in():
+    """The child's ``except MemoryError`` runs after the phase has ended: it reads ``raised_in``."""
+    mark = PhaseMark(None)
+    with pytest.raises(MemoryError):
+        with mark.phase("grading"):
+            with mark.student("drawing your shader at t = 3"):
+                raise MemoryError
+    assert mark.now == "starting the grader" and mark.raised_in == STUDENT + "drawing your shader at t = 3"
+
+
+def test_the_grade_is_every_process_of_the_session_and_their_descendants_outside_it(tmp_path):
+    """A grandchild that leaves the session (as Playwright starts Chromium, detached) is still
+    the grade's, by its parent; this test's own process is not."""
+    code = (
+        "import subprocess, sys, time\n"
+        "subprocess.Popen(['sleep', '30'])\n"
+        "subprocess.Popen([sys.executable, '-c', 'import os, time; os.setsid(); time.sleep(30)'])\n"
+        "time.sleep(30)"
     )
+    proc = subprocess.Popen([sys.executable, "-c", code], start_new_session=True)
     try:
-        deadline = time.monotonic() + 10
-        while len(session_pids(proc.pid)) < 2 and time.monotonic() < deadline:
-            time.sleep(0.05)
-        pids = session_pids(proc.pid)
-        assert proc.pid in pids and len(pids) == 2
         import os
 
+        def sessions(found: set) -> set[int]:
+            return {os.getsid(p) for p, _ in found}
+
+        deadline = time.monotonic() + 10
+        found: set = set()
+        while (len(found) < 3 or len(sessions(found)) < 2) and time.monotonic() < deadline:
+            time.sleep(0.1)
+            found = grade_processes(proc.pid, set())
+        pids = {p for p, _ in found}
+        assert proc.pid in pids and len(pids) == 3, found
         assert os.getpid() not in pids
+        assert len(sessions(found)) == 2  # one of them left the leader's session, and is still found
     finally:
         import os
         import signal
 
-        os.killpg(proc.pid, signal.SIGKILL)
+        for p in {p for p, _ in grade_processes(proc.pid, set())}:
+            os.kill(p, signal.SIGKILL)
         proc.wait()
 
 
 def test_usage_is_said_largest_first_without_processes_under_half_a_megabyte():
     u = Usage({"the grading process": 300.2, "the tangent test's V8 process": 80.0, "glslangValidator": 0.2})
     assert u.said() == "380 MB (the grading process 300 MB, the tangent test's V8 process 80 MB)"
-    assert not Exceeded(u, 350, STUDENT + "x", 340.0, 100).students()
-    assert Exceeded(u, 350, STUDENT + "x", 250.0, 100).students()
+    assert not Exceeded(u, 350, Phase(STUDENT + "x", own_start_mb=250.0), 100).students()  # grew 50
+    assert Exceeded(u, 350, Phase(STUDENT + "x", own_start_mb=150.0), 100).students()  # grew 150
+    assert not Exceeded(u, 350, Phase("vc10's", own_start_mb=0.0), 100).students()
+
+
+def test_a_time_out_is_the_students_only_where_their_code_ran_for_a_good_part_of_the_limit():
+    from vc10.grading.sandbox.faults import timed_out
+
+    now = time.monotonic()
+    long = timed_out(Phase(STUDENT + "drawing your shader at t = 3", started=now - 30), 60)
+    assert long["status"] == "timeout" and "while drawing your shader at t = 3 (30 s of it)" in long["message"]
+    # a slow machine: the limit came during one of many short draws of a correct file
+    short = timed_out(Phase(STUDENT + "drawing your shader at t = 3", started=now - 2), 60)
+    assert short["status"] == "infrastructure" and "raise timeout_s" in short["message"]
+    assert timed_out(Phase("grading (vc10's harness and reference renders)", started=now - 50), 60)["status"] == (
+        "infrastructure"
+    )
 
 
 @pytest.mark.parametrize("phase", ["", "grading (vc10's harness and reference renders)"])
 def test_a_backstop_memory_error_outside_the_students_code_is_the_graders(phase):
-    from vc10.grading.sandbox.process import memory_error
+    from vc10.grading.sandbox.faults import memory_error
 
     out = memory_error(phase)
     assert out["status"] == "infrastructure" and "not the student's" in out["message"]

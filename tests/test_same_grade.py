@@ -75,6 +75,11 @@ def test_verdicts_are_the_corpus_own_at_any_thread_count_and_on_softpipe(tmp_pat
         assert got == EXPECTED[name]["tests"], (name, EXPECTED[name]["what"], res["output"][:400])
         mem = extra["memory"]
         assert mem["llvmpipe_threads"] == threads and mem["peak_mb"] < 0.6 * mem["limit_mb"], mem
+        # what really ran: llvmpipe's rasterizer threads in the grading process, whatever LP_NUM_THREADS said
+        assert mem["llvmpipe_threads_seen"] == (0 if env.get("GALLIUM_DRIVER") == "softpipe" else threads), mem
+        # vc10's own allocations inside a phase of the student's code (render targets made at a
+        # first draw) stay far below the share a student's code is owed: they cannot make a 0
+        assert 0 <= mem["student_phase_growth_mb"] < 256 / 2, mem
         assert extra["renderer"].startswith(env.get("GALLIUM_DRIVER", "llvmpipe")), extra["renderer"]
 
 
@@ -99,9 +104,9 @@ def test_a_shader_that_makes_the_driver_allocate_past_its_share_is_the_students(
     extra = res["extra_data"]
     assert done.returncode == 0 and extra["status"] == "memory", res["output"][:500]
     assert "graders_fault" not in extra and res["score"] == 0
-    assert res["output"].startswith("Not graded: your shader made the graphics driver use "), res["output"]
-    assert "while drawing your shader at t = " in res["output"] or "while compiling your shader" in res["output"]
-    assert "past the 64 MB a student's shader is given" in res["output"] and "of their 320 MB limit" in res["output"]
+    assert res["output"].startswith("Not graded: your code made the grade use "), res["output"]
+    assert "MB more memory while drawing your shader at t = " in res["output"]
+    assert "past the 64 MB a student's code is given" in res["output"] and "of their 320 MB limit" in res["output"]
     assert extra["memory"]["peak_mb"] >= 320
 
 
@@ -160,15 +165,17 @@ def _bomb(tmp_path: Path) -> Path:
 
 @pytest.mark.gl
 def test_a_shader_too_slow_to_draw_is_the_students_and_a_machine_too_slow_for_vc10_is_not(tmp_path):
-    """The time limit, by the same phases: spent drawing the student's shader, their 0; spent
-    before any code of theirs ran (a limit shorter than vc10's start), the grader's fault."""
+    """The time limit, by the same phases: spent drawing the student's shader (for more than a
+    third of it), their 0; spent before any code of theirs ran (a limit shorter than vc10's
+    start), the grader's fault."""
     slow = tmp_path / "slow.toml"
-    slow.write_text('webgl = "rules"\ntimeout_s = 8\nmemory_mb = 4000\nstudent_memory_mb = 2000\n')
+    slow.write_text('webgl = "rules"\ntimeout_s = 20\nmemory_mb = 4000\nstudent_memory_mb = 2000\n')
     done = _vc10(["grade", str(_bomb(tmp_path)), "--rubric", str(slow), "--out", str(tmp_path / "r.json")])
     res = json.loads((tmp_path / "r.json").read_text())
     assert done.returncode == 0 and res["extra_data"]["status"] == "timeout", res["output"]
     assert "graders_fault" not in res["extra_data"]
-    assert "after the 8 s limit while drawing your shader at t = " in res["output"], res["output"]
+    assert "after the 20 s limit while drawing your shader at t = " in res["output"], res["output"]
+    assert "s of it): your code is too slow to run" in res["output"]
 
     short = tmp_path / "short.toml"
     short.write_text('webgl = "rules"\ntimeout_s = 0.3\n')

@@ -273,7 +273,7 @@ NO_SPACE = (
 )
 def test_a_child_without_result_json_is_classed_by_what_it_said(tail, code, status, words, tmp_path):
     from vc10.grading.platforms.autograde import to_results
-    from vc10.grading.sandbox.process import failed_outcome
+    from vc10.grading.sandbox.faults import failed_outcome
 
     work = tmp_path / "vc10-grade-x"
     out = failed_outcome(tail, code, 512, work, 1.0)

@@ -15,7 +15,8 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
-from vc10.grading.sandbox.process import GRADER_MODULES, PHASE_FILE, limits, memory_error
+from vc10.grading.sandbox.faults import PHASE_FILE, memory_error
+from vc10.grading.sandbox.process import GRADER_MODULES, limits
 
 if TYPE_CHECKING:
     import numpy as np
@@ -85,7 +86,7 @@ def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
     from vc10.errors import AssetError, GLFailure, InputError, MachineError, SceneError
     from vc10.grading.grader import Grader, load_rubric
     from vc10.grading.handin.submission import read_submission
-    from vc10.grading.sandbox.memory import PhaseMark
+    from vc10.grading.sandbox.phase import PhaseMark
 
     req = json.loads(request_path.read_text(encoding="utf-8"))
     work = request_path.parent
@@ -174,7 +175,7 @@ def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
     except (GLFailure, MachineError) as exc:
         result = {"status": "infrastructure", "message": str(exc)}
     except MemoryError:  # the backstop (RLIMIT_DATA), far above the limit the parent watches
-        result = memory_error(phase.now)
+        result = memory_error(phase.raised_in or phase.now)
     except Exception as exc:  # vc10's own bug: say what, keep the traceback for the instructor
         import traceback
 

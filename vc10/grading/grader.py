@@ -49,7 +49,7 @@ from vc10.grading.handin.regions import RegionMap, find_regions
 from vc10.grading.handin.submission import Submission
 from vc10.grading.results import Evidence, GradeResult, TaskResult  # noqa: F401  (vc10.grading.grader's names stay)
 from vc10.grading.rubric import DEFAULT_RUBRIC, Rubric, load_rubric  # noqa: F401  (vc10.grading.grader's names stay)
-from vc10.grading.sandbox.memory import PhaseMark
+from vc10.grading.sandbox.phase import PhaseMark
 from vc10.grading.webgl import ENDLESS, GlslangRun, check_webgl1, start_glslang
 from vc10.grading.workbench import Workbench, line_of
 

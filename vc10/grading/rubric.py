@@ -128,7 +128,7 @@ def load_rubric(path: str | Path | None = None, exercise: Exercise = LIGHTING) -
         memory_mb = int(merged["memory_mb"])
         key = "student_memory_mb"
         student_memory_mb = int(merged["student_memory_mb"])
-        if not 0 <= student_memory_mb <= memory_mb:
+        if student_memory_mb < 0 or 0 < memory_mb < student_memory_mb:  # memory_mb 0: no limit
             raise ValueError(f"must lie between 0 and memory_mb ({memory_mb})")
         key = "llvmpipe_threads"
         llvmpipe_threads = int(merged["llvmpipe_threads"])

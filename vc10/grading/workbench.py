@@ -33,7 +33,7 @@ from vc10.grading import feedback
 from vc10.grading.handin.regions import RegionMap, find_regions, splice_into_reference, splice_own_file
 from vc10.grading.results import TaskResult
 from vc10.grading.rubric import Rubric
-from vc10.grading.sandbox.memory import PhaseMark
+from vc10.grading.sandbox.phase import PhaseMark
 
 T = TypeVar("T")
 

@@ -1,78 +1,107 @@
-"""The grade's memory, counted as it is used: the resident memory of the grading child and of
-every process it starts (the tangent test's V8 child, glslang), sampled by the parent.
+"""The grade's memory, counted as it is used: the private resident memory of the grading child
+and of every process it starts (the tangent test's V8 child, a shader module's V8 evaluation,
+glslang, a browser), sampled by the parent.
 
 Why not a resource limit: RLIMIT_DATA counts address space a driver *reserves* (llvmpipe's
 per-thread arenas and mappings grow with the cores it sees; V8 reserves a cage), not memory a
 grade uses, so on a machine with more cores correct work stopped "out of memory". What is
-counted here is each process's private resident memory (``RssAnon + RssShmem`` in
-``/proc/PID/status``): what the grade wrote and cannot give back; shared libraries' pages are
-left out (they are the same for every grade and the kernel can drop them). The processes are
-the child's session (it leads its own; what it starts inherits it), found by a scan of
-``/proc`` a few times a second and read every ``interval`` in between.
+counted here is each process's ``RssAnon + RssShmem`` (``/proc/PID/status``): pages it holds
+that only swap could take back; shared libraries' pages are left out (the same for every grade,
+and the kernel can drop them). A forked child's count includes the fork server's pages it still
+shares (copy-on-write: numpy's and vc10's imports, some 60 MB), so it is what the grade holds,
+not only what it wrote. The processes are the child's session (it leads its own; what it starts
+inherits it) and every descendant of one of them (a browser that leaves the session, as
+Playwright starts Chromium, is still found), by a scan of ``/proc`` every :data:`RESCAN_S`;
+their memory is read every ``interval`` in between, each process known by its pid and start
+time (a pid used again is another process).
 
-Whose stop it is, is the child's to say: it writes its phase to a small file
-(:class:`PhaseMark`): ``student: WHAT`` while the GL driver compiles or draws the student's own
-code, else vc10's. A stop is the student's only when it comes in such a phase *and* the
-student's code had a fair share: the grade used at most ``limit - student_mb`` when that phase
-began (:meth:`Exceeded.students`). Anything else (vc10's harness, its renders, the V8 page run
-beside them) is the grader's fault, never a student's 0.
+Whose stop it is comes from the child's phase (:mod:`vc10.grading.sandbox.phase`): the
+student's only in a phase of their code in which the grading process itself grew by at least
+``student_mb`` (:meth:`Exceeded.students`): their code made the driver allocate it. Anything else
+(vc10's harness, its renders, a grade with too little room for a share) is the grader's fault,
+never a student's 0. The JavaScript's V8 child is held to its own limits (the student's) by
+:mod:`vc10.grading.sandbox.pageloop`, inside this one.
 """
 
 from __future__ import annotations
 
 import os
+import signal
 import threading
 import time
-from collections.abc import Callable, Iterator
-from contextlib import AbstractContextManager, contextmanager
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-STUDENT = "student: "
-"""How a phase that runs the student's code begins (the rest says what it runs)."""
+from vc10.grading.sandbox.phase import Phase, private_kb, read_phase
 
 RESCAN_S = 0.25
-"""How often the whole of ``/proc`` is scanned for the session's new processes."""
+"""How often the whole of ``/proc`` is scanned for the grade's new processes."""
+
+LEADER = "the grading process"
+
+Proc = tuple[int, int]
+"""A process: (pid, start time in clock ticks since boot)."""
 
 
-def _status_kb(pid: int) -> tuple[int, int, str] | None:
-    """(private resident kB, data segment kB, the process's name) of ``pid``, or None once it has gone."""
-    try:
-        with open(f"/proc/{pid}/status", "rb") as f:
-            text = f.read().decode("ascii", "replace")
-    except OSError:
-        return None
-    kb, data, name = 0, 0, ""
-    for line in text.splitlines():
-        key, _, value = line.partition(":")
-        if key in ("RssAnon", "RssShmem"):
-            kb += int(value.split()[0])
-        elif key == "VmData":
-            data = int(value.split()[0])
-        elif key == "Name":
-            name = value.strip()
-    return kb, data, name
-
-
-def _session_of(pid: int) -> int | None:
+def _stat(pid: int) -> tuple[int, int, int] | None:
+    """(parent pid, session, start time) of ``pid``, or None once it has gone."""
     try:
         with open(f"/proc/{pid}/stat", "rb") as f:
             stat = f.read()
     except OSError:
         return None
-    # pid (comm) state ppid pgrp session ...: comm may hold spaces and parentheses
+    # pid (comm) state ppid pgrp session tty tpgid flags minflt cminflt majflt cmajflt utime
+    # stime cutime cstime priority nice threads itrealvalue starttime: comm may hold anything
     fields = stat[stat.rfind(b")") + 2 :].split()
-    return int(fields[3]) if len(fields) > 3 else None
+    try:
+        return int(fields[1]), int(fields[3]), int(fields[19])
+    except (IndexError, ValueError):
+        return None
 
 
-def session_pids(leader: int) -> set[int]:
-    """The processes of the session ``leader`` leads (``leader`` itself whatever its session:
-    a forked child is watched from before its ``setsid``)."""
-    found = {leader}
+def grade_processes(leader: int, known: set[Proc]) -> set[Proc]:
+    """``leader``, the processes of its session and every descendant of one of those (or of a
+    process in ``known``), as (pid, start time)."""
+    found = set(known)
+    me = _stat(leader)
+    if me is not None:
+        found.add((leader, me[2]))
+    table = {}
     for entry in os.listdir("/proc"):
-        if entry.isdigit() and int(entry) != leader and _session_of(int(entry)) == leader:
-            found.add(int(entry))
+        if entry.isdigit():
+            st = _stat(int(entry))
+            if st is not None:
+                table[int(entry)] = st
+    pids = {p for p, _ in found}
+    for _ in range(4):  # a descendant of a descendant: children are usually listed after parents
+        more = {(p, st[2]) for p, st in table.items() if p not in pids and (st[1] == leader or st[0] in pids)}
+        if not more:
+            break
+        found |= more
+        pids |= {p for p, _ in more}
     return found
+
+
+def _alive(proc: Proc) -> bool:
+    st = _stat(proc[0])
+    return st is not None and st[2] == proc[1]
+
+
+def llvmpipe_threads(pid: int) -> int:
+    """How many rasterizer threads llvmpipe runs in ``pid`` now (0 for another driver)."""
+    try:
+        tasks = os.listdir(f"/proc/{pid}/task")
+    except OSError:
+        return 0
+    n = 0
+    for tid in tasks:
+        try:
+            with open(f"/proc/{pid}/task/{tid}/comm", "rb") as f:
+                n += f.read().startswith(b"llvmpipe-")
+        except OSError:
+            pass
+    return n
 
 
 @dataclass(frozen=True)
@@ -92,128 +121,63 @@ class Usage:
         return f"{self.total_mb:.0f} MB ({parts})" if parts else f"{self.total_mb:.0f} MB"
 
 
+def graders_fault(what_happened: str, fix: str) -> str:
+    """The words of a stop that is vc10's, never the student's (one wording for every kind)."""
+    return f"{what_happened}: vc10's own work, not the student's; {fix} and grade this submission again"
+
+
 @dataclass(frozen=True)
 class Exceeded:
     """The moment the grade went over its limit."""
 
     usage: Usage
     limit_mb: int
-    phase: str  # the child's phase then: "student: ..." or what vc10 was doing
-    phase_start_mb: float  # what the grade used when that phase began
+    phase: Phase  # the child's phase then
     student_mb: int  # the share the student's code is owed
 
+    @property
+    def grew_mb(self) -> float:
+        """What the grading process grew by since the phase began."""
+        return self.usage.by_process.get(LEADER, 0.0) - self.phase.own_start_mb
+
     def students(self) -> bool:
-        """The student's code went over: in its own phase, with at least its share left to it."""
-        return self.phase.startswith(STUDENT) and self.phase_start_mb <= self.limit_mb - self.student_mb
+        """The student's code went over: in its own phase, having made the grading process grow
+        by at least its share."""
+        return self.phase.students and self.grew_mb >= self.student_mb
 
     def message(self) -> str:
         used = f"the grade's processes used {self.usage.said()} of their {self.limit_mb} MB limit"
         if self.students():
-            what = self.phase.removeprefix(STUDENT)
-            grew = self.usage.total_mb - self.phase_start_mb
             return (
-                f"your shader made the graphics driver use {grew:.0f} MB more memory while {what}, past the "
-                f"{self.student_mb} MB a student's shader is given ({used})"
+                f"your code made the grade use {self.grew_mb:.0f} MB more memory while {self.phase.what}, "
+                f"past the {self.student_mb} MB a student's code is given ({used})"
             )
-        doing = self.phase or "starting"
-        return (
-            f"grading ran out of memory while {doing} ({used}): vc10's own work, not the student's; "
-            "raise memory_mb in the rubric, or grade with fewer --jobs, and grade this submission again"
+        return graders_fault(
+            f"grading ran out of memory while {self.phase.what} ({used})", "raise memory_mb in the rubric"
         )
 
 
-LEADER = "the grading process"
-
-
-def _role(pid: int, leader: int, name: str) -> str:
-    if pid == leader:
-        return LEADER
-    try:
-        with open(f"/proc/{pid}/cmdline", "rb") as f:
-            argv = f.read().split(b"\0")
-    except OSError:
-        argv = []
-    if any(b"webgl_vc10_page_" in a for a in argv):
-        return "the tangent test's V8 process"
-    if any(b"MiniRacer" in a for a in argv):
-        return "the shader module's V8 process"
-    return os.path.basename(argv[0].decode("utf-8", "replace")) if argv and argv[0] else name or f"process {pid}"
-
-
-class PhaseMark:
-    """The child's side: what it is doing now, in a file the parent reads when the grade goes
-    over its limit: the phase on the first line, this process's private resident kB when it
-    began on the second (so the parent knows what the phase found, however fast it grew).
-    One write per change, none while drawing."""
-
-    def __init__(self, path: Path | None) -> None:
-        self.fd = os.open(str(path), os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600) if path is not None else None
-        self.now = ""
-        self.set("starting the grader")
-
-    def set(self, text: str) -> None:
-        self.now = text
-        if self.fd is not None:
-            own = _status_kb(os.getpid())
-            data = f"{text[:300]}\n{own[0] if own else 0}".encode("utf-8", "replace")
-            os.ftruncate(self.fd, 0)
-            os.pwrite(self.fd, data, 0)
-
-    @contextmanager
-    def phase(self, text: str) -> Iterator[None]:
-        """Inside, the phase is ``text`` (``STUDENT + what`` for the student's code); after, it
-        is what it was."""
-        before = self.now
-        self.set(text)
-        try:
-            yield
-        finally:
-            self.set(before)
-
-    def student(self, what: str) -> AbstractContextManager[None]:
-        """The GL driver compiles or draws the student's code: ``what`` as "compiling your shader"."""
-        return self.phase(STUDENT + what)
-
-    def close(self) -> None:
-        if self.fd is not None:
-            os.close(self.fd)
-            self.fd = None
-
-
-def read_phase(path: Path) -> tuple[str, float]:
-    """The child's phase and its own private resident MB when that phase began."""
-    try:
-        text, _, kb = path.read_text(encoding="utf-8", errors="replace").partition("\n")
-    except OSError:
-        return "", 0.0
-    try:
-        return text.strip(), int(kb) / 1024
-    except ValueError:
-        return text.strip(), 0.0
-
-
 class MemoryWatch:
-    """The parent's side: samples the session of ``leader`` every ``interval`` seconds, keeps
-    the peak, and on the first sample over ``limit_mb`` records :class:`Exceeded` and calls
-    ``stop`` (which kills the session). ``limit_mb`` 0 watches without a limit."""
+    """The parent's side: samples the grade's processes every ``interval`` seconds, keeps the
+    peaks, and on the first sample over ``limit_mb`` records :class:`Exceeded` and calls
+    ``stop`` (which kills the child's session), then kills any process of the grade outside it.
+    ``limit_mb`` 0 watches without a limit. A watch that fails says so (``failed``) and stops
+    watching: the grade goes on under the RLIMIT_DATA backstop."""
 
-    def __init__(
-        self,
-        leader: int,
-        limit_mb: int,
-        student_mb: int,
-        phase_file: Path,
-        stop: Callable[[], None],
-        interval: float = 0.02,
-    ) -> None:
+    def __init__(self, leader: int, limit_mb: int, student_mb: int, phase_file: Path, stop: Callable[[], None]) -> None:
         self.leader, self.limit_mb, self.student_mb = leader, limit_mb, student_mb
-        self.phase_file, self.stop_child, self.interval = phase_file, stop, interval
+        self.phase_file, self.stop_child, self.interval = phase_file, stop, 0.02
         self.peak = Usage()
         self.data_peak_mb = 0.0  # the grading process's data segment (what RLIMIT_DATA counts), for comparison
         self.process_peaks: dict[str, float] = {}  # each process's own peak, whenever it came
+        self.threads = 0  # llvmpipe's rasterizer threads seen in the grading process, at most
+        self.student_growth_mb = 0.0  # the most the grading process grew by within one phase of the student's code
         self.exceeded: Exceeded | None = None
+        self.failed = ""
+        self.procs: set[Proc] = set()
+        self._roles: dict[Proc, str] = {}
         self._done = threading.Event()
-        self._thread = threading.Thread(target=self._watch, name="vc10-memory-watch", daemon=True)
+        self._thread = threading.Thread(target=self._run, name="vc10-memory-watch", daemon=True)
 
     def __enter__(self) -> MemoryWatch:
         self._thread.start()
@@ -223,36 +187,80 @@ class MemoryWatch:
         self._done.set()
         self._thread.join()
 
-    def sample(self, pids: set[int]) -> Usage:
+    def kill_all(self) -> None:
+        """SIGKILL every process of the grade still running (those outside the session too)."""
+        for proc in list(self.procs):
+            if _alive(proc):
+                try:
+                    os.kill(proc[0], signal.SIGKILL)
+                except (ProcessLookupError, PermissionError):
+                    pass
+
+    def _role(self, proc: Proc) -> str:
+        if proc not in self._roles:
+            try:
+                with open(f"/proc/{proc[0]}/cmdline", "rb") as f:
+                    argv = f.read().split(b"\0")
+            except OSError:
+                argv = []
+            if proc[0] == self.leader:
+                role = LEADER
+            elif any(b"webgl_vc10_page_" in a for a in argv):
+                role = "the tangent test's V8 process"
+            elif any(b"MiniRacer" in a for a in argv):
+                role = "the shader module's V8 process"
+            else:
+                role = (
+                    os.path.basename(argv[0].decode("utf-8", "replace")) if argv and argv[0] else f"process {proc[0]}"
+                )
+            self._roles[proc] = role
+        return self._roles[proc]
+
+    def sample(self) -> Usage:
         seen: dict[str, float] = {}
-        for pid in sorted(pids):
-            got = _status_kb(pid)
-            if got is None:
-                pids.discard(pid)
+        for proc in sorted(self.procs):
+            kb = private_kb(proc[0])
+            if not kb or not _alive(proc):
                 continue
-            role = _role(pid, self.leader, got[2])
-            seen[role] = seen.get(role, 0.0) + got[0] / 1024
-            if pid == self.leader:
-                self.data_peak_mb = max(self.data_peak_mb, got[1] / 1024)
+            role = self._role(proc)
+            seen[role] = seen.get(role, 0.0) + kb / 1024
         return Usage(seen)
 
+    def _data_mb(self) -> float:
+        try:
+            with open(f"/proc/{self.leader}/status", "rb") as f:
+                line = next((ln for ln in f if ln.startswith(b"VmData:")), b"VmData: 0 kB")
+            return int(line.split()[1]) / 1024
+        except (OSError, ValueError, IndexError):
+            return 0.0
+
+    def _run(self) -> None:
+        try:
+            self._watch()
+        except Exception as exc:  # never the grade's end: its backstop still holds
+            self.failed = f"{type(exc).__name__}: {exc}"
+
     def _watch(self) -> None:
-        pids: set[int] = {self.leader}
         rescan = 0.0
         while not self._done.is_set():
             now = time.monotonic()
             if now >= rescan:
-                pids |= session_pids(self.leader)
+                self.procs = grade_processes(self.leader, self.procs)
+                self.threads = max(self.threads, llvmpipe_threads(self.leader))
+                self.data_peak_mb = max(self.data_peak_mb, self._data_mb())
                 rescan = now + RESCAN_S
-            usage = self.sample(pids)
+            usage = self.sample()
             if usage.total_mb > self.peak.total_mb:
                 self.peak = usage
             for who, mb in usage.by_process.items():
                 self.process_peaks[who] = max(mb, self.process_peaks.get(who, 0.0))
+            phase = read_phase(self.phase_file)
+            if phase.students:
+                grew = usage.by_process.get(LEADER, 0.0) - phase.own_start_mb
+                self.student_growth_mb = max(self.student_growth_mb, grew)
             if self.limit_mb > 0 and usage.total_mb > self.limit_mb:
-                phase, own_start = read_phase(self.phase_file)
-                others = usage.total_mb - usage.by_process.get(LEADER, 0.0)
-                self.exceeded = Exceeded(usage, self.limit_mb, phase, own_start + others, self.student_mb)
+                self.exceeded = Exceeded(usage, self.limit_mb, phase, self.student_mb)
                 self.stop_child()
+                self.kill_all()
                 return
             self._done.wait(self.interval)

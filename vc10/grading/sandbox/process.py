@@ -27,9 +27,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from vc10.errors import killed_from_outside
 from vc10.grading.sandbox.accounts import sandbox_user
-from vc10.grading.sandbox.memory import STUDENT, MemoryWatch, Usage, read_phase
+from vc10.grading.sandbox.faults import PHASE_FILE, failed_outcome, timed_out
+from vc10.grading.sandbox.memory import MemoryWatch, Usage
+from vc10.grading.sandbox.phase import read_phase
 from vc10.grading.sandbox.stopping import (  # noqa: F401  (vc10.grading.sandbox.process's names stay)
     STOP_SIGNALS,
     Children,
@@ -70,16 +71,13 @@ fraction of it); what the student's JavaScript may use is V8's own heap limit (r
 
 BACKSTOP_FACTOR = 4
 """RLIMIT_DATA at this many times the watched limit: the data segment counts address space that
-llvmpipe reserves per thread and never touches (660 MB at 2 threads for a grade resident at
-under 400 MB), so it stands only against a burst the parent's samples would miss."""
+llvmpipe reserves per thread and never touches (measured on the course's assets: 360-375 MB at 2
+threads and 690 MB at 16 for a grade resident at 230-370 MB), so it stands only against a burst
+the parent's samples would miss."""
 
 
 def backstop_mb(memory_mb: int) -> int:
     return BACKSTOP_FACTOR * memory_mb if memory_mb > 0 else 0
-
-
-PHASE_FILE = "phase"
-"""The file in the child's scratch folder where it says what it is doing (whose a memory stop is)."""
 
 
 @dataclass(frozen=True)
@@ -94,38 +92,6 @@ class ChildLimits:
     memory_mb: int
     student_mb: int
     llvmpipe_threads: int
-
-
-def timed_out(phase: str, timeout_s: float) -> dict[str, Any]:
-    """A child past its time limit in ``phase``: the student's where their code was running (a
-    shader too slow to draw, a JavaScript file that never ends), else the grader's (a machine
-    too slow for the limit: softpipe, too many ``--jobs``), never a correct hand-in's 0."""
-    if phase.startswith(STUDENT):
-        return {
-            "status": "timeout",
-            "message": f"grading stopped after the {timeout_s:g} s limit while {phase.removeprefix(STUDENT)}: "
-            "your code is too slow to run (a very long loop?)",
-        }
-    return {
-        "status": "infrastructure",
-        "message": f"grading stopped after the {timeout_s:g} s limit while {phase or 'starting'}: vc10's own "
-        "work, not the student's (a machine too slow or too busy for the limit: softpipe, too many --jobs?); "
-        "raise timeout_s in the rubric and grade this submission again",
-    }
-
-
-def memory_error(phase: str, limit: str = "its memory backstop") -> dict[str, Any]:
-    """The outcome of a child that raised MemoryError (or died of its allocator) in ``phase``."""
-    if phase.startswith(STUDENT):
-        return {
-            "status": "memory",
-            "message": f"your shader made the graphics driver run out of {limit} while {phase.removeprefix(STUDENT)}",
-        }
-    return {
-        "status": "infrastructure",
-        "message": f"grading ran out of {limit} while {phase or 'starting'}: vc10's own work, not the "
-        "student's; raise memory_mb in the rubric, or grade with fewer --jobs, and grade this submission again",
-    }
 
 
 def _interpreter_env(env: dict[str, str]) -> dict[str, str]:
@@ -348,8 +314,7 @@ def run_child(
         env["HOME"] = str(work)  # the account's own home may not exist (nobody's does not)
     req_path = work / "request.json"
     req_path.write_text(json.dumps(request), encoding="utf-8")
-    res_path = work / "result.json"
-    res_path.unlink(missing_ok=True)
+    (work / "result.json").unlink(missing_ok=True)
     (work / PHASE_FILE).unlink(missing_ok=True)
     if ids is not None:
         os.chown(req_path, *ids)
@@ -378,9 +343,10 @@ def run_child(
         with watch:
             finished = child.wait(limit.timeout_s)
         if not finished:
+            phase = read_phase(work / PHASE_FILE)  # before the kill: what was running at the limit
             _kill(child)
+            watch.kill_all()
             child.reap()
-            phase, _ = read_phase(work / PHASE_FILE)
             return {
                 **timed_out(phase, limit.timeout_s),
                 "elapsed": time.monotonic() - start,
@@ -392,7 +358,19 @@ def run_child(
             child.reap()
         if children is not None:
             children.discard(child)
-    elapsed = time.monotonic() - start
+    return _ended(child, watch, limit, work, time.monotonic() - start, children)
+
+
+def _ended(
+    child: _Spawned | _Forked,
+    watch: MemoryWatch,
+    limit: ChildLimits,
+    work: Path,
+    elapsed: float,
+    children: Children | None,
+) -> dict[str, Any]:
+    """The outcome of a child that ended within its time: stopped, over its memory, its
+    result.json, or what its exit says (:func:`failed_outcome`); with the grade's memory."""
     if children is not None and children.stopped is not None:
         return stopped_outcome(children.stopped, elapsed)
     if watch.exceeded is not None:
@@ -404,76 +382,32 @@ def run_child(
             "elapsed": elapsed,
             "memory": _peak(watch, limit, over.usage),
         }
+    res_path = work / "result.json"
     if res_path.is_file():
         data = json.loads(res_path.read_text(encoding="utf-8"))
-        data["elapsed"] = elapsed
-        data["memory"] = _peak(watch, limit)
-        return data
-    failed = failed_outcome(child.err[-2000:], child.returncode, data_mb, work, elapsed)
+        return {**data, "elapsed": elapsed, "memory": _peak(watch, limit)}
+    failed = failed_outcome(child.err[-2000:], child.returncode, backstop_mb(limit.memory_mb), work, elapsed)
     return {**failed, "memory": _peak(watch, limit)}
 
 
 def _peak(watch: MemoryWatch, limit: ChildLimits, usage: Usage | None = None) -> dict[str, Any]:
     """What the grade used at its peak (or at ``usage``, its stop), for results.json's
-    ``extra_data`` (the staff's): private resident MB by process, the grading process's data
-    segment, the limit and llvmpipe's threads."""
+    ``extra_data`` (the staff's): private resident MB by process and each process's own peak,
+    the grading process's data segment, the limit, and llvmpipe's threads as set and as seen
+    running (0 for another driver)."""
     usage = usage or watch.peak
-    return {
+    out = {
         "peak_mb": round(usage.total_mb, 1),
         "by_process": {k: round(v, 1) for k, v in sorted(usage.by_process.items()) if v >= 0.05},
         "process_peaks_mb": {k: round(v, 1) for k, v in sorted(watch.process_peaks.items()) if v >= 0.05},
         "data_segment_peak_mb": round(watch.data_peak_mb, 1),
         "limit_mb": limit.memory_mb,
         "llvmpipe_threads": limit.llvmpipe_threads,
+        "llvmpipe_threads_seen": watch.threads,
+        # what one phase of the student's code made the grading process grow by, at most: a
+        # correct hand-in's stays far below student_memory_mb (tests/test_same_grade.py)
+        "student_phase_growth_mb": round(watch.student_growth_mb, 1),
     }
-
-
-def failed_outcome(tail: str, code: int, data_mb: int, work: Path, elapsed: float) -> dict[str, Any]:
-    """What a child that wrote no result.json ran into, from its exit code and the end of its
-    stderr: its memory backstop (``data_mb``, whose by the phase it was in), a full disk, a
-    signal (a driver's crash on this shader), Python's own failure (vc10's), or an exit code of its own."""
-    if code != 0 and (
-        "Fatal JavaScript" in tail
-        or "OOM" in tail
-        or "Cannot allocate" in tail
-        or "MemoryError" in tail
-        or "std::bad_alloc" in tail
-        or "out of memory" in tail.lower()
-    ):
-        phase, _ = read_phase(work / PHASE_FILE)
-        return {**memory_error(phase, f"its {data_mb} MB memory backstop"), "elapsed": elapsed, "stderr": tail}
-    from vc10.grading.sandbox.preflight import DISK_FULL_WORDS, disk_full
-
-    if code != 0 and any(w in tail for w in DISK_FULL_WORDS):  # result.json itself could not be written
-        return {"status": "infrastructure", "message": disk_full(work.parent), "elapsed": elapsed, "stderr": tail}
-    killed = killed_from_outside(code)
-    if killed:
-        return {
-            "status": "infrastructure",
-            "message": f"the grading process was {killed} (the system's out-of-memory killer, with too many "
-            "--jobs for this machine's memory? an administrator?); grade this submission again",
-            "elapsed": elapsed,
-            "stderr": tail,
-        }
-    if code < 0:
-        name = signal.Signals(-code).name
-        return {
-            "status": "crash",
-            "message": f"the grading process was killed by {name} while compiling or rendering this shader",
-            "elapsed": elapsed,
-            "stderr": tail,
-        }
-    if "Traceback (most recent call last)" in tail:  # Python's own failure, outside the grading's try
-        last = [ln for ln in tail.strip().splitlines() if ln.strip()][-1].strip()
-        return {
-            "status": "error",
-            "message": f"the grading process failed ({last}); this is vc10's fault, not the student's",
-            "elapsed": elapsed,
-            "stderr": tail,
-        }
-    return {
-        "status": "crash",
-        "message": f"the grading process exited with code {code}",
-        "elapsed": elapsed,
-        "stderr": tail,
-    }
+    if watch.failed:
+        out["watch_failed"] = watch.failed
+    return out
