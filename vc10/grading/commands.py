@@ -27,6 +27,17 @@ def existing_folder(text: str) -> Path:
     return path
 
 
+def percent(text: str) -> float:
+    """A share given in percent (``60``, ``60%``), as the fraction 0..1."""
+    try:
+        value = float(text.strip().rstrip("%"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text}: not a percentage (e.g. 60)") from None
+    if not 0 < value <= 100:
+        raise argparse.ArgumentTypeError(f"{text}: a percentage above 0 and at most 100")
+    return value / 100
+
+
 def existing_file(text: str) -> Path:
     path = Path(text)
     if not path.is_file():
@@ -127,6 +138,22 @@ def add_parsers(sub: argparse._SubParsersAction, qualities: tuple[str, ...]) -> 
     )
     b.add_argument(
         "--compare-with", type=Path, metavar="OLD_OUT", help="an earlier run's --out: list whose score changed, and why"
+    )
+    b.add_argument(
+        "--similar-to",
+        type=existing_folder,
+        action="append",
+        default=[],
+        metavar="FOLDER",
+        help="also compare every task region with the hand-ins of FOLDER (the published solutions, last year's "
+        "class; an export or a folder of hand-ins); repeatable. The class is always compared with itself: "
+        "OUT/similarity.csv and the overview's \"Similar hand-ins\" (no grade depends on them)",
+    )
+    b.add_argument(
+        "--similarity-threshold",
+        type=percent,
+        metavar="PERCENT",
+        help="list pairs whose task regions share this much or more (default 60, measured: docs/grading.md)",
     )
     b.add_argument("--no-overview", action="store_true", help="skip overview.html (and the renders it shows)")
     b.add_argument(
@@ -251,15 +278,26 @@ def grade_batch(args: argparse.Namespace) -> int:
         moodle_worksheet=args.moodle_worksheet,
         compare_with=args.compare_with,
         overview=not args.no_overview,
+        similar_to=tuple(args.similar_to),
+        similarity_threshold=args.similarity_threshold,
     )
-    if args.compare_with is not None:
+    summary = json.loads((args.out / "summary.json").read_text())
+    if args.compare_with is not None or args.moodle_worksheet is not None:
         from vc10.grading.classroom.batch import shown
 
-        changes = json.loads((args.out / "summary.json").read_text()).get("changes", [])
+        changes = summary.get("changes", [])
         for c in changes:
             who = shown(c["student"] or c["submission"])
-            print(f"{who}: {c['old']:g} -> {c['new']:g} ({c['delta']:+g}) {c['tests']}")
-        print(f"{len(changes)} changed scores; listed in {args.out / 'changes.csv'}")
+            if c["old"] != c["new"]:
+                print(f"{who}: {c['old']:g} -> {c['new']:g} ({c['delta']:+g}) {c['tests']}")
+            if c.get("worksheet"):
+                print(f"{who}: {c['worksheet']}")
+        if args.compare_with is not None or changes:
+            scores = sum(c["old"] != c["new"] for c in changes)
+            print(f"{scores} changed scores; listed in {args.out / 'changes.csv'}")
+    pairs = (summary.get("similarity") or {}).get("pairs") or []
+    if pairs:
+        print(f"{len(pairs)} pairs of similar task regions; listed in {args.out / 'similarity.csv'}")
     if (args.out / "overview.html").is_file():
         print(f"class overview: {args.out / 'overview.html'}")
     faulty = [r["submission"] for r in rows if r.get("graders_fault")]

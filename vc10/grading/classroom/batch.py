@@ -12,6 +12,7 @@ import sys
 import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -70,6 +71,67 @@ class Progress:
             self.stream = say(self.stream)
 
 
+@dataclass
+class Outputs:
+    """What a batch writes besides each hand-in's results: the worksheet to fill, the earlier run
+    to compare with (its rows and the worksheet grades it wrote), the overview, the similarities."""
+
+    moodle_worksheet: Path | None = None
+    earlier: list[dict] | None = None
+    earlier_grades: dict[str, dict] | None = None
+    overview: bool = True
+    similarity: Any = None  # vc10.grading.similarity.classwide.ClassSimilarity
+
+
+def _write_outputs(
+    out_dir: Path, rows: list[dict], names: list[str], outputs: Outputs, progress: Any, assets: Path | None, time: Any
+) -> None:
+    """summary.csv/.json, the filled worksheet, changes.csv, similarity.csv and its pages, overview.html."""
+    changes = classbook.compare(outputs.earlier, rows, names) if outputs.earlier is not None else None
+    extra: dict[str, Any] = {"scene": f"the exercise folder {assets}" if assets is not None else OWN_SCENE}
+    absent: list[dict] = []  # in the worksheet, not in the export: no submission either
+    notes: dict[str, str] = {}
+    sheet = outputs.moodle_worksheet
+    if sheet is not None:
+        ws = worksheet.read(sheet)
+        before = None
+        if outputs.earlier is not None:  # the grades vc10 wrote last time: one that differs now is the TA's
+            before = outputs.earlier_grades or worksheet.scaled_grades(outputs.earlier, ws)
+        done = worksheet.fill(sheet, out_dir / "moodle_worksheet.csv", rows, before)
+        notes, unmatched = done.notes, done.unmatched
+        seen = {r["identifier"] for r in rows}
+        absent = [{"identifier": i, "student": n} for i, n in ws.participants.items() if i not in seen]
+        extra["worksheet"] = {
+            "graded_without_a_row": [{"student": r["student"], "identifier": r["identifier"]} for r in unmatched],
+            "participants_without_a_submission": absent,
+            "grades": done.grades,
+        }
+        if unmatched and progress is not None:
+            say(
+                progress,
+                f"vc10: {len(unmatched)} graded student(s) have no row in {sheet.name}, so their grade is not "
+                "in moodle_worksheet.csv: "
+                + ", ".join(shown(f"{r['student']} ({r['identifier']})") for r in unmatched),
+            )
+    if changes is not None or notes:
+        changes = classbook.with_worksheet(changes or [], rows, notes)
+    similar = outputs.similarity
+    if similar is not None:
+        from vc10.grading.similarity import output as similarity_output
+
+        extra["similarity"] = similarity_output.write(out_dir, similar, rows)
+    classbook.write_summary(out_dir, rows, names, changes, **extra)
+    if changes is not None:
+        classbook.write_changes(out_dir / "changes.csv", changes)
+    if outputs.overview:
+        from vc10.grading.classroom.overview import write_overview
+
+        write_overview(
+            out_dir, rows, names, scene=extra["scene"], absent=absent, time=time, changes=changes or [],
+            similarity=extra.get("similarity"),
+        )  # fmt: skip
+
+
 def _already_graded(path: Path) -> dict | None:
     """A results.json worth keeping: valid, and not the grader's own failure (a stop, a set-up
     problem, vc10's error)."""
@@ -100,6 +162,8 @@ def grade_batch(
     moodle_worksheet: Path | None = None,
     compare_with: Path | None = None,
     overview: bool = True,
+    similar_to: tuple[Path, ...] = (),
+    similarity_threshold: float | None = None,
 ) -> tuple[list[dict], int]:
     """Grade every submission under ``roots`` (an export, a submission, or a folder of them).
 
@@ -112,15 +176,27 @@ def grade_batch(
         raise SubmissionError(f"{missing[0]}: no such file or folder")
     defined = load_exercise(exercise)
     # the optional inputs read before anyone is graded: a wrong one is said at once
-    earlier = classbook.earlier_run(compare_with) if compare_with is not None else None
+    outputs = Outputs(moodle_worksheet, overview=overview)
+    if compare_with is not None:
+        outputs.earlier = classbook.earlier_run(compare_with)
+        outputs.earlier_grades = classbook.earlier_grades(compare_with)
     if moodle_worksheet is not None:
         worksheet.read(moodle_worksheet)
+    missing_refs = [f for f in similar_to if not f.is_dir()]
+    if missing_refs:
+        raise SubmissionError(f"--similar-to {missing_refs[0]}: no such folder (a folder of hand-ins or solutions)")
     scratch = Path(tempfile.mkdtemp(prefix="vc10-batch-"))
     try:
         entries = discover(roots, scratch, defined.fragment_shader_file)
+        from vc10.grading.similarity.classwide import compare_class
+
+        # Before anyone is graded, from the hand-ins' text alone: it never changes a grade.
+        outputs.similarity = compare_class(
+            entries, list(similar_to), scratch / "similarity", defined, similarity_threshold
+        )
         return _grade_entries(
             entries, out_dir, jobs, force, assets, rubric_path, progress, quality, user, cache, warm, exercise,
-            moodle_worksheet, earlier, overview,
+            outputs,
         )  # fmt: skip
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
@@ -139,9 +215,7 @@ def _grade_entries(
     cache: bool,
     warm: bool,
     exercise: str | None,
-    moodle_worksheet: Path | None,
-    earlier: list[dict] | None,
-    overview: bool,
+    outputs: Outputs,
 ) -> tuple[list[dict], int]:
     defined = load_exercise(exercise)
     try:
@@ -193,7 +267,7 @@ def _grade_entries(
                 forker=forker,
                 exercise=exercise,
                 setup=setup,
-                thumbnails=out_dir / e.key if overview else None,
+                thumbnails=out_dir / e.key if outputs.overview else None,
                 student=e.student,
                 page=page,
             )
@@ -231,34 +305,8 @@ def _grade_entries(
             page.close()
     # The grader's failures first: those students have no score yet, and someone must look.
     rows.sort(key=lambda r: (not r["graders_fault"], r["submission"]))
-    names = list(defined.test_names)
-    changes = classbook.compare(earlier, rows, names) if earlier is not None else None
-    extra: dict[str, Any] = {"scene": f"the exercise folder {assets}" if assets is not None else OWN_SCENE}
-    absent: list[dict] = []  # in the worksheet, not in the export: no submission either
-    if moodle_worksheet is not None:
-        ws = worksheet.read(moodle_worksheet)
-        _, unmatched = worksheet.fill(moodle_worksheet, out_dir / "moodle_worksheet.csv", rows)
-        seen = {r["identifier"] for r in rows}
-        absent = [{"identifier": i, "student": n} for i, n in ws.participants.items() if i not in seen]
-        extra["worksheet"] = {
-            "graded_without_a_row": [{"student": r["student"], "identifier": r["identifier"]} for r in unmatched],
-            "participants_without_a_submission": absent,
-        }
-        if unmatched and progress is not None:
-            say(
-                progress,
-                f"vc10: {len(unmatched)} graded student(s) have no row in {moodle_worksheet.name}, so their grade is not "
-                "in moodle_worksheet.csv: "
-                + ", ".join(shown(f"{r['student']} ({r['identifier']})") for r in unmatched),
-            )
-    classbook.write_summary(out_dir, rows, names, changes, **extra)
-    if changes is not None:
-        classbook.write_changes(out_dir / "changes.csv", changes)
-    if overview:
-        from vc10.grading.classroom.overview import write_overview
-
-        time = rubric.times[-1] if rubric is not None else None
-        write_overview(out_dir, rows, names, scene=extra["scene"], absent=absent, time=time)
+    time = rubric.times[-1] if rubric is not None else None
+    _write_outputs(out_dir, rows, list(defined.test_names), outputs, progress, assets, time)
     if children.stopped is not None:
         return rows, 128 + children.stopped
     return rows, 3 if any(r["exit"] == 3 or r["graders_fault"] for r in rows) else 0

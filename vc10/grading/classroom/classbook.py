@@ -1,7 +1,7 @@
 """What a class's grades become: rows per student, summary.csv/.json, and the changes against an
 earlier run (Moodle's grading worksheet: ``vc10.grading.classroom.worksheet``). Everything here is read by people in a
-spreadsheet: a text that starts with ``=``, ``+``, ``-`` or ``@`` is written with a leading ``'``
-so that it stays text (no formula), and untouched worksheet rows keep every byte.
+spreadsheet: a text that starts with ``=``, ``+``, ``-``, ``@``, a tab or a carriage return is
+written with a leading ``'`` so that it stays text (no formula; :func:`cell`), and untouched worksheet rows keep every byte.
 """
 
 from __future__ import annotations
@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import re
 from pathlib import Path
 from typing import Any
 
@@ -20,18 +21,19 @@ from vc10.grading.platforms import gradescope
 FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
 
 
+# A number as vc10 writes one (``-2.5``, ``1e-06``): what a spreadsheet reads as a number, never
+# as a formula. Stricter than float(), which also reads ``-2_3``, ``-inf`` and `` -nan ``.
+NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+
+
 def cell(value: Any) -> str:
-    """A value as a spreadsheet cell that can never run as a formula."""
+    """A value as a spreadsheet cell that can never run as a formula: a text that starts with
+    ``=``, ``+``, ``-``, ``@``, a tab or a carriage return gets a leading ``'`` (OWASP's advice
+    on CSV injection), a number stays a number. Every CSV vc10 writes goes through here."""
     text = value if isinstance(value, str) else f"{value:g}" if isinstance(value, float) else str(value)
-    return "'" + text if text.startswith(FORMULA_START) and not _number(text) else text
-
-
-def _number(text: str) -> bool:
-    try:
-        float(text)
-        return True
-    except ValueError:
-        return False
+    if isinstance(value, (int, float)) or NUMBER.fullmatch(text):
+        return text
+    return "'" + text if text.startswith(FORMULA_START) else text
 
 
 def row(e: Entry, res: dict | None, exit: Any) -> dict:
@@ -109,6 +111,16 @@ def earlier_run(old_out: Path) -> list[dict]:
     return old
 
 
+def earlier_grades(old_out: Path) -> dict[str, dict] | None:
+    """The worksheet grades an earlier run wrote or kept (summary.json's ``worksheet.grades``:
+    participant number -> ``{"grade", "by"}``), None where it kept no record of any."""
+    try:
+        grades = json.loads((old_out / "summary.json").read_text(encoding="utf-8"))["worksheet"]["grades"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    return {str(k): v for k, v in grades.items() if isinstance(v, dict)} if isinstance(grades, dict) else None
+
+
 def compare(old: list[dict], rows: list[dict], test_names: list[str]) -> list[dict]:
     """The students whose score changed since the run whose rows are ``old`` (:func:`earlier_run`),
     by how much and in which test."""
@@ -137,10 +149,41 @@ def compare(old: list[dict], rows: list[dict], test_names: list[str]) -> list[di
     return changes
 
 
+def with_worksheet(changes: list[dict], rows: list[dict], notes: dict[str, str]) -> list[dict]:
+    """``changes`` with what happened to each student's grade in the worksheet (``notes``, by
+    participant number: a grade entered by hand and kept, or replaced): a row of its own where
+    the score did not change."""
+    out = [dict(c, worksheet="") for c in changes]
+    by_folder = {c["submission"]: c for c in out}
+    for r in rows:
+        note = notes.get(r["identifier"]) if r["identifier"] else None
+        if not note:
+            continue
+        if r["folder"] in by_folder:
+            by_folder[r["folder"]]["worksheet"] = note
+            continue
+        out.append(
+            {
+                "submission": r["folder"],
+                "student": r["student"],
+                "old": r["score"],
+                "new": r["score"],
+                "delta": 0.0,
+                "tests": "",
+                "worksheet": note,
+            }
+        )
+    return out
+
+
+CHANGE_FIELDS = ("submission", "student", "old", "new", "delta", "tests", "worksheet")
+
+
 def write_changes(path: Path, changes: list[dict]) -> None:
+    """changes.csv: the students whose score changed, and whose worksheet grade vc10 kept or replaced."""
     buf = io.StringIO()
     w = csv.writer(buf)
-    w.writerow(["submission", "student", "old", "new", "delta", "tests"])
+    w.writerow(CHANGE_FIELDS)
     for c in changes:
-        w.writerow([cell(c[k]) for k in ("submission", "student", "old", "new", "delta", "tests")])
+        w.writerow([cell(c.get(k, "")) for k in CHANGE_FIELDS])
     write_atomic(path, buf.getvalue())

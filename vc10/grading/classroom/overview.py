@@ -115,6 +115,21 @@ def test_stats(out_dir: Path, rows: list[dict], name: str) -> TestStats:
     return TestStats(name, top, mean, passed, len(done), points, causes)
 
 
+def similar_sections(similarity: dict | None, test_names: list[str]) -> list[dict]:
+    """The overview's "Similar hand-ins": per task, how many hand-ins were compared and the pairs
+    at or above the threshold (each its sentence and its side-by-side page)."""
+    if not similarity:
+        return []
+    return [
+        {
+            "task": name,
+            "compared": similarity["compared"].get(name, 0),
+            "pairs": [p for p in similarity["pairs"] if p["task"] == name],
+        }
+        for name in test_names
+    ]
+
+
 def write_overview(
     out_dir: Path,
     rows: list[dict],
@@ -122,9 +137,13 @@ def write_overview(
     scene: str = "",
     absent: list[dict] | None = None,
     time: float | None = None,
+    changes: list[dict] | None = None,
+    similarity: dict | None = None,
 ) -> Path:
     """``absent``: worksheet participants with no row in the export (no submission either);
-    ``time``: the rubric time the gallery's renders show."""
+    ``time``: the rubric time the gallery's renders show; ``changes``: classbook's, for the
+    worksheet grades kept or replaced; ``similarity``: what ``vc10.grading.similarity.output``
+    wrote (the pairs at or above its threshold, by task)."""
     graded = [r for r in rows if submitted(r)]
     top = max([r["max_score"] for r in graded] + [1.0])
     missing = [
@@ -178,5 +197,9 @@ def write_overview(
         cards=cards,
         solution=solution,
         time="" if time is None else f"{time:g}",
+        grades=[(c["student"] or c["submission"], c["worksheet"]) for c in changes or [] if c.get("worksheet")],
+        similar=similar_sections(similarity, test_names),
+        similar_threshold=f"{100 * similarity['threshold']:.0f}" if similarity else "",
+        similar_refs=similarity["references"] if similarity else [],
     )
     return write_atomic(out_dir / "overview.html", page)

@@ -16,7 +16,7 @@ from __future__ import annotations
 import csv
 import io
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from vc10.core.atomic import write_atomic
@@ -140,15 +140,64 @@ def graded_rows(rows: list[dict]) -> dict[str, dict]:
     }
 
 
-def fill(src: Path, dst: Path, rows: list[dict]) -> tuple[int, list[dict]]:
+@dataclass
+class Filled:
+    """What :func:`fill` did: how many rows it wrote, the graded rows no worksheet row matched,
+    the grade each matched student has in the written worksheet (``by``: ``vc10``, or ``you``
+    where the grade entered by hand was kept; summary.json keeps it for the next run), and a
+    sentence for every grade in the worksheet that vc10 kept or replaced."""
+
+    filled: int = 0
+    unmatched: list[dict] = field(default_factory=list)
+    grades: dict[str, dict[str, str]] = field(default_factory=dict)
+    notes: dict[str, str] = field(default_factory=dict)  # participant number -> sentence
+
+
+def _kept_or_replaced(entered: str, new: str, earlier: dict[str, dict] | None, ident: str) -> tuple[bool, str]:
+    """Whether the grade ``entered`` in the worksheet stays (a grade the TA entered by hand), and
+    the sentence that says so (``""``: nothing worth saying). ``earlier``: the grades of the run
+    compared with (``--compare-with``), None without one."""
+    if not entered.strip() or entered.strip() == "-":
+        return False, ""
+    value, mine = number(entered), number(new)
+    if value is not None and mine is not None and abs(value - mine) < 0.005:
+        return False, ""  # the grade vc10 gives now: nothing is lost
+    before = (earlier or {}).get(ident)
+    by_hand = value is None or (  # text vc10 never writes, or a grade other than vc10's of last time
+        before is not None and (before.get("by") == "you" or number(before.get("grade", "")) != value)
+    )
+    if by_hand:
+        return True, f"kept the grade you entered: {entered.strip()}; vc10 now gives {new}"
+    if before is not None:
+        return False, ""  # vc10's own grade of the earlier run, replaced by today's (a change of score)
+    return False, f"replaced the worksheet's grade {entered.strip()} with vc10's {new} (no earlier run to compare with)"
+
+
+def scaled_grades(rows: list[dict], ws: Worksheet) -> dict[str, dict[str, str]]:
+    """The grades an earlier run's rows scale to in ``ws`` (for ``--compare-with`` a run that kept
+    no record of the worksheet it wrote: one without ``--moodle-worksheet``, or an older vc10's)."""
+    grades = {}
+    for r in rows:
+        ident = str(r.get("identifier") or "")
+        if ident in ws.maxima and r.get("max_score") and not r.get("graders_fault"):
+            grade = f"{float(r.get('score') or 0) / float(r['max_score']) * ws.maxima[ident]:.2f}"
+            grades[ident] = {"grade": grade, "by": "vc10"}
+    return grades
+
+
+def fill(src: Path, dst: Path, rows: list[dict], earlier: dict[str, dict] | None = None) -> Filled:
     """A copy of the worksheet with ``Grade`` (the score scaled to the row's Maximum Grade, in the
     worksheet's decimal separator) and ``Feedback comments`` filled for every student graded,
-    matched by ``Identifier`` = ``Participant <the export folder's number>``. Returns how many
-    rows were filled and the graded rows that no worksheet row matched."""
+    matched by ``Identifier`` = ``Participant <the export folder's number>``.
+
+    A grade already in the worksheet that differs from the one vc10 wrote in the earlier run
+    (``earlier``: participant number -> ``{"grade", "by"}``, from ``--compare-with``) was entered
+    by hand: that row is kept as it is, and said. Without an earlier run, a grade vc10 changes is
+    written, and said too."""
     ws = read(src)
     all_quoted = ws.records[0].lstrip().startswith('"') and ws.records[0].rstrip("\r\n").endswith('"')
     graded = graded_rows(rows)
-    filled, matched = 0, set()
+    done = Filled()
     out = [ws.records[0]]
     for rec in ws.records[1:]:
         fields = next(csv.reader([rec], delimiter=ws.delimiter), [])
@@ -158,9 +207,19 @@ def fill(src: Path, dst: Path, rows: list[dict]) -> tuple[int, list[dict]]:
         if r is None or not r["max_score"]:
             out.append(rec)
             continue
-        matched.add(r["identifier"])
-        grade = f"{r['score'] / r['max_score'] * ws.maxima[r['identifier']]:.2f}"
-        fields[ws.index["Grade"]] = grade.replace(".", ",") if ws.decimal_comma else grade
+        ident = r["identifier"]
+        grade = f"{r['score'] / r['max_score'] * ws.maxima[ident]:.2f}"
+        grade = grade.replace(".", ",") if ws.decimal_comma else grade
+        k_grade = ws.index["Grade"]
+        entered = fields[k_grade] if k_grade < len(fields) else ""
+        keep, note = _kept_or_replaced(entered, grade, earlier, ident)
+        if note:
+            done.notes[ident] = note
+        done.grades[ident] = {"grade": entered.strip() if keep else grade, "by": "you" if keep else "vc10"}
+        if keep:  # the teaching assistant's own grade: the whole record as they left it
+            out.append(rec)
+            continue
+        fields[k_grade] = grade
         fields[ws.index["Feedback comments"]] = feedback(r)
         end = "\r\n" if rec.endswith("\r\n") else "\n" if rec.endswith("\n") else ""
         buf = io.StringIO()
@@ -171,6 +230,7 @@ def fill(src: Path, dst: Path, rows: list[dict]) -> tuple[int, list[dict]]:
             lineterminator=end,
         ).writerow(fields)
         out.append(buf.getvalue())
-        filled += 1
+        done.filled += 1
     write_atomic(dst, ws.bom + "".join(out).encode(ws.encoding))
-    return filled, [r for i, r in graded.items() if i not in matched]
+    done.unmatched = [r for i, r in graded.items() if i not in done.grades]
+    return done

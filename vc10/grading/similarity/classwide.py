@@ -1,0 +1,185 @@
+"""A class compared with itself and with reference folders (``--similar-to``: the published
+solutions, last year's class), task region by task region.
+
+Every fingerprint is weighed by its rarity, as MOSS ignores a passage that more than a set
+number of programs hold: the task regions are short, and two independently written correct
+Phong functions share most of their wording (``normalize(lightPos - position)``,
+``max(dot(N, L), 0.0)``). A fingerprint only two regions hold weighs 1; one that ``df`` of the
+``n`` regions hold weighs ``log(n / df) / log(n / 2)``; one that more than half of them
+hold (``COMMON``), or that every reference holds (two or more references), weighs nothing. The
+template's own text is no fingerprint at all (``fingerprints.boilerplate_of``).
+
+A pair's share is the weight of the fingerprints both hold over the mean weight of the two
+regions' (the Dice coefficient, weighted): 100 % for the same region, whatever its names,
+layout and comments. A pair is listed from ``threshold`` on (measured: docs/grading.md,
+``scripts/similarity_threshold.py``), and only where what they share weighs at least
+``MIN_SHARED`` (a few lines of code that few others wrote), so that a two-line region that
+everyone writes alike is never a finding.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import defaultdict
+from dataclasses import dataclass, field
+from itertools import combinations
+from pathlib import Path
+
+from vc10.exercise.model import Exercise
+from vc10.grading.handin.exports import Entry, discover
+from vc10.grading.similarity.fingerprints import Fingerprinted, K, boilerplate_of, fingerprint
+from vc10.grading.similarity.handins import RegionText, regions_of, template_regions
+
+DEFAULT_THRESHOLD = 0.60  # measured on the corpus of correct variants and copies (docs/grading.md)
+COMMON = 0.5  # a fingerprint more than this share of the regions hold is the exercise's wording
+MIN_SHARED = 2.0  # the least weight a listed pair shares: two fingerprints only they hold, or more that few do
+
+
+@dataclass
+class Doc:
+    """One hand-in's (or reference's) region of one task, fingerprinted."""
+
+    key: str  # the hand-in's results folder; a reference's "FOLDER/name"
+    who: str  # as the overview names it
+    reference: bool
+    region: RegionText
+    found: Fingerprinted
+
+
+@dataclass
+class Pair:
+    """Two regions of a task that share more than the threshold: where, and how much."""
+
+    task: str
+    a: Doc
+    b: Doc  # a reference, where one of the two is
+    share: float  # 0..1
+    a_spans: list[tuple[int, int]] = field(default_factory=list)  # shared text, offsets in a's region
+    b_spans: list[tuple[int, int]] = field(default_factory=list)
+
+    def lines(self, side: Doc, spans: list[tuple[int, int]]) -> list[tuple[int, int]]:
+        """The file lines ``spans`` cover in ``side``'s file, as merged ranges."""
+        out: list[tuple[int, int]] = []
+        for lo, hi in spans:
+            a, b = side.region.line_of(lo), side.region.line_of(max(lo, hi - 1))
+            if out and a <= out[-1][1] + 1:
+                out[-1] = (out[-1][0], max(out[-1][1], b))
+            else:
+                out.append((a, b))
+        return out
+
+
+@dataclass
+class ClassSimilarity:
+    threshold: float
+    pairs: list[Pair]  # by task (the exercise's order), then share, highest first
+    tasks: list[str]
+    compared: dict[str, int]  # task -> hand-ins with a region of their own compared
+    references: list[str]  # the reference folders' hand-ins, as named
+
+
+def weights(docs: list[Doc], common: float = COMMON) -> dict[int, float]:
+    """Each fingerprint's weight among ``docs`` (the module docstring's rule); only those more
+    than one region holds, since no other can be shared."""
+    df: dict[int, int] = defaultdict(int)
+    rf: dict[int, int] = defaultdict(int)
+    for d in docs:
+        for h in d.found.prints:
+            df[h] += 1
+            rf[h] += d.reference
+    n, refs = len(docs), sum(d.reference for d in docs)
+    cap = max(2, math.floor(common * n))
+    out = {}
+    for h, count in df.items():
+        if count < 2 or count > cap or (refs >= 2 and rf[h] == refs):
+            continue
+        out[h] = 1.0 if count <= 2 else math.log(n / count) / math.log(n / 2)
+    return out
+
+
+def _spans(doc: Doc, shared: set[int]) -> list[tuple[int, int]]:
+    """The text the ``shared`` fingerprints' k-grams cover in ``doc``'s region, merged."""
+    covered = sorted({t for h in shared for at in doc.found.prints[h] for t in range(at, at + K)})
+    spans: list[tuple[int, int]] = []
+    last = -2
+    for t in covered:
+        lo, hi = doc.found.spans[t]
+        if t == last + 1 and spans:
+            spans[-1] = (spans[-1][0], hi)
+        else:
+            spans.append((lo, hi))
+        last = t
+    return spans
+
+
+def shares(
+    docs: list[Doc], common: float = COMMON
+) -> tuple[dict[int, float], dict[tuple[int, int], tuple[float, float]]]:
+    """The fingerprints' weights, and for every pair of ``docs`` (never two references) that
+    shares a weighed fingerprint: (its share, the weight it shares)."""
+    w = weights(docs, common)
+    total = [sum(w.get(h, 0.0) for h in d.found.prints) for d in docs]
+    holders: dict[int, list[int]] = defaultdict(list)
+    for i, d in enumerate(docs):
+        for h in d.found.prints:
+            if h in w:
+                holders[h].append(i)
+    shared: dict[tuple[int, int], float] = defaultdict(float)
+    for h, who in holders.items():
+        for i, j in combinations(who, 2):
+            if not (docs[i].reference and docs[j].reference):
+                shared[i, j] += w[h]
+    return w, {ij: (2 * s / (total[ij[0]] + total[ij[1]]), s) for ij, s in shared.items()}
+
+
+def compare_task(task: str, docs: list[Doc], threshold: float) -> list[Pair]:
+    """The pairs of ``docs`` whose share is ``threshold`` or more (and who share ``MIN_SHARED``)."""
+    w, found = shares(docs)
+    pairs = []
+    for (i, j), (share, s) in found.items():
+        if s < MIN_SHARED or share < threshold:
+            continue
+        a, b = (docs[j], docs[i]) if docs[i].reference else (docs[i], docs[j])
+        common = {h for h in a.found.prints.keys() & b.found.prints.keys() if h in w}
+        pairs.append(Pair(task, a, b, share, _spans(a, common), _spans(b, common)))
+    return sorted(pairs, key=lambda p: (-p.share, p.a.who, p.b.who))
+
+
+def _docs(
+    entries: list[Entry], scratch: Path, exercise: Exercise, boiler: dict[str, frozenset[int]], prefix: str = ""
+) -> list[Doc]:
+    docs = []
+    for k, e in enumerate(entries):
+        if e.path is None:
+            continue
+        for region in regions_of(e.path, scratch / f"{k}", exercise):
+            found = fingerprint(region.text, region.language, boiler.get(region.task, frozenset()))
+            if found.prints:
+                key = f"{prefix}/{e.key}" if prefix else e.key
+                who = (f"{prefix}/{e.shown}" if e.shown != prefix else prefix) if prefix else e.shown
+                docs.append(Doc(key, who, bool(prefix), region, found))
+    return docs
+
+
+def compare_class(
+    entries: list[Entry],
+    references: list[Path],
+    scratch: Path,
+    exercise: Exercise,
+    threshold: float | None = None,
+) -> ClassSimilarity:
+    """Every task region of the class against the others and against every hand-in of the
+    ``references`` folders (each read as an export or a folder of hand-ins is)."""
+    threshold = DEFAULT_THRESHOLD if threshold is None else threshold
+    boiler = {task: boilerplate_of(r.text, r.language) for task, r in template_regions(exercise).items()}
+    docs = _docs(entries, scratch / "class", exercise, boiler)
+    for n, folder in enumerate(references):
+        found = discover([folder], scratch / f"ref{n}", exercise.fragment_shader_file)
+        docs += _docs(found, scratch / f"ref{n}-regions", exercise, boiler, prefix=folder.name or str(folder))
+    tasks = list(exercise.test_names)
+    by_task: dict[str, list[Doc]] = defaultdict(list)
+    for d in docs:
+        by_task[d.region.task].append(d)
+    pairs = [p for t in tasks for p in compare_task(t, by_task[t], threshold)]
+    compared = {t: sum(not d.reference for d in by_task[t]) for t in tasks}
+    return ClassSimilarity(threshold, pairs, tasks, compared, sorted({d.who for d in docs if d.reference}))

@@ -1,0 +1,122 @@
+"""A task region as fingerprints: pygments' GLSL or JavaScript tokens with comments and
+whitespace dropped, identifiers and numbers normalised, k-grams of tokens hashed, and winnowing
+(Schleimer, Wilkerson and Aiken, SIGMOD 2003) keeping the smallest hash of every window.
+
+Renaming a variable, reformatting, other comments and other constants change no fingerprint;
+the language's own words stay (``clamp`` is not ``max``, ``reflect`` is not written out), and so
+do the names after a ``.`` (a swizzle, gl-matrix's ``vec3.scaleAndAdd``). A k-gram of the
+template's own region text is boilerplate: it is no fingerprint of anyone's.
+
+Why not copydetect (0.5.0, the well-kept Python tool this follows): its k-grams are of filtered
+*characters*, numbers kept as written; its hashes are Python's ``hash()``, salted per process, so
+two runs pick other fingerprints; it has no document frequency, which the short task regions
+need most (every correct hand-in writes ``normalize(lightPos - position)``); and it compares files
+two at a time and pulls in matplotlib. Winnowing itself is the few lines below.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Any
+
+K = 5  # tokens in a k-gram: `max ( dot ( V` is one
+WINDOW = 4  # k-grams in a winnowing window: a shared run of K + WINDOW - 1 = 8 tokens is always found
+
+# GLSL ES 1.00's built-in functions (the spec's chapter 8) and the names a shader reads from the
+# language: kept as written, since `clamp` and `max`, `reflect` and its formula, are not renames.
+GLSL_BUILTINS = frozenset(
+    "radians degrees sin cos tan asin acos atan pow exp log exp2 log2 sqrt inversesqrt abs sign floor "
+    "ceil fract mod min max clamp mix step smoothstep length distance dot cross normalize faceforward "
+    "reflect refract matrixCompMult lessThan lessThanEqual greaterThan greaterThanEqual equal notEqual "
+    "any all not texture2D texture2DProj texture2DLod texture2DProjLod textureCube textureCubeLod "
+    "gl_FragColor gl_FragCoord gl_FragData gl_FrontFacing gl_PointCoord discard".split()
+)
+JS_BUILTINS = frozenset("Math vec2 vec3 vec4 mat2 mat3 mat4 Float32Array Array".split())
+
+
+@dataclass
+class Tokens:
+    """A region's normalised tokens and where each starts and ends in the region's text."""
+
+    words: list[str] = field(default_factory=list)
+    spans: list[tuple[int, int]] = field(default_factory=list)
+
+
+@lru_cache(maxsize=2)
+def _lexer(language: str) -> Any:
+    from pygments.lexers import get_lexer_by_name
+
+    return get_lexer_by_name(language, stripnl=False, ensurenl=False)
+
+
+def tokens(text: str, language: str) -> Tokens:
+    """``text`` as the words fingerprints are made of: ``V`` for an identifier, ``N`` for a
+    number, ``S`` for a string, everything else (keywords, operators, built-ins) as written."""
+    from pygments.token import Comment, Literal, Name, Number, String, Whitespace
+
+    builtins = GLSL_BUILTINS if language == "glsl" else JS_BUILTINS
+    out = Tokens()
+    after_dot = False
+    for start, kind, value in _lexer(language).get_tokens_unprocessed(text):
+        if kind in Comment or kind in Whitespace or not value.strip():
+            continue
+        if kind in Number:
+            word = "N"
+        elif kind in String or kind in Literal.String:
+            word = "S"
+        elif kind in Name:
+            word = value if after_dot or value in builtins or kind in Name.Builtin else "V"
+        else:
+            word = value.strip()
+        after_dot = word == "."
+        out.words.append(word)
+        out.spans.append((start, start + len(value)))
+    return out
+
+
+def kgram_hashes(words: list[str], k: int = K) -> list[int]:
+    """A stable 64-bit hash of every k-gram (the same in every run, unlike ``hash()``)."""
+    return [
+        int.from_bytes(hashlib.blake2b("\x1f".join(words[i : i + k]).encode(), digest_size=8).digest(), "big")
+        for i in range(len(words) - k + 1)
+    ]
+
+
+def winnow(hashes: list[int], window: int = WINDOW) -> dict[int, list[int]]:
+    """Robust winnowing: in every window of ``window`` consecutive hashes the smallest (the
+    rightmost of equals) is a fingerprint. Returns each fingerprint's k-gram positions."""
+    picked: dict[int, list[int]] = {}
+    if not hashes:
+        return picked
+    if len(hashes) <= window:  # a region shorter than one window: its smallest hash
+        at = min(range(len(hashes)), key=lambda i: (hashes[i], -i))
+        return {hashes[at]: [at]}
+    last = -1
+    for lo in range(len(hashes) - window + 1):
+        at = min(range(lo, lo + window), key=lambda i: (hashes[i], -i))
+        if at != last:
+            picked.setdefault(hashes[at], []).append(at)
+            last = at
+    return picked
+
+
+@dataclass
+class Fingerprinted:
+    """A region's fingerprints (hash -> the k-grams it stands for) and its tokens' spans."""
+
+    prints: dict[int, list[int]]
+    spans: list[tuple[int, int]]
+
+
+def fingerprint(text: str, language: str, boilerplate: frozenset[int] = frozenset()) -> Fingerprinted:
+    """``text``'s fingerprints, less those of ``boilerplate`` (the template's k-gram hashes)."""
+    toks = tokens(text, language)
+    picked = winnow(kgram_hashes(toks.words))
+    return Fingerprinted({h: at for h, at in picked.items() if h not in boilerplate}, toks.spans)
+
+
+def boilerplate_of(text: str, language: str) -> frozenset[int]:
+    """Every k-gram hash of the template's region (all of them, not only the winnowed ones)."""
+    return frozenset(kgram_hashes(tokens(text, language).words))

@@ -1,0 +1,78 @@
+"""The task regions of a hand-in, as the similarity pass reads them: the shader's four (found as
+the grader finds them, ``vc10.grading.handin.regions``) and the JavaScript task's region of the
+main JavaScript file, each with the file lines its text is on, so that a shared passage is named
+by the lines the student sees. Only text is read here: nothing of a hand-in runs."""
+
+from __future__ import annotations
+
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+
+from vc10.core.resources import shader_path
+from vc10.core.shaders import ShaderSource, load_shader
+from vc10.errors import InputError
+from vc10.exercise.model import Exercise
+from vc10.grading.handin.javascript import MAX_JS_BYTES, js_region
+from vc10.grading.handin.regions import find_regions
+from vc10.grading.handin.submission import read_submission
+
+
+@dataclass(frozen=True)
+class RegionText:
+    """One task's region: its text, its language and the file line of each of its lines."""
+
+    task: str  # the test's name: "Task 1: Phong", "Task 3: Tangents (JavaScript)"
+    text: str
+    language: str  # "glsl" or "javascript"
+    lines: tuple[int, ...]  # file line of the text's line k
+    file: str  # the file as the hand-in names it
+
+    def line_of(self, offset: int) -> int:
+        k = self.text.count("\n", 0, offset)
+        return self.lines[k] if k < len(self.lines) else (self.lines[-1] if self.lines else 1)
+
+
+def _shader_regions(source: ShaderSource, exercise: Exercise) -> list[RegionText]:
+    found = find_regions(source, exercise)
+    out = []
+    for task in exercise.tasks:
+        region = found.regions.get(task.number)
+        if region is None:
+            continue
+        body = region.body(source)
+        lines = tuple(source.file_line(region.first_line + k) for k in range(body.count("\n") + 1))
+        out.append(RegionText(task.name, body, "glsl", lines, source.label))
+    return out
+
+
+def regions_of(path: Path, scratch: Path, exercise: Exercise) -> list[RegionText]:
+    """Every task region of the hand-in at ``path`` (a folder, a zip, a shader module) that can be
+    found; a hand-in that cannot be read has none (its grade says why)."""
+    scratch.mkdir(parents=True, exist_ok=True)
+    try:
+        sub = read_submission(path, scratch, exercise)
+        out = _shader_regions(sub.fragment, exercise)
+        js = exercise.javascript
+        if js is None or sub.javascript is None or sub.javascript.stat().st_size > MAX_JS_BYTES:
+            return out
+        text = sub.javascript.read_text(encoding="utf-8", errors="replace")
+        try:
+            region = js_region(text, sub.javascript_label, js)
+        except InputError:  # no JavaScript region: the shader's regions still count
+            return out
+        lines = tuple(region.first_line + k for k in range(region.body.count("\n") + 1))
+        return out + [RegionText(js.name, region.body, "javascript", lines, sub.javascript_label)]
+    except (InputError, OSError):  # a hand-in that cannot be read: nothing to compare (its grade says why)
+        return []
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def template_regions(exercise: Exercise) -> dict[str, RegionText]:
+    """The template's own regions, by task: their text is everyone's, so it never counts."""
+    template = exercise.shader_sets.get("template")
+    if template is None:
+        return {}
+    source = load_shader(shader_path(template.fragment, exercise))
+    return {r.task: r for r in _shader_regions(source, exercise)}
