@@ -192,3 +192,25 @@ def corpus() -> dict[str, list[tuple[str, str]]]:
             rows += [(origin, c) for c in copies(form, language)]
         out[task] = rows
     return out
+
+
+def write_handin(folder: Path, regions: dict[str, str]) -> Path:
+    """An exercise folder as the course's students hand it in (``ex11.js``,
+    ``shaders/fragmentShader.js``: make_corpus.py's format), the solution with ``regions`` (task
+    name -> region text) in place of its own."""
+    from make_corpus import SOLUTION, as_module, main_js
+
+    from vc10.core.shaders import ShaderSource
+    from vc10.exercise.lighting import LIGHTING
+    from vc10.grading.handin.regions import find_regions, replace_region
+
+    source = ShaderSource(SOLUTION, "solution.frag")
+    for task in LIGHTING.tasks:
+        if task.name in regions:
+            source = replace_region(find_regions(source, LIGHTING), task.number, regions[task.name], "solution.frag")
+    js = LIGHTING.javascript
+    (folder / "shaders").mkdir(parents=True, exist_ok=True)
+    (folder / "shaders" / "fragmentShader.js").write_text(as_module(source.text), encoding="utf-8")
+    js_text = regions.get(js.name, "") if js is not None else ""
+    (folder / "ex11.js").write_text(main_js(js_text or TANGENTS[0]), encoding="utf-8")
+    return folder

@@ -63,12 +63,15 @@ def main() -> int:
             known = {text for _, text in rows}
             rows = rows + [v for v in variants(task, Path(tmp)) if v[1] not in known]
             docs = docs_of(task, rows, language, boiler.get(task, frozenset()))
-            _, found = classwide.shares(docs, args.common)
+            found = classwide.shares(docs, args.common)
+            listed = {
+                (int(i), int(j)): float(x) if y >= classwide.MIN_SHARED else 0.0
+                for i, j, x, y in zip(found.i, found.j, found.share, found.shared)
+            }
             same, other = [], []
             for i in range(len(docs)):
                 for j in range(i + 1, len(docs)):
-                    share, s = found.get((i, j), (0.0, 0.0))
-                    listed_share = share if s >= classwide.MIN_SHARED else 0.0
+                    listed_share = listed.get((i, j), 0.0)
                     if docs[i].key.startswith("variant") or docs[j].key.startswith("variant"):
                         continue
                     (same if docs[i].key == docs[j].key else other).append(listed_share)

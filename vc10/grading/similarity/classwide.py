@@ -22,8 +22,8 @@ from __future__ import annotations
 import math
 from collections import defaultdict
 from dataclasses import dataclass, field
-from itertools import combinations
 from pathlib import Path
+from typing import Any
 
 from vc10.exercise.model import Exercise
 from vc10.grading.handin.exports import Entry, discover
@@ -112,36 +112,46 @@ def _spans(doc: Doc, shared: set[int]) -> list[tuple[int, int]]:
     return spans
 
 
-def shares(
-    docs: list[Doc], common: float = COMMON
-) -> tuple[dict[int, float], dict[tuple[int, int], tuple[float, float]]]:
-    """The fingerprints' weights, and for every pair of ``docs`` (never two references) that
-    shares a weighed fingerprint: (its share, the weight it shares)."""
+@dataclass
+class Shares:
+    """Every pair of a task's regions that shares a weighed fingerprint (never two references):
+    the pair's indices ``i < j``, its share and the weight it shares, as arrays."""
+
+    weights: dict[int, float]
+    i: Any
+    j: Any
+    share: Any
+    shared: Any
+
+
+def shares(docs: list[Doc], common: float = COMMON) -> Shares:
+    """One product of the regions' weighed fingerprint matrix with itself: the fingerprints that
+    no two regions hold are in no column, so it grows with the class's shared wording."""
+    import numpy as np
+
     w = weights(docs, common)
-    total = [sum(w.get(h, 0.0) for h in d.found.prints) for d in docs]
-    holders: dict[int, list[int]] = defaultdict(list)
+    column = {h: k for k, h in enumerate(w)}
+    held = np.zeros((len(docs), len(column)), dtype=np.float32)
     for i, d in enumerate(docs):
-        for h in d.found.prints:
-            if h in w:
-                holders[h].append(i)
-    shared: dict[tuple[int, int], float] = defaultdict(float)
-    for h, who in holders.items():
-        for i, j in combinations(who, 2):
-            if not (docs[i].reference and docs[j].reference):
-                shared[i, j] += w[h]
-    return w, {ij: (2 * s / (total[ij[0]] + total[ij[1]]), s) for ij, s in shared.items()}
+        held[i, [column[h] for h in d.found.prints if h in column]] = 1.0
+    weight = np.fromiter(w.values(), dtype=np.float32, count=len(w))
+    shared = (held * weight) @ held.T
+    total = held @ weight
+    refs = np.array([d.reference for d in docs], dtype=bool)
+    shared[np.ix_(refs, refs)] = 0.0  # two references are never compared
+    i, j = np.nonzero(np.triu(shared, 1) > 0)
+    return Shares(w, i, j, 2 * shared[i, j] / (total[i] + total[j]), shared[i, j])
 
 
 def compare_task(task: str, docs: list[Doc], threshold: float) -> list[Pair]:
     """The pairs of ``docs`` whose share is ``threshold`` or more (and who share ``MIN_SHARED``)."""
-    w, found = shares(docs)
+    found = shares(docs)
+    listed = (found.shared >= MIN_SHARED) & (found.share >= threshold - 1e-6)
     pairs = []
-    for (i, j), (share, s) in found.items():
-        if s < MIN_SHARED or share < threshold:
-            continue
+    for i, j, share in zip(found.i[listed], found.j[listed], found.share[listed]):
         a, b = (docs[j], docs[i]) if docs[i].reference else (docs[i], docs[j])
-        common = {h for h in a.found.prints.keys() & b.found.prints.keys() if h in w}
-        pairs.append(Pair(task, a, b, share, _spans(a, common), _spans(b, common)))
+        common = {h for h in a.found.prints.keys() & b.found.prints.keys() if h in found.weights}
+        pairs.append(Pair(task, a, b, float(share), _spans(a, common), _spans(b, common)))
     return sorted(pairs, key=lambda p: (-p.share, p.a.who, p.b.who))
 
 
@@ -161,6 +171,25 @@ def _docs(
     return docs
 
 
+def read_class(entries: list[Entry], references: list[Path], scratch: Path, exercise: Exercise) -> list[Doc]:
+    """Every task region of the class and of the ``references`` folders (each read as an export or
+    a folder of hand-ins is), fingerprinted, the template's text left out."""
+    boiler = {task: boilerplate_of(r.text, r.language) for task, r in template_regions(exercise).items()}
+    docs = _docs(entries, scratch / "class", exercise, boiler)
+    for n, folder in enumerate(references):
+        found = discover([folder], scratch / f"ref{n}", exercise.fragment_shader_file)
+        docs += _docs(found, scratch / f"ref{n}-regions", exercise, boiler, prefix=folder.name or str(folder))
+    return docs
+
+
+def pairs_of(docs: list[Doc], exercise: Exercise, threshold: float) -> list[Pair]:
+    """The pairs at or above ``threshold``, task by task in the exercise's order."""
+    by_task: dict[str, list[Doc]] = defaultdict(list)
+    for d in docs:
+        by_task[d.region.task].append(d)
+    return [p for t in exercise.test_names for p in compare_task(t, by_task[t], threshold)]
+
+
 def compare_class(
     entries: list[Entry],
     references: list[Path],
@@ -169,17 +198,10 @@ def compare_class(
     threshold: float | None = None,
 ) -> ClassSimilarity:
     """Every task region of the class against the others and against every hand-in of the
-    ``references`` folders (each read as an export or a folder of hand-ins is)."""
+    ``references`` folders."""
     threshold = DEFAULT_THRESHOLD if threshold is None else threshold
-    boiler = {task: boilerplate_of(r.text, r.language) for task, r in template_regions(exercise).items()}
-    docs = _docs(entries, scratch / "class", exercise, boiler)
-    for n, folder in enumerate(references):
-        found = discover([folder], scratch / f"ref{n}", exercise.fragment_shader_file)
-        docs += _docs(found, scratch / f"ref{n}-regions", exercise, boiler, prefix=folder.name or str(folder))
+    docs = read_class(entries, references, scratch, exercise)
     tasks = list(exercise.test_names)
-    by_task: dict[str, list[Doc]] = defaultdict(list)
-    for d in docs:
-        by_task[d.region.task].append(d)
-    pairs = [p for t in tasks for p in compare_task(t, by_task[t], threshold)]
-    compared = {t: sum(not d.reference for d in by_task[t]) for t in tasks}
-    return ClassSimilarity(threshold, pairs, tasks, compared, sorted({d.who for d in docs if d.reference}))
+    compared = {t: sum(not d.reference and d.region.task == t for d in docs) for t in tasks}
+    refs = sorted({d.who for d in docs if d.reference})
+    return ClassSimilarity(threshold, pairs_of(docs, exercise, threshold), tasks, compared, refs)

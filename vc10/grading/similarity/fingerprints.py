@@ -51,25 +51,36 @@ def _lexer(language: str) -> Any:
     return get_lexer_by_name(language, stripnl=False, ensurenl=False)
 
 
+@lru_cache(maxsize=None)
+def _kind(kind: Any) -> str:
+    """What a pygments token type becomes: "" (dropped), "V", "N", "S", or "=" (as written)."""
+    from pygments.token import Comment, Literal, Name, Number, String, Whitespace
+
+    if kind in Comment or kind in Whitespace:
+        return ""
+    if kind in Number:
+        return "N"
+    if kind in String or kind in Literal.String:
+        return "S"
+    if kind in Name.Builtin:
+        return "="
+    return "V" if kind in Name else "="
+
+
 def tokens(text: str, language: str) -> Tokens:
     """``text`` as the words fingerprints are made of: ``V`` for an identifier, ``N`` for a
     number, ``S`` for a string, everything else (keywords, operators, built-ins) as written."""
-    from pygments.token import Comment, Literal, Name, Number, String, Whitespace
-
     builtins = GLSL_BUILTINS if language == "glsl" else JS_BUILTINS
     out = Tokens()
     after_dot = False
     for start, kind, value in _lexer(language).get_tokens_unprocessed(text):
-        if kind in Comment or kind in Whitespace or not value.strip():
+        what = _kind(kind)
+        if not what or not value.strip():
             continue
-        if kind in Number:
-            word = "N"
-        elif kind in String or kind in Literal.String:
-            word = "S"
-        elif kind in Name:
-            word = value if after_dot or value in builtins or kind in Name.Builtin else "V"
+        if what == "V":
+            word = value if after_dot or value in builtins else "V"
         else:
-            word = value.strip()
+            word = value.strip() if what == "=" else what
         after_dot = word == "."
         out.words.append(word)
         out.spans.append((start, start + len(value)))
@@ -90,14 +101,14 @@ def winnow(hashes: list[int], window: int = WINDOW) -> dict[int, list[int]]:
     picked: dict[int, list[int]] = {}
     if not hashes:
         return picked
-    if len(hashes) <= window:  # a region shorter than one window: its smallest hash
-        at = min(range(len(hashes)), key=lambda i: (hashes[i], -i))
-        return {hashes[at]: [at]}
+    width = min(window, len(hashes))  # a region shorter than one window: its smallest hash
     last = -1
-    for lo in range(len(hashes) - window + 1):
-        at = min(range(lo, lo + window), key=lambda i: (hashes[i], -i))
+    for lo in range(len(hashes) - width + 1):
+        part = hashes[lo : lo + width]
+        low = min(part)
+        at = lo + width - 1 - part[::-1].index(low)  # the rightmost smallest
         if at != last:
-            picked.setdefault(hashes[at], []).append(at)
+            picked.setdefault(low, []).append(at)
             last = at
     return picked
 

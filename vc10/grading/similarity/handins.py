@@ -12,9 +12,9 @@ from pathlib import Path
 from vc10.core.resources import shader_path
 from vc10.core.shaders import ShaderSource, load_shader
 from vc10.errors import InputError
-from vc10.exercise.model import Exercise
-from vc10.grading.handin.javascript import MAX_JS_BYTES, js_region
-from vc10.grading.handin.regions import find_regions
+from vc10.exercise.model import Exercise, JSTask
+from vc10.grading.handin.javascript import MAX_JS_BYTES, JSRegion, js_region
+from vc10.grading.handin.regions import find_regions, markers
 from vc10.grading.handin.submission import read_submission
 
 
@@ -48,8 +48,8 @@ def _shader_regions(source: ShaderSource, exercise: Exercise) -> list[RegionText
 
 def regions_of(path: Path, scratch: Path, exercise: Exercise) -> list[RegionText]:
     """Every task region of the hand-in at ``path`` (a folder, a zip, a shader module) that can be
-    found; a hand-in that cannot be read has none (its grade says why)."""
-    scratch.mkdir(parents=True, exist_ok=True)
+    found; a hand-in that cannot be read has none (its grade says why). ``scratch``: where a zip
+    is extracted, removed after."""
     try:
         sub = read_submission(path, scratch, exercise)
         out = _shader_regions(sub.fragment, exercise)
@@ -58,15 +58,31 @@ def regions_of(path: Path, scratch: Path, exercise: Exercise) -> list[RegionText
             return out
         text = sub.javascript.read_text(encoding="utf-8", errors="replace")
         try:
-            region = js_region(text, sub.javascript_label, js)
+            region, first = _js_region(text, sub.javascript_label, js)
         except InputError:  # no JavaScript region: the shader's regions still count
             return out
-        lines = tuple(region.first_line + k for k in range(region.body.count("\n") + 1))
+        lines = tuple(first + k for k in range(region.body.count("\n") + 1))
         return out + [RegionText(js.name, region.body, "javascript", lines, sub.javascript_label)]
     except (InputError, OSError):  # a hand-in that cannot be read: nothing to compare (its grade says why)
         return []
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _js_region(text: str, label: str, js: JSTask) -> tuple[JSRegion, int]:
+    """The JavaScript task's region and the file line of its first line. Where its two markers
+    are intact, read from the lines between them alone: finding the region scans the whole file
+    for comments and strings (27 ms for the course's ex11.js, most of a hand-in's reading), and
+    only a marker inside a string literal that spans it would read otherwise, which the grade
+    (reading the whole file) then says."""
+    found = [m for m in markers(text) if m.task == js.number]
+    begins, ends = [m for m in found if not m.end], [m for m in found if m.end]
+    if len(begins) == 1 and len(ends) == 1 and begins[0].line_end <= ends[0].line_start:
+        lo, hi = begins[0].line_start, ends[0].line_end
+        region = js_region(text[lo:hi], label, js)
+        return region, region.first_line + begins[0].line - 1
+    region = js_region(text, label, js)
+    return region, region.first_line
 
 
 def template_regions(exercise: Exercise) -> dict[str, RegionText]:
