@@ -35,7 +35,6 @@ from vc10.exercise.lighting import LIGHTING  # noqa: E402
 from vc10.grading.handin.exports import discover  # noqa: E402
 from vc10.grading.similarity import classwide  # noqa: E402
 
-
 FUNCTIONS = ("normalize", "dot", "max", "min", "clamp", "pow", "reflect", "mix", "length", "abs", "sqrt")
 GLSL_TYPES = ("float", "vec3", "vec4")
 

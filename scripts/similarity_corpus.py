@@ -113,7 +113,20 @@ TASKS = {
     "Task 4: Reflection": ("glsl", REFLECTION),
 }
 # names a region must keep: the template's, the exercise's and the framework's
-KEEP = {"computeDiffuseSpecIntens", "normal", "txtColor", "colReflected", "tang", "bitang", "a", "b", "M_inv", "position", "cameraPos", "lightPos"}
+KEEP = {
+    "computeDiffuseSpecIntens",
+    "normal",
+    "txtColor",
+    "colReflected",
+    "tang",
+    "bitang",
+    "a",
+    "b",
+    "M_inv",
+    "position",
+    "cameraPos",
+    "lightPos",
+}
 DECLARED = re.compile(r"\b(?:float|int|vec[234]|mat[34]|var|let|const)\s+(\w+)|,\s*(\w+)\s*=\s*vec3\.create")
 
 

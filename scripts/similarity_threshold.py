@@ -26,15 +26,16 @@ from similarity_corpus import REPO, TASKS, corpus  # noqa: E402
 
 from vc10.exercise.lighting import LIGHTING  # noqa: E402
 from vc10.grading.similarity import classwide  # noqa: E402
-from vc10.grading.similarity.fingerprints import boilerplate_of, fingerprint  # noqa: E402
-from vc10.grading.similarity.handins import RegionText, regions_of, template_regions  # noqa: E402
+from vc10.grading.similarity.handins import RegionText, regions_of  # noqa: E402
 
 
-def docs_of(task: str, rows: list[tuple[str, str]], language: str, boiler: frozenset[int]) -> list[classwide.Doc]:
+def docs_of(task: str, rows: list[tuple[str, str]], language: str, reader: classwide.Reader) -> list[classwide.Doc]:
     out = []
+    boiler = reader.boiler.get(task, frozenset())
     for k, (origin, text) in enumerate(rows):
         region = RegionText(task, text, language, tuple(range(1, text.count("\n") + 2)), f"{k}")
-        out.append(classwide.Doc(origin, f"{origin}/{k}", False, region, fingerprint(text, language, boiler)))
+        found = reader.tokenizer.fingerprint(text, language, boiler)
+        out.append(classwide.Doc(origin, f"{origin}/{k}", False, region, found))
     return out
 
 
@@ -55,14 +56,14 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--common", type=float, default=classwide.COMMON)
     args = ap.parse_args()
-    boiler = {t: boilerplate_of(r.text, r.language) for t, r in template_regions(LIGHTING).items()}
+    reader = classwide.Reader(LIGHTING)
     same_all, other_all = [], []
     with tempfile.TemporaryDirectory() as tmp:
         for task, rows in corpus().items():
             language = TASKS[task][0]
             known = {text for _, text in rows}
             rows = rows + [v for v in variants(task, Path(tmp)) if v[1] not in known]
-            docs = docs_of(task, rows, language, boiler.get(task, frozenset()))
+            docs = docs_of(task, rows, language, reader)
             found = classwide.shares(docs, args.common)
             listed = {
                 (int(i), int(j)): float(x) if y >= classwide.MIN_SHARED else 0.0

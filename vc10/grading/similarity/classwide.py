@@ -27,7 +27,7 @@ from typing import Any
 
 from vc10.exercise.model import Exercise
 from vc10.grading.handin.exports import Entry, discover
-from vc10.grading.similarity.fingerprints import Fingerprinted, K, boilerplate_of, fingerprint
+from vc10.grading.similarity.fingerprints import Fingerprinted, K, Tokenizer
 from vc10.grading.similarity.handins import RegionText, regions_of, template_regions
 
 DEFAULT_THRESHOLD = 0.60  # measured on the corpus of correct variants and copies (docs/grading.md)
@@ -132,8 +132,8 @@ def shares(docs: list[Doc], common: float = COMMON) -> Shares:
     w = weights(docs, common)
     column = {h: k for k, h in enumerate(w)}
     held = np.zeros((len(docs), len(column)), dtype=np.float32)
-    for i, d in enumerate(docs):
-        held[i, [column[h] for h in d.found.prints if h in column]] = 1.0
+    for row, d in enumerate(docs):
+        held[row, [column[h] for h in d.found.prints if h in column]] = 1.0
     weight = np.fromiter(w.values(), dtype=np.float32, count=len(w))
     shared = (held * weight) @ held.T
     total = held @ weight
@@ -148,22 +148,35 @@ def compare_task(task: str, docs: list[Doc], threshold: float) -> list[Pair]:
     found = shares(docs)
     listed = (found.shared >= MIN_SHARED) & (found.share >= threshold - 1e-6)
     pairs = []
-    for i, j, share in zip(found.i[listed], found.j[listed], found.share[listed]):
-        a, b = (docs[j], docs[i]) if docs[i].reference else (docs[i], docs[j])
+    for k, l, share in zip(found.i[listed], found.j[listed], found.share[listed]):
+        a, b = (docs[l], docs[k]) if docs[k].reference else (docs[k], docs[l])
         common = {h for h in a.found.prints.keys() & b.found.prints.keys() if h in found.weights}
         pairs.append(Pair(task, a, b, float(share), _spans(a, common), _spans(b, common)))
     return sorted(pairs, key=lambda p: (-p.share, p.a.who, p.b.who))
 
 
-def _docs(
-    entries: list[Entry], scratch: Path, exercise: Exercise, boiler: dict[str, frozenset[int]], prefix: str = ""
-) -> list[Doc]:
+@dataclass
+class Reader:
+    """What reading a class's regions needs once: the lexers, the template's k-grams by task."""
+
+    exercise: Exercise
+    tokenizer: Tokenizer = field(default_factory=Tokenizer)
+    boiler: dict[str, frozenset[int]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for task, r in template_regions(self.exercise).items():
+            self.boiler[task] = self.tokenizer.boilerplate(r.text, r.language)
+
+
+def _docs(entries: list[Entry], scratch: Path, reader: Reader, prefix: str = "") -> list[Doc]:
     docs = []
     for k, e in enumerate(entries):
         if e.path is None:
             continue
-        for region in regions_of(e.path, scratch / f"{k}", exercise):
-            found = fingerprint(region.text, region.language, boiler.get(region.task, frozenset()))
+        for region in regions_of(e.path, scratch / f"{k}", reader.exercise):
+            found = reader.tokenizer.fingerprint(
+                region.text, region.language, reader.boiler.get(region.task, frozenset())
+            )
             if found.prints:
                 key = f"{prefix}/{e.key}" if prefix else e.key
                 who = (f"{prefix}/{e.shown}" if e.shown != prefix else prefix) if prefix else e.shown
@@ -174,11 +187,11 @@ def _docs(
 def read_class(entries: list[Entry], references: list[Path], scratch: Path, exercise: Exercise) -> list[Doc]:
     """Every task region of the class and of the ``references`` folders (each read as an export or
     a folder of hand-ins is), fingerprinted, the template's text left out."""
-    boiler = {task: boilerplate_of(r.text, r.language) for task, r in template_regions(exercise).items()}
-    docs = _docs(entries, scratch / "class", exercise, boiler)
+    reader = Reader(exercise)
+    docs = _docs(entries, scratch / "class", reader)
     for n, folder in enumerate(references):
         found = discover([folder], scratch / f"ref{n}", exercise.fragment_shader_file)
-        docs += _docs(found, scratch / f"ref{n}-regions", exercise, boiler, prefix=folder.name or str(folder))
+        docs += _docs(found, scratch / f"ref{n}-regions", reader, prefix=folder.name or str(folder))
     return docs
 
 

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import hashlib
 from dataclasses import dataclass, field
-from functools import lru_cache
 from typing import Any
 
 K = 5  # tokens in a k-gram: `max ( dot ( V` is one
@@ -44,14 +43,14 @@ class Tokens:
     spans: list[tuple[int, int]] = field(default_factory=list)
 
 
-@lru_cache(maxsize=2)
-def _lexer(language: str) -> Any:
-    from pygments.lexers import get_lexer_by_name
+@dataclass
+class Fingerprinted:
+    """A region's fingerprints (hash -> the k-grams it stands for) and its tokens' spans."""
 
-    return get_lexer_by_name(language, stripnl=False, ensurenl=False)
+    prints: dict[int, list[int]]
+    spans: list[tuple[int, int]]
 
 
-@lru_cache(maxsize=None)
 def _kind(kind: Any) -> str:
     """What a pygments token type becomes: "" (dropped), "V", "N", "S", or "=" (as written)."""
     from pygments.token import Comment, Literal, Name, Number, String, Whitespace
@@ -67,24 +66,45 @@ def _kind(kind: Any) -> str:
     return "V" if kind in Name else "="
 
 
-def tokens(text: str, language: str) -> Tokens:
-    """``text`` as the words fingerprints are made of: ``V`` for an identifier, ``N`` for a
-    number, ``S`` for a string, everything else (keywords, operators, built-ins) as written."""
-    builtins = GLSL_BUILTINS if language == "glsl" else JS_BUILTINS
-    out = Tokens()
-    after_dot = False
-    for start, kind, value in _lexer(language).get_tokens_unprocessed(text):
-        what = _kind(kind)
-        if not what or not value.strip():
-            continue
-        if what == "V":
-            word = value if after_dot or value in builtins else "V"
-        else:
-            word = value.strip() if what == "=" else what
-        after_dot = word == "."
-        out.words.append(word)
-        out.spans.append((start, start + len(value)))
-    return out
+class Tokenizer:
+    """pygments' GLSL and JavaScript lexers, made once for a class (making one takes 0.1 s)."""
+
+    def __init__(self) -> None:
+        from pygments.lexers import get_lexer_by_name
+
+        self.lexers = {name: get_lexer_by_name(name, stripnl=False, ensurenl=False) for name in ("glsl", "javascript")}
+        self.kinds: dict[Any, str] = {}
+
+    def tokens(self, text: str, language: str) -> Tokens:
+        """``text`` as the words fingerprints are made of: ``V`` for an identifier, ``N`` for a
+        number, ``S`` for a string, everything else (keywords, operators, built-ins) as written."""
+        builtins = GLSL_BUILTINS if language == "glsl" else JS_BUILTINS
+        out = Tokens()
+        after_dot = False
+        for start, kind, value in self.lexers[language].get_tokens_unprocessed(text):
+            what = self.kinds.get(kind)
+            if what is None:
+                what = self.kinds[kind] = _kind(kind)
+            if not what or not value.strip():
+                continue
+            if what == "V":
+                word = value if after_dot or value in builtins else "V"
+            else:
+                word = value.strip() if what == "=" else what
+            after_dot = word == "."
+            out.words.append(word)
+            out.spans.append((start, start + len(value)))
+        return out
+
+    def fingerprint(self, text: str, language: str, boilerplate: frozenset[int] = frozenset()) -> Fingerprinted:
+        """``text``'s fingerprints, less those of ``boilerplate`` (the template's k-gram hashes)."""
+        toks = self.tokens(text, language)
+        picked = winnow(kgram_hashes(toks.words))
+        return Fingerprinted({h: at for h, at in picked.items() if h not in boilerplate}, toks.spans)
+
+    def boilerplate(self, text: str, language: str) -> frozenset[int]:
+        """Every k-gram hash of the template's region (all of them, not only the winnowed ones)."""
+        return frozenset(kgram_hashes(self.tokens(text, language).words))
 
 
 def kgram_hashes(words: list[str], k: int = K) -> list[int]:
@@ -111,23 +131,3 @@ def winnow(hashes: list[int], window: int = WINDOW) -> dict[int, list[int]]:
             picked.setdefault(low, []).append(at)
             last = at
     return picked
-
-
-@dataclass
-class Fingerprinted:
-    """A region's fingerprints (hash -> the k-grams it stands for) and its tokens' spans."""
-
-    prints: dict[int, list[int]]
-    spans: list[tuple[int, int]]
-
-
-def fingerprint(text: str, language: str, boilerplate: frozenset[int] = frozenset()) -> Fingerprinted:
-    """``text``'s fingerprints, less those of ``boilerplate`` (the template's k-gram hashes)."""
-    toks = tokens(text, language)
-    picked = winnow(kgram_hashes(toks.words))
-    return Fingerprinted({h: at for h, at in picked.items() if h not in boilerplate}, toks.spans)
-
-
-def boilerplate_of(text: str, language: str) -> frozenset[int]:
-    """Every k-gram hash of the template's region (all of them, not only the winnowed ones)."""
-    return frozenset(kgram_hashes(tokens(text, language).words))
