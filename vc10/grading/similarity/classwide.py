@@ -79,8 +79,8 @@ class ClassSimilarity:
 
 
 def weights(docs: list[Doc], common: float = COMMON) -> dict[int, float]:
-    """Each fingerprint's weight among ``docs`` (the module docstring's rule); only those more
-    than one region holds, since no other can be shared."""
+    """Each fingerprint's weight among ``docs`` (the module docstring's rule), for those more than
+    one region holds (a fingerprint only one region holds weighs 1 and is shared by none)."""
     df: dict[int, int] = defaultdict(int)
     rf: dict[int, int] = defaultdict(int)
     for d in docs:
@@ -91,9 +91,12 @@ def weights(docs: list[Doc], common: float = COMMON) -> dict[int, float]:
     cap = max(2, math.floor(common * n))
     out = {}
     for h, count in df.items():
-        if count < 2 or count > cap or (refs >= 2 and rf[h] == refs):
+        if count < 2:
             continue
-        out[h] = 1.0 if count <= 2 else math.log(n / count) / math.log(n / 2)
+        if count > cap or (refs >= 2 and rf[h] == refs):
+            out[h] = 0.0  # the exercise's own wording
+        else:
+            out[h] = 1.0 if count <= 2 else math.log(n / count) / math.log(n / 2)
     return out
 
 
@@ -130,13 +133,15 @@ def shares(docs: list[Doc], common: float = COMMON) -> Shares:
     import numpy as np
 
     w = weights(docs, common)
-    column = {h: k for k, h in enumerate(w)}
+    column = {h: k for k, h in enumerate(h for h, x in w.items() if x > 0)}
     held = np.zeros((len(docs), len(column)), dtype=np.float32)
     for row, d in enumerate(docs):
         held[row, [column[h] for h in d.found.prints if h in column]] = 1.0
-    weight = np.fromiter(w.values(), dtype=np.float32, count=len(w))
+    weight = np.fromiter((w[h] for h in column), dtype=np.float32, count=len(column))
     shared = (held * weight) @ held.T
-    total = held @ weight
+    # a region's weight: its shared fingerprints' and 1 for each that no other region holds
+    unique = np.array([sum(h not in w for h in d.found.prints) for d in docs], dtype=np.float32)
+    total = held @ weight + unique
     refs = np.array([d.reference for d in docs], dtype=bool)
     shared[np.ix_(refs, refs)] = 0.0  # two references are never compared
     i, j = np.nonzero(np.triu(shared, 1) > 0)
@@ -150,7 +155,7 @@ def compare_task(task: str, docs: list[Doc], threshold: float) -> list[Pair]:
     pairs = []
     for k, l, share in zip(found.i[listed], found.j[listed], found.share[listed]):
         a, b = (docs[l], docs[k]) if docs[k].reference else (docs[k], docs[l])
-        common = {h for h in a.found.prints.keys() & b.found.prints.keys() if h in found.weights}
+        common = {h for h in a.found.prints.keys() & b.found.prints.keys() if found.weights.get(h, 0.0) > 0}
         pairs.append(Pair(task, a, b, float(share), _spans(a, common), _spans(b, common)))
     return sorted(pairs, key=lambda p: (-p.share, p.a.who, p.b.who))
 

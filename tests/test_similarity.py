@@ -1,0 +1,286 @@
+"""Who handed in whose code (issue 39): every task region of a class compared with the others and
+with reference folders, names, numbers, layout and comments set aside, the template's own text
+never counted, the exercise's natural wording weighed down by rarity. No GL: only text is read.
+
+The hand-ins are the corpus's exercise folders (tests/submissions) with task regions written here
+by hand: copies disguised as a student disguises them, and formulations written independently."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from vc10.exercise.lighting import LIGHTING
+from vc10.grading.handin.exports import discover
+from vc10.grading.similarity import classwide
+from vc10.grading.similarity.classwide import compare_class
+
+CORPUS = Path(__file__).resolve().parent / "submissions"
+SHADER = Path("shaders/fragmentShader.js")
+PHONG, NORMALS, REFLECTION, TANGENTS = (
+    "Task 1: Phong",
+    "Task 3: Normal mapping",
+    "Task 4: Reflection",
+    "Task 3: Tangents (JavaScript)",
+)
+
+# the course solution's regions as tests/submissions/ok_solution writes them
+SOLUTION_PHONG = """\
+    vec3 N = normalize(normal);
+    vec3 L = normalize(lightPos - position);
+    vec3 V = normalize(cameraPos - position);
+    vec3 R = reflect(-L, N);
+    float diffuse = clamp(dot(N, L), 0.0, 1.0);
+    float specular = pow(clamp(dot(R, V), 0.0, 1.0), 50.0);
+    return vec2(diffuse, specular);
+"""
+# the solution's Task 1 disguised: other names, other layout, other comments
+DISGUISED_PHONG = """\
+    // Phong, as in the lecture
+    vec3 nrm=normalize( normal );
+    vec3 toLight=normalize( lightPos-position );   /* light */
+    vec3 toEye=normalize( cameraPos-position );
+    vec3 mirror=reflect( -toLight,nrm );
+    float lambert=clamp( dot( nrm,toLight ),0.5,2.0 ); float highlight=pow( clamp( dot( mirror,toEye ),0.0,1.0 ),32.0 );
+    return vec2( lambert,highlight );
+"""
+# written independently: max instead of clamp, other names, another order, one-liners
+OWN_PHONG = """\
+    vec3 l = normalize(lightPos - position);
+    vec3 e = normalize(cameraPos - position);
+    vec3 n = normalize(normal);
+    vec3 h = 2.0 * dot(n, l) * n - l;
+    float spec = max(dot(h, e), 0.0);
+    return vec2(max(0.0, dot(n, l)), pow(spec, 50.0));
+"""
+OTHER_PHONG = """\
+    const float shininess = 50.0;
+    vec2 result = vec2(0.0);
+    vec3 lightDir = normalize(lightPos - position);
+    result.x = clamp(dot(normalize(normal), lightDir), 0.0, 1.0);
+    vec3 viewDir = normalize(cameraPos - position);
+    if (result.x > 0.0) {
+        result.y = pow(max(dot(viewDir, reflect(-lightDir, normalize(normal))), 0.0), shininess);
+    }
+    return result;
+"""
+SOLUTION_NORMALS = """\
+    vec3 N = normalize(world_normal.xyz);
+    vec3 T = normalize(world_tang.xyz);
+    vec3 B = normalize(world_bitang.xyz);
+    vec3 nm = normalize(2.0 * texture2D(uSamplerNormalMap, texCoord).xyz - 1.0);
+    vec3 normal = normalize(T * nm.x + B * nm.y + N * nm.z);
+"""
+OWN_NORMALS = """\
+    mat3 frame = mat3(normalize(world_tang.xyz), normalize(world_bitang.xyz), normalize(world_normal.xyz));
+    vec3 texel = texture2D(uSamplerNormalMap, texCoord).rgb * 2.0 - 1.0;
+    vec3 normal = normalize(frame * texel);
+"""
+OTHER_NORMALS = """\
+    vec4 t = texture2D(uSamplerNormalMap, texCoord);
+    vec3 m = vec3(t.r * 2.0 - 1.0, t.g * 2.0 - 1.0, t.b * 2.0 - 1.0);
+    vec3 normal = m.x * world_tang.xyz + m.y * world_bitang.xyz;
+    normal = normalize(normal + m.z * world_normal.xyz);
+"""
+SOLUTION_REFLECTION = """\
+    vec3 V = normalize(uCameraPos.xyz - world_pos.xyz);
+    float k = 1.0 - clamp(dot(V, normal), 0.0, 1.0);
+    vec3 r = reflect(normalize(world_pos.xyz - uCameraPos.xyz), normal);
+    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;
+    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;
+"""
+OWN_REFLECTION = """\
+    vec3 eye = normalize(world_pos.xyz - uCameraPos.xyz);
+    vec3 bounce = eye - 2.0 * dot(normal, eye) * normal;
+    float fresnel = 1.0 - max(dot(-eye, normal), 0.0);
+    vec4 colReflected = fresnel * textureCube(uSamplerEnvMap, (uViewSkyboxMatrix * vec4(bounce, 0.0)).xyz);
+"""
+OTHER_REFLECTION = """\
+    vec3 toCam = uCameraPos.xyz - world_pos.xyz;
+    toCam = normalize(toCam);
+    float w = 1.0 - clamp(dot(toCam, normal), 0.0, 1.0);
+    vec3 dir = 2.0 * dot(toCam, normal) * normal - toCam;
+    dir = vec3(uViewSkyboxMatrix * vec4(dir, 0.0));
+    vec4 colReflected = textureCube(uSamplerEnvMap, dir);
+    colReflected *= w;
+"""
+SOLUTION_TANGENTS = "    tang[0] = M_inv[0] * a[0] + M_inv[1] * b[0];\n"
+SCALED_TANGENTS = """\
+    vec3.scale(tang, a, M_inv[0]);
+    vec3.scaleAndAdd(tang, tang, b, M_inv[1]);
+    vec3.normalize(tang, tang);
+    vec3.scale(bitang, a, M_inv[2]);
+    vec3.scaleAndAdd(bitang, bitang, b, M_inv[3]);
+    vec3.normalize(bitang, bitang);
+"""
+OWN_TANGENTS = """\
+    for (var c = 0; c < 3; c++) {
+      tang[c] = M_inv[0] * a[c] + M_inv[1] * b[c];
+      bitang[c] = M_inv[2] * a[c] + M_inv[3] * b[c];
+    }
+    vec3.normalize(tang, tang);
+    vec3.normalize(bitang, bitang);
+"""
+
+
+def handin(folder: Path, shader: dict[str, str] | None = None, js: str | None = None) -> Path:
+    """ok_solution with some of its regions' text replaced (old text -> new text)."""
+    shutil.copytree(CORPUS / "ok_solution", folder)
+    frag = folder / SHADER
+    text = frag.read_text(encoding="utf-8")
+    for old, new in (shader or {}).items():
+        assert old in text
+        text = text.replace(old, new)
+    frag.write_text(text, encoding="utf-8")
+    if js is not None:
+        main = folder / "ex11.js"
+        code = main.read_text(encoding="utf-8")
+        start = code.index(SOLUTION_TANGENTS)
+        end = code.index("    // ================ END TASK 3a)")
+        main.write_text(code[:start] + js + code[end:], encoding="utf-8")
+    return folder
+
+
+def compared(root: Path, references: list[Path] = (), threshold: float | None = None) -> classwide.ClassSimilarity:
+    entries = discover([root], root.parent / "scratch", LIGHTING.fragment_shader_file)
+    return compare_class(entries, list(references), root.parent / "work", LIGHTING, threshold)
+
+
+def pairs(found: classwide.ClassSimilarity, task: str) -> dict[frozenset[str], float]:
+    return {frozenset((p.a.key, p.b.key)): p.share for p in found.pairs if p.task == task}
+
+
+def own_class(root: Path) -> Path:
+    """Three hand-ins, every task (but the one-line Task 2) written its own way: a class in which
+    the solution's wording is one hand-in's, not everyone's."""
+    handin(root / "sol")
+    own = {SOLUTION_PHONG: OWN_PHONG, SOLUTION_NORMALS: OWN_NORMALS, SOLUTION_REFLECTION: OWN_REFLECTION}
+    handin(root / "own", own, js=SCALED_TANGENTS)
+    other = {SOLUTION_PHONG: OTHER_PHONG, SOLUTION_NORMALS: OTHER_NORMALS, SOLUTION_REFLECTION: OTHER_REFLECTION}
+    handin(root / "other", other, js=OWN_TANGENTS)
+    return root
+
+
+def test_a_copy_with_other_names_layout_and_comments_is_found_in_the_class(tmp_path):
+    root = own_class(tmp_path / "class")
+    handin(root / "copy", {SOLUTION_PHONG: DISGUISED_PHONG})
+    found = compared(root)
+    phong = pairs(found, PHONG)
+    assert phong.get(frozenset(("sol", "copy")), 0) >= 0.9, phong
+    pair = next(p for p in found.pairs if p.task == PHONG and {p.a.key, p.b.key} == {"sol", "copy"})
+    sol, copy = (pair.a, pair.b) if pair.a.key == "sol" else (pair.b, pair.a)
+    sol_spans, copy_spans = (pair.a_spans, pair.b_spans) if pair.a is sol else (pair.b_spans, pair.a_spans)
+    # marked: from the end of `vec3 V = ...` (line 25 of the solution, 26 of the copy, whose line
+    # 23 is its own comment) to the return; the three normalize() lines every hand-in of this
+    # class writes alike are the exercise's wording, not the pair's
+    assert pair.lines(sol, sol_spans) == [(25, 29)] and pair.lines(copy, copy_spans) == [(26, 29)]
+    marked = "".join(copy.region.text[a:b] for a, b in copy_spans)
+    assert "reflect( -toLight,nrm )" in marked and "clamp(" in marked and "lightPos-position" not in marked
+    assert frozenset(("own", "copy")) not in phong and frozenset(("own", "sol")) not in phong
+
+
+def test_a_copy_is_found_against_a_reference_folder(tmp_path):
+    root = own_class(tmp_path / "class")
+    handin(root / "copy", {SOLUTION_NORMALS: SOLUTION_NORMALS.replace("nm", "tex").replace("T", "Tan")})
+    shutil.rmtree(root / "sol")  # the solution is not in the class, only in last year's folder
+    refs = tmp_path / "Solutions"
+    handin(refs / "W11")
+    found = compared(root, [refs])
+    listed = [p for p in found.pairs if p.task == NORMALS]
+    assert [(p.a.key, p.b.key, p.b.reference) for p in listed] == [("copy", "Solutions/W11", True)]
+    assert listed[0].share >= 0.9 and found.references == ["Solutions/W11"]
+
+
+def test_a_hand_in_identical_to_a_published_solution_is_found_in_every_task_long_enough(tmp_path):
+    root = own_class(tmp_path / "class")
+    shutil.rmtree(root / "sol")
+    shutil.copytree(CORPUS / "ok_solution", root / "handed-in")
+    refs = tmp_path / "published"
+    handin(refs / "W11")
+    found = compared(root, [refs])
+    with_ref = {p.task: p.share for p in found.pairs if p.a.key == "handed-in" and p.b.reference}
+    assert set(with_ref) == {PHONG, NORMALS, REFLECTION, TANGENTS}, with_ref  # Task 2 is one line
+    assert all(share == pytest.approx(1.0) for share in with_ref.values())
+
+
+def test_two_independent_correct_phong_functions_are_not_listed(tmp_path):
+    """clamp and max, other names, other structure: in a class (here the project's correct
+    variants), the wording they share is the exercise's; a disguised copy in the same class is
+    listed, so the pass does see this region."""
+    root = tmp_path / "class"
+    for folder in sorted(CORPUS.glob("ok_*")):
+        shutil.copytree(folder, root / folder.name) if folder.is_dir() else shutil.copy(folder, root / folder.name)
+    handin(root / "own", {SOLUTION_PHONG: OWN_PHONG})
+    found = compared(root)
+    phong = pairs(found, PHONG)
+    assert not [k for k in phong if "own" in k], phong
+    handin(root / "own-copy", {SOLUTION_PHONG: OWN_PHONG.replace("spec", "s").replace("    vec3", "  vec3")})
+    assert pairs(compared(root), PHONG).get(frozenset(("own", "own-copy")), 0) >= 0.9
+    assert found.threshold == classwide.DEFAULT_THRESHOLD
+
+
+def test_two_independent_formulations_share_little_even_between_two(tmp_path):
+    """With no class to weigh by, every shared fingerprint counts: still below the threshold."""
+    root = tmp_path / "class"
+    handin(root / "sol")
+    handin(root / "own", {SOLUTION_NORMALS: OWN_NORMALS, SOLUTION_REFLECTION: OWN_REFLECTION})
+    found = compared(root, threshold=0.0)  # every pair that shares anything, listed
+    for task in (NORMALS, REFLECTION):
+        assert all(share < classwide.DEFAULT_THRESHOLD for share in pairs(found, task).values()), pairs(found, task)
+
+
+def test_the_templates_own_code_never_counts(tmp_path):
+    """Two students who handed in the template untouched share every line, all of it the
+    template's: no pair, and no region of theirs is even compared."""
+    root = tmp_path / "class"
+    for name in ("first", "second"):
+        shutil.copytree(CORPUS / "bad_template", root / name)
+    found = compared(root, threshold=0.0)
+    assert found.pairs == []
+    assert found.compared[PHONG] == 0 and found.compared[REFLECTION] == 0
+
+
+def test_the_templates_text_inside_a_region_is_left_out(tmp_path):
+    """Task 1's region holds the template's signature: a region that is the signature and one
+    shared statement shares only that statement."""
+    from vc10.grading.similarity.classwide import Reader
+
+    reader = Reader(LIGHTING)
+    signature = (
+        "  vec2 computeDiffuseSpecIntens(in vec3 position, in vec3 normal, in vec3 cameraPos, in vec3 lightPos)\n"
+    )
+    bare = reader.tokenizer.fingerprint(signature + "  {\n    return vec2(1, 0);\n  }\n", "glsl", reader.boiler[PHONG])
+    assert bare.prints == {}
+    body = reader.tokenizer.fingerprint(signature + "  {\n" + SOLUTION_PHONG + "  }\n", "glsl", reader.boiler[PHONG])
+    plain = reader.tokenizer.fingerprint(signature + "  {\n" + SOLUTION_PHONG + "  }\n", "glsl")
+    assert body.prints and len(body.prints) < len(plain.prints)
+
+
+def test_renaming_and_layout_change_no_fingerprint_but_another_builtin_does():
+    from vc10.grading.similarity.fingerprints import Tokenizer
+
+    tok = Tokenizer()
+    a = tok.tokens("float d = clamp(dot(N, L), 0.0, 1.0); // x", "glsl").words
+    b = tok.tokens("float   lambert=clamp(dot(nrm,toLight),0.5,2.0);/* y */", "glsl").words
+    c = tok.tokens("float d = max(dot(N, L), 0.0);", "glsl").words
+    assert a == b == ["float", "V", "=", "clamp", "(", "dot", "(", "V", ",", "V", ")", ",", "N", ",", "N", ")", ";"]
+    assert c != a
+    js = tok.tokens("vec3.scaleAndAdd(tang, tang, b, M_inv[1]); // c", "javascript").words
+    assert js[:3] == ["vec3", ".", "scaleAndAdd"] and js[4] == "V"
+
+
+def test_winnowing_keeps_the_smallest_hash_of_every_window():
+    from vc10.grading.similarity.fingerprints import winnow
+
+    # Schleimer et al.'s example: windows of 4 over these hashes pick 17, 17, 8, 39, 8
+    hashes = [77, 74, 42, 17, 98, 50, 17, 98, 8, 88, 67, 39, 77, 74, 42, 17, 98]
+    picked = winnow(hashes, 4)
+    assert sorted((at, h) for h, ats in picked.items() for at in ats) == [
+        (3, 17),
+        (6, 17),
+        (8, 8),
+        (11, 39),
+        (15, 17),
+    ]
