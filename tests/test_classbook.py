@@ -295,3 +295,138 @@ def test_the_overview_keeps_no_submission_apart_from_a_zero_and_speaks_per_test(
     assert summary["worksheet"]["participants_without_a_submission"] == [
         {"identifier": "100009", "student": "Zoë Zürcher"}
     ]
+
+
+# --- spreadsheet cells that a spreadsheet must not run (issue 39) -------------------------------
+
+
+@pytest.mark.parametrize(
+    ("value", "written"),
+    [
+        ("=HYPERLINK(1)", "'=HYPERLINK(1)"),
+        ("+A1", "'+A1"),
+        ("-2_3", "'-2_3"),  # float() reads it as -23: a number to Python, a formula to a spreadsheet
+        ("@SUM(A1)", "'@SUM(A1)"),
+        ("\tx", "'\tx"),
+        ("\rx", "'\rx"),
+        ("-inf", "'-inf"),
+        ("-2.5", "-2.5"),
+        ("1e-06", "1e-06"),
+        (-2.5, "-2.5"),
+        (25.0, "25"),
+        ("Ada", "Ada"),
+    ],
+)
+def test_a_text_cell_a_spreadsheet_would_run_gets_an_apostrophe_and_a_number_stays(value, written):
+    from vc10.grading.classroom.classbook import cell
+
+    assert cell(value) == written
+
+
+def test_a_hand_in_named_like_a_formula_stays_text_in_summary_csv(tmp_path):
+    from vc10.grading.classroom import classbook
+
+    root = tmp_path / "class"
+    root.mkdir()
+    shutil.copy(CORPUS / "ok_shader_only.js", root / "-2+3.js")
+    (entry,) = discover([root], tmp_path / "x", SHADER)
+    classbook.write_summary(tmp_path, [classbook.row(entry, None, "x")], ["Task 1: Phong"])
+    first = next(csv.DictReader(io.StringIO((tmp_path / "summary.csv").read_text(encoding="utf-8"))))
+    assert first["submission"] == "'-2+3" and first["folder"] == "'-2_3"
+
+
+def test_similarity_csv_names_are_text_too(tmp_path):
+    """A Moodle name that starts with = in similarity.csv: a pair of one hand-in and its copy."""
+    from vc10.exercise.lighting import LIGHTING
+    from vc10.grading.classroom import classbook
+    from vc10.grading.similarity import output
+    from vc10.grading.similarity.classwide import compare_class
+
+    ex = tmp_path / "moodle"
+    shutil.copytree(CORPUS / "ok_mat3_tbn", ex / "=HYPERLINK(1)<i>Eve_100005_assignsubmission_file_" / "ex")
+    shutil.copytree(CORPUS / "ok_mat3_tbn", ex / "Bob Brown_100002_assignsubmission_file_" / "ex")
+    shutil.copytree(CORPUS / "ok_js_scale_and_add", ex / "Cleo Cole_100003_assignsubmission_file_" / "ex")
+    entries = discover([ex], tmp_path / "x", SHADER)
+    found = compare_class(entries, [], tmp_path / "s", LIGHTING)
+    output.write(tmp_path, found, [classbook.row(e, None, "x") for e in entries])
+    table = list(csv.DictReader(io.StringIO((tmp_path / "similarity.csv").read_text(encoding="utf-8"))))
+    normals = [r for r in table if r["task"] == "Task 3: Normal mapping"]
+    assert len(normals) == 1 and "'=HYPERLINK(1)<i>Eve" in (normals[0]["a_student"], normals[0]["b_student"])
+    assert float(normals[0]["share_percent"]) == 100 and (tmp_path / normals[0]["page"]).is_file()
+
+
+@pytest.mark.gl
+def test_similar_hand_ins_and_a_kept_grade_in_the_overview_pages_that_load_offline(tmp_path):
+    """Issue 39 end to end: two students handed in the same normal mapping, one of them the
+    published solution's JavaScript; the overview lists them per task, neutrally, each linking to
+    a side-by-side page with the shared text marked; a re-run on a worksheet in which the TA
+    changed one grade keeps that grade and says so, in changes.csv and the overview."""
+    from playwright.sync_api import sync_playwright
+
+    from vc10.browser.chromium import CHROMIUM_ARGS
+
+    ex = tmp_path / "moodle"
+    shutil.copytree(CORPUS / "ok_mat3_tbn", ex / "=HYPERLINK(1)<i>Eve_100005_assignsubmission_file_" / "ex")
+    shutil.copytree(CORPUS / "ok_mat3_tbn", ex / "Bob Brown_100002_assignsubmission_file_" / "ex")
+    shutil.copytree(CORPUS / "ok_js_scale_and_add", ex / "Cleo Cole_100003_assignsubmission_file_" / "ex")
+    refs = tmp_path / "Solutions"
+    shutil.copytree(CORPUS / "ok_js_scale_and_add", refs / "W11")
+    rows = [
+        '"Participant 100002","Bob Brown","b@x","-","","100.00","Yes","-","-",""\r\n',
+        '"Participant 100003","Cleo Cole","c@x","-","","100.00","Yes","-","-",""\r\n',
+        '"Participant 100005","=HYPERLINK(1)<i>Eve","e@x","-","","100.00","Yes","-","-",""\r\n',
+    ]
+    sheet = tmp_path / "grades.csv"
+    sheet.write_bytes(b"\xef\xbb\xbf" + (WORKSHEET_HEADER + "".join(rows)).encode("utf-8"))
+    out = tmp_path / "out"
+    _, code = grade_batch([ex], out, jobs=2, progress=None, moodle_worksheet=sheet, similar_to=(refs,))
+    assert code == 0
+    summary = json.loads((out / "summary.json").read_text())
+    listed = {(p["task"], p["reference"]) for p in summary["similarity"]["pairs"]}
+    # Eve and Bob: the same normal mapping and tangents; Cleo and the published W11: tangents
+    assert ("Task 3: Normal mapping", False) in listed and ("Task 3: Tangents (JavaScript)", True) in listed
+    assert all(r["score"] == 100 for r in summary["submissions"])  # similarity changes no grade
+    page = (out / "overview.html").read_text()
+    assert "share 100 % of their Task 3: Normal mapping region" in page and "copied" not in page.lower()
+
+    # round 2: the worksheet downloaded again, Bob's grade changed by hand in Moodle
+    again = (out / "moodle_worksheet.csv").read_bytes().decode("utf-8-sig")
+    bob = next(line for line in again.split("\r\n") if "Participant 100002" in line)
+    changed = again.replace(bob, bob.replace('"100.00","100.00"', '"55.00","100.00"', 1))
+    assert changed != again
+    sheet2 = tmp_path / "grades-again.csv"
+    sheet2.write_bytes(b"\xef\xbb\xbf" + changed.encode("utf-8"))
+    out2 = tmp_path / "out2"
+    shutil.copytree(out, out2)  # already graded: the re-run reads the results
+    grade_batch([ex], out2, jobs=2, progress=None, moodle_worksheet=sheet2, compare_with=out, similar_to=(refs,))
+    filled = {r[0]: r for r in csv.reader(io.StringIO((out2 / "moodle_worksheet.csv").read_text("utf-8-sig")))}
+    assert filled["Participant 100002"][4] == "55.00" and filled["Participant 100003"][4] == "100.00"
+    changes = list(csv.DictReader(io.StringIO((out2 / "changes.csv").read_text(encoding="utf-8"))))
+    assert [(c["student"], c["worksheet"]) for c in changes] == [
+        ("Bob Brown", "kept the grade you entered: 55.00; vc10 now gives 100.00")
+    ]
+    overview = out2 / "overview.html"
+    assert "kept the grade you entered: 55.00; vc10 now gives 100.00" in overview.read_text()
+
+    errors: list[str] = []
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=chromium_path(), headless=True, args=CHROMIUM_ARGS)
+        page = browser.new_page()
+        page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        page.goto(overview.as_uri())
+        section = page.inner_text("#similar-h") and page.eval_on_selector_all(
+            "section.similar", "ss => ss.map(s => [s.dataset.task, Number(s.dataset.pairs)])"
+        )
+        pair_links = page.eval_on_selector_all("section.similar a", "as => as.map(a => a.getAttribute('href'))")
+        page.goto((out2 / pair_links[0]).as_uri())
+        heading = page.inner_text("#sentence")
+        sides = page.eval_on_selector_all("section.side", "ss => ss.map(s => s.dataset.who)")
+        marked = page.eval_on_selector_all("mark", "ms => ms.map(m => m.textContent)")
+        browser.close()
+    assert errors == []
+    # Eve and Bob; Cleo and W11 (the same file); the one-line Task 2 is never listed
+    assert dict(section)["Task 3: Normal mapping"] == 2 and dict(section)["Task 2: Texture"] == 0
+    assert all((out2 / h).is_file() for h in pair_links)
+    assert heading.startswith(("=HYPERLINK(1)<i>Eve and Bob Brown", "Bob Brown and =HYPERLINK(1)<i>Eve"))
+    assert "=HYPERLINK(1)<i>Eve" in sides and "mat3(T, B, N)" in "".join(marked)  # escaped: text, not markup

@@ -114,8 +114,8 @@ def read_back(path: Path, encoding: str, delimiter: str) -> dict[str, dict[str, 
 
 def test_a_german_moodle_worksheet_gets_scaled_grades_with_a_decimal_comma(tmp_path):
     src = german_moodle(tmp_path / "bewertungen.csv")
-    n, unmatched = worksheet.fill(src, tmp_path / "out.csv", [row("100001", 75.0)])
-    assert n == 1 and unmatched == []
+    done = worksheet.fill(src, tmp_path / "out.csv", [row("100001", 75.0)])
+    assert done.filled == 1 and done.unmatched == [] and done.notes == {}
     got = read_back(tmp_path / "out.csv", "utf-8-sig", ",")
     assert got["Teilnehmer/in 100001"]["Grade"] == "7,50"  # 75 of 100 points in a 10-point assignment
     assert got["Participant 100002"]["Grade"] == ""  # no submission: Moodle's "not graded"
@@ -125,8 +125,7 @@ def test_a_german_moodle_worksheet_gets_scaled_grades_with_a_decimal_comma(tmp_p
 
 def test_a_german_excel_worksheet_keeps_its_semicolons_and_encoding(tmp_path):
     src = german_excel(tmp_path / "bewertungen.csv")
-    n, _ = worksheet.fill(src, tmp_path / "out.csv", [row("100001", 100.0)])
-    assert n == 1
+    assert worksheet.fill(src, tmp_path / "out.csv", [row("100001", 100.0)]).filled == 1
     raw = (tmp_path / "out.csv").read_bytes()
     assert "Jörg Müller".encode("cp1252") in raw and b";" in raw.split(b"\r\n")[1]
     got = read_back(tmp_path / "out.csv", "cp1252", ";")
@@ -159,8 +158,8 @@ def test_a_maximum_grade_vc10_cannot_read_is_refused_before_grading(tmp_path, ma
 
 def test_a_graded_student_with_no_row_is_named(tmp_path):
     src = german_moodle(tmp_path / "w.csv")
-    _, unmatched = worksheet.fill(src, tmp_path / "out.csv", [row("100001", 75.0), row("100777", 50.0, name="Neu")])
-    assert [r["student"] for r in unmatched] == ["Neu"]
+    done = worksheet.fill(src, tmp_path / "out.csv", [row("100001", 75.0), row("100777", 50.0, name="Neu")])
+    assert [r["student"] for r in done.unmatched] == ["Neu"]
 
 
 @pytest.mark.parametrize(
@@ -168,3 +167,88 @@ def test_a_graded_student_with_no_row_is_named(tmp_path):
 )
 def test_numbers_as_moodle_and_spreadsheets_write_them(text, value):
     assert worksheet.number(text) == value
+
+
+# --- a teaching assistant's own grades (issue 39) ------------------------------------------------
+
+
+def entered(path: Path, grade: str, feedback: str = "late, see mail", maximum: str = "10.00") -> Path:
+    """A worksheet downloaded again after a teaching assistant typed ``grade`` for Ada by hand."""
+    lines = [
+        HEADER,
+        ["Participant 100001", "Ada Lovelace", "a@x", "-", grade, maximum, "Yes", "-", "-", feedback],
+        ["Participant 100002", "Jörg Müller", "jm@x", "-", "", maximum, "Yes", "-", "-", ""],
+    ]
+    buf = io.StringIO()
+    csv.writer(buf, quoting=csv.QUOTE_ALL, lineterminator="\r\n").writerows(lines)
+    path.write_bytes(b"\xef\xbb\xbf" + buf.getvalue().encode("utf-8"))
+    return path
+
+
+def test_a_grade_the_ta_changed_since_the_earlier_run_is_kept_and_said(tmp_path):
+    """vc10 wrote 7.00 last time; the worksheet now says 8.00: the TA's. vc10 now gives 7.50
+    (75 of 100 points, 10 the maximum) and writes none of it: the record stays byte for byte."""
+    src = entered(tmp_path / "w.csv", "8.00")
+    done = worksheet.fill(src, tmp_path / "out.csv", [row("100001", 75.0)], {"100001": {"grade": "7.00", "by": "vc10"}})
+    assert done.notes == {"100001": "kept the grade you entered: 8.00; vc10 now gives 7.50"}
+    assert done.grades["100001"] == {"grade": "8.00", "by": "you"} and done.filled == 0
+    assert src.read_bytes() == (tmp_path / "out.csv").read_bytes()  # the feedback the TA wrote too
+
+
+def test_a_grade_vc10_wrote_itself_is_updated_silently(tmp_path):
+    src = entered(tmp_path / "w.csv", "7.00", feedback="vc10: 70 of 100 points.")
+    done = worksheet.fill(src, tmp_path / "out.csv", [row("100001", 75.0)], {"100001": {"grade": "7.00", "by": "vc10"}})
+    got = read_back(tmp_path / "out.csv", "utf-8-sig", ",")["Participant 100001"]
+    assert got["Grade"] == "7.50" and got["Feedback comments"].startswith("vc10: 75 of 100 points.")
+    assert done.notes == {} and done.grades["100001"] == {"grade": "7.50", "by": "vc10"}
+
+
+def test_a_grade_kept_once_is_kept_again_in_the_next_round(tmp_path):
+    """Round 2 kept the TA's 8.00 (and said so in summary.json); round 3 finds it unchanged."""
+    src = entered(tmp_path / "w.csv", "8.00")
+    done = worksheet.fill(src, tmp_path / "out.csv", [row("100001", 70.0)], {"100001": {"grade": "8.00", "by": "you"}})
+    assert done.notes["100001"] == "kept the grade you entered: 8.00; vc10 now gives 7.00"
+    assert read_back(tmp_path / "out.csv", "utf-8-sig", ",")["Participant 100001"]["Grade"] == "8.00"
+
+
+def test_without_an_earlier_run_an_existing_grade_is_replaced_and_said(tmp_path):
+    src = entered(tmp_path / "w.csv", "8,00", maximum="10,00")
+    done = worksheet.fill(src, tmp_path / "out.csv", [row("100001", 75.0)])
+    assert read_back(tmp_path / "out.csv", "utf-8-sig", ",")["Participant 100001"]["Grade"] == "7,50"
+    assert done.notes == {
+        "100001": "replaced the worksheet's grade 8,00 with vc10's 7,50 (no earlier run to compare with)"
+    }
+
+
+def test_a_grade_that_is_already_vc10s_or_empty_says_nothing(tmp_path):
+    for grade in ("7.50", "", "-"):
+        src = entered(tmp_path / "w.csv", grade)
+        done = worksheet.fill(
+            src, tmp_path / "out.csv", [row("100001", 75.0)], {"100001": {"grade": "6", "by": "vc10"}}
+        )
+        assert done.notes == {} and done.grades["100001"]["grade"] == "7.50", grade
+
+
+def test_an_earlier_run_without_a_worksheet_record_is_scaled_from_its_scores(tmp_path):
+    ws = worksheet.read(entered(tmp_path / "w.csv", "8.00"))
+    assert worksheet.scaled_grades([row("100001", 70.0), row("", 10.0)], ws) == {
+        "100001": {"grade": "7.00", "by": "vc10"}
+    }
+
+
+def test_changes_csv_lists_a_kept_grade_beside_the_score_changes(tmp_path):
+    from vc10.grading.classroom import classbook
+
+    rows = [row("100001", 75.0), dict(row("100002", 50.0, name="Jörg Müller"))]
+    changes = [
+        {"submission": "Jorg_Muller", "student": "Jörg Müller", "old": 40.0, "new": 50.0, "delta": 10.0, "tests": "x"}
+    ]
+    merged = classbook.with_worksheet(
+        changes, rows, {"100001": "kept the grade you entered: 8.00; vc10 now gives 7.50"}
+    )
+    classbook.write_changes(tmp_path / "changes.csv", merged)
+    table = list(csv.DictReader(io.StringIO((tmp_path / "changes.csv").read_text(encoding="utf-8"))))
+    assert [(r["student"], r["delta"], r["worksheet"]) for r in table] == [
+        ("Jörg Müller", "10", ""),
+        ("Ada Lovelace", "0", "kept the grade you entered: 8.00; vc10 now gives 7.50"),
+    ]
