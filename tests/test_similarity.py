@@ -172,10 +172,11 @@ def test_a_copy_with_other_names_layout_and_comments_is_found_in_the_class(tmp_p
     pair = next(p for p in found.pairs if p.task == PHONG and {p.a.key, p.b.key} == {"sol", "copy"})
     sol, copy = (pair.a, pair.b) if pair.a.key == "sol" else (pair.b, pair.a)
     sol_spans, copy_spans = (pair.a_spans, pair.b_spans) if pair.a is sol else (pair.b_spans, pair.a_spans)
-    # marked: from the end of `vec3 V = ...` (line 25 of the solution, 26 of the copy, whose line
+    # marked: from `vec3 R = reflect(-L, N);` (line 26 of the solution, 27 of the copy, whose line
     # 23 is its own comment) to the return; the three normalize() lines every hand-in of this
     # class writes alike are the exercise's wording, not the pair's
-    assert pair.lines(sol, sol_spans) == [(25, 29)] and pair.lines(copy, copy_spans) == [(26, 29)]
+    assert pair.lines(sol, sol_spans) == [(26, 29)] and pair.lines(copy, copy_spans) == [(27, 29)]
+    assert sol.region.text[sol_spans[0][0] :].startswith("vec3 R = reflect(-L, N);")
     marked = "".join(copy.region.text[a:b] for a, b in copy_spans)
     assert "reflect( -toLight,nrm )" in marked and "clamp(" in marked and "lightPos-position" not in marked
     assert frozenset(("own", "copy")) not in phong and frozenset(("own", "sol")) not in phong

@@ -27,8 +27,9 @@ from typing import Any
 
 from vc10.exercise.model import Exercise
 from vc10.grading.handin.exports import Entry, discover
-from vc10.grading.similarity.fingerprints import Fingerprinted, K, Tokenizer
+from vc10.grading.similarity.fingerprints import Fingerprinted, Tokenizer
 from vc10.grading.similarity.handins import RegionText, regions_of, template_regions
+from vc10.grading.similarity.marks import shared_spans
 
 DEFAULT_THRESHOLD = 0.60  # measured on the corpus of correct variants and copies (docs/grading.md)
 COMMON = 0.5  # a fingerprint more than this share of the regions hold is the exercise's wording
@@ -100,21 +101,6 @@ def weights(docs: list[Doc], common: float = COMMON) -> dict[int, float]:
     return out
 
 
-def _spans(doc: Doc, shared: set[int]) -> list[tuple[int, int]]:
-    """The text the ``shared`` fingerprints' k-grams cover in ``doc``'s region, merged."""
-    covered = sorted({t for h in shared for at in doc.found.prints[h] for t in range(at, at + K)})
-    spans: list[tuple[int, int]] = []
-    last = -2
-    for t in covered:
-        lo, hi = doc.found.spans[t]
-        if t == last + 1 and spans:
-            spans[-1] = (spans[-1][0], hi)
-        else:
-            spans.append((lo, hi))
-        last = t
-    return spans
-
-
 @dataclass
 class Shares:
     """Every pair of a task's regions that shares a weighed fingerprint (never two references):
@@ -156,7 +142,7 @@ def compare_task(task: str, docs: list[Doc], threshold: float) -> list[Pair]:
     for k, l, share in zip(found.i[listed], found.j[listed], found.share[listed]):
         a, b = (docs[l], docs[k]) if docs[k].reference else (docs[k], docs[l])
         common = {h for h in a.found.prints.keys() & b.found.prints.keys() if found.weights.get(h, 0.0) > 0}
-        pairs.append(Pair(task, a, b, float(share), _spans(a, common), _spans(b, common)))
+        pairs.append(Pair(task, a, b, float(share), *shared_spans(a.found, b.found, common)))
     return sorted(pairs, key=lambda p: (-p.share, p.a.who, p.b.who))
 
 

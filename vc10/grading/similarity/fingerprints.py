@@ -45,10 +45,11 @@ class Tokens:
 
 @dataclass
 class Fingerprinted:
-    """A region's fingerprints (hash -> the k-grams it stands for) and its tokens' spans."""
+    """A region's fingerprints (hash -> the k-grams it stands for) and its tokens."""
 
     prints: dict[int, list[int]]
-    spans: list[tuple[int, int]]
+    spans: list[tuple[int, int]]  # each token's text offsets
+    words: list[str] = field(default_factory=list)  # each token as normalised
 
 
 def _kind(kind: Any) -> str:
@@ -100,7 +101,7 @@ class Tokenizer:
         """``text``'s fingerprints, less those of ``boilerplate`` (the template's k-gram hashes)."""
         toks = self.tokens(text, language)
         picked = winnow(kgram_hashes(toks.words))
-        return Fingerprinted({h: at for h, at in picked.items() if h not in boilerplate}, toks.spans)
+        return Fingerprinted({h: at for h, at in picked.items() if h not in boilerplate}, toks.spans, toks.words)
 
     def boilerplate(self, text: str, language: str) -> frozenset[int]:
         """Every k-gram hash of the template's region (all of them, not only the winnowed ones)."""
