@@ -9,13 +9,14 @@ the student's own, or for 5 % of them a disguised copy of an earlier student's),
 ``grade-batch`` runs it: every hand-in read and its five regions fingerprinted, every pair of the
 class compared per task. Baseline, in the same run: the same fingerprints compared pair by pair
 (a set intersection per pair and task, as a tool that compares two files at a time does), which
-the inverted index replaces. Memory: tracemalloc's peak for a third, two thirds and all of the
+the matrix product replaces. CPU time beside wall time: the machines here are shared. Memory: tracemalloc's peak for a third, two thirds and all of the
 class, which grows with the class (the fingerprints), not with its pairs.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import random
 import shutil
 import statistics
@@ -106,12 +107,13 @@ def main() -> int:
     try:
         write_class(tmp / "class", args.students)
         entries = discover([tmp / "class"], tmp / "x", LIGHTING.fragment_shader_file)
-        times, compare_times, base_times = [], [], []
+        times, cpu_times, compare_times, base_times = [], [], [], []
         found = None
         for run in range(args.runs):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             found = classwide.compare_class(entries, [], tmp / f"s{run}", LIGHTING)
             times.append(time.perf_counter() - t0)
+            cpu_times.append(time.process_time() - c0)
             docs = classwide.read_class(entries, [], tmp / f"d{run}", LIGHTING)
             t1 = time.perf_counter()
             classwide.pairs_of(docs, LIGHTING, classwide.DEFAULT_THRESHOLD)
@@ -120,7 +122,10 @@ def main() -> int:
         assert found is not None
         n_pairs = args.students * (args.students - 1) // 2
         print(f"{args.students} hand-ins, {n_pairs} pairs per task, 5 tasks; {len(found.pairs)} pairs listed")
-        print(f"whole pass (read, fingerprint, compare): median {statistics.median(times):.2f} s over {args.runs} runs")
+        print(
+            f"whole pass (read, fingerprint, compare): median {statistics.median(times):.2f} s wall, "
+            f"{statistics.median(cpu_times):.2f} s CPU over {args.runs} runs (load average {os.getloadavg()[0]:.1f})"
+        )
         compare, base = statistics.median(compare_times), statistics.median(base_times)
         print(
             f"comparing alone: {compare:.3f} s; pair-by-pair set intersections of the same fingerprints "
