@@ -18,6 +18,11 @@ from vc10.grading.handin.regions import find_regions, markers
 from vc10.grading.handin.submission import read_submission
 
 
+# No region written by hand is this long (the course's are under 2 kB): a longer one is compared
+# with nobody, which keeps a hostile 1 MiB region from costing the pass seconds of lexing.
+MAX_REGION_CHARS = 64 * 1024
+
+
 @dataclass(frozen=True)
 class RegionText:
     """One task's region: its text, its language and the file line of each of its lines."""
@@ -38,7 +43,7 @@ def _shader_regions(source: ShaderSource, exercise: Exercise) -> list[RegionText
     out = []
     for task in exercise.tasks:
         region = found.regions.get(task.number)
-        if region is None:
+        if region is None or region.end - region.start > MAX_REGION_CHARS:
             continue
         body = region.body(source)
         lines = tuple(source.file_line(region.first_line + k) for k in range(body.count("\n") + 1))
@@ -61,9 +66,13 @@ def regions_of(path: Path, scratch: Path, exercise: Exercise) -> list[RegionText
             region, first = _js_region(text, sub.javascript_label, js)
         except InputError:  # no JavaScript region: the shader's regions still count
             return out
+        if len(region.body) > MAX_REGION_CHARS:
+            return out
         lines = tuple(first + k for k in range(region.body.count("\n") + 1))
         return out + [RegionText(js.name, region.body, "javascript", lines, sub.javascript_label)]
-    except (InputError, OSError):  # a hand-in that cannot be read: nothing to compare (its grade says why)
+    except Exception:  # noqa: BLE001  a hand-in that cannot be read (a broken zip, bad bytes, a
+        # reader's error on hostile text) has nothing to compare; its grade says why, and the
+        # similarity pass, which decides no grade, never stops the batch
         return []
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
@@ -90,5 +99,8 @@ def template_regions(exercise: Exercise) -> dict[str, RegionText]:
     template = exercise.shader_sets.get("template")
     if template is None:
         return {}
-    source = load_shader(shader_path(template.fragment, exercise))
+    try:
+        source = load_shader(shader_path(template.fragment, exercise))
+    except InputError:  # an exercise that ships no template: nothing is boilerplate
+        return {}
     return {r.task: r for r in _shader_regions(source, exercise)}
