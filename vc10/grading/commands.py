@@ -27,6 +27,16 @@ def existing_folder(text: str) -> Path:
     return path
 
 
+def reference_folder(text: str) -> Path:
+    """A ``--similar-to`` folder: one that does not exist is said as such, before anything runs."""
+    path = Path(text)
+    if not path.is_dir():
+        raise argparse.ArgumentTypeError(
+            f"{text}: no such folder (a folder of hand-ins, an export's folder or a hand-in's folder)"
+        )
+    return path
+
+
 def percent(text: str) -> float:
     """A share given in percent (``60``, ``60%``), as the fraction 0..1."""
     try:
@@ -120,7 +130,8 @@ def add_parsers(sub: argparse._SubParsersAction, qualities: tuple[str, ...]) -> 
         "grade-batch",
         help="grade many submissions: one results.json each, a summary",
         description="Grade a class: one sandboxed child per hand-in; OUT gets a folder per student (results.json, "
-        "report.html), summary.csv and summary.json, overview.html, and a filled Moodle worksheet where one is given.",
+        "report.html), summary.csv and summary.json, overview.html, similarity.csv (task regions that share much of "
+        "their code), and a filled Moodle worksheet where one is given.",
         epilog=EXPORTS,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
@@ -141,7 +152,7 @@ def add_parsers(sub: argparse._SubParsersAction, qualities: tuple[str, ...]) -> 
     )
     b.add_argument(
         "--similar-to",
-        type=existing_folder,
+        type=reference_folder,
         action="append",
         default=[],
         metavar="FOLDER",

@@ -84,7 +84,13 @@ class Outputs:
 
 
 def _write_outputs(
-    out_dir: Path, rows: list[dict], names: list[str], outputs: Outputs, progress: Any, assets: Path | None, time: Any
+    out_dir: Path,
+    rows: list[dict],
+    names: list[str],
+    outputs: Outputs,
+    progress: Any,
+    assets: Path | None,
+    time: float | None,
 ) -> None:
     """summary.csv/.json, the filled worksheet, changes.csv, similarity.csv and its pages, overview.html."""
     changes = classbook.compare(outputs.earlier, rows, names) if outputs.earlier is not None else None

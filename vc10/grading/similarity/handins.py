@@ -17,7 +17,6 @@ from vc10.grading.handin.javascript import MAX_JS_BYTES, JSRegion, js_region
 from vc10.grading.handin.regions import find_regions, markers
 from vc10.grading.handin.submission import read_submission
 
-
 # No region written by hand is this long (the course's are under 2 kB): a longer one is compared
 # with nobody, which keeps a hostile 1 MiB region from costing the pass seconds of lexing.
 MAX_REGION_CHARS = 64 * 1024
