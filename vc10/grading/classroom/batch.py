@@ -14,7 +14,7 @@ import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from vc10.core.console import say
 from vc10.errors import SetupError
@@ -30,6 +30,9 @@ from vc10.grading.rubric import load_rubric
 from vc10.grading.sandbox import preflight
 from vc10.grading.sandbox.preflight import Setup
 from vc10.grading.sandbox.process import Children, Forker, Stopped, stop_on_signals
+
+if TYPE_CHECKING:  # imported where the pass runs, as the overview is
+    from vc10.grading.similarity.classwide import ClassSimilarity
 
 OWN_SCENE = "vc10's own generated scene (no --assets): not the course's assets"
 
@@ -80,7 +83,7 @@ class Outputs:
     earlier: list[dict] | None = None
     earlier_grades: dict[str, dict] | None = None
     overview: bool = True
-    similarity: Any = None  # vc10.grading.similarity.classwide.ClassSimilarity
+    similarity: ClassSimilarity | None = None
 
 
 def _write_outputs(

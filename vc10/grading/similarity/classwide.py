@@ -7,14 +7,14 @@ Phong functions share most of their wording (``normalize(lightPos - position)``,
 ``max(dot(N, L), 0.0)``). A fingerprint only two regions hold weighs 1; one that ``df`` of the
 ``n`` regions hold weighs ``log(n / df) / log(n / 2)``; one that more than half of them
 hold (``COMMON``), or that every reference holds (two or more references), weighs nothing. The
-template's own text is no fingerprint at all (``fingerprints.boilerplate_of``).
+template's own text is no fingerprint at all (``Tokenizer.boilerplate``).
 
 A pair's share is the weight of the fingerprints both hold over the mean weight of the two
-regions' (the Dice coefficient, weighted): 100 % for the same region, whatever its names,
-layout and comments. A pair is listed from ``threshold`` on (measured: docs/grading.md,
-``scripts/similarity_threshold.py``), and only where what they share weighs at least
-``MIN_SHARED`` (a few lines of code that few others wrote), so that a two-line region that
-everyone writes alike is never a finding.
+regions' (the Dice coefficient, weighted; a fingerprint no other region holds weighs 1 in its
+region's): 100 % for the same region, whatever its names, layout and comments. A pair is listed
+from ``threshold`` on (measured: docs/grading.md, ``scripts/similarity_threshold.py``), and only
+where what it shares weighs at least ``MIN_SHARED``, so that a one-statement region is almost
+never a finding.
 """
 
 from __future__ import annotations
