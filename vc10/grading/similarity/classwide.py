@@ -169,8 +169,9 @@ def _docs(entries: list[Entry], scratch: Path, reader: Reader, prefix: str = "")
                 region.text, region.language, reader.boiler.get(region.task, frozenset())
             )
             if found.prints:
-                key = f"{prefix}/{e.key}" if prefix else e.key
-                who = (f"{prefix}/{e.shown}" if e.shown != prefix else prefix) if prefix else e.shown
+                # a reference by its folder's name, and the hand-in's within it where it holds several
+                key = (prefix if e.key == prefix else f"{prefix}/{e.key}") if prefix else e.key
+                who = (prefix if e.shown == prefix else f"{prefix}/{e.shown}") if prefix else e.shown
                 docs.append(Doc(key, who, bool(prefix), region, found))
     return docs
 
