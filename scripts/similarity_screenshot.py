@@ -7,7 +7,8 @@ docs/grading.md:
 A Moodle export of six students, each task written its own way (scripts/similarity_corpus.py's
 formulations) but that Frank handed in Carla's Phong renamed and reformatted and Bob's reflection
 reordered with two lines of his own, and Gina Dan's normal mapping, tangents and reflection; and a
-reference folder holding the course solution, which Ada's hand-in is. Graded with ``vc10 grade-batch --similar-to``; headless
+reference folder holding the course solution, which Ada's hand-in is. (The corpus has three
+texture forms: Bob and Frank, Carla and Gina write the same one-line Task 2.) Graded with ``vc10 grade-batch --similar-to``; headless
 Chromium draws the section and the first pair's page.
 """
 

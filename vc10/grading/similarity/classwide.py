@@ -13,8 +13,8 @@ A pair's share is the weight of the fingerprints both hold over the mean weight 
 regions' (the Dice coefficient, weighted; a fingerprint no other region holds weighs 1 in its
 region's): 100 % for the same region, whatever its names, layout and comments. A pair is listed
 from ``threshold`` on (measured: docs/grading.md, ``scripts/similarity_threshold.py``), and only
-where what it shares weighs at least ``MIN_SHARED``, so that a one-statement region is almost
-never a finding.
+where what it shares weighs at least ``MIN_SHARED``, so that a one-statement region is listed
+only where few others wrote that statement so.
 """
 
 from __future__ import annotations
