@@ -12,83 +12,12 @@ against what the page hands ``gl.shaderSource``): no student JavaScript runs her
 from __future__ import annotations
 
 import os
-import re
 import shutil
 import tempfile
-from dataclasses import dataclass, field
 from typing import Any
 
 from vc10.browser.chromium import launch
-
-_COMPILE = """([vertex, fragment]) => {
-  const gl = window.vc10gl || (window.vc10gl = document.createElement("canvas").getContext("webgl"));
-  if (!gl || gl.isContextLost()) return {lost: true};
-  const shader = (type, src) => {
-    const s = gl.createShader(type);
-    gl.shaderSource(s, src);
-    gl.compileShader(s);
-    return [s, gl.getShaderParameter(s, gl.COMPILE_STATUS), gl.getShaderInfoLog(s) || ""];
-  };
-  const [vs, vOk, vLog] = shader(gl.VERTEX_SHADER, vertex);
-  const [fs, fOk, fLog] = shader(gl.FRAGMENT_SHADER, fragment);
-  let linked = false, linkLog = "";
-  if (vOk && fOk) {
-    const p = gl.createProgram();
-    gl.attachShader(p, vs); gl.attachShader(p, fs); gl.linkProgram(p);
-    linked = !!gl.getProgramParameter(p, gl.LINK_STATUS); linkLog = gl.getProgramInfoLog(p) || "";
-    gl.deleteProgram(p);
-  }
-  gl.deleteShader(vs); gl.deleteShader(fs);
-  return {vOk, vLog, fOk, fLog, linked, linkLog, version: gl.getParameter(gl.VERSION)};
-}"""
-
-_LOG_LINE = re.compile(r"^(ERROR|WARNING): \d+:(\d+): (.*)$")
-
-
-@dataclass
-class PageCompile:
-    """What the page's ``initShaderProgram`` got: each shader's status and info log, the link's."""
-
-    vertex_ok: bool
-    vertex_log: str
-    fragment_ok: bool
-    fragment_log: str
-    linked: bool
-    link_log: str
-    judge: str  # the browser, in words
-    errors: list[tuple[int | None, str]] = field(default_factory=list)  # (GLSL line, message)
-    warnings: list[tuple[int | None, str]] = field(default_factory=list)
-
-    @property
-    def runs(self) -> bool:
-        return self.vertex_ok and self.fragment_ok and self.linked
-
-    @property
-    def alert(self) -> str:
-        """The page's alert for this program ('' where it compiles and links)."""
-        if not self.vertex_ok:
-            return f"An error occurred compiling the shaders: {self.vertex_log}"
-        if not self.fragment_ok:
-            return f"An error occurred compiling the shaders: {self.fragment_log}"
-        if not self.linked:
-            return f"Unable to initialize the shader program: {self.link_log}"
-        return ""
-
-
-def parse_log(log: str) -> tuple[list[tuple[int | None, str]], list[tuple[int | None, str]]]:
-    """ANGLE's info log as (line, message) errors and warnings; a line without a place keeps None."""
-    errors: list[tuple[int | None, str]] = []
-    warnings: list[tuple[int | None, str]] = []
-    for raw in log.replace("\x00", "").splitlines():
-        raw = raw.strip()
-        m = _LOG_LINE.match(raw)
-        if m:
-            (errors if m.group(1) == "ERROR" else warnings).append((int(m.group(2)), m.group(3).strip()))
-        elif raw.startswith("ERROR:"):
-            errors.append((None, raw.removeprefix("ERROR:").strip()))
-        elif raw:
-            (errors if raw.startswith(("error", "Error")) else warnings).append((None, raw))
-    return errors, warnings
+from vc10.browser.verdicts import COMPILE_SCRIPT, PageCompile, read_verdict
 
 
 class PageCompiler:
@@ -127,7 +56,7 @@ class PageCompiler:
         for _ in range(2):  # a context lost to an earlier shader gets one fresh page
             page = self._page or self._fresh_page()
             try:
-                out = page.evaluate(_COMPILE, [vertex, fragment])
+                out = page.evaluate(COMPILE_SCRIPT, [vertex, fragment])
             except Exception:
                 out = {"lost": True}
             if not out.get("lost"):
@@ -136,12 +65,28 @@ class PageCompiler:
         if out.get("lost"):
             raise RuntimeError("the browser lost its WebGL context twice while compiling the shader")
         judge = f"Chromium {self._browser.version}'s WebGL compiler"
-        verdict = PageCompile(out["vOk"], out["vLog"], out["fOk"], out["fLog"], out["linked"], out["linkLog"], judge)
-        log = verdict.fragment_log if verdict.vertex_ok else verdict.vertex_log
-        verdict.errors, verdict.warnings = parse_log(log)
-        if verdict.vertex_ok and verdict.fragment_ok and not verdict.linked:
-            verdict.errors += [(None, m) for _, m in parse_log(verdict.link_log)[0]] or [(None, verdict.link_log)]
-        return verdict
+        return read_verdict(
+            {
+                "vertex_ok": out["vOk"],
+                "vertex_log": out["vLog"],
+                "fragment_ok": out["fOk"],
+                "fragment_log": out["fLog"],
+                "linked": out["linked"],
+                "link_log": out["linkLog"],
+                "judge": judge,
+            }
+        )
+
+    def warm(self) -> None:
+        """The page and its WebGL context made now (the GPU process starts with the first
+        context: most of a first compile's time), while the grade's child runs."""
+        page = self._page or self._fresh_page()
+        try:
+            page.evaluate(
+                "() => { const c = document.createElement('canvas'); window.vc10gl = c.getContext('webgl'); }"
+            )
+        except Exception:
+            self._page = None  # the first compile makes a fresh page
 
     def close(self) -> None:
         try:

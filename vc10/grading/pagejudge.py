@@ -3,17 +3,23 @@
 The grading child judges with vc10's own rules (:mod:`vc10.grading.webgl`) and sends the GLSL
 strings the page would hand WebGL (``outcome["page_shaders"]``); where Chromium is installed,
 the parent compiles them with the browser's own WebGL (:mod:`vc10.browser.webglcheck`), whose
-verdict replaces the rules' (``outcome["webgl"]["judge"]`` says which judged). A batch keeps one
-browser for every hand-in; a single grade starts it beside its child. Playwright's sync API stays
+verdict replaces the rules' (``outcome["webgl"]["judge"]`` says which judged). A verdict the
+browser gave once is kept on disk and never asked again (:mod:`vc10.browser.verdicts`). A batch
+keeps one browser for every hand-in; a single grade starts it beside its child, unless the same
+bytes were graded before. Playwright's sync API stays
 on the thread that started it, so the browser lives on one worker thread of its own.
 """
 
 from __future__ import annotations
 
 import importlib.util
+import threading
 from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import asdict
+from pathlib import Path
 from typing import Any
 
+from vc10.browser.verdicts import COMPILE_SCRIPT, PageCompile, VerdictCache, browser_build, read_verdict
 from vc10.core.shaders import ShaderSource
 from vc10.grading import feedback
 from vc10.grading.webgl import ENDLESS
@@ -30,22 +36,70 @@ def browser_available() -> bool:
 
 
 class BrowserJudge:
-    """The browser's WebGL compiler on a worker thread of its own, started at once."""
+    """The browser's WebGL compiler on a worker thread of its own, and its verdicts on disk.
 
-    def __init__(self, executable: str | None = None) -> None:
-        from vc10.browser.webglcheck import PageCompiler
+    ``cache``: vc10's cache folder, where the browser's verdicts are kept by the exact shader
+    pair (:mod:`vc10.browser.verdicts`): a pair found there is answered without the browser.
+    ``start``: launch it now (beside the grade's child, its GPU process warmed); otherwise at the
+    first pair the cache does not hold. ``launches`` counts the browsers this judge started."""
 
+    def __init__(self, executable: str | None = None, cache: Path | None = None, start: bool = True) -> None:
+        from vc10.browser.chromium import chromium_path
+
+        self._exe = executable or chromium_path()
         self._pool = ThreadPoolExecutor(1, thread_name_prefix="vc10-webgl")
-        self._compiler: Future[Any] = self._pool.submit(PageCompiler, executable)
+        self._compiler: Future[Any] | None = None
+        self.verdicts: VerdictCache | None = None
+        if cache is not None and self._exe is not None:
+            try:
+                self.verdicts = VerdictCache(cache, browser_build(self._exe), COMPILE_SCRIPT)
+            except OSError:  # the executable cannot be read: no cache, the browser says why
+                pass
+        self.launches = 0
+        self._lock = threading.Lock()
+        if start:
+            self.start()
 
-    def compile(self, vertex: str, fragment: str) -> Any:
-        """A :class:`vc10.browser.webglcheck.PageCompile` (raises what the browser raised)."""
-        return self._pool.submit(lambda: self._compiler.result().compile(vertex, fragment)).result(COMPILE_TIMEOUT_S)
+    def knows(self, digest: str | None) -> bool:
+        """A hand-in with these bytes (:func:`vc10.browser.verdicts.hand_in_digest`) was judged
+        before and its verdict is on disk: its grade needs no browser."""
+        key = self.verdicts.hint(digest) if self.verdicts is not None and digest else None
+        return key is not None and self.verdicts is not None and self.verdicts.has(key)
+
+    def start(self) -> None:
+        """The browser launched on the worker thread (once), its first WebGL context made."""
+        with self._lock:  # a batch's jobs may both find a pair the cache lacks
+            if self._compiler is None:
+                self.launches += 1
+                self._compiler = self._pool.submit(_warm_compiler, self._exe)
+
+    def compile(self, vertex: str, fragment: str) -> PageCompile:
+        """What the browser says of the pair (raises what the browser raised)."""
+        said = self.verdicts.get(vertex, fragment) if self.verdicts is not None else None
+        if said is not None:
+            return read_verdict(said)
+        self.start()
+        compiler = self._compiler
+        assert compiler is not None
+        verdict: PageCompile = self._pool.submit(lambda: compiler.result().compile(vertex, fragment)).result(
+            COMPILE_TIMEOUT_S
+        )
+        if self.verdicts is not None:
+            self.verdicts.put(vertex, fragment, asdict(verdict))
+        return verdict
+
+    def remember(self, digest: str | None, vertex: str, fragment: str) -> None:
+        """The hint that the hand-in with ``digest`` asks for this pair (its next grade starts no browser)."""
+        if self.verdicts is not None and digest:
+            self.verdicts.note_hint(digest, vertex, fragment)
 
     def close(self) -> None:
+        compiler = self._compiler
+
         def stop() -> None:
             try:
-                self._compiler.result(COMPILE_TIMEOUT_S).close()
+                if compiler is not None:
+                    compiler.result(COMPILE_TIMEOUT_S).close()
             except Exception:  # it never started: nothing to close
                 pass
 
@@ -53,6 +107,14 @@ class BrowserJudge:
             self._pool.submit(stop).result(COMPILE_TIMEOUT_S)
         finally:
             self._pool.shutdown(wait=False)
+
+
+def _warm_compiler(executable: str | None) -> Any:
+    from vc10.browser.webglcheck import PageCompiler
+
+    compiler = PageCompiler(executable)
+    compiler.warm()
+    return compiler
 
 
 def _source(data: dict[str, Any]) -> ShaderSource:
@@ -66,10 +128,13 @@ def _source(data: dict[str, Any]) -> ShaderSource:
     )
 
 
-def judge_in_browser(outcome: dict[str, Any], judge: BrowserJudge, javascript: str | None = None) -> None:
+def judge_in_browser(
+    outcome: dict[str, Any], judge: BrowserJudge, javascript: str | None = None, hand_in: str | None = None
+) -> None:
     """The browser's verdict on the child's ``page_shaders`` in place of vc10's own rules'; where
     the browser cannot run, the rules' verdict stands and the checks say why. ``javascript``:
-    the name of the exercise's JavaScript test, which no shader verdict touches."""
+    the name of the exercise's JavaScript test, which no shader verdict touches; ``hand_in``:
+    the hand-in's digest, remembered with the pair it asked for."""
     shaders = outcome.get("page_shaders")
     web = outcome.setdefault("webgl", {"findings": [], "checks": [], "notes": [], "judge": ""})
     if outcome.get("status") != "graded" or not shaders:
@@ -82,6 +147,7 @@ def judge_in_browser(outcome: dict[str, Any], judge: BrowserJudge, javascript: s
             f"the browser's compiler could not run ({exc or type(exc).__name__}): vc10's rules decided"
         )
         return
+    judge.remember(hand_in, shaders["vertex"], src.text)
 
     def where(line: int | None) -> str:
         return f"{src.label}:{src.file_line(src.first_line + line - 1)}" if line else src.label

@@ -15,7 +15,9 @@ from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
+from vc10.browser.verdicts import hand_in_digest
 from vc10.core.console import say
+from vc10.core.diskcache import default_root
 from vc10.errors import SetupError
 from vc10.exercise.load import load_exercise
 from vc10.grading import pagejudge
@@ -174,7 +176,11 @@ def _grade_entries(
             if progress is not None:
                 print(f"vc10: no warm children ({exc}); starting an interpreter per submission", file=progress)
     bar = Progress(progress, len(todo))
-    page = pagejudge.BrowserJudge() if setup.browser and todo else None  # one browser for the class
+    page = None
+    if setup.browser and todo:  # one browser for the class, unless every hand-in was judged before
+        page = pagejudge.BrowserJudge(cache=default_root() if cache else None, start=False)
+        if not all(page.knows(hand_in_digest(e.path)) for e in todo if e.path is not None):
+            page.start()
 
     def one(e: Entry) -> dict:
         if children.stopped is not None:

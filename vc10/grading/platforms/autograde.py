@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from vc10.browser.verdicts import hand_in_digest
 from vc10.core.console import readable
 from vc10.core.diskcache import default_root
 from vc10.errors import InputError
@@ -240,14 +241,17 @@ def grade_submission(
         )
         gradescope.write_json_atomic(out, res)
         return code, res
+    root = default_root() if cache else None
     own_page = page is None and setup.browser
+    digest = hand_in_digest(Path(submission)) if setup.browser else None  # these bytes, judged before?
     if own_page:
-        page = pagejudge.BrowserJudge()  # starts beside the child
+        page = pagejudge.BrowserJudge(cache=root, start=False)
+        if not page.knows(digest):
+            page.start()  # beside the child
     own = work is None
     if work is None:
         work = prestart.work if prestart is not None else Path(tempfile.mkdtemp(prefix="vc10-grade-"))
     try:
-        root = default_root() if cache else None
         gl_matrix = work / "gl-matrix-min.js"  # a copy in the scratch folder: readable by the sandbox's account
         handed_in = Path(submission).resolve()
         if user is not None and handed_in.exists():  # the sandbox's account reads a copy it can read
@@ -283,7 +287,7 @@ def grade_submission(
             outcome["signal"] = children.stopped
         if page is not None:
             js = defined.javascript.name if defined.javascript is not None else None
-            pagejudge.judge_in_browser(outcome, page, js)
+            pagejudge.judge_in_browser(outcome, page, js, digest)
         elif rubric.webgl == "page" and outcome.get("status") == "graded":
             outcome.setdefault("webgl", {}).setdefault("checks", []).append(pagejudge.NO_BROWSER)
         res, code = to_results(outcome, rubric.weights, time.monotonic() - start, rubric.visibility, defined)
