@@ -45,9 +45,16 @@ def pytest_report_header(config):
         return [f"vc10: no GL context: {exc}"]
     info = vc10.context_info(ctx)
     ctx.release()
+    from shutil import which
+
+    from vc10.browser.chromium import chromium_path
+
+    browser = chromium_path()
     return [
         f"vc10: {info.renderer} | {info.version} | exercise assets: "
-        f"{'present' if EXERCISE.is_dir() else 'absent'} ({EXERCISE})"
+        f"{'present' if EXERCISE.is_dir() else 'absent'} ({EXERCISE})",
+        f"vc10: the page's judge: {f'Chromium ({browser})' if browser else 'absent: its tests skip'} | "
+        f"glslangValidator (in the rules' judge): {which('glslangValidator') or 'absent'}",
     ]
 
 
@@ -96,6 +103,20 @@ def exercise() -> Path:
             pytest.fail(f"VC10_REQUIRE_EXERCISE=1 but the course's exercise folder is absent ({EXERCISE})")
         pytest.skip(f"the course's exercise folder is absent ({EXERCISE})")
     return EXERCISE
+
+
+@pytest.fixture(scope="session")
+def chromium() -> str:
+    """The browser that judges what the course page compiles; ``VC10_REQUIRE_CHROMIUM=1``
+    (``.ci/run``) makes its absence a failure, not a skip."""
+    from vc10.browser.chromium import chromium_path
+
+    found = chromium_path()
+    if found is None:
+        if os.environ.get("VC10_REQUIRE_CHROMIUM") == "1":
+            pytest.fail("VC10_REQUIRE_CHROMIUM=1 but Chromium is not installed (apt-get install chromium)")
+        pytest.skip("Chromium is not installed (apt-get install chromium)")
+    return found
 
 
 def write_obj(path: Path, positions, uvs, faces, normals=None) -> Path:
