@@ -20,11 +20,13 @@ HERE = Path(__file__).resolve().parent
 def _cache_entries(cache: Path) -> set[str]:
     """vc10's own disk-cache entries (Mesa's folder keeps an index it may touch on reads; a
     ``js-upload`` entry is the tangent test's reference for one main JavaScript file around its
-    region, added by the first hand-in with that file: no asset)."""
+    region, added by the first hand-in with that file: no asset; nor is the browser's verdict on
+    a hand-in's own shader, ``page-compile``)."""
+    skip = {"mesa", "page-compile"}
     return {
         str(p.relative_to(cache))
         for p in cache.rglob("*")
-        if p.is_file() and "mesa" not in p.relative_to(cache).parts and "js-upload-" not in p.name
+        if p.is_file() and not skip & set(p.relative_to(cache).parts) and "js-upload-" not in p.name
     }
 
 
@@ -43,6 +45,7 @@ def test_the_autograder_zip_installs_and_grades_its_first_submission_with_warm_c
     assert {"setup.sh", "run_autograder", "exercise/decorations.obj"} <= set(names)
     assert any(n.startswith("wheels/vc10-") and n.endswith(".whl") for n in names)
     assert not any(n.startswith(("exercise/page", "exercise/browser")) for n in names)
+    assert "warm-up/fragmentShader.js" in names  # the course page's template, graded by setup.sh
     # Gradescope's layout: the zip's contents in /autograder/source, setup.sh run there once.
     root, prefix = tmp_path / "autograder", tmp_path / "opt-vc10"
     (root / "source").mkdir(parents=True)

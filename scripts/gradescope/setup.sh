@@ -32,9 +32,11 @@ fi
 # points VC10_GL_MATRIX at it).
 npm install --no-audit --no-fund --loglevel=error --prefix "$PREFIX/js" gl-matrix@2.8.1
 "$PREFIX/bin/vc10" info
-# Fill vc10's disk cache (the decoded mesh, textures, cube map and its mip chain) and Mesa's shader
-# cache now, while the image is built, so that the first student's grade is as fast as the
-# hundredth: grade the course solution's shader once, as the account the students' grades run as.
+# Fill vc10's disk cache (the decoded mesh, textures, cube map and its mip chain), Mesa's shader
+# cache and the browser's verdicts (vc10/browser/verdicts.py) now, while the image is built, so that
+# the first student's grade is as fast as the hundredth: grade the course solution's shader and the
+# template's once, as the account the students' grades run as, with the browser they are judged by
+# (a student who hands in the template, or the solution, starts no browser).
 CACHE="$PREFIX/cache"
 mkdir -p "$CACHE/mesa"  # Mesa's shader cache: made now, so that the grading account owns it too
 SANDBOX_USER="${VC10_SANDBOX_USER-nobody}"
@@ -47,7 +49,11 @@ if [ -n "$SANDBOX_USER" ] && [ "$(id -u)" -eq 0 ] && id "$SANDBOX_USER" >/dev/nu
   chown -R "$SANDBOX_USER" "$CACHE"
   ARGS+=(--user "$SANDBOX_USER")
 fi
-SOLUTION="$("$PREFIX/bin/python" -c 'from importlib.resources import files; print(files("vc10._shaders") / "solution.frag")')"
-VC10_CACHE_DIR="$CACHE" VC10_GL_MATRIX="$PREFIX/js/node_modules/gl-matrix/dist/gl-matrix-min.js" \
-  "$PREFIX/bin/vc10" grade "$SOLUTION" "${ARGS[@]}" --out "$CACHE/warm-up.json" >/dev/null
+[ -z "${VC10_CHROMIUM:-}" ] && [ -s "$PREFIX/chromium.path" ] && export VC10_CHROMIUM="$(cat "$PREFIX/chromium.path")"
+SHADERS="$("$PREFIX/bin/python" -c 'from importlib.resources import files; print(files("vc10._shaders"))')"
+TEMPLATE="$(ls "$HERE"/warm-up/* 2>/dev/null | head -n 1 || true)"  # the course page's, as students start
+for SHADER in "$SHADERS/solution.frag" "${TEMPLATE:-$SHADERS/template.frag}"; do
+  VC10_CACHE_DIR="$CACHE" VC10_GL_MATRIX="$PREFIX/js/node_modules/gl-matrix/dist/gl-matrix-min.js" \
+    "$PREFIX/bin/vc10" grade "$SHADER" "${ARGS[@]}" --out "$CACHE/warm-up.json" >/dev/null
+done
 echo "setup.sh: vc10 installed in $PREFIX; caches filled in $CACHE"

@@ -2,9 +2,11 @@
 
 It holds ``setup.sh`` and ``run_autograder`` (vc10's own, ``scripts/gradescope``), a wheel of the
 vc10 that runs the command (built from its source tree, or repacked from the installed files), the
-exercise's assets (only the files its layout names: the mesh, the two textures, the cube map), and
-the rubric and the exercise module where given. ``setup.sh`` installs it all and fills vc10's and
-Mesa's caches while the image is built, so the first student's grade is as fast as the hundredth.
+exercise's assets (only the files its layout names: the mesh, the two textures, the cube map), the
+course page's template shader (``warm-up/``, where the assets hold the page), and the rubric and the
+exercise module where given. ``setup.sh`` installs it all and fills vc10's and Mesa's caches and
+the browser's verdicts (on the solution and the template) while the image is built, so the first
+student's grade is as fast as the hundredth.
 """
 
 from __future__ import annotations
@@ -97,6 +99,9 @@ def build(
             for face in sorted((assets / layout.cubemap).iterdir()):
                 if face.is_file() and not face.is_symlink():
                     zf.write(face, f"exercise/{layout.cubemap}/{face.name}")
+            template = assets / "page" / layout.fragment_shader  # what students start from
+            if template.is_file():  # setup.sh grades it once: the browser's verdict on it kept
+                zf.write(template, f"warm-up/{Path(layout.fragment_shader).name}")
             if rubric is not None:
                 zf.write(rubric, "rubric.toml")
             if module is not None:  # the staff's module with its folder (its shaders, its rubric)
