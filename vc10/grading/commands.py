@@ -42,6 +42,14 @@ RUBRIC_HELP = "a rubric TOML: weights, times, tolerances, accepted variants (def
 EXERCISE_HELP = "the exercise: lighting (the course's, default), package.module:NAME or file.py:NAME (an Exercise)"
 USER_HELP = "run the sandboxed child(ren) as this account (when vc10 runs as root, as on Gradescope)"
 NO_CACHE_HELP = "decode every asset again (no disk cache)"
+WEBGL_HELP = (
+    "who decides what the course page compiles, in place of the rubric's webgl key: page (Chromium's "
+    "own WebGL compiler, where installed; the autograder's judge) or rules (vc10's WebGL 1 rules, "
+    "glslang where installed, and Mesa's compile: no browser). Measured by scripts/webgl_judges.py "
+    "over the {shaders} shaders the tests and corpus hold: rules agree with the page on {agree}; a "
+    "grade judged by rules is {saving} quicker where the browser's verdict is not on disk yet"
+)
+WEBGL_MEASURED = {"shaders": "?", "agree": "?", "saving": "?"}  # docs/grading.md "Who decides"
 EXPORTS = """submissions it reads (each ROOT):
   a Moodle "Download all submissions" zip, or its extracted folder
       (one folder per student: "Full Name_123456_assignsubmission_file_", holding a zip of the
@@ -80,6 +88,7 @@ def add_parsers(sub: argparse._SubParsersAction, qualities: tuple[str, ...]) -> 
         "--out", type=Path, default=Path("results.json"), help="where results.json goes (default: ./results.json)"
     )
     g.add_argument("--report", type=Path, help="also write the student's report, a self-contained HTML page")
+    g.add_argument("--webgl", choices=("page", "rules"), help=WEBGL_HELP.format(**WEBGL_MEASURED))
     g.add_argument(
         "--metadata",
         type=Path,
@@ -176,6 +185,7 @@ def grade(args: argparse.Namespace) -> int:
                 exercise=args.exercise,
                 student=_student(args.metadata),
                 prestart=prestart,
+                webgl=args.webgl,
             )
     except Stopped as stop:
         from vc10.grading.platforms import gradescope

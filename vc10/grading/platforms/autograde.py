@@ -7,6 +7,7 @@ input, 3 infrastructure failure.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import shutil
 import tempfile
@@ -194,6 +195,7 @@ def grade_submission(
     student: str = "",
     prestart: Prestart | None = None,
     page: pagejudge.BrowserJudge | None = None,
+    webgl: str | None = None,
 ) -> tuple[int, dict]:
     """Grade one submission in a sandboxed child and write its results.json, whatever happens.
 
@@ -204,7 +206,8 @@ def grade_submission(
     results.json saying "stopped"; a later run grades it again. ``prestart`` is a child already
     importing the grader (``vc10 grade`` starts it first): it grades in its scratch folder.
     ``page``: the browser that judges what the course page compiles (``grade-batch`` keeps one);
-    without it, one is started beside the child where the preflight found Chromium."""
+    without it, one is started beside the child where the preflight found Chromium (unless these
+    bytes were judged before). ``webgl``: the judge of what the page compiles, over the rubric's."""
     start = time.monotonic()
     problem = _check_out(Path(out))
     if problem:
@@ -219,6 +222,8 @@ def grade_submission(
         return 2, res
     try:
         rubric = load_rubric(rubric_path, defined)
+        if webgl is not None:
+            rubric = dataclasses.replace(rubric, webgl=webgl)
     except Exception as exc:  # the staff's bad input (exit 2); the student's results.json: not set up
         problem = preflight.summary([preflight.SetupProblem("the rubric", str(exc))]).removeprefix("Not graded: ")
         res, _ = to_results({"status": "setup", "message": problem}, {}, 0.0, exercise=defined)
