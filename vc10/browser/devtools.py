@@ -1,0 +1,187 @@
+"""Chromium driven over its DevTools pipe directly: no Playwright driver between vc10 and the browser.
+
+The compile check asks the browser one thing (:data:`vc10.browser.verdicts.COMPILE_SCRIPT` on a
+blank page), which needs none of Playwright's machinery; its driver is a Node.js process of its
+own, started before Chromium and talking to it for us, and on a two-core machine its start
+competes with the grade's child (scripts/bench_browser_launch.py measures both ways of starting).
+Here Chromium is spawned with ``--remote-debugging-pipe``: it reads DevTools Protocol messages
+(JSON, each ended by a NUL byte) on its file descriptor 3 and writes its answers on 4.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import select
+import shutil
+import signal
+import tempfile
+import time
+from typing import Any
+
+from vc10.browser.chromium import CHROMIUM_ARGS
+
+# Playwright's own defaults that keep a headless start short (no first-run work, no background
+# services), and the flags the course's frames were made with (CHROMIUM_ARGS).
+LAUNCH_ARGS = [
+    "--headless",
+    "--no-sandbox",  # as Playwright starts it (its chromiumSandbox default): the grade runs as root on Gradescope
+    "--no-first-run",
+    "--no-default-browser-check",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-default-apps",
+    "--disable-extensions",
+    "--disable-sync",
+    "--disable-breakpad",
+    "--metrics-recording-only",
+    "--password-store=basic",
+    "--use-mock-keychain",
+    "--mute-audio",
+    # No GPU compositing: the page shows nothing, and without it the first WebGL context does not
+    # wait for the compositor's GPU set-up (0.6-1.1 s against 4.7-6.7 s on a loaded two-core
+    # machine; scripts/bench_browser_launch.py), with the same verdicts.
+    "--disable-gpu-compositing",
+    *CHROMIUM_ARGS,
+]
+
+
+class BrowserGone(RuntimeError):
+    """Chromium closed its pipe or did not answer in time."""
+
+
+class DevToolsBrowser:
+    """One headless Chromium and one page of it, spoken to over the DevTools pipe."""
+
+    def __init__(
+        self, executable: str, env: dict[str, str], timeout: float = 60.0, args: tuple[str, ...] | None = None
+    ) -> None:
+        self._timeout = timeout
+        self._profile = tempfile.mkdtemp(prefix="vc10-devtools-", dir=env.get("TMPDIR"))
+        to_chrome, self._out = _pipe_pair()
+        self._in, from_chrome = _pipe_pair()
+        try:
+            null = os.open(os.devnull, os.O_RDWR)
+            try:
+                actions = [
+                    (os.POSIX_SPAWN_DUP2, null, 0),
+                    (os.POSIX_SPAWN_DUP2, null, 1),
+                    (os.POSIX_SPAWN_DUP2, null, 2),
+                    (os.POSIX_SPAWN_DUP2, to_chrome, 3),
+                    (os.POSIX_SPAWN_DUP2, from_chrome, 4),
+                ]
+                argv = [
+                    executable,
+                    *(LAUNCH_ARGS if args is None else args),
+                    "--remote-debugging-pipe",
+                    f"--user-data-dir={self._profile}",
+                ]
+                self._pid = os.posix_spawn(executable, [*argv, "about:blank"], env, file_actions=actions)
+            finally:
+                os.close(null)
+                os.close(to_chrome)
+                os.close(from_chrome)
+        except BaseException:
+            os.close(self._out)
+            os.close(self._in)
+            shutil.rmtree(self._profile, ignore_errors=True)
+            raise
+        self._buffer = b""
+        self._id = 0
+        self._session: str | None = None
+        try:
+            self.version = str(self.call("Browser.getVersion")["product"]).rsplit("/", 1)[-1]
+        except BaseException:
+            self.close()
+            raise
+
+    def call(self, method: str, params: dict[str, Any] | None = None, session: str | None = None) -> Any:
+        """One DevTools command's result (raises :class:`BrowserGone`, or RuntimeError for its error)."""
+        self._id += 1
+        message: dict[str, Any] = {"id": self._id, "method": method, "params": params or {}}
+        if session:
+            message["sessionId"] = session
+        data = json.dumps(message).encode() + b"\0"
+        try:
+            while data:
+                data = data[os.write(self._out, data) :]
+        except OSError as exc:
+            raise BrowserGone(f"Chromium closed its DevTools pipe ({exc})") from None
+        deadline = time.monotonic() + self._timeout
+        while True:
+            reply = self._next(deadline)
+            if reply.get("id") == self._id:
+                if "error" in reply:
+                    raise RuntimeError(f"{method}: {reply['error'].get('message', reply['error'])}")
+                return reply.get("result", {})
+
+    def _next(self, deadline: float) -> dict[str, Any]:
+        while b"\0" not in self._buffer:
+            left = deadline - time.monotonic()
+            if left <= 0 or not select.select([self._in], [], [], left)[0]:
+                raise BrowserGone(f"Chromium did not answer within {self._timeout:.0f} s")
+            chunk = os.read(self._in, 1 << 16)
+            if not chunk:
+                raise BrowserGone("Chromium closed its DevTools pipe (it exited)")
+            self._buffer += chunk
+        raw, self._buffer = self._buffer.split(b"\0", 1)
+        reply: dict[str, Any] = json.loads(raw)
+        return reply
+
+    def evaluate(self, expression: str) -> Any:
+        """``expression``'s value on the page (a fresh page where none is open)."""
+        if self._session is None:
+            self._session = self._attach()
+        out = self.call("Runtime.evaluate", {"expression": expression, "returnByValue": True}, self._session)
+        if "exceptionDetails" in out:
+            raise RuntimeError(out["exceptionDetails"].get("text", "the page threw"))
+        return out.get("result", {}).get("value")
+
+    def fresh_page(self) -> None:
+        """The next evaluation on a new page (the old one closed): a new WebGL context."""
+        old, self._session = self._session, None
+        if old is not None:
+            try:
+                self.call("Target.closeTarget", {"targetId": self._target})
+            except RuntimeError:
+                pass
+
+    def _attach(self) -> str:
+        pages = [t for t in self.call("Target.getTargets")["targetInfos"] if t.get("type") == "page"]
+        self._target = (
+            pages[0]["targetId"] if pages else self.call("Target.createTarget", {"url": "about:blank"})["targetId"]
+        )
+        return str(self.call("Target.attachToTarget", {"targetId": self._target, "flatten": True})["sessionId"])
+
+    def close(self) -> None:
+        """Chromium asked to close, killed where it does not within 5 s; its profile removed."""
+        try:
+            self._timeout = 5.0
+            self.call("Browser.close")
+        except (BrowserGone, RuntimeError, OSError, ValueError):
+            pass
+        end = time.monotonic() + 5.0
+        while os.waitpid(self._pid, os.WNOHANG) == (0, 0):
+            if time.monotonic() > end:
+                os.kill(self._pid, signal.SIGKILL)
+                os.waitpid(self._pid, 0)
+                break
+            time.sleep(0.02)
+        for fd in (self._in, self._out):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+        shutil.rmtree(self._profile, ignore_errors=True)
+
+
+def _pipe_pair() -> tuple[int, int]:
+    """A pipe whose ends are above 4 (so that the spawn's dup2 to 3 and 4 never meets itself)."""
+    import fcntl
+
+    r, w = os.pipe()
+    try:
+        return fcntl.fcntl(r, fcntl.F_DUPFD_CLOEXEC, 10), fcntl.fcntl(w, fcntl.F_DUPFD_CLOEXEC, 10)
+    finally:
+        os.close(r)
+        os.close(w)
