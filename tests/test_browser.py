@@ -21,11 +21,8 @@ pytestmark = pytest.mark.gl  # every test here renders, in Chromium or with vc10
 
 
 @pytest.fixture(scope="module")
-def browser():
-    try:
-        b = browser_mod.BrowserRenderer()
-    except browser_mod.BrowserUnavailable as exc:
-        pytest.skip(str(exc))
+def browser(chromium):
+    b = browser_mod.BrowserRenderer(chromium)  # where Chromium is, its failure to start is a failure
     yield b
     b.close()
 
@@ -60,9 +57,7 @@ def test_parity_floor(browser, renderer, exercise, assets):
 
 
 @pytest.mark.gl
-def test_parity_cli_prints_a_table_and_json(tmp_path):
-    if browser_mod.chromium_path() is None:
-        pytest.skip(browser_mod.INSTALL_HINT)
+def test_parity_cli_prints_a_table_and_json(tmp_path, chromium):
     r = subprocess.run(
         [
             sys.executable,
@@ -130,11 +125,9 @@ def test_refs_update_with_the_browser_records_its_build(tmp_path, browser, rende
 
 
 @pytest.mark.gl
-def test_verify_in_browser_re_renders_close_verdicts(tmp_path):
+def test_verify_in_browser_re_renders_close_verdicts(tmp_path, chromium):
     # A margin so wide that every render task is "close": each is drawn again in Chromium, inside
     # the sandboxed child, and the output says so; the verdicts stay those of the corpus.
-    if browser_mod.chromium_path() is None:
-        pytest.skip(browser_mod.INSTALL_HINT)
     import json
     from pathlib import Path
 

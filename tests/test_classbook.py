@@ -202,8 +202,7 @@ def test_a_gradescope_export_is_graded_by_student(tmp_path):
 
 
 @pytest.mark.gl
-@pytest.mark.skipif(chromium_path() is None, reason="Chromium is not installed (apt-get install chromium)")
-def test_the_overview_loads_in_a_browser_its_links_resolve_and_its_numbers_are_the_summarys(graded):
+def test_the_overview_loads_in_a_browser_its_links_resolve_and_its_numbers_are_the_summarys(graded, chromium):
     from playwright.sync_api import sync_playwright
 
     from vc10.browser.chromium import CHROMIUM_ARGS

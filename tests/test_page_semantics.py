@@ -13,13 +13,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vc10.browser.chromium import chromium_path
 from vc10.core.jsmodule import decode, module_string
 from vc10.core.mesh import read_obj
 from vc10.errors import ShaderError
 from vc10.grading.checks import jstask
 
-pytestmark = pytest.mark.skipif(chromium_path() is None, reason="Chromium is not installed (apt-get install chromium)")
+pytestmark = pytest.mark.usefixtures("chromium")  # skips without Chromium; fails under VC10_REQUIRE_CHROMIUM=1
 
 SOL = """    tang[0] = M_inv[0] * a[0] + M_inv[1] * b[0];
     tang[1] = M_inv[0] * a[1] + M_inv[1] * b[1];

@@ -56,7 +56,7 @@ def _chromium(tmp_path: Path, page: Path, shot: Path) -> str:
 
 
 @pytest.mark.gl
-@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (Debian: apt-get install chromium)")
+@pytest.mark.usefixtures("chromium")
 def test_report_in_headless_chromium(tmp_path):
     # The console check can fail: a page that logs an error is caught.
     control = tmp_path / "control.html"

@@ -166,7 +166,7 @@ def test_summary_links_resolve_headings_are_in_order_and_every_picture_has_alt_t
 
 
 @pytest.mark.gl
-@pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed (Debian: apt-get install chromium)")
+@pytest.mark.usefixtures("chromium")
 def test_the_report_opens_in_chromium_without_a_console_error(graded_report, tmp_path):
     report, _ = graded_report
     r = subprocess.run(
