@@ -166,10 +166,46 @@ def test_probe_and_render_disagreements_are_flagged_for_a_human_look(graded):
 UNSEEN_BY_RENDERS = {"normal not normalised", "frame not normalised"}
 
 
+# What the student reads first for each known mistake, stated here, not read from the exercise's
+# table: a hint moved to another mistake, or a body that produces another mistake, fails.
+MISTAKE_SENTENCES = {
+    'specular mirrored (R or V reversed)': 'your highlight appears where the reflected',
+    'light vector not normalised': 'your light vector is not unit length, so',
+    'light vector reversed': 'diffuse is high where it should be low: is L',
+    'camera position ignored': 'your view vector ignores cameraPos: V =',
+    'diffuse not clamped': 'diffuse goes negative for surfaces facing away',
+    'pow of a negative base': 'pow() of a negative base: where R.V < 0 your',
+    'texture flipped in v': 'your texture looks flipped vertically: WebGL',
+    'u and v swapped': 'your texture looks transposed: are u and v',
+    'vertex colour kept': 'your baubles still show the vertex colour',
+    'texture flipped in u': 'your texture looks mirrored left to right: look',
+    'normal map sampled for the colour': 'your colour comes from the normal map: txtColor',
+    'normal map ignored': 'the normal map has no effect: perturb the',
+    'texel not mapped to [-1, 1]': 'your normals lean to one side: map the',
+    'T and B swapped': "your T and B are swapped: the texel's x (red)",
+    'green channel flipped': "your normal map's green channel has the wrong",
+    'red channel flipped': "your normal map's red channel has the wrong",
+    'normal not normalised': 'your normal is not unit length where T, B and N',
+    'frame not normalised': 'your T, B and N are used without normalising',
+    'frame built from the wrong vectors': 'your frame puts the vectors in the wrong',
+    'normal map sampled from uSamplerTexture': 'your normal comes from the base-colour texture',
+    'incident vector reversed': 'your reflection looks mirrored: reflect() wants',
+    'skybox rotation ignored': 'your reflection does not turn with the skybox',
+    'skybox rotation applied twice': 'your reflection turns twice as fast as the',
+    'skybox rotation inverted': 'your reflection turns against the skybox',
+    'normal used as the lookup direction': 'you look the normal up in the cube map: the',
+    'view vector used as the lookup direction': 'you look the view vector up in the cube map',
+    'reflection weight inverted': 'your reflection is strongest facing the camera',
+    'no reflection': 'there is no reflection at all: look the',
+    'no Fresnel-like factor': 'your reflection is as strong facing the camera',
+}
+
+
 @pytest.mark.parametrize("mistake", [m for m in LIGHTING.mistakes], ids=lambda m: f"task{m.task}-{m.name}")
 def test_every_known_mistake_earns_its_own_sentence(grader, mistake):
     """Each known mistake of the exercise, grafted into the solution, fails its task (and no
-    other), and the task's first sentence is the mistake's own hint."""
+    other), and the task's first sentence is the one stated for it here."""
+    expected = MISTAKE_SENTENCES[mistake.name]  # a new mistake states its sentence above
     ref = grader.bench.ref_regions
     r = ref.regions[mistake.task]
     text = ref.source.text[: r.start] + mistake.body + ref.source.text[r.end :]
@@ -177,14 +213,12 @@ def test_every_known_mistake_earns_its_own_sentence(grader, mistake):
     tasks = {t.task: t for t in result.tasks if t.tag != "task3-js"}
     if mistake.name in UNSEEN_BY_RENDERS:
         t = tasks[mistake.task]
-        assert t.passed and t.human_look and any(mistake.hint in o for o in t.output), (t.summary, t.output)
+        assert t.passed and t.human_look and any(expected in o for o in t.output), (t.summary, t.output)
         return
     assert not tasks[mistake.task].passed
     assert [n for n, t in tasks.items() if not t.passed] == [mistake.task]
-    assert (
-        tasks[mistake.task].summary.lower().startswith(mistake.hint[:30].lower())
-        or mistake.hint[:40] in tasks[mistake.task].summary
-    ), (tasks[mistake.task].summary, tasks[mistake.task].output)
+    summary = tasks[mistake.task].summary
+    assert summary.lower().startswith(expected.lower()) or expected in summary, (summary, tasks[mistake.task].output)
 
 
 def test_feedback_leads_with_one_plain_sentence(graded):
