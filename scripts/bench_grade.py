@@ -11,6 +11,8 @@ baseline's:
   differently in every task region (:func:`hand_in`), warm caches;
 - the same hand-in new to Mesa (the comments differ each run): a new student's hand-in, where
   every program of theirs is compiled, as on Gradescope;
+- the same new hand-in judged by vc10's rules (a rubric of ``webgl = "rules"``): the page-judged
+  case minus this one is the browser's share of a grade;
 - the course solution itself, warm;
 - the hand-in with an empty cache (vc10's and Mesa's);
 - `grade-batch --jobs N` over the corpus (tests/submissions), warm, per submission;
@@ -145,6 +147,8 @@ def main() -> None:
                 times.setdefault((case, side.name), []).append(sec)
 
             hand_ins = itertools.count()
+            rules = tmp / "rules.toml"
+            rules.write_text('webgl = "rules"\n')
             mine = str(hand_in(tmp, "warm"))
             for side in sides:  # fill each side's caches once
                 side.run("grade", mine, "--out", out, *assets)
@@ -154,6 +158,12 @@ def main() -> None:
                     record("vc10 grade, a hand-in, warm caches", side, side.run("grade", mine, "--out", out, *assets))
                     new = str(hand_in(tmp, f"new-{next(hand_ins)}-{time.time_ns()}"))
                     record("vc10 grade, a hand-in new to Mesa", side, side.run("grade", new, "--out", out, *assets))
+                    new = str(hand_in(tmp, f"new-{next(hand_ins)}-{time.time_ns()}"))
+                    record(
+                        "  the same, judged by vc10's rules",
+                        side,
+                        side.run("grade", new, "--out", out, "--rubric", str(rules), *assets),
+                    )
                     record(
                         "vc10 grade, the course solution, warm caches",
                         side,
