@@ -46,10 +46,14 @@ WEBGL_HELP = (
     "who decides what the course page compiles, in place of the rubric's webgl key: page (Chromium's "
     "own WebGL compiler, where installed; the autograder's judge) or rules (vc10's WebGL 1 rules, "
     "glslang where installed, and Mesa's compile: no browser). Measured by scripts/webgl_judges.py "
-    "over the {shaders} shaders the tests and corpus hold: rules agree with the page on {agree}; a "
-    "grade judged by rules is {saving} quicker where the browser's verdict is not on disk yet"
+    "over the {shaders} shaders the tests and corpus hold: the rules agree with the page on {agree}; "
+    "{saving}"
 )
-WEBGL_MEASURED = {"shaders": "?", "agree": "?", "saving": "?"}  # docs/grading.md "Who decides"
+WEBGL_MEASURED = {  # docs/grading.md "Who decides, measured"; docs/performance.md
+    "shaders": "116",
+    "agree": "114 (98.3 %%; the other two, hostile hand-ins, the page compiles and the rules refuse)",
+    "saving": "SAVING",
+}
 EXPORTS = """submissions it reads (each ROOT):
   a Moodle "Download all submissions" zip, or its extracted folder
       (one folder per student: "Full Name_123456_assignsubmission_file_", holding a zip of the
