@@ -78,9 +78,9 @@ def test_the_build_is_the_executables_files(tmp_path):
     assert browser_build(str(exe)) != first
 
 
-def _grade(sub: Path, out: Path, env: dict[str, str]) -> dict:
+def _grade(sub: Path, out: Path, env: dict[str, str], *extra: str) -> dict:
     r = subprocess.run(
-        [sys.executable, "-m", "vc10.cli", "grade", str(sub), "--out", str(out)],
+        [sys.executable, "-m", "vc10.cli", "grade", str(sub), "--out", str(out), *extra],
         capture_output=True,
         text=True,
         env=env,
@@ -92,16 +92,35 @@ def _grade(sub: Path, out: Path, env: dict[str, str]) -> dict:
     return data
 
 
+def _counting(tmp_path: Path, chromium: str) -> tuple[dict[str, str], Path]:
+    """An environment whose Chromium is a wrapper that counts its launches in the returned file."""
+    launches = tmp_path / "launches"
+    wrapper = tmp_path / "chromium"
+    wrapper.write_text(f'#!/bin/sh\necho launched >> "{launches}"\nexec "{chromium}" "$@"\n')
+    wrapper.chmod(0o755)
+    return {**os.environ, "VC10_CHROMIUM": str(wrapper), "VC10_CACHE_DIR": str(tmp_path / "cache")}, launches
+
+
+@pytest.mark.gl
+def test_the_command_lines_webgl_overrides_the_rubrics_judge(tmp_path, chromium):
+    """``--webgl rules`` grades without a browser and says the rules judged; ``--webgl page``
+    over a rubric of ``webgl = "rules"`` asks the browser."""
+    env, launches = _counting(tmp_path, chromium)
+    rubric = tmp_path / "rules.toml"
+    rubric.write_text('webgl = "rules"\n')
+    rules = _grade(SOLUTION_JS, tmp_path / "rules.json", env, "--webgl", "rules")
+    assert rules["extra_data"]["webgl_judge"] == "vc10's own WebGL 1 rules" and not launches.exists()
+    page = _grade(SOLUTION_JS, tmp_path / "page.json", env, "--webgl", "page", "--rubric", str(rubric))
+    assert page["extra_data"]["webgl_judge"].startswith("Chromium") and len(launches.read_text().splitlines()) == 1
+    assert rules["score"] == page["score"] == 90  # no JavaScript handed in
+
+
 @pytest.mark.gl
 def test_a_regrade_of_the_same_files_starts_no_browser(tmp_path, chromium):
     """Graded twice, a hand-in the page refuses and one it compiles: Chromium is launched once
     for each, never for its second grade, and the second results.json is the first's; a changed
     comment is a new pair (the page compiles what was written), asked again."""
-    launches = tmp_path / "launches"
-    wrapper = tmp_path / "chromium"
-    wrapper.write_text(f'#!/bin/sh\necho launched >> "{launches}"\nexec "{chromium}" "$@"\n')
-    wrapper.chmod(0o755)
-    env = {**os.environ, "VC10_CHROMIUM": str(wrapper), "VC10_CACHE_DIR": str(tmp_path / "cache")}
+    env, launches = _counting(tmp_path, chromium)
     text = SOLUTION_JS.read_text(encoding="utf-8")
     refused = text.replace(
         "    gl_FragColor = vColor", "    float w = 0.0;\n    while (w < 1.0) { w += 0.5; }\n    gl_FragColor = vColor"
