@@ -199,10 +199,10 @@ def hand_in_digest(path: Path, limit: int = 8 << 20) -> str | None:
     try:
         files = [path] if path.is_file() else sorted(p for p in path.rglob("*") if p.is_file())
         for p in files:
-            data = p.read_bytes()
-            total += len(data)
-            if total > limit:
+            total += p.stat().st_size
+            if total > limit:  # known before anything is read (a link to a large file among them)
                 return None
+            data = p.read_bytes()
             name = str(p.relative_to(path)) if p != path else p.name
             h.update(name.encode("utf-8", errors="surrogateescape") + b"\0" + len(data).to_bytes(8, "little") + data)
     except (OSError, ValueError):
