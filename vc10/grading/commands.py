@@ -41,7 +41,7 @@ ASSETS_HELP = (
 RUBRIC_HELP = "a rubric TOML: weights, times, tolerances, accepted variants (default: the exercise's own)"
 EXERCISE_HELP = "the exercise: lighting (the course's, default), package.module:NAME or file.py:NAME (an Exercise)"
 USER_HELP = "run the sandboxed child(ren) as this account (when vc10 runs as root, as on Gradescope)"
-NO_CACHE_HELP = "decode every asset again (no disk cache)"
+NO_CACHE_HELP = "decode every asset again and ask the browser again (no disk cache)"
 WEBGL_HELP = (
     "who decides what the course page compiles, in place of the rubric's webgl key: page (Chromium's "
     "own WebGL compiler, where installed; the autograder's judge) or rules (vc10's WebGL 1 rules, "
@@ -52,7 +52,9 @@ WEBGL_HELP = (
 WEBGL_MEASURED = {  # docs/grading.md "Who decides, measured"; docs/performance.md
     "shaders": "116",
     "agree": "114 (98.3 %%; the other two, hostile hand-ins, the page compiles and the rules refuse)",
-    "saving": "SAVING",
+    "saving": "the page's verdict is kept on disk (a re-grade of the same files starts no browser), and where it "
+    "is not, the browser starts beside the grade's child, 1.8 s to its first verdict on a loaded two-core machine "
+    "(docs/performance.md)",
 }
 EXPORTS = """submissions it reads (each ROOT):
   a Moodle "Download all submissions" zip, or its extracted folder
