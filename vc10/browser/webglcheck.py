@@ -37,6 +37,8 @@ class PageCompiler:
         """``args``: Chromium's flags over the DevTools pipe (default ``devtools.LAUNCH_ARGS``)."""
         # Chromium's scratch files in a folder of this object's, removed at close whatever
         # Chromium left there (on a full disk it leaves its profile behind).
+        if launcher not in LAUNCHERS:
+            raise ValueError(f"launcher {launcher!r}: one of {', '.join(LAUNCHERS)}")
         self._tmp = tempfile.mkdtemp(prefix="vc10-webgl-")
         try:
             env = {**os.environ, "TMPDIR": self._tmp}
