@@ -62,7 +62,21 @@ ASSETS_HELP = (
 RUBRIC_HELP = "a rubric TOML: weights, times, tolerances, accepted variants (default: the exercise's own)"
 EXERCISE_HELP = "the exercise: lighting (the course's, default), package.module:NAME or file.py:NAME (an Exercise)"
 USER_HELP = "run the sandboxed child(ren) as this account (when vc10 runs as root, as on Gradescope)"
-NO_CACHE_HELP = "decode every asset again (no disk cache)"
+NO_CACHE_HELP = "decode every asset again and ask the browser again (no disk cache)"
+WEBGL_HELP = (
+    "who decides what the course page compiles, in place of the rubric's webgl key: page (Chromium's "
+    "own WebGL compiler, where installed; the autograder's judge) or rules (vc10's WebGL 1 rules, "
+    "glslang where installed, and Mesa's compile: no browser). Measured by scripts/webgl_judges.py "
+    "over the {shaders} shaders the tests and corpus hold: the rules agree with the page on {agree}; "
+    "{saving}"
+)
+WEBGL_MEASURED = {  # docs/grading.md "Who decides, measured"; docs/performance.md
+    "shaders": "116",
+    "agree": "114 (98.3 %%; the other two, hostile hand-ins, the page compiles and the rules refuse)",
+    "saving": "the page's verdict is kept on disk (a re-grade of the same files starts no browser), and where it "
+    "is not, the browser starts beside the grade's child, 1.8 s to its first verdict on a loaded two-core machine "
+    "(docs/performance.md)",
+}
 EXPORTS = """submissions it reads (each ROOT):
   a Moodle "Download all submissions" zip, or its extracted folder
       (one folder per student: "Full Name_123456_assignsubmission_file_", holding a zip of the
@@ -101,6 +115,7 @@ def add_parsers(sub: argparse._SubParsersAction, qualities: tuple[str, ...]) -> 
         "--out", type=Path, default=Path("results.json"), help="where results.json goes (default: ./results.json)"
     )
     g.add_argument("--report", type=Path, help="also write the student's report, a self-contained HTML page")
+    g.add_argument("--webgl", choices=("page", "rules"), help=WEBGL_HELP.format(**WEBGL_MEASURED))
     g.add_argument(
         "--metadata",
         type=Path,
@@ -214,6 +229,7 @@ def grade(args: argparse.Namespace) -> int:
                 exercise=args.exercise,
                 student=_student(args.metadata),
                 prestart=prestart,
+                webgl=args.webgl,
             )
     except Stopped as stop:
         from vc10.grading.platforms import gradescope

@@ -7,6 +7,7 @@ input, 3 infrastructure failure.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import shutil
 import tempfile
@@ -14,6 +15,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from vc10.browser.verdicts import hand_in_digest
 from vc10.core.console import readable
 from vc10.core.diskcache import default_root
 from vc10.errors import InputError
@@ -203,6 +205,7 @@ def grade_submission(
     student: str = "",
     prestart: Prestart | None = None,
     page: pagejudge.BrowserJudge | None = None,
+    webgl: str | None = None,
 ) -> tuple[int, dict]:
     """Grade one submission in a sandboxed child and write its results.json, whatever happens.
 
@@ -213,7 +216,8 @@ def grade_submission(
     results.json saying "stopped"; a later run grades it again. ``prestart`` is a child already
     importing the grader (``vc10 grade`` starts it first): it grades in its scratch folder.
     ``page``: the browser that judges what the course page compiles (``grade-batch`` keeps one);
-    without it, one is started beside the child where the preflight found Chromium."""
+    without it, one is started beside the child where the preflight found Chromium (unless these
+    bytes were judged before). ``webgl``: the judge of what the page compiles, over the rubric's."""
     start = time.monotonic()
     problem = _check_out(Path(out))
     if problem:
@@ -228,6 +232,8 @@ def grade_submission(
         return 2, res
     try:
         rubric = load_rubric(rubric_path, defined)
+        if webgl is not None:
+            rubric = dataclasses.replace(rubric, webgl=webgl)
     except Exception as exc:  # the staff's bad input (exit 2); the student's results.json: not set up
         problem = preflight.summary([preflight.SetupProblem("the rubric", str(exc))]).removeprefix("Not graded: ")
         res, _ = to_results({"status": "setup", "message": problem}, {}, 0.0, exercise=defined)
@@ -250,14 +256,17 @@ def grade_submission(
         )
         gradescope.write_json_atomic(out, res)
         return code, res
+    root = default_root() if cache else None
     own_page = page is None and setup.browser
+    digest = hand_in_digest(Path(submission)) if setup.browser else None  # these bytes, judged before?
     if own_page:
-        page = pagejudge.BrowserJudge()  # starts beside the child
+        page = pagejudge.BrowserJudge(cache=root, start=False)
+        if not page.knows(digest):
+            page.start()  # beside the child
     own = work is None
     if work is None:
         work = prestart.work if prestart is not None else Path(tempfile.mkdtemp(prefix="vc10-grade-"))
     try:
-        root = default_root() if cache else None
         gl_matrix = work / "gl-matrix-min.js"  # a copy in the scratch folder: readable by the sandbox's account
         handed_in = Path(submission).resolve()
         if user is not None and handed_in.exists():  # the sandbox's account reads a copy it can read
@@ -294,7 +303,7 @@ def grade_submission(
             outcome["signal"] = children.stopped
         if page is not None:
             js = defined.javascript.name if defined.javascript is not None else None
-            pagejudge.judge_in_browser(outcome, page, js)
+            pagejudge.judge_in_browser(outcome, page, js, digest)
         elif rubric.webgl == "page" and outcome.get("status") == "graded":
             outcome.setdefault("webgl", {}).setdefault("checks", []).append(pagejudge.NO_BROWSER)
         res, code = to_results(outcome, rubric.weights, time.monotonic() - start, rubric.visibility, defined)
