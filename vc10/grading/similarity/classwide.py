@@ -6,15 +6,20 @@ number of programs hold: the task regions are short, and two independently writt
 Phong functions share most of their wording (``normalize(lightPos - position)``,
 ``max(dot(N, L), 0.0)``). A fingerprint only two regions hold weighs 1; one that ``df`` of the
 ``n`` regions hold weighs ``log(n / df) / log(n / 2)``; one that more than half of them
-hold (``COMMON``), or that every reference holds (two or more references), weighs nothing. The
-template's own text is no fingerprint at all (``Tokenizer.boilerplate``).
+hold (``COMMON``), or that every one of three or more distinct references holds, weighs nothing.
+References that hold the same region (two years' folders of one published solution) count once
+in all of this, so that a solution published twice does not hide a copy of it. The template's own
+text is no fingerprint at all (``Tokenizer.boilerplate``).
 
-A pair's share is the weight of the fingerprints both hold over the mean weight of the two
-regions' (the Dice coefficient, weighted; a fingerprint no other region holds weighs 1 in its
-region's): 100 % for the same region, whatever its names, layout and comments. A pair is listed
-from ``threshold`` on (measured: docs/grading.md, ``scripts/similarity_threshold.py``), and only
-where what it shares weighs at least ``MIN_SHARED``, so that a one-statement region is listed
-only where few others wrote that statement so.
+A pair's share is the weight of the fingerprints both hold over the mean *count* of the two
+regions' fingerprints (the Dice coefficient with the shared part weighed): 100 % for the same
+region written in wording only the two hold, whatever its names, layout and comments, and less
+the more of it is wording others write too. A pair is listed from ``threshold`` on (measured:
+docs/grading.md, ``scripts/similarity_threshold.py``), and only where what it shares weighs at
+least ``MIN_SHARED``, so that a one-statement region is listed only where few others wrote that
+statement so. A task with fewer than ``MIN_WEIGHED`` distinct regions has too few to weigh by
+rarity (in a class of two, every shared fingerprint is "rare"): there every shared fingerprint
+weighs 1, and a pair is listed from ``SMALL_THRESHOLD`` on, and said to be unweighed.
 """
 
 from __future__ import annotations
@@ -31,9 +36,12 @@ from vc10.grading.similarity.fingerprints import Fingerprinted, Tokenizer
 from vc10.grading.similarity.handins import RegionText, regions_of, template_regions
 from vc10.grading.similarity.marks import shared_spans
 
-DEFAULT_THRESHOLD = 0.60  # measured on the corpus of correct variants and copies (docs/grading.md)
+DEFAULT_THRESHOLD = 0.40  # measured on the corpus of correct variants and copies (docs/grading.md)
 COMMON = 0.5  # a fingerprint more than this share of the regions hold is the exercise's wording
 MIN_SHARED = 2.0  # the least weight a listed pair shares: two fingerprints only they hold, or more that few do
+MIN_WEIGHED = 10  # a task with fewer regions than this has too few to weigh by rarity
+SMALL_THRESHOLD = 0.85  # the threshold there (measured on classes of two: docs/grading.md)
+UNWEIGHED = "too few hand-ins to weigh by rarity"
 
 
 @dataclass
@@ -55,6 +63,7 @@ class Pair:
     a: Doc
     b: Doc  # a reference, where one of the two is
     share: float  # 0..1
+    weighed: bool = True  # False: the task had too few regions to weigh by rarity
     a_spans: list[tuple[int, int]] = field(default_factory=list)  # shared text, offsets in a's region
     b_spans: list[tuple[int, int]] = field(default_factory=list)
 
@@ -77,13 +86,37 @@ class ClassSimilarity:
     tasks: list[str]
     compared: dict[str, int]  # task -> hand-ins with a region of their own compared
     references: list[str]  # the reference folders' hand-ins, as named
+    unweighed: list[str] = field(default_factory=list)  # tasks with too few regions to weigh by rarity
+
+
+def listing_threshold(threshold: float, regions: int) -> float:
+    """The share a task's pair is listed from: ``threshold``, raised to ``SMALL_THRESHOLD`` where
+    the task has too few regions to weigh by rarity."""
+    return threshold if regions >= MIN_WEIGHED else max(threshold, SMALL_THRESHOLD)
+
+
+def distinct(docs: list[Doc]) -> list[Doc]:
+    """``docs`` less every reference whose fingerprints an earlier reference holds alike (one
+    published solution in two folders is one reference)."""
+    seen: set[frozenset[int]] = set()
+    out = []
+    for d in docs:
+        prints = frozenset(d.found.prints)
+        if d.reference:
+            if prints in seen:
+                continue
+            seen.add(prints)
+        out.append(d)
+    return out
 
 
 def weights(docs: list[Doc], common: float = COMMON) -> dict[int, float]:
     """Each fingerprint's weight among ``docs`` (the module docstring's rule), for those more than
-    one region holds (a fingerprint only one region holds weighs 1 and is shared by none)."""
+    one region holds (a fingerprint only one region holds weighs 1 and is shared by none).
+    References that hold the same region count once."""
     df: dict[int, int] = defaultdict(int)
     rf: dict[int, int] = defaultdict(int)
+    docs = distinct(docs)
     for d in docs:
         for h in d.found.prints:
             df[h] += 1
@@ -94,7 +127,9 @@ def weights(docs: list[Doc], common: float = COMMON) -> dict[int, float]:
     for h, count in df.items():
         if count < 2:
             continue
-        if count > cap or (refs >= 2 and rf[h] == refs):
+        if n < MIN_WEIGHED:
+            out[h] = 1.0  # too few regions to tell the exercise's wording from a copy's
+        elif count > cap or (refs >= 3 and rf[h] == refs):
             out[h] = 0.0  # the exercise's own wording
         else:
             out[h] = 1.0 if count <= 2 else math.log(n / count) / math.log(n / 2)
@@ -125,9 +160,9 @@ def shares(docs: list[Doc], common: float = COMMON) -> Shares:
         held[row, [column[h] for h in d.found.prints if h in column]] = 1.0
     weight = np.fromiter((w[h] for h in column), dtype=np.float32, count=len(column))
     shared = (held * weight) @ held.T
-    # a region's weight: its shared fingerprints' and 1 for each that no other region holds
-    unique = np.array([sum(h not in w for h in d.found.prints) for d in docs], dtype=np.float32)
-    total = held @ weight + unique
+    # a region's size: its fingerprints' count, the common ones included, so that wording much of
+    # the class shares lowers a pair's share instead of cancelling out of it
+    total = np.array([len(d.found.prints) for d in docs], dtype=np.float32)
     refs = np.array([d.reference for d in docs], dtype=bool)
     shared[np.ix_(refs, refs)] = 0.0  # two references are never compared
     i, j = np.nonzero(np.triu(shared, 1) > 0)
@@ -135,14 +170,17 @@ def shares(docs: list[Doc], common: float = COMMON) -> Shares:
 
 
 def compare_task(task: str, docs: list[Doc], threshold: float) -> list[Pair]:
-    """The pairs of ``docs`` whose share is ``threshold`` or more (and who share ``MIN_SHARED``)."""
+    """The pairs of ``docs`` whose share is ``threshold`` or more (and who share ``MIN_SHARED``);
+    from ``SMALL_THRESHOLD`` on where the task has too few regions to weigh by rarity."""
     found = shares(docs)
-    listed = (found.shared >= MIN_SHARED) & (found.share >= threshold - 1e-6)
+    weighed = len(distinct(docs)) >= MIN_WEIGHED
+    least = listing_threshold(threshold, len(distinct(docs)))
+    listed = (found.shared >= MIN_SHARED) & (found.share >= least - 1e-6)
     pairs = []
     for k, l, share in zip(found.i[listed], found.j[listed], found.share[listed]):
         a, b = (docs[l], docs[k]) if docs[k].reference else (docs[k], docs[l])
         common = {h for h in a.found.prints.keys() & b.found.prints.keys() if found.weights.get(h, 0.0) > 0}
-        pairs.append(Pair(task, a, b, float(share), *shared_spans(a.found, b.found, common)))
+        pairs.append(Pair(task, a, b, float(share), weighed, *shared_spans(a.found, b.found, common)))
     return sorted(pairs, key=lambda p: (-p.share, p.a.who, p.b.who))
 
 
@@ -181,10 +219,23 @@ def read_class(entries: list[Entry], references: list[Path], scratch: Path, exer
     a folder of hand-ins is), fingerprinted, the template's text left out."""
     reader = Reader(exercise)
     docs = _docs(entries, scratch / "class", reader)
-    for n, folder in enumerate(references):
+    for n, (folder, name) in enumerate(zip(references, reference_names(references))):
         found = discover([folder], scratch / f"ref{n}", exercise.fragment_shader_file)
-        docs += _docs(found, scratch / f"ref{n}-regions", reader, prefix=folder.name or str(folder))
+        docs += _docs(found, scratch / f"ref{n}-regions", reader, prefix=name)
     return docs
+
+
+def reference_names(folders: list[Path]) -> list[str]:
+    """Each reference folder's name as the pairs name it: its own name, or as many of its parent
+    folders' as tell it from another of the same name (``2023/Solutions``, ``2024/Solutions``)."""
+    parts = [folder.resolve().parts or (str(folder),) for folder in folders]
+    names = []
+    for k, p in enumerate(parts):
+        depth = 1
+        while depth < len(p) and any(q[-depth:] == p[-depth:] for m, q in enumerate(parts) if m != k):
+            depth += 1
+        names.append("/".join(p[-depth:]).lstrip("/") or str(folders[k]))
+    return names
 
 
 def pairs_of(docs: list[Doc], exercise: Exercise, threshold: float) -> list[Pair]:
@@ -209,4 +260,6 @@ def compare_class(
     tasks = list(exercise.test_names)
     compared = {t: sum(not d.reference and d.region.task == t for d in docs) for t in tasks}
     refs = sorted({d.who for d in docs if d.reference})
-    return ClassSimilarity(threshold, pairs_of(docs, exercise, threshold), tasks, compared, refs)
+    regions = {t: len(distinct([d for d in docs if d.region.task == t])) for t in tasks}
+    unweighed = [t for t in tasks if 0 < compared[t] and regions[t] < MIN_WEIGHED]
+    return ClassSimilarity(threshold, pairs_of(docs, exercise, threshold), tasks, compared, refs, unweighed)
