@@ -19,8 +19,9 @@ from vc10.grading.similarity.classwide import compare_class
 
 CORPUS = Path(__file__).resolve().parent / "submissions"
 SHADER = Path("shaders/fragmentShader.js")
-PHONG, NORMALS, REFLECTION, TANGENTS = (
+PHONG, TEXTURE, NORMALS, REFLECTION, TANGENTS = (
     "Task 1: Phong",
+    "Task 2: Texture",
     "Task 3: Normal mapping",
     "Task 4: Reflection",
     "Task 3: Tangents (JavaScript)",
@@ -164,22 +165,58 @@ def own_class(root: Path) -> Path:
 
 
 def test_a_copy_with_other_names_layout_and_comments_is_found_in_the_class(tmp_path):
+    """A class of four: too few regions to weigh by rarity, so said, and every shared statement
+    marked, from the region's opening brace (line 22; the signature before it is the template's)
+    to the return, less the copy's own comments."""
     root = own_class(tmp_path / "class")
     handin(root / "copy", {SOLUTION_PHONG: DISGUISED_PHONG})
     found = compared(root)
     phong = pairs(found, PHONG)
     assert phong.get(frozenset(("sol", "copy")), 0) >= 0.9, phong
+    assert PHONG in found.unweighed
     pair = next(p for p in found.pairs if p.task == PHONG and {p.a.key, p.b.key} == {"sol", "copy"})
+    assert not pair.weighed
     sol, copy = (pair.a, pair.b) if pair.a.key == "sol" else (pair.b, pair.a)
     sol_spans, copy_spans = (pair.a_spans, pair.b_spans) if pair.a is sol else (pair.b_spans, pair.a_spans)
-    # marked: from `vec3 R = reflect(-L, N);` (line 26 of the solution, 27 of the copy, whose line
-    # 23 is its own comment) to the return; the three normalize() lines every hand-in of this
-    # class writes alike are the exercise's wording, not the pair's
-    assert pair.lines(sol, sol_spans) == [(26, 29)] and pair.lines(copy, copy_spans) == [(27, 29)]
-    assert sol.region.text[sol_spans[0][0] :].startswith("vec3 R = reflect(-L, N);")
+    assert pair.lines(sol, sol_spans) == [(22, 29)] and pair.lines(copy, copy_spans) == [(22, 29)]
     marked = "".join(copy.region.text[a:b] for a, b in copy_spans)
-    assert "reflect( -toLight,nrm )" in marked and "clamp(" in marked and "lightPos-position" not in marked
+    assert "reflect( -toLight,nrm )" in marked and "clamp(" in marked and "lightPos-position" in marked
+    assert "Phong, as in the lecture" not in marked and "/* light */" not in marked  # comments are not shared
     assert frozenset(("own", "copy")) not in phong and frozenset(("own", "sol")) not in phong
+
+
+def variants_class(root: Path) -> Path:
+    """The project's correct variants (most the course solution with one line edited): a class of
+    18 in which the solution's Phong wording is most of the class's."""
+    for folder in sorted(CORPUS.glob("ok_*")):
+        shutil.copytree(folder, root / folder.name) if folder.is_dir() else shutil.copy(folder, root / folder.name)
+    return root
+
+
+def test_in_a_class_the_wording_much_of_it_shares_is_left_unmarked(tmp_path):
+    root = variants_class(tmp_path / "class")
+    handin(root / "own", {SOLUTION_PHONG: OWN_PHONG})
+    handin(root / "own-copy", {SOLUTION_PHONG: OWN_PHONG.replace("spec", "s").replace("    vec3", "  vec3")})
+    found = compared(root)
+    pair = next(p for p in found.pairs if p.task == PHONG and {p.a.key, p.b.key} == {"own", "own-copy"})
+    assert pair.weighed and PHONG not in found.unweighed
+    marked = "".join(pair.a.region.text[a:b] for a, b in pair.a_spans)
+    # `normalize(lightPos - position)`, the class's wording, is not marked; the own reflection is
+    assert "2.0 * dot(n, l) * n - l" in marked and "normalize(lightPos - position)" not in marked
+
+
+def test_wording_more_of_the_class_shares_lowers_a_pairs_share(tmp_path):
+    """The same two regions share less where more of the class wrote that wording too (it was
+    100 % however many did: the weights cancelled out of the share)."""
+    root = variants_class(tmp_path / "class")
+    names = ("a", "b", "c", "d", "e", "f")
+    for k, name in enumerate(names):
+        handin(root / name, {SOLUTION_PHONG: OWN_PHONG.replace("spec", "s" * (k + 1))})
+    six = pairs(compared(root), PHONG).get(frozenset(("a", "b")), 0.0)
+    for name in names[2:]:
+        shutil.rmtree(root / name)
+    two = pairs(compared(root), PHONG).get(frozenset(("a", "b")), 0.0)
+    assert two >= classwide.DEFAULT_THRESHOLD and six < two - 0.2, (two, six)
 
 
 def test_a_copy_is_found_against_a_reference_folder(tmp_path):
@@ -194,7 +231,8 @@ def test_a_copy_is_found_against_a_reference_folder(tmp_path):
     assert listed[0].share >= 0.9 and found.references == ["Solutions/W11"]
 
 
-def test_a_hand_in_identical_to_a_published_solution_is_found_in_every_task_long_enough(tmp_path):
+def test_a_hand_in_identical_to_a_published_solution_is_found_in_every_task(tmp_path):
+    """In a class of three, unweighed: every task, Task 2's one statement too."""
     root = own_class(tmp_path / "class")
     shutil.rmtree(root / "sol")
     shutil.copytree(CORPUS / "ok_solution", root / "handed-in")
@@ -202,34 +240,76 @@ def test_a_hand_in_identical_to_a_published_solution_is_found_in_every_task_long
     handin(refs / "W11")
     found = compared(root, [refs])
     with_ref = {p.task: p.share for p in found.pairs if p.a.key == "handed-in" and p.b.reference}
-    assert set(with_ref) == {PHONG, NORMALS, REFLECTION, TANGENTS}, with_ref  # Task 2 is one line
+    assert set(with_ref) == {PHONG, TEXTURE, NORMALS, REFLECTION, TANGENTS}, with_ref
     assert all(share == pytest.approx(1.0) for share in with_ref.values())
+
+
+def doc(key: str, prints: range | list[int], reference: bool = False) -> classwide.Doc:
+    """A region with the fingerprints ``prints`` (each its own k-gram), nothing else of it read."""
+    from vc10.grading.similarity.fingerprints import Fingerprinted
+    from vc10.grading.similarity.handins import RegionText
+
+    found = Fingerprinted({h: [k] for k, h in enumerate(prints)}, [(k, k + 1) for k in range(len(prints) + 5)])
+    found.words = ["x"] * (len(prints) + 5)
+    return classwide.Doc(key, key, reference, RegionText(REFLECTION, "x" * 200, "glsl", (1,), key), found)
+
+
+def test_two_references_holding_the_same_solution_do_not_hide_a_copy_of_it():
+    """The published solution in this year's and last year's folders: every fingerprint of it is
+    every reference's, which weighed it to nothing (listed against one reference, not two). A
+    class of twelve regions of their own and one copy of the solution."""
+    class_docs = [doc(f"s{k}", range(100 * k + 1000, 100 * k + 1020)) for k in range(12)]
+    copy = doc("copy", range(20))
+    one = classwide.compare_task(REFLECTION, class_docs + [copy, doc("2023/W11", range(20), True)], 0.4)
+    two = classwide.compare_task(
+        REFLECTION, class_docs + [copy, doc("2023/W11", range(20), True), doc("2024/W11", range(20), True)], 0.4
+    )
+    assert [(p.a.key, p.b.key, round(p.share, 3)) for p in one] == [("copy", "2023/W11", 1.0)]
+    assert sorted((p.a.key, p.b.key, round(p.share, 3)) for p in two) == [
+        ("copy", "2023/W11", 1.0),
+        ("copy", "2024/W11", 1.0),
+    ]
+
+
+def test_three_distinct_references_weigh_what_all_of_them_hold_to_nothing():
+    class_docs = [doc(f"s{k}", range(100 * k + 1000, 100 * k + 1020)) for k in range(12)]
+    refs = [doc(f"r{k}", list(range(10)) + list(range(50 + 20 * k, 60 + 20 * k)), True) for k in range(3)]
+    w = classwide.weights(class_docs + refs)
+    assert all(w[h] == 0.0 for h in range(10)) and all(w.get(h, 1.0) > 0 for h in range(50, 60))
+
+
+def test_reference_folders_of_one_name_are_told_apart():
+    names = classwide.reference_names([Path("/x/2023/Solutions"), Path("/x/2024/Solutions"), Path("/y/Other")])
+    assert names == ["2023/Solutions", "2024/Solutions", "Other"]
 
 
 def test_two_independent_correct_phong_functions_are_not_listed(tmp_path):
     """clamp and max, other names, other structure: in a class (here the project's correct
     variants), the wording they share is the exercise's; a disguised copy in the same class is
     listed, so the pass does see this region."""
-    root = tmp_path / "class"
-    for folder in sorted(CORPUS.glob("ok_*")):
-        shutil.copytree(folder, root / folder.name) if folder.is_dir() else shutil.copy(folder, root / folder.name)
+    root = variants_class(tmp_path / "class")
     handin(root / "own", {SOLUTION_PHONG: OWN_PHONG})
     found = compared(root)
     phong = pairs(found, PHONG)
     assert not [k for k in phong if "own" in k], phong
     handin(root / "own-copy", {SOLUTION_PHONG: OWN_PHONG.replace("spec", "s").replace("    vec3", "  vec3")})
-    assert pairs(compared(root), PHONG).get(frozenset(("own", "own-copy")), 0) >= 0.9
+    # a copy, less what it shares with the class's wording (`normalize(lightPos - position)`)
+    assert pairs(compared(root), PHONG).get(frozenset(("own", "own-copy")), 0) >= classwide.DEFAULT_THRESHOLD
     assert found.threshold == classwide.DEFAULT_THRESHOLD
 
 
-def test_two_independent_formulations_share_little_even_between_two(tmp_path):
-    """With no class to weigh by, every shared fingerprint counts: still below the threshold."""
+def test_two_independent_formulations_between_two_are_not_listed_and_said_unweighed(tmp_path):
+    """With no class to weigh by, every shared fingerprint counts: clamp and max Phong with other
+    names share 70 %, listed at the default threshold before; a class this small is listed from
+    SMALL_THRESHOLD on, and said to be unweighed."""
     root = tmp_path / "class"
     handin(root / "sol")
-    handin(root / "own", {SOLUTION_NORMALS: OWN_NORMALS, SOLUTION_REFLECTION: OWN_REFLECTION})
-    found = compared(root, threshold=0.0)  # every pair that shares anything, listed
-    for task in (NORMALS, REFLECTION):
-        assert all(share < classwide.DEFAULT_THRESHOLD for share in pairs(found, task).values()), pairs(found, task)
+    handin(root / "own", {SOLUTION_PHONG: OWN_PHONG, SOLUTION_NORMALS: OWN_NORMALS, SOLUTION_REFLECTION: OWN_REFLECTION})
+    found = compared(root)
+    assert [p for p in found.pairs if p.task in (PHONG, NORMALS, REFLECTION)] == []
+    assert {PHONG, NORMALS, REFLECTION} <= set(found.unweighed)
+    every = compared(root, threshold=0.0)  # the threshold given does not lower SMALL_THRESHOLD
+    assert all(p.share >= classwide.SMALL_THRESHOLD for p in every.pairs)
 
 
 def test_the_templates_own_code_never_counts(tmp_path):

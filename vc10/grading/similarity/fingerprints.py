@@ -41,6 +41,7 @@ class Tokens:
 
     words: list[str] = field(default_factory=list)
     spans: list[tuple[int, int]] = field(default_factory=list)
+    comments: list[tuple[int, int]] = field(default_factory=list)  # each comment's text offsets
 
 
 @dataclass
@@ -50,13 +51,17 @@ class Fingerprinted:
     prints: dict[int, list[int]]
     spans: list[tuple[int, int]]  # each token's text offsets
     words: list[str] = field(default_factory=list)  # each token as normalised
+    comments: list[tuple[int, int]] = field(default_factory=list)  # text offsets: never marked shared
 
 
 def _kind(kind: Any) -> str:
-    """What a pygments token type becomes: "" (dropped), "V", "N", "S", or "=" (as written)."""
+    """What a pygments token type becomes: "" (dropped), "#" (a comment: dropped, its place kept),
+    "V", "N", "S", or "=" (as written)."""
     from pygments.token import Comment, Literal, Name, Number, String, Whitespace
 
-    if kind in Comment or kind in Whitespace:
+    if kind in Comment:
+        return "#"
+    if kind in Whitespace:
         return ""
     if kind in Number:
         return "N"
@@ -86,6 +91,9 @@ class Tokenizer:
             what = self.kinds.get(kind)
             if what is None:
                 what = self.kinds[kind] = _kind(kind)
+            if what == "#":
+                out.comments.append((start, start + len(value)))
+                continue
             if not what or not value.strip():
                 continue
             if what == "V":
@@ -101,7 +109,9 @@ class Tokenizer:
         """``text``'s fingerprints, less those of ``boilerplate`` (the template's k-gram hashes)."""
         toks = self.tokens(text, language)
         picked = winnow(kgram_hashes(toks.words))
-        return Fingerprinted({h: at for h, at in picked.items() if h not in boilerplate}, toks.spans, toks.words)
+        return Fingerprinted(
+            {h: at for h, at in picked.items() if h not in boilerplate}, toks.spans, toks.words, toks.comments
+        )
 
     def boilerplate(self, text: str, language: str) -> frozenset[int]:
         """Every k-gram hash of the template's region (all of them, not only the winnowed ones)."""

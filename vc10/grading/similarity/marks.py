@@ -35,7 +35,22 @@ def _runs(found: Fingerprinted, tokens: list[tuple[int, int]]) -> list[Span]:
             out[-1] = (out[-1][0], max(out[-1][1], hi))
         else:
             out.append((lo, hi))
-    return out
+    return _without_comments(out, found.comments)
+
+
+def _without_comments(spans: list[Span], comments: list[Span]) -> list[Span]:
+    """``spans`` split where a comment lies inside one: a comment is nobody's shared code."""
+    out: list[Span] = []
+    for lo, hi in spans:
+        for c_lo, c_hi in comments:
+            if c_hi <= lo or c_lo >= hi:
+                continue
+            if c_lo > lo:
+                out.append((lo, c_lo))
+            lo = max(lo, c_hi)
+        if lo < hi:
+            out.append((lo, hi))
+    return [(lo, hi) for lo, hi in out if hi > lo]
 
 
 def shared_spans(a: Fingerprinted, b: Fingerprinted, counting: set[int]) -> tuple[list[Span], list[Span]]:
