@@ -304,7 +304,9 @@ def test_two_independent_formulations_between_two_are_not_listed_and_said_unweig
     SMALL_THRESHOLD on, and said to be unweighed."""
     root = tmp_path / "class"
     handin(root / "sol")
-    handin(root / "own", {SOLUTION_PHONG: OWN_PHONG, SOLUTION_NORMALS: OWN_NORMALS, SOLUTION_REFLECTION: OWN_REFLECTION})
+    handin(
+        root / "own", {SOLUTION_PHONG: OWN_PHONG, SOLUTION_NORMALS: OWN_NORMALS, SOLUTION_REFLECTION: OWN_REFLECTION}
+    )
     found = compared(root)
     assert [p for p in found.pairs if p.task in (PHONG, NORMALS, REFLECTION)] == []
     assert {PHONG, NORMALS, REFLECTION} <= set(found.unweighed)

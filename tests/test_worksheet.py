@@ -200,7 +200,7 @@ def test_a_grade_vc10_wrote_itself_is_updated_silently(tmp_path):
     done = worksheet.fill(src, tmp_path / "out.csv", [row("100001", 75.0)], {"100001": {"grade": "7.00", "by": "vc10"}})
     got = read_back(tmp_path / "out.csv", "utf-8-sig", ",")["Participant 100001"]
     assert got["Grade"] == "7.50" and got["Feedback comments"].startswith("vc10: 75 of 100 points.")
-    assert done.notes == {} and done.grades["100001"] == {"grade": "7.50", "by": "vc10"}
+    assert done.notes == {} and done.grades["100001"]["grade"] == "7.50" and done.grades["100001"]["by"] == "vc10"
 
 
 def test_a_grade_kept_once_is_kept_again_in_the_next_round(tmp_path):
@@ -223,10 +223,64 @@ def test_without_an_earlier_run_an_existing_grade_is_replaced_and_said(tmp_path)
 def test_a_grade_that_is_already_vc10s_or_empty_says_nothing(tmp_path):
     for grade in ("7.50", "", "-"):
         src = entered(tmp_path / "w.csv", grade)
-        done = worksheet.fill(
-            src, tmp_path / "out.csv", [row("100001", 75.0)], {"100001": {"grade": "6", "by": "vc10"}}
-        )
+        done = worksheet.fill(src, tmp_path / "out.csv", [row("100001", 75.0)])
         assert done.notes == {} and done.grades["100001"]["grade"] == "7.50", grade
+
+
+def test_a_grade_the_ta_cleared_stays_empty_and_is_said(tmp_path):
+    """vc10 wrote 7.50 last time, the TA blanked it: vc10 wrote 7.50 again, silently."""
+    src = entered(tmp_path / "w.csv", "")
+    done = worksheet.fill(src, tmp_path / "out.csv", [row("100001", 75.0)], {"100001": {"grade": "7.50", "by": "vc10"}})
+    assert read_back(tmp_path / "out.csv", "utf-8-sig", ",")["Participant 100001"]["Grade"] == ""
+    assert done.notes == {"100001": "kept the grade you cleared (empty; it was 7.50); vc10 now gives 7.50"}
+    assert done.grades["100001"] == {"grade": "", "by": "you"}
+    again = worksheet.fill(src, tmp_path / "out2.csv", [row("100001", 80.0)], done.grades)  # the next round
+    assert again.grades["100001"] == {"grade": "", "by": "you"} and "cleared" in again.notes["100001"]
+
+
+def test_a_student_new_in_the_second_round_keeps_the_grade_the_ta_entered(tmp_path):
+    """The earlier run had no row of Ada (she handed in late): the 9.00 in the worksheet is the
+    TA's. It was overwritten with 5.00, and said to have "no earlier run to compare with"."""
+    src = entered(tmp_path / "w.csv", "9.00")
+    earlier = {"100002": {"grade": "6.00", "by": "vc10"}}
+    done = worksheet.fill(src, tmp_path / "out.csv", [row("100001", 50.0)], earlier)
+    assert read_back(tmp_path / "out.csv", "utf-8-sig", ",")["Participant 100001"]["Grade"] == "9.00"
+    assert done.notes == {"100001": "kept the grade you entered: 9.00; vc10 now gives 5.00"}
+    assert worksheet.fill(src, tmp_path / "o.csv", [row("100001", 50.0)], {}).grades["100001"]["by"] == "you"
+
+
+def test_a_ta_grade_equal_to_vc10s_stays_the_tas_in_the_next_round(tmp_path):
+    """vc10 wrote 7.00, the TA typed 8.00, vc10 now also gives 8.00: still the TA's (it became
+    vc10's, and the round after replaced the TA's 8.00 with 7.00 silently)."""
+    src = entered(tmp_path / "w.csv", "8.00")
+    done = worksheet.fill(src, tmp_path / "out.csv", [row("100001", 80.0)], {"100001": {"grade": "7.00", "by": "vc10"}})
+    assert done.grades["100001"] == {"grade": "8.00", "by": "you"} and done.notes == {}
+    later = worksheet.fill(src, tmp_path / "out2.csv", [row("100001", 70.0)], done.grades)
+    assert read_back(tmp_path / "out2.csv", "utf-8-sig", ",")["Participant 100001"]["Grade"] == "8.00"
+    assert later.notes == {"100001": "kept the grade you entered: 8.00; vc10 now gives 7.00"}
+
+
+def test_feedback_the_ta_changed_keeps_the_row(tmp_path):
+    """Round one wrote 7.00 and its feedback; the TA changed only the comment: the row is kept.
+    Where the comment is vc10's as written (line ends aside), the grade is updated."""
+    first = worksheet.fill(entered(tmp_path / "w.csv", ""), tmp_path / "r1.csv", [row("100001", 70.0)])
+    written = read_back(tmp_path / "r1.csv", "utf-8-sig", ",")["Participant 100001"]["Feedback comments"]
+    src = entered(tmp_path / "w2.csv", "7.00", feedback=written + "\nWell done on the specular term.")
+    done = worksheet.fill(src, tmp_path / "r2.csv", [row("100001", 75.0)], first.grades)
+    assert src.read_bytes() == (tmp_path / "r2.csv").read_bytes()
+    assert done.notes == {"100001": "kept the feedback comments you changed, and the grade 7.00; vc10 now gives 7.50"}
+    same = entered(tmp_path / "w3.csv", "7.00", feedback=written.replace("\n", "\r\n"))
+    assert (
+        worksheet.fill(same, tmp_path / "r3.csv", [row("100001", 75.0)], first.grades).grades["100001"]["by"] == "vc10"
+    )
+
+
+@pytest.mark.parametrize(("entered_grade", "theirs"), [("7.3", False), ("7", False), ("7.30", True), ("7.4", True)])
+def test_a_grade_rounded_on_the_way_back_is_still_vc10s(tmp_path, entered_grade, theirs):
+    """vc10 wrote 7.25; Moodle's download says 7.3: vc10's, within half the last digit written."""
+    src = entered(tmp_path / "w.csv", entered_grade)
+    done = worksheet.fill(src, tmp_path / "out.csv", [row("100001", 80.0)], {"100001": {"grade": "7.25", "by": "vc10"}})
+    assert (done.grades["100001"]["by"] == "you") is theirs, done.notes
 
 
 def test_an_earlier_run_without_a_worksheet_record_is_scaled_from_its_scores(tmp_path):
@@ -234,6 +288,14 @@ def test_an_earlier_run_without_a_worksheet_record_is_scaled_from_its_scores(tmp
     assert worksheet.scaled_grades([row("100001", 70.0), row("", 10.0)], ws) == {
         "100001": {"grade": "7.00", "by": "vc10"}
     }
+
+
+def test_an_earlier_runs_student_with_no_submission_had_no_grade_of_vc10s(tmp_path):
+    """Jörg handed in nothing last time (vc10 wrote no grade, his 0.00 is no grade of vc10's);
+    the 6.00 in the worksheet now is the TA's."""
+    ws = worksheet.read(entered(tmp_path / "w.csv", "8.00"))
+    nothing = dict(row("100002", 0.0, name="Jörg Müller"), exit="no submission")
+    assert worksheet.scaled_grades([row("100001", 70.0), nothing], ws) == {"100001": {"grade": "7.00", "by": "vc10"}}
 
 
 def test_changes_csv_lists_a_kept_grade_beside_the_score_changes(tmp_path):

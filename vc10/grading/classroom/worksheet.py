@@ -14,6 +14,8 @@ ends; every other row keeps every byte. A student with no submission keeps an em
 from __future__ import annotations
 
 import csv
+import hashlib
+import html
 import io
 import re
 from dataclasses import dataclass, field
@@ -153,35 +155,80 @@ class Filled:
     notes: dict[str, str] = field(default_factory=dict)  # participant number -> sentence
 
 
-def _kept_or_replaced(entered: str, new: str, earlier: dict[str, dict] | None, ident: str) -> tuple[bool, str]:
-    """Whether the grade ``entered`` in the worksheet stays (a grade the TA entered by hand), and
-    the sentence that says so (``""``: nothing worth saying). ``earlier``: the grades of the run
-    compared with (``--compare-with``), None without one."""
+def scaled(r: dict, maximum: float) -> str:
+    """A row's score scaled to the worksheet's ``Maximum Grade``, as vc10 writes it (``7.50``)."""
+    return f"{float(r.get('score') or 0) / float(r['max_score']) * maximum:.2f}"
+
+
+def same_grade(entered: str, value: float | None) -> bool:
+    """Whether the grade ``entered`` is ``value`` as written to its digits: within half its last
+    digit (a spreadsheet or Moodle that wrote vc10's 7.25 back as 7.3 changed nobody's grade)."""
+    mine = number(entered)
+    if mine is None or value is None:
+        return False
+    digits = re.search(r"[.,](\d+)\s*$", entered.strip())
+    return abs(mine - value) <= 0.5 * 10.0 ** -(len(digits.group(1)) if digits else 0) + 1e-9
+
+
+def digest(text: str) -> str:
+    """A short hash of a feedback comment as a person reads it (tags, entities, line ends and runs
+    of spaces set aside: what Moodle or a spreadsheet may change of it on the way back)."""
+    plain = " ".join(html.unescape(re.sub(r"<[^>]+>", " ", text)).split())
+    return hashlib.blake2b(plain.encode(), digest_size=8).hexdigest()
+
+
+@dataclass(frozen=True)
+class Decision:
+    """What becomes of a worksheet row: kept as the TA left it (``keep``) or vc10's grade written,
+    and the sentence for changes.csv and the overview (``""``: nothing worth saying)."""
+
+    keep: bool
+    note: str = ""
+
+
+def _decide(entered: str, comment: str, new: str, earlier: dict[str, dict] | None, ident: str) -> Decision:
+    """Whose the worksheet's grade ``entered`` (and feedback ``comment``) is. ``earlier``: the
+    grades of the run compared with (``--compare-with``, each ``{"grade", "by"}`` and the digest
+    of the feedback vc10 wrote), None without one; a student it holds no grade of has a grade
+    only the TA can have entered."""
+    before = None if earlier is None else earlier.get(ident)
+    told = f"vc10 now gives {new}"
     if not entered.strip() or entered.strip() == "-":
-        return False, ""
-    value, mine = number(entered), number(new)
-    if value is not None and mine is not None and abs(value - mine) < 0.005:
-        return False, ""  # the grade vc10 gives now: nothing is lost
-    before = (earlier or {}).get(ident)
-    by_hand = value is None or (  # text vc10 never writes, or a grade other than vc10's of last time
-        before is not None and (before.get("by") == "you" or number(before.get("grade", "")) != value)
+        if before is not None and before.get("by") == "you":
+            return Decision(True, f"kept the grade you cleared (empty); {told}")
+        if before is not None and number(str(before.get("grade", ""))) is not None:
+            return Decision(True, f"kept the grade you cleared (empty; it was {before['grade']}); {told}")
+        return Decision(False)
+    kept = Decision(
+        True, "" if same_grade(entered, number(new)) else f"kept the grade you entered: {entered.strip()}; {told}"
     )
-    if by_hand:
-        return True, f"kept the grade you entered: {entered.strip()}; vc10 now gives {new}"
-    if before is not None:
-        return False, ""  # vc10's own grade of the earlier run, replaced by today's (a change of score)
-    return False, f"replaced the worksheet's grade {entered.strip()} with vc10's {new} (no earlier run to compare with)"
+    if number(entered) is None:  # text vc10 never writes ("8 (late)")
+        return kept
+    if before is None:
+        if earlier is not None:  # an earlier run without this student: nobody but the TA wrote it
+            return kept
+        if same_grade(entered, number(new)):
+            return Decision(False)
+        return Decision(
+            False,
+            f"replaced the worksheet's grade {entered.strip()} with vc10's {new} (no earlier run to compare with)",
+        )
+    if before.get("by") == "you" or not same_grade(entered, number(str(before.get("grade", ""))) or -1.0):
+        return kept
+    if before.get("feedback") and before["feedback"] != digest(comment):
+        return Decision(True, f"kept the feedback comments you changed, and the grade {entered.strip()}; {told}")
+    return Decision(False)  # vc10's own grade of the earlier run, replaced by today's
 
 
 def scaled_grades(rows: list[dict], ws: Worksheet) -> dict[str, dict[str, str]]:
     """The grades an earlier run's rows scale to in ``ws`` (for ``--compare-with`` a run that kept
-    no record of the worksheet it wrote: one without ``--moodle-worksheet``, or an older vc10's)."""
+    no record of the worksheet it wrote: one without ``--moodle-worksheet``, or an older vc10's).
+    A student it did not grade (no submission) has no grade of vc10's in it."""
     grades = {}
     for r in rows:
-        ident = str(r.get("identifier") or "")
-        if ident in ws.maxima and r.get("max_score") and not r.get("graders_fault"):
-            grade = f"{float(r.get('score') or 0) / float(r['max_score']) * ws.maxima[ident]:.2f}"
-            grades[ident] = {"grade": grade, "by": "vc10"}
+        ident = str(r.get("identifier") or "") if isinstance(r, dict) else ""
+        if ident in ws.maxima and r.get("max_score") and not r.get("graders_fault") and r.get("exit") not in NOT_GRADED:
+            grades[ident] = {"grade": scaled(r, ws.maxima[ident]), "by": "vc10"}
     return grades
 
 
@@ -191,9 +238,10 @@ def fill(src: Path, dst: Path, rows: list[dict], earlier: dict[str, dict] | None
     matched by ``Identifier`` = ``Participant <the export folder's number>``.
 
     A grade already in the worksheet that differs from the one vc10 wrote in the earlier run
-    (``earlier``: participant number -> ``{"grade", "by"}``, from ``--compare-with``) was entered
-    by hand: that row is kept as it is, and said. Without an earlier run, a grade vc10 changes is
-    written, and said too."""
+    (``earlier``: participant number -> ``{"grade", "by", "feedback"}``, from ``--compare-with``),
+    one the earlier run did not write at all, a grade cleared since, or feedback changed since, was
+    the TA's: that row is kept as it is, and said (:func:`_decide`). Without an earlier run, a
+    grade vc10 changes is written, and said too."""
     ws = read(src)
     all_quoted = ws.records[0].lstrip().startswith('"') and ws.records[0].rstrip("\r\n").endswith('"')
     graded = graded_rows(rows)
@@ -208,19 +256,21 @@ def fill(src: Path, dst: Path, rows: list[dict], earlier: dict[str, dict] | None
             out.append(rec)
             continue
         ident = r["identifier"]
-        grade = f"{r['score'] / r['max_score'] * ws.maxima[ident]:.2f}"
+        grade = scaled(r, ws.maxima[ident])
         grade = grade.replace(".", ",") if ws.decimal_comma else grade
-        k_grade = ws.index["Grade"]
+        k_grade, k_feedback = ws.index["Grade"], ws.index["Feedback comments"]
         entered = fields[k_grade] if k_grade < len(fields) else ""
-        keep, note = _kept_or_replaced(entered, grade, earlier, ident)
-        if note:
-            done.notes[ident] = note
-        done.grades[ident] = {"grade": entered.strip() if keep else grade, "by": "you" if keep else "vc10"}
-        if keep:  # the teaching assistant's own grade: the whole record as they left it
+        comment = fields[k_feedback] if k_feedback < len(fields) else ""
+        decided = _decide(entered, comment, grade, earlier, ident)
+        if decided.note:
+            done.notes[ident] = decided.note
+        if decided.keep:  # the teaching assistant's own grade: the whole record as they left it
+            done.grades[ident] = {"grade": entered.strip(), "by": "you"}
             out.append(rec)
             continue
         fields[k_grade] = grade
-        fields[ws.index["Feedback comments"]] = feedback(r)
+        fields[k_feedback] = feedback(r)
+        done.grades[ident] = {"grade": grade, "by": "vc10", "feedback": digest(fields[k_feedback])}
         end = "\r\n" if rec.endswith("\r\n") else "\n" if rec.endswith("\n") else ""
         buf = io.StringIO()
         csv.writer(
