@@ -123,7 +123,9 @@ def main() -> int:
     print(f"\nall tasks, in a class (weighed): {len(total[0])} pairs of one origin, {len(total[1])} of two; "
           f"highest share of two origins {100 * max(total[1]):.0f} %")  # fmt: skip
     table(total[0], total[1], (0.3, 0.4, 0.5, 0.55, 0.6, 0.65, 0.7, 0.8, 0.9))
-    print(f"\nthe same pairs, each a class of two (unweighed): highest share of two origins {100 * max(total[3]):.0f} %")
+    print(
+        f"\nthe same pairs, each a class of two (unweighed): highest share of two origins {100 * max(total[3]):.0f} %"
+    )
     table(total[2], total[3], (0.6, 0.7, 0.8, 0.85, 0.9, 0.95))
     return 0
 

@@ -20,7 +20,7 @@ from pathlib import Path
 import pytest
 
 from vc10.browser.chromium import chromium_path
-from vc10.grading.classroom.batch import grade_batch
+from vc10.grading.classroom.batch import SimilarityOptions, grade_batch
 from vc10.grading.handin.exports import discover
 
 HERE = Path(__file__).resolve().parent
@@ -379,7 +379,9 @@ def test_similar_hand_ins_and_a_kept_grade_in_the_overview_pages_that_load_offli
     sheet = tmp_path / "grades.csv"
     sheet.write_bytes(b"\xef\xbb\xbf" + (WORKSHEET_HEADER + "".join(rows)).encode("utf-8"))
     out = tmp_path / "out"
-    _, code = grade_batch([ex], out, jobs=2, progress=None, moodle_worksheet=sheet, similar_to=(refs,))
+    _, code = grade_batch(
+        [ex], out, jobs=2, progress=None, moodle_worksheet=sheet, similarity=SimilarityOptions((refs,))
+    )
     assert code == 0
     summary = json.loads((out / "summary.json").read_text())
     listed = {(p["task"], p["reference"]) for p in summary["similarity"]["pairs"]}
@@ -387,7 +389,9 @@ def test_similar_hand_ins_and_a_kept_grade_in_the_overview_pages_that_load_offli
     assert ("Task 3: Normal mapping", False) in listed and ("Task 3: Tangents (JavaScript)", True) in listed
     assert all(r["score"] == 100 for r in summary["submissions"])  # similarity changes no grade
     page = (out / "overview.html").read_text()
-    assert "share 100 % of their Task 3: Normal mapping region" in page and "copied" not in page.lower()
+    # a class of three and a reference: too few hand-ins to weigh by rarity, and said so
+    assert "are 100 % alike in their Task 3: Normal mapping region (all their code" in page
+    assert "too few hand-ins to weigh by rarity" in page and "copied" not in page.lower()
 
     # round 2: the worksheet downloaded again, Bob's grade changed by hand in Moodle
     again = (out / "moodle_worksheet.csv").read_bytes().decode("utf-8-sig")
@@ -398,7 +402,10 @@ def test_similar_hand_ins_and_a_kept_grade_in_the_overview_pages_that_load_offli
     sheet2.write_bytes(b"\xef\xbb\xbf" + changed.encode("utf-8"))
     out2 = tmp_path / "out2"
     shutil.copytree(out, out2)  # already graded: the re-run reads the results
-    grade_batch([ex], out2, jobs=2, progress=None, moodle_worksheet=sheet2, compare_with=out, similar_to=(refs,))
+    grade_batch(
+        [ex], out2, jobs=2, progress=None, moodle_worksheet=sheet2, compare_with=out,
+        similarity=SimilarityOptions((refs,)),
+    )  # fmt: skip
     filled = {r[0]: r for r in csv.reader(io.StringIO((out2 / "moodle_worksheet.csv").read_text("utf-8-sig")))}
     assert filled["Participant 100002"][4] == "55.00" and filled["Participant 100003"][4] == "100.00"
     changes = list(csv.DictReader(io.StringIO((out2 / "changes.csv").read_text(encoding="utf-8"))))
@@ -425,8 +432,9 @@ def test_similar_hand_ins_and_a_kept_grade_in_the_overview_pages_that_load_offli
         marked = page.eval_on_selector_all("mark", "ms => ms.map(m => m.textContent)")
         browser.close()
     assert errors == []
-    # Eve and Bob; Cleo and W11 (the same file); the one-line Task 2 is never listed
-    assert dict(section)["Task 3: Normal mapping"] == 2 and dict(section)["Task 2: Texture"] == 0
+    # Eve and Bob; Cleo and W11 (the same file); unweighed, the one-line Task 2 that all four
+    # wrote alike is every pair's (6)
+    assert dict(section)["Task 3: Normal mapping"] == 2 and dict(section)["Task 2: Texture"] == 6
     assert all((out2 / h).is_file() for h in pair_links)
     assert heading.startswith(("=HYPERLINK(1)<i>Eve and Bob Brown", "Bob Brown and =HYPERLINK(1)<i>Eve"))
     assert "=HYPERLINK(1)<i>Eve" in sides and "mat3(T, B, N)" in "".join(marked)  # escaped: text, not markup

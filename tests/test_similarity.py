@@ -367,3 +367,57 @@ def test_winnowing_keeps_the_smallest_hash_of_every_window():
         (11, 39),
         (15, 17),
     ]
+
+
+def test_a_region_longer_than_any_written_by_hand_is_compared_with_nobody(tmp_path):
+    """Two copies of a 9 kB region (marking them cost the square of their length: 6 s a pair at
+    13.5 kB): under the 64 kB cap they were compared, now nobody is."""
+    from vc10.grading.similarity.fingerprints import GLSL_BUILTINS
+    from vc10.grading.similarity.handins import MAX_REGION_CHARS
+
+    calls = sorted(GLSL_BUILTINS)[:30]
+    lines = [f"    x = {calls[k % 30]}({calls[k * 7 % 30]}(a), b);\n" for k in range(MAX_REGION_CHARS // 25)]
+    long = "".join(lines) + SOLUTION_REFLECTION
+    assert MAX_REGION_CHARS < len(long) < 12 * 1024
+    root = own_class(tmp_path / "class")
+    for name in ("big", "big-copy"):
+        handin(root / name, {SOLUTION_REFLECTION: long})
+    found = compared(root)
+    assert not [p for p in found.pairs if p.task == REFLECTION and "big" in p.a.key + p.b.key], found.pairs
+    assert found.compared[REFLECTION] == 3 and found.compared[PHONG] == 5  # their other regions are
+
+
+def test_a_failing_similarity_pass_is_said_and_the_class_is_graded(tmp_path, monkeypatch):
+    """The pass reads hostile text before anyone is graded: its failure is said on stderr and in
+    the overview's section, and grading goes on (it was the batch's traceback)."""
+    import io as stdio
+
+    from vc10.grading.classroom.batch import SimilarityOptions, similarities
+    from vc10.grading.classroom.overview import write_overview
+    from vc10.grading.similarity import output
+
+    def broken(*args, **kwargs):
+        raise RecursionError("maximum recursion depth exceeded")
+
+    monkeypatch.setattr(classwide, "compare_class", broken)
+    log = stdio.StringIO()
+    found = similarities([], SimilarityOptions(), tmp_path / "s", LIGHTING, log)
+    assert found is not None and found.pairs == [] and "RecursionError" in found.error
+    assert "the similarity pass failed (RecursionError: maximum recursion depth exceeded)" in log.getvalue()
+    written = output.write(tmp_path, found, [])
+    write_overview(tmp_path, [], list(LIGHTING.test_names), similarity=written)
+    page = (tmp_path / "overview.html").read_text(encoding="utf-8")
+    assert "The similarity pass failed (RecursionError: maximum recursion depth exceeded)" in page
+    assert similarities([], SimilarityOptions(enabled=False), tmp_path / "s", LIGHTING, log) is None
+
+
+def test_the_pair_sentence_is_neutral_and_says_how_it_was_weighed(tmp_path):
+    from vc10.grading.similarity.output import sentence
+
+    root = own_class(tmp_path / "class")
+    handin(root / "copy", {SOLUTION_PHONG: DISGUISED_PHONG})
+    pair = next(p for p in compared(root).pairs if p.task == PHONG)
+    assert sentence(pair) == (
+        f"{pair.a.who} and {pair.b.who} are 100 % alike in their Task 1: Phong region "
+        "(all their code: too few hand-ins to weigh by rarity)"
+    )

@@ -126,6 +126,11 @@ def add_parsers(sub: argparse._SubParsersAction, qualities: tuple[str, ...]) -> 
         "--out", type=Path, default=Path("autograder.zip"), help="the zip to write (default: ./autograder.zip)"
     )
 
+    _grade_batch_parser(sub, qualities)
+
+
+def _grade_batch_parser(sub: argparse._SubParsersAction, qualities: tuple[str, ...]) -> None:
+    """``grade-batch``'s options."""
     b = sub.add_parser(
         "grade-batch",
         help="grade many submissions: one results.json each, a summary",
@@ -164,7 +169,13 @@ def add_parsers(sub: argparse._SubParsersAction, qualities: tuple[str, ...]) -> 
         "--similarity-threshold",
         type=percent,
         metavar="PERCENT",
-        help="list pairs whose task regions share this much or more (default 60, measured: docs/grading.md)",
+        help="list pairs of task regions this much alike or more (default 40, measured: docs/grading.md; a task "
+        "with under 10 hand-ins, too few to weigh by rarity, from 85 on)",
+    )
+    b.add_argument(
+        "--no-similarity",
+        action="store_true",
+        help="skip the similarity pass (no similarity.csv, no \"Similar hand-ins\")",
     )
     b.add_argument("--no-overview", action="store_true", help="skip overview.html (and the renders it shows)")
     b.add_argument(
@@ -266,6 +277,7 @@ def grade_batch(args: argparse.Namespace) -> int:
     """``vc10 grade-batch``: a class's export or folders; the summary, worksheet, changes, overview."""
     import json
 
+    from vc10.grading.classroom.batch import SimilarityOptions
     from vc10.grading.classroom.batch import grade_batch as run_batch
 
     if args.assets is None:
@@ -289,8 +301,7 @@ def grade_batch(args: argparse.Namespace) -> int:
         moodle_worksheet=args.moodle_worksheet,
         compare_with=args.compare_with,
         overview=not args.no_overview,
-        similar_to=tuple(args.similar_to),
-        similarity_threshold=args.similarity_threshold,
+        similarity=SimilarityOptions(tuple(args.similar_to), args.similarity_threshold, not args.no_similarity),
     )
     summary = json.loads((args.out / "summary.json").read_text())
     if args.compare_with is not None or args.moodle_worksheet is not None:

@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any
 from vc10.core.console import say
 from vc10.errors import SetupError
 from vc10.exercise.load import load_exercise
+from vc10.exercise.model import Exercise
 from vc10.grading import pagejudge
 from vc10.grading.child import forked_main
 from vc10.grading.classroom import classbook, worksheet
@@ -84,6 +85,36 @@ class Outputs:
     earlier_grades: dict[str, dict] | None = None
     overview: bool = True
     similarity: ClassSimilarity | None = None
+
+
+@dataclass(frozen=True)
+class SimilarityOptions:
+    """The similarity pass asked for (``--similar-to``, ``--similarity-threshold``,
+    ``--no-similarity``): the reference folders, the threshold (None: the measured default)."""
+
+    references: tuple[Path, ...] = ()
+    threshold: float | None = None
+    enabled: bool = True
+
+
+def similarities(
+    entries: list[Entry], options: SimilarityOptions, scratch: Path, defined: Exercise, progress: Any
+) -> ClassSimilarity | None:
+    """The class's similarities (None where not asked for). The pass reads hostile text and
+    decides no grade: a failure of it is said on ``progress`` and in the overview, and the class
+    is graded all the same."""
+    if not options.enabled:
+        return None
+    from vc10.grading.similarity.classwide import DEFAULT_THRESHOLD, ClassSimilarity, compare_class
+
+    try:
+        return compare_class(entries, list(options.references), scratch, defined, options.threshold)
+    except Exception as exc:  # noqa: BLE001  similarity never stops a grade
+        why = f"{type(exc).__name__}: {exc}"
+        if progress is not None:
+            say(progress, f"vc10: the similarity pass failed ({shown(why)}); the class is graded without it")
+        threshold = DEFAULT_THRESHOLD if options.threshold is None else options.threshold
+        return ClassSimilarity(threshold, [], list(defined.test_names), {}, [], error=why)
 
 
 def _write_outputs(
@@ -171,8 +202,7 @@ def grade_batch(
     moodle_worksheet: Path | None = None,
     compare_with: Path | None = None,
     overview: bool = True,
-    similar_to: tuple[Path, ...] = (),
-    similarity_threshold: float | None = None,
+    similarity: SimilarityOptions | None = None,
 ) -> tuple[list[dict], int]:
     """Grade every submission under ``roots`` (an export, a submission, or a folder of them).
 
@@ -191,18 +221,15 @@ def grade_batch(
         outputs.earlier_grades = classbook.earlier_grades(compare_with)
     if moodle_worksheet is not None:
         worksheet.read(moodle_worksheet)
-    missing_refs = [f for f in similar_to if not f.is_dir()]
+    similarity = similarity or SimilarityOptions()
+    missing_refs = [f for f in similarity.references if not f.is_dir()]
     if missing_refs:
         raise SubmissionError(f"--similar-to {missing_refs[0]}: no such folder (a folder of hand-ins or solutions)")
     scratch = Path(tempfile.mkdtemp(prefix="vc10-batch-"))
     try:
         entries = discover(roots, scratch, defined.fragment_shader_file)
-        from vc10.grading.similarity.classwide import compare_class
-
         # Before anyone is graded, from the hand-ins' text alone: it never changes a grade.
-        outputs.similarity = compare_class(
-            entries, list(similar_to), scratch / "similarity", defined, similarity_threshold
-        )
+        outputs.similarity = similarities(entries, similarity, scratch / "similarity", defined, progress)
         return _grade_entries(
             entries, out_dir, jobs, force, assets, rubric_path, progress, quality, user, cache, warm, exercise,
             outputs,

@@ -118,12 +118,13 @@ def test_stats(out_dir: Path, rows: list[dict], name: str) -> TestStats:
 def similar_sections(similarity: dict | None, test_names: list[str]) -> list[dict]:
     """The overview's "Similar hand-ins": per task, how many hand-ins were compared and the pairs
     at or above the threshold (each its sentence and its side-by-side page)."""
-    if not similarity:
+    if not similarity or similarity.get("error"):
         return []
     return [
         {
             "task": name,
             "compared": similarity["compared"].get(name, 0),
+            "unweighed": name in similarity.get("unweighed", []),
             "pairs": [p for p in similarity["pairs"] if p["task"] == name],
         }
         for name in test_names
@@ -201,5 +202,7 @@ def write_overview(
         similar=similar_sections(similarity, test_names),
         similar_threshold=f"{100 * similarity['threshold']:.0f}" if similarity else "",
         similar_refs=similarity["references"] if similarity else [],
+        similar_small=f"{100 * similarity.get('small_threshold', 0):.0f}" if similarity else "",
+        similar_error=(similarity or {}).get("error", ""),
     )
     return write_atomic(out_dir / "overview.html", page)

@@ -87,6 +87,7 @@ class ClassSimilarity:
     compared: dict[str, int]  # task -> hand-ins with a region of their own compared
     references: list[str]  # the reference folders' hand-ins, as named
     unweighed: list[str] = field(default_factory=list)  # tasks with too few regions to weigh by rarity
+    error: str = ""  # the pass failed (the class was graded all the same): why
 
 
 def listing_threshold(threshold: float, regions: int) -> float:

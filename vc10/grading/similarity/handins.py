@@ -18,8 +18,12 @@ from vc10.grading.handin.regions import find_regions, markers
 from vc10.grading.handin.submission import read_submission
 
 # No region written by hand is this long (the course's are under 2 kB): a longer one is compared
-# with nobody, which keeps a hostile 1 MiB region from costing the pass seconds of lexing.
-MAX_REGION_CHARS = 64 * 1024
+# with nobody, which keeps a hostile region (a repeated passage: marking two copies of one costs
+# the square of its length) from costing the pass seconds. A shader module longer than
+# MAX_SHADER_CHARS (the course's is 14 kB) is not searched for regions at all (finding them in 1 MB
+# took 2.2 s).
+MAX_REGION_CHARS = 8 * 1024
+MAX_SHADER_CHARS = 256 * 1024
 
 
 @dataclass(frozen=True)
@@ -38,6 +42,8 @@ class RegionText:
 
 
 def _shader_regions(source: ShaderSource, exercise: Exercise) -> list[RegionText]:
+    if len(source.text) > MAX_SHADER_CHARS:
+        return []
     found = find_regions(source, exercise)
     out = []
     for task in exercise.tasks:

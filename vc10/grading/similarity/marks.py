@@ -2,7 +2,9 @@
 and numbers are set aside), where such a run holds a fingerprint that counts, from that run's
 first counting fingerprint to its last; so the template's text and the wording the class shares
 stay unmarked at a run's ends, and a statement both wrote alike is marked whole, not only the
-k-grams winnowing happened to pick. Statements in another order are other runs."""
+k-grams winnowing happened to pick. Statements in another order are other runs. Aligning the runs
+costs the square of a region's length on repetitive text, so a region of more than ``MAX_ALIGNED``
+tokens has only its counting fingerprints' own k-grams marked; no comment is ever marked."""
 
 from __future__ import annotations
 
@@ -11,6 +13,7 @@ from difflib import SequenceMatcher
 from vc10.grading.similarity.fingerprints import Fingerprinted, K
 
 Span = tuple[int, int]
+MAX_ALIGNED = 2000  # tokens: the course's regions have under 400
 
 
 def _starts(found: Fingerprinted, counting: set[int]) -> list[int]:
@@ -61,8 +64,9 @@ def shared_spans(a: Fingerprinted, b: Fingerprinted, counting: set[int]) -> tupl
     marked_b: list[tuple[int, int]] = []
     seen_a: set[int] = set()
     seen_b: set[int] = set()
-    matcher = SequenceMatcher(None, a.words, b.words, autojunk=False)
-    for block in matcher.get_matching_blocks():
+    long = max(len(a.words), len(b.words)) > MAX_ALIGNED
+    blocks = [] if long else SequenceMatcher(None, a.words, b.words, autojunk=False).get_matching_blocks()
+    for block in blocks:
         inside = [t for t in in_a if block.a <= t <= block.a + block.size - K]
         if not inside:
             continue

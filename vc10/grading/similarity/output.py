@@ -16,16 +16,17 @@ from vc10.core import pages
 from vc10.core.atomic import write_atomic
 from vc10.grading.classroom.classbook import cell
 from vc10.grading.handin.regions import format_ranges
-from vc10.grading.similarity.classwide import ClassSimilarity, Doc, Pair
+from vc10.grading.similarity.classwide import SMALL_THRESHOLD, UNWEIGHED, ClassSimilarity, Doc, Pair
 
 TEMPLATES = Path(__file__).resolve().parent / "templates"
-FIELDS = ("task", "a", "a_student", "b", "b_student", "b_is", "share_percent", "a_lines", "b_lines", "page")
+FIELDS = ("task", "a", "a_student", "b", "b_student", "b_is", "share_percent", "a_lines", "b_lines", "page", "note")
 
 
 def sentence(p: Pair) -> str:
-    """What the overview says of a pair: neutral, the numbers only."""
+    """What the overview says of a pair: neutral, the numbers only, and how they were weighed."""
     other = f"the reference {p.b.who}" if p.b.reference else p.b.who
-    return f"{p.a.who} and {other} share {100 * p.share:.0f} % of their {p.task} region"
+    how = "uncommon code, weighted by rarity" if p.weighed else f"all their code: {UNWEIGHED}"
+    return f"{p.a.who} and {other} are {100 * p.share:.0f} % alike in their {p.task} region ({how})"
 
 
 @dataclass
@@ -37,15 +38,22 @@ class Line:
 
 
 def _side(doc: Doc, spans: list[tuple[int, int]]) -> list[Line]:
-    """The region's lines, with the ``spans`` both regions share marked."""
+    """The region's lines, with the ``spans`` both regions share marked (disjoint, as
+    ``marks.shared_spans`` gives them: each line looks only at the marks that reach it)."""
     text, at = doc.region.text, 0
     out: list[Line] = []
     marks = sorted(spans)
+    first = 0  # the first mark that does not end before this line: each line looks at its own
     for k, line in enumerate(text.split("\n")):
         lo, hi = at, at + len(line)
         pieces: list[tuple[str, bool]] = []
         pos = lo
-        for a, b in marks:
+        while first < len(marks) and marks[first][1] <= lo:
+            first += 1
+        for m in range(first, len(marks)):
+            a, b = marks[m]
+            if a >= hi:
+                break
             a, b = max(a, lo), min(b, hi)
             if a >= b:
                 continue
@@ -101,6 +109,7 @@ def write(out_dir: Path, found: ClassSimilarity, rows: list[dict]) -> dict[str, 
                     a_lines,
                     b_lines,
                     page,
+                    "" if p.weighed else UNWEIGHED,
                 )
             ]
         )
@@ -115,6 +124,7 @@ def write(out_dir: Path, found: ClassSimilarity, rows: list[dict]) -> dict[str, 
                 "b_lines": b_lines,
                 "page": page,
                 "sentence": sentence(p),
+                "weighed": p.weighed,
             }
         )
     write_atomic(out_dir / "similarity.csv", buf.getvalue())
@@ -122,5 +132,8 @@ def write(out_dir: Path, found: ClassSimilarity, rows: list[dict]) -> dict[str, 
         "threshold": found.threshold,
         "references": found.references,
         "compared": found.compared,
+        "unweighed": found.unweighed,
+        "small_threshold": SMALL_THRESHOLD,
+        "error": found.error,
         "pairs": listed,
     }
