@@ -315,6 +315,12 @@ def test_the_overview_keeps_no_submission_apart_from_a_zero_and_speaks_per_test(
         (-2.5, "-2.5"),
         (25.0, "25"),
         ("Ada", "Ada"),
+        ("x;=1+1", "x;'=1+1"),  # a spreadsheet splitting on ; gets a cell =1+1
+        ("a\t=1", "a\t'=1"),
+        ("a, -cmd|' /C calc'!A0", "a, '-cmd|' /C calc'!A0"),
+        ("b|@SUM(A1)", "b|'@SUM(A1)"),
+        ("got (0.5, -0.2) at x", "got (0.5, -0.2) at x"),  # a negative number: no formula anywhere
+        ("=a;+b", "'=a;'+b"),
     ],
 )
 def test_a_text_cell_a_spreadsheet_would_run_gets_an_apostrophe_and_a_number_stays(value, written):
