@@ -421,3 +421,25 @@ def test_the_pair_sentence_is_neutral_and_says_how_it_was_weighed(tmp_path):
         f"{pair.a.who} and {pair.b.who} are 100 % alike in their Task 1: Phong region "
         "(all their code: too few hand-ins to weigh by rarity)"
     )
+
+
+def test_every_window_of_the_students_own_k_grams_has_a_fingerprint():
+    """The template's k-grams are left out before winnowing, not after: a window whose smallest
+    hash was the template's lost its fingerprint, and the student's k-grams in it with it."""
+    from vc10.grading.similarity.classwide import Reader
+    from vc10.grading.similarity.fingerprints import WINDOW, kgram_hashes
+
+    reader = Reader(LIGHTING)
+    signature = (
+        "  vec2 computeDiffuseSpecIntens(in vec3 position, in vec3 normal, in vec3 cameraPos, in vec3 lightPos)\n"
+    )
+    regions = [(PHONG, signature + "  {\n" + body + "  }\n") for body in (SOLUTION_PHONG, OWN_PHONG, OTHER_PHONG)]
+    regions += [(NORMALS, body) for body in (SOLUTION_NORMALS, OWN_NORMALS, OTHER_NORMALS)]
+    regions += [(REFLECTION, body) for body in (SOLUTION_REFLECTION, OWN_REFLECTION, OTHER_REFLECTION)]
+    for task, body in regions:
+        # the template's statement amid the student's own (Task 3's `normal = normalize(...)`)
+        text = body.replace("\n", "\n    vec3 normal = normalize(world_normal.xyz);\n", 2)
+        found = reader.tokenizer.fingerprint(text, "glsl", reader.boiler[task])
+        own = [at for at, h in enumerate(kgram_hashes(found.words)) if h not in reader.boiler[task]]
+        picked = {at for ats in found.prints.values() for at in ats}
+        assert all(picked & set(own[k : k + WINDOW]) for k in range(len(own) - WINDOW + 1)), body

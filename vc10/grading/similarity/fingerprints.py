@@ -108,10 +108,10 @@ class Tokenizer:
     def fingerprint(self, text: str, language: str, boilerplate: frozenset[int] = frozenset()) -> Fingerprinted:
         """``text``'s fingerprints, less those of ``boilerplate`` (the template's k-gram hashes)."""
         toks = self.tokens(text, language)
-        picked = winnow(kgram_hashes(toks.words))
-        return Fingerprinted(
-            {h: at for h, at in picked.items() if h not in boilerplate}, toks.spans, toks.words, toks.comments
-        )
+        # the template's k-grams left out before winnowing: a window the template's hash won
+        # would otherwise leave the student's k-grams beside it with no fingerprint
+        picked = winnow(kgram_hashes(toks.words), skip=boilerplate)
+        return Fingerprinted(picked, toks.spans, toks.words, toks.comments)
 
     def boilerplate(self, text: str, language: str) -> frozenset[int]:
         """Every k-gram hash of the template's region (all of them, not only the winnowed ones)."""
@@ -126,19 +126,21 @@ def kgram_hashes(words: list[str], k: int = K) -> list[int]:
     ]
 
 
-def winnow(hashes: list[int], window: int = WINDOW) -> dict[int, list[int]]:
-    """Robust winnowing: in every window of ``window`` consecutive hashes the smallest (the
-    rightmost of equals) is a fingerprint. Returns each fingerprint's k-gram positions."""
+def winnow(hashes: list[int], window: int = WINDOW, skip: frozenset[int] = frozenset()) -> dict[int, list[int]]:
+    """Robust winnowing: in every window of ``window`` consecutive hashes (those in ``skip`` left
+    out first) the smallest (the rightmost of equals) is a fingerprint. Returns each
+    fingerprint's k-gram positions in ``hashes``."""
     picked: dict[int, list[int]] = {}
-    if not hashes:
+    kept = [(at, h) for at, h in enumerate(hashes) if h not in skip]
+    if not kept:
         return picked
-    width = min(window, len(hashes))  # a region shorter than one window: its smallest hash
+    width = min(window, len(kept))  # a region shorter than one window: its smallest hash
     last = -1
-    for lo in range(len(hashes) - width + 1):
-        part = hashes[lo : lo + width]
+    for lo in range(len(kept) - width + 1):
+        part = [h for _, h in kept[lo : lo + width]]
         low = min(part)
-        at = lo + width - 1 - part[::-1].index(low)  # the rightmost smallest
-        if at != last:
-            picked.setdefault(low, []).append(at)
-            last = at
+        k = lo + width - 1 - part[::-1].index(low)  # the rightmost smallest
+        if k != last:
+            picked.setdefault(low, []).append(kept[k][0])
+            last = k
     return picked
