@@ -79,6 +79,8 @@ def measure(task: str, rows: list[tuple[str, str]], tmp: Path, reader: classwide
     copies = [r for r in rows if r not in forms]
     same, other, same2, other2 = [], [], [], []
     base = docs_of(task, forms + extra, language, reader)
+    n = len(classwide.distinct(base)) + 1
+    print(f"{task}: a class of {n} regions", "(weighed)" if n >= classwide.MIN_WEIGHED else "(too few to weigh by rarity)")
     for i in range(len(forms)):
         for j in range(i + 1, len(forms)):
             other.append(listed_share(base, i, j, common))
@@ -90,6 +92,21 @@ def measure(task: str, rows: list[tuple[str, str]], tmp: Path, reader: classwide
             (same if origin == copy[0] else other).append(listed_share(docs, i, c, common))
             (same2 if origin == copy[0] else other2).append(listed_share([docs[i], docs[c]], 0, 1, common, small=False))
     return same, other, same2, other2
+
+
+def textbook(reader: classwide.Reader, tmp: Path, common: float) -> None:
+    """The plain textbook max-form Phong (the corpus's second form) written by k students of a
+    class alike (names aside): the share of two of them, as k grows."""
+    from similarity_corpus import PHONG, renamed
+
+    task = "Task 1: Phong"
+    known = {text for _, text in corpus()[task]}
+    rest = [r for k, r in enumerate(corpus()[task]) if k % 5 == 0 and r[1] != PHONG[1]]
+    rest += [v for v in variants(task, tmp) if v[1] not in known]
+    for k in (2, 4, 6, 10):
+        same = [("textbook", renamed(PHONG[1], style % 4)) for style in range(k)]
+        docs = docs_of(task, same + rest, "glsl", reader)
+        print(f"  {k:2d} of {len(docs)} write it: two of them {100 * listed_share(docs, 0, 1, common):.0f} % alike")
 
 
 def table(same: list[float], other: list[float], thresholds: tuple[float, ...]) -> None:
@@ -120,9 +137,12 @@ def main() -> int:
             )
             for k in range(4):
                 total[k] += got[k]
-    print(f"\nall tasks, in a class (weighed): {len(total[0])} pairs of one origin, {len(total[1])} of two; "
+    print(f"\nall tasks, in a class (weighed where it has 10 regions or more, else listed from 85 %): {len(total[0])} pairs of one origin, {len(total[1])} of two; "
           f"highest share of two origins {100 * max(total[1]):.0f} %")  # fmt: skip
     table(total[0], total[1], (0.3, 0.4, 0.5, 0.55, 0.6, 0.65, 0.7, 0.8, 0.9))
+    print("\nthe textbook form written alike by several students of a class of Phong regions:")
+    with tempfile.TemporaryDirectory() as tmp:
+        textbook(reader, Path(tmp), args.common)
     print(
         f"\nthe same pairs, each a class of two (unweighed): highest share of two origins {100 * max(total[3]):.0f} %"
     )
