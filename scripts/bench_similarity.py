@@ -98,6 +98,28 @@ def pairwise_baseline(found: classwide.ClassSimilarity, docs: list[classwide.Doc
     return time.perf_counter() - t0
 
 
+def hostile() -> None:
+    """Two copies of one long repetitive region (a student's hostile hand-in): marking what they
+    share with the runs aligned (what the pass did at any length) against the pass as it is (no
+    alignment over ``marks.MAX_ALIGNED`` tokens), CPU seconds in the same run."""
+    from vc10.grading.similarity import marks
+
+    tok = classwide.Reader(LIGHTING).tokenizer
+    unit = "".join(f"    x = {f}({g}(a), b);\n" for f in FUNCTIONS for g in FUNCTIONS[:4])
+    for size in (4 * 1024, 8 * 1024):
+        a = tok.fingerprint((unit * (size // len(unit) + 1))[:size], "glsl")
+        counting = set(a.prints)
+        timed = []
+        for cap in (10**9, marks.MAX_ALIGNED):
+            marks.MAX_ALIGNED, keep = cap, marks.MAX_ALIGNED
+            c0 = time.process_time()
+            marks.shared_spans(a, a, counting)
+            timed.append(time.process_time() - c0)
+            marks.MAX_ALIGNED = keep
+        print(f"hostile region, {size // 1024} kB ({len(a.words)} tokens): marking with the runs aligned "
+              f"{timed[0]:.2f} s CPU, as the pass marks it {timed[1]:.2f} s")  # fmt: skip
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--students", type=int, default=300)
@@ -137,6 +159,7 @@ def main() -> int:
             peak = tracemalloc.get_traced_memory()[1]
             tracemalloc.stop()
             print(f"peak memory, {part} hand-ins: {peak / 2**20:.1f} MiB")
+        hostile()
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return 0

@@ -80,7 +80,9 @@ def measure(task: str, rows: list[tuple[str, str]], tmp: Path, reader: classwide
     same, other, same2, other2 = [], [], [], []
     base = docs_of(task, forms + extra, language, reader)
     n = len(classwide.distinct(base)) + 1
-    print(f"{task}: a class of {n} regions", "(weighed)" if n >= classwide.MIN_WEIGHED else "(too few to weigh by rarity)")
+    print(
+        f"{task}: a class of {n} regions", "(weighed)" if n >= classwide.MIN_WEIGHED else "(too few to weigh by rarity)"
+    )
     for i in range(len(forms)):
         for j in range(i + 1, len(forms)):
             other.append(listed_share(base, i, j, common))

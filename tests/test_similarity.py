@@ -56,6 +56,16 @@ OWN_PHONG = """\
     float spec = max(dot(h, e), 0.0);
     return vec2(max(0.0, dot(n, l)), pow(spec, 50.0));
 """
+# the plain textbook form: max instead of clamp, other names, the solution's order
+MAX_PHONG = """\
+    vec3 n = normalize(normal);
+    vec3 toLight = normalize(lightPos - position);
+    vec3 toEye = normalize(cameraPos - position);
+    float lambert = max(dot(n, toLight), 0.0);
+    vec3 mirrored = reflect(-toLight, n);
+    float phong = pow(max(dot(mirrored, toEye), 0.0), 50.0);
+    return vec2(lambert, phong);
+"""
 OTHER_PHONG = """\
     const float shininess = 50.0;
     vec2 result = vec2(0.0);
@@ -299,15 +309,15 @@ def test_two_independent_correct_phong_functions_are_not_listed(tmp_path):
 
 
 def test_two_independent_formulations_between_two_are_not_listed_and_said_unweighed(tmp_path):
-    """With no class to weigh by, every shared fingerprint counts: clamp and max Phong with other
-    names share 70 %, listed at the default threshold before; a class this small is listed from
-    SMALL_THRESHOLD on, and said to be unweighed."""
+    """With no class to weigh by, every shared fingerprint counts: the solution's clamp Phong and
+    the textbook max form with other names are 60 % alike (listed at any threshold under that
+    before); a class this small is listed from SMALL_THRESHOLD on, and said to be unweighed."""
     root = tmp_path / "class"
     handin(root / "sol")
     handin(
-        root / "own", {SOLUTION_PHONG: OWN_PHONG, SOLUTION_NORMALS: OWN_NORMALS, SOLUTION_REFLECTION: OWN_REFLECTION}
+        root / "own", {SOLUTION_PHONG: MAX_PHONG, SOLUTION_NORMALS: OWN_NORMALS, SOLUTION_REFLECTION: OWN_REFLECTION}
     )
-    found = compared(root)
+    found = compared(root, threshold=0.5)
     assert [p for p in found.pairs if p.task in (PHONG, NORMALS, REFLECTION)] == []
     assert {PHONG, NORMALS, REFLECTION} <= set(found.unweighed)
     every = compared(root, threshold=0.0)  # the threshold given does not lower SMALL_THRESHOLD
