@@ -432,7 +432,8 @@ def test_similar_hand_ins_and_a_kept_grade_in_the_overview_pages_that_load_offli
             "section.similar", "ss => ss.map(s => [s.dataset.task, Number(s.dataset.pairs)])"
         )
         pair_links = page.eval_on_selector_all("section.similar a", "as => as.map(a => a.getAttribute('href'))")
-        page.goto((out2 / pair_links[0]).as_uri())
+        normals = page.get_attribute('section.similar[data-task="Task 3: Normal mapping"] a', "href")
+        page.goto((out2 / str(normals)).as_uri())
         heading = page.inner_text("#sentence")
         sides = page.eval_on_selector_all("section.side", "ss => ss.map(s => s.dataset.who)")
         marked = page.eval_on_selector_all("mark", "ms => ms.map(m => m.textContent)")
