@@ -429,7 +429,7 @@ def test_the_pair_sentence_is_neutral_and_says_how_it_was_weighed(tmp_path):
     pair = next(p for p in compared(root).pairs if p.task == PHONG)
     assert sentence(pair) == (
         f"{pair.a.who} and {pair.b.who} are 100 % alike in their Task 1: Phong region "
-        "(all their code: too few hand-ins to weigh by rarity)"
+        "(all their code, not weighted: too few hand-ins)"
     )
 
 
@@ -453,3 +453,14 @@ def test_every_window_of_the_students_own_k_grams_has_a_fingerprint():
         own = [at for at, h in enumerate(kgram_hashes(found.words)) if h not in reader.boiler[task]]
         picked = {at for ats in found.prints.values() for at in ats}
         assert all(picked & set(own[k : k + WINDOW]) for k in range(len(own) - WINDOW + 1)), body
+
+
+def test_a_pair_page_of_a_small_class_says_it_was_not_weighed(tmp_path):
+    from vc10.grading.similarity import output
+
+    root = own_class(tmp_path / "class")
+    handin(root / "copy", {SOLUTION_PHONG: DISGUISED_PHONG})
+    output.write(tmp_path / "out", compared(root), [])
+    page = (tmp_path / "out" / "similar" / "pair-1.html").read_text(encoding="utf-8")
+    assert "too few hand-ins to tell its common wording apart" in page
+    assert "Pairs of a class this small are listed from 85 %." in page and "count little" not in page

@@ -25,7 +25,7 @@ FIELDS = ("task", "a", "a_student", "b", "b_student", "b_is", "share_percent", "
 def sentence(p: Pair) -> str:
     """What the overview says of a pair: neutral, the numbers only, and how they were weighed."""
     other = f"the reference {p.b.who}" if p.b.reference else p.b.who
-    how = "uncommon code, weighted by rarity" if p.weighed else f"all their code: {UNWEIGHED}"
+    how = "uncommon code, weighted by rarity" if p.weighed else "all their code, not weighted: too few hand-ins"
     return f"{p.a.who} and {other} are {100 * p.share:.0f} % alike in their {p.task} region ({how})"
 
 
@@ -75,9 +75,11 @@ def _page(p: Pair, threshold: float) -> str:
         {"who": d.who, "file": d.region.file, "reference": d.reference, "lines": _side(d, s)}
         for d, s in ((p.a, p.a_spans), (p.b, p.b_spans))
     ]
+    least = threshold if p.weighed else max(threshold, SMALL_THRESHOLD)
     return pages.render(
-        TEMPLATES, "pair.html.j2", sentence=sentence(p), task=p.task, sides=sides, threshold=f"{100 * threshold:.0f}"
-    )
+        TEMPLATES, "pair.html.j2", sentence=sentence(p), task=p.task, sides=sides, threshold=f"{100 * least:.0f}",
+        weighed=p.weighed,
+    )  # fmt: skip
 
 
 def write(out_dir: Path, found: ClassSimilarity, rows: list[dict]) -> dict[str, Any]:
