@@ -464,3 +464,19 @@ def test_a_pair_page_of_a_small_class_says_it_was_not_weighed(tmp_path):
     page = (tmp_path / "out" / "similar" / "pair-1.html").read_text(encoding="utf-8")
     assert "too few hand-ins to tell its common wording apart" in page
     assert "Pairs of a class this small are listed from 85 %." in page and "count little" not in page
+
+
+def test_a_shader_module_longer_than_any_handed_in_is_not_searched_for_regions(tmp_path):
+    """A 300 kB shader (the course's is 14 kB; finding the regions of a 1 MB one took 2.2 s):
+    none of its regions is compared."""
+    from vc10.grading.similarity.handins import MAX_SHADER_CHARS
+
+    root = own_class(tmp_path / "class")
+    handin(root / "copy")
+    frag = root / "copy" / SHADER
+    marker = "  // ======== TASK 1a) ========\n"
+    padding = "  // padding\n" * (MAX_SHADER_CHARS // 13 + 10)  # a GLSL comment, before the first region
+    frag.write_text(frag.read_text(encoding="utf-8").replace(marker, padding + marker), encoding="utf-8")
+    found = compared(root)
+    assert not [p for p in found.pairs if "copy" in (p.a.key, p.b.key) and p.task != TANGENTS]
+    assert found.compared[PHONG] == 3 and found.compared[TANGENTS] == 4  # its JavaScript region is read
