@@ -480,3 +480,12 @@ def test_a_shader_module_longer_than_any_handed_in_is_not_searched_for_regions(t
     found = compared(root)
     assert not [p for p in found.pairs if "copy" in (p.a.key, p.b.key) and p.task != TANGENTS]
     assert found.compared[PHONG] == 3 and found.compared[TANGENTS] == 4  # its JavaScript region is read
+
+
+def test_grade_batch_takes_no_similarity_and_a_threshold():
+    from vc10.cli import build_parser
+
+    args = build_parser().parse_args(["grade-batch", "x", "--out", "o", "--no-similarity"])
+    assert args.no_similarity is True and args.similarity_threshold is None
+    args = build_parser().parse_args(["grade-batch", "x", "--out", "o", "--similarity-threshold", "70"])
+    assert args.no_similarity is False and args.similarity_threshold == pytest.approx(0.7)
