@@ -19,8 +19,9 @@ from vc10.grading.similarity.classwide import compare_class
 
 CORPUS = Path(__file__).resolve().parent / "submissions"
 SHADER = Path("shaders/fragmentShader.js")
-PHONG, NORMALS, REFLECTION, TANGENTS = (
+PHONG, TEXTURE, NORMALS, REFLECTION, TANGENTS = (
     "Task 1: Phong",
+    "Task 2: Texture",
     "Task 3: Normal mapping",
     "Task 4: Reflection",
     "Task 3: Tangents (JavaScript)",
@@ -54,6 +55,16 @@ OWN_PHONG = """\
     vec3 h = 2.0 * dot(n, l) * n - l;
     float spec = max(dot(h, e), 0.0);
     return vec2(max(0.0, dot(n, l)), pow(spec, 50.0));
+"""
+# the plain textbook form: max instead of clamp, other names, the solution's order
+MAX_PHONG = """\
+    vec3 n = normalize(normal);
+    vec3 toLight = normalize(lightPos - position);
+    vec3 toEye = normalize(cameraPos - position);
+    float lambert = max(dot(n, toLight), 0.0);
+    vec3 mirrored = reflect(-toLight, n);
+    float phong = pow(max(dot(mirrored, toEye), 0.0), 50.0);
+    return vec2(lambert, phong);
 """
 OTHER_PHONG = """\
     const float shininess = 50.0;
@@ -164,22 +175,58 @@ def own_class(root: Path) -> Path:
 
 
 def test_a_copy_with_other_names_layout_and_comments_is_found_in_the_class(tmp_path):
+    """A class of four: too few regions to weigh by rarity, so said, and every shared statement
+    marked, from the region's opening brace (line 22; the signature before it is the template's)
+    to the return, less the copy's own comments."""
     root = own_class(tmp_path / "class")
     handin(root / "copy", {SOLUTION_PHONG: DISGUISED_PHONG})
     found = compared(root)
     phong = pairs(found, PHONG)
     assert phong.get(frozenset(("sol", "copy")), 0) >= 0.9, phong
+    assert PHONG in found.unweighed
     pair = next(p for p in found.pairs if p.task == PHONG and {p.a.key, p.b.key} == {"sol", "copy"})
+    assert not pair.weighed
     sol, copy = (pair.a, pair.b) if pair.a.key == "sol" else (pair.b, pair.a)
     sol_spans, copy_spans = (pair.a_spans, pair.b_spans) if pair.a is sol else (pair.b_spans, pair.a_spans)
-    # marked: from `vec3 R = reflect(-L, N);` (line 26 of the solution, 27 of the copy, whose line
-    # 23 is its own comment) to the return; the three normalize() lines every hand-in of this
-    # class writes alike are the exercise's wording, not the pair's
-    assert pair.lines(sol, sol_spans) == [(26, 29)] and pair.lines(copy, copy_spans) == [(27, 29)]
-    assert sol.region.text[sol_spans[0][0] :].startswith("vec3 R = reflect(-L, N);")
+    assert pair.lines(sol, sol_spans) == [(22, 29)] and pair.lines(copy, copy_spans) == [(22, 29)]
     marked = "".join(copy.region.text[a:b] for a, b in copy_spans)
-    assert "reflect( -toLight,nrm )" in marked and "clamp(" in marked and "lightPos-position" not in marked
+    assert "reflect( -toLight,nrm )" in marked and "clamp(" in marked and "lightPos-position" in marked
+    assert "Phong, as in the lecture" not in marked and "/* light */" not in marked  # comments are not shared
     assert frozenset(("own", "copy")) not in phong and frozenset(("own", "sol")) not in phong
+
+
+def variants_class(root: Path) -> Path:
+    """The project's correct variants (most the course solution with one line edited): a class of
+    18 in which the solution's Phong wording is most of the class's."""
+    for folder in sorted(CORPUS.glob("ok_*")):
+        shutil.copytree(folder, root / folder.name) if folder.is_dir() else shutil.copy(folder, root / folder.name)
+    return root
+
+
+def test_in_a_class_the_wording_much_of_it_shares_is_left_unmarked(tmp_path):
+    root = variants_class(tmp_path / "class")
+    handin(root / "own", {SOLUTION_PHONG: OWN_PHONG})
+    handin(root / "own-copy", {SOLUTION_PHONG: OWN_PHONG.replace("spec", "s").replace("    vec3", "  vec3")})
+    found = compared(root)
+    pair = next(p for p in found.pairs if p.task == PHONG and {p.a.key, p.b.key} == {"own", "own-copy"})
+    assert pair.weighed and PHONG not in found.unweighed
+    marked = "".join(pair.a.region.text[a:b] for a, b in pair.a_spans)
+    # `normalize(lightPos - position)`, the class's wording, is not marked; the own reflection is
+    assert "2.0 * dot(n, l) * n - l" in marked and "normalize(lightPos - position)" not in marked
+
+
+def test_wording_more_of_the_class_shares_lowers_a_pairs_share(tmp_path):
+    """The same two regions share less where more of the class wrote that wording too (it was
+    100 % however many did: the weights cancelled out of the share)."""
+    root = variants_class(tmp_path / "class")
+    names = ("a", "b", "c", "d", "e", "f")
+    for k, name in enumerate(names):
+        handin(root / name, {SOLUTION_PHONG: OWN_PHONG.replace("spec", "s" * (k + 1))})
+    six = pairs(compared(root), PHONG).get(frozenset(("a", "b")), 0.0)
+    for name in names[2:]:
+        shutil.rmtree(root / name)
+    two = pairs(compared(root), PHONG).get(frozenset(("a", "b")), 0.0)
+    assert two >= classwide.DEFAULT_THRESHOLD and six < two - 0.2, (two, six)
 
 
 def test_a_copy_is_found_against_a_reference_folder(tmp_path):
@@ -194,7 +241,8 @@ def test_a_copy_is_found_against_a_reference_folder(tmp_path):
     assert listed[0].share >= 0.9 and found.references == ["Solutions/W11"]
 
 
-def test_a_hand_in_identical_to_a_published_solution_is_found_in_every_task_long_enough(tmp_path):
+def test_a_hand_in_identical_to_a_published_solution_is_found_in_every_task(tmp_path):
+    """In a class of three, unweighed: every task, Task 2's one statement too."""
     root = own_class(tmp_path / "class")
     shutil.rmtree(root / "sol")
     shutil.copytree(CORPUS / "ok_solution", root / "handed-in")
@@ -202,34 +250,78 @@ def test_a_hand_in_identical_to_a_published_solution_is_found_in_every_task_long
     handin(refs / "W11")
     found = compared(root, [refs])
     with_ref = {p.task: p.share for p in found.pairs if p.a.key == "handed-in" and p.b.reference}
-    assert set(with_ref) == {PHONG, NORMALS, REFLECTION, TANGENTS}, with_ref  # Task 2 is one line
+    assert set(with_ref) == {PHONG, TEXTURE, NORMALS, REFLECTION, TANGENTS}, with_ref
     assert all(share == pytest.approx(1.0) for share in with_ref.values())
+
+
+def doc(key: str, prints: range | list[int], reference: bool = False) -> classwide.Doc:
+    """A region with the fingerprints ``prints`` (each its own k-gram), nothing else of it read."""
+    from vc10.grading.similarity.fingerprints import Fingerprinted
+    from vc10.grading.similarity.handins import RegionText
+
+    found = Fingerprinted({h: [k] for k, h in enumerate(prints)}, [(k, k + 1) for k in range(len(prints) + 5)])
+    found.words = ["x"] * (len(prints) + 5)
+    return classwide.Doc(key, key, reference, RegionText(REFLECTION, "x" * 200, "glsl", (1,), key), found)
+
+
+def test_two_references_holding_the_same_solution_do_not_hide_a_copy_of_it():
+    """The published solution in this year's and last year's folders: every fingerprint of it is
+    every reference's, which weighed it to nothing (listed against one reference, not two). A
+    class of twelve regions of their own and one copy of the solution."""
+    class_docs = [doc(f"s{k}", range(100 * k + 1000, 100 * k + 1020)) for k in range(12)]
+    copy = doc("copy", range(20))
+    one = classwide.compare_task(REFLECTION, class_docs + [copy, doc("2023/W11", range(20), True)], 0.4)
+    two = classwide.compare_task(
+        REFLECTION, class_docs + [copy, doc("2023/W11", range(20), True), doc("2024/W11", range(20), True)], 0.4
+    )
+    assert [(p.a.key, p.b.key, round(p.share, 3)) for p in one] == [("copy", "2023/W11", 1.0)]
+    assert sorted((p.a.key, p.b.key, round(p.share, 3)) for p in two) == [
+        ("copy", "2023/W11", 1.0),
+        ("copy", "2024/W11", 1.0),
+    ]
+
+
+def test_three_distinct_references_weigh_what_all_of_them_hold_to_nothing():
+    class_docs = [doc(f"s{k}", range(100 * k + 1000, 100 * k + 1020)) for k in range(12)]
+    refs = [doc(f"r{k}", list(range(10)) + list(range(50 + 20 * k, 60 + 20 * k)), True) for k in range(3)]
+    w = classwide.weights(class_docs + refs)
+    assert all(w[h] == 0.0 for h in range(10)) and all(w.get(h, 1.0) > 0 for h in range(50, 60))
+
+
+def test_reference_folders_of_one_name_are_told_apart():
+    names = classwide.reference_names([Path("/x/2023/Solutions"), Path("/x/2024/Solutions"), Path("/y/Other")])
+    assert names == ["2023/Solutions", "2024/Solutions", "Other"]
 
 
 def test_two_independent_correct_phong_functions_are_not_listed(tmp_path):
     """clamp and max, other names, other structure: in a class (here the project's correct
     variants), the wording they share is the exercise's; a disguised copy in the same class is
     listed, so the pass does see this region."""
-    root = tmp_path / "class"
-    for folder in sorted(CORPUS.glob("ok_*")):
-        shutil.copytree(folder, root / folder.name) if folder.is_dir() else shutil.copy(folder, root / folder.name)
+    root = variants_class(tmp_path / "class")
     handin(root / "own", {SOLUTION_PHONG: OWN_PHONG})
     found = compared(root)
     phong = pairs(found, PHONG)
     assert not [k for k in phong if "own" in k], phong
     handin(root / "own-copy", {SOLUTION_PHONG: OWN_PHONG.replace("spec", "s").replace("    vec3", "  vec3")})
-    assert pairs(compared(root), PHONG).get(frozenset(("own", "own-copy")), 0) >= 0.9
+    # a copy, less what it shares with the class's wording (`normalize(lightPos - position)`)
+    assert pairs(compared(root), PHONG).get(frozenset(("own", "own-copy")), 0) >= classwide.DEFAULT_THRESHOLD
     assert found.threshold == classwide.DEFAULT_THRESHOLD
 
 
-def test_two_independent_formulations_share_little_even_between_two(tmp_path):
-    """With no class to weigh by, every shared fingerprint counts: still below the threshold."""
+def test_two_independent_formulations_between_two_are_not_listed_and_said_unweighed(tmp_path):
+    """With no class to weigh by, every shared fingerprint counts: the solution's clamp Phong and
+    the textbook max form with other names are 60 % alike (listed at any threshold under that
+    before); a class this small is listed from SMALL_THRESHOLD on, and said to be unweighed."""
     root = tmp_path / "class"
     handin(root / "sol")
-    handin(root / "own", {SOLUTION_NORMALS: OWN_NORMALS, SOLUTION_REFLECTION: OWN_REFLECTION})
-    found = compared(root, threshold=0.0)  # every pair that shares anything, listed
-    for task in (NORMALS, REFLECTION):
-        assert all(share < classwide.DEFAULT_THRESHOLD for share in pairs(found, task).values()), pairs(found, task)
+    handin(
+        root / "own", {SOLUTION_PHONG: MAX_PHONG, SOLUTION_NORMALS: OWN_NORMALS, SOLUTION_REFLECTION: OWN_REFLECTION}
+    )
+    found = compared(root, threshold=0.5)
+    assert [p for p in found.pairs if p.task in (PHONG, NORMALS, REFLECTION)] == []
+    assert {PHONG, NORMALS, REFLECTION} <= set(found.unweighed)
+    every = compared(root, threshold=0.0)  # the threshold given does not lower SMALL_THRESHOLD
+    assert all(p.share >= classwide.SMALL_THRESHOLD for p in every.pairs)
 
 
 def test_the_templates_own_code_never_counts(tmp_path):
@@ -285,3 +377,115 @@ def test_winnowing_keeps_the_smallest_hash_of_every_window():
         (11, 39),
         (15, 17),
     ]
+
+
+def test_a_region_longer_than_any_written_by_hand_is_compared_with_nobody(tmp_path):
+    """Two copies of a 9 kB region (marking them cost the square of their length: 6 s a pair at
+    13.5 kB): under the 64 kB cap they were compared, now nobody is."""
+    from vc10.grading.similarity.fingerprints import GLSL_BUILTINS
+    from vc10.grading.similarity.handins import MAX_REGION_CHARS
+
+    calls = sorted(GLSL_BUILTINS)[:30]
+    lines = [f"    x = {calls[k % 30]}({calls[k * 7 % 30]}(a), b);\n" for k in range(MAX_REGION_CHARS // 25)]
+    long = "".join(lines) + SOLUTION_REFLECTION
+    assert MAX_REGION_CHARS < len(long) < 12 * 1024
+    root = own_class(tmp_path / "class")
+    for name in ("big", "big-copy"):
+        handin(root / name, {SOLUTION_REFLECTION: long})
+    found = compared(root)
+    assert not [p for p in found.pairs if p.task == REFLECTION and "big" in p.a.key + p.b.key], found.pairs
+    assert found.compared[REFLECTION] == 3 and found.compared[PHONG] == 5  # their other regions are
+
+
+def test_a_failing_similarity_pass_is_said_and_the_class_is_graded(tmp_path, monkeypatch):
+    """The pass reads hostile text before anyone is graded: its failure is said on stderr and in
+    the overview's section, and grading goes on (it was the batch's traceback)."""
+    import io as stdio
+
+    from vc10.grading.classroom.batch import SimilarityOptions, similarities
+    from vc10.grading.classroom.overview import write_overview
+    from vc10.grading.similarity import output
+
+    def broken(*args, **kwargs):
+        raise RecursionError("maximum recursion depth exceeded")
+
+    monkeypatch.setattr(classwide, "compare_class", broken)
+    log = stdio.StringIO()
+    found = similarities([], SimilarityOptions(), tmp_path / "s", LIGHTING, log)
+    assert found is not None and found.pairs == [] and "RecursionError" in found.error
+    assert "the similarity pass failed (RecursionError: maximum recursion depth exceeded)" in log.getvalue()
+    written = output.write(tmp_path, found, [])
+    write_overview(tmp_path, [], list(LIGHTING.test_names), similarity=written)
+    page = (tmp_path / "overview.html").read_text(encoding="utf-8")
+    assert "The similarity pass failed (RecursionError: maximum recursion depth exceeded)" in page
+    assert similarities([], SimilarityOptions(enabled=False), tmp_path / "s", LIGHTING, log) is None
+
+
+def test_the_pair_sentence_is_neutral_and_says_how_it_was_weighed(tmp_path):
+    from vc10.grading.similarity.output import sentence
+
+    root = own_class(tmp_path / "class")
+    handin(root / "copy", {SOLUTION_PHONG: DISGUISED_PHONG})
+    pair = next(p for p in compared(root).pairs if p.task == PHONG)
+    assert sentence(pair) == (
+        f"{pair.a.who} and {pair.b.who} are 100 % alike in their Task 1: Phong region "
+        "(all their code, not weighted: too few hand-ins)"
+    )
+
+
+def test_every_window_of_the_students_own_k_grams_has_a_fingerprint():
+    """The template's k-grams are left out before winnowing, not after: a window whose smallest
+    hash was the template's lost its fingerprint, and the student's k-grams in it with it."""
+    from vc10.grading.similarity.classwide import Reader
+    from vc10.grading.similarity.fingerprints import WINDOW, kgram_hashes
+
+    reader = Reader(LIGHTING)
+    signature = (
+        "  vec2 computeDiffuseSpecIntens(in vec3 position, in vec3 normal, in vec3 cameraPos, in vec3 lightPos)\n"
+    )
+    regions = [(PHONG, signature + "  {\n" + body + "  }\n") for body in (SOLUTION_PHONG, OWN_PHONG, OTHER_PHONG)]
+    regions += [(NORMALS, body) for body in (SOLUTION_NORMALS, OWN_NORMALS, OTHER_NORMALS)]
+    regions += [(REFLECTION, body) for body in (SOLUTION_REFLECTION, OWN_REFLECTION, OTHER_REFLECTION)]
+    for task, body in regions:
+        # the template's statement amid the student's own (Task 3's `normal = normalize(...)`)
+        text = body.replace("\n", "\n    vec3 normal = normalize(world_normal.xyz);\n", 2)
+        found = reader.tokenizer.fingerprint(text, "glsl", reader.boiler[task])
+        own = [at for at, h in enumerate(kgram_hashes(found.words)) if h not in reader.boiler[task]]
+        picked = {at for ats in found.prints.values() for at in ats}
+        assert all(picked & set(own[k : k + WINDOW]) for k in range(len(own) - WINDOW + 1)), body
+
+
+def test_a_pair_page_of_a_small_class_says_it_was_not_weighed(tmp_path):
+    from vc10.grading.similarity import output
+
+    root = own_class(tmp_path / "class")
+    handin(root / "copy", {SOLUTION_PHONG: DISGUISED_PHONG})
+    output.write(tmp_path / "out", compared(root), [])
+    page = (tmp_path / "out" / "similar" / "pair-1.html").read_text(encoding="utf-8")
+    assert "too few hand-ins to tell its common wording apart" in page
+    assert "Pairs of a class this small are listed from 85 %." in page and "count little" not in page
+
+
+def test_a_shader_module_longer_than_any_handed_in_is_not_searched_for_regions(tmp_path):
+    """A 300 kB shader (the course's is 14 kB; finding the regions of a 1 MB one took 2.2 s):
+    none of its regions is compared."""
+    from vc10.grading.similarity.handins import MAX_SHADER_CHARS
+
+    root = own_class(tmp_path / "class")
+    handin(root / "copy")
+    frag = root / "copy" / SHADER
+    marker = "  // ======== TASK 1a) ========\n"
+    padding = "  // padding\n" * (MAX_SHADER_CHARS // 13 + 10)  # a GLSL comment, before the first region
+    frag.write_text(frag.read_text(encoding="utf-8").replace(marker, padding + marker), encoding="utf-8")
+    found = compared(root)
+    assert not [p for p in found.pairs if "copy" in (p.a.key, p.b.key) and p.task != TANGENTS]
+    assert found.compared[PHONG] == 3 and found.compared[TANGENTS] == 4  # its JavaScript region is read
+
+
+def test_grade_batch_takes_no_similarity_and_a_threshold():
+    from vc10.cli import build_parser
+
+    args = build_parser().parse_args(["grade-batch", "x", "--out", "o", "--no-similarity"])
+    assert args.no_similarity is True and args.similarity_threshold is None
+    args = build_parser().parse_args(["grade-batch", "x", "--out", "o", "--similarity-threshold", "70"])
+    assert args.no_similarity is False and args.similarity_threshold == pytest.approx(0.7)
