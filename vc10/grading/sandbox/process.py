@@ -71,8 +71,8 @@ fraction of it); what the student's JavaScript may use is V8's own heap limit (r
 
 BACKSTOP_FACTOR = 4
 """RLIMIT_DATA at this many times the watched limit: the data segment counts address space that
-llvmpipe reserves per thread and never touches (measured on the course's assets: 360-375 MB at 2
-threads and 690 MB at 16 for a grade resident at 230-370 MB), so it stands only against a burst
+llvmpipe reserves per thread and never touches (measured on the course's assets over the corpus:
+up to 450 MB at 2 threads and 900 MB at 16, for grades resident at up to 360 and 570 MB), so it stands only against a burst
 the parent's samples would miss."""
 
 
