@@ -15,8 +15,8 @@ from itertools import permutations, product
 import numpy as np
 
 from vc10.exercise import formulas
-from vc10.grading import feedback
 from vc10.grading.behaviour import MIN_SHARE, Behaviour
+from vc10.grading.feedback import normalmap as normalmap_words
 
 FRAME = ("T", "B", "N")
 INPUTS = ("world_tang", "world_bitang", "world_normal", "the normal-map texel")
@@ -98,7 +98,7 @@ def describe(
     shares = {name: share(pred) for name, pred in candidates(T, B, N, texel, base_texel).items()}
     name = max(shares, key=lambda k: shares[k])
     if shares[name] >= MIN_SHARE and name != RIGHT:
-        return Behaviour(feedback.normal_behaviour(name), feedback.NORMAL_CHANGE, shares[name])
+        return Behaviour(normalmap_words.normal_behaviour(name), normalmap_words.NORMAL_CHANGE, shares[name])
     if moved is None or len(moved) != len(INPUTS):
         return None
     depends = [
@@ -108,4 +108,4 @@ def describe(
         return None  # it uses every input, in a way no formula above describes
     used = [i for i, d in zip(INPUTS, depends) if d]
     unused = [i for i, d in zip(INPUTS, depends) if not d]
-    return Behaviour(feedback.normal_depends(used, unused), feedback.NORMAL_CHANGE, 1.0)
+    return Behaviour(normalmap_words.normal_depends(used, unused), normalmap_words.NORMAL_CHANGE, 1.0)

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from vc10.exercise import formulas
-from vc10.grading import feedback
 from vc10.grading.behaviour import MIN_SHARE, Behaviour, rank_correlation
+from vc10.grading.feedback import phong as phong_words
 
 
 @dataclass(frozen=True)
@@ -133,9 +133,9 @@ def describe(
     ref = formulas.phong_at(c.position, c.normal, c.camera, c.light, exponent)
     ignored = _ignored(out, moved)
     if ignored:
-        return Behaviour(feedback.phong_ignores(function, ignored), feedback.phong_ignores_change(ignored), 1.0)
+        return Behaviour(phong_words.phong_ignores(function, ignored), phong_words.phong_ignores_change(ignored), 1.0)
     if float(agree(out[:, ::-1], ref, tol, rel).mean()) >= MIN_SHARE:
-        return Behaviour(feedback.PHONG_SWAPPED, feedback.PHONG_SWAPPED_CHANGE, 1.0)
+        return Behaviour(phong_words.PHONG_SWAPPED, phong_words.PHONG_SWAPPED_CHANGE, 1.0)
     d = out[:, 0].astype(np.float64)
     s = out[:, 1].astype(np.float64)
     d_ok = np.abs(np.nan_to_num(d, nan=np.inf) - ref[:, 0]) <= tol
@@ -149,7 +149,9 @@ def describe(
         and float(np.mean(s_ok[~negative])) >= 0.995
         and float(np.mean(wrong_s[negative])) > 0.5
     ):
-        return Behaviour(feedback.phong_wrong_where_negative(), feedback.PHONG_NEGATIVE_CHANGE, float(d_ok.mean()))
+        return Behaviour(
+            phong_words.phong_wrong_where_negative(), phong_words.PHONG_NEGATIVE_CHANGE, float(d_ok.mean())
+        )
     diffuse = None
     if d_ok.mean() < MIN_SHARE:
         shares = {
@@ -171,8 +173,10 @@ def describe(
         float(s_ok.mean()) if specular is None else specular[1],
     )
     return Behaviour(
-        feedback.phong_behaviour(diffuse[0] if diffuse else None, d_right, specular[0] if specular else None, s_right),
-        feedback.phong_change(not d_right, not s_right, exponent),
+        phong_words.phong_behaviour(
+            diffuse[0] if diffuse else None, d_right, specular[0] if specular else None, s_right
+        ),
+        phong_words.phong_change(not d_right, not s_right, exponent),
         share,
     )
 

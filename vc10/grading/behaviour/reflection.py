@@ -14,8 +14,8 @@ from __future__ import annotations
 import numpy as np
 
 from vc10.exercise import formulas
-from vc10.grading import feedback
 from vc10.grading.behaviour import MIN_SHARE, Behaviour
+from vc10.grading.feedback import reflection as reflection_words
 
 ANGLE = 0.02  # rad, as the probe's
 
@@ -65,7 +65,7 @@ def describe(runs: dict[str, np.ndarray], mats: dict[str, np.ndarray], I, n, n0,
     if not all(np.isfinite(r).all() for r in rgbs.values()):
         return None
     if all(np.abs(r).max() < 1e-4 for r in rgbs.values()):
-        return Behaviour(feedback.REFLECTION_ZERO, feedback.REFLECTION_CHANGE, 1.0)
+        return Behaviour(reflection_words.REFLECTION_ZERO, reflection_words.REFLECTION_CHANGE, 1.0)
     V = -I
     vn = np.clip(formulas.dot(V, n), 0, 1)
     vn0 = np.clip(formulas.dot(V, n0), 0, 1)
@@ -102,10 +102,10 @@ def describe(runs: dict[str, np.ndarray], mats: dict[str, np.ndarray], I, n, n0,
         law = _mirror_law(rgbs, mats, I, n, seen)
         if law is None and weight is None:
             return None
-        does = feedback.reflection_law(law, weight, right_w)
+        does = reflection_words.reflection_law(law, weight, right_w)
     else:
-        does = feedback.reflection_behaviour(direction, right_d, weight, right_w)
-    return Behaviour(does, feedback.REFLECTION_CHANGE, min(d_shares[key], w_shares[w_name]))
+        does = reflection_words.reflection_behaviour(direction, right_d, weight, right_w)
+    return Behaviour(does, reflection_words.REFLECTION_CHANGE, min(d_shares[key], w_shares[w_name]))
 
 
 def _mirror_law(rgbs, mats, I, n, seen) -> tuple[bool, bool, bool] | None:

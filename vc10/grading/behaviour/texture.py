@@ -13,8 +13,8 @@ from itertools import permutations
 
 import numpy as np
 
-from vc10.grading import feedback
 from vc10.grading.behaviour import MIN_SHARE, Behaviour, linear
+from vc10.grading.feedback import texture as texture_words
 
 _CHANNELS = "rgb"
 
@@ -45,10 +45,10 @@ def describe(
     n = len(rgb)
     kept = np.abs(rgb - colour).max(axis=1) <= tol
     if kept.mean() >= MIN_SHARE:
-        return Behaviour(feedback.TEXTURE_VERTEX_COLOUR, feedback.TEXTURE_CHANGE, float(kept.mean()))
+        return Behaviour(texture_words.TEXTURE_VERTEX_COLOUR, texture_words.TEXTURE_CHANGE, float(kept.mean()))
     grey = np.abs(rgb - rgb[:, :1]).max(axis=1) <= tol
     if grey.mean() >= MIN_SHARE and rgb[:, 0].std() > 10 * tol:
-        return Behaviour(feedback.TEXTURE_GREY, feedback.TEXTURE_CHANGE, float(grey.mean()))
+        return Behaviour(texture_words.TEXTURE_GREY, texture_words.TEXTURE_CHANGE, float(grey.mean()))
     combos: list[tuple[str, str, np.ndarray]] = []
     for perm in permutations(range(3)):
         order = "".join(_CHANNELS[k] for k in perm)
@@ -85,7 +85,7 @@ def describe(
                 if share < MIN_SHARE or changes == 0 or (best and key <= best[0]):
                     continue
                 lost_words = None if lost is None else (_CHANNELS[lost], const)
-                best = (key, feedback.texture_behaviour(name, coordinates(A), at_uv, how, order, lost_words))
+                best = (key, texture_words.texture_behaviour(name, coordinates(A), at_uv, how, order, lost_words))
     if best is None:
         return None
-    return Behaviour(best[1], feedback.TEXTURE_CHANGE, best[0][0])
+    return Behaviour(best[1], texture_words.TEXTURE_CHANGE, best[0][0])

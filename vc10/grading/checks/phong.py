@@ -23,6 +23,7 @@ from vc10.grading import feedback
 from vc10.grading.behaviour import phong as behaviour
 from vc10.grading.behaviour.phong import agree
 from vc10.grading.checks import rendered
+from vc10.grading.feedback import phong as phong_words
 from vc10.grading.handin.regions import RegionMap
 from vc10.grading.probes import function as probe
 from vc10.grading.probes import sphere
@@ -85,11 +86,11 @@ def read_off(out: np.ndarray) -> list[str]:
     facts = []
     d, s = out[:, 0].astype(np.float64), out[:, 1].astype(np.float64)
     if np.nanmin(d) < -1e-3:
-        facts.append(feedback.phong_fact_negative(int(np.sum(d < -1e-3))))
+        facts.append(phong_words.phong_fact_negative(int(np.sum(d < -1e-3))))
     if np.nanmax(d) > 1 + 1e-3 or np.nanmax(s) > 1 + 1e-3:
-        facts.append(feedback.PHONG_FACT_ABOVE_ONE)
+        facts.append(phong_words.PHONG_FACT_ABOVE_ONE)
     if np.nanmax(np.abs(s)) < 1e-6:
-        facts.append(feedback.PHONG_FACT_NO_HIGHLIGHT)
+        facts.append(phong_words.PHONG_FACT_NO_HIGHLIGHT)
     return facts
 
 
@@ -110,7 +111,7 @@ def _rendered_too(
     renders, failures, _ = rendered.render_all(bench, subject, coded=False)
     tr.method += f", and {rendered.checked_words(bench, renders)}"
     if not failures:
-        tr.summary = feedback.phong_passed(function, variant)
+        tr.summary = phong_words.phong_passed(function, variant)
         return
     tr.passed = False
     t, inp, c, exp, got = max(failures, key=lambda f: f[2].rms)
@@ -154,7 +155,7 @@ def _grade(bench: Workbench, regions: RegionMap, tr: TaskResult) -> None:
         if v.variant == default:  # the solution's own picture: the render must match it
             _rendered_too(bench, regions, tr, subject, function, v.variant)
         else:  # another accepted variant draws another picture than the solution's: the probe decides
-            tr.summary = feedback.phong_passed(function, v.variant)
+            tr.summary = phong_words.phong_passed(function, v.variant)
             tr.details.append(f"not rendered: {v.variant} draws otherwise than the course solution, which is accepted")
         return
     ref = probe.phong_reference(cases, rb.exponents[0])
@@ -163,19 +164,19 @@ def _grade(bench: Workbench, regions: RegionMap, tr: TaskResult) -> None:
     said = behaviour.describe(out, cases, rb.exponents[0], rb.phong_tolerance, rb.phong_relative, function, moved)
     facts = read_off(out)
     if known in by_name and not (said and said.share > known_share + 0.02):
-        tr.summary = feedback.phong_cause(by_name[known])
+        tr.summary = phong_words.phong_cause(by_name[known])
     elif said is not None:
         tr.summary, tr.change = said.does, said.change
         tr.output.append(said.change)
         tr.details.append(f"described: {100 * said.share:.1f} % of the inputs")
     elif facts:
-        tr.summary = feedback.phong_cause(facts.pop(0))
+        tr.summary = phong_words.phong_cause(facts.pop(0))
     else:  # nothing describes it: the counterexample itself speaks
-        tr.summary = feedback.phong_unexplained(function)
+        tr.summary = phong_words.phong_unexplained(function)
     if v.worst:
         tr.output.append(feedback.counterexample(v.worst))
     if v.nonfinite:
-        tr.output.append(feedback.phong_nonfinite(v.nonfinite))
+        tr.output.append(phong_words.phong_nonfinite(v.nonfinite))
     tr.output += [feedback.also(h) for h in facts]
     tr.details.append(f"agrees on only {100 * v.share_ok:.1f} % of {n} inputs (closest accepted answer: {v.variant})")
     _picture(bench, tr, function, out, cases, sphere_out)

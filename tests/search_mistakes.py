@@ -1,0 +1,101 @@
+"""Plausible mistakes of our own for issue 36's search (tests/test_feedback_search.py): neither the
+exercise's catalogue nor scripts/corpus_unlisted.py holds them. Each is a region body for one task,
+as a student writes it, with the words its first sentence must hold."""
+
+from __future__ import annotations
+
+_PHONG_HEAD = (
+    "  vec2 computeDiffuseSpecIntens(in vec3 position, in vec3 normal, in vec3 cameraPos, in vec3 lightPos)\n  {\n"
+    "    vec3 N = normalize(normal);\n"
+)
+
+
+def _phong(lines: str) -> str:
+    return _PHONG_HEAD + lines + "    return vec2(diffuse, specular);\n  }\n"
+
+
+_LV = "    vec3 L = normalize(lightPos - position);\n    vec3 V = normalize(cameraPos - position);\n"
+_R = "    vec3 R = reflect(-L, N);\n"
+_D = "    float diffuse = clamp(dot(N, L), 0.0, 1.0);\n"
+_S = "    float specular = pow(clamp(dot(R, V), 0.0, 1.0), 50.0);\n"
+
+_NM = (
+    "    vec3 N = normalize(world_normal.xyz);\n    vec3 T = normalize(world_tang.xyz);\n"
+    "    vec3 B = normalize(world_bitang.xyz);\n"
+    "    vec3 nm = normalize(2.0 * texture2D(uSamplerNormalMap, texCoord).xyz - 1.0);\n"
+)
+_V4 = "    vec3 V = normalize(uCameraPos.xyz - world_pos.xyz);\n"
+_K4 = "    float k = 1.0 - clamp(dot(V, normal), 0.0, 1.0);\n"
+_R4 = (
+    "    vec3 r = reflect(normalize(world_pos.xyz - uCameraPos.xyz), normal);\n"
+    "    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;\n"
+)
+
+# name -> (task, region body, words the first sentence must hold)
+MISTAKES: dict[str, tuple[int, str, str]] = {
+    "specular of |R.V|": (
+        1,
+        _phong(_LV + _R + _D + "    float specular = pow(abs(dot(R, V)), 50.0);\n"),
+        "|R.V|",
+    ),
+    "half-Lambert diffuse": (1, _phong(_LV + _R + "    float diffuse = 0.5 * dot(N, L) + 0.5;\n" + _S), "0.5 N.L + 0.5"),
+    "specular halved": (
+        1,
+        _phong(_LV + _R + _D + "    float specular = 0.5 * pow(max(dot(R, V), 0.0), 50.0);\n"),
+        "0.5 clamp(R.V, 0, 1)^50",
+    ),
+    "specular to the fourth": (
+        1,
+        _phong(_LV + _R + _D + "    float s = max(dot(R, V), 0.0);\n    float specular = s * s * s * s;\n"),
+        "clamp(R.V, 0, 1)^4",
+    ),
+    "view vector from cameraPos alone": (
+        1,
+        _phong("    vec3 L = normalize(lightPos - position);\n    vec3 V = normalize(cameraPos);\n" + _R + _D + _S),
+        "normalize(cameraPos)",
+    ),
+    "diffuse times N.V": (
+        1,
+        _phong(_LV + _R + "    float diffuse = max(dot(N, L), 0.0) * max(dot(N, V), 0.0);\n" + _S),
+        "clamp(N.L, 0, 1) clamp(N.V, 0, 1)",
+    ),
+    "texture inverted": (2, "    vec4 txtColor = vec4(1.0 - texture2D(uSamplerTexture, texCoord).rgb, 1.0);\n", "1 -"),
+    "texture halved": (2, "    vec4 txtColor = 0.5 * texture2D(uSamplerTexture, texCoord);\n", "0.5"),
+    "texture mixed with the colour": (2, "    vec4 txtColor = mix(texture2D(uSamplerTexture, texCoord), color, 0.5);\n", "0.5"),
+    "texture brightened": (2, "    vec4 txtColor = texture2D(uSamplerTexture, texCoord) + 0.2;\n", "+ 0.2"),
+    "texture's red as grey": (2, "    vec4 txtColor = texture2D(uSamplerTexture, texCoord).rrra;\n", ".rrr"),
+    "tangent and bitangent halved": (
+        3,
+        _NM + "    vec3 normal = normalize(0.5 * T * nm.x + 0.5 * B * nm.y + N * nm.z);\n",
+        "0.5T * n'.x + 0.5B * n'.y + N * n'.z",
+    ),
+    "z replaced by 1": (3, _NM + "    vec3 normal = normalize(T * nm.x + B * nm.y + N);\n", "T * n'.x + B * n'.y + N"),
+    "half the perturbation": (
+        3,
+        _NM + "    vec3 normal = normalize(N + 0.5 * (T * nm.x + B * nm.y));\n",
+        "0.5T * n'.x + 0.5B * n'.y + N",
+    ),
+    "mixed with the flat normal": (
+        3,
+        _NM + "    vec3 normal = normalize(mix(N, T * nm.x + B * nm.y + N * nm.z, 0.5));\n",
+        "0.5T * n'.x + 0.5B * n'.y + N + 0.5N * n'.z",
+    ),
+    "reflection halved": (4, _V4 + _K4 + _R4 + "    vec4 colReflected = 0.5 * textureCube(uSamplerEnvMap, r) * k;\n", "0.5"),
+    "weight squared": (
+        4,
+        _V4 + "    float k = (1.0 - clamp(dot(V, normal), 0.0, 1.0)) * (1.0 - clamp(dot(V, normal), 0.0, 1.0));\n"
+        + _R4 + "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
+        "^2",
+    ),
+    "reflect about the sum of normals": (
+        4,
+        _V4 + _K4 + "    vec3 r = reflect(-V, normalize(normal + world_normal.xyz));\n"
+        "    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;\n    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
+        "",
+    ),
+    "weight of |V.N|": (
+        4,
+        _V4 + "    float k = 1.0 - abs(dot(V, normal));\n" + _R4 + "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
+        "",
+    ),
+}

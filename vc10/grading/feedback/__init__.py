@@ -1,0 +1,260 @@
+"""The words students read: every sentence a verdict leads with, in one place.
+
+The grading logic (``vc10.grading.grader``) decides what is wrong and hands the facts here; a
+known mistake's own hint is the exercise's data (``vc10.exercise``, ``Mistake.hint``). Changing a
+wording never changes how a verdict is reached.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+def sentence(text: str) -> str:
+    """A lead sentence: capital first, one full stop."""
+    text = text.strip().rstrip(".")
+    end = "" if text.endswith(("?", "!")) else "."
+    return text[:1].upper() + text[1:] + end if text else ""
+
+
+# --- render-graded tasks (2-4) ------------------------------------------------------------------
+
+
+def render_passed(what: str, checked: str) -> str:
+    return f"Your {what} matches the course solution in all {checked}."
+
+
+def render_differs(what: str, times: list[str], where: str) -> str:
+    return f"Your {what} differs from the course solution at t = {', '.join(times)}, most {where} of the frame."
+
+
+def render_nan(what: str, pixels: int, t: float) -> str:
+    return (
+        f"Your {what} writes NaN or Inf at {pixels} pixels at t = {t:g} (the canvas shows them as black): "
+        "normalize() of a zero vector, pow() or sqrt() of a negative number, 0/0?"
+    )
+
+
+def counterexample(example: str) -> str:
+    """One counterexample, on lines of its own where it is :func:`example`'s."""
+    return f"Counterexample:\n{example}" if "\nyours: " in example else f"Counterexample: {example}."
+
+
+def also(hint: str) -> str:
+    return f"Also: {hint}."
+
+
+def probe_right_render_wrong(what: str, defines: str) -> str:
+    return (
+        f"{PROBE_RIGHT_PREFIX} {defines} on every input the function-level test tried, yet "
+        f"the picture of your {what} differs from the solution's: the course staff will take a look."
+    )
+
+
+def probe_wrong_render_right(hint: str = "") -> str:
+    hint = hint.rstrip(".")
+    return (
+        f"The pictures match, so this test is credited; on inputs the function-level test chose, your region "
+        f"differs{f' ({hint[:1].lower() + hint[1:]})' if hint else ''}. The course staff will take a look."
+    )
+
+
+PICTURE_POINTER = "The report shows the course solution's picture beside yours"
+
+
+def picture_pointer(t: float, coded: bool) -> str:
+    return f"{PICTURE_POINTER} at t = {t:g}{' with the coded texture (red = u, green = v)' if coded else ''}."
+
+
+# --- human look ---------------------------------------------------------------------------------
+
+HUMAN_LOOK_PROBE_STRICTER = "the render passed, the function-level probe found a difference"
+HUMAN_LOOK_RENDER_STRICTER = "the render failed, the function-level probe found the region right"
+HUMAN_LOOK_PROBE_FAILED = "vc10's function-level harness could not run on this file; the render decided alone"
+
+
+def probe_could_not_run(function: str) -> str:
+    return (
+        f"vc10's function-level test of {function} could not run on your file (a limit of vc10's harness, "
+        "not a mistake of yours), so the renders decided, whose camera is always at the origin; the course "
+        "staff will take a look."
+    )
+
+
+# --- the whole shader: compile errors, code outside the regions, endless loops -----------------
+
+
+def outside_note(lines: str, label: str, harmful: bool, checked: bool = True) -> str:
+    head = f"Your code outside the task regions differs from the course's template at {lines} of {label} "
+    if harmful:
+        return head + "(comments and spacing ignored): it changes the picture, so every task loses its credit."
+    if not checked:  # it does not compile with the solution's regions: no picture to tell by
+        return (
+            head
+            + "(comments and spacing ignored); whether it changes the picture could not be checked, as it does not compile."
+        )
+    return head + "(comments and spacing ignored); it does not change the picture."
+
+
+COMPILE_OUTSIDE = "Your shader does not compile, and the error is outside the task regions, so no task could be graded."
+
+
+def compile_in_region(label: str) -> str:
+    return f"Your TASK {label}) code does not compile, so this task could not be graded."
+
+
+def outside_harmful(lines: str, label: str) -> str:
+    return (
+        f"Your code outside the task regions ({lines} of {label}) changes the picture, so this task cannot be "
+        "credited: keep the template's code outside the TASK regions as it is."
+    )
+
+
+REGION_RIGHT = "Your region itself is right."
+LOOP_MASKED = "Its picture is right on vc10's renderer, which silently stops such loops."
+PROBE_RIGHT_PREFIX = "Your region computes the course's"
+
+
+def render_said(summary: str) -> str:
+    return f"This task's render: {summary}"
+
+
+def endless_loop(where: str, at: str) -> str:
+    return sentence(f"{where} has a loop that never ends ({at}): a browser would hang or lose the WebGL context")
+
+
+def browser_verified(where: str, near: float, renderer: str, agrees: bool) -> str:
+    return (
+        f"Close to the tolerance at {where} ({near:.2f} of its limit): re-rendered in the browser ({renderer}), "
+        f"which {'agrees with' if agrees else 'overrules'} vc10's renderer."
+    )
+
+
+# --- the JavaScript tangent task ----------------------------------------------------------------
+
+
+def js_not_submitted(files: list[str]) -> str:
+    return (
+        f"Not submitted: no exercise JavaScript file ({', '.join(files)}, ...) was found. Hand in the whole "
+        "exercise folder (or a zip of it) to have the tangent task graded."
+    )
+
+
+JS_NO_GL_MATRIX = "Not graded: the grader has no gl-matrix 2.8.1 (a set-up problem, not yours)."
+JS_RIGHT = "Your tangents and bitangents are right."
+JS_NAN_TANGENTS = "In the browser, your NaN tangents would leave the normal-mapped normals undefined."
+
+
+def js_too_large(label: str, size: int, limit: int) -> str:
+    return (
+        f"{label}: {size / 2**20:.1f} MiB, more than the {limit // 2**20} MiB vc10 reads of the main JavaScript "
+        "file (the course's is about 25 kB): hand in the exercise's own file."
+    )
+
+
+def js_unreadable(label: str, exc: Exception) -> str:
+    return f"{label}: cannot be read as UTF-8 text ({exc})."
+
+
+def js_wrong(cause: str | None) -> str:
+    if cause:
+        return sentence(f"Your tangent frame is wrong: {cause}")
+    return (
+        "Your tangents or bitangents differ from T = normalize(M_inv[0] a + M_inv[1] b), "
+        "B = normalize(M_inv[2] a + M_inv[3] b)."
+    )
+
+
+def js_counterexample(text: str) -> str:
+    return counterexample(text)
+
+
+def js_upload_wrong(region_right: bool, has_buffer: bool) -> str:
+    """The page's upload differs from the solution's: said from what the region computed."""
+    if not has_buffer:
+        return (
+            "The page draws the bauble without your tangents: when `gl.drawElements` draws, no buffer holds "
+            "aVertexTangent and aVertexBitangent (the framework's upload in setup_bauble was changed?)."
+        )
+    if region_right:
+        return (
+            "Your TASK 3a) region computes the right tangent and bitangent for every triangle, but the page does "
+            "not draw with them: something in your file changes what the page sums or uploads after the region "
+            "(a replaced global such as Math.sqrt or Float32Array, a prototype, the mesh's arrays)."
+        )
+    return (
+        "The tangents the page uploads differ from the course solution's, and your region leaves no "
+        "per-triangle tang and bitang the page's loop could add up."
+    )
+
+
+def js_upload_counterexample(vertex: int, tang: Any, bitang: Any, exp_t: Any, exp_b: Any) -> str:
+    v = lambda x: "(" + ", ".join(f"{float(c):.4g}" for c in x) + ")"  # noqa: E731
+    return counterexample(
+        example(
+            f"vertex {vertex} of the mesh, as the page uploads it",
+            f"tangent {v(tang)}, bitangent {v(bitang)}",
+            f"tangent {v(exp_t)}, bitangent {v(exp_b)} (the solution's page)",
+        )
+    )
+
+
+def js_effect(visible: bool, t: float) -> str:
+    return (
+        "With your tangents the course solution's normal mapping looks different"
+        if visible
+        else "With your tangents the picture changes little (within the render tolerance), but the vectors are wrong"
+    ) + f" (the report shows it at t = {t:g})."
+
+
+# --- what the course page cannot compile (vc10.grading.pagejudge) ---------------------------------
+
+
+def page_refused(judge: str, alert: str) -> str:
+    """The overall output's line above the refusals: what the student sees in their browser."""
+    what = "link" if alert.startswith("Unable to initialize") else "compile"
+    shown = f' ("{alert.split(":")[0]}")' if alert else ""
+    return (
+        f"The course page cannot {what} your shader: in the browser it shows an alert{shown} and draws "
+        f"nothing, so no shader task earns points. {judge or 'The judge'} says:"
+    )
+
+
+def page_refused_task(judge: str, passed: bool) -> str:
+    """A shader task's first line where the page cannot compile the shader."""
+    region = " (your region itself computes the right thing)" if passed else ""
+    return (
+        f"No points: the course page cannot compile your shader, so it draws nothing{region}; "
+        f"see the errors at the top ({judge or 'the judge'})."
+    )
+
+
+RENDERER_STRICTER = (
+    "The browser's WebGL compiles your shader, but vc10's renderer (Mesa) cannot: the failing tasks "
+    "are marked for the course staff to grade by hand, and no points are taken for it."
+)
+
+
+# --- what a region computes (vc10.grading.behaviour): said where no known mistake explains it ----
+
+
+def example(inputs: str, yours: str, expected: str) -> str:
+    """A counterexample as a student reads it: the inputs, their value, the expected value."""
+    return f"inputs: {inputs}\nyours: {yours}\nexpected: {expected}"
+
+
+def change(text: str) -> str:
+    """What to change, after the sentence that says what the code does."""
+    return sentence(text)
+
+
+def example_parts(line: str) -> list[tuple[str, str]] | None:
+    """The rows of a :func:`counterexample` of :func:`example`'s lines (None for any other line)."""
+    head, _, rest = line.partition("\n")
+    if head != "Counterexample:" or not rest.startswith("inputs: "):
+        return None
+    rows = []
+    for row in rest.split("\n"):
+        key, _, value = row.partition(": ")
+        rows.append((key, value))
+    return rows

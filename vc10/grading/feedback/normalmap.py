@@ -1,0 +1,47 @@
+"""Task 3's words: what a ``normal`` is (``vc10.grading.behaviour.normalmap``)."""
+
+from __future__ import annotations
+
+from vc10.grading.feedback import sentence
+
+_NPRIME = "n' = normalize(2c - 1) from the normal-map texel c"
+_FRAME_WORDS = {"T": "world_tang", "B": "world_bitang", "N": "world_normal"}
+
+
+def normal_behaviour(formula: str) -> str:
+    """What a task-3 normal is, from the formula that explains it (vc10.grading.behaviour.normalmap)."""
+    x = "n'" if "n'" in formula else "c"
+    with_x = _NPRIME if x == "n'" else "c the normal-map texel as it is (not mapped to 2c - 1)"
+    if formula.endswith(" alone"):
+        k = formula[0]
+        return (
+            f"Your normal is {_FRAME_WORDS[k]} normalised, whatever the normal-map texel is: the normal map "
+            "has no effect."
+        )
+    if formula.endswith("in the world's axes"):
+        texel = "n' = normalize(2c - 1), the remapped normal-map texel c," if x == "n'" else "the normal-map texel c"
+        return (
+            f"Your normal is {texel} as it is: its x, y and z are used as the world's, never turned into the "
+            "surface's T, B, N frame."
+        )
+    if formula.startswith("transpose("):
+        return (
+            f"Your normal is {formula}, with {with_x}: the frame is transposed ({x} * mat3(T, B, N) multiplies by "
+            "the transpose, which turns the other way)."
+        )
+    if formula.startswith("normalize(N + "):
+        return f"Your normal is {formula}, with {with_x}: the texel is added to N, not turned into the T, B, N frame."
+    if "uSamplerTexture" in formula:
+        return "Your normal is built from a texel of uSamplerTexture (the base colour), not of the normal map."
+    return sentence(f"Your normal is {formula}, with {with_x}")
+
+
+def normal_depends(used: list[str], unused: list[str]) -> str:
+    on = ", ".join(used) if used else "none of its inputs"
+    return sentence(f"Your normal depends on {on} but not on {' or '.join(unused)}; the exercise's uses all four")
+
+
+NORMAL_CHANGE = (
+    "The exercise's normal is normalize(T * n'.x + B * n'.y + N * n'.z), with T, B, N the normalised world_tang, "
+    f"world_bitang and world_normal and {_NPRIME}."
+)
