@@ -38,7 +38,11 @@ MISTAKES: dict[str, tuple[int, str, str]] = {
         _phong(_LV + _R + _D + "    float specular = pow(abs(dot(R, V)), 50.0);\n"),
         "|R.V|",
     ),
-    "half-Lambert diffuse": (1, _phong(_LV + _R + "    float diffuse = 0.5 * dot(N, L) + 0.5;\n" + _S), "0.5 N.L + 0.5"),
+    "half-Lambert diffuse": (
+        1,
+        _phong(_LV + _R + "    float diffuse = 0.5 * dot(N, L) + 0.5;\n" + _S),
+        "0.5 N.L + 0.5",
+    ),
     "specular halved": (
         1,
         _phong(_LV + _R + _D + "    float specular = 0.5 * pow(max(dot(R, V), 0.0), 50.0);\n"),
@@ -61,7 +65,11 @@ MISTAKES: dict[str, tuple[int, str, str]] = {
     ),
     "texture inverted": (2, "    vec4 txtColor = vec4(1.0 - texture2D(uSamplerTexture, texCoord).rgb, 1.0);\n", "1 -"),
     "texture halved": (2, "    vec4 txtColor = 0.5 * texture2D(uSamplerTexture, texCoord);\n", "0.5"),
-    "texture mixed with the colour": (2, "    vec4 txtColor = mix(texture2D(uSamplerTexture, texCoord), color, 0.5);\n", "0.5"),
+    "texture mixed with the colour": (
+        2,
+        "    vec4 txtColor = mix(texture2D(uSamplerTexture, texCoord), color, 0.5);\n",
+        "0.5",
+    ),
     "texture brightened": (2, "    vec4 txtColor = texture2D(uSamplerTexture, texCoord) + 0.2;\n", "+ 0.2"),
     "texture's red as grey": (2, "    vec4 txtColor = texture2D(uSamplerTexture, texCoord).rrra;\n", ".rrr"),
     "tangent and bitangent halved": (
@@ -69,7 +77,7 @@ MISTAKES: dict[str, tuple[int, str, str]] = {
         _NM + "    vec3 normal = normalize(0.5 * T * nm.x + 0.5 * B * nm.y + N * nm.z);\n",
         "0.5T * n'.x + 0.5B * n'.y + N * n'.z",
     ),
-    "z replaced by 1": (3, _NM + "    vec3 normal = normalize(T * nm.x + B * nm.y + N);\n", "T * n'.x + B * n'.y + N"),
+    "N doubled": (3, _NM + "    vec3 normal = normalize(T * nm.x + B * nm.y + 2.0 * N * nm.z);\n", "2 * N * n'.z"),
     "half the perturbation": (
         3,
         _NM + "    vec3 normal = normalize(N + 0.5 * (T * nm.x + B * nm.y));\n",
@@ -80,11 +88,17 @@ MISTAKES: dict[str, tuple[int, str, str]] = {
         _NM + "    vec3 normal = normalize(mix(N, T * nm.x + B * nm.y + N * nm.z, 0.5));\n",
         "0.5T * n'.x + 0.5B * n'.y + N + 0.5N * n'.z",
     ),
-    "reflection halved": (4, _V4 + _K4 + _R4 + "    vec4 colReflected = 0.5 * textureCube(uSamplerEnvMap, r) * k;\n", "0.5"),
+    "reflection halved": (
+        4,
+        _V4 + _K4 + _R4 + "    vec4 colReflected = 0.5 * textureCube(uSamplerEnvMap, r) * k;\n",
+        "0.5",
+    ),
     "weight squared": (
         4,
-        _V4 + "    float k = (1.0 - clamp(dot(V, normal), 0.0, 1.0)) * (1.0 - clamp(dot(V, normal), 0.0, 1.0));\n"
-        + _R4 + "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
+        _V4
+        + "    float k = (1.0 - clamp(dot(V, normal), 0.0, 1.0)) * (1.0 - clamp(dot(V, normal), 0.0, 1.0));\n"
+        + _R4
+        + "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
         "^2",
     ),
     "reflect about the sum of normals": (
@@ -95,7 +109,10 @@ MISTAKES: dict[str, tuple[int, str, str]] = {
     ),
     "weight of |V.N|": (
         4,
-        _V4 + "    float k = 1.0 - abs(dot(V, normal));\n" + _R4 + "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
+        _V4
+        + "    float k = 1.0 - abs(dot(V, normal));\n"
+        + _R4
+        + "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
         "",
     ),
 }

@@ -10,12 +10,13 @@ runs with one input moved say which inputs the normal depends on.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from itertools import permutations, product
 
 import numpy as np
 
 from vc10.exercise import formulas
-from vc10.grading.behaviour import MIN_SHARE, Behaviour
+from vc10.grading.behaviour import MIN_SHARE, Behaviour, number
 from vc10.grading.feedback import normalmap as normalmap_words
 
 FRAME = ("T", "B", "N")
@@ -83,6 +84,102 @@ def candidates(T, B, N, texel, base_texel) -> dict[str, np.ndarray]:
 RIGHT = "normalize(T * n'.x + B * n'.y + N * n'.z)"
 
 
+UNCHANGED = 1e-4  # a moved input that changes the normal by no more than this on every case is not used
+
+
+def unused(got: np.ndarray, moved: list[np.ndarray] | None) -> list[str] | None:
+    """The inputs (:data:`INPUTS`) whose move changes the normal on no case beyond float tolerance,
+    from the runs with each moved (None where there are no such runs): never inferred from a fit."""
+    if moved is None or len(moved) != len(INPUTS):
+        return None
+    return [
+        name
+        for name, m in zip(INPUTS, moved)
+        if np.abs(np.nan_to_num(m[:, :3].astype(np.float64), nan=np.inf) - got).max() <= UNCHANGED
+    ]
+
+
+def _basis(T, B, N, x) -> tuple[list[str], np.ndarray]:
+    """The vectors a normal is summed from: each of T, B, N times each of x's components, each of
+    T, B, N alone (c = (n' + 1) / 2 is such a sum), and x itself in the world's axes; (m, n, 3)."""
+    names, vecs = [], []
+    for letter, v in zip(FRAME, (T, B, N)):
+        for k in range(3):
+            names.append(f"{letter} * n'.{'xyz'[k]}")
+            vecs.append(v * x[:, k : k + 1])
+    for letter, v in zip(FRAME, (T, B, N)):
+        names.append(letter)
+        vecs.append(v)
+    names.append("n'")
+    vecs.append(x)
+    return names, np.array(vecs)
+
+
+def _sum_words(names: list[str], coef: np.ndarray) -> str:
+    out = ""
+    for name, k in zip(names, coef):
+        if k == 0:
+            continue
+        mag = "" if abs(k) == 1 else f"{number(abs(k))} * "
+        sign = ("-" if k < 0 else "") if not out else (" - " if k < 0 else " + ")
+        out += f"{sign}{mag}{name}"
+    return out
+
+
+def fitted(got: np.ndarray, T, B, N, texel, ok: Callable[[np.ndarray], np.ndarray]) -> tuple[str, float] | None:
+    """The normal as a sum of :func:`_basis`'s vectors with fitted coefficients (up to a common
+    factor where the normal is normalised: a homogeneous least-squares fit of got x sum = 0), the
+    frame normalised or as it comes; the smallest (fewest terms) that explains MIN_SHARE."""
+    unit = formulas.unit_or_zero
+    finite = np.isfinite(got).all(axis=1)
+    if finite.sum() < 10:
+        return None
+    unit_length = bool(np.mean(np.abs(np.linalg.norm(got[finite], axis=1) - 1) < 1e-2) > 0.95)
+    best: tuple[int, float, str] | None = None
+    for frame_words, frame in (("", (unit(T), unit(B), unit(N))), (" with T, B, N not normalised", (T, B, N))):
+        names, vecs = _basis(*frame, unit(2 * texel - 1))
+        for _ in range(2):  # fit, then refit on the terms that matter
+            coef = _fit(got[finite], vecs[:, finite], unit_length)
+            if coef is None:
+                break
+            keep = np.abs(coef) >= 0.05
+            coef = np.where(keep, coef, 0.0)
+            vecs = vecs * keep[:, None, None]
+        if coef is None or not coef.any():
+            continue
+        coef = np.round(coef, 2)
+        pred = np.einsum("m,mnj->nj", coef, vecs)
+        pred = unit(pred) if unit_length else pred
+        share = float(np.mean(ok(pred)))
+        terms = int(np.count_nonzero(coef))
+        words = _sum_words(names, coef)
+        words = (f"normalize({words})" if unit_length else f"{words}, not normalised") + frame_words
+        if share >= MIN_SHARE and (best is None or (terms, -share) < (best[0], -best[1])):
+            best = (terms, share, words)
+    return None if best is None else (best[2], best[1])
+
+
+def _fit(got: np.ndarray, vecs: np.ndarray, unit_length: bool) -> np.ndarray | None:
+    """Coefficients c (m,) of sum c_m vecs_m ~ got: up to a factor (largest |c| = 1 on a frame
+    term) where the normal is unit length, else by plain least squares."""
+    m = len(vecs)
+    active = np.abs(vecs).max(axis=(1, 2)) > 0
+    if not active.any():
+        return None
+    if unit_length:
+        rows = np.cross(got[None, :, :], vecs).transpose(1, 2, 0).reshape(-1, m)[:, active]  # (3n, m')
+        _, _, vt = np.linalg.svd(rows, full_matrices=False)
+        sub = vt[-1]
+        sub = sub / sub[np.argmax(np.abs(sub))]
+    else:
+        sub, *_ = np.linalg.lstsq(
+            vecs[active].transpose(1, 2, 0).reshape(-1, int(active.sum())), got.ravel(), rcond=None
+        )
+    coef = np.zeros(m)
+    coef[active] = sub
+    return coef
+
+
 def describe(
     out: np.ndarray, T, B, N, texel, base_texel, tol: float, moved: list[np.ndarray] | None = None
 ) -> Behaviour | None:
@@ -91,21 +188,21 @@ def describe(
     got = np.nan_to_num(out[:, :3].astype(np.float64), nan=np.inf, posinf=np.inf, neginf=np.inf)
     undefined = ~np.isfinite(got).all(axis=1)  # normalize() of a zero vector: where a formula gives 0
 
-    def share(pred: np.ndarray) -> float:
+    def ok(pred: np.ndarray) -> np.ndarray:
         zero = np.abs(pred).max(axis=1) == 0
-        return float(np.mean((np.abs(got - pred).max(axis=1) <= tol) | (undefined & zero)))
+        return (np.abs(got - pred).max(axis=1) <= tol) | (undefined & zero)
 
-    shares = {name: share(pred) for name, pred in candidates(T, B, N, texel, base_texel).items()}
+    ignored = unused(got, moved)
+    shares = {name: float(ok(pred).mean()) for name, pred in candidates(T, B, N, texel, base_texel).items()}
     name = max(shares, key=lambda k: shares[k])
     if shares[name] >= MIN_SHARE and name != RIGHT:
-        return Behaviour(normalmap_words.normal_behaviour(name), normalmap_words.NORMAL_CHANGE, shares[name])
-    if moved is None or len(moved) != len(INPUTS):
-        return None
-    depends = [
-        float(np.mean(np.abs(np.nan_to_num(m[:, :3], nan=np.inf) - got).max(axis=1) > 1e-4)) > 0.5 for m in moved
-    ]
-    if all(depends):
-        return None  # it uses every input, in a way no formula above describes
-    used = [i for i, d in zip(INPUTS, depends) if d]
-    unused = [i for i, d in zip(INPUTS, depends) if not d]
-    return Behaviour(normalmap_words.normal_depends(used, unused), normalmap_words.NORMAL_CHANGE, 1.0)
+        words = normalmap_words.normal_behaviour(name, ignored)
+        return Behaviour(words, normalmap_words.NORMAL_CHANGE, shares[name])
+    if shares[name] >= MIN_SHARE:
+        return None  # right where it is said: the verdict's cases differ elsewhere
+    found = fitted(got, T, B, N, texel, ok)
+    if found is not None:
+        return Behaviour(normalmap_words.normal_fitted(found[0]), normalmap_words.NORMAL_CHANGE, found[1])
+    if ignored:
+        return Behaviour(normalmap_words.normal_ignores(ignored), normalmap_words.NORMAL_CHANGE, 1.0)
+    return Behaviour(normalmap_words.NORMAL_UNEXPLAINED, normalmap_words.NORMAL_CHANGE, 0.0)

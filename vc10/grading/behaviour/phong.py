@@ -10,12 +10,14 @@ alone changes no output (the probe runs the function again with it moved).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from vc10.exercise import formulas
-from vc10.grading.behaviour import MIN_SHARE, Behaviour, rank_correlation
+from vc10.grading.behaviour import MIN_SHARE, Behaviour, number
+from vc10.grading.behaviour.search import Found, Terms, grown, join, products, smallest
 from vc10.grading.feedback import phong as phong_words
 
 
@@ -33,152 +35,148 @@ def agree(out: np.ndarray, ref: np.ndarray, tol: float, rel: float) -> np.ndarra
     return (diff[:, 0] <= tol) & (diff[:, 1] <= tol + rel * np.abs(ref[:, 1]))
 
 
-def _vectors(c) -> dict[str, np.ndarray]:
+# The vectors a Phong function builds from its arguments: the exercise's N, L, V and R, the half
+# vector, and the slips between them (a vector left unnormalised, a position left out), by symbol.
+LEGEND = {
+    "H": "H = normalize(L + V)",
+    "L'": "L' = lightPos - position, not normalised",
+    "V'": "V' = cameraPos - position, not normalised",
+    "R'": "R' = reflect(-L', N)",
+    "Lp": "Lp = normalize(lightPos), without position",
+    "Vp": "Vp = normalize(cameraPos), without position",
+    "V0": "V0 = normalize(-position), the camera at the origin",
+}
+CORE = ("N", "L", "R", "V", "H")  # in the order the course writes dot products: N.L before N.R (equal), R.V
+# each slip with the vectors it stands in for a dot product with (L' in N.L, V' in R.V and N.V, ...)
+PARTNERS = {"L'": ("N",), "V'": ("N", "R"), "R'": ("V",), "Lp": ("N",), "Vp": ("N", "R"), "V0": ("N", "R")}
+UNBOUNDED = {"L'", "V'", "R'"}  # not unit length: their dot products leave [-1, 1]
+MAX_SIZE = 6  # leaves and operations: clamp(R.V, 0, 1)^50 is 3, 0.5 * clamp(N.L, 0, 1) * clamp(R.V, 0, 1)^50 is 6
+FACTORS = ("N.L", "N.V", "N.H", "R.V", "L.V")  # what a term is multiplied by (clamped)
+SEARCHED = "N, L, V, R, H and the arguments"
+
+
+def vectors(c) -> dict[str, np.ndarray]:
+    """Every symbol of :data:`CORE` and :data:`LEGEND`, (n, 3) each."""
     unit, dot = formulas.unit, formulas.dot
     N = unit(c.normal)
-    L, V = unit(c.light - c.position), unit(c.camera - c.position)
-    raw = c.light - c.position
-    R = 2 * dot(N, L)[:, None] * N - L
+    raw_l, raw_v = c.light - c.position, c.camera - c.position
+    L, V = unit(raw_l), unit(raw_v)
     with np.errstate(invalid="ignore"):
         H = unit(L + V)
-    return {"N": N, "L": L, "V": V, "R": R, "H": H, "raw": raw}
-
-
-def specular_quantities(c) -> dict[str, np.ndarray]:
-    """The dot products a specular term can follow, by the words that name them."""
-    v, dot = _vectors(c), formulas.dot
-    N, L, V, R, H, raw = (v[k] for k in ("N", "L", "V", "R", "H", "raw"))
-    R_raw = 2 * dot(N, raw)[:, None] * N - raw
     return {
-        "R.V": dot(R, V),
-        "N.H": dot(N, H),
-        "reflect(L, N).V": -dot(R, V),
-        "N.V": dot(N, V),
-        "N.L": dot(N, L),
-        "L.V": dot(L, V),
-        "R.V with L not normalised": dot(R_raw, V),
+        "N": N,
+        "L": L,
+        "V": V,
+        "R": 2 * dot(N, L)[:, None] * N - L,
+        "H": H,
+        "L'": raw_l,
+        "V'": raw_v,
+        "R'": 2 * dot(N, raw_l)[:, None] * N - raw_l,
+        "Lp": unit(c.light),
+        "Vp": unit(c.camera),
+        "V0": unit(-c.position),
     }
 
 
-def diffuse_candidates(c) -> dict[str, np.ndarray]:
-    """The diffuse terms a student writes, by the words that name them."""
-    v, dot = _vectors(c), formulas.dot
-    N, L, V, H, raw = (v[k] for k in ("N", "L", "V", "H", "raw"))
-    out: dict[str, np.ndarray] = {}
-    for expr, note, q in (
-        ("N.L", "", dot(N, L)),
-        ("N.V", "", dot(N, V)),
-        ("N.H", " with H = normalize(L + V)", dot(N, H)),
-        ("L.V", "", dot(L, V)),
-        ("N.L", " with L reversed (position - lightPos)", -dot(N, L)),
-        ("N.L", " with L = lightPos - position not normalised", dot(N, raw)),
-    ):
-        out[f"clamp({expr}, 0, 1){note}"] = np.clip(q, 0, 1)
-        out[f"{expr}, not clamped,{note}" if note else f"{expr}, not clamped"] = q
-        out[f"|{expr}|{note}"] = np.abs(q)
-        if "not normalised" in note:
-            out[f"max({expr}, 0){note}"] = np.maximum(q, 0)
-    return out
+def atoms(c) -> tuple[Terms, np.ndarray]:
+    """Signed dot products of the vectors (every pair of :data:`CORE`, each slip with its
+    :data:`PARTNERS`), and whether each stays in [-1, 1]."""
+    v = vectors(c)
+    pairs = [(a, b) for i, a in enumerate(CORE) for b in CORE[i + 1 :]]
+    pairs += [(a, b) for b, partners in PARTNERS.items() for a in partners]
+    texts, rows, legend, bounded = [], [], [], []
+    for a, b in pairs:
+        q = formulas.dot(v[a], v[b])
+        for sign in (1, -1):
+            texts.append(f"{'-' if sign < 0 else ''}{a}.{b}")
+            rows.append(sign * q)
+            legend.append(frozenset({a, b} & set(LEGEND)))
+            bounded.append(not ({a, b} & UNBOUNDED))
+    return Terms(texts, np.ones(len(texts), int), np.array(rows, np.float32), legend), np.array(bounded)
 
 
-def _exponent(s: np.ndarray, q: np.ndarray) -> float | None:
-    use = (q > 0.5) & (q < 0.999) & (s > 1e-4) & (s < 0.999) & np.isfinite(s)
-    if use.sum() < 5:
-        return None
-    e = np.log(s[use]) / np.log(q[use])
-    return float(np.sort(e)[len(e) // 2])
+def terms(c) -> tuple[Terms, np.ndarray]:
+    """The atoms as they are, clamped to [0, 1], as |x| (and max(x, 0) where clamp differs): what
+    a term of a Phong function is before a power or a factor; and whether each lies in [0, 1]."""
+    a, bounded = atoms(c)
+    clamp = Terms([f"clamp({t}, 0, 1)" for t in a.texts], a.sizes + 1, np.clip(a.values, 0, 1), a.legend)
+    plus = np.array([not t.startswith("-") for t in a.texts])
+    pos = a.pick(plus)  # |-x| is |x|
+    absolute = Terms([f"|{t}|" for t in pos.texts], pos.sizes + 1, np.abs(pos.values), pos.legend)
+    free = a.pick(~bounded)
+    maximum = Terms([f"max({t}, 0)" for t in free.texts], free.sizes + 1, np.maximum(free.values, 0), free.legend)
+    inside = np.concatenate([np.zeros(len(a), bool), np.ones(len(a), bool), bounded[plus], np.zeros(len(free), bool)])
+    return join(a, clamp, absolute, maximum), inside
 
 
-def _rounded(e: float) -> float:
-    """A fitted exponent as the student wrote it: whole numbers stay whole."""
-    return float(round(e)) if abs(e - round(e)) < 0.05 * max(1.0, abs(e)) else round(e, 1)
-
-
-def _specular(s: np.ndarray, d: np.ndarray, c, exponent: float, tol: float, rel: float):
-    """(words, prediction, share) of the specular's best description, or None: the quantity
-    its outputs follow (rank correlation), a power fitted on it, and a factor it is scaled by."""
-    qs = specular_quantities(c)
-    finite = np.isfinite(s)
-    if finite.sum() < len(s) // 2 or np.nanstd(s) < 1e-6:
-        return None
-    dot, v = formulas.dot, _vectors(c)
-    factors = {"": np.ones_like(s), "your diffuse": d, "clamp(N.L, 0, 1)": np.clip(dot(v["N"], v["L"]), 0, 1)}
-    lit = finite & (s > 1e-5)  # where there is a highlight to follow (elsewhere all terms are ~0)
-    if lit.sum() < 10:
-        return None
-    with np.errstate(divide="ignore", invalid="ignore"):
-        rho = {(q, f): rank_correlation((s / factors[f])[lit], np.clip(qs[q], 0, 1)[lit]) for q in qs for f in factors}
-    name, fname = max(rho, key=lambda k: rho[k])
-    if rho[(name, fname)] < 0.9:
-        return None
-    x, f = np.clip(qs[name], 0, 1), factors[fname]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        e = _exponent(s / f, x)
-    best = None
-    for n in {exponent, *(() if e is None else (_rounded(e),))}:
-        with np.errstate(invalid="ignore", over="ignore"):
-            pred = f * np.power(x, n)
-        ok = np.abs(np.nan_to_num(s, nan=np.inf) - pred) <= tol + rel * np.abs(pred)
-        share = float(ok.mean())
-        if best is None or share > best[2] + 1e-9:
-            best = ((name, n, fname), pred, share)
-    return best
+def search(
+    target: np.ndarray, c, agree_with: Callable[[np.ndarray, slice], np.ndarray], own: np.ndarray | None = None
+) -> Found | None:
+    """The smallest expression of :data:`SEARCHED` (at most :data:`MAX_SIZE`) that gives ``target``
+    (one output of the student's function) on :data:`MIN_SHARE` of the cases, or None. Products
+    (size 5 and up) are tried only where nothing smaller fits."""
+    base, inside = terms(c)
+    value = float(np.round(np.nanmedian(target), 2)) if np.isfinite(target).any() else 0.0
+    constant = Terms([number(value)], np.ones(1, int), np.full((1, len(target)), value), [frozenset()])
+    found = smallest(join(constant, base, grown(base, target, inside)), lambda v: agree_with(v, slice(None)))
+    if found is not None:
+        return found
+    clamped = base.pick(np.array([t.startswith("clamp(") for t in base.texts]))
+    factors = clamped.pick(np.isin(clamped.texts, [f"clamp({f}, 0, 1)" for f in FACTORS]))
+    if own is not None:
+        factors = join(factors, Terms(["your diffuse"], np.ones(1, int), own[None, :], [frozenset()]))
+    return products(factors, clamped, target, agree_with, MAX_SIZE)
 
 
 def describe(
     out: np.ndarray, c, exponent: float, tol: float, rel: float, function: str, moved: Moved | None = None
 ) -> Behaviour | None:
-    """What ``out`` (the student's (diffuse, specular) on cases ``c``) computes, or None where
-    no description explains :data:`MIN_SHARE` of the cases."""
+    """What ``out`` (the student's (diffuse, specular) on cases ``c``) computes: an argument it
+    never uses (from the moved runs), its outputs swapped, or each wrong output's formula (or, where
+    none up to :data:`MAX_SIZE` fits, that none does); None where it is right."""
     ref = formulas.phong_at(c.position, c.normal, c.camera, c.light, exponent)
     ignored = _ignored(out, moved)
     if ignored:
         return Behaviour(phong_words.phong_ignores(function, ignored), phong_words.phong_ignores_change(ignored), 1.0)
     if float(agree(out[:, ::-1], ref, tol, rel).mean()) >= MIN_SHARE:
         return Behaviour(phong_words.PHONG_SWAPPED, phong_words.PHONG_SWAPPED_CHANGE, 1.0)
-    d = out[:, 0].astype(np.float64)
-    s = out[:, 1].astype(np.float64)
-    d_ok = np.abs(np.nan_to_num(d, nan=np.inf) - ref[:, 0]) <= tol
-    s_ok = np.abs(np.nan_to_num(s, nan=np.inf) - ref[:, 1]) <= tol + rel * ref[:, 1]
-    v = _vectors(c)
-    negative = formulas.dot(v["R"], v["V"]) < 0
-    wrong_s = ~s_ok
-    if (
-        d_ok.mean() >= MIN_SHARE
-        and wrong_s.any()
-        and float(np.mean(s_ok[~negative])) >= 0.995
-        and float(np.mean(wrong_s[negative])) > 0.5
-    ):
-        return Behaviour(
-            phong_words.phong_wrong_where_negative(), phong_words.PHONG_NEGATIVE_CHANGE, float(d_ok.mean())
-        )
-    diffuse = None
-    if d_ok.mean() < MIN_SHARE:
-        shares = {
-            k: float(np.mean(np.abs(np.nan_to_num(d, nan=np.inf) - p) <= tol)) for k, p in diffuse_candidates(c).items()
-        }
-        k = max(shares, key=lambda k: shares[k])
-        if shares[k] >= MIN_SHARE:
-            diffuse = (k, shares[k])
-    specular = None
-    if s_ok.mean() < MIN_SHARE:
-        found = _specular(s, d, c, exponent, tol, rel)
-        if found is not None and found[2] >= MIN_SHARE:
-            specular = (found[0], found[2])
-    if diffuse is None and specular is None:
+    d = np.nan_to_num(out[:, 0].astype(np.float64), nan=np.inf)
+    s = np.nan_to_num(out[:, 1].astype(np.float64), nan=np.inf)
+    d_ok = float(np.mean(np.abs(d - ref[:, 0]) <= tol))
+    s_ok = float(np.mean(np.abs(s - ref[:, 1]) <= tol + rel * ref[:, 1]))
+    d_right, s_right = d_ok >= MIN_SHARE, s_ok >= MIN_SHARE
+    if d_right and s_right:
         return None
-    d_right, s_right = bool(d_ok.mean() >= MIN_SHARE), bool(s_ok.mean() >= MIN_SHARE)
-    share = min(
-        float(d_ok.mean()) if diffuse is None else diffuse[1],
-        float(s_ok.mean()) if specular is None else specular[1],
+    diffuse = None if d_right else search(d, c, lambda p, cols: np.abs(d[cols] - p) <= tol)
+    specular = None
+    if not s_right:
+        specular = search(s, c, lambda p, cols: np.abs(s[cols] - p) <= tol + rel * np.abs(p), own=np.clip(d, -2, 2))
+    if specular is None and not s_right and d_right and _wrong_where_negative(s, ref, c, tol, rel):
+        return Behaviour(phong_words.phong_wrong_where_negative(), phong_words.PHONG_NEGATIVE_CHANGE, d_ok)
+    found = [f for f in (diffuse, specular) if f is not None]
+    words = phong_words.phong_found(
+        _said(diffuse), d_right, _said(specular), s_right, exponent, f"{SEARCHED} up to size {MAX_SIZE}"
     )
-    return Behaviour(
-        phong_words.phong_behaviour(
-            diffuse[0] if diffuse else None, d_right, specular[0] if specular else None, s_right
-        ),
-        phong_words.phong_change(not d_right, not s_right, exponent),
-        share,
-    )
+    shares = [f.share for f in found] + [x for x, right in ((d_ok, d_right), (s_ok, s_right)) if right]
+    share = min(shares) if found else 0.0
+    return Behaviour(words, phong_words.phong_change(not d_right, not s_right, exponent), share)
+
+
+def _said(found) -> str | None:
+    """A found formula with the symbols it uses beyond N, L, V, R spelled out."""
+    if found is None:
+        return None
+    legend = [LEGEND[k] for k in LEGEND if k in found.legend]
+    return found.text + (f" ({'; '.join(legend)})" if legend else "")
+
+
+def _wrong_where_negative(s: np.ndarray, ref: np.ndarray, c, tol: float, rel: float) -> bool:
+    """The specular right wherever R.V >= 0 and wrong on most cases where R.V < 0 (pow() of a
+    negative base: no single value to search for)."""
+    v = vectors(c)
+    negative = formulas.dot(v["R"], v["V"]) < 0
+    ok = np.abs(s - ref[:, 1]) <= tol + rel * ref[:, 1]
+    return bool(negative.any() and np.mean(ok[~negative]) >= 0.995 and np.mean(~ok[negative]) > 0.5)
 
 
 def _ignored(out: np.ndarray, moved: Moved | None) -> list[str]:

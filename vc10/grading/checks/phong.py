@@ -24,7 +24,7 @@ from vc10.grading.behaviour import phong as behaviour
 from vc10.grading.behaviour.phong import agree
 from vc10.grading.checks import rendered
 from vc10.grading.feedback import phong as phong_words
-from vc10.grading.handin.regions import RegionMap
+from vc10.grading.handin.regions import RegionMap, region_tokens
 from vc10.grading.probes import function as probe
 from vc10.grading.probes import sphere
 from vc10.grading.probes.function import PhongCases
@@ -94,6 +94,14 @@ def read_off(out: np.ndarray) -> list[str]:
     return facts
 
 
+def _constant(out: np.ndarray) -> str | None:
+    """``(diffuse, specular)`` as written where the function returns the same on every case (the
+    cases move every argument, so such a function uses none of them), else None."""
+    if not np.isfinite(out).all() or np.abs(out - out[0]).max() > 1e-6:
+        return None
+    return f"({out[0, 0]:.4g}, {out[0, 1]:.4g})"
+
+
 def grade(bench: Workbench, regions: RegionMap, task: Task) -> TaskResult:
     """The test's entry point: the student's Phong function on the probe's cases."""
     tr = bench.task_result(task, regions)
@@ -161,9 +169,17 @@ def _grade(bench: Workbench, regions: RegionMap, tr: TaskResult) -> None:
     ref = probe.phong_reference(cases, rb.exponents[0])
     by_name = {m.name: m.hint for m in bench.exercise.mistakes if m.task == tr.task}
     known, known_share = cause(out, cases, ref, rb.exponents[0], rb.phong_tolerance, rb.phong_relative, set(by_name))
-    said = behaviour.describe(out, cases, rb.exponents[0], rb.phong_tolerance, rb.phong_relative, function, moved)
+    constant = _constant(out)
+    said = None
+    if constant is None:
+        said = behaviour.describe(out, cases, rb.exponents[0], rb.phong_tolerance, rb.phong_relative, function, moved)
     facts = read_off(out)
-    if known in by_name and not (said and said.share > known_share + 0.02):
+    if constant is not None:  # the course template's own region first: it is where every student starts
+        template = region_tokens(regions, tr.task) == region_tokens(bench.template, tr.task)
+        tr.summary = (phong_words.phong_template if template else phong_words.phong_constant)(function, constant)
+        tr.change = phong_words.phong_change(True, True, rb.exponents[0])
+        tr.output.append(tr.change)
+    elif known in by_name and not (said and said.share > known_share + 0.02):
         tr.summary = phong_words.phong_cause(by_name[known])
     elif said is not None:
         tr.summary, tr.change = said.does, said.change

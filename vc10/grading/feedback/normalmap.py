@@ -8,16 +8,19 @@ _NPRIME = "n' = normalize(2c - 1) from the normal-map texel c"
 _FRAME_WORDS = {"T": "world_tang", "B": "world_bitang", "N": "world_normal"}
 
 
-def normal_behaviour(formula: str) -> str:
-    """What a task-3 normal is, from the formula that explains it (vc10.grading.behaviour.normalmap)."""
+def normal_behaviour(formula: str, unused: list[str] | None = None) -> str:
+    """What a task-3 normal is, from the formula that explains it (vc10.grading.behaviour.normalmap);
+    ``unused``: the inputs measured unused (moved, nothing changed), None where not measured."""
     x = "n'" if "n'" in formula else "c"
     with_x = _NPRIME if x == "n'" else "c the normal-map texel as it is (not mapped to 2c - 1)"
     if formula.endswith(" alone"):
         k = formula[0]
-        return (
-            f"Your normal is {_FRAME_WORDS[k]} normalised, whatever the normal-map texel is: the normal map "
-            "has no effect."
-        )
+        if unused is not None and "the normal-map texel" in unused:  # measured: the texel moved, nothing changed
+            return (
+                f"Your normal is {_FRAME_WORDS[k]} normalised, whatever the normal-map texel is: the normal map "
+                "has no effect."
+            )
+        return f"Your normal is {_FRAME_WORDS[k]} normalised on nearly every input: the normal map barely changes it."
     if formula.endswith("in the world's axes"):
         texel = "n' = normalize(2c - 1), the remapped normal-map texel c," if x == "n'" else "the normal-map texel c"
         return (
@@ -36,9 +39,24 @@ def normal_behaviour(formula: str) -> str:
     return sentence(f"Your normal is {formula}, with {with_x}")
 
 
-def normal_depends(used: list[str], unused: list[str]) -> str:
-    on = ", ".join(used) if used else "none of its inputs"
-    return sentence(f"Your normal depends on {on} but not on {' or '.join(unused)}; the exercise's uses all four")
+def normal_fitted(formula: str) -> str:
+    """A normal summed from the frame and the texel with coefficients of the student's own."""
+    return sentence(f"Your normal is {formula}, with {_NPRIME}; the exercise's is {_RIGHT}")
+
+
+def normal_ignores(names: list[str]) -> str:
+    """Inputs measured unused: moving each alone changed the normal on no case."""
+    return sentence(
+        f"Your normal stays the same whatever {' or '.join(names)} is (moving it changes nothing); "
+        "the exercise's uses world_tang, world_bitang, world_normal and the normal-map texel"
+    )
+
+
+NORMAL_UNEXPLAINED = (
+    "Your normal differs from the exercise's, and no sum of T, B, N and the texel's channels n'.x, n'.y, n'.z "
+    "(each term with a coefficient of its own, normalised or not) gives it."
+)
+_RIGHT = "normalize(T * n'.x + B * n'.y + N * n'.z)"
 
 
 NORMAL_CHANGE = (

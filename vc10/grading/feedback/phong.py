@@ -18,38 +18,38 @@ def phong_nonfinite(count: int) -> str:
     return f"It returns NaN or Inf for {count} inputs."
 
 
-_PHONG_QUANTITY = {
-    "R.V": "(R.V)^{n}",
-    "N.H": "(N.H)^{n}, with the half vector H = normalize(L + V) (Blinn-Phong's)",
-    "reflect(L, N).V": "(reflect(L, N).V)^{n}: R or V points the other way",
-    "N.V": "(N.V)^{n}, with no reflected vector",
-    "N.L": "(N.L)^{n}, with no view vector",
-    "L.V": "(L.V)^{n}, with no normal",
-    "R.V with L not normalised": "(R.V)^{n} with R reflected from lightPos - position not normalised",
-}
-
-
-def _specular_words(quantity: str, n: float, factor: str) -> str:
-    power = f"{n:g}"
-    words = _PHONG_QUANTITY[quantity].format(n=power)
-    if n == 1:
-        words = "clamp" + words.replace("^1", "").replace(")", ", 0, 1)", 1) + " with no power"
-    return f"{factor} times {words}" if factor else words
-
-
-def phong_behaviour(
-    diffuse: str | None, diffuse_right: bool, specular: tuple[str, float, str] | None, specular_right: bool
+def phong_found(
+    diffuse: str | None, diffuse_right: bool, specular: str | None, specular_right: bool, e: float, searched: str
 ) -> str:
-    """What a Phong function computes: the wrong part(s) by their formula, the right part said right."""
-    d = f"your diffuse is {diffuse}" if diffuse else None
-    s = f"your specular is {_specular_words(*specular)}" if specular else None
-    if d and s:
-        return sentence(f"{d}, and {s}")
-    if d:
-        rest = " (your specular term is right)" if specular_right else "; your specular is wrong too"
-        return sentence(d + rest)
-    lead = "your diffuse term is right, but " if diffuse_right else "your diffuse is wrong, and "
-    return sentence(lead + (s or "so is your specular"))
+    """What a Phong function computes: each wrong output by the formula found for it, beside the
+    exercise's; a wrong output no formula fits, said as such (``searched``: what was searched)."""
+    parts = []
+    for what, found, right, expected in (
+        ("diffuse", diffuse, diffuse_right, "clamp(N.L, 0, 1)"),
+        ("specular", specular, specular_right, f"clamp(R.V, 0, 1)^{e:g}"),
+    ):
+        if right:
+            parts.append(f"your {what} term is right")
+        elif found:
+            parts.append(f"your {what} is {found}, where the exercise's is {expected}")
+        else:
+            parts.append(f"no expression of {searched} gives your {what}")
+    if diffuse_right:
+        return sentence(f"{parts[0]}, but {parts[1]}")
+    if specular_right:
+        return sentence(f"{parts[0]} ({parts[1]})")
+    return sentence(f"{parts[0]}; {parts[1]}")
+
+
+def phong_template(function: str, value: str) -> str:
+    return (
+        f"Your {function} is still the course template's: it returns {value} whatever its arguments are, "
+        "with no diffuse or specular computed."
+    )
+
+
+def phong_constant(function: str, value: str) -> str:
+    return f"Your {function} returns {value} on every input: it uses none of its arguments."
 
 
 def phong_change(diffuse_wrong: bool, specular_wrong: bool, e: float) -> str:

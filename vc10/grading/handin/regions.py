@@ -434,6 +434,14 @@ def outside_tokens(regions: RegionMap) -> list[tuple[str, int]]:
     return out
 
 
+def region_tokens(regions: RegionMap, task: int) -> list[str]:
+    """The tokens of ``task``'s region, comments and whitespace ignored ([] where it has none)."""
+    region = regions.regions.get(task)
+    if region is None:
+        return []
+    return _TOKEN.findall(blank_comments(regions.source.text)[region.start : region.end])
+
+
 MAX_DIFF_CELLS = 4_000_000  # tokens x tokens that a fine diff may compare; beyond, the changed stretch is named whole
 
 
