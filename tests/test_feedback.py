@@ -18,11 +18,11 @@ from vc10.grading.handin.submission import read_submission
 
 # A few words per mistake that its description must hold once the catalogue no longer knows it.
 DESCRIBED = {
-    "specular mirrored (R or V reversed)": "reflect(L, N).V",
+    "specular mirrored (R or V reversed)": "your specular is clamp(-R.V, 0, 1)^50",
     "light vector not normalised": "not normalised",
-    "light vector reversed": "L reversed",
+    "light vector reversed": "your diffuse is clamp(-N.L, 0, 1)",
     "camera position ignored": "`cameraPos`",
-    "diffuse not clamped": "not clamped",
+    "diffuse not clamped": "your diffuse is N.L, where the exercise's is clamp(N.L, 0, 1)",
     "pow of a negative base": "where R.V < 0",
     "texture flipped in v": "at (u, 1 - v)",
     "u and v swapped": "at (v, u)",
@@ -92,10 +92,10 @@ def _said(t) -> str:
     return t.summary if not t.passed else " ".join(t.output)
 
 
-def test_leave_one_out_describes_at_least_80_percent(left_out):
+def test_leave_one_out_describes_every_mistake(left_out):
     described = [n for n, t in left_out.items() if DESCRIBED[n] in _said(t)]
     missed = {n: _said(left_out[n]) for n in left_out if n not in described}
-    assert len(described) >= 0.8 * len(left_out), missed
+    assert len(described) == len(left_out), missed
 
 
 def test_leave_one_out_never_names_another_mistake(left_out):
@@ -114,11 +114,11 @@ def test_leave_one_out_keeps_the_verdict(left_out):
 # first sentence must hold, per failing test.
 CORPUS = Path(__file__).resolve().parent / "submissions"
 UNLISTED = {
-    "bad_blinn_phong": {"task1": "your specular is (N.H)^50, with the half vector"},
+    "bad_blinn_phong": {"task1": "your specular is clamp(N.H, 0, 1)^50 (H = normalize(L + V))"},
     "bad_diffuse_from_view": {"task1": "your diffuse is clamp(N.V, 0, 1)"},
-    "bad_specular_times_diffuse": {"task1": "your specular is your diffuse times (R.V)^50"},
+    "bad_specular_times_diffuse": {"task1": "your specular is your diffuse * clamp(R.V, 0, 1)^50"},
     "bad_light_from_varying": {"task1": "never uses its `lightPos` argument"},
-    "bad_specular_no_pow": {"task1": "clamp(R.V, 0, 1) with no power"},
+    "bad_specular_no_pow": {"task1": "your specular is clamp(R.V, 0, 1), where"},
     "bad_texture_times_colour": {"task2": "at texCoord, times the vertex colour `color`"},
     "bad_texture_bgr": {"task2": "at texCoord, with its channels in the order .bgr"},
     "bad_texture_tiled": {"task2": "looked up at (2u, 2v)"},
@@ -130,9 +130,9 @@ UNLISTED = {
     "bad_weight_schlick": {"task4": "weights it by (1 - clamp(V.normal, 0, 1))^5"},
     "bad_rotate_incident": {"task4": "uViewSkyboxMatrix turning the incident vector"},
     "bad_refract": {"task4": "makes another angle with the normal than the view vector"},
-    "bad_blinn_and_texture_times_colour": {"task1": "(N.H)^50", "task2": "times the vertex colour"},
+    "bad_blinn_and_texture_times_colour": {"task1": "clamp(N.H, 0, 1)^50", "task2": "times the vertex colour"},
     "bad_transposed_and_schlick": {"task3": "transpose(mat3(T, B, N))", "task4": "(1 - clamp(V.normal, 0, 1))^5"},
-    "bad_blinn_and_green_flipped": {"task1": "(N.H)^50", "task3": "green channel has the wrong sign"},
+    "bad_blinn_and_green_flipped": {"task1": "clamp(N.H, 0, 1)^50", "task3": "green channel has the wrong sign"},
 }
 
 

@@ -63,7 +63,11 @@ def _out(graded, name, tag):
 @pytest.mark.parametrize(
     "name, tag, words",
     [
-        ("bad_exponent_40", "task1", "your specular is (R.V)^40"),
+        (
+            "bad_exponent_40",
+            "task1",
+            "your specular is clamp(R.V, 0, 1)^40, where the exercise's is clamp(R.V, 0, 1)^50",
+        ),
         ("bad_exponent_40", "task1", "Counterexample:\ninputs: N = ("),
         ("bad_diffuse_unclamped", "task1", "diffuse goes negative"),
         ("bad_texture_flipped", "task2", "flipped vertically"),

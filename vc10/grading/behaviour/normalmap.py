@@ -92,11 +92,12 @@ def unused(got: np.ndarray, moved: list[np.ndarray] | None) -> list[str] | None:
     from the runs with each moved (None where there are no such runs): never inferred from a fit."""
     if moved is None or len(moved) != len(INPUTS):
         return None
-    return [
-        name
-        for name, m in zip(INPUTS, moved)
-        if np.abs(np.nan_to_num(m[:, :3].astype(np.float64), nan=np.inf) - got).max() <= UNCHANGED
-    ]
+    with np.errstate(invalid="ignore"):
+        return [
+            name
+            for name, m in zip(INPUTS, moved)
+            if np.abs(np.nan_to_num(m[:, :3].astype(np.float64), nan=np.inf) - got).max() <= UNCHANGED
+        ]
 
 
 def _basis(T, B, N, x) -> tuple[list[str], np.ndarray]:
@@ -137,7 +138,7 @@ def fitted(got: np.ndarray, T, B, N, texel, ok: Callable[[np.ndarray], np.ndarra
     unit_length = bool(np.mean(np.abs(np.linalg.norm(got[finite], axis=1) - 1) < 1e-2) > 0.95)
     best: tuple[int, float, str] | None = None
     for frame_words, frame in (("", (unit(T), unit(B), unit(N))), (" with T, B, N not normalised", (T, B, N))):
-        names, vecs = _basis(*frame, unit(2 * texel - 1))
+        names, vecs = _basis(frame[0], frame[1], frame[2], unit(2 * texel - 1))
         for _ in range(2):  # fit, then refit on the terms that matter
             coef = _fit(got[finite], vecs[:, finite], unit_length)
             if coef is None:

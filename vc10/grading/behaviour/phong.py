@@ -83,7 +83,7 @@ def atoms(c) -> tuple[Terms, np.ndarray]:
     :data:`PARTNERS`), and whether each stays in [-1, 1]."""
     v = vectors(c)
     pairs = [(a, b) for i, a in enumerate(CORE) for b in CORE[i + 1 :]]
-    pairs += [(a, b) for b, partners in PARTNERS.items() for a in partners]
+    pairs += [(b, a) if b.startswith("R") else (a, b) for b, partners in PARTNERS.items() for a in partners]
     texts, rows, legend, bounded = [], [], [], []
     for a, b in pairs:
         q = formulas.dot(v[a], v[b])

@@ -14,7 +14,8 @@ from __future__ import annotations
 import numpy as np
 
 from vc10.exercise import formulas
-from vc10.grading.behaviour import MIN_SHARE, Behaviour
+from vc10.grading.behaviour import MIN_SHARE, Behaviour, number
+from vc10.grading.behaviour.search import Found, Terms, grown, join, smallest
 from vc10.grading.feedback import reflection as reflection_words
 
 ANGLE = 0.02  # rad, as the probe's
@@ -37,6 +38,7 @@ def lookups(I: np.ndarray, n: np.ndarray, n0: np.ndarray, m: np.ndarray) -> dict
         "mirror": formulas.reflect(I, n),
         "mirror reversed": -formulas.reflect(I, n),
         "mirror about world_normal": formulas.reflect(I, n0),
+        "mirror about the normals' sum": formulas.reflect(I, formulas.unit_or_zero(n + n0)),
         "normal": n,
         "world_normal": n0,
         "view": I,
@@ -57,6 +59,32 @@ def weights(vn: np.ndarray, vn0: np.ndarray) -> dict[str, np.ndarray]:
         "clamp(V.normal, 0, 1)": vn,
         "1 - clamp(V.N, 0, 1) with the unperturbed world_normal": 1 - vn0,
     }
+
+
+MAX_WEIGHT_SIZE = 5  # leaves and operations: 0.5 * (1 - clamp(V.normal, 0, 1)) is 5
+
+
+def weight_search(lengths: np.ndarray, vn: np.ndarray, vn0: np.ndarray, tol: float) -> Found | None:
+    """The smallest expression of V.normal and V.world_normal (as they are, clamped, |x|, 1 - x,
+    with fitted powers, factors and affine maps, or a constant) that is the lookup's weight under
+    every skybox (``lengths``: (runs, n) the lengths of colReflected)."""
+    texts, rows = [], []
+    for name, q in (("V.normal", vn), ("V.world_normal", vn0)):
+        for sign in ("", "-"):
+            x = q if not sign else -q
+            texts += [f"{sign}{name}", f"clamp({sign}{name}, 0, 1)", f"1 - clamp({sign}{name}, 0, 1)"]
+            rows += [x, np.clip(x, 0, 1), 1 - np.clip(x, 0, 1)]
+        texts += [f"|{name}|", f"1 - |{name}|"]
+        rows += [np.abs(q), 1 - np.abs(q)]
+    sizes = np.array([1 + t.count("(") + t.count("|") // 2 + t.startswith("1 - ") for t in texts])
+    base = Terms(texts, sizes, np.array(rows), [frozenset()] * len(texts))
+    target = lengths.max(axis=0)
+    inside = np.array([t.startswith(("clamp", "1 - clamp", "|", "1 - |")) for t in texts])
+    value = round(float(np.median(target)), 2)
+    constant = Terms([number(value)], np.ones(1, int), np.full((1, len(target)), value), [frozenset()])
+    every = join(constant, base, grown(base, target, inside))
+    every = every.pick(every.sizes <= MAX_WEIGHT_SIZE)
+    return smallest(every, lambda v: np.abs(lengths[None, :, :] - v[:, None, :]).max(axis=1) <= tol)
 
 
 def describe(runs: dict[str, np.ndarray], mats: dict[str, np.ndarray], I, n, n0, weight_tol: float) -> Behaviour | None:
@@ -86,6 +114,11 @@ def describe(runs: dict[str, np.ndarray], mats: dict[str, np.ndarray], I, n, n0,
             )
     w_name = max(w_shares, key=lambda k: w_shares[k])
     weight = w_name if w_shares[w_name] >= MIN_SHARE else None
+    if weight is None:  # none of the weights students are known to write: the search's smallest
+        found = weight_search(lengths, formulas.dot(V, n), formulas.dot(V, n0), weight_tol)
+        if found is not None:
+            weight, w_name = found.text, found.text
+            w_shares[w_name] = found.share
     # the direction, where it is seen (the lookup has weight)
     seen = length > 0.05
     d_shares: dict[tuple[str, str], float] = {}

@@ -141,7 +141,7 @@ def grown(base: Terms, target: np.ndarray, bounded: np.ndarray) -> Terms:
         powered = np.power(np.where(bounded[:, None], x, np.nan), e[:, None])
     ok_e = np.isfinite(e)
     powers = Terms(
-        [f"{_grouped(t)}^{exponent_text(k)}" for t, k, o in zip(base.texts, e, ok_e) if o],
+        [f"{_grouped(t)}^{exponent_text(float(k))}" for t, k, o in zip(base.texts, e, ok_e) if o],
         base.sizes[ok_e] + 1,
         powered[ok_e],
         [s for s, o in zip(base.legend, ok_e) if o],
@@ -150,7 +150,7 @@ def grown(base: Terms, target: np.ndarray, bounded: np.ndarray) -> Terms:
     f = fit_scale(both.values, target[None, :])
     ok_f = np.isfinite(f) & (f != 1) & (f != 0)
     scaled = Terms(
-        [f"{number(k)} * {t}" for t, k, o in zip(both.texts, f, ok_f) if o],
+        [f"{number(k)} * {bracketed(t)}" for t, k, o in zip(both.texts, f, ok_f) if o],
         both.sizes[ok_f] + 1,
         both.values[ok_f] * f[ok_f, None],
         [s for s, o in zip(both.legend, ok_f) if o],
@@ -206,9 +206,18 @@ def products(
 
 def _grouped(text: str) -> str:
     """A term ready for ``^``: a bare dot product in brackets, a call or |x| as it is."""
-    return text if text.startswith(("clamp(", "max(", "|")) and text.endswith((")", "|")) else f"({text})"
+    plain = text.startswith(("clamp(", "max(", "|")) and text.endswith((")", "|")) and " - " not in text
+    return text if plain else f"({text})"
+
+
+def bracketed(text: str) -> str:
+    """A term ready to be multiplied: in brackets where it is a sum."""
+    return f"({text})" if " + " in text or " - " in text else text
 
 
 def _affine(text: str, a: float, b: float) -> str:
-    lead = text if a == 1 else ("-" + text if a == -1 else f"{number(a)} * {text}")
-    return f"{lead} {'+' if b > 0 else '-'} {number(abs(b))}"
+    """``a x + b`` as written: ``0.5 * N.L + 0.5``, ``1 - x``."""
+    mag = text if abs(a) == 1 else f"{number(abs(a))} * {bracketed(text)}"
+    if a < 0 < b:
+        return f"{number(b)} - {mag}"
+    return f"{'-' if a < 0 else ''}{mag} {'+' if b > 0 else '-'} {number(abs(b))}"

@@ -13,7 +13,7 @@ from itertools import permutations
 
 import numpy as np
 
-from vc10.grading.behaviour import MIN_SHARE, Behaviour, linear
+from vc10.grading.behaviour import MIN_SHARE, Behaviour, linear, number
 from vc10.grading.feedback import texture as texture_words
 
 _CHANNELS = "rgb"
@@ -34,58 +34,97 @@ def coordinates(A: np.ndarray) -> str:
     return f"({linear(list(A[0, :2]), ['u', 'v'], A[0, 2])}, {linear(list(A[1, :2]), ['u', 'v'], A[1, 2])})"
 
 
+def _combos(rgb: np.ndarray, colour: np.ndarray, ids: dict[str, float]):
+    """(how, order, estimated texel, sampler) for every way the output can come from one texel:
+    its channels reordered, times or plus the vertex colour, inverted, times or plus a constant,
+    mixed with the vertex colour (each constant fitted on the blue channel, which holds which
+    texture was read and nothing else); ``how`` as the sentence says it."""
+    for perm in permutations(range(3)):
+        order = "".join(_CHANNELS[k] for k in perm)
+        est = np.empty_like(rgb)
+        est[:, list(perm)] = rgb  # out's channel i holds the texel's channel perm[i]
+        for name in ids:
+            yield "", order, est, name
+    with np.errstate(divide="ignore", invalid="ignore"):
+        times_colour = rgb / colour
+    for name, ident in ids.items():
+        yield "times the vertex colour `color`", "rgb", times_colour, name
+        yield "plus the vertex colour `color`", "rgb", rgb - colour, name
+        yield "inverted (1 - the texel)", "rgb", 1 - rgb, name
+        blue = float(np.median(rgb[:, 2]))
+        k = round(blue / ident, 2)
+        if k not in (0.0, 1.0):
+            yield f"times {number(k)}", "rgb", rgb / k, name
+        d = round(blue - ident, 2)
+        if d != 0:
+            yield f"{'plus' if d > 0 else 'minus'} {number(abs(d))}", "rgb", rgb - d, name
+        w = round((blue - ident) / (float(colour[0, 2]) - ident), 2)
+        if 0 < w < 1:
+            yield (
+                f"mixed with the vertex colour `color` as mix(texel, color, {number(w)})",
+                "rgb",
+                (rgb - w * colour) / (1 - w),
+                name,
+            )
+
+
 def describe(
-    out: np.ndarray, uv: np.ndarray, colour: np.ndarray, ids: dict[str, float], tol: float
+    out: np.ndarray, uv: np.ndarray, colour: np.ndarray, ids: dict[str, float], tol: float, read: set[str] | None = None
 ) -> Behaviour | None:
     """``out``: (N, >=3) txtColor on cases at ``uv`` with vertex colours ``colour`` (N, 3);
-    ``ids``: sampler name -> the blue value its coded texels hold."""
+    ``ids``: sampler name -> the blue value its coded texels hold; ``read``: the samplers whose
+    texture, moved, changes the output (None where not measured): a description names no other."""
     rgb = np.nan_to_num(out[:, :3].astype(np.float64), nan=np.inf)
     if not np.isfinite(rgb).all():
         return None
     n = len(rgb)
     kept = np.abs(rgb - colour).max(axis=1) <= tol
     if kept.mean() >= MIN_SHARE:
-        return Behaviour(texture_words.TEXTURE_VERTEX_COLOUR, texture_words.TEXTURE_CHANGE, float(kept.mean()))
+        words = (
+            texture_words.TEXTURE_VERTEX_COLOUR if read is not None and not read else texture_words.TEXTURE_COLOUR_ONLY
+        )
+        return Behaviour(words, texture_words.TEXTURE_CHANGE, float(kept.mean()))
     grey = np.abs(rgb - rgb[:, :1]).max(axis=1) <= tol
     if grey.mean() >= MIN_SHARE and rgb[:, 0].std() > 10 * tol:
-        return Behaviour(texture_words.TEXTURE_GREY, texture_words.TEXTURE_CHANGE, float(grey.mean()))
-    combos: list[tuple[str, str, np.ndarray]] = []
-    for perm in permutations(range(3)):
-        order = "".join(_CHANNELS[k] for k in perm)
-        est = np.empty_like(rgb)
-        est[:, list(perm)] = rgb  # out's channel i holds the texel's channel perm[i]
-        combos.append(("", order, est))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        combos.append(("times", "rgb", rgb / colour))
-    combos.append(("plus", "rgb", rgb - colour))
-    best: tuple[tuple[float, int], str] | None = None  # ((share, -changes), words): the simplest of the best
-    for how, order, est in combos:
-        for name, ident in ids.items():
-            for lost in (None, 0, 1, 2) if (how, order) == ("", "rgb") else (None,):
-                keep = [k for k in range(3) if k != lost]
-                which = np.abs(est[:, 2] - ident) <= tol if lost != 2 else np.ones(n, bool)
-                inside = which & (est[:, 0] > 0.01) & (est[:, 0] < 0.99) & (est[:, 1] > 0.01) & (est[:, 1] < 0.99)
-                fit = _fit(uv, est[:, :2], inside)
-                if fit is None:
-                    continue
-                A, st = fit
-                want = np.concatenate([np.clip(st, 0.5 / 128, 1 - 0.5 / 128), np.full((n, 1), ident)], 1)
-                ok = (np.abs(est[:, keep] - want[:, keep]) <= tol * (1 + (how == "times") * 4)).all(axis=1)
-                const = 0.0
-                if lost is not None:
-                    vals = rgb[:, lost]
-                    const = float(np.round(vals.mean(), 2))
-                    ok &= np.abs(vals - const) <= tol
-                share = float(ok.mean())
-                at_uv = bool(np.allclose(A, [[1, 0, 0], [0, 1, 0]]))
-                changes = (
-                    (not at_uv) + (name != "uSamplerTexture") + (how != "") + (order != "rgb") + 2 * (lost is not None)
+        for k in range(2):
+            if np.mean(np.abs(rgb[:, 0] - uv[:, k]) <= tol) >= MIN_SHARE and (
+                read is None or "uSamplerTexture" in read
+            ):
+                return Behaviour(
+                    texture_words.texture_one_channel("rgb"[k]), texture_words.TEXTURE_CHANGE, float(grey.mean())
                 )
-                key = (round(share, 3), -changes)
-                if share < MIN_SHARE or changes == 0 or (best and key <= best[0]):
-                    continue
-                lost_words = None if lost is None else (_CHANNELS[lost], const)
-                best = (key, texture_words.texture_behaviour(name, coordinates(A), at_uv, how, order, lost_words))
+        return Behaviour(texture_words.TEXTURE_GREY, texture_words.TEXTURE_CHANGE, float(grey.mean()))
+    best: tuple[tuple[float, int], str] | None = None  # ((share, -changes), words): the simplest of the best
+    for how, order, est, name in _combos(rgb, colour, ids):
+        if read is not None and name not in read:
+            continue  # measured: moving that texture changes nothing
+        ident = ids[name]
+        for lost in (None, 0, 1, 2) if (how, order) == ("", "rgb") else (None,):
+            keep = [k for k in range(3) if k != lost]
+            which = np.abs(est[:, 2] - ident) <= tol if lost != 2 else np.ones(n, bool)
+            inside = which & (est[:, 0] > 0.01) & (est[:, 0] < 0.99) & (est[:, 1] > 0.01) & (est[:, 1] < 0.99)
+            fit = _fit(uv, est[:, :2], inside)
+            if fit is None:
+                continue
+            A, st = fit
+            want = np.concatenate([np.clip(st, 0.5 / 128, 1 - 0.5 / 128), np.full((n, 1), ident)], 1)
+            loose = 5 if how.startswith("times") else 1  # dividing by a colour or a factor < 1 scales the error
+            ok = (np.abs(est[:, keep] - want[:, keep]) <= tol * loose).all(axis=1)
+            const = 0.0
+            if lost is not None:
+                vals = rgb[:, lost]
+                const = float(np.round(vals.mean(), 2))
+                ok &= np.abs(vals - const) <= tol
+            share = float(ok.mean())
+            at_uv = bool(np.allclose(A, [[1, 0, 0], [0, 1, 0]]))
+            changes = (
+                (not at_uv) + (name != "uSamplerTexture") + (how != "") + (order != "rgb") + 2 * (lost is not None)
+            )
+            key = (round(share, 3), -changes)
+            if share < MIN_SHARE or changes == 0 or (best and key <= best[0]):
+                continue
+            lost_words = None if lost is None else (_CHANNELS[lost], const)
+            best = (key, texture_words.texture_behaviour(name, coordinates(A), at_uv, how, order, lost_words))
     if best is None:
         return None
     return Behaviour(best[1], texture_words.TEXTURE_CHANGE, best[0][0])

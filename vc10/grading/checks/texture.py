@@ -34,9 +34,13 @@ TOLERANCE = 4e-3  # per channel: lowp samplers return fp16 (2.4e-4 here); a flip
 CAPTURE = "vec4(txtColor)"
 
 
-def _coded(ident: float) -> TextureSpec:
+def _coded(ident: float, moved: bool = False) -> TextureSpec:
+    """(s, t, ident): each texel its own coordinates; ``moved``: every channel another value, (1 -
+    s, 1 - t, ident + 0.1), to tell whether a region reads this texture at all."""
     s = (np.arange(SIZE) + 0.5) / SIZE
     tt, ss = np.meshgrid(s, s, indexing="ij")  # row j is t = (j + 0.5) / SIZE: row 0 first, as uploaded
+    if moved:
+        ss, tt, ident = 1 - ss, 1 - tt, ident + 0.1
     return TextureSpec(np.stack([ss, tt, np.full_like(ss, ident), np.ones_like(ss)], -1))
 
 
@@ -53,10 +57,11 @@ def cases(n: int = 512, seed: int = 2) -> Cases:
     return Cases(uv=rng.uniform(0.06, 0.94, (n, 2)), colour=colour)
 
 
-def inputs(c: Cases) -> Inputs:
+def inputs(c: Cases, moved: str = "") -> Inputs:
+    """The probe's inputs; ``moved``: the sampler whose texture is :func:`_coded`'s moved one."""
     return Inputs(
         varyings={"texCoord": c.uv, "color": c.colour},
-        textures={"uSamplerTexture": _coded(BASE_ID), "uSamplerNormalMap": _coded(NORMAL_ID)},
+        textures={name: _coded(ident, name == moved) for name, ident in IDS.items()},
     )
 
 
@@ -91,8 +96,9 @@ def describe(rgb: np.ndarray, colour: np.ndarray) -> str:
     return f"txtColor = {fmt(rgb)}, which is no texel of either texture at any coordinates"
 
 
-def judge(out: np.ndarray, c: Cases, known: set[str]) -> Finding:
-    """``known``: the names of the catalogue's mistakes (the only ones named)."""
+def judge(out: np.ndarray, c: Cases, known: set[str], moved: list[np.ndarray] | None = None) -> Finding:
+    """``known``: the names of the catalogue's mistakes (the only ones named); ``moved``: the
+    outputs with each sampler's texture moved (as :data:`IDS`), which say which textures are read."""
     preds = predictions(c)
     errors = {k: _error(out, p) for k, p in preds.items()}
     right = errors.pop("")
@@ -108,15 +114,22 @@ def judge(out: np.ndarray, c: Cases, known: set[str]) -> Finding:
         f"txtColor from uSamplerTexture at ({c.uv[i, 0]:.3f}, {c.uv[i, 1]:.3f})",
     )
     cause = best_cause(errors, np.ones(len(right), bool), share, known)
-    said = None if cause else behaviour.describe(out, c.uv, c.colour[:, :3], IDS, TOLERANCE)
+    read = None if moved is None else {name for name, m in zip(IDS, moved) if not _same(m, out)}
+    said = None if cause else behaviour.describe(out, c.uv, c.colour[:, :3], IDS, TOLERANCE, read)
     return Finding(False, share, cause, counterexample=example, nonfinite=nonfinite, behaviour=said)
 
 
 def probe(ctx: moderngl.Context, source: ShaderSource, exercise: Exercise) -> Finding:
     """Run ``source`` (the student's region with its capture line) on the cases and judge it."""
     c = cases()
-    runs = harness.run(ctx, source, [inputs(c)], exercise)
-    return judge(runs[0], c, harness.known_names(exercise))
+    runs = harness.run(ctx, source, [inputs(c), *(inputs(c, name) for name in IDS)], exercise)
+    return judge(runs[0], c, harness.known_names(exercise), runs[1:])
+
+
+def _same(a: np.ndarray, b: np.ndarray) -> bool:
+    """Two runs' outputs equal on every case (NaN where NaN), beyond float tolerance nowhere."""
+    x, y = a[:, :4].astype(np.float64), b[:, :4].astype(np.float64)
+    return bool(np.all((np.abs(x - y) <= 1e-5) | (np.isnan(x) & np.isnan(y))))
 
 
 def grade(bench: Workbench, regions: RegionMap, task: Task) -> TaskResult:

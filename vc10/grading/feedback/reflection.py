@@ -9,6 +9,7 @@ _LOOKUP = {
     "mirror reversed": "the mirror direction reversed, -reflect(I, normal) (the vector from the surface to the camera "
     "went into reflect())",
     "mirror about world_normal": "the mirror direction about world_normal, not about the normal-mapped `normal`",
+    "mirror about the normals' sum": "the mirror direction about normalize(normal + world_normal), not about `normal`",
     "normal": "the normal itself, not a reflected direction",
     "world_normal": "world_normal itself, not a reflected direction",
     "view": "the view direction I = normalize(world_pos - uCameraPos) itself, not reflected",
@@ -23,6 +24,9 @@ _TURN = {
 }
 
 
+RIGHT_WEIGHT = "1 - clamp(V.normal, 0, 1)"
+
+
 def _weight_words(weight: str) -> str:
     return "1 (no weight)" if weight.startswith("1, ") else weight
 
@@ -31,7 +35,11 @@ def reflection_behaviour(direction: tuple[str, str], right_d: bool, weight: str 
     """What a colReflected is: the lookup direction and the weight, the wrong one(s) by formula."""
     looks = f"{_LOOKUP[direction[0]]}, {_TURN[direction[1]]}"
     if right_d:
-        w = f"weights it by {_weight_words(weight)}" if weight else "its weight is not 1 - clamp(V.normal, 0, 1)"
+        w = (
+            f"weights it by {_weight_words(weight)}, where the exercise's weight is {RIGHT_WEIGHT}"
+            if weight
+            else f"its weight is not {RIGHT_WEIGHT}, and no expression of V.normal up to size 5 gives it"
+        )
         return sentence(f"Your reflection looks up the right direction, but {w}")
     if right_w:
         return sentence(f"Your reflection's weight is right, but it looks up {looks}")

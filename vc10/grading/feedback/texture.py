@@ -12,7 +12,7 @@ def texture_behaviour(
     where = "at texCoord" if at_texcoord else f"at {coordinates}, where texCoord = (u, v)"
     text = f"Your txtColor is {sampler} looked up {where}"
     if how:
-        text += f", {how} the vertex colour `color`"
+        text += f", {how}"
     if order != "rgb":
         text += f", with its channels in the order .{order}"
     if lost:
@@ -21,5 +21,16 @@ def texture_behaviour(
 
 
 TEXTURE_VERTEX_COLOUR = "Your txtColor is the vertex colour `color` on every input: no texture is looked up."
+TEXTURE_COLOUR_ONLY = "Your txtColor equals the vertex colour `color` on nearly every input: the texture barely shows."
+
+
+def texture_one_channel(channel: str) -> str:
+    name = dict(r="red", g="green")[channel]
+    return (
+        f"Your txtColor is uSamplerTexture's {name} channel at texCoord in all three channels "
+        f"(.{channel * 3}): a grey, not the texture's colour."
+    )
+
+
 TEXTURE_GREY = "Your txtColor has equal red, green and blue on every input: a grey, not the texture's colour."
 TEXTURE_CHANGE = "The exercise's txtColor is texture2D(uSamplerTexture, texCoord), as it is."
