@@ -19,7 +19,7 @@ class Evidence:
     obtained: np.ndarray
     counterexample: str = ""  # what the probe found, shown beside the pictures
     kind: str = "render"  # "render": frames to crop; "sphere": task 1's pictures, shown whole
-    curve: list[tuple[float, float, float]] = field(default_factory=list)  # (angle, yours, expected)
+    curve: list[tuple[float, ...]] = field(default_factory=list)  # (angle, yours, expected[, the found formula's])
 
 
 @dataclass
@@ -34,6 +34,7 @@ class TaskResult:
     passed: bool = False
     summary: str = ""
     change: str = ""  # what to change, where the summary says what the code does (also in output)
+    formulas: list[tuple[str, str, str]] = field(default_factory=list)  # (what, the formula found, the exercise's)
     output: list[str] = field(default_factory=list)
     region: str = ""
     method: str = ""

@@ -24,6 +24,8 @@ class Behaviour:
     does: str
     change: str
     share: float
+    formulas: tuple[tuple[str, str, str], ...] = ()  # (what, the formula found, the exercise's), for the report
+    predicted: np.ndarray | None = None  # Task 1: the found specular on the probe's cases, for the report's plot
 
 
 def ranks(x: np.ndarray) -> np.ndarray:

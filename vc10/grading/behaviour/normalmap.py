@@ -203,7 +203,8 @@ def describe(
         return None  # right where it is said: the verdict's cases differ elsewhere
     found = fitted(got, T, B, N, texel, ok)
     if found is not None:
-        return Behaviour(normalmap_words.normal_fitted(found[0]), normalmap_words.NORMAL_CHANGE, found[1])
+        words = normalmap_words.normal_fitted(found[0])
+        return Behaviour(words, normalmap_words.NORMAL_CHANGE, found[1], (("normal", found[0], RIGHT),))
     if ignored:
         return Behaviour(normalmap_words.normal_ignores(ignored), normalmap_words.NORMAL_CHANGE, 1.0)
     return Behaviour(normalmap_words.NORMAL_UNEXPLAINED, normalmap_words.NORMAL_CHANGE, 0.0)

@@ -159,7 +159,21 @@ def describe(
     )
     shares = [f.share for f in found] + [x for x, right in ((d_ok, d_right), (s_ok, s_right)) if right]
     share = min(shares) if found else 0.0
-    return Behaviour(words, phong_words.phong_change(not d_right, not s_right, exponent), share)
+    rows = tuple(
+        (what, str(_said(f)), expected)
+        for what, f, expected in (
+            ("diffuse", diffuse, "clamp(N.L, 0, 1)"),
+            ("specular", specular, f"clamp(R.V, 0, 1)^{exponent:g}"),
+        )
+        if f is not None
+    )
+    return Behaviour(
+        words,
+        phong_words.phong_change(not d_right, not s_right, exponent),
+        share,
+        rows,
+        None if specular is None else specular.values,
+    )
 
 
 def _said(found) -> str | None:

@@ -19,6 +19,7 @@ from vc10.grading.behaviour.search import Found, Terms, grown, join, smallest
 from vc10.grading.feedback import reflection as reflection_words
 
 ANGLE = 0.02  # rad, as the probe's
+RIGHT_WEIGHT = "1 - clamp(V.normal, 0, 1)"
 
 
 def _rot(m: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -138,7 +139,16 @@ def describe(runs: dict[str, np.ndarray], mats: dict[str, np.ndarray], I, n, n0,
         does = reflection_words.reflection_law(law, weight, right_w)
     else:
         does = reflection_words.reflection_behaviour(direction, right_d, weight, right_w)
-    return Behaviour(does, reflection_words.REFLECTION_CHANGE, min(d_shares[key], w_shares[w_name]))
+    rows = () if right_w or weight is None else (("weight k", _weight_text(weight), RIGHT_WEIGHT),)
+    return Behaviour(does, reflection_words.REFLECTION_CHANGE, min(d_shares[key], w_shares[w_name]), rows)
+
+
+def _weight_text(weight: str) -> str:
+    return (
+        "1"
+        if weight.startswith("1, ")
+        else weight.replace("V.N, 0, 1) with the unperturbed world_normal", "V.world_normal, 0, 1)")
+    )
 
 
 def _mirror_law(rgbs, mats, I, n, seen) -> tuple[bool, bool, bool] | None:

@@ -194,12 +194,12 @@ def products(
     if not keep:
         return None
     texts, sizes, rows, legend = [], [], [], []
-    for i, j, e in keep:
-        power = "" if e == 1 else f"^{exponent_text(e)}"
-        texts.append(f"{factors.texts[i]} * {_grouped(base.texts[j]) if power else base.texts[j]}{power}")
-        sizes.append(factors.sizes[i] + base.sizes[j] + 1 + (e != 1))
+    for i, j, k in keep:
+        hat = "" if k == 1 else f"^{exponent_text(k)}"
+        texts.append(f"{factors.texts[i]} * {_grouped(base.texts[j]) if hat else base.texts[j]}{hat}")
+        sizes.append(factors.sizes[i] + base.sizes[j] + 1 + (k != 1))
         with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
-            rows.append(np.power(base.values[j], e) * factors.values[i])
+            rows.append(np.power(base.values[j], k) * factors.values[i])
         legend.append(base.legend[j] | factors.legend[i])
     return smallest(Terms(texts, np.array(sizes), np.array(rows), legend), lambda v: agree(v, slice(None)))
 

@@ -182,7 +182,7 @@ def _grade(bench: Workbench, regions: RegionMap, tr: TaskResult) -> None:
     elif known in by_name and not (said and said.share > known_share + 0.02):
         tr.summary = phong_words.phong_cause(by_name[known])
     elif said is not None:
-        tr.summary, tr.change = said.does, said.change
+        tr.summary, tr.change, tr.formulas = said.does, said.change, list(said.formulas)
         tr.output.append(said.change)
         tr.details.append(f"described: {100 * said.share:.1f} % of the inputs")
     elif facts:
@@ -195,14 +195,20 @@ def _grade(bench: Workbench, regions: RegionMap, tr: TaskResult) -> None:
         tr.output.append(phong_words.phong_nonfinite(v.nonfinite))
     tr.output += [feedback.also(h) for h in facts]
     tr.details.append(f"agrees on only {100 * v.share_ok:.1f} % of {n} inputs (closest accepted answer: {v.variant})")
-    _picture(bench, tr, function, out, cases, sphere_out)
+    _picture(bench, tr, function, out, cases, sphere_out, None if said is None else said.predicted)
 
 
 def _picture(
-    bench: Workbench, tr: TaskResult, function: str, out: np.ndarray, cases: PhongCases, sphere_out: np.ndarray
+    bench: Workbench,
+    tr: TaskResult,
+    function: str,
+    out: np.ndarray,
+    cases: PhongCases,
+    sphere_out: np.ndarray,
+    found: np.ndarray | None,
 ) -> None:
     """The report's picture of a failing Phong function: a sphere shaded by theirs and by the
-    solution's, and the specular against the angle between R and V."""
+    solution's, and the specular against the angle between R and V (with the found formula's)."""
     e = bench.rubric.exponents[0]
     expected, obtained = sphere.pictures(sphere_out, e)
     tr.evidence.append(
@@ -211,7 +217,7 @@ def _picture(
             expected,
             obtained,
             kind="sphere",
-            curve=sphere.specular_curve(out, cases, e),
+            curve=sphere.specular_curve(out, cases, e, found),
         )
     )
 

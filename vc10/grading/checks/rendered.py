@@ -83,7 +83,7 @@ def fill(bench: Workbench, regions: RegionMap, tr: TaskResult, probe: Probe | No
     if found:
         tr.summary = feedback.sentence(found[0])
     elif said is not None:
-        tr.summary, tr.change = said.does, said.change
+        tr.summary, tr.change, tr.formulas = said.does, said.change, list(said.formulas)
         tr.output.append(said.change)
         tr.details.append(f"described: {100 * said.share:.1f} % of the function-level cases")
     elif nan:

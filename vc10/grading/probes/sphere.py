@@ -61,10 +61,11 @@ def pictures(theirs: np.ndarray, exponent: float) -> tuple[np.ndarray, np.ndarra
 
 
 def specular_curve(
-    out: np.ndarray, cases: PhongCases, exponent: float, limit: float = 40.0
-) -> list[tuple[float, float, float]]:
-    """(angle between R and V in degrees, the student's specular, the solution's) on the probe's
-    cases within ``limit`` degrees, sorted by angle: the plot beside the spheres."""
+    out: np.ndarray, cases: PhongCases, exponent: float, found: np.ndarray | None = None, limit: float = 40.0
+) -> list[tuple[float, ...]]:
+    """(angle between R and V in degrees, the student's specular, the solution's[, ``found``'s: the
+    formula the feedback found for the specular]) on the probe's cases within ``limit`` degrees,
+    sorted by angle: the plot beside the spheres."""
     N = formulas.unit(cases.normal)
     L, V = formulas.unit(cases.light - cases.position), formulas.unit(cases.camera - cases.position)
     R = 2 * formulas.dot(N, L)[:, None] * N - L
@@ -73,4 +74,8 @@ def specular_curve(
     use = (angle <= limit) & np.isfinite(out[:, 1])
     order = np.argsort(angle[use])
     a, s, r = angle[use][order], out[:, 1][use][order].astype(np.float64), ref[use][order]
-    return [(round(float(x), 2), round(float(y), 4), round(float(z), 4)) for x, y, z in zip(a, s, r)]
+    rows = [(round(float(x), 2), round(float(y), 4), round(float(z), 4)) for x, y, z in zip(a, s, r)]
+    if found is None:
+        return list(rows)
+    f = np.nan_to_num(found[use][order].astype(np.float64), nan=0.0)
+    return [(*row, round(float(v), 4)) for row, v in zip(rows, f)]

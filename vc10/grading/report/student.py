@@ -33,6 +33,7 @@ class Curve:
 
     yours: list[tuple[float, float]]
     expected: list[tuple[float, float]]
+    found: list[tuple[float, float]]  # the formula the feedback found for the specular ([] where none)
     width: int = 360
     height: int = 200
     x_ticks: list[tuple[float, str]] = field(default_factory=list)
@@ -52,6 +53,7 @@ class Section:
     pictures: list[tuple[str, list[Picture]]] = field(default_factory=list)  # (what they show, pictures)
     wholes: list[Picture] = field(default_factory=list)
     curve: Curve | None = None
+    formulas: list[tuple[str, str, str]] = field(default_factory=list)  # (what, yours as found, the exercise's)
     graded: list[str] = field(default_factory=list)  # region and method
     metrics: list[str] = field(default_factory=list)  # the instructor's figures
 
@@ -70,11 +72,12 @@ def _curve(points: list[list[float]]) -> Curve | None:
     x = lambda a: left + (w - left - right) * a / xmax  # noqa: E731
     y = lambda s: top + (h - top - bottom) * (1 - max(0.0, min(1.0, s)))  # noqa: E731
     step = max(1, len(points) // 300)  # a few hundred marks at most
-    yours = [(round(x(a), 1), round(y(s), 1)) for a, s, _ in points[::step]]
-    expected = [(round(x(a), 1), round(y(e), 1)) for a, _, e in points[::step]]
+    yours = [(round(x(p[0]), 1), round(y(p[1]), 1)) for p in points[::step]]
+    expected = [(round(x(p[0]), 1), round(y(p[2]), 1)) for p in points[::step]]
+    found = [(round(x(p[0]), 1), round(y(p[3]), 1)) for p in points[::step] if len(p) > 3]
     x_ticks = [(round(x(a), 1), f"{a:g}") for a in range(0, int(xmax) + 1, 10)]
     y_ticks = [(round(y(s), 1), f"{s:g}") for s in (0, 0.5, 1)]
-    return Curve(yours, expected, w, h, x_ticks, y_ticks)
+    return Curve(yours, expected, found, w, h, x_ticks, y_ticks)
 
 
 def _pictures(section: Section, evidence: list[dict[str, Any]]) -> None:
@@ -139,6 +142,7 @@ def section(task: dict[str, Any], test: dict[str, Any] | None) -> Section:
         points=_points(test),
         headline=task.get("summary") or "",
         change=task.get("change") or "",
+        formulas=[(str(a), str(b), str(c)) for a, b, c in task.get("formulas") or []],
     )
     for line in task.get("output", []):
         parts = feedback.example_parts(line)
