@@ -36,62 +36,78 @@ MISTAKES: dict[str, tuple[int, str, str]] = {
     "specular of |R.V|": (
         1,
         _phong(_LV + _R + _D + "    float specular = pow(abs(dot(R, V)), 50.0);\n"),
-        "|R.V|",
+        "your specular is |R.V|^50, where",
     ),
     "half-Lambert diffuse": (
         1,
         _phong(_LV + _R + "    float diffuse = 0.5 * dot(N, L) + 0.5;\n" + _S),
-        "0.5 N.L + 0.5",
+        "your diffuse is 0.5 * N.L + 0.5, where",
     ),
     "specular halved": (
         1,
         _phong(_LV + _R + _D + "    float specular = 0.5 * pow(max(dot(R, V), 0.0), 50.0);\n"),
-        "0.5 clamp(R.V, 0, 1)^50",
+        "your specular is 0.5 * clamp(R.V, 0, 1)^50, where",
     ),
     "specular to the fourth": (
         1,
         _phong(_LV + _R + _D + "    float s = max(dot(R, V), 0.0);\n    float specular = s * s * s * s;\n"),
-        "clamp(R.V, 0, 1)^4",
+        "your specular is clamp(R.V, 0, 1)^4, where",
     ),
     "view vector from cameraPos alone": (
         1,
         _phong("    vec3 L = normalize(lightPos - position);\n    vec3 V = normalize(cameraPos);\n" + _R + _D + _S),
-        "normalize(cameraPos)",
+        "your specular is clamp(R.Vp, 0, 1)^50 (Vp = normalize(cameraPos)",
     ),
     "diffuse times N.V": (
         1,
         _phong(_LV + _R + "    float diffuse = max(dot(N, L), 0.0) * max(dot(N, V), 0.0);\n" + _S),
-        "clamp(N.L, 0, 1) clamp(N.V, 0, 1)",
+        "your diffuse is clamp(N.L, 0, 1) * clamp(N.V, 0, 1), where",
     ),
-    "texture inverted": (2, "    vec4 txtColor = vec4(1.0 - texture2D(uSamplerTexture, texCoord).rgb, 1.0);\n", "1 -"),
-    "texture halved": (2, "    vec4 txtColor = 0.5 * texture2D(uSamplerTexture, texCoord);\n", "0.5"),
+    "texture inverted": (
+        2,
+        "    vec4 txtColor = vec4(1.0 - texture2D(uSamplerTexture, texCoord).rgb, 1.0);\n",
+        "uSamplerTexture looked up at texCoord, inverted",
+    ),
+    "texture halved": (
+        2,
+        "    vec4 txtColor = 0.5 * texture2D(uSamplerTexture, texCoord);\n",
+        "uSamplerTexture looked up at texCoord, times 0.5",
+    ),
     "texture mixed with the colour": (
         2,
         "    vec4 txtColor = mix(texture2D(uSamplerTexture, texCoord), color, 0.5);\n",
-        "0.5",
+        "as mix(texel, color, 0.5)",
     ),
-    "texture brightened": (2, "    vec4 txtColor = texture2D(uSamplerTexture, texCoord) + 0.2;\n", "+ 0.2"),
+    "texture brightened": (
+        2,
+        "    vec4 txtColor = texture2D(uSamplerTexture, texCoord) + 0.2;\n",
+        "looked up at texCoord, plus 0.2",
+    ),
     "texture's red as grey": (2, "    vec4 txtColor = texture2D(uSamplerTexture, texCoord).rrra;\n", ".rrr"),
     "tangent and bitangent halved": (
         3,
         _NM + "    vec3 normal = normalize(0.5 * T * nm.x + 0.5 * B * nm.y + N * nm.z);\n",
-        "0.5T * n'.x + 0.5B * n'.y + N * n'.z",
+        "normalize(T * n'.x + B * n'.y + 2 * N * n'.z), with",
     ),
-    "N doubled": (3, _NM + "    vec3 normal = normalize(T * nm.x + B * nm.y + 2.0 * N * nm.z);\n", "2 * N * n'.z"),
+    "tangent halved": (
+        3,
+        _NM + "    vec3 normal = normalize(0.5 * T * nm.x + B * nm.y + N * nm.z);\n",
+        "normalize(0.5 * T * n'.x + B * n'.y + N * n'.z), with",
+    ),
     "half the perturbation": (
         3,
         _NM + "    vec3 normal = normalize(N + 0.5 * (T * nm.x + B * nm.y));\n",
-        "0.5T * n'.x + 0.5B * n'.y + N",
+        "normalize(T * n'.x + B * n'.y + 2 * N), with",
     ),
     "mixed with the flat normal": (
         3,
         _NM + "    vec3 normal = normalize(mix(N, T * nm.x + B * nm.y + N * nm.z, 0.5));\n",
-        "0.5T * n'.x + 0.5B * n'.y + N + 0.5N * n'.z",
+        "normalize(T * n'.x + B * n'.y + N * n'.z + N), with",
     ),
     "reflection halved": (
         4,
         _V4 + _K4 + _R4 + "    vec4 colReflected = 0.5 * textureCube(uSamplerEnvMap, r) * k;\n",
-        "0.5",
+        "weights it by 0.5 * (1 - clamp(V.normal, 0, 1)), where",
     ),
     "weight squared": (
         4,
@@ -99,13 +115,13 @@ MISTAKES: dict[str, tuple[int, str, str]] = {
         + "    float k = (1.0 - clamp(dot(V, normal), 0.0, 1.0)) * (1.0 - clamp(dot(V, normal), 0.0, 1.0));\n"
         + _R4
         + "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
-        "^2",
+        "weights it by (1 - clamp(V.normal, 0, 1))^2, where",
     ),
     "reflect about the sum of normals": (
         4,
         _V4 + _K4 + "    vec3 r = reflect(-V, normalize(normal + world_normal.xyz));\n"
         "    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;\n    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
-        "",
+        "the mirror direction about normalize(normal + world_normal)",
     ),
     "weight of |V.N|": (
         4,
@@ -113,6 +129,6 @@ MISTAKES: dict[str, tuple[int, str, str]] = {
         + "    float k = 1.0 - abs(dot(V, normal));\n"
         + _R4
         + "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
-        "",
+        "weights it by 1 - |V.normal|, where",
     ),
 }

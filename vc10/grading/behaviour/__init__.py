@@ -4,7 +4,8 @@
 ``vc10.grading.feedback``'s; the cases and the outputs are the probes' (``vc10.grading.checks``).
 
 A catalogue mistake (the exercise's, by name) is the probe's to name; a behaviour is what is left
-when none is, so feedback for a mistake nobody listed still says what the code does.
+when none is, so feedback for a mistake nobody listed still says what the code does: a named shape
+first, else the smallest expression of the task's own quantities that fits (``search``).
 """
 
 from __future__ import annotations
@@ -26,27 +27,6 @@ class Behaviour:
     share: float
     formulas: tuple[tuple[str, str, str], ...] = ()  # (what, the formula found, the exercise's), for the report
     predicted: np.ndarray | None = None  # Task 1: the found specular on the probe's cases, for the report's plot
-
-
-def ranks(x: np.ndarray) -> np.ndarray:
-    """Ranks with ties averaged (the probe's outputs tie at 0 wherever a term is clamped)."""
-    order = np.argsort(x, kind="stable")
-    r = np.empty(len(x))
-    r[order] = np.arange(len(x), dtype=np.float64)
-    _, inv, counts = np.unique(x, return_inverse=True, return_counts=True)
-    sums = np.bincount(inv, weights=r)
-    return sums[inv] / counts[inv]
-
-
-def rank_correlation(a: np.ndarray, b: np.ndarray) -> float:
-    """Spearman's rho of two 1-D arrays (0 where either is constant or nothing is finite)."""
-    use = np.isfinite(a) & np.isfinite(b)
-    if use.sum() < 3:
-        return 0.0
-    ra, rb = ranks(a[use]), ranks(b[use])
-    if ra.std() == 0 or rb.std() == 0:
-        return 0.0
-    return float(np.corrcoef(ra, rb)[0, 1])
 
 
 def number(x: float) -> str:

@@ -143,15 +143,15 @@ def fitted(got: np.ndarray, T, B, N, texel, ok: Callable[[np.ndarray], np.ndarra
             coef = _fit(got[finite], vecs[:, finite], unit_length)
             if coef is None:
                 break
-            keep = np.abs(coef) >= 0.05
+            keep = np.abs(coef) >= 0.05 * np.abs(coef).max()
             coef = np.where(keep, coef, 0.0)
             vecs = vecs * keep[:, None, None]
         if coef is None or not coef.any():
             continue
-        coef = np.round(coef, 2)
-        pred = np.einsum("m,mnj->nj", coef, vecs)
-        pred = unit(pred) if unit_length else pred
-        share = float(np.mean(ok(pred)))
+        scaled = _written(coef, vecs, unit_length, ok)
+        if scaled is None:
+            continue
+        coef, share = scaled
         terms = int(np.count_nonzero(coef))
         words = _sum_words(names, coef)
         words = (f"normalize({words})" if unit_length else f"{words}, not normalised") + frame_words
@@ -160,9 +160,28 @@ def fitted(got: np.ndarray, T, B, N, texel, ok: Callable[[np.ndarray], np.ndarra
     return None if best is None else (best[2], best[1])
 
 
+_EXERCISE = np.array([1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0], float)  # T * n'.x + B * n'.y + N * n'.z on _basis
+
+
+def _written(coef: np.ndarray, vecs: np.ndarray, unit_length: bool, ok: Callable[[np.ndarray], np.ndarray]):
+    """(coefficients as a student writes them, the share they explain): a normalised sum is the
+    same times any positive factor, so of the scalings that make one coefficient +-1 the one that
+    explains most, then differs from the exercise's in fewest terms; None where none is finite."""
+    options = [coef] if not unit_length else [s * coef / abs(coef[j]) for j in np.flatnonzero(coef) for s in (1, -1)]
+    best = None
+    for c in options:
+        c = np.round(c, 2)
+        pred = np.einsum("m,mnj->nj", c, vecs)
+        share = float(np.mean(ok(formulas.unit_or_zero(pred) if unit_length else pred)))
+        key = (round(share, 3), -int(np.count_nonzero(c != _EXERCISE)), -int(np.count_nonzero(np.abs(c) != 1)))
+        if best is None or key > best[0]:
+            best = (key, c, share)
+    return None if best is None else (best[1], best[2])
+
+
 def _fit(got: np.ndarray, vecs: np.ndarray, unit_length: bool) -> np.ndarray | None:
-    """Coefficients c (m,) of sum c_m vecs_m ~ got: up to a factor (largest |c| = 1 on a frame
-    term) where the normal is unit length, else by plain least squares."""
+    """Coefficients c (m,) of sum c_m vecs_m ~ got: up to a factor where the normal is unit length,
+    else by plain least squares."""
     m = len(vecs)
     active = np.abs(vecs).max(axis=(1, 2)) > 0
     if not active.any():
@@ -170,8 +189,7 @@ def _fit(got: np.ndarray, vecs: np.ndarray, unit_length: bool) -> np.ndarray | N
     if unit_length:
         rows = np.cross(got[None, :, :], vecs).transpose(1, 2, 0).reshape(-1, m)[:, active]  # (3n, m')
         _, _, vt = np.linalg.svd(rows, full_matrices=False)
-        sub = vt[-1]
-        sub = sub / sub[np.argmax(np.abs(sub))]
+        sub = vt[-1] / np.abs(vt[-1]).max()  # up to a factor and a sign: :func:`_written` chooses
     else:
         sub, *_ = np.linalg.lstsq(
             vecs[active].transpose(1, 2, 0).reshape(-1, int(active.sum())), got.ravel(), rcond=None

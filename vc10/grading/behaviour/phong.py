@@ -1,11 +1,11 @@
 """What a student's ``computeDiffuseSpecIntens`` computes (task 1), from the probe's cases.
 
-The specular is matched to the quantity its outputs follow first, by rank correlation (a power
-keeps the order, so Blinn-Phong's N.H is told from R.V before any exponent is fitted); the
-exponent is fitted on that quantity only, and the whole description is said only where it
-explains at least :data:`~vc10.grading.behaviour.MIN_SHARE` of the cases. The diffuse term is
-matched to a dot product and a clamp the same way; an argument is "ignored" where changing it
-alone changes no output (the probe runs the function again with it moved).
+An argument is "ignored" only where changing it alone changes no output (the probe runs the
+function again with it moved, in the same draw). Otherwise each wrong output, diffuse and specular
+on their own, is said by the smallest expression of N, L, V, R, H and the arguments' slips
+(:data:`LEGEND`) that gives it on :data:`~vc10.grading.behaviour.MIN_SHARE` of the cases
+(``vc10.grading.behaviour.search``: clamps, |x|, fitted powers, factors and affine maps,
+products), beside the exercise's; where none up to :data:`MAX_SIZE` does, that is said.
 """
 
 from __future__ import annotations

@@ -1,0 +1,143 @@
+"""Issue 36: feedback that finds the formula. The search over each task's own quantities names
+plausible mistakes no list of the project holds (tests/search_mistakes.py), and no sentence claims
+what was not measured: an input is said unused only where a run with it moved changed nothing, a
+texture is named only where moving it changes the output, the template's words only for the
+template's own region, and where nothing fits the sentence says so."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import vc10
+from vc10.core.shaders import ShaderSource
+from vc10.exercise import formulas
+from vc10.exercise.lighting import LIGHTING
+from vc10.grading.behaviour import phong as phong_behaviour
+from vc10.grading.behaviour import search
+from vc10.grading.grader import Grader, load_rubric
+from vc10.grading.probes.function import phong_cases
+
+from .search_mistakes import _PHONG_HEAD, MISTAKES
+
+
+@pytest.fixture(scope="module")
+def grader(session_ctx, tmp_path_factory):
+    g = Grader(session_ctx, vc10.default_scene(), load_rubric(), tmp_path_factory.mktemp("search"))
+    yield g
+    g.close()
+
+
+def graft(grader, task: int, body: str) -> ShaderSource:
+    ref = grader.bench.ref_regions
+    r = ref.regions[task]
+    return ShaderSource(ref.source.text[: r.start] + body + ref.source.text[r.end :], "mistake.frag")
+
+
+def result(grader, task: int, body: str):
+    graded = grader.grade(graft(grader, task, body))
+    return next(t for t in graded.tasks if t.task == task and t.tag != "task3-js")
+
+
+@pytest.fixture(scope="module")
+def ours(grader):
+    return {name: result(grader, task, body) for name, (task, body, _) in MISTAKES.items()}
+
+
+def test_our_mistakes_cover_every_task_and_no_list_holds_them():
+    assert all(sum(task == k for task, _, _ in MISTAKES.values()) >= 4 for k in (1, 2, 3, 4))
+    bodies = {m.body.strip() for m in LIGHTING.mistakes}
+    assert not any(body.strip() in bodies for _, body, _ in MISTAKES.values())
+
+
+@pytest.mark.parametrize("name", sorted(MISTAKES))
+def test_our_mistakes_fail_and_are_named_by_their_formula(ours, name):
+    t = ours[name]
+    assert not t.passed, t.summary
+    assert MISTAKES[name][2].lower() in t.summary.lower(), t.summary
+    for m in LIGHTING.mistakes:  # never the catalogue's words for a mistake not made
+        assert m.hint[:30].lower() not in t.summary.lower(), (m.name, t.summary)
+
+
+def test_the_report_rows_hold_the_found_formula_beside_the_exercises(ours):
+    t = ours["half-Lambert diffuse"]
+    assert t.formulas == [("diffuse", "0.5 * N.L + 0.5", "clamp(N.L, 0, 1)")]
+    curve = ours["specular halved"].evidence[0].curve
+    assert curve and all(len(p) == 4 for p in curve)
+    assert max(abs(p[3] - 0.5 * p[2]) for p in curve) < 1e-2  # the found specular is half the solution's
+
+
+# --- claims only from what was measured -----------------------------------------------------------
+
+
+def test_task1_an_argument_is_ignored_only_where_moving_it_changes_nothing():
+    c = phong_cases()
+    out = formulas.phong_at(c.position, c.normal, np.zeros_like(c.camera), c.light, 50.0).astype(np.float32)
+    same = phong_behaviour.Moved(camera=out.copy(), light=out.copy() + 0.1)
+    said = phong_behaviour.describe(out, c, 50.0, 2e-3, 5e-3, "f", same)
+    assert said is not None and "never uses its `cameraPos` argument" in said.does
+    once = out.copy()
+    once[7, 1] += 0.01  # one case of the moved run differs: cameraPos is used there
+    said = phong_behaviour.describe(out, c, 50.0, 2e-3, 5e-3, "f", phong_behaviour.Moved(camera=once, light=once))
+    assert said is None or "never uses" not in said.does
+
+
+def test_task1_the_template_is_said_as_the_templates_and_only_it(grader):
+    template = grader.bench.template
+    body = template.source.text[template.regions[1].start : template.regions[1].end]
+    t = result(grader, 1, body)
+    assert t.summary.startswith("Your computeDiffuseSpecIntens is still the course template's: it returns (1, 0)")
+    other = _PHONG_HEAD + "    return vec2(0.5, 0.0);\n  }\n"
+    t = result(grader, 1, other)
+    assert "returns (0.5, 0) on every input" in t.summary and "template" not in t.summary
+
+
+def test_task1_says_honestly_where_no_expression_fits(grader):
+    noise = _PHONG_HEAD + (
+        "    float diffuse = clamp(dot(N, normalize(lightPos - position)), 0.0, 1.0);\n"
+        "    float specular = fract(sin(dot(position + cameraPos, vec3(12.9898, 78.233, 45.164))) * 43758.5453);\n"
+        "    return vec2(diffuse, specular);\n  }\n"
+    )
+    t = result(grader, 1, noise)
+    assert "no expression of N, L, V, R, H and the arguments up to size 6 gives your specular" in t.summary
+    assert any(line.startswith("Counterexample:\ninputs: ") for line in t.output)
+
+
+def test_task3_an_input_is_unused_only_where_moving_it_changes_nothing(ours, grader):
+    """T and B scaled are used (on the tilted texels only): never said unused (issue 36's report)."""
+    for name in ("tangent and bitangent halved", "half the perturbation"):
+        said = ours[name].summary
+        assert "world_tang" not in said and "whatever" not in said and "depends on" not in said, said
+    ignored = next(m for m in LIGHTING.mistakes if m.name == "normal map ignored")
+    with pytest.MonkeyPatch.context() as mp:  # the catalogue without it: the description speaks
+        mp.setattr(grader.bench, "exercise", dataclasses.replace(LIGHTING, mistakes=(ignored,)[:0]))
+        t = result(grader, 3, ignored.body)
+    assert "whatever the normal-map texel is" in t.summary  # measured: the texel moved, nothing changed
+
+
+def test_task2_names_a_texture_only_where_moving_it_changes_the_colour(ours):
+    """The texture's own colour inverted was said to be uSamplerNormalMap's (issue 36's report)."""
+    for name, (task, body, _) in MISTAKES.items():
+        if task == 2 and "uSamplerNormalMap" not in body:
+            assert "uSamplerNormalMap" not in ours[name].summary, ours[name].summary
+
+
+# --- the search itself, on values whose formula is known ------------------------------------------
+
+
+def test_exponents_and_factors_are_fitted_as_written():
+    x = np.linspace(0.31, 0.99, 50)[None, :]
+    assert search.fit_power(x, 0.5 * x**12)[0] == 12
+    assert search.fit_power(x, x**2.5)[0] == 2.5
+    assert search.fit_scale(x, 0.25 * x)[0] == 0.25
+    a, b = search.fit_affine(x, 1 - 0.5 * x)
+    assert (a[0], b[0]) == (-0.5, 1.0)
+
+
+def test_the_smallest_expression_wins_over_a_larger_one_that_fits_as_well():
+    x = np.linspace(0, 1, 40)
+    terms = search.Terms(["big", "small"], np.array([4, 2]), np.array([x, x]), [frozenset(), frozenset()])
+    found = search.smallest(terms, lambda v: np.abs(v - x) < 1e-9)
+    assert found is not None and found.text == "small" and found.size == 2
