@@ -129,3 +129,22 @@ def looping_javascript(tmp_path: Path, rubric_text: str) -> tuple[Path, Path]:
     rubric = tmp_path / "rubric.toml"
     rubric.write_text(rubric_text)
     return sub, rubric
+
+
+@pytest.fixture(scope="module")
+def grader(session_ctx, tmp_path_factory):
+    """A grader on vc10's own scene and the shipped rubric (a module may define its own)."""
+    from vc10.grading.grader import Grader, load_rubric
+
+    g = Grader(session_ctx, vc10.default_scene(), load_rubric(), tmp_path_factory.mktemp("grader"))
+    yield g
+    g.close()
+
+
+def graft(grader, task: int, body: str):
+    """The course solution with ``task``'s region replaced by ``body``."""
+    from vc10.core.shaders import ShaderSource
+
+    ref = grader.bench.ref_regions
+    r = ref.regions[task]
+    return ShaderSource(ref.source.text[: r.start] + body + ref.source.text[r.end :], "mistake.frag")

@@ -63,6 +63,11 @@ MISTAKES: dict[str, tuple[int, str, str]] = {
         _phong(_LV + _R + "    float diffuse = max(dot(N, L), 0.0) * max(dot(N, V), 0.0);\n" + _S),
         "your diffuse is clamp(N.L, 0, 1) * clamp(N.V, 0, 1), where",
     ),
+    "diffuse squared": (
+        1,
+        _phong(_LV + _R + "    float d = clamp(dot(N, L), 0.0, 1.0);\n    float diffuse = d * d;\n" + _S),
+        "your diffuse is clamp(N.L, 0, 1)^2, where",
+    ),
     "texture inverted": (
         2,
         "    vec4 txtColor = vec4(1.0 - texture2D(uSamplerTexture, texCoord).rgb, 1.0);\n",

@@ -10,11 +10,10 @@ from pathlib import Path
 
 import pytest
 
-import vc10
-from vc10.core.shaders import ShaderSource
 from vc10.exercise.lighting import LIGHTING
-from vc10.grading.grader import Grader, load_rubric
 from vc10.grading.handin.submission import read_submission
+
+from .conftest import graft
 
 # A few words per mistake that its description must hold once the catalogue no longer knows it.
 DESCRIBED = {
@@ -53,19 +52,6 @@ DESCRIBED = {
 UNSEEN_BY_RENDERS = {"normal not normalised", "frame not normalised"}
 
 
-@pytest.fixture(scope="module")
-def grader(session_ctx, tmp_path_factory):
-    g = Grader(session_ctx, vc10.default_scene(), load_rubric(), tmp_path_factory.mktemp("feedback"))
-    yield g
-    g.close()
-
-
-def graft(grader, task: int, body: str) -> ShaderSource:
-    ref = grader.bench.ref_regions
-    r = ref.regions[task]
-    return ShaderSource(ref.source.text[: r.start] + body + ref.source.text[r.end :], "mistake.frag")
-
-
 def test_every_catalogue_mistake_has_its_words():
     assert set(DESCRIBED) == {m.name for m in LIGHTING.mistakes}
 
@@ -93,7 +79,7 @@ def _said(t) -> str:
 
 
 def test_leave_one_out_describes_every_mistake(left_out):
-    described = [n for n, t in left_out.items() if DESCRIBED[n] in _said(t)]
+    described = [n for n, t in left_out.items() if DESCRIBED[n].lower() in _said(t).lower()]
     missed = {n: _said(left_out[n]) for n in left_out if n not in described}
     assert len(described) == len(left_out), missed
 

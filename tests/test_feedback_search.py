@@ -11,29 +11,14 @@ import dataclasses
 import numpy as np
 import pytest
 
-import vc10
-from vc10.core.shaders import ShaderSource
 from vc10.exercise import formulas
 from vc10.exercise.lighting import LIGHTING
 from vc10.grading.behaviour import phong as phong_behaviour
 from vc10.grading.behaviour import search
-from vc10.grading.grader import Grader, load_rubric
 from vc10.grading.probes.function import phong_cases
 
+from .conftest import graft
 from .search_mistakes import _PHONG_HEAD, MISTAKES
-
-
-@pytest.fixture(scope="module")
-def grader(session_ctx, tmp_path_factory):
-    g = Grader(session_ctx, vc10.default_scene(), load_rubric(), tmp_path_factory.mktemp("search"))
-    yield g
-    g.close()
-
-
-def graft(grader, task: int, body: str) -> ShaderSource:
-    ref = grader.bench.ref_regions
-    r = ref.regions[task]
-    return ShaderSource(ref.source.text[: r.start] + body + ref.source.text[r.end :], "mistake.frag")
 
 
 def result(grader, task: int, body: str):
@@ -141,3 +126,26 @@ def test_the_smallest_expression_wins_over_a_larger_one_that_fits_as_well():
     terms = search.Terms(["big", "small"], np.array([4, 2]), np.array([x, x]), [frozenset(), frozenset()])
     found = search.smallest(terms, lambda v: np.abs(v - x) < 1e-9)
     assert found is not None and found.text == "small" and found.size == 2
+
+
+def test_the_report_puts_the_found_formula_beside_the_exercises_and_plots_it(tmp_path):
+    from vc10.core.images import save_png
+    from vc10.grading.report import student
+
+    png = str(save_png(tmp_path / "sphere.png", np.zeros((8, 8, 4), np.uint8)))
+    curve = [
+        [a, 0.5 * np.cos(np.radians(a)) ** 50, np.cos(np.radians(a)) ** 50, 0.5 * np.cos(np.radians(a)) ** 50]
+        for a in range(40)
+    ]
+    task = {
+        "name": "Task 1: Phong",
+        "tag": "task1",
+        "summary": "Your diffuse term is right, but your specular is 0.5 * clamp(R.V, 0, 1)^50, where ...",
+        "formulas": [["specular", "0.5 * clamp(R.V, 0, 1)^50", "clamp(R.V, 0, 1)^50"]],
+        "evidence": [{"label": "a sphere", "kind": "sphere", "expected": png, "obtained": png, "curve": curve}],
+    }
+    page = student.render(
+        {"status": "graded", "tasks": [task]}, {"tests": [{"name": "Task 1: Phong", "score": 0, "max_score": 25}]}, "s"
+    )
+    assert "<td>specular</td><td>0.5 * clamp(R.V, 0, 1)^50</td><td>clamp(R.V, 0, 1)^50</td>" in page
+    assert page.count('stroke="#15803d"') == len(curve)  # one green ring per case plotted

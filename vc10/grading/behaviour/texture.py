@@ -78,6 +78,8 @@ def describe(
     if not np.isfinite(rgb).all():
         return None
     n = len(rgb)
+    if np.abs(rgb - rgb[0]).max() <= tol:  # the cases move texCoord and the colour: it follows neither
+        return Behaviour(texture_words.texture_constant(tuple(rgb[0])), texture_words.TEXTURE_CHANGE, 1.0)
     kept = np.abs(rgb - colour).max(axis=1) <= tol
     if kept.mean() >= MIN_SHARE:
         words = (

@@ -105,4 +105,8 @@ PHONG_FACT_NO_HIGHLIGHT = "your specular is 0 on every input: there is no highli
 
 
 def phong_unexplained(function: str) -> str:
-    return f"Your {function} returns other values than the course's Phong model, and no simple formula explains them."
+    """Both outputs right on nearly every input, yet not on enough of them to pass."""
+    return (
+        f"Your {function} matches the course's Phong model on nearly every input, but not on all: "
+        "the counterexample below is one where it differs."
+    )

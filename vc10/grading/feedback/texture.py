@@ -21,6 +21,11 @@ def texture_behaviour(
 
 
 TEXTURE_VERTEX_COLOUR = "Your txtColor is the vertex colour `color` on every input: no texture is looked up."
+def texture_constant(rgb: tuple[float, ...]) -> str:
+    colour = ", ".join(f"{x:.3g}" for x in rgb)
+    return f"Your txtColor is ({colour}) on every input: it follows neither texCoord nor the vertex colour."
+
+
 TEXTURE_COLOUR_ONLY = "Your txtColor equals the vertex colour `color` on nearly every input: the texture barely shows."
 
 
