@@ -7,7 +7,8 @@ commit, in one run.
 Grades the corpus's failing hand-ins (tests/submissions) in-process with a warm grader and times
 every call of a task's ``describe`` (``vc10.grading.behaviour.phong``, ``texture``, ``normalmap``,
 ``reflection``: where the search runs), and the whole grade of each hand-in; the baseline is
-checked out in a git worktree and timed the same way by the same interpreter, interleaved. Prints
+checked out in a git worktree and installed as ``scripts/bench_grade.py`` installs it, and timed
+the same way. Prints
 per task the median and the largest describe time per failing test on both sides, and the whole
 corpus's grading time as a ratio.
 """
@@ -16,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -23,13 +25,14 @@ import tempfile
 import time
 from pathlib import Path
 
+import bench_grade  # noqa: E402 (a sibling script: the baseline's install)
+
 REPO = Path(__file__).resolve().parents[1]
 TASKS = ("phong", "texture", "normalmap", "reflection")
 
 
-def measure(root: Path) -> dict:
+def measure() -> dict:
     """In a child: the describe times (task -> seconds per call) and the corpus's grade time."""
-    sys.path.insert(0, str(root))
     import importlib
 
     import vc10
@@ -72,20 +75,21 @@ def main() -> None:
     ap.add_argument("--child", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
-        print(json.dumps(measure(Path(args.child))))
+        print(json.dumps(measure()))
         return
-    base = Path(tempfile.mkdtemp()) / "baseline"
-    subprocess.run(["git", "-C", str(REPO), "worktree", "add", "--detach", str(base), args.baseline], check=True)
+    tmp = Path(tempfile.mkdtemp())
+    baseline = bench_grade.baseline_side(args.baseline, tmp)  # installed, as users install it
+    sides = {"baseline": (baseline.python, baseline.env), "this tree": (sys.executable, dict(os.environ))}
     try:
-        runs: dict[str, list[dict]] = {"baseline": [], "this tree": []}
+        runs: dict[str, list[dict]] = {side: [] for side in sides}
         for _ in range(args.runs):
-            for side, root in (("baseline", base), ("this tree", REPO)):
+            for side, (python, env) in sides.items():
                 out = subprocess.run(
-                    [sys.executable, __file__, "--child", str(root)], capture_output=True, text=True, check=True
+                    [python, __file__, "--child", side], capture_output=True, text=True, check=True, env=env, cwd=tmp
                 )
                 runs[side].append(json.loads(out.stdout.strip().splitlines()[-1]))
     finally:
-        subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force", str(base)], check=False)
+        subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force", str(tmp / "baseline")], check=False)
     for task in TASKS:
         row = []
         for side in runs:

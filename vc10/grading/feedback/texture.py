@@ -21,6 +21,8 @@ def texture_behaviour(
 
 
 TEXTURE_VERTEX_COLOUR = "Your txtColor is the vertex colour `color` on every input: no texture is looked up."
+
+
 def texture_constant(rgb: tuple[float, ...]) -> str:
     colour = ", ".join(f"{x:.3g}" for x in rgb)
     return f"Your txtColor is ({colour}) on every input: it follows neither texCoord nor the vertex colour."
