@@ -45,10 +45,23 @@ LEGEND = {
     "Lp": "Lp = normalize(lightPos), without position",
     "Vp": "Vp = normalize(cameraPos), without position",
     "V0": "V0 = normalize(-position), the camera at the origin",
+    "Ls": "Ls = normalize(lightPos + position)",
+    "Vs": "Vs = normalize(cameraPos + position)",
+    "Rs": "Rs = reflect(-Ls, N)",
 }
 CORE = ("N", "L", "R", "V", "H")  # in the order the course writes dot products: N.L before N.R (equal), R.V
 # each slip with the vectors it stands in for a dot product with (L' in N.L, V' in R.V and N.V, ...)
-PARTNERS = {"L'": ("N",), "V'": ("N", "R"), "R'": ("V",), "Lp": ("N",), "Vp": ("N", "R"), "V0": ("N", "R")}
+PARTNERS = {
+    "L'": ("N",),
+    "V'": ("N", "R"),
+    "R'": ("V",),
+    "Lp": ("N",),
+    "Vp": ("N", "R"),
+    "V0": ("N", "R"),
+    "Ls": ("N",),
+    "Vs": ("N", "R"),
+    "Rs": ("V",),
+}
 UNBOUNDED = {"L'", "V'", "R'"}  # not unit length: their dot products leave [-1, 1]
 MAX_SIZE = 6  # leaves and operations: clamp(R.V, 0, 1)^50 is 3, 0.5 * clamp(N.L, 0, 1) * clamp(R.V, 0, 1)^50 is 6
 FACTORS = ("N.L", "N.V", "N.H", "R.V", "L.V")  # what a term is multiplied by (clamped)
@@ -75,6 +88,9 @@ def vectors(c) -> dict[str, np.ndarray]:
         "Lp": unit(c.light),
         "Vp": unit(c.camera),
         "V0": unit(-c.position),
+        "Ls": unit(c.light + c.position),
+        "Vs": unit(c.camera + c.position),
+        "Rs": 2 * dot(N, unit(c.light + c.position))[:, None] * N - unit(c.light + c.position),
     }
 
 

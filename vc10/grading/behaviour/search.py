@@ -132,8 +132,8 @@ def fit_affine(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def grown(base: Terms, target: np.ndarray, bounded: np.ndarray) -> Terms:
-    """``base`` with each term raised to a fitted power (where it is ``bounded`` to [0, 1]), times
-    a fitted factor, a fitted factor times a fitted power, and in a fitted affine map."""
+    """``base`` with each term raised to a fitted power (where it is ``bounded`` to [0, 1]), and each
+    term and power times a fitted factor and in a fitted affine map."""
     x, y = base.values, target[None, :]
     e = fit_power(np.where(bounded[:, None], x, np.nan), y)
     e = np.where(bounded & np.isfinite(e) & (e != 1) & (e != 0), e, np.nan)
@@ -155,13 +155,13 @@ def grown(base: Terms, target: np.ndarray, bounded: np.ndarray) -> Terms:
         both.values[ok_f] * f[ok_f, None],
         [s for s, o in zip(both.legend, ok_f) if o],
     )
-    a, b = fit_affine(base.values, target[None, :])
+    a, b = fit_affine(both.values, target[None, :])
     ok_a = np.isfinite(a) & np.isfinite(b) & (a != 0) & (b != 0)
     affine = Terms(
-        [_affine(t, ka, kb) for t, ka, kb, o in zip(base.texts, a, b, ok_a) if o],
-        base.sizes[ok_a] + 2,
-        base.values[ok_a] * a[ok_a, None] + b[ok_a, None],
-        [s for s, o in zip(base.legend, ok_a) if o],
+        [_affine(t, ka, kb) for t, ka, kb, o in zip(both.texts, a, b, ok_a) if o],
+        both.sizes[ok_a] + 2,
+        both.values[ok_a] * a[ok_a, None] + b[ok_a, None],
+        [s for s, o in zip(both.legend, ok_a) if o],
     )
     return join(powers, scaled, affine)
 
