@@ -127,6 +127,6 @@ def describe(
                 continue
             lost_words = None if lost is None else (_CHANNELS[lost], const)
             best = (key, texture_words.texture_behaviour(name, coordinates(A), at_uv, how, order, lost_words))
-    if best is None:
-        return None
+    if best is None:  # said as such: the counterexample follows
+        return Behaviour(texture_words.TEXTURE_UNEXPLAINED, texture_words.TEXTURE_CHANGE, 0.0)
     return Behaviour(best[1], texture_words.TEXTURE_CHANGE, best[0][0])

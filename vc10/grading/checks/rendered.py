@@ -82,7 +82,7 @@ def fill(bench: Workbench, regions: RegionMap, tr: TaskResult, probe: Probe | No
     said = finding.behaviour if finding is not None and not finding.passed else None
     if found:
         tr.summary = feedback.sentence(found[0])
-    elif said is not None:
+    elif said is not None and (said.share > 0 or not nan):  # a NaN says more than "nothing fits"
         tr.summary, tr.change, tr.formulas = said.does, said.change, list(said.formulas)
         tr.output.append(said.change)
         tr.details.append(f"described: {100 * said.share:.1f} % of the function-level cases")

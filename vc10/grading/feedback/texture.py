@@ -40,4 +40,9 @@ def texture_one_channel(channel: str) -> str:
 
 
 TEXTURE_GREY = "Your txtColor has equal red, green and blue on every input: a grey, not the texture's colour."
+TEXTURE_UNEXPLAINED = (
+    "Your txtColor is no texel of uSamplerTexture or uSamplerNormalMap at coordinates affine in texCoord, "
+    "as it is or with one change (its channels reordered, times or plus the vertex colour or a constant, "
+    "1 - the texel, mixed with the colour)."
+)
 TEXTURE_CHANGE = "The exercise's txtColor is texture2D(uSamplerTexture, texCoord), as it is."
