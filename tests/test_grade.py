@@ -144,6 +144,10 @@ def test_every_failing_verdict_leads_with_a_cause_or_a_counterexample(graded):
     generic = "differs from the course solution at t ="
     behaviour = ("Your diffuse", "Your specular", "Your txtColor", "Your normal", "Your reflection", "Your lookup")
     behaviour += ("Your colReflected", "Your computeDiffuseSpecIntens returns the same", "Your function returns")
+    behaviour += (
+        "Your computeDiffuseSpecIntens is still the course template's",
+        "Your computeDiffuseSpecIntens returns (",
+    )
     for name, result in graded.items():
         for t in result.tasks:
             if t.passed or t.tag == "task3-js" or t.summary.startswith(("Your shader does not compile", "Your TASK")):
@@ -154,7 +158,8 @@ def test_every_failing_verdict_leads_with_a_cause_or_a_counterexample(graded):
             named = any(h[:40].lower() in lead.lower() for h in hints)
             described = lead.startswith(behaviour)
             example = any(o.startswith("Counterexample:\ninputs: ") for o in t.output)
-            assert named or described or (generic in lead and (example or t.human_look)), (name, t.tag, lead)
+            honest = "no expression of" in lead.lower() and example  # the search found none: said, then shown
+            assert named or described or honest or (generic in lead and (example or t.human_look)), (name, t.tag, lead)
 
 
 def test_probe_and_render_disagreements_are_flagged_for_a_human_look(graded):
