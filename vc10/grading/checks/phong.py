@@ -23,7 +23,8 @@ from vc10.grading import feedback
 from vc10.grading.behaviour import phong as behaviour
 from vc10.grading.behaviour.phong import agree
 from vc10.grading.checks import rendered
-from vc10.grading.handin.regions import RegionMap
+from vc10.grading.feedback import phong as phong_words
+from vc10.grading.handin.regions import RegionMap, region_tokens
 from vc10.grading.probes import function as probe
 from vc10.grading.probes import sphere
 from vc10.grading.probes.function import PhongCases
@@ -85,12 +86,20 @@ def read_off(out: np.ndarray) -> list[str]:
     facts = []
     d, s = out[:, 0].astype(np.float64), out[:, 1].astype(np.float64)
     if np.nanmin(d) < -1e-3:
-        facts.append(feedback.phong_fact_negative(int(np.sum(d < -1e-3))))
+        facts.append(phong_words.phong_fact_negative(int(np.sum(d < -1e-3))))
     if np.nanmax(d) > 1 + 1e-3 or np.nanmax(s) > 1 + 1e-3:
-        facts.append(feedback.PHONG_FACT_ABOVE_ONE)
+        facts.append(phong_words.PHONG_FACT_ABOVE_ONE)
     if np.nanmax(np.abs(s)) < 1e-6:
-        facts.append(feedback.PHONG_FACT_NO_HIGHLIGHT)
+        facts.append(phong_words.PHONG_FACT_NO_HIGHLIGHT)
     return facts
+
+
+def _constant(out: np.ndarray) -> str | None:
+    """``(diffuse, specular)`` as written where the function returns the same on every case (the
+    cases move every argument, so such a function uses none of them), else None."""
+    if not np.isfinite(out).all() or np.abs(out - out[0]).max() > 1e-6:
+        return None
+    return f"({out[0, 0]:.4g}, {out[0, 1]:.4g})"
 
 
 def grade(bench: Workbench, regions: RegionMap, task: Task) -> TaskResult:
@@ -110,7 +119,7 @@ def _rendered_too(
     renders, failures, _ = rendered.render_all(bench, subject, coded=False)
     tr.method += f", and {rendered.checked_words(bench, renders)}"
     if not failures:
-        tr.summary = feedback.phong_passed(function, variant)
+        tr.summary = phong_words.phong_passed(function, variant)
         return
     tr.passed = False
     t, inp, c, exp, got = max(failures, key=lambda f: f[2].rms)
@@ -154,38 +163,52 @@ def _grade(bench: Workbench, regions: RegionMap, tr: TaskResult) -> None:
         if v.variant == default:  # the solution's own picture: the render must match it
             _rendered_too(bench, regions, tr, subject, function, v.variant)
         else:  # another accepted variant draws another picture than the solution's: the probe decides
-            tr.summary = feedback.phong_passed(function, v.variant)
+            tr.summary = phong_words.phong_passed(function, v.variant)
             tr.details.append(f"not rendered: {v.variant} draws otherwise than the course solution, which is accepted")
         return
     ref = probe.phong_reference(cases, rb.exponents[0])
     by_name = {m.name: m.hint for m in bench.exercise.mistakes if m.task == tr.task}
     known, known_share = cause(out, cases, ref, rb.exponents[0], rb.phong_tolerance, rb.phong_relative, set(by_name))
-    said = behaviour.describe(out, cases, rb.exponents[0], rb.phong_tolerance, rb.phong_relative, function, moved)
+    constant = _constant(out)
+    said = None
+    if constant is None:
+        said = behaviour.describe(out, cases, rb.exponents[0], rb.phong_tolerance, rb.phong_relative, function, moved)
     facts = read_off(out)
-    if known in by_name and not (said and said.share > known_share + 0.02):
-        tr.summary = feedback.phong_cause(by_name[known])
+    if constant is not None:  # the course template's own region first: it is where every student starts
+        template = region_tokens(regions, tr.task) == region_tokens(bench.template, tr.task)
+        tr.summary = (phong_words.phong_template if template else phong_words.phong_constant)(function, constant)
+        tr.change = phong_words.phong_change(True, True, rb.exponents[0])
+        tr.output.append(tr.change)
+    elif known in by_name and not (said and said.share > known_share + 0.02):
+        tr.summary = phong_words.phong_cause(by_name[known])
     elif said is not None:
-        tr.summary, tr.change = said.does, said.change
+        tr.summary, tr.change, tr.formulas = said.does, said.change, list(said.formulas)
         tr.output.append(said.change)
         tr.details.append(f"described: {100 * said.share:.1f} % of the inputs")
     elif facts:
-        tr.summary = feedback.phong_cause(facts.pop(0))
+        tr.summary = phong_words.phong_cause(facts.pop(0))
     else:  # nothing describes it: the counterexample itself speaks
-        tr.summary = feedback.phong_unexplained(function)
+        tr.summary = phong_words.phong_unexplained(function)
     if v.worst:
         tr.output.append(feedback.counterexample(v.worst))
     if v.nonfinite:
-        tr.output.append(feedback.phong_nonfinite(v.nonfinite))
+        tr.output.append(phong_words.phong_nonfinite(v.nonfinite))
     tr.output += [feedback.also(h) for h in facts]
     tr.details.append(f"agrees on only {100 * v.share_ok:.1f} % of {n} inputs (closest accepted answer: {v.variant})")
-    _picture(bench, tr, function, out, cases, sphere_out)
+    _picture(bench, tr, function, out, cases, sphere_out, None if said is None else said.predicted)
 
 
 def _picture(
-    bench: Workbench, tr: TaskResult, function: str, out: np.ndarray, cases: PhongCases, sphere_out: np.ndarray
+    bench: Workbench,
+    tr: TaskResult,
+    function: str,
+    out: np.ndarray,
+    cases: PhongCases,
+    sphere_out: np.ndarray,
+    found: np.ndarray | None,
 ) -> None:
     """The report's picture of a failing Phong function: a sphere shaded by theirs and by the
-    solution's, and the specular against the angle between R and V."""
+    solution's, and the specular against the angle between R and V (with the found formula's)."""
     e = bench.rubric.exponents[0]
     expected, obtained = sphere.pictures(sphere_out, e)
     tr.evidence.append(
@@ -194,7 +217,7 @@ def _picture(
             expected,
             obtained,
             kind="sphere",
-            curve=sphere.specular_curve(out, cases, e),
+            curve=sphere.specular_curve(out, cases, e, found),
         )
     )
 
