@@ -41,6 +41,115 @@ HELPER = (
     "    var p0 = vec3FromArray(mesh.vertices, mesh.indices[3*i+0]);\n    vec3.subtract(a, vec3FromArray(mesh.vertices, mesh.indices[3*i+1]), p0);\n"
     + SOL
 )
+
+def _top(line: str, where: str = "main();") -> object:
+    """The solution's file with ``line`` above its top-level statement ``where``."""
+    return lambda text: text.replace(where, line + "\n" + where, 1)
+
+
+def _end(line: str) -> object:
+    """The solution's file with ``line`` after its end."""
+    return lambda text: text.rstrip("\n") + "\n" + line + "\n"
+
+
+# The file as the ES module the page loads (issue 37): syntax only a module allows, syntax a
+# module refuses, temporal dead zones, strict mode's errors, top-level await, browser globals.
+MODULE_CASES = {
+    "export of a function": (_end("export function vc10Helper() { return 1; }"), "right"),
+    "export const": (_end("export const vc10Answer = 42;"), "right"),
+    "export default of main": (_end("export default main;"), "right"),
+    "export list": (_end("export { main, calcVertexColor };"), "right"),
+    "import.meta.url read": (_top("console.log(import.meta.url);"), "right"),
+    "a namespace import of a shader module": (
+        _top("import * as vc10Vs from './shaders/vertexShader.js';\nconsole.log(vc10Vs.default.length);"),
+        "right",
+    ),
+    "an import used above its line (imports are hoisted)": (
+        lambda text: text.replace("// Import the shader code", "const vc10Early = vsSource.length;", 1),
+        "right",
+    ),
+    "this at the top level is undefined": (_top("if (this !== undefined) { throw new Error('this'); }"), "right"),
+    "a return at the top level": (_end("return;"), "throws"),
+    "an HTML comment": (_top("<!-- an old-style comment"), "throws"),
+    "two top-level functions of one name": (
+        _end("function calcVertexColor(p) { return vec4.fromValues(1, 1, 1, 1); }"),
+        "throws",
+    ),
+    "new.target at the top level": (_top("console.log(new.target);"), "throws"),
+    "arguments at the top level": (_top("console.log(arguments.length);"), "throws"),
+    "an import of a name the module does not export": (
+        _top("import { vc10Nope } from './shaders/vertexShader.js';"),
+        "throws",
+    ),
+    "a const used before its declaration (TDZ)": (
+        _top("console.log(vc10Later);\nconst vc10Later = 1;"),
+        "throws",
+    ),
+    "a class used before its declaration (TDZ)": (_top("new Vc10Later();\nclass Vc10Later {}"), "throws"),
+    "a let the frames read, declared below main() (set by the first frame)": (
+        lambda text: text.replace("let squareRotation = 0.0;", "", 1).replace(
+            "main();", "main();\nlet squareRotation = 0.0;", 1
+        ),
+        "right",
+    ),
+    "an octal literal (strict)": (_top("var vc10Octal = 010;"), "throws"),
+    "a with statement (strict)": (_top("with (Math) { console.log(PI); }"), "throws"),
+    "delete of a plain name (strict)": (_top("var vc10D = 1;\ndelete vc10D;"), "throws"),
+    "Math.PI assigned (strict: read-only)": (SOL + "    Math.PI = 3;\n", "throws"),
+    "a frozen object written (strict)": (SOL + "    Object.freeze(tang).x = 1;\n", "throws"),
+    "top-level await before main": (lambda text: text.replace("main();", "await Promise.resolve();\nmain();", 1), "right"),
+    "top-level await of a timer": (
+        lambda text: text.replace("main();", "await new Promise((r) => setTimeout(r, 20));\nmain();", 1),
+        "right",
+    ),
+    "top-level for await": (_top("for await (const x of [Promise.resolve(1)]) { console.log(x); }"), "right"),
+    "a top-level await that never settles": (
+        lambda text: text.replace("main();", "await new Promise(() => {});\nmain();", 1),
+        "waits",
+    ),
+    "document.querySelector for the canvas": (
+        lambda text: text.replace('document.getElementById("glcanvas")', 'document.querySelector("#glcanvas")', 1),
+        "right",
+    ),
+    "document.querySelectorAll for the canvas": (
+        lambda text: text.replace('document.getElementById("glcanvas")', 'document.querySelectorAll("canvas")[0]', 1),
+        "right",
+    ),
+    "the canvas by its id as a global": (
+        lambda text: text.replace('document.getElementById("glcanvas")', "glcanvas", 1),
+        "right",
+    ),
+    "localStorage written and read": (
+        SOL + "    localStorage.setItem('vc10', String(i));\n    if (localStorage.getItem('vc10') !== String(i)) { tang[0] = 9; }\n",
+        "right",
+    ),
+    "sessionStorage written": (SOL + "    if (i === 0) { sessionStorage.setItem('vc10', 'x'); }\n", "right"),
+    "structuredClone of the tangent": (
+        SOL + "    var vc10C = structuredClone({t: Array.from(tang)});\n    tang[0] = vc10C.t[0];\n",
+        "right",
+    ),
+    "new URL, TextEncoder, atob and crypto": (
+        _top(
+            "const vc10U = new URL('textures/x.png', location.href).pathname + new TextEncoder().encode('a').length"
+            " + atob(btoa('ok')) + crypto.getRandomValues(new Uint8Array(2)).length;\nconsole.log(vc10U);"
+        ),
+        "right",
+    ),
+    "a DOM element made and appended": (
+        _top("document.body.appendChild(document.createElement('div')).textContent = 'vc10';"),
+        "right",
+    ),
+    "getComputedStyle and queueMicrotask": (
+        _top("console.log(getComputedStyle(document.body).display);\nqueueMicrotask(() => {});"),
+        "right",
+    ),
+    "window is the global, printed as a Window": (
+        _top("if (window !== globalThis || self !== window || String(window) !== '[object Window]') { throw 1; }"),
+        "right",
+    ),
+    "a global of window's set and read": (_top("window.vc10Shared = 2;\nif (vc10Shared !== 2) { throw 2; }"), "right"),
+}
+
 # name -> (how the TASK 3a) region reads, or a function of the whole file; what the page does)
 JS_CASES = {
     "solution": (SOL, "right"),
@@ -92,6 +201,7 @@ JS_CASES = {
         SOL + "    var note = `\n    // ================ END TASK 3a) ===================\n    `;\n",
         "right",
     ),
+    **{f"module: {k}": v for k, v in MODULE_CASES.items()},
 }
 
 
@@ -149,11 +259,11 @@ def test_the_tangent_task_passes_exactly_where_the_course_page_computes_right_ta
     how, what = JS_CASES[name]
     page_dir, ex11, obj, inp = course
     data = _ex11(ex11, how)
-    run = page.run({"ex11.js": data}, timeout_s=8 if what == "hangs" else 20)
+    run = page.run({"ex11.js": data}, timeout_s=8 if what in ("hangs", "waits") else 20)
     browser = _browser_right(run, reference, course)
     assert browser == (what == "right"), (name, run.hung, run.errors)
-    if what == "hangs":
-        assert run.hung
+    if what in ("hangs", "waits"):
+        assert run.hung and not run.errors
     if what == "throws":
         assert run.errors
     try:
@@ -166,6 +276,8 @@ def test_the_tangent_task_passes_exactly_where_the_course_page_computes_right_ta
     assert vc10 == browser, (name, said)
     if what == "hangs":
         assert "did not finish" in said and "reuses its counter i" in said
+    if what == "waits":  # the module waits for ever: the page neither ends nor draws
+        assert "never reaches its loop" in said, said
     if what == "throws":
         assert said.startswith("ex11.js:") and "draws" in said, said
         assert run.errors and any(e.split(": ", 1)[-1] in said for e in run.errors), (run.errors, said)

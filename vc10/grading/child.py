@@ -226,9 +226,9 @@ def _early_v8(request_path: Path) -> Any:
         gl_matrix = json.loads(request_path.read_text(encoding="utf-8")).get("gl_matrix")
         if not gl_matrix:
             return None
-        from vc10.grading.sandbox.pageloop import V8Child
+        from vc10.grading.sandbox.modulepage import page_child
 
-        return V8Child(Path(gl_matrix))
+        return page_child(Path(gl_matrix))
     except (OSError, ValueError, subprocess.SubprocessError):
         return None  # the tangent test starts its own, and says what is wrong
 

@@ -62,13 +62,15 @@ def run_loop(
     gl_matrix: Path,
     timeout_s: float = 10.0,
     memory_mb: int = 128,
+    modules: tuple[tuple[str, str], ...] | None = None,
 ) -> RegionRun:
-    """Run the page around ``region`` in a V8 child of its own."""
-    from vc10.grading.sandbox import pageloop
+    """Run the page around ``region`` in a child of its own (``modules``: what the file's imports
+    load, ``modulepage.page_modules``; vc10's copies of the course's shaders where None)."""
+    from vc10.grading.sandbox import modulepage, pageloop
 
-    child = pageloop.V8Child(gl_matrix)
+    child = modulepage.page_child(gl_matrix)
     try:
-        prog = program(region, len(faces), len(positions), child)
+        prog = program(region, len(faces), len(positions), child, modules)
         ran = pageloop.run(prog, positions, uvs, faces, gl_matrix, timeout_s, memory_mb, child=child)
     except pageloop.LoopFailure as exc:
         raise loop_error(region, exc, timeout_s, memory_mb) from None
@@ -77,12 +79,23 @@ def run_loop(
     return region_run(region, ran)
 
 
-def program(region: JSRegion, triangles: int, vertices: int, child: Any) -> Any:
+def program(
+    region: JSRegion, triangles: int, vertices: int, child: Any, modules: tuple[tuple[str, str], ...] | None = None
+) -> Any:
     """The ``vc10.grading.sandbox.pagescript.Program`` the page runs ``region`` in, for ``child``
-    (a ``pageloop.V8Child``): the student's whole file when the region comes from one, else the
-    course's loop around it."""
-    from vc10.grading.sandbox import pagescript
+    (a ``pageloop.V8Child``): the student's whole file when the region comes from one (a module
+    importing ``modules`` where the child runs modules), else the course's loop around it."""
+    from vc10.grading.sandbox import modulepage, pagescript
 
+    if region.text and child.modules:
+        return pagescript.module_program(
+            region.text,
+            region.start,
+            region.end,
+            (triangles, vertices),
+            (child.mesh_name, child.page_name),
+            modules if modules is not None else modulepage.page_modules(),
+        )
     if region.text:
         return pagescript.page_program(
             region.text, region.start, region.end, triangles, vertices, child.mesh_name, child.page_name
@@ -111,7 +124,8 @@ def loop_error(region: JSRegion, exc: Any, timeout_s: float, memory_mb: int) -> 
     inside = exc.line is not None and region.first_line <= exc.line <= end
     if exc.parse:
         return JSTaskError(
-            f"{at}: the page cannot load {region.label} as a module (strict code, `await` reserved): {exc.message}; "
+            f"{at}: the page cannot load {region.label} as a module (module code is strict, `await` reserved, "
+            f"no top-level `return`): {exc.message}; "
             f"the browser shows \"Uncaught {exc.message}\" in its console and draws nothing"
         )
     what = f"your TASK {JS_LABEL}) region throws" if inside else "the page's JavaScript stops here"
@@ -123,6 +137,12 @@ def loop_error(region: JSRegion, exc: Any, timeout_s: float, memory_mb: int) -> 
 
 def region_run(region: JSRegion, ran: Any) -> RegionRun:
     """The tangents of a finished ``vc10.grading.sandbox.pageloop.LoopRun`` (a loop left early is an error)."""
+    if not ran.finished and region.text and not ran.recorded.any() and not ran.drawn:
+        raise JSTaskError(
+            f"{region.label}:{region.first_line}: the page never reaches its loop over the triangles (is `main()` "
+            "called? does the file wait before it, on a top-level `await` that never settles?): it uploads no "
+            "tangents, and draws nothing"
+        )
     if not ran.finished:
         raise JSTaskError(
             f"{region.label}:{region.first_line}: the page's loop over the triangles stops early (a `return` "

@@ -23,6 +23,7 @@ from vc10.grading import feedback
 from vc10.grading.checks import jstask
 from vc10.grading.handin.submission import Submission
 from vc10.grading.results import Evidence, TaskResult
+from vc10.grading.sandbox.modulepage import NO_NODE, page_child, page_modules
 from vc10.grading.sandbox.pageloop import LoopFailure, V8Child, mesh_literal
 from vc10.grading.workbench import Workbench
 
@@ -39,6 +40,7 @@ class Pending:
     reference: jstask.PageUpload | None = None  # the solution's page's upload, from the disk cache
     ref_child: V8Child | None = None  # else: the solution's region run in the student's page
     ref_key: str = ""
+    modules: tuple[tuple[str, str], ...] = ()  # what the student's file's imports load
 
     def close(self) -> None:
         for child in (self.child, self.ref_child):
@@ -89,10 +91,11 @@ def begin(bench: Workbench, sub: Submission, js: JSTask) -> Pending:
         tr.summary = str(exc) + "."
         return pending
     obj = bench.renderer.cache.obj(bench.scene.mesh)
-    pending.child = bench.take_v8() or V8Child(gl_matrix)
+    pending.child = bench.take_v8() or page_child(gl_matrix)
     try:
         mesh = mesh_script(bench)
-        program = jstask.program(region, len(obj.faces), len(obj.positions), pending.child)
+        pending.modules = page_modules(sub.javascript, sub.fragment.text)
+        program = jstask.program(region, len(obj.faces), len(obj.positions), pending.child, pending.modules)
         pending.child.submit(program, mesh, bench.rubric.js_timeout_s, bench.rubric.js_memory_mb)
         _begin_reference(bench, pending, jstask.with_solution(region, js), gl_matrix, mesh)
     except BaseException:  # the mesh's file not written (a full disk): the V8 child ends with the grade
@@ -111,15 +114,17 @@ def _begin_reference(
     if ref is None:
         return
     obj = bench.renderer.cache.obj(bench.scene.mesh)
-    pending.ref_key = hashlib.sha256(ref.text.encode("utf-8", "surrogatepass")).hexdigest()
+    modules = pending.child is not None and pending.child.modules  # the reference runs as the student's file
+    key = ref.text + "".join(f"\0{path}\0{text}" for path, text in pending.modules) if modules else ref.text
+    pending.ref_key = hashlib.sha256(key.encode("utf-8", "surrogatepass")).hexdigest()
     disk = bench.renderer.cache.disk
     found = disk.get("js-upload", [bench.scene.mesh], pending.ref_key) if disk is not None else None
     if found is not None:
         inp = _inputs(bench)
         pending.reference = jstask.upload_of(found["tang"], found["bitang"], obj.faces, inp)
         return
-    pending.ref_child = V8Child(gl_matrix)
-    program = jstask.program(ref, len(obj.faces), len(obj.positions), pending.ref_child)
+    pending.ref_child = ref_child = page_child(gl_matrix)
+    program = jstask.program(ref, len(obj.faces), len(obj.positions), ref_child, pending.modules)
     pending.ref_child.submit(program, mesh, bench.rubric.js_timeout_s, bench.rubric.js_memory_mb)
 
 
@@ -202,11 +207,18 @@ def grade(bench: Workbench, pending: Pending) -> TaskResult:
     verdict = jstask.page_verdict(ran, inp, expected)
     v, up = verdict.triangles, verdict.upload
     assert up is not None
+    how = (
+        "as the ES module the page loads (its imports, jsdom's browser globals from the course's index.html) in Node"
+        if pending.child.modules
+        else "as the body of a strict async function (vc10's own browser globals) in V8"
+    )
     tr.method = (
-        f"your {region.label} run as the page runs it (strict module code in the page's globals, gl-matrix 2.8.1, "
-        f"the mesh's {len(obj.faces)} triangles) in V8: the tangents the page uploads, against those of {source}, "
+        f"your {region.label} run as the page runs it, {how}, with gl-matrix 2.8.1 and the mesh's "
+        f"{len(obj.faces)} triangles: the tangents the page uploads, against those of {source}, "
         "and your region's per triangle against the float64 formula"
     )
+    if not pending.child.modules:
+        tr.details.append(NO_NODE)
     tr.passed = up.passed
     tr.details.append(
         f"{100 * up.share_ok:.2f} % of the {int(expected.decided.sum())} vertices the page draws with your tangents "

@@ -14,7 +14,7 @@
 // Evaluated once, before the student's code, as a function of the global object; it returns the
 // harness's handle (kept under a name the student cannot know). Everything the handle uses was taken
 // from the realm before any student code ran, so a replaced Array, Math or prototype cannot reach it.
-(function (global) {
+(function (global, withDom) {
   "use strict";
   const F32 = Float32Array, F64 = Float64Array, U8 = Uint8Array, isView = ArrayBuffer.isView;
   const TA = Object.getPrototypeOf(Int8Array.prototype), apply = Reflect.apply;
@@ -100,16 +100,22 @@
     const f = impl[name] || function () { return null; };
     defineProperty(P, name, { value: f, writable: true, configurable: true, enumerable: true });
   }
-  const canvas = {
-    id: "glcanvas", width: 1200, height: 900, clientWidth: 1200, clientHeight: 900, style: {},
+  // with a DOM (jsdom's, vc10.grading.sandbox.modulepage): index.html's own canvas element, whose
+  // WebGL context is this one (jsdom has none) and whose layout size index.html's (jsdom lays out nothing)
+  const canvas = (withDom && global.document.getElementById("glcanvas")) || {
+    id: "glcanvas", width: 1200, height: 900, style: {},
     addEventListener() {}, removeEventListener() {},
     getBoundingClientRect: () => ({ x: 0, y: 0, left: 0, top: 0, width: 1200, height: 900, right: 1200, bottom: 900 }),
   };
+  defineProperty(canvas, "clientWidth", { value: 1200, configurable: true });
+  defineProperty(canvas, "clientHeight", { value: 900, configurable: true });
   const gl = create(P);
   defineProperty(gl, "canvas", { value: canvas });
   defineProperty(gl, "drawingBufferWidth", { value: 1200 });
   defineProperty(gl, "drawingBufferHeight", { value: 900 });
-  canvas.getContext = (kind) => (kind === "webgl" || kind === "experimental-webgl" ? gl : null);
+  const getContext = function (kind) { return this === canvas && (kind === "webgl" || kind === "experimental-webgl") ? gl : null; };
+  if (withDom) defineProperty(global.HTMLCanvasElement.prototype, "getContext", { value: getContext, writable: true, configurable: true });
+  else canvas.getContext = getContext;
 
   let mesh = null;
   function Mesh(objectData) {
@@ -146,7 +152,11 @@
     cancelAnimationFrame: noop, setTimeout: timer, setInterval: timer, clearTimeout: noop, clearInterval: noop,
     addEventListener: noop, removeEventListener: noop, devicePixelRatio: 1, innerWidth: 1200, innerHeight: 900,
   };
+  // with a DOM, the DOM's own globals stay: page.js adds the mesh's loader, WebGL, the alerts it
+  // records and the frames it draws
+  const OWN = { OBJ: 1, WebGLRenderingContext: 1, alert: 1, requestAnimationFrame: 1, cancelAnimationFrame: 1 };
   for (const name in globals) {
+    if (withDom && !OWN[name]) continue;
     try { defineProperty(global, name, { value: globals[name], writable: true, configurable: true }); }
     catch (e) { /* V8's own (setTimeout in mini-racer): it stays */ }
   }

@@ -120,7 +120,7 @@ class V8Child:
         self.mesh_name = f"webgl_vc10_mesh_{secrets.token_hex(8)}"
         self.page_name = f"webgl_vc10_page_{secrets.token_hex(8)}"
         self.proc = subprocess.Popen(
-            [sys.executable, "-c", _CHILD, str(gl_matrix), self.mesh_name, self.page_name, str(PAGE_JS)],
+            self._command(),
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
@@ -131,11 +131,13 @@ class V8Child:
         self._killed = ""
         self._program: Program | None = None
 
-    def submit(self, program: Program, mesh_js: Path, timeout_s: float = 10.0, memory_mb: int = 128) -> None:
-        """Start ``program`` (built for this child's names: :attr:`mesh_name`, :attr:`page_name`)
-        over the mesh of ``mesh_js`` (once per child)."""
-        self._program = program
-        req = {
+    modules = False  # runs a whole file as a module (:class:`vc10.grading.sandbox.modulepage.NodeChild`)
+
+    def _command(self) -> list[str]:
+        return [sys.executable, "-c", _CHILD, str(self.gl_matrix), self.mesh_name, self.page_name, str(PAGE_JS)]
+
+    def _request(self, program: Program, mesh_js: Path, timeout_s: float, memory_mb: int) -> dict:
+        return {
             "mesh": str(mesh_js),
             "setup": program.setup,
             "check": program.check,
@@ -145,7 +147,12 @@ class V8Child:
             "timeout_s": timeout_s,
             "memory": memory_mb * 1024 * 1024,
         }
-        data = json.dumps(req).encode()
+
+    def submit(self, program: Program, mesh_js: Path, timeout_s: float = 10.0, memory_mb: int = 128) -> None:
+        """Start ``program`` (built for this child's names: :attr:`mesh_name`, :attr:`page_name`)
+        over the mesh of ``mesh_js`` (once per child)."""
+        self._program = program
+        data = json.dumps(self._request(program, mesh_js, timeout_s, memory_mb)).encode()
         limit_kb = (memory_mb + BASE_RSS_MB) * 1024
         budget = RunningTime(timeout_s + 15, step=0.02)  # V8's own limit first; this one if V8 hangs
         proc, out = self.proc, self._out
@@ -182,7 +189,10 @@ class V8Child:
                 f"the tangent test's V8 process was {killed} (the system's out-of-memory killer, with too many "
                 "--jobs for this machine's memory?); grade this submission again"
             )
-        return _outcome(self._out.get("out") or b"", self._out.get("err") or b"", self._program)
+        return self._outcome(self._out.get("out") or b"", self._out.get("err") or b"", self._program)
+
+    def _outcome(self, out: bytes, err: bytes, program: Program) -> LoopRun:
+        return _outcome(out, err, program)
 
     def close(self) -> None:
         if self.proc.poll() is None:
@@ -249,7 +259,8 @@ _AT = re.compile(r"(<anonymous>|" + re.escape(SOURCE) + r"):(\d+):\s*")
 
 
 def _failure(info: dict, program: Program) -> LoopFailure:
-    """V8's words for the first error, its line the file's (V8's line N is line N - 2 + first_line)."""
+    """V8's words for the first error, its line the file's (V8's line N is the file's line
+    N - 1 - head + first_line)."""
     kind = info.get("kind", "")
     if "Timeout" in kind:
         return LoopFailure("timeout")
@@ -267,13 +278,13 @@ def _failure(info: dict, program: Program) -> LoopFailure:
     if v8_line is None and frame:  # thrown in a library the student's code called
         v8_line = int(frame.group(1))
     parse = kind == "JSParseException"
-    if parse and v8_line is not None and v8_line > program.lines + 1 and "Unexpected token" in msg:
+    if parse and program.head and v8_line is not None and v8_line > program.lines + 1 and "Unexpected token" in msg:
         # the file left a brace, bracket or parenthesis open and took the harness's closing one:
         # the page, parsing the file alone, reaches its end first
         msg, v8_line = "SyntaxError: Unexpected end of input", program.lines + 1
     line = None
-    if v8_line is not None and 2 <= v8_line <= program.lines + 1:
-        line = program.first_line + v8_line - 2
+    if v8_line is not None and program.head < v8_line <= program.lines + program.head:
+        line = program.first_line + v8_line - 1 - program.head
     return LoopFailure("throws", msg, line, parse=parse)
 
 

@@ -56,6 +56,9 @@ class Program:
     lines: int  # the file's (or loop's) lines: V8 lines past them are the harness's
     triangles: int
     vertices: int  # 0 where the program draws nothing (a region alone)
+    head: int = 1  # V8's lines before the file's (or loop's) first: the wrapper's; 0 for a module
+    module: bool = False  # ``code`` is the file as an ES module (``modulepage``), not a script
+    imports: tuple[tuple[str, str], ...] = ()  # a module's: what its imports load (URL path -> source)
 
 
 def layout(n: int, v: int) -> int:
@@ -250,14 +253,10 @@ def page_program(text: str, region_start: int, region_end: int, n: int, v: int, 
     code = blank_js(text)
     names = _names(page)
     imports = _imports(text, code)
-    edits = [*imports, (region_end, region_end, _record(names))]
-    loop = enclosing_loop(text, region_start, region_end, code)
-    if loop is not None:
-        edits.append((loop[1], loop[1], f"{names.done}();"))
-    body = _spliced(text, edits)
+    marks, setup = _marks(text, code, region_start, region_end, names, n, v, mesh_name)
+    body = _spliced(text, imports + marks)
     asyncs = [(m.start(), m.start(), "async ") for m in _FUNCTION.finditer(code) if not m.group(1)]
     check = "(async function () { 'use strict';\n" + _spliced(text, imports + asyncs) + "\n})" + _NAMED
-    setup = _setup(names, n, v, mesh_name) + ("" if loop is not None else f"{names.done}();\n")  # no loop: no end
     return Program(
         setup,
         check,
@@ -268,4 +267,48 @@ def page_program(text: str, region_start: int, region_end: int, n: int, v: int, 
         text.count("\n") + 1,
         n,
         v,
+    )
+
+
+def _marks(
+    text: str, code: str, region_start: int, region_end: int, names: _Names, n: int, v: int, mesh_name: str
+) -> tuple[list[tuple[int, int, str]], str]:
+    """The recorder where the region ends and the end marker after the loop around it (edits of
+    ``text``), and the setup that defines them (where no loop holds the region, it has ended)."""
+    edits = [(region_end, region_end, _record(names))]
+    loop = enclosing_loop(text, region_start, region_end, code)
+    if loop is not None:
+        edits.append((loop[1], loop[1], f"{names.done}();"))
+    return edits, _setup(names, n, v, mesh_name) + ("" if loop is not None else f"{names.done}();\n")
+
+
+def module_program(
+    text: str,
+    region_start: int,
+    region_end: int,
+    counts: tuple[int, int],
+    names: tuple[str, str],
+    imports: tuple[tuple[str, str], ...],
+) -> Program:
+    """The whole file ``text`` as the ES module the page loads (run by
+    :mod:`vc10.grading.sandbox.modulepage`): nothing rewritten, only the recorder and the loop's
+    end marker added, each on the line it follows, so V8's line N is the file's line N.
+    ``counts``: the mesh's triangles and vertices; ``names``: the child's mesh and page handles;
+    ``imports``: what the file's imports load."""
+    (n, v), (mesh_name, page) = counts, names
+    handles = _names(page)
+    marks, setup = _marks(text, blank_js(text), region_start, region_end, handles, n, v, mesh_name)
+    return Program(
+        setup,
+        None,
+        _spliced(text, marks),
+        True,
+        f"{handles.page}.collect({handles.out}, {7 * n + 1}, {v})",
+        1,
+        text.count("\n") + 1,
+        n,
+        v,
+        head=0,
+        module=True,
+        imports=imports,
     )

@@ -1,0 +1,157 @@
+"""The tangent task's page as the course page runs it: ``ex11.js`` a real ES module, in jsdom's DOM.
+
+The course page loads ``ex11.js`` with ``<script type="module">``; :class:`NodeChild` does the
+same in Node (``vm.SourceTextModule``): V8 decides what parses (``return`` at the top level,
+``export``, ``import.meta``, HTML comments, duplicate top-level functions), what throws (temporal
+dead zones, strict mode, an import of a missing export) and when top-level ``await`` goes on.
+Its imports are the hand-in's own modules (the shader modules beside ``ex11.js``, their own fate
+deciding whether the page runs at all), else the course's shaders as modules. The browser globals
+are jsdom's, built from the course's ``index.html`` (``index.html`` here: the course's, less the
+1.7 MB OBJ text that costs 0.7 s of parsing and that ``page.js``'s mesh loader never reads);
+``page.js`` adds what jsdom has not: WebGL 1, OBJ.Mesh (vc10's decoded mesh), the first animation
+frame, alert; ``@ungap/structured-clone`` gives ``structuredClone`` (docs/grading.md lists why each).
+
+jsdom's realm is not a sandbox (its objects are Node's: a student's code can reach ``process``),
+so Node runs under its permission model: it reads only the files it starts with and has no
+network, child process, worker, add-on or inspector (Node 25 or later: ``--allow-net`` is absent
+before); the watchdog of :class:`vc10.grading.sandbox.pageloop.V8Child` holds it to its time and
+resident memory. Where no such Node or no jsdom is found, :func:`page_child` gives mini-racer's
+child (the file as a function body, ``page.js``'s own globals) and the grade says so.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib.util
+import os
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+from vc10.core.jsmodule import decode
+from vc10.grading.sandbox.pageloop import LoopFailure, LoopRun, V8Child
+from vc10.grading.sandbox.pagescript import PAGE_JS, SOURCE, Program
+
+HARNESS = Path(__file__).with_name("modulepage.mjs")
+INDEX_HTML = Path(__file__).with_name("index.html")
+NODE_MAJOR = 25  # the first Node whose permission model holds the network (--allow-net)
+NODE_HEAP_MB = 384  # jsdom and its DOM (about 60 MB) and the student's file's heap limit
+# the four modules ex11.js imports, and vc10's copy of each (GLSL) where a hand-in lacks its own
+COURSE_MODULES = {
+    "/shaders/vertexShader.js": "bauble.vert",
+    "/shaders/fragmentShader.js": "template.frag",
+    "/shaders/skyboxVertexShader.js": "skybox.vert",
+    "/shaders/skyboxFragmentShader.js": "skybox.frag",
+}
+MAX_MODULES = 64  # a hand-in's JavaScript files offered to its imports
+NO_NODE = (
+    "no Node.js 25 or later with jsdom was found (Playwright's own Node, VC10_NODE, or node on PATH; "
+    "npm ci for jsdom), so the file ran as the body of a strict async function with vc10's own "
+    "browser globals, not as the page's module"
+)
+
+
+@functools.lru_cache(maxsize=8)
+def _major(node: str) -> int:
+    try:
+        out = subprocess.run([node, "--version"], capture_output=True, text=True, timeout=10).stdout
+    except (OSError, subprocess.SubprocessError):
+        return 0
+    m = re.match(r"v(\d+)\.", out.strip())
+    return int(m.group(1)) if m else 0
+
+
+def node_path() -> str | None:
+    """A Node whose permission model holds the network: ``VC10_NODE``, else Playwright's own
+    (the autograder installs Playwright for Chromium), else ``node`` on PATH."""
+    found = [os.environ.get("VC10_NODE")]
+    spec = importlib.util.find_spec("playwright")
+    if spec is not None and spec.origin:
+        found.append(str(Path(spec.origin).parent / "driver" / "node"))
+    found.append(shutil.which("node"))
+    return next((n for n in found if n and Path(n).is_file() and _major(n) >= NODE_MAJOR), None)
+
+
+def node_modules(gl_matrix: Path) -> Path | None:
+    """The npm folder gl-matrix came from, where jsdom and @ungap/structured-clone lie beside it."""
+    for folder in gl_matrix.resolve().parents:
+        if folder.name == "node_modules":
+            ok = (folder / "jsdom" / "package.json").is_file() and (folder / "@ungap" / "structured-clone").is_dir()
+            return folder if ok else None
+    return None
+
+
+class NodeChild(V8Child):
+    """:class:`V8Child`'s protocol, limits and watchdog, run by Node and ``modulepage.mjs``."""
+
+    modules = True
+
+    def __init__(self, gl_matrix: Path, node: str, npm: Path) -> None:
+        self.node, self.npm = node, npm
+        super().__init__(gl_matrix)
+
+    def _command(self) -> list[str]:
+        reads = [HARNESS, self.npm, self.gl_matrix, PAGE_JS, INDEX_HTML]
+        return [
+            self.node,
+            "--experimental-vm-modules",
+            "--no-warnings",
+            "--permission",
+            *(f"--allow-fs-read={p.resolve()}" for p in reads),
+            f"--max-old-space-size={NODE_HEAP_MB}",
+            str(HARNESS),
+            *(str(p.resolve()) for p in reads[1:]),
+            self.mesh_name,
+            self.page_name,
+            SOURCE,
+        ]
+
+    def _request(self, program: Program, mesh_js: Path, timeout_s: float, memory_mb: int) -> dict:
+        req = super()._request(program, mesh_js, timeout_s, memory_mb)
+        req.update(mesh=mesh_js.read_text(encoding="ascii"), module=program.module, modules=dict(program.imports))
+        return req
+
+    def _outcome(self, out: bytes, err: bytes, program: Program) -> LoopRun:
+        if not out.startswith(b"OK") and re.search(rb"heap out of memory|Reached heap limit", err):
+            raise LoopFailure("memory")
+        return super()._outcome(out, err, program)
+
+
+def page_child(gl_matrix: Path) -> V8Child:
+    """The page's child: Node with jsdom where both are here, else mini-racer's (:data:`NO_NODE`)."""
+    node, npm = node_path(), node_modules(gl_matrix)
+    return NodeChild(gl_matrix, node, npm) if node and npm else V8Child(gl_matrix)
+
+
+def _course_module(name: str, glsl: str | None = None) -> str:
+    from importlib.resources import files
+
+    text = glsl if glsl is not None else (files("vc10._shaders") / name).read_text(encoding="utf-8")
+    return "export default " + _js_string(text) + ";\n"
+
+
+def _js_string(text: str) -> str:
+    import json
+
+    return json.dumps(text, ensure_ascii=True)
+
+
+def page_modules(js_file: Path | None = None, fragment: str | None = None) -> tuple[tuple[str, str], ...]:
+    """What the page's imports can load (URL path -> source): the JavaScript files of the hand-in's
+    folder around ``js_file`` as the browser decodes them, else vc10's copies of the course's
+    shaders (``fragment``: the hand-in's GLSL where its module is not there)."""
+    found: dict[str, str] = {}
+    if js_file is not None:
+        root = js_file.parent
+        files = sorted(p for p in root.rglob("*") if p.suffix in (".js", ".mjs") and "node_modules" not in p.parts)
+        for p in files[:MAX_MODULES]:
+            try:
+                if p.is_file() and p.resolve().is_relative_to(root.resolve()) and p.stat().st_size <= 1 << 20:
+                    found["/" + p.relative_to(root).as_posix()] = decode(p.read_bytes())
+            except OSError:
+                continue
+    for path, name in COURSE_MODULES.items():
+        if path not in found:
+            found[path] = _course_module(name, fragment if path.endswith("/fragmentShader.js") else None)
+    return tuple(sorted(found.items()))
