@@ -28,9 +28,11 @@ p = sync_playwright().start(); print(p.chromium.executable_path); p.stop()' > "$
     echo "setup.sh: warning: Chromium could not be installed; vc10's own WebGL rules will judge" >&2
   fi
 fi
-# gl-matrix 2.8.1, the version the course page loads, for the JavaScript tangent task (run_autograder
-# points VC10_GL_MATRIX at it).
-npm install --no-audit --no-fund --loglevel=error --prefix "$PREFIX/js" gl-matrix@2.8.1
+# The JavaScript tangent task's packages, the versions of vc10's package.json: gl-matrix 2.8.1 (the
+# version the course page loads; run_autograder points VC10_GL_MATRIX at it), and jsdom and
+# @ungap/structured-clone beside it (the page's browser globals; Playwright's own Node runs them).
+npm install --no-audit --no-fund --loglevel=error --prefix "$PREFIX/js" \
+  gl-matrix@2.8.1 jsdom@31.3.0 @ungap/structured-clone@1.4.0
 "$PREFIX/bin/vc10" info
 # Fill vc10's disk cache (the decoded mesh, textures, cube map and its mip chain) and Mesa's shader
 # cache now, while the image is built, so that the first student's grade is as fast as the

@@ -68,7 +68,7 @@ def run_loop(
     load, ``modulepage.page_modules``; vc10's copies of the course's shaders where None)."""
     from vc10.grading.sandbox import modulepage, pageloop
 
-    child = modulepage.page_child(gl_matrix)
+    child = modulepage.page_child(gl_matrix) if region.text else pageloop.V8Child(gl_matrix)  # a region alone: a loop
     try:
         prog = program(region, len(faces), len(positions), child, modules)
         ran = pageloop.run(prog, positions, uvs, faces, gl_matrix, timeout_s, memory_mb, child=child)

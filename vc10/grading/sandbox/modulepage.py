@@ -86,6 +86,7 @@ class NodeChild(V8Child):
     """:class:`V8Child`'s protocol, limits and watchdog, run by Node and ``modulepage.mjs``."""
 
     modules = True
+    base_rss_mb = 256  # Node, jsdom and its DOM: 120 MB at rest; the mesh and its arrays
 
     def __init__(self, gl_matrix: Path, node: str, npm: Path) -> None:
         self.node, self.npm = node, npm

@@ -131,6 +131,7 @@ class V8Child:
         self._killed = ""
         self._program: Program | None = None
 
+    base_rss_mb = BASE_RSS_MB
     modules = False  # runs a whole file as a module (:class:`vc10.grading.sandbox.modulepage.NodeChild`)
 
     def _command(self) -> list[str]:
@@ -153,7 +154,7 @@ class V8Child:
         over the mesh of ``mesh_js`` (once per child)."""
         self._program = program
         data = json.dumps(self._request(program, mesh_js, timeout_s, memory_mb)).encode()
-        limit_kb = (memory_mb + BASE_RSS_MB) * 1024
+        limit_kb = (memory_mb + self.base_rss_mb) * 1024
         budget = RunningTime(timeout_s + 15, step=0.02)  # V8's own limit first; this one if V8 hangs
         proc, out = self.proc, self._out
 
