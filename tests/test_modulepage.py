@@ -35,7 +35,10 @@ def _file(top: str) -> str:
     """A whole main file in the course's shape: ``top`` at its top level, then the loop."""
     from vc10.grading.sandbox.pagescript import TEMPLATE_LOOP
 
-    loop = TEMPLATE_LOOP % "    // ================ TASK 3a) ===================\n    // ================ END TASK 3a) ==================="
+    loop = (
+        TEMPLATE_LOOP
+        % "    // ================ TASK 3a) ===================\n    // ================ END TASK 3a) ==================="
+    )
     return (
         "import vsSource from './shaders/vertexShader.js';\n"
         f"{top}\n"
@@ -103,7 +106,9 @@ def test_a_shader_module_that_does_not_parse_stops_the_page(gl_matrix):
     region = jstask.js_region(_file(""), "ex11.js")
     modules = dict(modulepage.page_modules())
     modules["/shaders/vertexShader.js"] = "export default `unclosed;\n"
-    with pytest.raises(jstask.JSTaskError, match=r"SyntaxError: .* \(in shaders/vertexShader\.js, which the file imports\)"):
+    with pytest.raises(
+        jstask.JSTaskError, match=r"SyntaxError: .* \(in shaders/vertexShader\.js, which the file imports\)"
+    ):
         jstask.run_loop(region, POSITIONS, UVS, FACES, gl_matrix, modules=tuple(modules.items()))
 
 
@@ -118,7 +123,9 @@ def test_a_nul_byte_in_a_shader_module_leaves_the_module_loading(gl_matrix):
 
 def test_the_dom_is_the_course_index_html_less_its_obj_text(exercise):
     course = (exercise / "page" / "index.html").read_text(encoding="utf-8")
-    without = re.sub(r'(<script type="text/plain" id="decorations\.obj">).*?(</script>)', r"\1\n  \2", course, flags=re.S)
+    without = re.sub(
+        r'(<script type="text/plain" id="decorations\.obj">).*?(</script>)', r"\1\n  \2", course, flags=re.S
+    )
     assert modulepage.INDEX_HTML.read_text(encoding="utf-8") == without
 
 

@@ -42,6 +42,7 @@ HELPER = (
     + SOL
 )
 
+
 def _top(line: str, where: str = "main();") -> object:
     """The solution's file with ``line`` above its top-level statement ``where``."""
     return lambda text: text.replace(where, line + "\n" + where, 1)
@@ -97,7 +98,10 @@ MODULE_CASES = {
     "delete of a plain name (strict)": (_top("var vc10D = 1;\ndelete vc10D;"), "throws"),
     "Math.PI assigned (strict: read-only)": (SOL + "    Math.PI = 3;\n", "throws"),
     "a frozen object written (strict)": (SOL + "    Object.freeze(tang).x = 1;\n", "throws"),
-    "top-level await before main": (lambda text: text.replace("main();", "await Promise.resolve();\nmain();", 1), "right"),
+    "top-level await before main": (
+        lambda text: text.replace("main();", "await Promise.resolve();\nmain();", 1),
+        "right",
+    ),
     "top-level await of a timer": (
         lambda text: text.replace("main();", "await new Promise((r) => setTimeout(r, 20));\nmain();", 1),
         "right",
@@ -120,7 +124,8 @@ MODULE_CASES = {
         "right",
     ),
     "localStorage written and read": (
-        SOL + "    localStorage.setItem('vc10', String(i));\n    if (localStorage.getItem('vc10') !== String(i)) { tang[0] = 9; }\n",
+        SOL
+        + "    localStorage.setItem('vc10', String(i));\n    if (localStorage.getItem('vc10') !== String(i)) { tang[0] = 9; }\n",
         "right",
     ),
     "sessionStorage written": (SOL + "    if (i === 0) { sessionStorage.setItem('vc10', 'x'); }\n", "right"),

@@ -1,8 +1,11 @@
-"""What V8 runs for the tangent task: the student's whole main JavaScript file as the page runs it.
+"""What the page's child runs for the tangent task: the student's whole main JavaScript file as the
+page runs it.
 
-The page loads ``ex11.js`` as a module: strict code, ``await`` a reserved word everywhere in it,
-its four ``import`` lines the shader modules' strings. vc10 runs the whole file the same way, in
-the page's realm (``page.js``: the canvas, the WebGL 1 context, OBJ.Mesh, the browser's globals):
+The page loads ``ex11.js`` as a module. Where Node and jsdom are here (``modulepage``), the file is
+that module, unchanged but for the recorder (:func:`module_program`). Else mini-racer runs it as
+strict code, ``await`` a reserved word everywhere in it, its four ``import`` lines the shader
+modules' strings, in the page's realm (``page.js``: the canvas, the WebGL 1 context, OBJ.Mesh, the
+browser's globals) (:func:`page_program`):
 
 1. the **module check**: the file, every ``function`` made ``async``, inside an ``async`` function,
    compiled and not run, so ``await`` used as a name anywhere fails as the module fails
