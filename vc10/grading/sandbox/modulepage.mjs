@@ -108,7 +108,7 @@ function said(exc, kind) {
 // The line of a module's SyntaxError (Node's error has none): the first line whose prefix of the
 // file fails to parse with the same words; one cut short of its end fails otherwise, or parses
 function parseLine(code, words) {
-  const lines = code.split("\n");
+  const lines = code.split(/\r\n|[\r\n\u2028\u2029]/); // V8's line terminators
   const fails = (k) => {
     try {
       new vm.SourceTextModule(lines.slice(0, k).join("\n"), { context: ctx });
