@@ -54,9 +54,11 @@ NO_NODE = (
 
 @functools.lru_cache(maxsize=8)
 def _major(node: str) -> int:
+    """Node's major version (0: not a Node). A busy machine can take seconds to start it: the
+    limit is generous, and a timeout is raised (never cached as "no Node")."""
     try:
-        out = subprocess.run([node, "--version"], capture_output=True, text=True, timeout=10).stdout
-    except (OSError, subprocess.SubprocessError):
+        out = subprocess.run([node, "--version"], capture_output=True, text=True, timeout=120).stdout
+    except OSError:
         return 0
     m = re.match(r"v(\d+)\.", out.strip())
     return int(m.group(1)) if m else 0
@@ -70,7 +72,13 @@ def node_path() -> str | None:
     if spec is not None and spec.origin:
         found.append(str(Path(spec.origin).parent / "driver" / "node"))
     found.append(shutil.which("node"))
-    return next((n for n in found if n and Path(n).is_file() and _major(n) >= NODE_MAJOR), None)
+    for n in found:
+        try:
+            if n and Path(n).is_file() and _major(n) >= NODE_MAJOR:
+                return n
+        except subprocess.TimeoutExpired:
+            continue
+    return None
 
 
 def node_modules(gl_matrix: Path) -> Path | None:
@@ -94,6 +102,7 @@ class NodeChild(V8Child):
 
     modules = True
     base_rss_mb = 256  # Node, jsdom and its DOM: 120 MB at rest; the mesh and its arrays
+    startup_s = 60.0  # loading jsdom and the DOM (1 s; far more on a busy machine) before the request
 
     def __init__(self, gl_matrix: Path, node: str, npm: Path) -> None:
         self.node, self.npm = node, npm

@@ -132,6 +132,7 @@ class V8Child:
         self._program: Program | None = None
 
     base_rss_mb = BASE_RSS_MB
+    startup_s = 0.0  # what the child may still spend starting (its own clock starts at the request)
     modules = False  # runs a whole file as a module (:class:`vc10.grading.sandbox.modulepage.NodeChild`)
 
     def _command(self) -> list[str]:
@@ -155,7 +156,7 @@ class V8Child:
         self._program = program
         data = json.dumps(self._request(program, mesh_js, timeout_s, memory_mb)).encode()
         limit_kb = (memory_mb + self.base_rss_mb) * 1024
-        budget = RunningTime(timeout_s + 15, step=0.02)  # V8's own limit first; this one if V8 hangs
+        budget = RunningTime(timeout_s + 15 + self.startup_s, step=0.02)  # V8's own limit first; this one if V8 hangs
         proc, out = self.proc, self._out
 
         def talk() -> None:
