@@ -16,7 +16,7 @@ baseline's:
 - the course solution itself, warm;
 - the hand-in with an empty cache (vc10's and Mesa's);
 - `grade-batch --jobs N` over the corpus (tests/submissions), warm, per submission;
-- the peak resident memory of any process of a warm grade (the grade's processes together may hold 768 MB).
+- the peak resident memory of any process of a warm grade (the grade's processes together may hold 896 MB).
 
 The baseline (``--baseline``, e.g. the previous commit) is checked out in a git worktree and run
 by an interpreter that sees this venv's packages but not its editable vc10. Bytecode is compiled

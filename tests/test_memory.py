@@ -214,14 +214,15 @@ def test_the_rubrics_memory_and_thread_keys_are_checked(tmp_path, text, key):
 
 
 def test_the_default_rubric_leaves_the_javascript_child_its_own_limit_beside_the_grade():
-    """The V8 child's own resident limit ([javascript] memory_mb + 192 MB) must be reached before
+    """The JavaScript child's own resident limit ([javascript] memory_mb + 256 MB for Node) must be reached before
     the whole grade's, beside what the grading process holds at its peak (360 MB at the rubric's
     2 threads on the course's assets, measured over the corpus by scripts/grade_matrix.py): else a student's JavaScript that allocates without bound
     would stop the grade as vc10's fault instead of costing the tangent test alone."""
     from vc10.grading.rubric import load_rubric
+    from vc10.grading.sandbox.modulepage import NodeChild
     from vc10.grading.sandbox.pageloop import BASE_RSS_MB
 
     r = load_rubric()
-    assert r.js_memory_mb + BASE_RSS_MB + 360 < r.memory_mb
+    assert r.js_memory_mb + max(BASE_RSS_MB, NodeChild.base_rss_mb) + 360 < r.memory_mb
     # a shader that allocates without bound can grow by its whole share before the limit, even at the grade's peak
     assert r.student_memory_mb <= r.memory_mb - 360

@@ -34,7 +34,7 @@ from types import ModuleType
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
-import heldout
+import heldout  # noqa: E402  (the set beside this script, not a package)
 
 TAGS = ("task1", "task2", "task3", "task3-js", "task4")
 RULES = HERE / "rules.toml"
