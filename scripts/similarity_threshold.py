@@ -5,7 +5,7 @@
 
 The class is scripts/similarity_corpus.py's: per task, independently written correct
 formulations, four disguised copies of each (other names and comments; other names and layout;
-two with statements swapped and some of the copier's own added), and the distinct task regions of the project's own correct variants (tests/submissions/ok_*,
+two with statements swapped and some of the copier's own added), and the distinct task regions of the project's own correct variants (the ok_ hand-ins of tests/submissions,
 each the course solution with one documented edit: in the class, in no pair counted). Every pair is
 compared as ``vc10 grade-batch`` compares them (the template's text left out, fingerprints
 weighed by rarity over the whole class). A pair of one origin should be listed, a pair of two

@@ -323,7 +323,7 @@ def test_the_overview_keeps_no_submission_apart_from_a_zero_and_speaks_per_test(
     ],
 )
 def test_a_text_cell_a_spreadsheet_would_run_gets_an_apostrophe_and_a_number_stays(value, written):
-    from vc10.grading.classroom.classbook import cell
+    from vc10.grading.spreadsheet import cell
 
     assert cell(value) == written
 

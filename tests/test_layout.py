@@ -76,6 +76,7 @@ GRADING_LAYERS: list[set[str]] = [
         "webglrules",
         "pagejudge",
         "platforms.gradescope",
+        "spreadsheet",
     },  # the record, words, what counts
     {"handin"},  # reading hand-ins: submissions, exports, the regions of a shader and of ex11.js
     {"sandbox"},  # running untrusted code: limits, stopping, the V8 child, the preflight
@@ -87,6 +88,7 @@ GRADING_LAYERS: list[set[str]] = [
     {"child"},  # the sandboxed child that runs the grader
     {"report"},  # the student's report, from the child's outcome
     {"platforms"},  # one submission to results.json, the Gradescope autograder zip
+    {"similarity"},  # who handed in whose code: the task regions compared across a class
     {"classroom"},  # a class: batch, summary and worksheet, overview
     {"commands"},  # the command line
 ]

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from vc10.grading.sandbox.memory import Exceeded, MemoryWatch, Usage, grade_processes
-from vc10.grading.sandbox.phase import STUDENT, Phase, PhaseMark, read_phase
+from vc10.grading.sandbox.phase import STUDENT, Phase, PhaseMark, private_kb, read_phase
 
 # A child that leads its own session, starts a grandchild holding HOLD_MB, writes its phase and
 # then allocates STEP_MB at a time (touched, so resident) up to TOTAL_MB, waiting between steps.
@@ -110,7 +110,7 @@ def test_the_phase_file_says_the_phase_when_it_began_and_the_memory_it_began_wit
     with mark.student("compiling your shader"):
         ph = read_phase(tmp_path / "phase")
         assert ph.text == STUDENT + "compiling your shader" and ph.students and ph.what == "compiling your shader"
-        assert 1 < ph.own_start_mb < 500 and before <= ph.started <= time.monotonic()
+        assert abs(ph.own_start_mb - private_kb() / 1024) < 50 and before <= ph.started <= time.monotonic()
         with mark.phase("reading a frame"):
             assert read_phase(tmp_path / "phase").text == "reading a frame"
         assert read_phase(tmp_path / "phase").text == STUDENT + "compiling your shader"

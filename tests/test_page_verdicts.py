@@ -138,6 +138,8 @@ def test_a_regrade_of_the_same_files_starts_no_browser(tmp_path, chromium):
         assert (first["score"] == 0) == (body is refused), first["output"]
         again = _grade(sub, tmp_path / f"{k}-again.json", env)
         assert count() == before + 1, "the second grade of the same files launched the browser"
+        for res in (first, again):  # a grade's measured peak memory differs from run to run
+            res["extra_data"].pop("memory", None)
         assert again == first
     sub.write_text(text.replace("void main", "// mine\nvoid main", 1), encoding="utf-8")
     _grade(sub, tmp_path / "edited.json", env)

@@ -76,7 +76,9 @@ class DevToolsBrowser:
                     "--remote-debugging-pipe",
                     f"--user-data-dir={self._profile}",
                 ]
-                self._pid = os.posix_spawn(executable, [*argv, "about:blank"], env, file_actions=actions)
+                # a session of its own, so that close() ends its helpers too (the crash handler
+                # outlives the browser and would make its profile folder again)
+                self._pid = os.posix_spawn(executable, [*argv, "about:blank"], env, file_actions=actions, setsid=True)
             finally:
                 os.close(null)
                 os.close(to_chrome)
@@ -167,6 +169,10 @@ class DevToolsBrowser:
                 os.waitpid(self._pid, 0)
                 break
             time.sleep(0.02)
+        try:
+            os.killpg(self._pid, signal.SIGKILL)  # what it left running: its crash handler, a zygote
+        except (ProcessLookupError, PermissionError):
+            pass
         for fd in (self._in, self._out):
             try:
                 os.close(fd)

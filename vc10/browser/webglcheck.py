@@ -15,6 +15,7 @@ import json
 import os
 import shutil
 import tempfile
+import time
 from typing import Any
 
 from vc10.browser.chromium import INSTALL_HINT, BrowserUnavailable, chromium_path, launch
@@ -26,6 +27,18 @@ LAUNCHERS = ("devtools", "playwright")
 default: measured the quicker by scripts/bench_browser_launch.py, with the same verdicts), or
 through Playwright's driver."""
 _WARM = "(() => { window.vc10gl = document.createElement('canvas').getContext('webgl'); return !!window.vc10gl; })()"
+
+
+def _remove(folder: str, within_s: float = 2.0) -> None:
+    """``folder`` removed, again while it is still there: Chromium's helper processes outlive the
+    browser's own by a moment and write into it (its scratch files on a full disk), so one
+    ``rmtree`` can leave it behind."""
+    end = time.monotonic() + within_s
+    while True:
+        shutil.rmtree(folder, ignore_errors=True)
+        if not os.path.exists(folder) or time.monotonic() > end:
+            return
+        time.sleep(0.05)
 
 
 class PageCompiler:
@@ -46,7 +59,7 @@ class PageCompiler:
                 _DevTools(executable, env, args) if launcher == "devtools" else _Playwright(executable, env)
             )
         except BaseException:
-            shutil.rmtree(self._tmp, ignore_errors=True)
+            _remove(self._tmp)
             raise
 
     def compile(self, vertex: str, fragment: str) -> PageCompile:
@@ -90,7 +103,7 @@ class PageCompiler:
         try:
             self._driver.close()
         finally:
-            shutil.rmtree(self._tmp, ignore_errors=True)
+            _remove(self._tmp)
 
     def __enter__(self) -> PageCompiler:
         return self

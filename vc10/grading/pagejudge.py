@@ -113,7 +113,11 @@ def _warm_compiler(executable: str | None) -> Any:
     from vc10.browser.webglcheck import PageCompiler
 
     compiler = PageCompiler(executable)
-    compiler.warm()
+    try:
+        compiler.warm()
+    except BaseException:  # the browser died at its start (a full disk, say): its scratch folder goes too
+        compiler.close()
+        raise
     return compiler
 
 

@@ -23,7 +23,7 @@ from pathlib import Path
 
 from vc10.core.atomic import write_atomic
 from vc10.errors import InputError
-from vc10.grading.classroom.classbook import cell
+from vc10.grading.spreadsheet import cell
 
 NEED = ("Identifier", "Grade", "Feedback comments", "Maximum Grade")
 # "Participant 123456"; a Moodle in another language writes its own word ("Teilnehmer/in 123456")

@@ -68,7 +68,12 @@ class PhaseMark:
     a MemoryError runs after the phase has ended)."""
 
     def __init__(self, path: Path | None) -> None:
-        self.fd = os.open(str(path), os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600) if path is not None else None
+        self.fd: int | None = None
+        if path is not None:
+            try:
+                self.fd = os.open(str(path), os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+            except OSError:  # a full scratch disk: no record, and every stop is then the grader's
+                self.fd = None
         self.now = ""
         self.raised_in = ""
         self._seq = 0
@@ -81,7 +86,10 @@ class PhaseMark:
             return
         rec = {"seq": self._seq, "t": time.monotonic(), "kb": private_kb(), "text": text[:300]}
         data = json.dumps(rec).encode()[: RECORD - 1]
-        os.pwrite(self.fd, data.ljust(RECORD - 1) + b"\n", 0)
+        try:
+            os.pwrite(self.fd, data.ljust(RECORD - 1) + b"\n", 0)
+        except OSError:  # a full scratch disk: the grade goes on (and says so); the phase stays the last one written
+            pass
 
     @contextmanager
     def phase(self, text: str) -> Iterator[None]:

@@ -14,9 +14,9 @@ from typing import Any
 
 from vc10.core import pages
 from vc10.core.atomic import write_atomic
-from vc10.grading.classroom.classbook import cell
 from vc10.grading.handin.regions import format_ranges
 from vc10.grading.similarity.classwide import SMALL_THRESHOLD, UNWEIGHED, ClassSimilarity, Doc, Pair
+from vc10.grading.spreadsheet import cell
 
 TEMPLATES = Path(__file__).resolve().parent / "templates"
 FIELDS = ("task", "a", "a_student", "b", "b_student", "b_is", "share_percent", "a_lines", "b_lines", "page", "note")
