@@ -189,7 +189,7 @@ def test_batch_keeps_same_named_submissions_apart_and_regrades_truncated_results
     out = tmp_path / "out"
     r = vc10("grade-batch", subs, "--out", out)
     assert r.returncode == 0, r.stderr
-    names = sorted(p.name for p in out.iterdir() if p.is_dir())
+    names = sorted(p.name for p in out.iterdir() if p.is_dir() and p.name != "_similar")  # the pair pages
     assert names == ["alice.frag", "alice.js", "alice.zip"]
     (out / "alice.zip" / "results.json").write_text('{"score": 10')  # a run stopped mid-write
     r = vc10("grade-batch", subs, "--out", out)

@@ -461,7 +461,7 @@ def test_a_pair_page_of_a_small_class_says_it_was_not_weighed(tmp_path):
     root = own_class(tmp_path / "class")
     handin(root / "copy", {SOLUTION_PHONG: DISGUISED_PHONG})
     output.write(tmp_path / "out", compared(root), [])
-    page = (tmp_path / "out" / "similar" / "pair-1.html").read_text(encoding="utf-8")
+    page = (tmp_path / "out" / "_similar" / "pair-1.html").read_text(encoding="utf-8")
     assert "too few hand-ins to tell its common wording apart" in page
     assert "Pairs of a class this small are listed from 85 %." in page and "count little" not in page
 

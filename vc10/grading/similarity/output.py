@@ -82,10 +82,15 @@ def _page(p: Pair, threshold: float) -> str:
     )  # fmt: skip
 
 
+PAGES = "_similar"
+"""The pair pages' folder in a batch's output: no hand-in's folder can take the name (a results
+folder's key never begins with ``_``, :func:`vc10.grading.handin.exports.safe_key`)."""
+
+
 def write(out_dir: Path, found: ClassSimilarity, rows: list[dict]) -> dict[str, Any]:
     """similarity.csv and the pair pages; returns what summary.json and the overview say."""
     student = {r["folder"]: r["student"] for r in rows}
-    folder = out_dir / "similar"
+    folder = out_dir / PAGES
     if folder.is_dir():  # an earlier run's pages: a pair that is no longer listed has no page
         for old in folder.glob("pair-*.html"):
             old.unlink()
@@ -94,7 +99,7 @@ def write(out_dir: Path, found: ClassSimilarity, rows: list[dict]) -> dict[str, 
     w.writerow(FIELDS)
     listed = []
     for n, p in enumerate(found.pairs, start=1):
-        page = f"similar/pair-{n}.html"
+        page = f"{PAGES}/pair-{n}.html"
         write_atomic(out_dir / page, _page(p, found.threshold))
         a_lines, b_lines = format_ranges(p.lines(p.a, p.a_spans)), format_ranges(p.lines(p.b, p.b_spans))
         w.writerow(
