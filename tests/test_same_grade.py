@@ -97,7 +97,8 @@ seconds, in the draw of the student's own shader (measured: 226 MB more in 20 s)
 def test_a_shader_that_makes_the_driver_allocate_past_its_share_is_the_students(tmp_path):
     folder = _bomb(tmp_path)
     rubric = tmp_path / "small.toml"
-    rubric.write_text('webgl = "rules"\nmemory_mb = 320\nstudent_memory_mb = 64\n')
+    # room for vc10's harness and the tangent test's Node child (about 360 MB together at the first draw)
+    rubric.write_text('webgl = "rules"\nmemory_mb = 520\nstudent_memory_mb = 64\n')
     out = tmp_path / "r.json"
     done = _vc10(["grade", str(folder), "--rubric", str(rubric), "--out", str(out)])
     res = json.loads(out.read_text())
@@ -106,8 +107,8 @@ def test_a_shader_that_makes_the_driver_allocate_past_its_share_is_the_students(
     assert "graders_fault" not in extra and res["score"] == 0
     assert res["output"].startswith("Not graded: your code made the grade use "), res["output"]
     assert "MB more memory while drawing your shader at t = " in res["output"]
-    assert "past the 64 MB a student's code is given" in res["output"] and "of their 320 MB limit" in res["output"]
-    assert extra["memory"]["peak_mb"] >= 320
+    assert "past the 64 MB a student's code is given" in res["output"] and "of their 520 MB limit" in res["output"]
+    assert extra["memory"]["peak_mb"] >= 520
 
 
 @pytest.mark.gl
