@@ -15,7 +15,10 @@ import io
 import json
 import shutil
 import zipfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -203,20 +206,13 @@ def test_a_gradescope_export_is_graded_by_student(tmp_path):
 
 @pytest.mark.gl
 def test_the_overview_loads_in_a_browser_its_links_resolve_and_its_numbers_are_the_summarys(graded, chromium):
-    from playwright.sync_api import sync_playwright
-
-    from vc10.browser.chromium import CHROMIUM_ARGS
 
     root, out, rows, code, _ = graded
     page_path = out / "overview.html"
     with (out / "summary.csv").open(newline="", encoding="utf-8") as f:
         table = list(csv.DictReader(f))
     errors: list[str] = []
-    with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=chromium_path(), headless=True, args=CHROMIUM_ARGS)
-        page = browser.new_page()
-        page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
-        page.on("pageerror", lambda e: errors.append(str(e)))
+    with _browser_page(errors) as page:
         page.goto(page_path.as_uri())
         links = page.eval_on_selector_all("a", "as => as.map(a => a.getAttribute('href'))")
         page_ids = page.eval_on_selector_all("[id]", "es => es.map(e => e.id)")
@@ -227,7 +223,6 @@ def test_the_overview_loads_in_a_browser_its_links_resolve_and_its_numbers_are_t
         broken_images = page.evaluate(
             "() => [...document.images].filter(i => !i.complete || i.naturalWidth === 0).length"
         )
-        browser.close()
     assert errors == []
     ids = set(page_ids)
     assert links and all((out / h).is_file() if not h.startswith("#") else h[1:] in ids for h in links), links
@@ -366,9 +361,6 @@ def test_similar_hand_ins_and_a_kept_grade_in_the_overview_pages_that_load_offli
     published solution's JavaScript; the overview lists them per task, neutrally, each linking to
     a side-by-side page with the shared text marked; a re-run on a worksheet in which the TA
     changed one grade keeps that grade and says so, in changes.csv and the overview."""
-    from playwright.sync_api import sync_playwright
-
-    from vc10.browser.chromium import CHROMIUM_ARGS
 
     ex = tmp_path / "moodle"
     shutil.copytree(CORPUS / "ok_mat3_tbn", ex / "=HYPERLINK(1)<i>Eve_100005_assignsubmission_file_" / "ex")
@@ -421,11 +413,7 @@ def test_similar_hand_ins_and_a_kept_grade_in_the_overview_pages_that_load_offli
     assert "kept the grade you entered: 55.00; vc10 now gives 100.00" in overview.read_text()
 
     errors: list[str] = []
-    with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=chromium_path(), headless=True, args=CHROMIUM_ARGS)
-        page = browser.new_page()
-        page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
-        page.on("pageerror", lambda e: errors.append(str(e)))
+    with _browser_page(errors) as page:
         page.goto(overview.as_uri())
         section = page.inner_text("#similar-h") and page.eval_on_selector_all(
             "section.similar", "ss => ss.map(s => [s.dataset.task, Number(s.dataset.pairs)])"
@@ -436,7 +424,6 @@ def test_similar_hand_ins_and_a_kept_grade_in_the_overview_pages_that_load_offli
         heading = page.inner_text("#sentence")
         sides = page.eval_on_selector_all("section.side", "ss => ss.map(s => s.dataset.who)")
         marked = page.eval_on_selector_all("mark", "ms => ms.map(m => m.textContent)")
-        browser.close()
     assert errors == []
     # Eve and Bob; Cleo and W11 (the same file); unweighed, the one-line Task 2 that all four
     # wrote alike is every pair's (6)
@@ -444,3 +431,21 @@ def test_similar_hand_ins_and_a_kept_grade_in_the_overview_pages_that_load_offli
     assert all((out2 / h).is_file() for h in pair_links)
     assert heading.startswith(("=HYPERLINK(1)<i>Eve and Bob Brown", "Bob Brown and =HYPERLINK(1)<i>Eve"))
     assert "=HYPERLINK(1)<i>Eve" in sides and "mat3(T, B, N)" in "".join(marked)  # escaped: text, not markup
+
+
+@contextmanager
+def _browser_page(errors: list[str]) -> Iterator[Any]:
+    """A page of headless Chromium whose console errors and uncaught exceptions go to ``errors``."""
+    from playwright.sync_api import sync_playwright
+
+    from vc10.browser.chromium import CHROMIUM_ARGS
+
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=chromium_path(), headless=True, args=CHROMIUM_ARGS)
+        page = browser.new_page()
+        page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        try:
+            yield page
+        finally:
+            browser.close()
