@@ -164,6 +164,31 @@ def test_the_grade_is_every_process_of_the_session_and_their_descendants_outside
         proc.wait()
 
 
+def test_a_process_without_a_command_line_is_named_by_the_kernel_and_asked_again(tmp_path):
+    """A process caught inside exec has no command line yet (nor has a zombie): it is named by
+    its comm for that sample, never kept under a number; a readable one is named and kept.
+    (CI once reported the reference upload's Node child as "process 25790" for the whole grade.)"""
+    zombie = subprocess.Popen(["sleep", "0"])  # not waited for: a zombie, its cmdline empty
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and Path(f"/proc/{zombie.pid}/stat").read_text().split(") ")[1][0] != "Z":
+        time.sleep(0.01)
+    start = int(Path(f"/proc/{zombie.pid}/stat").read_text().rsplit(")", 1)[1].split()[19])
+    watch = MemoryWatch(zombie.pid + 10**7, 0, 0, tmp_path / "phase", lambda: None)
+    assert Path(f"/proc/{zombie.pid}/cmdline").read_bytes() == b""
+    assert watch._role((zombie.pid, start)) == "sleep" and (zombie.pid, start) not in watch._roles
+    zombie.wait()
+    me = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)", "webgl_vc10_page_x"])
+    try:
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline and b"webgl_vc10_page_x" not in Path(f"/proc/{me.pid}/cmdline").read_bytes():
+            time.sleep(0.01)
+        start = int(Path(f"/proc/{me.pid}/stat").read_text().rsplit(")", 1)[1].split()[19])
+        assert watch._role((me.pid, start)) == "the tangent test's V8 process" and (me.pid, start) in watch._roles
+    finally:
+        me.kill()
+        me.wait()
+
+
 def test_usage_is_said_largest_first_without_processes_under_half_a_megabyte():
     u = Usage({"the grading process": 300.2, "the tangent test's V8 process": 80.0, "glslangValidator": 0.2})
     assert u.said() == "380 MB (the grading process 300 MB, the tangent test's V8 process 80 MB)"

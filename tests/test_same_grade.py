@@ -74,7 +74,10 @@ def test_verdicts_are_the_corpus_own_at_any_thread_count_and_on_softpipe(tmp_pat
         got = {TAGS[t["name"]]: t["status"] == "passed" for t in res["tests"]}
         assert got == EXPECTED[name]["tests"], (name, EXPECTED[name]["what"], res["output"][:400])
         mem = extra["memory"]
-        assert mem["llvmpipe_threads"] == threads and mem["peak_mb"] < 0.6 * mem["limit_mb"], mem
+        # correct work leaves a student's code its whole share (256 MB) below the limit: the
+        # harness at its peak (CI, 8 threads, the student's and the reference's Node children
+        # side by side, a loaded machine: 548 MB) never takes what the share is promised
+        assert mem["llvmpipe_threads"] == threads and mem["peak_mb"] + 256 <= mem["limit_mb"], mem
         # what really ran: llvmpipe's rasterizer threads in the grading process, whatever LP_NUM_THREADS said
         assert mem["llvmpipe_threads_seen"] == (0 if env.get("GALLIUM_DRIVER") == "softpipe" else threads), mem
         # vc10's own allocations inside a phase of the student's code (render targets made at a

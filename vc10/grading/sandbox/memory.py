@@ -83,6 +83,15 @@ def grade_processes(leader: int, known: set[Proc]) -> set[Proc]:
     return found
 
 
+def _comm(pid: int) -> str:
+    """A process's name as the kernel keeps it (readable while its command line is not)."""
+    try:
+        with open(f"/proc/{pid}/comm", "rb") as f:
+            return f.read().strip().decode("utf-8", "replace") or f"process {pid}"
+    except OSError:
+        return f"process {pid}"
+
+
 def _alive(proc: Proc) -> bool:
     st = _stat(proc[0])
     return st is not None and st[2] == proc[1]
@@ -197,24 +206,28 @@ class MemoryWatch:
                     pass
 
     def _role(self, proc: Proc) -> str:
-        if proc not in self._roles:
-            try:
-                with open(f"/proc/{proc[0]}/cmdline", "rb") as f:
-                    argv = f.read().split(b"\0")
-            except OSError:
-                argv = []
-            if proc[0] == self.leader:
-                role = LEADER
-            elif any(b"webgl_vc10_page_" in a for a in argv):
-                role = "the tangent test's V8 process"
-            elif any(b"MiniRacer" in a for a in argv):
-                role = "the shader module's V8 process"
-            else:
-                role = (
-                    os.path.basename(argv[0].decode("utf-8", "replace")) if argv and argv[0] else f"process {proc[0]}"
-                )
-            self._roles[proc] = role
-        return self._roles[proc]
+        """What a process is, by its command line. A process caught inside ``exec`` has none yet
+        (the kernel sets it up after the new image is mapped): it is named by its ``comm`` for this
+        sample and asked again at the next, never kept under a number."""
+        if proc in self._roles:
+            return self._roles[proc]
+        try:
+            with open(f"/proc/{proc[0]}/cmdline", "rb") as f:
+                argv = f.read().split(b"\0")
+        except OSError:
+            argv = []
+        if proc[0] == self.leader:
+            role = LEADER
+        elif any(b"webgl_vc10_page_" in a for a in argv):
+            role = "the tangent test's V8 process"
+        elif any(b"MiniRacer" in a for a in argv):
+            role = "the shader module's V8 process"
+        elif argv and argv[0]:
+            role = os.path.basename(argv[0].decode("utf-8", "replace"))
+        else:
+            return _comm(proc[0])
+        self._roles[proc] = role
+        return role
 
     def sample(self) -> Usage:
         seen: dict[str, float] = {}
