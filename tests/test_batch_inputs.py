@@ -125,9 +125,9 @@ def test_the_reason_not_the_name_line_in_a_gradescope_exports_problem_column(tmp
     (ex / "submission_metadata.yml").write_text(
         "submission_301:\n  :submitters:\n  - :name: Bruno Beispiel\n    :sid: '20-555-666'\n", encoding="utf-8"
     )
-    from vc10.grading.classroom.batch import grade_batch
+    from vc10.grading.classroom.batch import BatchOptions, grade_batch
 
-    rows, _ = grade_batch([ex], tmp_path / "out", jobs=1, progress=None, overview=False)
+    rows, _ = grade_batch([ex], tmp_path / "out", BatchOptions(jobs=1, overview=False), progress=None)
     assert rows[0]["student"] == "Bruno Beispiel"
     assert rows[0]["problem"] and "Graded for" not in rows[0]["problem"], rows[0]["problem"]
 

@@ -23,8 +23,9 @@ from typing import Any
 import pytest
 
 from vc10.browser.chromium import chromium_path
-from vc10.grading.classroom.batch import SimilarityOptions, grade_batch
+from vc10.grading.classroom.batch import BatchOptions, SimilarityOptions, grade_batch
 from vc10.grading.handin.exports import discover
+from vc10.grading.options import GradingOptions
 
 HERE = Path(__file__).resolve().parent
 CORPUS = HERE / "submissions"
@@ -133,7 +134,7 @@ def graded(tmp_path_factory):
     export_zip = _zip_folder(ex, root / "moodle.zip", ".")  # as Moodle hands it out
     sheet = worksheet(root)
     out = root / "out"
-    rows, code = grade_batch([export_zip], out, jobs=2, progress=None, moodle_worksheet=sheet)
+    rows, code = grade_batch([export_zip], out, BatchOptions(moodle_worksheet=sheet), progress=None)
     return root, out, rows, code, sheet
 
 
@@ -186,7 +187,9 @@ def test_a_rubric_change_lists_who_changed_by_how_much_and_in_which_test(graded,
     rubric = tmp_path / "r.toml"
     rubric.write_text("[phong]\nexponents = [50, 40]\n")  # accept the exponent-40 answer
     new = tmp_path / "again"
-    rows2, _ = grade_batch([root / "moodle.zip"], new, jobs=2, progress=None, rubric_path=rubric, compare_with=out)
+    rows2, _ = grade_batch(
+        [root / "moodle.zip"], new, BatchOptions(GradingOptions(rubric=rubric), compare_with=out), progress=None
+    )
     changes = json.loads((new / "summary.json").read_text())["changes"]
     assert [(c["student"], c["delta"]) for c in changes] == [("Dan Deep", 25.0)]
     assert "Task 1: Phong: 0.0 -> 25.0" in changes[0]["tests"]
@@ -197,7 +200,7 @@ def test_a_rubric_change_lists_who_changed_by_how_much_and_in_which_test(graded,
 @pytest.mark.gl
 def test_a_gradescope_export_is_graded_by_student(tmp_path):
     out = tmp_path / "out"
-    rows, code = grade_batch([gradescope_export(tmp_path)], out, jobs=2, progress=None, overview=False)
+    rows, code = grade_batch([gradescope_export(tmp_path)], out, BatchOptions(overview=False), progress=None)
     by = {r["student"]: r for r in rows}
     assert by["Grace Hopper"]["score"] == 100 and by["Alan Turing"]["score"] == 75
     assert by["Alan Turing"]["identifier"] == "20-333-444"
@@ -377,7 +380,7 @@ def test_similar_hand_ins_and_a_kept_grade_in_the_overview_pages_that_load_offli
     sheet.write_bytes(b"\xef\xbb\xbf" + (WORKSHEET_HEADER + "".join(rows)).encode("utf-8"))
     out = tmp_path / "out"
     _, code = grade_batch(
-        [ex], out, jobs=2, progress=None, moodle_worksheet=sheet, similarity=SimilarityOptions((refs,))
+        [ex], out, BatchOptions(moodle_worksheet=sheet, similarity=SimilarityOptions((refs,))), progress=None
     )
     assert code == 0
     summary = json.loads((out / "summary.json").read_text())
@@ -400,9 +403,11 @@ def test_similar_hand_ins_and_a_kept_grade_in_the_overview_pages_that_load_offli
     out2 = tmp_path / "out2"
     shutil.copytree(out, out2)  # already graded: the re-run reads the results
     grade_batch(
-        [ex], out2, jobs=2, progress=None, moodle_worksheet=sheet2, compare_with=out,
-        similarity=SimilarityOptions((refs,)),
-    )  # fmt: skip
+        [ex],
+        out2,
+        BatchOptions(moodle_worksheet=sheet2, compare_with=out, similarity=SimilarityOptions((refs,))),
+        progress=None,
+    )
     filled = {r[0]: r for r in csv.reader(io.StringIO((out2 / "moodle_worksheet.csv").read_text("utf-8-sig")))}
     assert filled["Participant 100002"][4] == "55.00" and filled["Participant 100003"][4] == "100.00"
     changes = list(csv.DictReader(io.StringIO((out2 / "changes.csv").read_text(encoding="utf-8"))))

@@ -465,14 +465,14 @@ def test_gradescope_run_autograder_locally(tmp_path):
 )
 def test_webgl1_findings(snippet, finding):
     rep = check_webgl1(ShaderSource(snippet, "s.frag"), glslang=False)
-    assert any(finding in f for f in rep.findings), rep.findings
+    assert any(finding in str(f) for f in rep.findings), rep.findings
     assert rep.checks and "skipped" in rep.checks[-1]
 
 
 def test_webgl1_clean_solution_and_comments_ignored():
     text = load_submission(SOLUTION_JS, Path("/tmp")).text + "\n// while (true) texture(x)\n"
     rep = check_webgl1(ShaderSource(text, "f.js"))
-    assert [f for f in rep.findings if "glslang" not in f] == []
+    assert [f for f in rep.findings if "glslang" not in f.message] == []
 
 
 # --- another rasterizer ---------------------------------------------------------------------

@@ -131,7 +131,7 @@ def test_the_new_task_is_graded(ctx, tint, tmp_path):
     right = _grade(ctx, tint, tmp_path, _student(tmp_path, "    vec4 tinted = vec4(uTint.rgb, 1.0); // mine"))
     assert [t.name for t in right.tasks] == ["Task 1: Tint"]
     (task,) = right.tasks
-    assert task.passed and task.score == 100.0, task.summary
+    assert task.passed and task.max_score == 100.0, task.summary
     assert "found by its markers" in task.region and "your file" in task.method
 
     wrong = _grade(ctx, tint, tmp_path, _student(tmp_path, "    vec4 tinted = uTint.gbra;"))

@@ -17,6 +17,7 @@ from pathlib import Path
 import pytest
 
 from vc10.exercise.lighting import LIGHTING
+from vc10.grading.outcome import Outcome, Status
 from vc10.grading.rubric import load_rubric
 from vc10.grading.sandbox import preflight
 
@@ -190,17 +191,17 @@ def test_the_graders_own_failures_are_flagged_and_the_students_are_not():
     from vc10.grading.platforms.autograde import to_results
 
     for status in ("setup", "infrastructure", "error", "stopped"):
-        res, code = to_results({"status": status, "message": "x", "signal": 15}, {}, 0.0)
+        res, code = to_results(Outcome.from_json({"status": status, "message": "x", "signal": 15}), {}, 0.0)
         assert res["extra_data"]["graders_fault"] is True and code != 0
     for status in ("input", "timeout", "crash", "memory"):  # the student's file: no flag
-        res, _ = to_results({"status": status, "message": "x"}, {}, 0.0)
+        res, _ = to_results(Outcome.from_json({"status": status, "message": "x"}), {}, 0.0)
         assert "graders_fault" not in res["extra_data"]
 
 
 @pytest.mark.gl
 def test_a_batch_grades_again_what_failed_by_the_graders_fault(tmp_path):
     """A results.json left by a set-up problem is no grade: the next batch grades it again."""
-    from vc10.grading.classroom.batch import grade_batch
+    from vc10.grading.classroom.batch import BatchOptions, grade_batch
     from vc10.grading.platforms.autograde import to_results
     from vc10.grading.platforms.gradescope import write_json_atomic
 
@@ -209,13 +210,13 @@ def test_a_batch_grades_again_what_failed_by_the_graders_fault(tmp_path):
     for name in ("alice.js", "bob.js"):
         (subs / name).write_bytes((SOLUTION / "shaders" / "fragmentShader.js").read_bytes())
     out = tmp_path / "out"
-    res, _ = to_results({"status": "setup", "message": "no gl-matrix"}, {}, 0.0)
+    res, _ = to_results(Outcome(Status.SETUP, "no gl-matrix"), {}, 0.0)
     write_json_atomic(out / "bob" / "results.json", res)
-    graded, _ = to_results({"status": "error", "message": "vc10 bug"}, {}, 0.0)
+    graded, _ = to_results(Outcome(Status.ERROR, "vc10 bug"), {}, 0.0)
     graded["extra_data"].pop("graders_fault")  # an ordinary earlier grade: kept
     graded["extra_data"]["status"] = "graded"
     write_json_atomic(out / "alice" / "results.json", graded)
-    rows, code = grade_batch([subs], out, jobs=1, progress=None)
+    rows, code = grade_batch([subs], out, BatchOptions(jobs=1), progress=None)
     by = {r["submission"]: r for r in rows}
     assert by["alice"]["exit"] == "skipped (already graded)"
     assert by["bob"]["exit"] == 0 and by["bob"]["score"] > 0 and by["bob"]["graders_fault"] == ""
@@ -225,7 +226,7 @@ def test_a_batch_grades_again_what_failed_by_the_graders_fault(tmp_path):
     (out / "bob" / "results.json").unlink()
     import csv
 
-    rows, code = grade_batch([subs], out, jobs=1, progress=None)
+    rows, code = grade_batch([subs], out, BatchOptions(jobs=1), progress=None)
     assert code == 0 and all(not r["graders_fault"] for r in rows)
     header = next(csv.reader((out / "summary.csv").open()))
     assert header[:9] == [
@@ -278,8 +279,8 @@ def test_a_child_without_result_json_is_classed_by_what_it_said(tail, code, stat
     work = tmp_path / "vc10-grade-x"
     out = failed_outcome(tail, code, 512, work, 1.0)
     assert out["status"] == status and words.format(tmp=tmp_path) in out["message"], out
-    res, _ = to_results(out, {}, 0.0)
-    assert ("graders_fault" in res["extra_data"]) == (status in preflight.GRADERS_FAULT_STATUSES)
+    res, _ = to_results(Outcome.from_json(out), {}, 0.0)
+    assert ("graders_fault" in res["extra_data"]) == (status in ("infrastructure", "error"))
 
 
 @pytest.mark.gl

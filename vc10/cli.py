@@ -334,9 +334,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if words[:1] == ["grade"]:
             # The sandboxed child first, before the parsing: it imports the grader meanwhile.
-            from vc10.grading.commands import early_child
+            from vc10.grading.sandbox.process import Prestart
 
-            with early_child() as prestart:
+            with Prestart() as prestart:
                 args = build_parser().parse_args(words)
                 args.prestart = prestart
                 return _dispatch(args)

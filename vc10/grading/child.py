@@ -11,15 +11,18 @@ import json
 import os
 import subprocess
 import sys
-from dataclasses import asdict
+from dataclasses import fields
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
+from vc10.grading.outcome import EvidenceRecord, Outcome, PageShaders, Status, TaskOutcome
 from vc10.grading.sandbox.faults import PHASE_FILE, memory_error
 from vc10.grading.sandbox.process import GRADER_MODULES, limits
 
 if TYPE_CHECKING:
     import numpy as np
+
+    from vc10.grading.results import TaskResult
 
 
 def _crop(expected: np.ndarray, obtained: np.ndarray, size: tuple[int, int] = (320, 240)):
@@ -75,125 +78,133 @@ def _page_vertex(scene: Any) -> str:
     return load_shader(scene.vertex_shader).text
 
 
+def _evidence(tr: TaskResult, work: Path, whole_frames: bool) -> list[EvidenceRecord]:
+    """A test's evidence pictures saved as PNGs in ``work``: named by the test (its tag), never by
+    the task number (two tests of one task, task 3's shader and its tangents, each keep their own)."""
+    from vc10.compare.artifacts import _rgba8
+    from vc10.core.images import save_png
+
+    out = []
+    for k, e in enumerate(tr.evidence):
+        stem = f"{tr.tag or f'task{tr.task}'}-{k}"
+        if e.kind == "sphere":  # task 1's pictures: shown whole, nothing to crop
+            exp, got, box = e.expected, e.obtained, (0, 0, e.expected.shape[1], e.expected.shape[0])
+        else:
+            exp, got, box = _crop(e.expected, e.obtained)
+        item = EvidenceRecord(
+            label=e.label,
+            kind=e.kind,
+            expected=str(save_png(work / f"{stem}-expected.png", _rgba8(exp))),
+            obtained=str(save_png(work / f"{stem}-obtained.png", _rgba8(got))),
+            box=(int(box[0]), int(box[1]), int(box[2]), int(box[3])),
+            counterexample=e.counterexample,
+            curve=[tuple(p) for p in e.curve],
+        )
+        if whole_frames and e.kind != "sphere":  # the whole frames, for the report only
+            item.full_expected = str(save_png(work / f"{stem}-full-expected.png", _rgba8(e.expected)))
+            item.full_obtained = str(save_png(work / f"{stem}-full-obtained.png", _rgba8(e.obtained)))
+        out.append(item)
+    return out
+
+
+def _task_outcome(tr: TaskResult, work: Path, whole_frames: bool) -> TaskOutcome:
+    facts = {f.name: getattr(tr, f.name) for f in fields(tr) if f.name != "evidence"}
+    return TaskOutcome(**facts, evidence=_evidence(tr, work, whole_frames))
+
+
+def _grade(req: dict[str, Any], work: Path, phase: Any, ctx: Any, v8: Any) -> tuple[Outcome, Any]:
+    """The grade itself, on ``ctx`` (or a context made here); returns the outcome and the V8
+    child where no grader took it (the caller closes it)."""
+    from vc10.core.context import context_info, create_context
+    from vc10.core.diskcache import AssetCache
+    from vc10.core.scene import course_scene, default_scene
+    from vc10.exercise.load import load_exercise
+    from vc10.grading.grader import Grader
+    from vc10.grading.handin.submission import read_submission
+    from vc10.grading.presets import grade_rubric
+    from vc10.grading.rubric import load_rubric
+
+    exercise = load_exercise(req.get("exercise"))
+    rubric = grade_rubric(load_rubric(req.get("rubric"), exercise), req.get("quality"))
+    submission = read_submission(req["submission"], work, exercise)
+    source = submission.fragment
+    scene = course_scene(req["assets"], exercise=exercise) if req.get("assets") else default_scene(exercise=exercise)
+    phase.set("making the GL context")
+    ctx = ctx if ctx is not None else create_context()
+    phase.set("grading (vc10's harness and reference renders)")
+    grader = None
+    try:
+        info = context_info(ctx)
+        disk = AssetCache(Path(req["cache"])) if req.get("cache") else None
+        gl_matrix = Path(req["gl_matrix"]) if req.get("gl_matrix") else None
+        grader = Grader(ctx, scene, rubric, work, disk, gl_matrix=gl_matrix, v8=v8, phase=phase)
+        v8 = None  # the grader's now: it closes it
+        graded = grader.grade(submission)
+        pictures = _thumbnails(grader, submission.fragment, work) if req.get("thumbnail") else {}
+    finally:
+        if grader is not None:
+            grader.close()  # a browser that verify_in_browser started
+        ctx.release()
+    outcome = Outcome(
+        Status.GRADED,
+        renderer=info.renderer,
+        gl_version=info.version,
+        source=source.label,
+        javascript=submission.javascript_label or "",
+        tasks=[_task_outcome(tr, work, bool(req.get("report"))) for tr in graded.tasks],
+        notes=graded.notes,
+        regions=graded.regions,
+        compile_errors=graded.compile_errors,
+        webgl=graded.webgl,
+        # the strings the course page hands gl.shaderSource, for the browser's compiler (vc10.grading.pagejudge)
+        page_shaders=PageShaders(_page_vertex(scene), source),
+        thumbnails=pictures,
+    )
+    return outcome, v8
+
+
+def _failed(exc: BaseException, work: Path, phase: Any) -> Outcome:
+    """What a grade that raised ``exc`` says: whose fault, in the words for it."""
+    from vc10.errors import AssetError, GLFailure, InputError, MachineError, SceneError
+    from vc10.grading.sandbox.preflight import DISK_FULL_ERRNOS, SetupProblem, disk_full, summary
+
+    if isinstance(exc, (AssetError, SceneError)):  # the exercise's files, never the student's: the grader's set-up
+        problem = SetupProblem("the exercise's assets", str(exc))
+        return Outcome(Status.SETUP, summary([problem]).removeprefix("Not graded: "))
+    if isinstance(exc, InputError):
+        return Outcome(Status.INPUT, str(exc))
+    if isinstance(exc, (GLFailure, MachineError)):
+        return Outcome(Status.INFRASTRUCTURE, str(exc))
+    if isinstance(exc, MemoryError):  # the backstop (RLIMIT_DATA), far above the limit the parent watches
+        return Outcome.from_json(memory_error(phase.raised_in or phase.now))
+    if isinstance(exc, OSError) and exc.errno in DISK_FULL_ERRNOS:  # the grader's disk, not vc10
+        return Outcome(Status.INFRASTRUCTURE, disk_full(_full_folder(exc.filename, work)))
+    import traceback
+
+    traceback.print_exc()  # vc10's own bug: say what, keep the traceback for the instructor
+    return Outcome(
+        Status.ERROR,
+        f"vc10 failed on this submission ({type(exc).__name__}: {exc}); "
+        "this is vc10's fault, not the student's: please report it",
+    )
+
+
 def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
     """Grade the request's submission (on ``ctx``, a GL context made already, or a new one;
-    ``v8``: the tangent test's V8 child, started already)."""
-    from vc10.compare.artifacts import _rgba8
-    from vc10.core.atomic import write_atomic
-    from vc10.core.context import create_context
-    from vc10.core.images import save_png
-    from vc10.core.scene import course_scene, default_scene
-    from vc10.errors import AssetError, GLFailure, InputError, MachineError, SceneError
-    from vc10.grading.grader import Grader, load_rubric
-    from vc10.grading.handin.submission import read_submission
+    ``v8``: the tangent test's V8 child, started already) and write its ``result.json``."""
     from vc10.grading.sandbox.phase import PhaseMark
 
     req = json.loads(request_path.read_text(encoding="utf-8"))
     work = request_path.parent
     phase = PhaseMark(work / PHASE_FILE)
-    result: dict[str, Any]
     try:
-        from vc10.exercise.load import load_exercise
-        from vc10.grading.presets import grade_rubric
-
-        exercise = load_exercise(req.get("exercise"))
-        rubric = grade_rubric(load_rubric(req.get("rubric"), exercise), req.get("quality"))
-        submission = read_submission(req["submission"], work, exercise)
-        source = submission.fragment
-        scene = (
-            course_scene(req["assets"], exercise=exercise) if req.get("assets") else default_scene(exercise=exercise)
-        )
-        phase.set("making the GL context")
-        ctx = ctx if ctx is not None else create_context()
-        phase.set("grading (vc10's harness and reference renders)")
-        grader = None
-        try:
-            from vc10.core.context import context_info
-            from vc10.core.diskcache import AssetCache
-
-            info = context_info(ctx)
-            disk = AssetCache(Path(req["cache"])) if req.get("cache") else None
-            gl_matrix = Path(req["gl_matrix"]) if req.get("gl_matrix") else None
-            grader = Grader(ctx, scene, rubric, work, disk, gl_matrix=gl_matrix, v8=v8, phase=phase)
-            v8 = None  # the grader's now: it closes it
-            graded = grader.grade(submission)
-            pictures = _thumbnails(grader, submission.fragment, work) if req.get("thumbnail") else {}
-        finally:
-            if grader is not None:
-                grader.close()  # a browser that verify_in_browser started
-            ctx.release()
-        web = graded.webgl
-        tasks = []
-        for tr in graded.tasks:
-            ev = []
-            for k, e in enumerate(tr.evidence):
-                # named by the test (its tag), never by the task number: two tests of one task
-                # (task 3's shader and its tangents) each keep their own pictures
-                stem = f"{tr.tag or f'task{tr.task}'}-{k}"
-                if e.kind == "sphere":  # task 1's pictures: shown whole, nothing to crop
-                    exp, got, box = e.expected, e.obtained, (0, 0, e.expected.shape[1], e.expected.shape[0])
-                else:
-                    exp, got, box = _crop(e.expected, e.obtained)
-                item = {
-                    "label": e.label,
-                    "kind": e.kind,
-                    "expected": str(save_png(work / f"{stem}-expected.png", _rgba8(exp))),
-                    "obtained": str(save_png(work / f"{stem}-obtained.png", _rgba8(got))),
-                    "box": list(box),
-                    "counterexample": e.counterexample,
-                    "curve": [list(p) for p in e.curve],
-                }
-                if req.get("report") and e.kind != "sphere":  # the whole frames, for the report only
-                    item["full_expected"] = str(save_png(work / f"{stem}-full-expected.png", _rgba8(e.expected)))
-                    item["full_obtained"] = str(save_png(work / f"{stem}-full-obtained.png", _rgba8(e.obtained)))
-                ev.append(item)
-            d = {k: v for k, v in asdict(tr).items() if k != "evidence"}
-            d["evidence"], d["tag"] = ev, tr.tag
-            tasks.append(d)
-        result = {
-            "status": "graded",
-            "renderer": info.renderer,
-            "gl_version": info.version,
-            "source": source.label,
-            "javascript": submission.javascript_label,
-            "tasks": tasks,
-            "notes": graded.notes,
-            "regions": graded.regions,
-            "compile_errors": graded.compile_errors,
-            "webgl": asdict(web),
-            # the strings the course page hands gl.shaderSource, for the browser's compiler (vc10.grading.pagejudge)
-            "page_shaders": {"vertex": _page_vertex(scene), "fragment": asdict(source)},
-            **pictures,
-        }
-    except (AssetError, SceneError) as exc:  # the exercise's files, never the student's: the grader's set-up
-        from vc10.grading.sandbox.preflight import SetupProblem, summary
-
-        problem = SetupProblem("the exercise's assets", str(exc))
-        result = {"status": "setup", "message": summary([problem]).removeprefix("Not graded: ")}
-    except InputError as exc:
-        result = {"status": "input", "message": str(exc)}
-    except (GLFailure, MachineError) as exc:
-        result = {"status": "infrastructure", "message": str(exc)}
-    except MemoryError:  # the backstop (RLIMIT_DATA), far above the limit the parent watches
-        result = memory_error(phase.raised_in or phase.now)
-    except Exception as exc:  # vc10's own bug: say what, keep the traceback for the instructor
-        import traceback
-
-        from vc10.grading.sandbox.preflight import DISK_FULL_ERRNOS, disk_full
-
-        if isinstance(exc, OSError) and exc.errno in DISK_FULL_ERRNOS:  # the grader's disk, not vc10
-            result = {"status": "infrastructure", "message": disk_full(_full_folder(exc.filename, work))}
-        else:
-            traceback.print_exc()
-            result = {
-                "status": "error",
-                "message": f"vc10 failed on this submission ({type(exc).__name__}: {exc}); "
-                "this is vc10's fault, not the student's: please report it",
-            }
+        outcome, v8 = _grade(req, work, phase, ctx, v8)
+    except Exception as exc:
+        outcome = _failed(exc, work, phase)
     if v8 is not None:  # the grade ended before a grader took it
         v8.close()
     phase.close()
-    write_atomic(work / "result.json", json.dumps(result))
+    outcome.write(work / "result.json")
     return 0
 
 

@@ -5,14 +5,16 @@ so `vc10 grade` (a parent that only starts the sandboxed child) stays light."""
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
-from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import nullcontext
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from vc10.core.console import say
 from vc10.grading.sandbox.process import Prestart
+
+if TYPE_CHECKING:
+    from vc10.grading.options import GradingOptions
 
 
 def existing_folder(text: str) -> Path:
@@ -201,60 +203,65 @@ def _grade_batch_parser(sub: argparse._SubParsersAction, qualities: tuple[str, .
     )
 
 
-@contextmanager
-def early_child() -> Iterator[Prestart]:
-    """``vc10 grade``'s sandboxed child, started before the arguments are parsed (it imports
-    the grader meanwhile); closed, and its scratch folder removed, where no run took it (a
-    parse error, ``--help``, a grade that ends before its child runs)."""
-    prestart = Prestart()
-    try:
-        yield prestart
-    finally:
-        prestart.close()
-        shutil.rmtree(prestart.work, ignore_errors=True)
+def options(args: argparse.Namespace) -> GradingOptions:
+    """The grading options of ``grade`` and ``grade-batch``'s command line (the rubric they name
+    is read once, by :func:`vc10.grading.platforms.autograde.prepare`)."""
+    from vc10.grading.options import GradingOptions
+
+    return GradingOptions(
+        exercise=args.exercise,
+        assets=args.assets,
+        rubric=args.rubric,
+        quality=args.quality,
+        user=args.user,
+        cache=not args.no_cache,
+        webgl=getattr(args, "webgl", None),
+    )
 
 
 def grade(args: argparse.Namespace) -> int:
-    """``vc10 grade``: one submission, sandboxed; results.json whatever happens."""
+    """``vc10 grade``: one submission, sandboxed; results.json whatever happens. Its sandboxed
+    child is ``args.prestart`` where ``vc10.cli`` started it before parsing (it imports the
+    grader meanwhile), else one started here; the ``with`` block that made it owns it."""
+    prestart: Prestart | None = getattr(args, "prestart", None)
+    with nullcontext(prestart) if prestart is not None else Prestart() as child:
+        return _grade(args, child)
+
+
+def _grade(args: argparse.Namespace, prestart: Prestart) -> int:
     from vc10.grading.sandbox.process import Stopped, stop_on_signals, stopped_outcome
 
     res: dict | None = None
-    prestart: Prestart | None = getattr(args, "prestart", None)
     try:
         with stop_on_signals():  # a stop kills the child and still writes results.json ("stopped")
-            # The child first: its interpreter starts while this process reads the rubric and
-            # checks the set-up (and a grade that ends before any child runs just closes it).
-            if prestart is None:
-                prestart = Prestart()
-            from vc10.grading.platforms.autograde import grade_submission
+            from vc10.grading.platforms.autograde import ChildRun, grade_submission, prepare
 
+            grading = prepare(options(args))
             code, res = grade_submission(
                 args.submission,
                 args.out,
-                args.report,
-                args.assets,
-                args.rubric,
-                quality=args.quality,
-                user=args.user,
-                cache=not args.no_cache,
-                exercise=args.exercise,
+                grading,
+                ChildRun(prestart=prestart),
+                report=args.report,
                 student=_student(args.metadata),
-                prestart=prestart,
-                webgl=args.webgl,
             )
     except Stopped as stop:
+        from vc10.grading.outcome import Outcome
         from vc10.grading.platforms import gradescope
         from vc10.grading.platforms.autograde import to_results
 
         if res is None:  # stopped before grade_submission could write it
-            res, code = to_results({**stopped_outcome(stop.signum), "signal": stop.signum}, {}, 0.0)
+            stopped = Outcome.from_json(stopped_outcome(stop.signum))
+            stopped.signal = stop.signum
+            res, code = to_results(stopped, {}, 0.0)
             gradescope.write_json_atomic(args.out, res)
         print(f"vc10: stopped ({stop}); wrote {args.out}", file=sys.stderr)
         return 128 + stop.signum
-    finally:
-        if prestart is not None:  # a child no run took; its scratch folder, if no run removed it
-            prestart.close()
-            shutil.rmtree(prestart.work, ignore_errors=True)
+    return _said(args, res, code)
+
+
+def _said(args: argparse.Namespace, res: dict, code: int) -> int:
+    """What ``vc10 grade`` prints of the results.json it wrote; its exit code."""
     status = res.get("extra_data", {}).get("status")
     if status != "graded":
         print(f"vc10: {res['output']}", file=sys.stderr)
@@ -293,7 +300,7 @@ def grade_batch(args: argparse.Namespace) -> int:
     """``vc10 grade-batch``: a class's export or folders; the summary, worksheet, changes, overview."""
     import json
 
-    from vc10.grading.classroom.batch import SimilarityOptions
+    from vc10.grading.classroom.batch import BatchOptions, SimilarityOptions
     from vc10.grading.classroom.batch import grade_batch as run_batch
 
     if args.assets is None:
@@ -305,19 +312,16 @@ def grade_batch(args: argparse.Namespace) -> int:
     rows, code = run_batch(
         args.roots,
         args.out,
-        args.jobs,
-        args.force,
-        args.assets,
-        args.rubric,
-        quality=args.quality,
-        user=args.user,
-        cache=not args.no_cache,
-        warm=not args.cold,
-        exercise=args.exercise,
-        moodle_worksheet=args.moodle_worksheet,
-        compare_with=args.compare_with,
-        overview=not args.no_overview,
-        similarity=SimilarityOptions(tuple(args.similar_to), args.similarity_threshold, not args.no_similarity),
+        BatchOptions(
+            options(args),
+            jobs=args.jobs,
+            force=args.force,
+            warm=not args.cold,
+            moodle_worksheet=args.moodle_worksheet,
+            compare_with=args.compare_with,
+            overview=not args.no_overview,
+            similarity=SimilarityOptions(tuple(args.similar_to), args.similarity_threshold, not args.no_similarity),
+        ),
     )
     summary = json.loads((args.out / "summary.json").read_text())
     if args.compare_with is not None or args.moodle_worksheet is not None:

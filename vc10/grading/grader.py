@@ -45,13 +45,15 @@ from vc10.exercise.model import Exercise
 from vc10.grading import feedback
 from vc10.grading.checks import outside as outside_test
 from vc10.grading.checks.outside import errors_outside_tasks
+from vc10.grading.feedback import overall
 from vc10.grading.handin.regions import RegionMap, find_regions
 from vc10.grading.handin.submission import Submission
+from vc10.grading.outcome import Diagnostic
 from vc10.grading.results import Evidence, GradeResult, TaskResult  # noqa: F401  (vc10.grading.grader's names stay)
 from vc10.grading.rubric import DEFAULT_RUBRIC, Rubric, load_rubric  # noqa: F401  (vc10.grading.grader's names stay)
 from vc10.grading.sandbox.phase import PhaseMark
-from vc10.grading.webgl import ENDLESS, GlslangRun, check_webgl1, start_glslang
-from vc10.grading.workbench import Workbench, line_of
+from vc10.grading.webgl import GlslangRun, check_webgl1, start_glslang
+from vc10.grading.workbench import Workbench
 
 CHECKS = "vc10.grading.checks"
 
@@ -134,7 +136,7 @@ class Grader:
         outside = outside_test.check(bench, regions, bool(outside_errors))
         if outside.lines:
             result.notes.append(
-                feedback.outside_note(_lines(outside.lines), student.label, outside.harmful, outside.checked)
+                feedback.outside_note(overall.lines(outside.lines), student.label, outside.harmful, outside.checked)
             )
         for task in exercise.tasks:  # the JavaScript task last, below: V8 keeps a large reservation
             if outside_errors:
@@ -146,7 +148,7 @@ class Grader:
             grade: Callable[[Workbench, RegionMap, Any], TaskResult] = self.tests[task.name].grade
             tr = grade(bench, regions, task)
             if outside.harmful:
-                msg = feedback.outside_harmful(_lines(outside.lines), student.label)
+                msg = feedback.outside_harmful(overall.lines(outside.lines), student.label)
                 if tr.human_look == feedback.HUMAN_LOOK_RENDER_STRICTER:  # the outside code explains the render
                     tr.human_look, tr.passed = "", True
                     tr.output = [o for o in tr.output if not o.startswith(feedback.PROBE_RIGHT_PREFIX)]
@@ -158,7 +160,8 @@ class Grader:
         result.notes += self._nan_note(bench.subjects)
         result.webgl = check_webgl1(student, run=glslang)
         if not whole_ok:  # without the browser, Mesa's compile of the whole file stands for the page's
-            result.webgl.findings += [d for d in result.compile_errors if ": error" in d] or result.compile_errors
+            mesa = [d for d in result.compile_errors if ": error" in d] or result.compile_errors
+            result.webgl.findings += [Diagnostic("", None, d) for d in mesa]  # Mesa's words name their place
         self._endless_loops(regions, result)
         bench.close()  # a verification's browser: V8 refuses to run beside its event loop
         if exercise.javascript is not None:
@@ -170,28 +173,21 @@ class Grader:
         """A loop that never ends hangs the student's browser (llvmpipe cuts it short and draws
         on): the task whose region holds it gets no credit, every shader task if it is outside."""
         student = regions.source
-        for finding in result.webgl.findings:
-            if ENDLESS not in finding:
-                continue
-            line = line_of(finding, student.label)
+        for loop in result.webgl.loops:
+            line = loop.line if loop.file == student.label else None
             inside = [
                 n
                 for n, r in regions.regions.items()
                 if line is not None
                 and student.file_line(r.first_line) <= line <= student.file_line(r.last_line(student))
             ]
-            js = self.exercise.javascript
             for tr in result.tasks:
-                if (js is not None and tr.name == js.name) or (inside and tr.task not in inside):
+                if tr.javascript or (inside and tr.task not in inside):
                     continue
-                where = (
-                    f"your TASK {self.exercise.task(tr.task).label}) code"
-                    if inside
-                    else "your code outside the task regions"
-                )
+                label = self.exercise.task(tr.task).label if inside else None
                 tr.output.insert(0, feedback.LOOP_MASKED if tr.passed else feedback.render_said(tr.summary))
                 tr.passed = False
-                tr.summary = feedback.endless_loop(where, finding.split(": ", 1)[0])
+                tr.summary = feedback.endless_loop(label, loop.place)
 
     def _nan_note(self, subjects: dict[int, ShaderSource]) -> list[str]:
         """NaN or Inf in the renders of the student's code (each task's subject) at the front-lit
@@ -202,19 +198,6 @@ class Grader:
         if not bad:
             return []
         size = self.rubric.size[0] * self.rubric.size[1]
-        worst = max(bad.values())
-        where = (
-            ""
-            if len(bad) == len(counts) and len(counts) > 1
-            else f" (in the render of your TASK {', '.join(self.exercise.task(n).label + ')' for n in sorted(bad))} code)"
-        )
-        return [
-            f"at t = {t:g} your shader writes NaN or Inf at {worst} pixels "
-            f"({100 * worst / size:.2f} % of the frame){where}; a browser shows them as "
-            "black or undefined colours. Typical causes: normalize() of a zero vector, "
-            "pow() of a negative base, division by zero."
-        ]
-
-
-def _lines(ranges: str) -> str:
-    return ("line " if "," not in ranges and "-" not in ranges else "lines ") + ranges if ranges else ""
+        every = len(bad) == len(counts) and len(counts) > 1
+        labels = [] if every else [self.exercise.task(n).label for n in sorted(bad)]
+        return [overall.nan_note(t, max(bad.values()), size, labels)]

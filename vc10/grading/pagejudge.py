@@ -1,9 +1,9 @@
 """The page decides: a shader the course page cannot compile or link earns no shader task.
 
 The grading child judges with vc10's own rules (:mod:`vc10.grading.webgl`) and sends the GLSL
-strings the page would hand WebGL (``outcome["page_shaders"]``); where Chromium is installed,
+strings the page would hand WebGL (``Outcome.page_shaders``); where Chromium is installed,
 the parent compiles them with the browser's own WebGL (:mod:`vc10.browser.webglcheck`), whose
-verdict replaces the rules' (``outcome["webgl"]["judge"]`` says which judged). A verdict the
+verdict replaces the rules' (``Outcome.webgl.judge`` says which judged). A verdict the
 browser gave once is kept on disk and never asked again (:mod:`vc10.browser.verdicts`). A batch
 keeps one browser for every hand-in; a single grade starts it beside its child, unless the same
 bytes were graded before. Playwright's sync API stays
@@ -20,9 +20,8 @@ from pathlib import Path
 from typing import Any
 
 from vc10.browser.verdicts import COMPILE_SCRIPT, PageCompile, VerdictCache, browser_build, read_verdict
-from vc10.core.shaders import ShaderSource
 from vc10.grading import feedback
-from vc10.grading.webgl import ENDLESS
+from vc10.grading.outcome import Diagnostic, Outcome
 
 NO_BROWSER = "no Chromium or Playwright here, so vc10's rules judged (apt-get install chromium; pip install playwright)"
 COMPILE_TIMEOUT_S = 60.0  # a compile, or the browser's start before the first one
@@ -121,61 +120,43 @@ def _warm_compiler(executable: str | None) -> Any:
     return compiler
 
 
-def _source(data: dict[str, Any]) -> ShaderSource:
-    return ShaderSource(
-        data["text"],
-        data["label"],
-        int(data.get("first_line", 1)),
-        tuple(data.get("strings", ())),
-        tuple(data.get("line_map", ())),
-        int(data.get("map_first", 0)),
-    )
-
-
-def judge_in_browser(
-    outcome: dict[str, Any], judge: BrowserJudge, javascript: str | None = None, hand_in: str | None = None
-) -> None:
+def judge_in_browser(outcome: Outcome, judge: BrowserJudge, hand_in: str | None = None) -> None:
     """The browser's verdict on the child's ``page_shaders`` in place of vc10's own rules'; where
-    the browser cannot run, the rules' verdict stands and the checks say why. ``javascript``:
-    the name of the exercise's JavaScript test, which no shader verdict touches; ``hand_in``:
-    the hand-in's digest, remembered with the pair it asked for."""
-    shaders = outcome.get("page_shaders")
-    web = outcome.setdefault("webgl", {"findings": [], "checks": [], "notes": [], "judge": ""})
-    if outcome.get("status") != "graded" or not shaders:
+    the browser cannot run, the rules' verdict stands and the checks say why. ``hand_in``: the
+    hand-in's digest, remembered with the pair it asked for. A JavaScript test is touched by no
+    shader verdict."""
+    shaders = outcome.page_shaders
+    if not outcome.graded or shaders is None:
         return
-    src = _source(shaders["fragment"])
+    web = outcome.webgl
+    src = shaders.fragment
     try:
-        verdict = judge.compile(shaders["vertex"], src.text)
+        verdict = judge.compile(shaders.vertex, src.text)
     except Exception as exc:
-        web["checks"].append(
-            f"the browser's compiler could not run ({exc or type(exc).__name__}): vc10's rules decided"
-        )
+        web.checks.append(f"the browser's compiler could not run ({exc or type(exc).__name__}): vc10's rules decided")
         return
-    judge.remember(hand_in, shaders["vertex"], src.text)
+    judge.remember(hand_in, shaders.vertex, src.text)
 
-    def where(line: int | None) -> str:
-        return f"{src.label}:{src.file_line(src.first_line + line - 1)}" if line else src.label
+    def where(line: int | None) -> int | None:
+        return src.file_line(src.first_line + line - 1) if line else None
 
-    label = src.label if verdict.vertex_ok else "the course's vertex shader"
-    findings = [f"{where(n) if verdict.vertex_ok else label}: {m}" for n, m in verdict.errors]
-    if verdict.vertex_ok and verdict.fragment_ok and not verdict.linked:
-        findings = [f"{src.label} with the course's vertex shader: {m}" for _, m in verdict.errors]
-    own = web.get("findings", [])
-    web["own_findings"] = [f for f in own if ENDLESS not in f]  # the rules' verdict, for the staff
-    web["findings"] = findings + [f for f in own if ENDLESS in f]
-    web["notes"] = web.get("notes", []) + [f"{where(n)}: {m} (a warning of the browser's)" for n, m in verdict.warnings]
-    web["judge"] = verdict.judge
-    web["checks"] = ["compileShader and linkProgram with the course's vertex shader, as the page calls them"]
-    web["alert"] = verdict.alert.split("\n")[0]
-    if verdict.runs and outcome.get("compile_errors"):
+    if not verdict.vertex_ok:
+        findings = [Diagnostic("the course's vertex shader", None, m) for _, m in verdict.errors]
+    elif verdict.fragment_ok and not verdict.linked:
+        findings = [Diagnostic(f"{src.label} with the course's vertex shader", None, m) for _, m in verdict.errors]
+    else:
+        findings = [Diagnostic(src.label, where(n), m) for n, m in verdict.errors]
+    web.own_findings = web.refusals  # the rules' verdict, for the staff
+    web.findings = findings + web.loops
+    web.notes = web.notes + [
+        f"{Diagnostic(src.label, where(n), m)} (a warning of the browser's)" for n, m in verdict.warnings
+    ]
+    web.judge = verdict.judge
+    web.checks = ["compileShader and linkProgram with the course's vertex shader, as the page calls them"]
+    web.alert = verdict.alert.split("\n")[0]
+    if verdict.runs and outcome.compile_errors:
         # The page runs what vc10's renderer cannot compile: the grader's shortfall, never a 0.
-        outcome.setdefault("notes", []).append(feedback.RENDERER_STRICTER)
-        for t in outcome.get("tasks", []):
-            if not t.get("passed") and t.get("name") != javascript:
-                t["graders_fault"] = True
-
-
-def refused(outcome: dict[str, Any]) -> list[str]:
-    """What the judge found that stops the page from compiling the shader (an endless loop
-    compiles; it is graded where it hangs)."""
-    return [f for f in outcome.get("webgl", {}).get("findings", []) if ENDLESS not in f]
+        outcome.notes.append(feedback.RENDERER_STRICTER)
+        for t in outcome.tasks:
+            if not t.passed and not t.javascript:
+                t.graders_fault = True

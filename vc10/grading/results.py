@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vc10.grading.webgl import WebGLReport
+from vc10.grading.outcome import WebGLVerdict
 
 
 @dataclass
@@ -44,24 +44,14 @@ class TaskResult:
     human_look: str = ""  # why the course staff should look (the probe and the render disagree)
     javascript: bool = False  # a JavaScript task: a shader the page cannot compile does not touch it
 
-    @property
-    def score(self) -> float:
-        return self.max_score if self.passed else 0.0
-
 
 @dataclass
 class GradeResult:
+    """The whole submission's, as the grader found it (the child turns it into an
+    :class:`~vc10.grading.outcome.Outcome`, which is what counts)."""
+
     tasks: list[TaskResult]
     notes: list[str] = field(default_factory=list)
     compile_errors: list[str] = field(default_factory=list)
     regions: dict[str, str] = field(default_factory=dict)
-    webgl: WebGLReport = field(default_factory=WebGLReport)
-
-    def counts(self, task: TaskResult) -> bool:
-        """Whether ``task``'s pass counts: a shader task's only where the page compiles the
-        shader (a refusal by this result's judge; the browser's replaces it in results.json)."""
-        return task.passed and not (self.webgl.refusals and not task.javascript)
-
-    @property
-    def score(self) -> float:
-        return sum(t.score for t in self.tasks if self.counts(t))
+    webgl: WebGLVerdict = field(default_factory=WebGLVerdict)

@@ -14,17 +14,13 @@ import re
 import shutil
 import subprocess
 import tempfile
-from dataclasses import dataclass, field
 from pathlib import Path
 
 from vc10.core.shaders import ShaderSource, blank_comments, comment_characters_blanked
 from vc10.grading import webglrules
+from vc10.grading.outcome import Diagnostic, WebGLVerdict
 
 _FOR = re.compile(r"\bfor\s*\(([^;]*);([^;]*);([^)]*)\)")
-
-
-ENDLESS = "endless loop"
-"""The word every finding of a loop that never ends carries: the grader credits no such task."""
 
 
 def _never_ends(op: str, step: str) -> bool:
@@ -42,22 +38,6 @@ GLSLANG_NOT_ANGLE = (
     r"literal too big",  # an int past 32 bits: ANGLE warns (a note, webglrules.int_literal_notes)
     r"compilation terminated",
 )
-
-
-@dataclass
-class WebGLReport:
-    """What a browser's WebGL 1 makes of a shader, by one judge: ``findings`` are what it
-    refuses (and loops that never end), ``notes`` what it compiles but may read otherwise."""
-
-    findings: list[str] = field(default_factory=list)
-    checks: list[str] = field(default_factory=list)
-    notes: list[str] = field(default_factory=list)
-    judge: str = ""
-
-    @property
-    def refusals(self) -> list[str]:
-        """The findings that stop the page's compile (an endless loop compiles, then hangs)."""
-        return [f for f in self.findings if ENDLESS not in f]
 
 
 def _line(text: str, pos: int, source: ShaderSource) -> int:
@@ -99,42 +79,60 @@ def start_glslang(source: ShaderSource) -> GlslangRun | None:
     return GlslangRun(exe, source) if exe else None
 
 
-def check_webgl1(source: ShaderSource, glslang: bool = True, run: GlslangRun | None = None) -> WebGLReport:
+def check_webgl1(source: ShaderSource, glslang: bool = True, run: GlslangRun | None = None) -> WebGLVerdict:
     """vc10's own judge of what a browser's WebGL 1 compiles: :mod:`vc10.grading.webglrules`
     and, where installed, glslangValidator (less its disagreements with ANGLE)."""
     text = blank_comments(source.text)
-    rep = WebGLReport(
+    rep = WebGLVerdict(
         checks=["vc10's WebGL 1 rules (loops, indices, reserved names, GLSL ES 3.00 spellings, extensions)"],
         judge=OWN_JUDGE,
     )
-    where = lambda pos: f"{source.label}:{_line(text, pos, source)}"  # noqa: E731
+    line = lambda pos: _line(text, pos, source)  # noqa: E731
     found: list[tuple[int, str]] = [f for rule in webglrules.RULES for f in rule(text)]
     for pos, message in sorted(found):
-        rep.findings.append(f"{where(pos)}: {message}")
+        rep.findings.append(Diagnostic(source.label, line(pos), message))
+    rep.findings += _endless_loops(text, source)
+    rep.notes += [f"{source.label}:{line(pos)}: {message}" for pos, message in webglrules.int_literal_notes(text)]
+    if run is None and glslang:
+        run = start_glslang(source)
+    if run is not None:
+        rep.checks.append("glslangValidator (GLSL ES 1.00)")
+        for out in run.output().splitlines():
+            mm = re.match(r"ERROR: \d+:(\d+): (.*)", out)
+            if mm and not any(re.search(p, mm.group(2)) for p in GLSLANG_NOT_ANGLE):
+                rep.findings.append(
+                    Diagnostic(source.label, source.file_line(int(mm.group(1))), f"glslang: {mm.group(2)}")
+                )
+    else:
+        rep.checks.append("glslangValidator not installed (apt-get install glslang-tools): skipped")
+    return rep
+
+
+def _endless_loops(text: str, source: ShaderSource) -> list[Diagnostic]:
+    """The loops that never end (``text``: the source, comments blanked): a browser would hang."""
+    found = []
     for m in _FOR.finditer(text):
         init, cond, step = (p.strip() for p in m.groups())
         im = re.match(r"(?:int|float)\s+(\w+)\s*=", init)
         cm = re.match(rf"{im.group(1)}\s*(<=|>=|<|>|==|!=)", cond) if im else None
         if cm and _never_ends(cm.group(1), step):
-            rep.findings.append(
-                f"{where(m.start())}: {ENDLESS}: `for ({init}; {cond}; {step})` never reaches its "
-                "bound; a browser would hang or lose the WebGL context (llvmpipe silently stops "
-                "such loops, so the picture vc10 renders is not what a student sees)"
+            found.append(
+                Diagnostic(
+                    source.label,
+                    _line(text, m.start(), source),
+                    f"endless loop: `for ({init}; {cond}; {step})` never reaches its "
+                    "bound; a browser would hang or lose the WebGL context (llvmpipe silently stops "
+                    "such loops, so the picture vc10 renders is not what a student sees)",
+                    endless=True,
+                )
             )
     for m in re.finditer(r"\bwhile\s*\(\s*(true|1)\s*\)", text):
-        rep.findings.append(
-            f"{where(m.start())}: {ENDLESS}: `while ({m.group(1)})` never ends; a browser would "
-            "hang or lose the WebGL context"
+        found.append(
+            Diagnostic(
+                source.label,
+                _line(text, m.start(), source),
+                f"endless loop: `while ({m.group(1)})` never ends; a browser would hang or lose the WebGL context",
+                endless=True,
+            )
         )
-    rep.notes += [f"{where(pos)}: {message}" for pos, message in webglrules.int_literal_notes(text)]
-    if run is None and glslang:
-        run = start_glslang(source)
-    if run is not None:
-        rep.checks.append("glslangValidator (GLSL ES 1.00)")
-        for line in run.output().splitlines():
-            mm = re.match(r"ERROR: \d+:(\d+): (.*)", line)
-            if mm and not any(re.search(p, mm.group(2)) for p in GLSLANG_NOT_ANGLE):
-                rep.findings.append(f"{source.label}:{source.file_line(int(mm.group(1)))}: glslang: {mm.group(2)}")
-    else:
-        rep.checks.append("glslangValidator not installed (apt-get install glslang-tools): skipped")
-    return rep
+    return found

@@ -27,9 +27,10 @@ from vc10.grading.child import forked_main
 from vc10.grading.classroom import classbook, worksheet
 from vc10.grading.handin.exports import Entry, discover
 from vc10.grading.handin.submission import SubmissionError
+from vc10.grading.options import GradingOptions
+from vc10.grading.outcome import Outcome, Status
 from vc10.grading.platforms import gradescope
-from vc10.grading.platforms.autograde import grade_submission, to_results
-from vc10.grading.rubric import load_rubric
+from vc10.grading.platforms.autograde import ChildRun, Grading, grade_submission, prepare, to_results
 from vc10.grading.sandbox import preflight
 from vc10.grading.sandbox.preflight import Setup
 from vc10.grading.sandbox.process import Children, Forker, Stopped, stop_on_signals
@@ -188,23 +189,24 @@ def _already_graded(path: Path) -> dict | None:
     return None if extra.get("status") == "stopped" or extra.get("graders_fault") else data
 
 
+@dataclass(frozen=True)
+class BatchOptions:
+    """A batch's command line: the grading options every grade shares, and the batch's own
+    (``jobs`` graded at once, ``force`` grades again what is graded, ``warm`` forks the children
+    from a warm server, and the outputs besides each hand-in's)."""
+
+    grading: GradingOptions = GradingOptions()
+    jobs: int = 2
+    force: bool = False
+    warm: bool = True
+    moodle_worksheet: Path | None = None
+    compare_with: Path | None = None
+    overview: bool = True
+    similarity: SimilarityOptions = SimilarityOptions()
+
+
 def grade_batch(
-    roots: list[Path],
-    out_dir: Path,
-    jobs: int = 2,
-    force: bool = False,
-    assets: Path | None = None,
-    rubric_path: Path | None = None,
-    progress: Any = sys.stderr,
-    quality: str | None = None,
-    user: str | None = None,
-    cache: bool = True,
-    warm: bool = True,
-    exercise: str | None = None,
-    moodle_worksheet: Path | None = None,
-    compare_with: Path | None = None,
-    overview: bool = True,
-    similarity: SimilarityOptions | None = None,
+    roots: list[Path], out_dir: Path, options: BatchOptions = BatchOptions(), progress: Any = sys.stderr
 ) -> tuple[list[dict], int]:
     """Grade every submission under ``roots`` (an export, a submission, or a folder of them).
 
@@ -215,15 +217,19 @@ def grade_batch(
     missing = [r for r in roots if not r.exists()]
     if missing:
         raise SubmissionError(f"{missing[0]}: no such file or folder")
-    defined = load_exercise(exercise)
+    grading = prepare(options.grading)
+    if grading.exercise is None:
+        load_exercise(options.grading.exercise)  # raises what it raised: the staff's bad input, said at once
+    defined = grading.exercise
+    assert defined is not None
     # the optional inputs read before anyone is graded: a wrong one is said at once
-    outputs = Outputs(moodle_worksheet, overview=overview)
-    if compare_with is not None:
-        outputs.earlier = classbook.earlier_run(compare_with)
-        outputs.earlier_grades = classbook.earlier_grades(compare_with)
-    if moodle_worksheet is not None:
-        worksheet.read(moodle_worksheet)
-    similarity = similarity or SimilarityOptions()
+    outputs = Outputs(options.moodle_worksheet, overview=options.overview)
+    if options.compare_with is not None:
+        outputs.earlier = classbook.earlier_run(options.compare_with)
+        outputs.earlier_grades = classbook.earlier_grades(options.compare_with)
+    if options.moodle_worksheet is not None:
+        worksheet.read(options.moodle_worksheet)
+    similarity = options.similarity
     missing_refs = [f for f in similarity.references if not f.is_dir()]
     if missing_refs:
         raise SubmissionError(f"--similar-to {missing_refs[0]}: no such folder (a folder of hand-ins or solutions)")
@@ -232,95 +238,107 @@ def grade_batch(
         entries = discover(roots, scratch, defined.fragment_shader_file)
         # Before anyone is graded, from the hand-ins' text alone: it never changes a grade.
         outputs.similarity = similarities(entries, similarity, scratch / "similarity", defined, progress)
-        return _grade_entries(
-            entries, out_dir, jobs, force, assets, rubric_path, progress, quality, user, cache, warm, exercise,
-            outputs,
-        )  # fmt: skip
+        return _grade_entries(entries, out_dir, grading, options, outputs, progress)
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
 
 
 def _grade_entries(
-    entries: list[Entry],
-    out_dir: Path,
-    jobs: int,
-    force: bool,
-    assets: Path | None,
-    rubric_path: Path | None,
-    progress: Any,
-    quality: str | None,
-    user: str | None,
-    cache: bool,
-    warm: bool,
-    exercise: str | None,
-    outputs: Outputs,
+    entries: list[Entry], out_dir: Path, grading: Grading, options: BatchOptions, outputs: Outputs, progress: Any
 ) -> tuple[list[dict], int]:
-    defined = load_exercise(exercise)
-    try:
-        rubric = load_rubric(rubric_path, defined)
-    except Exception:  # a broken rubric: every submission's results.json says so, as for one grade
-        rubric = None
+    defined, rubric = grading.exercise, grading.rubric  # no rubric: every results.json says why, as for one grade
+    assert defined is not None
+    user, assets = grading.options.user, grading.options.assets
     # Before anyone is graded: a part the rubric needs that is missing would be every student's zero.
     setup = preflight.check(rubric, defined, gl=True, log=progress, user=user, assets=assets) if rubric else Setup([])
     if setup.problems:
         raise SetupError(preflight.summary(setup.problems).removeprefix("Not graded: ") + "; no submission was graded")
     out_dir.mkdir(parents=True, exist_ok=True)
+    rows, todo = _kept_rows(entries, out_dir, options.force, defined)
+    run = ChildRun(setup, Children(), _forker(options.warm and len(todo) > 1, progress))
+    bar = Progress(progress, len(todo))
+    if setup.browser and todo:  # one browser for the class, unless every hand-in was judged before
+        run.page = pagejudge.BrowserJudge(cache=default_root() if grading.options.cache else None, start=False)
+        if not all(run.page.knows(hand_in_digest(e.path)) for e in todo if e.path is not None):
+            run.page.start()
+
+    def one(e: Entry) -> dict:
+        return _grade_one(e, out_dir, grading, run, outputs.overview)
+
+    try:
+        rows += _run_all(todo, one, run, options.jobs, bar)
+    finally:
+        bar.close()
+        if run.page is not None:
+            run.page.close()
+    # The grader's failures first: those students have no score yet, and someone must look.
+    rows.sort(key=lambda r: (not r["graders_fault"], r["submission"]))
+    time = rubric.times[-1] if rubric is not None else None
+    _write_outputs(out_dir, rows, list(defined.test_names), outputs, progress, assets, time)
+    stopped = run.children.stopped if run.children is not None else None
+    if stopped is not None:
+        return rows, 128 + stopped
+    return rows, 3 if any(r["exit"] == 3 or r["graders_fault"] for r in rows) else 0
+
+
+def _kept_rows(entries: list[Entry], out_dir: Path, force: bool, defined: Exercise) -> tuple[list[dict], list[Entry]]:
+    """The rows of the entries with nothing to grade (no submission, graded already), and the
+    entries to grade."""
     rows: list[dict] = []
     todo = []
     for e in entries:
         data = None if force else _already_graded(out_dir / e.key / "results.json")
         if e.path is None:
-            res, _ = to_results({"status": "input", "message": e.problem}, {}, 0.0, exercise=defined)
+            res, _ = to_results(Outcome(Status.INPUT, e.problem), {}, 0.0, exercise=defined)
             gradescope.write_json_atomic(out_dir / e.key / "results.json", res)
             rows.append(classbook.row(e, res, "no submission"))
         elif data is not None:
             rows.append(classbook.row(e, data, "skipped (already graded)"))
         else:
             todo.append(e)
-    children = Children()
-    forker = None
-    if warm and len(todo) > 1:
-        try:
-            forker = Forker(forked_main)
-        except OSError as exc:  # e.g. a TMPDIR too long for the fork server's socket: run cold
-            if progress is not None:
-                print(f"vc10: no warm children ({exc}); starting an interpreter per submission", file=progress)
-    bar = Progress(progress, len(todo))
-    page = None
-    if setup.browser and todo:  # one browser for the class, unless every hand-in was judged before
-        page = pagejudge.BrowserJudge(cache=default_root() if cache else None, start=False)
-        if not all(page.knows(hand_in_digest(e.path)) for e in todo if e.path is not None):
-            page.start()
+    return rows, todo
 
-    def one(e: Entry) -> dict:
-        if children.stopped is not None:
-            return {**classbook.row(e, None, "not started (stopped)"), "graders_fault": "yes"}
-        try:
-            code, res = grade_submission(
-                e.path,  # type: ignore[arg-type]
-                out_dir / e.key / "results.json",
-                out_dir / e.key / "report.html",
-                assets,
-                rubric_path,
-                quality=quality,
-                children=children,
-                user=user,
-                cache=cache,
-                forker=forker,
-                exercise=exercise,
-                setup=setup,
-                thumbnails=out_dir / e.key if outputs.overview else None,
-                student=e.student,
-                page=page,
-            )
-        except Exception as exc:  # one broken submission never stops the batch
-            res, code = to_results(
-                {"status": "infrastructure", "message": f"{type(exc).__name__}: {exc}"}, {}, 0.0, exercise=defined
-            )
-            gradescope.write_json_atomic(out_dir / e.key / "results.json", res)
-        return classbook.row(e, res, code)
 
-    pool = ThreadPoolExecutor(max_workers=max(1, jobs))  # each job is its own child process
+def _forker(wanted: bool, progress: Any) -> Forker | None:
+    """A warm fork server for the children, where ``wanted`` and it starts."""
+    if not wanted:
+        return None
+    try:
+        return Forker(forked_main)
+    except OSError as exc:  # e.g. a TMPDIR too long for the fork server's socket: run cold
+        if progress is not None:
+            print(f"vc10: no warm children ({exc}); starting an interpreter per submission", file=progress)
+        return None
+
+
+def _grade_one(e: Entry, out_dir: Path, grading: Grading, run: ChildRun, overview: bool) -> dict:
+    """One hand-in graded: its row (one broken submission never stops the batch)."""
+    assert run.children is not None and grading.exercise is not None
+    if run.children.stopped is not None:
+        return {**classbook.row(e, None, "not started (stopped)"), "graders_fault": "yes"}
+    try:
+        code, res = grade_submission(
+            e.path,  # type: ignore[arg-type]
+            out_dir / e.key / "results.json",
+            grading,
+            run,
+            report=out_dir / e.key / "report.html",
+            thumbnails=out_dir / e.key if overview else None,
+            student=e.student,
+        )
+    except Exception as exc:  # one broken submission never stops the batch
+        failed = Outcome(Status.INFRASTRUCTURE, f"{type(exc).__name__}: {exc}")
+        res, code = to_results(failed, {}, 0.0, exercise=grading.exercise)
+        gradescope.write_json_atomic(out_dir / e.key / "results.json", res)
+    return classbook.row(e, res, code)
+
+
+def _run_all(todo: list[Entry], one: Any, run: ChildRun, jobs: int, bar: Progress) -> list[dict]:
+    """Every entry of ``todo`` graded, ``jobs`` at once (each its own child process); on a stop,
+    the queue cancelled and every entry not graded a row that says so."""
+    assert run.children is not None
+    rows: list[dict] = []
+    pool = ThreadPoolExecutor(max_workers=max(1, jobs))
     started: dict = {}
     try:
         with stop_on_signals():
@@ -329,7 +347,7 @@ def _grade_entries(
                 rows.append(fut.result())
                 bar.step(rows[-1])
     except Stopped as stop:
-        children.stop(stop.signum)
+        run.children.stop(stop.signum)
         pool.shutdown(wait=True, cancel_futures=True)
         done = {id(r) for r in rows}
         rows += [f.result() for f in started if f.done() and not f.cancelled() and id(f.result()) not in done]
@@ -342,13 +360,4 @@ def _grade_entries(
         ]
     finally:
         pool.shutdown(wait=True)
-        bar.close()
-        if page is not None:
-            page.close()
-    # The grader's failures first: those students have no score yet, and someone must look.
-    rows.sort(key=lambda r: (not r["graders_fault"], r["submission"]))
-    time = rubric.times[-1] if rubric is not None else None
-    _write_outputs(out_dir, rows, list(defined.test_names), outputs, progress, assets, time)
-    if children.stopped is not None:
-        return rows, 128 + children.stopped
-    return rows, 3 if any(r["exit"] == 3 or r["graders_fault"] for r in rows) else 0
+    return rows

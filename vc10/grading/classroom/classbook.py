@@ -14,6 +14,7 @@ from typing import Any
 
 from vc10.core.atomic import write_atomic
 from vc10.errors import InputError
+from vc10.grading.feedback import overall
 from vc10.grading.handin.exports import Entry
 from vc10.grading.platforms import gradescope
 from vc10.grading.spreadsheet import cell
@@ -33,8 +34,8 @@ def row(e: Entry, res: dict | None, exit: Any) -> dict:
             "cause": "" if passed else first,
         }
     output = (res or {}).get("output", "")
-    if output.startswith("Graded for "):  # the name line that leads the output: not the reason
-        output = output.split("\n", 1)[1] if "\n" in output else ""
+    if extra.get("student"):  # the line that names the student leads the output: not the reason
+        output = output.removeprefix(overall.graded_for(extra["student"]) + "\n")
     return {
         "submission": e.name or e.key,  # as written
         "folder": e.key,  # its results folder: file-safe

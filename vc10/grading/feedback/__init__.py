@@ -119,7 +119,9 @@ def render_said(summary: str) -> str:
     return f"This task's render: {summary}"
 
 
-def endless_loop(where: str, at: str) -> str:
+def endless_loop(task: str | None, at: str) -> str:
+    """``task``: the label of the task whose region holds the loop (None: outside the regions)."""
+    where = f"your TASK {task}) code" if task is not None else "your code outside the task regions"
     return sentence(f"{where} has a loop that never ends ({at}): a browser would hang or lose the WebGL context")
 
 

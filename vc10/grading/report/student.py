@@ -6,6 +6,7 @@ test's own pictures, and how it was graded folded away. The page is the template
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -16,6 +17,7 @@ from vc10.core import pages
 from vc10.core.atomic import write_atomic
 from vc10.core.images import load_rgba
 from vc10.grading import feedback
+from vc10.grading.outcome import EvidenceRecord, Outcome, TaskOutcome
 
 TEMPLATES = Path(__file__).resolve().parent / "templates"
 
@@ -64,7 +66,7 @@ def _points(test: dict[str, Any] | None) -> str:
     return f"{test.get('score', 0):g} / {test.get('max_score', 0):g}"
 
 
-def _curve(points: list[list[float]]) -> Curve | None:
+def _curve(points: Sequence[Sequence[float]]) -> Curve | None:
     if len(points) < 5:
         return None
     w, h, left, bottom, top, right = 360, 200, 44, 34, 10, 10
@@ -80,11 +82,11 @@ def _curve(points: list[list[float]]) -> Curve | None:
     return Curve(yours, expected, found, w, h, x_ticks, y_ticks)
 
 
-def _pictures(section: Section, evidence: list[dict[str, Any]]) -> None:
+def _pictures(section: Section, evidence: list[EvidenceRecord]) -> None:
     for ev in evidence:
-        exp, got = load_rgba(ev["expected"]), load_rgba(ev["obtained"])
-        label = ev["label"]
-        if ev.get("kind") == "sphere":
+        exp, got = load_rgba(ev.expected), load_rgba(ev.obtained)
+        label = ev.label
+        if ev.kind == "sphere":
             section.pictures.append(
                 (
                     label,
@@ -99,7 +101,7 @@ def _pictures(section: Section, evidence: list[dict[str, Any]]) -> None:
                     ],
                 )
             )
-            section.curve = _curve(ev.get("curve") or [])
+            section.curve = _curve(ev.curve)
             continue
         section.pictures.append(
             (
@@ -115,9 +117,9 @@ def _pictures(section: Section, evidence: list[dict[str, Any]]) -> None:
                 ],
             )
         )
-        if ev.get("full_expected"):
-            box = tuple(ev["box"])
-            full_exp, full_got = load_rgba(ev["full_expected"]), load_rgba(ev["full_obtained"])
+        if ev.full_expected:
+            box = ev.box
+            full_exp, full_got = load_rgba(ev.full_expected), load_rgba(ev.full_obtained)
             section.wholes += [
                 Picture(
                     f"{label}: the course solution's whole frame, the crop marked by a magenta box",
@@ -132,41 +134,41 @@ def _pictures(section: Section, evidence: list[dict[str, Any]]) -> None:
             ]
 
 
-def section(task: dict[str, Any], test: dict[str, Any] | None) -> Section:
+def section(task: TaskOutcome, test: dict[str, Any] | None) -> Section:
     """One test's section from the child's task record and its results.json test."""
-    tag = task.get("tag") or f"task{task.get('task', '')}"
+    tag = task.tag or f"task{task.task}"
     s = Section(
         anchor=f"test-{tag}",
-        name=task["name"],
-        passed=bool(test["score"] >= test["max_score"]) if test else bool(task.get("passed")),
+        name=task.name,
+        passed=bool(test["score"] >= test["max_score"]) if test else task.passed,
         points=_points(test),
-        headline=task.get("summary") or "",
-        change=task.get("change") or "",
-        formulas=[(str(a), str(b), str(c)) for a, b, c in task.get("formulas") or []],
+        headline=task.summary,
+        change=task.change,
+        formulas=[(str(a), str(b), str(c)) for a, b, c in task.formulas],
     )
-    for line in task.get("output", []):
+    for line in task.output:
         parts = feedback.example_parts(line)
         if parts is not None and not s.example:
             s.example = parts
         elif line != s.change and not line.startswith(feedback.PICTURE_POINTER):
             s.notes.append(line)  # the pointer to the pictures is for results.json: here they are
-    _pictures(s, task.get("evidence") or [])
-    if task.get("region"):
-        s.graded.append(f"Region: {task['region']}")
-    if task.get("method"):
-        s.graded.append(f"Graded by: {task['method']}")
-    s.metrics = list(task.get("details", []))
+    _pictures(s, task.evidence)
+    if task.region:
+        s.graded.append(f"Region: {task.region}")
+    if task.method:
+        s.graded.append(f"Graded by: {task.method}")
+    s.metrics = list(task.details)
     return s
 
 
-def sections(outcome: dict[str, Any], res: dict[str, Any]) -> list[Section]:
+def sections(outcome: Outcome, res: dict[str, Any]) -> list[Section]:
     tests = {t.get("name"): t for t in res.get("tests", [])}
-    return [section(t, tests.get(t["name"])) for t in outcome.get("tasks", [])]
+    return [section(t, tests.get(t.name)) for t in outcome.tasks]
 
 
-def render(outcome: dict[str, Any], res: dict[str, Any], who: str) -> str:
+def render(outcome: Outcome, res: dict[str, Any], who: str) -> str:
     """The whole page (one self-contained HTML file: pictures inline, no script, no fetch)."""
-    graded = outcome.get("status") == "graded"
+    graded = outcome.graded
     return pages.render(
         TEMPLATES,
         "report.html.j2",
@@ -175,10 +177,10 @@ def render(outcome: dict[str, Any], res: dict[str, Any], who: str) -> str:
         max_score=f"{sum(t.get('max_score', 0) for t in res.get('tests', [])):g}",
         graded=graded,
         sections=sections(outcome, res) if graded else [],
-        notes=list(outcome.get("notes", [])) if graded else [],
+        notes=list(outcome.notes) if graded else [],
         output=res.get("output", ""),
     )
 
 
-def write(path: Path, outcome: dict[str, Any], res: dict[str, Any], who: str) -> Path:
+def write(path: Path, outcome: Outcome, res: dict[str, Any], who: str) -> Path:
     return write_atomic(path, render(outcome, res, who))

@@ -21,10 +21,6 @@ from typing import TextIO
 from vc10.exercise.model import Exercise
 from vc10.grading.rubric import Rubric
 
-GRADERS_FAULT_STATUSES = frozenset({"setup", "infrastructure", "error", "stopped"})
-"""Outcomes that are the grader's, never the student's: results.json says so in
-``extra_data.graders_fault``, and ``grade-batch`` counts them apart."""
-
 
 @dataclass(frozen=True)
 class SetupProblem:

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from vc10.grading.outcome import Outcome, Status
 from vc10.grading.sandbox.accounts import sandbox_user
 from vc10.grading.sandbox.faults import PHASE_FILE, failed_outcome, timed_out
 from vc10.grading.sandbox.memory import MemoryWatch, Usage
@@ -173,7 +174,9 @@ class Prestart:
     the rubric and checks the set-up. It leads its own session from the start and reads nothing
     but one line from the parent, its request; like a forked child, it applies its limits and
     account itself before it starts anything else or reads anything of the student's
-    (:func:`_prestarted_main`). ``work`` is its scratch folder, made here and empty."""
+    (:func:`_prestarted_main`). ``work`` is its scratch folder, made here and empty. Its one
+    owner is a ``with`` block, which at its end closes a child no run took and removes the
+    scratch folder (a parse error, ``--help``, a grade that ends before its child runs, or after)."""
 
     def __init__(self) -> None:
         import tempfile
@@ -189,6 +192,15 @@ class Prestart:
             cwd=str(self.work),  # as a spawned child's: nothing of vc10's or a student's on sys.path
             start_new_session=True,
         )
+
+    def __enter__(self) -> Prestart:
+        return self
+
+    def __exit__(self, *_exc: object) -> None:
+        import shutil
+
+        self.close()
+        shutil.rmtree(self.work, ignore_errors=True)
 
     def take(self) -> subprocess.Popen | None:
         """The waiting process, handed to the one run that uses it (None if taken or ended)."""
@@ -295,8 +307,8 @@ def run_child(
     user: str | None = None,
     forker: Forker | None = None,
     prestart: Prestart | None = None,
-) -> dict[str, Any]:
-    """Run the child on ``request``; always returns a dict with ``status`` (or raises
+) -> Outcome:
+    """Run the child on ``request``; always returns its :class:`~vc10.grading.outcome.Outcome` (or raises
     :class:`Stopped`, with the child already killed). ``user`` runs it as that account (the
     grader must be root): the scratch folder becomes theirs, nothing else does. ``forker``
     forks it from a warm server instead of starting an interpreter; ``prestart`` hands the
@@ -330,12 +342,11 @@ def run_child(
         else:
             child = _Spawned(req_path, env, data_mb, ids)
     except (PermissionError, subprocess.SubprocessError, OSError) as exc:
-        return {
-            "status": "infrastructure",
-            "message": f"the sandboxed child could not start{f' as {user}' if user else ''} "
+        return Outcome(
+            Status.INFRASTRUCTURE,
+            f"the sandboxed child could not start{f' as {user}' if user else ''} "
             f"({exc}); install vc10 where that account can read and run it",
-            "elapsed": 0.0,
-        }
+        )
     if children is not None:
         children.add(child)
     watch = MemoryWatch(child.pid, limit.memory_mb, limit.student_mb, work / PHASE_FILE, lambda: _kill(child))
@@ -347,11 +358,9 @@ def run_child(
             _kill(child)
             watch.kill_all()
             child.reap()
-            return {
-                **timed_out(phase, limit.timeout_s),
-                "elapsed": time.monotonic() - start,
-                "memory": _peak(watch, limit),
-            }
+            late = Outcome.from_json(timed_out(phase, limit.timeout_s))
+            late.elapsed, late.memory = time.monotonic() - start, _peak(watch, limit)
+            return late
     finally:
         if child.alive():  # Stopped (or anything else) raised while waiting: leave no orphan
             _kill(child)
@@ -368,26 +377,24 @@ def _ended(
     work: Path,
     elapsed: float,
     children: Children | None,
-) -> dict[str, Any]:
+) -> Outcome:
     """The outcome of a child that ended within its time: stopped, over its memory, its
     result.json, or what its exit says (:func:`failed_outcome`); with the grade's memory."""
     if children is not None and children.stopped is not None:
-        return stopped_outcome(children.stopped, elapsed)
+        return Outcome.from_json(stopped_outcome(children.stopped, elapsed))
     if watch.exceeded is not None:
         over = watch.exceeded
-        status = "memory" if over.students() else "infrastructure"
-        return {
-            "status": status,
-            "message": over.message(),
-            "elapsed": elapsed,
-            "memory": _peak(watch, limit, over.usage),
-        }
+        status = Status.MEMORY if over.students() else Status.INFRASTRUCTURE
+        return Outcome(status, over.message(), elapsed=elapsed, memory=_peak(watch, limit, over.usage))
     res_path = work / "result.json"
     if res_path.is_file():
-        data = json.loads(res_path.read_text(encoding="utf-8"))
-        return {**data, "elapsed": elapsed, "memory": _peak(watch, limit)}
-    failed = failed_outcome(child.err[-2000:], child.returncode, backstop_mb(limit.memory_mb), work, elapsed)
-    return {**failed, "memory": _peak(watch, limit)}
+        outcome = Outcome.read(res_path)
+    else:
+        outcome = Outcome.from_json(
+            failed_outcome(child.err[-2000:], child.returncode, backstop_mb(limit.memory_mb), work, elapsed)
+        )
+    outcome.elapsed, outcome.memory = elapsed, _peak(watch, limit)
+    return outcome
 
 
 def _peak(watch: MemoryWatch, limit: ChildLimits, usage: Usage | None = None) -> dict[str, Any]:
