@@ -69,6 +69,8 @@ def test_stages_are_folders_and_imports_run_down():
 GRADING_LAYERS: list[set[str]] = [
     {
         "feedback",
+        "outcome",
+        "options",
         "results",
         "rubric",
         "presets",
@@ -119,6 +121,46 @@ def test_grading_roles_are_layers_and_imports_run_down():
                 if me is not None and other is not None and other > me:
                     problems.append(f"{path.relative_to(ROOT)}:{line}: imports {module}, a role above its own")
     assert not problems, "\n".join(problems)
+
+
+def _result_reads(source: str) -> list[str]:
+    """Where ``source`` reads the child's record as a dict: names its file (``"result.json"``),
+    or reaches into a variable called ``outcome`` by key (``outcome.get(...)``, ``outcome["..."]``)."""
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Constant) and node.value == "result.json":
+            found.append(f"{node.lineno}: names result.json")
+        elif isinstance(node, ast.Attribute) and node.attr in ("get", "setdefault", "items", "keys"):
+            if isinstance(node.value, ast.Name) and node.value.id == "outcome":
+                found.append(f"{node.lineno}: outcome.{node.attr}")
+        elif isinstance(node, ast.Subscript) and isinstance(node.value, ast.Name) and node.value.id == "outcome":
+            found.append(f"{node.lineno}: outcome[...]")
+    return found
+
+
+def test_only_the_outcome_module_reads_the_childs_result():
+    """``result.json`` is the child's :class:`vc10.grading.outcome.Outcome`: the file is named,
+    written and read in vc10.grading.outcome alone, and no other module keys into it as a dict."""
+    problems = [
+        f"{path.relative_to(ROOT)}:{where}"
+        for path in sorted(PKG.rglob("*.py"))
+        if path != PKG / "grading" / "outcome.py"
+        for where in _result_reads(path.read_text(encoding="utf-8"))
+    ]
+    assert not problems, "\n".join(problems)
+
+
+def test_the_result_check_sees_the_reads_it_forbids():
+    old = (
+        'def f(work, outcome):\n    data = json.loads((work / "result.json").read_text())\n'
+        '    return outcome.get("webgl", {}), outcome["tasks"]\n'
+    )
+    assert sorted(w.split(": ", 1)[1] for w in _result_reads(old)) == [
+        "names result.json",
+        "outcome.get",
+        "outcome[...]",
+    ]
+    assert _result_reads("def f(outcome):\n    return outcome.webgl.refusals\n") == []
 
 
 def _import_graph() -> dict[str, set[str]]:

@@ -204,7 +204,7 @@ def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
     if v8 is not None:  # the grade ended before a grader took it
         v8.close()
     phase.close()
-    outcome.write(work / "result.json")
+    outcome.write(work)
     return 0
 
 

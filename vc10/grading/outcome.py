@@ -17,6 +17,9 @@ from typing import Any
 
 from vc10.core.shaders import ShaderSource
 
+RESULT_FILE = "result.json"
+"""The child's outcome, in its scratch folder."""
+
 
 class Status(Enum):
     """How a grade ended, with its exit code and whether the fault is the grader's (never the
@@ -208,14 +211,18 @@ class Outcome:
             d["page_shaders"] = PageShaders(p["vertex"], _source(p["fragment"]))
         return cls(**d)
 
-    def write(self, path: Path) -> Path:
+    def write(self, work: Path) -> Path:
+        """``result.json`` in the child's scratch folder ``work``."""
         from vc10.core.atomic import write_atomic
 
-        return write_atomic(path, json.dumps(self.to_json()))
+        return write_atomic(work / RESULT_FILE, json.dumps(self.to_json()))
 
     @classmethod
-    def read(cls, path: Path) -> Outcome:
-        """The child's ``result.json``."""
+    def read(cls, work: Path) -> Outcome | None:
+        """The ``result.json`` the child wrote in ``work`` (None where it wrote none)."""
+        path = work / RESULT_FILE
+        if not path.is_file():
+            return None
         return cls.from_json(json.loads(path.read_text(encoding="utf-8")))
 
 

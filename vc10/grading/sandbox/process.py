@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from vc10.grading.outcome import Outcome, Status
+from vc10.grading.outcome import RESULT_FILE, Outcome, Status
 from vc10.grading.sandbox.accounts import sandbox_user
 from vc10.grading.sandbox.faults import PHASE_FILE, failed_outcome, timed_out
 from vc10.grading.sandbox.memory import MemoryWatch, Usage
@@ -326,7 +326,7 @@ def run_child(
         env["HOME"] = str(work)  # the account's own home may not exist (nobody's does not)
     req_path = work / "request.json"
     req_path.write_text(json.dumps(request), encoding="utf-8")
-    (work / "result.json").unlink(missing_ok=True)
+    (work / RESULT_FILE).unlink(missing_ok=True)
     (work / PHASE_FILE).unlink(missing_ok=True)
     if ids is not None:
         os.chown(req_path, *ids)
@@ -386,10 +386,8 @@ def _ended(
         over = watch.exceeded
         status = Status.MEMORY if over.students() else Status.INFRASTRUCTURE
         return Outcome(status, over.message(), elapsed=elapsed, memory=_peak(watch, limit, over.usage))
-    res_path = work / "result.json"
-    if res_path.is_file():
-        outcome = Outcome.read(res_path)
-    else:
+    outcome = Outcome.read(work)
+    if outcome is None:
         outcome = Outcome.from_json(
             failed_outcome(child.err[-2000:], child.returncode, backstop_mb(limit.memory_mb), work, elapsed)
         )

@@ -1,0 +1,169 @@
+"""The grading child's outcome: what it writes is what the parent reads back, every field and status."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import pytest
+
+from vc10.core.shaders import ShaderSource
+from vc10.grading.outcome import (
+    Diagnostic,
+    EvidenceRecord,
+    Outcome,
+    PageShaders,
+    Status,
+    TaskOutcome,
+    WebGLVerdict,
+)
+
+
+def _sample() -> Outcome:
+    """An outcome with every field set to something other than its default."""
+    evidence = EvidenceRecord(
+        label="t = 0 (back-lit)",
+        kind="sphere",
+        expected="/w/a-expected.png",
+        obtained="/w/a-obtained.png",
+        box=(1, 2, 320, 240),
+        counterexample="inputs: x\nyours: 1\nexpected: 2",
+        curve=[(0.0, 0.5, 0.25), (1.0, 0.4, 0.2, 0.3)],
+        full_expected="/w/a-full-expected.png",
+        full_obtained="/w/a-full-obtained.png",
+    )
+    task = TaskOutcome(
+        task=3,
+        name="Task 3: Tangents (JavaScript)",
+        max_score=10.0,
+        tag="task3-js",
+        passed=True,
+        summary="Your tangents are right.",
+        change="Normalise it.",
+        formulas=[("specular", "pow(x, 40)", "pow(x, 20)")],
+        output=["line one", "line two"],
+        region="found by its markers",
+        method="V8",
+        details=["worst 0.1"],
+        evidence=[evidence],
+        graders_fault=True,
+        human_look="the render passed, the probe found a difference",
+        javascript=True,
+    )
+    webgl = WebGLVerdict(
+        findings=[Diagnostic("f.js", 12, "endless loop: `while (true)`", endless=True), Diagnostic("", None, "mesa")],
+        checks=["compileShader"],
+        notes=["f.js:3: a warning"],
+        judge="Chromium 120 (ANGLE)",
+        own_findings=[Diagnostic("f.js", None, "reserved name")],
+        alert="Unable to initialize the shader program",
+    )
+    return Outcome(
+        status=Status.GRADED,
+        message="why",
+        renderer="llvmpipe",
+        gl_version="4.5",
+        source="shaders/fragmentShader.js",
+        javascript="ex11.js",
+        tasks=[task],
+        notes=["a note"],
+        regions={"Task 1: Phong": "found by its markers"},
+        compile_errors=["f.js:4: error: x"],
+        webgl=webgl,
+        page_shaders=PageShaders("void main() {}", ShaderSource("text", "f.js", 7, ("ref", "f.js"), (7, 7, 8), 2)),
+        thumbnails={"student.png": "/w/student.png"},
+        setup_problems=["gl-matrix 2.8.1: missing"],
+        memory={"peak_mb": 300.5, "by_process": {"grading": 200.0}},
+        elapsed=1.5,
+        stderr="Traceback ...",
+        signal=15,
+    )
+
+
+def _unset(obj: object, path: str = "outcome") -> list[str]:
+    """The fields of ``obj`` (and of the records it holds) left at their defaults."""
+    out = []
+    for f in dataclasses.fields(obj):  # type: ignore[arg-type]
+        value = getattr(obj, f.name)
+        if f.default_factory is not dataclasses.MISSING:
+            default = f.default_factory()
+        else:
+            default = f.default  # MISSING for a field without a default: never equal to a value
+        if value == default:
+            out.append(f"{path}.{f.name}")
+        items = value if isinstance(value, list) else [value]
+        for item in items:
+            if dataclasses.is_dataclass(item) and not isinstance(item, type):
+                out += _unset(item, f"{path}.{f.name}")
+    return out
+
+
+def test_the_sample_sets_every_field():
+    # a field added later and left out of the sample would go untested by the round trip
+    unset = [u for u in _unset(_sample()) if not u.endswith(".endless")]  # one finding of each kind
+    assert unset == [], unset
+
+
+def test_every_field_survives_the_round_trip_through_json():
+    sample = _sample()
+    back = Outcome.from_json(json.loads(json.dumps(sample.to_json())))
+    assert back == sample
+    assert isinstance(back.tasks[0].evidence[0].box, tuple) and isinstance(back.tasks[0].formulas[0], tuple)
+    assert back.webgl.refusals == [Diagnostic("", None, "mesa")] and [str(f) for f in back.webgl.loops] == [
+        "f.js:12: endless loop: `while (true)`"
+    ]
+
+
+def test_the_file_round_trip(tmp_path):
+    sample = _sample()
+    sample.write(tmp_path)
+    assert Outcome.read(tmp_path) == sample
+    assert Outcome.read(tmp_path / "nothing") is None
+
+
+# The exit codes docs/grading.md gives: 0 graded (whatever the score), 2 bad input, 3 the grader's
+# failure, 128 + the signal for a stop; the grader's statuses are never the student's score.
+EXPECTED = {
+    "graded": (0, False),
+    "timeout": (0, False),
+    "crash": (0, False),
+    "memory": (0, False),
+    "input": (2, False),
+    "infrastructure": (3, True),
+    "error": (3, True),
+    "setup": (3, True),
+    "stopped": (128 + 2, True),
+}
+
+
+@pytest.mark.parametrize("status", list(Status))
+def test_every_status_round_trips_with_its_exit_code_and_fault(status):
+    outcome = Outcome(status, "x", signal=2 if status is Status.STOPPED else None)
+    back = Outcome.from_json(json.loads(json.dumps(outcome.to_json())))
+    assert back == outcome and back.status is status
+    assert (back.exit_code, back.graders_fault) == EXPECTED[status.value]
+
+
+def test_every_status_is_named():
+    assert sorted(s.value for s in Status) == sorted(EXPECTED)
+
+
+def test_a_failed_test_flags_a_graded_outcome_as_the_graders():
+    outcome = Outcome(Status.GRADED, tasks=[TaskOutcome(1, "Task 1: Phong", 25.0, graders_fault=True)])
+    assert outcome.graders_fault and outcome.exit_code == 0
+
+
+def test_a_record_of_another_version_is_said_plainly():
+    with pytest.raises(ValueError, match="unknown fields"):
+        Outcome.from_json({"status": "graded", "score": 3})
+    with pytest.raises(ValueError, match="no grading status 'done'"):
+        Outcome.from_json({"status": "done"})
+
+
+def test_a_refused_page_earns_no_shader_task_and_leaves_the_javascript_one():
+    shader = TaskOutcome(2, "Task 2: Texture", 25.0, passed=True)
+    js = TaskOutcome(3, "Task 3: Tangents (JavaScript)", 10.0, passed=True, javascript=True)
+    refused = Outcome(Status.GRADED, tasks=[shader, js], webgl=WebGLVerdict([Diagnostic("f.js", 3, "no")]))
+    assert not refused.counts(shader) and refused.counts(js)
+    looping = Outcome(Status.GRADED, tasks=[shader], webgl=WebGLVerdict([Diagnostic("f.js", 3, "loop", True)]))
+    assert looping.counts(shader)  # an endless loop compiles: it is graded where it hangs
