@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 
 from vc10.grading.handin.submission import read_submission
+from vc10.grading.outcome import Outcome
 from vc10.grading.report import student
 
 CORPUS = Path(__file__).resolve().parent / "submissions"
@@ -54,8 +55,9 @@ def parse(text: str) -> Page:
     return p
 
 
-def outcome(summary: str = "Your txtColor is <b>grey</b>.") -> tuple[dict, dict]:
+def outcome(summary: str = "Your txtColor is <b>grey</b>.") -> tuple[Outcome, dict]:
     task = {
+        "max_score": 25.0,
         "task": 2,
         "tag": "task2",
         "name": "Task 2: Texture",
@@ -73,7 +75,7 @@ def outcome(summary: str = "Your txtColor is <b>grey</b>.") -> tuple[dict, dict]
         "evidence": [],
     }
     res = {"score": 0, "tests": [{"name": "Task 2: Texture", "score": 0, "max_score": 25}], "output": ""}
-    return {"status": "graded", "tasks": [task], "notes": []}, res
+    return Outcome.from_json({"status": "graded", "tasks": [task], "notes": []}), res
 
 
 def test_a_section_leads_with_the_headline_then_what_to_change_then_the_counterexample_table():
