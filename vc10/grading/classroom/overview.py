@@ -19,15 +19,10 @@ from pathlib import Path
 
 from vc10.core import pages
 from vc10.core.atomic import write_atomic
+from vc10.grading import feedback
 
 BINS = 10
 TEMPLATES = Path(__file__).resolve().parent / "templates"
-# the lead sentences that say only that a test differs (the counterexample speaks): "other"
-GENERIC = (
-    "differs from the course solution at t =",
-    "returns other values than the course's Phong model",
-    "Your tangents or bitangents differ from",
-)
 NO_SUBMISSION = "no submission"
 
 
@@ -107,7 +102,7 @@ def test_stats(out_dir: Path, rows: list[dict], name: str) -> TestStats:
         if t["passed"]:
             continue
         cause = t["cause"] or "other"
-        by["other" if any(g in cause for g in GENERIC) else cause].append(r)
+        by["other" if any(g in cause for g in feedback.SAYS_ONLY_DIFFERS) else cause].append(r)
     causes = [
         Cause(text, [(who(r), _link(out_dir, r)) for r in sorted(rs, key=who)])
         for text, rs in sorted(by.items(), key=lambda kv: (kv[0] == "other", -len(kv[1]), kv[0]))

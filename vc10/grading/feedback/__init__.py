@@ -24,8 +24,15 @@ def render_passed(what: str, checked: str) -> str:
     return f"Your {what} matches the course solution in all {checked}."
 
 
+RENDER_DIFFERS = "differs from the course solution at t ="
+JS_DIFFERS = "Your tangents or bitangents differ from"
+SAYS_ONLY_DIFFERS = (RENDER_DIFFERS, JS_DIFFERS)
+"""What the lead sentences that say only that a test differs hold (their counterexample speaks):
+the class overview counts them together as "other"."""
+
+
 def render_differs(what: str, times: list[str], where: str) -> str:
-    return f"Your {what} differs from the course solution at t = {', '.join(times)}, most {where} of the frame."
+    return f"Your {what} {RENDER_DIFFERS} {', '.join(times)}, most {where} of the frame."
 
 
 def render_nan(what: str, pixels: int, t: float) -> str:
@@ -161,10 +168,7 @@ def js_unreadable(label: str, exc: Exception) -> str:
 def js_wrong(cause: str | None) -> str:
     if cause:
         return sentence(f"Your tangent frame is wrong: {cause}")
-    return (
-        "Your tangents or bitangents differ from T = normalize(M_inv[0] a + M_inv[1] b), "
-        "B = normalize(M_inv[2] a + M_inv[3] b)."
-    )
+    return f"{JS_DIFFERS} T = normalize(M_inv[0] a + M_inv[1] b), B = normalize(M_inv[2] a + M_inv[3] b)."
 
 
 def js_counterexample(text: str) -> str:
