@@ -15,6 +15,7 @@ from dataclasses import fields
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
+from vc10.grading.feedback import overall
 from vc10.grading.outcome import EvidenceRecord, Outcome, PageShaders, Status, TaskOutcome
 from vc10.grading.sandbox.faults import PHASE_FILE, memory_error
 from vc10.grading.sandbox.process import GRADER_MODULES, limits
@@ -182,11 +183,7 @@ def _failed(exc: BaseException, work: Path, phase: Any) -> Outcome:
     import traceback
 
     traceback.print_exc()  # vc10's own bug: say what, keep the traceback for the instructor
-    return Outcome(
-        Status.ERROR,
-        f"vc10 failed on this submission ({type(exc).__name__}: {exc}); "
-        "this is vc10's fault, not the student's: please report it",
-    )
+    return Outcome(Status.ERROR, overall.vc10_failed(f"{type(exc).__name__}: {exc}"))
 
 
 def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:

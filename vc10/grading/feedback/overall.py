@@ -18,6 +18,11 @@ def not_graded(message: str) -> str:
     return f"Not graded: {message}"
 
 
+def vc10_failed(error: str) -> str:
+    """vc10's own bug on this submission (``error``: the exception, named)."""
+    return f"vc10 failed on this submission ({error}); this is vc10's fault, not the student's: please report it"
+
+
 def graders_fault_tasks(names: list[str]) -> str:
     """Why a graded submission is flagged for the staff: tests the grader could not run."""
     return f"not graded by the grader's fault: {', '.join(names)}"

@@ -215,15 +215,13 @@ class ChildRun:
     ``prestart`` is a child already importing the grader (``vc10 grade`` starts it first: the grade
     runs in its scratch folder, which its owner removes); ``page`` the browser that judges what the
     course page compiles (``grade-batch`` keeps one; without it, one is started beside the child
-    where the preflight found Chromium, unless these bytes were judged before); ``work`` a scratch
-    folder of the caller's."""
+    where the preflight found Chromium, unless these bytes were judged before)."""
 
     setup: Setup | None = None
     children: Children | None = None
     forker: Forker | None = None
     prestart: Prestart | None = None
     page: pagejudge.BrowserJudge | None = None
-    work: Path | None = None
 
 
 @dataclass(frozen=True)
@@ -265,8 +263,8 @@ def grade_submission(
         return ready
     assert grading.exercise is not None and grading.rubric is not None
     root = default_root() if grading.options.cache else None
-    own = run.work is None and run.prestart is None
-    work = run.work or (run.prestart.work if run.prestart is not None else Path(tempfile.mkdtemp(prefix="vc10-grade-")))
+    own = run.prestart is None  # a prestarted child's scratch folder is its owner's to remove
+    work = run.prestart.work if run.prestart is not None else Path(tempfile.mkdtemp(prefix="vc10-grade-"))
     try:
         with _page_judge(run.page, ready, Path(submission), root) as (page, digest):
             request = _request(Path(submission), work, grading.options, ready, root, wanted)
