@@ -136,4 +136,21 @@ MISTAKES: dict[str, tuple[int, str, str]] = {
         + "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
         "weights it by 1 - |V.normal|, where",
     ),
+    "lookup's x mirrored": (
+        4,
+        _V4 + _K4 + _R4 + "    vec4 colReflected = textureCube(uSamplerEnvMap, vec3(-r.x, r.y, r.z)) * k;\n",
+        "looks up (uViewSkyboxMatrix * reflect(I, normal)) * vec3(-1, 1, 1)",
+    ),
+    "refracted as through glass": (
+        4,
+        _V4 + _K4 + "    vec3 r = refract(normalize(world_pos.xyz - uCameraPos.xyz), normal, 0.9);\n"
+        "    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;\n    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
+        "looks up uViewSkyboxMatrix * refract(I, normal, 0.9)",
+    ),
+    "components reordered before the turn": (
+        4,
+        _V4 + _K4 + "    vec3 r = reflect(normalize(world_pos.xyz - uCameraPos.xyz), normal).zyx;\n"
+        "    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;\n    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
+        "looks up uViewSkyboxMatrix * reflect(I, normal).zyx",
+    ),
 }
