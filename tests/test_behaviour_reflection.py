@@ -196,4 +196,4 @@ def test_nothing_of_the_grammar_fits_is_said_honestly():
     rng = np.random.default_rng(1)
     noise = rng.normal(size=(len(SCENE.I), 3))
     s = said(lambda m: noise)
-    assert "no lookup direction" in s.lower()
+    assert s.startswith("Your lookup direction is none the search builds from I, V, normal")

@@ -14,6 +14,7 @@ as a direction by ``uViewSkyboxMatrix``, k = 1 - clamp(V.N, 0, 1) with V = -I.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from functools import cache
 
@@ -84,6 +85,7 @@ class Cases:
     world_normal: np.ndarray  # (N, 3) unit world_normal.xyz
     camera: np.ndarray  # (3,) uCameraPos.xyz
     texel: np.ndarray  # (N, 3) the normal map's texel: flat on half the cases, tilted on the others
+    light: np.ndarray  # (N, 3) world_light.xyz: a region that reflects the light's vector is seen
 
     @property
     def tangent(self) -> np.ndarray:
@@ -105,16 +107,41 @@ def cases(n: int = 384, seed: int = 4) -> Cases:
     facing = np.arange(n) % 8 != 0  # most face the camera, as visible surfaces do
     flip = facing & (formulas.dot(nrm, V) < 0)
     nrm[flip] *= -1
-    # tilted texels on every other case, so a reflection about world_normal differs from one about
-    # `normal`; multiples of 1/1024 are exact in the fp16 a lowp sampler may return
+    # tilted texels on every other case, so a reflection about world_normal differs from one about `normal`
     tilt = np.tile([0.0, 0.0, 1.0], (n, 1))
     odd = np.arange(n) % 2 == 1
     tilt[odd, :2] = rng.uniform(-0.5, 0.5, (int(odd.sum()), 2))
-    texel = np.round((formulas.unit(tilt) + 1) / 2 * 1024) / 1024
-    c = Cases(p, nrm, np.zeros(3), texel)
+    texel = _texels(tilt)
+    light = rng.uniform([-40, 10, -60], [40, 60, 20], (n, 3))  # drawn last: the cases before stay as they were
+    c = Cases(p, nrm, np.zeros(3), texel, light)
     keep = facing & (formulas.dot(c.normal, V) < 0)  # a tilt that turns a facing normal away: untilt it
     texel[keep] = 0.5, 0.5, 1.0
-    return Cases(p, nrm, np.zeros(3), texel)
+    return Cases(p, nrm, np.zeros(3), texel, light)
+
+
+def _texels(tilt: np.ndarray) -> np.ndarray:
+    """Normal-map texels for tilted normals; multiples of 1/1024 are exact in the fp16 a lowp
+    sampler may return."""
+    return np.round((formulas.unit(tilt) + 1) / 2 * 1024) / 1024
+
+
+def texel_moved(c: Cases, seed: int = 44) -> Cases:
+    """``c`` with every case's normal-map texel tilted anew (so ``normal`` moves and nothing else):
+    the run that alone may show a region never uses ``normal``."""
+    rng = np.random.default_rng(seed)
+    tilt = np.concatenate([rng.uniform(-0.4, 0.4, (len(c.texel), 2)), np.ones((len(c.texel), 1))], 1)
+    return dataclasses.replace(c, texel=_texels(tilt))
+
+
+def scene(c: Cases) -> behaviour.Scene:
+    """What the region has at hand on ``c``, for the behaviour's search."""
+    return behaviour.Scene(
+        formulas.unit(c.position - c.camera),
+        c.normal,
+        c.world_normal,
+        formulas.unit(c.position - c.light),
+        skybox_matrices(),
+    )
 
 
 def inputs(c: Cases, skybox: np.ndarray) -> Inputs:
@@ -130,6 +157,7 @@ def inputs(c: Cases, skybox: np.ndarray) -> Inputs:
             "world_normal": w(c.world_normal, 0.0),
             "world_tang": w(T, 0.0),
             "world_bitang": w(np.cross(c.world_normal, T), 0.0),
+            "world_light": w(c.light, 1.0),
             "texCoord": uv,
         },
         uniforms={"uViewSkyboxMatrix": tuple(float(x) for x in tf.gl_elements(skybox)), "uCameraPos": (0.0,) * 4},
@@ -173,9 +201,12 @@ def _angle(got: np.ndarray, want: np.ndarray) -> np.ndarray:
     return np.nan_to_num(np.arccos(np.clip(cos, -1, 1)), nan=np.pi)
 
 
-def judge(runs: dict[str, np.ndarray], c: Cases, known: set[str]) -> Finding:
+def judge(
+    runs: dict[str, np.ndarray], c: Cases, known: set[str], moved: dict[str, np.ndarray] | None = None
+) -> Finding:
     """``runs``: skybox label -> (N, 4) outputs. Direction and weight are judged apart;
-    ``known``: the catalogue's mistakes' names (the only ones named)."""
+    ``known``: the catalogue's mistakes' names (the only ones named); ``moved``: input name ->
+    outputs with that input moved, under the first skybox (the behaviour's claims of use)."""
     mats = skybox_matrices()
     w_right = weights(c)[""]
     measurable = w_right > 0.05  # a direction is only seen where the reflection has weight
@@ -229,8 +260,7 @@ def judge(runs: dict[str, np.ndarray], c: Cases, known: set[str]) -> Finding:
     share = float(ok.mean())
     said = None
     if not causes:
-        I = formulas.unit(c.position - c.camera)
-        said = behaviour.describe(runs, mats, I, c.normal, c.world_normal, WEIGHT)
+        said = behaviour.describe(runs, scene(c), WEIGHT, moved)
     return Finding(
         False,
         share,
@@ -246,8 +276,10 @@ def probe(ctx: moderngl.Context, source: ShaderSource, exercise: Exercise) -> Fi
     """Run ``source`` (the student's region with its capture line) on the cases and judge it."""
     c = cases()
     mats = skybox_matrices()
-    outs = harness.run(ctx, source, [inputs(c, m) for m in mats.values()], exercise)
-    return judge(dict(zip(mats, outs)), c, harness.known_names(exercise))
+    first = next(iter(mats.values()))
+    sets = [inputs(c, m) for m in mats.values()] + [inputs(texel_moved(c), first)]
+    *outs, moved = harness.run(ctx, source, sets, exercise)
+    return judge(dict(zip(mats, outs)), c, harness.known_names(exercise), {behaviour.TEXEL: moved})
 
 
 def grade(bench: Workbench, regions: RegionMap, task: Task) -> TaskResult:
