@@ -149,3 +149,59 @@ def test_the_report_puts_the_found_formula_beside_the_exercises_and_plots_it(tmp
     )
     assert "<td>specular</td><td>0.5 * clamp(R.V, 0, 1)^50</td><td>clamp(R.V, 0, 1)^50</td>" in page
     assert page.count('stroke="#15803d"') == len(curve)  # one green ring per case plotted
+
+
+# --- the grammars grown where a plausible mistake fell outside them (tests written before) ----------
+
+
+def _phong_said(diffuse, specular) -> str:
+    c = phong_cases()
+    out = np.stack([diffuse, specular], 1).astype(np.float32)
+    said = phong_behaviour.describe(out, c, 50.0, 2e-3, 5e-3, "computeDiffuseSpecIntens")
+    assert said is not None
+    return said.does
+
+
+def _phong_vectors():
+    c = phong_cases()
+    N = formulas.unit(c.normal)
+    L, V = formulas.unit(c.light - c.position), formulas.unit(c.camera - c.position)
+    return N, L, V
+
+
+def test_task1_reflect_with_its_arguments_swapped_is_its_own_vector():
+    N, L, V = _phong_vectors()
+    diffuse = np.clip(formulas.dot(N, L), 0, 1)
+    swapped = N - 2 * formulas.dot(N, L)[:, None] * L  # reflect(N, -L), written out
+    said = _phong_said(diffuse, np.clip(formulas.dot(swapped, V), 0, 1) ** 50)
+    assert "your specular is clamp(Rn.V, 0, 1)^50 (Rn = reflect(N, -L)" in said, said
+
+
+def test_task1_a_sum_of_the_exercises_two_terms_is_found_and_said_as_one():
+    N, L, V = _phong_vectors()
+    R = 2 * formulas.dot(N, L)[:, None] * N - L
+    both = np.clip(formulas.dot(N, L), 0, 1) + np.clip(formulas.dot(R, V), 0, 1) ** 50
+    said = _phong_said(both, both)
+    assert "your diffuse is clamp(N.L, 0, 1) + clamp(R.V, 0, 1)^50 (the exercise's diffuse plus its specular)" in said
+
+
+def _texture_said(rgb, read=None) -> str:
+    from vc10.grading.behaviour import texture as texture_behaviour
+    from vc10.grading.checks import texture as texture_probe
+
+    c = texture_probe.cases()
+    out = np.concatenate([rgb, np.ones((len(rgb), 1))], 1).astype(np.float32)
+    ids = texture_probe.IDS
+    said = texture_behaviour.describe(out, c.uv, c.colour[:, :3], ids, texture_probe.TOLERANCE, read)
+    assert said is not None
+    return said.does
+
+
+@pytest.mark.parametrize(("power", "words"), [(1.8, "raised to the power 1.8"), (2.0, "squared (texel * texel)")])
+def test_task2_a_texel_raised_to_a_power_is_fitted(power, words):
+    from vc10.grading.checks import texture as texture_probe
+
+    c = texture_probe.cases()
+    texel = np.concatenate([c.uv, np.full((len(c.uv), 1), texture_probe.BASE_ID)], 1)
+    said = _texture_said(texel**power, read={"uSamplerTexture"})
+    assert said.startswith("Your txtColor is uSamplerTexture looked up at texCoord, " + words), said
