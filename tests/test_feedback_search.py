@@ -182,7 +182,10 @@ def test_task1_a_sum_of_the_exercises_two_terms_is_found_and_said_as_one():
     R = 2 * formulas.dot(N, L)[:, None] * N - L
     both = np.clip(formulas.dot(N, L), 0, 1) + np.clip(formulas.dot(R, V), 0, 1) ** 50
     said = _phong_said(both, both)
-    assert "your diffuse is clamp(N.L, 0, 1) + clamp(R.V, 0, 1)^50 (the exercise's diffuse plus its specular)" in said
+    assert said.startswith(
+        "Your diffuse is clamp(N.L, 0, 1) + clamp(R.V, 0, 1)^50 (the exercise's diffuse plus its specular)"
+    )
+    assert "your specular is your diffuse, where" in said
 
 
 def _texture_said(rgb, read=None) -> str:

@@ -48,6 +48,7 @@ LEGEND = {
     "Ls": "Ls = normalize(lightPos + position)",
     "Vs": "Vs = normalize(cameraPos + position)",
     "Rs": "Rs = reflect(-Ls, N)",
+    "Rn": "Rn = reflect(N, -L), reflect()'s arguments swapped",
 }
 CORE = ("N", "L", "R", "V", "H")  # in the order the course writes dot products: N.L before N.R (equal), R.V
 # each slip with the vectors it stands in for a dot product with (L' in N.L, V' in R.V and N.V, ...)
@@ -61,6 +62,7 @@ PARTNERS = {
     "Ls": ("N",),
     "Vs": ("N", "R"),
     "Rs": ("V",),
+    "Rn": ("V",),
 }
 UNBOUNDED = {"L'", "V'", "R'"}  # not unit length: their dot products leave [-1, 1]
 MAX_SIZE = 6  # leaves and operations: clamp(R.V, 0, 1)^50 is 3, 0.5 * clamp(N.L, 0, 1) * clamp(R.V, 0, 1)^50 is 6
@@ -91,6 +93,7 @@ def vectors(c) -> dict[str, np.ndarray]:
         "Ls": unit(c.light + c.position),
         "Vs": unit(c.camera + c.position),
         "Rs": 2 * dot(N, unit(c.light + c.position))[:, None] * N - unit(c.light + c.position),
+        "Rn": N - 2 * dot(N, L)[:, None] * L,
     }
 
 
@@ -130,18 +133,23 @@ def search(
 ) -> Found | None:
     """The smallest expression of :data:`SEARCHED` (at most :data:`MAX_SIZE`) that gives ``target``
     (one output of the student's function) on :data:`MIN_SHARE` of the cases, or None. Products
-    (size 5 and up) are tried only where nothing smaller fits."""
+    (size 5 and up), then sums of two terms, are tried only where nothing smaller fits."""
     base, inside = terms(c)
     value = float(np.round(np.nanmedian(target), 2)) if np.isfinite(target).any() else 0.0
     constant = Terms([number(value)], np.ones(1, int), np.full((1, len(target)), value), [frozenset()])
-    found = smallest(join(constant, base, grown(base, target, inside)), lambda v: agree_with(v, slice(None)))
+    yours = (
+        Terms(["your diffuse"], np.ones(1, int), own[None, :], [frozenset()]) if own is not None else constant.pick([])
+    )
+    found = smallest(join(constant, yours, base, grown(base, target, inside)), lambda v: agree_with(v, slice(None)))
     if found is not None:
         return found
     clamped = base.pick(np.array([t.startswith("clamp(") for t in base.texts]))
     factors = clamped.pick(np.isin(clamped.texts, [f"clamp({f}, 0, 1)" for f in FACTORS]))
-    if own is not None:
-        factors = join(factors, Terms(["your diffuse"], np.ones(1, int), own[None, :], [frozenset()]))
-    return products(factors, clamped, target, agree_with, MAX_SIZE)
+    factors = join(factors, yours)
+    nonzero = clamped.pick(np.abs(clamped.values).max(axis=1) > 1e-3)  # x + 0 is x, found already
+    return products(factors, clamped, target, agree_with, MAX_SIZE) or products(
+        factors, nonzero, target, agree_with, MAX_SIZE, "+"
+    )
 
 
 def describe(
@@ -171,12 +179,17 @@ def describe(
         return Behaviour(phong_words.phong_wrong_where_negative(), phong_words.PHONG_NEGATIVE_CHANGE, d_ok)
     found = [f for f in (diffuse, specular) if f is not None]
     words = phong_words.phong_found(
-        _said(diffuse), d_right, _said(specular), s_right, exponent, f"{SEARCHED} up to size {MAX_SIZE}"
+        _said(diffuse, exponent),
+        d_right,
+        _said(specular, exponent),
+        s_right,
+        exponent,
+        f"{SEARCHED} up to size {MAX_SIZE}",
     )
     shares = [f.share for f in found] + [x for x, right in ((d_ok, d_right), (s_ok, s_right)) if right]
     share = min(shares) if found else 0.0
     rows = tuple(
-        (what, str(_said(f)), expected)
+        (what, str(_said(f, exponent)), expected)
         for what, f, expected in (
             ("diffuse", diffuse, "clamp(N.L, 0, 1)"),
             ("specular", specular, f"clamp(R.V, 0, 1)^{exponent:g}"),
@@ -192,11 +205,14 @@ def describe(
     )
 
 
-def _said(found) -> str | None:
-    """A found formula with the symbols it uses beyond N, L, V, R spelled out."""
+def _said(found, exponent: float) -> str | None:
+    """A found formula with the symbols it uses beyond N, L, V, R spelled out, and the sum of the
+    exercise's own two terms said as such."""
     if found is None:
         return None
     legend = [LEGEND[k] for k in LEGEND if k in found.legend]
+    if found.text == f"clamp(N.L, 0, 1) + clamp(R.V, 0, 1)^{exponent:g}":
+        legend.append(phong_words.SUM_OF_BOTH)
     return found.text + (f" ({'; '.join(legend)})" if legend else "")
 
 

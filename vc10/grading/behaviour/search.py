@@ -171,23 +171,28 @@ SCREEN_SHARE = 0.9  # the share of the screened cases a product must explain to 
 
 
 def products(
-    factors: Terms, base: Terms, target: np.ndarray, agree: Callable[[np.ndarray, slice], np.ndarray], max_size: int
+    factors: Terms,
+    base: Terms,
+    target: np.ndarray,
+    agree: Callable[[np.ndarray, slice], np.ndarray],
+    max_size: int,
+    op: str = "*",
 ) -> Found | None:
-    """The smallest product of a factor and a term of ``base`` (a power of the term fitted to the
-    outputs divided by the factor) that explains the outputs (``agree(values, columns)``): all
-    pairs on a sample of the cases, then those that pass on every case."""
+    """The smallest product (``op`` "*") or sum ("+") of a factor and a term of ``base`` (a power of
+    the term fitted to what the factor leaves of the outputs) that explains the outputs
+    (``agree(values, columns)``): all pairs on a sample of the cases, then those that pass on every case."""
     cols = slice(None, None, SCREEN)
     bx, y = base.values[:, cols], target[cols]
     keep: list[tuple[int, int, float]] = []  # (factor, term, exponent or 1)
     for i, f in enumerate(factors.values):
         fx = f[cols]
         with np.errstate(divide="ignore", invalid="ignore"):
-            rest = np.where(fx > 0.05, y / fx, np.nan)
+            rest = np.where(fx > 0.05, y / fx, np.nan) if op == "*" else y - fx
         e = fit_power(bx, rest[None, :])
         e = np.where(np.isfinite(e) & (e != 0), e, 1.0)
         for power in (np.ones_like(e), e):
             with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
-                vals = np.power(bx, power[:, None]) * fx[None, :]
+                vals = _combined(np.power(bx, power[:, None]), fx[None, :], op)
                 share = (agree(vals, cols) | ~np.isfinite(vals)).mean(axis=1)
             keep += [(i, int(j), float(power[j])) for j in np.flatnonzero(share >= SCREEN_SHARE)]
     keep = [k for k in dict.fromkeys(keep) if factors.sizes[k[0]] + base.sizes[k[1]] + 1 + (k[2] != 1) <= max_size]
@@ -196,12 +201,16 @@ def products(
     texts, sizes, rows, legend = [], [], [], []
     for i, j, k in keep:
         hat = "" if k == 1 else f"^{exponent_text(k)}"
-        texts.append(f"{factors.texts[i]} * {_grouped(base.texts[j]) if hat else base.texts[j]}{hat}")
+        texts.append(f"{factors.texts[i]} {op} {_grouped(base.texts[j]) if hat else base.texts[j]}{hat}")
         sizes.append(factors.sizes[i] + base.sizes[j] + 1 + (k != 1))
         with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
-            rows.append(np.power(base.values[j], k) * factors.values[i])
+            rows.append(_combined(np.power(base.values[j], k), factors.values[i], op))
         legend.append(base.legend[j] | factors.legend[i])
     return smallest(Terms(texts, np.array(sizes), np.array(rows), legend), lambda v: agree(v, slice(None)))
+
+
+def _combined(term: np.ndarray, factor: np.ndarray, op: str) -> np.ndarray:
+    return term * factor if op == "*" else term + factor
 
 
 def _grouped(text: str) -> str:

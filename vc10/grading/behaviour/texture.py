@@ -14,6 +14,7 @@ from itertools import permutations
 import numpy as np
 
 from vc10.grading.behaviour import MIN_SHARE, Behaviour, linear, number
+from vc10.grading.behaviour.search import rounded_exponent
 from vc10.grading.feedback import texture as texture_words
 
 _CHANNELS = "rgb"
@@ -37,7 +38,7 @@ def coordinates(A: np.ndarray) -> str:
 def _combos(rgb: np.ndarray, colour: np.ndarray, ids: dict[str, float]):
     """(how, order, estimated texel, sampler) for every way the output can come from one texel:
     its channels reordered, times or plus the vertex colour, inverted, times or plus a constant,
-    mixed with the vertex colour (each constant fitted on the blue channel, which holds which
+    raised to a power, mixed with the vertex colour (each constant fitted on the blue channel, which holds which
     texture was read and nothing else); ``how`` as the sentence says it."""
     for perm in permutations(range(3)):
         order = "".join(_CHANNELS[k] for k in perm)
@@ -58,6 +59,11 @@ def _combos(rgb: np.ndarray, colour: np.ndarray, ids: dict[str, float]):
         d = round(blue - ident, 2)
         if d != 0:
             yield f"{'plus' if d > 0 else 'minus'} {number(abs(d))}", "rgb", rgb - d, name
+        if 0 < blue < 1:  # a power: blue = ident^p
+            e = float(rounded_exponent(np.array(np.log(blue) / np.log(ident))))
+            if e not in (0.0, 1.0) and 0.2 <= e <= 10:
+                with np.errstate(invalid="ignore"):
+                    yield texture_words.texture_power(e), "rgb", np.power(np.clip(rgb, 0, None), 1 / e), name
         w = round((blue - ident) / (float(colour[0, 2]) - ident), 2)
         if 0 < w < 1:
             yield (
@@ -110,7 +116,8 @@ def describe(
                 continue
             A, st = fit
             want = np.concatenate([np.clip(st, 0.5 / 128, 1 - 0.5 / 128), np.full((n, 1), ident)], 1)
-            loose = 5 if how.startswith("times") else 1  # dividing by a colour or a factor < 1 scales the error
+            # dividing by a colour or a factor < 1, or taking a root, scales the error
+            loose = 5 if how.startswith(("times", "raised", "squared")) else 1
             ok = (np.abs(est[:, keep] - want[:, keep]) <= tol * loose).all(axis=1)
             const = 0.0
             if lost is not None:

@@ -41,6 +41,9 @@ def phong_found(
     return sentence(f"{parts[0]}; {parts[1]}")
 
 
+SUM_OF_BOTH = "the exercise's diffuse plus its specular"
+
+
 def phong_template(function: str, value: str) -> str:
     return (
         f"Your {function} is still the course template's: it returns {value} whatever its arguments are, "

@@ -20,6 +20,11 @@ def texture_behaviour(
     return sentence(text)
 
 
+def texture_power(e: float) -> str:
+    """The texel raised to a power, as the sentence says it."""
+    return "squared (texel * texel)" if e == 2 else f"raised to the power {e:g} (pow(texel, {e:g}))"
+
+
 TEXTURE_VERTEX_COLOUR = "Your txtColor is the vertex colour `color` on every input: no texture is looked up."
 
 
@@ -43,6 +48,6 @@ TEXTURE_GREY = "Your txtColor has equal red, green and blue on every input: a gr
 TEXTURE_UNEXPLAINED = (
     "Your txtColor is no texel of uSamplerTexture or uSamplerNormalMap at coordinates affine in texCoord, "
     "as it is or with one change (its channels reordered, times or plus the vertex colour or a constant, "
-    "1 - the texel, mixed with the colour)."
+    "1 - the texel, a power of it, mixed with the colour)."
 )
 TEXTURE_CHANGE = "The exercise's txtColor is texture2D(uSamplerTexture, texCoord), as it is."
