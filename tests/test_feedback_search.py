@@ -208,3 +208,50 @@ def test_task2_a_texel_raised_to_a_power_is_fitted(power, words):
     texel = np.concatenate([c.uv, np.full((len(c.uv), 1), texture_probe.BASE_ID)], 1)
     said = _texture_said(texel**power, read={"uSamplerTexture"})
     assert said.startswith("Your txtColor is uSamplerTexture looked up at texCoord, " + words), said
+
+
+def _normal_said(normal) -> str:
+    from vc10.grading.behaviour import normalmap as normalmap_behaviour
+    from vc10.grading.checks import normalmap as normalmap_probe
+
+    c = normalmap_probe.cases()
+    out = np.concatenate([normal, np.ones((len(normal), 1))], 1).astype(np.float32)
+    said = normalmap_behaviour.describe(
+        out, c.T, c.B, c.N, c.texel, normalmap_probe.BASE_TEXEL, normalmap_probe.TOLERANCE
+    )
+    assert said is not None
+    return said.does
+
+
+def _frame_times(m: np.ndarray) -> np.ndarray:
+    """normalize(T * m.x + B * m.y + N * m.z) with T, B, N the probe's, normalised (written out)."""
+    from vc10.grading.checks import normalmap as normalmap_probe
+
+    c = normalmap_probe.cases()
+    T, B, N = (formulas.unit(v) for v in (c.T, c.B, c.N))
+    return formulas.unit(T * m[:, :1] + B * m[:, 1:2] + N * m[:, 2:])
+
+
+@pytest.mark.parametrize(
+    ("a", "b", "words"),
+    [
+        (8.0, -7.0, "m = normalize(8c - 7) from the normal-map texel c (2c - 1 applied three times)"),
+        (0.5, 0.5, "m = normalize(c + 1) from the normal-map texel c ((c + 1) / 2 up to a factor: the inverse of 2c - 1"),
+        (3.0, -3.0, "m = normalize(c - 1) from the normal-map texel c"),
+    ],
+)
+def test_task3_the_texel_remapped_otherwise_is_said_as_its_map(a, b, words):
+    from vc10.grading.checks import normalmap as normalmap_probe
+
+    texel = normalmap_probe.cases().texel
+    said = _normal_said(_frame_times(formulas.unit(a * texel + b)))
+    assert words in said and "where the exercise's m is normalize(2c - 1)" in said, said
+
+
+def test_task3_a_component_wise_product_is_its_own_formula():
+    from vc10.grading.checks import normalmap as normalmap_probe
+
+    c = normalmap_probe.cases()
+    nprime = formulas.unit(2 * c.texel - 1)
+    said = _normal_said(formulas.unit(formulas.unit(c.T) * nprime))
+    assert said.startswith("Your normal is normalize(T * n') (component by component"), said
