@@ -236,7 +236,11 @@ def _frame_times(m: np.ndarray) -> np.ndarray:
     ("a", "b", "words"),
     [
         (8.0, -7.0, "m = normalize(8c - 7) from the normal-map texel c (2c - 1 applied three times)"),
-        (0.5, 0.5, "m = normalize(c + 1) from the normal-map texel c ((c + 1) / 2 up to a factor: the inverse of 2c - 1"),
+        (
+            0.5,
+            0.5,
+            "m = normalize(c + 1) from the normal-map texel c ((c + 1) / 2 up to a factor: the inverse of 2c - 1",
+        ),
         (3.0, -3.0, "m = normalize(c - 1) from the normal-map texel c"),
     ],
 )

@@ -16,7 +16,7 @@ from itertools import permutations, product
 import numpy as np
 
 from vc10.exercise import formulas
-from vc10.grading.behaviour import MIN_SHARE, Behaviour, number
+from vc10.grading.behaviour import MIN_SHARE, Behaviour, linear, number
 from vc10.grading.feedback import normalmap as normalmap_words
 
 FRAME = ("T", "B", "N")
@@ -67,6 +67,8 @@ def candidates(T, B, N, texel, base_texel) -> dict[str, np.ndarray]:
         out[f"normalize({xname}) in the world's axes"] = unit(x)
         out[f"transpose(mat3(T, B, N)) * {xname}"] = unit(np.einsum("nkj,nj->nk", frame, x))
         out[f"normalize(N + {xname})"] = unit(Nh + x)
+        for letter, v in zip(FRAME, (Th, Bh, Nh)):  # one frame vector times the texel, component by component
+            out[f"normalize({letter} * {xname})"] = unit(v * x)
     n_ = xs["n'"]
     out["T * n'.x + B * n'.y + N * n'.z, not normalised"] = np.einsum("nk,nkj->nj", n_, frame)
     out["normalize(T * n'.x + B * n'.y + N * n'.z) with T, B, N not normalised"] = unit(
@@ -199,6 +201,41 @@ def _fit(got: np.ndarray, vecs: np.ndarray, unit_length: bool) -> np.ndarray | N
     return coef
 
 
+RIGHT_M = "m = normalize(2c - 1)"
+MAX_DENOMINATOR = 8  # a remap a c + b is said with whole a, b up to this (its scale is lost to normalize())
+
+
+def remapped(got: np.ndarray, T, B, N, texel, ok: Callable[[np.ndarray], np.ndarray]) -> tuple[str, int, float] | None:
+    """The normal as the exercise's, normalize(T * m.x + B * m.y + N * m.z) with the texel remapped
+    by m = a c + b other than 2c - 1: b / a fitted by least squares (got, turned back by the
+    frame, is parallel to c + b / a), said with whole numbers; (``a c + b``, k where it is the
+    exercise's 2c - 1 applied k times, k = -1 its inverse, else 0; share). None where it fits
+    no better than MIN_SHARE, or where it is 2c - 1 or c itself."""
+    unit = formulas.unit_or_zero
+    frame = np.stack([unit(T), unit(B), unit(N)], 2)  # columns T, B, N
+    finite = np.isfinite(got).all(axis=1) & (np.abs(np.linalg.det(frame)) > 1e-3)
+    if finite.sum() < 10:
+        return None
+    local = np.linalg.solve(frame[finite], got[finite][:, :, None])[:, :, 0]
+    u, w = np.cross(local, texel[finite]), np.cross(local, np.ones(3))
+    ratio = float(-(u * w).sum() / max(float((w * w).sum()), 1e-12))
+    sign = 1.0 if np.median(formulas.dot(local, texel[finite] + ratio)) >= 0 else -1.0
+    for a in range(1, MAX_DENOMINATOR + 1):
+        b = a * ratio
+        if abs(ratio - round(b) / a) <= 5e-3:
+            break
+    else:
+        return None
+    a_, b_ = sign * a, sign * round(b)
+    if b_ == 0 or b_ / a_ == -0.5:
+        return None  # c itself, or the exercise's 2c - 1 (another cause made it fail)
+    share = float(np.mean(ok(unit(np.einsum("nij,nj->ni", frame, a_ * texel + b_)))))
+    if share < MIN_SHARE:
+        return None
+    times = next((k for k in (2, 3, -1, -2) if sign > 0 and abs(ratio - (0.5**k - 1)) < 1e-3), 0)
+    return linear([a_], ["c"], b_), times, share
+
+
 def describe(
     out: np.ndarray, T, B, N, texel, base_texel, tol: float, moved: list[np.ndarray] | None = None
 ) -> Behaviour | None:
@@ -219,6 +256,12 @@ def describe(
         return Behaviour(words, normalmap_words.NORMAL_CHANGE, shares[name])
     if shares[name] >= MIN_SHARE:
         return None  # right where it is said: the verdict's cases differ elsewhere
+    remap = remapped(got, T, B, N, texel, ok)
+    if remap is not None:
+        words = normalmap_words.normal_remapped(*remap[:2])
+        return Behaviour(
+            words, normalmap_words.NORMAL_CHANGE, remap[2], (("normal", f"m = normalize({remap[0]})", RIGHT_M),)
+        )
     found = fitted(got, T, B, N, texel, ok)
     if found is not None:
         words = normalmap_words.normal_fitted(found[0])

@@ -32,11 +32,33 @@ def normal_behaviour(formula: str, unused: list[str] | None = None) -> str:
             f"Your normal is {formula}, with {with_x}: the frame is transposed ({x} * mat3(T, B, N) multiplies by "
             "the transpose, which turns the other way)."
         )
+    if formula[:12] in ("normalize(T ", "normalize(B ", "normalize(N ") and formula.endswith(f" * {x})"):
+        return (
+            f"Your normal is {formula} (component by component, no frame), with {with_x}: the texel is never "
+            "turned into the T, B, N frame."
+        )
     if formula.startswith("normalize(N + "):
         return f"Your normal is {formula}, with {with_x}: the texel is added to N, not turned into the T, B, N frame."
     if "uSamplerTexture" in formula:
         return "Your normal is built from a texel of uSamplerTexture (the base colour), not of the normal map."
     return sentence(f"Your normal is {formula}, with {with_x}")
+
+
+_TIMES = {2: "2c - 1 applied twice", 3: "2c - 1 applied three times"}
+_INVERSE = {
+    -1: "(c + 1) / 2 up to a factor: the inverse of 2c - 1, the encoding a normal map stores",
+    -2: "(c + 3) / 4 up to a factor: the inverse of 2c - 1 applied twice",
+}
+
+
+def normal_remapped(remap: str, times: int) -> str:
+    """The exercise's normal with the texel remapped by another ``a c + b`` (``times``: it is the
+    exercise's 2c - 1 applied that often, -1 its inverse; 0 neither)."""
+    what = _TIMES.get(times) or _INVERSE.get(times)
+    return sentence(
+        f"Your normal is normalize(T * m.x + B * m.y + N * m.z) with m = normalize({remap}) from the normal-map "
+        f"texel c{f' ({what})' if what else ''}, where the exercise's m is normalize(2c - 1)"
+    )
 
 
 def normal_fitted(formula: str) -> str:
