@@ -138,7 +138,9 @@ def search(
     value = float(np.round(np.nanmedian(target), 2)) if np.isfinite(target).any() else 0.0
     constant = Terms([number(value)], np.ones(1, int), np.full((1, len(target)), value), [frozenset()])
     yours = (
-        Terms(["your diffuse"], np.ones(1, int), own[None, :], [frozenset()]) if own is not None else constant.pick([])
+        Terms(["your diffuse"], np.ones(1, int), own[None, :], [frozenset()])
+        if own is not None
+        else constant.pick(np.zeros(1, bool))
     )
     found = smallest(join(constant, yours, base, grown(base, target, inside)), lambda v: agree_with(v, slice(None)))
     if found is not None:

@@ -170,7 +170,9 @@ def candidates(scene: Scene, d: dict[str, np.ndarray], seen: np.ndarray):
     mats = [scene.mats[k] for k in labels]
     dd = np.stack([d[k] for k in labels])
     for turn in ("once", "none", "transpose", "point", "incident", "twice"):
-        items = [(b, None) for b in bases() if turn != "incident" or (len(b) > 1 and b[1] in INCIDENTS)]
+        items: list[tuple[tuple[str, ...], float | None]] = [
+            (b, None) for b in bases() if turn != "incident" or (len(b) > 1 and b[1] in INCIDENTS)
+        ]
         if turn in INVERTIBLE:
             back = np.stack([unturned(turn, dd[j], m) for j, m in enumerate(mats)])
             for a, b in REFRACTS:
@@ -313,6 +315,7 @@ def describe(
     first = next(iter(runs))
     unturned_measured = all(_same(runs[first], o) for o in runs.values())
     texel_unused = moved is not None and TEXEL in moved and _same(runs[first], moved[TEXEL])
+    rows: tuple[tuple[str, str, str], ...] = ()
     if right_d:
         does = reflection_words.weight_behaviour(weight)
         share = w_share
