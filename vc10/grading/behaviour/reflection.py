@@ -6,8 +6,9 @@ over the exercise's own quantities (issue 36): a base vector (the incident vecto
 camera and from world_light, ``normal``, ``world_normal``, reflect() of one about another in
 either order, refract() with its ratio fitted), turned by ``uViewSkyboxMatrix`` (as a direction,
 as a point, twice, by its transpose, only the incident vector, or not at all), its components
-reordered or negated before or after the turn; the smallest that gives the lookup on
-:data:`~vc10.grading.behaviour.MIN_SHARE` of the seen cases under every skybox wins. The weight
+reordered or negated before or after the turn; the smallest that gives the lookup under every
+skybox on :data:`~vc10.grading.behaviour.MIN_SHARE` of the cases (one weighted too little to show
+a direction, or where the candidate is undefined, agrees with any) wins. The weight
 is matched against functions of V.normal (a power of 1 - V.N fitted, then the weight search).
 Where no direction fits, the mirror law is checked part by part: the angle to the normal, the
 plane, the side of the surface. A claim that an input is not used comes only from a run that
