@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from vc10.core.angleints import as_angle_reads, highp_ints
 from vc10.errors import ShaderCompileError, ShaderError, ShaderInterfaceError
 from vc10.exercise.lighting import LIGHTING
 from vc10.exercise.model import Exercise
@@ -72,8 +73,9 @@ class ShaderSource:
         return f"#line {self.first_line}\n{self.text}" if self.first_line != 1 else self.text
 
     def glsl(self) -> str:
-        """The text the driver compiles: ``#version 100`` unless the source has its own, and
-        mediump and lowp made highp (:data:`DESKTOP_PRECISION`)."""
+        """The text the driver compiles: ``#version 100`` unless the source has its own, mediump
+        and lowp made highp (:data:`DESKTOP_PRECISION`) and ints 32 bits, as a desktop browser
+        computes them (:func:`vc10.core.angleints.highp_ints`)."""
         m = _VERSION.match(self.text)
         if m:
             # A #version must come first: pad with blank lines so the numbering still matches.
@@ -82,8 +84,10 @@ class ShaderSource:
             if end < 0:
                 return padded
             line = padded.count("\n", 0, end) + 2  # the number of the line after #version
-            return f"{padded[: end + 1]}{DESKTOP_PRECISION}#line {line}\n{padded[end + 1 :]}"
-        return f"#version 100\n{DESKTOP_PRECISION}#line {self.first_line}\n{self.text}"
+            ints, rest = highp_ints(padded[end + 1 :])
+            return f"{padded[: end + 1]}{DESKTOP_PRECISION}{ints}#line {line}\n{rest}"
+        ints, text = highp_ints(self.text)
+        return f"#version 100\n{DESKTOP_PRECISION}{ints}#line {self.first_line}\n{text}"
 
 
 def load_shader(path: str | Path) -> ShaderSource:
@@ -107,12 +111,6 @@ def load_shader(path: str | Path) -> ShaderSource:
         raise ShaderError(f"{path}: is a folder, not a shader file") from None
     except OSError as exc:
         raise ShaderError(f"{path}: cannot be read ({exc.strerror or exc})") from None
-    if "\0" in raw:
-        line = raw.count("\n", 0, raw.index("\0")) + 1
-        raise ShaderError(
-            f"{path}:{line}: contains a NUL byte; the driver would stop reading the shader "
-            "there (and a browser rejects it): remove it"
-        )
     label = str(path)
     if path.suffix in (".js", ".mjs"):
         m = module_string(raw, label)
@@ -206,11 +204,43 @@ def outside_character_set(source: ShaderSource, code: str | None = None) -> list
         if c not in GLSL_CHARACTERS:
             label, n = source.locate(0, source.first_line + code.count("\n", 0, k))
             shown = "U+FFFD, a byte that is not UTF-8" if c == "\ufffd" else f"`{c}` (U+{ord(c):04X})"
+            if _is_control(c):
+                shown = f"a control character (U+{ord(c):04X}){_column(source, k)}"
             return [
                 f"{label}:{n}: error: {shown} is outside GLSL ES's character set; WebGL accepts such "
                 "characters only inside comments"
             ]
     return []
+
+
+def _is_control(c: str) -> bool:
+    return ord(c) < 0x20 or 0x7F <= ord(c) < 0xA0
+
+
+def _column(source: ShaderSource, k: int) -> str:
+    """`` at column C`` of the file for offset ``k`` of the GLSL text, where it is known: not on a
+    module's first GLSL line (the ``export default`...`` before it) nor on a file line that an
+    escape made two GLSL lines of."""
+    start = source.text.rfind("\n", 0, k) + 1
+    line = source.first_line + source.text.count("\n", 0, k)
+    in_module = source.label.endswith((".js", ".mjs")) or len(source.strings) > 1
+    if (start == 0 and in_module) or source.line_map.count(source.file_line(line)) > 1:
+        return ""
+    return f" at column {k - start + 1}"
+
+
+def nul_characters(source: ShaderSource) -> list[str]:
+    """A NUL anywhere in the GLSL, a comment included: the browser's WebGL reads a shader only up
+    to it (measured in Chromium: "Missing main()", or a syntax error where it sits in a comment),
+    and the driver would too (vc10 hands it C strings)."""
+    k = source.text.find("\0")
+    if k < 0:
+        return []
+    label, n = source.locate(0, source.first_line + source.text.count("\n", 0, k))
+    return [
+        f"{label}:{n}: error: a NUL character (U+0000){_column(source, k)}: the browser's WebGL reads "
+        "a shader only up to its first NUL, even in a comment, so the page cannot compile it; remove it"
+    ]
 
 
 def comment_characters_blanked(text: str) -> str:
@@ -225,7 +255,10 @@ def comment_characters_blanked(text: str) -> str:
 def hazards(source: ShaderSource) -> list[str]:
     """``file:line`` diagnostics for input that crashes shader compilers (Mesa's among them, by
     SIGSEGV) and that a browser's compiler rejects too: a huge line, a macro that expands to a
-    huge number of tokens; and characters WebGL refuses outside comments."""
+    huge number of tokens; a NUL anywhere; and characters WebGL refuses outside comments."""
+    out = nul_characters(source)
+    if out:
+        return out
     code = blank_comments(source.text)
     out = outside_character_set(source, code)
     if out:
@@ -285,8 +318,8 @@ def compile_program(ctx: moderngl.Context, vertex: ShaderSource, fragment: Shade
     with ctx:
         try:
             return ctx.program(
-                vertex_shader=_hide_include(comment_characters_blanked(vertex.glsl())),
-                fragment_shader=_hide_include(comment_characters_blanked(fragment.glsl())),
+                vertex_shader=_hide_include(as_angle_reads(comment_characters_blanked(vertex.glsl()))),
+                fragment_shader=_hide_include(as_angle_reads(comment_characters_blanked(fragment.glsl()))),
             )
         except moderngl.Error as exc:
             log = str(exc)
