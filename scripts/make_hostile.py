@@ -110,7 +110,16 @@ def shader_cases() -> dict[str, tuple[str, dict]]:
             edit(s, MAIN, "  // the `main` function\n" + MAIN),
             {"exit": 2, "score": 0, "words": ["template literal ends at a backtick", FRAG]},
         ),
-        "nul_byte": (edit(s, MAIN, "  // \0\n" + MAIN), {"exit": 2, "score": 0, "words": ["NUL byte", FRAG]}),
+        # the module loads (the NUL is a character of its template string) and the page's WebGL
+        # reads the shader only up to it, even in a comment: the shader tasks fail, the tangents count
+        "nul_byte": (
+            edit(s, MAIN, "  // \0\n" + MAIN),
+            {
+                **shader_zero,
+                "passes": ["task3-js"],
+                "words": [f"{FRAG}:{line_of(s, MAIN)}: error: a NUL character (U+0000) at column 6"],
+            },
+        ),
         # the browser decodes a module as UTF-8 with bad bytes replaced, and WebGL accepts any
         # character in a comment: graded as it is; outside a comment it is a compile error there
         "not_utf8": (edit(s, MAIN, "  // caf\udce9\n" + MAIN), {"exit": 0, "score": 100}),

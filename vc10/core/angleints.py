@@ -67,9 +67,7 @@ def overflowing_literals(text: str) -> list[tuple[int, str, bool]]:
     """``(offset, literal, in_if)`` for every int literal outside comments that ANGLE reads
     otherwise than its digits say (past INT_MAX); ``in_if``: inside an ``#if``/``#elif``."""
     code = _blank_comments(text)
-    conditions = {
-        (m.start(), m.end()) for m in _DIRECTIVE.finditer(code) if m.group(1) in ("if", "elif")
-    }
+    conditions = {(m.start(), m.end()) for m in _DIRECTIVE.finditer(code) if m.group(1) in ("if", "elif")}
     found = []
     for m in _INT_LITERAL.finditer(code):
         value = literal_value(m.group(1))
@@ -82,11 +80,7 @@ def overflowing_literals(text: str) -> list[tuple[int, str, bool]]:
 def as_angle_reads(text: str) -> str:
     """``text`` with every literal Mesa would read otherwise than ANGLE replaced, on its own line,
     by the value ANGLE reads: past UINT_MAX in code, past INT_MAX in an ``#if``/``#elif``."""
-    found = [
-        (at, lit)
-        for at, lit, in_if in overflowing_literals(text)
-        if in_if or literal_value(lit) > UINT_MAX
-    ]
+    found = [(at, lit) for at, lit, in_if in overflowing_literals(text) if in_if or literal_value(lit) > UINT_MAX]
     if not found:
         return text
     out, last = [], 0
@@ -101,12 +95,10 @@ def highp_ints(text: str) -> tuple[str, str]:
     bits, before the text, or (where the text has ``#extension`` lines, which must precede any
     statement) at the start of its first line of code after them, the line numbers kept."""
     code = _blank_comments(text)
-    last = None
-    for last in _EXTENSION.finditer(code):
-        pass
-    if last is None:
+    extensions = list(_EXTENSION.finditer(code))
+    if not extensions:
         return HIGHP_INT + "\n", text
-    line = _CODE_LINE.search(code, last.end())
+    line = _CODE_LINE.search(code, extensions[-1].end())
     if line is None:
         return "", text + "\n" + HIGHP_INT
     at = line.end() - 1

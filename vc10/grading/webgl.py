@@ -39,7 +39,7 @@ OWN_JUDGE = "vc10's own WebGL 1 rules"
 # glslangValidator's errors that ANGLE, the browser's compiler, does not make (it warns).
 GLSLANG_NOT_ANGLE = (
     r"consecutive underscores are reserved",  # a macro's name: ANGLE warns
-    r"literal too big",  # an int past 32 bits: ANGLE warns (a note, webglrules.int_literal_notes)
+    r"literal too big",  # an int past 32 bits: ANGLE warns, and reads it as vc10.core.angleints says
     r"compilation terminated",
 )
 
@@ -126,7 +126,6 @@ def check_webgl1(source: ShaderSource, glslang: bool = True, run: GlslangRun | N
             f"{where(m.start())}: {ENDLESS}: `while ({m.group(1)})` never ends; a browser would "
             "hang or lose the WebGL context"
         )
-    rep.notes += [f"{where(pos)}: {message}" for pos, message in webglrules.int_literal_notes(text)]
     if run is None and glslang:
         run = start_glslang(source)
     if run is not None:

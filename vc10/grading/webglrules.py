@@ -17,6 +17,8 @@ from __future__ import annotations
 import re
 from collections.abc import Iterator
 
+from vc10.core.angleints import UINT_MAX, literal_value, overflowing_literals
+
 Finding = tuple[int, str]
 
 _IDENT = re.compile(r"\b[A-Za-z_]\w*")
@@ -25,9 +27,7 @@ _DIRECTIVE = re.compile(r"^[ \t]*#.*$", re.M)
 _FOR = re.compile(r"\bfor\s*\(([^;]*);([^;]*);([^)]*)\)")
 _FLOAT_SUFFIX = re.compile(r"(?<![\w.])(\d+\.\d*|\.\d+|\d+(?=[eE]))([eE][+-]?\d+)?[fF]\b")
 _CONST_DECL = re.compile(r"\bconst\s+(?:(?:highp|mediump|lowp)\s+)?\w+\s+(\w+)")
-_INT_LITERAL = re.compile(r"(?<![\w.])(0[xX][0-9a-fA-F]+|\d+)(?![\w.])")
 MAX_NAME = 256  # ANGLE's limit on an identifier's length (WebGL 1 spec, section 6.24)
-INT_MAX = 2**31 - 1
 
 # Names GLSL ES 1.00 gives a fragment shader: types, qualifiers, built-in functions and variables.
 TYPES = frozenset(
@@ -223,26 +223,12 @@ def feature_rules(text: str) -> Iterator[Finding]:
         yield m.start(), f"{m.group(1)}() exists in WebGL 1's vertex shaders only"
 
 
-def int_literal_notes(text: str) -> Iterator[Finding]:
-    """Integer literals past 32 bits: ANGLE compiles them with a warning; what they become is the
-    driver's, so the grade notes them."""
-    for m in _INT_LITERAL.finditer(_code(text)):
-        lit = m.group(1)
-        value = (
-            int(lit, 16)
-            if lit[:2] in ("0x", "0X")
-            else int(lit, 8)
-            if lit.startswith("0") and len(lit) > 1
-            else int(lit)
-        )
-        if value > 0xFFFFFFFF:
-            yield (
-                m.start(),
-                (
-                    f"the integer {lit} does not fit in 32 bits: the browser's compiler warns (integer overflow) "
-                    "and vc10's renderer need not read it as the browser does; write a smaller int or a float"
-                ),
-            )
+def preprocessor_int_rules(text: str) -> Iterator[Finding]:
+    """An int literal past 32 bits in an ``#if`` or ``#elif``: ANGLE's preprocessor refuses it
+    ("integer overflow"), where in code it only warns (:mod:`vc10.core.angleints`)."""
+    for at, lit, in_if in overflowing_literals(text):
+        if in_if and literal_value(lit) > UINT_MAX:
+            yield at, f"`{lit}` in an #if does not fit in 32 bits: WebGL's preprocessor refuses it (integer overflow)"
 
 
-RULES = (loop_rules, index_rules, name_rules, feature_rules)
+RULES = (loop_rules, index_rules, name_rules, feature_rules, preprocessor_int_rules)
