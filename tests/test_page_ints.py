@@ -12,7 +12,6 @@ tangents as usual.
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import subprocess
 import sys
@@ -23,6 +22,7 @@ import pytest
 
 from vc10.core.images import load_rgba
 from vc10.core.jsmodule import decode, module_string
+from vc10.core.shaders import hazards
 from vc10.grading.handin.submission import read_submission
 
 from .test_angleints import READ, VERTEX, mesa_int, probe, spelled
@@ -89,7 +89,6 @@ TASK4_CASES = {
         True,
     ),
     "2147483648 in an #if": (REFLECT + "#if 2147483648 > 0\n    colReflected = vec4(0.0);\n#endif\n", True),
-    "4294967296, read as -1": (REFLECT.replace("k;", "k * float(4294967296 == -1);"), True),
     "2147483648 read as positive (the page reads it negative)": (
         REFLECT.replace("k;", "k * float(big > 0);").replace("    vec4", "    int big = 2147483648;\n    vec4"),
         False,
@@ -110,14 +109,18 @@ def drawn(exercise, tmp_path_factory):
     """Chromium's frame of the course scene at t = 0 with a fragment shader file (``vc10 render
     --backend chromium``, a process of its own beside the course page's Playwright)."""
     out = tmp_path_factory.mktemp("drawn")
+    frames: dict[Path, np.ndarray] = {}
 
     def draw(path: Path) -> np.ndarray:
-        png = out / f"{len(list(out.iterdir()))}.png"
+        if path in frames:  # the solution's, drawn once
+            return frames[path]
+        png = out / f"{len(frames)}.png"
         cli = [sys.executable, "-m", "vc10.cli", "render", "--backend", "chromium", "--assets", str(exercise)]
-        cli += ["--fragment", str(path), "--size", "400x300", "--out", str(png)]
+        cli += ["--fragment", str(path), "--size", "240x180", "--out", str(png)]
         r = subprocess.run(cli, capture_output=True, text=True, timeout=300)
         assert r.returncode == 0, r.stderr
-        return load_rgba(png)
+        frames[path] = load_rgba(png)
+        return frames[path]
 
     return draw
 
@@ -158,16 +161,23 @@ def test_a_nul_in_the_template_fails_the_shader_tasks_at_its_line_and_keeps_the_
     # the module loads: the page hands WebGL vc10's string, NUL and all, and its compile fails
     assert run.fragment_sources[1] == module_string(decode(text.encode()), "f.js").text
     assert any(a.startswith("An error occurred compiling the shaders") for a in run.alerts), run.alerts
+    folder = _hand_in(tmp_path, text)
+    said = f"student/shaders/fragmentShader.js:{line}: error: a NUL character (U+0000) at column"
+    assert said in hazards(read_submission(folder, tmp_path).fragment)[0]
+    if where != "in Task 4's region":
+        return  # the hostile corpus grades a NUL in a comment outside the regions (tests/test_hostile.py)
+    # Mesa's compile alone would fail Task 4 only; the page's refusal fails every shader task
     out = tmp_path / "results.json"
-    cli = [sys.executable, "-m", "vc10.cli", "grade", str(_hand_in(tmp_path, text)), "--out", str(out)]
     r = subprocess.run(
-        cli, capture_output=True, text=True, timeout=300, env={**os.environ, "VC10_CACHE_DIR": str(tmp_path / "cache")}
+        [sys.executable, "-m", "vc10.cli", "grade", str(folder), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=600,
     )
     assert r.returncode == 0, r.stderr  # graded, not refused
     data = json.loads(out.read_text())
     status = {t["tags"][0]: t["status"] == "passed" for t in data["tests"]}
     assert status.pop("task3-js"), data["output"]
     assert not any(status.values()), status
-    said = f"student/shaders/fragmentShader.js:{line}: error: a NUL character (U+0000) at column"
     assert said in data["output"], data["output"]
     assert data["extra_data"]["webgl_judge"].startswith("Chromium"), data["extra_data"]

@@ -438,6 +438,11 @@ SHADER_CASES = {
         True,
     ),
     "an int past 32 bits (a warning)": (_fn("    int big = 4294967296; return n + float(big);"), True),
+    "an int past 32 bits in an #if": (_fn("    return n;", "  #if 4294967296 > 0\n  #endif\n"), False),
+    "2147483648 in an #if": (_fn("    return n;", "  #if 2147483648 > 0\n  #endif\n"), True),
+    "a NUL in a GLSL comment": (_fn("    return n; // a\0b"), False),
+    "a control character in a GLSL comment": (_fn("    return n; // a\x01b"), True),
+    "a control character in code": (_fn("    return n;\x1b"), False),
 }
 
 
