@@ -4,6 +4,7 @@ tests/test_page_ints.py, which holds each against the browser; these tests need 
 
 from __future__ import annotations
 
+import moderngl
 import numpy as np
 import pytest
 
@@ -107,6 +108,8 @@ def mesa_int(ctx, body: str, head: str = "") -> int:
         vbo = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], "f4").tobytes())
         vao = ctx.vertex_array(prog, [(vbo, "2f", "p")])
         fbo.use()
+        fbo.clear(depth=1.0)
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)  # a render leaves its depth test on
         vao.render()
         got = fbo.read(components=4)
         ctx.detect_framebuffer(0).use()
