@@ -35,7 +35,7 @@ OWN_JUDGE = "vc10's own WebGL 1 rules"
 # glslangValidator's errors that ANGLE, the browser's compiler, does not make (it warns).
 GLSLANG_NOT_ANGLE = (
     r"consecutive underscores are reserved",  # a macro's name: ANGLE warns
-    r"literal too big",  # an int past 32 bits: ANGLE warns (a note, webglrules.int_literal_notes)
+    r"literal too big",  # an int past 32 bits: ANGLE warns, and reads it as vc10.core.angleints says
     r"compilation terminated",
 )
 
@@ -92,7 +92,6 @@ def check_webgl1(source: ShaderSource, glslang: bool = True, run: GlslangRun | N
     for pos, message in sorted(found):
         rep.findings.append(Diagnostic(source.label, line(pos), message))
     rep.findings += _endless_loops(text, source)
-    rep.notes += [f"{source.label}:{line(pos)}: {message}" for pos, message in webglrules.int_literal_notes(text)]
     if run is None and glslang:
         run = start_glslang(source)
     if run is not None:
