@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -28,14 +30,31 @@ if "VC10_CACHE_DIR" not in os.environ:
 
 
 GL_FIXTURES = frozenset({"session_ctx", "ctx", "session_renderer", "renderer", "fresh_renderer"})
+# Module fixtures that grade many hand-ins (or one, read by many tests), by module: the tests that
+# read one run on one pytest-xdist worker (``--dist loadgroup``, pyproject.toml), which grades
+# them once. Under plain ``--dist load`` every worker that ran any of those tests graded them all
+# again (the hostile batch: 160 s of two loaded cores, twice).
+SHARED_GRADES = {
+    "test_classbook": "graded",  # a Moodle export through grade_batch
+    "test_feedback": ("left_out", "unlisted"),  # every listed mistake left out in turn; the unlisted ones
+    "test_feedback_search": "ours",  # the search's own mistakes
+    "test_grade": "graded",  # the whole corpus
+    "test_hostile": "batch",  # every hostile hand-in in one grade-batch
+    "test_student_report": "graded_report",  # one `vc10 grade --report`
+}
 
 
 def pytest_collection_modifyitems(config, items):
     """A test that takes a GL fixture is a GL test (``-m "not gl"`` leaves it out); tests that
-    render in a vc10 command they start carry the marker themselves."""
+    render in a vc10 command they start carry the marker themselves. A test that reads one of
+    :data:`SHARED_GRADES` joins that fixture's xdist group."""
     for item in items:
-        if GL_FIXTURES & set(getattr(item, "fixturenames", ())):
+        names = set(getattr(item, "fixturenames", ()))
+        if GL_FIXTURES & names:
             item.add_marker(pytest.mark.gl)
+        shared = SHARED_GRADES.get(item.path.stem, ())
+        for fixture in sorted(names.intersection((shared,) if isinstance(shared, str) else shared)):
+            item.add_marker(pytest.mark.xdist_group(f"{item.path.stem}.{fixture}"))
 
 
 def pytest_report_header(config):
@@ -117,6 +136,46 @@ def chromium() -> str:
             pytest.fail("VC10_REQUIRE_CHROMIUM=1 but Chromium is not installed (apt-get install chromium)")
         pytest.skip("Chromium is not installed (apt-get install chromium)")
     return found
+
+
+@pytest.fixture(scope="session")
+def grade_seconds(tmp_path_factory) -> float:
+    """How long ``vc10 grade`` of the course solution takes on this machine now (this worker's
+    first: caches cold, the browser judging): the tests of a time limit set theirs from it, so a
+    loaded machine does not turn vc10's own work into a timeout of the student's (a fixed 6 or 9 s
+    did under ``-n auto`` beside other jobs). It warms this worker's caches for the rest."""
+    import subprocess
+    import sys
+
+    out = tmp_path_factory.mktemp("timed") / "r.json"
+    start = time.monotonic()
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "vc10.cli",
+            "grade",
+            str(REPO / "tests" / "submissions" / "ok_solution"),
+            "--out",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert done.returncode == 0, done.stderr
+    return time.monotonic() - start
+
+
+def eventually(condition: Callable[[], bool], within_s: float = 60.0, step_s: float = 0.05) -> bool:
+    """Whether ``condition`` holds within ``within_s``: a test waits on the event it expects (a
+    process gone, a file written), never for a fixed time that a loaded machine can outlast."""
+    deadline = time.monotonic() + within_s
+    while not condition():
+        if time.monotonic() >= deadline:
+            return condition()
+        time.sleep(step_s)
+    return True
 
 
 def write_obj(path: Path, positions, uvs, faces, normals=None) -> Path:

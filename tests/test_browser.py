@@ -132,7 +132,7 @@ def test_verify_in_browser_re_renders_close_verdicts(tmp_path, chromium):
     from pathlib import Path
 
     rubric = tmp_path / "r.toml"
-    rubric.write_text("verify_in_browser = true\nverify_margin = 1e9\n")
+    rubric.write_text('verify_in_browser = true\nverify_margin = 1e9\nwebgl = "rules"\n')  # the re-render is tested
     corpus = Path(__file__).parent / "submissions"
     for name, expected in (("ok_solution", 100), ("bad_texture_flipped", 75)):
         r = subprocess.run(

@@ -294,7 +294,8 @@ def _valid(path: Path) -> dict:
 
 @pytest.mark.gl
 def test_grade_cli_writes_results_and_report(tmp_path):
-    r = grade_cli(CORPUS / "bad_texture_flipped", "--out", tmp_path / "results.json", "--report", tmp_path / "r.html")
+    out, report = tmp_path / "results.json", tmp_path / "r.html"
+    r = grade_cli(CORPUS / "bad_texture_flipped", "--out", out, "--report", report, "--webgl", "rules")
     assert r.returncode == 0, r.stderr
     data = _valid(tmp_path / "results.json")
     assert data["score"] == 75 and data["tests"][1]["status"] == "failed"
@@ -314,14 +315,17 @@ def test_gradescope_validation_catches_mistakes():
 
 
 @pytest.mark.gl
-def test_grading_that_outlasts_its_limit_still_gets_valid_results(tmp_path):
+def test_grading_that_outlasts_its_limit_still_gets_valid_results(tmp_path, grade_seconds):
     # Independent of the CPU's speed: the JavaScript region never ends and V8's own limit is
-    # larger than the child's wall-clock limit, so the sandbox's timeout is what stops it.
-    sub, rubric = looping_javascript(tmp_path, "timeout_s = 6\n[javascript]\ntimeout_s = 600\n")
-    r = grade_cli(sub, "--rubric", rubric, "--out", tmp_path / "results.json", timeout=120)
-    assert r.returncode == 0
+    # larger than the child's wall-clock limit, so the sandbox's timeout is what stops it. The
+    # limit leaves the grade's own work (about one grade) room: 6 s, or twice this worker's first
+    # grade on a busier machine (else the limit came in vc10's renders: the grader's fault).
+    limit = max(6, round(2 * grade_seconds))
+    sub, rubric = looping_javascript(tmp_path, f"timeout_s = {limit}\n[javascript]\ntimeout_s = 600\n")
+    r = grade_cli(sub, "--rubric", rubric, "--out", tmp_path / "results.json", "--webgl", "rules", timeout=600)
+    assert r.returncode == 0, r.stderr
     data = _valid(tmp_path / "results.json")
-    assert data["score"] == 0 and "6 s limit" in data["output"]
+    assert data["score"] == 0 and f"{limit} s limit" in data["output"], data["output"]
 
 
 def test_bad_input_exit_2_and_still_results(tmp_path):
@@ -346,7 +350,7 @@ def test_zip_in_course_layout(tmp_path):
     folder = CORPUS / "ok_solution"
     members = {f"exercise/{p.relative_to(folder).as_posix()}": p.read_bytes() for p in folder.rglob("*") if p.is_file()}
     z = _zip(tmp_path / "sub.zip", {**members, "exercise/index.html": b"<html>"})
-    r = grade_cli(z, "--out", tmp_path / "results.json")
+    r = grade_cli(z, "--out", tmp_path / "results.json", "--webgl", "rules")
     assert r.returncode == 0, r.stderr
     data = _valid(tmp_path / "results.json")
     assert data["score"] == 100
@@ -481,7 +485,10 @@ def test_webgl1_clean_solution_and_comments_ignored():
 @pytest.mark.gl
 @pytest.mark.parametrize("name", ["ok_solution", "bad_exponent_40", "bad_texture_flipped", "bad_skybox_ignored"])
 def test_verdicts_hold_under_softpipe(tmp_path, name):
-    r = grade_cli(corpus_path(name), "--out", tmp_path / "results.json", env={"GALLIUM_DRIVER": "softpipe"})
+    # the rules judge: what the page compiles does not depend on Mesa's driver
+    r = grade_cli(
+        corpus_path(name), "--out", tmp_path / "results.json", "--webgl", "rules", env={"GALLIUM_DRIVER": "softpipe"}
+    )
     assert r.returncode == 0, r.stderr
     data = _valid(tmp_path / "results.json")
     got = {t["tags"][0]: t["status"] == "passed" for t in data["tests"]}
@@ -544,7 +551,7 @@ def test_mediump_is_computed_as_a_desktop_browser_does(tmp_path):
     frag = sub / "shaders" / "fragmentShader.js"
     frag.write_text(frag.read_text().replace("precision highp float;", "precision mediump float;"))
     assert "mediump" in frag.read_text()
-    grade_cli(sub, "--out", tmp_path / "r.json")
+    grade_cli(sub, "--out", tmp_path / "r.json", "--webgl", "rules")
     data = _valid(tmp_path / "r.json")
     assert data["score"] == 100, data["output"]
 

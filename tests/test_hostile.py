@@ -22,8 +22,10 @@ import numpy as np
 import pytest
 
 from vc10.grading.platforms import gradescope
+from vc10.grading.sandbox.faults import PHASE_FILE
+from vc10.grading.sandbox.phase import read_phase
 
-from .conftest import looping_javascript
+from .conftest import eventually, looping_javascript
 
 HERE = Path(__file__).resolve().parent
 HOSTILE = HERE / "hostile"
@@ -97,14 +99,14 @@ def test_symlinked_shader_is_not_followed(tmp_path):
     shutil.copy(sub / "shaders" / "fragmentShader.js", secret)
     (sub / "shaders" / "fragmentShader.js").unlink()
     (sub / "shaders" / "fragmentShader.js").symlink_to(secret)
-    r = vc10("grade", sub, "--out", tmp_path / "r.json")
+    r = vc10("grade", sub, "--out", tmp_path / "r.json", "--webgl", "rules")  # refused before any judge
     assert r.returncode == 2 and "symbolic link" in r.stderr and "Traceback" not in r.stderr
     assert gradescope.validate(json.loads((tmp_path / "r.json").read_text())) == []
     shutil.rmtree(sub / "shaders")
     (sub / "shaders").symlink_to(tmp_path / "elsewhere", target_is_directory=True)
     (tmp_path / "elsewhere").mkdir()
     shutil.copy(secret, tmp_path / "elsewhere" / "fragmentShader.js")
-    r = vc10("grade", sub, "--out", tmp_path / "r.json")
+    r = vc10("grade", sub, "--out", tmp_path / "r.json", "--webgl", "rules")
     assert r.returncode == 2 and "symbolic link" in r.stderr
 
 
@@ -129,8 +131,7 @@ def test_a_grade_that_ends_before_its_child_runs_leaves_no_child_and_no_scratch(
     r = vc10("grade", sub, "--rubric", rubric, "--out", out, *extra, env=private_tmp(tmp_path / "tmp"))
     assert r.returncode == (0 if how == "--help" else 2) and "Traceback" not in r.stderr, r.stderr
     assert ("usage: vc10 grade" in r.stdout) == (how == "--help")
-    time.sleep(0.3)
-    assert _sandboxes(tmp_path / "tmp") == [] and _scratch(tmp_path / "tmp") == set()
+    assert _none_left(tmp_path / "tmp"), (_sandboxes(tmp_path / "tmp"), _scratch(tmp_path / "tmp"))
 
 
 @pytest.mark.gl
@@ -151,15 +152,18 @@ def test_the_early_v8_child_ends_with_its_grade(tmp_path, broken):
         frag = sub / "shaders" / "fragmentShader.js"
         frag.write_text(frag.read_text().replace("void main()", "void main() { undeclared_name; }", 1))
     tmp = tmp_path / "tmp"
-    r = vc10("grade", sub, "--out", tmp_path / "r.json", env=private_tmp(tmp))
+    # the rules judge: the page's verdict is not what is tested, and its browser is no V8 child
+    r = vc10("grade", sub, "--out", tmp_path / "r.json", "--webgl", "rules", env=private_tmp(tmp))
     assert r.returncode in (0, 2) and "Traceback" not in r.stderr, r.stderr
-    time.sleep(0.3)
-    v8 = [
-        p
-        for p in Path("/proc").glob("[0-9]*/cmdline")
-        if b"py_mini_racer" in _read(p) and str(tmp).encode() in _read(p)
-    ]
-    assert v8 == [] and _scratch(tmp) == set()
+
+    def v8() -> list[Path]:
+        return [
+            p
+            for p in Path("/proc").glob("[0-9]*/cmdline")
+            if b"py_mini_racer" in _read(p) and str(tmp).encode() in _read(p)
+        ]
+
+    assert eventually(lambda: v8() == [] and _scratch(tmp) == set()), (v8(), _scratch(tmp))
 
 
 def test_rubric_value_of_the_wrong_type_names_file_and_key(tmp_path):
@@ -218,6 +222,18 @@ def _sandboxes(under: Path) -> list[int]:
     return found
 
 
+def _none_left(under: Path) -> bool:
+    """No sandboxed child and no scratch folder of this test is left under ``under`` once the
+    processes ending have ended (waited for, not a fixed pause: a loaded machine outlasts one)."""
+    return eventually(lambda: _sandboxes(under) == [] and _scratch(under) == set())
+
+
+def _in_students_code(work: Path) -> bool:
+    """The grading child whose scratch folder is ``work`` runs the student's code now (its phase
+    file says so: compiling or drawing their shader, or waiting for their JavaScript)."""
+    return read_phase(work / PHASE_FILE).students
+
+
 def _fork_servers() -> set[int]:
     return {
         int(p.parent.name) for p in Path("/proc").glob("[0-9]*/cmdline") if b"multiprocessing.forkserver" in _read(p)
@@ -273,19 +289,19 @@ def test_a_stopped_grade_writes_results_and_leaves_no_process(tmp_path, sig):
         text=True,
         env=private_tmp(tmp_path / "tmp"),
     )
-    deadline = time.monotonic() + 60
-    while not _sandboxes(tmp_path) and time.monotonic() < deadline:
-        time.sleep(0.2)
-    time.sleep(1.0)  # the child is compiling or rendering now
+    scratch = tmp_path / "tmp"
+    # the child is compiling or drawing the student's shader, or waiting for their JavaScript
+    assert eventually(lambda: any(_in_students_code(w) for w in scratch.glob("vc10-grade-*")), 120)
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 128 + sig, err
     data = json.loads((tmp_path / "r.json").read_text())
     assert gradescope.validate(data) == [] and data["extra_data"]["status"] == "stopped"
     assert "stopped" in data["output"] and "Traceback" not in err
-    time.sleep(0.5)
-    assert _sandboxes(tmp_path) == []
-    assert _scratch(tmp_path / "tmp") == set()
+    assert eventually(lambda: _sandboxes(tmp_path) == [] and _scratch(scratch) == set()), (
+        _sandboxes(tmp_path),
+        _scratch(scratch),
+    )
 
 
 def _data_limit(pid: int) -> int | None:
@@ -365,24 +381,24 @@ def test_a_stopped_batch_leaves_results_for_every_started_submission_and_a_rerun
         env=private_tmp(scratch),
     )
 
-    def slow_started() -> bool:  # its child has its request (a fixed sleep after the quick ones raced a busy CI)
-        return any(_request_of(r).endswith("/slow") for r in scratch.rglob("request.json"))
+    def slow_runs() -> bool:  # its child runs the student's code (a fixed sleep after the quick ones raced a busy CI)
+        return any(
+            _request_of(r).endswith("/slow") and _in_students_code(r.parent) for r in scratch.rglob("request.json")
+        )
 
-    deadline = time.monotonic() + 120
-    while (
-        not ((out / "a_ok" / "results.json").exists() and (out / "b_ok" / "results.json").exists() and slow_started())
-        and time.monotonic() < deadline
-    ):  # the two quick ones are done, the slow one runs on
-        time.sleep(0.2)
-    time.sleep(0.5)
+    # the two quick ones are done, the slow one runs on
+    assert eventually(
+        lambda: (out / "a_ok" / "results.json").exists() and (out / "b_ok" / "results.json").exists() and slow_runs(),
+        300,
+    )
     ours = {pid for pid in _fork_servers() - servers if _ppid(pid) == proc.pid}  # not another test's batch
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 128 + signal.SIGINT, err
     assert "Traceback" not in err
-    time.sleep(0.5)
-    assert _sandboxes(scratch) == [] and _scratch(scratch) == set()
-    assert ours and not (ours & _fork_servers())  # the warm children's fork server went with the batch
+    assert _none_left(scratch), (_sandboxes(scratch), _scratch(scratch))
+    # the warm children's fork server went with the batch
+    assert ours and eventually(lambda: not (ours & _fork_servers())), ours & _fork_servers()
     for name in ("a_ok", "b_ok", "slow"):
         path = out / name / "results.json"
         if path.exists():  # started: graded or "stopped"
@@ -399,15 +415,15 @@ def test_a_stopped_batch_leaves_results_for_every_started_submission_and_a_rerun
 
 
 @pytest.fixture(scope="module")
-def warm_solution(tmp_path_factory):
-    """The course solution graded once (this worker's Mesa cache warm: a grade then takes two to
-    four seconds, its renders at the page's canvas size included), and a rubric whose time limit
-    is a few such grades and shorter than the pause below."""
-    tmp = tmp_path_factory.mktemp("warm")
-    assert vc10("grade", CORPUS / "ok_solution", "--out", tmp / "r.json").returncode == 0
-    rubric = tmp / "short.toml"
-    rubric.write_text("timeout_s = 9\n")
-    return rubric
+def warm_solution(tmp_path_factory, grade_seconds) -> tuple[Path, int]:
+    """A rubric whose time limit is a few grades of the course solution (this worker's caches
+    warm: a grade then takes two to four seconds on an idle machine, its renders at the page's
+    canvas size included): 9 s, or twice the worker's first grade where the machine is busier (a
+    fixed 9 s timed out under a loaded ``-n auto``). The pauses below last longer than the limit."""
+    limit = max(9, round(2 * grade_seconds))
+    rubric = tmp_path_factory.mktemp("warm") / "short.toml"
+    rubric.write_text(f"timeout_s = {limit}\n")
+    return rubric, limit
 
 
 def _waiting_for_its_child(scratch: Path, *args: object) -> subprocess.Popen:
@@ -424,6 +440,19 @@ def _waiting_for_its_child(scratch: Path, *args: object) -> subprocess.Popen:
     while not list(scratch.rglob("request.json")) and time.monotonic() < deadline:
         time.sleep(0.02)
     return proc
+
+
+def _running(pids: list[int]) -> list[int]:
+    """Those of ``pids`` still running (a zombie has ended: only its parent's wait is missing)."""
+    alive = []
+    for pid in pids:
+        try:
+            state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        except (OSError, IndexError):
+            continue
+        if state != "Z":
+            alive.append(pid)
+    return alive
 
 
 def _signal_groups(pids: list[int], sig: int) -> None:
@@ -443,15 +472,22 @@ def test_a_grade_paused_past_the_time_limit_gives_no_timeout(tmp_path, warm_solu
     child, in a session of its own, runs on and finishes meanwhile) or everything (a frozen
     container). Either way the child's time is what it ran, not how long it was away: it was
     "the shader is too slow to render", a student's 0."""
+    rubric, limit = warm_solution
     scratch = Path(tempfile.mkdtemp(prefix="vc10-t-", dir="/tmp"))  # short: the fork server's socket
     out = tmp_path / ("r.json" if command == "grade" else "out")
-    args = [CORPUS / "ok_solution", "--out", out, "--rubric", warm_solution]
+    args = [CORPUS / "ok_solution", "--out", out, "--rubric", rubric]
     proc = _waiting_for_its_child(scratch, command, *args)
-    children = _sandboxes(scratch) if paused == "everything" else []
+    children = [pid for pid in _sandboxes(scratch) if pid != proc.pid]
+    assert children
     proc.send_signal(signal.SIGSTOP)
-    _signal_groups(children, signal.SIGSTOP)
-    time.sleep(12)
-    _signal_groups(children, signal.SIGCONT)
+    stopped = time.monotonic()
+    if paused == "everything":
+        _signal_groups(children, signal.SIGSTOP)
+    else:  # its child grades on and ends meanwhile (waited for, not assumed)
+        assert eventually(lambda: not _running(children), 600), "the child did not end while its grader was stopped"
+    time.sleep(max(0.0, stopped + limit + 3 - time.monotonic()))  # the pause: past the child's limit
+    if paused == "everything":
+        _signal_groups(children, signal.SIGCONT)
     proc.send_signal(signal.SIGCONT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 0, err
@@ -461,7 +497,7 @@ def test_a_grade_paused_past_the_time_limit_gives_no_timeout(tmp_path, warm_solu
 
 
 @pytest.mark.gl
-def test_a_child_killed_from_outside_is_the_graders_not_the_students(tmp_path, warm_solution):
+def test_a_child_killed_from_outside_is_the_graders_not_the_students(tmp_path):
     """SIGKILL to the grading child alone, as the out-of-memory killer sends it when too many
     jobs share a machine's memory: it was "killed by SIGKILL while compiling or rendering this
     shader", the student's 0."""

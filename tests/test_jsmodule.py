@@ -269,7 +269,7 @@ def test_array_buffers_count_against_the_javascript_limit_and_the_shader_tests_k
     )
     out = tmp_path / "r.json"
     r = subprocess.run(
-        [sys.executable, "-m", "vc10.cli", "grade", str(folder), "--out", str(out)],
+        [sys.executable, "-m", "vc10.cli", "grade", str(folder), "--out", str(out), "--webgl", "rules"],
         capture_output=True,
         text=True,
         timeout=300,

@@ -96,12 +96,15 @@ def test_the_course_formula_run_in_v8_matches_the_hand_derived_frame(gl_matrix):
 )
 def test_the_sandbox_stops_what_a_browser_would_not_survive(gl_matrix, body, problem):
     region = jstask.JSRegion(body, 7, "markers", "ex11.js")
+    # 1 s for the loop that never ends; the others end by themselves (the memory limit, the
+    # throw), waited for up to a limit no loaded machine reaches: at 1 s each was "did not finish"
+    timeout_s = 1 if "while (true) {}" in body else 120
     if problem is None:
         with pytest.raises(jstask.JSTaskError):
-            jstask.run_region(region, POSITIONS, UVS, FACES, gl_matrix, timeout_s=1, memory_mb=64)
+            jstask.run_region(region, POSITIONS, UVS, FACES, gl_matrix, timeout_s=timeout_s, memory_mb=64)
         return
     with pytest.raises(jstask.JSTaskError, match=re.escape(problem)):
-        jstask.run_region(region, POSITIONS, UVS, FACES, gl_matrix, timeout_s=1, memory_mb=64)
+        jstask.run_region(region, POSITIONS, UVS, FACES, gl_matrix, timeout_s=timeout_s, memory_mb=64)
 
 
 def test_the_sandbox_has_no_file_system_network_or_modules(gl_matrix):
@@ -127,6 +130,8 @@ def test_a_region_that_loops_for_ever_still_gets_results_json(tmp_path):
             str(rubric),
             "--out",
             str(tmp_path / "results.json"),
+            "--webgl",  # what the page compiles is not what is tested
+            "rules",
         ],
         capture_output=True,
         text=True,

@@ -263,7 +263,11 @@ def test_the_tangent_task_passes_exactly_where_the_course_page_computes_right_ta
     how, what = JS_CASES[name]
     page_dir, ex11, obj, inp = course
     data = _ex11(ex11, how)
-    run = page.run({"ex11.js": data}, timeout_s=8 if what in ("hangs", "waits") else 20)
+    # A case that never ends is cut at a short limit; every other ends by itself (its upload or
+    # its error), waited for up to a limit no loaded machine reaches (3 s of V8 and 20 s of the
+    # page were: a correct loop cut short under -n auto is "did not finish", the case failed).
+    endless = what in ("hangs", "waits")
+    run = page.run({"ex11.js": data}, timeout_s=8 if endless else 120)
     browser = _browser_right(run, reference, course)
     assert browser == (what == "right"), (name, run.hung, run.errors)
     if what in ("hangs", "waits"):
@@ -272,7 +276,9 @@ def test_the_tangent_task_passes_exactly_where_the_course_page_computes_right_ta
         assert run.errors
     try:
         region = jstask.js_region(decode(data), "ex11.js")
-        ran = jstask.run_loop(region, obj.positions, obj.uvs, obj.faces, gl_matrix_file, timeout_s=3)
+        ran = jstask.run_loop(
+            region, obj.positions, obj.uvs, obj.faces, gl_matrix_file, timeout_s=3 if endless else 120
+        )
         vc10 = jstask.page_verdict(ran, inp, jstask.page_upload(obj.positions, obj.faces, inp)).passed
         said = ""
     except jstask.JSTaskError as exc:

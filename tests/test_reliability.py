@@ -51,7 +51,7 @@ def test_no_scratch_path_reaches_the_student(tmp_path):
         zf.writestr("exercise/ex11.js", "// no shader here\n")
     out = tmp_path / "r.json"
     r = subprocess.run(
-        [sys.executable, "-m", "vc10.cli", "grade", str(bad), "--out", str(out)],
+        [sys.executable, "-m", "vc10.cli", "grade", str(bad), "--out", str(out), "--webgl", "rules"],
         capture_output=True,
         text=True,
         timeout=120,
@@ -62,7 +62,7 @@ def test_no_scratch_path_reaches_the_student(tmp_path):
     with zipfile.ZipFile(bad, "w") as zf:  # one that cannot be extracted: named so too
         zf.writestr("x" * 300 + "/shaders/fragmentShader.js", "export default `void main() {}`;\n")
     r = subprocess.run(
-        [sys.executable, "-m", "vc10.cli", "grade", str(bad), "--out", str(out)],
+        [sys.executable, "-m", "vc10.cli", "grade", str(bad), "--out", str(out), "--webgl", "rules"],
         capture_output=True,
         text=True,
         timeout=120,
@@ -77,7 +77,7 @@ def test_an_outside_line_is_named_relative_to_the_submission(tmp_path):
     folder = _folder(tmp_path, "bad_outside_constant")
     out = tmp_path / "r.json"
     r = subprocess.run(
-        [sys.executable, "-m", "vc10.cli", "grade", str(folder.resolve()), "--out", str(out)],
+        [sys.executable, "-m", "vc10.cli", "grade", str(folder.resolve()), "--out", str(out), "--webgl", "rules"],
         capture_output=True,
         text=True,
         timeout=300,
@@ -133,7 +133,8 @@ def test_a_large_valid_shader_is_refused_quickly_and_the_same_whatever_the_cache
     results = []
     for cache in ("--no-cache", None):
         out = tmp_path / f"r{len(results)}.json"
-        cmd = [sys.executable, "-m", "vc10.cli", "grade", str(big), "--out", str(out)] + ([cache] if cache else [])
+        cmd = [sys.executable, "-m", "vc10.cli", "grade", str(big), "--out", str(out), "--webgl", "rules"]
+        cmd += [cache] if cache else []  # the rules judge: Mesa's cache is what is tested, not the browser's compile
         r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
         assert r.returncode == 0, r.stderr
         res = json.loads(out.read_text())

@@ -95,7 +95,19 @@ def test_a_grade_report_shows_the_whole_frames_with_the_crop_and_the_counterexam
     sub = Path(__file__).resolve().parent / "submissions" / "bad_tb_swapped"
     out, report = tmp_path / "r.json", tmp_path / "r.html"
     r = subprocess.run(
-        [sys.executable, "-m", "vc10.cli", "grade", str(sub), "--out", str(out), "--report", str(report)],
+        [
+            sys.executable,
+            "-m",
+            "vc10.cli",
+            "grade",
+            str(sub),
+            "--out",
+            str(out),
+            "--report",
+            str(report),
+            "--webgl",
+            "rules",
+        ],
         capture_output=True,
         text=True,
         timeout=300,

@@ -130,7 +130,7 @@ def test_javascript_past_its_heap_limit_is_the_students_and_the_shader_tests_kee
         )
     )
     out = tmp_path / "r.json"
-    done = _vc10(["grade", str(folder), "--out", str(out)])
+    done = _vc10(["grade", str(folder), "--out", str(out), "--webgl", "rules"])  # the page's verdict is not tested
     assert done.returncode == 0, done.stderr
     res = json.loads(out.read_text())
     assert res["extra_data"]["status"] == "graded" and "graders_fault" not in res["extra_data"]

@@ -122,7 +122,19 @@ def graded_report(tmp_path_factory):
     shutil.copyfile(CORPUS / "bad_js_swapped" / "ex11.js", sub / "ex11.js")
     out, report = tmp / "results.json", tmp / "report.html"
     r = subprocess.run(
-        [sys.executable, "-m", "vc10.cli", "grade", str(sub), "--out", str(out), "--report", str(report)],
+        [
+            sys.executable,
+            "-m",
+            "vc10.cli",
+            "grade",
+            str(sub),
+            "--out",
+            str(out),
+            "--report",
+            str(report),
+            "--webgl",
+            "rules",
+        ],
         capture_output=True,
         text=True,
         timeout=300,
