@@ -291,9 +291,9 @@ def test_a_stopped_grade_writes_results_and_leaves_no_process(tmp_path, sig):
     )
     scratch = tmp_path / "tmp"
     # the child is compiling or drawing the student's shader, or waiting for their JavaScript
-    assert eventually(lambda: any(_in_students_code(w) for w in scratch.glob("vc10-grade-*")), 120)
+    assert eventually(lambda: any(_in_students_code(w) for w in scratch.glob("vc10-grade-*")), 300)
     proc.send_signal(sig)
-    _, err = proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=300)  # waited on: a loaded machine took over 60 s to stop
     assert proc.returncode == 128 + sig, err
     data = json.loads((tmp_path / "r.json").read_text())
     assert gradescope.validate(data) == [] and data["extra_data"]["status"] == "stopped"
@@ -344,7 +344,7 @@ def test_the_prestarted_child_grades_under_its_limit_in_its_own_session(tmp_path
         assert os.getsid(found) == found
     finally:
         proc.send_signal(signal.SIGTERM)
-        proc.communicate(timeout=60)
+        proc.communicate(timeout=300)
 
 
 @pytest.mark.gl
@@ -393,7 +393,7 @@ def test_a_stopped_batch_leaves_results_for_every_started_submission_and_a_rerun
     )
     ours = {pid for pid in _fork_servers() - servers if _ppid(pid) == proc.pid}  # not another test's batch
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=120)
+    _, err = proc.communicate(timeout=300)
     assert proc.returncode == 128 + signal.SIGINT, err
     assert "Traceback" not in err
     assert _none_left(scratch), (_sandboxes(scratch), _scratch(scratch))
@@ -477,8 +477,12 @@ def test_a_grade_paused_past_the_time_limit_gives_no_timeout(tmp_path, warm_solu
     out = tmp_path / ("r.json" if command == "grade" else "out")
     args = [CORPUS / "ok_solution", "--out", out, "--rubric", rubric]
     proc = _waiting_for_its_child(scratch, command, *args)
-    children = [pid for pid in _sandboxes(scratch) if pid != proc.pid]
-    assert children
+
+    def its_children() -> list[int]:
+        return [pid for pid in _sandboxes(scratch) if pid != proc.pid]
+
+    assert eventually(lambda: its_children() != []), "no grading child started"  # a batch forks it after the request
+    children = its_children()
     proc.send_signal(signal.SIGSTOP)
     stopped = time.monotonic()
     if paused == "everything":
@@ -489,7 +493,7 @@ def test_a_grade_paused_past_the_time_limit_gives_no_timeout(tmp_path, warm_solu
     if paused == "everything":
         _signal_groups(children, signal.SIGCONT)
     proc.send_signal(signal.SIGCONT)
-    _, err = proc.communicate(timeout=120)
+    _, err = proc.communicate(timeout=300)
     assert proc.returncode == 0, err
     data = json.loads((out if command == "grade" else out / "ok_solution" / "results.json").read_text())
     assert data["extra_data"]["status"] == "graded" and data["score"] == 100, data.get("output")
@@ -508,7 +512,7 @@ def test_a_child_killed_from_outside_is_the_graders_not_the_students(tmp_path):
     assert children
     for pid in children:
         os.kill(pid, signal.SIGKILL)
-    _, err = proc.communicate(timeout=120)
+    _, err = proc.communicate(timeout=300)
     data = json.loads(out.read_text())
     assert proc.returncode == 3, err
     assert data["extra_data"]["status"] == "infrastructure" and data["extra_data"]["graders_fault"] is True

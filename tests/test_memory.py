@@ -146,7 +146,7 @@ def test_the_grade_is_every_process_of_the_session_and_their_descendants_outside
         def sessions(found: set) -> set[int]:
             return {os.getsid(p) for p, _ in found}
 
-        deadline = time.monotonic() + 10
+        deadline = time.monotonic() + 60  # a generous deadline: the condition ends the wait
         found: set = set()
         while (len(found) < 3 or len(sessions(found)) < 2) and time.monotonic() < deadline:
             time.sleep(0.1)
@@ -169,7 +169,7 @@ def test_a_process_without_a_command_line_is_named_by_the_kernel_and_asked_again
     its comm for that sample, never kept under a number; a readable one is named and kept.
     (CI once reported the reference upload's Node child as "process 25790" for the whole grade.)"""
     zombie = subprocess.Popen(["sleep", "0"])  # not waited for: a zombie, its cmdline empty
-    deadline = time.monotonic() + 10
+    deadline = time.monotonic() + 60  # a generous deadline: the condition ends the wait
     while time.monotonic() < deadline and Path(f"/proc/{zombie.pid}/stat").read_text().split(") ")[1][0] != "Z":
         time.sleep(0.01)
     start = int(Path(f"/proc/{zombie.pid}/stat").read_text().rsplit(")", 1)[1].split()[19])
@@ -179,7 +179,7 @@ def test_a_process_without_a_command_line_is_named_by_the_kernel_and_asked_again
     zombie.wait()
     me = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)", "webgl_vc10_page_x"])
     try:
-        deadline = time.monotonic() + 10
+        deadline = time.monotonic() + 60  # a generous deadline: the condition ends the wait
         while time.monotonic() < deadline and b"webgl_vc10_page_x" not in Path(f"/proc/{me.pid}/cmdline").read_bytes():
             time.sleep(0.01)
         start = int(Path(f"/proc/{me.pid}/stat").read_text().rsplit(")", 1)[1].split()[19])
