@@ -223,8 +223,8 @@ def _sandboxes(under: Path) -> list[int]:
 
 
 def _none_left(under: Path) -> bool:
-    """No sandboxed child and no scratch folder of this test is left under ``under`` once the
-    processes ending have ended (waited for, not a fixed pause: a loaded machine outlasts one)."""
+    """No sandboxed child and no scratch folder of this test is left under ``under``: polled until
+    the ending processes are gone (a fixed pause before looking is outlasted on a loaded machine)."""
     return eventually(lambda: _sandboxes(under) == [] and _scratch(under) == set())
 
 
