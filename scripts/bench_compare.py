@@ -22,8 +22,9 @@ from pathlib import Path
 from _bench import median_ms
 
 import vc10
-from vc10.compare.metrics import compare, compare_general, flip_metrics
-from vc10.core.scene import shader_path
+from vc10.compare.general import compare_general, flip_metrics
+from vc10.compare.metrics import compare
+from vc10.core.resources import shader_path
 
 
 def baseline_compare(ref: str):

@@ -36,8 +36,9 @@ def measure() -> dict:
     import importlib
 
     import vc10
-    from vc10.grading.grader import Grader, load_rubric
+    from vc10.grading.grader import Grader
     from vc10.grading.handin.submission import read_submission
+    from vc10.grading.rubric import load_rubric
 
     expected = json.loads((REPO / "tests" / "submissions" / "expected.json").read_text())
     failing = [n for n, e in expected.items() if not all(e["tests"].values()) and e["form"] == "folder"]

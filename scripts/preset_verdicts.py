@@ -13,10 +13,11 @@ import time
 from pathlib import Path
 
 import vc10
-from vc10.core import presets
+from vc10.core.options import QUALITIES
 from vc10.grading import presets as grading_presets
-from vc10.grading.grader import Grader, load_rubric
+from vc10.grading.grader import Grader
 from vc10.grading.handin.submission import read_submission
+from vc10.grading.rubric import load_rubric
 
 CORPUS = Path(__file__).resolve().parents[1] / "tests" / "submissions"
 
@@ -26,7 +27,7 @@ def main() -> None:
     ctx = vc10.create_context()
     print("| preset | size | times | AA | median s per submission (warm) | verdicts equal to the expected (default) |")
     print("| --- | --- | --- | --- | --- | --- |")
-    for q in presets.QUALITIES:
+    for q in QUALITIES:
         rubric = grading_presets.grade_rubric(load_rubric(), q)
         with tempfile.TemporaryDirectory() as tmp:
             g = Grader(ctx, vc10.default_scene(), rubric, Path(tmp))

@@ -26,8 +26,9 @@ sys.path.insert(0, str(REPO))
 
 import vc10  # noqa: E402
 from vc10.compare import references  # noqa: E402
-from vc10.compare.metrics import DEFAULT_TOLERANCE, Comparison, Tolerance, compare  # noqa: E402
-from vc10.compare.tolerance import closeness  # noqa: E402
+from vc10.compare.general import Comparison  # noqa: E402
+from vc10.compare.metrics import compare  # noqa: E402
+from vc10.compare.tolerance import DEFAULT_TOLERANCE, Tolerance, closeness  # noqa: E402
 from vc10.study.variants import WRONG  # noqa: E402
 
 RASTERIZERS = {

@@ -38,7 +38,7 @@ from _bench import median_ms
 import vc10
 from vc10.core.images import load_cubemap, load_rgba
 from vc10.core.render import RenderOptions
-from vc10.core.scene import asset_path
+from vc10.core.resources import asset_path
 from vc10.study import analytic
 from vc10.study import raycast as reference
 

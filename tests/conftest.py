@@ -155,7 +155,8 @@ def looping_javascript(tmp_path: Path, rubric_text: str) -> tuple[Path, Path]:
 @pytest.fixture(scope="module")
 def grader(session_ctx, tmp_path_factory):
     """A grader on vc10's own scene and the shipped rubric (a module may define its own)."""
-    from vc10.grading.grader import Grader, load_rubric
+    from vc10.grading.grader import Grader
+    from vc10.grading.rubric import load_rubric
 
     g = Grader(session_ctx, vc10.default_scene(), load_rubric(), tmp_path_factory.mktemp("grader"))
     yield g

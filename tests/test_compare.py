@@ -7,7 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from vc10.compare.metrics import Tolerance, compare, pixel_stats, window_failing
+from vc10.compare.general import window_failing
+from vc10.compare.metrics import compare, pixel_stats
+from vc10.compare.tolerance import Tolerance
 
 
 def frame(h=4, w=5, value=(100, 100, 100, 255)):
@@ -128,7 +130,7 @@ def test_pixel_stats():
 
 
 def test_box_mean_against_brute_force():
-    from vc10.compare.metrics import box_mean
+    from vc10.compare.general import box_mean
 
     rng = np.random.default_rng(3)
     for h, w, size in ((40, 50, 5), (40, 50, 33), (10, 12, 33), (7, 9, 1)):
@@ -151,7 +153,7 @@ def test_box_mean_against_brute_force():
 
 
 def test_local_shift_is_the_largest_regional_mean():
-    from vc10.compare.metrics import local_shift
+    from vc10.compare.general import local_shift
 
     a = np.full((200, 200, 4), 100, np.uint8)
     b = a.copy()
@@ -163,7 +165,7 @@ def test_local_shift_is_the_largest_regional_mean():
 def test_the_window_test_looks_both_ways():
     # A one-pixel white line on black: from black to the line's frame every black pixel finds a
     # black neighbour (a one-way test passes it); from the line to black no white is found.
-    from vc10.compare.metrics import window_failing
+    from vc10.compare.general import window_failing
 
     black = np.zeros((20, 20, 4), np.uint8)
     black[..., 3] = 255
@@ -209,7 +211,7 @@ def test_the_default_per_pixel_threshold_is_24():
 def test_the_rgba8_path_gives_the_general_paths_figures(case):
     # compare() takes a path for two RGBA8 frames that works on the differing pixels alone;
     # its every figure must be the general (whole-frame) path's.
-    from vc10.compare.metrics import compare_general
+    from vc10.compare.general import compare_general
 
     rng = np.random.default_rng(7)
     a = rng.integers(0, 256, (90, 120, 4), dtype=np.uint8)
@@ -275,7 +277,7 @@ def test_one_table_holds_every_limited_metric():
     verdict, the reasons and the grader's closeness all read that row."""
     from dataclasses import fields
 
-    from vc10.compare.metrics import Comparison
+    from vc10.compare.general import Comparison
     from vc10.compare.tolerance import LIMITS, Tolerance
 
     limits = {f.name for f in fields(Tolerance) if f.name.startswith("max_")}

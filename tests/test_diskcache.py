@@ -219,7 +219,7 @@ def test_the_exercise_fingerprint_is_the_same_in_every_process():
 def test_a_cached_frame_is_found_again_and_missed_when_any_input_changes(renderer, tmp_path):
     from vc10.core.framecache import cached_arrays
     from vc10.core.render import RenderOptions
-    from vc10.core.scene import shader_path
+    from vc10.core.resources import shader_path
 
     frag = tmp_path / "solution.frag"
     frag.write_text(shader_path("solution.frag").read_text())

@@ -11,7 +11,7 @@ import pytest
 
 import vc10
 from vc10.core.images import save_png
-from vc10.core.scene import asset_path
+from vc10.core.resources import asset_path
 from vc10.grading.probes import function as probe
 from vc10.study import analytic
 from vc10.study import extremes as X

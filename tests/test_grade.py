@@ -15,9 +15,10 @@ import pytest
 import vc10
 from vc10.core.shaders import ShaderSource
 from vc10.exercise.lighting import LIGHTING
-from vc10.grading.grader import Grader, load_rubric
+from vc10.grading.grader import Grader
 from vc10.grading.handin.submission import SubmissionError, check_zip, load_submission, read_submission
 from vc10.grading.platforms import gradescope
+from vc10.grading.rubric import load_rubric
 from vc10.grading.webgl import check_webgl1
 
 from .conftest import looping_javascript

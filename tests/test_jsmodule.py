@@ -104,7 +104,8 @@ def test_other_modules_are_evaluated_by_v8():
 @pytest.fixture(scope="module")
 def grader(session_ctx, tmp_path_factory):
     import vc10
-    from vc10.grading.grader import Grader, load_rubric
+    from vc10.grading.grader import Grader
+    from vc10.grading.rubric import load_rubric
 
     return Grader(session_ctx, vc10.default_scene(), load_rubric(), tmp_path_factory.mktemp("g"))
 
@@ -221,9 +222,9 @@ def test_the_phong_probe_leaves_the_students_program_alone(grader, edit, passes)
 
 
 def _js_region(body: str):
-    from vc10.grading.checks import jstask
+    from vc10.grading.handin import javascript
 
-    return jstask.JSRegion(body, 1, "markers", "ex11.js")
+    return javascript.JSRegion(body, 1, "markers", "ex11.js")
 
 
 @pytest.mark.parametrize(
@@ -236,16 +237,18 @@ def _js_region(body: str):
     ],
 )
 def test_the_region_cannot_reach_the_harness(extra):
-    from vc10.grading.checks import jstask
+    from vc10.browser import glmatrix
+    from vc10.grading.checks import jsrun
+    from vc10.grading.handin import javascript
     from vc10.grading.handin.regions import markers  # noqa: F401  (the corpus' region)
 
     from .test_jstask import FACES, POSITIONS, UVS
 
     body = (HERE / "submissions" / "ok_solution" / "ex11.js").read_text()
-    region = jstask.js_region(body, "ex11.js")
-    good = jstask.run_region(region, POSITIONS, UVS, FACES, jstask.gl_matrix_path())
-    hijacked = jstask.JSRegion(region.body + extra, region.first_line, "markers", "ex11.js")
-    got = jstask.run_region(hijacked, POSITIONS, UVS, FACES, jstask.gl_matrix_path())
+    region = javascript.js_region(body, "ex11.js")
+    good = jsrun.run_region(region, POSITIONS, UVS, FACES, glmatrix.gl_matrix_path())
+    hijacked = javascript.JSRegion(region.body + extra, region.first_line, "markers", "ex11.js")
+    got = jsrun.run_region(hijacked, POSITIONS, UVS, FACES, glmatrix.gl_matrix_path())
     import numpy as np
 
     assert np.array_equal(good[0], got[0], equal_nan=True) and np.array_equal(good[1], got[1], equal_nan=True)

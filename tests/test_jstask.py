@@ -16,7 +16,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vc10.grading.checks import jstask
+from vc10.browser import glmatrix
+from vc10.grading.checks import jsrun, jstask
+from vc10.grading.handin import javascript
 from vc10.grading.platforms import gradescope
 
 from .conftest import looping_javascript
@@ -51,8 +53,8 @@ EXPECTED_B = np.array([[0, 1, 0], [0, 1, 0], [1, 0, 0], [0, 1, 0]], np.float64)
 
 @pytest.fixture(scope="module")
 def gl_matrix() -> Path:
-    path = jstask.gl_matrix_path()
-    assert path is not None, f"gl-matrix 2.8.1 is missing: {jstask.GL_MATRIX_HINT}"
+    path = glmatrix.gl_matrix_path()
+    assert path is not None, f"gl-matrix 2.8.1 is missing: {glmatrix.GL_MATRIX_HINT}"
     return path
 
 
@@ -64,19 +66,19 @@ def test_formula_on_hand_derived_triangles():
 
 
 def test_region_by_markers_and_by_the_framework_around_it():
-    region = jstask.js_region(EX11, "ex11.js")
+    region = javascript.js_region(EX11, "ex11.js")
     assert region.how == "markers" and region.body.strip().startswith("// Compute")
     assert EX11.splitlines()[region.first_line - 2].strip() == "// ================ TASK 3a) ======================="
     damaged = EX11.replace("// ================ END TASK 3a) ===================", "// end of my code")
-    region = jstask.js_region(damaged, "ex11.js")
+    region = javascript.js_region(damaged, "ex11.js")
     assert "framework's `var bitang`" in region.how and "tang[0] =" in region.body and "for (var j" not in region.body
-    with pytest.raises(jstask.JSTaskError, match="no `// ==== TASK 3a"):
-        jstask.js_region("var x = 1;\n", "ex11.js")
+    with pytest.raises(javascript.JSTaskError, match="no `// ==== TASK 3a"):
+        javascript.js_region("var x = 1;\n", "ex11.js")
 
 
 def test_the_course_formula_run_in_v8_matches_the_hand_derived_frame(gl_matrix):
-    region = jstask.js_region(EX11, "ex11.js")
-    tang, bitang = jstask.run_region(region, POSITIONS, UVS, FACES, gl_matrix)
+    region = javascript.js_region(EX11, "ex11.js")
+    tang, bitang = jsrun.run_region(region, POSITIONS, UVS, FACES, gl_matrix)
     np.testing.assert_allclose(tang, EXPECTED_T, atol=1e-6)
     np.testing.assert_allclose(bitang, EXPECTED_B, atol=1e-6)
     assert jstask.judge(tang, bitang, jstask.tangent_inputs(POSITIONS, UVS, FACES)).passed
@@ -95,13 +97,13 @@ def test_the_course_formula_run_in_v8_matches_the_hand_derived_frame(gl_matrix):
     ],
 )
 def test_the_sandbox_stops_what_a_browser_would_not_survive(gl_matrix, body, problem):
-    region = jstask.JSRegion(body, 7, "markers", "ex11.js")
+    region = javascript.JSRegion(body, 7, "markers", "ex11.js")
     if problem is None:
-        with pytest.raises(jstask.JSTaskError):
-            jstask.run_region(region, POSITIONS, UVS, FACES, gl_matrix, timeout_s=1, memory_mb=64)
+        with pytest.raises(javascript.JSTaskError):
+            jsrun.run_region(region, POSITIONS, UVS, FACES, gl_matrix, timeout_s=1, memory_mb=64)
         return
-    with pytest.raises(jstask.JSTaskError, match=re.escape(problem)):
-        jstask.run_region(region, POSITIONS, UVS, FACES, gl_matrix, timeout_s=1, memory_mb=64)
+    with pytest.raises(javascript.JSTaskError, match=re.escape(problem)):
+        jsrun.run_region(region, POSITIONS, UVS, FACES, gl_matrix, timeout_s=1, memory_mb=64)
 
 
 def test_the_sandbox_has_no_file_system_network_or_modules(gl_matrix):
@@ -109,7 +111,7 @@ def test_the_sandbox_has_no_file_system_network_or_modules(gl_matrix):
         "    var kinds = [typeof require, typeof process, typeof fetch, typeof XMLHttpRequest, typeof Deno];\n"
         "    tang[0] = kinds.every(function (k) { return k === 'undefined'; }) ? 1 : 2;\n"
     )
-    tang, _ = jstask.run_region(jstask.JSRegion(body, 1, "markers", "ex11.js"), POSITIONS, UVS, FACES, gl_matrix)
+    tang, _ = jsrun.run_region(javascript.JSRegion(body, 1, "markers", "ex11.js"), POSITIONS, UVS, FACES, gl_matrix)
     assert (tang[:, 0] == 1).all()
 
 

@@ -12,7 +12,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vc10.grading.checks import jstask
+from vc10.browser import glmatrix
+from vc10.grading.checks import jsrun
+from vc10.grading.handin import javascript
 from vc10.grading.sandbox import modulepage
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -24,8 +26,8 @@ FACES = np.array([[0, 1, 2], [0, 2, 3]], np.uint32)
 
 @pytest.fixture(scope="module")
 def gl_matrix() -> Path:
-    path = jstask.gl_matrix_path()
-    assert path is not None, jstask.GL_MATRIX_HINT
+    path = glmatrix.gl_matrix_path()
+    assert path is not None, glmatrix.GL_MATRIX_HINT
     assert modulepage.node_path() is not None, "no Node 25+ (Playwright's own: pip install playwright)"
     assert modulepage.node_modules(path) is not None, "jsdom is not beside gl-matrix: npm ci"
     return path
@@ -51,9 +53,9 @@ def _file(top: str) -> str:
 
 
 def _said(top: str, gl_matrix: Path, timeout_s: float = 5.0) -> str:
-    region = jstask.js_region(_file(top), "ex11.js")
-    with pytest.raises(jstask.JSTaskError) as info:
-        jstask.run_loop(region, POSITIONS, UVS, FACES, gl_matrix, timeout_s=timeout_s)
+    region = javascript.js_region(_file(top), "ex11.js")
+    with pytest.raises(javascript.JSTaskError) as info:
+        jsrun.run_loop(region, POSITIONS, UVS, FACES, gl_matrix, timeout_s=timeout_s)
     return str(info.value)
 
 
@@ -103,22 +105,24 @@ def test_unbounded_allocation_is_stopped_at_the_memory_limit(gl_matrix):
 
 def test_a_shader_module_that_does_not_parse_stops_the_page(gl_matrix):
     """The module's own fate: an imported module that is not JavaScript stops ``ex11.js`` too."""
-    region = jstask.js_region(_file(""), "ex11.js")
+    region = javascript.js_region(_file(""), "ex11.js")
     modules = dict(modulepage.page_modules())
     modules["/shaders/vertexShader.js"] = "export default `unclosed;\n"
     with pytest.raises(
-        jstask.JSTaskError, match=r"SyntaxError: .* \(in shaders/vertexShader\.js, which the file imports\)"
+        javascript.JSTaskError, match=r"SyntaxError: .* \(in shaders/vertexShader\.js, which the file imports\)"
     ):
-        jstask.run_loop(region, POSITIONS, UVS, FACES, gl_matrix, modules=tuple(modules.items()))
+        jsrun.run_loop(region, POSITIONS, UVS, FACES, gl_matrix, modules=tuple(modules.items()))
 
 
 def test_a_nul_byte_in_a_shader_module_leaves_the_module_loading(gl_matrix):
     """A NUL inside the module's template string is a character of its string, nothing more."""
-    region = jstask.js_region(_file("if (vsSource.indexOf('\\0') < 0) throw new Error('no NUL');"), "ex11.js")
+    region = javascript.js_region(_file("if (vsSource.indexOf('\\0') < 0) throw new Error('no NUL');"), "ex11.js")
     modules = dict(modulepage.page_modules())
     modules["/shaders/vertexShader.js"] = "export default `void main() {}\0`;\n"
-    with pytest.raises(jstask.JSTaskError, match="your file runs to its end without an error"):  # (it draws nothing)
-        jstask.run_loop(region, POSITIONS, UVS, FACES, gl_matrix, modules=tuple(modules.items()))
+    with pytest.raises(
+        javascript.JSTaskError, match="your file runs to its end without an error"
+    ):  # (it draws nothing)
+        jsrun.run_loop(region, POSITIONS, UVS, FACES, gl_matrix, modules=tuple(modules.items()))
 
 
 def test_the_dom_is_the_course_index_html_less_its_obj_text(exercise):

@@ -13,10 +13,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from vc10.browser import glmatrix
 from vc10.core.jsmodule import decode, module_string
 from vc10.core.mesh import read_obj
 from vc10.errors import ShaderError
-from vc10.grading.checks import jstask
+from vc10.grading.checks import jsrun, jstask, jsupload
+from vc10.grading.handin import javascript
 
 pytestmark = pytest.mark.usefixtures("chromium")  # skips without Chromium; fails under VC10_REQUIRE_CHROMIUM=1
 
@@ -271,11 +273,11 @@ def test_the_tangent_task_passes_exactly_where_the_course_page_computes_right_ta
     if what == "throws":
         assert run.errors
     try:
-        region = jstask.js_region(decode(data), "ex11.js")
-        ran = jstask.run_loop(region, obj.positions, obj.uvs, obj.faces, gl_matrix_file, timeout_s=3)
-        vc10 = jstask.page_verdict(ran, inp, jstask.page_upload(obj.positions, obj.faces, inp)).passed
+        region = javascript.js_region(decode(data), "ex11.js")
+        ran = jsrun.run_loop(region, obj.positions, obj.uvs, obj.faces, gl_matrix_file, timeout_s=3)
+        vc10 = jsupload.page_verdict(ran, inp, jsupload.page_upload(obj.positions, obj.faces, inp)).passed
         said = ""
-    except jstask.JSTaskError as exc:
+    except javascript.JSTaskError as exc:
         vc10, said = False, str(exc)
     assert vc10 == browser, (name, said)
     if what == "hangs":
@@ -366,8 +368,8 @@ def test_the_module_loads_in_vc10_exactly_where_it_loads_in_the_page(encoding, p
 
 @pytest.fixture(scope="module")
 def gl_matrix_file():
-    path = jstask.gl_matrix_path()
-    assert path is not None, jstask.GL_MATRIX_HINT
+    path = glmatrix.gl_matrix_path()
+    assert path is not None, glmatrix.GL_MATRIX_HINT
     return path
 
 
@@ -520,15 +522,15 @@ def test_the_page_realm_has_webgl_1_as_chromium_lists_it(page):
 def test_vc10s_page_uploads_what_chromium_uploads_and_the_float64_page_agrees(course, reference, gl_matrix_file):
     """The course page with the solution's region: the tangents vc10's V8 page draws with are
     Chromium's, bit for bit (both float32 from the same gl-matrix code); the float64 page of
-    ``jstask.page_upload`` (the reference where the solution cannot run in a student's file) is
+    ``jsupload.page_upload`` (the reference where the solution cannot run in a student's file) is
     within the upload tolerance of them at every vertex it decides."""
     _, ex11, obj, inp = course
-    region = jstask.js_region(decode(_ex11(ex11, SOL)), "ex11.js")
-    ran = jstask.run_loop(region, obj.positions, obj.uvs, obj.faces, gl_matrix_file)
+    region = javascript.js_region(decode(_ex11(ex11, SOL)), "ex11.js")
+    ran = jsrun.run_loop(region, obj.positions, obj.uvs, obj.faces, gl_matrix_file)
     assert ran.page is not None and ran.page.drawn
     assert np.array_equal(ran.page.uploaded_tang, reference[0])
     assert np.array_equal(ran.page.uploaded_bitang, reference[1])
-    expected = jstask.page_upload(obj.positions, obj.faces, inp)
+    expected = jsupload.page_upload(obj.positions, obj.faces, inp)
     err = np.maximum(np.abs(expected.tang - reference[0]).max(1), np.abs(expected.bitang - reference[1]).max(1))
     assert expected.decided.sum() > 0.9 * len(obj.positions)
-    assert err[expected.decided].max() <= jstask.UPLOAD_TOLERANCE / 2  # measured: 3.4e-5
+    assert err[expected.decided].max() <= jsupload.UPLOAD_TOLERANCE / 2  # measured: 3.4e-5

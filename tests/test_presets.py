@@ -10,8 +10,9 @@ import vc10
 from vc10.compare import references
 from vc10.core import presets
 from vc10.grading import presets as grading_presets
-from vc10.grading.grader import Grader, load_rubric
+from vc10.grading.grader import Grader
 from vc10.grading.handin.submission import read_submission
+from vc10.grading.rubric import load_rubric
 
 from .test_grade import EXPECTED, corpus_path
 

@@ -10,7 +10,8 @@ import pytest
 
 import vc10
 from vc10.core.images import load_cubemap, load_rgba
-from vc10.core.scene import Camera, Light, asset_path
+from vc10.core.resources import asset_path
+from vc10.core.scene import Camera, Light
 from vc10.study import analytic
 from vc10.study import raycast as reference
 

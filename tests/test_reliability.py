@@ -23,7 +23,8 @@ SOLUTION_JS = CORPUS / "ok_solution" / "shaders" / "fragmentShader.js"
 @pytest.fixture(scope="module")
 def grader(session_ctx, tmp_path_factory):
     import vc10
-    from vc10.grading.grader import Grader, load_rubric
+    from vc10.grading.grader import Grader
+    from vc10.grading.rubric import load_rubric
 
     return Grader(session_ctx, vc10.default_scene(), load_rubric(), tmp_path_factory.mktemp("g"))
 

@@ -12,7 +12,8 @@ import vc10
 from vc10.compare.metrics import pixel_stats
 from vc10.core.images import load_cubemap, load_rgba
 from vc10.core.render import RenderOptions, box_downsample
-from vc10.core.scene import Camera, Light, asset_path, default_scene, shader_path
+from vc10.core.resources import asset_path, shader_path
+from vc10.core.scene import Camera, Light, default_scene
 from vc10.study import extremes as X
 
 from .conftest import flat_png, write_obj

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vc10.core.scene import default_scene, shader_path
+from vc10.core.resources import shader_path
+from vc10.core.scene import default_scene
 from vc10.core.shaders import (
     ShaderSource,
     check_interface,

@@ -10,7 +10,7 @@ import re
 
 import pytest
 
-from vc10.core.scene import shader_path
+from vc10.core.resources import shader_path
 from vc10.core.shaders import REFERENCE_LINE_BASE, ShaderSource, compile_program, load_shader
 from vc10.errors import ShaderCompileError
 from vc10.exercise.lighting import LIGHTING

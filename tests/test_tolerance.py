@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 from vc10.compare import references
-from vc10.compare.metrics import DEFAULT_TOLERANCE, compare
+from vc10.compare.metrics import compare
+from vc10.compare.tolerance import DEFAULT_TOLERANCE
 from vc10.study.variants import WRONG
 
 STORE = references.store_dir()

@@ -1,7 +1,7 @@
 """gl-matrix 2.8.1, the course page's matrix library: found where npm put it, checked by its hash,
 and fetched with npm into vc10's cache where it is missing.
 
-The browser page and the JavaScript task (``vc10.grading.checks.jstask``) both load this one file, so
+The browser page and the JavaScript task (``vc10.grading.checks.jsrun``) both load this one file, so
 that every matrix and vector is the Float32Array the course's page would have.
 """
 

@@ -10,14 +10,15 @@ from pathlib import Path
 
 import numpy as np
 
-from vc10.compare.metrics import channel_diff
+from vc10.compare.general import channel_diff
 from vc10.core.images import save_png, to_rgba8
 
 KINDS = ("expected", "obtained", "diff", "heat", "side")
 AMPLIFY = 8.0
 
 
-def _rgba8(frame: np.ndarray) -> np.ndarray:
+def opaque_rgba8(frame: np.ndarray) -> np.ndarray:
+    """A frame as the opaque RGBA8 picture every artifact is saved as (RGB gains alpha 255)."""
     out = to_rgba8(frame)
     if out.shape[-1] == 3:
         out = np.concatenate([out, np.full(out.shape[:2] + (1,), 255, np.uint8)], -1)
@@ -46,7 +47,7 @@ def heat_image(expected: np.ndarray, obtained: np.ndarray, full_scale: float = 3
 
 def side_by_side(expected: np.ndarray, obtained: np.ndarray) -> np.ndarray:
     """expected | obtained | amplified difference, with a 4-pixel grey gutter."""
-    e, o, d = _rgba8(expected), _rgba8(obtained), diff_image(expected, obtained)
+    e, o, d = opaque_rgba8(expected), opaque_rgba8(obtained), diff_image(expected, obtained)
     gutter = np.full((e.shape[0], 4, 4), (128, 128, 128, 255), np.uint8)
     return np.concatenate([e, gutter, o, gutter, d], axis=1)
 
@@ -59,11 +60,11 @@ def write_artifacts(folder: Path, name: str, expected: np.ndarray, obtained: np.
     """Write the five artifact PNGs of case ``name``; returns their paths."""
     paths = artifact_paths(folder, name)
     if expected.shape[:2] != obtained.shape[:2]:  # nothing to diff: keep the two frames
-        save_png(paths["expected"], _rgba8(expected))
-        save_png(paths["obtained"], _rgba8(obtained))
+        save_png(paths["expected"], opaque_rgba8(expected))
+        save_png(paths["obtained"], opaque_rgba8(obtained))
         return {k: paths[k] for k in ("expected", "obtained")}
-    save_png(paths["expected"], _rgba8(expected))
-    save_png(paths["obtained"], _rgba8(obtained))
+    save_png(paths["expected"], opaque_rgba8(expected))
+    save_png(paths["obtained"], opaque_rgba8(obtained))
     save_png(paths["diff"], diff_image(expected, obtained))
     save_png(paths["heat"], heat_image(expected, obtained))
     save_png(paths["side"], side_by_side(expected, obtained))

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from vc10.compare.tolerance import BROWSER_TOLERANCE, DEFAULT_TOLERANCE, LIMITS, Tolerance  # noqa: F401  (vc10.compare.metrics names stay)
+from vc10.compare.tolerance import DEFAULT_TOLERANCE, LIMITS, Tolerance
 
 
 @dataclass(frozen=True)

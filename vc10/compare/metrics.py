@@ -6,7 +6,7 @@ Inf always count as mismatches: a naive ``abs(a - b) > tol`` is False for NaN an
 pass, so every test is written as "not (within tolerance)" and non-finite values are turned into
 +inf differences first. :func:`compare` is the entry point: two RGBA8 frames take
 :mod:`vc10.compare.rgba8`, anything else :mod:`vc10.compare.general`, which holds the record and
-the helpers both share (their names stay importable from here).
+the helpers both share.
 
 Writing artifacts (diff images) is :mod:`vc10.compare.artifacts`' job; nothing here touches the disk.
 """
@@ -17,21 +17,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vc10.compare.general import (  # noqa: F401  (vc10.compare.metrics' names stay)
-    BROWSER_TOLERANCE,
-    DEFAULT_TOLERANCE,
+from vc10.compare.general import (
     Comparison,
-    Tolerance,
-    box_mean,
-    channel_diff,
     compare_general,
-    flip_metrics,
-    local_shift,
-    signed_difference,
-    to_255,
-    window_failing,
 )
 from vc10.compare.rgba8 import compare_u8
+from vc10.compare.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 
 def compare(

@@ -34,7 +34,8 @@ import pytest
 if TYPE_CHECKING:  # imported when a frame is checked: a pytest run that uses no frame loads none of it
     import numpy as np
 
-    from vc10.compare.metrics import Comparison, Tolerance
+    from vc10.compare.general import Comparison
+    from vc10.compare.tolerance import Tolerance
 
 _USED = pytest.StashKey[bool]()
 
@@ -146,7 +147,7 @@ def frame_regression(request: pytest.FixtureRequest) -> FrameRegression:
     references = root / config.getini("vc10_references")
     artifacts = root / _option(config, "--vc10-artifacts", "vc10_artifacts")
     regen = bool(_option(config, "--vc10-regen", "vc10_regen"))
-    from vc10.compare.metrics import Tolerance
+    from vc10.compare.tolerance import Tolerance
 
     try:
         tolerance = Tolerance.parse(config.getini("vc10_tolerance"))

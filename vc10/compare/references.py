@@ -22,12 +22,15 @@ from typing import Any
 import numpy as np
 
 from vc10 import __version__
-from vc10.compare.metrics import DEFAULT_TOLERANCE, Comparison, Tolerance, compare
+from vc10.compare.general import Comparison
+from vc10.compare.metrics import compare
+from vc10.compare.tolerance import DEFAULT_TOLERANCE, Tolerance
 from vc10.core.atomic import write_atomic
 from vc10.core.context import ContextInfo
 from vc10.core.images import load_rgba, save_png, to_rgba8
 from vc10.core.render import Renderer, RenderOptions
-from vc10.core.scene import CUBE_FACES, Scene, asset_path, default_scene
+from vc10.core.resources import asset_path
+from vc10.core.scene import CUBE_FACES, Scene, default_scene
 from vc10.errors import ReferenceMissingError, SceneError
 
 
@@ -291,7 +294,7 @@ def check_browser(
     on_compared: Callable[[str, np.ndarray, np.ndarray, Comparison], None] | None = None,
 ) -> list[CheckResult]:
     """The course scene against the course page's own frames (``DIR/browser``), goal tolerance."""
-    from vc10.compare.metrics import BROWSER_TOLERANCE
+    from vc10.compare.tolerance import BROWSER_TOLERANCE
     from vc10.core.scene import course_scene
 
     results = []

@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from vc10.compare.artifacts import _rgba8, diff_image, heat_image
-from vc10.compare.metrics import Comparison
+from vc10.compare.artifacts import diff_image, heat_image, opaque_rgba8
+from vc10.compare.general import Comparison
 from vc10.compare.tolerance import LIMITS
 from vc10.core.atomic import write_atomic
 
@@ -49,7 +49,7 @@ def marked(frame: np.ndarray, box: tuple[int, int, int, int]) -> np.ndarray:
     """The frame with the crop's rectangle drawn on it (3 px, magenta, visible on any scene)."""
     from PIL import ImageDraw
 
-    img = Image.fromarray(_rgba8(frame), "RGBA")
+    img = Image.fromarray(opaque_rgba8(frame), "RGBA")
     x, y, w, h = box
     width = max(3, img.width // 240)
     ImageDraw.Draw(img).rectangle([x, y, x + w - 1, y + h - 1], outline=(255, 0, 255, 255), width=width)
@@ -66,8 +66,8 @@ def _images(case: ReportCase) -> str:
             ("course solution, whole frame (the crop marked)", marked(full_exp, box)),
             ("yours, whole frame (the crop marked)", marked(full_got, box)),
         ]
-    items += [("expected (crop)" if case.whole else "expected", _rgba8(case.expected))]
-    items += [("obtained (crop)" if case.whole else "obtained", _rgba8(case.obtained))]
+    items += [("expected (crop)" if case.whole else "expected", opaque_rgba8(case.expected))]
+    items += [("obtained (crop)" if case.whole else "obtained", opaque_rgba8(case.obtained))]
     if case.expected.shape[:2] == case.obtained.shape[:2]:
         items += [
             ("difference x8", diff_image(case.expected, case.obtained)),

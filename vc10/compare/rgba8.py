@@ -15,15 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from vc10.compare.general import (
-    Comparison,
-    Tolerance,
-    compare_general,
-    judged,
-    max3,
-    signed_local_shift,
-    window_failures,
-)
+from vc10.compare.general import Comparison, compare_general, judged, max3, signed_local_shift, window_failures
+from vc10.compare.tolerance import Tolerance
 
 TILE = 32
 DENSE_SHARE = 0.25

@@ -84,7 +84,7 @@ def exercise_fingerprint(exercise: Exercise) -> str | None:
 
 def scene_inputs(scene: Scene) -> list[Path]:
     """Every file a render of ``scene`` reads, in a fixed order."""
-    from vc10.core.images import CUBE_FACES
+    from vc10.core.scene import CUBE_FACES
 
     files = [scene.vertex_shader, scene.fragment_shader, scene.mesh, scene.base_color, scene.normal_map]
     if scene.skybox:

@@ -22,8 +22,9 @@ import moderngl
 import numpy as np
 
 from vc10.core.diskcache import AssetCache
-from vc10.core.images import BLUE_TEXEL, CUBE_FACES, load_cubemap, load_rgba
+from vc10.core.images import BLUE_TEXEL, load_cubemap, load_rgba
 from vc10.core.mesh import MeshData, ObjData, build_mesh, read_obj
+from vc10.core.scene import CUBE_FACES
 from vc10.core.shaders import ShaderSource, compile_program
 from vc10.exercise.model import Attribute
 

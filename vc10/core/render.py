@@ -20,7 +20,7 @@ import numpy as np
 from vc10.core import transforms as tf
 from vc10.core.diskcache import AssetCache
 from vc10.core.gpu import ResourceCache, active_names, file_key, strip_vertices
-from vc10.core.options import AA_MODES, FORMATS, Format  # noqa: F401  (vc10.core.render's names stay)
+from vc10.core.options import AA_MODES, FORMATS, Format
 from vc10.core.scene import FrameMatrices, Scene, frame_matrices
 from vc10.core.shaders import ShaderSource, check_interface, load_shader
 from vc10.errors import SceneError

@@ -22,7 +22,7 @@ else:  # Python 3.10 (Ubuntu 22.04, Gradescope's base image)
     import tomli as tomllib
 
 from vc10.core import transforms as tf
-from vc10.core.resources import SHADER_SETS, asset_path, shader_path  # noqa: F401  (vc10.core.scene's names stay)
+from vc10.core.resources import asset_path, shader_path
 from vc10.errors import InputError, SceneError
 from vc10.exercise.lighting import LIGHTING
 from vc10.exercise.model import Exercise

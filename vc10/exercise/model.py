@@ -122,7 +122,7 @@ class Task:
 
 @dataclass(frozen=True)
 class JSTask:
-    """A task in the exercise's JavaScript, run in V8 (``vc10.grading.checks.jstask`` is its harness)."""
+    """A task in the exercise's JavaScript, run as the page runs it (``vc10.grading.checks.jsrun``)."""
 
     name: str
     number: int  # the task it is half of

@@ -26,7 +26,7 @@ def _crop(expected: np.ndarray, obtained: np.ndarray, size: tuple[int, int] = (3
     """The size-d window around the largest local difference, and the window (x, y, w, h)."""
     import numpy as np
 
-    from vc10.compare.metrics import box_mean, signed_difference
+    from vc10.compare.general import box_mean, signed_difference
 
     d = np.abs(np.nan_to_num(signed_difference(expected, obtained)[..., :3].astype(np.float64), posinf=255, neginf=255))
     m = box_mean(d, None, 15).max(axis=-1)
@@ -44,14 +44,14 @@ def _thumbnails(grader: Any, source: Any, work: Path, width: int = 480) -> dict[
     cannot be drawn); shown small there, this size on a click."""
     from PIL import Image
 
-    from vc10.compare.artifacts import _rgba8
+    from vc10.compare.artifacts import opaque_rgba8
     from vc10.errors import Vc10Error
 
     out = {}
     t = grader.bench.rubric.times[-1]
     for name, src in (("student.png", source), ("solution.png", grader.bench.reference)):
         try:
-            frame = _rgba8(grader.bench.frame(src, t, "real"))
+            frame = opaque_rgba8(grader.bench.frame(src, t, "real"))
         except Vc10Error:
             continue
         img = Image.fromarray(frame, "RGBA")
@@ -78,14 +78,15 @@ def _page_vertex(scene: Any) -> str:
 def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
     """Grade the request's submission (on ``ctx``, a GL context made already, or a new one;
     ``v8``: the tangent test's V8 child, started already)."""
-    from vc10.compare.artifacts import _rgba8
+    from vc10.compare.artifacts import opaque_rgba8
     from vc10.core.atomic import write_atomic
     from vc10.core.context import create_context
     from vc10.core.images import save_png
     from vc10.core.scene import course_scene, default_scene
     from vc10.errors import AssetError, GLFailure, InputError, MachineError, SceneError
-    from vc10.grading.grader import Grader, load_rubric
+    from vc10.grading.grader import Grader
     from vc10.grading.handin.submission import read_submission
+    from vc10.grading.rubric import load_rubric
     from vc10.grading.sandbox.phase import PhaseMark
 
     req = json.loads(request_path.read_text(encoding="utf-8"))
@@ -137,15 +138,15 @@ def child_main(request_path: Path, ctx: Any = None, v8: Any = None) -> int:
                 item = {
                     "label": e.label,
                     "kind": e.kind,
-                    "expected": str(save_png(work / f"{stem}-expected.png", _rgba8(exp))),
-                    "obtained": str(save_png(work / f"{stem}-obtained.png", _rgba8(got))),
+                    "expected": str(save_png(work / f"{stem}-expected.png", opaque_rgba8(exp))),
+                    "obtained": str(save_png(work / f"{stem}-obtained.png", opaque_rgba8(got))),
                     "box": list(box),
                     "counterexample": e.counterexample,
                     "curve": [list(p) for p in e.curve],
                 }
                 if req.get("report") and e.kind != "sphere":  # the whole frames, for the report only
-                    item["full_expected"] = str(save_png(work / f"{stem}-full-expected.png", _rgba8(e.expected)))
-                    item["full_obtained"] = str(save_png(work / f"{stem}-full-obtained.png", _rgba8(e.obtained)))
+                    item["full_expected"] = str(save_png(work / f"{stem}-full-expected.png", opaque_rgba8(e.expected)))
+                    item["full_obtained"] = str(save_png(work / f"{stem}-full-obtained.png", opaque_rgba8(e.obtained)))
                 ev.append(item)
             d = {k: v for k, v in asdict(tr).items() if k != "evidence"}
             d["evidence"], d["tag"] = ev, tr.tag

@@ -216,7 +216,7 @@ def early_child() -> Iterator[Prestart]:
 
 def grade(args: argparse.Namespace) -> int:
     """``vc10 grade``: one submission, sandboxed; results.json whatever happens."""
-    from vc10.grading.sandbox.process import Stopped, stop_on_signals, stopped_outcome
+    from vc10.grading.sandbox.stopping import Stopped, stop_on_signals, stopped_outcome
 
     res: dict | None = None
     prestart: Prestart | None = getattr(args, "prestart", None)

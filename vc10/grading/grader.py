@@ -47,8 +47,8 @@ from vc10.grading.checks import outside as outside_test
 from vc10.grading.checks.outside import errors_outside_tasks
 from vc10.grading.handin.regions import RegionMap, find_regions
 from vc10.grading.handin.submission import Submission
-from vc10.grading.results import Evidence, GradeResult, TaskResult  # noqa: F401  (vc10.grading.grader's names stay)
-from vc10.grading.rubric import DEFAULT_RUBRIC, Rubric, load_rubric  # noqa: F401  (vc10.grading.grader's names stay)
+from vc10.grading.results import GradeResult, TaskResult
+from vc10.grading.rubric import Rubric
 from vc10.grading.sandbox.phase import PhaseMark
 from vc10.grading.webgl import ENDLESS, GlslangRun, check_webgl1, start_glslang
 from vc10.grading.workbench import Workbench, line_of

@@ -100,8 +100,9 @@ def parity(
 
 def write_html(path, frames: list, title: str) -> None:
     """The rows as vc10's self-contained HTML report: the browser's frame (expected) beside vc10's."""
-    from vc10.compare.metrics import BROWSER_TOLERANCE, compare
+    from vc10.compare.metrics import compare
     from vc10.compare.report import ReportCase, write_report
+    from vc10.compare.tolerance import BROWSER_TOLERANCE
 
     cases = []
     for row, web, gl in frames:

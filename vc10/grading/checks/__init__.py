@@ -5,7 +5,8 @@
 - ``rendered`` (the render technique: the student's region in their own file against the course
   solution's renders), used by ``texture`` (task 2), ``normalmap`` (task 3) and ``reflection``
   (task 4), each with its function-level probe and causes beside it,
-- ``tangents`` (task 3's JavaScript, with its V8 harness ``jstask``),
+- ``tangents`` (task 3's JavaScript: its page run by ``jsrun``, judged by ``jstask`` per triangle
+  and by ``jsupload`` by what it uploads),
 - ``outside`` (the code outside the task regions) and ``browser`` (a verdict near the tolerance
   drawn again in Chromium).
 

@@ -1,162 +1,23 @@
-"""Task 3a's JavaScript half: the student's tangent and bitangent, run per triangle in V8.
+"""Task 3a's JavaScript half judged per triangle: the float64 formula and the likely causes.
 
 The course's main JavaScript file (``ex11.js``, ``ex10.js``, ...) computes the per-triangle
 tangent frame between ``// ==== TASK 3a) ====`` markers (EXERCISE.md, "The JavaScript tangent
-task"). vc10 runs that region, and nothing else of the student's JavaScript, in an embedded V8
-isolate (``mini-racer``: no file system, no network, no module loader; a time and a heap limit)
-inside the grading child, with gl-matrix 2.8.1's globals loaded from its npm package and the
-framework's own preamble (``v0``..``M_inv``, zero ``tang``/``bitang``) rebuilt with gl-matrix,
-so every value is the Float32Array the page would have. What it writes is compared with the
-float64 formula ``T = normalize(M_inv[0] a + M_inv[1] b)``, ``B = normalize(M_inv[2] a + M_inv[3] b)``.
+task"). The page runs the student's whole file (``vc10.grading.checks.jsrun``) and records what
+the region leaves in ``tang`` and ``bitang`` for each triangle, every value the Float32Array the
+page would have; it is compared here with the float64 formula
+``T = normalize(M_inv[0] a + M_inv[1] b)``, ``B = normalize(M_inv[2] a + M_inv[3] b)``, and a
+failure is read for a mistake EXERCISE.md lists. What the page uploads is judged in
+``vc10.grading.checks.jsupload``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
-from typing import Any
 
 import numpy as np
 
-from vc10.browser.glmatrix import GL_MATRIX_HINT, GL_MATRIX_SHA256, gl_matrix_path  # noqa: F401  (jstask's names stay)
 from vc10.exercise import formulas
 from vc10.grading import feedback
-from vc10.grading.handin.javascript import (  # noqa: F401  (jstask's names stay)
-    JS_LABEL,
-    MAIN_JS_NAMES,
-    MAX_JS_BYTES,
-    JSRegion,
-    JSTaskError,
-    find_main_js,
-    js_region,
-)
-
-
-def run_region(
-    region: JSRegion,
-    positions: np.ndarray,
-    uvs: np.ndarray,
-    faces: np.ndarray,
-    gl_matrix: Path,
-    timeout_s: float = 10.0,
-    memory_mb: int = 128,
-) -> tuple[np.ndarray, np.ndarray]:
-    """(tangents, bitangents), (F, 3) float64, NaN where the page added nothing for a triangle;
-    run as the page runs it (``vc10.grading.sandbox.pageloop``): the student's whole file when
-    ``region`` comes from one, else the course's loop around it."""
-    return run_loop(region, positions, uvs, faces, gl_matrix, timeout_s, memory_mb).pair
-
-
-@dataclass(frozen=True)
-class RegionRun:
-    pair: tuple[np.ndarray, np.ndarray]
-    recorded: np.ndarray
-    page: Any = None  # the whole file's ``pageloop.LoopRun`` (what it uploads); None: a region alone
-
-
-def run_loop(
-    region: JSRegion,
-    positions: np.ndarray,
-    uvs: np.ndarray,
-    faces: np.ndarray,
-    gl_matrix: Path,
-    timeout_s: float = 10.0,
-    memory_mb: int = 128,
-    modules: tuple[tuple[str, str], ...] | None = None,
-) -> RegionRun:
-    """Run the page around ``region`` in a child of its own (``modules``: what the file's imports
-    load, ``modulepage.page_modules``; vc10's copies of the course's shaders where None)."""
-    from vc10.grading.sandbox import modulepage, pageloop
-
-    child = modulepage.page_child(gl_matrix) if region.text else pageloop.V8Child(gl_matrix)  # a region alone: a loop
-    try:
-        prog = program(region, len(faces), len(positions), child, modules)
-        ran = pageloop.run(prog, positions, uvs, faces, gl_matrix, timeout_s, memory_mb, child=child)
-    except pageloop.LoopFailure as exc:
-        raise loop_error(region, exc, timeout_s, memory_mb) from None
-    finally:
-        child.close()
-    return region_run(region, ran)
-
-
-def program(
-    region: JSRegion, triangles: int, vertices: int, child: Any, modules: tuple[tuple[str, str], ...] | None = None
-) -> Any:
-    """The ``vc10.grading.sandbox.pagescript.Program`` the page runs ``region`` in, for ``child``
-    (a ``pageloop.V8Child``): the student's whole file when the region comes from one (a module
-    importing ``modules`` where the child runs modules), else the course's loop around it."""
-    from vc10.grading.sandbox import modulepage, pagescript
-
-    if region.text and child.modules:
-        return pagescript.module_program(
-            region.text,
-            region.start,
-            region.end,
-            (triangles, vertices),
-            (child.mesh_name, child.page_name),
-            modules if modules is not None else modulepage.page_modules(),
-        )
-    if region.text:
-        return pagescript.page_program(
-            region.text, region.start, region.end, triangles, vertices, child.mesh_name, child.page_name
-        )
-    return pagescript.loop_program(pagescript.template_loop(region.body, region.first_line), triangles, child.mesh_name)
-
-
-def loop_error(region: JSRegion, exc: Any, timeout_s: float, memory_mb: int) -> JSTaskError:
-    """The student's words for a ``vc10.grading.sandbox.pageloop.LoopFailure``: where the page
-    stops, and that it then draws no bauble."""
-    where = f"{region.label}:{region.first_line}"
-    if exc.kind == "timeout":
-        return JSTaskError(
-            f"{where}: the page did not finish within {timeout_s:g} s (an endless loop? a `for (var i ...)` "
-            f"inside the page's loop over the triangles reuses its counter i); a browser tab would hang too"
-        )
-    if exc.kind == "memory":
-        return JSTaskError(
-            f"{where}: the page used more than {memory_mb} MB of JavaScript memory running your file "
-            "(allocating without bound?)"
-        )
-    if exc.kind != "throws":
-        return JSTaskError(f"{where}: your JavaScript could not be run ({exc.message})")
-    at = f"{region.label}:{exc.line}" if exc.line else region.label
-    end = region.first_line + region.body.count("\n")
-    inside = exc.line is not None and region.first_line <= exc.line <= end
-    if exc.parse:
-        return JSTaskError(
-            f"{at}: the page cannot load {region.label} as a module (module code is strict, `await` reserved, "
-            f"no top-level `return`): {exc.message}; "
-            f"the browser shows \"Uncaught {exc.message}\" in its console and draws nothing"
-        )
-    what = f"your TASK {JS_LABEL}) region throws" if inside else "the page's JavaScript stops here"
-    return JSTaskError(
-        f"{at}: {what}, run as the page runs it (strict module code): {exc.message}; "
-        f"the browser shows \"Uncaught {exc.message}\" in its console and draws no bauble"
-    )
-
-
-def region_run(region: JSRegion, ran: Any) -> RegionRun:
-    """The tangents of a finished ``vc10.grading.sandbox.pageloop.LoopRun`` (a loop left early is an error)."""
-    if not ran.finished and region.text and not ran.recorded.any() and not ran.drawn:
-        raise JSTaskError(
-            f"{region.label}:{region.first_line}: the page never reaches its loop over the triangles (is `main()` "
-            "called? does the file wait before it, on a top-level `await` that never settles?): it uploads no "
-            "tangents, and draws nothing"
-        )
-    if not ran.finished:
-        raise JSTaskError(
-            f"{region.label}:{region.first_line}: the page's loop over the triangles stops early (a `return` "
-            "or `throw` out of it): the page never uploads the tangents, and draws nothing"
-        )
-    if region.text and not ran.drawn:
-        raise JSTaskError(
-            f"{region.label}: the page never draws the bauble: your file runs to its end without an error, "
-            "but no `gl.drawElements` is reached (the page's `render`, called by `requestAnimationFrame`)"
-        )
-    return RegionRun((ran.tang, ran.bitang), ran.recorded, ran if region.text else None)
-
-
-# --- the formula, in float64 ------------------------------------------------------------------
 
 
 @dataclass(frozen=True)
@@ -355,107 +216,3 @@ def counterexample(i: int, tang: np.ndarray, bitang: np.ndarray, inp: TangentInp
         f"tang = {v(tang[i])}, bitang = {v(bitang[i])}",
         f"tang = {v(inp.tang[i])}, bitang = {v(inp.bitang[i])}",
     )
-
-
-# --- what the page uploads --------------------------------------------------------------------
-
-
-def _normalize(v: np.ndarray) -> np.ndarray:
-    """gl-matrix 2.8.1's vec3.normalize in place: a zero (or NaN) vector is left as it is."""
-    with np.errstate(invalid="ignore", divide="ignore"):
-        length2 = np.einsum("ij,ij->i", v, v)
-        return np.where((length2 > 0)[:, None], v / np.sqrt(np.where(length2 > 0, length2, 1.0))[:, None], v)
-
-
-@dataclass(frozen=True)
-class PageUpload:
-    """What the course solution's page uploads for aVertexTangent / aVertexBitangent, and the
-    vertices where that is decided (:func:`upload_of`)."""
-
-    tang: np.ndarray  # (V, 3)
-    bitang: np.ndarray
-    decided: np.ndarray  # (V,) bool
-
-
-def upload_of(tang: np.ndarray, bitang: np.ndarray, faces: np.ndarray, inp: TangentInputs) -> PageUpload:
-    """A page's uploaded tangents as the reference (the solution's region run in the student's
-    page). Undecided: the vertices of triangles with degenerate UVs (no tangent exists) or with
-    zero area (v1 = v2, a pole of a sphere: the formula's m0 a + m1 b cancels, and what is left
-    is float32 rounding, which another order of the same operations, `vec3.scaleAndAdd`, rounds
-    to another unit vector)."""
-    decided = np.isfinite(tang).all(axis=1) & np.isfinite(bitang).all(axis=1)
-    decided[faces[inp.singular | inp.flat].ravel()] = False
-    return PageUpload(tang, bitang, decided)
-
-
-def with_solution(region: JSRegion, js: Any) -> JSRegion | None:
-    """The student's file with the course solution's region (``js.solution``) in place of theirs:
-    the page whose upload is the reference (None for a region alone, or an exercise without one)."""
-    if not region.text or not js.solution:
-        return None
-    text = region.text[: region.start] + js.solution + region.text[region.end :]
-    return JSRegion(
-        js.solution, region.first_line, region.how, region.label, text, region.start, region.start + len(js.solution)
-    )
-
-
-def page_upload(positions: np.ndarray, faces: np.ndarray, inp: TangentInputs) -> PageUpload:
-    """The course template's sums over each vertex's triangles (normals weighted by its
-    ``acos(dot(a, b))``), normalised and made orthogonal to the vertex normal (EXERCISE.md, "Mesh
-    and per-vertex data"), of the formula's tangents, in float64: the reference where the
-    solution's region cannot be run in the student's page, and the tests' independent one."""
-    v = len(positions)
-    with np.errstate(invalid="ignore"):
-        weight = np.arccos(np.einsum("ij,ij->i", inp.a, inp.b))  # the page's Math.acos(vec3.dot(a, b))
-    sums = [np.zeros((v, 3)) for _ in range(3)]
-    for k in range(3):
-        for total, per in zip(sums, (inp.n * weight[:, None], inp.tang, inp.bitang), strict=True):
-            np.add.at(total, faces[:, k], per)
-    n, t, b = (_normalize(x) for x in sums)
-    t = _normalize(t - n * np.einsum("ij,ij->i", n, t)[:, None])
-    b = _normalize(b - n * np.einsum("ij,ij->i", n, b)[:, None])
-    return upload_of(t, b, faces, inp)
-
-
-UPLOAD_TOLERANCE = 1e-4
-"""Per component of the uploaded unit vectors: float32 sums of up to a vertex's triangles'
-unit tangents, three normalisations and a projection, against float64."""
-
-
-@dataclass(frozen=True)
-class UploadVerdict:
-    passed: bool
-    share_ok: float  # of the decided vertices
-    worst: int | None  # a vertex where the upload differs most
-
-
-def judge_upload(tang: np.ndarray | None, bitang: np.ndarray | None, expected: PageUpload) -> UploadVerdict:
-    """Whether the page draws with the solution's tangents: every decided vertex within
-    :data:`UPLOAD_TOLERANCE` (a buffer missing or of the wrong length draws nothing right)."""
-    if tang is None or bitang is None or tang.shape != expected.tang.shape or bitang.shape != expected.bitang.shape:
-        return UploadVerdict(False, 0.0, None)
-    with np.errstate(invalid="ignore"):
-        err = np.maximum(np.abs(tang - expected.tang).max(axis=1), np.abs(bitang - expected.bitang).max(axis=1))
-    err = np.where(np.isnan(err), np.inf, err)[expected.decided]
-    ok = err <= UPLOAD_TOLERANCE
-    share = float(ok.mean()) if len(ok) else 1.0
-    worst = None if ok.all() else int(np.flatnonzero(expected.decided)[int(np.argmax(err))])
-    return UploadVerdict(bool(ok.all()), share, worst)
-
-
-@dataclass(frozen=True)
-class PageVerdict:
-    """The tangent task's verdict: a whole file's by what its page uploads (the region's own
-    tangents explain a failure); a region alone's by its tangents per triangle."""
-
-    passed: bool
-    triangles: TangentVerdict
-    upload: UploadVerdict | None  # None: a region alone
-
-
-def page_verdict(run: RegionRun, inp: TangentInputs, expected: PageUpload | None) -> PageVerdict:
-    v = judge(*run.pair, inp, run.recorded)
-    if run.page is None or expected is None:
-        return PageVerdict(v.passed, v, None)
-    up = judge_upload(run.page.uploaded_tang, run.page.uploaded_bitang, expected)
-    return PageVerdict(up.passed, v, up)

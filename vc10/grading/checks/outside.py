@@ -6,7 +6,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from vc10.compare.metrics import Comparison, compare
+from vc10.compare.general import Comparison
+from vc10.compare.metrics import compare
 from vc10.errors import ShaderCompileError
 from vc10.grading.handin.regions import RegionMap, format_ranges, outside_differences, outside_only
 from vc10.grading.workbench import Workbench, line_of

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from vc10.compare.metrics import Comparison, compare
+from vc10.compare.general import Comparison
+from vc10.compare.metrics import compare
 from vc10.compare.tolerance import closeness
 from vc10.core.shaders import ShaderSource
 from vc10.errors import ShaderCompileError

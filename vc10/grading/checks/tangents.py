@@ -1,9 +1,10 @@
-"""The JavaScript tangent test (task 3a): the student's TASK 3a) region of the main JavaScript
-file, run in V8 (``vc10.grading.checks.jstask``) for every triangle of the grader's mesh, judged
-against the float64 formula; then the course solution's shader drawn on the student's tangents,
+"""The JavaScript tangent test (task 3a): the student's whole main JavaScript file, run as the page
+runs it (``vc10.grading.checks.jsrun``) on the grader's mesh, its upload judged against the
+solution's (``vc10.grading.checks.jsupload``) and its TASK 3a) region's tangents per triangle
+against the float64 formula (``vc10.grading.checks.jstask``); then the course solution's shader drawn on the student's tangents,
 so the student sees what their mistake does in the browser.
 
-Two entry points, since the student's loop runs in V8 beside the shader tests' renders:
+Two entry points, since the student's page runs in its own child beside the shader tests' renders:
 :func:`begin` at the start of a grade, :func:`grade` at its end."""
 
 from __future__ import annotations
@@ -14,13 +15,15 @@ from pathlib import Path
 
 import numpy as np
 
+from vc10.browser import glmatrix
 from vc10.compare.metrics import compare
 from vc10.core.images import to_rgba8
 from vc10.core.jsmodule import decode, utf16_reason
 from vc10.errors import MachineError
 from vc10.exercise.model import JSTask
 from vc10.grading import feedback
-from vc10.grading.checks import jstask
+from vc10.grading.checks import jsrun, jstask, jsupload
+from vc10.grading.handin import javascript
 from vc10.grading.handin.submission import Submission
 from vc10.grading.results import Evidence, TaskResult
 from vc10.grading.sandbox.modulepage import NO_NODE, page_child, page_modules
@@ -35,9 +38,9 @@ class Pending:
 
     tr: TaskResult
     decided: bool = False  # the verdict came before V8 (nothing handed in, too large, no region...)
-    region: jstask.JSRegion | None = None
+    region: javascript.JSRegion | None = None
     child: V8Child | None = None
-    reference: jstask.PageUpload | None = None  # the solution's page's upload, from the disk cache
+    reference: jsupload.PageUpload | None = None  # the solution's page's upload, from the disk cache
     ref_child: V8Child | None = None  # else: the solution's region run in the student's page
     ref_key: str = ""
     modules: tuple[tuple[str, str], ...] = ()  # what the student's file's imports load
@@ -64,12 +67,12 @@ def begin(bench: Workbench, sub: Submission, js: JSTask) -> Pending:
     if gl_matrix is None:
         tr.graders_fault = True
         tr.summary = feedback.JS_NO_GL_MATRIX
-        tr.details.append(f"gl-matrix-min.js of gl-matrix 2.8.1 was not found: {jstask.GL_MATRIX_HINT}")
+        tr.details.append(f"gl-matrix-min.js of gl-matrix 2.8.1 was not found: {glmatrix.GL_MATRIX_HINT}")
         return pending
     try:
         size = sub.javascript.stat().st_size
-        if size > jstask.MAX_JS_BYTES:  # read nothing of it: its size alone would exhaust the child
-            tr.summary = feedback.js_too_large(label, size, jstask.MAX_JS_BYTES)
+        if size > javascript.MAX_JS_BYTES:  # read nothing of it: its size alone would exhaust the child
+            tr.summary = feedback.js_too_large(label, size, javascript.MAX_JS_BYTES)
             return pending
         data = sub.javascript.read_bytes()
         why = utf16_reason(data)
@@ -81,13 +84,13 @@ def begin(bench: Workbench, sub: Submission, js: JSTask) -> Pending:
         tr.summary = feedback.js_unreadable(label, exc)
         return pending
     try:
-        region = jstask.js_region(text, label, js)
+        region = javascript.js_region(text, label, js)
         tr.region = (
             f"found by its markers (from line {region.first_line})"
             if region.how == "markers"
             else f"found by {region.how} (from line {region.first_line})"
         )
-    except jstask.JSTaskError as exc:
+    except javascript.JSTaskError as exc:
         tr.summary = str(exc) + "."
         return pending
     obj = bench.renderer.cache.obj(bench.scene.mesh)
@@ -95,9 +98,9 @@ def begin(bench: Workbench, sub: Submission, js: JSTask) -> Pending:
     try:
         mesh = mesh_script(bench)
         pending.modules = page_modules(sub.javascript, sub.fragment.text)
-        program = jstask.program(region, len(obj.faces), len(obj.positions), pending.child, pending.modules)
+        program = jsrun.program(region, len(obj.faces), len(obj.positions), pending.child, pending.modules)
         pending.child.submit(program, mesh, bench.rubric.js_timeout_s, bench.rubric.js_memory_mb)
-        _begin_reference(bench, pending, jstask.with_solution(region, js), gl_matrix, mesh)
+        _begin_reference(bench, pending, jsrun.with_solution(region, js), gl_matrix, mesh)
     except BaseException:  # the mesh's file not written (a full disk): the V8 child ends with the grade
         pending.close()
         raise
@@ -106,7 +109,7 @@ def begin(bench: Workbench, sub: Submission, js: JSTask) -> Pending:
 
 
 def _begin_reference(
-    bench: Workbench, pending: Pending, ref: jstask.JSRegion | None, gl_matrix: Path, mesh: Path
+    bench: Workbench, pending: Pending, ref: javascript.JSRegion | None, gl_matrix: Path, mesh: Path
 ) -> None:
     """The reference upload: the student's page with the solution's region (the framework around
     the region is the student's copy: an edition's, a corpus's), from the disk cache where a
@@ -121,10 +124,10 @@ def _begin_reference(
     found = disk.get("js-upload", [bench.scene.mesh], pending.ref_key) if disk is not None else None
     if found is not None:
         inp = _inputs(bench)
-        pending.reference = jstask.upload_of(found["tang"], found["bitang"], obj.faces, inp)
+        pending.reference = jsupload.upload_of(found["tang"], found["bitang"], obj.faces, inp)
         return
     pending.ref_child = ref_child = page_child(gl_matrix)
-    program = jstask.program(ref, len(obj.faces), len(obj.positions), ref_child, pending.modules)
+    program = jsrun.program(ref, len(obj.faces), len(obj.positions), ref_child, pending.modules)
     pending.ref_child.submit(program, mesh, bench.rubric.js_timeout_s, bench.rubric.js_memory_mb)
 
 
@@ -133,7 +136,7 @@ def _inputs(bench: Workbench) -> jstask.TangentInputs:
     return bench.kept("tangent inputs", lambda: jstask.tangent_inputs(obj.positions, obj.uvs, obj.faces))
 
 
-def _reference(bench: Workbench, pending: Pending) -> tuple[jstask.PageUpload, str]:
+def _reference(bench: Workbench, pending: Pending) -> tuple[jsupload.PageUpload, str]:
     """The upload the student's is held to, and where it comes from (for the method's words)."""
     obj = bench.renderer.cache.obj(bench.scene.mesh)
     inp = _inputs(bench)
@@ -153,10 +156,10 @@ def _reference(bench: Workbench, pending: Pending) -> tuple[jstask.PageUpload, s
                     pending.ref_key,
                     {"tang": ran.uploaded_tang, "bitang": ran.uploaded_bitang},
                 )
-            return jstask.upload_of(ran.uploaded_tang, ran.uploaded_bitang, obj.faces, inp), (
+            return jsupload.upload_of(ran.uploaded_tang, ran.uploaded_bitang, obj.faces, inp), (
                 "the course solution's region in your page"
             )
-    expected = bench.kept("page upload", lambda: jstask.page_upload(obj.positions, obj.faces, inp))
+    expected = bench.kept("page upload", lambda: jsupload.page_upload(obj.positions, obj.faces, inp))
     return expected, "the course template's page with the solution's tangents (float64)"
 
 
@@ -192,21 +195,21 @@ def grade(bench: Workbench, pending: Pending) -> TaskResult:
         try:
             with bench.student_code("running your JavaScript file in V8 (the tangent test)"):
                 loop = pending.child.result()
-            ran = jstask.region_run(region, loop)
+            ran = jsrun.region_run(region, loop)
         except LoopFailure as exc:
-            raise jstask.loop_error(region, exc, bench.rubric.js_timeout_s, bench.rubric.js_memory_mb) from None
+            raise jsrun.loop_error(region, exc, bench.rubric.js_timeout_s, bench.rubric.js_memory_mb) from None
         tang, bitang = ran.pair
         obj = bench.renderer.cache.obj(bench.scene.mesh)
         inp = _inputs(bench)
         if ran.page is None:
             return _verdict(bench, tr, jstask.judge(tang, bitang, inp, ran.recorded), tang, bitang, inp, len(obj.faces))
         expected, source = _reference(bench, pending)
-    except jstask.JSTaskError as exc:
+    except javascript.JSTaskError as exc:
         tr.summary = str(exc) + "."
         return tr
     finally:
         pending.close()
-    verdict = jstask.page_verdict(ran, inp, expected)
+    verdict = jsupload.page_verdict(ran, inp, expected)
     v, up = verdict.triangles, verdict.upload
     assert up is not None
     how = (
@@ -224,7 +227,7 @@ def grade(bench: Workbench, pending: Pending) -> TaskResult:
     tr.passed = up.passed
     tr.details.append(
         f"{100 * up.share_ok:.2f} % of the {int(expected.decided.sum())} vertices the page draws with your tangents "
-        f"within {jstask.UPLOAD_TOLERANCE:g} of the solution's; {100 * v.share_ok:.2f} % of triangles within "
+        f"within {jsupload.UPLOAD_TOLERANCE:g} of the solution's; {100 * v.share_ok:.2f} % of triangles within "
         "float32 rounding of the formula"
         + (f"; {v.nonfinite} tangents or bitangents are NaN or Inf" if v.nonfinite else "")
     )

@@ -32,7 +32,8 @@ from vc10.grading.platforms.autograde import grade_submission, to_results
 from vc10.grading.rubric import load_rubric
 from vc10.grading.sandbox import preflight
 from vc10.grading.sandbox.preflight import Setup
-from vc10.grading.sandbox.process import Children, Forker, Stopped, stop_on_signals
+from vc10.grading.sandbox.process import Forker
+from vc10.grading.sandbox.stopping import Children, Stopped, stop_on_signals
 
 if TYPE_CHECKING:  # imported where the pass runs, as the overview is
     from vc10.grading.similarity.classwide import ClassSimilarity

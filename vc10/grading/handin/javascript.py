@@ -1,7 +1,7 @@
 """The JavaScript of a hand-in as the course's page loads it: which file is the exercise's main
 JavaScript file (``ex11.js``, ...), and where in it the JavaScript task's region lies
 (``// ==== TASK 3a) ====`` markers, else the framework's own statements around it: EXERCISE.md,
-"The JavaScript tangent task"). Nothing here runs any of it (``vc10.grading.checks.jstask`` does).
+"The JavaScript tangent task"). Nothing here runs any of it (``vc10.grading.checks.jsrun`` does).
 """
 
 from __future__ import annotations

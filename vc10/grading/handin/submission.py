@@ -1,7 +1,7 @@
 """Reading a submission: a shader module or file, a folder in the course's layout, or a zip.
 
 Submissions are data: vc10 reads the GLSL out of them and never runs them as Python; of their
-JavaScript only the tangent task's region is ever run, sandboxed (``vc10.grading.checks.jstask``). Zips are
+JavaScript only the main file is ever run, sandboxed, as the page runs it (``vc10.grading.checks.jsrun``). Zips are
 checked member by member (absolute paths, ``..``, links, sizes, counts) before anything is
 extracted, and no symbolic link in a folder is followed.
 """

@@ -28,15 +28,8 @@ from vc10.grading.platforms import gradescope
 from vc10.grading.rubric import load_rubric
 from vc10.grading.sandbox import preflight
 from vc10.grading.sandbox.preflight import GRADERS_FAULT_STATUSES, Setup
-from vc10.grading.sandbox.process import (
-    ChildLimits,
-    Children,
-    Forker,
-    Prestart,
-    Stopped,
-    run_child,
-    stopped_outcome,
-)
+from vc10.grading.sandbox.process import ChildLimits, Forker, Prestart, run_child
+from vc10.grading.sandbox.stopping import Children, Stopped, stopped_outcome
 
 
 def _task_output(task: dict[str, Any]) -> str:

@@ -31,13 +31,10 @@ from vc10.grading.sandbox.accounts import sandbox_user
 from vc10.grading.sandbox.faults import PHASE_FILE, failed_outcome, timed_out
 from vc10.grading.sandbox.memory import MemoryWatch, Usage
 from vc10.grading.sandbox.phase import read_phase
-from vc10.grading.sandbox.stopping import (  # noqa: F401  (vc10.grading.sandbox.process's names stay)
-    STOP_SIGNALS,
+from vc10.grading.sandbox.stopping import (
     Children,
     RunningTime,
-    Stopped,
-    _kill,
-    stop_on_signals,
+    kill_group,
     stopped_outcome,
 )
 
@@ -338,13 +335,13 @@ def run_child(
         }
     if children is not None:
         children.add(child)
-    watch = MemoryWatch(child.pid, limit.memory_mb, limit.student_mb, work / PHASE_FILE, lambda: _kill(child))
+    watch = MemoryWatch(child.pid, limit.memory_mb, limit.student_mb, work / PHASE_FILE, lambda: kill_group(child))
     try:
         with watch:
             finished = child.wait(limit.timeout_s)
         if not finished:
             phase = read_phase(work / PHASE_FILE)  # before the kill: what was running at the limit
-            _kill(child)
+            kill_group(child)
             watch.kill_all()
             child.reap()
             return {
@@ -354,7 +351,7 @@ def run_child(
             }
     finally:
         if child.alive():  # Stopped (or anything else) raised while waiting: leave no orphan
-            _kill(child)
+            kill_group(child)
             child.reap()
         if children is not None:
             children.discard(child)

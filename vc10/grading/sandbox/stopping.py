@@ -54,7 +54,7 @@ class Children:
     def add(self, proc: Any) -> None:
         with self._lock:
             if self.stopped is not None:
-                _kill(proc)
+                kill_group(proc)
             self._procs.add(proc)
 
     def discard(self, proc: Any) -> None:
@@ -65,10 +65,10 @@ class Children:
         with self._lock:
             self.stopped = signum
             for proc in self._procs:
-                _kill(proc)
+                kill_group(proc)
 
 
-def _kill(child: Any) -> None:
+def kill_group(child: Any) -> None:
     """SIGKILL to the child's whole group (it leads its own session: glslang with it)."""
     try:
         os.killpg(child.pid, signal.SIGKILL)

@@ -1,0 +1,154 @@
+"""Task 3a's page, run: the student's main JavaScript file in a child of its own, and its failures.
+
+The whole file runs as the ES module the page loads (``vc10.grading.sandbox.modulepage``: a Node
+child with jsdom's globals, else mini-racer's V8 child, ``vc10.grading.sandbox.pageloop``), with
+gl-matrix 2.8.1 from its npm package; a region without its file runs in the course's own loop
+over the triangles. What the run records (the tangents per triangle, the upload) is judged in
+``vc10.grading.checks.jstask`` and ``vc10.grading.checks.jsupload``; where the page stops is told
+here, in the student's words.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vc10.grading.handin.javascript import JS_LABEL, JSRegion, JSTaskError
+
+
+def run_region(
+    region: JSRegion,
+    positions: np.ndarray,
+    uvs: np.ndarray,
+    faces: np.ndarray,
+    gl_matrix: Path,
+    timeout_s: float = 10.0,
+    memory_mb: int = 128,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(tangents, bitangents), (F, 3) float64, NaN where the page added nothing for a triangle;
+    run as the page runs it (``vc10.grading.sandbox.pageloop``): the student's whole file when
+    ``region`` comes from one, else the course's loop around it."""
+    return run_loop(region, positions, uvs, faces, gl_matrix, timeout_s, memory_mb).pair
+
+
+@dataclass(frozen=True)
+class RegionRun:
+    pair: tuple[np.ndarray, np.ndarray]
+    recorded: np.ndarray
+    page: Any = None  # the whole file's ``pageloop.LoopRun`` (what it uploads); None: a region alone
+
+
+def run_loop(
+    region: JSRegion,
+    positions: np.ndarray,
+    uvs: np.ndarray,
+    faces: np.ndarray,
+    gl_matrix: Path,
+    timeout_s: float = 10.0,
+    memory_mb: int = 128,
+    modules: tuple[tuple[str, str], ...] | None = None,
+) -> RegionRun:
+    """Run the page around ``region`` in a child of its own (``modules``: what the file's imports
+    load, ``modulepage.page_modules``; vc10's copies of the course's shaders where None)."""
+    from vc10.grading.sandbox import modulepage, pageloop
+
+    child = modulepage.page_child(gl_matrix) if region.text else pageloop.V8Child(gl_matrix)  # a region alone: a loop
+    try:
+        prog = program(region, len(faces), len(positions), child, modules)
+        ran = pageloop.run(prog, positions, uvs, faces, gl_matrix, timeout_s, memory_mb, child=child)
+    except pageloop.LoopFailure as exc:
+        raise loop_error(region, exc, timeout_s, memory_mb) from None
+    finally:
+        child.close()
+    return region_run(region, ran)
+
+
+def program(
+    region: JSRegion, triangles: int, vertices: int, child: Any, modules: tuple[tuple[str, str], ...] | None = None
+) -> Any:
+    """The ``vc10.grading.sandbox.pagescript.Program`` the page runs ``region`` in, for ``child``
+    (a ``pageloop.V8Child``): the student's whole file when the region comes from one (a module
+    importing ``modules`` where the child runs modules), else the course's loop around it."""
+    from vc10.grading.sandbox import modulepage, pagescript
+
+    if region.text and child.modules:
+        return pagescript.module_program(
+            region.text,
+            region.start,
+            region.end,
+            (triangles, vertices),
+            (child.mesh_name, child.page_name),
+            modules if modules is not None else modulepage.page_modules(),
+        )
+    if region.text:
+        return pagescript.page_program(
+            region.text, region.start, region.end, triangles, vertices, child.mesh_name, child.page_name
+        )
+    return pagescript.loop_program(pagescript.template_loop(region.body, region.first_line), triangles, child.mesh_name)
+
+
+def loop_error(region: JSRegion, exc: Any, timeout_s: float, memory_mb: int) -> JSTaskError:
+    """The student's words for a ``vc10.grading.sandbox.pageloop.LoopFailure``: where the page
+    stops, and that it then draws no bauble."""
+    where = f"{region.label}:{region.first_line}"
+    if exc.kind == "timeout":
+        return JSTaskError(
+            f"{where}: the page did not finish within {timeout_s:g} s (an endless loop? a `for (var i ...)` "
+            f"inside the page's loop over the triangles reuses its counter i); a browser tab would hang too"
+        )
+    if exc.kind == "memory":
+        return JSTaskError(
+            f"{where}: the page used more than {memory_mb} MB of JavaScript memory running your file "
+            "(allocating without bound?)"
+        )
+    if exc.kind != "throws":
+        return JSTaskError(f"{where}: your JavaScript could not be run ({exc.message})")
+    at = f"{region.label}:{exc.line}" if exc.line else region.label
+    end = region.first_line + region.body.count("\n")
+    inside = exc.line is not None and region.first_line <= exc.line <= end
+    if exc.parse:
+        return JSTaskError(
+            f"{at}: the page cannot load {region.label} as a module (module code is strict, `await` reserved, "
+            f"no top-level `return`): {exc.message}; "
+            f"the browser shows \"Uncaught {exc.message}\" in its console and draws nothing"
+        )
+    what = f"your TASK {JS_LABEL}) region throws" if inside else "the page's JavaScript stops here"
+    return JSTaskError(
+        f"{at}: {what}, run as the page runs it (strict module code): {exc.message}; "
+        f"the browser shows \"Uncaught {exc.message}\" in its console and draws no bauble"
+    )
+
+
+def region_run(region: JSRegion, ran: Any) -> RegionRun:
+    """The tangents of a finished ``vc10.grading.sandbox.pageloop.LoopRun`` (a loop left early is an error)."""
+    if not ran.finished and region.text and not ran.recorded.any() and not ran.drawn:
+        raise JSTaskError(
+            f"{region.label}:{region.first_line}: the page never reaches its loop over the triangles (is `main()` "
+            "called? does the file wait before it, on a top-level `await` that never settles?): it uploads no "
+            "tangents, and draws nothing"
+        )
+    if not ran.finished:
+        raise JSTaskError(
+            f"{region.label}:{region.first_line}: the page's loop over the triangles stops early (a `return` "
+            "or `throw` out of it): the page never uploads the tangents, and draws nothing"
+        )
+    if region.text and not ran.drawn:
+        raise JSTaskError(
+            f"{region.label}: the page never draws the bauble: your file runs to its end without an error, "
+            "but no `gl.drawElements` is reached (the page's `render`, called by `requestAnimationFrame`)"
+        )
+    return RegionRun((ran.tang, ran.bitang), ran.recorded, ran if region.text else None)
+
+
+def with_solution(region: JSRegion, js: Any) -> JSRegion | None:
+    """The student's file with the course solution's region (``js.solution``) in place of theirs:
+    the page whose upload is the reference (None for a region alone, or an exercise without one)."""
+    if not region.text or not js.solution:
+        return None
+    text = region.text[: region.start] + js.solution + region.text[region.end :]
+    return JSRegion(
+        js.solution, region.first_line, region.how, region.label, text, region.start, region.start + len(js.solution)
+    )
