@@ -215,7 +215,8 @@ def write_handin(folder: Path, regions: dict[str, str]) -> Path:
 
     from vc10.core.shaders import ShaderSource
     from vc10.exercise.lighting import LIGHTING
-    from vc10.grading.handin.regions import find_regions, replace_region
+    from vc10.grading.handin.regions import find_regions
+    from vc10.grading.handin.splicing import replace_region
 
     source = ShaderSource(SOLUTION, "solution.frag")
     for task in LIGHTING.tasks:

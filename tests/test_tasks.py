@@ -14,17 +14,15 @@ from vc10.core.resources import shader_path
 from vc10.core.shaders import REFERENCE_LINE_BASE, ShaderSource, compile_program, load_shader
 from vc10.errors import ShaderCompileError
 from vc10.exercise.lighting import LIGHTING
-from vc10.grading.handin.regions import (
+from vc10.grading.handin.regions import find_regions, markers
+from vc10.grading.handin.splicing import (
     REF_PREFIX,
     collision_proof,
-    find_regions,
-    format_ranges,
-    markers,
-    outside_differences,
     outside_only,
     splice_into_reference,
     splice_own_file,
 )
+from vc10.grading.handin.tokens import format_ranges, outside_differences
 
 SOLUTION = load_shader(shader_path("solution.frag"))
 TEMPLATE = load_shader(shader_path("template.frag"))

@@ -30,7 +30,8 @@ from vc10.core.shaders import ShaderSource, compile_program, load_shader
 from vc10.errors import ShaderCompileError, ShaderError, Vc10Error
 from vc10.exercise.model import Task
 from vc10.grading import feedback
-from vc10.grading.handin.regions import RegionMap, find_regions, splice_into_reference, splice_own_file
+from vc10.grading.handin.regions import RegionMap, find_regions
+from vc10.grading.handin.splicing import splice_into_reference, splice_own_file
 from vc10.grading.results import TaskResult
 from vc10.grading.rubric import Rubric
 from vc10.grading.sandbox.phase import PhaseMark

@@ -16,7 +16,8 @@ from PIL import Image
 
 from vc10.core.scene import CUBE_FACES, Light, Scene
 from vc10.core.shaders import ShaderSource
-from vc10.grading.handin.regions import find_regions, replace_region
+from vc10.grading.handin.regions import find_regions
+from vc10.grading.handin.splicing import replace_region
 
 
 def _copy_cubemap(scene: Scene, work: Path) -> Path:

@@ -9,7 +9,9 @@ from dataclasses import dataclass
 from vc10.compare.general import Comparison
 from vc10.compare.metrics import compare
 from vc10.errors import ShaderCompileError
-from vc10.grading.handin.regions import RegionMap, format_ranges, outside_differences, outside_only
+from vc10.grading.handin.regions import RegionMap
+from vc10.grading.handin.splicing import outside_only
+from vc10.grading.handin.tokens import format_ranges, outside_differences
 from vc10.grading.workbench import Workbench, line_of
 
 

@@ -24,7 +24,8 @@ from vc10.grading.behaviour import phong as behaviour
 from vc10.grading.behaviour.phong import agree
 from vc10.grading.checks import rendered
 from vc10.grading.feedback import phong as phong_words
-from vc10.grading.handin.regions import RegionMap, region_tokens
+from vc10.grading.handin.regions import RegionMap
+from vc10.grading.handin.tokens import region_tokens
 from vc10.grading.probes import function as probe
 from vc10.grading.probes import sphere
 from vc10.grading.probes.function import PhongCases

@@ -23,7 +23,8 @@ from vc10.errors import ShaderCompileError
 from vc10.exercise.model import Exercise, Task
 from vc10.grading import feedback
 from vc10.grading.checks.browser import verify_in_browser
-from vc10.grading.handin.regions import RegionMap, replace_region, splice_into_reference, splice_own_file
+from vc10.grading.handin.regions import RegionMap
+from vc10.grading.handin.splicing import replace_region, splice_into_reference, splice_own_file
 from vc10.grading.probes import harness
 from vc10.grading.probes.function import median
 from vc10.grading.probes.harness import Finding

@@ -2,7 +2,7 @@
 region's border value read back from a float framebuffer.
 
 The fragment shader is the student's own file with the other regions the course solution's
-(``vc10.grading.handin.regions.splice_own_file``, as the render test uses) and one line after the student's
+(``vc10.grading.handin.splicing.splice_own_file``, as the render test uses) and one line after the student's
 region that writes the border value to ``gl_FragColor`` and returns. Nothing is put before the
 student's text, and the only names added live in the harness's vertex shader (``vc10_in_*``),
 which a fragment shader cannot see, so the student's program is their own.

@@ -14,7 +14,7 @@ from typing import Any
 
 from vc10.core import pages
 from vc10.core.atomic import write_atomic
-from vc10.grading.handin.regions import format_ranges
+from vc10.grading.handin.tokens import format_ranges
 from vc10.grading.similarity.classwide import SMALL_THRESHOLD, UNWEIGHED, ClassSimilarity, Doc, Pair
 from vc10.grading.spreadsheet import cell
 
