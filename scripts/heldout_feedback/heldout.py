@@ -1,6 +1,6 @@
 """Held-out mistakes for issue 36 (feedback that searches expressions of the task's quantities).
 
-Plausible student mistakes that neither the exercise's catalogue (vc10/exercise/lighting.py,
+Plausible student mistakes that neither the exercise's catalogue (vc10/exercise/lighting_mistakes.py,
 MISTAKES) nor the corpus (scripts/make_corpus.py, scripts/corpus_unlisted.py) holds, in the shape
 of corpus_unlisted.UNLISTED: name -> (edits of the course solution's fragment shader, the tests
 that fail, what it is), plus KEYWORDS: name -> what a correct first sentence of the failing
