@@ -40,7 +40,17 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ap.add_argument("--version", action="version", version=f"vc10 {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
+    _add_render_parser(sub, SHADER_SETS)
+    sub.add_parser("info", help="print the GL renderer, version, GL_MAX_SAMPLES, GLSL ES 1.00 support")
+    _add_compare_parser(sub)
+    _add_refs_parser(sub)
+    add_grading_parsers(sub)
+    _add_parity_parser(sub, SHADER_SETS)
+    return ap
 
+
+def _add_render_parser(sub: argparse._SubParsersAction, shader_sets: tuple[str, ...]) -> None:
+    """``vc10 render``: a scene, drawn by vc10 or by the browser, to PNG."""
     r = sub.add_parser("render", help="render the scene to PNG (and .npy for float output)")
     r.add_argument("--no-cache", action="store_true", help="decode every asset again (no disk cache)")
     r.add_argument(
@@ -59,7 +69,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument(
         "--shaders",
         default="solution",
-        help=f"the exercise's shader set to start from ({', '.join(SHADER_SETS)} for the course's; default: solution)",
+        help=f"the exercise's shader set to start from ({', '.join(shader_sets)} for the course's; default: solution)",
     )
     r.add_argument(
         "--exercise",
@@ -86,8 +96,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="also write <out>_baubles.png, white where a bauble is (a mask for compare)",
     )
 
-    sub.add_parser("info", help="print the GL renderer, version, GL_MAX_SAMPLES, GLSL ES 1.00 support")
 
+def _add_compare_parser(sub: argparse._SubParsersAction) -> None:
+    """``vc10 compare``: two images, by a tolerance, with a report or artifacts."""
     c = sub.add_parser("compare", help="compare two images: exit 0 match, 1 mismatch, 2 bad input")
     c.add_argument("expected", type=Path)
     c.add_argument("obtained", type=Path)
@@ -106,6 +117,9 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--artifacts", type=Path, help="write expected/obtained/diff/heat/side PNGs here")
     c.add_argument("--json", action="store_true", help="print the comparison record as JSON")
 
+
+def _add_refs_parser(sub: argparse._SubParsersAction) -> None:
+    """``vc10 refs``: the reference store's update, check and list."""
     refs = sub.add_parser("refs", help="the reference store (assets/references)")
     rsub = refs.add_subparsers(dest="refs_command", required=True)
     up = rsub.add_parser("update", help="re-render and rewrite references")
@@ -133,13 +147,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     rsub.add_parser("list", help="list the reference cases")
 
-    add_grading_parsers(sub)
 
+def _add_parity_parser(sub: argparse._SubParsersAction, shader_sets: tuple[str, ...]) -> None:
+    """``vc10 parity``: a scene drawn by vc10 and by Chromium's WebGL, how far apart."""
     p = sub.add_parser("parity", help="render a scene with vc10 and with Chromium's WebGL; how far apart")
     psrc = p.add_mutually_exclusive_group()
     psrc.add_argument("--assets", type=Path, help="an exercise folder in the course's layout")
     psrc.add_argument("--scene", type=Path, help="a scene TOML file")
-    p.add_argument("--shaders", choices=sorted(SHADER_SETS), default="solution")
+    p.add_argument("--shaders", choices=sorted(shader_sets), default="solution")
     p.add_argument("--fragment", type=Path, help="a fragment shader (.js module or GLSL)")
     p.add_argument("--vertex", type=Path, help="a bauble vertex shader")
     p.add_argument("--time", type=float, nargs="+", default=[0.0, 3.0, 6.3])
@@ -154,7 +169,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the rows as JSON")
     p.add_argument("--markdown", type=Path, help="also write the table as a Markdown file")
     p.add_argument("--report", type=Path, help="also write an HTML report (the two frames side by side)")
-    return ap
 
 
 def add_grading_parsers(sub: argparse._SubParsersAction) -> None:
