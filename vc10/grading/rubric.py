@@ -6,8 +6,10 @@ the sandboxed child starts."""
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any, TypeVar
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -26,12 +28,15 @@ DEFAULT_RUBRIC = LIGHTING.rubric
 # vc10's own rules), "rules" (vc10's own rules only). Either way a shader the page cannot compile
 # earns no shader task.
 WEBGL_JUDGES = ("page", "rules")
-WEBGL_NAMES = {"fail": "page"}  # the older name of the same verdict
-WEBGL_WHY = {
+# Values of rubrics written before the page judged: "fail" (a shader a browser would reject earns
+# no shader task) is read as "page"; "warn" (such a shader credited all the same) is refused, saying why.
+WEBGL_RENAMED = {"fail": "page"}
+WEBGL_REFUSED = {
     "warn": '"warn" credited shaders the course page cannot compile, which it shows as an alert and '
     'no picture; they now earn no shader task: use "page" (the browser decides where installed) or "rules"'
 }
 _TABLES = ("weights", "phong", "tolerance", "javascript", "visibility")
+_T = TypeVar("_T")
 
 
 @dataclass(frozen=True)
@@ -77,28 +82,10 @@ def _read(path: Path) -> dict:
 def load_rubric(path: str | Path | None = None, exercise: Exercise = LIGHTING) -> Rubric:
     """Read a rubric TOML merged, table by table, over the exercise's (its own when ``path`` is
     None). Another exercise's rubric is itself merged over the course's general settings (times,
-    limits, tolerances), but never over its weights or visibility."""
-    layers: list[tuple[Path, dict]] = []
-    if exercise.rubric != LIGHTING.rubric:
-        general = _read(LIGHTING.rubric)
-        general.pop("weights", None)
-        general.pop("visibility", None)
-        layers.append((LIGHTING.rubric, general))
-    layers.append((exercise.rubric, _read(exercise.rubric)))
+    limits, tolerances), but never over its weights or visibility. A bad value is refused naming
+    the file and its key."""
     path = Path(path) if path else exercise.rubric
-    if path != exercise.rubric:
-        layers.append((path, _read(path)))
-    merged: dict = {}
-    origin: dict[str, Path] = {}  # which file set a key (shader paths are relative to it)
-    for source, data in layers:
-        for key, value in data.items():
-            if key in _TABLES:
-                merged[key] = {**merged.get(key, {}), **value}
-            else:
-                merged[key] = value
-                origin[key] = source
-    for table in _TABLES:
-        merged.setdefault(table, {})
+    merged, origin = _merged(path, exercise)
     names = exercise.test_names
     unknown = set(merged["weights"]) - set(names)
     if unknown:
@@ -106,70 +93,41 @@ def load_rubric(path: str | Path | None = None, exercise: Exercise = LIGHTING) -
 
     def shader(key: str) -> Path:
         name = str(merged[key])
-        near = origin[key].parent / name
+        near = origin[key].parent / name  # a shader path is relative to the file that names it
         return near if near.is_file() else shader_path(name, exercise)
 
+    def read(key: str, convert: Callable[[], _T]) -> _T:
+        return _read_key(path, key, convert)
+
     ph, js = merged["phong"], merged["javascript"]
-    key = ""
-    try:
-        key = "reference"
-        ref_path = shader("reference")
-        key = "template"
-        tpl_path = shader("template")
-        key = "weights"
-        weights = {k: float(v) for k, v in merged["weights"].items()}
-        key = "times"
-        times = tuple(float(t) for t in merged["times"])
-        key = "size"
-        w, h = (int(v) for v in merged["size"])
-        key = "timeout_s"
-        timeout_s = float(merged["timeout_s"])
-        key = "memory_mb"
-        memory_mb = int(merged["memory_mb"])
-        key = "student_memory_mb"
-        student_memory_mb = int(merged["student_memory_mb"])
-        if student_memory_mb < 0 or 0 < memory_mb < student_memory_mb:  # memory_mb 0: no limit
-            raise ValueError(f"must lie between 0 and memory_mb ({memory_mb})")
-        key = "llvmpipe_threads"
-        llvmpipe_threads = int(merged["llvmpipe_threads"])
-        if not 0 <= llvmpipe_threads <= 32:
-            raise ValueError("must lie between 0 (llvmpipe draws on the calling thread) and 32")
-        key = "phong"
-        exponents = tuple(float(e) for e in ph["exponents"])
-        phong = (float(ph["tolerance"]), float(ph["relative"]), float(ph["min_share"]))
-        key = "tolerance"
-        tolerance = replace(Tolerance(), **merged["tolerance"])
-        key = "javascript"
-        js_limits = (float(js["timeout_s"]), int(js["memory_mb"]))
-        key = "verify_in_browser"
-        verify = bool(merged["verify_in_browser"])
-        key = "verify_margin"
-        margin = float(merged["verify_margin"])
-        if margin < 1:
-            raise ValueError("must be at least 1")
-        key = "webgl"
-        webgl = WEBGL_NAMES.get(str(merged["webgl"]), str(merged["webgl"]))
-        if webgl not in WEBGL_JUDGES:
-            raise ValueError(WEBGL_WHY.get(webgl, f"one of {sorted(WEBGL_JUDGES)}"))
-        key = "visibility"
-        visibility = {str(k): str(v) for k, v in merged["visibility"].items()}
-        bad = {
-            k: v
-            for k, v in visibility.items()
-            if v not in gradescope.VISIBILITIES or (k != "overall" and k not in names)
-        }
-        if bad:
-            raise ValueError(f"{bad}: keys are 'overall' or a test's name, values one of {gradescope.VISIBILITIES}")
-    except (TypeError, ValueError) as exc:
-        raise ShaderError(f"{path}: rubric key {key!r} has a value of the wrong type or shape ({exc})") from None
-    except Exception as exc:  # a shader the rubric names that vc10 does not ship, say
-        raise ShaderError(f"{path}: rubric key {key!r}: {exc}") from None
+    reference = read("reference", lambda: shader("reference"))
+    template = read("template", lambda: shader("template"))
+    weights = read("weights", lambda: {k: float(v) for k, v in merged["weights"].items()})
+    times = read("times", lambda: tuple(float(t) for t in merged["times"]))
+    size = read("size", lambda: _size(merged["size"]))
+    timeout_s = read("timeout_s", lambda: float(merged["timeout_s"]))
+    memory_mb = read("memory_mb", lambda: int(merged["memory_mb"]))
+    student_memory_mb = read("student_memory_mb", lambda: _student_memory(merged["student_memory_mb"], memory_mb))
+    llvmpipe_threads = read("llvmpipe_threads", lambda: _threads(merged["llvmpipe_threads"]))
+    exponents, phong = read(
+        "phong",
+        lambda: (
+            tuple(float(e) for e in ph["exponents"]),
+            (float(ph["tolerance"]), float(ph["relative"]), float(ph["min_share"])),
+        ),
+    )
+    tolerance = read("tolerance", lambda: replace(Tolerance(), **merged["tolerance"]))
+    js_limits = read("javascript", lambda: (float(js["timeout_s"]), int(js["memory_mb"])))
+    verify = read("verify_in_browser", lambda: bool(merged["verify_in_browser"]))
+    margin = read("verify_margin", lambda: _margin(merged["verify_margin"]))
+    webgl = read("webgl", lambda: _webgl(merged["webgl"]))
+    visibility = read("visibility", lambda: _visibility(merged["visibility"], names))
     return Rubric(
-        reference=ref_path,
-        template=tpl_path,
+        reference=reference,
+        template=template,
         weights=weights,
         times=times,
-        size=(w, h),
+        size=size,
         antialiasing=str(merged["antialiasing"]),
         webgl=webgl,
         timeout_s=timeout_s,
@@ -188,3 +146,82 @@ def load_rubric(path: str | Path | None = None, exercise: Exercise = LIGHTING) -
         verify_in_browser=verify,
         verify_margin=margin,
     )
+
+
+def _merged(path: Path, exercise: Exercise) -> tuple[dict, dict[str, Path]]:
+    """The rubric's files merged in order (the course's general settings for another exercise,
+    the exercise's own, then ``path``), and which file set each key that is not a table."""
+    layers: list[tuple[Path, dict]] = []
+    if exercise.rubric != LIGHTING.rubric:
+        general = _read(LIGHTING.rubric)
+        general.pop("weights", None)
+        general.pop("visibility", None)
+        layers.append((LIGHTING.rubric, general))
+    layers.append((exercise.rubric, _read(exercise.rubric)))
+    if path != exercise.rubric:
+        layers.append((path, _read(path)))
+    merged: dict = {}
+    origin: dict[str, Path] = {}
+    for source, data in layers:
+        for key, value in data.items():
+            if key in _TABLES:
+                merged[key] = {**merged.get(key, {}), **value}
+            else:
+                merged[key] = value
+                origin[key] = source
+    for table in _TABLES:
+        merged.setdefault(table, {})
+    return merged, origin
+
+
+def _read_key(path: Path, key: str, convert: Callable[[], _T]) -> _T:
+    """One key's value, converted and checked; any failure is the file's and the key's."""
+    try:
+        return convert()
+    except (TypeError, ValueError) as exc:
+        raise ShaderError(f"{path}: rubric key {key!r} has a value of the wrong type or shape ({exc})") from None
+    except Exception as exc:  # a shader the rubric names that vc10 does not ship, say
+        raise ShaderError(f"{path}: rubric key {key!r}: {exc}") from None
+
+
+def _size(value: Any) -> tuple[int, int]:
+    w, h = (int(v) for v in value)
+    return w, h
+
+
+def _student_memory(value: Any, memory_mb: int) -> int:
+    student_memory_mb = int(value)
+    if student_memory_mb < 0 or 0 < memory_mb < student_memory_mb:  # memory_mb 0: no limit
+        raise ValueError(f"must lie between 0 and memory_mb ({memory_mb})")
+    return student_memory_mb
+
+
+def _threads(value: Any) -> int:
+    threads = int(value)
+    if not 0 <= threads <= 32:
+        raise ValueError("must lie between 0 (llvmpipe draws on the calling thread) and 32")
+    return threads
+
+
+def _margin(value: Any) -> float:
+    margin = float(value)
+    if margin < 1:
+        raise ValueError("must be at least 1")
+    return margin
+
+
+def _webgl(value: Any) -> str:
+    webgl = WEBGL_RENAMED.get(str(value), str(value))
+    if webgl not in WEBGL_JUDGES:
+        raise ValueError(WEBGL_REFUSED.get(webgl, f"one of {sorted(WEBGL_JUDGES)}"))
+    return webgl
+
+
+def _visibility(value: Any, names: tuple[str, ...]) -> dict[str, str]:
+    visibility = {str(k): str(v) for k, v in value.items()}
+    bad = {
+        k: v for k, v in visibility.items() if v not in gradescope.VISIBILITIES or (k != "overall" and k not in names)
+    }
+    if bad:
+        raise ValueError(f"{bad}: keys are 'overall' or a test's name, values one of {gradescope.VISIBILITIES}")
+    return visibility
