@@ -181,6 +181,17 @@ class Exercise:
         """Where a hand-in keeps the fragment shader (the course's ``shaders/fragmentShader.js``)."""
         return PurePosixPath(self.layout.fragment_shader if self.layout else "fragmentShader.js")
 
+    @property
+    def fragment_role(self) -> str:
+        """The role (a key of ``interfaces``) of the shader a student hands in: the mesh pass's
+        fragment shader, whose regions are graded."""
+        return "bauble.frag"
+
+    @property
+    def fragment_interface(self) -> Interface:
+        """The contract of the shader a student hands in: its varyings, uniforms and samplers."""
+        return self.interfaces[self.fragment_role]
+
     def task(self, number: int) -> Task:
         for t in self.tasks:
             if t.number == number:

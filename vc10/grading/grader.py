@@ -121,7 +121,7 @@ class Grader:
         result = GradeResult(tasks=[], regions={t.name: regions.describe(t.number) for t in exercise.tasks})
         result.notes += list(sub.notes)
         try:
-            result.notes += check_interface(student, "bauble.frag", exercise)
+            result.notes += check_interface(student, exercise.fragment_role, exercise)
         except ShaderError as exc:
             result.notes.append(str(exc))
         try:

@@ -169,7 +169,7 @@ def evaluate(
     n = len(next(iter(inputs.values())))
     if n > side * side:
         raise ValueError(f"the harness evaluates at most {side * side} cases, not {n}")
-    vertex = _vertex_shader(exercise.interfaces["bauble.frag"].varyings)
+    vertex = _vertex_shader(exercise.fragment_interface.varyings)
     prog = compile_program(ctx, ShaderSource(vertex, "vc10-harness.vert"), harness_source(source, expr, side))
     objects: list = [prog]
     with ctx:

@@ -85,7 +85,7 @@ def capture_line(expr: str) -> str:
 def run(ctx: moderngl.Context, source: ShaderSource, sets: list[Inputs], exercise: Exercise) -> list[np.ndarray]:
     """(N, 4) float32 per input set: what ``source`` (with its capture line) writes for each
     case; one program for all sets (raises ShaderCompileError)."""
-    varyings = exercise.interfaces["bauble.frag"].varyings
+    varyings = exercise.fragment_interface.varyings
     prog = compile_program(ctx, ShaderSource(vertex_shader(varyings), "vc10-probe.vert"), source)
     try:
         return [_draw(ctx, prog, inputs, exercise) for inputs in sets]
@@ -94,7 +94,7 @@ def run(ctx: moderngl.Context, source: ShaderSource, sets: list[Inputs], exercis
 
 
 def _draw(ctx: moderngl.Context, prog: moderngl.Program, inputs: Inputs, exercise: Exercise) -> np.ndarray:
-    varyings = exercise.interfaces["bauble.frag"].varyings
+    varyings = exercise.fragment_interface.varyings
     n = inputs.n
     height = -(-n // WIDTH)
     objects: list = []
@@ -117,7 +117,7 @@ def _draw(ctx: moderngl.Context, prog: moderngl.Program, inputs: Inputs, exercis
                 member = prog.get(name, None)
                 if isinstance(member, moderngl.Uniform):
                     member.value = value
-            samplers = exercise.interfaces["bauble.frag"].samplers
+            samplers = exercise.fragment_interface.samplers
             for name, spec in inputs.textures.items():
                 tex = spec.make(ctx)
                 objects.append(tex)
