@@ -30,6 +30,7 @@ from vc10.core.shaders import ShaderSource, compile_program, load_shader
 from vc10.errors import ShaderCompileError, ShaderError, Vc10Error
 from vc10.exercise.model import Task
 from vc10.grading import feedback
+from vc10.grading.feedback import setup as setup_words
 from vc10.grading.handin.regions import RegionMap, find_regions
 from vc10.grading.handin.splicing import splice_into_reference, splice_own_file
 from vc10.grading.results import TaskResult
@@ -88,10 +89,7 @@ class Workbench:
             if not (t.number in self.ref_regions.regions and self.ref_regions.regions[t.number].by_markers)
         ]
         if missing:
-            raise ShaderError(
-                f"{rubric.reference}: the reference shader needs the course's markers for "
-                f"every task; missing or damaged: {', '.join(missing)}"
-            )
+            raise ShaderError(setup_words.reference_unmarked(rubric.reference, missing))
         self.template = find_regions(load_shader(rubric.template), self.exercise)
         self.vertex = load_shader(self.scene.vertex_shader)
         # Rendered in float and stored as the canvas stores it (RGBA8: vc10.core.images.to_rgba8),
@@ -182,7 +180,7 @@ class Workbench:
         if source.digest == self.reference.digest:
             return self.fixed_frame(source, t, inputs)
         if key not in self._frames:
-            with self.student_code(f"drawing your shader at t = {t:g}"):
+            with self.student_code(setup_words.drawing(t)):
                 drawn = self._draw(self.scene_for(source, inputs), t)
             self._frames[key], self._nonfinite[key] = drawn["rgba8"], int(drawn["nonfinite"])
         return self._frames[key]
@@ -223,7 +221,7 @@ class Workbench:
     # -- programs ------------------------------------------------------------------------------
     def compiles(self, source: ShaderSource) -> None:
         """Raises :class:`ShaderCompileError` where ``source`` does not compile and link with the scene's vertex shader."""
-        with self.student_code("compiling your shader"):
+        with self.student_code(setup_words.COMPILING):
             compile_program(self.ctx, self.vertex, source).release()
 
     def subject(self, regions: RegionMap, task: int) -> tuple[ShaderSource, str]:
@@ -231,16 +229,10 @@ class Workbench:
         else their region in the course's structure; else their whole shader (saying which)."""
         label = self.exercise.task(task).label
         student = regions.source
-        candidates: list[tuple[ShaderSource | None, str]] = [
-            (
-                splice_own_file(regions, self.ref_regions, task),
-                "your file, with the other tasks' regions replaced by the course solution's",
-            ),
-            (
-                splice_into_reference(regions, self.ref_regions, task),
-                f"your TASK {label}) region inside the course's template structure",
-            ),
-            (student, "your whole shader, so other tasks' mistakes may show here too"),
+        candidates: list[tuple[ShaderSource | None, tuple[str, str]]] = [
+            (splice_own_file(regions, self.ref_regions, task), setup_words.SUBJECT_OWN_FILE),
+            (splice_into_reference(regions, self.ref_regions, task), setup_words.subject_in_template(label)),
+            (student, setup_words.SUBJECT_WHOLE_SHADER),
         ]
         why: list[str] = []
         region = regions.regions.get(task)
@@ -248,20 +240,20 @@ class Workbench:
             (student.file_line(region.first_line), student.file_line(region.last_line(student))) if region else (0, -1)
         )
         last_error: ShaderCompileError | None = None
-        for source, how in candidates:
+        for source, (name, how) in candidates:
             if source is None:
                 continue
             try:
                 self.compiles(source)
-                return source, how + (f" ({'; '.join(why)})" if why else "")
+                return source, setup_words.subject_chosen(how, why)
             except ShaderCompileError as exc:
                 mine = [d for d in exc.diagnostics if span[0] <= (line_of(d, student.label) or -1) <= span[1]]
                 if mine:
                     raise ShaderCompileError(str(exc), mine) from None
-                why.append(f"{how.split(',')[0]} did not compile: {exc.diagnostics[0] if exc.diagnostics else exc}")
+                why.append(setup_words.subject_failed(name, exc.diagnostics[0] if exc.diagnostics else exc))
                 last_error = exc
         if region is None:
-            why.insert(0, f"its region was {regions.describe(task)}")
+            why.insert(0, setup_words.region_was(regions.describe(task)))
         assert last_error is not None
         raise ShaderCompileError(str(last_error), last_error.diagnostics or ["; ".join(why)])
 

@@ -21,8 +21,8 @@ from vc10.core.images import to_rgba8
 from vc10.core.jsmodule import decode, utf16_reason
 from vc10.errors import MachineError
 from vc10.exercise.model import JSTask
-from vc10.grading import feedback
 from vc10.grading.checks import jsrun, jstask, jsupload
+from vc10.grading.feedback import tangents as tangent_words
 from vc10.grading.handin import javascript
 from vc10.grading.handin.submission import Submission
 from vc10.grading.results import Evidence, TaskResult
@@ -60,38 +60,34 @@ def begin(bench: Workbench, sub: Submission, js: JSTask) -> Pending:
     if sub.javascript is None:
         if bench.renderer.cache.disk is not None:  # the entry, for the next hand-in that has one
             mesh_text(bench)  # (the autograder's set-up warms the caches with a shader alone)
-        tr.summary = feedback.js_not_submitted(list(js.main_files[:2]))
+        tr.summary = tangent_words.js_not_submitted(list(js.main_files[:2]))
         return pending
     label = sub.javascript_label or str(sub.javascript)
     gl_matrix = bench.gl_matrix
     if gl_matrix is None:
         tr.graders_fault = True
-        tr.summary = feedback.JS_NO_GL_MATRIX
-        tr.details.append(f"gl-matrix-min.js of gl-matrix 2.8.1 was not found: {glmatrix.GL_MATRIX_HINT}")
+        tr.summary = tangent_words.JS_NO_GL_MATRIX
+        tr.details.append(tangent_words.js_no_gl_matrix_detail(glmatrix.GL_MATRIX_HINT))
         return pending
     try:
         size = sub.javascript.stat().st_size
         if size > javascript.MAX_JS_BYTES:  # read nothing of it: its size alone would exhaust the child
-            tr.summary = feedback.js_too_large(label, size, javascript.MAX_JS_BYTES)
+            tr.summary = tangent_words.js_too_large(label, size, javascript.MAX_JS_BYTES)
             return pending
         data = sub.javascript.read_bytes()
         why = utf16_reason(data)
         if why:
-            tr.summary = f"{label}: {why}."
+            tr.summary = tangent_words.js_cannot_load(label, why)
             return pending
         text = decode(data)  # as the browser decodes a module: bad bytes replaced
     except (OSError, UnicodeDecodeError) as exc:
-        tr.summary = feedback.js_unreadable(label, exc)
+        tr.summary = tangent_words.js_unreadable(label, exc)
         return pending
     try:
         region = javascript.js_region(text, label, js)
-        tr.region = (
-            f"found by its markers (from line {region.first_line})"
-            if region.how == "markers"
-            else f"found by {region.how} (from line {region.first_line})"
-        )
+        tr.region = tangent_words.js_region_found(region.how, region.first_line)
     except javascript.JSTaskError as exc:
-        tr.summary = str(exc) + "."
+        tr.summary = tangent_words.js_error(str(exc))
         return pending
     obj = bench.renderer.cache.obj(bench.scene.mesh)
     pending.child = bench.take_v8() or page_child(gl_matrix)
@@ -141,7 +137,7 @@ def _reference(bench: Workbench, pending: Pending) -> tuple[jsupload.PageUpload,
     obj = bench.renderer.cache.obj(bench.scene.mesh)
     inp = _inputs(bench)
     if pending.reference is not None:
-        return pending.reference, "the course solution's region in your page"
+        return pending.reference, tangent_words.JS_REFERENCE_SOLUTION
     if pending.ref_child is not None:
         try:
             ran = pending.ref_child.result()
@@ -156,11 +152,10 @@ def _reference(bench: Workbench, pending: Pending) -> tuple[jsupload.PageUpload,
                     pending.ref_key,
                     {"tang": ran.uploaded_tang, "bitang": ran.uploaded_bitang},
                 )
-            return jsupload.upload_of(ran.uploaded_tang, ran.uploaded_bitang, obj.faces, inp), (
-                "the course solution's region in your page"
-            )
+            upload = jsupload.upload_of(ran.uploaded_tang, ran.uploaded_bitang, obj.faces, inp)
+            return upload, tangent_words.JS_REFERENCE_SOLUTION
     expected = bench.kept("page upload", lambda: jsupload.page_upload(obj.positions, obj.faces, inp))
-    return expected, "the course template's page with the solution's tangents (float64)"
+    return expected, tangent_words.JS_REFERENCE_TEMPLATE
 
 
 def mesh_text(bench: Workbench) -> np.ndarray:
@@ -193,7 +188,7 @@ def grade(bench: Workbench, pending: Pending) -> TaskResult:
     region = pending.region
     try:
         try:
-            with bench.student_code("running your JavaScript file in V8 (the tangent test)"):
+            with bench.student_code(tangent_words.JS_RUNNING):
                 loop = pending.child.result()
             ran = jsrun.region_run(region, loop)
         except LoopFailure as exc:
@@ -205,42 +200,32 @@ def grade(bench: Workbench, pending: Pending) -> TaskResult:
             return _verdict(bench, tr, jstask.judge(tang, bitang, inp, ran.recorded), tang, bitang, inp, len(obj.faces))
         expected, source = _reference(bench, pending)
     except javascript.JSTaskError as exc:
-        tr.summary = str(exc) + "."
+        tr.summary = tangent_words.js_error(str(exc))
         return tr
     finally:
         pending.close()
     verdict = jsupload.page_verdict(ran, inp, expected)
     v, up = verdict.triangles, verdict.upload
     assert up is not None
-    how = (
-        "as the ES module the page loads (its imports, jsdom's browser globals from the course's index.html) in Node"
-        if pending.child.modules
-        else "as the body of a strict async function (vc10's own browser globals) in V8"
-    )
-    tr.method = (
-        f"your {region.label} run as the page runs it, {how}, with gl-matrix 2.8.1 and the mesh's "
-        f"{len(obj.faces)} triangles: the tangents the page uploads, against those of {source}, "
-        "and your region's per triangle against the float64 formula"
-    )
+    tr.method = tangent_words.js_method_page(region.label, bool(pending.child.modules), len(obj.faces), source)
     if not pending.child.modules:
         tr.details.append(NO_NODE)
     tr.passed = up.passed
     tr.details.append(
-        f"{100 * up.share_ok:.2f} % of the {int(expected.decided.sum())} vertices the page draws with your tangents "
-        f"within {jsupload.UPLOAD_TOLERANCE:g} of the solution's; {100 * v.share_ok:.2f} % of triangles within "
-        "float32 rounding of the formula"
-        + (f"; {v.nonfinite} tangents or bitangents are NaN or Inf" if v.nonfinite else "")
+        tangent_words.js_upload_details(
+            up.share_ok, int(expected.decided.sum()), jsupload.UPLOAD_TOLERANCE, v.share_ok, v.nonfinite
+        )
     )
     if ran.page.error is not None:
-        tr.details.append(f"after the first frame your file throws: {ran.page.error.message}")
+        tr.details.append(tangent_words.js_throws_later(ran.page.error.message))
     if up.passed:
-        tr.summary = feedback.JS_RIGHT
+        tr.summary = tangent_words.JS_RIGHT
         return tr
     if v.passed or not ran.recorded.any():
-        tr.summary = feedback.js_upload_wrong(v.passed, ran.page.uploaded_tang is not None)
+        tr.summary = tangent_words.js_upload_wrong(v.passed, ran.page.uploaded_tang is not None)
         if up.worst is not None and ran.page.uploaded_tang is not None and ran.page.uploaded_bitang is not None:
             tr.output.append(
-                feedback.js_upload_counterexample(
+                tangent_words.js_upload_counterexample(
                     up.worst,
                     ran.page.uploaded_tang[up.worst],
                     ran.page.uploaded_bitang[up.worst],
@@ -262,17 +247,11 @@ def _verdict(
     triangles: int,
 ) -> TaskResult:
     """A region alone (no file around it): judged per triangle against the formula."""
-    tr.method = (
-        f"your TASK 3a) region in the course's loop over the mesh's {triangles} triangles, run as the page runs "
-        "it (strict module code, the page's helpers, gl-matrix 2.8.1) in V8, against the float64 formula"
-    )
+    tr.method = tangent_words.js_method_region(triangles)
     tr.passed = v.passed
-    tr.details.append(
-        f"{100 * v.share_ok:.2f} % of triangles within float32 rounding of the formula"
-        + (f"; {v.nonfinite} tangents or bitangents are NaN or Inf" if v.nonfinite else "")
-    )
+    tr.details.append(tangent_words.js_region_details(v.share_ok, v.nonfinite))
     if v.passed:
-        tr.summary = feedback.JS_RIGHT
+        tr.summary = tangent_words.JS_RIGHT
         return tr
     return _wrong_per_triangle(bench, tr, v, tang, bitang, inp)
 
@@ -287,9 +266,9 @@ def _wrong_per_triangle(
 ) -> TaskResult:
     """A failure the region's own vectors explain: the likely cause, a counterexample, and the
     solution's shader drawn on them."""
-    tr.summary = feedback.js_wrong(v.cause)
+    tr.summary = tangent_words.js_wrong(v.cause)
     if v.worst is not None:
-        tr.output.append(feedback.js_counterexample(jstask.counterexample(v.worst, tang, bitang, inp)))
+        tr.output.append(tangent_words.js_counterexample(jstask.counterexample(v.worst, tang, bitang, inp)))
     tangent_effect(bench, tr, tang, bitang)
     return tr
 
@@ -306,12 +285,12 @@ def tangent_effect(bench: Workbench, tr: TaskResult, tang: np.ndarray, bitang: n
     try:
         got = to_rgba8(bench.renderer.render(scene, t, bench.options))
     except AssetError:
-        tr.output.append(feedback.JS_NAN_TANGENTS)
+        tr.output.append(tangent_words.JS_NAN_TANGENTS)
         return
     finally:
         path.unlink(missing_ok=True)
     exp = bench.reference_frame(t)
     c = compare(exp, got, bench.rubric.tolerance)
-    tr.output.append(feedback.js_effect(not c.passed, t))
-    tr.details.append(f"the solution's shader on your tangents against its own: {c.summary()}")
-    tr.evidence.append(Evidence(f"{tr.name}: the solution's shader with your tangents, t = {t:g}", exp, got))
+    tr.output.append(tangent_words.js_effect(not c.passed, t))
+    tr.details.append(tangent_words.js_effect_detail(c.summary()))
+    tr.evidence.append(Evidence(tangent_words.js_effect_evidence(tr.name, t), exp, got))

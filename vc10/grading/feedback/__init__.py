@@ -2,12 +2,12 @@
 
 The grading logic (``vc10.grading.grader``) decides what is wrong and hands the facts here; a
 known mistake's own hint is the exercise's data (``vc10.exercise``, ``Mistake.hint``). Changing a
-wording never changes how a verdict is reached.
+wording never changes how a verdict is reached. The sentences shared by the tasks are here; each
+task's own are in a module mirroring ``vc10.grading.behaviour`` (``phong``, ``texture``,
+``normalmap``, ``reflection``) and ``tangents`` (the JavaScript task), the set-up's in ``setup``.
 """
 
 from __future__ import annotations
-
-from typing import Any
 
 
 def sentence(text: str) -> str:
@@ -128,83 +128,6 @@ def browser_verified(where: str, near: float, renderer: str, agrees: bool) -> st
         f"Close to the tolerance at {where} ({near:.2f} of its limit): re-rendered in the browser ({renderer}), "
         f"which {'agrees with' if agrees else 'overrules'} vc10's renderer."
     )
-
-
-# --- the JavaScript tangent task ----------------------------------------------------------------
-
-
-def js_not_submitted(files: list[str]) -> str:
-    return (
-        f"Not submitted: no exercise JavaScript file ({', '.join(files)}, ...) was found. Hand in the whole "
-        "exercise folder (or a zip of it) to have the tangent task graded."
-    )
-
-
-JS_NO_GL_MATRIX = "Not graded: the grader has no gl-matrix 2.8.1 (a set-up problem, not yours)."
-JS_RIGHT = "Your tangents and bitangents are right."
-JS_NAN_TANGENTS = "In the browser, your NaN tangents would leave the normal-mapped normals undefined."
-
-
-def js_too_large(label: str, size: int, limit: int) -> str:
-    return (
-        f"{label}: {size / 2**20:.1f} MiB, more than the {limit // 2**20} MiB vc10 reads of the main JavaScript "
-        "file (the course's is about 25 kB): hand in the exercise's own file."
-    )
-
-
-def js_unreadable(label: str, exc: Exception) -> str:
-    return f"{label}: cannot be read as UTF-8 text ({exc})."
-
-
-def js_wrong(cause: str | None) -> str:
-    if cause:
-        return sentence(f"Your tangent frame is wrong: {cause}")
-    return (
-        "Your tangents or bitangents differ from T = normalize(M_inv[0] a + M_inv[1] b), "
-        "B = normalize(M_inv[2] a + M_inv[3] b)."
-    )
-
-
-def js_counterexample(text: str) -> str:
-    return counterexample(text)
-
-
-def js_upload_wrong(region_right: bool, has_buffer: bool) -> str:
-    """The page's upload differs from the solution's: said from what the region computed."""
-    if not has_buffer:
-        return (
-            "The page draws the bauble without your tangents: when `gl.drawElements` draws, no buffer holds "
-            "aVertexTangent and aVertexBitangent (the framework's upload in setup_bauble was changed?)."
-        )
-    if region_right:
-        return (
-            "Your TASK 3a) region computes the right tangent and bitangent for every triangle, but the page does "
-            "not draw with them: something in your file changes what the page sums or uploads after the region "
-            "(a replaced global such as Math.sqrt or Float32Array, a prototype, the mesh's arrays)."
-        )
-    return (
-        "The tangents the page uploads differ from the course solution's, and your region leaves no "
-        "per-triangle tang and bitang the page's loop could add up."
-    )
-
-
-def js_upload_counterexample(vertex: int, tang: Any, bitang: Any, exp_t: Any, exp_b: Any) -> str:
-    v = lambda x: "(" + ", ".join(f"{float(c):.4g}" for c in x) + ")"  # noqa: E731
-    return counterexample(
-        example(
-            f"vertex {vertex} of the mesh, as the page uploads it",
-            f"tangent {v(tang)}, bitangent {v(bitang)}",
-            f"tangent {v(exp_t)}, bitangent {v(exp_b)} (the solution's page)",
-        )
-    )
-
-
-def js_effect(visible: bool, t: float) -> str:
-    return (
-        "With your tangents the course solution's normal mapping looks different"
-        if visible
-        else "With your tangents the picture changes little (within the render tolerance), but the vectors are wrong"
-    ) + f" (the report shows it at t = {t:g})."
 
 
 # --- what the course page cannot compile (vc10.grading.pagejudge) ---------------------------------
