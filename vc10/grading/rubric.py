@@ -107,8 +107,22 @@ def load_rubric(path: str | Path | None = None, exercise: Exercise = LIGHTING) -
     size = read("size", lambda: _size(merged["size"]))
     timeout_s = read("timeout_s", lambda: float(merged["timeout_s"]))
     memory_mb = read("memory_mb", lambda: int(merged["memory_mb"]))
-    student_memory_mb = read("student_memory_mb", lambda: _student_memory(merged["student_memory_mb"], memory_mb))
-    llvmpipe_threads = read("llvmpipe_threads", lambda: _threads(merged["llvmpipe_threads"]))
+    student_memory_mb = read(
+        "student_memory_mb",
+        lambda: _checked(  # memory_mb 0: no limit
+            int(merged["student_memory_mb"]),
+            lambda n: not (n < 0 or 0 < memory_mb < n),
+            f"must lie between 0 and memory_mb ({memory_mb})",
+        ),
+    )
+    llvmpipe_threads = read(
+        "llvmpipe_threads",
+        lambda: _checked(
+            int(merged["llvmpipe_threads"]),
+            lambda n: 0 <= n <= 32,
+            "must lie between 0 (llvmpipe draws on the calling thread) and 32",
+        ),
+    )
     exponents, phong = read(
         "phong",
         lambda: (
@@ -119,7 +133,9 @@ def load_rubric(path: str | Path | None = None, exercise: Exercise = LIGHTING) -
     tolerance = read("tolerance", lambda: replace(Tolerance(), **merged["tolerance"]))
     js_limits = read("javascript", lambda: (float(js["timeout_s"]), int(js["memory_mb"])))
     verify = read("verify_in_browser", lambda: bool(merged["verify_in_browser"]))
-    margin = read("verify_margin", lambda: _margin(merged["verify_margin"]))
+    margin = read(
+        "verify_margin", lambda: _checked(float(merged["verify_margin"]), lambda m: not m < 1, "must be at least 1")
+    )
     webgl = read("webgl", lambda: _webgl(merged["webgl"]))
     visibility = read("visibility", lambda: _visibility(merged["visibility"], names))
     return Rubric(
@@ -189,25 +205,11 @@ def _size(value: Any) -> tuple[int, int]:
     return w, h
 
 
-def _student_memory(value: Any, memory_mb: int) -> int:
-    student_memory_mb = int(value)
-    if student_memory_mb < 0 or 0 < memory_mb < student_memory_mb:  # memory_mb 0: no limit
-        raise ValueError(f"must lie between 0 and memory_mb ({memory_mb})")
-    return student_memory_mb
-
-
-def _threads(value: Any) -> int:
-    threads = int(value)
-    if not 0 <= threads <= 32:
-        raise ValueError("must lie between 0 (llvmpipe draws on the calling thread) and 32")
-    return threads
-
-
-def _margin(value: Any) -> float:
-    margin = float(value)
-    if margin < 1:
-        raise ValueError("must be at least 1")
-    return margin
+def _checked(value: _T, ok: Callable[[_T], bool], why: str) -> _T:
+    """``value`` where ``ok`` says so, else a ValueError saying ``why``."""
+    if not ok(value):
+        raise ValueError(why)
+    return value
 
 
 def _webgl(value: Any) -> str:

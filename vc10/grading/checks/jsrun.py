@@ -19,21 +19,6 @@ import numpy as np
 from vc10.grading.handin.javascript import JS_LABEL, JSRegion, JSTaskError
 
 
-def run_region(
-    region: JSRegion,
-    positions: np.ndarray,
-    uvs: np.ndarray,
-    faces: np.ndarray,
-    gl_matrix: Path,
-    timeout_s: float = 10.0,
-    memory_mb: int = 128,
-) -> tuple[np.ndarray, np.ndarray]:
-    """(tangents, bitangents), (F, 3) float64, NaN where the page added nothing for a triangle;
-    run as the page runs it (``vc10.grading.sandbox.pageloop``): the student's whole file when
-    ``region`` comes from one, else the course's loop around it."""
-    return run_loop(region, positions, uvs, faces, gl_matrix, timeout_s, memory_mb).pair
-
-
 @dataclass(frozen=True)
 class RegionRun:
     pair: tuple[np.ndarray, np.ndarray]
@@ -51,8 +36,11 @@ def run_loop(
     memory_mb: int = 128,
     modules: tuple[tuple[str, str], ...] | None = None,
 ) -> RegionRun:
-    """Run the page around ``region`` in a child of its own (``modules``: what the file's imports
-    load, ``modulepage.page_modules``; vc10's copies of the course's shaders where None)."""
+    """Run the page around ``region`` in a child of its own, as the page runs it: the student's
+    whole file when ``region`` comes from one, else the course's loop around it (``modules``: what
+    the file's imports load, ``modulepage.page_modules``; vc10's copies of the course's shaders
+    where None). Its ``pair``: (tangents, bitangents), (F, 3) float64, NaN where the page added
+    nothing for a triangle."""
     from vc10.grading.sandbox import modulepage, pageloop
 
     child = modulepage.page_child(gl_matrix) if region.text else pageloop.V8Child(gl_matrix)  # a region alone: a loop

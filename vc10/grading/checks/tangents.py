@@ -193,11 +193,10 @@ def grade(bench: Workbench, pending: Pending) -> TaskResult:
             ran = jsrun.region_run(region, loop)
         except LoopFailure as exc:
             raise jsrun.loop_error(region, exc, bench.rubric.js_timeout_s, bench.rubric.js_memory_mb) from None
-        tang, bitang = ran.pair
         obj = bench.renderer.cache.obj(bench.scene.mesh)
         inp = _inputs(bench)
         if ran.page is None:
-            return _verdict(bench, tr, jstask.judge(tang, bitang, inp, ran.recorded), tang, bitang, inp, len(obj.faces))
+            return _region_alone(bench, tr, ran, inp)
         expected, source = _reference(bench, pending)
     except javascript.JSTaskError as exc:
         tr.summary = tangent_words.js_error(str(exc))
@@ -234,38 +233,31 @@ def grade(bench: Workbench, pending: Pending) -> TaskResult:
                 )
             )
         return tr
-    return _wrong_per_triangle(bench, tr, v, tang, bitang, inp)
+    return _wrong_per_triangle(bench, tr, v, ran.pair, inp)
 
 
-def _verdict(
-    bench: Workbench,
-    tr: TaskResult,
-    v: jstask.TangentVerdict,
-    tang: np.ndarray,
-    bitang: np.ndarray,
-    inp: jstask.TangentInputs,
-    triangles: int,
-) -> TaskResult:
+def _region_alone(bench: Workbench, tr: TaskResult, ran: jsrun.RegionRun, inp: jstask.TangentInputs) -> TaskResult:
     """A region alone (no file around it): judged per triangle against the formula."""
-    tr.method = tangent_words.js_method_region(triangles)
+    v = jstask.judge(*ran.pair, inp, ran.recorded)
+    tr.method = tangent_words.js_method_region(len(inp.a))
     tr.passed = v.passed
     tr.details.append(tangent_words.js_region_details(v.share_ok, v.nonfinite))
     if v.passed:
         tr.summary = tangent_words.JS_RIGHT
         return tr
-    return _wrong_per_triangle(bench, tr, v, tang, bitang, inp)
+    return _wrong_per_triangle(bench, tr, v, ran.pair, inp)
 
 
 def _wrong_per_triangle(
     bench: Workbench,
     tr: TaskResult,
     v: jstask.TangentVerdict,
-    tang: np.ndarray,
-    bitang: np.ndarray,
+    pair: tuple[np.ndarray, np.ndarray],
     inp: jstask.TangentInputs,
 ) -> TaskResult:
-    """A failure the region's own vectors explain: the likely cause, a counterexample, and the
-    solution's shader drawn on them."""
+    """A failure the region's own vectors explain (``pair``: its tangents and bitangents per
+    triangle): the likely cause, a counterexample, and the solution's shader drawn on them."""
+    tang, bitang = pair
     tr.summary = tangent_words.js_wrong(v.cause)
     if v.worst is not None:
         tr.output.append(tangent_words.js_counterexample(jstask.counterexample(v.worst, tang, bitang, inp)))
