@@ -289,3 +289,142 @@ def test_every_package_ships_in_the_wheel():
     listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["tool"]["setuptools"]["packages"])
     found = {".".join(p.parent.relative_to(ROOT).parts) for p in (ROOT / "vc10").rglob("__init__.py")}
     assert found <= listed, sorted(found - listed)
+
+
+# --- size: what a maintainer can read ------------------------------------------------------------
+
+MAX_FUNCTION_LINES = 80
+MAX_PARAMETERS = 8  # self and cls not counted
+MAX_MODULE_LINES = 450
+# Functions still being split by the typed-outcome change (issue 35, the other half): emptied at
+# its merge. An entry that is within the limits fails the test below, so the list only shrinks.
+SIZE_ALLOWED = {
+    ("vc10/grading/platforms/autograde.py", "grade_submission"),
+    ("vc10/grading/classroom/batch.py", "grade_batch"),
+    ("vc10/grading/classroom/batch.py", "_grade_entries"),
+    ("vc10/grading/child.py", "child_main"),
+}
+
+
+def _too_large(path: Path, rel: str) -> tuple[list[str], set[tuple[str, str]]]:
+    """What in ``path`` is over the limits (allowed functions left out), and the allowed ones that are."""
+    text = path.read_text(encoding="utf-8")
+    problems, allowed_over = [], set()
+    if text.count("\n") > MAX_MODULE_LINES:
+        problems.append(f"{rel}: {text.count(chr(10))} lines (split it by job before {MAX_MODULE_LINES})")
+    for node in ast.walk(ast.parse(text)):
+        if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            continue
+        a = node.args
+        params = [*a.posonlyargs, *a.args, *a.kwonlyargs, *(p for p in (a.vararg, a.kwarg) if p)]
+        count = len([p for p in params if p.arg not in ("self", "cls")])
+        lines = (node.end_lineno or node.lineno) - node.lineno + 1
+        why = [f"{lines} lines"] if lines > MAX_FUNCTION_LINES else []
+        why += [f"{count} parameters"] if count > MAX_PARAMETERS else []
+        if why and (rel, node.name) in SIZE_ALLOWED:
+            allowed_over.add((rel, node.name))
+        elif why:
+            problems.append(f"{rel}:{node.lineno}: {node.name}: {', '.join(why)}")
+    return problems, allowed_over
+
+
+def test_functions_and_modules_stay_small():
+    """No function in vc10/ over 80 lines or 8 parameters, no module over 450 lines."""
+    problems, allowed_over = [], set()
+    for path in sorted(PKG.rglob("*.py")):
+        found, over = _too_large(path, path.relative_to(ROOT).as_posix())
+        problems += found
+        allowed_over |= over
+    problems += [
+        f"{f}: {name} is within the limits now: take it off SIZE_ALLOWED"
+        for f, name in sorted(SIZE_ALLOWED - allowed_over)
+    ]
+    assert not problems, "\n".join(problems)
+
+
+def test_the_size_check_finds_a_long_function_and_a_long_list(tmp_path):
+    body = "".join(f"    x{i} = {i}\n" for i in range(MAX_FUNCTION_LINES))
+    wide = ", ".join(f"a{i}" for i in range(MAX_PARAMETERS + 1))
+    method = ", ".join(f"b{i}" for i in range(MAX_PARAMETERS))  # and self, which is not counted
+    path = tmp_path / "big.py"
+    path.write_text(
+        f"def long():\n{body}\n\ndef wide({wide}):\n    pass\n\nclass C:\n    def m(self, {method}):\n        pass\n"
+    )
+    problems, _ = _too_large(path, "big.py")
+    assert problems == [
+        f"big.py:1: long: {MAX_FUNCTION_LINES + 1} lines",
+        f"big.py:{MAX_FUNCTION_LINES + 4}: wide: {MAX_PARAMETERS + 1} parameters",
+    ], problems
+    path.write_text("x = 1\n" * (MAX_MODULE_LINES + 1))
+    assert _too_large(path, "big.py")[0] == [
+        f"big.py: {MAX_MODULE_LINES + 1} lines (split it by job before {MAX_MODULE_LINES})"
+    ]
+
+
+# --- imports: every name from its own module ---------------------------------------------------------
+
+
+def _top_level_names(path: Path) -> tuple[set[str], set[str]]:
+    """The names a module defines at its top level, and those it imports from another vc10 module."""
+    defined, imported = set(), set()
+    todo = list(ast.parse(path.read_text(encoding="utf-8")).body)
+    while todo:
+        node = todo.pop()
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            defined.add(node.name)
+        elif isinstance(node, (ast.Assign, ast.AnnAssign)):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            defined |= {n.id for t in targets for n in ast.walk(t) if isinstance(n, ast.Name)}
+        elif isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("vc10."):
+            imported |= {a.asname or a.name for a in node.names}
+        elif isinstance(node, (ast.If, ast.Try)):
+            todo += [*node.body, *node.orelse, *(h for h in getattr(node, "handlers", ()) for h in h.body)]
+    return defined, imported - defined
+
+
+def _module_file(name: str) -> Path | None:
+    path = ROOT.joinpath(*name.split("."))
+    for candidate in (path.with_suffix(".py"), path / "__init__.py"):
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+def _import_problems(paths: list[Path]) -> list[str]:
+    """Imports of a vc10 name through a module that only imports it, or of another module's ``_name``."""
+    problems = []
+    for path in paths:
+        rel = path.relative_to(ROOT) if path.is_relative_to(ROOT) else path.name
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if not (isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("vc10.")):
+                continue
+            source = _module_file(node.module)
+            if source is None:
+                continue
+            _, passed_on = _top_level_names(source)
+            for alias in node.names:
+                if _module_file(f"{node.module}.{alias.name}"):
+                    continue  # a module of a package
+                where = f"{rel}:{node.lineno}: {node.module}.{alias.name}"
+                if alias.name.startswith("_") and not alias.name.startswith("__"):
+                    problems.append(f"{where} is private to its module")
+                elif alias.name in passed_on:
+                    problems.append(f"{where} is imported there from elsewhere: import it from its own module")
+    return problems
+
+
+def test_names_are_imported_from_their_own_module_and_never_private():
+    """No re-export shims (a name imported through a module that only imports it) and no other
+    module's private ``_name``; the package face (``vc10/__init__.py``) is the one re-exporter."""
+    files = [*PKG.rglob("*.py"), *(ROOT / "scripts").rglob("*.py"), *(ROOT / "tests").glob("*.py")]
+    problems = _import_problems(sorted(files))
+    assert not problems, "\n".join(problems)
+
+
+def test_the_import_check_finds_a_shim_and_a_private_name(tmp_path):
+    path = tmp_path / "user.py"
+    path.write_text("from vc10.compare.metrics import compare, compare_u8\nfrom vc10.core.images import _to_rgba8\n")
+    assert _import_problems([path]) == [
+        "user.py:1: vc10.compare.metrics.compare_u8 is imported there from elsewhere: import it from its own module",
+        "user.py:2: vc10.core.images._to_rgba8 is private to its module",
+    ]

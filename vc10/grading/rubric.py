@@ -105,24 +105,7 @@ def load_rubric(path: str | Path | None = None, exercise: Exercise = LIGHTING) -
     weights = read("weights", lambda: {k: float(v) for k, v in merged["weights"].items()})
     times = read("times", lambda: tuple(float(t) for t in merged["times"]))
     size = read("size", lambda: _size(merged["size"]))
-    timeout_s = read("timeout_s", lambda: float(merged["timeout_s"]))
-    memory_mb = read("memory_mb", lambda: int(merged["memory_mb"]))
-    student_memory_mb = read(
-        "student_memory_mb",
-        lambda: _checked(  # memory_mb 0: no limit
-            int(merged["student_memory_mb"]),
-            lambda n: not (n < 0 or 0 < memory_mb < n),
-            f"must lie between 0 and memory_mb ({memory_mb})",
-        ),
-    )
-    llvmpipe_threads = read(
-        "llvmpipe_threads",
-        lambda: _checked(
-            int(merged["llvmpipe_threads"]),
-            lambda n: 0 <= n <= 32,
-            "must lie between 0 (llvmpipe draws on the calling thread) and 32",
-        ),
-    )
+    timeout_s, memory_mb, student_memory_mb, llvmpipe_threads = _limits(path, merged)
     exponents, phong = read(
         "phong",
         lambda: (
@@ -203,6 +186,31 @@ def _read_key(path: Path, key: str, convert: Callable[[], _T]) -> _T:
 def _size(value: Any) -> tuple[int, int]:
     w, h = (int(v) for v in value)
     return w, h
+
+
+def _limits(path: Path, merged: dict) -> tuple[float, int, int, int]:
+    """The child's limits: its time, its memory and the student's share of it, llvmpipe's threads."""
+    timeout_s = _read_key(path, "timeout_s", lambda: float(merged["timeout_s"]))
+    memory_mb = _read_key(path, "memory_mb", lambda: int(merged["memory_mb"]))
+    student_memory_mb = _read_key(
+        path,
+        "student_memory_mb",
+        lambda: _checked(  # memory_mb 0: no limit
+            int(merged["student_memory_mb"]),
+            lambda n: not (n < 0 or 0 < memory_mb < n),
+            f"must lie between 0 and memory_mb ({memory_mb})",
+        ),
+    )
+    llvmpipe_threads = _read_key(
+        path,
+        "llvmpipe_threads",
+        lambda: _checked(
+            int(merged["llvmpipe_threads"]),
+            lambda n: 0 <= n <= 32,
+            "must lie between 0 (llvmpipe draws on the calling thread) and 32",
+        ),
+    )
+    return timeout_s, memory_mb, student_memory_mb, llvmpipe_threads
 
 
 def _checked(value: _T, ok: Callable[[_T], bool], why: str) -> _T:
