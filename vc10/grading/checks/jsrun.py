@@ -5,7 +5,7 @@ child with jsdom's globals, else mini-racer's V8 child, ``vc10.grading.sandbox.p
 gl-matrix 2.8.1 from its npm package; a region without its file runs in the course's own loop
 over the triangles. What the run records (the tangents per triangle, the upload) is judged in
 ``vc10.grading.checks.jstask`` and ``vc10.grading.checks.jsupload``; where the page stops is told
-here, in the student's words.
+here (the words are ``vc10.grading.feedback.tangents``').
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from vc10.grading.feedback import tangents as tangent_words
 from vc10.grading.handin.javascript import JS_LABEL, JSRegion, JSTaskError
 
 
@@ -79,55 +80,31 @@ def program(
 
 
 def loop_error(region: JSRegion, exc: Any, timeout_s: float, memory_mb: int) -> JSTaskError:
-    """The student's words for a ``vc10.grading.sandbox.pageloop.LoopFailure``: where the page
+    """A ``vc10.grading.sandbox.pageloop.LoopFailure`` as the student's error: where the page
     stops, and that it then draws no bauble."""
     where = f"{region.label}:{region.first_line}"
     if exc.kind == "timeout":
-        return JSTaskError(
-            f"{where}: the page did not finish within {timeout_s:g} s (an endless loop? a `for (var i ...)` "
-            f"inside the page's loop over the triangles reuses its counter i); a browser tab would hang too"
-        )
+        return JSTaskError(tangent_words.page_timeout(where, timeout_s))
     if exc.kind == "memory":
-        return JSTaskError(
-            f"{where}: the page used more than {memory_mb} MB of JavaScript memory running your file "
-            "(allocating without bound?)"
-        )
+        return JSTaskError(tangent_words.page_memory(where, memory_mb))
     if exc.kind != "throws":
-        return JSTaskError(f"{where}: your JavaScript could not be run ({exc.message})")
+        return JSTaskError(tangent_words.page_not_run(where, exc.message))
     at = f"{region.label}:{exc.line}" if exc.line else region.label
     end = region.first_line + region.body.count("\n")
     inside = exc.line is not None and region.first_line <= exc.line <= end
     if exc.parse:
-        return JSTaskError(
-            f"{at}: the page cannot load {region.label} as a module (module code is strict, `await` reserved, "
-            f"no top-level `return`): {exc.message}; "
-            f"the browser shows \"Uncaught {exc.message}\" in its console and draws nothing"
-        )
-    what = f"your TASK {JS_LABEL}) region throws" if inside else "the page's JavaScript stops here"
-    return JSTaskError(
-        f"{at}: {what}, run as the page runs it (strict module code): {exc.message}; "
-        f"the browser shows \"Uncaught {exc.message}\" in its console and draws no bauble"
-    )
+        return JSTaskError(tangent_words.page_not_a_module(at, region.label, exc.message))
+    return JSTaskError(tangent_words.page_throws(at, JS_LABEL if inside else None, exc.message))
 
 
 def region_run(region: JSRegion, ran: Any) -> RegionRun:
     """The tangents of a finished ``vc10.grading.sandbox.pageloop.LoopRun`` (a loop left early is an error)."""
     if not ran.finished and region.text and not ran.recorded.any() and not ran.drawn:
-        raise JSTaskError(
-            f"{region.label}:{region.first_line}: the page never reaches its loop over the triangles (is `main()` "
-            "called? does the file wait before it, on a top-level `await` that never settles?): it uploads no "
-            "tangents, and draws nothing"
-        )
+        raise JSTaskError(tangent_words.page_never_loops(f"{region.label}:{region.first_line}"))
     if not ran.finished:
-        raise JSTaskError(
-            f"{region.label}:{region.first_line}: the page's loop over the triangles stops early (a `return` "
-            "or `throw` out of it): the page never uploads the tangents, and draws nothing"
-        )
+        raise JSTaskError(tangent_words.page_loop_left(f"{region.label}:{region.first_line}"))
     if region.text and not ran.drawn:
-        raise JSTaskError(
-            f"{region.label}: the page never draws the bauble: your file runs to its end without an error, "
-            "but no `gl.drawElements` is reached (the page's `render`, called by `requestAnimationFrame`)"
-        )
+        raise JSTaskError(tangent_words.page_never_draws(region.label))
     return RegionRun((ran.tang, ran.bitang), ran.recorded, ran if region.text else None)
 
 

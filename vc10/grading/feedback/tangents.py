@@ -156,3 +156,63 @@ def js_effect_evidence(test: str, t: float) -> str:
 
 def js_effect_detail(summary: str) -> str:
     return f"the solution's shader on your tangents against its own: {summary}"
+
+
+# --- where the page stops (vc10.grading.checks.jsrun): ``where``/``at``, the file and line --------
+
+
+def page_timeout(where: str, timeout_s: float) -> str:
+    return (
+        f"{where}: the page did not finish within {timeout_s:g} s (an endless loop? a `for (var i ...)` "
+        f"inside the page's loop over the triangles reuses its counter i); a browser tab would hang too"
+    )
+
+
+def page_memory(where: str, memory_mb: int) -> str:
+    return (
+        f"{where}: the page used more than {memory_mb} MB of JavaScript memory running your file "
+        "(allocating without bound?)"
+    )
+
+
+def page_not_run(where: str, message: str) -> str:
+    return f"{where}: your JavaScript could not be run ({message})"
+
+
+def page_not_a_module(at: str, label: str, message: str) -> str:
+    return (
+        f"{at}: the page cannot load {label} as a module (module code is strict, `await` reserved, "
+        f"no top-level `return`): {message}; "
+        f"the browser shows \"Uncaught {message}\" in its console and draws nothing"
+    )
+
+
+def page_throws(at: str, region_label: str | None, message: str) -> str:
+    """The page throws (``region_label``: inside the task's region, else elsewhere in the file)."""
+    what = f"your TASK {region_label}) region throws" if region_label else "the page's JavaScript stops here"
+    return (
+        f"{at}: {what}, run as the page runs it (strict module code): {message}; "
+        f"the browser shows \"Uncaught {message}\" in its console and draws no bauble"
+    )
+
+
+def page_never_loops(where: str) -> str:
+    return (
+        f"{where}: the page never reaches its loop over the triangles (is `main()` "
+        "called? does the file wait before it, on a top-level `await` that never settles?): it uploads no "
+        "tangents, and draws nothing"
+    )
+
+
+def page_loop_left(where: str) -> str:
+    return (
+        f"{where}: the page's loop over the triangles stops early (a `return` "
+        "or `throw` out of it): the page never uploads the tangents, and draws nothing"
+    )
+
+
+def page_never_draws(label: str) -> str:
+    return (
+        f"{label}: the page never draws the bauble: your file runs to its end without an error, "
+        "but no `gl.drawElements` is reached (the page's `render`, called by `requestAnimationFrame`)"
+    )
