@@ -1,8 +1,8 @@
 """The JavaScript tangent test (task 3a): the student's whole main JavaScript file, run as the page
 runs it (``vc10.grading.checks.jsrun``) on the grader's mesh, its upload judged against the
 solution's (``vc10.grading.checks.jsupload``) and its TASK 3a) region's tangents per triangle
-against the float64 formula (``vc10.grading.checks.jstask``); then the course solution's shader drawn on the student's tangents,
-so the student sees what their mistake does in the browser.
+against the float64 formula (``vc10.grading.checks.jstask``); then the course solution's shader
+drawn on the student's tangents, so the student sees what their mistake does in the browser.
 
 Two entry points, since the student's page runs in its own child beside the shader tests' renders:
 :func:`begin` at the start of a grade, :func:`grade` at its end."""
