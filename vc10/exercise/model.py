@@ -122,7 +122,7 @@ class Task:
 
 @dataclass(frozen=True)
 class JSTask:
-    """A task in the exercise's JavaScript, run in V8 (``vc10.grading.checks.jstask`` is its harness)."""
+    """A task in the exercise's JavaScript, run as the page runs it (``vc10.grading.checks.jsrun``)."""
 
     name: str
     number: int  # the task it is half of
@@ -180,6 +180,17 @@ class Exercise:
     def fragment_shader_file(self) -> PurePosixPath:
         """Where a hand-in keeps the fragment shader (the course's ``shaders/fragmentShader.js``)."""
         return PurePosixPath(self.layout.fragment_shader if self.layout else "fragmentShader.js")
+
+    @property
+    def fragment_role(self) -> str:
+        """The role (a key of ``interfaces``) of the shader a student hands in: the mesh pass's
+        fragment shader, whose regions are graded."""
+        return "bauble.frag"
+
+    @property
+    def fragment_interface(self) -> Interface:
+        """The contract of the shader a student hands in: its varyings, uniforms and samplers."""
+        return self.interfaces[self.fragment_role]
 
     def task(self, number: int) -> Task:
         for t in self.tasks:

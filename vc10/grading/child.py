@@ -30,7 +30,7 @@ def _crop(expected: np.ndarray, obtained: np.ndarray, size: tuple[int, int] = (3
     """The size-d window around the largest local difference, and the window (x, y, w, h)."""
     import numpy as np
 
-    from vc10.compare.metrics import box_mean, signed_difference
+    from vc10.compare.general import box_mean, signed_difference
 
     d = np.abs(np.nan_to_num(signed_difference(expected, obtained)[..., :3].astype(np.float64), posinf=255, neginf=255))
     m = box_mean(d, None, 15).max(axis=-1)
@@ -48,14 +48,14 @@ def _thumbnails(grader: Any, source: Any, work: Path, width: int = 480) -> dict[
     cannot be drawn); shown small there, this size on a click."""
     from PIL import Image
 
-    from vc10.compare.artifacts import _rgba8
+    from vc10.compare.artifacts import opaque_rgba8
     from vc10.errors import Vc10Error
 
     out = {}
     t = grader.bench.rubric.times[-1]
     for name, src in (("student.png", source), ("solution.png", grader.bench.reference)):
         try:
-            frame = _rgba8(grader.bench.frame(src, t, "real"))
+            frame = opaque_rgba8(grader.bench.frame(src, t, "real"))
         except Vc10Error:
             continue
         img = Image.fromarray(frame, "RGBA")
@@ -82,7 +82,7 @@ def _page_vertex(scene: Any) -> str:
 def _evidence(tr: TaskResult, work: Path, whole_frames: bool) -> list[EvidenceRecord]:
     """A test's evidence pictures saved as PNGs in ``work``: named by the test (its tag), never by
     the task number (two tests of one task, task 3's shader and its tangents, each keep their own)."""
-    from vc10.compare.artifacts import _rgba8
+    from vc10.compare.artifacts import opaque_rgba8
     from vc10.core.images import save_png
 
     out = []
@@ -95,15 +95,15 @@ def _evidence(tr: TaskResult, work: Path, whole_frames: bool) -> list[EvidenceRe
         item = EvidenceRecord(
             label=e.label,
             kind=e.kind,
-            expected=str(save_png(work / f"{stem}-expected.png", _rgba8(exp))),
-            obtained=str(save_png(work / f"{stem}-obtained.png", _rgba8(got))),
+            expected=str(save_png(work / f"{stem}-expected.png", opaque_rgba8(exp))),
+            obtained=str(save_png(work / f"{stem}-obtained.png", opaque_rgba8(got))),
             box=(int(box[0]), int(box[1]), int(box[2]), int(box[3])),
             counterexample=e.counterexample,
             curve=[tuple(p) for p in e.curve],
         )
         if whole_frames and e.kind != "sphere":  # the whole frames, for the report only
-            item.full_expected = str(save_png(work / f"{stem}-full-expected.png", _rgba8(e.expected)))
-            item.full_obtained = str(save_png(work / f"{stem}-full-obtained.png", _rgba8(e.obtained)))
+            item.full_expected = str(save_png(work / f"{stem}-full-expected.png", opaque_rgba8(e.expected)))
+            item.full_obtained = str(save_png(work / f"{stem}-full-obtained.png", opaque_rgba8(e.obtained)))
         out.append(item)
     return out
 

@@ -229,7 +229,7 @@ def grade(args: argparse.Namespace) -> int:
 
 
 def _grade(args: argparse.Namespace, prestart: Prestart) -> int:
-    from vc10.grading.sandbox.process import Stopped, stop_on_signals, stopped_outcome
+    from vc10.grading.sandbox.stopping import Stopped, stop_on_signals, stopped_outcome
 
     res: dict | None = None
     try:

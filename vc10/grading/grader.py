@@ -49,8 +49,8 @@ from vc10.grading.feedback import overall
 from vc10.grading.handin.regions import RegionMap, find_regions
 from vc10.grading.handin.submission import Submission
 from vc10.grading.outcome import Diagnostic
-from vc10.grading.results import Evidence, GradeResult, TaskResult  # noqa: F401  (vc10.grading.grader's names stay)
-from vc10.grading.rubric import DEFAULT_RUBRIC, Rubric, load_rubric  # noqa: F401  (vc10.grading.grader's names stay)
+from vc10.grading.results import GradeResult, TaskResult
+from vc10.grading.rubric import Rubric
 from vc10.grading.sandbox.phase import PhaseMark
 from vc10.grading.webgl import GlslangRun, check_webgl1, start_glslang
 from vc10.grading.workbench import Workbench
@@ -123,7 +123,7 @@ class Grader:
         result = GradeResult(tasks=[], regions={t.name: regions.describe(t.number) for t in exercise.tasks})
         result.notes += list(sub.notes)
         try:
-            result.notes += check_interface(student, "bauble.frag", exercise)
+            result.notes += check_interface(student, exercise.fragment_role, exercise)
         except ShaderError as exc:
             result.notes.append(str(exc))
         try:

@@ -15,14 +15,16 @@ from dataclasses import dataclass
 import moderngl
 import numpy as np
 
-from vc10.compare.metrics import Comparison, compare
+from vc10.compare.general import Comparison
+from vc10.compare.metrics import compare
 from vc10.compare.tolerance import closeness
 from vc10.core.shaders import ShaderSource
 from vc10.errors import ShaderCompileError
 from vc10.exercise.model import Exercise, Task
 from vc10.grading import feedback
 from vc10.grading.checks.browser import verify_in_browser
-from vc10.grading.handin.regions import RegionMap, replace_region, splice_into_reference, splice_own_file
+from vc10.grading.handin.regions import RegionMap
+from vc10.grading.handin.splicing import replace_region, splice_into_reference, splice_own_file
 from vc10.grading.probes import harness
 from vc10.grading.probes.function import median
 from vc10.grading.probes.harness import Finding

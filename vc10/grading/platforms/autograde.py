@@ -35,15 +35,8 @@ from vc10.grading.platforms import gradescope
 from vc10.grading.rubric import Rubric, load_rubric
 from vc10.grading.sandbox import preflight
 from vc10.grading.sandbox.preflight import Setup
-from vc10.grading.sandbox.process import (
-    ChildLimits,
-    Children,
-    Forker,
-    Prestart,
-    Stopped,
-    run_child,
-    stopped_outcome,
-)
+from vc10.grading.sandbox.process import ChildLimits, Forker, Prestart, run_child
+from vc10.grading.sandbox.stopping import Children, Stopped, stopped_outcome
 
 
 def _task_output(task: TaskOutcome) -> str:
