@@ -278,9 +278,7 @@ def test_the_tangent_task_passes_exactly_where_the_course_page_computes_right_ta
         assert run.errors
     try:
         region = javascript.js_region(decode(data), "ex11.js")
-        ran = jsrun.run_loop(
-            region, obj.positions, obj.uvs, obj.faces, gl_matrix_file, timeout_s=3 if endless else 120
-        )
+        ran = jsrun.run_loop(region, obj.positions, obj.uvs, obj.faces, gl_matrix_file, timeout_s=3 if endless else 120)
         vc10 = jsupload.page_verdict(ran, inp, jsupload.page_upload(obj.positions, obj.faces, inp)).passed
         said = ""
     except javascript.JSTaskError as exc:
