@@ -340,12 +340,7 @@ MAX_PARAMETERS = 8  # self and cls not counted
 MAX_MODULE_LINES = 450
 # Functions still being split by the typed-outcome change (issue 35, the other half): emptied at
 # its merge. An entry that is within the limits fails the test below, so the list only shrinks.
-SIZE_ALLOWED = {
-    ("vc10/grading/platforms/autograde.py", "grade_submission"),
-    ("vc10/grading/classroom/batch.py", "grade_batch"),
-    ("vc10/grading/classroom/batch.py", "_grade_entries"),
-    ("vc10/grading/child.py", "child_main"),
-}
+SIZE_ALLOWED: set[tuple[str, str]] = set()
 
 
 def _too_large(path: Path, rel: str) -> tuple[list[str], set[tuple[str, str]]]:
