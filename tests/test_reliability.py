@@ -133,8 +133,7 @@ def test_a_large_valid_shader_is_refused_quickly_and_the_same_whatever_the_cache
     results = []
     for cache in ("--no-cache", None):
         out = tmp_path / f"r{len(results)}.json"
-        cmd = [sys.executable, "-m", "vc10.cli", "grade", str(big), "--out", str(out), "--webgl", "rules"]
-        cmd += [cache] if cache else []  # the rules judge: Mesa's cache is what is tested, not the browser's compile
+        cmd = [sys.executable, "-m", "vc10.cli", "grade", str(big), "--out", str(out)] + ([cache] if cache else [])
         r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
         assert r.returncode == 0, r.stderr
         res = json.loads(out.read_text())
