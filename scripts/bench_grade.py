@@ -102,7 +102,13 @@ def baseline_side(ref: str, tmp: Path) -> Side:
         check=True,
         capture_output=True,
     )
-    return Side(f"baseline {ref}", str(python), dict(os.environ), tmp / "cache-baseline")
+    env = dict(os.environ)
+    npm = REPO / "node_modules" / "gl-matrix" / "dist" / "gl-matrix-min.js"
+    if npm.is_file() and "VC10_GL_MATRIX" not in env:
+        # the worktree has no node_modules (npm's, ignored): without this the baseline's tangent
+        # test finds gl-matrix in vc10's cache, without jsdom, and runs on mini-racer instead of Node
+        env["VC10_GL_MATRIX"] = str(npm)
+    return Side(f"baseline {ref}", str(python), env, tmp / "cache-baseline")
 
 
 def hand_in(tmp: Path, tag: str) -> Path:

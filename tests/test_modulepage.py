@@ -138,3 +138,15 @@ def test_the_autograder_installs_the_versions_of_package_json():
     setup = (ROOT / "scripts" / "gradescope" / "setup.sh").read_text(encoding="utf-8")
     installed = dict(re.findall(r"(@?[\w./-]+?)@(\d[\w.]*)", setup.split("npm install", 1)[1].split("\n\"$PREFIX")[0]))
     assert installed == deps
+
+
+def test_vcs_own_npm_install_is_the_versions_of_package_json_with_the_pages_globals():
+    """A pip-installed vc10 (no source tree, no `npm ci`) fetches what it needs into its cache:
+    gl-matrix alone left the tangent test on mini-racer, not the page's ES module in Node."""
+    from vc10.browser import glmatrix
+
+    deps = json.loads((ROOT / "package.json").read_text(encoding="utf-8"))["dependencies"]
+    assert dict(p.rsplit("@", 1) for p in glmatrix.JS_PACKAGES) == deps
+    assert set(glmatrix.PAGE_GLOBALS) == set(deps) - {"gl-matrix"}
+    assert all(p in glmatrix.GL_MATRIX_HINT for p in glmatrix.JS_PACKAGES)
+    assert glmatrix.has_page_globals(ROOT / "node_modules") and not glmatrix.has_page_globals(ROOT / "tests")

@@ -19,7 +19,8 @@ GL_MATRIX_SHA256 = "fb4f71b2df9dd73212e35780bd10c25ce7f4307f7ddc4e1c4b8d21281209
 """sha256 of ``gl-matrix@2.8.1/dist/gl-matrix-min.js`` (the file the course page loads)."""
 GL_MATRIX_HINT = (
     "install it with npm: `npm ci` in vc10's source tree, or "
-    "`npm install --prefix ~/.cache/vc10/js gl-matrix@2.8.1`, or point VC10_GL_MATRIX at "
+    "`npm install --prefix ~/.cache/vc10/js gl-matrix@2.8.1 jsdom@31.3.0 @ungap/structured-clone@1.4.0`, "
+    "or point VC10_GL_MATRIX at "
     "gl-matrix-min.js"
 )
 NO_NPM_HINT = (
@@ -28,6 +29,16 @@ NO_NPM_HINT = (
     "again, or point VC10_GL_MATRIX at gl-matrix 2.8.1's dist/gl-matrix-min.js"
 )
 _REL = Path("node_modules/gl-matrix/dist/gl-matrix-min.js")
+JS_PACKAGES = ("gl-matrix@2.8.1", "jsdom@31.3.0", "@ungap/structured-clone@1.4.0")
+"""What vc10 installs into its cache where npm has not put them (the versions of package.json,
+which ``npm ci`` installs in the source tree): gl-matrix, and the page's browser globals that the
+tangent test's Node child loads beside it (without them it falls back to mini-racer)."""
+PAGE_GLOBALS = ("jsdom", "@ungap/structured-clone")
+
+
+def has_page_globals(folder: Path) -> bool:
+    """``folder`` (a ``node_modules``) holds the packages the page's Node child needs, readable."""
+    return all(os.access(folder / name / "package.json", os.R_OK) for name in PAGE_GLOBALS)
 
 
 def cache_prefix() -> Path:
@@ -59,30 +70,33 @@ def ensure_gl_matrix(log: TextIO | None = sys.stderr, timeout_s: float = 300.0) 
     happens once (later runs find the cached copy), and the file is checked by its sha256 like
     any other copy."""
     found = gl_matrix_path()
-    if found is not None:
+    if found is not None and (found != cache_prefix() / _REL or has_page_globals(cache_prefix() / "node_modules")):
         return found, ""
     npm = shutil.which("npm")
+    if found is not None and npm is None:
+        return found, ""  # gl-matrix without the page's globals: the tangent test says NO_NODE
     if npm is None:
         return None, f"gl-matrix 2.8.1 was not found and cannot be fetched: {NO_NPM_HINT}"
     prefix = cache_prefix()
     if log is not None:
-        print(f"vc10: gl-matrix 2.8.1 not found; installing it with npm into {prefix} (once)", file=log, flush=True)
+        what = "gl-matrix 2.8.1 not found" if found is None else "jsdom, the page's browser globals, not found"
+        print(f"vc10: {what}; installing {' '.join(JS_PACKAGES)} with npm into {prefix} (once)", file=log, flush=True)
     cmd = [npm, "install", "--prefix", str(prefix), "--no-audit", "--no-fund", "--no-save", "--loglevel=error"]
     try:
         prefix.mkdir(parents=True, exist_ok=True)
         done = subprocess.run(
-            [*cmd, "gl-matrix@2.8.1"], capture_output=True, text=True, timeout=timeout_s, stdin=subprocess.DEVNULL
+            [*cmd, *JS_PACKAGES], capture_output=True, text=True, timeout=timeout_s, stdin=subprocess.DEVNULL
         )
     except (OSError, subprocess.TimeoutExpired) as exc:
         return (
             None,
-            f"gl-matrix 2.8.1: `npm install --prefix {prefix} gl-matrix@2.8.1` failed ({exc}); {GL_MATRIX_HINT}",
+            f"gl-matrix 2.8.1: `npm install --prefix {prefix} {' '.join(JS_PACKAGES)}` failed ({exc}); {GL_MATRIX_HINT}",
         )
     path = prefix / _REL
     if done.returncode != 0:
         tail = (done.stderr or done.stdout).strip().splitlines()[-3:]
         return None, (
-            f"gl-matrix 2.8.1: `npm install --prefix {prefix} gl-matrix@2.8.1` failed "
+            f"gl-matrix 2.8.1: `npm install --prefix {prefix} {' '.join(JS_PACKAGES)}` failed "
             f"(exit {done.returncode}: {' '.join(tail)}); {GL_MATRIX_HINT}"
         )
     if not _verified(path):

@@ -85,14 +85,12 @@ def node_modules(gl_matrix: Path) -> Path | None:
     """The npm folder gl-matrix came from, where jsdom and @ungap/structured-clone lie beside it:
     ``gl_matrix``'s own, else (the grading child has a copy of gl-matrix in its scratch folder)
     the one vc10 finds gl-matrix in; None where this account cannot read it."""
-    from vc10.browser.glmatrix import gl_matrix_path
+    from vc10.browser.glmatrix import gl_matrix_path, has_page_globals
 
     found = gl_matrix_path()
     for path in (gl_matrix, found) if found is not None else (gl_matrix,):
         folder = next((f for f in path.resolve().parents if f.name == "node_modules"), None)
-        if folder is not None and all(
-            os.access(folder / rel, os.R_OK) for rel in ("jsdom/package.json", "@ungap/structured-clone/package.json")
-        ):
+        if folder is not None and has_page_globals(folder):
             return folder
     return None
 
