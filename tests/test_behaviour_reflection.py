@@ -148,7 +148,19 @@ def test_never_uses_normal_only_where_moving_the_texel_changes_nothing():
 def test_a_zero_colreflected_claims_no_input_unused():
     zero = {label: np.zeros((len(SCENE.I), 4), np.float32) for label in MATS}
     b = behaviour.describe(zero, SCENE, TOL)
-    assert b is not None and "0 on every input" in b.does and "uSamplerEnvMap" not in b.does.split(":")[1]
+    # stated here, not read from feedback: it claims nothing about which input goes unused
+    assert b is not None and b.does == (
+        "Your colReflected is 0 on every input the probe tried: no reflection reaches the picture."
+    )
+
+
+def test_a_weight_from_the_incident_vector_clamped_to_zero_is_described_not_a_crash():
+    """k = 1 - clamp(I.normal, 0, 1) (I where V belongs): I.normal <= 0 on every face the camera
+    sees, so k is 1 there, and V.N's power fitted where 1 - V.N is 1 was -inf (reviewer's find:
+    round(-inf) raised OverflowError, vc10's own error: the whole grade 0, exit 3)."""
+    k = 1 - np.clip(np.sum(SCENE.I * SCENE.normal, axis=1), 0, 1)
+    s = said(lambda m: turn(m, reflect(SCENE.I, SCENE.normal)), k=k)
+    assert "weight" in s
 
 
 # --- the extremes ---------------------------------------------------------------------------------

@@ -137,15 +137,19 @@ def test_the_report_puts_the_found_formula_beside_the_exercises_and_plots_it(tmp
         [a, 0.5 * np.cos(np.radians(a)) ** 50, np.cos(np.radians(a)) ** 50, 0.5 * np.cos(np.radians(a)) ** 50]
         for a in range(40)
     ]
-    task = {
-        "name": "Task 1: Phong",
-        "tag": "task1",
-        "summary": "Your diffuse term is right, but your specular is 0.5 * clamp(R.V, 0, 1)^50, where ...",
-        "formulas": [["specular", "0.5 * clamp(R.V, 0, 1)^50", "clamp(R.V, 0, 1)^50"]],
-        "evidence": [{"label": "a sphere", "kind": "sphere", "expected": png, "obtained": png, "curve": curve}],
-    }
+    from vc10.grading.outcome import EvidenceRecord, Outcome, Status, TaskOutcome
+
+    task = TaskOutcome(
+        task=1,
+        name="Task 1: Phong",
+        max_score=25,
+        tag="task1",
+        summary="Your diffuse term is right, but your specular is 0.5 * clamp(R.V, 0, 1)^50, where ...",
+        formulas=[("specular", "0.5 * clamp(R.V, 0, 1)^50", "clamp(R.V, 0, 1)^50")],
+        evidence=[EvidenceRecord("a sphere", "sphere", png, png, (0, 0, 8, 8), curve=[tuple(p) for p in curve])],
+    )
     page = student.render(
-        {"status": "graded", "tasks": [task]}, {"tests": [{"name": "Task 1: Phong", "score": 0, "max_score": 25}]}, "s"
+        Outcome(Status.GRADED, tasks=[task]), {"tests": [{"name": "Task 1: Phong", "score": 0, "max_score": 25}]}, "s"
     )
     assert "<td>specular</td><td>0.5 * clamp(R.V, 0, 1)^50</td><td>clamp(R.V, 0, 1)^50</td>" in page
     assert page.count('stroke="#15803d"') == len(curve)  # one green ring per case plotted

@@ -347,11 +347,13 @@ def _weight(lengths, vn, vn0, raw_vn, raw_vn0, tol: float) -> tuple[str | None, 
     and the share of the cases it explains; None where nothing fits."""
     w_shares = {k: float(np.mean(np.abs(lengths - w).max(axis=0) <= tol)) for k, w in weights(vn, vn0).items()}
     length = lengths.max(axis=0)
-    grazing = (vn < 0.999) & (length > 1e-4) & (length < 0.999)
+    # V.N clamped to 0 (a surface facing away) makes log(1 - V.N) 0: no power is measured there
+    grazing = (vn > 1e-4) & (vn < 0.999) & (length > 1e-4) & (length < 0.999)
     if grazing.sum() > 10:
         with np.errstate(divide="ignore", invalid="ignore"):
-            p = np.sort(np.log(length[grazing]) / np.log(1 - vn[grazing]))[grazing.sum() // 2]
-        p = float(round(p)) if abs(p - round(p)) < 0.1 else round(float(p), 1)
+            p = float(np.sort(np.log(length[grazing]) / np.log(1 - vn[grazing]))[grazing.sum() // 2])
+        if np.isfinite(p):
+            p = float(round(p)) if abs(p - round(p)) < 0.1 else round(p, 1)
         if np.isfinite(p) and p not in (0.0, 1.0):
             with np.errstate(invalid="ignore"):
                 w = np.power(1 - vn, p)
