@@ -75,9 +75,14 @@ def test_an_int_past_32_bits_in_an_if_is_refused_as_the_page_refuses_it():
 def test_highp_ints_come_after_the_extension_lines_on_a_line_of_their_own():
     assert highp_ints("void main() {}\n") == ("precision highp int;\n", "void main() {}\n")
     text = "// top\n#extension GL_OES_standard_derivatives : enable\n\n  precision highp float;\nvoid main() {}\n"
-    pre, out = highp_ints(text)
-    assert pre == "" and out.count("\n") == text.count("\n")
-    assert out.splitlines()[3] == "  precision highp int; precision highp float;"
+    pre, out = highp_ints(text, 5)
+    assert pre == "" and out.splitlines()[2:4] == ["precision highp int;", "#line 7"]  # text line 3 is line 7
+    assert out.replace("precision highp int;\n#line 7\n", "") == text
+    # an #extension inside an #ifdef: after its #endif, never inside a block a false #ifdef skips
+    guarded = "#ifdef GL_OES_standard_derivatives\n#extension GL_OES_standard_derivatives : enable\n#endif\n"
+    assert highp_ints(guarded + "void main() {}\n")[1].splitlines()[3:5] == ["precision highp int;", "#line 4"]
+    dead = "#extension GL_OES_standard_derivatives : enable\n#ifdef NOPE\nint x;\n#endif\nvoid main() {}\n"
+    assert highp_ints(dead)[1].splitlines()[1] == "precision highp int;"  # before the #ifdef NOPE
 
 
 VERTEX = "attribute vec2 p; void main() { gl_Position = vec4(p, 0.0, 1.0); }"
@@ -130,6 +135,11 @@ def test_vc10s_compile_reads_a_literal_as_the_browser(ctx, literal):
 def test_an_if_reads_literals_as_the_browsers_preprocessor_and_lines_are_kept(ctx):
     assert mesa_int(ctx, "#if 2147483648 > 0\n  v = 1;\n#else\n  v = 2;\n#endif") == 2
     assert mesa_int(ctx, "  v = 70000 * 3;", "#extension GL_OES_standard_derivatives : enable\n") == 210000
+    # the first code after the #extension in a false #ifdef (reviewer's find: the precision line went with it)
+    dead = "#extension GL_OES_standard_derivatives : enable\n#ifdef NOPE\nint unused;\n#endif\n"
+    assert mesa_int(ctx, "  v = 70000 * 3;", dead) == 210000
+    guarded = "#ifdef GL_OES_standard_derivatives\n#extension GL_OES_standard_derivatives : enable\n#endif\n"
+    assert mesa_int(ctx, "  v = 70000 * 3;", guarded) == 210000
     fs = ShaderSource(
         "#extension GL_OES_standard_derivatives : enable\n\nvoid main() { int v = 4294967296; v = x; }", "e.frag"
     )

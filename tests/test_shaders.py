@@ -150,7 +150,8 @@ def test_missing_shader_file(tmp_path):
 def test_comment_characters_blanked_is_the_character_rule(text):
     # The rule, character by character: a character outside GLSL ES's set becomes a space where
     # it stands in a comment (blank_comments blanks it there), and stays where it does not.
-    from vc10.core.shaders import GLSL_CHARACTERS, blank_comments, comment_characters_blanked
+    from vc10.core.glsltext import blank_comments
+    from vc10.core.shaders import GLSL_CHARACTERS, comment_characters_blanked
 
     code = blank_comments(text)
     expected = "".join(" " if c not in GLSL_CHARACTERS and code[k] == " " else c for k, c in enumerate(text))

@@ -27,6 +27,8 @@ from __future__ import annotations
 
 import re
 
+from vc10.core.glsltext import blank_comments
+
 INT_MAX = 2**31 - 1
 UINT_MAX = 2**32 - 1
 HIGHP_INT = "precision highp int;"
@@ -34,8 +36,6 @@ HIGHP_INT = "precision highp int;"
 _INT_LITERAL = re.compile(r"(?<![\w.])(0[xX][0-9a-fA-F]+|\d+)(?![\w.])")
 _DIRECTIVE = re.compile(r"^[ \t]*#[ \t]*(\w*)[^\n]*", re.M)
 _EXTENSION = re.compile(r"^[ \t]*#[ \t]*extension\b[^\n]*$", re.M)
-_CODE_LINE = re.compile(r"^(?![ \t]*#)[ \t]*\S", re.M)
-_COMMENTS = re.compile(r"//[^\n]*|/\*.*?(?:\*/|\Z)", re.S)
 
 
 def literal_value(literal: str) -> int:
@@ -59,14 +59,10 @@ def _written(value: int) -> str:
     return "(-2147483647-1)" if value == -(2**31) else f"({value})"
 
 
-def _blank_comments(text: str) -> str:
-    return _COMMENTS.sub(lambda m: re.sub(r"[^\n]", " ", m.group(0)), text)
-
-
 def overflowing_literals(text: str) -> list[tuple[int, str, bool]]:
     """``(offset, literal, in_if)`` for every int literal outside comments that ANGLE reads
     otherwise than its digits say (past INT_MAX); ``in_if``: inside an ``#if``/``#elif``."""
-    code = _blank_comments(text)
+    code = blank_comments(text)
     conditions = {(m.start(), m.end()) for m in _DIRECTIVE.finditer(code) if m.group(1) in ("if", "elif")}
     found = []
     for m in _INT_LITERAL.finditer(code):
@@ -90,16 +86,30 @@ def as_angle_reads(text: str) -> str:
     return "".join(out) + text[last:]
 
 
-def highp_ints(text: str) -> tuple[str, str]:
+def highp_ints(text: str, first_line: int = 1) -> tuple[str, str]:
     """``(preamble, text)``: the ``precision highp int;`` that makes Mesa's ints the browser's 32
     bits, before the text, or (where the text has ``#extension`` lines, which must precede any
-    statement) at the start of its first line of code after them, the line numbers kept."""
-    code = _blank_comments(text)
-    extensions = list(_EXTENSION.finditer(code))
-    if not extensions:
+    statement) on a line of its own after the last of them, out of any ``#if`` block it sits in
+    (an ``#ifdef`` that is false would skip it), followed by a ``#line`` that keeps the line
+    numbers (``first_line``: the number of the text's first line)."""
+    code = blank_comments(text).split("\n")
+    last = max((i for i, ln in enumerate(code) if _EXTENSION.match(ln)), default=None)
+    if last is None:
         return HIGHP_INT + "\n", text
-    line = _CODE_LINE.search(code, extensions[-1].end())
-    if line is None:
-        return "", text + "\n" + HIGHP_INT
-    at = line.end() - 1
-    return "", f"{text[:at]}{HIGHP_INT} {text[at:]}"
+    depth, at = 0, None
+    for i, ln in enumerate(code):
+        directive = re.match(r"[ \t]*#[ \t]*(\w+)", ln)
+        word = directive.group(1) if directive else ""
+        depth += word in ("if", "ifdef", "ifndef")
+        depth -= word == "endif" and depth > 0
+        if i < last:
+            continue
+        if depth == 0:
+            at = i + 1  # after this line: the last #extension, or the #endif that closes its block
+            break
+        if i > last and not directive and ln.strip():
+            at = i  # code inside the block: before it, where the block's code would run
+            break
+    lines = text.split("\n")
+    at = len(lines) if at is None else at
+    return "", "\n".join([*lines[:at], HIGHP_INT, f"#line {first_line + at}", *lines[at:]])

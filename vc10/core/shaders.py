@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from vc10.core.angleints import as_angle_reads, highp_ints
+from vc10.core.glsltext import COMMENTS, blank_comments
 from vc10.errors import ShaderCompileError, ShaderError, ShaderInterfaceError
 from vc10.exercise.lighting import LIGHTING
 from vc10.exercise.model import Exercise
@@ -84,9 +85,9 @@ class ShaderSource:
             if end < 0:
                 return padded
             line = padded.count("\n", 0, end) + 2  # the number of the line after #version
-            ints, rest = highp_ints(padded[end + 1 :])
+            ints, rest = highp_ints(padded[end + 1 :], line)
             return f"{padded[: end + 1]}{DESKTOP_PRECISION}{ints}#line {line}\n{rest}"
-        ints, text = highp_ints(self.text)
+        ints, text = highp_ints(self.text, self.first_line)
         return f"#version 100\n{DESKTOP_PRECISION}{ints}#line {self.first_line}\n{text}"
 
 
@@ -249,7 +250,7 @@ def comment_characters_blanked(text: str) -> str:
     continue it onto the next line in a C preprocessor)."""
     if GLSL_CHARACTERS.issuperset(text):
         return text
-    return _COMMENTS.sub(lambda m: _NOT_GLSL.sub(" ", m.group(0)), text)
+    return COMMENTS.sub(lambda m: _NOT_GLSL.sub(" ", m.group(0)), text)
 
 
 def hazards(source: ShaderSource) -> list[str]:
@@ -336,13 +337,7 @@ def compile_program(ctx: moderngl.Context, vertex: ShaderSource, fragment: Shade
 
 # --- the exercise's interface -----------------------------------------------------------------
 
-_COMMENTS = re.compile(r"//[^\n]*|/\*.*?(?:\*/|\Z)", re.S)
 _NOT_GLSL = re.compile("[^" + re.escape("".join(sorted(GLSL_CHARACTERS))) + "]")
-
-
-def blank_comments(text: str) -> str:
-    """``text`` with every comment turned into spaces (newlines kept): same offsets, same lines."""
-    return _COMMENTS.sub(lambda m: re.sub(r"[^\n]", " ", m.group(0)), text)
 
 
 _DECL = re.compile(

@@ -16,7 +16,8 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-from vc10.core.shaders import ShaderSource, blank_comments, comment_characters_blanked
+from vc10.core.glsltext import blank_comments
+from vc10.core.shaders import ShaderSource, comment_characters_blanked
 from vc10.grading import webglrules
 from vc10.grading.outcome import Diagnostic, WebGLVerdict
 

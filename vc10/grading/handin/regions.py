@@ -18,7 +18,8 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
-from vc10.core.shaders import ShaderSource, blank_comments
+from vc10.core.glsltext import blank_comments
+from vc10.core.shaders import ShaderSource
 from vc10.exercise.lighting import LIGHTING
 from vc10.exercise.model import Exercise, Task
 

@@ -15,7 +15,8 @@ from __future__ import annotations
 
 import re
 
-from vc10.core.shaders import REFERENCE_LINE_BASE, ShaderSource, blank_comments
+from vc10.core.glsltext import blank_comments
+from vc10.core.shaders import REFERENCE_LINE_BASE, ShaderSource
 from vc10.exercise.model import Task
 from vc10.grading.handin.regions import Region, RegionMap
 

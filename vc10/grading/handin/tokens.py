@@ -7,7 +7,7 @@ import bisect
 import difflib
 import re
 
-from vc10.core.shaders import blank_comments
+from vc10.core.glsltext import blank_comments
 from vc10.grading.handin.regions import RegionMap
 
 _TOKEN = re.compile(r"[A-Za-z_]\w*|(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|\S")
