@@ -80,7 +80,11 @@ def ensure_gl_matrix(log: TextIO | None = sys.stderr, timeout_s: float = 300.0) 
     prefix = cache_prefix()
     if log is not None:
         what = "gl-matrix 2.8.1 not found" if found is None else "jsdom, the page's browser globals, not found"
-        print(f"vc10: {what}; installing {' '.join(JS_PACKAGES)} with npm into {prefix} (once)", file=log, flush=True)
+        print(
+            f"vc10: {what}; installing it with npm into {prefix} (once): {' '.join(JS_PACKAGES)}",
+            file=log,
+            flush=True,
+        )
     cmd = [npm, "install", "--prefix", str(prefix), "--no-audit", "--no-fund", "--no-save", "--loglevel=error"]
     try:
         prefix.mkdir(parents=True, exist_ok=True)

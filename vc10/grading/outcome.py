@@ -138,6 +138,13 @@ class TaskOutcome:
     javascript: bool = False
 
 
+def earns(passed: bool, javascript: bool, webgl: WebGLVerdict) -> bool:
+    """The scoring rule, for the child's result and the parent's outcome alike: a shader task's
+    pass earns its points only where the page compiles the shader (a page that refuses it draws
+    nothing); a JavaScript task's whatever the shader."""
+    return passed and (javascript or not webgl.refusals)
+
+
 @dataclass
 class PageShaders:
     """The strings the course page hands ``gl.shaderSource``, for the browser's compiler."""
@@ -180,9 +187,8 @@ class Outcome:
         return self.status.exit_code
 
     def counts(self, task: TaskOutcome) -> bool:
-        """Whether ``task``'s pass earns its points: a shader task's only where the page compiles
-        the shader (a page that refuses it draws nothing); a JavaScript task's whatever the shader."""
-        return task.passed and (task.javascript or not self.webgl.refusals)
+        """Whether ``task``'s pass earns its points (:func:`earns`)."""
+        return earns(task.passed, task.javascript, self.webgl)
 
     def faulty_tasks(self) -> list[str]:
         """The tests not run for the grader's reason."""

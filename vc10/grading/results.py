@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vc10.grading.outcome import WebGLVerdict
+from vc10.grading.outcome import WebGLVerdict, earns
 
 
 @dataclass
@@ -55,3 +55,8 @@ class GradeResult:
     compile_errors: list[str] = field(default_factory=list)
     regions: dict[str, str] = field(default_factory=dict)
     webgl: WebGLVerdict = field(default_factory=WebGLVerdict)
+
+    def counts(self, task: TaskResult) -> bool:
+        """Whether ``task``'s pass counts by this result's judge (the rules'; the browser's
+        replaces it in the outcome), by the one scoring rule (:func:`~vc10.grading.outcome.earns`)."""
+        return earns(task.passed, task.javascript, self.webgl)
