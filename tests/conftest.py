@@ -40,6 +40,7 @@ SHARED_GRADES = {
     "test_feedback_search": "ours",  # the search's own mistakes
     "test_grade": "graded",  # the whole corpus
     "test_hostile": "batch",  # every hostile hand-in in one grade-batch
+    "test_setup": "fresh_venv",  # a wheel built from the source tree (two at once race in its build/)
     "test_student_report": "graded_report",  # one `vc10 grade --report`
 }
 

@@ -73,9 +73,9 @@ def ensure_gl_matrix(log: TextIO | None = sys.stderr, timeout_s: float = 300.0) 
     if found is not None and (found != cache_prefix() / _REL or has_page_globals(cache_prefix() / "node_modules")):
         return found, ""
     npm = shutil.which("npm")
-    if found is not None and npm is None:
-        return found, ""  # gl-matrix without the page's globals: the tangent test says NO_NODE
     if npm is None:
+        if found is not None:
+            return found, ""  # gl-matrix without the page's globals: the tangent test says NO_NODE
         return None, f"gl-matrix 2.8.1 was not found and cannot be fetched: {NO_NPM_HINT}"
     prefix = cache_prefix()
     if log is not None:
@@ -85,24 +85,27 @@ def ensure_gl_matrix(log: TextIO | None = sys.stderr, timeout_s: float = 300.0) 
             file=log,
             flush=True,
         )
+    path, why = _npm_install(npm, prefix, timeout_s)
+    if why and found is not None:
+        return found, ""  # the globals could not be fetched: grade as before, on gl-matrix alone
+    return path, why
+
+
+def _npm_install(npm: str, prefix: Path, timeout_s: float) -> tuple[Path | None, str]:
+    """:data:`JS_PACKAGES` installed into ``prefix``: gl-matrix's path, or None and why not."""
     cmd = [npm, "install", "--prefix", str(prefix), "--no-audit", "--no-fund", "--no-save", "--loglevel=error"]
+    failed = f"gl-matrix 2.8.1: `npm install --prefix {prefix} {' '.join(JS_PACKAGES)}` failed"
     try:
         prefix.mkdir(parents=True, exist_ok=True)
         done = subprocess.run(
             [*cmd, *JS_PACKAGES], capture_output=True, text=True, timeout=timeout_s, stdin=subprocess.DEVNULL
         )
     except (OSError, subprocess.TimeoutExpired) as exc:
-        return (
-            None,
-            f"gl-matrix 2.8.1: `npm install --prefix {prefix} {' '.join(JS_PACKAGES)}` failed ({exc}); {GL_MATRIX_HINT}",
-        )
+        return None, f"{failed} ({exc}); {GL_MATRIX_HINT}"
     path = prefix / _REL
     if done.returncode != 0:
         tail = (done.stderr or done.stdout).strip().splitlines()[-3:]
-        return None, (
-            f"gl-matrix 2.8.1: `npm install --prefix {prefix} {' '.join(JS_PACKAGES)}` failed "
-            f"(exit {done.returncode}: {' '.join(tail)}); {GL_MATRIX_HINT}"
-        )
+        return None, f"{failed} (exit {done.returncode}: {' '.join(tail)}); {GL_MATRIX_HINT}"
     if not _verified(path):
         return None, f"gl-matrix 2.8.1: npm installed {path}, but its sha256 is not gl-matrix 2.8.1's; {GL_MATRIX_HINT}"
     return path, ""
