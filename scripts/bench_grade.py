@@ -9,6 +9,8 @@ baseline's:
 
 - `vc10 grade` of a whole exercise folder (shader and ex11.js): a correct hand-in written a little
   differently in every task region (:func:`hand_in`), warm caches;
+- the same hand-in without its ex11.js (the tangent test then decides at once, starting no V8):
+  the first case minus this one is what the JavaScript test adds to a grade, on either side;
 - the same hand-in new to Mesa (the comments differ each run): a new student's hand-in, where
   every program of theirs is compiled, as on Gradescope;
 - the same new hand-in judged by vc10's rules (a rubric of ``webgl = "rules"``): the page-judged
@@ -111,15 +113,17 @@ def baseline_side(ref: str, tmp: Path) -> Side:
     return Side(f"baseline {ref}", str(python), env, tmp / "cache-baseline")
 
 
-def hand_in(tmp: Path, tag: str) -> Path:
+def hand_in(tmp: Path, tag: str, javascript: bool = True) -> Path:
     """The course solution written a little differently in every task region (a comment line in
     each, tagged ``tag``), as a student's correct hand-in is: each task's subject is then a
     program of its own, as on Gradescope, not one file shared by every task. A new ``tag`` is a
-    shader Mesa has never compiled."""
-    dest = tmp / f"hand-in-{tag}" / "ok_solution"
+    shader Mesa has never compiled. Without ``javascript`` the folder holds no ex11.js."""
+    dest = tmp / f"hand-in-{tag}{'' if javascript else '-no-js'}" / "ok_solution"
     if dest.exists():
         return dest
     shutil.copytree(SOLUTION, dest)
+    if not javascript:
+        (dest / "ex11.js").unlink()
     frag = dest / "shaders" / "fragmentShader.js"
     lines = []
     for line in frag.read_text().splitlines(keepends=True):
@@ -156,12 +160,15 @@ def main() -> None:
             rules = tmp / "rules.toml"
             rules.write_text('webgl = "rules"\n')
             mine = str(hand_in(tmp, "warm"))
+            no_js = str(hand_in(tmp, "warm", javascript=False))
             for side in sides:  # fill each side's caches once
                 side.run("grade", mine, "--out", out, *assets)
+                side.run("grade", no_js, "--out", out, *assets)
                 side.run("grade", str(SOLUTION), "--out", out, *assets)
             for _ in range(args.runs):
                 for side in sides:
                     record("vc10 grade, a hand-in, warm caches", side, side.run("grade", mine, "--out", out, *assets))
+                    record("  the same without its ex11.js", side, side.run("grade", no_js, "--out", out, *assets))
                     new = str(hand_in(tmp, f"new-{next(hand_ins)}-{time.time_ns()}"))
                     record("vc10 grade, a hand-in new to Mesa", side, side.run("grade", new, "--out", out, *assets))
                     new = str(hand_in(tmp, f"new-{next(hand_ins)}-{time.time_ns()}"))
