@@ -9,6 +9,8 @@ import pytest
 
 from vc10.core.shaders import ShaderSource
 from vc10.grading.outcome import (
+    Cause,
+    Counterexample,
     Diagnostic,
     EvidenceRecord,
     Outcome,
@@ -27,7 +29,6 @@ def _sample() -> Outcome:
         expected="/w/a-expected.png",
         obtained="/w/a-obtained.png",
         box=(1, 2, 320, 240),
-        counterexample="inputs: x\nyours: 1\nexpected: 2",
         curve=[(0.0, 0.5, 0.25), (1.0, 0.4, 0.2, 0.3)],
         full_expected="/w/a-full-expected.png",
         full_obtained="/w/a-full-obtained.png",
@@ -49,6 +50,8 @@ def _sample() -> Outcome:
         graders_fault=True,
         human_look="the render passed, the probe found a difference",
         javascript=True,
+        counterexample=Counterexample("triangle 3: a = (1, 0)", "tang = (0, 1)", "tang = (1, 0)"),
+        cause=Cause("mistake:swapped", {"swapped": "T and B"}, "Your tangent frame is wrong: T and B swapped."),
     )
     webgl = WebGLVerdict(
         findings=[Diagnostic("f.js", 12, "endless loop: `while (true)`", endless=True), Diagnostic("", None, "mesa")],

@@ -73,6 +73,11 @@ def outcome(summary: str = "Your txtColor is <b>grey</b>.") -> tuple[Outcome, di
         "method": "rendered your file",
         "details": ["differs in 5 of 5 renders; worst: MISMATCH: RMS 18.5"],
         "evidence": [],
+        "counterexample": {
+            "inputs": "texCoord = (0.5, 0.5)",
+            "yours": "txtColor = (0.3, 0.3, 0.3)",
+            "expected": "from uSamplerTexture",
+        },
     }
     res = {"score": 0, "tests": [{"name": "Task 2: Texture", "score": 0, "max_score": 25}], "output": ""}
     return Outcome.from_json({"status": "graded", "tasks": [task], "notes": []}), res
@@ -85,8 +90,13 @@ def test_a_section_leads_with_the_headline_then_what_to_change_then_the_countere
     table = page.index('<table class="example">')
     details = page.index("<summary>How it was graded</summary>")
     assert head < change < table < details
-    rows = re.findall(r"<tr><td>(\w+)</td><td>", page[table:])
-    assert rows == ["inputs", "yours", "expected"]
+    rows = re.findall(r"<tr><td>(\w+)</td><td>([^<]*)</td>", page[table:])
+    assert rows == [
+        ("inputs", "texCoord = (0.5, 0.5)"),
+        ("yours", "txtColor = (0.3, 0.3, 0.3)"),
+        ("expected", "from uSamplerTexture"),
+    ]
+    assert "Counterexample:" not in page  # the output's line of it: the table says it
     # the metrics only inside the folded part, the change only once in the section
     assert page.index("MISMATCH: RMS") > details and page.count("as it is.") == 1
     assert "white-space: pre-line" in page and "one\nline break kept." in page

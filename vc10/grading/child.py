@@ -98,7 +98,6 @@ def _evidence(tr: TaskResult, work: Path, whole_frames: bool) -> list[EvidenceRe
             expected=str(save_png(work / f"{stem}-expected.png", opaque_rgba8(exp))),
             obtained=str(save_png(work / f"{stem}-obtained.png", opaque_rgba8(got))),
             box=(int(box[0]), int(box[1]), int(box[2]), int(box[3])),
-            counterexample=e.counterexample,
             curve=[tuple(p) for p in e.curve],
         )
         if whole_frames and e.kind != "sphere":  # the whole frames, for the report only

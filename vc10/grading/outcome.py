@@ -101,6 +101,28 @@ class WebGLVerdict:
         return [f for f in self.findings if f.endless]
 
 
+@dataclass(frozen=True)
+class Counterexample:
+    """One input a test found its region wrong on, in the student's terms: the inputs, what the
+    region gave, what the exercise expects (the sentence is :func:`vc10.grading.feedback.counterexample`'s)."""
+
+    inputs: str
+    yours: str
+    expected: str
+
+
+@dataclass(frozen=True)
+class Cause:
+    """Why a test failed, as a kind the class overview groups by: ``mistake:NAME`` (a mistake of
+    the exercise's catalogue), ``behaviour:KIND`` (what the region computes, where no mistake
+    explains it) or the verdict's own (``differs``: only a counterexample or the picture says
+    how), with its parameters; ``text`` is the sentence feedback made from it."""
+
+    kind: str
+    params: dict[str, str] = field(default_factory=dict)
+    text: str = ""
+
+
 @dataclass
 class EvidenceRecord:
     """An evidence picture pair as saved by the child (PNG paths), for the report."""
@@ -110,7 +132,6 @@ class EvidenceRecord:
     expected: str
     obtained: str
     box: tuple[int, int, int, int]
-    counterexample: str = ""
     curve: list[tuple[float, ...]] = field(default_factory=list)
     full_expected: str = ""  # the whole frames, where the report asked for them
     full_obtained: str = ""
@@ -136,6 +157,8 @@ class TaskOutcome:
     graders_fault: bool = False
     human_look: str = ""
     javascript: bool = False
+    counterexample: Counterexample | None = None
+    cause: Cause | None = None
 
 
 def earns(passed: bool, javascript: bool, webgl: WebGLVerdict) -> bool:
@@ -256,7 +279,16 @@ def _task(data: dict[str, Any]) -> TaskOutcome:
     d = dict(data)
     d["formulas"] = [tuple(f) for f in d.get("formulas", [])]
     d["evidence"] = [_evidence(e) for e in d.get("evidence", [])]
+    if d.get("counterexample") is not None:
+        d["counterexample"] = _record(Counterexample, d["counterexample"])
+    if d.get("cause") is not None:
+        d["cause"] = _record(Cause, d["cause"])
     return TaskOutcome(**d)
+
+
+def _record(cls: type, data: dict[str, Any]) -> Any:
+    _known(cls, data)
+    return cls(**data)
 
 
 def _evidence(data: dict[str, Any]) -> EvidenceRecord:

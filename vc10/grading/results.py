@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vc10.grading.outcome import WebGLVerdict, earns
+from vc10.grading.outcome import Cause, Counterexample, WebGLVerdict, earns
 
 
 @dataclass
@@ -17,7 +17,6 @@ class Evidence:
     label: str
     expected: np.ndarray
     obtained: np.ndarray
-    counterexample: str = ""  # what the probe found, shown beside the pictures
     kind: str = "render"  # "render": frames to crop; "sphere": task 1's pictures, shown whole
     curve: list[tuple[float, ...]] = field(default_factory=list)  # (angle, yours, expected[, the found formula's])
 
@@ -43,6 +42,15 @@ class TaskResult:
     graders_fault: bool = False  # not run for the grader's reason (set-up): never the student's score
     human_look: str = ""  # why the course staff should look (the probe and the render disagree)
     javascript: bool = False  # a JavaScript task: a shader the page cannot compile does not touch it
+    counterexample: Counterexample | None = None  # the one the output shows (the report's table)
+    cause: Cause | None = None  # what the summary says, as a kind (the class overview groups by it)
+
+    def show(self, found: Counterexample) -> None:
+        """``found`` as this test's counterexample: its fields for the report, its lines in the output."""
+        from vc10.grading import feedback
+
+        self.counterexample = found
+        self.output.append(feedback.counterexample(found))
 
 
 @dataclass

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vc10.exercise import formulas
-from vc10.grading import feedback
+from vc10.grading.outcome import Counterexample
 
 
 @dataclass(frozen=True)
@@ -209,9 +209,9 @@ def _combination(got: np.ndarray, inp: TangentInputs, name: str, first: int) -> 
     return f"your {name} is normalize({expr}); the course's is normalize(M_inv[{first}] * a + M_inv[{first + 1}] * b)"
 
 
-def counterexample(i: int, tang: np.ndarray, bitang: np.ndarray, inp: TangentInputs) -> str:
+def counterexample(i: int, tang: np.ndarray, bitang: np.ndarray, inp: TangentInputs) -> Counterexample:
     v = lambda x: "(" + ", ".join(f"{float(c):.4g}" for c in x) + ")"  # noqa: E731
-    return feedback.example(
+    return Counterexample(
         f"triangle {i}: a = {v(inp.a[i])}, b = {v(inp.b[i])}, M_inv = {v(inp.m_inv[i])}",
         f"tang = {v(tang[i])}, bitang = {v(bitang[i])}",
         f"tang = {v(inp.tang[i])}, bitang = {v(inp.bitang[i])}",

@@ -23,10 +23,10 @@ import numpy as np
 from vc10.core.shaders import ShaderSource
 from vc10.exercise import formulas
 from vc10.exercise.model import Exercise, Task
-from vc10.grading import feedback
 from vc10.grading.behaviour import normalmap as behaviour
 from vc10.grading.checks import rendered
 from vc10.grading.handin.regions import RegionMap
+from vc10.grading.outcome import Counterexample
 from vc10.grading.probes import harness
 from vc10.grading.probes.harness import WIDTH, Finding, Inputs, TextureSpec, best_cause, fmt
 from vc10.grading.results import TaskResult
@@ -152,7 +152,7 @@ def judge(out: np.ndarray, c: Cases, known: set[str], moved_out: list[np.ndarray
     i = int(pool[np.argmax(np.nan_to_num(right[pool], nan=np.inf))])
     got, exp = out[i, :3].astype(np.float64), preds[""][0][i]
     length = float(np.linalg.norm(got)) if np.isfinite(got).all() else float("nan")
-    example = feedback.example(
+    example = Counterexample(
         f"world_tang = {fmt(c.T[i])}, world_bitang = {fmt(c.B[i])}, world_normal = {fmt(c.N[i])}, "
         f"normal-map texel c = {fmt(c.texel[i])}",
         f"normal = {fmt(got)}{f' (length {length:.3g})' if abs(length - 1) > 1e-2 else ''}",

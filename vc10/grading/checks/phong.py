@@ -190,8 +190,8 @@ def _grade(bench: Workbench, regions: RegionMap, tr: TaskResult) -> None:
         tr.summary = phong_words.phong_cause(facts.pop(0))
     else:  # nothing describes it: the counterexample itself speaks
         tr.summary = phong_words.phong_unexplained(function)
-    if v.worst:
-        tr.output.append(feedback.counterexample(v.worst))
+    if v.worst is not None:
+        tr.show(v.worst)
     if v.nonfinite:
         tr.output.append(phong_words.phong_nonfinite(v.nonfinite))
     tr.output += [feedback.also(h) for h in facts]

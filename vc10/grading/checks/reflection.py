@@ -25,10 +25,10 @@ from vc10.core import transforms as tf
 from vc10.core.shaders import ShaderSource
 from vc10.exercise import formulas
 from vc10.exercise.model import Exercise, Task
-from vc10.grading import feedback
 from vc10.grading.behaviour import reflection as behaviour
 from vc10.grading.checks import rendered
 from vc10.grading.handin.regions import RegionMap
+from vc10.grading.outcome import Counterexample
 from vc10.grading.probes import harness
 from vc10.grading.probes.harness import WIDTH, Finding, Inputs, TextureSpec, best_cause, fmt
 from vc10.grading.results import TaskResult
@@ -251,7 +251,7 @@ def judge(
         got = "colReflected = 0 (nothing is looked up)"
     else:
         got = f"looks up {fmt(rgb / length)} with weight {length:.3g}"
-    example = feedback.example(
+    example = Counterexample(
         f"world_pos = {fmt(c.position[i])}, normal = {fmt(c.normal[i])} (world_normal {fmt(c.world_normal[i])}), "
         f"uCameraPos = (0, 0, 0), {label}",
         got,

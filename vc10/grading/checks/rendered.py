@@ -71,7 +71,8 @@ def fill(bench: Workbench, regions: RegionMap, tr: TaskResult, probe: Probe | No
             found = hints(bench.exercise, task, finding)
             hint = found[0] if found else (finding.behaviour.does if finding.behaviour else "")
             tr.output.append(feedback.probe_wrong_render_right(hint))
-            tr.output.append(feedback.counterexample(finding.counterexample))
+            if finding.counterexample is not None:
+                tr.show(finding.counterexample)
             tr.human_look = feedback.HUMAN_LOOK_PROBE_STRICTER
         return
     times = sorted({f"{t:g}" for t, *_ in failures})
@@ -97,13 +98,13 @@ def fill(bench: Workbench, regions: RegionMap, tr: TaskResult, probe: Probe | No
         if finding is not None and finding.passed:
             tr.output.append(feedback.probe_right_render_wrong(what, spec.defines))
             tr.human_look = feedback.HUMAN_LOOK_RENDER_STRICTER
-    if finding is not None and finding.counterexample:
-        tr.output.append(feedback.counterexample(finding.counterexample))
+    if finding is not None and finding.counterexample is not None:
+        tr.show(finding.counterexample)
     tr.output += [feedback.also(h) for h in found[1:]]
     tr.output.append(feedback.picture_pointer(t, inp == "coded"))
     tr.details.append(f"differs in {len(failures)} of {checked}; worst at t = {t:g}{which(inp)}: {c.summary()}")
     label = f"{tr.name}, t = {t:g}{which(inp)}"
-    tr.evidence.append(Evidence(label, exp, got, finding.counterexample if finding else ""))
+    tr.evidence.append(Evidence(label, exp, got))
 
 
 Failure = tuple[float, str, Comparison, np.ndarray, np.ndarray]

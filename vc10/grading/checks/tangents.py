@@ -223,7 +223,7 @@ def grade(bench: Workbench, pending: Pending) -> TaskResult:
     if v.passed or not ran.recorded.any():
         tr.summary = tangent_words.js_upload_wrong(v.passed, ran.page.uploaded_tang is not None)
         if up.worst is not None and ran.page.uploaded_tang is not None and ran.page.uploaded_bitang is not None:
-            tr.output.append(
+            tr.show(
                 tangent_words.js_upload_counterexample(
                     up.worst,
                     ran.page.uploaded_tang[up.worst],
@@ -260,7 +260,7 @@ def _wrong_per_triangle(
     tang, bitang = pair
     tr.summary = tangent_words.js_wrong(v.cause)
     if v.worst is not None:
-        tr.output.append(tangent_words.js_counterexample(jstask.counterexample(v.worst, tang, bitang, inp)))
+        tr.show(jstask.counterexample(v.worst, tang, bitang, inp))
     tangent_effect(bench, tr, tang, bitang)
     return tr
 

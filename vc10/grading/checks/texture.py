@@ -17,10 +17,10 @@ import numpy as np
 
 from vc10.core.shaders import ShaderSource
 from vc10.exercise.model import Exercise, Task
-from vc10.grading import feedback
 from vc10.grading.behaviour import texture as behaviour
 from vc10.grading.checks import rendered
 from vc10.grading.handin.regions import RegionMap
+from vc10.grading.outcome import Counterexample
 from vc10.grading.probes import harness
 from vc10.grading.probes.harness import Finding, Inputs, TextureSpec, best_cause, fmt
 from vc10.grading.results import TaskResult
@@ -108,7 +108,7 @@ def judge(out: np.ndarray, c: Cases, known: set[str], moved: list[np.ndarray] | 
     if ok.all():
         return Finding(True, share)
     i = int(np.argmax(np.nan_to_num(right, nan=np.inf)))
-    example = feedback.example(
+    example = Counterexample(
         f"texCoord = ({c.uv[i, 0]:.3f}, {c.uv[i, 1]:.3f}), color = {fmt(c.colour[i, :3])}",
         describe(out[i, :3].astype(np.float64), c.colour[i]),
         f"txtColor from uSamplerTexture at ({c.uv[i, 0]:.3f}, {c.uv[i, 1]:.3f})",

@@ -9,6 +9,8 @@ task's own are in a module mirroring ``vc10.grading.behaviour`` (``phong``, ``te
 
 from __future__ import annotations
 
+from vc10.grading.outcome import Counterexample
+
 
 def sentence(text: str) -> str:
     """A lead sentence: capital first, one full stop."""
@@ -42,9 +44,10 @@ def render_nan(what: str, pixels: int, t: float) -> str:
     )
 
 
-def counterexample(example: str) -> str:
-    """One counterexample, on lines of its own where it is :func:`example`'s."""
-    return f"Counterexample:\n{example}" if "\nyours: " in example else f"Counterexample: {example}."
+def counterexample(found: Counterexample) -> str:
+    """One counterexample as the output shows it: the inputs, their value, the expected value,
+    each on a line of its own (the report shows the same fields as a table)."""
+    return f"Counterexample:\ninputs: {found.inputs}\nyours: {found.yours}\nexpected: {found.expected}"
 
 
 def also(hint: str) -> str:
@@ -170,23 +173,6 @@ RENDERER_STRICTER = (
 # --- what a region computes (vc10.grading.behaviour): said where no known mistake explains it ----
 
 
-def example(inputs: str, yours: str, expected: str) -> str:
-    """A counterexample as a student reads it: the inputs, their value, the expected value."""
-    return f"inputs: {inputs}\nyours: {yours}\nexpected: {expected}"
-
-
 def change(text: str) -> str:
     """What to change, after the sentence that says what the code does."""
     return sentence(text)
-
-
-def example_parts(line: str) -> list[tuple[str, str]] | None:
-    """The rows of a :func:`counterexample` of :func:`example`'s lines (None for any other line)."""
-    head, _, rest = line.partition("\n")
-    if head != "Counterexample:" or not rest.startswith("inputs: "):
-        return None
-    rows = []
-    for row in rest.split("\n"):
-        key, _, value = row.partition(": ")
-        rows.append((key, value))
-    return rows

@@ -5,7 +5,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from vc10.grading.feedback import JS_DIFFERS, counterexample, example, sentence
+from vc10.grading.feedback import JS_DIFFERS, sentence
+from vc10.grading.outcome import Counterexample
 
 
 def js_not_submitted(files: list[str]) -> str:
@@ -37,10 +38,6 @@ def js_wrong(cause: str | None) -> str:
     return f"{JS_DIFFERS} T = normalize(M_inv[0] a + M_inv[1] b), B = normalize(M_inv[2] a + M_inv[3] b)."
 
 
-def js_counterexample(text: str) -> str:
-    return counterexample(text)
-
-
 def js_upload_wrong(region_right: bool, has_buffer: bool) -> str:
     """The page's upload differs from the solution's: said from what the region computed."""
     if not has_buffer:
@@ -60,14 +57,13 @@ def js_upload_wrong(region_right: bool, has_buffer: bool) -> str:
     )
 
 
-def js_upload_counterexample(vertex: int, tang: Any, bitang: Any, exp_t: Any, exp_b: Any) -> str:
+def js_upload_counterexample(vertex: int, tang: Any, bitang: Any, exp_t: Any, exp_b: Any) -> Counterexample:
+    """The page's upload at ``vertex`` beside the solution's, in the student's terms."""
     v = lambda x: "(" + ", ".join(f"{float(c):.4g}" for c in x) + ")"  # noqa: E731
-    return counterexample(
-        example(
-            f"vertex {vertex} of the mesh, as the page uploads it",
-            f"tangent {v(tang)}, bitangent {v(bitang)}",
-            f"tangent {v(exp_t)}, bitangent {v(exp_b)} (the solution's page)",
-        )
+    return Counterexample(
+        f"vertex {vertex} of the mesh, as the page uploads it",
+        f"tangent {v(tang)}, bitangent {v(bitang)}",
+        f"tangent {v(exp_t)}, bitangent {v(exp_b)} (the solution's page)",
     )
 
 

@@ -19,7 +19,7 @@ from vc10.core.shaders import ShaderSource, compile_program
 from vc10.exercise import formulas
 from vc10.exercise.lighting import LIGHTING
 from vc10.exercise.model import Exercise
-from vc10.grading import feedback
+from vc10.grading.outcome import Counterexample
 
 SIDE = 48  # SIDE x SIDE cases
 _VERSION_LINE = re.compile(r"\A(?:\s|//[^\n]*\n|/\*.*?\*/)*#\s*version\b[^\n]*\n", re.S)
@@ -234,7 +234,7 @@ class ProbeVerdict:
     passed: bool
     variant: str  # which accepted variant it matches best
     share_ok: float
-    worst: str  # a counterexample in words, "" when none
+    worst: Counterexample | None  # the worst disagreement, None when none
     nonfinite: int
 
 
@@ -266,12 +266,12 @@ def judge(
             best = (name, share, err, ref)
     assert best is not None
     name, share, err, ref = best
-    worst = ""
+    worst = None
     if share < 1.0:
         i = int(np.argmax(err))
         p, nrm, cam, li = (getattr(cases, k)[i] for k in ("position", "normal", "camera", "light"))
         N, L, V = nrm, formulas.unit(li - p), formulas.unit(cam - p)
-        worst = feedback.example(
+        worst = Counterexample(
             f"N = ({_v(N)}), L = ({_v(L)}), V = ({_v(V)}), from position ({_v(p)}), lightPos ({_v(li)}), "
             f"cameraPos ({_v(cam)}) ({cases.kind[i]} case)",
             f"(diffuse, specular) = ({out[i, 0]:.4g}, {out[i, 1]:.4g})",

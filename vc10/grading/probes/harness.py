@@ -18,6 +18,7 @@ import numpy as np
 from vc10.core.shaders import ShaderSource, compile_program
 from vc10.exercise.model import Exercise
 from vc10.grading.behaviour import Behaviour
+from vc10.grading.outcome import Counterexample
 
 WIDTH = 64  # framebuffer width; one pixel per case
 GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
@@ -153,7 +154,7 @@ class Finding:
     share_ok: float
     cause: str | None = None  # a Mistake's name
     also: tuple[str, ...] = ()  # further causes (another part of the same region)
-    counterexample: str = ""
+    counterexample: Counterexample | None = None
     nonfinite: int = 0
     details: str = ""
     behaviour: Behaviour | None = None  # what the region computes, where no known mistake says it

@@ -146,11 +146,12 @@ def section(task: TaskOutcome, test: dict[str, Any] | None) -> Section:
         change=task.change,
         formulas=[(str(a), str(b), str(c)) for a, b, c in task.formulas],
     )
+    found = task.counterexample
+    if found is not None:
+        s.example = [("inputs", found.inputs), ("yours", found.yours), ("expected", found.expected)]
+    shown = feedback.counterexample(found) if found is not None else None  # the table says it
     for line in task.output:
-        parts = feedback.example_parts(line)
-        if parts is not None and not s.example:
-            s.example = parts
-        elif line != s.change and not line.startswith(feedback.PICTURE_POINTER):
+        if line != s.change and line != shown and not line.startswith(feedback.PICTURE_POINTER):
             s.notes.append(line)  # the pointer to the pictures is for results.json: here they are
     _pictures(s, task.evidence)
     if task.region:
