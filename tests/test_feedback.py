@@ -168,7 +168,8 @@ def test_tangents_the_catalogue_does_not_know_are_described_by_their_entries():
     tang = formulas.unit_or_zero(m[:, 1:2] * inp.a + m[:, 0:1] * inp.b)  # the two entries exchanged
     v = jstask.judge(tang, inp.bitang.copy(), inp)
     assert not v.passed
-    assert v.cause == (
+    assert v.cause is not None and v.cause.kind == "combination"
+    assert v.cause.text == (
         "your tang is normalize(M_inv[1] * a + M_inv[0] * b); the course's is normalize(M_inv[0] * a + M_inv[1] * b)"
     )
     right = jstask.judge(inp.tang.copy(), inp.bitang.copy(), inp)

@@ -18,6 +18,8 @@ from vc10.grading.outcome import (
     Status,
     TaskOutcome,
     WebGLVerdict,
+    read_causes,
+    write_causes,
 )
 
 
@@ -170,3 +172,35 @@ def test_a_refused_page_earns_no_shader_task_and_leaves_the_javascript_one():
     assert not refused.counts(shader) and refused.counts(js)
     looping = Outcome(Status.GRADED, tasks=[shader], webgl=WebGLVerdict([Diagnostic("f.js", 3, "loop", True)]))
     assert looping.counts(shader)  # an endless loop compiles: it is graded where it hangs
+
+
+def test_the_causes_a_batch_keeps_round_trip_through_their_file(tmp_path):
+    causes = {
+        "Task 1: Phong": Cause("behaviour:formula", {"specular": "pow(R.V, 40)"}, "Your specular is pow(R.V, 40)."),
+        "Task 2: Texture": Cause("differs"),
+    }
+    write_causes(tmp_path, causes)
+    assert read_causes(tmp_path) == causes
+    assert read_causes(tmp_path / "nothing") == {}
+    (tmp_path / "causes.json").write_text('{"Task 1: Phong": {"kind": "x", "score": 3}}')
+    assert read_causes(tmp_path) == {}  # another version's record: none rather than a wrong one
+
+
+def test_the_causes_of_an_outcome_are_those_of_the_tests_that_earn_nothing():
+    wrong = Cause("mistake:light vector reversed", text="Your Phong is wrong: L reversed.")
+    phong = TaskOutcome(1, "Task 1: Phong", 25.0, cause=wrong)
+    texture = TaskOutcome(2, "Task 2: Texture", 25.0, passed=True)
+    js = TaskOutcome(3, "Task 3: Tangents (JavaScript)", 10.0, cause=Cause("swapped"), javascript=True)
+    graded = Outcome(Status.GRADED, tasks=[phong, texture, js])
+    assert graded.causes([]) == {"Task 1: Phong": wrong, "Task 3: Tangents (JavaScript)": Cause("swapped")}
+    # the page refuses the shader: every shader test's cause is that, a JavaScript test keeps its own
+    refused = Outcome(Status.GRADED, tasks=[phong, texture, js], webgl=WebGLVerdict([Diagnostic("f.js", 3, "no")]))
+    assert refused.causes([]) == {
+        "Task 1: Phong": Cause("page refused"),
+        "Task 2: Texture": Cause("page refused"),
+        "Task 3: Tangents (JavaScript)": Cause("swapped"),
+    }
+    timeout = Outcome(Status.TIMEOUT, "the grade took longer than 60 s")
+    assert timeout.causes(["Task 1: Phong"]) == {
+        "Task 1: Phong": Cause("not graded:timeout", text="the grade took longer than 60 s")
+    }

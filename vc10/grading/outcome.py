@@ -19,6 +19,8 @@ from vc10.core.shaders import ShaderSource
 
 RESULT_FILE = "result.json"
 """The child's outcome, in its scratch folder."""
+CAUSES_FILE = "causes.json"
+"""A batch's record of each hand-in's causes, beside its results.json (:func:`write_causes`)."""
 
 
 class Status(Enum):
@@ -109,6 +111,12 @@ class Counterexample:
     inputs: str
     yours: str
     expected: str
+
+
+DIFFERS = "differs"
+"""The kind of a cause that says only that a test differs: its counterexample or its picture says how."""
+PAGE_REFUSED = "page refused"
+"""The kind of a shader test's cause where the course page cannot compile the shader."""
 
 
 @dataclass(frozen=True)
@@ -213,6 +221,26 @@ class Outcome:
         """Whether ``task``'s pass earns its points (:func:`earns`)."""
         return earns(task.passed, task.javascript, self.webgl)
 
+    def refused(self, task: TaskOutcome) -> bool:
+        """Whether the page's refusal of the shader is ``task``'s verdict (a shader task's)."""
+        return not task.javascript and bool(self.webgl.refusals)
+
+    def causes(self, test_names: list[str]) -> dict[str, Cause]:
+        """Each test's cause that earns nothing, by name, of the kind the class overview groups
+        by: a grade that ended otherwise (a time-out, a crash) has its status for every test; a
+        shader test the page refuses, the refusal; else the test's own (none where it named none)."""
+        if not self.graded:
+            return {name: Cause(f"not graded:{self.status.value}", text=self.message) for name in test_names}
+        out = {}
+        for t in self.tasks:
+            if self.counts(t):
+                continue
+            if self.refused(t):
+                out[t.name] = Cause(PAGE_REFUSED)
+            elif t.cause is not None:
+                out[t.name] = t.cause
+        return out
+
     def faulty_tasks(self) -> list[str]:
         """The tests not run for the grader's reason."""
         return [t.name for t in self.tasks if t.graders_fault]
@@ -309,3 +337,21 @@ def _source(data: dict[str, Any]) -> ShaderSource:
         tuple(data.get("line_map", ())),
         int(data.get("map_first", 0)),
     )
+
+
+def write_causes(folder: Path, causes: dict[str, Cause]) -> Path:
+    """``causes`` (by test name) in ``folder``'s :data:`CAUSES_FILE`: the facts the class overview
+    groups a batch by, kept beside results.json so that a later run's overview has them too."""
+    from vc10.core.atomic import write_atomic
+
+    return write_atomic(folder / CAUSES_FILE, json.dumps({name: asdict(c) for name, c in causes.items()}))
+
+
+def read_causes(folder: Path) -> dict[str, Cause]:
+    """What :func:`write_causes` wrote in ``folder``; nothing where it wrote none (a hand-in graded
+    by an earlier version) or what is there cannot be read."""
+    try:
+        data = json.loads((folder / CAUSES_FILE).read_text(encoding="utf-8"))
+        return {str(name): _record(Cause, c) for name, c in data.items()}
+    except (OSError, ValueError, TypeError, AttributeError):
+        return {}

@@ -10,7 +10,7 @@ first, else the smallest expression of the task's own quantities that fits (``se
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -20,13 +20,16 @@ MIN_SHARE = 0.95  # a description must explain this share of the cases to be sai
 @dataclass(frozen=True)
 class Behaviour:
     """One plain sentence of what the region does, one of what to change, and the share of the
-    probe's cases the description explains."""
+    probe's cases the description explains; ``kind``: which description it is (its parameters in
+    ``params``), what the class overview groups students by (:class:`vc10.grading.outcome.Cause`)."""
 
     does: str
     change: str
     share: float
     formulas: tuple[tuple[str, str, str], ...] = ()  # (what, the formula found, the exercise's), for the report
     predicted: np.ndarray | None = None  # Task 1: the found specular on the probe's cases, for the report's plot
+    kind: str = ""
+    params: dict[str, str] = field(default_factory=dict)
 
 
 def number(x: float) -> str:

@@ -253,19 +253,25 @@ def describe(
     name = max(shares, key=lambda k: shares[k])
     if shares[name] >= MIN_SHARE and name != RIGHT:
         words = normalmap_words.normal_behaviour(name, ignored)
-        return Behaviour(words, normalmap_words.NORMAL_CHANGE, shares[name])
+        return Behaviour(words, normalmap_words.NORMAL_CHANGE, shares[name], kind="frame", params={"frame": name})
     if shares[name] >= MIN_SHARE:
         return None  # right where it is said: the verdict's cases differ elsewhere
     remap = remapped(got, T, B, N, texel, ok)
     if remap is not None:
         words = normalmap_words.normal_remapped(*remap[:2])
         return Behaviour(
-            words, normalmap_words.NORMAL_CHANGE, remap[2], (("normal", f"m = normalize({remap[0]})", RIGHT_M),)
+            words,
+            normalmap_words.NORMAL_CHANGE,
+            remap[2],
+            (("normal", f"m = normalize({remap[0]})", RIGHT_M),),
+            kind="remapped",
         )
     found = fitted(got, T, B, N, texel, ok)
     if found is not None:
         words = normalmap_words.normal_fitted(found[0])
-        return Behaviour(words, normalmap_words.NORMAL_CHANGE, found[1], (("normal", found[0], RIGHT),))
+        return Behaviour(
+            words, normalmap_words.NORMAL_CHANGE, found[1], (("normal", found[0], RIGHT),), kind="formula"
+        )
     if ignored:
-        return Behaviour(normalmap_words.normal_ignores(ignored), normalmap_words.NORMAL_CHANGE, 1.0)
-    return Behaviour(normalmap_words.NORMAL_UNEXPLAINED, normalmap_words.NORMAL_CHANGE, 0.0)
+        return Behaviour(normalmap_words.normal_ignores(ignored), normalmap_words.NORMAL_CHANGE, 1.0, kind="ignores")
+    return Behaviour(normalmap_words.NORMAL_UNEXPLAINED, normalmap_words.NORMAL_CHANGE, 0.0, kind="unexplained")

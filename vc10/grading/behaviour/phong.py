@@ -163,9 +163,15 @@ def describe(
     ref = formulas.phong_at(c.position, c.normal, c.camera, c.light, exponent)
     ignored = _ignored(out, moved)
     if ignored:
-        return Behaviour(phong_words.phong_ignores(function, ignored), phong_words.phong_ignores_change(ignored), 1.0)
+        return Behaviour(
+            phong_words.phong_ignores(function, ignored),
+            phong_words.phong_ignores_change(ignored),
+            1.0,
+            kind="ignores",
+            params={"ignored": ", ".join(ignored)},
+        )
     if float(agree(out[:, ::-1], ref, tol, rel).mean()) >= MIN_SHARE:
-        return Behaviour(phong_words.PHONG_SWAPPED, phong_words.PHONG_SWAPPED_CHANGE, 1.0)
+        return Behaviour(phong_words.PHONG_SWAPPED, phong_words.PHONG_SWAPPED_CHANGE, 1.0, kind="swapped")
     d = np.nan_to_num(out[:, 0].astype(np.float64), nan=np.inf)
     s = np.nan_to_num(out[:, 1].astype(np.float64), nan=np.inf)
     d_ok = float(np.mean(np.abs(d - ref[:, 0]) <= tol))
@@ -178,7 +184,9 @@ def describe(
     if not s_right:
         specular = search(s, c, lambda p, cols: np.abs(s[cols] - p) <= tol + rel * np.abs(p), own=np.clip(d, -2, 2))
     if specular is None and not s_right and d_right and _wrong_where_negative(s, ref, c, tol, rel):
-        return Behaviour(phong_words.phong_wrong_where_negative(), phong_words.PHONG_NEGATIVE_CHANGE, d_ok)
+        return Behaviour(
+            phong_words.phong_wrong_where_negative(), phong_words.PHONG_NEGATIVE_CHANGE, d_ok, kind="wrong where R.V < 0"
+        )
     found = [f for f in (diffuse, specular) if f is not None]
     words = phong_words.phong_found(
         _said(diffuse, exponent),
@@ -204,6 +212,8 @@ def describe(
         share,
         rows,
         None if specular is None else specular.values,
+        kind="formula",
+        params={what: formula for what, formula, _ in rows},
     )
 
 

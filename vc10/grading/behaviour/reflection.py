@@ -299,7 +299,7 @@ def describe(
     if finite.mean() < MIN_SHARE:
         return None  # NaN: the render's sentence and the counterexample say it
     if finite.all() and all(np.abs(r).max() < 1e-4 for r in rgbs.values()):
-        return Behaviour(reflection_words.REFLECTION_ZERO, reflection_words.REFLECTION_CHANGE, 1.0)
+        return Behaviour(reflection_words.REFLECTION_ZERO, reflection_words.REFLECTION_CHANGE, 1.0, kind="zero")
     V = -scene.I
     vn = np.clip(formulas.dot(V, scene.normal), 0, 1)
     vn0 = np.clip(formulas.dot(V, scene.world_normal), 0, 1)
@@ -317,6 +317,7 @@ def describe(
     unturned_measured = all(_same(runs[first], o) for o in runs.values())
     texel_unused = moved is not None and TEXEL in moved and _same(runs[first], moved[TEXEL])
     rows: tuple[tuple[str, str, str], ...] = ()
+    kind = "weight" if right_d else "lookup" if found is not None else "mirror law"
     if right_d:
         does = reflection_words.weight_behaviour(weight)
         share = w_share
@@ -339,7 +340,7 @@ def describe(
         does = reflection_words.reflection_law(law, weight, right_w)
         share = 0.0 if law is None or not all(law) else w_share
         rows = ()
-    return Behaviour(does, reflection_words.REFLECTION_CHANGE, share, rows)
+    return Behaviour(does, reflection_words.REFLECTION_CHANGE, share, rows, kind=kind)
 
 
 def _weight(lengths, vn, vn0, raw_vn, raw_vn0, tol: float) -> tuple[str | None, float]:

@@ -85,13 +85,15 @@ def describe(
         return None
     n = len(rgb)
     if np.abs(rgb - rgb[0]).max() <= tol:  # the cases move texCoord and the colour: it follows neither
-        return Behaviour(texture_words.texture_constant(tuple(rgb[0])), texture_words.TEXTURE_CHANGE, 1.0)
+        return Behaviour(
+            texture_words.texture_constant(tuple(rgb[0])), texture_words.TEXTURE_CHANGE, 1.0, kind="constant"
+        )
     kept = np.abs(rgb - colour).max(axis=1) <= tol
     if kept.mean() >= MIN_SHARE:
         words = (
             texture_words.TEXTURE_VERTEX_COLOUR if read is not None and not read else texture_words.TEXTURE_COLOUR_ONLY
         )
-        return Behaviour(words, texture_words.TEXTURE_CHANGE, float(kept.mean()))
+        return Behaviour(words, texture_words.TEXTURE_CHANGE, float(kept.mean()), kind="vertex colour")
     grey = np.abs(rgb - rgb[:, :1]).max(axis=1) <= tol
     if grey.mean() >= MIN_SHARE and rgb[:, 0].std() > 10 * tol:
         for k in range(2):
@@ -99,9 +101,13 @@ def describe(
                 read is None or "uSamplerTexture" in read
             ):
                 return Behaviour(
-                    texture_words.texture_one_channel("rgb"[k]), texture_words.TEXTURE_CHANGE, float(grey.mean())
+                    texture_words.texture_one_channel("rgb"[k]),
+                    texture_words.TEXTURE_CHANGE,
+                    float(grey.mean()),
+                    kind="one coordinate",
+                    params={"channel": "rgb"[k]},
                 )
-        return Behaviour(texture_words.TEXTURE_GREY, texture_words.TEXTURE_CHANGE, float(grey.mean()))
+        return Behaviour(texture_words.TEXTURE_GREY, texture_words.TEXTURE_CHANGE, float(grey.mean()), kind="grey")
     best: tuple[tuple[float, int], str] | None = None  # ((share, -changes), words): the simplest of the best
     for how, order, est, name in _combos(rgb, colour, ids):
         if read is not None and name not in read:
@@ -135,5 +141,5 @@ def describe(
             lost_words = None if lost is None else (_CHANNELS[lost], const)
             best = (key, texture_words.texture_behaviour(name, coordinates(A), at_uv, how, order, lost_words))
     if best is None:  # said as such: the counterexample follows
-        return Behaviour(texture_words.TEXTURE_UNEXPLAINED, texture_words.TEXTURE_CHANGE, 0.0)
-    return Behaviour(best[1], texture_words.TEXTURE_CHANGE, best[0][0])
+        return Behaviour(texture_words.TEXTURE_UNEXPLAINED, texture_words.TEXTURE_CHANGE, 0.0, kind="unexplained")
+    return Behaviour(best[1], texture_words.TEXTURE_CHANGE, best[0][0], kind="lookup")

@@ -17,7 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from vc10.exercise import formulas
-from vc10.grading.outcome import Counterexample
+from vc10.grading.feedback import tangents as tangent_words
+from vc10.grading.outcome import Cause, Counterexample
 
 
 @dataclass(frozen=True)
@@ -75,7 +76,7 @@ class TangentVerdict:
     share_ok: float
     nonfinite: int
     worst: int | None  # triangle index of the clearest counterexample
-    cause: str | None
+    cause: Cause | None
 
 
 TOLERANCE = 1e-5
@@ -120,35 +121,29 @@ def likely_cause(
     ok_t: np.ndarray,
     ok_b: np.ndarray,
     seen: np.ndarray | None = None,
-) -> str | None:
+) -> Cause | None:
     """A mistake EXERCISE.md lists, read off what the region wrote on most triangles."""
     skipped = (np.zeros(len(tang), bool) if seen is None else ~seen) & ~inp.singular
     if skipped.sum() and float(np.mean(skipped | (ok_t & ok_b))) > 0.99:
-        return (
-            f"the page adds nothing for {int(skipped.sum())} triangles whose UVs are not degenerate (a `continue` "
-            "or `break` before the end of the region?)"
-        )
+        return _likely("skips triangles", triangles=str(int(skipped.sum())))
     near = lambda x, y: np.nan_to_num(np.abs(x - y), nan=9.0).max(axis=1) < 1e-3  # noqa: E731
     most = lambda m: float(np.mean(m)) > 0.9  # noqa: E731
     with np.errstate(invalid="ignore"):  # NaN is not zero: a region that writes NaN wrote something
         zero = (np.abs(tang).max(axis=1) == 0) & (np.abs(bitang).max(axis=1) == 0)
     if most(zero):
-        return "tang and bitang stay zero: the region does not write them (is it empty?)"
+        return _likely("zero")
     if most(~np.isfinite(tang).all(axis=1) | ~np.isfinite(bitang).all(axis=1)):
-        return "the tangents are NaN: a division by a zero length, or an index past the end of a vector?"
+        return _likely("nan")
     if most(near(tang, inp.bitang) & near(bitang, inp.tang)):
-        return "tangent and bitangent are swapped: T uses M_inv[0] and M_inv[1], B uses M_inv[2] and M_inv[3]"
+        return _likely("swapped")
     for got, ref, name in ((tang, inp.tang, "tang"), (bitang, inp.bitang, "bitang")):
         with np.errstate(invalid="ignore", divide="ignore"):
             length = np.linalg.norm(got, axis=1)
             direction = np.einsum("ij,ij->i", got, ref) / length
         if most((np.abs(length - 1) > 1e-3) & (direction > 1 - 1e-6)):
-            return f"{name} points the right way but is not unit length: normalise it (vec3.normalize({name}, {name}))"
+            return _likely("not normalised", vector=name)
     if most(ok_t) and most(near(bitang, inp.tang)):
-        return (
-            "bitang holds the tangent: normalised into the wrong vector? vec3.normalize(out, v) writes "
-            "v's direction into out, so normalise each into itself (vec3.normalize(bitang, bitang))"
-        )
+        return _likely("normalised into the wrong vector")
     unit = formulas.unit_or_zero
     m0, m1, m2, m3 = (inp.m_inv[:, k : k + 1] for k in range(4))
     plus = {
@@ -157,11 +152,11 @@ def likely_cause(
     }
     for got, name in ((tang, "tang"), (bitang, "bitang")):
         if any(most(near(got, p)) for p in plus[name]):
-            return f"{name} adds where it should multiply: `+` for `*` (M_inv[k] * a[i] + M_inv[k + 1] * b[i])"
+            return _likely("plus for times", vector=name)
     if most(ok_t) and most(
         near(bitang, inp.tang) | near(np.abs(bitang), np.abs(formulas.unit_or_zero(np.cross(inp.n, inp.tang))))
     ):
-        return "the bitangent is built from the tangent: compute it from a and b with M_inv[2] and M_inv[3]"
+        return _likely("bitangent from the tangent")
     for got, ref, name in ((tang, inp.tang, "tang"), (bitang, inp.bitang, "bitang")):
         failing = ~(ok_t if name == "tang" else ok_b) & np.isfinite(got).all(axis=1)
         if not failing.any():
@@ -174,18 +169,23 @@ def likely_cause(
             j1, j2 = (j for j in range(3) if j != k)
             sub = np.abs(g[:, j1] * r[:, j2] - g[:, j2] * r[:, j1]) <= 1e-4 * scale
             if float(np.mean(sub & ~parallel)) > 0.9:
-                return f"{name}[{k}] is wrong while its other components are right: a mistyped index or operator there?"
-    said = [w for w in (_combination(tang, inp, "tang", 0), _combination(bitang, inp, "bitang", 2)) if w]
+                return _likely("one component", vector=name, component=str(k))
+    said = {n: e for n, e in (("tang", _combination(tang, inp, 0)), ("bitang", _combination(bitang, inp, 2))) if e}
     if said:
-        return "; ".join(said)
+        return _likely("combination", **said)
     if most(ok_t) and not most(ok_b):
-        return "the tangent is right, the bitangent is not"
+        return _likely("bitangent wrong")
     if most(ok_b) and not most(ok_t):
-        return "the bitangent is right, the tangent is not"
+        return _likely("tangent wrong")
     return None
 
 
-def _combination(got: np.ndarray, inp: TangentInputs, name: str, first: int) -> str | None:
+def _likely(kind: str, **params: str) -> Cause:
+    """A likely cause of the tangent task's, with the words after "Your tangent frame is wrong:"."""
+    return Cause(kind, params, tangent_words.js_likely(kind, params))
+
+
+def _combination(got: np.ndarray, inp: TangentInputs, first: int) -> str | None:
     """Which of M_inv's entries (or 1, or none) ``got`` takes a and b with, where that explains
     95 % of the triangles and is not the course's (M_inv[first] a + M_inv[first + 1] b)."""
     coef = {f"M_inv[{k}]": inp.m_inv[:, k : k + 1] for k in range(4)}
@@ -205,8 +205,7 @@ def _combination(got: np.ndarray, inp: TangentInputs, name: str, first: int) -> 
         return None
     terms = [f"{c} * a" if c != "1" else "a" for c in best[:1] if c != "0"]
     terms += [f"{c} * b" if c != "1" else "b" for c in best[1:] if c != "0"]
-    expr = " + ".join(terms).replace("+ -", "- ") if terms else "0"
-    return f"your {name} is normalize({expr}); the course's is normalize(M_inv[{first}] * a + M_inv[{first + 1}] * b)"
+    return " + ".join(terms).replace("+ -", "- ") if terms else "0"
 
 
 def counterexample(i: int, tang: np.ndarray, bitang: np.ndarray, inp: TangentInputs) -> Counterexample:

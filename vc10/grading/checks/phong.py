@@ -29,6 +29,7 @@ from vc10.grading.handin.tokens import region_tokens
 from vc10.grading.probes import function as probe
 from vc10.grading.probes import sphere
 from vc10.grading.probes.function import PhongCases
+from vc10.grading.outcome import DIFFERS, Cause
 from vc10.grading.results import Evidence, TaskResult
 from vc10.grading.workbench import Workbench
 
@@ -81,17 +82,17 @@ def cause(
     return best, (share if best else 0.0)
 
 
-def read_off(out: np.ndarray) -> list[str]:
-    """Facts read off the student's outputs where no description explains them (values out of
-    range, no highlight): never a cause the outputs do not show."""
+def read_off(out: np.ndarray) -> list[tuple[str, str]]:
+    """Facts (kind, words) read off the student's outputs where no description explains them
+    (values out of range, no highlight): never a cause the outputs do not show."""
     facts = []
     d, s = out[:, 0].astype(np.float64), out[:, 1].astype(np.float64)
     if np.nanmin(d) < -1e-3:
-        facts.append(phong_words.phong_fact_negative(int(np.sum(d < -1e-3))))
+        facts.append(("negative diffuse", phong_words.phong_fact_negative(int(np.sum(d < -1e-3)))))
     if np.nanmax(d) > 1 + 1e-3 or np.nanmax(s) > 1 + 1e-3:
-        facts.append(phong_words.PHONG_FACT_ABOVE_ONE)
+        facts.append(("above one", phong_words.PHONG_FACT_ABOVE_ONE))
     if np.nanmax(np.abs(s)) < 1e-6:
-        facts.append(phong_words.PHONG_FACT_NO_HIGHLIGHT)
+        facts.append(("no highlight", phong_words.PHONG_FACT_NO_HIGHLIGHT))
     return facts
 
 
@@ -126,6 +127,7 @@ def _rendered_too(
     t, inp, c, exp, got = max(failures, key=lambda f: f[2].rms)
     times = sorted({f"{ft:g}" for ft, *_ in failures})
     tr.summary = feedback.render_differs("Phong lighting", times, rendered.where(exp, got))
+    tr.cause = Cause(DIFFERS, {"times": ", ".join(times)}, tr.summary)
     tr.output.append(feedback.probe_right_render_wrong("Phong lighting", function))
     tr.output.append(feedback.picture_pointer(t, False))
     tr.human_look = feedback.HUMAN_LOOK_RENDER_STRICTER
@@ -178,23 +180,29 @@ def _grade(bench: Workbench, regions: RegionMap, tr: TaskResult) -> None:
     if constant is not None:  # the course template's own region first: it is where every student starts
         template = region_tokens(regions, tr.task) == region_tokens(bench.template, tr.task)
         tr.summary = (phong_words.phong_template if template else phong_words.phong_constant)(function, constant)
+        tr.cause = Cause("template" if template else "constant", {"returns": constant}, tr.summary)
         tr.change = phong_words.phong_change(True, True, rb.exponents[0])
         tr.output.append(tr.change)
     elif known in by_name and not (said and said.share > known_share + 0.02):
         tr.summary = phong_words.phong_cause(by_name[known])
+        tr.cause = Cause(f"mistake:{known}", text=tr.summary)
     elif said is not None:
         tr.summary, tr.change, tr.formulas = said.does, said.change, list(said.formulas)
+        tr.cause = rendered.behaviour_cause(said)
         tr.output.append(said.change)
         tr.details.append(f"described: {100 * said.share:.1f} % of the inputs")
     elif facts:
-        tr.summary = phong_words.phong_cause(facts.pop(0))
+        kind, fact = facts.pop(0)
+        tr.summary = phong_words.phong_cause(fact)
+        tr.cause = Cause(f"fact:{kind}", text=tr.summary)
     else:  # nothing describes it: the counterexample itself speaks
         tr.summary = phong_words.phong_unexplained(function)
+        tr.cause = Cause("unexplained", text=tr.summary)
     if v.worst is not None:
         tr.show(v.worst)
     if v.nonfinite:
         tr.output.append(phong_words.phong_nonfinite(v.nonfinite))
-    tr.output += [feedback.also(h) for h in facts]
+    tr.output += [feedback.also(h) for _, h in facts]
     tr.details.append(f"agrees on only {100 * v.share_ok:.1f} % of {n} inputs (closest accepted answer: {v.variant})")
     _picture(bench, tr, function, out, cases, sphere_out, None if said is None else said.predicted)
 

@@ -22,12 +22,14 @@ from vc10.core.shaders import ShaderSource
 from vc10.errors import ShaderCompileError
 from vc10.exercise.model import Exercise, Task
 from vc10.grading import feedback
+from vc10.grading.behaviour import Behaviour
 from vc10.grading.checks.browser import verify_in_browser
 from vc10.grading.handin.regions import RegionMap
 from vc10.grading.handin.splicing import replace_region, splice_into_reference, splice_own_file
 from vc10.grading.probes import harness
 from vc10.grading.probes.function import median
 from vc10.grading.probes.harness import Finding
+from vc10.grading.outcome import DIFFERS, Cause
 from vc10.grading.results import Evidence, TaskResult
 from vc10.grading.workbench import Workbench
 
@@ -69,7 +71,7 @@ def fill(bench: Workbench, regions: RegionMap, tr: TaskResult, probe: Probe | No
         tr.summary = feedback.render_passed(what, checked)
         if finding is not None and not finding.passed:
             found = hints(bench.exercise, task, finding)
-            hint = found[0] if found else (finding.behaviour.does if finding.behaviour else "")
+            hint = found[0][1] if found else (finding.behaviour.does if finding.behaviour else "")
             tr.output.append(feedback.probe_wrong_render_right(hint))
             if finding.counterexample is not None:
                 tr.show(finding.counterexample)
@@ -84,23 +86,28 @@ def fill(bench: Workbench, regions: RegionMap, tr: TaskResult, probe: Probe | No
     nan = bench.nonfinite(source, t, inp)
     said = finding.behaviour if finding is not None and not finding.passed else None
     if found:
-        tr.summary = feedback.sentence(found[0])
+        tr.summary = feedback.sentence(found[0][1])
+        tr.cause = Cause(f"mistake:{found[0][0]}", text=tr.summary)
     elif said is not None and (said.share > 0 or not nan):  # a NaN says more than "nothing fits"
         tr.summary, tr.change, tr.formulas = said.does, said.change, list(said.formulas)
+        tr.cause = behaviour_cause(said)
         tr.output.append(said.change)
         tr.details.append(f"described: {100 * said.share:.1f} % of the function-level cases")
     elif nan:
         tr.summary = feedback.render_nan(what, nan, t)
+        tr.cause = Cause("nan", {"pixels": str(nan), "t": f"{t:g}"}, tr.summary)
     elif spec.later_only_hint and "0" not in times:
         tr.summary = spec.later_only_hint
+        tr.cause = Cause("later only", text=tr.summary)
     else:
         tr.summary = feedback.render_differs(what, times, where(exp, got))
+        tr.cause = Cause(DIFFERS, {"times": ", ".join(times)}, tr.summary)
         if finding is not None and finding.passed:
             tr.output.append(feedback.probe_right_render_wrong(what, spec.defines))
             tr.human_look = feedback.HUMAN_LOOK_RENDER_STRICTER
     if finding is not None and finding.counterexample is not None:
         tr.show(finding.counterexample)
-    tr.output += [feedback.also(h) for h in found[1:]]
+    tr.output += [feedback.also(h) for _, h in found[1:]]
     tr.output.append(feedback.picture_pointer(t, inp == "coded"))
     tr.details.append(f"differs in {len(failures)} of {checked}; worst at t = {t:g}{which(inp)}: {c.summary()}")
     label = f"{tr.name}, t = {t:g}{which(inp)}"
@@ -164,28 +171,25 @@ def explain(bench: Workbench, regions: RegionMap, task: int, tr: TaskResult, pro
                 finding = probe.run(bench.ctx, source, bench.exercise)
         except ShaderCompileError:
             continue
-        tr.details.append(
-            "function-level probe: "
-            + (
-                "agrees with the course formula on every case"
-                if finding.passed
-                else f"agrees on {100 * finding.share_ok:.1f} % of its cases"
-                + (f"; matches the known mistake '{finding.cause}'" if finding.cause else "")
-            )
-        )
+        tr.details.append(feedback.probe_said(finding.passed, finding.share_ok, finding.cause))
         return finding
-    tr.details.append("function-level probe: could not run on this region (it needs code from elsewhere)")
+    tr.details.append(feedback.PROBE_COULD_NOT_RUN_HERE)
     return None
 
 
-def hints(exercise: Exercise, task: int, finding: Finding) -> list[str]:
-    """The known mistakes' hints for what the probe recognised, in its order."""
+def behaviour_cause(said: Behaviour) -> Cause:
+    """What a region computes as a cause, of its description's kind."""
+    return Cause(f"behaviour:{said.kind}", dict(said.params), said.does)
+
+
+def hints(exercise: Exercise, task: int, finding: Finding) -> list[tuple[str, str]]:
+    """The known mistakes (name, hint) the probe recognised, in its order."""
     by_name = {m.name: m.hint for m in exercise.mistakes if m.task == task}
-    return [by_name[c] for c in (finding.cause, *finding.also) if c and c in by_name]
+    return [(c, by_name[c]) for c in (finding.cause, *finding.also) if c and c in by_name]
 
 
-def diagnose(bench: Workbench, task: int, failures: list) -> str | None:
-    """The hint of the first known mistake whose render matches the student's in every failing render."""
+def diagnose(bench: Workbench, task: int, failures: list) -> tuple[str, str] | None:
+    """The first known mistake (name, hint) whose render matches the student's in every failing render."""
     for m in bench.exercise.mistakes:
         if m.task != task:
             continue
@@ -194,7 +198,7 @@ def diagnose(bench: Workbench, task: int, failures: list) -> str | None:
             compare(bench.fixed_frame(wrong, t, inp), got, bench.rubric.tolerance).passed
             for t, inp, _, _, got in failures
         ):
-            return m.hint
+            return m.name, m.hint
     return None
 
 

@@ -25,6 +25,7 @@ from vc10.grading.checks import jsrun, jstask, jsupload
 from vc10.grading.feedback import tangents as tangent_words
 from vc10.grading.handin import javascript
 from vc10.grading.handin.submission import Submission
+from vc10.grading.outcome import DIFFERS, Cause
 from vc10.grading.results import Evidence, TaskResult
 from vc10.grading.sandbox.modulepage import NO_NODE, page_child, page_modules
 from vc10.grading.sandbox.pageloop import LoopFailure, V8Child, mesh_literal
@@ -258,7 +259,8 @@ def _wrong_per_triangle(
     """A failure the region's own vectors explain (``pair``: its tangents and bitangents per
     triangle): the likely cause, a counterexample, and the solution's shader drawn on them."""
     tang, bitang = pair
-    tr.summary = tangent_words.js_wrong(v.cause)
+    tr.summary = tangent_words.js_wrong(v.cause.text if v.cause else None)
+    tr.cause = Cause(v.cause.kind, v.cause.params, tr.summary) if v.cause else Cause(DIFFERS, text=tr.summary)
     if v.worst is not None:
         tr.show(jstask.counterexample(v.worst, tang, bitang, inp))
     tangent_effect(bench, tr, tang, bitang)

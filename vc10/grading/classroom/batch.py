@@ -326,6 +326,7 @@ def _grade_one(e: Entry, out_dir: Path, grading: Grading, run: ChildRun, overvie
             report=out_dir / e.key / "report.html",
             thumbnails=out_dir / e.key if overview else None,
             student=e.student,
+            causes=out_dir / e.key,
         )
     except Exception as exc:  # one broken submission never stops the batch
         failed = Outcome(Status.INFRASTRUCTURE, f"{type(exc).__name__}: {exc}")

@@ -19,11 +19,12 @@ from pathlib import Path
 
 from vc10.core import pages
 from vc10.core.atomic import write_atomic
-from vc10.grading import feedback
+from vc10.grading.outcome import DIFFERS, read_causes
 
 BINS = 10
 TEMPLATES = Path(__file__).resolve().parent / "templates"
 NO_SUBMISSION = "no submission"
+OTHER = "other"
 
 
 def _uri(path: Path) -> str:
@@ -59,9 +60,13 @@ class Bar:
 
 
 @dataclass
-class Cause:
-    text: str
+class CauseRow:
+    """One kind of cause and the students whose test failed of it, with what their feedback said
+    (each wording once, the most said first); ``other``: said only by a counterexample or a picture."""
+
+    texts: list[str]
     students: list[tuple[str, str]]  # (name, link)
+    other: bool = False
 
 
 @dataclass
@@ -72,7 +77,7 @@ class TestStats:
     passed: int
     of: int
     points: list[tuple[str, int]]  # (points, students)
-    causes: list[Cause] = field(default_factory=list)
+    causes: list[CauseRow] = field(default_factory=list)
 
     @property
     def rate(self) -> float:
@@ -99,15 +104,27 @@ def test_stats(out_dir: Path, rows: list[dict], name: str) -> TestStats:
     by: dict[str, list[dict]] = defaultdict(list)
     for r in done:
         t = r["tests"][name]
-        if t["passed"]:
-            continue
-        cause = t["cause"] or "other"
-        by["other" if any(g in cause for g in feedback.SAYS_ONLY_DIFFERS) else cause].append(r)
-    causes = [
-        Cause(text, [(who(r), _link(out_dir, r)) for r in sorted(rs, key=who)])
-        for text, rs in sorted(by.items(), key=lambda kv: (kv[0] == "other", -len(kv[1]), kv[0]))
-    ]
-    return TestStats(name, top, mean, passed, len(done), points, causes)
+        if not t["passed"]:
+            by[kind_of(out_dir, r, name)].append(r)
+    rows = [_cause_row(out_dir, name, kind, rs) for kind, rs in by.items()]
+    rows.sort(key=lambda c: (c.other, -len(c.students), c.texts))
+    return TestStats(name, top, mean, passed, len(done), points, rows)
+
+
+def kind_of(out_dir: Path, r: dict, name: str) -> str:
+    """What ``r``'s failed test ``name`` is grouped by: the kind of its cause, as the grade recorded
+    it (:func:`vc10.grading.outcome.read_causes`); a hand-in graded without that record, by its
+    sentence; ``other`` where only a counterexample or the picture says how it differs."""
+    cause = read_causes(out_dir / _folder(r)).get(name)
+    if cause is None:
+        return r["tests"][name]["cause"] or OTHER
+    return OTHER if cause.kind == DIFFERS else cause.kind
+
+
+def _cause_row(out_dir: Path, name: str, kind: str, rs: list[dict]) -> CauseRow:
+    said = Counter(r["tests"][name]["cause"] for r in rs if r["tests"][name]["cause"])
+    texts = [text for text, _ in sorted(said.items(), key=lambda kv: (-kv[1], kv[0]))]
+    return CauseRow(texts, [(who(r), _link(out_dir, r)) for r in sorted(rs, key=who)], kind == OTHER)
 
 
 def similar_sections(similarity: dict | None, test_names: list[str]) -> list[dict]:

@@ -28,9 +28,6 @@ def render_passed(what: str, checked: str) -> str:
 
 RENDER_DIFFERS = "differs from the course solution at t ="
 JS_DIFFERS = "Your tangents or bitangents differ from"
-SAYS_ONLY_DIFFERS = (RENDER_DIFFERS, JS_DIFFERS)
-"""What the lead sentences that say only that a test differs hold (their counterexample speaks):
-the class overview counts them together as "other"."""
 
 
 def render_differs(what: str, times: list[str], where: str) -> str:
@@ -74,6 +71,17 @@ PICTURE_POINTER = "The report shows the course solution's picture beside yours"
 
 def picture_pointer(t: float, coded: bool) -> str:
     return f"{PICTURE_POINTER} at t = {t:g}{' with the coded texture (red = u, green = v)' if coded else ''}."
+
+
+def probe_said(passed: bool, share: float, mistake: str | None) -> str:
+    """The details' line of what a render-graded task's function-level probe found (for the staff)."""
+    if passed:
+        return "function-level probe: agrees with the course formula on every case"
+    known = f"; matches the known mistake '{mistake}'" if mistake else ""
+    return f"function-level probe: agrees on {100 * share:.1f} % of its cases{known}"
+
+
+PROBE_COULD_NOT_RUN_HERE = "function-level probe: could not run on this region (it needs code from elsewhere)"
 
 
 # --- human look ---------------------------------------------------------------------------------

@@ -38,6 +38,41 @@ def js_wrong(cause: str | None) -> str:
     return f"{JS_DIFFERS} T = normalize(M_inv[0] a + M_inv[1] b), B = normalize(M_inv[2] a + M_inv[3] b)."
 
 
+_LIKELY = {
+    "skips triangles": "the page adds nothing for {triangles} triangles whose UVs are not degenerate (a `continue` "
+    "or `break` before the end of the region?)",
+    "zero": "tang and bitang stay zero: the region does not write them (is it empty?)",
+    "nan": "the tangents are NaN: a division by a zero length, or an index past the end of a vector?",
+    "swapped": "tangent and bitangent are swapped: T uses M_inv[0] and M_inv[1], B uses M_inv[2] and M_inv[3]",
+    "not normalised": "{vector} points the right way but is not unit length: normalise it "
+    "(vec3.normalize({vector}, {vector}))",
+    "normalised into the wrong vector": "bitang holds the tangent: normalised into the wrong vector? "
+    "vec3.normalize(out, v) writes v's direction into out, so normalise each into itself "
+    "(vec3.normalize(bitang, bitang))",
+    "plus for times": "{vector} adds where it should multiply: `+` for `*` (M_inv[k] * a[i] + M_inv[k + 1] * b[i])",
+    "bitangent from the tangent": "the bitangent is built from the tangent: compute it from a and b with M_inv[2] "
+    "and M_inv[3]",
+    "one component": "{vector}[{component}] is wrong while its other components are right: a mistyped index or "
+    "operator there?",
+    "bitangent wrong": "the tangent is right, the bitangent is not",
+    "tangent wrong": "the bitangent is right, the tangent is not",
+}
+"""The likely causes of a wrong tangent frame (``vc10.grading.checks.jstask``), by kind."""
+
+
+def js_likely(kind: str, params: dict[str, str]) -> str:
+    """A likely cause's words (after "Your tangent frame is wrong:"), from its kind and parameters;
+    ``combination``: the expression each wrong vector is normalised from (``tang``, ``bitang``)."""
+    if kind == "combination":
+        return "; ".join(
+            f"your {name} is normalize({params[name]}); the course's is "
+            f"normalize(M_inv[{first}] * a + M_inv[{first + 1}] * b)"
+            for name, first in (("tang", 0), ("bitang", 2))
+            if name in params
+        )
+    return _LIKELY[kind].format(**params)
+
+
 def js_upload_wrong(region_right: bool, has_buffer: bool) -> str:
     """The page's upload differs from the solution's: said from what the region computed."""
     if not has_buffer:

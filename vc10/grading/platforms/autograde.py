@@ -30,7 +30,7 @@ from vc10.grading import feedback, pagejudge
 from vc10.grading.feedback import overall
 from vc10.grading.handin.submission import SubmissionError
 from vc10.grading.options import GradingOptions
-from vc10.grading.outcome import Outcome, Status, TaskOutcome
+from vc10.grading.outcome import Outcome, Status, TaskOutcome, write_causes
 from vc10.grading.platforms import gradescope
 from vc10.grading.rubric import Rubric, load_rubric
 from vc10.grading.sandbox import preflight
@@ -84,7 +84,7 @@ def _test_entry(outcome: Outcome, t: TaskOutcome, visibility: dict[str, str]) ->
     """One graded test of results.json."""
     counts = outcome.counts(t)
     text = _task_output(t)
-    if not t.javascript and outcome.webgl.refusals:
+    if outcome.refused(t):
         text = feedback.page_refused_task(outcome.webgl.judge, t.passed) + "\n" + text
     entry = gradescope.test_entry(
         t.name,
@@ -219,13 +219,15 @@ class ChildRun:
 
 @dataclass(frozen=True)
 class Wanted:
-    """What one grade writes: results.json at ``out``, the report, the overview's thumbnails, and
-    the name the platform gives the student (an export, Gradescope's submission_metadata.json)."""
+    """What one grade writes: results.json at ``out``, the report, the overview's thumbnails, the
+    name the platform gives the student (an export, Gradescope's submission_metadata.json), and
+    the folder of a batch's record of the causes (:func:`vc10.grading.outcome.write_causes`)."""
 
     out: Path
     report: Path | None = None
     thumbnails: Path | None = None
     student: str = ""
+    causes: Path | None = None
 
 
 def grade_submission(
@@ -236,6 +238,7 @@ def grade_submission(
     report: Path | None = None,
     thumbnails: Path | None = None,
     student: str = "",
+    causes: Path | None = None,
 ) -> tuple[int, dict]:
     """Grade one submission in a sandboxed child and write its results.json, whatever happens.
 
@@ -249,7 +252,7 @@ def grade_submission(
         raise SubmissionError(problem)
     grading = grading or prepare(GradingOptions())
     run = run or ChildRun()
-    wanted = Wanted(Path(out), report, thumbnails, student)
+    wanted = Wanted(Path(out), report, thumbnails, student, causes)
     ready = _ready(grading, run.setup, start)
     if not isinstance(ready, Setup):
         gradescope.write_json_atomic(wanted.out, ready[1])
@@ -382,6 +385,9 @@ def _write(outcome: Outcome, grading: Grading, wanted: Wanted, submission: Path,
     problems = gradescope.validate(res)
     assert not problems, problems
     gradescope.write_json_atomic(wanted.out, res)
+    if wanted.causes is not None and outcome.status is not Status.STOPPED:
+        wanted.causes.mkdir(parents=True, exist_ok=True)
+        write_causes(wanted.causes, outcome.causes(list(grading.exercise.test_names)))
     if wanted.report and outcome.status is not Status.STOPPED:
         from vc10.grading.report import student as student_report
 
