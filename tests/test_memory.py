@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 
+from vc10.grading.outcome import Status
 from vc10.grading.sandbox.memory import Exceeded, MemoryWatch, Usage, grade_processes
 from vc10.grading.sandbox.phase import STUDENT, Phase, PhaseMark, private_kb, read_phase
 
@@ -202,12 +203,12 @@ def test_a_time_out_is_the_students_only_where_their_code_ran_for_a_good_part_of
 
     now = time.monotonic()
     long = timed_out(Phase(STUDENT + "drawing your shader at t = 3", started=now - 30), 60)
-    assert long["status"] == "timeout" and "while drawing your shader at t = 3 (30 s of it)" in long["message"]
+    assert long.status is Status.TIMEOUT and "while drawing your shader at t = 3 (30 s of it)" in long.message
     # a slow machine: the limit came during one of many short draws of a correct file
     short = timed_out(Phase(STUDENT + "drawing your shader at t = 3", started=now - 2), 60)
-    assert short["status"] == "infrastructure" and "raise timeout_s" in short["message"]
-    assert timed_out(Phase("grading (vc10's harness and reference renders)", started=now - 50), 60)["status"] == (
-        "infrastructure"
+    assert short.status is Status.INFRASTRUCTURE and "raise timeout_s" in short.message
+    assert timed_out(Phase("grading (vc10's harness and reference renders)", started=now - 50), 60).status is (
+        Status.INFRASTRUCTURE
     )
 
 
@@ -216,8 +217,8 @@ def test_a_backstop_memory_error_outside_the_students_code_is_the_graders(phase)
     from vc10.grading.sandbox.faults import memory_error
 
     out = memory_error(phase)
-    assert out["status"] == "infrastructure" and "not the student's" in out["message"]
-    assert memory_error(STUDENT + "compiling your shader")["status"] == "memory"
+    assert out.status is Status.INFRASTRUCTURE and "not the student's" in out.message
+    assert memory_error(STUDENT + "compiling your shader").status is Status.MEMORY
 
 
 @pytest.mark.parametrize(

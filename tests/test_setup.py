@@ -278,8 +278,9 @@ def test_a_child_without_result_json_is_classed_by_what_it_said(tail, code, stat
 
     work = tmp_path / "vc10-grade-x"
     out = failed_outcome(tail, code, 512, work, 1.0)
-    assert out["status"] == status and words.format(tmp=tmp_path) in out["message"], out
-    res, _ = to_results(Outcome.from_json(out), {}, 0.0)
+    assert out.status.value == status and words.format(tmp=tmp_path) in out.message, out
+    assert (out.elapsed, out.stderr) == (1.0, tail)
+    res, _ = to_results(out, {}, 0.0)
     assert ("graders_fault" in res["extra_data"]) == (status in ("infrastructure", "error"))
 
 

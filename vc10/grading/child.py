@@ -176,7 +176,7 @@ def _failed(exc: BaseException, work: Path, phase: Any) -> Outcome:
     if isinstance(exc, (GLFailure, MachineError)):
         return Outcome(Status.INFRASTRUCTURE, str(exc))
     if isinstance(exc, MemoryError):  # the backstop (RLIMIT_DATA), far above the limit the parent watches
-        return Outcome.from_json(memory_error(phase.raised_in or phase.now))
+        return memory_error(phase.raised_in or phase.now)
     if isinstance(exc, OSError) and exc.errno in DISK_FULL_ERRNOS:  # the grader's disk, not vc10
         return Outcome(Status.INFRASTRUCTURE, disk_full(_full_folder(exc.filename, work)))
     import traceback

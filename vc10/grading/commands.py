@@ -246,13 +246,11 @@ def _grade(args: argparse.Namespace, prestart: Prestart) -> int:
                 student=_student(args.metadata),
             )
     except Stopped as stop:
-        from vc10.grading.outcome import Outcome
         from vc10.grading.platforms import gradescope
         from vc10.grading.platforms.autograde import to_results
 
         if res is None:  # stopped before grade_submission could write it
-            stopped = Outcome.from_json(stopped_outcome(stop.signum))
-            stopped.signal = stop.signum
+            stopped = stopped_outcome(stop.signum)
             res, code = to_results(stopped, {}, 0.0)
             gradescope.write_json_atomic(args.out, res)
         print(f"vc10: stopped ({stop}); wrote {args.out}", file=sys.stderr)

@@ -358,8 +358,7 @@ def _run(request: dict[str, Any], work: Path, grading: Grading, setup: Setup, ru
         limit = ChildLimits(rubric.timeout_s, rubric.memory_mb, rubric.student_memory_mb, rubric.llvmpipe_threads)
         outcome = run_child(request, work, limit, children, user, run.forker, run.prestart)
     except Stopped as stop:
-        outcome = Outcome.from_json(stopped_outcome(stop.signum, time.monotonic() - start))
-        outcome.signal = stop.signum
+        outcome = stopped_outcome(stop.signum, time.monotonic() - start)
     except OSError as exc:  # gl-matrix's copy or the request could not be written: the grader's disk
         if exc.errno not in preflight.DISK_FULL_ERRNOS:
             raise

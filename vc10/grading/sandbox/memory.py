@@ -33,6 +33,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from vc10.grading.feedback import setup as words
 from vc10.grading.sandbox.phase import Phase, private_kb, read_phase
 
 RESCAN_S = 0.25
@@ -130,11 +131,6 @@ class Usage:
         return f"{self.total_mb:.0f} MB ({parts})" if parts else f"{self.total_mb:.0f} MB"
 
 
-def graders_fault(what_happened: str, fix: str) -> str:
-    """The words of a stop that is vc10's, never the student's (one wording for every kind)."""
-    return f"{what_happened}: vc10's own work, not the student's; {fix} and grade this submission again"
-
-
 @dataclass(frozen=True)
 class Exceeded:
     """The moment the grade went over its limit."""
@@ -155,15 +151,10 @@ class Exceeded:
         return self.phase.students and self.grew_mb >= self.student_mb
 
     def message(self) -> str:
-        used = f"the grade's processes used {self.usage.said()} of their {self.limit_mb} MB limit"
+        used = words.memory_used(self.usage.said(), self.limit_mb)
         if self.students():
-            return (
-                f"your code made the grade use {self.grew_mb:.0f} MB more memory while {self.phase.what}, "
-                f"past the {self.student_mb} MB a student's code is given ({used})"
-            )
-        return graders_fault(
-            f"grading ran out of memory while {self.phase.what} ({used})", "raise memory_mb in the rubric"
-        )
+            return words.over_memory_students(self.grew_mb, self.phase.what, self.student_mb, used)
+        return words.over_memory_graders(self.phase.what, used)
 
 
 class MemoryWatch:

@@ -355,7 +355,7 @@ def run_child(
             kill_group(child)
             watch.kill_all()
             child.reap()
-            late = Outcome.from_json(timed_out(phase, limit.timeout_s))
+            late = timed_out(phase, limit.timeout_s)
             late.elapsed, late.memory = time.monotonic() - start, _peak(watch, limit)
             return late
     finally:
@@ -378,16 +378,14 @@ def _ended(
     """The outcome of a child that ended within its time: stopped, over its memory, its
     result.json, or what its exit says (:func:`failed_outcome`); with the grade's memory."""
     if children is not None and children.stopped is not None:
-        return Outcome.from_json(stopped_outcome(children.stopped, elapsed))
+        return stopped_outcome(children.stopped, elapsed)
     if watch.exceeded is not None:
         over = watch.exceeded
         status = Status.MEMORY if over.students() else Status.INFRASTRUCTURE
         return Outcome(status, over.message(), elapsed=elapsed, memory=_peak(watch, limit, over.usage))
     outcome = Outcome.read(work)
     if outcome is None:
-        outcome = Outcome.from_json(
-            failed_outcome(child.err[-2000:], child.returncode, backstop_mb(limit.memory_mb), work, elapsed)
-        )
+        outcome = failed_outcome(child.err[-2000:], child.returncode, backstop_mb(limit.memory_mb), work, elapsed)
     outcome.elapsed, outcome.memory = elapsed, _peak(watch, limit)
     return outcome
 

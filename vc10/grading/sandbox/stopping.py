@@ -14,6 +14,9 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
 
+from vc10.grading.feedback import setup as words
+from vc10.grading.outcome import Outcome, Status
+
 STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT, signal.SIGHUP)
 
 
@@ -79,13 +82,15 @@ def kill_group(child: Any) -> None:
             pass
 
 
-def stopped_outcome(signum: int, elapsed: float = 0.0) -> dict[str, Any]:
+def stopped_outcome(signum: int, elapsed: float = 0.0) -> Outcome:
+    """A grade stopped by ``signum`` (its exit code 128 + it)."""
     name = signal.Signals(signum).name
-    return {
-        "status": "stopped",
-        "message": f"grading was stopped ({name}) before it finished; run it again to grade this submission",
-        "elapsed": elapsed,
-    }
+    return Outcome(
+        Status.STOPPED,
+        words.stopped(name),
+        elapsed=elapsed,
+        signal=signum,
+    )
 
 
 class RunningTime:
