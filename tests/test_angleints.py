@@ -146,7 +146,8 @@ def test_an_if_reads_literals_as_the_browsers_preprocessor_and_lines_are_kept(ct
     vs = ShaderSource("attribute vec2 p; void main() { gl_Position = vec4(p, 0.0, 1.0); }", "q.vert")
     with pytest.raises(ShaderCompileError) as info:
         compile_program(ctx, vs, fs)
-    assert info.value.diagnostics and info.value.diagnostics[0].startswith("e.frag:3:"), info.value.diagnostics
+    first = info.value.diagnostics[0] if info.value.diagnostics else None
+    assert first is not None and (first.file, first.line) == ("e.frag", 3), info.value.diagnostics
 
 
 def _module(tmp_path, text: str):
@@ -158,10 +159,11 @@ def _module(tmp_path, text: str):
 def test_a_nul_in_the_template_loads_and_is_a_compile_error_at_its_line_and_column(tmp_path):
     src = load_shader(_module(tmp_path, "export default /*glsl*/`\n  precision highp float;\n  // a\0b\n`;\n"))
     assert "\0" in src.text
-    assert hazards(src) == [
+    assert [str(d) for d in hazards(src)] == [
         f"{tmp_path / 'fragmentShader.js'}:3: error: a NUL character (U+0000) at column 7: the browser's WebGL "
         "reads a shader only up to its first NUL, even in a comment, so the page cannot compile it; remove it"
     ]
+    assert hazards(src)[0].line == 3
 
 
 def test_a_nul_in_the_modules_javascript_comment_is_nothing_outside_its_strings_a_syntax_error(tmp_path):
@@ -174,5 +176,6 @@ def test_a_nul_in_the_modules_javascript_comment_is_nothing_outside_its_strings_
 def test_a_control_character_in_code_is_named_with_its_column_and_in_a_comment_is_nothing():
     src = ShaderSource("void main() {\n  float x = 1.0;\x1b\n}\n", "c.frag")
     (said,) = hazards(src)
-    assert said.startswith("c.frag:2: error: a control character (U+001B) at column 17 is outside"), said
+    assert (said.file, said.line) == ("c.frag", 2), said
+    assert said.message.startswith("error: a control character (U+001B) at column 17 is outside"), said
     assert hazards(ShaderSource("void main() {\n  // \x1b\x01\n}\n", "c.frag")) == []

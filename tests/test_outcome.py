@@ -8,10 +8,10 @@ import json
 import pytest
 
 from vc10.core.shaders import ShaderSource
+from vc10.errors import Diagnostic
 from vc10.grading.outcome import (
     Cause,
     Counterexample,
-    Diagnostic,
     EvidenceRecord,
     Outcome,
     PageShaders,
@@ -73,7 +73,7 @@ def _sample() -> Outcome:
         tasks=[task],
         notes=["a note"],
         regions={"Task 1: Phong": "found by its markers"},
-        compile_errors=["f.js:4: error: x"],
+        compile_errors=[Diagnostic("f.js", 4, "error: x")],
         webgl=webgl,
         page_shaders=PageShaders("void main() {}", ShaderSource("text", "f.js", 7, ("ref", "f.js"), (7, 7, 8), 2)),
         thumbnails={"student.png": "/w/student.png"},

@@ -163,7 +163,7 @@ def test_a_nul_in_the_template_fails_the_shader_tasks_at_its_line_and_keeps_the_
     assert any(a.startswith("An error occurred compiling the shaders") for a in run.alerts), run.alerts
     folder = _hand_in(tmp_path, text)
     said = f"student/shaders/fragmentShader.js:{line}: error: a NUL character (U+0000) at column"
-    assert said in hazards(read_submission(folder, tmp_path).fragment)[0]
+    assert said in str(hazards(read_submission(folder, tmp_path).fragment)[0])
     if where != "in Task 4's region":
         return  # the hostile corpus grades a NUL in a comment outside the regions (tests/test_hostile.py)
     # Mesa's compile alone would fail Task 4 only; the page's refusal fails every shader task

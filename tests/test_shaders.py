@@ -15,7 +15,7 @@ from vc10.core.shaders import (
     extract_js_module,
     load_shader,
 )
-from vc10.errors import ShaderCompileError, ShaderError, ShaderInterfaceError
+from vc10.errors import Diagnostic, ShaderCompileError, ShaderError, ShaderInterfaceError
 
 
 def as_js_module(glsl: str, header: str = "// course shader module\n") -> str:
@@ -72,7 +72,7 @@ def test_compile_error_names_the_students_file_and_line(tmp_path, ctx):
         compile_program(ctx, load_shader(shader_path("bauble.vert")), load_shader(js))
     assert err.value.diagnostics, err.value.log
     first = err.value.diagnostics[0]
-    assert first.startswith(f"{js}:{expected_line}: error"), first
+    assert (first.file, first.line) == (str(js), expected_line) and first.message.startswith("error"), first
     assert str(err.value).startswith(f"{js}: GLSL compile failed")
 
 
@@ -81,7 +81,8 @@ def test_compile_error_line_in_plain_glsl(tmp_path, ctx):
     frag.write_text("precision highp float;\nvoid main() {\n    gl_FragColor = vec4(nope);\n}\n")
     with pytest.raises(ShaderCompileError) as err:
         compile_program(ctx, load_shader(shader_path("skybox.vert")), load_shader(frag))
-    assert err.value.diagnostics[0].startswith(f"{frag}:3: error")
+    first = err.value.diagnostics[0]
+    assert (first.file, first.line) == (str(frag), 3) and first.message.startswith("error"), first
 
 
 def test_link_error_is_a_compile_error_naming_both(tmp_path, ctx):
@@ -104,7 +105,9 @@ def test_own_version_line_is_kept(ctx):
 def test_nvidia_log_format_is_parsed():
     src = ShaderSource("x", "student.js", 1)
     log = "fragment_shader\n=====\n0(33) : error C1008: undefined variable \"foo\"\n"
-    assert diagnostics(log, {"fragment_shader": src}) == ['student.js:33: error C1008: undefined variable "foo"']
+    assert diagnostics(log, {"fragment_shader": src}) == [
+        Diagnostic("student.js", 33, 'error C1008: undefined variable "foo"')
+    ]
 
 
 def test_missing_required_attribute():

@@ -162,7 +162,9 @@ def test_spliced_diagnostics_name_the_right_file_and_line(ctx):
     for spliced in (splice_own_file(stu, ref, 2), splice_into_reference(stu, ref, 2)):
         with pytest.raises(ShaderCompileError) as err:
             compile_program(ctx, vert, spliced)
-        assert any(d.startswith(f"student.js:{line}: error") for d in err.value.diagnostics), err.value.diagnostics
+        assert any(
+            d.within("student.js", line, line) and d.message.startswith("error") for d in err.value.diagnostics
+        ), err.value.diagnostics
     # an error in a reference region is the reference's, at the reference's own line
     assert spliced.locate(0, REFERENCE_LINE_BASE + 7) == (SOLUTION.label, 7)
     assert spliced.locate(0, 41) == ("student.js", 41)

@@ -20,6 +20,7 @@ problem, so the CLI and the grader can report it without a traceback::
 from __future__ import annotations
 
 import signal
+from dataclasses import dataclass
 from pathlib import Path
 
 
@@ -48,10 +49,37 @@ class ShaderError(InputError):
     """A shader source cannot be read or used."""
 
 
-class ShaderCompileError(ShaderError):
-    """The driver rejected a shader; ``diagnostics`` are ``file:line: message`` strings."""
+@dataclass(frozen=True)
+class Diagnostic:
+    """One thing a compiler or vc10's rules said of a shader, where (``file``: a label, or what
+    the message is of; ``line``: None where it names no line). ``endless``: a loop that never
+    ends, which the page compiles and then hangs on (graded where it hangs, never a refusal)."""
 
-    def __init__(self, message: str, diagnostics: list[str] | None = None, log: str = "") -> None:
+    file: str
+    line: int | None
+    message: str
+    endless: bool = False
+
+    def __str__(self) -> str:
+        if not self.file:
+            return self.message
+        return f"{self.file}:{self.line}: {self.message}" if self.line is not None else f"{self.file}: {self.message}"
+
+    @property
+    def place(self) -> str:
+        """``file:line``, as a sentence names where."""
+        return f"{self.file}:{self.line}" if self.line is not None else self.file
+
+    def within(self, file: str, first: int, last: int) -> bool:
+        """Whether it names a line of ``file`` from ``first`` to ``last``."""
+        return self.file == file and self.line is not None and first <= self.line <= last
+
+
+class ShaderCompileError(ShaderError):
+    """The driver rejected a shader; ``diagnostics`` say where and why, read off its log once
+    (:func:`vc10.core.shaders.diagnostics`)."""
+
+    def __init__(self, message: str, diagnostics: list[Diagnostic] | None = None, log: str = "") -> None:
         self.diagnostics = diagnostics or []
         self.log = log
         super().__init__(message)

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 from vc10.core.angleints import as_angle_reads, highp_ints
 from vc10.core.glsltext import COMMENTS, blank_comments
-from vc10.errors import ShaderCompileError, ShaderError, ShaderInterfaceError
+from vc10.errors import Diagnostic, ShaderCompileError, ShaderError, ShaderInterfaceError
 from vc10.exercise.lighting import LIGHTING
 from vc10.exercise.model import Exercise
 
@@ -134,13 +134,13 @@ _NVIDIA = re.compile(r"^\s*(\d+)\((\d+)\)\s*:\s*(.*)$")  # 0(33) : error C1008: 
 _SECTION = re.compile(r"^(vertex_shader|fragment_shader)\s*$")
 
 
-def diagnostics(log: str, sources: dict[str, ShaderSource]) -> list[str]:
-    """Turn a moderngl/driver log into ``file:line: message`` lines.
+def diagnostics(log: str, sources: dict[str, ShaderSource]) -> list[Diagnostic]:
+    """Turn a moderngl/driver log into diagnostics (file, line, message): the one place its lines are read.
 
     ``sources`` maps moderngl's section names (``vertex_shader``, ``fragment_shader``) to the
     source compiled there; lines outside any section are attributed to the only source, if one.
     """
-    out: list[str] = []
+    out: list[Diagnostic] = []
     current = next(iter(sources.values())) if len(sources) == 1 else None
     for line in log.splitlines():
         section = _SECTION.match(line.strip())
@@ -159,7 +159,7 @@ def diagnostics(log: str, sources: dict[str, ShaderSource]) -> list[str]:
         note = ""
         if current is not None and current.line_map.count(lineno) > 1 and label == current.label:
             note = " (a `\\n` escape on this line of your file starts a new GLSL line: the browser compiles it as two)"
-        out.append(f"{label}:{lineno}: {message.strip()}{note}")
+        out.append(Diagnostic(label, lineno, f"{message.strip()}{note}"))
     return out
 
 
@@ -171,7 +171,7 @@ def _reject_include(source: ShaderSource) -> None:
     rather than let moderngl's own include resolver fail on it."""
     for m in _INCLUDE_DIRECTIVE.finditer(blank_comments(source.text)):
         label, line = source.locate(0, source.first_line + source.text.count("\n", 0, m.start()))
-        diag = f"{label}:{line}: error: #include is not part of GLSL ES 1.00 (WebGL 1 rejects it)"
+        diag = Diagnostic(label, line, "error: #include is not part of GLSL ES 1.00 (WebGL 1 rejects it)")
         raise ShaderCompileError(f"{label}: GLSL compile failed\n{diag}", diagnostics=[diag])
 
 
@@ -195,7 +195,7 @@ GLSL_CHARACTERS = frozenset(
 )
 
 
-def outside_character_set(source: ShaderSource, code: str | None = None) -> list[str]:
+def outside_character_set(source: ShaderSource, code: str | None = None) -> list[Diagnostic]:
     """``file:line`` errors for characters WebGL refuses: outside GLSL ES's set, not in a comment
     (``code``: the text with its comments blanked, where the caller has it)."""
     code = blank_comments(source.text) if code is None else code
@@ -208,8 +208,11 @@ def outside_character_set(source: ShaderSource, code: str | None = None) -> list
             if _is_control(c):
                 shown = f"a control character (U+{ord(c):04X}){_column(source, k)}"
             return [
-                f"{label}:{n}: error: {shown} is outside GLSL ES's character set; WebGL accepts such "
-                "characters only inside comments"
+                Diagnostic(
+                    label,
+                    n,
+                    f"error: {shown} is outside GLSL ES's character set; WebGL accepts such characters only inside comments",
+                )
             ]
     return []
 
@@ -230,7 +233,7 @@ def _column(source: ShaderSource, k: int) -> str:
     return f" at column {k - start + 1}"
 
 
-def nul_characters(source: ShaderSource) -> list[str]:
+def nul_characters(source: ShaderSource) -> list[Diagnostic]:
     """A NUL anywhere in the GLSL, a comment included: the browser's WebGL reads a shader only up
     to it (measured in Chromium: "Missing main()", or a syntax error where it sits in a comment),
     and the driver would too (vc10 hands it C strings)."""
@@ -239,8 +242,12 @@ def nul_characters(source: ShaderSource) -> list[str]:
         return []
     label, n = source.locate(0, source.first_line + source.text.count("\n", 0, k))
     return [
-        f"{label}:{n}: error: a NUL character (U+0000){_column(source, k)}: the browser's WebGL reads "
-        "a shader only up to its first NUL, even in a comment, so the page cannot compile it; remove it"
+        Diagnostic(
+            label,
+            n,
+            f"error: a NUL character (U+0000){_column(source, k)}: the browser's WebGL reads "
+            "a shader only up to its first NUL, even in a comment, so the page cannot compile it; remove it",
+        )
     ]
 
 
@@ -253,7 +260,7 @@ def comment_characters_blanked(text: str) -> str:
     return COMMENTS.sub(lambda m: _NOT_GLSL.sub(" ", m.group(0)), text)
 
 
-def hazards(source: ShaderSource) -> list[str]:
+def hazards(source: ShaderSource) -> list[Diagnostic]:
     """``file:line`` diagnostics for input that crashes shader compilers (Mesa's among them, by
     SIGSEGV) and that a browser's compiler rejects too: a huge line, a macro that expands to a
     huge number of tokens; a NUL anywhere; and characters WebGL refuses outside comments."""
@@ -269,8 +276,12 @@ def hazards(source: ShaderSource) -> list[str]:
         if len(line) > MAX_LINE_CHARS:
             label, n = source.locate(0, source.first_line + i)
             out.append(
-                f"{label}:{n}: error: this line is {len(line):,} characters long (vc10 accepts "
-                f"{MAX_LINE_CHARS:,}); a browser's shader compiler rejects an expression this large too"
+                Diagnostic(
+                    label,
+                    n,
+                    f"error: this line is {len(line):,} characters long (vc10 accepts "
+                    f"{MAX_LINE_CHARS:,}); a browser's shader compiler rejects an expression this large too",
+                )
             )
             break
     if out:
@@ -280,8 +291,12 @@ def hazards(source: ShaderSource) -> list[str]:
         if k == MAX_SHADER_TOKENS:  # Mesa needs more than the grader's memory for such a program
             label, n = source.locate(0, source.first_line + code.count("\n", 0, m.start()))
             return [
-                f"{label}:{n}: error: the shader has more than {MAX_SHADER_TOKENS:,} tokens here (the course's has "
-                "about 1,500); vc10 grades shaders up to that size, whatever its caches hold"
+                Diagnostic(
+                    label,
+                    n,
+                    f"error: the shader has more than {MAX_SHADER_TOKENS:,} tokens here (the course's has "
+                    "about 1,500); vc10 grades shaders up to that size, whatever its caches hold",
+                )
             ]
     bodies = {m.group(1): (_WORD.findall(m.group(3)), m.start()) for m in _DEFINE.finditer(code)}
     sizes: dict[str, float] = {}
@@ -298,8 +313,12 @@ def hazards(source: ShaderSource) -> list[str]:
         if size(name) > MAX_MACRO_TOKENS:
             label, n = source.locate(0, source.first_line + code.count("\n", 0, at))
             out.append(
-                f"{label}:{n}: error: the macro `{name}` expands to about {size(name):.3g} tokens; "
-                "a browser's shader compiler rejects such an expansion too"
+                Diagnostic(
+                    label,
+                    n,
+                    f"error: the macro `{name}` expands to about {size(name):.3g} tokens; "
+                    "a browser's shader compiler rejects such an expansion too",
+                )
             )
             break
     return out
@@ -314,7 +333,7 @@ def compile_program(ctx: moderngl.Context, vertex: ShaderSource, fragment: Shade
         found = hazards(source)
         if found:
             raise ShaderCompileError(
-                f"{found[0].split(':', 1)[0]}: GLSL compile refused\n" + "\n".join(found), diagnostics=found
+                f"{found[0].file}: GLSL compile refused\n" + "\n".join(map(str, found)), diagnostics=found
             )
     with ctx:
         try:
@@ -329,9 +348,9 @@ def compile_program(ctx: moderngl.Context, vertex: ShaderSource, fragment: Shade
     where = (
         f"{vertex.label} + {fragment.label}"
         if stage == "link"
-        else (diags[0].split(":", 1)[0] if diags else f"{vertex.label} or {fragment.label}")
+        else (diags[0].file if diags else f"{vertex.label} or {fragment.label}")
     )
-    detail = "\n".join(diags) if diags else log.strip()
+    detail = "\n".join(map(str, diags)) if diags else log.strip()
     raise ShaderCompileError(f"{where}: GLSL {stage} failed\n{detail}", diagnostics=diags, log=log)
 
 

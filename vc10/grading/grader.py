@@ -40,7 +40,7 @@ import moderngl
 from vc10.core.diskcache import AssetCache
 from vc10.core.scene import Scene
 from vc10.core.shaders import ShaderSource, check_interface
-from vc10.errors import ShaderCompileError, ShaderError
+from vc10.errors import Diagnostic, ShaderCompileError, ShaderError
 from vc10.exercise.model import Exercise
 from vc10.grading import feedback
 from vc10.grading.checks import outside as outside_test
@@ -48,7 +48,7 @@ from vc10.grading.checks.outside import errors_outside_tasks
 from vc10.grading.feedback import overall
 from vc10.grading.handin.regions import RegionMap, find_regions
 from vc10.grading.handin.submission import Submission
-from vc10.grading.outcome import Diagnostic
+from vc10.grading.outcome import Cause
 from vc10.grading.results import GradeResult, TaskResult
 from vc10.grading.rubric import Rubric
 from vc10.grading.sandbox.phase import PhaseMark
@@ -131,7 +131,7 @@ class Grader:
             whole_ok = True
         except ShaderCompileError as exc:
             whole_ok = False
-            result.compile_errors = exc.diagnostics or [str(exc)]
+            result.compile_errors = exc.diagnostics or [Diagnostic("", None, str(exc))]
         outside_errors = [] if whole_ok else errors_outside_tasks(regions, result.compile_errors)
         outside = outside_test.check(bench, regions, bool(outside_errors))
         if outside.lines:
@@ -154,14 +154,15 @@ class Grader:
                     tr.output = [o for o in tr.output if not o.startswith(feedback.PROBE_RIGHT_PREFIX)]
                 tr.output.insert(0, feedback.REGION_RIGHT if tr.passed else feedback.render_said(tr.summary))
                 tr.passed, tr.summary = False, msg
+                tr.cause = Cause("outside harmful", text=msg)
                 if outside.comparison is not None:
                     tr.details.append(f"outside-code check: {outside.comparison.summary()}")
             result.tasks.append(tr)
         result.notes += self._nan_note(bench.subjects)
         result.webgl = check_webgl1(student, run=glslang)
         if not whole_ok:  # without the browser, Mesa's compile of the whole file stands for the page's
-            mesa = [d for d in result.compile_errors if ": error" in d] or result.compile_errors
-            result.webgl.findings += [Diagnostic("", None, d) for d in mesa]  # Mesa's words name their place
+            mesa = [d for d in result.compile_errors if ": error" in str(d)] or result.compile_errors
+            result.webgl.findings += mesa
         self._endless_loops(regions, result)
         bench.close()  # a verification's browser: V8 refuses to run beside its event loop
         if exercise.javascript is not None:
@@ -188,6 +189,7 @@ class Grader:
                 tr.output.insert(0, feedback.LOOP_MASKED if tr.passed else feedback.render_said(tr.summary))
                 tr.passed = False
                 tr.summary = feedback.endless_loop(label, loop.place)
+                tr.cause = Cause("endless loop", {"at": loop.place}, tr.summary)
 
     def _nan_note(self, subjects: dict[int, ShaderSource]) -> list[str]:
         """NaN or Inf in the renders of the student's code (each task's subject) at the front-lit

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from vc10.core.shaders import ShaderSource
+from vc10.errors import Diagnostic
 
 RESULT_FILE = "result.json"
 """The child's outcome, in its scratch folder."""
@@ -54,28 +55,6 @@ class Status(Enum):
             if status.value == word:
                 return status
         raise ValueError(f"no grading status {word!r}")
-
-
-@dataclass(frozen=True)
-class Diagnostic:
-    """One thing a compiler or vc10's rules said of a shader, where (``file``: a label, or what
-    the message is of; ``line``: None where it names no line). ``endless``: a loop that never
-    ends, which the page compiles and then hangs on (graded where it hangs, never a refusal)."""
-
-    file: str
-    line: int | None
-    message: str
-    endless: bool = False
-
-    def __str__(self) -> str:
-        if not self.file:
-            return self.message
-        return f"{self.file}:{self.line}: {self.message}" if self.line is not None else f"{self.file}: {self.message}"
-
-    @property
-    def place(self) -> str:
-        """``file:line``, as a sentence names where."""
-        return f"{self.file}:{self.line}" if self.line is not None else self.file
 
 
 @dataclass
@@ -197,7 +176,7 @@ class Outcome:
     tasks: list[TaskOutcome] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     regions: dict[str, str] = field(default_factory=dict)
-    compile_errors: list[str] = field(default_factory=list)
+    compile_errors: list[Diagnostic] = field(default_factory=list)
     webgl: WebGLVerdict = field(default_factory=WebGLVerdict)
     page_shaders: PageShaders | None = None
     thumbnails: dict[str, str] = field(default_factory=dict)  # "student.png", "solution.png": paths
@@ -263,6 +242,7 @@ class Outcome:
         d["status"] = Status.named(d["status"])
         d["tasks"] = [_task(t) for t in d.get("tasks", [])]
         d["webgl"] = _webgl(d.get("webgl") or {})
+        d["compile_errors"] = _diagnostics(d.get("compile_errors", []))
         if d.get("page_shaders") is not None:
             p = d["page_shaders"]
             d["page_shaders"] = PageShaders(p["vertex"], _source(p["fragment"]))

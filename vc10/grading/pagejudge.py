@@ -20,8 +20,9 @@ from pathlib import Path
 from typing import Any
 
 from vc10.browser.verdicts import COMPILE_SCRIPT, PageCompile, VerdictCache, browser_build, read_verdict
+from vc10.errors import Diagnostic
 from vc10.grading import feedback
-from vc10.grading.outcome import Diagnostic, Outcome
+from vc10.grading.outcome import Outcome
 
 NO_BROWSER = "no Chromium or Playwright here, so vc10's rules judged (apt-get install chromium; pip install playwright)"
 COMPILE_TIMEOUT_S = 60.0  # a compile, or the browser's start before the first one

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vc10.errors import Diagnostic
 from vc10.grading.outcome import Cause, Counterexample, WebGLVerdict, earns
 
 
@@ -60,7 +61,7 @@ class GradeResult:
 
     tasks: list[TaskResult]
     notes: list[str] = field(default_factory=list)
-    compile_errors: list[str] = field(default_factory=list)
+    compile_errors: list[Diagnostic] = field(default_factory=list)
     regions: dict[str, str] = field(default_factory=dict)
     webgl: WebGLVerdict = field(default_factory=WebGLVerdict)
 

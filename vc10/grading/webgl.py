@@ -18,8 +18,9 @@ from pathlib import Path
 
 from vc10.core.glsltext import blank_comments
 from vc10.core.shaders import ShaderSource, comment_characters_blanked
+from vc10.errors import Diagnostic
 from vc10.grading import webglrules
-from vc10.grading.outcome import Diagnostic, WebGLVerdict
+from vc10.grading.outcome import WebGLVerdict
 
 _FOR = re.compile(r"\bfor\s*\(([^;]*);([^;]*);([^)]*)\)")
 

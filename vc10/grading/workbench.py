@@ -27,27 +27,18 @@ from vc10.core.images import nonfinite_pixels, save_png, to_rgba8
 from vc10.core.render import Renderer, RenderOptions
 from vc10.core.scene import Scene
 from vc10.core.shaders import ShaderSource, compile_program, load_shader
-from vc10.errors import ShaderCompileError, ShaderError, Vc10Error
+from vc10.errors import Diagnostic, ShaderCompileError, ShaderError, Vc10Error
 from vc10.exercise.model import Task
 from vc10.grading import feedback
 from vc10.grading.feedback import setup as setup_words
 from vc10.grading.handin.regions import RegionMap, find_regions
 from vc10.grading.handin.splicing import splice_into_reference, splice_own_file
+from vc10.grading.outcome import Cause
 from vc10.grading.results import TaskResult
 from vc10.grading.rubric import Rubric
 from vc10.grading.sandbox.phase import PhaseMark
 
 T = TypeVar("T")
-
-
-def line_of(diagnostic: str, label: str) -> int | None:
-    """The file line a diagnostic ``label:LINE: ...`` names (None for another file's, or none)."""
-    if not diagnostic.startswith(label + ":"):
-        return None
-    try:
-        return int(diagnostic[len(label) + 1 :].split(":", 1)[0])
-    except ValueError:
-        return None
 
 
 class Workbench:
@@ -134,7 +125,8 @@ class Workbench:
         except ShaderCompileError as exc:
             tr.passed = False
             tr.summary = feedback.compile_in_region(task.label)
-            tr.output += [f"  {d}" for d in (exc.diagnostics or [str(exc)])]
+            tr.cause = Cause("compile error", text=tr.summary)
+            tr.output += [f"  {d}" for d in (exc.diagnostics or [Diagnostic("", None, str(exc))])]
 
     def kept(self, name: str, build: Callable[[], T]) -> T:
         """What a test builds once for every submission this workbench grades (``build()``'s value)."""
@@ -247,7 +239,7 @@ class Workbench:
                 self.compiles(source)
                 return source, setup_words.subject_chosen(how, why)
             except ShaderCompileError as exc:
-                mine = [d for d in exc.diagnostics if span[0] <= (line_of(d, student.label) or -1) <= span[1]]
+                mine = [d for d in exc.diagnostics if d.within(student.label, *span)]
                 if mine:
                     raise ShaderCompileError(str(exc), mine) from None
                 why.append(setup_words.subject_failed(name, exc.diagnostics[0] if exc.diagnostics else exc))
@@ -255,7 +247,7 @@ class Workbench:
         if region is None:
             why.insert(0, setup_words.region_was(regions.describe(task)))
         assert last_error is not None
-        raise ShaderCompileError(str(last_error), last_error.diagnostics or ["; ".join(why)])
+        raise ShaderCompileError(str(last_error), last_error.diagnostics or [Diagnostic("", None, "; ".join(why))])
 
     # -- the other engines: Chromium and V8 ----------------------------------------------------
     def browser(self) -> Any:

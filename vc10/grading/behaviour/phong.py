@@ -185,7 +185,10 @@ def describe(
         specular = search(s, c, lambda p, cols: np.abs(s[cols] - p) <= tol + rel * np.abs(p), own=np.clip(d, -2, 2))
     if specular is None and not s_right and d_right and _wrong_where_negative(s, ref, c, tol, rel):
         return Behaviour(
-            phong_words.phong_wrong_where_negative(), phong_words.PHONG_NEGATIVE_CHANGE, d_ok, kind="wrong where R.V < 0"
+            phong_words.phong_wrong_where_negative(),
+            phong_words.PHONG_NEGATIVE_CHANGE,
+            d_ok,
+            kind="wrong where R.V < 0",
         )
     found = [f for f in (diffuse, specular) if f is not None]
     words = phong_words.phong_found(

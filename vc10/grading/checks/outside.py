@@ -8,11 +8,11 @@ from dataclasses import dataclass
 
 from vc10.compare.general import Comparison
 from vc10.compare.metrics import compare
-from vc10.errors import ShaderCompileError
+from vc10.errors import Diagnostic, ShaderCompileError
 from vc10.grading.handin.regions import RegionMap
 from vc10.grading.handin.splicing import outside_only
 from vc10.grading.handin.tokens import format_ranges, outside_differences
-from vc10.grading.workbench import Workbench, line_of
+from vc10.grading.workbench import Workbench
 
 
 @dataclass
@@ -50,7 +50,7 @@ def check(bench: Workbench, regions: RegionMap, broken: bool) -> Outside:
     return out
 
 
-def errors_outside_tasks(regions: RegionMap, diagnostics: list[str]) -> list[str]:
+def errors_outside_tasks(regions: RegionMap, diagnostics: list[Diagnostic]) -> list[Diagnostic]:
     """The compile and link errors that lie in none of the student's task regions (all of them
     if the file has no regions, or the line cannot be read: "lacks main", say)."""
     student = regions.source
@@ -59,9 +59,8 @@ def errors_outside_tasks(regions: RegionMap, diagnostics: list[str]) -> list[str
     ]
     out = []
     for d in diagnostics:
-        if "error" not in d.lower():
+        if "error" not in str(d).lower():
             continue
-        line = line_of(d, student.label)
-        if line is None or not any(a <= line <= b for a, b in spans):
+        if not any(d.within(student.label, a, b) for a, b in spans):
             out.append(d)
     return out

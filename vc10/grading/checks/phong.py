@@ -26,10 +26,10 @@ from vc10.grading.checks import rendered
 from vc10.grading.feedback import phong as phong_words
 from vc10.grading.handin.regions import RegionMap
 from vc10.grading.handin.tokens import region_tokens
+from vc10.grading.outcome import DIFFERS, Cause
 from vc10.grading.probes import function as probe
 from vc10.grading.probes import sphere
 from vc10.grading.probes.function import PhongCases
-from vc10.grading.outcome import DIFFERS, Cause
 from vc10.grading.results import Evidence, TaskResult
 from vc10.grading.workbench import Workbench
 

@@ -26,10 +26,10 @@ from vc10.grading.behaviour import Behaviour
 from vc10.grading.checks.browser import verify_in_browser
 from vc10.grading.handin.regions import RegionMap
 from vc10.grading.handin.splicing import replace_region, splice_into_reference, splice_own_file
+from vc10.grading.outcome import DIFFERS, Cause
 from vc10.grading.probes import harness
 from vc10.grading.probes.function import median
 from vc10.grading.probes.harness import Finding
-from vc10.grading.outcome import DIFFERS, Cause
 from vc10.grading.results import Evidence, TaskResult
 from vc10.grading.workbench import Workbench
 

@@ -106,9 +106,9 @@ def test_stats(out_dir: Path, rows: list[dict], name: str) -> TestStats:
         t = r["tests"][name]
         if not t["passed"]:
             by[kind_of(out_dir, r, name)].append(r)
-    rows = [_cause_row(out_dir, name, kind, rs) for kind, rs in by.items()]
-    rows.sort(key=lambda c: (c.other, -len(c.students), c.texts))
-    return TestStats(name, top, mean, passed, len(done), points, rows)
+    causes = [_cause_row(out_dir, name, kind, rs) for kind, rs in by.items()]
+    causes.sort(key=lambda c: (c.other, -len(c.students), c.texts))
+    return TestStats(name, top, mean, passed, len(done), points, causes)
 
 
 def kind_of(out_dir: Path, r: dict, name: str) -> str:

@@ -11,8 +11,8 @@ import time
 from pathlib import Path
 
 from vc10.errors import killed_from_outside
-from vc10.grading.outcome import Outcome, Status
 from vc10.grading.feedback import setup as words
+from vc10.grading.outcome import Outcome, Status
 from vc10.grading.sandbox.phase import Phase, read_phase
 
 PHASE_FILE = "phase"
