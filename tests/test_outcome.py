@@ -204,3 +204,24 @@ def test_the_causes_of_an_outcome_are_those_of_the_tests_that_earn_nothing():
     assert timeout.causes(["Task 1: Phong"]) == {
         "Task 1: Phong": Cause("not graded:timeout", text="the grade took longer than 60 s")
     }
+
+
+def test_a_stop_is_an_outcome_with_its_signal_and_exit_code():
+    from vc10.grading.sandbox.stopping import stopped_outcome
+
+    stop = stopped_outcome(2, 1.5)
+    assert (stop.status, stop.signal, stop.exit_code, stop.elapsed) == (Status.STOPPED, 2, 130, 1.5)
+    assert "stopped (SIGINT)" in stop.message and stop.graders_fault
+
+
+def test_a_counterexample_is_said_from_its_fields_and_a_diagnostic_knows_its_lines():
+    from vc10.grading import feedback
+
+    found = Counterexample("texCoord = (0.5, 0.5)", "txtColor = (0.3, 0.3, 0.3)", "from uSamplerTexture")
+    assert feedback.counterexample(found) == (
+        "Counterexample:\ninputs: texCoord = (0.5, 0.5)\nyours: txtColor = (0.3, 0.3, 0.3)\nexpected: from uSamplerTexture"
+    )
+    error = Diagnostic("student.js", 33, "error: undefined variable")
+    assert str(error) == "student.js:33: error: undefined variable"
+    assert error.within("student.js", 30, 33) and not error.within("student.js", 34, 40)
+    assert not error.within("other.js", 1, 99) and not Diagnostic("student.js", None, "x").within("student.js", 1, 99)
