@@ -24,15 +24,28 @@ def causes(out: Path, rows: list[dict]) -> list[tuple[list[str], list[str], bool
 
 
 def test_one_kind_in_other_words_is_one_row_and_two_kinds_are_two(tmp_path):
-    formula = "Your specular is pow(R.V, {}), where the exercise's is clamp(R.V, 0, 1)^50."
+    nan = "Your texture writes NaN or Inf at {} pixels at t = {} (the canvas shows them as black)."
     rows = [
-        hand_in(tmp_path, "ada", formula.format(40), Cause("behaviour:formula", {"specular": "pow(R.V, 40)"})),
-        hand_in(tmp_path, "bob", formula.format(30), Cause("behaviour:formula", {"specular": "pow(R.V, 30)"})),
+        hand_in(tmp_path, "ada", nan.format(4120, 0), Cause("nan")),
+        hand_in(tmp_path, "bob", nan.format(849, 3), Cause("nan")),  # other numbers: the same cause
         hand_in(tmp_path, "cy", "Your Phong is wrong: L reversed.", Cause("mistake:light vector reversed")),
     ]
     assert causes(tmp_path, rows) == [
-        ([formula.format(30), formula.format(40)], ["Ada", "Bob"], False),  # one row: the same kind, two wordings
+        ([nan.format(4120, 0), nan.format(849, 3)], ["Ada", "Bob"], False),  # one row, each wording once
         (["Your Phong is wrong: L reversed."], ["Cy"], False),
+    ]
+
+
+def test_a_description_of_one_kind_with_other_parameters_is_another_row(tmp_path):
+    formula = "Your specular is {}, where the exercise's is clamp(R.V, 0, 1)^50."
+    rows = [
+        hand_in(tmp_path, "ada", formula.format("pow(R.V, 40)"), Cause("behaviour:formula", {"specular": "40"})),
+        hand_in(tmp_path, "bob", formula.format("pow(R.V, 40)"), Cause("behaviour:formula", {"specular": "40"})),
+        hand_in(tmp_path, "cy", formula.format("N.H^50"), Cause("behaviour:formula", {"specular": "N.H^50"})),
+    ]
+    assert causes(tmp_path, rows) == [
+        ([formula.format("pow(R.V, 40)")], ["Ada", "Bob"], False),
+        ([formula.format("N.H^50")], ["Cy"], False),
     ]
 
 

@@ -189,7 +189,7 @@ class Grader:
                 tr.output.insert(0, feedback.LOOP_MASKED if tr.passed else feedback.render_said(tr.summary))
                 tr.passed = False
                 tr.summary = feedback.endless_loop(label, loop.place)
-                tr.cause = Cause("endless loop", {"at": loop.place}, tr.summary)
+                tr.cause = Cause("endless loop", text=tr.summary)
 
     def _nan_note(self, subjects: dict[int, ShaderSource]) -> list[str]:
         """NaN or Inf in the renders of the student's code (each task's subject) at the front-lit

@@ -103,7 +103,9 @@ class Cause:
     """Why a test failed, as a kind the class overview groups by: ``mistake:NAME`` (a mistake of
     the exercise's catalogue), ``behaviour:KIND`` (what the region computes, where no mistake
     explains it) or the verdict's own (``differs``: only a counterexample or the picture says
-    how), with its parameters; ``text`` is the sentence feedback made from it."""
+    how), with its parameters (what tells one such cause from another: a found formula, a
+    sampler; never a count, a line or a time, which only its sentence says); ``text`` is the
+    sentence feedback made from it."""
 
     kind: str
     params: dict[str, str] = field(default_factory=dict)

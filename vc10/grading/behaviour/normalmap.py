@@ -271,5 +271,11 @@ def describe(
         words = normalmap_words.normal_fitted(found[0])
         return Behaviour(words, normalmap_words.NORMAL_CHANGE, found[1], (("normal", found[0], RIGHT),), kind="formula")
     if ignored:
-        return Behaviour(normalmap_words.normal_ignores(ignored), normalmap_words.NORMAL_CHANGE, 1.0, kind="ignores")
+        return Behaviour(
+            normalmap_words.normal_ignores(ignored),
+            normalmap_words.NORMAL_CHANGE,
+            1.0,
+            kind="ignores",
+            params={"ignored": ", ".join(ignored)},
+        )
     return Behaviour(normalmap_words.NORMAL_UNEXPLAINED, normalmap_words.NORMAL_CHANGE, 0.0, kind="unexplained")

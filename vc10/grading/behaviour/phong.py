@@ -216,7 +216,6 @@ def describe(
         rows,
         None if specular is None else specular.values,
         kind="formula",
-        params={what: formula for what, formula, _ in rows},
     )
 
 

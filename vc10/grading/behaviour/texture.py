@@ -109,6 +109,7 @@ def describe(
                 )
         return Behaviour(texture_words.TEXTURE_GREY, texture_words.TEXTURE_CHANGE, float(grey.mean()), kind="grey")
     best: tuple[tuple[float, int], str] | None = None  # ((share, -changes), words): the simplest of the best
+    found: dict[str, str] = {}  # what the best lookup is, as the overview groups it
     for how, order, est, name in _combos(rgb, colour, ids):
         if read is not None and name not in read:
             continue  # measured: moving that texture changes nothing
@@ -140,6 +141,7 @@ def describe(
                 continue
             lost_words = None if lost is None else (_CHANNELS[lost], const)
             best = (key, texture_words.texture_behaviour(name, coordinates(A), at_uv, how, order, lost_words))
+            found = {"sampler": name, "at": coordinates(A), "how": how, "order": order, "lost": str(lost_words or "")}
     if best is None:  # said as such: the counterexample follows
         return Behaviour(texture_words.TEXTURE_UNEXPLAINED, texture_words.TEXTURE_CHANGE, 0.0, kind="unexplained")
-    return Behaviour(best[1], texture_words.TEXTURE_CHANGE, best[0][0], kind="lookup")
+    return Behaviour(best[1], texture_words.TEXTURE_CHANGE, best[0][0], kind="lookup", params=found)

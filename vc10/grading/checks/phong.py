@@ -127,7 +127,7 @@ def _rendered_too(
     t, inp, c, exp, got = max(failures, key=lambda f: f[2].rms)
     times = sorted({f"{ft:g}" for ft, *_ in failures})
     tr.summary = feedback.render_differs("Phong lighting", times, rendered.where(exp, got))
-    tr.cause = Cause(DIFFERS, {"times": ", ".join(times)}, tr.summary)
+    tr.cause = Cause(DIFFERS, text=tr.summary)
     tr.output.append(feedback.probe_right_render_wrong("Phong lighting", function))
     tr.output.append(feedback.picture_pointer(t, False))
     tr.human_look = feedback.HUMAN_LOOK_RENDER_STRICTER
@@ -180,7 +180,7 @@ def _grade(bench: Workbench, regions: RegionMap, tr: TaskResult) -> None:
     if constant is not None:  # the course template's own region first: it is where every student starts
         template = region_tokens(regions, tr.task) == region_tokens(bench.template, tr.task)
         tr.summary = (phong_words.phong_template if template else phong_words.phong_constant)(function, constant)
-        tr.cause = Cause("template" if template else "constant", {"returns": constant}, tr.summary)
+        tr.cause = Cause("template" if template else "constant", text=tr.summary)
         tr.change = phong_words.phong_change(True, True, rb.exponents[0])
         tr.output.append(tr.change)
     elif known in by_name and not (said and said.share > known_share + 0.02):

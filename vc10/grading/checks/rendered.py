@@ -95,13 +95,13 @@ def fill(bench: Workbench, regions: RegionMap, tr: TaskResult, probe: Probe | No
         tr.details.append(f"described: {100 * said.share:.1f} % of the function-level cases")
     elif nan:
         tr.summary = feedback.render_nan(what, nan, t)
-        tr.cause = Cause("nan", {"pixels": str(nan), "t": f"{t:g}"}, tr.summary)
+        tr.cause = Cause("nan", text=tr.summary)
     elif spec.later_only_hint and "0" not in times:
         tr.summary = spec.later_only_hint
         tr.cause = Cause("later only", text=tr.summary)
     else:
         tr.summary = feedback.render_differs(what, times, where(exp, got))
-        tr.cause = Cause(DIFFERS, {"times": ", ".join(times)}, tr.summary)
+        tr.cause = Cause(DIFFERS, text=tr.summary)
         if finding is not None and finding.passed:
             tr.output.append(feedback.probe_right_render_wrong(what, spec.defines))
             tr.human_look = feedback.HUMAN_LOOK_RENDER_STRICTER
@@ -178,8 +178,10 @@ def explain(bench: Workbench, regions: RegionMap, task: int, tr: TaskResult, pro
 
 
 def behaviour_cause(said: Behaviour) -> Cause:
-    """What a region computes as a cause, of its description's kind."""
-    return Cause(f"behaviour:{said.kind}", dict(said.params), said.does)
+    """What a region computes as a cause: its description's kind, with its parameters and the
+    formulas it found (what tells one such description from another)."""
+    params = dict(said.params) | {what: found for what, found, _ in said.formulas}
+    return Cause(f"behaviour:{said.kind}", params, said.does)
 
 
 def hints(exercise: Exercise, task: int, finding: Finding) -> list[tuple[str, str]]:

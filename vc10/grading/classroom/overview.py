@@ -112,13 +112,16 @@ def test_stats(out_dir: Path, rows: list[dict], name: str) -> TestStats:
 
 
 def kind_of(out_dir: Path, r: dict, name: str) -> str:
-    """What ``r``'s failed test ``name`` is grouped by: the kind of its cause, as the grade recorded
-    it (:func:`vc10.grading.outcome.read_causes`); a hand-in graded without that record, by its
-    sentence; ``other`` where only a counterexample or the picture says how it differs."""
+    """What ``r``'s failed test ``name`` is grouped by: the kind of its cause and its parameters, as
+    the grade recorded them (:func:`vc10.grading.outcome.read_causes`), whatever the words; a
+    hand-in graded without that record, by its sentence; ``other`` where only a counterexample or
+    the picture says how it differs."""
     cause = read_causes(out_dir / _folder(r)).get(name)
     if cause is None:
         return r["tests"][name]["cause"] or OTHER
-    return OTHER if cause.kind == DIFFERS else cause.kind
+    if cause.kind == DIFFERS:
+        return OTHER
+    return cause.kind + "".join(f"\0{k}={v}" for k, v in sorted(cause.params.items()))
 
 
 def _cause_row(out_dir: Path, name: str, kind: str, rs: list[dict]) -> CauseRow:
