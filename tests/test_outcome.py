@@ -8,14 +8,18 @@ import json
 import pytest
 
 from vc10.core.shaders import ShaderSource
+from vc10.errors import Diagnostic
 from vc10.grading.outcome import (
-    Diagnostic,
+    Cause,
+    Counterexample,
     EvidenceRecord,
     Outcome,
     PageShaders,
     Status,
     TaskOutcome,
     WebGLVerdict,
+    read_causes,
+    write_causes,
 )
 
 
@@ -27,7 +31,6 @@ def _sample() -> Outcome:
         expected="/w/a-expected.png",
         obtained="/w/a-obtained.png",
         box=(1, 2, 320, 240),
-        counterexample="inputs: x\nyours: 1\nexpected: 2",
         curve=[(0.0, 0.5, 0.25), (1.0, 0.4, 0.2, 0.3)],
         full_expected="/w/a-full-expected.png",
         full_obtained="/w/a-full-obtained.png",
@@ -49,6 +52,8 @@ def _sample() -> Outcome:
         graders_fault=True,
         human_look="the render passed, the probe found a difference",
         javascript=True,
+        counterexample=Counterexample("triangle 3: a = (1, 0)", "tang = (0, 1)", "tang = (1, 0)"),
+        cause=Cause("mistake:swapped", {"swapped": "T and B"}, "Your tangent frame is wrong: T and B swapped."),
     )
     webgl = WebGLVerdict(
         findings=[Diagnostic("f.js", 12, "endless loop: `while (true)`", endless=True), Diagnostic("", None, "mesa")],
@@ -68,7 +73,7 @@ def _sample() -> Outcome:
         tasks=[task],
         notes=["a note"],
         regions={"Task 1: Phong": "found by its markers"},
-        compile_errors=["f.js:4: error: x"],
+        compile_errors=[Diagnostic("f.js", 4, "error: x")],
         webgl=webgl,
         page_shaders=PageShaders("void main() {}", ShaderSource("text", "f.js", 7, ("ref", "f.js"), (7, 7, 8), 2)),
         thumbnails={"student.png": "/w/student.png"},
@@ -167,3 +172,56 @@ def test_a_refused_page_earns_no_shader_task_and_leaves_the_javascript_one():
     assert not refused.counts(shader) and refused.counts(js)
     looping = Outcome(Status.GRADED, tasks=[shader], webgl=WebGLVerdict([Diagnostic("f.js", 3, "loop", True)]))
     assert looping.counts(shader)  # an endless loop compiles: it is graded where it hangs
+
+
+def test_the_causes_a_batch_keeps_round_trip_through_their_file(tmp_path):
+    causes = {
+        "Task 1: Phong": Cause("behaviour:formula", {"specular": "pow(R.V, 40)"}, "Your specular is pow(R.V, 40)."),
+        "Task 2: Texture": Cause("differs"),
+    }
+    write_causes(tmp_path, causes)
+    assert read_causes(tmp_path) == causes
+    assert read_causes(tmp_path / "nothing") == {}
+    (tmp_path / "causes.json").write_text('{"Task 1: Phong": {"kind": "x", "score": 3}}')
+    assert read_causes(tmp_path) == {}  # another version's record: none rather than a wrong one
+
+
+def test_the_causes_of_an_outcome_are_those_of_the_tests_that_earn_nothing():
+    wrong = Cause("mistake:light vector reversed", text="Your Phong is wrong: L reversed.")
+    phong = TaskOutcome(1, "Task 1: Phong", 25.0, cause=wrong)
+    texture = TaskOutcome(2, "Task 2: Texture", 25.0, passed=True)
+    js = TaskOutcome(3, "Task 3: Tangents (JavaScript)", 10.0, cause=Cause("swapped"), javascript=True)
+    graded = Outcome(Status.GRADED, tasks=[phong, texture, js])
+    assert graded.causes([]) == {"Task 1: Phong": wrong, "Task 3: Tangents (JavaScript)": Cause("swapped")}
+    # the page refuses the shader: every shader test's cause is that, a JavaScript test keeps its own
+    refused = Outcome(Status.GRADED, tasks=[phong, texture, js], webgl=WebGLVerdict([Diagnostic("f.js", 3, "no")]))
+    assert refused.causes([]) == {
+        "Task 1: Phong": Cause("page refused"),
+        "Task 2: Texture": Cause("page refused"),
+        "Task 3: Tangents (JavaScript)": Cause("swapped"),
+    }
+    timeout = Outcome(Status.TIMEOUT, "the grade took longer than 60 s")
+    assert timeout.causes(["Task 1: Phong"]) == {
+        "Task 1: Phong": Cause("not graded:timeout", text="the grade took longer than 60 s")
+    }
+
+
+def test_a_stop_is_an_outcome_with_its_signal_and_exit_code():
+    from vc10.grading.sandbox.stopping import stopped_outcome
+
+    stop = stopped_outcome(2, 1.5)
+    assert (stop.status, stop.signal, stop.exit_code, stop.elapsed) == (Status.STOPPED, 2, 130, 1.5)
+    assert "stopped (SIGINT)" in stop.message and stop.graders_fault
+
+
+def test_a_counterexample_is_said_from_its_fields_and_a_diagnostic_knows_its_lines():
+    from vc10.grading import feedback
+
+    found = Counterexample("texCoord = (0.5, 0.5)", "txtColor = (0.3, 0.3, 0.3)", "from uSamplerTexture")
+    assert feedback.counterexample(found) == (
+        "Counterexample:\ninputs: texCoord = (0.5, 0.5)\nyours: txtColor = (0.3, 0.3, 0.3)\nexpected: from uSamplerTexture"
+    )
+    error = Diagnostic("student.js", 33, "error: undefined variable")
+    assert str(error) == "student.js:33: error: undefined variable"
+    assert error.within("student.js", 30, 33) and not error.within("student.js", 34, 40)
+    assert not error.within("other.js", 1, 99) and not Diagnostic("student.js", None, "x").within("student.js", 1, 99)

@@ -98,7 +98,6 @@ def _evidence(tr: TaskResult, work: Path, whole_frames: bool) -> list[EvidenceRe
             expected=str(save_png(work / f"{stem}-expected.png", opaque_rgba8(exp))),
             obtained=str(save_png(work / f"{stem}-obtained.png", opaque_rgba8(got))),
             box=(int(box[0]), int(box[1]), int(box[2]), int(box[3])),
-            counterexample=e.counterexample,
             curve=[tuple(p) for p in e.curve],
         )
         if whole_frames and e.kind != "sphere":  # the whole frames, for the report only
@@ -177,7 +176,7 @@ def _failed(exc: BaseException, work: Path, phase: Any) -> Outcome:
     if isinstance(exc, (GLFailure, MachineError)):
         return Outcome(Status.INFRASTRUCTURE, str(exc))
     if isinstance(exc, MemoryError):  # the backstop (RLIMIT_DATA), far above the limit the parent watches
-        return Outcome.from_json(memory_error(phase.raised_in or phase.now))
+        return memory_error(phase.raised_in or phase.now)
     if isinstance(exc, OSError) and exc.errno in DISK_FULL_ERRNOS:  # the grader's disk, not vc10
         return Outcome(Status.INFRASTRUCTURE, disk_full(_full_folder(exc.filename, work)))
     import traceback

@@ -16,9 +16,12 @@ from pathlib import Path
 from typing import Any
 
 from vc10.core.shaders import ShaderSource
+from vc10.errors import Diagnostic
 
 RESULT_FILE = "result.json"
 """The child's outcome, in its scratch folder."""
+CAUSES_FILE = "causes.json"
+"""A batch's record of each hand-in's causes, beside its results.json (:func:`write_causes`)."""
 
 
 class Status(Enum):
@@ -54,28 +57,6 @@ class Status(Enum):
         raise ValueError(f"no grading status {word!r}")
 
 
-@dataclass(frozen=True)
-class Diagnostic:
-    """One thing a compiler or vc10's rules said of a shader, where (``file``: a label, or what
-    the message is of; ``line``: None where it names no line). ``endless``: a loop that never
-    ends, which the page compiles and then hangs on (graded where it hangs, never a refusal)."""
-
-    file: str
-    line: int | None
-    message: str
-    endless: bool = False
-
-    def __str__(self) -> str:
-        if not self.file:
-            return self.message
-        return f"{self.file}:{self.line}: {self.message}" if self.line is not None else f"{self.file}: {self.message}"
-
-    @property
-    def place(self) -> str:
-        """``file:line``, as a sentence names where."""
-        return f"{self.file}:{self.line}" if self.line is not None else self.file
-
-
 @dataclass
 class WebGLVerdict:
     """What a browser's WebGL 1 makes of the shader, by one judge (vc10's rules in the child, the
@@ -101,6 +82,36 @@ class WebGLVerdict:
         return [f for f in self.findings if f.endless]
 
 
+@dataclass(frozen=True)
+class Counterexample:
+    """One input a test found its region wrong on, in the student's terms: the inputs, what the
+    region gave, what the exercise expects (the sentence is :func:`vc10.grading.feedback.counterexample`'s)."""
+
+    inputs: str
+    yours: str
+    expected: str
+
+
+DIFFERS = "differs"
+"""The kind of a cause that says only that a test differs: its counterexample or its picture says how."""
+PAGE_REFUSED = "page refused"
+"""The kind of a shader test's cause where the course page cannot compile the shader."""
+
+
+@dataclass(frozen=True)
+class Cause:
+    """Why a test failed, as a kind the class overview groups by: ``mistake:NAME`` (a mistake of
+    the exercise's catalogue), ``behaviour:KIND`` (what the region computes, where no mistake
+    explains it) or the verdict's own (``differs``: only a counterexample or the picture says
+    how), with its parameters (what tells one such cause from another: a found formula, a
+    sampler; never a count, a line or a time, which only its sentence says); ``text`` is the
+    sentence feedback made from it."""
+
+    kind: str
+    params: dict[str, str] = field(default_factory=dict)
+    text: str = ""
+
+
 @dataclass
 class EvidenceRecord:
     """An evidence picture pair as saved by the child (PNG paths), for the report."""
@@ -110,7 +121,6 @@ class EvidenceRecord:
     expected: str
     obtained: str
     box: tuple[int, int, int, int]
-    counterexample: str = ""
     curve: list[tuple[float, ...]] = field(default_factory=list)
     full_expected: str = ""  # the whole frames, where the report asked for them
     full_obtained: str = ""
@@ -136,6 +146,8 @@ class TaskOutcome:
     graders_fault: bool = False
     human_look: str = ""
     javascript: bool = False
+    counterexample: Counterexample | None = None
+    cause: Cause | None = None
 
 
 def earns(passed: bool, javascript: bool, webgl: WebGLVerdict) -> bool:
@@ -166,7 +178,7 @@ class Outcome:
     tasks: list[TaskOutcome] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     regions: dict[str, str] = field(default_factory=dict)
-    compile_errors: list[str] = field(default_factory=list)
+    compile_errors: list[Diagnostic] = field(default_factory=list)
     webgl: WebGLVerdict = field(default_factory=WebGLVerdict)
     page_shaders: PageShaders | None = None
     thumbnails: dict[str, str] = field(default_factory=dict)  # "student.png", "solution.png": paths
@@ -190,6 +202,26 @@ class Outcome:
         """Whether ``task``'s pass earns its points (:func:`earns`)."""
         return earns(task.passed, task.javascript, self.webgl)
 
+    def refused(self, task: TaskOutcome) -> bool:
+        """Whether the page's refusal of the shader is ``task``'s verdict (a shader task's)."""
+        return not task.javascript and bool(self.webgl.refusals)
+
+    def causes(self, test_names: list[str]) -> dict[str, Cause]:
+        """Each test's cause that earns nothing, by name, of the kind the class overview groups
+        by: a grade that ended otherwise (a time-out, a crash) has its status for every test; a
+        shader test the page refuses, the refusal; else the test's own (none where it named none)."""
+        if not self.graded:
+            return {name: Cause(f"not graded:{self.status.value}", text=self.message) for name in test_names}
+        out = {}
+        for t in self.tasks:
+            if self.counts(t):
+                continue
+            if self.refused(t):
+                out[t.name] = Cause(PAGE_REFUSED)
+            elif t.cause is not None:
+                out[t.name] = t.cause
+        return out
+
     def faulty_tasks(self) -> list[str]:
         """The tests not run for the grader's reason."""
         return [t.name for t in self.tasks if t.graders_fault]
@@ -212,6 +244,7 @@ class Outcome:
         d["status"] = Status.named(d["status"])
         d["tasks"] = [_task(t) for t in d.get("tasks", [])]
         d["webgl"] = _webgl(d.get("webgl") or {})
+        d["compile_errors"] = _diagnostics(d.get("compile_errors", []))
         if d.get("page_shaders") is not None:
             p = d["page_shaders"]
             d["page_shaders"] = PageShaders(p["vertex"], _source(p["fragment"]))
@@ -256,7 +289,16 @@ def _task(data: dict[str, Any]) -> TaskOutcome:
     d = dict(data)
     d["formulas"] = [tuple(f) for f in d.get("formulas", [])]
     d["evidence"] = [_evidence(e) for e in d.get("evidence", [])]
+    if d.get("counterexample") is not None:
+        d["counterexample"] = _record(Counterexample, d["counterexample"])
+    if d.get("cause") is not None:
+        d["cause"] = _record(Cause, d["cause"])
     return TaskOutcome(**d)
+
+
+def _record(cls: type, data: dict[str, Any]) -> Any:
+    _known(cls, data)
+    return cls(**data)
 
 
 def _evidence(data: dict[str, Any]) -> EvidenceRecord:
@@ -277,3 +319,21 @@ def _source(data: dict[str, Any]) -> ShaderSource:
         tuple(data.get("line_map", ())),
         int(data.get("map_first", 0)),
     )
+
+
+def write_causes(folder: Path, causes: dict[str, Cause]) -> Path:
+    """``causes`` (by test name) in ``folder``'s :data:`CAUSES_FILE`: the facts the class overview
+    groups a batch by, kept beside results.json so that a later run's overview has them too."""
+    from vc10.core.atomic import write_atomic
+
+    return write_atomic(folder / CAUSES_FILE, json.dumps({name: asdict(c) for name, c in causes.items()}))
+
+
+def read_causes(folder: Path) -> dict[str, Cause]:
+    """What :func:`write_causes` wrote in ``folder``; nothing where it wrote none (a hand-in graded
+    by an earlier version) or what is there cannot be read."""
+    try:
+        data = json.loads((folder / CAUSES_FILE).read_text(encoding="utf-8"))
+        return {str(name): _record(Cause, c) for name, c in data.items()}
+    except (OSError, ValueError, TypeError, AttributeError):
+        return {}

@@ -9,6 +9,8 @@ task's own are in a module mirroring ``vc10.grading.behaviour`` (``phong``, ``te
 
 from __future__ import annotations
 
+from vc10.grading.outcome import Counterexample
+
 
 def sentence(text: str) -> str:
     """A lead sentence: capital first, one full stop."""
@@ -26,9 +28,6 @@ def render_passed(what: str, checked: str) -> str:
 
 RENDER_DIFFERS = "differs from the course solution at t ="
 JS_DIFFERS = "Your tangents or bitangents differ from"
-SAYS_ONLY_DIFFERS = (RENDER_DIFFERS, JS_DIFFERS)
-"""What the lead sentences that say only that a test differs hold (their counterexample speaks):
-the class overview counts them together as "other"."""
 
 
 def render_differs(what: str, times: list[str], where: str) -> str:
@@ -42,9 +41,10 @@ def render_nan(what: str, pixels: int, t: float) -> str:
     )
 
 
-def counterexample(example: str) -> str:
-    """One counterexample, on lines of its own where it is :func:`example`'s."""
-    return f"Counterexample:\n{example}" if "\nyours: " in example else f"Counterexample: {example}."
+def counterexample(found: Counterexample) -> str:
+    """One counterexample as the output shows it: the inputs, their value, the expected value,
+    each on a line of its own (the report shows the same fields as a table)."""
+    return f"Counterexample:\ninputs: {found.inputs}\nyours: {found.yours}\nexpected: {found.expected}"
 
 
 def also(hint: str) -> str:
@@ -71,6 +71,17 @@ PICTURE_POINTER = "The report shows the course solution's picture beside yours"
 
 def picture_pointer(t: float, coded: bool) -> str:
     return f"{PICTURE_POINTER} at t = {t:g}{' with the coded texture (red = u, green = v)' if coded else ''}."
+
+
+def probe_said(passed: bool, share: float, mistake: str | None) -> str:
+    """The details' line of what a render-graded task's function-level probe found (for the staff)."""
+    if passed:
+        return "function-level probe: agrees with the course formula on every case"
+    known = f"; matches the known mistake '{mistake}'" if mistake else ""
+    return f"function-level probe: agrees on {100 * share:.1f} % of its cases{known}"
+
+
+PROBE_COULD_NOT_RUN_HERE = "function-level probe: could not run on this region (it needs code from elsewhere)"
 
 
 # --- human look ---------------------------------------------------------------------------------
@@ -170,23 +181,6 @@ RENDERER_STRICTER = (
 # --- what a region computes (vc10.grading.behaviour): said where no known mistake explains it ----
 
 
-def example(inputs: str, yours: str, expected: str) -> str:
-    """A counterexample as a student reads it: the inputs, their value, the expected value."""
-    return f"inputs: {inputs}\nyours: {yours}\nexpected: {expected}"
-
-
 def change(text: str) -> str:
     """What to change, after the sentence that says what the code does."""
     return sentence(text)
-
-
-def example_parts(line: str) -> list[tuple[str, str]] | None:
-    """The rows of a :func:`counterexample` of :func:`example`'s lines (None for any other line)."""
-    head, _, rest = line.partition("\n")
-    if head != "Counterexample:" or not rest.startswith("inputs: "):
-        return None
-    rows = []
-    for row in rest.split("\n"):
-        key, _, value = row.partition(": ")
-        rows.append((key, value))
-    return rows
