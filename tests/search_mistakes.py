@@ -139,18 +139,51 @@ MISTAKES: dict[str, tuple[int, str, str]] = {
     "lookup's x mirrored": (
         4,
         _V4 + _K4 + _R4 + "    vec4 colReflected = textureCube(uSamplerEnvMap, vec3(-r.x, r.y, r.z)) * k;\n",
-        "looks up (uViewSkyboxMatrix * reflect(I, normal)) * vec3(-1, 1, 1)",
+        "looks up (uViewSkyboxMatrix * vec4(reflect(I, normal), 0.0)).xyz * vec3(-1, 1, 1)",
     ),
     "refracted as through glass": (
         4,
         _V4 + _K4 + "    vec3 r = refract(normalize(world_pos.xyz - uCameraPos.xyz), normal, 0.9);\n"
         "    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;\n    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
-        "looks up uViewSkyboxMatrix * refract(I, normal, 0.9)",
+        "looks up (uViewSkyboxMatrix * vec4(refract(I, normal, 0.9), 0.0)).xyz",
     ),
     "components reordered before the turn": (
         4,
         _V4 + _K4 + "    vec3 r = reflect(normalize(world_pos.xyz - uCameraPos.xyz), normal).zyx;\n"
         "    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;\n    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
-        "looks up uViewSkyboxMatrix * reflect(I, normal).zyx",
+        "looks up (uViewSkyboxMatrix * vec4(reflect(I, normal).zyx, 0.0)).xyz",
+    ),
+    # --- third round: malformed formulas a fitted coefficient names (written before the code ran) ---
+    "reflect written out with 1 for 2": (
+        1,
+        _phong(_LV + "    vec3 R = dot(N, L) * N - L;\n" + _D + _S),
+        "your specular is clamp(Rk.V, 0, 1)^50 (Rk = 1.0 * dot(N, L) * N - L, where R = reflect(-L, N)",
+    ),
+    "half vector not normalised": (
+        1,
+        _phong(_LV + _D + "    vec3 H = L + V;\n    float specular = pow(clamp(dot(N, H), 0.0, 1.0), 50.0);\n"),
+        "your specular is clamp(N.H', 0, 1)^50 (H' = L + V, not normalised)",
+    ),
+    "texel's z not decoded": (
+        3,
+        "    vec3 N = normalize(world_normal.xyz);\n    vec3 T = normalize(world_tang.xyz);\n"
+        "    vec3 B = normalize(world_bitang.xyz);\n    vec3 t = texture2D(uSamplerNormalMap, texCoord).xyz;\n"
+        "    vec3 nm = normalize(vec3(2.0 * t.xy - 1.0, t.z));\n"
+        "    vec3 normal = normalize(T * nm.x + B * nm.y + N * nm.z);\n",
+        "m = normalize(vec3(2c.x - 1, 2c.y - 1, c.z)) from the normal-map texel c: 2c - 1 on x and y only",
+    ),
+    "mirror law with 1 for 2": (
+        4,
+        _V4 + _K4 + "    vec3 I = normalize(world_pos.xyz - uCameraPos.xyz);\n"
+        "    vec3 r = I - dot(normal, I) * normal;\n"
+        "    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;\n    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
+        "looks up (uViewSkyboxMatrix * vec4(I - 1.0 * dot(normal, I) * normal, 0.0)).xyz (the mirror law",
+    ),
+    "mirror law with V in the dot": (
+        4,
+        _V4 + _K4 + "    vec3 I = normalize(world_pos.xyz - uCameraPos.xyz);\n"
+        "    vec3 r = I - 2.0 * dot(normal, V) * normal;\n"
+        "    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;\n    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
+        "looks up (uViewSkyboxMatrix * vec4(I - 2.0 * dot(normal, V) * normal, 0.0)).xyz",
     ),
 }

@@ -64,27 +64,29 @@ def test_the_right_region_is_not_described():
 
 def test_reflect_with_its_arguments_swapped():
     s = said(lambda m: turn(m, reflect(SCENE.normal, SCENE.I)))
-    assert s.startswith("Your reflection's weight is right, but it looks up uViewSkyboxMatrix * reflect(normal, I)")
+    assert s.startswith(
+        "Your reflection's weight is right, but it looks up (uViewSkyboxMatrix * vec4(reflect(normal, I), 0.0)).xyz"
+    )
 
 
 def test_the_lookups_components_swapped_after_the_turn():
     s = said(lambda m: turn(m, reflect(SCENE.I, SCENE.normal))[:, [0, 2, 1]])
-    assert "(uViewSkyboxMatrix * reflect(I, normal)).xzy" in s and "y and z swapped" in s
+    assert "(uViewSkyboxMatrix * vec4(reflect(I, normal), 0.0)).xzy" in s and "y and z swapped" in s
 
 
 def test_one_component_negated():
     s = said(lambda m: turn(m, reflect(SCENE.I, SCENE.normal)) * [-1, 1, 1])
-    assert "(uViewSkyboxMatrix * reflect(I, normal)) * vec3(-1, 1, 1)" in s
+    assert "(uViewSkyboxMatrix * vec4(reflect(I, normal), 0.0)).xyz * vec3(-1, 1, 1)" in s
 
 
 def test_turned_as_a_point():
     s = said(lambda m: turn(m, reflect(SCENE.I, SCENE.normal), 1.0))
-    assert "uViewSkyboxMatrix * vec4(reflect(I, normal), 1.0)" in s and "w = 1" in s
+    assert "(uViewSkyboxMatrix * vec4(reflect(I, normal), 1.0)).xyz" in s and "w = 1" in s
 
 
 def test_the_lights_incident_vector_reflected():
     s = said(lambda m: turn(m, reflect(SCENE.light_incident, SCENE.normal)))
-    assert "reflect(normalize(world_pos - world_light), normal)" in s
+    assert "reflect(normalize(world_pos.xyz - world_light.xyz), normal)" in s
 
 
 def test_refract_with_its_ratio_fitted():
@@ -94,7 +96,7 @@ def test_refract_with_its_ratio_fitted():
         return eta * i - (eta * c + np.sqrt(np.maximum(k, 0))) * n
 
     s = said(lambda m: turn(m, refract(SCENE.I, SCENE.normal, 0.8)))
-    assert "uViewSkyboxMatrix * refract(I, normal, 0.8)" in s
+    assert "(uViewSkyboxMatrix * vec4(refract(I, normal, 0.8), 0.0)).xyz" in s
 
 
 def test_a_wrong_weight_and_a_wrong_direction_are_both_said():
@@ -209,3 +211,154 @@ def test_nothing_of_the_grammar_fits_is_said_honestly():
     noise = rng.normal(size=(len(SCENE.I), 3))
     s = said(lambda m: noise)
     assert s.startswith("Your lookup direction is none the search builds from I, V, normal")
+
+
+# --- the mirror law with a coefficient of the student's own (third round) -------------------------
+# Each direction is written out here from the student's GLSL; the expected words are stated here.
+
+
+def mirror(y: np.ndarray, x: np.ndarray, n: np.ndarray, k: float) -> np.ndarray:
+    """y - k dot(n, x) n, as the student's GLSL line computes it."""
+    return y - k * np.sum(n * x, axis=1, keepdims=True) * n
+
+
+def claims_a_mirror_law(s: str) -> bool:
+    """The sentence says a fitted mirror law (a dot() of the region's normals in the formula)."""
+    return "* dot(normal, " in s or "* dot(world_normal.xyz, " in s
+
+
+RIGHT_WORDS = "where the exercise's looks up (uViewSkyboxMatrix * vec4(reflect(I, normal), 0.0)).xyz."
+
+
+def test_the_mirror_law_with_coefficient_one():
+    """vec3 r = I - dot(normal, I) * normal; r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;"""
+    s = said(lambda m: turn(m, mirror(SCENE.I, SCENE.I, SCENE.normal, 1.0)))
+    assert s == (
+        "Your reflection's weight is right, but it looks up (uViewSkyboxMatrix * vec4(I - 1.0 * dot(normal, I) * "
+        "normal, 0.0)).xyz (the mirror law reflect(I, normal) = I - 2.0 * dot(normal, I) * normal with 1.0 where "
+        "it has 2.0: I with its part along the normal removed, not reversed (a direction along the surface)), "
+        + RIGHT_WORDS
+    ), s
+
+
+def test_the_mirror_law_with_the_view_vector_in_the_dot():
+    """vec3 r = I - 2.0 * dot(normal, V) * normal (V = -I): I + 2 (N.I) N."""
+    V = -SCENE.I
+    s = said(lambda m: turn(m, mirror(SCENE.I, V, SCENE.normal, 2.0)))
+    assert "looks up (uViewSkyboxMatrix * vec4(I - 2.0 * dot(normal, V) * normal, 0.0)).xyz" in s, s
+    assert "with V in dot() where it has I" in s, s
+
+
+def test_the_mirror_law_about_world_normal_with_its_own_coefficient_and_no_turn():
+    n0 = SCENE.world_normal
+    s = said(lambda m: mirror(SCENE.I, SCENE.I, n0, 1.5))
+    assert "looks up I - 1.5 * dot(world_normal.xyz, I) * world_normal.xyz (the mirror law" in s, s
+    assert "1.5 where it has 2.0 and world_normal.xyz where it has normal" in s, s
+    assert "not turned by uViewSkyboxMatrix" in s, s  # measured: the three skyboxes give the same lookup
+
+
+def test_the_mirror_law_with_a_coefficient_turned_as_a_point():
+    """(uViewSkyboxMatrix * vec4(I - dot(normal, I) * normal, 1.0)).xyz: here the length counts."""
+    s = said(lambda m: turn(m, mirror(SCENE.I, SCENE.I, SCENE.normal, 1.0), 1.0))
+    assert "looks up (uViewSkyboxMatrix * vec4(I - 1.0 * dot(normal, I) * normal, 1.0)).xyz" in s, s
+    assert "w = 1" in s, s
+
+
+def test_a_mirror_law_that_explains_too_few_cases_is_not_said():
+    """I - dot(normal, I) * normal on 90 % of the cases, another direction on the rest: under 95 %."""
+    rng = np.random.default_rng(7)
+    other = rng.normal(size=SCENE.I.shape)
+    odd = np.arange(len(SCENE.I)) % 10 == 0
+    s = said(lambda m: turn(m, np.where(odd[:, None], other, mirror(SCENE.I, SCENE.I, SCENE.normal, 1.0))))
+    assert not claims_a_mirror_law(s) and s.startswith("Your lookup direction is none the search builds"), s
+
+
+def test_a_coefficient_that_changes_from_case_to_case_is_not_said_as_one():
+    """reflect(I, n') with n' = s * normal, s from 0.7 to 1.3 per case (a normal left unnormalised):
+    I - 2 s^2 (n.I) n has no one coefficient."""
+    s2 = np.linspace(0.7, 1.3, len(SCENE.I))[:, None] ** 2
+    out = SCENE.I - 2 * s2 * np.sum(SCENE.normal * SCENE.I, axis=1, keepdims=True) * SCENE.normal
+    s = said(lambda m: turn(m, out))
+    assert not claims_a_mirror_law(s), s
+
+
+def test_a_simpler_expression_is_said_as_itself_not_as_a_mirror_law():
+    """k = 0 is I itself, b = 0 the normal alone, k = 2 with -I reflect(V, normal): the grammar's."""
+    assert not claims_a_mirror_law(said(lambda m: turn(m, SCENE.I)))
+    assert not claims_a_mirror_law(said(lambda m: turn(m, SCENE.normal)))
+    reversed_ = said(lambda m: turn(m, mirror(-SCENE.I, -SCENE.I, SCENE.normal, 2.0)))
+    assert "vec4(reflect(V, normal), 0.0)).xyz (the mirror direction reversed" in reversed_, reversed_
+
+
+def test_the_incident_vector_turned_before_reflect_and_the_result_turned_again():
+    """vec3 r = reflect((uViewSkyboxMatrix * vec4(I, 0.0)).xyz, normal); r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;"""
+    s = said(lambda m: turn(m, reflect(turn(m, SCENE.I), SCENE.normal)))
+    assert (
+        "looks up (uViewSkyboxMatrix * vec4(reflect((uViewSkyboxMatrix * vec4(I, 0.0)).xyz, normal), 0.0)).xyz "
+        "(with uViewSkyboxMatrix turning the incident vector before reflect() as well as the result)"
+    ) in s, s
+
+
+def test_the_normal_turned_before_reflect():
+    """vec3 r = reflect(I, (uViewSkyboxMatrix * vec4(normal, 0.0)).xyz);"""
+    s = said(lambda m: reflect(SCENE.I, turn(m, SCENE.normal)))
+    assert (
+        "looks up reflect(I, (uViewSkyboxMatrix * vec4(normal, 0.0)).xyz) (with uViewSkyboxMatrix turning the "
+        "normal before reflect() instead of the result)"
+    ) in s, s
+
+
+# --- the words are GLSL a student can paste ------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "direction",
+    [
+        lambda m: turn(m, reflect(SCENE.normal, SCENE.I)),
+        lambda m: turn(m, reflect(SCENE.I, SCENE.normal))[:, [0, 2, 1]] * [1, -1, 1],
+        lambda m: turn(m, reflect(SCENE.I, SCENE.normal)[:, [2, 1, 0]]),
+        lambda m: turn(m, reflect(SCENE.I, SCENE.normal), 1.0),
+        lambda m: turn(m, turn(m, reflect(SCENE.I, SCENE.world_normal))),
+        lambda m: turn(m.T, reflect(SCENE.light_incident, SCENE.normal)),
+        lambda m: reflect(turn(m, SCENE.I), SCENE.normal),
+        lambda m: -turn(m, reflect(SCENE.I, SCENE.normal)),
+        lambda m: turn(m, mirror(SCENE.I, -SCENE.I, SCENE.normal, 2.0)),
+        lambda m: turn(m, mirror(SCENE.I, SCENE.I, SCENE.normal, 1.0), 1.0),
+        lambda m: turn(m, reflect(turn(m, SCENE.I), SCENE.normal)),
+        lambda m: turn(m, reflect(SCENE.I, turn(m, SCENE.normal))),
+    ],
+)
+def test_each_lookup_formula_compiles_as_glsl_es_100(direction):
+    """The formula between "looks up " and its gloss, pasted into a fragment shader that declares
+    what the region has (I, V, normal, the varyings, uViewSkyboxMatrix), compiles with glslangValidator."""
+    import re
+
+    from vc10.core.shaders import ShaderSource
+    from vc10.grading.webgl import check_webgl1
+
+    s = said(direction)
+    looks = re.search(r"looks up (.+?), (where the exercise's|weighted by)", s)
+    assert looks is not None, s
+    formula = _without_gloss(looks.group(1))
+    text = (
+        "precision highp float;\nuniform mat4 uViewSkyboxMatrix;\nuniform vec4 uCameraPos;\n"
+        "varying vec4 world_pos;\nvarying vec4 world_normal;\nvarying vec4 world_light;\n"
+        "void main() {\n  vec3 normal = normalize(world_normal.xyz);\n"
+        "  vec3 I = normalize(world_pos.xyz - uCameraPos.xyz);\n  vec3 V = -I;\n"
+        f"  vec3 r = {formula};\n  gl_FragColor = vec4(r, 1.0);\n}}\n"
+    )
+    verdict = check_webgl1(ShaderSource(text, "lookup.frag"))
+    assert "glslangValidator (GLSL ES 1.00)" in verdict.checks  # the compiler itself ran
+    assert not verdict.findings, (formula, verdict.findings)
+
+
+def _without_gloss(text: str) -> str:
+    """``text`` less a last bracketed group that follows a space (the gloss after the formula)."""
+    if not text.endswith(")"):
+        return text
+    depth = 0
+    for i in range(len(text) - 1, -1, -1):
+        depth += {")": 1, "(": -1}.get(text[i], 0)
+        if depth == 0:
+            return text[: i - 1] if i > 0 and text[i - 1] == " " else text
+    return text

@@ -115,7 +115,7 @@ UNLISTED = {
     "bad_reflect_world_normal": {"task4": "the mirror direction about world_normal"},
     "bad_weight_schlick": {"task4": "weights it by (1 - clamp(V.normal, 0, 1))^5"},
     "bad_rotate_incident": {"task4": "uViewSkyboxMatrix turning the incident vector"},
-    "bad_refract": {"task4": "looks up uViewSkyboxMatrix * refract(I, normal, 0.66)"},
+    "bad_refract": {"task4": "looks up (uViewSkyboxMatrix * vec4(refract(I, normal, 0.66), 0.0)).xyz"},
     "bad_blinn_and_texture_times_colour": {"task1": "clamp(N.H, 0, 1)^50", "task2": "times the vertex colour"},
     "bad_transposed_and_schlick": {"task3": "transpose(mat3(T, B, N))", "task4": "(1 - clamp(V.normal, 0, 1))^5"},
     "bad_blinn_and_green_flipped": {"task1": "clamp(N.H, 0, 1)^50", "task3": "green channel has the wrong sign"},

@@ -263,3 +263,77 @@ def test_task3_a_component_wise_product_is_its_own_formula():
     nprime = formulas.unit(2 * c.texel - 1)
     said = _normal_said(formulas.unit(formulas.unit(c.T) * nprime))
     assert said.startswith("Your normal is normalize(T * n') (component by component"), said
+
+
+# --- a fitted coefficient names a malformed formula (third round; tests written before the code ran) ---
+
+
+def test_task1_reflect_written_out_with_coefficient_one_is_said_with_its_coefficient():
+    """vec3 R = dot(N, L) * N - L; (1 where reflect() has 2)."""
+    N, L, V = _phong_vectors()
+    r1 = formulas.dot(N, L)[:, None] * N - L
+    said = _phong_said(np.clip(formulas.dot(N, L), 0, 1), np.clip(formulas.dot(r1, V), 0, 1) ** 50)
+    assert (
+        "your specular is clamp(Rk.V, 0, 1)^50 (Rk = 1.0 * dot(N, L) * N - L, where R = reflect(-L, N) = "
+        "2.0 * dot(N, L) * N - L), where the exercise's is clamp(R.V, 0, 1)^50"
+    ) in said, said
+
+
+def test_task1_reflect_written_out_with_the_sign_of_l_slipped():
+    """vec3 R = 2.0 * dot(N, L) * N + L;"""
+    N, L, V = _phong_vectors()
+    r = 2 * formulas.dot(N, L)[:, None] * N + L
+    said = _phong_said(np.clip(formulas.dot(N, L), 0, 1), np.clip(formulas.dot(r, V), 0, 1) ** 50)
+    assert "(Rk = 2.0 * dot(N, L) * N + L, where R = reflect(-L, N)" in said, said
+
+
+def test_task1_a_coefficient_that_changes_from_case_to_case_is_not_said_as_one():
+    """R = k (N.L) N - L with k from 1 to 3 across the cases: no one coefficient, no Rk claimed."""
+    N, L, V = _phong_vectors()
+    k = np.linspace(1.0, 3.0, len(N))[:, None]
+    r = k * formulas.dot(N, L)[:, None] * N - L
+    c = phong_cases()
+    out = np.stack([np.clip(formulas.dot(N, L), 0, 1), np.clip(formulas.dot(r, V), 0, 1) ** 50], 1)
+    said = phong_behaviour.describe(out.astype(np.float32), c, 50.0, 2e-3, 5e-3, "computeDiffuseSpecIntens")
+    assert said is None or "Rk" not in said.does, said.does
+
+
+def test_task1_a_half_vector_left_unnormalised():
+    """float specular = pow(clamp(dot(N, L + V), 0.0, 1.0), 50.0);"""
+    N, L, V = _phong_vectors()
+    said = _phong_said(np.clip(formulas.dot(N, L), 0, 1), np.clip(formulas.dot(N, L + V), 0, 1) ** 50)
+    assert "your specular is clamp(N.H', 0, 1)^50 (H' = L + V, not normalised), where" in said, said
+
+
+def test_task3_the_texel_decoded_on_two_channels_only():
+    """vec3 nm = vec3(2.0 * t.xy - 1.0, t.z): the z channel as it comes."""
+    from vc10.grading.checks import normalmap as normalmap_probe
+
+    c = normalmap_probe.cases().texel
+    m = np.concatenate([2 * c[:, :2] - 1, c[:, 2:]], 1)
+    said = _normal_said(_frame_times(formulas.unit(m)))
+    assert said == (
+        "Your normal is normalize(T * m.x + B * m.y + N * m.z) with m = normalize(vec3(2c.x - 1, 2c.y - 1, c.z)) "
+        "from the normal-map texel c: 2c - 1 on x and y only, z the texel as it is (not mapped to 2c - 1), where "
+        "the exercise's m is normalize(2c - 1) on every channel."
+    ), said
+
+
+def test_task3_the_texel_encoded_again_on_one_channel():
+    """vec3 nm = vec3(2.0 * t.x - 1.0, t.y * 0.5 + 0.5, 2.0 * t.z - 1.0);"""
+    from vc10.grading.checks import normalmap as normalmap_probe
+
+    c = normalmap_probe.cases().texel
+    m = np.stack([2 * c[:, 0] - 1, 0.5 * c[:, 1] + 0.5, 2 * c[:, 2] - 1], 1)
+    said = _normal_said(_frame_times(formulas.unit(m)))
+    assert "m = normalize(vec3(2c.x - 1, 0.5c.y + 0.5, 2c.z - 1))" in said, said
+    assert "2c - 1 on x and z only, y encoded again (c * 0.5 + 0.5, the inverse of 2c - 1)" in said, said
+
+
+def test_task3_a_decode_alike_on_every_channel_is_not_said_per_channel():
+    """(c + 1) / 2 on all three channels is the uniform remap's, said as that (not channel by channel)."""
+    from vc10.grading.checks import normalmap as normalmap_probe
+
+    c = normalmap_probe.cases().texel
+    said = _normal_said(_frame_times(formulas.unit(0.5 * c + 0.5)))
+    assert "on every channel" not in said and "m = normalize(c + 1)" in said, said

@@ -35,6 +35,13 @@ def number(x: float) -> str:
     return f"{r:g}" if r != 0 else "0"
 
 
+def glsl_float(x: float) -> str:
+    """A constant as a GLSL float literal: 2.0, 0.5, 0.66 (GLSL ES 1.00 promotes no int to float,
+    so a formula a student pastes needs the point)."""
+    text = number(x)
+    return text if any(ch in text for ch in ".e") else f"{text}.0"
+
+
 def linear(coefficients: list[float], names: list[str], offset: float = 0.0) -> str:
     """``a u + b v + c`` in words: ``2u``, ``1 - v``, ``0.5u + 0.25``; terms with a zero
     coefficient left out."""

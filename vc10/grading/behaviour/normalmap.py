@@ -236,6 +236,33 @@ def remapped(got: np.ndarray, T, B, N, texel, ok: Callable[[np.ndarray], np.ndar
     return linear([a_], ["c"], b_), times, share
 
 
+# how a student decodes one channel of the texel: the exercise's 2c - 1, the texel as it is, the
+# encoding the wrong way round (c * 0.5 + 0.5); as (a, b) of a c + b
+DECODES = {"2c - 1": (2.0, -1.0), "c": (1.0, 0.0), "0.5c + 0.5": (0.5, 0.5)}
+
+
+def per_channel(
+    got: np.ndarray, T, B, N, texel, ok: Callable[[np.ndarray], np.ndarray]
+) -> tuple[list[str], float] | None:
+    """The exercise's normal with each channel of the texel decoded on its own, not all three alike
+    (2c - 1 on x and y, the texel as it is on z): every mix of :data:`DECODES` but the three
+    uniform ones (the exercise's, c itself and the inverse: the candidates and :func:`remapped`
+    hold them); (the decode per channel, the share) of the mix that explains most, where it
+    explains MIN_SHARE."""
+    unit = formulas.unit_or_zero
+    frame = np.stack([unit(T), unit(B), unit(N)], 2)  # columns T, B, N
+    best: tuple[float, list[str]] | None = None
+    for names in product(DECODES, repeat=3):
+        if len(set(names)) == 1:
+            continue
+        a = np.array([DECODES[k][0] for k in names])
+        b = np.array([DECODES[k][1] for k in names])
+        share = float(np.mean(ok(unit(np.einsum("nij,nj->ni", frame, a * texel + b)))))
+        if share >= MIN_SHARE and (best is None or share > best[0]):
+            best = (share, list(names))
+    return None if best is None else (best[1], best[0])
+
+
 def describe(
     out: np.ndarray, T, B, N, texel, base_texel, tol: float, moved: list[np.ndarray] | None = None
 ) -> Behaviour | None:
@@ -262,6 +289,10 @@ def describe(
         return Behaviour(
             words, normalmap_words.NORMAL_CHANGE, remap[2], (("normal", f"m = normalize({remap[0]})", RIGHT_M),)
         )
+    channels = per_channel(got, T, B, N, texel, ok)
+    if channels is not None:
+        words, m = normalmap_words.normal_per_channel(channels[0])
+        return Behaviour(words, normalmap_words.NORMAL_CHANGE, channels[1], (("normal", m, RIGHT_M),))
     found = fitted(got, T, B, N, texel, ok)
     if found is not None:
         words = normalmap_words.normal_fitted(found[0])

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vc10.exercise import formulas
-from vc10.grading.behaviour import MIN_SHARE, Behaviour, number
+from vc10.grading.behaviour import MIN_SHARE, Behaviour, glsl_float, number
 from vc10.grading.behaviour.search import Found, Terms, grown, join, products, smallest
 from vc10.grading.feedback import phong as phong_words
 
@@ -49,6 +49,7 @@ LEGEND = {
     "Vs": "Vs = normalize(cameraPos + position)",
     "Rs": "Rs = reflect(-Ls, N)",
     "Rn": "Rn = reflect(N, -L), reflect()'s arguments swapped",
+    "H'": "H' = L + V, not normalised",
 }
 CORE = ("N", "L", "R", "V", "H")  # in the order the course writes dot products: N.L before N.R (equal), R.V
 # each slip with the vectors it stands in for a dot product with (L' in N.L, V' in R.V and N.V, ...)
@@ -63,8 +64,9 @@ PARTNERS = {
     "Vs": ("N", "R"),
     "Rs": ("V",),
     "Rn": ("V",),
+    "H'": ("N",),
 }
-UNBOUNDED = {"L'", "V'", "R'"}  # not unit length: their dot products leave [-1, 1]
+UNBOUNDED = {"L'", "V'", "R'", "H'"}  # not unit length: their dot products leave [-1, 1]
 MAX_SIZE = 6  # leaves and operations: clamp(R.V, 0, 1)^50 is 3, 0.5 * clamp(N.L, 0, 1) * clamp(R.V, 0, 1)^50 is 6
 FACTORS = ("N.L", "N.V", "N.H", "R.V", "L.V")  # what a term is multiplied by (clamped)
 SEARCHED = "N, L, V, R, H and the arguments"
@@ -94,6 +96,7 @@ def vectors(c) -> dict[str, np.ndarray]:
         "Vs": unit(c.camera + c.position),
         "Rs": 2 * dot(N, unit(c.light + c.position))[:, None] * N - unit(c.light + c.position),
         "Rn": N - 2 * dot(N, L)[:, None] * L,
+        "H'": L + V,
     }
 
 
@@ -117,7 +120,11 @@ def atoms(c) -> tuple[Terms, np.ndarray]:
 def terms(c) -> tuple[Terms, np.ndarray]:
     """The atoms as they are, clamped to [0, 1], as |x| (and max(x, 0) where clamp differs): what
     a term of a Phong function is before a power or a factor; and whether each lies in [0, 1]."""
-    a, bounded = atoms(c)
+    return forms(*atoms(c))
+
+
+def forms(a: Terms, bounded: np.ndarray) -> tuple[Terms, np.ndarray]:
+    """:func:`terms` of the atoms ``a`` (``bounded``: whether each stays in [-1, 1])."""
     clamp = Terms([f"clamp({t}, 0, 1)" for t in a.texts], a.sizes + 1, np.clip(a.values, 0, 1), a.legend)
     plus = np.array([not t.startswith("-") for t in a.texts])
     pos = a.pick(plus)  # |-x| is |x|
@@ -128,12 +135,52 @@ def terms(c) -> tuple[Terms, np.ndarray]:
     return join(a, clamp, absolute, maximum), inside
 
 
+RK = "Rk"  # reflect()'s formula written out with a coefficient of the student's own
+SMALLEST_PRODUCT = 5  # clamp(N.L, 0, 1) * clamp(R.V, 0, 1): no product or sum is smaller
+
+
+def fitted_reflections(target: np.ndarray, c, exponent: float) -> tuple[Terms, np.ndarray]:
+    """Atoms Rk.V and -Rk.V for R written out with a coefficient other than 2, Rk = k (N.L) N - L
+    (or + L, a sign slip): where the specular is clamp(Rk.V, 0, 1)^e with the exercise's e and
+    inside (0, 1), its e-th root is k (N.L)(N.V) -+ L.V, linear in k: k by least squares, rounded
+    to two decimals. None where k rounds to 0 (then it is L.V, the grammar's) or is the exercise's
+    2 with -L (R itself); each atom's legend holds its own definition; all unbounded."""
+    v = vectors(c)
+    nl, nv, lv = formulas.dot(v["N"], v["L"]), formulas.dot(v["N"], v["V"]), formulas.dot(v["L"], v["V"])
+    with np.errstate(invalid="ignore"):
+        use = np.isfinite(target) & (target > 1e-3) & (target < 0.999) & (np.abs(nl * nv) > 0.05)
+    texts, rows, legend = [], [], []
+    if use.sum() < 5:
+        return Terms([], np.zeros(0, int), np.zeros((0, len(target))), []), np.zeros(0, bool)
+    root = np.power(target[use], 1.0 / exponent)
+    a = (nl * nv)[use]
+    for sign, op in ((-1.0, "-"), (1.0, "+")):
+        k = round(float(np.sum(a * (root - sign * lv[use])) / np.sum(a * a)), 2)
+        if k == 0 or (sign < 0 and k == 2) or not np.isfinite(k):
+            continue
+        q = k * nl * nv + sign * lv
+        words = f"{RK} = {glsl_float(k)} * dot(N, L) * N {op} L, where R = reflect(-L, N) = 2.0 * dot(N, L) * N - L"
+        for s in (1, -1):
+            texts.append(f"{'-' if s < 0 else ''}{RK}.V")
+            rows.append(s * q)
+            legend.append(frozenset({words}))
+    return Terms(texts, np.full(len(texts), 2), np.array(rows).reshape(len(texts), -1), legend), np.zeros(
+        len(texts), bool
+    )
+
+
 def search(
-    target: np.ndarray, c, agree_with: Callable[[np.ndarray, slice], np.ndarray], own: np.ndarray | None = None
+    target: np.ndarray,
+    c,
+    agree_with: Callable[[np.ndarray, slice], np.ndarray],
+    own: np.ndarray | None = None,
+    exponent: float | None = None,
 ) -> Found | None:
     """The smallest expression of :data:`SEARCHED` (at most :data:`MAX_SIZE`) that gives ``target``
-    (one output of the student's function) on :data:`MIN_SHARE` of the cases, or None. Products
-    (size 5 and up), then sums of two terms, are tried only where nothing smaller fits."""
+    (one output of the student's function) on :data:`MIN_SHARE` of the cases, or None. Where
+    nothing of the grammar's terms and their powers, factors and affine maps fits, R written out
+    with a fitted coefficient (:func:`fitted_reflections`, given the ``exponent``), then products
+    (size 5 and up), then sums of two terms."""
     base, inside = terms(c)
     value = float(np.round(np.nanmedian(target), 2)) if np.isfinite(target).any() else 0.0
     constant = Terms([number(value)], np.ones(1, int), np.full((1, len(target)), value), [frozenset()])
@@ -145,13 +192,22 @@ def search(
     found = smallest(join(constant, yours, base, grown(base, target, inside)), lambda v: agree_with(v, slice(None)))
     if found is not None:
         return found
+    written = None
+    rk, rk_inside = forms(*fitted_reflections(target, c, exponent)) if exponent is not None else (None, None)
+    if rk is not None and len(rk):
+        every = join(rk, grown(rk, target, rk_inside))
+        written = smallest(every.pick(every.sizes <= MAX_SIZE), lambda v: agree_with(v, slice(None)))
+        if written is not None and written.size < SMALLEST_PRODUCT:
+            return written
     clamped = base.pick(np.array([t.startswith("clamp(") for t in base.texts]))
     factors = clamped.pick(np.isin(clamped.texts, [f"clamp({f}, 0, 1)" for f in FACTORS]))
     factors = join(factors, yours)
     nonzero = clamped.pick(np.abs(clamped.values).max(axis=1) > 1e-3)  # x + 0 is x, found already
-    return products(factors, clamped, target, agree_with, MAX_SIZE) or products(
+    product = products(factors, clamped, target, agree_with, MAX_SIZE) or products(
         factors, nonzero, target, agree_with, MAX_SIZE, "+"
     )
+    found_ = [f for f in (written, product) if f is not None]
+    return min(found_, key=lambda f: (f.size, -f.share)) if found_ else None
 
 
 def describe(
@@ -176,7 +232,9 @@ def describe(
     diffuse = None if d_right else search(d, c, lambda p, cols: np.abs(d[cols] - p) <= tol)
     specular = None
     if not s_right:
-        specular = search(s, c, lambda p, cols: np.abs(s[cols] - p) <= tol + rel * np.abs(p), own=np.clip(d, -2, 2))
+        specular = search(
+            s, c, lambda p, cols: np.abs(s[cols] - p) <= tol + rel * np.abs(p), own=np.clip(d, -2, 2), exponent=exponent
+        )
     if specular is None and not s_right and d_right and _wrong_where_negative(s, ref, c, tol, rel):
         return Behaviour(phong_words.phong_wrong_where_negative(), phong_words.PHONG_NEGATIVE_CHANGE, d_ok)
     found = [f for f in (diffuse, specular) if f is not None]
@@ -213,6 +271,7 @@ def _said(found, exponent: float) -> str | None:
     if found is None:
         return None
     legend = [LEGEND[k] for k in LEGEND if k in found.legend]
+    legend += sorted(k for k in found.legend if k not in LEGEND)  # a fitted vector's own definition (Rk)
     if found.text == f"clamp(N.L, 0, 1) + clamp(R.V, 0, 1)^{exponent:g}":
         legend.append(phong_words.SUM_OF_BOTH)
     return found.text + (f" ({'; '.join(legend)})" if legend else "")

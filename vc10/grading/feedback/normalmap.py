@@ -61,6 +61,33 @@ def normal_remapped(remap: str, times: int) -> str:
     )
 
 
+def _decoded(decode: str, channel: str) -> str:
+    """One channel's decode as written: 2c.x - 1, c.z, 0.5c.y + 0.5."""
+    return decode.replace("c", f"c.{channel}", 1)
+
+
+def normal_per_channel(decodes: list[str]) -> tuple[str, str]:
+    """(the sentence, m as a formula) for a texel decoded channel by channel: ``decodes`` per
+    x, y, z, each "2c - 1", "c" or "0.5c + 0.5"."""
+    m = f"m = normalize(vec3({', '.join(d.replace('c', f'c.{k}', 1) for d, k in zip(decodes, 'xyz'))}))"
+    groups: dict[str, list[str]] = {}
+    for d, k in zip(decodes, "xyz"):
+        groups.setdefault(d, []).append(k)
+    parts = [f"2c - 1 on {' and '.join(groups['2c - 1'])} only"] if "2c - 1" in groups else []
+    parts += [f"{' and '.join(ks)} {_AS[d]}" for d, ks in groups.items() if d != "2c - 1"]
+    text = (
+        f"Your normal is normalize(T * m.x + B * m.y + N * m.z) with {m} from the normal-map texel c: "
+        f"{', '.join(parts)}, where the exercise's m is normalize(2c - 1) on every channel"
+    )
+    return sentence(text), m
+
+
+_AS = {
+    "c": "the texel as it is (not mapped to 2c - 1)",
+    "0.5c + 0.5": "encoded again (c * 0.5 + 0.5, the inverse of 2c - 1)",
+}
+
+
 def normal_fitted(formula: str) -> str:
     """A normal summed from the frame and the texel with coefficients of the student's own."""
     return sentence(f"Your normal is {formula}, with {_NPRIME}; the exercise's is {_RIGHT}")
