@@ -164,13 +164,13 @@ MISTAKES: dict[str, tuple[int, str, str]] = {
         _phong(_LV + _D + "    vec3 H = L + V;\n    float specular = pow(clamp(dot(N, H), 0.0, 1.0), 50.0);\n"),
         "your specular is clamp(N.H', 0, 1)^50 (H' = L + V, not normalised)",
     ),
-    "texel's z not decoded": (
+    "texel's green not decoded": (
         3,
         "    vec3 N = normalize(world_normal.xyz);\n    vec3 T = normalize(world_tang.xyz);\n"
         "    vec3 B = normalize(world_bitang.xyz);\n    vec3 t = texture2D(uSamplerNormalMap, texCoord).xyz;\n"
-        "    vec3 nm = normalize(vec3(2.0 * t.xy - 1.0, t.z));\n"
+        "    vec3 nm = normalize(vec3(2.0 * t.x - 1.0, t.y, 2.0 * t.z - 1.0));\n"
         "    vec3 normal = normalize(T * nm.x + B * nm.y + N * nm.z);\n",
-        "m = normalize(vec3(2c.x - 1, 2c.y - 1, c.z)) from the normal-map texel c: 2c - 1 on x and y only",
+        "m = normalize(vec3(2c.x - 1, c.y, 2c.z - 1)) from the normal-map texel c: 2c - 1 on x and z only",
     ),
     "mirror law with 1 for 2": (
         4,
