@@ -179,6 +179,14 @@ MISTAKES: dict[str, tuple[int, str, str]] = {
         "    r = (uViewSkyboxMatrix * vec4(r, 0.0)).xyz;\n    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
         "looks up (uViewSkyboxMatrix * vec4(I - 1.0 * dot(normal, I) * normal, 0.0)).xyz (the mirror law",
     ),
+    "view vector unnormalised in the weight": (
+        4,
+        "    vec3 V = uCameraPos.xyz - world_pos.xyz;\n"
+        + _K4
+        + _R4
+        + "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n",
+        "weights it by 1 - clamp(V'.normal, 0, 1) (V' = uCameraPos.xyz - world_pos.xyz, not normalised), where",
+    ),
     "mirror law with V in the dot": (
         4,
         _V4 + _K4 + "    vec3 I = normalize(world_pos.xyz - uCameraPos.xyz);\n"

@@ -362,3 +362,20 @@ def _without_gloss(text: str) -> str:
         if depth == 0:
             return text[: i - 1] if i > 0 and text[i - 1] == " " else text
     return text
+
+
+def test_a_weight_from_the_view_vector_left_unnormalised():
+    """vec3 V = uCameraPos.xyz - world_pos.xyz; float k = 1.0 - clamp(dot(V, normal), 0.0, 1.0);
+    (the lookup reflect(-V, normal) keeps its direction: only the weight shows the slip)."""
+    assert SCENE.distance is not None
+    far = np.linalg.norm(CASES.position - CASES.camera, axis=1) * np.sum(-SCENE.I * SCENE.normal, axis=1)
+    s = said(lambda m: turn(m, reflect(SCENE.I, SCENE.normal)), k=1 - np.clip(far, 0, 1))
+    assert s == (
+        "Your reflection looks up the right direction, but weights it by 1 - clamp(V'.normal, 0, 1) (V' = "
+        "uCameraPos.xyz - world_pos.xyz, not normalised), where the exercise's weight is 1 - clamp(V.normal, 0, 1)."
+    ), s
+    import dataclasses
+
+    unknown = dataclasses.replace(SCENE, distance=None)  # the distance not known: V' is never said
+    s = said(lambda m: turn(m, reflect(SCENE.I, SCENE.normal)), k=1 - np.clip(far, 0, 1), scene=unknown)
+    assert "V'" not in s, s

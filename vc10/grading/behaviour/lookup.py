@@ -19,13 +19,15 @@ ANGLE = 0.02  # rad, as the probe's: a lookup agrees with a formula within this 
 class Scene:
     """What the region has at hand on the probe's cases, each (n, 3) unit: the incident vector I
     from the camera, the region's ``normal``, ``world_normal``, the incident vector from
-    ``world_light``; and ``uViewSkyboxMatrix`` per run (label -> 4x4, row-major)."""
+    ``world_light``; ``uViewSkyboxMatrix`` per run (label -> 4x4, row-major); and the distance
+    from the camera, (n,), where known (a view vector left unnormalised is that long)."""
 
     I: np.ndarray
     normal: np.ndarray
     world_normal: np.ndarray
     light_incident: np.ndarray
     mats: dict[str, np.ndarray]
+    distance: np.ndarray | None = None
 
 
 @dataclass(frozen=True)

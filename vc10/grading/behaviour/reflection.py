@@ -175,8 +175,9 @@ def describe(
     vn = np.clip(formulas.dot(V, scene.normal), 0, 1)
     vn0 = np.clip(formulas.dot(V, scene.world_normal), 0, 1)
     lengths = np.stack([np.linalg.norm(r, axis=1) for r in rgbs.values()])
+    far = None if scene.distance is None else scene.distance * formulas.dot(V, scene.normal)  # V'.normal
     weight, w_share = weight_of(
-        lengths, vn, vn0, formulas.dot(V, scene.normal), formulas.dot(V, scene.world_normal), weight_tol
+        lengths, vn, vn0, formulas.dot(V, scene.normal), formulas.dot(V, scene.world_normal), weight_tol, far
     )
     right_w = weight == RIGHT_WEIGHT
     seen = lengths > SEEN

@@ -26,18 +26,27 @@ def weights(vn: np.ndarray, vn0: np.ndarray) -> dict[str, np.ndarray]:
 MAX_WEIGHT_SIZE = 5  # leaves and operations: 0.5 * (1 - clamp(V.normal, 0, 1)) is 5
 
 
-def weight_search(lengths: np.ndarray, vn: np.ndarray, vn0: np.ndarray, tol: float) -> Found | None:
+UNNORMALISED = "V' = uCameraPos.xyz - world_pos.xyz, not normalised"
+
+
+def weight_search(
+    lengths: np.ndarray, vn: np.ndarray, vn0: np.ndarray, tol: float, far: np.ndarray | None = None
+) -> Found | None:
     """The smallest expression of V.normal and V.world_normal (as they are, clamped, |x|, 1 - x,
-    with fitted powers, factors and affine maps, or a constant) that is the lookup's weight under
-    every skybox (``lengths``: (runs, n) the lengths of colReflected)."""
+    with fitted powers, factors and affine maps, or a constant), and of V'.normal with V' the view
+    vector left unnormalised (``far``: V'.normal, clamped or not), that is the lookup's weight
+    under every skybox (``lengths``: (runs, n) the lengths of colReflected)."""
     texts, rows = [], []
-    for name, q in (("V.normal", vn), ("V.world_normal", vn0)):
-        for sign in ("", "-"):
+    for name, q in (("V.normal", vn), ("V.world_normal", vn0), ("V'.normal", far)):
+        if q is None:
+            continue
+        for sign in ("", "-") if name != "V'.normal" else ("",):  # -V' clamped is 1 - V' clamped nearly everywhere
             x = q if not sign else -q
             texts += [f"{sign}{name}", f"clamp({sign}{name}, 0, 1)", f"1 - clamp({sign}{name}, 0, 1)"]
             rows += [x, np.clip(x, 0, 1), 1 - np.clip(x, 0, 1)]
-        texts += [f"|{name}|", f"1 - |{name}|"]
-        rows += [np.abs(q), 1 - np.abs(q)]
+        if name != "V'.normal":  # |V'.N| leaves [0, 1]: no power of it is fitted
+            texts += [f"|{name}|", f"1 - |{name}|"]
+            rows += [np.abs(q), 1 - np.abs(q)]
     sizes = np.array([1 + t.count("(") + t.count("|") // 2 + t.startswith("1 - ") for t in texts])
     base = Terms(texts, sizes, np.array(rows), [frozenset()] * len(texts))
     target = lengths.max(axis=0)
@@ -49,9 +58,10 @@ def weight_search(lengths: np.ndarray, vn: np.ndarray, vn0: np.ndarray, tol: flo
     return smallest(every, lambda v: np.abs(lengths[None, :, :] - v[:, None, :]).max(axis=1) <= tol)
 
 
-def weight_of(lengths, vn, vn0, raw_vn, raw_vn0, tol: float) -> tuple[str | None, float]:
-    """The weight's formula (:func:`weights`, a fitted power of 1 - V.N, else the weight search)
-    and the share of the cases it explains; None where nothing fits."""
+def weight_of(lengths, vn, vn0, raw_vn, raw_vn0, tol: float, far=None) -> tuple[str | None, float]:
+    """The weight's formula (:func:`weights`, a fitted power of 1 - V.N, else the weight search;
+    ``far``: V'.normal, the view vector unnormalised) and the share of the cases it explains; None
+    where nothing fits."""
     w_shares = {k: float(np.mean(np.abs(lengths - w).max(axis=0) <= tol)) for k, w in weights(vn, vn0).items()}
     length = lengths.max(axis=0)
     # V.N clamped to 0 (a surface facing away) makes log(1 - V.N) 0: no power is measured there
@@ -68,8 +78,10 @@ def weight_of(lengths, vn, vn0, raw_vn, raw_vn0, tol: float) -> tuple[str | None
     name = max(w_shares, key=lambda k: w_shares[k])
     if w_shares[name] >= MIN_SHARE:
         return name, w_shares[name]
-    found = weight_search(lengths, raw_vn, raw_vn0, tol)  # none of the weights students are known to write
-    return (found.text, found.share) if found is not None else (None, 0.0)
+    found = weight_search(lengths, raw_vn, raw_vn0, tol, far)  # none of the weights students are known to write
+    if found is None:
+        return None, 0.0
+    return (f"{found.text} ({UNNORMALISED})" if "V'" in found.text else found.text), found.share
 
 
 def weight_text(weight: str) -> str:

@@ -141,6 +141,7 @@ def scene(c: Cases) -> behaviour.Scene:
         c.world_normal,
         formulas.unit(c.position - c.light),
         skybox_matrices(),
+        np.linalg.norm(c.position - c.camera, axis=1),
     )
 
 
