@@ -38,7 +38,9 @@ def mirror_vector(base: tuple[str, ...], coefficients: tuple[float, float], v: d
     return b * v[y] - k * formulas.dot(v[n], v[x])[:, None] * v[n]
 
 
-def _fit_pair(t: np.ndarray, p: np.ndarray, q: np.ndarray, u: np.ndarray | None, use: np.ndarray):
+def _fit_pair(
+    t: np.ndarray, p: np.ndarray, q: np.ndarray, u: np.ndarray | None, use: np.ndarray
+) -> tuple[float, float] | None:
     """(a, b) with ``t`` (runs, n, 3) unit along a p + b q + u on the cases ``use``: least squares
     of t x (a p + b q + u) = 0; where u is None (only the direction counts) a and b are known up to
     a positive factor: the smallest eigenvector, the sign that points along t. None where too few
@@ -50,12 +52,12 @@ def _fit_pair(t: np.ndarray, p: np.ndarray, q: np.ndarray, u: np.ndarray | None,
     if u is None:
         a, b = np.linalg.eigh(g)[1][:, 0]
         along = np.sum(t[use] * (a * p[use] + b * q[use]))
-        return (a, b) if along >= 0 else (-a, -b)
+        return (float(a), float(b)) if along >= 0 else (-float(a), -float(b))
     cu = np.cross(t, u)[use]
     if abs(np.linalg.det(g)) < 1e-12 * max(float(np.abs(g).max()), 1e-300) ** 2:
         return None
     a, b = np.linalg.solve(g, -np.array([np.sum(cp * cu), np.sum(cq * cu)]))
-    return a, b
+    return float(a), float(b)
 
 
 def _written_mirror(y: str, x: str, n: str, a: float, b: float, scaled: bool) -> list[Lookup]:
@@ -109,7 +111,7 @@ def mirror_search(scene: Scene, d: dict[str, np.ndarray], seen: np.ndarray) -> t
                 with np.errstate(invalid="ignore", divide="ignore"):
                     cos = np.sum(back * guess, axis=-1) / np.linalg.norm(guess, axis=-1)
                 keep = use & (cos >= np.cos(REFIT))
-            for look in _written_mirror(y, x, n, *fit, turn == "point") if fit is not None else []:
+            for look in _written_mirror(y, x, n, fit[0], fit[1], turn == "point") if fit is not None else []:
                 look = dataclasses.replace(look, turn=turn)
                 share = _lookup_share(look, v, mats, dd, seen)
                 key = (look.size, -share)

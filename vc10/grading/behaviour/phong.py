@@ -193,9 +193,9 @@ def search(
     if found is not None:
         return found
     written = None
-    rk, rk_inside = forms(*fitted_reflections(target, c, exponent)) if exponent is not None else (None, None)
-    if rk is not None and len(rk):
-        every = join(rk, grown(rk, target, rk_inside))
+    rk = forms(*fitted_reflections(target, c, exponent)) if exponent is not None else None
+    if rk is not None and len(rk[0]):
+        every = join(rk[0], grown(rk[0], target, rk[1]))
         written = smallest(every.pick(every.sizes <= MAX_SIZE), lambda v: agree_with(v, slice(None)))
         if written is not None and written.size < SMALLEST_PRODUCT:
             return written
