@@ -246,7 +246,8 @@ def test_the_mirror_law_with_the_view_vector_in_the_dot():
     V = -SCENE.I
     s = said(lambda m: turn(m, mirror(SCENE.I, V, SCENE.normal, 2.0)))
     assert "looks up (uViewSkyboxMatrix * vec4(I - 2.0 * dot(normal, V) * normal, 0.0)).xyz" in s, s
-    assert "with V in dot() where it has I" in s, s
+    # I + 2.0 * dot(normal, I) * normal is the same vector: the words give both spellings
+    assert "with V in dot() where it has I (the same as I + 2.0 * dot(normal, I) * normal)" in s, s
 
 
 def test_the_mirror_law_about_world_normal_with_its_own_coefficient_and_no_turn():

@@ -144,6 +144,7 @@ def lookup_formula(
 
 
 MIRROR_LAW = "reflect(I, normal) = I - 2.0 * dot(normal, I) * normal"
+_REVERSED = {("I", "V"), ("V", "I"), ("Il", "L"), ("L", "Il")}  # (a vector, its negation)
 
 
 def _mirror_gloss(base: tuple[str, ...], coefficients: tuple[float, float]) -> str:
@@ -156,7 +157,10 @@ def _mirror_gloss(base: tuple[str, ...], coefficients: tuple[float, float]) -> s
     if k != 2:
         parts.append(f"{glsl_float(k)} where it has 2.0")
     if x != "I":
-        parts.append(f"{_VECTOR[x]} in dot() where it has I")
+        same = ""
+        if (y, x) in _REVERSED:  # Y - k dot(N, -Y) N is Y + k dot(N, Y) N: either spelling, one formula
+            same = f" (the same as {_VECTOR[y]} + {glsl_float(k)} * dot({_VECTOR[n]}, {_VECTOR[y]}) * {_VECTOR[n]})"
+        parts.append(f"{_VECTOR[x]} in dot() where it has I{same}")
     if n != "normal":
         parts.append(f"{_VECTOR[n]} where it has normal")
     if not parts:
