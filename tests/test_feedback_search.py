@@ -181,6 +181,21 @@ def test_task1_reflect_with_its_arguments_swapped_is_its_own_vector():
     assert "your specular is clamp(Rn.V, 0, 1)^50 (Rn = reflect(N, -L)" in said, said
 
 
+def test_task1_no_fitted_reflection_is_an_empty_set_of_terms_not_a_crash():
+    """Where the specular's e-th root gives k = 0 for both signs, fitted_reflections has no atom:
+    forms() of no atoms is no terms (its mask was a float array once, and indexing with it raised
+    IndexError, the whole grade "vc10's fault": seen on a held-out hand-in whose specular is
+    pow() with its arguments swapped)."""
+    c = phong_cases()
+    empty = search.Terms([], np.zeros(0, int), np.zeros((0, len(c.position))), [])
+    terms, inside = phong_behaviour.forms(empty, np.zeros(0, bool))
+    assert terms.texts == [] and inside.dtype == bool and len(inside) == 0
+    N, L, V = _phong_vectors()
+    diffuse = np.clip(formulas.dot(N, L), 0, 1)
+    said = _phong_said(diffuse, np.full(len(diffuse), 0.5))  # a constant: the grammar's, beside
+    assert "your specular is 0.5" in said, said
+
+
 def test_task1_a_sum_of_the_exercises_two_terms_is_found_and_said_as_one():
     N, L, V = _phong_vectors()
     R = 2 * formulas.dot(N, L)[:, None] * N - L

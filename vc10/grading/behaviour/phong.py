@@ -126,7 +126,7 @@ def terms(c) -> tuple[Terms, np.ndarray]:
 def forms(a: Terms, bounded: np.ndarray) -> tuple[Terms, np.ndarray]:
     """:func:`terms` of the atoms ``a`` (``bounded``: whether each stays in [-1, 1])."""
     clamp = Terms([f"clamp({t}, 0, 1)" for t in a.texts], a.sizes + 1, np.clip(a.values, 0, 1), a.legend)
-    plus = np.array([not t.startswith("-") for t in a.texts])
+    plus = np.array([not t.startswith("-") for t in a.texts], bool)  # bool even when empty
     pos = a.pick(plus)  # |-x| is |x|
     absolute = Terms([f"|{t}|" for t in pos.texts], pos.sizes + 1, np.abs(pos.values), pos.legend)
     free = a.pick(~bounded)
