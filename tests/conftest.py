@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import time
 from collections.abc import Callable
@@ -33,12 +34,12 @@ GL_FIXTURES = frozenset({"session_ctx", "ctx", "session_renderer", "renderer", "
 # Module fixtures that grade many hand-ins (or one, read by many tests), by module: the tests that
 # read one run on one pytest-xdist worker (``--dist loadgroup``, pyproject.toml), which grades
 # them once. Under plain ``--dist load`` every worker that ran any of those tests graded them all
-# again (the hostile batch: 160 s of two loaded cores, twice).
+# again (the hostile batch: 160 s of two loaded cores, twice). The corpus (:func:`corpus`) is
+# graded in two halves, one per worker, whichever module reads it.
 SHARED_GRADES = {
     "test_classbook": "graded",  # a Moodle export through grade_batch
-    "test_feedback": ("left_out", "unlisted"),  # every listed mistake left out in turn; the unlisted ones
+    "test_feedback": "left_out",  # every listed mistake left out in turn
     "test_feedback_search": "ours",  # the search's own mistakes
-    "test_grade": "graded",  # the whole corpus
     "test_hostile": "batch",  # every hostile hand-in in one grade-batch
     "test_setup": "fresh_venv",  # a wheel built from the source tree (two at once race in its build/)
     "test_student_report": "graded_report",  # one `vc10 grade --report`
@@ -56,6 +57,52 @@ def pytest_collection_modifyitems(config, items):
         shared = SHARED_GRADES.get(item.path.stem, ())
         for fixture in sorted(names.intersection((shared,) if isinstance(shared, str) else shared)):
             item.add_marker(pytest.mark.xdist_group(f"{item.path.stem}.{fixture}"))
+        if "corpus" in names:
+            item.add_marker(pytest.mark.xdist_group(f"corpus.{_corpus_half(item)}"))
+
+
+CORPUS = REPO / "tests" / "submissions"
+EXPECTED = json.loads((CORPUS / "expected.json").read_text())  # the corpus' hand-written verdicts
+HALVES = ("a", "b")
+
+
+def corpus_path(name: str) -> Path:
+    return CORPUS / name if EXPECTED[name]["form"] == "folder" else CORPUS / f"{name}.js"
+
+
+def half_of(name: str) -> str:
+    """Which half of the corpus ``name`` is in: every other one by name, so that each half holds
+    about as many failing hand-ins (the ones that cost a grade its explanations)."""
+    return HALVES[sorted(EXPECTED).index(name) % 2]
+
+
+def _corpus_half(item) -> str:
+    """The half a test that reads :func:`corpus` reads: its ``name``'s, or its ``half``."""
+    params = getattr(getattr(item, "callspec", None), "params", {})
+    if params.get("name") in EXPECTED:
+        return half_of(params["name"])
+    if params.get("half") in HALVES:
+        return params["half"]
+    raise pytest.UsageError(f"{item.nodeid} reads the corpus: parametrize it by a corpus `name` or a `half`")
+
+
+class CorpusGrades:
+    """The corpus graded in-process, each hand-in once per worker, when a test first asks for it."""
+
+    def __init__(self, grader, work: Path) -> None:
+        self.grader, self.work = grader, work
+        self._done: dict = {}
+
+    def __getitem__(self, name: str):
+        from vc10.grading.handin.submission import read_submission
+
+        if name not in self._done:
+            self._done[name] = self.grader.grade(read_submission(corpus_path(name), self.work))
+        return self._done[name]
+
+    def half(self, half: str) -> dict:
+        """Every hand-in of ``half``, by name."""
+        return {name: self[name] for name in sorted(EXPECTED) if half_of(name) == half}
 
 
 def pytest_report_header(config):
@@ -166,6 +213,20 @@ def grade_seconds(tmp_path_factory) -> float:
     )
     assert done.returncode == 0, done.stderr
     return time.monotonic() - start
+
+
+@pytest.fixture(scope="session")
+def corpus(session_ctx, tmp_path_factory):
+    """The corpus (tests/submissions) graded on vc10's own scene and the shipped rubric, shared by
+    every module that reads it (tests/test_grade.py, tests/test_feedback.py): a test reads one
+    hand-in (a ``name`` parameter) or one half (``half``), and runs on the worker that grades
+    that half (:func:`pytest_collection_modifyitems`)."""
+    from vc10.grading.grader import Grader
+    from vc10.grading.rubric import load_rubric
+
+    g = Grader(session_ctx, vc10.default_scene(), load_rubric(), tmp_path_factory.mktemp("corpus-grader"))
+    yield CorpusGrades(g, tmp_path_factory.mktemp("corpus"))
+    g.close()
 
 
 def eventually(condition: Callable[[], bool], within_s: float = 60.0, step_s: float = 0.05) -> bool:

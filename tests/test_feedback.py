@@ -122,12 +122,6 @@ UNLISTED = {
 }
 
 
-@pytest.fixture(scope="module")
-def unlisted(grader, tmp_path_factory):
-    work = tmp_path_factory.mktemp("unlisted")
-    return {name: grader.grade(read_submission(CORPUS / name, work)) for name in UNLISTED}
-
-
 def test_at_least_15_unlisted_mistakes_in_the_corpus():
     expected = json.loads((CORPUS / "expected.json").read_text())
     assert set(UNLISTED) <= set(expected) and len(UNLISTED) >= 15
@@ -137,16 +131,16 @@ def test_at_least_15_unlisted_mistakes_in_the_corpus():
 
 
 @pytest.mark.parametrize("name", sorted(UNLISTED))
-def test_unlisted_mistakes_are_described(unlisted, name):
-    for t in unlisted[name].tasks:
+def test_unlisted_mistakes_are_described(corpus, name):
+    for t in corpus[name].tasks:
         if t.tag in UNLISTED[name]:
             assert not t.passed and UNLISTED[name][t.tag].lower() in t.summary.lower(), (t.tag, t.summary)
 
 
 @pytest.mark.parametrize("name", sorted(UNLISTED))
-def test_unlisted_mistakes_are_never_named_as_listed_ones(unlisted, name):
+def test_unlisted_mistakes_are_never_named_as_listed_ones(corpus, name):
     listed = {"bad_blinn_and_green_flipped": "task3"}  # that one is the catalogue's
-    for t in unlisted[name].tasks:
+    for t in corpus[name].tasks:
         if t.tag in UNLISTED[name] and listed.get(name) != t.tag:
             for m in LIGHTING.mistakes:
                 assert m.hint[:30].lower() not in t.summary.lower(), (t.tag, m.name, t.summary)

@@ -21,11 +21,9 @@ from vc10.grading.platforms import gradescope
 from vc10.grading.rubric import load_rubric
 from vc10.grading.webgl import check_webgl1
 
-from .conftest import looping_javascript
+from .conftest import CORPUS, EXPECTED, HALVES, corpus_path, half_of, looping_javascript
 
 HERE = Path(__file__).resolve().parent
-CORPUS = HERE / "submissions"
-EXPECTED = json.loads((CORPUS / "expected.json").read_text())
 REPO = HERE.parent
 
 
@@ -34,30 +32,20 @@ def grader(session_ctx, tmp_path_factory):
     return Grader(session_ctx, vc10.default_scene(), load_rubric(), tmp_path_factory.mktemp("grade"))
 
 
-def corpus_path(name: str) -> Path:
-    return CORPUS / name if EXPECTED[name]["form"] == "folder" else CORPUS / f"{name}.js"
-
-
 SOLUTION_JS = CORPUS / "ok_solution" / "shaders" / "fragmentShader.js"
 
 
-@pytest.fixture(scope="module")
-def graded(grader, tmp_path_factory):
-    work = tmp_path_factory.mktemp("subs")
-    return {name: grader.grade(read_submission(corpus_path(name), work)) for name in EXPECTED}
-
-
 @pytest.mark.parametrize("name", sorted(EXPECTED))
-def test_corpus_verdicts(graded, name):
-    got = {t.tag: graded[name].counts(t) for t in graded[name].tasks}  # a shader the page refuses: none
+def test_corpus_verdicts(corpus, name):
+    got = {t.tag: corpus[name].counts(t) for t in corpus[name].tasks}  # a shader the page refuses: none
     assert got == EXPECTED[name]["tests"], (
         EXPECTED[name]["what"],
-        [(t.name, t.summary, t.output, t.method) for t in graded[name].tasks],
+        [(t.name, t.summary, t.output, t.method) for t in corpus[name].tasks],
     )
 
 
-def _out(graded, name, tag):
-    t = next(t for t in graded[name].tasks if t.tag == tag)
+def _out(corpus, name, tag):
+    t = next(t for t in corpus[name].tasks if t.tag == tag)
     return "\n".join([t.summary] + t.output + [t.region, t.method] + t.details)
 
 
@@ -133,11 +121,12 @@ def _out(graded, name, tag):
         ("bad_js_normalised_into_wrong", "task3-js", "normalised into the wrong vector"),
     ],
 )
-def test_feedback_names_the_cause(graded, name, tag, words):
-    assert words in _out(graded, name, tag)
+def test_feedback_names_the_cause(corpus, name, tag, words):
+    assert words in _out(corpus, name, tag)
 
 
-def test_every_failing_verdict_leads_with_a_cause_or_a_counterexample(graded):
+@pytest.mark.parametrize("half", HALVES)
+def test_every_failing_verdict_leads_with_a_cause_or_a_counterexample(corpus, half):
     """Issue "Feedback that teaches" and issue 28: no failing test leaves the student with only
     "the picture differs": its first sentence names the known mistake or says what the region
     computes; where neither, a counterexample follows (or the course staff are told)."""
@@ -149,7 +138,7 @@ def test_every_failing_verdict_leads_with_a_cause_or_a_counterexample(graded):
         "Your computeDiffuseSpecIntens is still the course template's",
         "Your computeDiffuseSpecIntens returns (",
     )
-    for name, result in graded.items():
+    for name, result in corpus.half(half).items():
         for t in result.tasks:
             if t.passed or t.tag == "task3-js" or t.summary.startswith(("Your shader does not compile", "Your TASK")):
                 continue
@@ -163,10 +152,11 @@ def test_every_failing_verdict_leads_with_a_cause_or_a_counterexample(graded):
             assert named or described or honest or (generic in lead and (example or t.human_look)), (name, t.tag, lead)
 
 
-def test_probe_and_render_disagreements_are_flagged_for_a_human_look(graded):
-    flagged = {(n, t.tag) for n, r in graded.items() for t in r.tasks if t.human_look}
-    assert ("probe_normal_not_normalised", "task3") in flagged
-    assert ("probe_frame_not_normalised", "task3") in flagged
+@pytest.mark.parametrize("half", HALVES)
+def test_probe_and_render_disagreements_are_flagged_for_a_human_look(corpus, half):
+    flagged = {(n, t.tag) for n, r in corpus.half(half).items() for t in r.tasks if t.human_look}
+    for name in ("probe_normal_not_normalised", "probe_frame_not_normalised"):
+        assert half_of(name) != half or (name, "task3") in flagged, flagged
     assert not any(n.startswith(("ok_", "bad_")) for n, _ in flagged), flagged
 
 
@@ -231,22 +221,29 @@ def test_every_known_mistake_earns_its_own_sentence(grader, mistake):
     assert summary.lower().startswith(expected.lower()) or expected in summary, (summary, tasks[mistake.task].output)
 
 
-def test_feedback_leads_with_one_plain_sentence(graded):
-    for name, result in graded.items():
+@pytest.mark.parametrize("half", HALVES)
+def test_feedback_leads_with_one_plain_sentence(corpus, half):
+    for name, result in corpus.half(half).items():
         for t in result.tasks:
             assert t.summary and not t.summary.startswith(("MISMATCH", "RMS")), (name, t.name)
             assert not any("RMS" in line for line in [t.summary] + t.output), (name, t.name)
 
 
-def test_outside_lines_are_named_and_harmless_ones_cost_nothing(graded):
-    helper = " ".join(graded["ok_helper_function"].notes)
-    assert "differs from the course's template at line 34" in helper and "does not change the picture" in helper
-    assert not any("outside the task regions" in n for n in graded["ok_reformatted"].notes)
-    assert any("it changes the picture" in n for n in graded["bad_outside_nan"].notes)
+@pytest.mark.parametrize("name", ["ok_helper_function", "ok_reformatted", "bad_outside_nan"])
+def test_outside_lines_are_named_and_harmless_ones_cost_nothing(corpus, name):
+    notes = corpus[name].notes
+    if name == "ok_helper_function":
+        helper = " ".join(notes)
+        assert "differs from the course's template at line 34" in helper and "does not change the picture" in helper
+    elif name == "ok_reformatted":
+        assert not any("outside the task regions" in n for n in notes)
+    else:
+        assert any("it changes the picture" in n for n in notes)
 
 
-def test_nan_is_reported_for_the_whole_shader(graded):
-    assert any("NaN or Inf" in n for n in graded["bad_nan_reflection"].notes)
+@pytest.mark.parametrize("name", ["bad_nan_reflection"])
+def test_nan_is_reported_for_the_whole_shader(corpus, name):
+    assert any("NaN or Inf" in n for n in corpus[name].notes)
 
 
 def test_two_broken_tasks_leave_the_others_alone(grader, tmp_path):

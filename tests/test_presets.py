@@ -14,7 +14,7 @@ from vc10.grading.grader import Grader
 from vc10.grading.handin.submission import read_submission
 from vc10.grading.rubric import load_rubric
 
-from .test_grade import EXPECTED, corpus_path
+from .conftest import EXPECTED, HALVES, corpus_path, half_of
 
 
 def test_render_presets():
@@ -33,11 +33,14 @@ def test_grade_presets_change_size_and_times():
 
 
 @pytest.mark.parametrize("quality", ["fast"])
-def test_fast_grading_gives_the_default_verdicts(session_ctx, tmp_path, quality):
+@pytest.mark.parametrize("half", HALVES)  # the corpus in two halves: one per xdist worker
+def test_fast_grading_gives_the_default_verdicts(session_ctx, tmp_path, quality, half):
     rubric = grading_presets.grade_rubric(load_rubric(), quality)
     g = Grader(session_ctx, vc10.default_scene(), rubric, tmp_path)
     disagreements = []
     for name, e in EXPECTED.items():
+        if half_of(name) != half:
+            continue
         r = g.grade(read_submission(corpus_path(name), tmp_path))
         got = {t.tag: r.counts(t) for t in r.tasks}  # a shader the page refuses earns no shader task
         if got != e["tests"]:  # the default rubric's verdicts (tests/test_grade.py asserts those)

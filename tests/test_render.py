@@ -366,6 +366,62 @@ def test_coverage_mask_is_where_baubles_are(renderer):
     assert not differs[~mask].any()
 
 
+FRAGCOORD_AND_DISCARD = """precision highp float;
+void main() {
+  if (mod(gl_FragCoord.x + gl_FragCoord.y, 7.0) < 1.0) discard;
+  gl_FragColor = vec4(gl_FragCoord.xy / 1200.0, 0.5, 1.0);
+}
+"""
+
+
+def _footprint_cases(tmp_path, scene):
+    odd = tmp_path / "fragcoord.frag"
+    odd.write_text(FRAGCOORD_AND_DISCARD)
+    return [scene, scene.with_(fragment_shader=odd)]
+
+
+def _check_footprint(renderer, scene, t):
+    """The footprint holds every pixel the whole render writes, and a render in that window alone
+    is the whole render's there; the frame put together from it (``framed``) is the whole RGBA8 frame."""
+    from vc10.core.images import to_rgba8
+    from vc10.core.render import CLEAR, framed
+
+    opts = RenderOptions(format="rgba32f")
+    whole = renderer.render(scene, t, opts)
+    box = renderer.footprint(scene, t)
+    assert box is not None
+    x, y, w, h = box
+    window = renderer.render(scene, t, opts, window=box)
+    assert window.shape == (h, w, 4)
+    assert np.array_equal(window, whole[y : y + h, x : x + w], equal_nan=True)
+    outside = np.ones(whole.shape[:2], bool)
+    outside[y : y + h, x : x + w] = False
+    assert (whole[outside] == np.array(CLEAR, np.float32)).all()
+    assert np.array_equal(framed(to_rgba8(window), scene.size, box), to_rgba8(whole))
+    covered = renderer.coverage(scene.with_(skybox=False), t)  # depth < 1: an independent witness
+    rows, cols = np.flatnonzero(covered.any(axis=1)), np.flatnonzero(covered.any(axis=0))
+    assert x <= cols[0] and cols[-1] < x + w and y <= rows[0] and rows[-1] < y + h
+    assert w * h < 0.9 * scene.size[0] * scene.size[1]  # a box, not the whole frame: it saves work
+
+
+@pytest.mark.parametrize("t", [0.0, 6.3])
+def test_a_render_in_its_footprint_is_the_whole_render(renderer, tmp_path, t):
+    for scene in _footprint_cases(tmp_path, default_scene(size=(240, 180), skybox=False)):
+        _check_footprint(renderer, scene, t)
+
+
+@pytest.mark.parametrize("size", [(480, 360), (1200, 900)])
+def test_a_course_render_in_its_footprint_is_the_whole_render(renderer, exercise, tmp_path, size):
+    for scene in _footprint_cases(tmp_path, vc10.course_scene(exercise).with_(size=size, skybox=False)):
+        for t in (0.0, 3.0, 6.3):
+            _check_footprint(renderer, scene, t)
+
+
+def test_a_window_is_refused_with_antialiasing(renderer):
+    with pytest.raises(vc10.SceneError, match="without antialiasing"):
+        renderer.render(default_scene(size=(64, 48)), 0.0, RenderOptions(aa="msaa4"), window=(0, 0, 8, 8))
+
+
 def test_scene_file(tmp_path, renderer):
     from vc10.core.scene import load_scene
 

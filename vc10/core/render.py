@@ -27,6 +27,15 @@ from vc10.errors import SceneError
 from vc10.exercise.model import Exercise, Sampler, Uniform
 
 AAMode = Literal["none", "msaa2", "msaa4", "ssaa2", "ssaa3"]
+Window = tuple[int, int, int, int]
+"""A box of a frame: x, y, width, height, in pixels, origin at the top left."""
+
+CLEAR = (0.0, 0.0, 0.0, 1.0)  # the course's clear colour: every pixel no pass writes
+# A footprint draw's fragment shader: every fragment of the pass's triangles, one colour.
+FOOTPRINT_FRAGMENT = ShaderSource("void main() { gl_FragColor = vec4(1.0); }\n", "vc10-footprint.frag")
+FOOTPRINT_MARGIN = 2
+"""Pixels added to a footprint on every side: the footprint's program and a subject's compute the
+same vertex shader's positions, but are two compilations of it."""
 
 
 @dataclass(frozen=True)
@@ -131,12 +140,21 @@ class Renderer:
         key = f"target:{size[0]}x{size[1]}:{samples}:{fmt}"
         return self.cache.get(key, lambda: _Target(self.ctx, size, samples, fmt), "framebuffer")
 
-    def render(self, scene: Scene, t: float, options: RenderOptions | None = None) -> np.ndarray:
-        """One frame at time ``t`` seconds: (H, W, 4), uint8 or float32, origin top-left."""
+    def render(
+        self, scene: Scene, t: float, options: RenderOptions | None = None, window: Window | None = None
+    ) -> np.ndarray:
+        """One frame at time ``t`` seconds: (H, W, 4), uint8 or float32, origin top-left.
+
+        ``window`` (without antialiasing): only the pixels of that box are drawn (a scissor; the
+        viewport stays the whole frame's, so every fragment is computed as without it) and read
+        back, and the box's (h, w, 4) is returned: where a window holds every pixel the passes
+        write (:meth:`footprint`), the rest of the frame is :data:`CLEAR` (:func:`framed`)."""
         opts = options or RenderOptions()
         factor = int(opts.aa[4:]) if opts.aa.startswith("ssaa") else 1
         w, h = scene.size
         size = (w * factor, h * factor)
+        if window is not None and (factor > 1 or self.samples_for(opts.aa) > 0):
+            raise SceneError(f"a window is drawn without antialiasing only, not with {opts.aa}")
         # Build (or fetch) everything first: each creation enters the context on its own, and a
         # `with ctx:` nested inside another leaves no context current on exit (glcontext's EGL
         # backend), after which GL calls are silently dropped and the readback is stale.
@@ -147,14 +165,20 @@ class Renderer:
         if scene.skybox:
             passes.append(self._prepare_skybox(scene))
         mats = frame_matrices(scene.camera, scene.light, scene.size, t)
+        box = None if window is None else _gl_box(window, h)
+        buffer = target.buffer if box is None else np.empty((box[3], box[2], 4), target.buffer.dtype)
         with self.ctx:
-            self._begin(target, size)
-            for draw in passes:
-                draw(mats)
+            self._begin(target, size, box)
+            try:
+                for draw in passes:
+                    draw(mats)
+            finally:
+                if box is not None:
+                    self.ctx.scissor = None
             if target.read is not target.draw:
                 self.ctx.copy_framebuffer(target.read, target.draw)
-            target.read.read_into(target.buffer, components=4, dtype=target.dtype)
-        frame = target.buffer[::-1].copy()  # the one flip: GL's bottom row first -> top-left origin
+            target.read.read_into(buffer, viewport=box, components=4, dtype=target.dtype)
+        frame = buffer[::-1].copy()  # the one flip: GL's bottom row first -> top-left origin
         if factor > 1:
             frame = box_downsample(frame, factor)
         return frame
@@ -174,20 +198,57 @@ class Renderer:
             depth = np.frombuffer(target.draw.read(components=1, attachment=-1, dtype="f4"), np.float32)
         return depth.reshape(h, w)[::-1] < 1.0
 
-    def _begin(self, target: _Target, size: tuple[int, int]) -> None:
+    def footprint(self, scene: Scene, t: float) -> Window | None:
+        """The box around every pixel the bauble pass can write at ``t``, :data:`FOOTPRINT_MARGIN`
+        wider on each side (within the frame); None where its triangles cover no pixel.
+
+        Which pixels a draw writes is the rasteriser's, from the vertex shader's positions: a
+        fragment shader gives each its colour or discards it, but makes none. So one draw of the
+        same triangles with a constant colour and no depth test finds them for any fragment
+        shader, and (without antialiasing, and with no skybox, which fills the frame) a render
+        in that box (``render(window=...)``) is the whole render's: the rest is :data:`CLEAR`."""
+        vertex = self._source(scene.vertex_shader, "bauble.vert", scene.exercise)
+        prog = self.cache.program(vertex, FOOTPRINT_FRAGMENT, scene.exercise)
+        target = self._target(scene.size, 0, "rgba8")
+        draw = self._prepare_baubles(scene, RenderOptions(), prog)
+        mats = frame_matrices(scene.camera, scene.light, scene.size, t)
+        w, h = scene.size
+        with self.ctx:
+            target.draw.use()
+            self.ctx.viewport = (0, 0, w, h)
+            target.draw.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+            self.ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE | moderngl.BLEND)
+            draw(mats)
+            target.read.read_into(target.buffer, components=4, dtype=target.dtype)
+        written = target.buffer[::-1, :, 3] != 0  # top row first
+        rows, cols = np.flatnonzero(written.any(axis=1)), np.flatnonzero(written.any(axis=0))
+        if rows.size == 0:
+            return None
+        m = FOOTPRINT_MARGIN
+        x0, y0 = max(0, int(cols[0]) - m), max(0, int(rows[0]) - m)
+        x1, y1 = min(w, int(cols[-1]) + 1 + m), min(h, int(rows[-1]) + 1 + m)
+        return (x0, y0, x1 - x0, y1 - y0)
+
+    def _begin(self, target: _Target, size: tuple[int, int], box: Window | None = None) -> None:
         """The course's frame state, inside ``ctx`` (both ``render`` and ``coverage``): cleared to
-        opaque black, depth test LEQUAL, no culling, no blending."""
+        opaque black, depth test LEQUAL, no culling, no blending; ``box`` (GL's origin, bottom
+        left): only that box cleared, and drawn into (the scissor, reset by the caller)."""
         ctx = self.ctx
         target.draw.use()
         ctx.viewport = (0, 0, *size)
-        target.draw.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
+        target.draw.clear(*CLEAR, depth=1.0, viewport=box)
+        if box is not None:
+            ctx.scissor = box
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
         ctx.depth_func = "<="
 
-    def _prepare_baubles(self, scene: Scene, opts: RenderOptions) -> Callable[[FrameMatrices], None]:
-        """Fetch what the bauble pass uses (nothing more) and return the draw, run inside ``ctx``."""
-        prog = self.bauble_program(scene)
+    def _prepare_baubles(
+        self, scene: Scene, opts: RenderOptions, prog: moderngl.Program | None = None
+    ) -> Callable[[FrameMatrices], None]:
+        """Fetch what the bauble pass uses (nothing more) and return the draw, run inside ``ctx``
+        (``prog``: another program of the pass's vertex shader than the scene's)."""
+        prog = prog or self.bauble_program(scene)
         used = active_names(prog)
         exercise = scene.exercise
         attributes = {n: a for n, a in exercise.attributes().items() if n in used}
@@ -271,6 +332,25 @@ def _uniform_writer(
             member.value = unit
 
     return write
+
+
+def _gl_box(window: Window, height: int) -> Window:
+    """``window`` (origin top left) in GL's window coordinates (origin bottom left)."""
+    x, y, w, h = window
+    return (x, height - y - h, w, h)
+
+
+def framed(pixels: np.ndarray, size: tuple[int, int], window: Window) -> np.ndarray:
+    """A window's RGBA8 pixels (``render(window=...)``, converted as the whole frame would be) in
+    the whole frame of ``size``, every other pixel :data:`CLEAR` (0, 0, 0, 255)."""
+    if pixels.dtype != np.uint8 or pixels.ndim != 3 or pixels.shape[2] != 4:
+        raise ValueError(f"framed takes (h, w, 4) RGBA8 pixels, not {pixels.shape} {pixels.dtype}")
+    w, h = size
+    clear = np.frombuffer(bytes(round(255 * c) for c in CLEAR), np.uint32)[0]
+    frame = np.full((h, w), clear, np.uint32).view(np.uint8).reshape(h, w, 4)  # one word per pixel
+    x, y, bw, bh = window
+    frame[y : y + bh, x : x + bw] = pixels
+    return frame
 
 
 def box_downsample(frame: np.ndarray, factor: int) -> np.ndarray:

@@ -24,7 +24,7 @@ from vc10.browser.glmatrix import gl_matrix_path
 from vc10.core.diskcache import AssetCache
 from vc10.core.framecache import cached_arrays
 from vc10.core.images import nonfinite_pixels, save_png, to_rgba8
-from vc10.core.render import Renderer, RenderOptions
+from vc10.core.render import Renderer, RenderOptions, Window, framed
 from vc10.core.scene import Scene
 from vc10.core.shaders import ShaderSource, compile_program, load_shader
 from vc10.errors import ShaderCompileError, ShaderError, Vc10Error
@@ -97,6 +97,7 @@ class Workbench:
         # is compiled for one framebuffer format only.
         self.options = RenderOptions(aa=rubric.antialiasing, format="rgba32f")  # type: ignore[arg-type]
         self._fixed_frames: dict[tuple, np.ndarray] = {}
+        self._footprints: dict[tuple, Window | None] = {}  # (size, t) -> the bauble pass's pixels
         self._nonfinite: dict[tuple, int] = {}  # (source digest, t, inputs) -> NaN/Inf pixels of its render
         self._frames: dict[tuple, np.ndarray] = {}  # this grade's frames of the student's sources
         self._kept: dict[str, Any] = {}
@@ -190,9 +191,39 @@ class Workbench:
         return self._nonfinite.get((source.digest, t, inputs), 0)
 
     def _draw(self, scene: Scene, t: float) -> dict[str, np.ndarray]:
-        """One float render: the canvas' RGBA8 pixels and how many pixels are NaN or Inf."""
-        frame = self.renderer.render(scene, t, self.options)
-        return {"rgba8": to_rgba8(frame), "nonfinite": np.array(nonfinite_pixels(frame))}
+        """One float render: the canvas' RGBA8 pixels and how many pixels are NaN or Inf. Drawn,
+        read back and converted in the bauble pass's footprint alone (:meth:`footprint`): every
+        other pixel is the clear colour in every subject's frame, so the frame is the same."""
+        box = self.footprint(scene.size, t)
+        frame = self.renderer.render(scene, t, self.options, window=box)
+        rgba8 = to_rgba8(frame)
+        return {
+            "rgba8": rgba8 if box is None else framed(rgba8, scene.size, box),
+            "nonfinite": np.array(nonfinite_pixels(frame)),
+        }
+
+    def footprint(self, size: tuple[int, int], t: float) -> Window | None:
+        """The box of the frame of ``size`` that the bauble pass can write at ``t``, whatever the
+        fragment shader (:meth:`vc10.core.render.Renderer.footprint`); None (the whole frame)
+        where the skybox is drawn or the grade antialiases, or the triangles cover nothing. Kept
+        per workbench and on disk: it is the course's vertex shader, mesh and camera's."""
+        if self.scene.skybox or self.options.aa != "none":
+            return None
+        key = (tuple(size), float(t))
+        if key not in self._footprints:
+            scene = self.scene.with_(size=tuple(size))
+            found = cached_arrays(
+                self.renderer,
+                self.renderer.cache.disk,
+                scene,
+                t,
+                RenderOptions(format="rgba8"),
+                lambda: {"box": np.array(self.renderer.footprint(scene, t) or (0, 0, 0, 0), np.int64)},
+                "footprint (x, y, w, h; 0 0 0 0: none)",
+            )
+            box = tuple(int(v) for v in found["box"])
+            self._footprints[key] = (box[0], box[1], box[2], box[3]) if box[2] and box[3] else None
+        return self._footprints[key]
 
     def reference_frame(self, t: float, inputs: str = "real") -> np.ndarray:
         """The course solution's frame (:meth:`fixed_frame` of the reference)."""
