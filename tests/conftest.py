@@ -55,8 +55,10 @@ def pytest_collection_modifyitems(config, items):
         if GL_FIXTURES & names:
             item.add_marker(pytest.mark.gl)
         shared = SHARED_GRADES.get(item.path.stem, ())
+        half = getattr(getattr(item, "callspec", None), "params", {}).get("half")
         for fixture in sorted(names.intersection((shared,) if isinstance(shared, str) else shared)):
-            item.add_marker(pytest.mark.xdist_group(f"{item.path.stem}.{fixture}"))
+            # a fixture graded in halves (a `half` parameter): one group per half
+            item.add_marker(pytest.mark.xdist_group(f"{item.path.stem}.{fixture}" + (f".{half}" if half else "")))
         if "corpus" in names:
             item.add_marker(pytest.mark.xdist_group(f"corpus.{_corpus_half(item)}"))
 

@@ -11,9 +11,8 @@ from pathlib import Path
 import pytest
 
 from vc10.exercise.lighting import LIGHTING
-from vc10.grading.handin.submission import read_submission
 
-from .conftest import graft
+from .conftest import HALVES, graft
 
 # A few words per mistake that its description must hold once the catalogue no longer knows it.
 DESCRIBED = {
@@ -65,10 +64,12 @@ def leave_one_out(grader, mistake, monkeypatch):
 
 
 @pytest.fixture(scope="module")
-def left_out(grader):
+def left_out(grader, half):
+    """Every other mistake of the catalogue (``half``: the tests run once per half, each half on
+    one xdist worker), left out in turn."""
     out = {}
     with pytest.MonkeyPatch.context() as mp:
-        for m in LIGHTING.mistakes:
+        for m in LIGHTING.mistakes[HALVES.index(half) :: len(HALVES)]:
             out[m.name] = leave_one_out(grader, m, mp)
     return out
 
@@ -78,20 +79,23 @@ def _said(t) -> str:
     return t.summary if not t.passed else " ".join(t.output)
 
 
-def test_leave_one_out_describes_every_mistake(left_out):
+@pytest.mark.parametrize("half", HALVES, scope="module")
+def test_leave_one_out_describes_every_mistake(left_out, half):
     described = [n for n, t in left_out.items() if DESCRIBED[n].lower() in _said(t).lower()]
     missed = {n: _said(left_out[n]) for n in left_out if n not in described}
     assert len(described) == len(left_out), missed
 
 
-def test_leave_one_out_never_names_another_mistake(left_out):
+@pytest.mark.parametrize("half", HALVES, scope="module")
+def test_leave_one_out_never_names_another_mistake(left_out, half):
     for name, t in left_out.items():
         for other in LIGHTING.mistakes:
             if other.name != name:
                 assert other.hint[:30].lower() not in _said(t).lower(), (name, other.name, _said(t))
 
 
-def test_leave_one_out_keeps_the_verdict(left_out):
+@pytest.mark.parametrize("half", HALVES, scope="module")
+def test_leave_one_out_keeps_the_verdict(left_out, half):
     for name, t in left_out.items():
         assert t.passed == (name in UNSEEN_BY_RENDERS), (name, t.summary)
 

@@ -181,8 +181,10 @@ class Workbench:
         if source.digest == self.reference.digest:
             return self.fixed_frame(source, t, inputs)
         if key not in self._frames:
+            scene = self.scene_for(source, inputs)
+            box = self.footprint(scene.size, t)  # vc10's own draw: before the student's code runs
             with self.student_code(setup_words.drawing(t)):
-                drawn = self._draw(self.scene_for(source, inputs), t)
+                drawn = self._draw(scene, t, box)
             self._frames[key], self._nonfinite[key] = drawn["rgba8"], int(drawn["nonfinite"])
         return self._frames[key]
 
@@ -190,11 +192,10 @@ class Workbench:
         """How many pixels of ``source``'s frame were NaN or Inf (0 where it was not drawn)."""
         return self._nonfinite.get((source.digest, t, inputs), 0)
 
-    def _draw(self, scene: Scene, t: float) -> dict[str, np.ndarray]:
+    def _draw(self, scene: Scene, t: float, box: Window | None) -> dict[str, np.ndarray]:
         """One float render: the canvas' RGBA8 pixels and how many pixels are NaN or Inf. Drawn,
-        read back and converted in the bauble pass's footprint alone (:meth:`footprint`): every
-        other pixel is the clear colour in every subject's frame, so the frame is the same."""
-        box = self.footprint(scene.size, t)
+        read back and converted in ``box`` alone, the bauble pass's footprint (:meth:`footprint`):
+        every other pixel is the clear colour in every subject's frame, so the frame is the same."""
         frame = self.renderer.render(scene, t, self.options, window=box)
         rgba8 = to_rgba8(frame)
         return {
@@ -212,15 +213,16 @@ class Workbench:
         key = (tuple(size), float(t))
         if key not in self._footprints:
             scene = self.scene.with_(size=tuple(size))
-            found = cached_arrays(
-                self.renderer,
-                self.renderer.cache.disk,
-                scene,
-                t,
-                RenderOptions(format="rgba8"),
-                lambda: {"box": np.array(self.renderer.footprint(scene, t) or (0, 0, 0, 0), np.int64)},
-                "footprint (x, y, w, h; 0 0 0 0: none)",
-            )
+
+            def build() -> dict[str, np.ndarray]:
+                try:
+                    box = self.renderer.footprint(scene, t)
+                except ShaderCompileError:  # an exercise's vertex shader that needs its own fragment shader
+                    box = None
+                return {"box": np.array(box or (0, 0, 0, 0), np.int64)}
+
+            disk, opts = self.renderer.cache.disk, RenderOptions(format="rgba8")
+            found = cached_arrays(self.renderer, disk, scene, t, opts, build, "footprint (x, y, w, h; 0 0 0 0: none)")
             box = tuple(int(v) for v in found["box"])
             self._footprints[key] = (box[0], box[1], box[2], box[3]) if box[2] and box[3] else None
         return self._footprints[key]
@@ -236,7 +238,13 @@ class Workbench:
         if key not in self._fixed_frames:  # and across processes, in the disk cache
             disk, scene = self.renderer.cache.disk, self.scene_for(source, inputs)
             found = cached_arrays(
-                self.renderer, disk, scene, t, self.options, lambda: self._draw(scene, t), "rgba8 (to_rgba8), nonfinite"
+                self.renderer,
+                disk,
+                scene,
+                t,
+                self.options,
+                lambda: self._draw(scene, t, self.footprint(scene.size, t)),
+                "rgba8 (to_rgba8), nonfinite",
             )
             self._fixed_frames[key] = found["rgba8"]
             self._nonfinite[key] = int(found["nonfinite"])
