@@ -206,9 +206,13 @@ class Renderer:
         fragment shader gives each its colour or discards it, but makes none. So one draw of the
         same triangles with a constant colour and no depth test finds them for any fragment
         shader, and (without antialiasing, and with no skybox, which fills the frame) a render
-        in that box (``render(window=...)``) is the whole render's: the rest is :data:`CLEAR`."""
+        in that box (``render(window=...)``) is the whole render's: the rest is :data:`CLEAR`.
+        None too where the vertex shader samples a texture (the positions are then not the
+        mesh's and the frame's matrices' alone)."""
         vertex = self._source(scene.vertex_shader, "bauble.vert", scene.exercise)
         prog = self.cache.program(vertex, FOOTPRINT_FRAGMENT, scene.exercise)
+        if active_names(prog) & set(scene.exercise.samplers("bauble")):
+            return None  # positions read from a texture: another subject's inputs could move them
         target = self._target(scene.size, 0, "rgba8")
         draw = self._prepare_baubles(scene, RenderOptions(), prog)
         mats = frame_matrices(scene.camera, scene.light, scene.size, t)
