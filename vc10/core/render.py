@@ -236,11 +236,14 @@ class Renderer:
     def _begin(self, target: _Target, size: tuple[int, int], box: Window | None = None) -> None:
         """The course's frame state, inside ``ctx`` (both ``render`` and ``coverage``): cleared to
         opaque black, depth test LEQUAL, no culling, no blending; ``box`` (GL's origin, bottom
-        left): only that box cleared, and drawn into (the scissor, reset by the caller)."""
+        left): only that box drawn into (the scissor, reset by the caller). The whole target is
+        cleared all the same: what a shader that never writes ``gl_FragColor`` leaves (undefined
+        in GL) follows the clear in llvmpipe, and a cleared box alone left NaN where the whole
+        clear leaves none (tests/hostile/no_fragcolor)."""
         ctx = self.ctx
         target.draw.use()
         ctx.viewport = (0, 0, *size)
-        target.draw.clear(*CLEAR, depth=1.0, viewport=box)
+        target.draw.clear(*CLEAR, depth=1.0)
         if box is not None:
             ctx.scissor = box
         ctx.enable(moderngl.DEPTH_TEST)
