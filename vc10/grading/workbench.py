@@ -24,7 +24,7 @@ from vc10.browser.glmatrix import gl_matrix_path
 from vc10.core.diskcache import AssetCache
 from vc10.core.framecache import cached_arrays
 from vc10.core.images import nonfinite_pixels, save_png, to_rgba8
-from vc10.core.render import Renderer, RenderOptions
+from vc10.core.render import Renderer, RenderOptions, Window, framed
 from vc10.core.scene import Scene
 from vc10.core.shaders import ShaderSource, compile_program, load_shader
 from vc10.errors import Diagnostic, ShaderCompileError, ShaderError, Vc10Error
@@ -88,6 +88,7 @@ class Workbench:
         # is compiled for one framebuffer format only.
         self.options = RenderOptions(aa=rubric.antialiasing, format="rgba32f")  # type: ignore[arg-type]
         self._fixed_frames: dict[tuple, np.ndarray] = {}
+        self._footprints: dict[tuple, Window | None] = {}  # (size, t) -> the bauble pass's pixels
         self._nonfinite: dict[tuple, int] = {}  # (source digest, t, inputs) -> NaN/Inf pixels of its render
         self._frames: dict[tuple, np.ndarray] = {}  # this grade's frames of the student's sources
         self._kept: dict[str, Any] = {}
@@ -172,8 +173,10 @@ class Workbench:
         if source.digest == self.reference.digest:
             return self.fixed_frame(source, t, inputs)
         if key not in self._frames:
+            scene = self.scene_for(source, inputs)
+            box = self.footprint(scene.size, t)  # vc10's own draw: before the student's code runs
             with self.student_code(setup_words.drawing(t)):
-                drawn = self._draw(self.scene_for(source, inputs), t)
+                drawn = self._draw(scene, t, box)
             self._frames[key], self._nonfinite[key] = drawn["rgba8"], int(drawn["nonfinite"])
         return self._frames[key]
 
@@ -181,10 +184,40 @@ class Workbench:
         """How many pixels of ``source``'s frame were NaN or Inf (0 where it was not drawn)."""
         return self._nonfinite.get((source.digest, t, inputs), 0)
 
-    def _draw(self, scene: Scene, t: float) -> dict[str, np.ndarray]:
-        """One float render: the canvas' RGBA8 pixels and how many pixels are NaN or Inf."""
-        frame = self.renderer.render(scene, t, self.options)
-        return {"rgba8": to_rgba8(frame), "nonfinite": np.array(nonfinite_pixels(frame))}
+    def _draw(self, scene: Scene, t: float, box: Window | None) -> dict[str, np.ndarray]:
+        """One float render: the canvas' RGBA8 pixels and how many pixels are NaN or Inf. Drawn,
+        read back and converted in ``box`` alone, the bauble pass's footprint (:meth:`footprint`):
+        every other pixel is the clear colour in every subject's frame, so the frame is the same."""
+        frame = self.renderer.render(scene, t, self.options, window=box)
+        rgba8 = to_rgba8(frame)
+        return {
+            "rgba8": rgba8 if box is None else framed(rgba8, scene.size, box),
+            "nonfinite": np.array(nonfinite_pixels(frame)),
+        }
+
+    def footprint(self, size: tuple[int, int], t: float) -> Window | None:
+        """The box of the frame of ``size`` that the bauble pass can write at ``t``, whatever the
+        fragment shader (:meth:`vc10.core.render.Renderer.footprint`); None (the whole frame)
+        where the skybox is drawn or the grade antialiases, or the triangles cover nothing. Kept
+        per workbench and on disk: it is the course's vertex shader, mesh and camera's."""
+        if self.scene.skybox or self.options.aa != "none":
+            return None
+        key = (tuple(size), float(t))
+        if key not in self._footprints:
+            scene = self.scene.with_(size=tuple(size))
+
+            def build() -> dict[str, np.ndarray]:
+                try:
+                    box = self.renderer.footprint(scene, t)
+                except ShaderCompileError:  # an exercise's vertex shader that needs its own fragment shader
+                    box = None
+                return {"box": np.array(box or (0, 0, 0, 0), np.int64)}
+
+            disk, opts = self.renderer.cache.disk, RenderOptions(format="rgba8")
+            found = cached_arrays(self.renderer, disk, scene, t, opts, build, "footprint (x, y, w, h; 0 0 0 0: none)")
+            box = tuple(int(v) for v in found["box"])
+            self._footprints[key] = (box[0], box[1], box[2], box[3]) if box[2] and box[3] else None
+        return self._footprints[key]
 
     def reference_frame(self, t: float, inputs: str = "real") -> np.ndarray:
         """The course solution's frame (:meth:`fixed_frame` of the reference)."""
@@ -197,7 +230,13 @@ class Workbench:
         if key not in self._fixed_frames:  # and across processes, in the disk cache
             disk, scene = self.renderer.cache.disk, self.scene_for(source, inputs)
             found = cached_arrays(
-                self.renderer, disk, scene, t, self.options, lambda: self._draw(scene, t), "rgba8 (to_rgba8), nonfinite"
+                self.renderer,
+                disk,
+                scene,
+                t,
+                self.options,
+                lambda: self._draw(scene, t, self.footprint(scene.size, t)),
+                "rgba8 (to_rgba8), nonfinite",
             )
             self._fixed_frames[key] = found["rgba8"]
             self._nonfinite[key] = int(found["nonfinite"])
