@@ -352,3 +352,20 @@ def test_task3_a_decode_alike_on_every_channel_is_not_said_per_channel():
     c = normalmap_probe.cases().texel
     said = _normal_said(_frame_times(formulas.unit(0.5 * c + 0.5)))
     assert "on every channel" not in said and "m = normalize(c + 1)" in said, said
+
+
+def test_task4_a_lookup_towards_the_camera_is_not_the_catalogues_view_vector(grader):
+    """The catalogue's "view vector used as the lookup direction" looks up I (camera to surface):
+    its words say the mirror shows what is behind it, like glass. A region that looks up V, the
+    other way (towards the camera), did not make that mistake: its sentence must not say it, and
+    the catalogue's own spelling still gets the catalogue's words."""
+    head = (
+        "    vec3 V = normalize(uCameraPos.xyz - world_pos.xyz);\n"
+        "    float k = 1.0 - clamp(dot(V, normal), 0.0, 1.0);\n"
+    )
+    tail = "    vec4 colReflected = textureCube(uSamplerEnvMap, r) * k;\n"
+    towards = result(grader, 4, head + "    vec3 r = (uViewSkyboxMatrix * vec4(V, 0.0)).xyz;\n" + tail)
+    assert not towards.passed
+    assert "like glass" not in towards.summary and "look the view vector up" not in towards.summary, towards.summary
+    away = result(grader, 4, head + "    vec3 r = (uViewSkyboxMatrix * vec4(-V, 0.0)).xyz;\n" + tail)
+    assert away.summary.lower().startswith("you look the view vector up in the cube map"), away.summary

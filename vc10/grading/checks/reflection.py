@@ -186,7 +186,9 @@ def directions(c: Cases, m: np.ndarray) -> dict[str, list[np.ndarray]]:
         "skybox rotation applied twice": [_rot(m, _rot(m, r))],
         "skybox rotation inverted": [_rot(mt, r)],
         "normal used as the lookup direction": [_rot(m, c.normal), c.normal],
-        "view vector used as the lookup direction": [_rot(m, I), _rot(m, -I), I, -I],
+        # the catalogue's words ("what is behind it, like glass") say I, camera to surface: a
+        # lookup of V, towards the camera, is another mistake, for the search to say
+        "view vector used as the lookup direction": [_rot(m, I), I],
     }
 
 
