@@ -161,10 +161,8 @@ def main() -> None:
             rules.write_text('webgl = "rules"\n')
             mine = str(hand_in(tmp, "warm"))
             no_js = str(hand_in(tmp, "warm", javascript=False))
-            for side in sides:  # fill each side's caches once
-                side.run("grade", mine, "--out", out, *assets)
-                side.run("grade", no_js, "--out", out, *assets)
-                side.run("grade", str(SOLUTION), "--out", out, *assets)
+            for side, folder in itertools.product(sides, (mine, no_js, str(SOLUTION))):  # each side's caches filled
+                side.run("grade", folder, "--out", out, *assets)
             for _ in range(args.runs):
                 for side in sides:
                     record("vc10 grade, a hand-in, warm caches", side, side.run("grade", mine, "--out", out, *assets))

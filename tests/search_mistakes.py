@@ -170,7 +170,7 @@ MISTAKES: dict[str, tuple[int, str, str]] = {
         "    vec3 B = normalize(world_bitang.xyz);\n    vec3 t = texture2D(uSamplerNormalMap, texCoord).xyz;\n"
         "    vec3 nm = normalize(vec3(2.0 * t.x - 1.0, t.y, 2.0 * t.z - 1.0));\n"
         "    vec3 normal = normalize(T * nm.x + B * nm.y + N * nm.z);\n",
-        "m = normalize(vec3(2c.x - 1, c.y, 2c.z - 1)) from the normal-map texel c: 2c - 1 on x and z only",
+        "m = normalize(vec3(2.0 * c.x - 1.0, c.y, 2.0 * c.z - 1.0)) from the normal-map texel c: 2c - 1 on x and z only",
     ),
     "mirror law with 1 for 2": (
         4,

@@ -182,18 +182,31 @@ def test_task1_reflect_with_its_arguments_swapped_is_its_own_vector():
 
 
 def test_task1_no_fitted_reflection_is_an_empty_set_of_terms_not_a_crash():
-    """Where the specular's e-th root gives k = 0 for both signs, fitted_reflections has no atom:
-    forms() of no atoms is no terms (its mask was a float array once, and indexing with it raised
-    IndexError, the whole grade "vc10's fault": seen on a held-out hand-in whose specular is
-    pow() with its arguments swapped)."""
-    c = phong_cases()
-    empty = search.Terms([], np.zeros(0, int), np.zeros((0, len(c.position))), [])
-    terms, inside = phong_behaviour.forms(empty, np.zeros(0, bool))
+    """Where the fitted coefficient of Rk = k (N.L) N -+ L rounds to 0 for both signs,
+    fitted_reflections has no atom and must say so, not crash (np.reshape of no rows raised, and
+    forms()' sign mask of no terms was a float array: either took the whole grade as "vc10's
+    fault", seen on a held-out hand-in). Built so: L is perpendicular to V in every case (L.V = 0)
+    and (N.L)(N.V) is +a in three cases and -a in three with one specular, so both least-squares
+    k are exactly 0."""
+    from vc10.grading.probes.function import PhongCases
+
+    s = np.sqrt
+    light = np.array([0.0, 1, 1]) / s(2)
+    views = [np.array([1.0, -1, 1]) / s(3)] * 3 + [np.array([1.0, 1, -1]) / s(3)] * 3
+    c = PhongCases(
+        position=np.zeros((6, 3)),
+        normal=np.tile([0.0, 0, 1], (6, 1)),
+        camera=np.array(views) * 10,
+        light=np.tile(light * 10, (6, 1)),
+        kind=np.array(["made"] * 6, dtype=object),
+    )
+    N, L, V = formulas.unit(c.normal), formulas.unit(c.light), formulas.unit(c.camera)
+    a = formulas.dot(N, L) * formulas.dot(N, V)
+    assert np.allclose(formulas.dot(L, V), 0) and np.allclose(a, [a[0]] * 3 + [-a[0]] * 3)  # as built
+    atoms, bounded = phong_behaviour.fitted_reflections(np.full(6, 0.5), c, 50.0)
+    assert atoms.texts == [] and len(bounded) == 0
+    terms, inside = phong_behaviour.forms(atoms, bounded)
     assert terms.texts == [] and inside.dtype == bool and len(inside) == 0
-    N, L, V = _phong_vectors()
-    diffuse = np.clip(formulas.dot(N, L), 0, 1)
-    said = _phong_said(diffuse, np.full(len(diffuse), 0.5))  # a constant: the grammar's, beside
-    assert "your specular is 0.5" in said, said
 
 
 def test_task1_a_sum_of_the_exercises_two_terms_is_found_and_said_as_one():
@@ -328,7 +341,7 @@ def test_task3_the_texel_decoded_on_two_channels_only():
     m = np.concatenate([2 * c[:, :2] - 1, c[:, 2:]], 1)
     said = _normal_said(_frame_times(formulas.unit(m)))
     assert said == (
-        "Your normal is normalize(T * m.x + B * m.y + N * m.z) with m = normalize(vec3(2c.x - 1, 2c.y - 1, c.z)) "
+        "Your normal is normalize(T * m.x + B * m.y + N * m.z) with m = normalize(vec3(2.0 * c.x - 1.0, 2.0 * c.y - 1.0, c.z)) "
         "from the normal-map texel c: 2c - 1 on x and y only, z the texel as it is (not mapped to 2c - 1), where "
         "the exercise's m is normalize(2c - 1) on every channel."
     ), said
@@ -341,7 +354,7 @@ def test_task3_the_texel_encoded_again_on_one_channel():
     c = normalmap_probe.cases().texel
     m = np.stack([2 * c[:, 0] - 1, 0.5 * c[:, 1] + 0.5, 2 * c[:, 2] - 1], 1)
     said = _normal_said(_frame_times(formulas.unit(m)))
-    assert "m = normalize(vec3(2c.x - 1, 0.5c.y + 0.5, 2c.z - 1))" in said, said
+    assert "m = normalize(vec3(2.0 * c.x - 1.0, 0.5 * c.y + 0.5, 2.0 * c.z - 1.0))" in said, said
     assert "2c - 1 on x and z only, y encoded again (c * 0.5 + 0.5, the inverse of 2c - 1)" in said, said
 
 

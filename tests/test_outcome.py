@@ -225,3 +225,21 @@ def test_a_counterexample_is_said_from_its_fields_and_a_diagnostic_knows_its_lin
     assert str(error) == "student.js:33: error: undefined variable"
     assert error.within("student.js", 30, 33) and not error.within("student.js", 34, 40)
     assert not error.within("other.js", 1, 99) and not Diagnostic("student.js", None, "x").within("student.js", 1, 99)
+
+
+def test_a_grade_that_ends_early_leaves_no_earlier_runs_causes_behind(tmp_path):
+    """A batch run again rewrites a hand-in's results.json whatever ends its grade (here the
+    rubric cannot be read, so nobody is graded); the causes an earlier run kept beside it must go
+    with it, or the overview would file this grade under that run's cause."""
+    from vc10.grading.options import GradingOptions
+    from vc10.grading.platforms.autograde import grade_submission, prepare
+
+    folder = tmp_path / "alice"
+    write_causes(folder, {"Task 1: Phong": Cause("mistake:light vector reversed", text="L reversed.")})
+    bad = tmp_path / "rubric.toml"
+    bad.write_text("[weights\n")  # not TOML
+    grading = prepare(GradingOptions(rubric=bad))
+    assert grading.rubric is None, grading.problem
+    code, res = grade_submission(tmp_path / "nothing", folder / "results.json", grading, causes=folder)
+    assert code == 2 and (folder / "results.json").is_file()
+    assert not (folder / "causes.json").exists() and read_causes(folder) == {}

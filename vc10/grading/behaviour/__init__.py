@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vc10.grading.feedback import number
+
 MIN_SHARE = 0.95  # a description must explain this share of the cases to be said
 
 
@@ -30,19 +32,6 @@ class Behaviour:
     predicted: np.ndarray | None = None  # Task 1: the found specular on the probe's cases, for the report's plot
     kind: str = ""
     params: dict[str, str] = field(default_factory=dict)
-
-
-def number(x: float) -> str:
-    """A fitted coefficient as a student would write it: 2, 0.5, -1, 0.25 (two decimals at most)."""
-    r = round(float(x), 2)
-    return f"{r:g}" if r != 0 else "0"
-
-
-def glsl_float(x: float) -> str:
-    """A constant as a GLSL float literal: 2.0, 0.5, 0.66 (GLSL ES 1.00 promotes no int to float,
-    so a formula a student pastes needs the point)."""
-    text = number(x)
-    return text if any(ch in text for ch in ".e") else f"{text}.0"
 
 
 def linear(coefficients: list[float], names: list[str], offset: float = 0.0) -> str:

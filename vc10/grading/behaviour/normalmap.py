@@ -16,8 +16,9 @@ from itertools import permutations, product
 import numpy as np
 
 from vc10.exercise import formulas
-from vc10.grading.behaviour import MIN_SHARE, Behaviour, linear, number
+from vc10.grading.behaviour import MIN_SHARE, Behaviour, linear
 from vc10.grading.feedback import normalmap as normalmap_words
+from vc10.grading.feedback import number
 
 FRAME = ("T", "B", "N")
 INPUTS = ("world_tang", "world_bitang", "world_normal", "the normal-map texel")
@@ -296,7 +297,9 @@ def describe(
     channels = per_channel(got, T, B, N, texel, ok)
     if channels is not None:
         words, m = normalmap_words.normal_per_channel(channels[0])
-        return Behaviour(words, normalmap_words.NORMAL_CHANGE, channels[1], (("normal", m, RIGHT_M),))
+        return Behaviour(
+            words, normalmap_words.NORMAL_CHANGE, channels[1], (("normal", m, RIGHT_M),), kind="per channel"
+        )
     found = fitted(got, T, B, N, texel, ok)
     if found is not None:
         words = normalmap_words.normal_fitted(found[0])

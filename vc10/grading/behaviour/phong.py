@@ -16,8 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from vc10.exercise import formulas
-from vc10.grading.behaviour import MIN_SHARE, Behaviour, glsl_float, number
+from vc10.grading.behaviour import MIN_SHARE, Behaviour
 from vc10.grading.behaviour.search import Found, Terms, grown, join, products, smallest
+from vc10.grading.feedback import glsl_float, number
 from vc10.grading.feedback import phong as phong_words
 
 
@@ -150,8 +151,9 @@ def fitted_reflections(target: np.ndarray, c, exponent: float) -> tuple[Terms, n
     with np.errstate(invalid="ignore"):
         use = np.isfinite(target) & (target > 1e-3) & (target < 0.999) & (np.abs(nl * nv) > 0.05)
     texts, rows, legend = [], [], []
+    none = Terms([], np.zeros(0, int), np.zeros((0, len(target))), []), np.zeros(0, bool)
     if use.sum() < 5:
-        return Terms([], np.zeros(0, int), np.zeros((0, len(target))), []), np.zeros(0, bool)
+        return none
     root = np.power(target[use], 1.0 / exponent)
     a = (nl * nv)[use]
     for sign, op in ((-1.0, "-"), (1.0, "+")):
@@ -164,6 +166,8 @@ def fitted_reflections(target: np.ndarray, c, exponent: float) -> tuple[Terms, n
             texts.append(f"{'-' if s < 0 else ''}{RK}.V")
             rows.append(s * q)
             legend.append(frozenset({words}))
+    if not texts:  # both k rounded to 0 (or -L's to 2): nothing of its own to add
+        return none
     return Terms(texts, np.full(len(texts), 2), np.array(rows).reshape(len(texts), -1), legend), np.zeros(
         len(texts), bool
     )

@@ -7,8 +7,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from vc10.grading.behaviour import MIN_SHARE, number
+from vc10.grading.behaviour import MIN_SHARE
 from vc10.grading.behaviour.search import Found, Terms, grown, join, smallest
+from vc10.grading.feedback import number
 
 RIGHT_WEIGHT = "1 - clamp(V.normal, 0, 1)"
 

@@ -16,7 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vc10.grading.behaviour import MIN_SHARE, number
+from vc10.grading.behaviour import MIN_SHARE
+from vc10.grading.feedback import number
 
 MAX_UNDEFINED = 0.25  # a candidate undefined (NaN) on more of the cases than this explains nothing
 

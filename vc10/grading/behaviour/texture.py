@@ -13,8 +13,9 @@ from itertools import permutations
 
 import numpy as np
 
-from vc10.grading.behaviour import MIN_SHARE, Behaviour, linear, number
+from vc10.grading.behaviour import MIN_SHARE, Behaviour, linear
 from vc10.grading.behaviour.search import rounded_exponent
+from vc10.grading.feedback import number
 from vc10.grading.feedback import texture as texture_words
 
 _CHANNELS = "rgb"

@@ -125,7 +125,10 @@ def likely_cause(
     """A mistake EXERCISE.md lists, read off what the region wrote on most triangles."""
     skipped = (np.zeros(len(tang), bool) if seen is None else ~seen) & ~inp.singular
     if skipped.sum() and float(np.mean(skipped | (ok_t & ok_b))) > 0.99:
-        return _likely("skips triangles", triangles=str(int(skipped.sum())))
+        # the count is the sentence's, not the kind's: two students who skip other numbers are one row
+        return Cause(
+            "skips triangles", {}, tangent_words.js_likely("skips triangles", {"triangles": str(int(skipped.sum()))})
+        )
     near = lambda x, y: np.nan_to_num(np.abs(x - y), nan=9.0).max(axis=1) < 1e-3  # noqa: E731
     most = lambda m: float(np.mean(m)) > 0.9  # noqa: E731
     with np.errstate(invalid="ignore"):  # NaN is not zero: a region that writes NaN wrote something

@@ -28,7 +28,7 @@ from vc10.grading.classroom import classbook, worksheet
 from vc10.grading.handin.exports import Entry, discover
 from vc10.grading.handin.submission import SubmissionError
 from vc10.grading.options import GradingOptions
-from vc10.grading.outcome import Outcome, Status
+from vc10.grading.outcome import CAUSES_FILE, Outcome, Status
 from vc10.grading.platforms import gradescope
 from vc10.grading.platforms.autograde import ChildRun, Grading, grade_submission, prepare, to_results
 from vc10.grading.sandbox import preflight
@@ -330,6 +330,7 @@ def _grade_one(e: Entry, out_dir: Path, grading: Grading, run: ChildRun, overvie
         )
     except Exception as exc:  # one broken submission never stops the batch
         failed = Outcome(Status.INFRASTRUCTURE, f"{type(exc).__name__}: {exc}")
+        (out_dir / e.key / CAUSES_FILE).unlink(missing_ok=True)  # not this grade's causes
         res, code = to_results(failed, {}, 0.0, exercise=grading.exercise)
         gradescope.write_json_atomic(out_dir / e.key / "results.json", res)
     return classbook.row(e, res, code)

@@ -12,6 +12,19 @@ from __future__ import annotations
 from vc10.grading.outcome import Counterexample
 
 
+def number(x: float) -> str:
+    """A fitted coefficient as a student would write it: 2, 0.5, -1, 0.25 (two decimals at most)."""
+    r = round(float(x), 2)
+    return f"{r:g}" if r != 0 else "0"
+
+
+def glsl_float(x: float) -> str:
+    """A constant as a GLSL float literal: 2.0, 0.5, 0.66 (GLSL ES 1.00 promotes no int to float,
+    so a formula a student pastes needs the point)."""
+    text = number(x)
+    return text if any(ch in text for ch in ".e") else f"{text}.0"
+
+
 def sentence(text: str) -> str:
     """A lead sentence: capital first, one full stop."""
     text = text.strip().rstrip(".")

@@ -61,15 +61,14 @@ def normal_remapped(remap: str, times: int) -> str:
     )
 
 
-def _decoded(decode: str, channel: str) -> str:
-    """One channel's decode as written: 2c.x - 1, c.z, 0.5c.y + 0.5."""
-    return decode.replace("c", f"c.{channel}", 1)
+_GLSL_DECODE = {"2c - 1": "2.0 * c.{} - 1.0", "c": "c.{}", "0.5c + 0.5": "0.5 * c.{} + 0.5"}
+"""One channel's decode as GLSL a student can paste (the sentence's parts keep the short names)."""
 
 
 def normal_per_channel(decodes: list[str]) -> tuple[str, str]:
     """(the sentence, m as a formula) for a texel decoded channel by channel: ``decodes`` per
     x, y, z, each "2c - 1", "c" or "0.5c + 0.5"."""
-    m = f"m = normalize(vec3({', '.join(d.replace('c', f'c.{k}', 1) for d, k in zip(decodes, 'xyz'))}))"
+    m = f"m = normalize(vec3({', '.join(_GLSL_DECODE[d].format(k) for d, k in zip(decodes, 'xyz'))}))"
     groups: dict[str, list[str]] = {}
     for d, k in zip(decodes, "xyz"):
         groups.setdefault(d, []).append(k)

@@ -6,8 +6,7 @@ from __future__ import annotations
 
 import re
 
-from vc10.grading.behaviour import glsl_float
-from vc10.grading.feedback import sentence
+from vc10.grading.feedback import glsl_float, sentence
 
 RIGHT_WEIGHT = "1 - clamp(V.normal, 0, 1)"
 RIGHT_LOOKUP = "(uViewSkyboxMatrix * vec4(reflect(I, normal), 0.0)).xyz"
@@ -52,7 +51,7 @@ NOT_TURNED = "not turned by uViewSkyboxMatrix: every skybox gives the same looku
 TEXEL_UNUSED = "moving the normal-map texel changes nothing: `normal` is never used"
 SEARCHED = (
     "Your lookup direction is none the search builds from I, V, normal, world_normal and world_light (reflect() "
-    "either way round, refract(), the mirror law I - k * dot(N, X) * N with k fitted, uViewSkyboxMatrix as a "
+    "either way round, refract(), the mirror law b * Y - k * dot(N, X) * N with b and k fitted, uViewSkyboxMatrix as a "
     "direction, a point, twice or transposed, swizzles, signs)"
 )
 
@@ -159,7 +158,8 @@ def _mirror_gloss(base: tuple[str, ...], coefficients: tuple[float, float]) -> s
     if x != "I":
         same = ""
         if (y, x) in _REVERSED:  # Y - k dot(N, -Y) N is Y + k dot(N, Y) N: either spelling, one formula
-            same = f" (the same as {_VECTOR[y]} + {glsl_float(k)} * dot({_VECTOR[n]}, {_VECTOR[y]}) * {_VECTOR[n]})"
+            scaled = "" if b == 1 else f"{glsl_float(b)} * "  # b is fitted under the point turn alone
+            same = f" (the same as {scaled}{_VECTOR[y]} + {glsl_float(k)} * dot({_VECTOR[n]}, {_VECTOR[y]}) * {_VECTOR[n]})"
         parts.append(f"{_VECTOR[x]} in dot() where it has I{same}")
     if n != "normal":
         parts.append(f"{_VECTOR[n]} where it has normal")

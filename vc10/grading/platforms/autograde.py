@@ -30,7 +30,7 @@ from vc10.grading import feedback, pagejudge
 from vc10.grading.feedback import overall
 from vc10.grading.handin.submission import SubmissionError
 from vc10.grading.options import GradingOptions
-from vc10.grading.outcome import Outcome, Status, TaskOutcome, write_causes
+from vc10.grading.outcome import CAUSES_FILE, Outcome, Status, TaskOutcome, write_causes
 from vc10.grading.platforms import gradescope
 from vc10.grading.rubric import Rubric, load_rubric
 from vc10.grading.sandbox import preflight
@@ -253,6 +253,8 @@ def grade_submission(
     grading = grading or prepare(GradingOptions())
     run = run or ChildRun()
     wanted = Wanted(Path(out), report, thumbnails, student, causes)
+    if causes is not None:  # an earlier run's record must not group this grade, whatever ends it
+        (causes / CAUSES_FILE).unlink(missing_ok=True)
     ready = _ready(grading, run.setup, start)
     if not isinstance(ready, Setup):
         gradescope.write_json_atomic(wanted.out, ready[1])
