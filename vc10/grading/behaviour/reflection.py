@@ -200,7 +200,7 @@ def describe(
         rows = () if weight is None else (("weight k", weight_text(weight), RIGHT_WEIGHT),)
     elif found is not None:
         formula = reflection_words.lookup_formula(
-            found.base, found.turn, found.order, found.signs, found.when, found.eta, found.coefficients
+            found.base, *split_turn(found.turn), found.order, found.signs, found.when, found.eta, found.coefficients
         )
         glosses = reflection_words.lookup_glosses(
             found.base, found.turn, found.order, found.signs, unturned_measured, found.coefficients

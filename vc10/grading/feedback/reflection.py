@@ -107,6 +107,7 @@ def _mirror_text(base: tuple[str, ...], coefficients: tuple[float, float]) -> st
 
 def lookup_formula(
     base: tuple[str, ...],
+    turned_first: str | None,
     turn: str,
     order: tuple[int, ...],
     signs: tuple[int, ...],
@@ -116,13 +117,13 @@ def lookup_formula(
 ) -> str:
     """The lookup direction as GLSL the region could hold: ``(uViewSkyboxMatrix * vec4(reflect(normal,
     I), 0.0)).xyz``, ``(uViewSkyboxMatrix * vec4(reflect(I, normal), 0.0)).xzy``, ``vec4(r, 1.0)``
-    for a point; ``coefficients`` the fitted mirror law's (b, k) for a ("mirror", Y, X, N) base."""
+    for a point; ``coefficients`` the fitted mirror law's (b, k) for a ("mirror", Y, X, N) base;
+    ``turned_first``: reflect()'s argument the matrix turns before ``turn`` turns the result
+    ("incident", "normal" or None: ``behaviour.lookup.split_turn``'s halves)."""
     args = [_VECTOR[a] for a in base[1:]]
-    pre, _, post = turn.partition("+")
-    if pre in ("incident", "normal"):  # reflect()'s argument turned first, then the result by `post`
-        k = 0 if pre == "incident" else 1
+    if turned_first is not None:
+        k = 0 if turned_first == "incident" else 1
         args[k] = f"(uViewSkyboxMatrix * vec4({args[k]}, 0.0)).xyz"
-        turn = post or "none"
     if len(base) == 1:
         x = _VECTOR[base[0]]
     elif base[0] == "mirror" and coefficients is not None:
