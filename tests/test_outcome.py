@@ -240,6 +240,6 @@ def test_a_grade_that_ends_early_leaves_no_earlier_runs_causes_behind(tmp_path):
     bad.write_text("[weights\n")  # not TOML
     grading = prepare(GradingOptions(rubric=bad))
     assert grading.rubric is None, grading.problem
-    code, res = grade_submission(tmp_path / "nothing", folder / "results.json", grading, causes=folder)
+    code = grade_submission(tmp_path / "nothing", folder / "results.json", grading, causes=folder).code
     assert code == 2 and (folder / "results.json").is_file()
     assert not (folder / "causes.json").exists() and read_causes(folder) == {}

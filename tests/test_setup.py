@@ -294,7 +294,8 @@ def test_a_full_scratch_disk_before_the_child_starts_is_the_graders(tmp_path, mo
         raise OSError(errno.ENOSPC, "No space left on device")
 
     monkeypatch.setattr(autograde.shutil, "copyfile", full)  # gl-matrix's copy into the scratch folder
-    code, res = autograde.grade_submission(SOLUTION, tmp_path / "results.json")
+    graded = autograde.grade_submission(SOLUTION, tmp_path / "results.json")
+    code, res = graded.code, graded.results
     assert code == 3 and res["extra_data"]["status"] == "infrastructure" and res["extra_data"]["graders_fault"]
     assert "no space left on the grader's disk" in res["output"]
     assert json.loads((tmp_path / "results.json").read_text())["extra_data"]["graders_fault"] is True

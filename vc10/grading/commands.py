@@ -237,7 +237,7 @@ def _grade(args: argparse.Namespace, prestart: Prestart) -> int:
             from vc10.grading.platforms.autograde import ChildRun, grade_submission, prepare
 
             grading = prepare(options(args))
-            code, res = grade_submission(
+            graded = grade_submission(
                 args.submission,
                 args.out,
                 grading,
@@ -245,6 +245,7 @@ def _grade(args: argparse.Namespace, prestart: Prestart) -> int:
                 report=args.report,
                 student=_student(args.metadata),
             )
+            code, res = graded.code, graded.results
     except Stopped as stop:
         from vc10.grading.platforms import gradescope
         from vc10.grading.platforms.autograde import to_results

@@ -96,6 +96,8 @@ DIFFERS = "differs"
 """The kind of a cause that says only that a test differs: its counterexample or its picture says how."""
 PAGE_REFUSED = "page refused"
 """The kind of a shader test's cause where the course page cannot compile the shader."""
+NOT_GRADED = "not graded"
+"""The kind of every test's cause where the grade did not end graded (``not graded:STATUS``)."""
 
 
 @dataclass(frozen=True)
@@ -211,7 +213,7 @@ class Outcome:
         by: a grade that ended otherwise (a time-out, a crash) has its status for every test; a
         shader test the page refuses, the refusal; else the test's own (none where it named none)."""
         if not self.graded:
-            return {name: Cause(f"not graded:{self.status.value}", text=self.message) for name in test_names}
+            return {name: Cause(f"{NOT_GRADED}:{self.status.value}", text=self.message) for name in test_names}
         out = {}
         for t in self.tasks:
             if self.counts(t):

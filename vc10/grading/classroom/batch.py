@@ -30,7 +30,7 @@ from vc10.grading.handin.submission import SubmissionError
 from vc10.grading.options import GradingOptions
 from vc10.grading.outcome import CAUSES_FILE, Outcome, Status
 from vc10.grading.platforms import gradescope
-from vc10.grading.platforms.autograde import ChildRun, Grading, grade_submission, prepare, to_results
+from vc10.grading.platforms.autograde import ChildRun, Graded, Grading, grade_submission, prepare, said, to_results
 from vc10.grading.sandbox import preflight
 from vc10.grading.sandbox.preflight import Setup
 from vc10.grading.sandbox.process import Forker
@@ -287,14 +287,17 @@ def _kept_rows(entries: list[Entry], out_dir: Path, force: bool, defined: Exerci
     entries to grade."""
     rows: list[dict] = []
     todo = []
+    before = {} if force else classbook.earlier_rows(out_dir)
     for e in entries:
         data = None if force else _already_graded(out_dir / e.key / "results.json")
         if e.path is None:
-            res, _ = to_results(Outcome(Status.INPUT, e.problem), {}, 0.0, exercise=defined)
+            nothing = Outcome(Status.INPUT, e.problem)
+            res, _ = to_results(nothing, {}, 0.0, exercise=defined)
             gradescope.write_json_atomic(out_dir / e.key / "results.json", res)
-            rows.append(classbook.row(e, res, "no submission"))
+            rows.append(classbook.row(e, res, "no submission", said(nothing, defined)))
         elif data is not None:
-            rows.append(classbook.row(e, data, "skipped (already graded)"))
+            kept = classbook.kept(out_dir / e.key, data, before.get(e.key))
+            rows.append(classbook.row(e, data, "skipped (already graded)", kept))
         else:
             todo.append(e)
     return rows, todo
@@ -318,7 +321,7 @@ def _grade_one(e: Entry, out_dir: Path, grading: Grading, run: ChildRun, overvie
     if run.children.stopped is not None:
         return {**classbook.row(e, None, "not started (stopped)"), "graders_fault": "yes"}
     try:
-        code, res = grade_submission(
+        graded = grade_submission(
             e.path,  # type: ignore[arg-type]
             out_dir / e.key / "results.json",
             grading,
@@ -333,7 +336,8 @@ def _grade_one(e: Entry, out_dir: Path, grading: Grading, run: ChildRun, overvie
         (out_dir / e.key / CAUSES_FILE).unlink(missing_ok=True)  # not this grade's causes
         res, code = to_results(failed, {}, 0.0, exercise=grading.exercise)
         gradescope.write_json_atomic(out_dir / e.key / "results.json", res)
-    return classbook.row(e, res, code)
+        graded = Graded(code, res, said(failed, grading.exercise))
+    return classbook.row(e, graded.results, graded.code, graded.said)
 
 
 def _run_all(todo: list[Entry], one: Any, run: ChildRun, jobs: int, bar: Progress) -> list[dict]:

@@ -14,28 +14,28 @@ from typing import Any
 
 from vc10.core.atomic import write_atomic
 from vc10.errors import InputError
-from vc10.grading.feedback import overall
 from vc10.grading.handin.exports import Entry
+from vc10.grading.outcome import read_causes
 from vc10.grading.platforms import gradescope
+from vc10.grading.platforms.autograde import Said, recorded
 from vc10.grading.spreadsheet import cell
 
 
-def row(e: Entry, res: dict | None, exit: Any) -> dict:
-    """One student's row: who, the score, how the grade ended, and each test's score and cause."""
+def row(e: Entry, res: dict | None, exit: Any, said: Said | None = None) -> dict:
+    """One student's row: who (the entry), the score and each test's points (results.json's
+    numbers), how the grade ended, and what the grade said first (``said``: each failed test's
+    cause, the problem; empty where None, a grade never started)."""
+    said = said or Said()
     tests: dict[str, dict] = {}
     extra = (res or {}).get("extra_data", {})
     for t in (res or {}).get("tests", []):
-        first = (t.get("output") or "").split("\n", 1)[0].strip()
         passed = t.get("status") == "passed"
         tests[t["name"]] = {
             "score": float(t.get("score") or 0.0),
             "max_score": float(t.get("max_score") or 0.0),
             "passed": passed,
-            "cause": "" if passed else first,
+            "cause": "" if passed else said.tests.get(t["name"], ""),
         }
-    output = (res or {}).get("output", "")
-    if extra.get("student"):  # the line that names the student leads the output: not the reason
-        output = output.removeprefix(overall.graded_for(extra["student"]) + "\n")
     return {
         "submission": e.name or e.key,  # as written
         "folder": e.key,  # its results folder: file-safe
@@ -47,9 +47,38 @@ def row(e: Entry, res: dict | None, exit: Any) -> dict:
         "exit": exit,
         "graders_fault": "yes" if extra.get("graders_fault") else "",
         "human_look": "; ".join(f"{n}: {why}" for n, why in (extra.get("human_look") or {}).items()),
-        "problem": e.problem or (output.split("\n", 1)[0] if exit not in (0, "skipped (already graded)") else ""),
+        "problem": e.problem or said.problem,
         "tests": tests,
     }
+
+
+def kept(folder: Path, res: dict, before: dict | None) -> Said:
+    """What a grade kept from an earlier run (``res``, its results.json in ``folder``) said first:
+    the causes of the row that run wrote for it (``before``, from the summary.json it left) where
+    that row's points are these; else the causes the grade recorded (causes.json, said as
+    :func:`vc10.grading.platforms.autograde.recorded` says them), and no cause for a failed test
+    it recorded none of (a grade by a version before causes.json, a run stopped before its
+    summary that failed a test without naming a cause: its results.json and report say why;
+    ``--force`` grades it again). A kept grade has no problem to show: it ended graded."""
+    if before is not None and _same_points(before, res):
+        return Said({n: t["cause"] for n, t in before["tests"].items() if not t["passed"]})
+    judge = str(res.get("extra_data", {}).get("webgl_judge") or "")
+    return recorded(read_causes(folder), judge)
+
+
+def _same_points(before: dict, res: dict) -> bool:
+    """Whether an earlier row is the row of this results.json: the same score, the same tests,
+    each with the same points and verdict, and a cause for each."""
+    tests = before.get("tests")
+    if not isinstance(tests, dict) or before.get("score") != float(res.get("score") or 0.0):
+        return False
+    ours = {t["name"]: (float(t.get("score") or 0.0), t.get("status") == "passed") for t in res.get("tests", [])}
+    theirs = {
+        n: (t.get("score"), t.get("passed"))
+        for n, t in tests.items()
+        if isinstance(t, dict) and isinstance(t.get("cause"), str)
+    }
+    return ours == theirs
 
 
 def write_summary(
@@ -78,6 +107,16 @@ def _test_cells(r: dict, name: str) -> list[str]:
 
 
 # --- against an earlier run ------------------------------------------------------------------------
+
+
+def earlier_rows(out_dir: Path) -> dict[str, dict]:
+    """The rows of the summary.json an earlier run left in ``out_dir``, by results folder (none
+    where it left none, or none that can be read)."""
+    try:
+        old = earlier_run(out_dir)
+    except InputError:
+        return {}
+    return {r["folder"]: r for r in old if isinstance(r, dict) and isinstance(r.get("folder"), str)}
 
 
 def earlier_run(old_out: Path) -> list[dict]:

@@ -15,7 +15,7 @@ import tempfile
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -30,7 +30,16 @@ from vc10.grading import feedback, pagejudge
 from vc10.grading.feedback import overall
 from vc10.grading.handin.submission import SubmissionError
 from vc10.grading.options import GradingOptions
-from vc10.grading.outcome import CAUSES_FILE, Outcome, Status, TaskOutcome, write_causes
+from vc10.grading.outcome import (
+    CAUSES_FILE,
+    NOT_GRADED,
+    PAGE_REFUSED,
+    Cause,
+    Outcome,
+    Status,
+    TaskOutcome,
+    write_causes,
+)
 from vc10.grading.platforms import gradescope
 from vc10.grading.rubric import Rubric, load_rubric
 from vc10.grading.sandbox import preflight
@@ -39,7 +48,7 @@ from vc10.grading.sandbox.process import ChildLimits, Forker, Prestart, run_chil
 from vc10.grading.sandbox.stopping import Children, Stopped, stopped_outcome
 
 
-def _task_output(task: TaskOutcome) -> str:
+def _task_lines(task: TaskOutcome) -> list[str]:
     """A plain sentence first, then what the student can act on, then how it was graded and
     the figures for the instructor."""
     lines = ([task.summary] if task.summary else []) + list(task.output)
@@ -47,8 +56,72 @@ def _task_output(task: TaskOutcome) -> str:
         lines.append(f"Region: {task.region}.")
     if task.method:
         lines.append(f"Graded by: {task.method}.")
-    lines += [f"Details: {d}" for d in task.details]
-    return "\n".join(lines)
+    return lines + [f"Details: {d}" for d in task.details]
+
+
+def _lead(outcome: Outcome, task: TaskOutcome) -> str:
+    """What a graded test's output in results.json says first: the page's refusal where that is
+    its verdict, else the test's own first line."""
+    if outcome.refused(task):
+        return feedback.page_refused_task(outcome.webgl.judge, task.passed)
+    lines = _task_lines(task)
+    return lines[0] if lines else ""
+
+
+def _not_graded(message: str) -> str:
+    """results.json's output, and each test's, where the grade did not end graded (``message``: why)."""
+    return overall.not_graded(message or "grading failed")
+
+
+def one_line(text: str) -> str:
+    """A sentence as a one-line cell (summary.csv's, the worksheet's): its first line, trimmed (a
+    message of several lines, a crash's, shows its first)."""
+    return text.split("\n", 1)[0].strip()
+
+
+@dataclass(frozen=True)
+class Said:
+    """What a grade's results.json says first, as fields (the class book's columns): ``tests``,
+    each test's first line where it earns nothing; ``problem``, the grade's own first line where
+    its exit code is not 0 (a bad hand-in, the grader's set-up, a stop). Neither holds the line
+    that names the student (:func:`vc10.grading.feedback.overall.graded_for`)."""
+
+    tests: dict[str, str] = field(default_factory=dict)
+    problem: str = ""
+
+
+def said(outcome: Outcome, exercise: Exercise = LIGHTING) -> Said:
+    """What ``outcome``'s results.json (:func:`to_results`) says first, from the outcome's fields."""
+    if outcome.graded:
+        return Said({t.name: one_line(_lead(outcome, t)) for t in outcome.tasks if not outcome.counts(t)})
+    line = one_line(_not_graded(outcome.message))
+    return Said(dict.fromkeys(exercise.test_names, line), line if outcome.exit_code else "")
+
+
+def recorded(causes: dict[str, Cause], judge: str) -> Said:
+    """What results.json said first of each test, as a batch recorded its causes (causes.json,
+    :func:`vc10.grading.outcome.read_causes`): a cause's sentence, a grade not made and the page's
+    refusal (``judge``: results.json's ``extra_data.webgl_judge``) said as :func:`said` says them,
+    but a refusal never says that the region itself was right (not recorded)."""
+    out = {}
+    for name, cause in causes.items():
+        if cause.kind == PAGE_REFUSED:
+            out[name] = feedback.page_refused_task(judge, False)
+        elif cause.kind.startswith(NOT_GRADED + ":"):
+            out[name] = one_line(_not_graded(cause.text))
+        else:
+            out[name] = one_line(cause.text)
+    return Said(out)
+
+
+@dataclass(frozen=True)
+class Graded:
+    """One grade as :func:`grade_submission` hands it back: the exit code, results.json as
+    written, and what it says first (:class:`Said`)."""
+
+    code: int
+    results: dict[str, Any]
+    said: Said
 
 
 GL_MATRIX = "gl-matrix-min.js"  # the copy in the child's scratch folder
@@ -83,9 +156,9 @@ def _extra(outcome: Outcome, tests: dict[str, Any] | None = None) -> dict[str, A
 def _test_entry(outcome: Outcome, t: TaskOutcome, visibility: dict[str, str]) -> dict[str, Any]:
     """One graded test of results.json."""
     counts = outcome.counts(t)
-    text = _task_output(t)
+    text = "\n".join(_task_lines(t))
     if outcome.refused(t):
-        text = feedback.page_refused_task(outcome.webgl.judge, t.passed) + "\n" + text
+        text = _lead(outcome, t) + "\n" + text
     entry = gradescope.test_entry(
         t.name,
         t.max_score if counts else 0.0,
@@ -143,20 +216,20 @@ def to_results(
         if look:
             res["extra_data"]["human_look"] = look
         return res, 0
-    said = overall.not_graded(outcome.message or "grading failed")
+    words = _not_graded(outcome.message)
     tests = [
         gradescope.test_entry(
             name,
             0.0,
             rubric_weights.get(name, 0.0),
             False,
-            said,
+            words,
             tags=[exercise.test_tags[name]],
             visibility=vis.get(name, "visible"),
         )
         for name in exercise.test_names
     ]
-    res = gradescope.results(tests, said, elapsed, visibility=vis.get("overall", "visible"))
+    res = gradescope.results(tests, words, elapsed, visibility=vis.get("overall", "visible"))
     res["extra_data"] = _extra(outcome)
     return res, outcome.exit_code
 
@@ -239,7 +312,7 @@ def grade_submission(
     thumbnails: Path | None = None,
     student: str = "",
     causes: Path | None = None,
-) -> tuple[int, dict]:
+) -> Graded:
     """Grade one submission in a sandboxed child and write its results.json, whatever happens.
 
     A set-up problem grades nobody: results.json says so, every test 0 and
@@ -257,7 +330,7 @@ def grade_submission(
         (causes / CAUSES_FILE).unlink(missing_ok=True)
     ready = _ready(grading, run.setup, start)
     if not isinstance(ready, Setup):
-        gradescope.write_json_atomic(wanted.out, ready[1])
+        gradescope.write_json_atomic(wanted.out, ready.results)
         return ready
     assert grading.exercise is not None and grading.rubric is not None
     root = default_root() if grading.options.cache else None
@@ -277,24 +350,24 @@ def grade_submission(
             shutil.rmtree(work, ignore_errors=True)
 
 
-def _ready(grading: Grading, setup: Setup | None, start: float) -> Setup | tuple[int, dict]:
-    """The preflight's finding where every part is here, else the results (exit code, results.json)
-    that say what is missing."""
+def _ready(grading: Grading, setup: Setup | None, start: float) -> Setup | Graded:
+    """The preflight's finding where every part is here, else the grade (results.json) that says
+    what is missing."""
     if grading.exercise is None:  # no exercise to name the tests by
         res = gradescope.results([], grading.problem, 0.0)
         res["extra_data"] = _extra(Outcome(Status.SETUP, grading.problem.removeprefix("Not graded: ")))
-        return 2, res
+        return Graded(2, res, Said(problem=one_line(grading.problem)))
     if grading.rubric is None:
-        res, _ = to_results(
-            Outcome(Status.SETUP, grading.problem.removeprefix("Not graded: ")), {}, 0.0, exercise=grading.exercise
-        )
-        return 2, res
+        failed = Outcome(Status.SETUP, grading.problem.removeprefix("Not graded: "))
+        res, _ = to_results(failed, {}, 0.0, exercise=grading.exercise)
+        return Graded(2, res, said(failed, grading.exercise))
     rubric, options = grading.rubric, grading.options
     try:
         setup = setup or preflight.check(rubric, grading.exercise, user=options.user, assets=options.assets)
     except InputError as exc:  # --user names no account here
-        res, code = to_results(Outcome(Status.SETUP, str(exc)), rubric.weights, 0.0, exercise=grading.exercise)
-        return code, res
+        failed = Outcome(Status.SETUP, str(exc))
+        res, code = to_results(failed, rubric.weights, 0.0, exercise=grading.exercise)
+        return Graded(code, res, said(failed, grading.exercise))
     if not setup.problems:
         return setup
     outcome = Outcome(
@@ -305,7 +378,7 @@ def _ready(grading: Grading, setup: Setup | None, start: float) -> Setup | tuple
     res, code = to_results(
         outcome, rubric.weights, time.monotonic() - start, visibility=rubric.visibility, exercise=grading.exercise
     )
-    return code, res
+    return Graded(code, res, said(outcome, grading.exercise))
 
 
 @contextmanager
@@ -370,7 +443,7 @@ def _run(request: dict[str, Any], work: Path, grading: Grading, setup: Setup, ru
     return outcome
 
 
-def _write(outcome: Outcome, grading: Grading, wanted: Wanted, submission: Path, elapsed: float) -> tuple[int, dict]:
+def _write(outcome: Outcome, grading: Grading, wanted: Wanted, submission: Path, elapsed: float) -> Graded:
     """results.json, the overview's pictures and the report, from the outcome."""
     assert grading.exercise is not None and grading.rubric is not None
     rubric = grading.rubric
@@ -394,4 +467,4 @@ def _write(outcome: Outcome, grading: Grading, wanted: Wanted, submission: Path,
 
         who = wanted.student or readable(submission.name)
         student_report.write(wanted.report, outcome, res, who)
-    return code, res
+    return Graded(code, res, said(outcome, grading.exercise))
