@@ -154,6 +154,36 @@ def test_the_rows_are_keyed_by_student_with_a_column_per_test_and_its_cause(grad
     assert eve["student"].startswith("'=")  # text in a spreadsheet, never a formula
 
 
+def _words(rows: list[dict]) -> dict[str, tuple[dict[str, str], str]]:
+    return {r["folder"]: ({n: t["cause"] for n, t in r["tests"].items()}, r["problem"]) for r in rows}
+
+
+@pytest.mark.gl
+def test_the_rows_words_are_what_each_results_json_leads_with_and_a_rerun_keeps_them(graded, tmp_path):
+    """The rows' causes and problems come from the grades' fields; on these real grades they are
+    what the class book read off results.json before (each failed test's output's first line; the
+    overall output's, after the line naming the student, where the exit code is not 0). A re-run
+    that keeps every grade keeps them: from the rows its run wrote, and without that summary.json,
+    from each grade's causes.json."""
+    root, out, rows, code, sheet = graded
+    for r in rows:
+        res = json.loads((out / r["folder"] / "results.json").read_text(encoding="utf-8"))
+        for t in res["tests"]:
+            first = "" if t["status"] == "passed" else t["output"].split("\n", 1)[0].strip()
+            assert r["tests"][t["name"]]["cause"] == first, (r["folder"], t["name"])
+        said = res["output"].split("\n")[1 if res.get("extra_data", {}).get("student") else 0]
+        assert r["problem"] == ("" if r["exit"] == 0 else said) or r["exit"] == "no submission", r
+    assert any(t["cause"] for r in rows for t in r["tests"].values())
+    again = tmp_path / "again"
+    shutil.copytree(out, again)
+    for summary in (True, False):
+        if not summary:
+            (again / "summary.json").unlink()
+        kept, _ = grade_batch([root / "moodle.zip"], again, BatchOptions(moodle_worksheet=sheet), progress=None)
+        assert {r["exit"] for r in kept} == {"skipped (already graded)", "no submission"}
+        assert _words(kept) == _words(rows), summary
+
+
 @pytest.mark.gl
 def test_the_worksheet_is_filled_for_the_graded_and_byte_for_byte_the_same_elsewhere(graded):
     root, out, rows, code, sheet = graded
