@@ -1,5 +1,5 @@
 """summary.csv's rows from fields: each failed test's cause and the grade's problem are what
-the grade said first (:class:`vc10.grading.platforms.autograde.Said`, from the outcome's fields,
+the grade said first (:class:`vc10.grading.platforms.results_json.Said`, from the outcome's fields,
 or a kept grade's record), never a line read back out of results.json's output.
 
 The oracle is the rule the class book used before (each test's output's first line, the overall
@@ -21,7 +21,7 @@ from vc10.grading.classroom import classbook
 from vc10.grading.feedback import overall
 from vc10.grading.handin.exports import Entry
 from vc10.grading.outcome import Cause, Outcome, Status, TaskOutcome, WebGLVerdict, write_causes
-from vc10.grading.platforms.autograde import Said, recorded, said, to_results
+from vc10.grading.platforms.results_json import Said, recorded, said, to_results
 
 NAMES = list(LIGHTING.test_names)
 JS = LIGHTING.javascript.name if LIGHTING.javascript is not None else ""
@@ -105,7 +105,9 @@ def test_the_cause_is_the_records_not_the_outputs_first_line():
     assert row["tests"][NAMES[2]]["cause"] == "" and row["tests"][NAMES[4]]["cause"] == ""  # none said
     assert row["tests"][NAMES[0]]["cause"] == ""  # it passed: whatever a record says
     assert row["problem"] == "The problem."
-    assert classbook.row(Entry("ada", Path("ada"), problem="holds no files"), res, 2, told)["problem"] == "holds no files"
+    assert (
+        classbook.row(Entry("ada", Path("ada"), problem="holds no files"), res, 2, told)["problem"] == "holds no files"
+    )
 
 
 def _results(outcome: Outcome) -> dict:

@@ -188,7 +188,7 @@ def test_no_gl_context_is_the_graders_fault_in_grade_and_refused_before_anyone_i
 
 
 def test_the_graders_own_failures_are_flagged_and_the_students_are_not():
-    from vc10.grading.platforms.autograde import to_results
+    from vc10.grading.platforms.results_json import to_results
 
     for status in ("setup", "infrastructure", "error", "stopped"):
         res, code = to_results(Outcome.from_json({"status": status, "message": "x", "signal": 15}), {}, 0.0)
@@ -202,8 +202,8 @@ def test_the_graders_own_failures_are_flagged_and_the_students_are_not():
 def test_a_batch_grades_again_what_failed_by_the_graders_fault(tmp_path):
     """A results.json left by a set-up problem is no grade: the next batch grades it again."""
     from vc10.grading.classroom.batch import BatchOptions, grade_batch
-    from vc10.grading.platforms.autograde import to_results
     from vc10.grading.platforms.gradescope import write_json_atomic
+    from vc10.grading.platforms.results_json import to_results
 
     subs = tmp_path / "subs"
     subs.mkdir()
@@ -273,7 +273,7 @@ NO_SPACE = (
     ],
 )
 def test_a_child_without_result_json_is_classed_by_what_it_said(tail, code, status, words, tmp_path):
-    from vc10.grading.platforms.autograde import to_results
+    from vc10.grading.platforms.results_json import to_results
     from vc10.grading.sandbox.faults import failed_outcome
 
     work = tmp_path / "vc10-grade-x"

@@ -107,17 +107,20 @@ class Renderer:
         return src
 
     def bauble_program(self, scene: Scene) -> moderngl.Program:
+        ex = scene.exercise
         return self.cache.program(
-            self._source(scene.vertex_shader, "bauble.vert", scene.exercise),
-            self._source(scene.fragment_shader, "bauble.frag", scene.exercise),
-            scene.exercise,
+            self._source(scene.vertex_shader, ex.vertex_role, ex),
+            self._source(scene.fragment_shader, ex.fragment_role, ex),
+            ex,
         )
 
     def skybox_program(self, scene: Scene) -> moderngl.Program:
+        ex = scene.exercise
+        vertex, fragment = ex.roles(ex.skybox_pass)
         return self.cache.program(
-            self._source(scene.skybox_vertex_shader, "skybox.vert", scene.exercise),
-            self._source(scene.skybox_fragment_shader, "skybox.frag", scene.exercise),
-            scene.exercise,
+            self._source(scene.skybox_vertex_shader, vertex, ex),
+            self._source(scene.skybox_fragment_shader, fragment, ex),
+            ex,
         )
 
     # -- frames ------------------------------------------------------------------------------
@@ -209,9 +212,10 @@ class Renderer:
         in that box (``render(window=...)``) is the whole render's: the rest is :data:`CLEAR`.
         None too where the vertex shader samples a texture (the positions are then not the
         mesh's and the frame's matrices' alone)."""
-        vertex = self._source(scene.vertex_shader, "bauble.vert", scene.exercise)
-        prog = self.cache.program(vertex, FOOTPRINT_FRAGMENT, scene.exercise)
-        if active_names(prog) & set(scene.exercise.samplers("bauble")):
+        ex = scene.exercise
+        vertex = self._source(scene.vertex_shader, ex.vertex_role, ex)
+        prog = self.cache.program(vertex, FOOTPRINT_FRAGMENT, ex)
+        if active_names(prog) & set(ex.samplers(ex.mesh_pass)):
             return None  # positions read from a texture: another subject's inputs could move them
         target = self._target(scene.size, 0, "rgba8")
         draw = self._prepare_baubles(scene, RenderOptions(), prog)
@@ -261,8 +265,10 @@ class Renderer:
         attributes = {n: a for n, a in exercise.attributes().items() if n in used}
         mesh = self.cache.mesh(scene.mesh, scene.normals, attributes, scene.tangent_frames)
         vao = self.cache.mesh_vao(mesh, prog, attributes)
-        bind = self._textures(scene, "bauble", used, opts)
-        write = _uniform_writer(prog, exercise.uniforms("bauble"), exercise.samplers("bauble"), used)
+        bind = self._textures(scene, exercise.mesh_pass, used, opts)
+        write = _uniform_writer(
+            prog, exercise.uniforms(exercise.mesh_pass), exercise.samplers(exercise.mesh_pass), used
+        )
 
         def draw(mats: FrameMatrices) -> None:
             write(mats)
@@ -275,10 +281,11 @@ class Renderer:
         prog = self.skybox_program(scene)
         used = active_names(prog)
         exercise = scene.exercise
-        bind = self._textures(scene, "skybox", used, RenderOptions(), always=True)
-        write = _uniform_writer(prog, exercise.uniforms("skybox"), exercise.samplers("skybox"), used)
+        sky = exercise.skybox_pass
+        bind = self._textures(scene, sky, used, RenderOptions(), always=True)
+        write = _uniform_writer(prog, exercise.uniforms(sky), exercise.samplers(sky), used)
         vbo = self.cache.get("skybox:strip", lambda: self.ctx.buffer(strip_vertices().tobytes()), "buffer")
-        ((position, attribute),) = exercise.interfaces["skybox.vert"].attributes.items()
+        ((position, attribute),) = exercise.interfaces[exercise.roles(sky)[0]].attributes.items()
         vao = self.cache.get(
             f"skybox:vao:{id(prog)}", lambda: self.ctx.vertex_array(prog, [(vbo, attribute.format, position)]), "vao"
         )

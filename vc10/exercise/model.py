@@ -181,11 +181,27 @@ class Exercise:
         """Where a hand-in keeps the fragment shader (the course's ``shaders/fragmentShader.js``)."""
         return PurePosixPath(self.layout.fragment_shader if self.layout else "fragmentShader.js")
 
+    mesh_pass = "bauble"
+    """The pass that draws the mesh (its shaders' roles ``bauble.vert`` and ``bauble.frag``),
+    whose fragment shader a student hands in."""
+    skybox_pass = "skybox"
+    """The pass that draws the cube map behind it."""
+
+    @staticmethod
+    def roles(pass_: str) -> tuple[str, str]:
+        """The roles (keys of ``interfaces``) of a pass's vertex and fragment shader."""
+        return f"{pass_}.vert", f"{pass_}.frag"
+
+    @property
+    def vertex_role(self) -> str:
+        """The role of the mesh pass's vertex shader (the course's, never a student's)."""
+        return self.roles(self.mesh_pass)[0]
+
     @property
     def fragment_role(self) -> str:
-        """The role (a key of ``interfaces``) of the shader a student hands in: the mesh pass's
-        fragment shader, whose regions are graded."""
-        return "bauble.frag"
+        """The role of the shader a student hands in: the mesh pass's fragment shader, whose
+        regions are graded."""
+        return self.roles(self.mesh_pass)[1]
 
     @property
     def fragment_interface(self) -> Interface:
@@ -215,17 +231,17 @@ class Exercise:
 
     def attributes(self) -> dict[str, Attribute]:
         """Every vertex attribute of the mesh pass."""
-        return dict(self.interfaces["bauble.vert"].attributes)
+        return dict(self.interfaces[self.vertex_role].attributes)
 
     def uniforms(self, pass_: str) -> dict[str, Uniform]:
         """The uniforms of a pass (``bauble`` or ``skybox``: vertex and fragment shader together)."""
         out: dict[str, Uniform] = {}
-        for stage in ("vert", "frag"):
-            out.update(self.interfaces[f"{pass_}.{stage}"].uniforms)
+        for role in self.roles(pass_):
+            out.update(self.interfaces[role].uniforms)
         return out
 
     def samplers(self, pass_: str) -> dict[str, Sampler]:
         out: dict[str, Sampler] = {}
-        for stage in ("vert", "frag"):
-            out.update(self.interfaces[f"{pass_}.{stage}"].samplers)
+        for role in self.roles(pass_):
+            out.update(self.interfaces[role].samplers)
         return out

@@ -248,7 +248,7 @@ def _grade(args: argparse.Namespace, prestart: Prestart) -> int:
             code, res = graded.code, graded.results
     except Stopped as stop:
         from vc10.grading.platforms import gradescope
-        from vc10.grading.platforms.autograde import to_results
+        from vc10.grading.platforms.results_json import to_results
 
         if res is None:  # stopped before grade_submission could write it
             stopped = stopped_outcome(stop.signum)

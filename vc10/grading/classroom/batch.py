@@ -30,7 +30,8 @@ from vc10.grading.handin.submission import SubmissionError
 from vc10.grading.options import GradingOptions
 from vc10.grading.outcome import CAUSES_FILE, Outcome, Status
 from vc10.grading.platforms import gradescope
-from vc10.grading.platforms.autograde import ChildRun, Graded, Grading, grade_submission, prepare, said, to_results
+from vc10.grading.platforms.autograde import ChildRun, Graded, Grading, grade_submission, prepare
+from vc10.grading.platforms.results_json import said, to_results
 from vc10.grading.sandbox import preflight
 from vc10.grading.sandbox.preflight import Setup
 from vc10.grading.sandbox.process import Forker

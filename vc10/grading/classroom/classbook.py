@@ -17,7 +17,7 @@ from vc10.errors import InputError
 from vc10.grading.handin.exports import Entry
 from vc10.grading.outcome import read_causes
 from vc10.grading.platforms import gradescope
-from vc10.grading.platforms.autograde import Said, recorded
+from vc10.grading.platforms.results_json import Said, recorded
 from vc10.grading.spreadsheet import cell
 
 
@@ -56,7 +56,7 @@ def kept(folder: Path, res: dict, before: dict | None) -> Said:
     """What a grade kept from an earlier run (``res``, its results.json in ``folder``) said first:
     the causes of the row that run wrote for it (``before``, from the summary.json it left) where
     that row's points are these; else the causes the grade recorded (causes.json, said as
-    :func:`vc10.grading.platforms.autograde.recorded` says them), and no cause for a failed test
+    :func:`vc10.grading.platforms.results_json.recorded` says them), and no cause for a failed test
     it recorded none of (a grade by a version before causes.json, a run stopped before its
     summary that failed a test without naming a cause: its results.json and report say why;
     ``--force`` grades it again). A kept grade has no problem to show: it ended graded."""

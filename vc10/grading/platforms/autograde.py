@@ -2,8 +2,9 @@
 
 ``vc10 grade`` grades one; ``grade-batch`` (:mod:`vc10.grading.classroom.batch`) each of a class's.
 Whatever happens (bad input, a timeout, a crash, a GL failure), a valid Gradescope results.json
-is written, atomically; the exit code says what happened: 0 graded (whatever the score), 2 bad
-input, 3 infrastructure failure.
+is written, atomically (its text: :mod:`vc10.grading.platforms.results_json`); the exit code
+says what happened: 0 graded (whatever the score), 2 bad input, 3 the grader's failure, 128 + the
+signal where stopped.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import tempfile
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -23,24 +24,15 @@ from vc10.browser.verdicts import hand_in_digest
 from vc10.core.console import readable
 from vc10.core.diskcache import default_root
 from vc10.errors import InputError
-from vc10.exercise.lighting import LIGHTING
 from vc10.exercise.load import load_exercise
 from vc10.exercise.model import Exercise
-from vc10.grading import feedback, pagejudge
+from vc10.grading import pagejudge
 from vc10.grading.feedback import overall
 from vc10.grading.handin.submission import SubmissionError
 from vc10.grading.options import GradingOptions
-from vc10.grading.outcome import (
-    CAUSES_FILE,
-    NOT_GRADED,
-    PAGE_REFUSED,
-    Cause,
-    Outcome,
-    Status,
-    TaskOutcome,
-    write_causes,
-)
+from vc10.grading.outcome import CAUSES_FILE, Outcome, Status, write_causes
 from vc10.grading.platforms import gradescope
+from vc10.grading.platforms.results_json import Said, extra_data, one_line, said, to_results
 from vc10.grading.rubric import Rubric, load_rubric
 from vc10.grading.sandbox import preflight
 from vc10.grading.sandbox.preflight import Setup
@@ -48,76 +40,10 @@ from vc10.grading.sandbox.process import ChildLimits, Forker, Prestart, run_chil
 from vc10.grading.sandbox.stopping import Children, Stopped, stopped_outcome
 
 
-def _task_lines(task: TaskOutcome) -> list[str]:
-    """A plain sentence first, then what the student can act on, then how it was graded and
-    the figures for the instructor."""
-    lines = ([task.summary] if task.summary else []) + list(task.output)
-    if task.region:
-        lines.append(f"Region: {task.region}.")
-    if task.method:
-        lines.append(f"Graded by: {task.method}.")
-    return lines + [f"Details: {d}" for d in task.details]
-
-
-def _lead(outcome: Outcome, task: TaskOutcome) -> str:
-    """What a graded test's output in results.json says first: the page's refusal where that is
-    its verdict, else the test's own first line."""
-    if outcome.refused(task):
-        return feedback.page_refused_task(outcome.webgl.judge, task.passed)
-    lines = _task_lines(task)
-    return lines[0] if lines else ""
-
-
-def _not_graded(message: str) -> str:
-    """results.json's output, and each test's, where the grade did not end graded (``message``: why)."""
-    return overall.not_graded(message or "grading failed")
-
-
-def one_line(text: str) -> str:
-    """A sentence as a one-line cell (summary.csv's, the worksheet's): its first line, trimmed (a
-    message of several lines, a crash's, shows its first)."""
-    return text.split("\n", 1)[0].strip()
-
-
-@dataclass(frozen=True)
-class Said:
-    """What a grade's results.json says first, as fields (the class book's columns): ``tests``,
-    each test's first line where it earns nothing; ``problem``, the grade's own first line where
-    its exit code is not 0 (a bad hand-in, the grader's set-up, a stop). Neither holds the line
-    that names the student (:func:`vc10.grading.feedback.overall.graded_for`)."""
-
-    tests: dict[str, str] = field(default_factory=dict)
-    problem: str = ""
-
-
-def said(outcome: Outcome, exercise: Exercise = LIGHTING) -> Said:
-    """What ``outcome``'s results.json (:func:`to_results`) says first, from the outcome's fields."""
-    if outcome.graded:
-        return Said({t.name: one_line(_lead(outcome, t)) for t in outcome.tasks if not outcome.counts(t)})
-    line = one_line(_not_graded(outcome.message))
-    return Said(dict.fromkeys(exercise.test_names, line), line if outcome.exit_code else "")
-
-
-def recorded(causes: dict[str, Cause], judge: str) -> Said:
-    """What results.json said first of each test, as a batch recorded its causes (causes.json,
-    :func:`vc10.grading.outcome.read_causes`): a cause's sentence, a grade not made and the page's
-    refusal (``judge``: results.json's ``extra_data.webgl_judge``) said as :func:`said` says them,
-    but a refusal never says that the region itself was right (not recorded)."""
-    out = {}
-    for name, cause in causes.items():
-        if cause.kind == PAGE_REFUSED:
-            out[name] = feedback.page_refused_task(judge, False)
-        elif cause.kind.startswith(NOT_GRADED + ":"):
-            out[name] = one_line(_not_graded(cause.text))
-        else:
-            out[name] = one_line(cause.text)
-    return Said(out)
-
-
 @dataclass(frozen=True)
 class Graded:
     """One grade as :func:`grade_submission` hands it back: the exit code, results.json as
-    written, and what it says first (:class:`Said`)."""
+    written, and what it says first (:class:`vc10.grading.platforms.results_json.Said`)."""
 
     code: int
     results: dict[str, Any]
@@ -125,113 +51,6 @@ class Graded:
 
 
 GL_MATRIX = "gl-matrix-min.js"  # the copy in the child's scratch folder
-
-
-def _extra(outcome: Outcome, tests: dict[str, Any] | None = None) -> dict[str, Any]:
-    from vc10 import __version__
-
-    web = outcome.webgl
-    extra: dict[str, Any] = {
-        "vc10_version": __version__,
-        "status": outcome.status.value,
-        "renderer": outcome.renderer,
-        "gl_version": outcome.gl_version,
-        "webgl_judge": web.judge or None,  # who decided what the page compiles
-    }
-    if web.own_findings is not None:  # the browser judged: vc10's rules, beside
-        extra["webgl_rules_findings"] = [str(f) for f in web.own_findings]
-    if tests:
-        extra["tests"] = tests
-    # The grader's own failures are never the student's score: a field an instructor filters on.
-    if outcome.graders_fault:
-        extra["graders_fault"] = True
-        extra["graders_fault_reason"] = outcome.message or overall.graders_fault_tasks(outcome.faulty_tasks())
-    if outcome.setup_problems:
-        extra["setup_problems"] = outcome.setup_problems
-    if outcome.memory:  # the grade's peak resident memory, by process, and llvmpipe's threads
-        extra["memory"] = outcome.memory
-    return {k: v for k, v in extra.items() if v is not None}
-
-
-def _test_entry(outcome: Outcome, t: TaskOutcome, visibility: dict[str, str]) -> dict[str, Any]:
-    """One graded test of results.json."""
-    counts = outcome.counts(t)
-    text = "\n".join(_task_lines(t))
-    if outcome.refused(t):
-        text = _lead(outcome, t) + "\n" + text
-    entry = gradescope.test_entry(
-        t.name,
-        t.max_score if counts else 0.0,
-        t.max_score,
-        counts,
-        text,
-        tags=[t.tag],
-        visibility=visibility.get(t.name, "visible"),
-    )
-    entry["extra_data"] = {"region": t.region, "method": t.method, "details": t.details}
-    if t.graders_fault:
-        entry["extra_data"]["graders_fault"] = True
-    if t.human_look:  # the probe and the render disagree: for the course staff
-        entry["extra_data"]["human_look"] = t.human_look
-    return entry
-
-
-def _graded_output(outcome: Outcome) -> str:
-    """results.json's overall output of a graded submission."""
-    web = outcome.webgl
-    out = [overall.graded(outcome.source, outcome.javascript)]
-    if web.refusals:
-        out.append(feedback.page_refused(web.judge, web.alert))
-        out += [f"  {f}" for f in web.refusals]
-    if outcome.compile_errors:
-        out.append(overall.DOES_NOT_COMPILE)
-        out += [f"  {d}" for d in outcome.compile_errors]
-    out += outcome.notes
-    if web.loops:
-        out.append(overall.WOULD_HANG)
-        out += [f"  {f}" for f in web.loops]
-    if web.notes:
-        out.append(overall.BROWSER_READS_OTHERWISE)
-        out += [f"  {f}" for f in web.notes]
-    if web.checks:
-        out.append(overall.judged_by(web.judge, web.checks))
-    return "\n".join(out)
-
-
-def to_results(
-    outcome: Outcome,
-    rubric_weights: dict[str, float],
-    elapsed: float,
-    visibility: dict[str, str] | None = None,
-    exercise: Exercise = LIGHTING,
-) -> tuple[dict, int]:
-    """Gradescope results and the exit code for a child's outcome (``exercise`` names the tests
-    of an outcome that has none)."""
-    vis = visibility or {}
-    if outcome.graded:
-        tests = [_test_entry(outcome, t, vis) for t in outcome.tasks]
-        res = gradescope.results(tests, _graded_output(outcome), elapsed, visibility=vis.get("overall", "visible"))
-        res["extra_data"] = _extra(outcome, {t.name: t.details for t in outcome.tasks})
-        look = {t.name: t.human_look for t in outcome.tasks if t.human_look}
-        if look:
-            res["extra_data"]["human_look"] = look
-        return res, 0
-    words = _not_graded(outcome.message)
-    tests = [
-        gradescope.test_entry(
-            name,
-            0.0,
-            rubric_weights.get(name, 0.0),
-            False,
-            words,
-            tags=[exercise.test_tags[name]],
-            visibility=vis.get(name, "visible"),
-        )
-        for name in exercise.test_names
-    ]
-    res = gradescope.results(tests, words, elapsed, visibility=vis.get("overall", "visible"))
-    res["extra_data"] = _extra(outcome)
-    return res, outcome.exit_code
 
 
 def _check_out(out: Path) -> str | None:
@@ -355,7 +174,7 @@ def _ready(grading: Grading, setup: Setup | None, start: float) -> Setup | Grade
     what is missing."""
     if grading.exercise is None:  # no exercise to name the tests by
         res = gradescope.results([], grading.problem, 0.0)
-        res["extra_data"] = _extra(Outcome(Status.SETUP, grading.problem.removeprefix("Not graded: ")))
+        res["extra_data"] = extra_data(Outcome(Status.SETUP, grading.problem.removeprefix("Not graded: ")))
         return Graded(2, res, Said(problem=one_line(grading.problem)))
     if grading.rubric is None:
         failed = Outcome(Status.SETUP, grading.problem.removeprefix("Not graded: "))
