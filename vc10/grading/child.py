@@ -166,11 +166,11 @@ def _grade(req: dict[str, Any], work: Path, phase: Any, ctx: Any, v8: Any) -> tu
 def _failed(exc: BaseException, work: Path, phase: Any) -> Outcome:
     """What a grade that raised ``exc`` says: whose fault, in the words for it."""
     from vc10.errors import AssetError, GLFailure, InputError, MachineError, SceneError
-    from vc10.grading.sandbox.preflight import DISK_FULL_ERRNOS, SetupProblem, disk_full, summary
+    from vc10.grading.sandbox.preflight import DISK_FULL_ERRNOS, SetupProblem, disk_full, not_set_up
 
     if isinstance(exc, (AssetError, SceneError)):  # the exercise's files, never the student's: the grader's set-up
         problem = SetupProblem("the exercise's assets", str(exc))
-        return Outcome(Status.SETUP, summary([problem]).removeprefix("Not graded: "))
+        return Outcome(Status.SETUP, not_set_up([problem]))
     if isinstance(exc, InputError):
         return Outcome(Status.INPUT, str(exc))
     if isinstance(exc, (GLFailure, MachineError)):

@@ -254,7 +254,7 @@ def _grade_entries(
     # Before anyone is graded: a part the rubric needs that is missing would be every student's zero.
     setup = preflight.check(rubric, defined, gl=True, log=progress, user=user, assets=assets) if rubric else Setup([])
     if setup.problems:
-        raise SetupError(preflight.summary(setup.problems).removeprefix("Not graded: ") + "; no submission was graded")
+        raise SetupError(preflight.not_set_up(setup.problems) + "; no submission was graded")
     out_dir.mkdir(parents=True, exist_ok=True)
     rows, todo = _kept_rows(entries, out_dir, options.force, defined)
     run = ChildRun(setup, Children(), _forker(options.warm and len(todo) > 1, progress))

@@ -82,13 +82,13 @@ def prepare(options: GradingOptions) -> Grading:
     try:
         exercise = load_exercise(options.exercise)
     except InputError as exc:
-        return Grading(options, None, None, preflight.summary([preflight.SetupProblem("the exercise", str(exc))]))
+        return Grading(options, None, None, preflight.not_set_up([preflight.SetupProblem("the exercise", str(exc))]))
     try:
         rubric = load_rubric(options.rubric, exercise)
         if options.webgl is not None:
             rubric = dataclasses.replace(rubric, webgl=options.webgl)
     except Exception as exc:  # the staff's bad input: a rubric that cannot be read
-        return Grading(options, exercise, None, preflight.summary([preflight.SetupProblem("the rubric", str(exc))]))
+        return Grading(options, exercise, None, preflight.not_set_up([preflight.SetupProblem("the rubric", str(exc))]))
     return Grading(options, exercise, rubric)
 
 
@@ -173,11 +173,12 @@ def _ready(grading: Grading, setup: Setup | None, start: float) -> Setup | Grade
     """The preflight's finding where every part is here, else the grade (results.json) that says
     what is missing."""
     if grading.exercise is None:  # no exercise to name the tests by
-        res = gradescope.results([], grading.problem, 0.0)
-        res["extra_data"] = extra_data(Outcome(Status.SETUP, grading.problem.removeprefix("Not graded: ")))
-        return Graded(2, res, Said(problem=one_line(grading.problem)))
+        words = overall.not_graded(grading.problem)
+        res = gradescope.results([], words, 0.0)
+        res["extra_data"] = extra_data(Outcome(Status.SETUP, grading.problem))
+        return Graded(2, res, Said(problem=one_line(words)))
     if grading.rubric is None:
-        failed = Outcome(Status.SETUP, grading.problem.removeprefix("Not graded: "))
+        failed = Outcome(Status.SETUP, grading.problem)
         res, _ = to_results(failed, {}, 0.0, exercise=grading.exercise)
         return Graded(2, res, said(failed, grading.exercise))
     rubric, options = grading.rubric, grading.options
@@ -191,7 +192,7 @@ def _ready(grading: Grading, setup: Setup | None, start: float) -> Setup | Grade
         return setup
     outcome = Outcome(
         Status.SETUP,
-        preflight.summary(setup.problems).removeprefix("Not graded: "),
+        preflight.not_set_up(setup.problems),
         setup_problems=[str(p) for p in setup.problems],
     )
     res, code = to_results(

@@ -163,9 +163,9 @@ def disk_full(where: str | Path) -> str:
     )
 
 
-def summary(problems: list[SetupProblem]) -> str:
-    """The sentence the course staff read (and the student, where Gradescope shows it)."""
-    return (
-        "Not graded: the grader is not set up (the course staff's problem, not yours; nothing was "
-        "scored): " + "; ".join(str(p) for p in problems)
+def not_set_up(problems: list[SetupProblem]) -> str:
+    """Why nobody can be graded, as the course staff read it (and the student, where Gradescope
+    shows it, after "Not graded: ")."""
+    return "the grader is not set up (the course staff's problem, not yours; nothing was scored): " + "; ".join(
+        str(p) for p in problems
     )
