@@ -129,6 +129,7 @@ def read(src: Path) -> Worksheet:
 
 
 def feedback(r: dict) -> str:
+    """A row's Feedback comments: its score, and each test's points and cause (the row's fields)."""
     lines = [f"vc10: {r['score']:g} of {r['max_score']:g} points."]
     for name, t in r["tests"].items():
         lines.append(f"{name}: {t['score']:g}/{t['max_score']:g}" + (f". {t['cause']}" if t["cause"] else ""))
