@@ -175,6 +175,21 @@ def exercise() -> Path:
 
 
 @pytest.fixture(scope="session")
+def page_cache() -> Path:
+    """This worker's disk cache with jsdom's bundle made in it, as a grade's preflight makes it
+    (``vc10.grading.sandbox.jsdombundle``): the tangent test's Node child as grades start it."""
+    from vc10.browser.glmatrix import gl_matrix_path
+    from vc10.core.diskcache import default_root
+    from vc10.grading.sandbox.jsdombundle import ensure_bundle
+
+    root, gl_matrix = default_root(), gl_matrix_path()
+    assert root is not None and gl_matrix is not None
+    why = ensure_bundle(root, gl_matrix)
+    assert not why, why
+    return root
+
+
+@pytest.fixture(scope="session")
 def chromium() -> str:
     """The browser that judges what the course page compiles; ``VC10_REQUIRE_CHROMIUM=1``
     (``.ci/run``) makes its absence a failure, not a skip."""

@@ -6,7 +6,9 @@ reaches Node's own objects (jsdom's realm is Node's) can read, start or send not
 from __future__ import annotations
 
 import json
+import os
 import re
+import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +17,7 @@ import pytest
 from vc10.browser import glmatrix
 from vc10.grading.checks import jsrun
 from vc10.grading.handin import javascript
-from vc10.grading.sandbox import modulepage
+from vc10.grading.sandbox import jsdombundle, modulepage
 
 ROOT = Path(__file__).resolve().parents[1]
 # a tiny mesh: two triangles of one quad
@@ -52,11 +54,18 @@ def _file(top: str) -> str:
     )
 
 
-def _said(top: str, gl_matrix: Path, timeout_s: float = 5.0) -> str:
+def _said(top: str, gl_matrix: Path, timeout_s: float = 5.0, cache_root: Path | None = None) -> str:
     region = javascript.js_region(_file(top), "ex11.js")
     with pytest.raises(javascript.JSTaskError) as info:
-        jsrun.run_loop(region, POSITIONS, UVS, FACES, gl_matrix, timeout_s=timeout_s)
+        jsrun.run_loop(region, POSITIONS, UVS, FACES, gl_matrix, timeout_s=timeout_s, cache_root=cache_root)
     return str(info.value)
+
+
+@pytest.fixture(params=["bundle", "npm"])
+def jsdom_from(request) -> Path | None:
+    """Where the page's child loads jsdom from: the bundle in vc10's disk cache (as grades do
+    where the preflight made it), or npm's files (without a disk cache, or esbuild)."""
+    return request.getfixturevalue("page_cache") if request.param == "bundle" else None
 
 
 NODE = "const vc10P = document.querySelector.constructor.constructor('return process')();\n"
@@ -71,25 +80,25 @@ NODE = "const vc10P = document.querySelector.constructor.constructor('return pro
         "new (vc10P.getBuiltinModule('worker_threads').Worker)('1', { eval: true })",
     ],
 )
-def test_a_file_that_reaches_node_can_read_write_or_start_nothing(attempt, gl_matrix, tmp_path):
+def test_a_file_that_reaches_node_can_read_write_or_start_nothing(attempt, gl_matrix, jsdom_from):
     """The escape jsdom's README warns of works (the file reaches ``process``); Node's permission
     model refuses what it then tries, so the page throws, as it throws in a browser."""
     top = NODE + (
         f"try {{ {attempt}; throw new Error('vc10: allowed'); }}\n"
         "catch (e) { if (e.message === 'vc10: allowed') throw e; throw new Error('refused: ' + e.code); }"
     )
-    said = _said(top, gl_matrix)
+    said = _said(top, gl_matrix, cache_root=jsdom_from)
     assert "Error: refused: ERR_ACCESS_DENIED" in said, said
     assert not Path("/tmp/vc10-escaped").exists()
 
 
-def test_a_file_that_reaches_node_cannot_connect(gl_matrix):
+def test_a_file_that_reaches_node_cannot_connect(gl_matrix, jsdom_from):
     top = NODE + (
         "const vc10S = vc10P.getBuiltinModule('net').connect(9, '127.0.0.1');\n"
         "await new Promise((ok, no) => { vc10S.on('error', (e) => no(new Error('refused: ' + e.code)));"
         " vc10S.on('connect', () => no(new Error('vc10: allowed'))); });"
     )
-    said = _said(top, gl_matrix)
+    said = _said(top, gl_matrix, cache_root=jsdom_from)
     assert "Error: refused: ERR_ACCESS_DENIED" in said, said
 
 
@@ -147,6 +156,64 @@ def test_vcs_own_npm_install_is_the_versions_of_package_json_with_the_pages_glob
 
     deps = json.loads((ROOT / "package.json").read_text(encoding="utf-8"))["dependencies"]
     assert dict(p.rsplit("@", 1) for p in glmatrix.JS_PACKAGES) == deps
-    assert set(glmatrix.PAGE_GLOBALS) == set(deps) - {"gl-matrix"}
+    assert set(glmatrix.PAGE_GLOBALS) == set(deps) - {"gl-matrix", "esbuild"}  # esbuild: a faster start only
     assert all(p in glmatrix.GL_MATRIX_HINT for p in glmatrix.JS_PACKAGES)
     assert glmatrix.has_page_globals(ROOT / "node_modules") and not glmatrix.has_page_globals(ROOT / "tests")
+
+
+# What the page's realm offers, as one line: the globals' names, what a few DOM calls give, and
+# what jsdom's own code says of itself (a stack through its functions, an error's words).
+REALM_FACTS = (
+    "const vc10D = document.createElement('div'); vc10D.innerHTML = '<p id=q>a<b>b</b></p>';\n"
+    "let vc10E = ''; try { document.querySelector('!!'); } catch (e) { vc10E = e.name + ': ' + e.message; }\n"
+    "throw new Error(JSON.stringify([Object.getOwnPropertyNames(globalThis).sort(), vc10D.innerHTML,"
+    " getComputedStyle(vc10D).display, new URL('../x?y#z', location.href).href, vc10E,"
+    " document.documentElement.outerHTML.length, typeof structuredClone, navigator.userAgent]));"
+)
+
+
+def test_jsdoms_bundle_makes_the_page_npms_jsdom_makes(gl_matrix, page_cache):
+    """The bundle is jsdom's code in one file: the page's realm, its DOM and jsdom's own errors are
+    the same with it and with npm's files (``jsdombundle``)."""
+    assert modulepage.page_child(gl_matrix, page_cache).bundle is not None  # the bundle path is taken
+    bundled, npm = _said(REALM_FACTS, gl_matrix, 60, page_cache), _said(REALM_FACTS, gl_matrix, 60)
+    assert "SyntaxError" in bundled and "innerHTML" not in bundled and len(bundled) > 2000, bundled
+    assert bundled == npm
+
+
+def test_v8_takes_the_code_cache_made_for_jsdoms_bundle(gl_matrix, page_cache, tmp_path):
+    """The cache is made with the child's V8 flags: a child started as grades start it (its
+    permissions, its flags) compiles jsdom from it rather than afresh (V8 would reject a cache of
+    other flags or another V8 silently, and the start would be slow again)."""
+    child = modulepage.page_child(gl_matrix, page_cache)
+    assert child.bundle is not None
+    probe = tmp_path / "probe.mjs"
+    probe.write_text(
+        f"import {{ loadJsdom }} from {json.dumps(jsdombundle.LOADER.as_uri())};\n"
+        f"const {{ jsdom, script }} = loadJsdom({json.dumps(str(child.npm))}, "
+        f"{json.dumps(str(child.bundle.script))}, {json.dumps(str(child.bundle.code_cache))});\n"
+        "console.log(JSON.stringify([script.cachedDataRejected, typeof jsdom.JSDOM]));\n",
+        encoding="utf-8",
+    )
+    command = child._command()
+    allow = [a for a in command if a.startswith("--allow-fs-read=")] + [f"--allow-fs-read={probe}"]
+    flags = [a for a in command[1 : command.index(str(modulepage.HARNESS))] if not a.startswith("--allow-fs-read=")]
+    child.close()
+    out = subprocess.run([command[0], *flags, *allow, str(probe)], capture_output=True, text=True, timeout=120)
+    assert json.loads(out.stdout) == [False, "function"], out.stderr
+
+
+def test_a_bundle_that_cannot_be_made_is_said_once_and_leaves_npms_jsdom(gl_matrix, tmp_path):
+    """No esbuild beside jsdom: no bundle, the reason kept (no later grade tries again), and the
+    child loads npm's files."""
+    npm = modulepage.node_modules(gl_matrix)
+    node = modulepage.node_path()
+    assert npm is not None and node is not None
+    fake = tmp_path / "node_modules"
+    fake.mkdir()
+    for name in os.listdir(npm):
+        if name != ".bin":
+            (fake / name).symlink_to(npm / name)
+    made, why = jsdombundle.make_bundle(tmp_path / "cache", node, fake)
+    assert made is None and why == f"no esbuild in {fake} (npm ci installs it)"
+    assert jsdombundle.find_bundle(tmp_path / "cache", node, fake) is None

@@ -260,7 +260,7 @@ def _browser_right(run, reference, course) -> bool:
 
 @pytest.mark.parametrize("name", sorted(JS_CASES))
 def test_the_tangent_task_passes_exactly_where_the_course_page_computes_right_tangents(
-    name, page, course, reference, gl_matrix_file
+    name, page, course, reference, gl_matrix_file, page_cache
 ):
     how, what = JS_CASES[name]
     page_dir, ex11, obj, inp = course
@@ -278,7 +278,9 @@ def test_the_tangent_task_passes_exactly_where_the_course_page_computes_right_ta
         assert run.errors
     try:
         region = javascript.js_region(decode(data), "ex11.js")
-        ran = jsrun.run_loop(region, obj.positions, obj.uvs, obj.faces, gl_matrix_file, timeout_s=3 if endless else 120)
+        ran = jsrun.run_loop(
+            region, obj.positions, obj.uvs, obj.faces, gl_matrix_file, 3 if endless else 120, cache_root=page_cache
+        )
         vc10 = jsupload.page_verdict(ran, inp, jsupload.page_upload(obj.positions, obj.faces, inp)).passed
         said = ""
     except javascript.JSTaskError as exc:
@@ -528,14 +530,16 @@ def test_the_page_realm_has_webgl_1_as_chromium_lists_it(page):
     assert len(mine["methods"]) > 100 and len(mine["constants"]) > 250
 
 
-def test_vc10s_page_uploads_what_chromium_uploads_and_the_float64_page_agrees(course, reference, gl_matrix_file):
+def test_vc10s_page_uploads_what_chromium_uploads_and_the_float64_page_agrees(
+    course, reference, gl_matrix_file, page_cache
+):
     """The course page with the solution's region: the tangents vc10's V8 page draws with are
     Chromium's, bit for bit (both float32 from the same gl-matrix code); the float64 page of
     ``jsupload.page_upload`` (the reference where the solution cannot run in a student's file) is
     within the upload tolerance of them at every vertex it decides."""
     _, ex11, obj, inp = course
     region = javascript.js_region(decode(_ex11(ex11, SOL)), "ex11.js")
-    ran = jsrun.run_loop(region, obj.positions, obj.uvs, obj.faces, gl_matrix_file)
+    ran = jsrun.run_loop(region, obj.positions, obj.uvs, obj.faces, gl_matrix_file, cache_root=page_cache)
     assert ran.page is not None and ran.page.drawn
     assert np.array_equal(ran.page.uploaded_tang, reference[0])
     assert np.array_equal(ran.page.uploaded_bitang, reference[1])

@@ -30,9 +30,10 @@ p = sync_playwright().start(); print(p.chromium.executable_path); p.stop()' > "$
 fi
 # The JavaScript tangent task's packages, the versions of vc10's package.json: gl-matrix 2.8.1 (the
 # version the course page loads; run_autograder points VC10_GL_MATRIX at it), and jsdom and
-# @ungap/structured-clone beside it (the page's browser globals; Playwright's own Node runs them).
+# @ungap/structured-clone beside it (the page's browser globals; Playwright's own Node runs them),
+# and esbuild (the warm-up grades below bundle jsdom with it for V8's code cache: a faster start).
 npm install --no-audit --no-fund --loglevel=error --prefix "$PREFIX/js" \
-  gl-matrix@2.8.1 jsdom@31.3.0 @ungap/structured-clone@1.4.0
+  @ungap/structured-clone@1.4.0 esbuild@0.28.2 gl-matrix@2.8.1 jsdom@31.3.0
 "$PREFIX/bin/vc10" info
 # Fill vc10's disk cache (the decoded mesh, textures, cube map and its mip chain), Mesa's shader
 # cache and the browser's verdicts (vc10/browser/verdicts.py) now, while the image is built, so that

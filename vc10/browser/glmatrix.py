@@ -19,7 +19,8 @@ GL_MATRIX_SHA256 = "fb4f71b2df9dd73212e35780bd10c25ce7f4307f7ddc4e1c4b8d21281209
 """sha256 of ``gl-matrix@2.8.1/dist/gl-matrix-min.js`` (the file the course page loads)."""
 GL_MATRIX_HINT = (
     "install it with npm: `npm ci` in vc10's source tree, or "
-    "`npm install --prefix ~/.cache/vc10/js gl-matrix@2.8.1 jsdom@31.3.0 @ungap/structured-clone@1.4.0`, "
+    "`npm install --prefix ~/.cache/vc10/js gl-matrix@2.8.1 jsdom@31.3.0 @ungap/structured-clone@1.4.0 "
+    "esbuild@0.28.2`, "
     "or point VC10_GL_MATRIX at "
     "gl-matrix-min.js"
 )
@@ -29,10 +30,11 @@ NO_NPM_HINT = (
     "again, or point VC10_GL_MATRIX at gl-matrix 2.8.1's dist/gl-matrix-min.js"
 )
 _REL = Path("node_modules/gl-matrix/dist/gl-matrix-min.js")
-JS_PACKAGES = ("gl-matrix@2.8.1", "jsdom@31.3.0", "@ungap/structured-clone@1.4.0")
+JS_PACKAGES = ("gl-matrix@2.8.1", "jsdom@31.3.0", "@ungap/structured-clone@1.4.0", "esbuild@0.28.2")
 """What vc10 installs into its cache where npm has not put them (the versions of package.json,
 which ``npm ci`` installs in the source tree): gl-matrix, and the page's browser globals that the
-tangent test's Node child loads beside it (without them it falls back to mini-racer)."""
+tangent test's Node child loads beside it (without them it falls back to mini-racer), and esbuild, which
+bundles jsdom for a faster start (``vc10.grading.sandbox.jsdombundle``; without it, npm's jsdom)."""
 PAGE_GLOBALS = ("jsdom", "@ungap/structured-clone")
 
 

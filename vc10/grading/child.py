@@ -236,12 +236,12 @@ def _early_v8(request_path: Path) -> Any:
     """The tangent test's V8 child, started as soon as the request names gl-matrix (V8 and
     gl-matrix load on a core this grade leaves idle until then), or None."""
     try:
-        gl_matrix = json.loads(request_path.read_text(encoding="utf-8")).get("gl_matrix")
-        if not gl_matrix:
+        req = json.loads(request_path.read_text(encoding="utf-8"))
+        if not req.get("gl_matrix"):
             return None
         from vc10.grading.sandbox.modulepage import page_child
 
-        return page_child(Path(gl_matrix))
+        return page_child(Path(req["gl_matrix"]), Path(req["cache"]) if req.get("cache") else None)
     except (OSError, ValueError, subprocess.SubprocessError):
         return None  # the tangent test starts its own, and says what is wrong
 

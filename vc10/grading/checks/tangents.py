@@ -91,7 +91,7 @@ def begin(bench: Workbench, sub: Submission, js: JSTask) -> Pending:
         tr.summary = tangent_words.js_error(str(exc))
         return pending
     obj = bench.renderer.cache.obj(bench.scene.mesh)
-    pending.child = bench.take_v8() or page_child(gl_matrix)
+    pending.child = bench.take_v8() or page_child(gl_matrix, _cache_root(bench))
     try:
         mesh = mesh_script(bench)
         pending.modules = page_modules(sub.javascript, sub.fragment.text)
@@ -123,9 +123,15 @@ def _begin_reference(
         inp = _inputs(bench)
         pending.reference = jsupload.upload_of(found["tang"], found["bitang"], obj.faces, inp)
         return
-    pending.ref_child = ref_child = page_child(gl_matrix)
+    pending.ref_child = ref_child = page_child(gl_matrix, _cache_root(bench))
     program = jsrun.program(ref, len(obj.faces), len(obj.positions), ref_child, pending.modules)
     pending.ref_child.submit(program, mesh, bench.rubric.js_timeout_s, bench.rubric.js_memory_mb)
+
+
+def _cache_root(bench: Workbench) -> Path | None:
+    """vc10's disk cache, where jsdom's bundle for the page's Node lies (``sandbox.jsdombundle``)."""
+    disk = bench.renderer.cache.disk
+    return disk.root if disk is not None else None
 
 
 def _inputs(bench: Workbench) -> jstask.TangentInputs:

@@ -251,7 +251,12 @@ def _grade_entries(
     assert defined is not None
     user, assets = grading.options.user, grading.options.assets
     # Before anyone is graded: a part the rubric needs that is missing would be every student's zero.
-    setup = preflight.check(rubric, defined, gl=True, log=progress, user=user, assets=assets) if rubric else Setup([])
+    root = default_root() if grading.options.cache else None
+    setup = (
+        preflight.check(rubric, defined, gl=True, log=progress, user=user, assets=assets, cache_root=root)
+        if rubric
+        else Setup([])
+    )
     if setup.problems:
         raise SetupError(preflight.summary(setup.problems).removeprefix("Not graded: ") + "; no submission was graded")
     out_dir.mkdir(parents=True, exist_ok=True)

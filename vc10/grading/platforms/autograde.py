@@ -291,7 +291,10 @@ def _ready(grading: Grading, setup: Setup | None, start: float) -> Setup | tuple
         return 2, res
     rubric, options = grading.rubric, grading.options
     try:
-        setup = setup or preflight.check(rubric, grading.exercise, user=options.user, assets=options.assets)
+        root = default_root() if options.cache else None
+        setup = setup or preflight.check(
+            rubric, grading.exercise, user=options.user, assets=options.assets, cache_root=root
+        )
     except InputError as exc:  # --user names no account here
         res, code = to_results(Outcome(Status.SETUP, str(exc)), rubric.weights, 0.0, exercise=grading.exercise)
         return code, res

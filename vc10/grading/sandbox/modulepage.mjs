@@ -4,21 +4,20 @@
 //
 // Started before anything of the student's is known, under Node's permission model (no file but
 // the ones it was started with, no network, no child process, no worker: jsdom's realm is no
-// sandbox, Node's permissions are), it loads jsdom, the DOM, gl-matrix (the page's deferred
+// sandbox, Node's permissions are), it loads jsdom (from vc10's bundle of it and V8's code cache
+// where they are made, jsdomload.mjs), the DOM, gl-matrix (the page's deferred
 // classic script), structuredClone (@ungap/structured-clone, jsdom has none) and page.js. Then
 // from stdin one JSON request: the mesh, the harness's setup, the program and the modules its
 // imports name (URL path -> source). It answers on stdout as the mini-racer child does: "OK", the
 // length of a JSON head (the first error, or null), the head, the Float64Array's bytes.
 import fs from "node:fs";
 import vm from "node:vm";
-import { createRequire } from "node:module";
+import { loadJsdom, pageDom } from "./jsdomload.mjs";
 
-const [nodeModules, glMatrixPath, pageJsPath, htmlPath, meshName, pageName, source] = process.argv.slice(2);
+const [nodeModules, glMatrixPath, pageJsPath, htmlPath, meshName, pageName, source, bundle, codeCache] = process.argv.slice(2);
 const ORIGIN = "http://localhost";
-const require = createRequire(nodeModules + "/");
-const { JSDOM, VirtualConsole } = require("jsdom");
-const html = fs.readFileSync(htmlPath, "utf8"); // the course's index.html less its OBJ text
-const dom = new JSDOM(html, { url: ORIGIN + "/index.html", runScripts: "outside-only", virtualConsole: new VirtualConsole() });
+// jsdom from its bundle and V8's code cache where vc10 made them (jsdomload.mjs), else from npm
+const dom = pageDom(loadJsdom(nodeModules, bundle, codeCache).jsdom, htmlPath, ORIGIN);
 const ctx = browserRealm(dom.window);
 
 // The student's realm: a V8 context with an ordinary global object (jsdom's own is a contextified

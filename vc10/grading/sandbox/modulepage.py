@@ -30,13 +30,13 @@ import subprocess
 from pathlib import Path
 
 from vc10.core.jsmodule import decode
+from vc10.grading.sandbox.jsdombundle import LOADER, NODE_FLAGS, PageBundle, find_bundle
 from vc10.grading.sandbox.pageloop import LoopFailure, LoopRun, V8Child
 from vc10.grading.sandbox.pagescript import PAGE_JS, SOURCE, Program
 
 HARNESS = Path(__file__).with_name("modulepage.mjs")
 INDEX_HTML = Path(__file__).with_name("index.html")
 NODE_MAJOR = 25  # the first Node whose permission model holds the network (--allow-net)
-NODE_HEAP_MB = 384  # jsdom and its DOM (about 60 MB) and the student's file's heap limit
 # the four modules ex11.js imports, and vc10's copy of each (GLSL) where a hand-in lacks its own
 COURSE_MODULES = {
     "/shaders/vertexShader.js": "bauble.vert",
@@ -102,24 +102,24 @@ class NodeChild(V8Child):
     base_rss_mb = 256  # Node, jsdom and its DOM: 120 MB at rest; the mesh and its arrays
     startup_s = 60.0  # loading jsdom and the DOM (1 s; far more on a busy machine) before the request
 
-    def __init__(self, gl_matrix: Path, node: str, npm: Path) -> None:
-        self.node, self.npm = node, npm
+    def __init__(self, gl_matrix: Path, node: str, npm: Path, bundle: PageBundle | None = None) -> None:
+        self.node, self.npm, self.bundle = node, npm, bundle
         super().__init__(gl_matrix)
 
     def _command(self) -> list[str]:
         reads = [HARNESS, self.npm, self.gl_matrix, PAGE_JS, INDEX_HTML]
+        made = [self.bundle.script, self.bundle.code_cache] if self.bundle is not None else []
         return [
             self.node,
-            "--experimental-vm-modules",
-            "--no-warnings",
+            *NODE_FLAGS,  # the code cache's (made with the same)
             "--permission",
-            *(f"--allow-fs-read={p.resolve()}" for p in reads),
-            f"--max-old-space-size={NODE_HEAP_MB}",
+            *(f"--allow-fs-read={p.resolve()}" for p in [*reads, LOADER, *made]),
             str(HARNESS),
             *(str(p.resolve()) for p in reads[1:]),
             self.mesh_name,
             self.page_name,
             SOURCE,
+            *(str(p.resolve()) for p in made),
         ]
 
     def _request(self, program: Program, mesh_js: Path, timeout_s: float, memory_mb: int) -> dict:
@@ -133,10 +133,13 @@ class NodeChild(V8Child):
         return super()._outcome(out, err, program)
 
 
-def page_child(gl_matrix: Path) -> V8Child:
-    """The page's child: Node with jsdom where both are here, else mini-racer's (:data:`NO_NODE`)."""
+def page_child(gl_matrix: Path, cache_root: Path | None = None) -> V8Child:
+    """The page's child: Node with jsdom where both are here (jsdom from its bundle in vc10's disk
+    cache ``cache_root`` where the grading parent made one), else mini-racer's (:data:`NO_NODE`)."""
     node, npm = node_path(), node_modules(gl_matrix)
-    return NodeChild(gl_matrix, node, npm) if node and npm else V8Child(gl_matrix)
+    if not node or not npm:
+        return V8Child(gl_matrix)
+    return NodeChild(gl_matrix, node, npm, find_bundle(cache_root, node, npm))
 
 
 def _course_module(name: str, glsl: str | None = None) -> str:

@@ -47,11 +47,14 @@ def check(
     log: TextIO | None = sys.stderr,
     user: str | None = None,
     assets: Path | None = None,
+    cache_root: Path | None = None,
 ) -> Setup:
     """Every part ``rubric`` needs; ``gl`` also tries a GL context (in a child process, so the
     caller stays free of GL; ``vc10 grade``'s sandboxed child makes that check itself); ``user``,
     the sandbox's account (``--user``), must be able to read this Python and vc10; ``assets``
-    (``--assets``) must hold the exercise's files."""
+    (``--assets``) must hold the exercise's files. With vc10's disk cache (``cache_root``) it also
+    makes jsdom's bundle for the tangent test's Node once (``sandbox.jsdombundle``: never a problem,
+    the child loads npm's jsdom without it)."""
     problems: list[SetupProblem] = []
     if assets is not None and not Path(assets).exists():
         problems.append(SetupProblem("the exercise's assets", f"--assets {assets}: no such folder"))
@@ -77,6 +80,10 @@ def check(
         if gl_matrix is None:
             users = [js.name if needs_js and js else "", "verify_in_browser" if rubric.verify_in_browser else ""]
             problems.append(SetupProblem("gl-matrix 2.8.1", f"needed by {' and '.join(u for u in users if u)}; {why}"))
+        elif needs_js and cache_root is not None:
+            from vc10.grading.sandbox.jsdombundle import ensure_bundle
+
+            ensure_bundle(cache_root, gl_matrix)
     if rubric.verify_in_browser:
         from vc10.browser.chromium import INSTALL_HINT, chromium_path
 

@@ -1,0 +1,151 @@
+"""jsdom as one script with V8's code cache, so that the tangent test's Node child starts in a third of the CPU.
+
+Each grade of a hand-in with its main JavaScript file starts Node twice (the student's page, and
+the solution's region in the student's page: ``vc10.grading.checks.tangents``), and each Node
+spent about 0.45 s of CPU resolving and compiling jsdom's 600-odd files and 0.1 s building the
+DOM: about 1 s of CPU a hand-in, most of a batch's Node time. Here, once per machine and
+installed jsdom, esbuild bundles the installed jsdom into one CommonJS script (jsdom's code,
+unchanged, but for the one path jsdom asks ``require.resolve`` for, written in as the path it
+resolves to), and a run of ``jsdomload.mjs`` with the child's V8 flags loads it, builds the
+page's DOM and writes V8's code cache of every function compiled by then. The child (Node under
+its permission model: it may read both files, never write them) loads the script with that cache
+(``jsdomload.mjs``); V8 checks the cache against the script's source, its own version and its
+flags, and compiles afresh where it does not match. Measured (docs/performance.md): a child's
+start 0.75 -> 0.22 s of CPU.
+
+Both files are vc10's (made here, in the grading parent, from no student's input) and lie in vc10's
+disk cache under ``node/``, keyed by the Node binary's version, the installed packages' lock
+(``node_modules/.package-lock.json``) and this module's own inputs; without the disk cache
+(``--no-cache``), without esbuild, or where a step fails, the child loads jsdom as npm installed
+it, as before.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import json
+import os
+import shutil
+import subprocess
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+LOADER = Path(__file__).with_name("jsdomload.mjs")
+INDEX_HTML = Path(__file__).with_name("index.html")
+NODE_HEAP_MB = 384  # the page's heap: jsdom and its DOM (about 60 MB) and the student's file
+NODE_FLAGS = ("--experimental-vm-modules", "--no-warnings", f"--max-old-space-size={NODE_HEAP_MB}")  # the child's
+_RESOLVED = 'require.resolve("./xhr-sync-worker.js")'  # jsdom's one path of its own; XMLHttpRequest's sync worker
+
+
+@dataclass(frozen=True)
+class PageBundle:
+    """jsdom's bundle and V8's code cache for it, as the child reads them."""
+
+    script: Path
+    code_cache: Path
+
+
+@functools.lru_cache(maxsize=8)
+def _versions(node: str) -> str:
+    """Node's and V8's versions (a code cache is V8's own)."""
+    run = [node, "-p", "process.version + ' ' + process.versions.v8"]
+    return subprocess.run(run, capture_output=True, text=True, timeout=120, check=True).stdout.strip()
+
+
+def _folder(cache_root: Path, node: str, npm: Path) -> Path:
+    """Where the bundle for this Node and these installed packages lies."""
+    h = hashlib.sha256(_versions(node).encode())
+    for part in (npm / ".package-lock.json", npm / "jsdom" / "package.json", LOADER, Path(__file__)):
+        h.update(b"\0" + (part.read_bytes() if part.is_file() else b"-"))
+    h.update(" ".join(NODE_FLAGS).encode())
+    return cache_root / "node" / h.hexdigest()[:24]
+
+
+def find_bundle(cache_root: Path | None, node: str, npm: Path) -> PageBundle | None:
+    """The bundle made for this Node and these packages, if it is made."""
+    if cache_root is None:
+        return None
+    try:
+        folder = _folder(cache_root, node, npm)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    found = PageBundle(folder / "jsdom.cjs", folder / "jsdom.v8")
+    return found if found.script.is_file() and found.code_cache.is_file() else None
+
+
+def ensure_bundle(cache_root: Path, gl_matrix: Path) -> str:
+    """The bundle for the Node and jsdom the page's child would use (:func:`make_bundle`), once
+    per machine: "" where it is made (or no Node with jsdom is here: mini-racer's child needs
+    none), else why not. A failure is kept beside it (``failed.txt``), so that every later grade
+    does not try again; the child then loads npm's jsdom."""
+    from vc10.grading.sandbox.modulepage import node_modules, node_path
+
+    node, npm = node_path(), node_modules(gl_matrix)
+    if node is None or npm is None:
+        return ""
+    try:
+        folder = _folder(cache_root, node, npm)
+        failed = folder.with_name(folder.name + ".failed.txt")
+        if failed.is_file():
+            return failed.read_text(encoding="utf-8")
+        made, why = make_bundle(cache_root, node, npm)
+        if made is None:
+            failed.write_text(why, encoding="utf-8")
+        return why
+    except (OSError, subprocess.SubprocessError) as exc:
+        return f"jsdom's bundle was not made: {exc}"
+
+
+def make_bundle(cache_root: Path, node: str, npm: Path, timeout_s: float = 300.0) -> tuple[PageBundle | None, str]:
+    """:func:`find_bundle`'s files, made where they are not: the bundle, or None and why not (the
+    child then loads npm's jsdom: slower, the same code)."""
+    found = find_bundle(cache_root, node, npm)
+    if found is not None:
+        return found, ""
+    esbuild = npm / ".bin" / "esbuild"
+    if not esbuild.exists():
+        return None, f"no esbuild in {npm} (npm ci installs it)"
+    folder = _folder(cache_root, node, npm)
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=folder.name + ".", dir=folder.parent))
+    try:
+        entry = tmp / "entry.cjs"
+        entry.write_text(f"module.exports = require({str(npm / 'jsdom')!r});\n", encoding="utf-8")
+        run = [str(esbuild), str(entry), "--bundle", "--platform=node", "--format=cjs", "--log-level=error"]
+        run += ["--external:./xhr-sync-worker.js", f"--outfile={tmp / 'jsdom.cjs'}"]
+        built = subprocess.run(run, capture_output=True, text=True, timeout=timeout_s, stdin=subprocess.DEVNULL)
+        if built.returncode != 0:
+            return None, f"esbuild failed: {built.stderr.strip()[-500:]}"
+        text = (tmp / "jsdom.cjs").read_text(encoding="utf-8")
+        if text.count(_RESOLVED) != 1:
+            return None, f"jsdom's bundle asks require.resolve for other paths than {_RESOLVED}: not bundled"
+        worker = npm / "jsdom" / "lib" / "jsdom" / "living" / "xhr" / "xhr-sync-worker.js"
+        (tmp / "jsdom.cjs").write_text(text.replace(_RESOLVED, json.dumps(str(worker))), encoding="utf-8")
+        made = [
+            node,
+            *NODE_FLAGS,
+            str(LOADER),
+            str(npm),
+            str(tmp / "jsdom.cjs"),
+            str(tmp / "jsdom.v8"),
+            str(INDEX_HTML),
+        ]
+        cached = subprocess.run(made, capture_output=True, text=True, timeout=timeout_s, stdin=subprocess.DEVNULL)
+        if cached.returncode != 0 or not (tmp / "jsdom.v8").is_file():
+            return None, f"V8's code cache for jsdom's bundle was not made: {cached.stderr.strip()[-500:]}"
+        entry.unlink()
+        for name in ("jsdom.cjs", "jsdom.v8"):
+            os.chmod(tmp / name, 0o644)  # the sandbox's account reads them
+        os.chmod(tmp, 0o755)
+        try:
+            tmp.rename(folder)  # whole, or not at all; another process may have made it meanwhile
+        except OSError:
+            pass
+    except (OSError, subprocess.SubprocessError) as exc:
+        return None, f"jsdom's bundle was not made: {exc}"
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    found = find_bundle(cache_root, node, npm)
+    return (found, "") if found is not None else (None, f"jsdom's bundle was not made in {folder}")
