@@ -30,6 +30,8 @@ from vc10.errors import MachineError, ShaderError, killed_from_outside
 EVAL_TIMEOUT_S = 2.0
 EVAL_MEMORY_MB = 64
 _EXPORT = re.compile(r"export\s+default\b")
+_CODE_STOP = re.compile(r"//|/\*|['\"`]")  # where code ends: a comment, a string or a template
+_TEMPLATE_STOP = re.compile(r"[\\`]|\$\{|\}")  # what a template's scan acts on
 _SIMPLE_ESCAPES = {"n": "\n", "t": "\t", "r": "\r", "b": "\b", "f": "\f", "v": "\v"}
 
 
@@ -75,46 +77,51 @@ class _Template:
 
 def _scan(text: str) -> tuple[list[_Template], list[tuple[int, int]]]:
     """Top-level template literals and the spans of code outside strings/comments (enough to find
-    ``export default`` and ``import`` as tokens; regex literals are not expected in a shader module)."""
+    ``export default`` and ``import`` as tokens; regex literals are not expected in a shader module).
+    The code between is skipped by regular expression to the next character that matters (a
+    character-by-character loop took 26 ms of a grade's CPU per main file)."""
     templates: list[_Template] = []
     code: list[tuple[int, int]] = []
     i, n, seg = 0, len(text), 0
     while i < n:
+        m = _CODE_STOP.search(text, i)
+        if m is None:
+            break
+        i = m.start()
         c = text[i]
-        if text.startswith("//", i):
+        if c == "/":
             code.append((seg, i))
-            j = text.find("\n", i)
-            i = seg = n if j < 0 else j
-        elif text.startswith("/*", i):
-            code.append((seg, i))
-            j = text.find("*/", i + 2)
-            i = seg = n if j < 0 else j + 2
+            j = text.find("\n" if text[i + 1] == "/" else "*/", i + 2)
+            i = seg = n if j < 0 else (j if text[i + 1] == "/" else j + 2)
         elif c in "'\"":
             code.append((seg, i))
             j = i + 1
             while j < n and text[j] != c and text[j] != "\n":
                 j += 2 if text[j] == "\\" else 1
             i = seg = j + 1
-        elif c == "`":
+        else:  # a template: its interpolations' braces counted, nothing else inside them
             code.append((seg, i))
             j, interp, depth = i + 1, False, 0
-            while j < n:
+            while True:
+                t = _TEMPLATE_STOP.search(text, j)
+                if t is None:
+                    j = max(j, n)  # unclosed (past the end where its last character escapes nothing)
+                    break
+                j = t.start()
                 if text[j] == "\\":
                     j += 2
-                    continue
-                if text.startswith("${", j):
+                elif text[j] == "$":
                     interp, depth = True, depth + 1
                     j += 2
-                    continue
-                if depth and text[j] == "}":
-                    depth -= 1
-                elif not depth and text[j] == "`":
+                elif text[j] == "}":
+                    depth -= 1 if depth else 0
+                    j += 1
+                elif not depth:  # its closing backtick
                     break
-                j += 1
+                else:
+                    j += 1
             templates.append(_Template(i, j + 1, interp))
             i = seg = j + 1
-        else:
-            i += 1
     code.append((seg, n))
     return templates, code
 
