@@ -190,6 +190,16 @@ def page_cache() -> Path:
 
 
 @pytest.fixture(scope="session")
+def grading_cache(page_cache):
+    """The disk cache an in-process grader keeps, as ``vc10 grade`` keeps it (this worker's): its
+    reference frames, the solution's tangent uploads and jsdom's bundle (:func:`page_cache`) are
+    made once for the session, and the page's Node starts as it starts in a grade."""
+    from vc10.core.diskcache import AssetCache
+
+    return AssetCache(page_cache)
+
+
+@pytest.fixture(scope="session")
 def chromium() -> str:
     """The browser that judges what the course page compiles; ``VC10_REQUIRE_CHROMIUM=1``
     (``.ci/run``) makes its absence a failure, not a skip."""
@@ -233,7 +243,7 @@ def grade_seconds(tmp_path_factory) -> float:
 
 
 @pytest.fixture(scope="session")
-def corpus(session_ctx, tmp_path_factory):
+def corpus(session_ctx, tmp_path_factory, grading_cache):
     """The corpus (tests/submissions) graded on vc10's own scene and the shipped rubric, shared by
     every module that reads it (tests/test_grade.py, tests/test_feedback.py): a test reads one
     hand-in (a ``name`` parameter) or one half (``half``), and runs on the worker that grades
@@ -241,7 +251,8 @@ def corpus(session_ctx, tmp_path_factory):
     from vc10.grading.grader import Grader
     from vc10.grading.rubric import load_rubric
 
-    g = Grader(session_ctx, vc10.default_scene(), load_rubric(), tmp_path_factory.mktemp("corpus-grader"))
+    work = tmp_path_factory.mktemp("corpus-grader")
+    g = Grader(session_ctx, vc10.default_scene(), load_rubric(), work, grading_cache)
     yield CorpusGrades(g, tmp_path_factory.mktemp("corpus"))
     g.close()
 
@@ -291,12 +302,12 @@ def looping_javascript(tmp_path: Path, rubric_text: str) -> tuple[Path, Path]:
 
 
 @pytest.fixture(scope="module")
-def grader(session_ctx, tmp_path_factory):
+def grader(session_ctx, tmp_path_factory, grading_cache):
     """A grader on vc10's own scene and the shipped rubric (a module may define its own)."""
     from vc10.grading.grader import Grader
     from vc10.grading.rubric import load_rubric
 
-    g = Grader(session_ctx, vc10.default_scene(), load_rubric(), tmp_path_factory.mktemp("grader"))
+    g = Grader(session_ctx, vc10.default_scene(), load_rubric(), tmp_path_factory.mktemp("grader"), grading_cache)
     yield g
     g.close()
 

@@ -28,8 +28,8 @@ REPO = HERE.parent
 
 
 @pytest.fixture(scope="module")
-def grader(session_ctx, tmp_path_factory):
-    return Grader(session_ctx, vc10.default_scene(), load_rubric(), tmp_path_factory.mktemp("grade"))
+def grader(session_ctx, tmp_path_factory, grading_cache):
+    return Grader(session_ctx, vc10.default_scene(), load_rubric(), tmp_path_factory.mktemp("grade"), grading_cache)
 
 
 SOLUTION_JS = CORPUS / "ok_solution" / "shaders" / "fragmentShader.js"

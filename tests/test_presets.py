@@ -34,9 +34,9 @@ def test_grade_presets_change_size_and_times():
 
 @pytest.mark.parametrize("quality", ["fast"])
 @pytest.mark.parametrize("half", HALVES)  # the corpus in two halves: one per xdist worker
-def test_fast_grading_gives_the_default_verdicts(session_ctx, tmp_path, quality, half):
+def test_fast_grading_gives_the_default_verdicts(session_ctx, tmp_path, quality, half, grading_cache):
     rubric = grading_presets.grade_rubric(load_rubric(), quality)
-    g = Grader(session_ctx, vc10.default_scene(), rubric, tmp_path)
+    g = Grader(session_ctx, vc10.default_scene(), rubric, tmp_path, grading_cache)
     disagreements = []
     for name, e in EXPECTED.items():
         if half_of(name) != half:
