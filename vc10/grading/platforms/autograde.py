@@ -183,7 +183,10 @@ def _ready(grading: Grading, setup: Setup | None, start: float) -> Setup | Grade
         return Graded(2, res, said(failed, grading.exercise))
     rubric, options = grading.rubric, grading.options
     try:
-        setup = setup or preflight.check(rubric, grading.exercise, user=options.user, assets=options.assets)
+        root = default_root() if options.cache else None
+        setup = setup or preflight.check(
+            rubric, grading.exercise, user=options.user, assets=options.assets, cache_root=root
+        )
     except InputError as exc:  # --user names no account here
         failed = Outcome(Status.SETUP, str(exc))
         res, code = to_results(failed, rubric.weights, 0.0, exercise=grading.exercise)
