@@ -61,19 +61,25 @@ def _stat(pid: int) -> tuple[int, int, int] | None:
         return None
 
 
-def grade_processes(leader: int, known: set[Proc]) -> set[Proc]:
+def grade_processes(leader: int, known: set[Proc], table: dict[int, tuple[int, int, int]] | None = None) -> set[Proc]:
     """``leader``, the processes of its session and every descendant of one of those (or of a
-    process in ``known``), as (pid, start time)."""
+    process in ``known``), as (pid, start time). ``table``, kept by the caller from one scan to
+    the next, holds what the last scan read of each process then listed: only processes new to
+    ``/proc`` since are read (a process listed then and now is the same one, since a pid comes
+    round again only after every other pid has been used; one that was not the grade's cannot
+    become it; what a rescan read of 110 processes was most of the watch's CPU)."""
     found = set(known)
     me = _stat(leader)
     if me is not None:
         found.add((leader, me[2]))
-    table = {}
-    for entry in os.listdir("/proc"):
-        if entry.isdigit():
-            st = _stat(int(entry))
-            if st is not None:
-                table[int(entry)] = st
+    table = {} if table is None else table
+    listed = {int(e) for e in os.listdir("/proc") if e.isdigit()}
+    for pid in set(table) - listed:
+        del table[pid]
+    for pid in listed - set(table):
+        st = _stat(pid)
+        if st is not None:
+            table[pid] = st
     pids = {p for p, _ in found}
     for _ in range(4):  # a descendant of a descendant: children are usually listed after parents
         more = {(p, st[2]) for p, st in table.items() if p not in pids and (st[1] == leader or st[0] in pids)}
@@ -176,6 +182,7 @@ class MemoryWatch:
         self.failed = ""
         self.procs: set[Proc] = set()
         self._roles: dict[Proc, str] = {}
+        self._table: dict[int, tuple[int, int, int]] = {}  # what the last scan of /proc read (grade_processes)
         self._done = threading.Event()
         self._thread = threading.Thread(target=self._run, name="vc10-memory-watch", daemon=True)
 
@@ -249,7 +256,7 @@ class MemoryWatch:
         while not self._done.is_set():
             now = time.monotonic()
             if now >= rescan:
-                self.procs = grade_processes(self.leader, self.procs)
+                self.procs = grade_processes(self.leader, self.procs, self._table)
                 self.threads = max(self.threads, llvmpipe_threads(self.leader))
                 self.data_peak_mb = max(self.data_peak_mb, self._data_mb())
                 rescan = now + RESCAN_S
