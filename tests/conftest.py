@@ -181,10 +181,13 @@ def page_cache() -> Path:
     from vc10.browser.glmatrix import gl_matrix_path
     from vc10.core.diskcache import default_root
     from vc10.grading.sandbox.jsdombundle import ensure_bundle
+    from vc10.grading.sandbox.modulepage import node_modules, node_path
 
     root, gl_matrix = default_root(), gl_matrix_path()
     assert root is not None and gl_matrix is not None
-    why = ensure_bundle(root, gl_matrix)
+    node, npm = node_path(), node_modules(gl_matrix)
+    assert node is not None and npm is not None, "no Node 25+ with jsdom (Playwright's own Node; npm ci)"
+    why = ensure_bundle(root, node, npm)
     assert not why, why
     return root
 

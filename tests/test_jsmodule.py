@@ -246,9 +246,9 @@ def test_the_region_cannot_reach_the_harness(extra):
 
     body = (HERE / "submissions" / "ok_solution" / "ex11.js").read_text()
     region = javascript.js_region(body, "ex11.js")
-    good = jsrun.run_loop(region, POSITIONS, UVS, FACES, glmatrix.gl_matrix_path()).pair
+    good = jsrun.run_loop(region, (POSITIONS, UVS, FACES), glmatrix.gl_matrix_path()).pair
     hijacked = javascript.JSRegion(region.body + extra, region.first_line, "markers", "ex11.js")
-    got = jsrun.run_loop(hijacked, POSITIONS, UVS, FACES, glmatrix.gl_matrix_path()).pair
+    got = jsrun.run_loop(hijacked, (POSITIONS, UVS, FACES), glmatrix.gl_matrix_path()).pair
     import numpy as np
 
     assert np.array_equal(good[0], got[0], equal_nan=True) and np.array_equal(good[1], got[1], equal_nan=True)

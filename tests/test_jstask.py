@@ -78,7 +78,7 @@ def test_region_by_markers_and_by_the_framework_around_it():
 
 def test_the_course_formula_run_in_v8_matches_the_hand_derived_frame(gl_matrix):
     region = javascript.js_region(EX11, "ex11.js")
-    tang, bitang = jsrun.run_loop(region, POSITIONS, UVS, FACES, gl_matrix).pair
+    tang, bitang = jsrun.run_loop(region, (POSITIONS, UVS, FACES), gl_matrix).pair
     np.testing.assert_allclose(tang, EXPECTED_T, atol=1e-6)
     np.testing.assert_allclose(bitang, EXPECTED_B, atol=1e-6)
     assert jstask.judge(tang, bitang, jstask.tangent_inputs(POSITIONS, UVS, FACES)).passed
@@ -103,10 +103,10 @@ def test_the_sandbox_stops_what_a_browser_would_not_survive(gl_matrix, body, pro
     timeout_s = 1 if "while (true) {}" in body else 120
     if problem is None:
         with pytest.raises(javascript.JSTaskError):
-            jsrun.run_loop(region, POSITIONS, UVS, FACES, gl_matrix, timeout_s=timeout_s, memory_mb=64)
+            jsrun.run_loop(region, (POSITIONS, UVS, FACES), gl_matrix, timeout_s=timeout_s, memory_mb=64)
         return
     with pytest.raises(javascript.JSTaskError, match=re.escape(problem)):
-        jsrun.run_loop(region, POSITIONS, UVS, FACES, gl_matrix, timeout_s=timeout_s, memory_mb=64)
+        jsrun.run_loop(region, (POSITIONS, UVS, FACES), gl_matrix, timeout_s=timeout_s, memory_mb=64)
 
 
 def test_the_sandbox_has_no_file_system_network_or_modules(gl_matrix):
@@ -114,7 +114,9 @@ def test_the_sandbox_has_no_file_system_network_or_modules(gl_matrix):
         "    var kinds = [typeof require, typeof process, typeof fetch, typeof XMLHttpRequest, typeof Deno];\n"
         "    tang[0] = kinds.every(function (k) { return k === 'undefined'; }) ? 1 : 2;\n"
     )
-    tang, _ = jsrun.run_loop(javascript.JSRegion(body, 1, "markers", "ex11.js"), POSITIONS, UVS, FACES, gl_matrix).pair
+    tang, _ = jsrun.run_loop(
+        javascript.JSRegion(body, 1, "markers", "ex11.js"), (POSITIONS, UVS, FACES), gl_matrix
+    ).pair
     assert (tang[:, 0] == 1).all()
 
 

@@ -57,7 +57,7 @@ def _file(top: str) -> str:
 def _said(top: str, gl_matrix: Path, timeout_s: float = 5.0, cache_root: Path | None = None) -> str:
     region = javascript.js_region(_file(top), "ex11.js")
     with pytest.raises(javascript.JSTaskError) as info:
-        jsrun.run_loop(region, POSITIONS, UVS, FACES, gl_matrix, timeout_s=timeout_s, cache_root=cache_root)
+        jsrun.run_loop(region, (POSITIONS, UVS, FACES), gl_matrix, timeout_s=timeout_s, cache_root=cache_root)
     return str(info.value)
 
 
@@ -120,7 +120,7 @@ def test_a_shader_module_that_does_not_parse_stops_the_page(gl_matrix):
     with pytest.raises(
         javascript.JSTaskError, match=r"SyntaxError: .* \(in shaders/vertexShader\.js, which the file imports\)"
     ):
-        jsrun.run_loop(region, POSITIONS, UVS, FACES, gl_matrix, modules=tuple(modules.items()))
+        jsrun.run_loop(region, (POSITIONS, UVS, FACES), gl_matrix, modules=tuple(modules.items()))
 
 
 def test_a_nul_byte_in_a_shader_module_leaves_the_module_loading(gl_matrix):
@@ -131,7 +131,7 @@ def test_a_nul_byte_in_a_shader_module_leaves_the_module_loading(gl_matrix):
     with pytest.raises(
         javascript.JSTaskError, match="your file runs to its end without an error"
     ):  # (it draws nothing)
-        jsrun.run_loop(region, POSITIONS, UVS, FACES, gl_matrix, modules=tuple(modules.items()))
+        jsrun.run_loop(region, (POSITIONS, UVS, FACES), gl_matrix, modules=tuple(modules.items()))
 
 
 def test_the_dom_is_the_course_index_html_less_its_obj_text(exercise):

@@ -279,7 +279,7 @@ def test_the_tangent_task_passes_exactly_where_the_course_page_computes_right_ta
     try:
         region = javascript.js_region(decode(data), "ex11.js")
         ran = jsrun.run_loop(
-            region, obj.positions, obj.uvs, obj.faces, gl_matrix_file, 3 if endless else 120, cache_root=page_cache
+            region, (obj.positions, obj.uvs, obj.faces), gl_matrix_file, 3 if endless else 120, cache_root=page_cache
         )
         vc10 = jsupload.page_verdict(ran, inp, jsupload.page_upload(obj.positions, obj.faces, inp)).passed
         said = ""
@@ -539,7 +539,7 @@ def test_vc10s_page_uploads_what_chromium_uploads_and_the_float64_page_agrees(
     within the upload tolerance of them at every vertex it decides."""
     _, ex11, obj, inp = course
     region = javascript.js_region(decode(_ex11(ex11, SOL)), "ex11.js")
-    ran = jsrun.run_loop(region, obj.positions, obj.uvs, obj.faces, gl_matrix_file, cache_root=page_cache)
+    ran = jsrun.run_loop(region, (obj.positions, obj.uvs, obj.faces), gl_matrix_file, cache_root=page_cache)
     assert ran.page is not None and ran.page.drawn
     assert np.array_equal(ran.page.uploaded_tang, reference[0])
     assert np.array_equal(ran.page.uploaded_bitang, reference[1])

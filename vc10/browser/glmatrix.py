@@ -95,7 +95,10 @@ def ensure_gl_matrix(log: TextIO | None = sys.stderr, timeout_s: float = 300.0) 
 
 def _npm_install(npm: str, prefix: Path, timeout_s: float) -> tuple[Path | None, str]:
     """:data:`JS_PACKAGES` installed into ``prefix``: gl-matrix's path, or None and why not."""
-    cmd = [npm, "install", "--prefix", str(prefix), "--no-audit", "--no-fund", "--no-save", "--loglevel=error"]
+    # no package's install script runs: none of these needs one (esbuild's only swaps its JavaScript
+    # launcher for the binary, and vc10 calls esbuild's JavaScript API), and none needs a shell
+    cmd = [npm, "install", "--prefix", str(prefix), "--ignore-scripts", "--no-audit", "--no-fund", "--no-save"]
+    cmd.append("--loglevel=error")
     failed = f"gl-matrix 2.8.1: `npm install --prefix {prefix} {' '.join(JS_PACKAGES)}` failed"
     try:
         prefix.mkdir(parents=True, exist_ok=True)

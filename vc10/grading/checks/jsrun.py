@@ -29,25 +29,24 @@ class RegionRun:
 
 def run_loop(
     region: JSRegion,
-    positions: np.ndarray,
-    uvs: np.ndarray,
-    faces: np.ndarray,
+    mesh: tuple[np.ndarray, np.ndarray, np.ndarray],
     gl_matrix: Path,
     timeout_s: float = 10.0,
     memory_mb: int = 128,
     modules: tuple[tuple[str, str], ...] | None = None,
     cache_root: Path | None = None,
 ) -> RegionRun:
-    """Run the page around ``region`` in a child of its own, as the page runs it: the student's
-    whole file when ``region`` comes from one, else the course's loop around it (``modules``: what
-    the file's imports load, ``modulepage.page_modules``; vc10's copies of the course's shaders
-    where None; ``cache_root``: vc10's disk cache, where jsdom's bundle may lie). Its ``pair``: (tangents, bitangents), (F, 3) float64, NaN where the page added
-    nothing for a triangle."""
+    """Run the page around ``region`` in a child of its own, as the page runs it, over ``mesh``
+    (positions, uvs, faces): the student's whole file when ``region`` comes from one, else the
+    course's loop around it (``modules``: what the file's imports load,
+    ``modulepage.page_modules``; vc10's copies of the course's shaders where None;
+    ``cache_root``: vc10's disk cache, where jsdom's bundle may lie). Its ``pair``: (tangents,
+    bitangents), (F, 3) float64, NaN where the page added nothing for a triangle."""
     from vc10.grading.sandbox import modulepage, pageloop
 
-    child = (
-        modulepage.page_child(gl_matrix, cache_root) if region.text else pageloop.V8Child(gl_matrix)
-    )  # a region alone: a loop
+    positions, uvs, faces = mesh
+    # a region alone runs in the course's loop (mini-racer's child)
+    child = modulepage.page_child(gl_matrix, cache_root) if region.text else pageloop.V8Child(gl_matrix)
     try:
         prog = program(region, len(faces), len(positions), child, modules)
         ran = pageloop.run(prog, positions, uvs, faces, gl_matrix, timeout_s, memory_mb, child=child)

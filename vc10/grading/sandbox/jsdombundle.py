@@ -37,6 +37,10 @@ INDEX_HTML = Path(__file__).with_name("index.html")
 NODE_HEAP_MB = 384  # the page's heap: jsdom and its DOM (about 60 MB) and the student's file
 NODE_FLAGS = ("--experimental-vm-modules", "--no-warnings", f"--max-old-space-size={NODE_HEAP_MB}")  # the child's
 _RESOLVED = 'require.resolve("./xhr-sync-worker.js")'  # jsdom's one path of its own; XMLHttpRequest's sync worker
+_ESBUILD = (  # node -e _ESBUILD ESBUILD_PACKAGE ENTRY OUT: jsdom's files as one CommonJS script
+    "require(process.argv[1]).buildSync({entryPoints: [process.argv[2]], outfile: process.argv[3],"
+    " bundle: true, platform: 'node', format: 'cjs', external: ['./xhr-sync-worker.js'], logLevel: 'error'})"
+)
 
 
 @dataclass(frozen=True)
@@ -75,16 +79,11 @@ def find_bundle(cache_root: Path | None, node: str, npm: Path) -> PageBundle | N
     return found if found.script.is_file() and found.code_cache.is_file() else None
 
 
-def ensure_bundle(cache_root: Path, gl_matrix: Path) -> str:
-    """The bundle for the Node and jsdom the page's child would use (:func:`make_bundle`), once
-    per machine: "" where it is made (or no Node with jsdom is here: mini-racer's child needs
-    none), else why not. A failure is kept beside it (``failed.txt``), so that every later grade
-    does not try again; the child then loads npm's jsdom."""
-    from vc10.grading.sandbox.modulepage import node_modules, node_path
-
-    node, npm = node_path(), node_modules(gl_matrix)
-    if node is None or npm is None:
-        return ""
+def ensure_bundle(cache_root: Path, node: str, npm: Path) -> str:
+    """The bundle for the page's child of ``node`` and the npm folder ``npm``
+    (:func:`make_bundle`), once per machine: "" where it is made, else why not. A failure is kept
+    beside it (``failed.txt``), so that every later grade does not try again; the child then
+    loads npm's jsdom."""
     try:
         folder = _folder(cache_root, node, npm)
         failed = folder.with_name(folder.name + ".failed.txt")
@@ -104,8 +103,7 @@ def make_bundle(cache_root: Path, node: str, npm: Path, timeout_s: float = 300.0
     found = find_bundle(cache_root, node, npm)
     if found is not None:
         return found, ""
-    esbuild = npm / ".bin" / "esbuild"
-    if not esbuild.exists():
+    if not (npm / "esbuild" / "package.json").is_file():
         return None, f"no esbuild in {npm} (npm ci installs it)"
     folder = _folder(cache_root, node, npm)
     folder.parent.mkdir(parents=True, exist_ok=True)
@@ -113,8 +111,9 @@ def make_bundle(cache_root: Path, node: str, npm: Path, timeout_s: float = 300.0
     try:
         entry = tmp / "entry.cjs"
         entry.write_text(f"module.exports = require({str(npm / 'jsdom')!r});\n", encoding="utf-8")
-        run = [str(esbuild), str(entry), "--bundle", "--platform=node", "--format=cjs", "--log-level=error"]
-        run += ["--external:./xhr-sync-worker.js", f"--outfile={tmp / 'jsdom.cjs'}"]
+        # esbuild's JavaScript API, run by the page's own Node: neither esbuild's install script
+        # nor a `node` on the PATH is needed (vc10's own npm install runs no install script)
+        run = [node, "-e", _ESBUILD, str(npm / "esbuild"), str(entry), str(tmp / "jsdom.cjs")]
         built = subprocess.run(run, capture_output=True, text=True, timeout=timeout_s, stdin=subprocess.DEVNULL)
         if built.returncode != 0:
             return None, f"esbuild failed: {built.stderr.strip()[-500:]}"

@@ -81,9 +81,7 @@ def check(
             users = [js.name if needs_js and js else "", "verify_in_browser" if rubric.verify_in_browser else ""]
             problems.append(SetupProblem("gl-matrix 2.8.1", f"needed by {' and '.join(u for u in users if u)}; {why}"))
         elif needs_js and cache_root is not None:
-            from vc10.grading.sandbox.jsdombundle import ensure_bundle
-
-            ensure_bundle(cache_root, gl_matrix)
+            _page_bundle(cache_root, gl_matrix)
     if rubric.verify_in_browser:
         from vc10.browser.chromium import INSTALL_HINT, chromium_path
 
@@ -101,6 +99,17 @@ def check(
     from vc10.grading.pagejudge import browser_available
 
     return Setup(problems, gl_matrix, browser=rubric.webgl == "page" and browser_available())
+
+
+def _page_bundle(cache_root: Path, gl_matrix: Path) -> None:
+    """jsdom's bundle for the Node that the tangent test's child will start, where there is one
+    (mini-racer's child needs none); never a problem: without it the child loads npm's jsdom."""
+    from vc10.grading.sandbox.jsdombundle import ensure_bundle
+    from vc10.grading.sandbox.modulepage import node_modules, node_path
+
+    node, npm = node_path(), node_modules(gl_matrix)
+    if node is not None and npm is not None:
+        ensure_bundle(cache_root, node, npm)
 
 
 def sandbox_problem(user: str) -> str:
