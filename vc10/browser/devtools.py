@@ -21,6 +21,20 @@ from typing import Any
 
 from vc10.browser.chromium import CHROMIUM_ARGS
 
+# Three processes fewer, none of which the compile needs: the omnibox's pop-up, a WebUI page
+# that Chromium preloads into a renderer of its own though headless shows no omnibox; the spare
+# renderer kept ready for a next navigation (there is none); the network service in the browser's
+# process instead of a utility process (the page is about:blank: nothing is fetched). Together a
+# third of the browser's CPU time from its spawn to the first verdict (0.92 -> 0.62 s, load 12 on
+# two cores; scripts/bench_browser_launch.py, docs/performance.md). Nothing of the GPU process, of
+# ANGLE or of the page's WebGL changes: the verdicts on all shaders of scripts/webgl_judges.py are
+# those without them and Playwright's, field by field. One --disable-features and one
+# --enable-features each (Chromium reads only the last of a switch given twice).
+FEWER_PROCESSES_ARGS = [
+    "--disable-features=WebUIOmniboxPopup,WebUIOmniboxAimPopup,SpareRendererForSitePerProcess",
+    "--enable-features=NetworkServiceInProcess2",
+]
+
 # Playwright's own defaults that keep a headless start short (no first-run work, no background
 # services), and the flags the course's frames were made with (CHROMIUM_ARGS).
 LAUNCH_ARGS = [
@@ -42,6 +56,7 @@ LAUNCH_ARGS = [
     # wait for the compositor's GPU set-up (0.6-1.1 s against 4.7-6.7 s on a loaded two-core
     # machine; scripts/bench_browser_launch.py), with the same verdicts.
     "--disable-gpu-compositing",
+    *FEWER_PROCESSES_ARGS,
     *CHROMIUM_ARGS,
 ]
 
@@ -156,22 +171,19 @@ class DevToolsBrowser:
         return str(self.call("Target.attachToTarget", {"targetId": self._target, "flatten": True})["sessionId"])
 
     def close(self) -> None:
-        """Chromium asked to close, killed where it does not within 5 s; its profile removed."""
+        """Chromium and every process it started killed at once, its profile removed.
+
+        Nothing of the browser's is kept (vc10 keeps the verdicts itself, the profile is thrown
+        away), so a graceful ``Browser.close`` would only cost: Chromium's shutdown writes out
+        the profile that the next line removes, and a grade waits for it (0.5 s of wall time and
+        0.1-0.2 s of CPU; scripts/bench_browser_launch.py, docs/performance.md)."""
         try:
-            self._timeout = 5.0
-            self.call("Browser.close")
-        except (BrowserGone, RuntimeError, OSError, ValueError):
-            pass
-        end = time.monotonic() + 5.0
-        while os.waitpid(self._pid, os.WNOHANG) == (0, 0):
-            if time.monotonic() > end:
-                os.kill(self._pid, signal.SIGKILL)
-                os.waitpid(self._pid, 0)
-                break
-            time.sleep(0.02)
-        try:
-            os.killpg(self._pid, signal.SIGKILL)  # what it left running: its crash handler, a zygote
+            os.killpg(self._pid, signal.SIGKILL)  # its session's group: the helpers, zygotes, crash handlers
         except (ProcessLookupError, PermissionError):
+            pass
+        try:
+            os.waitpid(self._pid, 0)
+        except ChildProcessError:  # reaped already
             pass
         for fd in (self._in, self._out):
             try:
