@@ -66,13 +66,18 @@ class BrowserGone(RuntimeError):
 
 
 class DevToolsBrowser:
-    """One headless Chromium and one page of it, spoken to over the DevTools pipe."""
+    """One headless Chromium and one page of it, spoken to over the DevTools pipe.
+
+    ``pid``: the browser's process, whose id is its session's and process group's (its zygotes,
+    GPU process, renderers and utility processes run in that group); ``profile``: its profile
+    folder, removed at the close."""
 
     def __init__(
         self, executable: str, env: dict[str, str], timeout: float = 60.0, args: tuple[str, ...] | None = None
     ) -> None:
         self._timeout = timeout
-        self._profile = tempfile.mkdtemp(prefix="vc10-devtools-", dir=env.get("TMPDIR"))
+        self._closed = False
+        self.profile = tempfile.mkdtemp(prefix="vc10-devtools-", dir=env.get("TMPDIR"))
         to_chrome, self._out = _pipe_pair()
         self._in, from_chrome = _pipe_pair()
         try:
@@ -89,11 +94,11 @@ class DevToolsBrowser:
                     executable,
                     *(LAUNCH_ARGS if args is None else args),
                     "--remote-debugging-pipe",
-                    f"--user-data-dir={self._profile}",
+                    f"--user-data-dir={self.profile}",
                 ]
                 # a session of its own, so that close() ends its helpers too (the crash handler
                 # outlives the browser and would make its profile folder again)
-                self._pid = os.posix_spawn(executable, [*argv, "about:blank"], env, file_actions=actions, setsid=True)
+                self.pid = os.posix_spawn(executable, [*argv, "about:blank"], env, file_actions=actions, setsid=True)
             finally:
                 os.close(null)
                 os.close(to_chrome)
@@ -101,7 +106,7 @@ class DevToolsBrowser:
         except BaseException:
             os.close(self._out)
             os.close(self._in)
-            shutil.rmtree(self._profile, ignore_errors=True)
+            shutil.rmtree(self.profile, ignore_errors=True)
             raise
         self._buffer = b""
         self._id = 0
@@ -171,18 +176,23 @@ class DevToolsBrowser:
         return str(self.call("Target.attachToTarget", {"targetId": self._target, "flatten": True})["sessionId"])
 
     def close(self) -> None:
-        """Chromium and every process it started killed at once, its profile removed.
+        """Chromium and every process of its group killed at once, its profile removed.
 
         Nothing of the browser's is kept (vc10 keeps the verdicts itself, the profile is thrown
-        away), so a graceful ``Browser.close`` would only cost: Chromium's shutdown writes out
-        the profile that the next line removes, and a grade waits for it (0.5 s of wall time and
-        0.1-0.2 s of CPU; scripts/bench_browser_launch.py, docs/performance.md)."""
+        away), so a graceful ``Browser.close`` only costs: Chromium's shutdown writes out the
+        profile that the next line removes, and a grade waits for it (0.34 against 0.23 s of
+        wall time, 0.74 against 0.68 s of CPU from the launch, medians of 10 interleaved starts on
+        a loaded two-core machine; docs/performance.md). Once only: the group's id may be
+        another's after the browser was reaped."""
+        if self._closed:
+            return
+        self._closed = True
         try:
-            os.killpg(self._pid, signal.SIGKILL)  # its session's group: the helpers, zygotes, crash handlers
+            os.killpg(self.pid, signal.SIGKILL)  # its group: zygotes, GPU process, renderers, utilities
         except (ProcessLookupError, PermissionError):
             pass
         try:
-            os.waitpid(self._pid, 0)
+            os.waitpid(self.pid, 0)
         except ChildProcessError:  # reaped already
             pass
         for fd in (self._in, self._out):
@@ -190,7 +200,7 @@ class DevToolsBrowser:
                 os.close(fd)
             except OSError:
                 pass
-        shutil.rmtree(self._profile, ignore_errors=True)
+        shutil.rmtree(self.profile, ignore_errors=True)
 
 
 def _pipe_pair() -> tuple[int, int]:
