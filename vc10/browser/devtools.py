@@ -25,11 +25,12 @@ from vc10.browser.chromium import CHROMIUM_ARGS
 # that Chromium preloads into a renderer of its own though headless shows no omnibox; the spare
 # renderer kept ready for a next navigation (there is none); the network service in the browser's
 # process instead of a utility process (the page is about:blank: nothing is fetched). Together a
-# third of the browser's CPU time from its spawn to the first verdict (0.92 -> 0.62 s, load 12 on
-# two cores; scripts/bench_browser_launch.py, docs/performance.md). Nothing of the GPU process, of
-# ANGLE or of the page's WebGL changes: the verdicts on all shaders of scripts/webgl_judges.py are
-# those without them and Playwright's, field by field. One --disable-features and one
-# --enable-features each (Chromium reads only the last of a switch given twice).
+# quarter to a third of the browser's CPU time from its spawn to the first verdict (0.92 -> 0.62 s
+# and 0.98 -> 0.76 s in two runs at load 9-13 on two cores; scripts/bench_browser_launch.py,
+# docs/performance.md). Nothing of the GPU process, of ANGLE or of the page's WebGL changes: the
+# verdicts on all 122 shaders of scripts/webgl_judges.py are those without them and Playwright's,
+# field by field. One --disable-features and one --enable-features each (Chromium reads only the
+# last of a switch given twice); tests/test_devtools.py counts the processes a launch starts.
 FEWER_PROCESSES_ARGS = [
     "--disable-features=WebUIOmniboxPopup,WebUIOmniboxAimPopup,SpareRendererForSitePerProcess",
     "--enable-features=NetworkServiceInProcess2",
@@ -96,8 +97,7 @@ class DevToolsBrowser:
                     "--remote-debugging-pipe",
                     f"--user-data-dir={self.profile}",
                 ]
-                # a session of its own, so that close() ends its helpers too (the crash handler
-                # outlives the browser and would make its profile folder again)
+                # a session and process group of its own, so that close() kills its helpers with it
                 self.pid = os.posix_spawn(executable, [*argv, "about:blank"], env, file_actions=actions, setsid=True)
             finally:
                 os.close(null)
