@@ -21,6 +21,21 @@ from typing import Any
 
 from vc10.browser.chromium import CHROMIUM_ARGS
 
+# Three processes fewer, none of which the compile needs: the omnibox's pop-up, a WebUI page
+# that Chromium preloads into a renderer of its own though headless shows no omnibox; the spare
+# renderer kept ready for a next navigation (there is none); the network service in the browser's
+# process instead of a utility process (the page is about:blank: nothing is fetched). Together a
+# quarter to a third of the browser's CPU time from its spawn to the first verdict (0.92 -> 0.62 s
+# and 0.98 -> 0.76 s in two runs at load 9-13 on two cores; scripts/bench_browser_launch.py,
+# docs/performance.md). Nothing of the GPU process, of ANGLE or of the page's WebGL changes: the
+# verdicts on all 122 shaders of scripts/webgl_judges.py are those without them and Playwright's,
+# field by field. One --disable-features and one --enable-features each (Chromium reads only the
+# last of a switch given twice); tests/test_devtools.py counts the processes a launch starts.
+FEWER_PROCESSES_ARGS = [
+    "--disable-features=WebUIOmniboxPopup,WebUIOmniboxAimPopup,SpareRendererForSitePerProcess",
+    "--enable-features=NetworkServiceInProcess2",
+]
+
 # Playwright's own defaults that keep a headless start short (no first-run work, no background
 # services), and the flags the course's frames were made with (CHROMIUM_ARGS).
 LAUNCH_ARGS = [
@@ -42,6 +57,7 @@ LAUNCH_ARGS = [
     # wait for the compositor's GPU set-up (0.6-1.1 s against 4.7-6.7 s on a loaded two-core
     # machine; scripts/bench_browser_launch.py), with the same verdicts.
     "--disable-gpu-compositing",
+    *FEWER_PROCESSES_ARGS,
     *CHROMIUM_ARGS,
 ]
 
@@ -51,13 +67,18 @@ class BrowserGone(RuntimeError):
 
 
 class DevToolsBrowser:
-    """One headless Chromium and one page of it, spoken to over the DevTools pipe."""
+    """One headless Chromium and one page of it, spoken to over the DevTools pipe.
+
+    ``pid``: the browser's process, whose id is its session's and process group's (its zygotes,
+    GPU process, renderers and utility processes run in that group); ``profile``: its profile
+    folder, removed at the close."""
 
     def __init__(
         self, executable: str, env: dict[str, str], timeout: float = 60.0, args: tuple[str, ...] | None = None
     ) -> None:
         self._timeout = timeout
-        self._profile = tempfile.mkdtemp(prefix="vc10-devtools-", dir=env.get("TMPDIR"))
+        self._closed = False
+        self.profile = tempfile.mkdtemp(prefix="vc10-devtools-", dir=env.get("TMPDIR"))
         to_chrome, self._out = _pipe_pair()
         self._in, from_chrome = _pipe_pair()
         try:
@@ -74,11 +95,10 @@ class DevToolsBrowser:
                     executable,
                     *(LAUNCH_ARGS if args is None else args),
                     "--remote-debugging-pipe",
-                    f"--user-data-dir={self._profile}",
+                    f"--user-data-dir={self.profile}",
                 ]
-                # a session of its own, so that close() ends its helpers too (the crash handler
-                # outlives the browser and would make its profile folder again)
-                self._pid = os.posix_spawn(executable, [*argv, "about:blank"], env, file_actions=actions, setsid=True)
+                # a session and process group of its own, so that close() kills its helpers with it
+                self.pid = os.posix_spawn(executable, [*argv, "about:blank"], env, file_actions=actions, setsid=True)
             finally:
                 os.close(null)
                 os.close(to_chrome)
@@ -86,7 +106,7 @@ class DevToolsBrowser:
         except BaseException:
             os.close(self._out)
             os.close(self._in)
-            shutil.rmtree(self._profile, ignore_errors=True)
+            shutil.rmtree(self.profile, ignore_errors=True)
             raise
         self._buffer = b""
         self._id = 0
@@ -156,29 +176,31 @@ class DevToolsBrowser:
         return str(self.call("Target.attachToTarget", {"targetId": self._target, "flatten": True})["sessionId"])
 
     def close(self) -> None:
-        """Chromium asked to close, killed where it does not within 5 s; its profile removed."""
+        """Chromium and every process of its group killed at once, its profile removed.
+
+        Nothing of the browser's is kept (vc10 keeps the verdicts itself, the profile is thrown
+        away), so a graceful ``Browser.close`` only costs: Chromium's shutdown writes out the
+        profile that the next line removes, and a grade waits for it (0.34 against 0.23 s of
+        wall time, 0.74 against 0.68 s of CPU from the launch, medians of 10 interleaved starts on
+        a loaded two-core machine; docs/performance.md). Once only: the group's id may be
+        another's after the browser was reaped."""
+        if self._closed:
+            return
+        self._closed = True
         try:
-            self._timeout = 5.0
-            self.call("Browser.close")
-        except (BrowserGone, RuntimeError, OSError, ValueError):
-            pass
-        end = time.monotonic() + 5.0
-        while os.waitpid(self._pid, os.WNOHANG) == (0, 0):
-            if time.monotonic() > end:
-                os.kill(self._pid, signal.SIGKILL)
-                os.waitpid(self._pid, 0)
-                break
-            time.sleep(0.02)
-        try:
-            os.killpg(self._pid, signal.SIGKILL)  # what it left running: its crash handler, a zygote
+            os.killpg(self.pid, signal.SIGKILL)  # its group: zygotes, GPU process, renderers, utilities
         except (ProcessLookupError, PermissionError):
+            pass
+        try:
+            os.waitpid(self.pid, 0)
+        except ChildProcessError:  # reaped already
             pass
         for fd in (self._in, self._out):
             try:
                 os.close(fd)
             except OSError:
                 pass
-        shutil.rmtree(self._profile, ignore_errors=True)
+        shutil.rmtree(self.profile, ignore_errors=True)
 
 
 def _pipe_pair() -> tuple[int, int]:
