@@ -212,8 +212,18 @@ def test_a_bundle_that_cannot_be_made_is_said_once_and_leaves_npms_jsdom(gl_matr
     fake = tmp_path / "node_modules"
     fake.mkdir()
     for name in os.listdir(npm):
-        if name != ".bin":
+        if name not in ("esbuild", ".bin"):
             (fake / name).symlink_to(npm / name)
-    made, why = jsdombundle.make_bundle(tmp_path / "cache", node, fake)
-    assert made is None and why == f"no esbuild in {fake} (npm ci installs it)"
+    why = f"no esbuild in {fake} (npm ci installs it)"
+    assert jsdombundle.make_bundle(tmp_path / "cache", node, fake) == (None, why)
+    assert jsdombundle.ensure_bundle(tmp_path / "cache", node, fake) == why
+    kept = list((tmp_path / "cache" / "node").glob("*.failed.txt"))
+    assert [k.read_text(encoding="utf-8") for k in kept] == [why]
+    (fake / "esbuild").symlink_to(npm / "esbuild")  # esbuild now here, but the same packages' key: not tried again
+    assert jsdombundle.ensure_bundle(tmp_path / "cache", node, fake) == why
     assert jsdombundle.find_bundle(tmp_path / "cache", node, fake) is None
+    child = modulepage.page_child(gl_matrix, tmp_path / "cache")
+    try:
+        assert isinstance(child, modulepage.NodeChild) and child.bundle is None
+    finally:
+        child.close()

@@ -91,6 +91,7 @@ def ensure_bundle(cache_root: Path, node: str, npm: Path) -> str:
             return failed.read_text(encoding="utf-8")
         made, why = make_bundle(cache_root, node, npm)
         if made is None:
+            failed.parent.mkdir(parents=True, exist_ok=True)
             failed.write_text(why, encoding="utf-8")
         return why
     except (OSError, subprocess.SubprocessError) as exc:
