@@ -9,12 +9,14 @@ import json
 import os
 import re
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from vc10.browser import glmatrix
+from vc10.exercise.lighting import JAVASCRIPT
 from vc10.grading.checks import jsrun
 from vc10.grading.handin import javascript
 from vc10.grading.sandbox import jsdombundle, modulepage
@@ -115,7 +117,7 @@ def test_unbounded_allocation_is_stopped_at_the_memory_limit(gl_matrix):
 def test_a_shader_module_that_does_not_parse_stops_the_page(gl_matrix):
     """The module's own fate: an imported module that is not JavaScript stops ``ex11.js`` too."""
     region = javascript.js_region(_file(""), "ex11.js")
-    modules = dict(modulepage.page_modules())
+    modules = dict(modulepage.page_modules(JAVASCRIPT))
     modules["/shaders/vertexShader.js"] = "export default `unclosed;\n"
     with pytest.raises(
         javascript.JSTaskError, match=r"SyntaxError: .* \(in shaders/vertexShader\.js, which the file imports\)"
@@ -126,7 +128,7 @@ def test_a_shader_module_that_does_not_parse_stops_the_page(gl_matrix):
 def test_a_nul_byte_in_a_shader_module_leaves_the_module_loading(gl_matrix):
     """A NUL inside the module's template string is a character of its string, nothing more."""
     region = javascript.js_region(_file("if (vsSource.indexOf('\\0') < 0) throw new Error('no NUL');"), "ex11.js")
-    modules = dict(modulepage.page_modules())
+    modules = dict(modulepage.page_modules(JAVASCRIPT))
     modules["/shaders/vertexShader.js"] = "export default `void main() {}\0`;\n"
     with pytest.raises(
         javascript.JSTaskError, match="your file runs to its end without an error"
@@ -227,3 +229,19 @@ def test_a_bundle_that_cannot_be_made_is_said_once_and_leaves_npms_jsdom(gl_matr
         assert isinstance(child, modulepage.NodeChild) and child.bundle is None
     finally:
         child.close()
+
+
+@pytest.mark.gl
+def test_a_first_grade_makes_the_bundle_beside_it_and_passes_the_tangent_test(gl_matrix, tmp_path):
+    """A machine's first grade (an empty disk cache) has jsdom's bundle made in a thread beside it
+    (its own child loads npm's jsdom meanwhile): once the command has ended the bundle is there,
+    and the grade is the solution's."""
+    env = {**os.environ, "VC10_CACHE_DIR": str(tmp_path / "cache")}
+    solution = ROOT / "tests" / "submissions" / "ok_solution"
+    args = [sys.executable, "-m", "vc10.cli", "grade", str(solution), "--webgl", "rules", "--out", "r.json"]
+    done = subprocess.run(args, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert all(t["status"] == "passed" for t in json.loads((tmp_path / "r.json").read_text())["tests"])
+    node, npm = modulepage.node_path(), modulepage.node_modules(gl_matrix)
+    assert node is not None and npm is not None
+    assert jsdombundle.find_bundle(tmp_path / "cache", node, npm) is not None

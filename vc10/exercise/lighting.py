@@ -162,6 +162,13 @@ JAVASCRIPT = JSTask(
     "task3-js",
     main_files=("ex11.js", "ex10.js", "sol11.js", "sol10.js"),
     after="Task 3: Normal mapping",
+    page_modules=(
+        ("/shaders/vertexShader.js", "bauble.vert"),
+        ("/shaders/fragmentShader.js", "template.frag"),
+        ("/shaders/skyboxVertexShader.js", "skybox.vert"),
+        ("/shaders/skyboxFragmentShader.js", "skybox.frag"),
+    ),
+    fragment_module="/shaders/fragmentShader.js",
     solution=(
         "    tang[0] = M_inv[0] * a[0] + M_inv[1] * b[0];\n"
         "    tang[1] = M_inv[0] * a[1] + M_inv[1] * b[1];\n"

@@ -131,6 +131,10 @@ class JSTask:
     main_files: tuple[str, ...]  # the exercise's main JavaScript file, by the names it goes by
     after: str  # the test comes after this one in results.json
     solution: str = ""  # the course solution's region: the page it runs in is the reference
+    # what the main file imports, for a hand-in without its own: URL path -> vc10's shader file of
+    # the same text (``vc10/_shaders``); ``fragment_module``'s text is the hand-in's own GLSL
+    page_modules: tuple[tuple[str, str], ...] = ()
+    fragment_module: str = ""
     test: str = "tangents"  # its test module, as ``Task.test`` (``begin(bench, sub, js)``, ``grade(bench, pending)``)
 
 

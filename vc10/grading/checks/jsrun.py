@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from vc10.exercise.lighting import JAVASCRIPT as LIGHTING_JS
 from vc10.grading.feedback import tangents as tangent_words
 from vc10.grading.handin.javascript import JS_LABEL, JSRegion, JSTaskError
 
@@ -72,7 +73,9 @@ def program(
             region.end,
             (triangles, vertices),
             (child.mesh_name, child.page_name),
-            modules if modules is not None else modulepage.page_modules(),
+            modules
+            if modules is not None
+            else modulepage.page_modules(LIGHTING_JS),  # the tests' regions: the course's
         )
     if region.text:
         return pagescript.page_program(

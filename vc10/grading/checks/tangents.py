@@ -94,7 +94,7 @@ def begin(bench: Workbench, sub: Submission, js: JSTask) -> Pending:
     pending.child = bench.take_v8() or page_child(gl_matrix, _cache_root(bench))
     try:
         mesh = mesh_script(bench)
-        pending.modules = page_modules(sub.javascript, sub.fragment.text)
+        pending.modules = page_modules(js, sub.javascript, sub.fragment.text)
         program = jsrun.program(region, len(obj.faces), len(obj.positions), pending.child, pending.modules)
         pending.child.submit(program, mesh, bench.rubric.js_timeout_s, bench.rubric.js_memory_mb)
         _begin_reference(bench, pending, jsrun.with_solution(region, js), gl_matrix, mesh)

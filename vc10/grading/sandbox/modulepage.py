@@ -30,6 +30,7 @@ import subprocess
 from pathlib import Path
 
 from vc10.core.jsmodule import decode
+from vc10.exercise.model import JSTask
 from vc10.grading.sandbox.jsdombundle import LOADER, NODE_FLAGS, PageBundle, find_bundle
 from vc10.grading.sandbox.pageloop import LoopFailure, LoopRun, V8Child
 from vc10.grading.sandbox.pagescript import PAGE_JS, SOURCE, Program
@@ -37,13 +38,6 @@ from vc10.grading.sandbox.pagescript import PAGE_JS, SOURCE, Program
 HARNESS = Path(__file__).with_name("modulepage.mjs")
 INDEX_HTML = Path(__file__).with_name("index.html")
 NODE_MAJOR = 25  # the first Node whose permission model holds the network (--allow-net)
-# the four modules ex11.js imports, and vc10's copy of each (GLSL) where a hand-in lacks its own
-COURSE_MODULES = {
-    "/shaders/vertexShader.js": "bauble.vert",
-    "/shaders/fragmentShader.js": "template.frag",
-    "/shaders/skyboxVertexShader.js": "skybox.vert",
-    "/shaders/skyboxFragmentShader.js": "skybox.frag",
-}
 MAX_MODULES = 64  # a hand-in's JavaScript files offered to its imports
 NO_NODE = (
     "no Node.js 25 or later with jsdom was found (Playwright's own Node, VC10_NODE, or node on PATH; "
@@ -155,10 +149,11 @@ def _js_string(text: str) -> str:
     return json.dumps(text, ensure_ascii=True)
 
 
-def page_modules(js_file: Path | None = None, fragment: str | None = None) -> tuple[tuple[str, str], ...]:
+def page_modules(js: JSTask, js_file: Path | None = None, fragment: str | None = None) -> tuple[tuple[str, str], ...]:
     """What the page's imports can load (URL path -> source): the JavaScript files of the hand-in's
     folder around ``js_file`` as the browser decodes them, else vc10's copies of the course's
-    shaders (``fragment``: the hand-in's GLSL where its module is not there)."""
+    shaders the exercise names (``js.page_modules``; ``fragment``: the hand-in's GLSL where its
+    module is not there)."""
     found: dict[str, str] = {}
     if js_file is not None:
         root = js_file.parent
@@ -169,7 +164,7 @@ def page_modules(js_file: Path | None = None, fragment: str | None = None) -> tu
                     found["/" + p.relative_to(root).as_posix()] = decode(p.read_bytes())
             except OSError:
                 continue
-    for path, name in COURSE_MODULES.items():
+    for path, name in js.page_modules:
         if path not in found:
-            found[path] = _course_module(name, fragment if path.endswith("/fragmentShader.js") else None)
+            found[path] = _course_module(name, fragment if path == js.fragment_module else None)
     return tuple(sorted(found.items()))

@@ -14,6 +14,7 @@ import importlib.util
 import os
 import subprocess
 import sys
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
@@ -53,8 +54,8 @@ def check(
     caller stays free of GL; ``vc10 grade``'s sandboxed child makes that check itself); ``user``,
     the sandbox's account (``--user``), must be able to read this Python and vc10; ``assets``
     (``--assets``) must hold the exercise's files. With vc10's disk cache (``cache_root``) it also
-    makes jsdom's bundle for the tangent test's Node once (``sandbox.jsdombundle``: never a problem,
-    the child loads npm's jsdom without it)."""
+    has jsdom's bundle for the tangent test's Node made once (``sandbox.jsdombundle``: never a
+    problem, the child loads npm's jsdom without it)."""
     problems: list[SetupProblem] = []
     if assets is not None and not Path(assets).exists():
         problems.append(SetupProblem("the exercise's assets", f"--assets {assets}: no such folder"))
@@ -103,13 +104,16 @@ def check(
 
 def _page_bundle(cache_root: Path, gl_matrix: Path) -> None:
     """jsdom's bundle for the Node that the tangent test's child will start, where there is one
-    (mini-racer's child needs none); never a problem: without it the child loads npm's jsdom."""
-    from vc10.grading.sandbox.jsdombundle import ensure_bundle
+    (mini-racer's child needs none); never a problem: without it the child loads npm's jsdom.
+    Where it is not made yet it is made in a thread of its own, beside the grades (theirs load
+    npm's jsdom until it is there): not a daemon, so the process ends once it is made (2-4 s,
+    once per machine), and a first grade does not wait for it before its child starts."""
+    from vc10.grading.sandbox.jsdombundle import ensure_bundle, find_bundle
     from vc10.grading.sandbox.modulepage import node_modules, node_path
 
     node, npm = node_path(), node_modules(gl_matrix)
-    if node is not None and npm is not None:
-        ensure_bundle(cache_root, node, npm)
+    if node is not None and npm is not None and find_bundle(cache_root, node, npm) is None:
+        threading.Thread(target=ensure_bundle, args=(cache_root, node, npm), name="vc10-jsdom-bundle").start()
 
 
 def sandbox_problem(user: str) -> str:
