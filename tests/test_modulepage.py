@@ -232,10 +232,9 @@ def test_a_bundle_that_cannot_be_made_is_said_once_and_leaves_npms_jsdom(gl_matr
 
 
 @pytest.mark.gl
-def test_a_first_grade_makes_the_bundle_beside_it_and_passes_the_tangent_test(gl_matrix, tmp_path):
-    """A machine's first grade (an empty disk cache) has jsdom's bundle made in a thread beside it
-    (its own child loads npm's jsdom meanwhile): once the command has ended the bundle is there,
-    and the grade is the solution's."""
+def test_a_first_grade_makes_the_bundle_and_passes_the_tangent_test(gl_matrix, tmp_path):
+    """A machine's first grade (an empty disk cache) has jsdom's bundle made by its preflight:
+    once the command has ended the bundle is there, and the grade is the solution's."""
     env = {**os.environ, "VC10_CACHE_DIR": str(tmp_path / "cache")}
     solution = ROOT / "tests" / "submissions" / "ok_solution"
     args = [sys.executable, "-m", "vc10.cli", "grade", str(solution), "--webgl", "rules", "--out", "r.json"]

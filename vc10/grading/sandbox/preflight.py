@@ -14,7 +14,6 @@ import importlib.util
 import os
 import subprocess
 import sys
-import threading
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
@@ -105,15 +104,15 @@ def check(
 def _page_bundle(cache_root: Path, gl_matrix: Path) -> None:
     """jsdom's bundle for the Node that the tangent test's child will start, where there is one
     (mini-racer's child needs none); never a problem: without it the child loads npm's jsdom.
-    Where it is not made yet it is made in a thread of its own, beside the grades (theirs load
-    npm's jsdom until it is there): not a daemon, so the process ends once it is made (2-4 s,
-    once per machine), and a first grade does not wait for it before its child starts."""
-    from vc10.grading.sandbox.jsdombundle import ensure_bundle, find_bundle
+    Made before the child starts, once per machine (2-4 s): made in a thread beside the first
+    grade instead, that grade took longer still (5.9 against 4.9 s: its own Node children loaded
+    npm's jsdom, and the process waited for the thread at its end; docs/performance.md)."""
+    from vc10.grading.sandbox.jsdombundle import ensure_bundle
     from vc10.grading.sandbox.modulepage import node_modules, node_path
 
     node, npm = node_path(), node_modules(gl_matrix)
-    if node is not None and npm is not None and find_bundle(cache_root, node, npm) is None:
-        threading.Thread(target=ensure_bundle, args=(cache_root, node, npm), name="vc10-jsdom-bundle").start()
+    if node is not None and npm is not None:
+        ensure_bundle(cache_root, node, npm)
 
 
 def sandbox_problem(user: str) -> str:
