@@ -66,6 +66,9 @@ OUTCOMES = {
     "the grader's set-up": Outcome(Status.SETUP, "gl-matrix is missing", setup_problems=["gl-matrix"]),
     "vc10's error, no message": Outcome(Status.ERROR, ""),
     "stopped": Outcome(Status.STOPPED, "stopped by SIGINT", signal=2),
+    # the problem cell kept a line's trailing space and CR as the summary always wrote them
+    "a bad hand-in, a trailing space": Outcome(Status.INPUT, "f.js: unsafe \nmore"),
+    "a bad hand-in, CRLF": Outcome(Status.INPUT, "line one\r\nline two"),
 }
 
 

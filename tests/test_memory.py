@@ -252,3 +252,32 @@ def test_the_default_rubric_leaves_the_javascript_child_its_own_limit_beside_the
     assert r.js_memory_mb + max(BASE_RSS_MB, NodeChild.base_rss_mb) + 360 < r.memory_mb
     # a shader that allocates without bound can grow by its whole share before the limit, even at the grade's peak
     assert r.student_memory_mb <= r.memory_mb - 360
+
+
+def test_a_rescan_with_its_table_finds_what_a_fresh_scan_finds():
+    """The watch keeps what its last scan read (``grade_processes``'s table) and reads only the
+    processes new to /proc: a child started after the first scan is found by a later one, as a
+    scan without a table finds it."""
+    import os
+    import signal
+
+    code = "import subprocess, sys, time; input(); subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(30)']); time.sleep(30)"
+    proc = subprocess.Popen([sys.executable, "-c", code], start_new_session=True, stdin=subprocess.PIPE, text=True)
+    try:
+        table: dict = {}
+        first = grade_processes(proc.pid, set(), table)
+        assert {p for p, _ in first} == {proc.pid} and proc.pid in table
+        assert proc.stdin is not None
+        proc.stdin.write("\n")
+        proc.stdin.flush()
+        found = first
+        deadline = time.monotonic() + 60  # a generous deadline: the condition ends the wait
+        while len(found) < 2 and time.monotonic() < deadline:
+            time.sleep(0.05)
+            found = grade_processes(proc.pid, found, table)
+        assert len(found) == 2, found
+        assert found == grade_processes(proc.pid, set())  # what a scan without the table finds
+    finally:
+        for p in {p for p, _ in grade_processes(proc.pid, set())}:
+            os.kill(p, signal.SIGKILL)
+        proc.wait()

@@ -164,7 +164,7 @@ def test_vcs_own_npm_install_is_the_versions_of_package_json_with_the_pages_glob
 
 
 # What the page's realm offers, as one line: the globals' names, what a few DOM calls give, and
-# what jsdom's own code says of itself (a stack through its functions, an error's words).
+# what jsdom's own code says of itself (an error's name and words).
 REALM_FACTS = (
     "const vc10D = document.createElement('div'); vc10D.innerHTML = '<p id=q>a<b>b</b></p>';\n"
     "let vc10E = ''; try { document.querySelector('!!'); } catch (e) { vc10E = e.name + ': ' + e.message; }\n"
@@ -177,7 +177,9 @@ REALM_FACTS = (
 def test_jsdoms_bundle_makes_the_page_npms_jsdom_makes(gl_matrix, page_cache):
     """The bundle is jsdom's code in one file: the page's realm, its DOM and jsdom's own errors are
     the same with it and with npm's files (``jsdombundle``)."""
-    assert modulepage.page_child(gl_matrix, page_cache).bundle is not None  # the bundle path is taken
+    child = modulepage.page_child(gl_matrix, page_cache)
+    child.close()
+    assert child.bundle is not None  # the bundle path is taken
     bundled, npm = _said(REALM_FACTS, gl_matrix, 60, page_cache), _said(REALM_FACTS, gl_matrix, 60)
     assert "SyntaxError" in bundled and "innerHTML" not in bundled and len(bundled) > 2000, bundled
     assert bundled == npm
@@ -224,6 +226,9 @@ def test_a_bundle_that_cannot_be_made_is_said_once_and_leaves_npms_jsdom(gl_matr
     (fake / "esbuild").symlink_to(npm / "esbuild")  # esbuild now here, but the same packages' key: not tried again
     assert jsdombundle.ensure_bundle(tmp_path / "cache", node, fake) == why
     assert jsdombundle.find_bundle(tmp_path / "cache", node, fake) is None
+    kept[0].unlink()  # without the kept reason it is tried again, and made: the reason was what held it
+    assert jsdombundle.ensure_bundle(tmp_path / "cache", node, fake) == ""
+    assert jsdombundle.find_bundle(tmp_path / "cache", node, fake) is not None
     child = modulepage.page_child(gl_matrix, tmp_path / "cache")
     try:
         assert isinstance(child, modulepage.NodeChild) and child.bundle is None

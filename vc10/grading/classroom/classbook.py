@@ -59,7 +59,8 @@ def kept(folder: Path, res: dict, before: dict | None) -> Said:
     :func:`vc10.grading.platforms.results_json.recorded` says them), and no cause for a failed test
     it recorded none of (a grade by a version before causes.json, a run stopped before its
     summary that failed a test without naming a cause: its results.json and report say why;
-    ``--force`` grades it again). A kept grade has no problem to show: it ended graded."""
+    ``--force`` grades it again). Its problem column stays empty, as it always did for a kept
+    grade, whatever it ended with (a kept bad hand-in, time-out or crash as well)."""
     if before is not None and _same_points(before, res):
         return Said({n: t["cause"] for n, t in before["tests"].items() if not t["passed"]})
     judge = str(res.get("extra_data", {}).get("webgl_judge") or "")

@@ -32,7 +32,7 @@ from vc10.grading.handin.submission import SubmissionError
 from vc10.grading.options import GradingOptions
 from vc10.grading.outcome import CAUSES_FILE, Outcome, Status, write_causes
 from vc10.grading.platforms import gradescope
-from vc10.grading.platforms.results_json import Said, extra_data, one_line, said, to_results
+from vc10.grading.platforms.results_json import Said, extra_data, first_line, said, to_results
 from vc10.grading.rubric import Rubric, load_rubric
 from vc10.grading.sandbox import preflight
 from vc10.grading.sandbox.preflight import Setup
@@ -176,7 +176,7 @@ def _ready(grading: Grading, setup: Setup | None, start: float) -> Setup | Grade
         words = overall.not_graded(grading.problem)
         res = gradescope.results([], words, 0.0)
         res["extra_data"] = extra_data(Outcome(Status.SETUP, grading.problem))
-        return Graded(2, res, Said(problem=one_line(words)))
+        return Graded(2, res, Said(problem=first_line(words)))
     if grading.rubric is None:
         failed = Outcome(Status.SETUP, grading.problem)
         res, _ = to_results(failed, {}, 0.0, exercise=grading.exercise)

@@ -43,6 +43,12 @@ def _not_graded(message: str) -> str:
     return overall.not_graded(message or "grading failed")
 
 
+def first_line(text: str) -> str:
+    """A grade's problem as summary.csv's cell: the first line of its output as it is (untrimmed,
+    as the summary always wrote it)."""
+    return text.split("\n", 1)[0]
+
+
 def one_line(text: str) -> str:
     """A sentence as a one-line cell (summary.csv's, the worksheet's): its first line, trimmed (a
     message of several lines, a crash's, shows its first)."""
@@ -64,8 +70,8 @@ def said(outcome: Outcome, exercise: Exercise = LIGHTING) -> Said:
     """What ``outcome``'s results.json (:func:`to_results`) says first, from the outcome's fields."""
     if outcome.graded:
         return Said({t.name: one_line(_lead(outcome, t)) for t in outcome.tasks if not outcome.counts(t)})
-    line = one_line(_not_graded(outcome.message))
-    return Said(dict.fromkeys(exercise.test_names, line), line if outcome.exit_code else "")
+    words = _not_graded(outcome.message)
+    return Said(dict.fromkeys(exercise.test_names, one_line(words)), first_line(words) if outcome.exit_code else "")
 
 
 def recorded(causes: dict[str, Cause], judge: str) -> Said:

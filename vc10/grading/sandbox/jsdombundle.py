@@ -9,8 +9,9 @@ unchanged, but for the one path jsdom asks ``require.resolve`` for, written in a
 resolves to), and a run of ``jsdomload.mjs`` with the child's V8 flags loads it, builds the
 page's DOM and writes V8's code cache of every function compiled by then. The child (Node under
 its permission model: it may read both files, never write them) loads the script with that cache
-(``jsdomload.mjs``); V8 checks the cache against the script's source, its own version and its
-flags, and compiles afresh where it does not match. Measured (docs/performance.md): a child's
+(``jsdomload.mjs``); V8 takes the cache only if it was made by its own version with the same
+flags for a source of the same length, and compiles afresh otherwise: it does not check the
+source's content, so the files are trusted as the folder is (only vc10's parent writes them). Measured (docs/performance.md): a child's
 start 0.75 -> 0.22 s of CPU.
 
 Both files are vc10's (made here, in the grading parent, from no student's input) and lie in vc10's
@@ -34,6 +35,7 @@ from pathlib import Path
 
 LOADER = Path(__file__).with_name("jsdomload.mjs")
 INDEX_HTML = Path(__file__).with_name("index.html")
+BUNDLE_RSS_MB = 32  # Node at rest holds 119-147 MB with the bundle, 115-121 MB without (measured)
 NODE_HEAP_MB = 384  # the page's heap: jsdom and its DOM (about 60 MB) and the student's file
 NODE_FLAGS = ("--experimental-vm-modules", "--no-warnings", f"--max-old-space-size={NODE_HEAP_MB}")  # the child's
 _RESOLVED = 'require.resolve("./xhr-sync-worker.js")'  # jsdom's one path of its own; XMLHttpRequest's sync worker
@@ -60,7 +62,7 @@ def _versions(node: str) -> str:
 
 def _folder(cache_root: Path, node: str, npm: Path) -> Path:
     """Where the bundle for this Node and these installed packages lies."""
-    h = hashlib.sha256(_versions(node).encode())
+    h = hashlib.sha256(f"{_versions(node)}\0{node}\0{npm.resolve()}".encode())  # the bundle names npm's files
     for part in (npm / ".package-lock.json", npm / "jsdom" / "package.json", LOADER, Path(__file__)):
         h.update(b"\0" + (part.read_bytes() if part.is_file() else b"-"))
     h.update(" ".join(NODE_FLAGS).encode())
@@ -73,17 +75,21 @@ def find_bundle(cache_root: Path | None, node: str, npm: Path) -> PageBundle | N
         return None
     try:
         folder = _folder(cache_root, node, npm)
+        found = PageBundle(folder / "jsdom.cjs", folder / "jsdom.v8")
+        # readable by this account too: a sandbox account (--user) that cannot enter the cache
+        # loads npm's jsdom, it does not fail the grade
+        ok = all(p.is_file() and os.access(p, os.R_OK) for p in (found.script, found.code_cache))
     except (OSError, subprocess.SubprocessError):
         return None
-    found = PageBundle(folder / "jsdom.cjs", folder / "jsdom.v8")
-    return found if found.script.is_file() and found.code_cache.is_file() else None
+    return found if ok else None
 
 
 def ensure_bundle(cache_root: Path, node: str, npm: Path) -> str:
     """The bundle for the page's child of ``node`` and the npm folder ``npm``
-    (:func:`make_bundle`), once per machine: "" where it is made, else why not. A failure is kept
-    beside it (``failed.txt``), so that every later grade does not try again; the child then
-    loads npm's jsdom."""
+    (:func:`make_bundle`), once per machine: "" where it is made, else why not. A failure of the
+    packages (no esbuild, esbuild or V8 refusing) is kept beside it (``failed.txt``), so that
+    every later grade does not try again, the child then loading npm's jsdom; a disk error or a
+    time-out (a busy machine) is not kept, and the next grade tries again."""
     try:
         folder = _folder(cache_root, node, npm)
         failed = folder.with_name(folder.name + ".failed.txt")
@@ -108,10 +114,11 @@ def make_bundle(cache_root: Path, node: str, npm: Path, timeout_s: float = 300.0
         return None, f"no esbuild in {npm} (npm ci installs it)"
     folder = _folder(cache_root, node, npm)
     folder.parent.mkdir(parents=True, exist_ok=True)
+    os.chmod(folder.parent, 0o755)  # whatever the umask: the sandbox's account reads below it
     tmp = Path(tempfile.mkdtemp(prefix=folder.name + ".", dir=folder.parent))
     try:
         entry = tmp / "entry.cjs"
-        entry.write_text(f"module.exports = require({str(npm / 'jsdom')!r});\n", encoding="utf-8")
+        entry.write_text(f"module.exports = require({json.dumps(str(npm / 'jsdom'))});\n", encoding="utf-8")
         # esbuild's JavaScript API, run by the page's own Node: neither esbuild's install script
         # nor a `node` on the PATH is needed (vc10's own npm install runs no install script)
         run = [node, "-e", _ESBUILD, str(npm / "esbuild"), str(entry), str(tmp / "jsdom.cjs")]
@@ -143,9 +150,7 @@ def make_bundle(cache_root: Path, node: str, npm: Path, timeout_s: float = 300.0
             tmp.rename(folder)  # whole, or not at all; another process may have made it meanwhile
         except OSError:
             pass
-    except (OSError, subprocess.SubprocessError) as exc:
-        return None, f"jsdom's bundle was not made: {exc}"
-    finally:
+    finally:  # a disk error or a time-out is raised (ensure_bundle keeps no reason for it)
         shutil.rmtree(tmp, ignore_errors=True)
     found = find_bundle(cache_root, node, npm)
     return (found, "") if found is not None else (None, f"jsdom's bundle was not made in {folder}")

@@ -14,8 +14,9 @@ import { pathToFileURL } from "node:url";
 
 // jsdom's exports and the script they came from (null: npm's jsdom). The bundle's own requires
 // (Node's built-in modules; an optional package jsdom tries) resolve from jsdom's own folder, as
-// jsdom's do. V8 checks the cache against the script and its own version and flags, and compiles
-// afresh where it does not match (script.cachedDataRejected).
+// jsdom's do. V8 takes the cache only where its version, its flags and the source's length are
+// those it was made with, else compiles afresh (script.cachedDataRejected); it does not check the
+// source's content: both files are vc10's, in a folder only vc10's grading parent writes.
 export function loadJsdom(nodeModules, bundle, codeCache) {
   if (bundle) {
     let source, cachedData;

@@ -65,9 +65,10 @@ def grade_processes(leader: int, known: set[Proc], table: dict[int, tuple[int, i
     """``leader``, the processes of its session and every descendant of one of those (or of a
     process in ``known``), as (pid, start time). ``table``, kept by the caller from one scan to
     the next, holds what the last scan read of each process then listed: only processes new to
-    ``/proc`` since are read (a process listed then and now is the same one, since a pid comes
-    round again only after every other pid has been used; one that was not the grade's cannot
-    become it; what a rescan read of 110 processes was most of the watch's CPU)."""
+    ``/proc`` since are read (a process listed then and now is the same one: a freed pid is given
+    again only once the kernel's counter has gone round ``pid_max``, 32768 pids and threads here,
+    not within one rescan's 0.25 s; one that was not the grade's cannot become it; what a rescan
+    read of 110 processes was most of the watch's CPU)."""
     found = set(known)
     me = _stat(leader)
     if me is not None:

@@ -31,7 +31,7 @@ from pathlib import Path
 
 from vc10.core.jsmodule import decode
 from vc10.exercise.model import JSTask
-from vc10.grading.sandbox.jsdombundle import LOADER, NODE_FLAGS, PageBundle, find_bundle
+from vc10.grading.sandbox.jsdombundle import BUNDLE_RSS_MB, LOADER, NODE_FLAGS, PageBundle, find_bundle
 from vc10.grading.sandbox.pageloop import LoopFailure, LoopRun, V8Child
 from vc10.grading.sandbox.pagescript import PAGE_JS, SOURCE, Program
 
@@ -98,6 +98,8 @@ class NodeChild(V8Child):
 
     def __init__(self, gl_matrix: Path, node: str, npm: Path, bundle: PageBundle | None = None) -> None:
         self.node, self.npm, self.bundle = node, npm, bundle
+        if bundle is not None:  # the bundle's source and code cache stay resident: the student's room is kept
+            self.base_rss_mb = NodeChild.base_rss_mb + BUNDLE_RSS_MB
         super().__init__(gl_matrix)
 
     def _command(self) -> list[str]:
