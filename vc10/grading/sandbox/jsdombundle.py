@@ -54,15 +54,22 @@ class PageBundle:
 
 
 @functools.lru_cache(maxsize=8)
-def _versions(node: str) -> str:
-    """Node's and V8's versions (a code cache is V8's own)."""
+def node_versions(node: str) -> str:
+    """``node``'s own version and its V8's ("v26.15.1 14.1.146.11"; "" where it is no program
+    that runs): what picks the page's Node (``modulepage.node_path``) and keys a code cache, V8's
+    own, from one start of it. A busy machine can take seconds to start it: the limit is generous,
+    and a timeout is raised (never cached as "no Node")."""
     run = [node, "-p", "process.version + ' ' + process.versions.v8"]
-    return subprocess.run(run, capture_output=True, text=True, timeout=120, check=True).stdout.strip()
+    try:
+        done = subprocess.run(run, capture_output=True, text=True, timeout=120)
+    except OSError:
+        return ""
+    return done.stdout.strip() if done.returncode == 0 else ""
 
 
 def _folder(cache_root: Path, node: str, npm: Path) -> Path:
     """Where the bundle for this Node and these installed packages lies."""
-    h = hashlib.sha256(f"{_versions(node)}\0{node}\0{npm.resolve()}".encode())  # the bundle names npm's files
+    h = hashlib.sha256(f"{node_versions(node)}\0{node}\0{npm.resolve()}".encode())  # the bundle names npm's files
     for part in (npm / ".package-lock.json", npm / "jsdom" / "package.json", LOADER, Path(__file__)):
         h.update(b"\0" + (part.read_bytes() if part.is_file() else b"-"))
     h.update(" ".join(NODE_FLAGS).encode())

@@ -21,7 +21,6 @@ child (the file as a function body, ``page.js``'s own globals) and the grade say
 
 from __future__ import annotations
 
-import functools
 import importlib.util
 import os
 import re
@@ -31,7 +30,7 @@ from pathlib import Path
 
 from vc10.core.jsmodule import decode
 from vc10.exercise.model import JSTask
-from vc10.grading.sandbox.jsdombundle import BUNDLE_RSS_MB, LOADER, NODE_FLAGS, PageBundle, find_bundle
+from vc10.grading.sandbox.jsdombundle import BUNDLE_RSS_MB, LOADER, NODE_FLAGS, PageBundle, find_bundle, node_versions
 from vc10.grading.sandbox.pageloop import LoopFailure, LoopRun, V8Child
 from vc10.grading.sandbox.pagescript import PAGE_JS, SOURCE, Program
 
@@ -46,15 +45,9 @@ NO_NODE = (
 )
 
 
-@functools.lru_cache(maxsize=8)
 def _major(node: str) -> int:
-    """Node's major version (0: not a Node). A busy machine can take seconds to start it: the
-    limit is generous, and a timeout is raised (never cached as "no Node")."""
-    try:
-        out = subprocess.run([node, "--version"], capture_output=True, text=True, timeout=120).stdout
-    except OSError:
-        return 0
-    m = re.match(r"v(\d+)\.", out.strip())
+    """Node's major version (0: not a Node); a timeout is raised (:func:`node_versions`)."""
+    m = re.match(r"v(\d+)\.", node_versions(node))
     return int(m.group(1)) if m else 0
 
 
