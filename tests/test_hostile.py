@@ -212,14 +212,30 @@ def _sandboxes(under: Path) -> list[int]:
     for proc in Path("/proc").glob("[0-9]*"):
         try:
             cmd = (proc / "cmdline").read_bytes().decode(errors="replace")
-            fds = [os.readlink(fd) for fd in (proc / "fd").iterdir()]
             cwd = os.readlink(proc / "cwd")
         except OSError:
             continue
+        fds = _open_paths(proc)
         mine = str(under) in cmd or cwd.startswith(str(under))
         if ("vc10.grading.child" in cmd and mine) or any(f.startswith(str(under)) for f in fds):
             found.append(int(proc.name))
     return found
+
+
+def _open_paths(proc: Path) -> list[str]:
+    """What the process ``proc`` holds open, fd by fd: a file it closes between the listing and
+    the look is skipped, not taken as the process gone (a loading child opens and closes many)."""
+    paths = []
+    try:
+        fds = list((proc / "fd").iterdir())
+    except OSError:
+        return paths
+    for fd in fds:
+        try:
+            paths.append(os.readlink(fd))
+        except OSError:
+            continue
+    return paths
 
 
 def _none_left(under: Path) -> bool:
@@ -436,9 +452,13 @@ def _waiting_for_its_child(scratch: Path, *args: object) -> subprocess.Popen:
         text=True,
         env=private_tmp(scratch),
     )
-    deadline = time.monotonic() + 60
-    while not list(scratch.rglob("request.json")) and time.monotonic() < deadline:
-        time.sleep(0.02)
+    def requested() -> bool:
+        try:
+            return any(scratch.rglob("request.json"))
+        except OSError:  # a folder removed while it was walked
+            return False
+
+    assert eventually(requested, 120, 0.02), "no request written"
     return proc
 
 
@@ -508,8 +528,12 @@ def test_a_child_killed_from_outside_is_the_graders_not_the_students(tmp_path):
     scratch = Path(tempfile.mkdtemp(prefix="vc10-t-", dir="/tmp"))
     out = tmp_path / "r.json"
     proc = _waiting_for_its_child(scratch, "grade", CORPUS / "ok_solution", "--out", out)
-    children = _sandboxes(scratch)
-    assert children
+
+    def its_children() -> list[int]:
+        return [pid for pid in _sandboxes(scratch) if pid != proc.pid]
+
+    assert eventually(lambda: its_children() != []), "no grading child found"
+    children = its_children()
     for pid in children:
         os.kill(pid, signal.SIGKILL)
     _, err = proc.communicate(timeout=300)
