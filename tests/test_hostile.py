@@ -452,6 +452,7 @@ def _waiting_for_its_child(scratch: Path, *args: object) -> subprocess.Popen:
         text=True,
         env=private_tmp(scratch),
     )
+
     def requested() -> bool:
         try:
             return any(scratch.rglob("request.json"))
