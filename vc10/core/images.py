@@ -139,7 +139,7 @@ def load_frame(path: str | Path) -> np.ndarray:
 
 
 def save_npy(path: str | Path, array: np.ndarray) -> Path:
-    """Write a float frame as .npy, atomically."""
+    """Write a frame (float, or RGBA8 between the grading child and its report) as .npy, atomically."""
     return write_atomic(path, lambda fh: np.save(fh, array))
 
 

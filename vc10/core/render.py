@@ -89,6 +89,7 @@ class Renderer:
         self.cache = cache or ResourceCache(ctx, disk)
         self._owns_cache = cache is None
         self._sources: dict[tuple, ShaderSource] = {}
+        self._mats: dict[tuple, FrameMatrices] = {}
         self.warnings: list[str] = []
 
     # -- sources -----------------------------------------------------------------------------
@@ -124,6 +125,22 @@ class Renderer:
         )
 
     # -- frames ------------------------------------------------------------------------------
+    def _matrices(self, scene: Scene, t: float) -> FrameMatrices:
+        """The frame's matrices, made once per camera, light, size and time: a grade draws a
+        dozen programs at the same three times (pyrr's calls took 3 ms a render). Read-only, so
+        no draw can change another's."""
+        key = (scene.camera, scene.light, scene.size, t)
+        mats = self._mats.get(key)
+        if mats is None:
+            if len(self._mats) >= 64:  # an animation's frames: each time once
+                self._mats.clear()
+            mats = frame_matrices(scene.camera, scene.light, scene.size, t)
+            for value in vars(mats).values():
+                if isinstance(value, np.ndarray):
+                    value.setflags(write=False)
+            self._mats[key] = mats
+        return mats
+
     def samples_for(self, aa: str) -> int:
         """MSAA sample count for ``aa``, clamped to GL_MAX_SAMPLES with a warning."""
         if not aa.startswith("msaa"):
@@ -167,7 +184,7 @@ class Renderer:
             passes.append(self._prepare_baubles(scene, opts))
         if scene.skybox:
             passes.append(self._prepare_skybox(scene))
-        mats = frame_matrices(scene.camera, scene.light, scene.size, t)
+        mats = self._matrices(scene, t)
         box = None if window is None else _gl_box(window, h)
         buffer = target.buffer if box is None else np.empty((box[3], box[2], 4), target.buffer.dtype)
         with self.ctx:
@@ -193,7 +210,7 @@ class Renderer:
         """
         target = self._target(scene.size, 0, "rgba8")
         draw = self._prepare_baubles(scene, RenderOptions())
-        mats = frame_matrices(scene.camera, scene.light, scene.size, t)
+        mats = self._matrices(scene, t)
         w, h = scene.size
         with self.ctx:
             self._begin(target, scene.size)
@@ -219,7 +236,7 @@ class Renderer:
             return None  # positions read from a texture: another subject's inputs could move them
         target = self._target(scene.size, 0, "rgba8")
         draw = self._prepare_baubles(scene, RenderOptions(), prog)
-        mats = frame_matrices(scene.camera, scene.light, scene.size, t)
+        mats = self._matrices(scene, t)
         w, h = scene.size
         with self.ctx:
             target.draw.use()

@@ -80,10 +80,12 @@ def _page_vertex(scene: Any) -> str:
 
 
 def _evidence(tr: TaskResult, work: Path, whole_frames: bool) -> list[EvidenceRecord]:
-    """A test's evidence pictures saved as PNGs in ``work``: named by the test (its tag), never by
-    the task number (two tests of one task, task 3's shader and its tangents, each keep their own)."""
+    """A test's evidence pictures saved in ``work`` as RGBA8 ``.npy`` (the report, their only
+    reader, encodes each picture at its own size: a PNG here was a second encoding, 10-50 ms a
+    frame): named by the test (its tag), never by the task number (two tests of one task, task
+    3's shader and its tangents, each keep their own)."""
     from vc10.compare.artifacts import opaque_rgba8
-    from vc10.core.images import save_png
+    from vc10.core.images import save_npy
 
     out = []
     for k, e in enumerate(tr.evidence):
@@ -95,14 +97,14 @@ def _evidence(tr: TaskResult, work: Path, whole_frames: bool) -> list[EvidenceRe
         item = EvidenceRecord(
             label=e.label,
             kind=e.kind,
-            expected=str(save_png(work / f"{stem}-expected.png", opaque_rgba8(exp))),
-            obtained=str(save_png(work / f"{stem}-obtained.png", opaque_rgba8(got))),
+            expected=str(save_npy(work / f"{stem}-expected.npy", opaque_rgba8(exp))),
+            obtained=str(save_npy(work / f"{stem}-obtained.npy", opaque_rgba8(got))),
             box=(int(box[0]), int(box[1]), int(box[2]), int(box[3])),
             curve=[tuple(p) for p in e.curve],
         )
         if whole_frames and e.kind != "sphere":  # the whole frames, for the report only
-            item.full_expected = str(save_png(work / f"{stem}-full-expected.png", opaque_rgba8(e.expected)))
-            item.full_obtained = str(save_png(work / f"{stem}-full-obtained.png", opaque_rgba8(e.obtained)))
+            item.full_expected = str(save_npy(work / f"{stem}-full-expected.npy", opaque_rgba8(e.expected)))
+            item.full_obtained = str(save_npy(work / f"{stem}-full-obtained.npy", opaque_rgba8(e.obtained)))
         out.append(item)
     return out
 

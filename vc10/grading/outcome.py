@@ -116,7 +116,7 @@ class Cause:
 
 @dataclass
 class EvidenceRecord:
-    """An evidence picture pair as saved by the child (PNG paths), for the report."""
+    """An evidence picture pair as saved by the child (RGBA8 ``.npy`` paths), for the report."""
 
     label: str
     kind: str  # "render": a crop at ``box`` of the frames; "sphere": task 1's pictures, whole

@@ -11,11 +11,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from vc10.compare.artifacts import diff_image
+from vc10.compare.artifacts import diff_image, opaque_rgba8
 from vc10.compare.report import data_uri, marked
 from vc10.core import pages
 from vc10.core.atomic import write_atomic
-from vc10.core.images import load_rgba
+from vc10.core.images import load_frame
 from vc10.grading import feedback
 from vc10.grading.outcome import EvidenceRecord, Outcome, TaskOutcome
 
@@ -82,9 +82,15 @@ def _curve(points: Sequence[Sequence[float]]) -> Curve | None:
     return Curve(yours, expected, found, w, h, x_ticks, y_ticks)
 
 
+def _frame(path: str) -> Any:
+    """An evidence picture as the child saved it: RGBA8 ``.npy`` (the report encodes each picture
+    itself, so a PNG the child wrote was encoded twice), or a PNG (a hand-built outcome)."""
+    return opaque_rgba8(load_frame(path))
+
+
 def _pictures(section: Section, evidence: list[EvidenceRecord]) -> None:
     for ev in evidence:
-        exp, got = load_rgba(ev.expected), load_rgba(ev.obtained)
+        exp, got = _frame(ev.expected), _frame(ev.obtained)
         label = ev.label
         if ev.kind == "sphere":
             section.pictures.append(
@@ -119,7 +125,7 @@ def _pictures(section: Section, evidence: list[EvidenceRecord]) -> None:
         )
         if ev.full_expected:
             box = ev.box
-            full_exp, full_got = load_rgba(ev.full_expected), load_rgba(ev.full_obtained)
+            full_exp, full_got = _frame(ev.full_expected), _frame(ev.full_obtained)
             section.wholes += [
                 Picture(
                     f"{label}: the course solution's whole frame, the crop marked by a magenta box",

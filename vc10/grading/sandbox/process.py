@@ -160,9 +160,14 @@ GRADER_MODULES = (
     "vc10.grading.checks.tangents",
     "vc10.grading.presets",
     "vc10.exercise.load",
+    "vc10.core.context",
+    "glcontext.egl",
+    "numpy.random",
+    "numpy.ma",
 )
 """What a warm child imports (the fork server before it forks; a prestarted child once its V8
-child is on its way): the grader and what it imports on the way."""
+child is on its way): the grader and what it imports on the way, and what a grade imported
+later (the context's module, the probes' random cases, numpy's masked arrays: 33 ms a child)."""
 
 
 class Prestart:
