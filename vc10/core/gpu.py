@@ -37,16 +37,30 @@ def file_key(path: Path) -> tuple[int, ...]:
     itself (device, inode) and its size, mtime and ctime. No ``resolve()``: that walks every
     component of the path (a dozen lstat calls), for each texture of every render."""
     try:
-        st = os.stat(path)
+        return _stat_key(os.stat(path))
     except FileNotFoundError:
-        return (-1, -1, -1, -1, -1)  # the loader then says what is missing
+        return _MISSING  # the loader then says what is missing
+
+
+_MISSING = (-1, -1, -1, -1, -1)
+
+
+def _stat_key(st: os.stat_result) -> tuple[int, ...]:
     return (st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns, st.st_ctime_ns)
 
 
+def _entry_key(entry: os.DirEntry) -> tuple[int, ...]:
+    try:
+        return _stat_key(entry.stat())  # follows links, as file_key's stat does
+    except FileNotFoundError:
+        return _MISSING
+
+
 def folder_key(path: Path) -> tuple:
-    """Identity of a folder's files (a cube map's faces): each one's :func:`file_key`, by name."""
+    """Identity of a folder's files (a cube map's faces): each one's :func:`file_key`, by name
+    (from the listing's own entries: a render looks its cube map up by this key)."""
     with os.scandir(path) as entries:
-        return tuple(sorted((e.name, file_key(Path(e.path))) for e in entries if e.is_file()))
+        return tuple(sorted((e.name, _entry_key(e)) for e in entries if e.is_file()))
 
 
 @dataclass
