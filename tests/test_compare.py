@@ -288,3 +288,53 @@ def test_one_table_holds_every_limited_metric():
         assert lim.passes((0.0, 0.0, 0.0) if lim.metric == "mean_shift" else 0.0, tol)
     shift = next(lim for lim in LIMITS if lim.metric == "mean_shift")
     assert not shift.passes((0.0, float("nan"), 0.0), tol) and not shift.passes((float("nan"), 0.0, 0.0), tol)
+
+
+def _worst_crop_brute(expected, obtained, size=(320, 240), window=15):
+    """The crop as the report chose it before (the whole frame's float64 means), by loops."""
+    d = np.abs(np.nan_to_num(obtained.astype(np.float64) - expected.astype(np.float64), posinf=255, neginf=255))
+    d = d[..., :3] * (255.0 if expected.dtype != np.uint8 else 1.0)
+    h, w = d.shape[:2]
+    r = window // 2
+    m = np.array(
+        [
+            [d[max(0, i - r) : i + r + 1, max(0, j - r) : j + r + 1].reshape(-1, 3).mean(0).max() for j in range(w)]
+            for i in range(h)
+        ]
+    )
+    y, x = np.unravel_index(int(np.argmax(m)), m.shape)
+    cw, ch = size
+    x0, y0 = int(np.clip(x - cw // 2, 0, max(0, w - cw))), int(np.clip(y - ch // 2, 0, max(0, h - ch)))
+    return (x0, y0, min(cw, w), min(ch, h))
+
+
+@pytest.mark.parametrize("case", ["none", "one pixel", "corner", "two equal", "sparse", "dense", "float nan"])
+def test_the_reports_crop_is_the_worst_square_of_the_whole_frame(case):
+    """The crop sums only near the differing pixels (RGBA8): the same window as the whole
+    frame's means give, ties (the first worst square, row by row) and the frame's edges included."""
+    from vc10.compare.artifacts import worst_crop
+
+    rng = np.random.default_rng(len(case))
+    h, w = 60, 80
+    exp = rng.integers(0, 256, (h, w, 4)).astype(np.uint8)
+    got = exp.copy()
+    if case == "one pixel":
+        got[30, 50, 1] ^= 0x40
+    elif case == "corner":
+        got[0:3, 77:80, :3] = 255 - got[0:3, 77:80, :3]
+    elif case == "two equal":  # the same difference twice: the first (upper) one wins
+        exp[10, 20, 0] = exp[40, 60, 0] = 100
+        got[10, 20, 0], got[40, 60, 0] = 116, 84
+    elif case == "sparse":
+        for _ in range(5):
+            got[rng.integers(h), rng.integers(w), rng.integers(3)] = rng.integers(256)
+    elif case == "dense":
+        got = rng.integers(0, 256, (h, w, 4)).astype(np.uint8)
+    elif case == "float nan":
+        exp = rng.random((h, w, 4)).astype(np.float32)
+        got = exp.copy()
+        got[5, 5, 0], got[50, 70, 2] = np.nan, np.inf
+    size = (32, 24)
+    e, o, box = worst_crop(exp, got, size)
+    assert box == _worst_crop_brute(exp, got, size)
+    assert e.shape[:2] == o.shape[:2] == (24, 32) and np.array_equal(e, exp[box[1] : box[1] + 24, box[0] : box[0] + 32])

@@ -10,11 +10,63 @@ from pathlib import Path
 
 import numpy as np
 
-from vc10.compare.general import channel_diff
+from vc10.compare.general import box_count, box_mean, box_sum, channel_diff, signed_difference
 from vc10.core.images import save_png, to_rgba8
 
 KINDS = ("expected", "obtained", "diff", "heat", "side")
 AMPLIFY = 8.0
+
+
+CROP_WINDOW = 15
+
+
+def worst_crop(
+    expected: np.ndarray, obtained: np.ndarray, size: tuple[int, int] = (320, 240)
+) -> tuple[np.ndarray, np.ndarray, tuple[int, int, int, int]]:
+    """The ``size`` (w, h) window of both frames around the largest mean colour difference over
+    15x15 squares (the first such square, row by row), and the window (x, y, w, h)."""
+    m = _worst_means(expected, obtained)
+    y, x = np.unravel_index(int(np.argmax(m)), m.shape)
+    w, h = size
+    x0 = int(np.clip(x - w // 2, 0, max(0, m.shape[1] - w)))
+    y0 = int(np.clip(y - h // 2, 0, max(0, m.shape[0] - h)))
+    box = (x0, y0, min(w, m.shape[1]), min(h, m.shape[0]))
+    return expected[y0 : y0 + h, x0 : x0 + w], obtained[y0 : y0 + h, x0 : x0 + w], box
+
+
+def _worst_means(expected: np.ndarray, obtained: np.ndarray) -> np.ndarray:
+    """(H, W): each pixel's square's mean |difference|, its largest channel. For two RGBA8 frames
+    only the rows and columns within half a square of a differing pixel are summed (every other
+    square holds zeros alone and reads 0), in int32: the same sums, so the same means, as over
+    the whole frame in float64 (a 1200x900 frame's crop took 270 ms so)."""
+    if expected.dtype != np.uint8 or obtained.dtype != np.uint8:  # float frames: NaN as 0, Inf as 255
+        signed = signed_difference(expected, obtained)[..., :3]
+        d = np.abs(np.nan_to_num(signed.astype(np.float64), posinf=255, neginf=255))
+        return box_mean(d, None, CROP_WINDOW).max(axis=-1)
+    h, w = int(expected.shape[0]), int(expected.shape[1])
+    out = np.zeros((h, w), np.float64)
+    differs = _rgb_differs(expected, obtained)
+    rows, cols = np.flatnonzero(differs.any(axis=1)), np.flatnonzero(differs.any(axis=0))
+    if not len(rows):
+        return out
+    r = CROP_WINDOW // 2
+    y0, y1 = max(int(rows[0]) - r, 0), min(int(rows[-1]) + r + 1, h)
+    x0, x1 = max(int(cols[0]) - r, 0), min(int(cols[-1]) + r + 1, w)
+    d = np.abs(signed_difference(expected[y0:y1, x0:x1, :3], obtained[y0:y1, x0:x1, :3]))
+    sums = box_sum(d, CROP_WINDOW)
+    # The largest channel's sum over the count: the largest channel's mean (a division by one
+    # positive count rounds in the order of its numerators), one division a pixel, not three.
+    worst = np.maximum(np.maximum(sums[..., 0], sums[..., 1]), sums[..., 2])
+    out[y0:y1, x0:x1] = worst / box_count((h, w), CROP_WINDOW)[y0:y1, x0:x1, 0]
+    return out
+
+
+def _rgb_differs(expected: np.ndarray, obtained: np.ndarray) -> np.ndarray:
+    """(H, W) bool: the pixels whose red, green or blue differ (alpha ignored)."""
+    if expected.shape[2] == 4 and expected.flags.c_contiguous and obtained.flags.c_contiguous:
+        rgb = np.frombuffer(bytes([255, 255, 255, 0]), np.uint32)[0]  # R, G, B's bytes in any byte order
+        return ((expected.view(np.uint32)[..., 0] ^ obtained.view(np.uint32)[..., 0]) & rgb) != 0
+    return (expected[..., :3] != obtained[..., :3]).any(axis=-1)
 
 
 def opaque_rgba8(frame: np.ndarray) -> np.ndarray:

@@ -154,6 +154,46 @@ def _one_way(src: np.ndarray, other: np.ndarray, limit: float, radius: int) -> n
     return failing
 
 
+def _bounds(n: int, r: int) -> tuple[np.ndarray, np.ndarray]:
+    return np.maximum(np.arange(n) - r, 0), np.minimum(np.arange(n) + r + 1, n)
+
+
+def _window_sum(a: np.ndarray, axis: int, r: int) -> np.ndarray:
+    # With C[k] the sum of the first k values, the window of i is C[min(i+r+1, n)] - C[max(i-r, 0)]:
+    # as three slices along ``axis`` (windows cut by the first edge, whole ones, cut by the last).
+    n = a.shape[axis]
+
+    def along(start: int | None, stop: int | None) -> tuple[slice, ...]:
+        return (slice(None),) * axis + (slice(start, stop),)
+
+    shape = a.shape[:axis] + (n + 1,) + a.shape[axis + 1 :]
+    c = np.empty(shape, np.int32 if a.dtype.kind == "i" else np.float64)
+    c[along(0, 1)] = 0
+    np.cumsum(a, axis=axis, out=c[along(1, None)])
+    if n < 2 * r:  # every window cut by both edges
+        lo, hi = _bounds(n, r)
+        return np.take(c, hi, axis=axis) - np.take(c, lo, axis=axis)
+    out = np.empty_like(c[along(1, None)])
+    out[along(0, r)] = c[along(r + 1, 2 * r + 1)] - c[along(0, 1)]
+    out[along(r, n - r)] = c[along(2 * r + 1, n + 1)] - c[along(0, n - 2 * r)]
+    out[along(n - r, None)] = c[along(n, n + 1)] - c[along(n - 2 * r, n - r)]
+    return out
+
+
+def box_sum(values: np.ndarray, size: int) -> np.ndarray:
+    """Sum of ``values`` (H, W, C) over size x size squares clipped to the frame (separable
+    running sums: O(pixels) for any size; integer values summed exactly in int32)."""
+    r = size // 2
+    return _window_sum(_window_sum(values, 0, r), 1, r)
+
+
+def box_count(shape: tuple[int, int], size: int) -> np.ndarray:
+    """(H, W, 1) float64: how many pixels the clipped size x size square of each pixel holds."""
+    r = size // 2
+    (ly, hy), (lx, hx) = _bounds(shape[0], r), _bounds(shape[1], r)
+    return np.outer(hy - ly, hx - lx).astype(np.float64)[..., None]
+
+
 def box_mean(values: np.ndarray, weights: np.ndarray | None, size: int) -> np.ndarray:
     """Weighted mean of ``values`` (H, W, C) over size x size squares clipped to the frame.
 
@@ -161,31 +201,10 @@ def box_mean(values: np.ndarray, weights: np.ndarray | None, size: int) -> np.nd
     differences of two RGBA8 frames) are summed exactly in int32. Where a square holds no
     weight the mean is 0.
     """
-    r = size // 2
-    h, w = values.shape[:2]
-
-    def bounds(n: int) -> tuple[np.ndarray, np.ndarray]:
-        return np.maximum(np.arange(n) - r, 0), np.minimum(np.arange(n) + r + 1, n)
-
-    def window_sum(a: np.ndarray, axis: int) -> np.ndarray:
-        # With C[k] the sum of the first k values, the window of i is C[min(i+r+1, n)] - C[max(i-r, 0)].
-        a = np.moveaxis(a, axis, 0)
-        n = a.shape[0]
-        c = np.empty((n + 1,) + a.shape[1:], np.int32 if a.dtype.kind == "i" else np.float64)
-        c[0] = 0
-        np.cumsum(a, axis=0, out=c[1:])
-        lo, hi = bounds(n)
-        return np.moveaxis(c[hi] - c[lo], 0, axis)
-
-    def box(a: np.ndarray) -> np.ndarray:
-        return window_sum(window_sum(a, 0), 1)
-
     if weights is None:
-        (ly, hy), (lx, hx) = bounds(h), bounds(w)
-        den = np.outer(hy - ly, hx - lx).astype(np.float64)[..., None]
-        return box(values) / den
-    num = box(values * weights[..., None])
-    den = box(weights.astype(np.float64))[..., None]
+        return box_sum(values, size) / box_count(values.shape[:2], size)
+    num = box_sum(values * weights[..., None], size)
+    den = box_sum(weights.astype(np.float64), size)[..., None]
     return np.divide(num, den, out=np.zeros_like(num, dtype=np.float64), where=den > 0)
 
 

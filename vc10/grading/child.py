@@ -21,25 +21,7 @@ from vc10.grading.sandbox.faults import PHASE_FILE, memory_error
 from vc10.grading.sandbox.process import GRADER_MODULES, limits
 
 if TYPE_CHECKING:
-    import numpy as np
-
     from vc10.grading.results import TaskResult
-
-
-def _crop(expected: np.ndarray, obtained: np.ndarray, size: tuple[int, int] = (320, 240)):
-    """The size-d window around the largest local difference, and the window (x, y, w, h)."""
-    import numpy as np
-
-    from vc10.compare.general import box_mean, signed_difference
-
-    d = np.abs(np.nan_to_num(signed_difference(expected, obtained)[..., :3].astype(np.float64), posinf=255, neginf=255))
-    m = box_mean(d, None, 15).max(axis=-1)
-    y, x = np.unravel_index(int(np.argmax(m)), m.shape)
-    w, h = size
-    x0 = int(np.clip(x - w // 2, 0, max(0, m.shape[1] - w)))
-    y0 = int(np.clip(y - h // 2, 0, max(0, m.shape[0] - h)))
-    box = (x0, y0, min(w, m.shape[1]), min(h, m.shape[0]))
-    return expected[y0 : y0 + h, x0 : x0 + w], obtained[y0 : y0 + h, x0 : x0 + w], box
 
 
 def _thumbnails(grader: Any, source: Any, work: Path, width: int = 480) -> dict[str, str]:
@@ -84,7 +66,7 @@ def _evidence(tr: TaskResult, work: Path, whole_frames: bool) -> list[EvidenceRe
     reader, encodes each picture at its own size: a PNG here was a second encoding, 10-50 ms a
     frame): named by the test (its tag), never by the task number (two tests of one task, task
     3's shader and its tangents, each keep their own)."""
-    from vc10.compare.artifacts import opaque_rgba8
+    from vc10.compare.artifacts import opaque_rgba8, worst_crop
     from vc10.core.images import save_npy
 
     out = []
@@ -93,7 +75,7 @@ def _evidence(tr: TaskResult, work: Path, whole_frames: bool) -> list[EvidenceRe
         if e.kind == "sphere":  # task 1's pictures: shown whole, nothing to crop
             exp, got, box = e.expected, e.obtained, (0, 0, e.expected.shape[1], e.expected.shape[0])
         else:
-            exp, got, box = _crop(e.expected, e.obtained)
+            exp, got, box = worst_crop(e.expected, e.obtained)
         item = EvidenceRecord(
             label=e.label,
             kind=e.kind,
