@@ -292,8 +292,9 @@ def test_one_table_holds_every_limited_metric():
 
 def _worst_crop_brute(expected, obtained, size=(320, 240), window=15):
     """The crop as the report chose it before (the whole frame's float64 means), by loops."""
-    d = np.abs(np.nan_to_num(obtained.astype(np.float64) - expected.astype(np.float64), posinf=255, neginf=255))
-    d = d[..., :3] * (255.0 if expected.dtype != np.uint8 else 1.0)
+    scale = 255.0 if expected.dtype != np.uint8 else 1.0
+    signed = (obtained.astype(np.float64) - expected.astype(np.float64))[..., :3] * scale
+    d = np.abs(np.nan_to_num(signed, posinf=255, neginf=255))
     h, w = d.shape[:2]
     r = window // 2
     m = np.array(
@@ -308,7 +309,9 @@ def _worst_crop_brute(expected, obtained, size=(320, 240), window=15):
     return (x0, y0, min(cw, w), min(ch, h))
 
 
-@pytest.mark.parametrize("case", ["none", "one pixel", "corner", "two equal", "sparse", "dense", "float nan"])
+@pytest.mark.parametrize(
+    "case", ["none", "one pixel", "corner", "two equal", "sparse", "dense", "alpha only", "flipped", "rgb", "float nan"]
+)
 def test_the_reports_crop_is_the_worst_square_of_the_whole_frame(case):
     """The crop sums only near the differing pixels (RGBA8): the same window as the whole
     frame's means give, ties (the first worst square, row by row) and the frame's edges included."""
@@ -330,6 +333,11 @@ def test_the_reports_crop_is_the_worst_square_of_the_whole_frame(case):
             got[rng.integers(h), rng.integers(w), rng.integers(3)] = rng.integers(256)
     elif case == "dense":
         got = rng.integers(0, 256, (h, w, 4)).astype(np.uint8)
+    elif case == "alpha only":  # the crop looks at colour: no difference, the first window
+        got[..., 3] = 255 - got[..., 3]
+    elif case in ("flipped", "rgb"):  # views, not contiguous RGBA: the other way to find differences
+        got[20:23, 30:40, 2] ^= 0x80
+        exp, got = (exp[:, ::-1], got[:, ::-1]) if case == "flipped" else (exp[..., :3], got[..., :3])
     elif case == "float nan":
         exp = rng.random((h, w, 4)).astype(np.float32)
         got = exp.copy()
@@ -338,3 +346,5 @@ def test_the_reports_crop_is_the_worst_square_of_the_whole_frame(case):
     e, o, box = worst_crop(exp, got, size)
     assert box == _worst_crop_brute(exp, got, size)
     assert e.shape[:2] == o.shape[:2] == (24, 32) and np.array_equal(e, exp[box[1] : box[1] + 24, box[0] : box[0] + 32])
+    if case == "alpha only":
+        assert box == (0, 0, 32, 24)

@@ -530,11 +530,17 @@ def test_a_child_killed_from_outside_is_the_graders_not_the_students(tmp_path):
     out = tmp_path / "r.json"
     proc = _waiting_for_its_child(scratch, "grade", CORPUS / "ok_solution", "--out", out)
 
-    def its_children() -> list[int]:
-        return [pid for pid in _sandboxes(scratch) if pid != proc.pid]
+    children: list[int] = []
 
-    assert eventually(lambda: its_children() != []), "no grading child found"
-    children = its_children()
+    def grading_child() -> bool:  # the child alone: not its V8 or glslang, nor the grader
+        children[:] = [
+            p
+            for p in _sandboxes(scratch)
+            if p != proc.pid and b"vc10.grading.child" in _read(Path(f"/proc/{p}/cmdline"))
+        ]
+        return children != []
+
+    assert eventually(grading_child), "no grading child found"
     for pid in children:
         os.kill(pid, signal.SIGKILL)
     _, err = proc.communicate(timeout=300)

@@ -57,6 +57,29 @@ def test_a_frame_to_compare_that_is_a_decompression_bomb_is_refused(tmp_path, si
         load_frame(tmp_path / "bomb.png")
 
 
+def test_an_npy_frame_is_refused_by_its_header_before_it_is_read(tmp_path):
+    """A .npy frame (the grading child's evidence, `vc10 compare`'s float frames) whose header
+    claims more pixels than vc10 accepts is refused by its shape, not read (a sparse file of the
+    size it claims: nothing is allocated); one truncated below its header's size is named."""
+    from vc10.core.images import MAX_PIXELS, load_frame
+
+    side = int(MAX_PIXELS**0.5) + 1
+    with open(tmp_path / "big.npy", "wb") as fh:
+        np.lib.format.write_array_header_1_0(fh, {"descr": "|u1", "fortran_order": False, "shape": (side, side, 4)})
+        fh.truncate(fh.tell() + side * side * 4)
+    with pytest.raises(AssetError, match=f"big.npy: {side}x{side} pixels is more than"):
+        load_frame(tmp_path / "big.npy")
+    with open(tmp_path / "short.npy", "wb") as fh:
+        np.lib.format.write_array_header_1_0(fh, {"descr": "|u1", "fortran_order": False, "shape": (10, 10, 4)})
+        fh.write(b"\0" * 40)
+    with pytest.raises(AssetError, match="short.npy: not a readable .npy array"):
+        load_frame(tmp_path / "short.npy")
+    frame = np.arange(10 * 12 * 4, dtype=np.uint8).reshape(10, 12, 4)
+    np.save(tmp_path / "ok.npy", frame)
+    got = load_frame(tmp_path / "ok.npy")
+    assert np.array_equal(got, frame) and not isinstance(got, np.memmap)
+
+
 def test_missing_image(tmp_path):
     with pytest.raises(AssetError, match="no such image file"):
         load_rgba(tmp_path / "nothing.png")

@@ -446,3 +446,23 @@ def test_scenes_with_their_exercise_stay_hashable_and_comparable():
     a, b = default_scene(), default_scene()
     assert a == b and hash(a) == hash(b) and a.exercise is LIGHTING
     assert {a: 1}[b] == 1
+
+
+def test_a_frames_matrices_are_made_once_and_cannot_be_changed(renderer, quad_scene):
+    """The renderer keeps a frame's matrices per camera, light, size and time (a grade draws a
+    dozen programs at the same times): the same time gives the same ones, read-only, so no draw
+    can change another's; another time, size or -0.0 gives its own."""
+    import dataclasses
+
+    from vc10.core.scene import frame_matrices
+
+    scene = quad_scene.with_(size=(64, 48), camera=dataclasses.replace(quad_scene.camera, spin=0.5))
+    first = renderer._matrices(scene, 3.0)
+    assert renderer._matrices(scene, 3.0) is first
+    with pytest.raises(ValueError, match="read-only"):
+        first.view[0, 0] = 2.0
+    fresh = frame_matrices(scene.camera, scene.light, scene.size, 3.0)
+    assert all(np.array_equal(getattr(first, k), getattr(fresh, k)) for k in ("projection", "view", "skybox_view"))
+    assert not np.array_equal(renderer._matrices(scene, 1.0).view, first.view)
+    assert not np.array_equal(renderer._matrices(scene.with_(size=(48, 48)), 3.0).projection, first.projection)
+    assert str(renderer._matrices(scene, -0.0).t) == "-0.0" and str(renderer._matrices(scene, 0.0).t) == "0.0"

@@ -155,6 +155,7 @@ def _one_way(src: np.ndarray, other: np.ndarray, limit: float, radius: int) -> n
 
 
 def _bounds(n: int, r: int) -> tuple[np.ndarray, np.ndarray]:
+    """Each index's window [lo, hi) of radius ``r``, clipped to 0..n."""
     return np.maximum(np.arange(n) - r, 0), np.minimum(np.arange(n) + r + 1, n)
 
 

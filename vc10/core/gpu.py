@@ -32,6 +32,9 @@ GL_TEXTURE_CUBE_MAP_SEAMLESS = 0x884F
 MESH_ARRAYS = ("positions", "uvs", "normals", "colors", "indices", "tangents", "bitangents")
 
 
+_MISSING = (-1, -1, -1, -1, -1)  # a file not there: the loader then says what is missing
+
+
 def file_key(path: Path) -> tuple[int, ...]:
     """Identity of a file's current content, from one stat (which follows links): the file
     itself (device, inode) and its size, mtime and ctime. No ``resolve()``: that walks every
@@ -39,10 +42,7 @@ def file_key(path: Path) -> tuple[int, ...]:
     try:
         return _stat_key(os.stat(path))
     except FileNotFoundError:
-        return _MISSING  # the loader then says what is missing
-
-
-_MISSING = (-1, -1, -1, -1, -1)
+        return _MISSING
 
 
 def _stat_key(st: os.stat_result) -> tuple[int, ...]:
@@ -50,6 +50,7 @@ def _stat_key(st: os.stat_result) -> tuple[int, ...]:
 
 
 def _entry_key(entry: os.DirEntry) -> tuple[int, ...]:
+    """:func:`file_key` of a listed file, from its entry (whose stat follows links, as file_key's does)."""
     try:
         return _stat_key(entry.stat())  # follows links, as file_key's stat does
     except FileNotFoundError:

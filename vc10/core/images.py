@@ -112,14 +112,20 @@ def load_frame(path: str | Path) -> np.ndarray:
     image as RGBA8 (:func:`load_rgba`)."""
     path = Path(path)
     if path.suffix.lower() == ".npy":
-        try:
-            arr = np.load(path, allow_pickle=False)
+        try:  # mapped first: its header's shape is checked before any pixel is read
+            mapped = np.load(path, mmap_mode="r", allow_pickle=False)
         except FileNotFoundError:
             raise AssetError(path, "no such frame file") from None
         except (OSError, ValueError) as exc:
             raise AssetError(path, f"not a readable .npy array ({exc})") from None
-        if arr.ndim != 3 or arr.shape[2] not in (3, 4) or arr.dtype.kind not in "fu":
-            raise AssetError(path, f"a frame is (H, W, 3 or 4) float or uint8, not {arr.shape} {arr.dtype}")
+        if mapped.ndim != 3 or mapped.shape[2] not in (3, 4) or mapped.dtype.kind not in "fu":
+            raise AssetError(path, f"a frame is (H, W, 3 or 4) float or uint8, not {mapped.shape} {mapped.dtype}")
+        if mapped.shape[0] * mapped.shape[1] > MAX_PIXELS:
+            raise AssetError(
+                path, f"{mapped.shape[1]}x{mapped.shape[0]} pixels is more than the {MAX_PIXELS} vc10 accepts"
+            )
+        arr = np.array(mapped)  # read, and the file let go
+        del mapped
         if arr.shape[2] == 3:
             alpha = np.full(arr.shape[:2] + (1,), 1.0 if arr.dtype.kind == "f" else 255, arr.dtype)
             arr = np.concatenate([arr, alpha], axis=2)

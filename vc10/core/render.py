@@ -8,6 +8,7 @@ once, so callers get an (H, W, 4) array with the origin at the top left.
 
 from __future__ import annotations
 
+import math
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -127,9 +128,9 @@ class Renderer:
     # -- frames ------------------------------------------------------------------------------
     def _matrices(self, scene: Scene, t: float) -> FrameMatrices:
         """The frame's matrices, made once per camera, light, size and time: a grade draws a
-        dozen programs at the same three times (pyrr's calls took 3 ms a render). Read-only, so
-        no draw can change another's."""
-        key = (scene.camera, scene.light, scene.size, t)
+        dozen programs at the same three times (pyrr's calls, about 1 ms a render). Read-only,
+        so no draw can change another's."""
+        key = (scene.camera, scene.light, scene.size, t, math.copysign(1.0, t))  # -0.0 is a time of its own
         mats = self._mats.get(key)
         if mats is None:
             if len(self._mats) >= 64:  # an animation's frames: each time once

@@ -11,6 +11,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from vc10.compare.artifacts import diff_image, opaque_rgba8
 from vc10.compare.report import data_uri, marked
 from vc10.core import pages
@@ -82,7 +84,7 @@ def _curve(points: Sequence[Sequence[float]]) -> Curve | None:
     return Curve(yours, expected, found, w, h, x_ticks, y_ticks)
 
 
-def _frame(path: str) -> Any:
+def _frame(path: str) -> np.ndarray:
     """An evidence picture as the child saved it: RGBA8 ``.npy`` (the report encodes each picture
     itself, so a PNG the child wrote was encoded twice), or a PNG (a hand-built outcome)."""
     return opaque_rgba8(load_frame(path))
