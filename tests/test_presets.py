@@ -34,7 +34,11 @@ def test_grade_presets_change_size_and_times():
 
 @pytest.mark.parametrize("quality", ["fast"])
 @pytest.mark.parametrize("half", HALVES)  # the corpus in two halves: one per xdist worker
-def test_fast_grading_gives_the_default_verdicts(session_ctx, tmp_path, quality, half, grading_cache):
+def test_fast_grading_gives_the_default_verdicts(session_ctx, tmp_path, quality, half, corpus, grading_cache):
+    """Each hand-in graded again with the preset, on the worker that graded its half with the
+    default rubric (:func:`tests.conftest.corpus`, the group ``corpus.<half>``): the preset's
+    verdicts are the default grade's and the corpus' hand-written ones, and the page's verdict on
+    each shader pair and the tangents' reference are this worker's disk cache's by then."""
     rubric = grading_presets.grade_rubric(load_rubric(), quality)
     g = Grader(session_ctx, vc10.default_scene(), rubric, tmp_path, grading_cache)
     disagreements = []
@@ -43,8 +47,10 @@ def test_fast_grading_gives_the_default_verdicts(session_ctx, tmp_path, quality,
             continue
         r = g.grade(read_submission(corpus_path(name), tmp_path))
         got = {t.tag: r.counts(t) for t in r.tasks}  # a shader the page refuses earns no shader task
-        if got != e["tests"]:  # the default rubric's verdicts (tests/test_grade.py asserts those)
-            disagreements.append((name, got))
+        default = {t.tag: corpus[name].counts(t) for t in corpus[name].tasks}
+        if got != e["tests"] or got != default:  # tests/test_grade.py asserts default == e["tests"]
+            disagreements.append((name, got, default))
+    g.close()
     assert not disagreements
 
 
