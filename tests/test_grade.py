@@ -21,7 +21,7 @@ from vc10.grading.platforms import gradescope
 from vc10.grading.rubric import load_rubric
 from vc10.grading.webgl import check_webgl1
 
-from .conftest import CORPUS, EXPECTED, HALVES, corpus_path, half_of, looping_javascript
+from .conftest import CORPUS, EXPECTED, HALVES, half_of, looping_javascript
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
@@ -475,22 +475,6 @@ def test_webgl1_clean_solution_and_comments_ignored():
     text = load_submission(SOLUTION_JS, Path("/tmp")).text + "\n// while (true) texture(x)\n"
     rep = check_webgl1(ShaderSource(text, "f.js"))
     assert [f for f in rep.findings if "glslang" not in f.message] == []
-
-
-# --- another rasterizer ---------------------------------------------------------------------
-
-
-@pytest.mark.gl
-@pytest.mark.parametrize("name", ["ok_solution", "bad_exponent_40", "bad_texture_flipped", "bad_skybox_ignored"])
-def test_verdicts_hold_under_softpipe(tmp_path, name):
-    # the rules judge: what the page compiles does not depend on Mesa's driver
-    r = grade_cli(
-        corpus_path(name), "--out", tmp_path / "results.json", "--webgl", "rules", env={"GALLIUM_DRIVER": "softpipe"}
-    )
-    assert r.returncode == 0, r.stderr
-    data = _valid(tmp_path / "results.json")
-    got = {t["tags"][0]: t["status"] == "passed" for t in data["tests"]}
-    assert got == EXPECTED[name]["tests"], data["output"]
 
 
 @pytest.mark.gl

@@ -21,6 +21,10 @@ CORPUS = HERE / "submissions"
 EXPECTED = json.loads((CORPUS / "expected.json").read_text())
 # The course solution and hand-ins failing one rendered task each, as in the report.
 SUBSET = ("ok_solution", "bad_green_flipped", "bad_texture_flipped", "bad_reflection_mirrored")
+# On softpipe (it draws about 5x slower than llvmpipe) the solution and a hand-in failing each
+# task once, in one batch: the rules judge, as what the page compiles does not depend on Mesa's
+# driver (this was also tests/test_grade.py's four `vc10 grade` runs on softpipe, one process each).
+SOFTPIPE = ("ok_solution", "bad_exponent_40", "bad_texture_flipped", "bad_green_flipped", "bad_skybox_ignored")
 TAGS = {
     "Task 1: Phong": "task1",
     "Task 2: Texture": "task2",
@@ -66,7 +70,7 @@ def _batch(tmp_path: Path, names: tuple[str, ...], threads: int, env: dict[str, 
     ids=["llvmpipe-8", "llvmpipe-16", "softpipe"],
 )
 def test_verdicts_are_the_corpus_own_at_any_thread_count_and_on_softpipe(tmp_path, exercise, threads, env):
-    names = SUBSET if env.get("GALLIUM_DRIVER") != "softpipe" else SUBSET[:2]  # softpipe draws 5x slower
+    names = SUBSET if env.get("GALLIUM_DRIVER") != "softpipe" else SOFTPIPE
     results = _batch(tmp_path, names, threads, env, exercise)
     for name, res in results.items():
         extra = res["extra_data"]
