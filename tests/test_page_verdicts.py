@@ -8,13 +8,15 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
-from vc10.browser.verdicts import FIELDS, VerdictCache, browser_build, hand_in_digest
+from vc10.browser.verdicts import FIELDS, FOLDER, VerdictCache, browser_build, hand_in_digest
+from vc10.core.diskcache import default_root
 
 HERE = Path(__file__).resolve().parent
 SOLUTION_JS = HERE / "submissions" / "ok_solution" / "shaders" / "fragmentShader.js"
@@ -93,16 +95,24 @@ def _grade(sub: Path, out: Path, env: dict[str, str], *extra: str) -> dict:
 
 
 def _counting(tmp_path: Path, chromium: str) -> tuple[dict[str, str], Path]:
-    """An environment whose Chromium is a wrapper that counts its launches in the returned file."""
+    """An environment whose Chromium is a wrapper that counts its launches in the returned file,
+    and whose disk cache holds no verdict of the browser's: this worker's (warmed by
+    :func:`tests.conftest.grade_seconds`: the decoded assets, Mesa's shaders, jsdom's bundle)
+    copied without its ``page-compile`` folder, so that a grade here costs what a warm one does
+    and every pair it asks of the browser is new."""
     launches = tmp_path / "launches"
     wrapper = tmp_path / "chromium"
     wrapper.write_text(f'#!/bin/sh\necho launched >> "{launches}"\nexec "{chromium}" "$@"\n')
     wrapper.chmod(0o755)
+    warm = default_root()
+    assert warm is not None
+    shutil.copytree(warm, tmp_path / "cache", ignore=lambda folder, names: [n for n in names if n == FOLDER])
+    assert not (tmp_path / "cache" / FOLDER).exists()
     return {**os.environ, "VC10_CHROMIUM": str(wrapper), "VC10_CACHE_DIR": str(tmp_path / "cache")}, launches
 
 
 @pytest.mark.gl
-def test_the_command_lines_webgl_overrides_the_rubrics_judge(tmp_path, chromium):
+def test_the_command_lines_webgl_overrides_the_rubrics_judge(tmp_path, chromium, grade_seconds):
     """``--webgl rules`` grades without a browser and says the rules judged; ``--webgl page``
     over a rubric of ``webgl = "rules"`` asks the browser."""
     env, launches = _counting(tmp_path, chromium)
@@ -116,7 +126,7 @@ def test_the_command_lines_webgl_overrides_the_rubrics_judge(tmp_path, chromium)
 
 
 @pytest.mark.gl
-def test_a_regrade_of_the_same_files_starts_no_browser(tmp_path, chromium):
+def test_a_regrade_of_the_same_files_starts_no_browser(tmp_path, chromium, grade_seconds):
     """Graded twice, a hand-in the page refuses and one it compiles: Chromium is launched once
     for each, never for its second grade, and the second results.json is the first's; a changed
     comment is a new pair (the page compiles what was written), asked again."""
