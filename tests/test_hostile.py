@@ -398,9 +398,12 @@ def test_a_stopped_batch_leaves_results_for_every_started_submission_and_a_rerun
     )
 
     def slow_runs() -> bool:  # its child runs the student's code (a fixed sleep after the quick ones raced a busy CI)
-        return any(
-            _request_of(r).endswith("/slow") and _in_students_code(r.parent) for r in scratch.rglob("request.json")
-        )
+        try:
+            return any(
+                _request_of(r).endswith("/slow") and _in_students_code(r.parent) for r in scratch.rglob("request.json")
+            )
+        except OSError:  # a quick one's scratch folder removed while it was walked: asked again
+            return False
 
     # the two quick ones are done, the slow one runs on
     assert eventually(
