@@ -87,12 +87,15 @@ class CoursePage:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-    def _file(self, rel: str, overrides: dict[str, bytes]) -> bytes | None:
+    def _file(self, rel: str, overrides: dict[str, bytes]) -> bytes | Path | None:
+        """An override's bytes, else the page's or the assets' file by path: Playwright's driver
+        reads a path itself, where bytes cross its pipe base64-encoded (the mesh and cube map,
+        15 MB a run: about 0.9 s of CPU)."""
         if rel in overrides:
             return overrides[rel]
         for root in (self.page_dir, self.assets):
             if root is not None and (root / rel).is_file() and (root / rel).resolve().is_relative_to(root.resolve()):
-                return (root / rel).read_bytes()
+                return root / rel
         return None
 
     def run(self, overrides: dict[str, bytes], timeout_s: float = 20.0) -> PageRun:
@@ -125,7 +128,11 @@ class CoursePage:
                     route.fulfill(status=404, body="")
                     return
                 kind = "text/javascript" if rel.endswith((".js", ".mjs")) else mimetypes.guess_type(rel)[0]
-                route.fulfill(status=200, body=body, headers={"Content-Type": kind or "application/octet-stream"})
+                headers = {"Content-Type": kind or "application/octet-stream"}
+                if isinstance(body, Path):
+                    route.fulfill(status=200, path=body, headers=headers)
+                else:
+                    route.fulfill(status=200, body=body, headers=headers)
 
             def alert(dialog: Any) -> None:
                 out.alerts.append(dialog.message)
