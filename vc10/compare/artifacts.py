@@ -36,7 +36,7 @@ def worst_crop(
 
 def _worst_means(expected: np.ndarray, obtained: np.ndarray) -> np.ndarray:
     """(H, W): each pixel's square's mean |difference|, its largest channel. For two RGBA8 frames
-    only the rows and columns within half a square of a differing pixel are summed (every other
+    only the box around every differing pixel, widened by half a square, is summed (every other
     square holds zeros alone and reads 0), in int32: the same sums, so the same means, as over
     the whole frame in float64 (a 1200x900 frame's crop took 270 ms so)."""
     if expected.dtype != np.uint8 or obtained.dtype != np.uint8:  # float frames: NaN as 0, Inf as 255

@@ -52,7 +52,7 @@ def _stat_key(st: os.stat_result) -> tuple[int, ...]:
 def _entry_key(entry: os.DirEntry) -> tuple[int, ...]:
     """:func:`file_key` of a listed file, from its entry (whose stat follows links, as file_key's does)."""
     try:
-        return _stat_key(entry.stat())  # follows links, as file_key's stat does
+        return _stat_key(entry.stat())
     except FileNotFoundError:
         return _MISSING
 
