@@ -28,23 +28,44 @@ def _thumbnails(grader: Any, source: Any, work: Path, width: int = 480) -> dict[
     """The student's whole shader and the solution's at the last rubric time (the skybox turned,
     where a reflection's mistakes show), for the class overview ({} where the student's shader
     cannot be drawn); shown small there, this size on a click."""
-    from PIL import Image
-
-    from vc10.compare.artifacts import opaque_rgba8
     from vc10.errors import Vc10Error
 
     out = {}
     t = grader.bench.rubric.times[-1]
     for name, src in (("student.png", source), ("solution.png", grader.bench.reference)):
         try:
-            frame = opaque_rgba8(grader.bench.frame(src, t, "real"))
+            data = _thumbnail_png(grader.bench, src, t, width)
         except Vc10Error:
             continue
-        img = Image.fromarray(frame, "RGBA")
-        img = img.resize((width, max(1, round(img.height * width / img.width))), Image.Resampling.BOX)
-        img.save(work / name)
+        (work / name).write_bytes(data)
         out[name] = str(work / name)
     return out
+
+
+def _thumbnail_png(bench: Any, source: Any, t: float, width: int) -> bytes:
+    """``source``'s frame at ``t``, ``width`` pixels wide, as PNG bytes: the solution's from the
+    disk cache, where the first hand-in of the machine put it (the same picture for every
+    hand-in of a class: a PNG encoding, about 20 ms, and the frame's read saved on each)."""
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    from vc10.compare.artifacts import opaque_rgba8
+    from vc10.core.framecache import cached_arrays
+
+    def build() -> dict[str, np.ndarray]:
+        img = Image.fromarray(opaque_rgba8(bench.frame(source, t, "real")), "RGBA")
+        img = img.resize((width, max(1, round(img.height * width / img.width))), Image.Resampling.BOX)
+        buf = io.BytesIO()
+        img.save(buf, format="PNG")
+        return {"png": np.frombuffer(buf.getvalue(), np.uint8)}
+
+    if source.digest != bench.reference.digest:
+        return build()["png"].tobytes()
+    disk, scene = bench.renderer.cache.disk, bench.scene_for(source, "real")
+    stored = f"thumbnail: the opaque frame {width} pixels wide (Pillow's BOX), PNG"
+    return cached_arrays(bench.renderer, disk, scene, t, bench.options, build, stored)["png"].tobytes()
 
 
 def _full_folder(filename: Any, work: Path) -> Path:

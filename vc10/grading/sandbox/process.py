@@ -164,10 +164,25 @@ GRADER_MODULES = (
     "glcontext.egl",
     "numpy.random",
     "numpy.ma",
+    "PIL.Image",
+    "PIL.BmpImagePlugin",  # the five formats Pillow's preinit() loads before it saves to a stream
+    "PIL.GifImagePlugin",
+    "PIL.JpegImagePlugin",
+    "PIL.PpmImagePlugin",
+    "PIL.PngImagePlugin",
+    "ctypes.util",
+    "importlib.readers",  # (3.11: and importlib.resources.readers)
+    "encodings.ascii",
+    "encodings.cp437",
+    "vc10._shaders",
+    "vc10._assets",
 )
 """What a warm child imports (the fork server before it forks; a prestarted child once its V8
 child is on its way): the grader and what it imports on the way, and what a grade imported
-later (the context's module, the probes' random cases, numpy's masked arrays: 33 ms a child)."""
+later (the context's module and EGL's library lookup, the probes' random cases, numpy's masked
+arrays, Pillow for the thumbnails, the shaders' and vc10's own scene's packages as resources, the codecs of the mesh's
+text and of a zip's names). ``tests/test_batch_imports.py`` grades a hand-in after importing these and fails on any
+module imported after them."""
 
 
 class Prestart:

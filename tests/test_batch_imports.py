@@ -1,0 +1,80 @@
+"""A batch's grading child imports nothing after its fork: every module a grade needs is in
+``GRADER_MODULES``, which the fork server imports once for the class (``vc10.grading.sandbox.process``).
+
+A module imported after the fork is imported again by every child (Pillow and its plugins were:
+about 30 ms of CPU a hand-in). The grade here is the child's own work (``child_main`` on a
+request, with the report's frames and the overview's thumbnails), in a process that has imported
+``GRADER_MODULES`` and nothing else of vc10's, as the fork server has, on a warm disk cache (a
+class's hand-ins after its first: the same hand-in graded once before, in a process of its own;
+what a cold cache's first grade imports to build its entries is paid once per machine).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from vc10.browser.glmatrix import gl_matrix_path
+from vc10.grading.options import GradingOptions
+from vc10.grading.outcome import RESULT_FILE
+
+SUBMISSIONS = Path(__file__).parent / "submissions"
+
+_AFTER_THE_FORK = r"""
+import importlib, json, sys
+from pathlib import Path
+from vc10.grading.sandbox.process import GRADER_MODULES
+for name in GRADER_MODULES:
+    importlib.import_module(name)
+before = set(sys.modules)
+from vc10.grading.child import child_main
+child_main(Path(sys.argv[1]))
+print(json.dumps(sorted(set(sys.modules) - before)))
+"""
+
+
+def _imported_after_the_fork(submission: Path, work: Path, assets: Path | None, cache: Path) -> list[str]:
+    work.mkdir(parents=True, exist_ok=True)
+    request = {
+        "submission": str(submission),
+        **GradingOptions(assets=assets).request(cache),
+        "gl_matrix": str(gl_matrix_path()),
+        "report": True,
+        "thumbnail": True,
+    }
+    (work / "request.json").write_text(json.dumps(request), encoding="utf-8")
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}  # as the fork server's
+    ran = subprocess.run(
+        [sys.executable, "-c", _AFTER_THE_FORK, str(work / "request.json")],
+        cwd=work,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert ran.returncode == 0, ran.stderr[-3000:]
+    result = json.loads((work / RESULT_FILE).read_text(encoding="utf-8"))
+    assert result["status"] == "graded", result
+    assert set(result["thumbnails"]) == {"student.png", "solution.png"}, result["thumbnails"]
+    return json.loads(ran.stdout.strip().splitlines()[-1])
+
+
+def _warm_grade_imports(submission: Path, tmp_path: Path, assets: Path | None, cache: Path) -> list[str]:
+    _imported_after_the_fork(submission, tmp_path / "cold", assets, cache)  # the cache's entries made
+    return _imported_after_the_fork(submission, tmp_path / "warm", assets, cache)
+
+
+def test_a_grade_imports_nothing_the_fork_server_has_not(tmp_path, grading_cache):
+    """vc10's own scene; a hand-in failing three shader tasks (the feedback's searches, the
+    report's crops and whole frames)."""
+    assert _warm_grade_imports(SUBMISSIONS / "bad_three_tasks", tmp_path, None, grading_cache.root) == []
+
+
+def test_a_grade_on_the_course_assets_imports_nothing_the_fork_server_has_not(exercise, tmp_path, grading_cache):
+    """The course's mesh, textures and cube map; a hand-in failing the tangents (the page's Node,
+    its reference run)."""
+    found = _warm_grade_imports(SUBMISSIONS / "bad_js_swapped", tmp_path, exercise, grading_cache.root)
+    assert found == []
