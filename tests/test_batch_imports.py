@@ -1,5 +1,6 @@
-"""A batch's grading child imports nothing after its fork: every module a grade needs is in
-``GRADER_MODULES``, which the fork server imports once for the class (``vc10.grading.sandbox.process``).
+"""A batch's grading child imports nothing after its fork, and starts no Node to learn its
+version: every module a grade needs is in ``GRADER_MODULES``, which the fork server imports once
+for the class (``vc10.grading.sandbox.process``), ``forkwarm`` among them.
 
 A module imported after the fork is imported again by every child (Pillow and its plugins were:
 about 30 ms of CPU a hand-in). The grade here is the child's own work (``child_main`` on a
@@ -29,14 +30,16 @@ from pathlib import Path
 from vc10.grading.sandbox.process import GRADER_MODULES
 for name in GRADER_MODULES:
     importlib.import_module(name)
-before = set(sys.modules)
+from vc10.grading.sandbox.jsdombundle import node_versions
+before, checks = set(sys.modules), node_versions.cache_info().misses
 from vc10.grading.child import child_main
 child_main(Path(sys.argv[1]))
-print(json.dumps(sorted(set(sys.modules) - before)))
+imported = sorted(set(sys.modules) - before)
+print(json.dumps({"imported": imported, "version checks": node_versions.cache_info().misses - checks}))
 """
 
 
-def _imported_after_the_fork(submission: Path, work: Path, assets: Path | None, cache: Path) -> list[str]:
+def _after_the_fork(submission: Path, work: Path, assets: Path | None, cache: Path) -> dict:
     work.mkdir(parents=True, exist_ok=True)
     request = {
         "submission": str(submission),
@@ -62,19 +65,20 @@ def _imported_after_the_fork(submission: Path, work: Path, assets: Path | None, 
     return json.loads(ran.stdout.strip().splitlines()[-1])
 
 
-def _warm_grade_imports(submission: Path, tmp_path: Path, assets: Path | None, cache: Path) -> list[str]:
-    _imported_after_the_fork(submission, tmp_path / "cold", assets, cache)  # the cache's entries made
-    return _imported_after_the_fork(submission, tmp_path / "warm", assets, cache)
+def _warm_grade(submission: Path, tmp_path: Path, assets: Path | None, cache: Path) -> dict:
+    _after_the_fork(submission, tmp_path / "cold", assets, cache)  # the cache's entries made
+    return _after_the_fork(submission, tmp_path / "warm", assets, cache)
 
 
-def test_a_grade_imports_nothing_the_fork_server_has_not(tmp_path, grading_cache):
+def test_a_forked_grade_imports_nothing_and_asks_node_nothing(tmp_path, grading_cache):
     """vc10's own scene; a hand-in failing three shader tasks (the feedback's searches, the
     report's crops and whole frames)."""
-    assert _warm_grade_imports(SUBMISSIONS / "bad_three_tasks", tmp_path, None, grading_cache.root) == []
+    found = _warm_grade(SUBMISSIONS / "bad_three_tasks", tmp_path, None, grading_cache.root)
+    assert found == {"imported": [], "version checks": 0}
 
 
-def test_a_grade_on_the_course_assets_imports_nothing_the_fork_server_has_not(exercise, tmp_path, grading_cache):
+def test_a_forked_grade_on_the_course_assets_imports_nothing_and_asks_node_nothing(exercise, tmp_path, grading_cache):
     """The course's mesh, textures and cube map; a hand-in failing the tangents (the page's Node,
     its reference run)."""
-    found = _warm_grade_imports(SUBMISSIONS / "bad_js_swapped", tmp_path, exercise, grading_cache.root)
-    assert found == []
+    found = _warm_grade(SUBMISSIONS / "bad_js_swapped", tmp_path, exercise, grading_cache.root)
+    assert found == {"imported": [], "version checks": 0}

@@ -165,24 +165,26 @@ GRADER_MODULES = (
     "numpy.random",
     "numpy.ma",
     "PIL.Image",
-    "PIL.BmpImagePlugin",  # the five formats Pillow's preinit() loads before it saves to a stream
+    "PIL.BmpImagePlugin",  # the five formats Pillow loads first when it saves to a stream
     "PIL.GifImagePlugin",
     "PIL.JpegImagePlugin",
     "PIL.PpmImagePlugin",
     "PIL.PngImagePlugin",
     "ctypes.util",
-    "importlib.readers",  # (3.11: and importlib.resources.readers)
+    "importlib.readers",  # on 3.11 with importlib.resources.readers
     "encodings.ascii",
     "encodings.cp437",
     "vc10._shaders",
     "vc10._assets",
+    "vc10.grading.sandbox.forkwarm",  # last: the page's Node found once for every child
 )
 """What a warm child imports (the fork server before it forks; a prestarted child once its V8
 child is on its way): the grader and what it imports on the way, and what a grade imported
 later (the context's module and EGL's library lookup, the probes' random cases, numpy's masked
-arrays, Pillow for the thumbnails, the shaders' and vc10's own scene's packages as resources, the codecs of the mesh's
-text and of a zip's names). ``tests/test_batch_imports.py`` grades a hand-in after importing these and fails on any
-module imported after them."""
+arrays, Pillow for the thumbnails, the shaders' and vc10's own scene's packages as resources,
+the codecs of the mesh's text and of a zip's names; about 29 ms a child), then ``forkwarm``.
+``tests/test_batch_imports.py`` grades a hand-in after importing these and fails on any module
+imported after them."""
 
 
 class Prestart:

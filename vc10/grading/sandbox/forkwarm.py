@@ -1,0 +1,16 @@
+"""What every forked grading child would find out for itself, found once by the fork server.
+
+A batch's fork server imports :data:`~vc10.grading.sandbox.process.GRADER_MODULES`, this module
+last, before it forks the first child; each child inherits what is found here. Importing it
+finds the Node that runs the tangent test's page and its version (``modulepage.node_path``,
+remembered by ``jsdombundle.node_versions``): one start of Node, about 40 ms of CPU and 50 ms
+before the page's own Node could start, in every child of a class. The version is the Node's on
+disk when the batch started; a Node replaced during a batch is the next batch's
+(``tests/test_batch_imports.py`` counts the version checks a forked child makes: none).
+"""
+
+from __future__ import annotations
+
+from vc10.grading.sandbox.modulepage import node_path
+
+node_path()
