@@ -11,6 +11,11 @@ disk when the batch started; a Node replaced during a batch is the next batch's
 
 from __future__ import annotations
 
+import subprocess
+
 from vc10.grading.sandbox.modulepage import node_path
 
-node_path()
+try:
+    node_path()
+except (OSError, subprocess.SubprocessError):  # a fork server that raised would grade no one
+    pass  # each child looks for itself, and its tangent test says what is wrong
