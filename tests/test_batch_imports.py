@@ -25,17 +25,22 @@ from vc10.grading.outcome import RESULT_FILE
 SUBMISSIONS = Path(__file__).parent / "submissions"
 
 _AFTER_THE_FORK = r"""
-import importlib, json, sys
+import importlib, json, subprocess, sys
 from pathlib import Path
 from vc10.grading.sandbox.process import GRADER_MODULES
 for name in GRADER_MODULES:
     importlib.import_module(name)
-from vc10.grading.sandbox.jsdombundle import node_versions
-before, checks = set(sys.modules), node_versions.cache_info().misses
+asked, run = [], subprocess.run
+def counted(args, *more, **kw):  # Node asked for its version (jsdombundle.node_versions)
+    if isinstance(args, (list, tuple)) and "process.versions.v8" in " ".join(map(str, args)):
+        asked.append(args)
+    return run(args, *more, **kw)
+subprocess.run = counted
+before = set(sys.modules)
 from vc10.grading.child import child_main
 child_main(Path(sys.argv[1]))
 imported = sorted(set(sys.modules) - before)
-print(json.dumps({"imported": imported, "version checks": node_versions.cache_info().misses - checks}))
+print(json.dumps({"imported": imported, "version checks": len(asked)}))
 """
 
 

@@ -53,12 +53,18 @@ class PageBundle:
     code_cache: Path
 
 
-@functools.lru_cache(maxsize=8)
 def node_versions(node: str) -> str:
     """``node``'s own version and its V8's ("v26.15.1 14.1.146.11"; "" where it is no program
     that runs): what picks the page's Node (``modulepage.node_path``) and keys a code cache, V8's
-    own, from one start of it. A busy machine can take seconds to start it: the limit is generous,
-    and a timeout is raised (never cached as "no Node")."""
+    own, from one start of it, remembered per process and account (a child that runs as the
+    sandbox's account asks again: a Node the grader can run may not be one that account can).
+    A busy machine can take seconds to start it: the limit is generous, and a timeout is raised
+    (never cached as "no Node")."""
+    return _versions(node, os.geteuid())
+
+
+@functools.lru_cache(maxsize=8)
+def _versions(node: str, _euid: int) -> str:
     run = [node, "-p", "process.version + ' ' + process.versions.v8"]
     try:
         done = subprocess.run(run, capture_output=True, text=True, timeout=120)
