@@ -5,7 +5,8 @@ last, before it forks the first child; each child inherits what is found here. I
 finds the Node that runs the tangent test's page and its version (``modulepage.node_path``,
 remembered by ``jsdombundle.node_versions``): one start of Node, about 40 ms of CPU and 50 ms
 before the page's own Node could start, in every child of a class. The version is the Node's on
-disk when the batch started; a Node replaced during a batch is the next batch's
+disk when the batch started; a Node replaced during a batch is the next batch's. A child that
+runs as the sandbox's account (``--user``) asks again: the answer is remembered per account
 (``tests/test_batch_imports.py`` counts the version checks a forked child makes: none).
 """
 
