@@ -1,11 +1,11 @@
 """A batch's grading child imports nothing after its fork, and starts no Node to learn its
-version: every module a grade needs is in ``GRADER_MODULES``, which the fork server imports once
-for the class (``vc10.grading.sandbox.process``), ``forkwarm`` among them.
+version: every module a grade needs is in ``FORK_SERVER_MODULES``, which the fork server imports
+once for the class (``vc10.grading.sandbox.process``), ``forkwarm`` last.
 
 A module imported after the fork is imported again by every child (Pillow and its plugins were:
 about 30 ms of CPU a hand-in). The grade here is the child's own work (``child_main`` on a
 request, with the report's frames and the overview's thumbnails), in a process that has imported
-``GRADER_MODULES`` and nothing else of vc10's, as the fork server has, on a warm disk cache (a
+``FORK_SERVER_MODULES`` and nothing else of vc10's, as the fork server has, on a warm disk cache (a
 class's hand-ins after its first: the same hand-in graded once before, in a process of its own;
 what a cold cache's first grade imports to build its entries is paid once per machine).
 """
@@ -27,8 +27,8 @@ SUBMISSIONS = Path(__file__).parent / "submissions"
 _AFTER_THE_FORK = r"""
 import importlib, json, subprocess, sys
 from pathlib import Path
-from vc10.grading.sandbox.process import GRADER_MODULES
-for name in GRADER_MODULES:
+from vc10.grading.sandbox.process import FORK_SERVER_MODULES
+for name in FORK_SERVER_MODULES:
     importlib.import_module(name)
 asked, run = [], subprocess.run
 def counted(args, *more, **kw):  # Node asked for its version (jsdombundle.node_versions)

@@ -44,8 +44,10 @@ def _thumbnails(grader: Any, source: Any, work: Path, width: int = 480) -> dict[
 
 def _thumbnail_png(bench: Any, source: Any, t: float, width: int) -> bytes:
     """``source``'s frame at ``t``, ``width`` pixels wide, as PNG bytes: the solution's from the
-    disk cache, where the first hand-in of the machine put it (the same picture for every
-    hand-in of a class: a PNG encoding, about 20 ms, and the frame's read saved on each)."""
+        disk cache, where the first hand-in of the machine put it (the same picture for every
+        hand-in of a class: a PNG encoding, about 17 ms, saved on each). Its key is the frame's
+    (``vc10.core.framecache``) and what makes the picture of it: this function's and
+    ``opaque_rgba8``'s source, Pillow's and zlib's versions."""
     import io
 
     import numpy as np
@@ -63,8 +65,18 @@ def _thumbnail_png(bench: Any, source: Any, t: float, width: int) -> bytes:
 
     if source.digest != bench.reference.digest:
         return build()["png"].tobytes()
+    import hashlib
+    import inspect
+    import zlib
+
+    import PIL
+
+    made_by = inspect.getsource(_thumbnail_png) + inspect.getsource(opaque_rgba8)
     disk, scene = bench.renderer.cache.disk, bench.scene_for(source, "real")
-    stored = f"thumbnail: the opaque frame {width} pixels wide (Pillow's BOX), PNG"
+    stored = (
+        f"thumbnail: the opaque frame {width} pixels wide (Pillow's BOX), PNG; Pillow {PIL.__version__}, "
+        f"zlib {zlib.ZLIB_RUNTIME_VERSION}, {hashlib.sha256(made_by.encode()).hexdigest()[:16]}"
+    )
     return cached_arrays(bench.renderer, disk, scene, t, bench.options, build, stored)["png"].tobytes()
 
 
@@ -226,7 +238,10 @@ def _prestarted_main() -> int:
     import importlib
 
     for name in GRADER_MODULES:
-        importlib.import_module(name)
+        try:
+            importlib.import_module(name)
+        except ImportError:  # as the fork server: the grade imports what it needs, and says what is missing
+            pass
     from vc10.core.context import create_context
     from vc10.errors import GLFailure
 

@@ -58,9 +58,17 @@ def node_versions(node: str) -> str:
     that runs): what picks the page's Node (``modulepage.node_path``) and keys a code cache, V8's
     own, from one start of it, remembered per process and account (a child that runs as the
     sandbox's account asks again: a Node the grader can run may not be one that account can).
-    A busy machine can take seconds to start it: the limit is generous, and a timeout is raised
-    (never cached as "no Node")."""
-    return _versions(node, os.geteuid())
+    Only an answer is remembered: a start that failed (a full process table) is tried again by
+    the next caller, so a fork server's failure is not every child's. A busy machine can take
+    seconds to start it: the limit is generous, and a timeout is raised."""
+    try:
+        return _versions(node, os.geteuid())
+    except _NoAnswer:
+        return ""
+
+
+class _NoAnswer(Exception):
+    """``node`` did not run or said nothing (never remembered: lru_cache keeps no exception)."""
 
 
 @functools.lru_cache(maxsize=8)
@@ -69,8 +77,10 @@ def _versions(node: str, _euid: int) -> str:
     try:
         done = subprocess.run(run, capture_output=True, text=True, timeout=120)
     except OSError:
-        return ""
-    return done.stdout.strip() if done.returncode == 0 else ""
+        raise _NoAnswer from None
+    if done.returncode != 0 or not done.stdout.strip():
+        raise _NoAnswer
+    return done.stdout.strip()
 
 
 def _folder(cache_root: Path, node: str, npm: Path) -> Path:

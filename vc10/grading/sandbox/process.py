@@ -176,15 +176,20 @@ GRADER_MODULES = (
     "encodings.cp437",
     "vc10._shaders",
     "vc10._assets",
-    "vc10.grading.sandbox.forkwarm",  # last: the page's Node found once for every child
+    "argparse",  # multiprocessing runs the main module of the parent, vc10.cli, again in each child
+    "pkgutil",
 )
 """What a warm child imports (the fork server before it forks; a prestarted child once its V8
 child is on its way): the grader and what it imports on the way, and what a grade imported
 later (the context's module and EGL's library lookup, the probes' random cases, numpy's masked
 arrays, Pillow for the thumbnails, the shaders' and vc10's own scene's packages as resources,
-the codecs of the mesh's text and of a zip's names; about 29 ms a child), then ``forkwarm``.
-``tests/test_batch_imports.py`` grades a hand-in after importing these and fails on any module
-imported after them."""
+the codecs of the mesh's text and of a zip's names: 33 ms a child before the sixth round, 29 ms
+more then). ``tests/test_batch_imports.py`` grades a hand-in after importing
+:data:`FORK_SERVER_MODULES` and fails on any module imported after them."""
+
+FORK_SERVER_MODULES = (*GRADER_MODULES, "vc10.grading.sandbox.forkwarm")
+"""What a batch's fork server imports: the grader's modules, then what every forked child would
+find for itself (the page's Node and its version, :mod:`vc10.grading.sandbox.forkwarm`)."""
 
 
 class Prestart:
@@ -267,7 +272,7 @@ class Forker:
         import multiprocessing.forkserver
 
         self.mp = multiprocessing.get_context("forkserver")
-        self.mp.set_forkserver_preload(list(GRADER_MODULES))
+        self.mp.set_forkserver_preload(list(FORK_SERVER_MODULES))
         self.lock = threading.Lock()
         # One BLAS thread in the server: a fork copies only the forking thread, and a thread
         # pool started at numpy's import would be left half there in every child.
