@@ -20,7 +20,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vc10.core.images import load_rgba
 from vc10.core.jsmodule import decode, module_string
 from vc10.core.shaders import hazards
 from vc10.grading.handin.submission import read_submission
@@ -106,23 +105,45 @@ def course_page(exercise):
 
 @pytest.fixture(scope="module")
 def drawn(exercise, tmp_path_factory):
-    """Chromium's frame of the course scene at t = 0 with a fragment shader file (``vc10 render
-    --backend chromium``, a process of its own beside the course page's Playwright)."""
-    out = tmp_path_factory.mktemp("drawn")
+    """Chromium's frame at t = 0 of the course scene with a fragment shader file, as ``vc10 render
+    --backend chromium`` draws it (tests/test_browser.py runs that command): one
+    ``BrowserRenderer`` for the module, on a thread of its own (Playwright's sync API allows one
+    a thread: the course page's is on this one). The frames are compared with each other, so the
+    scene's two textures and six cube-map faces are the course's at 128 px (the edits here turn
+    the reflection on or off, drawn from the same cube map): at 1024 px they crossed Playwright's
+    pipe base64-encoded, 34 MB a frame, about 5 s of CPU of the 9 s a case took."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from PIL import Image
+
+    from vc10.browser.chromium import BrowserRenderer
+    from vc10.core.presets import render_options
+    from vc10.core.scene import course_scene
+
+    small = tmp_path_factory.mktemp("small-images")
+    scene_files = {}
+    for key, rel in (("base_color", "textures/bauble_BaseColor.png"), ("normal_map", "textures/bauble__normal.png")):
+        scene_files[key] = small / Path(rel).name
+        Image.open(exercise / rel).resize((128, 128), Image.LANCZOS).save(scene_files[key])
+    scene_files["cubemap"] = small / "cube"
+    scene_files["cubemap"].mkdir()
+    for face in sorted((exercise / "cubemaps" / "christmas_polyhaven").glob("*.png")):
+        Image.open(face).resize((128, 128), Image.LANCZOS).save(scene_files["cubemap"] / face.name)
     frames: dict[Path, np.ndarray] = {}
+    with ThreadPoolExecutor(1, thread_name_prefix="drawn") as pool:
+        browser = pool.submit(BrowserRenderer).result()
 
-    def draw(path: Path) -> np.ndarray:
-        if path in frames:  # the solution's, drawn once
+        def draw(path: Path) -> np.ndarray:
+            if path not in frames:  # the solution's, drawn once
+                scene = course_scene(exercise, fragment_shader=path.resolve(), size=(240, 180), **scene_files)
+                antialias = render_options("default").aa != "none"  # `vc10 render`'s default quality
+                frames[path] = pool.submit(browser.render, scene, 0.0, antialias).result()
             return frames[path]
-        png = out / f"{len(frames)}.png"
-        cli = [sys.executable, "-m", "vc10.cli", "render", "--backend", "chromium", "--assets", str(exercise)]
-        cli += ["--fragment", str(path), "--size", "240x180", "--out", str(png)]
-        r = subprocess.run(cli, capture_output=True, text=True, timeout=300)
-        assert r.returncode == 0, r.stderr
-        frames[path] = load_rgba(png)
-        return frames[path]
 
-    return draw
+        try:
+            yield draw
+        finally:
+            pool.submit(browser.close).result()
 
 
 def _hand_in(tmp_path: Path, frag: str) -> Path:
@@ -139,7 +160,8 @@ def test_task_4_passes_exactly_where_chromium_draws_the_solutions_picture(name, 
     text = solution.replace(REFLECT, edit, 1)
     assert text != solution
     folder = _hand_in(tmp_path, text)
-    run = course_page.run({"shaders/fragmentShader.js": text.encode(), "ex11.js": (SOLUTION / "ex11.js").read_bytes()})
+    ex11 = (SOLUTION / "ex11.js").read_bytes()
+    run = course_page.run({"shaders/fragmentShader.js": text.encode(), "ex11.js": ex11}, textures=False)
     assert not run.alerts and not run.errors, (name, run.alerts, run.errors)  # the page compiles it
     frame = drawn(folder / "shaders" / "fragmentShader.js")
     assert np.array_equal(frame, drawn(SOLUTION / "shaders" / "fragmentShader.js")) == same, name
@@ -157,7 +179,8 @@ def test_a_nul_in_the_template_fails_the_shader_tasks_at_its_line_and_keeps_the_
         else solution.replace(anchor[where], anchor[where] + "\0", 1)
     )
     line = text[: text.index("\0")].count("\n") + 1
-    run = course_page.run({"shaders/fragmentShader.js": text.encode(), "ex11.js": (SOLUTION / "ex11.js").read_bytes()})
+    ex11 = (SOLUTION / "ex11.js").read_bytes()
+    run = course_page.run({"shaders/fragmentShader.js": text.encode(), "ex11.js": ex11}, textures=False)
     # the module loads: the page hands WebGL vc10's string, NUL and all, and its compile fails
     assert run.fragment_sources[1] == module_string(decode(text.encode()), "f.js").text
     assert any(a.startswith("An error occurred compiling the shaders") for a in run.alerts), run.alerts

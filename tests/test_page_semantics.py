@@ -237,9 +237,40 @@ def _ex11(ex11: str, how) -> bytes:
 @pytest.fixture(scope="module")
 def reference(page, course):
     _, ex11, _, _ = course
-    run = page.run({"ex11.js": _ex11(ex11, SOL)})
+    run = page.run({"ex11.js": _ex11(ex11, SOL)}, textures=False)
     assert run.tangents and run.bitangents and not run.errors, run.errors
     return np.array(run.tangents).reshape(-1, 3), np.array(run.bitangents).reshape(-1, 3)
+
+
+TEXTURES = ["textures/bauble_BaseColor.png", "textures/bauble__normal.png"] + [
+    f"cubemaps/christmas_polyhaven/{face}.png" for face in ("px", "nx", "py", "ny", "pz", "nz")
+]
+# A case of each thing the recorder records, its textures requested before it is recorded
+FULL_PAGE_CASES = {
+    "the solution (shader strings and uploads)": lambda ex11, frag: {"ex11.js": _ex11(ex11, SOL)},
+    "a throw in the loop (an error)": lambda ex11, frag: {
+        "ex11.js": _ex11(ex11, JS_CASES["undeclared variable (strict mode)"][0])
+    },
+    "a shader the page refuses (an alert)": lambda ex11, frag: {
+        "ex11.js": _ex11(ex11, SOL),
+        "shaders/fragmentShader.js": SHADER_CASES["a while loop"][0](frag).encode(),
+    },
+}
+
+
+@pytest.mark.parametrize("name", sorted(FULL_PAGE_CASES))
+def test_the_recorder_says_the_same_without_the_textures_and_the_frames(name, page, course):
+    """Every other test here runs the page for what the recorder records alone
+    (``textures=False``: the textures and cube map answered 404, no frame drawn once the result is
+    posted). That result is what the whole page, its 13 MB of images served, records: the
+    uploads and shader strings are made in main() and the first frame, and a texture's load
+    only calls texImage2D."""
+    page_dir, ex11, _, _ = course
+    files = FULL_PAGE_CASES[name](ex11, (page_dir / "shaders" / "fragmentShader.js").read_text(encoding="utf-8"))
+    full, quiet = page.run(files, timeout_s=120), page.run(files, timeout_s=120, textures=False)
+    assert set(TEXTURES) <= set(full.served) and not set(TEXTURES) & set(quiet.served), (full.served, quiet.served)
+    assert full.recorded() == quiet.recorded()
+    assert not full.hung and (full.tangents or full.errors or full.alerts), full  # the case recorded something
 
 
 def _browser_right(run, reference, course) -> bool:
@@ -269,7 +300,7 @@ def test_the_tangent_task_passes_exactly_where_the_course_page_computes_right_ta
     # its error), waited for up to a limit no loaded machine reaches (3 s of V8 and 20 s of the
     # page were: a correct loop cut short under -n auto is "did not finish", the case failed).
     endless = what in ("hangs", "waits")
-    run = page.run({"ex11.js": data}, timeout_s=8 if endless else 120)
+    run = page.run({"ex11.js": data}, timeout_s=8 if endless else 120, textures=False)
     browser = _browser_right(run, reference, course)
     assert browser == (what == "right"), (name, run.hung, run.errors)
     if what in ("hangs", "waits"):
@@ -328,7 +359,7 @@ def test_the_shader_string_is_the_one_the_course_page_hands_webgl(name, page, co
     page_dir, ex11, _, _ = course
     text = FRAG_CASES[name]((page_dir / "shaders" / "fragmentShader.js").read_text(encoding="utf-8"))
     data = text.encode("utf-8", "surrogateescape")
-    run = page.run({"shaders/fragmentShader.js": data, "ex11.js": _ex11(ex11, SOL)})
+    run = page.run({"shaders/fragmentShader.js": data, "ex11.js": _ex11(ex11, SOL)}, textures=False)
     assert not run.errors and len(run.fragment_sources) == 2, (run.errors, run.hung)
     ours = module_string(decode(data), "fragmentShader.js")
     assert ours.text == run.fragment_sources[1]
@@ -338,7 +369,7 @@ def test_a_module_the_page_refuses_is_refused(page, course):
     page_dir, ex11, _, _ = course
     text = (page_dir / "shaders" / "fragmentShader.js").read_text(encoding="utf-8")
     broken = text.replace("  precision highp float;", "  // the `main` function\n  precision highp float;")
-    run = page.run({"shaders/fragmentShader.js": broken.encode(), "ex11.js": _ex11(ex11, SOL)})
+    run = page.run({"shaders/fragmentShader.js": broken.encode(), "ex11.js": _ex11(ex11, SOL)}, textures=False)
     assert run.errors and not run.fragment_sources  # the module never loads: a SyntaxError
     with pytest.raises(ShaderError, match="ends at a backtick"):
         module_string(broken, "fragmentShader.js")
@@ -361,7 +392,7 @@ def test_the_module_loads_in_vc10_exactly_where_it_loads_in_the_page(encoding, p
 
     page_dir, ex11, _, _ = course
     data = ENCODINGS[encoding]((page_dir / "shaders" / "fragmentShader.js").read_text(encoding="utf-8"))
-    run = page.run({"shaders/fragmentShader.js": data, "ex11.js": _ex11(ex11, SOL)})
+    run = page.run({"shaders/fragmentShader.js": data, "ex11.js": _ex11(ex11, SOL)}, textures=False)
     path = tmp_path / "fragmentShader.js"
     path.write_bytes(data)
     if run.errors:
@@ -476,7 +507,7 @@ def test_a_shader_is_refused_exactly_where_the_course_page_cannot_compile_it(nam
     edit, compiles = SHADER_CASES[name]
     page_dir, ex11, _, _ = course
     text = edit((page_dir / "shaders" / "fragmentShader.js").read_text(encoding="utf-8"))
-    run = page.run({"shaders/fragmentShader.js": text.encode(), "ex11.js": _ex11(ex11, SOL)})
+    run = page.run({"shaders/fragmentShader.js": text.encode(), "ex11.js": _ex11(ex11, SOL)}, textures=False)
     refused_by_page = any(a.startswith("An error occurred compiling the shaders") for a in run.alerts)
     assert refused_by_page == (not compiles), (name, run.alerts, run.errors)
     m = module_string(text, "fragmentShader.js")

@@ -25,7 +25,9 @@ ORIGIN = "http://course.invalid"
 GL_MATRIX_URL = "https://cdnjs.cloudflare.com/ajax/libs/gl-matrix/2.8.1/gl-matrix-min.js"
 
 # Runs before the page's scripts. The results leave by a POST whose functions are captured here,
-# before any script of the student's could replace them; a page that hangs posts nothing.
+# before any script of the student's could replace them; a page that hangs posts nothing. QUIET
+# (a run of the recorder alone, ``CoursePage.run(textures=False)``): no frame is drawn once the
+# result is posted.
 _RECORDER = """
 (() => {
   const stringify = JSON.stringify, post = window.fetch.bind(window);
@@ -51,7 +53,10 @@ _RECORDER = """
   wrap("vertexAttribPointer", function (orig, loc, ...rest) {
     const name = names[loc];
     if (name === "aVertexTangent") rec.tangents = data.get(bound) || null;
-    if (name === "aVertexBitangent") { rec.bitangents = data.get(bound) || null; send(); }
+    if (name === "aVertexBitangent") {
+      rec.bitangents = data.get(bound) || null; send();
+      if (QUIET) { P.drawElements = P.drawArrays = function () {}; }  // the result is posted: draw no frame
+    }
     return orig.call(this, loc, ...rest);
   });
 })();
@@ -68,6 +73,11 @@ class PageRun:
     errors: list[str] = field(default_factory=list)  # uncaught exceptions of the page
     alerts: list[str] = field(default_factory=list)  # what the page's alert() showed (a shader that fails)
     hung: bool = False  # the page's script did not reach its uploads in time
+    served: list[str] = field(default_factory=list)  # the page's and the assets' files it was given, by path
+
+    def recorded(self) -> tuple[object, ...]:
+        """What the recorder and the page's dialogs said: every field but ``served``."""
+        return self.fragment_sources, self.tangents, self.bitangents, self.errors, self.alerts, self.hung
 
 
 class CoursePage:
@@ -87,19 +97,24 @@ class CoursePage:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-    def _file(self, rel: str, overrides: dict[str, bytes]) -> bytes | Path | None:
-        """An override's bytes, else the page's or the assets' file by path: Playwright's driver
-        reads a path itself, where bytes cross its pipe base64-encoded (the mesh and cube map,
-        15 MB a run: about 0.9 s of CPU)."""
+    def _file(self, rel: str, overrides: dict[str, bytes], textures: bool = True) -> bytes | Path | None:
+        """An override's bytes, else the page's or (``textures``) the assets' file by path:
+        Playwright's driver reads a path itself, where bytes cross its pipe base64-encoded (the
+        mesh and cube map, 15 MB a run: about 0.9 s of CPU)."""
         if rel in overrides:
             return overrides[rel]
-        for root in (self.page_dir, self.assets):
+        for root in (self.page_dir, self.assets if textures else None):
             if root is not None and (root / rel).is_file() and (root / rel).resolve().is_relative_to(root.resolve()):
                 return root / rel
         return None
 
-    def run(self, overrides: dict[str, bytes], timeout_s: float = 20.0) -> PageRun:
-        """The page with ``overrides`` (path in the page folder -> bytes) in place of its files."""
+    def run(self, overrides: dict[str, bytes], timeout_s: float = 20.0, textures: bool = True) -> PageRun:
+        """The page with ``overrides`` (path in the page folder -> bytes) in place of its files.
+        ``textures=False`` runs it for what the recorder records alone: the assets' textures and
+        cube map are answered 404 and no frame is drawn once the result is posted. That result
+        is posted in the first frame, before a texture could be drawn (tests/test_page_semantics.py
+        holds the two runs equal); it spares Chromium fetching and decoding 13 MB of images and
+        SwiftShader its frames, about 1 s of CPU of a run's 3.5."""
         out = PageRun()
         got: dict[str, str] = {}
         context = self._browser.new_context(viewport={"width": 1200, "height": 900})
@@ -123,10 +138,11 @@ class CoursePage:
                     route.fulfill(status=404, body="")
                     return
                 rel = url[len(ORIGIN) + 1 :].split("?")[0]
-                body = self._file(rel, overrides)
+                body = self._file(rel, overrides, textures)
                 if body is None:
                     route.fulfill(status=404, body="")
                     return
+                out.served.append(rel)
                 kind = "text/javascript" if rel.endswith((".js", ".mjs")) else mimetypes.guess_type(rel)[0]
                 headers = {"Content-Type": kind or "application/octet-stream"}
                 if isinstance(body, Path):
@@ -140,7 +156,7 @@ class CoursePage:
 
             page.on("dialog", alert)
             page.route("**/*", serve)
-            page.add_init_script(_RECORDER)
+            page.add_init_script(_RECORDER.replace("QUIET", "false" if textures else "true"))
             page.goto(f"{ORIGIN}/index.html", wait_until="commit")
             waited = 0.0
             while "result" not in got and waited < timeout_s:
