@@ -37,6 +37,7 @@ GL_FIXTURES = frozenset({"session_ctx", "ctx", "session_renderer", "renderer", "
 # again (the hostile batch: 160 s of two loaded cores, twice). The corpus (:func:`corpus`) is
 # graded in two halves, one per worker, whichever module reads it.
 SHARED_GRADES = {
+    "test_browser": "course_parity",  # the course scene drawn by Chromium and vc10 at three times
     "test_classbook": "graded",  # a Moodle export through grade_batch
     "test_feedback": "left_out",  # every listed mistake left out in turn
     "test_feedback_search": "ours",  # the search's own mistakes

@@ -27,33 +27,56 @@ def browser(chromium):
     b.close()
 
 
+@pytest.fixture(scope="module")
+def course_parity(browser, session_renderer, exercise) -> dict:
+    """The course scene (the solution's shaders) without antialiasing at 0, 3 and 6.3 s, drawn by
+    Chromium and by vc10, with their parity rows: by time, (row, Chromium's frame, vc10's). Two of
+    those frames are also what the course page's own frames are held to below: drawn once (the
+    tests that read them are one xdist group, tests/conftest.py)."""
+    from vc10.study import parity
+
+    frames: list = []
+    parity.parity(vc10.course_scene(exercise), [0.0, 3.0, 6.3], ["none"], browser, session_renderer, frames)
+    return {row.t: (row, web, gl) for row, web, gl in frames}
+
+
 @pytest.mark.parametrize(
     "frame, t, aa", [("solution_aa0_t0", 0.0, False), ("solution_aa0_t6.3", 6.3, False), ("template_aa1_t0", 0.0, True)]
 )
-def test_the_page_reproduces_the_course_pages_frames(browser, renderer, exercise, frame, t, aa):
+def test_the_page_reproduces_the_course_pages_frames(browser, renderer, exercise, course_parity, frame, t, aa):
     # The provided frames were made by the course's own page in Chromium 156 on SwiftShader; vc10's
     # page draws the same within 1/255 (measured: 100 % within 8/255, RMS 0.002, max 1), closer than
     # llvmpipe gets (99.6-99.7 %, RMS 1.1-1.4).
     scene = vc10.course_scene(exercise, shaders=frame.split("_")[0])
     expected = load_rgba(exercise / "browser" / f"{frame}.png")
-    web = pixel_stats(expected, browser.render(scene, t, antialias=aa))
-    gl = pixel_stats(expected, renderer.render(scene, t, vc10.RenderOptions(aa="msaa4" if aa else "none")))
+    if frame.startswith("solution_aa0"):  # the course scene without antialiasing: the parity's frames
+        _, web_frame, gl_frame = course_parity[t]
+    else:
+        web_frame = browser.render(scene, t, antialias=aa)
+        gl_frame = renderer.render(scene, t, vc10.RenderOptions(aa="msaa4" if aa else "none"))
+    web, gl = pixel_stats(expected, web_frame), pixel_stats(expected, gl_frame)
     assert web.within8 >= gl.within8 and web.rms <= gl.rms, (web, gl)
     assert web.within8 >= 0.999 and web.rms <= 0.5, web
     assert "SwiftShader" in browser.info.renderer
 
 
-@pytest.mark.parametrize("assets", ["course", "default"])
-def test_parity_floor(browser, renderer, exercise, assets):
-    # Today's figures as the floor: the course scene without antialiasing at every time at least
+def _at_the_parity_floor(rows) -> None:
+    # Today's figures as the floor: a scene without antialiasing at every time at least
     # 99.5 % of pixels within 8/255 and RMS at most 1.5 (docs/accuracy.md has the rest).
-    from vc10.study import parity
-
-    scene = vc10.course_scene(exercise) if assets == "course" else vc10.default_scene()
-    rows = parity.parity(scene, [0.0, 3.0, 6.3], ["none"], browser, renderer)
+    assert [row.t for row in rows] == [0.0, 3.0, 6.3]
     for row in rows:
         assert row.within8 >= 0.995 and row.rms <= 1.5, row
         assert row.sky <= 0.001, row  # the sky is the same cube lookup: differences sit on the baubles
+
+
+def test_parity_floor_course(course_parity):
+    _at_the_parity_floor([row for row, _, _ in course_parity.values()])
+
+
+def test_parity_floor_default(browser, renderer):
+    from vc10.study import parity
+
+    _at_the_parity_floor(parity.parity(vc10.default_scene(), [0.0, 3.0, 6.3], ["none"], browser, renderer))
 
 
 @pytest.mark.gl

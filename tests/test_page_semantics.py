@@ -263,14 +263,15 @@ def test_the_recorder_says_the_same_without_the_textures_and_the_frames(name, pa
     """Every other test here runs the page for what the recorder records alone
     (``textures=False``: the textures and cube map answered 404, no frame drawn once the result is
     posted). That result is what the whole page, its 13 MB of images served, records: the
-    uploads and shader strings are made in main() and the first frame, and a texture's load
-    only calls texImage2D."""
+    uploads and shader strings are made in main() and the first frame, and a texture's load only
+    calls texImage2D. Chromium fetches images at a low priority: a run's result may even come
+    before it asked for them (measured: in 1 of 6 runs of the solution, none was asked for)."""
     page_dir, ex11, _, _ = course
     files = FULL_PAGE_CASES[name](ex11, (page_dir / "shaders" / "fragmentShader.js").read_text(encoding="utf-8"))
     full, quiet = page.run(files, timeout_s=120), page.run(files, timeout_s=120, textures=False)
-    assert set(TEXTURES) <= set(full.served) and not set(TEXTURES) & set(quiet.served), (full.served, quiet.served)
+    assert not set(TEXTURES) & set(full.refused) and not set(TEXTURES) & set(quiet.served), (full.refused, quiet.served)
     assert full.recorded() == quiet.recorded()
-    assert not full.hung and (full.tangents or full.errors or full.alerts), full  # the case recorded something
+    assert not full.hung and (full.tangents or full.errors or full.alerts), (full.errors, full.alerts)
 
 
 def _browser_right(run, reference, course) -> bool:

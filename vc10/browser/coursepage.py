@@ -73,10 +73,11 @@ class PageRun:
     errors: list[str] = field(default_factory=list)  # uncaught exceptions of the page
     alerts: list[str] = field(default_factory=list)  # what the page's alert() showed (a shader that fails)
     hung: bool = False  # the page's script did not reach its uploads in time
-    served: list[str] = field(default_factory=list)  # the page's and the assets' files it was given, by path
+    served: list[str] = field(default_factory=list)  # the files it asked for and was given, by path
+    refused: list[str] = field(default_factory=list)  # the files it asked for and got a 404 for
 
     def recorded(self) -> tuple[object, ...]:
-        """What the recorder and the page's dialogs said: every field but ``served``."""
+        """What the recorder and the page's dialogs said: every field but the files'."""
         return self.fragment_sources, self.tangents, self.bitangents, self.errors, self.alerts, self.hung
 
 
@@ -140,6 +141,7 @@ class CoursePage:
                 rel = url[len(ORIGIN) + 1 :].split("?")[0]
                 body = self._file(rel, overrides, textures)
                 if body is None:
+                    out.refused.append(rel)
                     route.fulfill(status=404, body="")
                     return
                 out.served.append(rel)
