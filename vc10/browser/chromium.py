@@ -5,8 +5,9 @@ way the course's framework does: gl-matrix 2.8.1's functions for every matrix (f
 package, as :mod:`vc10.browser.glmatrix` finds it), the mesh arrays vc10 built (passed, not re-derived),
 the course's texture set-up, draw order and antialiasing switch; the shaders go in unchanged.
 Playwright drives Debian's Chromium (``executable_path``; no browser download) with ANGLE on
-SwiftShader, as the course's frames in ``../shared/exercise/browser`` were made. The inputs
-travel as binary bodies of routed URLs; the frame comes back through ``readPixels``.
+SwiftShader, as the course's frames in ``../shared/exercise/browser`` were made. The inputs are
+fetched as binary bodies from a server on the loopback interface (:mod:`vc10.browser.loopback`),
+and the frame's ``readPixels`` is posted back to it.
 
 Without Chromium or Playwright the backend raises :class:`BrowserUnavailable` (exit 3 on the
 command line) with the install hint.
@@ -14,7 +15,6 @@ command line) with the install hint.
 
 from __future__ import annotations
 
-import base64
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
@@ -92,7 +92,19 @@ class BrowserRenderer:
     """One headless Chromium, one page per frame (a fresh WebGL context each time)."""
 
     def __init__(self, executable: str | None = None) -> None:
-        self._pw, self._browser, gl_matrix = launch("the chromium backend", executable)
+        from vc10.browser.loopback import Loopback
+
+        try:  # the frames' inputs and pixels: not through Playwright's pipe
+            self._loopback = Loopback()
+        except OSError as exc:  # no loopback interface (a network namespace without lo)
+            raise BrowserUnavailable(
+                f"the chromium backend serves its frames on 127.0.0.1, which failed: {exc}"
+            ) from None
+        try:
+            self._pw, self._browser, gl_matrix = launch("the chromium backend", executable)
+        except BaseException:
+            self._loopback.close()
+            raise
         self._gl_matrix = gl_matrix.decode("utf-8")
         self._page_js = (Path(__file__).with_name("render.js")).read_text(encoding="utf-8")
         self.info: BrowserInfo | None = None
@@ -100,6 +112,7 @@ class BrowserRenderer:
     def close(self) -> None:
         self._browser.close()
         self._pw.stop()
+        self._loopback.close()
 
     def __enter__(self) -> BrowserRenderer:
         return self
@@ -111,19 +124,9 @@ class BrowserRenderer:
         """(H, W, 4) uint8, origin top-left, as the course's page shows ``scene`` at ``t``."""
         spec, files = payload(scene, t, antialias)
         page = self._browser.new_page(viewport={"width": scene.size[0], "height": scene.size[1]})
+        url = self._loopback.frame(files)
         try:
-
-            def serve(route: Any) -> None:
-                name = route.request.url.rsplit("/", 1)[-1]
-                if name == "index.html":
-                    route.fulfill(status=200, content_type="text/html", body="<!doctype html><body></body>")
-                elif name in files:
-                    route.fulfill(status=200, content_type="application/octet-stream", body=files[name])
-                else:
-                    route.fulfill(status=404, body="")
-
-            page.route("http://vc10.invalid/**", serve)
-            page.goto("http://vc10.invalid/index.html")
+            page.goto(url)
             page.add_script_tag(content=self._gl_matrix)
             page.add_script_tag(content=self._page_js)
             try:
@@ -132,9 +135,12 @@ class BrowserRenderer:
                 raise GLFailure(f"the browser could not draw {scene.name}: {exc}") from None
         finally:
             page.close()
+            pixels = self._loopback.take(url)
         self.info = BrowserInfo(out["renderer"], out["version"])
         w, h = scene.size
-        frame = np.frombuffer(base64.b64decode(out["pixels"]), np.uint8).reshape(h, w, 4)
+        if pixels is None or len(pixels) != w * h * 4:
+            raise GLFailure(f"the browser drew {scene.name} but its pixels did not come back")
+        frame = np.frombuffer(pixels, np.uint8).reshape(h, w, 4)
         return np.ascontiguousarray(frame[::-1])  # readPixels is bottom-up
 
 

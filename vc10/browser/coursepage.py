@@ -99,9 +99,10 @@ class CoursePage:
         self.close()
 
     def _file(self, rel: str, overrides: dict[str, bytes], textures: bool = True) -> bytes | Path | None:
-        """An override's bytes, else the page's or (``textures``) the assets' file by path:
-        Playwright's driver reads a path itself, where bytes cross its pipe base64-encoded (the
-        mesh and cube map, 15 MB a run: about 0.9 s of CPU)."""
+        """An override's bytes, else the page's or (``textures``) the assets' file, by path (the
+        same cost as its bytes: Playwright's Python client reads a ``path=`` file and sends it
+        base64-encoded as it sends ``body=``; the page stays on its own origin, which a server on
+        127.0.0.1, a secure context, would not be)."""
         if rel in overrides:
             return overrides[rel]
         for root in (self.page_dir, self.assets if textures else None):

@@ -1,11 +1,11 @@
 // vc10's WebGL 1 page: draws one frame of a vc10 scene the way the course's framework does
 // (EXERCISE.md): gl-matrix 2.8.1 for the matrices (its globals, loaded before this file), the
-// mesh arrays vc10 built, the course's texture set-up and draw order. Python fetches the inputs
-// through routed URLs (binary bodies, no JSON of megabytes) and reads the pixels back.
+// mesh arrays vc10 built, the course's texture set-up and draw order. The inputs are fetched as
+// binary bodies from vc10's loopback server (the page's own origin), and the pixels posted back.
 "use strict";
 
 async function vc10Fetch(name) {
-  const r = await fetch("http://vc10.invalid/data/" + name);
+  const r = await fetch("data/" + name);
   if (!r.ok) throw new Error("vc10: no " + name);
   return r.arrayBuffer();
 }
@@ -156,9 +156,9 @@ async function vc10Render(spec) {
   }
   const px = new Uint8Array(spec.width * spec.height * 4);
   gl.readPixels(0, 0, spec.width, spec.height, gl.RGBA, gl.UNSIGNED_BYTE, px);
-  let s = "";
-  for (let i = 0; i < px.length; i += 0x8000) s += String.fromCharCode.apply(null, px.subarray(i, i + 0x8000));
+  const sent = await fetch("pixels", {method: "POST", body: px});
+  if (!sent.ok) throw new Error("vc10: the pixels were not taken (" + sent.status + ")");
   const dbg = gl.getExtension("WEBGL_debug_renderer_info");
   const renderer = dbg ? gl.getParameter(dbg.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER);
-  return {pixels: btoa(s), renderer: renderer, version: navigator.userAgent};
+  return {renderer: renderer, version: navigator.userAgent};
 }
