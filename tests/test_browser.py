@@ -110,6 +110,38 @@ def test_parity_cli_prints_a_table_and_json(tmp_path, chromium):
     assert "data:image/png;base64," in (tmp_path / "p.html").read_text()
 
 
+def test_render_with_the_chromium_backend_writes_the_browsers_frame(tmp_path, browser):
+    """`vc10 render --backend chromium` end to end: Chromium started by the command, the frame's
+    inputs and pixels over its loopback server, the PNG the same as this module's browser draws."""
+    out = tmp_path / "f.png"
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "vc10.cli",
+            "render",
+            "--backend",
+            "chromium",
+            "--size",
+            "64x48",
+            "--aa",
+            "none",
+            "--time",
+            "3",
+            "--out",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert r.returncode == 0, r.stderr
+    assert "chromium" in r.stdout and "64x48" in r.stdout, r.stdout
+    expected = browser.render(vc10.default_scene(size=(64, 48)), 3.0)
+    assert np.array_equal(load_rgba(out), expected)
+    assert len(np.unique(expected.reshape(-1, 4), axis=0)) > 10  # a drawn scene, not a cleared canvas
+
+
 def test_without_chromium_the_backend_says_how_to_install_it(tmp_path):
     env = {**os.environ, "PATH": str(tmp_path)}  # no chromium on this PATH
     r = subprocess.run(

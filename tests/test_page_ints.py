@@ -61,7 +61,7 @@ INT_CASES = {
 
 
 def test_vc10s_compile_reads_every_int_case_as_chromiums_webgl(chromium, ctx):
-    """One browser for the cases (Playwright's sync API allows one per process: the page's
+    """One browser for the cases (Playwright's sync API allows one a thread: the page's
     fixtures below start theirs after this test has closed its own)."""
     from vc10.browser.chromium import launch
 

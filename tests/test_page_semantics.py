@@ -245,7 +245,7 @@ def reference(page, course):
 TEXTURES = ["textures/bauble_BaseColor.png", "textures/bauble__normal.png"] + [
     f"cubemaps/christmas_polyhaven/{face}.png" for face in ("px", "nx", "py", "ny", "pz", "nz")
 ]
-# A case of each thing the recorder records, its textures requested before it is recorded
+# A case of each thing the recorder records
 FULL_PAGE_CASES = {
     "the solution (shader strings and uploads)": lambda ex11, frag: {"ex11.js": _ex11(ex11, SOL)},
     "a throw in the loop (an error)": lambda ex11, frag: {
@@ -263,7 +263,7 @@ def test_the_recorder_says_the_same_without_the_textures_and_the_frames(name, pa
     """Every other test here runs the page for what the recorder records alone
     (``textures=False``: the textures and cube map answered 404, no frame drawn once the result is
     posted). That result is what the whole page, its 13 MB of images served, records: the
-    uploads and shader strings are made in main() and the first frame, and a texture's load only
+    uploads and shader strings are made in main(), synchronously, and a texture's load only
     calls texImage2D. Chromium fetches images at a low priority: a run's result may even come
     before it asked for them (measured: in 1 of 6 runs of the solution, none was asked for)."""
     page_dir, ex11, _, _ = course

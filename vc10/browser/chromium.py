@@ -110,9 +110,11 @@ class BrowserRenderer:
         self.info: BrowserInfo | None = None
 
     def close(self) -> None:
-        self._browser.close()
-        self._pw.stop()
-        self._loopback.close()
+        try:
+            self._browser.close()
+            self._pw.stop()
+        finally:
+            self._loopback.close()
 
     def __enter__(self) -> BrowserRenderer:
         return self
@@ -123,22 +125,22 @@ class BrowserRenderer:
     def render(self, scene: Scene, t: float, antialias: bool = False) -> np.ndarray:
         """(H, W, 4) uint8, origin top-left, as the course's page shows ``scene`` at ``t``."""
         spec, files = payload(scene, t, antialias)
-        page = self._browser.new_page(viewport={"width": scene.size[0], "height": scene.size[1]})
-        url = self._loopback.frame(files)
+        w, h = scene.size
+        page = self._browser.new_page(viewport={"width": w, "height": h})
+        url = self._loopback.frame(files, w * h * 4)
         try:
-            page.goto(url)
-            page.add_script_tag(content=self._gl_matrix)
-            page.add_script_tag(content=self._page_js)
             try:
+                page.goto(url)
+                page.add_script_tag(content=self._gl_matrix)
+                page.add_script_tag(content=self._page_js)
                 out = page.evaluate("spec => vc10Render(spec)", spec)
             except Exception as exc:
                 raise GLFailure(f"the browser could not draw {scene.name}: {exc}") from None
         finally:
+            pixels = self._loopback.take(url)  # the frame's files no longer served, whatever happened
             page.close()
-            pixels = self._loopback.take(url)
         self.info = BrowserInfo(out["renderer"], out["version"])
-        w, h = scene.size
-        if pixels is None or len(pixels) != w * h * 4:
+        if pixels is None:  # the page posts them before it returns: not reached
             raise GLFailure(f"the browser drew {scene.name} but its pixels did not come back")
         frame = np.frombuffer(pixels, np.uint8).reshape(h, w, 4)
         return np.ascontiguousarray(frame[::-1])  # readPixels is bottom-up

@@ -37,7 +37,7 @@ _RECORDER = """
   window.addEventListener("unhandledrejection", (e) => { rec.errors.push(String(e.reason)); send(); });
   const P = WebGLRenderingContext.prototype;
   const types = new WeakMap(), data = new WeakMap(), names = {};
-  let bound = null;
+  let bound = null, posted = false;
   const wrap = (name, f) => { const orig = P[name]; P[name] = function (...args) { return f.call(this, orig, ...args); }; };
   wrap("createShader", function (orig, type) { const s = orig.call(this, type); types.set(s, type); return s; });
   wrap("shaderSource", function (orig, s, src) {
@@ -52,9 +52,10 @@ _RECORDER = """
   wrap("getAttribLocation", function (orig, p, name) { const l = orig.call(this, p, name); names[l] = name; return l; });
   wrap("vertexAttribPointer", function (orig, loc, ...rest) {
     const name = names[loc];
+    if (posted) return orig.call(this, loc, ...rest);  // the first upload is the page's (page.js keeps the same)
     if (name === "aVertexTangent") rec.tangents = data.get(bound) || null;
     if (name === "aVertexBitangent") {
-      rec.bitangents = data.get(bound) || null; send();
+      rec.bitangents = data.get(bound) || null; posted = true; send();
       if (QUIET) { P.drawElements = P.drawArrays = function () {}; }  // the result is posted: draw no frame
     }
     return orig.call(this, loc, ...rest);
@@ -112,11 +113,13 @@ class CoursePage:
 
     def run(self, overrides: dict[str, bytes], timeout_s: float = 20.0, textures: bool = True) -> PageRun:
         """The page with ``overrides`` (path in the page folder -> bytes) in place of its files.
-        ``textures=False`` runs it for what the recorder records alone: the assets' textures and
-        cube map are answered 404 and no frame is drawn once the result is posted. That result
-        is posted in the first frame, before a texture could be drawn (tests/test_page_semantics.py
-        holds the two runs equal); it spares Chromium fetching and decoding 13 MB of images and
-        SwiftShader its frames, about 1 s of CPU of a run's 3.5."""
+        ``textures=False`` runs it for what the recorder records alone: the assets' files (its
+        textures and cube map) are answered 404 and no frame is drawn once the result is posted.
+        That result is posted within ``main()``, synchronously, where the page uploads its
+        buffers, so no image's ``onload`` can run before it (tests/test_page_semantics.py holds
+        the two runs equal); it spares Chromium fetching and decoding 13 MB of images and
+        SwiftShader its frames, about 1 s of CPU of a run's 3.5. The tangents and bitangents
+        are the first upload's, posted once; an error after them posts again."""
         out = PageRun()
         got: dict[str, str] = {}
         context = self._browser.new_context(viewport={"width": 1200, "height": 900})

@@ -17,7 +17,7 @@ from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from typing import Any
 
 PAGE = b"<!doctype html><body></body>"
-MAX_POST = 1 << 28  # the pixels of a 8192x8192 RGBA frame: no page of vc10's posts more
+TIMEOUT_S = 60.0  # a connection idle this long is dropped (a page sends its frame's requests at once)
 
 
 class Loopback:
@@ -25,6 +25,7 @@ class Loopback:
 
     def __init__(self) -> None:
         self._frames: dict[str, dict[str, bytes]] = {}
+        self._expect: dict[str, int] = {}  # the pixels' length each frame posts
         self._posted: dict[str, bytes] = {}
         self._lock = threading.Lock()
         self._server = ThreadingHTTPServer(("127.0.0.1", 0), _handler(self))
@@ -36,12 +37,13 @@ class Loopback:
     def origin(self) -> str:
         return f"http://127.0.0.1:{self._server.server_address[1]}"
 
-    def frame(self, files: dict[str, bytes]) -> str:
+    def frame(self, files: dict[str, bytes], pixels: int) -> str:
         """Serve ``files`` (name -> bytes) under a new token; returns the frame's page URL, whose
-        ``data/NAME`` are the files and ``pixels`` takes one POST (:meth:`take`)."""
+        ``data/NAME`` are the files and ``pixels`` takes one POST of exactly ``pixels`` bytes
+        (:meth:`take`)."""
         token = secrets.token_urlsafe(16)
         with self._lock:
-            self._frames[token] = files
+            self._frames[token], self._expect[token] = files, pixels
         return f"{self.origin}/{token}/index.html"
 
     def take(self, url: str) -> bytes | None:
@@ -49,6 +51,7 @@ class Loopback:
         token = url.split("/")[3]
         with self._lock:
             self._frames.pop(token, None)
+            self._expect.pop(token, None)
             return self._posted.pop(token, None)
 
     def close(self) -> None:
@@ -65,9 +68,16 @@ class Loopback:
             return PAGE
         return files.get(name[len("data/") :]) if name.startswith("data/") else None
 
-    def _post(self, token: str, name: str, body: bytes) -> bool:
+    def _expected(self, token: str, name: str) -> int | None:
+        """The length a POST to ``token``/``name`` must have, or None: nothing is taken there."""
         with self._lock:
-            if name != "pixels" or token not in self._frames or token in self._posted:
+            if name != "pixels" or token in self._posted:
+                return None
+            return self._expect.get(token)
+
+    def _post(self, token: str, body: bytes) -> bool:
+        with self._lock:
+            if token not in self._expect or token in self._posted:
                 return False
             self._posted[token] = body
             return True
@@ -75,6 +85,8 @@ class Loopback:
 
 def _handler(owner: Loopback) -> Any:
     class Handler(BaseHTTPRequestHandler):
+        timeout = TIMEOUT_S
+
         def _parts(self) -> tuple[str, str]:
             token, _, name = self.path.lstrip("/").partition("/")
             return token, name
@@ -96,12 +108,20 @@ def _handler(owner: Loopback) -> Any:
 
         def do_POST(self) -> None:  # noqa: N802
             token, name = self._parts()
-            length = int(self.headers.get("Content-Length") or 0)
-            if not 0 < length <= MAX_POST:
+            expect = owner._expected(token, name)  # before a byte of the body is read
+            if expect is None:
+                self._reply(404)
+                return
+            try:
+                length = int(self.headers.get("Content-Length") or "")
+            except ValueError:
+                self._reply(400)
+                return
+            if length != expect:
                 self._reply(413)
                 return
             body = self.rfile.read(length)
-            self._reply(204 if owner._post(token, name, body) else 404)
+            self._reply(204 if len(body) == length and owner._post(token, body) else 400)
 
         def log_message(self, *args: object) -> None:  # nothing printed for a frame's requests
             pass
