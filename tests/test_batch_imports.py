@@ -18,9 +18,13 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from vc10.browser.glmatrix import gl_matrix_path
 from vc10.grading.options import GradingOptions
 from vc10.grading.outcome import RESULT_FILE
+
+pytestmark = pytest.mark.gl  # each test grades, on a GL context of the child's own
 
 SUBMISSIONS = Path(__file__).parent / "submissions"
 
