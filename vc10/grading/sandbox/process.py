@@ -164,32 +164,38 @@ GRADER_MODULES = (
     "glcontext.egl",
     "numpy.random",
     "numpy.ma",
+    "ctypes.util",
+    "importlib.readers",  # on 3.11 with importlib.resources.readers
+    "encodings.ascii",
+    "vc10._shaders",
+)
+"""What a warm child imports (the fork server before it forks; a prestarted child once its V8
+child is on its way): the grader and what it imports on the way, and what every grade imported
+later (the context's module and EGL's library lookup, the probes' random cases, numpy's masked
+arrays, the shaders' package as a resource, the codec of the mesh's text)."""
+
+FORK_SERVER_MODULES = (
+    *GRADER_MODULES,
     "PIL.Image",
     "PIL.BmpImagePlugin",  # the five formats Pillow loads first when it saves to a stream
     "PIL.GifImagePlugin",
     "PIL.JpegImagePlugin",
     "PIL.PpmImagePlugin",
     "PIL.PngImagePlugin",
-    "ctypes.util",
-    "importlib.readers",  # on 3.11 with importlib.resources.readers
-    "encodings.ascii",
     "encodings.cp437",
-    "vc10._shaders",
     "vc10._assets",
     "argparse",  # multiprocessing runs the main module of the parent, vc10.cli, again in each child
     "pkgutil",
+    "vc10.grading.sandbox.forkwarm",  # last: the page's Node found once for every child
 )
-"""What a warm child imports (the fork server before it forks; a prestarted child once its V8
-child is on its way): the grader and what it imports on the way, and what a grade imported
-later (the context's module and EGL's library lookup, the probes' random cases, numpy's masked
-arrays, Pillow for the thumbnails, the shaders' and vc10's own scene's packages as resources,
-the codecs of the mesh's text and of a zip's names: 33 ms a child before the sixth round, 29 ms
-more then). ``tests/test_batch_imports.py`` grades a hand-in after importing
-:data:`FORK_SERVER_MODULES` and fails on any module imported after them."""
-
-FORK_SERVER_MODULES = (*GRADER_MODULES, "vc10.grading.sandbox.forkwarm")
-"""What a batch's fork server imports: the grader's modules, then what every forked child would
-find for itself (the page's Node and its version, :mod:`vc10.grading.sandbox.forkwarm`)."""
+"""What a batch's fork server imports: the grader's modules, what a batch's children import
+besides (Pillow for the overview's thumbnails, a zip's names' codec, vc10's own scene, what
+multiprocessing's re-run of the parent's main module imports), then what every forked child would
+find for itself (the page's Node and its version, :mod:`vc10.grading.sandbox.forkwarm`). Together
+29 ms of CPU a child more than before the sixth round (33 ms before it). A single ``vc10 grade``'s
+prestarted child imports :data:`GRADER_MODULES` alone: Pillow only where it writes a picture.
+``tests/test_batch_imports.py`` grades a hand-in after importing these and fails on any module
+imported after them."""
 
 
 class Prestart:
