@@ -114,27 +114,8 @@ def test_render_with_the_chromium_backend_writes_the_browsers_frame(tmp_path, br
     """`vc10 render --backend chromium` end to end: Chromium started by the command, the frame's
     inputs and pixels over its loopback server, the PNG the same as this module's browser draws."""
     out = tmp_path / "f.png"
-    r = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "vc10.cli",
-            "render",
-            "--backend",
-            "chromium",
-            "--size",
-            "64x48",
-            "--aa",
-            "none",
-            "--time",
-            "3",
-            "--out",
-            str(out),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    command = ["render", "--backend", "chromium", "--size", "64x48", "--aa", "none", "--time", "3", "--out", str(out)]
+    r = subprocess.run([sys.executable, "-m", "vc10.cli", *command], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert "chromium" in r.stdout and "64x48" in r.stdout, r.stdout
     expected = browser.render(vc10.default_scene(size=(64, 48)), 3.0)
