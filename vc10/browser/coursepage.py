@@ -74,7 +74,7 @@ class PageRun:
     errors: list[str] = field(default_factory=list)  # uncaught exceptions of the page
     alerts: list[str] = field(default_factory=list)  # what the page's alert() showed (a shader that fails)
     hung: bool = False  # the page's script did not reach its uploads in time
-    served: list[str] = field(default_factory=list)  # the files it asked for and was given, by path
+    served: list[str] = field(default_factory=list)  # the files it asked for and was given, by their path in the page
     refused: list[str] = field(default_factory=list)  # the files it asked for and got a 404 for
 
     def recorded(self) -> tuple[object, ...]:
@@ -99,16 +99,16 @@ class CoursePage:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-    def _file(self, rel: str, overrides: dict[str, bytes], textures: bool = True) -> bytes | Path | None:
-        """An override's bytes, else the page's or (``textures``) the assets' file, by path (the
-        same cost as its bytes: Playwright's Python client reads a ``path=`` file and sends it
+    def _file(self, rel: str, overrides: dict[str, bytes], textures: bool = True) -> bytes | None:
+        """An override's bytes, else the page's or (``textures``) the assets' file. (A route's
+        ``path=`` would cost the same: Playwright's Python client reads the file and sends it
         base64-encoded as it sends ``body=``; the page stays on its own origin, which a server on
-        127.0.0.1, a secure context, would not be)."""
+        127.0.0.1, a secure context, would not be.)"""
         if rel in overrides:
             return overrides[rel]
         for root in (self.page_dir, self.assets if textures else None):
             if root is not None and (root / rel).is_file() and (root / rel).resolve().is_relative_to(root.resolve()):
-                return root / rel
+                return (root / rel).read_bytes()
         return None
 
     def run(self, overrides: dict[str, bytes], timeout_s: float = 20.0, textures: bool = True) -> PageRun:
@@ -150,11 +150,7 @@ class CoursePage:
                     return
                 out.served.append(rel)
                 kind = "text/javascript" if rel.endswith((".js", ".mjs")) else mimetypes.guess_type(rel)[0]
-                headers = {"Content-Type": kind or "application/octet-stream"}
-                if isinstance(body, Path):
-                    route.fulfill(status=200, path=body, headers=headers)
-                else:
-                    route.fulfill(status=200, body=body, headers=headers)
+                route.fulfill(status=200, body=body, headers={"Content-Type": kind or "application/octet-stream"})
 
             def alert(dialog: Any) -> None:
                 out.alerts.append(dialog.message)

@@ -24,8 +24,7 @@ class Loopback:
     """One HTTP server on 127.0.0.1 for a renderer's frames (:meth:`frame`), on its own thread."""
 
     def __init__(self) -> None:
-        self._frames: dict[str, dict[str, bytes]] = {}
-        self._expect: dict[str, int] = {}  # the pixels' length each frame posts
+        self._frames: dict[str, tuple[dict[str, bytes], int]] = {}  # token -> files, the pixels' length
         self._posted: dict[str, bytes] = {}
         self._lock = threading.Lock()
         self._server = ThreadingHTTPServer(("127.0.0.1", 0), _handler(self))
@@ -43,7 +42,7 @@ class Loopback:
         (:meth:`take`)."""
         token = secrets.token_urlsafe(16)
         with self._lock:
-            self._frames[token], self._expect[token] = files, pixels
+            self._frames[token] = files, pixels
         return f"{self.origin}/{token}/index.html"
 
     def take(self, url: str) -> bytes | None:
@@ -51,7 +50,6 @@ class Loopback:
         token = url.split("/")[3]
         with self._lock:
             self._frames.pop(token, None)
-            self._expect.pop(token, None)
             return self._posted.pop(token, None)
 
     def close(self) -> None:
@@ -61,9 +59,10 @@ class Loopback:
 
     def _get(self, token: str, name: str) -> bytes | None:
         with self._lock:
-            files = self._frames.get(token)
-        if files is None:
+            frame = self._frames.get(token)
+        if frame is None:
             return None
+        files = frame[0]
         if name == "index.html":
             return PAGE
         return files.get(name[len("data/") :]) if name.startswith("data/") else None
@@ -71,13 +70,12 @@ class Loopback:
     def _expected(self, token: str, name: str) -> int | None:
         """The length a POST to ``token``/``name`` must have, or None: nothing is taken there."""
         with self._lock:
-            if name != "pixels" or token in self._posted:
-                return None
-            return self._expect.get(token)
+            frame = self._frames.get(token)
+            return frame[1] if frame is not None and name == "pixels" and token not in self._posted else None
 
     def _post(self, token: str, body: bytes) -> bool:
         with self._lock:
-            if token not in self._expect or token in self._posted:
+            if token not in self._frames or token in self._posted:
                 return False
             self._posted[token] = body
             return True

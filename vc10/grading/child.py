@@ -44,13 +44,17 @@ def _thumbnails(grader: Any, source: Any, work: Path, width: int = 480) -> dict[
 
 def _thumbnail_png(bench: Any, source: Any, t: float, width: int) -> bytes:
     """``source``'s frame at ``t``, ``width`` pixels wide, as PNG bytes: the solution's from the
-        disk cache, where the first hand-in of the machine put it (the same picture for every
-        hand-in of a class: a PNG encoding, about 17 ms, saved on each). Its key is the frame's
+    disk cache, where the first hand-in of the machine put it (the same picture for every hand-in
+    of a class: a PNG encoding, about 17 ms, saved on each). Its key is the frame's
     (``vc10.core.framecache``) and what makes the picture of it: this function's and
     ``opaque_rgba8``'s source, Pillow's and zlib's versions."""
+    import hashlib
+    import inspect
     import io
+    import zlib
 
     import numpy as np
+    import PIL
     from PIL import Image
 
     from vc10.compare.artifacts import opaque_rgba8
@@ -65,19 +69,15 @@ def _thumbnail_png(bench: Any, source: Any, t: float, width: int) -> bytes:
 
     if source.digest != bench.reference.digest:
         return build()["png"].tobytes()
-    import hashlib
-    import inspect
-    import zlib
-
-    import PIL
-
     made_by = inspect.getsource(_thumbnail_png) + inspect.getsource(opaque_rgba8)
-    disk, scene = bench.renderer.cache.disk, bench.scene_for(source, "real")
     stored = (
         f"thumbnail: the opaque frame {width} pixels wide (Pillow's BOX), PNG; Pillow {PIL.__version__}, "
         f"zlib {zlib.ZLIB_RUNTIME_VERSION}, {hashlib.sha256(made_by.encode()).hexdigest()[:16]}"
     )
-    return cached_arrays(bench.renderer, disk, scene, t, bench.options, build, stored)["png"].tobytes()
+    scene = bench.scene_for(source, "real")
+    return cached_arrays(bench.renderer, bench.renderer.cache.disk, scene, t, bench.options, build, stored)[
+        "png"
+    ].tobytes()
 
 
 def _full_folder(filename: Any, work: Path) -> Path:
