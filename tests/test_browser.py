@@ -28,15 +28,20 @@ def browser(chromium):
 
 
 @pytest.fixture(scope="module")
-def course_parity(browser, session_renderer, exercise) -> dict:
+def course_parity(browser, session_ctx, session_renderer, exercise) -> dict:
     """The course scene (the solution's shaders) without antialiasing at 0, 3 and 6.3 s, drawn by
     Chromium and by vc10, with their parity rows: by time, (row, Chromium's frame, vc10's). Two of
     those frames are also what the course page's own frames are held to below: drawn once (the
-    tests that read them are one xdist group, tests/conftest.py)."""
+    tests that read them are one xdist group, tests/conftest.py). The GL error state is checked
+    as the ``ctx`` fixture checks it, so that an error these draws left is not the next test's."""
     from vc10.study import parity
 
+    with session_ctx:
+        assert session_ctx.error == "GL_NO_ERROR", "a GL error was pending before the course's parity frames"
     frames: list = []
     parity.parity(vc10.course_scene(exercise), [0.0, 3.0, 6.3], ["none"], browser, session_renderer, frames)
+    with session_ctx:
+        assert session_ctx.error == "GL_NO_ERROR", "the course's parity frames left a GL error behind"
     return {row.t: (row, web, gl) for row, web, gl in frames}
 
 

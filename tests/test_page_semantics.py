@@ -10,6 +10,8 @@ and the tangent test passes exactly where the page uploads the course solution's
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 import pytest
 
@@ -272,6 +274,34 @@ def test_the_recorder_says_the_same_without_the_textures_and_the_frames(name, pa
     assert not set(TEXTURES) & set(full.refused) and not set(TEXTURES) & set(quiet.served), (full.refused, quiet.served)
     assert full.recorded() == quiet.recorded()
     assert not full.hung and (full.tangents or full.errors or full.alerts), (full.errors, full.alerts)
+
+
+def test_a_kept_page_records_what_a_fresh_page_records(page, course, exercise):
+    """``CoursePage`` keeps a run's page for the next run (a new document in a warm renderer):
+    the run before it can leave nothing behind. Here it writes the origin's storage and queues a
+    throw; the run after it, which throws where it finds that storage, records what a fresh
+    browser's page records."""
+    from vc10.browser.coursepage import CoursePage
+
+    _, ex11, _, _ = course
+    before = _ex11(
+        ex11, _top("localStorage.setItem('vc10-kept', '1'); setTimeout(() => { throw new Error('late'); }, 0);")
+    )
+    after = _ex11(
+        ex11, _top("if (localStorage.getItem('vc10-kept')) { throw new Error('the run before left its storage'); }")
+    )
+    first = page.run({"ex11.js": before}, textures=False)
+    assert first.tangents and not first.hung, first.errors
+    kept = page.run({"ex11.js": after}, textures=False)
+
+    def fresh_run():  # a second Playwright on its own thread (one per thread)
+        with CoursePage(exercise / "page", exercise) as fresh_page:
+            return fresh_page.run({"ex11.js": after}, textures=False)
+
+    with ThreadPoolExecutor(1) as pool:
+        fresh = pool.submit(fresh_run).result()
+    assert fresh.tangents and not fresh.errors, fresh.errors
+    assert kept.recorded() == fresh.recorded(), kept.errors
 
 
 def _browser_right(run, reference, course) -> bool:

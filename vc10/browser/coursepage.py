@@ -23,6 +23,7 @@ from vc10.browser.chromium import launch
 
 ORIGIN = "http://course.invalid"
 GL_MATRIX_URL = "https://cdnjs.cloudflare.com/ajax/libs/gl-matrix/2.8.1/gl-matrix-min.js"
+_HTML = {"Content-Type": "text/html"}
 
 # Runs before the page's scripts. The results leave by a POST whose functions are captured here,
 # before any script of the student's could replace them; a page that hangs posts nothing. QUIET
@@ -83,11 +84,22 @@ class PageRun:
 
 
 class CoursePage:
-    """One headless Chromium for many runs of the course page."""
+    """One headless Chromium for many runs of the course page.
+
+    A run's page is kept for the next run of the same kind (``textures``) where it ended as a
+    page ends, its result posted: the next run navigates it to the page again, a new document
+    (the renderer process, the GPU process's SwiftShader and V8's compiled scripts stay warm,
+    about half of a run's CPU: 2.85 -> 1.2-1.5 s measured, the course's template). Between the two
+    the page is taken to an empty document of the page's own origin (the same site, so the same
+    renderer; the run's document, its timers and its requests gone), its routes are removed and
+    the origin's storage is cleared; a run that hung, or failed, closes its context and the next
+    starts a fresh one. tests/test_page_semantics.py holds a kept page's result equal to a fresh
+    browser's after a run that wrote storage and queued a throw."""
 
     def __init__(self, page_dir: Path, assets: Path | None = None, executable: str | None = None) -> None:
         self.page_dir, self.assets = page_dir, assets
         self._pw, self._browser, self._gl_matrix = launch("the course page", executable)
+        self._kept: dict[bool, tuple[Any, Any]] = {}  # textures -> (context, page) of the last run that ended
 
     def close(self) -> None:
         self._browser.close()
@@ -111,6 +123,25 @@ class CoursePage:
                 return (root / rel).read_bytes()
         return None
 
+    def _page(self, textures: bool) -> tuple[Any, Any]:
+        """The kept context and page for runs of this kind, else new ones with the recorder."""
+        if textures in self._kept:
+            return self._kept.pop(textures)
+        context = self._browser.new_context(viewport={"width": 1200, "height": 900})
+        page = context.new_page()
+        page.add_init_script(_RECORDER.replace("QUIET", "false" if textures else "true"))
+        return context, page
+
+    def _keep(self, textures: bool, context: Any, page: Any) -> None:
+        """``page`` made ready for the next run: its document gone, its origin's storage cleared."""
+        page.route(f"{ORIGIN}/__vc10/blank", lambda route: route.fulfill(status=200, body="", headers=_HTML))
+        page.goto(f"{ORIGIN}/__vc10/blank", wait_until="commit")  # the same site: the same renderer
+        page.unroute_all(behavior="ignoreErrors")
+        cdp = context.new_cdp_session(page)
+        cdp.send("Storage.clearDataForOrigin", {"origin": ORIGIN, "storageTypes": "all"})
+        cdp.detach()
+        self._kept[textures] = (context, page)
+
     def run(self, overrides: dict[str, bytes], timeout_s: float = 20.0, textures: bool = True) -> PageRun:
         """The page with ``overrides`` (path in the page folder -> bytes) in place of its files.
         ``textures=False`` runs it for what the recorder records alone: the assets' files (its
@@ -122,43 +153,42 @@ class CoursePage:
         are the first upload's, posted once; an error after them posts again."""
         out = PageRun()
         got: dict[str, str] = {}
-        context = self._browser.new_context(viewport={"width": 1200, "height": 900})
-        page = context.new_page()
+        context, page = self._page(textures)
+
+        def serve(route: Any) -> None:
+            url = route.request.url
+            if url == f"{ORIGIN}/__vc10/result":
+                got["result"] = route.request.post_data
+                route.fulfill(status=204, body="")
+                return
+            if url == GL_MATRIX_URL:
+                route.fulfill(
+                    status=200,
+                    body=self._gl_matrix,
+                    headers={"Content-Type": "text/javascript", "Access-Control-Allow-Origin": "*"},
+                )
+                return
+            if not url.startswith(ORIGIN + "/"):
+                route.fulfill(status=404, body="")
+                return
+            rel = url[len(ORIGIN) + 1 :].split("?")[0]
+            body = self._file(rel, overrides, textures)
+            if body is None:
+                out.refused.append(rel)
+                route.fulfill(status=404, body="")
+                return
+            out.served.append(rel)
+            kind = "text/javascript" if rel.endswith((".js", ".mjs")) else mimetypes.guess_type(rel)[0]
+            route.fulfill(status=200, body=body, headers={"Content-Type": kind or "application/octet-stream"})
+
+        def alert(dialog: Any) -> None:
+            out.alerts.append(dialog.message)
+            dialog.dismiss()
+
+        ended = False
         try:
-
-            def serve(route: Any) -> None:
-                url = route.request.url
-                if url == f"{ORIGIN}/__vc10/result":
-                    got["result"] = route.request.post_data
-                    route.fulfill(status=204, body="")
-                    return
-                if url == GL_MATRIX_URL:
-                    route.fulfill(
-                        status=200,
-                        body=self._gl_matrix,
-                        headers={"Content-Type": "text/javascript", "Access-Control-Allow-Origin": "*"},
-                    )
-                    return
-                if not url.startswith(ORIGIN + "/"):
-                    route.fulfill(status=404, body="")
-                    return
-                rel = url[len(ORIGIN) + 1 :].split("?")[0]
-                body = self._file(rel, overrides, textures)
-                if body is None:
-                    out.refused.append(rel)
-                    route.fulfill(status=404, body="")
-                    return
-                out.served.append(rel)
-                kind = "text/javascript" if rel.endswith((".js", ".mjs")) else mimetypes.guess_type(rel)[0]
-                route.fulfill(status=200, body=body, headers={"Content-Type": kind or "application/octet-stream"})
-
-            def alert(dialog: Any) -> None:
-                out.alerts.append(dialog.message)
-                dialog.dismiss()
-
             page.on("dialog", alert)
             page.route("**/*", serve)
-            page.add_init_script(_RECORDER.replace("QUIET", "false" if textures else "true"))
             page.goto(f"{ORIGIN}/index.html", wait_until="commit")
             waited = 0.0
             while "result" not in got and waited < timeout_s:
@@ -170,9 +200,14 @@ class CoursePage:
                 rec = json.loads(got["result"])
                 out.fragment_sources = [s["source"] for s in rec["shaders"] if s["type"] == "fragment"]
                 out.tangents, out.bitangents, out.errors = rec["tangents"], rec["bitangents"], rec["errors"]
+                self._keep(textures, context, page)
+                page.remove_listener("dialog", alert)
+                ended = True
         finally:
-            try:
-                context.close()
-            except Exception:
-                pass
+            if not ended:  # a page that hangs, or a run that failed: nothing of it is used again
+                self._kept.pop(textures, None)
+                try:
+                    context.close()
+                except Exception:
+                    pass
         return out
