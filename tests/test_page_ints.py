@@ -110,8 +110,9 @@ def drawn(exercise, tmp_path_factory):
     ``BrowserRenderer`` for the module, on a thread of its own (Playwright's sync API allows one
     a thread: the course page's is on this one). The frames are compared with each other, so the
     scene's two textures and six cube-map faces are the course's at 128 px (the edits here turn
-    the reflection on or off, drawn from the same cube map): at 1024 px they crossed Playwright's
-    pipe base64-encoded, 34 MB a frame, about 5 s of CPU of the 9 s a case took."""
+    the reflection on or off, drawn from the same cube map): at 1024 px a frame took 2.7 s of CPU
+    against 1.5 s at 128 px (decoding and uploading eight images; measured with the loopback
+    server, which no longer sends them base64-encoded through Playwright's pipe)."""
     from concurrent.futures import ThreadPoolExecutor
 
     from PIL import Image
