@@ -278,30 +278,44 @@ def test_the_recorder_says_the_same_without_the_textures_and_the_frames(name, pa
 
 def test_a_kept_page_records_what_a_fresh_page_records(page, course, exercise):
     """``CoursePage`` keeps a run's page for the next run (a new document in a warm renderer):
-    the run before it can leave nothing behind. Here it writes the origin's storage and queues a
-    throw; the run after it, which throws where it finds that storage, records what a fresh
-    browser's page records."""
+    the run before it leaves nothing the next can read. Here it writes every kind of state a
+    page keeps (local and session storage, a cookie, ``window.name``); the run after it, which
+    throws where it finds any, records what a new browser's page records. A run that opens a
+    window is not kept."""
     from vc10.browser.coursepage import CoursePage
 
     _, ex11, _, _ = course
-    before = _ex11(
-        ex11, _top("localStorage.setItem('vc10-kept', '1'); setTimeout(() => { throw new Error('late'); }, 0);")
+    leave = "localStorage.a = 1; sessionStorage.a = 1; document.cookie = 'a=1'; window.name = 'a';"
+    find = (
+        "if (localStorage.a || sessionStorage.a || document.cookie || window.name)"
+        " { throw new Error('the run before left ' + [localStorage.a, sessionStorage.a, document.cookie, window.name]); }"
     )
-    after = _ex11(
-        ex11, _top("if (localStorage.getItem('vc10-kept')) { throw new Error('the run before left its storage'); }")
-    )
-    first = page.run({"ex11.js": before}, textures=False)
-    assert first.tangents and not first.hung, first.errors
-    kept = page.run({"ex11.js": after}, textures=False)
+    first = page.run({"ex11.js": _ex11(ex11, _top(leave))}, textures=False)
+    assert first.tangents and not first.errors, first.errors
+    kept = page.run({"ex11.js": _ex11(ex11, _top(find))}, textures=False)
 
     def fresh_run():  # a second Playwright on its own thread (one per thread)
         with CoursePage(exercise / "page", exercise) as fresh_page:
-            return fresh_page.run({"ex11.js": after}, textures=False)
+            return fresh_page.run({"ex11.js": _ex11(ex11, _top(find))}, textures=False)
 
     with ThreadPoolExecutor(1) as pool:
         fresh = pool.submit(fresh_run).result()
+    assert kept.kept and not fresh.kept
     assert fresh.tangents and not fresh.errors, fresh.errors
     assert kept.recorded() == fresh.recorded(), kept.errors
+    opens = page.run({"ex11.js": _ex11(ex11, _top("window.open('');"))}, textures=False)
+    after = page.run({"ex11.js": _ex11(ex11, SOL)}, textures=False)
+    assert opens.kept and opens.tangents and not after.kept
+
+
+def test_a_page_that_hangs_after_its_result_gives_its_result_and_is_not_kept(page, course):
+    """Its renderer never commits the empty document the page is kept on: the run still
+    returns what the page recorded, and the next run gets a new context."""
+    _, ex11, _, _ = course
+    hangs = page.run({"ex11.js": _ex11(ex11, _top("setTimeout(() => { for (;;) {} }, 0);"))}, textures=False)
+    after = page.run({"ex11.js": _ex11(ex11, SOL)}, textures=False)
+    assert hangs.tangents and not hangs.hung and not hangs.errors, (hangs.hung, hangs.errors)
+    assert after.tangents and not after.kept
 
 
 def _browser_right(run, reference, course) -> bool:

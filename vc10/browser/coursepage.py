@@ -77,6 +77,7 @@ class PageRun:
     hung: bool = False  # the page's script did not reach its uploads in time
     served: list[str] = field(default_factory=list)  # the files it asked for and was given, by their path in the page
     refused: list[str] = field(default_factory=list)  # the files it asked for and got a 404 for
+    kept: bool = False  # run in the page an earlier run left (CoursePage's ``keep``), not a new context
 
     def recorded(self) -> tuple[object, ...]:
         """What the recorder and the page's dialogs said: every field but the files'."""
@@ -86,18 +87,23 @@ class PageRun:
 class CoursePage:
     """One headless Chromium for many runs of the course page.
 
-    A run's page is kept for the next run of the same kind (``textures``) where it ended as a
-    page ends, its result posted: the next run navigates it to the page again, a new document
-    (the renderer process, the GPU process's SwiftShader and V8's compiled scripts stay warm,
-    about half of a run's CPU: 2.85 -> 1.2-1.5 s measured, the course's template). Between the two
-    the page is taken to an empty document of the page's own origin (the same site, so the same
-    renderer; the run's document, its timers and its requests gone), its routes are removed and
-    the origin's storage is cleared; a run that hung, or failed, closes its context and the next
-    starts a fresh one. tests/test_page_semantics.py holds a kept page's result equal to a fresh
-    browser's after a run that wrote storage and queued a throw."""
+    ``keep`` (the default): a run that ended as a page ends (its result posted, no window
+    opened) leaves its page for the next run of the same kind (``textures``), which navigates
+    it to the page again: a new document in a renderer that stays warm, with the GPU process's
+    SwiftShader and V8's compiled scripts: ``scripts/bench_coursepage.py`` measured a run's
+    machine CPU 2.43 -> 1.32 s (0.54) and its wall 1.23 -> 0.77 s (0.63). Between the two runs the page is taken to an empty
+    document of the page's own origin (the same site, so the same renderer: the run's document,
+    its timers and its pending requests end there), ``window.name`` is emptied and the origin's
+    storage cleared (cookies, local and session storage, IndexedDB). What still differs from a
+    new context is the tab's ``history.length``, which grows by two a run; neither the course's
+    page nor any case here reads it. A run that hung, failed or opened a window closes its
+    context, and the next run starts a new one. tests/test_page_semantics.py holds a kept page's
+    result equal to a new browser's after a run that left state of each kind behind."""
 
-    def __init__(self, page_dir: Path, assets: Path | None = None, executable: str | None = None) -> None:
-        self.page_dir, self.assets = page_dir, assets
+    def __init__(
+        self, page_dir: Path, assets: Path | None = None, executable: str | None = None, keep: bool = True
+    ) -> None:
+        self.page_dir, self.assets, self.keep = page_dir, assets, keep
         self._pw, self._browser, self._gl_matrix = launch("the course page", executable)
         self._kept: dict[bool, tuple[Any, Any]] = {}  # textures -> (context, page) of the last run that ended
 
@@ -123,24 +129,41 @@ class CoursePage:
                 return (root / rel).read_bytes()
         return None
 
-    def _page(self, textures: bool) -> tuple[Any, Any]:
-        """The kept context and page for runs of this kind, else new ones with the recorder."""
+    def _page(self, textures: bool) -> tuple[Any, Any, bool]:
+        """The kept context and page for runs of this kind (and True), else new ones with the recorder."""
         if textures in self._kept:
-            return self._kept.pop(textures)
+            return (*self._kept.pop(textures), True)
         context = self._browser.new_context(viewport={"width": 1200, "height": 900})
         page = context.new_page()
         page.add_init_script(_RECORDER.replace("QUIET", "false" if textures else "true"))
-        return context, page
+        return context, page, False
 
-    def _keep(self, textures: bool, context: Any, page: Any) -> None:
-        """``page`` made ready for the next run: its document gone, its origin's storage cleared."""
-        page.route(f"{ORIGIN}/__vc10/blank", lambda route: route.fulfill(status=200, body="", headers=_HTML))
-        page.goto(f"{ORIGIN}/__vc10/blank", wait_until="commit")  # the same site: the same renderer
-        page.unroute_all(behavior="ignoreErrors")
-        cdp = context.new_cdp_session(page)
-        cdp.send("Storage.clearDataForOrigin", {"origin": ORIGIN, "storageTypes": "all"})
-        cdp.detach()
+    def _keep(self, textures: bool, context: Any, page: Any) -> bool:
+        """``page`` made ready for the next run and kept: its document ended, ``window.name``
+        emptied, its origin's storage cleared. False (kept not) where the run opened a window or a
+        step fails (a page that hangs after its result: its renderer never commits the blank)."""
+        if not self.keep or len(context.pages) != 1:
+            return False
+        blank = f"{ORIGIN}/__vc10/blank"
+
+        def between(route: Any) -> None:  # registered last, so it answers before the run's route
+            if route.request.url == blank:
+                route.fulfill(status=200, body="", headers=_HTML)
+            else:
+                route.fulfill(status=404, body="")  # the old document's late requests
+
+        try:
+            page.route("**/*", between)
+            page.goto(blank, wait_until="commit", timeout=5000)  # the same site: the same renderer
+            page.unroute_all(behavior="ignoreErrors")
+            page.evaluate("window.name = ''")
+            cdp = context.new_cdp_session(page)
+            cdp.send("Storage.clearDataForOrigin", {"origin": ORIGIN, "storageTypes": "all"})
+            cdp.detach()
+        except Exception:
+            return False
         self._kept[textures] = (context, page)
+        return True
 
     def run(self, overrides: dict[str, bytes], timeout_s: float = 20.0, textures: bool = True) -> PageRun:
         """The page with ``overrides`` (path in the page folder -> bytes) in place of its files.
@@ -153,7 +176,7 @@ class CoursePage:
         are the first upload's, posted once; an error after them posts again."""
         out = PageRun()
         got: dict[str, str] = {}
-        context, page = self._page(textures)
+        context, page, out.kept = self._page(textures)
 
         def serve(route: Any) -> None:
             url = route.request.url
@@ -200,11 +223,10 @@ class CoursePage:
                 rec = json.loads(got["result"])
                 out.fragment_sources = [s["source"] for s in rec["shaders"] if s["type"] == "fragment"]
                 out.tangents, out.bitangents, out.errors = rec["tangents"], rec["bitangents"], rec["errors"]
-                self._keep(textures, context, page)
-                page.remove_listener("dialog", alert)
-                ended = True
+                page.remove_listener("dialog", alert)  # a dialog after the result is not this run's
+                ended = self._keep(textures, context, page)
         finally:
-            if not ended:  # a page that hangs, or a run that failed: nothing of it is used again
+            if not ended:  # a page that hangs, a run that failed or was not kept: nothing of it is used again
                 self._kept.pop(textures, None)
                 try:
                     context.close()
