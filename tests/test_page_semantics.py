@@ -210,6 +210,23 @@ JS_CASES = {
         "right",
     ),
     **{f"module: {k}": v for k, v in MODULE_CASES.items()},
+    # Errors and the first frame: the page draws where its upload is made and its render runs,
+    # whatever threw besides (a frame callback that throws is reported, the next still runs)
+    "a throw in a frame callback queued before the page's render": (
+        _top("requestAnimationFrame(() => { throw new Error('vc10 frame'); });"),
+        "right",
+    ),
+    "a throw at the top level after main()": (_end("throw new Error('vc10 after main');"), "right"),
+    "a throw in the second frame": (
+        _top("requestAnimationFrame(() => requestAnimationFrame(() => { throw new Error('vc10 second'); }));"),
+        "right",
+    ),
+    "render throws before it draws": (
+        lambda text: text.replace(
+            "function render(now) {", "function render(now) {\n    throw new Error('vc10 render');", 1
+        ),
+        "throws",
+    ),
 }
 
 
@@ -309,19 +326,24 @@ def test_a_kept_page_records_what_a_fresh_page_records(page, course, exercise):
 
 
 def test_a_page_that_hangs_after_its_result_gives_its_result_and_is_not_kept(page, course):
-    """Its renderer never commits the empty document the page is kept on: the run still
-    returns what the page recorded, and the next run gets a new context."""
+    """It hangs in its second frame, after the recorder's result: its renderer never commits the
+    empty document the page is kept on; the run still returns what the page recorded, and the
+    next run gets a new context."""
     _, ex11, _, _ = course
-    hangs = page.run({"ex11.js": _ex11(ex11, _top("setTimeout(() => { for (;;) {} }, 0);"))}, textures=False)
+    hangs = page.run(
+        {"ex11.js": _ex11(ex11, _top("requestAnimationFrame(() => requestAnimationFrame(() => { for (;;) {} }));"))},
+        textures=False,
+    )
     after = page.run({"ex11.js": _ex11(ex11, SOL)}, textures=False)
     assert hangs.tangents and not hangs.hung and not hangs.errors, (hangs.hung, hangs.errors)
     assert after.tangents and not after.kept
 
 
 def _browser_right(run, reference, course) -> bool:
-    """The page uploads the solution's tangents: finite everywhere, equal (1e-4) at every vertex
-    that no triangle with degenerate UVs touches (those have no tangent; the solution adds a, b)."""
-    if run.hung or run.errors or run.tangents is None or run.bitangents is None:
+    """The page uploads the solution's tangents and draws with them in its first frame (an error
+    that stops neither is its console's): finite everywhere, equal (1e-4) at every vertex that
+    no triangle with degenerate UVs touches (those have no tangent; the solution adds a, b)."""
+    if run.hung or not run.drew or run.tangents is None or run.bitangents is None:
         return False
     _, _, obj, inp = course
     t, b = np.array(run.tangents).reshape(-1, 3), np.array(run.bitangents).reshape(-1, 3)
@@ -362,6 +384,12 @@ def test_the_tangent_task_passes_exactly_where_the_course_page_computes_right_ta
     except javascript.JSTaskError as exc:
         vc10, said = False, str(exc)
     assert vc10 == browser, (name, said)
+    if vc10 and run.errors:  # the page threw and still drew: vc10 says the error, as its console does
+        page_error = ran.page.error if ran.page is not None else None
+        assert page_error is not None and any(e.split(": ", 1)[-1] in page_error.message for e in run.errors), (
+            run.errors,
+            page_error,
+        )
     if what == "hangs":
         assert "did not finish" in said and "reuses its counter i" in said
     if what == "waits":  # the module waits for ever: the page neither ends nor draws

@@ -25,20 +25,27 @@ ORIGIN = "http://course.invalid"
 GL_MATRIX_URL = "https://cdnjs.cloudflare.com/ajax/libs/gl-matrix/2.8.1/gl-matrix-min.js"
 _HTML = {"Content-Type": "text/html"}
 
-# Runs before the page's scripts. The results leave by a POST whose functions are captured here,
-# before any script of the student's could replace them; a page that hangs posts nothing. QUIET
-# (a run of the recorder alone, ``CoursePage.run(textures=False)``): no frame is drawn once the
-# result is posted.
+# Runs before the page's scripts. The result leaves by one POST whose functions are captured here,
+# before any script of the student's could replace them; a page that hangs posts nothing. It is
+# posted where an error comes before the page's upload of the tangents (the page then never
+# uploads), else once the first animation frame after that upload has run (a timer queued by a
+# frame callback of the recorder's, which runs after the frame's every callback): the uploads,
+# whether the page drew with them in that frame (``drew``), and every error up to then, as vc10's
+# page run records them (``vc10/grading/sandbox/page.js``: the file, then the first frame). QUIET
+# (a run of the recorder alone, ``CoursePage.run(textures=False)``): the draw calls after the
+# upload are recorded, not drawn.
 _RECORDER = """
 (() => {
   const stringify = JSON.stringify, post = window.fetch.bind(window);
-  const rec = {shaders: [], tangents: null, bitangents: null, errors: []};
-  const send = () => post("/__vc10/result", {method: "POST", body: stringify(rec)});
-  window.addEventListener("error", (e) => { rec.errors.push(String(e.message)); send(); });
-  window.addEventListener("unhandledrejection", (e) => { rec.errors.push(String(e.reason)); send(); });
+  const frame = window.requestAnimationFrame.bind(window), later = window.setTimeout.bind(window);
+  const rec = {shaders: [], tangents: null, bitangents: null, errors: [], drew: false};
+  let uploaded = false, sent = false;
+  const send = () => { if (!sent) { sent = true; post("/__vc10/result", {method: "POST", body: stringify(rec)}); } };
+  window.addEventListener("error", (e) => { rec.errors.push(String(e.message)); if (!uploaded) send(); });
+  window.addEventListener("unhandledrejection", (e) => { rec.errors.push(String(e.reason)); if (!uploaded) send(); });
   const P = WebGLRenderingContext.prototype;
   const types = new WeakMap(), data = new WeakMap(), names = {};
-  let bound = null, posted = false;
+  let bound = null;
   const wrap = (name, f) => { const orig = P[name]; P[name] = function (...args) { return f.call(this, orig, ...args); }; };
   wrap("createShader", function (orig, type) { const s = orig.call(this, type); types.set(s, type); return s; });
   wrap("shaderSource", function (orig, s, src) {
@@ -53,14 +60,20 @@ _RECORDER = """
   wrap("getAttribLocation", function (orig, p, name) { const l = orig.call(this, p, name); names[l] = name; return l; });
   wrap("vertexAttribPointer", function (orig, loc, ...rest) {
     const name = names[loc];
-    if (posted) return orig.call(this, loc, ...rest);  // the first upload is the page's (page.js keeps the same)
+    if (uploaded) return orig.call(this, loc, ...rest);  // the first upload is the page's (page.js keeps the same)
     if (name === "aVertexTangent") rec.tangents = data.get(bound) || null;
     if (name === "aVertexBitangent") {
-      rec.bitangents = data.get(bound) || null; posted = true; send();
-      if (QUIET) { P.drawElements = P.drawArrays = function () {}; }  // the result is posted: draw no frame
+      rec.bitangents = data.get(bound) || null; uploaded = true;
+      frame(() => later(send, 0));  // after the first frame's callbacks, the page's render among them
     }
     return orig.call(this, loc, ...rest);
   });
+  wrap("drawElements", function (orig, ...args) {
+    if (!uploaded) return orig.call(this, ...args);
+    rec.drew = true;
+    if (!QUIET) return orig.call(this, ...args);
+  });
+  wrap("drawArrays", function (orig, ...args) { if (!(uploaded && QUIET)) return orig.call(this, ...args); });
 })();
 """
 
@@ -75,13 +88,14 @@ class PageRun:
     errors: list[str] = field(default_factory=list)  # uncaught exceptions of the page
     alerts: list[str] = field(default_factory=list)  # what the page's alert() showed (a shader that fails)
     hung: bool = False  # the page's script did not reach its uploads in time
+    drew: bool = False  # the page drew (drawElements) in its first animation frame after the upload
     served: list[str] = field(default_factory=list)  # the files it asked for and was given, by their path in the page
     refused: list[str] = field(default_factory=list)  # the files it asked for and got a 404 for
     kept: bool = False  # run in the page an earlier run left (CoursePage's ``keep``), not a new context
 
     def recorded(self) -> tuple[object, ...]:
         """What the recorder and the page's dialogs said: every field but the files'."""
-        return self.fragment_sources, self.tangents, self.bitangents, self.errors, self.alerts, self.hung
+        return self.fragment_sources, self.tangents, self.bitangents, self.errors, self.alerts, self.hung, self.drew
 
 
 class CoursePage:
@@ -168,12 +182,12 @@ class CoursePage:
     def run(self, overrides: dict[str, bytes], timeout_s: float = 20.0, textures: bool = True) -> PageRun:
         """The page with ``overrides`` (path in the page folder -> bytes) in place of its files.
         ``textures=False`` runs it for what the recorder records alone: the assets' files (its
-        textures and cube map) are answered 404 and no frame is drawn once the result is posted.
-        That result is posted within ``main()``, synchronously, where the page uploads its
-        buffers, so no image's ``onload`` can run before it (tests/test_page_semantics.py holds
-        the two runs equal); it spares Chromium fetching and decoding 13 MB of images and
-        SwiftShader its frames, about 1 s of CPU of a run's 3.5. The tangents and bitangents
-        are the first upload's, posted once; an error after them posts again."""
+        textures and cube map) are answered 404 and the draw calls after the upload are not
+        drawn. The uploads are made within ``main()``, synchronously, and a texture's load only
+        calls ``texImage2D`` (tests/test_page_semantics.py holds the two runs equal); it spares
+        Chromium fetching and decoding 13 MB of images and SwiftShader its frames, about 1 s of
+        CPU of a run's 3.5. The tangents and bitangents are the first upload's; the result is
+        the recorder's one POST (:data:`_RECORDER`)."""
         out = PageRun()
         got: dict[str, str] = {}
         context, page, out.kept = self._page(textures)
@@ -181,7 +195,7 @@ class CoursePage:
         def serve(route: Any) -> None:
             url = route.request.url
             if url == f"{ORIGIN}/__vc10/result":
-                got["result"] = route.request.post_data
+                got.setdefault("result", route.request.post_data)  # the recorder posts once
                 route.fulfill(status=204, body="")
                 return
             if url == GL_MATRIX_URL:
@@ -223,6 +237,7 @@ class CoursePage:
                 rec = json.loads(got["result"])
                 out.fragment_sources = [s["source"] for s in rec["shaders"] if s["type"] == "fragment"]
                 out.tangents, out.bitangents, out.errors = rec["tangents"], rec["bitangents"], rec["errors"]
+                out.drew = rec["drew"]
                 page.remove_listener("dialog", alert)  # a dialog after the result is not this run's
                 ended = self._keep(textures, context, page)
         finally:

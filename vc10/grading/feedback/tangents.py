@@ -162,7 +162,12 @@ def js_upload_details(share_ok: float, vertices: int, tolerance: float, triangle
 
 
 def js_throws_later(message: str) -> str:
-    return f"after the first frame your file throws: {message}"
+    """The file threw where the page still draws its first frame with its upload (after
+    ``main()``, or in a frame callback of its own): the grade is the upload's."""
+    return (
+        f"your file throws ({message}), yet the page still draws its first frame with its upload;"
+        f' the browser shows "Uncaught {message}" in its console'
+    )
 
 
 def js_method_region(triangles: int) -> str:

@@ -177,11 +177,17 @@
 
   return {
     setMesh(m) { mesh = m; },
-    // the first frame, as the browser's next animation frame would draw it
+    // the first frame, as the browser's next animation frame would draw it: every callback runs,
+    // one that throws is reported and the next still runs (HTML's "run the animation frame
+    // callbacks"); the first error is thrown once they all have
     frame() {
       const pending = state.raf; state.raf = [];
       now = 16.7;
-      for (let k = 0; k < pending.length; k++) pending[k](now);
+      let first = null;
+      for (let k = 0; k < pending.length; k++) {
+        try { pending[k](now); } catch (exc) { if (first === null) first = { exc }; }
+      }
+      if (first !== null) throw first.exc;
     },
     // what the first drawElements drew with: [flags, 3V tangents, 3V bitangents] into out at at
     collect(out, at, count) {
