@@ -221,6 +221,8 @@ JS_CASES = {
         _top("requestAnimationFrame(() => requestAnimationFrame(() => { throw new Error('vc10 second'); }));"),
         "right",
     ),
+    "a timer queued before the first frame never ends": (_top("setTimeout(() => { for (;;) {} }, 0);"), "freezes"),
+    "a thrown string in a frame callback": (_top("requestAnimationFrame(() => { throw 'vc10 string'; });"), "right"),
     "render throws before it draws": (
         lambda text: text.replace(
             "function render(now) {", "function render(now) {\n    throw new Error('vc10 render');", 1
@@ -280,8 +282,8 @@ FULL_PAGE_CASES = {
 @pytest.mark.parametrize("name", sorted(FULL_PAGE_CASES))
 def test_the_recorder_says_the_same_without_the_textures_and_the_frames(name, page, course):
     """Every other test here runs the page for what the recorder records alone
-    (``textures=False``: the textures and cube map answered 404, no frame drawn once the result is
-    posted). That result is what the whole page, its 13 MB of images served, records: the
+    (``textures=False``: the textures and cube map answered 404, the draw calls after the upload
+    recorded and not drawn). That result is what the whole page, its 13 MB of images served, records: the
     uploads and shader strings are made in main(), synchronously, and a texture's load only
     calls texImage2D. Chromium fetches images at a low priority: a run's result may even come
     before it asked for them (measured: in 1 of 6 runs of the solution, none was asked for)."""
@@ -366,11 +368,11 @@ def test_the_tangent_task_passes_exactly_where_the_course_page_computes_right_ta
     # A case that never ends is cut at a short limit; every other ends by itself (its upload or
     # its error), waited for up to a limit no loaded machine reaches (3 s of V8 and 20 s of the
     # page were: a correct loop cut short under -n auto is "did not finish", the case failed).
-    endless = what in ("hangs", "waits")
+    endless = what in ("hangs", "waits", "freezes")
     run = page.run({"ex11.js": data}, timeout_s=8 if endless else 120, textures=False)
     browser = _browser_right(run, reference, course)
     assert browser == (what == "right"), (name, run.hung, run.errors)
-    if what in ("hangs", "waits"):
+    if endless:
         assert run.hung and not run.errors
     if what == "throws":
         assert run.errors
@@ -384,19 +386,25 @@ def test_the_tangent_task_passes_exactly_where_the_course_page_computes_right_ta
     except javascript.JSTaskError as exc:
         vc10, said = False, str(exc)
     assert vc10 == browser, (name, said)
-    if vc10 and run.errors:  # the page threw and still drew: vc10 says the error, as its console does
+    if vc10:  # the page drew: vc10 says an error of its file where, and only where, the console shows one
         page_error = ran.page.error if ran.page is not None else None
-        assert page_error is not None and any(e.split(": ", 1)[-1] in page_error.message for e in run.errors), (
-            run.errors,
-            page_error,
-        )
+        assert (page_error is not None) == bool(run.errors), (run.errors, page_error)
+        assert page_error is None or any(_quoted(e, page_error.message) for e in run.errors), (run.errors, page_error)
     if what == "hangs":
         assert "did not finish" in said and "reuses its counter i" in said
+    if what == "freezes":  # a task before the first frame never ends: the page never draws
+        assert "did not finish" in said, said
     if what == "waits":  # the module waits for ever: the page neither ends nor draws
         assert "never reaches its loop" in said, said
     if what == "throws":
         assert said.startswith("ex11.js:") and "draws" in said, said
-        assert run.errors and any(e.split(": ", 1)[-1] in said for e in run.errors), (run.errors, said)
+        assert run.errors and any(_quoted(e, said) for e in run.errors), (run.errors, said)
+
+
+def _quoted(console: str, words: str) -> bool:
+    """``words`` hold what the browser's console said (its "Uncaught ..." line): an Error's
+    message, or a thrown value as it is."""
+    return console.split(": ", 1)[-1] in words or console.removeprefix("Uncaught ") in words
 
 
 FRAG_CASES = {

@@ -27,13 +27,15 @@ _HTML = {"Content-Type": "text/html"}
 
 # Runs before the page's scripts. The result leaves by one POST whose functions are captured here,
 # before any script of the student's could replace them; a page that hangs posts nothing. It is
-# posted where an error comes before the page's upload of the tangents (the page then never
-# uploads), else once the first animation frame after that upload has run (a timer queued by a
-# frame callback of the recorder's, which runs after the frame's every callback): the uploads,
-# whether the page drew with them in that frame (``drew``), and every error up to then, as vc10's
-# page run records them (``vc10/grading/sandbox/page.js``: the file, then the first frame). QUIET
-# (a run of the recorder alone, ``CoursePage.run(textures=False)``): the draw calls after the
-# upload are recorded, not drawn.
+# posted once the first animation frame after the page's upload of the tangents has run (a timer
+# queued by a frame callback of the recorder's, registered at the upload, so after the frame's
+# every callback, the page's render among them), else, where an error comes first, after the
+# frame that follows the error, if the page has not uploaded by then: the uploads, whether the
+# page drew (``drawElements``) between the upload and the POST (``drew``: in its first frame, as
+# ``vc10/grading/sandbox/page.js`` reads it, where the page uploads in ``main()`` and draws in
+# ``render``), and the uncaught errors until then (vc10 keeps the first of its file's and its
+# first frame's). QUIET (a run of the recorder alone, ``CoursePage.run(textures=False)``): the
+# draw calls after the upload are recorded, not drawn.
 _RECORDER = """
 (() => {
   const stringify = JSON.stringify, post = window.fetch.bind(window);
@@ -41,8 +43,9 @@ _RECORDER = """
   const rec = {shaders: [], tangents: null, bitangents: null, errors: [], drew: false};
   let uploaded = false, sent = false;
   const send = () => { if (!sent) { sent = true; post("/__vc10/result", {method: "POST", body: stringify(rec)}); } };
-  window.addEventListener("error", (e) => { rec.errors.push(String(e.message)); if (!uploaded) send(); });
-  window.addEventListener("unhandledrejection", (e) => { rec.errors.push(String(e.reason)); if (!uploaded) send(); });
+  const failed = () => { if (!uploaded) frame(() => later(() => { if (!uploaded) send(); }, 0)); };
+  window.addEventListener("error", (e) => { rec.errors.push(String(e.message)); failed(); });
+  window.addEventListener("unhandledrejection", (e) => { rec.errors.push(String(e.reason)); failed(); });
   const P = WebGLRenderingContext.prototype;
   const types = new WeakMap(), data = new WeakMap(), names = {};
   let bound = null;
@@ -87,8 +90,8 @@ class PageRun:
     bitangents: list[float] | None = None
     errors: list[str] = field(default_factory=list)  # uncaught exceptions of the page
     alerts: list[str] = field(default_factory=list)  # what the page's alert() showed (a shader that fails)
-    hung: bool = False  # the page's script did not reach its uploads in time
-    drew: bool = False  # the page drew (drawElements) in its first animation frame after the upload
+    hung: bool = False  # no result in time: the page did not upload, or never ran a frame after it
+    drew: bool = False  # the page called drawElements between its upload and the result (its first frame)
     served: list[str] = field(default_factory=list)  # the files it asked for and was given, by their path in the page
     refused: list[str] = field(default_factory=list)  # the files it asked for and got a 404 for
     kept: bool = False  # run in the page an earlier run left (CoursePage's ``keep``), not a new context

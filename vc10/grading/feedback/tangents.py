@@ -162,11 +162,12 @@ def js_upload_details(share_ok: float, vertices: int, tolerance: float, triangle
 
 
 def js_throws_later(message: str) -> str:
-    """The file threw where the page still draws its first frame with its upload (after
-    ``main()``, or in a frame callback of its own): the grade is the upload's."""
+    """The file threw where the page still draws its first frame (after ``main()``, or in a
+    frame callback of its own): the grade is the upload's. (The console's own words for it are
+    V8's for an Error, jsdom's are not Chromium's for a DOM exception: not quoted.)"""
     return (
-        f"your file throws ({message}), yet the page still draws its first frame with its upload;"
-        f' the browser shows "Uncaught {message}" in its console'
+        f"your file throws ({message}), yet the page still draws its first frame;"
+        " the browser's console reports it as an uncaught error"
     )
 
 

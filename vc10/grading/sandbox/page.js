@@ -179,7 +179,8 @@
     setMesh(m) { mesh = m; },
     // the first frame, as the browser's next animation frame would draw it: every callback runs,
     // one that throws is reported and the next still runs (HTML's "run the animation frame
-    // callbacks"); the first error is thrown once they all have
+    // callbacks"); the first error is thrown once they all have (a thrown Error keeps its stack,
+    // so its line; a thrown string or number is located here, its line lost)
     frame() {
       const pending = state.raf; state.raf = [];
       now = 16.7;
