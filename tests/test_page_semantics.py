@@ -221,7 +221,6 @@ JS_CASES = {
         _top("requestAnimationFrame(() => requestAnimationFrame(() => { throw new Error('vc10 second'); }));"),
         "right",
     ),
-    "a timer queued before the first frame never ends": (_top("setTimeout(() => { for (;;) {} }, 0);"), "freezes"),
     "a thrown string in a frame callback": (_top("requestAnimationFrame(() => { throw 'vc10 string'; });"), "right"),
     "render throws before it draws": (
         lambda text: text.replace(
@@ -368,7 +367,7 @@ def test_the_tangent_task_passes_exactly_where_the_course_page_computes_right_ta
     # A case that never ends is cut at a short limit; every other ends by itself (its upload or
     # its error), waited for up to a limit no loaded machine reaches (3 s of V8 and 20 s of the
     # page were: a correct loop cut short under -n auto is "did not finish", the case failed).
-    endless = what in ("hangs", "waits", "freezes")
+    endless = what in ("hangs", "waits")
     run = page.run({"ex11.js": data}, timeout_s=8 if endless else 120, textures=False)
     browser = _browser_right(run, reference, course)
     assert browser == (what == "right"), (name, run.hung, run.errors)
@@ -392,8 +391,6 @@ def test_the_tangent_task_passes_exactly_where_the_course_page_computes_right_ta
         assert page_error is None or any(_quoted(e, page_error.message) for e in run.errors), (run.errors, page_error)
     if what == "hangs":
         assert "did not finish" in said and "reuses its counter i" in said
-    if what == "freezes":  # a task before the first frame never ends: the page never draws
-        assert "did not finish" in said, said
     if what == "waits":  # the module waits for ever: the page neither ends nor draws
         assert "never reaches its loop" in said, said
     if what == "throws":

@@ -185,10 +185,6 @@ try {
   err = said(exc, "JSEvalException");
 }
 if (req.frame && (err === null || err.kind === "JSEvalException")) {
-  // the tasks queued with no delay (a timer of 0 ms) run before the page's first frame, as
-  // Chromium runs them: a timer that never ends freezes the page before it draws (the parent's
-  // limit then ends the run: "did not finish")
-  await new Promise((settle) => setTimeout(settle, 0));
   try {
     vm.runInContext(pageName + ".frame()", ctx, { timeout: left() });
   } catch (exc) {
