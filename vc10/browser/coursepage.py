@@ -27,25 +27,47 @@ _HTML = {"Content-Type": "text/html"}
 
 # Runs before the page's scripts. The result leaves by one POST whose functions are captured here,
 # before any script of the student's could replace them; a page that hangs posts nothing. It is
-# posted once the first animation frame after the page's upload of the tangents has run (a timer
-# queued by a frame callback of the recorder's, registered at the upload, so after the frame's
-# every callback, the page's render among them), else, where an error comes first, after the
-# frame that follows the error, if the page has not uploaded by then: the uploads, whether the
-# page drew (``drawElements``) between the upload and the POST (``drew``: in its first frame, as
-# ``vc10/grading/sandbox/page.js`` reads it, where the page uploads in ``main()`` and draws in
-# ``render``), and the uncaught errors until then (vc10 keeps the first of its file's and its
-# first frame's). QUIET (a run of the recorder alone, ``CoursePage.run(textures=False)``): the
-# draw calls after the upload are recorded, not drawn.
+# posted once the first animation frame after the page's upload of the tangents has run its every
+# callback, the page's render among them: the page's ``requestAnimationFrame`` is wrapped to know
+# which callbacks that frame holds (those asked for before it began, less those asked for by a
+# callback of it, which are the next frame's) and the POST leaves in a microtask of the last one,
+# after an error it threw was reported. Where an error comes before the upload, it is posted after
+# the frame that follows the error, if the page has not uploaded by then. It holds the uploads,
+# whether the page drew (``drawElements``) between the upload and the POST (``drew``: in its first
+# frame, as ``vc10/grading/sandbox/page.js`` reads it, where the page uploads in ``main()`` and draws
+# in ``render``), and the uncaught errors until then (vc10 keeps the first of its file's and its
+# first frame's). QUIET (a run of the recorder alone, ``CoursePage.run(textures=False)``): the draw
+# calls after the upload are recorded, not drawn.
 _RECORDER = """
 (() => {
-  const stringify = JSON.stringify, post = window.fetch.bind(window);
-  const frame = window.requestAnimationFrame.bind(window), later = window.setTimeout.bind(window);
+  const stringify = JSON.stringify, post = window.fetch.bind(window), micro = window.queueMicrotask.bind(window);
+  const raf = window.requestAnimationFrame.bind(window), caf = window.cancelAnimationFrame.bind(window);
+  const later = window.setTimeout.bind(window);
   const rec = {shaders: [], tangents: null, bitangents: null, errors: [], drew: false};
   let uploaded = false, sent = false;
   const send = () => { if (!sent) { sent = true; post("/__vc10/result", {method: "POST", body: stringify(rec)}); } };
-  const failed = () => { if (!uploaded) frame(() => later(() => { if (!uploaded) send(); }, 0)); };
+  const failed = () => { if (!uploaded) raf(() => later(() => { if (!uploaded) send(); }, 0)); };
   window.addEventListener("error", (e) => { rec.errors.push(String(e.message)); failed(); });
   window.addEventListener("unhandledrejection", (e) => { rec.errors.push(String(e.reason)); failed(); });
+  // the page's frame callbacks: id -> the frame time of the callback that asked for it (null: asked
+  // outside a frame); the ids of the watched frame still to run, once it has begun
+  const asked = new Map();
+  let running = null, watched = null;
+  const ran = (id) => { asked.delete(id); if (watched !== null && watched.delete(id) && watched.size === 0) micro(send); };
+  window.requestAnimationFrame = function requestAnimationFrame(cb) {
+    if (typeof cb !== "function") return raf(cb);  // the browser's own TypeError
+    const id = raf(function (t) {
+      const outer = running; running = t;
+      try { return cb.call(this, t); } finally { running = outer; ran(id); }
+    });
+    asked.set(id, running);
+    return id;
+  };
+  window.cancelAnimationFrame = function cancelAnimationFrame(id) { caf(id); if (asked.has(id)) ran(id); };
+  const watch = (t) => {  // the frame after the upload has begun: its callbacks are the ones asked before it
+    watched = new Set([...asked].filter(([, at]) => at !== t).map(([id]) => id));
+    if (watched.size === 0) micro(send);
+  };
   const P = WebGLRenderingContext.prototype;
   const types = new WeakMap(), data = new WeakMap(), names = {};
   let bound = null;
@@ -67,7 +89,7 @@ _RECORDER = """
     if (name === "aVertexTangent") rec.tangents = data.get(bound) || null;
     if (name === "aVertexBitangent") {
       rec.bitangents = data.get(bound) || null; uploaded = true;
-      frame(() => later(send, 0));  // after the first frame's callbacks, the page's render among them
+      raf(watch);  // asked for now, inside main(): before the page's render is asked for
     }
     return orig.call(this, loc, ...rest);
   });
