@@ -282,9 +282,9 @@ FULL_PAGE_CASES = {
 def test_the_recorder_says_the_same_without_the_textures_and_the_frames(name, page, course):
     """Every other test here runs the page for what the recorder records alone
     (``textures=False``: the textures and cube map answered 404, the draw calls after the upload
-    recorded and not drawn). That result is what the whole page, its 13 MB of images served, records: the
-    uploads and shader strings are made in main(), synchronously, and a texture's load only
-    calls texImage2D. Chromium fetches images at a low priority: a run's result may even come
+    recorded and not drawn). That result is what the whole page, its 13 MB of images served,
+    records: the uploads and shader strings are made in main(), synchronously, and a texture's
+    load only calls texImage2D. Chromium fetches images at a low priority: a run's result may even come
     before it asked for them (measured: in 1 of 6 runs of the solution, none was asked for)."""
     page_dir, ex11, _, _ = course
     files = FULL_PAGE_CASES[name](ex11, (page_dir / "shaders" / "fragmentShader.js").read_text(encoding="utf-8"))
@@ -308,13 +308,14 @@ def test_a_kept_page_records_what_a_fresh_page_records(page, course, exercise):
         "if (localStorage.a || sessionStorage.a || document.cookie || window.name)"
         " { throw new Error('the run before left ' + [localStorage.a, sessionStorage.a, document.cookie, window.name]); }"
     )
+    finder = {"ex11.js": _ex11(ex11, _top(find))}
     first = page.run({"ex11.js": _ex11(ex11, _top(leave))}, textures=False)
     assert first.tangents and not first.errors, first.errors
-    kept = page.run({"ex11.js": _ex11(ex11, _top(find))}, textures=False)
+    kept = page.run(finder, textures=False)
 
     def fresh_run():  # a second Playwright on its own thread (one per thread)
         with CoursePage(exercise / "page", exercise) as fresh_page:
-            return fresh_page.run({"ex11.js": _ex11(ex11, _top(find))}, textures=False)
+            return fresh_page.run(finder, textures=False)
 
     with ThreadPoolExecutor(1) as pool:
         fresh = pool.submit(fresh_run).result()

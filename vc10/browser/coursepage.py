@@ -130,10 +130,10 @@ class CoursePage:
     opened) leaves its page for the next run of the same kind (``textures``), which navigates
     it to the page again: a new document in a renderer that stays warm, with the GPU process's
     SwiftShader and V8's compiled scripts: ``scripts/bench_coursepage.py`` measured a run's
-    machine CPU 2.43 -> 1.32 s (0.54) and its wall 1.23 -> 0.77 s (0.63). Between the two runs the page is taken to an empty
-    document of the page's own origin (the same site, so the same renderer: the run's document,
-    its timers and its pending requests end there), ``window.name`` is emptied and the origin's
-    storage cleared (cookies, local and session storage, IndexedDB). What still differs from a
+    machine CPU 2.43 -> 1.32 s (0.54) and its wall 1.23 -> 0.77 s (0.63). Between the two runs
+    the page is taken to an empty document of the page's own origin (the same site, so the same
+    renderer: the run's document, its timers and its pending requests end there), ``window.name``
+    is emptied and the origin's storage cleared (cookies, local and session storage, IndexedDB). What still differs from a
     new context is the tab's ``history.length``, which grows by two a run; neither the course's
     page nor any case here reads it. A run that hung, failed or opened a window closes its
     context, and the next run starts a new one. tests/test_page_semantics.py holds a kept page's
@@ -267,7 +267,6 @@ class CoursePage:
                 ended = self._keep(textures, context, page)
         finally:
             if not ended:  # a page that hangs, a run that failed or was not kept: nothing of it is used again
-                self._kept.pop(textures, None)
                 try:
                     context.close()
                 except Exception:
